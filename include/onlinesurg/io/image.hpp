@@ -1,0 +1,36 @@
+#pragma once
+/// Images: loading with clear errors, atomic writing, PFM float maps, colour maps for pictures.
+
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace onlinesurg::io {
+
+enum class ImageMode {
+  kUnchanged,  ///< as stored (8/16 bit, 1/3/4 channels)
+  kGray,       ///< converted to one channel, depth kept
+  kColor,      ///< converted to 3 channels BGR, depth kept
+};
+
+/// Reads an image; throws InputError naming the file when it is missing, corrupt or empty.
+[[nodiscard]] cv::Mat read_image(const std::filesystem::path& path, ImageMode mode = ImageMode::kUnchanged);
+/// Encodes by the file's extension (.png, .jpg, .tif, .pfm) and writes atomically.
+void write_image(const std::filesystem::path& path, const cv::Mat& image);
+
+/// Reads a PFM (Portable Float Map, "Pf" grey or "PF" colour, either endianness) as CV_32FC1/3,
+/// top row first. Throws InputError on a malformed header or truncated data.
+[[nodiscard]] cv::Mat read_pfm(const std::filesystem::path& path);
+/// Encodes CV_32FC1/CV_32FC3 as little-endian PFM (bottom row first, as the format says).
+[[nodiscard]] std::string encode_pfm(const cv::Mat& image);
+/// Writes a PFM atomically.
+void write_pfm(const std::filesystem::path& path, const cv::Mat& image);
+
+/// Colour-maps a float map (e.g. disparity) into CV_8UC3 with OpenCV's TURBO map over
+/// [lo, hi]; NaN/Inf pixels are black. lo >= hi picks the finite min/max.
+[[nodiscard]] cv::Mat colorize(const cv::Mat& values, double lo = 0.0, double hi = 0.0);
+/// colorize() plus a labelled colour bar on the right (`label` e.g. "disparity [px]").
+[[nodiscard]] cv::Mat colorize_with_legend(const cv::Mat& values, const std::string& label,
+                                           double lo = 0.0, double hi = 0.0);
+
+}  // namespace onlinesurg::io

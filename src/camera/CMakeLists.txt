@@ -1,0 +1,3 @@
+onlinesurg_add_component(NAME camera
+  SOURCES calibration_io.cpp distortion.cpp pinhole_camera.cpp stereo_rig.cpp
+  DEPS core io)

@@ -1,0 +1,183 @@
+#include "onlinesurg/io/image.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <vector>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/io/file.hpp"
+
+namespace onlinesurg::io {
+namespace fs = std::filesystem;
+
+cv::Mat read_image(const fs::path& path, ImageMode mode) {
+  if (path.extension() == ".pfm") return read_pfm(path);
+  const std::string bytes = read_file(path);
+  if (bytes.empty()) throw InputError(path.string(), "file is empty, expected an image");
+  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
+  int flags = cv::IMREAD_UNCHANGED;
+  if (mode == ImageMode::kGray) flags = cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH;
+  if (mode == ImageMode::kColor) flags = cv::IMREAD_COLOR | cv::IMREAD_ANYDEPTH;
+  cv::Mat image;
+  try {
+    image = cv::imdecode(buffer, flags);
+  } catch (const cv::Exception& e) {
+    throw InputError(path.string(), std::string("cannot decode image: ") + e.what());
+  }
+  if (image.empty()) throw InputError(path.string(), "not a readable image (corrupt or unsupported format)");
+  return image;
+}
+
+void write_image(const fs::path& path, const cv::Mat& image) {
+  check_argument(!image.empty(), "write_image: image for '", path.string(), "' is empty");
+  if (path.extension() == ".pfm") {
+    write_pfm(path, image);
+    return;
+  }
+  std::vector<uchar> bytes;
+  bool ok = false;
+  try {
+    ok = cv::imencode(path.extension().string(), image, bytes);
+  } catch (const cv::Exception& e) {
+    throw InvalidArgument("cannot encode '" + path.string() + "': " + e.what());
+  }
+  if (!ok) throw InvalidArgument("cannot encode '" + path.string() + "' in this format");
+  write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+cv::Mat read_pfm(const fs::path& path) {
+  const std::string bytes = read_file(path);
+  std::istringstream header(bytes);
+  std::string magic;
+  int width = 0;
+  int height = 0;
+  double scale = 0.0;
+  header >> magic >> width >> height >> scale;
+  if (!header || (magic != "Pf" && magic != "PF")) {
+    throw InputError(path.string(), "not a PFM file (expected 'Pf' or 'PF' header)");
+  }
+  if (width <= 0 || height <= 0 || width > 1 << 16 || height > 1 << 16 || scale == 0.0 || !std::isfinite(scale)) {
+    throw InputError(path.string(), "PFM header has invalid size or scale");
+  }
+  header.get();  // the single whitespace byte after the scale
+  const int channels = magic == "PF" ? 3 : 1;
+  const std::size_t offset = static_cast<std::size_t>(header.tellg());
+  const std::size_t needed = static_cast<std::size_t>(width) * height * channels * sizeof(float);
+  if (bytes.size() < offset + needed) {
+    throw InputError(path.string(), "PFM data truncated: " + std::to_string(bytes.size() - offset) +
+                                        " bytes, expected " + std::to_string(needed));
+  }
+  const bool little = scale < 0.0;
+  const bool swap = little != (std::endian::native == std::endian::little);
+  cv::Mat image(height, width, CV_MAKETYPE(CV_32F, channels));
+  const char* data = bytes.data() + offset;
+  const std::size_t row_bytes = static_cast<std::size_t>(width) * channels * sizeof(float);
+  for (int r = 0; r < height; ++r) {  // PFM stores the bottom row first
+    auto* dst = image.ptr<std::uint32_t>(height - 1 - r);
+    std::memcpy(dst, data + r * row_bytes, row_bytes);
+    if (swap) {
+      for (int i = 0; i < width * channels; ++i) dst[i] = __builtin_bswap32(dst[i]);
+    }
+  }
+  if (channels == 3) cv::cvtColor(image, image, cv::COLOR_RGB2BGR);
+  return image;
+}
+
+std::string encode_pfm(const cv::Mat& image) {
+  check_argument(image.depth() == CV_32F && (image.channels() == 1 || image.channels() == 3),
+                 "encode_pfm: expected CV_32FC1 or CV_32FC3, got type ", image.type());
+  static_assert(std::endian::native == std::endian::little, "PFM writer assumes a little-endian host");
+  cv::Mat rgb = image;
+  if (image.channels() == 3) cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
+  std::string out = (image.channels() == 3 ? "PF\n" : "Pf\n") + std::to_string(image.cols) + " " +
+                    std::to_string(image.rows) + "\n-1\n";
+  const std::size_t row_bytes = static_cast<std::size_t>(image.cols) * image.channels() * sizeof(float);
+  for (int r = image.rows - 1; r >= 0; --r) out.append(rgb.ptr<char>(r), row_bytes);
+  return out;
+}
+
+void write_pfm(const fs::path& path, const cv::Mat& image) { write_file_atomic(path, encode_pfm(image)); }
+
+namespace {
+void finite_range(const cv::Mat& values, double* lo, double* hi) {
+  double min_value = std::numeric_limits<double>::infinity();
+  double max_value = -min_value;
+  for (int r = 0; r < values.rows; ++r) {
+    const float* row = values.ptr<float>(r);
+    for (int c = 0; c < values.cols; ++c) {
+      if (std::isfinite(row[c])) {
+        min_value = std::min<double>(min_value, row[c]);
+        max_value = std::max<double>(max_value, row[c]);
+      }
+    }
+  }
+  if (!std::isfinite(min_value)) min_value = max_value = 0.0;
+  if (max_value <= min_value) max_value = min_value + 1.0;
+  *lo = min_value;
+  *hi = max_value;
+}
+}  // namespace
+
+cv::Mat colorize(const cv::Mat& values, double lo, double hi) {
+  check_argument(!values.empty() && values.channels() == 1, "colorize: expected a one-channel map");
+  cv::Mat floats;
+  values.convertTo(floats, CV_32F);
+  if (!(lo < hi)) finite_range(floats, &lo, &hi);
+  cv::Mat gray(floats.size(), CV_8U);
+  cv::Mat invalid(floats.size(), CV_8U, cv::Scalar(0));
+  for (int r = 0; r < floats.rows; ++r) {
+    const float* in = floats.ptr<float>(r);
+    auto* out = gray.ptr<uchar>(r);
+    for (int c = 0; c < floats.cols; ++c) {
+      if (!std::isfinite(in[c])) {
+        out[c] = 0;
+        invalid.at<uchar>(r, c) = 255;
+        continue;
+      }
+      out[c] = cv::saturate_cast<uchar>(255.0 * (in[c] - lo) / (hi - lo));
+    }
+  }
+  cv::Mat colour;
+  cv::applyColorMap(gray, colour, cv::COLORMAP_TURBO);
+  colour.setTo(cv::Scalar(0, 0, 0), invalid);
+  return colour;
+}
+
+cv::Mat colorize_with_legend(const cv::Mat& values, const std::string& label, double lo, double hi) {
+  cv::Mat floats;
+  values.convertTo(floats, CV_32F);
+  if (!(lo < hi)) finite_range(floats, &lo, &hi);
+  const cv::Mat map = colorize(floats, lo, hi);
+  const int bar_width = 18;
+  const int margin = 70;
+  const int height = std::max(map.rows, 120);
+  cv::Mat canvas(height + 24, map.cols + bar_width + margin, CV_8UC3, cv::Scalar(255, 255, 255));
+  map.copyTo(canvas(cv::Rect(0, 0, map.cols, map.rows)));
+  cv::Mat ramp(height, 1, CV_32F);
+  for (int r = 0; r < height; ++r) ramp.at<float>(r) = static_cast<float>(hi - (hi - lo) * r / (height - 1));
+  cv::Mat bar;
+  cv::resize(colorize(ramp, lo, hi), bar, cv::Size(bar_width, height), 0, 0, cv::INTER_NEAREST);
+  bar.copyTo(canvas(cv::Rect(map.cols + 6, 0, bar_width, height)));
+  const auto put = [&](const std::string& text, int y) {
+    cv::putText(canvas, text, cv::Point(map.cols + bar_width + 10, y), cv::FONT_HERSHEY_SIMPLEX, 0.35,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  };
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", hi);
+  put(buffer, 10);
+  std::snprintf(buffer, sizeof buffer, "%.4g", 0.5 * (lo + hi));
+  put(buffer, height / 2 + 4);
+  std::snprintf(buffer, sizeof buffer, "%.4g", lo);
+  put(buffer, height - 2);
+  cv::putText(canvas, label, cv::Point(2, height + 17), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  return canvas;
+}
+
+}  // namespace onlinesurg::io

@@ -1,0 +1,6 @@
+# A downstream project: proves that an installed onlinesurg works through find_package.
+cmake_minimum_required(VERSION 3.25)
+project(onlinesurg_downstream LANGUAGES CXX)
+find_package(onlinesurg 0.1 REQUIRED COMPONENTS core camera)
+add_executable(downstream_demo main.cpp)
+target_link_libraries(downstream_demo PRIVATE onlinesurg::camera)

@@ -1,0 +1,37 @@
+/// onlinesurg: the command-line tool. Exit codes: 0 ok, 1 failed, 2 bad usage or bad input.
+#include <exception>
+#include <iostream>
+
+#include "cli.hpp"
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/version.hpp"
+
+int main(int argc, char** argv) {
+  using namespace onlinesurg;
+  CLI::App app{"onlinesurg: vision-guided fine manipulation for robotic surgery, measured in situ"};
+  app.set_version_flag("--version", std::string("onlinesurg ") + ONLINESURG_VERSION_STRING);
+  app.require_subcommand(1);
+  app.fallthrough();
+  cli::Context context;
+  app.add_flag("--json", context.json, "Print a machine-readable JSON result on stdout");
+  app.add_flag("-q,--quiet", context.quiet, "No progress output on stderr");
+
+  cli::add_demo_command(app, context);
+  cli::add_camera_commands(app, context);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  } catch (const InvalidArgument& e) {
+    std::cerr << "onlinesurg: error: " << e.what() << std::endl;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "onlinesurg: failed: " << e.what() << std::endl;
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# One-command set-up for a fresh Debian/Ubuntu machine (see README):
+#   tools/setup.sh demo   installs what is missing, builds, runs `onlinesurg demo` on the embedded data
+#   tools/setup.sh test   the same set-up, then every test: release and ASan/UBSan builds, the
+#                         install + find_package check, the formatting check
+# Idempotent: packages already present are not touched, builds are incremental.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+mode=${1:-demo}
+case "$mode" in demo|test) ;; *) echo "usage: tools/setup.sh demo|test" >&2; exit 2 ;; esac
+
+log() { printf '\n== %s\n' "$*" >&2; }
+
+install_packages() {
+  local wanted missing=()
+  wanted=$(grep -v '^\s*#' cmake/debian-packages.txt | grep -v '^\s*$')
+  for p in $wanted; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    log "all $(echo "$wanted" | wc -l) packages present"
+    return
+  fi
+  log "installing: ${missing[*]}"
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+jobs=$(nproc 2>/dev/null || echo 2)
+build_preset() {
+  log "configure + build: $1"
+  cmake --preset "$1" >/dev/null
+  cmake --build --preset "$1" -j "$jobs"
+}
+
+install_packages
+build_preset release
+
+if [ "$mode" = demo ]; then
+  log "onlinesurg demo"
+  exec build/release/tools/onlinesurg demo -o onlinesurg-demo
+fi
+
+log "tests: release"
+ctest --preset release -j "$jobs"
+
+build_preset debug
+log "tests: debug (AddressSanitizer + UBSan)"
+ctest --preset debug -j "$jobs"
+
+log "install + find_package(onlinesurg) from a downstream project"
+rm -rf build/install-prefix build/downstream
+cmake --install build/release --prefix build/install-prefix >/dev/null
+cmake -S tests/install -B build/downstream -G Ninja -DCMAKE_PREFIX_PATH="$root/build/install-prefix" >/dev/null
+cmake --build build/downstream
+build/downstream/downstream_demo "$root/build/install-prefix/share/onlinesurg/calibration/naneye_stereo.yaml"
+
+log "formatting (clang-format, .clang-format)"
+mapfile -t sources < <(git ls-files '*.hpp' '*.cpp')
+clang-format --dry-run -Werror "${sources[@]}"
+
+log "all checks passed"
