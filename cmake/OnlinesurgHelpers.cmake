@@ -4,7 +4,9 @@
 add_library(onlinesurg_warnings INTERFACE)
 target_compile_options(onlinesurg_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-                                 $<$<BOOL:${ONLINESURG_WARNINGS_AS_ERRORS}>:-Werror>>)
+                                 $<$<BOOL:${ONLINESURG_WARNINGS_AS_ERRORS}>:-Werror>>
+  # GCC 12 reports false -Wrestrict positives inside std::string (GCC bug 105329).
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
 
 # onlinesurg_add_component(NAME <name> [SOURCES ...] [DEPS <components>...] [LIBS <targets>...])
 # Creates onlinesurg_<name> (alias onlinesurg::<name>): a compiled library when SOURCES are given,
