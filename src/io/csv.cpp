@@ -56,14 +56,18 @@ CsvTable parse_csv(std::string_view text, const std::string& source, const CsvOp
     const auto fields = split_fields(line);
     std::vector<double> row(fields.size());
     bool numeric = true;
+    bool any_number = false;
     std::size_t bad_column = 0;
-    for (std::size_t i = 0; i < fields.size() && numeric; ++i) {
-      if (!parse_number(fields[i], &row[i])) {
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      if (parse_number(fields[i], &row[i])) {
+        any_number = true;
+      } else if (numeric) {
         numeric = false;
         bad_column = i;
       }
     }
-    if (!numeric && first_content_line && options.allow_header) {
+    // A header is a first line without any number in it.
+    if (!any_number && first_content_line && options.allow_header) {
       for (const auto f : fields) table.header.emplace_back(f);
       if (columns == 0) columns = fields.size();
       else if (fields.size() != columns) {

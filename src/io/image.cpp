@@ -93,8 +93,12 @@ std::string encode_pfm(const cv::Mat& image) {
   check_argument(image.depth() == CV_32F && (image.channels() == 1 || image.channels() == 3),
                  "encode_pfm: expected CV_32FC1 or CV_32FC3, got type ", image.type());
   static_assert(std::endian::native == std::endian::little, "PFM writer assumes a little-endian host");
-  cv::Mat rgb = image;
-  if (image.channels() == 3) cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
+  cv::Mat rgb;  // a new buffer: converting into a shallow copy would modify the caller's image
+  if (image.channels() == 3) {
+    cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
+  } else {
+    rgb = image;
+  }
   std::string out = (image.channels() == 3 ? "PF\n" : "Pf\n") + std::to_string(image.cols) + " " +
                     std::to_string(image.rows) + "\n-1\n";
   const std::size_t row_bytes = static_cast<std::size_t>(image.cols) * image.channels() * sizeof(float);

@@ -21,7 +21,8 @@ class Random {
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   /// Uniform integer in [0, n), n > 0 (multiply-shift, no modulo bias worth noting for n << 2^64).
   std::uint64_t index(std::uint64_t n) {
-    return static_cast<std::uint64_t>((static_cast<unsigned __int128>(engine_()) * n) >> 64);
+    __extension__ using Wide = unsigned __int128;  // GCC/Clang extension, exact 64×64→128 product
+    return static_cast<std::uint64_t>((static_cast<Wide>(engine_()) * n) >> 64);
   }
   /// Standard normal by Box-Muller (the second value is cached).
   double normal() {
