@@ -20,15 +20,21 @@ struct PointsArgs {
 };
 
 void add_points_options(CLI::App& command, PointsArgs& args) {
-  command.add_option("--camera", args.camera, "Calibration, OpenCV YAML (camera_matrix, distortion_coefficients, "
-                                              "image_width, image_height; a stereo file gives its left camera)")
+  command
+      .add_option("--camera", args.camera,
+                  "Calibration, OpenCV YAML (camera_matrix, distortion_coefficients, "
+                  "image_width, image_height; a stereo file gives its left camera)")
       ->required();
-  command.add_option("--points", args.points, "CSV with one point per line, header optional")->required();
-  command.add_option("-o,--output", args.output, "Output CSV (default: stdout); written atomically");
-  command.add_flag("--pixels", args.pixels, "Undistorted side in pixels with the same K instead of normalised x,y");
+  command.add_option("--points", args.points, "CSV with one point per line, header optional")
+      ->required();
+  command.add_option("-o,--output", args.output,
+                     "Output CSV (default: stdout); written atomically");
+  command.add_flag("--pixels", args.pixels,
+                   "Undistorted side in pixels with the same K instead of normalised x,y");
 }
 
-void write_points(const Context& context, const PointsArgs& args, const io::CsvTable& table, nlohmann::json summary) {
+void write_points(const Context& context, const PointsArgs& args, const io::CsvTable& table,
+                  nlohmann::json summary) {
   if (!args.output.empty()) {
     io::write_csv(args.output, table);
     summary["output"] = args.output;
@@ -49,24 +55,28 @@ void run_undistort(const Context& context, const PointsArgs& args) {
     distorted[i] = cam.pixel_to_distorted({in.rows[i][0], in.rows[i][1]});
   }
   std::vector<Eigen::Vector2d> normalized(distorted.size());
-  const camera::UndistortSummary s = camera::undistort_points(cam.distortion(), distorted, normalized);
+  const camera::UndistortSummary s =
+      camera::undistort_points(cam.distortion(), distorted, normalized);
   io::CsvTable out;
-  out.header = args.pixels ? std::vector<std::string>{"u", "v"} : std::vector<std::string>{"x", "y"};
+  out.header =
+      args.pixels ? std::vector<std::string>{"u", "v"} : std::vector<std::string>{"x", "y"};
   std::size_t first_failure = 0;
   for (std::size_t i = 0; i < normalized.size(); ++i) {
-    const bool ok = (camera::distort(cam.distortion(), normalized[i]) - distorted[i]).norm() <= 1e-9;
-    if (!ok && first_failure == 0) first_failure = i + 1;
-    const Eigen::Vector2d p = !ok ? Eigen::Vector2d(NAN, NAN) : args.pixels ? cam.ideal_pixel(normalized[i]) : normalized[i];
+    if (!normalized[i].allFinite() && first_failure == 0) first_failure = i + 1;
+    const Eigen::Vector2d p =
+        args.pixels ? cam.ideal_pixel(normalized[i]) : normalized[i];  // NaN stays NaN
     out.rows.push_back({p.x(), p.y()});
   }
-  nlohmann::json summary = {{"points", s.points},
-                            {"converged", s.converged},
-                            {"failed", s.failed},
-                            {"max_residual_px", s.max_residual * std::max(cam.intrinsics().fx, cam.intrinsics().fy)}};
+  nlohmann::json summary = {
+      {"points", s.points},
+      {"converged", s.converged},
+      {"failed", s.failed},
+      {"max_residual_px", s.max_residual * std::max(cam.intrinsics().fx, cam.intrinsics().fy)}};
   write_points(context, args, out, summary);
   if (s.failed > 0) {
-    throw std::runtime_error(detail::concat(s.failed, " point(s) could not be undistorted (outside the invertible lens ",
-                                            "region), first at data line ", first_failure, "; written as NaN"));
+    throw std::runtime_error(
+        detail::concat(s.failed, " point(s) could not be undistorted (outside the invertible lens ",
+                       "region), the first is point ", first_failure, "; written as NaN"));
   }
 }
 
@@ -94,7 +104,8 @@ struct DesignArgs {
 };
 
 void run_stereo_design(const Context& context, const DesignArgs& a) {
-  check_argument(a.fov_deg > 0 && a.fov_deg < 180, "--fov must be in (0, 180) degrees, got ", a.fov_deg);
+  check_argument(a.fov_deg > 0 && a.fov_deg < 180, "--fov must be in (0, 180) degrees, got ",
+                 a.fov_deg);
   check_argument(a.disparity_error > 0, "--disparity-error must be > 0, got ", a.disparity_error);
   for (const double z : a.distances) check_argument(z > 0, "--distances must be > 0, got ", z);
   const camera::DisparityTable table = camera::disparity_table(a.focal, a.baselines, a.distances);
@@ -106,17 +117,24 @@ void run_stereo_design(const Context& context, const DesignArgs& a) {
       errors.push_back(camera::depth_error(z, a.focal, a.baselines[i], a.disparity_error));
       linear.push_back(camera::depth_error_linear(z, a.focal, a.baselines[i], a.disparity_error));
     }
-    rows.push_back({{"baseline_mm", a.baselines[i]},
-                    {"disparity_px", table.disparity[i]},
-                    {"disparity_rounded_px", table.rounded[i]},
-                    {"depth_error_mm", errors},
-                    {"depth_error_linear_mm", linear},
-                    {"overlap_distance_mm", camera::overlap_distance(a.baselines[i], a.fov_deg * std::numbers::pi / 180)}});
+    rows.push_back(
+        {{"baseline_mm", a.baselines[i]},
+         {"disparity_px", table.disparity[i]},
+         {"disparity_rounded_px", table.rounded[i]},
+         {"depth_error_mm", errors},
+         {"depth_error_linear_mm", linear},
+         {"overlap_distance_mm",
+          camera::overlap_distance(a.baselines[i], a.fov_deg * std::numbers::pi / 180)}});
   }
-  const nlohmann::json result = {{"focal_px", a.focal}, {"distances_mm", a.distances},
-                                 {"disparity_error_px", a.disparity_error}, {"fov_deg", a.fov_deg}, {"baselines", rows}};
+  const nlohmann::json result = {{"focal_px", a.focal},
+                                 {"distances_mm", a.distances},
+                                 {"disparity_error_px", a.disparity_error},
+                                 {"fov_deg", a.fov_deg},
+                                 {"baselines", rows}};
   emit(context, result, [&] {
-    std::printf("Disparity in px (Table 3.1), f = %g px; rows baseline [mm], columns distance [mm]\n", a.focal);
+    std::printf(
+        "Disparity in px (Table 3.1), f = %g px; rows baseline [mm], columns distance [mm]\n",
+        a.focal);
     std::printf("%8s", "b \\ z");
     for (const double z : a.distances) std::printf("%8g", z);
     std::printf("\n");
@@ -125,7 +143,8 @@ void run_stereo_design(const Context& context, const DesignArgs& a) {
       for (const long d : table.rounded[i]) std::printf("%8ld", d);
       std::printf("\n");
     }
-    std::printf("\nDepth error in mm for a disparity error of %g px, (3.32) exact\n", a.disparity_error);
+    std::printf("\nDepth error in mm for a disparity error of %g px, (3.32) exact\n",
+                a.disparity_error);
     std::printf("%8s", "b \\ z");
     for (const double z : a.distances) std::printf("%8g", z);
     std::printf("%12s\n", "overlap@z");
@@ -141,24 +160,36 @@ void run_stereo_design(const Context& context, const DesignArgs& a) {
 
 void add_camera_commands(CLI::App& app, Context& context) {
   auto undistort_args = std::make_shared<PointsArgs>();
-  CLI::App* undistort = app.add_subcommand("undistort", "Distorted pixels u,v -> undistorted normalised x,y (or pixels)");
+  CLI::App* undistort = app.add_subcommand(
+      "undistort", "Distorted pixels u,v -> undistorted normalised x,y (or pixels)");
   add_points_options(*undistort, *undistort_args);
   add_json_flag(*undistort, context);
   undistort->callback([&context, undistort_args] { run_undistort(context, *undistort_args); });
 
   auto distort_args = std::make_shared<PointsArgs>();
-  CLI::App* distort = app.add_subcommand("distort", "Undistorted normalised x,y (or pixels with --pixels) -> distorted pixels u,v");
+  CLI::App* distort = app.add_subcommand(
+      "distort", "Undistorted normalised x,y (or pixels with --pixels) -> distorted pixels u,v");
   add_points_options(*distort, *distort_args);
   add_json_flag(*distort, context);
   distort->callback([&context, distort_args] { run_distort(context, *distort_args); });
 
   auto design = std::make_shared<DesignArgs>();
-  CLI::App* stereo_design = app.add_subcommand("stereo-design", "Disparity (Table 3.1) and depth error (3.32) tables");
-  stereo_design->add_option("--focal", design->focal, "Focal length in px (Table 3.1 uses 125)")->capture_default_str();
-  stereo_design->add_option("--baselines", design->baselines, "Baselines in mm")->delimiter(',')->capture_default_str();
-  stereo_design->add_option("--distances", design->distances, "Distances in mm")->delimiter(',')->capture_default_str();
-  stereo_design->add_option("--disparity-error", design->disparity_error, "Correspondence error in px")->capture_default_str();
-  stereo_design->add_option("--fov", design->fov_deg, "Field of view in degrees, for the overlap distance (3.33)")
+  CLI::App* stereo_design =
+      app.add_subcommand("stereo-design", "Disparity (Table 3.1) and depth error (3.32) tables");
+  stereo_design->add_option("--focal", design->focal, "Focal length in px (Table 3.1 uses 125)")
+      ->capture_default_str();
+  stereo_design->add_option("--baselines", design->baselines, "Baselines in mm")
+      ->delimiter(',')
+      ->capture_default_str();
+  stereo_design->add_option("--distances", design->distances, "Distances in mm")
+      ->delimiter(',')
+      ->capture_default_str();
+  stereo_design
+      ->add_option("--disparity-error", design->disparity_error, "Correspondence error in px")
+      ->capture_default_str();
+  stereo_design
+      ->add_option("--fov", design->fov_deg,
+                   "Field of view in degrees, for the overlap distance (3.33)")
       ->capture_default_str();
   add_json_flag(*stereo_design, context);
   stereo_design->callback([&context, design] { run_stereo_design(context, *design); });

@@ -16,7 +16,8 @@ void add_json_flag(CLI::App& command, Context& context) {
   command.add_flag("--json", context.json, "Print a machine-readable JSON result on stdout");
 }
 
-void emit(const Context& context, const nlohmann::json& result, const std::function<void()>& print_text) {
+void emit(const Context& context, const nlohmann::json& result,
+          const std::function<void()>& print_text) {
   if (context.json) {
     std::cout << result.dump(2) << std::endl;
   } else {
@@ -29,12 +30,16 @@ ProgressCallback progress_bar(const Context& context) {
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   auto last_percent = std::make_shared<int>(-1);
   return [terminal, last_percent](std::size_t done, std::size_t total, std::string_view stage) {
-    const int percent = total == 0 ? 100 : static_cast<int>(100.0 * static_cast<double>(done) / static_cast<double>(total));
+    const int percent =
+        total == 0
+            ? 100
+            : static_cast<int>(100.0 * static_cast<double>(done) / static_cast<double>(total));
     if (terminal) {
       if (percent == *last_percent) return;
       const int filled = percent * 30 / 100;
-      std::fprintf(stderr, "\r%-20.*s [%.*s%*s] %3d%%", static_cast<int>(stage.size()), stage.data(), filled,
-                   "##############################", 30 - filled, "", percent);
+      std::fprintf(stderr, "\r%-20.*s [%.*s%*s] %3d%%", static_cast<int>(stage.size()),
+                   stage.data(), filled, "##############################", 30 - filled, "",
+                   percent);
       if (done >= total) std::fputc('\n', stderr);
     } else {
       if (percent / 25 == *last_percent / 25 && done < total) return;  // a line every 25 %
@@ -55,7 +60,8 @@ fs::path data_file(const std::string& relative) {
   for (const auto& root : roots) {
     if (fs::exists(root / relative, ec)) return root / relative;
   }
-  throw InputError(relative, "embedded default data not found (set ONLINESURG_DATA_DIR to the data/ folder)");
+  throw InputError(relative,
+                   "embedded default data not found (set ONLINESURG_DATA_DIR to the data/ folder)");
 }
 
 void check_output_is_not_input(const fs::path& output, std::initializer_list<fs::path> inputs) {

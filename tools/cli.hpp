@@ -22,7 +22,8 @@ struct Context {
 void add_json_flag(CLI::App& command, Context& context);
 
 /// Prints `result` as JSON (when --json) or calls `print_text` for the human form.
-void emit(const Context& context, const nlohmann::json& result, const std::function<void()>& print_text);
+void emit(const Context& context, const nlohmann::json& result,
+          const std::function<void()>& print_text);
 
 /// A progress callback drawing a bar on stderr (a terminal) or sparse percentage lines (a pipe),
 /// silent with --quiet.
@@ -33,7 +34,8 @@ void emit(const Context& context, const nlohmann::json& result, const std::funct
 [[nodiscard]] std::filesystem::path data_file(const std::string& relative);
 
 /// Refuses an output that is one of the inputs (inputs are never overwritten).
-void check_output_is_not_input(const std::filesystem::path& output, std::initializer_list<std::filesystem::path> inputs);
+void check_output_is_not_input(const std::filesystem::path& output,
+                               std::initializer_list<std::filesystem::path> inputs);
 
 // Command groups, one file each.
 void add_camera_commands(CLI::App& app, Context& context);

@@ -21,7 +21,9 @@ struct DemoArgs {
 cv::Mat draw_lens_grid(const camera::PinholeCamera& cam) {
   const int scale = 2;
   cv::Mat image(cam.height() * scale, cam.width() * scale, CV_8UC3, cv::Scalar(30, 30, 30));
-  const auto to_point = [&](const Eigen::Vector2d& p) { return cv::Point2d(p.x() * scale, p.y() * scale); };
+  const auto to_point = [&](const Eigen::Vector2d& p) {
+    return cv::Point2d(p.x() * scale, p.y() * scale);
+  };
   for (int i = -10; i <= 10; ++i) {
     for (int axis = 0; axis < 2; ++axis) {
       std::vector<cv::Point> line;
@@ -30,13 +32,15 @@ cv::Mat draw_lens_grid(const camera::PinholeCamera& cam) {
         const double b = k / 100.0;
         const Eigen::Vector2d xn = axis == 0 ? Eigen::Vector2d(a, b) : Eigen::Vector2d(b, a);
         const Eigen::Vector2d px = cam.normalized_to_pixel(xn);
-        if (cam.contains(px, -20.0) && xn.norm() < cam.distortion().monotonic_radius()) line.push_back(to_point(px));
+        if (cam.contains(px, -20.0) && xn.norm() < cam.distortion().monotonic_radius())
+          line.push_back(to_point(px));
       }
-      if (line.size() > 1) cv::polylines(image, line, false, cv::Scalar(80, 200, 255), 1, cv::LINE_AA);
+      if (line.size() > 1)
+        cv::polylines(image, line, false, cv::Scalar(80, 200, 255), 1, cv::LINE_AA);
     }
   }
-  cv::putText(image, "undistorted grid seen through the NanEye-like lens", cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX,
-              0.4, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  cv::putText(image, "undistorted grid seen through the NanEye-like lens", cv::Point(6, 16),
+              cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
   return image;
 }
 
@@ -55,12 +59,14 @@ void run_demo(const Context& context, const DemoArgs& args) {
   }
   std::vector<Eigen::Vector2d> normalized(distorted.size());
   Stopwatch watch;
-  const camera::UndistortSummary summary = camera::undistort_points(cam.distortion(), distorted, normalized);
+  const camera::UndistortSummary summary =
+      camera::undistort_points(cam.distortion(), distorted, normalized);
   const double seconds = watch.seconds();
   double max_round_trip_px = 0.0;
   for (std::size_t i = 0; i < distorted.size(); ++i) {
-    max_round_trip_px = std::max(max_round_trip_px, (cam.normalized_to_pixel(normalized[i]) - cam.ideal_pixel(distorted[i]))
-                                                        .norm());
+    max_round_trip_px =
+        std::max(max_round_trip_px,
+                 (cam.normalized_to_pixel(normalized[i]) - cam.ideal_pixel(distorted[i])).norm());
   }
   report_progress(progress, 1, 2, "demo: camera");
 
@@ -72,21 +78,26 @@ void run_demo(const Context& context, const DemoArgs& args) {
   io::write_image(grid_png, draw_lens_grid(cam));
   report_progress(progress, 2, 2, "demo: camera");
 
-  const nlohmann::json result = {
-      {"calibration", calibration.string()},
-      {"camera", {{"points", summary.points}, {"converged", summary.converged}, {"max_round_trip_px", max_round_trip_px},
-                  {"seconds", seconds}, {"baseline_mm", rig.baseline()}}},
-      {"table_3_1_f125", table.rounded},
-      {"outputs", {grid_png.string()}}};
+  const nlohmann::json result = {{"calibration", calibration.string()},
+                                 {"camera",
+                                  {{"points", summary.points},
+                                   {"converged", summary.converged},
+                                   {"max_round_trip_px", max_round_trip_px},
+                                   {"seconds", seconds},
+                                   {"baseline_mm", rig.baseline()}}},
+                                 {"table_3_1_f125", table.rounded},
+                                 {"outputs", {grid_png.string()}}};
   io::write_json(fs::path(args.output) / "demo.json", result);
   emit(context, result, [&] {
     std::printf("onlinesurg demo on %s\n", calibration.string().c_str());
-    std::printf("  lens inversion: %zu/%zu pixels converged, max round-trip error %.3g px, %.2f ms\n",
-                summary.converged, summary.points, max_round_trip_px, seconds * 1e3);
+    std::printf(
+        "  lens inversion: %zu/%zu pixels converged, max round-trip error %.3g px, %.2f ms\n",
+        summary.converged, summary.points, max_round_trip_px, seconds * 1e3);
     std::printf("  stereo rig: baseline %.5f mm (Table 3.2)\n", rig.baseline());
     std::printf("  Table 3.1 (f = 125 px), b = 1.2 mm:");
     for (const long d : table.rounded[0]) std::printf(" %ld", d);
-    std::printf(" px\n  wrote %s and %s\n", grid_png.string().c_str(), (fs::path(args.output) / "demo.json").string().c_str());
+    std::printf(" px\n  wrote %s and %s\n", grid_png.string().c_str(),
+                (fs::path(args.output) / "demo.json").string().c_str());
   });
 }
 

@@ -10,39 +10,45 @@
 namespace onlinesurg::camera {
 namespace {
 
-Distortion read_distortion(const cv::FileStorage& fs, const std::string& key, const std::string& source) {
+Distortion read_distortion(const cv::FileStorage& fs, const std::string& key,
+                           const std::string& source) {
   const cv::Mat d = io::read_matrix(fs, key, 0, 0, source);
   const int n = static_cast<int>(d.total());
   if (d.rows != 1 && d.cols != 1) throw InputError(source, "key '" + key + "' must be a vector");
   if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14) {
-    throw InputError(source, "key '" + key + "' has " + std::to_string(n) + " coefficients, expected 4, 5, 8, 12 or 14");
+    throw InputError(source, "key '" + key + "' has " + std::to_string(n) +
+                                 " coefficients, expected 4, 5, 8, 12 or 14");
   }
   const auto c = [&](int i) { return i < n ? d.at<double>(i) : 0.0; };
   for (int i = 5; i < n; ++i) {
     if (c(i) != 0.0) {
-      throw InputError(source, "key '" + key + "': rational/thin-prism/tilt terms (index " + std::to_string(i) +
+      throw InputError(source, "key '" + key + "': rational/thin-prism/tilt terms (index " +
+                                   std::to_string(i) +
                                    ") are not supported by the Bouguet model; they must be 0");
     }
   }
   return Distortion{c(0), c(1), c(2), c(3), c(4)};
 }
 
-PinholeCamera read_camera_keys(const cv::FileStorage& fs, const std::string& matrix_key, const std::string& dist_key,
-                               const std::string& source) {
+PinholeCamera read_camera_keys(const cv::FileStorage& fs, const std::string& matrix_key,
+                               const std::string& dist_key, const std::string& source) {
   const cv::Mat K = io::read_matrix(fs, matrix_key, 3, 3, source);
   const Distortion distortion = read_distortion(fs, dist_key, source);
   const int width = io::read_int(fs, "image_width", source);
   const int height = io::read_int(fs, "image_height", source);
-  if (width <= 0 || height <= 0) throw InputError(source, "image_width and image_height must be positive");
-  if (K.at<double>(1, 0) != 0.0 || K.at<double>(2, 0) != 0.0 || K.at<double>(2, 1) != 0.0 || K.at<double>(2, 2) != 1.0) {
-    throw InputError(source, "key '" + matrix_key + "' is not a calibration matrix (last row must be 0 0 1)");
+  if (width <= 0 || height <= 0)
+    throw InputError(source, "image_width and image_height must be positive");
+  if (K.at<double>(1, 0) != 0.0 || K.at<double>(2, 0) != 0.0 || K.at<double>(2, 1) != 0.0 ||
+      K.at<double>(2, 2) != 1.0) {
+    throw InputError(
+        source, "key '" + matrix_key + "' is not a calibration matrix (last row must be 0 0 1)");
   }
   if (!(K.at<double>(0, 0) > 0.0) || !(K.at<double>(1, 1) > 0.0)) {
     throw InputError(source, "key '" + matrix_key + "': focal lengths must be positive");
   }
   PinholeCamera camera(width, height,
-                       Intrinsics{K.at<double>(0, 0), K.at<double>(1, 1), K.at<double>(0, 2), K.at<double>(1, 2),
-                                  K.at<double>(0, 1)},
+                       Intrinsics{K.at<double>(0, 0), K.at<double>(1, 1), K.at<double>(0, 2),
+                                  K.at<double>(1, 2), K.at<double>(0, 1)},
                        distortion);
   std::string why;
   if (!camera.distortion_invertible_over_image(&why)) throw InputError(source, why);
@@ -55,8 +61,8 @@ cv::Mat to_cv(const Eigen::MatrixXd& m) {
   return out;
 }
 
-void write_camera_keys(cv::FileStorage& fs, const PinholeCamera& camera, const std::string& matrix_key,
-                       const std::string& dist_key) {
+void write_camera_keys(cv::FileStorage& fs, const PinholeCamera& camera,
+                       const std::string& matrix_key, const std::string& dist_key) {
   fs << matrix_key << to_cv(camera.K());
   const auto c = camera.distortion().coefficients();
   fs << dist_key << cv::Mat(1, 5, CV_64F, const_cast<double*>(c.data())).clone();
@@ -81,11 +87,13 @@ StereoRig read_stereo_rig(const std::filesystem::path& path) {
   if (R.rows == 3 && R.cols == 3) {
     cv::cv2eigen(R, rotation);
   } else if (R.total() == 3) {
-    rotation = rotation_from_rodrigues(Eigen::Vector3d(R.at<double>(0), R.at<double>(1), R.at<double>(2)));
+    rotation =
+        rotation_from_rodrigues(Eigen::Vector3d(R.at<double>(0), R.at<double>(1), R.at<double>(2)));
   } else {
     throw InputError(source, "key 'R' must be a 3x3 rotation matrix or a Rodrigues 3-vector");
   }
-  if (!((rotation.transpose() * rotation - Eigen::Matrix3d::Identity()).norm() < 1e-6) || !(rotation.determinant() > 0.0)) {
+  if (!((rotation.transpose() * rotation - Eigen::Matrix3d::Identity()).norm() < 1e-6) ||
+      !(rotation.determinant() > 0.0)) {
     throw InputError(source, "key 'R' is not a rotation (RᵀR ≠ I or det ≤ 0)");
   }
   const Eigen::Vector3d t(T.at<double>(0), T.at<double>(1), T.at<double>(2));

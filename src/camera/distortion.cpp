@@ -1,19 +1,22 @@
 #include "onlinesurg/camera/distortion.hpp"
 
-#include <algorithm>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "onlinesurg/core/error.hpp"
 
 namespace onlinesurg::camera {
 
 bool Distortion::all_finite() const {
-  return std::isfinite(k1) && std::isfinite(k2) && std::isfinite(p1) && std::isfinite(p2) && std::isfinite(k3);
+  return std::isfinite(k1) && std::isfinite(k2) && std::isfinite(p1) && std::isfinite(p2) &&
+         std::isfinite(k3);
 }
 
 double Distortion::monotonic_radius(double r_limit) const {
-  // g(r) = r (1 + k1 r² + k2 r⁴ + k3 r⁶) is increasing while g'(r) = 1 + 3k1 r² + 5k2 r⁴ + 7k3 r⁶ > 0.
+  // g(r) = r (1 + k1 r² + k2 r⁴ + k3 r⁶) is increasing while g'(r) = 1 + 3k1 r² + 5k2 r⁴ + 7k3 r⁶ >
+  // 0.
   const auto slope = [&](double r) {
     const double r2 = r * r;
     return 1.0 + r2 * (3.0 * k1 + r2 * (5.0 * k2 + r2 * 7.0 * k3));
@@ -51,14 +54,16 @@ Eigen::Matrix2d distort_jacobian(const Distortion& d, const Eigen::Vector2d& xn)
 }
 
 bool UndistortOptions::is_valid(std::string* why) const {
-  if (max_iterations < 1 || max_iterations > 10000) return invalid(why, "max_iterations must be in [1, 10000]");
+  if (max_iterations < 1 || max_iterations > 10000)
+    return invalid(why, "max_iterations must be in [1, 10000]");
   if (!(tolerance > 0.0) || !std::isfinite(tolerance)) return invalid(why, "tolerance must be > 0");
   return true;
 }
 
 namespace {
 
-UndistortResult undistort_fixed_point(const Distortion& d, const Eigen::Vector2d& xd, const UndistortOptions& o) {
+UndistortResult undistort_fixed_point(const Distortion& d, const Eigen::Vector2d& xd,
+                                      const UndistortOptions& o) {
   // (A.4): x ← (x_d − dx(x)) / (1 + k1 r² + k2 r⁴ + k3 r⁶), starting at x_d.
   UndistortResult result;
   Eigen::Vector2d x = xd;
@@ -86,7 +91,8 @@ UndistortResult undistort_fixed_point(const Distortion& d, const Eigen::Vector2d
   return result;
 }
 
-UndistortResult undistort_newton(const Distortion& d, const Eigen::Vector2d& xd, const UndistortOptions& o) {
+UndistortResult undistort_newton(const Distortion& d, const Eigen::Vector2d& xd,
+                                 const UndistortOptions& o) {
   // Damped Newton: halve the step while it does not reduce the residual, so iterates stay in the
   // basin even where the radial polynomial is almost flat (wide-angle lenses).
   UndistortResult result;
@@ -112,7 +118,7 @@ UndistortResult undistort_newton(const Distortion& d, const Eigen::Vector2d& xd,
       result.status = UndistortStatus::kFailed;
       return result;
     }
-    const Eigen::Vector2d step(( J(1, 1) * f.x() - J(0, 1) * f.y()) / det,
+    const Eigen::Vector2d step((J(1, 1) * f.x() - J(0, 1) * f.y()) / det,
                                (-J(1, 0) * f.x() + J(0, 0) * f.y()) / det);
     double scale = 1.0;
     Eigen::Vector2d candidate;
@@ -125,7 +131,8 @@ UndistortResult undistort_newton(const Distortion& d, const Eigen::Vector2d& xd,
       if (candidate_residual < residual) break;
     }
     if (!(candidate_residual < residual)) {  // no descent possible: stuck at a fold of the lens map
-      result.status = residual <= 1e3 * o.tolerance ? UndistortStatus::kMaxIterations : UndistortStatus::kFailed;
+      result.status = residual <= 1e3 * o.tolerance ? UndistortStatus::kMaxIterations
+                                                    : UndistortStatus::kFailed;
       return result;
     }
     x = candidate;
@@ -137,72 +144,80 @@ UndistortResult undistort_newton(const Distortion& d, const Eigen::Vector2d& xd,
 }
 
 // Vectorisable Newton pass over a block of points in structure-of-arrays form: plain undamped
-// steps for a fixed count, then the residual of each point. Compiled for AVX2 and a generic target,
-// the loader picks by CPU at run time (GCC function multiversioning).
+// steps until every residual of the block is below the tolerance (or the step budget is spent);
+// `residual2` holds the squared residual at the returned iterate. Compiled for AVX2 and a generic
+// target, the loader picks by CPU at run time (GCC function multiversioning).
 constexpr int kBlock = 64;
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
+    !defined(__SANITIZE_ADDRESS__)
 #define ONLINESURG_TARGET_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define ONLINESURG_TARGET_CLONES
 #endif
 
 ONLINESURG_TARGET_CLONES
-void newton_block(const Distortion& d, int count, int iterations, const double* __restrict xd,
-                  const double* __restrict yd, double* __restrict x, double* __restrict y,
-                  double* __restrict residual2) {
+int newton_block(const Distortion& d, int count, int max_steps, double tolerance2,
+                 const double* __restrict xd, const double* __restrict yd, double* __restrict x,
+                 double* __restrict y, double* __restrict residual2) {
   const double k1 = d.k1, k2 = d.k2, k3 = d.k3, p1 = d.p1, p2 = d.p2;
   for (int i = 0; i < count; ++i) {
     x[i] = xd[i];
     y[i] = yd[i];
   }
-  for (int it = 0; it < iterations; ++it) {
+  alignas(64) double fx[kBlock];
+  alignas(64) double fy[kBlock];
+  for (int step = 0;; ++step) {
+    int pending = 0;  // an integer count vectorises where a floating-point max would not
+    for (int i = 0; i < count; ++i) {
+      const double px = x[i];
+      const double py = y[i];
+      const double r2 = px * px + py * py;
+      const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+      const double xy = px * py;
+      fx[i] = radial * px + 2.0 * p1 * xy + p2 * (r2 + 2.0 * px * px) - xd[i];
+      fy[i] = radial * py + p1 * (r2 + 2.0 * py * py) + 2.0 * p2 * xy - yd[i];
+      residual2[i] = fx[i] * fx[i] + fy[i] * fy[i];
+      pending += residual2[i] > tolerance2 ? 1 : 0;  // NaN counts as settled: the caller re-checks
+    }
+    if (pending == 0 || step == max_steps) return step;
     for (int i = 0; i < count; ++i) {
       const double px = x[i];
       const double py = y[i];
       const double r2 = px * px + py * py;
       const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
       const double dradial = k1 + r2 * (2.0 * k2 + r2 * 3.0 * k3);
-      const double xy = px * py;
-      const double fx = radial * px + 2.0 * p1 * xy + p2 * (r2 + 2.0 * px * px) - xd[i];
-      const double fy = radial * py + p1 * (r2 + 2.0 * py * py) + 2.0 * p2 * xy - yd[i];
       const double j00 = radial + 2.0 * px * px * dradial + 2.0 * p1 * py + 6.0 * p2 * px;
-      const double j01 = 2.0 * xy * dradial + 2.0 * p1 * px + 2.0 * p2 * py;
+      const double j01 = 2.0 * px * py * dradial + 2.0 * p1 * px + 2.0 * p2 * py;
       const double j11 = radial + 2.0 * py * py * dradial + 6.0 * p1 * py + 2.0 * p2 * px;
       const double inv_det = 1.0 / (j00 * j11 - j01 * j01);
-      x[i] = px - (j11 * fx - j01 * fy) * inv_det;
-      y[i] = py - (j00 * fy - j01 * fx) * inv_det;
+      x[i] = px - (j11 * fx[i] - j01 * fy[i]) * inv_det;
+      y[i] = py - (j00 * fy[i] - j01 * fx[i]) * inv_det;
     }
-  }
-  for (int i = 0; i < count; ++i) {
-    const double px = x[i];
-    const double py = y[i];
-    const double r2 = px * px + py * py;
-    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
-    const double xy = px * py;
-    const double fx = radial * px + 2.0 * p1 * xy + p2 * (r2 + 2.0 * px * px) - xd[i];
-    const double fy = radial * py + p1 * (r2 + 2.0 * py * py) + 2.0 * p2 * xy - yd[i];
-    residual2[i] = fx * fx + fy * fy;
   }
 }
 
 }  // namespace
 
-UndistortResult undistort(const Distortion& d, const Eigen::Vector2d& xd, const UndistortOptions& options) {
+UndistortResult undistort(const Distortion& d, const Eigen::Vector2d& xd,
+                          const UndistortOptions& options) {
   check_options(options, "UndistortOptions");
-  if (!xd.allFinite() || !d.all_finite()) return UndistortResult{xd, UndistortStatus::kFailed, 0, NAN};
+  if (!xd.allFinite() || !d.all_finite())
+    return UndistortResult{xd, UndistortStatus::kFailed, 0, NAN};
   return options.method == UndistortMethod::kFixedPoint ? undistort_fixed_point(d, xd, options)
-                                                         : undistort_newton(d, xd, options);
+                                                        : undistort_newton(d, xd, options);
 }
 
 UndistortSummary undistort_points(const Distortion& d, std::span<const Eigen::Vector2d> xd,
                                   std::span<Eigen::Vector2d> xn, const UndistortOptions& options) {
   check_options(options, "UndistortOptions");
-  check_argument(xd.size() == xn.size(), "undistort_points: ", xd.size(), " inputs but ", xn.size(), " outputs");
+  check_argument(xd.size() == xn.size(), "undistort_points: ", xd.size(), " inputs but ", xn.size(),
+                 " outputs");
   UndistortSummary summary;
   summary.points = xd.size();
   const auto account = [&](const UndistortResult& r, Eigen::Vector2d& out) {
-    out = r.point;
+    out = r.converged() ? r.point
+                        : Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
     if (r.converged()) {
       ++summary.converged;
       summary.max_residual = std::max(summary.max_residual, r.residual);
@@ -217,7 +232,7 @@ UndistortSummary undistort_points(const Distortion& d, std::span<const Eigen::Ve
   }
   // Newton converges quadratically: a few undamped steps settle almost every point of a calibrated
   // lens; the rest (and anything non-finite) goes through the damped scalar solver.
-  const int fast_iterations = std::min(options.max_iterations, 6);
+  const int max_fast_steps = std::min(options.max_iterations, 8);
   const double tolerance2 = options.tolerance * options.tolerance;
   alignas(64) double bx[kBlock], by[kBlock], x[kBlock], y[kBlock], res2[kBlock];
   for (std::size_t start = 0; start < xd.size(); start += kBlock) {
@@ -226,11 +241,13 @@ UndistortSummary undistort_points(const Distortion& d, std::span<const Eigen::Ve
       bx[i] = xd[start + i].x();
       by[i] = xd[start + i].y();
     }
-    newton_block(d, count, fast_iterations, bx, by, x, y, res2);
+    const int steps = newton_block(d, count, max_fast_steps, tolerance2, bx, by, x, y, res2);
     for (int i = 0; i < count; ++i) {
       Eigen::Vector2d& out = xn[start + i];
       if (res2[i] <= tolerance2) {  // false for NaN as well
-        account(UndistortResult{{x[i], y[i]}, UndistortStatus::kConverged, fast_iterations, std::sqrt(res2[i])}, out);
+        account(
+            UndistortResult{{x[i], y[i]}, UndistortStatus::kConverged, steps, std::sqrt(res2[i])},
+            out);
       } else {
         account(undistort(d, xd[start + i], options), out);
       }

@@ -47,7 +47,8 @@ std::optional<Triangulation> triangulate(const StereoRig& rig, const Eigen::Vect
 }
 
 double depth_from_disparity(double focal_px, double baseline, double disparity_px) {
-  check_argument(disparity_px > 0.0, "depth_from_disparity: disparity must be > 0, got ", disparity_px);
+  check_argument(disparity_px > 0.0, "depth_from_disparity: disparity must be > 0, got ",
+                 disparity_px);
   return focal_px * baseline / disparity_px;
 }
 
@@ -57,22 +58,26 @@ double disparity_from_depth(double focal_px, double baseline, double depth) {
 }
 
 double depth_error(double depth, double focal_px, double baseline, double disparity_error_px) {
-  check_argument(depth > 0.0 && focal_px > 0.0 && baseline > 0.0, "depth_error: depth, focal length and baseline must be > 0");
+  check_argument(depth > 0.0 && focal_px > 0.0 && baseline > 0.0,
+                 "depth_error: depth, focal length and baseline must be > 0");
   return depth * depth * disparity_error_px / (focal_px * baseline + depth * disparity_error_px);
 }
 
-double depth_error_linear(double depth, double focal_px, double baseline, double disparity_error_px) {
-  check_argument(focal_px > 0.0 && baseline > 0.0, "depth_error_linear: focal length and baseline must be > 0");
+double depth_error_linear(double depth, double focal_px, double baseline,
+                          double disparity_error_px) {
+  check_argument(focal_px > 0.0 && baseline > 0.0,
+                 "depth_error_linear: focal length and baseline must be > 0");
   return depth * depth * disparity_error_px / (focal_px * baseline);
 }
 
 double overlap_distance(double baseline, double field_of_view_rad) {
-  check_argument(field_of_view_rad > 0.0 && field_of_view_rad < M_PI, "overlap_distance: field of view must be in (0, pi) rad, got ",
-                 field_of_view_rad);
+  check_argument(field_of_view_rad > 0.0 && field_of_view_rad < M_PI,
+                 "overlap_distance: field of view must be in (0, pi) rad, got ", field_of_view_rad);
   return baseline / (2.0 * std::tan(0.5 * field_of_view_rad));
 }
 
-DisparityTable disparity_table(double focal_px, std::span<const double> baselines, std::span<const double> distances) {
+DisparityTable disparity_table(double focal_px, std::span<const double> baselines,
+                               std::span<const double> distances) {
   check_argument(focal_px > 0.0, "disparity_table: focal length must be > 0, got ", focal_px);
   DisparityTable table;
   table.baselines.assign(baselines.begin(), baselines.end());

@@ -44,7 +44,8 @@ CsvTable parse_csv(std::string_view text, const std::string& source, const CsvOp
   CsvTable table;
   std::size_t line_number = 0;
   std::size_t pos = 0;
-  std::size_t columns = options.expected_columns > 0 ? static_cast<std::size_t>(options.expected_columns) : 0;
+  std::size_t columns =
+      options.expected_columns > 0 ? static_cast<std::size_t>(options.expected_columns) : 0;
   bool first_content_line = true;
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
@@ -69,23 +70,25 @@ CsvTable parse_csv(std::string_view text, const std::string& source, const CsvOp
     // A header is a first line without any number in it.
     if (!any_number && first_content_line && options.allow_header) {
       for (const auto f : fields) table.header.emplace_back(f);
-      if (columns == 0) columns = fields.size();
+      if (columns == 0)
+        columns = fields.size();
       else if (fields.size() != columns) {
-        throw InputError(source, detail::concat("line ", line_number, ": header has ", fields.size(),
-                                                " columns, expected ", columns));
+        throw InputError(source, detail::concat("line ", line_number, ": header has ",
+                                                fields.size(), " columns, expected ", columns));
       }
       first_content_line = false;
       continue;
     }
     first_content_line = false;
     if (!numeric) {
-      throw InputError(source, detail::concat("line ", line_number, ", column ", bad_column + 1, ": '",
-                                              std::string(fields[bad_column]), "' is not a number"));
+      throw InputError(source,
+                       detail::concat("line ", line_number, ", column ", bad_column + 1, ": '",
+                                      std::string(fields[bad_column]), "' is not a number"));
     }
     if (columns == 0) columns = row.size();
     if (row.size() != columns) {
-      throw InputError(source, detail::concat("line ", line_number, ": ", row.size(), " columns, expected ",
-                                              columns));
+      throw InputError(source, detail::concat("line ", line_number, ": ", row.size(),
+                                              " columns, expected ", columns));
     }
     if (!options.allow_non_finite) {
       for (std::size_t i = 0; i < row.size(); ++i) {

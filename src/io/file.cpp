@@ -16,7 +16,8 @@ namespace fs = std::filesystem;
 std::string read_file(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path.string(), "no such file");
-  if (fs::is_directory(path, ec)) throw InputError(path.string(), "is a directory, expected a file");
+  if (fs::is_directory(path, ec))
+    throw InputError(path.string(), "is a directory, expected a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), std::string("cannot open: ") + std::strerror(errno));
   std::ostringstream content;
@@ -31,7 +32,8 @@ void write_file_atomic(const fs::path& path, const std::function<void(std::ostre
   const fs::path folder = target.parent_path();
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) {
-    throw IoError("cannot write '" + path.string() + "': folder '" + folder.string() + "' does not exist");
+    throw IoError("cannot write '" + path.string() + "': folder '" + folder.string() +
+                  "' does not exist");
   }
   if (fs::is_directory(target, ec)) {
     throw IoError("cannot write '" + path.string() + "': it is a directory");
@@ -55,14 +57,16 @@ void write_file_atomic(const fs::path& path, const std::function<void(std::ostre
 }
 
 void write_file_atomic(const fs::path& path, std::string_view bytes) {
-  write_file_atomic(path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
+  write_file_atomic(path, [&](std::ostream& out) {
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  });
 }
 
 void check_not_same_file(const fs::path& input, const fs::path& output) {
   std::error_code ec;
-  const bool same = fs::exists(input, ec) && fs::exists(output, ec) ? fs::equivalent(input, output, ec)
-                                                                    : fs::weakly_canonical(input, ec) ==
-                                                                          fs::weakly_canonical(output, ec);
+  const bool same = fs::exists(input, ec) && fs::exists(output, ec)
+                        ? fs::equivalent(input, output, ec)
+                        : fs::weakly_canonical(input, ec) == fs::weakly_canonical(output, ec);
   if (same) {
     throw InvalidArgument("output '" + output.string() + "' is the input '" + input.string() +
                           "': inputs are never overwritten");

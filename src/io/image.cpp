@@ -30,7 +30,8 @@ cv::Mat read_image(const fs::path& path, ImageMode mode) {
   } catch (const cv::Exception& e) {
     throw InputError(path.string(), std::string("cannot decode image: ") + e.what());
   }
-  if (image.empty()) throw InputError(path.string(), "not a readable image (corrupt or unsupported format)");
+  if (image.empty())
+    throw InputError(path.string(), "not a readable image (corrupt or unsupported format)");
   return image;
 }
 
@@ -48,7 +49,8 @@ void write_image(const fs::path& path, const cv::Mat& image) {
     throw InvalidArgument("cannot encode '" + path.string() + "': " + e.what());
   }
   if (!ok) throw InvalidArgument("cannot encode '" + path.string() + "' in this format");
-  write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  write_file_atomic(path,
+                    std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 cv::Mat read_pfm(const fs::path& path) {
@@ -62,7 +64,8 @@ cv::Mat read_pfm(const fs::path& path) {
   if (!header || (magic != "Pf" && magic != "PF")) {
     throw InputError(path.string(), "not a PFM file (expected 'Pf' or 'PF' header)");
   }
-  if (width <= 0 || height <= 0 || width > 1 << 16 || height > 1 << 16 || scale == 0.0 || !std::isfinite(scale)) {
+  if (width <= 0 || height <= 0 || width > 1 << 16 || height > 1 << 16 || scale == 0.0 ||
+      !std::isfinite(scale)) {
     throw InputError(path.string(), "PFM header has invalid size or scale");
   }
   header.get();  // the single whitespace byte after the scale
@@ -92,7 +95,8 @@ cv::Mat read_pfm(const fs::path& path) {
 std::string encode_pfm(const cv::Mat& image) {
   check_argument(image.depth() == CV_32F && (image.channels() == 1 || image.channels() == 3),
                  "encode_pfm: expected CV_32FC1 or CV_32FC3, got type ", image.type());
-  static_assert(std::endian::native == std::endian::little, "PFM writer assumes a little-endian host");
+  static_assert(std::endian::native == std::endian::little,
+                "PFM writer assumes a little-endian host");
   cv::Mat rgb;  // a new buffer: converting into a shallow copy would modify the caller's image
   if (image.channels() == 3) {
     cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
@@ -101,12 +105,15 @@ std::string encode_pfm(const cv::Mat& image) {
   }
   std::string out = (image.channels() == 3 ? "PF\n" : "Pf\n") + std::to_string(image.cols) + " " +
                     std::to_string(image.rows) + "\n-1\n";
-  const std::size_t row_bytes = static_cast<std::size_t>(image.cols) * image.channels() * sizeof(float);
+  const std::size_t row_bytes =
+      static_cast<std::size_t>(image.cols) * image.channels() * sizeof(float);
   for (int r = image.rows - 1; r >= 0; --r) out.append(rgb.ptr<char>(r), row_bytes);
   return out;
 }
 
-void write_pfm(const fs::path& path, const cv::Mat& image) { write_file_atomic(path, encode_pfm(image)); }
+void write_pfm(const fs::path& path, const cv::Mat& image) {
+  write_file_atomic(path, encode_pfm(image));
+}
 
 namespace {
 void finite_range(const cv::Mat& values, double* lo, double* hi) {
@@ -153,7 +160,8 @@ cv::Mat colorize(const cv::Mat& values, double lo, double hi) {
   return colour;
 }
 
-cv::Mat colorize_with_legend(const cv::Mat& values, const std::string& label, double lo, double hi) {
+cv::Mat colorize_with_legend(const cv::Mat& values, const std::string& label, double lo,
+                             double hi) {
   cv::Mat floats;
   values.convertTo(floats, CV_32F);
   if (!(lo < hi)) finite_range(floats, &lo, &hi);
@@ -164,13 +172,14 @@ cv::Mat colorize_with_legend(const cv::Mat& values, const std::string& label, do
   cv::Mat canvas(height + 24, map.cols + bar_width + margin, CV_8UC3, cv::Scalar(255, 255, 255));
   map.copyTo(canvas(cv::Rect(0, 0, map.cols, map.rows)));
   cv::Mat ramp(height, 1, CV_32F);
-  for (int r = 0; r < height; ++r) ramp.at<float>(r) = static_cast<float>(hi - (hi - lo) * r / (height - 1));
+  for (int r = 0; r < height; ++r)
+    ramp.at<float>(r) = static_cast<float>(hi - (hi - lo) * r / (height - 1));
   cv::Mat bar;
   cv::resize(colorize(ramp, lo, hi), bar, cv::Size(bar_width, height), 0, 0, cv::INTER_NEAREST);
   bar.copyTo(canvas(cv::Rect(map.cols + 6, 0, bar_width, height)));
   const auto put = [&](const std::string& text, int y) {
-    cv::putText(canvas, text, cv::Point(map.cols + bar_width + 10, y), cv::FONT_HERSHEY_SIMPLEX, 0.35,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(canvas, text, cv::Point(map.cols + bar_width + 10, y), cv::FONT_HERSHEY_SIMPLEX,
+                0.35, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   };
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.4g", hi);
@@ -179,8 +188,8 @@ cv::Mat colorize_with_legend(const cv::Mat& values, const std::string& label, do
   put(buffer, height / 2 + 4);
   std::snprintf(buffer, sizeof buffer, "%.4g", lo);
   put(buffer, height - 2);
-  cv::putText(canvas, label, cv::Point(2, height + 17), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
+  cv::putText(canvas, label, cv::Point(2, height + 17), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   return canvas;
 }
 

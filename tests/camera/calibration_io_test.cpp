@@ -22,9 +22,11 @@ std::string error_reading(const fs::path& path) {
 }
 
 // Writes a file the way OpenCV's calibration sample does (cv::FileStorage directly).
-void write_opencv_style(const fs::path& path, const cv::Mat& K, const cv::Mat& D, int w = 640, int h = 480) {
+void write_opencv_style(const fs::path& path, const cv::Mat& K, const cv::Mat& D, int w = 640,
+                        int h = 480) {
   cv::FileStorage fs(path.string(), cv::FileStorage::WRITE);
-  fs << "image_width" << w << "image_height" << h << "camera_matrix" << K << "distortion_coefficients" << D;
+  fs << "image_width" << w << "image_height" << h << "camera_matrix" << K
+     << "distortion_coefficients" << D;
 }
 
 TEST(CalibrationIo, ReadsTheEmbeddedNanEyeRig) {
@@ -41,7 +43,8 @@ TEST(CalibrationIo, ReadsTheEmbeddedNanEyeRig) {
 TEST(CalibrationIo, ReadsFilesWrittenByOpenCV) {
   const fs::path dir = onlinesurg::testing::make_temp_dir();
   const cv::Mat K = (cv::Mat_<double>(3, 3) << 500, 0, 320, 0, 505, 240, 0, 0, 1);
-  write_opencv_style(dir / "cam.yml", K, (cv::Mat_<double>(5, 1) << -0.1, 0.01, 0.001, -0.002, 0.0));
+  write_opencv_style(dir / "cam.yml", K,
+                     (cv::Mat_<double>(5, 1) << -0.1, 0.01, 0.001, -0.002, 0.0));
   const PinholeCamera cam = read_camera(dir / "cam.yml");
   EXPECT_DOUBLE_EQ(cam.intrinsics().fy, 505);
   EXPECT_DOUBLE_EQ(cam.distortion().p2, -0.002);
@@ -58,7 +61,8 @@ TEST(CalibrationIo, WriteReadRoundTrip) {
   EXPECT_LT((back.T_right_left.matrix() - rig.T_right_left.matrix()).norm(), 1e-15);
   EXPECT_EQ(back.right.K(), rig.right.K());
   write_camera(dir / "left.yaml", rig.left);
-  EXPECT_EQ(read_camera(dir / "left.yaml").distortion().coefficients(), rig.left.distortion().coefficients());
+  EXPECT_EQ(read_camera(dir / "left.yaml").distortion().coefficients(),
+            rig.left.distortion().coefficients());
 }
 
 TEST(CalibrationIo, BadFilesGiveErrorsNamingTheKey) {
@@ -69,14 +73,17 @@ TEST(CalibrationIo, BadFilesGiveErrorsNamingTheKey) {
     cv::FileStorage fs((dir / "nokey.yml").string(), cv::FileStorage::WRITE);
     fs << "image_width" << 640 << "image_height" << 480 << "camera_matrix" << K;
   }
-  EXPECT_NE(error_reading(dir / "nokey.yml").find("missing key 'distortion_coefficients'"), std::string::npos);
+  EXPECT_NE(error_reading(dir / "nokey.yml").find("missing key 'distortion_coefficients'"),
+            std::string::npos);
   write_opencv_style(dir / "size.yml", cv::Mat::eye(3, 4, CV_64F), D);
-  EXPECT_NE(error_reading(dir / "size.yml").find("'camera_matrix' is 3x4, expected 3x3"), std::string::npos);
+  EXPECT_NE(error_reading(dir / "size.yml").find("'camera_matrix' is 3x4, expected 3x3"),
+            std::string::npos);
   cv::Mat K_nan = K.clone();
   K_nan.at<double>(0, 0) = std::nan("");
   write_opencv_style(dir / "nan.yml", K_nan, D);
   EXPECT_NE(error_reading(dir / "nan.yml").find("non-finite"), std::string::npos);
-  write_opencv_style(dir / "rational.yml", K, (cv::Mat_<double>(1, 8) << -0.1, 0.01, 0, 0, 0, 0.2, 0, 0));
+  write_opencv_style(dir / "rational.yml", K,
+                     (cv::Mat_<double>(1, 8) << -0.1, 0.01, 0, 0, 0, 0.2, 0, 0));
   EXPECT_NE(error_reading(dir / "rational.yml").find("not supported"), std::string::npos);
   write_opencv_style(dir / "coeffs.yml", K, (cv::Mat_<double>(1, 3) << -0.1, 0.01, 0));
   EXPECT_NE(error_reading(dir / "coeffs.yml").find("3 coefficients"), std::string::npos);
@@ -88,7 +95,8 @@ TEST(CalibrationIo, BadFilesGiveErrorsNamingTheKey) {
 TEST(CalibrationIo, RejectsNonInvertibleLenses) {
   // A non-monotonic radial polynomial inside the image: the inversion would be ambiguous.
   const fs::path dir = onlinesurg::testing::make_temp_dir();
-  write_opencv_style(dir / "fold.yml", (cv::Mat_<double>(3, 3) << 150, 0, 124.5, 0, 150, 124.5, 0, 0, 1),
+  write_opencv_style(dir / "fold.yml",
+                     (cv::Mat_<double>(3, 3) << 150, 0, 124.5, 0, 150, 124.5, 0, 0, 1),
                      (cv::Mat_<double>(1, 5) << -0.5, 0, 0, 0, 0), 250, 250);
   EXPECT_NE(error_reading(dir / "fold.yml").find("not invertible"), std::string::npos);
 }
@@ -98,7 +106,8 @@ TEST(CalibrationIo, StereoRotationMustBeARotation) {
   const cv::Mat K = (cv::Mat_<double>(3, 3) << 500, 0, 320, 0, 505, 240, 0, 0, 1);
   const cv::Mat D = cv::Mat::zeros(1, 5, CV_64F);
   cv::FileStorage fs((dir / "rig.yml").string(), cv::FileStorage::WRITE);
-  fs << "image_width" << 640 << "image_height" << 480 << "M1" << K << "D1" << D << "M2" << K << "D2" << D;
+  fs << "image_width" << 640 << "image_height" << 480 << "M1" << K << "D1" << D << "M2" << K << "D2"
+     << D;
   fs << "R" << cv::Mat::eye(3, 3, CV_64F) * 2.0 << "T" << (cv::Mat_<double>(3, 1) << -1.2, 0, 0);
   fs.release();
   EXPECT_THROW((void)read_stereo_rig(dir / "rig.yml"), InputError);

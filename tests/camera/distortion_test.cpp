@@ -69,8 +69,8 @@ TEST(Undistort, FixedPointOfTheTextStallsWhereNewtonConverges) {
   EXPECT_TRUE(fast.converged());
   EXPECT_LE(fast.iterations, 12);
   // With the iterations to spare, the fixed point agrees where it does converge.
-  const UndistortResult patient = undistort(cam.distortion(), corner,
-                                            {.method = UndistortMethod::kFixedPoint, .max_iterations = 5000});
+  const UndistortResult patient = undistort(
+      cam.distortion(), corner, {.method = UndistortMethod::kFixedPoint, .max_iterations = 5000});
   EXPECT_TRUE(patient.converged());
   EXPECT_LT((patient.point - fast.point).norm(), 1e-12);
 }
@@ -86,6 +86,8 @@ TEST(Undistort, PointsBeyondTheFoldAreReportedNotGuessed) {
   const UndistortSummary s = undistort_points(d, in, out);
   EXPECT_EQ(s.failed, 1u);
   EXPECT_EQ(s.converged, 1u);
+  EXPECT_TRUE(std::isnan(out[0].x()) && std::isnan(out[0].y()));
+  EXPECT_TRUE(out[1].allFinite());
 }
 
 TEST(Undistort, NonFiniteInputFails) {
@@ -110,7 +112,8 @@ TEST(Distort, JacobianMatchesFiniteDifferences) {
       for (int k = 0; k < 2; ++k) {
         const Eigen::Vector2d e = Eigen::Vector2d::Unit(k) * h;
         const Eigen::Vector2d numeric = (distort(cam.distortion(), Eigen::Vector2d(x + e)) -
-                                         distort(cam.distortion(), Eigen::Vector2d(x - e))) / (2 * h);
+                                         distort(cam.distortion(), Eigen::Vector2d(x - e))) /
+                                        (2 * h);
         EXPECT_LT((J.col(k) - numeric).norm(), 1e-8) << name;
       }
     }
@@ -140,8 +143,8 @@ TEST(Distort, AgreesWithOpenCVProjectPoints) {
     }
     const auto coeffs = cam.distortion().coefficients();
     std::vector<cv::Point2d> projected;
-    cv::projectPoints(object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, std::vector<double>(coeffs.begin(), coeffs.end()),
-                      projected);
+    cv::projectPoints(object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K,
+                      std::vector<double>(coeffs.begin(), coeffs.end()), projected);
     for (std::size_t i = 0; i < object.size(); ++i) {
       const auto ours = cam.project({object[i].x, object[i].y, object[i].z});
       ASSERT_TRUE(ours.has_value());
@@ -152,7 +155,8 @@ TEST(Distort, AgreesWithOpenCVProjectPoints) {
 
 TEST(Undistort, AgreesWithOpenCVUndistortPointsAtTightCriteria) {
   for (const auto& [name, cam] : test_cameras()) {
-    if (name == "strong_wide") continue;  // OpenCV's fixed point would need thousands of steps there
+    if (name == "strong_wide")
+      continue;  // OpenCV's fixed point would need thousands of steps there
     SCOPED_TRACE(name);
     std::vector<cv::Point2d> pixels;
     for (const auto& p : pixel_grid(cam, 7)) pixels.emplace_back(p.x(), p.y());
@@ -162,8 +166,10 @@ TEST(Undistort, AgreesWithOpenCVUndistortPointsAtTightCriteria) {
     }
     const auto coeffs = cam.distortion().coefficients();
     std::vector<cv::Point2d> opencv;
-    cv::undistortPoints(pixels, opencv, K, std::vector<double>(coeffs.begin(), coeffs.end()), cv::noArray(),
-                        cv::noArray(), cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 2000, 1e-14));
+    cv::undistortPoints(
+        pixels, opencv, K, std::vector<double>(coeffs.begin(), coeffs.end()), cv::noArray(),
+        cv::noArray(),
+        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 2000, 1e-14));
     for (std::size_t i = 0; i < pixels.size(); ++i) {
       const UndistortResult ours = cam.pixel_to_normalized({pixels[i].x, pixels[i].y});
       ASSERT_TRUE(ours.converged());

@@ -26,7 +26,8 @@ TEST(PinholeCamera, RayPointsBackAtTheProjectedPoint) {
   Random rng(3);
   for (const auto& [name, cam] : testing::test_cameras()) {
     for (int i = 0; i < 100; ++i) {
-      const Eigen::Vector2d pixel(rng.uniform(0, cam.width() - 1), rng.uniform(0, cam.height() - 1));
+      const Eigen::Vector2d pixel(rng.uniform(0, cam.width() - 1),
+                                  rng.uniform(0, cam.height() - 1));
       const auto ray = cam.ray(pixel);
       ASSERT_TRUE(ray.has_value()) << name;
       EXPECT_NEAR(ray->norm(), 1.0, 1e-15);
@@ -37,7 +38,8 @@ TEST(PinholeCamera, RayPointsBackAtTheProjectedPoint) {
 
 TEST(PinholeCamera, SensorRatiosServeAnyResolution) {
   // (A.1): the same lens on a sensor twice as large maps a ray to the same place on the sensor.
-  const PinholeCamera cam(250, 250, {216, 216, 124.5, 124.5}, {-0.45, 0.18, 0.0006, -0.0004, -0.02});
+  const PinholeCamera cam(250, 250, {216, 216, 124.5, 124.5},
+                          {-0.45, 0.18, 0.0006, -0.0004, -0.02});
   const PinholeCamera big = cam.resized(500, 500);
   EXPECT_DOUBLE_EQ(big.intrinsics().fx, 432.0);
   EXPECT_DOUBLE_EQ(big.intrinsics().cx, 249.5);

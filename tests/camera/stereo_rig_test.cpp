@@ -12,7 +12,9 @@
 namespace onlinesurg::camera {
 namespace {
 
-StereoRig default_rig() { return read_stereo_rig(ONLINESURG_DATA_DIR "/calibration/naneye_stereo.yaml"); }
+StereoRig default_rig() {
+  return read_stereo_rig(ONLINESURG_DATA_DIR "/calibration/naneye_stereo.yaml");
+}
 
 TEST(Triangulate, RecoversExactSyntheticPointsThroughTheDistortedRig) {
   const StereoRig rig = default_rig();
@@ -61,7 +63,8 @@ TEST(IntersectRays, ThreeRaysMinimiseTheSquaredDistances) {
     return sum;
   };
   for (int i = 0; i < 200; ++i) {  // no nearby point is better
-    const Eigen::Vector3d probe = t->point + 1e-3 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+    const Eigen::Vector3d probe =
+        t->point + 1e-3 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
     EXPECT_GE(cost(probe), cost(t->point));
   }
 }
@@ -79,11 +82,15 @@ TEST(StereoDesign, ReproducesTable31WithFocalLength125) {
   // Dissertation Table 3.1 (distance and baseline in mm, disparity in px); ERRATA: f = 125 px.
   const double baselines[] = {1.2, 1.5, 2.0, 3.0};
   const double distances[] = {2, 4, 6, 8, 10, 15};
-  const long printed[4][6] = {{75, 38, 25, 19, 15, 10}, {94, 47, 31, 23, 19, 13},
-                              {125, 63, 42, 31, 25, 17}, {188, 94, 63, 47, 38, 25}};
+  const long printed[4][6] = {{75, 38, 25, 19, 15, 10},
+                              {94, 47, 31, 23, 19, 13},
+                              {125, 63, 42, 31, 25, 17},
+                              {188, 94, 63, 47, 38, 25}};
   const DisparityTable table = disparity_table(125.0, baselines, distances);
   for (int b = 0; b < 4; ++b) {
-    for (int z = 0; z < 6; ++z) EXPECT_EQ(table.rounded[b][z], printed[b][z]) << "b=" << baselines[b] << " z=" << distances[z];
+    for (int z = 0; z < 6; ++z)
+      EXPECT_EQ(table.rounded[b][z], printed[b][z])
+          << "b=" << baselines[b] << " z=" << distances[z];
   }
   // With the calibrated 216 px the table does not match (the reason for the erratum).
   EXPECT_NE(disparity_table(216.0, baselines, distances).rounded[0][0], 75);

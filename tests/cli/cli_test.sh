@@ -1,1 +1,106 @@
-exit 0
+#!/usr/bin/env bash
+# End-to-end checks of the onlinesurg CLI: --help everywhere, exit codes, --json, atomic outputs,
+# bad input. usage: cli_test.sh PATH/TO/onlinesurg DATA_DIR
+set -u
+cli=$1
+data=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+passed=0
+failed=0
+
+check() {  # check NAME EXPECTED_EXIT COMMAND...
+  local name=$1 expected=$2
+  shift 2
+  "$@" >"$tmp/out" 2>"$tmp/err"
+  local code=$?
+  if [ "$code" -eq "$expected" ]; then
+    passed=$((passed + 1))
+  else
+    failed=$((failed + 1))
+    echo "FAIL: $name: exit $code, expected $expected: $*" >&2
+    sed 's/^/  stderr: /' "$tmp/err" | head -5 >&2
+  fi
+}
+expect_in() {  # expect_in NAME FILE TEXT
+  if grep -qF -- "$3" "$2"; then passed=$((passed + 1)); else
+    failed=$((failed + 1)); echo "FAIL: $1: '$3' not in $2:" >&2; head -5 "$2" >&2
+  fi
+}
+valid_json() {  # valid_json NAME FILE
+  if python3 -c 'import json,sys; json.load(open(sys.argv[1]))' "$2" 2>/dev/null; then passed=$((passed + 1)); else
+    failed=$((failed + 1)); echo "FAIL: $1: stdout is not JSON" >&2; head -5 "$2" >&2
+  fi
+}
+
+# --help on the tool and on every subcommand (and their subcommands), --version.
+check "top help" 0 "$cli" --help
+commands=$("$cli" --help | awk '/^Subcommands:/{s=1; next} s && NF {print $1}')
+[ -n "$commands" ] || { echo "FAIL: no subcommands listed" >&2; failed=$((failed + 1)); }
+for c in $commands; do
+  check "help $c" 0 "$cli" "$c" --help
+  for sub in $("$cli" "$c" --help | awk '/^Subcommands:/{s=1; next} s && NF {print $1}'); do
+    check "help $c $sub" 0 "$cli" "$c" "$sub" --help
+  done
+done
+check "version" 0 "$cli" --version
+expect_in "version text" "$tmp/out" "onlinesurg "
+check "no subcommand" 2 "$cli"
+check "unknown subcommand" 2 "$cli" frobnicate
+check "unknown option" 2 "$cli" stereo-design --frobnicate
+
+# stereo-design reproduces Table 3.1 (f = 125 px) in text and JSON.
+check "stereo-design" 0 "$cli" stereo-design
+expect_in "table 3.1 row 1.2" "$tmp/out" "     1.2      75      38      25      19      15      10"
+expect_in "table 3.1 row 3" "$tmp/out" "       3     188      94      63      47      38      25"
+check "stereo-design json" 0 "$cli" stereo-design --json
+valid_json "stereo-design json" "$tmp/out"
+check "stereo-design bad fov" 2 "$cli" stereo-design --fov 200
+
+# undistort / distort round trip on the embedded calibration.
+cam=$data/calibration/naneye_left.yaml
+printf 'u,v\n0,0\n124.5,124.5\n249,249\n10.25,200.5\n' >"$tmp/px.csv"
+check "undistort" 0 "$cli" undistort --camera "$cam" --points "$tmp/px.csv" -o "$tmp/xn.csv"
+check "distort back" 0 "$cli" distort --camera "$cam" --points "$tmp/xn.csv" -o "$tmp/px2.csv"
+if python3 - "$tmp/px.csv" "$tmp/px2.csv" <<'PY'
+import csv, sys
+a = [r for r in csv.reader(open(sys.argv[1]))][1:]
+b = [r for r in csv.reader(open(sys.argv[2]))][1:]
+assert len(a) == len(b) == 4
+assert max(abs(float(x) - float(y)) for ra, rb in zip(a, b) for x, y in zip(ra, rb)) < 1e-9
+PY
+then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: round trip" >&2; fi
+check "undistort --pixels json" 0 "$cli" undistort --camera "$data/calibration/naneye_stereo.yaml" --points "$tmp/px.csv" --pixels --json
+valid_json "undistort json" "$tmp/out"
+expect_in "undistort json converged" "$tmp/out" '"converged": 4'
+check "distort --pixels to stdout" 0 "$cli" distort --camera "$cam" --points "$tmp/px.csv" --pixels
+expect_in "distort header" "$tmp/out" "u,v"
+
+# Bad input: exit 2 with the file and the reason; outputs untouched, inputs never overwritten.
+printf 'u,v\n1,2\n3,oops\n' >"$tmp/bad.csv"
+echo "keep me" >"$tmp/existing.csv"
+check "bad csv" 2 "$cli" undistort --camera "$cam" --points "$tmp/bad.csv" -o "$tmp/existing.csv"
+expect_in "bad csv message" "$tmp/err" "bad.csv': line 3, column 2: 'oops' is not a number"
+expect_in "output untouched" "$tmp/existing.csv" "keep me"
+printf '1,nan\n' >"$tmp/nan.csv"
+check "nan point" 2 "$cli" undistort --camera "$cam" --points "$tmp/nan.csv"
+check "ragged csv" 2 "$cli" undistort --camera "$cam" --points <(printf '1,2\n3\n')
+check "missing camera" 2 "$cli" undistort --camera "$tmp/none.yaml" --points "$tmp/px.csv"
+expect_in "missing camera message" "$tmp/err" "none.yaml': no such file"
+printf '%%YAML:1.0\ncamera_matrix: [1, 2\n' >"$tmp/broken.yaml"
+check "malformed yaml" 2 "$cli" undistort --camera "$tmp/broken.yaml" --points "$tmp/px.csv"
+check "output is input" 2 "$cli" undistort --camera "$cam" --points "$tmp/px.csv" -o "$tmp/px.csv"
+expect_in "input kept" "$tmp/px.csv" "124.5,124.5"
+check "missing option" 2 "$cli" undistort --camera "$cam"
+# A point beyond the lens's invertible region fails (exit 1), never a silent wrong answer.
+printf '%s\n' '-2000,-2000' >"$tmp/far.csv"
+check "uninvertible point" 1 "$cli" undistort --camera "$cam" --points "$tmp/far.csv"
+
+# demo on the embedded data, human and JSON.
+check "demo" 0 "$cli" demo -o "$tmp/demo" --quiet
+[ -s "$tmp/demo/lens_grid.png" ] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: demo png" >&2; }
+check "demo json" 0 "$cli" demo -o "$tmp/demo" --json --quiet
+valid_json "demo json" "$tmp/out"
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

@@ -18,7 +18,8 @@ TEST(KalmanFilter, ScalarRandomWalkReachesClosedFormSteadyState) {
   Random rng(1);
   for (int i = 0; i < 200; ++i) {
     filter.predict();
-    ASSERT_EQ(filter.update(Eigen::Matrix<double, 1, 1>(rng.normal())).status, KalmanUpdateStatus::kApplied);
+    ASSERT_EQ(filter.update(Eigen::Matrix<double, 1, 1>(rng.normal())).status,
+              KalmanUpdateStatus::kApplied);
   }
   const double prior = 0.5 * (q + std::sqrt(q * q + 4.0 * q * r));
   const double posterior = prior * r / (prior + r);
@@ -53,7 +54,8 @@ TEST(KalmanFilter, JosephUpdateMatchesTextbookFormAndStaysSymmetric) {
   const Filter::Measurement z(1.0, -2.0);
   filter.update(z);
   const Eigen::Matrix<double, 4, 2> K = P0 * H.transpose() * (H * P0 * H.transpose() + R).inverse();
-  const Filter::StateMatrix textbook = (Filter::StateMatrix::Identity() - K * H) * P0;  // (2.25) as printed
+  const Filter::StateMatrix textbook =
+      (Filter::StateMatrix::Identity() - K * H) * P0;  // (2.25) as printed
   EXPECT_LT((filter.covariance() - textbook).norm(), 1e-10);
   EXPECT_LT((filter.state() - K * z).norm(), 1e-12);
   EXPECT_LT((filter.covariance() - filter.covariance().transpose()).norm(), 1e-15);
@@ -73,7 +75,8 @@ TEST(KalmanFilter, RejectsNonFiniteMeasurementsWithoutTouchingTheState) {
 TEST(KalmanFilter, RejectsSingularResidualCovariance) {
   KalmanFilter<1, 1> filter(Eigen::Matrix<double, 1, 1>(0.0), Eigen::Matrix<double, 1, 1>(0.0));
   filter.set_measurement_noise(Eigen::Matrix<double, 1, 1>(0.0));
-  EXPECT_EQ(filter.update(Eigen::Matrix<double, 1, 1>(1.0)).status, KalmanUpdateStatus::kRejectedSingular);
+  EXPECT_EQ(filter.update(Eigen::Matrix<double, 1, 1>(1.0)).status,
+            KalmanUpdateStatus::kRejectedSingular);
 }
 
 TEST(KalmanFilter, NormalizedInnovationIsChiSquared) {
@@ -88,7 +91,8 @@ TEST(KalmanFilter, NormalizedInnovationIsChiSquared) {
   for (int i = 0; i < n; ++i) {
     truth += rng.normal(0.0, std::sqrt(q));
     filter.predict();
-    nis += filter.update(Eigen::Matrix<double, 1, 1>(truth + rng.normal(0.0, std::sqrt(r)))).normalized_innovation_squared;
+    nis += filter.update(Eigen::Matrix<double, 1, 1>(truth + rng.normal(0.0, std::sqrt(r))))
+               .normalized_innovation_squared;
   }
   EXPECT_NEAR(nis / n, 1.0, 0.05);
 }
@@ -97,7 +101,8 @@ TEST(KalmanOptions, RejectsNonPositiveNoise) {
   std::string why;
   EXPECT_FALSE((KalmanOptions{.process_noise = 0.0}).is_valid(&why));
   EXPECT_NE(why.find("process_noise"), std::string::npos);
-  EXPECT_THROW((KalmanFilter<1, 1>(Eigen::Matrix<double, 1, 1>(0.0), KalmanOptions{.measurement_noise = -1})),
+  EXPECT_THROW((KalmanFilter<1, 1>(Eigen::Matrix<double, 1, 1>(0.0),
+                                   KalmanOptions{.measurement_noise = -1})),
                InvalidArgument);
 }
 

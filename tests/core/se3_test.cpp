@@ -25,7 +25,8 @@ TEST(Skew, EqualsCrossProduct) {
 
 TEST(Adjoint, TransformsRigidBodyVelocities) {
   // A body moving with twist_b (frame b attached to it): a point p_b fixed in b has velocity
-  // v_b + w_b × p_b in b. Expressed in a, this must equal v_a + w_a × p_a with twist_a = Ad(T_a_b) twist_b.
+  // v_b + w_b × p_b in b. Expressed in a, this must equal v_a + w_a × p_a with twist_a = Ad(T_a_b)
+  // twist_b.
   Random rng(5);
   for (int i = 0; i < 100; ++i) {
     const Eigen::Isometry3d T_a_b = random_transform(rng);

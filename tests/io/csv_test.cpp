@@ -32,12 +32,14 @@ TEST(Csv, AcceptsWhitespaceSeparatedAndNoHeader) {
 }
 
 TEST(Csv, RaggedRowsNameTheLine) {
-  EXPECT_NE(error_of("1,2\n3,4,5\n").find("in.csv': line 2: 3 columns, expected 2"), std::string::npos);
+  EXPECT_NE(error_of("1,2\n3,4,5\n").find("in.csv': line 2: 3 columns, expected 2"),
+            std::string::npos);
   EXPECT_NE(error_of("1,2,3\n", {.expected_columns = 2}).find("expected 2"), std::string::npos);
 }
 
 TEST(Csv, BadNumbersAndNonFiniteValuesAreErrors) {
-  EXPECT_NE(error_of("1,2\n3,abc\n").find("line 2, column 2: 'abc' is not a number"), std::string::npos);
+  EXPECT_NE(error_of("1,2\n3,abc\n").find("line 2, column 2: 'abc' is not a number"),
+            std::string::npos);
   EXPECT_NE(error_of("1,nan\n").find("not finite"), std::string::npos);
   EXPECT_NE(error_of("1,inf\n").find("not finite"), std::string::npos);
   EXPECT_NE(error_of("1,\n").find("column 2"), std::string::npos);

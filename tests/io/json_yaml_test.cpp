@@ -35,7 +35,8 @@ TEST(Json, MalformedFileNamesFileAndPosition) {
 TEST(Yaml, ReadsMatricesAndReportsMissingOrWrongSizedKeys) {
   const fs::path dir = testing::make_temp_dir();
   write_storage(dir / "c.yaml", [](cv::FileStorage& fs) {
-    fs << "K" << cv::Mat::eye(3, 3, CV_64F) << "n" << 5 << "v" << cv::Mat(1, 4, CV_64F, cv::Scalar(2));
+    fs << "K" << cv::Mat::eye(3, 3, CV_64F) << "n" << 5 << "v"
+       << cv::Mat(1, 4, CV_64F, cv::Scalar(2));
   });
   const cv::FileStorage fs = open_storage(dir / "c.yaml");
   EXPECT_EQ(read_matrix(fs, "K", 3, 3, "c.yaml").at<double>(1, 1), 1.0);

@@ -3,8 +3,8 @@
 ///
 /// Single camera: `camera_matrix` (3×3), `distortion_coefficients` (4 or 5, OpenCV order; longer
 /// vectors only when the extra rational/prism terms are zero), `image_width`, `image_height`.
-/// Stereo (OpenCV's stereo_calib sample): `M1`, `D1`, `M2`, `D2`, `R` (3×3 or a 3-vector Rodrigues),
-/// `T` (3×1, mm), `image_width`, `image_height`.
+/// Stereo (OpenCV's stereo_calib sample): `M1`, `D1`, `M2`, `D2`, `R` (3×3 or a 3-vector
+/// Rodrigues), `T` (3×1, mm), `image_width`, `image_height`.
 
 #include <filesystem>
 

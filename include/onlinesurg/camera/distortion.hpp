@@ -28,14 +28,15 @@ struct Distortion {
   [[nodiscard]] bool is_zero() const { return k1 == 0 && k2 == 0 && p1 == 0 && p2 == 0 && k3 == 0; }
   [[nodiscard]] bool all_finite() const;
 
-  /// Largest radius r ≤ r_limit up to which the radial map r·(1 + k1 r² + k2 r⁴ + k3 r⁶) is strictly
-  /// increasing (so invertible); r_limit when it never turns back before.
+  /// Largest radius r ≤ r_limit up to which the radial map r·(1 + k1 r² + k2 r⁴ + k3 r⁶) is
+  /// strictly increasing (so invertible); r_limit when it never turns back before.
   [[nodiscard]] double monotonic_radius(double r_limit = 10.0) const;
 };
 
 /// Distorts normalised coordinates, (A.1)-(A.2). Templated on the scalar for autodiff.
 template <typename T>
-[[nodiscard]] Eigen::Matrix<T, 2, 1> distort(const Distortion& d, const Eigen::Matrix<T, 2, 1>& xn) {
+[[nodiscard]] Eigen::Matrix<T, 2, 1> distort(const Distortion& d,
+                                             const Eigen::Matrix<T, 2, 1>& xn) {
   const T x = xn.x();
   const T y = xn.y();
   const T r2 = x * x + y * y;
@@ -55,8 +56,9 @@ enum class UndistortMethod {
 
 struct UndistortOptions {
   UndistortMethod method = UndistortMethod::kNewton;  ///< default kNewton
-  int max_iterations = 50;    ///< default 50; range [1, 10000]
-  double tolerance = 1e-13;   ///< default 1e-13; residual ‖distort(x) − x_d‖ (normalised) to stop at, > 0
+  int max_iterations = 50;                            ///< default 50; range [1, 10000]
+  double tolerance =
+      1e-13;  ///< default 1e-13; residual ‖distort(x) − x_d‖ (normalised) to stop at, > 0
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -64,7 +66,7 @@ struct UndistortOptions {
 enum class UndistortStatus {
   kConverged,      ///< residual ≤ tolerance
   kMaxIterations,  ///< iterations ran out; `point` is the best iterate and `residual` says how good
-  kFailed,         ///< non-finite input or iterate, or a singular Jacobian (outside the invertible region)
+  kFailed,  ///< non-finite input or iterate, or a singular Jacobian (outside the invertible region)
 };
 
 struct UndistortResult {
@@ -83,15 +85,17 @@ struct UndistortResult {
 struct UndistortSummary {
   std::size_t points = 0;
   std::size_t converged = 0;
-  std::size_t failed = 0;          ///< points whose status is not kConverged
-  double max_residual = 0.0;       ///< over converged points, normalised units
+  std::size_t failed = 0;     ///< points whose status is not kConverged
+  double max_residual = 0.0;  ///< over converged points, normalised units
   int max_iterations = 0;
 };
 
 /// Inverts many points. Uses a vectorised Newton pass (AVX2 where the CPU has it, chosen at run
 /// time, scalar otherwise) and falls back to undistort() for points it does not settle.
-/// `xn` must have the size of `xd`. Thread safety: reentrant.
+/// Points that do not converge (outside the invertible region, non-finite) are NaN in `xn`, so a
+/// wrong answer is never silent. `xn` must have the size of `xd`. Thread safety: reentrant.
 UndistortSummary undistort_points(const Distortion& d, std::span<const Eigen::Vector2d> xd,
-                                  std::span<Eigen::Vector2d> xn, const UndistortOptions& options = {});
+                                  std::span<Eigen::Vector2d> xn,
+                                  const UndistortOptions& options = {});
 
 }  // namespace onlinesurg::camera

@@ -35,11 +35,13 @@ struct SensorRatios {
 class PinholeCamera {
  public:
   /// Throws InvalidArgument for non-positive sizes or focal lengths, or non-finite values.
-  PinholeCamera(int width, int height, const Intrinsics& intrinsics, const Distortion& distortion = {});
+  PinholeCamera(int width, int height, const Intrinsics& intrinsics,
+                const Distortion& distortion = {});
 
   /// A camera of the given resolution from sensor-size ratios (A.1). The pixel centre convention
   /// is kept: cx = ratio·width − 0.5 maps the ratio 0.5 onto the image centre.
-  [[nodiscard]] static PinholeCamera from_sensor_ratios(int width, int height, const SensorRatios& ratios,
+  [[nodiscard]] static PinholeCamera from_sensor_ratios(int width, int height,
+                                                        const SensorRatios& ratios,
                                                         const Distortion& distortion = {});
   [[nodiscard]] SensorRatios sensor_ratios() const;
   /// The same lens on a sensor of another resolution.

@@ -30,7 +30,8 @@ struct Ray {
 
 struct Triangulation {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< least-squares intersection
-  double max_ray_distance = 0.0;  ///< largest distance from the point to any ray (mm): calibration error
+  double max_ray_distance =
+      0.0;  ///< largest distance from the point to any ray (mm): calibration error
 };
 
 /// Least-squares intersection of ≥ 2 rays: the point minimising the summed squared distances to all
@@ -40,7 +41,8 @@ struct Triangulation {
 
 /// Triangulates a left/right pixel correspondence into the left camera frame (mm).
 /// nullopt when a pixel cannot be undistorted or the rays are parallel.
-[[nodiscard]] std::optional<Triangulation> triangulate(const StereoRig& rig, const Eigen::Vector2d& pixel_left,
+[[nodiscard]] std::optional<Triangulation> triangulate(const StereoRig& rig,
+                                                       const Eigen::Vector2d& pixel_left,
                                                        const Eigen::Vector2d& pixel_right);
 
 /// Depth from disparity z = f·b/d (2.10); f in px, b in mm, d in px (> 0).
@@ -48,7 +50,8 @@ struct Triangulation {
 /// Disparity of a depth d = f·b/z (inverse of (2.10)).
 [[nodiscard]] double disparity_from_depth(double focal_px, double baseline, double depth);
 /// Depth error for a correspondence error ε_d, exact form of (3.32): z²ε / (f b + z ε).
-[[nodiscard]] double depth_error(double depth, double focal_px, double baseline, double disparity_error_px = 1.0);
+[[nodiscard]] double depth_error(double depth, double focal_px, double baseline,
+                                 double disparity_error_px = 1.0);
 /// First-order form of (3.32): z² ε / (f b).
 [[nodiscard]] double depth_error_linear(double depth, double focal_px, double baseline,
                                         double disparity_error_px = 1.0);
@@ -58,8 +61,8 @@ struct Triangulation {
 /// Table 3.1: disparity (px, rounded half away from zero) for each baseline (rows) and distance
 /// (columns). The dissertation's table uses f = 125 px (ERRATA).
 struct DisparityTable {
-  std::vector<double> baselines;  ///< mm
-  std::vector<double> distances;  ///< mm
+  std::vector<double> baselines;               ///< mm
+  std::vector<double> distances;               ///< mm
   std::vector<std::vector<double>> disparity;  ///< [baseline][distance], px, exact
   std::vector<std::vector<long>> rounded;      ///< as printed in Table 3.1
 };

@@ -55,7 +55,8 @@ void check_argument(bool condition, const Parts&... message) {
 
 /// Throws InvalidArgument unless `value` is finite; `name` is the field reported.
 inline void check_finite(double value, const char* name) {
-  if (!std::isfinite(value)) throw InvalidArgument(detail::concat(name, " must be finite, got ", value));
+  if (!std::isfinite(value))
+    throw InvalidArgument(detail::concat(name, " must be finite, got ", value));
 }
 
 /// Throws InvalidArgument when an Options struct's `is_valid` fails, with its reason.

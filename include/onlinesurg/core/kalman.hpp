@@ -16,7 +16,7 @@ namespace onlinesurg {
 
 /// Noise settings shared by the filters built on KalmanFilter (tracking, control).
 struct KalmanOptions {
-  double process_noise = 1.0;      ///< default 1; variance per step of the process noise w (2.18), > 0
+  double process_noise = 1.0;  ///< default 1; variance per step of the process noise w (2.18), > 0
   double measurement_noise = 1.0;  ///< default 1; variance of the measurement noise v (2.19), > 0
   double initial_variance = 1e3;   ///< default 1e3; diagonal of the initial covariance Σ_0, > 0
 
@@ -30,9 +30,9 @@ struct KalmanOptions {
 
 /// What a correction step did.
 enum class KalmanUpdateStatus {
-  kApplied,             ///< the measurement was fused
-  kRejectedNonFinite,   ///< the measurement held NaN/Inf; state left as predicted
-  kRejectedSingular,    ///< the residual covariance (2.23) was not positive definite
+  kApplied,            ///< the measurement was fused
+  kRejectedNonFinite,  ///< the measurement held NaN/Inf; state left as predicted
+  kRejectedSingular,   ///< the residual covariance (2.23) was not positive definite
 };
 
 /// Result of one correction step.
@@ -56,7 +56,8 @@ class KalmanFilter {
   /// A filter at state s0 with covariance Σ0; F = I, H = [I 0], Q = I, R = I until set.
   KalmanFilter(const State& s0, const StateMatrix& covariance0)
       : state_(s0), covariance_(covariance0) {
-    check_argument(s0.allFinite() && covariance0.allFinite(), "KalmanFilter: initial state and covariance must be finite");
+    check_argument(s0.allFinite() && covariance0.allFinite(),
+                   "KalmanFilter: initial state and covariance must be finite");
   }
 
   /// A filter at s0 with Σ0 = initial_variance·I, Q = process_noise·I, R = measurement_noise·I.
@@ -89,8 +90,8 @@ class KalmanFilter {
       result.status = KalmanUpdateStatus::kRejectedNonFinite;
       return result;
     }
-    result.residual = z - H_ * state_;                                                 // (2.22)
-    const MeasurementCovariance S = H_ * covariance_ * H_.transpose() + R_;             // (2.23)
+    result.residual = z - H_ * state_;                                       // (2.22)
+    const MeasurementCovariance S = H_ * covariance_ * H_.transpose() + R_;  // (2.23)
     const Eigen::LLT<MeasurementCovariance> llt(S);
     if (llt.info() != Eigen::Success) {
       result.status = KalmanUpdateStatus::kRejectedSingular;
@@ -98,9 +99,9 @@ class KalmanFilter {
     }
     // K = Σ⁻ Hᵀ S⁻¹ (2.26), computed as (S⁻¹ H Σ⁻)ᵀ since S and Σ⁻ are symmetric.
     const Eigen::Matrix<double, N, M> K = llt.solve(H_ * covariance_).transpose();
-    state_ += K * result.residual;                                                       // (2.24)
+    state_ += K * result.residual;  // (2.24)
     const StateMatrix I_KH = StateMatrix::Identity() - K * H_;
-    covariance_ = I_KH * covariance_ * I_KH.transpose() + K * R_ * K.transpose();      // (2.25) Joseph
+    covariance_ = I_KH * covariance_ * I_KH.transpose() + K * R_ * K.transpose();  // (2.25) Joseph
     result.normalized_innovation_squared = result.residual.dot(llt.solve(result.residual));
     return result;
   }

@@ -16,7 +16,8 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
 /// Skew-symmetric matrix S(t) with S(t) x = t × x, (2.3).
 template <typename Derived>
-[[nodiscard]] Eigen::Matrix<typename Derived::Scalar, 3, 3> skew(const Eigen::MatrixBase<Derived>& t) {
+[[nodiscard]] Eigen::Matrix<typename Derived::Scalar, 3, 3> skew(
+    const Eigen::MatrixBase<Derived>& t) {
   using Scalar = typename Derived::Scalar;
   Eigen::Matrix<Scalar, 3, 3> s;
   s << Scalar(0), -t.z(), t.y(), t.z(), Scalar(0), -t.x(), -t.y(), t.x(), Scalar(0);
@@ -24,7 +25,8 @@ template <typename Derived>
 }
 
 /// Builds T = [R | t] (2.1).
-[[nodiscard]] inline Eigen::Isometry3d make_transform(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+[[nodiscard]] inline Eigen::Isometry3d make_transform(const Eigen::Matrix3d& R,
+                                                      const Eigen::Vector3d& t) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = R;
   T.translation() = t;

@@ -24,7 +24,8 @@ class Stopwatch {
 
 /// Progress callback for long loops: `done` of `total` units of `stage` are finished. The library
 /// never prints; the CLI turns these calls into a progress bar. May be empty.
-using ProgressCallback = std::function<void(std::size_t done, std::size_t total, std::string_view stage)>;
+using ProgressCallback =
+    std::function<void(std::size_t done, std::size_t total, std::string_view stage)>;
 
 /// Calls `progress` when it is set.
 inline void report_progress(const ProgressCallback& progress, std::size_t done, std::size_t total,

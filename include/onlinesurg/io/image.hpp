@@ -14,7 +14,8 @@ enum class ImageMode {
 };
 
 /// Reads an image; throws InputError naming the file when it is missing, corrupt or empty.
-[[nodiscard]] cv::Mat read_image(const std::filesystem::path& path, ImageMode mode = ImageMode::kUnchanged);
+[[nodiscard]] cv::Mat read_image(const std::filesystem::path& path,
+                                 ImageMode mode = ImageMode::kUnchanged);
 /// Encodes by the file's extension (.png, .jpg, .tif, .pfm) and writes atomically.
 void write_image(const std::filesystem::path& path, const cv::Mat& image);
 

@@ -13,12 +13,14 @@ namespace onlinesurg::io {
 
 /// Reads matrix `key` as CV_64F; throws InputError naming `source` and the key when it is
 /// missing, not a matrix, not of `rows`×`cols` (0 = any), or holds NaN/Inf.
-[[nodiscard]] cv::Mat read_matrix(const cv::FileStorage& storage, const std::string& key, int rows, int cols,
-                                  const std::string& source);
+[[nodiscard]] cv::Mat read_matrix(const cv::FileStorage& storage, const std::string& key, int rows,
+                                  int cols, const std::string& source);
 /// Reads the integer `key`; throws InputError when missing or not an integer.
-[[nodiscard]] int read_int(const cv::FileStorage& storage, const std::string& key, const std::string& source);
+[[nodiscard]] int read_int(const cv::FileStorage& storage, const std::string& key,
+                           const std::string& source);
 
 /// Writes a FileStorage document atomically: `write` fills it, the YAML text is then committed.
-void write_storage(const std::filesystem::path& path, const std::function<void(cv::FileStorage&)>& write);
+void write_storage(const std::filesystem::path& path,
+                   const std::function<void(cv::FileStorage&)>& write);
 
 }  // namespace onlinesurg::io

@@ -16,7 +16,8 @@ T json_get(const Json& object, const std::string& key, const std::string& source
 }
 
 template <typename T>
-T json_get_or(const Json& object, const std::string& key, const T& fallback, const std::string& source) {
+T json_get_or(const Json& object, const std::string& key, const T& fallback,
+              const std::string& source) {
   if (!object.is_object() || !object.contains(key)) return fallback;
   return json_get<T>(object, key, source);
 }

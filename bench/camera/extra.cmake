@@ -1,0 +1,1 @@
+target_link_libraries(bench_camera_undistort PRIVATE opencv_calib3d)
