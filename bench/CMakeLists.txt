@@ -10,7 +10,7 @@ foreach(component IN LISTS ONLINESURG_ENABLED_COMPONENTS)
     add_executable(${target} ${source})
     target_link_libraries(${target} PRIVATE onlinesurg::${component} benchmark::benchmark onlinesurg_warnings)
     target_compile_definitions(${target} PRIVATE ONLINESURG_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-                               ONLINESURG_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+                               ONLINESURG_SHARED_DATA_DIR="${ONLINESURG_SHARED_DATA_DIR}")
   endforeach()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/extra.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${component}/extra.cmake)

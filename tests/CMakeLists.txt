@@ -4,8 +4,6 @@ include(GoogleTest)
 # One test executable per component: tests/<component>/*_test.cpp -> onlinesurg_<component>_tests.
 # Tests find the shared real data (Middlebury, meshes) through ONLINESURG_SHARED_DATA_DIR and skip
 # cleanly when it is absent.
-set(ONLINESURG_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
-    "Folder with the optional real test data (middlebury/, meshes/)")
 foreach(component IN LISTS ONLINESURG_ENABLED_COMPONENTS)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/*_test.cpp)
   if(NOT test_sources)
