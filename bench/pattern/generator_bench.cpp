@@ -1,0 +1,50 @@
+// Pattern generation (Sec. 3.3.4) with each codeword index, and the independent checker.
+#include <benchmark/benchmark.h>
+
+#include "onlinesurg/pattern/checker.hpp"
+#include "onlinesurg/pattern/generator.hpp"
+
+namespace {
+using namespace onlinesurg::pattern;
+
+// Args: size, n, d, index kind.
+void BM_Pattern_Generate(benchmark::State& state) {
+  GeneratorOptions o;
+  o.width = o.height = static_cast<int>(state.range(0));
+  o.word_size = static_cast<int>(state.range(1));
+  o.min_distance = static_cast<int>(state.range(2));
+  o.index = static_cast<IndexKind>(state.range(3));
+  o.seed = 1;
+  GeneratorResult r;
+  for (auto _ : state) {
+    r = generate_pattern(o);
+    benchmark::DoNotOptimize(r.placed);
+  }
+  state.counters["ok"] = r.ok() ? 1 : 0;
+  state.counters["tries"] = static_cast<double>(r.tries);
+  state.counters["backtracks"] = static_cast<double>(r.backtracks);
+  state.SetLabel(std::string(index_kind_name(o.index)));
+}
+BENCHMARK(BM_Pattern_Generate)
+    ->ArgNames({"size", "n", "d", "index"})
+    ->Args({125, 7, 8, static_cast<int>(IndexKind::kMultiIndexHash)})
+    ->Args({125, 7, 8, static_cast<int>(IndexKind::kBruteForce)})
+    ->Args({125, 7, 8, static_cast<int>(IndexKind::kTrie)})
+    ->Args({250, 7, 8, static_cast<int>(IndexKind::kMultiIndexHash)})
+    ->Args({125, 7, 11, static_cast<int>(IndexKind::kMultiIndexHash)})
+    ->Unit(benchmark::kMillisecond);
+
+void BM_Pattern_Check(benchmark::State& state) {
+  GeneratorOptions o;
+  o.width = o.height = static_cast<int>(state.range(0));
+  const GeneratorResult g = generate_pattern(o);
+  for (auto _ : state) {
+    const CheckResult c = check_pattern(g.pattern.cells, {.word_size = 7});
+    benchmark::DoNotOptimize(c.min_distance);
+  }
+}
+BENCHMARK(BM_Pattern_Check)->ArgNames({"size"})->Arg(125)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,217 @@
+#include "onlinesurg/pattern/decoder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/timing.hpp"
+
+namespace onlinesurg::pattern {
+
+bool DecoderOptions::is_valid(std::string* why) const {
+  if (!(alpha > 0.0 && alpha <= 1.0)) return invalid(why, detail::concat("alpha must be in (0, 1], got ", alpha));
+  if (correction_radius < -1 || correction_radius > Codeword::kMaxBits) {
+    return invalid(why, detail::concat("correction_radius must be in [-1, n²], got ", correction_radius));
+  }
+  if (threshold_window != 0 && (threshold_window < 3 || threshold_window % 2 == 0)) {
+    return invalid(why, detail::concat("threshold_window must be 0 or odd >= 3, got ", threshold_window));
+  }
+  if (!(min_contrast >= 0.0 && min_contrast < 1.0)) {
+    return invalid(why, detail::concat("min_contrast must be in [0, 1), got ", min_contrast));
+  }
+  if (min_coherent_neighbors < 0 || min_coherent_neighbors > 4) {
+    return invalid(why, detail::concat("min_coherent_neighbors must be in [0, 4], got ", min_coherent_neighbors));
+  }
+  return true;
+}
+
+PatternDecoder::PatternDecoder(const Pattern& pattern, const DecoderOptions& options)
+    : options_(options), n_(pattern.info.word_size) {
+  check_options(options, "DecoderOptions");
+  check_binary_cells(pattern.cells, "decoder pattern");
+  check_word_size(n_, "pattern word_size");
+  check_argument(pattern.cells.cols >= n_ && pattern.cells.rows >= n_, "decoder: the pattern is smaller than its word");
+  const int bits = n_ * n_;
+  check_argument(options.correction_radius <= bits, "correction_radius must be <= n² = ", bits, ", got ",
+                 options.correction_radius);
+  radius_ = options.correction_radius >= 0 ? options.correction_radius
+                                           : std::max(0, (pattern.info.min_distance - 1) / 2);
+  pattern_cols_ = pattern.cells.cols - n_ + 1;
+  const int pattern_rows = pattern.cells.rows - n_ + 1;
+  const auto windows = static_cast<std::size_t>(pattern_cols_) * static_cast<std::size_t>(pattern_rows);
+  index_ = make_index(options.index, bits, windows);
+  for (int y = 0; y < pattern_rows; ++y) {
+    for (int x = 0; x < pattern_cols_; ++x) {
+      index_->insert(window_codeword(pattern.cells, x, y, n_), y * pattern_cols_ + x);
+    }
+  }
+}
+
+DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
+  Stopwatch clock;
+  check_argument(!image.empty(), "decode: empty image");
+  const int depth = image.depth();
+  check_argument(depth == CV_8U || depth == CV_16U || depth == CV_32F,
+                 "decode: image must be CV_8U, CV_16U or CV_32F, got depth ", depth);
+  check_argument(image.channels() == 1 || image.channels() == 3, "decode: image must have 1 or 3 channels, got ",
+                 image.channels());
+  cv::Mat gray;
+  if (image.channels() == 3) {
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  } else {
+    gray = image;
+  }
+  const double scale = depth == CV_8U ? 1.0 / 255.0 : depth == CV_16U ? 1.0 / 65535.0 : 1.0;
+  cv::Mat intensity;
+  gray.convertTo(intensity, CV_32F, scale);
+  if (depth == CV_32F) check_argument(cv::checkRange(intensity), "decode: image contains NaN or Inf");
+
+  // Downsample to one pixel per pattern cell (3.39).
+  const int grid_w = std::max(1, static_cast<int>(std::lround(image.cols * options_.alpha)));
+  const int grid_h = std::max(1, static_cast<int>(std::lround(image.rows * options_.alpha)));
+  cv::Mat grid;
+  if (grid_w == image.cols && grid_h == image.rows) {
+    grid = intensity;
+  } else {
+    cv::resize(intensity, grid, {grid_w, grid_h}, 0, 0, cv::INTER_AREA);
+  }
+  const int n = n_;
+  check_argument(grid_w >= n && grid_h >= n, "decode: the ", image.cols, "x", image.rows,
+                 " image at alpha ", options_.alpha, " is ", grid_w, "x", grid_h,
+                 ", smaller than one ", n, "x", n, " window");
+
+  // Dynamic threshold: above the local mean = lit; low local contrast = unknown.
+  const int window = options_.threshold_window > 0 ? options_.threshold_window : 2 * n + 1;
+  cv::Mat mean;
+  cv::Mat mean_sq;
+  cv::blur(grid, mean, {window, window}, {-1, -1}, cv::BORDER_REFLECT);
+  cv::blur(grid.mul(grid), mean_sq, {window, window}, {-1, -1}, cv::BORDER_REFLECT);
+  DecodeResult r;
+  r.correction_radius = radius_;
+  r.binary.create(grid_h, grid_w, CV_8UC1);
+  const float min_var = static_cast<float>(options_.min_contrast * options_.min_contrast);
+  // Row codes: n cells starting at x as bits, and whether any of them is unknown.
+  std::vector<std::uint32_t> code(static_cast<std::size_t>(grid_w) * static_cast<std::size_t>(grid_h), 0);
+  std::vector<std::uint8_t> unknown(code.size(), 0);
+  std::vector<std::uint8_t> bit_row(static_cast<std::size_t>(grid_w));
+  std::vector<std::uint8_t> unknown_row(static_cast<std::size_t>(grid_w));
+  for (int y = 0; y < grid_h; ++y) {
+    const float* g = grid.ptr<float>(y);
+    const float* m = mean.ptr<float>(y);
+    const float* m2 = mean_sq.ptr<float>(y);
+    auto* b = r.binary.ptr<std::uint8_t>(y);
+    for (int x = 0; x < grid_w; ++x) {
+      const bool flat = m2[x] - m[x] * m[x] < min_var;
+      const bool lit = g[x] > m[x];
+      bit_row[static_cast<std::size_t>(x)] = lit ? 1 : 0;
+      unknown_row[static_cast<std::size_t>(x)] = flat ? 1 : 0;
+      b[x] = flat ? 128 : (lit ? 255 : 0);
+    }
+    for (int x = 0; x + n <= grid_w; ++x) {
+      std::uint32_t c = 0;
+      std::uint8_t u = 0;
+      for (int i = 0; i < n; ++i) {
+        c |= static_cast<std::uint32_t>(bit_row[static_cast<std::size_t>(x + i)]) << i;
+        u |= unknown_row[static_cast<std::size_t>(x + i)];
+      }
+      const std::size_t k = static_cast<std::size_t>(y) * static_cast<std::size_t>(grid_w) + static_cast<std::size_t>(x);
+      code[k] = c;
+      unknown[k] = u;
+    }
+  }
+
+  // Look up every window within radius t.
+  const int cols = grid_w - n + 1;
+  const int rows = grid_h - n + 1;
+  r.windows_total = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
+  std::vector<std::int32_t> match(r.windows_total, -1);
+  std::vector<std::uint8_t> distance(r.windows_total, 0);
+  Codeword word(n * n);
+  for (int y = 0; y < rows; ++y) {
+    for (int x = 0; x < cols; ++x) {
+      bool skip = false;
+      for (int j = 0; j < n && !skip; ++j) {
+        const std::size_t k = static_cast<std::size_t>(y + j) * static_cast<std::size_t>(grid_w) + static_cast<std::size_t>(x);
+        skip = unknown[k] != 0;
+        word.set_bits(j * n, n, code[k]);
+      }
+      if (skip) continue;
+      const std::optional<IndexMatch> found = index_->nearest(word, radius_);
+      if (!found) continue;
+      const std::size_t w = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(x);
+      match[w] = found->id;
+      distance[w] = static_cast<std::uint8_t>(found->distance);
+      ++r.windows_matched;
+    }
+  }
+
+  // Coherence: a neighbouring window must decode to the neighbouring pattern window.
+  const int h = n / 2;
+  r.grid_cells = cv::Mat(grid_h, grid_w, CV_32SC2, cv::Scalar(-1, -1));
+  cv::Mat grid_conf(grid_h, grid_w, CV_32FC1, cv::Scalar(0));
+  const double ax = static_cast<double>(grid_w) / image.cols;
+  const double ay = static_cast<double>(grid_h) / image.rows;
+  for (int y = 0; y < rows; ++y) {
+    for (int x = 0; x < cols; ++x) {
+      const std::size_t w = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(x);
+      const std::int32_t id = match[w];
+      if (id < 0) continue;
+      const int px = id % pattern_cols_;
+      const int py = id / pattern_cols_;
+      int coherent = 0;
+      int available = 0;
+      constexpr int kDx[4] = {-1, 1, 0, 0};
+      constexpr int kDy[4] = {0, 0, -1, 1};
+      for (int k = 0; k < 4; ++k) {
+        const int qx = x + kDx[k];
+        const int qy = y + kDy[k];
+        if (qx < 0 || qy < 0 || qx >= cols || qy >= rows) continue;
+        ++available;
+        const std::int32_t other = match[static_cast<std::size_t>(qy) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(qx)];
+        if (other >= 0 && other % pattern_cols_ == px + kDx[k] && other / pattern_cols_ == py + kDy[k]) ++coherent;
+      }
+      if (coherent < options_.min_coherent_neighbors) continue;
+      DecodedWindow d;
+      d.grid = {x + h, y + h};
+      d.cell = {px + h, py + h};
+      d.image_px = {static_cast<float>((d.grid.x + 0.5) / ax - 0.5), static_cast<float>((d.grid.y + 0.5) / ay - 0.5)};
+      d.distance = distance[w];
+      d.coherent_neighbors = coherent;
+      d.confidence = static_cast<float>((radius_ + 1.0 - d.distance) / (radius_ + 1.0) * coherent /
+                                        std::max(available, 1));
+      r.grid_cells.at<cv::Vec2i>(d.grid.y, d.grid.x) = {d.cell.x, d.cell.y};
+      grid_conf.at<float>(d.grid.y, d.grid.x) = d.confidence;
+      r.windows.push_back(d);
+    }
+  }
+  r.windows_decoded = r.windows.size();
+
+  // Camera resolution: every pixel takes the decoding pixel it falls in.
+  r.cells.create(image.rows, image.cols, CV_32SC2);
+  r.confidence.create(image.rows, image.cols, CV_32FC1);
+  std::vector<int> gx_of(static_cast<std::size_t>(image.cols));
+  for (int u = 0; u < image.cols; ++u) {
+    gx_of[static_cast<std::size_t>(u)] = std::min(grid_w - 1, static_cast<int>((u + 0.5) * ax));
+  }
+  for (int v = 0; v < image.rows; ++v) {
+    const int gy = std::min(grid_h - 1, static_cast<int>((v + 0.5) * ay));
+    const auto* gc = r.grid_cells.ptr<cv::Vec2i>(gy);
+    const float* gf = grid_conf.ptr<float>(gy);
+    auto* c = r.cells.ptr<cv::Vec2i>(v);
+    float* f = r.confidence.ptr<float>(v);
+    for (int u = 0; u < image.cols; ++u) {
+      const int gx = gx_of[static_cast<std::size_t>(u)];
+      c[u] = gc[gx];
+      f[u] = gf[gx];
+    }
+  }
+  r.seconds = clock.seconds();
+  return r;
+}
+
+DecodeResult decode(const cv::Mat& image, const Pattern& pattern, const DecoderOptions& options) {
+  return PatternDecoder(pattern, options).decode(image);
+}
+
+}  // namespace onlinesurg::pattern

@@ -1,0 +1,261 @@
+#include "onlinesurg/pattern/generator.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <vector>
+
+#include "onlinesurg/core/error.hpp"
+// core/random.hpp uses unsigned __int128, which -Wpedantic rejects (reported in the issue note).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+#include "onlinesurg/core/random.hpp"
+#pragma GCC diagnostic pop
+#include "onlinesurg/pattern/bound.hpp"
+#include "onlinesurg/pattern/checker.hpp"
+
+namespace onlinesurg::pattern {
+
+bool GeneratorOptions::is_valid(std::string* why) const {
+  if (word_size < 1 || word_size > kMaxWordSize) {
+    return invalid(why, detail::concat("word_size must be in [1, ", kMaxWordSize, "], got ", word_size));
+  }
+  if (width < word_size || height < word_size || width > 4096 || height > 4096) {
+    return invalid(why, detail::concat("pattern size ", width, "x", height, " must be in [n, 4096] = [",
+                                       word_size, ", 4096]"));
+  }
+  if (min_distance < 1 || min_distance > word_size * word_size) {
+    return invalid(why, detail::concat("min_distance must be in [1, n²] = [1, ", word_size * word_size,
+                                       "], got ", min_distance));
+  }
+  if (tries_per_step < 1) return invalid(why, detail::concat("tries_per_step must be >= 1, got ", tries_per_step));
+  if (max_backjump < 0) return invalid(why, detail::concat("max_backjump must be >= 0, got ", max_backjump));
+  if (max_backtracks < 0) {
+    return invalid(why, detail::concat("max_backtracks must be >= 0, got ", max_backtracks));
+  }
+  if (!(time_limit_s >= 0.0)) {
+    return invalid(why, detail::concat("time_limit_s must be >= 0, got ", time_limit_s));
+  }
+  return true;
+}
+
+const char* to_string(GeneratorStatus status) {
+  switch (status) {
+    case GeneratorStatus::kSuccess:
+      return "success";
+    case GeneratorStatus::kBacktrackLimit:
+      return "backtrack_limit";
+    case GeneratorStatus::kTimeLimit:
+      return "time_limit";
+  }
+  return "?";
+}
+
+namespace {
+
+// One step of Fig. 3.15: the window it completes and the cells it assigns (bit positions in the
+// window of those cells).
+struct StepShape {
+  int x = 0;
+  int y = 0;
+  std::vector<int> free_bits;  // bit index j*n + i within the window
+};
+
+constexpr std::size_t kEscalate = 64;
+
+// Where a step is in its list of values to try.
+struct StepState {
+  std::uint64_t options = 0;
+  std::uint64_t offset = 0;
+  std::uint64_t next = 0;
+  bool reverse = false;
+  bool fresh = true;
+};
+
+class Generator {
+ public:
+  Generator(const GeneratorOptions& o, const ProgressCallback& progress)
+      : o_(o),
+        n_(o.word_size),
+        cols_(o.width - o.word_size + 1),
+        rows_(o.height - o.word_size + 1),
+        steps_(static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_)),
+        cells_(static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height), 0),
+        words_(steps_),
+        state_(steps_),
+        random_(o.seed),
+        index_(make_index(o.index, o.word_size * o.word_size, steps_)),
+        progress_(progress) {
+    const int n = n_;
+    for (int i = 0; i < n * n; ++i) seed_bits_.push_back(i);
+    for (int j = 0; j < n; ++j) column_bits_.push_back(j * n + n - 1);
+    for (int i = 0; i < n; ++i) row_bits_.push_back((n - 1) * n + i);
+    cell_bits_.push_back(n * n - 1);
+    max_backjump_ = o.max_backjump > 0 ? o.max_backjump : 2 * cols_;
+  }
+
+  GeneratorResult run() {
+    GeneratorResult result;
+    result.windows = steps_;
+    Stopwatch clock;
+    std::size_t step = 0;
+    std::size_t deepest_dead_end = 0;
+    std::size_t failures = 0;
+    const std::size_t report_every = std::max<std::size_t>(steps_ / 100, 1);
+    std::size_t next_report = 0;
+    result.status = GeneratorStatus::kSuccess;
+    while (step < steps_) {
+      if (o_.time_limit_s > 0 && (result.tries & 1023U) == 0 && clock.seconds() > o_.time_limit_s) {
+        result.status = GeneratorStatus::kTimeLimit;
+        break;
+      }
+      if (place(step, result.tries)) {
+        ++step;
+        result.max_placed = std::max(result.max_placed, step);
+        if (step >= next_report) {
+          report_progress(progress_, result.max_placed, steps_, "generate");
+          next_report = result.max_placed + report_every;
+        }
+        continue;
+      }
+      // Dead end: no value of this step's free cells gives a valid word.
+      ++result.backtracks;
+      if (result.backtracks > static_cast<std::uint64_t>(o_.max_backtracks)) {
+        result.status = GeneratorStatus::kBacktrackLimit;
+        break;
+      }
+      // Chronological backtracking: the previous step resumes with its next untried value. After
+      // every kEscalate dead ends short of the deepest one, jump back a random number of steps in
+      // [1, max_backjump] and redo them with fresh random values.
+      state_[step].fresh = true;
+      if (step > deepest_dead_end) {
+        deepest_dead_end = step;
+        failures = 0;
+      }
+      ++failures;
+      const bool jump = failures % kEscalate == 0;
+      const std::size_t undo =
+          std::min(jump ? 1 + random_.index(static_cast<std::size_t>(max_backjump_)) : 1, step);
+      for (std::size_t k = 0; k < undo; ++k) {
+        --step;
+        const bool erased = index_->erase(words_[step], static_cast<std::int32_t>(step));
+        ONLINESURG_ASSERT(erased);
+        static_cast<void>(erased);
+        if (jump || k + 1 < undo) state_[step].fresh = true;
+      }
+      result.undone += undo;
+    }
+    result.seconds = clock.seconds();
+    result.placed = step;
+    result.pattern.cells = cv::Mat(o_.height, o_.width, CV_8UC1);
+    for (int y = 0; y < o_.height; ++y) {
+      auto* row = result.pattern.cells.ptr<std::uint8_t>(y);
+      for (int x = 0; x < o_.width; ++x) row[x] = cell(x, y) != 0 ? 255 : 0;
+    }
+    result.pattern.info = PatternInfo{.width = o_.width,
+                                      .height = o_.height,
+                                      .word_size = n_,
+                                      .min_distance = o_.min_distance,
+                                      .achieved_min_distance = -1,
+                                      .seed = o_.seed,
+                                      .generator = kGeneratorVersion};
+    if (result.ok()) {
+      result.message = detail::concat("placed all ", steps_, " windows with minimum distance >= ",
+                                      o_.min_distance, " in ", result.seconds, " s");
+    } else {
+      result.message = detail::concat("gave up (", to_string(result.status), ") after ",
+                                      result.backtracks, " dead ends: at most ", result.max_placed,
+                                      " of ", steps_, " windows placed");
+    }
+    report_progress(progress_, result.ok() ? steps_ : result.max_placed, steps_, "generate");
+    return result;
+  }
+
+ private:
+  std::uint8_t& cell(int x, int y) {
+    return cells_[static_cast<std::size_t>(y) * static_cast<std::size_t>(o_.width) +
+                  static_cast<std::size_t>(x)];
+  }
+
+  // Tries values of the step's free cells; on success the window is stored and true returned.
+  bool place(std::size_t step, std::uint64_t& tries) {
+    const int x = static_cast<int>(step % static_cast<std::size_t>(cols_));
+    const int y = static_cast<int>(step / static_cast<std::size_t>(cols_));
+    const std::vector<int>& free_bits =
+        step == 0 ? seed_bits_ : (y == 0 ? column_bits_ : (x == 0 ? row_bits_ : cell_bits_));
+    const int n = n_;
+    // The word with the free cells cleared.
+    Codeword base(n * n);
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        if (cell(x + i, y + j) != 0) base.set(j * n + i, true);
+      }
+    }
+    for (const int b : free_bits) base.set(b, false);
+    const int k = static_cast<int>(free_bits.size());
+    // All 2^k values in random order when few, else tries_per_step random values.
+    const bool enumerate = k < 31 && (std::uint64_t{1} << k) <= static_cast<std::uint64_t>(o_.tries_per_step);
+    StepState& st = state_[step];
+    if (st.fresh) {
+      st.options = enumerate ? (std::uint64_t{1} << k) : static_cast<std::uint64_t>(o_.tries_per_step);
+      st.offset = enumerate ? random_.index(st.options) : 0;
+      st.reverse = enumerate && (random_.bits() & 1U) != 0;
+      st.next = 0;
+      st.fresh = false;
+    }
+    const std::uint64_t options = st.options;
+    while (st.next < options) {
+      const std::uint64_t t = st.next++;
+      std::uint64_t value = 0;
+      Codeword word = base;
+      if (enumerate) {
+        value = (st.offset + (st.reverse ? options - t : t)) % options;
+        for (int b = 0; b < k; ++b) {
+          if (((value >> b) & 1U) != 0) word.set(free_bits[static_cast<std::size_t>(b)], true);
+        }
+      } else {
+        for (int b = 0; b < k; ++b) {
+          if (b % 64 == 0) value = random_.bits();
+          if (((value >> (b % 64)) & 1U) != 0) word.set(free_bits[static_cast<std::size_t>(b)], true);
+        }
+      }
+      ++tries;
+      if (index_->contains_within(word, o_.min_distance - 1)) continue;
+      for (const int b : free_bits) cell(x + b % n, y + b / n) = word.bit(b) ? 1 : 0;
+      index_->insert(word, static_cast<std::int32_t>(step));
+      words_[step] = word;
+      return true;
+    }
+    return false;
+  }
+
+  const GeneratorOptions& o_;
+  int n_;
+  int cols_;
+  int rows_;
+  std::size_t steps_;
+  std::vector<std::uint8_t> cells_;
+  std::vector<Codeword> words_;  // the word stored for each placed step
+  std::vector<StepState> state_;
+  Random random_;
+  std::unique_ptr<CodewordIndex> index_;
+  const ProgressCallback& progress_;
+  std::vector<int> seed_bits_, column_bits_, row_bits_, cell_bits_;
+  int max_backjump_ = 1;
+};
+
+}  // namespace
+
+GeneratorResult generate_pattern(const GeneratorOptions& options, const ProgressCallback& progress) {
+  check_options(options, "GeneratorOptions");
+  check_pattern_request(options.width, options.height, options.word_size, options.min_distance);
+  Generator generator(options, progress);
+  GeneratorResult result = generator.run();
+  if (result.ok() && options.verify) {
+    const CheckResult check = check_pattern(result.pattern.cells, {.word_size = options.word_size});
+    result.achieved_min_distance = check.min_distance;
+    result.pattern.info.achieved_min_distance = check.min_distance;
+  }
+  return result;
+}
+
+}  // namespace onlinesurg::pattern

@@ -1,0 +1,149 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/pattern/codeword_index.hpp"
+
+namespace onlinesurg::pattern {
+namespace {
+
+Codeword random_word(std::mt19937_64& rng, int bits) {
+  Codeword w(bits);
+  for (int b = 0; b < bits; ++b) w.set(b, (rng() & 1U) != 0);
+  return w;
+}
+
+// Reference answers by an explicit scan over a plain list.
+struct Reference {
+  std::vector<std::pair<Codeword, std::int32_t>> words;
+  std::optional<IndexMatch> nearest(const Codeword& q, int radius) const {
+    std::optional<IndexMatch> best;
+    for (const auto& [w, id] : words) {
+      int d = 0;
+      for (int b = 0; b < q.size(); ++b) d += w.bit(b) != q.bit(b) ? 1 : 0;
+      if (d > radius) continue;
+      if (!best || d < best->distance || (d == best->distance && id < best->id)) best = IndexMatch{id, d};
+    }
+    return best;
+  }
+  std::size_t count(const Codeword& q, int radius) const {
+    std::size_t c = 0;
+    for (const auto& [w, id] : words) c += hamming_distance(w, q) <= radius ? 1U : 0U;
+    return c;
+  }
+};
+
+void expect_equivalent(int bits, int stored, int max_radius, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<std::unique_ptr<CodewordIndex>> indexes;
+  for (const IndexKind k : {IndexKind::kTrie, IndexKind::kBruteForce, IndexKind::kMultiIndexHash}) {
+    indexes.push_back(make_index(k, bits, static_cast<std::size_t>(stored)));
+  }
+  indexes.push_back(std::make_unique<MultiIndexHash>(bits, MultiIndexHashOptions{.substrings = 3}));
+  Reference ref;
+  for (int i = 0; i < stored; ++i) {
+    Codeword w = random_word(rng, bits);
+    if (i % 10 == 3) w = ref.words[rng() % ref.words.size()].first;  // duplicates
+    ref.words.emplace_back(w, i);
+    for (auto& index : indexes) index->insert(w, i);
+  }
+  // Erase a few, as the generator does when it backtracks.
+  for (int e = 0; e < stored / 10; ++e) {
+    const std::size_t k = rng() % ref.words.size();
+    for (auto& index : indexes) ASSERT_TRUE(index->erase(ref.words[k].first, ref.words[k].second));
+    ref.words.erase(ref.words.begin() + static_cast<std::ptrdiff_t>(k));
+  }
+  for (auto& index : indexes) ASSERT_EQ(index->size(), ref.words.size()) << index->name();
+  for (int qi = 0; qi < 60; ++qi) {
+    Codeword q = random_word(rng, bits);
+    if (qi % 2 == 0) {  // near a stored word
+      q = ref.words[rng() % ref.words.size()].first;
+      const int flips = static_cast<int>(rng() % static_cast<std::uint64_t>(max_radius + 2));
+      for (int f = 0; f < flips; ++f) q.flip(static_cast<int>(rng() % static_cast<std::uint64_t>(bits)));
+    }
+    for (int radius = 0; radius <= max_radius; ++radius) {
+      const auto expected = ref.nearest(q, radius);
+      const std::size_t expected_count = ref.count(q, radius);
+      for (const auto& index : indexes) {
+        SCOPED_TRACE(::testing::Message() << index->name() << " bits " << bits << " radius " << radius);
+        EXPECT_EQ(index->nearest(q, radius), expected);
+        EXPECT_EQ(index->contains_within(q, radius), expected.has_value());
+        EXPECT_EQ(index->count_within(q, radius), expected_count);
+      }
+    }
+  }
+}
+
+TEST(CodewordIndex, ThreeIndexesAgreeWithScanOn49BitWords) { expect_equivalent(49, 600, 12, 1); }
+TEST(CodewordIndex, ThreeIndexesAgreeOnShortWords) { expect_equivalent(9, 200, 9, 2); }
+TEST(CodewordIndex, ThreeIndexesAgreeOnMultiBlockWords) { expect_equivalent(100, 300, 30, 3); }
+
+TEST(CodewordIndex, EraseOfAbsentWordReturnsFalse) {
+  for (const IndexKind k : {IndexKind::kTrie, IndexKind::kBruteForce, IndexKind::kMultiIndexHash}) {
+    auto index = make_index(k, 16);
+    const Codeword a = Codeword::from_u64(0x1234, 16);
+    index->insert(a, 7);
+    EXPECT_FALSE(index->erase(a, 8)) << index->name();
+    EXPECT_FALSE(index->erase(Codeword::from_u64(0x1235, 16), 7)) << index->name();
+    EXPECT_TRUE(index->erase(a, 7)) << index->name();
+    EXPECT_EQ(index->size(), 0U);
+    EXPECT_FALSE(index->contains_within(a, 16)) << index->name();
+    EXPECT_FALSE(index->nearest(a, 16).has_value()) << index->name();
+  }
+}
+
+TEST(CodewordIndex, NegativeRadiusFindsNothing) {
+  for (const IndexKind k : {IndexKind::kTrie, IndexKind::kBruteForce, IndexKind::kMultiIndexHash}) {
+    auto index = make_index(k, 8);
+    index->insert(Codeword::from_u64(3, 8), 0);
+    EXPECT_FALSE(index->contains_within(Codeword::from_u64(3, 8), -1));
+    EXPECT_EQ(index->count_within(Codeword::from_u64(3, 8), -1), 0U);
+  }
+}
+
+TEST(CodewordIndex, RejectsWrongWordSizeAndNegativeId) {
+  for (const IndexKind k : {IndexKind::kTrie, IndexKind::kBruteForce, IndexKind::kMultiIndexHash}) {
+    auto index = make_index(k, 49);
+    EXPECT_THROW(index->insert(Codeword(48), 0), InvalidArgument);
+    EXPECT_THROW(index->insert(Codeword(49), -1), InvalidArgument);
+    EXPECT_THROW(static_cast<void>(index->contains_within(Codeword(25), 2)), InvalidArgument);
+  }
+  EXPECT_THROW(static_cast<void>(make_index(IndexKind::kTrie, 0)), InvalidArgument);
+  EXPECT_THROW(static_cast<void>(make_index(IndexKind::kTrie, 257)), InvalidArgument);
+  EXPECT_THROW(static_cast<void>(parse_index_kind("kd-tree")), InvalidArgument);
+  EXPECT_EQ(parse_index_kind("trie"), IndexKind::kTrie);
+}
+
+TEST(Codeword, BitsAndDistance) {
+  Codeword a(70);
+  a.set(0, true);
+  a.set(63, true);
+  a.set(64, true);
+  a.set(69, true);
+  EXPECT_EQ(a.blocks(), 2);
+  EXPECT_EQ(a.bits(62, 4), 0b0110U);
+  EXPECT_EQ(a.bits(66, 4), 0b1000U);
+  Codeword b(70);
+  EXPECT_EQ(hamming_distance(a, b), 4);
+  b.set_bits(60, 8, 0xFF);
+  EXPECT_EQ(hamming_distance(a, b), 8);  // bits 0, 60..62, 65..67, 69 differ
+  EXPECT_THROW(Codeword(0), InvalidArgument);
+  EXPECT_THROW(static_cast<void>(Codeword::from_u64(1, 65)), InvalidArgument);
+}
+
+TEST(Codeword, WindowCodewordIsRowMajor) {
+  cv::Mat cells = cv::Mat::zeros(4, 5, CV_8UC1);
+  cells.at<std::uint8_t>(1, 2) = 255;  // (x 2, y 1)
+  cells.at<std::uint8_t>(3, 4) = 255;
+  const Codeword w = window_codeword(cells, 2, 1, 3);
+  EXPECT_TRUE(w.bit(0));
+  EXPECT_TRUE(w.bit(2 * 3 + 2));
+  EXPECT_EQ(hamming_distance(w, Codeword(9)), 2);
+  EXPECT_THROW(static_cast<void>(window_codeword(cells, 3, 1, 3)), InvalidArgument);
+  EXPECT_THROW(static_cast<void>(window_codeword(cells, 0, 0, 17)), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace onlinesurg::pattern

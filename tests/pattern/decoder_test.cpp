@@ -1,0 +1,184 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/pattern/decoder.hpp"
+#include "onlinesurg/pattern/generator.hpp"
+
+namespace onlinesurg::pattern {
+namespace {
+
+const Pattern& test_pattern() {
+  static const Pattern p = [] {
+    const GeneratorResult g = generate_pattern({.width = 64, .height = 56, .word_size = 7, .min_distance = 8, .seed = 4});
+    EXPECT_TRUE(g.ok());
+    return g.pattern;
+  }();
+  return p;
+}
+
+// The pattern as a camera sees it at twice its resolution (α = 0.5), 8 bit, dark 30 / lit 220.
+cv::Mat render(const cv::Mat& cells, double blur_sigma = 0.0, double noise = 0.0, double angle_deg = 0.0) {
+  cv::Mat big;
+  cv::resize(cells, big, {}, 2.0, 2.0, cv::INTER_NEAREST);
+  cv::Mat image;
+  big.convertTo(image, CV_32F, 190.0 / 255.0, 30.0);
+  if (angle_deg != 0.0) {
+    const cv::Mat rot = cv::getRotationMatrix2D({image.cols / 2.0F, image.rows / 2.0F}, angle_deg, 1.0);
+    cv::warpAffine(image, image, rot, image.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  }
+  if (blur_sigma > 0) cv::GaussianBlur(image, image, {0, 0}, blur_sigma);
+  if (noise > 0) {
+    cv::Mat n(image.size(), CV_32F);
+    cv::RNG rng(5);
+    rng.fill(n, cv::RNG::NORMAL, 0.0, noise * 255.0);
+    image += n;
+  }
+  cv::Mat out;
+  image.convertTo(out, CV_8U);
+  return out;
+}
+
+// Every kept window must name the pattern cell that is really there (identity geometry).
+std::size_t wrong_windows(const DecodeResult& r) {
+  std::size_t wrong = 0;
+  for (const DecodedWindow& w : r.windows) wrong += (w.cell != w.grid) ? 1U : 0U;
+  return wrong;
+}
+
+TEST(PatternDecoder, ExactPatternImageDecodesEveryWindow) {
+  const Pattern& p = test_pattern();
+  const DecodeResult r = decode(p.cells, p, {.alpha = 1.0});
+  EXPECT_EQ(r.windows_total, 58U * 50U);
+  EXPECT_EQ(r.windows_matched, r.windows_total);
+  EXPECT_EQ(r.windows_decoded, r.windows_total);
+  EXPECT_EQ(wrong_windows(r), 0U);
+  EXPECT_EQ(r.correction_radius, 3);
+  for (const DecodedWindow& w : r.windows) {
+    EXPECT_EQ(w.distance, 0);
+    EXPECT_FLOAT_EQ(w.confidence, 1.0F);
+  }
+  // Per-pixel map: window centres carry their own cell, the border ring of n/2 cells is invalid.
+  EXPECT_EQ(r.cells.at<cv::Vec2i>(3, 3), cv::Vec2i(3, 3));
+  EXPECT_EQ(r.cells.at<cv::Vec2i>(20, 40), cv::Vec2i(40, 20));
+  EXPECT_EQ(r.cells.at<cv::Vec2i>(0, 0), cv::Vec2i(-1, -1));
+  EXPECT_EQ(r.confidence.at<float>(0, 0), 0.0F);
+}
+
+TEST(PatternDecoder, CameraResolutionImageAtHalfAlphaDecodesEveryWindow) {
+  const Pattern& p = test_pattern();
+  const cv::Mat image = render(p.cells);
+  const DecodeResult r = decode(image, p, {.alpha = 0.5});
+  EXPECT_EQ(r.windows_decoded, r.windows_total);
+  EXPECT_EQ(wrong_windows(r), 0U);
+  ASSERT_EQ(r.cells.size(), image.size());
+  for (int v = 6; v < image.rows - 6; v += 5) {
+    for (int u = 6; u < image.cols - 6; u += 3) {
+      EXPECT_EQ(r.cells.at<cv::Vec2i>(v, u), cv::Vec2i(u / 2, v / 2)) << u << "," << v;
+    }
+  }
+  const DecodedWindow& w = r.windows.front();
+  EXPECT_NEAR(w.image_px.x, 2.0 * w.grid.x + 0.5, 1e-4);
+}
+
+TEST(PatternDecoder, UpToTFlippedCellsPerWindowStillDecodeEverything) {
+  const Pattern& p = test_pattern();
+  cv::Mat flipped = p.cells.clone();
+  for (int y = 0; y < flipped.rows; y += 3) {
+    for (int x = 0; x < flipped.cols; x += 7) flipped.at<std::uint8_t>(y, x) ^= 255;
+  }
+  // Each 7×7 window holds at most 1 flipped column × 3 flipped rows = 3 = t flips.
+  const DecodeResult r = decode(flipped, p, {.alpha = 1.0});
+  EXPECT_EQ(r.windows_decoded, r.windows_total);
+  EXPECT_EQ(wrong_windows(r), 0U);
+  int max_distance = 0;
+  for (const DecodedWindow& w : r.windows) max_distance = std::max(max_distance, w.distance);
+  EXPECT_EQ(max_distance, 3);
+  // With radius 2 the windows holding 3 flips are lost, nothing is decoded wrongly.
+  const DecodeResult r2 = decode(flipped, p, {.alpha = 1.0, .correction_radius = 2});
+  EXPECT_LT(r2.windows_decoded, r.windows_decoded);
+  EXPECT_EQ(wrong_windows(r2), 0U);
+}
+
+TEST(PatternDecoder, BlurNoiseAndRotationDegradeGracefully) {
+  const Pattern& p = test_pattern();
+  const DecodeResult clean = decode(render(p.cells), p);
+  const DecodeResult blurred = decode(render(p.cells, 0.8, 0.0), p);
+  const DecodeResult noisy = decode(render(p.cells, 0.6, 0.08), p);
+  const DecodeResult rotated = decode(render(p.cells, 0.0, 0.0, 1.0), p);
+  const DecodeResult rotated_more = decode(render(p.cells, 0.0, 0.0, 6.0), p);
+  EXPECT_GT(blurred.windows_decoded, clean.windows_total * 9 / 10);
+  EXPECT_EQ(wrong_windows(blurred), 0U);
+  EXPECT_GT(noisy.windows_decoded, clean.windows_total / 2);
+  EXPECT_LE(noisy.windows_decoded, blurred.windows_decoded);
+  EXPECT_EQ(wrong_windows(noisy), 0U);
+  EXPECT_LE(rotated_more.windows_decoded, rotated.windows_decoded);
+  EXPECT_LT(rotated_more.windows_decoded, clean.windows_decoded);
+  for (const DecodeResult* r : {&blurred, &noisy, &rotated, &rotated_more}) {
+    EXPECT_EQ(r->windows_decoded, r->windows.size());
+    EXPECT_LE(r->windows_decoded, r->windows_matched);
+    for (const DecodedWindow& w : r->windows) {
+      EXPECT_GT(w.confidence, 0.0F);
+      EXPECT_LE(w.confidence, 1.0F);
+      EXPECT_LE(w.distance, 3);
+    }
+  }
+}
+
+TEST(PatternDecoder, CoherenceCheckRejectsIsolatedWindows) {
+  const Pattern& p = test_pattern();
+  // Random cells with one pattern window pasted in: it matches but has no coherent neighbour.
+  cv::Mat image(40, 40, CV_8UC1);
+  cv::RNG rng(11);
+  rng.fill(image, cv::RNG::UNIFORM, 0, 2);
+  image *= 255;
+  p.cells(cv::Rect(20, 30, 7, 7)).copyTo(image(cv::Rect(10, 12, 7, 7)));
+  const DecodeResult strict = decode(image, p, {.alpha = 1.0, .correction_radius = 0});
+  const DecodeResult loose = decode(image, p, {.alpha = 1.0, .correction_radius = 0, .min_coherent_neighbors = 0});
+  EXPECT_GE(loose.windows_matched, 1U);
+  bool found = false;
+  for (const DecodedWindow& w : loose.windows) found = found || (w.grid == cv::Point(13, 15) && w.cell == cv::Point(23, 33));
+  EXPECT_TRUE(found);
+  for (const DecodedWindow& w : strict.windows) EXPECT_FALSE(w.grid == cv::Point(13, 15));
+}
+
+TEST(PatternDecoder, FlatAndColourAndSixteenBitImages) {
+  const Pattern& p = test_pattern();
+  const DecodeResult flat = decode(cv::Mat(100, 100, CV_8UC1, cv::Scalar(128)), p);
+  EXPECT_EQ(flat.windows_decoded, 0U);
+  EXPECT_EQ(flat.windows_matched, 0U);
+  cv::Mat colour;
+  cv::cvtColor(render(p.cells), colour, cv::COLOR_GRAY2BGR);
+  cv::Mat sixteen;
+  render(p.cells).convertTo(sixteen, CV_16U, 257.0);
+  cv::Mat real;
+  render(p.cells).convertTo(real, CV_32F, 1.0 / 255.0);
+  const std::size_t expected = decode(render(p.cells), p).windows_decoded;
+  EXPECT_EQ(decode(colour, p).windows_decoded, expected);
+  EXPECT_EQ(decode(sixteen, p).windows_decoded, expected);
+  EXPECT_EQ(decode(real, p).windows_decoded, expected);
+}
+
+TEST(PatternDecoder, BadInputGivesClearErrors) {
+  const Pattern& p = test_pattern();
+  EXPECT_THROW(static_cast<void>(decode(cv::Mat(), p)), InvalidArgument);
+  EXPECT_THROW(static_cast<void>(decode(cv::Mat::zeros(50, 50, CV_64F), p)), InvalidArgument);
+  EXPECT_THROW(static_cast<void>(decode(cv::Mat::zeros(50, 50, CV_8UC2), p)), InvalidArgument);
+  EXPECT_THROW(static_cast<void>(decode(cv::Mat::zeros(10, 10, CV_8U), p)), InvalidArgument);  // 5×5 < 7×7
+  cv::Mat nan(50, 50, CV_32F, cv::Scalar(0.5));
+  nan.at<float>(3, 3) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(static_cast<void>(decode(nan, p)), InvalidArgument);
+  EXPECT_THROW(static_cast<void>(decode(p.cells, p, {.alpha = 0.0})), InvalidArgument);
+  EXPECT_THROW(static_cast<void>(decode(p.cells, p, {.alpha = 1.5})), InvalidArgument);
+  EXPECT_THROW(static_cast<void>(decode(p.cells, p, {.threshold_window = 4})), InvalidArgument);
+  EXPECT_THROW(static_cast<void>(decode(p.cells, p, {.correction_radius = 50})), InvalidArgument);
+  Pattern grey = p;
+  grey.cells = p.cells.clone();
+  grey.cells.at<std::uint8_t>(0, 0) = 7;
+  EXPECT_THROW(PatternDecoder(grey, {}), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace onlinesurg::pattern
