@@ -29,9 +29,11 @@ BENCHMARK(BM_Pattern_Generate)
     ->ArgNames({"size", "n", "d", "index"})
     ->Args({125, 7, 8, static_cast<int>(IndexKind::kMultiIndexHash)})
     ->Args({125, 7, 8, static_cast<int>(IndexKind::kBruteForce)})
-    ->Args({125, 7, 8, static_cast<int>(IndexKind::kTrie)})
     ->Args({250, 7, 8, static_cast<int>(IndexKind::kMultiIndexHash)})
+    ->Args({250, 7, 8, static_cast<int>(IndexKind::kBruteForce)})
+    ->Args({125, 7, 10, static_cast<int>(IndexKind::kMultiIndexHash)})
     ->Args({125, 7, 11, static_cast<int>(IndexKind::kMultiIndexHash)})
+    ->Args({125, 7, 11, static_cast<int>(IndexKind::kBruteForce)})
     ->Unit(benchmark::kMillisecond);
 
 void BM_Pattern_Check(benchmark::State& state) {

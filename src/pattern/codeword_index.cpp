@@ -442,6 +442,12 @@ std::optional<IndexMatch> MultiIndexHash::nearest_impl(const Codeword& word, int
   if (radius < 0 || size_ == 0) return std::nullopt;
   int best_distance = radius;
   std::int32_t best_id = kNoId;
+  // Exact matches all share the first substring's bucket: when there is one, it is the answer.
+  for (const Bucketed& b : buckets_[0][word.bits(first_[0], length_[0])]) {
+    const Entry& e = entries_[static_cast<std::size_t>(b.slot)];
+    if (single_block_ ? b.head == word.block(0) : e.word == word) keep_best(0, e.id, best_distance, best_id);
+  }
+  if (best_id != kNoId) return IndexMatch{best_id, 0};
   const std::uint64_t q0 = word.block(0);
   for_candidates(word, radius, [&](std::int32_t slot, std::uint64_t head, int) {
     const Entry& e = entries_[static_cast<std::size_t>(slot)];

@@ -44,7 +44,17 @@ class Codeword {
   [[nodiscard]] std::uint32_t bits(int first, int count) const;
   /// Sets the bits [first, first + count) from the low bits of `value`, count ≤ 32.
   void set_bits(int first, int count, std::uint32_t value) {
-    for (int b = 0; b < count; ++b) set(first + b, ((value >> b) & 1U) != 0);
+    if (count <= 0) return;
+    const std::uint64_t mask = (std::uint64_t{1} << count) - 1;
+    const std::uint64_t v = value & mask;
+    const int offset = first & 63;
+    auto& lo = blocks_[static_cast<std::size_t>(first >> 6)];
+    lo = (lo & ~(mask << offset)) | (v << offset);
+    if (offset + count > 64) {
+      auto& hi = blocks_[static_cast<std::size_t>((first >> 6) + 1)];
+      const int shift = 64 - offset;
+      hi = (hi & ~(mask >> shift)) | (v >> shift);
+    }
   }
 
   /// Hamming distance (3.38) to a word of the same size.

@@ -1,0 +1,59 @@
+// Decoding one 250×250 camera image of the default 125×125 / 7×7 / d = 8 pattern (α = 0.5).
+#include <benchmark/benchmark.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "onlinesurg/pattern/decoder.hpp"
+#include "onlinesurg/pattern/pattern_io.hpp"
+
+namespace {
+using namespace onlinesurg::pattern;
+
+const Pattern& default_pattern() {
+  static const Pattern p = read_pattern(std::string(ONLINESURG_DATA_DIR) + "/pattern/pattern_125_7_8.png");
+  return p;
+}
+
+cv::Mat camera_image() {
+  cv::Mat big;
+  cv::resize(default_pattern().cells, big, {}, 2.0, 2.0, cv::INTER_NEAREST);
+  cv::Mat image;
+  big.convertTo(image, CV_32F, 190.0 / 255.0, 30.0);
+  cv::GaussianBlur(image, image, {0, 0}, 0.7);
+  cv::Mat noise(image.size(), CV_32F);
+  cv::RNG rng(3);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, 8.0);
+  image += noise;
+  cv::Mat out;
+  image.convertTo(out, CV_8U);
+  return out;
+}
+
+// Arg: index kind (0 trie, 1 brute force, 2 multi-index hash).
+void BM_Pattern_Decode(benchmark::State& state) {
+  const auto kind = static_cast<IndexKind>(state.range(0));
+  const PatternDecoder decoder(default_pattern(), {.alpha = 0.5, .index = kind});
+  const cv::Mat image = camera_image();
+  DecodeResult r;
+  for (auto _ : state) {
+    r = decoder.decode(image);
+    benchmark::DoNotOptimize(r.windows_decoded);
+  }
+  state.counters["decoded"] = static_cast<double>(r.windows_decoded);
+  state.counters["windows"] = static_cast<double>(r.windows_total);
+  state.SetLabel(std::string(index_kind_name(kind)));
+}
+BENCHMARK(BM_Pattern_Decode)->Name("BM_Pattern_Decode/250x250")->ArgNames({"index"})->Arg(2)->Arg(1)->Arg(0)
+    ->Unit(benchmark::kMillisecond);
+
+void BM_Pattern_DecoderSetup(benchmark::State& state) {
+  for (auto _ : state) {
+    const PatternDecoder decoder(default_pattern(), {});
+    benchmark::DoNotOptimize(decoder.correction_radius());
+  }
+}
+BENCHMARK(BM_Pattern_DecoderSetup)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
