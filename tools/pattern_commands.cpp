@@ -37,8 +37,12 @@ struct GenerateArgs {
 
 void run_generate(const Context& context, const GenerateArgs& a) {
   const auto [width, height] = parse_size(a.size);
-  check_argument(fs::path(a.output).extension() == ".png", "-o must name a .png file, got '", a.output, "'");
-  pattern::GeneratorOptions o{.width = width, .height = height, .word_size = a.word, .min_distance = a.min_distance,
+  check_argument(fs::path(a.output).extension() == ".png", "-o must name a .png file, got '",
+                 a.output, "'");
+  pattern::GeneratorOptions o{.width = width,
+                              .height = height,
+                              .word_size = a.word,
+                              .min_distance = a.min_distance,
                               .seed = a.seed};
   o.index = pattern::parse_index_kind(a.index);
   o.max_backtracks = a.max_backtracks;
@@ -68,11 +72,14 @@ void run_generate(const Context& context, const GenerateArgs& a) {
   emit(context, result, [&] {
     std::printf("%s\n", r.message.c_str());
     std::printf("windows %zu, tries %llu, dead ends %llu, steps undone %llu, %.3f s\n", r.windows,
-                static_cast<unsigned long long>(r.tries), static_cast<unsigned long long>(r.backtracks),
+                static_cast<unsigned long long>(r.tries),
+                static_cast<unsigned long long>(r.backtracks),
                 static_cast<unsigned long long>(r.undone), r.seconds);
     if (r.ok()) {
-      if (r.achieved_min_distance >= 0) std::printf("achieved minimum distance %d\n", r.achieved_min_distance);
-      std::printf("wrote %s and %s\n", a.output.c_str(), pattern::sidecar_path(a.output).string().c_str());
+      if (r.achieved_min_distance >= 0)
+        std::printf("achieved minimum distance %d\n", r.achieved_min_distance);
+      std::printf("wrote %s and %s\n", a.output.c_str(),
+                  pattern::sidecar_path(a.output).string().c_str());
     }
   });
   if (!r.ok()) throw std::runtime_error(r.message);
@@ -91,21 +98,25 @@ void run_check(const Context& context, const CheckArgs& a) {
                    "' has no JSON sidecar");
     n = pattern::read_pattern(a.input).info.word_size;
   }
-  const pattern::CheckResult r = pattern::check_pattern(cells, {.word_size = n}, progress_bar(context));
-  const nlohmann::json result = {{"input", a.input},
-                                 {"word_size", n},
-                                 {"windows", r.windows},
-                                 {"pairs", r.pairs},
-                                 {"unique", r.unique},
-                                 {"duplicate_pairs", r.duplicate_pairs},
-                                 {"min_distance", r.min_distance},
-                                 {"closest_pair", {{r.closest_a.x, r.closest_a.y}, {r.closest_b.x, r.closest_b.y}}},
-                                 {"seconds", r.seconds}};
+  const pattern::CheckResult r =
+      pattern::check_pattern(cells, {.word_size = n}, progress_bar(context));
+  const nlohmann::json result = {
+      {"input", a.input},
+      {"word_size", n},
+      {"windows", r.windows},
+      {"pairs", r.pairs},
+      {"unique", r.unique},
+      {"duplicate_pairs", r.duplicate_pairs},
+      {"min_distance", r.min_distance},
+      {"closest_pair", {{r.closest_a.x, r.closest_a.y}, {r.closest_b.x, r.closest_b.y}}},
+      {"seconds", r.seconds}};
   emit(context, result, [&] {
-    std::printf("%s: %zu windows of %dx%d, %zu pairs compared\n", a.input.c_str(), r.windows, n, n, r.pairs);
-    std::printf("unique: %s (%zu duplicate pairs)\nmin_distance: %d (windows at (%d,%d) and (%d,%d))\n",
-                r.unique ? "yes" : "no", r.duplicate_pairs, r.min_distance, r.closest_a.x, r.closest_a.y,
-                r.closest_b.x, r.closest_b.y);
+    std::printf("%s: %zu windows of %dx%d, %zu pairs compared\n", a.input.c_str(), r.windows, n, n,
+                r.pairs);
+    std::printf(
+        "unique: %s (%zu duplicate pairs)\nmin_distance: %d (windows at (%d,%d) and (%d,%d))\n",
+        r.unique ? "yes" : "no", r.duplicate_pairs, r.min_distance, r.closest_a.x, r.closest_a.y,
+        r.closest_b.x, r.closest_b.y);
   });
 }
 
@@ -120,17 +131,26 @@ void run_bound(const Context& context, const BoundArgs& a) {
   const auto rows = pattern::bound_table(a.word, required);
   nlohmann::json table = nlohmann::json::array();
   for (const auto& r : rows) {
-    table.push_back({{"d", r.min_distance}, {"t", r.radius}, {"ball", r.ball}, {"bound", r.bound}, {"feasible", r.feasible}});
+    table.push_back({{"d", r.min_distance},
+                     {"t", r.radius},
+                     {"ball", r.ball},
+                     {"bound", r.bound},
+                     {"feasible", r.feasible}});
   }
-  emit(context, {{"word_size", a.word}, {"bits", a.word * a.word}, {"required", required}, {"rows", table}}, [&] {
-    std::printf("Sphere-packing bound (3.45), corrected radius t = floor((d-1)/2), %dx%d words (N = %d)\n", a.word,
-                a.word, a.word * a.word);
-    std::printf("required for %dx%d: %zu windows (Fig. 3.14(b))\n", width, height, required);
-    std::printf("%4s %4s %14s %14s  %s\n", "d", "t", "|S_t|", "bound |C|", "enough?");
-    for (const auto& r : rows) {
-      std::printf("%4d %4d %14.6g %14.6g  %s\n", r.min_distance, r.radius, r.ball, r.bound, r.feasible ? "yes" : "no");
-    }
-  });
+  emit(context,
+       {{"word_size", a.word}, {"bits", a.word * a.word}, {"required", required}, {"rows", table}},
+       [&] {
+         std::printf(
+             "Sphere-packing bound (3.45), corrected radius t = floor((d-1)/2), %dx%d words (N = "
+             "%d)\n",
+             a.word, a.word, a.word * a.word);
+         std::printf("required for %dx%d: %zu windows (Fig. 3.14(b))\n", width, height, required);
+         std::printf("%4s %4s %14s %14s  %s\n", "d", "t", "|S_t|", "bound |C|", "enough?");
+         for (const auto& r : rows) {
+           std::printf("%4d %4d %14.6g %14.6g  %s\n", r.min_distance, r.radius, r.ball, r.bound,
+                       r.feasible ? "yes" : "no");
+         }
+       });
 }
 
 struct DecodeArgs {
@@ -143,9 +163,11 @@ struct DecodeArgs {
 };
 
 void run_decode(const Context& context, const DecodeArgs& a) {
-  check_argument(fs::path(a.output).extension() == ".png", "-o must name a .png file, got '", a.output, "'");
+  check_argument(fs::path(a.output).extension() == ".png", "-o must name a .png file, got '",
+                 a.output, "'");
   const fs::path csv = fs::path(a.output).replace_extension(".csv");
-  check_output_is_not_input(a.output, {a.image, a.pattern_path, pattern::sidecar_path(a.pattern_path)});
+  check_output_is_not_input(a.output,
+                            {a.image, a.pattern_path, pattern::sidecar_path(a.pattern_path)});
   check_output_is_not_input(csv, {a.image, a.pattern_path, pattern::sidecar_path(a.pattern_path)});
   const pattern::Pattern p = pattern::read_pattern(a.pattern_path);
   const cv::Mat image = io::read_image(a.image, io::ImageMode::kUnchanged);
@@ -158,93 +180,122 @@ void run_decode(const Context& context, const DecodeArgs& a) {
     throw InputError(a.image, "expected an 8-bit, 16-bit or float image");
   }
   const pattern::DecodeResult r = pattern::decode(
-      input, p, {.alpha = a.alpha, .correction_radius = a.radius, .min_coherent_neighbors = a.min_coherent});
+      input, p,
+      {.alpha = a.alpha, .correction_radius = a.radius, .min_coherent_neighbors = a.min_coherent});
   // Picture: red = cell x, green = cell y (scaled to the pattern size), black = not decoded.
   cv::Mat picture(r.cells.size(), CV_8UC3, cv::Scalar(0, 0, 0));
   for (int v = 0; v < r.cells.rows; ++v) {
     for (int u = 0; u < r.cells.cols; ++u) {
       const cv::Vec2i c = r.cells.at<cv::Vec2i>(v, u);
       if (c[0] < 0) continue;
-      picture.at<cv::Vec3b>(v, u) = {64, static_cast<std::uint8_t>(255.0 * c[1] / std::max(1, p.cells.rows - 1)),
-                                     static_cast<std::uint8_t>(255.0 * c[0] / std::max(1, p.cells.cols - 1))};
+      picture.at<cv::Vec3b>(v, u) = {
+          64, static_cast<std::uint8_t>(255.0 * c[1] / std::max(1, p.cells.rows - 1)),
+          static_cast<std::uint8_t>(255.0 * c[0] / std::max(1, p.cells.cols - 1))};
     }
   }
   io::CsvTable table;
   table.header = {"u_px", "v_px", "cell_x", "cell_y", "distance", "confidence"};
   for (const auto& w : r.windows) {
-    table.rows.push_back({w.image_px.x, w.image_px.y, static_cast<double>(w.cell.x), static_cast<double>(w.cell.y),
-                          static_cast<double>(w.distance), w.confidence});
+    table.rows.push_back({w.image_px.x, w.image_px.y, static_cast<double>(w.cell.x),
+                          static_cast<double>(w.cell.y), static_cast<double>(w.distance),
+                          w.confidence});
   }
   io::write_image(a.output, picture);
   io::write_csv(csv, table);
   const double cells = static_cast<double>(p.cells.total());
-  const nlohmann::json result = {{"image", a.image},
-                                 {"pattern", a.pattern_path},
-                                 {"alpha", a.alpha},
-                                 {"correction_radius", r.correction_radius},
-                                 {"windows_total", r.windows_total},
-                                 {"matched", r.windows_matched},
-                                 {"decoded", r.windows_decoded},
-                                 {"total", r.windows_total},
-                                 {"percent_of_pattern_cells", 100.0 * static_cast<double>(r.windows_decoded) / cells},
-                                 {"output", a.output},
-                                 {"csv", csv.string()},
-                                 {"seconds", r.seconds}};
+  const nlohmann::json result = {
+      {"image", a.image},
+      {"pattern", a.pattern_path},
+      {"alpha", a.alpha},
+      {"correction_radius", r.correction_radius},
+      {"windows_total", r.windows_total},
+      {"matched", r.windows_matched},
+      {"decoded", r.windows_decoded},
+      {"total", r.windows_total},
+      {"percent_of_pattern_cells", 100.0 * static_cast<double>(r.windows_decoded) / cells},
+      {"output", a.output},
+      {"csv", csv.string()},
+      {"seconds", r.seconds}};
   emit(context, result, [&] {
-    std::printf("decoded %zu of %zu windows (%zu matched within t = %d before the coherence check); %.2f%% of the %dx%d "
-                "pattern cells (Table 3.3)\nwrote %s and %s\n",
-                r.windows_decoded, r.windows_total, r.windows_matched, r.correction_radius,
-                100.0 * static_cast<double>(r.windows_decoded) / cells, p.cells.cols, p.cells.rows, a.output.c_str(),
-                csv.string().c_str());
+    std::printf(
+        "decoded %zu of %zu windows (%zu matched within t = %d before the coherence check); %.2f%% "
+        "of the %dx%d "
+        "pattern cells (Table 3.3)\nwrote %s and %s\n",
+        r.windows_decoded, r.windows_total, r.windows_matched, r.correction_radius,
+        100.0 * static_cast<double>(r.windows_decoded) / cells, p.cells.cols, p.cells.rows,
+        a.output.c_str(), csv.string().c_str());
   });
 }
 
 }  // namespace
 
 void add_pattern_commands(CLI::App& app, Context& context) {
-  CLI::App* group = app.add_subcommand("pattern", "Globally unique Hamming projection patterns (Sec. 3.3.4)");
+  CLI::App* group =
+      app.add_subcommand("pattern", "Globally unique Hamming projection patterns (Sec. 3.3.4)");
   group->require_subcommand(1);
 
   auto gen = std::make_shared<GenerateArgs>();
-  CLI::App* generate = group->add_subcommand("generate", "Generate a pattern: PNG (one pixel per cell) + JSON sidecar");
-  generate->add_option("--size", gen->size, "Pattern size in cells: N or WxH")->capture_default_str();
-  generate->add_option("--word", gen->word, "Word size n (n x n windows), 1..16")->capture_default_str();
-  generate->add_option("--min-distance", gen->min_distance, "Minimum Hamming distance d between all windows")
+  CLI::App* generate = group->add_subcommand(
+      "generate", "Generate a pattern: PNG (one pixel per cell) + JSON sidecar");
+  generate->add_option("--size", gen->size, "Pattern size in cells: N or WxH")
+      ->capture_default_str();
+  generate->add_option("--word", gen->word, "Word size n (n x n windows), 1..16")
+      ->capture_default_str();
+  generate
+      ->add_option("--min-distance", gen->min_distance,
+                   "Minimum Hamming distance d between all windows")
       ->capture_default_str();
   generate->add_option("--seed", gen->seed, "Random seed")->capture_default_str();
-  generate->add_option("--index", gen->index, "Codeword index: multi-index-hash, brute-force or trie")
+  generate
+      ->add_option("--index", gen->index, "Codeword index: multi-index-hash, brute-force or trie")
       ->capture_default_str();
-  generate->add_option("--max-backtracks", gen->max_backtracks, "Dead ends before giving up")->capture_default_str();
-  generate->add_option("--time-limit", gen->time_limit, "Give up after this many seconds (0 = none)")
+  generate->add_option("--max-backtracks", gen->max_backtracks, "Dead ends before giving up")
       ->capture_default_str();
-  generate->add_flag("--no-verify", gen->no_verify, "Skip the brute-force check of the achieved distance");
-  generate->add_option("-o,--output", gen->output, "Output PNG; the sidecar goes next to it as .json")->required();
+  generate
+      ->add_option("--time-limit", gen->time_limit, "Give up after this many seconds (0 = none)")
+      ->capture_default_str();
+  generate->add_flag("--no-verify", gen->no_verify,
+                     "Skip the brute-force check of the achieved distance");
+  generate
+      ->add_option("-o,--output", gen->output, "Output PNG; the sidecar goes next to it as .json")
+      ->required();
   add_json_flag(*generate, context);
   generate->callback([&context, gen] { run_generate(context, *gen); });
 
   auto chk = std::make_shared<CheckArgs>();
-  CLI::App* check = group->add_subcommand("check", "Brute-force check: uniqueness and exact minimum distance");
+  CLI::App* check =
+      group->add_subcommand("check", "Brute-force check: uniqueness and exact minimum distance");
   check->add_option("input", chk->input, "Pattern PNG")->required();
   check->add_option("--word", chk->word, "Word size n (default: from the JSON sidecar)");
   add_json_flag(*check, context);
   check->callback([&context, chk] { run_check(context, *chk); });
 
   auto bnd = std::make_shared<BoundArgs>();
-  CLI::App* bound = group->add_subcommand("bound", "Sphere-packing bound (3.45) over d (Fig. 3.14(b))");
+  CLI::App* bound =
+      group->add_subcommand("bound", "Sphere-packing bound (3.45) over d (Fig. 3.14(b))");
   bound->add_option("--word", bnd->word, "Word size n")->capture_default_str();
-  bound->add_option("--size", bnd->size, "Pattern size N or WxH for the required word count")->capture_default_str();
+  bound->add_option("--size", bnd->size, "Pattern size N or WxH for the required word count")
+      ->capture_default_str();
   add_json_flag(*bound, context);
   bound->callback([&context, bnd] { run_bound(context, *bnd); });
 
   auto dec = std::make_shared<DecodeArgs>();
-  CLI::App* decode = group->add_subcommand("decode", "Decode a camera image: pattern cell per pixel (PNG + CSV)");
+  CLI::App* decode =
+      group->add_subcommand("decode", "Decode a camera image: pattern cell per pixel (PNG + CSV)");
   decode->add_option("image", dec->image, "Camera image")->required();
-  decode->add_option("--pattern", dec->pattern_path, "Pattern PNG with its JSON sidecar")->required();
-  decode->add_option("--alpha", dec->alpha, "Projector/camera resolution ratio (3.39)")->capture_default_str();
-  decode->add_option("--radius", dec->radius, "Correction radius (-1 = floor((d-1)/2))")->capture_default_str();
-  decode->add_option("--min-coherent", dec->min_coherent, "Coherent neighbours a window needs (0..4)")
+  decode->add_option("--pattern", dec->pattern_path, "Pattern PNG with its JSON sidecar")
+      ->required();
+  decode->add_option("--alpha", dec->alpha, "Projector/camera resolution ratio (3.39)")
       ->capture_default_str();
-  decode->add_option("-o,--output", dec->output, "Output PNG (cell x in red, y in green); CSV next to it")->required();
+  decode->add_option("--radius", dec->radius, "Correction radius (-1 = floor((d-1)/2))")
+      ->capture_default_str();
+  decode
+      ->add_option("--min-coherent", dec->min_coherent, "Coherent neighbours a window needs (0..4)")
+      ->capture_default_str();
+  decode
+      ->add_option("-o,--output", dec->output,
+                   "Output PNG (cell x in red, y in green); CSV next to it")
+      ->required();
   add_json_flag(*decode, context);
   decode->callback([&context, dec] { run_decode(context, *dec); });
 }

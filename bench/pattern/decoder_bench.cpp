@@ -10,7 +10,8 @@ namespace {
 using namespace onlinesurg::pattern;
 
 const Pattern& default_pattern() {
-  static const Pattern p = read_pattern(std::string(ONLINESURG_DATA_DIR) + "/pattern/pattern_125_7_8.png");
+  static const Pattern p =
+      read_pattern(std::string(ONLINESURG_DATA_DIR) + "/pattern/pattern_125_7_8.png");
   return p;
 }
 
@@ -43,7 +44,12 @@ void BM_Pattern_Decode(benchmark::State& state) {
   state.counters["windows"] = static_cast<double>(r.windows_total);
   state.SetLabel(std::string(index_kind_name(kind)));
 }
-BENCHMARK(BM_Pattern_Decode)->Name("BM_Pattern_Decode/250x250")->ArgNames({"index"})->Arg(2)->Arg(1)->Arg(0)
+BENCHMARK(BM_Pattern_Decode)
+    ->Name("BM_Pattern_Decode/250x250")
+    ->ArgNames({"index"})
+    ->Arg(2)
+    ->Arg(1)
+    ->Arg(0)
     ->Unit(benchmark::kMillisecond);
 
 void BM_Pattern_DecoderSetup(benchmark::State& state) {

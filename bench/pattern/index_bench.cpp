@@ -98,7 +98,8 @@ void BM_Pattern_IndexNaivePerPixel(benchmark::State& state) {
   const auto& stored = fixture().stored;
   std::vector<std::uint8_t> cells(stored.size() * 49);
   for (std::size_t i = 0; i < stored.size(); ++i) {
-    for (int b = 0; b < 49; ++b) cells[i * 49 + static_cast<std::size_t>(b)] = stored[i].bit(b) ? 1 : 0;
+    for (int b = 0; b < 49; ++b)
+      cells[i * 49 + static_cast<std::size_t>(b)] = stored[i].bit(b) ? 1 : 0;
   }
   const auto& queries = fixture().queries;
   std::size_t qi = 0;

@@ -26,8 +26,7 @@ double sphere_packing_bound(int length, int min_distance, int alphabet) {
   check_argument(min_distance >= 1 && min_distance <= length, "minimum distance d must be in [1, ",
                  length, "] for ", length, "-letter words, got ", min_distance);
   const int t = (min_distance - 1) / 2;
-  return std::pow(static_cast<double>(alphabet), length) /
-         hamming_ball_volume(length, t, alphabet);
+  return std::pow(static_cast<double>(alphabet), length) / hamming_ball_volume(length, t, alphabet);
 }
 
 std::size_t window_count(int width, int height, int n) {
@@ -67,8 +66,8 @@ void check_pattern_request(int width, int height, int n, int min_distance) {
     throw InvalidArgument(detail::concat(
         "impossible pattern: a ", width, "x", height, " pattern of ", n, "x", n, " words needs ",
         required, " distinct codewords, but at most ", std::floor(bound), " words of ", length,
-        " bits have minimum distance ", min_distance, " (sphere-packing bound (3.45), t = ",
-        (min_distance - 1) / 2, ")"));
+        " bits have minimum distance ", min_distance,
+        " (sphere-packing bound (3.45), t = ", (min_distance - 1) / 2, ")"));
   }
 }
 

@@ -13,7 +13,8 @@ bool CheckOptions::is_valid(std::string* why) const {
   if (word_size < 1 || word_size > 16) {
     return invalid(why, detail::concat("word_size must be in [1, 16], got ", word_size));
   }
-  if (count_below < 0) return invalid(why, detail::concat("count_below must be >= 0, got ", count_below));
+  if (count_below < 0)
+    return invalid(why, detail::concat("count_below must be >= 0, got ", count_below));
   return true;
 }
 
@@ -81,7 +82,8 @@ CheckResult check_pattern(const cv::Mat& cells, const CheckOptions& options,
   for (int y = 0; y < rows; ++y) {
     for (int x = 0; x < cols; ++x) {
       std::uint64_t* w = &words[(static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) +
-                                 static_cast<std::size_t>(x)) * stride];
+                                 static_cast<std::size_t>(x)) *
+                                stride];
       for (int j = 0; j < n; ++j) {
         const auto* row = cells.ptr<std::uint8_t>(y + j);
         for (int i = 0; i < n; ++i) {

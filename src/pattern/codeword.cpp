@@ -29,8 +29,8 @@ std::uint32_t Codeword::bits(int first, int count) const {
 }
 
 void check_word_size(int n, const char* what) {
-  check_argument(n >= 1 && n <= kMaxWordSize, what, " must be in [1, ", kMaxWordSize,
-                 "] (n² ≤ ", Codeword::kMaxBits, " bits), got ", n);
+  check_argument(n >= 1 && n <= kMaxWordSize, what, " must be in [1, ", kMaxWordSize, "] (n² ≤ ",
+                 Codeword::kMaxBits, " bits), got ", n);
 }
 
 Codeword window_codeword(const cv::Mat& cells, int x, int y, int n) {

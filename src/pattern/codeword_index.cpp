@@ -39,8 +39,8 @@ double ball_size(int length, int r) {
 }
 
 // Calls visit(key') for every key' within distance r of `key` (`length` bits): masks of weight
-// 0..r in increasing order by Gosper's hack. Iterative and always inlined, so the visitor is compiled
-// with the caller's target (POPCNT). Stops and returns false as soon as visit does.
+// 0..r in increasing order by Gosper's hack. Iterative and always inlined, so the visitor is
+// compiled with the caller's target (POPCNT). Stops and returns false as soon as visit does.
 template <typename Visit>
 [[gnu::always_inline]] inline bool enumerate_ball(std::uint32_t key, int length, int r,
                                                   Visit& visit) {
@@ -158,8 +158,8 @@ void TrieIndex::nearest(std::int32_t node, const Codeword& word, int depth, int 
   const auto& children = child_[static_cast<std::size_t>(node)];
   nearest(children[static_cast<std::size_t>(letter)], word, depth + 1, used, best_distance,
           best_id);
-  nearest(children[static_cast<std::size_t>(1 - letter)], word, depth + 1, used + 1,
-          best_distance, best_id);
+  nearest(children[static_cast<std::size_t>(1 - letter)], word, depth + 1, used + 1, best_distance,
+          best_id);
 }
 
 std::optional<IndexMatch> TrieIndex::nearest(const Codeword& word, int radius) const {
@@ -171,8 +171,7 @@ std::optional<IndexMatch> TrieIndex::nearest(const Codeword& word, int radius) c
   return to_match(best_distance, best_id);
 }
 
-std::size_t TrieIndex::count(std::int32_t node, const Codeword& word, int depth,
-                             int budget) const {
+std::size_t TrieIndex::count(std::int32_t node, const Codeword& word, int depth, int budget) const {
   if (node < 0) return 0;
   const auto here = static_cast<std::size_t>(count_[static_cast<std::size_t>(node)]);
   if (here == 0 || budget >= bits_ - depth) return here;
@@ -213,7 +212,8 @@ bool BruteForceIndex::erase(const Codeword& word, std::int32_t id) {
   for (std::size_t i = ids_.size(); i-- > 0;) {  // newest first: the generator undoes the latest
     if (ids_[i] != id) continue;
     bool same = true;
-    for (int b = 0; b < blocks_; ++b) same = same && words_[i * stride + static_cast<std::size_t>(b)] == word.block(b);
+    for (int b = 0; b < blocks_; ++b)
+      same = same && words_[i * stride + static_cast<std::size_t>(b)] == word.block(b);
     if (!same) continue;
     const std::size_t last = ids_.size() - 1;
     for (std::size_t b = 0; b < stride; ++b) words_[i * stride + b] = words_[last * stride + b];
@@ -326,7 +326,8 @@ MultiIndexHash::MultiIndexHash(int bits, const MultiIndexHashOptions& options)
   single_block_ = bits <= 64;
   buckets_.resize(static_cast<std::size_t>(m));
   for (int k = 0; k < m; ++k) {
-    buckets_[static_cast<std::size_t>(k)].resize(std::size_t{1} << length_[static_cast<std::size_t>(k)]);
+    buckets_[static_cast<std::size_t>(k)].resize(std::size_t{1}
+                                                 << length_[static_cast<std::size_t>(k)]);
   }
 }
 
@@ -384,12 +385,14 @@ bool MultiIndexHash::erase(const Codeword& word, std::int32_t id) {
 }
 
 template <typename Visit>
-[[gnu::always_inline]] inline void MultiIndexHash::for_candidates(const Codeword& word, int radius, Visit&& visit) const {
+[[gnu::always_inline]] inline void MultiIndexHash::for_candidates(const Codeword& word, int radius,
+                                                                  Visit&& visit) const {
   const int m = substrings();
   const int q = radius / m;
   const int s = radius % m;
   double probes = 0.0;
-  for (int k = 0; k < m; ++k) probes += ball_size(length_[static_cast<std::size_t>(k)], k <= s ? q : q - 1);
+  for (int k = 0; k < m; ++k)
+    probes += ball_size(length_[static_cast<std::size_t>(k)], k <= s ? q : q - 1);
   if (probes >= static_cast<double>(size_)) {  // cheaper to scan everything
     for (std::size_t slot = 0; slot < entries_.size(); ++slot) {
       if (entries_[slot].id >= 0 &&
@@ -403,7 +406,8 @@ template <typename Visit>
     const int rk = k <= s ? q : q - 1;
     if (rk < 0) continue;
     const auto& table = buckets_[static_cast<std::size_t>(k)];
-    const std::uint32_t key = word.bits(first_[static_cast<std::size_t>(k)], length_[static_cast<std::size_t>(k)]);
+    const std::uint32_t key =
+        word.bits(first_[static_cast<std::size_t>(k)], length_[static_cast<std::size_t>(k)]);
     auto probe = [&](std::uint32_t probe_key) {
       for (const Bucketed& b : table[probe_key]) {
         if (!visit(b.slot, b.head, k)) return false;
@@ -425,8 +429,9 @@ bool MultiIndexHash::contains_within_impl(const Codeword& word, int radius) cons
   bool found = false;
   const std::uint64_t q0 = word.block(0);
   for_candidates(word, radius, [&](std::int32_t slot, std::uint64_t head, int) {
-    found = (single_block_ ? std::popcount(head ^ q0)
-                           : entries_[static_cast<std::size_t>(slot)].word.distance(word)) <= radius;
+    found =
+        (single_block_ ? std::popcount(head ^ q0)
+                       : entries_[static_cast<std::size_t>(slot)].word.distance(word)) <= radius;
     return !found;
   });
   return found;
@@ -445,7 +450,8 @@ std::optional<IndexMatch> MultiIndexHash::nearest_impl(const Codeword& word, int
   // Exact matches all share the first substring's bucket: when there is one, it is the answer.
   for (const Bucketed& b : buckets_[0][word.bits(first_[0], length_[0])]) {
     const Entry& e = entries_[static_cast<std::size_t>(b.slot)];
-    if (single_block_ ? b.head == word.block(0) : e.word == word) keep_best(0, e.id, best_distance, best_id);
+    if (single_block_ ? b.head == word.block(0) : e.word == word)
+      keep_best(0, e.id, best_distance, best_id);
   }
   if (best_id != kNoId) return IndexMatch{best_id, 0};
   const std::uint64_t q0 = word.block(0);
@@ -476,7 +482,8 @@ std::size_t MultiIndexHash::count_within_impl(const Codeword& word, int radius) 
     // Found through substring k: count it only there, not again through a later substring.
     for (int j = 0; j < k; ++j) {
       const auto js = static_cast<std::size_t>(j);
-      const int dj = std::popcount(other.bits(first_[js], length_[js]) ^ word.bits(first_[js], length_[js]));
+      const int dj =
+          std::popcount(other.bits(first_[js], length_[js]) ^ word.bits(first_[js], length_[js]));
       if (dj <= (j <= s ? q : q - 1)) return true;
     }
     ++total;
@@ -500,7 +507,8 @@ std::string_view index_kind_name(IndexKind kind) {
 }
 
 IndexKind parse_index_kind(std::string_view name) {
-  for (const IndexKind kind : {IndexKind::kTrie, IndexKind::kBruteForce, IndexKind::kMultiIndexHash}) {
+  for (const IndexKind kind :
+       {IndexKind::kTrie, IndexKind::kBruteForce, IndexKind::kMultiIndexHash}) {
     if (name == index_kind_name(kind)) return kind;
   }
   throw InvalidArgument(detail::concat("unknown codeword index '", name,

@@ -10,18 +10,22 @@
 namespace onlinesurg::pattern {
 
 bool DecoderOptions::is_valid(std::string* why) const {
-  if (!(alpha > 0.0 && alpha <= 1.0)) return invalid(why, detail::concat("alpha must be in (0, 1], got ", alpha));
+  if (!(alpha > 0.0 && alpha <= 1.0))
+    return invalid(why, detail::concat("alpha must be in (0, 1], got ", alpha));
   if (correction_radius < -1 || correction_radius > Codeword::kMaxBits) {
-    return invalid(why, detail::concat("correction_radius must be in [-1, n²], got ", correction_radius));
+    return invalid(
+        why, detail::concat("correction_radius must be in [-1, n²], got ", correction_radius));
   }
   if (threshold_window != 0 && (threshold_window < 3 || threshold_window % 2 == 0)) {
-    return invalid(why, detail::concat("threshold_window must be 0 or odd >= 3, got ", threshold_window));
+    return invalid(
+        why, detail::concat("threshold_window must be 0 or odd >= 3, got ", threshold_window));
   }
   if (!(min_contrast >= 0.0 && min_contrast < 1.0)) {
     return invalid(why, detail::concat("min_contrast must be in [0, 1), got ", min_contrast));
   }
   if (min_coherent_neighbors < 0 || min_coherent_neighbors > 4) {
-    return invalid(why, detail::concat("min_coherent_neighbors must be in [0, 4], got ", min_coherent_neighbors));
+    return invalid(why, detail::concat("min_coherent_neighbors must be in [0, 4], got ",
+                                       min_coherent_neighbors));
   }
   return true;
 }
@@ -31,15 +35,17 @@ PatternDecoder::PatternDecoder(const Pattern& pattern, const DecoderOptions& opt
   check_options(options, "DecoderOptions");
   check_binary_cells(pattern.cells, "decoder pattern");
   check_word_size(n_, "pattern word_size");
-  check_argument(pattern.cells.cols >= n_ && pattern.cells.rows >= n_, "decoder: the pattern is smaller than its word");
+  check_argument(pattern.cells.cols >= n_ && pattern.cells.rows >= n_,
+                 "decoder: the pattern is smaller than its word");
   const int bits = n_ * n_;
-  check_argument(options.correction_radius <= bits, "correction_radius must be <= n² = ", bits, ", got ",
-                 options.correction_radius);
+  check_argument(options.correction_radius <= bits, "correction_radius must be <= n² = ", bits,
+                 ", got ", options.correction_radius);
   radius_ = options.correction_radius >= 0 ? options.correction_radius
                                            : std::max(0, (pattern.info.min_distance - 1) / 2);
   pattern_cols_ = pattern.cells.cols - n_ + 1;
   const int pattern_rows = pattern.cells.rows - n_ + 1;
-  const auto windows = static_cast<std::size_t>(pattern_cols_) * static_cast<std::size_t>(pattern_rows);
+  const auto windows =
+      static_cast<std::size_t>(pattern_cols_) * static_cast<std::size_t>(pattern_rows);
   index_ = make_index(options.index, bits, windows);
   for (int y = 0; y < pattern_rows; ++y) {
     for (int x = 0; x < pattern_cols_; ++x) {
@@ -54,8 +60,8 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
   const int depth = image.depth();
   check_argument(depth == CV_8U || depth == CV_16U || depth == CV_32F,
                  "decode: image must be CV_8U, CV_16U or CV_32F, got depth ", depth);
-  check_argument(image.channels() == 1 || image.channels() == 3, "decode: image must have 1 or 3 channels, got ",
-                 image.channels());
+  check_argument(image.channels() == 1 || image.channels() == 3,
+                 "decode: image must have 1 or 3 channels, got ", image.channels());
   cv::Mat gray;
   if (image.channels() == 3) {
     cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
@@ -65,7 +71,8 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
   const double scale = depth == CV_8U ? 1.0 / 255.0 : depth == CV_16U ? 1.0 / 65535.0 : 1.0;
   cv::Mat intensity;
   gray.convertTo(intensity, CV_32F, scale);
-  if (depth == CV_32F) check_argument(cv::checkRange(intensity), "decode: image contains NaN or Inf");
+  if (depth == CV_32F)
+    check_argument(cv::checkRange(intensity), "decode: image contains NaN or Inf");
 
   // Downsample to one pixel per pattern cell (3.39).
   const int grid_w = std::max(1, static_cast<int>(std::lround(image.cols * options_.alpha)));
@@ -92,7 +99,8 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
   r.binary.create(grid_h, grid_w, CV_8UC1);
   const float min_var = static_cast<float>(options_.min_contrast * options_.min_contrast);
   // Row codes: n cells starting at x as bits, and whether any of them is unknown.
-  std::vector<std::uint32_t> code(static_cast<std::size_t>(grid_w) * static_cast<std::size_t>(grid_h), 0);
+  std::vector<std::uint32_t> code(
+      static_cast<std::size_t>(grid_w) * static_cast<std::size_t>(grid_h), 0);
   std::vector<std::uint8_t> unknown(code.size(), 0);
   std::vector<std::uint8_t> bit_row(static_cast<std::size_t>(grid_w));
   std::vector<std::uint8_t> unknown_row(static_cast<std::size_t>(grid_w));
@@ -115,7 +123,8 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
         c |= static_cast<std::uint32_t>(bit_row[static_cast<std::size_t>(x + i)]) << i;
         u |= unknown_row[static_cast<std::size_t>(x + i)];
       }
-      const std::size_t k = static_cast<std::size_t>(y) * static_cast<std::size_t>(grid_w) + static_cast<std::size_t>(x);
+      const std::size_t k = static_cast<std::size_t>(y) * static_cast<std::size_t>(grid_w) +
+                            static_cast<std::size_t>(x);
       code[k] = c;
       unknown[k] = u;
     }
@@ -132,14 +141,16 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
     for (int x = 0; x < cols; ++x) {
       bool skip = false;
       for (int j = 0; j < n && !skip; ++j) {
-        const std::size_t k = static_cast<std::size_t>(y + j) * static_cast<std::size_t>(grid_w) + static_cast<std::size_t>(x);
+        const std::size_t k = static_cast<std::size_t>(y + j) * static_cast<std::size_t>(grid_w) +
+                              static_cast<std::size_t>(x);
         skip = unknown[k] != 0;
         word.set_bits(j * n, n, code[k]);
       }
       if (skip) continue;
       const std::optional<IndexMatch> found = index_->nearest(word, radius_);
       if (!found) continue;
-      const std::size_t w = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(x);
+      const std::size_t w = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) +
+                            static_cast<std::size_t>(x);
       match[w] = found->id;
       distance[w] = static_cast<std::uint8_t>(found->distance);
       ++r.windows_matched;
@@ -154,7 +165,8 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
   const double ay = static_cast<double>(grid_h) / image.rows;
   for (int y = 0; y < rows; ++y) {
     for (int x = 0; x < cols; ++x) {
-      const std::size_t w = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(x);
+      const std::size_t w = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) +
+                            static_cast<std::size_t>(x);
       const std::int32_t id = match[w];
       if (id < 0) continue;
       const int px = id % pattern_cols_;
@@ -168,14 +180,19 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
         const int qy = y + kDy[k];
         if (qx < 0 || qy < 0 || qx >= cols || qy >= rows) continue;
         ++available;
-        const std::int32_t other = match[static_cast<std::size_t>(qy) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(qx)];
-        if (other >= 0 && other % pattern_cols_ == px + kDx[k] && other / pattern_cols_ == py + kDy[k]) ++coherent;
+        const std::int32_t other =
+            match[static_cast<std::size_t>(qy) * static_cast<std::size_t>(cols) +
+                  static_cast<std::size_t>(qx)];
+        if (other >= 0 && other % pattern_cols_ == px + kDx[k] &&
+            other / pattern_cols_ == py + kDy[k])
+          ++coherent;
       }
       if (coherent < options_.min_coherent_neighbors) continue;
       DecodedWindow d;
       d.grid = {x + h, y + h};
       d.cell = {px + h, py + h};
-      d.image_px = {static_cast<float>((d.grid.x + 0.5) / ax - 0.5), static_cast<float>((d.grid.y + 0.5) / ay - 0.5)};
+      d.image_px = {static_cast<float>((d.grid.x + 0.5) / ax - 0.5),
+                    static_cast<float>((d.grid.y + 0.5) / ay - 0.5)};
       d.distance = distance[w];
       d.coherent_neighbors = coherent;
       d.confidence = static_cast<float>((radius_ + 1.0 - d.distance) / (radius_ + 1.0) * coherent /

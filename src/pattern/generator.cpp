@@ -17,18 +17,21 @@ namespace onlinesurg::pattern {
 
 bool GeneratorOptions::is_valid(std::string* why) const {
   if (word_size < 1 || word_size > kMaxWordSize) {
-    return invalid(why, detail::concat("word_size must be in [1, ", kMaxWordSize, "], got ", word_size));
+    return invalid(why,
+                   detail::concat("word_size must be in [1, ", kMaxWordSize, "], got ", word_size));
   }
   if (width < word_size || height < word_size || width > 4096 || height > 4096) {
-    return invalid(why, detail::concat("pattern size ", width, "x", height, " must be in [n, 4096] = [",
-                                       word_size, ", 4096]"));
+    return invalid(why, detail::concat("pattern size ", width, "x", height,
+                                       " must be in [n, 4096] = [", word_size, ", 4096]"));
   }
   if (min_distance < 1 || min_distance > word_size * word_size) {
-    return invalid(why, detail::concat("min_distance must be in [1, n²] = [1, ", word_size * word_size,
-                                       "], got ", min_distance));
+    return invalid(why, detail::concat("min_distance must be in [1, n²] = [1, ",
+                                       word_size * word_size, "], got ", min_distance));
   }
-  if (tries_per_step < 1) return invalid(why, detail::concat("tries_per_step must be >= 1, got ", tries_per_step));
-  if (max_backjump < 0) return invalid(why, detail::concat("max_backjump must be >= 0, got ", max_backjump));
+  if (tries_per_step < 1)
+    return invalid(why, detail::concat("tries_per_step must be >= 1, got ", tries_per_step));
+  if (max_backjump < 0)
+    return invalid(why, detail::concat("max_backjump must be >= 0, got ", max_backjump));
   if (max_backtracks < 0) {
     return invalid(why, detail::concat("max_backtracks must be >= 0, got ", max_backtracks));
   }
@@ -159,8 +162,9 @@ class Generator {
                                       .seed = o_.seed,
                                       .generator = kGeneratorVersion};
     if (result.ok()) {
-      result.message = detail::concat("placed all ", steps_, " windows with minimum distance >= ",
-                                      o_.min_distance, " in ", result.seconds, " s");
+      result.message = detail::concat("placed all ", steps_,
+                                      " windows with minimum distance >= ", o_.min_distance, " in ",
+                                      result.seconds, " s");
     } else {
       result.message = detail::concat("gave up (", to_string(result.status), ") after ",
                                       result.backtracks, " dead ends: at most ", result.max_placed,
@@ -193,10 +197,12 @@ class Generator {
     for (const int b : free_bits) base.set(b, false);
     const int k = static_cast<int>(free_bits.size());
     // All 2^k values in random order when few, else tries_per_step random values.
-    const bool enumerate = k < 31 && (std::uint64_t{1} << k) <= static_cast<std::uint64_t>(o_.tries_per_step);
+    const bool enumerate =
+        k < 31 && (std::uint64_t{1} << k) <= static_cast<std::uint64_t>(o_.tries_per_step);
     StepState& st = state_[step];
     if (st.fresh) {
-      st.options = enumerate ? (std::uint64_t{1} << k) : static_cast<std::uint64_t>(o_.tries_per_step);
+      st.options =
+          enumerate ? (std::uint64_t{1} << k) : static_cast<std::uint64_t>(o_.tries_per_step);
       st.offset = enumerate ? random_.index(st.options) : 0;
       st.reverse = enumerate && (random_.bits() & 1U) != 0;
       st.next = 0;
@@ -215,7 +221,8 @@ class Generator {
       } else {
         for (int b = 0; b < k; ++b) {
           if (b % 64 == 0) value = random_.bits();
-          if (((value >> (b % 64)) & 1U) != 0) word.set(free_bits[static_cast<std::size_t>(b)], true);
+          if (((value >> (b % 64)) & 1U) != 0)
+            word.set(free_bits[static_cast<std::size_t>(b)], true);
         }
       }
       ++tries;
@@ -245,7 +252,8 @@ class Generator {
 
 }  // namespace
 
-GeneratorResult generate_pattern(const GeneratorOptions& options, const ProgressCallback& progress) {
+GeneratorResult generate_pattern(const GeneratorOptions& options,
+                                 const ProgressCallback& progress) {
   check_options(options, "GeneratorOptions");
   check_pattern_request(options.width, options.height, options.word_size, options.min_distance);
   Generator generator(options, progress);

@@ -66,8 +66,8 @@ void write_pattern(const fs::path& png, const Pattern& pattern) {
   check_word_size(i.word_size, "write_pattern: word_size");
   check_argument(i.word_size <= i.width && i.word_size <= i.height,
                  "write_pattern: word size larger than the pattern");
-  check_argument(png.extension() == ".png", "write_pattern: the pattern file must end in .png, got '",
-                 png.string(), "'");
+  check_argument(png.extension() == ".png",
+                 "write_pattern: the pattern file must end in .png, got '", png.string(), "'");
   io::write_image(png, pattern.cells);
   io::write_file_atomic(sidecar_path(png), pattern_info_json(pattern));
 }
@@ -99,9 +99,9 @@ Pattern read_pattern(const fs::path& png) {
   i.seed = io::json_get<std::uint64_t>(json, "seed", source);
   i.generator = io::json_get<std::string>(json, "generator", source);
   if (i.width != pattern.cells.cols || i.height != pattern.cells.rows) {
-    throw InputError(source, detail::concat("sidecar says ", i.width, "x", i.height, " but '",
-                                            png.string(), "' is ", pattern.cells.cols, "x",
-                                            pattern.cells.rows));
+    throw InputError(source,
+                     detail::concat("sidecar says ", i.width, "x", i.height, " but '", png.string(),
+                                    "' is ", pattern.cells.cols, "x", pattern.cells.rows));
   }
   if (i.word_size < 1 || i.word_size > kMaxWordSize || i.word_size > i.width ||
       i.word_size > i.height) {
@@ -109,8 +109,8 @@ Pattern read_pattern(const fs::path& png) {
                                             kMaxWordSize, "] or larger than the pattern"));
   }
   if (i.min_distance < 1 || i.min_distance > i.word_size * i.word_size) {
-    throw InputError(source, detail::concat("min_distance ", i.min_distance,
-                                            " is outside [1, n²]"));
+    throw InputError(source,
+                     detail::concat("min_distance ", i.min_distance, " is outside [1, n²]"));
   }
   const std::string checksum = io::json_get_or<std::string>(json, "checksum_fnv1a64", "", source);
   if (!checksum.empty() && checksum != cells_checksum(pattern.cells)) {

@@ -2,7 +2,8 @@
 // Runtime dispatch for the popcount-heavy loops: the x86-64 baseline has no POPCNT instruction, so
 // hot loops are compiled twice (POPCNT and generic) and the loader picks one by CPU (GCC function
 // multiversioning). Disabled under sanitizers and on other compilers: the generic path remains.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
+    !defined(__SANITIZE_ADDRESS__)
 #define ONLINESURG_POPCNT_CLONES __attribute__((target_clones("popcnt", "default")))
 #else
 #define ONLINESURG_POPCNT_CLONES

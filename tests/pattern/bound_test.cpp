@@ -16,9 +16,9 @@ TEST(SpherePackingBound, BallOf49BitsRadius3Holds19650Words) {
 }
 
 TEST(SpherePackingBound, MatchesClosedFormsAndMaryAlphabet) {
-  EXPECT_DOUBLE_EQ(sphere_packing_bound(9, 1), 512.0);  // t = 0: all 2^N words
-  EXPECT_DOUBLE_EQ(sphere_packing_bound(7, 3), 16.0);   // the perfect Hamming(7,4) code
-  EXPECT_DOUBLE_EQ(sphere_packing_bound(23, 7), 4096.0);  // the perfect binary Golay code
+  EXPECT_DOUBLE_EQ(sphere_packing_bound(9, 1), 512.0);          // t = 0: all 2^N words
+  EXPECT_DOUBLE_EQ(sphere_packing_bound(7, 3), 16.0);           // the perfect Hamming(7,4) code
+  EXPECT_DOUBLE_EQ(sphere_packing_bound(23, 7), 4096.0);        // the perfect binary Golay code
   EXPECT_DOUBLE_EQ(hamming_ball_volume(4, 1, 3), 1.0 + 4 * 2);  // (3.43) with m = 3
   EXPECT_DOUBLE_EQ(hamming_ball_volume(5, 9), 32.0);            // radius beyond N: everything
 }

@@ -24,7 +24,8 @@ struct Reference {
       int d = 0;
       for (int b = 0; b < q.size(); ++b) d += w.bit(b) != q.bit(b) ? 1 : 0;
       if (d > radius) continue;
-      if (!best || d < best->distance || (d == best->distance && id < best->id)) best = IndexMatch{id, d};
+      if (!best || d < best->distance || (d == best->distance && id < best->id))
+        best = IndexMatch{id, d};
     }
     return best;
   }
@@ -61,13 +62,15 @@ void expect_equivalent(int bits, int stored, int max_radius, std::uint64_t seed)
     if (qi % 2 == 0) {  // near a stored word
       q = ref.words[rng() % ref.words.size()].first;
       const int flips = static_cast<int>(rng() % static_cast<std::uint64_t>(max_radius + 2));
-      for (int f = 0; f < flips; ++f) q.flip(static_cast<int>(rng() % static_cast<std::uint64_t>(bits)));
+      for (int f = 0; f < flips; ++f)
+        q.flip(static_cast<int>(rng() % static_cast<std::uint64_t>(bits)));
     }
     for (int radius = 0; radius <= max_radius; ++radius) {
       const auto expected = ref.nearest(q, radius);
       const std::size_t expected_count = ref.count(q, radius);
       for (const auto& index : indexes) {
-        SCOPED_TRACE(::testing::Message() << index->name() << " bits " << bits << " radius " << radius);
+        SCOPED_TRACE(::testing::Message()
+                     << index->name() << " bits " << bits << " radius " << radius);
         EXPECT_EQ(index->nearest(q, radius), expected);
         EXPECT_EQ(index->contains_within(q, radius), expected.has_value());
         EXPECT_EQ(index->count_within(q, radius), expected_count);

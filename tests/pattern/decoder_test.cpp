@@ -12,7 +12,8 @@ namespace {
 
 const Pattern& test_pattern() {
   static const Pattern p = [] {
-    const GeneratorResult g = generate_pattern({.width = 64, .height = 56, .word_size = 7, .min_distance = 8, .seed = 4});
+    const GeneratorResult g =
+        generate_pattern({.width = 64, .height = 56, .word_size = 7, .min_distance = 8, .seed = 4});
     EXPECT_TRUE(g.ok());
     return g.pattern;
   }();
@@ -20,13 +21,15 @@ const Pattern& test_pattern() {
 }
 
 // The pattern as a camera sees it at twice its resolution (α = 0.5), 8 bit, dark 30 / lit 220.
-cv::Mat render(const cv::Mat& cells, double blur_sigma = 0.0, double noise = 0.0, double angle_deg = 0.0) {
+cv::Mat render(const cv::Mat& cells, double blur_sigma = 0.0, double noise = 0.0,
+               double angle_deg = 0.0) {
   cv::Mat big;
   cv::resize(cells, big, {}, 2.0, 2.0, cv::INTER_NEAREST);
   cv::Mat image;
   big.convertTo(image, CV_32F, 190.0 / 255.0, 30.0);
   if (angle_deg != 0.0) {
-    const cv::Mat rot = cv::getRotationMatrix2D({image.cols / 2.0F, image.rows / 2.0F}, angle_deg, 1.0);
+    const cv::Mat rot =
+        cv::getRotationMatrix2D({image.cols / 2.0F, image.rows / 2.0F}, angle_deg, 1.0);
     cv::warpAffine(image, image, rot, image.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
   }
   if (blur_sigma > 0) cv::GaussianBlur(image, image, {0, 0}, blur_sigma);
@@ -136,10 +139,12 @@ TEST(PatternDecoder, CoherenceCheckRejectsIsolatedWindows) {
   image *= 255;
   p.cells(cv::Rect(20, 30, 7, 7)).copyTo(image(cv::Rect(10, 12, 7, 7)));
   const DecodeResult strict = decode(image, p, {.alpha = 1.0, .correction_radius = 0});
-  const DecodeResult loose = decode(image, p, {.alpha = 1.0, .correction_radius = 0, .min_coherent_neighbors = 0});
+  const DecodeResult loose =
+      decode(image, p, {.alpha = 1.0, .correction_radius = 0, .min_coherent_neighbors = 0});
   EXPECT_GE(loose.windows_matched, 1U);
   bool found = false;
-  for (const DecodedWindow& w : loose.windows) found = found || (w.grid == cv::Point(13, 15) && w.cell == cv::Point(23, 33));
+  for (const DecodedWindow& w : loose.windows)
+    found = found || (w.grid == cv::Point(13, 15) && w.cell == cv::Point(23, 33));
   EXPECT_TRUE(found);
   for (const DecodedWindow& w : strict.windows) EXPECT_FALSE(w.grid == cv::Point(13, 15));
 }
@@ -166,7 +171,8 @@ TEST(PatternDecoder, BadInputGivesClearErrors) {
   EXPECT_THROW(static_cast<void>(decode(cv::Mat(), p)), InvalidArgument);
   EXPECT_THROW(static_cast<void>(decode(cv::Mat::zeros(50, 50, CV_64F), p)), InvalidArgument);
   EXPECT_THROW(static_cast<void>(decode(cv::Mat::zeros(50, 50, CV_8UC2), p)), InvalidArgument);
-  EXPECT_THROW(static_cast<void>(decode(cv::Mat::zeros(10, 10, CV_8U), p)), InvalidArgument);  // 5×5 < 7×7
+  EXPECT_THROW(static_cast<void>(decode(cv::Mat::zeros(10, 10, CV_8U), p)),
+               InvalidArgument);  // 5×5 < 7×7
   cv::Mat nan(50, 50, CV_32F, cv::Scalar(0.5));
   nan.at<float>(3, 3) = std::numeric_limits<float>::quiet_NaN();
   EXPECT_THROW(static_cast<void>(decode(nan, p)), InvalidArgument);

@@ -15,7 +15,8 @@ int reference_min_distance(const cv::Mat& cells, int n) {
   }
   int best = n * n + 1;
   for (std::size_t i = 0; i < words.size(); ++i) {
-    for (std::size_t j = i + 1; j < words.size(); ++j) best = std::min(best, hamming_distance(words[i], words[j]));
+    for (std::size_t j = i + 1; j < words.size(); ++j)
+      best = std::min(best, hamming_distance(words[i], words[j]));
   }
   return best;
 }
@@ -30,13 +31,15 @@ class GeneratorCases : public ::testing::TestWithParam<Case> {};
 
 TEST_P(GeneratorCases, GeneratedPatternPassesIndependentChecker) {
   const Case c = GetParam();
-  GeneratorOptions o{.width = c.width, .height = c.height, .word_size = c.n, .min_distance = c.d, .seed = c.seed};
+  GeneratorOptions o{
+      .width = c.width, .height = c.height, .word_size = c.n, .min_distance = c.d, .seed = c.seed};
   o.index = c.index;
   o.verify = true;
   const GeneratorResult r = generate_pattern(o);
   ASSERT_TRUE(r.ok()) << r.message;
   EXPECT_EQ(r.placed, r.windows);
-  EXPECT_EQ(r.windows, static_cast<std::size_t>(c.width - c.n + 1) * static_cast<std::size_t>(c.height - c.n + 1));
+  EXPECT_EQ(r.windows, static_cast<std::size_t>(c.width - c.n + 1) *
+                           static_cast<std::size_t>(c.height - c.n + 1));
   EXPECT_EQ(r.pattern.cells.cols, c.width);
   EXPECT_EQ(r.pattern.cells.rows, c.height);
   const CheckResult check = check_pattern(r.pattern.cells, {.word_size = c.n});
@@ -60,7 +63,7 @@ INSTANTIATE_TEST_SUITE_P(
     Pattern, GeneratorCases,
     ::testing::Values(Case{20, 20, 3, 1, 1, IndexKind::kMultiIndexHash},  // 324 of 512 words
                       Case{40, 30, 5, 4, 2, IndexKind::kTrie},
-                      Case{40, 40, 5, 5, 3, IndexKind::kBruteForce},        // needs backtracking
+                      Case{40, 40, 5, 5, 3, IndexKind::kBruteForce},  // needs backtracking
                       Case{64, 48, 7, 10, 4, IndexKind::kMultiIndexHash},
                       Case{125, 125, 7, 8, 1, IndexKind::kMultiIndexHash},  // the reference design
                       Case{30, 30, 9, 16, 5, IndexKind::kMultiIndexHash},   // 81-bit words
@@ -102,7 +105,8 @@ TEST(PatternGenerator, ReportsGivingUpAtTheBacktrackLimit) {
 }
 
 TEST(PatternGenerator, RejectsImpossibleAndInvalidRequests) {
-  EXPECT_THROW(static_cast<void>(generate_pattern({.width = 125, .height = 125, .word_size = 3, .min_distance = 1})),
+  EXPECT_THROW(static_cast<void>(generate_pattern(
+                   {.width = 125, .height = 125, .word_size = 3, .min_distance = 1})),
                InvalidArgument);
   EXPECT_THROW(static_cast<void>(generate_pattern({.word_size = 17})), InvalidArgument);
   EXPECT_THROW(static_cast<void>(generate_pattern({.min_distance = 0})), InvalidArgument);
@@ -118,19 +122,21 @@ TEST(PatternGenerator, RejectsImpossibleAndInvalidRequests) {
 TEST(PatternGenerator, ReportsProgressUpToTheTotal) {
   std::size_t last = 0;
   std::size_t total = 0;
-  const GeneratorResult r = generate_pattern({.width = 30, .height = 30, .word_size = 5, .min_distance = 3},
-                                             [&](std::size_t done, std::size_t all, std::string_view) {
-                                               EXPECT_LE(done, all);
-                                               last = done;
-                                               total = all;
-                                             });
+  const GeneratorResult r =
+      generate_pattern({.width = 30, .height = 30, .word_size = 5, .min_distance = 3},
+                       [&](std::size_t done, std::size_t all, std::string_view) {
+                         EXPECT_LE(done, all);
+                         last = done;
+                         total = all;
+                       });
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(total, r.windows);
   EXPECT_EQ(last, r.windows);
 }
 
 TEST(PatternChecker, FindsPlantedDuplicateAndClosePair) {
-  const GeneratorResult g = generate_pattern({.width = 40, .height = 40, .word_size = 5, .min_distance = 5, .seed = 3});
+  const GeneratorResult g =
+      generate_pattern({.width = 40, .height = 40, .word_size = 5, .min_distance = 5, .seed = 3});
   ASSERT_TRUE(g.ok());
   cv::Mat cells = g.pattern.cells.clone();
   const CheckResult clean = check_pattern(cells, {.word_size = 5});
@@ -165,7 +171,8 @@ TEST(PatternChecker, CountsWindowsAndPairs) {
   EXPECT_FALSE(r.unique);
   EXPECT_THROW(static_cast<void>(check_pattern(cells, {.word_size = 11})), InvalidArgument);
   EXPECT_THROW(static_cast<void>(check_pattern(cv::Mat(), {.word_size = 3})), InvalidArgument);
-  EXPECT_THROW(static_cast<void>(check_pattern(cv::Mat::zeros(10, 10, CV_8UC3), {.word_size = 3})), InvalidArgument);
+  EXPECT_THROW(static_cast<void>(check_pattern(cv::Mat::zeros(10, 10, CV_8UC3), {.word_size = 3})),
+               InvalidArgument);
 }
 
 }  // namespace

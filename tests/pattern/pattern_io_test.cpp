@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
-#include <unistd.h>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/image.hpp"
@@ -20,7 +20,8 @@ class PatternFiles : public ::testing::Test {
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("onlinesurg_pattern_io_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
-    const GeneratorResult g = generate_pattern({.width = 30, .height = 20, .word_size = 5, .min_distance = 4, .seed = 7, .verify = true});
+    const GeneratorResult g = generate_pattern(
+        {.width = 30, .height = 20, .word_size = 5, .min_distance = 4, .seed = 7, .verify = true});
     ASSERT_TRUE(g.ok());
     pattern_ = g.pattern;
   }
@@ -56,9 +57,11 @@ TEST_F(PatternFiles, SidecarMismatchIsAnInputError) {
   EXPECT_THROW(static_cast<void>(read_pattern(png)), InputError);
   // Wrong size in the sidecar.
   write_pattern(png, pattern_);
-  std::ofstream(dir_ / "p.json") << R"({"width": 31, "height": 20, "word_size": 5, "min_distance": 4, "seed": 7, "generator": "x"})";
+  std::ofstream(dir_ / "p.json")
+      << R"({"width": 31, "height": 20, "word_size": 5, "min_distance": 4, "seed": 7, "generator": "x"})";
   EXPECT_THROW(static_cast<void>(read_pattern(png)), InputError);
-  std::ofstream(dir_ / "p.json") << R"({"width": 30, "height": 20, "word_size": 40, "min_distance": 4, "seed": 7, "generator": "x"})";
+  std::ofstream(dir_ / "p.json")
+      << R"({"width": 30, "height": 20, "word_size": 40, "min_distance": 4, "seed": 7, "generator": "x"})";
   EXPECT_THROW(static_cast<void>(read_pattern(png)), InputError);
   std::ofstream(dir_ / "p.json") << R"({"width": 30, "height": 20})";
   EXPECT_THROW(static_cast<void>(read_pattern(png)), InputError);
@@ -103,7 +106,8 @@ TEST(DefaultPattern, ShippedPatternIs125With7x7WordsAndDistance8) {
   EXPECT_GE(c.min_distance, 8);
   EXPECT_EQ(c.min_distance, p.info.achieved_min_distance);
   // It is what the generator makes for these parameters today.
-  const GeneratorResult g = generate_pattern({.width = 125, .height = 125, .word_size = 7, .min_distance = 8, .seed = 1});
+  const GeneratorResult g =
+      generate_pattern({.width = 125, .height = 125, .word_size = 7, .min_distance = 8, .seed = 1});
   EXPECT_EQ(cv::countNonZero(g.pattern.cells != p.cells), 0);
 }
 

@@ -10,8 +10,8 @@
 namespace onlinesurg::pattern {
 
 struct CheckOptions {
-  int word_size = 7;      ///< default 7; n in [1, 16]
-  int count_below = 0;    ///< default 0 = off; also count the pairs with distance < count_below
+  int word_size = 7;    ///< default 7; n in [1, 16]
+  int count_below = 0;  ///< default 0 = off; also count the pairs with distance < count_below
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 

@@ -1,5 +1,6 @@
 #pragma once
-/// Binary codewords of n×n pattern windows (dissertation Sec. 3.3.4) and the Hamming distance (3.38).
+/// Binary codewords of n×n pattern windows (dissertation Sec. 3.3.4) and the Hamming distance
+/// (3.38).
 ///
 /// Bit k of a codeword is the cell (k mod n, k div n) of the window, row-major from its top-left
 /// corner. Words of n ≤ 8 (N = n² ≤ 64 bits) live in one 64-bit block (the fast path); the general

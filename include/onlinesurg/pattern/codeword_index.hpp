@@ -3,9 +3,10 @@
 /// the decoder. Three implementations behind one interface, equivalent by test:
 /// - TrieIndex: the binary tree of Algorithm 1 (Sec. 3.3.4), the design's validator;
 /// - BruteForceIndex: XOR + popcount over every stored word;
-/// - MultiIndexHash: the multi-index hashing of Norouzi, Punjani & Fleet (CVPR 2012): the word is cut
-///   into m substrings, and by the pigeonhole principle a word within radius r agrees with the query
-///   within ⌊r/m⌋ bits on at least one substring, so only those buckets are scanned.
+/// - MultiIndexHash: the multi-index hashing of Norouzi, Punjani & Fleet (CVPR 2012): the word is
+/// cut
+///   into m substrings, and by the pigeonhole principle a word within radius r agrees with the
+///   query within ⌊r/m⌋ bits on at least one substring, so only those buckets are scanned.
 ///
 /// Thread safety: const member functions may run concurrently; insert/erase/clear may not.
 
@@ -27,12 +28,13 @@ struct IndexMatch {
   friend bool operator==(const IndexMatch&, const IndexMatch&) = default;
 };
 
-/// A set of codewords of one size with radius queries. Ids are caller-chosen, ≥ 0; the same word may
-/// be stored several times under different ids.
+/// A set of codewords of one size with radius queries. Ids are caller-chosen, ≥ 0; the same word
+/// may be stored several times under different ids.
 class CodewordIndex {
  public:
   virtual ~CodewordIndex() = default;
-  /// Stores `word` (of `bits()` bits) under `id`; throws InvalidArgument on a size mismatch or id < 0.
+  /// Stores `word` (of `bits()` bits) under `id`; throws InvalidArgument on a size mismatch or id <
+  /// 0.
   virtual void insert(const Codeword& word, std::int32_t id) = 0;
   /// Removes one stored copy of (`word`, `id`); returns false when it is not stored.
   virtual bool erase(const Codeword& word, std::int32_t id) = 0;
@@ -41,7 +43,8 @@ class CodewordIndex {
   [[nodiscard]] virtual bool contains_within(const Codeword& word, int radius) const = 0;
   /// The stored word nearest to `word` within `radius`: smallest distance, ties to the smallest id;
   /// nullopt when none is that close.
-  [[nodiscard]] virtual std::optional<IndexMatch> nearest(const Codeword& word, int radius) const = 0;
+  [[nodiscard]] virtual std::optional<IndexMatch> nearest(const Codeword& word,
+                                                          int radius) const = 0;
   /// Number of stored words within `radius` of `word`.
   [[nodiscard]] virtual std::size_t count_within(const Codeword& word, int radius) const = 0;
   [[nodiscard]] virtual std::size_t size() const = 0;
@@ -79,7 +82,7 @@ class TrieIndex final : public CodewordIndex {
                std::int32_t& best_id) const;
   std::size_t count(std::int32_t node, const Codeword& word, int depth, int budget) const;
 
-  std::vector<std::array<std::int32_t, 2>> child_;  // child_[node][letter], -1 = none
+  std::vector<std::array<std::int32_t, 2>> child_;   // child_[node][letter], -1 = none
   std::vector<std::int32_t> count_;                  // words stored below each node
   std::vector<std::vector<std::int32_t>> leaf_ids_;  // per leaf (depth N) node: the ids stored
   std::vector<std::int32_t> leaf_of_;                // node -> index into leaf_ids_, -1 for inner
@@ -118,8 +121,8 @@ struct MultiIndexHashOptions {
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
-/// Multi-index hashing (Norouzi et al. 2012) with the tight pigeonhole split: for radius r = q·m + s,
-/// the first s + 1 substrings are searched within q bits and the others within q − 1. When the
+/// Multi-index hashing (Norouzi et al. 2012) with the tight pigeonhole split: for radius r = q·m +
+/// s, the first s + 1 substrings are searched within q bits and the others within q − 1. When the
 /// buckets to probe outnumber the stored words it scans linearly instead.
 class MultiIndexHash final : public CodewordIndex {
  public:
@@ -156,7 +159,7 @@ class MultiIndexHash final : public CodewordIndex {
   };
   std::vector<std::vector<std::vector<Bucketed>>> buckets_;  // [substring][key] -> entries
   bool single_block_ = true;
-  std::vector<Entry> entries_;                                    // slot -> entry (id -1 = free)
+  std::vector<Entry> entries_;  // slot -> entry (id -1 = free)
   std::vector<std::int32_t> free_;
   std::size_t size_ = 0;
 };

@@ -1,8 +1,8 @@
 #pragma once
-/// Decoder of the projected pattern (Sec. 3.3.5 "GCPs", Table 3.3): camera image → downsample by the
-/// projector/camera ratio α (3.39) → dynamic (local mean) threshold → every n×n window looked up
-/// within the correction radius t = ⌊(d−1)/2⌋ (Algorithm 1 with dist = t, ERRATA) → coherence check
-/// (neighbouring windows must decode to neighbouring pattern cells; isolated decodings are
+/// Decoder of the projected pattern (Sec. 3.3.5 "GCPs", Table 3.3): camera image → downsample by
+/// the projector/camera ratio α (3.39) → dynamic (local mean) threshold → every n×n window looked
+/// up within the correction radius t = ⌊(d−1)/2⌋ (Algorithm 1 with dist = t, ERRATA) → coherence
+/// check (neighbouring windows must decode to neighbouring pattern cells; isolated decodings are
 /// rejected) → per-pixel pattern-cell map with a confidence.
 ///
 /// Usage (stereo GCPs):

@@ -1,6 +1,6 @@
 #pragma once
-/// Generator of a globally unique Hamming pattern (Sec. 3.3.4, Fig. 3.15): a random seed word at the
-/// top-left, the first row grown by columns of n cells, the left margin by rows of n cells, the
+/// Generator of a globally unique Hamming pattern (Sec. 3.3.4, Fig. 3.15): a random seed word at
+/// the top-left, the first row grown by columns of n cells, the left margin by rows of n cells, the
 /// interior by single cells; each new window must be at distance ≥ d from every earlier window
 /// (ERRATA: "at least d"), checked with a CodewordIndex at radius d − 1 (Algorithm 1).
 ///
@@ -27,11 +27,11 @@ struct GeneratorOptions {
   int min_distance = 8;    ///< default 8 (d); [1, n²], and (3.45) must allow the window count
   std::uint64_t seed = 1;  ///< default 1
   IndexKind index = IndexKind::kMultiIndexHash;  ///< default multi-index hash (fastest, see bench)
-  int tries_per_step = 32;      ///< default 32; random values tried for a multi-cell step, ≥ 1
-  int max_backjump = 0;         ///< default 0 = 2 rows of windows; largest random jump back, ≥ 0
+  int tries_per_step = 32;  ///< default 32; random values tried for a multi-cell step, ≥ 1
+  int max_backjump = 0;     ///< default 0 = 2 rows of windows; largest random jump back, ≥ 0
   std::int64_t max_backtracks = 50'000'000;  ///< default 5e7 dead ends before giving up, ≥ 0
-  double time_limit_s = 0.0;    ///< default 0 = none; wall-clock limit in s, ≥ 0
-  bool verify = false;          ///< default false; run check_pattern() for the achieved distance
+  double time_limit_s = 0.0;                 ///< default 0 = none; wall-clock limit in s, ≥ 0
+  bool verify = false;  ///< default false; run check_pattern() for the achieved distance
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
@@ -46,13 +46,13 @@ enum class GeneratorStatus {
 struct GeneratorResult {
   GeneratorStatus status = GeneratorStatus::kSuccess;
   std::string message;
-  Pattern pattern;               ///< complete on kSuccess (cells, info); partial otherwise
-  std::size_t windows = 0;       ///< windows to place, (W−n+1)(H−n+1)
-  std::size_t placed = 0;        ///< windows placed at the end (= windows on success)
-  std::size_t max_placed = 0;    ///< most windows placed at any time
-  std::uint64_t tries = 0;       ///< candidate words checked against the index
-  std::uint64_t backtracks = 0;  ///< dead ends (steps with no valid value)
-  std::uint64_t undone = 0;      ///< steps undone in total
+  Pattern pattern;                 ///< complete on kSuccess (cells, info); partial otherwise
+  std::size_t windows = 0;         ///< windows to place, (W−n+1)(H−n+1)
+  std::size_t placed = 0;          ///< windows placed at the end (= windows on success)
+  std::size_t max_placed = 0;      ///< most windows placed at any time
+  std::uint64_t tries = 0;         ///< candidate words checked against the index
+  std::uint64_t backtracks = 0;    ///< dead ends (steps with no valid value)
+  std::uint64_t undone = 0;        ///< steps undone in total
   int achieved_min_distance = -1;  ///< exact, from check_pattern when verify; else -1
   double seconds = 0.0;            ///< generation time (without verification)
   [[nodiscard]] bool ok() const { return status == GeneratorStatus::kSuccess; }

@@ -1,7 +1,8 @@
 #pragma once
 /// Pattern files: the pattern as a PNG with one pixel per cell (0 = dark, 255 = lit) plus a JSON
 /// sidecar next to it (`pattern.png` → `pattern.json`) holding n, d, seed, size, the achieved
-/// distance, the generator version and a checksum of the cells. Reading checks one against the other.
+/// distance, the generator version and a checksum of the cells. Reading checks one against the
+/// other.
 
 #include <cstdint>
 #include <filesystem>
@@ -44,12 +45,12 @@ void check_binary_cells(const cv::Mat& cells, const std::string& what = "pattern
 void write_pattern(const std::filesystem::path& png, const Pattern& pattern);
 
 /// Reads a pattern PNG and its sidecar; throws InputError when either is missing or malformed, the
-/// image is not binary or not one channel, or the sidecar disagrees with the image (size, word size,
-/// checksum). This is the entry point for the simulator and the stereo component.
+/// image is not binary or not one channel, or the sidecar disagrees with the image (size, word
+/// size, checksum). This is the entry point for the simulator and the stereo component.
 [[nodiscard]] Pattern read_pattern(const std::filesystem::path& png);
 
-/// Reads only the PNG (no sidecar) as CV_8UC1 0/255 cells; a grey image with values other than 0/255
-/// is an InputError.
+/// Reads only the PNG (no sidecar) as CV_8UC1 0/255 cells; a grey image with values other than
+/// 0/255 is an InputError.
 [[nodiscard]] cv::Mat read_pattern_cells(const std::filesystem::path& png);
 
 /// The sidecar as JSON (what write_pattern stores).
