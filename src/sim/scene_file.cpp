@@ -1,0 +1,157 @@
+#include "onlinesurg/sim/scene_file.hpp"
+
+#include <array>
+#include <cmath>
+#include <initializer_list>
+#include <numbers>
+#include <vector>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/sim/mesh_io.hpp"
+#include "onlinesurg/sim/procedural.hpp"
+
+namespace onlinesurg::sim {
+namespace {
+
+void check_keys(const io::Json& object, std::initializer_list<const char*> allowed, const std::string& where,
+                const std::string& source) {
+  if (!object.is_object()) throw InputError(source, where + " must be a JSON object");
+  for (const auto& [key, value] : object.items()) {
+    bool known = false;
+    for (const char* a : allowed) known = known || key == a;
+    if (!known) {
+      std::string list;
+      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      throw InputError(source, where + ": unknown key '" + key + "' (allowed: " + list + ")");
+    }
+  }
+}
+
+Eigen::Vector3d vec3(const io::Json& object, const std::string& key, const Eigen::Vector3d& fallback,
+                     const std::string& where, const std::string& source) {
+  if (!object.contains(key)) return fallback;
+  const std::vector<double> v = io::json_get<std::vector<double>>(object, key, source);
+  if (v.size() != 3) throw InputError(source, where + ": '" + key + "' must have 3 numbers");
+  for (const double x : v) {
+    if (!std::isfinite(x)) throw InputError(source, where + ": '" + key + "' must be finite");
+  }
+  return {v[0], v[1], v[2]};
+}
+
+Material material(const io::Json& object, const std::string& where, const std::string& source) {
+  Material m;
+  if (!object.contains("material")) return m;
+  const io::Json& j = object["material"];
+  check_keys(j, {"albedo", "specular", "shininess"}, where + ".material", source);
+  m.albedo = io::json_get_or<double>(j, "albedo", m.albedo, source);
+  m.specular = io::json_get_or<double>(j, "specular", m.specular, source);
+  m.shininess = io::json_get_or<double>(j, "shininess", m.shininess, source);
+  std::string why;
+  if (!m.is_valid(&why)) throw InputError(source, where + ".material: " + why);
+  return m;
+}
+
+Eigen::Matrix3d euler_deg(const Eigen::Vector3d& angles) {
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  return (Eigen::AngleAxisd(angles.z() * kDeg, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(angles.y() * kDeg, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(angles.x() * kDeg, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+void add_object(Scene& scene, const io::Json& o, std::size_t index, const std::filesystem::path& base_dir,
+                const std::string& source) {
+  const std::string where = "objects[" + std::to_string(index) + "]";
+  if (!o.is_object()) throw InputError(source, where + " must be a JSON object");
+  const std::string type = io::json_get<std::string>(o, "type", source);
+  try {
+    if (type == "plane") {
+      check_keys(o, {"type", "point", "normal", "material"}, where, source);
+      scene.add_plane(vec3(o, "point", {0, 0, 10}, where, source), vec3(o, "normal", {0, 0, -1}, where, source),
+                      material(o, where, source));
+    } else if (type == "sphere") {
+      check_keys(o, {"type", "center", "radius", "material"}, where, source);
+      scene.add_sphere(vec3(o, "center", {0, 0, 10}, where, source), io::json_get<double>(o, "radius", source),
+                       material(o, where, source));
+    } else if (type == "mesh") {
+      check_keys(o, {"type", "file", "size", "center", "rotation", "scale", "translation", "material"}, where, source);
+      std::filesystem::path file = io::json_get<std::string>(o, "file", source);
+      if (file.is_relative()) file = base_dir / file;
+      TriangleMesh mesh = load_mesh(file);
+      const Eigen::Vector3d centre = vec3(o, "center", {0, 0, 10}, where, source);
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      if (o.contains("size")) {
+        if (o.contains("scale") || o.contains("translation")) {
+          throw InputError(source, where + ": give either size/center or scale/translation");
+        }
+        mesh = fit_mesh(mesh, io::json_get<double>(o, "size", source), Eigen::Vector3d::Zero());
+        pose.linear() = euler_deg(vec3(o, "rotation", {0, 0, 0}, where, source));
+        pose.translation() = centre;
+      } else {
+        const double scale = io::json_get_or<double>(o, "scale", 1.0, source);
+        if (!(scale > 0.0 && std::isfinite(scale))) throw InputError(source, where + ": scale must be > 0");
+        for (auto& v : mesh.vertices) v *= static_cast<float>(scale);
+        pose.linear() = euler_deg(vec3(o, "rotation", {0, 0, 0}, where, source));
+        pose.translation() = vec3(o, "translation", {0, 0, 0}, where, source);
+      }
+      scene.add_mesh(mesh, material(o, where, source), pose);
+    } else if (const std::optional<SceneKind> kind = parse_scene_kind(type)) {
+      check_keys(o, {"type", "distance", "tilt", "grid", "material"}, where, source);
+      ProceduralOptions p;
+      p.kind = *kind;
+      p.distance_mm = io::json_get_or<double>(o, "distance", p.distance_mm, source);
+      p.tilt_deg = io::json_get_or<double>(o, "tilt", p.tilt_deg, source);
+      p.grid = io::json_get_or<int>(o, "grid", p.grid, source);
+      p.material = material(o, where, source);
+      p.ambient = scene.ambient();
+      add_procedural(scene, p);
+    } else {
+      throw InputError(source, where + ": unknown object type '" + type +
+                                   "' (plane, sphere, mesh, tilted, sphere, tissue, tooth)");
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const InvalidArgument& e) {
+    throw InputError(source, where + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+SceneDescription parse_scene(const io::Json& json, const std::filesystem::path& base_dir, const std::string& source) {
+  check_keys(json, {"ambient", "objects", "projector"}, "scene", source);
+  SceneDescription out;
+  const double ambient = io::json_get_or<double>(json, "ambient", 0.05, source);
+  if (!(ambient >= 0.0 && ambient <= 1.0)) throw InputError(source, "ambient must be in [0, 1]");
+  out.scene.set_ambient(ambient);
+  const io::Json objects = io::json_get<io::Json>(json, "objects", source);
+  if (!objects.is_array() || objects.empty()) throw InputError(source, "'objects' must be a non-empty array");
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    add_object(out.scene, objects[i], i, base_dir, source);
+    out.scene.set_ambient(ambient);  // procedural objects set it too
+  }
+  if (json.contains("projector")) {
+    const io::Json& p = json["projector"];
+    check_keys(p, {"position", "rotation", "tilt", "intensity"}, "projector", source);
+    ProjectorPlacement placement;
+    placement.position_mm = vec3(p, "position", placement.position_mm, "projector", source);
+    placement.rotation_deg = io::json_get_or<double>(p, "rotation", 0.0, source);
+    const std::vector<double> tilt = io::json_get_or<std::vector<double>>(p, "tilt", {0.0, 0.0}, source);
+    if (tilt.size() != 2) throw InputError(source, "projector: 'tilt' must have 2 numbers (about x, about y)");
+    placement.tilt_x_deg = tilt[0];
+    placement.tilt_y_deg = tilt[1];
+    placement.intensity = io::json_get_or<double>(p, "intensity", placement.intensity, source);
+    std::string why;
+    if (!placement.is_valid(&why)) throw InputError(source, "projector: " + why);
+    out.projector = placement;
+  }
+  out.scene.commit();
+  return out;
+}
+
+SceneDescription read_scene_file(const std::filesystem::path& path) {
+  const io::Json json = io::read_json(path);
+  return parse_scene(json, path.parent_path(), path.string());
+}
+
+}  // namespace onlinesurg::sim

@@ -1,0 +1,157 @@
+#include "onlinesurg/sim/scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/sim/mesh_io.hpp"
+
+namespace onlinesurg::sim {
+namespace {
+
+const std::filesystem::path kData = ONLINESURG_DATA_DIR;
+
+TEST(Scene, SphereHitMatchesClosedForm) {
+  Scene scene;
+  scene.add_sphere({1.0, -0.5, 9.0}, 2.0);
+  scene.commit();
+  const Eigen::Vector3d dir = Eigen::Vector3d(0.1, -0.04, 1.0).normalized();
+  const auto hit = scene.intersect(Eigen::Vector3d::Zero(), dir);
+  ASSERT_TRUE(hit.has_value());
+  // |t·d − c|² = r²  →  t = d·c − sqrt((d·c)² − |c|² + r²)
+  const Eigen::Vector3d c(1.0, -0.5, 9.0);
+  const double t = dir.dot(c) - std::sqrt(dir.dot(c) * dir.dot(c) - c.squaredNorm() + 4.0);
+  EXPECT_NEAR(hit->t, t, 1e-12);
+  EXPECT_NEAR((hit->point - c).norm(), 2.0, 1e-12);
+  EXPECT_TRUE(hit->front_face);
+  EXPECT_LT(hit->normal.dot(dir), 0.0);
+  EXPECT_FALSE(scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 1, 0)).has_value());
+  // From inside, the far wall is hit from its back.
+  const auto inside = scene.intersect(c, Eigen::Vector3d::UnitZ());
+  ASSERT_TRUE(inside.has_value());
+  EXPECT_FALSE(inside->front_face);
+  EXPECT_NEAR(inside->t, 2.0, 1e-12);
+}
+
+TEST(Scene, MeshSquareMatchesAnalyticPlane) {
+  TriangleMesh square;
+  square.vertices = {{-5, -5, 10}, {5, -5, 10}, {5, 5, 10}, {-5, 5, 10}};
+  square.triangles = {{0, 3, 2}, {0, 2, 1}};  // normals towards −z
+  Scene scene;
+  scene.add_mesh(square);
+  scene.commit();
+  EXPECT_EQ(scene.triangle_count(), 2u);
+  for (const Eigen::Vector3d& d : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.3, -0.2, 1), Eigen::Vector3d(-0.45, 0.4, 1)}) {
+    const auto hit = scene.intersect(Eigen::Vector3d::Zero(), d.normalized());
+    ASSERT_TRUE(hit.has_value());
+    EXPECT_NEAR(hit->point.z(), 10.0, 1e-5);
+    EXPECT_NEAR(hit->t, 10.0 / d.normalized().z(), 1e-4);
+    EXPECT_TRUE(hit->front_face);
+    EXPECT_NEAR(hit->normal.z(), -1.0, 1e-6);
+  }
+  EXPECT_FALSE(scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 0, 1).normalized()).has_value());
+  EXPECT_TRUE(scene.occluded(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.0, 11.0));
+  EXPECT_FALSE(scene.occluded(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.0, 9.0));
+}
+
+TEST(Scene, ClosestOfAnalyticAndMeshWins) {
+  TriangleMesh square;
+  square.vertices = {{-5, -5, 6}, {5, -5, 6}, {5, 5, 6}, {-5, 5, 6}};
+  square.triangles = {{0, 3, 2}, {0, 2, 1}};
+  Scene scene;
+  const int plane = scene.add_plane({0, 0, 8}, {0, 0, -1});
+  const int mesh = scene.add_mesh(square);
+  const int sphere = scene.add_sphere({0, 0, 4}, 0.5);
+  scene.commit();
+  EXPECT_EQ(scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ())->object, sphere);
+  EXPECT_EQ(scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.2, 0, 1).normalized())->object, mesh);
+  EXPECT_EQ(scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(1.2, 0, 1).normalized())->object, plane);
+}
+
+TEST(Scene, LoadedIcosphereApproximatesTheAnalyticSphere) {
+  const TriangleMesh unit = load_mesh(kData / "sim/icosphere.ply");
+  EXPECT_EQ(unit.vertices.size(), 642u);
+  EXPECT_EQ(unit.triangles.size(), 1280u);
+  const TriangleMesh mesh = fit_mesh(unit, 4.0, {0, 0, 10});
+  const auto [lo, hi] = mesh.bounds();
+  EXPECT_NEAR((hi - lo).maxCoeff(), 4.0, 1e-5);
+  Scene scene;
+  scene.add_mesh(mesh);
+  scene.commit();
+  Scene analytic;
+  analytic.add_sphere({0, 0, 10}, 2.0);
+  analytic.commit();
+  for (double a = -0.15; a <= 0.15; a += 0.05) {
+    const Eigen::Vector3d d = Eigen::Vector3d(a, 0.5 * a, 1).normalized();
+    const auto m = scene.intersect(Eigen::Vector3d::Zero(), d);
+    const auto s = analytic.intersect(Eigen::Vector3d::Zero(), d);
+    ASSERT_TRUE(m && s);
+    // 3 subdivisions (edges of about 4.5°): chord and bounding-box fit errors below 1% of the radius.
+    EXPECT_NEAR(m->t, s->t, 0.02);
+    EXPECT_TRUE(m->front_face);
+    EXPECT_GT(m->normal.dot(s->normal), 0.99);  // smooth shading normals
+  }
+}
+
+TEST(Scene, ViewpointInsideSolidsIsRejected) {
+  Scene scene;
+  scene.add_mesh(fit_mesh(load_mesh(kData / "sim/icosphere.ply"), 4.0, {0, 0, 10}));
+  scene.add_plane({0, 0, 20}, {0, 0, -1});
+  scene.commit();
+  EXPECT_NO_THROW(scene.check_viewpoint(Eigen::Vector3d::Zero(), "camera"));
+  EXPECT_THROW(scene.check_viewpoint(Eigen::Vector3d(0, 0, 10), "camera"), InvalidArgument);
+  EXPECT_THROW(scene.check_viewpoint(Eigen::Vector3d(0, 0, 25), "camera"), InvalidArgument);
+  EXPECT_THROW(scene.check_viewpoint(Eigen::Vector3d(NAN, 0, 0), "camera"), InvalidArgument);
+}
+
+TEST(Scene, DegenerateGeometryIsRejected) {
+  Scene scene;
+  EXPECT_THROW(scene.add_plane({0, 0, 1}, {0, 0, 0}), InvalidArgument);
+  EXPECT_THROW(scene.add_plane({0, 0, NAN}, {0, 0, 1}), InvalidArgument);
+  EXPECT_THROW(scene.add_sphere({0, 0, 1}, 0.0), InvalidArgument);
+  EXPECT_THROW(scene.add_sphere({0, 0, 1}, -2.0), InvalidArgument);
+  EXPECT_THROW(scene.add_sphere({0, 0, 1}, 1.0, {.albedo = 1.5}), InvalidArgument);
+  TriangleMesh mesh;
+  mesh.vertices = {{0, 0, 1}, {1, 0, 1}, {2, 0, 1}};
+  mesh.triangles = {{0, 1, 2}};  // collinear: zero area
+  EXPECT_THROW(scene.add_mesh(mesh), InvalidArgument);
+  mesh.triangles = {{0, 1, 3}};
+  EXPECT_THROW(scene.add_mesh(mesh), InvalidArgument);
+  mesh.vertices[1] = {NAN, 0, 1};
+  EXPECT_THROW(scene.add_mesh(mesh), InvalidArgument);
+  EXPECT_THROW(scene.commit(), InvalidArgument);  // nothing was added
+  EXPECT_THROW((void)scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()), InvalidArgument);
+}
+
+TEST(MeshIo, MissingOrMalformedFilesAreInputErrors) {
+  EXPECT_THROW((void)load_mesh(kData / "sim/no_such_mesh.ply"), InputError);
+  const std::filesystem::path bad = std::filesystem::temp_directory_path() / "onlinesurg_sim_bad.ply";
+  {
+    std::FILE* f = std::fopen(bad.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n", f);
+    std::fclose(f);
+  }
+  EXPECT_THROW((void)load_mesh(bad), InputError);
+  std::filesystem::remove(bad);
+  EXPECT_THROW((void)fit_mesh(TriangleMesh{}, 4.0, {0, 0, 10}), InvalidArgument);
+}
+
+TEST(MeshIo, StanfordBunnyScalesIntoTheWorkingRange) {
+  const std::filesystem::path bunny = std::filesystem::path(ONLINESURG_SHARED_DATA_DIR) / "meshes/bunny.ply";
+  if (!std::filesystem::exists(bunny)) GTEST_SKIP() << "no " << bunny;
+  const TriangleMesh mesh = fit_mesh(load_mesh(bunny), 8.0, {0, 0, 12});
+  EXPECT_GT(mesh.triangles.size(), 60000u);
+  Scene scene;
+  scene.add_mesh(mesh);
+  scene.commit();
+  const auto hit = scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ());
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_GT(hit->point.z(), 8.0);
+  EXPECT_LT(hit->point.z(), 16.0);
+}
+
+}  // namespace
+}  // namespace onlinesurg::sim
