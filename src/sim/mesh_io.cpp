@@ -13,11 +13,14 @@ namespace onlinesurg::sim {
 
 TriangleMesh load_mesh(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path.string(), "mesh file not found");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path.string(), "mesh file not found");
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(
-      path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
-  if (scene == nullptr) throw InputError(path.string(), std::string("cannot read mesh: ") + importer.GetErrorString());
+  const aiScene* scene =
+      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                           aiProcess_SortByPType);
+  if (scene == nullptr)
+    throw InputError(path.string(), std::string("cannot read mesh: ") + importer.GetErrorString());
   TriangleMesh mesh;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* part = scene->mMeshes[m];
@@ -29,7 +32,8 @@ TriangleMesh load_mesh(const std::filesystem::path& path) {
     for (unsigned f = 0; f < part->mNumFaces; ++f) {
       const aiFace& face = part->mFaces[f];
       if (face.mNumIndices != 3) continue;  // points and lines
-      mesh.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+      mesh.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]),
+                                  base + static_cast<int>(face.mIndices[1]),
                                   base + static_cast<int>(face.mIndices[2]));
     }
   }
@@ -42,7 +46,8 @@ TriangleMesh load_mesh(const std::filesystem::path& path) {
 
 TriangleMesh fit_mesh(const TriangleMesh& mesh, double size_mm, const Eigen::Vector3d& centre_mm) {
   check_argument(!mesh.vertices.empty(), "fit_mesh: the mesh is empty");
-  check_argument(std::isfinite(size_mm) && size_mm > 0.0, "fit_mesh: size_mm must be > 0, got ", size_mm);
+  check_argument(std::isfinite(size_mm) && size_mm > 0.0, "fit_mesh: size_mm must be > 0, got ",
+                 size_mm);
   check_argument(centre_mm.allFinite(), "fit_mesh: the centre must be finite");
   const auto [lo, hi] = mesh.bounds();
   const double extent = (hi - lo).maxCoeff();

@@ -12,8 +12,10 @@
 namespace onlinesurg::sim {
 
 cv::Mat cell_map_picture(const cv::Mat& pattern_coords, int pattern_cols, int pattern_rows) {
-  check_argument(pattern_coords.type() == CV_32FC2, "cell_map_picture: expected CV_32FC2 pattern coordinates");
-  check_argument(pattern_cols > 0 && pattern_rows > 0, "cell_map_picture: pattern size must be positive");
+  check_argument(pattern_coords.type() == CV_32FC2,
+                 "cell_map_picture: expected CV_32FC2 pattern coordinates");
+  check_argument(pattern_cols > 0 && pattern_rows > 0,
+                 "cell_map_picture: pattern size must be positive");
   cv::Mat picture(pattern_coords.size(), CV_8UC3, cv::Scalar(0, 0, 0));
   for (int r = 0; r < pattern_coords.rows; ++r) {
     for (int c = 0; c < pattern_coords.cols; ++c) {
@@ -22,7 +24,8 @@ cv::Mat cell_map_picture(const cv::Mat& pattern_coords, int pattern_cols, int pa
       const auto scale = [](double v, int n) {
         return static_cast<std::uint8_t>(std::clamp(40.0 + 215.0 * (v + 0.5) / n, 0.0, 255.0));
       };
-      picture.at<cv::Vec3b>(r, c) = cv::Vec3b(96, scale(p[1], pattern_rows), scale(p[0], pattern_cols));
+      picture.at<cv::Vec3b>(r, c) =
+          cv::Vec3b(96, scale(p[1], pattern_rows), scale(p[0], pattern_cols));
     }
   }
   return picture;
@@ -36,7 +39,8 @@ cv::Mat cells_pfm(const ViewImages& view) {
     for (int c = 0; c < out.cols; ++c) {
       const int cell = view.cells.at<int>(r, c);
       const cv::Vec2f p = view.pattern_coords.at<cv::Vec2f>(r, c);
-      out.at<cv::Vec3f>(r, c) = cell < 0 ? cv::Vec3f(nan, nan, nan) : cv::Vec3f(p[0], p[1], static_cast<float>(cell));
+      out.at<cv::Vec3f>(r, c) =
+          cell < 0 ? cv::Vec3f(nan, nan, nan) : cv::Vec3f(p[0], p[1], static_cast<float>(cell));
     }
   }
   return out;
@@ -49,9 +53,11 @@ cv::Mat to_cv(const Eigen::MatrixXd& m) {
 }
 }  // namespace
 
-std::vector<std::filesystem::path> write_stereo_frame(const std::filesystem::path& folder, const StereoFrame& frame,
+std::vector<std::filesystem::path> write_stereo_frame(const std::filesystem::path& folder,
+                                                      const StereoFrame& frame,
                                                       const camera::StereoRig& true_rig,
-                                                      const camera::StereoRig& handed_rig, const Projector* projector) {
+                                                      const camera::StereoRig& handed_rig,
+                                                      const Projector* projector) {
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);
   if (ec) throw IoError("cannot create output folder '" + folder.string() + "': " + ec.message());
@@ -66,16 +72,21 @@ std::vector<std::filesystem::path> write_stereo_frame(const std::filesystem::pat
   put("depth_left.pfm", [&](const auto& p) { io::write_pfm(p, frame.left.depth); });
   put("depth_right.pfm", [&](const auto& p) { io::write_pfm(p, frame.right.depth); });
   put("disparity.pfm", [&](const auto& p) { io::write_pfm(p, frame.disparity); });
-  put("disparity.png", [&](const auto& p) { io::write_image(p, io::colorize_with_legend(frame.disparity, "disparity [px]")); });
+  put("disparity.png", [&](const auto& p) {
+    io::write_image(p, io::colorize_with_legend(frame.disparity, "disparity [px]"));
+  });
   put("visible_right.png", [&](const auto& p) { io::write_image(p, frame.visible_right); });
   if (projector != nullptr) {
     put("cells_left.pfm", [&](const auto& p) { io::write_pfm(p, cells_pfm(frame.left)); });
     put("cells_right.pfm", [&](const auto& p) { io::write_pfm(p, cells_pfm(frame.right)); });
     const int pc = projector->pattern().cols;
     const int pr = projector->pattern().rows;
-    put("cells_left.png", [&](const auto& p) { io::write_image(p, cell_map_picture(frame.left.pattern_coords, pc, pr)); });
-    put("cells_right.png",
-        [&](const auto& p) { io::write_image(p, cell_map_picture(frame.right.pattern_coords, pc, pr)); });
+    put("cells_left.png", [&](const auto& p) {
+      io::write_image(p, cell_map_picture(frame.left.pattern_coords, pc, pr));
+    });
+    put("cells_right.png", [&](const auto& p) {
+      io::write_image(p, cell_map_picture(frame.right.pattern_coords, pc, pr));
+    });
     put("pattern.png", [&](const auto& p) { io::write_image(p, projector->pattern()); });
   }
   put("calibration_true.yaml", [&](const auto& p) { camera::write_stereo_rig(p, true_rig); });

@@ -18,11 +18,16 @@ std::optional<SceneKind> parse_scene_kind(std::string_view name) {
 
 const char* scene_kind_name(SceneKind kind) {
   switch (kind) {
-    case SceneKind::kPlane: return "plane";
-    case SceneKind::kTilted: return "tilted";
-    case SceneKind::kSphere: return "sphere";
-    case SceneKind::kTissue: return "tissue";
-    case SceneKind::kTooth: return "tooth";
+    case SceneKind::kPlane:
+      return "plane";
+    case SceneKind::kTilted:
+      return "tilted";
+    case SceneKind::kSphere:
+      return "sphere";
+    case SceneKind::kTissue:
+      return "tissue";
+    case SceneKind::kTooth:
+      return "tooth";
   }
   return "?";
 }
@@ -31,10 +36,13 @@ bool ProceduralOptions::is_valid(std::string* why) const {
   if (!(distance_mm >= 0.5 && distance_mm <= 1000.0)) {
     return invalid(why, detail::concat("distance_mm must be in [0.5, 1000], got ", distance_mm));
   }
-  if (!(tilt_deg > -80.0 && tilt_deg < 80.0)) return invalid(why, detail::concat("tilt_deg must be in (-80, 80), got ", tilt_deg));
+  if (!(tilt_deg > -80.0 && tilt_deg < 80.0))
+    return invalid(why, detail::concat("tilt_deg must be in (-80, 80), got ", tilt_deg));
   if (!material.is_valid(why)) return false;
-  if (!(ambient >= 0.0 && ambient <= 1.0)) return invalid(why, detail::concat("ambient must be in [0, 1], got ", ambient));
-  if (grid < 8 || grid > 2048) return invalid(why, detail::concat("grid must be in [8, 2048], got ", grid));
+  if (!(ambient >= 0.0 && ambient <= 1.0))
+    return invalid(why, detail::concat("ambient must be in [0, 1], got ", ambient));
+  if (grid < 8 || grid > 2048)
+    return invalid(why, detail::concat("grid must be in [8, 2048], got ", grid));
   return true;
 }
 
@@ -49,8 +57,8 @@ double tissue_height(double x_mm, double y_mm, double distance_mm) {
   const double x = x_mm / s;
   const double y = y_mm / s;
   // Smooth bumps of the organ surface.
-  double h = 1.2 * gauss2(x, y, -3.5, -2.5, 2.5) + 0.8 * gauss2(x, y, 4.0, 3.0, 3.0) - 0.7 * gauss2(x, y, 3.0, -4.5, 2.2) +
-             0.5 * std::sin(0.35 * x) * std::cos(0.3 * y);
+  double h = 1.2 * gauss2(x, y, -3.5, -2.5, 2.5) + 0.8 * gauss2(x, y, 4.0, 3.0, 3.0) -
+             0.7 * gauss2(x, y, 3.0, -4.5, 2.2) + 0.5 * std::sin(0.35 * x) * std::cos(0.3 * y);
   // A meandering vessel: a groove with a low ridge beside it (the structure to cut along).
   const double centre = 1.2 * std::sin(0.28 * x + 0.4);
   const double across = y - centre;
@@ -71,10 +79,11 @@ double tooth_height(double x_mm, double y_mm, double distance_mm) {
   return h * s;
 }
 
-TriangleMesh height_field_mesh(const std::function<double(double, double)>& height, double distance_mm,
-                               double half_extent_mm, int grid) {
+TriangleMesh height_field_mesh(const std::function<double(double, double)>& height,
+                               double distance_mm, double half_extent_mm, int grid) {
   check_argument(grid >= 2, "height_field_mesh: grid must be >= 2, got ", grid);
-  check_argument(half_extent_mm > 0.0 && std::isfinite(half_extent_mm), "height_field_mesh: half extent must be > 0");
+  check_argument(half_extent_mm > 0.0 && std::isfinite(half_extent_mm),
+                 "height_field_mesh: half extent must be > 0");
   TriangleMesh mesh;
   mesh.vertices.reserve(static_cast<std::size_t>(grid) * static_cast<std::size_t>(grid));
   const double step = 2.0 * half_extent_mm / (grid - 1);
@@ -83,8 +92,10 @@ TriangleMesh height_field_mesh(const std::function<double(double, double)>& heig
       const double x = -half_extent_mm + i * step;
       const double y = -half_extent_mm + j * step;
       const double z = distance_mm - height(x, y);
-      check_argument(std::isfinite(z), "height_field_mesh: the height is not finite at (", x, ", ", y, ")");
-      mesh.vertices.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+      check_argument(std::isfinite(z), "height_field_mesh: the height is not finite at (", x, ", ",
+                     y, ")");
+      mesh.vertices.emplace_back(static_cast<float>(x), static_cast<float>(y),
+                                 static_cast<float>(z));
     }
   }
   for (int j = 0; j + 1 < grid; ++j) {
@@ -122,11 +133,13 @@ void add_procedural(Scene& scene, const ProceduralOptions& options) {
       break;
     case SceneKind::kTissue:
       if (material.specular == 0.0) material.specular = 0.15;
-      scene.add_mesh(height_field_mesh([z](double x, double y) { return tissue_height(x, y, z); }, z, half, options.grid),
+      scene.add_mesh(height_field_mesh([z](double x, double y) { return tissue_height(x, y, z); },
+                                       z, half, options.grid),
                      material);
       break;
     case SceneKind::kTooth:
-      scene.add_mesh(height_field_mesh([z](double x, double y) { return tooth_height(x, y, z); }, z, half, options.grid),
+      scene.add_mesh(height_field_mesh([z](double x, double y) { return tooth_height(x, y, z); }, z,
+                                       half, options.grid),
                      material);
       break;
   }

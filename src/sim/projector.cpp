@@ -38,27 +38,31 @@ bool ProjectorPlacement::is_valid(std::string* why) const {
   return true;
 }
 
-Projector::Projector(const camera::PinholeCamera& lens, const cv::Mat& pattern, const ProjectorPlacement& placement)
+Projector::Projector(const camera::PinholeCamera& lens, const cv::Mat& pattern,
+                     const ProjectorPlacement& placement)
     : lens_(lens), placement_(placement) {
   check_options(placement, "ProjectorPlacement");
   check_argument(!pattern.empty(), "Projector: the pattern is empty");
-  check_argument(pattern.type() == CV_8UC1, "Projector: the pattern must be CV_8UC1 (one pixel per cell), got type ",
+  check_argument(pattern.type() == CV_8UC1,
+                 "Projector: the pattern must be CV_8UC1 (one pixel per cell), got type ",
                  pattern.type());
-  check_argument(pattern.cols == lens.width() && pattern.rows == lens.height(), "Projector: pattern ", pattern.cols,
-                 "x", pattern.rows, " does not match the lens resolution ", lens.width(), "x", lens.height());
+  check_argument(pattern.cols == lens.width() && pattern.rows == lens.height(),
+                 "Projector: pattern ", pattern.cols, "x", pattern.rows,
+                 " does not match the lens resolution ", lens.width(), "x", lens.height());
   pattern_ = pattern.clone();
   T_projector_world_ = placement.T_projector_world();
   position_ = placement.position_mm;
 }
 
-Projector Projector::with_camera_lens(const camera::PinholeCamera& camera_lens, const cv::Mat& pattern,
-                                      const ProjectorPlacement& placement) {
+Projector Projector::with_camera_lens(const camera::PinholeCamera& camera_lens,
+                                      const cv::Mat& pattern, const ProjectorPlacement& placement) {
   check_argument(!pattern.empty(), "Projector: the pattern is empty");
   return Projector(camera_lens.resized(pattern.cols, pattern.rows), pattern, placement);
 }
 
 std::optional<PatternSample> Projector::sample(const Eigen::Vector3d& point_world) const {
-  const Eigen::Vector3d l = T_projector_world_ * point_world;  // s − light.position, projector frame
+  const Eigen::Vector3d l =
+      T_projector_world_ * point_world;  // s − light.position, projector frame
   if (!(l.z() > 0.0)) return std::nullopt;
   const Eigen::Vector2d x(l.x() / l.z(), l.y() / l.z());  // projectToPlane, (3.34)-(3.35) next
   PatternSample s;
@@ -70,7 +74,8 @@ std::optional<PatternSample> Projector::sample(const Eigen::Vector3d& point_worl
   return s;
 }
 
-double Projector::point_light(const Eigen::Vector3d& point_world, const Eigen::Vector3d& normal) const {
+double Projector::point_light(const Eigen::Vector3d& point_world,
+                              const Eigen::Vector3d& normal) const {
   const Eigen::Vector3d to_light = position_ - point_world;
   const double d2 = to_light.squaredNorm();
   if (!(d2 > 0.0)) return 0.0;
@@ -79,12 +84,15 @@ double Projector::point_light(const Eigen::Vector3d& point_world, const Eigen::V
 }
 
 cv::Mat random_binary_pattern(int rows, int cols, std::uint64_t seed, double fill) {
-  check_argument(rows > 0 && cols > 0, "random_binary_pattern: size must be positive, got ", cols, "x", rows);
-  check_argument(fill >= 0.0 && fill <= 1.0, "random_binary_pattern: fill must be in [0, 1], got ", fill);
+  check_argument(rows > 0 && cols > 0, "random_binary_pattern: size must be positive, got ", cols,
+                 "x", rows);
+  check_argument(fill >= 0.0 && fill <= 1.0, "random_binary_pattern: fill must be in [0, 1], got ",
+                 fill);
   Random random(seed);
   cv::Mat pattern(rows, cols, CV_8UC1);
   for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) pattern.at<std::uint8_t>(r, c) = random.uniform() < fill ? 255 : 0;
+    for (int c = 0; c < cols; ++c)
+      pattern.at<std::uint8_t>(r, c) = random.uniform() < fill ? 255 : 0;
   }
   return pattern;
 }

@@ -16,7 +16,9 @@ namespace {
 constexpr double kShadowEpsilon = 1e-4;  // mm: start and end offset of shadow rays
 constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
 
-int strata(int samples) { return static_cast<int>(std::lround(std::sqrt(static_cast<double>(samples)))); }
+int strata(int samples) {
+  return static_cast<int>(std::lround(std::sqrt(static_cast<double>(samples))));
+}
 
 /// A stream of random numbers per (seed, purpose, camera, row), independent of the thread layout.
 Random row_random(std::uint64_t seed, std::uint64_t purpose, int camera, int row) {
@@ -62,14 +64,16 @@ void parallel_rows(int rows, int threads, const Body& body) {
 }
 
 /// Inverts the lens for a list of pixels: unit camera-frame rays, NaN where the inversion fails.
-std::vector<Eigen::Vector3d> invert_lens(const camera::PinholeCamera& cam, const std::vector<Eigen::Vector2d>& pixels) {
+std::vector<Eigen::Vector3d> invert_lens(const camera::PinholeCamera& cam,
+                                         const std::vector<Eigen::Vector2d>& pixels) {
   std::vector<Eigen::Vector2d> xd(pixels.size());
   for (std::size_t i = 0; i < pixels.size(); ++i) xd[i] = cam.pixel_to_distorted(pixels[i]);
   std::vector<Eigen::Vector2d> xn(pixels.size());
   camera::undistort_points(cam.distortion(), xd, xn);  // (A.4)
   std::vector<Eigen::Vector3d> rays(pixels.size());
   for (std::size_t i = 0; i < pixels.size(); ++i) {
-    const bool ok = xn[i].allFinite() && (camera::distort(cam.distortion(), xn[i]) - xd[i]).norm() <= 1e-9;
+    const bool ok =
+        xn[i].allFinite() && (camera::distort(cam.distortion(), xn[i]) - xd[i]).norm() <= 1e-9;
     rays[i] = ok ? Eigen::Vector3d(xn[i].x(), xn[i].y(), 1.0).normalized()
                  : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   }
@@ -84,8 +88,8 @@ struct Shading {
 };
 
 /// Radiance of a hit seen along `direction` (see the header for the model).
-Shading shade(const Scene& scene, const Projector* projector, const Hit& hit, const Eigen::Vector3d& direction,
-              bool shadows, bool need_cell) {
+Shading shade(const Scene& scene, const Projector* projector, const Hit& hit,
+              const Eigen::Vector3d& direction, bool shadows, bool need_cell) {
   Shading out;
   const Material& m = scene.material(hit.object);
   out.radiance = m.albedo * scene.ambient();
@@ -119,16 +123,21 @@ Shading shade(const Scene& scene, const Projector* projector, const Hit& hit, co
 bool RenderOptions::is_valid(std::string* why) const {
   const int n = strata(samples_per_pixel);
   if (samples_per_pixel < 1 || samples_per_pixel > 256 || n * n != samples_per_pixel) {
-    return invalid(why, detail::concat("samples_per_pixel must be a square number in [1, 256], got ", samples_per_pixel));
+    return invalid(why,
+                   detail::concat("samples_per_pixel must be a square number in [1, 256], got ",
+                                  samples_per_pixel));
   }
   if (!(lens.aperture_mm >= 0.0 && lens.aperture_mm <= 1.0)) {
-    return invalid(why, detail::concat("lens.aperture_mm must be in [0, 1], got ", lens.aperture_mm));
+    return invalid(why,
+                   detail::concat("lens.aperture_mm must be in [0, 1], got ", lens.aperture_mm));
   }
   if (!(lens.focus_distance_mm > 0.0 && std::isfinite(lens.focus_distance_mm))) {
-    return invalid(why, detail::concat("lens.focus_distance_mm must be > 0, got ", lens.focus_distance_mm));
+    return invalid(
+        why, detail::concat("lens.focus_distance_mm must be > 0, got ", lens.focus_distance_mm));
   }
   if (!(sensor.noise_sigma >= 0.0 && sensor.noise_sigma <= 1.0)) {
-    return invalid(why, detail::concat("sensor.noise_sigma must be in [0, 1], got ", sensor.noise_sigma));
+    return invalid(
+        why, detail::concat("sensor.noise_sigma must be in [0, 1], got ", sensor.noise_sigma));
   }
   if (!(sensor.gamma > 0.0 && std::isfinite(sensor.gamma))) {
     return invalid(why, detail::concat("sensor.gamma must be > 0, got ", sensor.gamma));
@@ -136,7 +145,8 @@ bool RenderOptions::is_valid(std::string* why) const {
   if (sensor.bit_depth != 8 && sensor.bit_depth != 16) {
     return invalid(why, detail::concat("sensor.bit_depth must be 8 or 16, got ", sensor.bit_depth));
   }
-  if (threads < 0 || threads > 256) return invalid(why, detail::concat("threads must be in [0, 256], got ", threads));
+  if (threads < 0 || threads > 256)
+    return invalid(why, detail::concat("threads must be in [0, 256], got ", threads));
   return true;
 }
 
@@ -145,7 +155,8 @@ StereoRenderer::StereoRenderer(const camera::StereoRig& rig, const RenderOptions
   check_options(options, "RenderOptions");
   check_argument(rig.left.width() == rig.right.width() && rig.left.height() == rig.right.height(),
                  "StereoRenderer: both cameras must have the same image size");
-  check_argument(rig.T_right_left.matrix().allFinite(), "StereoRenderer: T_right_left must be finite");
+  check_argument(rig.T_right_left.matrix().allFinite(),
+                 "StereoRenderer: T_right_left must be finite");
   rectification_ = rectification(rig);
   const int w = rig.left.width();
   const int h = rig.left.height();
@@ -158,25 +169,29 @@ StereoRenderer::StereoRenderer(const camera::StereoRig& rig, const RenderOptions
   for (int row = 0; row < h; ++row) {
     Random jitter = row_random(options.seed, 0, 0, row);
     for (int col = 0; col < w; ++col) {
-      const std::size_t base = (static_cast<std::size_t>(row) * static_cast<std::size_t>(w) + static_cast<std::size_t>(col)) * static_cast<std::size_t>(S);
+      const std::size_t base = (static_cast<std::size_t>(row) * static_cast<std::size_t>(w) +
+                                static_cast<std::size_t>(col)) *
+                               static_cast<std::size_t>(S);
       std::vector<int> permutation(static_cast<std::size_t>(S));
       for (int k = 0; k < S; ++k) permutation[static_cast<std::size_t>(k)] = k;
       for (int k = S - 1; k > 0; --k) {
-        std::swap(permutation[static_cast<std::size_t>(k)],
-                  permutation[static_cast<std::size_t>(jitter.index(static_cast<std::uint64_t>(k) + 1))]);
+        std::swap(
+            permutation[static_cast<std::size_t>(k)],
+            permutation[static_cast<std::size_t>(jitter.index(static_cast<std::uint64_t>(k) + 1))]);
       }
       for (int k = 0; k < S; ++k) {
         const int sx = k % n;
         const int sy = k / n;
         const double jx = options.jitter ? jitter.uniform() : 0.5;
         const double jy = options.jitter ? jitter.uniform() : 0.5;
-        offsets_[base + static_cast<std::size_t>(k)] =
-            Eigen::Vector2f(static_cast<float>((sx + jx) / n - 0.5), static_cast<float>((sy + jy) / n - 0.5));
+        offsets_[base + static_cast<std::size_t>(k)] = Eigen::Vector2f(
+            static_cast<float>((sx + jx) / n - 0.5), static_cast<float>((sy + jy) / n - 0.5));
         // The lens disc is stratified too, with strata decorrelated from the pixel strata.
         const int p = permutation[static_cast<std::size_t>(k)];
         const double lx = options.jitter ? jitter.uniform() : 0.5;
         const double ly = options.jitter ? jitter.uniform() : 0.5;
-        lens_points[base + static_cast<std::size_t>(k)] = concentric_disc(((p % n) + lx) / n, ((p / n) + ly) / n);
+        lens_points[base + static_cast<std::size_t>(k)] =
+            concentric_disc(((p % n) + lx) / n, ((p / n) + ly) / n);
       }
     }
   }
@@ -184,7 +199,8 @@ StereoRenderer::StereoRenderer(const camera::StereoRig& rig, const RenderOptions
   std::vector<Eigen::Vector2d> centre_px(pixels);
   for (int row = 0; row < h; ++row) {
     for (int col = 0; col < w; ++col) {
-      const std::size_t pix = static_cast<std::size_t>(row) * static_cast<std::size_t>(w) + static_cast<std::size_t>(col);
+      const std::size_t pix = static_cast<std::size_t>(row) * static_cast<std::size_t>(w) +
+                              static_cast<std::size_t>(col);
       centre_px[pix] = Eigen::Vector2d(col, row);
       for (int k = 0; k < S; ++k) {
         const std::size_t i = pix * static_cast<std::size_t>(S) + static_cast<std::size_t>(k);
@@ -220,9 +236,13 @@ std::vector<Eigen::Vector3d> StereoRenderer::sample_directions(int camera, int c
   check_argument(col >= 0 && row >= 0 && col < rig_.left.width() && row < rig_.left.height(),
                  "sample_directions: pixel outside the image");
   const std::size_t S = static_cast<std::size_t>(options_.samples_per_pixel);
-  const std::size_t base = (static_cast<std::size_t>(row) * static_cast<std::size_t>(rig_.left.width()) + static_cast<std::size_t>(col)) * S;
+  const std::size_t base =
+      (static_cast<std::size_t>(row) * static_cast<std::size_t>(rig_.left.width()) +
+       static_cast<std::size_t>(col)) *
+      S;
   std::vector<Eigen::Vector3d> out;
-  for (std::size_t k = 0; k < S; ++k) out.push_back(tables_[camera].direction[base + k].cast<double>());
+  for (std::size_t k = 0; k < S; ++k)
+    out.push_back(tables_[camera].direction[base + k].cast<double>());
   return out;
 }
 
@@ -230,9 +250,13 @@ std::vector<Eigen::Vector2d> StereoRenderer::sample_pixels(int col, int row) con
   check_argument(col >= 0 && row >= 0 && col < rig_.left.width() && row < rig_.left.height(),
                  "sample_pixels: pixel outside the image");
   const std::size_t S = static_cast<std::size_t>(options_.samples_per_pixel);
-  const std::size_t base = (static_cast<std::size_t>(row) * static_cast<std::size_t>(rig_.left.width()) + static_cast<std::size_t>(col)) * S;
+  const std::size_t base =
+      (static_cast<std::size_t>(row) * static_cast<std::size_t>(rig_.left.width()) +
+       static_cast<std::size_t>(col)) *
+      S;
   std::vector<Eigen::Vector2d> out;
-  for (std::size_t k = 0; k < S; ++k) out.emplace_back(col + offsets_[base + k].x(), row + offsets_[base + k].y());
+  for (std::size_t k = 0; k < S; ++k)
+    out.emplace_back(col + offsets_[base + k].x(), row + offsets_[base + k].y());
   return out;
 }
 
@@ -248,8 +272,9 @@ StereoFrame StereoRenderer::render(const Scene& scene, const Projector* projecto
   const int w = rig_.left.width();
   const int h = rig_.left.height();
   const int S = options_.samples_per_pixel;
-  const int threads = options_.threads > 0 ? options_.threads
-                                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = options_.threads > 0
+                          ? options_.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const bool shadows = options_.shadows;
   StereoFrame frame;
   frame.rectification = rectification_;
@@ -273,7 +298,8 @@ StereoFrame StereoRenderer::render(const Scene& scene, const Projector* projecto
       std::size_t local_shadow = 0;
       Random noise = row_random(options_.seed, 1, c, row);
       for (int col = 0; col < w; ++col) {
-        const std::size_t pix = static_cast<std::size_t>(row) * static_cast<std::size_t>(w) + static_cast<std::size_t>(col);
+        const std::size_t pix = static_cast<std::size_t>(row) * static_cast<std::size_t>(w) +
+                                static_cast<std::size_t>(col);
         // Supersampled radiance.
         double sum = 0.0;
         for (int k = 0; k < S; ++k) {
@@ -312,7 +338,8 @@ StereoFrame StereoRenderer::render(const Scene& scene, const Projector* projecto
             local_shadow += s.shadow_rays;
             if (s.lit) {
               cell = s.sample.row * (projector->pattern().cols) + s.sample.col;
-              coords = cv::Vec2f(static_cast<float>(s.sample.pixel.x()), static_cast<float>(s.sample.pixel.y()));
+              coords = cv::Vec2f(static_cast<float>(s.sample.pixel.x()),
+                                 static_cast<float>(s.sample.pixel.y()));
             }
           }
         }
@@ -322,10 +349,12 @@ StereoFrame StereoRenderer::render(const Scene& scene, const Projector* projecto
       }
       shadow_rays += local_shadow;
     });
-    frame.summary.camera_rays += static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * static_cast<std::size_t>(S);
+    frame.summary.camera_rays +=
+        static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * static_cast<std::size_t>(S);
     frame.summary.truth_rays += static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
     frame.summary.dead_pixels += table.dead_pixels;
-    report_progress(progress, static_cast<std::size_t>(c) + 1, 3, c == 0 ? "left view" : "right view");
+    report_progress(progress, static_cast<std::size_t>(c) + 1, 3,
+                    c == 0 ? "left view" : "right view");
   }
 
   // Ground-truth disparity on the rectified left grid.
@@ -337,18 +366,21 @@ StereoFrame StereoRenderer::render(const Scene& scene, const Projector* projecto
   parallel_rows(h, threads, [&](int row) {
     std::size_t local_shadow = 0;
     for (int col = 0; col < w; ++col) {
-      const Eigen::Vector3d ray_rect((col - rect.cx) / rect.focal_px, (row - rect.cy) / rect.focal_px, 1.0);
+      const Eigen::Vector3d ray_rect((col - rect.cx) / rect.focal_px,
+                                     (row - rect.cy) / rect.focal_px, 1.0);
       const Eigen::Vector3d direction = (R_left_rect * ray_rect).normalized();
       float disparity = kNaNf;
       std::uint8_t visible = 0;
       if (const std::optional<Hit> hit = scene.intersect(Eigen::Vector3d::Zero(), direction, 0.0)) {
         disparity = static_cast<float>(rect.disparity(hit->point));
-        const std::optional<Eigen::Vector2d> px = rig_.right.project(rig_.T_right_left * hit->point);
+        const std::optional<Eigen::Vector2d> px =
+            rig_.right.project(rig_.T_right_left * hit->point);
         if (px && rig_.right.contains(*px)) {
           const Eigen::Vector3d to_right = C_right - hit->point;
           const double dist = to_right.norm();
           ++local_shadow;
-          if (!scene.occluded(hit->point, to_right / dist, kShadowEpsilon, dist - kShadowEpsilon)) visible = 255;
+          if (!scene.occluded(hit->point, to_right / dist, kShadowEpsilon, dist - kShadowEpsilon))
+            visible = 255;
         }
       }
       frame.disparity.at<float>(row, col) = disparity;

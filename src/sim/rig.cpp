@@ -11,8 +11,8 @@ namespace onlinesurg::sim {
 camera::StereoRig naneye_stereo_rig() {
   const camera::Intrinsics K{216.0, 216.0, 124.5, 124.5, 0.0};
   const camera::Distortion D{-0.45, 0.18, 0.0006, -0.0004, -0.02};
-  camera::StereoRig rig{camera::PinholeCamera(250, 250, K, D), camera::PinholeCamera(250, 250, K, D),
-                        Eigen::Isometry3d::Identity()};
+  camera::StereoRig rig{camera::PinholeCamera(250, 250, K, D),
+                        camera::PinholeCamera(250, 250, K, D), Eigen::Isometry3d::Identity()};
   rig.T_right_left.translation() = Eigen::Vector3d(-1.2, 0.0, 0.0);
   return rig;
 }
@@ -43,7 +43,8 @@ Eigen::Matrix4d Rectification::Q() const {
 
 Rectification rectification(const camera::StereoRig& rig) {
   const Eigen::Matrix3d R = rig.T_right_left.linear();
-  const Eigen::Vector3d centre_right = -R.transpose() * rig.T_right_left.translation();  // in the left frame
+  const Eigen::Vector3d centre_right =
+      -R.transpose() * rig.T_right_left.translation();  // in the left frame
   const double b = centre_right.norm();
   check_argument(b > 1e-9, "rectification: the baseline must not be zero");
   const Eigen::Vector3d e1 = centre_right / b;
@@ -68,15 +69,16 @@ Rectification rectification(const camera::StereoRig& rig) {
 bool CalibrationPerturbation::is_valid(std::string* why) const {
   for (const double s : {focal_px, principal_px, distortion, rotation_rad, translation_mm}) {
     if (!(s >= 0.0 && std::isfinite(s))) {
-      return invalid(why, detail::concat("perturbation standard deviations must be >= 0 and finite, got ", s));
+      return invalid(
+          why, detail::concat("perturbation standard deviations must be >= 0 and finite, got ", s));
     }
   }
   return true;
 }
 
 namespace {
-camera::PinholeCamera perturb_camera(const camera::PinholeCamera& cam, const CalibrationPerturbation& p,
-                                     Random& random) {
+camera::PinholeCamera perturb_camera(const camera::PinholeCamera& cam,
+                                     const CalibrationPerturbation& p, Random& random) {
   camera::Intrinsics K = cam.intrinsics();
   K.fx += random.normal(0.0, p.focal_px);
   K.fy += random.normal(0.0, p.focal_px);
@@ -84,23 +86,27 @@ camera::PinholeCamera perturb_camera(const camera::PinholeCamera& cam, const Cal
   K.cy += random.normal(0.0, p.principal_px);
   std::array<double, 5> c = cam.distortion().coefficients();
   for (double& v : c) v += random.normal(0.0, p.distortion);
-  check_argument(K.fx > 0 && K.fy > 0, "perturb_calibration: the focal perturbation made a focal length <= 0");
-  return camera::PinholeCamera(cam.width(), cam.height(), K, camera::Distortion::from_coefficients(c));
+  check_argument(K.fx > 0 && K.fy > 0,
+                 "perturb_calibration: the focal perturbation made a focal length <= 0");
+  return camera::PinholeCamera(cam.width(), cam.height(), K,
+                               camera::Distortion::from_coefficients(c));
 }
 }  // namespace
 
-camera::StereoRig perturb_calibration(const camera::StereoRig& rig, const CalibrationPerturbation& perturbation) {
+camera::StereoRig perturb_calibration(const camera::StereoRig& rig,
+                                      const CalibrationPerturbation& perturbation) {
   check_options(perturbation, "CalibrationPerturbation");
   Random random(perturbation.seed);
-  camera::StereoRig out{perturb_camera(rig.left, perturbation, random), perturb_camera(rig.right, perturbation, random),
-                        rig.T_right_left};
+  camera::StereoRig out{perturb_camera(rig.left, perturbation, random),
+                        perturb_camera(rig.right, perturbation, random), rig.T_right_left};
   Eigen::Vector3d rotation_vector;
   for (int i = 0; i < 3; ++i) rotation_vector[i] = random.normal(0.0, perturbation.rotation_rad);
   Eigen::Vector3d dt;
   for (int i = 0; i < 3; ++i) dt[i] = random.normal(0.0, perturbation.translation_mm);
   const double angle = rotation_vector.norm();
   const Eigen::Matrix3d dR =
-      angle > 0.0 ? Eigen::AngleAxisd(angle, rotation_vector / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+      angle > 0.0 ? Eigen::AngleAxisd(angle, rotation_vector / angle).toRotationMatrix()
+                  : Eigen::Matrix3d::Identity();
   out.T_right_left.linear() = dR * rig.T_right_left.linear();
   out.T_right_left.translation() = rig.T_right_left.translation() + dt;
   return out;

@@ -12,7 +12,8 @@
 namespace onlinesurg::sim {
 
 bool Material::is_valid(std::string* why) const {
-  if (!(albedo >= 0.0 && albedo <= 1.0)) return invalid(why, detail::concat("albedo must be in [0, 1], got ", albedo));
+  if (!(albedo >= 0.0 && albedo <= 1.0))
+    return invalid(why, detail::concat("albedo must be in [0, 1], got ", albedo));
   if (!(specular >= 0.0 && specular <= 1.0)) {
     return invalid(why, detail::concat("specular must be in [0, 1], got ", specular));
   }
@@ -54,10 +55,13 @@ Scene::~Scene() = default;
 Scene::Scene(Scene&&) noexcept = default;
 Scene& Scene::operator=(Scene&&) noexcept = default;
 
-int Scene::add_plane(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, const Material& material) {
+int Scene::add_plane(const Eigen::Vector3d& point, const Eigen::Vector3d& normal,
+                     const Material& material) {
   check_options(material, "plane material");
-  check_argument(point.allFinite() && normal.allFinite(), "add_plane: point and normal must be finite");
-  check_argument(normal.norm() > 1e-12, "add_plane: the normal must not be zero (degenerate plane)");
+  check_argument(point.allFinite() && normal.allFinite(),
+                 "add_plane: point and normal must be finite");
+  check_argument(normal.norm() > 1e-12,
+                 "add_plane: the normal must not be zero (degenerate plane)");
   Object o{Kind::kPlane, material};
   o.a = point;
   o.n = normal.normalized();
@@ -69,7 +73,8 @@ int Scene::add_plane(const Eigen::Vector3d& point, const Eigen::Vector3d& normal
 int Scene::add_sphere(const Eigen::Vector3d& center, double radius, const Material& material) {
   check_options(material, "sphere material");
   check_argument(center.allFinite(), "add_sphere: the centre must be finite");
-  check_argument(std::isfinite(radius) && radius > 0.0, "add_sphere: radius must be > 0 mm, got ", radius);
+  check_argument(std::isfinite(radius) && radius > 0.0, "add_sphere: radius must be > 0 mm, got ",
+                 radius);
   Object o{Kind::kSphere, material};
   o.a = center;
   o.radius = radius;
@@ -78,7 +83,8 @@ int Scene::add_sphere(const Eigen::Vector3d& center, double radius, const Materi
   return static_cast<int>(objects_.size()) - 1;
 }
 
-int Scene::add_mesh(const TriangleMesh& mesh, const Material& material, const Eigen::Isometry3d& T_world_mesh) {
+int Scene::add_mesh(const TriangleMesh& mesh, const Material& material,
+                    const Eigen::Isometry3d& T_world_mesh) {
   check_options(material, "mesh material");
   check_argument(T_world_mesh.matrix().allFinite(), "add_mesh: the pose must be finite");
   Mesh m;
@@ -92,15 +98,16 @@ int Scene::add_mesh(const TriangleMesh& mesh, const Material& material, const Ei
   m.normals.assign(m.vertices.size(), Eigen::Vector3f::Zero());
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
     const Eigen::Vector3i& tri = mesh.triangles[i];
-    check_argument(tri.minCoeff() >= 0 && tri.maxCoeff() < n, "add_mesh: triangle ", i, " has a vertex index outside [0, ",
-                   n, ")");
-    const Eigen::Vector3f area = (m.vertices[tri[1]] - m.vertices[tri[0]]).cross(m.vertices[tri[2]] - m.vertices[tri[0]]);
+    check_argument(tri.minCoeff() >= 0 && tri.maxCoeff() < n, "add_mesh: triangle ", i,
+                   " has a vertex index outside [0, ", n, ")");
+    const Eigen::Vector3f area =
+        (m.vertices[tri[1]] - m.vertices[tri[0]]).cross(m.vertices[tri[2]] - m.vertices[tri[0]]);
     if (!(area.norm() > 0.0f)) continue;  // degenerate: no normal, no area
     m.triangles.push_back(tri);
     for (int k = 0; k < 3; ++k) m.normals[tri[k]] += area;
   }
-  check_argument(!m.triangles.empty(), "add_mesh: the mesh has no triangle of non-zero area (", mesh.triangles.size(),
-                 " given)");
+  check_argument(!m.triangles.empty(), "add_mesh: the mesh has no triangle of non-zero area (",
+                 mesh.triangles.size(), " given)");
   for (auto& v : m.normals) {
     const float len = v.norm();
     if (len > 0.0f) v /= len;
@@ -126,7 +133,8 @@ std::size_t Scene::triangle_count() const noexcept {
 }
 
 const Material& Scene::material(int object) const {
-  check_argument(object >= 0 && object < static_cast<int>(objects_.size()), "Scene::material: no object ", object);
+  check_argument(object >= 0 && object < static_cast<int>(objects_.size()),
+                 "Scene::material: no object ", object);
   return objects_[static_cast<std::size_t>(object)].material;
 }
 
@@ -140,25 +148,29 @@ void Scene::commit() {
     for (std::size_t i = 0; i < meshes_.size(); ++i) {
       const Mesh& m = meshes_[i];
       RTCGeometry geometry = rtcNewGeometry(embree_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-      // Shared buffers: Embree reads our arrays directly (float3 with stride 12, int3 with stride 12).
-      // Embree may read 16 bytes at the last vertex, so the vertex array gets one spare element.
+      // Shared buffers: Embree reads our arrays directly (float3 with stride 12, int3 with stride
+      // 12). Embree may read 16 bytes at the last vertex, so the vertex array gets one spare
+      // element.
       meshes_[i].vertices.reserve(m.vertices.size() + 1);
-      rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, m.vertices.data(), 0,
-                                 sizeof(Eigen::Vector3f), m.vertices.size());
-      rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, m.triangles.data(), 0,
-                                 sizeof(Eigen::Vector3i), m.triangles.size());
+      rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                 m.vertices.data(), 0, sizeof(Eigen::Vector3f), m.vertices.size());
+      rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                 m.triangles.data(), 0, sizeof(Eigen::Vector3i),
+                                 m.triangles.size());
       rtcCommitGeometry(geometry);
       rtcAttachGeometryByID(embree_->scene, geometry, static_cast<unsigned>(i));
       rtcReleaseGeometry(geometry);
     }
     rtcCommitScene(embree_->scene);
-    if (rtcGetDeviceError(embree_->device) != RTC_ERROR_NONE) throw std::runtime_error("Embree: scene build failed");
+    if (rtcGetDeviceError(embree_->device) != RTC_ERROR_NONE)
+      throw std::runtime_error("Embree: scene build failed");
   }
   committed_ = true;
 }
 
-std::optional<Hit> Scene::intersect_analytic(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
-                                             double t_min, double t_max) const {
+std::optional<Hit> Scene::intersect_analytic(const Eigen::Vector3d& origin,
+                                             const Eigen::Vector3d& direction, double t_min,
+                                             double t_max) const {
   std::optional<Hit> best;
   double best_t = t_max;
   for (std::size_t i = 0; i < objects_.size(); ++i) {
@@ -169,8 +181,8 @@ std::optional<Hit> Scene::intersect_analytic(const Eigen::Vector3d& origin, cons
       const double t = o.n.dot(o.a - origin) / denom;
       if (t > t_min && t < best_t) {
         best_t = t;
-        best = Hit{t, origin + t * direction, denom < 0.0 ? o.n : Eigen::Vector3d(-o.n), denom < 0.0,
-                   static_cast<int>(i)};
+        best = Hit{t, origin + t * direction, denom < 0.0 ? o.n : Eigen::Vector3d(-o.n),
+                   denom < 0.0, static_cast<int>(i)};
       }
     } else if (o.kind == Kind::kSphere) {
       const Eigen::Vector3d oc = origin - o.a;
@@ -198,8 +210,8 @@ std::optional<Hit> Scene::intersect_analytic(const Eigen::Vector3d& origin, cons
   return best;
 }
 
-std::optional<Hit> Scene::intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t_min,
-                                    double t_max) const {
+std::optional<Hit> Scene::intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                    double t_min, double t_max) const {
   check_argument(committed_, "Scene::intersect: commit() the scene first");
   std::optional<Hit> best = intersect_analytic(origin, direction, t_min, t_max);
   if (embree_ == nullptr) return best;
@@ -229,13 +241,15 @@ std::optional<Hit> Scene::intersect(const Eigen::Vector3d& origin, const Eigen::
   const Eigen::Vector3f& p2 = m.vertices[tri[2]];
   const Eigen::Vector3d geometric = (p1 - p0).cross(p2 - p0).cast<double>();
   Eigen::Vector3d shading =
-      ((1.0f - u - v) * m.normals[tri[0]] + u * m.normals[tri[1]] + v * m.normals[tri[2]]).cast<double>();
+      ((1.0f - u - v) * m.normals[tri[0]] + u * m.normals[tri[1]] + v * m.normals[tri[2]])
+          .cast<double>();
   if (!(shading.norm() > 0.0)) shading = geometric;
   shading.normalize();
   const bool front = geometric.dot(direction) < 0.0;
   if (shading.dot(direction) > 0.0) shading = -shading;
   const double t = rh.ray.tfar;
-  // The hit point from the barycentrics (on the triangle, not t·direction, for exact shadow origins).
+  // The hit point from the barycentrics (on the triangle, not t·direction, for exact shadow
+  // origins).
   const Eigen::Vector3d point = ((1.0f - u - v) * p0 + u * p1 + v * p2).cast<double>();
   return Hit{t, point, shading, front, m.object};
 }
@@ -268,18 +282,20 @@ void Scene::check_viewpoint(const Eigen::Vector3d& point, const std::string& wha
     const Object& o = objects_[i];
     if (o.kind == Kind::kPlane) {
       const double signed_distance = o.n.dot(point - o.a);
-      check_argument(signed_distance > 1e-9, what, " at (", point.transpose(), ") mm is behind or on plane object ", i,
-                     " (signed distance ", signed_distance, " mm; planes bound the solid behind their normal)");
+      check_argument(signed_distance > 1e-9, what, " at (", point.transpose(),
+                     ") mm is behind or on plane object ", i, " (signed distance ", signed_distance,
+                     " mm; planes bound the solid behind their normal)");
     } else if (o.kind == Kind::kSphere) {
-      check_argument((point - o.a).norm() > o.radius, what, " at (", point.transpose(), ") mm is inside sphere object ",
-                     i);
+      check_argument((point - o.a).norm() > o.radius, what, " at (", point.transpose(),
+                     ") mm is inside sphere object ", i);
     }
   }
   if (meshes_.empty() || !committed_) return;
   // Probe rays: leaving a closed solid from inside meets back faces first.
-  static const std::array<Eigen::Vector3d, 6> kProbes{Eigen::Vector3d(0.0, 0.0, 1.0),  Eigen::Vector3d(0.6, 0.1, 0.8),
-                                                      Eigen::Vector3d(-0.6, 0.2, 0.8), Eigen::Vector3d(0.1, 0.6, 0.8),
-                                                      Eigen::Vector3d(0.2, -0.6, 0.8), Eigen::Vector3d(0.3, 0.3, -0.9)};
+  static const std::array<Eigen::Vector3d, 6> kProbes{
+      Eigen::Vector3d(0.0, 0.0, 1.0),  Eigen::Vector3d(0.6, 0.1, 0.8),
+      Eigen::Vector3d(-0.6, 0.2, 0.8), Eigen::Vector3d(0.1, 0.6, 0.8),
+      Eigen::Vector3d(0.2, -0.6, 0.8), Eigen::Vector3d(0.3, 0.3, -0.9)};
   std::array<int, 2> votes{0, 0};  // {front, back} per mesh object hit first
   int inside_object = -1;
   for (const auto& probe : kProbes) {
@@ -289,8 +305,8 @@ void Scene::check_viewpoint(const Eigen::Vector3d& point, const std::string& wha
     if (!hit->front_face) inside_object = hit->object;
   }
   check_argument(votes[1] <= votes[0] || votes[1] < 2, what, " at (", point.transpose(),
-                 ") mm is inside mesh object ", inside_object, " (", votes[1], " of ", votes[0] + votes[1],
-                 " probe rays leave through back faces)");
+                 ") mm is inside mesh object ", inside_object, " (", votes[1], " of ",
+                 votes[0] + votes[1], " probe rays leave through back faces)");
 }
 
 }  // namespace onlinesurg::sim

@@ -13,8 +13,8 @@
 namespace onlinesurg::sim {
 namespace {
 
-void check_keys(const io::Json& object, std::initializer_list<const char*> allowed, const std::string& where,
-                const std::string& source) {
+void check_keys(const io::Json& object, std::initializer_list<const char*> allowed,
+                const std::string& where, const std::string& source) {
   if (!object.is_object()) throw InputError(source, where + " must be a JSON object");
   for (const auto& [key, value] : object.items()) {
     bool known = false;
@@ -27,8 +27,9 @@ void check_keys(const io::Json& object, std::initializer_list<const char*> allow
   }
 }
 
-Eigen::Vector3d vec3(const io::Json& object, const std::string& key, const Eigen::Vector3d& fallback,
-                     const std::string& where, const std::string& source) {
+Eigen::Vector3d vec3(const io::Json& object, const std::string& key,
+                     const Eigen::Vector3d& fallback, const std::string& where,
+                     const std::string& source) {
   if (!object.contains(key)) return fallback;
   const std::vector<double> v = io::json_get<std::vector<double>>(object, key, source);
   if (v.size() != 3) throw InputError(source, where + ": '" + key + "' must have 3 numbers");
@@ -59,22 +60,24 @@ Eigen::Matrix3d euler_deg(const Eigen::Vector3d& angles) {
       .toRotationMatrix();
 }
 
-void add_object(Scene& scene, const io::Json& o, std::size_t index, const std::filesystem::path& base_dir,
-                const std::string& source) {
+void add_object(Scene& scene, const io::Json& o, std::size_t index,
+                const std::filesystem::path& base_dir, const std::string& source) {
   const std::string where = "objects[" + std::to_string(index) + "]";
   if (!o.is_object()) throw InputError(source, where + " must be a JSON object");
   const std::string type = io::json_get<std::string>(o, "type", source);
   try {
     if (type == "plane") {
       check_keys(o, {"type", "point", "normal", "material"}, where, source);
-      scene.add_plane(vec3(o, "point", {0, 0, 10}, where, source), vec3(o, "normal", {0, 0, -1}, where, source),
-                      material(o, where, source));
+      scene.add_plane(vec3(o, "point", {0, 0, 10}, where, source),
+                      vec3(o, "normal", {0, 0, -1}, where, source), material(o, where, source));
     } else if (type == "sphere") {
       check_keys(o, {"type", "center", "radius", "material"}, where, source);
-      scene.add_sphere(vec3(o, "center", {0, 0, 10}, where, source), io::json_get<double>(o, "radius", source),
-                       material(o, where, source));
+      scene.add_sphere(vec3(o, "center", {0, 0, 10}, where, source),
+                       io::json_get<double>(o, "radius", source), material(o, where, source));
     } else if (type == "mesh") {
-      check_keys(o, {"type", "file", "size", "center", "rotation", "scale", "translation", "material"}, where, source);
+      check_keys(o,
+                 {"type", "file", "size", "center", "rotation", "scale", "translation", "material"},
+                 where, source);
       std::filesystem::path file = io::json_get<std::string>(o, "file", source);
       if (file.is_relative()) file = base_dir / file;
       TriangleMesh mesh = load_mesh(file);
@@ -89,7 +92,8 @@ void add_object(Scene& scene, const io::Json& o, std::size_t index, const std::f
         pose.translation() = centre;
       } else {
         const double scale = io::json_get_or<double>(o, "scale", 1.0, source);
-        if (!(scale > 0.0 && std::isfinite(scale))) throw InputError(source, where + ": scale must be > 0");
+        if (!(scale > 0.0 && std::isfinite(scale)))
+          throw InputError(source, where + ": scale must be > 0");
         for (auto& v : mesh.vertices) v *= static_cast<float>(scale);
         pose.linear() = euler_deg(vec3(o, "rotation", {0, 0, 0}, where, source));
         pose.translation() = vec3(o, "translation", {0, 0, 0}, where, source);
@@ -118,14 +122,16 @@ void add_object(Scene& scene, const io::Json& o, std::size_t index, const std::f
 
 }  // namespace
 
-SceneDescription parse_scene(const io::Json& json, const std::filesystem::path& base_dir, const std::string& source) {
+SceneDescription parse_scene(const io::Json& json, const std::filesystem::path& base_dir,
+                             const std::string& source) {
   check_keys(json, {"ambient", "objects", "projector"}, "scene", source);
   SceneDescription out;
   const double ambient = io::json_get_or<double>(json, "ambient", 0.05, source);
   if (!(ambient >= 0.0 && ambient <= 1.0)) throw InputError(source, "ambient must be in [0, 1]");
   out.scene.set_ambient(ambient);
   const io::Json objects = io::json_get<io::Json>(json, "objects", source);
-  if (!objects.is_array() || objects.empty()) throw InputError(source, "'objects' must be a non-empty array");
+  if (!objects.is_array() || objects.empty())
+    throw InputError(source, "'objects' must be a non-empty array");
   for (std::size_t i = 0; i < objects.size(); ++i) {
     add_object(out.scene, objects[i], i, base_dir, source);
     out.scene.set_ambient(ambient);  // procedural objects set it too
@@ -136,8 +142,10 @@ SceneDescription parse_scene(const io::Json& json, const std::filesystem::path& 
     ProjectorPlacement placement;
     placement.position_mm = vec3(p, "position", placement.position_mm, "projector", source);
     placement.rotation_deg = io::json_get_or<double>(p, "rotation", 0.0, source);
-    const std::vector<double> tilt = io::json_get_or<std::vector<double>>(p, "tilt", {0.0, 0.0}, source);
-    if (tilt.size() != 2) throw InputError(source, "projector: 'tilt' must have 2 numbers (about x, about y)");
+    const std::vector<double> tilt =
+        io::json_get_or<std::vector<double>>(p, "tilt", {0.0, 0.0}, source);
+    if (tilt.size() != 2)
+      throw InputError(source, "projector: 'tilt' must have 2 numbers (about x, about y)");
     placement.tilt_x_deg = tilt[0];
     placement.tilt_y_deg = tilt[1];
     placement.intensity = io::json_get_or<double>(p, "intensity", placement.intensity, source);

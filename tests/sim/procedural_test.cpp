@@ -18,7 +18,8 @@ camera::StereoRig small_rig() {
 }
 
 TEST(ProceduralScene, NamesRoundTrip) {
-  for (const SceneKind k : {SceneKind::kPlane, SceneKind::kTilted, SceneKind::kSphere, SceneKind::kTissue, SceneKind::kTooth}) {
+  for (const SceneKind k : {SceneKind::kPlane, SceneKind::kTilted, SceneKind::kSphere,
+                            SceneKind::kTissue, SceneKind::kTooth}) {
     EXPECT_EQ(parse_scene_kind(scene_kind_name(k)), k);
   }
   EXPECT_FALSE(parse_scene_kind("bunny").has_value());
@@ -38,7 +39,8 @@ TEST(ProceduralScene, TissueDepthFollowsTheHeightField) {
     for (int c = 0; c < 48; ++c) {
       const float depth = frame.left.depth.at<float>(r, c);
       ASSERT_TRUE(std::isfinite(depth)) << r << "," << c;  // the field covers the whole view
-      const Eigen::Vector3d X = *cam.ray(Eigen::Vector2d(c, r)) * (depth / cam.ray(Eigen::Vector2d(c, r))->z());
+      const Eigen::Vector3d X =
+          *cam.ray(Eigen::Vector2d(c, r)) * (depth / cam.ray(Eigen::Vector2d(c, r))->z());
       worst = std::max(worst, std::abs(X.z() - (z0 - tissue_height(X.x(), X.y(), z0))));
       ++n;
     }
@@ -53,7 +55,8 @@ TEST(ProceduralScene, TissueDepthFollowsTheHeightField) {
 
 TEST(ProceduralScene, TiltedPlaneAndSphereDepths) {
   const StereoRenderer renderer(small_rig(), {.samples_per_pixel = 1, .threads = 2});
-  const Scene tilted = make_scene({.kind = SceneKind::kTilted, .distance_mm = 10.0, .tilt_deg = 30.0});
+  const Scene tilted =
+      make_scene({.kind = SceneKind::kTilted, .distance_mm = 10.0, .tilt_deg = 30.0});
   const StereoFrame frame = renderer.render(tilted, nullptr);
   // The centre pixel is (close to) on the axis: z = 10 there; depth grows towards +x for this tilt.
   const double a = 30.0 * std::numbers::pi / 180.0;

@@ -64,7 +64,8 @@ TEST(StereoRenderer, FrontoParallelPlaneDisparityIsFocalTimesBaselineOverDepth) 
     for (int r = 0; r < 250; r += 31) {
       for (int c = 0; c < 250; c += 29) {
         const Rectification& rect = frame.rectification;
-        const Eigen::Vector3d ray((c - rect.cx) / rect.focal_px, (r - rect.cy) / rect.focal_px, 1.0);
+        const Eigen::Vector3d ray((c - rect.cx) / rect.focal_px, (r - rect.cy) / rect.focal_px,
+                                  1.0);
         const auto hit = scene.intersect(Eigen::Vector3d::Zero(), ray.normalized());
         ASSERT_TRUE(hit.has_value());
         EXPECT_NEAR(rect.disparity(hit->point), expected, 1e-9);
@@ -90,12 +91,15 @@ TEST(StereoRenderer, RectifiedDisparityTriangulatesToTheSurface) {
     for (int c = 2; c < 64; c += 5) {
       const float d = frame.disparity.at<float>(r, c);
       ASSERT_TRUE(std::isfinite(d));
-      const Eigen::Vector3d left_rect((c - rect.cx) / rect.focal_px, (r - rect.cy) / rect.focal_px, 1.0);
-      const Eigen::Vector3d right_rect((c - d - rect.cx) / rect.focal_px, (r - rect.cy) / rect.focal_px, 1.0);
+      const Eigen::Vector3d left_rect((c - rect.cx) / rect.focal_px, (r - rect.cy) / rect.focal_px,
+                                      1.0);
+      const Eigen::Vector3d right_rect((c - d - rect.cx) / rect.focal_px,
+                                       (r - rect.cy) / rect.focal_px, 1.0);
       const Eigen::Isometry3d T_left_right = rig.T_right_left.inverse();
-      const camera::Ray rays[2] = {{Eigen::Vector3d::Zero(), rect.R_rect_left.transpose() * left_rect.normalized()},
-                                   {T_left_right.translation(),
-                                    T_left_right.linear() * rect.R_rect_right.transpose() * right_rect.normalized()}};
+      const camera::Ray rays[2] = {
+          {Eigen::Vector3d::Zero(), rect.R_rect_left.transpose() * left_rect.normalized()},
+          {T_left_right.translation(),
+           T_left_right.linear() * rect.R_rect_right.transpose() * right_rect.normalized()}};
       const auto tri = camera::intersect_rays(rays);
       ASSERT_TRUE(tri.has_value());
       EXPECT_LT(tri->max_ray_distance, 1e-5);  // float disparity
@@ -127,7 +131,8 @@ TEST(StereoRenderer, PlaneRadianceMatchesAnalyticLambert) {
       ASSERT_TRUE(ray.has_value());
       const Eigen::Vector3d X = *ray * (z / ray->z());
       const Eigen::Vector3d l = P - X;
-      const double lambert = I * (-l.z() / l.norm()) / l.squaredNorm();  // n = (0, 0, −1) faces the light
+      const double lambert =
+          I * (-l.z() / l.norm()) / l.squaredNorm();  // n = (0, 0, −1) faces the light
       const bool is_lit = frame.left.cells.at<int>(r, c) >= 0;
       lit += is_lit ? 1 : 0;
       const double expected = albedo * (ambient + (is_lit ? lambert : 0.0));
@@ -175,7 +180,8 @@ TEST(StereoRenderer, ZeroDistortionProjectorMapsCellsLikeAPinhole) {
         const double du = std::abs(u + 0.5 - std::round(u + 0.5));
         const double dv = std::abs(v + 0.5 - std::round(v + 0.5));
         if (du < 1e-6 || dv < 1e-6) continue;
-        const int expected = static_cast<int>(std::floor(v + 0.5)) * 40 + static_cast<int>(std::floor(u + 0.5));
+        const int expected =
+            static_cast<int>(std::floor(v + 0.5)) * 40 + static_cast<int>(std::floor(u + 0.5));
         EXPECT_EQ(cell, expected) << r << "," << c;
         const cv::Vec2f uv = frame.left.pattern_coords.at<cv::Vec2f>(r, c);
         EXPECT_NEAR(uv[0], u, 1e-4);
@@ -202,7 +208,8 @@ TEST(StereoRenderer, InvertedLensRoundTripsWithTheCameraCore) {
           EXPECT_LT(std::abs(pixels[k].y() - r), 0.5);
           const auto back = camera.project(directions[k]);
           ASSERT_TRUE(back.has_value());
-          EXPECT_LT((*back - pixels[k]).norm(), 1e-4) << "camera " << cam << " pixel " << c << "," << r;  // float rays
+          EXPECT_LT((*back - pixels[k]).norm(), 1e-4)
+              << "camera " << cam << " pixel " << c << "," << r;  // float rays
         }
       }
     }
@@ -249,7 +256,8 @@ TEST(StereoRenderer, ShadowRaysDarkenOccludedRegions) {
   EXPECT_GT(shadowed, 20);
   EXPECT_GT(lit, 200);
   // Without shadow rays the same pixels are lit.
-  const StereoRenderer no_shadows(rig, {.samples_per_pixel = 1, .jitter = false, .shadows = false, .threads = 2});
+  const StereoRenderer no_shadows(
+      rig, {.samples_per_pixel = 1, .jitter = false, .shadows = false, .threads = 2});
   const StereoFrame bright = no_shadows.render(scene, &projector);
   EXPECT_GT(cv::countNonZero(bright.left.cells >= 0), cv::countNonZero(frame.left.cells >= 0) + 20);
 }
@@ -291,7 +299,8 @@ TEST(StereoRenderer, ThreadCountDoesNotChangeTheImages) {
   RenderOptions options{.samples_per_pixel = 4, .threads = 1, .seed = 5};
   options.sensor.noise_sigma = 0.1;
   const Scene scene = make_scene({.kind = SceneKind::kTissue, .grid = 64});
-  const Projector projector = Projector::with_camera_lens(rig.left, random_binary_pattern(32, 32, 3));
+  const Projector projector =
+      Projector::with_camera_lens(rig.left, random_binary_pattern(32, 32, 3));
   const StereoFrame one = StereoRenderer(rig, options).render(scene, &projector);
   options.threads = 2;
   const StereoFrame two = StereoRenderer(rig, options).render(scene, &projector);
@@ -354,7 +363,8 @@ TEST(StereoRenderer, RejectsBadOptionsAndViewpointsInsideObjects) {
   Scene plane = plane_scene(10.0);
   ProjectorPlacement far_behind;
   far_behind.position_mm = {0, 0, 11};
-  const Projector projector = Projector::with_camera_lens(rig.left, random_binary_pattern(32, 32, 1), far_behind);
+  const Projector projector =
+      Projector::with_camera_lens(rig.left, random_binary_pattern(32, 32, 1), far_behind);
   EXPECT_THROW((void)renderer.render(plane, &projector), InvalidArgument);
 }
 

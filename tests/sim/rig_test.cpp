@@ -21,11 +21,14 @@ TEST(Rig, NanEyeDefaultsMatchTheDissertation) {
   std::string why;
   EXPECT_TRUE(rig.left.distortion_invertible_over_image(&why)) << why;
   // Same lens as the embedded calibration file.
-  const camera::StereoRig file = camera::read_stereo_rig(std::string(ONLINESURG_DATA_DIR) + "/calibration/naneye_stereo.yaml");
+  const camera::StereoRig file =
+      camera::read_stereo_rig(std::string(ONLINESURG_DATA_DIR) + "/calibration/naneye_stereo.yaml");
   EXPECT_EQ(file.left.distortion().coefficients(), rig.left.distortion().coefficients());
   const ProjectorPlacement placement;
-  EXPECT_EQ(placement.position_mm, Eigen::Vector3d(0.6, 0.6, 0.0));  // 0.6 mm from each camera, 0.6 mm below
-  EXPECT_DOUBLE_EQ(ProjectorPlacement::level_intensity(2), 0.25 * ProjectorPlacement::level_intensity(1));
+  EXPECT_EQ(placement.position_mm,
+            Eigen::Vector3d(0.6, 0.6, 0.0));  // 0.6 mm from each camera, 0.6 mm below
+  EXPECT_DOUBLE_EQ(ProjectorPlacement::level_intensity(2),
+                   0.25 * ProjectorPlacement::level_intensity(1));
   EXPECT_THROW((void)ProjectorPlacement::level_intensity(3), InvalidArgument);
 }
 
@@ -35,10 +38,13 @@ TEST(Rectification, RotatedRigPutsTheRightCentreOnTheXAxis) {
   rig.T_right_left.linear() = Eigen::AngleAxisd(r.norm(), r.normalized()).toRotationMatrix();
   rig.T_right_left.translation() = Eigen::Vector3d(-1.20088, -0.00424, 0.01008);
   const Rectification rect = rectification(rig);
-  EXPECT_NEAR((rect.R_rect_left * rect.R_rect_left.transpose() - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(
+      (rect.R_rect_left * rect.R_rect_left.transpose() - Eigen::Matrix3d::Identity()).norm(), 0.0,
+      1e-12);
   EXPECT_NEAR(rect.R_rect_left.determinant(), 1.0, 1e-12);
   const Eigen::Vector3d c_right = rig.T_right_left.inverse().translation();
-  EXPECT_NEAR((rect.R_rect_left * c_right - Eigen::Vector3d(rect.baseline_mm, 0, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((rect.R_rect_left * c_right - Eigen::Vector3d(rect.baseline_mm, 0, 0)).norm(), 0.0,
+              1e-12);
   // A point seen by both rectified cameras lands on the same row, disparity f·b/z.
   const Eigen::Vector3d X(0.7, -1.1, 9.0);
   const Eigen::Vector3d left = rect.R_rect_left * X;
@@ -47,12 +53,13 @@ TEST(Rectification, RotatedRigPutsTheRightCentreOnTheXAxis) {
   const double d = rect.focal_px * (left.x() / left.z() - right.x() / right.z());
   EXPECT_NEAR(d, rect.disparity(X), 1e-9);
   // OpenCV's Q reprojects (u, v, d) to the point.
-  const Eigen::Vector4d uvd1(rect.focal_px * left.x() / left.z() + rect.cx, rect.focal_px * left.y() / left.z() + rect.cy, d,
-                             1.0);
+  const Eigen::Vector4d uvd1(rect.focal_px * left.x() / left.z() + rect.cx,
+                             rect.focal_px * left.y() / left.z() + rect.cy, d, 1.0);
   const Eigen::Vector4d h = rect.Q() * uvd1;
   EXPECT_NEAR((h.head<3>() / h[3] - left).norm(), 0.0, 1e-9);
   // The ideal rig rectifies to the left camera itself.
-  EXPECT_NEAR((rectification(naneye_stereo_rig()).R_rect_left - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((rectification(naneye_stereo_rig()).R_rect_left - Eigen::Matrix3d::Identity()).norm(),
+              0.0, 1e-15);
   camera::StereoRig zero = naneye_stereo_rig();
   zero.T_right_left.translation().setZero();
   EXPECT_THROW((void)rectification(zero), InvalidArgument);
@@ -68,8 +75,11 @@ TEST(CalibrationPerturbation, ZeroIsIdentityAndStdMatches) {
   double sum2_r = 0.0;
   const int n = 2000;
   for (int i = 0; i < n; ++i) {
-    const camera::StereoRig p = perturb_calibration(
-        rig, {.focal_px = 2.0, .rotation_rad = 0.001, .translation_mm = 0.01, .seed = static_cast<std::uint64_t>(i + 1)});
+    const camera::StereoRig p =
+        perturb_calibration(rig, {.focal_px = 2.0,
+                                  .rotation_rad = 0.001,
+                                  .translation_mm = 0.01,
+                                  .seed = static_cast<std::uint64_t>(i + 1)});
     sum2_f += std::pow(p.left.intrinsics().fx - 216.0, 2);
     sum2_t += std::pow(p.T_right_left.translation().x() + 1.2, 2);
     sum2_r += std::pow(Eigen::AngleAxisd(p.T_right_left.linear()).angle(), 2);
@@ -90,7 +100,8 @@ TEST(Projector, PlacementPoseAndPatternChecks) {
   const Eigen::Isometry3d T = p.T_projector_world();
   EXPECT_NEAR((T * p.position_mm).norm(), 0.0, 1e-15);
   // Rotated by 90° about its axis: the world x axis becomes the projector's −y axis.
-  EXPECT_NEAR((T.linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d(0, -1, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((T.linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d(0, -1, 0)).norm(), 0.0,
+              1e-12);
   const camera::PinholeCamera lens(10, 10, {8, 8, 4.5, 4.5});
   EXPECT_THROW(Projector(lens, cv::Mat(), {}), InvalidArgument);
   EXPECT_THROW(Projector(lens, cv::Mat(10, 12, CV_8UC1), {}), InvalidArgument);
@@ -107,11 +118,13 @@ TEST(Projector, PlacementPoseAndPatternChecks) {
   EXPECT_NEAR(projector.point_light(X, {0, 0, -1}), 80.0 / 100.0, 1e-12);
   EXPECT_EQ(projector.point_light(X, {0, 0, 1}), 0.0);
   EXPECT_FALSE(projector.sample(Eigen::Vector3d(0.6, 0.6, -1.0)).has_value());  // behind
-  EXPECT_FALSE(projector.sample(Eigen::Vector3d(50.0, 0.6, 1.0)).has_value());  // outside the pattern
+  EXPECT_FALSE(
+      projector.sample(Eigen::Vector3d(50.0, 0.6, 1.0)).has_value());  // outside the pattern
   const auto centre = projector.sample(X);
   ASSERT_TRUE(centre.has_value());
   EXPECT_EQ(centre->col, 5);  // 4.5 rounds up into cell 5 (cells centred on integers)
-  EXPECT_EQ(centre->attenuation, pattern.empty() ? 0.0 : projector.pattern().at<std::uint8_t>(5, 5) / 255.0);
+  EXPECT_EQ(centre->attenuation,
+            pattern.empty() ? 0.0 : projector.pattern().at<std::uint8_t>(5, 5) / 255.0);
 }
 
 }  // namespace

@@ -33,35 +33,38 @@ TEST(SceneFile, ParsesPlanesSpheresMeshesAndProjector) {
   ASSERT_TRUE(d.projector.has_value());
   EXPECT_DOUBLE_EQ(d.projector->rotation_deg, 3.0);
   EXPECT_DOUBLE_EQ(d.projector->intensity, 20.0);
-  const auto hit = d.scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(2, 0, 8).normalized());
+  const auto hit =
+      d.scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(2, 0, 8).normalized());
   ASSERT_TRUE(hit.has_value());
   EXPECT_EQ(hit->object, 2);
-  const auto sphere = d.scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(-2, 0, 9).normalized());
+  const auto sphere =
+      d.scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(-2, 0, 9).normalized());
   ASSERT_TRUE(sphere.has_value());
   EXPECT_NEAR(sphere->t, Eigen::Vector3d(-2, 0, 9).norm() - 1.0, 1e-12);
 }
 
 TEST(SceneFile, ProceduralObjectsInFiles) {
-  const SceneDescription d =
-      parse_scene(parse(R"({"objects": [{"type": "tissue", "distance": 8, "grid": 40}]})"), kDataSim, "t.json");
+  const SceneDescription d = parse_scene(
+      parse(R"({"objects": [{"type": "tissue", "distance": 8, "grid": 40}]})"), kDataSim, "t.json");
   EXPECT_EQ(d.scene.triangle_count(), 2u * 39u * 39u);
   EXPECT_FALSE(d.projector.has_value());
 }
 
 TEST(SceneFile, BadFilesAreInputErrors) {
   const auto fails = [](const char* text) {
-    EXPECT_THROW((void)parse_scene(io::Json::parse(text), kDataSim, "bad.json"), InputError) << text;
+    EXPECT_THROW((void)parse_scene(io::Json::parse(text), kDataSim, "bad.json"), InputError)
+        << text;
   };
-  fails(R"({"objects": [{"type": "plane", "pont": [0, 0, 1]}]})");               // unknown key
-  fails(R"({"objects": [{"type": "plane"}], "camera": {}})");                    // unknown top-level key
-  fails(R"({"objects": [{"type": "cube"}]})");                                   // unknown type
-  fails(R"({"objects": []})");                                                   // nothing
-  fails(R"({"objects": [{"type": "sphere", "radius": -1}]})");                   // degenerate
-  fails(R"({"objects": [{"type": "sphere", "radius": "one"}]})");                // wrong type
-  fails(R"({"objects": [{"type": "plane", "normal": [0, 0, 0]}]})");             // degenerate
-  fails(R"({"objects": [{"type": "plane", "point": [0, 1]}]})");                 // wrong size
-  fails(R"({"objects": [{"type": "mesh", "file": "missing.ply"}]})");            // missing mesh
-  fails(R"({"objects": [{"type": "plane", "material": {"albedo": 2}}]})");       // bad material
+  fails(R"({"objects": [{"type": "plane", "pont": [0, 0, 1]}]})");          // unknown key
+  fails(R"({"objects": [{"type": "plane"}], "camera": {}})");               // unknown top-level key
+  fails(R"({"objects": [{"type": "cube"}]})");                              // unknown type
+  fails(R"({"objects": []})");                                              // nothing
+  fails(R"({"objects": [{"type": "sphere", "radius": -1}]})");              // degenerate
+  fails(R"({"objects": [{"type": "sphere", "radius": "one"}]})");           // wrong type
+  fails(R"({"objects": [{"type": "plane", "normal": [0, 0, 0]}]})");        // degenerate
+  fails(R"({"objects": [{"type": "plane", "point": [0, 1]}]})");            // wrong size
+  fails(R"({"objects": [{"type": "mesh", "file": "missing.ply"}]})");       // missing mesh
+  fails(R"({"objects": [{"type": "plane", "material": {"albedo": 2}}]})");  // bad material
   fails(R"({"objects": [{"type": "plane"}], "projector": {"intensity": -5}})");  // bad projector
   fails(R"({"objects": [{"type": "tissue", "grid": 2}]})");                      // bad procedural
   fails(R"([1, 2])");

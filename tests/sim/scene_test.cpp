@@ -43,7 +43,8 @@ TEST(Scene, MeshSquareMatchesAnalyticPlane) {
   scene.add_mesh(square);
   scene.commit();
   EXPECT_EQ(scene.triangle_count(), 2u);
-  for (const Eigen::Vector3d& d : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.3, -0.2, 1), Eigen::Vector3d(-0.45, 0.4, 1)}) {
+  for (const Eigen::Vector3d& d :
+       {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.3, -0.2, 1), Eigen::Vector3d(-0.45, 0.4, 1)}) {
     const auto hit = scene.intersect(Eigen::Vector3d::Zero(), d.normalized());
     ASSERT_TRUE(hit.has_value());
     EXPECT_NEAR(hit->point.z(), 10.0, 1e-5);
@@ -51,7 +52,8 @@ TEST(Scene, MeshSquareMatchesAnalyticPlane) {
     EXPECT_TRUE(hit->front_face);
     EXPECT_NEAR(hit->normal.z(), -1.0, 1e-6);
   }
-  EXPECT_FALSE(scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 0, 1).normalized()).has_value());
+  EXPECT_FALSE(
+      scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 0, 1).normalized()).has_value());
   EXPECT_TRUE(scene.occluded(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.0, 11.0));
   EXPECT_FALSE(scene.occluded(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.0, 9.0));
 }
@@ -66,8 +68,12 @@ TEST(Scene, ClosestOfAnalyticAndMeshWins) {
   const int sphere = scene.add_sphere({0, 0, 4}, 0.5);
   scene.commit();
   EXPECT_EQ(scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ())->object, sphere);
-  EXPECT_EQ(scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.2, 0, 1).normalized())->object, mesh);
-  EXPECT_EQ(scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(1.2, 0, 1).normalized())->object, plane);
+  EXPECT_EQ(
+      scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.2, 0, 1).normalized())->object,
+      mesh);
+  EXPECT_EQ(
+      scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(1.2, 0, 1).normalized())->object,
+      plane);
 }
 
 TEST(Scene, LoadedIcosphereApproximatesTheAnalyticSphere) {
@@ -88,7 +94,8 @@ TEST(Scene, LoadedIcosphereApproximatesTheAnalyticSphere) {
     const auto m = scene.intersect(Eigen::Vector3d::Zero(), d);
     const auto s = analytic.intersect(Eigen::Vector3d::Zero(), d);
     ASSERT_TRUE(m && s);
-    // 3 subdivisions (edges of about 4.5°): chord and bounding-box fit errors below 1% of the radius.
+    // 3 subdivisions (edges of about 4.5°): chord and bounding-box fit errors below 1% of the
+    // radius.
     EXPECT_NEAR(m->t, s->t, 0.02);
     EXPECT_TRUE(m->front_face);
     EXPECT_GT(m->normal.dot(s->normal), 0.99);  // smooth shading normals
@@ -122,12 +129,14 @@ TEST(Scene, DegenerateGeometryIsRejected) {
   mesh.vertices[1] = {NAN, 0, 1};
   EXPECT_THROW(scene.add_mesh(mesh), InvalidArgument);
   EXPECT_THROW(scene.commit(), InvalidArgument);  // nothing was added
-  EXPECT_THROW((void)scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()), InvalidArgument);
+  EXPECT_THROW((void)scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()),
+               InvalidArgument);
 }
 
 TEST(MeshIo, MissingOrMalformedFilesAreInputErrors) {
   EXPECT_THROW((void)load_mesh(kData / "sim/no_such_mesh.ply"), InputError);
-  const std::filesystem::path bad = std::filesystem::temp_directory_path() / "onlinesurg_sim_bad.ply";
+  const std::filesystem::path bad =
+      std::filesystem::temp_directory_path() / "onlinesurg_sim_bad.ply";
   {
     std::FILE* f = std::fopen(bad.c_str(), "w");
     ASSERT_NE(f, nullptr);
@@ -140,7 +149,8 @@ TEST(MeshIo, MissingOrMalformedFilesAreInputErrors) {
 }
 
 TEST(MeshIo, StanfordBunnyScalesIntoTheWorkingRange) {
-  const std::filesystem::path bunny = std::filesystem::path(ONLINESURG_SHARED_DATA_DIR) / "meshes/bunny.ply";
+  const std::filesystem::path bunny =
+      std::filesystem::path(ONLINESURG_SHARED_DATA_DIR) / "meshes/bunny.ply";
   if (!std::filesystem::exists(bunny)) GTEST_SKIP() << "no " << bunny;
   const TriangleMesh mesh = fit_mesh(load_mesh(bunny), 8.0, {0, 0, 12});
   EXPECT_GT(mesh.triangles.size(), 60000u);

@@ -16,6 +16,7 @@ namespace onlinesurg::sim {
 /// Scales and moves a mesh so its bounding box is centred at `centre_mm` with largest side
 /// `size_mm` (Fig. 3.19: the down-scaled Stanford bunny). Throws InvalidArgument for an empty or
 /// flat-to-a-point mesh or size_mm ≤ 0.
-[[nodiscard]] TriangleMesh fit_mesh(const TriangleMesh& mesh, double size_mm, const Eigen::Vector3d& centre_mm);
+[[nodiscard]] TriangleMesh fit_mesh(const TriangleMesh& mesh, double size_mm,
+                                    const Eigen::Vector3d& centre_mm);
 
 }  // namespace onlinesurg::sim

@@ -22,12 +22,15 @@ namespace onlinesurg::sim {
 
 /// A colour picture of a cell map (CV_8UC3 BGR): red ∝ pattern column, green ∝ pattern row,
 /// black where unlit. `pattern_cols`/`rows` scale the colours.
-[[nodiscard]] cv::Mat cell_map_picture(const cv::Mat& pattern_coords, int pattern_cols, int pattern_rows);
+[[nodiscard]] cv::Mat cell_map_picture(const cv::Mat& pattern_coords, int pattern_cols,
+                                       int pattern_rows);
 
 /// Writes the frame into `folder` (created when missing). `projector` may be null. Returns the
 /// files written.
-std::vector<std::filesystem::path> write_stereo_frame(const std::filesystem::path& folder, const StereoFrame& frame,
+std::vector<std::filesystem::path> write_stereo_frame(const std::filesystem::path& folder,
+                                                      const StereoFrame& frame,
                                                       const camera::StereoRig& true_rig,
-                                                      const camera::StereoRig& handed_rig, const Projector* projector);
+                                                      const camera::StereoRig& handed_rig,
+                                                      const Projector* projector);
 
 }  // namespace onlinesurg::sim

@@ -2,9 +2,10 @@
 /// Ray-traced images of the micro stereo endoscope with exact ground truth (Sec. 3.3.3, A.1).
 ///
 /// Every camera ray goes through the inverted Bouguet model (camera::undistort_points, (A.4)), so
-/// images are distorted exactly like the real lens. A pixel is the mean of n×n stratified (jittered)
-/// samples; with an aperture each sample also gets a point on the thin-lens disc (defocus).
-/// Radiance of a hit point with material (ρ, k_s, n) lit by projector intensity I (Sec. 3.3.3):
+/// images are distorted exactly like the real lens. A pixel is the mean of n×n stratified
+/// (jittered) samples; with an aperture each sample also gets a point on the thin-lens disc
+/// (defocus). Radiance of a hit point with material (ρ, k_s, n) lit by projector intensity I
+/// (Sec. 3.3.3):
 ///   L = ρ·a + [lit] · t·(ρ·I·cos θ/r² + k_s·I·max(0, r̂·v̂)^n / r²),
 /// a the ambient level, t the pattern attenuation, θ the angle between normal and light, r the
 /// distance to the light, [lit] = in the pattern, facing the light and not shadowed (a shadow ray).
@@ -36,9 +37,10 @@ struct LensOptions {
 
 /// The sensor model applied to the radiance.
 struct SensorOptions {
-  double noise_sigma = 0.0;  ///< default 0; std of additive Gaussian noise on [0, 1] intensities, [0, 1]
-  double gamma = 1.0;        ///< default 1 (linear); output = radiance^(1/γ), > 0
-  int bit_depth = 8;         ///< default 8; 8 (CV_8U) or 16 (CV_16U)
+  double noise_sigma =
+      0.0;             ///< default 0; std of additive Gaussian noise on [0, 1] intensities, [0, 1]
+  double gamma = 1.0;  ///< default 1 (linear); output = radiance^(1/γ), > 0
+  int bit_depth = 8;   ///< default 8; 8 (CV_8U) or 16 (CV_16U)
 };
 
 struct RenderOptions {
@@ -47,8 +49,8 @@ struct RenderOptions {
   bool shadows = true;        ///< default true; shadow rays towards the projector
   LensOptions lens{};
   SensorOptions sensor{};
-  int threads = 0;            ///< default 0 = hardware concurrency; [0, 256]
-  std::uint64_t seed = 1;     ///< default 1; seeds jitter, lens samples and noise
+  int threads = 0;         ///< default 0 = hardware concurrency; [0, 256]
+  std::uint64_t seed = 1;  ///< default 1; seeds jitter, lens samples and noise
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -57,21 +59,25 @@ struct RenderOptions {
 struct ViewImages {
   cv::Mat image;     ///< CV_8UC1 or CV_16UC1: the sensor output
   cv::Mat radiance;  ///< CV_32FC1: linear radiance before the sensor model (no noise)
-  cv::Mat depth;     ///< CV_32FC1: z (mm) in this camera's frame of the point seen at the pixel centre, NaN if none
+  cv::Mat depth;     ///< CV_32FC1: z (mm) in this camera's frame of the point seen at the pixel
+                     ///< centre, NaN if none
   /// CV_32SC1: index row·cols + col of the pattern cell whose light reaches the point seen at the
   /// pixel centre (black cells included: the reference for decoding), −1 when none does
   cv::Mat cells;
-  cv::Mat pattern_coords;  ///< CV_32FC2: continuous pattern coordinates (px) of that point, NaN when none
+  cv::Mat pattern_coords;  ///< CV_32FC2: continuous pattern coordinates (px) of that point, NaN
+                           ///< when none
 };
 
 struct RenderSummary {
-  std::size_t camera_rays = 0;   ///< supersampled rays of both images
+  std::size_t camera_rays = 0;  ///< supersampled rays of both images
   std::size_t shadow_rays = 0;
-  std::size_t truth_rays = 0;    ///< pixel-centre rays for depth, cells and disparity
-  std::size_t dead_pixels = 0;   ///< pixels whose lens inversion failed (outside the invertible lens region)
+  std::size_t truth_rays = 0;  ///< pixel-centre rays for depth, cells and disparity
+  std::size_t dead_pixels =
+      0;  ///< pixels whose lens inversion failed (outside the invertible lens region)
   double seconds = 0.0;
   [[nodiscard]] double rays_per_second() const {
-    return seconds > 0 ? static_cast<double>(camera_rays + shadow_rays + truth_rays) / seconds : 0.0;
+    return seconds > 0 ? static_cast<double>(camera_rays + shadow_rays + truth_rays) / seconds
+                       : 0.0;
   }
 };
 
@@ -82,7 +88,8 @@ struct StereoFrame {
   /// CV_32FC1 on the rectified left grid (see Rectification): f·b/z_rect of the surface point seen
   /// through each rectified pixel, NaN where no surface is hit
   cv::Mat disparity;
-  cv::Mat visible_right;  ///< CV_8UC1 on the same grid: 255 where that point is also seen by the right camera
+  cv::Mat visible_right;  ///< CV_8UC1 on the same grid: 255 where that point is also seen by the
+                          ///< right camera
   Rectification rectification;
   RenderSummary summary;
 };

@@ -20,12 +20,14 @@ namespace onlinesurg::sim {
 /// The rectified frame of the ground-truth disparity. Its origin is the left optical centre; its
 /// rotation `R_rect_left` (Fusiello et al. 2000) has x along the baseline towards the right camera,
 /// y = z_left × x, z = x × y; both rectified cameras share it and the pinhole matrix
-/// K_rect = [f 0 cx; 0 f cy] with the left camera's fx, cx, cy. A point at depth z_rect in this frame
-/// has disparity d = u_left − u_right = f·b/z_rect (2.10) exactly. For a rig with R = I and
+/// K_rect = [f 0 cx; 0 f cy] with the left camera's fx, cx, cy. A point at depth z_rect in this
+/// frame has disparity d = u_left − u_right = f·b/z_rect (2.10) exactly. For a rig with R = I and
 /// T = (−b, 0, 0) it is the undistorted left camera.
 struct Rectification {
-  Eigen::Matrix3d R_rect_left = Eigen::Matrix3d::Identity();   ///< left camera → rectified (OpenCV's R1)
-  Eigen::Matrix3d R_rect_right = Eigen::Matrix3d::Identity();  ///< right camera → rectified (OpenCV's R2)
+  Eigen::Matrix3d R_rect_left =
+      Eigen::Matrix3d::Identity();  ///< left camera → rectified (OpenCV's R1)
+  Eigen::Matrix3d R_rect_right =
+      Eigen::Matrix3d::Identity();  ///< right camera → rectified (OpenCV's R2)
   double focal_px = 1.0;
   double cx = 0.0;
   double cy = 0.0;
@@ -33,7 +35,8 @@ struct Rectification {
   int width = 0;
   int height = 0;
 
-  /// Disparity of a point given in the left camera frame; NaN when it lies behind the rectified frame.
+  /// Disparity of a point given in the left camera frame; NaN when it lies behind the rectified
+  /// frame.
   [[nodiscard]] double disparity(const Eigen::Vector3d& point_left) const;
   /// 3×4 projection matrices in OpenCV's convention (P2 has the −f·b term) and the 4×4 Q.
   [[nodiscard]] Eigen::Matrix<double, 3, 4> P1() const;
@@ -50,13 +53,16 @@ struct Rectification {
 struct CalibrationPerturbation {
   double focal_px = 0.0;      ///< default 0; std of fx and fy, px, ≥ 0
   double principal_px = 0.0;  ///< default 0; std of cx and cy, px, ≥ 0
-  double distortion = 0.0;    ///< default 0; std of each of k1, k2, p1, p2, k3 (normalised units), ≥ 0
-  double rotation_rad = 0.0;  ///< default 0; std of each component of the extrinsic rotation vector, rad, ≥ 0
+  double distortion =
+      0.0;  ///< default 0; std of each of k1, k2, p1, p2, k3 (normalised units), ≥ 0
+  double rotation_rad =
+      0.0;  ///< default 0; std of each component of the extrinsic rotation vector, rad, ≥ 0
   double translation_mm = 0.0;  ///< default 0; std of each component of T, mm, ≥ 0
   std::uint64_t seed = 1;       ///< default 1
 
   [[nodiscard]] bool is_zero() const {
-    return focal_px == 0 && principal_px == 0 && distortion == 0 && rotation_rad == 0 && translation_mm == 0;
+    return focal_px == 0 && principal_px == 0 && distortion == 0 && rotation_rad == 0 &&
+           translation_mm == 0;
   }
   [[nodiscard]] bool is_valid(std::string* why) const;
 };

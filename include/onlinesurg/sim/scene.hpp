@@ -4,8 +4,8 @@
 ///
 /// All geometry lives in one world frame, in mm. The simulator uses the left camera frame as the
 /// world frame (x right, y down, z forward). Surfaces are the boundaries of solids: a plane bounds
-/// the half-space behind its normal, a sphere its ball, a closed mesh its inside (outward normals by
-/// counter-clockwise winding). Shading is two-sided; the sides matter only for viewpoint checks.
+/// the half-space behind its normal, a sphere its ball, a closed mesh its inside (outward normals
+/// by counter-clockwise winding). Shading is two-sided; the sides matter only for viewpoint checks.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -19,9 +19,9 @@ namespace onlinesurg::sim {
 
 /// Surface reflectance: Lambertian albedo plus an optional Phong highlight.
 struct Material {
-  double albedo = 0.8;     ///< default 0.8; diffuse reflectance, [0, 1]
-  double specular = 0.0;   ///< default 0 (matte); Phong coefficient k_s, [0, 1]
-  double shininess = 20.0; ///< default 20; Phong exponent, > 0
+  double albedo = 0.8;      ///< default 0.8; diffuse reflectance, [0, 1]
+  double specular = 0.0;    ///< default 0 (matte); Phong coefficient k_s, [0, 1]
+  double shininess = 20.0;  ///< default 20; Phong exponent, > 0
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -37,11 +37,12 @@ struct TriangleMesh {
 
 /// The closest intersection of a ray with the scene.
 struct Hit {
-  double t = 0.0;                                    ///< ray parameter (mm along a unit direction)
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();   ///< world point, mm
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); ///< unit shading normal, facing the ray origin
-  bool front_face = true;                            ///< the ray met the outside of the solid
-  int object = -1;                                   ///< index of the object hit
+  double t = 0.0;                                   ///< ray parameter (mm along a unit direction)
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< world point, mm
+  Eigen::Vector3d normal =
+      Eigen::Vector3d::UnitZ();  ///< unit shading normal, facing the ray origin
+  bool front_face = true;        ///< the ray met the outside of the solid
+  int object = -1;               ///< index of the object hit
 };
 
 /// A scene of planes, spheres and meshes. Build it with add_*(), then commit() once; after that
@@ -58,12 +59,13 @@ class Scene {
 
   /// A plane through `point` with outward `normal` (need not be unit). Throws InvalidArgument for a
   /// zero or non-finite normal. Returns the object index.
-  int add_plane(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, const Material& material = {});
+  int add_plane(const Eigen::Vector3d& point, const Eigen::Vector3d& normal,
+                const Material& material = {});
   /// A sphere; throws InvalidArgument unless radius > 0 and all values are finite.
   int add_sphere(const Eigen::Vector3d& center, double radius, const Material& material = {});
   /// A mesh placed by `T_world_mesh` (vertices are transformed on insertion). Throws
-  /// InvalidArgument for non-finite vertices, indices out of range, or no triangle of non-zero area;
-  /// zero-area triangles are dropped.
+  /// InvalidArgument for non-finite vertices, indices out of range, or no triangle of non-zero
+  /// area; zero-area triangles are dropped.
   int add_mesh(const TriangleMesh& mesh, const Material& material = {},
                const Eigen::Isometry3d& T_world_mesh = Eigen::Isometry3d::Identity());
 
@@ -76,11 +78,12 @@ class Scene {
   [[nodiscard]] bool committed() const noexcept { return committed_; }
 
   /// Closest hit with t in (t_min, t_max) of the ray origin + t·direction (direction unit length).
-  [[nodiscard]] std::optional<Hit> intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
-                                             double t_min = 0.0, double t_max = 1e30) const;
+  [[nodiscard]] std::optional<Hit> intersect(const Eigen::Vector3d& origin,
+                                             const Eigen::Vector3d& direction, double t_min = 0.0,
+                                             double t_max = 1e30) const;
   /// True when anything lies on the ray in (t_min, t_max) (a shadow ray).
-  [[nodiscard]] bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t_min,
-                              double t_max) const;
+  [[nodiscard]] bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                              double t_min, double t_max) const;
 
   /// Throws InvalidArgument (naming `what`) when `point` lies inside a solid: behind a plane,
   /// inside a sphere, or inside a mesh (most probe rays leave through back faces).
@@ -108,7 +111,8 @@ class Scene {
   };
   struct Embree;
 
-  [[nodiscard]] std::optional<Hit> intersect_analytic(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+  [[nodiscard]] std::optional<Hit> intersect_analytic(const Eigen::Vector3d& origin,
+                                                      const Eigen::Vector3d& direction,
                                                       double t_min, double t_max) const;
 
   std::vector<Object> objects_;

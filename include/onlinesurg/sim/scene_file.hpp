@@ -38,7 +38,8 @@ struct SceneDescription {
 /// Parses a scene; mesh paths are relative to `base_dir`; `source` names the file in errors.
 /// Throws InputError for unknown keys or types, wrong value types, missing mesh files and
 /// degenerate geometry.
-[[nodiscard]] SceneDescription parse_scene(const io::Json& json, const std::filesystem::path& base_dir,
+[[nodiscard]] SceneDescription parse_scene(const io::Json& json,
+                                           const std::filesystem::path& base_dir,
                                            const std::string& source);
 /// Reads and parses a scene file.
 [[nodiscard]] SceneDescription read_scene_file(const std::filesystem::path& path);

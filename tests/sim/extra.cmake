@@ -1,0 +1,8 @@
+# The `simulate` command end to end (exit codes, --json, outputs, bad input).
+if(ONLINESURG_BUILD_TOOLS)
+  add_test(NAME sim.cli_simulate
+           COMMAND ${CMAKE_COMMAND} -E env ONLINESURG_DATA_DIR=${PROJECT_SOURCE_DIR}/data
+                   bash ${CMAKE_CURRENT_SOURCE_DIR}/sim/cli_simulate_test.sh $<TARGET_FILE:onlinesurg_cli>
+                   ${PROJECT_SOURCE_DIR}/data)
+  set_tests_properties(sim.cli_simulate PROPERTIES LABELS sim)
+endif()

@@ -1,0 +1,252 @@
+/// `simulate`: the ray-traced micro stereo endoscope on the command line (dissertation Sec. 3.3.3).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <numbers>
+#include <set>
+
+#include "cli.hpp"
+#include "onlinesurg/camera/calibration_io.hpp"
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/io/file.hpp"
+#include "onlinesurg/io/image.hpp"
+#include "onlinesurg/sim.hpp"
+
+namespace onlinesurg::cli {
+namespace {
+
+struct SimulateArgs {
+  std::string scene = "plane";
+  double distance = 10.0;
+  double tilt = 30.0;
+  std::string pattern;
+  int pattern_size = 125;
+  double noise = 0.0;
+  int brightness = 1;
+  double projector_rotation = 0.0;
+  bool no_projector = false;
+  bool no_shadows = false;
+  std::uint64_t seed = 1;
+  int samples = 4;
+  double gamma = 1.0;
+  int bits = 8;
+  double aperture = 0.0;
+  double focus = 5.0;
+  int resolution = 0;
+  int threads = 0;
+  std::string calibration;
+  double perturb_focal = 0.0;
+  double perturb_principal = 0.0;
+  double perturb_distortion = 0.0;
+  double perturb_rotation_deg = 0.0;
+  double perturb_translation = 0.0;
+  std::string output;
+};
+
+cv::Mat load_pattern(const std::filesystem::path& path) {
+  cv::Mat image = io::read_image(path, io::ImageMode::kGray);
+  if (image.depth() != CV_8U)
+    throw InputError(path.string(), "the pattern must be an 8-bit image (one pixel per cell)");
+  return image;
+}
+
+void run_simulate(const Context& context, const SimulateArgs& a) {
+  namespace fs = std::filesystem;
+  const fs::path calibration =
+      a.calibration.empty() ? data_file("calibration/naneye_stereo.yaml") : fs::path(a.calibration);
+  const fs::path out(a.output);
+  std::vector<fs::path> inputs{calibration};
+  if (!a.pattern.empty()) inputs.emplace_back(a.pattern);
+  const std::optional<sim::SceneKind> kind = sim::parse_scene_kind(a.scene);
+  if (!kind) inputs.emplace_back(a.scene);
+  for (const char* name :
+       {"left.png", "right.png", "pattern.png", "calibration.yaml", "calibration_true.yaml",
+        "depth_left.pfm", "disparity.pfm", "cells_left.pfm", "simulation.json"}) {
+    for (const auto& input : inputs) io::check_not_same_file(input, out / name);
+  }
+  check_argument(a.brightness == 1 || a.brightness == 2, "--brightness must be 1 or 2, got ",
+                 a.brightness);
+  check_argument(a.pattern_size >= 2 && a.pattern_size <= 4096,
+                 "--pattern-size must be in [2, 4096], got ", a.pattern_size);
+  check_argument(a.resolution == 0 || (a.resolution >= 8 && a.resolution <= 4096),
+                 "--resolution must be 0 (calibration size) or in [8, 4096], got ", a.resolution);
+
+  camera::StereoRig rig = camera::read_stereo_rig(calibration);
+  if (a.resolution > 0) {
+    rig = camera::StereoRig{rig.left.resized(a.resolution, a.resolution),
+                            rig.right.resized(a.resolution, a.resolution), rig.T_right_left};
+  }
+  sim::SceneDescription description;
+  if (kind) {
+    description.scene =
+        sim::make_scene({.kind = *kind, .distance_mm = a.distance, .tilt_deg = a.tilt});
+  } else {
+    description = sim::read_scene_file(a.scene);
+  }
+  sim::ProjectorPlacement placement = description.projector.value_or(sim::ProjectorPlacement{});
+  if (!description.projector || a.brightness != 1)
+    placement.intensity = sim::ProjectorPlacement::level_intensity(a.brightness);
+  placement.rotation_deg += a.projector_rotation;
+  const cv::Mat pattern = a.pattern.empty()
+                              ? sim::random_binary_pattern(a.pattern_size, a.pattern_size, a.seed)
+                              : load_pattern(a.pattern);
+  const sim::Projector projector = sim::Projector::with_camera_lens(rig.left, pattern, placement);
+
+  sim::RenderOptions options{.samples_per_pixel = a.samples,
+                             .shadows = !a.no_shadows,
+                             .threads = a.threads,
+                             .seed = a.seed};
+  options.sensor = {.noise_sigma = a.noise, .gamma = a.gamma, .bit_depth = a.bits};
+  options.lens = {.aperture_mm = a.aperture, .focus_distance_mm = a.focus};
+  const auto progress = progress_bar(context);
+  report_progress(progress, 0, 3, "simulate");
+  const sim::StereoRenderer renderer(rig, options);
+  const sim::StereoFrame frame =
+      renderer.render(description.scene, a.no_projector ? nullptr : &projector,
+                      [&](std::size_t done, std::size_t total, std::string_view) {
+                        report_progress(progress, done, total, "simulate");
+                      });
+  const camera::StereoRig handed = sim::perturb_calibration(
+      rig, {.focal_px = a.perturb_focal,
+            .principal_px = a.perturb_principal,
+            .distortion = a.perturb_distortion,
+            .rotation_rad = a.perturb_rotation_deg * std::numbers::pi / 180.0,
+            .translation_mm = a.perturb_translation,
+            .seed = a.seed + 1000});
+  std::vector<fs::path> files =
+      sim::write_stereo_frame(out, frame, rig, handed, a.no_projector ? nullptr : &projector);
+
+  // Summary numbers of the ground truth.
+  double dmin = INFINITY;
+  double dmax = -INFINITY;
+  std::size_t valid = 0;
+  for (int r = 0; r < frame.disparity.rows; ++r) {
+    for (int c = 0; c < frame.disparity.cols; ++c) {
+      const float d = frame.disparity.at<float>(r, c);
+      if (!std::isfinite(d)) continue;
+      ++valid;
+      dmin = std::min<double>(dmin, d);
+      dmax = std::max<double>(dmax, d);
+    }
+  }
+  std::set<int> cells;
+  for (int r = 0; r < frame.left.cells.rows; ++r) {
+    for (int c = 0; c < frame.left.cells.cols; ++c) {
+      if (frame.left.cells.at<int>(r, c) >= 0) cells.insert(frame.left.cells.at<int>(r, c));
+    }
+  }
+  const std::size_t pixels = static_cast<std::size_t>(frame.disparity.total());
+  nlohmann::json result = {
+      {"scene", a.scene},
+      {"distance_mm", a.distance},
+      {"image_size", {rig.left.width(), rig.left.height()}},
+      {"samples_per_pixel", a.samples},
+      {"projector",
+       {{"enabled", !a.no_projector},
+        {"pattern_size", {pattern.cols, pattern.rows}},
+        {"intensity", placement.intensity},
+        {"rotation_deg", placement.rotation_deg},
+        {"position_mm",
+         {placement.position_mm.x(), placement.position_mm.y(), placement.position_mm.z()}}}},
+      {"ground_truth",
+       {{"disparity_valid_fraction", static_cast<double>(valid) / static_cast<double>(pixels)},
+        {"disparity_min_px", valid ? dmin : 0.0},
+        {"disparity_max_px", valid ? dmax : 0.0},
+        {"pattern_cells_visible_left", cells.size()},
+        {"pattern_cells_visible_left_percent",
+         100.0 * static_cast<double>(cells.size()) / static_cast<double>(pattern.total())}}},
+      {"render",
+       {{"camera_rays", frame.summary.camera_rays},
+        {"shadow_rays", frame.summary.shadow_rays},
+        {"truth_rays", frame.summary.truth_rays},
+        {"dead_pixels", frame.summary.dead_pixels},
+        {"seconds", frame.summary.seconds},
+        {"rays_per_second", frame.summary.rays_per_second()}}},
+      {"calibration_perturbed", !handed.T_right_left.isApprox(rig.T_right_left, 0.0) ||
+                                    handed.left.intrinsics().fx != rig.left.intrinsics().fx},
+  };
+  const fs::path summary_path = out / "simulation.json";
+  nlohmann::json file_summary = result;
+  io::write_json(summary_path, file_summary);
+  files.push_back(summary_path);
+  nlohmann::json listed = nlohmann::json::array();
+  for (const auto& f : files) listed.push_back(f.string());
+  result["outputs"] = listed;
+  emit(context, result, [&] {
+    std::printf("Rendered %s at %g mm: %dx%d px, %d rays/px, %.1f ms (%.2f Mrays/s)\n",
+                a.scene.c_str(), a.distance, rig.left.width(), rig.left.height(), a.samples,
+                1e3 * frame.summary.seconds, frame.summary.rays_per_second() / 1e6);
+    std::printf(
+        "Ground truth: disparity %.2f..%.2f px on %.1f%% of the rectified grid; %zu pattern cells "
+        "visible (%.1f%%)\n",
+        valid ? dmin : 0.0, valid ? dmax : 0.0,
+        100.0 * static_cast<double>(valid) / static_cast<double>(pixels), cells.size(),
+        100.0 * static_cast<double>(cells.size()) / static_cast<double>(pattern.total()));
+    std::printf("Wrote %zu files to %s\n", files.size(), out.string().c_str());
+  });
+}
+
+}  // namespace
+
+void add_sim_commands(CLI::App& app, Context& context) {
+  auto a = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate",
+      "Ray-trace the micro stereo endoscope with pattern projector; images + exact ground truth");
+  cmd->add_option("--scene", a->scene, "plane|tilted|sphere|tissue|tooth or a scene JSON file")
+      ->capture_default_str();
+  cmd->add_option("--distance", a->distance, "Working distance of a built-in scene, mm")
+      ->capture_default_str();
+  cmd->add_option("--tilt", a->tilt, "Tilt of the 'tilted' plane, degrees")->capture_default_str();
+  cmd->add_option("--pattern", a->pattern,
+                  "Pattern image, one pixel per cell (default: random binary, --pattern-size)");
+  cmd->add_option("--pattern-size", a->pattern_size, "Cells per side of the default random pattern")
+      ->capture_default_str();
+  cmd->add_option("--noise", a->noise, "Gaussian sensor noise sigma on [0,1] intensities")
+      ->capture_default_str();
+  cmd->add_option("--brightness", a->brightness,
+                  "Projector level: 1 sufficient, 2 strongly reduced")
+      ->capture_default_str();
+  cmd->add_option("--projector-rotation", a->projector_rotation,
+                  "Projector rotation about its axis, degrees")
+      ->capture_default_str();
+  cmd->add_flag("--no-projector", a->no_projector, "Ambient light only");
+  cmd->add_flag("--no-shadows", a->no_shadows, "No shadow rays towards the projector");
+  cmd->add_option("--seed", a->seed, "Seed of jitter, noise, pattern and perturbation")
+      ->capture_default_str();
+  cmd->add_option("--samples", a->samples, "Rays per pixel (a square number, stratified)")
+      ->capture_default_str();
+  cmd->add_option("--gamma", a->gamma, "Output gamma (value = radiance^(1/gamma))")
+      ->capture_default_str();
+  cmd->add_option("--bits", a->bits, "Bit depth of the PNG images: 8 or 16")->capture_default_str();
+  cmd->add_option("--aperture", a->aperture, "Thin-lens aperture diameter in mm (0 = pinhole)")
+      ->capture_default_str();
+  cmd->add_option("--focus", a->focus, "Focus distance of the thin lens, mm")
+      ->capture_default_str();
+  cmd->add_option("--resolution", a->resolution,
+                  "Render at NxN pixels with the same lens (0 = calibration size)")
+      ->capture_default_str();
+  cmd->add_option("--threads", a->threads, "Render threads (0 = all cores)")->capture_default_str();
+  cmd->add_option("--calibration", a->calibration,
+                  "Stereo calibration, OpenCV YAML (default: embedded NanEye rig)");
+  cmd->add_option("--perturb-focal", a->perturb_focal,
+                  "Std of fx, fy in the handed-out calibration, px")
+      ->capture_default_str();
+  cmd->add_option("--perturb-principal", a->perturb_principal, "Std of cx, cy, px")
+      ->capture_default_str();
+  cmd->add_option("--perturb-distortion", a->perturb_distortion,
+                  "Std of each distortion coefficient")
+      ->capture_default_str();
+  cmd->add_option("--perturb-rotation", a->perturb_rotation_deg,
+                  "Std of each extrinsic rotation component, degrees")
+      ->capture_default_str();
+  cmd->add_option("--perturb-translation", a->perturb_translation,
+                  "Std of each extrinsic translation component, mm")
+      ->capture_default_str();
+  cmd->add_option("-o,--output", a->output, "Output folder")->required();
+  add_json_flag(*cmd, context);
+  cmd->callback([&context, a] { run_simulate(context, *a); });
+}
+
+}  // namespace onlinesurg::cli
