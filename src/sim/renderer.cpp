@@ -80,21 +80,25 @@ std::vector<Eigen::Vector3d> invert_lens(const camera::PinholeCamera& cam,
   return rays;
 }
 
-struct Shading {
-  double radiance = 0.0;
-  bool lit = false;  ///< light from the projector reaches the point (any cell, black ones too)
+/// The light a hit point receives (see the header for the model), split so the shadow rays of a
+/// whole row can be traced as one batch: `ambient` always counts, `direct` only when the shadow
+/// ray (hit point → light, up to `distance`) is free.
+struct LightPath {
+  double ambient = 0.0;
+  bool candidate = false;  ///< in the pattern and facing the light: lit unless shadowed
+  double direct = 0.0;
   PatternSample sample;
-  std::size_t shadow_rays = 0;
+  Eigen::Vector3d to_light = Eigen::Vector3d::Zero();  ///< unit
+  double distance = 0.0;
 };
 
-/// Radiance of a hit seen along `direction` (see the header for the model).
-Shading shade(const Scene& scene, const Projector* projector, const Hit& hit,
-              const Eigen::Vector3d& direction, bool shadows, bool need_cell) {
-  Shading out;
+LightPath light_path(const Scene& scene, const Projector* projector, const Hit& hit,
+                     const Eigen::Vector3d& direction, bool need_cell) {
+  LightPath out;
   const Material& m = scene.material(hit.object);
-  out.radiance = m.albedo * scene.ambient();
+  out.ambient = m.albedo * scene.ambient();
   if (projector == nullptr) return out;
-  const std::optional<PatternSample> s = projector->sample(hit.point);
+  const std::optional<PatternSample> s = projector->sample(hit.point);  // pseudo-code of Sec. 3.3.3
   if (!s || (s->attenuation <= 0.0 && !need_cell)) return out;
   const Eigen::Vector3d to_light = projector->position() - hit.point;
   const double dist = to_light.norm();
@@ -102,21 +106,52 @@ Shading shade(const Scene& scene, const Projector* projector, const Hit& hit,
   const Eigen::Vector3d l = to_light / dist;
   const double cosine = hit.normal.dot(l);
   if (!(cosine > 0.0)) return out;
-  if (shadows) {
-    ++out.shadow_rays;
-    if (scene.occluded(hit.point, l, kShadowEpsilon, dist - kShadowEpsilon)) return out;
-  }
-  out.lit = true;
+  out.candidate = true;
   out.sample = *s;
+  out.to_light = l;
+  out.distance = dist;
   const double irradiance = projector->placement().intensity / (dist * dist) * s->attenuation;
-  out.radiance += m.albedo * irradiance * cosine;
+  out.direct = m.albedo * irradiance * cosine;
   if (m.specular > 0.0) {
     const Eigen::Vector3d reflected = 2.0 * cosine * hit.normal - l;
     const double rv = -reflected.dot(direction);
-    if (rv > 0.0) out.radiance += m.specular * irradiance * std::pow(rv, m.shininess);
+    if (rv > 0.0) out.direct += m.specular * irradiance * std::pow(rv, m.shininess);
   }
   return out;
 }
+
+/// Per-thread scratch buffers of one image row (allocated once per thread and reused).
+struct RowBuffers {
+  std::vector<Eigen::Vector3d> origins, directions;
+  std::vector<std::optional<Hit>> hits;
+  std::vector<LightPath> paths;
+  std::vector<Eigen::Vector3d> shadow_origins, shadow_directions;
+  std::vector<double> shadow_t;
+  std::vector<std::uint8_t> blocked;
+  std::vector<std::size_t> shadow_of;  ///< which path each shadow ray belongs to
+
+  /// Traces the shadow rays of `paths` (candidates only); clears `candidate` where blocked.
+  std::size_t resolve_shadows(const Scene& scene, bool shadows) {
+    if (!shadows) return 0;
+    shadow_origins.clear();
+    shadow_directions.clear();
+    shadow_t.clear();
+    shadow_of.clear();
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      if (!paths[i].candidate) continue;
+      shadow_origins.push_back(hits[i]->point);
+      shadow_directions.push_back(paths[i].to_light);
+      shadow_t.push_back(paths[i].distance - kShadowEpsilon);
+      shadow_of.push_back(i);
+    }
+    blocked.resize(shadow_of.size());
+    scene.occluded_batch(shadow_origins, shadow_directions, kShadowEpsilon, shadow_t, blocked);
+    for (std::size_t k = 0; k < shadow_of.size(); ++k) {
+      if (blocked[k] != 0) paths[shadow_of[k]].candidate = false;
+    }
+    return shadow_of.size();
+  }
+};
 
 }  // namespace
 
@@ -295,24 +330,35 @@ StereoFrame StereoRenderer::render(const Scene& scene, const Projector* projecto
     view.image.create(h, w, options_.sensor.bit_depth == 8 ? CV_8UC1 : CV_16UC1);
     const double max_value = options_.sensor.bit_depth == 8 ? 255.0 : 65535.0;
     parallel_rows(h, threads, [&](int row) {
+      thread_local RowBuffers buf;
       std::size_t local_shadow = 0;
       Random noise = row_random(options_.seed, 1, c, row);
+      const std::size_t W = static_cast<std::size_t>(w);
+      const std::size_t n = W * static_cast<std::size_t>(S);
+      const std::size_t row_base = static_cast<std::size_t>(row) * n;
+      // 1. Supersampled radiance: all rays of the row in one batch, then their shadow rays.
+      buf.origins.resize(n);
+      buf.directions.resize(n);
+      buf.hits.resize(n);
+      for (std::size_t j = 0; j < n; ++j) {
+        const Eigen::Vector3f& d = table.direction[row_base + j];
+        buf.directions[j] = R * d.cast<double>();
+        buf.origins[j] = C + R * table.origin[row_base + j].cast<double>();
+      }
+      scene.intersect_batch(buf.origins, buf.directions, 0.0, buf.hits);
+      buf.paths.assign(n, LightPath{});
+      for (std::size_t j = 0; j < n; ++j) {
+        if (buf.hits[j])
+          buf.paths[j] = light_path(scene, projector, *buf.hits[j], buf.directions[j], false);
+      }
+      local_shadow += buf.resolve_shadows(scene, shadows);
       for (int col = 0; col < w; ++col) {
-        const std::size_t pix = static_cast<std::size_t>(row) * static_cast<std::size_t>(w) +
-                                static_cast<std::size_t>(col);
-        // Supersampled radiance.
         double sum = 0.0;
         for (int k = 0; k < S; ++k) {
-          const std::size_t i = pix * static_cast<std::size_t>(S) + static_cast<std::size_t>(k);
-          const Eigen::Vector3f& d = table.direction[i];
-          if (!d.allFinite()) continue;
-          const Eigen::Vector3d direction = R * d.cast<double>();
-          const Eigen::Vector3d origin = C + R * table.origin[i].cast<double>();
-          const std::optional<Hit> hit = scene.intersect(origin, direction, 0.0);
-          if (!hit) continue;
-          const Shading s = shade(scene, projector, *hit, direction, shadows, false);
-          sum += s.radiance;
-          local_shadow += s.shadow_rays;
+          const LightPath& p =
+              buf.paths[static_cast<std::size_t>(col) * static_cast<std::size_t>(S) +
+                        static_cast<std::size_t>(k)];
+          sum += p.ambient + (p.candidate ? p.direct : 0.0);
         }
         const double radiance = sum / S;
         view.radiance.at<float>(row, col) = static_cast<float>(radiance);
@@ -325,27 +371,31 @@ StereoFrame StereoRenderer::render(const Scene& scene, const Projector* projecto
         } else {
           view.image.at<std::uint16_t>(row, col) = static_cast<std::uint16_t>(v);
         }
-        // Ground truth through the pixel centre (pinhole ray, no aperture).
-        float depth = kNaNf;
-        int cell = -1;
-        cv::Vec2f coords(kNaNf, kNaNf);
-        const Eigen::Vector3d& centre = table.centre[pix];
-        if (centre.allFinite()) {
-          const Eigen::Vector3d direction = R * centre;
-          if (const std::optional<Hit> hit = scene.intersect(C, direction, 0.0)) {
-            depth = static_cast<float>((T_cam_world * hit->point).z());
-            const Shading s = shade(scene, projector, *hit, direction, shadows, true);
-            local_shadow += s.shadow_rays;
-            if (s.lit) {
-              cell = s.sample.row * (projector->pattern().cols) + s.sample.col;
-              coords = cv::Vec2f(static_cast<float>(s.sample.pixel.x()),
-                                 static_cast<float>(s.sample.pixel.y()));
-            }
-          }
-        }
-        view.depth.at<float>(row, col) = depth;
-        view.cells.at<int>(row, col) = cell;
-        view.pattern_coords.at<cv::Vec2f>(row, col) = coords;
+      }
+      // 2. Ground truth through the pixel centres (pinhole rays, no aperture).
+      buf.origins.assign(W, C);
+      buf.directions.resize(W);
+      buf.hits.resize(W);
+      for (std::size_t col = 0; col < W; ++col)
+        buf.directions[col] = R * table.centre[static_cast<std::size_t>(row) * W + col];
+      scene.intersect_batch(buf.origins, buf.directions, 0.0, buf.hits);
+      buf.paths.assign(W, LightPath{});
+      for (std::size_t col = 0; col < W; ++col) {
+        if (buf.hits[col])
+          buf.paths[col] = light_path(scene, projector, *buf.hits[col], buf.directions[col], true);
+      }
+      local_shadow += buf.resolve_shadows(scene, shadows);
+      for (int col = 0; col < w; ++col) {
+        const std::optional<Hit>& hit = buf.hits[static_cast<std::size_t>(col)];
+        const LightPath& p = buf.paths[static_cast<std::size_t>(col)];
+        view.depth.at<float>(row, col) =
+            hit ? static_cast<float>((T_cam_world * hit->point).z()) : kNaNf;
+        view.cells.at<int>(row, col) =
+            p.candidate ? p.sample.row * projector->pattern().cols + p.sample.col : -1;
+        view.pattern_coords.at<cv::Vec2f>(row, col) =
+            p.candidate ? cv::Vec2f(static_cast<float>(p.sample.pixel.x()),
+                                    static_cast<float>(p.sample.pixel.y()))
+                        : cv::Vec2f(kNaNf, kNaNf);
       }
       shadow_rays += local_shadow;
     });
@@ -364,29 +414,45 @@ StereoFrame StereoRenderer::render(const Scene& scene, const Projector* projecto
   const Eigen::Matrix3d R_left_rect = rect.R_rect_left.transpose();
   const Eigen::Vector3d C_right = T_left_right.translation();
   parallel_rows(h, threads, [&](int row) {
-    std::size_t local_shadow = 0;
-    for (int col = 0; col < w; ++col) {
-      const Eigen::Vector3d ray_rect((col - rect.cx) / rect.focal_px,
+    thread_local RowBuffers buf;
+    const std::size_t W = static_cast<std::size_t>(w);
+    buf.origins.assign(W, Eigen::Vector3d::Zero());
+    buf.directions.resize(W);
+    buf.hits.resize(W);
+    for (std::size_t col = 0; col < W; ++col) {
+      const Eigen::Vector3d ray_rect((static_cast<double>(col) - rect.cx) / rect.focal_px,
                                      (row - rect.cy) / rect.focal_px, 1.0);
-      const Eigen::Vector3d direction = (R_left_rect * ray_rect).normalized();
-      float disparity = kNaNf;
-      std::uint8_t visible = 0;
-      if (const std::optional<Hit> hit = scene.intersect(Eigen::Vector3d::Zero(), direction, 0.0)) {
-        disparity = static_cast<float>(rect.disparity(hit->point));
-        const std::optional<Eigen::Vector2d> px =
-            rig_.right.project(rig_.T_right_left * hit->point);
-        if (px && rig_.right.contains(*px)) {
-          const Eigen::Vector3d to_right = C_right - hit->point;
-          const double dist = to_right.norm();
-          ++local_shadow;
-          if (!scene.occluded(hit->point, to_right / dist, kShadowEpsilon, dist - kShadowEpsilon))
-            visible = 255;
-        }
-      }
-      frame.disparity.at<float>(row, col) = disparity;
-      frame.visible_right.at<std::uint8_t>(row, col) = visible;
+      buf.directions[col] = (R_left_rect * ray_rect).normalized();
     }
-    shadow_rays += local_shadow;
+    scene.intersect_batch(buf.origins, buf.directions, 0.0, buf.hits);
+    // Visibility in the right camera: inside its image and a free line of sight to its centre.
+    buf.shadow_origins.clear();
+    buf.shadow_directions.clear();
+    buf.shadow_t.clear();
+    buf.shadow_of.clear();
+    for (std::size_t col = 0; col < W; ++col) {
+      const std::optional<Hit>& hit = buf.hits[col];
+      frame.disparity.at<float>(row, static_cast<int>(col)) =
+          hit ? static_cast<float>(rect.disparity(hit->point)) : kNaNf;
+      frame.visible_right.at<std::uint8_t>(row, static_cast<int>(col)) = 0;
+      if (!hit) continue;
+      const std::optional<Eigen::Vector2d> px = rig_.right.project(rig_.T_right_left * hit->point);
+      if (!px || !rig_.right.contains(*px)) continue;
+      const Eigen::Vector3d to_right = C_right - hit->point;
+      const double dist = to_right.norm();
+      buf.shadow_origins.push_back(hit->point);
+      buf.shadow_directions.push_back(to_right / dist);
+      buf.shadow_t.push_back(dist - kShadowEpsilon);
+      buf.shadow_of.push_back(col);
+    }
+    buf.blocked.resize(buf.shadow_of.size());
+    scene.occluded_batch(buf.shadow_origins, buf.shadow_directions, kShadowEpsilon, buf.shadow_t,
+                         buf.blocked);
+    for (std::size_t k = 0; k < buf.shadow_of.size(); ++k) {
+      if (buf.blocked[k] == 0)
+        frame.visible_right.at<std::uint8_t>(row, static_cast<int>(buf.shadow_of[k])) = 255;
+    }
+    shadow_rays += buf.shadow_of.size();
   });
   frame.summary.truth_rays += static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   frame.summary.shadow_rays = shadow_rays.load();

@@ -232,10 +232,13 @@ std::optional<Hit> Scene::intersect(const Eigen::Vector3d& origin, const Eigen::
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(embree_->scene, &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return best;
-  const Mesh& m = meshes_[rh.hit.geomID];
-  const Eigen::Vector3i& tri = m.triangles[rh.hit.primID];
-  const float u = rh.hit.u;
-  const float v = rh.hit.v;
+  return mesh_hit(rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar, direction);
+}
+
+Hit Scene::mesh_hit(unsigned geometry, unsigned primitive, float u, float v, float t,
+                    const Eigen::Vector3d& direction) const {
+  const Mesh& m = meshes_[geometry];
+  const Eigen::Vector3i& tri = m.triangles[primitive];
   const Eigen::Vector3f& p0 = m.vertices[tri[0]];
   const Eigen::Vector3f& p1 = m.vertices[tri[1]];
   const Eigen::Vector3f& p2 = m.vertices[tri[2]];
@@ -247,11 +250,88 @@ std::optional<Hit> Scene::intersect(const Eigen::Vector3d& origin, const Eigen::
   shading.normalize();
   const bool front = geometric.dot(direction) < 0.0;
   if (shading.dot(direction) > 0.0) shading = -shading;
-  const double t = rh.ray.tfar;
   // The hit point from the barycentrics (on the triangle, not t·direction, for exact shadow
   // origins).
   const Eigen::Vector3d point = ((1.0f - u - v) * p0 + u * p1 + v * p2).cast<double>();
   return Hit{t, point, shading, front, m.object};
+}
+
+namespace {
+void fill_ray(RTCRay& ray, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+              double t_min, double t_max) {
+  ray.org_x = static_cast<float>(origin.x());
+  ray.org_y = static_cast<float>(origin.y());
+  ray.org_z = static_cast<float>(origin.z());
+  ray.dir_x = static_cast<float>(direction.x());
+  ray.dir_y = static_cast<float>(direction.y());
+  ray.dir_z = static_cast<float>(direction.z());
+  ray.tnear = static_cast<float>(t_min);
+  ray.tfar = static_cast<float>(std::min(t_max, 3e38));
+  ray.mask = 0xFFFFFFFFu;
+  ray.flags = 0;
+  ray.time = 0.0f;
+}
+}  // namespace
+
+void Scene::intersect_batch(std::span<const Eigen::Vector3d> origins,
+                            std::span<const Eigen::Vector3d> directions, double t_min,
+                            std::span<std::optional<Hit>> hits) const {
+  check_argument(committed_, "Scene::intersect_batch: commit() the scene first");
+  check_argument(origins.size() == directions.size() && hits.size() == origins.size(),
+                 "Scene::intersect_batch: spans of different sizes");
+  for (std::size_t i = 0; i < origins.size(); ++i) {
+    hits[i] = directions[i].allFinite() ? intersect_analytic(origins[i], directions[i], t_min, 1e30)
+                                        : std::nullopt;
+  }
+  if (embree_ == nullptr) return;
+  thread_local std::vector<RTCRayHit> rays;
+  rays.resize(origins.size());
+  for (std::size_t i = 0; i < origins.size(); ++i) {
+    RTCRayHit& rh = rays[i];
+    const bool valid = directions[i].allFinite();
+    fill_ray(rh.ray, valid ? origins[i] : Eigen::Vector3d::Zero(),
+             valid ? directions[i] : Eigen::Vector3d::UnitZ(), t_min, hits[i] ? hits[i]->t : 1e30);
+    if (!valid) rh.ray.tfar = -1.0f;  // Embree skips rays with tfar < tnear
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcIntersect1M(embree_->scene, &context, rays.data(), static_cast<unsigned>(rays.size()),
+                 sizeof(RTCRayHit));
+  for (std::size_t i = 0; i < origins.size(); ++i) {
+    const RTCRayHit& rh = rays[i];
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+    hits[i] =
+        mesh_hit(rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar, directions[i]);
+  }
+}
+
+void Scene::occluded_batch(std::span<const Eigen::Vector3d> origins,
+                           std::span<const Eigen::Vector3d> directions, double t_min,
+                           std::span<const double> t_max, std::span<std::uint8_t> blocked) const {
+  check_argument(committed_, "Scene::occluded_batch: commit() the scene first");
+  check_argument(origins.size() == directions.size() && t_max.size() == origins.size() &&
+                     blocked.size() == origins.size(),
+                 "Scene::occluded_batch: spans of different sizes");
+  for (std::size_t i = 0; i < origins.size(); ++i) {
+    blocked[i] = intersect_analytic(origins[i], directions[i], t_min, t_max[i]) ? 1 : 0;
+  }
+  if (embree_ == nullptr) return;
+  thread_local std::vector<RTCRay> rays;
+  rays.resize(origins.size());
+  for (std::size_t i = 0; i < origins.size(); ++i) {
+    fill_ray(rays[i], origins[i], directions[i], t_min, t_max[i]);
+    if (blocked[i] != 0) rays[i].tfar = -1.0f;  // already known: skip
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  rtcOccluded1M(embree_->scene, &context, rays.data(), static_cast<unsigned>(rays.size()),
+                sizeof(RTCRay));
+  for (std::size_t i = 0; i < origins.size(); ++i) {
+    if (blocked[i] == 0 && rays[i].tfar == -std::numeric_limits<float>::infinity()) blocked[i] = 1;
+  }
 }
 
 bool Scene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t_min,

@@ -7,6 +7,7 @@
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/sim/mesh_io.hpp"
+#include "onlinesurg/sim/procedural.hpp"
 
 namespace onlinesurg::sim {
 namespace {
@@ -74,6 +75,52 @@ TEST(Scene, ClosestOfAnalyticAndMeshWins) {
   EXPECT_EQ(
       scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d(1.2, 0, 1).normalized())->object,
       plane);
+}
+
+TEST(Scene, BatchQueriesEqualSingleRayQueries) {
+  Scene scene;
+  add_procedural(scene, {.kind = SceneKind::kTissue, .distance_mm = 10.0, .grid = 60});
+  scene.add_sphere({1.0, 1.0, 7.0}, 1.0);
+  scene.add_plane({0, 0, 9.5}, {0.1, 0.0, -1.0});
+  scene.commit();
+  std::vector<Eigen::Vector3d> origins;
+  std::vector<Eigen::Vector3d> directions;
+  for (int i = 0; i < 500; ++i) {
+    const double a = (i % 25) / 25.0 - 0.5;
+    const double b = (i / 25) / 20.0 - 0.5;
+    origins.emplace_back(0.01 * (i % 7), 0.0, 0.0);
+    directions.push_back(Eigen::Vector3d(1.6 * a, 1.6 * b, 1.0).normalized());
+  }
+  directions[17] = Eigen::Vector3d::Constant(NAN);  // a failed lens inversion
+  std::vector<std::optional<Hit>> hits(origins.size());
+  scene.intersect_batch(origins, directions, 0.0, hits);
+  std::vector<double> t_max;
+  for (std::size_t i = 0; i < origins.size(); ++i) {
+    if (i == 17) {
+      EXPECT_FALSE(hits[i].has_value());
+      t_max.push_back(1.0);
+      directions[i] = Eigen::Vector3d::UnitZ();
+      continue;
+    }
+    const auto single = scene.intersect(origins[i], directions[i], 0.0);
+    ASSERT_EQ(single.has_value(), hits[i].has_value()) << i;
+    if (!single) {
+      t_max.push_back(20.0);
+      continue;
+    }
+    EXPECT_EQ(single->object, hits[i]->object) << i;
+    EXPECT_NEAR(single->t, hits[i]->t, 1e-5) << i;
+    EXPECT_NEAR((single->normal - hits[i]->normal).norm(), 0.0, 1e-6) << i;
+    t_max.push_back(0.5 * single->t +
+                    (i % 2) * single->t);  // half short of the hit, half beyond it
+  }
+  std::vector<std::uint8_t> blocked(origins.size());
+  scene.occluded_batch(origins, directions, 1e-4, t_max, blocked);
+  for (std::size_t i = 0; i < origins.size(); ++i) {
+    EXPECT_EQ(blocked[i] != 0, scene.occluded(origins[i], directions[i], 1e-4, t_max[i])) << i;
+  }
+  EXPECT_THROW(scene.intersect_batch(origins, directions, 0.0, std::span(hits).first(3)),
+               InvalidArgument);
 }
 
 TEST(Scene, LoadedIcosphereApproximatesTheAnalyticSphere) {

@@ -10,8 +10,10 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -85,6 +87,16 @@ class Scene {
   [[nodiscard]] bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                               double t_min, double t_max) const;
 
+  /// Closest hits of many rays at once (Embree ray streams, marked coherent): the same results as
+  /// intersect() per ray, faster for camera rays. All spans must have the same size.
+  void intersect_batch(std::span<const Eigen::Vector3d> origins,
+                       std::span<const Eigen::Vector3d> directions, double t_min,
+                       std::span<std::optional<Hit>> hits) const;
+  /// occluded() for many rays; `blocked[i]` is 1 when ray i is blocked in (t_min, t_max[i]).
+  void occluded_batch(std::span<const Eigen::Vector3d> origins,
+                      std::span<const Eigen::Vector3d> directions, double t_min,
+                      std::span<const double> t_max, std::span<std::uint8_t> blocked) const;
+
   /// Throws InvalidArgument (naming `what`) when `point` lies inside a solid: behind a plane,
   /// inside a sphere, or inside a mesh (most probe rays leave through back faces).
   void check_viewpoint(const Eigen::Vector3d& point, const std::string& what) const;
@@ -111,6 +123,8 @@ class Scene {
   };
   struct Embree;
 
+  [[nodiscard]] Hit mesh_hit(unsigned geometry, unsigned primitive, float u, float v, float t,
+                             const Eigen::Vector3d& direction) const;
   [[nodiscard]] std::optional<Hit> intersect_analytic(const Eigen::Vector3d& origin,
                                                       const Eigen::Vector3d& direction,
                                                       double t_min, double t_max) const;
