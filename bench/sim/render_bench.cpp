@@ -41,6 +41,7 @@ void BM_Sim_RenderStereo_Tissue(benchmark::State& state) { render(state, SceneKi
 void BM_Sim_RenderStereo_Plane(benchmark::State& state) { render(state, SceneKind::kPlane); }
 
 /// Primary rays only (no shading, no shadow rays, no ground truth), one thread: the cost floor.
+/// range(0) = 0: one intersect() call per ray; 1: intersect_batch() per image row (as render()).
 void BM_Sim_TraceOnly_Tissue(benchmark::State& state) {
   const onlinesurg::camera::StereoRig rig = naneye_stereo_rig();
   const StereoRenderer renderer(rig, {.samples_per_pixel = 4, .threads = 1});
@@ -51,16 +52,29 @@ void BM_Sim_TraceOnly_Tissue(benchmark::State& state) {
       for (const auto& d : renderer.sample_directions(0, c, r)) directions.push_back(d);
     }
   }
+  const bool batch = state.range(0) == 1;
+  const std::size_t row = 250 * 4;
+  std::vector<std::optional<Hit>> hits(row);
   for (auto _ : state) {
-    std::size_t hits = 0;
+    std::size_t count = 0;
     for (int view = 0; view < 2; ++view) {
       const Eigen::Vector3d origin(1.2 * view, 0.0, 0.0);
-      for (const auto& d : directions) hits += scene.intersect(origin, d, 0.0).has_value() ? 1 : 0;
+      if (batch) {
+        const std::vector<Eigen::Vector3d> origins(row, origin);
+        for (std::size_t start = 0; start < directions.size(); start += row) {
+          scene.intersect_batch(origins, std::span(directions).subspan(start, row), 0.0, hits);
+          for (const auto& h : hits) count += h ? 1 : 0;
+        }
+      } else {
+        for (const auto& d : directions)
+          count += scene.intersect(origin, d, 0.0).has_value() ? 1 : 0;
+      }
     }
-    benchmark::DoNotOptimize(hits);
+    benchmark::DoNotOptimize(count);
   }
   state.counters["rays_per_s"] = benchmark::Counter(
       static_cast<double>(2 * directions.size() * state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["rays_per_frame"] = static_cast<double>(2 * directions.size());
 }
 
 void BM_Sim_BuildRayTables(benchmark::State& state) {
@@ -92,7 +106,9 @@ BENCHMARK(BM_Sim_RenderStereo_Plane)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_Sim_TraceOnly_Tissue)
-    ->Name("BM_Sim_TraceOnly/tissue/250x250x4")
+    ->Name("BM_Sim_TraceOnly/tissue/250x250x4/batch")
+    ->Arg(0)
+    ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_Sim_BuildRayTables)
