@@ -41,5 +41,6 @@ void check_output_is_not_input(const std::filesystem::path& output,
 void add_camera_commands(CLI::App& app, Context& context);
 void add_demo_command(CLI::App& app, Context& context);
 void add_pattern_commands(CLI::App& app, Context& context);
+void add_sim_commands(CLI::App& app, Context& context);
 
 }  // namespace onlinesurg::cli

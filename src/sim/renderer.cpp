@@ -1,0 +1,464 @@
+#include "onlinesurg/sim/renderer.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <thread>
+
+#include "onlinesurg/core/error.hpp"
+#include "random.hpp"
+
+namespace onlinesurg::sim {
+namespace {
+
+constexpr double kShadowEpsilon = 1e-4;  // mm: start and end offset of shadow rays
+constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
+
+int strata(int samples) {
+  return static_cast<int>(std::lround(std::sqrt(static_cast<double>(samples))));
+}
+
+/// A stream of random numbers per (seed, purpose, camera, row), independent of the thread layout.
+Random row_random(std::uint64_t seed, std::uint64_t purpose, int camera, int row) {
+  std::uint64_t h = seed * 0x9E3779B97F4A7C15ULL;
+  h ^= (purpose + 1) * 0xBF58476D1CE4E5B9ULL;
+  h ^= (static_cast<std::uint64_t>(camera) + 1) * 0x94D049BB133111EBULL;
+  h ^= (static_cast<std::uint64_t>(row) + 7) * 0xD6E8FEB86659FD93ULL;
+  return Random(h);
+}
+
+/// Shirley's concentric map of the unit square onto the unit disc.
+Eigen::Vector2d concentric_disc(double u, double v) {
+  const double a = 2.0 * u - 1.0;
+  const double b = 2.0 * v - 1.0;
+  if (a == 0.0 && b == 0.0) return Eigen::Vector2d::Zero();
+  double r;
+  double phi;
+  if (a * a > b * b) {
+    r = a;
+    phi = (std::numbers::pi / 4.0) * (b / a);
+  } else {
+    r = b;
+    phi = std::numbers::pi / 2.0 - (std::numbers::pi / 4.0) * (a / b);
+  }
+  return {r * std::cos(phi), r * std::sin(phi)};
+}
+
+/// Runs body(row) for rows [0, rows) on `threads` threads (rows handed out one by one).
+template <typename Body>
+void parallel_rows(int rows, int threads, const Body& body) {
+  std::atomic<int> next{0};
+  const auto worker = [&] {
+    for (int row = next.fetch_add(1); row < rows; row = next.fetch_add(1)) body(row);
+  };
+  if (threads <= 1) {
+    worker();
+    return;
+  }
+  std::vector<std::jthread> pool;
+  pool.reserve(static_cast<std::size_t>(threads - 1));
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+}
+
+/// Inverts the lens for a list of pixels: unit camera-frame rays, NaN where the inversion fails.
+std::vector<Eigen::Vector3d> invert_lens(const camera::PinholeCamera& cam,
+                                         const std::vector<Eigen::Vector2d>& pixels) {
+  std::vector<Eigen::Vector2d> xd(pixels.size());
+  for (std::size_t i = 0; i < pixels.size(); ++i) xd[i] = cam.pixel_to_distorted(pixels[i]);
+  std::vector<Eigen::Vector2d> xn(pixels.size());
+  camera::undistort_points(cam.distortion(), xd, xn);  // (A.4)
+  std::vector<Eigen::Vector3d> rays(pixels.size());
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    const bool ok =
+        xn[i].allFinite() && (camera::distort(cam.distortion(), xn[i]) - xd[i]).norm() <= 1e-9;
+    rays[i] = ok ? Eigen::Vector3d(xn[i].x(), xn[i].y(), 1.0).normalized()
+                 : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+  return rays;
+}
+
+/// The light a hit point receives (see the header for the model), split so the shadow rays of a
+/// whole row can be traced as one batch: `ambient` always counts, `direct` only when the shadow
+/// ray (hit point → light, up to `distance`) is free.
+struct LightPath {
+  double ambient = 0.0;
+  bool candidate = false;  ///< in the pattern and facing the light: lit unless shadowed
+  double direct = 0.0;
+  PatternSample sample;
+  Eigen::Vector3d to_light = Eigen::Vector3d::Zero();  ///< unit
+  double distance = 0.0;
+};
+
+LightPath light_path(const Scene& scene, const Projector* projector, const Hit& hit,
+                     const Eigen::Vector3d& direction, bool need_cell) {
+  LightPath out;
+  const Material& m = scene.material(hit.object);
+  out.ambient = m.albedo * scene.ambient();
+  if (projector == nullptr) return out;
+  const std::optional<PatternSample> s = projector->sample(hit.point);  // pseudo-code of Sec. 3.3.3
+  if (!s || (s->attenuation <= 0.0 && !need_cell)) return out;
+  const Eigen::Vector3d to_light = projector->position() - hit.point;
+  const double dist = to_light.norm();
+  if (!(dist > 2.0 * kShadowEpsilon)) return out;
+  const Eigen::Vector3d l = to_light / dist;
+  const double cosine = hit.normal.dot(l);
+  if (!(cosine > 0.0)) return out;
+  out.candidate = true;
+  out.sample = *s;
+  out.to_light = l;
+  out.distance = dist;
+  const double irradiance = projector->placement().intensity / (dist * dist) * s->attenuation;
+  out.direct = m.albedo * irradiance * cosine;
+  if (m.specular > 0.0) {
+    const Eigen::Vector3d reflected = 2.0 * cosine * hit.normal - l;
+    const double rv = -reflected.dot(direction);
+    if (rv > 0.0) out.direct += m.specular * irradiance * std::pow(rv, m.shininess);
+  }
+  return out;
+}
+
+/// Per-thread scratch buffers of one image row (allocated once per thread and reused).
+struct RowBuffers {
+  std::vector<Eigen::Vector3d> origins, directions;
+  std::vector<std::optional<Hit>> hits;
+  std::vector<LightPath> paths;
+  std::vector<Eigen::Vector3d> shadow_origins, shadow_directions;
+  std::vector<double> shadow_t;
+  std::vector<std::uint8_t> blocked;
+  std::vector<std::size_t> shadow_of;  ///< which path each shadow ray belongs to
+
+  /// Traces the shadow rays of `paths` (candidates only); clears `candidate` where blocked.
+  std::size_t resolve_shadows(const Scene& scene, bool shadows) {
+    if (!shadows) return 0;
+    shadow_origins.clear();
+    shadow_directions.clear();
+    shadow_t.clear();
+    shadow_of.clear();
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      if (!paths[i].candidate) continue;
+      shadow_origins.push_back(hits[i]->point);
+      shadow_directions.push_back(paths[i].to_light);
+      shadow_t.push_back(paths[i].distance - kShadowEpsilon);
+      shadow_of.push_back(i);
+    }
+    blocked.resize(shadow_of.size());
+    scene.occluded_batch(shadow_origins, shadow_directions, kShadowEpsilon, shadow_t, blocked);
+    for (std::size_t k = 0; k < shadow_of.size(); ++k) {
+      if (blocked[k] != 0) paths[shadow_of[k]].candidate = false;
+    }
+    return shadow_of.size();
+  }
+};
+
+}  // namespace
+
+bool RenderOptions::is_valid(std::string* why) const {
+  const int n = strata(samples_per_pixel);
+  if (samples_per_pixel < 1 || samples_per_pixel > 256 || n * n != samples_per_pixel) {
+    return invalid(why,
+                   detail::concat("samples_per_pixel must be a square number in [1, 256], got ",
+                                  samples_per_pixel));
+  }
+  if (!(lens.aperture_mm >= 0.0 && lens.aperture_mm <= 1.0)) {
+    return invalid(why,
+                   detail::concat("lens.aperture_mm must be in [0, 1], got ", lens.aperture_mm));
+  }
+  if (!(lens.focus_distance_mm > 0.0 && std::isfinite(lens.focus_distance_mm))) {
+    return invalid(
+        why, detail::concat("lens.focus_distance_mm must be > 0, got ", lens.focus_distance_mm));
+  }
+  if (!(sensor.noise_sigma >= 0.0 && sensor.noise_sigma <= 1.0)) {
+    return invalid(
+        why, detail::concat("sensor.noise_sigma must be in [0, 1], got ", sensor.noise_sigma));
+  }
+  if (!(sensor.gamma > 0.0 && std::isfinite(sensor.gamma))) {
+    return invalid(why, detail::concat("sensor.gamma must be > 0, got ", sensor.gamma));
+  }
+  if (sensor.bit_depth != 8 && sensor.bit_depth != 16) {
+    return invalid(why, detail::concat("sensor.bit_depth must be 8 or 16, got ", sensor.bit_depth));
+  }
+  if (threads < 0 || threads > 256)
+    return invalid(why, detail::concat("threads must be in [0, 256], got ", threads));
+  return true;
+}
+
+StereoRenderer::StereoRenderer(const camera::StereoRig& rig, const RenderOptions& options)
+    : rig_(rig), options_(options) {
+  check_options(options, "RenderOptions");
+  check_argument(rig.left.width() == rig.right.width() && rig.left.height() == rig.right.height(),
+                 "StereoRenderer: both cameras must have the same image size");
+  check_argument(rig.T_right_left.matrix().allFinite(),
+                 "StereoRenderer: T_right_left must be finite");
+  rectification_ = rectification(rig);
+  const int w = rig.left.width();
+  const int h = rig.left.height();
+  const int n = strata(options.samples_per_pixel);
+  const int S = options.samples_per_pixel;
+  const std::size_t pixels = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  // Stratified sub-pixel offsets (shared by both cameras) and thin-lens disc samples.
+  offsets_.resize(pixels * static_cast<std::size_t>(S));
+  std::vector<Eigen::Vector2d> lens_points(offsets_.size(), Eigen::Vector2d::Zero());
+  for (int row = 0; row < h; ++row) {
+    Random jitter = row_random(options.seed, 0, 0, row);
+    for (int col = 0; col < w; ++col) {
+      const std::size_t base = (static_cast<std::size_t>(row) * static_cast<std::size_t>(w) +
+                                static_cast<std::size_t>(col)) *
+                               static_cast<std::size_t>(S);
+      std::vector<int> permutation(static_cast<std::size_t>(S));
+      for (int k = 0; k < S; ++k) permutation[static_cast<std::size_t>(k)] = k;
+      for (int k = S - 1; k > 0; --k) {
+        std::swap(
+            permutation[static_cast<std::size_t>(k)],
+            permutation[static_cast<std::size_t>(jitter.index(static_cast<std::uint64_t>(k) + 1))]);
+      }
+      for (int k = 0; k < S; ++k) {
+        const int sx = k % n;
+        const int sy = k / n;
+        const double jx = options.jitter ? jitter.uniform() : 0.5;
+        const double jy = options.jitter ? jitter.uniform() : 0.5;
+        offsets_[base + static_cast<std::size_t>(k)] = Eigen::Vector2f(
+            static_cast<float>((sx + jx) / n - 0.5), static_cast<float>((sy + jy) / n - 0.5));
+        // The lens disc is stratified too, with strata decorrelated from the pixel strata.
+        const int p = permutation[static_cast<std::size_t>(k)];
+        const double lx = options.jitter ? jitter.uniform() : 0.5;
+        const double ly = options.jitter ? jitter.uniform() : 0.5;
+        lens_points[base + static_cast<std::size_t>(k)] =
+            concentric_disc(((p % n) + lx) / n, ((p / n) + ly) / n);
+      }
+    }
+  }
+  std::vector<Eigen::Vector2d> sample_px(offsets_.size());
+  std::vector<Eigen::Vector2d> centre_px(pixels);
+  for (int row = 0; row < h; ++row) {
+    for (int col = 0; col < w; ++col) {
+      const std::size_t pix = static_cast<std::size_t>(row) * static_cast<std::size_t>(w) +
+                              static_cast<std::size_t>(col);
+      centre_px[pix] = Eigen::Vector2d(col, row);
+      for (int k = 0; k < S; ++k) {
+        const std::size_t i = pix * static_cast<std::size_t>(S) + static_cast<std::size_t>(k);
+        sample_px[i] = Eigen::Vector2d(col + offsets_[i].x(), row + offsets_[i].y());
+      }
+    }
+  }
+  const double radius = options.lens.aperture_mm / 2.0;
+  for (int c = 0; c < 2; ++c) {
+    const camera::PinholeCamera& cam = c == 0 ? rig.left : rig.right;
+    RayTable& table = tables_[c];
+    table.centre = invert_lens(cam, centre_px);
+    const std::vector<Eigen::Vector3d> dirs = invert_lens(cam, sample_px);
+    table.origin.assign(dirs.size(), Eigen::Vector3f::Zero());
+    table.direction.resize(dirs.size());
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      if (!dirs[i].allFinite() || radius == 0.0) {
+        table.direction[i] = dirs[i].cast<float>();
+        continue;
+      }
+      // Thin lens: every ray through the lens point meets the pinhole ray on the focal plane.
+      const Eigen::Vector3d focal_point = dirs[i] * (options.lens.focus_distance_mm / dirs[i].z());
+      const Eigen::Vector3d origin(radius * lens_points[i].x(), radius * lens_points[i].y(), 0.0);
+      table.origin[i] = origin.cast<float>();
+      table.direction[i] = (focal_point - origin).normalized().cast<float>();
+    }
+    for (const auto& d : table.centre) table.dead_pixels += d.allFinite() ? 0 : 1;
+  }
+}
+
+std::vector<Eigen::Vector3d> StereoRenderer::sample_directions(int camera, int col, int row) const {
+  check_argument(camera == 0 || camera == 1, "sample_directions: camera must be 0 or 1");
+  check_argument(col >= 0 && row >= 0 && col < rig_.left.width() && row < rig_.left.height(),
+                 "sample_directions: pixel outside the image");
+  const std::size_t S = static_cast<std::size_t>(options_.samples_per_pixel);
+  const std::size_t base =
+      (static_cast<std::size_t>(row) * static_cast<std::size_t>(rig_.left.width()) +
+       static_cast<std::size_t>(col)) *
+      S;
+  std::vector<Eigen::Vector3d> out;
+  for (std::size_t k = 0; k < S; ++k)
+    out.push_back(tables_[camera].direction[base + k].cast<double>());
+  return out;
+}
+
+std::vector<Eigen::Vector2d> StereoRenderer::sample_pixels(int col, int row) const {
+  check_argument(col >= 0 && row >= 0 && col < rig_.left.width() && row < rig_.left.height(),
+                 "sample_pixels: pixel outside the image");
+  const std::size_t S = static_cast<std::size_t>(options_.samples_per_pixel);
+  const std::size_t base =
+      (static_cast<std::size_t>(row) * static_cast<std::size_t>(rig_.left.width()) +
+       static_cast<std::size_t>(col)) *
+      S;
+  std::vector<Eigen::Vector2d> out;
+  for (std::size_t k = 0; k < S; ++k)
+    out.emplace_back(col + offsets_[base + k].x(), row + offsets_[base + k].y());
+  return out;
+}
+
+StereoFrame StereoRenderer::render(const Scene& scene, const Projector* projector,
+                                   const ProgressCallback& progress) const {
+  check_argument(scene.committed(), "StereoRenderer::render: commit() the scene first");
+  const Stopwatch watch;
+  const Eigen::Isometry3d T_left_right = rig_.T_right_left.inverse();
+  scene.check_viewpoint(Eigen::Vector3d::Zero(), "the left camera");
+  scene.check_viewpoint(T_left_right.translation(), "the right camera");
+  if (projector != nullptr) scene.check_viewpoint(projector->position(), "the projector");
+
+  const int w = rig_.left.width();
+  const int h = rig_.left.height();
+  const int S = options_.samples_per_pixel;
+  const int threads = options_.threads > 0
+                          ? options_.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const bool shadows = options_.shadows;
+  StereoFrame frame;
+  frame.rectification = rectification_;
+  std::atomic<std::size_t> shadow_rays{0};
+
+  for (int c = 0; c < 2; ++c) {
+    ViewImages& view = c == 0 ? frame.left : frame.right;
+    const RayTable& table = tables_[c];
+    // World (= left camera) pose of this camera.
+    const Eigen::Isometry3d T_world_cam = c == 0 ? Eigen::Isometry3d::Identity() : T_left_right;
+    const Eigen::Matrix3d R = T_world_cam.linear();
+    const Eigen::Vector3d C = T_world_cam.translation();
+    const Eigen::Isometry3d T_cam_world = T_world_cam.inverse();
+    view.radiance.create(h, w, CV_32FC1);
+    view.depth.create(h, w, CV_32FC1);
+    view.cells.create(h, w, CV_32SC1);
+    view.pattern_coords.create(h, w, CV_32FC2);
+    view.image.create(h, w, options_.sensor.bit_depth == 8 ? CV_8UC1 : CV_16UC1);
+    const double max_value = options_.sensor.bit_depth == 8 ? 255.0 : 65535.0;
+    parallel_rows(h, threads, [&](int row) {
+      thread_local RowBuffers buf;
+      std::size_t local_shadow = 0;
+      Random noise = row_random(options_.seed, 1, c, row);
+      const std::size_t W = static_cast<std::size_t>(w);
+      const std::size_t n = W * static_cast<std::size_t>(S);
+      const std::size_t row_base = static_cast<std::size_t>(row) * n;
+      // 1. Supersampled radiance: all rays of the row in one batch, then their shadow rays.
+      buf.origins.resize(n);
+      buf.directions.resize(n);
+      buf.hits.resize(n);
+      for (std::size_t j = 0; j < n; ++j) {
+        const Eigen::Vector3f& d = table.direction[row_base + j];
+        buf.directions[j] = R * d.cast<double>();
+        buf.origins[j] = C + R * table.origin[row_base + j].cast<double>();
+      }
+      scene.intersect_batch(buf.origins, buf.directions, 0.0, buf.hits);
+      buf.paths.assign(n, LightPath{});
+      for (std::size_t j = 0; j < n; ++j) {
+        if (buf.hits[j])
+          buf.paths[j] = light_path(scene, projector, *buf.hits[j], buf.directions[j], false);
+      }
+      local_shadow += buf.resolve_shadows(scene, shadows);
+      for (int col = 0; col < w; ++col) {
+        double sum = 0.0;
+        for (int k = 0; k < S; ++k) {
+          const LightPath& p =
+              buf.paths[static_cast<std::size_t>(col) * static_cast<std::size_t>(S) +
+                        static_cast<std::size_t>(k)];
+          sum += p.ambient + (p.candidate ? p.direct : 0.0);
+        }
+        const double radiance = sum / S;
+        view.radiance.at<float>(row, col) = static_cast<float>(radiance);
+        // Sensor model.
+        double v = std::pow(std::clamp(radiance, 0.0, 1.0), 1.0 / options_.sensor.gamma);
+        if (options_.sensor.noise_sigma > 0.0) v += noise.normal(0.0, options_.sensor.noise_sigma);
+        v = std::clamp(v, 0.0, 1.0) * max_value + 0.5;
+        if (options_.sensor.bit_depth == 8) {
+          view.image.at<std::uint8_t>(row, col) = static_cast<std::uint8_t>(v);
+        } else {
+          view.image.at<std::uint16_t>(row, col) = static_cast<std::uint16_t>(v);
+        }
+      }
+      // 2. Ground truth through the pixel centres (pinhole rays, no aperture).
+      buf.origins.assign(W, C);
+      buf.directions.resize(W);
+      buf.hits.resize(W);
+      for (std::size_t col = 0; col < W; ++col)
+        buf.directions[col] = R * table.centre[static_cast<std::size_t>(row) * W + col];
+      scene.intersect_batch(buf.origins, buf.directions, 0.0, buf.hits);
+      buf.paths.assign(W, LightPath{});
+      for (std::size_t col = 0; col < W; ++col) {
+        if (buf.hits[col])
+          buf.paths[col] = light_path(scene, projector, *buf.hits[col], buf.directions[col], true);
+      }
+      local_shadow += buf.resolve_shadows(scene, shadows);
+      for (int col = 0; col < w; ++col) {
+        const std::optional<Hit>& hit = buf.hits[static_cast<std::size_t>(col)];
+        const LightPath& p = buf.paths[static_cast<std::size_t>(col)];
+        view.depth.at<float>(row, col) =
+            hit ? static_cast<float>((T_cam_world * hit->point).z()) : kNaNf;
+        view.cells.at<int>(row, col) =
+            p.candidate ? p.sample.row * projector->pattern().cols + p.sample.col : -1;
+        view.pattern_coords.at<cv::Vec2f>(row, col) =
+            p.candidate ? cv::Vec2f(static_cast<float>(p.sample.pixel.x()),
+                                    static_cast<float>(p.sample.pixel.y()))
+                        : cv::Vec2f(kNaNf, kNaNf);
+      }
+      shadow_rays += local_shadow;
+    });
+    frame.summary.camera_rays +=
+        static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * static_cast<std::size_t>(S);
+    frame.summary.truth_rays += static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    frame.summary.dead_pixels += table.dead_pixels;
+    report_progress(progress, static_cast<std::size_t>(c) + 1, 3,
+                    c == 0 ? "left view" : "right view");
+  }
+
+  // Ground-truth disparity on the rectified left grid.
+  const Rectification& rect = rectification_;
+  frame.disparity.create(h, w, CV_32FC1);
+  frame.visible_right.create(h, w, CV_8UC1);
+  const Eigen::Matrix3d R_left_rect = rect.R_rect_left.transpose();
+  const Eigen::Vector3d C_right = T_left_right.translation();
+  parallel_rows(h, threads, [&](int row) {
+    thread_local RowBuffers buf;
+    const std::size_t W = static_cast<std::size_t>(w);
+    buf.origins.assign(W, Eigen::Vector3d::Zero());
+    buf.directions.resize(W);
+    buf.hits.resize(W);
+    for (std::size_t col = 0; col < W; ++col) {
+      const Eigen::Vector3d ray_rect((static_cast<double>(col) - rect.cx) / rect.focal_px,
+                                     (row - rect.cy) / rect.focal_px, 1.0);
+      buf.directions[col] = (R_left_rect * ray_rect).normalized();
+    }
+    scene.intersect_batch(buf.origins, buf.directions, 0.0, buf.hits);
+    // Visibility in the right camera: inside its image and a free line of sight to its centre.
+    buf.shadow_origins.clear();
+    buf.shadow_directions.clear();
+    buf.shadow_t.clear();
+    buf.shadow_of.clear();
+    for (std::size_t col = 0; col < W; ++col) {
+      const std::optional<Hit>& hit = buf.hits[col];
+      frame.disparity.at<float>(row, static_cast<int>(col)) =
+          hit ? static_cast<float>(rect.disparity(hit->point)) : kNaNf;
+      frame.visible_right.at<std::uint8_t>(row, static_cast<int>(col)) = 0;
+      if (!hit) continue;
+      const std::optional<Eigen::Vector2d> px = rig_.right.project(rig_.T_right_left * hit->point);
+      if (!px || !rig_.right.contains(*px)) continue;
+      const Eigen::Vector3d to_right = C_right - hit->point;
+      const double dist = to_right.norm();
+      buf.shadow_origins.push_back(hit->point);
+      buf.shadow_directions.push_back(to_right / dist);
+      buf.shadow_t.push_back(dist - kShadowEpsilon);
+      buf.shadow_of.push_back(col);
+    }
+    buf.blocked.resize(buf.shadow_of.size());
+    scene.occluded_batch(buf.shadow_origins, buf.shadow_directions, kShadowEpsilon, buf.shadow_t,
+                         buf.blocked);
+    for (std::size_t k = 0; k < buf.shadow_of.size(); ++k) {
+      if (buf.blocked[k] == 0)
+        frame.visible_right.at<std::uint8_t>(row, static_cast<int>(buf.shadow_of[k])) = 255;
+    }
+    shadow_rays += buf.shadow_of.size();
+  });
+  frame.summary.truth_rays += static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  frame.summary.shadow_rays = shadow_rays.load();
+  frame.summary.seconds = watch.seconds();
+  report_progress(progress, 3, 3, "ground truth");
+  return frame;
+}
+
+}  // namespace onlinesurg::sim
