@@ -1,0 +1,35 @@
+#pragma once
+/// α-expansion graph cuts (Boykov, Veksler & Zabih, PAMI 2001) on our Boykov–Kolmogorov max-flow,
+/// with the Kolmogorov–Zabih construction of each binary move. For a metric pairwise term
+/// (truncated linear) every move is an exact binary minimisation; for the truncated quadratic
+/// (not a metric) non-submodular edges are truncated (Rother et al. 2005) and a move is kept only
+/// when it lowers the true energy, so the energy never increases.
+
+#include <string>
+
+#include "onlinesurg/stereo/mrf.hpp"
+
+namespace onlinesurg::stereo {
+
+struct AlphaExpansionOptions {
+  int max_cycles = 4;             ///< cycles over all labels, [1, 100]; stops earlier when none improves
+  bool start_from_wta = true;     ///< start from the winner-takes-all labels (else all zero)
+  bool record_energies = true;    ///< energy after every cycle in OptimizerResult::iteration_energies
+
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
+/// α-expansion; thread-safe (each call builds its own graph).
+class AlphaExpansion final : public Optimizer {
+ public:
+  explicit AlphaExpansion(AlphaExpansionOptions options = {});
+  [[nodiscard]] OptimizerResult minimize(const MrfProblem& problem) const override;
+  /// Continues from a given labelling (e.g. a BP result).
+  [[nodiscard]] OptimizerResult minimize_from(const MrfProblem& problem, std::vector<int> labels) const;
+  [[nodiscard]] std::string name() const override { return "gc"; }
+
+ private:
+  AlphaExpansionOptions options_;
+};
+
+}  // namespace onlinesurg::stereo

@@ -1,0 +1,73 @@
+#pragma once
+/// The dense stereo pipeline (Fig. 3.9): cost volume (+ GCP prior) → global optimiser → refinement.
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "onlinesurg/core/timing.hpp"
+#include "onlinesurg/stereo/alpha_expansion.hpp"
+#include "onlinesurg/stereo/belief_propagation.hpp"
+#include "onlinesurg/stereo/cost.hpp"
+#include "onlinesurg/stereo/gcp.hpp"
+#include "onlinesurg/stereo/mrf.hpp"
+#include "onlinesurg/stereo/refinement.hpp"
+
+namespace onlinesurg::stereo {
+
+enum class OptimizerType {
+  kBeliefPropagation,  ///< BeliefPropagation
+  kAlphaExpansion,     ///< AlphaExpansion
+  kWinnerTakesAll,     ///< no smoothness: argmin of the unary costs (a baseline)
+};
+/// Parses "bp", "gc", "wta"; throws InvalidArgument otherwise.
+[[nodiscard]] OptimizerType parse_optimizer_type(const std::string& name);
+[[nodiscard]] std::string to_string(OptimizerType type);
+
+/// Everything the pipeline needs. The defaults are one setting for all scenes (not tuned per scene).
+struct StereoOptions {
+  CostOptions cost;
+  SmoothnessOptions smoothness;
+  OptimizerType optimizer = OptimizerType::kBeliefPropagation;
+  BeliefPropagationOptions bp;
+  AlphaExpansionOptions expansion;
+  GcpOptions gcp;
+  RefinementOptions refinement;
+
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
+/// A rectified pair (CV_8UC1 or CV_8UC3, equal size), left image the reference, and optional GCPs
+/// in left-image pixels.
+struct StereoInput {
+  cv::Mat left;
+  cv::Mat right;
+  std::vector<GroundControlPoint> gcps;
+};
+
+enum class StereoStatus {
+  kOk,
+  kNoValidPixels,  ///< refinement invalidated everything (the map is all NaN)
+};
+
+struct StereoResult {
+  StereoStatus status = StereoStatus::kOk;
+  cv::Mat disparity;      ///< CV_32FC1, px, NaN = invalid (after refinement)
+  cv::Mat raw_disparity;  ///< CV_32FC1, the optimiser's labels of the left view
+  OptimizerResult left;   ///< optimiser summary of the left view
+  double energy = 0.0;    ///< (3.49) reached for the left view
+  int invalid_pixels = 0; ///< NaN pixels in `disparity`
+  int gcp_clusters = 0;
+  double seconds = 0.0;
+};
+
+/// Runs the pipeline. Throws InvalidArgument for invalid options, empty or mismatched images,
+/// num_disparities >= width, or GCPs outside the image.
+[[nodiscard]] StereoResult compute_disparity(const StereoInput& input, const StereoOptions& options,
+                                             const ProgressCallback& progress = {});
+
+/// The unary costs + GCP prior + edge weights of the left view, as the pipeline builds them.
+[[nodiscard]] MrfProblem build_problem(const StereoInput& input, const StereoOptions& options,
+                                       int* gcp_clusters = nullptr);
+
+}  // namespace onlinesurg::stereo

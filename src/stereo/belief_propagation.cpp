@@ -1,0 +1,292 @@
+#include "onlinesurg/stereo/belief_propagation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/timing.hpp"
+#include "simd.hpp"
+
+namespace onlinesurg::stereo {
+
+bool BeliefPropagationOptions::is_valid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (iterations < 1 || iterations > 1000) return fail(onlinesurg::detail::concat("iterations must be in [1, 1000], got ", iterations));
+  if (levels < 1 || levels > 10) return fail(onlinesurg::detail::concat("levels must be in [1, 10], got ", levels));
+  return true;
+}
+
+BeliefPropagation::BeliefPropagation(BeliefPropagationOptions options) : options_(options) {
+  std::string why;
+  if (!options_.is_valid(&why)) throw InvalidArgument("BeliefPropagationOptions: " + why);
+}
+
+namespace detail {
+namespace {
+
+constexpr int kMaxShift = 12;  // window of the shift form of the transform; larger windows use passes
+
+// Lower envelope of parabolas, F&H (2004) 1-D squared distance transform, on g in [0, t].
+void quadratic_envelope(int slope, int labels, const int16_t* g, int16_t* out) {
+  std::vector<int> v(static_cast<size_t>(labels));
+  std::vector<double> z(static_cast<size_t>(labels) + 1);
+  int k = 0;
+  v[0] = 0;
+  z[0] = -std::numeric_limits<double>::infinity();
+  z[1] = std::numeric_limits<double>::infinity();
+  auto cross = [&](int q, int r) {
+    return ((g[q] + 1.0 * slope * q * q) - (g[r] + 1.0 * slope * r * r)) / (2.0 * slope * (q - r));
+  };
+  for (int q = 1; q < labels; ++q) {
+    double s = cross(q, v[static_cast<size_t>(k)]);
+    while (s <= z[static_cast<size_t>(k)]) {  // terminates: z[0] = -inf
+      --k;
+      s = cross(q, v[static_cast<size_t>(k)]);
+    }
+    ++k;
+    v[static_cast<size_t>(k)] = q;
+    z[static_cast<size_t>(k)] = s;
+    z[static_cast<size_t>(k) + 1] = std::numeric_limits<double>::infinity();
+  }
+  k = 0;
+  for (int q = 0; q < labels; ++q) {
+    while (z[static_cast<size_t>(k) + 1] < q) ++k;
+    const long long r = v[static_cast<size_t>(k)];
+    const long long val = 1LL * slope * (q - r) * (q - r) + g[r];
+    out[q] = static_cast<int16_t>(std::min<long long>(val, out[q]));
+  }
+}
+
+}  // namespace
+
+ONLINESURG_STEREO_CLONES
+void distance_transform(SmoothnessModel model, int slope, int trunc, int labels, int16_t* h, int16_t* out) {
+  int16_t minh = std::numeric_limits<int16_t>::max();
+  for (int d = 0; d < labels; ++d) minh = std::min(minh, h[d]);
+  const auto t = static_cast<int16_t>(trunc);
+  // g = min(h - min h, t) ∈ [0, t]: values above the truncation never win.
+  for (int d = 0; d < labels; ++d) {
+    const int16_t g = static_cast<int16_t>(h[d] - minh);
+    h[d] = g < t ? g : t;
+    out[d] = h[d];
+  }
+  if (slope == 0 || trunc == 0) {
+    for (int d = 0; d < labels; ++d) out[d] = 0;
+    return;
+  }
+  const bool linear = model == SmoothnessModel::kTruncatedLinear;
+  // Labels further than `reach` cannot beat the truncation.
+  const int reach = linear ? trunc / slope : static_cast<int>(std::sqrt(static_cast<double>(trunc) / slope));
+  const int window = std::min(reach, labels - 1);
+  if (window <= kMaxShift) {
+    for (int k = 1; k <= window; ++k) {
+      const auto add = static_cast<int16_t>(linear ? slope * k : slope * k * k);
+      for (int d = k; d < labels; ++d) {
+        const int16_t a = static_cast<int16_t>(h[d - k] + add);
+        out[d] = a < out[d] ? a : out[d];
+      }
+      for (int d = 0; d + k < labels; ++d) {
+        const int16_t a = static_cast<int16_t>(h[d + k] + add);
+        out[d] = a < out[d] ? a : out[d];
+      }
+    }
+    return;
+  }
+  if (linear) {
+    const auto s = static_cast<int16_t>(slope);
+    for (int d = 1; d < labels; ++d) out[d] = std::min<int16_t>(out[d], static_cast<int16_t>(std::min(out[d - 1] + s, 30000)));
+    for (int d = labels - 2; d >= 0; --d)
+      out[d] = std::min<int16_t>(out[d], static_cast<int16_t>(std::min(out[d + 1] + s, 30000)));
+    return;
+  }
+  quadratic_envelope(slope, labels, h, out);
+}
+
+}  // namespace detail
+
+namespace {
+
+struct Level {
+  int w = 0, h = 0, labels = 0;
+  std::vector<int16_t> data;
+  std::vector<int16_t> right_slope, right_trunc, down_slope, down_trunc;
+  // Messages received by each pixel from its left/right/up/down neighbour.
+  std::vector<int16_t> from_left, from_right, from_up, from_down;
+
+  void allocate_messages() {
+    const size_t n = static_cast<size_t>(w) * h * labels;
+    from_left.assign(n, 0);
+    from_right.assign(n, 0);
+    from_up.assign(n, 0);
+    from_down.assign(n, 0);
+  }
+};
+
+Level coarser(const Level& f) {
+  Level c;
+  c.w = (f.w + 1) / 2;
+  c.h = (f.h + 1) / 2;
+  c.labels = f.labels;
+  const int L = f.labels;
+  std::vector<int> acc(static_cast<size_t>(c.w) * c.h * L, 0);
+  for (int y = 0; y < f.h; ++y) {
+    for (int x = 0; x < f.w; ++x) {
+      const int16_t* src = f.data.data() + (static_cast<size_t>(y) * f.w + x) * L;
+      int* dst = acc.data() + (static_cast<size_t>(y / 2) * c.w + x / 2) * L;
+      for (int d = 0; d < L; ++d) dst[d] += src[d];
+    }
+  }
+  c.data.resize(acc.size());
+  for (size_t i = 0; i < acc.size(); ++i) c.data[i] = static_cast<int16_t>(std::min(acc[i], kMaxUnaryCost));
+  const size_t n = static_cast<size_t>(c.w) * c.h;
+  c.right_slope.assign(n, 0);
+  c.right_trunc.assign(n, 0);
+  c.down_slope.assign(n, 0);
+  c.down_trunc.assign(n, 0);
+  for (int y = 0; y < c.h; ++y) {
+    for (int x = 0; x < c.w; ++x) {
+      const size_t p = static_cast<size_t>(y) * c.w + x;
+      // The fine edge that crosses the block boundary on the block's first row / column.
+      const int fx = std::min(2 * x + 1, f.w - 1), fy = 2 * y;
+      const size_t fr = static_cast<size_t>(fy) * f.w + fx;
+      c.right_slope[p] = f.right_slope[fr];
+      c.right_trunc[p] = f.right_trunc[fr];
+      const int gx = 2 * x, gy = std::min(2 * y + 1, f.h - 1);
+      const size_t fd = static_cast<size_t>(gy) * f.w + gx;
+      c.down_slope[p] = f.down_slope[fd];
+      c.down_trunc[p] = f.down_trunc[fd];
+    }
+  }
+  return c;
+}
+
+void init_from_coarser(Level& f, const Level& c) {
+  f.allocate_messages();
+  const int L = f.labels;
+  for (int y = 0; y < f.h; ++y) {
+    for (int x = 0; x < f.w; ++x) {
+      const size_t dst = (static_cast<size_t>(y) * f.w + x) * L;
+      const size_t src = (static_cast<size_t>(y / 2) * c.w + x / 2) * L;
+      std::copy_n(c.from_left.begin() + static_cast<std::ptrdiff_t>(src), L, f.from_left.begin() + static_cast<std::ptrdiff_t>(dst));
+      std::copy_n(c.from_right.begin() + static_cast<std::ptrdiff_t>(src), L, f.from_right.begin() + static_cast<std::ptrdiff_t>(dst));
+      std::copy_n(c.from_up.begin() + static_cast<std::ptrdiff_t>(src), L, f.from_up.begin() + static_cast<std::ptrdiff_t>(dst));
+      std::copy_n(c.from_down.begin() + static_cast<std::ptrdiff_t>(src), L, f.from_down.begin() + static_cast<std::ptrdiff_t>(dst));
+    }
+  }
+  // Messages from outside the grid stay zero.
+  for (int y = 0; y < f.h; ++y) {
+    std::fill_n(f.from_left.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(y) * f.w * L), L, 0);
+    std::fill_n(f.from_right.begin() + static_cast<std::ptrdiff_t>((static_cast<size_t>(y) * f.w + f.w - 1) * L), L, 0);
+  }
+  std::fill_n(f.from_up.begin(), static_cast<size_t>(f.w) * L, 0);
+  std::fill_n(f.from_down.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(f.h - 1) * f.w * L),
+              static_cast<size_t>(f.w) * L, 0);
+}
+
+ONLINESURG_STEREO_CLONES
+void belief(int L, const int16_t* __restrict d, const int16_t* __restrict a, const int16_t* __restrict b,
+            const int16_t* __restrict c, const int16_t* __restrict e, int16_t* __restrict tot) {
+  for (int k = 0; k < L; ++k) tot[k] = static_cast<int16_t>(d[k] + a[k] + b[k] + c[k] + e[k]);
+}
+
+ONLINESURG_STEREO_CLONES
+void subtract(int L, const int16_t* __restrict tot, const int16_t* __restrict m, int16_t* __restrict h) {
+  for (int k = 0; k < L; ++k) h[k] = static_cast<int16_t>(tot[k] - m[k]);
+}
+
+void sweep(Level& lv, SmoothnessModel model, int colour) {
+  const int L = lv.labels, w = lv.w;
+  std::vector<int16_t> tot(static_cast<size_t>(L)), h(static_cast<size_t>(L));
+  for (int y = 0; y < lv.h; ++y) {
+    for (int x = (y + colour) & 1; x < w; x += 2) {
+      const size_t p = static_cast<size_t>(y) * w + x;
+      const size_t o = p * L;
+      const int16_t* ml = lv.from_left.data() + o;
+      const int16_t* mr = lv.from_right.data() + o;
+      const int16_t* mu = lv.from_up.data() + o;
+      const int16_t* md = lv.from_down.data() + o;
+      belief(L, lv.data.data() + o, ml, mr, mu, md, tot.data());
+      if (x + 1 < w) {
+        subtract(L, tot.data(), mr, h.data());
+        detail::distance_transform(model, lv.right_slope[p], lv.right_trunc[p], L, h.data(),
+                                   lv.from_left.data() + o + L);
+      }
+      if (x > 0) {
+        subtract(L, tot.data(), ml, h.data());
+        detail::distance_transform(model, lv.right_slope[p - 1], lv.right_trunc[p - 1], L, h.data(),
+                                   lv.from_right.data() + o - L);
+      }
+      if (y + 1 < lv.h) {
+        subtract(L, tot.data(), md, h.data());
+        detail::distance_transform(model, lv.down_slope[p], lv.down_trunc[p], L, h.data(),
+                                   lv.from_up.data() + o + static_cast<size_t>(w) * L);
+      }
+      if (y > 0) {
+        subtract(L, tot.data(), mu, h.data());
+        detail::distance_transform(model, lv.down_slope[p - w], lv.down_trunc[p - w], L, h.data(),
+                                   lv.from_down.data() + o - static_cast<size_t>(w) * L);
+      }
+    }
+  }
+}
+
+void decode(const Level& lv, std::vector<int>& labels) {
+  const int L = lv.labels;
+  std::vector<int16_t> tot(static_cast<size_t>(L));
+  labels.resize(static_cast<size_t>(lv.w) * lv.h);
+  for (size_t p = 0; p < labels.size(); ++p) {
+    const size_t o = p * L;
+    belief(L, lv.data.data() + o, lv.from_left.data() + o, lv.from_right.data() + o, lv.from_up.data() + o,
+           lv.from_down.data() + o, tot.data());
+    labels[p] = static_cast<int>(std::min_element(tot.begin(), tot.end()) - tot.begin());
+  }
+}
+
+}  // namespace
+
+OptimizerResult BeliefPropagation::minimize(const MrfProblem& problem) const {
+  Stopwatch clock;
+  check_argument(problem.unary.pixels() > 0, "BP needs a non-empty problem");
+  std::vector<Level> levels(1);
+  Level& base = levels[0];
+  base.w = problem.width();
+  base.h = problem.height();
+  base.labels = problem.labels();
+  base.data = problem.unary.cost;  // copy: the coarse levels and messages are ours
+  base.right_slope = problem.edges.right_slope;
+  base.right_trunc = problem.edges.right_trunc;
+  base.down_slope = problem.edges.down_slope;
+  base.down_trunc = problem.edges.down_trunc;
+  for (int k = 1; k < options_.levels && (levels.back().w > 1 || levels.back().h > 1); ++k) {
+    levels.push_back(coarser(levels.back()));
+  }
+  OptimizerResult result;
+  levels.back().allocate_messages();
+  for (int k = static_cast<int>(levels.size()) - 1; k >= 0; --k) {
+    Level& lv = levels[static_cast<size_t>(k)];
+    if (k < static_cast<int>(levels.size()) - 1) {
+      init_from_coarser(lv, levels[static_cast<size_t>(k) + 1]);
+      levels.pop_back();  // free the coarser level's memory
+    }
+    for (int it = 0; it < options_.iterations; ++it) {
+      sweep(lv, problem.model, it & 1);
+      if (k == 0 && options_.record_energies) {
+        decode(lv, result.labels);
+        result.iteration_energies.push_back(energy(problem, result.labels));
+      }
+    }
+  }
+  decode(levels[0], result.labels);
+  result.energy = energy(problem, result.labels);
+  result.iterations = options_.iterations;
+  result.status = OptimizerStatus::kIterationLimit;
+  result.seconds = clock.seconds();
+  return result;
+}
+
+}  // namespace onlinesurg::stereo

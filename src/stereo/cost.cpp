@@ -1,0 +1,171 @@
+#include "onlinesurg/stereo/cost.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cstdlib>
+#include <opencv2/imgproc.hpp>
+
+#include "onlinesurg/core/error.hpp"
+#include "simd.hpp"
+
+namespace onlinesurg::stereo {
+
+CostType parse_cost_type(const std::string& name) {
+  if (name == "census") return CostType::kCensus;
+  if (name == "ad") return CostType::kAbsoluteDifference;
+  if (name == "sad") return CostType::kSumAbsoluteDifferences;
+  throw InvalidArgument("cost must be census, ad or sad, got '" + name + "'");
+}
+
+std::string to_string(CostType type) {
+  switch (type) {
+    case CostType::kCensus: return "census";
+    case CostType::kAbsoluteDifference: return "ad";
+    case CostType::kSumAbsoluteDifferences: return "sad";
+  }
+  return "?";
+}
+
+bool CostOptions::is_valid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (num_disparities < 2 || num_disparities > 1024)
+    return fail(onlinesurg::detail::concat("num_disparities must be in [2, 1024], got ", num_disparities));
+  if (census_window < 3 || census_window > 7 || census_window % 2 == 0)
+    return fail(onlinesurg::detail::concat("census_window must be odd in [3, 7], got ", census_window));
+  if (sad_window < 1 || sad_window > 15 || sad_window % 2 == 0)
+    return fail(onlinesurg::detail::concat("sad_window must be odd in [1, 15], got ", sad_window));
+  if (truncation < 0 || truncation > kMaxUnaryCost)
+    return fail(onlinesurg::detail::concat("truncation must be in [0, ", kMaxUnaryCost, "], got ", truncation));
+  if (outside_cost > kMaxUnaryCost)
+    return fail(onlinesurg::detail::concat("outside_cost must be <= ", kMaxUnaryCost, ", got ", outside_cost));
+  return true;
+}
+
+cv::Mat to_gray8(const cv::Mat& image, const char* name) {
+  check_argument(!image.empty(), name, " image is empty");
+  check_argument(image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3),
+                 name, " image must be CV_8UC1 or CV_8UC3, got type ", image.type());
+  if (image.channels() == 1) return image;
+  cv::Mat gray;
+  cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  return gray;
+}
+
+std::vector<uint64_t> census_transform(const cv::Mat& gray_in, int window) {
+  check_argument(window >= 3 && window <= 7 && window % 2 == 1, "census window must be odd in [3, 7], got ", window);
+  const cv::Mat gray = to_gray8(gray_in, "census");
+  const int r = window / 2;
+  cv::Mat padded;
+  cv::copyMakeBorder(gray, padded, r, r, r, r, cv::BORDER_REPLICATE);
+  const int w = gray.cols, h = gray.rows;
+  std::vector<uint64_t> out(static_cast<size_t>(w) * h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const uint8_t c = padded.at<uint8_t>(y + r, x + r);
+      uint64_t bits = 0;
+      for (int dy = -r; dy <= r; ++dy) {
+        const uint8_t* row = padded.ptr<uint8_t>(y + r + dy) + x + r;
+        for (int dx = -r; dx <= r; ++dx) {
+          if (dx == 0 && dy == 0) continue;
+          bits = (bits << 1) | static_cast<uint64_t>(c > row[dx]);
+        }
+      }
+      out[static_cast<size_t>(y) * w + x] = bits;
+    }
+  }
+  return out;
+}
+
+namespace {
+
+ONLINESURG_STEREO_CLONES
+void census_row(const uint64_t* __restrict cl, const uint64_t* __restrict cr, int w, int labels, int trunc,
+                int outside, int16_t* __restrict out) {
+  for (int x = 0; x < w; ++x) {
+    int16_t* c = out + static_cast<size_t>(x) * labels;
+    const int valid = std::min(labels, x + 1);
+    for (int d = 0; d < valid; ++d) {
+      const int v = std::popcount(cl[x] ^ cr[x - d]);
+      c[d] = static_cast<int16_t>(std::min(v, trunc));
+    }
+    for (int d = valid; d < labels; ++d) c[d] = static_cast<int16_t>(outside);
+  }
+}
+
+}  // namespace
+
+CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right, const CostOptions& options) {
+  std::string why;
+  if (!options.is_valid(&why)) throw InvalidArgument("CostOptions: " + why);
+  check_argument(!left.empty() && !right.empty(), "stereo images must not be empty");
+  check_argument(left.size() == right.size(), "left and right images differ in size: ", left.cols, "x", left.rows,
+                 " vs ", right.cols, "x", right.rows);
+  check_argument(options.num_disparities < left.cols, "num_disparities (", options.num_disparities,
+                 ") must be < image width (", left.cols, ")");
+  const cv::Mat gl = to_gray8(left, "left");
+  const cv::Mat gr = to_gray8(right, "right");
+  const int w = gl.cols, h = gl.rows, labels = options.num_disparities;
+  int max_cost = 255;
+  if (options.type == CostType::kCensus) max_cost = options.census_window * options.census_window - 1;
+  if (options.type == CostType::kSumAbsoluteDifferences)
+    max_cost = std::min(kMaxUnaryCost, 255 * options.sad_window * options.sad_window);
+  const int trunc = options.truncation > 0 ? std::min(options.truncation, max_cost) : max_cost;
+  const int outside = options.outside_cost >= 0 ? options.outside_cost : trunc;
+  CostVolume vol(w, h, labels);
+
+  if (options.type == CostType::kCensus) {
+    const auto cl = census_transform(gl, options.census_window);
+    const auto cr = census_transform(gr, options.census_window);
+    for (int y = 0; y < h; ++y) {
+      const size_t row = static_cast<size_t>(y) * w;
+      census_row(cl.data() + row, cr.data() + row, w, labels, trunc, outside, vol.cost.data() + row * labels);
+    }
+    return vol;
+  }
+  if (options.type == CostType::kAbsoluteDifference) {
+    for (int y = 0; y < h; ++y) {
+      const uint8_t* l = gl.ptr<uint8_t>(y);
+      const uint8_t* r = gr.ptr<uint8_t>(y);
+      for (int x = 0; x < w; ++x) {
+        int16_t* c = &vol.at(x, y, 0);
+        for (int d = 0; d < labels; ++d) {
+          c[d] = static_cast<int16_t>(d <= x ? std::min(std::abs(int(l[x]) - int(r[x - d])), trunc) : outside);
+        }
+      }
+    }
+    return vol;
+  }
+  // SAD: per disparity, the AD image box-summed over the window (borders replicated); the window
+  // sum is taken over matches inside the image, out-of-image matches get `outside`.
+  const int rad = options.sad_window / 2;
+  cv::Mat ad(h, w, CV_32F), sum;  // float sums are exact below 2^24
+  for (int d = 0; d < labels; ++d) {
+    for (int y = 0; y < h; ++y) {
+      const uint8_t* l = gl.ptr<uint8_t>(y);
+      const uint8_t* r = gr.ptr<uint8_t>(y);
+      float* a = ad.ptr<float>(y);
+      for (int x = 0; x < w; ++x) a[x] = static_cast<float>(std::abs(int(l[x]) - int(r[std::max(x - d, 0)])));
+    }
+    cv::boxFilter(ad, sum, CV_32F, cv::Size(2 * rad + 1, 2 * rad + 1), cv::Point(-1, -1), false,
+                  cv::BORDER_REPLICATE);
+    for (int y = 0; y < h; ++y) {
+      const float* s = sum.ptr<float>(y);
+      for (int x = 0; x < w; ++x) vol.at(x, y, d) = static_cast<int16_t>(d <= x ? std::min(static_cast<int>(s[x] + 0.5f), trunc) : outside);
+    }
+  }
+  return vol;
+}
+
+std::vector<int> winner_takes_all(const CostVolume& volume) {
+  std::vector<int> labels(static_cast<size_t>(volume.pixels()));
+  for (int p = 0; p < volume.pixels(); ++p) {
+    const int16_t* c = volume.cost.data() + static_cast<size_t>(p) * volume.labels;
+    labels[static_cast<size_t>(p)] = static_cast<int>(std::min_element(c, c + volume.labels) - c);
+  }
+  return labels;
+}
+
+}  // namespace onlinesurg::stereo

@@ -1,0 +1,125 @@
+#include "onlinesurg/stereo/matcher.hpp"
+
+#include <cmath>
+#include <memory>
+
+#include "onlinesurg/core/error.hpp"
+
+namespace onlinesurg::stereo {
+
+OptimizerType parse_optimizer_type(const std::string& name) {
+  if (name == "bp") return OptimizerType::kBeliefPropagation;
+  if (name == "gc") return OptimizerType::kAlphaExpansion;
+  if (name == "wta") return OptimizerType::kWinnerTakesAll;
+  throw InvalidArgument("optimizer must be bp, gc or wta, got '" + name + "'");
+}
+
+std::string to_string(OptimizerType type) {
+  switch (type) {
+    case OptimizerType::kBeliefPropagation: return "bp";
+    case OptimizerType::kAlphaExpansion: return "gc";
+    case OptimizerType::kWinnerTakesAll: return "wta";
+  }
+  return "?";
+}
+
+bool StereoOptions::is_valid(std::string* why) const {
+  std::string sub;
+  auto fail = [&](const char* part) {
+    if (why) *why = std::string(part) + ": " + sub;
+    return false;
+  };
+  if (!cost.is_valid(&sub)) return fail("cost");
+  if (!smoothness.is_valid(&sub)) return fail("smoothness");
+  if (!bp.is_valid(&sub)) return fail("bp");
+  if (!expansion.is_valid(&sub)) return fail("expansion");
+  if (!gcp.is_valid(&sub)) return fail("gcp");
+  if (!refinement.is_valid(&sub)) return fail("refinement");
+  return true;
+}
+
+namespace {
+
+MrfProblem problem_for(const cv::Mat& left, const cv::Mat& right, const std::vector<GroundControlPoint>& gcps,
+                       const StereoOptions& o, int* clusters) {
+  CostVolume vol = compute_cost_volume(left, right, o.cost);
+  if (!gcps.empty()) {
+    const GcpPrior prior = propagate_gcps(gcps, vol.width, vol.height, o.gcp);
+    add_gcp_energy(vol, prior, o.gcp);
+    if (clusters) *clusters = prior.clusters;
+  }
+  return make_problem(std::move(vol), o.smoothness.model, image_edge_weights(left, o.smoothness));
+}
+
+OptimizerResult optimise(const MrfProblem& problem, const StereoOptions& o) {
+  switch (o.optimizer) {
+    case OptimizerType::kBeliefPropagation: return BeliefPropagation(o.bp).minimize(problem);
+    case OptimizerType::kAlphaExpansion: return AlphaExpansion(o.expansion).minimize(problem);
+    case OptimizerType::kWinnerTakesAll: break;
+  }
+  OptimizerResult r;
+  r.labels = winner_takes_all(problem.unary);
+  r.energy = energy(problem, r.labels);
+  r.status = OptimizerStatus::kConverged;
+  return r;
+}
+
+cv::Mat to_map(const std::vector<int>& labels, int w, int h) {
+  cv::Mat m(h, w, CV_32FC1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) m.at<float>(y, x) = static_cast<float>(labels[static_cast<size_t>(y) * w + x]);
+  return m;
+}
+
+}  // namespace
+
+MrfProblem build_problem(const StereoInput& input, const StereoOptions& options, int* gcp_clusters) {
+  std::string why;
+  if (!options.is_valid(&why)) throw InvalidArgument("StereoOptions: " + why);
+  return problem_for(input.left, input.right, input.gcps, options, gcp_clusters);
+}
+
+StereoResult compute_disparity(const StereoInput& input, const StereoOptions& options, const ProgressCallback& progress) {
+  Stopwatch clock;
+  StereoResult result;
+  const int steps = options.refinement.left_right_check ? 3 : 2;
+  report_progress(progress, 0, steps, "left view");
+  const MrfProblem left_problem = build_problem(input, options, &result.gcp_clusters);
+  const int w = left_problem.width(), h = left_problem.height();
+  result.left = optimise(left_problem, options);
+  result.energy = result.left.energy;
+  result.raw_disparity = to_map(result.left.labels, w, h);
+  cv::Mat disparity = result.raw_disparity.clone();
+  int done = 1;
+  report_progress(progress, done, steps, "right view");
+  if (options.refinement.left_right_check) {
+    // The right view as a left-reference problem of the mirrored pair; GCPs move to x - d, mirrored.
+    cv::Mat fl, fr;
+    cv::flip(input.right, fl, 1);
+    cv::flip(input.left, fr, 1);
+    std::vector<GroundControlPoint> mirrored;
+    for (const auto& g : input.gcps) {
+      const double xr = g.x - g.disparity;
+      if (xr >= 0 && xr <= w - 1) mirrored.push_back({w - 1 - xr, g.y, g.disparity, g.confidence});
+    }
+    const MrfProblem right_problem = problem_for(fl, fr, mirrored, options, nullptr);
+    const OptimizerResult r = optimise(right_problem, options);
+    cv::Mat right_map;
+    cv::flip(to_map(r.labels, w, h), right_map, 1);
+    disparity = left_right_check(disparity, right_map, options.refinement.lr_tolerance);
+    report_progress(progress, ++done, steps, "refinement");
+  }
+  const RefinementOptions& ro = options.refinement;
+  if (ro.speckle_max_size > 0) remove_speckles(disparity, ro.speckle_max_size, ro.speckle_max_diff);
+  if (ro.fill_gaps) fill_gaps(disparity);
+  if (ro.bilateral_radius > 0)
+    disparity = bilateral_filter(disparity, ro.bilateral_radius, ro.bilateral_sigma_space, ro.bilateral_sigma_disparity);
+  result.invalid_pixels = w * h - cv::countNonZero(disparity == disparity);
+  result.status = result.invalid_pixels == w * h ? StereoStatus::kNoValidPixels : StereoStatus::kOk;
+  result.disparity = disparity;
+  result.seconds = clock.seconds();
+  report_progress(progress, steps, steps, "done");
+  return result;
+}
+
+}  // namespace onlinesurg::stereo

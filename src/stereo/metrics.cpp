@@ -1,0 +1,60 @@
+#include "onlinesurg/stereo/metrics.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "onlinesurg/core/error.hpp"
+
+namespace onlinesurg::stereo {
+
+DisparityMetrics evaluate_disparity(const cv::Mat& disparity, const cv::Mat& ground_truth, double threshold,
+                                    const cv::Mat& mask) {
+  check_argument(!disparity.empty() && disparity.type() == CV_32FC1, "disparity must be non-empty CV_32FC1");
+  check_argument(ground_truth.type() == CV_32FC1, "ground truth must be CV_32FC1");
+  check_argument(disparity.size() == ground_truth.size(), "disparity (", disparity.cols, "x", disparity.rows,
+                 ") and ground truth (", ground_truth.cols, "x", ground_truth.rows, ") differ in size");
+  check_argument(mask.empty() || (mask.type() == CV_8UC1 && mask.size() == disparity.size()),
+                 "mask must be CV_8UC1 of the disparity's size");
+  check_argument(std::isfinite(threshold) && threshold >= 0, "bad-pixel threshold must be >= 0, got ", threshold);
+  DisparityMetrics m;
+  m.threshold = threshold;
+  double sq = 0;
+  int bad = 0, invalid = 0, valid = 0;
+  for (int y = 0; y < disparity.rows; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    const float* g = ground_truth.ptr<float>(y);
+    for (int x = 0; x < disparity.cols; ++x) {
+      if (!std::isfinite(g[x])) continue;
+      if (!mask.empty() && mask.at<uint8_t>(y, x) == 0) continue;
+      ++m.evaluated;
+      if (!std::isfinite(d[x])) {
+        ++invalid;
+        ++bad;
+        continue;
+      }
+      const double e = static_cast<double>(d[x]) - g[x];
+      sq += e * e;
+      ++valid;
+      if (std::abs(e) > threshold) ++bad;
+    }
+  }
+  if (m.evaluated > 0) {
+    m.bad_percent = 100.0 * bad / m.evaluated;
+    m.invalid_percent = 100.0 * invalid / m.evaluated;
+  }
+  m.rms = valid > 0 ? std::sqrt(sq / valid) : std::numeric_limits<double>::quiet_NaN();
+  return m;
+}
+
+cv::Mat scaled_ground_truth(const cv::Mat& image, double scale, bool zero_is_unknown) {
+  check_argument(std::isfinite(scale) && scale > 0, "ground-truth scale must be > 0, got ", scale);
+  check_argument(!image.empty(), "ground-truth image is empty");
+  check_argument(image.channels() == 1 && (image.depth() == CV_8U || image.depth() == CV_16U),
+                 "ground truth must be one-channel 8 or 16 bit, got type ", image.type());
+  cv::Mat out;
+  image.convertTo(out, CV_32F, 1.0 / scale);
+  if (zero_is_unknown) out.setTo(std::numeric_limits<float>::quiet_NaN(), image == 0);
+  return out;
+}
+
+}  // namespace onlinesurg::stereo

@@ -1,0 +1,41 @@
+#pragma once
+/// Shared helpers of the stereo tests: synthetic scenes with exactly known disparity.
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+namespace onlinesurg::stereo::test {
+
+/// Smooth random texture (blurred uniform noise), CV_8UC1.
+inline cv::Mat texture(int w, int h, unsigned seed, double blur = 1.0) {
+  cv::Mat noise(h, w, CV_32F);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.f, 255.f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) noise.at<float>(y, x) = u(rng);
+  if (blur > 0) cv::GaussianBlur(noise, noise, cv::Size(0, 0), blur);
+  cv::Mat out;
+  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
+  noise.convertTo(out, CV_8U);
+  return out;
+}
+
+/// Right image of a left texture under disparity d(x, y) (linear interpolation): R(x - d) = L(x),
+/// built by sampling L at x + d(x_r) for each right pixel x_r (exact for constant d, first-order
+/// for slowly varying d).
+template <typename Disparity>
+cv::Mat warp_right(const cv::Mat& left, Disparity disparity) {
+  cv::Mat mapx(left.size(), CV_32F), mapy(left.size(), CV_32F);
+  for (int y = 0; y < left.rows; ++y) {
+    for (int x = 0; x < left.cols; ++x) {
+      mapx.at<float>(y, x) = static_cast<float>(x + disparity(x, y));
+      mapy.at<float>(y, x) = static_cast<float>(y);
+    }
+  }
+  cv::Mat right;
+  cv::remap(left, right, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  return right;
+}
+
+}  // namespace onlinesurg::stereo::test
