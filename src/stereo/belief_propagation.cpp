@@ -64,8 +64,9 @@ void quadratic_envelope(int slope, int labels, const int16_t* g, int16_t* out) {
 
 }  // namespace
 
-ONLINESURG_STEREO_CLONES
-void distance_transform(SmoothnessModel model, int slope, int trunc, int labels, int16_t* h, int16_t* out) {
+inline __attribute__((always_inline)) void distance_transform_impl(SmoothnessModel model, int slope, int trunc,
+                                                                   int labels, int16_t* __restrict h,
+                                                                   int16_t* __restrict out) {
   int16_t minh = std::numeric_limits<int16_t>::max();
   for (int d = 0; d < labels; ++d) minh = std::min(minh, h[d]);
   const auto t = static_cast<int16_t>(trunc);
@@ -107,28 +108,40 @@ void distance_transform(SmoothnessModel model, int slope, int trunc, int labels,
   quadratic_envelope(slope, labels, h, out);
 }
 
+void distance_transform(SmoothnessModel model, int slope, int trunc, int labels, int16_t* h, int16_t* out) {
+  distance_transform_impl(model, slope, trunc, labels, h, out);
+}
+
 }  // namespace detail
 
 namespace {
 
 struct Level {
   int w = 0, h = 0, labels = 0;
-  std::vector<int16_t> data;
-  std::vector<int16_t> right_slope, right_trunc, down_slope, down_trunc;
+  std::vector<int16_t> own_data;  // coarse levels; level 0 points into the problem
+  const int16_t* data = nullptr;
+  std::vector<int16_t> own_edges[4];
+  const int16_t* right_slope = nullptr;
+  const int16_t* right_trunc = nullptr;
+  const int16_t* down_slope = nullptr;
+  const int16_t* down_trunc = nullptr;
   // Messages received by each pixel from its left/right/up/down neighbour.
   std::vector<int16_t> from_left, from_right, from_up, from_down;
 
+  // Sizes the message buffers without clearing them (they are reused across calls: no page faults).
   void allocate_messages() {
     const size_t n = static_cast<size_t>(w) * h * labels;
-    from_left.assign(n, 0);
-    from_right.assign(n, 0);
-    from_up.assign(n, 0);
-    from_down.assign(n, 0);
+    from_left.resize(n);
+    from_right.resize(n);
+    from_up.resize(n);
+    from_down.resize(n);
+  }
+  void clear_messages() {
+    for (auto* m : {&from_left, &from_right, &from_up, &from_down}) std::fill(m->begin(), m->end(), int16_t{0});
   }
 };
 
-Level coarser(const Level& f) {
-  Level c;
+void make_coarser(const Level& f, Level& c) {
   c.w = (f.w + 1) / 2;
   c.h = (f.h + 1) / 2;
   c.labels = f.labels;
@@ -136,33 +149,38 @@ Level coarser(const Level& f) {
   std::vector<int> acc(static_cast<size_t>(c.w) * c.h * L, 0);
   for (int y = 0; y < f.h; ++y) {
     for (int x = 0; x < f.w; ++x) {
-      const int16_t* src = f.data.data() + (static_cast<size_t>(y) * f.w + x) * L;
+      const int16_t* src = f.data + (static_cast<size_t>(y) * f.w + x) * L;
       int* dst = acc.data() + (static_cast<size_t>(y / 2) * c.w + x / 2) * L;
       for (int d = 0; d < L; ++d) dst[d] += src[d];
     }
   }
-  c.data.resize(acc.size());
-  for (size_t i = 0; i < acc.size(); ++i) c.data[i] = static_cast<int16_t>(std::min(acc[i], kMaxUnaryCost));
+  c.own_data.resize(acc.size());
+  for (size_t i = 0; i < acc.size(); ++i) c.own_data[i] = static_cast<int16_t>(std::min(acc[i], kMaxUnaryCost));
+  c.data = c.own_data.data();
   const size_t n = static_cast<size_t>(c.w) * c.h;
-  c.right_slope.assign(n, 0);
-  c.right_trunc.assign(n, 0);
-  c.down_slope.assign(n, 0);
-  c.down_trunc.assign(n, 0);
+  for (auto& e : c.own_edges) e.assign(n, 0);
+  int16_t* rs = c.own_edges[0].data();
+  int16_t* rt = c.own_edges[1].data();
+  int16_t* ds = c.own_edges[2].data();
+  int16_t* dt = c.own_edges[3].data();
+  c.right_slope = rs;
+  c.right_trunc = rt;
+  c.down_slope = ds;
+  c.down_trunc = dt;
   for (int y = 0; y < c.h; ++y) {
     for (int x = 0; x < c.w; ++x) {
       const size_t p = static_cast<size_t>(y) * c.w + x;
       // The fine edge that crosses the block boundary on the block's first row / column.
       const int fx = std::min(2 * x + 1, f.w - 1), fy = 2 * y;
       const size_t fr = static_cast<size_t>(fy) * f.w + fx;
-      c.right_slope[p] = f.right_slope[fr];
-      c.right_trunc[p] = f.right_trunc[fr];
+      rs[p] = f.right_slope[fr];
+      rt[p] = f.right_trunc[fr];
       const int gx = 2 * x, gy = std::min(2 * y + 1, f.h - 1);
       const size_t fd = static_cast<size_t>(gy) * f.w + gx;
-      c.down_slope[p] = f.down_slope[fd];
-      c.down_trunc[p] = f.down_trunc[fd];
+      ds[p] = f.down_slope[fd];
+      dt[p] = f.down_trunc[fd];
     }
   }
-  return c;
 }
 
 void init_from_coarser(Level& f, const Level& c) {
@@ -188,17 +206,16 @@ void init_from_coarser(Level& f, const Level& c) {
               static_cast<size_t>(f.w) * L, 0);
 }
 
-ONLINESURG_STEREO_CLONES
-void belief(int L, const int16_t* __restrict d, const int16_t* __restrict a, const int16_t* __restrict b,
+inline __attribute__((always_inline)) void belief(int L, const int16_t* __restrict d, const int16_t* __restrict a, const int16_t* __restrict b,
             const int16_t* __restrict c, const int16_t* __restrict e, int16_t* __restrict tot) {
   for (int k = 0; k < L; ++k) tot[k] = static_cast<int16_t>(d[k] + a[k] + b[k] + c[k] + e[k]);
 }
 
-ONLINESURG_STEREO_CLONES
-void subtract(int L, const int16_t* __restrict tot, const int16_t* __restrict m, int16_t* __restrict h) {
+inline __attribute__((always_inline)) void subtract(int L, const int16_t* __restrict tot, const int16_t* __restrict m, int16_t* __restrict h) {
   for (int k = 0; k < L; ++k) h[k] = static_cast<int16_t>(tot[k] - m[k]);
 }
 
+ONLINESURG_STEREO_CLONES
 void sweep(Level& lv, SmoothnessModel model, int colour) {
   const int L = lv.labels, w = lv.w;
   std::vector<int16_t> tot(static_cast<size_t>(L)), h(static_cast<size_t>(L));
@@ -210,25 +227,25 @@ void sweep(Level& lv, SmoothnessModel model, int colour) {
       const int16_t* mr = lv.from_right.data() + o;
       const int16_t* mu = lv.from_up.data() + o;
       const int16_t* md = lv.from_down.data() + o;
-      belief(L, lv.data.data() + o, ml, mr, mu, md, tot.data());
+      belief(L, lv.data + o, ml, mr, mu, md, tot.data());
       if (x + 1 < w) {
         subtract(L, tot.data(), mr, h.data());
-        detail::distance_transform(model, lv.right_slope[p], lv.right_trunc[p], L, h.data(),
+        detail::distance_transform_impl(model, lv.right_slope[p], lv.right_trunc[p], L, h.data(),
                                    lv.from_left.data() + o + L);
       }
       if (x > 0) {
         subtract(L, tot.data(), ml, h.data());
-        detail::distance_transform(model, lv.right_slope[p - 1], lv.right_trunc[p - 1], L, h.data(),
+        detail::distance_transform_impl(model, lv.right_slope[p - 1], lv.right_trunc[p - 1], L, h.data(),
                                    lv.from_right.data() + o - L);
       }
       if (y + 1 < lv.h) {
         subtract(L, tot.data(), md, h.data());
-        detail::distance_transform(model, lv.down_slope[p], lv.down_trunc[p], L, h.data(),
+        detail::distance_transform_impl(model, lv.down_slope[p], lv.down_trunc[p], L, h.data(),
                                    lv.from_up.data() + o + static_cast<size_t>(w) * L);
       }
       if (y > 0) {
         subtract(L, tot.data(), mu, h.data());
-        detail::distance_transform(model, lv.down_slope[p - w], lv.down_trunc[p - w], L, h.data(),
+        detail::distance_transform_impl(model, lv.down_slope[p - w], lv.down_trunc[p - w], L, h.data(),
                                    lv.from_down.data() + o - static_cast<size_t>(w) * L);
       }
     }
@@ -241,7 +258,7 @@ void decode(const Level& lv, std::vector<int>& labels) {
   labels.resize(static_cast<size_t>(lv.w) * lv.h);
   for (size_t p = 0; p < labels.size(); ++p) {
     const size_t o = p * L;
-    belief(L, lv.data.data() + o, lv.from_left.data() + o, lv.from_right.data() + o, lv.from_up.data() + o,
+    belief(L, lv.data + o, lv.from_left.data() + o, lv.from_right.data() + o, lv.from_up.data() + o,
            lv.from_down.data() + o, tot.data());
     labels[p] = static_cast<int>(std::min_element(tot.begin(), tot.end()) - tot.begin());
   }
@@ -252,27 +269,30 @@ void decode(const Level& lv, std::vector<int>& labels) {
 OptimizerResult BeliefPropagation::minimize(const MrfProblem& problem) const {
   Stopwatch clock;
   check_argument(problem.unary.pixels() > 0, "BP needs a non-empty problem");
-  std::vector<Level> levels(1);
+  // Per-thread workspace: the buffers survive between calls (a video stream allocates once).
+  thread_local std::vector<Level> levels;
+  if (levels.empty()) levels.resize(1);
   Level& base = levels[0];
   base.w = problem.width();
   base.h = problem.height();
   base.labels = problem.labels();
-  base.data = problem.unary.cost;  // copy: the coarse levels and messages are ours
-  base.right_slope = problem.edges.right_slope;
-  base.right_trunc = problem.edges.right_trunc;
-  base.down_slope = problem.edges.down_slope;
-  base.down_trunc = problem.edges.down_trunc;
-  for (int k = 1; k < options_.levels && (levels.back().w > 1 || levels.back().h > 1); ++k) {
-    levels.push_back(coarser(levels.back()));
+  base.data = problem.unary.cost.data();
+  base.right_slope = problem.edges.right_slope.data();
+  base.right_trunc = problem.edges.right_trunc.data();
+  base.down_slope = problem.edges.down_slope.data();
+  base.down_trunc = problem.edges.down_trunc.data();
+  int count = 1;
+  for (int k = 1; k < options_.levels && (levels[static_cast<size_t>(k) - 1].w > 1 || levels[static_cast<size_t>(k) - 1].h > 1); ++k) {
+    if (levels.size() <= static_cast<size_t>(k)) levels.emplace_back();
+    make_coarser(levels[static_cast<size_t>(k) - 1], levels[static_cast<size_t>(k)]);
+    ++count;
   }
   OptimizerResult result;
-  levels.back().allocate_messages();
-  for (int k = static_cast<int>(levels.size()) - 1; k >= 0; --k) {
+  levels[static_cast<size_t>(count) - 1].allocate_messages();
+  levels[static_cast<size_t>(count) - 1].clear_messages();
+  for (int k = count - 1; k >= 0; --k) {
     Level& lv = levels[static_cast<size_t>(k)];
-    if (k < static_cast<int>(levels.size()) - 1) {
-      init_from_coarser(lv, levels[static_cast<size_t>(k) + 1]);
-      levels.pop_back();  // free the coarser level's memory
-    }
+    if (k < count - 1) init_from_coarser(lv, levels[static_cast<size_t>(k) + 1]);
     for (int it = 0; it < options_.iterations; ++it) {
       sweep(lv, problem.model, it & 1);
       if (k == 0 && options_.record_energies) {

@@ -1,0 +1,154 @@
+/// Dense stereo benchmarks: census + BP / α-expansion at 250×250×64 against OpenCV StereoSGBM and
+/// StereoBM on the same synthetic pair, one core, in the same run. Counters: fps, MB (peak RSS).
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "onlinesurg/stereo.hpp"
+
+namespace {
+using namespace onlinesurg::stereo;
+
+struct Pair {
+  cv::Mat left, right;
+};
+
+/// A textured slanted plane (disparity 10..50 px across the image), 8-bit grey.
+Pair make_pair(int w, int h) {
+  cv::Mat noise(h, w, CV_32F);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.f, 255.f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) noise.at<float>(y, x) = u(rng);
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.0);
+  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
+  Pair p;
+  noise.convertTo(p.left, CV_8U);
+  cv::Mat mapx(h, w, CV_32F), mapy(h, w, CV_32F);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      mapx.at<float>(y, x) = static_cast<float>(x + 10.0 + 40.0 * x / w);
+      mapy.at<float>(y, x) = static_cast<float>(y);
+    }
+  cv::remap(p.left, p.right, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  return p;
+}
+
+double peak_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;
+}
+
+StereoOptions options_for(int labels, OptimizerType opt) {
+  StereoOptions o;
+  o.cost.num_disparities = labels;
+  o.optimizer = opt;
+  o.bp.record_energies = false;
+  o.expansion.record_energies = false;
+  return o;
+}
+
+/// The optimiser alone on the left view (cost volume built outside the loop).
+void BM_Stereo_BP(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const Pair p = make_pair(w, h);
+  StereoOptions o = options_for(L, OptimizerType::kBeliefPropagation);
+  const MrfProblem problem = build_problem({p.left, p.right, {}}, o);
+  const BeliefPropagation bp(o.bp);
+  for (auto _ : state) benchmark::DoNotOptimize(bp.minimize(problem).energy);
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+/// Census cost volume + BP on the left view: one frame of the depth stream.
+void BM_Stereo_CensusBP(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const Pair p = make_pair(w, h);
+  StereoOptions o = options_for(L, OptimizerType::kBeliefPropagation);
+  const BeliefPropagation bp(o.bp);
+  for (auto _ : state) {
+    const MrfProblem problem = build_problem({p.left, p.right, {}}, o);
+    benchmark::DoNotOptimize(bp.minimize(problem).energy);
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["peak_MB"] = peak_mb();
+}
+
+void BM_Stereo_CensusExpansion(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const Pair p = make_pair(w, h);
+  StereoOptions o = options_for(L, OptimizerType::kAlphaExpansion);
+  const AlphaExpansion gc(o.expansion);
+  double e = 0;
+  for (auto _ : state) {
+    const MrfProblem problem = build_problem({p.left, p.right, {}}, o);
+    e = gc.minimize(problem).energy;
+    benchmark::DoNotOptimize(e);
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+/// The full pipeline (both views, LR check, speckles, gap fill).
+void BM_Stereo_PipelineBP(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const Pair p = make_pair(w, h);
+  const StereoOptions o = options_for(L, OptimizerType::kBeliefPropagation);
+  for (auto _ : state) benchmark::DoNotOptimize(compute_disparity({p.left, p.right, {}}, o).invalid_pixels);
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_Stereo_OpenCVSGBM(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const Pair p = make_pair(w, h);
+  auto sgbm = cv::StereoSGBM::create(0, (L + 15) / 16 * 16, 3, 8 * 9, 32 * 9, 1, 0, 10, 100, 1, cv::StereoSGBM::MODE_HH);
+  cv::Mat disp;
+  for (auto _ : state) {
+    sgbm->compute(p.left, p.right, disp);
+    benchmark::DoNotOptimize(disp.data);
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_Stereo_OpenCVSGBM_SGBM(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const Pair p = make_pair(w, h);
+  auto sgbm = cv::StereoSGBM::create(0, (L + 15) / 16 * 16, 3, 8 * 9, 32 * 9, 1, 0, 10, 100, 1, cv::StereoSGBM::MODE_SGBM);
+  cv::Mat disp;
+  for (auto _ : state) {
+    sgbm->compute(p.left, p.right, disp);
+    benchmark::DoNotOptimize(disp.data);
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_Stereo_OpenCVBM(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const Pair p = make_pair(w, h);
+  auto bm = cv::StereoBM::create((L + 15) / 16 * 16, 9);
+  cv::Mat disp;
+  for (auto _ : state) {
+    bm->compute(p.left, p.right, disp);
+    benchmark::DoNotOptimize(disp.data);
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+#define STEREO_SIZE ->Args({250, 250, 64})->Unit(benchmark::kMillisecond)->MinTime(1.0)
+BENCHMARK(BM_Stereo_CensusBP)->Name("BM_Stereo_CensusBP/250x250x64") STEREO_SIZE;
+BENCHMARK(BM_Stereo_BP)->Name("BM_Stereo_BP/250x250x64") STEREO_SIZE;
+BENCHMARK(BM_Stereo_CensusExpansion)->Name("BM_Stereo_CensusExpansion/250x250x64")->Args({250, 250, 64})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_Stereo_PipelineBP)->Name("BM_Stereo_PipelineBP/250x250x64") STEREO_SIZE;
+BENCHMARK(BM_Stereo_OpenCVSGBM)->Name("BM_Stereo_OpenCVSGBM_HH/250x250x64") STEREO_SIZE;
+BENCHMARK(BM_Stereo_OpenCVSGBM_SGBM)->Name("BM_Stereo_OpenCVSGBM/250x250x64") STEREO_SIZE;
+BENCHMARK(BM_Stereo_OpenCVBM)->Name("BM_Stereo_OpenCVBM/250x250x64") STEREO_SIZE;
+
+}  // namespace
+
+BENCHMARK_MAIN();

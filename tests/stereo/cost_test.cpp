@@ -1,0 +1,116 @@
+#include "onlinesurg/stereo/cost.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+
+#include "onlinesurg/core/error.hpp"
+#include "test_util.hpp"
+
+namespace onlinesurg::stereo {
+namespace {
+
+uint8_t clamped(const cv::Mat& g, int x, int y) {
+  return g.at<uint8_t>(std::clamp(y, 0, g.rows - 1), std::clamp(x, 0, g.cols - 1));
+}
+
+// Naive census: bit order row-major over the window without the centre, MSB first.
+uint64_t naive_census(const cv::Mat& g, int x, int y, int window) {
+  const int r = window / 2;
+  std::vector<int> bits;
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx)
+      if (dx != 0 || dy != 0) bits.push_back(clamped(g, x, y) > clamped(g, x + dx, y + dy) ? 1 : 0);
+  uint64_t v = 0;
+  for (int b : bits) v = v * 2 + static_cast<uint64_t>(b);
+  return v;
+}
+
+TEST(Census, MatchesNaiveLoopForAllWindows) {
+  const cv::Mat g = test::texture(17, 13, 3, 0.0);
+  for (int window : {3, 5, 7}) {
+    const auto c = census_transform(g, window);
+    for (int y = 0; y < g.rows; ++y)
+      for (int x = 0; x < g.cols; ++x) ASSERT_EQ(c[static_cast<size_t>(y) * g.cols + x], naive_census(g, x, y, window));
+  }
+}
+
+TEST(Census, SevenBySevenUsesFortyEightBits) {
+  cv::Mat g(9, 9, CV_8U, cv::Scalar(0));
+  g.at<uint8_t>(4, 4) = 255;  // centre brighter than all 48 neighbours
+  EXPECT_EQ(std::popcount(census_transform(g, 7)[4 * 9 + 4]), 48);
+}
+
+TEST(CostVolume, CensusHammingAgainstNaiveWithTruncation) {
+  const cv::Mat l = test::texture(30, 10, 1, 0.0), r = test::texture(30, 10, 2, 0.0);
+  CostOptions o;
+  o.num_disparities = 8;
+  o.truncation = 20;
+  const CostVolume v = compute_cost_volume(l, r, o);
+  for (int y = 0; y < 10; ++y)
+    for (int x = 0; x < 30; ++x)
+      for (int d = 0; d < 8; ++d) {
+        const int want = x - d < 0 ? 20 : std::min(20, std::popcount(naive_census(l, x, y, 7) ^ naive_census(r, x - d, y, 7)));
+        ASSERT_EQ(v.at(x, y, d), want) << x << "," << y << "," << d;
+      }
+}
+
+TEST(CostVolume, AbsoluteDifferenceAndSadAgainstNaive) {
+  const cv::Mat l = test::texture(25, 9, 4, 0.0), r = test::texture(25, 9, 5, 0.0);
+  CostOptions o;
+  o.num_disparities = 6;
+  o.type = CostType::kAbsoluteDifference;
+  o.outside_cost = 77;
+  const CostVolume ad = compute_cost_volume(l, r, o);
+  o.type = CostType::kSumAbsoluteDifferences;
+  o.sad_window = 3;
+  o.truncation = 400;
+  const CostVolume sad = compute_cost_volume(l, r, o);
+  for (int y = 0; y < 9; ++y)
+    for (int x = 0; x < 25; ++x)
+      for (int d = 0; d < 6; ++d) {
+        ASSERT_EQ(ad.at(x, y, d), x - d < 0 ? 77 : std::abs(l.at<uint8_t>(y, x) - r.at<uint8_t>(y, x - d)));
+        if (x - d < 0) continue;
+        int sum = 0;  // borders replicated, the right index clamped at 0 as in the implementation
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int yy = std::clamp(y + dy, 0, 8), xx = std::clamp(x + dx, 0, 24);
+            sum += std::abs(l.at<uint8_t>(yy, xx) - r.at<uint8_t>(yy, std::max(xx - d, 0)));
+          }
+        ASSERT_EQ(sad.at(x, y, d), std::min(sum, 400)) << x << "," << y << "," << d;
+      }
+}
+
+TEST(CostVolume, TrueDisparityIsCheapestOnShiftedTexture) {
+  const cv::Mat l = test::texture(60, 20, 9);
+  const cv::Mat r = test::warp_right(l, [](int, int) { return 5.0; });
+  CostOptions o;
+  o.num_disparities = 12;
+  const auto wta = winner_takes_all(compute_cost_volume(l, r, o));
+  int right = 0, total = 0;
+  for (int y = 3; y < 17; ++y)
+    for (int x = 15; x < 57; ++x, ++total) right += wta[static_cast<size_t>(y) * 60 + x] == 5;
+  EXPECT_EQ(right, total);
+}
+
+TEST(CostVolume, RejectsBadInput) {
+  const cv::Mat l = test::texture(20, 10, 1);
+  CostOptions o;
+  o.num_disparities = 8;
+  EXPECT_THROW((void)compute_cost_volume(l, cv::Mat(), o), InvalidArgument);
+  EXPECT_THROW((void)compute_cost_volume(l, test::texture(21, 10, 1), o), InvalidArgument);
+  EXPECT_THROW((void)compute_cost_volume(l, cv::Mat(10, 20, CV_32F, cv::Scalar(0)), o), InvalidArgument);
+  o.num_disparities = 20;  // >= width
+  EXPECT_THROW((void)compute_cost_volume(l, l, o), InvalidArgument);
+  o.num_disparities = 8;
+  o.census_window = 4;
+  std::string why;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("census_window"), std::string::npos);
+  EXPECT_THROW((void)compute_cost_volume(l, l, o), InvalidArgument);
+  EXPECT_THROW((void)parse_cost_type("ncc"), InvalidArgument);
+  EXPECT_EQ(parse_cost_type("sad"), CostType::kSumAbsoluteDifferences);
+}
+
+}  // namespace
+}  // namespace onlinesurg::stereo
