@@ -1,0 +1,176 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/io/image.hpp"
+#include "onlinesurg/stereo.hpp"
+#include "test_util.hpp"
+
+namespace onlinesurg::stereo {
+namespace {
+
+/// Share of interior pixels (away from the left border and the image edges) within tol of truth.
+template <typename Truth>
+double share_within(const cv::Mat& d, Truth truth, double tol, int border) {
+  int ok = 0, n = 0;
+  for (int y = 4; y < d.rows - 4; ++y)
+    for (int x = border; x < d.cols - 4; ++x, ++n) ok += std::abs(d.at<float>(y, x) - truth(x, y)) <= tol;
+  return static_cast<double>(ok) / n;
+}
+
+TEST(Pipeline, FrontoParallelPlaneExact) {
+  const cv::Mat l = test::texture(80, 40, 11);
+  const cv::Mat r = test::warp_right(l, [](int, int) { return 6.0; });
+  for (auto opt : {OptimizerType::kBeliefPropagation, OptimizerType::kAlphaExpansion}) {
+    StereoOptions o;
+    o.cost.num_disparities = 16;
+    o.optimizer = opt;
+    const StereoResult res = compute_disparity({l, r, {}}, o);
+    EXPECT_EQ(res.status, StereoStatus::kOk);
+    EXPECT_EQ(res.invalid_pixels, 0);  // gaps filled
+    EXPECT_GE(share_within(res.disparity, [](int, int) { return 6.0; }, 0.01, 16), 0.999) << to_string(opt);
+  }
+}
+
+TEST(Pipeline, SlantedPlaneWithinHalfPixel) {
+  // Right pixel x_r sees left x_r + 3 + 0.08 x_r, so the left pixel x has disparity
+  // x - (x - 3) / 1.08. Labels are integers: the best possible error is <= 0.5 px.
+  const cv::Mat l = test::texture(100, 40, 12);
+  const cv::Mat r = test::warp_right(l, [](int x, int) { return 3.0 + 0.08 * x; });
+  auto truth = [](int x, int) { return x - (x - 3.0) / 1.08; };
+  for (auto opt : {OptimizerType::kBeliefPropagation, OptimizerType::kAlphaExpansion}) {
+    StereoOptions o;
+    o.cost.num_disparities = 14;
+    o.optimizer = opt;
+    const StereoResult res = compute_disparity({l, r, {}}, o);
+    EXPECT_GE(share_within(res.disparity, truth, 0.5 + 1e-3, 16), 0.95) << to_string(opt);
+  }
+}
+
+TEST(Pipeline, SmoothnessBeatsWinnerTakesAllOnNoisyAd) {
+  cv::Mat l = test::texture(80, 40, 13);
+  cv::Mat r = test::warp_right(l, [](int, int) { return 5.0; });
+  cv::Mat noise(l.size(), CV_8S);
+  cv::randn(noise, 0, 12);
+  cv::add(l, noise, l, cv::noArray(), CV_8U);
+  StereoOptions o;
+  o.cost.type = CostType::kAbsoluteDifference;
+  o.cost.num_disparities = 12;
+  o.refinement.left_right_check = false;
+  o.refinement.speckle_max_size = 0;
+  o.smoothness.lambda = 10;
+  o.smoothness.truncation = 40;
+  o.smoothness.edge_threshold = 0;
+  auto good = [&](OptimizerType t) {
+    o.optimizer = t;
+    return share_within(compute_disparity({l, r, {}}, o).disparity, [](int, int) { return 5.0; }, 0.5, 14);
+  };
+  const double wta = good(OptimizerType::kWinnerTakesAll), bp = good(OptimizerType::kBeliefPropagation);
+  EXPECT_GT(bp, wta + 0.2);
+  EXPECT_GT(bp, 0.95);
+}
+
+TEST(Gcp, PropagationAndConfidence) {
+  std::vector<GroundControlPoint> g;
+  for (int y = 10; y < 16; ++y)
+    for (int x = 10; x < 16; ++x) g.push_back({double(x), double(y), 7.0, 1.0});
+  g.push_back({40, 5, 2.0, 1.0});  // an isolated GCP: too small a cluster for a Gaussian
+  const GcpPrior p = propagate_gcps(g, 50, 30, {});
+  EXPECT_EQ(p.clusters, 1);
+  EXPECT_NEAR(p.disparity.at<float>(12, 12), 7.0, 1e-6);  // all k nearest are 7
+  EXPECT_NEAR(p.disparity.at<float>(5, 40), 2.0, 1e-3);   // its own GCP dominates (w = 1 vs ~0)
+  EXPECT_FLOAT_EQ(p.confidence.at<float>(12, 12), 1.0f);  // inside the ellipse
+  EXPECT_LT(p.confidence.at<float>(28, 48), 0.05f);        // far outside
+  EXPECT_GT(p.confidence.at<float>(12, 19), p.confidence.at<float>(12, 25));  // decays
+  // (3.62): log(1 + c² e²); (3.61) low confidence: a constant.
+  EXPECT_NEAR(gcp_energy(5, 3, 0.5, 0.1, 16), std::log(2.0), 1e-12);
+  EXPECT_DOUBLE_EQ(gcp_energy(0, 3, 0.05, 0.1, 16), gcp_energy(9, 3, 0.05, 0.1, 16));
+  EXPECT_THROW((void)propagate_gcps({{60, 5, 1, 1}}, 50, 30, {}), InvalidArgument);
+  EXPECT_THROW((void)propagate_gcps({{5, 5, NAN, 1}}, 50, 30, {}), InvalidArgument);
+}
+
+TEST(Gcp, PriorFixesTexturelessRegion) {
+  // The right half is textureless: only the GCPs tell its disparity (8 px, while smoothness alone
+  // carries the textured half's 3 px into it).
+  cv::Mat l = test::texture(90, 30, 14);
+  l.colRange(45, 90).setTo(128);
+  const cv::Mat r = test::warp_right(l, [](int, int) { return 3.0; });
+  std::vector<GroundControlPoint> g;
+  for (int y = 2; y < 28; y += 2)
+    for (int x = 50; x < 88; x += 2) g.push_back({double(x), double(y), 8.0, 1.0});
+  StereoOptions o;
+  o.cost.num_disparities = 16;
+  o.refinement.left_right_check = false;
+  o.refinement.fill_gaps = false;
+  o.refinement.speckle_max_size = 0;
+  auto region = [](const cv::Mat& d) {
+    int ok = 0;
+    for (int y = 0; y < 30; ++y)
+      for (int x = 50; x < 88; ++x) ok += std::abs(d.at<float>(y, x) - 8.0f) < 0.5f;
+    return ok / (30.0 * 38);
+  };
+  const double without = region(compute_disparity({l, r, {}}, o).disparity);
+  const double with = region(compute_disparity({l, r, g}, o).disparity);
+  EXPECT_GT(with, 0.95);
+  EXPECT_LT(without, 0.2);
+}
+
+TEST(Pipeline, RejectsBadInput) {
+  const cv::Mat l = test::texture(40, 20, 1);
+  StereoOptions o;
+  o.cost.num_disparities = 8;
+  EXPECT_THROW((void)compute_disparity({l, cv::Mat(), {}}, o), InvalidArgument);
+  EXPECT_THROW((void)compute_disparity({l, test::texture(40, 21, 1), {}}, o), InvalidArgument);
+  o.cost.num_disparities = 40;
+  EXPECT_THROW((void)compute_disparity({l, l, {}}, o), InvalidArgument);
+  o.cost.num_disparities = 8;
+  o.refinement.lr_tolerance = -1;
+  EXPECT_THROW((void)compute_disparity({l, l, {}}, o), InvalidArgument);
+  EXPECT_THROW((void)parse_optimizer_type("sgm"), InvalidArgument);
+}
+
+// Middlebury evaluation with one setting for both scenes (the defaults, not tuned per scene).
+// Bad pixels > 1 px over all pixels with known GT, invalid counted as bad. Skips without data.
+struct Scene {
+  const char* name;
+  const char* left;
+  const char* right;
+  double scale;
+  int labels;
+  double max_bad_bp;  // regression bounds: what this implementation reached when written, + margin
+  double max_bad_gc;
+};
+
+class Middlebury : public ::testing::TestWithParam<Scene> {};
+
+TEST_P(Middlebury, BadPixelsBelowBound) {
+  const Scene s = GetParam();
+  const std::filesystem::path dir = std::filesystem::path(ONLINESURG_SHARED_DATA_DIR) / "middlebury" / s.name;
+  if (!std::filesystem::exists(dir / "gt.pgm")) GTEST_SKIP() << "no Middlebury data in " << dir;
+  const StereoInput in{io::read_image(dir / s.left, io::ImageMode::kColor),
+                       io::read_image(dir / s.right, io::ImageMode::kColor), {}};
+  const cv::Mat gt = scaled_ground_truth(io::read_image(dir / "gt.pgm", io::ImageMode::kGray), s.scale);
+  for (auto opt : {OptimizerType::kBeliefPropagation, OptimizerType::kAlphaExpansion}) {
+    StereoOptions o;
+    o.cost.num_disparities = s.labels;
+    o.optimizer = opt;
+    const StereoResult r = compute_disparity(in, o);
+    const DisparityMetrics m = evaluate_disparity(r.disparity, gt, 1.0);
+    RecordProperty(std::string(s.name) + "_" + to_string(opt) + "_bad_percent", std::to_string(m.bad_percent));
+    std::printf("[ stereo   ] %s %s: bad>1px %.2f%%, rms %.2f px, energy %.0f, %.2f s\n", s.name,
+                to_string(opt).c_str(), m.bad_percent, m.rms, r.energy, r.seconds);
+    EXPECT_LE(m.bad_percent, opt == OptimizerType::kBeliefPropagation ? s.max_bad_bp : s.max_bad_gc);
+    EXPECT_GT(m.evaluated, 0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, Middlebury,
+                         ::testing::Values(Scene{"tsukuba", "left.png", "right.png", 16, 16, 7.0, 5.5},
+                                           Scene{"venus", "left.ppm", "right.ppm", 8, 20, 3.0, 3.0}),
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
+
+}  // namespace
+}  // namespace onlinesurg::stereo

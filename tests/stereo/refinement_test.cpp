@@ -1,0 +1,101 @@
+#include "onlinesurg/stereo/refinement.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/stereo/metrics.hpp"
+
+namespace onlinesurg::stereo {
+namespace {
+
+const float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+cv::Mat row(std::initializer_list<float> v) {
+  cv::Mat m(1, static_cast<int>(v.size()), CV_32FC1);
+  int i = 0;
+  for (float x : v) m.at<float>(0, i++) = x;
+  return m;
+}
+
+TEST(LeftRightCheck, MeanWhenConsistentNaNOtherwise) {
+  // Left pixel x=3 with d=2 looks at right x=1 (d=2.5: consistent, mean 2.25); x=4 with d=1 looks
+  // at right x=3 (d=5: inconsistent); x=0 with d=2 falls outside the right image.
+  const cv::Mat left = row({2, 0, 0, 2, 1, 0});
+  const cv::Mat right = row({0, 2.5f, 0, 5, 0, 0});
+  const cv::Mat out = left_right_check(left, right, 1.0);
+  EXPECT_FLOAT_EQ(out.at<float>(0, 3), 2.25f);  // ERRATA (3.63): mean, not |D_r - D_l| / 2
+  EXPECT_TRUE(std::isnan(out.at<float>(0, 4)));
+  EXPECT_TRUE(std::isnan(out.at<float>(0, 0)));
+  EXPECT_FLOAT_EQ(out.at<float>(0, 2), 0.0f);  // 0 is a legal disparity, kept
+  EXPECT_TRUE(std::isnan(out.at<float>(0, 1)));  // d=0 meets the right's 2.5
+  EXPECT_THROW((void)left_right_check(left, row({1, 2}), 1.0), InvalidArgument);
+  EXPECT_THROW((void)left_right_check(left, right, -1.0), InvalidArgument);
+}
+
+TEST(Speckles, SmallSegmentsRemovedLargeKept) {
+  cv::Mat d(6, 6, CV_32FC1, cv::Scalar(5.0f));
+  d.at<float>(2, 2) = 20;  // a 2-pixel speckle
+  d.at<float>(2, 3) = 20.5f;
+  EXPECT_EQ(remove_speckles(d, 3, 1.0), 2);
+  EXPECT_TRUE(std::isnan(d.at<float>(2, 2)) && std::isnan(d.at<float>(2, 3)));
+  EXPECT_FLOAT_EQ(d.at<float>(0, 0), 5.0f);
+  EXPECT_EQ(cv::countNonZero(d == d), 34);
+}
+
+TEST(FillGaps, RowRunsTakeTheBackgroundValue) {
+  cv::Mat d = row({3, kNaN, kNaN, 7, kNaN, kNaN});
+  fill_gaps(d);
+  EXPECT_FLOAT_EQ(d.at<float>(0, 1), 3.0f);  // min of both ends
+  EXPECT_FLOAT_EQ(d.at<float>(0, 2), 3.0f);
+  EXPECT_FLOAT_EQ(d.at<float>(0, 4), 7.0f);  // one end only
+  cv::Mat two(2, 3, CV_32FC1, cv::Scalar(kNaN));
+  two.at<float>(1, 1) = 4;
+  fill_gaps(two);
+  EXPECT_EQ(cv::countNonZero(two == 4.0f), 6);  // the empty row copies the filled one
+}
+
+TEST(Bilateral, KeepsConstantsAndStepsSmoothsNoise) {
+  cv::Mat step(9, 12, CV_32FC1, cv::Scalar(2.0f));
+  step.colRange(6, 12).setTo(10.0f);
+  const cv::Mat f = bilateral_filter(step, 2, 2.0, 1.0);
+  EXPECT_NEAR(f.at<float>(4, 5), 2.0, 1e-6);  // 8 px across the edge: weight e^-32
+  EXPECT_NEAR(f.at<float>(4, 6), 10.0, 1e-6);
+  cv::Mat noisy = step.clone();
+  noisy.at<float>(4, 2) = 2.5f;
+  const cv::Mat g = bilateral_filter(noisy, 2, 2.0, 1.0);
+  EXPECT_LT(std::abs(g.at<float>(4, 2) - 2.0f), 0.5f);
+  EXPECT_GT(g.at<float>(4, 2), 2.0f);
+}
+
+TEST(Metrics, RmsAndBadPixelsOnHandMadeCase) {
+  const cv::Mat gt = row({1, 2, 3, kNaN, 5});
+  const cv::Mat est = row({1, 4, 3.5f, 9, kNaN});
+  const DisparityMetrics m = evaluate_disparity(est, gt, 1.0);
+  EXPECT_EQ(m.evaluated, 4);
+  EXPECT_DOUBLE_EQ(m.bad_percent, 50.0);  // |2| > 1 and the invalid one
+  EXPECT_DOUBLE_EQ(m.invalid_percent, 25.0);
+  EXPECT_NEAR(m.rms, std::sqrt((0 + 4 + 0.25) / 3.0), 1e-12);
+  cv::Mat mask(1, 5, CV_8UC1, cv::Scalar(255));
+  mask.at<uint8_t>(0, 1) = 0;
+  EXPECT_EQ(evaluate_disparity(est, gt, 1.0, mask).evaluated, 3);
+  EXPECT_THROW((void)evaluate_disparity(est, row({1, 2}), 1.0), InvalidArgument);
+  EXPECT_THROW((void)evaluate_disparity(est, gt, -1.0), InvalidArgument);
+}
+
+TEST(Metrics, ScaledGroundTruthDividesAndMarksUnknown) {
+  cv::Mat raw(1, 3, CV_8UC1);
+  raw.at<uint8_t>(0, 0) = 0;
+  raw.at<uint8_t>(0, 1) = 80;
+  raw.at<uint8_t>(0, 2) = 224;
+  const cv::Mat gt = scaled_ground_truth(raw, 16);
+  EXPECT_TRUE(std::isnan(gt.at<float>(0, 0)));
+  EXPECT_FLOAT_EQ(gt.at<float>(0, 1), 5.0f);
+  EXPECT_FLOAT_EQ(gt.at<float>(0, 2), 14.0f);
+  EXPECT_THROW((void)scaled_ground_truth(raw, 0), InvalidArgument);
+  EXPECT_THROW((void)scaled_ground_truth(cv::Mat(1, 1, CV_32F), 1), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace onlinesurg::stereo
