@@ -55,18 +55,21 @@ StereoOptions options_for(int labels, OptimizerType opt) {
 
 /// The optimiser alone on the left view (cost volume built outside the loop).
 void BM_Stereo_BP(benchmark::State& state) {
-  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
+            L = static_cast<int>(state.range(2));
   const Pair p = make_pair(w, h);
   StereoOptions o = options_for(L, OptimizerType::kBeliefPropagation);
   const MrfProblem problem = build_problem({p.left, p.right, {}}, o);
   const BeliefPropagation bp(o.bp);
   for (auto _ : state) benchmark::DoNotOptimize(bp.minimize(problem).energy);
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 /// Census cost volume + BP on the left view: one frame of the depth stream.
 void BM_Stereo_CensusBP(benchmark::State& state) {
-  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
+            L = static_cast<int>(state.range(2));
   const Pair p = make_pair(w, h);
   StereoOptions o = options_for(L, OptimizerType::kBeliefPropagation);
   const BeliefPropagation bp(o.bp);
@@ -74,12 +77,14 @@ void BM_Stereo_CensusBP(benchmark::State& state) {
     const MrfProblem problem = build_problem({p.left, p.right, {}}, o);
     benchmark::DoNotOptimize(bp.minimize(problem).energy);
   }
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["peak_MB"] = peak_mb();
 }
 
 void BM_Stereo_CensusExpansion(benchmark::State& state) {
-  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
+            L = static_cast<int>(state.range(2));
   const Pair p = make_pair(w, h);
   StereoOptions o = options_for(L, OptimizerType::kAlphaExpansion);
   const AlphaExpansion gc(o.expansion);
@@ -89,47 +94,58 @@ void BM_Stereo_CensusExpansion(benchmark::State& state) {
     e = gc.minimize(problem).energy;
     benchmark::DoNotOptimize(e);
   }
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 /// The full pipeline (both views, LR check, speckles, gap fill).
 void BM_Stereo_PipelineBP(benchmark::State& state) {
-  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
+            L = static_cast<int>(state.range(2));
   const Pair p = make_pair(w, h);
   const StereoOptions o = options_for(L, OptimizerType::kBeliefPropagation);
-  for (auto _ : state) benchmark::DoNotOptimize(compute_disparity({p.left, p.right, {}}, o).invalid_pixels);
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(compute_disparity({p.left, p.right, {}}, o).invalid_pixels);
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_Stereo_OpenCVSGBM(benchmark::State& state) {
   cv::setNumThreads(1);
-  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
+            L = static_cast<int>(state.range(2));
   const Pair p = make_pair(w, h);
-  auto sgbm = cv::StereoSGBM::create(0, (L + 15) / 16 * 16, 3, 8 * 9, 32 * 9, 1, 0, 10, 100, 1, cv::StereoSGBM::MODE_HH);
+  auto sgbm = cv::StereoSGBM::create(0, (L + 15) / 16 * 16, 3, 8 * 9, 32 * 9, 1, 0, 10, 100, 1,
+                                     cv::StereoSGBM::MODE_HH);
   cv::Mat disp;
   for (auto _ : state) {
     sgbm->compute(p.left, p.right, disp);
     benchmark::DoNotOptimize(disp.data);
   }
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_Stereo_OpenCVSGBM_SGBM(benchmark::State& state) {
   cv::setNumThreads(1);
-  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
+            L = static_cast<int>(state.range(2));
   const Pair p = make_pair(w, h);
-  auto sgbm = cv::StereoSGBM::create(0, (L + 15) / 16 * 16, 3, 8 * 9, 32 * 9, 1, 0, 10, 100, 1, cv::StereoSGBM::MODE_SGBM);
+  auto sgbm = cv::StereoSGBM::create(0, (L + 15) / 16 * 16, 3, 8 * 9, 32 * 9, 1, 0, 10, 100, 1,
+                                     cv::StereoSGBM::MODE_SGBM);
   cv::Mat disp;
   for (auto _ : state) {
     sgbm->compute(p.left, p.right, disp);
     benchmark::DoNotOptimize(disp.data);
   }
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_Stereo_OpenCVBM(benchmark::State& state) {
   cv::setNumThreads(1);
-  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)), L = static_cast<int>(state.range(2));
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
+            L = static_cast<int>(state.range(2));
   const Pair p = make_pair(w, h);
   auto bm = cv::StereoBM::create((L + 15) / 16 * 16, 9);
   cv::Mat disp;
@@ -137,13 +153,18 @@ void BM_Stereo_OpenCVBM(benchmark::State& state) {
     bm->compute(p.left, p.right, disp);
     benchmark::DoNotOptimize(disp.data);
   }
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 #define STEREO_SIZE ->Args({250, 250, 64})->Unit(benchmark::kMillisecond)->MinTime(1.0)
 BENCHMARK(BM_Stereo_CensusBP)->Name("BM_Stereo_CensusBP/250x250x64") STEREO_SIZE;
 BENCHMARK(BM_Stereo_BP)->Name("BM_Stereo_BP/250x250x64") STEREO_SIZE;
-BENCHMARK(BM_Stereo_CensusExpansion)->Name("BM_Stereo_CensusExpansion/250x250x64")->Args({250, 250, 64})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_Stereo_CensusExpansion)
+    ->Name("BM_Stereo_CensusExpansion/250x250x64")
+    ->Args({250, 250, 64})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
 BENCHMARK(BM_Stereo_PipelineBP)->Name("BM_Stereo_PipelineBP/250x250x64") STEREO_SIZE;
 BENCHMARK(BM_Stereo_OpenCVSGBM)->Name("BM_Stereo_OpenCVSGBM_HH/250x250x64") STEREO_SIZE;
 BENCHMARK(BM_Stereo_OpenCVSGBM_SGBM)->Name("BM_Stereo_OpenCVSGBM/250x250x64") STEREO_SIZE;

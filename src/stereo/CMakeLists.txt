@@ -3,4 +3,4 @@ onlinesurg_add_component(NAME stereo
   SOURCES alpha_expansion.cpp belief_propagation.cpp cost.cpp gcp.cpp matcher.cpp max_flow.cpp
           metrics.cpp mrf.cpp refinement.cpp
   DEPS core io camera
-  LIBS opencv_core opencv_imgproc)
+  LIBS opencv_core opencv_imgproc opencv_calib3d)

@@ -22,8 +22,9 @@ AlphaExpansion::AlphaExpansion(AlphaExpansionOptions options) : options_(options
 }
 
 OptimizerResult AlphaExpansion::minimize(const MrfProblem& problem) const {
-  std::vector<int> start = options_.start_from_wta ? winner_takes_all(problem.unary)
-                                                   : std::vector<int>(static_cast<size_t>(problem.unary.pixels()), 0);
+  std::vector<int> start = options_.start_from_wta
+                               ? winner_takes_all(problem.unary)
+                               : std::vector<int>(static_cast<size_t>(problem.unary.pixels()), 0);
   return minimize_from(problem, std::move(start));
 }
 
@@ -61,20 +62,25 @@ void expand(const MrfProblem& pr, int alpha, const std::vector<int>& labels, Max
     u1[p] += C;
     u1[q] -= C;
     const int64_t cap = B + C - A;
-    if (cap > 0) graph.add_edge(static_cast<int>(p), static_cast<int>(q), static_cast<MaxFlow::Capacity>(cap), 0);
+    if (cap > 0)
+      graph.add_edge(static_cast<int>(p), static_cast<int>(q), static_cast<MaxFlow::Capacity>(cap),
+                     0);
   };
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const size_t p = static_cast<size_t>(y) * w + x;
       if (x + 1 < w) pair(p, p + 1, pr.edges.right_slope[p], pr.edges.right_trunc[p]);
-      if (y + 1 < h) pair(p, p + static_cast<size_t>(w), pr.edges.down_slope[p], pr.edges.down_trunc[p]);
+      if (y + 1 < h)
+        pair(p, p + static_cast<size_t>(w), pr.edges.down_slope[p], pr.edges.down_trunc[p]);
     }
   }
   // x_p = 1 (alpha) ⇔ p on the sink side: cutting source→p pays E_p(1) - E_p(0) when positive.
   for (size_t p = 0; p < n; ++p) {
     const int64_t diff = u1[p] - u0[p];
-    if (diff > 0) graph.add_terminal(static_cast<int>(p), static_cast<MaxFlow::Capacity>(diff), 0);
-    else if (diff < 0) graph.add_terminal(static_cast<int>(p), 0, static_cast<MaxFlow::Capacity>(-diff));
+    if (diff > 0)
+      graph.add_terminal(static_cast<int>(p), static_cast<MaxFlow::Capacity>(diff), 0);
+    else if (diff < 0)
+      graph.add_terminal(static_cast<int>(p), 0, static_cast<MaxFlow::Capacity>(-diff));
   }
   graph.solve();
   out = labels;
@@ -85,7 +91,8 @@ void expand(const MrfProblem& pr, int alpha, const std::vector<int>& labels, Max
 
 }  // namespace
 
-OptimizerResult AlphaExpansion::minimize_from(const MrfProblem& problem, std::vector<int> labels) const {
+OptimizerResult AlphaExpansion::minimize_from(const MrfProblem& problem,
+                                              std::vector<int> labels) const {
   Stopwatch clock;
   OptimizerResult result;
   const size_t n = static_cast<size_t>(problem.unary.pixels());

@@ -16,8 +16,10 @@ bool BeliefPropagationOptions::is_valid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (iterations < 1 || iterations > 1000) return fail(onlinesurg::detail::concat("iterations must be in [1, 1000], got ", iterations));
-  if (levels < 1 || levels > 10) return fail(onlinesurg::detail::concat("levels must be in [1, 10], got ", levels));
+  if (iterations < 1 || iterations > 1000)
+    return fail(onlinesurg::detail::concat("iterations must be in [1, 1000], got ", iterations));
+  if (levels < 1 || levels > 10)
+    return fail(onlinesurg::detail::concat("levels must be in [1, 10], got ", levels));
   return true;
 }
 
@@ -29,7 +31,8 @@ BeliefPropagation::BeliefPropagation(BeliefPropagationOptions options) : options
 namespace detail {
 namespace {
 
-constexpr int kMaxShift = 12;  // window of the shift form of the transform; larger windows use passes
+constexpr int kMaxShift =
+    12;  // window of the shift form of the transform; larger windows use passes
 
 // Lower envelope of parabolas, F&H (2004) 1-D squared distance transform, on g in [0, t].
 void quadratic_envelope(int slope, int labels, const int16_t* g, int16_t* out) {
@@ -64,8 +67,9 @@ void quadratic_envelope(int slope, int labels, const int16_t* g, int16_t* out) {
 
 }  // namespace
 
-inline __attribute__((always_inline)) void distance_transform_impl(SmoothnessModel model, int slope, int trunc,
-                                                                   int labels, int16_t* __restrict h,
+inline __attribute__((always_inline)) void distance_transform_impl(SmoothnessModel model, int slope,
+                                                                   int trunc, int labels,
+                                                                   int16_t* __restrict h,
                                                                    int16_t* __restrict out) {
   int16_t minh = std::numeric_limits<int16_t>::max();
   for (int d = 0; d < labels; ++d) minh = std::min(minh, h[d]);
@@ -82,7 +86,8 @@ inline __attribute__((always_inline)) void distance_transform_impl(SmoothnessMod
   }
   const bool linear = model == SmoothnessModel::kTruncatedLinear;
   // Labels further than `reach` cannot beat the truncation.
-  const int reach = linear ? trunc / slope : static_cast<int>(std::sqrt(static_cast<double>(trunc) / slope));
+  const int reach =
+      linear ? trunc / slope : static_cast<int>(std::sqrt(static_cast<double>(trunc) / slope));
   const int window = std::min(reach, labels - 1);
   if (window <= kMaxShift) {
     for (int k = 1; k <= window; ++k) {
@@ -100,7 +105,8 @@ inline __attribute__((always_inline)) void distance_transform_impl(SmoothnessMod
   }
   if (linear) {
     const auto s = static_cast<int16_t>(slope);
-    for (int d = 1; d < labels; ++d) out[d] = std::min<int16_t>(out[d], static_cast<int16_t>(std::min(out[d - 1] + s, 30000)));
+    for (int d = 1; d < labels; ++d)
+      out[d] = std::min<int16_t>(out[d], static_cast<int16_t>(std::min(out[d - 1] + s, 30000)));
     for (int d = labels - 2; d >= 0; --d)
       out[d] = std::min<int16_t>(out[d], static_cast<int16_t>(std::min(out[d + 1] + s, 30000)));
     return;
@@ -108,7 +114,8 @@ inline __attribute__((always_inline)) void distance_transform_impl(SmoothnessMod
   quadratic_envelope(slope, labels, h, out);
 }
 
-void distance_transform(SmoothnessModel model, int slope, int trunc, int labels, int16_t* h, int16_t* out) {
+void distance_transform(SmoothnessModel model, int slope, int trunc, int labels, int16_t* h,
+                        int16_t* out) {
   distance_transform_impl(model, slope, trunc, labels, h, out);
 }
 
@@ -137,7 +144,8 @@ struct Level {
     from_down.resize(n);
   }
   void clear_messages() {
-    for (auto* m : {&from_left, &from_right, &from_up, &from_down}) std::fill(m->begin(), m->end(), int16_t{0});
+    for (auto* m : {&from_left, &from_right, &from_up, &from_down})
+      std::fill(m->begin(), m->end(), int16_t{0});
   }
 };
 
@@ -155,7 +163,8 @@ void make_coarser(const Level& f, Level& c) {
     }
   }
   c.own_data.resize(acc.size());
-  for (size_t i = 0; i < acc.size(); ++i) c.own_data[i] = static_cast<int16_t>(std::min(acc[i], kMaxUnaryCost));
+  for (size_t i = 0; i < acc.size(); ++i)
+    c.own_data[i] = static_cast<int16_t>(std::min(acc[i], kMaxUnaryCost));
   c.data = c.own_data.data();
   const size_t n = static_cast<size_t>(c.w) * c.h;
   for (auto& e : c.own_edges) e.assign(n, 0);
@@ -190,28 +199,39 @@ void init_from_coarser(Level& f, const Level& c) {
     for (int x = 0; x < f.w; ++x) {
       const size_t dst = (static_cast<size_t>(y) * f.w + x) * L;
       const size_t src = (static_cast<size_t>(y / 2) * c.w + x / 2) * L;
-      std::copy_n(c.from_left.begin() + static_cast<std::ptrdiff_t>(src), L, f.from_left.begin() + static_cast<std::ptrdiff_t>(dst));
-      std::copy_n(c.from_right.begin() + static_cast<std::ptrdiff_t>(src), L, f.from_right.begin() + static_cast<std::ptrdiff_t>(dst));
-      std::copy_n(c.from_up.begin() + static_cast<std::ptrdiff_t>(src), L, f.from_up.begin() + static_cast<std::ptrdiff_t>(dst));
-      std::copy_n(c.from_down.begin() + static_cast<std::ptrdiff_t>(src), L, f.from_down.begin() + static_cast<std::ptrdiff_t>(dst));
+      std::copy_n(c.from_left.begin() + static_cast<std::ptrdiff_t>(src), L,
+                  f.from_left.begin() + static_cast<std::ptrdiff_t>(dst));
+      std::copy_n(c.from_right.begin() + static_cast<std::ptrdiff_t>(src), L,
+                  f.from_right.begin() + static_cast<std::ptrdiff_t>(dst));
+      std::copy_n(c.from_up.begin() + static_cast<std::ptrdiff_t>(src), L,
+                  f.from_up.begin() + static_cast<std::ptrdiff_t>(dst));
+      std::copy_n(c.from_down.begin() + static_cast<std::ptrdiff_t>(src), L,
+                  f.from_down.begin() + static_cast<std::ptrdiff_t>(dst));
     }
   }
   // Messages from outside the grid stay zero.
   for (int y = 0; y < f.h; ++y) {
-    std::fill_n(f.from_left.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(y) * f.w * L), L, 0);
-    std::fill_n(f.from_right.begin() + static_cast<std::ptrdiff_t>((static_cast<size_t>(y) * f.w + f.w - 1) * L), L, 0);
+    std::fill_n(f.from_left.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(y) * f.w * L),
+                L, 0);
+    std::fill_n(f.from_right.begin() +
+                    static_cast<std::ptrdiff_t>((static_cast<size_t>(y) * f.w + f.w - 1) * L),
+                L, 0);
   }
   std::fill_n(f.from_up.begin(), static_cast<size_t>(f.w) * L, 0);
-  std::fill_n(f.from_down.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(f.h - 1) * f.w * L),
-              static_cast<size_t>(f.w) * L, 0);
+  std::fill_n(
+      f.from_down.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(f.h - 1) * f.w * L),
+      static_cast<size_t>(f.w) * L, 0);
 }
 
-inline __attribute__((always_inline)) void belief(int L, const int16_t* __restrict d, const int16_t* __restrict a, const int16_t* __restrict b,
-            const int16_t* __restrict c, const int16_t* __restrict e, int16_t* __restrict tot) {
+inline __attribute__((always_inline)) void belief(
+    int L, const int16_t* __restrict d, const int16_t* __restrict a, const int16_t* __restrict b,
+    const int16_t* __restrict c, const int16_t* __restrict e, int16_t* __restrict tot) {
   for (int k = 0; k < L; ++k) tot[k] = static_cast<int16_t>(d[k] + a[k] + b[k] + c[k] + e[k]);
 }
 
-inline __attribute__((always_inline)) void subtract(int L, const int16_t* __restrict tot, const int16_t* __restrict m, int16_t* __restrict h) {
+inline __attribute__((always_inline)) void subtract(int L, const int16_t* __restrict tot,
+                                                    const int16_t* __restrict m,
+                                                    int16_t* __restrict h) {
   for (int k = 0; k < L; ++k) h[k] = static_cast<int16_t>(tot[k] - m[k]);
 }
 
@@ -231,22 +251,23 @@ void sweep(Level& lv, SmoothnessModel model, int colour) {
       if (x + 1 < w) {
         subtract(L, tot.data(), mr, h.data());
         detail::distance_transform_impl(model, lv.right_slope[p], lv.right_trunc[p], L, h.data(),
-                                   lv.from_left.data() + o + L);
+                                        lv.from_left.data() + o + L);
       }
       if (x > 0) {
         subtract(L, tot.data(), ml, h.data());
-        detail::distance_transform_impl(model, lv.right_slope[p - 1], lv.right_trunc[p - 1], L, h.data(),
-                                   lv.from_right.data() + o - L);
+        detail::distance_transform_impl(model, lv.right_slope[p - 1], lv.right_trunc[p - 1], L,
+                                        h.data(), lv.from_right.data() + o - L);
       }
       if (y + 1 < lv.h) {
         subtract(L, tot.data(), md, h.data());
         detail::distance_transform_impl(model, lv.down_slope[p], lv.down_trunc[p], L, h.data(),
-                                   lv.from_up.data() + o + static_cast<size_t>(w) * L);
+                                        lv.from_up.data() + o + static_cast<size_t>(w) * L);
       }
       if (y > 0) {
         subtract(L, tot.data(), mu, h.data());
-        detail::distance_transform_impl(model, lv.down_slope[p - w], lv.down_trunc[p - w], L, h.data(),
-                                   lv.from_down.data() + o - static_cast<size_t>(w) * L);
+        detail::distance_transform_impl(model, lv.down_slope[p - w], lv.down_trunc[p - w], L,
+                                        h.data(),
+                                        lv.from_down.data() + o - static_cast<size_t>(w) * L);
       }
     }
   }
@@ -282,7 +303,9 @@ OptimizerResult BeliefPropagation::minimize(const MrfProblem& problem) const {
   base.down_slope = problem.edges.down_slope.data();
   base.down_trunc = problem.edges.down_trunc.data();
   int count = 1;
-  for (int k = 1; k < options_.levels && (levels[static_cast<size_t>(k) - 1].w > 1 || levels[static_cast<size_t>(k) - 1].h > 1); ++k) {
+  for (int k = 1; k < options_.levels && (levels[static_cast<size_t>(k) - 1].w > 1 ||
+                                          levels[static_cast<size_t>(k) - 1].h > 1);
+       ++k) {
     if (levels.size() <= static_cast<size_t>(k)) levels.emplace_back();
     make_coarser(levels[static_cast<size_t>(k) - 1], levels[static_cast<size_t>(k)]);
     ++count;

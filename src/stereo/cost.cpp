@@ -19,9 +19,12 @@ CostType parse_cost_type(const std::string& name) {
 
 std::string to_string(CostType type) {
   switch (type) {
-    case CostType::kCensus: return "census";
-    case CostType::kAbsoluteDifference: return "ad";
-    case CostType::kSumAbsoluteDifferences: return "sad";
+    case CostType::kCensus:
+      return "census";
+    case CostType::kAbsoluteDifference:
+      return "ad";
+    case CostType::kSumAbsoluteDifferences:
+      return "sad";
   }
   return "?";
 }
@@ -32,22 +35,26 @@ bool CostOptions::is_valid(std::string* why) const {
     return false;
   };
   if (num_disparities < 2 || num_disparities > 1024)
-    return fail(onlinesurg::detail::concat("num_disparities must be in [2, 1024], got ", num_disparities));
+    return fail(
+        onlinesurg::detail::concat("num_disparities must be in [2, 1024], got ", num_disparities));
   if (census_window < 3 || census_window > 7 || census_window % 2 == 0)
-    return fail(onlinesurg::detail::concat("census_window must be odd in [3, 7], got ", census_window));
+    return fail(
+        onlinesurg::detail::concat("census_window must be odd in [3, 7], got ", census_window));
   if (sad_window < 1 || sad_window > 15 || sad_window % 2 == 0)
     return fail(onlinesurg::detail::concat("sad_window must be odd in [1, 15], got ", sad_window));
   if (truncation < 0 || truncation > kMaxUnaryCost)
-    return fail(onlinesurg::detail::concat("truncation must be in [0, ", kMaxUnaryCost, "], got ", truncation));
+    return fail(onlinesurg::detail::concat("truncation must be in [0, ", kMaxUnaryCost, "], got ",
+                                           truncation));
   if (outside_cost > kMaxUnaryCost)
-    return fail(onlinesurg::detail::concat("outside_cost must be <= ", kMaxUnaryCost, ", got ", outside_cost));
+    return fail(onlinesurg::detail::concat("outside_cost must be <= ", kMaxUnaryCost, ", got ",
+                                           outside_cost));
   return true;
 }
 
 cv::Mat to_gray8(const cv::Mat& image, const char* name) {
   check_argument(!image.empty(), name, " image is empty");
-  check_argument(image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3),
-                 name, " image must be CV_8UC1 or CV_8UC3, got type ", image.type());
+  check_argument(image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3), name,
+                 " image must be CV_8UC1 or CV_8UC3, got type ", image.type());
   if (image.channels() == 1) return image;
   cv::Mat gray;
   cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
@@ -55,7 +62,8 @@ cv::Mat to_gray8(const cv::Mat& image, const char* name) {
 }
 
 std::vector<uint64_t> census_transform(const cv::Mat& gray_in, int window) {
-  check_argument(window >= 3 && window <= 7 && window % 2 == 1, "census window must be odd in [3, 7], got ", window);
+  check_argument(window >= 3 && window <= 7 && window % 2 == 1,
+                 "census window must be odd in [3, 7], got ", window);
   const cv::Mat gray = to_gray8(gray_in, "census");
   const int r = window / 2;
   cv::Mat padded;
@@ -82,8 +90,8 @@ std::vector<uint64_t> census_transform(const cv::Mat& gray_in, int window) {
 namespace {
 
 ONLINESURG_STEREO_CLONES
-void census_row(const uint64_t* __restrict cl, const uint64_t* __restrict cr, int w, int labels, int trunc,
-                int outside, int16_t* __restrict out) {
+void census_row(const uint64_t* __restrict cl, const uint64_t* __restrict cr, int w, int labels,
+                int trunc, int outside, int16_t* __restrict out) {
   for (int x = 0; x < w; ++x) {
     int16_t* c = out + static_cast<size_t>(x) * labels;
     const int valid = std::min(labels, x + 1);
@@ -97,19 +105,21 @@ void census_row(const uint64_t* __restrict cl, const uint64_t* __restrict cr, in
 
 }  // namespace
 
-CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right, const CostOptions& options) {
+CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right,
+                               const CostOptions& options) {
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("CostOptions: " + why);
   check_argument(!left.empty() && !right.empty(), "stereo images must not be empty");
-  check_argument(left.size() == right.size(), "left and right images differ in size: ", left.cols, "x", left.rows,
-                 " vs ", right.cols, "x", right.rows);
+  check_argument(left.size() == right.size(), "left and right images differ in size: ", left.cols,
+                 "x", left.rows, " vs ", right.cols, "x", right.rows);
   check_argument(options.num_disparities < left.cols, "num_disparities (", options.num_disparities,
                  ") must be < image width (", left.cols, ")");
   const cv::Mat gl = to_gray8(left, "left");
   const cv::Mat gr = to_gray8(right, "right");
   const int w = gl.cols, h = gl.rows, labels = options.num_disparities;
   int max_cost = 255;
-  if (options.type == CostType::kCensus) max_cost = options.census_window * options.census_window - 1;
+  if (options.type == CostType::kCensus)
+    max_cost = options.census_window * options.census_window - 1;
   if (options.type == CostType::kSumAbsoluteDifferences)
     max_cost = std::min(kMaxUnaryCost, 255 * options.sad_window * options.sad_window);
   const int trunc = options.truncation > 0 ? std::min(options.truncation, max_cost) : max_cost;
@@ -121,7 +131,8 @@ CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right, const 
     const auto cr = census_transform(gr, options.census_window);
     for (int y = 0; y < h; ++y) {
       const size_t row = static_cast<size_t>(y) * w;
-      census_row(cl.data() + row, cr.data() + row, w, labels, trunc, outside, vol.cost.data() + row * labels);
+      census_row(cl.data() + row, cr.data() + row, w, labels, trunc, outside,
+                 vol.cost.data() + row * labels);
     }
     return vol;
   }
@@ -132,7 +143,8 @@ CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right, const 
       for (int x = 0; x < w; ++x) {
         int16_t* c = &vol.at(x, y, 0);
         for (int d = 0; d < labels; ++d) {
-          c[d] = static_cast<int16_t>(d <= x ? std::min(std::abs(int(l[x]) - int(r[x - d])), trunc) : outside);
+          c[d] = static_cast<int16_t>(d <= x ? std::min(std::abs(int(l[x]) - int(r[x - d])), trunc)
+                                             : outside);
         }
       }
     }
@@ -147,13 +159,16 @@ CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right, const 
       const uint8_t* l = gl.ptr<uint8_t>(y);
       const uint8_t* r = gr.ptr<uint8_t>(y);
       float* a = ad.ptr<float>(y);
-      for (int x = 0; x < w; ++x) a[x] = static_cast<float>(std::abs(int(l[x]) - int(r[std::max(x - d, 0)])));
+      for (int x = 0; x < w; ++x)
+        a[x] = static_cast<float>(std::abs(int(l[x]) - int(r[std::max(x - d, 0)])));
     }
     cv::boxFilter(ad, sum, CV_32F, cv::Size(2 * rad + 1, 2 * rad + 1), cv::Point(-1, -1), false,
                   cv::BORDER_REPLICATE);
     for (int y = 0; y < h; ++y) {
       const float* s = sum.ptr<float>(y);
-      for (int x = 0; x < w; ++x) vol.at(x, y, d) = static_cast<int16_t>(d <= x ? std::min(static_cast<int>(s[x] + 0.5f), trunc) : outside);
+      for (int x = 0; x < w; ++x)
+        vol.at(x, y, d) =
+            static_cast<int16_t>(d <= x ? std::min(static_cast<int>(s[x] + 0.5f), trunc) : outside);
     }
   }
   return vol;

@@ -16,12 +16,19 @@ bool GcpOptions::is_valid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (!(lambda >= 0 && std::isfinite(lambda))) return fail(onlinesurg::detail::concat("lambda must be >= 0, got ", lambda));
-  if (neighbours < 1 || neighbours > 64) return fail(onlinesurg::detail::concat("neighbours must be in [1, 64], got ", neighbours));
-  if (!(gamma >= 0 && gamma < 1)) return fail(onlinesurg::detail::concat("gamma must be in [0, 1), got ", gamma));
-  if (!(cluster_radius > 0)) return fail(onlinesurg::detail::concat("cluster_radius must be > 0, got ", cluster_radius));
-  if (min_cluster_size < 1) return fail(onlinesurg::detail::concat("min_cluster_size must be >= 1, got ", min_cluster_size));
-  if (!(ellipse_sigmas > 0)) return fail(onlinesurg::detail::concat("ellipse_sigmas must be > 0, got ", ellipse_sigmas));
+  if (!(lambda >= 0 && std::isfinite(lambda)))
+    return fail(onlinesurg::detail::concat("lambda must be >= 0, got ", lambda));
+  if (neighbours < 1 || neighbours > 64)
+    return fail(onlinesurg::detail::concat("neighbours must be in [1, 64], got ", neighbours));
+  if (!(gamma >= 0 && gamma < 1))
+    return fail(onlinesurg::detail::concat("gamma must be in [0, 1), got ", gamma));
+  if (!(cluster_radius > 0))
+    return fail(onlinesurg::detail::concat("cluster_radius must be > 0, got ", cluster_radius));
+  if (min_cluster_size < 1)
+    return fail(
+        onlinesurg::detail::concat("min_cluster_size must be >= 1, got ", min_cluster_size));
+  if (!(ellipse_sigmas > 0))
+    return fail(onlinesurg::detail::concat("ellipse_sigmas must be > 0, got ", ellipse_sigmas));
   return true;
 }
 
@@ -30,13 +37,16 @@ namespace {
 struct Cloud {
   const std::vector<GroundControlPoint>* points;
   [[nodiscard]] size_t kdtree_get_point_count() const { return points->size(); }
-  [[nodiscard]] double kdtree_get_pt(size_t i, size_t dim) const { return dim == 0 ? (*points)[i].x : (*points)[i].y; }
+  [[nodiscard]] double kdtree_get_pt(size_t i, size_t dim) const {
+    return dim == 0 ? (*points)[i].x : (*points)[i].y;
+  }
   template <class Box>
   bool kdtree_get_bbox(Box&) const {
     return false;
   }
 };
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 2, size_t>;
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud,
+                                                 2, size_t>;
 
 int find(std::vector<int>& parent, int i) {
   while (parent[static_cast<size_t>(i)] != i) {
@@ -48,20 +58,23 @@ int find(std::vector<int>& parent, int i) {
 
 }  // namespace
 
-GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, int height, const GcpOptions& options) {
+GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, int height,
+                        const GcpOptions& options) {
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("GcpOptions: " + why);
   check_argument(width > 0 && height > 0, "GCP grid must be non-empty, got ", width, "x", height);
   for (size_t i = 0; i < gcps.size(); ++i) {
     const auto& g = gcps[i];
-    check_argument(std::isfinite(g.x) && std::isfinite(g.y) && std::isfinite(g.disparity) && g.x >= 0 &&
-                       g.y >= 0 && g.x <= width - 1 && g.y <= height - 1,
-                   "GCP ", i, " (", g.x, ", ", g.y, ", d=", g.disparity, ") is outside the image or not finite");
-    check_argument(g.confidence > 0 && g.confidence <= 1, "GCP ", i, " confidence must be in (0, 1], got ",
-                   g.confidence);
+    check_argument(std::isfinite(g.x) && std::isfinite(g.y) && std::isfinite(g.disparity) &&
+                       g.x >= 0 && g.y >= 0 && g.x <= width - 1 && g.y <= height - 1,
+                   "GCP ", i, " (", g.x, ", ", g.y, ", d=", g.disparity,
+                   ") is outside the image or not finite");
+    check_argument(g.confidence > 0 && g.confidence <= 1, "GCP ", i,
+                   " confidence must be in (0, 1], got ", g.confidence);
   }
   GcpPrior prior;
-  prior.disparity = cv::Mat(height, width, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  prior.disparity =
+      cv::Mat(height, width, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
   prior.confidence = cv::Mat(height, width, CV_32FC1, cv::Scalar(0.0f));
   if (gcps.empty()) return prior;
 
@@ -76,15 +89,19 @@ GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, 
   std::vector<std::pair<size_t, double>> hits;
   for (size_t i = 0; i < n; ++i) {
     const double q[2] = {gcps[i].x, gcps[i].y};
-    tree.radiusSearch(q, options.cluster_radius * options.cluster_radius, hits, nanoflann::SearchParams(32, 0, false));
-    for (const auto& [j, d2] : hits) parent[static_cast<size_t>(find(parent, static_cast<int>(i)))] = find(parent, static_cast<int>(j));
+    tree.radiusSearch(q, options.cluster_radius * options.cluster_radius, hits,
+                      nanoflann::SearchParams(32, 0, false));
+    for (const auto& [j, d2] : hits)
+      parent[static_cast<size_t>(find(parent, static_cast<int>(i)))] =
+          find(parent, static_cast<int>(j));
   }
   struct Gaussian {
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
     Eigen::Matrix2d info = Eigen::Matrix2d::Zero();  // Σ⁻¹
   };
   std::vector<std::vector<size_t>> members(n);
-  for (size_t i = 0; i < n; ++i) members[static_cast<size_t>(find(parent, static_cast<int>(i)))].push_back(i);
+  for (size_t i = 0; i < n; ++i)
+    members[static_cast<size_t>(find(parent, static_cast<int>(i)))].push_back(i);
   std::vector<Gaussian> gaussians;
   for (const auto& m : members) {
     if (static_cast<int>(m.size()) < options.min_cluster_size) continue;
@@ -148,7 +165,8 @@ void add_gcp_energy(CostVolume& volume, const GcpPrior& prior, const GcpOptions&
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("GcpOptions: " + why);
   check_argument(prior.disparity.type() == CV_32FC1 && prior.confidence.type() == CV_32FC1 &&
-                     prior.disparity.cols == volume.width && prior.disparity.rows == volume.height &&
+                     prior.disparity.cols == volume.width &&
+                     prior.disparity.rows == volume.height &&
                      prior.confidence.size() == prior.disparity.size(),
                  "GCP prior must be CV_32FC1 maps of the volume's size");
   const int L = volume.labels;
@@ -157,7 +175,8 @@ void add_gcp_energy(CostVolume& volume, const GcpPrior& prior, const GcpOptions&
       const double g = prior.disparity.at<float>(y, x), c = prior.confidence.at<float>(y, x);
       int16_t* cost = &volume.at(x, y, 0);
       for (int d = 0; d < L; ++d) {
-        const long v = cost[d] + std::lround(options.lambda * gcp_energy(d, g, c, options.gamma, L));
+        const long v =
+            cost[d] + std::lround(options.lambda * gcp_energy(d, g, c, options.gamma, L));
         cost[d] = static_cast<int16_t>(std::clamp<long>(v, 0, kMaxUnaryCost));
       }
     }

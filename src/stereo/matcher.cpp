@@ -16,9 +16,12 @@ OptimizerType parse_optimizer_type(const std::string& name) {
 
 std::string to_string(OptimizerType type) {
   switch (type) {
-    case OptimizerType::kBeliefPropagation: return "bp";
-    case OptimizerType::kAlphaExpansion: return "gc";
-    case OptimizerType::kWinnerTakesAll: return "wta";
+    case OptimizerType::kBeliefPropagation:
+      return "bp";
+    case OptimizerType::kAlphaExpansion:
+      return "gc";
+    case OptimizerType::kWinnerTakesAll:
+      return "wta";
   }
   return "?";
 }
@@ -40,8 +43,9 @@ bool StereoOptions::is_valid(std::string* why) const {
 
 namespace {
 
-MrfProblem problem_for(const cv::Mat& left, const cv::Mat& right, const std::vector<GroundControlPoint>& gcps,
-                       const StereoOptions& o, int* clusters) {
+MrfProblem problem_for(const cv::Mat& left, const cv::Mat& right,
+                       const std::vector<GroundControlPoint>& gcps, const StereoOptions& o,
+                       int* clusters) {
   CostVolume vol = compute_cost_volume(left, right, o.cost);
   if (!gcps.empty()) {
     const GcpPrior prior = propagate_gcps(gcps, vol.width, vol.height, o.gcp);
@@ -53,9 +57,12 @@ MrfProblem problem_for(const cv::Mat& left, const cv::Mat& right, const std::vec
 
 OptimizerResult optimise(const MrfProblem& problem, const StereoOptions& o) {
   switch (o.optimizer) {
-    case OptimizerType::kBeliefPropagation: return BeliefPropagation(o.bp).minimize(problem);
-    case OptimizerType::kAlphaExpansion: return AlphaExpansion(o.expansion).minimize(problem);
-    case OptimizerType::kWinnerTakesAll: break;
+    case OptimizerType::kBeliefPropagation:
+      return BeliefPropagation(o.bp).minimize(problem);
+    case OptimizerType::kAlphaExpansion:
+      return AlphaExpansion(o.expansion).minimize(problem);
+    case OptimizerType::kWinnerTakesAll:
+      break;
   }
   OptimizerResult r;
   r.labels = winner_takes_all(problem.unary);
@@ -67,19 +74,22 @@ OptimizerResult optimise(const MrfProblem& problem, const StereoOptions& o) {
 cv::Mat to_map(const std::vector<int>& labels, int w, int h) {
   cv::Mat m(h, w, CV_32FC1);
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) m.at<float>(y, x) = static_cast<float>(labels[static_cast<size_t>(y) * w + x]);
+    for (int x = 0; x < w; ++x)
+      m.at<float>(y, x) = static_cast<float>(labels[static_cast<size_t>(y) * w + x]);
   return m;
 }
 
 }  // namespace
 
-MrfProblem build_problem(const StereoInput& input, const StereoOptions& options, int* gcp_clusters) {
+MrfProblem build_problem(const StereoInput& input, const StereoOptions& options,
+                         int* gcp_clusters) {
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("StereoOptions: " + why);
   return problem_for(input.left, input.right, input.gcps, options, gcp_clusters);
 }
 
-StereoResult compute_disparity(const StereoInput& input, const StereoOptions& options, const ProgressCallback& progress) {
+StereoResult compute_disparity(const StereoInput& input, const StereoOptions& options,
+                               const ProgressCallback& progress) {
   Stopwatch clock;
   StereoResult result;
   const int steps = options.refinement.left_right_check ? 3 : 2;
@@ -93,7 +103,8 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
   int done = 1;
   report_progress(progress, done, steps, "right view");
   if (options.refinement.left_right_check) {
-    // The right view as a left-reference problem of the mirrored pair; GCPs move to x - d, mirrored.
+    // The right view as a left-reference problem of the mirrored pair; GCPs move to x - d,
+    // mirrored.
     cv::Mat fl, fr;
     cv::flip(input.right, fl, 1);
     cv::flip(input.left, fr, 1);
@@ -113,13 +124,47 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
   if (ro.speckle_max_size > 0) remove_speckles(disparity, ro.speckle_max_size, ro.speckle_max_diff);
   if (ro.fill_gaps) fill_gaps(disparity);
   if (ro.bilateral_radius > 0)
-    disparity = bilateral_filter(disparity, ro.bilateral_radius, ro.bilateral_sigma_space, ro.bilateral_sigma_disparity);
+    disparity = bilateral_filter(disparity, ro.bilateral_radius, ro.bilateral_sigma_space,
+                                 ro.bilateral_sigma_disparity);
   result.invalid_pixels = w * h - cv::countNonZero(disparity == disparity);
   result.status = result.invalid_pixels == w * h ? StereoStatus::kNoValidPixels : StereoStatus::kOk;
   result.disparity = disparity;
   result.seconds = clock.seconds();
   report_progress(progress, steps, steps, "done");
   return result;
+}
+
+}  // namespace onlinesurg::stereo
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "onlinesurg/camera/stereo_rig.hpp"
+
+namespace onlinesurg::stereo {
+
+namespace {
+cv::Mat undistort_one(const camera::PinholeCamera& cam, const cv::Mat& image, const char* name) {
+  check_argument(!image.empty(), name, " image is empty");
+  check_argument(image.cols == cam.width() && image.rows == cam.height(), name, " image is ",
+                 image.cols, "x", image.rows, " but the calibration is ", cam.width(), "x",
+                 cam.height());
+  const Eigen::Matrix3d k = cam.K();
+  cv::Mat K(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) K.at<double>(r, c) = k(r, c);
+  const auto co = cam.distortion().coefficients();
+  const cv::Mat dist = (cv::Mat_<double>(1, 5) << co[0], co[1], co[2], co[3], co[4]);
+  cv::Mat mx, my, out;
+  cv::initUndistortRectifyMap(K, dist, cv::Mat(), K, image.size(), CV_32FC1, mx, my);
+  cv::remap(image, out, mx, my, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return out;
+}
+}  // namespace
+
+StereoInput undistort_pair(const camera::StereoRig& rig, const StereoInput& input) {
+  return {undistort_one(rig.left, input.left, "left"),
+          undistort_one(rig.right, input.right, "right"), input.gcps};
 }
 
 }  // namespace onlinesurg::stereo

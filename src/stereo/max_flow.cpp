@@ -20,17 +20,22 @@ void MaxFlow::reset(int nodes) {
 
 void MaxFlow::add_terminal(int i, Capacity to_source_side, Capacity to_sink_side) {
   check_argument(i >= 0 && i < nodes(), "MaxFlow: node ", i, " out of range");
-  check_argument(to_source_side >= 0 && to_sink_side >= 0, "MaxFlow: terminal capacities must be >= 0");
+  check_argument(to_source_side >= 0 && to_sink_side >= 0,
+                 "MaxFlow: terminal capacities must be >= 0");
   Node& n = nodes_[static_cast<size_t>(i)];
   // The common part of both capacities is flow already; the residual is one-sided.
   int64_t cs = to_source_side, ct = to_sink_side;
-  if (n.tr_cap > 0) cs += n.tr_cap; else ct -= n.tr_cap;
+  if (n.tr_cap > 0)
+    cs += n.tr_cap;
+  else
+    ct -= n.tr_cap;
   flow_ += std::min(cs, ct);
   n.tr_cap = static_cast<Capacity>(cs - ct);
 }
 
 void MaxFlow::add_edge(int i, int j, Capacity cap, Capacity reverse_cap) {
-  check_argument(i >= 0 && i < nodes() && j >= 0 && j < nodes() && i != j, "MaxFlow: bad edge ", i, "-", j);
+  check_argument(i >= 0 && i < nodes() && j >= 0 && j < nodes() && i != j, "MaxFlow: bad edge ", i,
+                 "-", j);
   check_argument(cap >= 0 && reverse_cap >= 0, "MaxFlow: edge capacities must be >= 0");
   const int a = static_cast<int>(arcs_.size());
   arcs_.push_back({j, nodes_[static_cast<size_t>(i)].first, cap});
@@ -112,7 +117,8 @@ void MaxFlow::adopt(int i) {
   int dmin = std::numeric_limits<int>::max();
   for (int a0 = orphan.first; a0 >= 0; a0 = arcs_[static_cast<size_t>(a0)].next) {
     // A parent j needs residual capacity towards i (source tree) or from i (sink tree).
-    const Capacity cap = sink ? arcs_[static_cast<size_t>(a0)].r_cap : arcs_[static_cast<size_t>(sister(a0))].r_cap;
+    const Capacity cap =
+        sink ? arcs_[static_cast<size_t>(a0)].r_cap : arcs_[static_cast<size_t>(sister(a0))].r_cap;
     if (cap == 0) continue;
     const int j = arcs_[static_cast<size_t>(a0)].head;
     const Node& nj = nodes_[static_cast<size_t>(j)];
@@ -143,7 +149,8 @@ void MaxFlow::adopt(int i) {
       best = a0;
       dmin = d;
     }
-    for (k = j; nodes_[static_cast<size_t>(k)].ts != time_; k = arcs_[static_cast<size_t>(nodes_[static_cast<size_t>(k)].parent)].head) {
+    for (k = j; nodes_[static_cast<size_t>(k)].ts != time_;
+         k = arcs_[static_cast<size_t>(nodes_[static_cast<size_t>(k)].parent)].head) {
       nodes_[static_cast<size_t>(k)].ts = time_;
       nodes_[static_cast<size_t>(k)].dist = d--;
     }
@@ -159,7 +166,8 @@ void MaxFlow::adopt(int i) {
     const int j = arcs_[static_cast<size_t>(a0)].head;
     Node& nj = nodes_[static_cast<size_t>(j)];
     if (nj.is_sink != sink || nj.parent == kNone) continue;
-    const Capacity cap = sink ? arcs_[static_cast<size_t>(a0)].r_cap : arcs_[static_cast<size_t>(sister(a0))].r_cap;
+    const Capacity cap =
+        sink ? arcs_[static_cast<size_t>(a0)].r_cap : arcs_[static_cast<size_t>(sister(a0))].r_cap;
     if (cap > 0) activate(j);
     if (nj.parent >= 0 && arcs_[static_cast<size_t>(nj.parent)].head == i) make_orphan(j);
   }
@@ -194,7 +202,8 @@ int64_t MaxFlow::solve() {
     if (ni.parent == kNone) continue;
     int middle = kNone;
     for (int a = ni.first; a >= 0; a = arcs_[static_cast<size_t>(a)].next) {
-      const Capacity cap = ni.is_sink ? arcs_[static_cast<size_t>(sister(a))].r_cap : arcs_[static_cast<size_t>(a)].r_cap;
+      const Capacity cap = ni.is_sink ? arcs_[static_cast<size_t>(sister(a))].r_cap
+                                      : arcs_[static_cast<size_t>(a)].r_cap;
       if (cap == 0) continue;
       const int j = arcs_[static_cast<size_t>(a)].head;
       Node& nj = nodes_[static_cast<size_t>(j)];

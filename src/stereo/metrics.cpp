@@ -7,15 +7,18 @@
 
 namespace onlinesurg::stereo {
 
-DisparityMetrics evaluate_disparity(const cv::Mat& disparity, const cv::Mat& ground_truth, double threshold,
-                                    const cv::Mat& mask) {
-  check_argument(!disparity.empty() && disparity.type() == CV_32FC1, "disparity must be non-empty CV_32FC1");
+DisparityMetrics evaluate_disparity(const cv::Mat& disparity, const cv::Mat& ground_truth,
+                                    double threshold, const cv::Mat& mask) {
+  check_argument(!disparity.empty() && disparity.type() == CV_32FC1,
+                 "disparity must be non-empty CV_32FC1");
   check_argument(ground_truth.type() == CV_32FC1, "ground truth must be CV_32FC1");
-  check_argument(disparity.size() == ground_truth.size(), "disparity (", disparity.cols, "x", disparity.rows,
-                 ") and ground truth (", ground_truth.cols, "x", ground_truth.rows, ") differ in size");
+  check_argument(disparity.size() == ground_truth.size(), "disparity (", disparity.cols, "x",
+                 disparity.rows, ") and ground truth (", ground_truth.cols, "x", ground_truth.rows,
+                 ") differ in size");
   check_argument(mask.empty() || (mask.type() == CV_8UC1 && mask.size() == disparity.size()),
                  "mask must be CV_8UC1 of the disparity's size");
-  check_argument(std::isfinite(threshold) && threshold >= 0, "bad-pixel threshold must be >= 0, got ", threshold);
+  check_argument(std::isfinite(threshold) && threshold >= 0,
+                 "bad-pixel threshold must be >= 0, got ", threshold);
   DisparityMetrics m;
   m.threshold = threshold;
   double sq = 0;

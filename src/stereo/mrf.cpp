@@ -13,11 +13,14 @@ bool SmoothnessOptions::is_valid(std::string* why) const {
     return false;
   };
   if (lambda < 0 || lambda > kMaxPairwiseCost)
-    return fail(onlinesurg::detail::concat("lambda must be in [0, ", kMaxPairwiseCost, "], got ", lambda));
+    return fail(
+        onlinesurg::detail::concat("lambda must be in [0, ", kMaxPairwiseCost, "], got ", lambda));
   if (truncation < 0 || truncation > kMaxPairwiseCost)
-    return fail(onlinesurg::detail::concat("truncation must be in [0, ", kMaxPairwiseCost, "], got ", truncation));
+    return fail(onlinesurg::detail::concat("truncation must be in [0, ", kMaxPairwiseCost,
+                                           "], got ", truncation));
   if (edge_threshold < 0 || edge_threshold > 255)
-    return fail(onlinesurg::detail::concat("edge_threshold must be in [0, 255], got ", edge_threshold));
+    return fail(
+        onlinesurg::detail::concat("edge_threshold must be in [0, 255], got ", edge_threshold));
   if (!(edge_factor >= 0.0 && edge_factor <= 1.0))
     return fail(onlinesurg::detail::concat("edge_factor must be in [0, 1], got ", edge_factor));
   return true;
@@ -32,7 +35,8 @@ void check_options(const SmoothnessOptions& o) {
 
 EdgeWeights uniform_edge_weights(int width, int height, const SmoothnessOptions& options) {
   check_options(options);
-  check_argument(width > 0 && height > 0, "edge weights need a non-empty grid, got ", width, "x", height);
+  check_argument(width > 0 && height > 0, "edge weights need a non-empty grid, got ", width, "x",
+                 height);
   const size_t n = static_cast<size_t>(width) * height;
   EdgeWeights e;
   e.right_slope.assign(n, static_cast<int16_t>(options.lambda));
@@ -47,7 +51,8 @@ EdgeWeights image_edge_weights(const cv::Mat& reference, const SmoothnessOptions
   EdgeWeights e = uniform_edge_weights(g.cols, g.rows, options);
   if (options.edge_threshold == 0) return e;
   const auto low_slope = static_cast<int16_t>(std::lround(options.lambda * options.edge_factor));
-  const auto low_trunc = static_cast<int16_t>(std::lround(options.truncation * options.edge_factor));
+  const auto low_trunc =
+      static_cast<int16_t>(std::lround(options.truncation * options.edge_factor));
   for (int y = 0; y < g.rows; ++y) {
     for (int x = 0; x < g.cols; ++x) {
       const size_t p = static_cast<size_t>(y) * g.cols + x;
@@ -68,24 +73,28 @@ EdgeWeights image_edge_weights(const cv::Mat& reference, const SmoothnessOptions
 MrfProblem make_problem(CostVolume unary, SmoothnessModel model, EdgeWeights edges) {
   const size_t n = static_cast<size_t>(unary.pixels());
   check_argument(n > 0 && unary.labels >= 1, "MRF needs a non-empty cost volume");
-  check_argument(unary.cost.size() == n * static_cast<size_t>(unary.labels), "cost volume storage has ",
-                 unary.cost.size(), " entries, expected ", n * unary.labels);
-  check_argument(edges.right_slope.size() == n && edges.right_trunc.size() == n && edges.down_slope.size() == n &&
-                     edges.down_trunc.size() == n,
+  check_argument(unary.cost.size() == n * static_cast<size_t>(unary.labels),
+                 "cost volume storage has ", unary.cost.size(), " entries, expected ",
+                 n * unary.labels);
+  check_argument(edges.right_slope.size() == n && edges.right_trunc.size() == n &&
+                     edges.down_slope.size() == n && edges.down_trunc.size() == n,
                  "edge weights must have one entry per pixel (", n, ")");
   for (size_t i = 0; i < n; ++i) {
-    for (int16_t v : {edges.right_slope[i], edges.right_trunc[i], edges.down_slope[i], edges.down_trunc[i]}) {
-      check_argument(v >= 0 && v <= kMaxPairwiseCost, "edge weight out of [0, ", kMaxPairwiseCost, "]: ", v);
+    for (int16_t v :
+         {edges.right_slope[i], edges.right_trunc[i], edges.down_slope[i], edges.down_trunc[i]}) {
+      check_argument(v >= 0 && v <= kMaxPairwiseCost, "edge weight out of [0, ", kMaxPairwiseCost,
+                     "]: ", v);
     }
   }
-  for (int16_t c : unary.cost) check_argument(c >= 0 && c <= kMaxUnaryCost, "unary cost out of [0, ", kMaxUnaryCost, "]: ", c);
+  for (int16_t c : unary.cost)
+    check_argument(c >= 0 && c <= kMaxUnaryCost, "unary cost out of [0, ", kMaxUnaryCost, "]: ", c);
   return MrfProblem{std::move(unary), model, std::move(edges)};
 }
 
 double energy(const MrfProblem& problem, const std::vector<int>& labels) {
   const int w = problem.width(), h = problem.height(), L = problem.labels();
-  check_argument(labels.size() == static_cast<size_t>(w) * h, "labelling has ", labels.size(), " entries, expected ",
-                 static_cast<size_t>(w) * h);
+  check_argument(labels.size() == static_cast<size_t>(w) * h, "labelling has ", labels.size(),
+                 " entries, expected ", static_cast<size_t>(w) * h);
   long long e = 0;
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
@@ -94,9 +103,11 @@ double energy(const MrfProblem& problem, const std::vector<int>& labels) {
       check_argument(d >= 0 && d < L, "label ", d, " at pixel ", p, " is outside [0, ", L, ")");
       e += problem.unary.cost[p * L + d];
       if (x + 1 < w)
-        e += pairwise_cost(problem.model, problem.edges.right_slope[p], problem.edges.right_trunc[p], d, labels[p + 1]);
+        e += pairwise_cost(problem.model, problem.edges.right_slope[p],
+                           problem.edges.right_trunc[p], d, labels[p + 1]);
       if (y + 1 < h)
-        e += pairwise_cost(problem.model, problem.edges.down_slope[p], problem.edges.down_trunc[p], d, labels[p + w]);
+        e += pairwise_cost(problem.model, problem.edges.down_slope[p], problem.edges.down_trunc[p],
+                           d, labels[p + w]);
     }
   }
   return static_cast<double>(e);

@@ -13,8 +13,8 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 void check_map(const cv::Mat& m, const char* name) {
-  check_argument(!m.empty() && m.type() == CV_32FC1, name, " disparity must be non-empty CV_32FC1, got type ",
-                 m.type());
+  check_argument(!m.empty() && m.type() == CV_32FC1, name,
+                 " disparity must be non-empty CV_32FC1, got type ", m.type());
 }
 }  // namespace
 
@@ -25,10 +25,14 @@ bool RefinementOptions::is_valid(std::string* why) const {
   };
   if (!(lr_tolerance >= 0 && std::isfinite(lr_tolerance)))
     return fail(onlinesurg::detail::concat("lr_tolerance must be >= 0, got ", lr_tolerance));
-  if (speckle_max_size < 0) return fail(onlinesurg::detail::concat("speckle_max_size must be >= 0, got ", speckle_max_size));
-  if (!(speckle_max_diff > 0)) return fail(onlinesurg::detail::concat("speckle_max_diff must be > 0, got ", speckle_max_diff));
+  if (speckle_max_size < 0)
+    return fail(
+        onlinesurg::detail::concat("speckle_max_size must be >= 0, got ", speckle_max_size));
+  if (!(speckle_max_diff > 0))
+    return fail(onlinesurg::detail::concat("speckle_max_diff must be > 0, got ", speckle_max_diff));
   if (bilateral_radius < 0 || bilateral_radius > 20)
-    return fail(onlinesurg::detail::concat("bilateral_radius must be in [0, 20], got ", bilateral_radius));
+    return fail(
+        onlinesurg::detail::concat("bilateral_radius must be in [0, 20], got ", bilateral_radius));
   if (!(bilateral_sigma_space > 0) || !(bilateral_sigma_disparity > 0))
     return fail("bilateral sigmas must be > 0");
   return true;
@@ -38,7 +42,8 @@ cv::Mat left_right_check(const cv::Mat& left, const cv::Mat& right, double toler
   check_map(left, "left");
   check_map(right, "right");
   check_argument(left.size() == right.size(), "left and right disparity maps differ in size");
-  check_argument(std::isfinite(tolerance) && tolerance >= 0, "LR tolerance must be >= 0, got ", tolerance);
+  check_argument(std::isfinite(tolerance) && tolerance >= 0, "LR tolerance must be >= 0, got ",
+                 tolerance);
   cv::Mat out(left.size(), CV_32FC1, cv::Scalar(kNaN));
   for (int y = 0; y < left.rows; ++y) {
     const float* l = left.ptr<float>(y);
@@ -48,7 +53,8 @@ cv::Mat left_right_check(const cv::Mat& left, const cv::Mat& right, double toler
       if (!std::isfinite(l[x])) continue;
       const int xr = static_cast<int>(std::lround(x - l[x]));
       if (xr < 0 || xr >= left.cols || !std::isfinite(r[xr])) continue;
-      if (std::abs(l[x] - r[xr]) <= tolerance) o[x] = 0.5f * (l[x] + r[xr]);  // ERRATA (3.63): the mean
+      if (std::abs(l[x] - r[xr]) <= tolerance)
+        o[x] = 0.5f * (l[x] + r[xr]);  // ERRATA (3.63): the mean
     }
   }
   return out;
@@ -56,7 +62,8 @@ cv::Mat left_right_check(const cv::Mat& left, const cv::Mat& right, double toler
 
 int remove_speckles(cv::Mat& disparity, int max_size, double max_diff) {
   check_map(disparity, "speckle");
-  check_argument(max_size >= 0 && max_diff > 0, "speckle parameters must be max_size >= 0, max_diff > 0");
+  check_argument(max_size >= 0 && max_diff > 0,
+                 "speckle parameters must be max_size >= 0, max_diff > 0");
   if (max_size == 0) return 0;
   const int w = disparity.cols, h = disparity.rows;
   std::vector<int> segment(static_cast<size_t>(w) * h, -1);
@@ -74,7 +81,8 @@ int remove_speckles(cv::Mat& disparity, int max_size, double max_diff) {
       members.push_back(p);
       const int x = p % w, y = p / w;
       const float v = at(p);
-      const int nb[4] = {x > 0 ? p - 1 : -1, x + 1 < w ? p + 1 : -1, y > 0 ? p - w : -1, y + 1 < h ? p + w : -1};
+      const int nb[4] = {x > 0 ? p - 1 : -1, x + 1 < w ? p + 1 : -1, y > 0 ? p - w : -1,
+                         y + 1 < h ? p + w : -1};
       for (int q : nb) {
         if (q < 0 || segment[static_cast<size_t>(q)] >= 0) continue;
         const float u = at(q);
@@ -110,9 +118,12 @@ void fill_gaps(cv::Mat& disparity) {
       const float a = start > 0 ? d[start - 1] : kNaN;
       const float b = x < w ? d[x] : kNaN;
       float v = kNaN;
-      if (std::isfinite(a) && std::isfinite(b)) v = std::min(a, b);
-      else if (std::isfinite(a)) v = a;
-      else if (std::isfinite(b)) v = b;
+      if (std::isfinite(a) && std::isfinite(b))
+        v = std::min(a, b);
+      else if (std::isfinite(a))
+        v = a;
+      else if (std::isfinite(b))
+        v = b;
       if (std::isfinite(v)) std::fill(d + start, d + x, v);
     }
   }
@@ -136,7 +147,8 @@ void fill_gaps(cv::Mat& disparity) {
   }
 }
 
-cv::Mat bilateral_filter(const cv::Mat& disparity, int radius, double sigma_space, double sigma_disparity) {
+cv::Mat bilateral_filter(const cv::Mat& disparity, int radius, double sigma_space,
+                         double sigma_disparity) {
   check_map(disparity, "bilateral");
   check_argument(radius >= 0 && sigma_space > 0 && sigma_disparity > 0,
                  "bilateral filter needs radius >= 0 and sigmas > 0");
@@ -159,8 +171,9 @@ cv::Mat bilateral_filter(const cv::Mat& disparity, int radius, double sigma_spac
         for (int dx = std::max(-radius, -x); dx <= std::min(radius, w - 1 - x); ++dx) {
           const float v = row[x + dx];
           if (!std::isfinite(v)) continue;
-          const double wgt = spatial[static_cast<size_t>((dy + radius) * (2 * radius + 1) + dx + radius)] *
-                             std::exp(-(v - c) * (v - c) * inv2c);
+          const double wgt =
+              spatial[static_cast<size_t>((dy + radius) * (2 * radius + 1) + dx + radius)] *
+              std::exp(-(v - c) * (v - c) * inv2c);
           num += wgt * v;
           den += wgt;
         }

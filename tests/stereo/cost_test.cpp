@@ -31,7 +31,8 @@ TEST(Census, MatchesNaiveLoopForAllWindows) {
   for (int window : {3, 5, 7}) {
     const auto c = census_transform(g, window);
     for (int y = 0; y < g.rows; ++y)
-      for (int x = 0; x < g.cols; ++x) ASSERT_EQ(c[static_cast<size_t>(y) * g.cols + x], naive_census(g, x, y, window));
+      for (int x = 0; x < g.cols; ++x)
+        ASSERT_EQ(c[static_cast<size_t>(y) * g.cols + x], naive_census(g, x, y, window));
   }
 }
 
@@ -50,7 +51,9 @@ TEST(CostVolume, CensusHammingAgainstNaiveWithTruncation) {
   for (int y = 0; y < 10; ++y)
     for (int x = 0; x < 30; ++x)
       for (int d = 0; d < 8; ++d) {
-        const int want = x - d < 0 ? 20 : std::min(20, std::popcount(naive_census(l, x, y, 7) ^ naive_census(r, x - d, y, 7)));
+        const int want = x - d < 0 ? 20
+                                   : std::min(20, std::popcount(naive_census(l, x, y, 7) ^
+                                                                naive_census(r, x - d, y, 7)));
         ASSERT_EQ(v.at(x, y, d), want) << x << "," << y << "," << d;
       }
 }
@@ -69,7 +72,8 @@ TEST(CostVolume, AbsoluteDifferenceAndSadAgainstNaive) {
   for (int y = 0; y < 9; ++y)
     for (int x = 0; x < 25; ++x)
       for (int d = 0; d < 6; ++d) {
-        ASSERT_EQ(ad.at(x, y, d), x - d < 0 ? 77 : std::abs(l.at<uint8_t>(y, x) - r.at<uint8_t>(y, x - d)));
+        ASSERT_EQ(ad.at(x, y, d),
+                  x - d < 0 ? 77 : std::abs(l.at<uint8_t>(y, x) - r.at<uint8_t>(y, x - d)));
         if (x - d < 0) continue;
         int sum = 0;  // borders replicated, the right index clamped at 0 as in the implementation
         for (int dy = -1; dy <= 1; ++dy)
@@ -99,7 +103,8 @@ TEST(CostVolume, RejectsBadInput) {
   o.num_disparities = 8;
   EXPECT_THROW((void)compute_cost_volume(l, cv::Mat(), o), InvalidArgument);
   EXPECT_THROW((void)compute_cost_volume(l, test::texture(21, 10, 1), o), InvalidArgument);
-  EXPECT_THROW((void)compute_cost_volume(l, cv::Mat(10, 20, CV_32F, cv::Scalar(0)), o), InvalidArgument);
+  EXPECT_THROW((void)compute_cost_volume(l, cv::Mat(10, 20, CV_32F, cv::Scalar(0)), o),
+               InvalidArgument);
   o.num_disparities = 20;  // >= width
   EXPECT_THROW((void)compute_cost_volume(l, l, o), InvalidArgument);
   o.num_disparities = 8;

@@ -10,8 +10,8 @@
 namespace onlinesurg::stereo {
 namespace {
 
-MrfProblem random_problem(int w, int h, int L, unsigned seed, SmoothnessModel model, int lambda, int trunc,
-                          int max_cost = 20) {
+MrfProblem random_problem(int w, int h, int L, unsigned seed, SmoothnessModel model, int lambda,
+                          int trunc, int max_cost = 20) {
   std::mt19937 rng(seed);
   std::uniform_int_distribution<int> cost(0, max_cost), weight(0, 2);
   CostVolume v(w, h, L);
@@ -53,14 +53,17 @@ TEST(DistanceTransform, MatchesBruteForceForBothModels) {
           std::vector<int> want(static_cast<size_t>(L));
           for (int d = 0; d < L; ++d) {
             int best = 1 << 30;
-            for (int e = 0; e < L; ++e) best = std::min(best, h[static_cast<size_t>(e)] + pairwise_cost(model, slope, trunc, d, e));
+            for (int e = 0; e < L; ++e)
+              best = std::min(best,
+                              h[static_cast<size_t>(e)] + pairwise_cost(model, slope, trunc, d, e));
             want[static_cast<size_t>(d)] = best;
           }
           const int m = *std::min_element(want.begin(), want.end());
           detail::distance_transform(model, slope, trunc, L, h.data(), out.data());
           for (int d = 0; d < L; ++d)
             ASSERT_EQ(out[static_cast<size_t>(d)], want[static_cast<size_t>(d)] - m)
-                << "model " << int(model) << " slope " << slope << " trunc " << trunc << " L " << L << " d " << d;
+                << "model " << int(model) << " slope " << slope << " trunc " << trunc << " L " << L
+                << " d " << d;
         }
       }
     }
@@ -83,7 +86,8 @@ TEST(BeliefPropagation, ExactOnChainsAgainstBruteForce) {
 TEST(BeliefPropagation, ReachesMinimumOnSmallGridsWithStrongData) {
   // Loopy BP is not exact in general; with data dominating it must find the minimum.
   for (unsigned seed = 0; seed < 5; ++seed) {
-    const MrfProblem p = random_problem(3, 3, 3, seed + 10, SmoothnessModel::kTruncatedLinear, 2, 4, 30);
+    const MrfProblem p =
+        random_problem(3, 3, 3, seed + 10, SmoothnessModel::kTruncatedLinear, 2, 4, 30);
     const OptimizerResult r = BeliefPropagation({.iterations = 30, .levels = 2}).minimize(p);
     EXPECT_DOUBLE_EQ(r.energy, brute_force_minimum(p)) << "seed " << seed;
   }
@@ -113,7 +117,8 @@ TEST(MaxFlow, EqualsBruteForceMinimumCut) {
     const int64_t flow = g.solve();
     auto cut_cost = [&](unsigned sink_mask) {  // bit i set: node i on the sink side
       int64_t c = 0;
-      for (int i = 0; i < n; ++i) c += (sink_mask >> i & 1) ? src[static_cast<size_t>(i)] : snk[static_cast<size_t>(i)];
+      for (int i = 0; i < n; ++i)
+        c += (sink_mask >> i & 1) ? src[static_cast<size_t>(i)] : snk[static_cast<size_t>(i)];
       for (const auto& e : edges)
         if (!(sink_mask >> e[0] & 1) && (sink_mask >> e[1] & 1)) c += e[2];
       return c;
@@ -163,7 +168,8 @@ TEST(AlphaExpansion, LocalMinimumWithRespectToEveryExpansionMove) {
 TEST(AlphaExpansion, EnergyNeverIncreasesAndMatchesBruteForceOftenEnough) {
   int exact = 0;
   for (unsigned seed = 0; seed < 10; ++seed) {
-    const MrfProblem p = random_problem(4, 2, 3, seed + 50, SmoothnessModel::kTruncatedLinear, 3, 9);
+    const MrfProblem p =
+        random_problem(4, 2, 3, seed + 50, SmoothnessModel::kTruncatedLinear, 3, 9);
     const OptimizerResult r = AlphaExpansion({.max_cycles = 10}).minimize(p);
     const double start = energy(p, winner_takes_all(p.unary));
     double prev = start;
@@ -173,7 +179,8 @@ TEST(AlphaExpansion, EnergyNeverIncreasesAndMatchesBruteForceOftenEnough) {
     }
     exact += r.energy == brute_force_minimum(p);
   }
-  EXPECT_GE(exact, 8);  // expansion is a strong local optimum: on tiny problems it is nearly always exact
+  EXPECT_GE(exact,
+            8);  // expansion is a strong local optimum: on tiny problems it is nearly always exact
 }
 
 TEST(Optimizers, RejectBadOptionsAndLabellings) {

@@ -17,7 +17,8 @@ template <typename Truth>
 double share_within(const cv::Mat& d, Truth truth, double tol, int border) {
   int ok = 0, n = 0;
   for (int y = 4; y < d.rows - 4; ++y)
-    for (int x = border; x < d.cols - 4; ++x, ++n) ok += std::abs(d.at<float>(y, x) - truth(x, y)) <= tol;
+    for (int x = border; x < d.cols - 4; ++x, ++n)
+      ok += std::abs(d.at<float>(y, x) - truth(x, y)) <= tol;
   return static_cast<double>(ok) / n;
 }
 
@@ -31,7 +32,10 @@ TEST(Pipeline, FrontoParallelPlaneExact) {
     const StereoResult res = compute_disparity({l, r, {}}, o);
     EXPECT_EQ(res.status, StereoStatus::kOk);
     EXPECT_EQ(res.invalid_pixels, 0);  // gaps filled
-    EXPECT_GE(share_within(res.disparity, [](int, int) { return 6.0; }, 0.01, 16), 0.999) << to_string(opt);
+    EXPECT_GE(share_within(
+                  res.disparity, [](int, int) { return 6.0; }, 0.01, 16),
+              0.999)
+        << to_string(opt);
   }
 }
 
@@ -66,9 +70,11 @@ TEST(Pipeline, SmoothnessBeatsWinnerTakesAllOnNoisyAd) {
   o.smoothness.edge_threshold = 0;
   auto good = [&](OptimizerType t) {
     o.optimizer = t;
-    return share_within(compute_disparity({l, r, {}}, o).disparity, [](int, int) { return 5.0; }, 0.5, 14);
+    return share_within(
+        compute_disparity({l, r, {}}, o).disparity, [](int, int) { return 5.0; }, 0.5, 14);
   };
-  const double wta = good(OptimizerType::kWinnerTakesAll), bp = good(OptimizerType::kBeliefPropagation);
+  const double wta = good(OptimizerType::kWinnerTakesAll),
+               bp = good(OptimizerType::kBeliefPropagation);
   EXPECT_GT(bp, wta + 0.2);
   EXPECT_GT(bp, 0.95);
 }
@@ -83,7 +89,7 @@ TEST(Gcp, PropagationAndConfidence) {
   EXPECT_NEAR(p.disparity.at<float>(12, 12), 7.0, 1e-6);  // all k nearest are 7
   EXPECT_NEAR(p.disparity.at<float>(5, 40), 2.0, 1e-3);   // its own GCP dominates (w = 1 vs ~0)
   EXPECT_FLOAT_EQ(p.confidence.at<float>(12, 12), 1.0f);  // inside the ellipse
-  EXPECT_LT(p.confidence.at<float>(28, 48), 0.05f);        // far outside
+  EXPECT_LT(p.confidence.at<float>(28, 48), 0.05f);       // far outside
   EXPECT_GT(p.confidence.at<float>(12, 19), p.confidence.at<float>(12, 25));  // decays
   // (3.62): log(1 + c² e²); (3.61) low confidence: a constant.
   EXPECT_NEAR(gcp_energy(5, 3, 0.5, 0.1, 16), std::log(2.0), 1e-12);
@@ -148,29 +154,35 @@ class Middlebury : public ::testing::TestWithParam<Scene> {};
 
 TEST_P(Middlebury, BadPixelsBelowBound) {
   const Scene s = GetParam();
-  const std::filesystem::path dir = std::filesystem::path(ONLINESURG_SHARED_DATA_DIR) / "middlebury" / s.name;
+  const std::filesystem::path dir =
+      std::filesystem::path(ONLINESURG_SHARED_DATA_DIR) / "middlebury" / s.name;
   if (!std::filesystem::exists(dir / "gt.pgm")) GTEST_SKIP() << "no Middlebury data in " << dir;
   const StereoInput in{io::read_image(dir / s.left, io::ImageMode::kColor),
-                       io::read_image(dir / s.right, io::ImageMode::kColor), {}};
-  const cv::Mat gt = scaled_ground_truth(io::read_image(dir / "gt.pgm", io::ImageMode::kGray), s.scale);
+                       io::read_image(dir / s.right, io::ImageMode::kColor),
+                       {}};
+  const cv::Mat gt =
+      scaled_ground_truth(io::read_image(dir / "gt.pgm", io::ImageMode::kGray), s.scale);
   for (auto opt : {OptimizerType::kBeliefPropagation, OptimizerType::kAlphaExpansion}) {
     StereoOptions o;
     o.cost.num_disparities = s.labels;
     o.optimizer = opt;
     const StereoResult r = compute_disparity(in, o);
     const DisparityMetrics m = evaluate_disparity(r.disparity, gt, 1.0);
-    RecordProperty(std::string(s.name) + "_" + to_string(opt) + "_bad_percent", std::to_string(m.bad_percent));
+    RecordProperty(std::string(s.name) + "_" + to_string(opt) + "_bad_percent",
+                   std::to_string(m.bad_percent));
     std::printf("[ stereo   ] %s %s: bad>1px %.2f%%, rms %.2f px, energy %.0f, %.2f s\n", s.name,
                 to_string(opt).c_str(), m.bad_percent, m.rms, r.energy, r.seconds);
-    EXPECT_LE(m.bad_percent, opt == OptimizerType::kBeliefPropagation ? s.max_bad_bp : s.max_bad_gc);
+    EXPECT_LE(m.bad_percent,
+              opt == OptimizerType::kBeliefPropagation ? s.max_bad_bp : s.max_bad_gc);
     EXPECT_GT(m.evaluated, 0);
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, Middlebury,
-                         ::testing::Values(Scene{"tsukuba", "left.png", "right.png", 16, 16, 7.0, 5.5},
-                                           Scene{"venus", "left.ppm", "right.ppm", 8, 20, 3.0, 3.0}),
-                         [](const auto& param_info) { return std::string(param_info.param.name); });
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, Middlebury,
+    ::testing::Values(Scene{"tsukuba", "left.png", "right.png", 16, 16, 7.0, 5.5},
+                      Scene{"venus", "left.ppm", "right.ppm", 8, 20, 3.0, 3.0}),
+    [](const auto& param_info) { return std::string(param_info.param.name); });
 
 }  // namespace
 }  // namespace onlinesurg::stereo

@@ -28,7 +28,7 @@ TEST(LeftRightCheck, MeanWhenConsistentNaNOtherwise) {
   EXPECT_FLOAT_EQ(out.at<float>(0, 3), 2.25f);  // ERRATA (3.63): mean, not |D_r - D_l| / 2
   EXPECT_TRUE(std::isnan(out.at<float>(0, 4)));
   EXPECT_TRUE(std::isnan(out.at<float>(0, 0)));
-  EXPECT_FLOAT_EQ(out.at<float>(0, 2), 0.0f);  // 0 is a legal disparity, kept
+  EXPECT_FLOAT_EQ(out.at<float>(0, 2), 0.0f);    // 0 is a legal disparity, kept
   EXPECT_TRUE(std::isnan(out.at<float>(0, 1)));  // d=0 meets the right's 2.5
   EXPECT_THROW((void)left_right_check(left, row({1, 2}), 1.0), InvalidArgument);
   EXPECT_THROW((void)left_right_check(left, right, -1.0), InvalidArgument);

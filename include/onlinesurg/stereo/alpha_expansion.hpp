@@ -12,9 +12,9 @@
 namespace onlinesurg::stereo {
 
 struct AlphaExpansionOptions {
-  int max_cycles = 4;             ///< cycles over all labels, [1, 100]; stops earlier when none improves
-  bool start_from_wta = true;     ///< start from the winner-takes-all labels (else all zero)
-  bool record_energies = true;    ///< energy after every cycle in OptimizerResult::iteration_energies
+  int max_cycles = 4;  ///< cycles over all labels, [1, 100]; stops earlier when none improves
+  bool start_from_wta = true;   ///< start from the winner-takes-all labels (else all zero)
+  bool record_energies = true;  ///< energy after every cycle in OptimizerResult::iteration_energies
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -25,7 +25,8 @@ class AlphaExpansion final : public Optimizer {
   explicit AlphaExpansion(AlphaExpansionOptions options = {});
   [[nodiscard]] OptimizerResult minimize(const MrfProblem& problem) const override;
   /// Continues from a given labelling (e.g. a BP result).
-  [[nodiscard]] OptimizerResult minimize_from(const MrfProblem& problem, std::vector<int> labels) const;
+  [[nodiscard]] OptimizerResult minimize_from(const MrfProblem& problem,
+                                              std::vector<int> labels) const;
   [[nodiscard]] std::string name() const override { return "gc"; }
 
  private:

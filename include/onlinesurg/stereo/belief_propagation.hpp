@@ -1,8 +1,8 @@
 #pragma once
-/// Loopy min-sum belief propagation in the efficient form of Felzenszwalb & Huttenlocher (IJCV 2006):
-/// O(L) messages by distance transforms of the truncated linear / quadratic penalty, checkerboard
-/// schedule, coarse-to-fine message initialisation. Messages are 16-bit integers (exact: the unary
-/// and pairwise bounds kMaxUnaryCost / kMaxPairwiseCost keep every sum in range).
+/// Loopy min-sum belief propagation in the efficient form of Felzenszwalb & Huttenlocher (IJCV
+/// 2006): O(L) messages by distance transforms of the truncated linear / quadratic penalty,
+/// checkerboard schedule, coarse-to-fine message initialisation. Messages are 16-bit integers
+/// (exact: the unary and pairwise bounds kMaxUnaryCost / kMaxPairwiseCost keep every sum in range).
 
 #include <string>
 
@@ -11,8 +11,9 @@
 namespace onlinesurg::stereo {
 
 struct BeliefPropagationOptions {
-  int iterations = 8;  ///< iterations per level, [1, 1000]; one iteration updates one checkerboard colour
-  int levels = 4;      ///< pyramid levels, [1, 10]; 1 = single scale (plain checkerboard BP)
+  int iterations =
+      8;  ///< iterations per level, [1, 1000]; one iteration updates one checkerboard colour
+  int levels = 4;  ///< pyramid levels, [1, 10]; 1 = single scale (plain checkerboard BP)
   /// Energy of the current labelling after each finest-level iteration (costs one extra pass).
   bool record_energies = true;
 
@@ -34,7 +35,8 @@ class BeliefPropagation final : public Optimizer {
 namespace detail {
 /// Message of one edge: out(d) = min_d' (h(d') + min(s |d-d'|^a, t)) - min, by the distance
 /// transform (F&H); the reference brute force is O(L²). Exposed for the tests. `h` is modified.
-void distance_transform(SmoothnessModel model, int slope, int trunc, int labels, int16_t* h, int16_t* out);
+void distance_transform(SmoothnessModel model, int slope, int trunc, int labels, int16_t* h,
+                        int16_t* out);
 }  // namespace detail
 
 }  // namespace onlinesurg::stereo

@@ -26,9 +26,9 @@ enum class CostType {
 struct CostOptions {
   CostType type = CostType::kCensus;  ///< dissimilarity Φ
   int num_disparities = 64;           ///< labels d = 0..num_disparities-1 (px), in [2, width)
-  int census_window = 7;              ///< odd side of the census window, 3..7 (7 → 48 bits, the pattern word)
-  int sad_window = 5;                 ///< odd side of the SAD window, 1..15
-  int truncation = 0;                 ///< Δ_d in cost units (3.51); 0 = no truncation
+  int census_window = 7;  ///< odd side of the census window, 3..7 (7 → 48 bits, the pattern word)
+  int sad_window = 5;     ///< odd side of the SAD window, 1..15
+  int truncation = 0;     ///< Δ_d in cost units (3.51); 0 = no truncation
   /// Cost of a disparity whose match falls outside the right image; < 0 picks the truncation (or
   /// the largest cost of the measure without truncation).
   int outside_cost = -1;
@@ -45,11 +45,14 @@ struct CostVolume {
   std::vector<int16_t> cost;
 
   CostVolume() = default;
-  CostVolume(int w, int h, int l) : width(w), height(h), labels(l), cost(static_cast<size_t>(w) * h * l, 0) {}
+  CostVolume(int w, int h, int l)
+      : width(w), height(h), labels(l), cost(static_cast<size_t>(w) * h * l, 0) {}
   [[nodiscard]] int16_t at(int x, int y, int d) const {
     return cost[(static_cast<size_t>(y) * width + x) * labels + d];
   }
-  [[nodiscard]] int16_t& at(int x, int y, int d) { return cost[(static_cast<size_t>(y) * width + x) * labels + d]; }
+  [[nodiscard]] int16_t& at(int x, int y, int d) {
+    return cost[(static_cast<size_t>(y) * width + x) * labels + d];
+  }
   [[nodiscard]] const int16_t* pixel(int x, int y) const {
     return cost.data() + (static_cast<size_t>(y) * width + x) * labels;
   }
@@ -68,7 +71,8 @@ struct CostVolume {
 /// Builds the cost volume of a rectified pair with the left image as reference: label d matches
 /// left (x, y) with right (x - d, y). Images CV_8UC1 or CV_8UC3 of equal, non-empty size.
 /// Throws InvalidArgument for mismatched sizes or invalid options.
-[[nodiscard]] CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right, const CostOptions& options);
+[[nodiscard]] CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right,
+                                             const CostOptions& options);
 
 /// Winner-takes-all labels (argmin over d, lowest d on ties), row-major.
 [[nodiscard]] std::vector<int> winner_takes_all(const CostVolume& volume);

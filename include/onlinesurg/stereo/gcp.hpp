@@ -25,8 +25,9 @@ struct GcpOptions {
   int neighbours = 4;           ///< k of (3.57), [1, 64]
   double gamma = 0.1;           ///< γ of (3.61): confidence above which the prior applies, [0, 1)
   double cluster_radius = 3.0;  ///< GCPs closer than this (px) form one cluster, > 0
-  int min_cluster_size = 3;     ///< smaller clusters give no Gaussian (their pixels keep c = 0), >= 1
-  double ellipse_sigmas = 2.0;  ///< Mahalanobis radius of the cluster ellipse inside which c = 1, > 0
+  int min_cluster_size = 3;  ///< smaller clusters give no Gaussian (their pixels keep c = 0), >= 1
+  double ellipse_sigmas =
+      2.0;  ///< Mahalanobis radius of the cluster ellipse inside which c = 1, > 0
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -40,11 +41,12 @@ struct GcpPrior {
 
 /// (3.57)-(3.59) on a width × height grid. Throws InvalidArgument for GCPs outside the image or
 /// with non-finite values.
-[[nodiscard]] GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, int height,
-                                      const GcpOptions& options);
+[[nodiscard]] GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width,
+                                      int height, const GcpOptions& options);
 
 /// ψ_gcp of (3.61)-(3.62) for one pixel and label (without λ_g).
-[[nodiscard]] double gcp_energy(double d, double prior, double confidence, double gamma, int labels);
+[[nodiscard]] double gcp_energy(double d, double prior, double confidence, double gamma,
+                                int labels);
 
 /// Adds round(λ_g ψ_gcp) to every entry of the volume (clamped to kMaxUnaryCost).
 void add_gcp_energy(CostVolume& volume, const GcpPrior& prior, const GcpOptions& options);

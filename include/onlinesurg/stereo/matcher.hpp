@@ -24,7 +24,8 @@ enum class OptimizerType {
 [[nodiscard]] OptimizerType parse_optimizer_type(const std::string& name);
 [[nodiscard]] std::string to_string(OptimizerType type);
 
-/// Everything the pipeline needs. The defaults are one setting for all scenes (not tuned per scene).
+/// Everything the pipeline needs. The defaults are one setting for all scenes (not tuned per
+/// scene).
 struct StereoOptions {
   CostOptions cost;
   SmoothnessOptions smoothness;
@@ -52,11 +53,11 @@ enum class StereoStatus {
 
 struct StereoResult {
   StereoStatus status = StereoStatus::kOk;
-  cv::Mat disparity;      ///< CV_32FC1, px, NaN = invalid (after refinement)
-  cv::Mat raw_disparity;  ///< CV_32FC1, the optimiser's labels of the left view
-  OptimizerResult left;   ///< optimiser summary of the left view
-  double energy = 0.0;    ///< (3.49) reached for the left view
-  int invalid_pixels = 0; ///< NaN pixels in `disparity`
+  cv::Mat disparity;       ///< CV_32FC1, px, NaN = invalid (after refinement)
+  cv::Mat raw_disparity;   ///< CV_32FC1, the optimiser's labels of the left view
+  OptimizerResult left;    ///< optimiser summary of the left view
+  double energy = 0.0;     ///< (3.49) reached for the left view
+  int invalid_pixels = 0;  ///< NaN pixels in `disparity`
   int gcp_clusters = 0;
   double seconds = 0.0;
 };
@@ -70,4 +71,15 @@ struct StereoResult {
 [[nodiscard]] MrfProblem build_problem(const StereoInput& input, const StereoOptions& options,
                                        int* gcp_clusters = nullptr);
 
+}  // namespace onlinesurg::stereo
+
+namespace onlinesurg::camera {
+struct StereoRig;
+}
+
+namespace onlinesurg::stereo {
+/// Removes the lens distortion of both images with their own calibration (the NanEye pair is built
+/// on one die, R ≈ I, so undistortion is the whole rectification, Sec. 3.3.7). Image sizes must
+/// match the calibration.
+[[nodiscard]] StereoInput undistort_pair(const camera::StereoRig& rig, const StereoInput& input);
 }  // namespace onlinesurg::stereo

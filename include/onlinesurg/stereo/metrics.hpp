@@ -11,18 +11,21 @@ struct DisparityMetrics {
   double rms = 0.0;          ///< (3.36) over evaluated pixels with a valid estimate, px
   double bad_percent = 0.0;  ///< (3.37): |d - d_gt| > threshold or invalid, % of evaluated pixels
   double invalid_percent = 0.0;  ///< estimates that are NaN, % of evaluated pixels
-  int evaluated = 0;         ///< pixels with known ground truth (inside the mask)
-  double threshold = 1.0;    ///< δ_b in px
+  int evaluated = 0;             ///< pixels with known ground truth (inside the mask)
+  double threshold = 1.0;        ///< δ_b in px
 };
 
-/// Compares `disparity` (CV_32FC1, NaN invalid) with `ground_truth` (CV_32FC1, NaN or Inf = unknown);
-/// `mask` (CV_8UC1, optional, nonzero = evaluate). Invalid estimates count as bad (and not in RMS).
-/// Throws InvalidArgument on size/type mismatch or threshold < 0.
-[[nodiscard]] DisparityMetrics evaluate_disparity(const cv::Mat& disparity, const cv::Mat& ground_truth,
-                                                  double threshold = 1.0, const cv::Mat& mask = cv::Mat());
+/// Compares `disparity` (CV_32FC1, NaN invalid) with `ground_truth` (CV_32FC1, NaN or Inf =
+/// unknown); `mask` (CV_8UC1, optional, nonzero = evaluate). Invalid estimates count as bad (and
+/// not in RMS). Throws InvalidArgument on size/type mismatch or threshold < 0.
+[[nodiscard]] DisparityMetrics evaluate_disparity(const cv::Mat& disparity,
+                                                  const cv::Mat& ground_truth,
+                                                  double threshold = 1.0,
+                                                  const cv::Mat& mask = cv::Mat());
 
 /// Converts an integer ground-truth image (CV_8U/CV_16U, one channel) to px: value / scale, with
 /// `zero_is_unknown` mapping 0 to NaN. Throws InvalidArgument for scale <= 0 or a wrong type.
-[[nodiscard]] cv::Mat scaled_ground_truth(const cv::Mat& image, double scale, bool zero_is_unknown = true);
+[[nodiscard]] cv::Mat scaled_ground_truth(const cv::Mat& image, double scale,
+                                          bool zero_is_unknown = true);
 
 }  // namespace onlinesurg::stereo

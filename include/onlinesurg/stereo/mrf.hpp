@@ -27,10 +27,11 @@ inline constexpr int kMaxPairwiseCost = 4000;
 /// `edge_factor` where the grey values of i and j differ by more than `edge_threshold`.
 struct SmoothnessOptions {
   SmoothnessModel model = SmoothnessModel::kTruncatedLinear;
-  int lambda = 4;             ///< λ_s, cost per label step (a = 1) or per squared step (a = 2), in [0, 4000]
-  int truncation = 8;         ///< Δ_s in cost units, in [0, 4000]
-  int edge_threshold = 8;     ///< grey-level difference counting as an intensity edge; 0 = no edge weights
-  double edge_factor = 0.5;   ///< w_ij across intensity edges, in [0, 1]
+  int lambda = 8;  ///< λ_s, cost per label step (a = 1) or per squared step (a = 2), in [0, 4000]
+  int truncation = 32;  ///< Δ_s in cost units, in [0, 4000]
+  int edge_threshold =
+      8;  ///< grey-level difference counting as an intensity edge; 0 = no edge weights
+  double edge_factor = 0.5;  ///< w_ij across intensity edges, in [0, 1]
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -55,14 +56,17 @@ struct MrfProblem {
 /// Pairwise cost of one edge with slope s and truncation t: min(s |a-b|^k, t).
 [[nodiscard]] inline int pairwise_cost(SmoothnessModel model, int slope, int trunc, int a, int b) {
   const int diff = a > b ? a - b : b - a;
-  const long long v = model == SmoothnessModel::kTruncatedLinear ? 1LL * slope * diff : 1LL * slope * diff * diff;
+  const long long v =
+      model == SmoothnessModel::kTruncatedLinear ? 1LL * slope * diff : 1LL * slope * diff * diff;
   return v < trunc ? static_cast<int>(v) : trunc;
 }
 
 /// Uniform edge weights (w_ij = 1 everywhere).
-[[nodiscard]] EdgeWeights uniform_edge_weights(int width, int height, const SmoothnessOptions& options);
+[[nodiscard]] EdgeWeights uniform_edge_weights(int width, int height,
+                                               const SmoothnessOptions& options);
 /// Edge weights from the reference image's grey values (CV_8UC1/3 of the volume's size).
-[[nodiscard]] EdgeWeights image_edge_weights(const cv::Mat& reference, const SmoothnessOptions& options);
+[[nodiscard]] EdgeWeights image_edge_weights(const cv::Mat& reference,
+                                             const SmoothnessOptions& options);
 
 /// Builds a problem; checks that the weights match the volume.
 [[nodiscard]] MrfProblem make_problem(CostVolume unary, SmoothnessModel model, EdgeWeights edges);
@@ -72,16 +76,17 @@ struct MrfProblem {
 [[nodiscard]] double energy(const MrfProblem& problem, const std::vector<int>& labels);
 
 enum class OptimizerStatus {
-  kConverged,      ///< no move lowered the energy any more (expansion) / messages stopped changing
-  kIterationLimit, ///< stopped after the requested iterations
+  kConverged,       ///< no move lowered the energy any more (expansion) / messages stopped changing
+  kIterationLimit,  ///< stopped after the requested iterations
 };
 
 /// What an optimiser reached.
 struct OptimizerResult {
   OptimizerStatus status = OptimizerStatus::kIterationLimit;
-  std::vector<int> labels;                 ///< row-major
-  double energy = 0.0;                     ///< (3.49) of `labels`
-  std::vector<double> iteration_energies;  ///< energy after each iteration (BP: finest level) / cycle
+  std::vector<int> labels;  ///< row-major
+  double energy = 0.0;      ///< (3.49) of `labels`
+  std::vector<double>
+      iteration_energies;  ///< energy after each iteration (BP: finest level) / cycle
   int iterations = 0;
   double seconds = 0.0;
 };

@@ -9,12 +9,12 @@
 namespace onlinesurg::stereo {
 
 struct RefinementOptions {
-  bool left_right_check = true;  ///< (3.63)
-  double lr_tolerance = 1.0;     ///< δ_t in px, >= 0
-  int speckle_max_size = 20;     ///< segments with fewer pixels are removed; 0 = off
-  double speckle_max_diff = 1.0; ///< neighbours within this many px belong to one segment, > 0
-  bool fill_gaps = true;         ///< interpolate invalid pixels (background-biased)
-  int bilateral_radius = 0;      ///< window radius of (3.64) in px; 0 = off
+  bool left_right_check = true;   ///< (3.63)
+  double lr_tolerance = 1.0;      ///< δ_t in px, >= 0
+  int speckle_max_size = 20;      ///< segments with fewer pixels are removed; 0 = off
+  double speckle_max_diff = 1.0;  ///< neighbours within this many px belong to one segment, > 0
+  bool fill_gaps = true;          ///< interpolate invalid pixels (background-biased)
+  int bilateral_radius = 0;       ///< window radius of (3.64) in px; 0 = off
   double bilateral_sigma_space = 2.0;      ///< σ_s in px, > 0
   double bilateral_sigma_disparity = 1.0;  ///< σ_c in px of disparity, > 0
 
@@ -35,8 +35,9 @@ int remove_speckles(cv::Mat& disparity, int max_size, double max_diff);
 /// An all-NaN map is returned unchanged.
 void fill_gaps(cv::Mat& disparity);
 
-/// Bilateral mean filter (3.64) over a (2r+1)² window: spatial Gaussian σ_s, disparity Gaussian σ_c;
-/// NaN pixels neither contribute nor change.
-[[nodiscard]] cv::Mat bilateral_filter(const cv::Mat& disparity, int radius, double sigma_space, double sigma_disparity);
+/// Bilateral mean filter (3.64) over a (2r+1)² window: spatial Gaussian σ_s, disparity Gaussian
+/// σ_c; NaN pixels neither contribute nor change.
+[[nodiscard]] cv::Mat bilateral_filter(const cv::Mat& disparity, int radius, double sigma_space,
+                                       double sigma_disparity);
 
 }  // namespace onlinesurg::stereo

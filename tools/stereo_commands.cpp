@@ -1,0 +1,331 @@
+/// `stereo`: dense disparity of one rectified pair, or of every pair in a folder (the batch job).
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include "cli.hpp"
+#include "onlinesurg/camera/calibration_io.hpp"
+#include "onlinesurg/camera/stereo_rig.hpp"
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/io/csv.hpp"
+#include "onlinesurg/io/image.hpp"
+#include "onlinesurg/io/json.hpp"
+#include "onlinesurg/stereo.hpp"
+
+namespace onlinesurg::cli {
+namespace {
+namespace fs = std::filesystem;
+
+struct StereoArgs {
+  std::string left, right, calib, gcps, gt, pairs, output;
+  std::string cost = "census", optimizer = "bp", model = "linear";
+  int iterations = 8, levels = 4, max_disparity = 64, jobs = 0;
+  double gt_scale = 0.0, bad_threshold = 1.0;
+  bool no_refine = false;
+};
+
+struct Pair {
+  std::string name;
+  fs::path left, right, gt;
+  double gt_scale =
+      0.0;  ///< from gt_scale.txt / NAME_gt_scale.txt in batch mode (0: use --gt-scale)
+};
+
+double read_scale_file(const fs::path& path) {
+  if (!fs::exists(path)) return 0.0;
+  const io::CsvTable t = io::read_csv(path, {.expected_columns = 1, .allow_header = false});
+  if (t.rows.size() != 1 || !(t.rows[0][0] > 0))
+    throw InputError(path.string(), "expected one positive number");
+  return t.rows[0][0];
+}
+
+stereo::StereoOptions make_options(const StereoArgs& a) {
+  stereo::StereoOptions o;
+  o.cost.type = stereo::parse_cost_type(a.cost);
+  o.cost.num_disparities = a.max_disparity;
+  o.optimizer = stereo::parse_optimizer_type(a.optimizer);
+  check_argument(a.model == "linear" || a.model == "quadratic",
+                 "--smoothness must be linear or quadratic, got '", a.model, "'");
+  o.smoothness.model = a.model == "linear" ? stereo::SmoothnessModel::kTruncatedLinear
+                                           : stereo::SmoothnessModel::kTruncatedQuadratic;
+  if (o.smoothness.model == stereo::SmoothnessModel::kTruncatedQuadratic) o.smoothness.lambda = 2;
+  o.bp.iterations = a.iterations;
+  o.bp.levels = a.levels;
+  o.expansion.max_cycles = std::clamp(a.iterations, 1, 100);
+  if (o.cost.type != stereo::CostType::kCensus) {  // grey-level costs: larger units
+    o.smoothness.lambda *= 3;
+    o.smoothness.truncation *= 3;
+    o.cost.truncation = o.cost.type == stereo::CostType::kAbsoluteDifference ? 60 : 0;
+  }
+  if (a.no_refine) {
+    o.refinement.left_right_check = false;
+    o.refinement.speckle_max_size = 0;
+    o.refinement.fill_gaps = false;
+  }
+  std::string why;
+  if (!o.is_valid(&why)) throw InvalidArgument(why);
+  return o;
+}
+
+std::vector<stereo::GroundControlPoint> read_gcps(const std::string& path) {
+  if (path.empty()) return {};
+  const io::CsvTable t = io::read_csv(path);
+  std::vector<stereo::GroundControlPoint> g;
+  for (const auto& r : t.rows) {
+    if (r.size() != 3 && r.size() != 4)
+      throw InputError(path, "GCP lines need x,y,disparity[,confidence]");
+    g.push_back({r[0], r[1], r[2], r.size() == 4 ? r[3] : 1.0});
+  }
+  return g;
+}
+
+/// Runs one pair and writes <stem>.pfm, <stem>.png (and returns the JSON summary).
+nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::StereoOptions& o,
+                        const std::vector<stereo::GroundControlPoint>& gcps, const fs::path& stem,
+                        const ProgressCallback& progress) {
+  stereo::StereoInput in{io::read_image(p.left, io::ImageMode::kColor),
+                         io::read_image(p.right, io::ImageMode::kColor), gcps};
+  if (in.left.depth() != CV_8U || in.right.depth() != CV_8U) {
+    throw InputError(p.left.string(), "stereo images must be 8 bit");
+  }
+  if (!a.calib.empty()) in = stereo::undistort_pair(camera::read_stereo_rig(a.calib), in);
+  const stereo::StereoResult r = stereo::compute_disparity(in, o, progress);
+  const fs::path pfm = fs::path(stem.string() + ".pfm"), png = fs::path(stem.string() + ".png");
+  io::write_pfm(pfm, r.disparity);
+  io::write_image(png, io::colorize_with_legend(r.disparity, "disparity [px]", 0.0,
+                                                o.cost.num_disparities - 1.0));
+  nlohmann::json j = {{"name", p.name},
+                      {"left", p.left.string()},
+                      {"right", p.right.string()},
+                      {"width", in.left.cols},
+                      {"height", in.left.rows},
+                      {"cost", stereo::to_string(o.cost.type)},
+                      {"optimizer", stereo::to_string(o.optimizer)},
+                      {"labels", o.cost.num_disparities},
+                      {"energy", r.energy},
+                      {"iteration_energies", r.left.iteration_energies},
+                      {"invalid_pixels", r.invalid_pixels},
+                      {"gcps", gcps.size()},
+                      {"seconds", r.seconds},
+                      {"pfm", pfm.string()},
+                      {"png", png.string()}};
+  if (!p.gt.empty()) {
+    const double scale = p.gt_scale > 0 ? p.gt_scale : a.gt_scale;
+    check_argument(scale > 0,
+                   "--gt-scale (or a gt_scale.txt beside the pair) is required with ground truth ",
+                   p.gt.string(), " (e.g. 16 for tsukuba, 8 for venus)");
+    const cv::Mat gt =
+        stereo::scaled_ground_truth(io::read_image(p.gt, io::ImageMode::kGray), scale);
+    j["gt_scale"] = scale;
+    check_argument(gt.size() == r.disparity.size(), "ground truth ", p.gt.string(), " is ", gt.cols,
+                   "x", gt.rows, ", the disparity ", r.disparity.cols, "x", r.disparity.rows);
+    const stereo::DisparityMetrics m = stereo::evaluate_disparity(r.disparity, gt, a.bad_threshold);
+    j["metrics"] = {{"rms_px", m.rms},
+                    {"bad_percent", m.bad_percent},
+                    {"invalid_percent", m.invalid_percent},
+                    {"evaluated", m.evaluated},
+                    {"threshold_px", m.threshold}};
+  }
+  return j;
+}
+
+fs::path find_with_stem(const fs::path& dir, const std::string& stem) {
+  for (const char* ext : {".png", ".ppm", ".pgm", ".tif", ".tiff", ".jpg", ".bmp"}) {
+    const fs::path p = dir / (stem + ext);
+    if (fs::exists(p)) return p;
+  }
+  return {};
+}
+
+/// Pairs of a folder: sub-folders holding left.* and right.* (and optional gt.*), or files
+/// <name>_left.* / <name>_right.* (and optional <name>_gt.*, <name>_gt_scale.txt) directly in it;
+/// sorted by name. A gt_scale.txt holds the ground truth's value per px of disparity.
+std::vector<Pair> discover_pairs(const fs::path& dir) {
+  if (!fs::is_directory(dir)) throw InputError(dir.string(), "not a folder");
+  std::vector<Pair> pairs;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.is_directory()) {
+      Pair p{entry.path().filename().string(), find_with_stem(entry.path(), "left"),
+             find_with_stem(entry.path(), "right"), find_with_stem(entry.path(), "gt"),
+             read_scale_file(entry.path() / "gt_scale.txt")};
+      if (!p.left.empty() && !p.right.empty()) pairs.push_back(p);
+      continue;
+    }
+    const std::string stem = entry.path().stem().string();
+    if (stem.size() > 5 && stem.ends_with("_left")) {
+      const std::string name = stem.substr(0, stem.size() - 5);
+      Pair p{name, entry.path(), find_with_stem(dir, name + "_right"),
+             find_with_stem(dir, name + "_gt"), read_scale_file(dir / (name + "_gt_scale.txt"))};
+      if (!p.right.empty()) pairs.push_back(p);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(),
+            [](const Pair& x, const Pair& y) { return x.name < y.name; });
+  if (pairs.empty())
+    throw InputError(
+        dir.string(),
+        "no stereo pairs (name_left.png + name_right.png, or sub-folders with left.* and right.*)");
+  return pairs;
+}
+
+fs::path output_stem(const std::string& output) {
+  fs::path p(output);
+  if (p.extension() == ".pfm" || p.extension() == ".png") p.replace_extension();
+  return p;
+}
+
+void run_single(const Context& context, const StereoArgs& a) {
+  check_argument(!a.left.empty() && !a.right.empty(),
+                 "LEFT and RIGHT images are required (or --pairs DIR)");
+  check_argument(!a.output.empty(), "-o OUT is required (writes OUT.pfm and OUT.png)");
+  check_argument(a.gt.empty() || a.gt_scale > 0,
+                 "--gt needs --gt-scale (e.g. 16 for tsukuba, 8 for venus)");
+  const fs::path stem = output_stem(a.output);
+  for (const char* ext : {".pfm", ".png"}) {
+    check_output_is_not_input(stem.string() + ext, {a.left, a.right, a.gt, a.calib, a.gcps});
+  }
+  if (stem.has_parent_path()) fs::create_directories(stem.parent_path());
+  const stereo::StereoOptions o = make_options(a);
+  const Pair p{fs::path(a.left).stem().string(), a.left, a.right, a.gt};
+  const nlohmann::json j = run_pair(p, a, o, read_gcps(a.gcps), stem, progress_bar(context));
+  emit(context, j, [&] {
+    std::printf("disparity %dx%d, %d labels, %s + %s: energy %.0f, %d invalid px, %.3f s\n",
+                j["width"].get<int>(), j["height"].get<int>(), o.cost.num_disparities,
+                a.cost.c_str(), a.optimizer.c_str(), j["energy"].get<double>(),
+                j["invalid_pixels"].get<int>(), j["seconds"].get<double>());
+    if (j.contains("metrics")) {
+      std::printf("bad > %.2g px: %.2f %%   RMS: %.3f px   (%d px with ground truth)\n",
+                  a.bad_threshold, j["metrics"]["bad_percent"].get<double>(),
+                  j["metrics"]["rms_px"].get<double>(), j["metrics"]["evaluated"].get<int>());
+    }
+    std::printf("wrote %s and %s\n", j["pfm"].get<std::string>().c_str(),
+                j["png"].get<std::string>().c_str());
+  });
+}
+
+void run_batch(const Context& context, const StereoArgs& a) {
+  check_argument(!a.output.empty(), "-o OUTDIR is required with --pairs");
+  check_argument(a.left.empty() && a.right.empty(),
+                 "give either LEFT RIGHT or --pairs DIR, not both");
+  check_argument(a.gcps.empty(), "--gcps applies to a single pair only");
+  const std::vector<Pair> pairs = discover_pairs(a.pairs);
+  const fs::path outdir(a.output);
+  check_argument(fs::weakly_canonical(outdir) != fs::weakly_canonical(a.pairs),
+                 "-o must differ from --pairs");
+  fs::create_directories(outdir);
+  const stereo::StereoOptions o = make_options(a);
+  const unsigned jobs = a.jobs > 0 ? static_cast<unsigned>(a.jobs)
+                                   : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<nlohmann::json> results(pairs.size());
+  std::vector<std::string> errors(pairs.size());
+  std::atomic<size_t> next{0};
+  size_t done = 0;
+  std::mutex mutex;
+  const ProgressCallback progress = progress_bar(context);
+  report_progress(progress, 0, pairs.size(), "stereo pairs");
+  auto worker = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < pairs.size();) {
+      try {
+        results[i] = run_pair(pairs[i], a, o, {}, outdir / pairs[i].name, {});
+        io::write_json(outdir / (pairs[i].name + ".json"), results[i]);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+      const std::lock_guard lock(mutex);
+      report_progress(progress, ++done, pairs.size(), "stereo pairs");
+    }
+  };
+  std::vector<std::thread> threads;
+  for (unsigned t = 0; t < std::min<size_t>(jobs, pairs.size()); ++t) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  nlohmann::json table = nlohmann::json::array();
+  int failed = 0;
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    if (!errors[i].empty()) {
+      ++failed;
+      table.push_back({{"name", pairs[i].name}, {"error", errors[i]}});
+    } else {
+      table.push_back(results[i]);
+    }
+  }
+  const nlohmann::json summary = {{"pairs", pairs.size()}, {"failed", failed}, {"results", table}};
+  io::write_json(outdir / "summary.json", summary);
+  emit(context, summary, [&] {
+    std::printf(
+        "| pair | size | energy | invalid px | bad%% | RMS px | s "
+        "|\n|---|---|---|---|---|---|---|\n");
+    for (const auto& r : table) {
+      if (r.contains("error")) {
+        std::printf("| %s | failed: %s |||||\n", r["name"].get<std::string>().c_str(),
+                    r["error"].get<std::string>().c_str());
+        continue;
+      }
+      const bool m = r.contains("metrics");
+      std::printf("| %s | %dx%d | %.0f | %d | %s | %s | %.2f |\n",
+                  r["name"].get<std::string>().c_str(), r["width"].get<int>(),
+                  r["height"].get<int>(), r["energy"].get<double>(), r["invalid_pixels"].get<int>(),
+                  m ? std::to_string(r["metrics"]["bad_percent"].get<double>()).c_str() : "-",
+                  m ? std::to_string(r["metrics"]["rms_px"].get<double>()).c_str() : "-",
+                  r["seconds"].get<double>());
+    }
+    std::printf("%zu pair(s), %d failed; per-pair JSON and summary.json in %s\n", pairs.size(),
+                failed, outdir.string().c_str());
+  });
+  if (failed > 0)
+    throw std::runtime_error(detail::concat(failed, " of ", pairs.size(), " pair(s) failed"));
+}
+
+}  // namespace
+
+void add_stereo_commands(CLI::App& app, Context& context) {
+  auto args = std::make_shared<StereoArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "stereo",
+      "Dense disparity (census/AD/SAD + GCP prior, BP or graph cuts, refinement) of a rectified "
+      "pair, or of every "
+      "pair in a folder with --pairs (sub-folders with left.*, right.*, optional gt.*; or files "
+      "NAME_left.*, "
+      "NAME_right.*, optional NAME_gt.*; a gt_scale.txt / NAME_gt_scale.txt gives the GT scale per "
+      "pair). Writes OUT.pfm (float px, NaN invalid) and OUT.png (colour map + legend).");
+  cmd->add_option("left", args->left, "Left (reference) image, 8 bit grey or colour");
+  cmd->add_option("right", args->right, "Right image, same size");
+  cmd->add_option("--pairs", args->pairs,
+                  "Folder of pairs (batch mode); -o is then the output folder");
+  cmd->add_option("-o,--output", args->output,
+                  "Output stem OUT (OUT.pfm, OUT.png), or folder with --pairs")
+      ->required();
+  cmd->add_option("--calib", args->calib, "Stereo calibration YAML: undistort both images first");
+  cmd->add_option("--gcps", args->gcps,
+                  "CSV of ground-control points x,y,disparity[,confidence] (left pixels)");
+  cmd->add_option("--cost", args->cost, "census | ad | sad")->capture_default_str();
+  cmd->add_option("--optimizer", args->optimizer, "bp | gc (alpha-expansion) | wta")
+      ->capture_default_str();
+  cmd->add_option("--smoothness", args->model, "linear | quadratic (truncated)")
+      ->capture_default_str();
+  cmd->add_option("--iterations", args->iterations, "BP iterations per level / expansion cycles")
+      ->capture_default_str();
+  cmd->add_option("--levels", args->levels, "BP pyramid levels")->capture_default_str();
+  cmd->add_option("--max-disparity", args->max_disparity, "Number of disparity labels 0..D-1")
+      ->capture_default_str();
+  cmd->add_option("--gt", args->gt, "Ground-truth disparity image (integer, 0 = unknown)");
+  cmd->add_option("--gt-scale", args->gt_scale,
+                  "Ground-truth value per px of disparity (tsukuba 16, venus 8)");
+  cmd->add_option("--bad-threshold", args->bad_threshold, "δ_b of the bad-pixel rate, px")
+      ->capture_default_str();
+  cmd->add_option("--jobs", args->jobs, "Pairs processed in parallel (default: all cores)");
+  cmd->add_flag("--no-refine", args->no_refine, "Skip LR check, speckle removal and gap filling");
+  add_json_flag(*cmd, context);
+  cmd->callback([args, &context] {
+    if (!args->pairs.empty())
+      run_batch(context, *args);
+    else
+      run_single(context, *args);
+  });
+}
+
+}  // namespace onlinesurg::cli
