@@ -1,4 +1,6 @@
 # Peers measured in the same run: OpenCV StereoSGBM / StereoBM (calib3d).
-if(TARGET bench_stereo_stereo)
-  target_link_libraries(bench_stereo_stereo PRIVATE opencv_calib3d)
-endif()
+foreach(unit IN ITEMS stereo middlebury gcp_experiment)
+  if(TARGET bench_stereo_${unit})
+    target_link_libraries(bench_stereo_${unit} PRIVATE opencv_calib3d)
+  endif()
+endforeach()

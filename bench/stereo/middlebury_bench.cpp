@@ -1,0 +1,133 @@
+/// Middlebury accuracy and time, ours (census + BP / α-expansion) against OpenCV StereoSGBM and
+/// StereoBM in the same run: bad pixels > 1 px over all pixels with known GT, invalid counted as
+/// bad (peers' holes filled with the same fill_gaps as ours). Skips scenes whose data is absent
+/// ($ONLINESURG_SHARED_DATA_DIR or the compiled-in path).
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "onlinesurg/io/image.hpp"
+#include "onlinesurg/stereo.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using namespace onlinesurg;
+using namespace onlinesurg::stereo;
+
+struct Scene {
+  const char* name;
+  const char* left;
+  const char* right;
+  double scale;
+  int labels;
+};
+const Scene kScenes[] = {{"tsukuba", "left.png", "right.png", 16, 16},
+                         {"venus", "left.ppm", "right.ppm", 8, 20}};
+
+fs::path data_root() {
+  if (const char* env = std::getenv("ONLINESURG_SHARED_DATA_DIR"))
+    return fs::path(env) / "middlebury";
+  return fs::path(ONLINESURG_SHARED_DATA_DIR) / "middlebury";
+}
+
+struct Loaded {
+  cv::Mat left, right, gt;
+};
+
+bool load(const Scene& s, Loaded& out) {
+  const fs::path dir = data_root() / s.name;
+  if (!fs::exists(dir / "gt.pgm")) return false;
+  out.left = io::read_image(dir / s.left, io::ImageMode::kColor);
+  out.right = io::read_image(dir / s.right, io::ImageMode::kColor);
+  out.gt = scaled_ground_truth(io::read_image(dir / "gt.pgm", io::ImageMode::kGray), s.scale);
+  return true;
+}
+
+void report(benchmark::State& state, const cv::Mat& disparity, const cv::Mat& gt) {
+  const DisparityMetrics m = evaluate_disparity(disparity, gt, 1.0);
+  state.counters["bad_percent"] = m.bad_percent;
+  state.counters["rms_px"] = m.rms;
+}
+
+void BM_Stereo_Middlebury_Ours(benchmark::State& state, OptimizerType opt) {
+  const Scene& s = kScenes[state.range(0)];
+  Loaded d;
+  if (!load(s, d)) {
+    state.SkipWithError("no Middlebury data");
+    return;
+  }
+  StereoOptions o;
+  o.cost.num_disparities = s.labels;
+  o.optimizer = opt;
+  o.bp.record_energies = false;
+  o.expansion.record_energies = false;
+  StereoResult r;
+  for (auto _ : state) r = compute_disparity({d.left, d.right, {}}, o);
+  report(state, r.disparity, d.gt);
+  state.counters["energy"] = r.energy;
+  state.SetLabel(s.name);
+}
+
+cv::Mat to_float_filled(const cv::Mat& fixed16) {
+  cv::Mat f;
+  fixed16.convertTo(f, CV_32F, 1.0 / 16);
+  f.setTo(std::numeric_limits<float>::quiet_NaN(), fixed16 < 0);
+  fill_gaps(f);
+  return f;
+}
+
+void BM_Stereo_Middlebury_SGBM(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Scene& s = kScenes[state.range(0)];
+  Loaded d;
+  if (!load(s, d)) {
+    state.SkipWithError("no Middlebury data");
+    return;
+  }
+  const int nd = (s.labels + 15) / 16 * 16;
+  auto sgbm = cv::StereoSGBM::create(0, nd, 3, 8 * 9 * 3, 32 * 9 * 3, 1, 0, 10, 100, 1,
+                                     cv::StereoSGBM::MODE_HH);
+  cv::Mat disp;
+  for (auto _ : state) sgbm->compute(d.left, d.right, disp);
+  report(state, to_float_filled(disp), d.gt);
+  state.SetLabel(s.name);
+}
+
+void BM_Stereo_Middlebury_BM(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Scene& s = kScenes[state.range(0)];
+  Loaded d;
+  if (!load(s, d)) {
+    state.SkipWithError("no Middlebury data");
+    return;
+  }
+  cv::Mat gl, gr, disp;
+  cv::cvtColor(d.left, gl, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(d.right, gr, cv::COLOR_BGR2GRAY);
+  auto bm = cv::StereoBM::create((s.labels + 15) / 16 * 16, 9);
+  for (auto _ : state) bm->compute(gl, gr, disp);
+  report(state, to_float_filled(disp), d.gt);
+  state.SetLabel(s.name);
+}
+
+BENCHMARK_CAPTURE(BM_Stereo_Middlebury_Ours, bp, OptimizerType::kBeliefPropagation)
+    ->DenseRange(0, 1)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_Stereo_Middlebury_Ours, gc, OptimizerType::kAlphaExpansion)
+    ->DenseRange(0, 1)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_Stereo_Middlebury_SGBM)
+    ->DenseRange(0, 1)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+BENCHMARK(BM_Stereo_Middlebury_BM)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace
+
+BENCHMARK_MAIN();
