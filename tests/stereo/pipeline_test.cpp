@@ -162,7 +162,15 @@ TEST_P(Middlebury, BadPixelsBelowBound) {
                        {}};
   const cv::Mat gt =
       scaled_ground_truth(io::read_image(dir / "gt.pgm", io::ImageMode::kGray), s.scale);
-  for (auto opt : {OptimizerType::kBeliefPropagation, OptimizerType::kAlphaExpansion}) {
+#if defined(__SANITIZE_ADDRESS__)
+  // Under the sanitizers (≈10x slower) only BP; expansion runs in the release suite and the bench.
+  const std::vector<OptimizerType> optimizers{OptimizerType::kBeliefPropagation};
+#else
+  // Expansion on the smaller scene only (venus' expansion is measured by bench_stereo_middlebury).
+  std::vector<OptimizerType> optimizers{OptimizerType::kBeliefPropagation};
+  if (std::string(s.name) == "tsukuba") optimizers.push_back(OptimizerType::kAlphaExpansion);
+#endif
+  for (auto opt : optimizers) {
     StereoOptions o;
     o.cost.num_disparities = s.labels;
     o.optimizer = opt;
@@ -180,8 +188,8 @@ TEST_P(Middlebury, BadPixelsBelowBound) {
 
 INSTANTIATE_TEST_SUITE_P(
     Scenes, Middlebury,
-    ::testing::Values(Scene{"tsukuba", "left.png", "right.png", 16, 16, 7.0, 5.5},
-                      Scene{"venus", "left.ppm", "right.ppm", 8, 20, 3.0, 3.0}),
+    ::testing::Values(Scene{"tsukuba", "left.png", "right.png", 16, 16, 5.5, 3.5},
+                      Scene{"venus", "left.ppm", "right.ppm", 8, 20, 2.0, 2.0}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
 
 }  // namespace

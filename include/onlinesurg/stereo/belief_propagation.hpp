@@ -20,7 +20,8 @@ struct BeliefPropagationOptions {
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
-/// Min-sum BP; thread-safe (no state besides the options).
+/// Min-sum BP. Thread-safe: the message buffers live in a per-thread workspace that is reused by
+/// later calls on the same thread (a stream allocates once; the memory stays with the thread).
 class BeliefPropagation final : public Optimizer {
  public:
   explicit BeliefPropagation(BeliefPropagationOptions options = {});
