@@ -82,6 +82,24 @@ void BM_Stereo_CensusBP(benchmark::State& state) {
   state.counters["peak_MB"] = peak_mb();
 }
 
+/// The same with 5 levels × 4 iterations (on Middlebury: +0.16 % bad pixels on tsukuba, +0.05 %
+/// venus).
+void BM_Stereo_CensusBPFast(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
+            L = static_cast<int>(state.range(2));
+  const Pair p = make_pair(w, h);
+  StereoOptions o = options_for(L, OptimizerType::kBeliefPropagation);
+  o.bp.levels = 5;
+  o.bp.iterations = 4;
+  const BeliefPropagation bp(o.bp);
+  for (auto _ : state) {
+    const MrfProblem problem = build_problem({p.left, p.right, {}}, o);
+    benchmark::DoNotOptimize(bp.minimize(problem).energy);
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 void BM_Stereo_CensusExpansion(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
             L = static_cast<int>(state.range(2));
@@ -159,6 +177,7 @@ void BM_Stereo_OpenCVBM(benchmark::State& state) {
 
 #define STEREO_SIZE ->Args({250, 250, 64})->Unit(benchmark::kMillisecond)->MinTime(1.0)
 BENCHMARK(BM_Stereo_CensusBP)->Name("BM_Stereo_CensusBP/250x250x64") STEREO_SIZE;
+BENCHMARK(BM_Stereo_CensusBPFast)->Name("BM_Stereo_CensusBP_5x4/250x250x64") STEREO_SIZE;
 BENCHMARK(BM_Stereo_BP)->Name("BM_Stereo_BP/250x250x64") STEREO_SIZE;
 BENCHMARK(BM_Stereo_CensusExpansion)
     ->Name("BM_Stereo_CensusExpansion/250x250x64")
