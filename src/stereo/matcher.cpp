@@ -81,11 +81,10 @@ cv::Mat to_map(const std::vector<int>& labels, int w, int h) {
 
 }  // namespace
 
-MrfProblem build_problem(const StereoInput& input, const StereoOptions& options,
-                         int* gcp_clusters) {
+MrfProblem build_problem(const StereoInput& input, const StereoOptions& options) {
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("StereoOptions: " + why);
-  return problem_for(input.left, input.right, input.gcps, options, gcp_clusters);
+  return problem_for(input.left, input.right, input.gcps, options, nullptr);
 }
 
 StereoResult compute_disparity(const StereoInput& input, const StereoOptions& options,
@@ -94,7 +93,10 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
   StereoResult result;
   const int steps = options.refinement.left_right_check ? 3 : 2;
   report_progress(progress, 0, steps, "left view");
-  const MrfProblem left_problem = build_problem(input, options, &result.gcp_clusters);
+  std::string why;
+  if (!options.is_valid(&why)) throw InvalidArgument("StereoOptions: " + why);
+  const MrfProblem left_problem =
+      problem_for(input.left, input.right, input.gcps, options, &result.gcp_clusters);
   const int w = left_problem.width(), h = left_problem.height();
   result.left = optimise(left_problem, options);
   result.energy = result.left.energy;

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "onlinesurg/camera/stereo_rig.hpp"
 #include "onlinesurg/core/timing.hpp"
 #include "onlinesurg/stereo/alpha_expansion.hpp"
 #include "onlinesurg/stereo/belief_propagation.hpp"
@@ -68,18 +69,11 @@ struct StereoResult {
                                              const ProgressCallback& progress = {});
 
 /// The unary costs + GCP prior + edge weights of the left view, as the pipeline builds them.
-[[nodiscard]] MrfProblem build_problem(const StereoInput& input, const StereoOptions& options,
-                                       int* gcp_clusters = nullptr);
+[[nodiscard]] MrfProblem build_problem(const StereoInput& input, const StereoOptions& options);
 
-}  // namespace onlinesurg::stereo
-
-namespace onlinesurg::camera {
-struct StereoRig;
-}
-
-namespace onlinesurg::stereo {
 /// Removes the lens distortion of both images with their own calibration (the NanEye pair is built
 /// on one die, R ≈ I, so undistortion is the whole rectification, Sec. 3.3.7). Image sizes must
 /// match the calibration.
 [[nodiscard]] StereoInput undistort_pair(const camera::StereoRig& rig, const StereoInput& input);
+
 }  // namespace onlinesurg::stereo
