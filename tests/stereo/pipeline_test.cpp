@@ -124,6 +124,20 @@ TEST(Gcp, PriorFixesTexturelessRegion) {
   EXPECT_LT(without, 0.2);
 }
 
+TEST(Pipeline, UndistortPairIdentityWithoutDistortionAndChecksSize) {
+  const cv::Mat l = test::texture(40, 30, 2), r = test::texture(40, 30, 3);
+  const camera::PinholeCamera cam(40, 30, {.fx = 50, .fy = 50, .cx = 19.5, .cy = 14.5});
+  camera::StereoRig rig{cam, cam};
+  const StereoInput out = undistort_pair(rig, {l, r, {}});
+  EXPECT_EQ(cv::norm(out.left, l, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(out.right, r, cv::NORM_INF), 0.0);
+  // Barrel distortion: the undistorted image samples further out, so it differs away from the
+  // centre.
+  rig.left = camera::PinholeCamera(40, 30, cam.intrinsics(), {.k1 = -0.3});
+  EXPECT_GT(cv::norm(undistort_pair(rig, {l, r, {}}).left, l, cv::NORM_INF), 0.0);
+  EXPECT_THROW((void)undistort_pair(rig, {test::texture(41, 30, 2), r, {}}), InvalidArgument);
+}
+
 TEST(Pipeline, RejectsBadInput) {
   const cv::Mat l = test::texture(40, 20, 1);
   StereoOptions o;
