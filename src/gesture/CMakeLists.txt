@@ -1,0 +1,3 @@
+onlinesurg_add_component(NAME gesture
+  SOURCES hmm.cpp
+  DEPS core io)
