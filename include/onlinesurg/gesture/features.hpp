@@ -40,7 +40,7 @@ inline constexpr std::array<const char*, kFeatureCount> kFeatureNames = {
 [[nodiscard]] Trajectory resample_equidistant(const Trajectory& trajectory, double spacing_mm);
 
 struct FeatureOptions {
-  double spacing_mm = 2.0;        ///< default 2 mm; resampling distance l of (4.1), > 0
+  double spacing_mm = 4.0;        ///< default 4 mm; resampling distance l of (4.1), > 0
   bool order_by_activity = true;  ///< default true; i = instrument with the longer path
   double min_step_mm = 1e-6;      ///< default 1e-6 mm; shorter steps count as "did not move", ≥ 0
   double min_time_step_s = 1e-3;  ///< default 1 ms; lower bound of t_n − t_n-1 in (4.4), > 0

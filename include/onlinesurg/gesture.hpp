@@ -1,0 +1,9 @@
+#pragma once
+/// Facade of the gesture component: discrete HMMs, trajectories, features, codebook, synthetic
+/// demonstrations and the gesture-command recogniser (dissertation Sec. 4.2).
+#include "onlinesurg/gesture/codebook.hpp"
+#include "onlinesurg/gesture/features.hpp"
+#include "onlinesurg/gesture/hmm.hpp"
+#include "onlinesurg/gesture/recognizer.hpp"
+#include "onlinesurg/gesture/synthetic.hpp"
+#include "onlinesurg/gesture/trajectory.hpp"

@@ -1,0 +1,169 @@
+#pragma once
+/// Gesture commands from two instrument trajectories (Sec. 4.2.1): resampling, features,
+/// normalisation, k-means++ symbols, one left-right HMM per gesture, classification by maximum
+/// log-likelihood and a rejection rule so that ordinary manipulation is not taken for a command.
+///
+/// Rejection (two tests, both must pass for a command):
+/// 1. length-normalised likelihood: ln P(O|λ_g)/T of the winner must reach its threshold, the mean
+///    minus `threshold_sigma` standard deviations over the gesture's own training demonstrations;
+/// 2. garbage model: when null-class demonstrations were given, an ergodic HMM trained on them
+///    must not explain the sequence better: ln P(O|λ_g) − ln P(O|λ_null) ≥ garbage_margin·T.
+///
+/// Thread safety: a trained GestureRecognizer is immutable; recognize() is reentrant.
+
+#include <Eigen/Core>
+#include <array>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "onlinesurg/core/timing.hpp"
+#include "onlinesurg/gesture/codebook.hpp"
+#include "onlinesurg/gesture/features.hpp"
+#include "onlinesurg/gesture/hmm.hpp"
+#include "onlinesurg/gesture/trajectory.hpp"
+
+namespace onlinesurg::gesture {
+
+/// The label of demonstrations of ordinary manipulation (not a command).
+inline constexpr const char* kNullLabel = "null";
+
+struct RecognizerOptions {
+  FeatureOptions features;               ///< resampling and features
+  CodebookOptions codebook{.size = 24};  ///< default 24 symbols
+  int states = 5;                        ///< default 5 (the text: 4-6); [1, 64]
+  int max_jump = 1;                      ///< default 1: left-right without skips; [0, states)
+  int garbage_states = 3;                ///< default 3; ergodic null-class model; [1, 64]
+  BaumWelchOptions training{
+      .max_iterations = 60, .tolerance = 1e-6, .probability_floor = 3e-3};  ///< floor 3e-3
+  double threshold_sigma = 20.0;  ///< default 20; rejection threshold below the mean, ≥ 0
+  double garbage_margin = 0.1;    ///< default 0.1 nats per symbol; see the class comment
+  int min_symbols = 3;            ///< default 3; shorter sequences are kTooShort, ≥ 1
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
+/// A labelled demonstration for training or evaluation.
+struct LabeledTrajectory {
+  std::string label;  ///< gesture name, or kNullLabel
+  Trajectory trajectory;
+};
+
+enum class RecognitionStatus {
+  kRecognized,  ///< a command; `gesture` names it
+  kRejected,    ///< looks like ordinary manipulation (threshold or garbage model)
+  kTooShort,    ///< fewer than min_symbols after resampling (the instruments hardly moved)
+};
+
+[[nodiscard]] const char* status_name(RecognitionStatus status);
+
+/// The recognised command with its spatio-temporal context.
+struct RecognitionResult {
+  RecognitionStatus status = RecognitionStatus::kTooShort;
+  std::string gesture;  ///< best gesture (also set when rejected), "" when too short
+  int gesture_index = -1;
+  std::vector<double> log_likelihoods;           ///< ln P(O|λ_g) per gesture, in gestures() order
+  double per_symbol = 0;                         ///< winner's ln P / T
+  double threshold = 0;                          ///< winner's per-symbol threshold
+  std::optional<double> garbage_log_likelihood;  ///< ln P(O|λ_null) when the model has one
+  int symbols = 0;                               ///< T
+  /// Where the instruments were at the end (and start) of the gesture, [kLeft], [kRight], mm.
+  std::array<Eigen::Vector3d, 2> end_position_mm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 2> start_position_mm{Eigen::Vector3d::Zero(),
+                                                   Eigen::Vector3d::Zero()};
+  double start_time_s = 0;
+  double end_time_s = 0;
+  [[nodiscard]] bool recognized() const { return status == RecognitionStatus::kRecognized; }
+};
+
+struct RecognizerTrainingSummary {
+  std::vector<BaumWelchSummary> gestures;  ///< one per gesture, in gestures() order
+  std::optional<BaumWelchSummary> garbage;
+  CodebookSummary codebook;
+  std::size_t demonstrations = 0;
+  double elapsed_seconds = 0;
+};
+
+class GestureRecognizer;
+struct RecognizerTrainingResult;
+
+/// A trained recogniser: normaliser, codebook, one HMM per gesture (+ optional garbage model).
+class GestureRecognizer {
+ public:
+  /// One gesture model.
+  struct GestureModel {
+    std::string name;
+    DiscreteHmm hmm;
+    double threshold_per_symbol = 0;
+  };
+
+  /// Trains on labelled demonstrations (at least one per gesture; label kNullLabel feeds the
+  /// garbage model). Throws InvalidArgument on invalid options, no gestures, or a demonstration
+  /// too short to give features.
+  [[nodiscard]] static RecognizerTrainingResult train(const std::vector<LabeledTrajectory>& demos,
+                                                      const RecognizerOptions& options = {},
+                                                      const ProgressCallback& progress = {});
+
+  /// Classifies one demonstration (pedal press to release).
+  [[nodiscard]] RecognitionResult recognize(const Trajectory& trajectory) const;
+  /// The symbol sequence the recogniser sees for a trajectory (resampled, normalised, quantised).
+  [[nodiscard]] Sequence symbols(const Trajectory& trajectory) const;
+
+  [[nodiscard]] const std::vector<GestureModel>& gestures() const { return gestures_; }
+  [[nodiscard]] const std::optional<DiscreteHmm>& garbage() const { return garbage_; }
+  [[nodiscard]] const Codebook& codebook() const { return codebook_; }
+  [[nodiscard]] const FeatureNormalizer& normalizer() const { return normalizer_; }
+  [[nodiscard]] const RecognizerOptions& options() const { return options_; }
+
+  /// JSON model file: options, normaliser, codebook, gestures with their bare HMMs (the exact
+  /// DiscreteHmm format) and thresholds, optional garbage HMM.
+  [[nodiscard]] nlohmann::json to_json() const;
+  [[nodiscard]] static GestureRecognizer from_json(const nlohmann::json& json,
+                                                   const std::string& source);
+
+ private:
+  RecognizerOptions options_;
+  FeatureNormalizer normalizer_;
+  Codebook codebook_;
+  std::vector<GestureModel> gestures_;
+  std::optional<DiscreteHmm> garbage_;
+};
+
+struct RecognizerTrainingResult {
+  GestureRecognizer recognizer;
+  RecognizerTrainingSummary summary;
+};
+
+/// Rows: true labels (gestures then kNullLabel); columns: predicted gestures then "rejected".
+struct ConfusionMatrix {
+  std::vector<std::string> labels;  ///< gesture names (rows and the first columns)
+  Eigen::MatrixXi counts;           ///< (G+1) × (G+1)
+  std::size_t total() const { return static_cast<std::size_t>(counts.sum()); }
+  /// Correct commands / gesture demonstrations (a rejected gesture counts as wrong).
+  [[nodiscard]] double gesture_accuracy() const;
+  /// Null-class demonstrations taken for a command / null demonstrations (0 when none).
+  [[nodiscard]] double null_false_command_rate() const;
+};
+
+/// Recognises every demonstration and counts the outcomes. Labels not known to the recogniser
+/// (other than kNullLabel) throw InvalidArgument.
+[[nodiscard]] ConfusionMatrix evaluate(const GestureRecognizer& recognizer,
+                                       const std::vector<LabeledTrajectory>& demos,
+                                       const ProgressCallback& progress = {});
+
+/// A picture of the confusion matrix (row-normalised colours, counts in the cells), CV_8UC3.
+[[nodiscard]] cv::Mat render_confusion_matrix(const ConfusionMatrix& matrix,
+                                              const std::string& title);
+
+}  // namespace onlinesurg::gesture
+
+namespace onlinesurg::gesture {
+
+/// Reads a folder of labelled demonstrations: `dir/<label>/*.csv` (project trajectory CSV), the
+/// label being the sub-folder name; files sorted by name. Throws InputError when there is none.
+[[nodiscard]] std::vector<LabeledTrajectory> read_labeled_directory(
+    const std::filesystem::path& dir);
+
+}  // namespace onlinesurg::gesture

@@ -1,0 +1,431 @@
+#include "onlinesurg/gesture/recognizer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/gesture/detail/random.hpp"
+
+namespace onlinesurg::gesture {
+namespace {
+
+/// Left-right model initialised by cutting each sequence into N equal parts (segmental k-means
+/// start): state i emits the symbols of part i, +1 smoothing; the self-loop matches the mean
+/// part length.
+DiscreteHmm initial_left_right(const std::vector<Sequence>& sequences, int states, int symbols,
+                               int max_jump) {
+  const DiscreteHmm topology = DiscreteHmm::left_right(states, symbols, max_jump);
+  Eigen::MatrixXd counts = Eigen::MatrixXd::Ones(states, symbols);
+  double mean_length = 0;
+  for (const Sequence& s : sequences) {
+    mean_length += static_cast<double>(s.size());
+    for (std::size_t t = 0; t < s.size(); ++t) {
+      const int state = std::min(states - 1, static_cast<int>(static_cast<double>(t) * states /
+                                                              static_cast<double>(s.size())));
+      counts(state, s[t]) += 1;
+    }
+  }
+  mean_length /= static_cast<double>(sequences.size());
+  for (int i = 0; i < states; ++i) counts.row(i) /= counts.row(i).sum();
+  Eigen::MatrixXd a = topology.transition();
+  const double stay = std::clamp(1.0 - states / std::max(1.0, mean_length), 0.1, 0.95);
+  for (int i = 0; i < states; ++i) {
+    const int successors = static_cast<int>((a.row(i).array() > 0).count()) - 1;
+    if (successors == 0) continue;
+    for (int j = i; j < states; ++j) {
+      if (a(i, j) > 0) a(i, j) = j == i ? stay : (1.0 - stay) / successors;
+    }
+  }
+  return {topology.initial(), a, counts};
+}
+
+/// Ergodic model for the null class: emissions from the global histogram, perturbed per state
+/// (deterministic) so the states can specialise.
+DiscreteHmm initial_ergodic(const std::vector<Sequence>& sequences, int states, int symbols,
+                            std::uint64_t seed) {
+  Random rng(seed);
+  Eigen::VectorXd histogram = Eigen::VectorXd::Ones(symbols);
+  for (const Sequence& s : sequences) {
+    for (const int o : s) histogram[o] += 1;
+  }
+  Eigen::MatrixXd b(states, symbols);
+  for (int i = 0; i < states; ++i) {
+    for (int k = 0; k < symbols; ++k) b(i, k) = histogram[k] * rng.uniform(0.5, 1.5);
+    b.row(i) /= b.row(i).sum();
+  }
+  Eigen::MatrixXd a =
+      Eigen::MatrixXd::Constant(states, states, states > 1 ? 0.2 / (states - 1) : 1.0);
+  if (states > 1) a.diagonal().setConstant(0.8);
+  return {Eigen::VectorXd::Constant(states, 1.0 / states), a, b};
+}
+
+nlohmann::json options_json(const RecognizerOptions& o) {
+  return {{"spacing_mm", o.features.spacing_mm},
+          {"order_by_activity", o.features.order_by_activity},
+          {"min_step_mm", o.features.min_step_mm},
+          {"min_time_step_s", o.features.min_time_step_s},
+          {"codebook_size", o.codebook.size},
+          {"states", o.states},
+          {"max_jump", o.max_jump},
+          {"garbage_states", o.garbage_states},
+          {"threshold_sigma", o.threshold_sigma},
+          {"garbage_margin", o.garbage_margin},
+          {"min_symbols", o.min_symbols}};
+}
+
+}  // namespace
+
+const char* status_name(RecognitionStatus status) {
+  switch (status) {
+    case RecognitionStatus::kRecognized:
+      return "recognized";
+    case RecognitionStatus::kRejected:
+      return "rejected";
+    case RecognitionStatus::kTooShort:
+      return "too_short";
+  }
+  return "too_short";
+}
+
+bool RecognizerOptions::is_valid(std::string* why) const {
+  if (!features.is_valid(why) || !codebook.is_valid(why) || !training.is_valid(why)) return false;
+  if (states < 1 || states > 64)
+    return invalid(why, detail::concat("states must be in [1, 64], got ", states));
+  if (max_jump < 0 || max_jump >= std::max(1, states)) {
+    return invalid(why, detail::concat("max_jump must be in [0, states), got ", max_jump));
+  }
+  if (garbage_states < 1 || garbage_states > 64) {
+    return invalid(why, detail::concat("garbage_states must be in [1, 64], got ", garbage_states));
+  }
+  if (!(threshold_sigma >= 0) || !std::isfinite(threshold_sigma)) {
+    return invalid(why, detail::concat("threshold_sigma must be >= 0, got ", threshold_sigma));
+  }
+  if (!std::isfinite(garbage_margin)) return invalid(why, "garbage_margin must be finite");
+  if (min_symbols < 1)
+    return invalid(why, detail::concat("min_symbols must be >= 1, got ", min_symbols));
+  return true;
+}
+
+RecognizerTrainingResult GestureRecognizer::train(const std::vector<LabeledTrajectory>& demos,
+                                                  const RecognizerOptions& options,
+                                                  const ProgressCallback& progress) {
+  check_options(options, "RecognizerOptions");
+  Stopwatch watch;
+  // Features of every demonstration, grouped by label in first-seen order (null last).
+  std::vector<std::string> names;
+  std::vector<Eigen::MatrixXd> features(demos.size());
+  for (std::size_t d = 0; d < demos.size(); ++d) {
+    const LabeledTrajectory& demo = demos[d];
+    check_argument(!demo.label.empty(), "train: demonstration ", d, " has no label");
+    features[d] = extract_features(demo.trajectory, options.features);
+    check_argument(features[d].rows() >= options.min_symbols, "train: demonstration ", d, " ('",
+                   demo.label, "') gives ", features[d].rows(), " feature vectors, fewer than ",
+                   options.min_symbols, " (does it move at least ", options.min_symbols + 1, " x ",
+                   options.features.spacing_mm, " mm?)");
+    if (demo.label != kNullLabel &&
+        std::find(names.begin(), names.end(), demo.label) == names.end()) {
+      names.push_back(demo.label);
+    }
+    report_progress(progress, d + 1, demos.size(), "features");
+  }
+  check_argument(!names.empty(), "train: no gesture demonstrations (only '", kNullLabel,
+                 "' or none)");
+  RecognizerTrainingResult result;
+  GestureRecognizer& r = result.recognizer;
+  r.options_ = options;
+  r.normalizer_ = FeatureNormalizer::fit(features);
+  Eigen::Index rows = 0;
+  for (auto& f : features) {
+    f = r.normalizer_.apply(f);
+    rows += f.rows();
+  }
+  Eigen::MatrixXd all(rows, kFeatureCount);
+  rows = 0;
+  for (const auto& f : features) {
+    all.middleRows(rows, f.rows()) = f;
+    rows += f.rows();
+  }
+  CodebookResult book = train_codebook(all, options.codebook);
+  r.codebook_ = book.codebook;
+  result.summary.codebook = book.summary;
+  result.summary.demonstrations = demos.size();
+  std::map<std::string, std::vector<Sequence>> by_label;
+  for (std::size_t d = 0; d < demos.size(); ++d) {
+    by_label[demos[d].label].push_back(r.codebook_.quantize_rows(features[d]));
+  }
+  const int m = r.codebook_.size();
+  std::size_t done = 0;
+  for (const std::string& name : names) {
+    const std::vector<Sequence>& data = by_label[name];
+    BaumWelchResult bw = baum_welch(initial_left_right(data, options.states, m, options.max_jump),
+                                    data, options.training);
+    // Threshold from the spread of the training demonstrations' per-symbol log-likelihood.
+    double mean = 0;
+    double sq = 0;
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const Sequence& s : data) {
+      const double v = bw.model.log_likelihood(s) / static_cast<double>(s.size());
+      mean += v;
+      sq += v * v;
+      lowest = std::min(lowest, v);
+    }
+    mean /= static_cast<double>(data.size());
+    const double sd = std::sqrt(std::max(0.0, sq / static_cast<double>(data.size()) - mean * mean));
+    const double threshold = std::min(lowest, mean - options.threshold_sigma * sd);
+    r.gestures_.push_back({name, bw.model, threshold});
+    result.summary.gestures.push_back(bw.summary);
+    report_progress(progress, ++done, names.size(), "baum-welch");
+  }
+  if (const auto it = by_label.find(kNullLabel); it != by_label.end()) {
+    BaumWelchResult bw =
+        baum_welch(initial_ergodic(it->second, options.garbage_states, m, options.codebook.seed),
+                   it->second, options.training);
+    r.garbage_ = bw.model;
+    result.summary.garbage = bw.summary;
+  }
+  result.summary.elapsed_seconds = watch.seconds();
+  return result;
+}
+
+Sequence GestureRecognizer::symbols(const Trajectory& trajectory) const {
+  const Eigen::MatrixXd f = extract_features(trajectory, options_.features);
+  if (f.rows() == 0) return {};
+  return codebook_.quantize_rows(normalizer_.apply(f));
+}
+
+RecognitionResult GestureRecognizer::recognize(const Trajectory& trajectory) const {
+  check_argument(!gestures_.empty(), "recognize: the recogniser has no gesture models");
+  check_argument(!trajectory.empty(), "recognize: empty trajectory");
+  RecognitionResult result;
+  for (std::size_t i = 0; i < 2; ++i) {
+    result.start_position_mm[i] = trajectory.samples.front().instrument[i].position_mm;
+    result.end_position_mm[i] = trajectory.samples.back().instrument[i].position_mm;
+  }
+  result.start_time_s = trajectory.samples.front().time_s;
+  result.end_time_s = trajectory.samples.back().time_s;
+  const Sequence o = symbols(trajectory);
+  result.symbols = static_cast<int>(o.size());
+  if (result.symbols < options_.min_symbols) {
+    result.status = RecognitionStatus::kTooShort;
+    return result;
+  }
+  double best = -std::numeric_limits<double>::infinity();
+  for (std::size_t g = 0; g < gestures_.size(); ++g) {
+    const double ll = gestures_[g].hmm.log_likelihood(o);
+    result.log_likelihoods.push_back(ll);
+    if (ll > best || result.gesture_index < 0) {
+      best = ll;
+      result.gesture_index = static_cast<int>(g);
+    }
+  }
+  const GestureModel& winner = gestures_[static_cast<std::size_t>(result.gesture_index)];
+  result.gesture = winner.name;
+  const double t = static_cast<double>(o.size());
+  result.per_symbol = best / t;
+  result.threshold = winner.threshold_per_symbol;
+  bool accept = std::isfinite(best) && result.per_symbol >= winner.threshold_per_symbol;
+  if (garbage_) {
+    result.garbage_log_likelihood = garbage_->log_likelihood(o);
+    if (best - *result.garbage_log_likelihood < options_.garbage_margin * t) accept = false;
+  }
+  result.status = accept ? RecognitionStatus::kRecognized : RecognitionStatus::kRejected;
+  return result;
+}
+
+nlohmann::json GestureRecognizer::to_json() const {
+  nlohmann::json gestures = nlohmann::json::array();
+  for (const GestureModel& g : gestures_) {
+    gestures.push_back({{"name", g.name},
+                        {"threshold_per_symbol", g.threshold_per_symbol},
+                        {"hmm", g.hmm.to_json()}});
+  }
+  return {{"format", "onlinesurg-gesture-recognizer"},
+          {"version", 1},
+          {"options", options_json(options_)},
+          {"normalizer", normalizer_.to_json()},
+          {"codebook", codebook_.to_json()},
+          {"gestures", gestures},
+          {"garbage", garbage_ ? garbage_->to_json() : nlohmann::json(nullptr)}};
+}
+
+GestureRecognizer GestureRecognizer::from_json(const nlohmann::json& json,
+                                               const std::string& source) {
+  if (!json.is_object() || json.value("format", std::string()) != "onlinesurg-gesture-recognizer") {
+    throw InputError(source,
+                     "not a gesture recogniser model (format 'onlinesurg-gesture-recognizer')");
+  }
+  GestureRecognizer r;
+  const nlohmann::json o = json.value("options", nlohmann::json::object());
+  try {
+    r.options_.features.spacing_mm = o.value("spacing_mm", r.options_.features.spacing_mm);
+    r.options_.features.order_by_activity =
+        o.value("order_by_activity", r.options_.features.order_by_activity);
+    r.options_.features.min_step_mm = o.value("min_step_mm", r.options_.features.min_step_mm);
+    r.options_.features.min_time_step_s =
+        o.value("min_time_step_s", r.options_.features.min_time_step_s);
+    r.options_.codebook.size = o.value("codebook_size", r.options_.codebook.size);
+    r.options_.states = o.value("states", r.options_.states);
+    r.options_.max_jump = o.value("max_jump", r.options_.max_jump);
+    r.options_.garbage_states = o.value("garbage_states", r.options_.garbage_states);
+    r.options_.threshold_sigma = o.value("threshold_sigma", r.options_.threshold_sigma);
+    r.options_.garbage_margin = o.value("garbage_margin", r.options_.garbage_margin);
+    r.options_.min_symbols = o.value("min_symbols", r.options_.min_symbols);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(source, std::string("bad 'options': ") + e.what());
+  }
+  std::string why;
+  if (!r.options_.is_valid(&why)) throw InputError(source, "options: " + why);
+  if (!json.contains("normalizer") || !json.contains("codebook")) {
+    throw InputError(source, "missing 'normalizer' or 'codebook'");
+  }
+  r.normalizer_ = FeatureNormalizer::from_json(json["normalizer"], source);
+  r.codebook_ = Codebook::from_json(json["codebook"], source);
+  if (r.codebook_.dimension() != kFeatureCount) {
+    throw InputError(source, detail::concat("codebook dimension must be ", kFeatureCount));
+  }
+  if (!json.contains("gestures") || !json["gestures"].is_array() || json["gestures"].empty()) {
+    throw InputError(source, "'gestures' must be a non-empty array");
+  }
+  for (const auto& g : json["gestures"]) {
+    if (!g.is_object() || !g.contains("name") || !g["name"].is_string() || !g.contains("hmm") ||
+        !g.contains("threshold_per_symbol") || !g["threshold_per_symbol"].is_number()) {
+      throw InputError(source, "each gesture needs 'name', 'threshold_per_symbol' and 'hmm'");
+    }
+    GestureModel model{g["name"].get<std::string>(), DiscreteHmm::from_json(g["hmm"], source),
+                       g["threshold_per_symbol"].get<double>()};
+    if (model.hmm.symbols() != r.codebook_.size()) {
+      throw InputError(
+          source, "gesture '" + model.name + "' has a different symbol count than the codebook");
+    }
+    r.gestures_.push_back(std::move(model));
+  }
+  if (json.contains("garbage") && !json["garbage"].is_null()) {
+    r.garbage_ = DiscreteHmm::from_json(json["garbage"], source);
+    if (r.garbage_->symbols() != r.codebook_.size()) {
+      throw InputError(source, "garbage model has a different symbol count than the codebook");
+    }
+  }
+  return r;
+}
+
+double ConfusionMatrix::gesture_accuracy() const {
+  const auto g = static_cast<Eigen::Index>(labels.size());
+  const double total = counts.topRows(g).sum();
+  return total > 0 ? counts.topLeftCorner(g, g).diagonal().sum() / total : 0.0;
+}
+
+double ConfusionMatrix::null_false_command_rate() const {
+  const auto g = static_cast<Eigen::Index>(labels.size());
+  const double total = counts.row(g).sum();
+  return total > 0 ? counts.row(g).head(g).sum() / total : 0.0;
+}
+
+ConfusionMatrix evaluate(const GestureRecognizer& recognizer,
+                         const std::vector<LabeledTrajectory>& demos,
+                         const ProgressCallback& progress) {
+  ConfusionMatrix m;
+  for (const auto& g : recognizer.gestures()) m.labels.push_back(g.name);
+  const auto g = static_cast<Eigen::Index>(m.labels.size());
+  m.counts = Eigen::MatrixXi::Zero(g + 1, g + 1);
+  for (std::size_t d = 0; d < demos.size(); ++d) {
+    Eigen::Index row = g;
+    if (demos[d].label != kNullLabel) {
+      const auto it = std::find(m.labels.begin(), m.labels.end(), demos[d].label);
+      check_argument(it != m.labels.end(), "evaluate: demonstration ", d,
+                     " has the unknown label '", demos[d].label, "'");
+      row = it - m.labels.begin();
+    }
+    const RecognitionResult r = recognizer.recognize(demos[d].trajectory);
+    const Eigen::Index col = r.recognized() ? r.gesture_index : g;
+    ++m.counts(row, col);
+    report_progress(progress, d + 1, demos.size(), "evaluate");
+  }
+  return m;
+}
+
+cv::Mat render_confusion_matrix(const ConfusionMatrix& matrix, const std::string& title) {
+  const int n = static_cast<int>(matrix.counts.rows());
+  const int cell = 90;
+  const int left = 190;
+  const int top = 70;
+  const int bottom = 150;
+  cv::Mat image(top + n * cell + bottom, left + n * cell + 20, CV_8UC3, cv::Scalar(255, 255, 255));
+  const auto font = cv::FONT_HERSHEY_SIMPLEX;
+  cv::putText(image, title, {10, 28}, font, 0.65, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(image, "rows: true class, columns: recognised", {10, 54}, font, 0.45,
+              cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+  std::vector<std::string> rows = matrix.labels;
+  rows.push_back(kNullLabel);
+  std::vector<std::string> cols = matrix.labels;
+  cols.push_back("rejected");
+  for (int r = 0; r < n; ++r) {
+    const double total = std::max(1, matrix.counts.row(r).sum());
+    for (int c = 0; c < n; ++c) {
+      const int count = matrix.counts(r, c);
+      const double share = count / total;
+      const bool good = (r == c) || (r == n - 1 && c == n - 1);
+      // Correct cells shade to green, errors to red; white for zero.
+      const cv::Scalar colour =
+          good ? cv::Scalar(255 - 155 * share, 255 - 55 * share, 255 - 155 * share)
+               : cv::Scalar(255 - 200 * share, 255 - 200 * share, 255);
+      const cv::Point p0(left + c * cell, top + r * cell);
+      cv::rectangle(image, p0, p0 + cv::Point(cell, cell), colour, cv::FILLED);
+      cv::rectangle(image, p0, p0 + cv::Point(cell, cell), cv::Scalar(160, 160, 160), 1);
+      const std::string text = std::to_string(count);
+      int base = 0;
+      const cv::Size size = cv::getTextSize(text, font, 0.7, 2, &base);
+      cv::putText(image, text, p0 + cv::Point((cell - size.width) / 2, (cell + size.height) / 2),
+                  font, 0.7, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
+    }
+    cv::putText(image, rows[static_cast<std::size_t>(r)], {8, top + r * cell + cell / 2 + 6}, font,
+                0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  for (int c = 0; c < n; ++c) {
+    // Column labels written downwards (rotated text is not available; stagger instead).
+    const int y = top + n * cell + 22 + (c % 2) * 22;
+    cv::putText(image, cols[static_cast<std::size_t>(c)], {left + c * cell + 2, y}, font, 0.42,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  char summary[160];
+  std::snprintf(summary, sizeof summary,
+                "gesture accuracy %.1f %%   null taken for a command %.1f %%",
+                100 * matrix.gesture_accuracy(), 100 * matrix.null_false_command_rate());
+  cv::putText(image, summary, {10, top + n * cell + 100}, font, 0.5, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  return image;
+}
+
+}  // namespace onlinesurg::gesture
+
+namespace onlinesurg::gesture {
+
+std::vector<LabeledTrajectory> read_labeled_directory(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir.string(), "not a folder of demonstrations");
+  std::vector<fs::path> labels;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.is_directory()) labels.push_back(entry.path());
+  }
+  std::sort(labels.begin(), labels.end());
+  std::vector<LabeledTrajectory> demos;
+  for (const fs::path& label : labels) {
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(label)) {
+      if (entry.is_regular_file() && entry.path().extension() == ".csv")
+        files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const fs::path& file : files)
+      demos.push_back({label.filename().string(), read_trajectory_csv(file)});
+  }
+  if (demos.empty()) {
+    throw InputError(dir.string(), "no demonstrations (expected <label>/*.csv sub-folders)");
+  }
+  return demos;
+}
+
+}  // namespace onlinesurg::gesture

@@ -1,0 +1,471 @@
+/// `hmm score|viterbi|train` and `gesture synth|train|recognize|eval`: the gesture component on the
+/// command line (dissertation Sec. 4.2).
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "cli.hpp"
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/gesture.hpp"
+#include "onlinesurg/io/file.hpp"
+#include "onlinesurg/io/image.hpp"
+#include "onlinesurg/io/json.hpp"
+
+namespace onlinesurg::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace onlinesurg::gesture;
+
+struct HmmArgs {
+  std::string model;
+  std::string sequences;
+  std::string output;
+  int iterations = 100;
+  double tolerance = 1e-6;
+  double floor = 1e-5;
+};
+
+DiscreteHmm load_hmm(const std::string& path) {
+  return DiscreteHmm::from_json(io::read_json(path), path);
+}
+
+std::vector<Sequence> load_sequences(const std::string& path, const DiscreteHmm& model) {
+  std::vector<Sequence> s = parse_sequences(io::read_file(path), path);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    try {
+      model.check_sequence(s[k]);
+    } catch (const InvalidArgument& e) {
+      throw InputError(path, detail::concat("sequence ", k + 1, ": ", e.what()));
+    }
+  }
+  return s;
+}
+
+void run_hmm_score(const Context& context, const HmmArgs& args) {
+  const DiscreteHmm model = load_hmm(args.model);
+  const auto sequences = load_sequences(args.sequences, model);
+  nlohmann::json lines = nlohmann::json::array();
+  std::vector<double> ll;
+  for (const auto& s : sequences) {
+    ll.push_back(model.log_likelihood(s));
+    lines.push_back({{"length", s.size()},
+                     {"log_likelihood", std::isfinite(ll.back()) ? nlohmann::json(ll.back())
+                                                                 : nlohmann::json(nullptr)}});
+  }
+  emit(context, {{"model", args.model}, {"sequences", lines}}, [&] {
+    for (const double v : ll) std::printf("%.10g\n", v);
+  });
+}
+
+void run_hmm_viterbi(const Context& context, const HmmArgs& args) {
+  const DiscreteHmm model = load_hmm(args.model);
+  const auto sequences = load_sequences(args.sequences, model);
+  nlohmann::json lines = nlohmann::json::array();
+  std::vector<ViterbiResult> results;
+  for (const auto& s : sequences) {
+    results.push_back(model.viterbi(s));
+    const auto& v = results.back();
+    lines.push_back(
+        {{"log_probability", std::isfinite(v.log_probability) ? nlohmann::json(v.log_probability)
+                                                              : nlohmann::json(nullptr)},
+         {"path", v.path}});
+  }
+  emit(context, {{"model", args.model}, {"sequences", lines}}, [&] {
+    for (const auto& v : results) {
+      std::printf("%.10g", v.log_probability);
+      for (const int q : v.path) std::printf(" %d", q);
+      std::printf("\n");
+    }
+  });
+}
+
+void run_hmm_train(const Context& context, const HmmArgs& args) {
+  check_output_is_not_input(args.output, {args.model, args.sequences});
+  const DiscreteHmm model = load_hmm(args.model);
+  const auto sequences = load_sequences(args.sequences, model);
+  const BaumWelchResult r = baum_welch(model, sequences,
+                                       {.max_iterations = args.iterations,
+                                        .tolerance = args.tolerance,
+                                        .probability_floor = args.floor},
+                                       progress_bar(context));
+  if (r.summary.status == BaumWelchStatus::kNoUsableData)
+    throw std::runtime_error(r.summary.message);
+  io::write_json(args.output, r.model.to_json());
+  const char* status =
+      r.summary.status == BaumWelchStatus::kConverged ? "converged" : "max_iterations";
+  emit(context,
+       {{"output", args.output},
+        {"status", status},
+        {"iterations", r.summary.iterations},
+        {"initial_log_likelihood", r.summary.initial_log_likelihood},
+        {"final_log_likelihood", r.summary.final_log_likelihood},
+        {"skipped_sequences", r.summary.skipped_sequences},
+        {"seconds", r.summary.elapsed_seconds}},
+       [&] {
+         std::printf(
+             "%s after %d iterations: ln P %.6g -> %.6g (%zu sequences, %zu skipped)\nwrote %s\n",
+             status, r.summary.iterations, r.summary.initial_log_likelihood,
+             r.summary.final_log_likelihood, sequences.size(), r.summary.skipped_sequences,
+             args.output.c_str());
+       });
+}
+
+struct SynthArgs {
+  std::string output;
+  std::uint64_t seed = 1;
+  int users = 10;
+  int teacher_demos = 25;
+  int user_demos = 10;
+};
+
+std::vector<SyntheticUser> study_users(std::uint64_t seed, int users) {
+  std::vector<SyntheticUser> u;
+  for (int k = 1; k <= users; ++k) {
+    char name[16];
+    std::snprintf(name, sizeof name, "user%02d", k);
+    u.push_back(random_user(seed * 1000 + static_cast<std::uint64_t>(k), name));
+  }
+  return u;
+}
+
+std::vector<LabeledTrajectory> labeled(const std::vector<SyntheticDemo>& demos) {
+  std::vector<LabeledTrajectory> out;
+  out.reserve(demos.size());
+  for (const auto& d : demos) out.push_back({gesture_name(d.kind), d.trajectory});
+  return out;
+}
+
+void run_synth(const Context& context, const SynthArgs& a) {
+  check_argument(a.users >= 0 && a.teacher_demos >= 1 && a.user_demos >= 1,
+                 "--users must be >= 0, --teacher-demos and --user-demos >= 1");
+  std::size_t files =
+      write_synthetic_set(a.output, synthesize_set({teacher_user(a.seed)}, a.teacher_demos, true));
+  if (a.users > 0)
+    files += write_synthetic_set(a.output,
+                                 synthesize_set(study_users(a.seed, a.users), a.user_demos, true));
+  emit(context, {{"output", a.output}, {"files", files}, {"seed", a.seed}}, [&] {
+    std::printf(
+        "wrote %zu demonstrations to %s (teacher/ and user01..user%02d/, each <gesture>/NNN.csv)\n",
+        files, a.output.c_str(), a.users);
+  });
+}
+
+struct TrainArgs {
+  std::string input;
+  std::string output;
+  int states = 5;
+  int symbols = 24;
+  std::uint64_t seed = 1;
+  double spacing = FeatureOptions{}.spacing_mm;
+  double threshold_sigma = RecognizerOptions{}.threshold_sigma;
+  double garbage_margin = RecognizerOptions{}.garbage_margin;
+  double floor = RecognizerOptions{}.training.probability_floor;
+};
+
+RecognizerOptions recognizer_options(const TrainArgs& a) {
+  RecognizerOptions o;
+  o.states = a.states;
+  o.codebook.size = a.symbols;
+  o.codebook.seed = a.seed;
+  o.features.spacing_mm = a.spacing;
+  o.threshold_sigma = a.threshold_sigma;
+  o.garbage_margin = a.garbage_margin;
+  o.training.probability_floor = a.floor;
+  return o;
+}
+
+nlohmann::json training_json(const RecognizerTrainingResult& r) {
+  nlohmann::json g = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.summary.gestures.size(); ++k) {
+    g.push_back({{"name", r.recognizer.gestures()[k].name},
+                 {"iterations", r.summary.gestures[k].iterations},
+                 {"log_likelihood", r.summary.gestures[k].final_log_likelihood},
+                 {"threshold_per_symbol", r.recognizer.gestures()[k].threshold_per_symbol}});
+  }
+  return {{"demonstrations", r.summary.demonstrations},
+          {"gestures", g},
+          {"garbage_model", r.recognizer.garbage().has_value()},
+          {"codebook_inertia", r.summary.codebook.inertia},
+          {"seconds", r.summary.elapsed_seconds}};
+}
+
+void run_train(const Context& context, const TrainArgs& a) {
+  check_output_is_not_input(a.output, {a.input});
+  const auto demos = read_labeled_directory(a.input);
+  const RecognizerTrainingResult r =
+      GestureRecognizer::train(demos, recognizer_options(a), progress_bar(context));
+  io::write_json(a.output, r.recognizer.to_json());
+  nlohmann::json summary = training_json(r);
+  summary["output"] = a.output;
+  emit(context, summary, [&] {
+    std::printf("trained %zu gesture models on %zu demonstrations in %.2f s%s\n",
+                r.recognizer.gestures().size(), demos.size(), r.summary.elapsed_seconds,
+                r.recognizer.garbage() ? " (+ null-class model)" : "");
+    for (const auto& g : r.recognizer.gestures()) {
+      std::printf("  %-18s threshold %.3f nats/symbol\n", g.name.c_str(), g.threshold_per_symbol);
+    }
+    std::printf("wrote %s\n", a.output.c_str());
+  });
+}
+
+struct RecognizeArgs {
+  std::string model;
+  std::vector<std::string> demos;
+};
+
+GestureRecognizer load_recognizer(const std::string& path) {
+  const std::string file = path.empty() ? data_file("gesture/default_model.json").string() : path;
+  return GestureRecognizer::from_json(io::read_json(file), file);
+}
+
+nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+void run_recognize(const Context& context, const RecognizeArgs& a) {
+  const GestureRecognizer recognizer = load_recognizer(a.model);
+  nlohmann::json results = nlohmann::json::array();
+  std::vector<RecognitionResult> rs;
+  for (const auto& path : a.demos) {
+    rs.push_back(recognizer.recognize(read_trajectory_csv(path)));
+    const auto& r = rs.back();
+    nlohmann::json ll = nlohmann::json::object();
+    for (std::size_t g = 0; g < r.log_likelihoods.size(); ++g)
+      ll[recognizer.gestures()[g].name] = r.log_likelihoods[g];
+    results.push_back(
+        {{"file", path},
+         {"status", status_name(r.status)},
+         {"gesture", r.recognized() ? nlohmann::json(r.gesture) : nlohmann::json(nullptr)},
+         {"best_match", r.gesture},
+         {"symbols", r.symbols},
+         {"per_symbol", r.per_symbol},
+         {"threshold", r.threshold},
+         {"log_likelihoods", ll},
+         {"end_position_left_mm", vec_json(r.end_position_mm[kLeft])},
+         {"end_position_right_mm", vec_json(r.end_position_mm[kRight])},
+         {"end_time_s", r.end_time_s}});
+  }
+  emit(context, {{"results", results}}, [&] {
+    for (std::size_t k = 0; k < rs.size(); ++k) {
+      const auto& r = rs[k];
+      std::printf("%s: %s", a.demos[k].c_str(),
+                  r.recognized() ? r.gesture.c_str() : status_name(r.status));
+      if (!r.recognized() && !r.gesture.empty()) std::printf(" (closest %s)", r.gesture.c_str());
+      std::printf(
+          "  [%d symbols, %.3f nats/symbol, threshold %.3f]  end left (%.1f, %.1f, %.1f) right "
+          "(%.1f, %.1f, %.1f) mm\n",
+          r.symbols, r.per_symbol, r.threshold, r.end_position_mm[0].x(), r.end_position_mm[0].y(),
+          r.end_position_mm[0].z(), r.end_position_mm[1].x(), r.end_position_mm[1].y(),
+          r.end_position_mm[1].z());
+    }
+  });
+}
+
+struct EvalArgs {
+  std::string input;
+  std::string model;
+  std::string png;
+  std::string teacher = "teacher";
+  TrainArgs train;
+  int users = 10;
+  int teacher_demos = 25;
+  int user_demos = 10;
+};
+
+void run_eval(const Context& context, const EvalArgs& a) {
+  if (!a.png.empty() && !a.input.empty()) check_output_is_not_input(a.png, {a.input});
+  std::vector<LabeledTrajectory> train;
+  std::vector<LabeledTrajectory> test;
+  std::string source;
+  if (a.input.empty()) {
+    train = labeled(synthesize_set({teacher_user(a.train.seed)}, a.teacher_demos, true));
+    test = labeled(synthesize_set(study_users(a.train.seed, a.users), a.user_demos, true));
+    source = detail::concat("synthetic, seed ", a.train.seed);
+  } else {
+    for (const auto& entry : fs::directory_iterator(a.input)) {
+      if (!entry.is_directory()) continue;
+      auto demos = read_labeled_directory(entry.path());
+      auto& into = entry.path().filename() == a.teacher ? train : test;
+      into.insert(into.end(), demos.begin(), demos.end());
+    }
+    check_argument(!test.empty(), "eval: ", a.input, " has no user folders besides '", a.teacher,
+                   "'");
+    source = a.input;
+  }
+  nlohmann::json training = nullptr;
+  GestureRecognizer recognizer;
+  if (a.model.empty()) {
+    check_argument(!train.empty(), "eval: no '", a.teacher,
+                   "' folder to train on (or pass --model)");
+    const RecognizerTrainingResult r =
+        GestureRecognizer::train(train, recognizer_options(a.train), progress_bar(context));
+    recognizer = r.recognizer;
+    training = training_json(r);
+  } else {
+    recognizer = load_recognizer(a.model);
+  }
+  Stopwatch watch;
+  const ConfusionMatrix m = evaluate(recognizer, test, progress_bar(context));
+  const double seconds = watch.seconds();
+  if (!a.png.empty()) {
+    io::write_image(a.png, render_confusion_matrix(m, "Gesture commands: " + source));
+  }
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index r = 0; r < m.counts.rows(); ++r) {
+    std::vector<int> row(static_cast<std::size_t>(m.counts.cols()));
+    for (Eigen::Index c = 0; c < m.counts.cols(); ++c)
+      row[static_cast<std::size_t>(c)] = m.counts(r, c);
+    rows.push_back(row);
+  }
+  std::vector<std::string> cols = m.labels;
+  cols.push_back("rejected");
+  std::vector<std::string> row_labels = m.labels;
+  row_labels.push_back(kNullLabel);
+  emit(context,
+       {{"source", source},
+        {"training", training},
+        {"rows", row_labels},
+        {"columns", cols},
+        {"counts", rows},
+        {"gesture_accuracy", m.gesture_accuracy()},
+        {"null_false_command_rate", m.null_false_command_rate()},
+        {"test_demonstrations", m.total()},
+        {"recognition_ms_mean", 1e3 * seconds / std::max<std::size_t>(1, m.total())},
+        {"png", a.png.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.png)}},
+       [&] {
+         std::printf("Confusion matrix (%s; rows true, columns recognised)\n%-18s", source.c_str(),
+                     "");
+         for (const auto& c : cols) std::printf(" %12.12s", c.c_str());
+         std::printf("\n");
+         for (Eigen::Index r = 0; r < m.counts.rows(); ++r) {
+           std::printf("%-18s", row_labels[static_cast<std::size_t>(r)].c_str());
+           for (Eigen::Index c = 0; c < m.counts.cols(); ++c) std::printf(" %12d", m.counts(r, c));
+           std::printf("\n");
+         }
+         std::printf(
+             "gesture accuracy %.1f %% (goal >= 95 %%), null taken for a command %.1f %% (goal <= "
+             "2 %%)\n",
+             100 * m.gesture_accuracy(), 100 * m.null_false_command_rate());
+         if (!a.png.empty()) std::printf("wrote %s\n", a.png.c_str());
+       });
+}
+
+void add_train_options(CLI::App& c, TrainArgs& a) {
+  c.add_option("--states", a.states, "HMM states per gesture (4-6 in the text)")
+      ->capture_default_str();
+  c.add_option("--symbols", a.symbols, "Codebook size (k-means++ symbols)")->capture_default_str();
+  c.add_option("--seed", a.seed, "Seed of the codebook (and of the synthetic data for eval)")
+      ->capture_default_str();
+  c.add_option("--spacing", a.spacing, "Resampling distance l of (4.1) in mm")
+      ->capture_default_str();
+  c.add_option("--threshold-sigma", a.threshold_sigma,
+               "Rejection threshold: standard deviations below the mean training nats/symbol")
+      ->capture_default_str();
+  c.add_option("--garbage-margin", a.garbage_margin,
+               "Nats/symbol by which a gesture must beat the null-class model")
+      ->capture_default_str();
+  c.add_option("--floor", a.floor, "Baum-Welch probability floor")->capture_default_str();
+}
+
+}  // namespace
+
+void add_gesture_commands(CLI::App& app, Context& context) {
+  CLI::App* hmm = app.add_subcommand("hmm", "Discrete hidden Markov models: score, viterbi, train");
+  hmm->require_subcommand(1);
+  auto add_model_io = [](CLI::App* c, HmmArgs& a) {
+    c->add_option("--model", a.model, "HMM JSON {states, symbols, initial, transition, emission}")
+        ->required();
+    c->add_option("--sequences", a.sequences,
+                  "Text file, one sequence a line, symbols 0..M-1 separated by spaces")
+        ->required();
+  };
+  auto score_args = std::make_shared<HmmArgs>();
+  CLI::App* score =
+      hmm->add_subcommand("score", "Forward log-likelihood ln P(O|λ) of each sequence");
+  add_model_io(score, *score_args);
+  add_json_flag(*score, context);
+  score->callback([&context, score_args] { run_hmm_score(context, *score_args); });
+
+  auto viterbi_args = std::make_shared<HmmArgs>();
+  CLI::App* viterbi =
+      hmm->add_subcommand("viterbi", "Best state path and its log-probability per sequence");
+  add_model_io(viterbi, *viterbi_args);
+  add_json_flag(*viterbi, context);
+  viterbi->callback([&context, viterbi_args] { run_hmm_viterbi(context, *viterbi_args); });
+
+  auto train_args = std::make_shared<HmmArgs>();
+  CLI::App* train = hmm->add_subcommand("train", "Baum-Welch re-estimation from an initial model");
+  add_model_io(train, *train_args);
+  train->add_option("--iterations", train_args->iterations, "Maximum iterations")
+      ->capture_default_str();
+  train->add_option("--tolerance", train_args->tolerance, "Relative log-likelihood gain to stop at")
+      ->capture_default_str();
+  train
+      ->add_option("--floor", train_args->floor,
+                   "Probability floor for entries the initial model allows")
+      ->capture_default_str();
+  train->add_option("-o,--output", train_args->output, "Trained model JSON (written atomically)")
+      ->required();
+  add_json_flag(*train, context);
+  train->callback([&context, train_args] { run_hmm_train(context, *train_args); });
+
+  CLI::App* gesture =
+      app.add_subcommand("gesture", "Gesture commands from two instrument trajectories (Sec. 4.2)");
+  gesture->require_subcommand(1);
+
+  auto synth_args = std::make_shared<SynthArgs>();
+  CLI::App* synth =
+      gesture->add_subcommand("synth", "Synthetic demonstrations: a teacher and other users");
+  synth->add_option("-o,--output", synth_args->output, "Output folder")->required();
+  synth->add_option("--seed", synth_args->seed, "Seed")->capture_default_str();
+  synth->add_option("--users", synth_args->users, "Other users")->capture_default_str();
+  synth
+      ->add_option("--teacher-demos", synth_args->teacher_demos, "Teacher demonstrations per class")
+      ->capture_default_str();
+  synth->add_option("--user-demos", synth_args->user_demos, "Demonstrations per class of each user")
+      ->capture_default_str();
+  add_json_flag(*synth, context);
+  synth->callback([&context, synth_args] { run_synth(context, *synth_args); });
+
+  auto gtrain_args = std::make_shared<TrainArgs>();
+  CLI::App* gtrain = gesture->add_subcommand(
+      "train", "Train the recogniser on DIR/<gesture>/*.csv (DIR/null: ordinary manipulation)");
+  gtrain->add_option("dir", gtrain_args->input, "Folder of labelled demonstrations")->required();
+  gtrain->add_option("-o,--output", gtrain_args->output, "Model JSON (written atomically)")
+      ->required();
+  add_train_options(*gtrain, *gtrain_args);
+  add_json_flag(*gtrain, context);
+  gtrain->callback([&context, gtrain_args] { run_train(context, *gtrain_args); });
+
+  auto rec_args = std::make_shared<RecognizeArgs>();
+  CLI::App* rec =
+      gesture->add_subcommand("recognize", "Recognise the command of demonstration CSV files");
+  rec->add_option("--model", rec_args->model,
+                  "Model JSON (default: the embedded data/gesture/default_model.json)");
+  rec->add_option("demos", rec_args->demos, "Trajectory CSV files")->required();
+  add_json_flag(*rec, context);
+  rec->callback([&context, rec_args] { run_recognize(context, *rec_args); });
+
+  auto eval_args = std::make_shared<EvalArgs>();
+  CLI::App* eval = gesture->add_subcommand(
+      "eval", "Train on the teacher, test on the other users; confusion matrix");
+  eval->add_option("dir", eval_args->input,
+                   "Folder from 'gesture synth' (default: synthesise in memory)");
+  eval->add_option("--model", eval_args->model,
+                   "Use this model instead of training on the teacher");
+  eval->add_option("--png", eval_args->png, "Write the confusion matrix picture here");
+  eval->add_option("--teacher", eval_args->teacher, "Name of the teacher's folder")
+      ->capture_default_str();
+  eval->add_option("--users", eval_args->users, "Synthetic users (without dir)")
+      ->capture_default_str();
+  eval->add_option("--teacher-demos", eval_args->teacher_demos,
+                   "Teacher demonstrations per class (without dir)")
+      ->capture_default_str();
+  eval->add_option("--user-demos", eval_args->user_demos,
+                   "Demonstrations per class and user (without dir)")
+      ->capture_default_str();
+  add_train_options(*eval, eval_args->train);
+  add_json_flag(*eval, context);
+  eval->callback([&context, eval_args] { run_eval(context, *eval_args); });
+}
+
+}  // namespace onlinesurg::cli
