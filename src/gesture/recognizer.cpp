@@ -428,4 +428,18 @@ std::vector<LabeledTrajectory> read_labeled_directory(const std::filesystem::pat
   return demos;
 }
 
+std::vector<LabeledTrajectory> jigsaws_labeled_segments(
+    const Trajectory& trial, const std::vector<JigsawsSegment>& segments) {
+  std::vector<LabeledTrajectory> out;
+  for (const JigsawsSegment& s : segments) {
+    check_argument(s.start_frame >= 1 && s.end_frame >= s.start_frame &&
+                       static_cast<std::size_t>(s.end_frame) <= trial.size(),
+                   "jigsaws_labeled_segments: segment ", s.start_frame, "..", s.end_frame, " (",
+                   s.gesture, ") outside the trial's ", trial.size(), " frames");
+    out.push_back({s.gesture, slice(trial, static_cast<std::size_t>(s.start_frame - 1),
+                                    static_cast<std::size_t>(s.end_frame - 1))});
+  }
+  return out;
+}
+
 }  // namespace onlinesurg::gesture

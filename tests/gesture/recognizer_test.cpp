@@ -169,6 +169,23 @@ TEST(GestureRecognizer, EmbeddedDefaultModelLoadsAndRecognises) {
   EXPECT_GE(correct, 10);  // of 12
 }
 
+TEST(Jigsaws, SegmentsBecomeLabelledDemonstrations) {
+  Trajectory trial;
+  for (int n = 0; n < 10; ++n) {
+    TrajectorySample s;
+    s.time_s = n / 30.0;
+    s.instrument[kRight].position_mm = {static_cast<double>(n), 0, 0};
+    trial.samples.push_back(s);
+  }
+  const auto parts = jigsaws_labeled_segments(trial, {{1, 4, "G1"}, {5, 10, "G3"}});
+  ASSERT_EQ(parts.size(), 2U);
+  EXPECT_EQ(parts[0].label, "G1");
+  EXPECT_EQ(parts[0].trajectory.size(), 4U);
+  EXPECT_EQ(parts[1].trajectory.samples.front().instrument[kRight].position_mm.x(), 4.0);
+  EXPECT_EQ(parts[1].trajectory.size(), 6U);
+  EXPECT_THROW((void)jigsaws_labeled_segments(trial, {{5, 11, "G2"}}), InvalidArgument);
+}
+
 TEST(ConfusionMatrix, RatesAndPicture) {
   ConfusionMatrix m;
   m.labels = {"a", "b"};

@@ -166,4 +166,9 @@ namespace onlinesurg::gesture {
 [[nodiscard]] std::vector<LabeledTrajectory> read_labeled_directory(
     const std::filesystem::path& dir);
 
+/// Cuts a JIGSAWS trial into its labelled segments (frames 1-based, inclusive), for per-segment
+/// classification. Throws InvalidArgument when a segment lies outside the trajectory.
+[[nodiscard]] std::vector<LabeledTrajectory> jigsaws_labeled_segments(
+    const Trajectory& trial, const std::vector<JigsawsSegment>& segments);
+
 }  // namespace onlinesurg::gesture
