@@ -3,8 +3,10 @@
 /// largest absolute difference of the results between the two libraries.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <vector>
 
 #include "onlinesurg/gesture.hpp"
