@@ -43,5 +43,6 @@ void add_stereo_commands(CLI::App& app, Context& context);
 void add_demo_command(CLI::App& app, Context& context);
 void add_pattern_commands(CLI::App& app, Context& context);
 void add_sim_commands(CLI::App& app, Context& context);
+void add_gesture_commands(CLI::App& app, Context& context);
 
 }  // namespace onlinesurg::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   cli::add_pattern_commands(app, context);
   cli::add_sim_commands(app, context);
   cli::add_stereo_commands(app, context);
+  cli::add_gesture_commands(app, context);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,3 @@
+onlinesurg_add_component(NAME gesture
+  SOURCES codebook.cpp features.cpp hmm.cpp recognizer.cpp synthetic.cpp trajectory.cpp
+  DEPS core io)
