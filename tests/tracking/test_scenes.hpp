@@ -1,0 +1,32 @@
+#pragma once
+// Shared synthetic scenes for the tracking tests.
+#include <opencv2/core.hpp>
+
+#include "onlinesurg/tracking/synthetic.hpp"
+
+namespace onlinesurg::tracking::test {
+
+struct Scene {
+  cv::Mat image;
+  ShaftState truth;
+  KinematicPrediction projected;
+  ShaftAxis axis;
+};
+
+/// One 720×576 frame of a shaft of `color`, seen at a moderate tilt, with ground truth.
+inline Scene make_scene(ShaftColor color, std::uint64_t seed = 3, double tilt = 0.25) {
+  static const cv::Mat texture = make_tissue_texture(720, 576, 24, 11);
+  const camera::PinholeCamera cam = synthetic_camera();
+  Scene scene;
+  scene.axis.distal_end_mm = {12.0, 18.0, 100.0};
+  scene.axis.direction = Eigen::Vector3d(-0.62, -0.78, -tilt).normalized();
+  scene.axis.radius_mm = 4.0;
+  scene.axis.model_length_mm = 60.0;
+  scene.axis.tip_mm = scene.axis.distal_end_mm - 10.0 * scene.axis.direction;
+  scene.image = render_instrument_frame(cam, scene.axis, 0.4, color, texture, 0, 0, 3.0, seed);
+  scene.projected = *project_axis(scene.axis, cam, 0.0);
+  scene.truth = state_from_prediction(scene.projected);
+  return scene;
+}
+
+}  // namespace onlinesurg::tracking::test
