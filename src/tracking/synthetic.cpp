@@ -18,7 +18,7 @@ namespace {
 constexpr int kMargin = 24;                 // px of breathing motion room
 constexpr double kWristMm = 5.0;            // metallic wrist between shaft end and jaws
 constexpr double kJawMm = 11.0;             // jaw length
-const Eigen::Vector3d kTrocar(-70.0, -80.0, 35.0);  // mm, camera frame, outside the view
+const Eigen::Vector3d kTrocar(-80.0, -95.0, 70.0);  // mm, camera frame, outside the view
 
 double smoothstep(double x) {
   x = std::clamp(x, 0.0, 1.0);
