@@ -35,11 +35,16 @@ Eigen::Vector3d bgr_to_hsv(const Eigen::Vector3d& bgr) {
 }  // namespace
 
 bool CcdOptions::is_valid(std::string* why) const {
-  if (points_per_edge < 2 || points_per_edge > 256) return invalid(why, "points_per_edge must be in [2, 256]");
-  if (samples_per_side < 1 || samples_per_side > 64) return invalid(why, "samples_per_side must be in [1, 64]");
-  if (!(initial_length_px > 0.0) || !std::isfinite(initial_length_px)) return invalid(why, "initial_length_px must be > 0");
-  if (!(min_length_px > 0.0) || min_length_px > initial_length_px) return invalid(why, "min_length_px must be in (0, initial_length_px]");
-  if (!(contraction > 0.0) || contraction > 1.0) return invalid(why, "contraction must be in (0, 1]");
+  if (points_per_edge < 2 || points_per_edge > 256)
+    return invalid(why, "points_per_edge must be in [2, 256]");
+  if (samples_per_side < 1 || samples_per_side > 64)
+    return invalid(why, "samples_per_side must be in [1, 64]");
+  if (!(initial_length_px > 0.0) || !std::isfinite(initial_length_px))
+    return invalid(why, "initial_length_px must be > 0");
+  if (!(min_length_px > 0.0) || min_length_px > initial_length_px)
+    return invalid(why, "min_length_px must be in (0, initial_length_px]");
+  if (!(contraction > 0.0) || contraction > 1.0)
+    return invalid(why, "contraction must be in (0, 1]");
   if (!(max_length_to_width > 0.0)) return invalid(why, "max_length_to_width must be > 0");
   if (!(weight_decay >= 0.0)) return invalid(why, "weight_decay must be >= 0");
   if (!(blur_lambda >= 0.0)) return invalid(why, "blur_lambda must be >= 0");
@@ -77,19 +82,24 @@ Eigen::Vector3d sample_bilinear(const cv::Mat& image, double x, double y) {
 CcdProblem::CcdProblem(const CcdOptions& options) : options_(options) {
   check_options(options_, "CcdOptions");
   points_.reserve(2 * static_cast<std::size_t>(options_.points_per_edge));
-  samples_.reserve(4 * static_cast<std::size_t>(options_.points_per_edge * options_.samples_per_side));
+  samples_.reserve(4 *
+                   static_cast<std::size_t>(options_.points_per_edge * options_.samples_per_side));
 }
 
-int CcdProblem::collect(const cv::Mat& image, const ShaftState& s, double length_px, double edge_length_px) {
-  check_argument(image.type() == CV_8UC3, "CcdProblem: image must be CV_8UC3, got type ", image.type());
-  check_argument(length_px > 0.0 && std::isfinite(length_px), "CcdProblem: length must be > 0, got ", length_px);
+int CcdProblem::collect(const cv::Mat& image, const ShaftState& s, double length_px,
+                        double edge_length_px) {
+  check_argument(image.type() == CV_8UC3, "CcdProblem: image must be CV_8UC3, got type ",
+                 image.type());
+  check_argument(length_px > 0.0 && std::isfinite(length_px),
+                 "CcdProblem: length must be > 0, got ", length_px);
   points_.clear();
   samples_.clear();
   length_ = length_px;
   if (!s.finite() || !(s.hx > 0.0) || !(s.hy > 0.0) || image.empty()) return 0;
   const int D = options_.samples_per_side;
   const double u_lo = std::min(options_.edge_start_px, 0.5 * s.hy);
-  const double u_hi = std::min(s.hy, edge_length_px > 0.0 ? edge_length_px : options_.max_edge_length_px);
+  const double u_hi =
+      std::min(s.hy, edge_length_px > 0.0 ? edge_length_px : options_.max_edge_length_px);
   if (!(u_hi > u_lo)) return 0;
   const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
   const double xmax = image.cols - 1.001, ymax = image.rows - 1.001;
@@ -136,9 +146,9 @@ int CcdProblem::collect(const cv::Mat& image, const ShaftState& s, double length
           Eigen::Vector3d color = sample_bilinear(image, x.x(), x.y());
           if (options_.color_space == CcdColorSpace::kHsv) color = bgr_to_hsv(color);
           const double w = std::exp(-options_.weight_decay * dbar);
-          pt.m0[side] += w;                               // (3.12)
-          pt.m1[side] += w * color;                       // (3.13)
-          pt.m2[side] += w * color * color.transpose();   // (3.14)
+          pt.m0[side] += w;                              // (3.12)
+          pt.m1[side] += w * color;                      // (3.13)
+          pt.m2[side] += w * color * color.transpose();  // (3.14)
           samples_.push_back({index, x, color, w});
         }
       }
@@ -182,9 +192,10 @@ CcdProblem::Model CcdProblem::model(const Sample& sample, const ShaftState& s) c
   m.dbar = out_n.dot(rel) / length_;  // > 0 on the shaft side
   const double sigma = options_.sigma;
   const double alpha = 0.5 * (std::erf(m.dbar / (std::sqrt(2.0) * sigma)) + 1.0);  // (3.18)
-  m.slope = std::exp(-0.5 * m.dbar * m.dbar / (sigma * sigma)) / (std::sqrt(2.0 * std::numbers::pi) * sigma);
-  m.color = alpha * p.mean_f + (1.0 - alpha) * p.mean_b;          // (3.19)
-  m.covariance = alpha * p.cov_f + (1.0 - alpha) * p.cov_b;       // (3.20)
+  m.slope = std::exp(-0.5 * m.dbar * m.dbar / (sigma * sigma)) /
+            (std::sqrt(2.0 * std::numbers::pi) * sigma);
+  m.color = alpha * p.mean_f + (1.0 - alpha) * p.mean_b;     // (3.19)
+  m.covariance = alpha * p.cov_f + (1.0 - alpha) * p.cov_b;  // (3.20)
   // ∂c/∂s: tx, ty, hx, hy, θ; a' = n, n' = −a.
   const Eigen::Vector2d dc_dtheta = p.fraction * s.hy * n - p.edge * s.hx * a;
   const Eigen::Vector2d dn_dtheta = -p.edge * a;
@@ -196,14 +207,16 @@ CcdProblem::Model CcdProblem::model(const Sample& sample, const ShaftState& s) c
 
 Eigen::VectorXd CcdProblem::model_colors(const ShaftState& s) const {
   Eigen::VectorXd out(3 * samples_.size());
-  for (std::size_t k = 0; k < samples_.size(); ++k) out.segment<3>(3 * static_cast<Eigen::Index>(k)) = model(samples_[k], s).color;
+  for (std::size_t k = 0; k < samples_.size(); ++k)
+    out.segment<3>(3 * static_cast<Eigen::Index>(k)) = model(samples_[k], s).color;
   return out;
 }
 
 Eigen::VectorXd CcdProblem::residuals(const ShaftState& s) const {
   Eigen::VectorXd out(3 * samples_.size());
   for (std::size_t k = 0; k < samples_.size(); ++k) {
-    out.segment<3>(3 * static_cast<Eigen::Index>(k)) = samples_[k].color - model(samples_[k], s).color;  // (3.21)
+    out.segment<3>(3 * static_cast<Eigen::Index>(k)) =
+        samples_[k].color - model(samples_[k], s).color;  // (3.21)
   }
   return out;
 }
@@ -230,7 +243,8 @@ double CcdProblem::cost(const ShaftState& s) const {
   return total / static_cast<double>(samples_.size());
 }
 
-ShaftState::Vector CcdProblem::step(const ShaftState& s, bool fix_width, Eigen::Vector2d width_prior) const {
+ShaftState::Vector CcdProblem::step(const ShaftState& s, bool fix_width,
+                                    Eigen::Vector2d width_prior) const {
   // Observable subspace: offset across the axis, hx, θ.
   Eigen::Matrix<double, 5, 3> P = Eigen::Matrix<double, 5, 3>::Zero();
   const Eigen::Vector2d n = s.side();
@@ -282,12 +296,13 @@ double CcdProblem::contrast() const {
 CcdFitter::CcdFitter(const CcdOptions& options) : options_(options), problem_(options) {}
 
 CcdResult CcdFitter::fit(const cv::Mat& image, const ShaftState& initial) {
-  check_argument(image.empty() || image.type() == CV_8UC3, "CcdFitter: image must be CV_8UC3, got type ",
-                 image.type());
+  check_argument(image.empty() || image.type() == CV_8UC3,
+                 "CcdFitter: image must be CV_8UC3, got type ", image.type());
   CcdResult result;
   result.state = initial;
   if (image.empty() || !initial.finite() || !(initial.hx > 0.5) || !(initial.hy > 0.0)) {
-    result.status = image.empty() || initial.finite() ? CcdStatus::kTooFewSamples : CcdStatus::kDiverged;
+    result.status =
+        image.empty() || initial.finite() ? CcdStatus::kTooFewSamples : CcdStatus::kDiverged;
     return result;
   }
   ShaftState s = initial;
@@ -295,15 +310,16 @@ CcdResult CcdFitter::fit(const cv::Mat& image, const ShaftState& initial) {
   result.status = CcdStatus::kMaxIterations;
   for (int it = 0; it < options_.max_iterations; ++it) {
     const double L = std::min(length, options_.max_length_to_width * s.hx);
-    const double edge = std::min(options_.max_edge_length_px,
-                                 options_.initial_edge_length_px * std::pow(options_.edge_growth, it));
+    const double edge =
+        std::min(options_.max_edge_length_px,
+                 options_.initial_edge_length_px * std::pow(options_.edge_growth, it));
     if (problem_.collect(image, s, std::max(L, 1.0), edge) < 4) {
       result.status = CcdStatus::kTooFewSamples;
       break;
     }
     if (it == 0) result.initial_cost = problem_.cost(s);
-    ShaftState::Vector ds = problem_.step(s, it < options_.rigid_iterations,
-                                          {initial.hx, options_.width_prior_px});
+    ShaftState::Vector ds =
+        problem_.step(s, it < options_.rigid_iterations, {initial.hx, options_.width_prior_px});
     // Trust region: at most half a normal length across, 30 % of the width, 0.15 rad.
     const double across = std::hypot(ds[0], ds[1]);
     if (across > 0.5 * L) ds.head<2>() *= 0.5 * L / across;
@@ -320,7 +336,8 @@ CcdResult CcdFitter::fit(const cv::Mat& image, const ShaftState& initial) {
     }
     const double size = std::hypot(ds[0], ds[1]) + std::abs(ds[2]) + 100.0 * std::abs(ds[4]);
     const bool contracted = length <= options_.min_length_px * 1.0001 || L < length;
-    if (size < options_.step_tolerance && it >= options_.rigid_iterations && (contracted || it >= 3)) {
+    if (size < options_.step_tolerance && it >= options_.rigid_iterations &&
+        (contracted || it >= 3)) {
       result.status = CcdStatus::kConverged;
       break;
     }

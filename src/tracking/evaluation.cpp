@@ -13,7 +13,8 @@ namespace onlinesurg::tracking {
 namespace fs = std::filesystem;
 
 std::vector<EndoVisFrame> read_endovis_csv(const fs::path& path) {
-  const io::CsvTable table = io::read_csv(path, {.expected_columns = 6, .allow_header = true, .allow_non_finite = true});
+  const io::CsvTable table =
+      io::read_csv(path, {.expected_columns = 6, .allow_header = true, .allow_non_finite = true});
   std::vector<EndoVisFrame> out;
   out.reserve(table.rows.size());
   for (const auto& r : table.rows) {
@@ -31,19 +32,22 @@ void write_endovis_csv(const fs::path& path, const std::vector<EndoVisFrame>& fr
   io::CsvTable table;
   table.header = {"shaft_end_x", "shaft_end_y", "rotation", "head_x", "head_y", "clasper"};
   for (const auto& f : frames) {
-    table.rows.push_back({f.shaft_end.x(), f.shaft_end.y(), f.rotation, f.head.x(), f.head.y(), f.clasper});
+    table.rows.push_back(
+        {f.shaft_end.x(), f.shaft_end.y(), f.rotation, f.head.x(), f.head.y(), f.clasper});
   }
   io::write_csv(path, table);
 }
 
 const std::vector<std::string>& kinematics_header() {
-  static const std::vector<std::string> header = {"time_s", "k1_x", "k1_y", "k2_x", "k2_y", "k3_x", "k3_y",
-                                                  "tip_x",  "tip_y", "x_mm", "y_mm", "z_mm"};
+  static const std::vector<std::string> header = {"time_s", "k1_x", "k1_y", "k2_x",
+                                                  "k2_y",   "k3_x", "k3_y", "tip_x",
+                                                  "tip_y",  "x_mm", "y_mm", "z_mm"};
   return header;
 }
 
 std::vector<KinematicPrediction> read_kinematics_csv(const fs::path& path) {
-  const io::CsvTable table = io::read_csv(path, {.expected_columns = 12, .allow_header = true, .allow_non_finite = true});
+  const io::CsvTable table =
+      io::read_csv(path, {.expected_columns = 12, .allow_header = true, .allow_non_finite = true});
   std::vector<KinematicPrediction> out;
   out.reserve(table.rows.size());
   for (const auto& r : table.rows) {
@@ -63,13 +67,15 @@ void write_kinematics_csv(const fs::path& path, const std::vector<KinematicPredi
   io::CsvTable table;
   table.header = kinematics_header();
   for (const auto& p : rows) {
-    table.rows.push_back({p.time_s, p.k1.x(), p.k1.y(), p.k2.x(), p.k2.y(), p.k3.x(), p.k3.y(), p.tip.x(), p.tip.y(),
-                          p.position_mm.x(), p.position_mm.y(), p.position_mm.z()});
+    table.rows.push_back({p.time_s, p.k1.x(), p.k1.y(), p.k2.x(), p.k2.y(), p.k3.x(), p.k3.y(),
+                          p.tip.x(), p.tip.y(), p.position_mm.x(), p.position_mm.y(),
+                          p.position_mm.z()});
   }
   io::write_csv(path, table);
 }
 
-void write_sequence(const fs::path& folder, const SyntheticSequence& sequence, const ProgressCallback& progress) {
+void write_sequence(const fs::path& folder, const SyntheticSequence& sequence,
+                    const ProgressCallback& progress) {
   fs::create_directories(folder / "frames");
   std::vector<KinematicPrediction> kinematics;
   std::vector<EndoVisFrame> truth;

@@ -34,7 +34,8 @@ void CorrectionOctree::clear() {
 
 bool CorrectionOctree::insert(const Eigen::Vector3d& p, const Eigen::Vector3d& correction) {
   if (!p.allFinite() || !correction.allFinite()) return false;
-  if ((p.array() < options_.min_mm.array()).any() || (p.array() > options_.max_mm.array()).any()) return false;
+  if ((p.array() < options_.min_mm.array()).any() || (p.array() > options_.max_mm.array()).any())
+    return false;
   Eigen::Vector3d lo = options_.min_mm, hi = options_.max_mm;
   int node = 0;
   for (int level = 0; level < options_.depth; ++level) {
@@ -66,8 +67,9 @@ bool CorrectionOctree::insert(const Eigen::Vector3d& p, const Eigen::Vector3d& c
   return true;
 }
 
-void CorrectionOctree::search(int node, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int level,
-                              const Eigen::Vector3d& q, double& best, int& best_node) const {
+void CorrectionOctree::search(int node, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                              int level, const Eigen::Vector3d& q, double& best,
+                              int& best_node) const {
   // Distance from the query to the node's box prunes whole subtrees.
   const Eigen::Vector3d clamped = q.cwiseMax(lo).cwiseMin(hi);
   if ((clamped - q).norm() > best) return;
@@ -128,21 +130,26 @@ std::vector<OctreeRecall> CorrectionOctree::leaves() const {
 
 bool GlobalSearchOptions::is_valid(std::string* why) const {
   if (downsample < 1 || downsample > 16) return invalid(why, "downsample must be in [1, 16]");
-  if (red_hue_low < 0 || red_hue_high > 180 || red_hue_low >= red_hue_high) return invalid(why, "need 0 <= red_hue_low < red_hue_high <= 180");
-  if (min_saturation < 0 || min_saturation > 255 || min_value < 0 || min_value > 255) return invalid(why, "min_saturation and min_value must be in [0, 255]");
+  if (red_hue_low < 0 || red_hue_high > 180 || red_hue_low >= red_hue_high)
+    return invalid(why, "need 0 <= red_hue_low < red_hue_high <= 180");
+  if (min_saturation < 0 || min_saturation > 255 || min_value < 0 || min_value > 255)
+    return invalid(why, "min_saturation and min_value must be in [0, 255]");
   if (!(min_area_px > 0.0)) return invalid(why, "min_area_px must be > 0");
   if (!(min_elongation >= 1.0)) return invalid(why, "min_elongation must be >= 1");
   return true;
 }
 
-GlobalSearchResult global_search(const cv::Mat& image, const ShaftState& prediction, const GlobalSearchOptions& options) {
+GlobalSearchResult global_search(const cv::Mat& image, const ShaftState& prediction,
+                                 const GlobalSearchOptions& options) {
   check_options(options, "GlobalSearchOptions");
-  check_argument(image.empty() || image.type() == CV_8UC3, "global_search: image must be CV_8UC3, got type ", image.type());
+  check_argument(image.empty() || image.type() == CV_8UC3,
+                 "global_search: image must be CV_8UC3, got type ", image.type());
   GlobalSearchResult result;
   if (image.empty() || !prediction.finite()) return result;
   const int ds = options.downsample;
   cv::Mat small, hsv;
-  cv::resize(image, small, cv::Size(std::max(1, image.cols / ds), std::max(1, image.rows / ds)), 0, 0, cv::INTER_AREA);
+  cv::resize(image, small, cv::Size(std::max(1, image.cols / ds), std::max(1, image.rows / ds)), 0,
+             0, cv::INTER_AREA);
   cv::cvtColor(small, hsv, cv::COLOR_BGR2HSV);
   cv::Mat instrument(small.size(), CV_8U);
   for (int y = 0; y < hsv.rows; ++y) {
@@ -154,9 +161,11 @@ GlobalSearchResult global_search(const cv::Mat& image, const ShaftState& predict
       m[x] = red ? 0 : 255;
     }
   }
-  cv::morphologyEx(instrument, instrument, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  cv::morphologyEx(instrument, instrument, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, centroids;
-  const int count = cv::connectedComponentsWithStats(instrument, labels, stats, centroids, 8, CV_32S);
+  const int count =
+      cv::connectedComponentsWithStats(instrument, labels, stats, centroids, 8, CV_32S);
   const Eigen::Vector2d a_pred = prediction.axis();
   const double scale = static_cast<double>(ds);
   const double offset = 0.5 * (scale - 1.0);  // pixel centres of the downsampled image
@@ -201,7 +210,8 @@ GlobalSearchResult global_search(const cv::Mat& image, const ShaftState& predict
       const int* l = labels.ptr<int>(y);
       for (int x = box.x; x < box.x + box.width; ++x) {
         if (l[x] != k) continue;
-        const int b = std::clamp(static_cast<int>((Eigen::Vector2d(x, y) - c).dot(u) - lo), 0, bins - 1);
+        const int b =
+            std::clamp(static_cast<int>((Eigen::Vector2d(x, y) - c).dot(u) - lo), 0, bins - 1);
         ++width[static_cast<std::size_t>(b)];
       }
     }

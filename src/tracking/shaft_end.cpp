@@ -31,7 +31,8 @@ bool RansacLineOptions::is_valid(std::string* why) const {
   return true;
 }
 
-RansacLineResult fit_line_ransac(std::span<const Eigen::Vector2d> points, const RansacLineOptions& options) {
+RansacLineResult fit_line_ransac(std::span<const Eigen::Vector2d> points,
+                                 const RansacLineOptions& options) {
   check_options(options, "RansacLineOptions");
   RansacLineResult result;
   const std::size_t n = points.size();
@@ -46,17 +47,22 @@ RansacLineResult fit_line_ransac(std::span<const Eigen::Vector2d> points, const 
     const std::size_t i = rng.index(n);
     std::size_t j = rng.index(n - 1);
     if (j >= i) ++j;
-    if (!points[i].allFinite() || !points[j].allFinite() || (points[i] - points[j]).norm() < 1e-9) continue;
+    if (!points[i].allFinite() || !points[j].allFinite() || (points[i] - points[j]).norm() < 1e-9)
+      continue;
     const ImplicitLine line = ImplicitLine::through(points[i], points[j]);
     int count = 0;
-    for (const auto& p : points) count += p.allFinite() && line.distance(p) <= options.inlier_threshold_px;
+    for (const auto& p : points)
+      count += p.allFinite() && line.distance(p) <= options.inlier_threshold_px;
     if (count > best) {
       best = count;
       best_line = line;
       // Adaptive bound: k = log(1 − p) / log(1 − w²).
       const double w = static_cast<double>(count) / static_cast<double>(n);
       const double denom = std::log(std::max(1e-12, 1.0 - w * w));
-      if (denom < 0.0) needed = std::min(options.max_iterations, static_cast<int>(std::ceil(std::log(1.0 - options.confidence) / denom)) + 1);
+      if (denom < 0.0)
+        needed =
+            std::min(options.max_iterations,
+                     static_cast<int>(std::ceil(std::log(1.0 - options.confidence) / denom)) + 1);
     }
   }
   if (best < options.min_inliers) return result;
@@ -75,7 +81,8 @@ RansacLineResult fit_line_ransac(std::span<const Eigen::Vector2d> points, const 
     mean /= count;
     Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
     for (const auto& p : points) {
-      if (p.allFinite() && line.distance(p) <= options.inlier_threshold_px) scatter += (p - mean) * (p - mean).transpose();
+      if (p.allFinite() && line.distance(p) <= options.inlier_threshold_px)
+        scatter += (p - mean) * (p - mean).transpose();
     }
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
     const Eigen::Vector2d normal = eig.eigenvectors().col(0);
@@ -85,7 +92,8 @@ RansacLineResult fit_line_ransac(std::span<const Eigen::Vector2d> points, const 
   }
   result.line = line;
   for (std::size_t k = 0; k < n; ++k) {
-    const bool in = points[k].allFinite() && line.distance(points[k]) <= options.inlier_threshold_px;
+    const bool in =
+        points[k].allFinite() && line.distance(points[k]) <= options.inlier_threshold_px;
     result.inlier[k] = in ? 1 : 0;
     if (in) {
       ++result.inliers;
@@ -103,17 +111,19 @@ bool ShaftEndOptions::is_valid(std::string* why) const {
   if (!(search_length_px > 0.0)) return invalid(why, "search_length_px must be > 0");
   if (!(step_px > 0.0)) return invalid(why, "step_px must be > 0");
   if (!(threshold_min > 0.0)) return invalid(why, "threshold_min must be > 0");
-  if (!(threshold_ratio > 0.0 && threshold_ratio <= 1.0)) return invalid(why, "threshold_ratio must be in (0, 1]");
+  if (!(threshold_ratio > 0.0 && threshold_ratio <= 1.0))
+    return invalid(why, "threshold_ratio must be in (0, 1]");
   if (!(search_slack_px > 0.0)) return invalid(why, "search_slack_px must be > 0");
   if (!(blur_sigma >= 0.0)) return invalid(why, "blur_sigma must be >= 0");
   if (!(max_tilt > 0.0 && max_tilt <= 1.0)) return invalid(why, "max_tilt must be in (0, 1]");
   return ransac.is_valid(why);
 }
 
-ShaftEndResult detect_shaft_end(const cv::Mat& image, const ShaftState& s, const ShaftEndOptions& options) {
+ShaftEndResult detect_shaft_end(const cv::Mat& image, const ShaftState& s,
+                                const ShaftEndOptions& options) {
   check_options(options, "ShaftEndOptions");
-  check_argument(image.empty() || image.type() == CV_8UC3, "detect_shaft_end: image must be CV_8UC3, got type ",
-                 image.type());
+  check_argument(image.empty() || image.type() == CV_8UC3,
+                 "detect_shaft_end: image must be CV_8UC3, got type ", image.type());
   ShaftEndResult result;
   if (image.empty() || !s.finite() || !(s.hx > 0.0)) return result;
   const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
@@ -122,22 +132,26 @@ ShaftEndResult detect_shaft_end(const cv::Mat& image, const ShaftState& s, const
   // Region of interest covering every ray, blurred once.
   Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
   for (const double side : {-1.0, 1.0}) {
-    for (const double along : {options.start_inside_px, options.start_inside_px - options.search_length_px}) {
+    for (const double along :
+         {options.start_inside_px, options.start_inside_px - options.search_length_px}) {
       const Eigen::Vector2d p = t + along * a + side * options.ray_span * s.hx * n;
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }
   }
   const int pad = 4 + static_cast<int>(std::ceil(3 * options.blur_sigma));
-  const cv::Rect roi = cv::Rect(cv::Point(static_cast<int>(std::floor(lo.x())) - pad, static_cast<int>(std::floor(lo.y())) - pad),
-                                cv::Point(static_cast<int>(std::ceil(hi.x())) + pad, static_cast<int>(std::ceil(hi.y())) + pad)) &
+  const cv::Rect roi = cv::Rect(cv::Point(static_cast<int>(std::floor(lo.x())) - pad,
+                                          static_cast<int>(std::floor(lo.y())) - pad),
+                                cv::Point(static_cast<int>(std::ceil(hi.x())) + pad,
+                                          static_cast<int>(std::ceil(hi.y())) + pad)) &
                        cv::Rect(0, 0, image.cols, image.rows);
   if (roi.width < 4 || roi.height < 4) return result;
   // Colour edges: the Euclidean BGR difference, so a shaft whose grey level equals the tissue's
   // (green, red-brown) still shows its end.
   cv::Mat colour;
   image(roi).convertTo(colour, CV_32FC3);
-  if (options.blur_sigma > 0.0) cv::GaussianBlur(colour, colour, cv::Size(0, 0), options.blur_sigma);
+  if (options.blur_sigma > 0.0)
+    cv::GaussianBlur(colour, colour, cv::Size(0, 0), options.blur_sigma);
   auto value = [&](const Eigen::Vector2d& p, Eigen::Vector3d* out) {
     const double x = p.x() - roi.x, y = p.y() - roi.y;
     if (!(x >= 0.0 && y >= 0.0 && x < colour.cols - 1.001 && y < colour.rows - 1.001)) return false;
@@ -146,7 +160,8 @@ ShaftEndResult detect_shaft_end(const cv::Mat& image, const ShaftState& s, const
     const auto* r0 = colour.ptr<cv::Vec3f>(y0) + x0;
     const auto* r1 = colour.ptr<cv::Vec3f>(y0 + 1) + x0;
     for (int c = 0; c < 3; ++c) {
-      (*out)[c] = (1 - fy) * (r0[0][c] + fx * (r0[1][c] - r0[0][c])) + fy * (r1[0][c] + fx * (r1[1][c] - r1[0][c]));
+      (*out)[c] = (1 - fy) * (r0[0][c] + fx * (r0[1][c] - r0[0][c])) +
+                  fy * (r1[0][c] + fx * (r1[1][c] - r1[0][c]));
     }
     return true;
   };
@@ -173,18 +188,23 @@ ShaftEndResult detect_shaft_end(const cv::Mat& image, const ShaftState& s, const
     // Adaptive threshold and search length from the preceding rays (3.27).
     const double ref = peak_count > 0 ? peak_sum / peak_count : peak;
     const double phi = std::max(options.threshold_min, options.threshold_ratio * ref);
-    const double max_d = found_count > 0 ? std::min(options.search_length_px, found_sum / found_count + options.search_slack_px)
-                                         : options.search_length_px;
+    const double max_d =
+        found_count > 0
+            ? std::min(options.search_length_px, found_sum / found_count + options.search_slack_px)
+            : options.search_length_px;
     peak_sum += peak;
     ++peak_count;
     for (int l = 0; l <= steps && l * options.step_px <= max_d; ++l) {
       if (grad[static_cast<std::size_t>(l)] <= phi) continue;
       int m = l;  // climb to the local maximum of the edge
-      while (m + 1 <= steps && grad[static_cast<std::size_t>(m + 1)] >= grad[static_cast<std::size_t>(m)]) ++m;
+      while (m + 1 <= steps &&
+             grad[static_cast<std::size_t>(m + 1)] >= grad[static_cast<std::size_t>(m)])
+        ++m;
       // Sub-pixel: parabola through the maximum and its neighbours.
       double frac = 0.0;
       if (m > 0 && m < steps) {
-        const double g0 = grad[static_cast<std::size_t>(m - 1)], g1 = grad[static_cast<std::size_t>(m)],
+        const double g0 = grad[static_cast<std::size_t>(m - 1)],
+                     g1 = grad[static_cast<std::size_t>(m)],
                      g2 = grad[static_cast<std::size_t>(m + 1)];
         const double den = g0 - 2 * g1 + g2;
         if (den < 0.0) frac = std::clamp(0.5 * (g0 - g2) / den, -0.5, 0.5);
@@ -202,7 +222,8 @@ ShaftEndResult detect_shaft_end(const cv::Mat& image, const ShaftState& s, const
   const Eigen::Vector2d normal(line.line.theta[0], line.line.theta[1]);
   const double along = normal.dot(a);
   // The end line runs across the shaft: its normal is close to the axis.
-  if (std::sqrt(std::max(0.0, 1.0 - along * along)) > options.max_tilt || std::abs(along) < 1e-6) return result;
+  if (std::sqrt(std::max(0.0, 1.0 - along * along)) > options.max_tilt || std::abs(along) < 1e-6)
+    return result;
   const double lambda = -(normal.dot(t) + line.line.theta[2]) / along;
   result.end = t + lambda * a;
   result.line = line.line;

@@ -24,7 +24,8 @@ bool KinematicPrediction::finite() const {
 }
 
 std::optional<KinematicPrediction> project_axis(const ShaftAxis& axis,
-                                                const camera::PinholeCamera& camera, double time_s) {
+                                                const camera::PinholeCamera& camera,
+                                                double time_s) {
   check_argument(!(axis.radius_mm <= 0.0), "project_axis: radius_mm must be > 0, got ",
                  axis.radius_mm);
   check_argument(!(axis.model_length_mm <= 0.0), "project_axis: model_length_mm must be > 0, got ",

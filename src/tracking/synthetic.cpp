@@ -15,9 +15,9 @@
 namespace onlinesurg::tracking {
 namespace {
 
-constexpr int kMargin = 24;                 // px of breathing motion room
-constexpr double kWristMm = 5.0;            // metallic wrist between shaft end and jaws
-constexpr double kJawMm = 11.0;             // jaw length
+constexpr int kMargin = 24;                         // px of breathing motion room
+constexpr double kWristMm = 5.0;                    // metallic wrist between shaft end and jaws
+constexpr double kJawMm = 11.0;                     // jaw length
 const Eigen::Vector3d kTrocar(-80.0, -95.0, 70.0);  // mm, camera frame, outside the view
 
 double smoothstep(double x) {
@@ -25,7 +25,9 @@ double smoothstep(double x) {
   return x * x * (3.0 - 2.0 * x);
 }
 
-cv::Point2f to_cv(const Eigen::Vector2d& p) { return {static_cast<float>(p.x()), static_cast<float>(p.y())}; }
+cv::Point2f to_cv(const Eigen::Vector2d& p) {
+  return {static_cast<float>(p.x()), static_cast<float>(p.y())};
+}
 
 // Projects without failing (points used here are in front of the camera by construction).
 Eigen::Vector2d project(const camera::PinholeCamera& cam, const Eigen::Vector3d& p) {
@@ -36,7 +38,8 @@ Eigen::Vector2d project(const camera::PinholeCamera& cam, const Eigen::Vector3d&
 void fill_poly(cv::Mat& image, const std::vector<Eigen::Vector2d>& pts, const cv::Scalar& color) {
   std::vector<cv::Point> poly;
   for (const auto& p : pts) {
-    poly.emplace_back(cvRound(std::clamp(p.x(), -1e4, 1e4) * 16), cvRound(std::clamp(p.y(), -1e4, 1e4) * 16));
+    poly.emplace_back(cvRound(std::clamp(p.x(), -1e4, 1e4) * 16),
+                      cvRound(std::clamp(p.y(), -1e4, 1e4) * 16));
   }
   cv::fillConvexPoly(image, poly, color, cv::LINE_AA, 4);
 }
@@ -49,32 +52,45 @@ ShaftColor parse_shaft_color(const std::string& name) {
   if (name == "blue") return ShaftColor::kBlue;
   if (name == "metallic") return ShaftColor::kMetallic;
   if (name == "green") return ShaftColor::kGreen;
-  throw InvalidArgument("shaft colour must be dark-grey, black, blue, metallic or green, got '" + name + "'");
+  throw InvalidArgument("shaft colour must be dark-grey, black, blue, metallic or green, got '" +
+                        name + "'");
 }
 
 std::string to_string(ShaftColor color) {
   switch (color) {
-    case ShaftColor::kDarkGrey: return "dark-grey";
-    case ShaftColor::kBlack: return "black";
-    case ShaftColor::kBlue: return "blue";
-    case ShaftColor::kMetallic: return "metallic";
-    case ShaftColor::kGreen: return "green";
+    case ShaftColor::kDarkGrey:
+      return "dark-grey";
+    case ShaftColor::kBlack:
+      return "black";
+    case ShaftColor::kBlue:
+      return "blue";
+    case ShaftColor::kMetallic:
+      return "metallic";
+    case ShaftColor::kGreen:
+      return "green";
   }
   return "unknown";
 }
 
 cv::Scalar shaft_bgr(ShaftColor color) {
   switch (color) {
-    case ShaftColor::kDarkGrey: return {78, 74, 72};
-    case ShaftColor::kBlack: return {34, 32, 32};
-    case ShaftColor::kBlue: return {150, 90, 40};
-    case ShaftColor::kMetallic: return {150, 150, 155};
-    case ShaftColor::kGreen: return {70, 130, 60};
+    case ShaftColor::kDarkGrey:
+      return {78, 74, 72};
+    case ShaftColor::kBlack:
+      return {34, 32, 32};
+    case ShaftColor::kBlue:
+      return {150, 90, 40};
+    case ShaftColor::kMetallic:
+      return {150, 150, 155};
+    case ShaftColor::kGreen:
+      return {70, 130, 60};
   }
   return {80, 80, 80};
 }
 
-camera::PinholeCamera synthetic_camera() { return camera::PinholeCamera(720, 576, {520.0, 520.0, 359.5, 287.5, 0.0}); }
+camera::PinholeCamera synthetic_camera() {
+  return camera::PinholeCamera(720, 576, {520.0, 520.0, 359.5, 287.5, 0.0});
+}
 
 bool SyntheticOptions::is_valid(std::string* why) const {
   if (frames < 1 || frames > 100000) return invalid(why, "frames must be in [1, 100000]");
@@ -82,8 +98,10 @@ bool SyntheticOptions::is_valid(std::string* why) const {
   if (!(bias_min_px >= 0.0) || !(bias_max_px >= bias_min_px) || !std::isfinite(bias_max_px)) {
     return invalid(why, "need 0 <= bias_min_px <= bias_max_px");
   }
-  if (!(prediction_noise_px >= 0.0) || !std::isfinite(prediction_noise_px)) return invalid(why, "prediction_noise_px must be >= 0");
-  if (!(image_noise >= 0.0) || !std::isfinite(image_noise)) return invalid(why, "image_noise must be >= 0");
+  if (!(prediction_noise_px >= 0.0) || !std::isfinite(prediction_noise_px))
+    return invalid(why, "prediction_noise_px must be >= 0");
+  if (!(image_noise >= 0.0) || !std::isfinite(image_noise))
+    return invalid(why, "image_noise must be >= 0");
   return true;
 }
 
@@ -127,7 +145,8 @@ cv::Mat make_tissue_texture(int width, int height, int margin, std::uint64_t see
   for (int k = 0; k < 14; ++k) {
     const cv::Point c(rng.uniform(0, W), rng.uniform(0, H));
     const cv::Size axes(rng.uniform(2, 9), rng.uniform(2, 6));
-    cv::ellipse(image, c, axes, rng.uniform(0.0, 180.0), 0, 360, cv::Scalar(235, 240, 250), -1, cv::LINE_AA);
+    cv::ellipse(image, c, axes, rng.uniform(0.0, 180.0), 0, 360, cv::Scalar(235, 240, 250), -1,
+                cv::LINE_AA);
   }
   return image;
 }
@@ -139,7 +158,8 @@ cv::Mat render_instrument_frame(const camera::PinholeCamera& cam, const ShaftAxi
   check_argument(background.type() == CV_8UC3 && background.cols >= W && background.rows >= H,
                  "render_instrument_frame: background must be CV_8UC3 and at least the image size");
   const int mx = (background.cols - W) / 2, my = (background.rows - H) / 2;
-  const int ox = std::clamp(mx + dx, 0, background.cols - W), oy = std::clamp(my + dy, 0, background.rows - H);
+  const int ox = std::clamp(mx + dx, 0, background.cols - W),
+            oy = std::clamp(my + dy, 0, background.rows - H);
   cv::Mat image = background(cv::Rect(ox, oy, W, H)).clone();
 
   const Eigen::Vector3d d = axis.direction.normalized();
@@ -156,8 +176,10 @@ cv::Mat render_instrument_frame(const camera::PinholeCamera& cam, const ShaftAxi
   const Eigen::Vector3d wrist_end = end - d * kWristMm;
   const double wr = 0.72 * axis.radius_mm;
   const cv::Scalar silver(196, 198, 204), silver_dark(120, 122, 128);
-  fill_poly(image, {project(cam, end + wr * perp_at(end)), project(cam, end - wr * perp_at(end)),
-                    project(cam, wrist_end - wr * perp_at(wrist_end)), project(cam, wrist_end + wr * perp_at(wrist_end))},
+  fill_poly(image,
+            {project(cam, end + wr * perp_at(end)), project(cam, end - wr * perp_at(end)),
+             project(cam, wrist_end - wr * perp_at(wrist_end)),
+             project(cam, wrist_end + wr * perp_at(wrist_end))},
             silver_dark);
   const Eigen::Vector3d side = perp_at(wrist_end);
   for (const double sgn : {1.0, -1.0}) {
@@ -165,8 +187,9 @@ cv::Mat render_instrument_frame(const camera::PinholeCamera& cam, const ShaftAxi
     const Eigen::Vector3d jaw_dir = (-d * std::cos(half) + side * std::sin(half)).normalized();
     const Eigen::Vector3d tip = wrist_end + kJawMm * jaw_dir;
     const Eigen::Vector3d w = side * (0.45 * axis.radius_mm);
-    fill_poly(image, {project(cam, wrist_end + w), project(cam, wrist_end - w), project(cam, tip - 0.3 * w),
-                      project(cam, tip + 0.3 * w)},
+    fill_poly(image,
+              {project(cam, wrist_end + w), project(cam, wrist_end - w),
+               project(cam, tip - 0.3 * w), project(cam, tip + 0.3 * w)},
               silver);
   }
 
@@ -225,7 +248,8 @@ SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
     : options_(options), camera_(synthetic_camera()) {
   check_options(options_, "SyntheticOptions");
   texture_ = make_tissue_texture(camera_.width(), camera_.height(), kMargin, options_.seed);
-  occluder_texture_ = make_tissue_texture(camera_.width(), camera_.height(), kMargin, options_.seed + 1000);
+  occluder_texture_ =
+      make_tissue_texture(camera_.width(), camera_.height(), kMargin, options_.seed + 1000);
   const int N = options_.frames;
   const double dt = 1.0 / options_.fps;
   Random rng(options_.seed);
@@ -241,7 +265,9 @@ SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
   breathing_.resize(static_cast<std::size_t>(N));
   for (int i = 0; i < N; ++i) {
     const double t = i * dt;
-    if (options_.direction_changes && std::find(reversals.begin(), reversals.end(), i) != reversals.end()) speed = -speed;
+    if (options_.direction_changes &&
+        std::find(reversals.begin(), reversals.end(), i) != reversals.end())
+      speed = -speed;
     tau += speed * dt;
     Eigen::Vector3d end(8.0 + 28.0 * std::sin(0.55 * tau + 0.3) + 6.0 * std::sin(1.7 * tau),
                         10.0 + 22.0 * std::sin(0.43 * tau + 1.1) + 5.0 * std::cos(1.3 * tau),
@@ -250,8 +276,9 @@ SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
     if (options_.exit_view && i >= exit_first && i < exit_first + exit_len) {
       // Retract along the shaft towards the trocar, out of the view and back.
       const double x = static_cast<double>(i - exit_first) / exit_len;
-      const double r = smoothstep(std::min(1.0, 3.0 * x)) * smoothstep(std::min(1.0, 3.0 * (1.0 - x)));
-      end += dir * (95.0 * r);
+      const double r =
+          smoothstep(std::min(1.0, 3.0 * x)) * smoothstep(std::min(1.0, 3.0 * (1.0 - x)));
+      end += dir * (0.85 * (kTrocar - end).norm() * r);
     }
     SyntheticTruth& truth = truth_[static_cast<std::size_t>(i)];
     truth.axis.distal_end_mm = end;
@@ -263,9 +290,9 @@ SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
     const auto proj = project_axis(truth.axis, camera_, t);
     truth.state = state_from_prediction(*proj);
     truth.tip = proj->tip;
-    breathing_[static_cast<std::size_t>(i)] =
-        Eigen::Vector2i(static_cast<int>(std::lround(6.0 * std::sin(2.0 * std::numbers::pi * t / 4.0))),
-                        static_cast<int>(std::lround(9.0 * std::sin(2.0 * std::numbers::pi * t / 4.0 + 0.4))));
+    breathing_[static_cast<std::size_t>(i)] = Eigen::Vector2i(
+        static_cast<int>(std::lround(6.0 * std::sin(2.0 * std::numbers::pi * t / 4.0))),
+        static_cast<int>(std::lround(9.0 * std::sin(2.0 * std::numbers::pi * t / 4.0 + 0.4))));
 
     // Kinematic prediction: smooth position-dependent bias of bias_min..bias_max px in the image,
     // a small deflection of the axis, and noise.
@@ -276,13 +303,16 @@ SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
     const double magnitude = mid + amp * std::sin(phase1);
     const double angle = 0.7 + 1.3 * std::sin(phase2);
     const double scale = end.z() / f;  // mm per px at the distal end
-    Eigen::Vector3d bias(magnitude * std::cos(angle) * scale, magnitude * std::sin(angle) * scale, 0.0);
+    Eigen::Vector3d bias(magnitude * std::cos(angle) * scale, magnitude * std::sin(angle) * scale,
+                         0.0);
     const Eigen::Vector3d noise(rng.normal(0.0, options_.prediction_noise_px * scale),
                                 rng.normal(0.0, options_.prediction_noise_px * scale), 0.0);
     ShaftAxis predicted = truth.axis;
     predicted.distal_end_mm = end + bias + noise;
     const Eigen::Vector3d deflection(0.03 * std::sin(phase2 + 0.5), 0.03 * std::cos(phase1), 0.0);
-    predicted.direction = (dir + deflection + Eigen::Vector3d(rng.normal(0, 0.002), rng.normal(0, 0.002), 0)).normalized();
+    predicted.direction =
+        (dir + deflection + Eigen::Vector3d(rng.normal(0, 0.002), rng.normal(0, 0.002), 0))
+            .normalized();
     predicted.tip_mm = predicted.distal_end_mm - predicted.direction * (kWristMm + 0.5 * kJawMm);
     prediction_[static_cast<std::size_t>(i)] = *project_axis(predicted, camera_, t);
   }
@@ -302,25 +332,28 @@ SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
 }
 
 const SyntheticTruth& SyntheticSequence::truth(int frame) const {
-  check_argument(frame >= 0 && frame < size(), "SyntheticSequence: frame ", frame, " out of [0, ", size(), ")");
+  check_argument(frame >= 0 && frame < size(), "SyntheticSequence: frame ", frame, " out of [0, ",
+                 size(), ")");
   return truth_[static_cast<std::size_t>(frame)];
 }
 
 const KinematicPrediction& SyntheticSequence::prediction(int frame) const {
-  check_argument(frame >= 0 && frame < size(), "SyntheticSequence: frame ", frame, " out of [0, ", size(), ")");
+  check_argument(frame >= 0 && frame < size(), "SyntheticSequence: frame ", frame, " out of [0, ",
+                 size(), ")");
   return prediction_[static_cast<std::size_t>(frame)];
 }
 
 cv::Mat SyntheticSequence::render(int frame) const {
   const SyntheticTruth& truth = this->truth(frame);
   const Eigen::Vector2i b = breathing_[static_cast<std::size_t>(frame)];
-  cv::Mat image = render_instrument_frame(camera_, truth.axis, truth.clasper_rad, options_.color, texture_,
-                                          b.x(), b.y(), options_.image_noise,
-                                          options_.seed * 100003ULL + static_cast<std::uint64_t>(frame));
+  cv::Mat image = render_instrument_frame(
+      camera_, truth.axis, truth.clasper_rad, options_.color, texture_, b.x(), b.y(),
+      options_.image_noise, options_.seed * 100003ULL + static_cast<std::uint64_t>(frame));
   if (truth.occluded) {
     cv::Mat mask(image.size(), CV_8U, cv::Scalar(0));
-    cv::ellipse(mask, to_cv(occluder_centre_), cv::Size(cvRound(occluder_radius_), cvRound(0.8 * occluder_radius_)),
-                25.0, 0, 360, cv::Scalar(255), -1, cv::LINE_AA);
+    cv::ellipse(mask, to_cv(occluder_centre_),
+                cv::Size(cvRound(occluder_radius_), cvRound(0.8 * occluder_radius_)), 25.0, 0, 360,
+                cv::Scalar(255), -1, cv::LINE_AA);
     const cv::Mat patch = occluder_texture_(cv::Rect(kMargin, kMargin, image.cols, image.rows));
     for (int y = 0; y < image.rows; ++y) {
       const uchar* m = mask.ptr<uchar>(y);
@@ -329,7 +362,8 @@ cv::Mat SyntheticSequence::render(int frame) const {
       for (int x = 0; x < image.cols; ++x) {
         if (m[x] == 0) continue;
         const double a = m[x] / 255.0;
-        for (int c = 0; c < 3; ++c) dst[x][c] = cv::saturate_cast<uchar>(a * 0.85 * src[x][c] + (1 - a) * dst[x][c]);
+        for (int c = 0; c < 3; ++c)
+          dst[x][c] = cv::saturate_cast<uchar>(a * 0.85 * src[x][c] + (1 - a) * dst[x][c]);
       }
     }
   }

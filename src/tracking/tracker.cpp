@@ -11,7 +11,8 @@ namespace {
 using Matrix5 = Eigen::Matrix<double, 5, 5>;
 
 Eigen::Vector3d pose_error(const ShaftState& predicted, const ShaftState& tracked) {
-  return {predicted.tx - tracked.tx, predicted.ty - tracked.ty, wrap_angle(predicted.theta - tracked.theta)};
+  return {predicted.tx - tracked.tx, predicted.ty - tracked.ty,
+          wrap_angle(predicted.theta - tracked.theta)};
 }
 
 Matrix5 initial_covariance(const ShaftState& s) {
@@ -23,9 +24,10 @@ Matrix5 initial_covariance(const ShaftState& s) {
 }  // namespace
 
 bool MotionOptions::is_valid(std::string* why) const {
-  for (const double v : {sigma_position_px, sigma_theta_rad, sigma_scale, measurement_px, measurement_width_px,
-                         measurement_theta_rad}) {
-    if (!(v > 0.0) || !std::isfinite(v)) return invalid(why, "every MotionOptions sigma must be > 0 and finite");
+  for (const double v : {sigma_position_px, sigma_theta_rad, sigma_scale, measurement_px,
+                         measurement_width_px, measurement_theta_rad}) {
+    if (!(v > 0.0) || !std::isfinite(v))
+      return invalid(why, "every MotionOptions sigma must be > 0 and finite");
   }
   return true;
 }
@@ -39,9 +41,11 @@ bool TrackerOptions::is_valid(std::string* why) const {
   if (!octree.is_valid(&inner)) return invalid(why, "octree: " + inner);
   if (!global_search.is_valid(&inner)) return invalid(why, "global_search: " + inner);
   if (correction_frames < 1) return invalid(why, "correction_frames must be >= 1");
-  if (!(coherence_threshold > 0.0 && coherence_threshold <= 1.0)) return invalid(why, "coherence_threshold must be in (0, 1]");
+  if (!(coherence_threshold > 0.0 && coherence_threshold <= 1.0))
+    return invalid(why, "coherence_threshold must be in (0, 1]");
   if (!(min_contrast >= 0.0)) return invalid(why, "min_contrast must be >= 0");
-  if (!(min_visible_fraction >= 0.0 && min_visible_fraction <= 1.0)) return invalid(why, "min_visible_fraction must be in [0, 1]");
+  if (!(min_visible_fraction >= 0.0 && min_visible_fraction <= 1.0))
+    return invalid(why, "min_visible_fraction must be in [0, 1]");
   if (!(max_axial_jump_px > 0.0)) return invalid(why, "max_axial_jump_px must be > 0");
   if (!(max_correction_px > 0.0)) return invalid(why, "max_correction_px must be > 0");
   return true;
@@ -49,20 +53,28 @@ bool TrackerOptions::is_valid(std::string* why) const {
 
 const char* to_string(TrackStatus status) {
   switch (status) {
-    case TrackStatus::kTracking: return "tracking";
-    case TrackStatus::kRecovered: return "recovered";
-    case TrackStatus::kLost: return "lost";
-    case TrackStatus::kOutOfView: return "out-of-view";
-    case TrackStatus::kInvalidInput: return "invalid-input";
+    case TrackStatus::kTracking:
+      return "tracking";
+    case TrackStatus::kRecovered:
+      return "recovered";
+    case TrackStatus::kLost:
+      return "lost";
+    case TrackStatus::kOutOfView:
+      return "out-of-view";
+    case TrackStatus::kInvalidInput:
+      return "invalid-input";
   }
   return "unknown";
 }
 
 const char* to_string(InitSource source) {
   switch (source) {
-    case InitSource::kPrediction: return "prediction";
-    case InitSource::kOctree: return "octree";
-    case InitSource::kGlobalSearch: return "global-search";
+    case InitSource::kPrediction:
+      return "prediction";
+    case InitSource::kOctree:
+      return "octree";
+    case InitSource::kGlobalSearch:
+      return "global-search";
   }
   return "unknown";
 }
@@ -81,7 +93,9 @@ void SpaceTimeCorrection::push(const ShaftState& predicted, const ShaftState& tr
 Eigen::Vector3d SpaceTimeCorrection::error() const {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (const auto& e : errors_) sum += e;
-  return errors_.empty() ? sum : Eigen::Vector3d(sum / static_cast<double>(errors_.size()));  // (3.7), ERRATA
+  return errors_.empty()
+             ? sum
+             : Eigen::Vector3d(sum / static_cast<double>(errors_.size()));  // (3.7), ERRATA
 }
 
 ShaftState SpaceTimeCorrection::correct(const ShaftState& predicted) const {
@@ -124,18 +138,21 @@ void InstrumentTracker::mark_lost() {
   lost_ = true;
 }
 
-InstrumentTracker::Measurement InstrumentTracker::measure(const cv::Mat& frame, const ShaftState& prior,
-                                                          const Matrix5& covariance, const ShaftState& predicted,
+InstrumentTracker::Measurement InstrumentTracker::measure(const cv::Mat& frame,
+                                                          const ShaftState& prior,
+                                                          const Matrix5& covariance,
+                                                          const ShaftState& predicted,
                                                           bool need_end) {
   Measurement m;
   const MotionOptions& mo = options_.motion;
   Matrix5 Q = Matrix5::Zero();  // (3.10)-(3.11): little position, more scale dynamics
-  Q.diagonal() << mo.sigma_position_px * mo.sigma_position_px, mo.sigma_position_px * mo.sigma_position_px,
-      std::pow(mo.sigma_scale * prior.hx, 2), std::pow(mo.sigma_scale * prior.hy, 2),
-      mo.sigma_theta_rad * mo.sigma_theta_rad;
+  Q.diagonal() << mo.sigma_position_px * mo.sigma_position_px,
+      mo.sigma_position_px * mo.sigma_position_px, std::pow(mo.sigma_scale * prior.hx, 2),
+      std::pow(mo.sigma_scale * prior.hy, 2), mo.sigma_theta_rad * mo.sigma_theta_rad;
   Matrix5 R = Matrix5::Zero();
   R.diagonal() << mo.measurement_px * mo.measurement_px, mo.measurement_px * mo.measurement_px,
-      mo.measurement_width_px * mo.measurement_width_px, 1e8, mo.measurement_theta_rad * mo.measurement_theta_rad;
+      mo.measurement_width_px * mo.measurement_width_px, 1e8,
+      mo.measurement_theta_rad * mo.measurement_theta_rad;
   kalman_.reset(prior.vector(), covariance);
   kalman_.set_process_noise(Q);
   kalman_.set_measurement_noise(R);
@@ -167,7 +184,8 @@ InstrumentTracker::Measurement InstrumentTracker::measure(const cv::Mat& frame, 
   m.state.theta = wrap_angle(m.state.theta);
   m.covariance = kalman_.covariance();
   m.histogram = shaft_histogram(frame, m.state, options_.histogram);
-  m.coherence = model_histogram_.empty() ? 0.0 : bhattacharyya_distance(model_histogram_, m.histogram);
+  m.coherence =
+      model_histogram_.empty() ? 0.0 : bhattacharyya_distance(model_histogram_, m.histogram);
   if (ccd.contrast < options_.min_contrast) {
     m.reason = "no colour contrast across the contour";
   } else if (m.coherence > options_.coherence_threshold) {
@@ -187,7 +205,8 @@ InstrumentTracker::Measurement InstrumentTracker::measure(const cv::Mat& frame, 
 FrameResult InstrumentTracker::track(const cv::Mat& frame, const KinematicPrediction& prediction) {
   const Stopwatch watch;
   FrameResult result;
-  const bool frame_ok = !frame.empty() && frame.type() == CV_8UC3 && frame.cols >= 16 && frame.rows >= 16;
+  const bool frame_ok =
+      !frame.empty() && frame.type() == CV_8UC3 && frame.cols >= 16 && frame.rows >= 16;
   const bool prediction_ok = prediction.finite();
   const bool time_ok = prediction_ok && (!has_time_ || prediction.time_s > last_time_);
   ShaftState s_tilde = prediction_ok ? state_from_prediction(prediction) : ShaftState{};

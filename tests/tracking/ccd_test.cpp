@@ -86,7 +86,6 @@ TEST(CcdProblem, StepIsWeightedGaussNewtonOnObservableSubspace) {
   EXPECT_EQ(step[3], 0.0);
 }
 
-
 class CcdConvergence : public ::testing::TestWithParam<ShaftColor> {};
 
 TEST_P(CcdConvergence, ConvergesFromFifteenPixelsAndTenDegrees) {
@@ -95,7 +94,8 @@ TEST_P(CcdConvergence, ConvergesFromFifteenPixelsAndTenDegrees) {
   int cases = 0;
   // 15 px in eight directions, each with −10°, 0°, +10°, and the width 15 % too wide.
   for (int k = 0; k < 8; ++k) {
-    const double dx = 15.0 * std::cos(k * std::numbers::pi / 4), dy = 15.0 * std::sin(k * std::numbers::pi / 4);
+    const double dx = 15.0 * std::cos(k * std::numbers::pi / 4),
+                 dy = 15.0 * std::sin(k * std::numbers::pi / 4);
     {
       for (const double dth : {-10.0, 0.0, 10.0}) {
         ShaftState start = offset(scene.truth, dx, dy, dth * kDeg);
@@ -105,7 +105,8 @@ TEST_P(CcdConvergence, ConvergesFromFifteenPixelsAndTenDegrees) {
         const ShaftState& s = r.state;
         const double across = (scene.truth.end() - s.end()).dot(s.side());
         EXPECT_LT(std::abs(across), 2.0) << dx << " " << dy << " " << dth;
-        EXPECT_LT(std::abs(wrap_angle(s.theta - scene.truth.theta)), 1.0 * kDeg) << dx << " " << dy << " " << dth;
+        EXPECT_LT(std::abs(wrap_angle(s.theta - scene.truth.theta)), 1.0 * kDeg)
+            << dx << " " << dy << " " << dth;
         EXPECT_LT(std::abs(s.hx - scene.truth.hx), 2.0) << dx << " " << dy << " " << dth;
         ++cases;
       }
@@ -115,8 +116,9 @@ TEST_P(CcdConvergence, ConvergesFromFifteenPixelsAndTenDegrees) {
 }
 
 INSTANTIATE_TEST_SUITE_P(ShaftColors, CcdConvergence,
-                         ::testing::Values(ShaftColor::kDarkGrey, ShaftColor::kBlack, ShaftColor::kBlue,
-                                           ShaftColor::kMetallic, ShaftColor::kGreen),
+                         ::testing::Values(ShaftColor::kDarkGrey, ShaftColor::kBlack,
+                                           ShaftColor::kBlue, ShaftColor::kMetallic,
+                                           ShaftColor::kGreen),
                          [](const ::testing::TestParamInfo<ShaftColor>& param_info) {
                            std::string name = to_string(param_info.param);
                            std::erase(name, '-');

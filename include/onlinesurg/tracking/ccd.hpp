@@ -26,28 +26,30 @@ enum class CcdColorSpace {
 };
 
 struct CcdOptions {
-  int points_per_edge = 14;          ///< default 14; contour points c_i per long edge, in [2, 256]
-  int samples_per_side = 6;          ///< default 6; D of (3.12), samples per side of a normal, [1, 64]
-  double initial_length_px = 40.0;   ///< default 40 px; L at the first iteration, > 0
-  double min_length_px = 6.0;        ///< default 6 px; L never contracts below this, in (0, initial]
-  double contraction = 0.85;         ///< default 0.85; L ← max(min, contraction·L) per iteration, (0, 1]
-  double max_length_to_width = 1.8;  ///< default 1.8; L ≤ this·hx so the inner side stays on the shaft
-  double weight_decay = 2.0;         ///< default 2; w_d = exp(−decay·d̄) (3.12), ≥ 0
-  double blur_lambda = 0.08;         ///< default 0.08 1/px; λ of (3.15), ≥ 0 (0: equal weights)
-  double sigma = 0.35;               ///< default 0.35; σ of the fuzzy assignment (3.18) in units of L, > 0
-  double covariance_floor = 25.0;    ///< default 25 (grey levels²); added to every covariance, > 0
-  double edge_start_px = 4.0;        ///< default 4 px; edges start this far from the distal end, ≥ 0
-  double max_edge_length_px = 160.0; ///< default 160 px; edge length used, from the distal end, > 0
+  int points_per_edge = 14;  ///< default 14; contour points c_i per long edge, in [2, 256]
+  int samples_per_side = 6;  ///< default 6; D of (3.12), samples per side of a normal, [1, 64]
+  double initial_length_px = 40.0;  ///< default 40 px; L at the first iteration, > 0
+  double min_length_px = 6.0;       ///< default 6 px; L never contracts below this, in (0, initial]
+  double contraction = 0.85;  ///< default 0.85; L ← max(min, contraction·L) per iteration, (0, 1]
+  double max_length_to_width =
+      1.8;                    ///< default 1.8; L ≤ this·hx so the inner side stays on the shaft
+  double weight_decay = 2.0;  ///< default 2; w_d = exp(−decay·d̄) (3.12), ≥ 0
+  double blur_lambda = 0.08;  ///< default 0.08 1/px; λ of (3.15), ≥ 0 (0: equal weights)
+  double sigma = 0.35;  ///< default 0.35; σ of the fuzzy assignment (3.18) in units of L, > 0
+  double covariance_floor = 25.0;  ///< default 25 (grey levels²); added to every covariance, > 0
+  double edge_start_px = 4.0;  ///< default 4 px; edges start this far from the distal end, ≥ 0
+  double max_edge_length_px =
+      160.0;  ///< default 160 px; edge length used, from the distal end, > 0
   double initial_edge_length_px = 60.0;  ///< default 60 px; edge length of the first iteration,
                                          ///< growing by edge_growth per iteration (coarse to fine
                                          ///< in θ), in (0, max_edge_length_px]
-  double edge_growth = 1.4;          ///< default 1.4; ≥ 1
-  int max_iterations = 20;           ///< default 20; Gauss-Newton iterations, ≥ 1
-  double step_tolerance = 0.05;      ///< default 0.05 px (θ: ×100 rad); Δs ≈ 0 test, > 0
-  double damping = 1e-4;             ///< default 1e-4; Levenberg term relative to diag(JᵀΣ⁻¹J), ≥ 0
-  int rigid_iterations = 3;          ///< default 3; first iterations keep hx fixed (only offset, θ), ≥ 0
-  double width_prior_px = 2.0;       ///< default 2 px; σ of a Gaussian prior on hx at its start value
-                                     ///< (the Kalman scale prior (3.11)); 0 disables, ≥ 0
+  double edge_growth = 1.4;              ///< default 1.4; ≥ 1
+  int max_iterations = 20;               ///< default 20; Gauss-Newton iterations, ≥ 1
+  double step_tolerance = 0.05;          ///< default 0.05 px (θ: ×100 rad); Δs ≈ 0 test, > 0
+  double damping = 1e-4;     ///< default 1e-4; Levenberg term relative to diag(JᵀΣ⁻¹J), ≥ 0
+  int rigid_iterations = 3;  ///< default 3; first iterations keep hx fixed (only offset, θ), ≥ 0
+  double width_prior_px = 2.0;  ///< default 2 px; σ of a Gaussian prior on hx at its start value
+                                ///< (the Kalman scale prior (3.11)); 0 disables, ≥ 0
   CcdColorSpace color_space = CcdColorSpace::kRgb;  ///< default RGB
 
   [[nodiscard]] bool is_valid(std::string* why) const;
@@ -62,7 +64,7 @@ enum class CcdStatus {
 
 struct CcdResult {
   CcdStatus status = CcdStatus::kTooFewSamples;
-  ShaftState state;           ///< the refined state (input state when nothing could be done)
+  ShaftState state;  ///< the refined state (input state when nothing could be done)
   int iterations = 0;
   int contour_points = 0;     ///< used in the last iteration
   double initial_cost = 0.0;  ///< Eᵀ W E at the first hypothesis, per sample
@@ -84,7 +86,8 @@ class CcdProblem {
   /// Collects statistics in `image` (CV_8UC3 BGR) around hypothesis `s` with normal length L.
   /// Returns the number of contour points used (those whose normal lies inside the image).
   /// `edge_length_px` (≤ 0: max_edge_length_px) limits the edges from the distal end.
-  int collect(const cv::Mat& image, const ShaftState& s, double length_px, double edge_length_px = 0.0);
+  int collect(const cv::Mat& image, const ShaftState& s, double length_px,
+              double edge_length_px = 0.0);
 
   [[nodiscard]] int sample_count() const { return static_cast<int>(samples_.size()); }
   [[nodiscard]] int point_count() const { return static_cast<int>(points_.size()); }
@@ -124,7 +127,7 @@ class CcdProblem {
   struct Model {
     Eigen::Vector3d color;
     Eigen::Matrix3d covariance;
-    double dbar, slope;  // d̄ and ∂a/∂d̄
+    double dbar, slope;                 // d̄ and ∂a/∂d̄
     Eigen::Matrix<double, 1, 5> ddbar;  // ∂d̄/∂s
   };
   [[nodiscard]] Model model(const Sample& sample, const ShaftState& s) const;

@@ -10,12 +10,12 @@
 namespace onlinesurg::tracking {
 
 struct HistogramOptions {
-  int hue_bins = 12;              ///< default 12; bins over H ∈ [0, 180), in [1, 180]
-  int saturation_bins = 8;        ///< default 8; bins over S ∈ [0, 256), in [1, 256]
-  int samples_along = 32;         ///< default 32; sample rows along the axis, ≥ 1
-  int samples_across = 8;         ///< default 8; samples across the shaft, ≥ 1
-  double width_fraction = 0.8;    ///< default 0.8; samples within ±fraction·hx, (0, 1]
-  double length_px = 140.0;       ///< default 140 px; sampled length from the distal end, > 0
+  int hue_bins = 12;            ///< default 12; bins over H ∈ [0, 180), in [1, 180]
+  int saturation_bins = 8;      ///< default 8; bins over S ∈ [0, 256), in [1, 256]
+  int samples_along = 32;       ///< default 32; sample rows along the axis, ≥ 1
+  int samples_across = 8;       ///< default 8; samples across the shaft, ≥ 1
+  double width_fraction = 0.8;  ///< default 0.8; samples within ±fraction·hx, (0, 1]
+  double length_px = 140.0;     ///< default 140 px; sampled length from the distal end, > 0
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };

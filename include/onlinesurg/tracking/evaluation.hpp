@@ -36,8 +36,10 @@ void write_endovis_csv(const std::filesystem::path& path, const std::vector<Endo
 [[nodiscard]] const std::vector<std::string>& kinematics_header();
 /// Reads kinematics.csv: one KinematicPrediction per line. NaN values are kept (the tracker
 /// reports them as invalid input). Throws InputError for a malformed file.
-[[nodiscard]] std::vector<KinematicPrediction> read_kinematics_csv(const std::filesystem::path& path);
-void write_kinematics_csv(const std::filesystem::path& path, const std::vector<KinematicPrediction>& rows);
+[[nodiscard]] std::vector<KinematicPrediction> read_kinematics_csv(
+    const std::filesystem::path& path);
+void write_kinematics_csv(const std::filesystem::path& path,
+                          const std::vector<KinematicPrediction>& rows);
 
 /// Writes frames/, kinematics.csv, ground_truth.csv of a synthetic sequence into `folder`.
 void write_sequence(const std::filesystem::path& folder, const SyntheticSequence& sequence,

@@ -5,8 +5,8 @@
 
 #include <Eigen/Core>
 #include <array>
-#include <optional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,7 +15,8 @@
 namespace onlinesurg::tracking {
 
 struct OctreeOptions {
-  Eigen::Vector3d min_mm = {-200.0, -200.0, 0.0};  ///< default (−200, −200, 0) mm; workspace box corner
+  Eigen::Vector3d min_mm = {-200.0, -200.0,
+                            0.0};  ///< default (−200, −200, 0) mm; workspace box corner
   Eigen::Vector3d max_mm = {200.0, 200.0, 400.0};  ///< default (200, 200, 400) mm; > min_mm
   int depth = 7;                                   ///< default 7 (cells of ~3 mm), in [1, 16]
   double recall_radius_mm = 20.0;                  ///< default 20 mm; neighbourhood searched, > 0
@@ -25,7 +26,7 @@ struct OctreeOptions {
 
 /// What the octree remembers at a position.
 struct OctreeRecall {
-  Eigen::Vector3d correction = Eigen::Vector3d::Zero();  ///< averaged ē (tx px, ty px, θ rad)
+  Eigen::Vector3d correction = Eigen::Vector3d::Zero();   ///< averaged ē (tx px, ty px, θ rad)
   Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();  ///< mean position of the cell's entries
   double distance_mm = 0.0;                               ///< from the query
   int samples = 0;
@@ -60,21 +61,21 @@ class CorrectionOctree {
 };
 
 struct GlobalSearchOptions {
-  int downsample = 4;             ///< default 4; the search runs on a 1/downsample image, in [1, 16]
-  int red_hue_low = 12;           ///< default 12; H ≤ this (OpenCV 0..180) is reddish
-  int red_hue_high = 165;         ///< default 165; H ≥ this is reddish too
-  int min_saturation = 70;        ///< default 70; reddish pixels need S ≥ this
-  int min_value = 35;             ///< default 35; and V ≥ this
-  double min_area_px = 1500.0;    ///< default 1500 full-resolution px; smaller blobs ignored, > 0
-  double min_elongation = 2.5;    ///< default 2.5; ratio of the ellipse axes, ≥ 1
+  int downsample = 4;           ///< default 4; the search runs on a 1/downsample image, in [1, 16]
+  int red_hue_low = 12;         ///< default 12; H ≤ this (OpenCV 0..180) is reddish
+  int red_hue_high = 165;       ///< default 165; H ≥ this is reddish too
+  int min_saturation = 70;      ///< default 70; reddish pixels need S ≥ this
+  int min_value = 35;           ///< default 35; and V ≥ this
+  double min_area_px = 1500.0;  ///< default 1500 full-resolution px; smaller blobs ignored, > 0
+  double min_elongation = 2.5;  ///< default 2.5; ratio of the ellipse axes, ≥ 1
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
 struct GlobalSearchResult {
   bool found = false;
-  ShaftState state;      ///< candidate: axis of the ellipse, end where the blob reaches shaft width
-  int candidates = 0;    ///< blobs that passed area and elongation
+  ShaftState state;    ///< candidate: axis of the ellipse, end where the blob reaches shaft width
+  int candidates = 0;  ///< blobs that passed area and elongation
   double distance_px = 0.0;  ///< of the chosen candidate's end from the prediction
 };
 

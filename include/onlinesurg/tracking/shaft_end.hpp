@@ -1,8 +1,8 @@
 #pragma once
 /// The transition between shaft and functional part: rays from inside the shaft end with an
 /// adaptive gradient threshold (3.26)-(3.27) on the colour gradient (BGR distance; the text's
-/// intensity gradient misses a shaft as bright as the tissue), a RANSAC line (3.28)-(3.29) through the features,
-/// and its intersection with the shaft axis, which gives tx, ty.
+/// intensity gradient misses a shaft as bright as the tissue), a RANSAC line (3.28)-(3.29) through
+/// the features, and its intersection with the shaft axis, which gives tx, ty.
 ///
 /// Thread safety: free functions without shared state.
 
@@ -29,21 +29,22 @@ struct ImplicitLine {
 };
 
 struct RansacLineOptions {
-  int max_iterations = 200;           ///< default 200; upper bound on random samples, ≥ 1
-  double inlier_threshold_px = 1.5;   ///< default 1.5 px; inlier distance, > 0
-  double confidence = 0.999;          ///< default 0.999; stop when this sure of an outlier-free sample, (0, 1)
-  int min_inliers = 3;                ///< default 3; fewer inliers is no line, ≥ 2
-  std::uint64_t seed = 1;             ///< default 1; the samples are reproducible
+  int max_iterations = 200;          ///< default 200; upper bound on random samples, ≥ 1
+  double inlier_threshold_px = 1.5;  ///< default 1.5 px; inlier distance, > 0
+  double confidence =
+      0.999;               ///< default 0.999; stop when this sure of an outlier-free sample, (0, 1)
+  int min_inliers = 3;     ///< default 3; fewer inliers is no line, ≥ 2
+  std::uint64_t seed = 1;  ///< default 1; the samples are reproducible
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
 struct RansacLineResult {
   bool found = false;
-  ImplicitLine line;            ///< total least squares refit over the inliers
-  std::vector<char> inlier;     ///< per input point
+  ImplicitLine line;         ///< total least squares refit over the inliers
+  std::vector<char> inlier;  ///< per input point
   int inliers = 0;
-  double error = 0.0;           ///< (3.29) summed over the inliers, px
+  double error = 0.0;  ///< (3.29) summed over the inliers, px
   int iterations = 0;
 };
 
@@ -54,16 +55,17 @@ struct RansacLineResult {
                                                const RansacLineOptions& options = {});
 
 struct ShaftEndOptions {
-  int rays = 9;                      ///< default 9; N of (3.26), ≥ 2
-  double ray_span = 0.75;            ///< default 0.75; rays cover ±ray_span·hx across, (0, 1]
-  double start_inside_px = 22.0;     ///< default 22 px; rays start this far inside the model end, ≥ 0
-  double search_length_px = 44.0;    ///< default 44 px; L of (3.26), > 0
-  double step_px = 1.0;              ///< default 1 px; sampling distance L/l along a ray, > 0
-  double threshold_min = 10.0;       ///< default 10 (BGR distance per px); lower bound of φ_n, > 0
-  double threshold_ratio = 0.5;      ///< default 0.5; φ_n = ratio·mean peak of the preceding rays, (0, 1]
-  double search_slack_px = 12.0;     ///< default 12 px; L_n = mean found distance + slack, > 0
-  double blur_sigma = 1.0;           ///< default 1 px; Gaussian pre-filter, ≥ 0
-  double max_tilt = 0.6;             ///< default 0.6; |cos| between line and axis must stay below, (0, 1]
+  int rays = 9;                   ///< default 9; N of (3.26), ≥ 2
+  double ray_span = 0.75;         ///< default 0.75; rays cover ±ray_span·hx across, (0, 1]
+  double start_inside_px = 22.0;  ///< default 22 px; rays start this far inside the model end, ≥ 0
+  double search_length_px = 44.0;  ///< default 44 px; L of (3.26), > 0
+  double step_px = 1.0;            ///< default 1 px; sampling distance L/l along a ray, > 0
+  double threshold_min = 10.0;     ///< default 10 (BGR distance per px); lower bound of φ_n, > 0
+  double threshold_ratio =
+      0.5;  ///< default 0.5; φ_n = ratio·mean peak of the preceding rays, (0, 1]
+  double search_slack_px = 12.0;  ///< default 12 px; L_n = mean found distance + slack, > 0
+  double blur_sigma = 1.0;        ///< default 1 px; Gaussian pre-filter, ≥ 0
+  double max_tilt = 0.6;  ///< default 0.6; |cos| between line and axis must stay below, (0, 1]
   RansacLineOptions ransac;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
@@ -71,9 +73,9 @@ struct ShaftEndOptions {
 
 struct ShaftEndResult {
   bool found = false;
-  Eigen::Vector2d end = Eigen::Vector2d::Zero();   ///< px, new (tx, ty)
+  Eigen::Vector2d end = Eigen::Vector2d::Zero();  ///< px, new (tx, ty)
   ImplicitLine line;
-  std::vector<Eigen::Vector2d> features;           ///< f_n of (3.27), rays without one omitted
+  std::vector<Eigen::Vector2d> features;  ///< f_n of (3.27), rays without one omitted
   int inliers = 0;
 };
 

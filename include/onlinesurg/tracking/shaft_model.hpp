@@ -26,7 +26,9 @@ struct ShaftState {
 
   using Vector = Eigen::Matrix<double, 5, 1>;
   [[nodiscard]] Vector vector() const { return (Vector() << tx, ty, hx, hy, theta).finished(); }
-  [[nodiscard]] static ShaftState from_vector(const Vector& v) { return {v[0], v[1], v[2], v[3], v[4]}; }
+  [[nodiscard]] static ShaftState from_vector(const Vector& v) {
+    return {v[0], v[1], v[2], v[3], v[4]};
+  }
   [[nodiscard]] Eigen::Vector2d end() const { return {tx, ty}; }
   [[nodiscard]] Eigen::Vector2d axis() const;  ///< a = (cos θ, sin θ)
   [[nodiscard]] Eigen::Vector2d side() const;  ///< n = (−sin θ, cos θ)
@@ -41,11 +43,11 @@ struct ShaftState {
 /// functional part f_e, and the Cartesian position of the distal end (the octree key).
 /// This is the interface between the robot's forward kinematics and the tracker.
 struct KinematicPrediction {
-  double time_s = 0.0;                                  ///< s, strictly increasing per frame
-  Eigen::Vector2d k1 = Eigen::Vector2d::Zero();         ///< px, distal corner on the +n side
-  Eigen::Vector2d k2 = Eigen::Vector2d::Zero();         ///< px, distal corner on the −n side
-  Eigen::Vector2d k3 = Eigen::Vector2d::Zero();         ///< px, on the axis, above k1 and k2
-  Eigen::Vector2d tip = Eigen::Vector2d::Zero();        ///< px, (g ∘ f_e)(q) of (3.30)
+  double time_s = 0.0;                                    ///< s, strictly increasing per frame
+  Eigen::Vector2d k1 = Eigen::Vector2d::Zero();           ///< px, distal corner on the +n side
+  Eigen::Vector2d k2 = Eigen::Vector2d::Zero();           ///< px, distal corner on the −n side
+  Eigen::Vector2d k3 = Eigen::Vector2d::Zero();           ///< px, on the axis, above k1 and k2
+  Eigen::Vector2d tip = Eigen::Vector2d::Zero();          ///< px, (g ∘ f_e)(q) of (3.30)
   Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();  ///< mm, distal end in the camera frame
 
   [[nodiscard]] bool finite() const;

@@ -32,29 +32,29 @@ enum class ShaftColor { kDarkGrey, kBlack, kBlue, kMetallic, kGreen };
 [[nodiscard]] camera::PinholeCamera synthetic_camera();
 
 struct SyntheticOptions {
-  int frames = 250;                   ///< default 250 (10 s at 25 fps), ≥ 1
-  double fps = 25.0;                  ///< default 25 frames/s (PAL), > 0
-  std::uint64_t seed = 7;             ///< default 7; same seed, same sequence
+  int frames = 250;                          ///< default 250 (10 s at 25 fps), ≥ 1
+  double fps = 25.0;                         ///< default 25 frames/s (PAL), > 0
+  std::uint64_t seed = 7;                    ///< default 7; same seed, same sequence
   ShaftColor color = ShaftColor::kDarkGrey;  ///< default dark grey
-  double bias_min_px = 10.0;          ///< default 10 px; smallest kinematic bias, ≥ 0
-  double bias_max_px = 40.0;          ///< default 40 px; largest kinematic bias, ≥ bias_min_px
-  double prediction_noise_px = 0.7;   ///< default 0.7 px; per-frame noise of the prediction, ≥ 0
-  double image_noise = 3.0;           ///< default 3 grey levels; sensor noise σ, ≥ 0
-  bool direction_changes = true;      ///< default true; the motion reverses suddenly 3 times
-  bool occlusion = true;              ///< default true; a tissue fold covers the instrument 14 frames
-  bool exit_view = true;              ///< default true; the instrument is retracted out of view once
+  double bias_min_px = 10.0;                 ///< default 10 px; smallest kinematic bias, ≥ 0
+  double bias_max_px = 40.0;         ///< default 40 px; largest kinematic bias, ≥ bias_min_px
+  double prediction_noise_px = 0.7;  ///< default 0.7 px; per-frame noise of the prediction, ≥ 0
+  double image_noise = 3.0;          ///< default 3 grey levels; sensor noise σ, ≥ 0
+  bool direction_changes = true;     ///< default true; the motion reverses suddenly 3 times
+  bool occlusion = true;  ///< default true; a tissue fold covers the instrument 14 frames
+  bool exit_view = true;  ///< default true; the instrument is retracted out of view once
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
 /// Ground truth of one frame.
 struct SyntheticTruth {
-  ShaftState state;                        ///< true model state (virtual points of the true axis)
+  ShaftState state;  ///< true model state (virtual points of the true axis)
   Eigen::Vector2d tip = Eigen::Vector2d::Zero();  ///< px, centre of the jaws
-  double clasper_rad = 0.0;                ///< opening angle of the jaws
-  bool visible = true;                     ///< distal end in view and not occluded
+  double clasper_rad = 0.0;                       ///< opening angle of the jaws
+  bool visible = true;                            ///< distal end in view and not occluded
   bool occluded = false;
-  ShaftAxis axis;                          ///< true axis in the camera frame
+  ShaftAxis axis;  ///< true axis in the camera frame
 };
 
 /// Renders one frame: the instrument with axis `axis` over tissue `background` (from
@@ -62,9 +62,8 @@ struct SyntheticTruth {
 /// Deterministic in `noise_seed`.
 [[nodiscard]] cv::Mat render_instrument_frame(const camera::PinholeCamera& camera,
                                               const ShaftAxis& axis, double clasper_rad,
-                                              ShaftColor color, const cv::Mat& background,
-                                              int dx, int dy, double image_noise,
-                                              std::uint64_t noise_seed);
+                                              ShaftColor color, const cv::Mat& background, int dx,
+                                              int dy, double image_noise, std::uint64_t noise_seed);
 
 /// Procedural tissue: reddish, low-frequency shading, vessels, specular spots. `margin` px extra
 /// on every side for breathing motion.

@@ -25,11 +25,11 @@ namespace onlinesurg::tracking {
 
 /// Brownian motion of (3.9)-(3.11) and the measurement noise of the CCD + shaft-end measurement.
 struct MotionOptions {
-  double sigma_position_px = 2.0;   ///< default 2 px; σ_tx = σ_ty per frame (3.10), > 0
-  double sigma_theta_rad = 0.01;    ///< default 0.01 rad; σ_θ per frame (3.10), > 0
-  double sigma_scale = 0.03;        ///< default 0.03; σ_s of the scale factor s ~ N(1, σ_s²) (3.11), > 0
-  double measurement_px = 0.7;      ///< default 0.7 px; σ of the measured tx, ty, > 0
-  double measurement_width_px = 0.7;  ///< default 0.7 px; σ of the measured hx, > 0
+  double sigma_position_px = 2.0;  ///< default 2 px; σ_tx = σ_ty per frame (3.10), > 0
+  double sigma_theta_rad = 0.01;   ///< default 0.01 rad; σ_θ per frame (3.10), > 0
+  double sigma_scale = 0.03;  ///< default 0.03; σ_s of the scale factor s ~ N(1, σ_s²) (3.11), > 0
+  double measurement_px = 0.7;           ///< default 0.7 px; σ of the measured tx, ty, > 0
+  double measurement_width_px = 0.7;     ///< default 0.7 px; σ of the measured hx, > 0
   double measurement_theta_rad = 0.004;  ///< default 0.004 rad; σ of the measured θ, > 0
 
   [[nodiscard]] bool is_valid(std::string* why) const;
@@ -44,11 +44,12 @@ struct TrackerOptions {
   GlobalSearchOptions global_search;
   int correction_frames = 8;          ///< default 8; k of (3.7), frames averaged, ≥ 1
   double coherence_threshold = 0.45;  ///< default 0.45; φ_H of (3.31), in (0, 1]
-  double min_contrast = 1.5;          ///< default 1.5; CCD F/B Mahalanobis separation for a good frame, ≥ 0
-  double min_visible_fraction = 0.25; ///< default 0.25; of the first 140 px of the model in view, [0, 1]
-  double max_axial_jump_px = 30.0;    ///< default 30 px; larger shaft-end moves are ignored, > 0
-  double max_correction_px = 70.0;    ///< default 70 px; a kinematic error |s̃ − s| above this is not
-                                      ///< believed (the frame counts as lost), > 0
+  double min_contrast = 1.5;  ///< default 1.5; CCD F/B Mahalanobis separation for a good frame, ≥ 0
+  double min_visible_fraction =
+      0.25;  ///< default 0.25; of the first 140 px of the model in view, [0, 1]
+  double max_axial_jump_px = 30.0;  ///< default 30 px; larger shaft-end moves are ignored, > 0
+  double max_correction_px = 70.0;  ///< default 70 px; a kinematic error |s̃ − s| above this is not
+                                    ///< believed (the frame counts as lost), > 0
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -73,15 +74,17 @@ struct FrameResult {
   ShaftState corrected;  ///< ŝ of (3.8)
   Eigen::Vector2d tip = Eigen::Vector2d::Zero();            ///< x_e of (3.30)
   Eigen::Vector2d predicted_tip = Eigen::Vector2d::Zero();  ///< (g ∘ f_e)(q)
-  double coherence = 1.0;    ///< D_BHA against the model histogram (0 on the first frame)
-  double contrast = 0.0;     ///< CCD F/B separation
+  double coherence = 1.0;  ///< D_BHA against the model histogram (0 on the first frame)
+  double contrast = 0.0;   ///< CCD F/B separation
   CcdStatus ccd = CcdStatus::kTooFewSamples;
   int ccd_iterations = 0;
   bool shaft_end_found = false;
   InitSource init = InitSource::kPrediction;
-  const char* reason = "";   ///< why a frame was not good (static string)
+  const char* reason = "";  ///< why a frame was not good (static string)
   double seconds = 0.0;
-  [[nodiscard]] bool good() const { return status == TrackStatus::kTracking || status == TrackStatus::kRecovered; }
+  [[nodiscard]] bool good() const {
+    return status == TrackStatus::kTracking || status == TrackStatus::kRecovered;
+  }
 };
 
 /// Space-time correction (3.7)-(3.8) with the ERRATA average over the last k good frames, on
@@ -129,8 +132,9 @@ class InstrumentTracker {
     Eigen::Matrix<double, 5, 5> covariance;
     cv::Mat histogram;
   };
-  Measurement measure(const cv::Mat& frame, const ShaftState& prior, const Eigen::Matrix<double, 5, 5>& covariance,
-                      const ShaftState& predicted, bool need_end);
+  Measurement measure(const cv::Mat& frame, const ShaftState& prior,
+                      const Eigen::Matrix<double, 5, 5>& covariance, const ShaftState& predicted,
+                      bool need_end);
   void mark_lost();
 
   TrackerOptions options_;
@@ -145,7 +149,7 @@ class InstrumentTracker {
   bool has_time_ = false;
   double last_time_ = 0.0;
   bool has_scale_ = false;
-  double hx_ = 0.0, hy_ = 0.0;             // tracked scale
+  double hx_ = 0.0, hy_ = 0.0;                      // tracked scale
   double predicted_hx_ = 0.0, predicted_hy_ = 0.0;  // s̃ scale of the previous frame
   int losses_ = 0, recoveries_ = 0;
 };

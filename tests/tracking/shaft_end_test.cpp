@@ -1,0 +1,112 @@
+#include "onlinesurg/tracking/shaft_end.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "onlinesurg/core/error.hpp"
+#include "test_scenes.hpp"
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+#include "onlinesurg/core/random.hpp"
+#pragma GCC diagnostic pop
+
+namespace onlinesurg::tracking {
+namespace {
+
+TEST(RansacLine, FindsLineWithFortyPercentOutliers) {
+  Random rng(5);
+  const Eigen::Vector2d p0(100, 50), dir = Eigen::Vector2d(0.8, 0.6);
+  const Eigen::Vector2d normal(-0.6, 0.8);
+  std::vector<Eigen::Vector2d> points;
+  std::vector<bool> truth;
+  for (int i = 0; i < 60; ++i) {
+    if (i % 5 < 2) {  // 40 % gross outliers
+      points.emplace_back(rng.uniform(0, 300), rng.uniform(0, 300));
+      truth.push_back(false);
+    } else {
+      points.push_back(p0 + rng.uniform(-80, 80) * dir + rng.normal(0.0, 0.3) * normal);
+      truth.push_back(true);
+    }
+  }
+  const RansacLineResult r = fit_line_ransac(points);
+  ASSERT_TRUE(r.found);
+  // The fitted line matches the true one: normal parallel, offset equal.
+  const Eigen::Vector2d n(r.line.theta[0], r.line.theta[1]);
+  EXPECT_NEAR(std::abs(n.dot(normal)), 1.0, 1e-3);
+  EXPECT_LT(r.line.distance(p0), 0.3);
+  int agree = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const bool far_outlier = !truth[i] && std::abs((points[i] - p0).dot(normal)) > 3.0;
+    if (truth[i]) agree += r.inlier[i] ? 1 : 0;
+    if (far_outlier) {
+      EXPECT_FALSE(r.inlier[i]);
+    }
+  }
+  EXPECT_GE(agree, 35);  // all 36 true points but perhaps one beyond 1.5 px of noise
+  // (3.29): the error is the summed distance of the inliers.
+  double error = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    error += r.inlier[i] ? r.line.distance(points[i]) : 0.0;
+  EXPECT_NEAR(r.error, error, 1e-9);
+}
+
+TEST(RansacLine, DegenerateInputIsNoLine) {
+  EXPECT_FALSE(fit_line_ransac(std::vector<Eigen::Vector2d>{}).found);
+  EXPECT_FALSE(fit_line_ransac(std::vector<Eigen::Vector2d>{{1, 1}}).found);
+  const double nan = std::nan("");
+  const RansacLineResult r =
+      fit_line_ransac(std::vector<Eigen::Vector2d>{{nan, 1}, {2, nan}, {nan, nan}});
+  EXPECT_FALSE(r.found);
+  RansacLineOptions bad;
+  bad.confidence = 1.0;
+  EXPECT_THROW((void)fit_line_ransac(std::vector<Eigen::Vector2d>{{0, 0}, {1, 1}}, bad),
+               InvalidArgument);
+}
+
+class ShaftEndColors : public ::testing::TestWithParam<ShaftColor> {};
+
+TEST_P(ShaftEndColors, FindsEndAlongAxisFromOffsets) {
+  const test::Scene scene = test::make_scene(GetParam(), 3, 0.08);
+  for (const double off : {-15.0, -6.0, 0.0, 6.0, 15.0}) {
+    ShaftState s = scene.truth;
+    s.tx += off * s.axis().x();
+    s.ty += off * s.axis().y();
+    const ShaftEndResult r = detect_shaft_end(scene.image, s);
+    ASSERT_TRUE(r.found) << to_string(GetParam()) << " offset " << off;
+    EXPECT_LT((r.end - scene.truth.end()).norm(), 1.5)
+        << to_string(GetParam()) << " offset " << off;
+    EXPECT_GE(r.inliers, 4);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(ShaftColors, ShaftEndColors,
+                         ::testing::Values(ShaftColor::kDarkGrey, ShaftColor::kBlack,
+                                           ShaftColor::kBlue, ShaftColor::kMetallic,
+                                           ShaftColor::kGreen),
+                         [](const ::testing::TestParamInfo<ShaftColor>& param_info) {
+                           std::string name = to_string(param_info.param);
+                           std::erase(name, '-');
+                           return name;
+                         });
+
+TEST(ShaftEnd, PlainTissueHasNoEnd) {
+  const cv::Mat tissue = make_tissue_texture(720, 576, 0, 4);
+  ShaftState s;
+  s.tx = 360;
+  s.ty = 288;
+  s.hx = 18;
+  s.hy = 200;
+  s.theta = -2.2;
+  const ShaftEndResult r = detect_shaft_end(tissue, s);
+  // Vessels may give a few features, but never a consistent line across the shaft.
+  if (r.found) {
+    EXPECT_LT(r.inliers, 9);
+  }
+  EXPECT_FALSE(detect_shaft_end(cv::Mat(), s).found);
+  EXPECT_THROW((void)detect_shaft_end(cv::Mat(20, 20, CV_8UC1), s), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace onlinesurg::tracking

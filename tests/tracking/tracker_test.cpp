@@ -1,0 +1,151 @@
+#include "onlinesurg/tracking/tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/tracking/evaluation.hpp"
+#include "onlinesurg/tracking/synthetic.hpp"
+
+namespace onlinesurg::tracking {
+namespace {
+
+TEST(SpaceTimeCorrection, AveragesLastKFrames) {
+  SpaceTimeCorrection c(3);
+  ShaftState predicted, tracked;
+  for (int i = 1; i <= 5; ++i) {
+    predicted.tx = 10.0 * i;
+    tracked.tx = 10.0 * i - i;  // error i
+    predicted.theta = 0.1;
+    tracked.theta = 0.1 - 0.01 * i;
+    c.push(predicted, tracked);
+  }
+  // ERRATA (3.7): (1/k) Σ over the last k = 3 frames: errors 3, 4, 5.
+  EXPECT_NEAR(c.error().x(), 4.0, 1e-12);
+  EXPECT_NEAR(c.error().z(), 0.04, 1e-12);
+  ShaftState p;
+  p.tx = 100.0;
+  p.theta = 0.5;
+  const ShaftState corrected = c.correct(p);  // (3.8)
+  EXPECT_NEAR(corrected.tx, 96.0, 1e-12);
+  EXPECT_NEAR(corrected.theta, 0.46, 1e-12);
+  EXPECT_THROW(SpaceTimeCorrection{0}, InvalidArgument);
+}
+
+struct SequenceRun {
+  std::vector<double> tip_error, prediction_error;
+  std::vector<FrameResult> results;
+  int losses = 0, recoveries = 0;
+};
+
+SequenceRun run(const SyntheticSequence& seq) {
+  InstrumentTracker tracker;
+  SequenceRun out;
+  for (int i = 0; i < seq.size(); ++i) {
+    const FrameResult r = tracker.track(seq.render(i), seq.prediction(i));
+    const SyntheticTruth& t = seq.truth(i);
+    if (t.visible) {
+      out.tip_error.push_back((r.tip - t.tip).norm());
+      out.prediction_error.push_back((r.predicted_tip - t.tip).norm());
+    }
+    out.results.push_back(r);
+  }
+  out.losses = tracker.losses();
+  out.recoveries = tracker.recoveries();
+  return out;
+}
+
+class TrackerSequence : public ::testing::TestWithParam<ShaftColor> {};
+
+TEST_P(TrackerSequence, TipErrorSmallAndRecoversAfterOcclusionAndExit) {
+  SyntheticOptions options;
+  options.frames = 100;
+  options.color = GetParam();
+  const SyntheticSequence seq(options);
+  const SequenceRun r = run(seq);
+  const ErrorStats tracked = error_stats(r.tip_error), predicted = error_stats(r.prediction_error);
+  EXPECT_LE(tracked.mean, 3.0) << to_string(GetParam());
+  EXPECT_GE(predicted.mean, 5.0 * tracked.mean) << to_string(GetParam());
+  EXPECT_GE(predicted.mean, 10.0);  // the bias is really there
+  // Every invisible interval is a loss, and tracking resumes within 5 frames of reappearing.
+  const auto gaps = seq.invisible_intervals();
+  ASSERT_GE(gaps.size(), 2u);
+  for (const auto& [first, last] : gaps) {
+    EXPECT_FALSE(r.results[static_cast<std::size_t>(first)].good()) << "frame " << first;
+    if (last >= seq.size()) continue;
+    int recovered = -1;
+    for (int i = last; i < std::min(seq.size(), last + 6); ++i) {
+      if (r.results[static_cast<std::size_t>(i)].good()) {
+        recovered = i;
+        break;
+      }
+    }
+    EXPECT_GE(recovered, 0) << "no recovery after frame " << last;
+    EXPECT_LE(recovered - last, 5);
+  }
+  EXPECT_GE(r.recoveries, static_cast<int>(gaps.size()) - 1);
+  EXPECT_GE(r.losses, static_cast<int>(gaps.size()));
+}
+
+INSTANTIATE_TEST_SUITE_P(ShaftColors, TrackerSequence,
+                         ::testing::Values(ShaftColor::kDarkGrey, ShaftColor::kMetallic),
+                         [](const ::testing::TestParamInfo<ShaftColor>& param_info) {
+                           std::string name = to_string(param_info.param);
+                           std::erase(name, '-');
+                           return name;
+                         });
+
+TEST(InstrumentTracker, BadInputIsReportedAndTrackingResumes) {
+  SyntheticOptions options;
+  options.frames = 12;
+  options.occlusion = false;
+  options.exit_view = false;
+  const SyntheticSequence seq(options);
+  InstrumentTracker tracker;
+  for (int i = 0; i < 4; ++i)
+    ASSERT_TRUE(tracker.track(seq.render(i), seq.prediction(i)).good()) << i;
+  // Missing frame, zero-size, wrong type.
+  EXPECT_EQ(tracker.track(cv::Mat(), seq.prediction(4)).status, TrackStatus::kInvalidInput);
+  EXPECT_EQ(tracker.track(cv::Mat(0, 0, CV_8UC3), seq.prediction(5)).status,
+            TrackStatus::kInvalidInput);
+  EXPECT_EQ(tracker.track(cv::Mat(576, 720, CV_32FC3, cv::Scalar(0)), seq.prediction(5)).status,
+            TrackStatus::kInvalidInput);
+  // NaN kinematics, time out of order (frame 3 again after 5).
+  KinematicPrediction nan = seq.prediction(6);
+  nan.k1.x() = std::nan("");
+  EXPECT_EQ(tracker.track(seq.render(6), nan).status, TrackStatus::kInvalidInput);
+  EXPECT_TRUE(tracker.track(seq.render(6), seq.prediction(6)).good());
+  const FrameResult old = tracker.track(seq.render(3), seq.prediction(3));
+  EXPECT_EQ(old.status, TrackStatus::kInvalidInput);
+  EXPECT_STREQ(old.reason, "prediction time not increasing");
+  // Degenerate prediction (all points equal).
+  KinematicPrediction flat = seq.prediction(7);
+  flat.k2 = flat.k1;
+  flat.k3 = flat.k1;
+  EXPECT_EQ(tracker.track(seq.render(7), flat).status, TrackStatus::kInvalidInput);
+  // It re-initialises on the next good frame.
+  const FrameResult next = tracker.track(seq.render(8), seq.prediction(8));
+  EXPECT_EQ(next.status, TrackStatus::kRecovered);
+  EXPECT_LT((next.tip - seq.truth(8).tip).norm(), 3.0);
+  EXPECT_GE(tracker.losses(), 2);
+}
+
+TEST(InstrumentTracker, PredictionFarOutsideIsOutOfView) {
+  SyntheticOptions options;
+  options.frames = 3;
+  const SyntheticSequence seq(options);
+  InstrumentTracker tracker;
+  KinematicPrediction p = seq.prediction(0);
+  const Eigen::Vector2d shift(-2000, 0);
+  p.k1 += shift;
+  p.k2 += shift;
+  p.k3 += shift;
+  EXPECT_EQ(tracker.track(seq.render(0), p).status, TrackStatus::kOutOfView);
+  TrackerOptions bad;
+  bad.coherence_threshold = 0.0;
+  EXPECT_THROW(InstrumentTracker{bad}, InvalidArgument);
+}
+
+}  // namespace
+}  // namespace onlinesurg::tracking
