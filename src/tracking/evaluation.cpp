@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 
+#include <opencv2/imgproc.hpp>
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/csv.hpp"
 #include "onlinesurg/io/image.hpp"
@@ -125,6 +126,40 @@ ErrorStats error_stats(std::vector<double> errors) {
   s.p95 = quantile(0.95);
   s.max = errors.back();
   return s;
+}
+
+namespace {
+void draw_model(cv::Mat& image, const ShaftState& s, const cv::Scalar& colour, int thickness) {
+  if (!s.finite()) return;
+  const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
+  const double len = std::min(s.hy, 160.0);
+  const Eigen::Vector2d corners[4] = {t + s.hx * n, t + len * a + s.hx * n, t + len * a - s.hx * n,
+                                      t - s.hx * n};
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d& p = corners[k];
+    const Eigen::Vector2d& q = corners[(k + 1) % 4];
+    cv::line(image, cv::Point2d(p.x(), p.y()), cv::Point2d(q.x(), q.y()), colour, thickness,
+             cv::LINE_AA);
+  }
+}
+}  // namespace
+
+cv::Mat draw_overlay(const cv::Mat& frame, const FrameResult& result) {
+  check_argument(frame.type() == CV_8UC3, "draw_overlay: frame must be CV_8UC3");
+  cv::Mat out = frame.clone();
+  const cv::Scalar blue(255, 80, 0), yellow(0, 230, 255), grey(160, 160, 160);
+  draw_model(out, result.predicted, blue, 1);
+  if (result.predicted_tip.allFinite()) {
+    cv::circle(out, cv::Point2d(result.predicted_tip.x(), result.predicted_tip.y()), 5, blue, 1,
+               cv::LINE_AA);
+  }
+  const cv::Scalar tracked = result.good() ? yellow : grey;
+  draw_model(out, result.state, tracked, 2);
+  if (result.tip.allFinite())
+    cv::circle(out, cv::Point2d(result.tip.x(), result.tip.y()), 5, tracked, 2, cv::LINE_AA);
+  cv::putText(out, to_string(result.status), cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.7,
+              tracked, 2, cv::LINE_AA);
+  return out;
 }
 
 }  // namespace onlinesurg::tracking

@@ -14,6 +14,7 @@
 #include "onlinesurg/core/timing.hpp"
 #include "onlinesurg/tracking/shaft_model.hpp"
 #include "onlinesurg/tracking/synthetic.hpp"
+#include "onlinesurg/tracking/tracker.hpp"
 
 namespace onlinesurg::tracking {
 
@@ -51,5 +52,9 @@ struct ErrorStats {
   double mean = 0.0, median = 0.0, p95 = 0.0, max = 0.0;
 };
 [[nodiscard]] ErrorStats error_stats(std::vector<double> errors);
+
+/// The overlay of Fig. 3.5: kinematic prediction in blue, tracked shaft and tip in yellow (grey
+/// when the frame was not good), on a copy of `frame` (CV_8UC3).
+[[nodiscard]] cv::Mat draw_overlay(const cv::Mat& frame, const FrameResult& result);
 
 }  // namespace onlinesurg::tracking

@@ -1,0 +1,277 @@
+/// `track synth`, `track DIR`: the tracking component on the command line.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+#include "cli.hpp"
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/io/csv.hpp"
+#include "onlinesurg/io/image.hpp"
+#include "onlinesurg/io/json.hpp"
+#include "onlinesurg/tracking.hpp"
+
+namespace onlinesurg::cli {
+namespace {
+namespace fs = std::filesystem;
+using namespace onlinesurg::tracking;
+
+struct SynthArgs {
+  std::string output;
+  int frames = 250;
+  std::string color = "dark-grey";
+  std::uint64_t seed = 7;
+  bool no_occlusion = false;
+  bool no_exit = false;
+};
+
+struct TrackArgs {
+  std::string input;
+  std::string output;
+  bool overlay = false;
+};
+
+nlohmann::json stats_json(const ErrorStats& s) {
+  return {{"frames", s.count},
+          {"mean_px", s.mean},
+          {"median_px", s.median},
+          {"p95_px", s.p95},
+          {"max_px", s.max}};
+}
+
+void run_synth(const Context& context, const SynthArgs& a) {
+  SyntheticOptions options;
+  options.frames = a.frames;
+  options.color = parse_shaft_color(a.color);
+  options.seed = a.seed;
+  options.occlusion = !a.no_occlusion;
+  options.exit_view = !a.no_exit;
+  const SyntheticSequence sequence(options);
+  write_sequence(a.output, sequence, progress_bar(context));
+  const nlohmann::json result = {{"output", a.output}, {"frames", sequence.size()},
+                                 {"color", a.color},   {"seed", a.seed},
+                                 {"width", 720},       {"height", 576}};
+  emit(context, result, [&] {
+    std::printf(
+        "Wrote %d synthetic PAL frames (720x576, %s shaft) with kinematics.csv and "
+        "ground_truth.csv to %s\n",
+        sequence.size(), a.color.c_str(), a.output.c_str());
+  });
+}
+
+/// A line chart of up to three series over frames (NaN gaps), with axes and a legend.
+cv::Mat plot(const std::string& title, const std::string& ylabel,
+             const std::vector<std::vector<double>>& series, const std::vector<std::string>& names,
+             const std::vector<cv::Scalar>& colours) {
+  const int W = 900, H = 360, left = 70, right = 20, top = 40, bottom = 45;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  std::size_t n = 0;
+  for (const auto& s : series) {
+    n = std::max(n, s.size());
+    for (const double v : s) {
+      if (std::isfinite(v)) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    }
+  }
+  if (!std::isfinite(lo)) lo = 0, hi = 1;
+  if (hi - lo < 1e-9) hi = lo + 1;
+  const double pad = 0.05 * (hi - lo);
+  lo -= pad;
+  hi += pad;
+  auto X = [&](double i) {
+    return left + (W - left - right) * i / std::max<double>(1, static_cast<double>(n) - 1);
+  };
+  auto Y = [&](double v) { return top + (H - top - bottom) * (hi - v) / (hi - lo); };
+  cv::rectangle(img, cv::Point(left, top), cv::Point(W - right, H - bottom), cv::Scalar(0, 0, 0),
+                1);
+  for (int k = 0; k <= 4; ++k) {
+    const double v = lo + (hi - lo) * k / 4;
+    char label[32];
+    std::snprintf(label, sizeof(label), "%.1f", v);
+    cv::putText(img, label, cv::Point(5, static_cast<int>(Y(v)) + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0));
+    cv::line(img, cv::Point(left, static_cast<int>(Y(v))),
+             cv::Point(W - right, static_cast<int>(Y(v))), cv::Scalar(225, 225, 225));
+  }
+  for (int k = 0; k <= 5; ++k) {
+    const double i = (static_cast<double>(n) - 1) * k / 5;
+    cv::putText(img, std::to_string(static_cast<int>(i)),
+                cv::Point(static_cast<int>(X(i)) - 8, H - bottom + 16), cv::FONT_HERSHEY_SIMPLEX,
+                0.4, cv::Scalar(0, 0, 0));
+  }
+  cv::putText(img, "frame", cv::Point(W / 2 - 20, H - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 0));
+  cv::putText(img, title + "  [" + ylabel + "]", cv::Point(left, 25), cv::FONT_HERSHEY_SIMPLEX,
+              0.55, cv::Scalar(0, 0, 0));
+  for (std::size_t s = 0; s < series.size(); ++s) {
+    for (std::size_t i = 1; i < series[s].size(); ++i) {
+      const double a = series[s][i - 1], b = series[s][i];
+      if (!std::isfinite(a) || !std::isfinite(b)) continue;
+      cv::line(img, cv::Point2d(X(static_cast<double>(i - 1)), Y(a)),
+               cv::Point2d(X(static_cast<double>(i)), Y(b)), colours[s], 1, cv::LINE_AA);
+    }
+    cv::putText(img, names[s], cv::Point(W - 220, top + 18 + 18 * static_cast<int>(s)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, colours[s], 1);
+  }
+  return img;
+}
+
+void run_track(const Context& context, const TrackArgs& a) {
+  const fs::path in = a.input;
+  const fs::path out = a.output.empty() ? in / "tracking" : fs::path(a.output);
+  const fs::path kinematics_path = in / "kinematics.csv";
+  const fs::path truth_path = in / "ground_truth.csv";
+  for (const char* name : {"tracked.csv", "summary.json", "error_x.png", "error_y.png"}) {
+    check_output_is_not_input(out / name, {kinematics_path, truth_path});
+  }
+  const std::vector<KinematicPrediction> kinematics = read_kinematics_csv(kinematics_path);
+  check_argument(!kinematics.empty(), "'", kinematics_path.string(), "' has no frames");
+  std::vector<EndoVisFrame> truth;
+  if (fs::exists(truth_path)) truth = read_endovis_csv(truth_path);
+  fs::create_directories(out);
+  if (a.overlay) fs::create_directories(out / "overlays");
+  InstrumentTracker tracker;
+  io::CsvTable table;
+  table.header = {"frame",   "status",     "tx",         "ty",        "hx",
+                  "hy",      "theta",      "tip_x",      "tip_y",     "pred_tx",
+                  "pred_ty", "pred_tip_x", "pred_tip_y", "coherence", "seconds"};
+  std::vector<double> tip_err, end_err, pred_err;
+  std::vector<double> gx, gy, tx, ty, px, py, ex, ey, pex, pey;
+  double seconds = 0.0;
+  int missing = 0;
+  const ProgressCallback progress = progress_bar(context);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < kinematics.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06zu.png", i);
+    cv::Mat frame;
+    if (fs::exists(in / "frames" / name)) {
+      frame = io::read_image(in / "frames" / name, io::ImageMode::kColor);
+      if (frame.depth() != CV_8U) frame.release();
+    } else {
+      ++missing;
+    }
+    const FrameResult r = tracker.track(frame, kinematics[i]);
+    seconds += r.seconds;
+    table.rows.push_back({static_cast<double>(i), static_cast<double>(static_cast<int>(r.status)),
+                          r.state.tx, r.state.ty, r.state.hx, r.state.hy, r.state.theta, r.tip.x(),
+                          r.tip.y(), r.predicted.tx, r.predicted.ty, r.predicted_tip.x(),
+                          r.predicted_tip.y(), r.coherence, r.seconds});
+    const bool has_truth = i < truth.size() && truth[i].visible();
+    const Eigen::Vector2d head = has_truth ? truth[i].head : Eigen::Vector2d(nan, nan);
+    if (has_truth) {
+      tip_err.push_back((r.tip - head).norm());
+      pred_err.push_back((r.predicted_tip - head).norm());
+      end_err.push_back((r.state.end() - truth[i].shaft_end).norm());
+    }
+    gx.push_back(head.x());
+    gy.push_back(head.y());
+    tx.push_back(r.tip.x());
+    ty.push_back(r.tip.y());
+    px.push_back(r.predicted_tip.x());
+    py.push_back(r.predicted_tip.y());
+    ex.push_back(r.tip.x() - head.x());
+    ey.push_back(r.tip.y() - head.y());
+    pex.push_back(r.predicted_tip.x() - head.x());
+    pey.push_back(r.predicted_tip.y() - head.y());
+    if (a.overlay && !frame.empty())
+      io::write_image(out / "overlays" / name, draw_overlay(frame, r));
+    report_progress(progress, i + 1, kinematics.size(), "tracking");
+  }
+  io::write_csv(out / "tracked.csv", table);
+  const cv::Scalar green(40, 160, 40), yellow(0, 170, 230), blue(220, 80, 0);
+  if (!truth.empty()) {
+    // Fig. 3.6: positions (a, b) and errors (c, d) for x and y.
+    for (const char axis : {'x', 'y'}) {
+      const bool is_x = axis == 'x';
+      cv::Mat top = plot(std::string("tip ") + axis + ": ground truth, tracked, prediction", "px",
+                         {is_x ? gx : gy, is_x ? tx : ty, is_x ? px : py},
+                         {"ground truth", "tracked", "prediction"}, {green, yellow, blue});
+      cv::Mat bottom =
+          plot(std::string("tip ") + axis + " error", "px", {is_x ? ex : ey, is_x ? pex : pey},
+               {"tracked - truth", "prediction - truth"}, {yellow, blue});
+      cv::Mat both;
+      cv::vconcat(top, bottom, both);
+      io::write_image(out / (std::string("error_") + axis + ".png"), both);
+    }
+  }
+  const ErrorStats tip = error_stats(tip_err), end = error_stats(end_err),
+                   pred = error_stats(pred_err);
+  nlohmann::json result = {
+      {"input", a.input},
+      {"output", out.string()},
+      {"frames", kinematics.size()},
+      {"missing_frames", missing},
+      {"losses", tracker.losses()},
+      {"recoveries", tracker.recoveries()},
+      {"frames_per_second", seconds > 0 ? static_cast<double>(kinematics.size()) / seconds : 0.0},
+      {"ground_truth", !truth.empty()}};
+  if (!truth.empty()) {
+    result["tip_error"] = stats_json(tip);
+    result["shaft_end_error"] = stats_json(end);
+    result["prediction_tip_error"] = stats_json(pred);
+  }
+  io::write_json(out / "summary.json", result);
+  emit(context, result, [&] {
+    std::printf("Tracked %zu frames (%d missing) at %.0f frames/s; %d losses, %d recoveries\n",
+                kinematics.size(), missing, result["frames_per_second"].get<double>(),
+                tracker.losses(), tracker.recoveries());
+    if (!truth.empty()) {
+      std::printf("%-22s %8s %8s %8s %8s\n", "error [px]", "mean", "median", "p95", "max");
+      std::printf("%-22s %8.2f %8.2f %8.2f %8.2f\n", "tip (tracked)", tip.mean, tip.median, tip.p95,
+                  tip.max);
+      std::printf("%-22s %8.2f %8.2f %8.2f %8.2f\n", "shaft end (tracked)", end.mean, end.median,
+                  end.p95, end.max);
+      std::printf("%-22s %8.2f %8.2f %8.2f %8.2f\n", "tip (prediction only)", pred.mean,
+                  pred.median, pred.p95, pred.max);
+    }
+    std::printf("Outputs in %s (tracked.csv, summary.json%s%s)\n", out.string().c_str(),
+                truth.empty() ? "" : ", error_x.png, error_y.png", a.overlay ? ", overlays/" : "");
+  });
+}
+
+}  // namespace
+
+void add_tracking_commands(CLI::App& app, Context& context) {
+  CLI::App* track =
+      app.add_subcommand("track", "Hybrid kinematic + CCD instrument tracking (Sec. 3.2)");
+  auto targs = std::make_shared<TrackArgs>();
+  track->add_option(
+      "dir", targs->input,
+      "Sequence folder: frames/000000.png..., kinematics.csv, ground_truth.csv (optional)");
+  track->add_option("-o,--output", targs->output, "Output folder (default DIR/tracking)");
+  track->add_flag("--overlay", targs->overlay,
+                  "Write overlays like Fig. 3.5 (prediction blue, tracked yellow)");
+  add_json_flag(*track, context);
+  track->require_subcommand(0, 1);
+
+  auto sargs = std::make_shared<SynthArgs>();
+  CLI::App* synth = track->add_subcommand(
+      "synth", "Write a synthetic PAL laparoscope sequence with ground truth");
+  synth->add_option("-o,--output", sargs->output, "Output folder")->required();
+  synth->add_option("--frames", sargs->frames, "Number of frames (25 frames/s)")
+      ->capture_default_str();
+  synth
+      ->add_option("--color", sargs->color, "Shaft colour: dark-grey, black, blue, metallic, green")
+      ->capture_default_str();
+  synth->add_option("--seed", sargs->seed, "Random seed")->capture_default_str();
+  synth->add_flag("--no-occlusion", sargs->no_occlusion, "No full occlusion");
+  synth->add_flag("--no-exit", sargs->no_exit, "No exit from the view");
+  add_json_flag(*synth, context);
+  synth->callback([&context, sargs] { run_synth(context, *sargs); });
+
+  track->callback([&context, targs, synth] {
+    if (synth->parsed()) return;
+    check_argument(!targs->input.empty(),
+                   "track: give a sequence folder DIR or the 'synth' subcommand");
+    run_track(context, *targs);
+  });
+}
+
+}  // namespace onlinesurg::cli
