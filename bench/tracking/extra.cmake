@@ -1,0 +1,7 @@
+# Peers for bench_tracking_tracker: OpenCV contrib's CSRT and KCF trackers (libopencv-contrib-dev),
+# bench-only; the library never links them.
+find_package(OpenCV 4 QUIET COMPONENTS tracking)
+if(OpenCV_FOUND AND TARGET opencv_tracking AND TARGET bench_tracking_tracker)
+  target_link_libraries(bench_tracking_tracker PRIVATE opencv_tracking)
+  target_compile_definitions(bench_tracking_tracker PRIVATE ONLINESURG_HAVE_OPENCV_TRACKING=1)
+endif()

@@ -1,0 +1,180 @@
+/// Tracking benchmarks on the synthetic PAL sequences (720×576, 250 frames, occlusion and exit):
+/// frames/s of the hybrid tracker on one core, its tip error against the kinematic prediction
+/// alone, the recovery delay after the instrument reappears, and OpenCV contrib's CSRT and KCF
+/// trackers (started on the first frame's ground truth) in the same run. Rendering is not timed.
+#include <benchmark/benchmark.h>
+
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <opencv2/core.hpp>
+#ifdef ONLINESURG_HAVE_OPENCV_TRACKING
+#include <opencv2/tracking.hpp>
+#endif
+
+#include "onlinesurg/tracking.hpp"
+
+namespace {
+using namespace onlinesurg::tracking;
+using Clock = std::chrono::steady_clock;
+
+// CPU time of this thread: frames/s on one core even when the machine is shared.
+double thread_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+const ShaftColor kColors[] = {ShaftColor::kDarkGrey, ShaftColor::kBlack, ShaftColor::kBlue,
+                              ShaftColor::kMetallic, ShaftColor::kGreen};
+
+SyntheticSequence make_sequence(ShaftColor color) {
+  SyntheticOptions options;
+  options.color = color;
+  return SyntheticSequence(options);
+}
+
+void BM_Tracking_HybridSequence(benchmark::State& state) {
+  const ShaftColor color = kColors[state.range(0)];
+  const SyntheticSequence seq = make_sequence(color);
+  state.SetLabel(to_string(color));
+  for (auto _ : state) {
+    InstrumentTracker tracker;
+    std::vector<double> tip, pred, end;
+    std::vector<FrameResult> results;
+    double seconds = 0.0, cpu = 0.0;
+    for (int i = 0; i < seq.size(); ++i) {
+      const cv::Mat frame = seq.render(i);
+      const auto t0 = Clock::now();
+      const double c0 = thread_seconds();
+      FrameResult r = tracker.track(frame, seq.prediction(i));
+      cpu += thread_seconds() - c0;
+      seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+      benchmark::DoNotOptimize(r);
+      const SyntheticTruth& t = seq.truth(i);
+      if (t.visible) {
+        tip.push_back((r.tip - t.tip).norm());
+        pred.push_back((r.predicted_tip - t.tip).norm());
+        end.push_back((r.state.end() - t.state.end()).norm());
+      }
+      results.push_back(r);
+    }
+    state.SetIterationTime(seconds);
+    // Frames from the instrument reappearing to the first good frame, worst over the gaps.
+    int worst_recovery = 0;
+    for (const auto& [first, last] : seq.invisible_intervals()) {
+      if (last >= seq.size()) continue;
+      int k = last;
+      while (k < seq.size() && !results[static_cast<std::size_t>(k)].good()) ++k;
+      worst_recovery = std::max(worst_recovery, k - last);
+    }
+    const ErrorStats a = error_stats(tip), b = error_stats(pred), c = error_stats(end);
+    state.counters["fps"] = seq.size() / seconds;
+    state.counters["fps_cpu"] = seq.size() / cpu;
+    state.counters["tip_mean_px"] = a.mean;
+    state.counters["tip_median_px"] = a.median;
+    state.counters["tip_p95_px"] = a.p95;
+    state.counters["end_mean_px"] = c.mean;
+    state.counters["prediction_mean_px"] = b.mean;
+    state.counters["improvement"] = b.mean / a.mean;
+    state.counters["losses"] = tracker.losses();
+    state.counters["recoveries"] = tracker.recoveries();
+    state.counters["worst_recovery_frames"] = worst_recovery;
+    state.counters["frames"] = seq.size();
+  }
+}
+BENCHMARK(BM_Tracking_HybridSequence)
+    ->Name("BM_Tracking_HybridSequence/720x576")
+    ->DenseRange(0, 4)
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_Tracking_CcdFit(benchmark::State& state) {
+  SyntheticOptions options;
+  options.frames = 1;
+  options.occlusion = false;
+  const SyntheticSequence seq(options);
+  const cv::Mat frame = seq.render(0);
+  ShaftState start = seq.truth(0).state;
+  start.tx += 8.0;
+  start.ty -= 6.0;
+  start.theta += 0.05;
+  CcdFitter fitter;
+  for (auto _ : state) benchmark::DoNotOptimize(fitter.fit(frame, start));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Tracking_CcdFit)->Name("BM_Tracking_CcdFit/720x576")->Unit(benchmark::kMicrosecond);
+
+#ifdef ONLINESURG_HAVE_OPENCV_TRACKING
+template <typename Make>
+void run_peer(benchmark::State& state, Make make) {
+  const SyntheticSequence seq = make_sequence(ShaftColor::kDarkGrey);
+  for (auto _ : state) {
+    cv::Ptr<cv::Tracker> tracker = make();
+    const SyntheticTruth& t0 = seq.truth(0);
+    const int side = static_cast<int>(std::lround(4.0 * t0.state.hx));
+    cv::Rect box(static_cast<int>(std::lround(t0.tip.x())) - side / 2,
+                 static_cast<int>(std::lround(t0.tip.y())) - side / 2, side, side);
+    double seconds = 0.0, cpu = 0.0;
+    std::vector<double> tip;
+    int failures = 0;
+    for (int i = 0; i < seq.size(); ++i) {
+      const cv::Mat frame = seq.render(i);
+      const auto start = Clock::now();
+      const double c0 = thread_seconds();
+      if (i == 0) {
+        tracker->init(frame, box);
+      } else if (!tracker->update(frame, box)) {
+        ++failures;
+      }
+      cpu += thread_seconds() - c0;
+      seconds += std::chrono::duration<double>(Clock::now() - start).count();
+      const SyntheticTruth& t = seq.truth(i);
+      if (t.visible) {
+        const Eigen::Vector2d centre(box.x + 0.5 * box.width, box.y + 0.5 * box.height);
+        tip.push_back((centre - t.tip).norm());
+      }
+    }
+    state.SetIterationTime(seconds);
+    const ErrorStats a = error_stats(tip);
+    state.counters["fps"] = seq.size() / seconds;
+    state.counters["fps_cpu"] = seq.size() / cpu;
+    state.counters["tip_mean_px"] = a.mean;
+    state.counters["tip_median_px"] = a.median;
+    state.counters["tip_p95_px"] = a.p95;
+    state.counters["failed_updates"] = failures;
+    state.counters["frames"] = seq.size();
+  }
+}
+
+void BM_Tracking_OpenCvCsrt(benchmark::State& state) {
+  run_peer(state, [] { return cv::TrackerCSRT::create(); });
+}
+BENCHMARK(BM_Tracking_OpenCvCsrt)
+    ->Name("BM_Tracking_OpenCvCSRT/720x576/dark-grey")
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_Tracking_OpenCvKcf(benchmark::State& state) {
+  run_peer(state, [] { return cv::TrackerKCF::create(); });
+}
+BENCHMARK(BM_Tracking_OpenCvKcf)
+    ->Name("BM_Tracking_OpenCvKCF/720x576/dark-grey")
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+#endif
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);  // one core, for us and the peers
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
