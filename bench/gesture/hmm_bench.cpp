@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "onlinesurg/gesture.hpp"
-#include "onlinesurg/gesture/detail/random.hpp"
+#include "onlinesurg/core/random.hpp"
 
 #ifdef ONLINESURG_HAVE_GHMM
 #include <ghmm/foba.h>

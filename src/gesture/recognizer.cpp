@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "onlinesurg/core/error.hpp"
-#include "onlinesurg/gesture/detail/random.hpp"
+#include "onlinesurg/core/random.hpp"
 
 namespace onlinesurg::gesture {
 namespace {

@@ -8,7 +8,7 @@
 #include <numbers>
 
 #include "onlinesurg/core/error.hpp"
-#include "onlinesurg/gesture/detail/random.hpp"
+#include "onlinesurg/core/random.hpp"
 
 namespace onlinesurg::gesture {
 namespace {

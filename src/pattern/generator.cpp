@@ -5,11 +5,7 @@
 #include <vector>
 
 #include "onlinesurg/core/error.hpp"
-// core/random.hpp uses unsigned __int128, which -Wpedantic rejects (reported in the issue note).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpedantic"
 #include "onlinesurg/core/random.hpp"
-#pragma GCC diagnostic pop
 #include "onlinesurg/pattern/bound.hpp"
 #include "onlinesurg/pattern/checker.hpp"
 

@@ -4,7 +4,7 @@
 #include <numbers>
 
 #include "onlinesurg/core/error.hpp"
-#include "random.hpp"
+#include "onlinesurg/core/random.hpp"
 
 namespace onlinesurg::sim {
 

@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "onlinesurg/core/error.hpp"
-#include "random.hpp"
+#include "onlinesurg/core/random.hpp"
 
 namespace onlinesurg::sim {
 namespace {

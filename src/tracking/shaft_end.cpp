@@ -6,10 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "onlinesurg/core/error.hpp"
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpedantic"  // core/random.hpp uses unsigned __int128
 #include "onlinesurg/core/random.hpp"
-#pragma GCC diagnostic pop
 
 namespace onlinesurg::tracking {
 

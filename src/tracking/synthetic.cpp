@@ -6,11 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "onlinesurg/core/error.hpp"
-// core/random.hpp uses unsigned __int128, which -Wpedantic rejects (reported in the note).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpedantic"
 #include "onlinesurg/core/random.hpp"
-#pragma GCC diagnostic pop
 
 namespace onlinesurg::tracking {
 namespace {

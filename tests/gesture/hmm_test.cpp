@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "onlinesurg/core/error.hpp"
-#include "onlinesurg/gesture/detail/random.hpp"
+#include "onlinesurg/core/random.hpp"
 
 namespace onlinesurg::gesture {
 namespace {

@@ -7,10 +7,7 @@
 
 #include "onlinesurg/core/error.hpp"
 #include "test_scenes.hpp"
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpedantic"
 #include "onlinesurg/core/random.hpp"
-#pragma GCC diagnostic pop
 
 namespace onlinesurg::tracking {
 namespace {
