@@ -1,0 +1,64 @@
+#pragma once
+/// Trocar / remote-centre-of-motion (RCM) geometry, dissertation (4.15)–(4.18), and an
+/// EndoWrist-like instrument on an RCM mechanism as a SerialChain.
+///
+/// Frame E is the distal end of the instrument shaft with z along the shaft, pointing from the
+/// trocar point P into the patient; P lies at −d·z_E, d the insertion depth (mm).
+/// All functions are allocation free; thread safe (pure functions).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+
+#include "onlinesurg/core/se3.hpp"
+#include "onlinesurg/robot/serial_chain.hpp"
+
+namespace onlinesurg::robot {
+
+/// Insertion depth d: signed distance of E beyond the trocar point along the shaft, mm.
+[[nodiscard]] double insertion_depth(const Eigen::Isometry3d& T_world_E,
+                                     const Eigen::Vector3d& trocar_world);
+
+/// Distance of the trocar point from the shaft axis (the RCM error), mm.
+[[nodiscard]] double rcm_distance(const Eigen::Isometry3d& T_world_E,
+                                  const Eigen::Vector3d& trocar_world);
+
+/// Twist transform from E to the trocar frame P (R = I, ᴱt = [0, 0, d]), (4.16):
+/// ᴾξ = V ᴱξ, i.e. ᴾv = ᴱv + ᴱt × ᴱω.
+[[nodiscard]] Matrix6d trocar_twist_transform(double depth);
+
+/// Completes a linear velocity of E into a twist that keeps the trocar point on the shaft axis,
+/// (4.17)–(4.18) as corrected in ERRATA: ω_x = −v_y/d, ω_y = v_x/d, ω_z = `omega_z` (free roll).
+/// nullopt when d ≤ `min_depth` or any input is not finite (the constraint is undefined at d = 0).
+[[nodiscard]] std::optional<Vector6d> trocar_constrained_twist(const Eigen::Vector3d& v_E,
+                                                               double omega_z, double depth,
+                                                               double min_depth = 1e-3);
+
+/// Geometry of an EndoWrist-like instrument, mm.
+struct InstrumentGeometry {
+  double wrist_length = 9.0;  ///< default 9; distance pitch axis → yaw axis, mm, ≥ 0
+  double jaw_length = 10.0;   ///< default 10; distance yaw axis → tip, mm, ≥ 0
+  double min_depth = 5.0;     ///< default 5; lower insertion limit, mm, > 0
+  double max_depth = 300.0;   ///< default 300; upper insertion limit, mm, > min_depth
+
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
+/// An instrument held by a remote-centre-of-motion mechanism at the trocar frame `T_world_rcm`
+/// (origin at the trocar point P, z = shaft direction at q = 0).
+/// Joints: [pivot 1 (rad), pivot 2 (rad), insertion d (mm), roll (rad)] and, with `with_wrist`,
+/// [wrist pitch (rad), wrist yaw (rad)]. Both pivot axes pass through P, so every configuration
+/// keeps the RCM. The tool frame is E (shaft end) without wrist, the jaw tip with it; at q = 0
+/// (insertion 0) it is aligned with T_world_rcm. Pivots are singular when |pivot 2| = π/2.
+[[nodiscard]] SerialChain make_rcm_instrument(const Eigen::Isometry3d& T_world_rcm,
+                                              const InstrumentGeometry& geometry = {},
+                                              bool with_wrist = false);
+
+/// Joint values of the 4-joint RCM chain that put the shaft end E at `tip_world` (outside the
+/// trocar, depth > 0) with roll `roll`. nullopt when the tip coincides with the trocar point.
+[[nodiscard]] std::optional<JointVector> rcm_inverse_kinematics(const SerialChain& rcm_chain,
+                                                                const Eigen::Vector3d& tip_world,
+                                                                double roll = 0.0);
+
+}  // namespace onlinesurg::robot
