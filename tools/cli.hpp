@@ -38,5 +38,6 @@ void check_output_is_not_input(const std::filesystem::path& output, std::initial
 // Command groups, one file each.
 void add_camera_commands(CLI::App& app, Context& context);
 void add_demo_command(CLI::App& app, Context& context);
+void add_control_commands(CLI::App& app, Context& context);
 
 }  // namespace onlinesurg::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
 
   cli::add_demo_command(app, context);
   cli::add_camera_commands(app, context);
+  cli::add_control_commands(app, context);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,382 @@
+/// `servo`, `cut`, `handeye`: the control component on the command line (Fig. 4.7, Fig. 4.11,
+/// Sec. 5.2.3).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "cli.hpp"
+#include "onlinesurg/control.hpp"
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/io/image.hpp"
+#include "onlinesurg/io/json.hpp"
+
+namespace onlinesurg::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// One curve of a line plot.
+struct Series {
+  std::string name;
+  cv::Scalar colour;
+  std::vector<double> x, y;
+};
+
+std::string tick_label(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+/// A line plot with axes, ticks, labels and a legend, drawn with OpenCV (presentation only).
+cv::Mat line_plot(const std::string& title, const std::string& xlabel, const std::string& ylabel,
+                  const std::vector<Series>& series, bool equal_aspect = false,
+                  bool flip_y = false) {
+  const int W = 720, H = 480, left = 70, right = 20, top = 40, bottom = 50;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (const Series& s : series) {
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]), y0 = std::min(y0, s.y[i]),
+      y1 = std::max(y1, s.y[i]);
+    }
+  }
+  if (!(x1 > x0)) x0 -= 1, x1 += 1;
+  if (!(y1 > y0)) y0 -= 1, y1 += 1;
+  const double pad = 0.05 * (y1 - y0);
+  y0 -= pad, y1 += pad;
+  const double pw = W - left - right, ph = H - top - bottom;
+  if (equal_aspect) {
+    const double sx = (x1 - x0) / pw, sy = (y1 - y0) / ph, s = std::max(sx, sy);
+    const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+    x0 = cx - 0.5 * s * pw, x1 = cx + 0.5 * s * pw, y0 = cy - 0.5 * s * ph, y1 = cy + 0.5 * s * ph;
+  }
+  auto to_px = [&](double x, double y) {
+    const double v = flip_y ? (y - y0) / (y1 - y0) : 1.0 - (y - y0) / (y1 - y0);
+    return cv::Point2d(left + (x - x0) / (x1 - x0) * pw, top + v * ph);
+  };
+  cv::rectangle(img, cv::Point(left, top), cv::Point(W - right, H - bottom), cv::Scalar(0, 0, 0),
+                1);
+  for (int k = 0; k <= 5; ++k) {
+    const double xv = x0 + (x1 - x0) * k / 5.0, yv = y0 + (y1 - y0) * k / 5.0;
+    const cv::Point2d px = to_px(xv, y0), py = to_px(x0, yv);
+    cv::line(img, cv::Point2d(px.x, top), cv::Point2d(px.x, H - bottom), cv::Scalar(230, 230, 230),
+             1);
+    cv::line(img, cv::Point2d(left, py.y), cv::Point2d(W - right, py.y), cv::Scalar(230, 230, 230),
+             1);
+    cv::putText(img, tick_label(xv), cv::Point2d(px.x - 15, H - bottom + 18),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, tick_label(yv), cv::Point2d(5, py.y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::putText(img, title, cv::Point(left, 25), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0),
+              1, cv::LINE_AA);
+  cv::putText(img, xlabel, cv::Point(W / 2 - 40, H - 12), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, ylabel, cv::Point(5, top - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  int legend_y = top + 18;
+  for (const Series& s : series) {
+    std::vector<cv::Point> pts;
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) pts.push_back(to_px(s.x[i], s.y[i]));
+    }
+    if (pts.size() > 1) cv::polylines(img, pts, false, s.colour, 2, cv::LINE_AA);
+    if (pts.size() == 1) cv::circle(img, pts[0], 4, s.colour, -1, cv::LINE_AA);
+    cv::line(img, cv::Point(W - right - 170, legend_y - 4),
+             cv::Point(W - right - 145, legend_y - 4), s.colour, 2);
+    cv::putText(img, s.name, cv::Point(W - right - 140, legend_y), cv::FONT_HERSHEY_SIMPLEX, 0.42,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    legend_y += 18;
+  }
+  return img;
+}
+
+const cv::Scalar kRed(40, 40, 220), kBlack(0, 0, 0), kBlue(200, 90, 30), kGreen(60, 160, 60),
+    kGrey(150, 150, 150), kOrange(0, 140, 255);
+
+// ----------------------------------------------------------------------------------------------
+// servo
+
+struct ServoArgs {
+  std::string task = "instrument";
+  std::string output = "onlinesurg-servo";
+  int iterations = 200;
+  bool no_predictor = false;
+  double noise_px = 0.0;
+};
+
+void run_servo(const Context& context, const ServoArgs& a) {
+  control::ServoSimulationOptions o;
+  if (a.task == "instrument") {
+    o.task = control::ServoTask::kInstrument;
+  } else if (a.task == "camera") {
+    o.task = control::ServoTask::kCamera;
+  } else {
+    throw InvalidArgument("--task must be 'instrument' or 'camera', got '" + a.task + "'");
+  }
+  o.iterations = a.iterations;
+  o.use_predictor = !a.no_predictor;
+  o.feature_noise_px = a.noise_px;
+  const control::ServoSimulationResult r = control::simulate_servo(o, progress_bar(context));
+  fs::create_directories(a.output);
+  Series left{"left image", kRed, {}, {}}, right{"right image", kBlue, {}, {}},
+      goal{"goal", kBlack, {}, {}};
+  Series err{"pixel error", kRed, {}, {}}, rcm{"RCM distance", kGreen, {}, {}};
+  std::vector<Series> twist = {{"v_x", kRed, {}, {}},
+                               {"v_y", kGreen, {}, {}},
+                               {"v_z", kBlue, {}, {}},
+                               {"w_x x10 mm", kOrange, {}, {}},
+                               {"w_y x10 mm", kGrey, {}, {}}};
+  for (const auto& s : r.samples) {
+    left.x.push_back(s.pixel_left.x()), left.y.push_back(s.pixel_left.y());
+    right.x.push_back(s.pixel_right.x()), right.y.push_back(s.pixel_right.y());
+    err.x.push_back(s.time), err.y.push_back(std::log10(std::max(s.error_px, 1e-6)));
+    rcm.x.push_back(s.time), rcm.y.push_back(s.rcm_distance * 1e6);  // nm
+    for (int k = 0; k < 5; ++k) {
+      twist[k].x.push_back(s.time);
+      twist[k].y.push_back(k < 3 ? s.twist(k) : 10.0 * s.twist(k));
+    }
+  }
+  goal.x = {r.goal_left.x()}, goal.y = {r.goal_left.y()};
+  std::vector<Series> image_series = {left, goal};
+  if (o.task == control::ServoTask::kInstrument)
+    image_series.insert(image_series.begin() + 1, right);
+  const fs::path p1 = fs::path(a.output) / "servo_image.png",
+                 p2 = fs::path(a.output) / "servo_error.png",
+                 p3 = fs::path(a.output) / "servo_twist.png",
+                 p4 = fs::path(a.output) / "servo_rcm.png";
+  io::write_image(p1, line_plot("(a) image trajectory (" + a.task + ")", "u [px]", "v [px]",
+                                image_series, true, true));
+  io::write_image(p2, line_plot("(b) error decay", "t [s]", "log10 error [px]", {err}));
+  io::write_image(p3, line_plot("(c) velocity screw", "t [s]", "[mm/s], [rad/s x10 mm]", twist));
+  io::write_image(p4, line_plot("(d) remote centre of motion", "t [s]", "distance [nm]", {rcm}));
+  const bool ok = r.status == control::ServoSimulationStatus::kConverged;
+  const nlohmann::json result = {{"task", a.task},
+                                 {"converged", ok},
+                                 {"iterations", a.iterations},
+                                 {"iterations_to_1px", r.iterations_to_1px},
+                                 {"switch_iteration", r.switch_iteration},
+                                 {"final_error_px", r.final_error_px},
+                                 {"final_error_mm", r.final_error_3d},
+                                 {"max_rcm_distance_mm", r.max_rcm_distance},
+                                 {"max_twist_residual_mm_s", r.max_twist_residual},
+                                 {"elapsed_s", r.elapsed_s},
+                                 {"outputs", {p1.string(), p2.string(), p3.string(), p4.string()}}};
+  emit(context, result, [&] {
+    std::printf(
+        "servo (%s): %s, < 1 px after %d of %d frames, final error %.3g px, max RCM distance %.3g "
+        "mm\n",
+        a.task.c_str(), ok ? "converged" : "NOT converged", r.iterations_to_1px, a.iterations,
+        r.final_error_px, r.max_rcm_distance);
+    std::printf("  wrote %s, %s, %s, %s\n", p1.c_str(), p2.c_str(), p3.c_str(), p4.c_str());
+  });
+  if (!ok) throw std::runtime_error("the servo did not converge below 1 px");
+}
+
+// ----------------------------------------------------------------------------------------------
+// cut
+
+struct CutArgs {
+  std::string path = "sine";
+  std::string mode = "guided";
+  std::string output = "onlinesurg-cut";
+  double offset = 1.0;
+  double duration = 30.0;
+  unsigned seed = 1;
+};
+
+nlohmann::json cut_json(const control::CutSimulationResult& r) {
+  return {{"lateral_rms_mm", r.lateral_rms},
+          {"lateral_rms_px", r.lateral_rms_px},
+          {"lateral_max_mm", r.lateral_max},
+          {"angle_rms_deg", r.angle_rms_deg},
+          {"max_force_n", r.max_force},
+          {"time_on_structure", r.time_on_structure},
+          {"completed_length_mm", r.completed_length},
+          {"steps", r.steps},
+          {"elapsed_s", r.elapsed_s}};
+}
+
+void run_cut(const Context& context, const CutArgs& a) {
+  if (a.path != "sine")
+    throw InvalidArgument("--path: only 'sine' (Fig. 4.11) is built in, got '" + a.path + "'");
+  std::vector<std::string> modes;
+  if (a.mode == "guided" || a.mode == "manual") {
+    modes = {a.mode};
+  } else if (a.mode == "both") {
+    modes = {"guided", "manual"};
+  } else {
+    throw InvalidArgument("--mode must be guided, manual or both, got '" + a.mode + "'");
+  }
+  fs::create_directories(a.output);
+  nlohmann::json result = {
+      {"path", a.path}, {"runs", nlohmann::json::object()}, {"outputs", nlohmann::json::array()}};
+  const control::PlanarPath path = control::make_sine_path();
+  Series ref{"cut path", kGrey, {}, {}};
+  for (double r = 0; r <= path.length(); r += 0.5) {
+    const auto p = path.evaluate(r).position;
+    ref.x.push_back(p.x()), ref.y.push_back(p.y());
+  }
+  std::vector<Series> traj = {ref}, lateral, angle;
+  for (const std::string& m : modes) {
+    control::CutSimulationOptions o;
+    o.mode = m == "guided" ? control::CutMode::kGuided : control::CutMode::kManual;
+    o.start_offset = a.offset;
+    o.duration = a.duration;
+    o.seed = a.seed;
+    const control::CutSimulationResult r = control::simulate_cut(o, progress_bar(context));
+    const cv::Scalar c = m == "guided" ? kRed : kBlue;
+    Series t{m + " blade", c, {}, {}}, l{m, c, {}, {}}, an{m, c, {}, {}};
+    for (const auto& s : r.samples) {
+      t.x.push_back(s.blade.x()), t.y.push_back(s.blade.y());
+      l.x.push_back(s.time), l.y.push_back(s.lateral_error / o.mm_per_px);
+      an.x.push_back(s.time), an.y.push_back(s.angle_error * 180.0 / std::numbers::pi);
+    }
+    traj.push_back(t), lateral.push_back(l), angle.push_back(an);
+    result["runs"][m] = cut_json(r);
+  }
+  const fs::path p1 = fs::path(a.output) / "cut_trajectory.png",
+                 p2 = fs::path(a.output) / "cut_deviation.png",
+                 p3 = fs::path(a.output) / "cut_angle.png";
+  io::write_image(p1,
+                  line_plot("instrument trajectory (Fig. 4.11)", "x [mm]", "y [mm]", traj, true));
+  io::write_image(p2, line_plot("deviation blade - cut path", "t [s]", "deviation [px]", lateral));
+  io::write_image(p3, line_plot("blade angle error", "t [s]", "angle error [deg]", angle));
+  result["outputs"] = {p1.string(), p2.string(), p3.string()};
+  emit(context, result, [&] {
+    for (const auto& [m, r] : result["runs"].items()) {
+      std::printf(
+          "cut (%s): lateral RMS %.4f mm (%.2f px), max %.3f mm, blade angle RMS %.3f deg, max "
+          "force %.2f N\n",
+          m.c_str(), r["lateral_rms_mm"].get<double>(), r["lateral_rms_px"].get<double>(),
+          r["lateral_max_mm"].get<double>(), r["angle_rms_deg"].get<double>(),
+          r["max_force_n"].get<double>());
+    }
+    std::printf("  wrote %s, %s, %s\n", p1.c_str(), p2.c_str(), p3.c_str());
+  });
+}
+
+// ----------------------------------------------------------------------------------------------
+// handeye
+
+struct HandEyeArgs {
+  std::string poses;
+  std::string make_example;
+  std::string output;
+};
+
+void run_handeye(const Context& context, const HandEyeArgs& a) {
+  if (!a.make_example.empty()) {
+    if (!a.poses.empty()) check_output_is_not_input(a.make_example, {a.poses});
+    const Eigen::Isometry3d X = make_transform(
+        rotation_from_rodrigues(Eigen::Vector3d(0.1, -0.3, 0.2)), Eigen::Vector3d(12, -4, 85));
+    const Eigen::Isometry3d Y = make_transform(
+        rotation_from_rodrigues(Eigen::Vector3d(0.0, 0.1, 1.2)), Eigen::Vector3d(400, 100, -50));
+    control::write_hand_eye_data(a.make_example, control::make_synthetic_hand_eye(X, Y));
+    if (a.poses.empty()) {
+      emit(context, {{"written", a.make_example}},
+           [&] { std::printf("wrote synthetic stations to %s\n", a.make_example.c_str()); });
+      return;
+    }
+  }
+  if (a.poses.empty())
+    throw InvalidArgument("handeye: give POSES.yaml (or --make-example OUT.yaml)");
+  const control::HandEyeData data = control::read_hand_eye_data(a.poses);
+  nlohmann::json methods = nlohmann::json::array();
+  for (control::HandEyeMethod m :
+       {control::HandEyeMethod::kCeres, control::HandEyeMethod::kTsai,
+        control::HandEyeMethod::kPark, control::HandEyeMethod::kHoraud,
+        control::HandEyeMethod::kAndreff, control::HandEyeMethod::kDaniilidis}) {
+    const control::HandEyeResult r = control::calibrate_hand_eye(data, {.method = m});
+    const Eigen::Matrix4d M = r.T_gripper_cam.matrix();
+    std::vector<std::vector<double>> rows(4, std::vector<double>(4));
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) rows[i][j] = M(i, j);
+    methods.push_back({{"method", control::to_string(m)},
+                       {"rms_residual_mm", r.rms_residual},
+                       {"T_gripper_cam", rows},
+                       {"elapsed_s", r.elapsed_s}});
+  }
+  nlohmann::json result = {
+      {"poses", a.poses}, {"stations", data.T_base_gripper.size()}, {"methods", methods}};
+  if (!a.output.empty()) {
+    check_output_is_not_input(a.output, {a.poses});
+    io::write_json(a.output, result);
+    result["output"] = a.output;
+  }
+  emit(context, result, [&] {
+    std::printf(
+        "hand-eye AX = XB on %zu stations of %s (RMS of the virtual target points between "
+        "stations):\n",
+        data.T_base_gripper.size(), a.poses.c_str());
+    for (const auto& m : methods) {
+      const auto& t = m["T_gripper_cam"];
+      std::printf("  %-10s RMS %.4f mm   t = (%.3f, %.3f, %.3f) mm\n",
+                  m["method"].get<std::string>().c_str(), m["rms_residual_mm"].get<double>(),
+                  t[0][3].get<double>(), t[1][3].get<double>(), t[2][3].get<double>());
+    }
+  });
+}
+
+}  // namespace
+
+void add_control_commands(CLI::App& app, Context& context) {
+  auto servo_args = std::make_shared<ServoArgs>();
+  CLI::App* servo = app.add_subcommand(
+      "servo", "Visual servoing under the trocar constraint: Fig. 4.7 simulation with PNG plots");
+  servo
+      ->add_option("--task", servo_args->task,
+                   "instrument (stereo IBVS) or camera (laparoscope alignment)")
+      ->capture_default_str();
+  servo
+      ->add_option("--iterations", servo_args->iterations,
+                   "Vision frames to simulate (25 frames/s)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  servo->add_option("--noise-px", servo_args->noise_px, "Tracking noise per coordinate, px")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  servo->add_flag("--no-predictor", servo_args->no_predictor,
+                  "Hold features between frames instead of the Kalman prediction");
+  servo->add_option("-o,--output", servo_args->output, "Output folder for the plots")
+      ->capture_default_str();
+  add_json_flag(*servo, context);
+  servo->callback([&context, servo_args] { run_servo(context, *servo_args); });
+
+  auto cut_args = std::make_shared<CutArgs>();
+  CLI::App* cut = app.add_subcommand(
+      "cut", "Guided vs manual cutting with haptic fixtures: Fig. 4.11 simulation with PNG plots");
+  cut->add_option("--path", cut_args->path, "Cut path (sine: Fig. 4.11, amplitude 7 mm)")
+      ->capture_default_str();
+  cut->add_option("--mode", cut_args->mode, "guided, manual or both")->capture_default_str();
+  cut->add_option("--offset", cut_args->offset, "Lateral start offset of the blade, mm")
+      ->capture_default_str()
+      ->check(CLI::Range(-5.0, 5.0));
+  cut->add_option("--duration", cut_args->duration, "Simulated time, s")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 600.0));
+  cut->add_option("--seed", cut_args->seed, "Noise seed")->capture_default_str();
+  cut->add_option("-o,--output", cut_args->output, "Output folder for the plots")
+      ->capture_default_str();
+  add_json_flag(*cut, context);
+  cut->callback([&context, cut_args] { run_cut(context, *cut_args); });
+
+  auto he_args = std::make_shared<HandEyeArgs>();
+  CLI::App* he = app.add_subcommand(
+      "handeye", "Hand-eye calibration AX = XB: Ceres and OpenCV's five methods");
+  he->add_option("poses", he_args->poses,
+                 "OpenCV YAML: sequence 'stations' of {T_base_gripper, T_cam_target} 4x4, mm");
+  he->add_option("--make-example", he_args->make_example,
+                 "Write synthetic noisy stations to this YAML file");
+  he->add_option("-o,--output", he_args->output, "Also write the JSON result to this file");
+  add_json_flag(*he, context);
+  he->callback([&context, he_args] { run_handeye(context, *he_args); });
+}
+
+}  // namespace onlinesurg::cli
