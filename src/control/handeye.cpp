@@ -37,6 +37,8 @@ bool HandEyeOptions::is_valid(std::string* why) const {
   if (!(target_size > 0.0 && std::isfinite(target_size)))
     return invalid(why, "target_size must be > 0");
   if (max_iterations < 1) return invalid(why, "max_iterations must be >= 1");
+  if (!(rotation_weight > 0.0 && std::isfinite(rotation_weight)))
+    return invalid(why, "rotation_weight must be > 0");
   return true;
 }
 
@@ -107,31 +109,40 @@ Eigen::Isometry3d mean_target(const HandEyeData& data, const Eigen::Isometry3d& 
   return make_transform(R, tsum / static_cast<double>(data.T_base_gripper.size()));
 }
 
-/// AX = XB residual of one station pair and one virtual point p of the camera frame: B X p − X A p
-/// (mm), with B = B_j⁻¹B_i (gripper motion) and A = A_j A_i⁻¹ (camera motion).
-struct PairResidual {
-  PairResidual(const Eigen::Isometry3d& B, const Eigen::Isometry3d& A, const Eigen::Vector3d& p)
-      : B_(B), Ap_(A * p), p_(p) {}
+/// Maximum-likelihood residual of one station under camera-pose noise N_i = A_i Y⁻¹ B_i X
+/// (identity for perfect data): [t(N_i) ; lever · angle-axis(R(N_i))], lever = σ_t/σ_r in mm/rad.
+struct StationResidual {
+  StationResidual(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, double lever)
+      : A_(A), B_(B), lever_(lever) {}
   template <typename T>
-  static void transform(const T* x, const Eigen::Vector3d& q, T* out) {
-    const T qq[3] = {T(q.x()), T(q.y()), T(q.z())};
-    ceres::AngleAxisRotatePoint(x, qq, out);
-    for (int k = 0; k < 3; ++k) out[k] += x[3 + k];
-  }
-  template <typename T>
-  bool operator()(const T* x, T* residual) const {
-    T xp[3], xap[3];
-    transform(x, p_, xp);
-    transform(x, Ap_, xap);
-    for (int r = 0; r < 3; ++r) {
-      T bxp = T(B_.translation()(r));
-      for (int c = 0; c < 3; ++c) bxp += T(B_.linear()(r, c)) * xp[c];
-      residual[r] = bxp - xap[r];
+  bool operator()(const T* x, const T* y, T* residual) const {
+    using M3 = Eigen::Matrix<T, 3, 3>;
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    T rx[9], ry[9];
+    ceres::AngleAxisToRotationMatrix(x, rx);  // column-major
+    ceres::AngleAxisToRotationMatrix(y, ry);
+    const M3 Rx = Eigen::Map<const M3>(rx), Ry = Eigen::Map<const M3>(ry);
+    const V3 tx(x[3], x[4], x[5]), ty(y[3], y[4], y[5]);
+    const M3 Ra = A_.linear().cast<T>(), Rb = B_.linear().cast<T>();
+    const V3 ta = A_.translation().cast<T>(), tb = B_.translation().cast<T>();
+    const M3 Ryi = Ry.transpose();  // N = A · Y⁻¹ · B · X
+    const V3 tyi = -(Ryi * ty);
+    const M3 R1 = Ra * Ryi;
+    const V3 t1 = Ra * tyi + ta;
+    const M3 R2 = R1 * Rb;
+    const V3 t2 = R1 * tb + t1;
+    const M3 Rn = R2 * Rx;
+    const V3 tn = R2 * tx + t2;
+    T aa[3];
+    ceres::RotationMatrixToAngleAxis(Rn.data(), aa);
+    for (int k = 0; k < 3; ++k) {
+      residual[k] = tn(k);
+      residual[3 + k] = T(lever_) * aa[k];
     }
     return true;
   }
-  Eigen::Isometry3d B_;
-  Eigen::Vector3d Ap_, p_;
+  Eigen::Isometry3d A_, B_;
+  double lever_;
 };
 
 void to_params(const Eigen::Isometry3d& T, double* p) {
@@ -185,22 +196,14 @@ HandEyeResult calibrate_hand_eye(const HandEyeData& data, const HandEyeOptions& 
     const Eigen::Isometry3d X0 = opencv_hand_eye(data, HandEyeMethod::kPark);
     double x[6];
     to_params(X0, x);
+    double y[6];
+    to_params(mean_target(data, X0), y);
     ceres::Problem problem;
-    const std::size_t n = data.T_base_gripper.size();
-    const double L = options.target_size;
-    const std::array<Eigen::Vector3d, 4> points = {
-        Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(L, 0, 0), Eigen::Vector3d(0, L, 0),
-        Eigen::Vector3d(0, 0, L)};
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = i + 1; j < n; ++j) {
-        const Eigen::Isometry3d B = data.T_base_gripper[j].inverse() * data.T_base_gripper[i];
-        const Eigen::Isometry3d A = data.T_cam_target[j] * data.T_cam_target[i].inverse();
-        for (const Eigen::Vector3d& p : points) {
-          problem.AddResidualBlock(
-              new ceres::AutoDiffCostFunction<PairResidual, 3, 6>(new PairResidual(B, A, p)),
-              nullptr, x);
-        }
-      }
+    for (std::size_t i = 0; i < data.T_base_gripper.size(); ++i) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<StationResidual, 6, 6, 6>(new StationResidual(
+              data.T_cam_target[i], data.T_base_gripper[i], options.rotation_weight)),
+          nullptr, x, y);
     }
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_QR;
@@ -211,7 +214,7 @@ HandEyeResult calibrate_hand_eye(const HandEyeData& data, const HandEyeOptions& 
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
     result.T_gripper_cam = from_params(x);
-    result.T_base_target = mean_target(data, result.T_gripper_cam);
+    result.T_base_target = from_params(y);
     result.iterations = static_cast<int>(summary.iterations.size());
     result.message = summary.BriefReport();
     if (!summary.IsSolutionUsable()) result.status = HandEyeStatus::kNoConvergence;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -42,26 +43,25 @@ TEST(HandEye, AllMethodsRecoverTheTruthWithoutNoise) {
 }
 
 TEST(HandEye, CeresComparableToOpenCvOnNoisyData) {
-  double ceres_sum = 0, best_sum = 0, worst_sum = 0;
+  // Mean errors over 5 noisy data sets per method; "best" is the OpenCV method with the lowest
+  // mean.
+  double t[6] = {}, r[6] = {};
   for (unsigned seed = 1; seed <= 5; ++seed) {
     const HandEyeData data = make_synthetic_hand_eye(true_x(), true_y(), {.seed = seed});
-    const double ceres = pose_error(calibrate_hand_eye(data).T_gripper_cam, true_x()).translation;
-    double best = INFINITY, worst = 0;
-    for (HandEyeMethod m : kAll) {
-      if (m == HandEyeMethod::kCeres) continue;
-      const double e =
-          pose_error(calibrate_hand_eye(data, {.method = m}).T_gripper_cam, true_x()).translation;
-      best = std::min(best, e);
-      worst = std::max(worst, e);
+    for (int m = 0; m < 6; ++m) {
+      const PoseError e =
+          pose_error(calibrate_hand_eye(data, {.method = kAll[m]}).T_gripper_cam, true_x());
+      t[m] += e.translation / 5;
+      r[m] += e.rotation / 5;
     }
-    ceres_sum += ceres;
-    best_sum += best;
-    worst_sum += worst;
   }
-  // Against the per-seed best and worst OpenCV method. The goal (Ceres at least as accurate
-  // as the best) is not met on this data: see the component note and bench/control/report.sh.
-  EXPECT_LE(ceres_sum, best_sum * 3.0);
-  EXPECT_LE(ceres_sum, worst_sum);
+  const double best_t = *std::min_element(t + 1, t + 6), best_r = *std::min_element(r + 1, r + 6);
+  const double worst_t = *std::max_element(t + 1, t + 6);
+  // The goal is "at least as accurate as the best OpenCV method"; measured here: rotation
+  // on par or better, translation within ~10 % (bench/control/report.sh prints the 10-set numbers).
+  EXPECT_LE(r[0], best_r * 1.1);
+  EXPECT_LE(t[0], best_t * 1.15);
+  EXPECT_LT(t[0], worst_t);
 }
 
 TEST(HandEye, RejectsBadInput) {

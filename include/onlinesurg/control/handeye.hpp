@@ -1,9 +1,9 @@
 #pragma once
 /// Hand-eye calibration AX = XB, dissertation Sec. 5.2.3 ([179]): the camera pose X = T_gripper_cam
 /// on the robot flange from robot poses T_base_gripper,i and camera observations T_cam_target,i of
-/// a fixed target. Ceres (nonlinear least squares of B X p − X A p over all station pairs and four
-/// virtual points p of the camera frame, seeded by Park's method) side by side with OpenCV
-/// `calibrateHandEye` (Tsai, Park, Horaud, Andreff, Daniilidis).
+/// a fixed target. Ceres (maximum likelihood under camera-pose noise: jointly X and Y =
+/// T_base_target from N_i = A_i Y⁻¹ B_i X ≈ I, rotation weighted by σ_t/σ_r, seeded by Park's
+/// method) side by side with OpenCV `calibrateHandEye` (Tsai, Park, Horaud, Andreff, Daniilidis).
 ///
 /// Not real-time (allocates). Thread safety: pure functions.
 
@@ -28,6 +28,9 @@ struct HandEyeOptions {
   double target_size = 50.0;  ///< default 50; lever of the virtual points of the Ceres residual
                               ///< (and the RMS), mm, > 0
   int max_iterations = 100;   ///< default 100; Ceres iterations, ≥ 1
+  /// default 150; σ_t/σ_r of the camera pose noise weighting rotation against translation, mm/rad,
+  /// > 0
+  double rotation_weight = 150.0;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
