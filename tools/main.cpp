@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   cli::add_stereo_commands(app, context);
   cli::add_gesture_commands(app, context);
   cli::add_tracking_commands(app, context);
+  cli::add_control_commands(app, context);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,316 @@
+#include "onlinesurg/control/handeye.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <random>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/se3.hpp"
+#include "onlinesurg/core/timing.hpp"
+#include "onlinesurg/io/yaml.hpp"
+
+namespace onlinesurg::control {
+
+const char* to_string(HandEyeMethod method) {
+  switch (method) {
+    case HandEyeMethod::kCeres:
+      return "ceres";
+    case HandEyeMethod::kTsai:
+      return "tsai";
+    case HandEyeMethod::kPark:
+      return "park";
+    case HandEyeMethod::kHoraud:
+      return "horaud";
+    case HandEyeMethod::kAndreff:
+      return "andreff";
+    case HandEyeMethod::kDaniilidis:
+      return "daniilidis";
+  }
+  return "unknown";
+}
+
+bool HandEyeOptions::is_valid(std::string* why) const {
+  if (!(target_size > 0.0 && std::isfinite(target_size)))
+    return invalid(why, "target_size must be > 0");
+  if (max_iterations < 1) return invalid(why, "max_iterations must be >= 1");
+  if (!(rotation_weight > 0.0 && std::isfinite(rotation_weight)))
+    return invalid(why, "rotation_weight must be > 0");
+  return true;
+}
+
+PoseError pose_error(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  const Eigen::AngleAxisd d(a.linear().transpose() * b.linear());
+  return {std::abs(d.angle()), (a.translation() - b.translation()).norm()};
+}
+
+namespace {
+
+cv::HandEyeCalibrationMethod cv_method(HandEyeMethod m) {
+  switch (m) {
+    case HandEyeMethod::kTsai:
+      return cv::CALIB_HAND_EYE_TSAI;
+    case HandEyeMethod::kHoraud:
+      return cv::CALIB_HAND_EYE_HORAUD;
+    case HandEyeMethod::kAndreff:
+      return cv::CALIB_HAND_EYE_ANDREFF;
+    case HandEyeMethod::kDaniilidis:
+      return cv::CALIB_HAND_EYE_DANIILIDIS;
+    default:
+      return cv::CALIB_HAND_EYE_PARK;
+  }
+}
+
+Eigen::Isometry3d opencv_hand_eye(const HandEyeData& data, HandEyeMethod method) {
+  std::vector<cv::Mat> Rg, tg, Rc, tc;
+  for (std::size_t i = 0; i < data.T_base_gripper.size(); ++i) {
+    cv::Mat R, t;  // fresh headers per pose: eigen2cv writes into an existing buffer
+    cv::eigen2cv(Eigen::Matrix3d(data.T_base_gripper[i].linear()), R);
+    cv::eigen2cv(Eigen::Vector3d(data.T_base_gripper[i].translation()), t);
+    Rg.push_back(R);
+    tg.push_back(t);
+    R = cv::Mat();
+    t = cv::Mat();
+    cv::eigen2cv(Eigen::Matrix3d(data.T_cam_target[i].linear()), R);
+    cv::eigen2cv(Eigen::Vector3d(data.T_cam_target[i].translation()), t);
+    Rc.push_back(R);
+    tc.push_back(t);
+  }
+  cv::Mat R, t;
+  cv::calibrateHandEye(Rg, tg, Rc, tc, R, t, cv_method(method));
+  Eigen::Matrix3d Re;
+  Eigen::Vector3d te;
+  cv::cv2eigen(R, Re);
+  cv::cv2eigen(t, te);
+  // Re-orthonormalise (some methods return slightly non-orthogonal matrices).
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(Re, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  return make_transform(svd.matrixU() * svd.matrixV().transpose(), te);
+}
+
+/// Mean of the per-station estimates Y_i = B_i X A_i (chordal mean of the rotations).
+Eigen::Isometry3d mean_target(const HandEyeData& data, const Eigen::Isometry3d& X) {
+  Eigen::Matrix3d Rsum = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d tsum = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < data.T_base_gripper.size(); ++i) {
+    const Eigen::Isometry3d Y = data.T_base_gripper[i] * X * data.T_cam_target[i];
+    Rsum += Y.linear();
+    tsum += Y.translation();
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(Rsum, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+  if (R.determinant() < 0) {
+    Eigen::Matrix3d U = svd.matrixU();
+    U.col(2) *= -1;
+    R = U * svd.matrixV().transpose();
+  }
+  return make_transform(R, tsum / static_cast<double>(data.T_base_gripper.size()));
+}
+
+/// Maximum-likelihood residual of one station under camera-pose noise N_i = A_i Y⁻¹ B_i X
+/// (identity for perfect data): [t(N_i) ; lever · angle-axis(R(N_i))], lever = σ_t/σ_r in mm/rad.
+struct StationResidual {
+  StationResidual(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, double lever)
+      : A_(A), B_(B), lever_(lever) {}
+  template <typename T>
+  bool operator()(const T* x, const T* y, T* residual) const {
+    using M3 = Eigen::Matrix<T, 3, 3>;
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    T rx[9], ry[9];
+    ceres::AngleAxisToRotationMatrix(x, rx);  // column-major
+    ceres::AngleAxisToRotationMatrix(y, ry);
+    const M3 Rx = Eigen::Map<const M3>(rx), Ry = Eigen::Map<const M3>(ry);
+    const V3 tx(x[3], x[4], x[5]), ty(y[3], y[4], y[5]);
+    const M3 Ra = A_.linear().cast<T>(), Rb = B_.linear().cast<T>();
+    const V3 ta = A_.translation().cast<T>(), tb = B_.translation().cast<T>();
+    const M3 Ryi = Ry.transpose();  // N = A · Y⁻¹ · B · X
+    const V3 tyi = -(Ryi * ty);
+    const M3 R1 = Ra * Ryi;
+    const V3 t1 = Ra * tyi + ta;
+    const M3 R2 = R1 * Rb;
+    const V3 t2 = R1 * tb + t1;
+    const M3 Rn = R2 * Rx;
+    const V3 tn = R2 * tx + t2;
+    T aa[3];
+    ceres::RotationMatrixToAngleAxis(Rn.data(), aa);
+    for (int k = 0; k < 3; ++k) {
+      residual[k] = tn(k);
+      residual[3 + k] = T(lever_) * aa[k];
+    }
+    return true;
+  }
+  Eigen::Isometry3d A_, B_;
+  double lever_;
+};
+
+void to_params(const Eigen::Isometry3d& T, double* p) {
+  const Eigen::Vector3d r = rodrigues_from_rotation(T.linear());
+  for (int k = 0; k < 3; ++k) p[k] = r(k), p[3 + k] = T.translation()(k);
+}
+Eigen::Isometry3d from_params(const double* p) {
+  return make_transform(rotation_from_rodrigues(Eigen::Vector3d(p[0], p[1], p[2])),
+                        Eigen::Vector3d(p[3], p[4], p[5]));
+}
+
+std::array<Eigen::Vector3d, 4> target_points(double size) {
+  return {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(size, 0, 0), Eigen::Vector3d(0, size, 0),
+          Eigen::Vector3d(size, size, 0)};
+}
+
+double rms_residual(const HandEyeData& data, const Eigen::Isometry3d& X, const Eigen::Isometry3d& Y,
+                    double size) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < data.T_base_gripper.size(); ++i) {
+    for (const Eigen::Vector3d& p : target_points(size)) {
+      sum += (Y * p - data.T_base_gripper[i] * X * data.T_cam_target[i] * p).squaredNorm();
+      ++n;
+    }
+  }
+  return std::sqrt(sum / static_cast<double>(n));
+}
+
+}  // namespace
+
+HandEyeResult calibrate_hand_eye(const HandEyeData& data, const HandEyeOptions& options) {
+  check_options(options, "HandEyeOptions");
+  check_argument(data.T_base_gripper.size() == data.T_cam_target.size(),
+                 "calibrate_hand_eye: ", data.T_base_gripper.size(), " robot poses but ",
+                 data.T_cam_target.size(), " camera poses");
+  check_argument(data.T_base_gripper.size() >= 3, "calibrate_hand_eye: needs >= 3 stations, got ",
+                 data.T_base_gripper.size());
+  for (std::size_t i = 0; i < data.T_base_gripper.size(); ++i) {
+    check_argument(
+        data.T_base_gripper[i].matrix().allFinite() && data.T_cam_target[i].matrix().allFinite(),
+        "calibrate_hand_eye: station ", i, " holds NaN/Inf");
+  }
+  Stopwatch watch;
+  HandEyeResult result;
+  result.method = options.method;
+  if (options.method != HandEyeMethod::kCeres) {
+    result.T_gripper_cam = opencv_hand_eye(data, options.method);
+    result.T_base_target = mean_target(data, result.T_gripper_cam);
+  } else {
+    const Eigen::Isometry3d X0 = opencv_hand_eye(data, HandEyeMethod::kPark);
+    double x[6];
+    to_params(X0, x);
+    double y[6];
+    to_params(mean_target(data, X0), y);
+    ceres::Problem problem;
+    for (std::size_t i = 0; i < data.T_base_gripper.size(); ++i) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<StationResidual, 6, 6, 6>(new StationResidual(
+              data.T_cam_target[i], data.T_base_gripper[i], options.rotation_weight)),
+          nullptr, x, y);
+    }
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = options.max_iterations;
+    so.function_tolerance = 1e-14;
+    so.gradient_tolerance = 1e-14;
+    so.parameter_tolerance = 1e-14;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    result.T_gripper_cam = from_params(x);
+    result.T_base_target = from_params(y);
+    result.iterations = static_cast<int>(summary.iterations.size());
+    result.message = summary.BriefReport();
+    if (!summary.IsSolutionUsable()) result.status = HandEyeStatus::kNoConvergence;
+  }
+  result.rms_residual =
+      rms_residual(data, result.T_gripper_cam, result.T_base_target, options.target_size);
+  result.elapsed_s = watch.seconds();
+  return result;
+}
+
+HandEyeData make_synthetic_hand_eye(const Eigen::Isometry3d& T_gripper_cam,
+                                    const Eigen::Isometry3d& T_base_target,
+                                    const SyntheticHandEyeOptions& o) {
+  check_argument(o.stations >= 3, "make_synthetic_hand_eye: stations must be >= 3, got ",
+                 o.stations);
+  std::mt19937_64 rng(o.seed);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  auto noise = [&](double sr, double st) {
+    Vector6d xi;
+    xi << st * gauss(rng), st * gauss(rng), st * gauss(rng), sr * gauss(rng), sr * gauss(rng),
+        sr * gauss(rng);
+    return exp_se3(xi);
+  };
+  HandEyeData data;
+  for (int i = 0; i < o.stations; ++i) {
+    // Camera 150–250 mm above the target, looking at it, tilted by up to ~35°.
+    const Eigen::Vector3d r(0.6 * uni(rng), 0.6 * uni(rng), 3.14159 * uni(rng));
+    const Eigen::Matrix3d R_target_cam =
+        rotation_from_rodrigues(Eigen::Vector3d(3.14159, 0, 0)) * rotation_from_rodrigues(r);
+    const Eigen::Vector3d c_target =
+        -R_target_cam.col(2) * (200.0 + 50.0 * uni(rng)) + Eigen::Vector3d(25, 25, 0);
+    const Eigen::Isometry3d T_target_cam = make_transform(R_target_cam, c_target);
+    const Eigen::Isometry3d T_base_gripper = T_base_target * T_target_cam * T_gripper_cam.inverse();
+    data.T_base_gripper.push_back(T_base_gripper *
+                                  noise(o.robot_rotation_noise, o.robot_translation_noise));
+    data.T_cam_target.push_back(noise(o.camera_rotation_noise, o.camera_translation_noise) *
+                                T_target_cam.inverse());
+  }
+  return data;
+}
+
+HandEyeData read_hand_eye_data(const std::filesystem::path& path) {
+  const cv::FileStorage fs = io::open_storage(path);
+  const cv::FileNode stations = fs["stations"];
+  if (stations.empty() || !stations.isSeq())
+    throw InputError(path.string(), "missing sequence 'stations'");
+  HandEyeData data;
+  int index = 0;
+  for (const cv::FileNode& node : stations) {
+    Eigen::Matrix4d M[2];
+    const char* keys[2] = {"T_base_gripper", "T_cam_target"};
+    for (int k = 0; k < 2; ++k) {
+      cv::Mat m;
+      try {
+        node[keys[k]] >> m;
+      } catch (const cv::Exception&) {
+        m = cv::Mat();
+      }
+      if (m.empty() || m.rows != 4 || m.cols != 4) {
+        throw InputError(path.string(), detail::concat("station ", index, ": '", keys[k],
+                                                       "' must be a 4x4 matrix"));
+      }
+      m.convertTo(m, CV_64F);
+      cv::cv2eigen(m, M[k]);
+      if (!M[k].allFinite())
+        throw InputError(path.string(),
+                         detail::concat("station ", index, ": '", keys[k], "' holds NaN/Inf"));
+      const Eigen::Matrix3d R = M[k].topLeftCorner<3, 3>();
+      if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0) {
+        throw InputError(path.string(), detail::concat("station ", index, ": '", keys[k],
+                                                       "' is not a rigid transform"));
+      }
+    }
+    data.T_base_gripper.emplace_back(M[0]);
+    data.T_cam_target.emplace_back(M[1]);
+    ++index;
+  }
+  if (data.T_base_gripper.size() < 3)
+    throw InputError(path.string(), detail::concat("needs >= 3 stations, got ", index));
+  return data;
+}
+
+void write_hand_eye_data(const std::filesystem::path& path, const HandEyeData& data) {
+  io::write_storage(path, [&](cv::FileStorage& fs) {
+    fs << "stations"
+       << "[";
+    for (std::size_t i = 0; i < data.T_base_gripper.size(); ++i) {
+      cv::Mat a, b;
+      cv::eigen2cv(Eigen::Matrix4d(data.T_base_gripper[i].matrix()), a);
+      cv::eigen2cv(Eigen::Matrix4d(data.T_cam_target[i].matrix()), b);
+      fs << "{"
+         << "T_base_gripper" << a << "T_cam_target" << b << "}";
+    }
+    fs << "]";
+  });
+}
+
+}  // namespace onlinesurg::control
