@@ -5,3 +5,4 @@ onlinesurg_add_component(NAME control
   DEPS camera robot io core
   LIBS opencv_core opencv_imgproc opencv_calib3d
   PRIVATE_LIBS Ceres::ceres opencv_ximgproc)
+onlinesurg_export_dependency("Ceres 2")
