@@ -1,5 +1,8 @@
-/// `demo`: the main job on the embedded default data. Grows as components land: for now the
-/// camera core on the NanEye-like calibration (lens inversion over the whole image, Table 3.1).
+/// `demo`: the main job on the embedded default data. The camera core on the NanEye-like
+/// calibration (lens inversion over the whole image, Table 3.1), then the depth chain of the
+/// reference task (Fig. 1.6, step 4): the default projection pattern lit onto a simulated tissue
+/// scene, seen by the micro stereo pair, reconstructed by census + belief propagation and scored
+/// against the simulator's exact disparity. Grows as the other steps are wired.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +12,9 @@
 #include "onlinesurg/camera.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
+#include "onlinesurg/pattern/pattern_io.hpp"
+#include "onlinesurg/sim.hpp"
+#include "onlinesurg/stereo.hpp"
 
 namespace onlinesurg::cli {
 namespace {
@@ -44,6 +50,53 @@ cv::Mat draw_lens_grid(const camera::PinholeCamera& cam) {
   return image;
 }
 
+struct DepthChain {
+  stereo::DisparityMetrics metrics;
+  double render_seconds = 0.0;
+  double stereo_seconds = 0.0;
+  std::vector<std::string> files;
+};
+
+/// Pattern → simulated NanEye pair of the tissue scene at 8 mm → census + BP → metrics vs the
+/// exact ground truth. The simulator's disparity grid is the undistorted left image for this ideal
+/// rig (R = I), which is what stereo::undistort_pair produces.
+DepthChain run_depth_chain(const std::filesystem::path& output, const ProgressCallback& progress) {
+  DepthChain chain;
+  const camera::StereoRig rig = sim::naneye_stereo_rig();
+  const pattern::Pattern projected =
+      pattern::read_pattern(data_file("pattern/pattern_125_7_8.png"));
+  const sim::Scene scene = sim::make_scene({.kind = sim::SceneKind::kTissue, .distance_mm = 8.0});
+  const sim::Projector projector = sim::Projector::with_camera_lens(rig.left, projected.cells);
+  const sim::StereoRenderer renderer(rig, {.samples_per_pixel = 4, .seed = 1});
+  const sim::StereoFrame frame = renderer.render(scene, &projector);
+  chain.render_seconds = frame.summary.seconds;
+  report_progress(progress, 2, 4, "demo");
+
+  Stopwatch watch;
+  const stereo::StereoInput input =
+      stereo::undistort_pair(rig, {frame.left.image, frame.right.image, {}});
+  const stereo::StereoResult result = stereo::compute_disparity(input, stereo::StereoOptions{});
+  chain.stereo_seconds = watch.seconds();
+  chain.metrics = stereo::evaluate_disparity(result.disparity, frame.disparity, 1.0);
+  report_progress(progress, 3, 4, "demo");
+
+  // One colour range for the estimate and the truth: the truth's finite range (NaN != NaN).
+  double lo = 0.0;
+  double hi = 0.0;
+  cv::minMaxLoc(frame.disparity, &lo, &hi, nullptr, nullptr, frame.disparity == frame.disparity);
+  const auto save = [&](const std::string& name, const cv::Mat& image) {
+    io::write_image(output / name, image);
+    chain.files.push_back((output / name).string());
+  };
+  save("tissue_left.png", frame.left.image);
+  save("tissue_disparity.png",
+       io::colorize_with_legend(result.disparity, "disparity [px]", lo, hi));
+  save("tissue_disparity_truth.png",
+       io::colorize_with_legend(frame.disparity, "true disparity [px]", lo, hi));
+  save("tissue_disparity.pfm", result.disparity);
+  return chain;
+}
+
 void run_demo(const Context& context, const DemoArgs& args) {
   namespace fs = std::filesystem;
   fs::create_directories(args.output);
@@ -68,15 +121,20 @@ void run_demo(const Context& context, const DemoArgs& args) {
         std::max(max_round_trip_px,
                  (cam.normalized_to_pixel(normalized[i]) - cam.ideal_pixel(distorted[i])).norm());
   }
-  report_progress(progress, 1, 2, "demo: camera");
+  report_progress(progress, 1, 4, "demo");
 
-  // 2. Table 3.1 (f = 125 px, ERRATA) and the rig's own design numbers (f = 216 px).
+  // 2. Table 3.1 (f = 125 px, ERRATA) and a picture of the lens.
   const double baselines[] = {1.2, 1.5, 2.0, 3.0};
   const double distances[] = {2, 4, 6, 8, 10, 15};
   const camera::DisparityTable table = camera::disparity_table(125.0, baselines, distances);
   const fs::path grid_png = fs::path(args.output) / "lens_grid.png";
   io::write_image(grid_png, draw_lens_grid(cam));
-  report_progress(progress, 2, 2, "demo: camera");
+
+  // 3. The depth chain of the reference task.
+  const DepthChain depth = run_depth_chain(args.output, progress);
+  report_progress(progress, 4, 4, "demo");
+  std::vector<std::string> outputs{grid_png.string()};
+  outputs.insert(outputs.end(), depth.files.begin(), depth.files.end());
 
   const nlohmann::json result = {{"calibration", calibration.string()},
                                  {"camera",
@@ -86,7 +144,16 @@ void run_demo(const Context& context, const DemoArgs& args) {
                                    {"seconds", seconds},
                                    {"baseline_mm", rig.baseline()}}},
                                  {"table_3_1_f125", table.rounded},
-                                 {"outputs", {grid_png.string()}}};
+                                 {"depth_chain",
+                                  {{"scene", "tissue, 8 mm, default pattern 125x125 / 7x7 / d = 8"},
+                                   {"optimizer", "census + belief propagation"},
+                                   {"bad_1px_percent", depth.metrics.bad_percent},
+                                   {"rms_px", depth.metrics.rms},
+                                   {"invalid_percent", depth.metrics.invalid_percent},
+                                   {"evaluated_pixels", depth.metrics.evaluated},
+                                   {"render_seconds", depth.render_seconds},
+                                   {"stereo_seconds", depth.stereo_seconds}}},
+                                 {"outputs", outputs}};
   io::write_json(fs::path(args.output) / "demo.json", result);
   emit(context, result, [&] {
     std::printf("onlinesurg demo on %s\n", calibration.string().c_str());
@@ -96,8 +163,14 @@ void run_demo(const Context& context, const DemoArgs& args) {
     std::printf("  stereo rig: baseline %.5f mm (Table 3.2)\n", rig.baseline());
     std::printf("  Table 3.1 (f = 125 px), b = 1.2 mm:");
     for (const long d : table.rounded[0]) std::printf(" %ld", d);
-    std::printf(" px\n  wrote %s and %s\n", grid_png.string().c_str(),
-                (fs::path(args.output) / "demo.json").string().c_str());
+    std::printf(" px\n");
+    std::printf(
+        "  depth chain (pattern -> simulated tissue pair -> census + BP): bad > 1 px %.2f %%, "
+        "RMS %.3f px over %d pixels; render %.0f ms, stereo %.0f ms\n",
+        depth.metrics.bad_percent, depth.metrics.rms, depth.metrics.evaluated,
+        depth.render_seconds * 1e3, depth.stereo_seconds * 1e3);
+    std::printf("  wrote %s/ (lens_grid.png, tissue_*.png, tissue_disparity.pfm, demo.json)\n",
+                args.output.c_str());
   });
 }
 

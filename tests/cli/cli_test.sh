@@ -101,6 +101,16 @@ check "demo" 0 "$cli" demo -o "$tmp/demo" --quiet
 [ -s "$tmp/demo/lens_grid.png" ] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: demo png" >&2; }
 check "demo json" 0 "$cli" demo -o "$tmp/demo" --json --quiet
 valid_json "demo json" "$tmp/out"
+# The depth chain reconstructs the simulated tissue: few bad pixels against the exact truth.
+if python3 - "$tmp/out" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))["depth_chain"]
+assert d["evaluated_pixels"] > 50000, d
+assert d["bad_1px_percent"] < 5.0, d
+assert d["rms_px"] < 1.0, d
+PY
+then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: demo depth chain accuracy" >&2; fi
+[ -s "$tmp/demo/tissue_disparity.png" ] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: demo disparity png" >&2; }
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]
