@@ -19,6 +19,7 @@ out=$(mktemp)
   echo
   echo "- date: $(date -u '+%Y-%m-%d %H:%M UTC')"
   echo "- machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores, $(free -g | awk '/Mem:/{print $2}') GiB"
+  echo "- load average when the run started: $(cut -d" " -f1-3 /proc/loadavg) (timings under load are inflated; ratios use CPU time where stated)"
   echo "- build: release preset (portable flags, no -march=native), commit $(git rev-parse --short HEAD)$(git diff --quiet || echo ' + local changes')"
   echo
   for c in "${components[@]}"; do
