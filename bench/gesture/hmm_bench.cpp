@@ -9,8 +9,8 @@
 #include <memory>
 #include <vector>
 
-#include "onlinesurg/gesture.hpp"
 #include "onlinesurg/core/random.hpp"
+#include "onlinesurg/gesture.hpp"
 
 #ifdef ONLINESURG_HAVE_GHMM
 #include <ghmm/foba.h>

@@ -7,8 +7,8 @@
 #include <opencv2/core.hpp>
 
 #include "onlinesurg/core/error.hpp"
-#include "onlinesurg/gesture/codebook.hpp"
 #include "onlinesurg/core/random.hpp"
+#include "onlinesurg/gesture/codebook.hpp"
 #include "onlinesurg/gesture/trajectory.hpp"
 
 namespace onlinesurg::gesture {

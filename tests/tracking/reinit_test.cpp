@@ -5,8 +5,8 @@
 #include <limits>
 
 #include "onlinesurg/core/error.hpp"
-#include "test_scenes.hpp"
 #include "onlinesurg/core/random.hpp"
+#include "test_scenes.hpp"
 
 namespace onlinesurg::tracking {
 namespace {

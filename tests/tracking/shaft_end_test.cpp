@@ -6,8 +6,8 @@
 #include <numbers>
 
 #include "onlinesurg/core/error.hpp"
-#include "test_scenes.hpp"
 #include "onlinesurg/core/random.hpp"
+#include "test_scenes.hpp"
 
 namespace onlinesurg::tracking {
 namespace {
