@@ -115,15 +115,8 @@ TEST_P(CcdConvergence, ConvergesFromFifteenPixelsAndTenDegrees) {
   EXPECT_EQ(cases, 24);
 }
 
-INSTANTIATE_TEST_SUITE_P(ShaftColors, CcdConvergence,
-                         ::testing::Values(ShaftColor::kDarkGrey, ShaftColor::kBlack,
-                                           ShaftColor::kBlue, ShaftColor::kMetallic,
-                                           ShaftColor::kGreen),
-                         [](const ::testing::TestParamInfo<ShaftColor>& param_info) {
-                           std::string name = to_string(param_info.param);
-                           std::erase(name, '-');
-                           return name;
-                         });
+INSTANTIATE_TEST_SUITE_P(ShaftColors, CcdConvergence, test::all_shaft_colors(),
+                         test::shaft_color_name);
 
 TEST(CcdFitter, HsvColorSpaceConvergesToo) {
   const test::Scene scene = test::make_scene(ShaftColor::kBlue, 3, 0.08);

@@ -79,15 +79,8 @@ TEST_P(GlobalSearchColors, FindsShaftNearTruthFromBiasedPrediction) {
   EXPECT_LT(std::abs(wrap_angle(r.state.theta - scene.truth.theta)), 0.06);
 }
 
-INSTANTIATE_TEST_SUITE_P(ShaftColors, GlobalSearchColors,
-                         ::testing::Values(ShaftColor::kDarkGrey, ShaftColor::kBlack,
-                                           ShaftColor::kBlue, ShaftColor::kMetallic,
-                                           ShaftColor::kGreen),
-                         [](const ::testing::TestParamInfo<ShaftColor>& param_info) {
-                           std::string name = to_string(param_info.param);
-                           std::erase(name, '-');
-                           return name;
-                         });
+INSTANTIATE_TEST_SUITE_P(ShaftColors, GlobalSearchColors, test::all_shaft_colors(),
+                         test::shaft_color_name);
 
 TEST(GlobalSearch, NothingInPlainTissue) {
   const cv::Mat tissue = make_tissue_texture(720, 576, 0, 4);

@@ -78,15 +78,8 @@ TEST_P(ShaftEndColors, FindsEndAlongAxisFromOffsets) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(ShaftColors, ShaftEndColors,
-                         ::testing::Values(ShaftColor::kDarkGrey, ShaftColor::kBlack,
-                                           ShaftColor::kBlue, ShaftColor::kMetallic,
-                                           ShaftColor::kGreen),
-                         [](const ::testing::TestParamInfo<ShaftColor>& param_info) {
-                           std::string name = to_string(param_info.param);
-                           std::erase(name, '-');
-                           return name;
-                         });
+INSTANTIATE_TEST_SUITE_P(ShaftColors, ShaftEndColors, test::all_shaft_colors(),
+                         test::shaft_color_name);
 
 TEST(ShaftEnd, PlainTissueHasNoEnd) {
   const cv::Mat tissue = make_tissue_texture(720, 576, 0, 4);

@@ -1,6 +1,9 @@
 #pragma once
 // Shared synthetic scenes for the tracking tests.
+#include <gtest/gtest.h>
+
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "onlinesurg/tracking/synthetic.hpp"
 
@@ -27,6 +30,19 @@ inline Scene make_scene(ShaftColor color, std::uint64_t seed = 3, double tilt = 
   scene.projected = *project_axis(scene.axis, cam, 0.0);
   scene.truth = state_from_prediction(scene.projected);
   return scene;
+}
+
+/// The shaft colours every colour-parameterised test runs over.
+inline auto all_shaft_colors() {
+  return ::testing::Values(ShaftColor::kDarkGrey, ShaftColor::kBlack, ShaftColor::kBlue,
+                           ShaftColor::kMetallic, ShaftColor::kGreen);
+}
+
+/// Test-name suffix of a colour ("dark-grey" → "darkgrey").
+inline std::string shaft_color_name(const ::testing::TestParamInfo<ShaftColor>& param_info) {
+  std::string name = to_string(param_info.param);
+  std::erase(name, '-');
+  return name;
 }
 
 }  // namespace onlinesurg::tracking::test
