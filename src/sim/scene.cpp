@@ -342,16 +342,7 @@ bool Scene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& direc
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRay ray{};
-  ray.org_x = static_cast<float>(origin.x());
-  ray.org_y = static_cast<float>(origin.y());
-  ray.org_z = static_cast<float>(origin.z());
-  ray.dir_x = static_cast<float>(direction.x());
-  ray.dir_y = static_cast<float>(direction.y());
-  ray.dir_z = static_cast<float>(direction.z());
-  ray.tnear = static_cast<float>(t_min);
-  ray.tfar = static_cast<float>(std::min(t_max, 3e38));
-  ray.mask = 0xFFFFFFFFu;
-  ray.flags = 0;
+  fill_ray(ray, origin, direction, t_min, t_max);
   rtcOccluded1(embree_->scene, &context, &ray);
   return ray.tfar < 0.0f;  // Embree sets tfar = -inf on a hit
 }
