@@ -6,20 +6,11 @@
 #include <limits>
 #include <numbers>
 
-#include <random>
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/random.hpp"
 
 namespace onlinesurg::robot {
 namespace {
-
-/// Seeded uniform draws (std::mt19937_64; exact values do not matter, the properties do).
-struct Uniform {
-  explicit Uniform(unsigned seed) : engine(seed) {}
-  double uniform(double lo, double hi) {
-    return std::uniform_real_distribution<double>(lo, hi)(engine);
-  }
-  std::mt19937_64 engine;
-};
 
 constexpr double kPi = std::numbers::pi;
 
@@ -58,7 +49,7 @@ TEST(SerialChain, PlanarTwoLinkMatchesClosedForm) {
 
 TEST(SerialChain, JacobianMatchesFiniteDifferences) {
   const SerialChain chain = mixed_arm();
-  Uniform rng(7);
+  Random rng(7);
   for (int trial = 0; trial < 20; ++trial) {
     JointVector q(6);
     for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-1.5, 1.5) * (i == 2 ? 50.0 : 1.0);

@@ -4,20 +4,11 @@
 
 #include <limits>
 
-#include <random>
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/random.hpp"
 
 namespace onlinesurg::robot {
 namespace {
-
-/// Seeded uniform draws (std::mt19937_64; exact values do not matter, the properties do).
-struct Uniform {
-  explicit Uniform(unsigned seed) : engine(seed) {}
-  double uniform(double lo, double hi) {
-    return std::uniform_real_distribution<double>(lo, hi)(engine);
-  }
-  std::mt19937_64 engine;
-};
 
 Eigen::Isometry3d some_rcm() {
   return make_transform(rotation_from_rodrigues(Eigen::Vector3d(0.3, 0.2, -0.1)),
@@ -63,7 +54,7 @@ TEST(RcmInstrument, KeepsTrocarPointForAnyJoints) {
   const Eigen::Isometry3d T_world_rcm = some_rcm();
   const SerialChain chain = make_rcm_instrument(T_world_rcm);
   ASSERT_EQ(chain.dof(), 4);
-  Uniform rng(3);
+  Random rng(3);
   for (int trial = 0; trial < 50; ++trial) {
     JointVector q(4);
     q << rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(10, 200), rng.uniform(-3, 3);
@@ -93,7 +84,7 @@ TEST(RcmInstrument, ConstrainedTwistIsRealisableAndFreeTwistIsNot) {
 
 TEST(RcmInstrument, InverseKinematicsRoundTrip) {
   const SerialChain chain = make_rcm_instrument(some_rcm());
-  Uniform rng(11);
+  Random rng(11);
   for (int trial = 0; trial < 20; ++trial) {
     JointVector q(4);
     q << rng.uniform(-2, 2), rng.uniform(-1.2, 1.2), rng.uniform(10, 200), 0.3;
