@@ -46,5 +46,6 @@ void add_sim_commands(CLI::App& app, Context& context);
 void add_gesture_commands(CLI::App& app, Context& context);
 void add_tracking_commands(CLI::App& app, Context& context);
 void add_control_commands(CLI::App& app, Context& context);
+void add_experiment_commands(CLI::App& app, Context& context);
 
 }  // namespace onlinesurg::cli

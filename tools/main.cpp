@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   cli::add_gesture_commands(app, context);
   cli::add_tracking_commands(app, context);
   cli::add_control_commands(app, context);
+  cli::add_experiment_commands(app, context);
 
   try {
     app.parse(argc, argv);

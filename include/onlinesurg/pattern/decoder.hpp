@@ -75,6 +75,7 @@ class PatternDecoder {
   /// after downsampling. A frame without decodable windows is a normal result (counts 0).
   [[nodiscard]] DecodeResult decode(const cv::Mat& image) const;
   [[nodiscard]] int correction_radius() const { return radius_; }
+  [[nodiscard]] const DecoderOptions& options() const { return options_; }
 
  private:
   DecoderOptions options_;
