@@ -159,6 +159,7 @@ void run_decoding(const Context& context, const DecodingArgs& a) {
                         {"agreement", s.agreement()},
                         {"visible_cells", s.visible_cells},
                         {"correction_radius", row.correction_radius},
+                        {"signal_step", row.signal_step},
                         {"render_seconds", row.render_seconds},
                         {"decode_seconds", row.decode_seconds}};
     if (row.reference) {

@@ -21,7 +21,7 @@ struct SimulateArgs {
   double distance = 10.0;
   double tilt = 30.0;
   std::string pattern;
-  int pattern_size = 125;
+  int pattern_size = 0;  // 0 = the embedded default pattern
   double noise = 0.0;
   int brightness = 1;
   double projector_rotation = 0.0;
@@ -56,8 +56,15 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
   const fs::path calibration =
       a.calibration.empty() ? data_file("calibration/naneye_stereo.yaml") : fs::path(a.calibration);
   const fs::path out(a.output);
+  check_argument(a.pattern.empty() || a.pattern_size == 0,
+                 "--pattern and --pattern-size exclude each other");
+  // Default: the embedded 125x125 / 7x7 / d = 8 pattern of the pattern component.
+  const fs::path pattern_path =
+      !a.pattern.empty() ? fs::path(a.pattern)
+      : a.pattern_size == 0 ? data_file("pattern/pattern_125_7_8.png")
+                            : fs::path();
   std::vector<fs::path> inputs{calibration};
-  if (!a.pattern.empty()) inputs.emplace_back(a.pattern);
+  if (!pattern_path.empty()) inputs.emplace_back(pattern_path);
   const std::optional<sim::SceneKind> kind = sim::parse_scene_kind(a.scene);
   if (!kind) inputs.emplace_back(a.scene);
   for (const char* name :
@@ -67,7 +74,7 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
   }
   check_argument(a.brightness == 1 || a.brightness == 2, "--brightness must be 1 or 2, got ",
                  a.brightness);
-  check_argument(a.pattern_size >= 2 && a.pattern_size <= 4096,
+  check_argument(a.pattern_size == 0 || (a.pattern_size >= 2 && a.pattern_size <= 4096),
                  "--pattern-size must be in [2, 4096], got ", a.pattern_size);
   check_argument(a.resolution == 0 || (a.resolution >= 8 && a.resolution <= 4096),
                  "--resolution must be 0 (calibration size) or in [8, 4096], got ", a.resolution);
@@ -88,9 +95,9 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
   if (!description.projector || a.brightness != 1)
     placement.intensity = sim::ProjectorPlacement::level_intensity(a.brightness);
   placement.rotation_deg += a.projector_rotation;
-  const cv::Mat pattern = a.pattern.empty()
+  const cv::Mat pattern = pattern_path.empty()
                               ? sim::random_binary_pattern(a.pattern_size, a.pattern_size, a.seed)
-                              : load_pattern(a.pattern);
+                              : load_pattern(pattern_path);
   const sim::Projector projector = sim::Projector::with_camera_lens(rig.left, pattern, placement);
 
   sim::RenderOptions options{.samples_per_pixel = a.samples,
@@ -200,9 +207,10 @@ void add_sim_commands(CLI::App& app, Context& context) {
       ->capture_default_str();
   cmd->add_option("--tilt", a->tilt, "Tilt of the 'tilted' plane, degrees")->capture_default_str();
   cmd->add_option("--pattern", a->pattern,
-                  "Pattern image, one pixel per cell (default: random binary, --pattern-size)");
-  cmd->add_option("--pattern-size", a->pattern_size, "Cells per side of the default random pattern")
-      ->capture_default_str();
+                  "Pattern image, one pixel per cell (default: the embedded 125x125, 7x7 words, "
+                  "d = 8 pattern)");
+  cmd->add_option("--pattern-size", a->pattern_size,
+                  "Use a random binary pattern of NxN cells instead (seeded by --seed)");
   cmd->add_option("--noise", a->noise, "Gaussian sensor noise sigma on [0,1] intensities")
       ->capture_default_str();
   cmd->add_option("--brightness", a->brightness,

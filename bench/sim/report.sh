@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints the simulator's section of bench/RESULTS.md from one run of its benchmark programs.
-# Usage: bench/sim/report.sh BUILD_DIR   (about 30 s)
+# Usage: bench/sim/report.sh BUILD_DIR   (about 45 s)
 set -euo pipefail
 build="${1:?usage: report.sh BUILD_DIR}"
 bin="$build/bench/bench_sim_render"
@@ -62,4 +62,52 @@ if t1 and tr1:
     print(f"- Full pipeline ({t1['rays_per_frame']/1e6:.2f} M rays/frame: 2x250x250x4 camera rays, shadow rays, "
           f"3x250x250 ground-truth rays + their shadow rays, shading, noise) vs the bare primary-ray streams "
           f"({tr1['rays_per_frame']/1e6:.2f} M rays): {ms(t1,'cpu_time')/ms(tr1,'cpu_time'):.2f}x the CPU time.")
+PY
+
+# Table 3.3 side by side: `onlinesurg experiment decoding`, with the decoder at all sampling phases
+# (the default) and at one phase (the plain decoder).
+cli="$build/tools/onlinesurg"
+[ -x "$cli" ] || { echo "no $cli (build the release preset first)" >&2; exit 1; }
+all_json="$(mktemp)"; one_json="$(mktemp)"
+trap 'rm -f "$json" "$all_json" "$one_json"' EXIT
+"$cli" experiment decoding --json -q >"$all_json"
+"$cli" experiment decoding --single-phase --json -q >"$one_json"
+python3 - "$all_json" "$one_json" <<'PY'
+import json, sys
+all_rows = json.load(open(sys.argv[1]))
+one_rows = json.load(open(sys.argv[2]))
+print()
+print("#### Table 3.3: pattern decoding on the simulated plane at 1 cm (`onlinesurg experiment decoding --json`)")
+print()
+print(f"125x125 pattern, 7x7 words, one pattern per d (generator seed {all_rows['pattern_seed']}), NanEye rig and lens on "
+      "cameras and projector, 4 rays/px; decoded = distinct pattern cells decoded *correctly* (checked "
+      "against the simulator's exact cell map; % of 15,625 cells as in ERRATA). 'one phase' is the plain "
+      "decoder, 'all phases' decodes at the 4 sampling phases of the 2x2 blocks (`pattern::decode_all_phases`, "
+      "the experiment's default).")
+print()
+print("| d_H | noise σ | level | rotation ° | dissertation | % | ours, one phase | % | ours, all phases | % | wrong cells | agreement |")
+print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+above = 0
+for a, o in zip(all_rows["rows"], one_rows["rows"]):
+    ref = a.get("reference", {})
+    if ref and a["cells_correct"] >= ref["decoded"]:
+        above += 1
+    print(f"| {a['min_distance']} | {a['noise_sigma']:.2f} | {a['brightness_level']} | {a['projector_rotation_deg']:.1f} | "
+          f"{ref.get('decoded', '')} | {ref.get('percent', '')} | {o['cells_correct']} | {o['percent_correct']:.2f} | "
+          f"**{a['cells_correct']}** | {a['percent_correct']:.2f} | {a['cells_wrong']} | {100 * a['agreement']:.2f} % |")
+print()
+print(f"- Goal: every row at or above the dissertation's count: {above} of {len(all_rows['rows'])} rows "
+      f"(all phases); one phase: {sum(1 for o in one_rows['rows'] if o.get('reference') and o['cells_correct'] >= o['reference']['decoded'])}.")
+short = [a for a in all_rows["rows"] if a.get("reference") and a["cells_correct"] < a["reference"]["decoded"]]
+if short:
+    kinds = sorted({(a["noise_sigma"], a["brightness_level"]) for a in short})
+    steps = [a["signal_step"] for a in short]
+    print(f"- Rows short of it: {len(short)}, all with (noise σ, level) in {kinds}. Level 2 is a quarter of the "
+          "level-1 intensity here (I = 20 vs 80; an assumption, the text gives no number). Measured lit-minus-dark "
+          f"radiance step in those rows: {min(steps):.3f}..{max(steps):.3f} (mean over the visible pattern; level 1: "
+          f"{min(a['signal_step'] for a in all_rows['rows'] if a['brightness_level'] == 1):.3f}..."
+          f"{max(a['signal_step'] for a in all_rows['rows'] if a['brightness_level'] == 1):.3f}), against σ = 0.15 "
+          "per pixel (σ/2 after the 2x2 average): too many flipped bits per 49-bit word for t = 3 corrections. "
+          "The dissertation's level 2 must have kept a higher signal-to-noise ratio.")
+print(f"- Experiment wall time: {all_rows['seconds']:.1f} s for {len(all_rows['rows'])} renderings and decodings (all phases).")
 PY

@@ -22,6 +22,26 @@ bool same_condition(const DecodingCondition& a, const DecodingCondition& b) {
          std::abs(a.projector_rotation_deg - b.projector_rotation_deg) < 1e-9;
 }
 
+/// The lit-minus-dark radiance step of a rendered view (what the decoder has to see above noise).
+double signal_step(const ViewImages& view, const cv::Mat& pattern_cells) {
+  double lit = 0.0;
+  double dark = 0.0;
+  std::size_t n_lit = 0;
+  std::size_t n_dark = 0;
+  for (int v = 0; v < view.cells.rows; ++v) {
+    for (int u = 0; u < view.cells.cols; ++u) {
+      const int cell = view.cells.at<int>(v, u);
+      if (cell < 0) continue;
+      const bool on = pattern_cells.at<std::uint8_t>(cell / pattern_cells.cols,
+                                                     cell % pattern_cells.cols) != 0;
+      (on ? lit : dark) += view.radiance.at<float>(v, u);
+      ++(on ? n_lit : n_dark);
+    }
+  }
+  if (n_lit == 0 || n_dark == 0) return 0.0;
+  return lit / static_cast<double>(n_lit) - dark / static_cast<double>(n_dark);
+}
+
 }  // namespace
 
 const std::vector<DecodingReference>& decoding_table_3_3() {
@@ -207,6 +227,7 @@ DecodingExperimentResult run_decoding_experiment(const DecodingExperimentOptions
     row.reference = find_reference(c);
     row.windows_matched = decoded.windows_matched;
     row.correction_radius = decoded.correction_radius;
+    row.signal_step = signal_step(frame.left, p.cells);
     row.render_seconds = frame.summary.seconds;
     row.decode_seconds = decoded.seconds;
     if (options.keep_images) {

@@ -92,6 +92,22 @@ struct LightPath {
   double distance = 0.0;
 };
 
+/// x^n for the Phong lobe; whole exponents (the usual case) by repeated squaring, which is several
+/// times faster than std::pow and exact to a few ulp.
+double phong_power(double x, double n) {
+  if (n >= 1.0 && n <= 1024.0 && n == std::floor(n)) {
+    auto e = static_cast<unsigned>(n);
+    double result = 1.0;
+    while (e != 0U) {
+      if ((e & 1U) != 0U) result *= x;
+      x *= x;
+      e >>= 1U;
+    }
+    return result;
+  }
+  return std::pow(x, n);
+}
+
 LightPath light_path(const Scene& scene, const Projector* projector, const Hit& hit,
                      const Eigen::Vector3d& direction, bool need_cell) {
   LightPath out;
@@ -115,7 +131,7 @@ LightPath light_path(const Scene& scene, const Projector* projector, const Hit& 
   if (m.specular > 0.0) {
     const Eigen::Vector3d reflected = 2.0 * cosine * hit.normal - l;
     const double rv = -reflected.dot(direction);
-    if (rv > 0.0) out.direct += m.specular * irradiance * std::pow(rv, m.shininess);
+    if (rv > 0.0) out.direct += m.specular * irradiance * phong_power(rv, m.shininess);
   }
   return out;
 }
@@ -363,7 +379,8 @@ StereoFrame StereoRenderer::render(const Scene& scene, const Projector* projecto
         const double radiance = sum / S;
         view.radiance.at<float>(row, col) = static_cast<float>(radiance);
         // Sensor model.
-        double v = std::pow(std::clamp(radiance, 0.0, 1.0), 1.0 / options_.sensor.gamma);
+        double v = std::clamp(radiance, 0.0, 1.0);
+        if (options_.sensor.gamma != 1.0) v = std::pow(v, 1.0 / options_.sensor.gamma);
         if (options_.sensor.noise_sigma > 0.0) v += noise.normal(0.0, options_.sensor.noise_sigma);
         v = std::clamp(v, 0.0, 1.0) * max_value + 0.5;
         if (options_.sensor.bit_depth == 8) {

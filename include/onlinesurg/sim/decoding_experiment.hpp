@@ -89,6 +89,9 @@ struct DecodingRow {
   std::optional<DecodingReference> reference;  ///< Table 3.3's row, if it has this condition
   std::size_t windows_matched = 0;  ///< windows within radius t before the coherence check
   int correction_radius = 0;
+  /// mean radiance of pixels lit by a bright cell minus that of pixels of a dark cell (the step
+  /// the decoder must see), measured on the left view
+  double signal_step = 0.0;
   double render_seconds = 0.0;
   double decode_seconds = 0.0;
   cv::Mat image;          ///< left sensor image (keep_images only)
