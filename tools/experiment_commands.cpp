@@ -100,9 +100,9 @@ cv::Mat decoded_coords(const cv::Mat& cells) {
   for (int v = 0; v < cells.rows; ++v) {
     for (int u = 0; u < cells.cols; ++u) {
       const cv::Vec2i c = cells.at<cv::Vec2i>(v, u);
-      out.at<cv::Vec2f>(v, u) = c[0] < 0 ? cv::Vec2f(NAN, NAN)
-                                         : cv::Vec2f(static_cast<float>(c[0]),
-                                                     static_cast<float>(c[1]));
+      out.at<cv::Vec2f>(v, u) = c[0] < 0
+                                    ? cv::Vec2f(NAN, NAN)
+                                    : cv::Vec2f(static_cast<float>(c[0]), static_cast<float>(c[1]));
     }
   }
   return out;
@@ -125,9 +125,9 @@ void run_decoding(const Context& context, const DecodingArgs& a) {
         kept.push_back(c);
     }
     for (int d : a.distances) {
-      check_argument(std::any_of(kept.begin(), kept.end(),
-                                 [d](const auto& c) { return c.min_distance == d; }),
-                     "--hamming ", d, " is not a distance of Table 3.3 (1, 4, 8)");
+      check_argument(
+          std::any_of(kept.begin(), kept.end(), [d](const auto& c) { return c.min_distance == d; }),
+          "--hamming ", d, " is not a distance of Table 3.3 (1, 4, 8)");
     }
     options.conditions = kept;
   }
@@ -196,19 +196,18 @@ void run_decoding(const Context& context, const DecodingArgs& a) {
         listed.push_back((out / (stem + suffix)).string());
     }
   }
-  const nlohmann::json result = {
-      {"experiment", "decoding"},
-      {"table", "3.3"},
-      {"distance_mm", a.distance},
-      {"pattern_size", options.pattern_size},
-      {"word_size", options.word_size},
-      {"pattern_seed", a.pattern_seed},
-      {"all_phases", options.all_phases},
-      {"rows", rows},
-      {"rows_at_or_above_reference", at_or_above},
-      {"rows_with_reference", with_reference},
-      {"seconds", r.seconds},
-      {"outputs", listed}};
+  const nlohmann::json result = {{"experiment", "decoding"},
+                                 {"table", "3.3"},
+                                 {"distance_mm", a.distance},
+                                 {"pattern_size", options.pattern_size},
+                                 {"word_size", options.word_size},
+                                 {"pattern_seed", a.pattern_seed},
+                                 {"all_phases", options.all_phases},
+                                 {"rows", rows},
+                                 {"rows_at_or_above_reference", at_or_above},
+                                 {"rows_with_reference", with_reference},
+                                 {"seconds", r.seconds},
+                                 {"outputs", listed}};
   emit(context, result, [&] {
     std::printf("Table 3.3: decoding on the simulated plane at %g mm, %dx%d pattern, %dx%d words\n",
                 a.distance, options.pattern_size, options.pattern_size, options.word_size,
@@ -232,16 +231,14 @@ void run_decoding(const Context& context, const DecodingArgs& a) {
     }
     std::printf("%zu of %zu rows at or above the dissertation's count (%.1f s)\n", at_or_above,
                 with_reference, r.seconds);
-    if (!listed.empty())
-      std::printf("Wrote %zu files to %s\n", listed.size(), a.output.c_str());
+    if (!listed.empty()) std::printf("Wrote %zu files to %s\n", listed.size(), a.output.c_str());
   });
 }
 
 }  // namespace
 
 void add_experiment_commands(CLI::App& app, Context& context) {
-  CLI::App* group =
-      app.add_subcommand("experiment", "Reproduce the dissertation's evaluations");
+  CLI::App* group = app.add_subcommand("experiment", "Reproduce the dissertation's evaluations");
   group->require_subcommand(1);
 
   auto a = std::make_shared<DecodingArgs>();

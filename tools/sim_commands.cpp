@@ -59,10 +59,9 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
   check_argument(a.pattern.empty() || a.pattern_size == 0,
                  "--pattern and --pattern-size exclude each other");
   // Default: the embedded 125x125 / 7x7 / d = 8 pattern of the pattern component.
-  const fs::path pattern_path =
-      !a.pattern.empty() ? fs::path(a.pattern)
-      : a.pattern_size == 0 ? data_file("pattern/pattern_125_7_8.png")
-                            : fs::path();
+  const fs::path pattern_path = !a.pattern.empty()    ? fs::path(a.pattern)
+                                : a.pattern_size == 0 ? data_file("pattern/pattern_125_7_8.png")
+                                                      : fs::path();
   std::vector<fs::path> inputs{calibration};
   if (!pattern_path.empty()) inputs.emplace_back(pattern_path);
   const std::optional<sim::SceneKind> kind = sim::parse_scene_kind(a.scene);

@@ -32,8 +32,8 @@ double signal_step(const ViewImages& view, const cv::Mat& pattern_cells) {
     for (int u = 0; u < view.cells.cols; ++u) {
       const int cell = view.cells.at<int>(v, u);
       if (cell < 0) continue;
-      const bool on = pattern_cells.at<std::uint8_t>(cell / pattern_cells.cols,
-                                                     cell % pattern_cells.cols) != 0;
+      const bool on =
+          pattern_cells.at<std::uint8_t>(cell / pattern_cells.cols, cell % pattern_cells.cols) != 0;
       (on ? lit : dark) += view.radiance.at<float>(v, u);
       ++(on ? n_lit : n_dark);
     }
@@ -56,18 +56,18 @@ const std::vector<DecodingReference>& decoding_table_3_3() {
       double percent;
     };
     const Row rows[] = {
-        {1, 0.0, 1, 0.0, 739, 4.73},    {1, 0.15, 1, 0.0, 618, 3.96},
-        {1, 0.0, 2, 0.0, 722, 4.62},    {1, 0.15, 2, 0.0, 712, 4.56},
-        {1, 0.0, 1, 3.0, 340, 2.18},    {1, 0.15, 1, 3.0, 291, 1.86},
-        {1, 0.0, 2, 3.0, 334, 2.14},    {1, 0.15, 2, 3.0, 131, 0.84},
-        {4, 0.0, 1, 0.0, 2722, 17.42},  {4, 0.15, 1, 0.0, 2399, 15.35},
-        {4, 0.0, 2, 0.0, 2693, 17.23},  {4, 0.15, 2, 0.0, 1859, 11.90},
-        {4, 0.0, 1, 3.0, 2016, 12.90},  {4, 0.15, 1, 3.0, 1875, 12.00},
-        {4, 0.0, 2, 3.0, 1935, 12.38},  {4, 0.15, 2, 3.0, 1292, 8.27},
-        {8, 0.0, 1, 0.0, 6412, 41.04},  {8, 0.15, 1, 0.0, 5971, 38.22},
-        {8, 0.0, 2, 0.0, 6453, 41.30},  {8, 0.15, 2, 0.0, 5051, 32.33},
-        {8, 0.0, 1, 3.0, 5724, 36.63},  {8, 0.15, 1, 3.0, 5415, 34.66},
-        {8, 0.0, 2, 3.0, 5792, 37.07},  {8, 0.15, 2, 3.0, 4423, 28.31},
+        {1, 0.0, 1, 0.0, 739, 4.73},   {1, 0.15, 1, 0.0, 618, 3.96},
+        {1, 0.0, 2, 0.0, 722, 4.62},   {1, 0.15, 2, 0.0, 712, 4.56},
+        {1, 0.0, 1, 3.0, 340, 2.18},   {1, 0.15, 1, 3.0, 291, 1.86},
+        {1, 0.0, 2, 3.0, 334, 2.14},   {1, 0.15, 2, 3.0, 131, 0.84},
+        {4, 0.0, 1, 0.0, 2722, 17.42}, {4, 0.15, 1, 0.0, 2399, 15.35},
+        {4, 0.0, 2, 0.0, 2693, 17.23}, {4, 0.15, 2, 0.0, 1859, 11.90},
+        {4, 0.0, 1, 3.0, 2016, 12.90}, {4, 0.15, 1, 3.0, 1875, 12.00},
+        {4, 0.0, 2, 3.0, 1935, 12.38}, {4, 0.15, 2, 3.0, 1292, 8.27},
+        {8, 0.0, 1, 0.0, 6412, 41.04}, {8, 0.15, 1, 0.0, 5971, 38.22},
+        {8, 0.0, 2, 0.0, 6453, 41.30}, {8, 0.15, 2, 0.0, 5051, 32.33},
+        {8, 0.0, 1, 3.0, 5724, 36.63}, {8, 0.15, 1, 3.0, 5415, 34.66},
+        {8, 0.0, 2, 3.0, 5792, 37.07}, {8, 0.15, 2, 3.0, 4423, 28.31},
     };
     std::vector<DecodingReference> out;
     for (const Row& r : rows) {
@@ -119,7 +119,9 @@ DecodingScore score_decoding(const pattern::DecodeResult& decoded, const ViewIma
 
   // The footprint of a decoding pixel centred at x: camera pixels u with |u − x| < 1/(2α).
   const double half = 0.5 / alpha;
-  const auto first = [half](float x) { return static_cast<int>(std::floor(x - half + 0.5 + 1e-6)); };
+  const auto first = [half](float x) {
+    return static_cast<int>(std::floor(x - half + 0.5 + 1e-6));
+  };
   const auto last = [half](float x) { return static_cast<int>(std::ceil(x + half - 0.5 - 1e-6)); };
   std::unordered_set<int> right_cells;
   std::unordered_set<int> wrong_cells;
@@ -216,9 +218,9 @@ DecodingExperimentResult run_decoding_experiment(const DecodingExperimentOptions
     const StereoRenderer renderer(rig, render);
     const StereoFrame frame = renderer.render(scene, &projector);
     const pattern::PatternDecoder decoder(p, options.decoder);
-    const pattern::DecodeResult decoded = options.all_phases
-                                              ? pattern::decode_all_phases(decoder, frame.left.image)
-                                              : decoder.decode(frame.left.image);
+    const pattern::DecodeResult decoded =
+        options.all_phases ? pattern::decode_all_phases(decoder, frame.left.image)
+                           : decoder.decode(frame.left.image);
 
     DecodingRow row;
     row.condition = c;

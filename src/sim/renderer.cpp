@@ -112,7 +112,8 @@ LightPath light_path(const Scene& scene, const Projector* projector, const Hit& 
                      const Eigen::Vector3d& direction, bool need_cell) {
   LightPath out;
   const Material& m = scene.material(hit.object);
-  out.ambient = m.albedo * scene.ambient();
+  const double albedo = m.albedo_at(hit.point);
+  out.ambient = albedo * scene.ambient();
   if (projector == nullptr) return out;
   const std::optional<PatternSample> s = projector->sample(hit.point);  // pseudo-code of Sec. 3.3.3
   if (!s || (s->attenuation <= 0.0 && !need_cell)) return out;
@@ -127,7 +128,7 @@ LightPath light_path(const Scene& scene, const Projector* projector, const Hit& 
   out.to_light = l;
   out.distance = dist;
   const double irradiance = projector->placement().intensity / (dist * dist) * s->attenuation;
-  out.direct = m.albedo * irradiance * cosine;
+  out.direct = albedo * irradiance * cosine;
   if (m.specular > 0.0) {
     const Eigen::Vector3d reflected = 2.0 * cosine * hit.normal - l;
     const double rv = -reflected.dot(direction);

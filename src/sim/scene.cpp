@@ -11,6 +11,68 @@
 
 namespace onlinesurg::sim {
 
+cv::Mat Texture::from_image(const cv::Mat& image) {
+  check_argument(!image.empty(), "Texture::from_image: empty image");
+  const int depth = image.depth();
+  check_argument(depth == CV_8U || depth == CV_16U || depth == CV_32F,
+                 "Texture::from_image: 8-bit, 16-bit or float image expected");
+  cv::Mat grey = image;
+  if (image.channels() != 1) {
+    std::vector<cv::Mat> planes;
+    cv::split(image, planes);
+    cv::Mat sum(image.size(), CV_32FC1, cv::Scalar(0));
+    for (const cv::Mat& plane : planes) {
+      cv::Mat f;
+      plane.convertTo(f, CV_32F);
+      sum += f;
+    }
+    grey = sum / static_cast<double>(planes.size());
+  }
+  const double scale = depth == CV_8U ? 1.0 / 255.0 : depth == CV_16U ? 1.0 / 65535.0 : 1.0;
+  cv::Mat out;
+  grey.convertTo(out, CV_32F, scale);
+  return out;
+}
+
+double Texture::value_at(const Eigen::Vector3d& point) const {
+  const Eigen::Vector3d d = point - origin;
+  const double u = d.dot(u_axis) / texel_mm;
+  const double v = d.dot(v_axis) / texel_mm;
+  const double fu = std::floor(u);
+  const double fv = std::floor(v);
+  const double au = u - fu;
+  const double av = v - fv;
+  const auto wrap = [](double i, int n) {
+    const auto k = static_cast<long long>(i) % n;
+    return static_cast<int>(k < 0 ? k + n : k);
+  };
+  const int c0 = wrap(fu, image.cols);
+  const int c1 = wrap(fu + 1.0, image.cols);
+  const int r0 = wrap(fv, image.rows);
+  const int r1 = wrap(fv + 1.0, image.rows);
+  const auto at = [this](int r, int c) { return static_cast<double>(image.at<float>(r, c)); };
+  return (1.0 - av) * ((1.0 - au) * at(r0, c0) + au * at(r0, c1)) +
+         av * ((1.0 - au) * at(r1, c0) + au * at(r1, c1));
+}
+
+bool Texture::is_valid(std::string* why) const {
+  if (image.empty() || image.type() != CV_32FC1)
+    return invalid(why, "texture image must be a non-empty CV_32FC1 (see Texture::from_image)");
+  double lo = 0.0;
+  double hi = 0.0;
+  cv::minMaxLoc(image, &lo, &hi);
+  if (!(lo >= 0.0 && hi <= 1.0) || !cv::checkRange(image))
+    return invalid(why, detail::concat("texture values must be in [0, 1], got ", lo, "..", hi));
+  if (!(texel_mm > 0.0 && std::isfinite(texel_mm)))
+    return invalid(why, detail::concat("texel_mm must be > 0, got ", texel_mm));
+  if (!origin.allFinite()) return invalid(why, "texture origin must be finite");
+  for (const Eigen::Vector3d* axis : {&u_axis, &v_axis}) {
+    if (!axis->allFinite() || std::abs(axis->norm() - 1.0) > 1e-9)
+      return invalid(why, "texture u_axis and v_axis must be unit vectors");
+  }
+  return true;
+}
+
 bool Material::is_valid(std::string* why) const {
   if (!(albedo >= 0.0 && albedo <= 1.0))
     return invalid(why, detail::concat("albedo must be in [0, 1], got ", albedo));
@@ -19,6 +81,10 @@ bool Material::is_valid(std::string* why) const {
   }
   if (!(shininess > 0.0 && std::isfinite(shininess))) {
     return invalid(why, detail::concat("shininess must be > 0, got ", shininess));
+  }
+  if (texture) {
+    std::string texture_why;
+    if (!texture->is_valid(&texture_why)) return invalid(why, texture_why);
   }
   return true;
 }

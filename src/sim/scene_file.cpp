@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/io/image.hpp"
 #include "onlinesurg/sim/mesh_io.hpp"
 #include "onlinesurg/sim/procedural.hpp"
 
@@ -39,14 +40,34 @@ Eigen::Vector3d vec3(const io::Json& object, const std::string& key,
   return {v[0], v[1], v[2]};
 }
 
-Material material(const io::Json& object, const std::string& where, const std::string& source) {
+std::shared_ptr<const Texture> texture(const io::Json& j, const std::string& where,
+                                       const std::filesystem::path& base_dir,
+                                       const std::string& source) {
+  check_keys(j, {"file", "texel_mm", "origin", "u_axis", "v_axis"}, where, source);
+  std::filesystem::path file = io::json_get<std::string>(j, "file", source);
+  if (file.is_relative()) file = base_dir / file;
+  auto t = std::make_shared<Texture>();
+  t->image = Texture::from_image(io::read_image(file, io::ImageMode::kGray));
+  t->texel_mm = io::json_get_or<double>(j, "texel_mm", t->texel_mm, source);
+  t->origin = vec3(j, "origin", {0, 0, 0}, where, source);
+  t->u_axis = vec3(j, "u_axis", {1, 0, 0}, where, source).normalized();
+  t->v_axis = vec3(j, "v_axis", {0, 1, 0}, where, source).normalized();
+  std::string why;
+  if (!t->is_valid(&why)) throw InputError(source, where + ": " + why);
+  return t;
+}
+
+Material material(const io::Json& object, const std::string& where,
+                  const std::filesystem::path& base_dir, const std::string& source) {
   Material m;
   if (!object.contains("material")) return m;
   const io::Json& j = object["material"];
-  check_keys(j, {"albedo", "specular", "shininess"}, where + ".material", source);
+  check_keys(j, {"albedo", "specular", "shininess", "texture"}, where + ".material", source);
   m.albedo = io::json_get_or<double>(j, "albedo", m.albedo, source);
   m.specular = io::json_get_or<double>(j, "specular", m.specular, source);
   m.shininess = io::json_get_or<double>(j, "shininess", m.shininess, source);
+  if (j.contains("texture"))
+    m.texture = texture(j["texture"], where + ".material.texture", base_dir, source);
   std::string why;
   if (!m.is_valid(&why)) throw InputError(source, where + ".material: " + why);
   return m;
@@ -69,11 +90,13 @@ void add_object(Scene& scene, const io::Json& o, std::size_t index,
     if (type == "plane") {
       check_keys(o, {"type", "point", "normal", "material"}, where, source);
       scene.add_plane(vec3(o, "point", {0, 0, 10}, where, source),
-                      vec3(o, "normal", {0, 0, -1}, where, source), material(o, where, source));
+                      vec3(o, "normal", {0, 0, -1}, where, source),
+                      material(o, where, base_dir, source));
     } else if (type == "sphere") {
       check_keys(o, {"type", "center", "radius", "material"}, where, source);
       scene.add_sphere(vec3(o, "center", {0, 0, 10}, where, source),
-                       io::json_get<double>(o, "radius", source), material(o, where, source));
+                       io::json_get<double>(o, "radius", source),
+                       material(o, where, base_dir, source));
     } else if (type == "mesh") {
       check_keys(o,
                  {"type", "file", "size", "center", "rotation", "scale", "translation", "material"},
@@ -98,7 +121,7 @@ void add_object(Scene& scene, const io::Json& o, std::size_t index,
         pose.linear() = euler_deg(vec3(o, "rotation", {0, 0, 0}, where, source));
         pose.translation() = vec3(o, "translation", {0, 0, 0}, where, source);
       }
-      scene.add_mesh(mesh, material(o, where, source), pose);
+      scene.add_mesh(mesh, material(o, where, base_dir, source), pose);
     } else if (const std::optional<SceneKind> kind = parse_scene_kind(type)) {
       check_keys(o, {"type", "distance", "tilt", "grid", "material"}, where, source);
       ProceduralOptions p;
@@ -106,7 +129,7 @@ void add_object(Scene& scene, const io::Json& o, std::size_t index,
       p.distance_mm = io::json_get_or<double>(o, "distance", p.distance_mm, source);
       p.tilt_deg = io::json_get_or<double>(o, "tilt", p.tilt_deg, source);
       p.grid = io::json_get_or<int>(o, "grid", p.grid, source);
-      p.material = material(o, where, source);
+      p.material = material(o, where, base_dir, source);
       p.ambient = scene.ambient();
       add_procedural(scene, p);
     } else {

@@ -96,9 +96,8 @@ TEST(DecodingExperiment, ScoreCountsWrongDecodingsAsWrong) {
 TEST(DecodingExperiment, HammingDistanceHelpsAndRotationHurtsLikeTableThreeThree) {
   DecodingExperimentOptions options;
   options.threads = 2;
-  options.conditions = {{.min_distance = 1},
-                        {.min_distance = 8},
-                        {.min_distance = 8, .projector_rotation_deg = 3.0}};
+  options.conditions = {
+      {.min_distance = 1}, {.min_distance = 8}, {.min_distance = 8, .projector_rotation_deg = 3.0}};
   const DecodingExperimentResult r = run_decoding_experiment(options);
   ASSERT_EQ(r.rows.size(), 3U);
   ASSERT_EQ(r.patterns.size(), 2U);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 
 #include "onlinesurg/camera/stereo_rig.hpp"
@@ -142,6 +143,70 @@ TEST(StereoRenderer, PlaneRadianceMatchesAnalyticLambert) {
     }
   }
   EXPECT_GT(lit, 64 * 64 / 2);  // the projector lights most of the view at 8 mm
+}
+
+TEST(StereoRenderer, TextureScalesTheAlbedoAtTheHitPoint) {
+  const camera::StereoRig rig = small_rig();
+  const StereoRenderer renderer(rig, {.samples_per_pixel = 1, .jitter = false, .threads = 1});
+  const double z = 8.0;
+  // A 3×2 texture with distinct values, 0.3 mm texels: the bilinear value at the hit point,
+  // computed here independently, must scale the untextured radiance exactly.
+  cv::Mat texels = (cv::Mat_<float>(2, 3) << 0.2F, 1.0F, 0.6F, 0.9F, 0.4F, 0.1F);
+  auto texture = std::make_shared<Texture>();
+  texture->image = texels;
+  texture->texel_mm = 0.3;
+  texture->origin = {0.1, -0.2, 0.0};
+  Scene plain;
+  plain.add_plane({0, 0, z}, {0, 0, -1}, {.albedo = 0.7});
+  plain.commit();
+  Scene textured;
+  textured.add_plane({0, 0, z}, {0, 0, -1}, {.albedo = 0.7, .texture = texture});
+  textured.commit();
+  const cv::Mat white(40, 40, CV_8UC1, cv::Scalar(255));
+  const Projector projector = Projector::with_camera_lens(rig.left, white);
+  const StereoFrame a = renderer.render(plain, &projector);
+  const StereoFrame b = renderer.render(textured, &projector);
+  const auto texel = [&](long long r, long long c) {
+    const int rr = static_cast<int>(((r % 2) + 2) % 2);
+    const int cc = static_cast<int>(((c % 3) + 3) % 3);
+    return static_cast<double>(texels.at<float>(rr, cc));
+  };
+  double lo = 1.0;
+  double hi = 0.0;
+  for (int r = 0; r < 64; r += 3) {
+    for (int c = 0; c < 64; c += 3) {
+      const auto ray = rig.left.ray(Eigen::Vector2d(c, r));
+      ASSERT_TRUE(ray.has_value());
+      const Eigen::Vector3d X = *ray * (z / ray->z());
+      const double u = (X.x() - 0.1) / 0.3;
+      const double v = (X.y() + 0.2) / 0.3;
+      const auto iu = static_cast<long long>(std::floor(u));
+      const auto iv = static_cast<long long>(std::floor(v));
+      const double au = u - std::floor(u);
+      const double av = v - std::floor(v);
+      const double t = (1 - av) * ((1 - au) * texel(iv, iu) + au * texel(iv, iu + 1)) +
+                       av * ((1 - au) * texel(iv + 1, iu) + au * texel(iv + 1, iu + 1));
+      EXPECT_NEAR(b.left.radiance.at<float>(r, c), t * a.left.radiance.at<float>(r, c),
+                  2e-6 * a.left.radiance.at<float>(r, c))
+          << r << "," << c;
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+  }
+  EXPECT_LT(lo, 0.3);  // the samples cover the texture's range
+  EXPECT_GT(hi, 0.8);
+  // Invalid textures are rejected when the object is added.
+  auto bad = std::make_shared<Texture>();
+  bad->image = cv::Mat(2, 2, CV_32FC1, cv::Scalar(1.5));
+  Scene s;
+  EXPECT_THROW(s.add_plane({0, 0, z}, {0, 0, -1}, {.texture = bad}), InvalidArgument);
+  bad->image = texels;
+  bad->u_axis = {2, 0, 0};
+  EXPECT_THROW(s.add_plane({0, 0, z}, {0, 0, -1}, {.texture = bad}), InvalidArgument);
+  EXPECT_THROW((void)Texture::from_image(cv::Mat()), InvalidArgument);
+  const cv::Mat eight = (cv::Mat_<std::uint8_t>(1, 2) << 0, 255);
+  const cv::Mat scaled = Texture::from_image(eight);
+  EXPECT_FLOAT_EQ(scaled.at<float>(0, 1), 1.0F);
 }
 
 TEST(StereoRenderer, ZeroDistortionProjectorMapsCellsLikeAPinhole) {

@@ -2,9 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/io/image.hpp"
 
 namespace onlinesurg::sim {
 namespace {
@@ -69,6 +73,40 @@ TEST(SceneFile, BadFilesAreInputErrors) {
   fails(R"({"objects": [{"type": "tissue", "grid": 2}]})");                      // bad procedural
   fails(R"([1, 2])");
   EXPECT_THROW((void)read_scene_file(kDataSim / "no_such_scene.json"), InputError);
+}
+
+TEST(SceneFile, TexturedMaterialLoadsItsImageRelativeToTheFile) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("onlinesurg_texture_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const cv::Mat texels = (cv::Mat_<std::uint8_t>(2, 2) << 0, 255, 51, 102);
+  io::write_image(dir / "tex.png", texels);
+  const auto scene_with = [&](const std::string& texture) {
+    return io::Json::parse(R"({"objects": [{"type": "plane", "point": [0, 0, 10],
+        "material": {"albedo": 0.5, "texture": )" +
+                           texture + "}}]}");
+  };
+  const SceneDescription d =
+      parse_scene(scene_with(R"({"file": "tex.png", "texel_mm": 0.5, "origin": [0.25, 0.25, 0]})"),
+                  dir, "t.json");
+  const Material& m = d.scene.material(0);
+  ASSERT_TRUE(m.texture);
+  EXPECT_DOUBLE_EQ(m.texture->texel_mm, 0.5);
+  // Texel centres: (0.25, 0.25) is texel (0, 0) = 0, (0.75, 0.25) texel (0, 1) = 1.
+  EXPECT_NEAR(m.albedo_at({0.25, 0.25, 10}), 0.0, 1e-7);
+  EXPECT_NEAR(m.albedo_at({0.75, 0.25, 10}), 0.5, 1e-7);
+  EXPECT_NEAR(m.albedo_at({0.75, 0.75, 10}), 0.5 * 0.4, 1e-7);
+  EXPECT_NEAR(m.albedo_at({0.5, 0.25, 10}), 0.25, 1e-7);  // bilinear between the two
+  EXPECT_NEAR(m.albedo_at({1.25, 0.25, 10}), 0.0, 1e-7);  // tiled
+  const auto fails = [&](const std::string& texture) {
+    EXPECT_THROW((void)parse_scene(scene_with(texture), dir, "t.json"), InputError) << texture;
+  };
+  fails(R"({"file": "missing.png"})");
+  fails(R"({"file": "tex.png", "texel_mm": -1})");
+  fails(R"({"file": "tex.png", "u_axis": [0, 0, 0]})");
+  fails(R"({"file": "tex.png", "scale": 2})");
+  fails(R"({"texel_mm": 1})");
+  std::filesystem::remove_all(dir);
 }
 
 TEST(SceneFile, ShippedExampleSceneLoads) {

@@ -3,8 +3,8 @@
 /// of 1/α pixels; where the imaged cell borders fall inside a block (the phase drifts across the
 /// image with depth, lens distortion and the projector offset) the block mixes two cells and its
 /// bit is unreliable, which leaves bands of undecoded windows (Fig. 3.19). Decoding the image again
-/// shifted by every whole-pixel offset below 1/α and keeping, per camera pixel and per pattern cell,
-/// the most confident decoding recovers those bands at k² times the cost (k = 1/α).
+/// shifted by every whole-pixel offset below 1/α and keeping, per camera pixel and per pattern
+/// cell, the most confident decoding recovers those bands at k² times the cost (k = 1/α).
 ///
 /// Usage:
 ///   const pattern::PatternDecoder decoder(p, {.alpha = 0.5});

@@ -65,9 +65,9 @@ struct DecodingScore {
                                            int pattern_rows, double alpha);
 
 struct DecodingExperimentOptions {
-  double distance_mm = 10.0;      ///< default 10 mm (1 cm); the planar scene's distance, > 0
-  int pattern_size = 125;         ///< default 125 cells per side (α = 0.5 at 250 px); [8, 1024]
-  int word_size = 7;              ///< default 7 (n); [2, 8]
+  double distance_mm = 10.0;       ///< default 10 mm (1 cm); the planar scene's distance, > 0
+  int pattern_size = 125;          ///< default 125 cells per side (α = 0.5 at 250 px); [8, 1024]
+  int word_size = 7;               ///< default 7 (n); [2, 8]
   std::uint64_t pattern_seed = 1;  ///< default 1; seed of the pattern generator
   std::uint64_t seed = 1;          ///< default 1; seed of jitter and sensor noise
   int samples_per_pixel = 4;       ///< default 4 (2×2 stratified)

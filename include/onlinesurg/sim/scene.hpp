@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <span>
 #include <string>
@@ -19,12 +20,37 @@
 
 namespace onlinesurg::sim {
 
+/// A grey texture modulating the albedo, mapped by planar projection: a world point p has texel
+/// coordinates (u, v) = ((p − origin)·u_axis, (p − origin)·v_axis) / texel_mm, texel centres at
+/// integers, tiled in both directions and sampled bilinearly. Works for any object; for a plane
+/// choose axes in the plane.
+struct Texture {
+  cv::Mat image;           ///< CV_32FC1, values in [0, 1] (from_image converts 8/16-bit images)
+  double texel_mm = 0.05;  ///< default 0.05 mm per texel, > 0
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();   ///< default world origin
+  Eigen::Vector3d u_axis = Eigen::Vector3d::UnitX();  ///< default world x; unit
+  Eigen::Vector3d v_axis = Eigen::Vector3d::UnitY();  ///< default world y
+
+  /// An 8-bit, 16-bit or float grey (or colour, converted to grey) image scaled to [0, 1]. Throws
+  /// InvalidArgument for an empty image or another depth.
+  [[nodiscard]] static cv::Mat from_image(const cv::Mat& image);
+  /// The texture value at a world point (bilinear, tiled).
+  [[nodiscard]] double value_at(const Eigen::Vector3d& point) const;
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
 /// Surface reflectance: Lambertian albedo plus an optional Phong highlight.
 struct Material {
   double albedo = 0.8;      ///< default 0.8; diffuse reflectance, [0, 1]
   double specular = 0.0;    ///< default 0 (matte); Phong coefficient k_s, [0, 1]
   double shininess = 20.0;  ///< default 20; Phong exponent, > 0
+  /// default none; when set the diffuse reflectance at p is albedo · texture(p)
+  std::shared_ptr<const Texture> texture = nullptr;
 
+  /// The diffuse reflectance at a world point.
+  [[nodiscard]] double albedo_at(const Eigen::Vector3d& point) const {
+    return texture ? albedo * texture->value_at(point) : albedo;
+  }
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 

@@ -6,7 +6,9 @@
 ///   "ambient": 0.05,
 ///   "objects": [
 ///     {"type": "plane", "point": [0, 0, 12], "normal": [0, 0, -1],
-///      "material": {"albedo": 0.8, "specular": 0.0, "shininess": 20}},
+///      "material": {"albedo": 0.8, "specular": 0.0, "shininess": 20,
+///                   "texture": {"file": "vessels.png", "texel_mm": 0.02, "origin": [0, 0, 0],
+///                               "u_axis": [1, 0, 0], "v_axis": [0, 1, 0]}}},
 ///     {"type": "sphere", "center": [1, 0, 9], "radius": 2},
 ///     {"type": "mesh", "file": "bunny.ply", "size": 8, "center": [0, 0, 10],
 ///      "rotation": [180, 0, 0]},
@@ -18,7 +20,9 @@
 /// Object types: plane, sphere, mesh (file relative to the scene file; optional "size" = largest
 /// side after scaling, "center", "rotation" = x-y-z Euler angles about the mesh centre, or a plain
 /// "scale" and "translation"), and the procedural kinds tilted/tissue/tooth ("distance", "tilt",
-/// "grid"). Unknown keys are errors, so a typo never passes silently.
+/// "grid"). A material's optional texture (image file relative to the scene file, grey, scaled to
+/// [0, 1]) multiplies the albedo by planar projection (see Texture). Unknown keys are errors, so a
+/// typo never passes silently.
 
 #include <filesystem>
 #include <optional>
