@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "cli.hpp"
@@ -15,6 +16,7 @@
 #include "onlinesurg/io/csv.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
+#include "onlinesurg/pattern/pattern_io.hpp"
 #include "onlinesurg/stereo.hpp"
 
 namespace onlinesurg::cli {
@@ -22,7 +24,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct StereoArgs {
-  std::string left, right, calib, gcps, gt, pairs, output;
+  std::string left, right, calib, gcps, gt, pairs, output, pattern;
+  double pattern_alpha = 0.5;
   std::string cost = "census", optimizer = "bp", model = "linear";
   int iterations = 8, levels = 4, max_disparity = 64, jobs = 0;
   double gt_scale = 0.0, bad_threshold = 1.0;
@@ -84,9 +87,17 @@ std::vector<stereo::GroundControlPoint> read_gcps(const std::string& path) {
   return g;
 }
 
+std::optional<pattern::Pattern> read_projected_pattern(const StereoArgs& a) {
+  if (a.pattern.empty()) return std::nullopt;
+  check_argument(a.pattern_alpha > 0.0 && a.pattern_alpha <= 1.0,
+                 "--pattern-alpha must be in (0, 1], got ", a.pattern_alpha);
+  return pattern::read_pattern(a.pattern);
+}
+
 /// Runs one pair and writes <stem>.pfm, <stem>.png (and returns the JSON summary).
 nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::StereoOptions& o,
-                        const std::vector<stereo::GroundControlPoint>& gcps, const fs::path& stem,
+                        const std::vector<stereo::GroundControlPoint>& gcps,
+                        const pattern::Pattern* projected, const fs::path& stem,
                         const ProgressCallback& progress) {
   stereo::StereoInput in{io::read_image(p.left, io::ImageMode::kColor),
                          io::read_image(p.right, io::ImageMode::kColor), gcps};
@@ -94,6 +105,28 @@ nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::Stereo
     throw InputError(p.left.string(), "stereo images must be 8 bit");
   }
   if (!a.calib.empty()) in = stereo::undistort_pair(camera::read_stereo_rig(a.calib), in);
+  // GCPs from the projected pattern, decoded in both (rectified) images.
+  nlohmann::json pattern_json;
+  if (projected != nullptr) {
+    stereo::PatternGcpOptions go;
+    go.decoder.alpha = a.pattern_alpha;
+    go.max_disparity = o.cost.num_disparities - 1.0;
+    const stereo::PatternGcpResult g = stereo::gcps_from_pattern(in.left, in.right, *projected, go);
+    in.gcps.insert(in.gcps.end(), g.gcps.begin(), g.gcps.end());
+    io::CsvTable table;
+    table.header = {"x", "y", "disparity", "confidence"};
+    for (const auto& q : g.gcps) table.rows.push_back({q.x, q.y, q.disparity, q.confidence});
+    const fs::path csv = fs::path(stem.string() + "_gcps.csv");
+    io::write_csv(csv, table);
+    pattern_json = {{"gcps", g.gcps.size()},
+                    {"left_windows", g.left_windows},
+                    {"right_windows", g.right_windows},
+                    {"common_cells", g.common_cells},
+                    {"rejected_rows", g.rejected_rows},
+                    {"rejected_range", g.rejected_range},
+                    {"seconds", g.seconds},
+                    {"csv", csv.string()}};
+  }
   const stereo::StereoResult r = stereo::compute_disparity(in, o, progress);
   const fs::path pfm = fs::path(stem.string() + ".pfm"), png = fs::path(stem.string() + ".png");
   io::write_pfm(pfm, r.disparity);
@@ -110,10 +143,12 @@ nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::Stereo
                       {"energy", r.energy},
                       {"iteration_energies", r.left.iteration_energies},
                       {"invalid_pixels", r.invalid_pixels},
-                      {"gcps", gcps.size()},
+                      {"gcps", in.gcps.size()},
+                      {"gcp_clusters", r.gcp_clusters},
                       {"seconds", r.seconds},
                       {"pfm", pfm.string()},
                       {"png", png.string()}};
+  if (projected != nullptr) j["pattern_gcps"] = pattern_json;
   if (!p.gt.empty()) {
     const double scale = p.gt_scale > 0 ? p.gt_scale : a.gt_scale;
     check_argument(scale > 0,
@@ -186,13 +221,16 @@ void run_single(const Context& context, const StereoArgs& a) {
   check_argument(a.gt.empty() || a.gt_scale > 0,
                  "--gt needs --gt-scale (e.g. 16 for tsukuba, 8 for venus)");
   const fs::path stem = output_stem(a.output);
-  for (const char* ext : {".pfm", ".png"}) {
-    check_output_is_not_input(stem.string() + ext, {a.left, a.right, a.gt, a.calib, a.gcps});
+  for (const char* ext : {".pfm", ".png", "_gcps.csv"}) {
+    check_output_is_not_input(stem.string() + ext,
+                              {a.left, a.right, a.gt, a.calib, a.gcps, a.pattern});
   }
   if (stem.has_parent_path()) fs::create_directories(stem.parent_path());
   const stereo::StereoOptions o = make_options(a);
   const Pair p{fs::path(a.left).stem().string(), a.left, a.right, a.gt};
-  const nlohmann::json j = run_pair(p, a, o, read_gcps(a.gcps), stem, progress_bar(context));
+  const std::optional<pattern::Pattern> projected = read_projected_pattern(a);
+  const nlohmann::json j = run_pair(p, a, o, read_gcps(a.gcps), projected ? &*projected : nullptr,
+                                    stem, progress_bar(context));
   emit(context, j, [&] {
     std::printf("disparity %dx%d, %d labels, %s + %s: energy %.0f, %d invalid px, %.3f s\n",
                 j["width"].get<int>(), j["height"].get<int>(), o.cost.num_disparities,
@@ -219,6 +257,7 @@ void run_batch(const Context& context, const StereoArgs& a) {
                  "-o must differ from --pairs");
   fs::create_directories(outdir);
   const stereo::StereoOptions o = make_options(a);
+  const std::optional<pattern::Pattern> projected = read_projected_pattern(a);
   const unsigned jobs = a.jobs > 0 ? static_cast<unsigned>(a.jobs)
                                    : std::max(1u, std::thread::hardware_concurrency());
   std::vector<nlohmann::json> results(pairs.size());
@@ -231,7 +270,8 @@ void run_batch(const Context& context, const StereoArgs& a) {
   auto worker = [&] {
     for (size_t i; (i = next.fetch_add(1)) < pairs.size();) {
       try {
-        results[i] = run_pair(pairs[i], a, o, {}, outdir / pairs[i].name, {});
+        results[i] = run_pair(pairs[i], a, o, {}, projected ? &*projected : nullptr,
+                              outdir / pairs[i].name, {});
         io::write_json(outdir / (pairs[i].name + ".json"), results[i]);
       } catch (const std::exception& e) {
         errors[i] = e.what();
@@ -302,6 +342,12 @@ void add_stereo_commands(CLI::App& app, Context& context) {
   cmd->add_option("--calib", args->calib, "Stereo calibration YAML: undistort both images first");
   cmd->add_option("--gcps", args->gcps,
                   "CSV of ground-control points x,y,disparity[,confidence] (left pixels)");
+  cmd->add_option("--pattern", args->pattern,
+                  "Projected pattern PNG (+ JSON sidecar): decode it in both images and use the "
+                  "matches as GCPs; writes OUT_gcps.csv");
+  cmd->add_option("--pattern-alpha", args->pattern_alpha,
+                  "Pattern cells per image pixel (alpha, 1/k: 0.5 = 2 px per cell)")
+      ->capture_default_str();
   cmd->add_option("--cost", args->cost, "census | ad | sad")->capture_default_str();
   cmd->add_option("--optimizer", args->optimizer, "bp | gc (alpha-expansion) | wta")
       ->capture_default_str();

@@ -9,4 +9,5 @@
 #include "onlinesurg/stereo/max_flow.hpp"
 #include "onlinesurg/stereo/metrics.hpp"
 #include "onlinesurg/stereo/mrf.hpp"
+#include "onlinesurg/stereo/pattern_gcps.hpp"
 #include "onlinesurg/stereo/refinement.hpp"

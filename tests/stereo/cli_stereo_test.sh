@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# End-to-end test of `onlinesurg stereo`: usage BIN DATA_DIR. The simulator makes the test pair.
+set -u
+bin="$1"
+data="$2"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"$bin" stereo --help | grep -q -- "--pattern" || fail "--help lacks --pattern"
+"$bin" simulate --scene tissue --distance 8 -o "$tmp/sim" -q >/dev/null || fail "simulate failed"
+
+# One pair, undistorted with its calibration, GCPs from the decoded pattern.
+"$bin" stereo "$tmp/sim/left.png" "$tmp/sim/right.png" --calib "$tmp/sim/calibration.yaml" \
+  --pattern "$data/pattern/pattern_125_7_8.png" -o "$tmp/out/tissue" --json >"$tmp/one.json" \
+  2>"$tmp/err" || fail "stereo failed: $(cat "$tmp/err")"
+python3 - "$tmp/one.json" <<'PY' || fail "bad stereo JSON"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["width"] == 250 and j["height"] == 250
+g = j["pattern_gcps"]
+assert g["gcps"] > 500 and g["gcps"] == j["gcps"], g
+assert j["gcp_clusters"] > 0
+assert j["invalid_pixels"] < 250 * 250 // 5
+PY
+for f in tissue.pfm tissue.png tissue_gcps.csv; do [ -s "$tmp/out/$f" ] || fail "missing $f"; done
+[ "$(wc -l <"$tmp/out/tissue_gcps.csv")" -gt 500 ] || fail "GCP CSV too short"
+
+# The GCP CSV feeds back in with --gcps.
+"$bin" stereo "$tmp/sim/left.png" "$tmp/sim/right.png" --calib "$tmp/sim/calibration.yaml" \
+  --gcps "$tmp/out/tissue_gcps.csv" -o "$tmp/out/again" --json >"$tmp/again.json" || fail "--gcps run failed"
+python3 -c "import json; j=json.load(open('$tmp/again.json')); assert j['gcps'] > 500" || fail "--gcps not read"
+
+# Batch mode: a folder of pairs, one of them broken; the good one still gets its result.
+mkdir -p "$tmp/pairs/good" "$tmp/pairs/broken"
+cp "$tmp/sim/left.png" "$tmp/pairs/good/left.png"; cp "$tmp/sim/right.png" "$tmp/pairs/good/right.png"
+cp "$tmp/sim/left.png" "$tmp/pairs/broken/left.png"; echo "not a png" >"$tmp/pairs/broken/right.png"
+"$bin" stereo --pairs "$tmp/pairs" -o "$tmp/batch" --json >"$tmp/batch.json" 2>/dev/null
+rc=$?
+[ $rc -eq 1 ] || fail "batch with a broken pair: expected exit 1, got $rc"
+python3 - "$tmp/batch.json" <<'PY' || fail "bad batch summary"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["pairs"] == 2 and j["failed"] == 1, j
+by_name = {r["name"]: r for r in j["results"]}
+assert "error" in by_name["broken"] and "right.png" in by_name["broken"]["error"]
+assert by_name["good"]["width"] == 250
+PY
+[ -s "$tmp/batch/good.pfm" ] || fail "batch output missing"
+
+# Bad input: exit 2 with a message; inputs never overwritten.
+expect2() {
+  "$@" >/dev/null 2>"$tmp/err"
+  local rc=$?
+  [ $rc -eq 2 ] || fail "expected exit 2, got $rc: $*"
+  [ -s "$tmp/err" ] || fail "no error message: $*"
+}
+echo "garbage" >"$tmp/corrupt.png"
+expect2 "$bin" stereo "$tmp/corrupt.png" "$tmp/sim/right.png" -o "$tmp/x"
+grep -q "corrupt.png" "$tmp/err" || fail "error does not name the corrupt file"
+expect2 "$bin" stereo "$tmp/sim/left.png" "$tmp/missing.png" -o "$tmp/x"
+expect2 "$bin" stereo "$tmp/sim/left.png" "$tmp/sim/disparity.png" -o "$tmp/x"  # sizes differ (the colour map has a legend)
+expect2 "$bin" stereo "$tmp/sim/left.png" "$tmp/sim/right.png" --optimizer simplex -o "$tmp/x"
+expect2 "$bin" stereo "$tmp/sim/left.png" "$tmp/sim/right.png" --pattern "$tmp/sim/left.png" -o "$tmp/x"
+printf 'x,y\n1,2\n' >"$tmp/bad_gcps.csv"
+expect2 "$bin" stereo "$tmp/sim/left.png" "$tmp/sim/right.png" --gcps "$tmp/bad_gcps.csv" -o "$tmp/x"
+cp "$tmp/sim/left.png" "$tmp/keep.png"
+before="$(md5sum <"$tmp/keep.png")"
+expect2 "$bin" stereo "$tmp/keep.png" "$tmp/sim/right.png" -o "$tmp/keep"
+[ "$(md5sum <"$tmp/keep.png")" = "$before" ] || fail "an input was overwritten"
+echo "ok"
