@@ -3,6 +3,7 @@
 /// reference task (Fig. 1.6, step 4): the default projection pattern lit onto a simulated tissue
 /// scene, seen by the micro stereo pair, reconstructed by census + belief propagation and scored
 /// against the simulator's exact disparity. Grows as the other steps are wired.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -51,7 +52,10 @@ cv::Mat draw_lens_grid(const camera::PinholeCamera& cam) {
 }
 
 struct DepthChain {
-  stereo::DisparityMetrics metrics;
+  stereo::DisparityMetrics metrics;          ///< with the pattern's GCPs (the reference task)
+  stereo::DisparityMetrics metrics_no_gcps;  ///< the same pair without GCPs
+  std::size_t gcps = 0;
+  double gcp_median_error_px = 0.0;
   double render_seconds = 0.0;
   double stereo_seconds = 0.0;
   std::vector<std::string> files;
@@ -75,9 +79,25 @@ DepthChain run_depth_chain(const std::filesystem::path& output, const ProgressCa
   Stopwatch watch;
   const stereo::StereoInput input =
       stereo::undistort_pair(rig, {frame.left.image, frame.right.image, {}});
-  const stereo::StereoResult result = stereo::compute_disparity(input, stereo::StereoOptions{});
+  const stereo::PatternGcpResult gcps =
+      stereo::gcps_from_pattern(input.left, input.right, projected);
+  const stereo::StereoResult result =
+      stereo::compute_disparity({input.left, input.right, gcps.gcps}, stereo::StereoOptions{});
   chain.stereo_seconds = watch.seconds();
   chain.metrics = stereo::evaluate_disparity(result.disparity, frame.disparity, 1.0);
+  chain.gcps = gcps.gcps.size();
+  std::vector<double> errors;
+  for (const auto& g : gcps.gcps) {
+    const float truth = frame.disparity.at<float>(static_cast<int>(std::lround(g.y)),
+                                                  static_cast<int>(std::lround(g.x)));
+    if (std::isfinite(truth)) errors.push_back(std::abs(g.disparity - truth));
+  }
+  if (!errors.empty()) {
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    chain.gcp_median_error_px = errors[errors.size() / 2];
+  }
+  const stereo::StereoResult plain = stereo::compute_disparity(input, stereo::StereoOptions{});
+  chain.metrics_no_gcps = stereo::evaluate_disparity(plain.disparity, frame.disparity, 1.0);
   report_progress(progress, 3, 4, "demo");
 
   // One colour range for the estimate and the truth: the truth's finite range (NaN != NaN).
@@ -146,7 +166,12 @@ void run_demo(const Context& context, const DemoArgs& args) {
                                  {"table_3_1_f125", table.rounded},
                                  {"depth_chain",
                                   {{"scene", "tissue, 8 mm, default pattern 125x125 / 7x7 / d = 8"},
-                                   {"optimizer", "census + belief propagation"},
+                                   {"optimizer", "census + GCPs + belief propagation"},
+                                   {"gcps", depth.gcps},
+                                   {"gcp_median_error_px", depth.gcp_median_error_px},
+                                   {"without_gcps",
+                                    {{"bad_1px_percent", depth.metrics_no_gcps.bad_percent},
+                                     {"rms_px", depth.metrics_no_gcps.rms}}},
                                    {"bad_1px_percent", depth.metrics.bad_percent},
                                    {"rms_px", depth.metrics.rms},
                                    {"invalid_percent", depth.metrics.invalid_percent},
@@ -165,9 +190,11 @@ void run_demo(const Context& context, const DemoArgs& args) {
     for (const long d : table.rounded[0]) std::printf(" %ld", d);
     std::printf(" px\n");
     std::printf(
-        "  depth chain (pattern -> simulated tissue pair -> census + BP): bad > 1 px %.2f %%, "
-        "RMS %.3f px over %d pixels; render %.0f ms, stereo %.0f ms\n",
-        depth.metrics.bad_percent, depth.metrics.rms, depth.metrics.evaluated,
+        "  depth chain (pattern -> simulated tissue pair -> %zu decoded GCPs, median error %.2f px "
+        "-> census + BP): bad > 1 px %.2f %%, RMS %.3f px over %d pixels (without GCPs %.2f %%, "
+        "%.3f px); render %.0f ms, stereo %.0f ms\n",
+        depth.gcps, depth.gcp_median_error_px, depth.metrics.bad_percent, depth.metrics.rms,
+        depth.metrics.evaluated, depth.metrics_no_gcps.bad_percent, depth.metrics_no_gcps.rms,
         depth.render_seconds * 1e3, depth.stereo_seconds * 1e3);
     std::printf("  wrote %s/ (lens_grid.png, tissue_*.png, tissue_disparity.pfm, demo.json)\n",
                 args.output.c_str());

@@ -108,6 +108,7 @@ d = json.load(open(sys.argv[1]))["depth_chain"]
 assert d["evaluated_pixels"] > 50000, d
 assert d["bad_1px_percent"] < 5.0, d
 assert d["rms_px"] < 1.0, d
+assert d["gcps"] > 1000 and d["gcp_median_error_px"] < 0.6, d
 PY
 then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: demo depth chain accuracy" >&2; fi
 [ -s "$tmp/demo/tissue_disparity.png" ] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: demo disparity png" >&2; }
