@@ -262,6 +262,8 @@ void add_experiment_commands(CLI::App& app, Context& context) {
                      "Decode at one sampling phase only (the plain decoder) instead of all phases");
   add_json_flag(*decoding, context);
   decoding->callback([&context, a] { run_decoding(context, *a); });
+
+  add_stereo_experiments(*group, context);
 }
 
 }  // namespace onlinesurg::cli
