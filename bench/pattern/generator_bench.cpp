@@ -36,6 +36,27 @@ BENCHMARK(BM_Pattern_Generate)
     ->Args({125, 7, 11, static_cast<int>(IndexKind::kBruteForce)})
     ->Unit(benchmark::kMillisecond);
 
+// Args: size, d, substrings m of the generator's multi-index hash (0 = the automatic choice).
+void BM_Pattern_GenerateSubstrings(benchmark::State& state) {
+  GeneratorOptions o;
+  o.width = o.height = static_cast<int>(state.range(0));
+  o.min_distance = static_cast<int>(state.range(1));
+  o.index_substrings = static_cast<int>(state.range(2));
+  GeneratorResult r;
+  for (auto _ : state) {
+    r = generate_pattern(o);
+    benchmark::DoNotOptimize(r.placed);
+  }
+  state.counters["ok"] = r.ok() ? 1 : 0;
+}
+BENCHMARK(BM_Pattern_GenerateSubstrings)
+    ->ArgNames({"size", "d", "m"})
+    ->ArgsProduct({{125}, {8, 11}, {0, 4, 5, 6, 7}})
+    ->Args({250, 8, 0})
+    ->Args({250, 8, 4})
+    ->Args({250, 8, 6})
+    ->Unit(benchmark::kMillisecond);
+
 void BM_Pattern_Check(benchmark::State& state) {
   GeneratorOptions o;
   o.width = o.height = static_cast<int>(state.range(0));

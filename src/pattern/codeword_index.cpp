@@ -1,8 +1,15 @@
 #include "onlinesurg/pattern/codeword_index.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 #include <limits>
 
 #include "onlinesurg/core/error.hpp"
@@ -230,6 +237,11 @@ bool BruteForceIndex::contains_within(const Codeword& word, int radius) const {
   return contains_within_impl(word, radius);
 }
 
+bool BruteForceIndex::contains_within_u64(std::uint64_t word, int radius) const {
+  ONLINESURG_ASSERT(blocks_ == 1);
+  return contains_within_impl(Codeword::from_u64(word, bits_), radius);
+}
+
 ONLINESURG_POPCNT_CLONES
 bool BruteForceIndex::contains_within_impl(const Codeword& word, int radius) const {
   if (radius < 0) return false;
@@ -317,27 +329,70 @@ MultiIndexHash::MultiIndexHash(int bits, const MultiIndexHashOptions& options)
   }
   m = std::clamp(m, (bits + kMaxLength - 1) / kMaxLength, bits);
   int first = 0;
+  tables_.resize(static_cast<std::size_t>(m));
   for (int k = 0; k < m; ++k) {
-    const int length = bits / m + (k < bits % m ? 1 : 0);
-    first_.push_back(first);
-    length_.push_back(length);
-    first += length;
+    Table& t = tables_[static_cast<std::size_t>(k)];
+    t.first = first;
+    t.length = bits / m + (k < bits % m ? 1 : 0);
+    first += t.length;
+    // Inline capacity: mean load λ plus two standard deviations plus one (Poisson), so that
+    // about 1 % of the buckets of random words overflow; at most 64 (duplicates and skewed sets use
+    // the overflow lists).
+    const std::size_t keys = std::size_t{1} << t.length;
+    const double load = static_cast<double>(options.expected_size) / static_cast<double>(keys);
+    t.capacity = std::clamp<std::size_t>(
+        static_cast<std::size_t>(std::ceil(load + 2.0 * std::sqrt(load))) + 1, 2, 63);
+    t.stride = (t.capacity + 1 + 7) / 8 * 8;
+    t.capacity = t.stride - 1;  // the rest of the last cache line is free anyway
+    t.slot.assign(keys * t.capacity, -1);
+    arena_words_ += keys * t.stride;
+  }
+  // One allocation for all buckets, aligned to 2 MiB and (Linux) marked for transparent huge
+  // pages: a fresh index is touched all over, and 4 KiB page faults cost as much as the queries.
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  const std::size_t bytes = (arena_words_ * sizeof(std::uint64_t) + kHuge - 1) / kHuge * kHuge;
+  arena_.reset(static_cast<std::uint64_t*>(std::aligned_alloc(kHuge, bytes)));
+  if (!arena_) throw std::bad_alloc();
+#ifdef __linux__
+  madvise(arena_.get(), bytes, MADV_HUGEPAGE);  // a hint; ignored where unsupported
+#endif
+  std::memset(arena_.get(), 0, arena_words_ * sizeof(std::uint64_t));
+  std::size_t offset = 0;
+  for (Table& t : tables_) {
+    t.buckets = arena_.get() + offset;
+    offset += (std::size_t{1} << t.length) * t.stride;
   }
   single_block_ = bits <= 64;
-  buckets_.resize(static_cast<std::size_t>(m));
-  for (int k = 0; k < m; ++k) {
-    buckets_[static_cast<std::size_t>(k)].resize(std::size_t{1}
-                                                 << length_[static_cast<std::size_t>(k)]);
+  probes_.resize(static_cast<std::size_t>(bits) + 1);
+  for (int r = 0; r <= bits; ++r) {
+    const int q = r / m;
+    const int s = r % m;
+    double probes = 0.0;
+    for (int k = 0; k < m; ++k)
+      probes += ball_size(tables_[static_cast<std::size_t>(k)].length, k <= s ? q : q - 1);
+    probes_[static_cast<std::size_t>(r)] = probes;
   }
 }
 
+void MultiIndexHash::ArenaFree::operator()(std::uint64_t* p) const { std::free(p); }
+
 void MultiIndexHash::clear() {
-  for (auto& table : buckets_) {
-    for (auto& bucket : table) bucket.clear();
+  for (Table& t : tables_) {
+    for (std::size_t key = 0; key < (std::size_t{1} << t.length); ++key)
+      t.bucket(static_cast<std::uint32_t>(key))[0] = 0;
+    t.overflow.clear();
   }
   entries_.clear();
   free_.clear();
   size_ = 0;
+}
+
+std::uint32_t MultiIndexHash::key(std::size_t k, const Codeword& word) const {
+  return word.bits(tables_[k].first, tables_[k].length);
+}
+
+bool MultiIndexHash::scan_instead(int radius) const {
+  return probes_[static_cast<std::size_t>(std::min(radius, bits_))] >= static_cast<double>(size_);
 }
 
 void MultiIndexHash::insert(const Codeword& word, std::int32_t id) {
@@ -352,31 +407,84 @@ void MultiIndexHash::insert(const Codeword& word, std::int32_t id) {
     slot = static_cast<std::int32_t>(entries_.size());
     entries_.push_back({word, id});
   }
-  for (std::size_t k = 0; k < buckets_.size(); ++k) {
-    buckets_[k][word.bits(first_[k], length_[k])].push_back({word.block(0), slot});
+  const std::uint64_t head = word.block(0);
+  for (std::size_t k = 0; k < tables_.size(); ++k) {
+    Table& t = tables_[k];
+    const std::uint32_t key_k = key(k, word);
+    std::uint64_t* bucket = t.bucket(key_k);
+    const std::uint64_t c = bucket[0]++;
+    if (c < t.capacity) {
+      bucket[1 + c] = head;
+      t.slot[key_k * t.capacity + c] = slot;
+      continue;
+    }
+    t.overflow[key_k].push_back({head, slot});
   }
   ++size_;
 }
 
 bool MultiIndexHash::erase(const Codeword& word, std::int32_t id) {
   check_word(word);
-  auto& bucket0 = buckets_[0][word.bits(first_[0], length_[0])];
+  // Find the slot through the first table.
   std::int32_t slot = -1;
-  for (std::size_t i = bucket0.size(); i-- > 0;) {
-    const Entry& e = entries_[static_cast<std::size_t>(bucket0[i].slot)];
-    if (e.id == id && e.word == word) {
-      slot = bucket0[i].slot;
-      break;
+  {
+    const Table& t = tables_[0];
+    const std::uint32_t key0 = key(0, word);
+    const std::uint64_t c = t.bucket(key0)[0];
+    const std::size_t inline_count = std::min<std::size_t>(c, t.capacity);
+    auto matches = [&](std::int32_t s) {
+      const Entry& e = entries_[static_cast<std::size_t>(s)];
+      return e.id == id && e.word == word;
+    };
+    for (std::size_t i = 0; i < inline_count && slot < 0; ++i) {
+      if (matches(t.slot[key0 * t.capacity + i])) slot = t.slot[key0 * t.capacity + i];
+    }
+    if (slot < 0 && c > t.capacity) {
+      for (const Bucketed& b : t.overflow.at(key0)) {
+        if (matches(b.slot)) {
+          slot = b.slot;
+          break;
+        }
+      }
     }
   }
   if (slot < 0) return false;
-  for (std::size_t k = 0; k < buckets_.size(); ++k) {
-    auto& bucket = buckets_[k][word.bits(first_[k], length_[k])];
-    const auto it = std::find_if(bucket.begin(), bucket.end(),
-                                 [slot](const Bucketed& b) { return b.slot == slot; });
-    ONLINESURG_ASSERT(it != bucket.end());
-    *it = bucket.back();
-    bucket.pop_back();
+  for (std::size_t k = 0; k < tables_.size(); ++k) {
+    Table& t = tables_[k];
+    const std::uint32_t key_k = key(k, word);
+    std::uint64_t* bucket = t.bucket(key_k);
+    const std::uint64_t c = bucket[0];
+    const std::size_t base = key_k * t.capacity;
+    const std::size_t inline_count = std::min<std::size_t>(c, t.capacity);
+    std::vector<Bucketed>* overflow = c > t.capacity ? &t.overflow.at(key_k) : nullptr;
+    // The bucket's last entry (overflow first) fills the hole.
+    Bucketed last{};
+    if (overflow != nullptr) {
+      last = overflow->back();
+    } else {
+      last = {bucket[inline_count], t.slot[base + inline_count - 1]};
+    }
+    bool done = false;
+    for (std::size_t i = 0; i < inline_count && !done; ++i) {
+      if (t.slot[base + i] == slot) {
+        bucket[1 + i] = last.head;
+        t.slot[base + i] = last.slot;
+        done = true;
+      }
+    }
+    if (!done && overflow != nullptr) {
+      const auto it = std::find_if(overflow->begin(), overflow->end(),
+                                   [slot](const Bucketed& b) { return b.slot == slot; });
+      ONLINESURG_ASSERT(it != overflow->end());
+      *it = last;
+      done = true;
+    }
+    ONLINESURG_ASSERT(done);
+    if (overflow != nullptr) {
+      overflow->pop_back();  // its last entry moved into the hole
+      if (overflow->empty()) t.overflow.erase(key_k);
+    }
+    --bucket[0];
   }
   entries_[static_cast<std::size_t>(slot)].id = -1;
   free_.push_back(slot);
@@ -385,15 +493,10 @@ bool MultiIndexHash::erase(const Codeword& word, std::int32_t id) {
 }
 
 template <typename Visit>
-[[gnu::always_inline]] inline void MultiIndexHash::for_candidates(const Codeword& word, int radius,
+[[gnu::always_inline]] inline void MultiIndexHash::for_candidates(const Codeword& word,
+                                                                  std::uint64_t head, int radius,
                                                                   Visit&& visit) const {
-  const int m = substrings();
-  const int q = radius / m;
-  const int s = radius % m;
-  double probes = 0.0;
-  for (int k = 0; k < m; ++k)
-    probes += ball_size(length_[static_cast<std::size_t>(k)], k <= s ? q : q - 1);
-  if (probes >= static_cast<double>(size_)) {  // cheaper to scan everything
+  if (scan_instead(radius)) {  // cheaper to scan everything
     for (std::size_t slot = 0; slot < entries_.size(); ++slot) {
       if (entries_[slot].id >= 0 &&
           !visit(static_cast<std::int32_t>(slot), entries_[slot].word.block(0), -1)) {
@@ -402,36 +505,96 @@ template <typename Visit>
     }
     return;
   }
+  const int m = substrings();
+  const int q = radius / m;
+  const int s = radius % m;
   for (int k = 0; k < m; ++k) {
     const int rk = k <= s ? q : q - 1;
     if (rk < 0) continue;
-    const auto& table = buckets_[static_cast<std::size_t>(k)];
-    const std::uint32_t key =
-        word.bits(first_[static_cast<std::size_t>(k)], length_[static_cast<std::size_t>(k)]);
+    const Table& t = tables_[static_cast<std::size_t>(k)];
+    const std::uint32_t key_k =
+        single_block_
+            ? static_cast<std::uint32_t>((head >> t.first) & ((std::uint64_t{1} << t.length) - 1))
+            : key(static_cast<std::size_t>(k), word);
+    const std::int32_t* slots = t.slot.data();
+    const std::size_t capacity = t.capacity;
     auto probe = [&](std::uint32_t probe_key) {
-      for (const Bucketed& b : table[probe_key]) {
-        if (!visit(b.slot, b.head, k)) return false;
+      const std::uint64_t* bucket = t.bucket(probe_key);
+      const std::uint64_t c = bucket[0];
+      if (c == 0) return true;
+      const std::size_t base = probe_key * capacity;
+      const std::size_t inline_count = std::min<std::size_t>(c, capacity);
+      for (std::size_t i = 0; i < inline_count; ++i) {
+        if (!visit(slots[base + i], bucket[1 + i], k)) return false;
+      }
+      if (c > capacity) {
+        for (const Bucketed& b : t.overflow.at(probe_key)) {
+          if (!visit(b.slot, b.head, k)) return false;
+        }
       }
       return true;
     };
-    if (!enumerate_ball(key, length_[static_cast<std::size_t>(k)], rk, probe)) return;
+    if (!enumerate_ball(key_k, t.length, rk, probe)) return;
   }
 }
 
 bool MultiIndexHash::contains_within(const Codeword& word, int radius) const {
   check_word(word);
+  if (single_block_) return contains_u64_impl(word.block(0), radius);
   return contains_within_impl(word, radius);
+}
+
+bool MultiIndexHash::contains_within_u64(std::uint64_t word, int radius) const {
+  ONLINESURG_ASSERT(single_block_ && (bits_ == 64 || (word >> bits_) == 0));
+  return contains_u64_impl(word, radius);
+}
+
+ONLINESURG_POPCNT_CLONES
+bool MultiIndexHash::contains_u64_impl(std::uint64_t word, int radius) const {
+  if (radius < 0 || size_ == 0) return false;
+  if (scan_instead(radius)) {
+    for (const Entry& e : entries_) {
+      if (e.id >= 0 && std::popcount(e.word.block(0) ^ word) <= radius) return true;
+    }
+    return false;
+  }
+  // Only the heads are read: a probe of an empty bucket touches only the count array, a non-empty
+  // one a single run of contiguous heads.
+  const int m = substrings();
+  const int q = radius / m;
+  const int s = radius % m;
+  for (int k = 0; k < m; ++k) {
+    const int rk = k <= s ? q : q - 1;
+    if (rk < 0) continue;
+    const Table& t = tables_[static_cast<std::size_t>(k)];
+    const auto key_k =
+        static_cast<std::uint32_t>((word >> t.first) & ((std::uint64_t{1} << t.length) - 1));
+    const std::size_t capacity = t.capacity;
+    auto probe = [&](std::uint32_t probe_key) {
+      const std::uint64_t* bucket = t.bucket(probe_key);
+      const std::uint64_t c = bucket[0];
+      const std::size_t inline_count = std::min<std::size_t>(c, capacity);
+      for (std::size_t i = 1; i <= inline_count; ++i) {
+        if (std::popcount(bucket[i] ^ word) <= radius) return false;
+      }
+      if (c > capacity) [[unlikely]] {
+        for (const Bucketed& b : t.overflow.at(probe_key)) {
+          if (std::popcount(b.head ^ word) <= radius) return false;
+        }
+      }
+      return true;
+    };
+    if (!enumerate_ball(key_k, t.length, rk, probe)) return true;
+  }
+  return false;
 }
 
 ONLINESURG_POPCNT_CLONES
 bool MultiIndexHash::contains_within_impl(const Codeword& word, int radius) const {
   if (radius < 0 || size_ == 0) return false;
   bool found = false;
-  const std::uint64_t q0 = word.block(0);
-  for_candidates(word, radius, [&](std::int32_t slot, std::uint64_t head, int) {
-    found =
-        (single_block_ ? std::popcount(head ^ q0)
-                       : entries_[static_cast<std::size_t>(slot)].word.distance(word)) <= radius;
+  for_candidates(word, word.block(0), radius, [&](std::int32_t slot, std::uint64_t, int) {
+    found = entries_[static_cast<std::size_t>(slot)].word.distance(word) <= radius;
     return !found;
   });
   return found;
@@ -447,17 +610,35 @@ std::optional<IndexMatch> MultiIndexHash::nearest_impl(const Codeword& word, int
   if (radius < 0 || size_ == 0) return std::nullopt;
   int best_distance = radius;
   std::int32_t best_id = kNoId;
+  const std::uint64_t q0 = word.block(0);
   // Exact matches all share the first substring's bucket: when there is one, it is the answer.
-  for (const Bucketed& b : buckets_[0][word.bits(first_[0], length_[0])]) {
-    const Entry& e = entries_[static_cast<std::size_t>(b.slot)];
-    if (single_block_ ? b.head == word.block(0) : e.word == word)
-      keep_best(0, e.id, best_distance, best_id);
+  {
+    const Table& t = tables_[0];
+    const std::uint32_t key0 = key(0, word);
+    const std::uint64_t* bucket = t.bucket(key0);
+    const std::uint64_t c = bucket[0];
+    const std::size_t base = key0 * t.capacity;
+    auto exact = [&](std::uint64_t head, std::int32_t slot) {
+      if (head != q0) return;
+      const Entry& e = entries_[static_cast<std::size_t>(slot)];
+      if (single_block_ || e.word == word) keep_best(0, e.id, best_distance, best_id);
+    };
+    for (std::size_t i = 0; i < std::min<std::size_t>(c, t.capacity); ++i)
+      exact(bucket[1 + i], t.slot[base + i]);
+    if (c > t.capacity) {
+      for (const Bucketed& b : t.overflow.at(key0)) exact(b.head, b.slot);
+    }
   }
   if (best_id != kNoId) return IndexMatch{best_id, 0};
-  const std::uint64_t q0 = word.block(0);
-  for_candidates(word, radius, [&](std::int32_t slot, std::uint64_t head, int) {
+  for_candidates(word, q0, radius, [&](std::int32_t slot, std::uint64_t head, int) {
+    if (single_block_) {
+      const int d = std::popcount(head ^ q0);
+      if (d <= best_distance)
+        keep_best(d, entries_[static_cast<std::size_t>(slot)].id, best_distance, best_id);
+      return true;
+    }
     const Entry& e = entries_[static_cast<std::size_t>(slot)];
-    const int d = single_block_ ? std::popcount(head ^ q0) : e.word.distance(word);
+    const int d = e.word.distance(word);
     if (d <= best_distance) keep_best(d, e.id, best_distance, best_id);
     return true;
   });
@@ -476,14 +657,13 @@ std::size_t MultiIndexHash::count_within_impl(const Codeword& word, int radius) 
   const int q = radius / m;
   const int s = radius % m;
   std::size_t total = 0;
-  for_candidates(word, radius, [&](std::int32_t slot, std::uint64_t, int k) {
+  for_candidates(word, word.block(0), radius, [&](std::int32_t slot, std::uint64_t, int k) {
     const Codeword& other = entries_[static_cast<std::size_t>(slot)].word;
     if (other.distance(word) > radius) return true;
     // Found through substring k: count it only there, not again through a later substring.
     for (int j = 0; j < k; ++j) {
-      const auto js = static_cast<std::size_t>(j);
-      const int dj =
-          std::popcount(other.bits(first_[js], length_[js]) ^ word.bits(first_[js], length_[js]));
+      const Table& t = tables_[static_cast<std::size_t>(j)];
+      const int dj = std::popcount(other.bits(t.first, t.length) ^ word.bits(t.first, t.length));
       if (dj <= (j <= s ? q : q - 1)) return true;
     }
     ++total;

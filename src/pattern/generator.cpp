@@ -1,6 +1,7 @@
 #include "onlinesurg/pattern/generator.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <vector>
 
@@ -23,6 +24,10 @@ bool GeneratorOptions::is_valid(std::string* why) const {
   if (min_distance < 1 || min_distance > word_size * word_size) {
     return invalid(why, detail::concat("min_distance must be in [1, n²] = [1, ",
                                        word_size * word_size, "], got ", min_distance));
+  }
+  if (index_substrings < 0 || index_substrings > 64) {
+    return invalid(why,
+                   detail::concat("index_substrings must be in [0, 64], got ", index_substrings));
   }
   if (tries_per_step < 1)
     return invalid(why, detail::concat("tries_per_step must be >= 1, got ", tries_per_step));
@@ -61,6 +66,27 @@ struct StepShape {
 
 constexpr std::size_t kEscalate = 64;
 
+// The generator's index. For the multi-index hash, substrings about 5 bits shorter than Norouzi's
+// log2(N): the generator's queries are at radius d − 1 ≥ 7 and almost all of them find nothing, so
+// fewer, fuller buckets (fewer random memory accesses, longer contiguous popcount runs) win.
+// Measured with bench_pattern_generator (BM_Pattern_GenerateSubstrings): m = 6 for 125² / 7×7, m =
+// 5 for 250², against Norouzi's m = 4, 1.3× to 2× faster for d = 8..11.
+std::unique_ptr<CodewordIndex> make_generator_index(IndexKind kind, int bits, std::size_t words,
+                                                    int substrings) {
+  if (kind != IndexKind::kMultiIndexHash) return make_index(kind, bits, words);
+  if (substrings > 0) {
+    return std::make_unique<MultiIndexHash>(
+        bits, MultiIndexHashOptions{.substrings = substrings,
+                                    .expected_size = std::max<std::size_t>(words, 1)});
+  }
+  const int target = std::max(4, static_cast<int>(std::lround(std::log2(
+                                     static_cast<double>(std::max<std::size_t>(words, 1))))) -
+                                     5);
+  return std::make_unique<MultiIndexHash>(
+      bits, MultiIndexHashOptions{.substrings = (bits + target - 1) / target,
+                                  .expected_size = std::max<std::size_t>(words, 1)});
+}
+
 // Where a step is in its list of values to try.
 struct StepState {
   std::uint64_t options = 0;
@@ -82,7 +108,8 @@ class Generator {
         words_(steps_),
         state_(steps_),
         random_(o.seed),
-        index_(make_index(o.index, o.word_size * o.word_size, steps_)),
+        index_(
+            make_generator_index(o.index, o.word_size * o.word_size, steps_, o.index_substrings)),
         progress_(progress) {
     const int n = n_;
     for (int i = 0; i < n * n; ++i) seed_bits_.push_back(i);
@@ -90,6 +117,11 @@ class Generator {
     for (int i = 0; i < n; ++i) row_bits_.push_back((n - 1) * n + i);
     cell_bits_.push_back(n * n - 1);
     max_backjump_ = o.max_backjump > 0 ? o.max_backjump : 2 * cols_;
+    if (n * n <= 64) {
+      mih_ = dynamic_cast<const MultiIndexHash*>(index_.get());
+      brute_ = dynamic_cast<const BruteForceIndex*>(index_.get());
+      for (int j = 0; j < n; ++j) last_column_mask_ |= std::uint64_t{1} << (j * n + n - 1);
+    }
   }
 
   GeneratorResult run() {
@@ -176,8 +208,72 @@ class Generator {
                   static_cast<std::size_t>(x)];
   }
 
+  [[nodiscard]] bool conflicts_u64(std::uint64_t word) const {
+    const int radius = o_.min_distance - 1;
+    if (mih_ != nullptr) return mih_->contains_within_u64(word, radius);
+    if (brute_ != nullptr) return brute_->contains_within_u64(word, radius);
+    return index_->contains_within(Codeword::from_u64(word, n_ * n_), radius);
+  }
+
+  // place() for n² ≤ 64 on plain integers: the fixed cells of the window are shifted in from the
+  // windows to the left (x − 1, y) and above (x, y − 1) instead of being read cell by cell. Tries
+  // the values in exactly the order of the general path, so both give the same pattern.
+  bool place_u64(std::size_t step, std::uint64_t& tries) {
+    const auto cols = static_cast<std::size_t>(cols_);
+    const int x = static_cast<int>(step % cols);
+    const int y = static_cast<int>(step / cols);
+    const int n = n_;
+    const std::vector<int>& free_bits =
+        step == 0 ? seed_bits_ : (y == 0 ? column_bits_ : (x == 0 ? row_bits_ : cell_bits_));
+    std::uint64_t base = 0;
+    if (step != 0) {
+      if (x > 0) base = (words_[step - 1].block(0) >> 1) & ~last_column_mask_;
+      if (y > 0) {
+        const std::uint64_t up = words_[step - cols].block(0) >> n;  // bottom row now clear
+        base = x > 0 ? base | (up & last_column_mask_) : up;
+      }
+    }
+    const int k = static_cast<int>(free_bits.size());
+    const bool enumerate =
+        k < 31 && (std::uint64_t{1} << k) <= static_cast<std::uint64_t>(o_.tries_per_step);
+    StepState& st = state_[step];
+    if (st.fresh) {
+      st.options =
+          enumerate ? (std::uint64_t{1} << k) : static_cast<std::uint64_t>(o_.tries_per_step);
+      st.offset = enumerate ? random_.index(st.options) : 0;
+      st.reverse = enumerate && (random_.bits() & 1U) != 0;
+      st.next = 0;
+      st.fresh = false;
+    }
+    const std::uint64_t options = st.options;
+    while (st.next < options) {
+      const std::uint64_t t = st.next++;
+      std::uint64_t word = base;
+      if (enumerate) {
+        const std::uint64_t value = (st.offset + (st.reverse ? options - t : t)) % options;
+        for (int b = 0; b < k; ++b) {
+          word |= ((value >> b) & 1U) << free_bits[static_cast<std::size_t>(b)];
+        }
+      } else {
+        std::uint64_t value = 0;
+        for (int b = 0; b < k; ++b) {
+          if (b % 64 == 0) value = random_.bits();
+          word |= ((value >> (b % 64)) & 1U) << free_bits[static_cast<std::size_t>(b)];
+        }
+      }
+      ++tries;
+      if (conflicts_u64(word)) continue;
+      for (const int b : free_bits) cell(x + b % n, y + b / n) = ((word >> b) & 1U) != 0 ? 1 : 0;
+      words_[step] = Codeword::from_u64(word, n * n);
+      index_->insert(words_[step], static_cast<std::int32_t>(step));
+      return true;
+    }
+    return false;
+  }
+
   // Tries values of the step's free cells; on success the window is stored and true returned.
   bool place(std::size_t step, std::uint64_t& tries) {
+    if (n_ * n_ <= 64) return place_u64(step, tries);
     const int x = static_cast<int>(step % static_cast<std::size_t>(cols_));
     const int y = static_cast<int>(step / static_cast<std::size_t>(cols_));
     const std::vector<int>& free_bits =
@@ -244,6 +340,9 @@ class Generator {
   const ProgressCallback& progress_;
   std::vector<int> seed_bits_, column_bits_, row_bits_, cell_bits_;
   int max_backjump_ = 1;
+  const MultiIndexHash* mih_ = nullptr;  // fast paths for n² ≤ 64
+  const BruteForceIndex* brute_ = nullptr;
+  std::uint64_t last_column_mask_ = 0;
 };
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "onlinesurg/pattern/codeword.hpp"
@@ -101,6 +102,8 @@ class BruteForceIndex final : public CodewordIndex {
   [[nodiscard]] std::size_t size() const override { return ids_.size(); }
   void clear() override;
   [[nodiscard]] std::string_view name() const override { return "brute-force"; }
+  /// contains_within for words of bits() ≤ 64 given as an integer (as in MultiIndexHash).
+  [[nodiscard]] bool contains_within_u64(std::uint64_t word, int radius) const;
 
  private:
   // Popcount loops, compiled with runtime CPU dispatch (virtual functions cannot be).
@@ -124,6 +127,11 @@ struct MultiIndexHashOptions {
 /// Multi-index hashing (Norouzi et al. 2012) with the tight pigeonhole split: for radius r = q·m +
 /// s, the first s + 1 substrings are searched within q bits and the others within q − 1. When the
 /// buckets to probe outnumber the stored words it scans linearly instead.
+///
+/// Memory layout: each substring table is a flat array of 2^length buckets with a fixed inline
+/// capacity (sized from expected_size so that overflow is rare), the first 64 bits of every entry
+/// stored in the bucket itself, and a per-bucket count; entries past the capacity go to an
+/// overflow list of that bucket. A probe of an empty bucket touches only the count array.
 class MultiIndexHash final : public CodewordIndex {
  public:
   explicit MultiIndexHash(int bits, const MultiIndexHashOptions& options = {});
@@ -135,29 +143,55 @@ class MultiIndexHash final : public CodewordIndex {
   [[nodiscard]] std::size_t size() const override { return size_; }
   void clear() override;
   [[nodiscard]] std::string_view name() const override { return "multi-index-hash"; }
-  [[nodiscard]] int substrings() const { return static_cast<int>(first_.size()); }
+  [[nodiscard]] int substrings() const { return static_cast<int>(tables_.size()); }
+  /// contains_within for words of bits() ≤ 64 given as an integer (bit k of `word` = bit k of the
+  /// codeword; higher bits must be zero): the generator's fast path, no Codeword, no virtual call.
+  /// Precondition (asserted in debug builds): bits() ≤ 64.
+  [[nodiscard]] bool contains_within_u64(std::uint64_t word, int radius) const;
 
  private:
   // Popcount loops, compiled with runtime CPU dispatch (virtual functions cannot be).
   [[nodiscard]] bool contains_within_impl(const Codeword& word, int radius) const;
+  [[nodiscard]] bool contains_u64_impl(std::uint64_t word, int radius) const;
   [[nodiscard]] std::optional<IndexMatch> nearest_impl(const Codeword& word, int radius) const;
   [[nodiscard]] std::size_t count_within_impl(const Codeword& word, int radius) const;
   struct Entry {
     Codeword word;
     std::int32_t id;
   };
-  // Calls visit(entry_index) for every candidate within `radius` (possibly repeated), or scans all
-  // entries; visit returns false to stop.
-  template <typename Visit>
-  void for_candidates(const Codeword& word, int radius, Visit&& visit) const;
-
-  std::vector<int> first_;   // first bit of each substring
-  std::vector<int> length_;  // length of each substring
   struct Bucketed {
     std::uint64_t head;  // first 64 bits of the word (all of it for N ≤ 64)
     std::int32_t slot;
   };
-  std::vector<std::vector<std::vector<Bucketed>>> buckets_;  // [substring][key] -> entries
+  // Bucket `key` of a table is one run of `stride` 64-bit words in the arena: word 0 the number
+  // of entries (inline + overflow), words 1..capacity the heads, so that a probe reads one cache
+  // line for small buckets.
+  struct Table {
+    int first = 0;                     // first bit of the substring
+    int length = 0;                    // its length in bits (the key)
+    std::size_t capacity = 1;          // inline entries per bucket
+    std::size_t stride = 8;            // capacity + 1 rounded up to whole cache lines (8 words)
+    std::uint64_t* buckets = nullptr;  // into arena_
+    std::vector<std::int32_t> slot;    // [key * capacity + i]
+    std::unordered_map<std::uint32_t, std::vector<Bucketed>> overflow;  // entries past capacity
+    [[nodiscard]] std::uint64_t* bucket(std::uint32_t key) const {
+      return buckets + static_cast<std::size_t>(key) * stride;
+    }
+  };
+  struct ArenaFree {
+    void operator()(std::uint64_t* p) const;
+  };
+  // Calls visit(slot, head, k) for every candidate within `radius` (possibly repeated; k is the
+  // substring it was found through, -1 for a linear scan); visit returns false to stop.
+  template <typename Visit>
+  void for_candidates(const Codeword& word, std::uint64_t head, int radius, Visit&& visit) const;
+  [[nodiscard]] std::uint32_t key(std::size_t k, const Codeword& word) const;
+  [[nodiscard]] bool scan_instead(int radius) const;
+
+  std::vector<Table> tables_;
+  std::unique_ptr<std::uint64_t[], ArenaFree> arena_;  // all buckets, cache-line aligned
+  std::size_t arena_words_ = 0;
+  std::vector<double> probes_;  // [radius] buckets a query probes
   bool single_block_ = true;
   std::vector<Entry> entries_;  // slot -> entry (id -1 = free)
   std::vector<std::int32_t> free_;

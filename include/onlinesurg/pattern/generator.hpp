@@ -27,6 +27,9 @@ struct GeneratorOptions {
   int min_distance = 8;    ///< default 8 (d); [1, n²], and (3.45) must allow the window count
   std::uint64_t seed = 1;  ///< default 1
   IndexKind index = IndexKind::kMultiIndexHash;  ///< default multi-index hash (fastest, see bench)
+  /// Substrings m of the multi-index hash; default 0 = automatic (substrings of about
+  /// round(log2(windows)) − 5 bits, at least 4: m = 6 for 125² / 7×7, see the benchmark); [0, 64].
+  int index_substrings = 0;
   int tries_per_step = 32;  ///< default 32; random values tried for a multi-cell step, ≥ 1
   int max_backjump = 0;     ///< default 0 = 2 rows of windows; largest random jump back, ≥ 0
   std::int64_t max_backtracks = 50'000'000;  ///< default 5e7 dead ends before giving up, ≥ 0
