@@ -83,6 +83,57 @@ TEST(CodewordIndex, ThreeIndexesAgreeWithScanOn49BitWords) { expect_equivalent(4
 TEST(CodewordIndex, ThreeIndexesAgreeOnShortWords) { expect_equivalent(9, 200, 9, 2); }
 TEST(CodewordIndex, ThreeIndexesAgreeOnMultiBlockWords) { expect_equivalent(100, 300, 30, 3); }
 
+// Clustered words (all share their low 24 bits) overflow the inline capacity of every bucket of
+// the first substrings; erasing in random order exercises the overflow lists down to empty.
+TEST(MultiIndexHash, OverflowingBucketsGiveTheScanAnswers) {
+  std::mt19937_64 rng(11);
+  const int bits = 49;
+  std::vector<std::unique_ptr<MultiIndexHash>> indexes;
+  for (const int m : {0, 4, 6}) {
+    indexes.push_back(std::make_unique<MultiIndexHash>(
+        bits, MultiIndexHashOptions{.substrings = m, .expected_size = 1}));
+  }
+  Reference ref;
+  const std::uint64_t common = rng() & 0xFFFFFFU;
+  for (int i = 0; i < 400; ++i) {
+    std::uint64_t v = (rng() & ~std::uint64_t{0xFFFFFF}) | common;
+    if (i % 7 == 0) v = common | (std::uint64_t{1} << 30);  // many copies of one word
+    const Codeword w = Codeword::from_u64(v, bits);
+    ref.words.emplace_back(w, i);
+    for (auto& index : indexes) index->insert(w, i);
+  }
+  for (int round = 0; round < 3; ++round) {
+    for (int qi = 0; qi < 40; ++qi) {
+      Codeword q = ref.words[rng() % ref.words.size()].first;
+      for (int f = 0; f < qi % 9; ++f) q.flip(static_cast<int>(rng() % bits));
+      for (int radius = 0; radius <= 10; ++radius) {
+        const auto expected = ref.nearest(q, radius);
+        for (const auto& index : indexes) {
+          SCOPED_TRACE(::testing::Message()
+                       << "m " << index->substrings() << " radius " << radius);
+          EXPECT_EQ(index->nearest(q, radius), expected);
+          EXPECT_EQ(index->contains_within(q, radius), expected.has_value());
+          EXPECT_EQ(index->contains_within_u64(q.block(0), radius), expected.has_value());
+          EXPECT_EQ(index->count_within(q, radius), ref.count(q, radius));
+        }
+      }
+    }
+    // Erase about half of what is left, in random order.
+    for (std::size_t e = ref.words.size() / 2; e > 0; --e) {
+      const std::size_t k = rng() % ref.words.size();
+      for (auto& index : indexes)
+        ASSERT_TRUE(index->erase(ref.words[k].first, ref.words[k].second));
+      ref.words.erase(ref.words.begin() + static_cast<std::ptrdiff_t>(k));
+    }
+    for (auto& index : indexes) ASSERT_EQ(index->size(), ref.words.size());
+  }
+  for (auto& index : indexes) {
+    index->clear();
+    EXPECT_EQ(index->size(), 0U);
+    EXPECT_FALSE(index->contains_within_u64(common, 49));
+  }
+}
+
 TEST(CodewordIndex, EraseOfAbsentWordReturnsFalse) {
   for (const IndexKind k : {IndexKind::kTrie, IndexKind::kBruteForce, IndexKind::kMultiIndexHash}) {
     auto index = make_index(k, 16);
