@@ -9,3 +9,4 @@
 #include "onlinesurg/pattern/decoder.hpp"
 #include "onlinesurg/pattern/generator.hpp"
 #include "onlinesurg/pattern/pattern_io.hpp"
+#include "onlinesurg/pattern/pseudo_random_array.hpp"

@@ -33,6 +33,11 @@ bool GeneratorOptions::is_valid(std::string* why) const {
     return invalid(why, detail::concat("tries_per_step must be >= 1, got ", tries_per_step));
   if (max_backjump < 0)
     return invalid(why, detail::concat("max_backjump must be >= 0, got ", max_backjump));
+  if (method == GeneratorMethod::kPseudoRandomArray && word_size > 8) {
+    return invalid(why, detail::concat("the pseudo-random array method needs n*n <= 64 (n <= 8), "
+                                       "got n = ",
+                                       word_size));
+  }
   if (max_backtracks < 0) {
     return invalid(why, detail::concat("max_backtracks must be >= 0, got ", max_backtracks));
   }
@@ -50,6 +55,8 @@ const char* to_string(GeneratorStatus status) {
       return "backtrack_limit";
     case GeneratorStatus::kTimeLimit:
       return "time_limit";
+    case GeneratorStatus::kNoCode:
+      return "no_code";
   }
   return "?";
 }
@@ -345,14 +352,100 @@ class Generator {
   std::uint64_t last_column_mask_ = 0;
 };
 
+Pattern make_pattern(cv::Mat cells, const GeneratorOptions& o, const char* generator) {
+  Pattern p;
+  p.cells = std::move(cells);
+  p.info = PatternInfo{.width = o.width,
+                       .height = o.height,
+                       .word_size = o.word_size,
+                       .min_distance = o.min_distance,
+                       .achieved_min_distance = -1,
+                       .seed = o.seed,
+                       .generator = generator};
+  return p;
+}
+
+// GeneratorMethod::kPseudoRandomArray.
+GeneratorResult generate_pseudo_random_array(const GeneratorOptions& o,
+                                             const ProgressCallback& progress) {
+  GeneratorResult result;
+  Stopwatch clock;
+  const int cols = o.width - o.word_size + 1;
+  const int rows = o.height - o.word_size + 1;
+  result.windows = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
+  result.status = GeneratorStatus::kNoCode;
+  const std::vector<FoldedSequence> splits = folding_candidates(cols, rows);
+  const int n2 = o.word_size * o.word_size;
+  std::uint64_t total = 0;
+  for (const FoldedSequence& split : splits) total += std::uint64_t{1} << (split.degree - 1);
+  std::uint64_t done = 0;
+  for (const FoldedSequence& split : splits) {
+    const int k = split.degree;
+    if (k > n2) continue;  // the window code cannot have dimension k: windows would repeat
+    const std::uint64_t lower_count = std::uint64_t{1} << (k - 1);  // odd polynomials
+    const std::uint64_t start = (o.seed * 0x9E3779B97F4A7C15ULL) % lower_count;
+    for (std::uint64_t j = 0; j < lower_count; ++j, ++done) {
+      if ((j & 255U) == 0) {
+        report_progress(progress, done, total, "search polynomials");
+        if (o.time_limit_s > 0 && clock.seconds() > o.time_limit_s) {
+          result.status = GeneratorStatus::kTimeLimit;
+          break;
+        }
+      }
+      FoldedSequence seq = split;
+      seq.polynomial = static_cast<std::uint32_t>((std::uint64_t{1} << k) |
+                                                  (((start + j) % lower_count) << 1) | 1U);
+      if (!is_primitive_polynomial(seq.polynomial)) continue;
+      const std::vector<std::uint64_t> code = window_code_rows(seq, o.word_size);
+      if (gf2_rank(code) < k) continue;
+      ++result.tries;
+      const int weight = code_min_weight(code, o.min_distance);
+      if (weight < o.min_distance) continue;
+      result.status = GeneratorStatus::kSuccess;
+      result.sequence = seq;
+      result.code_min_weight = code_min_weight(code);
+      break;
+    }
+    if (result.status != GeneratorStatus::kNoCode) break;
+  }
+  result.seconds = clock.seconds();
+  if (result.ok()) {
+    result.pattern = make_pattern(folded_sequence_cells(result.sequence, o.width, o.height), o,
+                                  kPseudoRandomArrayVersion);
+    result.placed = result.max_placed = result.windows;
+    result.message = detail::concat(
+        "pseudo-random array: m-sequence of degree ", result.sequence.degree, ", polynomial ",
+        result.sequence.polynomial, ", torus ", result.sequence.rows, "x", result.sequence.columns,
+        ", window code minimum weight ", result.code_min_weight, " >= ", o.min_distance, " (",
+        result.tries, " codes tried, ", result.seconds, " s)");
+  } else if (splits.empty()) {
+    result.message = detail::concat(
+        "pseudo-random array: no m-sequence of degree <= 24 folds "
+        "into a torus holding the ",
+        cols, "x", rows, " windows");
+  } else {
+    result.message = detail::concat("pseudo-random array: none of the ", result.tries,
+                                    " window codes of degree ", splits.front().degree,
+                                    " reaches minimum weight ", o.min_distance, " (",
+                                    to_string(result.status), ")");
+  }
+  report_progress(progress, total, total, "search polynomials");
+  return result;
+}
+
 }  // namespace
 
 GeneratorResult generate_pattern(const GeneratorOptions& options,
                                  const ProgressCallback& progress) {
   check_options(options, "GeneratorOptions");
   check_pattern_request(options.width, options.height, options.word_size, options.min_distance);
-  Generator generator(options, progress);
-  GeneratorResult result = generator.run();
+  GeneratorResult result;
+  if (options.method == GeneratorMethod::kPseudoRandomArray) {
+    result = generate_pseudo_random_array(options, progress);
+  } else {
+    Generator generator(options, progress);
+    result = generator.run();
+  }
   if (result.ok() && options.verify) {
     const CheckResult check = check_pattern(result.pattern.cells, {.word_size = options.word_size});
     result.achieved_min_distance = check.min_distance;

@@ -13,6 +13,8 @@ namespace onlinesurg::pattern {
 
 /// Version string written to sidecars by this library's generator.
 inline constexpr const char* kGeneratorVersion = "onlinesurg-pattern-1";
+/// Version string of the pseudo-random array method (GeneratorMethod::kPseudoRandomArray).
+inline constexpr const char* kPseudoRandomArrayVersion = "onlinesurg-pattern-prarray-1";
 
 /// What the sidecar records about a pattern.
 struct PatternInfo {
