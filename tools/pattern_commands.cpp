@@ -29,6 +29,7 @@ struct GenerateArgs {
   int min_distance = 8;
   std::uint64_t seed = 1;
   std::string index = "multi-index-hash";
+  std::string method = "search";
   std::int64_t max_backtracks = 50'000'000;
   double time_limit = 0.0;
   std::string output;
@@ -45,6 +46,10 @@ void run_generate(const Context& context, const GenerateArgs& a) {
                               .min_distance = a.min_distance,
                               .seed = a.seed};
   o.index = pattern::parse_index_kind(a.index);
+  check_argument(a.method == "search" || a.method == "pseudo-random-array",
+                 "--method must be search or pseudo-random-array, got '", a.method, "'");
+  o.method = a.method == "search" ? pattern::GeneratorMethod::kSearch
+                                  : pattern::GeneratorMethod::kPseudoRandomArray;
   o.max_backtracks = a.max_backtracks;
   o.time_limit_s = a.time_limit;
   o.verify = !a.no_verify;
@@ -57,6 +62,7 @@ void run_generate(const Context& context, const GenerateArgs& a) {
                            {"min_distance", a.min_distance},
                            {"seed", a.seed},
                            {"index", a.index},
+                           {"method", a.method},
                            {"windows", r.windows},
                            {"placed", r.placed},
                            {"tries", r.tries},
@@ -64,6 +70,12 @@ void run_generate(const Context& context, const GenerateArgs& a) {
                            {"undone", r.undone},
                            {"achieved_min_distance", r.achieved_min_distance},
                            {"seconds", r.seconds}};
+  if (o.method == pattern::GeneratorMethod::kPseudoRandomArray && r.sequence.degree > 0) {
+    result["sequence"] = {{"degree", r.sequence.degree},
+                          {"polynomial", r.sequence.polynomial},
+                          {"torus", {r.sequence.rows, r.sequence.columns}},
+                          {"code_min_weight", r.code_min_weight}};
+  }
   if (r.ok()) {
     pattern::write_pattern(a.output, r.pattern);
     result["output"] = a.output;
@@ -248,6 +260,11 @@ void add_pattern_commands(CLI::App& app, Context& context) {
   generate->add_option("--seed", gen->seed, "Random seed")->capture_default_str();
   generate
       ->add_option("--index", gen->index, "Codeword index: multi-index-hash, brute-force or trie")
+      ->capture_default_str();
+  generate
+      ->add_option("--method", gen->method,
+                   "search (Sec. 3.3.4, cell by cell with backtracking) or pseudo-random-array "
+                   "(folded m-sequence, n <= 8, reaches larger d)")
       ->capture_default_str();
   generate->add_option("--max-backtracks", gen->max_backtracks, "Dead ends before giving up")
       ->capture_default_str();

@@ -57,6 +57,33 @@ BENCHMARK(BM_Pattern_GenerateSubstrings)
     ->Args({250, 8, 6})
     ->Unit(benchmark::kMillisecond);
 
+// The pseudo-random array method (folded m-sequences). Args: size, d. d = 15 on 125² has no
+// code of degree 14: the run is the full search over the 1,512 (polynomial, torus) pairs.
+void BM_Pattern_GeneratePseudoRandomArray(benchmark::State& state) {
+  GeneratorOptions o;
+  o.width = o.height = static_cast<int>(state.range(0));
+  o.min_distance = static_cast<int>(state.range(1));
+  o.method = GeneratorMethod::kPseudoRandomArray;
+  GeneratorResult r;
+  for (auto _ : state) {
+    r = generate_pattern(o);
+    benchmark::DoNotOptimize(r.placed);
+  }
+  state.counters["ok"] = r.ok() ? 1 : 0;
+  state.counters["codes"] = static_cast<double>(r.tries);
+  state.counters["code_min_weight"] = r.code_min_weight;
+}
+BENCHMARK(BM_Pattern_GeneratePseudoRandomArray)
+    ->ArgNames({"size", "d"})
+    ->Args({125, 8})
+    ->Args({125, 12})
+    ->Args({125, 14})
+    ->Args({125, 15})
+    ->Args({250, 8})
+    ->Args({250, 12})
+    ->Args({250, 13})
+    ->Unit(benchmark::kMillisecond);
+
 void BM_Pattern_Check(benchmark::State& state) {
   GeneratorOptions o;
   o.width = o.height = static_cast<int>(state.range(0));
