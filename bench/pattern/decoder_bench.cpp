@@ -52,6 +52,24 @@ BENCHMARK(BM_Pattern_Decode)
     ->Arg(0)
     ->Unit(benchmark::kMillisecond);
 
+// The allocation-free path: one DecodeWorkspace and one DecodeResult reused for every frame.
+void BM_Pattern_DecodeWorkspace(benchmark::State& state) {
+  const PatternDecoder decoder(default_pattern(), {.alpha = 0.5});
+  const cv::Mat image = camera_image();
+  DecodeWorkspace workspace;
+  DecodeResult r;
+  for (auto _ : state) {
+    decoder.decode(image, r, workspace);
+    benchmark::DoNotOptimize(r.windows_decoded);
+  }
+  state.counters["decoded"] = static_cast<double>(r.windows_decoded);
+  state.counters["windows"] = static_cast<double>(r.windows_total);
+  state.SetLabel("multi-index-hash, reused workspace");
+}
+BENCHMARK(BM_Pattern_DecodeWorkspace)
+    ->Name("BM_Pattern_Decode/250x250/workspace")
+    ->Unit(benchmark::kMillisecond);
+
 void BM_Pattern_DecoderSetup(benchmark::State& state) {
   for (auto _ : state) {
     const PatternDecoder decoder(default_pattern(), {});

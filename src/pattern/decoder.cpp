@@ -55,6 +55,13 @@ PatternDecoder::PatternDecoder(const Pattern& pattern, const DecoderOptions& opt
 }
 
 DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
+  DecodeResult result;
+  DecodeWorkspace workspace;
+  decode(image, result, workspace);
+  return result;
+}
+
+void PatternDecoder::decode(const cv::Mat& image, DecodeResult& r, DecodeWorkspace& ws) const {
   Stopwatch clock;
   check_argument(!image.empty(), "decode: empty image");
   const int depth = image.depth();
@@ -62,14 +69,13 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
                  "decode: image must be CV_8U, CV_16U or CV_32F, got depth ", depth);
   check_argument(image.channels() == 1 || image.channels() == 3,
                  "decode: image must have 1 or 3 channels, got ", image.channels());
-  cv::Mat gray;
+  cv::Mat gray = image;
   if (image.channels() == 3) {
-    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-  } else {
-    gray = image;
+    cv::cvtColor(image, ws.gray, cv::COLOR_BGR2GRAY);
+    gray = ws.gray;
   }
   const double scale = depth == CV_8U ? 1.0 / 255.0 : depth == CV_16U ? 1.0 / 65535.0 : 1.0;
-  cv::Mat intensity;
+  cv::Mat& intensity = ws.intensity;
   gray.convertTo(intensity, CV_32F, scale);
   if (depth == CV_32F)
     check_argument(cv::checkRange(intensity), "decode: image contains NaN or Inf");
@@ -77,11 +83,10 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
   // Downsample to one pixel per pattern cell (3.39).
   const int grid_w = std::max(1, static_cast<int>(std::lround(image.cols * options_.alpha)));
   const int grid_h = std::max(1, static_cast<int>(std::lround(image.rows * options_.alpha)));
-  cv::Mat grid;
-  if (grid_w == image.cols && grid_h == image.rows) {
-    grid = intensity;
-  } else {
-    cv::resize(intensity, grid, {grid_w, grid_h}, 0, 0, cv::INTER_AREA);
+  cv::Mat grid = intensity;
+  if (grid_w != image.cols || grid_h != image.rows) {
+    cv::resize(intensity, ws.grid, {grid_w, grid_h}, 0, 0, cv::INTER_AREA);
+    grid = ws.grid;
   }
   const int n = n_;
   check_argument(grid_w >= n && grid_h >= n, "decode: the ", image.cols, "x", image.rows,
@@ -90,20 +95,25 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
 
   // Dynamic threshold: above the local mean = lit; low local contrast = unknown.
   const int window = options_.threshold_window > 0 ? options_.threshold_window : 2 * n + 1;
-  cv::Mat mean;
-  cv::Mat mean_sq;
+  cv::Mat& mean = ws.mean;
+  cv::Mat& mean_sq = ws.mean_sq;
   cv::blur(grid, mean, {window, window}, {-1, -1}, cv::BORDER_REFLECT);
-  cv::blur(grid.mul(grid), mean_sq, {window, window}, {-1, -1}, cv::BORDER_REFLECT);
-  DecodeResult r;
+  cv::multiply(grid, grid, ws.squared);
+  cv::blur(ws.squared, mean_sq, {window, window}, {-1, -1}, cv::BORDER_REFLECT);
+  r.windows.clear();
+  r.windows_matched = 0;
   r.correction_radius = radius_;
   r.binary.create(grid_h, grid_w, CV_8UC1);
   const float min_var = static_cast<float>(options_.min_contrast * options_.min_contrast);
   // Row codes: n cells starting at x as bits, and whether any of them is unknown.
-  std::vector<std::uint32_t> code(
-      static_cast<std::size_t>(grid_w) * static_cast<std::size_t>(grid_h), 0);
-  std::vector<std::uint8_t> unknown(code.size(), 0);
-  std::vector<std::uint8_t> bit_row(static_cast<std::size_t>(grid_w));
-  std::vector<std::uint8_t> unknown_row(static_cast<std::size_t>(grid_w));
+  std::vector<std::uint32_t>& code = ws.code;
+  code.assign(static_cast<std::size_t>(grid_w) * static_cast<std::size_t>(grid_h), 0);
+  std::vector<std::uint8_t>& unknown = ws.unknown;
+  unknown.assign(code.size(), 0);
+  std::vector<std::uint8_t>& bit_row = ws.bit_row;
+  bit_row.resize(static_cast<std::size_t>(grid_w));
+  std::vector<std::uint8_t>& unknown_row = ws.unknown_row;
+  unknown_row.resize(static_cast<std::size_t>(grid_w));
   for (int y = 0; y < grid_h; ++y) {
     const float* g = grid.ptr<float>(y);
     const float* m = mean.ptr<float>(y);
@@ -134,8 +144,10 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
   const int cols = grid_w - n + 1;
   const int rows = grid_h - n + 1;
   r.windows_total = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
-  std::vector<std::int32_t> match(r.windows_total, -1);
-  std::vector<std::uint8_t> distance(r.windows_total, 0);
+  std::vector<std::int32_t>& match = ws.match;
+  match.assign(r.windows_total, -1);
+  std::vector<std::uint8_t>& distance = ws.distance;
+  distance.assign(r.windows_total, 0);
   Codeword word(n * n);
   for (int y = 0; y < rows; ++y) {
     for (int x = 0; x < cols; ++x) {
@@ -159,8 +171,11 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
 
   // Coherence: a neighbouring window must decode to the neighbouring pattern window.
   const int h = n / 2;
-  r.grid_cells = cv::Mat(grid_h, grid_w, CV_32SC2, cv::Scalar(-1, -1));
-  cv::Mat grid_conf(grid_h, grid_w, CV_32FC1, cv::Scalar(0));
+  r.grid_cells.create(grid_h, grid_w, CV_32SC2);
+  r.grid_cells.setTo(cv::Scalar(-1, -1));
+  cv::Mat& grid_conf = ws.grid_confidence;
+  grid_conf.create(grid_h, grid_w, CV_32FC1);
+  grid_conf.setTo(cv::Scalar(0));
   const double ax = static_cast<double>(grid_w) / image.cols;
   const double ay = static_cast<double>(grid_h) / image.rows;
   for (int y = 0; y < rows; ++y) {
@@ -207,7 +222,8 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
   // Camera resolution: every pixel takes the decoding pixel it falls in.
   r.cells.create(image.rows, image.cols, CV_32SC2);
   r.confidence.create(image.rows, image.cols, CV_32FC1);
-  std::vector<int> gx_of(static_cast<std::size_t>(image.cols));
+  std::vector<int>& gx_of = ws.grid_x;
+  gx_of.resize(static_cast<std::size_t>(image.cols));
   for (int u = 0; u < image.cols; ++u) {
     gx_of[static_cast<std::size_t>(u)] = std::min(grid_w - 1, static_cast<int>((u + 0.5) * ax));
   }
@@ -224,7 +240,6 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
     }
   }
   r.seconds = clock.seconds();
-  return r;
 }
 
 DecodeResult decode(const cv::Mat& image, const Pattern& pattern, const DecoderOptions& options) {

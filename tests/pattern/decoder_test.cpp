@@ -166,6 +166,44 @@ TEST(PatternDecoder, FlatAndColourAndSixteenBitImages) {
   EXPECT_EQ(decode(real, p).windows_decoded, expected);
 }
 
+void expect_same_result(const DecodeResult& a, const DecodeResult& b) {
+  ASSERT_EQ(a.cells.size(), b.cells.size());
+  EXPECT_EQ(cv::norm(a.cells, b.cells, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.confidence, b.confidence, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.grid_cells, b.grid_cells, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.binary, b.binary, cv::NORM_INF), 0.0);
+  EXPECT_EQ(a.windows_total, b.windows_total);
+  EXPECT_EQ(a.windows_matched, b.windows_matched);
+  EXPECT_EQ(a.windows_decoded, b.windows_decoded);
+  ASSERT_EQ(a.windows.size(), b.windows.size());
+  for (std::size_t i = 0; i < a.windows.size(); ++i) {
+    EXPECT_EQ(a.windows[i].cell, b.windows[i].cell);
+    EXPECT_EQ(a.windows[i].grid, b.windows[i].grid);
+    EXPECT_EQ(a.windows[i].distance, b.windows[i].distance);
+    EXPECT_EQ(a.windows[i].confidence, b.windows[i].confidence);
+  }
+}
+
+TEST(PatternDecoder, ReusedWorkspaceGivesTheFreshResults) {
+  const Pattern& p = test_pattern();
+  const PatternDecoder decoder(p, {.alpha = 0.5});
+  // Frames of different content, size and type through one workspace and one result.
+  cv::Mat colour;
+  cv::cvtColor(render(p.cells, 0.6, 0.03), colour, cv::COLOR_GRAY2BGR);
+  const std::vector<cv::Mat> frames = {render(p.cells), render(p.cells, 0.8, 0.05, 2.0),
+                                       render(p.cells)(cv::Rect(10, 6, 80, 70)).clone(), colour,
+                                       render(p.cells)};
+  DecodeWorkspace workspace;
+  DecodeResult reused;
+  for (const cv::Mat& frame : frames) {
+    decoder.decode(frame, reused, workspace);
+    const DecodeResult fresh = decoder.decode(frame);
+    SCOPED_TRACE(::testing::Message() << frame.cols << "x" << frame.rows);
+    expect_same_result(reused, fresh);
+  }
+  EXPECT_EQ(reused.windows_decoded, reused.windows_total);  // the last frame is the clean one
+}
+
 TEST(PatternDecoder, BadInputGivesClearErrors) {
   const Pattern& p = test_pattern();
   EXPECT_THROW(static_cast<void>(decode(cv::Mat(), p)), InvalidArgument);

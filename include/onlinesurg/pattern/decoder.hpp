@@ -63,6 +63,18 @@ struct DecodeResult {
   double seconds = 0.0;
 };
 
+/// Scratch buffers of PatternDecoder::decode, reused between frames (one per thread): after the
+/// first frame of a size, decoding allocates nothing.
+struct DecodeWorkspace {
+  cv::Mat gray, intensity, grid, mean, mean_sq, squared, grid_confidence;
+  std::vector<std::uint32_t> code;    // row codes of n cells
+  std::vector<std::uint8_t> unknown;  // any of those n cells of low contrast
+  std::vector<std::uint8_t> bit_row, unknown_row;
+  std::vector<std::int32_t> match;     // pattern window id per image window, -1 = none
+  std::vector<std::uint8_t> distance;  // its Hamming distance
+  std::vector<int> grid_x;             // camera column -> decoding column
+};
+
 /// Decodes camera images against one pattern; builds the codeword index once.
 /// Thread safety: decode() is const and may run concurrently.
 class PatternDecoder {
@@ -74,6 +86,11 @@ class PatternDecoder {
   /// InvalidArgument for an empty image, another type, NaN/Inf, or an image smaller than one window
   /// after downsampling. A frame without decodable windows is a normal result (counts 0).
   [[nodiscard]] DecodeResult decode(const cv::Mat& image) const;
+  /// The same into `result`, reusing its matrices and vectors and `workspace` (the allocation-free
+  /// path for video): identical results to decode(image). The matrices of `result` are
+  /// overwritten in place, so headers copied from an earlier result see the new frame (clone() to
+  /// keep one).
+  void decode(const cv::Mat& image, DecodeResult& result, DecodeWorkspace& workspace) const;
   [[nodiscard]] int correction_radius() const { return radius_; }
 
  private:
