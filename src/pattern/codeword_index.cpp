@@ -336,25 +336,30 @@ MultiIndexHash::MultiIndexHash(int bits, const MultiIndexHashOptions& options)
     t.length = bits / m + (k < bits % m ? 1 : 0);
     first += t.length;
     // Inline capacity: mean load λ plus two standard deviations plus one (Poisson), so that
-    // about 1 % of the buckets of random words overflow; at most 64 (duplicates and skewed sets use
-    // the overflow lists).
+    // about 1 % of the buckets of random words overflow (duplicates and skewed sets use the
+    // overflow lists). The table takes about (λ + 2√λ + 2) · 8 bytes per key, a few times the
+    // expected words; buckets are whole half cache lines (32 bytes) so small ones never straddle.
     const std::size_t keys = std::size_t{1} << t.length;
     const double load = static_cast<double>(options.expected_size) / static_cast<double>(keys);
     t.capacity = std::clamp<std::size_t>(
-        static_cast<std::size_t>(std::ceil(load + 2.0 * std::sqrt(load))) + 1, 2, 63);
-    t.stride = (t.capacity + 1 + 7) / 8 * 8;
-    t.capacity = t.stride - 1;  // the rest of the last cache line is free anyway
+        static_cast<std::size_t>(std::ceil(load + 2.0 * std::sqrt(load))) + 1, 2, 4095);
+    t.stride = (t.capacity + 1 + 3) / 4 * 4;
+    t.capacity = t.stride - 1;  // the rest of the last half line is free anyway
     t.slot.assign(keys * t.capacity, -1);
     arena_words_ += keys * t.stride;
   }
-  // One allocation for all buckets, aligned to 2 MiB and (Linux) marked for transparent huge
-  // pages: a fresh index is touched all over, and 4 KiB page faults cost as much as the queries.
+  // One allocation for all buckets. From 1 MiB on, aligned to 2 MiB and (Linux) marked for
+  // transparent huge pages: a fresh index is touched all over, and 4 KiB page faults cost as much
+  // as the generator's queries. Smaller arenas are cache-line aligned.
   constexpr std::size_t kHuge = std::size_t{2} << 20;
-  const std::size_t bytes = (arena_words_ * sizeof(std::uint64_t) + kHuge - 1) / kHuge * kHuge;
-  arena_.reset(static_cast<std::uint64_t*>(std::aligned_alloc(kHuge, bytes)));
+  const std::size_t used = arena_words_ * sizeof(std::uint64_t);
+  const bool huge = used >= kHuge / 2;
+  const std::size_t alignment = huge ? kHuge : 64;
+  const std::size_t bytes = (used + alignment - 1) / alignment * alignment;
+  arena_.reset(static_cast<std::uint64_t*>(std::aligned_alloc(alignment, bytes)));
   if (!arena_) throw std::bad_alloc();
 #ifdef __linux__
-  madvise(arena_.get(), bytes, MADV_HUGEPAGE);  // a hint; ignored where unsupported
+  if (huge) madvise(arena_.get(), bytes, MADV_HUGEPAGE);  // a hint; ignored where unsupported
 #endif
   std::memset(arena_.get(), 0, arena_words_ * sizeof(std::uint64_t));
   std::size_t offset = 0;

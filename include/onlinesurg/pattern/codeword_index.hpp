@@ -164,8 +164,8 @@ class MultiIndexHash final : public CodewordIndex {
     std::int32_t slot;
   };
   // Bucket `key` of a table is one run of `stride` 64-bit words in the arena: word 0 the number
-  // of entries (inline + overflow), words 1..capacity the heads, so that a probe reads one cache
-  // line for small buckets.
+  // of entries (inline + overflow), words 1..capacity the heads, so that a probe of a small
+  // bucket reads one cache line.
   struct Table {
     int first = 0;                     // first bit of the substring
     int length = 0;                    // its length in bits (the key)
