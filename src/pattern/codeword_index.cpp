@@ -513,6 +513,13 @@ template <typename Visit>
   const int m = substrings();
   const int q = radius / m;
   const int s = radius % m;
+  for (int k = 0; k < m; ++k) {  // the query's own buckets first, so that the loads overlap
+    const Table& t = tables_[static_cast<std::size_t>(k)];
+    __builtin_prefetch(t.bucket(
+        single_block_
+            ? static_cast<std::uint32_t>((head >> t.first) & ((std::uint64_t{1} << t.length) - 1))
+            : key(static_cast<std::size_t>(k), word)));
+  }
   for (int k = 0; k < m; ++k) {
     const int rk = k <= s ? q : q - 1;
     if (rk < 0) continue;
@@ -563,11 +570,20 @@ bool MultiIndexHash::contains_u64_impl(std::uint64_t word, int radius) const {
     }
     return false;
   }
-  // Only the heads are read: a probe of an empty bucket touches only the count array, a non-empty
-  // one a single run of contiguous heads.
+  // Only the buckets are read: the count and the heads in one contiguous run. The query's own
+  // bucket of every table is prefetched first, so that those memory accesses overlap.
   const int m = substrings();
   const int q = radius / m;
   const int s = radius % m;
+  for (int k = 0; k < m; ++k) {
+    const Table& t = tables_[static_cast<std::size_t>(k)];
+    const auto key_k =
+        static_cast<std::uint32_t>((word >> t.first) & ((std::uint64_t{1} << t.length) - 1));
+    __builtin_prefetch(t.bucket(key_k));
+    if ((k <= s ? q : q - 1) == 1) {
+      for (int b = 0; b < t.length; ++b) __builtin_prefetch(t.bucket(key_k ^ (1U << b)));
+    }
+  }
   for (int k = 0; k < m; ++k) {
     const int rk = k <= s ? q : q - 1;
     if (rk < 0) continue;
