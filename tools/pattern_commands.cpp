@@ -171,6 +171,7 @@ struct DecodeArgs {
   double alpha = 0.5;
   int radius = -1;
   int min_coherent = 1;
+  double max_rotation = 0.0;
   std::string output;
 };
 
@@ -191,9 +192,11 @@ void run_decode(const Context& context, const DecodeArgs& a) {
   if (input.depth() != CV_8U && input.depth() != CV_16U && input.depth() != CV_32F) {
     throw InputError(a.image, "expected an 8-bit, 16-bit or float image");
   }
-  const pattern::DecodeResult r = pattern::decode(
-      input, p,
-      {.alpha = a.alpha, .correction_radius = a.radius, .min_coherent_neighbors = a.min_coherent});
+  const pattern::DecodeResult r = pattern::decode(input, p,
+                                                  {.alpha = a.alpha,
+                                                   .correction_radius = a.radius,
+                                                   .min_coherent_neighbors = a.min_coherent,
+                                                   .max_rotation_deg = a.max_rotation});
   // Picture: red = cell x, green = cell y (scaled to the pattern size), black = not decoded.
   cv::Mat picture(r.cells.size(), CV_8UC3, cv::Scalar(0, 0, 0));
   for (int v = 0; v < r.cells.rows; ++v) {
@@ -220,6 +223,7 @@ void run_decode(const Context& context, const DecodeArgs& a) {
       {"pattern", a.pattern_path},
       {"alpha", a.alpha},
       {"correction_radius", r.correction_radius},
+      {"rotation_deg", r.rotation_deg},
       {"windows_total", r.windows_total},
       {"matched", r.windows_matched},
       {"decoded", r.windows_decoded},
@@ -305,6 +309,11 @@ void add_pattern_commands(CLI::App& app, Context& context) {
   decode->add_option("--alpha", dec->alpha, "Projector/camera resolution ratio (3.39)")
       ->capture_default_str();
   decode->add_option("--radius", dec->radius, "Correction radius (-1 = floor((d-1)/2))")
+      ->capture_default_str();
+  decode
+      ->add_option(
+          "--max-rotation", dec->max_rotation,
+          "Also try the image rotated by up to this many degrees (steps of 1.5), keep the best")
       ->capture_default_str();
   decode
       ->add_option("--min-coherent", dec->min_coherent, "Coherent neighbours a window needs (0..4)")

@@ -15,11 +15,16 @@ const Pattern& default_pattern() {
   return p;
 }
 
-cv::Mat camera_image() {
+cv::Mat camera_image(double angle_deg = 0.0) {
   cv::Mat big;
   cv::resize(default_pattern().cells, big, {}, 2.0, 2.0, cv::INTER_NEAREST);
   cv::Mat image;
   big.convertTo(image, CV_32F, 190.0 / 255.0, 30.0);
+  if (angle_deg != 0.0) {
+    const cv::Mat rot =
+        cv::getRotationMatrix2D({image.cols / 2.0F, image.rows / 2.0F}, angle_deg, 1.0);
+    cv::warpAffine(image, image, rot, image.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  }
   cv::GaussianBlur(image, image, {0, 0}, 0.7);
   cv::Mat noise(image.size(), CV_32F);
   cv::RNG rng(3);
@@ -68,6 +73,31 @@ void BM_Pattern_DecodeWorkspace(benchmark::State& state) {
 }
 BENCHMARK(BM_Pattern_DecodeWorkspace)
     ->Name("BM_Pattern_Decode/250x250/workspace")
+    ->Unit(benchmark::kMillisecond);
+
+// A 3° rotated image: plain decoding against the rotation search (±6° in steps of 1.5°: 9 decodes).
+// Arg: max rotation in degrees (0 = plain).
+void BM_Pattern_DecodeRotated(benchmark::State& state) {
+  const double max_rotation = static_cast<double>(state.range(0));
+  const PatternDecoder decoder(default_pattern(), {.alpha = 0.5, .max_rotation_deg = max_rotation});
+  const cv::Mat image = camera_image(3.0);
+  DecodeWorkspace workspace;
+  DecodeResult r;
+  for (auto _ : state) {
+    decoder.decode(image, r, workspace);
+    benchmark::DoNotOptimize(r.windows_decoded);
+  }
+  state.counters["decoded"] = static_cast<double>(r.windows_decoded);
+  state.counters["windows"] = static_cast<double>(r.windows_total);
+  state.counters["rotation"] = r.rotation_deg;
+  state.SetLabel(max_rotation > 0 ? "3° rotated image, rotation search ±6°"
+                                  : "3° rotated image, no rotation search");
+}
+BENCHMARK(BM_Pattern_DecodeRotated)
+    ->Name("BM_Pattern_Decode/250x250/rotated3")
+    ->ArgNames({"max_rotation"})
+    ->Arg(0)
+    ->Arg(6)
     ->Unit(benchmark::kMillisecond);
 
 void BM_Pattern_DecoderSetup(benchmark::State& state) {

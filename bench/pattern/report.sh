@@ -170,6 +170,8 @@ for b in dec["benchmarks"]:
     if b["name"].startswith("BM_Pattern_Decode/"):
         label = b.get('label', '')
         goal = ("met" if b["cpu_time"] <= 2.0 else "not met") if label.startswith("multi-index-hash") else ""
+        if "rotation" in b:
+            goal = f"found {b['rotation']:.1f}°" if "search" in label and "no rotation" not in label else ""
         print(f"| {label} | {b['cpu_time']:.2f} | {b['real_time']:.2f} | "
               f"{int(b['decoded'])} / {int(b['windows'])} | {goal} |")
     elif "Setup" in b["name"]:

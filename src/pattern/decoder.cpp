@@ -23,6 +23,14 @@ bool DecoderOptions::is_valid(std::string* why) const {
   if (!(min_contrast >= 0.0 && min_contrast < 1.0)) {
     return invalid(why, detail::concat("min_contrast must be in [0, 1), got ", min_contrast));
   }
+  if (!(max_rotation_deg >= 0.0 && max_rotation_deg <= 45.0)) {
+    return invalid(why,
+                   detail::concat("max_rotation_deg must be in [0, 45], got ", max_rotation_deg));
+  }
+  if (!(rotation_step_deg > 0.0 && rotation_step_deg <= 45.0)) {
+    return invalid(why,
+                   detail::concat("rotation_step_deg must be in (0, 45], got ", rotation_step_deg));
+  }
   if (min_coherent_neighbors < 0 || min_coherent_neighbors > 4) {
     return invalid(why, detail::concat("min_coherent_neighbors must be in [0, 4], got ",
                                        min_coherent_neighbors));
@@ -62,6 +70,58 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
 }
 
 void PatternDecoder::decode(const cv::Mat& image, DecodeResult& r, DecodeWorkspace& ws) const {
+  if (options_.max_rotation_deg <= 0.0) {
+    decode_unrotated(image, r, ws);
+    r.rotation_deg = 0.0;
+    return;
+  }
+  Stopwatch clock;
+  check_argument(!image.empty(), "decode: empty image");
+  // Candidate angles 0, ±step, ±2·step, … ≤ max; the image is rotated back by each.
+  std::vector<double> angles = {0.0};
+  for (double a = options_.rotation_step_deg; a <= options_.max_rotation_deg + 1e-9;
+       a += options_.rotation_step_deg) {
+    angles.push_back(a);
+    angles.push_back(-a);
+  }
+  const cv::Point2f centre((image.cols - 1) / 2.0F, (image.rows - 1) / 2.0F);
+  DecodeResult trial;
+  double best_angle = 0.0;
+  std::size_t best = 0;
+  bool have = false;
+  for (const double a : angles) {
+    const cv::Mat back = cv::getRotationMatrix2D(centre, -a, 1.0);
+    cv::warpAffine(image, ws.rotated, back, image.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    decode_unrotated(ws.rotated, trial, ws);
+    if (!have || trial.windows_decoded > best) {
+      best = trial.windows_decoded;
+      best_angle = a;
+      std::swap(r, trial);
+      have = true;
+    }
+  }
+  // Back to the original image: maps by the inverse warp, window positions by the rotation.
+  const cv::Mat forward = cv::getRotationMatrix2D(centre, best_angle, 1.0);
+  std::swap(r.cells, ws.cells_rotated);
+  std::swap(r.confidence, ws.confidence_rotated);
+  cv::warpAffine(ws.cells_rotated, r.cells, forward, image.size(), cv::INTER_NEAREST,
+                 cv::BORDER_CONSTANT, cv::Scalar(-1, -1));
+  cv::warpAffine(ws.confidence_rotated, r.confidence, forward, image.size(), cv::INTER_NEAREST,
+                 cv::BORDER_CONSTANT, cv::Scalar(0));
+  const auto* f = forward.ptr<double>(0);
+  const auto* g = forward.ptr<double>(1);
+  for (DecodedWindow& w : r.windows) {
+    const double x = w.image_px.x;
+    const double y = w.image_px.y;
+    w.image_px = {static_cast<float>(f[0] * x + f[1] * y + f[2]),
+                  static_cast<float>(g[0] * x + g[1] * y + g[2])};
+  }
+  r.rotation_deg = best_angle;
+  r.seconds = clock.seconds();
+}
+
+void PatternDecoder::decode_unrotated(const cv::Mat& image, DecodeResult& r,
+                                      DecodeWorkspace& ws) const {
   Stopwatch clock;
   check_argument(!image.empty(), "decode: empty image");
   const int depth = image.depth();

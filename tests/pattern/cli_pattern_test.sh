@@ -52,6 +52,9 @@ expect_exit 2 "$bin" pattern decode "$tmp/p.png" --pattern "$tmp/p.png" --alpha 
   >"$tmp/dec.json" 2>"$tmp/err" || fail "decode failed: $(cat "$tmp/err")"
 json "$tmp/dec.json" "j['decoded']==j['total']==1296 and j['matched']==1296" || fail "not 100% decoded"
 [ -s "$tmp/d.png" ] && [ -s "$tmp/d.csv" ] || fail "decode outputs missing"
+"$bin" -q pattern decode "$tmp/p.png" --pattern "$tmp/p.png" --alpha 1 --max-rotation 3 \
+  -o "$tmp/r.png" --json >"$tmp/rot.json" || fail "decode --max-rotation failed"
+json "$tmp/rot.json" "j['decoded']==1296 and j['rotation_deg']==0" || fail "rotation search moved a straight image"
 [ "$(wc -l <"$tmp/d.csv")" -eq 1297 ] || fail "CSV should have a header and 1296 rows"
 
 # A corrupt PNG: exit 2, the file named.

@@ -130,6 +130,56 @@ TEST(PatternDecoder, BlurNoiseAndRotationDegradeGracefully) {
   }
 }
 
+// Where the centre of pattern cell (cx, cy) lands in render(cells, 0, 0, angle): the 2× image
+// rotated about (cols/2, rows/2) as render() does.
+cv::Point2d rendered_cell_centre(cv::Point cell, cv::Size image, double angle_deg) {
+  const cv::Mat rot =
+      cv::getRotationMatrix2D({image.width / 2.0F, image.height / 2.0F}, angle_deg, 1.0);
+  const double x = 2.0 * cell.x + 0.5;
+  const double y = 2.0 * cell.y + 0.5;
+  return {rot.at<double>(0, 0) * x + rot.at<double>(0, 1) * y + rot.at<double>(0, 2),
+          rot.at<double>(1, 0) * x + rot.at<double>(1, 1) * y + rot.at<double>(1, 2)};
+}
+
+TEST(PatternDecoder, RotationSearchRecoversRotatedImages) {
+  const Pattern& p = test_pattern();
+  const PatternDecoder plain(p, {.alpha = 0.5});
+  const PatternDecoder searching(p, {.alpha = 0.5, .max_rotation_deg = 6.0});
+  for (const double angle : {3.0, -4.5, 6.0}) {
+    SCOPED_TRACE(::testing::Message() << "angle " << angle);
+    const cv::Mat image = render(p.cells, 0.6, 0.0, angle);
+    const DecodeResult without = plain.decode(image);
+    const DecodeResult with = searching.decode(image);
+    EXPECT_NEAR(with.rotation_deg, angle, 0.76);  // within half a step of 1.5°
+    // Most windows come back (the corners rotated out of the image are lost).
+    EXPECT_GT(with.windows_decoded, with.windows_total * 7 / 10);
+    EXPECT_GT(with.windows_decoded, 2 * without.windows_decoded);
+    // Every decoded window sits where its cell really is in the rotated image.
+    std::size_t far = 0;
+    for (const DecodedWindow& w : with.windows) {
+      const cv::Point2d truth = rendered_cell_centre(w.cell, image.size(), angle);
+      far += cv::norm(cv::Point2d(w.image_px) - truth) > 2.0 ? 1U : 0U;
+    }
+    EXPECT_EQ(far, 0U);
+    // The camera-resolution map names the same cell at a window's pixel.
+    for (std::size_t i = 0; i < with.windows.size(); i += 97) {
+      const DecodedWindow& w = with.windows[i];
+      const cv::Point px(static_cast<int>(std::lround(w.image_px.x)),
+                         static_cast<int>(std::lround(w.image_px.y)));
+      if (px.x < 0 || px.y < 0 || px.x >= image.cols || px.y >= image.rows) continue;
+      const cv::Vec2i c = with.cells.at<cv::Vec2i>(px);
+      EXPECT_LE(std::abs(c[0] - w.cell.x) + std::abs(c[1] - w.cell.y), 1);
+    }
+  }
+  // No rotation: the search keeps 0° and decodes what the plain decoder does.
+  const cv::Mat straight = render(p.cells);
+  const DecodeResult s = searching.decode(straight);
+  EXPECT_EQ(s.rotation_deg, 0.0);
+  EXPECT_EQ(s.windows_decoded, plain.decode(straight).windows_decoded);
+  EXPECT_THROW(PatternDecoder(p, {.max_rotation_deg = 50.0}), InvalidArgument);
+  EXPECT_THROW(PatternDecoder(p, {.rotation_step_deg = 0.0}), InvalidArgument);
+}
+
 TEST(PatternDecoder, CoherenceCheckRejectsIsolatedWindows) {
   const Pattern& p = test_pattern();
   // Random cells with one pattern window pasted in: it matches but has no coherent neighbour.

@@ -35,6 +35,13 @@ struct DecoderOptions {
   double min_contrast = 0.02;
   /// Coherent 4-neighbours a decoded window needs to be kept; default 1; range [0, 4].
   int min_coherent_neighbors = 1;
+  /// Rotation search (beyond the text, where ~3° already breaks decoding): when > 0, the image is
+  /// also decoded rotated by ±rotation_step_deg, ±2·rotation_step_deg, … up to this angle about its
+  /// centre, and the angle decoding the most windows is kept (all maps are returned in the
+  /// original image's coordinates). Default 0 = off (one decode); range [0, 45] degrees.
+  double max_rotation_deg = 0.0;
+  /// Step of the rotation search; default 1.5 degrees; range (0, 45].
+  double rotation_step_deg = 1.5;
   /// Index used for the lookups; default multi-index hash (fastest at radius t, see bench).
   IndexKind index = IndexKind::kMultiIndexHash;
   [[nodiscard]] bool is_valid(std::string* why) const;
@@ -60,6 +67,10 @@ struct DecodeResult {
   std::size_t windows_matched = 0;     ///< found within radius t (before the coherence check)
   std::size_t windows_decoded = 0;     ///< kept after the coherence check (= windows.size())
   int correction_radius = 0;           ///< t used
+  /// Rotation of the pattern in the image found by the rotation search, degrees counter-clockwise
+  /// (OpenCV's getRotationMatrix2D convention); 0 without the search. grid_cells and binary are
+  /// then at decoding resolution of the image rotated back by this angle.
+  double rotation_deg = 0.0;
   double seconds = 0.0;
 };
 
@@ -73,6 +84,8 @@ struct DecodeWorkspace {
   std::vector<std::int32_t> match;     // pattern window id per image window, -1 = none
   std::vector<std::uint8_t> distance;  // its Hamming distance
   std::vector<int> grid_x;             // camera column -> decoding column
+  cv::Mat rotated;                     // rotation search: the image rotated back
+  cv::Mat cells_rotated, confidence_rotated;
 };
 
 /// Decodes camera images against one pattern; builds the codeword index once.
@@ -94,6 +107,8 @@ class PatternDecoder {
   [[nodiscard]] int correction_radius() const { return radius_; }
 
  private:
+  void decode_unrotated(const cv::Mat& image, DecodeResult& result,
+                        DecodeWorkspace& workspace) const;
   DecoderOptions options_;
   int n_;
   int pattern_cols_;  // windows per pattern row
