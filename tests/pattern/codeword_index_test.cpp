@@ -109,8 +109,7 @@ TEST(MultiIndexHash, OverflowingBucketsGiveTheScanAnswers) {
       for (int radius = 0; radius <= 10; ++radius) {
         const auto expected = ref.nearest(q, radius);
         for (const auto& index : indexes) {
-          SCOPED_TRACE(::testing::Message()
-                       << "m " << index->substrings() << " radius " << radius);
+          SCOPED_TRACE(::testing::Message() << "m " << index->substrings() << " radius " << radius);
           EXPECT_EQ(index->nearest(q, radius), expected);
           EXPECT_EQ(index->contains_within(q, radius), expected.has_value());
           EXPECT_EQ(index->contains_within_u64(q.block(0), radius), expected.has_value());
