@@ -417,7 +417,7 @@ GeneratorResult generate_pseudo_random_array(const GeneratorOptions& o,
         "pseudo-random array: m-sequence of degree ", result.sequence.degree, ", polynomial ",
         result.sequence.polynomial, ", torus ", result.sequence.rows, "x", result.sequence.columns,
         ", window code minimum weight ", result.code_min_weight, " >= ", o.min_distance, " (",
-        result.tries, " codes tried, ", result.seconds, " s)");
+        result.tries, " codes tried)");
   } else if (splits.empty()) {
     result.message = detail::concat(
         "pseudo-random array: no m-sequence of degree <= 24 folds "

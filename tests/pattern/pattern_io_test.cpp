@@ -111,5 +111,21 @@ TEST(DefaultPattern, ShippedPatternIs125With7x7WordsAndDistance8) {
   EXPECT_EQ(cv::countNonZero(g.pattern.cells != p.cells), 0);
 }
 
+TEST(DefaultPattern, ShippedDistance14PatternIsThePseudoRandomArray) {
+  const Pattern p =
+      read_pattern(fs::path(ONLINESURG_DATA_DIR) / "pattern" / "pattern_125_7_14.png");
+  EXPECT_EQ(p.info.word_size, 7);
+  EXPECT_EQ(p.info.min_distance, 14);
+  EXPECT_EQ(p.info.generator, kPseudoRandomArrayVersion);
+  const CheckResult c = check_pattern(p.cells, {.word_size = 7});
+  EXPECT_EQ(c.windows, 14161U);
+  EXPECT_TRUE(c.unique);
+  EXPECT_EQ(c.min_distance, 14);
+  EXPECT_EQ(p.info.achieved_min_distance, 14);
+  GeneratorOptions o{.width = 125, .height = 125, .word_size = 7, .min_distance = 14, .seed = 1};
+  o.method = GeneratorMethod::kPseudoRandomArray;
+  EXPECT_EQ(cv::countNonZero(generate_pattern(o).pattern.cells != p.cells), 0);
+}
+
 }  // namespace
 }  // namespace onlinesurg::pattern
