@@ -29,6 +29,7 @@ struct GenerateArgs {
   int min_distance = 8;
   std::uint64_t seed = 1;
   std::string index = "multi-index-hash";
+  std::string method = "search";
   std::int64_t max_backtracks = 50'000'000;
   double time_limit = 0.0;
   std::string output;
@@ -45,6 +46,10 @@ void run_generate(const Context& context, const GenerateArgs& a) {
                               .min_distance = a.min_distance,
                               .seed = a.seed};
   o.index = pattern::parse_index_kind(a.index);
+  check_argument(a.method == "search" || a.method == "pseudo-random-array",
+                 "--method must be search or pseudo-random-array, got '", a.method, "'");
+  o.method = a.method == "search" ? pattern::GeneratorMethod::kSearch
+                                  : pattern::GeneratorMethod::kPseudoRandomArray;
   o.max_backtracks = a.max_backtracks;
   o.time_limit_s = a.time_limit;
   o.verify = !a.no_verify;
@@ -57,6 +62,7 @@ void run_generate(const Context& context, const GenerateArgs& a) {
                            {"min_distance", a.min_distance},
                            {"seed", a.seed},
                            {"index", a.index},
+                           {"method", a.method},
                            {"windows", r.windows},
                            {"placed", r.placed},
                            {"tries", r.tries},
@@ -64,6 +70,12 @@ void run_generate(const Context& context, const GenerateArgs& a) {
                            {"undone", r.undone},
                            {"achieved_min_distance", r.achieved_min_distance},
                            {"seconds", r.seconds}};
+  if (o.method == pattern::GeneratorMethod::kPseudoRandomArray && r.sequence.degree > 0) {
+    result["sequence"] = {{"degree", r.sequence.degree},
+                          {"polynomial", r.sequence.polynomial},
+                          {"torus", {r.sequence.rows, r.sequence.columns}},
+                          {"code_min_weight", r.code_min_weight}};
+  }
   if (r.ok()) {
     pattern::write_pattern(a.output, r.pattern);
     result["output"] = a.output;
@@ -159,6 +171,7 @@ struct DecodeArgs {
   double alpha = 0.5;
   int radius = -1;
   int min_coherent = 1;
+  double max_rotation = 0.0;
   std::string output;
 };
 
@@ -179,9 +192,11 @@ void run_decode(const Context& context, const DecodeArgs& a) {
   if (input.depth() != CV_8U && input.depth() != CV_16U && input.depth() != CV_32F) {
     throw InputError(a.image, "expected an 8-bit, 16-bit or float image");
   }
-  const pattern::DecodeResult r = pattern::decode(
-      input, p,
-      {.alpha = a.alpha, .correction_radius = a.radius, .min_coherent_neighbors = a.min_coherent});
+  const pattern::DecodeResult r = pattern::decode(input, p,
+                                                  {.alpha = a.alpha,
+                                                   .correction_radius = a.radius,
+                                                   .min_coherent_neighbors = a.min_coherent,
+                                                   .max_rotation_deg = a.max_rotation});
   // Picture: red = cell x, green = cell y (scaled to the pattern size), black = not decoded.
   cv::Mat picture(r.cells.size(), CV_8UC3, cv::Scalar(0, 0, 0));
   for (int v = 0; v < r.cells.rows; ++v) {
@@ -208,6 +223,7 @@ void run_decode(const Context& context, const DecodeArgs& a) {
       {"pattern", a.pattern_path},
       {"alpha", a.alpha},
       {"correction_radius", r.correction_radius},
+      {"rotation_deg", r.rotation_deg},
       {"windows_total", r.windows_total},
       {"matched", r.windows_matched},
       {"decoded", r.windows_decoded},
@@ -249,6 +265,11 @@ void add_pattern_commands(CLI::App& app, Context& context) {
   generate
       ->add_option("--index", gen->index, "Codeword index: multi-index-hash, brute-force or trie")
       ->capture_default_str();
+  generate
+      ->add_option("--method", gen->method,
+                   "search (Sec. 3.3.4, cell by cell with backtracking) or pseudo-random-array "
+                   "(folded m-sequence, n <= 8, reaches larger d)")
+      ->capture_default_str();
   generate->add_option("--max-backtracks", gen->max_backtracks, "Dead ends before giving up")
       ->capture_default_str();
   generate
@@ -288,6 +309,11 @@ void add_pattern_commands(CLI::App& app, Context& context) {
   decode->add_option("--alpha", dec->alpha, "Projector/camera resolution ratio (3.39)")
       ->capture_default_str();
   decode->add_option("--radius", dec->radius, "Correction radius (-1 = floor((d-1)/2))")
+      ->capture_default_str();
+  decode
+      ->add_option(
+          "--max-rotation", dec->max_rotation,
+          "Also try the image rotated by up to this many degrees (steps of 1.5), keep the best")
       ->capture_default_str();
   decode
       ->add_option("--min-coherent", dec->min_coherent, "Coherent neighbours a window needs (0..4)")

@@ -10,3 +10,4 @@
 #include "onlinesurg/pattern/generator.hpp"
 #include "onlinesurg/pattern/pattern_io.hpp"
 #include "onlinesurg/pattern/phase_decoding.hpp"
+#include "onlinesurg/pattern/pseudo_random_array.hpp"
