@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "cli.hpp"
 #include "onlinesurg/core/error.hpp"
@@ -116,8 +117,20 @@ struct SynthArgs {
   std::uint64_t seed = 1;
   int users = 10;
   int teacher_demos = 25;
+  int teacher_null_demos = 100;
   int user_demos = 10;
 };
+
+/// The teacher's training set: `per_gesture` demonstrations of each gesture and `null_demos` of
+/// ordinary manipulation (recorded manipulation is plentiful, unlike taught gestures).
+std::vector<SyntheticDemo> teacher_set(std::uint64_t seed, int per_gesture, int null_demos) {
+  const SyntheticUser teacher = teacher_user(seed);
+  std::vector<SyntheticDemo> demos = synthesize_set({teacher}, per_gesture, false);
+  for (int r = 0; r < null_demos; ++r)
+    demos.push_back(
+        {GestureKind::kNull, teacher.name, r, synthesize_demo(GestureKind::kNull, teacher, r)});
+  return demos;
+}
 
 std::vector<SyntheticUser> study_users(std::uint64_t seed, int users) {
   std::vector<SyntheticUser> u;
@@ -137,17 +150,25 @@ std::vector<LabeledTrajectory> labeled(const std::vector<SyntheticDemo>& demos) 
 }
 
 void run_synth(const Context& context, const SynthArgs& a) {
-  check_argument(a.users >= 0 && a.teacher_demos >= 1 && a.user_demos >= 1,
-                 "--users must be >= 0, --teacher-demos and --user-demos >= 1");
+  check_argument(
+      a.users >= 0 && a.teacher_demos >= 1 && a.user_demos >= 1 && a.teacher_null_demos >= 0,
+      "--users and --teacher-null-demos must be >= 0, --teacher-demos and --user-demos "
+      ">= 1");
   std::size_t files =
-      write_synthetic_set(a.output, synthesize_set({teacher_user(a.seed)}, a.teacher_demos, true));
+      write_synthetic_set(a.output, teacher_set(a.seed, a.teacher_demos, a.teacher_null_demos));
   if (a.users > 0)
     files += write_synthetic_set(a.output,
                                  synthesize_set(study_users(a.seed, a.users), a.user_demos, true));
   emit(context, {{"output", a.output}, {"files", files}, {"seed", a.seed}}, [&] {
-    std::printf(
-        "wrote %zu demonstrations to %s (teacher/ and user01..user%02d/, each <gesture>/NNN.csv)\n",
-        files, a.output.c_str(), a.users);
+    if (a.users > 0) {
+      std::printf(
+          "wrote %zu demonstrations to %s (teacher/ and user01..user%02d/, each "
+          "<gesture>/NNN.csv)\n",
+          files, a.output.c_str(), a.users);
+    } else {
+      std::printf("wrote %zu demonstrations to %s (teacher/<gesture>/NNN.csv)\n", files,
+                  a.output.c_str());
+    }
   });
 }
 
@@ -159,7 +180,9 @@ struct TrainArgs {
   std::uint64_t seed = 1;
   double spacing = FeatureOptions{}.spacing_mm;
   double threshold_sigma = RecognizerOptions{}.threshold_sigma;
-  double garbage_margin = RecognizerOptions{}.garbage_margin;
+  double null_rate = RecognizerOptions{}.null_false_command_rate;
+  int calibration_folds = RecognizerOptions{}.calibration_folds;
+  int garbage_states = RecognizerOptions{}.garbage_states;
   double floor = RecognizerOptions{}.training.probability_floor;
 };
 
@@ -170,7 +193,9 @@ RecognizerOptions recognizer_options(const TrainArgs& a) {
   o.codebook.seed = a.seed;
   o.features.spacing_mm = a.spacing;
   o.threshold_sigma = a.threshold_sigma;
-  o.garbage_margin = a.garbage_margin;
+  o.null_false_command_rate = a.null_rate;
+  o.calibration_folds = a.calibration_folds;
+  o.garbage_states = a.garbage_states;
   o.training.probability_floor = a.floor;
   return o;
 }
@@ -183,11 +208,38 @@ nlohmann::json training_json(const RecognizerTrainingResult& r) {
                  {"log_likelihood", r.summary.gestures[k].final_log_likelihood},
                  {"threshold_per_symbol", r.recognizer.gestures()[k].threshold_per_symbol}});
   }
+  const RejectionCalibration& c = r.summary.calibration;
+  nlohmann::json calibration = nullptr;
+  if (c.folds > 0) {
+    calibration = {{"folds", c.folds},
+                   {"null_scores", c.null_scores.size()},
+                   {"rank", c.rank},
+                   {"conformal_bound_holds", c.conformal_bound_holds},
+                   {"ratio_threshold", c.threshold},
+                   {"heldout_gestures", c.heldout_gestures},
+                   {"heldout_gestures_accepted", c.heldout_gestures_accepted},
+                   {"heldout_nulls_accepted", c.heldout_nulls_accepted}};
+  }
   return {{"demonstrations", r.summary.demonstrations},
           {"gestures", g},
           {"garbage_model", r.recognizer.garbage().has_value()},
+          {"ratio_threshold", r.recognizer.ratio_threshold()},
+          {"calibration", calibration},
+          {"skipped_null_demonstrations", r.summary.skipped_null_demonstrations},
           {"codebook_inertia", r.summary.codebook.inertia},
           {"seconds", r.summary.elapsed_seconds}};
+}
+
+void print_calibration(const RecognizerTrainingResult& r) {
+  const RejectionCalibration& c = r.summary.calibration;
+  if (c.folds == 0) return;
+  std::printf(
+      "  null model: likelihood-ratio threshold %.3f nats (%d-fold cross-validation: order "
+      "statistic %zu of %zu held-out manipulation scores%s; %zu of %zu held-out gestures "
+      "accepted)\n",
+      c.threshold, c.folds, c.rank, c.null_scores.size(),
+      c.conformal_bound_holds ? "" : ", too few for the conformal bound: the largest",
+      c.heldout_gestures_accepted, c.heldout_gestures);
 }
 
 void run_train(const Context& context, const TrainArgs& a) {
@@ -205,6 +257,7 @@ void run_train(const Context& context, const TrainArgs& a) {
     for (const auto& g : r.recognizer.gestures()) {
       std::printf("  %-18s threshold %.3f nats/symbol\n", g.name.c_str(), g.threshold_per_symbol);
     }
+    print_calibration(r);
     std::printf("wrote %s\n", a.output.c_str());
   });
 }
@@ -268,6 +321,7 @@ struct EvalArgs {
   TrainArgs train;
   int users = 10;
   int teacher_demos = 25;
+  int teacher_null_demos = 100;
   int user_demos = 10;
 };
 
@@ -277,7 +331,11 @@ void run_eval(const Context& context, const EvalArgs& a) {
   std::vector<LabeledTrajectory> test;
   std::string source;
   if (a.input.empty()) {
-    train = labeled(synthesize_set({teacher_user(a.train.seed)}, a.teacher_demos, true));
+    check_argument(
+        a.users >= 1 && a.teacher_demos >= 1 && a.user_demos >= 1 && a.teacher_null_demos >= 0,
+        "--users, --teacher-demos and --user-demos must be >= 1, --teacher-null-demos "
+        ">= 0");
+    train = labeled(teacher_set(a.train.seed, a.teacher_demos, a.teacher_null_demos));
     test = labeled(synthesize_set(study_users(a.train.seed, a.users), a.user_demos, true));
     source = detail::concat("synthetic, seed ", a.train.seed);
   } else {
@@ -293,13 +351,13 @@ void run_eval(const Context& context, const EvalArgs& a) {
   }
   nlohmann::json training = nullptr;
   GestureRecognizer recognizer;
+  std::optional<RecognizerTrainingResult> trained;
   if (a.model.empty()) {
     check_argument(!train.empty(), "eval: no '", a.teacher,
                    "' folder to train on (or pass --model)");
-    const RecognizerTrainingResult r =
-        GestureRecognizer::train(train, recognizer_options(a.train), progress_bar(context));
-    recognizer = r.recognizer;
-    training = training_json(r);
+    trained = GestureRecognizer::train(train, recognizer_options(a.train), progress_bar(context));
+    recognizer = trained->recognizer;
+    training = training_json(*trained);
   } else {
     recognizer = load_recognizer(a.model);
   }
@@ -345,6 +403,7 @@ void run_eval(const Context& context, const EvalArgs& a) {
              "gesture accuracy %.1f %% (goal >= 95 %%), null taken for a command %.1f %% (goal <= "
              "2 %%)\n",
              100 * m.gesture_accuracy(), 100 * m.null_false_command_rate());
+         if (trained) print_calibration(*trained);
          if (!a.png.empty()) std::printf("wrote %s\n", a.png.c_str());
        });
 }
@@ -360,8 +419,14 @@ void add_train_options(CLI::App& c, TrainArgs& a) {
   c.add_option("--threshold-sigma", a.threshold_sigma,
                "Rejection threshold: standard deviations below the mean training nats/symbol")
       ->capture_default_str();
-  c.add_option("--garbage-margin", a.garbage_margin,
-               "Nats/symbol by which a gesture must beat the null-class model")
+  c.add_option("--null-rate", a.null_rate,
+               "Target rate alpha of manipulation taken for a command, for the calibration of the "
+               "likelihood-ratio threshold by cross-validation on the training data")
+      ->capture_default_str();
+  c.add_option("--calibration-folds", a.calibration_folds,
+               "Cross-validation folds of that calibration (0: threshold 0)")
+      ->capture_default_str();
+  c.add_option("--null-states", a.garbage_states, "States of the null-class (manipulation) HMM")
       ->capture_default_str();
   c.add_option("--floor", a.floor, "Baum-Welch probability floor")->capture_default_str();
 }
@@ -419,7 +484,12 @@ void add_gesture_commands(CLI::App& app, Context& context) {
   synth->add_option("--seed", synth_args->seed, "Seed")->capture_default_str();
   synth->add_option("--users", synth_args->users, "Other users")->capture_default_str();
   synth
-      ->add_option("--teacher-demos", synth_args->teacher_demos, "Teacher demonstrations per class")
+      ->add_option("--teacher-demos", synth_args->teacher_demos,
+                   "Teacher demonstrations per gesture")
+      ->capture_default_str();
+  synth
+      ->add_option("--teacher-null-demos", synth_args->teacher_null_demos,
+                   "Teacher demonstrations of ordinary manipulation (null class)")
       ->capture_default_str();
   synth->add_option("--user-demos", synth_args->user_demos, "Demonstrations per class of each user")
       ->capture_default_str();
@@ -452,13 +522,16 @@ void add_gesture_commands(CLI::App& app, Context& context) {
                    "Folder from 'gesture synth' (default: synthesise in memory)");
   eval->add_option("--model", eval_args->model,
                    "Use this model instead of training on the teacher");
-  eval->add_option("--png", eval_args->png, "Write the confusion matrix picture here");
+  eval->add_option("-o,--png", eval_args->png, "Write the confusion matrix picture (PNG) here");
   eval->add_option("--teacher", eval_args->teacher, "Name of the teacher's folder")
       ->capture_default_str();
   eval->add_option("--users", eval_args->users, "Synthetic users (without dir)")
       ->capture_default_str();
   eval->add_option("--teacher-demos", eval_args->teacher_demos,
-                   "Teacher demonstrations per class (without dir)")
+                   "Teacher demonstrations per gesture (without dir)")
+      ->capture_default_str();
+  eval->add_option("--teacher-null-demos", eval_args->teacher_null_demos,
+                   "Teacher demonstrations of ordinary manipulation (without dir)")
       ->capture_default_str();
   eval->add_option("--user-demos", eval_args->user_demos,
                    "Demonstrations per class and user (without dir)")

@@ -4,6 +4,7 @@
 #include "onlinesurg/gesture/codebook.hpp"
 #include "onlinesurg/gesture/features.hpp"
 #include "onlinesurg/gesture/hmm.hpp"
+#include "onlinesurg/gesture/jigsaws.hpp"
 #include "onlinesurg/gesture/recognizer.hpp"
 #include "onlinesurg/gesture/synthetic.hpp"
 #include "onlinesurg/gesture/trajectory.hpp"

@@ -72,7 +72,8 @@ nlohmann::json options_json(const RecognizerOptions& o) {
           {"max_jump", o.max_jump},
           {"garbage_states", o.garbage_states},
           {"threshold_sigma", o.threshold_sigma},
-          {"garbage_margin", o.garbage_margin},
+          {"null_false_command_rate", o.null_false_command_rate},
+          {"calibration_folds", o.calibration_folds},
           {"min_symbols", o.min_symbols}};
 }
 
@@ -103,7 +104,14 @@ bool RecognizerOptions::is_valid(std::string* why) const {
   if (!(threshold_sigma >= 0) || !std::isfinite(threshold_sigma)) {
     return invalid(why, detail::concat("threshold_sigma must be >= 0, got ", threshold_sigma));
   }
-  if (!std::isfinite(garbage_margin)) return invalid(why, "garbage_margin must be finite");
+  if (!(null_false_command_rate > 0 && null_false_command_rate < 1)) {
+    return invalid(why, detail::concat("null_false_command_rate must be in (0, 1), got ",
+                                       null_false_command_rate));
+  }
+  if (calibration_folds != 0 && (calibration_folds < 2 || calibration_folds > 50)) {
+    return invalid(
+        why, detail::concat("calibration_folds must be 0 or in [2, 50], got ", calibration_folds));
+  }
   if (min_symbols < 1)
     return invalid(why, detail::concat("min_symbols must be >= 1, got ", min_symbols));
   return true;
@@ -114,17 +122,93 @@ RecognizerTrainingResult GestureRecognizer::train(const std::vector<LabeledTraje
                                                   const ProgressCallback& progress) {
   check_options(options, "RecognizerOptions");
   Stopwatch watch;
+  RecognizerTrainingResult result = train_models(demos, options, progress);
+  if (!result.recognizer.garbage_ || options.calibration_folds == 0) {
+    result.summary.elapsed_seconds = watch.seconds();
+    return result;
+  }
+  // Calibration of τ: stratified folds (the k-th demonstration of a label goes to fold k mod K).
+  const int folds = options.calibration_folds;
+  std::map<std::string, int> seen;
+  std::vector<int> fold_of(demos.size());
+  for (std::size_t d = 0; d < demos.size(); ++d) fold_of[d] = seen[demos[d].label]++ % folds;
+  RejectionCalibration& cal = result.summary.calibration;
+  cal.folds = folds;
+  std::vector<double> gesture_scores;  // Λ of held-out gestures recognised right at τ = 0
+  for (int k = 0; k < folds; ++k) {
+    std::vector<LabeledTrajectory> train_part;
+    std::vector<std::size_t> held_out;
+    bool has_null = false;
+    bool has_gesture = false;
+    for (std::size_t d = 0; d < demos.size(); ++d) {
+      if (fold_of[d] == k) {
+        held_out.push_back(d);
+      } else {
+        train_part.push_back(demos[d]);
+        (demos[d].label == kNullLabel ? has_null : has_gesture) = true;
+      }
+    }
+    if (has_gesture && has_null) {
+      const GestureRecognizer model = train_models(train_part, options, {}).recognizer;
+      for (const std::size_t d : held_out) {
+        const RecognitionResult rec = model.recognize(demos[d].trajectory);
+        if (demos[d].label == kNullLabel) {
+          if (rec.log_likelihood_ratio) cal.null_scores.push_back(*rec.log_likelihood_ratio);
+        } else {
+          ++cal.heldout_gestures;
+          if (rec.recognized() && rec.gesture == demos[d].label)
+            gesture_scores.push_back(*rec.log_likelihood_ratio);
+        }
+      }
+    }
+    report_progress(progress, static_cast<std::size_t>(k) + 1, static_cast<std::size_t>(folds),
+                    "calibration");
+  }
+  std::sort(cal.null_scores.begin(), cal.null_scores.end());
+  const std::size_t n = cal.null_scores.size();
+  if (n > 0) {
+    const double alpha = options.null_false_command_rate;
+    const auto rank =
+        static_cast<std::size_t>(std::ceil(static_cast<double>(n + 1) * (1 - alpha) - 1e-9));
+    cal.conformal_bound_holds = rank <= n;
+    cal.rank = std::clamp<std::size_t>(rank, 1, n);
+    cal.threshold = std::max(0.0, cal.null_scores[cal.rank - 1]);
+    for (const double v : cal.null_scores) cal.heldout_nulls_accepted += v >= cal.threshold;
+    for (const double v : gesture_scores) cal.heldout_gestures_accepted += v >= cal.threshold;
+  }
+  result.recognizer.ratio_threshold_ = cal.threshold;
+  result.summary.elapsed_seconds = watch.seconds();
+  return result;
+}
+
+RecognizerTrainingResult GestureRecognizer::train_models(
+    const std::vector<LabeledTrajectory>& all_demos, const RecognizerOptions& options,
+    const ProgressCallback& progress) {
+  Stopwatch watch;
+  // Null demonstrations too short for features can never become a command: skip them.
+  std::vector<LabeledTrajectory> demos;
+  std::vector<Eigen::MatrixXd> features;
+  std::vector<std::size_t> index;  // position in all_demos, for messages
+  std::size_t skipped_null = 0;
+  for (std::size_t d = 0; d < all_demos.size(); ++d) {
+    Eigen::MatrixXd f = extract_features(all_demos[d].trajectory, options.features);
+    if (all_demos[d].label == kNullLabel && f.rows() < options.min_symbols) {
+      ++skipped_null;
+      continue;
+    }
+    demos.push_back(all_demos[d]);
+    features.push_back(std::move(f));
+    index.push_back(d);
+  }
   // Features of every demonstration, grouped by label in first-seen order (null last).
   std::vector<std::string> names;
-  std::vector<Eigen::MatrixXd> features(demos.size());
   for (std::size_t d = 0; d < demos.size(); ++d) {
     const LabeledTrajectory& demo = demos[d];
-    check_argument(!demo.label.empty(), "train: demonstration ", d, " has no label");
-    features[d] = extract_features(demo.trajectory, options.features);
-    check_argument(features[d].rows() >= options.min_symbols, "train: demonstration ", d, " ('",
-                   demo.label, "') gives ", features[d].rows(), " feature vectors, fewer than ",
-                   options.min_symbols, " (does it move at least ", options.min_symbols + 1, " x ",
-                   options.features.spacing_mm, " mm?)");
+    check_argument(!demo.label.empty(), "train: demonstration ", index[d], " has no label");
+    check_argument(features[d].rows() >= options.min_symbols, "train: demonstration ", index[d],
+                   " ('", demo.label, "') gives ", features[d].rows(),
+                   " feature vectors, fewer than ", options.min_symbols, " (does it move at least ",
+                   options.min_symbols + 1, " x ", options.features.spacing_mm, " mm?)");
     if (demo.label != kNullLabel &&
         std::find(names.begin(), names.end(), demo.label) == names.end()) {
       names.push_back(demo.label);
@@ -134,6 +218,7 @@ RecognizerTrainingResult GestureRecognizer::train(const std::vector<LabeledTraje
   check_argument(!names.empty(), "train: no gesture demonstrations (only '", kNullLabel,
                  "' or none)");
   RecognizerTrainingResult result;
+  result.summary.skipped_null_demonstrations = skipped_null;
   GestureRecognizer& r = result.recognizer;
   r.options_ = options;
   r.normalizer_ = FeatureNormalizer::fit(features);
@@ -229,7 +314,10 @@ RecognitionResult GestureRecognizer::recognize(const Trajectory& trajectory) con
   bool accept = std::isfinite(best) && result.per_symbol >= winner.threshold_per_symbol;
   if (garbage_) {
     result.garbage_log_likelihood = garbage_->log_likelihood(o);
-    if (best - *result.garbage_log_likelihood < options_.garbage_margin * t) accept = false;
+    result.log_likelihood_ratio = best - *result.garbage_log_likelihood;
+    result.ratio_threshold = ratio_threshold_;
+    // Written so that NaN (both models find O impossible) rejects.
+    if (!(*result.log_likelihood_ratio >= ratio_threshold_)) accept = false;
   }
   result.status = accept ? RecognitionStatus::kRecognized : RecognitionStatus::kRejected;
   return result;
@@ -243,7 +331,8 @@ nlohmann::json GestureRecognizer::to_json() const {
                         {"hmm", g.hmm.to_json()}});
   }
   return {{"format", "onlinesurg-gesture-recognizer"},
-          {"version", 1},
+          {"version", 2},
+          {"ratio_threshold", ratio_threshold_},
           {"options", options_json(options_)},
           {"normalizer", normalizer_.to_json()},
           {"codebook", codebook_.to_json()},
@@ -271,7 +360,9 @@ GestureRecognizer GestureRecognizer::from_json(const nlohmann::json& json,
     r.options_.max_jump = o.value("max_jump", r.options_.max_jump);
     r.options_.garbage_states = o.value("garbage_states", r.options_.garbage_states);
     r.options_.threshold_sigma = o.value("threshold_sigma", r.options_.threshold_sigma);
-    r.options_.garbage_margin = o.value("garbage_margin", r.options_.garbage_margin);
+    r.options_.null_false_command_rate =
+        o.value("null_false_command_rate", r.options_.null_false_command_rate);
+    r.options_.calibration_folds = o.value("calibration_folds", r.options_.calibration_folds);
     r.options_.min_symbols = o.value("min_symbols", r.options_.min_symbols);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(source, std::string("bad 'options': ") + e.what());
@@ -303,6 +394,13 @@ GestureRecognizer GestureRecognizer::from_json(const nlohmann::json& json,
     r.gestures_.push_back(std::move(model));
   }
   if (json.contains("garbage") && !json["garbage"].is_null()) {
+    if (!json.contains("ratio_threshold") || !json["ratio_threshold"].is_number() ||
+        !std::isfinite(json["ratio_threshold"].get<double>())) {
+      throw InputError(source,
+                       "a model with a null model needs a finite 'ratio_threshold' (version 2; "
+                       "retrain a version 1 model with 'onlinesurg gesture train')");
+    }
+    r.ratio_threshold_ = json["ratio_threshold"].get<double>();
     r.garbage_ = DiscreteHmm::from_json(json["garbage"], source);
     if (r.garbage_->symbols() != r.codebook_.size()) {
       throw InputError(source, "garbage model has a different symbol count than the codebook");

@@ -3,12 +3,21 @@
 /// normalisation, k-means++ symbols, one left-right HMM per gesture, classification by maximum
 /// log-likelihood and a rejection rule so that ordinary manipulation is not taken for a command.
 ///
-/// Rejection (two tests, both must pass for a command):
+/// Rejection (both tests must pass for a command):
 /// 1. length-normalised likelihood: ln P(O|λ_g)/T of the winner must reach its threshold, the mean
-///    minus `threshold_sigma` standard deviations over the gesture's own training demonstrations;
-/// 2. garbage model: when null-class demonstrations were given, an ergodic HMM trained on them
-///    must not explain the sequence better: ln P(O|λ_g) − ln P(O|λ_null) ≥ garbage_margin·T.
-///
+///    minus `threshold_sigma` standard deviations over the gesture's own training demonstrations
+///    (a loose sanity test against sequences unlike anything trained);
+/// 2. likelihood-ratio test against the null class: when null-class demonstrations (ordinary
+///    manipulation) were given, a null model λ_null (ergodic, `garbage_states` states) is trained
+///    on them and a command needs Λ(O) = ln P(O|λ_g) − ln P(O|λ_null) ≥ τ (the whole sequence, in
+///    nats). τ is calibrated on the training data only, by stratified `calibration_folds`-fold
+///    cross-validation: every fold trains the complete recogniser without its held-out
+///    demonstrations and scores the held-out null demonstrations; τ is the split-conformal upper
+///    bound of those n out-of-fold null scores for the target rate α = `null_false_command_rate`
+///    (the ⌈(n+1)(1−α)⌉-th smallest, the largest when n < (1−α)/α), and never below 0 (the
+///    equal-prior Bayes boundary). For held-out manipulation exchangeable with the training null
+///    demonstrations this gives P(false command) ≤ α; other users are not exchangeable with the
+///    teacher, so α is set below the goal of 2 %.
 /// Thread safety: a trained GestureRecognizer is immutable; recognize() is reentrant.
 
 #include <Eigen/Core>
@@ -36,12 +45,19 @@ struct RecognizerOptions {
   CodebookOptions codebook{.size = 24};  ///< default 24 symbols
   int states = 5;                        ///< default 5 (the text: 4-6); [1, 64]
   int max_jump = 1;                      ///< default 1: left-right without skips; [0, states)
-  int garbage_states = 3;                ///< default 3; ergodic null-class model; [1, 64]
+  /// Default 1: the null model is the symbol distribution of ordinary manipulation (more states
+  /// followed the teacher's manipulation too closely and generalised worse to other users in
+  /// development runs on synthetic users of seeds 101-140); [1, 64].
+  int garbage_states = 1;
   BaumWelchOptions training{
       .max_iterations = 60, .tolerance = 1e-6, .probability_floor = 3e-3};  ///< floor 3e-3
   double threshold_sigma = 20.0;  ///< default 20; rejection threshold below the mean, ≥ 0
-  double garbage_margin = 0.1;    ///< default 0.1 nats per symbol; see the class comment
-  int min_symbols = 3;            ///< default 3; shorter sequences are kTooShort, ≥ 1
+  /// Default 0.01; target α of the likelihood-ratio test's calibration (see above), (0, 1).
+  double null_false_command_rate = 0.01;
+  /// Default 5; folds of the cross-validation that calibrates τ; 0 = no calibration (τ = 0),
+  /// otherwise [2, 50].
+  int calibration_folds = 5;
+  int min_symbols = 3;  ///< default 3; shorter sequences are kTooShort, ≥ 1
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
@@ -68,7 +84,10 @@ struct RecognitionResult {
   double per_symbol = 0;                         ///< winner's ln P / T
   double threshold = 0;                          ///< winner's per-symbol threshold
   std::optional<double> garbage_log_likelihood;  ///< ln P(O|λ_null) when the model has one
-  int symbols = 0;                               ///< T
+  /// Λ(O) = ln P(O|λ_winner) − ln P(O|λ_null) in nats, when the model has a null model.
+  std::optional<double> log_likelihood_ratio;
+  double ratio_threshold = 0;  ///< τ of the likelihood-ratio test (0 without a null model)
+  int symbols = 0;             ///< T
   /// Where the instruments were at the end (and start) of the gesture, [kLeft], [kRight], mm.
   std::array<Eigen::Vector3d, 2> end_position_mm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::array<Eigen::Vector3d, 2> start_position_mm{Eigen::Vector3d::Zero(),
@@ -78,9 +97,23 @@ struct RecognitionResult {
   [[nodiscard]] bool recognized() const { return status == RecognitionStatus::kRecognized; }
 };
 
+/// How τ of the likelihood-ratio test was chosen (cross-validation on the training data).
+struct RejectionCalibration {
+  int folds = 0;                       ///< 0: not calibrated (no null demonstrations or folds 0)
+  std::vector<double> null_scores;     ///< out-of-fold Λ of the null demonstrations, sorted
+  std::size_t rank = 0;                ///< 1-based order statistic taken (0: none)
+  bool conformal_bound_holds = false;  ///< n ≥ (1−α)/α, so the rank lies inside the scores
+  double threshold = 0;                ///< τ
+  std::size_t heldout_gestures = 0;    ///< out-of-fold gesture demonstrations scored
+  std::size_t heldout_gestures_accepted = 0;  ///< ... classified right and accepted at τ
+  std::size_t heldout_nulls_accepted = 0;  ///< null demonstrations with Λ ≥ τ (0 unless τ ties)
+};
+
 struct RecognizerTrainingSummary {
   std::vector<BaumWelchSummary> gestures;  ///< one per gesture, in gestures() order
   std::optional<BaumWelchSummary> garbage;
+  RejectionCalibration calibration;
+  std::size_t skipped_null_demonstrations = 0;  ///< null demos too short for features (ignored)
   CodebookSummary codebook;
   std::size_t demonstrations = 0;
   double elapsed_seconds = 0;
@@ -100,8 +133,9 @@ class GestureRecognizer {
   };
 
   /// Trains on labelled demonstrations (at least one per gesture; label kNullLabel feeds the
-  /// garbage model). Throws InvalidArgument on invalid options, no gestures, or a demonstration
-  /// too short to give features.
+  /// null model and the calibration of τ). Null demonstrations too short to give min_symbols
+  /// features are skipped (they could never become a command). Throws InvalidArgument on invalid
+  /// options, no gestures, or a gesture demonstration too short to give features.
   [[nodiscard]] static RecognizerTrainingResult train(const std::vector<LabeledTrajectory>& demos,
                                                       const RecognizerOptions& options = {},
                                                       const ProgressCallback& progress = {});
@@ -113,18 +147,26 @@ class GestureRecognizer {
 
   [[nodiscard]] const std::vector<GestureModel>& gestures() const { return gestures_; }
   [[nodiscard]] const std::optional<DiscreteHmm>& garbage() const { return garbage_; }
+  /// τ of the likelihood-ratio test in nats (0 without a null model).
+  [[nodiscard]] double ratio_threshold() const { return ratio_threshold_; }
   [[nodiscard]] const Codebook& codebook() const { return codebook_; }
   [[nodiscard]] const FeatureNormalizer& normalizer() const { return normalizer_; }
   [[nodiscard]] const RecognizerOptions& options() const { return options_; }
 
   /// JSON model file: options, normaliser, codebook, gestures with their bare HMMs (the exact
-  /// DiscreteHmm format) and thresholds, optional garbage HMM.
+  /// DiscreteHmm format) and thresholds, optional garbage HMM and τ ("ratio_threshold").
   [[nodiscard]] nlohmann::json to_json() const;
   [[nodiscard]] static GestureRecognizer from_json(const nlohmann::json& json,
                                                    const std::string& source);
 
  private:
+  /// Everything but the calibration of τ (which calls this once per fold).
+  static RecognizerTrainingResult train_models(const std::vector<LabeledTrajectory>& demos,
+                                               const RecognizerOptions& options,
+                                               const ProgressCallback& progress);
+
   RecognizerOptions options_;
+  double ratio_threshold_ = 0;
   FeatureNormalizer normalizer_;
   Codebook codebook_;
   std::vector<GestureModel> gestures_;
