@@ -1,5 +1,5 @@
-/// `hmm score|viterbi|train` and `gesture synth|train|recognize|eval`: the gesture component on the
-/// command line (dissertation Sec. 4.2).
+/// `hmm score|viterbi|train` and `gesture synth|train|recognize|eval|jigsaws`: the gesture
+/// component on the command line (dissertation Sec. 4.2).
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -408,6 +408,84 @@ void run_eval(const Context& context, const EvalArgs& a) {
        });
 }
 
+struct JigsawsArgs {
+  std::string input;
+  std::string task = "Suturing";
+  std::string png;
+  JigsawsEvaluationOptions options;
+};
+
+void run_jigsaws(const Context& context, const JigsawsArgs& a) {
+  if (!a.png.empty()) check_output_is_not_input(a.png, {a.input});
+  const JigsawsDataset data = read_jigsaws_task(a.input, a.task);
+  const JigsawsEvaluation e = evaluate_jigsaws_louo(data, a.options, progress_bar(context));
+  if (!a.png.empty()) {
+    io::write_image(
+        a.png, render_confusion_matrix(
+                   e.confusion, "JIGSAWS " + a.task + ", leave-one-user-out, segments", false));
+  }
+  nlohmann::json users = nlohmann::json::array();
+  for (const JigsawsUserResult& u : e.users) {
+    users.push_back({{"user", u.user},
+                     {"segments", u.segments},
+                     {"correct_segments", u.correct_segments},
+                     {"segment_accuracy", u.segment_accuracy()},
+                     {"frames", u.frames},
+                     {"correct_frames", u.correct_frames},
+                     {"frame_accuracy", u.frame_accuracy()},
+                     {"unseen_label_segments", u.unseen_label_segments},
+                     {"too_short_segments", u.too_short_segments},
+                     {"training_segments", u.training_segments},
+                     {"skipped_training_segments", u.skipped_training_segments}});
+  }
+  const std::size_t trials = data.trials.size();
+  emit(context,
+       {{"input", a.input},
+        {"task", a.task},
+        {"trials", trials},
+        {"kinematics_without_transcription", data.kinematics_without_transcription},
+        {"transcription_without_kinematics", data.transcription_without_kinematics},
+        {"labels", e.confusion.labels},
+        {"users", users},
+        {"mean_segment_accuracy", e.mean_segment_accuracy()},
+        {"mean_frame_accuracy", e.mean_frame_accuracy()},
+        {"pooled_frame_accuracy", e.pooled_frame_accuracy()},
+        {"reference",
+         {{"frame_accuracy", kJigsawsPublishedFrameAccuracy},
+          {"source", "Ahmidi et al. 2017, HMM-based methods, leave-one-user-out"},
+          {"measured_here", false},
+          {"note",
+           "published value for recognition with segmentation of the unsegmented stream; "
+           "this run classifies the transcribed segments"}}},
+        {"seconds", e.elapsed_seconds},
+        {"png", a.png.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.png)}},
+       [&] {
+         std::printf(
+             "JIGSAWS %s, leave-one-user-out, per-segment classification (%zu trials, %zu "
+             "users, %zu labels; %zu kinematics files without transcription skipped)\n",
+             a.task.c_str(), trials, e.users.size(), e.confusion.labels.size(),
+             data.kinematics_without_transcription);
+         std::printf("%-6s %9s %12s %9s %12s %7s %10s\n", "user", "segments", "segment acc",
+                     "frames", "frame acc", "unseen", "too short");
+         for (const JigsawsUserResult& u : e.users) {
+           std::printf("%-6s %9zu %11.1f%% %9zu %11.1f%% %7zu %10zu\n", u.user.c_str(), u.segments,
+                       100 * u.segment_accuracy(), u.frames, 100 * u.frame_accuracy(),
+                       u.unseen_label_segments, u.too_short_segments);
+         }
+         std::printf(
+             "mean over users: segment accuracy %.1f %%, frame-wise accuracy %.1f %% "
+             "(pooled frame-wise %.1f %%)\n",
+             100 * e.mean_segment_accuracy(), 100 * e.mean_frame_accuracy(),
+             100 * e.pooled_frame_accuracy());
+         std::printf(
+             "literature reference, not measured here: ~%.0f %% frame-wise (HMM-based methods, "
+             "LOUO, Ahmidi et al. 2017; recognition with segmentation, a harder task than "
+             "classifying given segments)\n",
+             100 * kJigsawsPublishedFrameAccuracy);
+         if (!a.png.empty()) std::printf("wrote %s\n", a.png.c_str());
+       });
+}
+
 void add_train_options(CLI::App& c, TrainArgs& a) {
   c.add_option("--states", a.states, "HMM states per gesture (4-6 in the text)")
       ->capture_default_str();
@@ -539,6 +617,27 @@ void add_gesture_commands(CLI::App& app, Context& context) {
   add_train_options(*eval, eval_args->train);
   add_json_flag(*eval, context);
   eval->callback([&context, eval_args] { run_eval(context, *eval_args); });
+
+  auto jig_args = std::make_shared<JigsawsArgs>();
+  CLI::App* jig = gesture->add_subcommand(
+      "jigsaws",
+      "Leave-one-user-out per-segment gesture classification on a JIGSAWS task folder "
+      "(DIR/kinematics/AllGestures/<Task>_<User><Trial>.txt, DIR/transcriptions/...)");
+  jig->add_option("dir", jig_args->input, "JIGSAWS task folder, e.g. jigsaws/Suturing")->required();
+  jig->add_option("--task", jig_args->task,
+                  "Task name, the file prefix (Suturing, Knot_Tying, "
+                  "Needle_Passing)")
+      ->capture_default_str();
+  jig->add_option("-o,--png", jig_args->png, "Write the pooled confusion matrix picture (PNG)");
+  RecognizerOptions& jo = jig_args->options.recognizer;
+  jig->add_option("--spacing", jo.features.spacing_mm, "Resampling distance l of (4.1) in mm")
+      ->capture_default_str();
+  jig->add_option("--states", jo.states, "HMM states per gesture")->capture_default_str();
+  jig->add_option("--symbols", jo.codebook.size, "Codebook size (k-means++ symbols)")
+      ->capture_default_str();
+  jig->add_option("--seed", jo.codebook.seed, "Seed of the codebook")->capture_default_str();
+  add_json_flag(*jig, context);
+  jig->callback([&context, jig_args] { run_jigsaws(context, *jig_args); });
 }
 
 }  // namespace onlinesurg::cli

@@ -195,9 +195,11 @@ struct ConfusionMatrix {
                                        const std::vector<LabeledTrajectory>& demos,
                                        const ProgressCallback& progress = {});
 
-/// A picture of the confusion matrix (row-normalised colours, counts in the cells), CV_8UC3.
+/// A picture of the confusion matrix (row-normalised colours, counts in the cells), CV_8UC3, at
+/// least as wide as the title. `null_class` false (data without a null class, e.g. JIGSAWS): no
+/// null row, the last column is "none" (no prediction) and the summary gives the accuracy only.
 [[nodiscard]] cv::Mat render_confusion_matrix(const ConfusionMatrix& matrix,
-                                              const std::string& title);
+                                              const std::string& title, bool null_class = true);
 
 }  // namespace onlinesurg::gesture
 
