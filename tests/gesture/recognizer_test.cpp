@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/gesture/synthetic.hpp"
@@ -153,6 +156,115 @@ TEST(GestureRecognizer, StillInstrumentsAreTooShortAndBadInputThrows) {
   EXPECT_THROW((void)GestureRecognizer::train({}, bad), InvalidArgument);
 }
 
+/// Teacher demonstrations: `per_gesture` of each gesture and `nulls` of manipulation.
+std::vector<LabeledTrajectory> teacher_demos(std::uint64_t seed, int per_gesture, int nulls) {
+  std::vector<LabeledTrajectory> demos =
+      labeled(synthesize_set({teacher_user(seed)}, per_gesture, false));
+  for (int r = 0; r < nulls; ++r)
+    demos.push_back({kNullLabel, synthesize_demo(GestureKind::kNull, teacher_user(seed), r)});
+  return demos;
+}
+
+TEST(RejectionCalibration, ThresholdIsTheConformalBoundOfOutOfFoldNullScores) {
+  const auto demos = teacher_demos(4, 6, 24);
+  RecognizerOptions o;
+  o.calibration_folds = 3;
+  o.null_false_command_rate = 0.1;
+  const RecognizerTrainingResult result = GestureRecognizer::train(demos, o);
+  const RejectionCalibration& cal = result.summary.calibration;
+  ASSERT_EQ(cal.folds, 3);
+  // Independent reference: the same stratified folds done by hand, each fold an uncalibrated
+  // recogniser trained without the held-out demonstrations.
+  RecognizerOptions plain = o;
+  plain.calibration_folds = 0;
+  std::vector<double> reference;
+  std::size_t gestures = 0;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<LabeledTrajectory> train;
+    std::vector<LabeledTrajectory> held_out;
+    std::map<std::string, int> seen;
+    for (const auto& d : demos) (seen[d.label]++ % 3 == k ? held_out : train).push_back(d);
+    const GestureRecognizer model = GestureRecognizer::train(train, plain).recognizer;
+    EXPECT_EQ(model.ratio_threshold(), 0.0);
+    for (const auto& d : held_out) {
+      const RecognitionResult r = model.recognize(d.trajectory);
+      if (d.label != kNullLabel) {
+        ++gestures;
+      } else if (r.log_likelihood_ratio) {
+        reference.push_back(*r.log_likelihood_ratio);
+      }
+    }
+  }
+  std::sort(reference.begin(), reference.end());
+  ASSERT_EQ(cal.null_scores.size(), reference.size());
+  for (std::size_t i = 0; i < reference.size(); ++i)
+    EXPECT_NEAR(cal.null_scores[i], reference[i], 1e-9);
+  EXPECT_EQ(cal.heldout_gestures, gestures);
+  // Split-conformal rank ceil((n+1)(1-alpha)) for n scores.
+  const std::size_t n = reference.size();
+  const auto rank = static_cast<std::size_t>(std::ceil((n + 1) * 0.9 - 1e-9));
+  ASSERT_LE(rank, n);
+  EXPECT_TRUE(cal.conformal_bound_holds);
+  EXPECT_EQ(cal.rank, rank);
+  EXPECT_DOUBLE_EQ(cal.threshold, std::max(0.0, reference[rank - 1]));
+  EXPECT_DOUBLE_EQ(result.recognizer.ratio_threshold(), cal.threshold);
+  // At most alpha of the held-out null scores reach the threshold (ties aside).
+  EXPECT_LE(cal.heldout_nulls_accepted, n - rank + 1);
+  // The decision is the likelihood-ratio test at that threshold.
+  for (int k = 0; k <= kGestureKinds; ++k) {
+    for (int rep = 0; rep < 3; ++rep) {
+      const RecognitionResult r = result.recognizer.recognize(
+          synthesize_demo(static_cast<GestureKind>(k), random_user(31, "w"), rep));
+      if (r.status == RecognitionStatus::kTooShort) continue;
+      ASSERT_TRUE(r.log_likelihood_ratio.has_value());
+      const double best = *std::max_element(r.log_likelihoods.begin(), r.log_likelihoods.end());
+      EXPECT_NEAR(*r.log_likelihood_ratio, best - *r.garbage_log_likelihood, 1e-9);
+      EXPECT_EQ(r.recognized(),
+                r.per_symbol >= r.threshold && *r.log_likelihood_ratio >= cal.threshold);
+    }
+  }
+}
+
+TEST(RejectionCalibration, SmallerTargetRateGivesAHigherThresholdAndFewScoresUseTheLargest) {
+  const auto demos = teacher_demos(6, 5, 15);
+  RecognizerOptions o;
+  o.calibration_folds = 3;
+  o.null_false_command_rate = 0.4;
+  const auto loose = GestureRecognizer::train(demos, o);
+  o.null_false_command_rate = 0.01;  // needs n >= 99 scores for the conformal bound
+  const auto strict = GestureRecognizer::train(demos, o);
+  EXPECT_GE(strict.recognizer.ratio_threshold(), loose.recognizer.ratio_threshold());
+  const RejectionCalibration& cal = strict.summary.calibration;
+  EXPECT_FALSE(cal.conformal_bound_holds);
+  ASSERT_FALSE(cal.null_scores.empty());
+  EXPECT_EQ(cal.rank, cal.null_scores.size());
+  EXPECT_DOUBLE_EQ(cal.threshold, std::max(0.0, cal.null_scores.back()));
+  // Without null demonstrations there is no null model and nothing to calibrate.
+  const auto no_null = GestureRecognizer::train(teacher_demos(6, 5, 0), o);
+  EXPECT_FALSE(no_null.recognizer.garbage().has_value());
+  EXPECT_EQ(no_null.summary.calibration.folds, 0);
+  EXPECT_EQ(no_null.recognizer.ratio_threshold(), 0.0);
+}
+
+TEST(RejectionCalibration, RejectsInvalidOptionsAndVersionOneModels) {
+  for (const double alpha : {0.0, 1.0, -0.1, std::nan("")}) {
+    RecognizerOptions o;
+    o.null_false_command_rate = alpha;
+    EXPECT_FALSE(o.is_valid(nullptr)) << alpha;
+  }
+  for (const int folds : {1, -1, 51}) {
+    RecognizerOptions o;
+    o.calibration_folds = folds;
+    EXPECT_FALSE(o.is_valid(nullptr)) << folds;
+  }
+  nlohmann::json j = trained().recognizer.to_json();
+  EXPECT_EQ(j["version"], 2);
+  j.erase("ratio_threshold");  // a version 1 file with a garbage model
+  EXPECT_THROW((void)GestureRecognizer::from_json(j, "old.json"), InputError);
+  j["ratio_threshold"] = "high";
+  EXPECT_THROW((void)GestureRecognizer::from_json(j, "old.json"), InputError);
+}
+
 TEST(GestureRecognizer, EmbeddedDefaultModelLoadsAndRecognises) {
   const std::filesystem::path file =
       std::filesystem::path(ONLINESURG_DATA_DIR) / "gesture" / "default_model.json";
@@ -197,6 +309,11 @@ TEST(ConfusionMatrix, RatesAndPicture) {
   EXPECT_EQ(image.type(), CV_8UC3);
   EXPECT_GT(image.cols, 3 * 90);
   EXPECT_GT(image.rows, 3 * 90);
+  const cv::Mat no_null = render_confusion_matrix(m, "test", false);
+  EXPECT_GE(no_null.cols, 190 + 3 * 90);
+  EXPECT_EQ(no_null.rows, image.rows - 90);  // one row (null) fewer
+  // Never narrower than its title.
+  EXPECT_GT(render_confusion_matrix(m, std::string(120, 'x')).cols, image.cols);
 }
 
 }  // namespace
