@@ -270,18 +270,31 @@ BENCHMARK(BM_Hmm_BaumWelch_ghmm)
     ->Unit(benchmark::kMillisecond);
 #endif
 
-/// One gesture command end to end: resampling, features, quantisation, 4 HMMs + garbage model.
+/// The recogniser of `gesture eval`: 25 teacher demonstrations per gesture + 100 of manipulation
+/// (null model, likelihood-ratio threshold calibrated by 5-fold cross-validation). Trained once.
+const GestureRecognizer& bench_recognizer() {
+  static const GestureRecognizer r = [] {
+    std::vector<LabeledTrajectory> train;
+    for (const auto& d : synthesize_set({teacher_user(1)}, 25, false))
+      train.push_back({gesture_name(d.kind), d.trajectory});
+    for (int k = 0; k < 100; ++k)
+      train.push_back({kNullLabel, synthesize_demo(GestureKind::kNull, teacher_user(1), k)});
+    return GestureRecognizer::train(train).recognizer;
+  }();
+  return r;
+}
+
+/// One demonstration end to end: resampling, features, quantisation, 4 HMMs + null model and the
+/// likelihood-ratio test. Argument 4 is a manipulation (null) demonstration: correct = rejected.
 void BM_Gesture_Recognize(benchmark::State& state) {
-  std::vector<LabeledTrajectory> train;
-  for (const auto& d : synthesize_set({teacher_user(1)}, 25, true))
-    train.push_back({gesture_name(d.kind), d.trajectory});
-  const GestureRecognizer r = GestureRecognizer::train(train).recognizer;
+  const GestureRecognizer& r = bench_recognizer();
   const auto kind = static_cast<GestureKind>(state.range(0));
   const Trajectory demo = synthesize_demo(kind, random_user(77, "bench"), 0);
   int correct = 0;
   for (auto _ : state) {
     const RecognitionResult res = r.recognize(demo);
-    correct = res.recognized() && res.gesture == gesture_name(kind);
+    correct = kind == GestureKind::kNull ? !res.recognized()
+                                         : res.recognized() && res.gesture == gesture_name(kind);
     benchmark::DoNotOptimize(correct);
   }
   state.counters["samples"] = static_cast<double>(demo.size());
@@ -289,7 +302,7 @@ void BM_Gesture_Recognize(benchmark::State& state) {
   state.SetLabel(gesture_name(kind));
 }
 BENCHMARK(BM_Gesture_Recognize)
-    ->DenseRange(0, 3)
+    ->DenseRange(0, 4)
     ->ArgName("gesture")
     ->Unit(benchmark::kMicrosecond);
 
