@@ -77,8 +77,8 @@ std::string jigsaws_line(const Frame& f) {
 
 /// A JIGSAWS-format task folder with three gesture kinds that differ in motion:
 /// G1 one circular loop of the right hand, G2 a straight push of the left hand out and back, G3
-/// both hands toward each other and back. Users differ in scale, speed and tremor. Returns the number of
-/// labelled frames per user (an independent count for the frame-wise accuracy).
+/// both hands toward each other and back. Users differ in scale, speed and tremor. Returns the
+/// number of labelled frames per user (an independent count for the frame-wise accuracy).
 std::map<std::string, std::size_t> write_synthetic_jigsaws(const fs::path& dir,
                                                            const std::string& task,
                                                            std::uint32_t seed,
