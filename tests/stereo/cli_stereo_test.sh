@@ -48,6 +48,22 @@ assert by_name["good"]["width"] == 250
 PY
 [ -s "$tmp/batch/good.pfm" ] || fail "batch output missing"
 
+# Fig. 3.20 on the simulated slanted plane: the GCPs decoded from the pattern, after 4 BP
+# iterations, beat smoothness alone after 8 (the text's claim), and census beats AD.
+"$bin" experiment gcp --json -o "$tmp/fig320" >"$tmp/gcp.json" 2>"$tmp/err" || fail "experiment gcp: $(cat "$tmp/err")"
+python3 - "$tmp/gcp.json" <<'PY' || fail "experiment gcp result"
+import json, sys
+j = json.load(open(sys.argv[1]))
+runs = {r["name"]: r for r in j["runs"]}
+assert j["gcps"]["count"] > 500, j["gcps"]
+assert j["gcp_after_4_beats_smoothness_after_8"] is True
+assert runs["ad_4it_gcp"]["bad_percent"] < runs["ad_8it_smoothness_only"]["bad_percent"]
+assert runs["census_8it_gcp"]["bad_percent"] < runs["ad_8it_gcp"]["bad_percent"]
+assert all(r["evaluated_pixels"] > 40000 for r in j["runs"])
+PY
+[ -s "$tmp/fig320/census_8it_gcp.png" ] || fail "experiment gcp pictures"
+"$bin" experiment optimizers --help | grep -q -- "--iterations" || fail "experiment optimizers --help"
+
 # Bad input: exit 2 with a message; inputs never overwritten.
 expect2() {
   "$@" >/dev/null 2>"$tmp/err"
@@ -64,6 +80,9 @@ expect2 "$bin" stereo "$tmp/sim/left.png" "$tmp/sim/right.png" --optimizer simpl
 expect2 "$bin" stereo "$tmp/sim/left.png" "$tmp/sim/right.png" --pattern "$tmp/sim/left.png" -o "$tmp/x"
 printf 'x,y\n1,2\n' >"$tmp/bad_gcps.csv"
 expect2 "$bin" stereo "$tmp/sim/left.png" "$tmp/sim/right.png" --gcps "$tmp/bad_gcps.csv" -o "$tmp/x"
+expect2 "$bin" experiment gcp --scene cube
+expect2 "$bin" experiment gcp --noise 2
+expect2 "$bin" experiment optimizers --iterations 0
 cp "$tmp/sim/left.png" "$tmp/keep.png"
 before="$(md5sum <"$tmp/keep.png")"
 expect2 "$bin" stereo "$tmp/keep.png" "$tmp/sim/right.png" -o "$tmp/keep"
