@@ -26,11 +26,16 @@ struct SynthArgs {
   std::uint64_t seed = 7;
   bool no_occlusion = false;
   bool no_exit = false;
+  bool joint_space = false;
+  double rotation_error_deg = 0.4;
+  double translation_error_mm = 2.0;
 };
 
 struct TrackArgs {
   std::string input;
   std::string output;
+  std::string robot;
+  std::string joints;
   bool overlay = false;
 };
 
@@ -49,16 +54,29 @@ void run_synth(const Context& context, const SynthArgs& a) {
   options.seed = a.seed;
   options.occlusion = !a.no_occlusion;
   options.exit_view = !a.no_exit;
+  options.joint_space = a.joint_space;
+  options.base_rotation_error_deg = a.rotation_error_deg;
+  options.base_translation_error_mm = a.translation_error_mm;
   const SyntheticSequence sequence(options);
   write_sequence(a.output, sequence, progress_bar(context));
-  const nlohmann::json result = {{"output", a.output}, {"frames", sequence.size()},
-                                 {"color", a.color},   {"seed", a.seed},
-                                 {"width", 720},       {"height", 576}};
+  nlohmann::json result = {{"output", a.output},
+                           {"frames", sequence.size()},
+                           {"color", a.color},
+                           {"seed", a.seed},
+                           {"width", 720},
+                           {"height", 576},
+                           {"joint_space", a.joint_space}};
+  if (a.joint_space) {
+    result["base_rotation_error_deg"] = a.rotation_error_deg;
+    result["base_translation_error_mm"] = a.translation_error_mm;
+  }
   emit(context, result, [&] {
     std::printf(
-        "Wrote %d synthetic PAL frames (720x576, %s shaft) with kinematics.csv and "
+        "Wrote %d synthetic PAL frames (720x576, %s shaft) with kinematics.csv%s and "
         "ground_truth.csv to %s\n",
-        sequence.size(), a.color.c_str(), a.output.c_str());
+        sequence.size(), a.color.c_str(),
+        a.joint_space ? ", joints.csv, robot.json (calibrated), robot_true.json" : "",
+        a.output.c_str());
   });
 }
 
@@ -130,8 +148,32 @@ void run_track(const Context& context, const TrackArgs& a) {
   for (const char* name : {"tracked.csv", "summary.json", "error_x.png", "error_y.png"}) {
     check_output_is_not_input(out / name, {kinematics_path, truth_path});
   }
-  const std::vector<KinematicPrediction> kinematics = read_kinematics_csv(kinematics_path);
-  check_argument(!kinematics.empty(), "'", kinematics_path.string(), "' has no frames");
+  // The prediction source: kinematics.csv, or joint readings through the robot description's
+  // forward kinematics (3.3)-(3.5).
+  std::vector<KinematicPrediction> kinematics;
+  std::string source = kinematics_path.string();
+  if (!a.robot.empty() || !a.joints.empty()) {
+    check_argument(!a.robot.empty(), "track: --joints needs --robot FILE (the robot description)");
+    const fs::path joints_path = a.joints.empty() ? in / "joints.csv" : fs::path(a.joints);
+    for (const char* name : {"tracked.csv", "summary.json", "error_x.png", "error_y.png"}) {
+      check_output_is_not_input(out / name, {fs::path(a.robot), joints_path});
+    }
+    const HybridKinematics robot = read_robot_description(a.robot);
+    const std::vector<JointReadings> joints = read_joint_csv(joints_path);
+    check_argument(!joints.empty(), "'", joints_path.string(), "' has no frames");
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (const JointReadings& q : joints) {
+      const auto p = robot.predict(q);
+      KinematicPrediction bad;
+      bad.time_s = q.time_s;
+      bad.k1 = {nan, nan};  // the tracker reports it as invalid input
+      kinematics.push_back(p ? *p : bad);
+    }
+    source = joints_path.string() + " + " + a.robot;
+  } else {
+    kinematics = read_kinematics_csv(kinematics_path);
+  }
+  check_argument(!kinematics.empty(), "'", source, "' has no frames");
   std::vector<EndoVisFrame> truth;
   if (fs::exists(truth_path)) truth = read_endovis_csv(truth_path);
   fs::create_directories(out);
@@ -206,6 +248,7 @@ void run_track(const Context& context, const TrackArgs& a) {
   nlohmann::json result = {
       {"input", a.input},
       {"output", out.string()},
+      {"prediction_source", source},
       {"frames", kinematics.size()},
       {"missing_frames", missing},
       {"losses", tracker.losses()},
@@ -248,6 +291,11 @@ void add_tracking_commands(CLI::App& app, Context& context) {
   track->add_option("-o,--output", targs->output, "Output folder (default DIR/tracking)");
   track->add_flag("--overlay", targs->overlay,
                   "Write overlays like Fig. 3.5 (prediction blue, tracked yellow)");
+  track->add_option("--robot", targs->robot,
+                    "Robot description JSON (both arms' DH tables, EndoWrist geometry, "
+                    "base_to_base, camera): predict from joint readings instead of kinematics.csv");
+  track->add_option("--joints", targs->joints,
+                    "Joint CSV (time_s, e1..e10, c1..c6; default DIR/joints.csv), with --robot");
   add_json_flag(*track, context);
   track->require_subcommand(0, 1);
 
@@ -263,6 +311,17 @@ void add_tracking_commands(CLI::App& app, Context& context) {
   synth->add_option("--seed", sargs->seed, "Random seed")->capture_default_str();
   synth->add_flag("--no-occlusion", sargs->no_occlusion, "No full occlusion");
   synth->add_flag("--no-exit", sargs->no_exit, "No exit from the view");
+  synth->add_flag("--joint-space", sargs->joint_space,
+                  "Drive the instrument by a 6+4-joint robot and a camera robot; write joints.csv "
+                  "and robot.json (calibrated, base-to-base off by the errors below)");
+  synth
+      ->add_option("--base-rotation-error", sargs->rotation_error_deg,
+                   "Calibration error of the base-to-base transform, degrees (--joint-space)")
+      ->capture_default_str();
+  synth
+      ->add_option("--base-translation-error", sargs->translation_error_mm,
+                   "Calibration error of the base-to-base transform, mm (--joint-space)")
+      ->capture_default_str();
   add_json_flag(*synth, context);
   synth->callback([&context, sargs] { run_synth(context, *sargs); });
 

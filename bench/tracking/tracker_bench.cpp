@@ -29,16 +29,14 @@ double thread_seconds() {
 const ShaftColor kColors[] = {ShaftColor::kDarkGrey, ShaftColor::kBlack, ShaftColor::kBlue,
                               ShaftColor::kMetallic, ShaftColor::kGreen};
 
-SyntheticSequence make_sequence(ShaftColor color) {
+SyntheticSequence make_sequence(ShaftColor color, bool joint_space = false) {
   SyntheticOptions options;
   options.color = color;
+  options.joint_space = joint_space;
   return SyntheticSequence(options);
 }
 
-void BM_Tracking_HybridSequence(benchmark::State& state) {
-  const ShaftColor color = kColors[state.range(0)];
-  const SyntheticSequence seq = make_sequence(color);
-  state.SetLabel(to_string(color));
+void run_sequence(benchmark::State& state, const SyntheticSequence& seq) {
   for (auto _ : state) {
     InstrumentTracker tracker;
     std::vector<double> tip, pred, end;
@@ -84,6 +82,28 @@ void BM_Tracking_HybridSequence(benchmark::State& state) {
     state.counters["frames"] = seq.size();
   }
 }
+
+void BM_Tracking_HybridSequence(benchmark::State& state) {
+  const ShaftColor color = kColors[state.range(0)];
+  state.SetLabel(to_string(color));
+  run_sequence(state, make_sequence(color));
+}
+
+// The prediction from joint readings: forward kinematics (3.3)-(3.5) of a robot description whose
+// base-to-base transform is off by 0.4 deg and 2 mm (SyntheticOptions::joint_space).
+void BM_Tracking_JointSpaceSequence(benchmark::State& state) {
+  const ShaftColor color = kColors[state.range(0)];
+  state.SetLabel(to_string(color));
+  run_sequence(state, make_sequence(color, true));
+}
+BENCHMARK(BM_Tracking_JointSpaceSequence)
+    ->Name("BM_Tracking_JointSpaceSequence/720x576")
+    ->Arg(0)
+    ->Arg(3)
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
 BENCHMARK(BM_Tracking_HybridSequence)
     ->Name("BM_Tracking_HybridSequence/720x576")
     ->DenseRange(0, 4)

@@ -21,14 +21,24 @@ bool HistogramOptions::is_valid(std::string* why) const {
 
 cv::Mat shaft_histogram(const cv::Mat& image, const ShaftState& s,
                         const HistogramOptions& options) {
+  cv::Mat hist;
+  HistogramWorkspace workspace;
+  shaft_histogram(image, s, options, hist, workspace);
+  return hist;
+}
+
+void shaft_histogram(const cv::Mat& image, const ShaftState& s, const HistogramOptions& options,
+                     cv::Mat& hist, HistogramWorkspace& workspace) {
   check_options(options, "HistogramOptions");
   check_argument(image.empty() || image.type() == CV_8UC3,
                  "shaft_histogram: image must be CV_8UC3, got type ", image.type());
-  cv::Mat hist(options.hue_bins, options.saturation_bins, CV_32F, cv::Scalar(0));
-  if (image.empty() || !s.finite()) return hist;
+  hist.create(options.hue_bins, options.saturation_bins, CV_32F);
+  hist.setTo(cv::Scalar(0));
+  if (image.empty() || !s.finite()) return;
   const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
   const double len = std::min(options.length_px, s.hy);
-  cv::Mat pixels(1, options.samples_along * options.samples_across, CV_8UC3);
+  const int total = options.samples_along * options.samples_across;
+  workspace.pixels.create(1, total, CV_8UC3);
   int count = 0;
   for (int i = 0; i < options.samples_along; ++i) {
     const double u = len * (i + 0.5) / options.samples_along;
@@ -38,19 +48,19 @@ cv::Mat shaft_histogram(const cv::Mat& image, const ShaftState& s,
       const Eigen::Vector2d p = t + u * a + v * n;
       const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
       if (x < 0 || y < 0 || x >= image.cols || y >= image.rows) continue;
-      pixels.at<cv::Vec3b>(0, count++) = image.at<cv::Vec3b>(y, x);
+      workspace.pixels.at<cv::Vec3b>(0, count++) = image.at<cv::Vec3b>(y, x);
     }
   }
-  if (count == 0) return hist;
-  cv::Mat hsv;
-  cv::cvtColor(pixels.colRange(0, count), hsv, cv::COLOR_BGR2HSV);
+  if (count == 0) return;
+  // Converting the whole (fixed-size) row keeps the output buffer; only `count` are used.
+  for (int k = count; k < total; ++k) workspace.pixels.at<cv::Vec3b>(0, k) = cv::Vec3b(0, 0, 0);
+  cv::cvtColor(workspace.pixels, workspace.hsv, cv::COLOR_BGR2HSV);
   for (int k = 0; k < count; ++k) {
-    const cv::Vec3b& c = hsv.at<cv::Vec3b>(0, k);
+    const cv::Vec3b& c = workspace.hsv.at<cv::Vec3b>(0, k);
     const int hb = std::min(options.hue_bins - 1, c[0] * options.hue_bins / 180);
     const int sb = std::min(options.saturation_bins - 1, c[1] * options.saturation_bins / 256);
     hist.at<float>(hb, sb) += 1.0f;
   }
-  return hist;
 }
 
 double bhattacharyya_distance(const cv::Mat& model, const cv::Mat& observed) {

@@ -105,6 +105,13 @@ void write_sequence(const fs::path& folder, const SyntheticSequence& sequence,
   }
   write_kinematics_csv(folder / "kinematics.csv", kinematics);
   write_endovis_csv(folder / "ground_truth.csv", truth);
+  if (sequence.joint_space()) {
+    std::vector<JointReadings> joints;
+    for (int i = 0; i < sequence.size(); ++i) joints.push_back(sequence.joints(i));
+    write_joint_csv(folder / "joints.csv", joints);
+    write_robot_description(folder / "robot.json", sequence.calibrated_robot());
+    write_robot_description(folder / "robot_true.json", sequence.true_robot());
+  }
 }
 
 ErrorStats error_stats(std::vector<double> errors) {

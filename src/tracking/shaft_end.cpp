@@ -30,11 +30,22 @@ bool RansacLineOptions::is_valid(std::string* why) const {
 
 RansacLineResult fit_line_ransac(std::span<const Eigen::Vector2d> points,
                                  const RansacLineOptions& options) {
-  check_options(options, "RansacLineOptions");
   RansacLineResult result;
+  fit_line_ransac(points, options, result);
+  return result;
+}
+
+void fit_line_ransac(std::span<const Eigen::Vector2d> points, const RansacLineOptions& options,
+                     RansacLineResult& result) {
+  check_options(options, "RansacLineOptions");
+  result.found = false;
+  result.line = ImplicitLine{};
+  result.inliers = 0;
+  result.error = 0.0;
+  result.iterations = 0;
   const std::size_t n = points.size();
   result.inlier.assign(n, 0);
-  if (n < 2) return result;
+  if (n < 2) return;
   Random rng(options.seed);
   int best = -1;
   ImplicitLine best_line;
@@ -62,7 +73,7 @@ RansacLineResult fit_line_ransac(std::span<const Eigen::Vector2d> points,
                      static_cast<int>(std::ceil(std::log(1.0 - options.confidence) / denom)) + 1);
     }
   }
-  if (best < options.min_inliers) return result;
+  if (best < options.min_inliers) return;
   // Total least squares over the inliers, then the inlier set of the refined line.
   ImplicitLine line = best_line;
   for (int refine = 0; refine < 2; ++refine) {
@@ -98,7 +109,6 @@ RansacLineResult fit_line_ransac(std::span<const Eigen::Vector2d> points,
     }
   }
   result.found = result.inliers >= options.min_inliers;
-  return result;
 }
 
 bool ShaftEndOptions::is_valid(std::string* why) const {
@@ -118,10 +128,65 @@ bool ShaftEndOptions::is_valid(std::string* why) const {
 
 ShaftEndResult detect_shaft_end(const cv::Mat& image, const ShaftState& s,
                                 const ShaftEndOptions& options) {
+  ShaftEndWorkspace workspace;
+  return detect_shaft_end(image, s, options, workspace);
+}
+
+namespace {
+
+// Separable Gaussian of a CV_32FC3 image in place (reflect-101 borders, cv::GaussianBlur's
+// kernel size for float images), through `scratch`; no allocation once the buffers are sized.
+void gaussian_blur_in_place(cv::Mat& img, cv::Mat& scratch, const std::vector<float>& k) {
+  const int R = static_cast<int>(k.size() / 2), W = img.cols, H = img.rows;
+  auto reflect = [](int i, int n) {
+    if (n == 1) return 0;
+    while (i < 0 || i >= n) i = i < 0 ? -i : 2 * n - 2 - i;
+    return i;
+  };
+  for (int y = 0; y < H; ++y) {
+    const auto* src = img.ptr<cv::Vec3f>(y);
+    auto* dst = scratch.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < W; ++x) {
+      cv::Vec3f acc(0, 0, 0);
+      for (int j = -R; j <= R; ++j)
+        acc += k[static_cast<std::size_t>(j + R)] * src[reflect(x + j, W)];
+      dst[x] = acc;
+    }
+  }
+  for (int y = 0; y < H; ++y) {
+    auto* dst = img.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < W; ++x) {
+      cv::Vec3f acc(0, 0, 0);
+      for (int j = -R; j <= R; ++j)
+        acc += k[static_cast<std::size_t>(j + R)] * scratch.ptr<cv::Vec3f>(reflect(y + j, H))[x];
+      dst[x] = acc;
+    }
+  }
+}
+
+// A view of `buffer` of the given size, growing the buffer when it is too small.
+cv::Mat view_of(cv::Mat& buffer, int rows, int cols) {
+  if (buffer.empty() || buffer.rows < rows || buffer.cols < cols) {
+    buffer.create(std::max(rows, buffer.empty() ? 0 : buffer.rows),
+                  std::max(cols, buffer.empty() ? 0 : buffer.cols), CV_32FC3);
+  }
+  return buffer(cv::Rect(0, 0, cols, rows));
+}
+
+}  // namespace
+
+const ShaftEndResult& detect_shaft_end(const cv::Mat& image, const ShaftState& s,
+                                       const ShaftEndOptions& options,
+                                       ShaftEndWorkspace& workspace) {
   check_options(options, "ShaftEndOptions");
   check_argument(image.empty() || image.type() == CV_8UC3,
                  "detect_shaft_end: image must be CV_8UC3, got type ", image.type());
-  ShaftEndResult result;
+  ShaftEndResult& result = workspace.result;
+  result.found = false;
+  result.end = Eigen::Vector2d::Zero();
+  result.line = ImplicitLine{};
+  result.features.clear();
+  result.inliers = 0;
   if (image.empty() || !s.finite() || !(s.hx > 0.0)) return result;
   const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
   const Eigen::Vector2d dir = -a;  // from the shaft towards the functional part
@@ -145,10 +210,25 @@ ShaftEndResult detect_shaft_end(const cv::Mat& image, const ShaftState& s,
   if (roi.width < 4 || roi.height < 4) return result;
   // Colour edges: the Euclidean BGR difference, so a shaft whose grey level equals the tissue's
   // (green, red-brown) still shows its end.
-  cv::Mat colour;
+  cv::Mat colour = view_of(workspace.colour, roi.height, roi.width);
   image(roi).convertTo(colour, CV_32FC3);
-  if (options.blur_sigma > 0.0)
-    cv::GaussianBlur(colour, colour, cv::Size(0, 0), options.blur_sigma);
+  if (options.blur_sigma > 0.0) {
+    if (workspace.kernel_sigma != options.blur_sigma) {
+      // cv::GaussianBlur's size for float images: round(σ·8 + 1) | 1 taps.
+      const int taps = static_cast<int>(std::lround(options.blur_sigma * 8.0 + 1.0)) | 1;
+      workspace.kernel.resize(static_cast<std::size_t>(taps));
+      double sum = 0.0;
+      for (int i = 0; i < taps; ++i) {
+        const double x = i - (taps - 1) / 2.0;
+        sum += workspace.kernel[static_cast<std::size_t>(i)] =
+            static_cast<float>(std::exp(-x * x / (2.0 * options.blur_sigma * options.blur_sigma)));
+      }
+      for (float& v : workspace.kernel) v = static_cast<float>(v / sum);
+      workspace.kernel_sigma = options.blur_sigma;
+    }
+    cv::Mat scratch = view_of(workspace.scratch, roi.height, roi.width);
+    gaussian_blur_in_place(colour, scratch, workspace.kernel);
+  }
   auto value = [&](const Eigen::Vector2d& p, Eigen::Vector3d* out) {
     const double x = p.x() - roi.x, y = p.y() - roi.y;
     if (!(x >= 0.0 && y >= 0.0 && x < colour.cols - 1.001 && y < colour.rows - 1.001)) return false;
@@ -164,7 +244,8 @@ ShaftEndResult detect_shaft_end(const cv::Mat& image, const ShaftState& s,
   };
   double peak_sum = 0.0, found_sum = 0.0;
   int peak_count = 0, found_count = 0;
-  std::vector<double> grad(static_cast<std::size_t>(steps + 1));
+  std::vector<double>& grad = workspace.grad;
+  grad.resize(static_cast<std::size_t>(steps + 1));
   for (int r = 0; r < options.rays; ++r) {
     const double offset = options.ray_span * s.hx * (2.0 * r / (options.rays - 1) - 1.0);
     const Eigen::Vector2d start = t + options.start_inside_px * a + offset * n;
@@ -214,7 +295,8 @@ ShaftEndResult detect_shaft_end(const cv::Mat& image, const ShaftState& s,
     }
   }
   if (static_cast<int>(result.features.size()) < options.ransac.min_inliers) return result;
-  const RansacLineResult line = fit_line_ransac(result.features, options.ransac);  // (3.28)-(3.29)
+  RansacLineResult& line = workspace.ransac;
+  fit_line_ransac(result.features, options.ransac, line);  // (3.28)-(3.29)
   if (!line.found) return result;
   const Eigen::Vector2d normal(line.line.theta[0], line.line.theta[1]);
   const double along = normal.dot(a);

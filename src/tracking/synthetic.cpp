@@ -7,6 +7,7 @@
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
+#include "onlinesurg/core/se3.hpp"
 
 namespace onlinesurg::tracking {
 namespace {
@@ -98,6 +99,12 @@ bool SyntheticOptions::is_valid(std::string* why) const {
     return invalid(why, "prediction_noise_px must be >= 0");
   if (!(image_noise >= 0.0) || !std::isfinite(image_noise))
     return invalid(why, "image_noise must be >= 0");
+  if (!(base_rotation_error_deg >= 0.0) || !std::isfinite(base_rotation_error_deg))
+    return invalid(why, "base_rotation_error_deg must be >= 0");
+  if (!(base_translation_error_mm >= 0.0) || !std::isfinite(base_translation_error_mm))
+    return invalid(why, "base_translation_error_mm must be >= 0");
+  if (!(encoder_noise_rad >= 0.0) || !std::isfinite(encoder_noise_rad))
+    return invalid(why, "encoder_noise_rad must be >= 0");
   return true;
 }
 
@@ -178,9 +185,14 @@ cv::Mat render_instrument_frame(const camera::PinholeCamera& cam, const ShaftAxi
              project(cam, wrist_end + wr * perp_at(wrist_end))},
             silver_dark);
   const Eigen::Vector3d side = perp_at(wrist_end);
+  // The jaws open about the direction towards the functional part's centre (−d for a straight
+  // wrist; the joint-space model yaws them).
+  Eigen::Vector3d jaw_axis = axis.tip_mm - wrist_end;
+  jaw_axis = jaw_axis.norm() > 1e-9 ? Eigen::Vector3d(jaw_axis.normalized()) : Eigen::Vector3d(-d);
   for (const double sgn : {1.0, -1.0}) {
     const double half = 0.5 * clasper_rad * sgn;
-    const Eigen::Vector3d jaw_dir = (-d * std::cos(half) + side * std::sin(half)).normalized();
+    const Eigen::Vector3d jaw_dir =
+        (jaw_axis * std::cos(half) + side * std::sin(half)).normalized();
     const Eigen::Vector3d tip = wrist_end + kJawMm * jaw_dir;
     const Eigen::Vector3d w = side * (0.45 * axis.radius_mm);
     fill_poly(image,
@@ -259,6 +271,26 @@ SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
   truth_.resize(static_cast<std::size_t>(N));
   prediction_.resize(static_cast<std::size_t>(N));
   breathing_.resize(static_cast<std::size_t>(N));
+  // Joint-space model: a six-axis arm carries the needle driver (80 mm flange → mount), another
+  // carries the laparoscope (380 mm flange → optical centre) in a fixed configuration.
+  const EndoWristGeometry wrist{.shaft_length_mm = 300.0,
+                                .shaft_radius_mm = 4.0,
+                                .wrist_length_mm = kWristMm,
+                                .jaw_length_mm = kJawMm,
+                                .model_length_mm = 60.0};
+  const robot::SerialChain arm =
+      six_axis_arm(make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 80.0)));
+  const robot::SerialChain camera_arm =
+      six_axis_arm(make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 380.0)));
+  JointReadings::CameraVector q_camera;
+  q_camera << 0.3, std::numbers::pi / 4, std::numbers::pi, 0.0, std::numbers::pi / 4, 0.0;
+  robot::JointVector q_arm(kArmJoints);  // the arm's configuration at frame 0 (PUMA nominal)
+  q_arm << 0.0, std::numbers::pi / 4, std::numbers::pi, 0.0, std::numbers::pi / 4, 0.0;
+  Eigen::Isometry3d T_C_IB = Eigen::Isometry3d::Identity();
+  if (options_.joint_space) {
+    joints_.resize(static_cast<std::size_t>(N));
+    true_joints_.resize(static_cast<std::size_t>(N));
+  }
   for (int i = 0; i < N; ++i) {
     const double t = i * dt;
     if (options_.direction_changes &&
@@ -283,6 +315,48 @@ SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
     truth.axis.model_length_mm = 60.0;
     truth.clasper_rad = 0.35 + 0.3 * std::sin(0.9 * t);
     truth.axis.tip_mm = end - dir * (kWristMm + 0.5 * kJawMm);
+    if (options_.joint_space) {
+      // The mount: on the shaft axis, shaft_length before the distal end, z into the patient.
+      const Eigen::Vector3d z = -dir;
+      const Eigen::Vector3d x = (Eigen::Vector3d::UnitX() - z.x() * z).normalized();
+      const Eigen::Isometry3d T_C_M = [&] {
+        Eigen::Matrix3d R;
+        R << x, z.cross(x), z;
+        return make_transform(R, end - wrist.shaft_length_mm * z);
+      }();
+      if (i == 0) {
+        // Place the instrument robot so that its nominal configuration holds the first pose.
+        T_C_IB = T_C_M * arm.forward_kinematics(q_arm).inverse();
+        const Eigen::Isometry3d T_CB_IB =
+            camera_arm.forward_kinematics(robot::JointVector(q_camera)) * T_C_IB;
+        true_robot_.emplace(arm, wrist, camera_arm, T_CB_IB, camera_);
+        const Eigen::Vector3d axis_err = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+        const Eigen::Vector3d shift = Eigen::Vector3d(0.6, 0.7, -0.39).normalized();
+        const Eigen::Isometry3d error = make_transform(
+            Eigen::AngleAxisd(options_.base_rotation_error_deg * std::numbers::pi / 180.0, axis_err)
+                .toRotationMatrix(),
+            options_.base_translation_error_mm * shift);
+        calibrated_robot_.emplace(true_robot_->with_base_to_base(T_CB_IB * error));
+      }
+      const auto ik = arm_inverse_kinematics(arm, T_C_IB.inverse() * T_C_M, q_arm);
+      check_argument(ik.has_value(), "SyntheticSequence: inverse kinematics failed at frame ", i);
+      q_arm = *ik;
+      JointReadings q;
+      q.time_s = t;
+      const double yaw = 0.25 * std::sin(0.7 * t + 0.4);
+      const double roll = 0.3 * std::sin(0.4 * t);
+      q.instrument << q_arm(0), q_arm(1), q_arm(2), q_arm(3), q_arm(4), q_arm(5), roll, 0.0,
+          yaw + 0.5 * truth.clasper_rad, yaw - 0.5 * truth.clasper_rad;
+      q.camera = q_camera;
+      truth.axis = true_robot_->instrument_in_camera(q)->axis;
+      true_joints_[static_cast<std::size_t>(i)] = q;
+      JointReadings noisy = q;
+      for (int k = 0; k < kArmJoints; ++k) {
+        noisy.instrument(k) += rng.normal(0.0, options_.encoder_noise_rad);
+        noisy.camera(k) += rng.normal(0.0, options_.encoder_noise_rad);
+      }
+      joints_[static_cast<std::size_t>(i)] = noisy;
+    }
     const auto proj = project_axis(truth.axis, camera_, t);
     truth.state = state_from_prediction(*proj);
     truth.tip = proj->tip;
@@ -311,6 +385,11 @@ SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
             .normalized();
     predicted.tip_mm = predicted.distal_end_mm - predicted.direction * (kWristMm + 0.5 * kJawMm);
     prediction_[static_cast<std::size_t>(i)] = *project_axis(predicted, camera_, t);
+    if (options_.joint_space) {
+      const auto p = calibrated_robot_->predict(joints_[static_cast<std::size_t>(i)]);
+      check_argument(p.has_value(), "SyntheticSequence: prediction behind the camera at frame ", i);
+      prediction_[static_cast<std::size_t>(i)] = *p;
+    }
   }
   if (options_.occlusion) {
     // A fold of tissue that covers the distal end and the first ~200 px of the shaft.
@@ -364,6 +443,30 @@ cv::Mat SyntheticSequence::render(int frame) const {
     }
   }
   return image;
+}
+
+const JointReadings& SyntheticSequence::joints(int frame) const {
+  check_argument(joint_space(), "SyntheticSequence: not a joint-space sequence");
+  check_argument(frame >= 0 && frame < size(), "SyntheticSequence: frame ", frame, " out of [0, ",
+                 size(), ")");
+  return joints_[static_cast<std::size_t>(frame)];
+}
+
+const JointReadings& SyntheticSequence::true_joints(int frame) const {
+  check_argument(joint_space(), "SyntheticSequence: not a joint-space sequence");
+  check_argument(frame >= 0 && frame < size(), "SyntheticSequence: frame ", frame, " out of [0, ",
+                 size(), ")");
+  return true_joints_[static_cast<std::size_t>(frame)];
+}
+
+const HybridKinematics& SyntheticSequence::true_robot() const {
+  check_argument(joint_space(), "SyntheticSequence: not a joint-space sequence");
+  return *true_robot_;
+}
+
+const HybridKinematics& SyntheticSequence::calibrated_robot() const {
+  check_argument(joint_space(), "SyntheticSequence: not a joint-space sequence");
+  return *calibrated_robot_;
 }
 
 std::vector<std::pair<int, int>> SyntheticSequence::invisible_intervals() const {

@@ -1,5 +1,6 @@
 #include "onlinesurg/tracking/tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "onlinesurg/core/error.hpp"
@@ -81,21 +82,23 @@ const char* to_string(InitSource source) {
 
 SpaceTimeCorrection::SpaceTimeCorrection(int frames) : frames_(frames) {
   check_argument(frames >= 1, "SpaceTimeCorrection: frames must be >= 1, got ", frames);
+  errors_.resize(static_cast<std::size_t>(frames));
 }
 
 void SpaceTimeCorrection::push(const ShaftState& predicted, const ShaftState& tracked) {
   const Eigen::Vector3d e = pose_error(predicted, tracked);
   if (!e.allFinite()) return;
-  errors_.push_back(e);
-  while (static_cast<int>(errors_.size()) > frames_) errors_.pop_front();
+  errors_[static_cast<std::size_t>(next_)] = e;  // overwrites the oldest when full
+  next_ = (next_ + 1) % frames_;
+  count_ = std::min(count_ + 1, frames_);
 }
 
 Eigen::Vector3d SpaceTimeCorrection::error() const {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (const auto& e : errors_) sum += e;
-  return errors_.empty()
-             ? sum
-             : Eigen::Vector3d(sum / static_cast<double>(errors_.size()));  // (3.7), ERRATA
+  for (int i = 0; i < count_; ++i) {
+    sum += errors_[static_cast<std::size_t>((next_ - 1 - i + frames_) % frames_)];
+  }
+  return count_ == 0 ? sum : Eigen::Vector3d(sum / static_cast<double>(count_));  // (3.7), ERRATA
 }
 
 ShaftState SpaceTimeCorrection::correct(const ShaftState& predicted) const {
@@ -108,8 +111,12 @@ ShaftState SpaceTimeCorrection::correct(const ShaftState& predicted) const {
 }
 
 void SpaceTimeCorrection::reset(const Eigen::Vector3d& error) {
-  errors_.clear();
-  if (error.allFinite()) errors_.push_back(error);
+  clear();
+  if (error.allFinite()) {
+    errors_[0] = error;
+    next_ = 1 % frames_;
+    count_ = 1;
+  }
 }
 
 InstrumentTracker::InstrumentTracker(const TrackerOptions& options)
@@ -167,7 +174,7 @@ InstrumentTracker::Measurement InstrumentTracker::measure(const cv::Mat& frame,
     return m;
   }
   ShaftState z = ccd.state;
-  const ShaftEndResult end = detect_shaft_end(frame, z, options_.shaft_end);
+  const ShaftEndResult& end = detect_shaft_end(frame, z, options_.shaft_end, end_workspace_);
   if (end.found && (end.end - z.end()).norm() <= options_.max_axial_jump_px) {
     z.tx = end.end.x();
     z.ty = end.end.y();
@@ -183,9 +190,10 @@ InstrumentTracker::Measurement InstrumentTracker::measure(const cv::Mat& frame,
   m.state = ShaftState::from_vector(kalman_.state());
   m.state.theta = wrap_angle(m.state.theta);
   m.covariance = kalman_.covariance();
-  m.histogram = shaft_histogram(frame, m.state, options_.histogram);
-  m.coherence =
-      model_histogram_.empty() ? 0.0 : bhattacharyya_distance(model_histogram_, m.histogram);
+  shaft_histogram(frame, m.state, options_.histogram, observed_histogram_, histogram_workspace_);
+  m.coherence = model_histogram_.empty()
+                    ? 0.0
+                    : bhattacharyya_distance(model_histogram_, observed_histogram_);
   if (ccd.contrast < options_.min_contrast) {
     m.reason = "no colour contrast across the contour";
   } else if (m.coherence > options_.coherence_threshold) {
@@ -306,7 +314,7 @@ FrameResult InstrumentTracker::track(const cv::Mat& frame, const KinematicPredic
       correction_.push(s_tilde, m.state);
     }
     octree_.insert(prediction.position_mm, pose_error(s_tilde, m.state));
-    model_histogram_ = m.histogram;  // H_M* = H_O
+    observed_histogram_.copyTo(model_histogram_);  // H_M* = H_O (the last measurement's)
     covariance_ = m.covariance;
     hx_ = m.state.hx;
     hy_ = m.state.hy;

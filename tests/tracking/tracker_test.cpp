@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/tracking/evaluation.hpp"
@@ -39,8 +40,7 @@ struct SequenceRun {
   int losses = 0, recoveries = 0;
 };
 
-SequenceRun run(const SyntheticSequence& seq) {
-  InstrumentTracker tracker;
+SequenceRun run(const SyntheticSequence& seq, InstrumentTracker& tracker) {
   SequenceRun out;
   for (int i = 0; i < seq.size(); ++i) {
     const FrameResult r = tracker.track(seq.render(i), seq.prediction(i));
@@ -54,6 +54,11 @@ SequenceRun run(const SyntheticSequence& seq) {
   out.losses = tracker.losses();
   out.recoveries = tracker.recoveries();
   return out;
+}
+
+SequenceRun run(const SyntheticSequence& seq) {
+  InstrumentTracker tracker;
+  return run(seq, tracker);
 }
 
 class TrackerSequence : public ::testing::TestWithParam<ShaftColor> {};
@@ -95,6 +100,55 @@ INSTANTIATE_TEST_SUITE_P(ShaftColors, TrackerSequence,
                            std::erase(name, '-');
                            return name;
                          });
+
+// End to end with the joint-space model: the joint readings come from the robots, the prediction
+// is the forward kinematics (3.3)-(3.5) of a description whose base-to-base transform is off by
+// 0.4° and 2 mm; kinematics + CCD + Kalman end much closer to the true tip than the prediction,
+// and the octree of corrections has learnt the calibration offset where the instrument was.
+TEST(TrackerJointSpace, EndsMuchCloserToTrueTipThanKinematicsAndOctreeLearnsOffset) {
+  SyntheticOptions options;
+  options.frames = 100;
+  options.joint_space = true;
+  const SyntheticSequence seq(options);
+  InstrumentTracker tracker;
+  const SequenceRun r = run(seq, tracker);
+  const ErrorStats tracked = error_stats(r.tip_error), predicted = error_stats(r.prediction_error);
+  std::printf(
+      "[ joint space ] tip error mean %.2f px (median %.2f, p95 %.2f); prediction only "
+      "%.2f px; %.1fx; %d losses, %d recoveries\n",
+      tracked.mean, tracked.median, tracked.p95, predicted.mean, predicted.mean / tracked.mean,
+      r.losses, r.recoveries);
+  EXPECT_GE(predicted.mean, 10.0);  // the calibration error is really there
+  EXPECT_LE(tracked.mean, 3.0);
+  EXPECT_GE(predicted.mean, 5.0 * tracked.mean);
+  // Recovery after the occlusion and the exit within 5 frames, as in the image-space model.
+  for (const auto& [first, last] : seq.invisible_intervals()) {
+    if (last >= seq.size()) continue;
+    int recovered = -1;
+    for (int i = last; i < std::min(seq.size(), last + 6); ++i) {
+      if (r.results[static_cast<std::size_t>(i)].good()) {
+        recovered = i;
+        break;
+      }
+    }
+    EXPECT_GE(recovered, 0) << "no recovery after frame " << last;
+  }
+  // The octree of the run recalls, at a frame's predicted position, the true kinematic error
+  // s̃ − s_true (what the correction of that frame has to remove).
+  int checked = 0;
+  double worst = 0.0;
+  for (int i = 0; i < seq.size(); i += 5) {
+    if (!seq.truth(i).visible) continue;
+    const auto recall = tracker.octree().recall(seq.prediction(i).position_mm);
+    ASSERT_TRUE(recall) << i;
+    const ShaftState s_tilde = state_from_prediction(seq.prediction(i));
+    const Eigen::Vector2d true_error = s_tilde.end() - seq.truth(i).state.end();
+    worst = std::max(worst, (recall->correction.head<2>() - true_error).norm());
+    ++checked;
+  }
+  EXPECT_GE(checked, 12);
+  EXPECT_LT(worst, 6.0);  // vs. 10-40 px of calibration error
+}
 
 TEST(InstrumentTracker, BadInputIsReportedAndTrackingResumes) {
   SyntheticOptions options;

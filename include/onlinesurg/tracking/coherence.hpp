@@ -26,6 +26,16 @@ struct HistogramOptions {
 [[nodiscard]] cv::Mat shaft_histogram(const cv::Mat& image, const ShaftState& s,
                                       const HistogramOptions& options = {});
 
+/// Buffers of shaft_histogram (sampled pixels and their HSV), reused from call to call.
+struct HistogramWorkspace {
+  cv::Mat pixels;  ///< CV_8UC3, 1 × samples
+  cv::Mat hsv;     ///< CV_8UC3, 1 × samples
+};
+/// The same histogram written into `hist` (reallocated only when its size or type differ); no
+/// allocation once `hist` and the workspace are sized.
+void shaft_histogram(const cv::Mat& image, const ShaftState& s, const HistogramOptions& options,
+                     cv::Mat& hist, HistogramWorkspace& workspace);
+
 /// D_BHA of (3.31) with ERRATA: sqrt(1 − Σ sqrt(H_M·H_O) / sqrt(H̄_M·H̄_O·N²)), clamped at 0.
 /// Equal to cv::compareHist(.., HISTCMP_BHATTACHARYYA). 1 when either histogram is empty.
 /// Throws InvalidArgument for histograms of different sizes or types other than CV_32F.

@@ -5,6 +5,8 @@
 ///
 /// Sequence folder: frames/000000.png ..., kinematics.csv (columns of kKinematicsHeader), and
 /// optionally ground_truth.csv in the EndoVis layout (NaN rows where the instrument is invisible).
+/// Joint-space sequences add joints.csv (joint_csv_header()), robot.json (the calibrated robot
+/// description that predicts kinematics.csv) and robot_true.json (the robots as rendered).
 
 #include <Eigen/Core>
 #include <filesystem>
@@ -42,7 +44,8 @@ void write_endovis_csv(const std::filesystem::path& path, const std::vector<Endo
 void write_kinematics_csv(const std::filesystem::path& path,
                           const std::vector<KinematicPrediction>& rows);
 
-/// Writes frames/, kinematics.csv, ground_truth.csv of a synthetic sequence into `folder`.
+/// Writes frames/, kinematics.csv, ground_truth.csv (and for joint-space sequences joints.csv,
+/// robot.json, robot_true.json) of a synthetic sequence into `folder`.
 void write_sequence(const std::filesystem::path& folder, const SyntheticSequence& sequence,
                     const ProgressCallback& progress = {});
 

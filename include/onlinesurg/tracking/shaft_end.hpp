@@ -53,6 +53,9 @@ struct RansacLineResult {
 /// options.
 [[nodiscard]] RansacLineResult fit_line_ransac(std::span<const Eigen::Vector2d> points,
                                                const RansacLineOptions& options = {});
+/// The same fit into `result`, reusing its inlier buffer (no allocation once it has the capacity).
+void fit_line_ransac(std::span<const Eigen::Vector2d> points, const RansacLineOptions& options,
+                     RansacLineResult& result);
 
 struct ShaftEndOptions {
   int rays = 9;                   ///< default 9; N of (3.26), ≥ 2
@@ -83,5 +86,24 @@ struct ShaftEndResult {
 /// invalid options or another image type; an end it cannot find is `found == false`.
 [[nodiscard]] ShaftEndResult detect_shaft_end(const cv::Mat& image, const ShaftState& s,
                                               const ShaftEndOptions& options = {});
+
+/// Buffers of detect_shaft_end, reused from call to call: the blurred colour ROI (grown when a
+/// larger ROI comes), the Gaussian kernel, the gradient profile, the features and the RANSAC
+/// inliers. Once they have grown, a call allocates nothing.
+struct ShaftEndWorkspace {
+  cv::Mat colour;   ///< CV_32FC3, at least the ROI size
+  cv::Mat scratch;  ///< CV_32FC3, horizontal blur pass
+  std::vector<float> kernel;
+  double kernel_sigma = -1.0;
+  std::vector<double> grad;
+  RansacLineResult ransac;
+  ShaftEndResult result;
+};
+/// detect_shaft_end with reused buffers; the result lives in `workspace` until the next call.
+/// The Gaussian pre-filter is a separable 9-tap (σ = 1) kernel with reflect-101 borders, as
+/// cv::GaussianBlur computes it.
+const ShaftEndResult& detect_shaft_end(const cv::Mat& image, const ShaftState& s,
+                                       const ShaftEndOptions& options,
+                                       ShaftEndWorkspace& workspace);
 
 }  // namespace onlinesurg::tracking

@@ -12,10 +12,12 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "onlinesurg/camera/pinhole_camera.hpp"
+#include "onlinesurg/tracking/kinematics.hpp"
 #include "onlinesurg/tracking/shaft_model.hpp"
 
 namespace onlinesurg::tracking {
@@ -43,6 +45,15 @@ struct SyntheticOptions {
   bool direction_changes = true;     ///< default true; the motion reverses suddenly 3 times
   bool occlusion = true;  ///< default true; a tissue fold covers the instrument 14 frames
   bool exit_view = true;  ///< default true; the instrument is retracted out of view once
+  /// default false: the prediction is the true axis with an image-space bias (bias_*_px,
+  /// prediction_noise_px). true: the instrument and camera robots (HybridKinematics) are posed by
+  /// inverse kinematics along the motion; their joint readings (with encoder noise) go through the
+  /// forward kinematics (3.3)-(3.5) of a calibrated description whose base-to-base transform is off
+  /// by the two errors below; bias_*_px and prediction_noise_px are then unused.
+  bool joint_space = false;
+  double base_rotation_error_deg = 0.4;  ///< default 0.4°; calibration error of ᶜᴮT_IB, ≥ 0
+  double base_translation_error_mm = 2.0;  ///< default 2 mm; calibration error of ᶜᴮT_IB, ≥ 0
+  double encoder_noise_rad = 1e-4;  ///< default 1e-4 rad; σ of every arm joint reading, ≥ 0
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -85,6 +96,16 @@ class SyntheticSequence {
   /// Frames where the occlusion / the exit from view start and end ([first, last)).
   [[nodiscard]] std::vector<std::pair<int, int>> invisible_intervals() const;
 
+  /// True when the prediction comes from joint readings (SyntheticOptions::joint_space).
+  [[nodiscard]] bool joint_space() const { return calibrated_robot_.has_value(); }
+  /// The (noisy) joint readings of a frame; throws InvalidArgument without joint_space.
+  [[nodiscard]] const JointReadings& joints(int frame) const;
+  /// The exact joint values that pose the instrument of the frame (no encoder noise).
+  [[nodiscard]] const JointReadings& true_joints(int frame) const;
+  /// The robots as they are (rendered) and as calibrated (predicting); throw without joint_space.
+  [[nodiscard]] const HybridKinematics& true_robot() const;
+  [[nodiscard]] const HybridKinematics& calibrated_robot() const;
+
  private:
   SyntheticOptions options_;
   camera::PinholeCamera camera_;
@@ -92,6 +113,8 @@ class SyntheticSequence {
   cv::Mat occluder_texture_;
   std::vector<SyntheticTruth> truth_;
   std::vector<KinematicPrediction> prediction_;
+  std::vector<JointReadings> joints_, true_joints_;
+  std::optional<HybridKinematics> true_robot_, calibrated_robot_;
   std::vector<Eigen::Vector2i> breathing_;
   int occlusion_first_ = -1, occlusion_last_ = -1;
   Eigen::Vector2d occluder_centre_ = Eigen::Vector2d::Zero();

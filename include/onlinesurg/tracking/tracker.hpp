@@ -4,15 +4,16 @@
 /// shaft end (3.26)-(3.29) → Kalman correction → coherence check (3.31) → (re-)initialisation from
 /// the octree of corrections or a global search; the tip follows (3.30).
 ///
-/// Per frame the tracker reuses its buffers (CCD samples, histograms); small OpenCV temporaries
-/// of the shaft-end ROI and the histogram are allocated per frame. Thread safety: one tracker per
-/// image stream; distinct trackers may run in distinct threads.
+/// Per frame the tracker reuses its buffers (CCD samples, shaft-end ROI, histograms, features,
+/// the correction ring buffer): once they have grown, a tracked frame allocates nothing
+/// (bench_tracking_allocation counts it); re-initialisation (global search) still allocates.
+/// Thread safety: one tracker per image stream; distinct trackers may run in distinct threads.
 
 #include <Eigen/Core>
-#include <deque>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "onlinesurg/core/kalman.hpp"
 #include "onlinesurg/tracking/ccd.hpp"
@@ -98,12 +99,13 @@ class SpaceTimeCorrection {
   /// ŝ = s̃ − ē (3.8) on tx, ty, θ.
   [[nodiscard]] ShaftState correct(const ShaftState& predicted) const;
   void reset(const Eigen::Vector3d& error);
-  void clear() { errors_.clear(); }
-  [[nodiscard]] int size() const { return static_cast<int>(errors_.size()); }
+  void clear() { count_ = next_ = 0; }
+  [[nodiscard]] int size() const { return count_; }
 
  private:
   int frames_;
-  std::deque<Eigen::Vector3d> errors_;
+  std::vector<Eigen::Vector3d> errors_;  // ring buffer of capacity k, allocated once
+  int count_ = 0, next_ = 0;
 };
 
 class InstrumentTracker {
@@ -130,7 +132,6 @@ class InstrumentTracker {
     bool end_found = false;
     const char* reason = "";
     Eigen::Matrix<double, 5, 5> covariance;
-    cv::Mat histogram;
   };
   Measurement measure(const cv::Mat& frame, const ShaftState& prior,
                       const Eigen::Matrix<double, 5, 5>& covariance, const ShaftState& predicted,
@@ -144,6 +145,9 @@ class InstrumentTracker {
   KalmanFilter<5, 5> kalman_;
   Eigen::Matrix<double, 5, 5> covariance_;
   cv::Mat model_histogram_;
+  cv::Mat observed_histogram_;  // H_O of the last measurement
+  ShaftEndWorkspace end_workspace_;
+  HistogramWorkspace histogram_workspace_;
   bool lost_ = true;
   bool ever_tracked_ = false;
   bool has_time_ = false;

@@ -1,0 +1,119 @@
+/// Heap allocations per frame of InstrumentTracker::track() on a synthetic PAL sequence.
+/// This program interposes malloc/calloc/realloc/posix_memalign/aligned_alloc/memalign (glibc's
+/// __libc_* underneath) so that operator new and OpenCV's cv::fastMalloc are both counted; the
+/// counter is armed only around track(). Counters: allocations per frame in steady-state tracking
+/// (good frames after the first 10), the largest such count, and the average over loss /
+/// re-initialisation frames.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstddef>
+#include <cstdlib>
+#include <opencv2/core.hpp>
+
+#include "onlinesurg/tracking.hpp"
+
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t n, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+}
+
+namespace {
+std::atomic<bool> g_armed{false};
+std::atomic<long> g_count{0};
+inline void count() {
+  if (g_armed.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+extern "C" {
+void* malloc(std::size_t size) {
+  count();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  count();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) {
+  count();
+  return __libc_realloc(p, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) {
+  count();
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  count();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  count();
+  void* p = __libc_memalign(alignment, size);
+  if (!p) return ENOMEM;
+  *out = p;
+  return 0;
+}
+}
+
+namespace {
+using namespace onlinesurg::tracking;
+
+void BM_Tracking_AllocationsPerFrame(benchmark::State& state) {
+  SyntheticOptions options;
+  options.frames = 250;
+  options.joint_space = state.range(0) == 1;
+  const SyntheticSequence seq(options);
+  state.SetLabel(options.joint_space ? "joint-space" : "image-space");
+  // Render outside the counted window.
+  std::vector<cv::Mat> frames;
+  for (int i = 0; i < seq.size(); ++i) frames.push_back(seq.render(i));
+  for (auto _ : state) {
+    InstrumentTracker tracker;
+    long steady_total = 0, steady_max = 0, lost_total = 0, before = 0;
+    int steady = 0, lost = 0;
+    for (int i = 0; i < seq.size(); ++i) {
+      before = g_count.load();
+      g_armed = true;
+      const FrameResult r = tracker.track(frames[static_cast<std::size_t>(i)], seq.prediction(i));
+      g_armed = false;
+      const long n = g_count.load() - before;
+      benchmark::DoNotOptimize(r);
+      if (r.status == TrackStatus::kTracking && i >= 10) {
+        steady_total += n;
+        steady_max = std::max(steady_max, n);
+        ++steady;
+      } else if (!r.good()) {
+        lost_total += n;
+        ++lost;
+      }
+    }
+    state.counters["steady_frames"] = steady;
+    state.counters["allocs_per_steady_frame"] =
+        steady > 0 ? static_cast<double>(steady_total) / steady : 0.0;
+    state.counters["max_allocs_steady_frame"] = static_cast<double>(steady_max);
+    state.counters["lost_frames"] = lost;
+    state.counters["allocs_per_lost_frame"] =
+        lost > 0 ? static_cast<double>(lost_total) / lost : 0.0;
+  }
+}
+BENCHMARK(BM_Tracking_AllocationsPerFrame)
+    ->Name("BM_Tracking_AllocationsPerFrame/720x576")
+    ->DenseRange(0, 1)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,157 @@
+#pragma once
+/// Sensor-based state prediction of Sec. 3.2.2, (3.1)-(3.5): joint readings of the instrument robot
+/// (6 arm joints + 4 EndoWrist-like joints of the needle driver, (3.1)) and of the camera robot
+/// (6 joints, the laparoscope as a straight tool), forward kinematics of both, the transform
+/// between the two robot bases, and the projection (3.4) of the three virtual shaft points.
+///
+/// Frames (all lengths in mm, angles in rad):
+/// - IB: instrument robot base, CB: camera robot base, C: laparoscope optical centre (x right,
+///   y down, z viewing direction; the world frame of (3.2)-(3.5)).
+/// - M: instrument mount on the instrument arm's flange; origin on the shaft axis, z along the
+/// shaft
+///   towards the patient. E: distal end of the shaft (origin at its centre), W: yaw axis of the
+///   jaws.
+///
+/// (3.3) with transforms written as "frame of the left index ← frame of the right index":
+///   ᶜx = (ᶜᴮT_C(q_c))⁻¹ · ᶜᴮT_IB · ᴵᴮT_M(q_e1..6) · ᴹx(q_e7..10),
+/// i.e. the camera arm's forward kinematics inverted, the base-to-base transform, the instrument
+/// arm's forward kinematics. (The text prints the inverse on the instrument factor; read with the
+/// opposite index convention, "left frame → right frame", it is the same product.)
+///
+/// EndoWrist-like needle driver (Fig. 3.3), joints q_e7..q_e10 = [roll, wrist pitch, jaw 1, jaw 2]:
+/// roll about z_M, shaft of length L to E, pitch about x_E, a wrist link of length w along the
+/// pitched shaft direction to W, the two jaws rotate about y_W. The functional part's centre (the
+/// tip of (3.30)) lies jaw_length/2 along the mean jaw direction; the clasper angle is |q9 − q10|.
+///
+/// Thread safety: a HybridKinematics is an immutable value; all methods are const and allocation
+/// free.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "onlinesurg/camera/pinhole_camera.hpp"
+#include "onlinesurg/robot/serial_chain.hpp"
+#include "onlinesurg/tracking/shaft_model.hpp"
+
+namespace onlinesurg::tracking {
+
+inline constexpr int kArmJoints = 6;                                         ///< i of (3.1)
+inline constexpr int kWristJoints = 4;                                       ///< j − i of (3.1)
+inline constexpr int kInstrumentJoints = kArmJoints + kWristJoints;          ///< j of (3.1)
+inline constexpr int kCameraJoints = 6;                                      ///< q_c
+inline constexpr int kJointColumns = 1 + kInstrumentJoints + kCameraJoints;  ///< time + q
+
+/// Geometry of the EndoWrist-like needle driver.
+struct EndoWristGeometry {
+  double shaft_length_mm = 300.0;  ///< default 300; mount M → distal end E along the shaft, > 0
+  double shaft_radius_mm = 4.0;    ///< default 4 (8 mm instrument); > 0
+  double wrist_length_mm = 5.0;    ///< default 5; pitch axis → jaw yaw axis, ≥ 0
+  double jaw_length_mm = 11.0;     ///< default 11; yaw axis → jaw tip, > 0
+  double model_length_mm = 60.0;   ///< default 60; distance of virtual point k3 from E, > 0
+
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
+/// One joint reading q = [q_e, q_c] of (3.1)-(3.2) with its time stamp.
+struct JointReadings {
+  using InstrumentVector = Eigen::Matrix<double, kInstrumentJoints, 1>;
+  using CameraVector = Eigen::Matrix<double, kCameraJoints, 1>;
+  double time_s = 0.0;                                     ///< s
+  InstrumentVector instrument = InstrumentVector::Zero();  ///< q_e: 6 arm + roll, pitch, jaw 1, 2
+  CameraVector camera = CameraVector::Zero();              ///< q_c: 6 camera arm joints
+
+  [[nodiscard]] bool finite() const;
+};
+
+/// The instrument in the camera frame C, what (3.3) delivers.
+struct InstrumentPose {
+  Eigen::Isometry3d T_C_M = Eigen::Isometry3d::Identity();  ///< mount
+  Eigen::Isometry3d T_C_E = Eigen::Isometry3d::Identity();  ///< distal shaft end, z along shaft
+  Eigen::Isometry3d T_C_W = Eigen::Isometry3d::Identity();  ///< jaw yaw axis
+  Eigen::Vector3d jaw_tip_1 = Eigen::Vector3d::Zero();      ///< mm
+  Eigen::Vector3d jaw_tip_2 = Eigen::Vector3d::Zero();      ///< mm
+  double clasper_rad = 0.0;                                 ///< |q_e9 − q_e10|
+  ShaftAxis axis;  ///< distal end, direction towards the trocar, radius, k3 distance, tip
+};
+
+/// A PUMA-560-like six-axis arm in standard DH (mm) with the given flange → tool transform.
+[[nodiscard]] robot::SerialChain six_axis_arm(
+    const Eigen::Isometry3d& T_flange_tool = Eigen::Isometry3d::Identity());
+
+/// The three revolute links roll, pitch, mean jaw yaw of the needle driver in standard DH, base M;
+/// DH frame 1 is E (x = pitch axis), frame 3 is W rotated by the yaw (x = jaw direction).
+[[nodiscard]] robot::SerialChain endowrist_chain(const EndoWristGeometry& geometry);
+
+/// The robot description of the hybrid tracker: both arms, the needle driver, the base-to-base
+/// transform ᶜᴮT_IB and the laparoscope camera g of (3.4) (its distortion is the optional remap).
+class HybridKinematics {
+ public:
+  /// Throws InvalidArgument when an arm does not have 6 joints, the geometry is invalid or the
+  /// base-to-base transform is not a finite rigid transform.
+  HybridKinematics(robot::SerialChain instrument_arm, const EndoWristGeometry& wrist,
+                   robot::SerialChain camera_arm, const Eigen::Isometry3d& T_CB_IB,
+                   camera::PinholeCamera camera);
+
+  [[nodiscard]] const robot::SerialChain& instrument_arm() const { return instrument_arm_; }
+  [[nodiscard]] const robot::SerialChain& camera_arm() const { return camera_arm_; }
+  [[nodiscard]] const robot::SerialChain& wrist_chain() const { return wrist_chain_; }
+  [[nodiscard]] const EndoWristGeometry& wrist() const { return wrist_; }
+  [[nodiscard]] const Eigen::Isometry3d& base_to_base() const { return T_CB_IB_; }
+  [[nodiscard]] const camera::PinholeCamera& camera() const { return camera_; }
+
+  /// The same robots with another base-to-base transform (e.g. a calibration error).
+  [[nodiscard]] HybridKinematics with_base_to_base(const Eigen::Isometry3d& T_CB_IB) const;
+
+  /// ᶜᴮT_C(q_c): the optical centre in the camera robot base.
+  [[nodiscard]] Eigen::Isometry3d camera_pose(const JointReadings& q) const;
+  /// ᶜT_IB = (ᶜᴮT_C)⁻¹ · ᶜᴮT_IB: the instrument robot base in the camera frame.
+  [[nodiscard]] Eigen::Isometry3d instrument_base_in_camera(const JointReadings& q) const;
+  /// (3.3) for the shaft, the wrist and the jaws. nullopt for non-finite readings.
+  [[nodiscard]] std::optional<InstrumentPose> instrument_in_camera(const JointReadings& q) const;
+  /// (3.5): the three virtual points and the tip projected with g. nullopt for non-finite
+  /// readings or points behind the camera.
+  [[nodiscard]] std::optional<KinematicPrediction> predict(const JointReadings& q) const;
+
+ private:
+  robot::SerialChain instrument_arm_;
+  robot::SerialChain camera_arm_;
+  robot::SerialChain wrist_chain_;
+  EndoWristGeometry wrist_;
+  Eigen::Isometry3d T_CB_IB_;
+  camera::PinholeCamera camera_;
+};
+
+/// Damped least-squares inverse kinematics of a chain's tool pose (position and orientation),
+/// started at `seed`: Levenberg–Marquardt iterations q ← q + Jᵀ(JJᵀ + μ²I)⁻¹ e on the world-frame
+/// pose error e = [p* − p; log(R* Rᵀ)]. nullopt when the error is not below 1e-9 mm / rad within
+/// `max_iterations`.
+[[nodiscard]] std::optional<robot::JointVector> arm_inverse_kinematics(
+    const robot::SerialChain& chain, const Eigen::Isometry3d& target,
+    const robot::JointVector& seed, int max_iterations = 200);
+
+/// Robot description file (JSON), see docs in kinematics.cpp / the CLI help:
+/// { "instrument_arm": {"dh": [{"type": "revolute"|"prismatic", "a", "alpha", "d", "theta"}...],
+///                      "base": T, "tool": T},
+///   "endowrist": {"shaft_length_mm", "shaft_radius_mm", "wrist_length_mm", "jaw_length_mm",
+///                 "model_length_mm"},
+///   "camera_arm": {...as instrument_arm...},
+///   "base_to_base": T,   // ᶜᴮT_IB
+///   "camera": {"width", "height", "fx", "fy", "cx", "cy", "distortion": [k1, k2, p1, p2, k3]} }
+/// with T = {"rotation_vector": [rx, ry, rz] (axis·angle, rad), "translation_mm": [x, y, z]}.
+/// Throws InputError naming the file and the field.
+[[nodiscard]] HybridKinematics read_robot_description(const std::filesystem::path& path);
+/// Writes the description above atomically.
+void write_robot_description(const std::filesystem::path& path, const HybridKinematics& robot);
+
+/// Column names of a joint CSV: time_s, e1..e10, c1..c6.
+[[nodiscard]] const std::vector<std::string>& joint_csv_header();
+/// Reads a joint CSV (kJointColumns columns). NaN values are kept (the tracker reports them).
+/// Throws InputError naming the file and line for anything else.
+[[nodiscard]] std::vector<JointReadings> read_joint_csv(const std::filesystem::path& path);
+void write_joint_csv(const std::filesystem::path& path, const std::vector<JointReadings>& rows);
+
+}  // namespace onlinesurg::tracking

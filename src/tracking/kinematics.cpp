@@ -1,0 +1,363 @@
+#include "onlinesurg/tracking/kinematics.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/se3.hpp"
+#include "onlinesurg/io/csv.hpp"
+#include "onlinesurg/io/json.hpp"
+
+namespace onlinesurg::tracking {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kHalfPi = std::numbers::pi / 2.0;
+
+robot::JointVector segment(const JointReadings::InstrumentVector& q, int first, int n) {
+  robot::JointVector out(n);
+  for (int i = 0; i < n; ++i) out(i) = q(first + i);
+  return out;
+}
+
+robot::JointVector to_joint_vector(const JointReadings::CameraVector& q) {
+  robot::JointVector out(kCameraJoints);
+  for (int i = 0; i < kCameraJoints; ++i) out(i) = q(i);
+  return out;
+}
+
+bool is_rigid(const Eigen::Isometry3d& T) {
+  return T.matrix().allFinite() &&
+         (T.linear() * T.linear().transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+         T.linear().determinant() > 0.0;
+}
+
+// ---- JSON ----------------------------------------------------------------------------------
+
+io::Json transform_json(const Eigen::Isometry3d& T) {
+  const Eigen::Vector3d r = rodrigues_from_rotation(T.linear());
+  const Eigen::Vector3d t = T.translation();
+  return {{"rotation_vector", {r.x(), r.y(), r.z()}}, {"translation_mm", {t.x(), t.y(), t.z()}}};
+}
+
+Eigen::Vector3d vector3(const io::Json& object, const std::string& key, const std::string& source) {
+  const auto v = io::json_get<std::vector<double>>(object, key, source);
+  if (v.size() != 3) {
+    throw InputError(source,
+                     "field '" + key + "' must have 3 numbers, got " + std::to_string(v.size()));
+  }
+  const Eigen::Vector3d out(v[0], v[1], v[2]);
+  if (!out.allFinite()) throw InputError(source, "field '" + key + "' must be finite");
+  return out;
+}
+
+double number(const io::Json& object, const std::string& key, const std::string& source) {
+  const auto v = io::json_get<double>(object, key, source);
+  if (!std::isfinite(v)) throw InputError(source, "field '" + key + "' must be finite");
+  return v;
+}
+
+Eigen::Isometry3d read_transform(const io::Json& object, const std::string& key,
+                                 const std::string& source, bool required) {
+  if (!required && (!object.is_object() || !object.contains(key)))
+    return Eigen::Isometry3d::Identity();
+  const auto T = io::json_get<io::Json>(object, key, source);
+  const std::string where = source + ": " + key;
+  return make_transform(rotation_from_rodrigues(vector3(T, "rotation_vector", where)),
+                        vector3(T, "translation_mm", where));
+}
+
+io::Json chain_json(const robot::SerialChain& chain) {
+  io::Json dh = io::Json::array();
+  for (int i = 0; i < chain.dof(); ++i) {
+    const robot::DhJoint& j = chain.joint(i);
+    dh.push_back({{"type", j.type == robot::JointType::kRevolute ? "revolute" : "prismatic"},
+                  {"a", j.a},
+                  {"alpha", j.alpha},
+                  {"d", j.d},
+                  {"theta", j.theta}});
+  }
+  return {
+      {"dh", dh}, {"base", transform_json(chain.base())}, {"tool", transform_json(chain.tool())}};
+}
+
+robot::SerialChain read_chain(const io::Json& root, const std::string& key,
+                              const std::string& path) {
+  const auto object = io::json_get<io::Json>(root, key, path);
+  const std::string source = path + ": " + key;
+  const auto dh = io::json_get<io::Json>(object, "dh", source);
+  if (!dh.is_array() || dh.size() != static_cast<std::size_t>(kArmJoints)) {
+    throw InputError(source,
+                     "field 'dh' must be an array of " + std::to_string(kArmJoints) + " joints");
+  }
+  std::vector<robot::DhJoint> joints;
+  for (std::size_t i = 0; i < dh.size(); ++i) {
+    const std::string where = source + ".dh[" + std::to_string(i) + "]";
+    robot::DhJoint j;
+    const auto type = io::json_get_or<std::string>(dh[i], "type", "revolute", where);
+    if (type == "revolute") {
+      j.type = robot::JointType::kRevolute;
+    } else if (type == "prismatic") {
+      j.type = robot::JointType::kPrismatic;
+    } else {
+      throw InputError(where, "field 'type' must be 'revolute' or 'prismatic', got '" + type + "'");
+    }
+    j.a = number(dh[i], "a", where);
+    j.alpha = number(dh[i], "alpha", where);
+    j.d = number(dh[i], "d", where);
+    j.theta = number(dh[i], "theta", where);
+    joints.push_back(j);
+  }
+  return robot::SerialChain(std::span<const robot::DhJoint>(joints.data(), joints.size()),
+                            read_transform(object, "base", source, false),
+                            read_transform(object, "tool", source, false));
+}
+
+}  // namespace
+
+bool EndoWristGeometry::is_valid(std::string* why) const {
+  if (!(shaft_length_mm > 0.0 && std::isfinite(shaft_length_mm)))
+    return invalid(why, "shaft_length_mm must be > 0");
+  if (!(shaft_radius_mm > 0.0 && std::isfinite(shaft_radius_mm)))
+    return invalid(why, "shaft_radius_mm must be > 0");
+  if (!(wrist_length_mm >= 0.0 && std::isfinite(wrist_length_mm)))
+    return invalid(why, "wrist_length_mm must be >= 0");
+  if (!(jaw_length_mm > 0.0 && std::isfinite(jaw_length_mm)))
+    return invalid(why, "jaw_length_mm must be > 0");
+  if (!(model_length_mm > 0.0 && std::isfinite(model_length_mm)))
+    return invalid(why, "model_length_mm must be > 0");
+  return true;
+}
+
+bool JointReadings::finite() const {
+  return std::isfinite(time_s) && instrument.allFinite() && camera.allFinite();
+}
+
+robot::SerialChain six_axis_arm(const Eigen::Isometry3d& T_flange_tool) {
+  using robot::DhJoint;
+  using robot::JointType;
+  // PUMA 560 standard DH (Corke), metres → mm.
+  const DhJoint joints[] = {
+      {.type = JointType::kRevolute, .a = 0.0, .alpha = kHalfPi, .d = 0.0},
+      {.type = JointType::kRevolute, .a = 431.8, .alpha = 0.0, .d = 0.0},
+      {.type = JointType::kRevolute, .a = 20.3, .alpha = -kHalfPi, .d = 150.05},
+      {.type = JointType::kRevolute, .a = 0.0, .alpha = kHalfPi, .d = 431.8},
+      {.type = JointType::kRevolute, .a = 0.0, .alpha = -kHalfPi, .d = 0.0},
+      {.type = JointType::kRevolute, .a = 0.0, .alpha = 0.0, .d = 0.0},
+  };
+  return robot::SerialChain(std::span<const DhJoint>(joints, 6), Eigen::Isometry3d::Identity(),
+                            T_flange_tool);
+}
+
+robot::SerialChain endowrist_chain(const EndoWristGeometry& g) {
+  check_options(g, "EndoWristGeometry");
+  using robot::DhJoint;
+  using robot::JointType;
+  // Roll about z_M with the shaft length as d; the θ/α offsets put z_1 on the pitch axis x_E,
+  // x_2 along the pitched wrist link and z_2 on the yaw axis y_W (see the header).
+  const DhJoint joints[] = {
+      {.type = JointType::kRevolute, .alpha = -kHalfPi, .d = g.shaft_length_mm, .theta = -kHalfPi},
+      {.type = JointType::kRevolute, .a = g.wrist_length_mm, .alpha = kHalfPi, .theta = -kHalfPi},
+      {.type = JointType::kRevolute},
+  };
+  return robot::SerialChain(std::span<const DhJoint>(joints, 3));
+}
+
+HybridKinematics::HybridKinematics(robot::SerialChain instrument_arm,
+                                   const EndoWristGeometry& wrist, robot::SerialChain camera_arm,
+                                   const Eigen::Isometry3d& T_CB_IB, camera::PinholeCamera camera)
+    : instrument_arm_(std::move(instrument_arm)),
+      camera_arm_(std::move(camera_arm)),
+      wrist_chain_(endowrist_chain(wrist)),
+      wrist_(wrist),
+      T_CB_IB_(T_CB_IB),
+      camera_(std::move(camera)) {
+  check_argument(instrument_arm_.dof() == kArmJoints, "HybridKinematics: the instrument arm needs ",
+                 kArmJoints, " joints, got ", instrument_arm_.dof());
+  check_argument(camera_arm_.dof() == kCameraJoints, "HybridKinematics: the camera arm needs ",
+                 kCameraJoints, " joints, got ", camera_arm_.dof());
+  check_argument(is_rigid(T_CB_IB_),
+                 "HybridKinematics: the base-to-base transform must be a finite rigid transform");
+}
+
+HybridKinematics HybridKinematics::with_base_to_base(const Eigen::Isometry3d& T_CB_IB) const {
+  return HybridKinematics(instrument_arm_, wrist_, camera_arm_, T_CB_IB, camera_);
+}
+
+Eigen::Isometry3d HybridKinematics::camera_pose(const JointReadings& q) const {
+  return camera_arm_.forward_kinematics(to_joint_vector(q.camera));
+}
+
+Eigen::Isometry3d HybridKinematics::instrument_base_in_camera(const JointReadings& q) const {
+  return camera_pose(q).inverse() * T_CB_IB_;
+}
+
+std::optional<InstrumentPose> HybridKinematics::instrument_in_camera(const JointReadings& q) const {
+  if (!q.instrument.allFinite() || !q.camera.allFinite()) return std::nullopt;
+  InstrumentPose out;
+  // (3.3): ᶜT_M = (ᶜᴮT_C)⁻¹ · ᶜᴮT_IB · ᴵᴮT_M(q_e1..6).
+  out.T_C_M = instrument_base_in_camera(q) *
+              instrument_arm_.forward_kinematics(segment(q.instrument, 0, kArmJoints));
+  const double roll = q.instrument(6), pitch = q.instrument(7);
+  const double jaw1 = q.instrument(8), jaw2 = q.instrument(9);
+  robot::JointVector w(3);
+  w << roll, pitch, 0.5 * (jaw1 + jaw2);
+  const Eigen::Isometry3d F1 = wrist_chain_.frame(w, 1);  // E with x = −y_E, z = x_E
+  out.T_C_E = out.T_C_M * F1;
+  // DH frame 1 → E: x_E = z_1, y_E = −x_1, z_E = −y_1.
+  Eigen::Matrix3d R_1_E;
+  R_1_E << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  out.T_C_E.linear() = out.T_C_E.linear() * R_1_E;
+  const Eigen::Isometry3d F3 = out.T_C_M * wrist_chain_.frame(w, 3);  // x = mean jaw direction
+  out.T_C_W = F3;
+  auto jaw_tip = [&](double yaw) {
+    robot::JointVector qj(3);
+    qj << roll, pitch, yaw;
+    return Eigen::Vector3d(out.T_C_M * wrist_chain_.frame(qj, 3) *
+                           Eigen::Vector3d(wrist_.jaw_length_mm, 0, 0));
+  };
+  out.jaw_tip_1 = jaw_tip(jaw1);
+  out.jaw_tip_2 = jaw_tip(jaw2);
+  out.clasper_rad = std::abs(jaw1 - jaw2);
+  out.axis.distal_end_mm = out.T_C_E.translation();
+  out.axis.direction = -out.T_C_E.linear().col(2);  // towards the trocar
+  out.axis.radius_mm = wrist_.shaft_radius_mm;
+  out.axis.model_length_mm = wrist_.model_length_mm;
+  out.axis.tip_mm = F3 * Eigen::Vector3d(0.5 * wrist_.jaw_length_mm, 0, 0);
+  return out;
+}
+
+std::optional<KinematicPrediction> HybridKinematics::predict(const JointReadings& q) const {
+  if (!q.finite()) return std::nullopt;
+  const auto pose = instrument_in_camera(q);
+  if (!pose) return std::nullopt;
+  return project_axis(pose->axis, camera_, q.time_s);  // (3.4)-(3.5)
+}
+
+std::optional<robot::JointVector> arm_inverse_kinematics(const robot::SerialChain& chain,
+                                                         const Eigen::Isometry3d& target,
+                                                         const robot::JointVector& seed,
+                                                         int max_iterations) {
+  check_argument(seed.size() == chain.dof(), "arm_inverse_kinematics: seed has ", seed.size(),
+                 " values, the chain ", chain.dof(), " joints");
+  check_argument(max_iterations >= 1, "arm_inverse_kinematics: max_iterations must be >= 1");
+  if (!seed.allFinite() || !target.matrix().allFinite()) return std::nullopt;
+  robot::JointVector q = seed;
+  for (int it = 0; it < max_iterations; ++it) {
+    const Eigen::Isometry3d T = chain.forward_kinematics(q);
+    Vector6d e;
+    e.head<3>() = target.translation() - T.translation();
+    e.tail<3>() = rodrigues_from_rotation(target.linear() * T.linear().transpose());
+    if (e.head<3>().norm() < 1e-9 && e.tail<3>().norm() < 1e-9) return q;
+    robot::JointVector dq = robot::joint_rates(chain.jacobian_world(q), e, 1e-4);
+    const double step = dq.norm();
+    if (step > 0.3) dq *= 0.3 / step;  // trust region against wild steps far from the solution
+    q += dq;
+  }
+  return std::nullopt;
+}
+
+// ---- files ---------------------------------------------------------------------------------
+
+HybridKinematics read_robot_description(const fs::path& path) {
+  const io::Json root = io::read_json(path);
+  const std::string p = path.string();
+  robot::SerialChain instrument = read_chain(root, "instrument_arm", p);
+  robot::SerialChain camera_arm = read_chain(root, "camera_arm", p);
+  const auto wj = io::json_get<io::Json>(root, "endowrist", p);
+  const std::string ws = p + ": endowrist";
+  EndoWristGeometry wrist;
+  wrist.shaft_length_mm = number(wj, "shaft_length_mm", ws);
+  wrist.shaft_radius_mm = number(wj, "shaft_radius_mm", ws);
+  wrist.wrist_length_mm = number(wj, "wrist_length_mm", ws);
+  wrist.jaw_length_mm = number(wj, "jaw_length_mm", ws);
+  wrist.model_length_mm = number(wj, "model_length_mm", ws);
+  if (std::string why; !wrist.is_valid(&why)) throw InputError(ws, why);
+  const Eigen::Isometry3d T_CB_IB = read_transform(root, "base_to_base", p, true);
+  const auto cj = io::json_get<io::Json>(root, "camera", p);
+  const std::string cs = p + ": camera";
+  const int width = io::json_get<int>(cj, "width", cs),
+            height = io::json_get<int>(cj, "height", cs);
+  camera::Intrinsics K{number(cj, "fx", cs), number(cj, "fy", cs), number(cj, "cx", cs),
+                       number(cj, "cy", cs), 0.0};
+  camera::Distortion D;
+  if (cj.contains("distortion")) {
+    const auto d = io::json_get<std::vector<double>>(cj, "distortion", cs);
+    if (d.size() != 5)
+      throw InputError(cs, "field 'distortion' must have 5 numbers [k1, k2, p1, p2, k3]");
+    D = camera::Distortion::from_coefficients({d[0], d[1], d[2], d[3], d[4]});
+  }
+  if (!is_rigid(T_CB_IB)) throw InputError(p, "field 'base_to_base' is not a rigid transform");
+  std::optional<camera::PinholeCamera> cam;
+  try {
+    cam.emplace(width, height, K, D);
+  } catch (const InvalidArgument& e) {
+    throw InputError(cs, e.what());
+  }
+  return HybridKinematics(std::move(instrument), wrist, std::move(camera_arm), T_CB_IB, *cam);
+}
+
+void write_robot_description(const fs::path& path, const HybridKinematics& robot) {
+  const camera::PinholeCamera& c = robot.camera();
+  const auto d = c.distortion().coefficients();
+  const EndoWristGeometry& w = robot.wrist();
+  const io::Json root = {{"instrument_arm", chain_json(robot.instrument_arm())},
+                         {"endowrist",
+                          {{"shaft_length_mm", w.shaft_length_mm},
+                           {"shaft_radius_mm", w.shaft_radius_mm},
+                           {"wrist_length_mm", w.wrist_length_mm},
+                           {"jaw_length_mm", w.jaw_length_mm},
+                           {"model_length_mm", w.model_length_mm}}},
+                         {"camera_arm", chain_json(robot.camera_arm())},
+                         {"base_to_base", transform_json(robot.base_to_base())},
+                         {"camera",
+                          {{"width", c.width()},
+                           {"height", c.height()},
+                           {"fx", c.intrinsics().fx},
+                           {"fy", c.intrinsics().fy},
+                           {"cx", c.intrinsics().cx},
+                           {"cy", c.intrinsics().cy},
+                           {"distortion", {d[0], d[1], d[2], d[3], d[4]}}}}};
+  io::write_json(path, root);
+}
+
+const std::vector<std::string>& joint_csv_header() {
+  static const std::vector<std::string> header = [] {
+    std::vector<std::string> h = {"time_s"};
+    for (int i = 1; i <= kInstrumentJoints; ++i) h.push_back("e" + std::to_string(i));
+    for (int i = 1; i <= kCameraJoints; ++i) h.push_back("c" + std::to_string(i));
+    return h;
+  }();
+  return header;
+}
+
+std::vector<JointReadings> read_joint_csv(const fs::path& path) {
+  const io::CsvTable table = io::read_csv(
+      path, {.expected_columns = kJointColumns, .allow_header = true, .allow_non_finite = true});
+  std::vector<JointReadings> out;
+  out.reserve(table.rows.size());
+  for (const auto& r : table.rows) {
+    JointReadings q;
+    q.time_s = r[0];
+    for (int i = 0; i < kInstrumentJoints; ++i)
+      q.instrument(i) = r[static_cast<std::size_t>(1 + i)];
+    for (int i = 0; i < kCameraJoints; ++i)
+      q.camera(i) = r[static_cast<std::size_t>(1 + kInstrumentJoints + i)];
+    out.push_back(q);
+  }
+  return out;
+}
+
+void write_joint_csv(const fs::path& path, const std::vector<JointReadings>& rows) {
+  io::CsvTable table;
+  table.header = joint_csv_header();
+  for (const auto& q : rows) {
+    std::vector<double> r = {q.time_s};
+    for (int i = 0; i < kInstrumentJoints; ++i) r.push_back(q.instrument(i));
+    for (int i = 0; i < kCameraJoints; ++i) r.push_back(q.camera(i));
+    table.rows.push_back(std::move(r));
+  }
+  io::write_csv(path, table);
+}
+
+}  // namespace onlinesurg::tracking
