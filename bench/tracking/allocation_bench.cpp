@@ -6,10 +6,13 @@
 /// re-initialisation frames.
 #include <benchmark/benchmark.h>
 
+#include <execinfo.h>
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstddef>
+#include <cstdio>
 #include <cstdlib>
 #include <opencv2/core.hpp>
 
@@ -25,8 +28,28 @@ void* __libc_memalign(std::size_t alignment, std::size_t size);
 namespace {
 std::atomic<bool> g_armed{false};
 std::atomic<long> g_count{0};
+// ONLINESURG_ALLOC_TRACE=1: the call stacks of (up to 1024) counted allocations, for finding them.
+bool g_trace = false;
+thread_local bool t_in_trace = false;
+constexpr int kTraced = 1024;
+void* g_stacks[kTraced][12];
+int g_depth[kTraced];
+int g_frame_of[kTraced];
+int g_frame = -1;
+bool g_steady[4096];
+std::atomic<int> g_traced{0};
 inline void count() {
-  if (g_armed.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
+  if (!g_armed.load(std::memory_order_relaxed)) return;
+  g_count.fetch_add(1, std::memory_order_relaxed);
+  if (g_trace && !t_in_trace) {
+    const int k = g_traced.fetch_add(1);
+    if (k < kTraced) {
+      t_in_trace = true;
+      g_frame_of[k] = g_frame;
+      g_depth[k] = backtrace(g_stacks[k], 12);
+      t_in_trace = false;
+    }
+  }
 }
 }  // namespace
 
@@ -78,12 +101,15 @@ void BM_Tracking_AllocationsPerFrame(benchmark::State& state) {
     int steady = 0, lost = 0;
     for (int i = 0; i < seq.size(); ++i) {
       before = g_count.load();
+      g_frame = i;
       g_armed = true;
       const FrameResult r = tracker.track(frames[static_cast<std::size_t>(i)], seq.prediction(i));
       g_armed = false;
       const long n = g_count.load() - before;
       benchmark::DoNotOptimize(r);
       if (r.status == TrackStatus::kTracking && i >= 10) {
+        if (n > 0 && g_trace) std::fprintf(stderr, "frame %d: %ld allocations\n", i, n);
+        if (options.joint_space == false && i < 4096) g_steady[i] = true;
         steady_total += n;
         steady_max = std::max(steady_max, n);
         ++steady;
@@ -111,9 +137,19 @@ BENCHMARK(BM_Tracking_AllocationsPerFrame)
 
 int main(int argc, char** argv) {
   cv::setNumThreads(1);
+  g_trace = std::getenv("ONLINESURG_ALLOC_TRACE") != nullptr;
+  if (g_trace) {
+    void* warm[4];
+    (void)backtrace(warm, 4);  // loads the unwinder before anything is counted
+  }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
+  for (int k = 0; k < std::min(kTraced, g_traced.load()); ++k) {
+    if (g_frame_of[k] < 0 || !g_steady[g_frame_of[k]]) continue;
+    std::fprintf(stderr, "--- allocation %d in steady frame %d\n", k, g_frame_of[k]);
+    backtrace_symbols_fd(g_stacks[k], g_depth[k], STDERR_FILENO);
+  }
   return 0;
 }

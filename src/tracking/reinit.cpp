@@ -16,11 +16,14 @@ bool OctreeOptions::is_valid(std::string* why) const {
   }
   if (depth < 1 || depth > 16) return invalid(why, "depth must be in [1, 16]");
   if (!(recall_radius_mm > 0.0)) return invalid(why, "recall_radius_mm must be > 0");
+  if (reserved_nodes < 1 || reserved_nodes > (1 << 24))
+    return invalid(why, "reserved_nodes must be in [1, 2^24]");
   return true;
 }
 
 CorrectionOctree::CorrectionOctree(const OctreeOptions& options) : options_(options) {
   check_options(options_, "OctreeOptions");
+  nodes_.reserve(static_cast<std::size_t>(options_.reserved_nodes));
   clear();
 }
 

@@ -164,11 +164,41 @@ void gaussian_blur_in_place(cv::Mat& img, cv::Mat& scratch, const std::vector<fl
   }
 }
 
-// A view of `buffer` of the given size, growing the buffer when it is too small.
+}  // namespace
+
+void gaussian_blur_reflect101(cv::Mat& image, cv::Mat& scratch, double sigma,
+                              std::vector<float>& kernel, double& kernel_sigma) {
+  check_argument(
+      image.type() == CV_32FC3 && scratch.type() == CV_32FC3 && scratch.size() == image.size(),
+      "gaussian_blur_reflect101: image and scratch must be CV_32FC3 of one size");
+  check_argument(sigma > 0.0 && std::isfinite(sigma),
+                 "gaussian_blur_reflect101: sigma must be > 0");
+  if (kernel_sigma != sigma || kernel.empty()) {
+    // cv::GaussianBlur's size for float images: round(σ·8 + 1) | 1 taps.
+    const int taps = static_cast<int>(std::lround(sigma * 8.0 + 1.0)) | 1;
+    kernel.resize(static_cast<std::size_t>(taps));
+    double sum = 0.0;
+    for (int i = 0; i < taps; ++i) {
+      const double x = i - (taps - 1) / 2.0;
+      const double v = std::exp(-x * x / (2.0 * sigma * sigma));
+      kernel[static_cast<std::size_t>(i)] = static_cast<float>(v);
+      sum += v;
+    }
+    for (float& v : kernel) v = static_cast<float>(v / sum);
+    kernel_sigma = sigma;
+  }
+  gaussian_blur_in_place(image, scratch, kernel);
+}
+
+namespace {
+
+// A view of `buffer` of the given size, growing the buffer (at least 128², with 50 % headroom)
+// when it is too small, so that a slowly growing ROI reallocates rarely.
 cv::Mat view_of(cv::Mat& buffer, int rows, int cols) {
   if (buffer.empty() || buffer.rows < rows || buffer.cols < cols) {
-    buffer.create(std::max(rows, buffer.empty() ? 0 : buffer.rows),
-                  std::max(cols, buffer.empty() ? 0 : buffer.cols), CV_32FC3);
+    const int r = buffer.empty() ? 0 : buffer.rows, c = buffer.empty() ? 0 : buffer.cols;
+    buffer.create(std::max({128, r, rows + rows / 2}), std::max({128, c, cols + cols / 2}),
+                  CV_32FC3);
   }
   return buffer(cv::Rect(0, 0, cols, rows));
 }
@@ -213,21 +243,9 @@ const ShaftEndResult& detect_shaft_end(const cv::Mat& image, const ShaftState& s
   cv::Mat colour = view_of(workspace.colour, roi.height, roi.width);
   image(roi).convertTo(colour, CV_32FC3);
   if (options.blur_sigma > 0.0) {
-    if (workspace.kernel_sigma != options.blur_sigma) {
-      // cv::GaussianBlur's size for float images: round(σ·8 + 1) | 1 taps.
-      const int taps = static_cast<int>(std::lround(options.blur_sigma * 8.0 + 1.0)) | 1;
-      workspace.kernel.resize(static_cast<std::size_t>(taps));
-      double sum = 0.0;
-      for (int i = 0; i < taps; ++i) {
-        const double x = i - (taps - 1) / 2.0;
-        sum += workspace.kernel[static_cast<std::size_t>(i)] =
-            static_cast<float>(std::exp(-x * x / (2.0 * options.blur_sigma * options.blur_sigma)));
-      }
-      for (float& v : workspace.kernel) v = static_cast<float>(v / sum);
-      workspace.kernel_sigma = options.blur_sigma;
-    }
     cv::Mat scratch = view_of(workspace.scratch, roi.height, roi.width);
-    gaussian_blur_in_place(colour, scratch, workspace.kernel);
+    gaussian_blur_reflect101(colour, scratch, options.blur_sigma, workspace.kernel,
+                             workspace.kernel_sigma);
   }
   auto value = [&](const Eigen::Vector2d& p, Eigen::Vector3d* out) {
     const double x = p.x() - roi.x, y = p.y() - roi.y;

@@ -79,5 +79,22 @@ TEST(ShaftHistogram, ShaftAndTissueAreFarApart) {
   EXPECT_LT(bhattacharyya_distance(shaft, shaft_histogram(again.image, again.truth)), 0.3);
 }
 
+TEST(ShaftHistogram, ReusedBuffersGiveTheSameHistogram) {
+  const test::Scene scene = test::make_scene(ShaftColor::kBlue);
+  cv::Mat hist;
+  HistogramWorkspace workspace;
+  const uchar* data = nullptr;
+  for (int k = 0; k < 4; ++k) {
+    ShaftState s = scene.truth;
+    s.tx += 3.0 * k;         // other pixels each time, fewer inside when shifted
+    if (k == 3) s.tx = 1e4;  // entirely outside: an empty histogram
+    shaft_histogram(scene.image, s, {}, hist, workspace);
+    const cv::Mat fresh = shaft_histogram(scene.image, s);
+    EXPECT_EQ(cv::norm(hist, fresh, cv::NORM_INF), 0.0) << k;
+    if (k == 0) data = hist.data;
+    EXPECT_EQ(hist.data, data);  // written in place
+  }
+}
+
 }  // namespace
 }  // namespace onlinesurg::tracking

@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
+#include <utility>
+#include <vector>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
@@ -96,6 +99,48 @@ TEST(ShaftEnd, PlainTissueHasNoEnd) {
   }
   EXPECT_FALSE(detect_shaft_end(cv::Mat(), s).found);
   EXPECT_THROW((void)detect_shaft_end(cv::Mat(20, 20, CV_8UC1), s), InvalidArgument);
+}
+
+TEST(ShaftEnd, BlurEqualsOpenCvGaussianBlur) {
+  for (const auto& [rows, cols] : {std::pair{37, 53}, std::pair{9, 120}, std::pair{1, 5}}) {
+    cv::Mat image(rows, cols, CV_32FC3);
+    cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+    cv::Mat expected;
+    cv::GaussianBlur(image, expected, cv::Size(0, 0), 1.0);
+    cv::Mat scratch(image.size(), CV_32FC3);
+    std::vector<float> kernel;
+    double kernel_sigma = -1.0;
+    cv::Mat ours = image.clone();
+    gaussian_blur_reflect101(ours, scratch, 1.0, kernel, kernel_sigma);
+    EXPECT_EQ(kernel.size(), 9U);
+    EXPECT_LT(cv::norm(ours, expected, cv::NORM_INF), 1e-3) << rows << "x" << cols;
+  }
+  cv::Mat gray(8, 8, CV_32FC1), scratch(8, 8, CV_32FC3);
+  std::vector<float> k;
+  double ks = -1.0;
+  EXPECT_THROW(gaussian_blur_reflect101(gray, scratch, 1.0, k, ks), InvalidArgument);
+}
+
+TEST(ShaftEnd, ReusedWorkspaceGivesTheFreshResultAndStopsGrowing) {
+  ShaftEndWorkspace workspace;
+  const uchar* buffer = nullptr;
+  for (int round = 0; round < 2; ++round) {
+    for (const double tilt : {0.1, 0.25, 0.45}) {
+      const test::Scene scene = test::make_scene(ShaftColor::kDarkGrey, 3, tilt);
+      ShaftState s = scene.truth;
+      s.tx += 6.0 * scene.truth.axis().x();
+      s.ty += 6.0 * scene.truth.axis().y();
+      const ShaftEndResult fresh = detect_shaft_end(scene.image, s);
+      const ShaftEndResult& reused = detect_shaft_end(scene.image, s, {}, workspace);
+      ASSERT_EQ(fresh.found, reused.found);
+      EXPECT_EQ(fresh.end, reused.end);
+      EXPECT_EQ(fresh.features.size(), reused.features.size());
+      EXPECT_EQ(fresh.inliers, reused.inliers);
+    }
+    // The second round over the same scenes reuses the buffers of the first.
+    if (round == 0) buffer = workspace.colour.data;
+  }
+  EXPECT_EQ(workspace.colour.data, buffer);
 }
 
 }  // namespace

@@ -20,6 +20,9 @@ struct OctreeOptions {
   Eigen::Vector3d max_mm = {200.0, 200.0, 400.0};  ///< default (200, 200, 400) mm; > min_mm
   int depth = 7;                                   ///< default 7 (cells of ~3 mm), in [1, 16]
   double recall_radius_mm = 20.0;                  ///< default 20 mm; neighbourhood searched, > 0
+  /// default 4096; nodes allocated up front (≈ 0.4 MB) so that learning new cells does not
+  /// allocate per frame until the tree outgrows it, ≥ 1
+  int reserved_nodes = 4096;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };

@@ -99,6 +99,13 @@ struct ShaftEndWorkspace {
   RansacLineResult ransac;
   ShaftEndResult result;
 };
+/// Separable Gaussian blur of a CV_32FC3 image in place, cv::GaussianBlur(Size(0, 0), σ) with its
+/// default reflect-101 border, through `scratch` (same size and type); the kernel is rebuilt only
+/// when σ ≠ `kernel_sigma`. Allocation free once `kernel` has its size. Throws InvalidArgument
+/// for other types or sizes.
+void gaussian_blur_reflect101(cv::Mat& image, cv::Mat& scratch, double sigma,
+                              std::vector<float>& kernel, double& kernel_sigma);
+
 /// detect_shaft_end with reused buffers; the result lives in `workspace` until the next call.
 /// The Gaussian pre-filter is a separable 9-tap (σ = 1) kernel with reflect-101 borders, as
 /// cv::GaussianBlur computes it.
