@@ -109,7 +109,7 @@ void BM_Tracking_AllocationsPerFrame(benchmark::State& state) {
       benchmark::DoNotOptimize(r);
       if (r.status == TrackStatus::kTracking && i >= 10) {
         if (n > 0 && g_trace) std::fprintf(stderr, "frame %d: %ld allocations\n", i, n);
-        if (options.joint_space == false && i < 4096) g_steady[i] = true;
+        if (i < 4096) g_steady[i] = true;
         steady_total += n;
         steady_max = std::max(steady_max, n);
         ++steady;

@@ -1,17 +1,24 @@
 #!/usr/bin/env bash
 # Prints the tracking section of bench/RESULTS.md from a fresh run of bench_tracking_tracker.
-# Usage: bench/tracking/report.sh BUILD_DIR   (about 2 minutes on a shared 2-core machine)
+# Usage: bench/tracking/report.sh BUILD_DIR   (about 2-3 minutes on a shared 2-core machine)
 set -euo pipefail
 build=${1:?usage: report.sh BUILD_DIR}
 bin="$build/bench/bench_tracking_tracker"
-[ -x "$bin" ] || { echo "missing $bin (build with ONLINESURG_BUILD_BENCH=ON)" >&2; exit 1; }
+alloc="$build/bench/bench_tracking_allocation"
+for b in "$bin" "$alloc"; do
+  [ -x "$b" ] || { echo "missing $b (build with ONLINESURG_BUILD_BENCH=ON)" >&2; exit 1; }
+done
 json=$(mktemp)
-trap 'rm -f "$json"' EXIT
+json2=$(mktemp)
+trap 'rm -f "$json" "$json2"' EXIT
 "$bin" --benchmark_format=json >"$json" 2>/dev/null
-python3 - "$json" <<'PY'
+"$alloc" --benchmark_format=json >"$json2" 2>/dev/null
+python3 - "$json" "$json2" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
 b = d["benchmarks"]
+allocs = json.load(open(sys.argv[2]))["benchmarks"]
+joint = [x for x in b if x["name"].startswith("BM_Tracking_JointSpaceSequence")]
 hyb = [x for x in b if x["name"].startswith("BM_Tracking_HybridSequence")]
 peers = [x for x in b if "OpenCv" in x["name"]]
 ccd = [x for x in b if x["name"].startswith("BM_Tracking_CcdFit")]
@@ -56,4 +63,30 @@ if peers:
     print()
 for x in ccd:
     print(f"One CCD fit (8 px / 3 deg off, {x['name']}): {x['cpu_time']:.0f} us CPU, {x['real_time']:.0f} us wall per fit.")
+    print()
+if joint:
+    print("Same run, prediction from joint readings (`SyntheticOptions::joint_space`): a 6-joint arm + the 4 EndoWrist-like "
+          "joints of the needle driver and a 6-joint camera arm, posed by inverse kinematics along the same motion; the tracker "
+          "gets the forward kinematics (3.3)-(3.5) of a robot description whose base-to-base transform is off by 0.4 deg and "
+          "2 mm (plus 1e-4 rad encoder noise):")
+    print()
+    print("| shaft colour | fps | fps (CPU) | tip mean [px] | median | p95 | shaft end mean [px] | prediction only [px] | improvement | losses | recoveries | worst recovery [frames] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for x in joint:
+        print(f"| {x.get('label','')} | {x['fps']:.0f} | {x['fps_cpu']:.0f} | {x['tip_mean_px']:.2f} | {x['tip_median_px']:.2f} | "
+              f"{x['tip_p95_px']:.2f} | {x['end_mean_px']:.2f} | {x['prediction_mean_px']:.2f} | {x['improvement']:.1f}x | "
+              f"{int(x['losses'])} | {int(x['recoveries'])} | {int(x['worst_recovery_frames'])} |")
+    print()
+if allocs:
+    print("Heap allocations inside `track()` (`bench_tracking_allocation`: malloc/calloc/realloc/posix_memalign interposed, "
+          "so operator new and cv::fastMalloc are both counted), 250-frame dark-grey sequences:")
+    print()
+    print("| prediction | steady tracked frames | allocations / steady frame | max in a steady frame | loss / re-init frames | allocations / loss frame |")
+    print("|---|---|---|---|---|---|")
+    for x in allocs:
+        print(f"| {x.get('label','')} | {int(x['steady_frames'])} | {x['allocs_per_steady_frame']:.2f} | {int(x['max_allocs_steady_frame'])} | "
+              f"{int(x['lost_frames'])} | {x['allocs_per_lost_frame']:.1f} |")
+    print()
+    print("Steady frames: status tracking after the first 10 frames (buffers grow during the first frames); loss frames run "
+          "the re-initialisation (octree recall, global HSV search), which still allocates.")
 PY

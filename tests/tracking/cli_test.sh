@@ -33,4 +33,33 @@ python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['missing_f
 "$cli" -q track synth -o "$dir/x" --color pink >/dev/null 2>&1; [ $? -eq 2 ] || fail "bad colour should exit 2"
 mkdir -p "$dir/bad" && echo "1,2,3" >"$dir/bad/kinematics.csv"
 "$cli" -q track "$dir/bad" >/dev/null 2>&1; [ $? -eq 2 ] || fail "malformed kinematics should exit 2"
+# Joint-space sequences: joints.csv + robot.json as the prediction source.
+"$cli" -q track synth -o "$dir/js" --frames 12 --joint-space --no-exit --no-occlusion --json >"$dir/js.json" || fail "synth --joint-space"
+for f in joints.csv robot.json robot_true.json kinematics.csv; do
+  [ -f "$dir/js/$f" ] || fail "missing joint-space output $f"
+done
+"$cli" -q track "$dir/js" --robot "$dir/js/robot.json" --json -o "$dir/jsout" >"$dir/jstrack.json" || fail "track --robot exit code"
+"$cli" -q track "$dir/js" --json -o "$dir/jsout_csv" >"$dir/jstrack_csv.json" || fail "track (kinematics.csv) of joint-space sequence"
+python3 - "$dir/jstrack.json" "$dir/jstrack_csv.json" <<'PY' || fail "track --robot json"
+import json, sys
+a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
+assert a["frames"] == 12 and "joints.csv" in a["prediction_source"], a
+# The same predictions whether from joints + robot.json or from the written kinematics.csv.
+assert abs(a["prediction_tip_error"]["mean_px"] - b["prediction_tip_error"]["mean_px"]) < 1e-6, (a, b)
+assert a["prediction_tip_error"]["mean_px"] > 10 and a["tip_error"]["mean_px"] < 5, a
+PY
+# Bad robot descriptions and joint files: exit 2 with the file and the field named.
+python3 - "$dir/js/robot.json" "$dir/bad_robot.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1])); del d["base_to_base"]
+json.dump(d, open(sys.argv[2], "w"))
+PY
+"$cli" -q track "$dir/js" --robot "$dir/bad_robot.json" -o "$dir/x1" 2>"$dir/err1"; [ $? -eq 2 ] || fail "bad robot.json should exit 2"
+grep -q "bad_robot.json" "$dir/err1" && grep -q "base_to_base" "$dir/err1" || fail "bad robot.json error must name file and field: $(cat "$dir/err1")"
+echo '{"instrument_arm": ' >"$dir/broken.json"
+"$cli" -q track "$dir/js" --robot "$dir/broken.json" -o "$dir/x2" >/dev/null 2>&1; [ $? -eq 2 ] || fail "unparsable robot.json should exit 2"
+echo "0,1,2" >"$dir/bad_joints.csv"
+"$cli" -q track "$dir/js" --robot "$dir/js/robot.json" --joints "$dir/bad_joints.csv" -o "$dir/x3" 2>"$dir/err3"; [ $? -eq 2 ] || fail "bad joints.csv should exit 2"
+grep -q "bad_joints.csv" "$dir/err3" || fail "bad joints.csv error must name the file"
+"$cli" -q track "$dir/js" --joints "$dir/js/joints.csv" -o "$dir/x4" >/dev/null 2>&1; [ $? -eq 2 ] || fail "--joints without --robot should exit 2"
 echo "tracking CLI OK"

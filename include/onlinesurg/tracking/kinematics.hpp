@@ -71,7 +71,7 @@ struct JointReadings {
 struct InstrumentPose {
   Eigen::Isometry3d T_C_M = Eigen::Isometry3d::Identity();  ///< mount
   Eigen::Isometry3d T_C_E = Eigen::Isometry3d::Identity();  ///< distal shaft end, z along shaft
-  Eigen::Isometry3d T_C_W = Eigen::Isometry3d::Identity();  ///< jaw yaw axis
+  Eigen::Isometry3d T_C_W = Eigen::Isometry3d::Identity();  ///< yaw axis; x = mean jaw direction
   Eigen::Vector3d jaw_tip_1 = Eigen::Vector3d::Zero();      ///< mm
   Eigen::Vector3d jaw_tip_2 = Eigen::Vector3d::Zero();      ///< mm
   double clasper_rad = 0.0;                                 ///< |q_e9 − q_e10|
@@ -133,7 +133,7 @@ class HybridKinematics {
     const robot::SerialChain& chain, const Eigen::Isometry3d& target,
     const robot::JointVector& seed, int max_iterations = 200);
 
-/// Robot description file (JSON), see docs in kinematics.cpp / the CLI help:
+/// Robot description file (JSON):
 /// { "instrument_arm": {"dh": [{"type": "revolute"|"prismatic", "a", "alpha", "d", "theta"}...],
 ///                      "base": T, "tool": T},
 ///   "endowrist": {"shaft_length_mm", "shaft_radius_mm", "wrist_length_mm", "jaw_length_mm",
