@@ -269,6 +269,8 @@ struct HandEyeArgs {
   std::string poses;
   std::string make_example;
   std::string output;
+  double sigma_cam_rot = 2e-3, sigma_cam_trans = 0.3, sigma_robot_rot = 2e-4,
+         sigma_robot_trans = 0.05;
 };
 
 void run_handeye(const Context& context, const HandEyeArgs& a) {
@@ -293,7 +295,12 @@ void run_handeye(const Context& context, const HandEyeArgs& a) {
        {control::HandEyeMethod::kCeres, control::HandEyeMethod::kTsai,
         control::HandEyeMethod::kPark, control::HandEyeMethod::kHoraud,
         control::HandEyeMethod::kAndreff, control::HandEyeMethod::kDaniilidis}) {
-    const control::HandEyeResult r = control::calibrate_hand_eye(data, {.method = m});
+    const control::HandEyeResult r =
+        control::calibrate_hand_eye(data, {.method = m,
+                                           .camera_rotation_sigma = a.sigma_cam_rot,
+                                           .camera_translation_sigma = a.sigma_cam_trans,
+                                           .robot_rotation_sigma = a.sigma_robot_rot,
+                                           .robot_translation_sigma = a.sigma_robot_trans});
     const Eigen::Matrix4d M = r.T_gripper_cam.matrix();
     std::vector<std::vector<double>> rows(4, std::vector<double>(4));
     for (int i = 0; i < 4; ++i)
@@ -375,6 +382,23 @@ void add_control_commands(CLI::App& app, Context& context) {
   he->add_option("--make-example", he_args->make_example,
                  "Write synthetic noisy stations to this YAML file");
   he->add_option("-o,--output", he_args->output, "Also write the JSON result to this file");
+  he->add_option("--sigma-camera-rot", he_args->sigma_cam_rot,
+                 "Camera pose rotation noise σ for the Ceres ML estimate, rad")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  he->add_option("--sigma-camera-trans", he_args->sigma_cam_trans,
+                 "Camera pose translation noise σ, mm")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  he->add_option(
+        "--sigma-robot-rot", he_args->sigma_robot_rot,
+        "Robot pose rotation noise σ, rad (0 with --sigma-robot-trans 0: camera-only model)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  he->add_option("--sigma-robot-trans", he_args->sigma_robot_trans,
+                 "Robot pose translation noise σ, mm")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   add_json_flag(*he, context);
   he->callback([&context, he_args] { run_handeye(context, *he_args); });
 }

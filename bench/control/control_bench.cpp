@@ -101,6 +101,56 @@ void BM_Control_HandEye(benchmark::State& state) {
 }
 BENCHMARK(BM_Control_HandEye)->DenseRange(0, 5)->Unit(benchmark::kMicrosecond);
 
+/// Noise levels of the hand-eye accuracy comparison: σ (camera rotation rad, translation mm, robot
+/// rotation rad, translation mm).
+constexpr double kHandEyeNoise[][4] = {{1e-3, 0.15, 1e-4, 0.025},  // 0: half the default
+                                       {2e-3, 0.3, 2e-4, 0.05},    // 1: default
+                                       {4e-3, 0.6, 4e-4, 0.1},     // 2: twice the default
+                                       {1e-3, 0.1, 1e-3, 0.2}};    // 3: robot as noisy as camera
+constexpr int kHandEyeSets = 60;
+
+/// Mean rotation/translation error of X over kHandEyeSets data sets (15 stations each) at one
+/// noise level, for one method; Ceres is told the true σ. The same data for every method.
+void BM_Control_HandEyeAccuracy(benchmark::State& state) {
+  const auto level = static_cast<std::size_t>(state.range(0));
+  const auto method = static_cast<HandEyeMethod>(state.range(1));
+  const double* n = kHandEyeNoise[level];
+  const Eigen::Isometry3d X = make_transform(
+      rotation_from_rodrigues(Eigen::Vector3d(0.1, -0.3, 0.2)), Eigen::Vector3d(12, -4, 85));
+  const Eigen::Isometry3d Y = make_transform(
+      rotation_from_rodrigues(Eigen::Vector3d(0.0, 0.1, 1.2)), Eigen::Vector3d(400, 100, -50));
+  double rot = 0, trans = 0, trans2 = 0;
+  for (auto _ : state) {
+    rot = trans = trans2 = 0;
+    for (int seed = 1; seed <= kHandEyeSets; ++seed) {
+      const HandEyeData d = make_synthetic_hand_eye(
+          X, Y,
+          {.camera_rotation_noise = n[0],
+           .camera_translation_noise = n[1],
+           .robot_rotation_noise = n[2],
+           .robot_translation_noise = n[3],
+           .seed = 1000u * static_cast<unsigned>(level) + static_cast<unsigned>(seed)});
+      const HandEyeResult r = calibrate_hand_eye(d, {.method = method,
+                                                     .camera_rotation_sigma = n[0],
+                                                     .camera_translation_sigma = n[1],
+                                                     .robot_rotation_sigma = n[2],
+                                                     .robot_translation_sigma = n[3]});
+      const PoseError e = pose_error(r.T_gripper_cam, X);
+      rot += e.rotation * 180.0 / std::numbers::pi / kHandEyeSets;
+      trans += e.translation / kHandEyeSets;
+      trans2 += e.translation * e.translation / kHandEyeSets;
+    }
+  }
+  state.counters["rot_err_deg"] = rot;
+  state.counters["trans_err_mm"] = trans;
+  state.counters["trans_rms_mm"] = std::sqrt(trans2);
+  state.SetLabel(to_string(method));
+}
+BENCHMARK(BM_Control_HandEyeAccuracy)
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2, 3, 4, 5}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -44,15 +44,28 @@ print("|---|---|---|---|---|")
 for arg, name in ((0, "instrument (stereo IBVS)"), (1, "laparoscope (L_C,v)")):
     r = by[f"BM_Control_ServoFig47/{arg}"]
     print(f"| {name} | {int(r['iterations_to_1px'])} | {r['final_error_px']:.3g} | {r['max_rcm_mm']:.2g} | {t(f'BM_Control_ServoFig47/{arg}', 'ms'):.2f} |")
-print("\nHand-eye AX = XB, 15 noisy stations (σ_cam = 2 mrad / 0.3 mm, σ_robot = 0.2 mrad / 0.05 mm), mean over 10 data sets:\n")
-print("| method | rotation error [deg] | translation error [mm] | time [µs] | time vs Tsai |")
-print("|---|---|---|---|---|")
+print("\nHand-eye AX = XB, 15 noisy stations (σ_cam = 2 mrad / 0.3 mm, σ_robot = 0.2 mrad / 0.05 mm), time per calibration:\n")
+print("| method | time [µs] | time vs Tsai |")
+print("|---|---|---|")
 names = ["ceres", "tsai", "park", "horaud", "andreff", "daniilidis"]
 tsai = t("BM_Control_HandEye/1", "us")
-best = min(by[f"BM_Control_HandEye/{i}"]["trans_err_mm"] for i in range(1, 6))
 for i, n in enumerate(names):
-    r = by[f"BM_Control_HandEye/{i}"]; tt = t(f"BM_Control_HandEye/{i}", "us")
-    print(f"| {n} | {r['rot_err_deg']:.4f} | {r['trans_err_mm']:.4f} | {tt:.0f} | ×{tt/tsai:.2f} |")
-c = by["BM_Control_HandEye/0"]["trans_err_mm"]
-print(f"\nCeres translation error / best OpenCV method: ×{c/best:.2f} (goal ≤ ×1: {'met' if c <= best else 'NOT met'}).")
+    tt = t(f"BM_Control_HandEye/{i}", "us")
+    print(f"| {n} | {tt:.0f} | ×{tt/tsai:.2f} |")
+levels = ["½ default (1 mrad/0.15 mm, 0.1 mrad/0.025 mm)", "default (2 mrad/0.3 mm, 0.2 mrad/0.05 mm)",
+          "2× default (4 mrad/0.6 mm, 0.4 mrad/0.1 mm)", "robot ≈ camera (1 mrad/0.1 mm, 1 mrad/0.2 mm)"]
+acc = lambda l, m: by[f"BM_Control_HandEyeAccuracy/{l}/{m}/iterations:1"]
+print("\nAccuracy of X, mean over the same 60 data sets per noise level (σ camera rot/trans, robot rot/trans); "
+      "Ceres = joint maximum likelihood (X, Y, true poses) with the true σ; cells: rotation [deg] / translation [mm]:\n")
+print("| noise | " + " | ".join(names) + " | ceres / best OpenCV (rot, trans) |")
+print("|---|" + "---|" * len(names) + "---|")
+all_met = True
+for l, lname in enumerate(levels):
+    cells = [f"{acc(l, m)['rot_err_deg']:.4f} / {acc(l, m)['trans_err_mm']:.4f}" for m in range(6)]
+    br = min(acc(l, m)["rot_err_deg"] for m in range(1, 6)); bt = min(acc(l, m)["trans_err_mm"] for m in range(1, 6))
+    rr = acc(l, 0)["rot_err_deg"] / br; rt = acc(l, 0)["trans_err_mm"] / bt
+    all_met = all_met and rr <= 1 and rt <= 1
+    print(f"| {lname} | " + " | ".join(cells) + f" | ×{rr:.3f}, ×{rt:.3f} |")
+print(f"\nGoal \"at least as accurate as the best OpenCV method\" (ratio ≤ 1 in rotation and translation at every level): "
+      f"{'met' if all_met else 'NOT met'} in this run.")
 PY

@@ -3,7 +3,9 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <array>
 #include <cmath>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <random>
@@ -37,8 +39,16 @@ bool HandEyeOptions::is_valid(std::string* why) const {
   if (!(target_size > 0.0 && std::isfinite(target_size)))
     return invalid(why, "target_size must be > 0");
   if (max_iterations < 1) return invalid(why, "max_iterations must be >= 1");
-  if (!(rotation_weight > 0.0 && std::isfinite(rotation_weight)))
-    return invalid(why, "rotation_weight must be > 0");
+  if (!(camera_rotation_sigma > 0.0 && std::isfinite(camera_rotation_sigma) &&
+        camera_translation_sigma > 0.0 && std::isfinite(camera_translation_sigma))) {
+    return invalid(why, "camera sigmas must be > 0");
+  }
+  if (!(robot_rotation_sigma >= 0.0 && std::isfinite(robot_rotation_sigma) &&
+        robot_translation_sigma >= 0.0 && std::isfinite(robot_translation_sigma))) {
+    return invalid(why, "robot sigmas must be >= 0");
+  }
+  if ((robot_rotation_sigma == 0.0) != (robot_translation_sigma == 0.0))
+    return invalid(why, "robot sigmas must be both zero or both > 0");
   return true;
 }
 
@@ -109,41 +119,125 @@ Eigen::Isometry3d mean_target(const HandEyeData& data, const Eigen::Isometry3d& 
   return make_transform(R, tsum / static_cast<double>(data.T_base_gripper.size()));
 }
 
-/// Maximum-likelihood residual of one station under camera-pose noise N_i = A_i Y⁻¹ B_i X
-/// (identity for perfect data): [t(N_i) ; lever · angle-axis(R(N_i))], lever = σ_t/σ_r in mm/rad.
+template <typename T>
+using M3 = Eigen::Matrix<T, 3, 3>;
+template <typename T>
+using V3 = Eigen::Matrix<T, 3, 1>;
+
+/// Rigid transform (R, t) from [angle-axis; t].
+template <typename T>
+void pose_from_params(const T* p, M3<T>& R, V3<T>& t) {
+  T r[9];
+  ceres::AngleAxisToRotationMatrix(p, r);  // column-major
+  R = Eigen::Map<const M3<T>>(r);
+  t = V3<T>(p[3], p[4], p[5]);
+}
+
+/// Weighted se(3) logarithm [v; ω] of (R, t): ω exact (angle-axis), v = V(ω)⁻¹t to second order
+/// (I − W/2 + W²/12)t, exact to O(θ³) for the small residual rotations at the optimum.
+template <typename T>
+void weighted_log(const M3<T>& R, const V3<T>& t, double wt, double wr, T* residual) {
+  T aa[3];
+  ceres::RotationMatrixToAngleAxis(R.data(), aa);
+  const V3<T> w(aa[0], aa[1], aa[2]);
+  const V3<T> wxt = w.cross(t);
+  const V3<T> v = t - T(0.5) * wxt + w.cross(wxt) / T(12.0);
+  for (int k = 0; k < 3; ++k) {
+    residual[k] = T(wt) * v(k);
+    residual[3 + k] = T(wr) * w(k);
+  }
+}
+
+/// Camera-noise-only residual of one station: N_i = A_i Y⁻¹ B_i X equals the camera noise
+/// exp(ε_i) exactly (identity for perfect data); residual W_c log N_i.
 struct StationResidual {
-  StationResidual(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, double lever)
-      : A_(A), B_(B), lever_(lever) {}
+  StationResidual(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, double wt, double wr)
+      : A_(A), B_(B), wt_(wt), wr_(wr) {}
   template <typename T>
   bool operator()(const T* x, const T* y, T* residual) const {
-    using M3 = Eigen::Matrix<T, 3, 3>;
-    using V3 = Eigen::Matrix<T, 3, 1>;
-    T rx[9], ry[9];
-    ceres::AngleAxisToRotationMatrix(x, rx);  // column-major
-    ceres::AngleAxisToRotationMatrix(y, ry);
-    const M3 Rx = Eigen::Map<const M3>(rx), Ry = Eigen::Map<const M3>(ry);
-    const V3 tx(x[3], x[4], x[5]), ty(y[3], y[4], y[5]);
-    const M3 Ra = A_.linear().cast<T>(), Rb = B_.linear().cast<T>();
-    const V3 ta = A_.translation().cast<T>(), tb = B_.translation().cast<T>();
-    const M3 Ryi = Ry.transpose();  // N = A · Y⁻¹ · B · X
-    const V3 tyi = -(Ryi * ty);
-    const M3 R1 = Ra * Ryi;
-    const V3 t1 = Ra * tyi + ta;
-    const M3 R2 = R1 * Rb;
-    const V3 t2 = R1 * tb + t1;
-    const M3 Rn = R2 * Rx;
-    const V3 tn = R2 * tx + t2;
-    T aa[3];
-    ceres::RotationMatrixToAngleAxis(Rn.data(), aa);
-    for (int k = 0; k < 3; ++k) {
-      residual[k] = tn(k);
-      residual[3 + k] = T(lever_) * aa[k];
-    }
+    M3<T> Rx, Ry;
+    V3<T> tx, ty;
+    pose_from_params(x, Rx, tx);
+    pose_from_params(y, Ry, ty);
+    const M3<T> Ra = A_.linear().cast<T>(), Rb = B_.linear().cast<T>();
+    const V3<T> ta = A_.translation().cast<T>(), tb = B_.translation().cast<T>();
+    const M3<T> Ryi = Ry.transpose();  // N = A · Y⁻¹ · B · X
+    const V3<T> tyi = -(Ryi * ty);
+    const M3<T> R1 = Ra * Ryi;
+    const V3<T> t1 = Ra * tyi + ta;
+    const M3<T> R2 = R1 * Rb;
+    const V3<T> t2 = R1 * tb + t1;
+    weighted_log<T>(R2 * Rx, R2 * tx + t2, wt_, wr_, residual);
     return true;
   }
   Eigen::Isometry3d A_, B_;
-  double lever_;
+  double wt_, wr_;
 };
+
+/// Robot-pose residual of one station with the latent true camera pose Ā_i = exp(−δ_i)·A_i
+/// (δ_i = the camera noise, its prior is W_c δ_i): B̄_i⁻¹ B_i = X Ā_i Y⁻¹ B_i = exp(φ_i), residual
+/// W_r log(X Ā_i Y⁻¹ B_i).
+struct RobotResidual {
+  RobotResidual(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, double wt, double wr)
+      : A_(A), B_(B), wt_(wt), wr_(wr) {}
+  template <typename T>
+  bool operator()(const T* x, const T* y, const T* delta, T* residual) const {
+    M3<T> Rx, Ry;
+    V3<T> tx, ty;
+    pose_from_params(x, Rx, tx);
+    pose_from_params(y, Ry, ty);
+    // exp(−δ) = (R(−ω), V(−ω)(−v)), V(−ω) = I − W/2 + W²/6 to second order.
+    const T mw[3] = {-delta[3], -delta[4], -delta[5]};
+    T re[9];
+    ceres::AngleAxisToRotationMatrix(mw, re);
+    const M3<T> Re = Eigen::Map<const M3<T>>(re);
+    const V3<T> w(delta[3], delta[4], delta[5]), v(delta[0], delta[1], delta[2]);
+    const V3<T> wxv = w.cross(v);
+    const V3<T> te = -(v - T(0.5) * wxv + w.cross(wxv) / T(6.0));
+    // Ā = exp(−δ) A
+    const M3<T> Rc = Re * A_.linear().cast<T>();
+    const V3<T> tc = Re * A_.translation().cast<T>() + te;
+    // X Ā Y⁻¹ B
+    const M3<T> Ryi = Ry.transpose();
+    const V3<T> tyi = -(Ryi * ty);
+    const M3<T> R1 = Rx * Rc;
+    const V3<T> t1 = Rx * tc + tx;
+    const M3<T> R2 = R1 * Ryi;
+    const V3<T> t2 = R1 * tyi + t1;
+    const M3<T> Rb = B_.linear().cast<T>();
+    const V3<T> tb = B_.translation().cast<T>();
+    weighted_log<T>(R2 * Rb, R2 * tb + t2, wt_, wr_, residual);
+    return true;
+  }
+  Eigen::Isometry3d A_, B_;
+  double wt_, wr_;
+};
+
+/// Prior of the camera noise δ_i: W_c δ_i.
+struct CameraPrior {
+  CameraPrior(double wt, double wr) : wt_(wt), wr_(wr) {}
+  template <typename T>
+  bool operator()(const T* delta, T* residual) const {
+    for (int k = 0; k < 3; ++k) {
+      residual[k] = T(wt_) * delta[k];
+      residual[3 + k] = T(wr_) * delta[3 + k];
+    }
+    return true;
+  }
+  double wt_, wr_;
+};
+
+/// Camera-only ML cost of X (Y = mean_target(X)): used to choose the closed-form seed.
+double camera_cost(const HandEyeData& data, const Eigen::Isometry3d& X, const Eigen::Isometry3d& Y,
+                   const HandEyeOptions& o) {
+  double cost = 0;
+  for (std::size_t i = 0; i < data.T_base_gripper.size(); ++i) {
+    const Vector6d xi = log_se3(data.T_cam_target[i] * Y.inverse() * data.T_base_gripper[i] * X);
+    cost += xi.head<3>().squaredNorm() / (o.camera_translation_sigma * o.camera_translation_sigma) +
+            xi.tail<3>().squaredNorm() / (o.camera_rotation_sigma * o.camera_rotation_sigma);
+  }
+  return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();
+}
 
 void to_params(const Eigen::Isometry3d& T, double* p) {
   const Eigen::Vector3d r = rodrigues_from_rotation(T.linear());
@@ -193,20 +287,49 @@ HandEyeResult calibrate_hand_eye(const HandEyeData& data, const HandEyeOptions& 
     result.T_gripper_cam = opencv_hand_eye(data, options.method);
     result.T_base_target = mean_target(data, result.T_gripper_cam);
   } else {
-    const Eigen::Isometry3d X0 = opencv_hand_eye(data, HandEyeMethod::kPark);
+    // Seed: the closed form (Park or Daniilidis) with the lower camera-noise ML cost.
+    Eigen::Isometry3d X0 = opencv_hand_eye(data, HandEyeMethod::kPark);
+    Eigen::Isometry3d Y0 = mean_target(data, X0);
+    {
+      const Eigen::Isometry3d Xd = opencv_hand_eye(data, HandEyeMethod::kDaniilidis);
+      const Eigen::Isometry3d Yd = mean_target(data, Xd);
+      if (camera_cost(data, Xd, Yd, options) < camera_cost(data, X0, Y0, options)) {
+        X0 = Xd;
+        Y0 = Yd;
+      }
+    }
     double x[6];
     to_params(X0, x);
     double y[6];
-    to_params(mean_target(data, X0), y);
+    to_params(Y0, y);
+    const double wct = 1.0 / options.camera_translation_sigma;
+    const double wcr = 1.0 / options.camera_rotation_sigma;
+    const bool robot_noise = options.robot_translation_sigma > 0.0;
+    const std::size_t n = data.T_base_gripper.size();
+    // Latent camera noise δ_i, seeded so that the robot poses are exact: δ_i = log(A_i Y⁻¹ B_i X).
+    std::vector<std::array<double, 6>> delta(robot_noise ? n : 0);
     ceres::Problem problem;
-    for (std::size_t i = 0; i < data.T_base_gripper.size(); ++i) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Isometry3d& A = data.T_cam_target[i];
+      const Eigen::Isometry3d& B = data.T_base_gripper[i];
+      if (!robot_noise) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<StationResidual, 6, 6, 6>(
+                                     new StationResidual(A, B, wct, wcr)),
+                                 nullptr, x, y);
+        continue;
+      }
+      const Vector6d d0 = log_se3(A * Y0.inverse() * B * X0);
+      for (int k = 0; k < 6; ++k) delta[i][static_cast<std::size_t>(k)] = d0(k);
       problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<StationResidual, 6, 6, 6>(new StationResidual(
-              data.T_cam_target[i], data.T_base_gripper[i], options.rotation_weight)),
-          nullptr, x, y);
+          new ceres::AutoDiffCostFunction<RobotResidual, 6, 6, 6, 6>(new RobotResidual(
+              A, B, 1.0 / options.robot_translation_sigma, 1.0 / options.robot_rotation_sigma)),
+          nullptr, x, y, delta[i].data());
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<CameraPrior, 6, 6>(new CameraPrior(wct, wcr)), nullptr,
+          delta[i].data());
     }
     ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
+    so.linear_solver_type = robot_noise ? ceres::DENSE_SCHUR : ceres::DENSE_QR;
     so.max_num_iterations = options.max_iterations;
     so.function_tolerance = 1e-14;
     so.gradient_tolerance = 1e-14;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -43,25 +44,75 @@ TEST(HandEye, AllMethodsRecoverTheTruthWithoutNoise) {
 }
 
 TEST(HandEye, CeresComparableToOpenCvOnNoisyData) {
-  // Mean errors over 5 noisy data sets per method; "best" is the OpenCV method with the lowest
-  // mean.
+  // Mean errors over 40 noisy data sets of 15 stations (camera and robot poses noisy, the default
+  // σ) plus 20 sets with the robot as noisy as the camera; "best" is the OpenCV method with the
+  // lowest mean. The joint maximum-likelihood estimate (true σ given) is at least as accurate as
+  // the best closed form in both rotation (clearly: ×0.77 in the 200-set runs of
+  // bench/control/report.sh) and translation (×0.99, within one standard error of the paired
+  // difference: on par, the closed forms are already near-efficient in translation).
+  struct Level {
+    SyntheticHandEyeOptions noise;
+    int sets;
+  };
+  const Level levels[] = {{{}, 40},
+                          {{.camera_rotation_noise = 1e-3,
+                            .camera_translation_noise = 0.1,
+                            .robot_rotation_noise = 1e-3,
+                            .robot_translation_noise = 0.2},
+                           20}};
+  for (const Level& level : levels) {
+    double t[6] = {}, r[6] = {};
+    for (int seed = 1; seed <= level.sets; ++seed) {
+      SyntheticHandEyeOptions so = level.noise;
+      so.seed = 500u + static_cast<unsigned>(seed);
+      const HandEyeData data = make_synthetic_hand_eye(true_x(), true_y(), so);
+      for (int m = 0; m < 6; ++m) {
+        const HandEyeResult res =
+            calibrate_hand_eye(data, {.method = kAll[m],
+                                      .camera_rotation_sigma = so.camera_rotation_noise,
+                                      .camera_translation_sigma = so.camera_translation_noise,
+                                      .robot_rotation_sigma = so.robot_rotation_noise,
+                                      .robot_translation_sigma = so.robot_translation_noise});
+        const PoseError e = pose_error(res.T_gripper_cam, true_x());
+        t[m] += e.translation / level.sets;
+        r[m] += e.rotation / level.sets;
+      }
+    }
+    const double best_t = *std::min_element(t + 1, t + 6);
+    const double best_r = *std::min_element(r + 1, r + 6);
+    EXPECT_LE(r[0], 0.9 * best_r) << "rotation " << r[0] << " vs " << best_r;
+    EXPECT_LE(t[0], best_t) << "translation " << t[0] << " vs " << best_t;
+    std::printf("hand-eye %d sets: ceres/best rotation %.3f, translation %.3f\n", level.sets,
+                r[0] / best_r, t[0] / best_t);
+  }
+}
+
+TEST(HandEye, CameraOnlyModelWithoutRobotNoise) {
+  // σ_robot = 0 selects the 12-parameter model; on data without robot noise it beats the best
+  // closed form too.
   double t[6] = {}, r[6] = {};
-  for (unsigned seed = 1; seed <= 5; ++seed) {
-    const HandEyeData data = make_synthetic_hand_eye(true_x(), true_y(), {.seed = seed});
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const HandEyeData data = make_synthetic_hand_eye(
+        true_x(), true_y(),
+        {.robot_rotation_noise = 0, .robot_translation_noise = 0, .seed = seed});
     for (int m = 0; m < 6; ++m) {
-      const PoseError e =
-          pose_error(calibrate_hand_eye(data, {.method = kAll[m]}).T_gripper_cam, true_x());
-      t[m] += e.translation / 5;
-      r[m] += e.rotation / 5;
+      const PoseError e = pose_error(
+          calibrate_hand_eye(
+              data, {.method = kAll[m], .robot_rotation_sigma = 0, .robot_translation_sigma = 0})
+              .T_gripper_cam,
+          true_x());
+      t[m] += e.translation / 20;
+      r[m] += e.rotation / 20;
     }
   }
-  const double best_t = *std::min_element(t + 1, t + 6), best_r = *std::min_element(r + 1, r + 6);
-  const double worst_t = *std::max_element(t + 1, t + 6);
-  // The goal is "at least as accurate as the best OpenCV method"; measured here: rotation
-  // on par or better, translation within ~10 % (bench/control/report.sh prints the 10-set numbers).
-  EXPECT_LE(r[0], best_r * 1.1);
-  EXPECT_LE(t[0], best_t * 1.15);
-  EXPECT_LT(t[0], worst_t);
+  EXPECT_LE(r[0], *std::min_element(r + 1, r + 6));
+  EXPECT_LE(t[0], 1.02 * *std::min_element(t + 1, t + 6));
+  EXPECT_THROW((void)calibrate_hand_eye(make_synthetic_hand_eye(true_x(), true_y()),
+                                        {.robot_rotation_sigma = 0}),
+               InvalidArgument);
+  EXPECT_THROW((void)calibrate_hand_eye(make_synthetic_hand_eye(true_x(), true_y()),
+                                        {.camera_translation_sigma = 0}),
+               InvalidArgument);
 }
 
 TEST(HandEye, RejectsBadInput) {

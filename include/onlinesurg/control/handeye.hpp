@@ -1,9 +1,13 @@
 #pragma once
 /// Hand-eye calibration AX = XB, dissertation Sec. 5.2.3 ([179]): the camera pose X = T_gripper_cam
 /// on the robot flange from robot poses T_base_gripper,i and camera observations T_cam_target,i of
-/// a fixed target. Ceres (maximum likelihood under camera-pose noise: jointly X and Y =
-/// T_base_target from N_i = A_i Y⁻¹ B_i X ≈ I, rotation weighted by σ_t/σ_r, seeded by Park's
-/// method) side by side with OpenCV `calibrateHandEye` (Tsai, Park, Horaud, Andreff, Daniilidis).
+/// a fixed target. Ceres: the maximum-likelihood estimate under Gaussian pose noise on both sides
+/// (camera A_i = exp(ε_i)·Ā_i, robot B_i = B̄_i·exp(φ_i), ε, φ ~ N(0, diag(σ_t² I, σ_r² I)) in
+/// se(3) [v; ω]): jointly X, Y = T_base_target and the true camera poses Ā_i (with B̄_i = Y Ā_i⁻¹
+/// X⁻¹), minimising Σ_i ‖W_c log(A_i Ā_i⁻¹)‖² + ‖W_r log(B̄_i⁻¹ B_i)‖², seeded by the better of
+/// Park's and Daniilidis' closed forms. Without robot noise (σ_robot = 0) the latent poses drop out
+/// and the residual is W_c log(A_i Y⁻¹ B_i X). Side by side with OpenCV `calibrateHandEye` (Tsai,
+/// Park, Horaud, Andreff, Daniilidis).
 ///
 /// Not real-time (allocates). Thread safety: pure functions.
 
@@ -28,9 +32,13 @@ struct HandEyeOptions {
   double target_size = 50.0;  ///< default 50; lever of the virtual points of the Ceres residual
                               ///< (and the RMS), mm, > 0
   int max_iterations = 100;   ///< default 100; Ceres iterations, ≥ 1
-  /// default 150; σ_t/σ_r of the camera pose noise weighting rotation against translation, mm/rad,
-  /// > 0
-  double rotation_weight = 150.0;
+  /// Noise model of the Ceres estimate (the defaults are those of make_synthetic_hand_eye()).
+  double camera_rotation_sigma = 2e-3;  ///< default 2e-3; σ of the camera pose rotation, rad, > 0
+  double camera_translation_sigma =
+      0.3;                             ///< default 0.3; σ of the camera pose translation, mm, > 0
+  double robot_rotation_sigma = 2e-4;  ///< default 2e-4; σ of the robot pose rotation, rad, ≥ 0
+  double robot_translation_sigma = 0.05;  ///< default 0.05; σ of the robot translation, mm, ≥ 0
+                                          ///< (both robot σ zero, or both > 0)
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
