@@ -1,5 +1,5 @@
-/// `servo`, `cut`, `handeye`: the control component on the command line (Fig. 4.7, Fig. 4.11,
-/// Sec. 5.2.3).
+/// `servo`, `cut`, `handeye`, `gaze`: the control component on the command line (Fig. 4.7,
+/// Fig. 4.11, Sec. 5.2.3, A.3).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -331,6 +331,95 @@ void run_handeye(const Context& context, const HandEyeArgs& a) {
   });
 }
 
+// ----------------------------------------------------------------------------------------------
+// gaze
+
+struct GazeArgs {
+  double tau = 0.3;
+  double fixation_s = 4.0;
+  double jitter_px = 15.0;
+  double drift_px = 4.0;
+  double blink_interval = 3.0;
+  unsigned seed = 1;
+  std::string output;
+};
+
+void run_gaze(const Context& context, const GazeArgs& a) {
+  control::GazeSimulationOptions o;
+  o.filter.tau = a.tau;
+  o.fixation_duration = a.fixation_s;
+  o.jitter_px = a.jitter_px;
+  o.drift_px = a.drift_px;
+  o.blink_interval = a.blink_interval;
+  o.seed = a.seed;
+  if (!a.output.empty() && fs::path(a.output).extension() != ".png")
+    throw InvalidArgument("-o: the plot must be a .png file, got '" + a.output + "'");
+  const control::GazeSimulationResult r = control::simulate_gaze(o, progress_bar(context));
+  const bool ok = r.status == control::GazeSimulationStatus::kAligned;
+  nlohmann::json fixations = nlohmann::json::array();
+  for (const control::FixationSummary& f : r.fixations) {
+    fixations.push_back({{"onset_s", f.onset},
+                         {"initial_error_px", f.initial_error_px},
+                         {"reaction_time_s", f.reaction_time},
+                         {"settle_time_s", f.settle_time},
+                         {"final_error_px", f.final_error_px},
+                         {"raw_jitter_px", f.raw_jitter_px},
+                         {"filtered_jitter_px", f.filtered_jitter_px}});
+  }
+  nlohmann::json result = {{"aligned", ok},
+                           {"tau_s", a.tau},
+                           {"raw_jitter_px", r.raw_jitter_px},
+                           {"filtered_jitter_px", r.filtered_jitter_px},
+                           {"jitter_reduction", r.jitter_reduction},
+                           {"white_noise_reduction", r.white_noise_reduction},
+                           {"max_reaction_time_s", r.max_reaction_time},
+                           {"max_final_error_px", r.max_final_error_px},
+                           {"max_rcm_distance_mm", r.max_rcm_distance},
+                           {"invalid_samples", r.invalid_samples},
+                           {"held_steps", r.held_steps},
+                           {"fixations", fixations},
+                           {"elapsed_s", r.elapsed_s}};
+  if (!a.output.empty()) {
+    Series raw_x{"raw gaze u", kGrey, {}, {}}, filt_x{"filtered u", kRed, {}, {}},
+        true_x{"true gaze u", kBlack, {}, {}};
+    Series raw_y{"raw gaze v", kGrey, {}, {}}, filt_y{"filtered v", kBlue, {}, {}},
+        true_y{"true gaze v", kBlack, {}, {}};
+    Series err{"target - image centre", kRed, {}, {}};
+    for (const control::GazeSample& s : r.samples) {
+      raw_x.x.push_back(s.time), raw_x.y.push_back(s.raw_px.x());
+      filt_x.x.push_back(s.time), filt_x.y.push_back(s.filtered_px.x());
+      true_x.x.push_back(s.time), true_x.y.push_back(s.true_px.x());
+      raw_y.x.push_back(s.time), raw_y.y.push_back(s.raw_px.y());
+      filt_y.x.push_back(s.time), filt_y.y.push_back(s.filtered_px.y());
+      true_y.x.push_back(s.time), true_y.y.push_back(s.true_px.y());
+      err.x.push_back(s.time), err.y.push_back(s.centre_error_px);
+    }
+    cv::Mat plot;
+    cv::vconcat(
+        std::vector<cv::Mat>{
+            line_plot("gaze on screen, horizontal (tau " + tick_label(a.tau) + " s)", "t [s]",
+                      "u [px]", {raw_x, true_x, filt_x}),
+            line_plot("gaze on screen, vertical", "t [s]", "v [px]", {raw_y, true_y, filt_y}),
+            line_plot("laparoscope alignment: fixation target to image "
+                      "centre",
+                      "t [s]", "error [px]", {err})},
+        plot);
+    io::write_image(a.output, plot);
+    result["output"] = a.output;
+  }
+  emit(context, result, [&] {
+    std::printf(
+        "gaze (tau %.3g s): %s; jitter %.1f px raw -> %.2f px filtered (x%.1f, white-noise bound "
+        "x%.1f); max reaction (half-way) %.3f s, max final error %.2f px, max RCM distance %.2g "
+        "mm\n",
+        a.tau, ok ? "aligned with every fixation" : "NOT aligned", r.raw_jitter_px,
+        r.filtered_jitter_px, r.jitter_reduction, r.white_noise_reduction, r.max_reaction_time,
+        r.max_final_error_px, r.max_rcm_distance);
+    if (!a.output.empty()) std::printf("  wrote %s\n", a.output.c_str());
+  });
+  if (!ok) throw std::runtime_error("the laparoscope did not settle on every fixation");
+}
+
 }  // namespace
 
 void add_control_commands(CLI::App& app, Context& context) {
@@ -401,6 +490,32 @@ void add_control_commands(CLI::App& app, Context& context) {
       ->check(CLI::NonNegativeNumber);
   add_json_flag(*he, context);
   he->callback([&context, he_args] { run_handeye(context, *he_args); });
+
+  auto gz_args = std::make_shared<GazeArgs>();
+  CLI::App* gz = app.add_subcommand(
+      "gaze",
+      "Gaze-contingent laparoscope alignment (A.3): simulated eye tracker, exponential filter "
+      "(A.28)-(A.29), camera servo (4.24)");
+  gz->add_option("--tau", gz_args->tau, "Filter time scale tau of (A.29), s")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 100.0));
+  gz->add_option("--fixation-s", gz_args->fixation_s, "Time per fixation (4 targets), s")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 600.0));
+  gz->add_option("--jitter-px", gz_args->jitter_px, "White eye-tracker noise per axis, px")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 200.0));
+  gz->add_option("--drift-px", gz_args->drift_px, "Slow tracker drift (sigma), px")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 200.0));
+  gz->add_option("--blink-interval", gz_args->blink_interval, "Time between blinks, s (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 600.0));
+  gz->add_option("--seed", gz_args->seed, "Noise seed")->capture_default_str();
+  gz->add_option("-o,--output", gz_args->output,
+                 "Plot (PNG): raw vs filtered gaze and the image-centre error");
+  add_json_flag(*gz, context);
+  gz->callback([&context, gz_args] { run_gaze(context, *gz_args); });
 }
 
 }  // namespace onlinesurg::cli

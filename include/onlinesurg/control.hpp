@@ -5,6 +5,7 @@
 #include "onlinesurg/control/cut_path_image.hpp"
 #include "onlinesurg/control/cut_simulation.hpp"
 #include "onlinesurg/control/gaze.hpp"
+#include "onlinesurg/control/gaze_simulation.hpp"
 #include "onlinesurg/control/handeye.hpp"
 #include "onlinesurg/control/haptics.hpp"
 #include "onlinesurg/control/path.hpp"
