@@ -41,17 +41,26 @@ void BM_Control_CutSim10s(benchmark::State& state) {
 BENCHMARK(BM_Control_CutSim10s)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 /// Full 30 s Fig. 4.11 cut; accuracy after the approach as counters.
+/// Arg 0: guided on the true path, 1: manual, 2: guided on the path re-extracted from the
+/// rendered micro-camera image every vision frame.
 void BM_Control_CutAccuracy(benchmark::State& state) {
-  const CutMode mode = state.range(0) == 0 ? CutMode::kGuided : CutMode::kManual;
+  const CutMode mode = state.range(0) == 1 ? CutMode::kManual : CutMode::kGuided;
   CutSimulationResult r;
-  for (auto _ : state) r = simulate_cut({.mode = mode, .seed = 1});
+  for (auto _ : state)
+    r = simulate_cut({.mode = mode, .path_from_image = state.range(0) == 2, .seed = 1});
   state.counters["lateral_rms_mm"] = r.lateral_rms;
   state.counters["lateral_rms_px"] = r.lateral_rms_px;
   state.counters["angle_rms_deg"] = r.angle_rms_deg;
   state.counters["max_force_N"] = r.max_force;
-  state.SetLabel(mode == CutMode::kGuided ? "guided" : "manual");
+  state.counters["image_frames"] = static_cast<double>(r.image_frames);
+  state.counters["image_failures"] = static_cast<double>(r.image_failures);
+  state.counters["path_dev_rms_px"] = r.path_deviation_rms_px;
+  state.counters["path_dev_max_px"] = r.path_deviation_max_px;
+  state.SetLabel(state.range(0) == 1   ? "manual"
+                 : state.range(0) == 2 ? "guided, image path"
+                                       : "guided");
 }
-BENCHMARK(BM_Control_CutAccuracy)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Control_CutAccuracy)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_Control_InstrumentServoStep(benchmark::State& state) {
   const InstrumentServo servo;

@@ -22,6 +22,8 @@ bool CutPathOptions::is_valid(std::string* why) const {
   std::string inner;
   if (!spline.is_valid(&inner)) return invalid(why, "spline: " + inner);
   if (min_skeleton_points < 4) return invalid(why, "min_skeleton_points must be >= 4");
+  if (thinning_downscale < 1 || thinning_downscale > 16)
+    return invalid(why, "thinning_downscale must be in [1, 16]");
   return true;
 }
 
@@ -123,10 +125,23 @@ CutPathResult extract_cut_path(const cv::Mat& image, const CutPathOptions& optio
       grey, mask, 0, 255,
       (options.dark_structure ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY) | cv::THRESH_OTSU);
   cv::Mat skeleton;
-  cv::ximgproc::thinning(mask, skeleton, cv::ximgproc::THINNING_ZHANGSUEN);
+  const int f = options.thinning_downscale;
+  if (f > 1 && mask.cols >= 4 * f && mask.rows >= 4 * f) {
+    // Thin the area-averaged mask on an f× coarser grid (cost ∝ pixels × half-width); map the
+    // skeleton pixel centres back: x = (x' + ½)f − ½.
+    cv::Mat small;
+    cv::resize(mask(cv::Rect(0, 0, mask.cols / f * f, mask.rows / f * f)), small,
+               cv::Size(mask.cols / f, mask.rows / f), 0, 0, cv::INTER_AREA);
+    cv::threshold(small, small, 127, 255, cv::THRESH_BINARY);
+    cv::ximgproc::thinning(small, skeleton, cv::ximgproc::THINNING_ZHANGSUEN);
+  } else {
+    cv::ximgproc::thinning(mask, skeleton, cv::ximgproc::THINNING_ZHANGSUEN);
+  }
+  const double scale = skeleton.cols == mask.cols ? 1.0 : static_cast<double>(f);
   std::vector<cv::Point> pixels;
   cv::findNonZero(skeleton, pixels);
-  for (const cv::Point& p : pixels) result.skeleton.emplace_back(p.x, p.y);
+  for (const cv::Point& p : pixels)
+    result.skeleton.emplace_back((p.x + 0.5) * scale - 0.5, (p.y + 0.5) * scale - 0.5);
   if (static_cast<int>(result.skeleton.size()) < options.min_skeleton_points) {
     result.message = "too few skeleton pixels";
     return result;

@@ -125,6 +125,11 @@ void HapticGuide::engage(const Eigen::Vector2d& blade, double blade_angle,
   engaged_ = true;
 }
 
+void HapticGuide::set_path(const PlanarPath& path) noexcept {
+  path_ = &path;
+  if (engaged_) s_ = path.closest(predictor_.position());
+}
+
 HapticOutput HapticGuide::step(const HapticInput& input) noexcept {
   HapticOutput out;
   if (!engaged_) {

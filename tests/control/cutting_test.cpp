@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <new>
@@ -313,8 +314,38 @@ TEST(CutSimulation, GuidedConvergesFromBothSides) {
   }
 }
 
+TEST(CutSimulation, PathFromMicroCameraImageKeepsTheGoals) {
+  // The guide follows the path re-extracted from the rendered micro-camera image every vision
+  // frame (25 Hz) instead of the true path; same operator, same seed.
+  const CutSimulationResult truth = simulate_cut({.duration = 12.0, .seed = 2});
+  const CutSimulationResult image =
+      simulate_cut({.duration = 12.0, .path_from_image = true, .seed = 2});
+  EXPECT_EQ(image.image_frames, 300u);  // 12 s at 25 frames/s
+  EXPECT_LE(image.image_failures, 3u);
+  // The extracted path lies within a pixel of the truth (RMS), a few px at worst.
+  EXPECT_LT(image.path_deviation_rms_px, 1.0);
+  EXPECT_GT(image.path_deviation_rms_px, 0.0);
+  EXPECT_LT(image.path_deviation_max_px, 5.0);
+  EXPECT_EQ(truth.image_frames, 0u);
+  // The blade follows what the camera sees: the lateral error grows by about the path error
+  // but stays within the goal (≤ 0.05 mm) and on the structure.
+  EXPECT_GT(image.lateral_rms, truth.lateral_rms);
+  EXPECT_LT(image.lateral_rms, truth.lateral_rms + 1.5 * image.path_deviation_rms_px * 0.025);
+  EXPECT_LE(image.lateral_rms, 0.05);
+  EXPECT_LE(image.angle_rms_deg, 1.0);
+  EXPECT_EQ(image.time_on_structure, 1.0);
+  std::printf(
+      "cut path from image: lateral RMS %.4f mm vs %.4f mm from the truth, path deviation "
+      "%.3f px RMS, %.3f px max\n",
+      image.lateral_rms, truth.lateral_rms, image.path_deviation_rms_px,
+      image.path_deviation_max_px);
+}
+
 TEST(CutSimulation, RejectsInvalidOptions) {
   EXPECT_THROW((void)simulate_cut({.duration = -1}), InvalidArgument);
+  EXPECT_THROW((void)simulate_cut({.path_from_image = true, .image_width = 8}), InvalidArgument);
+  EXPECT_THROW((void)simulate_cut({.path_from_image = true, .image_height = 64}),
+               InvalidArgument);  // the 60 px structure does not fit
   CutSimulationOptions o;
   o.guide.law.theta_a = 2.0;
   EXPECT_THROW((void)simulate_cut(o), InvalidArgument);

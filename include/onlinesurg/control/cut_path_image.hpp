@@ -46,6 +46,9 @@ struct CutPathOptions {
   PSplineOptions spline{};
   bool dark_structure = true;    ///< default true; the structure is darker than the background
   int min_skeleton_points = 20;  ///< default 20; fewer skeleton pixels: kNoStructure, ≥ 4
+  /// default 1; thin the mask on a grid this many times coarser (area-averaged), for wide
+  /// structures at the vision rate: thinning costs ∝ pixels × half-width; in [1, 16]
+  int thinning_downscale = 1;
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 

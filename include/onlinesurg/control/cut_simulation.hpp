@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "onlinesurg/control/cut_path_image.hpp"
 #include "onlinesurg/control/haptics.hpp"
 #include "onlinesurg/core/timing.hpp"
 
@@ -53,6 +54,17 @@ struct CutSimulationOptions {
   double mm_per_px = 0.025;    ///< default 0.025; micro-camera scale for errors in px, mm/px, > 0
   double structure_width =
       1.5;  ///< default 1.5; width of the structure to cut (Fig. 4.11), mm, > 0
+  /// Guided mode: the path the guide follows is re-extracted every vision frame from a rendered
+  /// micro-camera image (a window around the measured blade, the structure drawn dark with
+  /// grey-level noise; extract_cut_path: Otsu → skeleton → P-spline) instead of the true path.
+  bool path_from_image = false;
+  int image_width = 240;     ///< default 240; micro-camera window width, px (6 mm), ≥ 32
+  int image_height = 320;    ///< default 320; window height, px (8 mm), ≥ 32
+  double image_noise = 8.0;  ///< default 8; grey-level noise σ of the rendered image, ≥ 0
+  /// Path extraction from the micro-camera image: P-spline with 6 segments, λ = 1, thinning on a
+  /// 3× coarser grid (the 1.5 mm structure is 60 px wide at 0.025 mm/px).
+  CutPathOptions image_extraction{.spline = {.segments = 6, .lambda = 1.0},
+                                  .thinning_downscale = 3};
   HapticGuideOptions guide{};
   OperatorOptions human{};
   unsigned seed = 1;      ///< default 1; noise seed
@@ -86,6 +98,13 @@ struct CutSimulationResult {
   double completed_length = 0.0;   ///< path length covered, mm
   double elapsed_s = 0.0;          ///< wall time
   std::size_t steps = 0;           ///< 1 kHz steps simulated
+  /// path_from_image: micro-camera frames processed, frames without a usable structure (the
+  /// previous path kept), and the deviation of the extracted path from the true one, px (RMS
+  /// and max over the sampled points of every frame).
+  std::size_t image_frames = 0;
+  std::size_t image_failures = 0;
+  double path_deviation_rms_px = 0.0;
+  double path_deviation_max_px = 0.0;
 };
 
 /// Runs one simulated cut. Throws InvalidArgument for invalid options.

@@ -131,6 +131,10 @@ class HapticGuide {
   /// ω (4.37) → forces (4.40)–(4.43). Allocation free, never throws, finite bounded output.
   HapticOutput step(const HapticInput& input) noexcept;
 
+  /// Replaces the path (e.g. re-extracted from the micro-camera image at the vision rate; the
+  /// caller keeps it alive) and re-seeds the virtual target at the closest point (4.28) of the
+  /// current blade estimate. Allocation free; not meant for the 1 kHz loop itself.
+  void set_path(const PlanarPath& path) noexcept;
   [[nodiscard]] const HapticGuideOptions& options() const noexcept { return options_; }
   [[nodiscard]] double abscissa() const noexcept { return s_; }
 
