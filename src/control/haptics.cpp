@@ -115,6 +115,7 @@ void HapticGuide::engage(const Eigen::Vector2d& blade, double blade_angle,
                  "HapticGuide::engage: blade, angle and device position must be finite");
   predictor_.reset();
   predictor_.correct(blade);
+  held_ = blade;
   tremor_.reset(device);
   s_ = path_->closest(blade);  // (4.28): the virtual target starts at the closest point
   theta_m_ = blade_angle;
@@ -148,11 +149,17 @@ HapticOutput HapticGuide::step(const HapticInput& input) noexcept {
   device_prev_ = h;
 
   predictor_.predict(dt_);
-  if (input.has_vision && !predictor_.correct(input.vision_blade))
-    out.flags |= kHapticVisionRejected;
+  if (input.has_vision) {
+    if (predictor_.correct(input.vision_blade)) {
+      held_ = input.vision_blade;
+    } else {
+      out.flags |= kHapticVisionRejected;
+    }
+  }
   const bool stale = predictor_.time_since_measurement() > options_.stale_after;
   if (stale) out.flags |= kHapticVisionStale;
-  const Eigen::Vector2d q = predictor_.position();
+  const bool predict = options_.predict_between_frames;
+  const Eigen::Vector2d q = predict ? Eigen::Vector2d(predictor_.position()) : held_;
 
   const Eigen::Vector2d dir(std::cos(theta_m_), std::sin(theta_m_));
   double v = std::clamp(h_dot.dot(dir) / options_.motion_scale, 0.0, options_.max_speed);
@@ -170,8 +177,8 @@ HapticOutput HapticGuide::step(const HapticInput& input) noexcept {
 
   const Eigen::Vector2d proxy = device_origin_ + options_.motion_scale * (q - blade_origin_);
   const Eigen::Vector2d proxy_velocity =
-      stale ? Eigen::Vector2d::Zero()
-            : Eigen::Vector2d(options_.motion_scale * predictor_.velocity());
+      stale || !predict ? Eigen::Vector2d::Zero()
+                        : Eigen::Vector2d(options_.motion_scale * predictor_.velocity());
   const Eigen::Vector2d raw_velocity = (raw - raw_prev) / dt_;
   Eigen::Vector2d f =
       damping_force(raw_prev, raw, dt_, options_.force) +

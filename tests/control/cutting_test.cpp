@@ -7,6 +7,7 @@
 #include <limits>
 #include <new>
 #include <numbers>
+#include <random>
 
 #include "onlinesurg/control/cut_simulation.hpp"
 #include "onlinesurg/control/haptics.hpp"
@@ -224,6 +225,69 @@ TEST(FeaturePredictor, StaleTrackHoldsInsteadOfDrifting) {
   p.correct({0.4, 0});  // 10 mm/s
   for (int k = 0; k < 2000; ++k) p.predict(1e-3);
   EXPECT_LT(p.position().norm(), 2.0);  // held after 0.1 s instead of drifting 20 mm
+}
+
+/// RMS of the 1 kHz blade estimate against the truth, for a blade moving along the Fig. 4.11 sine
+/// at `speed` mm/s, seen at 25 frames/s with Gaussian noise σ (mm): Kalman prediction or hold.
+double bridge_rms(bool predict, double speed, double sigma) {
+  const PlanarPath path = make_sine_path();
+  FeaturePredictor<2> p(HapticGuideOptions{}.predictor);  // the haptic loop's predictor
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0.0, sigma);
+  Eigen::Vector2d held = Eigen::Vector2d::Zero();
+  double sum2 = 0;
+  int n = 0;
+  for (int k = 0; k < 20000; ++k) {  // 20 s at 1 kHz
+    const Eigen::Vector2d truth = path.evaluate(2.0 + speed * k * 1e-3).position;
+    if (k > 0) p.predict(1e-3);
+    if (k % 40 == 0) {  // 25 frames/s
+      const Eigen::Vector2d z = truth + Eigen::Vector2d(g(rng), g(rng));
+      p.correct(z);
+      held = z;
+    }
+    if (k >= 1000) {
+      sum2 += ((predict ? Eigen::Vector2d(p.position()) : held) - truth).squaredNorm();
+      ++n;
+    }
+  }
+  return std::sqrt(sum2 / n);
+}
+
+TEST(FeaturePredictor, KalmanBridgeBeatsHoldBetweenFrames) {
+  // Without noise, hold lags by up to one frame: RMS = v·T/√3 (T = 40 ms), independent check.
+  const double hold0 = bridge_rms(false, 3.0, 0.0);
+  EXPECT_NEAR(hold0, 3.0 * 0.04 / std::sqrt(3.0), 0.05 * hold0);
+  const double kalman0 = bridge_rms(true, 3.0, 0.0);
+  // With the simulation's vision noise (0.01 mm).
+  const double hold = bridge_rms(false, 3.0, 0.01), kalman = bridge_rms(true, 3.0, 0.01);
+  std::printf(
+      "25 Hz -> 1 kHz bridge at 3 mm/s: hold %.4f mm, Kalman %.4f mm RMS (x%.1f); "
+      "noise-free hold %.4f, Kalman %.5f (x%.0f)\n",
+      hold, kalman, hold / kalman, hold0, kalman0, hold0 / kalman0);
+  EXPECT_GT(hold0 / kalman0, 10.0);
+  EXPECT_GT(hold / kalman, 3.0);
+}
+
+TEST(CutSimulation, KalmanBridgeBeatsHoldInTheLoop) {
+  // The same guided cut, the blade estimate between frames predicted or held (zero-order).
+  CutSimulationOptions o{.duration = 15.0, .seed = 3, .sample_every = 1};
+  const CutSimulationResult kalman = simulate_cut(o);
+  o.guide.predict_between_frames = false;
+  const CutSimulationResult hold = simulate_cut(o);
+  auto force_rms = [](const CutSimulationResult& r) {
+    double s2 = 0;
+    for (const CutSample& c : r.samples) s2 += c.force * c.force;
+    return std::sqrt(s2 / static_cast<double>(r.samples.size()));
+  };
+  std::printf(
+      "guided cut: lateral RMS Kalman %.4f mm, hold %.4f mm (x%.2f); force RMS Kalman %.4f N, hold "
+      "%.4f N (x%.2f)\n",
+      kalman.lateral_rms, hold.lateral_rms, hold.lateral_rms / kalman.lateral_rms,
+      force_rms(kalman), force_rms(hold), force_rms(hold) / force_rms(kalman));
+  // Hold lags mostly along the tangent, which the lateral error barely sees: a modest gain in the
+  // loop (×1.29 measured), the large one is in the bridge itself (test above).
+  EXPECT_GT(hold.lateral_rms, 1.15 * kalman.lateral_rms);
+  EXPECT_GT(force_rms(hold), force_rms(kalman));
 }
 
 HapticGuideOptions test_guide_options() { return {}; }

@@ -81,6 +81,9 @@ struct HapticGuideOptions {
   double max_speed = 10.0;    ///< default 10; saturation of the forward blade speed v, mm/s, > 0
   double stale_after = 0.2;   ///< default 0.2; vision older than this stops the blade, s, > 0
   double motion_scale = 1.0;  ///< default 1; device mm per blade mm, > 0
+  /// default true; between vision frames use the Kalman prediction of the blade (false: hold the
+  /// last measurement, zero-order, for comparison)
+  bool predict_between_frames = true;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -151,6 +154,7 @@ class HapticGuide {
   Eigen::Vector2d device_raw_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d device_origin_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d blade_origin_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d held_ = Eigen::Vector2d::Zero();  // last accepted vision sample
 };
 
 }  // namespace onlinesurg::control
