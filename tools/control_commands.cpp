@@ -189,6 +189,8 @@ struct CutArgs {
   double offset = 1.0;
   double duration = 30.0;
   unsigned seed = 1;
+  bool from_image = false;
+  bool hold = false;
 };
 
 nlohmann::json cut_json(const control::CutSimulationResult& r) {
@@ -200,6 +202,10 @@ nlohmann::json cut_json(const control::CutSimulationResult& r) {
           {"time_on_structure", r.time_on_structure},
           {"completed_length_mm", r.completed_length},
           {"steps", r.steps},
+          {"image_frames", r.image_frames},
+          {"image_failures", r.image_failures},
+          {"path_deviation_rms_px", r.path_deviation_rms_px},
+          {"path_deviation_max_px", r.path_deviation_max_px},
           {"elapsed_s", r.elapsed_s}};
 }
 
@@ -230,6 +236,8 @@ void run_cut(const Context& context, const CutArgs& a) {
     o.start_offset = a.offset;
     o.duration = a.duration;
     o.seed = a.seed;
+    o.path_from_image = a.from_image;
+    o.guide.predict_between_frames = !a.hold;
     const control::CutSimulationResult r = control::simulate_cut(o, progress_bar(context));
     const cv::Scalar c = m == "guided" ? kRed : kBlue;
     Series t{m + " blade", c, {}, {}}, l{m, c, {}, {}}, an{m, c, {}, {}};
@@ -257,6 +265,13 @@ void run_cut(const Context& context, const CutArgs& a) {
           m.c_str(), r["lateral_rms_mm"].get<double>(), r["lateral_rms_px"].get<double>(),
           r["lateral_max_mm"].get<double>(), r["angle_rms_deg"].get<double>(),
           r["max_force_n"].get<double>());
+      if (r["image_frames"].get<std::size_t>() > 0) {
+        std::printf(
+            "  path from %zu micro-camera images (%zu without structure): deviation from the "
+            "true path %.3f px RMS, %.3f px max\n",
+            r["image_frames"].get<std::size_t>(), r["image_failures"].get<std::size_t>(),
+            r["path_deviation_rms_px"].get<double>(), r["path_deviation_max_px"].get<double>());
+      }
     }
     std::printf("  wrote %s, %s, %s\n", p1.c_str(), p2.c_str(), p3.c_str());
   });
@@ -458,6 +473,10 @@ void add_control_commands(CLI::App& app, Context& context) {
       ->capture_default_str()
       ->check(CLI::Range(0.1, 600.0));
   cut->add_option("--seed", cut_args->seed, "Noise seed")->capture_default_str();
+  cut->add_flag("--from-image", cut_args->from_image,
+                "Guided: re-extract the path from the rendered micro-camera image every frame");
+  cut->add_flag("--hold", cut_args->hold,
+                "Guided: hold the blade between vision frames instead of the Kalman prediction");
   cut->add_option("-o,--output", cut_args->output, "Output folder for the plots")
       ->capture_default_str();
   add_json_flag(*cut, context);

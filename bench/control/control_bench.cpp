@@ -3,7 +3,13 @@
 /// figures are exported as counters so bench/control/report.sh prints only what this run measured.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <numbers>
+#include <random>
+#include <string>
+#include <vector>
 
 #include "onlinesurg/control.hpp"
 #include "onlinesurg/core/se3.hpp"
@@ -42,12 +48,14 @@ BENCHMARK(BM_Control_CutSim10s)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 /// Full 30 s Fig. 4.11 cut; accuracy after the approach as counters.
 /// Arg 0: guided on the true path, 1: manual, 2: guided on the path re-extracted from the
-/// rendered micro-camera image every vision frame.
+/// rendered micro-camera image every vision frame, 3: guided with the blade held (zero-order)
+/// between vision frames instead of the Kalman prediction.
 void BM_Control_CutAccuracy(benchmark::State& state) {
   const CutMode mode = state.range(0) == 1 ? CutMode::kManual : CutMode::kGuided;
   CutSimulationResult r;
-  for (auto _ : state)
-    r = simulate_cut({.mode = mode, .path_from_image = state.range(0) == 2, .seed = 1});
+  CutSimulationOptions o{.mode = mode, .path_from_image = state.range(0) == 2, .seed = 1};
+  o.guide.predict_between_frames = state.range(0) != 3;
+  for (auto _ : state) r = simulate_cut(o);
   state.counters["lateral_rms_mm"] = r.lateral_rms;
   state.counters["lateral_rms_px"] = r.lateral_rms_px;
   state.counters["angle_rms_deg"] = r.angle_rms_deg;
@@ -56,11 +64,10 @@ void BM_Control_CutAccuracy(benchmark::State& state) {
   state.counters["image_failures"] = static_cast<double>(r.image_failures);
   state.counters["path_dev_rms_px"] = r.path_deviation_rms_px;
   state.counters["path_dev_max_px"] = r.path_deviation_max_px;
-  state.SetLabel(state.range(0) == 1   ? "manual"
-                 : state.range(0) == 2 ? "guided, image path"
-                                       : "guided");
+  const char* const labels[] = {"guided", "manual", "guided, image path", "guided, hold"};
+  state.SetLabel(labels[state.range(0)]);
 }
-BENCHMARK(BM_Control_CutAccuracy)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Control_CutAccuracy)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_Control_InstrumentServoStep(benchmark::State& state) {
   const InstrumentServo servo;
@@ -116,21 +123,20 @@ constexpr double kHandEyeNoise[][4] = {{1e-3, 0.15, 1e-4, 0.025},  // 0: half th
                                        {2e-3, 0.3, 2e-4, 0.05},    // 1: default
                                        {4e-3, 0.6, 4e-4, 0.1},     // 2: twice the default
                                        {1e-3, 0.1, 1e-3, 0.2}};    // 3: robot as noisy as camera
-constexpr int kHandEyeSets = 60;
+constexpr int kHandEyeSets = 150;
 
-/// Mean rotation/translation error of X over kHandEyeSets data sets (15 stations each) at one
-/// noise level, for one method; Ceres is told the true σ. The same data for every method.
+/// Errors of X for every method on the same kHandEyeSets data sets (15 stations each) at one
+/// noise level; Ceres is told the true σ. Counters: mean rotation (deg) and translation (mm) per
+/// method, and the paired difference Ceres − best OpenCV method (by mean) with its standard error.
 void BM_Control_HandEyeAccuracy(benchmark::State& state) {
   const auto level = static_cast<std::size_t>(state.range(0));
-  const auto method = static_cast<HandEyeMethod>(state.range(1));
   const double* n = kHandEyeNoise[level];
   const Eigen::Isometry3d X = make_transform(
       rotation_from_rodrigues(Eigen::Vector3d(0.1, -0.3, 0.2)), Eigen::Vector3d(12, -4, 85));
   const Eigen::Isometry3d Y = make_transform(
       rotation_from_rodrigues(Eigen::Vector3d(0.0, 0.1, 1.2)), Eigen::Vector3d(400, 100, -50));
-  double rot = 0, trans = 0, trans2 = 0;
+  std::vector<std::array<double, 6>> rot(kHandEyeSets), trans(kHandEyeSets);
   for (auto _ : state) {
-    rot = trans = trans2 = 0;
     for (int seed = 1; seed <= kHandEyeSets; ++seed) {
       const HandEyeData d = make_synthetic_hand_eye(
           X, Y,
@@ -139,24 +145,107 @@ void BM_Control_HandEyeAccuracy(benchmark::State& state) {
            .robot_rotation_noise = n[2],
            .robot_translation_noise = n[3],
            .seed = 1000u * static_cast<unsigned>(level) + static_cast<unsigned>(seed)});
-      const HandEyeResult r = calibrate_hand_eye(d, {.method = method,
-                                                     .camera_rotation_sigma = n[0],
-                                                     .camera_translation_sigma = n[1],
-                                                     .robot_rotation_sigma = n[2],
-                                                     .robot_translation_sigma = n[3]});
-      const PoseError e = pose_error(r.T_gripper_cam, X);
-      rot += e.rotation * 180.0 / std::numbers::pi / kHandEyeSets;
-      trans += e.translation / kHandEyeSets;
-      trans2 += e.translation * e.translation / kHandEyeSets;
+      for (int m = 0; m < 6; ++m) {
+        const HandEyeResult r = calibrate_hand_eye(d, {.method = static_cast<HandEyeMethod>(m),
+                                                       .camera_rotation_sigma = n[0],
+                                                       .camera_translation_sigma = n[1],
+                                                       .robot_rotation_sigma = n[2],
+                                                       .robot_translation_sigma = n[3]});
+        const PoseError e = pose_error(r.T_gripper_cam, X);
+        rot[seed - 1][m] = e.rotation * 180.0 / std::numbers::pi;
+        trans[seed - 1][m] = e.translation;
+      }
     }
   }
-  state.counters["rot_err_deg"] = rot;
-  state.counters["trans_err_mm"] = trans;
-  state.counters["trans_rms_mm"] = std::sqrt(trans2);
-  state.SetLabel(to_string(method));
+  const char* names[] = {"ceres", "tsai", "park", "horaud", "andreff", "daniilidis"};
+  double mr[6] = {}, mt[6] = {};
+  for (int i = 0; i < kHandEyeSets; ++i) {
+    for (int m = 0; m < 6; ++m)
+      mr[m] += rot[i][m] / kHandEyeSets, mt[m] += trans[i][m] / kHandEyeSets;
+  }
+  for (int m = 0; m < 6; ++m) {
+    state.counters[std::string(names[m]) + "_rot_deg"] = mr[m];
+    state.counters[std::string(names[m]) + "_trans_mm"] = mt[m];
+  }
+  const int br = static_cast<int>(std::min_element(mr + 1, mr + 6) - mr);
+  const int bt = static_cast<int>(std::min_element(mt + 1, mt + 6) - mt);
+  auto paired = [&](const std::vector<std::array<double, 6>>& v, int best, double* mean,
+                    double* se) {
+    double s1 = 0, s2 = 0;
+    for (const auto& row : v)
+      s1 += row[0] - row[best], s2 += (row[0] - row[best]) * (row[0] - row[best]);
+    *mean = s1 / kHandEyeSets;
+    *se = std::sqrt((s2 / kHandEyeSets - *mean * *mean) / (kHandEyeSets - 1));
+  };
+  double m1, s1, m2, s2;
+  paired(rot, br, &m1, &s1);
+  paired(trans, bt, &m2, &s2);
+  state.counters["best_rot"] = br;
+  state.counters["best_trans"] = bt;
+  state.counters["drot_mean_deg"] = m1;
+  state.counters["drot_se_deg"] = s1;
+  state.counters["dtrans_mean_mm"] = m2;
+  state.counters["dtrans_se_mm"] = s2;
 }
 BENCHMARK(BM_Control_HandEyeAccuracy)
-    ->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2, 3, 4, 5}})
+    ->DenseRange(0, 3)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+/// The 25 frames/s → 1 kHz bridge of the haptic loop: RMS of the blade estimate against the truth
+/// for a blade moving along the Fig. 4.11 sine at 3 mm/s, vision noise 0.01 mm. Arg 0: hold
+/// (zero-order), 1: Kalman prediction (the HapticGuide predictor).
+void BM_Control_Bridge(benchmark::State& state) {
+  const bool predict = state.range(0) == 1;
+  const PlanarPath path = make_sine_path();
+  double rms = 0;
+  for (auto _ : state) {
+    FeaturePredictor<2> p(HapticGuideOptions{}.predictor);
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> g(0.0, 0.01);
+    Eigen::Vector2d held = Eigen::Vector2d::Zero();
+    double sum2 = 0;
+    int n = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const Eigen::Vector2d truth = path.evaluate(2.0 + 3.0 * k * 1e-3).position;
+      if (k > 0) p.predict(1e-3);
+      if (k % 40 == 0) {
+        const Eigen::Vector2d z = truth + Eigen::Vector2d(g(rng), g(rng));
+        p.correct(z);
+        held = z;
+      }
+      if (k >= 1000) {
+        sum2 += ((predict ? Eigen::Vector2d(p.position()) : held) - truth).squaredNorm();
+        ++n;
+      }
+    }
+    rms = std::sqrt(sum2 / n);
+  }
+  state.counters["rms_mm"] = rms;
+  state.SetLabel(predict ? "kalman" : "hold");
+}
+BENCHMARK(BM_Control_Bridge)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+/// Gaze-contingent laparoscope alignment (A.3), 4 fixations; arg = τ in ms.
+void BM_Control_Gaze(benchmark::State& state) {
+  GazeSimulationOptions o;
+  o.filter.tau = static_cast<double>(state.range(0)) * 1e-3;
+  o.fixation_duration = std::max(4.0, 0.5 + 10.0 * o.filter.tau);
+  GazeSimulationResult r;
+  for (auto _ : state) r = simulate_gaze(o);
+  state.counters["raw_jitter_px"] = r.raw_jitter_px;
+  state.counters["filtered_jitter_px"] = r.filtered_jitter_px;
+  state.counters["jitter_reduction"] = r.jitter_reduction;
+  state.counters["white_noise_reduction"] = r.white_noise_reduction;
+  state.counters["max_reaction_s"] = r.max_reaction_time;
+  state.counters["max_final_error_px"] = r.max_final_error_px;
+  state.counters["aligned"] = r.status == GazeSimulationStatus::kAligned ? 1 : 0;
+  state.counters["fixation_s"] = o.fixation_duration;
+}
+BENCHMARK(BM_Control_Gaze)
+    ->Arg(100)
+    ->Arg(300)
+    ->Arg(800)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

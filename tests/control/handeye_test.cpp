@@ -44,22 +44,23 @@ TEST(HandEye, AllMethodsRecoverTheTruthWithoutNoise) {
 }
 
 TEST(HandEye, CeresComparableToOpenCvOnNoisyData) {
-  // Mean errors over 40 noisy data sets of 15 stations (camera and robot poses noisy, the default
-  // σ) plus 20 sets with the robot as noisy as the camera; "best" is the OpenCV method with the
+  // Mean errors over 60 noisy data sets of 15 stations (camera and robot poses noisy, the default
+  // σ) plus 30 sets with the robot as noisy as the camera; "best" is the OpenCV method with the
   // lowest mean. The joint maximum-likelihood estimate (true σ given) is at least as accurate as
-  // the best closed form in both rotation (clearly: ×0.77 in the 200-set runs of
-  // bench/control/report.sh) and translation (×0.99, within one standard error of the paired
-  // difference: on par, the closed forms are already near-efficient in translation).
+  // the best closed form in both rotation (clearly: ×0.85, 4–5 standard errors of the paired
+  // difference per level in the 150-set runs of bench/control/report.sh) and translation
+  // (×0.97–0.99 there, 1.5–3.4 standard errors per level; the closed forms are close to
+  // efficient in translation, so the margin is small).
   struct Level {
     SyntheticHandEyeOptions noise;
     int sets;
   };
-  const Level levels[] = {{{}, 40},
+  const Level levels[] = {{{}, 60},
                           {{.camera_rotation_noise = 1e-3,
                             .camera_translation_noise = 0.1,
                             .robot_rotation_noise = 1e-3,
                             .robot_translation_noise = 0.2},
-                           20}};
+                           30}};
   for (const Level& level : levels) {
     double t[6] = {}, r[6] = {};
     for (int seed = 1; seed <= level.sets; ++seed) {
