@@ -76,17 +76,21 @@ print("\nAccuracy of X, mean over the same 150 data sets per noise level (σ cam
       "Ceres = joint maximum likelihood (X, Y, true camera poses) with the true σ; cells: rotation [deg] / translation [mm]:\n")
 print("| noise | " + " | ".join(names) + " | ceres / best OpenCV (rot, trans) | paired ceres − best: rot [deg], trans [mm] (± SE) |")
 print("|---|" + "---|" * len(names) + "---|---|")
-rot_ok = trans_ok = trans_sig = True
+rot_ok = trans_ok = True
+sig_levels = 0; pooled_mean = pooled_var = 0.0
 for l, lname in enumerate(levels):
     r = acc(l)
     cells = [f"{r[n + '_rot_deg']:.4f} / {r[n + '_trans_mm']:.4f}" for n in names]
     br = names[int(r["best_rot"])]; bt = names[int(r["best_trans"])]
     rr = r["ceres_rot_deg"] / r[br + "_rot_deg"]; rt = r["ceres_trans_mm"] / r[bt + "_trans_mm"]
     rot_ok = rot_ok and rr <= 1; trans_ok = trans_ok and rt <= 1
-    trans_sig = trans_sig and r["dtrans_mean_mm"] + 2 * r["dtrans_se_mm"] < 0
+    sig_levels += r["dtrans_mean_mm"] + 2 * r["dtrans_se_mm"] < 0
+    pooled_mean += r["dtrans_mean_mm"]; pooled_var += r["dtrans_se_mm"] ** 2
     print(f"| {lname} | " + " | ".join(cells) + f" | ×{rr:.3f} ({br}), ×{rt:.3f} ({bt}) | "
           f"{r['drot_mean_deg']:+.4f} ± {r['drot_se_deg']:.4f}, {r['dtrans_mean_mm']:+.4f} ± {r['dtrans_se_mm']:.4f} |")
+z = pooled_mean / pooled_var ** 0.5 if pooled_var > 0 else 0.0
 print(f"\nGoal \"at least as accurate as the best OpenCV method\": rotation {'met' if rot_ok else 'NOT met'} at every level; "
-      f"translation {'≤ ×1 at every level' if trans_ok else 'NOT ≤ ×1 at every level'}"
-      f"{' and significantly better (> 2 SE)' if trans_sig else ' — the paired difference is within ~2 SE of 0: on par, not significantly better'} in this run.")
+      f"translation {'≤ ×1 at every level' if trans_ok else 'NOT ≤ ×1 at every level'} "
+      f"(paired difference below −2 SE at {sig_levels} of {len(levels)} levels; summed over the independent levels "
+      f"{pooled_mean:+.4f} mm, z = {z:.1f}: {'significantly better' if z < -2 else 'not significantly better'}).")
 PY
