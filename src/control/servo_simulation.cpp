@@ -61,6 +61,14 @@ Eigen::Isometry3d rcm_frame(const Eigen::Vector3d& trocar, const Eigen::Vector3d
   return make_transform(R, trocar);
 }
 
+/// The predictor's measurement variance is at least the simulated tracking noise (normalised).
+PredictorOptions predictor_options(const ServoSimulationOptions& o) {
+  PredictorOptions p = o.predictor;
+  const double sigma = o.feature_noise_px / o.focal_px;
+  p.measurement_noise = std::max(p.measurement_noise, sigma * sigma);
+  return p;
+}
+
 void finish_summary(ServoSimulationResult& result) {
   for (std::size_t k = 0; k < result.samples.size(); ++k) {
     const ServoSample& s = result.samples[k];
@@ -98,7 +106,7 @@ ServoSimulationResult simulate_instrument(const ServoSimulationOptions& o,
   result.goal_right = cam.pixel(s_goal.tail<2>());
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> noise(0.0, 1.0);
-  FeaturePredictor<4> predictor(o.predictor);
+  FeaturePredictor<4> predictor(predictor_options(o));
   const int substeps =
       std::max(1, static_cast<int>(std::lround(o.robot_rate_hz / o.vision_rate_hz)));
   const double dt = 1.0 / (o.vision_rate_hz * substeps);
@@ -180,7 +188,7 @@ ServoSimulationResult simulate_camera(const ServoSimulationOptions& o,
   result.goal_left = cam.pixel(Eigen::Vector2d::Zero());
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> noise(0.0, 1.0);
-  FeaturePredictor<2> predictor(o.predictor);
+  FeaturePredictor<2> predictor(predictor_options(o));
   const int substeps =
       std::max(1, static_cast<int>(std::lround(o.robot_rate_hz / o.vision_rate_hz)));
   const double dt = 1.0 / (o.vision_rate_hz * substeps);

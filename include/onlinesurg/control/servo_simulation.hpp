@@ -23,8 +23,8 @@ enum class ServoTask { kInstrument, kCamera };
 struct ServoSimulationOptions {
   ServoTask task = ServoTask::kInstrument;
   ServoOptions servo{};  ///< gains; focal_px is overwritten by `focal_px` below
-  PredictorOptions predictor{.acceleration_noise = 1e-3,
-                             .measurement_noise = 1e-8};  ///< normalised units
+  /// Normalised units; the measurement variance used is at least (feature_noise_px/focal_px)².
+  PredictorOptions predictor{.acceleration_noise = 1e-3, .measurement_noise = 1e-8};
   bool use_predictor = true;     ///< default true; Kalman prediction between frames (else hold)
   int iterations = 200;          ///< default 200; vision frames simulated, ≥ 1
   double vision_rate_hz = 25.0;  ///< default 25; camera frame rate, Hz, > 0
