@@ -14,7 +14,7 @@ components=("$@")
 if [ ${#components[@]} -eq 0 ]; then
   for c in "${order[@]}"; do [ -f "bench/$c/report.sh" ] && components+=("$c"); done
 fi
-commit="$(git rev-parse --short HEAD)$(git diff --quiet || echo ' + local changes')"
+commit="$(git rev-parse --short HEAD)$(git diff --quiet -- . ':!bench/results' ':!bench/RESULTS.md' || echo ' + local changes')"
 mkdir -p bench/results
 for c in "${components[@]}"; do
   [ -f "bench/$c/report.sh" ] || { echo "no bench/$c/report.sh" >&2; exit 2; }
