@@ -145,9 +145,9 @@ void run_gcp(const Context& context, const GcpArgs& a) {
   for (const Setting& s : settings) {
     Run r;
     r.name = s.name;
-    const stereo::StereoInput input{pair.rectified.left, pair.rectified.right,
-                                    s.gcps ? pair.gcps.gcps
-                                           : std::vector<stereo::GroundControlPoint>{}};
+    const stereo::StereoInput input{
+        pair.rectified.left, pair.rectified.right,
+        s.gcps ? pair.gcps.gcps : std::vector<stereo::GroundControlPoint>{}};
     r.result = stereo::compute_disparity(input, options(s.cost, s.iterations));
     r.metrics = stereo::evaluate_disparity(r.result.disparity, pair.truth, 1.0, pair.mask);
     runs.push_back(r);
@@ -158,21 +158,20 @@ void run_gcp(const Context& context, const GcpArgs& a) {
   nlohmann::json rows = nlohmann::json::array();
   for (const Run& r : runs) rows.push_back(run_json(r));
   const bool gcp4_beats_smooth8 = runs[2].metrics.bad_percent < runs[1].metrics.bad_percent;
-  const nlohmann::json result = {
-      {"experiment", "gcp"},
-      {"figure", "3.20"},
-      {"scene", a.scene},
-      {"distance_mm", a.distance},
-      {"tilt_deg", a.tilt},
-      {"noise_sigma", a.noise},
-      {"gcps",
-       {{"count", pair.gcps.gcps.size()},
-        {"left_windows", pair.gcps.left_windows},
-        {"right_windows", pair.gcps.right_windows},
-        {"rejected_rows", pair.gcps.rejected_rows}}},
-      {"runs", rows},
-      {"gcp_after_4_beats_smoothness_after_8", gcp4_beats_smooth8},
-      {"outputs", listed}};
+  const nlohmann::json result = {{"experiment", "gcp"},
+                                 {"figure", "3.20"},
+                                 {"scene", a.scene},
+                                 {"distance_mm", a.distance},
+                                 {"tilt_deg", a.tilt},
+                                 {"noise_sigma", a.noise},
+                                 {"gcps",
+                                  {{"count", pair.gcps.gcps.size()},
+                                   {"left_windows", pair.gcps.left_windows},
+                                   {"right_windows", pair.gcps.right_windows},
+                                   {"rejected_rows", pair.gcps.rejected_rows}}},
+                                 {"runs", rows},
+                                 {"gcp_after_4_beats_smoothness_after_8", gcp4_beats_smooth8},
+                                 {"outputs", listed}};
   emit(context, result, [&] {
     std::printf(
         "Fig. 3.20: %s scene at %g mm, noise %.2f, default pattern; %zu GCPs decoded from both "

@@ -68,10 +68,8 @@ PatternGcpResult gcps_from_pattern(const cv::Mat& left_rectified, const cv::Mat&
       ++out.rejected_range;
       continue;
     }
-    out.gcps.push_back({.x = l.image_px.x,
-                        .y = l.image_px.y,
-                        .disparity = d,
-                        .confidence = confidence});
+    out.gcps.push_back(
+        {.x = l.image_px.x, .y = l.image_px.y, .disparity = d, .confidence = confidence});
   }
   out.seconds = clock.seconds();
   return out;

@@ -52,8 +52,8 @@ TEST(PatternGcps, DecodedCorrespondencesMatchTheExactDisparity) {
   for (const GroundControlPoint& g : r.gcps) {
     EXPECT_GT(g.confidence, 0.0);
     EXPECT_LE(g.confidence, 1.0);
-    const float truth = p.truth.at<float>(static_cast<int>(std::lround(g.y)),
-                                          static_cast<int>(std::lround(g.x)));
+    const float truth =
+        p.truth.at<float>(static_cast<int>(std::lround(g.y)), static_cast<int>(std::lround(g.x)));
     if (std::isfinite(truth)) errors.push_back(std::abs(g.disparity - truth));
   }
   ASSERT_GT(errors.size(), r.gcps.size() * 9 / 10);
@@ -83,9 +83,10 @@ TEST(PatternGcps, GcpsKeepStereoOnTheTruthAndAreMoreThanOnePhaseFinds) {
       compute_disparity({p.rectified.left, p.rectified.right, all.gcps}, options);
   const DisparityMetrics m0 = evaluate_disparity(without.disparity, p.truth, 1.0);
   const DisparityMetrics m1 = evaluate_disparity(with.disparity, p.truth, 1.0);
-  std::printf("[          ] without GCPs: bad %.2f %%, RMS %.3f px; with %zu GCPs: bad %.2f %%, "
-              "RMS %.3f px, %d clusters\n",
-              m0.bad_percent, m0.rms, all.gcps.size(), m1.bad_percent, m1.rms, with.gcp_clusters);
+  std::printf(
+      "[          ] without GCPs: bad %.2f %%, RMS %.3f px; with %zu GCPs: bad %.2f %%, "
+      "RMS %.3f px, %d clusters\n",
+      m0.bad_percent, m0.rms, all.gcps.size(), m1.bad_percent, m1.rms, with.gcp_clusters);
   EXPECT_GT(with.gcp_clusters, 0);
   EXPECT_LT(m1.bad_percent, 5.0);
   EXPECT_LT(m1.rms, 1.0);
@@ -94,8 +95,8 @@ TEST(PatternGcps, GcpsKeepStereoOnTheTruthAndAreMoreThanOnePhaseFinds) {
 TEST(PatternGcps, RejectsBadInput) {
   const TissuePair& p = tissue_pair();
   EXPECT_THROW((void)gcps_from_pattern(cv::Mat(), p.rectified.right, p.pattern), InvalidArgument);
-  EXPECT_THROW((void)gcps_from_pattern(p.rectified.left, p.rectified.right(cv::Rect(0, 0, 100, 100)),
-                                       p.pattern),
+  EXPECT_THROW((void)gcps_from_pattern(p.rectified.left,
+                                       p.rectified.right(cv::Rect(0, 0, 100, 100)), p.pattern),
                InvalidArgument);
   PatternGcpOptions bad;
   bad.max_disparity = -1.0;

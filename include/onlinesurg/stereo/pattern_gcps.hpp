@@ -39,8 +39,8 @@ struct PatternGcpResult {
   double seconds = 0.0;
 };
 
-/// Decodes both rectified images and pairs their windows by pattern cell. Throws InvalidArgument for
-/// invalid options, empty images or images of different size (decoder errors pass through).
+/// Decodes both rectified images and pairs their windows by pattern cell. Throws InvalidArgument
+/// for invalid options, empty images or images of different size (decoder errors pass through).
 [[nodiscard]] PatternGcpResult gcps_from_pattern(const cv::Mat& left_rectified,
                                                  const cv::Mat& right_rectified,
                                                  const pattern::Pattern& pattern,
