@@ -5,6 +5,7 @@
 #include <limits>
 #include <vector>
 
+#include "bp_fast.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/timing.hpp"
 #include "simd.hpp"
@@ -21,6 +22,51 @@ bool BeliefPropagationOptions::is_valid(std::string* why) const {
   if (levels < 1 || levels > 10)
     return fail(onlinesurg::detail::concat("levels must be in [1, 10], got ", levels));
   return true;
+}
+
+std::string to_string(BpKernel kernel) {
+  switch (kernel) {
+    case BpKernel::kAuto:
+      return "auto";
+    case BpKernel::kReference:
+      return "reference";
+    case BpKernel::kSse2:
+      return "sse2";
+    case BpKernel::kAvx2:
+      return "avx2";
+    case BpKernel::kAvx512:
+      return "avx512";
+  }
+  return "?";
+}
+
+bool bp_kernel_supported(BpKernel kernel) {
+  switch (kernel) {
+    case BpKernel::kAuto:
+    case BpKernel::kReference:
+      return true;
+#if defined(__x86_64__) && defined(__GNUC__)
+    case BpKernel::kSse2:
+      return true;
+    case BpKernel::kAvx2:
+      return __builtin_cpu_supports("avx2");
+    case BpKernel::kAvx512:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
+#endif
+    default:
+      return false;
+  }
+}
+
+bool bp_fast_kernels_exact(const MrfProblem& problem) {
+  if (problem.model != SmoothnessModel::kTruncatedLinear) return false;
+  if (problem.labels() < 1 || problem.labels() > 256) return false;
+  const auto within = [](const std::vector<int16_t>& v) {
+    int16_t m = 0;
+    for (int16_t t : v) m = std::max(m, t);
+    return m <= 63;
+  };
+  return within(problem.edges.right_trunc) && within(problem.edges.down_trunc);
 }
 
 BeliefPropagation::BeliefPropagation(BeliefPropagationOptions options) : options_(options) {
@@ -287,9 +333,34 @@ void decode(const Level& lv, std::vector<int>& labels) {
 
 }  // namespace
 
+BpKernel BeliefPropagation::kernel_for(const MrfProblem& problem) const {
+  const BpKernel k = options_.kernel;
+  if (k == BpKernel::kReference) return k;
+  if (k != BpKernel::kAuto) {
+    check_argument(bp_kernel_supported(k), "BP kernel ", to_string(k), " is not supported here");
+    check_argument(bp_fast_kernels_exact(problem), "BP kernel ", to_string(k),
+                   " needs the truncated linear model, <= 256 labels and truncations <= 63");
+    return k;
+  }
+  if (!bp_fast_kernels_exact(problem)) return BpKernel::kReference;
+  for (BpKernel c : {BpKernel::kAvx512, BpKernel::kAvx2, BpKernel::kSse2})
+    if (bp_kernel_supported(c)) return c;
+  return BpKernel::kReference;
+}
+
 OptimizerResult BeliefPropagation::minimize(const MrfProblem& problem) const {
   Stopwatch clock;
   check_argument(problem.unary.pixels() > 0, "BP needs a non-empty problem");
+  const BpKernel kernel = kernel_for(problem);
+  if (kernel != BpKernel::kReference) {
+    OptimizerResult result;
+    detail::fast_belief_propagation(problem, options_, kernel, result);
+    result.energy = energy(problem, result.labels);
+    result.iterations = options_.iterations;
+    result.status = OptimizerStatus::kIterationLimit;
+    result.seconds = clock.seconds();
+    return result;
+  }
   // Per-thread workspace: the buffers survive between calls (a video stream allocates once).
   thread_local std::vector<Level> levels;
   if (levels.empty()) levels.resize(1);

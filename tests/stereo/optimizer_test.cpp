@@ -93,6 +93,61 @@ TEST(BeliefPropagation, ReachesMinimumOnSmallGridsWithStrongData) {
   }
 }
 
+// The 8-bit SIMD kernels against the int16 reference: identical labels and per-iteration
+// energies on random problems with random edge weights (zero slopes, slopes above the truncation,
+// zero truncations), odd and even sizes, 1..5 levels, costs large enough to saturate 8 bits.
+TEST(BeliefPropagation, FastKernelsMatchReferenceExactly) {
+  std::mt19937 rng(11);
+  const BpKernel kernels[] = {BpKernel::kSse2, BpKernel::kAvx2, BpKernel::kAvx512};
+  int tested = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const int w = 1 + static_cast<int>(rng() % 41), h = 1 + static_cast<int>(rng() % 23);
+    const int L = trial == 0 ? 1 : 2 + static_cast<int>(rng() % (trial % 4 == 0 ? 80 : 20));
+    const int max_cost = trial % 3 == 0 ? 16000 : trial % 3 == 1 ? 300 : 48;
+    MrfProblem p = random_problem(w, h, L, 100 + static_cast<unsigned>(trial),
+                                  SmoothnessModel::kTruncatedLinear, 1 + trial % 9, 31, max_cost);
+    std::uniform_int_distribution<int> sl(0, 70), tr(0, 63);
+    for (size_t i = 0; i < p.edges.down_slope.size(); ++i) {
+      p.edges.down_slope[i] = static_cast<int16_t>(sl(rng));
+      p.edges.down_trunc[i] = static_cast<int16_t>(tr(rng));
+    }
+    ASSERT_TRUE(bp_fast_kernels_exact(p));
+    BeliefPropagationOptions o{.iterations = 1 + trial % 8, .levels = 1 + trial % 5};
+    o.record_energies = trial % 2 == 0;
+    o.kernel = BpKernel::kReference;
+    const OptimizerResult want = BeliefPropagation(o).minimize(p);
+    for (BpKernel k : kernels) {
+      if (!bp_kernel_supported(k)) continue;
+      o.kernel = k;
+      const OptimizerResult got = BeliefPropagation(o).minimize(p);
+      ASSERT_EQ(got.labels, want.labels)
+          << to_string(k) << " trial " << trial << " " << w << "x" << h << "x" << L;
+      EXPECT_EQ(got.energy, want.energy);
+      EXPECT_EQ(got.iteration_energies, want.iteration_energies);
+      ++tested;
+    }
+  }
+  EXPECT_GE(tested, 24);  // SSE2 at least on every x86-64
+}
+
+TEST(BeliefPropagation, FastKernelChosenWhenExactReferenceOtherwise) {
+  MrfProblem p = random_problem(9, 7, 5, 3, SmoothnessModel::kTruncatedLinear, 2, 20);
+  const BeliefPropagation bp;
+  if (bp_kernel_supported(BpKernel::kSse2)) {
+    EXPECT_NE(bp.kernel_for(p), BpKernel::kReference);
+  }
+  p.edges.right_trunc[0] = 64;  // one truncation too large for 8 bits
+  EXPECT_FALSE(bp_fast_kernels_exact(p));
+  EXPECT_EQ(bp.kernel_for(p), BpKernel::kReference);
+  BeliefPropagationOptions o;
+  o.kernel = BpKernel::kSse2;
+  if (bp_kernel_supported(BpKernel::kSse2)) {
+    EXPECT_THROW((void)BeliefPropagation(o).minimize(p), InvalidArgument);
+  }
+  const MrfProblem q = random_problem(9, 7, 5, 3, SmoothnessModel::kTruncatedQuadratic, 2, 20);
+  EXPECT_EQ(bp.kernel_for(q), BpKernel::kReference);
+}
+
 TEST(MaxFlow, EqualsBruteForceMinimumCut) {
   std::mt19937 rng(5);
   for (int trial = 0; trial < 60; ++trial) {

@@ -1,0 +1,413 @@
+#include "bp_fast.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "onlinesurg/core/error.hpp"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define ONLINESURG_STEREO_X86 1
+#include <immintrin.h>
+#endif
+
+namespace onlinesurg::stereo {
+namespace detail {
+namespace {
+
+/// Pointers of one (row, colour) block of a level: lanes = pixels of that colour in the row.
+struct RowView {
+  const uint8_t* data;
+  const uint8_t* from_left;
+  const uint8_t* from_right;
+  const uint8_t* from_up;
+  const uint8_t* from_down;
+  const uint8_t* edges;  // slope/trunc of the edges to the right, left, down, up neighbour
+  uint8_t* out_right;
+  uint8_t* out_left;
+  uint8_t* out_down;
+  uint8_t* out_up;
+};
+
+#ifdef ONLINESURG_STEREO_X86
+namespace sse2 {
+struct V {
+  using T = __m128i;
+  static constexpr int kLanes = 16;
+  static T load(const uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const T*>(p)); }
+  static void store(uint8_t* p, T v) { _mm_storeu_si128(reinterpret_cast<T*>(p), v); }
+  static T ones() { return _mm_set1_epi8(-1); }
+  static T zero() { return _mm_setzero_si128(); }
+  static T set1(int v) { return _mm_set1_epi8(static_cast<char>(v)); }
+  static T adds(T a, T b) { return _mm_adds_epu8(a, b); }
+  static T subs(T a, T b) { return _mm_subs_epu8(a, b); }
+  static T min(T a, T b) { return _mm_min_epu8(a, b); }
+  static T add(T a, T b) { return _mm_add_epi8(a, b); }
+  static T select_less(T b, T best, T dv, T idx) {
+    const T not_less = _mm_cmpeq_epi8(_mm_subs_epu8(best, b), _mm_setzero_si128());
+    return _mm_or_si128(_mm_and_si128(not_less, idx), _mm_andnot_si128(not_less, dv));
+  }
+};
+#include "bp_kernel.inc"
+}  // namespace sse2
+
+namespace avx2 {
+#pragma GCC push_options
+#pragma GCC target("avx2")
+struct V {
+  using T = __m256i;
+  static constexpr int kLanes = 32;
+  static T load(const uint8_t* p) { return _mm256_loadu_si256(reinterpret_cast<const T*>(p)); }
+  static void store(uint8_t* p, T v) { _mm256_storeu_si256(reinterpret_cast<T*>(p), v); }
+  static T ones() { return _mm256_set1_epi8(-1); }
+  static T zero() { return _mm256_setzero_si256(); }
+  static T set1(int v) { return _mm256_set1_epi8(static_cast<char>(v)); }
+  static T adds(T a, T b) { return _mm256_adds_epu8(a, b); }
+  static T subs(T a, T b) { return _mm256_subs_epu8(a, b); }
+  static T min(T a, T b) { return _mm256_min_epu8(a, b); }
+  static T add(T a, T b) { return _mm256_add_epi8(a, b); }
+  static T select_less(T b, T best, T dv, T idx) {
+    const T not_less = _mm256_cmpeq_epi8(_mm256_subs_epu8(best, b), _mm256_setzero_si256());
+    return _mm256_blendv_epi8(dv, idx, not_less);
+  }
+};
+#include "bp_kernel.inc"
+#pragma GCC pop_options
+}  // namespace avx2
+
+namespace avx512 {
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512bw")
+struct V {
+  using T = __m512i;
+  static constexpr int kLanes = 64;
+  static T load(const uint8_t* p) { return _mm512_loadu_si512(p); }
+  static void store(uint8_t* p, T v) { _mm512_storeu_si512(p, v); }
+  static T ones() { return _mm512_set1_epi8(-1); }
+  static T zero() { return _mm512_setzero_si512(); }
+  static T set1(int v) { return _mm512_set1_epi8(static_cast<char>(v)); }
+  static T adds(T a, T b) { return _mm512_adds_epu8(a, b); }
+  static T subs(T a, T b) { return _mm512_subs_epu8(a, b); }
+  static T min(T a, T b) { return _mm512_min_epu8(a, b); }
+  static T add(T a, T b) { return _mm512_add_epi8(a, b); }
+  static T select_less(T b, T best, T dv, T idx) {
+    return _mm512_mask_blend_epi8(_mm512_cmplt_epu8_mask(b, best), idx, dv);
+  }
+};
+#include "bp_kernel.inc"
+#pragma GCC pop_options
+}  // namespace avx512
+#endif
+
+struct Kernels {
+  void (*update)(const RowView&, int, size_t, uint8_t*);
+  void (*decode)(const RowView&, int, size_t, uint8_t*);
+  int lanes;
+};
+
+Kernels kernels_for(BpKernel k) {
+#ifdef ONLINESURG_STEREO_X86
+  switch (k) {
+    case BpKernel::kSse2:
+      return {&sse2::update_row<sse2::V>, &sse2::decode_row<sse2::V>, 16};
+    case BpKernel::kAvx2:
+      return {&avx2::update_row<avx2::V>, &avx2::decode_row<avx2::V>, 32};
+    case BpKernel::kAvx512:
+      return {&avx512::update_row<avx512::V>, &avx512::decode_row<avx512::V>, 64};
+    default:
+      break;
+  }
+#endif
+  throw InvalidArgument("BP kernel " + to_string(k) + " is not an 8-bit kernel of this build");
+}
+
+/// A byte buffer with >= 64 zero bytes before and after the used range (the kernels read one
+/// lane before / after a block; those bytes belong to padding lanes that hold zero messages).
+struct Buffer {
+  std::vector<uint8_t> raw;
+  uint8_t* base = nullptr;
+  void resize(size_t n) {
+    if (raw.size() < n + 192) raw.assign(n + 192, 0);
+    const auto a = reinterpret_cast<uintptr_t>(raw.data()) + 64;
+    base = reinterpret_cast<uint8_t*>((a + 63) & ~uintptr_t{63});
+  }
+};
+
+enum Dir { kRight = 0, kLeft = 1, kDown = 2, kUp = 3 };
+
+/// One pyramid level in split-checkerboard layout: block (y, c) holds the pixels x = 2i + p,
+/// p = (y + c) & 1, as lanes i of [labels][lanes] bytes; lanes >= n_p (at least one per block)
+/// are padding with zero data, zero edges and therefore zero messages.
+struct Level {
+  int w = 0, h = 0, labels = 0;
+  size_t lanes = 0, block = 0;
+  int n[2] = {0, 0};
+  std::vector<int16_t> cost;  // levels >= 1: int16 unary costs, [pixel][label] as the problem
+  EdgeWeights edges16;        // levels >= 1
+  const int16_t* cost_ptr = nullptr;
+  const EdgeWeights* edges_ptr = nullptr;
+  Buffer data, msg[4], edges;
+
+  void shape(int width, int height, int nlabels, int vec) {
+    w = width;
+    h = height;
+    labels = nlabels;
+    n[0] = (w + 1) / 2;
+    n[1] = w / 2;
+    lanes = static_cast<size_t>((n[0] + 1 + vec - 1) / vec * vec);
+    block = lanes * static_cast<size_t>(labels);
+  }
+  [[nodiscard]] size_t offset(int y, int c) const {
+    return (static_cast<size_t>(y) * 2 + static_cast<size_t>(c)) * block;
+  }
+  [[nodiscard]] size_t edge_offset(int y, int c) const {
+    return (static_cast<size_t>(y) * 2 + static_cast<size_t>(c)) * 8 * lanes;
+  }
+};
+
+struct Workspace {
+  std::vector<Level> levels;
+  std::vector<uint8_t> zero;  // a block of zero messages (rows outside the grid)
+  std::vector<uint8_t> tmp;
+  std::vector<uint8_t> nat[4];
+  std::vector<uint8_t> argmin;
+};
+
+/// The next coarser level's int16 costs and edges, as the reference makes them.
+void make_coarser(const Level& f, Level& c) {
+  const int L = f.labels, cw = (f.w + 1) / 2, ch = (f.h + 1) / 2;
+  c.cost.assign(static_cast<size_t>(cw) * ch * L, 0);
+  std::vector<int> acc(static_cast<size_t>(cw) * L);
+  for (int y = 0; y < ch; ++y) {
+    std::fill(acc.begin(), acc.end(), 0);
+    for (int fy = 2 * y; fy < std::min(2 * y + 2, f.h); ++fy) {
+      for (int x = 0; x < f.w; ++x) {
+        const int16_t* src = f.cost_ptr + (static_cast<size_t>(fy) * f.w + x) * L;
+        int* dst = acc.data() + static_cast<size_t>(x / 2) * L;
+        for (int d = 0; d < L; ++d) dst[d] += src[d];
+      }
+    }
+    int16_t* out = c.cost.data() + static_cast<size_t>(y) * cw * L;
+    for (size_t i = 0; i < acc.size(); ++i)
+      out[i] = static_cast<int16_t>(std::min(acc[i], kMaxUnaryCost));
+  }
+  c.cost_ptr = c.cost.data();
+  const size_t n = static_cast<size_t>(cw) * ch;
+  EdgeWeights& e = c.edges16;
+  for (auto* v : {&e.right_slope, &e.right_trunc, &e.down_slope, &e.down_trunc}) v->assign(n, 0);
+  const EdgeWeights& fe = *f.edges_ptr;
+  for (int y = 0; y < ch; ++y) {
+    for (int x = 0; x < cw; ++x) {
+      const size_t p = static_cast<size_t>(y) * cw + x;
+      const int fx = std::min(2 * x + 1, f.w - 1), fy = 2 * y;
+      const size_t fr = static_cast<size_t>(fy) * f.w + fx;
+      e.right_slope[p] = fe.right_slope[fr];
+      e.right_trunc[p] = fe.right_trunc[fr];
+      const int gx = 2 * x, gy = std::min(2 * y + 1, f.h - 1);
+      const size_t fd = static_cast<size_t>(gy) * f.w + gx;
+      e.down_slope[p] = fe.down_slope[fd];
+      e.down_trunc[p] = fe.down_trunc[fd];
+    }
+  }
+  c.edges_ptr = &c.edges16;
+}
+
+/// Unary costs normalised per pixel (minus their minimum; messages and argmin do not change) and
+/// saturated at 255, plus the per-lane edges; padding lanes zero.
+void fill_data_and_edges(Level& lv) {
+  const int L = lv.labels, w = lv.w;
+  lv.data.resize(lv.offset(lv.h, 0));
+  lv.edges.resize(lv.edge_offset(lv.h, 0));
+  const EdgeWeights& e = *lv.edges_ptr;
+  for (int y = 0; y < lv.h; ++y) {
+    for (int c = 0; c < 2; ++c) {
+      const int p = (y + c) & 1;
+      uint8_t* blk = lv.data.base + lv.offset(y, c);
+      uint8_t* eb = lv.edges.base + lv.edge_offset(y, c);
+      const size_t np = static_cast<size_t>(lv.n[p]);
+      for (int d = 0; d < L; ++d)
+        std::fill(blk + static_cast<size_t>(d) * lv.lanes + np,
+                  blk + static_cast<size_t>(d + 1) * lv.lanes, uint8_t{0});
+      std::fill(eb, eb + 8 * lv.lanes, uint8_t{0});
+      for (size_t i = 0; i < np; ++i) {
+        const int x = 2 * static_cast<int>(i) + p;
+        const int16_t* src = lv.cost_ptr + (static_cast<size_t>(y) * w + x) * L;
+        int16_t mn = src[0];
+        for (int d = 1; d < L; ++d) mn = std::min(mn, src[d]);
+        for (int d = 0; d < L; ++d)
+          blk[static_cast<size_t>(d) * lv.lanes + i] =
+              static_cast<uint8_t>(std::min(src[d] - mn, 255));
+        auto put = [&](int dir, bool exists, size_t q, bool right) {
+          if (!exists) return;
+          int s = right ? e.right_slope[q] : e.down_slope[q];
+          int t = right ? e.right_trunc[q] : e.down_trunc[q];
+          if (s == 0) t = 0;   // zero slope: the penalty is 0 for every pair, the message 0
+          s = std::min(s, t);  // min(s |Δ|, t) = min(t |Δ|, t) for s > t
+          eb[(2 * dir) * lv.lanes + i] = static_cast<uint8_t>(s);
+          eb[(2 * dir + 1) * lv.lanes + i] = static_cast<uint8_t>(t);
+        };
+        const size_t q = static_cast<size_t>(y) * w + x;
+        put(kRight, x + 1 < w, q, true);
+        put(kLeft, x > 0, q - 1, true);
+        put(kDown, y + 1 < lv.h, q, false);
+        put(kUp, y > 0, q - static_cast<size_t>(w), false);
+      }
+    }
+  }
+}
+
+/// The coarser level's outgoing messages of row Y for one direction in natural pixel order,
+/// nat[1 + X] (nat[0] and everything past the row are zero).
+void natural_row(const Level& c, const Buffer& m, int Y, std::vector<uint8_t>& nat, size_t width) {
+  const int L = c.labels;
+  nat.assign(static_cast<size_t>(L) * width, 0);
+  for (int q = 0; q < 2; ++q) {
+    const int colour = (q + Y) & 1;  // pixels X = 2I + q of row Y have this colour
+    const uint8_t* blk = m.base + c.offset(Y, colour);
+    const size_t np = static_cast<size_t>(c.n[q]);
+    for (int d = 0; d < L; ++d) {
+      const uint8_t* s = blk + static_cast<size_t>(d) * c.lanes;
+      uint8_t* t = nat.data() + static_cast<size_t>(d) * width + 1 + q;
+      for (size_t i = 0; i < np; ++i) t[2 * i] = s[i];
+    }
+  }
+}
+
+/// Messages of level f initialised from the coarser level c as the reference does (each pixel
+/// receives what its parent received), converted to sender storage.
+void init_from_coarser(Level& f, const Level& c, Workspace& ws) {
+  const int L = f.labels;
+  const size_t width = std::max(2 * c.lanes, f.lanes + 2) + 2;
+  int cached[4] = {-1, -1, -1, -1};
+  for (int y = 0; y < f.h; ++y) {
+    // Coarse source row of each direction (-1: none, the messages are zero) and the lane shift.
+    const int src_row[4] = {y / 2, y / 2, (y + 1) / 2 - 1 < c.h ? (y + 1) / 2 - 1 : -1,
+                            y >= 1 && (y - 1) / 2 + 1 < c.h ? (y - 1) / 2 + 1 : -1};
+    for (int dir = 0; dir < 4; ++dir) {
+      const int Y = src_row[dir];
+      if (Y >= 0 && cached[dir] != Y) {
+        natural_row(c, c.msg[dir], Y, ws.nat[dir], width);
+        cached[dir] = Y;
+      }
+      for (int col = 0; col < 2; ++col) {
+        const int p = (y + col) & 1;
+        uint8_t* blk = f.msg[dir].base + f.offset(y, col);
+        if (Y < 0) {
+          std::fill(blk, blk + f.block, uint8_t{0});
+          continue;
+        }
+        // nat index 1 + X of the coarse pixel whose message lane i (x = 2i + p) inherits:
+        // right: X = i - 1 + p, left: X = i + p, down/up: X = i.
+        const int shift = dir == kRight ? p - 1 : dir == kLeft ? p : 0;
+        const size_t np = static_cast<size_t>(f.n[p]);
+        for (int d = 0; d < L; ++d) {
+          uint8_t* t = blk + static_cast<size_t>(d) * f.lanes;
+          const uint8_t* s = ws.nat[dir].data() + static_cast<size_t>(d) * width + 1 + shift;
+          std::memcpy(t, s, np);
+          std::fill(t + np, t + f.lanes, uint8_t{0});
+        }
+      }
+    }
+  }
+}
+
+RowView row_view(Level& lv, int y, int c, const uint8_t* zero) {
+  const int p = (y + c) & 1, o = c ^ 1;
+  RowView r{};
+  r.data = lv.data.base + lv.offset(y, c);
+  r.from_left = lv.msg[kRight].base + lv.offset(y, o) + p - 1;
+  r.from_right = lv.msg[kLeft].base + lv.offset(y, o) + p;
+  r.from_up = y > 0 ? lv.msg[kDown].base + lv.offset(y - 1, o) : zero;
+  r.from_down = y + 1 < lv.h ? lv.msg[kUp].base + lv.offset(y + 1, o) : zero;
+  r.edges = lv.edges.base + lv.edge_offset(y, c);
+  r.out_right = lv.msg[kRight].base + lv.offset(y, c);
+  r.out_left = lv.msg[kLeft].base + lv.offset(y, c);
+  r.out_down = lv.msg[kDown].base + lv.offset(y, c);
+  r.out_up = lv.msg[kUp].base + lv.offset(y, c);
+  return r;
+}
+
+void decode(Level& lv, const Kernels& k, Workspace& ws, std::vector<int>& labels) {
+  labels.resize(static_cast<size_t>(lv.w) * lv.h);
+  ws.argmin.resize(lv.lanes);
+  for (int y = 0; y < lv.h; ++y) {
+    for (int c = 0; c < 2; ++c) {
+      const int p = (y + c) & 1;
+      k.decode(row_view(lv, y, c, ws.zero.data()), lv.labels, lv.lanes, ws.argmin.data());
+      int* out = labels.data() + static_cast<size_t>(y) * lv.w;
+      for (int i = 0; i < lv.n[p]; ++i) out[2 * i + p] = ws.argmin[static_cast<size_t>(i)];
+    }
+  }
+}
+
+}  // namespace
+
+void fast_belief_propagation(const MrfProblem& problem, const BeliefPropagationOptions& options,
+                             BpKernel kernel, OptimizerResult& result) {
+  const Kernels k = kernels_for(kernel);
+  thread_local Workspace ws;
+  const int L = problem.labels();
+  // Levels as the reference builds them.
+  int count = 1;
+  {
+    int w = problem.width(), h = problem.height();
+    while (count < options.levels && (w > 1 || h > 1)) {
+      w = (w + 1) / 2;
+      h = (h + 1) / 2;
+      ++count;
+    }
+  }
+  if (ws.levels.size() < static_cast<size_t>(count)) ws.levels.resize(static_cast<size_t>(count));
+  Level& base = ws.levels[0];
+  base.shape(problem.width(), problem.height(), L, k.lanes);
+  base.cost_ptr = problem.unary.cost.data();
+  base.edges_ptr = &problem.edges;
+  for (int i = 1; i < count; ++i) {
+    Level& f = ws.levels[static_cast<size_t>(i) - 1];
+    Level& c = ws.levels[static_cast<size_t>(i)];
+    c.shape((f.w + 1) / 2, (f.h + 1) / 2, L, k.lanes);
+    make_coarser(f, c);
+  }
+  size_t max_block = 0;
+  for (int i = 0; i < count; ++i)
+    max_block = std::max(max_block, ws.levels[static_cast<size_t>(i)].block);
+  ws.zero.assign(max_block + 128, 0);
+  ws.tmp.resize(4 * static_cast<size_t>(L) * 64 + 64);
+  uint8_t* tmp = ws.tmp.data() + (64 - reinterpret_cast<uintptr_t>(ws.tmp.data()) % 64) % 64;
+  const int iters = options.iterations;
+  for (int li = count - 1; li >= 0; --li) {
+    Level& lv = ws.levels[static_cast<size_t>(li)];
+    fill_data_and_edges(lv);
+    for (auto& m : lv.msg) m.resize(lv.offset(lv.h, 0));
+    if (li == count - 1) {
+      for (auto& m : lv.msg) std::fill(m.base, m.base + lv.offset(lv.h, 0), uint8_t{0});
+    } else {
+      init_from_coarser(lv, ws.levels[static_cast<size_t>(li) + 1], ws);
+    }
+    const uint8_t* zero = ws.zero.data();
+    if (li == 0 && options.record_energies) {
+      for (int it = 0; it < iters; ++it) {
+        for (int y = 0; y < lv.h; ++y) k.update(row_view(lv, y, it & 1, zero), L, lv.lanes, tmp);
+        decode(lv, k, ws, result.labels);
+        result.iteration_energies.push_back(energy(problem, result.labels));
+      }
+      continue;
+    }
+    // Wavefront: iteration j on row t - j. Iteration j on row r needs iteration j - 1 done on
+    // rows r - 1..r + 1 (it reads their messages and overwrites what they read), which holds
+    // when the iterations of one step run in increasing j: same results as iteration by
+    // iteration, but the level streams through the cache once.
+    for (int t = 0; t < lv.h + iters - 1; ++t) {
+      for (int j = 0; j < iters; ++j) {
+        const int r = t - j;
+        if (r < 0) break;
+        if (r < lv.h) k.update(row_view(lv, r, j & 1, zero), L, lv.lanes, tmp);
+      }
+    }
+  }
+  decode(ws.levels[0], k, ws, result.labels);
+}
+
+}  // namespace detail
+}  // namespace onlinesurg::stereo

@@ -1,0 +1,90 @@
+// The 8-bit belief propagation kernels, written once against a vector type V (included by
+// bp_fast.cpp inside one namespace per instruction set, under the matching target pragma).
+// V provides: T, kLanes, load, store, ones, zero, set1, adds, subs, min, add (wrapping), and
+// select_less(b, best, dvec, idx): idx with the lanes where b < best replaced by dvec.
+
+/// One checkerboard half-update of row y, colour c: the four outgoing messages of every pixel of
+/// that colour, (3.49) min-sum with the truncated-linear distance transform in two passes.
+/// Sender storage: a pixel's outgoing message to its right neighbour is kept at the sender.
+template <class V>
+void update_row(const RowView& r, int labels, size_t lanes, uint8_t* __restrict tmp) {
+  using T = typename V::T;
+  constexpr int N = V::kLanes;
+  T* hb = reinterpret_cast<T*>(tmp);
+  for (size_t i0 = 0; i0 < lanes; i0 += N) {
+    T mr = V::ones(), ml = V::ones(), md = V::ones(), mu = V::ones();
+    for (int d = 0; d < labels; ++d) {
+      const size_t o = static_cast<size_t>(d) * lanes + i0;
+      const T dd = V::load(r.data + o);
+      const T a = V::load(r.from_left + o), b = V::load(r.from_right + o);
+      const T cu = V::load(r.from_up + o), ed = V::load(r.from_down + o);
+      const T t1 = V::adds(dd, V::adds(cu, ed)), t2 = V::adds(dd, V::adds(a, b));
+      const T hr = V::adds(t1, a), hl = V::adds(t1, b), hd = V::adds(t2, cu), hu = V::adds(t2, ed);
+      T* q = hb + 4 * d;
+      q[0] = hr;
+      q[1] = hl;
+      q[2] = hd;
+      q[3] = hu;
+      mr = V::min(mr, hr);
+      ml = V::min(ml, hl);
+      md = V::min(md, hd);
+      mu = V::min(mu, hu);
+    }
+    const T sr = V::load(r.edges + 0 * lanes + i0), tr = V::load(r.edges + 1 * lanes + i0);
+    const T sl = V::load(r.edges + 2 * lanes + i0), tl = V::load(r.edges + 3 * lanes + i0);
+    const T sd = V::load(r.edges + 4 * lanes + i0), td = V::load(r.edges + 5 * lanes + i0);
+    const T su = V::load(r.edges + 6 * lanes + i0), tu = V::load(r.edges + 7 * lanes + i0);
+    // Forward pass: g = min(h - min h, t), f(d) = min(g(d), f(d-1) + s).
+    T fr = V::ones(), fl = V::ones(), fd = V::ones(), fu = V::ones();
+    for (int d = 0; d < labels; ++d) {
+      T* q = hb + 4 * d;
+      fr = V::min(V::min(V::subs(q[0], mr), tr), V::adds(fr, sr));
+      fl = V::min(V::min(V::subs(q[1], ml), tl), V::adds(fl, sl));
+      fd = V::min(V::min(V::subs(q[2], md), td), V::adds(fd, sd));
+      fu = V::min(V::min(V::subs(q[3], mu), tu), V::adds(fu, su));
+      q[0] = fr;
+      q[1] = fl;
+      q[2] = fd;
+      q[3] = fu;
+    }
+    // Backward pass, written to the sender's outgoing messages.
+    fr = V::ones();
+    fl = V::ones();
+    fd = V::ones();
+    fu = V::ones();
+    for (int d = labels - 1; d >= 0; --d) {
+      const T* q = hb + 4 * d;
+      const size_t o = static_cast<size_t>(d) * lanes + i0;
+      fr = V::min(q[0], V::adds(fr, sr));
+      fl = V::min(q[1], V::adds(fl, sl));
+      fd = V::min(q[2], V::adds(fd, sd));
+      fu = V::min(q[3], V::adds(fu, su));
+      V::store(r.out_right + o, fr);
+      V::store(r.out_left + o, fl);
+      V::store(r.out_down + o, fd);
+      V::store(r.out_up + o, fu);
+    }
+  }
+}
+
+/// argmin over the labels of data + the four incoming messages (lowest label on ties).
+template <class V>
+void decode_row(const RowView& r, int labels, size_t lanes, uint8_t* __restrict out) {
+  using T = typename V::T;
+  constexpr int N = V::kLanes;
+  for (size_t i0 = 0; i0 < lanes; i0 += N) {
+    T best = V::ones(), idx = V::zero(), dv = V::zero();
+    const T one = V::set1(1);
+    for (int d = 0; d < labels; ++d) {
+      const size_t o = static_cast<size_t>(d) * lanes + i0;
+      const T b = V::adds(
+          V::load(r.data + o),
+          V::adds(V::adds(V::load(r.from_left + o), V::load(r.from_right + o)),
+                  V::adds(V::load(r.from_up + o), V::load(r.from_down + o))));
+      idx = V::select_less(b, best, dv, idx);
+      best = V::min(best, b);
+      dv = V::add(dv, one);
+    }
+    V::store(out + i0, idx);
+  }
+}
