@@ -213,6 +213,36 @@ void make_coarser(const Level& f, Level& c) {
   c.edges_ptr = &c.edges16;
 }
 
+#ifdef ONLINESURG_STEREO_X86
+/// 16x16 byte transpose (SSE2): rows r[0..15] in, columns out (in place).
+inline void transpose16(__m128i* r) {
+  __m128i a[16], b[16];
+  for (int i = 0; i < 8; ++i) {
+    a[2 * i] = _mm_unpacklo_epi8(r[2 * i], r[2 * i + 1]);
+    a[2 * i + 1] = _mm_unpackhi_epi8(r[2 * i], r[2 * i + 1]);
+  }
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 2; ++j) {
+      b[4 * i + j] = _mm_unpacklo_epi16(a[4 * i + j], a[4 * i + j + 2]);
+      b[4 * i + j + 2] = _mm_unpackhi_epi16(a[4 * i + j], a[4 * i + j + 2]);
+    }
+  }
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      a[8 * i + j] = _mm_unpacklo_epi32(b[8 * i + j], b[8 * i + j + 4]);
+      a[8 * i + j + 4] = _mm_unpackhi_epi32(b[8 * i + j], b[8 * i + j + 4]);
+    }
+  }
+  for (int j = 0; j < 8; ++j) {
+    b[j] = _mm_unpacklo_epi64(a[j], a[j + 8]);
+    b[j + 8] = _mm_unpackhi_epi64(a[j], a[j + 8]);
+  }
+  // b[k] now holds column c(k) with c = bit-reversed order of the unpack stages.
+  static constexpr int kOrder[16] = {0, 8, 4, 12, 2, 10, 6, 14, 1, 9, 5, 13, 3, 11, 7, 15};
+  for (int k = 0; k < 16; ++k) r[kOrder[k]] = b[k];
+}
+#endif
+
 /// Unary costs normalised per pixel (minus their minimum; messages and argmin do not change) and
 /// saturated at 255, plus the per-lane edges; padding lanes zero.
 void fill_data_and_edges(Level& lv) {
@@ -220,24 +250,58 @@ void fill_data_and_edges(Level& lv) {
   lv.data.resize(lv.offset(lv.h, 0));
   lv.edges.resize(lv.edge_offset(lv.h, 0));
   const EdgeWeights& e = *lv.edges_ptr;
+  std::vector<int16_t> mins(lv.lanes);
   for (int y = 0; y < lv.h; ++y) {
     for (int c = 0; c < 2; ++c) {
       const int p = (y + c) & 1;
       uint8_t* blk = lv.data.base + lv.offset(y, c);
       uint8_t* eb = lv.edges.base + lv.edge_offset(y, c);
       const size_t np = static_cast<size_t>(lv.n[p]);
-      for (int d = 0; d < L; ++d)
-        std::fill(blk + static_cast<size_t>(d) * lv.lanes + np,
-                  blk + static_cast<size_t>(d + 1) * lv.lanes, uint8_t{0});
+      const int16_t* row = lv.cost_ptr + static_cast<size_t>(y) * w * L;
+      for (size_t i = 0; i < np; ++i) {
+        const int16_t* src = row + (2 * i + static_cast<size_t>(p)) * L;
+        int16_t mn = src[0];
+        for (int d = 1; d < L; ++d) mn = std::min(mn, src[d]);
+        mins[i] = mn;
+      }
+      int d0 = 0;
+#ifdef ONLINESURG_STEREO_X86
+      // Blocks of 16 pixels x 16 labels: subtract, saturate to 8 bits, transpose.
+      for (; d0 + 16 <= L; d0 += 16) {
+        for (size_t i0 = 0; i0 < lv.lanes; i0 += 16) {
+          __m128i r[16];
+          for (size_t j = 0; j < 16; ++j) {
+            const size_t i = i0 + j;
+            if (i >= np) {
+              r[j] = _mm_setzero_si128();
+              continue;
+            }
+            const int16_t* src = row + (2 * i + static_cast<size_t>(p)) * L + d0;
+            const __m128i m = _mm_set1_epi16(mins[i]);
+            const __m128i lo =
+                _mm_sub_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src)), m);
+            const __m128i hi =
+                _mm_sub_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src + 8)), m);
+            r[j] = _mm_packus_epi16(lo, hi);
+          }
+          transpose16(r);
+          for (int k = 0; k < 16; ++k)
+            _mm_storeu_si128(
+                reinterpret_cast<__m128i*>(blk + static_cast<size_t>(d0 + k) * lv.lanes + i0),
+                r[k]);
+        }
+      }
+#endif
+      for (int d = d0; d < L; ++d) {
+        uint8_t* t = blk + static_cast<size_t>(d) * lv.lanes;
+        for (size_t i = 0; i < np; ++i)
+          t[i] = static_cast<uint8_t>(std::min(
+              row[(2 * i + static_cast<size_t>(p)) * L + static_cast<size_t>(d)] - mins[i], 255));
+        std::fill(t + np, t + lv.lanes, uint8_t{0});
+      }
       std::fill(eb, eb + 8 * lv.lanes, uint8_t{0});
       for (size_t i = 0; i < np; ++i) {
         const int x = 2 * static_cast<int>(i) + p;
-        const int16_t* src = lv.cost_ptr + (static_cast<size_t>(y) * w + x) * L;
-        int16_t mn = src[0];
-        for (int d = 1; d < L; ++d) mn = std::min(mn, src[d]);
-        for (int d = 0; d < L; ++d)
-          blk[static_cast<size_t>(d) * lv.lanes + i] =
-              static_cast<uint8_t>(std::min(src[d] - mn, 255));
         auto put = [&](int dir, bool exists, size_t q, bool right) {
           if (!exists) return;
           int s = right ? e.right_slope[q] : e.down_slope[q];
@@ -261,16 +325,28 @@ void fill_data_and_edges(Level& lv) {
 /// nat[1 + X] (nat[0] and everything past the row are zero).
 void natural_row(const Level& c, const Buffer& m, int Y, std::vector<uint8_t>& nat, size_t width) {
   const int L = c.labels;
-  nat.assign(static_cast<size_t>(L) * width, 0);
-  for (int q = 0; q < 2; ++q) {
-    const int colour = (q + Y) & 1;  // pixels X = 2I + q of row Y have this colour
-    const uint8_t* blk = m.base + c.offset(Y, colour);
-    const size_t np = static_cast<size_t>(c.n[q]);
-    for (int d = 0; d < L; ++d) {
-      const uint8_t* s = blk + static_cast<size_t>(d) * c.lanes;
-      uint8_t* t = nat.data() + static_cast<size_t>(d) * width + 1 + q;
-      for (size_t i = 0; i < np; ++i) t[2 * i] = s[i];
+  nat.resize(static_cast<size_t>(L) * width);
+  const uint8_t* b0 = m.base + c.offset(Y, Y & 1);        // pixels X = 2I
+  const uint8_t* b1 = m.base + c.offset(Y, (Y + 1) & 1);  // pixels X = 2I + 1
+  for (int d = 0; d < L; ++d) {
+    const uint8_t* s0 = b0 + static_cast<size_t>(d) * c.lanes;
+    const uint8_t* s1 = b1 + static_cast<size_t>(d) * c.lanes;
+    uint8_t* t = nat.data() + static_cast<size_t>(d) * width;
+    t[0] = 0;
+    size_t i = 0;
+#ifdef ONLINESURG_STEREO_X86
+    for (; i + 16 <= c.lanes; i += 16) {
+      const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s0 + i));
+      const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s1 + i));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(t + 1 + 2 * i), _mm_unpacklo_epi8(a, b));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(t + 17 + 2 * i), _mm_unpackhi_epi8(a, b));
     }
+#endif
+    for (; i < c.lanes; ++i) {
+      t[1 + 2 * i] = s0[i];
+      t[2 + 2 * i] = s1[i];
+    }
+    std::fill(t + 1 + 2 * c.lanes, t + width, uint8_t{0});
   }
 }
 

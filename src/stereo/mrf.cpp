@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <utility>
 
 #include "onlinesurg/core/error.hpp"
 
@@ -79,15 +80,24 @@ MrfProblem make_problem(CostVolume unary, SmoothnessModel model, EdgeWeights edg
   check_argument(edges.right_slope.size() == n && edges.right_trunc.size() == n &&
                      edges.down_slope.size() == n && edges.down_trunc.size() == n,
                  "edge weights must have one entry per pixel (", n, ")");
-  for (size_t i = 0; i < n; ++i) {
-    for (int16_t v :
-         {edges.right_slope[i], edges.right_trunc[i], edges.down_slope[i], edges.down_trunc[i]}) {
-      check_argument(v >= 0 && v <= kMaxPairwiseCost, "edge weight out of [0, ", kMaxPairwiseCost,
-                     "]: ", v);
+  // Range checks as min/max reductions (they vectorise; the volume has millions of entries).
+  const auto range = [](const std::vector<int16_t>& v) {
+    int16_t lo = 0, hi = 0;
+    for (int16_t x : v) {
+      lo = x < lo ? x : lo;
+      hi = x > hi ? x : hi;
     }
+    return std::pair<int16_t, int16_t>{lo, hi};
+  };
+  for (const auto* v :
+       {&edges.right_slope, &edges.right_trunc, &edges.down_slope, &edges.down_trunc}) {
+    const auto [lo, hi] = range(*v);
+    check_argument(lo >= 0 && hi <= kMaxPairwiseCost, "edge weight out of [0, ", kMaxPairwiseCost,
+                   "]: ", lo < 0 ? lo : hi);
   }
-  for (int16_t c : unary.cost)
-    check_argument(c >= 0 && c <= kMaxUnaryCost, "unary cost out of [0, ", kMaxUnaryCost, "]: ", c);
+  const auto [lo, hi] = range(unary.cost);
+  check_argument(lo >= 0 && hi <= kMaxUnaryCost, "unary cost out of [0, ", kMaxUnaryCost,
+                 "]: ", lo < 0 ? lo : hi);
   return MrfProblem{std::move(unary), model, std::move(edges)};
 }
 
