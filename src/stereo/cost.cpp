@@ -4,6 +4,9 @@
 #include <bit>
 #include <cstdlib>
 #include <opencv2/imgproc.hpp>
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 #include "onlinesurg/core/error.hpp"
 #include "simd.hpp"
@@ -61,6 +64,40 @@ cv::Mat to_gray8(const cv::Mat& image, const char* name) {
   return gray;
 }
 
+namespace {
+
+/// One row of the census transform in byte planes: plane j collects the comparisons of neighbours
+/// 8j..8j+7 (first neighbour in the high bit), then the planes are joined high plane first, which
+/// is the bit order of (3.52)-(3.53) as documented (first neighbour in the highest used bit).
+ONLINESURG_STEREO_CLONES
+void census_transform_row(const uint8_t* const* rows, int r, int w, uint8_t* __restrict planes,
+                          uint64_t* __restrict out) {
+  const int side = 2 * r + 1, count = side * side - 1, nplanes = count / 8;
+  const uint8_t* centre = rows[r] + r;
+  int k = 0;
+  for (int dy = 0; dy < side; ++dy) {
+    for (int dx = 0; dx < side; ++dx) {
+      if (dy == r && dx == r) continue;
+      const uint8_t* __restrict n = rows[dy] + dx;
+      uint8_t* __restrict a = planes + static_cast<size_t>(k / 8) * w;
+      if (k % 8 == 0) {
+        for (int x = 0; x < w; ++x) a[x] = static_cast<uint8_t>(centre[x] > n[x]);
+      } else {
+        for (int x = 0; x < w; ++x)
+          a[x] = static_cast<uint8_t>((a[x] << 1) | static_cast<uint8_t>(centre[x] > n[x]));
+      }
+      ++k;
+    }
+  }
+  for (int x = 0; x < w; ++x) {
+    uint64_t bits = 0;
+    for (int j = 0; j < nplanes; ++j) bits = (bits << 8) | planes[static_cast<size_t>(j) * w + x];
+    out[x] = bits;
+  }
+}
+
+}  // namespace
+
 std::vector<uint64_t> census_transform(const cv::Mat& gray_in, int window) {
   check_argument(window >= 3 && window <= 7 && window % 2 == 1,
                  "census window must be odd in [3, 7], got ", window);
@@ -70,19 +107,11 @@ std::vector<uint64_t> census_transform(const cv::Mat& gray_in, int window) {
   cv::copyMakeBorder(gray, padded, r, r, r, r, cv::BORDER_REPLICATE);
   const int w = gray.cols, h = gray.rows;
   std::vector<uint64_t> out(static_cast<size_t>(w) * h);
+  std::vector<uint8_t> planes(static_cast<size_t>(6) * w);
+  const uint8_t* rows[7];
   for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      const uint8_t c = padded.at<uint8_t>(y + r, x + r);
-      uint64_t bits = 0;
-      for (int dy = -r; dy <= r; ++dy) {
-        const uint8_t* row = padded.ptr<uint8_t>(y + r + dy) + x + r;
-        for (int dx = -r; dx <= r; ++dx) {
-          if (dx == 0 && dy == 0) continue;
-          bits = (bits << 1) | static_cast<uint64_t>(c > row[dx]);
-        }
-      }
-      out[static_cast<size_t>(y) * w + x] = bits;
-    }
+    for (int dy = 0; dy < window; ++dy) rows[dy] = padded.ptr<uint8_t>(y + dy);
+    census_transform_row(rows, r, w, planes.data(), out.data() + static_cast<size_t>(y) * w);
   }
   return out;
 }
@@ -101,6 +130,49 @@ void census_row(const uint64_t* __restrict cl, const uint64_t* __restrict cr, in
     }
     for (int d = valid; d < labels; ++d) c[d] = static_cast<int16_t>(outside);
   }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define ONLINESURG_STEREO_VPOPCNT 1
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512bw,avx512vl,avx512vpopcntdq")
+/// census_row with AVX-512 VPOPCNTQ, 8 labels per step; `rev` is the right row reversed
+/// (rev[k] = cr[w - 1 - k]) so the labels of one pixel read contiguously.
+void census_row_vpopcnt(const uint64_t* __restrict cl, const uint64_t* __restrict rev, int w,
+                        int labels, int trunc, int outside, int16_t* __restrict out) {
+  const __m128i t = _mm_set1_epi16(static_cast<int16_t>(trunc));
+  for (int x = 0; x < w; ++x) {
+    int16_t* c = out + static_cast<size_t>(x) * labels;
+    const int valid = std::min(labels, x + 1);
+    const __m512i l = _mm512_set1_epi64(static_cast<long long>(cl[x]));
+    const uint64_t* rr = rev + (w - 1 - x);  // rr[d] = cr[x - d]
+    int d = 0;
+    for (; d + 8 <= valid; d += 8) {
+      const __m512i v = _mm512_popcnt_epi64(_mm512_xor_si512(l, _mm512_loadu_si512(rr + d)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(c + d),
+                       _mm_min_epi16(_mm512_maskz_cvtepi64_epi16(0xFF, v), t));
+    }
+    if (d < valid) {
+      const auto m = static_cast<__mmask8>((1u << (valid - d)) - 1);
+      const __m512i v =
+          _mm512_popcnt_epi64(_mm512_xor_si512(l, _mm512_maskz_loadu_epi64(m, rr + d)));
+      _mm_mask_storeu_epi16(c + d, m, _mm_min_epi16(_mm512_maskz_cvtepi64_epi16(0xFF, v), t));
+    }
+    for (d = valid; d < labels; ++d) c[d] = static_cast<int16_t>(outside);
+  }
+}
+#pragma GCC pop_options
+#endif
+
+bool have_vpopcnt() {
+#ifdef ONLINESURG_STEREO_VPOPCNT
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512vl") &&
+                          __builtin_cpu_supports("avx512vpopcntdq");
+  return yes;
+#else
+  return false;
+#endif
 }
 
 }  // namespace
@@ -129,8 +201,18 @@ CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right,
   if (options.type == CostType::kCensus) {
     const auto cl = census_transform(gl, options.census_window);
     const auto cr = census_transform(gr, options.census_window);
+    std::vector<uint64_t> rev(static_cast<size_t>(w));
     for (int y = 0; y < h; ++y) {
       const size_t row = static_cast<size_t>(y) * w;
+#ifdef ONLINESURG_STEREO_VPOPCNT
+      if (have_vpopcnt()) {
+        std::reverse_copy(cr.begin() + static_cast<std::ptrdiff_t>(row),
+                          cr.begin() + static_cast<std::ptrdiff_t>(row + w), rev.begin());
+        census_row_vpopcnt(cl.data() + row, rev.data(), w, labels, trunc, outside,
+                           vol.cost.data() + row * labels);
+        continue;
+      }
+#endif
       census_row(cl.data() + row, cr.data() + row, w, labels, trunc, outside,
                  vol.cost.data() + row * labels);
     }

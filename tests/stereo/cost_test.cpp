@@ -43,19 +43,26 @@ TEST(Census, SevenBySevenUsesFortyEightBits) {
 }
 
 TEST(CostVolume, CensusHammingAgainstNaiveWithTruncation) {
-  const cv::Mat l = test::texture(30, 10, 1, 0.0), r = test::texture(30, 10, 2, 0.0);
-  CostOptions o;
-  o.num_disparities = 8;
-  o.truncation = 20;
-  const CostVolume v = compute_cost_volume(l, r, o);
-  for (int y = 0; y < 10; ++y)
-    for (int x = 0; x < 30; ++x)
-      for (int d = 0; d < 8; ++d) {
-        const int want = x - d < 0 ? 20
-                                   : std::min(20, std::popcount(naive_census(l, x, y, 7) ^
-                                                                naive_census(r, x - d, y, 7)));
-        ASSERT_EQ(v.at(x, y, d), want) << x << "," << y << "," << d;
-      }
+  // Label counts that are and are not multiples of the 8-label SIMD step, all windows.
+  const cv::Mat l = test::texture(41, 10, 1, 0.0), r = test::texture(41, 10, 2, 0.0);
+  for (int window : {3, 5, 7}) {
+    for (int labels : {8, 13, 29}) {
+      CostOptions o;
+      o.num_disparities = labels;
+      o.census_window = window;
+      o.truncation = window == 3 ? 6 : 20;
+      const CostVolume v = compute_cost_volume(l, r, o);
+      for (int y = 0; y < 10; ++y)
+        for (int x = 0; x < 41; ++x)
+          for (int d = 0; d < labels; ++d) {
+            const int want = x - d < 0 ? o.truncation
+                                       : std::min(o.truncation,
+                                                  std::popcount(naive_census(l, x, y, window) ^
+                                                                naive_census(r, x - d, y, window)));
+            ASSERT_EQ(v.at(x, y, d), want) << x << "," << y << "," << d << " w " << window;
+          }
+    }
+  }
 }
 
 TEST(CostVolume, AbsoluteDifferenceAndSadAgainstNaive) {
