@@ -1,35 +1,99 @@
 #!/usr/bin/env bash
-# Prints the stereo section of bench/RESULTS.md: speed at 250x250x64 and Middlebury accuracy, ours
-# against OpenCV StereoSGBM / StereoBM measured in this same run. Usage: report.sh BUILD_DIR
+# Prints the stereo section of bench/RESULTS.md: speed and memory at 250x250x64, the BP kernels,
+# batch-mode memory, Middlebury accuracy and Fig. 3.20, ours against OpenCV StereoSGBM / StereoBM
+# measured in this same run. Every number printed is measured by this run. Usage: report.sh BUILD_DIR
 set -euo pipefail
 build=${1:?usage: report.sh BUILD_DIR}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-"$build/bench/bench_stereo_stereo" --benchmark_min_time=0.3 --benchmark_format=json >"$tmp/speed.json" 2>/dev/null
+bench="$build/bench/bench_stereo_stereo"
+cli="$build/tools/onlinesurg"
+load_before=$(cut -d' ' -f1-3 /proc/loadavg)
+# Peak RSS of one 250x250x64 census + BP problem in a process of its own.
+"$bench" --benchmark_filter='^BM_Stereo_CensusBP/' --benchmark_min_time=0.3 --benchmark_format=json >"$tmp/mem.json" 2>/dev/null
+"$bench" --benchmark_min_time=0.3 --benchmark_format=json >"$tmp/speed.json" 2>/dev/null
+# Batch mode: the same CLI run on 2 and on 10 pairs (one worker), peak RSS of each process.
+: >"$tmp/batch.txt"
+if [ -x "$cli" ] && [ -x /usr/bin/time ]; then
+  "$cli" simulate --scene tissue --distance 8 -o "$tmp/sim" -q >/dev/null
+  for n in 2 10; do
+    mkdir -p "$tmp/pairs$n"
+    for i in $(seq 1 "$n"); do
+      cp "$tmp/sim/left.png" "$tmp/pairs$n/p${i}_left.png"
+      cp "$tmp/sim/right.png" "$tmp/pairs$n/p${i}_right.png"
+    done
+    /usr/bin/time -f "%M %e %U" -o "$tmp/time$n" "$cli" stereo --pairs "$tmp/pairs$n" -o "$tmp/out$n" --jobs 1 -q >/dev/null 2>&1 || true
+    echo "$n $(cat "$tmp/time$n")" >>"$tmp/batch.txt"
+  done
+fi
 "$build/bench/bench_stereo_middlebury" --benchmark_format=json >"$tmp/mb.json" 2>/dev/null || true
 "$build/bench/bench_stereo_gcp_experiment" --benchmark_format=json >"$tmp/gcp.json" 2>/dev/null
-python3 - "$tmp/speed.json" "$tmp/mb.json" "$tmp/gcp.json" <<'PY'
+load_after=$(cut -d' ' -f1-3 /proc/loadavg)
+python3 - "$tmp/speed.json" "$tmp/mb.json" "$tmp/gcp.json" "$tmp/mem.json" "$tmp/batch.txt" "$load_before" "$load_after" <<'PY'
 import json, sys
 speed = json.load(open(sys.argv[1]))
 try:
     mb = json.load(open(sys.argv[2]))
 except Exception:
     mb = {"benchmarks": []}
+mem = json.load(open(sys.argv[4]))
+batch = [l.split() for l in open(sys.argv[5]) if l.strip()]
 ctx = speed["context"]
 print("### stereo (census + GCP MRF, BP and graph cuts)\n")
-print(f"Host: {ctx.get('num_cpus')} CPUs @ {ctx.get('mhz_per_cpu')} MHz, load {ctx.get('load_avg')}; "
-      "one thread everywhere (OpenCV setNumThreads(1)). CPU time is the per-frame cost; wall time "
-      "includes waiting for the shared cores.\n")
-print("| benchmark (250x250, 64 labels) | CPU ms/frame | wall ms/frame | fps (CPU) | CPU time / StereoSGBM HH | peak RSS MB |")
-print("|---|---|---|---|---|---|")
-rows = {b["name"].split("/")[0]: b for b in speed["benchmarks"] if "error_occurred" not in b}
+print(f"Host: {ctx.get('num_cpus')} CPUs @ {ctx.get('mhz_per_cpu')} MHz, load average {sys.argv[6]} before / "
+      f"{sys.argv[7]} after; one thread everywhere (OpenCV setNumThreads(1)). CPU time (of the benchmark "
+      "thread) is the per-frame cost; wall time includes waiting for the shared cores.\n")
 def ms(b, k): return b[k] * {"ms": 1, "us": 1e-3, "ns": 1e-6, "s": 1e3}[b["time_unit"]]
+ok = lambda c: "met" if c else "NOT met"
+rows = {}
+for b in speed["benchmarks"]:
+    if b.get("error_occurred"):
+        continue
+    rows[b["name"].split("/")[0] + ("/" + b["label"] if b["name"].startswith("BM_Stereo_BPKernel") else "")] = b
 peer = rows.get("BM_Stereo_OpenCVSGBM_HH")
+print("| benchmark (250x250, 64 labels) | kernel | CPU ms/frame | wall ms/frame | fps (CPU) | CPU time / StereoSGBM HH |")
+print("|---|---|---|---|---|---|")
 for name, b in rows.items():
+    if name.startswith("BM_Stereo_BPKernel"):
+        continue
     cpu, wall = ms(b, "cpu_time"), ms(b, "real_time")
     ratio = f"{cpu / ms(peer, 'cpu_time'):.2f}" if peer else "-"
-    rss = f"{b['peak_MB']:.0f}" if "peak_MB" in b else ""
-    print(f"| {name} | {cpu:.1f} | {wall:.1f} | {1000 / cpu:.1f} | {ratio} | {rss} |")
+    print(f"| {name} | {b.get('label', '')} | {cpu:.1f} | {wall:.1f} | {1000 / cpu:.1f} | {ratio} |")
+print()
+print("BP alone (same problem, 4 levels x 8 iterations), each kernel; all give identical labels "
+      "(test BeliefPropagation.FastKernelsMatchReferenceExactly):\n")
+print("| kernel | CPU ms | speed-up vs reference |")
+print("|---|---|---|")
+ref = rows.get("BM_Stereo_BPKernel/reference")
+for name, b in rows.items():
+    if name.startswith("BM_Stereo_BPKernel"):
+        su = f"{ms(ref, 'cpu_time') / ms(b, 'cpu_time'):.1f}x" if ref else "-"
+        print(f"| {b['label']} | {ms(b, 'cpu_time'):.1f} | {su} |")
+for b in speed["benchmarks"]:
+    if b["name"].startswith("BM_Stereo_BPKernel") and b.get("error_occurred"):
+        print(f"| {b['name'].split('/')[-1]} | skipped: {b.get('error_message', '')} | |")
+print()
+cbp = rows.get("BM_Stereo_CensusBP")
+gc = rows.get("BM_Stereo_CensusExpansion")
+peak = [b for b in mem["benchmarks"] if "peak_MB" in b]
+if cbp:
+    cpu = ms(cbp, "cpu_time")
+    print(f"- Goal >= 40 frames/s on one core for census + BP (<= 25 ms CPU per frame): {cpu:.1f} ms = "
+          f"{1000 / cpu:.1f} fps ({ok(cpu <= 25)}); {cpu / ms(peer, 'cpu_time'):.2f}x the CPU time of OpenCV "
+          f"StereoSGBM HH ({ms(peer, 'cpu_time'):.1f} ms) in the same run." if peer else "")
+if peak:
+    mbv = peak[0]["peak_MB"]
+    print(f"- Goal peak memory <= 64 MB for a 250x250x64 problem: {mbv:.1f} MB peak RSS of a process that "
+          f"only runs census + BP on it (the whole process: binary, libraries, images) ({ok(mbv <= 64)}).")
+if gc:
+    print(f"- Goal alpha-expansion <= 1.5 s on the same problem: {ms(gc, 'cpu_time') / 1000:.2f} s CPU "
+          f"({ok(ms(gc, 'cpu_time') <= 1500)}).")
+if len(batch) == 2:
+    (n1, m1, e1, u1), (n2, m2, e2, u2) = batch
+    m1, m2 = int(m1) / 1024, int(m2) / 1024
+    print(f"- Batch mode (`onlinesurg stereo --pairs DIR --jobs 1`, full pipeline per pair): peak RSS "
+          f"{m1:.1f} MB for {n1} pairs ({u1} s CPU), {m2:.1f} MB for {n2} pairs ({u2} s CPU): "
+          f"{(m2 - m1):+.1f} MB ({ok(m2 <= m1 * 1.05 + 2)} that memory does not grow with the number of pairs).")
 print()
 if mb["benchmarks"]:
     print("Middlebury, bad pixels > 1 px over all pixels with known GT (invalid = bad; peers' holes filled "
@@ -47,7 +111,7 @@ if mb["benchmarks"]:
 gcp = json.load(open(sys.argv[3]))
 print()
 print("Fig. 3.20 in numbers: simulated slanted plane with a binary pattern, noise sigma = 0.16, single-scale BP, "
-      "GCPs from ground truth in 12 clustered patches (no decoder yet), speckle removal only:\n")
+      "GCPs from ground truth in 12 clustered patches, speckle removal only:\n")
 print("| setting | GCPs | bad > 1 px % | RMS px | CPU ms |")
 print("|---|---|---|---|---|")
 for b in gcp["benchmarks"]:

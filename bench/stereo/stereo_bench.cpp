@@ -66,6 +66,34 @@ void BM_Stereo_BP(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+/// The optimiser alone with one BP kernel (0 reference, 1 SSE2, 2 AVX2, 3 AVX-512BW); skipped
+/// when the CPU lacks it. Same problem and options as BM_Stereo_BP.
+void BM_Stereo_BPKernel(benchmark::State& state) {
+  const BpKernel kernels[] = {BpKernel::kReference, BpKernel::kSse2, BpKernel::kAvx2,
+                              BpKernel::kAvx512};
+  const BpKernel k = kernels[state.range(0)];
+  if (!bp_kernel_supported(k)) {
+    state.SkipWithError("kernel not supported by this CPU");
+    return;
+  }
+  const Pair p = make_pair(250, 250);
+  StereoOptions o = options_for(64, OptimizerType::kBeliefPropagation);
+  o.bp.kernel = k;
+  const MrfProblem problem = build_problem({p.left, p.right, {}}, o);
+  const BeliefPropagation bp(o.bp);
+  for (auto _ : state) benchmark::DoNotOptimize(bp.minimize(problem).energy);
+  state.SetLabel(to_string(k));
+}
+
+/// The census cost volume + edge weights alone (build_problem).
+void BM_Stereo_CensusVolume(benchmark::State& state) {
+  const Pair p = make_pair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const StereoOptions o =
+      options_for(static_cast<int>(state.range(2)), OptimizerType::kBeliefPropagation);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(build_problem({p.left, p.right, {}}, o).unary.cost.data());
+}
+
 /// Census cost volume + BP on the left view: one frame of the depth stream.
 void BM_Stereo_CensusBP(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
@@ -80,6 +108,7 @@ void BM_Stereo_CensusBP(benchmark::State& state) {
   state.counters["fps"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["peak_MB"] = peak_mb();
+  state.SetLabel(to_string(bp.kernel_for(build_problem({p.left, p.right, {}}, o))));
 }
 
 /// The same with 5 levels × 4 iterations (on Middlebury: +0.16 % bad pixels on tsukuba, +0.05 %
@@ -179,6 +208,12 @@ void BM_Stereo_OpenCVBM(benchmark::State& state) {
 BENCHMARK(BM_Stereo_CensusBP)->Name("BM_Stereo_CensusBP/250x250x64") STEREO_SIZE;
 BENCHMARK(BM_Stereo_CensusBPFast)->Name("BM_Stereo_CensusBP_5x4/250x250x64") STEREO_SIZE;
 BENCHMARK(BM_Stereo_BP)->Name("BM_Stereo_BP/250x250x64") STEREO_SIZE;
+BENCHMARK(BM_Stereo_CensusVolume)->Name("BM_Stereo_CensusVolume/250x250x64") STEREO_SIZE;
+BENCHMARK(BM_Stereo_BPKernel)
+    ->Name("BM_Stereo_BPKernel/250x250x64")
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(0.3);
 BENCHMARK(BM_Stereo_CensusExpansion)
     ->Name("BM_Stereo_CensusExpansion/250x250x64")
     ->Args({250, 250, 64})

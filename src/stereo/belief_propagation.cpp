@@ -59,7 +59,6 @@ bool bp_kernel_supported(BpKernel kernel) {
 }
 
 bool bp_fast_kernels_exact(const MrfProblem& problem) {
-  if (problem.model != SmoothnessModel::kTruncatedLinear) return false;
   if (problem.labels() < 1 || problem.labels() > 256) return false;
   const auto within = [](const std::vector<int16_t>& v) {
     int16_t m = 0;
@@ -339,7 +338,7 @@ BpKernel BeliefPropagation::kernel_for(const MrfProblem& problem) const {
   if (k != BpKernel::kAuto) {
     check_argument(bp_kernel_supported(k), "BP kernel ", to_string(k), " is not supported here");
     check_argument(bp_fast_kernels_exact(problem), "BP kernel ", to_string(k),
-                   " needs the truncated linear model, <= 256 labels and truncations <= 63");
+                   " needs <= 256 labels and truncations <= 63");
     return k;
   }
   if (!bp_fast_kernels_exact(problem)) return BpKernel::kReference;

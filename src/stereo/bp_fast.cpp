@@ -100,26 +100,55 @@ struct V {
 }  // namespace avx512
 #endif
 
+using UpdateFn = void (*)(const RowView&, int, size_t, uint8_t*);
 struct Kernels {
-  void (*update)(const RowView&, int, size_t, uint8_t*);
+  UpdateFn update[8];  // [0] truncated linear, [k] truncated quadratic with reach k
   void (*decode)(const RowView&, int, size_t, uint8_t*);
   int lanes;
 };
+
+#ifdef ONLINESURG_STEREO_X86
+#define ONLINESURG_BP_KERNELS(ns, n)                                                  \
+  Kernels {                                                                           \
+    {&ns::update_row<ns::V, 0>, &ns::update_row<ns::V, 1>, &ns::update_row<ns::V, 2>, \
+     &ns::update_row<ns::V, 3>, &ns::update_row<ns::V, 4>, &ns::update_row<ns::V, 5>, \
+     &ns::update_row<ns::V, 6>, &ns::update_row<ns::V, 7>},                           \
+        &ns::decode_row<ns::V>, n                                                     \
+  }
+#endif
 
 Kernels kernels_for(BpKernel k) {
 #ifdef ONLINESURG_STEREO_X86
   switch (k) {
     case BpKernel::kSse2:
-      return {&sse2::update_row<sse2::V>, &sse2::decode_row<sse2::V>, 16};
+      return ONLINESURG_BP_KERNELS(sse2, 16);
     case BpKernel::kAvx2:
-      return {&avx2::update_row<avx2::V>, &avx2::decode_row<avx2::V>, 32};
+      return ONLINESURG_BP_KERNELS(avx2, 32);
     case BpKernel::kAvx512:
-      return {&avx512::update_row<avx512::V>, &avx512::decode_row<avx512::V>, 64};
+      return ONLINESURG_BP_KERNELS(avx512, 64);
     default:
       break;
   }
 #endif
   throw InvalidArgument("BP kernel " + to_string(k) + " is not an 8-bit kernel of this build");
+}
+
+/// Largest label distance at which the truncated quadratic can still beat the truncation:
+/// max over edges of floor(sqrt(t / s)) (slopes clamped to t as the kernels do), <= 7 for t <= 63.
+int quadratic_reach(const EdgeWeights& e, int labels) {
+  int reach = 1;
+  auto scan = [&](const std::vector<int16_t>& slope, const std::vector<int16_t>& trunc) {
+    for (size_t i = 0; i < slope.size(); ++i) {
+      const int t = trunc[i], s = std::min<int>(slope[i], t);
+      if (s <= 0) continue;
+      int k = reach;
+      while ((k + 1) * (k + 1) * s <= t) ++k;
+      reach = k;
+    }
+  };
+  scan(e.right_slope, e.right_trunc);
+  scan(e.down_slope, e.down_trunc);
+  return std::min({reach, 7, std::max(labels - 1, 0)});
 }
 
 /// A byte buffer with >= 64 zero bytes before and after the used range (the kernels read one
@@ -424,6 +453,9 @@ void fast_belief_propagation(const MrfProblem& problem, const BeliefPropagationO
   const Kernels k = kernels_for(kernel);
   thread_local Workspace ws;
   const int L = problem.labels();
+  const UpdateFn update = problem.model == SmoothnessModel::kTruncatedLinear
+                              ? k.update[0]
+                              : k.update[quadratic_reach(problem.edges, L)];
   // Levels as the reference builds them.
   int count = 1;
   {
@@ -464,7 +496,7 @@ void fast_belief_propagation(const MrfProblem& problem, const BeliefPropagationO
     const uint8_t* zero = ws.zero.data();
     if (li == 0 && options.record_energies) {
       for (int it = 0; it < iters; ++it) {
-        for (int y = 0; y < lv.h; ++y) k.update(row_view(lv, y, it & 1, zero), L, lv.lanes, tmp);
+        for (int y = 0; y < lv.h; ++y) update(row_view(lv, y, it & 1, zero), L, lv.lanes, tmp);
         decode(lv, k, ws, result.labels);
         result.iteration_energies.push_back(energy(problem, result.labels));
       }
@@ -478,7 +510,7 @@ void fast_belief_propagation(const MrfProblem& problem, const BeliefPropagationO
       for (int j = 0; j < iters; ++j) {
         const int r = t - j;
         if (r < 0) break;
-        if (r < lv.h) k.update(row_view(lv, r, j & 1, zero), L, lv.lanes, tmp);
+        if (r < lv.h) update(row_view(lv, r, j & 1, zero), L, lv.lanes, tmp);
       }
     }
   }

@@ -6,7 +6,9 @@
 /// One checkerboard half-update of row y, colour c: the four outgoing messages of every pixel of
 /// that colour, (3.49) min-sum with the truncated-linear distance transform in two passes.
 /// Sender storage: a pixel's outgoing message to its right neighbour is kept at the sender.
-template <class V>
+/// kReach = 0: truncated linear (two passes); kReach > 0: truncated quadratic by the shift form
+/// over |k| <= kReach (farther labels cannot beat the truncation, see Level::reach).
+template <class V, int kReach>
 void update_row(const RowView& r, int labels, size_t lanes, uint8_t* __restrict tmp) {
   using T = typename V::T;
   constexpr int N = V::kLanes;
@@ -34,35 +36,70 @@ void update_row(const RowView& r, int labels, size_t lanes, uint8_t* __restrict 
     const T sl = V::load(r.edges + 2 * lanes + i0), tl = V::load(r.edges + 3 * lanes + i0);
     const T sd = V::load(r.edges + 4 * lanes + i0), td = V::load(r.edges + 5 * lanes + i0);
     const T su = V::load(r.edges + 6 * lanes + i0), tu = V::load(r.edges + 7 * lanes + i0);
-    // Forward pass: g = min(h - min h, t), f(d) = min(g(d), f(d-1) + s).
-    T fr = V::ones(), fl = V::ones(), fd = V::ones(), fu = V::ones();
-    for (int d = 0; d < labels; ++d) {
-      T* q = hb + 4 * d;
-      fr = V::min(V::min(V::subs(q[0], mr), tr), V::adds(fr, sr));
-      fl = V::min(V::min(V::subs(q[1], ml), tl), V::adds(fl, sl));
-      fd = V::min(V::min(V::subs(q[2], md), td), V::adds(fd, sd));
-      fu = V::min(V::min(V::subs(q[3], mu), tu), V::adds(fu, su));
-      q[0] = fr;
-      q[1] = fl;
-      q[2] = fd;
-      q[3] = fu;
-    }
-    // Backward pass, written to the sender's outgoing messages.
-    fr = V::ones();
-    fl = V::ones();
-    fd = V::ones();
-    fu = V::ones();
-    for (int d = labels - 1; d >= 0; --d) {
-      const T* q = hb + 4 * d;
-      const size_t o = static_cast<size_t>(d) * lanes + i0;
-      fr = V::min(q[0], V::adds(fr, sr));
-      fl = V::min(q[1], V::adds(fl, sl));
-      fd = V::min(q[2], V::adds(fd, sd));
-      fu = V::min(q[3], V::adds(fu, su));
-      V::store(r.out_right + o, fr);
-      V::store(r.out_left + o, fl);
-      V::store(r.out_down + o, fd);
-      V::store(r.out_up + o, fu);
+    if constexpr (kReach == 0) {
+      // Forward pass: g = min(h - min h, t), f(d) = min(g(d), f(d-1) + s).
+      T fr = V::ones(), fl = V::ones(), fd = V::ones(), fu = V::ones();
+      for (int d = 0; d < labels; ++d) {
+        T* q = hb + 4 * d;
+        fr = V::min(V::min(V::subs(q[0], mr), tr), V::adds(fr, sr));
+        fl = V::min(V::min(V::subs(q[1], ml), tl), V::adds(fl, sl));
+        fd = V::min(V::min(V::subs(q[2], md), td), V::adds(fd, sd));
+        fu = V::min(V::min(V::subs(q[3], mu), tu), V::adds(fu, su));
+        q[0] = fr;
+        q[1] = fl;
+        q[2] = fd;
+        q[3] = fu;
+      }
+      // Backward pass, written to the sender's outgoing messages.
+      fr = V::ones();
+      fl = V::ones();
+      fd = V::ones();
+      fu = V::ones();
+      for (int d = labels - 1; d >= 0; --d) {
+        const T* q = hb + 4 * d;
+        const size_t o = static_cast<size_t>(d) * lanes + i0;
+        fr = V::min(q[0], V::adds(fr, sr));
+        fl = V::min(q[1], V::adds(fl, sl));
+        fd = V::min(q[2], V::adds(fd, sd));
+        fu = V::min(q[3], V::adds(fu, su));
+        V::store(r.out_right + o, fr);
+        V::store(r.out_left + o, fl);
+        V::store(r.out_down + o, fd);
+        V::store(r.out_up + o, fu);
+      }
+    } else {
+      // g in place, then out(d) = min(g(d), min_k g(d +- k) + s k^2) with saturating s k^2.
+      for (int d = 0; d < labels; ++d) {
+        T* q = hb + 4 * d;
+        q[0] = V::min(V::subs(q[0], mr), tr);
+        q[1] = V::min(V::subs(q[1], ml), tl);
+        q[2] = V::min(V::subs(q[2], md), td);
+        q[3] = V::min(V::subs(q[3], mu), tu);
+      }
+      T pen[4][kReach];  // s k^2 per direction, k = 1..kReach
+      const T slope[4] = {sr, sl, sd, su};
+      for (int e = 0; e < 4; ++e) {
+        const T two = V::adds(slope[e], slope[e]);
+        T odd = slope[e], acc = slope[e];  // s (2k - 1), s k^2
+        pen[e][0] = acc;
+        for (int k = 1; k < kReach; ++k) {
+          odd = V::adds(odd, two);
+          acc = V::adds(acc, odd);
+          pen[e][k] = acc;
+        }
+      }
+      uint8_t* outs[4] = {r.out_right, r.out_left, r.out_down, r.out_up};
+      for (int d = 0; d < labels; ++d) {
+        const size_t o = static_cast<size_t>(d) * lanes + i0;
+        for (int e = 0; e < 4; ++e) {
+          T best = hb[4 * d + e];
+          for (int k = 1; k <= kReach; ++k) {
+            if (d - k >= 0) best = V::min(best, V::adds(hb[4 * (d - k) + e], pen[e][k - 1]));
+            if (d + k < labels) best = V::min(best, V::adds(hb[4 * (d + k) + e], pen[e][k - 1]));
+          }
+          V::store(outs[e] + o, best);
+        }
+      }
     }
   }
 }

@@ -48,6 +48,23 @@ assert by_name["good"]["width"] == 250
 PY
 [ -s "$tmp/batch/good.pfm" ] || fail "batch output missing"
 
+# Batch memory does not grow with the number of pairs: peak RSS of 10 pairs vs 2 (one worker).
+if [ -x /usr/bin/time ]; then
+  for n in 2 10; do
+    mkdir -p "$tmp/many$n"
+    for i in $(seq 1 "$n"); do
+      cp "$tmp/sim/left.png" "$tmp/many$n/p${i}_left.png"
+      cp "$tmp/sim/right.png" "$tmp/many$n/p${i}_right.png"
+    done
+    /usr/bin/time -f "%M" -o "$tmp/rss$n" "$bin" stereo --pairs "$tmp/many$n" -o "$tmp/manyout$n" \
+      --jobs 1 -q >/dev/null 2>&1 || fail "batch of $n pairs failed"
+    [ "$(ls "$tmp/manyout$n"/*.pfm | wc -l)" -eq "$n" ] || fail "batch of $n pairs: missing outputs"
+  done
+  rss2=$(tail -1 "$tmp/rss2"); rss10=$(tail -1 "$tmp/rss10")
+  # Same peak up to allocator noise: at most 5 % + 2 MB more for five times the pairs.
+  [ "$rss10" -le $((rss2 + rss2 / 20 + 2048)) ] || fail "batch peak RSS grows: ${rss2} kB (2 pairs) vs ${rss10} kB (10)"
+fi
+
 # Bad input: exit 2 with a message; inputs never overwritten.
 expect2() {
   "$@" >/dev/null 2>"$tmp/err"

@@ -100,12 +100,14 @@ TEST(BeliefPropagation, FastKernelsMatchReferenceExactly) {
   std::mt19937 rng(11);
   const BpKernel kernels[] = {BpKernel::kSse2, BpKernel::kAvx2, BpKernel::kAvx512};
   int tested = 0;
-  for (int trial = 0; trial < 24; ++trial) {
+  for (int trial = 0; trial < 40; ++trial) {
     const int w = 1 + static_cast<int>(rng() % 41), h = 1 + static_cast<int>(rng() % 23);
     const int L = trial == 0 ? 1 : 2 + static_cast<int>(rng() % (trial % 4 == 0 ? 80 : 20));
     const int max_cost = trial % 3 == 0 ? 16000 : trial % 3 == 1 ? 300 : 48;
-    MrfProblem p = random_problem(w, h, L, 100 + static_cast<unsigned>(trial),
-                                  SmoothnessModel::kTruncatedLinear, 1 + trial % 9, 31, max_cost);
+    const auto model =
+        trial % 2 ? SmoothnessModel::kTruncatedQuadratic : SmoothnessModel::kTruncatedLinear;
+    MrfProblem p = random_problem(w, h, L, 100 + static_cast<unsigned>(trial), model, 1 + trial % 9,
+                                  31, max_cost);
     std::uniform_int_distribution<int> sl(0, 70), tr(0, 63);
     for (size_t i = 0; i < p.edges.down_slope.size(); ++i) {
       p.edges.down_slope[i] = static_cast<int16_t>(sl(rng));
@@ -113,7 +115,7 @@ TEST(BeliefPropagation, FastKernelsMatchReferenceExactly) {
     }
     ASSERT_TRUE(bp_fast_kernels_exact(p));
     BeliefPropagationOptions o{.iterations = 1 + trial % 8, .levels = 1 + trial % 5};
-    o.record_energies = trial % 2 == 0;
+    o.record_energies = (trial / 2) % 2 == 0;
     o.kernel = BpKernel::kReference;
     const OptimizerResult want = BeliefPropagation(o).minimize(p);
     for (BpKernel k : kernels) {
@@ -144,7 +146,8 @@ TEST(BeliefPropagation, FastKernelChosenWhenExactReferenceOtherwise) {
   if (bp_kernel_supported(BpKernel::kSse2)) {
     EXPECT_THROW((void)BeliefPropagation(o).minimize(p), InvalidArgument);
   }
-  const MrfProblem q = random_problem(9, 7, 5, 3, SmoothnessModel::kTruncatedQuadratic, 2, 20);
+  MrfProblem q = random_problem(9, 7, 300, 3, SmoothnessModel::kTruncatedQuadratic, 2, 20);
+  EXPECT_FALSE(bp_fast_kernels_exact(q));  // more than 256 labels
   EXPECT_EQ(bp.kernel_for(q), BpKernel::kReference);
 }
 

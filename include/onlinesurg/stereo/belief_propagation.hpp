@@ -10,8 +10,9 @@
 ///   colour with the labels in the outer loop (so the truncated-linear distance transform is two
 ///   vector passes), the four messages of a pixel fused, and all iterations of a level run as one
 ///   wavefront over the rows (iteration j on row r - j), which touches each level's memory once
-///   instead of once per iteration. Exact (equal to the reference) for the truncated linear model
-///   with every edge truncation <= 63 and <= 256 labels: per-pixel normalised unary costs saturated
+///   instead of once per iteration; the truncated quadratic uses the shift form over the labels it
+///   can reach (<= 7 at t <= 63). Exact (equal to the reference) with every edge truncation <= 63
+///   and <= 256 labels: per-pixel normalised unary costs saturated
 ///   at 255 and message sums saturated at 255 cannot change a message or an argmin then (a message
 ///   is <= t, a sum of three is <= 3t <= 255 - t). Runtime dispatch (SSE2 / AVX2 / AVX-512BW).
 
@@ -32,8 +33,8 @@ enum class BpKernel {
 [[nodiscard]] std::string to_string(BpKernel kernel);
 /// True if this CPU (and build) can run the kernel; kAuto and kReference always.
 [[nodiscard]] bool bp_kernel_supported(BpKernel kernel);
-/// True if the 8-bit kernels are exact on the problem (truncated linear, all edge truncations
-/// <= 63, <= 256 labels).
+/// True if the 8-bit kernels are exact on the problem (all edge truncations <= 63, <= 256 labels;
+/// both smoothness models).
 [[nodiscard]] bool bp_fast_kernels_exact(const MrfProblem& problem);
 
 struct BeliefPropagationOptions {
