@@ -206,7 +206,7 @@ struct Workspace {
 /// The next coarser level's int16 costs and edges, as the reference makes them.
 void make_coarser(const Level& f, Level& c) {
   const int L = f.labels, cw = (f.w + 1) / 2, ch = (f.h + 1) / 2;
-  c.cost.assign(static_cast<size_t>(cw) * ch * L, 0);
+  c.cost.resize(static_cast<size_t>(cw) * ch * L);  // every entry is written below
   std::vector<int> acc(static_cast<size_t>(cw) * L);
   for (int y = 0; y < ch; ++y) {
     std::fill(acc.begin(), acc.end(), 0);
