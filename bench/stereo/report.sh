@@ -16,6 +16,8 @@ load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 : >"$tmp/batch.txt"
 if [ -x "$cli" ] && [ -x /usr/bin/time ]; then
   "$cli" simulate --scene tissue --distance 8 -o "$tmp/sim" -q >/dev/null
+  /usr/bin/time -f "%M" -o "$tmp/time0" "$cli" stereo --help >/dev/null 2>&1 || true
+  echo "0 $(cat "$tmp/time0") - -" >>"$tmp/batch.txt"
   for n in 2 10; do
     mkdir -p "$tmp/pairs$n"
     for i in $(seq 1 "$n"); do
@@ -88,10 +90,12 @@ if peak:
 if gc:
     print(f"- Goal alpha-expansion <= 1.5 s on the same problem: {ms(gc, 'cpu_time') / 1000:.2f} s CPU "
           f"({ok(ms(gc, 'cpu_time') <= 1500)}).")
-if len(batch) == 2:
-    (n1, m1, e1, u1), (n2, m2, e2, u2) = batch
-    m1, m2 = int(m1) / 1024, int(m2) / 1024
-    print(f"- Batch mode (`onlinesurg stereo --pairs DIR --jobs 1`, full pipeline per pair): peak RSS "
+if len(batch) == 3:
+    (_, m0, _, _), (n1, m1, e1, u1), (n2, m2, e2, u2) = batch
+    m0, m1, m2 = int(m0) / 1024, int(m1) / 1024, int(m2) / 1024
+    print(f"- Batch mode (`onlinesurg stereo --pairs DIR --jobs 1`, full pipeline per pair, both views + "
+          f"refinement + PFM/PNG output; the CLI alone, `stereo --help`, peaks at {m0:.1f} MB with all "
+          f"libraries loaded): peak RSS "
           f"{m1:.1f} MB for {n1} pairs ({u1} s CPU), {m2:.1f} MB for {n2} pairs ({u2} s CPU): "
           f"{(m2 - m1):+.1f} MB ({ok(m2 <= m1 * 1.05 + 2)} that memory does not grow with the number of pairs).")
 print()

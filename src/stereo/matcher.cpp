@@ -95,10 +95,14 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
   report_progress(progress, 0, steps, "left view");
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("StereoOptions: " + why);
-  const MrfProblem left_problem =
-      problem_for(input.left, input.right, input.gcps, options, &result.gcp_clusters);
-  const int w = left_problem.width(), h = left_problem.height();
-  result.left = optimise(left_problem, options);
+  int w = 0, h = 0;
+  {  // the left problem is released before the right one is built (peak memory: one volume)
+    const MrfProblem left_problem =
+        problem_for(input.left, input.right, input.gcps, options, &result.gcp_clusters);
+    w = left_problem.width();
+    h = left_problem.height();
+    result.left = optimise(left_problem, options);
+  }
   result.energy = result.left.energy;
   result.raw_disparity = to_map(result.left.labels, w, h);
   cv::Mat disparity = result.raw_disparity.clone();
