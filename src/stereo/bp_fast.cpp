@@ -379,6 +379,23 @@ void natural_row(const Level& c, const Buffer& m, int Y, std::vector<uint8_t>& n
   }
 }
 
+/// t[0, np) = s[0, np), t[np, lanes) = 0; lanes is a multiple of 16 and s readable up to lanes.
+/// Inline (these are ~10^5 short rows per frame: library calls would dominate).
+#if defined(__GNUC__) && !defined(__clang__)
+__attribute__((optimize("no-tree-loop-distribute-patterns")))
+#endif
+inline void
+copy_lanes(uint8_t* __restrict t, const uint8_t* __restrict s, size_t np, size_t lanes) {
+#ifdef ONLINESURG_STEREO_X86
+  for (size_t i = 0; i < lanes; i += 16)
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(t + i),
+                     _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i)));
+#else
+  std::memcpy(t, s, lanes);
+#endif
+  for (size_t i = np; i < lanes; ++i) t[i] = 0;
+}
+
 /// Messages of level f initialised from the coarser level c as the reference does (each pixel
 /// receives what its parent received), converted to sender storage.
 void init_from_coarser(Level& f, const Level& c, Workspace& ws) {
@@ -409,8 +426,7 @@ void init_from_coarser(Level& f, const Level& c, Workspace& ws) {
         for (int d = 0; d < L; ++d) {
           uint8_t* t = blk + static_cast<size_t>(d) * f.lanes;
           const uint8_t* s = ws.nat[dir].data() + static_cast<size_t>(d) * width + 1 + shift;
-          std::memcpy(t, s, np);
-          std::fill(t + np, t + f.lanes, uint8_t{0});
+          copy_lanes(t, s, np, f.lanes);
         }
       }
     }
