@@ -14,7 +14,15 @@ void update_row(const RowView& r, int labels, size_t lanes, uint8_t* __restrict 
   constexpr int N = V::kLanes;
   T* hb = reinterpret_cast<T*>(tmp);
   for (size_t i0 = 0; i0 < lanes; i0 += N) {
+    const T sr = V::load(r.edges + 0 * lanes + i0), tr = V::load(r.edges + 1 * lanes + i0);
+    const T sl = V::load(r.edges + 2 * lanes + i0), tl = V::load(r.edges + 3 * lanes + i0);
+    const T sd = V::load(r.edges + 4 * lanes + i0), td = V::load(r.edges + 5 * lanes + i0);
+    const T su = V::load(r.edges + 6 * lanes + i0), tu = V::load(r.edges + 7 * lanes + i0);
     T mr = V::ones(), ml = V::ones(), md = V::ones(), mu = V::ones();
+    // Linear: the forward pass of the distance transform runs on the raw (saturated) sums h, and
+    // the normalisation min(. - min h, t) comes after the backward pass: min(DT(h) - min h, t) =
+    // DT(min(h - min h, t)), and a saturated h (>= 255 - 3t >= t above min h) cannot win.
+    T fr = V::ones(), fl = V::ones(), fd = V::ones(), fu = V::ones();
     for (int d = 0; d < labels; ++d) {
       const size_t o = static_cast<size_t>(d) * lanes + i0;
       const T dd = V::load(r.data + o);
@@ -22,35 +30,29 @@ void update_row(const RowView& r, int labels, size_t lanes, uint8_t* __restrict 
       const T cu = V::load(r.from_up + o), ed = V::load(r.from_down + o);
       const T t1 = V::adds(dd, V::adds(cu, ed)), t2 = V::adds(dd, V::adds(a, b));
       const T hr = V::adds(t1, a), hl = V::adds(t1, b), hd = V::adds(t2, cu), hu = V::adds(t2, ed);
-      T* q = hb + 4 * d;
-      q[0] = hr;
-      q[1] = hl;
-      q[2] = hd;
-      q[3] = hu;
       mr = V::min(mr, hr);
       ml = V::min(ml, hl);
       md = V::min(md, hd);
       mu = V::min(mu, hu);
-    }
-    const T sr = V::load(r.edges + 0 * lanes + i0), tr = V::load(r.edges + 1 * lanes + i0);
-    const T sl = V::load(r.edges + 2 * lanes + i0), tl = V::load(r.edges + 3 * lanes + i0);
-    const T sd = V::load(r.edges + 4 * lanes + i0), td = V::load(r.edges + 5 * lanes + i0);
-    const T su = V::load(r.edges + 6 * lanes + i0), tu = V::load(r.edges + 7 * lanes + i0);
-    if constexpr (kReach == 0) {
-      // Forward pass: g = min(h - min h, t), f(d) = min(g(d), f(d-1) + s).
-      T fr = V::ones(), fl = V::ones(), fd = V::ones(), fu = V::ones();
-      for (int d = 0; d < labels; ++d) {
-        T* q = hb + 4 * d;
-        fr = V::min(V::min(V::subs(q[0], mr), tr), V::adds(fr, sr));
-        fl = V::min(V::min(V::subs(q[1], ml), tl), V::adds(fl, sl));
-        fd = V::min(V::min(V::subs(q[2], md), td), V::adds(fd, sd));
-        fu = V::min(V::min(V::subs(q[3], mu), tu), V::adds(fu, su));
+      T* q = hb + 4 * d;
+      if constexpr (kReach == 0) {
+        fr = V::min(hr, V::adds(fr, sr));
+        fl = V::min(hl, V::adds(fl, sl));
+        fd = V::min(hd, V::adds(fd, sd));
+        fu = V::min(hu, V::adds(fu, su));
         q[0] = fr;
         q[1] = fl;
         q[2] = fd;
         q[3] = fu;
+      } else {
+        q[0] = hr;
+        q[1] = hl;
+        q[2] = hd;
+        q[3] = hu;
       }
-      // Backward pass, written to the sender's outgoing messages.
+    }
+    if constexpr (kReach == 0) {
+      // Backward pass and normalisation, written to the sender's outgoing messages.
       fr = V::ones();
       fl = V::ones();
       fd = V::ones();
@@ -62,10 +64,10 @@ void update_row(const RowView& r, int labels, size_t lanes, uint8_t* __restrict 
         fl = V::min(q[1], V::adds(fl, sl));
         fd = V::min(q[2], V::adds(fd, sd));
         fu = V::min(q[3], V::adds(fu, su));
-        V::store(r.out_right + o, fr);
-        V::store(r.out_left + o, fl);
-        V::store(r.out_down + o, fd);
-        V::store(r.out_up + o, fu);
+        V::store(r.out_right + o, V::min(V::subs(fr, mr), tr));
+        V::store(r.out_left + o, V::min(V::subs(fl, ml), tl));
+        V::store(r.out_down + o, V::min(V::subs(fd, md), td));
+        V::store(r.out_up + o, V::min(V::subs(fu, mu), tu));
       }
     } else {
       // g in place, then out(d) = min(g(d), min_k g(d +- k) + s k^2) with saturating s k^2.
@@ -114,10 +116,9 @@ void decode_row(const RowView& r, int labels, size_t lanes, uint8_t* __restrict 
     const T one = V::set1(1);
     for (int d = 0; d < labels; ++d) {
       const size_t o = static_cast<size_t>(d) * lanes + i0;
-      const T b = V::adds(
-          V::load(r.data + o),
-          V::adds(V::adds(V::load(r.from_left + o), V::load(r.from_right + o)),
-                  V::adds(V::load(r.from_up + o), V::load(r.from_down + o))));
+      const T b = V::adds(V::load(r.data + o),
+                          V::adds(V::adds(V::load(r.from_left + o), V::load(r.from_right + o)),
+                                  V::adds(V::load(r.from_up + o), V::load(r.from_down + o))));
       idx = V::select_less(b, best, dv, idx);
       best = V::min(best, b);
       dv = V::add(dv, one);
