@@ -177,6 +177,28 @@ bool have_vpopcnt() {
 
 }  // namespace
 
+namespace detail {
+
+bool census_simd_available() { return have_vpopcnt(); }
+
+void census_cost_row(const uint64_t* left, const uint64_t* right, int width, int labels, int trunc,
+                     int outside, bool simd, int16_t* out) {
+#ifdef ONLINESURG_STEREO_VPOPCNT
+  if (simd && have_vpopcnt()) {
+    thread_local std::vector<uint64_t> rev;
+    rev.resize(static_cast<size_t>(width));
+    std::reverse_copy(right, right + width, rev.begin());
+    census_row_vpopcnt(left, rev.data(), width, labels, trunc, outside, out);
+    return;
+  }
+#else
+  (void)simd;
+#endif
+  census_row(left, right, width, labels, trunc, outside, out);
+}
+
+}  // namespace detail
+
 CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right,
                                const CostOptions& options) {
   std::string why;
@@ -201,20 +223,11 @@ CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right,
   if (options.type == CostType::kCensus) {
     const auto cl = census_transform(gl, options.census_window);
     const auto cr = census_transform(gr, options.census_window);
-    std::vector<uint64_t> rev(static_cast<size_t>(w));
+    const bool simd = detail::census_simd_available();
     for (int y = 0; y < h; ++y) {
       const size_t row = static_cast<size_t>(y) * w;
-#ifdef ONLINESURG_STEREO_VPOPCNT
-      if (have_vpopcnt()) {
-        std::reverse_copy(cr.begin() + static_cast<std::ptrdiff_t>(row),
-                          cr.begin() + static_cast<std::ptrdiff_t>(row + w), rev.begin());
-        census_row_vpopcnt(cl.data() + row, rev.data(), w, labels, trunc, outside,
-                           vol.cost.data() + row * labels);
-        continue;
-      }
-#endif
-      census_row(cl.data() + row, cr.data() + row, w, labels, trunc, outside,
-                 vol.cost.data() + row * labels);
+      detail::census_cost_row(cl.data() + row, cr.data() + row, w, labels, trunc, outside, simd,
+                              vol.cost.data() + row * labels);
     }
     return vol;
   }

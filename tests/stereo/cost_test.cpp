@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <random>
 
 #include "onlinesurg/core/error.hpp"
 #include "test_util.hpp"
@@ -62,6 +63,23 @@ TEST(CostVolume, CensusHammingAgainstNaiveWithTruncation) {
             ASSERT_EQ(v.at(x, y, d), want) << x << "," << y << "," << d << " w " << window;
           }
     }
+  }
+}
+
+TEST(CostVolume, CensusSimdRowEqualsScalarRow) {
+  if (!detail::census_simd_available()) GTEST_SKIP() << "no AVX-512 VPOPCNTQ on this CPU";
+  std::mt19937_64 rng(3);
+  for (int labels : {1, 7, 8, 9, 64, 100}) {
+    const int w = labels + 37;
+    std::vector<uint64_t> l(static_cast<size_t>(w)), r(static_cast<size_t>(w));
+    for (auto& v : l) v = rng() & ((uint64_t{1} << 48) - 1);
+    for (auto& v : r) v = rng() & ((uint64_t{1} << 48) - 1);
+    std::vector<int16_t> a(static_cast<size_t>(w) * labels), b(a.size());
+    detail::census_cost_row(l.data(), r.data(), w, labels, 30, 99, false, a.data());
+    detail::census_cost_row(l.data(), r.data(), w, labels, 30, 99, true, b.data());
+    ASSERT_EQ(a, b) << labels << " labels";
+    EXPECT_EQ(a[0 * labels + (labels - 1)],
+              labels > 1 ? 99 : std::min(30, std::popcount(l[0] ^ r[0])));
   }
 }
 

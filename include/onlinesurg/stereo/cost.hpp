@@ -77,4 +77,15 @@ struct CostVolume {
 /// Winner-takes-all labels (argmin over d, lowest d on ties), row-major.
 [[nodiscard]] std::vector<int> winner_takes_all(const CostVolume& volume);
 
+namespace detail {
+/// Hamming costs of one row as compute_cost_volume makes them: out[x * labels + d] =
+/// min(popcount(left[x] ^ right[x - d]), trunc), `outside` where x - d < 0. With `simd` the
+/// AVX-512 VPOPCNTQ path runs if the CPU has it, else (and with simd = false) the portable loop;
+/// exposed so the tests compare the two.
+void census_cost_row(const uint64_t* left, const uint64_t* right, int width, int labels, int trunc,
+                     int outside, bool simd, int16_t* out);
+/// True if census_cost_row(..., simd = true, ...) takes the AVX-512 path on this CPU.
+[[nodiscard]] bool census_simd_available();
+}  // namespace detail
+
 }  // namespace onlinesurg::stereo
