@@ -1,6 +1,7 @@
 #include "onlinesurg/stereo/alpha_expansion.hpp"
 
 #include <algorithm>
+#include <cstdint>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/timing.hpp"
@@ -89,6 +90,40 @@ void expand(const MrfProblem& pr, int alpha, const std::vector<int>& labels, Max
   }
 }
 
+/// E(to) - E(from) (3.49), exact, from the pixels that changed and the edges that touch them
+/// (a move changes few pixels; the full energy costs a pass over the whole grid per label).
+int64_t energy_change(const MrfProblem& pr, const std::vector<int>& from,
+                      const std::vector<int>& to) {
+  const int w = pr.width(), h = pr.height(), L = pr.labels();
+  const auto& e = pr.edges;
+  int64_t d = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const size_t p = static_cast<size_t>(y) * w + x;
+      if (from[p] == to[p]) continue;
+      d += pr.unary.cost[p * L + static_cast<size_t>(to[p])] -
+           pr.unary.cost[p * L + static_cast<size_t>(from[p])];
+      auto edge = [&](size_t a, size_t b, int slope, int trunc) {  // edge a-b, once
+        d += pairwise_cost(pr.model, slope, trunc, to[a], to[b]) -
+             pairwise_cost(pr.model, slope, trunc, from[a], from[b]);
+      };
+      if (x + 1 < w) edge(p, p + 1, e.right_slope[p], e.right_trunc[p]);
+      if (y + 1 < h) {
+        const size_t q = p + static_cast<size_t>(w);
+        edge(p, q, e.down_slope[p], e.down_trunc[p]);
+      }
+      // Edges to the left / up belong to that neighbour; counted here only if it did not change.
+      if (x > 0 && from[p - 1] == to[p - 1])
+        edge(p - 1, p, e.right_slope[p - 1], e.right_trunc[p - 1]);
+      if (y > 0) {
+        const size_t q = p - static_cast<size_t>(w);
+        if (from[q] == to[q]) edge(q, p, e.down_slope[q], e.down_trunc[q]);
+      }
+    }
+  }
+  return d;
+}
+
 }  // namespace
 
 OptimizerResult AlphaExpansion::minimize_from(const MrfProblem& problem,
@@ -105,7 +140,7 @@ OptimizerResult AlphaExpansion::minimize_from(const MrfProblem& problem,
     bool improved = false;
     for (int alpha = 0; alpha < problem.labels(); ++alpha) {
       expand(problem, alpha, labels, graph, u0, u1, candidate);
-      const double ce = energy(problem, candidate);
+      const double ce = e + static_cast<double>(energy_change(problem, labels, candidate));
       if (ce < e) {
         e = ce;
         labels.swap(candidate);

@@ -237,6 +237,17 @@ TEST(AlphaExpansion, EnergyNeverIncreasesAndMatchesBruteForceOftenEnough) {
     }
     exact += r.energy == brute_force_minimum(p);
   }
+  // The reported energy (accumulated from per-move changes) is the true energy of the labels,
+  // on larger problems with both models too.
+  for (auto model : {SmoothnessModel::kTruncatedLinear, SmoothnessModel::kTruncatedQuadratic}) {
+    for (unsigned seed = 0; seed < 4; ++seed) {
+      const MrfProblem p = random_problem(13, 9, 7, seed + 70, model, 2, 11);
+      const OptimizerResult r = AlphaExpansion({.max_cycles = 3}).minimize(p);
+      EXPECT_EQ(r.energy, energy(p, r.labels)) << "seed " << seed;
+      ASSERT_FALSE(r.iteration_energies.empty());
+      EXPECT_EQ(r.iteration_energies.back(), r.energy);
+    }
+  }
   EXPECT_GE(exact,
             8);  // expansion is a strong local optimum: on tiny problems it is nearly always exact
 }
