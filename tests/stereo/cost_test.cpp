@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <random>
 
 #include "onlinesurg/core/error.hpp"
 #include "test_util.hpp"
@@ -43,19 +44,43 @@ TEST(Census, SevenBySevenUsesFortyEightBits) {
 }
 
 TEST(CostVolume, CensusHammingAgainstNaiveWithTruncation) {
-  const cv::Mat l = test::texture(30, 10, 1, 0.0), r = test::texture(30, 10, 2, 0.0);
-  CostOptions o;
-  o.num_disparities = 8;
-  o.truncation = 20;
-  const CostVolume v = compute_cost_volume(l, r, o);
-  for (int y = 0; y < 10; ++y)
-    for (int x = 0; x < 30; ++x)
-      for (int d = 0; d < 8; ++d) {
-        const int want = x - d < 0 ? 20
-                                   : std::min(20, std::popcount(naive_census(l, x, y, 7) ^
-                                                                naive_census(r, x - d, y, 7)));
-        ASSERT_EQ(v.at(x, y, d), want) << x << "," << y << "," << d;
-      }
+  // Label counts that are and are not multiples of the 8-label SIMD step, all windows.
+  const cv::Mat l = test::texture(41, 10, 1, 0.0), r = test::texture(41, 10, 2, 0.0);
+  for (int window : {3, 5, 7}) {
+    for (int labels : {8, 13, 29}) {
+      CostOptions o;
+      o.num_disparities = labels;
+      o.census_window = window;
+      o.truncation = window == 3 ? 6 : 20;
+      const CostVolume v = compute_cost_volume(l, r, o);
+      for (int y = 0; y < 10; ++y)
+        for (int x = 0; x < 41; ++x)
+          for (int d = 0; d < labels; ++d) {
+            const int want = x - d < 0 ? o.truncation
+                                       : std::min(o.truncation,
+                                                  std::popcount(naive_census(l, x, y, window) ^
+                                                                naive_census(r, x - d, y, window)));
+            ASSERT_EQ(v.at(x, y, d), want) << x << "," << y << "," << d << " w " << window;
+          }
+    }
+  }
+}
+
+TEST(CostVolume, CensusSimdRowEqualsScalarRow) {
+  if (!detail::census_simd_available()) GTEST_SKIP() << "no AVX-512 VPOPCNTQ on this CPU";
+  std::mt19937_64 rng(3);
+  for (int labels : {1, 7, 8, 9, 64, 100}) {
+    const int w = labels + 37;
+    std::vector<uint64_t> l(static_cast<size_t>(w)), r(static_cast<size_t>(w));
+    for (auto& v : l) v = rng() & ((uint64_t{1} << 48) - 1);
+    for (auto& v : r) v = rng() & ((uint64_t{1} << 48) - 1);
+    std::vector<int16_t> a(static_cast<size_t>(w) * labels), b(a.size());
+    detail::census_cost_row(l.data(), r.data(), w, labels, 30, 99, false, a.data());
+    detail::census_cost_row(l.data(), r.data(), w, labels, 30, 99, true, b.data());
+    ASSERT_EQ(a, b) << labels << " labels";
+    EXPECT_EQ(a[0 * labels + (labels - 1)],
+              labels > 1 ? 99 : std::min(30, std::popcount(l[0] ^ r[0])));
+  }
 }
 
 TEST(CostVolume, AbsoluteDifferenceAndSadAgainstNaive) {

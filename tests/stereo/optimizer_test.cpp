@@ -93,6 +93,64 @@ TEST(BeliefPropagation, ReachesMinimumOnSmallGridsWithStrongData) {
   }
 }
 
+// The 8-bit SIMD kernels against the int16 reference: identical labels and per-iteration
+// energies on random problems with random edge weights (zero slopes, slopes above the truncation,
+// zero truncations), odd and even sizes, 1..5 levels, costs large enough to saturate 8 bits.
+TEST(BeliefPropagation, FastKernelsMatchReferenceExactly) {
+  std::mt19937 rng(11);
+  const BpKernel kernels[] = {BpKernel::kSse2, BpKernel::kAvx2, BpKernel::kAvx512};
+  int tested = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int w = 1 + static_cast<int>(rng() % 41), h = 1 + static_cast<int>(rng() % 23);
+    const int L = trial == 0 ? 1 : 2 + static_cast<int>(rng() % (trial % 4 == 0 ? 80 : 20));
+    const int max_cost = trial % 3 == 0 ? 16000 : trial % 3 == 1 ? 300 : 48;
+    const auto model =
+        trial % 2 ? SmoothnessModel::kTruncatedQuadratic : SmoothnessModel::kTruncatedLinear;
+    MrfProblem p = random_problem(w, h, L, 100 + static_cast<unsigned>(trial), model, 1 + trial % 9,
+                                  31, max_cost);
+    std::uniform_int_distribution<int> sl(0, 70), tr(0, 63);
+    for (size_t i = 0; i < p.edges.down_slope.size(); ++i) {
+      p.edges.down_slope[i] = static_cast<int16_t>(sl(rng));
+      p.edges.down_trunc[i] = static_cast<int16_t>(tr(rng));
+    }
+    ASSERT_TRUE(bp_fast_kernels_exact(p));
+    BeliefPropagationOptions o{.iterations = 1 + trial % 8, .levels = 1 + trial % 5};
+    o.record_energies = (trial / 2) % 2 == 0;
+    o.kernel = BpKernel::kReference;
+    const OptimizerResult want = BeliefPropagation(o).minimize(p);
+    for (BpKernel k : kernels) {
+      if (!bp_kernel_supported(k)) continue;
+      o.kernel = k;
+      const OptimizerResult got = BeliefPropagation(o).minimize(p);
+      ASSERT_EQ(got.labels, want.labels)
+          << to_string(k) << " trial " << trial << " " << w << "x" << h << "x" << L;
+      EXPECT_EQ(got.energy, want.energy);
+      EXPECT_EQ(got.iteration_energies, want.iteration_energies);
+      ++tested;
+    }
+  }
+  EXPECT_GE(tested, 24);  // SSE2 at least on every x86-64
+}
+
+TEST(BeliefPropagation, FastKernelChosenWhenExactReferenceOtherwise) {
+  MrfProblem p = random_problem(9, 7, 5, 3, SmoothnessModel::kTruncatedLinear, 2, 20);
+  const BeliefPropagation bp;
+  if (bp_kernel_supported(BpKernel::kSse2)) {
+    EXPECT_NE(bp.kernel_for(p), BpKernel::kReference);
+  }
+  p.edges.right_trunc[0] = 64;  // one truncation too large for 8 bits
+  EXPECT_FALSE(bp_fast_kernels_exact(p));
+  EXPECT_EQ(bp.kernel_for(p), BpKernel::kReference);
+  BeliefPropagationOptions o;
+  o.kernel = BpKernel::kSse2;
+  if (bp_kernel_supported(BpKernel::kSse2)) {
+    EXPECT_THROW((void)BeliefPropagation(o).minimize(p), InvalidArgument);
+  }
+  MrfProblem q = random_problem(9, 7, 300, 3, SmoothnessModel::kTruncatedQuadratic, 2, 20);
+  EXPECT_FALSE(bp_fast_kernels_exact(q));  // more than 256 labels
+  EXPECT_EQ(bp.kernel_for(q), BpKernel::kReference);
+}
+
 TEST(MaxFlow, EqualsBruteForceMinimumCut) {
   std::mt19937 rng(5);
   for (int trial = 0; trial < 60; ++trial) {
@@ -178,6 +236,17 @@ TEST(AlphaExpansion, EnergyNeverIncreasesAndMatchesBruteForceOftenEnough) {
       prev = e;
     }
     exact += r.energy == brute_force_minimum(p);
+  }
+  // The reported energy (accumulated from per-move changes) is the true energy of the labels,
+  // on larger problems with both models too.
+  for (auto model : {SmoothnessModel::kTruncatedLinear, SmoothnessModel::kTruncatedQuadratic}) {
+    for (unsigned seed = 0; seed < 4; ++seed) {
+      const MrfProblem p = random_problem(13, 9, 7, seed + 70, model, 2, 11);
+      const OptimizerResult r = AlphaExpansion({.max_cycles = 3}).minimize(p);
+      EXPECT_EQ(r.energy, energy(p, r.labels)) << "seed " << seed;
+      ASSERT_FALSE(r.iteration_energies.empty());
+      EXPECT_EQ(r.iteration_energies.back(), r.energy);
+    }
   }
   EXPECT_GE(exact,
             8);  // expansion is a strong local optimum: on tiny problems it is nearly always exact
