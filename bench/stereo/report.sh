@@ -114,10 +114,48 @@ if mb["benchmarks"]:
         print(f"| {names.get(key, key)} | {b.get('label', '')} | {b['bad_percent']:.2f} | {b['rms_px']:.2f} | {ms(b, 'cpu_time'):.0f} |")
 gcp = json.load(open(sys.argv[3]))
 print()
-print("Fig. 3.20 in numbers: simulated slanted plane with a binary pattern, noise sigma = 0.16, single-scale BP, "
-      "GCPs from ground truth in 12 clustered patches, speckle removal only:\n")
+print("Fig. 3.20 with a synthetic warp (bench_stereo_gcp_experiment): slanted plane with a binary pattern, "
+      "noise sigma = 0.16, single-scale BP, GCPs from ground truth in 12 clustered patches, speckle removal only:\n")
 print("| setting | GCPs | bad > 1 px % | RMS px | CPU ms |")
 print("|---|---|---|---|---|")
 for b in gcp["benchmarks"]:
     print(f"| {b['name'].split('/')[1]} | {b['gcps']:.0f} | {b['bad_percent']:.2f} | {b['rms_px']:.2f} | {ms(b, 'cpu_time'):.0f} |")
 PY
+
+# The same experiments on ray-traced NanEye pairs with GCPs decoded from the pattern, and BP vs
+# graph cuts on one energy (`onlinesurg experiment gcp|optimizers --json`).
+cli="$build/tools/onlinesurg"
+if [ -x "$cli" ]; then
+  e1="$(mktemp)"; e2="$(mktemp)"
+  "$cli" experiment gcp --json -q >"$e1"
+  "$cli" experiment optimizers --json -q >"$e2"
+  python3 - "$e1" "$e2" <<'PY'
+import json, sys
+g = json.load(open(sys.argv[1]))
+o = json.load(open(sys.argv[2]))
+print()
+print(f"Fig. 3.20 on the simulator (`onlinesurg experiment gcp --json`): {g['scene']} plane ({g['tilt_deg']:g}°) at "
+      f"{g['distance_mm']:g} mm, noise σ = {g['noise_sigma']}, the default pattern, **{g['gcps']['count']} GCPs decoded** "
+      "in both images (pattern::decode_all_phases, row check); evaluated where the truth is known and visible in the "
+      "rectified right image:\n")
+print("| setting | bad > 1 px % | RMS px | energy | s |")
+print("|---|---|---|---|---|")
+for r in g["runs"]:
+    print(f"| {r['name']} | {r['bad_percent']:.2f} | {r['rms_px']:.3f} | {r['energy']:.0f} | {r['seconds']:.3f} |")
+runs = {r["name"]: r for r in g["runs"]}
+print()
+print(f"- The text's claim, GCPs after 4 iterations beat smoothness alone after 8: "
+      f"{'reproduced' if g['gcp_after_4_beats_smoothness_after_8'] else 'NOT reproduced'} "
+      f"({runs['ad_4it_gcp']['bad_percent']:.2f} % vs {runs['ad_8it_smoothness_only']['bad_percent']:.2f} %).")
+print()
+print(f"BP vs α-expansion on the same energy (`onlinesurg experiment optimizers --json`): {o['scene']} at "
+      f"{o['distance_mm']:g} mm, noise {o['noise_sigma']}, census, {o['gcps']} decoded GCPs where used; the "
+      "energy is that of each optimiser's labels, accuracy after the default refinement (the simulated NanEye "
+      "tissue scene with and without GCPs):\n")
+print("| run | energy | bad > 1 px % | RMS px | s (wall, both views) |")
+print("|---|---|---|---|---|")
+for r in o["runs"]:
+    print(f"| {r['name']} | {r['energy']:.0f} | {r['bad_percent']:.2f} | {r['rms_px']:.3f} | {r['seconds']:.3f} |")
+PY
+  rm -f "$e1" "$e2"
+fi
