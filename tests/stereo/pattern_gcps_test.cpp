@@ -92,6 +92,51 @@ TEST(PatternGcps, GcpsKeepStereoOnTheTruthAndAreMoreThanOnePhaseFinds) {
   EXPECT_LT(m1.rms, 1.0);
 }
 
+// Planes ray-traced by the simulator (the NanEye rig, the pattern projected, no noise) come back
+// within half a pixel (RMS) of the exact disparity wherever the right camera sees the point.
+TEST(PatternGcps, SimulatedPlanesReconstructWithinHalfAPixel) {
+  const TissuePair& p = tissue_pair();  // for its pattern
+  const camera::StereoRig rig = sim::naneye_stereo_rig();
+  const sim::Projector projector = sim::Projector::with_camera_lens(rig.left, p.pattern.cells);
+  const sim::StereoRenderer renderer(rig, {.samples_per_pixel = 4, .threads = 2, .seed = 7});
+  for (const auto kind : {sim::SceneKind::kPlane, sim::SceneKind::kTilted}) {
+    const sim::StereoFrame frame = renderer.render(
+        sim::make_scene({.kind = kind, .distance_mm = 10.0, .tilt_deg = 30.0}), &projector);
+    const StereoInput rect = undistort_pair(rig, {frame.left.image, frame.right.image, {}});
+    const PatternGcpResult g = gcps_from_pattern(rect.left, rect.right, p.pattern);
+    const StereoResult r = compute_disparity({rect.left, rect.right, g.gcps}, StereoOptions{});
+    int evaluated = 0;
+    int within = 0;
+    double sum_sq = 0.0;
+    int valid = 0;
+    for (int v = 8; v < frame.disparity.rows - 8; ++v) {
+      for (int u = 8; u < frame.disparity.cols - 8; ++u) {
+        const float truth = frame.disparity.at<float>(v, u);
+        if (!std::isfinite(truth) || frame.visible_right.at<std::uint8_t>(v, u) == 0 ||
+            u - truth < 8.0F)
+          continue;
+        ++evaluated;
+        const float d = r.disparity.at<float>(v, u);
+        within += (std::isfinite(d) && std::abs(d - truth) <= 0.5F) ? 1 : 0;
+        if (std::isfinite(d)) {
+          sum_sq += (d - truth) * (d - truth);
+          ++valid;
+        }
+      }
+    }
+    ASSERT_GT(evaluated, 30000) << sim::scene_kind_name(kind);
+    const double fraction = static_cast<double>(within) / evaluated;
+    const double rms = std::sqrt(sum_sq / std::max(valid, 1));
+    std::printf("[          ] %s: %.2f %% of %d pixels within 0.5 px, RMS %.3f px, %d valid\n",
+                sim::scene_kind_name(kind), 100.0 * fraction, evaluated, rms, valid);
+    // Integer labels: on a slanted plane even correct labels are off by up to 0.5 px (uniform
+    // quantisation alone gives an RMS of 0.29 px), so the plane's error is judged by its RMS.
+    EXPECT_LE(rms, 0.5) << sim::scene_kind_name(kind);
+    EXPECT_GE(fraction, kind == sim::SceneKind::kPlane ? 0.99 : 0.85) << sim::scene_kind_name(kind);
+    EXPECT_EQ(valid, evaluated) << sim::scene_kind_name(kind);
+  }
+}
+
 TEST(PatternGcps, RejectsBadInput) {
   const TissuePair& p = tissue_pair();
   EXPECT_THROW((void)gcps_from_pattern(cv::Mat(), p.rectified.right, p.pattern), InvalidArgument);
