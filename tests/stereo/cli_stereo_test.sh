@@ -65,7 +65,8 @@ PY
 "$bin" experiment optimizers --help | grep -q -- "--iterations" || fail "experiment optimizers --help"
 
 # Batch memory does not grow with the number of pairs: peak RSS of 10 pairs vs 2 (one worker).
-if [ -x /usr/bin/time ]; then
+# Not under AddressSanitizer (its quarantine keeps freed memory, so RSS grows by design).
+if [ -x /usr/bin/time ] && [ "${ONLINESURG_SANITIZED:-0}" != 1 ]; then
   for n in 2 10; do
     mkdir -p "$tmp/many$n"
     for i in $(seq 1 "$n"); do
