@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli.hpp"
@@ -59,6 +60,19 @@ struct Run {
   stereo::StereoResult result;
   stereo::DisparityMetrics metrics;
 };
+
+/// Matches the pair with `options`, with or without its decoded GCPs, and scores it on the mask.
+Run match(const SimulatedPair& pair, std::string name, const stereo::StereoOptions& options,
+          bool with_gcps) {
+  Run r;
+  r.name = std::move(name);
+  const stereo::StereoInput input{
+      pair.rectified.left, pair.rectified.right,
+      with_gcps ? pair.gcps.gcps : std::vector<stereo::GroundControlPoint>{}};
+  r.result = stereo::compute_disparity(input, options);
+  r.metrics = stereo::evaluate_disparity(r.result.disparity, pair.truth, 1.0, pair.mask);
+  return r;
+}
 
 nlohmann::json run_json(const Run& r) {
   return {{"name", r.name},
@@ -143,14 +157,7 @@ void run_gcp(const Context& context, const GcpArgs& a) {
   };
   std::vector<Run> runs;
   for (const Setting& s : settings) {
-    Run r;
-    r.name = s.name;
-    const stereo::StereoInput input{
-        pair.rectified.left, pair.rectified.right,
-        s.gcps ? pair.gcps.gcps : std::vector<stereo::GroundControlPoint>{}};
-    r.result = stereo::compute_disparity(input, options(s.cost, s.iterations));
-    r.metrics = stereo::evaluate_disparity(r.result.disparity, pair.truth, 1.0, pair.mask);
-    runs.push_back(r);
+    runs.push_back(match(pair, s.name, options(s.cost, s.iterations), s.gcps));
     report_progress(progress, runs.size() + 1, 7, "experiment gcp");
   }
   nlohmann::json listed = nlohmann::json::array();
@@ -218,15 +225,10 @@ void run_optimizers(const Context& context, const OptimizersArgs& a) {
       o.optimizer = type;
       o.bp.iterations = a.iterations;
       o.expansion.max_cycles = a.iterations;
-      Run r;
-      r.name = std::string(type == stereo::OptimizerType::kBeliefPropagation ? "bp" : "gc") +
-               (gcps ? "_gcp" : "");
-      const stereo::StereoInput input{
-          pair.rectified.left, pair.rectified.right,
-          gcps ? pair.gcps.gcps : std::vector<stereo::GroundControlPoint>{}};
-      r.result = stereo::compute_disparity(input, o);
-      r.metrics = stereo::evaluate_disparity(r.result.disparity, pair.truth, 1.0, pair.mask);
-      runs.push_back(r);
+      const std::string name =
+          std::string(type == stereo::OptimizerType::kBeliefPropagation ? "bp" : "gc") +
+          (gcps ? "_gcp" : "");
+      runs.push_back(match(pair, name, o, gcps));
       report_progress(progress, runs.size() + 1, 5, "experiment optimizers");
     }
   }
