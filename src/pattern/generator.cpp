@@ -101,6 +101,10 @@ struct StepState {
   std::uint64_t next = 0;
   bool reverse = false;
   bool fresh = true;
+  /// The t-th value tried when the values are enumerated: a random rotation, maybe reversed.
+  [[nodiscard]] std::uint64_t value(std::uint64_t t) const {
+    return (offset + (reverse ? options - t : t)) % options;
+  }
 };
 
 class Generator {
@@ -241,23 +245,14 @@ class Generator {
       }
     }
     const int k = static_cast<int>(free_bits.size());
-    const bool enumerate =
-        k < 31 && (std::uint64_t{1} << k) <= static_cast<std::uint64_t>(o_.tries_per_step);
+    const bool enumerate = begin_step(step, k);
     StepState& st = state_[step];
-    if (st.fresh) {
-      st.options =
-          enumerate ? (std::uint64_t{1} << k) : static_cast<std::uint64_t>(o_.tries_per_step);
-      st.offset = enumerate ? random_.index(st.options) : 0;
-      st.reverse = enumerate && (random_.bits() & 1U) != 0;
-      st.next = 0;
-      st.fresh = false;
-    }
     const std::uint64_t options = st.options;
     while (st.next < options) {
       const std::uint64_t t = st.next++;
       std::uint64_t word = base;
       if (enumerate) {
-        const std::uint64_t value = (st.offset + (st.reverse ? options - t : t)) % options;
+        const std::uint64_t value = st.value(t);
         for (int b = 0; b < k; ++b) {
           word |= ((value >> b) & 1U) << free_bits[static_cast<std::size_t>(b)];
         }
@@ -278,6 +273,23 @@ class Generator {
     return false;
   }
 
+  // Sets up a step's candidate values on its first visit: all 2^k values of its k free cells in
+  // random order when few, else tries_per_step random values. Returns whether they are enumerated.
+  bool begin_step(std::size_t step, int k) {
+    const bool enumerate =
+        k < 31 && (std::uint64_t{1} << k) <= static_cast<std::uint64_t>(o_.tries_per_step);
+    StepState& st = state_[step];
+    if (st.fresh) {
+      st.options =
+          enumerate ? (std::uint64_t{1} << k) : static_cast<std::uint64_t>(o_.tries_per_step);
+      st.offset = enumerate ? random_.index(st.options) : 0;
+      st.reverse = enumerate && (random_.bits() & 1U) != 0;
+      st.next = 0;
+      st.fresh = false;
+    }
+    return enumerate;
+  }
+
   // Tries values of the step's free cells; on success the window is stored and true returned.
   bool place(std::size_t step, std::uint64_t& tries) {
     if (n_ * n_ <= 64) return place_u64(step, tries);
@@ -295,25 +307,15 @@ class Generator {
     }
     for (const int b : free_bits) base.set(b, false);
     const int k = static_cast<int>(free_bits.size());
-    // All 2^k values in random order when few, else tries_per_step random values.
-    const bool enumerate =
-        k < 31 && (std::uint64_t{1} << k) <= static_cast<std::uint64_t>(o_.tries_per_step);
+    const bool enumerate = begin_step(step, k);
     StepState& st = state_[step];
-    if (st.fresh) {
-      st.options =
-          enumerate ? (std::uint64_t{1} << k) : static_cast<std::uint64_t>(o_.tries_per_step);
-      st.offset = enumerate ? random_.index(st.options) : 0;
-      st.reverse = enumerate && (random_.bits() & 1U) != 0;
-      st.next = 0;
-      st.fresh = false;
-    }
     const std::uint64_t options = st.options;
     while (st.next < options) {
       const std::uint64_t t = st.next++;
       std::uint64_t value = 0;
       Codeword word = base;
       if (enumerate) {
-        value = (st.offset + (st.reverse ? options - t : t)) % options;
+        value = st.value(t);
         for (int b = 0; b < k; ++b) {
           if (((value >> b) & 1U) != 0) word.set(free_bits[static_cast<std::size_t>(b)], true);
         }
