@@ -44,6 +44,11 @@ double peak_mb() {
   return u.ru_maxrss / 1024.0;
 }
 
+void count_fps(benchmark::State& state) {
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 StereoOptions options_for(int labels, OptimizerType opt) {
   StereoOptions o;
   o.cost.num_disparities = labels;
@@ -62,8 +67,7 @@ void BM_Stereo_BP(benchmark::State& state) {
   const MrfProblem problem = build_problem({p.left, p.right, {}}, o);
   const BeliefPropagation bp(o.bp);
   for (auto _ : state) benchmark::DoNotOptimize(bp.minimize(problem).energy);
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  count_fps(state);
 }
 
 /// The optimiser alone with one BP kernel (0 reference, 1 SSE2, 2 AVX2, 3 AVX-512BW); skipped
@@ -94,40 +98,32 @@ void BM_Stereo_CensusVolume(benchmark::State& state) {
     benchmark::DoNotOptimize(build_problem({p.left, p.right, {}}, o).unary.cost.data());
 }
 
-/// Census cost volume + BP on the left view: one frame of the depth stream.
-void BM_Stereo_CensusBP(benchmark::State& state) {
+/// Census cost volume + BP on the left view (one frame of the depth stream) with `levels` ×
+/// `iterations` (0 keeps the defaults); the label names the BP kernel used.
+void census_bp(benchmark::State& state, int levels, int iterations) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
             L = static_cast<int>(state.range(2));
   const Pair p = make_pair(w, h);
   StereoOptions o = options_for(L, OptimizerType::kBeliefPropagation);
+  if (levels > 0) o.bp.levels = levels;
+  if (iterations > 0) o.bp.iterations = iterations;
   const BeliefPropagation bp(o.bp);
   for (auto _ : state) {
     const MrfProblem problem = build_problem({p.left, p.right, {}}, o);
     benchmark::DoNotOptimize(bp.minimize(problem).energy);
   }
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["peak_MB"] = peak_mb();
+  count_fps(state);
   state.SetLabel(to_string(bp.kernel_for(build_problem({p.left, p.right, {}}, o))));
+}
+
+void BM_Stereo_CensusBP(benchmark::State& state) {
+  census_bp(state, 0, 0);
+  state.counters["peak_MB"] = peak_mb();
 }
 
 /// The same with 5 levels × 4 iterations (on Middlebury: +0.16 % bad pixels on tsukuba, +0.05 %
 /// venus).
-void BM_Stereo_CensusBPFast(benchmark::State& state) {
-  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
-            L = static_cast<int>(state.range(2));
-  const Pair p = make_pair(w, h);
-  StereoOptions o = options_for(L, OptimizerType::kBeliefPropagation);
-  o.bp.levels = 5;
-  o.bp.iterations = 4;
-  const BeliefPropagation bp(o.bp);
-  for (auto _ : state) {
-    const MrfProblem problem = build_problem({p.left, p.right, {}}, o);
-    benchmark::DoNotOptimize(bp.minimize(problem).energy);
-  }
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-}
+void BM_Stereo_CensusBPFast(benchmark::State& state) { census_bp(state, 5, 4); }
 
 void BM_Stereo_CensusExpansion(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
@@ -141,8 +137,7 @@ void BM_Stereo_CensusExpansion(benchmark::State& state) {
     e = gc.minimize(problem).energy;
     benchmark::DoNotOptimize(e);
   }
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  count_fps(state);
 }
 
 /// The full pipeline (both views, LR check, speckles, gap fill).
@@ -153,55 +148,39 @@ void BM_Stereo_PipelineBP(benchmark::State& state) {
   const StereoOptions o = options_for(L, OptimizerType::kBeliefPropagation);
   for (auto _ : state)
     benchmark::DoNotOptimize(compute_disparity({p.left, p.right, {}}, o).invalid_pixels);
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  count_fps(state);
 }
 
-void BM_Stereo_OpenCVSGBM(benchmark::State& state) {
-  cv::setNumThreads(1);
-  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
-            L = static_cast<int>(state.range(2));
-  const Pair p = make_pair(w, h);
-  auto sgbm = cv::StereoSGBM::create(0, (L + 15) / 16 * 16, 3, 8 * 9, 32 * 9, 1, 0, 10, 100, 1,
-                                     cv::StereoSGBM::MODE_HH);
+/// An OpenCV matcher on the same pair, one thread.
+void opencv_matcher(benchmark::State& state, const cv::Ptr<cv::StereoMatcher>& matcher) {
+  const Pair p = make_pair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   cv::Mat disp;
   for (auto _ : state) {
-    sgbm->compute(p.left, p.right, disp);
+    matcher->compute(p.left, p.right, disp);
     benchmark::DoNotOptimize(disp.data);
   }
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  count_fps(state);
 }
+
+int opencv_disparities(const benchmark::State& state) {
+  return (static_cast<int>(state.range(2)) + 15) / 16 * 16;
+}
+
+void opencv_sgbm(benchmark::State& state, int mode) {
+  cv::setNumThreads(1);
+  opencv_matcher(state, cv::StereoSGBM::create(0, opencv_disparities(state), 3, 8 * 9, 32 * 9, 1, 0,
+                                               10, 100, 1, mode));
+}
+
+void BM_Stereo_OpenCVSGBM(benchmark::State& state) { opencv_sgbm(state, cv::StereoSGBM::MODE_HH); }
 
 void BM_Stereo_OpenCVSGBM_SGBM(benchmark::State& state) {
-  cv::setNumThreads(1);
-  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
-            L = static_cast<int>(state.range(2));
-  const Pair p = make_pair(w, h);
-  auto sgbm = cv::StereoSGBM::create(0, (L + 15) / 16 * 16, 3, 8 * 9, 32 * 9, 1, 0, 10, 100, 1,
-                                     cv::StereoSGBM::MODE_SGBM);
-  cv::Mat disp;
-  for (auto _ : state) {
-    sgbm->compute(p.left, p.right, disp);
-    benchmark::DoNotOptimize(disp.data);
-  }
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  opencv_sgbm(state, cv::StereoSGBM::MODE_SGBM);
 }
 
 void BM_Stereo_OpenCVBM(benchmark::State& state) {
   cv::setNumThreads(1);
-  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
-            L = static_cast<int>(state.range(2));
-  const Pair p = make_pair(w, h);
-  auto bm = cv::StereoBM::create((L + 15) / 16 * 16, 9);
-  cv::Mat disp;
-  for (auto _ : state) {
-    bm->compute(p.left, p.right, disp);
-    benchmark::DoNotOptimize(disp.data);
-  }
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  opencv_matcher(state, cv::StereoBM::create(opencv_disparities(state), 9));
 }
 
 #define STEREO_SIZE ->Args({250, 250, 64})->Unit(benchmark::kMillisecond)->MinTime(1.0)
