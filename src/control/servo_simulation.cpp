@@ -84,6 +84,20 @@ void finish_summary(ServoSimulationResult& result) {
                       : ServoSimulationStatus::kNotConverged;
 }
 
+/// Moves the joints along the command's twist for dt through the tool Jacobian (4.26), within the
+/// joint limits; `record` (the frame's first substep) gets the twist, status and twist residual.
+void apply_twist(const robot::SerialChain& chain, const ServoCommand& command, double dt,
+                 robot::JointVector& q, ServoSample* record) {
+  const robot::Jacobian J = chain.jacobian_tool(q);
+  const robot::JointVector qdot = robot::joint_rates(J, command.twist);
+  if (record != nullptr) {
+    record->twist = command.twist;
+    record->status = command.status;
+    record->twist_residual = (J * qdot - command.twist).norm();
+  }
+  q = chain.clamp(q + qdot * dt);
+}
+
 ServoSimulationResult simulate_instrument(const ServoSimulationOptions& o,
                                           const ProgressCallback& progress) {
   ServoOptions so = o.servo;
@@ -153,14 +167,7 @@ ServoSimulationResult simulate_instrument(const ServoSimulationOptions& o,
         command =
             servo.step_position(Ts.translation() + o.kinematic_bias, o.target, R_E_left, depth);
       }
-      const robot::Jacobian J = chain.jacobian_tool(q);
-      const robot::JointVector qdot = robot::joint_rates(J, command.twist);
-      if (sub == 0) {
-        sample.twist = command.twist;
-        sample.status = command.status;
-        sample.twist_residual = (J * qdot - command.twist).norm();
-      }
-      q = chain.clamp(q + qdot * dt);
+      apply_twist(chain, command, dt, q, sub == 0 ? &sample : nullptr);
       if (o.use_predictor) predictor.predict(dt);
     }
     sample.rcm_distance = robot::rcm_distance(chain.forward_kinematics(q), o.instrument_trocar);
@@ -210,14 +217,7 @@ ServoSimulationResult simulate_camera(const ServoSimulationOptions& o,
       const double z = (Ts.inverse() * o.camera_feature_point).z();  // from the stereo laparoscope
       const Eigen::Vector2d s = o.use_predictor ? Eigen::Vector2d(predictor.position()) : measured;
       const ServoCommand command = servo.step(s, z, depth);
-      const robot::Jacobian J = chain.jacobian_tool(q);
-      const robot::JointVector qdot = robot::joint_rates(J, command.twist);
-      if (sub == 0) {
-        sample.twist = command.twist;
-        sample.status = command.status;
-        sample.twist_residual = (J * qdot - command.twist).norm();
-      }
-      q = chain.clamp(q + qdot * dt);
+      apply_twist(chain, command, dt, q, sub == 0 ? &sample : nullptr);
       if (o.use_predictor) predictor.predict(dt);
     }
     sample.rcm_distance = robot::rcm_distance(chain.forward_kinematics(q), trocar);
