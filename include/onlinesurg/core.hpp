@@ -2,6 +2,7 @@
 /// Facade of the core component: errors, SE(3)/twists, Kalman filter, random numbers, timing.
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/kalman.hpp"
+#include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/core/random.hpp"
 #include "onlinesurg/core/se3.hpp"
 #include "onlinesurg/core/timing.hpp"
