@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/io/file.hpp"
 
 namespace onlinesurg::io {
@@ -98,6 +99,8 @@ CsvTable parse_csv(std::string_view text, const std::string& source, const CsvOp
         }
       }
     }
+    // Counted as they come, so the limit holds before a huge table is built.
+    check_limit(table.rows.size() + 1, input_limits().max_items, source, "CSV rows", "max_items");
     table.rows.push_back(std::move(row));
   }
   return table;

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -9,21 +10,48 @@
 #include <sstream>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/limits.hpp"
 
 namespace onlinesurg::io {
 namespace fs = std::filesystem;
 
-std::string read_file(const fs::path& path) {
+namespace {
+/// Refuses devices and sockets (`/dev/zero` would be read forever); regular files and FIFOs (a
+/// shell's `<(...)`) are read, both bounded by max_file_bytes.
+void check_readable_kind(const fs::path& path) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError(path.string(), "no such file");
-  if (fs::is_directory(path, ec))
-    throw InputError(path.string(), "is a directory, expected a file");
+  const fs::file_status status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) throw InputError(path.string(), "no such file");
+  if (fs::is_directory(status)) throw InputError(path.string(), "is a directory, expected a file");
+  if (!fs::is_regular_file(status) && !fs::is_fifo(status)) {
+    throw InputError(path.string(), "is not a regular file (a device or socket)");
+  }
+  if (fs::is_regular_file(status)) {
+    const std::uintmax_t size = fs::file_size(path, ec);
+    if (!ec)
+      check_limit(size, input_limits().max_file_bytes, path.string(), "file bytes",
+                  "max_file_bytes");
+  }
+}
+}  // namespace
+
+std::string read_file(const fs::path& path) {
+  check_readable_kind(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream content;
-  content << in.rdbuf();
+  // Read at most limit + 1 bytes, so a file that grows (or a FIFO) cannot exhaust memory.
+  const std::uint64_t limit = input_limits().max_file_bytes;
+  std::string content;
+  char buffer[1 << 16];
+  while (in && content.size() <= limit) {
+    const auto want = static_cast<std::streamsize>(
+        std::min<std::uint64_t>(sizeof buffer, limit + 1 - content.size()));
+    in.read(buffer, want);
+    content.append(buffer, static_cast<std::size_t>(in.gcount()));
+  }
   if (in.bad()) throw InputError(path.string(), "read failed");
-  return content.str();
+  check_limit(content.size(), limit, path.string(), "file bytes", "max_file_bytes");
+  return content;
 }
 
 void write_file_atomic(const fs::path& path, const std::function<void(std::ostream&)>& write) {

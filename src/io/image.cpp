@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
@@ -11,15 +12,42 @@
 #include <vector>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/io/file.hpp"
 
 namespace onlinesurg::io {
 namespace fs = std::filesystem;
 
-cv::Mat read_image(const fs::path& path, ImageMode mode) {
-  if (path.extension() == ".pfm") return read_pfm(path);
-  const std::string bytes = read_file(path);
-  if (bytes.empty()) throw InputError(path.string(), "file is empty, expected an image");
+namespace {
+
+/// OpenCV checks its own pixel limit (env OPENCV_IO_MAX_IMAGE_PIXELS, read once) after a decoder
+/// read the header; set it from our limit for the formats peek_image_size does not know, unless
+/// the user set it.
+void limit_opencv_decoders() {
+  static const bool once = [] {
+    const std::string pixels = std::to_string(input_limits().max_image_pixels);
+    ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", pixels.c_str(), 0);
+    return true;
+  }();
+  static_cast<void>(once);
+}
+
+}  // namespace
+
+void check_image_size(std::uint64_t width, std::uint64_t height, const std::string& source) {
+  const InputLimits& limits = input_limits();
+  const auto side = static_cast<std::uint64_t>(limits.max_image_side);
+  check_limit(width, side, source, "image width", "max_image_side");
+  check_limit(height, side, source, "image height", "max_image_side");
+  check_limit(width * height, limits.max_image_pixels, source, "image pixels", "max_image_pixels");
+}
+
+cv::Mat decode_image(std::string_view bytes, const std::string& source, ImageMode mode) {
+  if (bytes.empty()) throw InputError(source, "file is empty, expected an image");
+  if (const auto size = peek_image_size(bytes)) check_image_size(size->width, size->height, source);
+  limit_opencv_decoders();
+  check_limit(bytes.size(), static_cast<std::uint64_t>(std::numeric_limits<int>::max()), source,
+              "image bytes", "max_file_bytes (OpenCV decodes at most 2^31 - 1 bytes)");
   const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
   int flags = cv::IMREAD_UNCHANGED;
   if (mode == ImageMode::kGray) flags = cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH;
@@ -28,11 +56,18 @@ cv::Mat read_image(const fs::path& path, ImageMode mode) {
   try {
     image = cv::imdecode(buffer, flags);
   } catch (const cv::Exception& e) {
-    throw InputError(path.string(), std::string("cannot decode image: ") + e.what());
+    throw InputError(source, std::string("cannot decode image: ") + e.what());
   }
   if (image.empty())
-    throw InputError(path.string(), "not a readable image (corrupt or unsupported format)");
+    throw InputError(source, "not a readable image (corrupt or unsupported format)");
+  check_image_size(static_cast<std::uint64_t>(image.cols), static_cast<std::uint64_t>(image.rows),
+                   source);
   return image;
+}
+
+cv::Mat read_image(const fs::path& path, ImageMode mode) {
+  if (path.extension() == ".pfm") return read_pfm(path);
+  return decode_image(read_file(path), path.string(), mode);
 }
 
 void write_image(const fs::path& path, const cv::Mat& image) {
@@ -53,44 +88,46 @@ void write_image(const fs::path& path, const cv::Mat& image) {
                     std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
-cv::Mat read_pfm(const fs::path& path) {
-  const std::string bytes = read_file(path);
-  std::istringstream header(bytes);
+cv::Mat parse_pfm(std::string_view bytes, const std::string& source) {
+  std::istringstream header(std::string(bytes.substr(0, std::min<std::size_t>(bytes.size(), 256))));
   std::string magic;
-  int width = 0;
-  int height = 0;
+  long long width = 0;
+  long long height = 0;
   double scale = 0.0;
   header >> magic >> width >> height >> scale;
   if (!header || (magic != "Pf" && magic != "PF")) {
-    throw InputError(path.string(), "not a PFM file (expected 'Pf' or 'PF' header)");
+    throw InputError(source, "not a PFM file (expected 'Pf' or 'PF' header)");
   }
-  if (width <= 0 || height <= 0 || width > 1 << 16 || height > 1 << 16 || scale == 0.0 ||
-      !std::isfinite(scale)) {
-    throw InputError(path.string(), "PFM header has invalid size or scale");
+  if (width <= 0 || height <= 0 || scale == 0.0 || !std::isfinite(scale)) {
+    throw InputError(source, "PFM header has invalid size or scale");
   }
+  check_image_size(static_cast<std::uint64_t>(width), static_cast<std::uint64_t>(height), source);
   header.get();  // the single whitespace byte after the scale
   const int channels = magic == "PF" ? 3 : 1;
-  const std::size_t offset = static_cast<std::size_t>(header.tellg());
-  const std::size_t needed = static_cast<std::size_t>(width) * height * channels * sizeof(float);
+  const auto offset = static_cast<std::size_t>(header.tellg());
+  const std::size_t needed = static_cast<std::size_t>(width) * static_cast<std::size_t>(height) *
+                             static_cast<std::size_t>(channels) * sizeof(float);
   if (bytes.size() < offset + needed) {
-    throw InputError(path.string(), "PFM data truncated: " + std::to_string(bytes.size() - offset) +
-                                        " bytes, expected " + std::to_string(needed));
+    throw InputError(source, "PFM data truncated: " + std::to_string(bytes.size() - offset) +
+                                 " bytes, expected " + std::to_string(needed));
   }
   const bool little = scale < 0.0;
   const bool swap = little != (std::endian::native == std::endian::little);
-  cv::Mat image(height, width, CV_MAKETYPE(CV_32F, channels));
+  cv::Mat image(static_cast<int>(height), static_cast<int>(width), CV_MAKETYPE(CV_32F, channels));
   const char* data = bytes.data() + offset;
   const std::size_t row_bytes = static_cast<std::size_t>(width) * channels * sizeof(float);
-  for (int r = 0; r < height; ++r) {  // PFM stores the bottom row first
-    auto* dst = image.ptr<std::uint32_t>(height - 1 - r);
+  for (int r = 0; r < image.rows; ++r) {  // PFM stores the bottom row first
+    auto* dst = image.ptr<std::uint32_t>(image.rows - 1 - r);
     std::memcpy(dst, data + r * row_bytes, row_bytes);
     if (swap) {
-      for (int i = 0; i < width * channels; ++i) dst[i] = __builtin_bswap32(dst[i]);
+      for (int i = 0; i < image.cols * channels; ++i) dst[i] = __builtin_bswap32(dst[i]);
     }
   }
   if (channels == 3) cv::cvtColor(image, image, cv::COLOR_RGB2BGR);
   return image;
 }
+
+cv::Mat read_pfm(const fs::path& path) { return parse_pfm(read_file(path), path.string()); }
 
 std::string encode_pfm(const cv::Mat& image) {
   check_argument(image.depth() == CV_32F && (image.channels() == 1 || image.channels() == 3),

@@ -1,30 +1,202 @@
 #include "onlinesurg/io/yaml.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
 #include <opencv2/core.hpp>
+#include <string_view>
+#include <vector>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/io/file.hpp"
 
 namespace onlinesurg::io {
 
-cv::FileStorage open_storage(const std::filesystem::path& path) {
-  const std::string text = read_file(path);  // existence and readability with our own messages
+namespace {
+
+/// A cheap pass over a FileStorage text before OpenCV parses it: OpenCV's parsers recurse once
+/// per nesting level (a 40,000-deep `[[[...]]]` overflows the stack) and read integers with
+/// strtol into an int (99999999999999 becomes 276447231), so both are refused here.
+class StorageScan {
+ public:
+  StorageScan(std::string_view text, std::string source)
+      : text_(text), source_(std::move(source)), max_depth_(input_limits().max_nesting_depth) {}
+
+  /// YAML (indentation, `- ` items and flow brackets) or JSON (brackets and braces).
+  void scan_yaml_or_json(bool json) {
+    std::vector<std::size_t> indents;  // block nesting of YAML, by indentation
+    char quote = 0;
+    while (next_line()) {
+      std::size_t i = line_.find_first_not_of(' ');
+      if (i == std::string_view::npos) continue;
+      if (!json && quote == 0 && flow_ == 0 && line_[i] != '#' && line_.substr(i, 3) != "---" &&
+          line_[i] != '%') {
+        while (!indents.empty() && indents.back() > i) indents.pop_back();
+        if (indents.empty() || indents.back() < i) indents.push_back(i);
+      }
+      int items = 0;  // compact nested sequences: "- - - x"
+      char previous = 0;
+      for (; i < line_.size(); ++i) {
+        const char c = line_[i];
+        if (quote != 0) {
+          if (c == '\\' && quote == '"')
+            ++i;
+          else if (c == quote)
+            quote = 0;
+          previous = 'q';
+          continue;
+        }
+        if (c == ' ' || c == '\t' || c == '\r') continue;
+        const bool value_start = previous == 0 || std::strchr(":[{,-?", previous) != nullptr;
+        if (c == '#' && !json && (i == 0 || line_[i - 1] == ' ')) break;
+        if ((c == '"' || c == '\'') && (json || value_start)) {
+          quote = c;
+        } else if (c == '[' || c == '{') {
+          ++flow_;
+        } else if (c == ']' || c == '}') {
+          flow_ = std::max(0, flow_ - 1);
+        } else if (c == '-' && !json && flow_ == 0 && value_start && i + 1 < line_.size() &&
+                   line_[i + 1] == ' ') {
+          ++items;
+        } else if (value_start) {
+          check_integer(token_at(i, " \t\r,]}#"));
+        }
+        check_depth(static_cast<int>(indents.size()) + items + flow_);
+        previous = c;
+      }
+      if (json) quote = 0;  // JSON strings do not span lines
+    }
+  }
+
+  /// XML: open tags minus close tags; integers in text content.
+  void scan_xml() {
+    int depth = 0;
+    for (std::size_t i = 0; i < text_.size(); ++i) {
+      if (text_[i] != '<') {
+        if (!std::isspace(static_cast<unsigned char>(text_[i])) &&
+            (i == 0 || std::isspace(static_cast<unsigned char>(text_[i - 1])) ||
+             text_[i - 1] == '>')) {
+          check_integer(token_at_text(i, " \t\r\n<"));
+        }
+        continue;
+      }
+      const bool special = i + 1 < text_.size() && (text_[i + 1] == '?' || text_[i + 1] == '!');
+      const bool closing = i + 1 < text_.size() && text_[i + 1] == '/';
+      const std::size_t end = text_.find(special && text_.substr(i, 4) == "<!--" ? "-->" : ">", i);
+      if (end == std::string_view::npos) return;  // OpenCV reports the malformed tag
+      if (!special) {
+        depth += closing ? -1 : (text_[end - 1] == '/' ? 0 : 1);
+        check_depth(depth);
+      }
+      i = end;
+    }
+  }
+
+ private:
+  bool next_line() {
+    if (pos_ > text_.size()) return false;
+    std::size_t end = text_.find('\n', pos_);
+    if (end == std::string_view::npos) end = text_.size();
+    line_ = text_.substr(pos_, end - pos_);
+    pos_ = end + 1;
+    ++line_number_;
+    return true;
+  }
+  std::string_view token_at(std::size_t i, const char* stops) const {
+    const std::size_t end = line_.find_first_of(stops, i);
+    return line_.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i);
+  }
+  std::string_view token_at_text(std::size_t i, const char* stops) const {
+    const std::size_t end = text_.find_first_of(stops, i);
+    return text_.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i);
+  }
+  void check_depth(int depth) const {
+    if (depth <= max_depth_) return;
+    throw InputError(
+        source_,
+        detail::concat("nesting deeper than the limit max_nesting_depth = ", max_depth_, where()));
+  }
+  /// A decimal or hexadecimal integer literal (what OpenCV reads as int) must fit an int.
+  void check_integer(std::string_view token) const {
+    std::string_view digits = token;
+    if (!digits.empty() && (digits.front() == '-' || digits.front() == '+'))
+      digits.remove_prefix(1);
+    int base = 10;
+    if (digits.size() > 2 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X')) {
+      digits.remove_prefix(2);
+      base = 16;
+    }
+    if (digits.empty()) return;
+    for (const char c : digits) {
+      if (base == 10 ? !std::isdigit(static_cast<unsigned char>(c))
+                     : !std::isxdigit(static_cast<unsigned char>(c)))
+        return;  // not an integer literal (a real, a string)
+    }
+    const std::string literal(token);
+    errno = 0;
+    const long long value = std::strtoll(literal.c_str(), nullptr, base);
+    if (errno != ERANGE && value >= std::numeric_limits<int>::min() &&
+        value <= std::numeric_limits<int>::max())
+      return;
+    throw InputError(source_,
+                     detail::concat("integer ", literal, " is outside the range of int", where()));
+  }
+  [[nodiscard]] std::string where() const {
+    return line_number_ > 0 ? detail::concat(" (line ", line_number_, ")") : std::string();
+  }
+
+  std::string_view text_;
+  std::string source_;
+  int max_depth_;
+  std::size_t pos_ = 0;
+  std::size_t line_number_ = 0;
+  std::string_view line_;
+  int flow_ = 0;
+};
+
+}  // namespace
+
+cv::FileStorage parse_storage(const std::string& text, StorageFormat format,
+                              const std::string& source) {
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw InputError(source, "file is empty, expected an OpenCV FileStorage document");
+  StorageScan scan(text, source);
+  if (format == StorageFormat::kXml)
+    scan.scan_xml();
+  else
+    scan.scan_yaml_or_json(format == StorageFormat::kJson);
+  const int flags = format == StorageFormat::kJson  ? cv::FileStorage::FORMAT_JSON
+                    : format == StorageFormat::kXml ? cv::FileStorage::FORMAT_XML
+                                                    : cv::FileStorage::FORMAT_YAML;
+  const char* name = format == StorageFormat::kJson  ? "JSON"
+                     : format == StorageFormat::kXml ? "XML"
+                                                     : "YAML";
   cv::FileStorage storage;
   try {
-    const std::string ext = path.extension().string();
-    const int format = ext == ".json"  ? cv::FileStorage::FORMAT_JSON
-                       : ext == ".xml" ? cv::FileStorage::FORMAT_XML
-                                       : cv::FileStorage::FORMAT_YAML;
-    std::string content = text;
-    if (format == cv::FileStorage::FORMAT_YAML && content.rfind("%YAML", 0) != 0)
-      content = "%YAML:1.0\n" + content;
-    storage.open(content, cv::FileStorage::READ | cv::FileStorage::MEMORY | format);
+    if (format == StorageFormat::kYaml && text.rfind("%YAML", 0) != 0) {
+      storage.open("%YAML:1.0\n" + text, cv::FileStorage::READ | cv::FileStorage::MEMORY | flags);
+    } else {
+      storage.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | flags);
+    }
   } catch (const cv::Exception& e) {
-    throw InputError(path.string(), std::string("malformed YAML: ") + e.err);
+    throw InputError(source, detail::concat("malformed ", name, ": ", e.err));
   }
-  if (!storage.isOpened()) throw InputError(path.string(), "cannot parse as OpenCV YAML");
+  if (!storage.isOpened())
+    throw InputError(source, detail::concat("cannot parse as OpenCV ", name));
   return storage;
+}
+
+cv::FileStorage open_storage(const std::filesystem::path& path) {
+  const std::string ext = path.extension().string();
+  const StorageFormat format = ext == ".json"  ? StorageFormat::kJson
+                               : ext == ".xml" ? StorageFormat::kXml
+                                               : StorageFormat::kYaml;
+  return parse_storage(read_file(path), format, path.string());
 }
 
 cv::Mat read_matrix(const cv::FileStorage& storage, const std::string& key, int rows, int cols,

@@ -21,7 +21,8 @@ struct CsvTable {
   std::vector<std::vector<double>> rows;  ///< one entry per data line
 };
 
-/// Parses CSV text; `source` names the origin in error messages. Throws InputError.
+/// Parses CSV text; `source` names the origin in error messages. Throws InputError, also when
+/// the data rows exceed input_limits().max_items.
 [[nodiscard]] CsvTable parse_csv(std::string_view text, const std::string& source,
                                  const CsvOptions& options = {});
 /// Reads and parses a CSV file. Throws InputError.

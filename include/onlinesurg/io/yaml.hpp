@@ -8,7 +8,15 @@
 
 namespace onlinesurg::io {
 
-/// Opens a YAML/XML/JSON FileStorage for reading; throws InputError when missing or malformed.
+enum class StorageFormat { kYaml, kJson, kXml };
+
+/// Parses FileStorage text; `source` names the origin in errors. Before OpenCV parses, refuses an
+/// empty text, nesting deeper than input_limits().max_nesting_depth (OpenCV recurses per level
+/// and would overflow the stack) and integer literals outside int (OpenCV would wrap them).
+[[nodiscard]] cv::FileStorage parse_storage(const std::string& text, StorageFormat format,
+                                            const std::string& source);
+/// Opens a YAML/XML/JSON FileStorage (by extension; YAML otherwise) for reading, bounded by
+/// input_limits().max_file_bytes; throws InputError when missing or malformed, as parse_storage.
 [[nodiscard]] cv::FileStorage open_storage(const std::filesystem::path& path);
 
 /// Reads matrix `key` as CV_64F; throws InputError naming `source` and the key when it is
