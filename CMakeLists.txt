@@ -15,6 +15,7 @@ option(ONLINESURG_BUILD_TESTS "Build the GoogleTest suites" ${PROJECT_IS_TOP_LEV
 option(ONLINESURG_BUILD_BENCH "Build the Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
 option(ONLINESURG_BUILD_TOOLS "Build the onlinesurg command-line tool" ${PROJECT_IS_TOP_LEVEL})
 option(ONLINESURG_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(ONLINESURG_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (clang only)" OFF)
 set(ONLINESURG_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Optional real data for tests and benchmarks (middlebury/, meshes/); tests skip without it")
 
@@ -60,6 +61,9 @@ if(ONLINESURG_BUILD_TESTS)
 endif()
 if(ONLINESURG_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(ONLINESURG_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Install and export: find_package(onlinesurg) with one imported target per component.

@@ -1,10 +1,12 @@
 #include "onlinesurg/camera/calibration_io.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <opencv2/core/eigen.hpp>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/se3.hpp"
+#include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/yaml.hpp"
 
 namespace onlinesurg::camera {
@@ -38,6 +40,8 @@ PinholeCamera read_camera_keys(const cv::FileStorage& fs, const std::string& mat
   const int height = io::read_int(fs, "image_height", source);
   if (width <= 0 || height <= 0)
     throw InputError(source, "image_width and image_height must be positive");
+  io::check_image_size(static_cast<std::uint64_t>(width), static_cast<std::uint64_t>(height),
+                       source);
   if (K.at<double>(1, 0) != 0.0 || K.at<double>(2, 0) != 0.0 || K.at<double>(2, 1) != 0.0 ||
       K.at<double>(2, 2) != 1.0) {
     throw InputError(

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/core/se3.hpp"
 #include "onlinesurg/core/timing.hpp"
 #include "onlinesurg/io/yaml.hpp"
@@ -387,6 +388,7 @@ HandEyeData read_hand_eye_data(const std::filesystem::path& path) {
     throw InputError(path.string(), "missing sequence 'stations'");
   HandEyeData data;
   int index = 0;
+  check_limit(stations.size(), input_limits().max_items, path.string(), "stations", "max_items");
   for (const cv::FileNode& node : stations) {
     Eigen::Matrix4d M[2];
     const char* keys[2] = {"T_base_gripper", "T_cam_target"};
@@ -406,6 +408,13 @@ HandEyeData read_hand_eye_data(const std::filesystem::path& path) {
       if (!M[k].allFinite())
         throw InputError(path.string(),
                          detail::concat("station ", index, ": '", keys[k], "' holds NaN/Inf"));
+      // Translations beyond 1e9 mm (1000 km) are no robot; their squares would overflow the RMS.
+      if (M[k].row(3) != Eigen::RowVector4d(0, 0, 0, 1) ||
+          M[k].topRightCorner<3, 1>().cwiseAbs().maxCoeff() > 1e9) {
+        throw InputError(path.string(),
+                         detail::concat("station ", index, ": '", keys[k],
+                                        "' must have bottom row 0 0 0 1 and |t| <= 1e9 mm"));
+      }
       const Eigen::Matrix3d R = M[k].topLeftCorner<3, 3>();
       if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0) {
         throw InputError(path.string(), detail::concat("station ", index, ": '", keys[k],

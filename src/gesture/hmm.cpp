@@ -291,13 +291,18 @@ Eigen::MatrixXd read_matrix(const nlohmann::json& json, const char* key, int row
   if (!it->is_array() || static_cast<int>(it->size()) != rows) {
     throw InputError(source, detail::concat("'", key, "' must be an array of ", rows, " rows"));
   }
-  Eigen::MatrixXd m(rows, cols);
+  // Every row's length is checked before allocating rows × cols (1000 empty rows claiming 10^6
+  // symbols would otherwise allocate 8 GB).
   for (int i = 0; i < rows; ++i) {
     const auto& row = (*it)[static_cast<std::size_t>(i)];
     if (!row.is_array() || static_cast<int>(row.size()) != cols) {
       throw InputError(source,
                        detail::concat("'", key, "' row ", i, " must hold ", cols, " numbers"));
     }
+  }
+  Eigen::MatrixXd m(rows, cols);
+  for (int i = 0; i < rows; ++i) {
+    const auto& row = (*it)[static_cast<std::size_t>(i)];
     for (int j = 0; j < cols; ++j) {
       const auto& v = row[static_cast<std::size_t>(j)];
       if (!v.is_number()) {

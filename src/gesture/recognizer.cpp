@@ -8,6 +8,7 @@
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
+#include "onlinesurg/io/json.hpp"
 
 namespace onlinesurg::gesture {
 namespace {
@@ -340,6 +341,30 @@ nlohmann::json GestureRecognizer::to_json() const {
           {"garbage", garbage_ ? garbage_->to_json() : nlohmann::json(nullptr)}};
 }
 
+namespace {
+
+/// The "options" object of a model file; integer fields refuse fractions and out-of-range values
+/// (`min_symbols: 2e9` wrapped before), every field keeps its default when absent.
+void read_options(const nlohmann::json& o, const std::string& source, RecognizerOptions* out) {
+  const std::string where = source + ": options";
+  FeatureOptions& f = out->features;
+  f.spacing_mm = io::json_get_or(o, "spacing_mm", f.spacing_mm, where);
+  f.order_by_activity = io::json_get_or(o, "order_by_activity", f.order_by_activity, where);
+  f.min_step_mm = io::json_get_or(o, "min_step_mm", f.min_step_mm, where);
+  f.min_time_step_s = io::json_get_or(o, "min_time_step_s", f.min_time_step_s, where);
+  out->codebook.size = io::json_get_or(o, "codebook_size", out->codebook.size, where);
+  out->states = io::json_get_or(o, "states", out->states, where);
+  out->max_jump = io::json_get_or(o, "max_jump", out->max_jump, where);
+  out->garbage_states = io::json_get_or(o, "garbage_states", out->garbage_states, where);
+  out->threshold_sigma = io::json_get_or(o, "threshold_sigma", out->threshold_sigma, where);
+  out->null_false_command_rate =
+      io::json_get_or(o, "null_false_command_rate", out->null_false_command_rate, where);
+  out->calibration_folds = io::json_get_or(o, "calibration_folds", out->calibration_folds, where);
+  out->min_symbols = io::json_get_or(o, "min_symbols", out->min_symbols, where);
+}
+
+}  // namespace
+
 GestureRecognizer GestureRecognizer::from_json(const nlohmann::json& json,
                                                const std::string& source) {
   if (!json.is_object() || json.value("format", std::string()) != "onlinesurg-gesture-recognizer") {
@@ -347,26 +372,14 @@ GestureRecognizer GestureRecognizer::from_json(const nlohmann::json& json,
                      "not a gesture recogniser model (format 'onlinesurg-gesture-recognizer')");
   }
   GestureRecognizer r;
-  const nlohmann::json o = json.value("options", nlohmann::json::object());
-  try {
-    r.options_.features.spacing_mm = o.value("spacing_mm", r.options_.features.spacing_mm);
-    r.options_.features.order_by_activity =
-        o.value("order_by_activity", r.options_.features.order_by_activity);
-    r.options_.features.min_step_mm = o.value("min_step_mm", r.options_.features.min_step_mm);
-    r.options_.features.min_time_step_s =
-        o.value("min_time_step_s", r.options_.features.min_time_step_s);
-    r.options_.codebook.size = o.value("codebook_size", r.options_.codebook.size);
-    r.options_.states = o.value("states", r.options_.states);
-    r.options_.max_jump = o.value("max_jump", r.options_.max_jump);
-    r.options_.garbage_states = o.value("garbage_states", r.options_.garbage_states);
-    r.options_.threshold_sigma = o.value("threshold_sigma", r.options_.threshold_sigma);
-    r.options_.null_false_command_rate =
-        o.value("null_false_command_rate", r.options_.null_false_command_rate);
-    r.options_.calibration_folds = o.value("calibration_folds", r.options_.calibration_folds);
-    r.options_.min_symbols = o.value("min_symbols", r.options_.min_symbols);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(source, std::string("bad 'options': ") + e.what());
+  const int version = io::json_get<int>(json, "version", source);
+  if (version < 1 || version > 2) {
+    throw InputError(source, detail::concat("unsupported model version ", version,
+                                            " (this build reads versions 1 and 2)"));
   }
+  read_options(json.contains("options") ? io::json_at(json, "options", source)
+                                        : nlohmann::json::object(),
+               source, &r.options_);
   std::string why;
   if (!r.options_.is_valid(&why)) throw InputError(source, "options: " + why);
   if (!json.contains("normalizer") || !json.contains("codebook")) {

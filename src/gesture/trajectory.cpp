@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/io/file.hpp"
 
 namespace onlinesurg::gesture {
@@ -113,6 +114,11 @@ Trajectory parse_jigsaws_kinematics(std::string_view text, const std::string& so
       InstrumentState& st = s.instrument[static_cast<std::size_t>(i)];
       st.position_mm = options.position_scale * Eigen::Vector3d(row[b], row[b + 1], row[b + 2]);
       st.gripper = row[b + 18] < options.gripper_closed_below ? 1.0 : 0.0;
+      if (!st.position_mm.allFinite()) {  // e.g. 1e308 × position_scale
+        throw InputError(source, detail::concat("sample ", n + 1, ": position of instrument ", i,
+                                                " is not finite after scaling by ",
+                                                options.position_scale));
+      }
     }
     t.samples.push_back(s);
   }
@@ -145,6 +151,7 @@ std::vector<JigsawsSegment> parse_jigsaws_transcription(std::string_view text,
       throw InputError(source, detail::concat("line ", number, ": bad frame range ", s.start_frame,
                                               "..", s.end_frame));
     }
+    check_limit(segments.size() + 1, input_limits().max_items, source, "segments", "max_items");
     segments.push_back(s);
   }
   if (segments.empty()) throw InputError(source, "no segments");

@@ -66,6 +66,13 @@ Json read_json(const std::filesystem::path& path) {
   return parse_json(read_file(path), path.string());
 }
 
+const Json& json_at(const Json& object, const std::string& key, const std::string& source) {
+  if (!object.is_object()) throw InputError(source, "expected a JSON object holding '" + key + "'");
+  const auto it = object.find(key);
+  if (it == object.end()) throw InputError(source, "missing field '" + key + "'");
+  return *it;
+}
+
 void write_json(const std::filesystem::path& path, const Json& value) {
   write_file_atomic(path, value.dump(2) + "\n");
 }

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -203,6 +204,18 @@ cv::Mat read_matrix(const cv::FileStorage& storage, const std::string& key, int 
                     const std::string& source) {
   const cv::FileNode node = storage[key];
   if (node.empty() || node.isNone()) throw InputError(source, "missing key '" + key + "'");
+  // rows × cols is checked against the data given before OpenCV allocates the matrix.
+  if (node.isMap() && node["rows"].isInt() && node["cols"].isInt() && node["data"].isSeq()) {
+    const int rows_given = static_cast<int>(node["rows"]);
+    const int cols_given = static_cast<int>(node["cols"]);
+    if (rows_given < 0 || cols_given < 0 ||
+        static_cast<std::uint64_t>(rows_given) * static_cast<std::uint64_t>(cols_given) >
+            node["data"].size()) {
+      throw InputError(source, detail::concat("key '", key, "' claims ", rows_given, "x",
+                                              cols_given, " but holds ", node["data"].size(),
+                                              " values"));
+    }
+  }
   cv::Mat matrix;
   try {
     node >> matrix;

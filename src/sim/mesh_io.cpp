@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/limits.hpp"
 
 namespace onlinesurg::sim {
 
@@ -15,10 +16,17 @@ TriangleMesh load_mesh(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw InputError(path.string(), "mesh file not found");
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (!ec) {
+    check_limit(bytes, input_limits().max_file_bytes, path.string(), "file bytes",
+                "max_file_bytes");
+  }
   Assimp::Importer importer;
-  const aiScene* scene =
-      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                           aiProcess_SortByPType);
+  // ValidateDataStructure runs first: a face index outside the vertex list (or negative) is
+  // refused instead of crashing the later steps.
+  const aiScene* scene = importer.ReadFile(
+      path.string(), aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                         aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (scene == nullptr)
     throw InputError(path.string(), std::string("cannot read mesh: ") + importer.GetErrorString());
   TriangleMesh mesh;
@@ -32,6 +40,10 @@ TriangleMesh load_mesh(const std::filesystem::path& path) {
     for (unsigned f = 0; f < part->mNumFaces; ++f) {
       const aiFace& face = part->mFaces[f];
       if (face.mNumIndices != 3) continue;  // points and lines
+      for (unsigned k = 0; k < 3; ++k) {
+        if (face.mIndices[k] >= part->mNumVertices)
+          throw InputError(path.string(), "a face index is outside the vertex list");
+      }
       mesh.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]),
                                   base + static_cast<int>(face.mIndices[1]),
                                   base + static_cast<int>(face.mIndices[2]));

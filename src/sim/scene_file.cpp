@@ -152,7 +152,7 @@ SceneDescription parse_scene(const io::Json& json, const std::filesystem::path& 
   const double ambient = io::json_get_or<double>(json, "ambient", 0.05, source);
   if (!(ambient >= 0.0 && ambient <= 1.0)) throw InputError(source, "ambient must be in [0, 1]");
   out.scene.set_ambient(ambient);
-  const io::Json objects = io::json_get<io::Json>(json, "objects", source);
+  const io::Json& objects = io::json_at(json, "objects", source);
   if (!objects.is_array() || objects.empty())
     throw InputError(source, "'objects' must be a non-empty array");
   for (std::size_t i = 0; i < objects.size(); ++i) {

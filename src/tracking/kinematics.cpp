@@ -61,7 +61,7 @@ Eigen::Isometry3d read_transform(const io::Json& object, const std::string& key,
                                  const std::string& source, bool required) {
   if (!required && (!object.is_object() || !object.contains(key)))
     return Eigen::Isometry3d::Identity();
-  const auto T = io::json_get<io::Json>(object, key, source);
+  const io::Json& T = io::json_at(object, key, source);
   const std::string where = source + ": " + key;
   return make_transform(rotation_from_rodrigues(vector3(T, "rotation_vector", where)),
                         vector3(T, "translation_mm", where));
@@ -83,9 +83,9 @@ io::Json chain_json(const robot::SerialChain& chain) {
 
 robot::SerialChain read_chain(const io::Json& root, const std::string& key,
                               const std::string& path) {
-  const auto object = io::json_get<io::Json>(root, key, path);
+  const io::Json& object = io::json_at(root, key, path);
   const std::string source = path + ": " + key;
-  const auto dh = io::json_get<io::Json>(object, "dh", source);
+  const io::Json& dh = io::json_at(object, "dh", source);
   if (!dh.is_array() || dh.size() != static_cast<std::size_t>(kArmJoints)) {
     throw InputError(source,
                      "field 'dh' must be an array of " + std::to_string(kArmJoints) + " joints");
@@ -264,7 +264,7 @@ HybridKinematics read_robot_description(const fs::path& path) {
   const std::string p = path.string();
   robot::SerialChain instrument = read_chain(root, "instrument_arm", p);
   robot::SerialChain camera_arm = read_chain(root, "camera_arm", p);
-  const auto wj = io::json_get<io::Json>(root, "endowrist", p);
+  const io::Json& wj = io::json_at(root, "endowrist", p);
   const std::string ws = p + ": endowrist";
   EndoWristGeometry wrist;
   wrist.shaft_length_mm = number(wj, "shaft_length_mm", ws);
@@ -274,7 +274,7 @@ HybridKinematics read_robot_description(const fs::path& path) {
   wrist.model_length_mm = number(wj, "model_length_mm", ws);
   if (std::string why; !wrist.is_valid(&why)) throw InputError(ws, why);
   const Eigen::Isometry3d T_CB_IB = read_transform(root, "base_to_base", p, true);
-  const auto cj = io::json_get<io::Json>(root, "camera", p);
+  const io::Json& cj = io::json_at(root, "camera", p);
   const std::string cs = p + ": camera";
   const int width = io::json_get<int>(cj, "width", cs),
             height = io::json_get<int>(cj, "height", cs);

@@ -92,6 +92,28 @@ TEST(CalibrationIo, BadFilesGiveErrorsNamingTheKey) {
   EXPECT_NE(error_reading(dir / "absent.yml").find("no such file"), std::string::npos);
 }
 
+TEST(CalibrationIo, HostileFilesAreRefusedNamingTheFile) {
+  const fs::path dir = onlinesurg::testing::make_temp_dir();
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << 500, 0, 320, 0, 505, 240, 0, 0, 1);
+  const cv::Mat D = (cv::Mat_<double>(1, 5) << -0.1, 0.01, 0, 0, 0);
+  // A resolution above max_image_side got past the caps of the commands reading it.
+  write_opencv_style(dir / "wide.yml", K, D, 40000, 480);
+  EXPECT_NE(error_reading(dir / "wide.yml").find("max_image_side"), std::string::npos);
+  // 40,000 nested brackets crashed inside cv::FileStorage (stack overflow).
+  io::write_file_atomic(dir / "deep.yml", "a: " + std::string(40000, '[') +
+                                              std::string(40000, ']') + "\n");
+  EXPECT_NE(error_reading(dir / "deep.yml").find("deep.yml"), std::string::npos);
+  // Read as 276447231 before.
+  io::write_file_atomic(dir / "int.yml", std::string_view("image_width: 99999999999999\n"));
+  EXPECT_NE(error_reading(dir / "int.yml").find("outside the range of int"), std::string::npos);
+  // A matrix header claiming far more elements than its data holds.
+  io::write_file_atomic(dir / "claim.yml",
+                        std::string_view("%YAML:1.0\nimage_width: 640\nimage_height: 480\n"
+                                         "camera_matrix: !!opencv-matrix\n  rows: 100000\n"
+                                         "  cols: 100000\n  dt: d\n  data: [1, 2, 3]\n"));
+  EXPECT_NE(error_reading(dir / "claim.yml").find("claims 100000x100000"), std::string::npos);
+}
+
 TEST(CalibrationIo, RejectsNonInvertibleLenses) {
   // A non-monotonic radial polynomial inside the image: the inversion would be ambiguous.
   const fs::path dir = onlinesurg::testing::make_temp_dir();

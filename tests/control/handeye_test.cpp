@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -142,6 +144,23 @@ TEST(HandEye, FileRoundTripAndMalformedFiles) {
   std::ofstream(dir / "none.yaml") << "%YAML:1.0\nfoo: 1\n";
   EXPECT_THROW((void)read_hand_eye_data(dir / "none.yaml"), InputError);
   EXPECT_THROW((void)read_hand_eye_data(dir / "missing.yaml"), InputError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(HandEye, PosesWithABadBottomRowOrHugeTranslationAreRefused) {
+  const auto dir = std::filesystem::temp_directory_path() / "onlinesurg_handeye_rows_test";
+  std::filesystem::create_directories(dir);
+  for (const auto& [row, col, value] : {std::tuple{3, 0, 1.0}, std::tuple{0, 3, 1e308}}) {
+    HandEyeData data = make_synthetic_hand_eye(true_x(), true_y(), {.stations = 4});
+    data.T_cam_target[2].matrix()(row, col) = value;
+    write_hand_eye_data(dir / "poses.yaml", data);
+    try {
+      (void)read_hand_eye_data(dir / "poses.yaml");
+      ADD_FAILURE() << row << "," << col;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("station 2"), std::string::npos) << e.what();
+    }
+  }
   std::filesystem::remove_all(dir);
 }
 

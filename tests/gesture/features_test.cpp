@@ -277,6 +277,18 @@ TEST(TrajectoryCsv, RoundTripsAndRejectsBadFiles) {
   EXPECT_THROW((void)read_trajectory_csv("/nonexistent/demo.csv"), InputError);
 }
 
+TEST(Jigsaws, PositionsThatOverflowWhenScaledNameTheFile) {
+  std::string text;
+  for (int c = 1; c <= 76; ++c) text += (c == 39 ? std::string("1e308") : std::string("0")) + " ";
+  try {
+    (void)parse_jigsaws_kinematics(text + "\n", "k.txt");  // 1e308 m × 1000 = inf mm
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("k.txt"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("not finite"), std::string::npos);
+  }
+}
+
 TEST(Jigsaws, ReadsSlavePositionsAndGrippers) {
   std::string text;
   for (int n = 0; n < 3; ++n) {

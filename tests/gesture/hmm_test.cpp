@@ -1,8 +1,11 @@
 #include "onlinesurg/gesture/hmm.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <limits>
 
 #include "onlinesurg/core/error.hpp"
@@ -323,6 +326,27 @@ TEST(DiscreteHmm, MalformedJsonIsAnInputError) {
   broken = good;
   broken["states"] = -1;
   EXPECT_THROW((void)DiscreteHmm::from_json(broken, "m.json"), InputError);
+  // 1000 empty emission rows claiming 10^6 symbols: refused before allocating 1000 × 10^6.
+  nlohmann::json huge = {{"states", 1000}, {"symbols", 1000000}};
+  huge["initial"] = std::vector<double>(1000, 0.001);
+  huge["transition"] = nlohmann::json::array();
+  huge["emission"] = nlohmann::json::array();
+  for (int i = 0; i < 1000; ++i) huge["emission"].push_back(nlohmann::json::array());
+  for (int i = 0; i < 1000; ++i) huge["transition"].push_back(std::vector<double>(1000, 0.001));
+  // In a child limited to 2 GB of address space, so the allocation itself would fail.
+  EXPECT_EXIT(
+      {
+        const rlimit limit{std::uint64_t{2} << 30, std::uint64_t{2} << 30};
+        setrlimit(RLIMIT_AS, &limit);
+        try {
+          (void)DiscreteHmm::from_json(huge, "m.json");
+        } catch (const InputError&) {
+          std::exit(0);
+        } catch (...) {
+        }
+        std::exit(1);
+      },
+      ::testing::ExitedWithCode(0), "");
   EXPECT_THROW((void)DiscreteHmm::from_json(nlohmann::json::array(), "m.json"), InputError);
 }
 

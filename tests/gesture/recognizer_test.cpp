@@ -265,6 +265,22 @@ TEST(RejectionCalibration, RejectsInvalidOptionsAndVersionOneModels) {
   EXPECT_THROW((void)GestureRecognizer::from_json(j, "old.json"), InputError);
 }
 
+TEST(GestureRecognizer, ModelFilesWithUnknownVersionOrFractionalCountsAreRefused) {
+  nlohmann::json j = trained().recognizer.to_json();
+  j["version"] = 99;
+  EXPECT_THROW((void)GestureRecognizer::from_json(j, "m.json"), InputError);
+  j["version"] = 2;
+  j["options"]["min_symbols"] = 7.5;  // was truncated to 7
+  try {
+    (void)GestureRecognizer::from_json(j, "m.json");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'min_symbols' must be an integer"), std::string::npos);
+  }
+  j["options"]["min_symbols"] = 3e10;  // wrapped before
+  EXPECT_THROW((void)GestureRecognizer::from_json(j, "m.json"), InputError);
+}
+
 TEST(GestureRecognizer, EmbeddedDefaultModelLoadsAndRecognises) {
   const std::filesystem::path file =
       std::filesystem::path(ONLINESURG_DATA_DIR) / "gesture" / "default_model.json";

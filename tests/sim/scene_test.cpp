@@ -195,6 +195,31 @@ TEST(MeshIo, MissingOrMalformedFilesAreInputErrors) {
   EXPECT_THROW((void)fit_mesh(TriangleMesh{}, 4.0, {0, 0, 10}), InvalidArgument);
 }
 
+TEST(MeshIo, FaceIndicesOutsideTheVertexListAreInputErrors) {
+  // Crashed in Assimp's post-processing before ValidateDataStructure (issue 14).
+  for (const char* face : {"3 0 1 7", "3 0 -1 2"}) {
+    const std::filesystem::path bad =
+        std::filesystem::temp_directory_path() / "onlinesurg_sim_bad_index.ply";
+    {
+      std::FILE* f = std::fopen(bad.c_str(), "w");
+      ASSERT_NE(f, nullptr);
+      std::fprintf(f,
+                   "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float "
+                   "y\nproperty float z\nelement face 1\nproperty list uchar int "
+                   "vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n%s\n",
+                   face);
+      std::fclose(f);
+    }
+    try {
+      (void)load_mesh(bad);
+      ADD_FAILURE() << face;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("onlinesurg_sim_bad_index.ply"), std::string::npos);
+    }
+    std::filesystem::remove(bad);
+  }
+}
+
 TEST(MeshIo, StanfordBunnyScalesIntoTheWorkingRange) {
   const std::filesystem::path bunny =
       std::filesystem::path(ONLINESURG_SHARED_DATA_DIR) / "meshes/bunny.ply";

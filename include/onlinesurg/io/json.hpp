@@ -25,6 +25,10 @@ void write_json(const std::filesystem::path& path, const Json& value);
 /// type's range (7.9, -1 for an unsigned, 1e10 for an int are refused with the value).
 template <typename T>
 [[nodiscard]] T json_get(const Json& object, const std::string& key, const std::string& source);
+/// The member `key` of object `object` by reference (no copy of a subtree), required; throws
+/// InputError naming `source` and the key when `object` is not an object or lacks `key`.
+[[nodiscard]] const Json& json_at(const Json& object, const std::string& key,
+                                  const std::string& source);
 /// The member `key` or `fallback` when absent; a present value of the wrong type is an error.
 template <typename T>
 [[nodiscard]] T json_get_or(const Json& object, const std::string& key, const T& fallback,
