@@ -160,6 +160,21 @@ class StorageScan {
   int flow_ = 0;
 };
 
+/// OpenCV keeps both entries of a key given twice in one mapping and returns the first; a
+/// duplicate hides a typo or an edit conflict, so it is refused. Depth is bounded by the scan.
+void check_duplicate_keys(const cv::FileNode& node, const std::string& source) {
+  if (node.isMap()) {
+    std::vector<std::string> keys = node.keys();
+    std::sort(keys.begin(), keys.end());
+    const auto twice = std::adjacent_find(keys.begin(), keys.end());
+    if (twice != keys.end()) throw InputError(source, "duplicate key '" + *twice + "'");
+  }
+  if (!node.isMap() && !node.isSeq()) return;
+  for (const cv::FileNode& child : node) {
+    if (child.isMap() || child.isSeq()) check_duplicate_keys(child, source);
+  }
+}
+
 }  // namespace
 
 cv::FileStorage parse_storage(const std::string& text, StorageFormat format,
@@ -189,6 +204,7 @@ cv::FileStorage parse_storage(const std::string& text, StorageFormat format,
   }
   if (!storage.isOpened())
     throw InputError(source, detail::concat("cannot parse as OpenCV ", name));
+  check_duplicate_keys(storage.root(), source);
   return storage;
 }
 

@@ -168,6 +168,18 @@ TEST(Yaml, IntegersOutsideIntAreRefusedNotWrapped) {
   EXPECT_EQ(read_int(ok, "image_width", "ok.yaml"), 2147483647);
 }
 
+TEST(Yaml, DuplicateKeysAreRefusedNamingTheKey) {
+  EXPECT_NE(input_error([] {
+              (void)parse_storage("image_width: 640\nimage_width: 320\n", StorageFormat::kYaml,
+                                  "dup.yaml");
+            }).find("duplicate key 'image_width'"),
+            std::string::npos);
+  EXPECT_THROW((void)parse_storage("s:\n  - { a: 1, a: 2 }\n", StorageFormat::kYaml, "d.yaml"),
+               InputError);
+  EXPECT_NO_THROW(
+      (void)parse_storage("s:\n  - { a: 1 }\n  - { a: 2 }\n", StorageFormat::kYaml, "ok.yaml"));
+}
+
 TEST(ReadImage, HugePngHeaderIsRefusedBeforeDecoding) {
   // IHDR of a 12000×12000 grey PNG (a 140 KB file of this size drove decoders to bad_alloc).
   std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\x2e\xe0\0\0\x2e\xe0\x08\0\0\0\0", 29);
