@@ -2,7 +2,8 @@
 # One-command set-up for a fresh Debian/Ubuntu machine (see README):
 #   tools/setup.sh demo   installs what is missing, builds, runs `onlinesurg demo` on the embedded data
 #   tools/setup.sh test   the same set-up, then every test: release and ASan/UBSan builds, the
-#                         install + find_package check, the formatting check
+#                         install + find_package check, a short fuzzing run (with clang), the
+#                         formatting check
 # Idempotent: packages already present are not touched, builds are incremental.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -57,6 +58,12 @@ cmake --install build/release --prefix build/install-prefix >/dev/null
 cmake -S tests/install -B build/downstream -G Ninja -DCMAKE_PREFIX_PATH="$root/build/install-prefix" >/dev/null
 cmake --build build/downstream
 build/downstream/downstream_demo "$root/build/install-prefix/share/onlinesurg/calibration/naneye_stereo.yaml"
+
+if command -v clang++ >/dev/null; then
+  build_preset fuzz  # only the harnesses and the libraries they link
+  log "fuzzers: 15 s each on their seed corpora and regressions (tests/fuzz/run.sh)"
+  tests/fuzz/run.sh build/fuzz 15
+fi
 
 log "formatting (clang-format, .clang-format)"
 mapfile -t sources < <(git ls-files '*.hpp' '*.cpp')

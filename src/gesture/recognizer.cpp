@@ -377,9 +377,9 @@ GestureRecognizer GestureRecognizer::from_json(const nlohmann::json& json,
     throw InputError(source, detail::concat("unsupported model version ", version,
                                             " (this build reads versions 1 and 2)"));
   }
-  read_options(json.contains("options") ? io::json_at(json, "options", source)
-                                        : nlohmann::json::object(),
-               source, &r.options_);
+  read_options(
+      json.contains("options") ? io::json_at(json, "options", source) : nlohmann::json::object(),
+      source, &r.options_);
   std::string why;
   if (!r.options_.is_valid(&why)) throw InputError(source, "options: " + why);
   if (!json.contains("normalizer") || !json.contains("codebook")) {

@@ -115,9 +115,9 @@ Trajectory parse_jigsaws_kinematics(std::string_view text, const std::string& so
       st.position_mm = options.position_scale * Eigen::Vector3d(row[b], row[b + 1], row[b + 2]);
       st.gripper = row[b + 18] < options.gripper_closed_below ? 1.0 : 0.0;
       if (!st.position_mm.allFinite()) {  // e.g. 1e308 × position_scale
-        throw InputError(source, detail::concat("sample ", n + 1, ": position of instrument ", i,
-                                                " is not finite after scaling by ",
-                                                options.position_scale));
+        throw InputError(
+            source, detail::concat("sample ", n + 1, ": position of instrument ", i,
+                                   " is not finite after scaling by ", options.position_scale));
       }
     }
     t.samples.push_back(s);

@@ -227,9 +227,9 @@ cv::Mat read_matrix(const cv::FileStorage& storage, const std::string& key, int 
     if (rows_given < 0 || cols_given < 0 ||
         static_cast<std::uint64_t>(rows_given) * static_cast<std::uint64_t>(cols_given) >
             node["data"].size()) {
-      throw InputError(source, detail::concat("key '", key, "' claims ", rows_given, "x",
-                                              cols_given, " but holds ", node["data"].size(),
-                                              " values"));
+      throw InputError(source,
+                       detail::concat("key '", key, "' claims ", rows_given, "x", cols_given,
+                                      " but holds ", node["data"].size(), " values"));
     }
   }
   cv::Mat matrix;

@@ -24,9 +24,9 @@ TriangleMesh load_mesh(const std::filesystem::path& path) {
   Assimp::Importer importer;
   // ValidateDataStructure runs first: a face index outside the vertex list (or negative) is
   // refused instead of crashing the later steps.
-  const aiScene* scene = importer.ReadFile(
-      path.string(), aiProcess_ValidateDataStructure | aiProcess_Triangulate |
-                         aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  const aiScene* scene =
+      importer.ReadFile(path.string(), aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                                           aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (scene == nullptr)
     throw InputError(path.string(), std::string("cannot read mesh: ") + importer.GetErrorString());
   TriangleMesh mesh;

@@ -100,8 +100,8 @@ TEST(CalibrationIo, HostileFilesAreRefusedNamingTheFile) {
   write_opencv_style(dir / "wide.yml", K, D, 40000, 480);
   EXPECT_NE(error_reading(dir / "wide.yml").find("max_image_side"), std::string::npos);
   // 40,000 nested brackets crashed inside cv::FileStorage (stack overflow).
-  io::write_file_atomic(dir / "deep.yml", "a: " + std::string(40000, '[') +
-                                              std::string(40000, ']') + "\n");
+  io::write_file_atomic(dir / "deep.yml",
+                        "a: " + std::string(40000, '[') + std::string(40000, ']') + "\n");
   EXPECT_NE(error_reading(dir / "deep.yml").find("deep.yml"), std::string::npos);
   // Read as 276447231 before.
   io::write_file_atomic(dir / "int.yml", std::string_view("image_width: 99999999999999\n"));

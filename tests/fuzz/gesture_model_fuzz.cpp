@@ -11,7 +11,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const io::Json json = io::parse_json(fuzz::text(data, size), "model.json");
     fuzz::expect_only_input_errors(
         [&] { (void)gesture::GestureRecognizer::from_json(json, "model.json"); });
-    fuzz::expect_only_input_errors([&] { (void)gesture::DiscreteHmm::from_json(json, "hmm.json"); });
+    fuzz::expect_only_input_errors(
+        [&] { (void)gesture::DiscreteHmm::from_json(json, "hmm.json"); });
   });
   return 0;
 }

@@ -11,8 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         io::read_file(std::filesystem::path(ONLINESURG_DATA_DIR) / "pattern/pattern_125_7_8.png");
     return fuzz::write_scratch("pattern.png", bytes);
   }();
-  (void)fuzz::write_scratch(pattern::sidecar_path(png).filename().string(),
-                            fuzz::text(data, size));
+  (void)fuzz::write_scratch(pattern::sidecar_path(png).filename().string(), fuzz::text(data, size));
   fuzz::expect_only_input_errors([&] { (void)pattern::read_pattern(png); });
   return 0;
 }
