@@ -121,6 +121,9 @@ void add_object(Scene& scene, const io::Json& o, std::size_t index,
         pose.linear() = euler_deg(vec3(o, "rotation", {0, 0, 0}, where, source));
         pose.translation() = vec3(o, "translation", {0, 0, 0}, where, source);
       }
+      for (const auto& v : mesh.vertices) {  // float overflow of a huge size or scale
+        if (!v.allFinite()) throw InputError(source, where + ": the scaled mesh is not finite");
+      }
       scene.add_mesh(mesh, material(o, where, base_dir, source), pose);
     } else if (const std::optional<SceneKind> kind = parse_scene_kind(type)) {
       check_keys(o, {"type", "distance", "tilt", "grid", "material"}, where, source);

@@ -331,12 +331,24 @@ const std::vector<std::string>& joint_csv_header() {
   return header;
 }
 
+/// Bound of every value of a joint CSV: times in s, joints in rad or mm (1e6 mm = 1 km).
+constexpr double kMaxJointCsvValue = 1e6;
+
 std::vector<JointReadings> read_joint_csv(const fs::path& path) {
   const io::CsvTable table = io::read_csv(
       path, {.expected_columns = kJointColumns, .allow_header = true, .allow_non_finite = true});
   std::vector<JointReadings> out;
   out.reserve(table.rows.size());
-  for (const auto& r : table.rows) {
+  for (std::size_t n = 0; n < table.rows.size(); ++n) {
+    const auto& r = table.rows[n];
+    for (std::size_t c = 0; c < r.size(); ++c) {
+      // NaN marks a missing reading; ±Inf or 1e308 is no joint position (rad or mm).
+      if (std::isinf(r[c]) || std::abs(r[c]) > kMaxJointCsvValue) {
+        throw InputError(path.string(), detail::concat("data row ", n + 1, ", column ", c + 1, ": ",
+                                                       r[c], " is outside [-", kMaxJointCsvValue,
+                                                       ", ", kMaxJointCsvValue, "]"));
+      }
+    }
     JointReadings q;
     q.time_s = r[0];
     for (int i = 0; i < kInstrumentJoints; ++i)

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/io/file.hpp"
 #include "onlinesurg/io/image.hpp"
 
 namespace onlinesurg::sim {
@@ -72,7 +73,36 @@ TEST(SceneFile, BadFilesAreInputErrors) {
   fails(R"({"objects": [{"type": "plane"}], "projector": {"intensity": -5}})");  // bad projector
   fails(R"({"objects": [{"type": "tissue", "grid": 2}]})");                      // bad procedural
   fails(R"([1, 2])");
+  fails(R"({"objects": [{"type": "tissue", "grid": 16.5}]})");  // was truncated to 16
+  fails(R"({"objects": [{"type": "mesh", "file": "icosphere.ply", "scale": 1e300}]})");  // inf
+  fails(R"({"objects": [{"type": "mesh", "file": "icosphere.ply", "size": 1e300}]})");
   EXPECT_THROW((void)read_scene_file(kDataSim / "no_such_scene.json"), InputError);
+}
+
+TEST(SceneFile, DeepNestingAndBadMeshesAreInputErrorsNamingTheFile) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("onlinesurg_scene_hostile_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  // 150,000 deep crashed (stack overflow) while the parsed tree was copied.
+  io::write_file_atomic(dir / "deep.json", "{\"objects\": " + std::string(150000, '[') +
+                                               std::string(150000, ']') + "}");
+  EXPECT_THROW((void)read_scene_file(dir / "deep.json"), InputError);
+  // A PLY face index outside the vertex list crashed in Assimp's post-processing.
+  io::write_file_atomic(dir / "bad.ply",
+                        std::string_view("ply\nformat ascii 1.0\nelement vertex 3\nproperty "
+                                         "float x\nproperty float y\nproperty float z\nelement "
+                                         "face 1\nproperty list uchar int vertex_indices\n"
+                                         "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n"));
+  io::write_file_atomic(
+      dir / "scene.json",
+      std::string_view(R"({"objects":[{"type":"mesh","file":"bad.ply","size":3}]})"));
+  try {
+    (void)read_scene_file(dir / "scene.json");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.ply"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(SceneFile, TexturedMaterialLoadsItsImageRelativeToTheFile) {

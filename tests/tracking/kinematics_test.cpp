@@ -13,6 +13,7 @@
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/se3.hpp"
+#include "onlinesurg/io/file.hpp"
 #include "onlinesurg/io/json.hpp"
 #include "onlinesurg/robot/trocar.hpp"
 #include "onlinesurg/tracking/synthetic.hpp"
@@ -315,6 +316,40 @@ TEST(JointCsv, RoundTripKeepsNanAndRejectsWrongColumns) {
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.csv"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RobotDescription, DeeplyNestedJsonIsRefusedNotCopied) {
+  // 150,000 deep crashed (stack overflow) while the tree was copied.
+  TempDir dir;
+  const fs::path file = dir.path() / "deep_robot.json";
+  io::write_file_atomic(
+      file, "{\"instrument_arm\": " + std::string(150000, '[') + std::string(150000, ']') + "}");
+  try {
+    (void)read_robot_description(file);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("deep_robot.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("max_nesting_depth"), std::string::npos) << e.what();
+  }
+}
+
+TEST(JointCsv, HugeOrInfiniteJointsAreRefusedNamingTheFile) {
+  TempDir dir;
+  for (const char* value : {"1e308", "inf"}) {
+    std::vector<JointReadings> rows(2);
+    const fs::path file = dir.path() / "huge.csv";
+    write_joint_csv(file, rows);
+    std::string text = io::read_file(file);
+    text.replace(text.rfind(",0\n"), 3, std::string(",") + value + "\n");
+    io::write_file_atomic(file, text);
+    try {
+      (void)read_joint_csv(file);
+      ADD_FAILURE() << value;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("huge.csv"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("data row 2, column 17"), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -149,8 +149,9 @@ void write_robot_description(const std::filesystem::path& path, const HybridKine
 
 /// Column names of a joint CSV: time_s, e1..e10, c1..c6.
 [[nodiscard]] const std::vector<std::string>& joint_csv_header();
-/// Reads a joint CSV (kJointColumns columns). NaN values are kept (the tracker reports them).
-/// Throws InputError naming the file and line for anything else.
+/// Reads a joint CSV (kJointColumns columns). NaN values are kept (the tracker reports them);
+/// ±Inf or magnitudes above 1e6 (s, rad or mm) are refused. Throws InputError naming the file and
+/// line for anything else.
 [[nodiscard]] std::vector<JointReadings> read_joint_csv(const std::filesystem::path& path);
 void write_joint_csv(const std::filesystem::path& path, const std::vector<JointReadings>& rows);
 
