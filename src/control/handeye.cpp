@@ -393,17 +393,8 @@ HandEyeData read_hand_eye_data(const std::filesystem::path& path) {
     Eigen::Matrix4d M[2];
     const char* keys[2] = {"T_base_gripper", "T_cam_target"};
     for (int k = 0; k < 2; ++k) {
-      cv::Mat m;
-      try {
-        node[keys[k]] >> m;
-      } catch (const cv::Exception&) {
-        m = cv::Mat();
-      }
-      if (m.empty() || m.rows != 4 || m.cols != 4) {
-        throw InputError(path.string(), detail::concat("station ", index, ": '", keys[k],
-                                                       "' must be a 4x4 matrix"));
-      }
-      m.convertTo(m, CV_64F);
+      const cv::Mat m = io::read_matrix(
+          node[keys[k]], detail::concat("stations[", index, "].", keys[k]), 4, 4, path.string());
       cv::cv2eigen(m, M[k]);
       if (!M[k].allFinite())
         throw InputError(path.string(),

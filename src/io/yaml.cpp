@@ -175,6 +175,28 @@ void check_duplicate_keys(const cv::FileNode& node, const std::string& source) {
   }
 }
 
+/// An opencv-matrix map must state integer rows and cols whose product the data holds, checked
+/// before OpenCV allocates rows × cols (`cols: z` or `rows: 100000` with 9 values allocated GBs).
+void check_matrix_claim(const cv::FileNode& node, const std::string& key,
+                        const std::string& source) {
+  if (!node.isMap()) return;
+  const cv::FileNode rows = node["rows"];
+  const cv::FileNode cols = node["cols"];
+  const cv::FileNode data = node["data"];
+  if (!rows.isInt() || !cols.isInt() || !data.isSeq()) {
+    throw InputError(source, "key '" + key +
+                                 "' is not an opencv-matrix with integer rows, cols "
+                                 "and a data sequence");
+  }
+  const int r = static_cast<int>(rows);
+  const int c = static_cast<int>(cols);
+  if (r < 0 || c < 0 ||
+      static_cast<std::uint64_t>(r) * static_cast<std::uint64_t>(c) > data.size()) {
+    throw InputError(source, detail::concat("key '", key, "' claims ", r, "x", c, " but holds ",
+                                            data.size(), " values"));
+  }
+}
+
 }  // namespace
 
 cv::FileStorage parse_storage(const std::string& text, StorageFormat format,
@@ -218,20 +240,13 @@ cv::FileStorage open_storage(const std::filesystem::path& path) {
 
 cv::Mat read_matrix(const cv::FileStorage& storage, const std::string& key, int rows, int cols,
                     const std::string& source) {
-  const cv::FileNode node = storage[key];
+  return read_matrix(storage[key], key, rows, cols, source);
+}
+
+cv::Mat read_matrix(const cv::FileNode& node, const std::string& key, int rows, int cols,
+                    const std::string& source) {
   if (node.empty() || node.isNone()) throw InputError(source, "missing key '" + key + "'");
-  // rows × cols is checked against the data given before OpenCV allocates the matrix.
-  if (node.isMap() && node["rows"].isInt() && node["cols"].isInt() && node["data"].isSeq()) {
-    const int rows_given = static_cast<int>(node["rows"]);
-    const int cols_given = static_cast<int>(node["cols"]);
-    if (rows_given < 0 || cols_given < 0 ||
-        static_cast<std::uint64_t>(rows_given) * static_cast<std::uint64_t>(cols_given) >
-            node["data"].size()) {
-      throw InputError(source,
-                       detail::concat("key '", key, "' claims ", rows_given, "x", cols_given,
-                                      " but holds ", node["data"].size(), " values"));
-    }
-  }
+  check_matrix_claim(node, key, source);
   cv::Mat matrix;
   try {
     node >> matrix;
@@ -239,6 +254,7 @@ cv::Mat read_matrix(const cv::FileStorage& storage, const std::string& key, int 
     throw InputError(source, "key '" + key + "' is not a matrix: " + e.err);
   }
   if (matrix.empty()) throw InputError(source, "key '" + key + "' is not an opencv-matrix");
+  if (matrix.channels() != 1) throw InputError(source, "key '" + key + "' must have one channel");
   if ((rows > 0 && matrix.rows != rows) || (cols > 0 && matrix.cols != cols)) {
     throw InputError(source, "key '" + key + "' is " + std::to_string(matrix.rows) + "x" +
                                  std::to_string(matrix.cols) + ", expected " +

@@ -309,6 +309,19 @@ TEST(DiscreteHmm, JsonHasExactFormatAndRoundTrips) {
   EXPECT_EQ(back.initial(), m.initial());
 }
 
+/// Runs DiscreteHmm::from_json with 2 GB of address space; exits 0 on InputError, 1 otherwise.
+[[noreturn]] void exit_zero_on_input_error_within_2gb(const nlohmann::json& json) {
+  const rlimit limit{std::uint64_t{2} << 30, std::uint64_t{2} << 30};
+  setrlimit(RLIMIT_AS, &limit);
+  try {
+    (void)DiscreteHmm::from_json(json, "m.json");
+  } catch (const InputError&) {
+    std::exit(0);
+  } catch (...) {
+  }
+  std::exit(1);
+}
+
 TEST(DiscreteHmm, MalformedJsonIsAnInputError) {
   const nlohmann::json good = DiscreteHmm::left_right(2, 2).to_json();
   auto broken = good;
@@ -334,19 +347,7 @@ TEST(DiscreteHmm, MalformedJsonIsAnInputError) {
   for (int i = 0; i < 1000; ++i) huge["emission"].push_back(nlohmann::json::array());
   for (int i = 0; i < 1000; ++i) huge["transition"].push_back(std::vector<double>(1000, 0.001));
   // In a child limited to 2 GB of address space, so the allocation itself would fail.
-  EXPECT_EXIT(
-      {
-        const rlimit limit{std::uint64_t{2} << 30, std::uint64_t{2} << 30};
-        setrlimit(RLIMIT_AS, &limit);
-        try {
-          (void)DiscreteHmm::from_json(huge, "m.json");
-        } catch (const InputError&) {
-          std::exit(0);
-        } catch (...) {
-        }
-        std::exit(1);
-      },
-      ::testing::ExitedWithCode(0), "");
+  EXPECT_EXIT(exit_zero_on_input_error_within_2gb(huge), ::testing::ExitedWithCode(0), "");
   EXPECT_THROW((void)DiscreteHmm::from_json(nlohmann::json::array(), "m.json"), InputError);
 }
 

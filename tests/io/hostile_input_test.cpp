@@ -180,6 +180,20 @@ TEST(Yaml, DuplicateKeysAreRefusedNamingTheKey) {
       (void)parse_storage("s:\n  - { a: 1 }\n  - { a: 2 }\n", StorageFormat::kYaml, "ok.yaml"));
 }
 
+TEST(Yaml, MatrixSizeClaimsAreCheckedBeforeOpenCvAllocates) {
+  // Fuzzer finding (tests/fuzz/regressions/calibration/oom-matrix-cols-not-an-int.yaml):
+  // `cols: z` made OpenCV allocate 51 GB.
+  for (const char* claim :
+       {"rows: 3\n  cols: z", "rows: 100000\n  cols: 100000", "rows: -3\n  cols: 3"}) {
+    const cv::FileStorage fs =
+        parse_storage(std::string("K: !!opencv-matrix\n  ") + claim + "\n  dt: d\n  data: [1, 2]\n",
+                      StorageFormat::kYaml, "m.yaml");
+    EXPECT_NE(input_error([&] { (void)read_matrix(fs, "K", 0, 0, "m.yaml"); }).find("'K'"),
+              std::string::npos)
+        << claim;
+  }
+}
+
 TEST(ReadImage, HugePngHeaderIsRefusedBeforeDecoding) {
   // IHDR of a 12000×12000 grey PNG (a 140 KB file of this size drove decoders to bad_alloc).
   std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\x2e\xe0\0\0\x2e\xe0\x08\0\0\0\0", 29);

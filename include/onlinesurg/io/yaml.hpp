@@ -20,8 +20,12 @@ enum class StorageFormat { kYaml, kJson, kXml };
 [[nodiscard]] cv::FileStorage open_storage(const std::filesystem::path& path);
 
 /// Reads matrix `key` as CV_64F; throws InputError naming `source` and the key when it is
-/// missing, not a matrix, not of `rows`×`cols` (0 = any), or holds NaN/Inf.
+/// missing, not a matrix, not of `rows`×`cols` (0 = any), not one channel, or holds NaN/Inf; the
+/// stated size is checked against the data before OpenCV allocates it.
 [[nodiscard]] cv::Mat read_matrix(const cv::FileStorage& storage, const std::string& key, int rows,
+                                  int cols, const std::string& source);
+/// As above for a node found otherwise (e.g. inside a sequence); `key` names it in errors.
+[[nodiscard]] cv::Mat read_matrix(const cv::FileNode& node, const std::string& key, int rows,
                                   int cols, const std::string& source);
 /// Reads the integer `key`; throws InputError when missing or not an integer.
 [[nodiscard]] int read_int(const cv::FileStorage& storage, const std::string& key,
