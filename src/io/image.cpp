@@ -102,7 +102,9 @@ cv::Mat parse_pfm(std::string_view bytes, const std::string& source) {
     throw InputError(source, "PFM header has invalid size or scale");
   }
   check_image_size(static_cast<std::uint64_t>(width), static_cast<std::uint64_t>(height), source);
-  header.get();  // the single whitespace byte after the scale
+  // The single whitespace byte after the scale; without it (end of file) tellg() would be -1.
+  if (header.get() == std::char_traits<char>::eof() || header.tellg() < 0)
+    throw InputError(source, "PFM data truncated: nothing after the header");
   const int channels = magic == "PF" ? 3 : 1;
   const auto offset = static_cast<std::size_t>(header.tellg());
   const std::size_t needed = static_cast<std::size_t>(width) * static_cast<std::size_t>(height) *

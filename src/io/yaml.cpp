@@ -226,6 +226,8 @@ cv::FileStorage parse_storage(const std::string& text, StorageFormat format,
   }
   if (!storage.isOpened())
     throw InputError(source, detail::concat("cannot parse as OpenCV ", name));
+  if (!storage.root().isMap())  // every reader looks its keys up in a top-level mapping
+    throw InputError(source, detail::concat("the ", name, " document is not a mapping of keys"));
   check_duplicate_keys(storage.root(), source);
   return storage;
 }

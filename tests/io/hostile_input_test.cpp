@@ -180,6 +180,17 @@ TEST(Yaml, DuplicateKeysAreRefusedNamingTheKey) {
       (void)parse_storage("s:\n  - { a: 1 }\n  - { a: 2 }\n", StorageFormat::kYaml, "ok.yaml"));
 }
 
+TEST(Yaml, DocumentsThatAreNoMappingAreRefused) {
+  // Fuzzer finding (tests/fuzz/regressions/storage/): a top-level sequence or scalar made
+  // cv::FileNode::keys() throw an assertion.
+  EXPECT_NE(input_error([] {
+              (void)parse_storage("- 1\n- 2\n", StorageFormat::kYaml, "s.yaml");
+            }).find("not a mapping"),
+            std::string::npos);
+  EXPECT_THROW((void)parse_storage("# only a comment\n", StorageFormat::kYaml, "c.yaml"),
+               InputError);
+}
+
 TEST(Yaml, MatrixSizeClaimsAreCheckedBeforeOpenCvAllocates) {
   // Fuzzer finding (tests/fuzz/regressions/calibration/oom-matrix-cols-not-an-int.yaml):
   // `cols: z` made OpenCV allocate 51 GB.
@@ -235,6 +246,12 @@ TEST(Pfm, HeaderSizeIsCheckedAgainstLimitsBeforeAllocating) {
   EXPECT_NE(input_error([] {
               (void)parse_pfm("Pf\n1000 1000\n-1\n1234", "short.pfm");
             }).find("truncated"),
+            std::string::npos);
+}
+
+TEST(Pfm, HeaderAtTheEndOfTheFileIsTruncatedData) {
+  // Fuzzer finding (tests/fuzz/regressions/pfm/): tellg() of -1 overflowed the data pointer.
+  EXPECT_NE(input_error([] { (void)parse_pfm("Pf\n3 \n01-.01", "end.pfm"); }).find("truncated"),
             std::string::npos);
 }
 
