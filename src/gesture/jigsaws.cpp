@@ -7,6 +7,7 @@
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/gesture/features.hpp"
+#include "onlinesurg/io/file.hpp"
 
 namespace onlinesurg::gesture {
 namespace {
@@ -33,8 +34,9 @@ bool split_trial_name(const std::string& stem, const std::string& task, std::str
 /// Trial stems of `task` in `folder` -> file path.
 std::map<std::string, fs::path> list_trials(const fs::path& folder, const std::string& task) {
   std::map<std::string, fs::path> out;
-  for (const auto& entry : fs::directory_iterator(folder)) {
-    if (!entry.is_regular_file() || entry.path().extension() != ".txt") continue;
+  std::error_code ec;
+  for (const auto& entry : io::list_folder(folder)) {
+    if (!entry.is_regular_file(ec) || entry.path().extension() != ".txt") continue;
     std::string user;
     std::string trial;
     const std::string stem = entry.path().stem().string();

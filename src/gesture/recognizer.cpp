@@ -8,6 +8,7 @@
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
+#include "onlinesurg/io/file.hpp"
 
 namespace onlinesurg::gesture {
 namespace {
@@ -516,15 +517,15 @@ std::vector<LabeledTrajectory> read_labeled_directory(const std::filesystem::pat
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError(dir.string(), "not a folder of demonstrations");
   std::vector<fs::path> labels;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.is_directory()) labels.push_back(entry.path());
+  for (const auto& entry : io::list_folder(dir)) {
+    if (entry.is_directory(ec)) labels.push_back(entry.path());
   }
   std::sort(labels.begin(), labels.end());
   std::vector<LabeledTrajectory> demos;
   for (const fs::path& label : labels) {
     std::vector<fs::path> files;
-    for (const auto& entry : fs::directory_iterator(label)) {
-      if (entry.is_regular_file() && entry.path().extension() == ".csv")
+    for (const auto& entry : io::list_folder(label)) {
+      if (entry.is_regular_file(ec) && entry.path().extension() == ".csv")
         files.push_back(entry.path());
     }
     std::sort(files.begin(), files.end());

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <fstream>
 
 #include "onlinesurg/core/error.hpp"
@@ -34,6 +37,43 @@ TEST(WriteFileAtomic, FailedWriteKeepsTheOldFile) {
 TEST(WriteFileAtomic, MissingFolderIsAnIoError) {
   const fs::path dir = testing::make_temp_dir();
   EXPECT_THROW(write_file_atomic(dir / "no" / "such" / "out.txt", std::string_view("x")), IoError);
+}
+
+TEST(WriteFileAtomic, NamesOf230To255BytesWork) {
+  const fs::path dir = testing::make_temp_dir();
+  for (const std::size_t length : {230u, 250u, 255u}) {
+    const std::string name = std::string(length - 4, 'n') + ".png";
+    ASSERT_EQ(name.size(), length);
+    write_file_atomic(dir / name, std::string_view("x"));
+    EXPECT_EQ(read_file(dir / name), "x") << length;
+  }
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 3);
+}
+
+/// The pid of a process that has exited (a "killed run").
+long dead_pid() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);
+  return child;
+}
+
+void touch(const fs::path& path) { std::ofstream(path) << "partial"; }
+
+TEST(WriteFileAtomic, RemovesLeftoverTemporaryFilesOfKilledRuns) {
+  const fs::path dir = testing::make_temp_dir();
+  const std::string pid = std::to_string(dead_pid());
+  const fs::path current = dir / (".onlinesurg-0123456789abcdef-" + pid + "-0badf00d.tmp");
+  const fs::path legacy = dir / (".out.txt.tmp" + pid + "-12345");
+  const fs::path live = dir / ".onlinesurg-0123456789abcdef-1-0badf00d.tmp";  // pid 1 runs
+  const fs::path user = dir / ".notes.tmp";  // not a temporary file of ours
+  for (const auto& p : {current, legacy, live, user}) touch(p);
+  write_file_atomic(dir / "other.txt", std::string_view("x"));
+  EXPECT_FALSE(fs::exists(current));
+  EXPECT_FALSE(fs::exists(legacy));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(user));
+  EXPECT_EQ(read_file(dir / "other.txt"), "x");
 }
 
 TEST(ReadFile, MissingFileNamesThePath) {
