@@ -30,4 +30,10 @@ if(ONLINESURG_BUILD_TOOLS)
                    bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:onlinesurg_cli>
                    ${PROJECT_SOURCE_DIR}/data)
   set_tests_properties(cli.end_to_end PROPERTIES LABELS cli)
+  # Outputs: never over an input, committed as a set, stale and leftover files removed (issue 14).
+  add_test(NAME cli.outputs
+           COMMAND ${CMAKE_COMMAND} -E env ONLINESURG_DATA_DIR=${PROJECT_SOURCE_DIR}/data
+                   bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_outputs_test.sh
+                   $<TARGET_FILE:onlinesurg_cli> ${PROJECT_SOURCE_DIR}/data)
+  set_tests_properties(cli.outputs PROPERTIES LABELS cli)
 endif()

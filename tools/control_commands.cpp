@@ -124,7 +124,7 @@ void run_servo(const Context& context, const ServoArgs& a) {
   o.use_predictor = !a.no_predictor;
   o.feature_noise_px = a.noise_px;
   const control::ServoSimulationResult r = control::simulate_servo(o, progress_bar(context));
-  fs::create_directories(a.output);
+  create_output_folder(a.output);
   Series left{"left image", kRed, {}, {}}, right{"right image", kBlue, {}, {}},
       goal{"goal", kBlack, {}, {}};
   Series err{"pixel error", kRed, {}, {}}, rcm{"RCM distance", kGreen, {}, {}};
@@ -220,7 +220,7 @@ void run_cut(const Context& context, const CutArgs& a) {
   } else {
     throw InvalidArgument("--mode must be guided, manual or both, got '" + a.mode + "'");
   }
-  fs::create_directories(a.output);
+  create_output_folder(a.output);
   nlohmann::json result = {
       {"path", a.path}, {"runs", nlohmann::json::object()}, {"outputs", nlohmann::json::array()}};
   const control::PlanarPath path = control::make_sine_path();

@@ -64,7 +64,9 @@ struct DepthChain {
 /// Pattern → simulated NanEye pair of the tissue scene at 8 mm → census + BP → metrics vs the
 /// exact ground truth. The simulator's disparity grid is the undistorted left image for this ideal
 /// rig (R = I), which is what stereo::undistort_pair produces.
-DepthChain run_depth_chain(const std::filesystem::path& output, const ProgressCallback& progress) {
+/// Writes the maps into `write_to` (the staging folder) and lists them as in `output`.
+DepthChain run_depth_chain(const std::filesystem::path& write_to,
+                           const std::filesystem::path& output, const ProgressCallback& progress) {
   DepthChain chain;
   const camera::StereoRig rig = sim::naneye_stereo_rig();
   const pattern::Pattern projected =
@@ -105,7 +107,7 @@ DepthChain run_depth_chain(const std::filesystem::path& output, const ProgressCa
   double hi = 0.0;
   cv::minMaxLoc(frame.disparity, &lo, &hi, nullptr, nullptr, frame.disparity == frame.disparity);
   const auto save = [&](const std::string& name, const cv::Mat& image) {
-    io::write_image(output / name, image);
+    io::write_image(write_to / name, image);
     chain.files.push_back((output / name).string());
   };
   save("tissue_left.png", frame.left.image);
@@ -119,8 +121,11 @@ DepthChain run_depth_chain(const std::filesystem::path& output, const ProgressCa
 
 void run_demo(const Context& context, const DemoArgs& args) {
   namespace fs = std::filesystem;
-  fs::create_directories(args.output);
   const fs::path calibration = data_file("calibration/naneye_stereo.yaml");
+  OutputGuard guard;
+  guard.read(calibration);
+  // One set: demo.json moved in last, after the pictures.
+  OutputSet set(args.output, "demo", "demo.json");
   const camera::StereoRig rig = camera::read_stereo_rig(calibration);
   const camera::PinholeCamera& cam = rig.left;
   const auto progress = progress_bar(context);
@@ -148,10 +153,10 @@ void run_demo(const Context& context, const DemoArgs& args) {
   const double distances[] = {2, 4, 6, 8, 10, 15};
   const camera::DisparityTable table = camera::disparity_table(125.0, baselines, distances);
   const fs::path grid_png = fs::path(args.output) / "lens_grid.png";
-  io::write_image(grid_png, draw_lens_grid(cam));
+  io::write_image(set.stage("lens_grid.png"), draw_lens_grid(cam));
 
   // 3. The depth chain of the reference task.
-  const DepthChain depth = run_depth_chain(args.output, progress);
+  const DepthChain depth = run_depth_chain(set.staging_folder(), args.output, progress);
   report_progress(progress, 4, 4, "demo");
   std::vector<std::string> outputs{grid_png.string()};
   outputs.insert(outputs.end(), depth.files.begin(), depth.files.end());
@@ -179,7 +184,8 @@ void run_demo(const Context& context, const DemoArgs& args) {
                                    {"render_seconds", depth.render_seconds},
                                    {"stereo_seconds", depth.stereo_seconds}}},
                                  {"outputs", outputs}};
-  io::write_json(fs::path(args.output) / "demo.json", result);
+  io::write_json(set.stage("demo.json"), result);
+  set.commit(guard);
   emit(context, result, [&] {
     std::printf("onlinesurg demo on %s\n", calibration.string().c_str());
     std::printf(

@@ -179,22 +179,23 @@ void run_decoding(const Context& context, const DecodingArgs& a) {
   nlohmann::json listed = nlohmann::json::array();
   if (!a.output.empty()) {
     const fs::path out(a.output);
-    fs::create_directories(out);
-    io::write_csv(out / "decoding_table.csv", table);
-    io::write_image(out / "decoding_chart.png", render_chart(r));
+    OutputSet set(out, "experiment-decoding", "decoding_table.csv");  // one set, table last
+    io::write_csv(set.stage("decoding_table.csv"), table);
+    io::write_image(set.stage("decoding_chart.png"), render_chart(r));
     listed.push_back((out / "decoding_table.csv").string());
     listed.push_back((out / "decoding_chart.png").string());
     for (const auto& row : r.rows) {
       const std::string stem = condition_stem(row.condition);
       const int cols = options.pattern_size;
-      io::write_image(out / (stem + "_left.png"), row.image);
-      io::write_image(out / (stem + "_decoded.png"),
+      io::write_image(set.stage(stem + "_left.png"), row.image);
+      io::write_image(set.stage(stem + "_decoded.png"),
                       sim::cell_map_picture(decoded_coords(row.decoded_cells), cols, cols));
-      io::write_image(out / (stem + "_truth.png"),
+      io::write_image(set.stage(stem + "_truth.png"),
                       sim::cell_map_picture(row.truth_coords, cols, cols));
       for (const char* suffix : {"_left.png", "_decoded.png", "_truth.png"})
         listed.push_back((out / (stem + suffix)).string());
     }
+    set.commit(OutputGuard{});  // the experiment reads no file
   }
   const nlohmann::json result = {{"experiment", "decoding"},
                                  {"table", "3.3"},

@@ -86,14 +86,15 @@ nlohmann::json run_json(const Run& r) {
           {"seconds", r.result.seconds}};
 }
 
+/// Writes the colour maps into `out` as one set, after every name passed `guard` (the pattern).
 void save_maps(const fs::path& out, const SimulatedPair& pair, const std::vector<Run>& runs,
-               nlohmann::json& listed) {
-  fs::create_directories(out);
+               const OutputGuard& guard, nlohmann::json& listed) {
+  OutputSet set(out, "", "");
   double lo = 0.0;
   double hi = 0.0;
   cv::minMaxLoc(pair.truth, &lo, &hi, nullptr, nullptr, pair.mask);
   const auto save = [&](const std::string& name, const cv::Mat& image) {
-    io::write_image(out / name, image);
+    io::write_image(set.stage(name), image);
     listed.push_back((out / name).string());
   };
   save("left.png", pair.rectified.left);
@@ -101,6 +102,15 @@ void save_maps(const fs::path& out, const SimulatedPair& pair, const std::vector
   for (const Run& r : runs) {
     save(r.name + ".png", io::colorize_with_legend(r.result.disparity, r.name + " [px]", lo, hi));
   }
+  set.commit(guard);
+}
+
+/// The pattern file and its sidecar, inputs no colour map may overwrite.
+OutputGuard pattern_inputs(const fs::path& pattern_png) {
+  OutputGuard guard;
+  guard.read(pattern_png);
+  guard.read(pattern::sidecar_path(pattern_png));
+  return guard;
 }
 
 // --- experiment gcp (Fig. 3.20) ------------------------------------------------------------------
@@ -116,8 +126,9 @@ struct GcpArgs {
 };
 
 void run_gcp(const Context& context, const GcpArgs& a) {
-  const pattern::Pattern projected = pattern::read_pattern(
-      a.pattern.empty() ? data_file("pattern/pattern_125_7_8.png") : fs::path(a.pattern));
+  const fs::path pattern_png =
+      a.pattern.empty() ? data_file("pattern/pattern_125_7_8.png") : fs::path(a.pattern);
+  const pattern::Pattern projected = pattern::read_pattern(pattern_png);
   check_argument(a.noise >= 0.0 && a.noise <= 1.0, "--noise must be in [0, 1], got ", a.noise);
   const auto progress = progress_bar(context);
   report_progress(progress, 0, 7, "experiment gcp");
@@ -161,7 +172,7 @@ void run_gcp(const Context& context, const GcpArgs& a) {
     report_progress(progress, runs.size() + 1, 7, "experiment gcp");
   }
   nlohmann::json listed = nlohmann::json::array();
-  if (!a.output.empty()) save_maps(a.output, pair, runs, listed);
+  if (!a.output.empty()) save_maps(a.output, pair, runs, pattern_inputs(pattern_png), listed);
   nlohmann::json rows = nlohmann::json::array();
   for (const Run& r : runs) rows.push_back(run_json(r));
   const bool gcp4_beats_smooth8 = runs[2].metrics.bad_percent < runs[1].metrics.bad_percent;
@@ -207,8 +218,8 @@ struct OptimizersArgs {
 };
 
 void run_optimizers(const Context& context, const OptimizersArgs& a) {
-  const pattern::Pattern projected =
-      pattern::read_pattern(data_file("pattern/pattern_125_7_8.png"));
+  const fs::path pattern_png = data_file("pattern/pattern_125_7_8.png");
+  const pattern::Pattern projected = pattern::read_pattern(pattern_png);
   check_argument(a.noise >= 0.0 && a.noise <= 1.0, "--noise must be in [0, 1], got ", a.noise);
   check_argument(a.iterations >= 1 && a.iterations <= 100, "--iterations must be in [1, 100]");
   const auto progress = progress_bar(context);
@@ -233,7 +244,7 @@ void run_optimizers(const Context& context, const OptimizersArgs& a) {
     }
   }
   nlohmann::json listed = nlohmann::json::array();
-  if (!a.output.empty()) save_maps(a.output, pair, runs, listed);
+  if (!a.output.empty()) save_maps(a.output, pair, runs, pattern_inputs(pattern_png), listed);
   nlohmann::json rows = nlohmann::json::array();
   for (const Run& r : runs) rows.push_back(run_json(r));
   const nlohmann::json result = {{"experiment", "optimizers"},

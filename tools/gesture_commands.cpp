@@ -154,11 +154,14 @@ void run_synth(const Context& context, const SynthArgs& a) {
       a.users >= 0 && a.teacher_demos >= 1 && a.user_demos >= 1 && a.teacher_null_demos >= 0,
       "--users and --teacher-null-demos must be >= 0, --teacher-demos and --user-demos "
       ">= 1");
-  std::size_t files =
-      write_synthetic_set(a.output, teacher_set(a.seed, a.teacher_demos, a.teacher_null_demos));
+  // One set; demonstrations of a larger previous run into the same folder are removed.
+  OutputSet set(a.output, "gesture-synth", "");
+  std::size_t files = write_synthetic_set(
+      set.staging_folder(), teacher_set(a.seed, a.teacher_demos, a.teacher_null_demos));
   if (a.users > 0)
-    files += write_synthetic_set(a.output,
+    files += write_synthetic_set(set.staging_folder(),
                                  synthesize_set(study_users(a.seed, a.users), a.user_demos, true));
+  set.commit(OutputGuard{});
   emit(context, {{"output", a.output}, {"files", files}, {"seed", a.seed}}, [&] {
     if (a.users > 0) {
       std::printf(
@@ -242,8 +245,20 @@ void print_calibration(const RecognizerTrainingResult& r) {
       c.heldout_gestures_accepted, c.heldout_gestures);
 }
 
+/// Registers the sub-folders of `folder` (labels of a training folder, users of an evaluation
+/// folder) as input folders: every file below them is read. Files directly in `folder` are not
+/// read, so a model or picture may be written there.
+OutputGuard subfolder_inputs(const fs::path& folder) {
+  OutputGuard guard;
+  guard.read(folder);
+  std::error_code ec;
+  for (const auto& entry : io::list_folder(folder))
+    if (entry.is_directory(ec)) guard.read_tree(entry.path());
+  return guard;
+}
+
 void run_train(const Context& context, const TrainArgs& a) {
-  check_output_is_not_input(a.output, {a.input});
+  subfolder_inputs(a.input).check(a.output);
   const auto demos = read_labeled_directory(a.input);
   const RecognizerTrainingResult r =
       GestureRecognizer::train(demos, recognizer_options(a), progress_bar(context));
@@ -326,7 +341,13 @@ struct EvalArgs {
 };
 
 void run_eval(const Context& context, const EvalArgs& a) {
-  if (!a.png.empty() && !a.input.empty()) check_output_is_not_input(a.png, {a.input});
+  if (!a.input.empty()) {
+    OutputGuard guard = subfolder_inputs(a.input);
+    guard.read(a.model);
+    if (!a.png.empty()) guard.check(a.png);
+  } else if (!a.png.empty()) {
+    check_output_is_not_input(a.png, {a.model});
+  }
   std::vector<LabeledTrajectory> train;
   std::vector<LabeledTrajectory> test;
   std::string source;
@@ -339,8 +360,9 @@ void run_eval(const Context& context, const EvalArgs& a) {
     test = labeled(synthesize_set(study_users(a.train.seed, a.users), a.user_demos, true));
     source = detail::concat("synthetic, seed ", a.train.seed);
   } else {
-    for (const auto& entry : fs::directory_iterator(a.input)) {
-      if (!entry.is_directory()) continue;
+    std::error_code ec;
+    for (const auto& entry : io::list_folder(a.input)) {
+      if (!entry.is_directory(ec)) continue;
       auto demos = read_labeled_directory(entry.path());
       auto& into = entry.path().filename() == a.teacher ? train : test;
       into.insert(into.end(), demos.begin(), demos.end());
@@ -416,7 +438,12 @@ struct JigsawsArgs {
 };
 
 void run_jigsaws(const Context& context, const JigsawsArgs& a) {
-  if (!a.png.empty()) check_output_is_not_input(a.png, {a.input});
+  if (!a.png.empty()) {
+    OutputGuard guard;  // the task folder's trials and transcriptions are read
+    guard.read_tree(fs::path(a.input) / "kinematics");
+    guard.read_tree(fs::path(a.input) / "transcriptions");
+    guard.check(a.png);
+  }
   const JigsawsDataset data = read_jigsaws_task(a.input, a.task);
   const JigsawsEvaluation e = evaluate_jigsaws_louo(data, a.options, progress_bar(context));
   if (!a.png.empty()) {

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   cli::Context context;
   app.add_flag("--json", context.json, "Print a machine-readable JSON result on stdout");
   app.add_flag("-q,--quiet", context.quiet, "No progress output on stderr");
+  cli::add_limit_options(app);
 
   cli::add_demo_command(app, context);
   cli::add_camera_commands(app, context);

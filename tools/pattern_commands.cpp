@@ -77,7 +77,9 @@ void run_generate(const Context& context, const GenerateArgs& a) {
                           {"code_min_weight", r.code_min_weight}};
   }
   if (r.ok()) {
-    pattern::write_pattern(a.output, r.pattern);
+    OutputSet set(fs::path(a.output).parent_path(), "", "");  // the PNG and its sidecar together
+    pattern::write_pattern(set.stage(fs::path(a.output).filename()), r.pattern);
+    set.commit(OutputGuard{});
     result["output"] = a.output;
     result["sidecar"] = pattern::sidecar_path(a.output).string();
   }
@@ -139,6 +141,7 @@ struct BoundArgs {
 
 void run_bound(const Context& context, const BoundArgs& a) {
   const auto [width, height] = parse_size(a.size);
+  pattern::check_word_size(a.word, "--word");  // the real reason, before the size comparison
   const std::size_t required = pattern::window_count(width, height, a.word);
   const auto rows = pattern::bound_table(a.word, required);
   nlohmann::json table = nlohmann::json::array();
@@ -179,9 +182,12 @@ void run_decode(const Context& context, const DecodeArgs& a) {
   check_argument(fs::path(a.output).extension() == ".png", "-o must name a .png file, got '",
                  a.output, "'");
   const fs::path csv = fs::path(a.output).replace_extension(".csv");
-  check_output_is_not_input(a.output,
-                            {a.image, a.pattern_path, pattern::sidecar_path(a.pattern_path)});
-  check_output_is_not_input(csv, {a.image, a.pattern_path, pattern::sidecar_path(a.pattern_path)});
+  OutputGuard guard;
+  for (const fs::path& input :
+       {fs::path(a.image), fs::path(a.pattern_path), pattern::sidecar_path(a.pattern_path)})
+    guard.read(input);
+  guard.check(a.output);
+  guard.check(csv);
   const pattern::Pattern p = pattern::read_pattern(a.pattern_path);
   const cv::Mat image = io::read_image(a.image, io::ImageMode::kUnchanged);
   if (image.channels() != 1 && image.channels() != 3 && image.channels() != 4) {
@@ -215,8 +221,11 @@ void run_decode(const Context& context, const DecodeArgs& a) {
                           static_cast<double>(w.cell.y), static_cast<double>(w.distance),
                           w.confidence});
   }
-  io::write_image(a.output, picture);
-  io::write_csv(csv, table);
+  // The picture and the CSV appear together, after both were written.
+  OutputSet set(fs::path(a.output).parent_path(), "", "");
+  io::write_image(set.stage(fs::path(a.output).filename()), picture);
+  io::write_csv(set.stage(csv.filename()), table);
+  set.commit(guard);
   const double cells = static_cast<double>(p.cells.total());
   const nlohmann::json result = {
       {"image", a.image},

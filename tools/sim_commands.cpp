@@ -11,6 +11,7 @@
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/file.hpp"
 #include "onlinesurg/io/image.hpp"
+#include "onlinesurg/io/json.hpp"
 #include "onlinesurg/sim.hpp"
 
 namespace onlinesurg::cli {
@@ -51,6 +52,34 @@ cv::Mat load_pattern(const std::filesystem::path& path) {
   return image;
 }
 
+/// Every file simulate writes into OUT (sim::write_stereo_frame's files and simulation.json).
+constexpr const char* kSimulateOutputs[] = {"left.png",           "right.png",
+                                            "depth_left.pfm",     "depth_right.pfm",
+                                            "disparity.pfm",      "disparity.png",
+                                            "visible_right.png",  "cells_left.pfm",
+                                            "cells_right.pfm",    "cells_left.png",
+                                            "cells_right.png",    "pattern.png",
+                                            "calibration.yaml",   "calibration_true.yaml",
+                                            "rectification.yaml", "simulation.json"};
+
+/// Registers the mesh and texture files a (parsed, valid) scene JSON names, relative to its folder.
+void read_scene_inputs(OutputGuard& guard, const io::Json& scene,
+                       const std::filesystem::path& base) {
+  const auto file = [&](const io::Json& j) {
+    if (j.is_object() && j.contains("file") && j["file"].is_string()) {
+      const std::filesystem::path f = j["file"].get<std::string>();
+      guard.read(f.is_relative() ? base / f : f);
+    }
+  };
+  if (!scene.contains("objects") || !scene["objects"].is_array()) return;
+  for (const io::Json& object : scene["objects"]) {
+    file(object);
+    if (object.is_object() && object.contains("material") && object["material"].is_object() &&
+        object["material"].contains("texture"))
+      file(object["material"]["texture"]);
+  }
+}
+
 void run_simulate(const Context& context, const SimulateArgs& a) {
   namespace fs = std::filesystem;
   const fs::path calibration =
@@ -62,15 +91,12 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
   const fs::path pattern_path = !a.pattern.empty()    ? fs::path(a.pattern)
                                 : a.pattern_size == 0 ? data_file("pattern/pattern_125_7_8.png")
                                                       : fs::path();
-  std::vector<fs::path> inputs{calibration};
-  if (!pattern_path.empty()) inputs.emplace_back(pattern_path);
+  OutputGuard guard;
+  guard.read(calibration);
+  guard.read(pattern_path);
   const std::optional<sim::SceneKind> kind = sim::parse_scene_kind(a.scene);
-  if (!kind) inputs.emplace_back(a.scene);
-  for (const char* name :
-       {"left.png", "right.png", "pattern.png", "calibration.yaml", "calibration_true.yaml",
-        "depth_left.pfm", "disparity.pfm", "cells_left.pfm", "simulation.json"}) {
-    for (const auto& input : inputs) io::check_not_same_file(input, out / name);
-  }
+  if (!kind) guard.read(a.scene);
+  for (const char* name : kSimulateOutputs) guard.check(out / name);
   check_argument(a.brightness == 1 || a.brightness == 2, "--brightness must be 1 or 2, got ",
                  a.brightness);
   check_argument(a.pattern_size == 0 || (a.pattern_size >= 2 && a.pattern_size <= 4096),
@@ -88,7 +114,10 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
     description.scene =
         sim::make_scene({.kind = *kind, .distance_mm = a.distance, .tilt_deg = a.tilt});
   } else {
-    description = sim::read_scene_file(a.scene);
+    const io::Json scene = io::read_json(a.scene);
+    description = sim::parse_scene(scene, fs::path(a.scene).parent_path(), a.scene);
+    read_scene_inputs(guard, scene, fs::path(a.scene).parent_path());
+    for (const char* name : kSimulateOutputs) guard.check(out / name);
   }
   sim::ProjectorPlacement placement = description.projector.value_or(sim::ProjectorPlacement{});
   if (!description.projector || a.brightness != 1)
@@ -120,8 +149,12 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
             .rotation_rad = a.perturb_rotation_deg * std::numbers::pi / 180.0,
             .translation_mm = a.perturb_translation,
             .seed = a.seed + 1000});
-  std::vector<fs::path> files =
-      sim::write_stereo_frame(out, frame, rig, handed, a.no_projector ? nullptr : &projector);
+  // One set: simulation.json moved in last; files of a previous run not written now removed.
+  OutputSet set(out, "simulate", "simulation.json");
+  std::vector<fs::path> files;  // final paths, in the order written
+  for (const fs::path& f : sim::write_stereo_frame(set.staging_folder(), frame, rig, handed,
+                                                   a.no_projector ? nullptr : &projector))
+    files.push_back(out / f.filename());
 
   // Summary numbers of the ground truth.
   double dmin = INFINITY;
@@ -172,10 +205,9 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
       {"calibration_perturbed", !handed.T_right_left.isApprox(rig.T_right_left, 0.0) ||
                                     handed.left.intrinsics().fx != rig.left.intrinsics().fx},
   };
-  const fs::path summary_path = out / "simulation.json";
-  nlohmann::json file_summary = result;
-  io::write_json(summary_path, file_summary);
-  files.push_back(summary_path);
+  io::write_json(set.stage("simulation.json"), result);
+  set.commit(guard);
+  files.push_back(out / "simulation.json");
   nlohmann::json listed = nlohmann::json::array();
   for (const auto& f : files) listed.push_back(f.string());
   result["outputs"] = listed;

@@ -14,6 +14,7 @@
 #include "onlinesurg/camera/stereo_rig.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/csv.hpp"
+#include "onlinesurg/io/file.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
 #include "onlinesurg/pattern/pattern_io.hpp"
@@ -37,10 +38,32 @@ struct Pair {
   fs::path left, right, gt;
   double gt_scale =
       0.0;  ///< from gt_scale.txt / NAME_gt_scale.txt in batch mode (0: use --gt-scale)
+  fs::path gt_scale_file = {};  ///< the file gt_scale was read from (an input too)
 };
 
+/// Registers every file a pair is read from.
+void read_pair_inputs(OutputGuard& guard, const Pair& p) {
+  for (const fs::path& f : {p.left, p.right, p.gt, p.gt_scale_file}) guard.read(f);
+}
+
+/// Registers the inputs shared by all pairs: calibration, GCP CSV, pattern PNG and its sidecar.
+OutputGuard shared_inputs(const StereoArgs& a) {
+  OutputGuard guard;
+  for (const std::string& f : {a.calib, a.gcps, a.pattern}) guard.read(f);
+  if (!a.pattern.empty()) guard.read(pattern::sidecar_path(a.pattern));
+  return guard;
+}
+
+/// The files run_pair writes for the stem `stem` (the GCP CSV only with --pattern).
+std::vector<fs::path> pair_outputs(const fs::path& stem, bool pattern) {
+  std::vector<fs::path> out{stem.string() + ".pfm", stem.string() + ".png"};
+  if (pattern) out.emplace_back(stem.string() + "_gcps.csv");
+  return out;
+}
+
 double read_scale_file(const fs::path& path) {
-  if (!fs::exists(path)) return 0.0;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return 0.0;
   const io::CsvTable t = io::read_csv(path, {.expected_columns = 1, .allow_header = false});
   if (t.rows.size() != 1 || !(t.rows[0][0] > 0))
     throw InputError(path.string(), "expected one positive number");
@@ -94,17 +117,42 @@ std::optional<pattern::Pattern> read_projected_pattern(const StereoArgs& a) {
   return pattern::read_pattern(a.pattern);
 }
 
+/// The pair's ground truth in px (empty without one), read and checked before any work is done.
+cv::Mat read_ground_truth(const Pair& p, const StereoArgs& a, cv::Size size) {
+  if (p.gt.empty()) return {};
+  const double scale = p.gt_scale > 0 ? p.gt_scale : a.gt_scale;
+  check_argument(scale > 0,
+                 "--gt-scale (or a gt_scale.txt beside the pair) is required with ground truth ",
+                 p.gt.string(), " (e.g. 16 for tsukuba, 8 for venus)");
+  check_argument(a.bad_threshold >= 0 && std::isfinite(a.bad_threshold),
+                 "--bad-threshold must be >= 0 px, got ", a.bad_threshold);
+  cv::Mat gt = stereo::scaled_ground_truth(io::read_image(p.gt, io::ImageMode::kGray), scale);
+  if (gt.size() != size) {
+    throw InputError(p.gt.string(), detail::concat("ground truth is ", gt.cols, "x", gt.rows,
+                                                   " px, the left image '", p.left.string(), "' ",
+                                                   size.width, "x", size.height, " px"));
+  }
+  return gt;
+}
+
 /// Runs one pair and writes <stem>.pfm, <stem>.png (and returns the JSON summary).
 nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::StereoOptions& o,
                         const std::vector<stereo::GroundControlPoint>& gcps,
                         const pattern::Pattern* projected, const fs::path& stem,
-                        const ProgressCallback& progress) {
+                        const fs::path& shown_stem, const ProgressCallback& progress) {
   stereo::StereoInput in{io::read_image(p.left, io::ImageMode::kColor),
                          io::read_image(p.right, io::ImageMode::kColor), gcps};
-  if (in.left.depth() != CV_8U || in.right.depth() != CV_8U) {
-    throw InputError(p.left.string(), "stereo images must be 8 bit");
+  for (const auto& [image, path] : {std::pair{&in.left, &p.left}, std::pair{&in.right, &p.right}})
+    if (image->depth() != CV_8U) throw InputError(path->string(), "stereo images must be 8 bit");
+  if (in.left.size() != in.right.size()) {
+    throw InputError(
+        p.right.string(),
+        detail::concat("is ", in.right.cols, "x", in.right.rows, " px, the left image '",
+                       p.left.string(), "' ", in.left.cols, "x", in.left.rows,
+                       " px: a stereo pair needs two images of one size"));
   }
   if (!a.calib.empty()) in = stereo::undistort_pair(camera::read_stereo_rig(a.calib), in);
+  const cv::Mat gt = read_ground_truth(p, a, in.left.size());
   // GCPs from the projected pattern, decoded in both (rectified) images.
   nlohmann::json pattern_json;
   if (projected != nullptr) {
@@ -116,8 +164,8 @@ nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::Stereo
     io::CsvTable table;
     table.header = {"x", "y", "disparity", "confidence"};
     for (const auto& q : g.gcps) table.rows.push_back({q.x, q.y, q.disparity, q.confidence});
-    const fs::path csv = fs::path(stem.string() + "_gcps.csv");
-    io::write_csv(csv, table);
+    io::write_csv(stem.string() + "_gcps.csv", table);
+    const fs::path csv = shown_stem.string() + "_gcps.csv";
     pattern_json = {{"gcps", g.gcps.size()},
                     {"left_windows", g.left_windows},
                     {"right_windows", g.right_windows},
@@ -128,10 +176,7 @@ nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::Stereo
                     {"csv", csv.string()}};
   }
   const stereo::StereoResult r = stereo::compute_disparity(in, o, progress);
-  const fs::path pfm = fs::path(stem.string() + ".pfm"), png = fs::path(stem.string() + ".png");
-  io::write_pfm(pfm, r.disparity);
-  io::write_image(png, io::colorize_with_legend(r.disparity, "disparity [px]", 0.0,
-                                                o.cost.num_disparities - 1.0));
+  const fs::path pfm = shown_stem.string() + ".pfm", png = shown_stem.string() + ".png";
   nlohmann::json j = {{"name", p.name},
                       {"left", p.left.string()},
                       {"right", p.right.string()},
@@ -149,16 +194,10 @@ nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::Stereo
                       {"pfm", pfm.string()},
                       {"png", png.string()}};
   if (projected != nullptr) j["pattern_gcps"] = pattern_json;
-  if (!p.gt.empty()) {
-    const double scale = p.gt_scale > 0 ? p.gt_scale : a.gt_scale;
-    check_argument(scale > 0,
-                   "--gt-scale (or a gt_scale.txt beside the pair) is required with ground truth ",
-                   p.gt.string(), " (e.g. 16 for tsukuba, 8 for venus)");
-    const cv::Mat gt =
-        stereo::scaled_ground_truth(io::read_image(p.gt, io::ImageMode::kGray), scale);
-    j["gt_scale"] = scale;
+  if (!gt.empty()) {
     check_argument(gt.size() == r.disparity.size(), "ground truth ", p.gt.string(), " is ", gt.cols,
                    "x", gt.rows, ", the disparity ", r.disparity.cols, "x", r.disparity.rows);
+    j["gt_scale"] = p.gt_scale > 0 ? p.gt_scale : a.gt_scale;
     const stereo::DisparityMetrics m = stereo::evaluate_disparity(r.disparity, gt, a.bad_threshold);
     j["metrics"] = {{"rms_px", m.rms},
                     {"bad_percent", m.bad_percent},
@@ -166,13 +205,19 @@ nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::Stereo
                     {"evaluated", m.evaluated},
                     {"threshold_px", m.threshold}};
   }
+  // Written last, when every input and option passed (issue 14: nothing left after a refusal).
+  io::write_pfm(stem.string() + ".pfm", r.disparity);
+  io::write_image(
+      stem.string() + ".png",
+      io::colorize_with_legend(r.disparity, "disparity [px]", 0.0, o.cost.num_disparities - 1.0));
   return j;
 }
 
 fs::path find_with_stem(const fs::path& dir, const std::string& stem) {
   for (const char* ext : {".png", ".ppm", ".pgm", ".tif", ".tiff", ".jpg", ".bmp"}) {
     const fs::path p = dir / (stem + ext);
-    if (fs::exists(p)) return p;
+    std::error_code ec;
+    if (fs::exists(p, ec)) return p;
   }
   return {};
 }
@@ -181,21 +226,27 @@ fs::path find_with_stem(const fs::path& dir, const std::string& stem) {
 /// <name>_left.* / <name>_right.* (and optional <name>_gt.*, <name>_gt_scale.txt) directly in it;
 /// sorted by name. A gt_scale.txt holds the ground truth's value per px of disparity.
 std::vector<Pair> discover_pairs(const fs::path& dir) {
-  if (!fs::is_directory(dir)) throw InputError(dir.string(), "not a folder");
   std::vector<Pair> pairs;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.is_directory()) {
-      Pair p{entry.path().filename().string(), find_with_stem(entry.path(), "left"),
+  std::error_code ec;
+  for (const auto& entry : io::list_folder(dir)) {
+    if (entry.is_directory(ec)) {
+      const fs::path scale_file = entry.path() / "gt_scale.txt";
+      Pair p{entry.path().filename().string(),      find_with_stem(entry.path(), "left"),
              find_with_stem(entry.path(), "right"), find_with_stem(entry.path(), "gt"),
-             read_scale_file(entry.path() / "gt_scale.txt")};
+             read_scale_file(scale_file),           scale_file};
       if (!p.left.empty() && !p.right.empty()) pairs.push_back(p);
       continue;
     }
     const std::string stem = entry.path().stem().string();
     if (stem.size() > 5 && stem.ends_with("_left")) {
       const std::string name = stem.substr(0, stem.size() - 5);
-      Pair p{name, entry.path(), find_with_stem(dir, name + "_right"),
-             find_with_stem(dir, name + "_gt"), read_scale_file(dir / (name + "_gt_scale.txt"))};
+      const fs::path scale_file = dir / (name + "_gt_scale.txt");
+      Pair p{name,
+             entry.path(),
+             find_with_stem(dir, name + "_right"),
+             find_with_stem(dir, name + "_gt"),
+             read_scale_file(scale_file),
+             scale_file};
       if (!p.right.empty()) pairs.push_back(p);
     }
   }
@@ -221,16 +272,17 @@ void run_single(const Context& context, const StereoArgs& a) {
   check_argument(a.gt.empty() || a.gt_scale > 0,
                  "--gt needs --gt-scale (e.g. 16 for tsukuba, 8 for venus)");
   const fs::path stem = output_stem(a.output);
-  for (const char* ext : {".pfm", ".png", "_gcps.csv"}) {
-    check_output_is_not_input(stem.string() + ext,
-                              {a.left, a.right, a.gt, a.calib, a.gcps, a.pattern});
-  }
-  if (stem.has_parent_path()) fs::create_directories(stem.parent_path());
-  const stereo::StereoOptions o = make_options(a);
   const Pair p{fs::path(a.left).stem().string(), a.left, a.right, a.gt};
+  OutputGuard guard = shared_inputs(a);
+  read_pair_inputs(guard, p);
+  for (const fs::path& out : pair_outputs(stem, true)) guard.check(out);
+  const stereo::StereoOptions o = make_options(a);
   const std::optional<pattern::Pattern> projected = read_projected_pattern(a);
+  // OUT.pfm, OUT.png (and OUT_gcps.csv) appear together, only after the whole pair succeeded.
+  OutputSet set(stem.parent_path(), "", "");
   const nlohmann::json j = run_pair(p, a, o, read_gcps(a.gcps), projected ? &*projected : nullptr,
-                                    stem, progress_bar(context));
+                                    set.stage(stem.filename()), stem, progress_bar(context));
+  set.commit(guard);
   emit(context, j, [&] {
     std::printf("disparity %dx%d, %d labels, %s + %s: energy %.0f, %d invalid px, %.3f s\n",
                 j["width"].get<int>(), j["height"].get<int>(), o.cost.num_disparities,
@@ -255,7 +307,14 @@ void run_batch(const Context& context, const StereoArgs& a) {
   const fs::path outdir(a.output);
   check_argument(fs::weakly_canonical(outdir) != fs::weakly_canonical(a.pairs),
                  "-o must differ from --pairs");
-  fs::create_directories(outdir);
+  // Every output of every pair is checked against every input of every pair before any work.
+  OutputGuard guard = shared_inputs(a);
+  for (const Pair& p : pairs) read_pair_inputs(guard, p);
+  guard.check(outdir / "summary.json");
+  for (const Pair& p : pairs) {
+    for (const fs::path& out : pair_outputs(outdir / p.name, !a.pattern.empty())) guard.check(out);
+    guard.check(outdir / (p.name + ".json"));
+  }
   const stereo::StereoOptions o = make_options(a);
   const std::optional<pattern::Pattern> projected = read_projected_pattern(a);
   const unsigned jobs = a.jobs > 0 ? static_cast<unsigned>(a.jobs)
@@ -266,13 +325,15 @@ void run_batch(const Context& context, const StereoArgs& a) {
   size_t done = 0;
   std::mutex mutex;
   const ProgressCallback progress = progress_bar(context);
+  // The folder's result is one set: summary.json last, files of pairs gone since a rerun removed.
+  OutputSet set(outdir, "stereo", "summary.json");
   report_progress(progress, 0, pairs.size(), "stereo pairs");
   auto worker = [&] {
     for (size_t i; (i = next.fetch_add(1)) < pairs.size();) {
       try {
         results[i] = run_pair(pairs[i], a, o, {}, projected ? &*projected : nullptr,
-                              outdir / pairs[i].name, {});
-        io::write_json(outdir / (pairs[i].name + ".json"), results[i]);
+                              set.stage(pairs[i].name), outdir / pairs[i].name, {});
+        io::write_json(set.stage(pairs[i].name + ".json"), results[i]);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }
@@ -294,7 +355,8 @@ void run_batch(const Context& context, const StereoArgs& a) {
     }
   }
   const nlohmann::json summary = {{"pairs", pairs.size()}, {"failed", failed}, {"results", table}};
-  io::write_json(outdir / "summary.json", summary);
+  io::write_json(set.stage("summary.json"), summary);
+  set.commit(guard);
   emit(context, summary, [&] {
     std::printf(
         "| pair | size | energy | invalid px | bad%% | RMS px | s "

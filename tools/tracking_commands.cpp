@@ -10,6 +10,7 @@
 #include "cli.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/csv.hpp"
+#include "onlinesurg/io/file.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
 #include "onlinesurg/tracking.hpp"
@@ -58,7 +59,10 @@ void run_synth(const Context& context, const SynthArgs& a) {
   options.base_rotation_error_deg = a.rotation_error_deg;
   options.base_translation_error_mm = a.translation_error_mm;
   const SyntheticSequence sequence(options);
-  write_sequence(a.output, sequence, progress_bar(context));
+  // One set; frames of a longer previous run into the same folder are removed.
+  OutputSet set(a.output, "track-synth", "kinematics.csv");
+  write_sequence(set.staging_folder(), sequence, progress_bar(context));
+  set.commit(OutputGuard{});
   nlohmann::json result = {{"output", a.output},
                            {"frames", sequence.size()},
                            {"color", a.color},
@@ -140,14 +144,24 @@ cv::Mat plot(const std::string& title, const std::string& ylabel,
   return img;
 }
 
+/// The name of frame `i` in DIR/frames and OUT/overlays.
+std::string frame_name(std::size_t i) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu.png", i);
+  return name;
+}
+
 void run_track(const Context& context, const TrackArgs& a) {
   const fs::path in = a.input;
   const fs::path out = a.output.empty() ? in / "tracking" : fs::path(a.output);
   const fs::path kinematics_path = in / "kinematics.csv";
   const fs::path truth_path = in / "ground_truth.csv";
-  for (const char* name : {"tracked.csv", "summary.json", "error_x.png", "error_y.png"}) {
-    check_output_is_not_input(out / name, {kinematics_path, truth_path});
-  }
+  (void)io::list_folder(in);  // a missing or unreadable DIR is bad input, named
+  OutputGuard guard;
+  guard.read(kinematics_path);
+  guard.read(truth_path);
+  constexpr const char* kOutputs[] = {"tracked.csv", "summary.json", "error_x.png", "error_y.png"};
+  for (const char* name : kOutputs) guard.check(out / name);
   // The prediction source: kinematics.csv, or joint readings through the robot description's
   // forward kinematics (3.3)-(3.5).
   std::vector<KinematicPrediction> kinematics;
@@ -155,9 +169,9 @@ void run_track(const Context& context, const TrackArgs& a) {
   if (!a.robot.empty() || !a.joints.empty()) {
     check_argument(!a.robot.empty(), "track: --joints needs --robot FILE (the robot description)");
     const fs::path joints_path = a.joints.empty() ? in / "joints.csv" : fs::path(a.joints);
-    for (const char* name : {"tracked.csv", "summary.json", "error_x.png", "error_y.png"}) {
-      check_output_is_not_input(out / name, {fs::path(a.robot), joints_path});
-    }
+    guard.read(a.robot);
+    guard.read(joints_path);
+    for (const char* name : kOutputs) guard.check(out / name);
     const HybridKinematics robot = read_robot_description(a.robot);
     const std::vector<JointReadings> joints = read_joint_csv(joints_path);
     check_argument(!joints.empty(), "'", joints_path.string(), "' has no frames");
@@ -176,8 +190,11 @@ void run_track(const Context& context, const TrackArgs& a) {
   check_argument(!kinematics.empty(), "'", source, "' has no frames");
   std::vector<EndoVisFrame> truth;
   if (fs::exists(truth_path)) truth = read_endovis_csv(truth_path);
-  fs::create_directories(out);
-  if (a.overlay) fs::create_directories(out / "overlays");
+  for (std::size_t i = 0; i < kinematics.size(); ++i) guard.read(in / "frames" / frame_name(i));
+  for (std::size_t i = 0; a.overlay && i < kinematics.size(); ++i)
+    guard.check(out / "overlays" / frame_name(i));
+  // One set: summary.json last; overlays or plots of a previous run not written now are removed.
+  OutputSet set(out, "track", "summary.json");
   InstrumentTracker tracker;
   io::CsvTable table;
   table.header = {"frame",   "status",     "tx",         "ty",        "hx",
@@ -190,8 +207,7 @@ void run_track(const Context& context, const TrackArgs& a) {
   const ProgressCallback progress = progress_bar(context);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < kinematics.size(); ++i) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "%06zu.png", i);
+    const std::string name = frame_name(i);
     cv::Mat frame;
     if (fs::exists(in / "frames" / name)) {
       frame = io::read_image(in / "frames" / name, io::ImageMode::kColor);
@@ -223,10 +239,10 @@ void run_track(const Context& context, const TrackArgs& a) {
     pex.push_back(r.predicted_tip.x() - head.x());
     pey.push_back(r.predicted_tip.y() - head.y());
     if (a.overlay && !frame.empty())
-      io::write_image(out / "overlays" / name, draw_overlay(frame, r));
+      io::write_image(set.stage(fs::path("overlays") / name), draw_overlay(frame, r));
     report_progress(progress, i + 1, kinematics.size(), "tracking");
   }
-  io::write_csv(out / "tracked.csv", table);
+  io::write_csv(set.stage("tracked.csv"), table);
   const cv::Scalar green(40, 160, 40), yellow(0, 170, 230), blue(220, 80, 0);
   if (!truth.empty()) {
     // Fig. 3.6: positions (a, b) and errors (c, d) for x and y.
@@ -240,7 +256,7 @@ void run_track(const Context& context, const TrackArgs& a) {
                {"tracked - truth", "prediction - truth"}, {yellow, blue});
       cv::Mat both;
       cv::vconcat(top, bottom, both);
-      io::write_image(out / (std::string("error_") + axis + ".png"), both);
+      io::write_image(set.stage(std::string("error_") + axis + ".png"), both);
     }
   }
   const ErrorStats tip = error_stats(tip_err), end = error_stats(end_err),
@@ -260,7 +276,8 @@ void run_track(const Context& context, const TrackArgs& a) {
     result["shaft_end_error"] = stats_json(end);
     result["prediction_tip_error"] = stats_json(pred);
   }
-  io::write_json(out / "summary.json", result);
+  io::write_json(set.stage("summary.json"), result);
+  set.commit(guard);
   emit(context, result, [&] {
     std::printf("Tracked %zu frames (%d missing) at %.0f frames/s; %d losses, %d recoveries\n",
                 kinematics.size(), missing, result["frames_per_second"].get<double>(),

@@ -113,6 +113,12 @@ Trajectory parse_jigsaws_kinematics(std::string_view text, const std::string& so
       InstrumentState& st = s.instrument[static_cast<std::size_t>(i)];
       st.position_mm = options.position_scale * Eigen::Vector3d(row[b], row[b + 1], row[b + 2]);
       st.gripper = row[b + 18] < options.gripper_closed_below ? 1.0 : 0.0;
+      if (!st.position_mm.allFinite()) {  // NaN/Inf in the file, or 1e308 x position_scale
+        throw InputError(
+            source, detail::concat("line ", n + 1, ": slave ", i == 0 ? "left" : "right",
+                                   " position (columns ", b + 1, "-", b + 3,
+                                   ") is not finite after scaling by ", options.position_scale));
+      }
     }
     t.samples.push_back(s);
   }

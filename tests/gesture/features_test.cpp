@@ -277,6 +277,22 @@ TEST(TrajectoryCsv, RoundTripsAndRejectsBadFiles) {
   EXPECT_THROW((void)read_trajectory_csv("/nonexistent/demo.csv"), InputError);
 }
 
+TEST(Jigsaws, NonFiniteSampleNamesFileAndLine) {
+  std::string text;
+  for (int n = 0; n < 3; ++n) {
+    for (int c = 1; c <= 76; ++c) text += (n == 1 && c == 40 ? std::string("1e308") : "0.5") + " ";
+    text += "\n";
+  }
+  try {
+    (void)parse_jigsaws_kinematics(text, "Suturing_B001.txt");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "Suturing_B001.txt");
+    EXPECT_NE(std::string(e.what()).find("line 2: slave left position"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Jigsaws, ReadsSlavePositionsAndGrippers) {
   std::string text;
   for (int n = 0; n < 3; ++n) {
