@@ -108,8 +108,9 @@ void run_check(const Context& context, const CheckArgs& a) {
   const cv::Mat cells = pattern::read_pattern_cells(a.input);
   int n = a.word;
   if (n == 0) {
-    check_argument(fs::exists(pattern::sidecar_path(a.input)), "--word is required when '", a.input,
-                   "' has no JSON sidecar");
+    std::error_code ec;
+    check_argument(fs::exists(pattern::sidecar_path(a.input), ec), "--word is required when '",
+                   a.input, "' has no JSON sidecar");
     n = pattern::read_pattern(a.input).info.word_size;
   }
   const pattern::CheckResult r =

@@ -144,6 +144,19 @@ cv::Mat plot(const std::string& title, const std::string& ylabel,
   return img;
 }
 
+/// Runs `read`; a bare InvalidArgument from the library (e.g. "joint values must be finite" for
+/// readings of 1e308) becomes an InputError naming `file` (and `where` in it).
+template <typename Read>
+auto naming_file(const std::string& file, const std::string& where, const Read& read) {
+  try {
+    return read();
+  } catch (const InputError&) {
+    throw;
+  } catch (const InvalidArgument& e) {
+    throw InputError(file, where + e.what());
+  }
+}
+
 /// The name of frame `i` in DIR/frames and OUT/overlays.
 std::string frame_name(std::size_t i) {
   char name[32];
@@ -172,12 +185,15 @@ void run_track(const Context& context, const TrackArgs& a) {
     guard.read(a.robot);
     guard.read(joints_path);
     for (const char* name : kOutputs) guard.check(out / name);
-    const HybridKinematics robot = read_robot_description(a.robot);
+    const HybridKinematics robot =
+        naming_file(a.robot, "", [&] { return read_robot_description(a.robot); });
     const std::vector<JointReadings> joints = read_joint_csv(joints_path);
     check_argument(!joints.empty(), "'", joints_path.string(), "' has no frames");
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    for (const JointReadings& q : joints) {
-      const auto p = robot.predict(q);
+    for (std::size_t i = 0; i < joints.size(); ++i) {
+      const JointReadings& q = joints[i];
+      const auto p = naming_file(joints_path.string(), detail::concat("frame ", i, ": "),
+                                 [&] { return robot.predict(q); });
       KinematicPrediction bad;
       bad.time_s = q.time_s;
       bad.k1 = {nan, nan};  // the tracker reports it as invalid input
@@ -189,7 +205,8 @@ void run_track(const Context& context, const TrackArgs& a) {
   }
   check_argument(!kinematics.empty(), "'", source, "' has no frames");
   std::vector<EndoVisFrame> truth;
-  if (fs::exists(truth_path)) truth = read_endovis_csv(truth_path);
+  std::error_code ec;  // an unreadable path is reported by the reader, naming it
+  if (fs::exists(truth_path, ec)) truth = read_endovis_csv(truth_path);
   for (std::size_t i = 0; i < kinematics.size(); ++i) guard.read(in / "frames" / frame_name(i));
   for (std::size_t i = 0; a.overlay && i < kinematics.size(); ++i)
     guard.check(out / "overlays" / frame_name(i));
@@ -209,7 +226,7 @@ void run_track(const Context& context, const TrackArgs& a) {
   for (std::size_t i = 0; i < kinematics.size(); ++i) {
     const std::string name = frame_name(i);
     cv::Mat frame;
-    if (fs::exists(in / "frames" / name)) {
+    if (fs::exists(in / "frames" / name, ec)) {
       frame = io::read_image(in / "frames" / name, io::ImageMode::kColor);
       if (frame.depth() != CV_8U) frame.release();
     } else {
