@@ -32,6 +32,7 @@ std::optional<Vector6d> trocar_constrained_twist(const Eigen::Vector3d& v_E, dou
   }
   Vector6d twist;
   twist << v_E, -v_E.y() / depth, v_E.x() / depth, omega_z;  // (4.18), ERRATA
+  if (!twist.allFinite()) return std::nullopt;               // v/d overflowed
   return twist;
 }
 
@@ -87,7 +88,7 @@ std::optional<JointVector> rcm_inverse_kinematics(const SerialChain& rcm_chain,
   // make_rcm_instrument).
   const Eigen::Vector3d p = rcm_chain.base().inverse() * tip_world;
   const double depth = p.norm();
-  if (!(depth > 1e-12)) return std::nullopt;
+  if (!(depth > 1e-12) || !std::isfinite(depth)) return std::nullopt;
   const Eigen::Vector3d u = p / depth;
   JointVector q(4);
   q << std::atan2(u.y(), u.x()), -std::asin(std::clamp(u.z(), -1.0, 1.0)), depth, roll;

@@ -4,6 +4,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <limits>
 
 #include "onlinesurg/core/random.hpp"
 
@@ -95,6 +96,46 @@ TEST(KalmanFilter, NormalizedInnovationIsChiSquared) {
                .normalized_innovation_squared;
   }
   EXPECT_NEAR(nis / n, 1.0, 0.05);
+}
+
+TEST(KalmanFilterProperty, HostileMeasurementsAndModelsNeverLeaveNaN) {
+  constexpr double kMax = std::numeric_limits<double>::max();
+  const double hostile[] = {std::nan(""), INFINITY, -INFINITY, 1e300, -1e300, kMax, -kMax, 0.0};
+  Random rng(1410);
+  for (int trial = 0; trial < 50; ++trial) {
+    KalmanFilter<2, 1> filter(Eigen::Vector2d::Zero(), KalmanOptions{});
+    Eigen::Matrix2d F;
+    F << 1, 0.01, 0, 1;
+    filter.set_measurement_model(Eigen::Matrix<double, 1, 2>(1, 0));
+    for (int k = 0; k < 2000; ++k) {
+      const bool bad_model = rng.uniform() < 0.05;
+      Eigen::Matrix2d Fk = F;
+      if (bad_model) Fk(0, 1) = hostile[rng.index(8)];
+      filter.set_transition(Fk);
+      const auto before = filter.state();
+      const bool predicted = filter.predict();
+      if (!predicted) {
+        EXPECT_EQ(filter.state(), before);
+      }
+      const double z = rng.uniform() < 0.3 ? hostile[rng.index(8)] : rng.normal(0.0, 10.0);
+      const auto result = filter.update(Eigen::Matrix<double, 1, 1>(z));
+      ASSERT_TRUE(filter.state().allFinite()) << trial << " " << k;
+      ASSERT_TRUE(filter.covariance().allFinite()) << trial << " " << k;
+      ASSERT_TRUE(result.residual.allFinite());
+    }
+  }
+}
+
+TEST(KalmanFilter, RejectsMeasurementsWhoseResidualOverflows) {
+  constexpr double kMax = std::numeric_limits<double>::max();
+  KalmanFilter<1, 1> filter(Eigen::Matrix<double, 1, 1>(-kMax), KalmanOptions{});
+  const auto result = filter.update(Eigen::Matrix<double, 1, 1>(kMax));  // residual = +inf
+  EXPECT_EQ(result.status, KalmanUpdateStatus::kRejectedNonFinite);
+  EXPECT_EQ(filter.state()(0), -kMax);
+  // A transition that overflows is not applied either.
+  filter.set_transition(Eigen::Matrix<double, 1, 1>(10.0));
+  EXPECT_FALSE(filter.predict());
+  EXPECT_EQ(filter.state()(0), -kMax);
 }
 
 TEST(KalmanOptions, RejectsNonPositiveNoise) {

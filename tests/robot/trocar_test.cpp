@@ -42,6 +42,39 @@ TEST(Trocar, ConstrainedTwistRejectsZeroDepthAndNaN) {
       trocar_constrained_twist({1, 0, 0}, 0, std::numeric_limits<double>::infinity()).has_value());
 }
 
+TEST(TrocarProperty, ConstrainedTwistIsFiniteAndBoundedOrRefused) {
+  constexpr double kMax = std::numeric_limits<double>::max();
+  const double hostile[] = {
+      std::numeric_limits<double>::quiet_NaN(), 1e300, -1e300, kMax, 0.0, 1e-300, 1e-3, -1.0};
+  Random rng(1411);
+  for (int k = 0; k < 100000; ++k) {
+    Eigen::Vector3d v(rng.uniform(-10, 10), rng.uniform(-10, 10), rng.uniform(-10, 10));
+    if (rng.uniform() < 0.2) v(static_cast<int>(rng.index(3))) = hostile[rng.index(8)];
+    const double d = rng.uniform() < 0.3 ? hostile[rng.index(8)] : rng.uniform(0, 200);
+    const double min_depth = rng.uniform() < 0.5 ? 1e-3 : 1.0;
+    const auto twist = trocar_constrained_twist(v, 0.1, d, min_depth);
+    if (!twist) continue;
+    ASSERT_TRUE(twist->allFinite()) << k;
+    ASSERT_GT(d, min_depth);
+    ASSERT_LE(twist->segment<2>(3).norm(), v.head<2>().norm() / min_depth * (1 + 1e-12)) << k;
+  }
+  // Regression: v/d overflowed to inf just above the minimum depth.
+  EXPECT_FALSE(trocar_constrained_twist({1e306, 0, 0}, 0, 2e-3).has_value());
+  // Zero insertion depth: refused.
+  EXPECT_FALSE(trocar_constrained_twist({1, 0, 0}, 0, 0.0, 0.0).has_value());
+}
+
+TEST(RcmInstrument, InverseKinematicsRefusesUnreachableTips) {
+  const SerialChain chain = make_rcm_instrument(some_rcm());
+  constexpr double kMax = std::numeric_limits<double>::max();
+  // Regression: a tip whose distance overflowed gave an infinite insertion joint.
+  EXPECT_FALSE(rcm_inverse_kinematics(chain, {kMax, kMax, 0}).has_value());
+  EXPECT_FALSE(rcm_inverse_kinematics(chain, some_rcm().translation()).has_value());
+  const auto q = rcm_inverse_kinematics(chain, some_rcm() * Eigen::Vector3d(1, 2, 50));
+  ASSERT_TRUE(q.has_value());
+  EXPECT_TRUE(q->allFinite());
+}
+
 TEST(Trocar, DepthAndRcmDistanceOfKnownPose) {
   const Eigen::Vector3d trocar(1, 2, 3);
   Eigen::Isometry3d T =

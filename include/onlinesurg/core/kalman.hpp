@@ -31,7 +31,7 @@ struct KalmanOptions {
 /// What a correction step did.
 enum class KalmanUpdateStatus {
   kApplied,            ///< the measurement was fused
-  kRejectedNonFinite,  ///< the measurement held NaN/Inf; state left as predicted
+  kRejectedNonFinite,  ///< measurement, residual or corrected state not finite; state as predicted
   kRejectedSingular,   ///< the residual covariance (2.23) was not positive definite
 };
 
@@ -77,20 +77,28 @@ class KalmanFilter {
     covariance_ = covariance;
   }
 
-  /// Prediction (2.20)-(2.21).
-  void predict() {
-    state_ = F_ * state_;
-    covariance_ = F_ * covariance_ * F_.transpose() + Q_;
+  /// Prediction (2.20)-(2.21). Returns false, state and covariance unchanged, when the result
+  /// would not be finite (NaN/Inf in F or Q, or overflow): the filter never holds NaN.
+  bool predict() {
+    const State s = F_ * state_;
+    const StateMatrix P = F_ * covariance_ * F_.transpose() + Q_;
+    if (!s.allFinite() || !P.allFinite()) return false;
+    state_ = s;
+    covariance_ = P;
+    return true;
   }
 
-  /// Correction (2.22)-(2.26) with the Joseph form; non-finite measurements are rejected.
+  /// Correction (2.22)-(2.26) with the Joseph form; non-finite measurements, and measurements so
+  /// far off that the residual or the corrected state overflows, are rejected (kRejectedNonFinite,
+  /// state left as predicted).
   KalmanUpdateResult<M> update(const Measurement& z) {
     KalmanUpdateResult<M> result;
-    if (!z.allFinite()) {
+    result.residual = z - H_ * state_;  // (2.22)
+    if (!z.allFinite() || !result.residual.allFinite()) {
+      result.residual.setZero();
       result.status = KalmanUpdateStatus::kRejectedNonFinite;
       return result;
     }
-    result.residual = z - H_ * state_;                                       // (2.22)
     const MeasurementCovariance S = H_ * covariance_ * H_.transpose() + R_;  // (2.23)
     const Eigen::LLT<MeasurementCovariance> llt(S);
     if (llt.info() != Eigen::Success) {
@@ -99,9 +107,15 @@ class KalmanFilter {
     }
     // K = Σ⁻ Hᵀ S⁻¹ (2.26), computed as (S⁻¹ H Σ⁻)ᵀ since S and Σ⁻ are symmetric.
     const Eigen::Matrix<double, N, M> K = llt.solve(H_ * covariance_).transpose();
-    state_ += K * result.residual;  // (2.24)
+    const State s = state_ + K * result.residual;  // (2.24)
     const StateMatrix I_KH = StateMatrix::Identity() - K * H_;
-    covariance_ = I_KH * covariance_ * I_KH.transpose() + K * R_ * K.transpose();  // (2.25) Joseph
+    const StateMatrix P = I_KH * covariance_ * I_KH.transpose() + K * R_ * K.transpose();  // (2.25)
+    if (!s.allFinite() || !P.allFinite()) {
+      result.status = KalmanUpdateStatus::kRejectedNonFinite;
+      return result;
+    }
+    state_ = s;
+    covariance_ = P;
     result.normalized_innovation_squared = result.residual.dot(llt.solve(result.residual));
     return result;
   }

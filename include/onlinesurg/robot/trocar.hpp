@@ -30,7 +30,8 @@ namespace onlinesurg::robot {
 
 /// Completes a linear velocity of E into a twist that keeps the trocar point on the shaft axis,
 /// (4.17)–(4.18) as corrected in ERRATA: ω_x = −v_y/d, ω_y = v_x/d, ω_z = `omega_z` (free roll).
-/// nullopt when d ≤ `min_depth` or any input is not finite (the constraint is undefined at d = 0).
+/// nullopt when d ≤ `min_depth`, any input is not finite (the constraint is undefined at d = 0) or
+/// v/d overflows; otherwise finite with |ω_x|, |ω_y| ≤ ‖v‖ / min_depth.
 [[nodiscard]] std::optional<Vector6d> trocar_constrained_twist(const Eigen::Vector3d& v_E,
                                                                double omega_z, double depth,
                                                                double min_depth = 1e-3);
@@ -56,7 +57,8 @@ struct InstrumentGeometry {
                                               bool with_wrist = false);
 
 /// Joint values of the 4-joint RCM chain that put the shaft end E at `tip_world` (outside the
-/// trocar, depth > 0) with roll `roll`. nullopt when the tip coincides with the trocar point.
+/// trocar, depth > 0) with roll `roll`. nullopt when the tip coincides with the trocar point or
+/// is so far away that its distance overflows.
 [[nodiscard]] std::optional<JointVector> rcm_inverse_kinematics(const SerialChain& rcm_chain,
                                                                 const Eigen::Vector3d& tip_world,
                                                                 double roll = 0.0);
