@@ -3,7 +3,9 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <memory>
 #include <nanoflann.hpp>
 #include <numeric>
 
@@ -22,8 +24,9 @@ bool GcpOptions::is_valid(std::string* why) const {
     return fail(onlinesurg::detail::concat("neighbours must be in [1, 64], got ", neighbours));
   if (!(gamma >= 0 && gamma < 1))
     return fail(onlinesurg::detail::concat("gamma must be in [0, 1), got ", gamma));
-  if (!(cluster_radius > 0))
-    return fail(onlinesurg::detail::concat("cluster_radius must be > 0, got ", cluster_radius));
+  if (!(cluster_radius >= 1e-3 && cluster_radius <= 1e6))
+    return fail(
+        onlinesurg::detail::concat("cluster_radius must be in [1e-3, 1e6], got ", cluster_radius));
   if (min_cluster_size < 1)
     return fail(
         onlinesurg::detail::concat("min_cluster_size must be >= 1, got ", min_cluster_size));
@@ -34,11 +37,16 @@ bool GcpOptions::is_valid(std::string* why) const {
 
 namespace {
 
+/// nanoflann adaptor over the GCPs `ids` (all GCPs when `ids` is null).
 struct Cloud {
   const std::vector<GroundControlPoint>* points;
-  [[nodiscard]] size_t kdtree_get_point_count() const { return points->size(); }
+  const std::vector<size_t>* ids = nullptr;
+  [[nodiscard]] size_t kdtree_get_point_count() const {
+    return ids != nullptr ? ids->size() : points->size();
+  }
   [[nodiscard]] double kdtree_get_pt(size_t i, size_t dim) const {
-    return dim == 0 ? (*points)[i].x : (*points)[i].y;
+    const GroundControlPoint& p = (*points)[ids != nullptr ? (*ids)[i] : i];
+    return dim == 0 ? p.x : p.y;
   }
   template <class Box>
   bool kdtree_get_bbox(Box&) const {
@@ -48,20 +56,200 @@ struct Cloud {
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud,
                                                  2, size_t>;
 
-int find(std::vector<int>& parent, int i) {
-  while (parent[static_cast<size_t>(i)] != i) {
-    parent[static_cast<size_t>(i)] = parent[static_cast<size_t>(parent[static_cast<size_t>(i)])];
-    i = parent[static_cast<size_t>(i)];
+size_t find(std::vector<size_t>& parent, size_t i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
   }
   return i;
 }
 
-}  // namespace
+/// Squared distance as nanoflann's L2_Simple_Adaptor computes it (same rounding).
+double distance2(const GroundControlPoint& a, const GroundControlPoint& b) {
+  const double dx = a.x - b.x, dy = a.y - b.y;
+  return dx * dx + dy * dy;
+}
 
-GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, int height,
-                        const GcpOptions& options) {
-  std::string why;
-  if (!options.is_valid(&why)) throw InvalidArgument("GcpOptions: " + why);
+/// GCPs of one grid cell (side r/2: any two of them are closer than r, so they are connected).
+struct Cell {
+  std::int64_t cx = 0, cy = 0;
+  std::vector<size_t> ids;
+  std::unique_ptr<Cloud> cloud;  // for the k-d tree of a large cell
+  std::unique_ptr<Tree> tree;
+};
+
+/// Cells above this size answer "any GCP within r?" by a k-d tree instead of brute force.
+constexpr size_t kCellTreeSize = 64;
+
+/// Whether some GCP of `a` is closer than r (r2 = r²) to some GCP of `b`: brute force over small
+/// cells, else the larger cell's k-d tree queried with each GCP of the smaller (near-linear).
+bool cells_touch(const std::vector<GroundControlPoint>& gcps, Cell& a, Cell& b, double r2) {
+  Cell& big = a.ids.size() >= b.ids.size() ? a : b;
+  const Cell& small = &big == &a ? b : a;
+  if (big.ids.size() <= kCellTreeSize) {
+    for (size_t i : small.ids)
+      for (size_t j : big.ids)
+        if (distance2(gcps[i], gcps[j]) < r2) return true;
+    return false;
+  }
+  if (!big.tree) {
+    big.cloud = std::make_unique<Cloud>(Cloud{&gcps, &big.ids});
+    big.tree = std::make_unique<Tree>(2, *big.cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    big.tree->buildIndex();
+  }
+  size_t nearest = 0;
+  double d2 = 0;
+  for (size_t i : small.ids) {
+    const double q[2] = {gcps[i].x, gcps[i].y};
+    if (big.tree->knnSearch(q, 1, &nearest, &d2) == 1 && d2 < r2) return true;
+  }
+  return false;
+}
+
+/// Clusters of (3.59): connected components of "closer than cluster_radius", each a list of GCP
+/// indices in ascending order, clusters ordered by their first GCP. Grid of side r/2: a cell's
+/// GCPs are one component; cells up to 3 apart (one more than needed, against rounding at cell
+/// borders) are joined when any pair of their GCPs is closer than r. O(n log n), also when many
+/// GCPs coincide (a radius search per GCP was quadratic there).
+std::vector<std::vector<size_t>> cluster_gcps(const std::vector<GroundControlPoint>& gcps,
+                                              double radius) {
+  const size_t n = gcps.size();
+  const double side = radius / 2;
+  std::vector<std::pair<std::pair<std::int64_t, std::int64_t>, size_t>> keyed(n);
+  for (size_t i = 0; i < n; ++i)
+    keyed[i] = {{static_cast<std::int64_t>(std::floor(gcps[i].x / side)),
+                 static_cast<std::int64_t>(std::floor(gcps[i].y / side))},
+                i};
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<Cell> cells;
+  for (const auto& [key, i] : keyed) {
+    if (cells.empty() || cells.back().cx != key.first || cells.back().cy != key.second)
+      cells.push_back(Cell{key.first, key.second, {}, nullptr, nullptr});
+    cells.back().ids.push_back(i);
+  }
+  std::vector<size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), size_t{0});
+  for (const Cell& c : cells)
+    for (size_t i : c.ids) parent[find(parent, i)] = find(parent, c.ids.front());
+  const auto cell_at = [&](std::int64_t cx, std::int64_t cy) -> Cell* {
+    const auto it =
+        std::lower_bound(cells.begin(), cells.end(), std::pair{cx, cy},
+                         [](const Cell& c, const std::pair<std::int64_t, std::int64_t>& k) {
+                           return std::pair{c.cx, c.cy} < k;
+                         });
+    return it != cells.end() && it->cx == cx && it->cy == cy ? &*it : nullptr;
+  };
+  const double r2 = radius * radius;
+  for (Cell& a : cells) {
+    for (std::int64_t dx = 0; dx <= 3; ++dx) {
+      for (std::int64_t dy = -3; dy <= 3; ++dy) {
+        if (dx == 0 && dy <= 0) continue;  // each pair of cells once
+        Cell* b = cell_at(a.cx + dx, a.cy + dy);
+        if (b == nullptr) continue;
+        const size_t ra = find(parent, a.ids.front()), rb = find(parent, b->ids.front());
+        if (ra != rb && cells_touch(gcps, a, *b, r2)) parent[ra] = rb;
+      }
+    }
+  }
+  std::vector<std::vector<size_t>> by_root(n);
+  for (size_t i = 0; i < n; ++i) by_root[find(parent, i)].push_back(i);
+  std::vector<std::vector<size_t>> clusters;
+  for (auto& m : by_root)
+    if (!m.empty()) clusters.push_back(std::move(m));
+  std::sort(clusters.begin(), clusters.end(),
+            [](const auto& x, const auto& y) { return x.front() < y.front(); });
+  return clusters;
+}
+
+struct Gaussian {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  Eigen::Matrix2d info = Eigen::Matrix2d::Zero();  // Σ⁻¹
+};
+
+/// One Gaussian per cluster of at least min_cluster_size GCPs (3.59, ERRATA: inverse covariance).
+std::vector<Gaussian> cluster_gaussians(const std::vector<GroundControlPoint>& gcps,
+                                        const GcpOptions& options) {
+  std::vector<Gaussian> gaussians;
+  for (const auto& m : cluster_gcps(gcps, options.cluster_radius)) {
+    if (static_cast<int>(m.size()) < options.min_cluster_size) continue;
+    Gaussian g;
+    for (size_t i : m) g.mean += Eigen::Vector2d(gcps[i].x, gcps[i].y);
+    g.mean /= static_cast<double>(m.size());
+    g.cov = Eigen::Matrix2d::Identity() * 0.25;  // half-pixel regularisation
+    for (size_t i : m) {
+      const Eigen::Vector2d e = Eigen::Vector2d(gcps[i].x, gcps[i].y) - g.mean;
+      g.cov += e * e.transpose() / static_cast<double>(m.size());
+    }
+    g.info = g.cov.inverse();
+    gaussians.push_back(g);
+  }
+  return gaussians;
+}
+
+/// Mahalanobis distance beyond the ellipse past which a Gaussian adds exactly 0 to c:
+/// exp(-0.5 · 40²) = exp(-800) underflows to 0 in double.
+constexpr double kVanishingSigmas = 40.0;
+constexpr int kBucketSide = 16;  ///< px, side of the buckets of GaussianGrid
+
+/// For each 16×16-px bucket, the Gaussians (ascending) that can add anything to c inside it, so
+/// a pixel visits only those instead of every cluster (which was O(pixels × clusters)).
+struct GaussianGrid {
+  int columns = 0;
+  std::vector<size_t> offsets;  // bucket b: ids[offsets[b] .. offsets[b + 1])
+  std::vector<std::uint32_t> ids;
+
+  GaussianGrid(const std::vector<Gaussian>& gaussians, int width, int height, double sigmas) {
+    columns = (width + kBucketSide - 1) / kBucketSide;
+    const int rows = (height + kBucketSide - 1) / kBucketSide;
+    // Bucket range of each Gaussian: the box of its ellipse at sigmas + 40 (|e_x| <= R sqrt(Σxx)).
+    std::vector<cv::Rect> boxes;
+    const double reach = sigmas + kVanishingSigmas;
+    for (const Gaussian& g : gaussians) {
+      const double hx = reach * std::sqrt(g.cov(0, 0)) + 1, hy = reach * std::sqrt(g.cov(1, 1)) + 1;
+      const auto bucket = [](double v, int limit) {
+        return static_cast<int>(std::clamp(std::floor(v / kBucketSide), 0.0, limit - 1.0));
+      };
+      const bool outside = g.mean.x() + hx < 0 || g.mean.x() - hx > width - 1 ||
+                           g.mean.y() + hy < 0 || g.mean.y() - hy > height - 1;
+      const int x0 = bucket(g.mean.x() - hx, columns), x1 = bucket(g.mean.x() + hx, columns);
+      const int y0 = bucket(g.mean.y() - hy, rows), y1 = bucket(g.mean.y() + hy, rows);
+      boxes.push_back(outside ? cv::Rect() : cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1));
+    }
+    offsets.assign(static_cast<size_t>(columns) * static_cast<size_t>(rows) + 1, 0);
+    const auto each_bucket = [&](const cv::Rect& box, auto&& visit) {
+      for (int by = box.y; by < box.y + box.height; ++by)
+        for (int bx = box.x; bx < box.x + box.width; ++bx)
+          visit(static_cast<size_t>(by) * static_cast<size_t>(columns) + static_cast<size_t>(bx));
+    };
+    for (const cv::Rect& box : boxes) each_bucket(box, [&](size_t b) { ++offsets[b + 1]; });
+    for (size_t b = 1; b < offsets.size(); ++b) offsets[b] += offsets[b - 1];
+    ids.resize(offsets.back());
+    std::vector<size_t> fill(offsets.begin(), offsets.end() - 1);
+    for (size_t g = 0; g < boxes.size(); ++g)
+      each_bucket(boxes[g], [&](size_t b) { ids[fill[b]++] = static_cast<std::uint32_t>(g); });
+  }
+};
+
+/// (3.59): inside a cluster ellipse c = 1; outside, the Gaussian restarted at the ellipse.
+double cluster_confidence(const std::vector<Gaussian>& gaussians, const GaussianGrid& grid, int x,
+                          int y, double sigmas) {
+  const size_t b = static_cast<size_t>(y / kBucketSide) * static_cast<size_t>(grid.columns) +
+                   static_cast<size_t>(x / kBucketSide);
+  double c = 0;
+  const Eigen::Vector2d p(x, y);
+  for (size_t k = grid.offsets[b]; k < grid.offsets[b + 1]; ++k) {
+    const Gaussian& g = gaussians[grid.ids[k]];
+    const Eigen::Vector2d e = p - g.mean;
+    const double r = std::sqrt(e.dot(g.info * e));
+    const double beyond = std::max(0.0, r - sigmas);
+    c += std::exp(-0.5 * beyond * beyond);
+    if (c >= 1.0) break;
+  }
+  return std::min(c, 1.0);
+}
+
+void check_gcps(const std::vector<GroundControlPoint>& gcps, int width, int height) {
   check_argument(width > 0 && height > 0, "GCP grid must be non-empty, got ", width, "x", height);
   for (size_t i = 0; i < gcps.size(); ++i) {
     const auto& g = gcps[i];
@@ -72,6 +260,15 @@ GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, 
     check_argument(g.confidence > 0 && g.confidence <= 1, "GCP ", i,
                    " confidence must be in (0, 1], got ", g.confidence);
   }
+}
+
+}  // namespace
+
+GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, int height,
+                        const GcpOptions& options) {
+  std::string why;
+  if (!options.is_valid(&why)) throw InvalidArgument("GcpOptions: " + why);
+  check_gcps(gcps, width, height);
   GcpPrior prior;
   prior.disparity =
       cv::Mat(height, width, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
@@ -81,44 +278,11 @@ GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, 
   Cloud cloud{&gcps};
   Tree tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   tree.buildIndex();
-
-  // Clusters: GCPs within cluster_radius are connected (union-find over radius queries).
-  const size_t n = gcps.size();
-  std::vector<int> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  std::vector<std::pair<size_t, double>> hits;
-  for (size_t i = 0; i < n; ++i) {
-    const double q[2] = {gcps[i].x, gcps[i].y};
-    tree.radiusSearch(q, options.cluster_radius * options.cluster_radius, hits,
-                      nanoflann::SearchParams(32, 0, false));
-    for (const auto& [j, d2] : hits)
-      parent[static_cast<size_t>(find(parent, static_cast<int>(i)))] =
-          find(parent, static_cast<int>(j));
-  }
-  struct Gaussian {
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    Eigen::Matrix2d info = Eigen::Matrix2d::Zero();  // Σ⁻¹
-  };
-  std::vector<std::vector<size_t>> members(n);
-  for (size_t i = 0; i < n; ++i)
-    members[static_cast<size_t>(find(parent, static_cast<int>(i)))].push_back(i);
-  std::vector<Gaussian> gaussians;
-  for (const auto& m : members) {
-    if (static_cast<int>(m.size()) < options.min_cluster_size) continue;
-    Gaussian g;
-    for (size_t i : m) g.mean += Eigen::Vector2d(gcps[i].x, gcps[i].y);
-    g.mean /= static_cast<double>(m.size());
-    Eigen::Matrix2d cov = Eigen::Matrix2d::Identity() * 0.25;  // half-pixel regularisation
-    for (size_t i : m) {
-      const Eigen::Vector2d e = Eigen::Vector2d(gcps[i].x, gcps[i].y) - g.mean;
-      cov += e * e.transpose() / static_cast<double>(m.size());
-    }
-    g.info = cov.inverse();
-    gaussians.push_back(g);
-  }
+  const std::vector<Gaussian> gaussians = cluster_gaussians(gcps, options);
   prior.clusters = static_cast<int>(gaussians.size());
+  const GaussianGrid grid(gaussians, width, height, options.ellipse_sigmas);
 
-  const size_t k = std::min<size_t>(static_cast<size_t>(options.neighbours), n);
+  const size_t k = std::min<size_t>(static_cast<size_t>(options.neighbours), gcps.size());
   std::vector<size_t> idx(k);
   std::vector<double> dist2(k);
   for (int y = 0; y < height; ++y) {
@@ -135,17 +299,8 @@ GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, 
         conf += wq * gcps[idx[i]].confidence;
       }
       gd[x] = static_cast<float>(num / den);  // (3.57)
-      // (3.59): inside a cluster ellipse c = 1; outside, the Gaussian restarted at the ellipse.
-      double c = 0;
-      const Eigen::Vector2d p(x, y);
-      for (const auto& g : gaussians) {
-        const Eigen::Vector2d e = p - g.mean;
-        const double r = std::sqrt(e.dot(g.info * e));
-        const double beyond = std::max(0.0, r - options.ellipse_sigmas);
-        c += std::exp(-0.5 * beyond * beyond);
-        if (c >= 1.0) break;
-      }
-      gc[x] = static_cast<float>(std::min(c, 1.0) * (conf / den));
+      const double c = cluster_confidence(gaussians, grid, x, y, options.ellipse_sigmas);
+      gc[x] = static_cast<float>(c * (conf / den));
     }
   }
   return prior;

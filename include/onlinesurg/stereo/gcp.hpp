@@ -24,7 +24,7 @@ struct GcpOptions {
   double lambda = 4.0;          ///< λ_g of (3.49), cost units per unit of ψ_gcp, >= 0
   int neighbours = 4;           ///< k of (3.57), [1, 64]
   double gamma = 0.1;           ///< γ of (3.61): confidence above which the prior applies, [0, 1)
-  double cluster_radius = 3.0;  ///< GCPs closer than this (px) form one cluster, > 0
+  double cluster_radius = 3.0;  ///< GCPs closer than this (px) form one cluster, [1e-3, 1e6]
   int min_cluster_size = 3;  ///< smaller clusters give no Gaussian (their pixels keep c = 0), >= 1
   double ellipse_sigmas =
       2.0;  ///< Mahalanobis radius of the cluster ellipse inside which c = 1, > 0
