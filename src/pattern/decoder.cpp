@@ -10,8 +10,8 @@
 namespace onlinesurg::pattern {
 
 bool DecoderOptions::is_valid(std::string* why) const {
-  if (!(alpha > 0.0 && alpha <= 1.0))
-    return invalid(why, detail::concat("alpha must be in (0, 1], got ", alpha));
+  if (!(alpha >= kMinDecoderAlpha && alpha <= 1.0))
+    return invalid(why, detail::concat("alpha must be in [1/64, 1], got ", alpha));
   if (correction_radius < -1 || correction_radius > Codeword::kMaxBits) {
     return invalid(
         why, detail::concat("correction_radius must be in [-1, n²], got ", correction_radius));
@@ -31,6 +31,7 @@ bool DecoderOptions::is_valid(std::string* why) const {
     return invalid(why,
                    detail::concat("rotation_step_deg must be in (0, 45], got ", rotation_step_deg));
   }
+  if (max_pixels < 1) return invalid(why, "max_pixels must be >= 1");
   if (min_coherent_neighbors < 0 || min_coherent_neighbors > 4) {
     return invalid(why, detail::concat("min_coherent_neighbors must be in [0, 4], got ",
                                        min_coherent_neighbors));
@@ -70,6 +71,9 @@ DecodeResult PatternDecoder::decode(const cv::Mat& image) const {
 }
 
 void PatternDecoder::decode(const cv::Mat& image, DecodeResult& r, DecodeWorkspace& ws) const {
+  check_argument(image.total() <= options_.max_pixels, "decode: the ", image.cols, "x", image.rows,
+                 " image has ", image.total(),
+                 " pixels, more than the limit DecoderOptions::max_pixels = ", options_.max_pixels);
   if (options_.max_rotation_deg <= 0.0) {
     decode_unrotated(image, r, ws);
     r.rotation_deg = 0.0;

@@ -15,6 +15,8 @@ DecodeResult decode_all_phases(const PatternDecoder& decoder, const cv::Mat& ima
   check_argument(k >= 1 && std::abs(alpha * k - 1.0) < 1e-6,
                  "decode_all_phases: alpha must be 1/k for an integer k, got ", alpha);
   check_argument(!image.empty(), "decode_all_phases: empty image");
+  // An image smaller than one block has no phase: refuse it as decode() does, not 0 windows.
+  if (image.cols < k || image.rows < k) return decoder.decode(image);
   const Stopwatch clock;
   DecodeResult merged;
   merged.cells = cv::Mat(image.rows, image.cols, CV_32SC2, cv::Scalar(-1, -1));

@@ -274,5 +274,22 @@ TEST(PatternDecoder, BadInputGivesClearErrors) {
   EXPECT_THROW(PatternDecoder(grey, {}), InvalidArgument);
 }
 
+TEST(PatternDecoder, AlphaRangeAndPixelBudgetAreCheckedFirst) {
+  const Pattern& p = test_pattern();
+  // (1/α)² phases in decode_all_phases: 1e-9 looped forever; one range for every caller.
+  for (const double alpha : {1e-9, 0.001, kMinDecoderAlpha * 0.99})
+    EXPECT_FALSE((DecoderOptions{.alpha = alpha}).is_valid(nullptr)) << alpha;
+  EXPECT_TRUE((DecoderOptions{.alpha = kMinDecoderAlpha}).is_valid(nullptr));
+  const cv::Mat image = cv::Mat::zeros(100, 100, CV_8U);
+  const PatternDecoder small_budget(p, {.alpha = 1.0, .max_pixels = 9999});
+  try {
+    (void)small_budget.decode(image);
+    ADD_FAILURE() << "10,000 px decoded with a budget of 9,999";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_pixels"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW((void)PatternDecoder(p, {.alpha = 1.0, .max_pixels = 10000}).decode(image));
+}
+
 }  // namespace
 }  // namespace onlinesurg::pattern

@@ -90,5 +90,14 @@ TEST(PhaseDecoding, RejectsAlphaThatIsNotOneOverAnInteger) {
   EXPECT_THROW((void)decode_all_phases(half, cv::Mat()), InvalidArgument);
 }
 
+TEST(PhaseDecoding, ImageSmallerThanOneBlockIsRefusedNotEmpty) {
+  // At α = 1/64 a 50-px image has no whole 64-px block: it used to give 0 windows silently
+  // (stereo: 0 GCPs) where decode() refuses the image.
+  const PatternDecoder decoder(phase_test_pattern(), {.alpha = kMinDecoderAlpha});
+  const cv::Mat image(50, 50, CV_8UC1, cv::Scalar(100));
+  EXPECT_THROW((void)decoder.decode(image), InvalidArgument);
+  EXPECT_THROW((void)decode_all_phases(decoder, image), InvalidArgument);
+}
+
 }  // namespace
 }  // namespace onlinesurg::pattern

@@ -12,6 +12,7 @@
 ///   // r.confidence.at<float>(v, u) in (0, 1], 0 where invalid.
 /// Use PatternDecoder to decode many frames with one index.
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -21,10 +22,14 @@
 
 namespace onlinesurg::pattern {
 
+/// Smallest α accepted: 1/64 (one pattern cell over 64 camera px). Below, decode_all_phases would
+/// run (1/α)² phases (1e-9: forever) and a pattern cell is larger than any real camera sees it.
+inline constexpr double kMinDecoderAlpha = 1.0 / 64.0;
+
 struct DecoderOptions {
   /// α = projector resolution / camera resolution (3.39); default 0.5 (125-cell pattern, 250-px
   /// NanEye). The image is resized by α (area averaging) so one pixel covers one pattern cell;
-  /// range (0, 1].
+  /// range [kMinDecoderAlpha = 1/64, 1].
   double alpha = 0.5;
   /// Correction radius; default -1 = t = ⌊(d−1)/2⌋ of the pattern; range [-1, n²].
   int correction_radius = -1;
@@ -44,6 +49,10 @@ struct DecoderOptions {
   double rotation_step_deg = 1.5;
   /// Index used for the lookups; default multi-index hash (fastest at radius t, see bench).
   IndexKind index = IndexKind::kMultiIndexHash;
+  /// Memory budget: camera pixels decode() accepts, checked before anything is allocated (the
+  /// maps cost about 30 bytes per pixel). Default 40,000,000 px (≈ 1.2 GB, the default
+  /// InputLimits::max_image_pixels); range ≥ 1.
+  std::uint64_t max_pixels = 40'000'000;
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
@@ -96,8 +105,9 @@ class PatternDecoder {
   /// its info.
   PatternDecoder(const Pattern& pattern, const DecoderOptions& options = {});
   /// Decodes a CV_8U, CV_16U or CV_32F image (1 or 3 channels; float in [0, 1]). Throws
-  /// InvalidArgument for an empty image, another type, NaN/Inf, or an image smaller than one window
-  /// after downsampling. A frame without decodable windows is a normal result (counts 0).
+  /// InvalidArgument for an empty image, another type, NaN/Inf, more pixels than max_pixels, or an
+  /// image smaller than one window after downsampling. A frame without decodable windows is a
+  /// normal result (counts 0).
   [[nodiscard]] DecodeResult decode(const cv::Mat& image) const;
   /// The same into `result`, reusing its matrices and vectors and `workspace` (the allocation-free
   /// path for video): identical results to decode(image). The matrices of `result` are
