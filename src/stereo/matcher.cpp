@@ -1,5 +1,6 @@
 #include "onlinesurg/stereo/matcher.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -38,7 +39,21 @@ bool StereoOptions::is_valid(std::string* why) const {
   if (!expansion.is_valid(&sub)) return fail("expansion");
   if (!gcp.is_valid(&sub)) return fail("gcp");
   if (!refinement.is_valid(&sub)) return fail("refinement");
+  if (max_cost_volume < 1) {
+    sub = "must be >= 1";
+    return fail("max_cost_volume");
+  }
   return true;
+}
+
+void check_cost_volume_budget(int width, int height, const StereoOptions& options) {
+  const auto entries = static_cast<std::uint64_t>(std::max(width, 0)) *
+                       static_cast<std::uint64_t>(std::max(height, 0)) *
+                       static_cast<std::uint64_t>(std::max(options.cost.num_disparities, 0));
+  check_argument(entries <= options.max_cost_volume, "stereo: ", width, "x", height, " px x ",
+                 options.cost.num_disparities, " labels = ", entries,
+                 " cost-volume entries exceed the limit StereoOptions::max_cost_volume = ",
+                 options.max_cost_volume, " (--max-cost-volume)");
 }
 
 namespace {
@@ -46,6 +61,7 @@ namespace {
 MrfProblem problem_for(const cv::Mat& left, const cv::Mat& right,
                        const std::vector<GroundControlPoint>& gcps, const StereoOptions& o,
                        int* clusters) {
+  check_cost_volume_budget(left.cols, left.rows, o);
   CostVolume vol = compute_cost_volume(left, right, o.cost);
   if (!gcps.empty()) {
     const GcpPrior prior = propagate_gcps(gcps, vol.width, vol.height, o.gcp);

@@ -206,5 +206,23 @@ INSTANTIATE_TEST_SUITE_P(
                       Scene{"venus", "left.ppm", "right.ppm", 8, 20, 2.0, 2.0}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
 
+TEST(Pipeline, CostVolumeOverTheMemoryBudgetIsRefusedBeforeBuilding) {
+  const cv::Mat l = test::texture(40, 30, 2), r = test::texture(40, 30, 3);
+  StereoOptions o;
+  o.cost.num_disparities = 16;
+  o.max_cost_volume = 40 * 30 * 16 - 1;
+  try {
+    (void)compute_disparity({l, r, {}}, o);
+    ADD_FAILURE() << "a volume over the budget was built";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_cost_volume"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)build_problem({l, r, {}}, o), InvalidArgument);
+  o.max_cost_volume = 40 * 30 * 16;
+  EXPECT_NO_THROW((void)compute_disparity({l, r, {}}, o));
+  // 12000 x 12000 px at 64 labels: refused from the size alone.
+  EXPECT_THROW(check_cost_volume_budget(12000, 12000, StereoOptions{}), InvalidArgument);
+}
+
 }  // namespace
 }  // namespace onlinesurg::stereo

@@ -1,6 +1,7 @@
 #pragma once
 /// The dense stereo pipeline (Fig. 3.9): cost volume (+ GCP prior) → global optimiser → refinement.
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -35,9 +36,17 @@ struct StereoOptions {
   AlphaExpansionOptions expansion;
   GcpOptions gcp;
   RefinementOptions refinement;
+  /// Memory budget: pixels × disparity labels of one cost volume, checked before anything is
+  /// built. Default 100,000,000 (e.g. 1280×720 px at 96 labels, ≈ 2.5 GB with BP at about 24
+  /// bytes per entry); range ≥ 1. The CLI raises it with --max-cost-volume.
+  std::uint64_t max_cost_volume = 100'000'000;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
+
+/// Throws InvalidArgument naming StereoOptions::max_cost_volume when width × height ×
+/// num_disparities exceeds it (compute_disparity and build_problem call it first).
+void check_cost_volume_budget(int width, int height, const StereoOptions& options);
 
 /// A rectified pair (CV_8UC1 or CV_8UC3, equal size), left image the reference, and optional GCPs
 /// in left-image pixels.
@@ -64,7 +73,7 @@ struct StereoResult {
 };
 
 /// Runs the pipeline. Throws InvalidArgument for invalid options, empty or mismatched images,
-/// num_disparities >= width, or GCPs outside the image.
+/// num_disparities >= width, a volume over max_cost_volume, or GCPs outside the image.
 [[nodiscard]] StereoResult compute_disparity(const StereoInput& input, const StereoOptions& options,
                                              const ProgressCallback& progress = {});
 
