@@ -11,6 +11,7 @@
 #include <random>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/core/se3.hpp"
 #include "onlinesurg/core/timing.hpp"
 #include "onlinesurg/io/yaml.hpp"
@@ -39,6 +40,8 @@ bool HandEyeOptions::is_valid(std::string* why) const {
   if (!(target_size > 0.0 && std::isfinite(target_size)))
     return invalid(why, "target_size must be > 0");
   if (max_iterations < 1) return invalid(why, "max_iterations must be >= 1");
+  if (max_stations < 3 || max_stations > 100000)
+    return invalid(why, detail::concat("max_stations must be in [3, 100000], got ", max_stations));
   if (!(camera_rotation_sigma > 0.0 && std::isfinite(camera_rotation_sigma) &&
         camera_translation_sigma > 0.0 && std::isfinite(camera_translation_sigma))) {
     return invalid(why, "camera sigmas must be > 0");
@@ -266,20 +269,60 @@ double rms_residual(const HandEyeData& data, const Eigen::Isometry3d& X, const E
   return std::sqrt(sum / static_cast<double>(n));
 }
 
+/// Empty when `T` is a rigid transform of sane size, else what is wrong with it.
+std::string rigid_transform_problem(const Eigen::Matrix4d& T) {
+  if (!T.allFinite()) return "holds NaN/Inf";
+  if ((T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9)
+    return "bottom row is not 0 0 0 1";
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0)
+    return "rotation is not orthonormal with det +1";
+  if (T.topRightCorner<3, 1>().cwiseAbs().maxCoeff() > kMaxHandEyeTranslationMm)
+    return detail::concat(
+        "translation exceeds kMaxHandEyeTranslationMm = ", kMaxHandEyeTranslationMm, " mm");
+  return {};
+}
+
+/// Whether two robot motions (relative to station 0) rotate about different axes.
+bool has_two_rotation_axes(const std::vector<Eigen::Isometry3d>& T_base_gripper) {
+  std::vector<Eigen::Vector3d> axes;
+  const Eigen::Matrix3d R0t = T_base_gripper.front().linear().transpose();
+  for (std::size_t i = 1; i < T_base_gripper.size(); ++i) {
+    const Eigen::AngleAxisd motion(R0t * T_base_gripper[i].linear());
+    if (std::abs(motion.angle()) < kMinHandEyeRotationRad) continue;
+    for (const Eigen::Vector3d& a : axes)
+      if (a.cross(motion.axis()).norm() > kMinHandEyeRotationRad) return true;
+    axes.push_back(motion.axis());
+  }
+  return false;
+}
+
 }  // namespace
+
+void check_hand_eye_data(const HandEyeData& data, const HandEyeOptions& options) {
+  check_argument(data.T_base_gripper.size() == data.T_cam_target.size(),
+                 "hand-eye data: ", data.T_base_gripper.size(), " robot poses but ",
+                 data.T_cam_target.size(), " camera poses");
+  const std::size_t n = data.T_base_gripper.size();
+  check_argument(n >= 3, "hand-eye data: needs >= 3 stations, got ", n);
+  check_argument(
+      n <= static_cast<std::size_t>(options.max_stations), "hand-eye data: ", n,
+      " stations exceed the limit HandEyeOptions::max_stations = ", options.max_stations);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string robot = rigid_transform_problem(data.T_base_gripper[i].matrix());
+    check_argument(robot.empty(), "hand-eye data: station ", i, ": T_base_gripper ", robot);
+    const std::string camera = rigid_transform_problem(data.T_cam_target[i].matrix());
+    check_argument(camera.empty(), "hand-eye data: station ", i, ": T_cam_target ", camera);
+  }
+  check_argument(has_two_rotation_axes(data.T_base_gripper),
+                 "hand-eye data: degenerate, the robot does not rotate about two different axes "
+                 "between the stations (identical stations, or one rotation axis only): X is "
+                 "not determined");
+}
 
 HandEyeResult calibrate_hand_eye(const HandEyeData& data, const HandEyeOptions& options) {
   check_options(options, "HandEyeOptions");
-  check_argument(data.T_base_gripper.size() == data.T_cam_target.size(),
-                 "calibrate_hand_eye: ", data.T_base_gripper.size(), " robot poses but ",
-                 data.T_cam_target.size(), " camera poses");
-  check_argument(data.T_base_gripper.size() >= 3, "calibrate_hand_eye: needs >= 3 stations, got ",
-                 data.T_base_gripper.size());
-  for (std::size_t i = 0; i < data.T_base_gripper.size(); ++i) {
-    check_argument(
-        data.T_base_gripper[i].matrix().allFinite() && data.T_cam_target[i].matrix().allFinite(),
-        "calibrate_hand_eye: station ", i, " holds NaN/Inf");
-  }
+  check_hand_eye_data(data, options);
   Stopwatch watch;
   HandEyeResult result;
   result.method = options.method;
@@ -385,6 +428,8 @@ HandEyeData read_hand_eye_data(const std::filesystem::path& path) {
   const cv::FileNode stations = fs["stations"];
   if (stations.empty() || !stations.isSeq())
     throw InputError(path.string(), "missing sequence 'stations'");
+  check_limit(stations.size(), input_limits().max_items, path.string(), "hand-eye stations",
+              "max_items");
   HandEyeData data;
   int index = 0;
   for (const cv::FileNode& node : stations) {
@@ -403,14 +448,10 @@ HandEyeData read_hand_eye_data(const std::filesystem::path& path) {
       }
       m.convertTo(m, CV_64F);
       cv::cv2eigen(m, M[k]);
-      if (!M[k].allFinite())
+      const std::string problem = rigid_transform_problem(M[k]);
+      if (!problem.empty())
         throw InputError(path.string(),
-                         detail::concat("station ", index, ": '", keys[k], "' holds NaN/Inf"));
-      const Eigen::Matrix3d R = M[k].topLeftCorner<3, 3>();
-      if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0) {
-        throw InputError(path.string(), detail::concat("station ", index, ": '", keys[k],
-                                                       "' is not a rigid transform"));
-      }
+                         detail::concat("station ", index, ": '", keys[k], "' ", problem));
     }
     data.T_base_gripper.emplace_back(M[0]);
     data.T_cam_target.emplace_back(M[1]);

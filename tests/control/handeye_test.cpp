@@ -147,3 +147,73 @@ TEST(HandEye, FileRoundTripAndMalformedFiles) {
 
 }  // namespace
 }  // namespace onlinesurg::control
+
+namespace onlinesurg::control {
+namespace {
+
+/// Expects InvalidArgument whose message contains `part`.
+void expect_refused(const HandEyeData& data, const std::string& part,
+                    const HandEyeOptions& options = {}) {
+  try {
+    (void)calibrate_hand_eye(data, options);
+    ADD_FAILURE() << "accepted, expected: " << part;
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+  }
+}
+
+TEST(HandEye, RefusesIdenticalStationsAsDegenerate) {
+  const HandEyeData one = make_synthetic_hand_eye(true_x(), true_y(), {.stations = 3});
+  HandEyeData same;
+  for (int i = 0; i < 6; ++i) {
+    same.T_base_gripper.push_back(one.T_base_gripper[0]);
+    same.T_cam_target.push_back(one.T_cam_target[0]);
+  }
+  expect_refused(same, "degenerate");
+  // Rotations about one axis only do not determine X either.
+  HandEyeData one_axis = same;
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Isometry3d turn =
+        make_transform(rotation_from_rodrigues(Eigen::Vector3d(0, 0, 0.2 * i)), {0, 0, 0});
+    one_axis.T_base_gripper[static_cast<std::size_t>(i)] = one.T_base_gripper[0] * turn;
+  }
+  expect_refused(one_axis, "degenerate");
+}
+
+TEST(HandEye, RefusesHugeTranslationsBadBottomRowsAndTooManyStations) {
+  const HandEyeData data = make_synthetic_hand_eye(true_x(), true_y(), {.stations = 5});
+  HandEyeData far = data;
+  far.T_cam_target[2].matrix()(1, 3) = 1e308;
+  expect_refused(far, "kMaxHandEyeTranslationMm");
+  HandEyeData row = data;
+  row.T_base_gripper[1].matrix().row(3) << 1, 2, 3, 4;
+  expect_refused(row, "bottom row");
+  HandEyeData sheared = data;
+  sheared.T_base_gripper[3].matrix()(0, 1) += 0.1;
+  expect_refused(sheared, "orthonormal");
+  const HandEyeData many = make_synthetic_hand_eye(true_x(), true_y(), {.stations = 20});
+  expect_refused(many, "max_stations = 10", {.max_stations = 10});
+  EXPECT_NO_THROW((void)calibrate_hand_eye(many, {.method = HandEyeMethod::kPark}));
+}
+
+TEST(HandEye, ReaderRefusesBottomRowAndHugeTranslation) {
+  const auto dir = std::filesystem::temp_directory_path() / "onlinesurg_handeye_reader_test";
+  std::filesystem::create_directories(dir);
+  HandEyeData data = make_synthetic_hand_eye(true_x(), true_y(), {.stations = 4});
+  data.T_base_gripper[2].matrix().row(3) << 1, 2, 3, 4;
+  write_hand_eye_data(dir / "row.yaml", data);
+  EXPECT_THROW((void)read_hand_eye_data(dir / "row.yaml"), InputError);
+  data = make_synthetic_hand_eye(true_x(), true_y(), {.stations = 4});
+  data.T_cam_target[0].matrix()(2, 3) = 1e308;
+  write_hand_eye_data(dir / "far.yaml", data);
+  try {
+    (void)read_hand_eye_data(dir / "far.yaml");
+    ADD_FAILURE() << "1e308 mm accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("far.yaml"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace onlinesurg::control

@@ -32,6 +32,9 @@ struct HandEyeOptions {
   double target_size = 50.0;  ///< default 50; lever of the virtual points of the Ceres residual
                               ///< (and the RMS), mm, > 0
   int max_iterations = 100;   ///< default 100; Ceres iterations, ≥ 1
+  /// Default 500; stations accepted at most, range [3, 100000]. OpenCV's closed forms (the Ceres
+  /// seed) use every pair of stations, so memory grows with the square (2000 stations > 600 MB).
+  int max_stations = 500;
   /// Noise model of the Ceres estimate (the defaults are those of make_synthetic_hand_eye()).
   double camera_rotation_sigma = 2e-3;  ///< default 2e-3; σ of the camera pose rotation, rad, > 0
   double camera_translation_sigma =
@@ -57,8 +60,19 @@ struct HandEyeResult {
   std::string message;
 };
 
-/// Calibrates X. Throws InvalidArgument for fewer than 3 stations, unequal sizes or non-finite
-/// poses.
+/// Largest translation of a pose accepted, mm (1 km): beyond, the residuals overflow (1e308: RMS
+/// inf) and no robot or camera of this library works at that scale.
+inline constexpr double kMaxHandEyeTranslationMm = 1e6;
+/// Smallest rotation (rad) between two stations that counts as a motion for check_hand_eye_data.
+inline constexpr double kMinHandEyeRotationRad = 1e-3;
+
+/// Throws InvalidArgument naming the station and the reason unless `data` can be calibrated:
+/// equal sizes, 3..max_stations stations, every pose rigid (orthonormal rotation, det +1, bottom
+/// row 0 0 0 1, |t| <= kMaxHandEyeTranslationMm), and two robot motions about different axes
+/// (AX = XB has no unique X otherwise: identical stations, or rotations about one axis only).
+void check_hand_eye_data(const HandEyeData& data, const HandEyeOptions& options = {});
+
+/// Calibrates X. Throws InvalidArgument for invalid options or data (check_hand_eye_data).
 [[nodiscard]] HandEyeResult calibrate_hand_eye(const HandEyeData& data,
                                                const HandEyeOptions& options = {});
 
