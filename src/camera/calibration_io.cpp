@@ -97,7 +97,9 @@ StereoRig read_stereo_rig(const std::filesystem::path& path) {
     throw InputError(source, "key 'R' is not a rotation (RᵀR ≠ I or det ≤ 0)");
   }
   const Eigen::Vector3d t(T.at<double>(0), T.at<double>(1), T.at<double>(2));
-  return StereoRig{std::move(left), std::move(right), make_transform(rotation, t)};
+  StereoRig rig{std::move(left), std::move(right), make_transform(rotation, t)};
+  if (std::string why; !rig.is_valid(&why)) throw InputError(source, why);
+  return rig;
 }
 
 PinholeCamera read_camera_or_left(const std::filesystem::path& path) {

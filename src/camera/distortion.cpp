@@ -256,4 +256,47 @@ UndistortSummary undistort_points(const Distortion& d, std::span<const Eigen::Ve
   return summary;
 }
 
+namespace {
+
+/// Monotonic radius searched up to r_max (> 10): the fine search of monotonic_radius() to 10, then
+/// radii growing by 0.1 % up to r_max (a uniform grid that coarse could step over a turn).
+double monotonic_radius_up_to(const Distortion& d, double r_max) {
+  const double r0 = d.monotonic_radius(10.0);
+  if (r0 < 10.0) return r0;
+  double previous = 10.0;
+  for (double r = 10.0; previous < r_max; r *= 1.001) {
+    const double r2 = r * r;
+    if (1.0 + r2 * (3.0 * d.k1 + r2 * (5.0 * d.k2 + r2 * 7.0 * d.k3)) <= 0.0) return previous;
+    previous = r;
+  }
+  return previous;
+}
+
+}  // namespace
+
+DistortSummary distort_points(const Distortion& d, std::span<const Eigen::Vector2d> xn,
+                              std::span<Eigen::Vector2d> xd) {
+  check_argument(xn.size() == xd.size(), "distort_points: ", xn.size(), " inputs but ", xd.size(),
+                 " outputs");
+  const auto radius_ok = [](const Eigen::Vector2d& p) {
+    return p.allFinite() && std::hypot(p.x(), p.y()) <= kMaxDistortRadius;
+  };
+  // One monotonic radius for the batch, sampled up to the largest radius asked for.
+  double r_max = 10.0;
+  for (const Eigen::Vector2d& p : xn)
+    if (radius_ok(p)) r_max = std::max(r_max, std::hypot(p.x(), p.y()));
+  const double r_mono = d.all_finite() ? monotonic_radius_up_to(d, r_max) : 0.0;
+  DistortSummary summary;
+  summary.points = xn.size();
+  for (std::size_t i = 0; i < xn.size(); ++i) {
+    const bool inside = radius_ok(xn[i]) && std::hypot(xn[i].x(), xn[i].y()) <= r_mono;
+    xd[i] = inside ? distort(d, xn[i]) : Eigen::Vector2d(Eigen::Vector2d::Constant(NAN));
+    if (xd[i].allFinite()) continue;
+    xd[i].setConstant(std::numeric_limits<double>::quiet_NaN());
+    ++summary.failed;
+    if (summary.first_failure == 0) summary.first_failure = i + 1;
+  }
+  return summary;
+}
+
 }  // namespace onlinesurg::camera

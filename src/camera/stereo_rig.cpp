@@ -8,6 +8,34 @@
 
 namespace onlinesurg::camera {
 
+namespace {
+
+/// Whether the image of the other camera's centre `centre` (in this camera's frame, mm) lies
+/// inside this camera's image, in either direction along the axis (an epipole behind the camera
+/// is as degenerate for rectification as one in front).
+bool epipole_inside(const PinholeCamera& camera, const Eigen::Vector3d& centre) {
+  if (std::abs(centre.z()) < 1e-12 * centre.norm()) return false;  // epipole at infinity
+  const Eigen::Vector2d e = camera.ideal_pixel(centre.head<2>() / centre.z());
+  return camera.contains(e);
+}
+
+}  // namespace
+
+bool StereoRig::is_valid(std::string* why) const {
+  const Eigen::Vector3d t = T_right_left.translation();
+  if (!T_right_left.matrix().allFinite() || !(t.norm() > 0.0)) {
+    return invalid(why, detail::concat("the stereo baseline must be finite and non-zero, got T = (",
+                                       t.x(), ", ", t.y(), ", ", t.z(), ") mm"));
+  }
+  const Eigen::Vector3d right_centre_in_left = -(T_right_left.linear().transpose() * t);
+  if (epipole_inside(left, right_centre_in_left) || epipole_inside(right, t)) {
+    return invalid(why, detail::concat("the stereo baseline T = (", t.x(), ", ", t.y(), ", ", t.z(),
+                                       ") mm points (almost) along the optical axis: an epipole "
+                                       "lies inside the image, so the pair cannot be rectified"));
+  }
+  return true;
+}
+
 std::optional<Triangulation> intersect_rays(std::span<const Ray> rays) {
   // Minimise Σ ‖(I − d dᵀ)(x − o)‖²: the normal equations are Σ(I − d dᵀ) x = Σ(I − d dᵀ) o.
   if (rays.size() < 2) return std::nullopt;

@@ -113,5 +113,28 @@ TEST(CalibrationIo, StereoRotationMustBeARotation) {
   EXPECT_THROW((void)read_stereo_rig(dir / "rig.yml"), InputError);
 }
 
+TEST(CalibrationIo, StereoBaselineAlongTheOpticalAxisIsRefused) {
+  const fs::path dir = onlinesurg::testing::make_temp_dir();
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << 500, 0, 320, 0, 505, 240, 0, 0, 1);
+  const cv::Mat D = cv::Mat::zeros(1, 5, CV_64F);
+  const auto write = [&](const std::string& name, const cv::Mat& T) {
+    cv::FileStorage fs((dir / name).string(), cv::FileStorage::WRITE);
+    fs << "image_width" << 640 << "image_height" << 480 << "M1" << K << "D1" << D << "M2" << K
+       << "D2" << D << "R" << cv::Mat::eye(3, 3, CV_64F) << "T" << T;
+  };
+  write("forward.yml", (cv::Mat_<double>(3, 1) << 0.05, 0, 1.2));  // epipole near the centre
+  write("zero.yml", (cv::Mat_<double>(3, 1) << 0, 0, 0));
+  write("lateral.yml", (cv::Mat_<double>(3, 1) << -1.2, 0, 0.05));
+  try {
+    (void)read_stereo_rig(dir / "forward.yml");
+    ADD_FAILURE() << "a baseline along the optical axis was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("optical axis"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("forward.yml"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)read_stereo_rig(dir / "zero.yml"), InputError);
+  EXPECT_NO_THROW((void)read_stereo_rig(dir / "lateral.yml"));
+}
+
 }  // namespace
 }  // namespace onlinesurg::camera

@@ -178,5 +178,24 @@ TEST(Undistort, AgreesWithOpenCVUndistortPointsAtTightCriteria) {
   }
 }
 
+TEST(Distort, BatchReportsPointsBeyondTheFoldAndNonFiniteAsNaN) {
+  const Distortion barrel{.k1 = -0.3};  // turns back at r = 1/sqrt(0.9) ≈ 1.054
+  const std::vector<Eigen::Vector2d> xn = {
+      {0.1, 0.2}, {2.0, 0.0}, {1e308, 1e308}, {NAN, 0.0}, {-0.5, 0.7}};
+  std::vector<Eigen::Vector2d> xd(xn.size());
+  const DistortSummary s = distort_points(barrel, xn, xd);
+  EXPECT_EQ(s.points, 5u);
+  EXPECT_EQ(s.failed, 3u);
+  EXPECT_EQ(s.first_failure, 2u);
+  EXPECT_EQ(xd[0], distort(barrel, xn[0]));
+  EXPECT_EQ(xd[4], distort(barrel, xn[4]));
+  for (const int i : {1, 2, 3}) EXPECT_TRUE(std::isnan(xd[i].x()) && std::isnan(xd[i].y())) << i;
+  // Without distortion every finite point up to kMaxDistortRadius is its own image.
+  std::vector<Eigen::Vector2d> far = {{50.0, -40.0}, {2e6, 0.0}};
+  std::vector<Eigen::Vector2d> out(2);
+  EXPECT_EQ(distort_points(Distortion{}, far, out).failed, 1u);
+  EXPECT_EQ(out[0], far[0]);
+}
+
 }  // namespace
 }  // namespace onlinesurg::camera

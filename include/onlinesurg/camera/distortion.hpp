@@ -98,4 +98,23 @@ UndistortSummary undistort_points(const Distortion& d, std::span<const Eigen::Ve
                                   std::span<Eigen::Vector2d> xn,
                                   const UndistortOptions& options = {});
 
+/// Summary of a batch distortion.
+struct DistortSummary {
+  std::size_t points = 0;
+  std::size_t failed = 0;         ///< points written as NaN (see distort_points)
+  std::size_t first_failure = 0;  ///< index + 1 of the first failed point, 0 = none
+};
+
+/// Normalised radius beyond which distort_points refuses a point (89.99994° off the axis): the
+/// r⁶ term is meaningless there and r² overflows soon after.
+inline constexpr double kMaxDistortRadius = 1e6;
+
+/// Distorts many points, (A.1)-(A.2). A point is NaN in `xd` (and counted in `failed`) when it is
+/// not finite, its radius exceeds kMaxDistortRadius or the lens's monotonic radius (beyond it the
+/// radial map turns back, so the result is not the image of the point and undistort_points could
+/// not return it), or its result is not finite: a wrong answer is never silent, as in
+/// undistort_points. `xd` must have the size of `xn`. Thread safety: reentrant.
+DistortSummary distort_points(const Distortion& d, std::span<const Eigen::Vector2d> xn,
+                              std::span<Eigen::Vector2d> xd);
+
 }  // namespace onlinesurg::camera

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "onlinesurg/camera/pinhole_camera.hpp"
@@ -20,6 +21,12 @@ struct StereoRig {
 
   /// Distance between the optical centres, mm.
   [[nodiscard]] double baseline() const { return T_right_left.translation().norm(); }
+
+  /// False (with the reason) for a rig the stereo pipeline cannot use: a zero or non-finite
+  /// baseline, or an epipole inside either image, i.e. a baseline (almost) along an optical axis:
+  /// rectification needs both epipoles outside the images (Pollefeys et al. 1999), otherwise the
+  /// rows cannot be made parallel. The lens distortion is ignored for the epipoles.
+  [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
 /// A ray `origin + s·direction` (s ≥ 0) in some frame.
