@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/limits.hpp"
 
 namespace onlinesurg::gesture {
 namespace {
@@ -46,14 +47,29 @@ void angle_features(const Eigen::Vector3d& u, const Eigen::Vector3d& v, double m
   *sin_out = std::clamp(u.cross(v).norm() / denom, 0.0, 1.0);  // (4.3), ERRATA: cross product
 }
 
+/// Each new point lies `spacing` (chord) past the previous along the polyline, so there are at
+/// most path length / spacing + 1 of them: refuse more than max_items before allocating any.
+void check_resampled_count(const Trajectory& trajectory, double spacing_mm) {
+  double length = 0;
+  for (std::size_t i = 1; i < trajectory.size(); ++i)
+    length += (stacked(trajectory.samples[i]) - stacked(trajectory.samples[i - 1])).norm();
+  const double points = length / spacing_mm + 1;
+  const auto limit = input_limits().max_items;
+  check_argument(points <= static_cast<double>(limit), "resample_equidistant: ", points,
+                 " resampled points (path ", length, " mm / spacing ", spacing_mm,
+                 " mm) exceed the limit max_items = ", limit);
+}
+
 }  // namespace
 
 Trajectory resample_equidistant(const Trajectory& trajectory, double spacing_mm) {
-  check_argument(spacing_mm > 0 && std::isfinite(spacing_mm),
-                 "resample_equidistant: spacing_mm must be > 0, got ", spacing_mm);
+  check_argument(spacing_mm >= kMinSpacingMm && spacing_mm <= kMaxSpacingMm,
+                 "resample_equidistant: spacing_mm must be in [", kMinSpacingMm, ", ",
+                 kMaxSpacingMm, "], got ", spacing_mm);
   check_trajectory(trajectory, "resample_equidistant");
   Trajectory out;
   if (trajectory.empty()) return out;
+  check_resampled_count(trajectory, spacing_mm);
   out.samples.push_back(trajectory.samples.front());
   const double l2 = spacing_mm * spacing_mm;
   Vector6d q = stacked(out.samples.back());
@@ -86,8 +102,9 @@ Trajectory resample_equidistant(const Trajectory& trajectory, double spacing_mm)
 }
 
 bool FeatureOptions::is_valid(std::string* why) const {
-  if (!(spacing_mm > 0) || !std::isfinite(spacing_mm)) {
-    return invalid(why, detail::concat("spacing_mm must be > 0, got ", spacing_mm));
+  if (!(spacing_mm >= kMinSpacingMm && spacing_mm <= kMaxSpacingMm)) {
+    return invalid(why, detail::concat("spacing_mm must be in [", kMinSpacingMm, ", ",
+                                       kMaxSpacingMm, "], got ", spacing_mm));
   }
   if (!(min_step_mm >= 0) || !std::isfinite(min_step_mm)) {
     return invalid(why, detail::concat("min_step_mm must be >= 0, got ", min_step_mm));

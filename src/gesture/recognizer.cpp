@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <opencv2/imgproc.hpp>
@@ -11,6 +12,9 @@
 
 namespace onlinesurg::gesture {
 namespace {
+
+/// Model versions this build reads: 1 (no null model) and 2; a model without "version" is 1.
+constexpr int kModelVersion = 2;
 
 /// Left-right model initialised by cutting each sequence into N equal parts (segmental k-means
 /// start): state i emits the symbols of part i, +1 smoothing; the self-loop matches the mean
@@ -112,8 +116,8 @@ bool RecognizerOptions::is_valid(std::string* why) const {
     return invalid(
         why, detail::concat("calibration_folds must be 0 or in [2, 50], got ", calibration_folds));
   }
-  if (min_symbols < 1)
-    return invalid(why, detail::concat("min_symbols must be >= 1, got ", min_symbols));
+  if (min_symbols < 1 || min_symbols > 100000)
+    return invalid(why, detail::concat("min_symbols must be in [1, 100000], got ", min_symbols));
   return true;
 }
 
@@ -331,7 +335,7 @@ nlohmann::json GestureRecognizer::to_json() const {
                         {"hmm", g.hmm.to_json()}});
   }
   return {{"format", "onlinesurg-gesture-recognizer"},
-          {"version", 2},
+          {"version", kModelVersion},
           {"ratio_threshold", ratio_threshold_},
           {"options", options_json(options_)},
           {"normalizer", normalizer_.to_json()},
@@ -340,12 +344,59 @@ nlohmann::json GestureRecognizer::to_json() const {
           {"garbage", garbage_ ? garbage_->to_json() : nlohmann::json(nullptr)}};
 }
 
+namespace {
+
+void check_model_version(const nlohmann::json& json, const std::string& source) {
+  if (!json.contains("version")) return;
+  const nlohmann::json& v = json["version"];
+  if (!v.is_number_integer() || v.get<std::int64_t>() < 1 ||
+      v.get<std::int64_t>() > kModelVersion) {
+    throw InputError(source, detail::concat("'version' ", v.dump(), " is not a model version this ",
+                                            "build reads (1 to ", kModelVersion, ")"));
+  }
+}
+
+/// An integer option: a JSON integer within int (2e9 or 7.9 are refused, not converted).
+int int_option(const nlohmann::json& options, const char* key, int fallback,
+               const std::string& source) {
+  if (!options.contains(key)) return fallback;
+  const nlohmann::json& v = options[key];
+  if (!v.is_number_integer() || v.get<std::int64_t>() < std::numeric_limits<int>::min() ||
+      v.get<std::int64_t>() > std::numeric_limits<int>::max()) {
+    throw InputError(source,
+                     detail::concat("options '", key, "' must be an integer, got ", v.dump()));
+  }
+  return v.get<int>();
+}
+
+/// A normaliser must map some feature (max > min; a constant feature maps to 0) and no range may
+/// be inverted.
+void check_normalizer(const FeatureNormalizer& n, const std::string& source) {
+  bool informative = false;
+  for (int k = 0; k < kFeatureCount; ++k) {
+    if (n.maximum()[k] < n.minimum()[k]) {
+      throw InputError(
+          source, detail::concat("normalizer feature ", k, " (", kFeatureNames[k], "): maximum ",
+                                 n.maximum()[k], " < minimum ", n.minimum()[k]));
+    }
+    informative = informative || n.maximum()[k] > n.minimum()[k];
+  }
+  if (!informative) {
+    throw InputError(source,
+                     "normalizer: maximum equals minimum for every feature (every feature maps "
+                     "to 0, the model cannot tell gestures apart)");
+  }
+}
+
+}  // namespace
+
 GestureRecognizer GestureRecognizer::from_json(const nlohmann::json& json,
                                                const std::string& source) {
   if (!json.is_object() || json.value("format", std::string()) != "onlinesurg-gesture-recognizer") {
     throw InputError(source,
                      "not a gesture recogniser model (format 'onlinesurg-gesture-recognizer')");
   }
+  check_model_version(json, source);
   GestureRecognizer r;
   const nlohmann::json o = json.value("options", nlohmann::json::object());
   try {
@@ -355,15 +406,16 @@ GestureRecognizer GestureRecognizer::from_json(const nlohmann::json& json,
     r.options_.features.min_step_mm = o.value("min_step_mm", r.options_.features.min_step_mm);
     r.options_.features.min_time_step_s =
         o.value("min_time_step_s", r.options_.features.min_time_step_s);
-    r.options_.codebook.size = o.value("codebook_size", r.options_.codebook.size);
-    r.options_.states = o.value("states", r.options_.states);
-    r.options_.max_jump = o.value("max_jump", r.options_.max_jump);
-    r.options_.garbage_states = o.value("garbage_states", r.options_.garbage_states);
+    r.options_.codebook.size = int_option(o, "codebook_size", r.options_.codebook.size, source);
+    r.options_.states = int_option(o, "states", r.options_.states, source);
+    r.options_.max_jump = int_option(o, "max_jump", r.options_.max_jump, source);
+    r.options_.garbage_states = int_option(o, "garbage_states", r.options_.garbage_states, source);
     r.options_.threshold_sigma = o.value("threshold_sigma", r.options_.threshold_sigma);
     r.options_.null_false_command_rate =
         o.value("null_false_command_rate", r.options_.null_false_command_rate);
-    r.options_.calibration_folds = o.value("calibration_folds", r.options_.calibration_folds);
-    r.options_.min_symbols = o.value("min_symbols", r.options_.min_symbols);
+    r.options_.calibration_folds =
+        int_option(o, "calibration_folds", r.options_.calibration_folds, source);
+    r.options_.min_symbols = int_option(o, "min_symbols", r.options_.min_symbols, source);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(source, std::string("bad 'options': ") + e.what());
   }
@@ -373,6 +425,7 @@ GestureRecognizer GestureRecognizer::from_json(const nlohmann::json& json,
     throw InputError(source, "missing 'normalizer' or 'codebook'");
   }
   r.normalizer_ = FeatureNormalizer::from_json(json["normalizer"], source);
+  check_normalizer(r.normalizer_, source);
   r.codebook_ = Codebook::from_json(json["codebook"], source);
   if (r.codebook_.dimension() != kFeatureCount) {
     throw InputError(source, detail::concat("codebook dimension must be ", kFeatureCount));

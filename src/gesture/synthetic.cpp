@@ -314,6 +314,11 @@ Trajectory synthesize_demo(GestureKind kind, const SyntheticUser& user, int repe
 std::vector<SyntheticDemo> synthesize_set(const std::vector<SyntheticUser>& users, int per_gesture,
                                           bool with_null, const SynthOptions& options) {
   check_argument(per_gesture >= 1, "synthesize_set: per_gesture must be >= 1, got ", per_gesture);
+  const std::uint64_t total = static_cast<std::uint64_t>(users.size()) *
+                              static_cast<std::uint64_t>(kGestureKinds + (with_null ? 1 : 0)) *
+                              static_cast<std::uint64_t>(per_gesture);
+  check_argument(total <= kMaxSyntheticDemos, "synthesize_set: ", total,
+                 " demonstrations exceed the limit kMaxSyntheticDemos = ", kMaxSyntheticDemos);
   std::vector<SyntheticDemo> demos;
   for (const SyntheticUser& user : users) {
     for (int k = 0; k < kGestureKinds + (with_null ? 1 : 0); ++k) {

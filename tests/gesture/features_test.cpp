@@ -94,6 +94,25 @@ TEST(Resampling, RejectsBadInput) {
   EXPECT_TRUE(resample_equidistant(Trajectory{}, 1.0).empty());
 }
 
+TEST(Resampling, RefusesTinySpacingAndTooManyPointsBeforeAllocating) {
+  const Trajectory t = helix(10, 0.1);
+  EXPECT_THROW((void)resample_equidistant(t, 1e-300),
+               InvalidArgument);  // allocated until bad_alloc
+  EXPECT_THROW((void)resample_equidistant(t, 1e300), InvalidArgument);
+  EXPECT_FALSE((FeatureOptions{.spacing_mm = 1e-300}).is_valid(nullptr));
+  // A 1 km path at the smallest spacing: 10⁹ points, more than max_items (10⁷).
+  Trajectory far;
+  far.samples.push_back(sample_at(0, {0, 0, 0}, {0, 0, 0}));
+  far.samples.push_back(sample_at(1, {0, 0, 0}, {1e6, 0, 0}));
+  try {
+    (void)resample_equidistant(far, kMinSpacingMm);
+    ADD_FAILURE() << "10^9 resampled points accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_items"), std::string::npos) << e.what();
+  }
+  EXPECT_NEAR(static_cast<double>(resample_equidistant(far, 1e3).size()), 1001.0, 1.0);
+}
+
 TEST(Features, MatchHandComputedValuesWithCorrectedSinCos) {
   // Right hand: a right-angle turn; left hand still at the origin. Timestamps 0.5 s apart.
   Trajectory t;

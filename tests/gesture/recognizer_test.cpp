@@ -265,6 +265,46 @@ TEST(RejectionCalibration, RejectsInvalidOptionsAndVersionOneModels) {
   EXPECT_THROW((void)GestureRecognizer::from_json(j, "old.json"), InputError);
 }
 
+/// The message of the InputError from_json throws for `j`, or "" when it accepts it.
+std::string model_error(const nlohmann::json& j) {
+  try {
+    (void)GestureRecognizer::from_json(j, "model.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(GestureRecognizer, ModelFilesWithNonsenseAreRefused) {
+  const nlohmann::json good = trained().recognizer.to_json();
+  EXPECT_EQ(model_error(good), "");
+  nlohmann::json j = good;
+  j["version"] = 99;
+  EXPECT_NE(model_error(j).find("version"), std::string::npos);
+  j = good;
+  j["options"]["min_symbols"] = 2e9;  // a float in JSON, and beyond any real gesture
+  EXPECT_NE(model_error(j).find("min_symbols"), std::string::npos);
+  j["options"]["min_symbols"] = 2000000000;
+  EXPECT_NE(model_error(j).find("min_symbols"), std::string::npos);
+  j = good;
+  j["options"]["states"] = 4.5;
+  EXPECT_NE(model_error(j).find("states"), std::string::npos);
+  j = good;
+  j["options"]["spacing_mm"] = 1e-300;
+  EXPECT_NE(model_error(j).find("spacing_mm"), std::string::npos);
+  j = good;
+  j["normalizer"]["maximum"] = j["normalizer"]["minimum"];  // every feature maps to 0
+  EXPECT_NE(model_error(j).find("normalizer"), std::string::npos);
+  j = good;
+  j["normalizer"]["maximum"][3] = j["normalizer"]["minimum"][3].get<double>() - 1.0;
+  EXPECT_NE(model_error(j).find("normalizer feature 3"), std::string::npos);
+}
+
+TEST(Synthetic, SetsBeyondTheDemonstrationLimitAreRefused) {
+  const std::vector<SyntheticUser> users(1000, teacher_user(1));
+  EXPECT_THROW((void)synthesize_set(users, 100, true), InvalidArgument);  // 500,000 demos
+}
+
 TEST(GestureRecognizer, EmbeddedDefaultModelLoadsAndRecognises) {
   const std::filesystem::path file =
       std::filesystem::path(ONLINESURG_DATA_DIR) / "gesture" / "default_model.json";

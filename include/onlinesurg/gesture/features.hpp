@@ -35,12 +35,19 @@ inline constexpr std::array<const char*, kFeatureCount> kFeatureNames = {
 /// Position-equidistant resampling (4.1) in the stacked position space R⁶: the first sample is
 /// kept, each new sample lies on the recorded polyline at Euclidean distance `spacing_mm` from the
 /// previous new one; time, forces and positions are interpolated linearly along the segment, the
-/// gripper state is taken from the segment's start. Throws InvalidArgument for spacing ≤ 0 or a
-/// trajectory that check_trajectory rejects; an empty input gives an empty output.
+/// gripper state is taken from the segment's start. Throws InvalidArgument for a spacing outside
+/// [kMinSpacingMm, kMaxSpacingMm], a trajectory that check_trajectory rejects, or more resampled
+/// points (path length / spacing) than input_limits().max_items, checked before allocating; an
+/// empty input gives an empty output.
 [[nodiscard]] Trajectory resample_equidistant(const Trajectory& trajectory, double spacing_mm);
 
+/// Range of the resampling distance l: 1 µm .. 1 m (1e-300 would allocate without bound).
+inline constexpr double kMinSpacingMm = 1e-3;
+inline constexpr double kMaxSpacingMm = 1e3;
+
 struct FeatureOptions {
-  double spacing_mm = 4.0;        ///< default 4 mm; resampling distance l of (4.1), > 0
+  /// default 4 mm; resampling distance l of (4.1), [kMinSpacingMm, kMaxSpacingMm] = [1e-3, 1e3]
+  double spacing_mm = 4.0;
   bool order_by_activity = true;  ///< default true; i = instrument with the longer path
   double min_step_mm = 1e-6;      ///< default 1e-6 mm; shorter steps count as "did not move", ≥ 0
   double min_time_step_s = 1e-3;  ///< default 1 ms; lower bound of t_n − t_n-1 in (4.4), > 0

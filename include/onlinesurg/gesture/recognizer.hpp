@@ -57,7 +57,7 @@ struct RecognizerOptions {
   /// Default 5; folds of the cross-validation that calibrates τ; 0 = no calibration (τ = 0),
   /// otherwise [2, 50].
   int calibration_folds = 5;
-  int min_symbols = 3;  ///< default 3; shorter sequences are kTooShort, ≥ 1
+  int min_symbols = 3;  ///< default 3; shorter sequences are kTooShort, [1, 100000]
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 

@@ -76,8 +76,13 @@ struct SyntheticDemo {
   Trajectory trajectory;
 };
 
+/// Default 50,000: most demonstrations one synthetic set may hold (~10 KB each at 10 Hz, so
+/// ≈ 0.5 GB); a count beyond is refused before anything is allocated.
+inline constexpr std::uint64_t kMaxSyntheticDemos = 50'000;
+
 /// `per_gesture` demonstrations of each of the four gestures (and of the null class when
-/// `with_null`) by every user.
+/// `with_null`) by every user. Throws InvalidArgument for per_gesture < 1 or more than
+/// kMaxSyntheticDemos demonstrations in all.
 [[nodiscard]] std::vector<SyntheticDemo> synthesize_set(const std::vector<SyntheticUser>& users,
                                                         int per_gesture, bool with_null,
                                                         const SynthOptions& options = {});
