@@ -31,3 +31,11 @@ if(ONLINESURG_BUILD_TOOLS)
                    ${PROJECT_SOURCE_DIR}/data)
   set_tests_properties(cli.end_to_end PROPERTIES LABELS cli)
 endif()
+
+# Issue 14: runaway resources and nonsense inputs refused by every command (limits named).
+if(ONLINESURG_BUILD_TOOLS)
+  add_test(NAME cli.validate
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_validate_test.sh
+                   $<TARGET_FILE:onlinesurg_cli> ${PROJECT_SOURCE_DIR}/data)
+  set_tests_properties(cli.validate PROPERTIES LABELS cli)
+endif()

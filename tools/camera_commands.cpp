@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "cli.hpp"
+#include "cli_checks.hpp"
 #include "onlinesurg/camera.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/csv.hpp"
@@ -84,15 +85,26 @@ void run_distort(const Context& context, const PointsArgs& args) {
   if (!args.output.empty()) check_output_is_not_input(args.output, {args.camera, args.points});
   const camera::PinholeCamera cam = camera::read_camera_or_left(args.camera);
   const io::CsvTable in = io::read_csv(args.points, {.expected_columns = 2});
+  std::vector<Eigen::Vector2d> normalized(in.rows.size());
+  for (std::size_t i = 0; i < in.rows.size(); ++i) {
+    const Eigen::Vector2d p(in.rows[i][0], in.rows[i][1]);
+    normalized[i] = args.pixels ? cam.pixel_to_distorted(p) : p;  // K⁻¹ of an ideal pixel
+  }
+  std::vector<Eigen::Vector2d> distorted(normalized.size());
+  const camera::DistortSummary s = camera::distort_points(cam.distortion(), normalized, distorted);
   io::CsvTable out;
   out.header = {"u", "v"};
-  for (const auto& row : in.rows) {
-    Eigen::Vector2d xn(row[0], row[1]);
-    if (args.pixels) xn = cam.pixel_to_distorted(xn);  // K⁻¹ of an ideal (undistorted) pixel
-    const Eigen::Vector2d uv = cam.normalized_to_pixel(xn);
+  for (const Eigen::Vector2d& xd : distorted) {
+    const Eigen::Vector2d uv = cam.ideal_pixel(xd);  // NaN stays NaN
     out.rows.push_back({uv.x(), uv.y()});
   }
-  write_points(context, args, out, {{"points", out.rows.size()}});
+  write_points(context, args, out, {{"points", s.points}, {"failed", s.failed}});
+  if (s.failed > 0) {
+    throw std::runtime_error(detail::concat(
+        s.failed, " point(s) could not be distorted (not finite, or beyond the lens's monotonic ",
+        "radius where the distortion turns back), the first is point ", s.first_failure,
+        "; written as NaN"));
+  }
 }
 
 struct DesignArgs {
@@ -177,20 +189,25 @@ void add_camera_commands(CLI::App& app, Context& context) {
   CLI::App* stereo_design =
       app.add_subcommand("stereo-design", "Disparity (Table 3.1) and depth error (3.32) tables");
   stereo_design->add_option("--focal", design->focal, "Focal length in px (Table 3.1 uses 125)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive(1e7));
   stereo_design->add_option("--baselines", design->baselines, "Baselines in mm")
       ->delimiter(',')
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive(1e6));
   stereo_design->add_option("--distances", design->distances, "Distances in mm")
       ->delimiter(',')
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive(1e9));
   stereo_design
       ->add_option("--disparity-error", design->disparity_error, "Correspondence error in px")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive(1e6));
   stereo_design
       ->add_option("--fov", design->fov_deg,
                    "Field of view in degrees, for the overlap distance (3.33)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(1e-6, 179.999));
   add_json_flag(*stereo_design, context);
   stereo_design->callback([&context, design] { run_stereo_design(context, *design); });
 }

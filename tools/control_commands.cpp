@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "cli.hpp"
+#include "cli_checks.hpp"
 #include "onlinesurg/control.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/image.hpp"
@@ -305,6 +306,11 @@ void run_handeye(const Context& context, const HandEyeArgs& a) {
   if (a.poses.empty())
     throw InvalidArgument("handeye: give POSES.yaml (or --make-example OUT.yaml)");
   const control::HandEyeData data = control::read_hand_eye_data(a.poses);
+  try {  // degenerate data or too many stations: name the file
+    control::check_hand_eye_data(data);
+  } catch (const InvalidArgument& e) {
+    throw InputError(a.poses, e.what());
+  }
   nlohmann::json methods = nlohmann::json::array();
   for (control::HandEyeMethod m :
        {control::HandEyeMethod::kCeres, control::HandEyeMethod::kTsai,
@@ -449,10 +455,10 @@ void add_control_commands(CLI::App& app, Context& context) {
       ->add_option("--iterations", servo_args->iterations,
                    "Vision frames to simulate (25 frames/s)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
+      ->check(in_range(1, 100000));
   servo->add_option("--noise-px", servo_args->noise_px, "Tracking noise per coordinate, px")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 100.0));
+      ->check(in_range(0.0, 100.0));
   servo->add_flag("--no-predictor", servo_args->no_predictor,
                   "Hold features between frames instead of the Kalman prediction");
   servo->add_option("-o,--output", servo_args->output, "Output folder for the plots")
@@ -468,11 +474,13 @@ void add_control_commands(CLI::App& app, Context& context) {
   cut->add_option("--mode", cut_args->mode, "guided, manual or both")->capture_default_str();
   cut->add_option("--offset", cut_args->offset, "Lateral start offset of the blade, mm")
       ->capture_default_str()
-      ->check(CLI::Range(-5.0, 5.0));
+      ->check(in_range(-5.0, 5.0));
   cut->add_option("--duration", cut_args->duration, "Simulated time, s")
       ->capture_default_str()
-      ->check(CLI::Range(0.1, 600.0));
-  cut->add_option("--seed", cut_args->seed, "Noise seed")->capture_default_str();
+      ->check(in_range(0.1, 600.0));
+  cut->add_option("--seed", cut_args->seed, "Noise seed")
+      ->capture_default_str()
+      ->check(seed_value());
   cut->add_flag("--from-image", cut_args->from_image,
                 "Guided: re-extract the path from the rendered micro-camera image every frame");
   cut->add_flag("--hold", cut_args->hold,
@@ -493,20 +501,20 @@ void add_control_commands(CLI::App& app, Context& context) {
   he->add_option("--sigma-camera-rot", he_args->sigma_cam_rot,
                  "Camera pose rotation noise σ for the Ceres ML estimate, rad")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   he->add_option("--sigma-camera-trans", he_args->sigma_cam_trans,
                  "Camera pose translation noise σ, mm")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   he->add_option(
         "--sigma-robot-rot", he_args->sigma_robot_rot,
         "Robot pose rotation noise σ, rad (0 with --sigma-robot-trans 0: camera-only model)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(in_range(0, 1e300));
   he->add_option("--sigma-robot-trans", he_args->sigma_robot_trans,
                  "Robot pose translation noise σ, mm")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(in_range(0, 1e300));
   add_json_flag(*he, context);
   he->callback([&context, he_args] { run_handeye(context, *he_args); });
 
@@ -517,20 +525,20 @@ void add_control_commands(CLI::App& app, Context& context) {
       "(A.28)-(A.29), camera servo (4.24)");
   gz->add_option("--tau", gz_args->tau, "Filter time scale tau of (A.29), s")
       ->capture_default_str()
-      ->check(CLI::Range(1e-3, 100.0));
+      ->check(in_range(1e-3, 100.0));
   gz->add_option("--fixation-s", gz_args->fixation_s, "Time per fixation (4 targets), s")
       ->capture_default_str()
-      ->check(CLI::Range(0.1, 600.0));
+      ->check(in_range(0.1, 600.0));
   gz->add_option("--jitter-px", gz_args->jitter_px, "White eye-tracker noise per axis, px")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 200.0));
+      ->check(in_range(0.0, 200.0));
   gz->add_option("--drift-px", gz_args->drift_px, "Slow tracker drift (sigma), px")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 200.0));
+      ->check(in_range(0.0, 200.0));
   gz->add_option("--blink-interval", gz_args->blink_interval, "Time between blinks, s (0: none)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 600.0));
-  gz->add_option("--seed", gz_args->seed, "Noise seed")->capture_default_str();
+      ->check(in_range(0.0, 600.0));
+  gz->add_option("--seed", gz_args->seed, "Noise seed")->capture_default_str()->check(seed_value());
   gz->add_option("-o,--output", gz_args->output,
                  "Plot (PNG): raw vs filtered gaze and the image-centre error");
   add_json_flag(*gz, context);

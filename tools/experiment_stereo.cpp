@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "cli_checks.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
@@ -263,11 +264,18 @@ void add_stereo_experiments(CLI::App& group, Context& context) {
       "Fig. 3.20: AD + BP after 4 and 8 iterations with and without the decoded-pattern GCP "
       "prior, and census + GCP, on a simulated NanEye pair (bad pixels vs the exact disparity)");
   gcp->add_option("--scene", g->scene, "plane|tilted|sphere|tissue|tooth")->capture_default_str();
-  gcp->add_option("--distance", g->distance, "Working distance, mm")->capture_default_str();
-  gcp->add_option("--tilt", g->tilt, "Tilt of the 'tilted' plane, degrees")->capture_default_str();
+  gcp->add_option("--distance", g->distance, "Working distance, mm")
+      ->capture_default_str()
+      ->check(positive(1e5));
+  gcp->add_option("--tilt", g->tilt, "Tilt of the 'tilted' plane, degrees")
+      ->capture_default_str()
+      ->check(in_range(-90, 90));
   gcp->add_option("--noise", g->noise, "Sensor noise sigma on [0,1] intensities")
-      ->capture_default_str();
-  gcp->add_option("--seed", g->seed, "Seed of jitter and noise")->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 10));
+  gcp->add_option("--seed", g->seed, "Seed of jitter and noise")
+      ->capture_default_str()
+      ->check(seed_value());
   gcp->add_option("--pattern", g->pattern, "Pattern PNG + sidecar (default: the embedded one)");
   gcp->add_option("-o,--output", g->output, "Folder for the disparity colour maps");
   add_json_flag(*gcp, context);
@@ -279,12 +287,18 @@ void add_stereo_experiments(CLI::App& group, Context& context) {
       "Belief propagation vs alpha-expansion (graph cuts) on the same energy: energy reached, "
       "accuracy and time, with and without GCPs");
   opt->add_option("--scene", o->scene, "plane|tilted|sphere|tissue|tooth")->capture_default_str();
-  opt->add_option("--distance", o->distance, "Working distance, mm")->capture_default_str();
+  opt->add_option("--distance", o->distance, "Working distance, mm")
+      ->capture_default_str()
+      ->check(positive(1e5));
   opt->add_option("--noise", o->noise, "Sensor noise sigma on [0,1] intensities")
-      ->capture_default_str();
-  opt->add_option("--seed", o->seed, "Seed of jitter and noise")->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 10));
+  opt->add_option("--seed", o->seed, "Seed of jitter and noise")
+      ->capture_default_str()
+      ->check(seed_value());
   opt->add_option("--iterations", o->iterations, "BP iterations per level / expansion cycles")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 10000));
   opt->add_option("-o,--output", o->output, "Folder for the disparity colour maps");
   add_json_flag(*opt, context);
   opt->callback([&context, o] { run_optimizers(context, *o); });

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "cli.hpp"
+#include "cli_checks.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/gesture.hpp"
 #include "onlinesurg/io/file.hpp"
@@ -132,6 +133,17 @@ std::vector<SyntheticDemo> teacher_set(std::uint64_t seed, int per_gesture, int 
   return demos;
 }
 
+/// Refuses a synthetic study larger than kMaxSyntheticDemos before anything is allocated.
+void check_synthetic_size(int users, int user_demos, int teacher_demos, int teacher_null_demos) {
+  const auto count = [](int v) { return static_cast<std::uint64_t>(std::max(v, 0)); };
+  const std::uint64_t total = count(teacher_demos) * kGestureKinds + count(teacher_null_demos) +
+                              count(users) * count(user_demos) * (kGestureKinds + 1);
+  check_argument(total <= kMaxSyntheticDemos, total,
+                 " synthetic demonstrations (--teacher-demos x ", kGestureKinds,
+                 " + --teacher-null-demos + --users x --user-demos x ", kGestureKinds + 1,
+                 ") exceed the limit kMaxSyntheticDemos = ", kMaxSyntheticDemos);
+}
+
 std::vector<SyntheticUser> study_users(std::uint64_t seed, int users) {
   std::vector<SyntheticUser> u;
   for (int k = 1; k <= users; ++k) {
@@ -154,6 +166,7 @@ void run_synth(const Context& context, const SynthArgs& a) {
       a.users >= 0 && a.teacher_demos >= 1 && a.user_demos >= 1 && a.teacher_null_demos >= 0,
       "--users and --teacher-null-demos must be >= 0, --teacher-demos and --user-demos "
       ">= 1");
+  check_synthetic_size(a.users, a.user_demos, a.teacher_demos, a.teacher_null_demos);
   std::size_t files =
       write_synthetic_set(a.output, teacher_set(a.seed, a.teacher_demos, a.teacher_null_demos));
   if (a.users > 0)
@@ -335,6 +348,7 @@ void run_eval(const Context& context, const EvalArgs& a) {
         a.users >= 1 && a.teacher_demos >= 1 && a.user_demos >= 1 && a.teacher_null_demos >= 0,
         "--users, --teacher-demos and --user-demos must be >= 1, --teacher-null-demos "
         ">= 0");
+    check_synthetic_size(a.users, a.user_demos, a.teacher_demos, a.teacher_null_demos);
     train = labeled(teacher_set(a.train.seed, a.teacher_demos, a.teacher_null_demos));
     test = labeled(synthesize_set(study_users(a.train.seed, a.users), a.user_demos, true));
     source = detail::concat("synthetic, seed ", a.train.seed);
@@ -491,12 +505,15 @@ void add_train_options(CLI::App& c, TrainArgs& a) {
       ->capture_default_str();
   c.add_option("--symbols", a.symbols, "Codebook size (k-means++ symbols)")->capture_default_str();
   c.add_option("--seed", a.seed, "Seed of the codebook (and of the synthetic data for eval)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(seed_value());
   c.add_option("--spacing", a.spacing, "Resampling distance l of (4.1) in mm")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(kMinSpacingMm, kMaxSpacingMm));
   c.add_option("--threshold-sigma", a.threshold_sigma,
                "Rejection threshold: standard deviations below the mean training nats/symbol")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1e3));
   c.add_option("--null-rate", a.null_rate,
                "Target rate alpha of manipulation taken for a command, for the calibration of the "
                "likelihood-ratio threshold by cross-validation on the training data")
@@ -506,7 +523,9 @@ void add_train_options(CLI::App& c, TrainArgs& a) {
       ->capture_default_str();
   c.add_option("--null-states", a.garbage_states, "States of the null-class (manipulation) HMM")
       ->capture_default_str();
-  c.add_option("--floor", a.floor, "Baum-Welch probability floor")->capture_default_str();
+  c.add_option("--floor", a.floor, "Baum-Welch probability floor")
+      ->capture_default_str()
+      ->check(in_range(0, 1));
 }
 
 }  // namespace
@@ -539,13 +558,16 @@ void add_gesture_commands(CLI::App& app, Context& context) {
   CLI::App* train = hmm->add_subcommand("train", "Baum-Welch re-estimation from an initial model");
   add_model_io(train, *train_args);
   train->add_option("--iterations", train_args->iterations, "Maximum iterations")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(1, 1e6));
   train->add_option("--tolerance", train_args->tolerance, "Relative log-likelihood gain to stop at")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1));
   train
       ->add_option("--floor", train_args->floor,
                    "Probability floor for entries the initial model allows")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1));
   train->add_option("-o,--output", train_args->output, "Trained model JSON (written atomically)")
       ->required();
   add_json_flag(*train, context);
@@ -559,18 +581,23 @@ void add_gesture_commands(CLI::App& app, Context& context) {
   CLI::App* synth =
       gesture->add_subcommand("synth", "Synthetic demonstrations: a teacher and other users");
   synth->add_option("-o,--output", synth_args->output, "Output folder")->required();
-  synth->add_option("--seed", synth_args->seed, "Seed")->capture_default_str();
-  synth->add_option("--users", synth_args->users, "Other users")->capture_default_str();
+  synth->add_option("--seed", synth_args->seed, "Seed")->capture_default_str()->check(seed_value());
+  synth->add_option("--users", synth_args->users, "Other users")
+      ->capture_default_str()
+      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
   synth
       ->add_option("--teacher-demos", synth_args->teacher_demos,
                    "Teacher demonstrations per gesture")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
   synth
       ->add_option("--teacher-null-demos", synth_args->teacher_null_demos,
                    "Teacher demonstrations of ordinary manipulation (null class)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
   synth->add_option("--user-demos", synth_args->user_demos, "Demonstrations per class of each user")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
   add_json_flag(*synth, context);
   synth->callback([&context, synth_args] { run_synth(context, *synth_args); });
 
@@ -604,16 +631,20 @@ void add_gesture_commands(CLI::App& app, Context& context) {
   eval->add_option("--teacher", eval_args->teacher, "Name of the teacher's folder")
       ->capture_default_str();
   eval->add_option("--users", eval_args->users, "Synthetic users (without dir)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
   eval->add_option("--teacher-demos", eval_args->teacher_demos,
                    "Teacher demonstrations per gesture (without dir)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
   eval->add_option("--teacher-null-demos", eval_args->teacher_null_demos,
                    "Teacher demonstrations of ordinary manipulation (without dir)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
   eval->add_option("--user-demos", eval_args->user_demos,
                    "Demonstrations per class and user (without dir)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
   add_train_options(*eval, eval_args->train);
   add_json_flag(*eval, context);
   eval->callback([&context, eval_args] { run_eval(context, *eval_args); });
@@ -631,11 +662,14 @@ void add_gesture_commands(CLI::App& app, Context& context) {
   jig->add_option("-o,--png", jig_args->png, "Write the pooled confusion matrix picture (PNG)");
   RecognizerOptions& jo = jig_args->options.recognizer;
   jig->add_option("--spacing", jo.features.spacing_mm, "Resampling distance l of (4.1) in mm")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(kMinSpacingMm, kMaxSpacingMm));
   jig->add_option("--states", jo.states, "HMM states per gesture")->capture_default_str();
   jig->add_option("--symbols", jo.codebook.size, "Codebook size (k-means++ symbols)")
       ->capture_default_str();
-  jig->add_option("--seed", jo.codebook.seed, "Seed of the codebook")->capture_default_str();
+  jig->add_option("--seed", jo.codebook.seed, "Seed of the codebook")
+      ->capture_default_str()
+      ->check(seed_value());
   add_json_flag(*jig, context);
   jig->callback([&context, jig_args] { run_jigsaws(context, *jig_args); });
 }

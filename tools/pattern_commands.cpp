@@ -1,10 +1,14 @@
 /// `pattern generate|check|bound|decode`: the pattern component on the command line.
+#include <charconv>
 #include <cstdio>
 #include <iostream>
 #include <opencv2/imgproc.hpp>
+#include <string_view>
 
 #include "cli.hpp"
+#include "cli_checks.hpp"
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/io/csv.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/pattern.hpp"
@@ -13,14 +17,28 @@ namespace onlinesurg::cli {
 namespace {
 namespace fs = std::filesystem;
 
+/// One side of --size: decimal digits, 1..max_image_side (sscanf's %d wrapped 99999999999).
+int parse_side(std::string_view text, const std::string& whole) {
+  const int limit = input_limits().max_image_side;
+  long long v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || v < 1 || v > limit) {
+    throw InvalidArgument(detail::concat("--size must be N or WxH with sides in [1, ", limit,
+                                         "] (max_image_side), e.g. 125 or 160x120, got '", whole,
+                                         "'"));
+  }
+  return static_cast<int>(v);
+}
+
 // "125" or "160x120" -> width, height.
 std::pair<int, int> parse_size(const std::string& text) {
-  int w = 0;
-  int h = 0;
-  char extra = 0;
-  if (std::sscanf(text.c_str(), "%dx%d%c", &w, &h, &extra) == 2) return {w, h};
-  if (std::sscanf(text.c_str(), "%d%c", &w, &extra) == 1) return {w, w};
-  throw InvalidArgument("--size must be N or WxH (e.g. 125 or 160x120), got '" + text + "'");
+  const std::size_t x = text.find('x');
+  if (x == std::string::npos) {
+    const int n = parse_side(text, text);
+    return {n, n};
+  }
+  const std::string_view view(text);
+  return {parse_side(view.substr(0, x), text), parse_side(view.substr(x + 1), text)};
 }
 
 struct GenerateArgs {
@@ -256,12 +274,16 @@ void add_pattern_commands(CLI::App& app, Context& context) {
   generate->add_option("--size", gen->size, "Pattern size in cells: N or WxH")
       ->capture_default_str();
   generate->add_option("--word", gen->word, "Word size n (n x n windows), 1..16")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(1, 16));
   generate
       ->add_option("--min-distance", gen->min_distance,
                    "Minimum Hamming distance d between all windows")
-      ->capture_default_str();
-  generate->add_option("--seed", gen->seed, "Random seed")->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(1, 256));
+  generate->add_option("--seed", gen->seed, "Random seed")
+      ->capture_default_str()
+      ->check(seed_value());
   generate
       ->add_option("--index", gen->index, "Codeword index: multi-index-hash, brute-force or trie")
       ->capture_default_str();
@@ -271,10 +293,12 @@ void add_pattern_commands(CLI::App& app, Context& context) {
                    "(folded m-sequence, n <= 8, reaches larger d)")
       ->capture_default_str();
   generate->add_option("--max-backtracks", gen->max_backtracks, "Dead ends before giving up")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1e15));
   generate
       ->add_option("--time-limit", gen->time_limit, "Give up after this many seconds (0 = none)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1e9));
   generate->add_flag("--no-verify", gen->no_verify,
                      "Skip the brute-force check of the achieved distance");
   generate
@@ -307,14 +331,16 @@ void add_pattern_commands(CLI::App& app, Context& context) {
   decode->add_option("--pattern", dec->pattern_path, "Pattern PNG with its JSON sidecar")
       ->required();
   decode->add_option("--alpha", dec->alpha, "Projector/camera resolution ratio (3.39)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(pattern::kMinDecoderAlpha, 1.0));
   decode->add_option("--radius", dec->radius, "Correction radius (-1 = floor((d-1)/2))")
       ->capture_default_str();
   decode
       ->add_option(
           "--max-rotation", dec->max_rotation,
           "Also try the image rotated by up to this many degrees (steps of 1.5), keep the best")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 45));
   decode
       ->add_option("--min-coherent", dec->min_coherent, "Coherent neighbours a window needs (0..4)")
       ->capture_default_str();

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "cli.hpp"
+#include "cli_checks.hpp"
 #include "onlinesurg/camera/calibration_io.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/file.hpp"
@@ -15,6 +16,9 @@
 
 namespace onlinesurg::cli {
 namespace {
+
+/// Largest image side simulate renders (--resolution, or the calibration's size without it).
+constexpr int kMaxRenderSide = 4096;
 
 struct SimulateArgs {
   std::string scene = "plane";
@@ -75,10 +79,20 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
                  a.brightness);
   check_argument(a.pattern_size == 0 || (a.pattern_size >= 2 && a.pattern_size <= 4096),
                  "--pattern-size must be in [2, 4096], got ", a.pattern_size);
-  check_argument(a.resolution == 0 || (a.resolution >= 8 && a.resolution <= 4096),
-                 "--resolution must be 0 (calibration size) or in [8, 4096], got ", a.resolution);
+  check_argument(a.resolution == 0 || (a.resolution >= 8 && a.resolution <= kMaxRenderSide),
+                 "--resolution must be 0 (calibration size) or in [8, ", kMaxRenderSide, "], got ",
+                 a.resolution);
 
   camera::StereoRig rig = camera::read_stereo_rig(calibration);
+  // The calibration's own size is rendered when --resolution is 0: the same cap applies to it.
+  for (const camera::PinholeCamera* cam : {&rig.left, &rig.right}) {
+    if (a.resolution == 0 && (cam->width() > kMaxRenderSide || cam->height() > kMaxRenderSide)) {
+      throw InputError(calibration.string(),
+                       detail::concat("the calibration is ", cam->width(), "x", cam->height(),
+                                      " px, more than the render cap of ", kMaxRenderSide,
+                                      " px a side (render smaller with --resolution N)"));
+    }
+  }
   if (a.resolution > 0) {
     rig = camera::StereoRig{rig.left.resized(a.resolution, a.resolution),
                             rig.right.resized(a.resolution, a.resolution), rig.T_right_left};
@@ -203,54 +217,73 @@ void add_sim_commands(CLI::App& app, Context& context) {
   cmd->add_option("--scene", a->scene, "plane|tilted|sphere|tissue|tooth or a scene JSON file")
       ->capture_default_str();
   cmd->add_option("--distance", a->distance, "Working distance of a built-in scene, mm")
-      ->capture_default_str();
-  cmd->add_option("--tilt", a->tilt, "Tilt of the 'tilted' plane, degrees")->capture_default_str();
+      ->capture_default_str()
+      ->check(positive(1e5));
+  cmd->add_option("--tilt", a->tilt, "Tilt of the 'tilted' plane, degrees")
+      ->capture_default_str()
+      ->check(in_range(-90, 90));
   cmd->add_option("--pattern", a->pattern,
                   "Pattern image, one pixel per cell (default: the embedded 125x125, 7x7 words, "
                   "d = 8 pattern)");
   cmd->add_option("--pattern-size", a->pattern_size,
-                  "Use a random binary pattern of NxN cells instead (seeded by --seed)");
+                  "Use a random binary pattern of NxN cells instead (seeded by --seed)")
+      ->check(in_range(0, 4096));
   cmd->add_option("--noise", a->noise, "Gaussian sensor noise sigma on [0,1] intensities")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 10));
   cmd->add_option("--brightness", a->brightness,
                   "Projector level: 1 sufficient, 2 strongly reduced")
       ->capture_default_str();
   cmd->add_option("--projector-rotation", a->projector_rotation,
                   "Projector rotation about its axis, degrees")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(-360, 360));
   cmd->add_flag("--no-projector", a->no_projector, "Ambient light only");
   cmd->add_flag("--no-shadows", a->no_shadows, "No shadow rays towards the projector");
   cmd->add_option("--seed", a->seed, "Seed of jitter, noise, pattern and perturbation")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(seed_value());
   cmd->add_option("--samples", a->samples, "Rays per pixel (a square number, stratified)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(1, 4096));
   cmd->add_option("--gamma", a->gamma, "Output gamma (value = radiance^(1/gamma))")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive(100));
   cmd->add_option("--bits", a->bits, "Bit depth of the PNG images: 8 or 16")->capture_default_str();
   cmd->add_option("--aperture", a->aperture, "Thin-lens aperture diameter in mm (0 = pinhole)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1e3));
   cmd->add_option("--focus", a->focus, "Focus distance of the thin lens, mm")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive(1e5));
   cmd->add_option("--resolution", a->resolution,
                   "Render at NxN pixels with the same lens (0 = calibration size)")
-      ->capture_default_str();
-  cmd->add_option("--threads", a->threads, "Render threads (0 = all cores)")->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, kMaxRenderSide));
+  cmd->add_option("--threads", a->threads, "Render threads (0 = all cores)")
+      ->capture_default_str()
+      ->check(in_range(0, 1024));
   cmd->add_option("--calibration", a->calibration,
                   "Stereo calibration, OpenCV YAML (default: embedded NanEye rig)");
   cmd->add_option("--perturb-focal", a->perturb_focal,
                   "Std of fx, fy in the handed-out calibration, px")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1e3));
   cmd->add_option("--perturb-principal", a->perturb_principal, "Std of cx, cy, px")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1e3));
   cmd->add_option("--perturb-distortion", a->perturb_distortion,
                   "Std of each distortion coefficient")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 10));
   cmd->add_option("--perturb-rotation", a->perturb_rotation_deg,
                   "Std of each extrinsic rotation component, degrees")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 180));
   cmd->add_option("--perturb-translation", a->perturb_translation,
                   "Std of each extrinsic translation component, mm")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1e3));
   cmd->add_option("-o,--output", a->output, "Output folder")->required();
   add_json_flag(*cmd, context);
   cmd->callback([&context, a] { run_simulate(context, *a); });

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "cli_checks.hpp"
 #include "onlinesurg/camera/calibration_io.hpp"
 #include "onlinesurg/camera/stereo_rig.hpp"
 #include "onlinesurg/core/error.hpp"
@@ -29,6 +30,7 @@ struct StereoArgs {
   std::string cost = "census", optimizer = "bp", model = "linear";
   int iterations = 8, levels = 4, max_disparity = 64, jobs = 0;
   double gt_scale = 0.0, bad_threshold = 1.0;
+  std::uint64_t max_cost_volume = stereo::StereoOptions{}.max_cost_volume;
   bool no_refine = false;
 };
 
@@ -57,6 +59,7 @@ stereo::StereoOptions make_options(const StereoArgs& a) {
   o.smoothness.model = a.model == "linear" ? stereo::SmoothnessModel::kTruncatedLinear
                                            : stereo::SmoothnessModel::kTruncatedQuadratic;
   if (o.smoothness.model == stereo::SmoothnessModel::kTruncatedQuadratic) o.smoothness.lambda = 2;
+  o.max_cost_volume = a.max_cost_volume;
   o.bp.iterations = a.iterations;
   o.bp.levels = a.levels;
   o.expansion.max_cycles = std::clamp(a.iterations, 1, 100);
@@ -75,13 +78,20 @@ stereo::StereoOptions make_options(const StereoArgs& a) {
   return o;
 }
 
-std::vector<stereo::GroundControlPoint> read_gcps(const std::string& path) {
+/// GCPs of a CSV; a disparity outside the labels 0..D-1 is refused (a CSV of another rig or
+/// scale), not clamped by the prior.
+std::vector<stereo::GroundControlPoint> read_gcps(const std::string& path, int labels) {
   if (path.empty()) return {};
   const io::CsvTable t = io::read_csv(path);
   std::vector<stereo::GroundControlPoint> g;
   for (const auto& r : t.rows) {
     if (r.size() != 3 && r.size() != 4)
       throw InputError(path, "GCP lines need x,y,disparity[,confidence]");
+    if (!(r[2] >= 0 && r[2] <= labels - 1)) {
+      throw InputError(path, detail::concat("GCP ", g.size() + 1, " has disparity ", r[2],
+                                            " outside the labels 0..", labels - 1,
+                                            " (--max-disparity ", labels, ")"));
+    }
     g.push_back({r[0], r[1], r[2], r.size() == 4 ? r[3] : 1.0});
   }
   return g;
@@ -89,8 +99,9 @@ std::vector<stereo::GroundControlPoint> read_gcps(const std::string& path) {
 
 std::optional<pattern::Pattern> read_projected_pattern(const StereoArgs& a) {
   if (a.pattern.empty()) return std::nullopt;
-  check_argument(a.pattern_alpha > 0.0 && a.pattern_alpha <= 1.0,
-                 "--pattern-alpha must be in (0, 1], got ", a.pattern_alpha);
+  const pattern::DecoderOptions decoder{.alpha = a.pattern_alpha};  // the range of `pattern decode`
+  std::string why;
+  check_argument(decoder.is_valid(&why), "--pattern-alpha: ", why);
   return pattern::read_pattern(a.pattern);
 }
 
@@ -104,6 +115,7 @@ nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::Stereo
   if (in.left.depth() != CV_8U || in.right.depth() != CV_8U) {
     throw InputError(p.left.string(), "stereo images must be 8 bit");
   }
+  stereo::check_cost_volume_budget(in.left.cols, in.left.rows, o);  // before any large buffer
   if (!a.calib.empty()) in = stereo::undistort_pair(camera::read_stereo_rig(a.calib), in);
   // GCPs from the projected pattern, decoded in both (rectified) images.
   nlohmann::json pattern_json;
@@ -229,8 +241,8 @@ void run_single(const Context& context, const StereoArgs& a) {
   const stereo::StereoOptions o = make_options(a);
   const Pair p{fs::path(a.left).stem().string(), a.left, a.right, a.gt};
   const std::optional<pattern::Pattern> projected = read_projected_pattern(a);
-  const nlohmann::json j = run_pair(p, a, o, read_gcps(a.gcps), projected ? &*projected : nullptr,
-                                    stem, progress_bar(context));
+  const nlohmann::json j = run_pair(p, a, o, read_gcps(a.gcps, o.cost.num_disparities),
+                                    projected ? &*projected : nullptr, stem, progress_bar(context));
   emit(context, j, [&] {
     std::printf("disparity %dx%d, %d labels, %s + %s: energy %.0f, %d invalid px, %.3f s\n",
                 j["width"].get<int>(), j["height"].get<int>(), o.cost.num_disparities,
@@ -347,23 +359,35 @@ void add_stereo_commands(CLI::App& app, Context& context) {
                   "matches as GCPs; writes OUT_gcps.csv");
   cmd->add_option("--pattern-alpha", args->pattern_alpha,
                   "Pattern cells per image pixel (alpha, 1/k: 0.5 = 2 px per cell)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(pattern::kMinDecoderAlpha, 1.0));
   cmd->add_option("--cost", args->cost, "census | ad | sad")->capture_default_str();
   cmd->add_option("--optimizer", args->optimizer, "bp | gc (alpha-expansion) | wta")
       ->capture_default_str();
   cmd->add_option("--smoothness", args->model, "linear | quadratic (truncated)")
       ->capture_default_str();
   cmd->add_option("--iterations", args->iterations, "BP iterations per level / expansion cycles")
-      ->capture_default_str();
-  cmd->add_option("--levels", args->levels, "BP pyramid levels")->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(1, 10000));
+  cmd->add_option("--levels", args->levels, "BP pyramid levels")
+      ->capture_default_str()
+      ->check(in_range(1, 16));
   cmd->add_option("--max-disparity", args->max_disparity, "Number of disparity labels 0..D-1")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(2, 4096));
+  cmd->add_option("--max-cost-volume", args->max_cost_volume,
+                  "Memory budget: width x height x labels of one cost volume (~24 bytes each)")
+      ->capture_default_str()
+      ->check(in_range(1, 1e15));
   cmd->add_option("--gt", args->gt, "Ground-truth disparity image (integer, 0 = unknown)");
   cmd->add_option("--gt-scale", args->gt_scale,
-                  "Ground-truth value per px of disparity (tsukuba 16, venus 8)");
+                  "Ground-truth value per px of disparity (tsukuba 16, venus 8)")
+      ->check(positive(1e6));
   cmd->add_option("--bad-threshold", args->bad_threshold, "δ_b of the bad-pixel rate, px")
-      ->capture_default_str();
-  cmd->add_option("--jobs", args->jobs, "Pairs processed in parallel (default: all cores)");
+      ->capture_default_str()
+      ->check(in_range(0, 1e6));
+  cmd->add_option("--jobs", args->jobs, "Pairs processed in parallel (default: all cores)")
+      ->check(in_range(0, 1024));
   cmd->add_flag("--no-refine", args->no_refine, "Skip LR check, speckle removal and gap filling");
   add_json_flag(*cmd, context);
   cmd->callback([args, &context] {
