@@ -48,6 +48,18 @@ struct SimulateArgs {
   std::string output;
 };
 
+/// The calibration's own size is rendered without --resolution: the same cap applies to it.
+void check_render_size(const camera::StereoRig& rig, const std::filesystem::path& calibration) {
+  for (const camera::PinholeCamera* cam : {&rig.left, &rig.right}) {
+    if (cam->width() > kMaxRenderSide || cam->height() > kMaxRenderSide) {
+      throw InputError(calibration.string(),
+                       detail::concat("the calibration is ", cam->width(), "x", cam->height(),
+                                      " px, more than the render cap of ", kMaxRenderSide,
+                                      " px a side (render smaller with --resolution N)"));
+    }
+  }
+}
+
 cv::Mat load_pattern(const std::filesystem::path& path) {
   cv::Mat image = io::read_image(path, io::ImageMode::kGray);
   if (image.depth() != CV_8U)
@@ -84,15 +96,7 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
                  a.resolution);
 
   camera::StereoRig rig = camera::read_stereo_rig(calibration);
-  // The calibration's own size is rendered when --resolution is 0: the same cap applies to it.
-  for (const camera::PinholeCamera* cam : {&rig.left, &rig.right}) {
-    if (a.resolution == 0 && (cam->width() > kMaxRenderSide || cam->height() > kMaxRenderSide)) {
-      throw InputError(calibration.string(),
-                       detail::concat("the calibration is ", cam->width(), "x", cam->height(),
-                                      " px, more than the render cap of ", kMaxRenderSide,
-                                      " px a side (render smaller with --resolution N)"));
-    }
-  }
+  if (a.resolution == 0) check_render_size(rig, calibration);
   if (a.resolution > 0) {
     rig = camera::StereoRig{rig.left.resized(a.resolution, a.resolution),
                             rig.right.resized(a.resolution, a.resolution), rig.T_right_left};
