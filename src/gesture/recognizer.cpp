@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <opencv2/imgproc.hpp>
@@ -13,6 +14,9 @@
 
 namespace onlinesurg::gesture {
 namespace {
+
+/// Model versions this build reads: 1 (no null model) and 2; a model without "version" is 1.
+constexpr int kModelVersion = 2;
 
 /// Left-right model initialised by cutting each sequence into N equal parts (segmental k-means
 /// start): state i emits the symbols of part i, +1 smoothing; the self-loop matches the mean
@@ -114,8 +118,8 @@ bool RecognizerOptions::is_valid(std::string* why) const {
     return invalid(
         why, detail::concat("calibration_folds must be 0 or in [2, 50], got ", calibration_folds));
   }
-  if (min_symbols < 1)
-    return invalid(why, detail::concat("min_symbols must be >= 1, got ", min_symbols));
+  if (min_symbols < 1 || min_symbols > 100000)
+    return invalid(why, detail::concat("min_symbols must be in [1, 100000], got ", min_symbols));
   return true;
 }
 
@@ -333,7 +337,7 @@ nlohmann::json GestureRecognizer::to_json() const {
                         {"hmm", g.hmm.to_json()}});
   }
   return {{"format", "onlinesurg-gesture-recognizer"},
-          {"version", 2},
+          {"version", kModelVersion},
           {"ratio_threshold", ratio_threshold_},
           {"options", options_json(options_)},
           {"normalizer", normalizer_.to_json()},
@@ -364,6 +368,25 @@ void read_options(const nlohmann::json& o, const std::string& source, Recognizer
   out->min_symbols = io::json_get_or(o, "min_symbols", out->min_symbols, where);
 }
 
+/// A normaliser must map some feature (max > min; a constant feature maps to 0) and no range may
+/// be inverted.
+void check_normalizer(const FeatureNormalizer& n, const std::string& source) {
+  bool informative = false;
+  for (int k = 0; k < kFeatureCount; ++k) {
+    if (n.maximum()[k] < n.minimum()[k]) {
+      throw InputError(
+          source, detail::concat("normalizer feature ", k, " (", kFeatureNames[k], "): maximum ",
+                                 n.maximum()[k], " < minimum ", n.minimum()[k]));
+    }
+    informative = informative || n.maximum()[k] > n.minimum()[k];
+  }
+  if (!informative) {
+    throw InputError(source,
+                     "normalizer: maximum equals minimum for every feature (every feature maps "
+                     "to 0, the model cannot tell gestures apart)");
+  }
+}
+
 }  // namespace
 
 GestureRecognizer GestureRecognizer::from_json(const nlohmann::json& json,
@@ -387,6 +410,7 @@ GestureRecognizer GestureRecognizer::from_json(const nlohmann::json& json,
     throw InputError(source, "missing 'normalizer' or 'codebook'");
   }
   r.normalizer_ = FeatureNormalizer::from_json(json["normalizer"], source);
+  check_normalizer(r.normalizer_, source);
   r.codebook_ = Codebook::from_json(json["codebook"], source);
   if (r.codebook_.dimension() != kFeatureCount) {
     throw InputError(source, detail::concat("codebook dimension must be ", kFeatureCount));
