@@ -367,7 +367,8 @@ void read_options(const nlohmann::json& o, const std::string& source, Recognizer
 
 GestureRecognizer GestureRecognizer::from_json(const nlohmann::json& json,
                                                const std::string& source) {
-  if (!json.is_object() || json.value("format", std::string()) != "onlinesurg-gesture-recognizer") {
+  if (!json.is_object() || !json.contains("format") || !json["format"].is_string() ||
+      json["format"].get_ref<const std::string&>() != "onlinesurg-gesture-recognizer") {
     throw InputError(source,
                      "not a gesture recogniser model (format 'onlinesurg-gesture-recognizer')");
   }

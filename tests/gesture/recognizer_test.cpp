@@ -279,6 +279,8 @@ TEST(GestureRecognizer, ModelFilesWithUnknownVersionOrFractionalCountsAreRefused
   }
   j["options"]["min_symbols"] = 3e10;  // wrapped before
   EXPECT_THROW((void)GestureRecognizer::from_json(j, "m.json"), InputError);
+  j["format"] = 7;  // nlohmann's type_error escaped (exit 1) before
+  EXPECT_THROW((void)GestureRecognizer::from_json(j, "m.json"), InputError);
 }
 
 TEST(GestureRecognizer, EmbeddedDefaultModelLoadsAndRecognises) {
