@@ -68,11 +68,15 @@ Codebook Codebook::from_json(const nlohmann::json& json, const std::string& sour
   const auto& rows = json["centers"];
   const std::size_t dim = rows[0].is_array() ? rows[0].size() : 0;
   if (dim == 0) throw InputError(source, "codebook 'centers' rows must be non-empty arrays");
-  Eigen::MatrixXd c(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(dim));
+  // Every row is checked before allocating rows × dim (a long first row and many empty rows
+  // would otherwise allocate far more than the file holds).
   for (std::size_t k = 0; k < rows.size(); ++k) {
     if (!rows[k].is_array() || rows[k].size() != dim) {
       throw InputError(source, detail::concat("codebook row ", k, " must hold ", dim, " numbers"));
     }
+  }
+  Eigen::MatrixXd c(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(dim));
+  for (std::size_t k = 0; k < rows.size(); ++k) {
     for (std::size_t d = 0; d < dim; ++d) {
       if (!rows[k][d].is_number() || !std::isfinite(rows[k][d].get<double>())) {
         throw InputError(source,

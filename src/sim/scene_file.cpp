@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/sim/mesh_io.hpp"
 #include "onlinesurg/sim/procedural.hpp"
@@ -158,9 +159,13 @@ SceneDescription parse_scene(const io::Json& json, const std::filesystem::path& 
   const io::Json& objects = io::json_at(json, "objects", source);
   if (!objects.is_array() || objects.empty())
     throw InputError(source, "'objects' must be a non-empty array");
+  check_limit(objects.size(), input_limits().max_items, source, "scene objects", "max_items");
   for (std::size_t i = 0; i < objects.size(); ++i) {
     add_object(out.scene, objects[i], i, base_dir, source);
     out.scene.set_ambient(ambient);  // procedural objects set it too
+    // Many large meshes or 2048² procedural grids would exhaust memory in the BVH build.
+    check_limit(out.scene.triangle_count(), input_limits().max_items, source, "scene triangles",
+                "max_items");
   }
   if (json.contains("projector")) {
     const io::Json& p = json["projector"];

@@ -255,6 +255,11 @@ TEST(Codebook, SeedingPicksDataRowsAndHandlesDuplicates) {
   const Codebook back = Codebook::from_json(r.codebook.to_json(), "t");
   EXPECT_EQ(back.centers(), r.codebook.centers());
   EXPECT_THROW((void)Codebook::from_json(nlohmann::json::object(), "t"), InputError);
+  // One row of 10^5 numbers and 2·10^5 empty rows: refused before allocating 160 GB.
+  nlohmann::json huge = {{"centers", nlohmann::json::array()}};
+  huge["centers"].push_back(std::vector<double>(100000, 0.5));
+  for (int k = 0; k < 200000; ++k) huge["centers"].push_back(nlohmann::json::array());
+  EXPECT_THROW((void)Codebook::from_json(huge, "t"), InputError);
 }
 
 TEST(TrajectoryCsv, RoundTripsAndRejectsBadFiles) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/io/file.hpp"
 #include "onlinesurg/io/image.hpp"
 
@@ -77,6 +78,22 @@ TEST(SceneFile, BadFilesAreInputErrors) {
   fails(R"({"objects": [{"type": "mesh", "file": "icosphere.ply", "scale": 1e300}]})");  // inf
   fails(R"({"objects": [{"type": "mesh", "file": "icosphere.ply", "size": 1e300}]})");
   EXPECT_THROW((void)read_scene_file(kDataSim / "no_such_scene.json"), InputError);
+}
+
+TEST(SceneFile, TriangleCountIsLimited) {
+  input_limits().max_items = 3000;  // one icosphere has 1280 triangles
+  const char* text =
+      R"({"objects": [{"type": "mesh", "file": "icosphere.ply"}, {"type": "mesh", "file": "icosphere.ply"},
+                      {"type": "mesh", "file": "icosphere.ply"}]})";
+  try {
+    (void)parse_scene(io::Json::parse(text), kDataSim, "many.json");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("scene triangles 3840 exceed the limit max_items = 3000"),
+              std::string::npos)
+        << e.what();
+  }
+  input_limits() = InputLimits{};
 }
 
 TEST(SceneFile, DeepNestingAndBadMeshesAreInputErrorsNamingTheFile) {
