@@ -54,14 +54,15 @@ for r in "${readers[@]}"; do
   dict=()
   [ -f "$here/$r.dict" ] && dict=(-dict="$here/$r.dict")
   log=$build/fuzz-findings/$r.log
-  before=$(find "$findings" -type f | wc -l)
+  count_findings() { find "$findings" -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' \) | wc -l; }
+  before=$(count_findings)
   # -timeout: one input taking longer is a hang; -rss_limit_mb: runaway memory is a finding.
   ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1} \
     "$exe" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2560 -print_final_stats=1 \
     -artifact_prefix="$findings/" "${dict[@]}" \
-    "$corpus" "$here/corpus/$r" "$here/regressions/$r" >"$log" 2>&1
+    "$corpus" "$here/corpus/$r" "$here/regressions/$r" </dev/null >"$log" 2>&1
   status=$?
-  after=$(find "$findings" -type f | wc -l)
+  after=$(count_findings)
   found=$((after - before))
   [ $status -ne 0 ] && [ $found -eq 0 ] && found=1  # died without an artifact
   executions=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
