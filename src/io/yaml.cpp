@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <stdexcept>
 #include <string_view>
 #include <vector>
 
@@ -223,6 +224,8 @@ cv::FileStorage parse_storage(const std::string& text, StorageFormat format,
     }
   } catch (const cv::Exception& e) {
     throw InputError(source, detail::concat("malformed ", name, ": ", e.err));
+  } catch (const std::length_error& e) {  // OpenCV's parser sizing a string from garbage
+    throw InputError(source, detail::concat("malformed ", name, " (", e.what(), ")"));
   }
   if (!storage.isOpened())
     throw InputError(source, detail::concat("cannot parse as OpenCV ", name));

@@ -191,6 +191,14 @@ TEST(Yaml, DocumentsThatAreNoMappingAreRefused) {
                InputError);
 }
 
+TEST(Yaml, GarbageAfterTheYamlDirectiveIsAnInputError) {
+  // Fuzzer finding: OpenCV's parser threw std::length_error out of cv::FileStorage::open.
+  const fs::path file = fs::path(ONLINESURG_DATA_DIR) /
+                        "../tests/fuzz/regressions/storage/length-error-bad-yaml-header.yaml";
+  EXPECT_NE(input_error([&] { (void)open_storage(file); }).find("malformed YAML"),
+            std::string::npos);
+}
+
 TEST(Yaml, MatrixSizeClaimsAreCheckedBeforeOpenCvAllocates) {
   // Fuzzer finding (tests/fuzz/regressions/calibration/oom-matrix-cols-not-an-int.yaml):
   // `cols: z` made OpenCV allocate 51 GB.
