@@ -224,7 +224,7 @@ cv::FileStorage parse_storage(const std::string& text, StorageFormat format,
     }
   } catch (const cv::Exception& e) {
     throw InputError(source, detail::concat("malformed ", name, ": ", e.err));
-  } catch (const std::length_error& e) {  // OpenCV's parser sizing a string from garbage
+  } catch (const std::exception& e) {  // e.g. length_error: OpenCV sizing a string from garbage
     throw InputError(source, detail::concat("malformed ", name, " (", e.what(), ")"));
   }
   if (!storage.isOpened())
