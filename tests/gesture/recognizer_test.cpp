@@ -279,6 +279,8 @@ TEST(GestureRecognizer, ModelFilesWithUnknownVersionOrFractionalCountsAreRefused
   }
   j["options"]["min_symbols"] = 3e10;  // wrapped before
   EXPECT_THROW((void)GestureRecognizer::from_json(j, "m.json"), InputError);
+  j["format"] = 7;  // nlohmann's type_error escaped (exit 1) before
+  EXPECT_THROW((void)GestureRecognizer::from_json(j, "m.json"), InputError);
 }
 
 /// The message of the InputError from_json throws for `j`, or "" when it accepts it.
