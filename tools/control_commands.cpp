@@ -304,6 +304,7 @@ void run_handeye(const Context& context, const HandEyeArgs& a) {
   }
   if (a.poses.empty())
     throw InvalidArgument("handeye: give POSES.yaml (or --make-example OUT.yaml)");
+  if (!a.output.empty()) check_output_is_not_input(a.output, {a.poses});  // before any work
   const control::HandEyeData data = control::read_hand_eye_data(a.poses);
   nlohmann::json methods = nlohmann::json::array();
   for (control::HandEyeMethod m :
@@ -328,7 +329,6 @@ void run_handeye(const Context& context, const HandEyeArgs& a) {
   nlohmann::json result = {
       {"poses", a.poses}, {"stations", data.T_base_gripper.size()}, {"methods", methods}};
   if (!a.output.empty()) {
-    check_output_is_not_input(a.output, {a.poses});
     io::write_json(a.output, result);
     result["output"] = a.output;
   }

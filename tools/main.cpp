@@ -8,7 +8,11 @@
 
 int main(int argc, char** argv) {
   using namespace onlinesurg;
-  CLI::App app{"onlinesurg: vision-guided fine manipulation for robotic surgery, measured in situ"};
+  CLI::App app{
+      "onlinesurg: vision-guided fine manipulation for robotic surgery, measured in situ.\n"
+      "Exit codes: 0 ok; 1 failed (also an output folder that cannot be written); 2 bad usage or "
+      "bad input (the message names the file). Inputs are never overwritten; results of several "
+      "files are committed as a set (README, Command line)."};
   app.set_version_flag("--version", std::string("onlinesurg ") + ONLINESURG_VERSION_STRING);
   app.require_subcommand(1);
   app.fallthrough();

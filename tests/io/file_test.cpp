@@ -76,6 +76,26 @@ TEST(WriteFileAtomic, RemovesLeftoverTemporaryFilesOfKilledRuns) {
   EXPECT_EQ(read_file(dir / "other.txt"), "x");
 }
 
+TEST(ListFolder, SortedEntriesAndInputErrorsNamingTheFolder) {
+  const fs::path dir = testing::make_temp_dir();
+  touch(dir / "b.csv");
+  touch(dir / "a.csv");
+  const auto entries = list_folder(dir);
+  ASSERT_EQ(entries.size(), 2U);
+  EXPECT_EQ(entries[0].path().filename(), "a.csv");
+  const auto refused = [](const fs::path& path, const std::string& reason) {
+    try {
+      (void)list_folder(path);
+      ADD_FAILURE() << "expected InputError for " << path;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.path(), path.string());
+      EXPECT_NE(std::string(e.what()).find(reason), std::string::npos) << e.what();
+    }
+  };
+  refused(dir / "missing", "no such folder");
+  refused(dir / "a.csv", "not a folder");
+}
+
 TEST(ReadFile, MissingFileNamesThePath) {
   try {
     (void)read_file("/nonexistent/onlinesurg.txt");
