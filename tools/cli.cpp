@@ -257,6 +257,7 @@ OutputSet::OutputSet(fs::path folder, std::string owner, std::string last)
   if (folder_.filename().empty()) folder_ = folder_.parent_path();
   create_output_folder(folder_);
   remove_dead_staging_folders(folder_);
+  io::remove_leftover_temp_files(folder_);
   std::random_device entropy;
   char name[64];
   std::snprintf(name, sizeof name, "%.*s%ld-%08x", static_cast<int>(kStagingPrefix.size()),

@@ -82,8 +82,8 @@ bool process_is_gone(long pid) {
          errno == ESRCH;
 }
 
-/// Once per folder and process: removes temporary files whose writer no longer runs (a killed
-/// run), so they do not pile up. Files of live writers (another process, this one) are kept.
+}  // namespace
+
 void remove_leftover_temp_files(const fs::path& folder) {
   static std::mutex mutex;
   static std::set<fs::path> cleaned;
@@ -101,8 +101,6 @@ void remove_leftover_temp_files(const fs::path& folder) {
     }
   }
 }
-
-}  // namespace
 
 void write_file_atomic(const fs::path& path, const std::function<void(std::ostream&)>& write) {
   const fs::path target = path.empty() ? path : fs::absolute(path);

@@ -132,6 +132,10 @@ check "simulate after a killed run" 0 "$cli" simulate --resolution 32 --samples 
 ok "killed run's staging folder removed" absent "$tmp/R/.onlinesurg-staging-$pid-0badf00d"
 ok "killed run's temp file removed" absent "$tmp/R/.onlinesurg-0123456789abcdef-$pid-0badf00d.tmp"
 ok "killed run's old-style temp file removed" absent "$tmp/R/.left.png.tmp$pid-12345"
+mkdir -p "$tmp/one"
+echo partial >"$tmp/one/.d.png.tmp$pid-777"
+check "stereo single after a killed run" 0 "$cli" stereo "$tmp/sim/left.png" "$tmp/sim/right.png" -o "$tmp/one/d" --max-disparity 8 -q
+ok "killed run's temp file beside OUT.png removed" absent "$tmp/one/.d.png.tmp$pid-777"
 ok "no staging folder after a run" [ -z "$(ls -A "$tmp/R" | grep -e '-staging-' -e '\.tmp$')" ]
 
 # --- Output names of 230-255 bytes ---------------------------------------------------------------

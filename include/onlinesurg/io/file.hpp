@@ -19,6 +19,11 @@ namespace onlinesurg::io {
 /// into a folder.
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
+/// Once per folder and process: removes the temporary files of write_file_atomic whose writer no
+/// longer runs (a killed run), so they do not pile up; files of live writers are kept.
+/// write_file_atomic calls it for its folder; callers that stage outputs elsewhere call it too.
+void remove_leftover_temp_files(const std::filesystem::path& folder);
+
 /// Streams into a temporary file that replaces `path` only when `write` returns normally.
 void write_file_atomic(const std::filesystem::path& path,
                        const std::function<void(std::ostream&)>& write);
