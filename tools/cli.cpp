@@ -106,10 +106,12 @@ void check_output_is_not_input(const fs::path& output, std::initializer_list<fs:
 
 namespace {
 
+/// The absolute path with `.`, `..` and symbolic links of its existing part resolved.
 fs::path canonical_or_lexical(const fs::path& path) {
   std::error_code ec;
-  fs::path c = fs::weakly_canonical(path, ec);
-  return ec ? fs::absolute(path).lexically_normal() : c;
+  const fs::path absolute = fs::absolute(path, ec);
+  fs::path c = fs::weakly_canonical(absolute, ec);
+  return ec ? absolute.lexically_normal() : c.lexically_normal();
 }
 
 /// True when `path` is `folder` or lies below it (both canonical).
