@@ -9,6 +9,8 @@ namespace onlinesurg::control {
 bool GazeFilterOptions::is_valid(std::string* why) const {
   if (!(tau > 0.0 && std::isfinite(tau)))
     return invalid(why, detail::concat("tau must be > 0, got ", tau));
+  if (!(max_sample > 0.0 && std::isfinite(max_sample)))
+    return invalid(why, detail::concat("max_sample must be > 0, got ", max_sample));
   return true;
 }
 
@@ -17,7 +19,8 @@ GazeFilter::GazeFilter(const GazeFilterOptions& options) : options_(options) {
 }
 
 bool GazeFilter::add(double t, const Eigen::Vector2d& z) {
-  if (!std::isfinite(t) || !z.allFinite()) return false;
+  if (!std::isfinite(t) || !z.allFinite() || z.cwiseAbs().maxCoeff() > options_.max_sample)
+    return false;
   if (!initialized_) {
     x_ = z;
     k_ = 1.0;

@@ -21,6 +21,8 @@ bool PathFollowingOptions::is_valid(std::string* why) const {
     return invalid(why, detail::concat("theta_a must be in (0, pi/2), got ", theta_a));
   }
   if (!(max_omega > 0.0 && std::isfinite(max_omega))) return invalid(why, "max_omega must be > 0");
+  if (!(max_s_dot > 0.0 && std::isfinite(max_s_dot)))
+    return invalid(why, detail::concat("max_s_dot must be > 0, got ", max_s_dot));
   return true;
 }
 
@@ -49,6 +51,10 @@ bool HapticGuideOptions::is_valid(std::string* why) const {
     return invalid(why, "stale_after must be > 0");
   if (!(motion_scale > 0.0 && std::isfinite(motion_scale)))
     return invalid(why, "motion_scale must be > 0");
+  if (!(stale_fade > 0.0 && std::isfinite(stale_fade)))
+    return invalid(why, detail::concat("stale_fade must be > 0, got ", stale_fade));
+  if (!(max_position > 0.0 && std::isfinite(max_position)))
+    return invalid(why, detail::concat("max_position must be > 0, got ", max_position));
   return true;
 }
 
@@ -73,7 +79,7 @@ PathFollowingCommand path_following_law(const PathErrors& e, double v,
   const double omega = theta_dot + e.kappa * c.s_dot;                       // (4.37), ERRATA
   c.omega = std::clamp(std::isfinite(omega) ? omega : 0.0, -o.max_omega, o.max_omega);
   c.saturated = c.omega != omega;
-  if (!std::isfinite(c.s_dot)) c.s_dot = 0.0;
+  c.s_dot = std::isnan(c.s_dot) ? 0.0 : std::clamp(c.s_dot, -o.max_s_dot, o.max_s_dot);
   return c;
 }
 
@@ -100,6 +106,11 @@ TremorFilterOptions tremor_at(const HapticGuideOptions& o) {
   t.sample_rate_hz = o.rate_hz;
   return t;
 }
+
+/// A device or vision sample the loop may use: finite and inside ±limit (mm).
+bool plausible(const Eigen::Vector2d& p, double limit) {
+  return p.allFinite() && p.cwiseAbs().maxCoeff() <= limit;
+}
 }  // namespace
 
 HapticGuide::HapticGuide(const PlanarPath& path, const HapticGuideOptions& options)
@@ -119,6 +130,7 @@ void HapticGuide::engage(const Eigen::Vector2d& blade, double blade_angle,
   tremor_.reset(device);
   s_ = path_->closest(blade);  // (4.28): the virtual target starts at the closest point
   theta_m_ = blade_angle;
+  fixture_weight_ = 1.0;
   device_prev_ = device;
   device_raw_ = device;
   device_origin_ = device;
@@ -138,7 +150,7 @@ HapticOutput HapticGuide::step(const HapticInput& input) noexcept {
     return out;
   }
   Eigen::Vector2d raw = input.device_position;
-  if (!raw.allFinite()) {
+  if (!plausible(raw, options_.max_position)) {
     out.flags |= kHapticDeviceRejected;
     raw = device_raw_;
   }
@@ -150,7 +162,8 @@ HapticOutput HapticGuide::step(const HapticInput& input) noexcept {
 
   predictor_.predict(dt_);
   if (input.has_vision) {
-    if (predictor_.correct(input.vision_blade)) {
+    if (plausible(input.vision_blade, options_.max_position) &&
+        predictor_.correct(input.vision_blade)) {
       held_ = input.vision_blade;
     } else {
       out.flags |= kHapticVisionRejected;
@@ -158,6 +171,8 @@ HapticOutput HapticGuide::step(const HapticInput& input) noexcept {
   }
   const bool stale = predictor_.time_since_measurement() > options_.stale_after;
   if (stale) out.flags |= kHapticVisionStale;
+  const double fade_step = dt_ / options_.stale_fade;
+  fixture_weight_ = std::clamp(fixture_weight_ + (stale ? -fade_step : fade_step), 0.0, 1.0);
   const bool predict = options_.predict_between_frames;
   const Eigen::Vector2d q = predict ? Eigen::Vector2d(predictor_.position()) : held_;
 
@@ -180,9 +195,9 @@ HapticOutput HapticGuide::step(const HapticInput& input) noexcept {
       stale || !predict ? Eigen::Vector2d::Zero()
                         : Eigen::Vector2d(options_.motion_scale * predictor_.velocity());
   const Eigen::Vector2d raw_velocity = (raw - raw_prev) / dt_;
-  Eigen::Vector2d f =
-      damping_force(raw_prev, raw, dt_, options_.force) +
-      fixture_force(proxy, raw, proxy_velocity, raw_velocity, options_.force);  // (4.43)
+  Eigen::Vector2d f = damping_force(raw_prev, raw, dt_, options_.force) +
+                      fixture_weight_ * fixture_force(proxy, raw, proxy_velocity, raw_velocity,
+                                                      options_.force);  // (4.43)
   if (!f.allFinite()) f.setZero();
   const double fn = f.norm();
   if (fn > options_.force.max_force) {

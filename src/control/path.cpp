@@ -32,6 +32,7 @@ PlanarPath::PlanarPath(std::span<const Eigen::Vector2d> points) {
       const double h = (points[i] - points[i - 1]).norm();
       check_argument(h > 1e-12, "PlanarPath: points ", i - 1, " and ", i, " coincide");
       knots_[i] = knots_[i - 1] + h;
+      check_argument(std::isfinite(knots_[i]), "PlanarPath: path length overflows at point ", i);
     }
   }
   // Natural cubic spline: solve the tridiagonal system for the second derivatives M_i (Thomas

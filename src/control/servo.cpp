@@ -71,6 +71,10 @@ bool ServoOptions::is_valid(std::string* why) const {
   if (!(focal_px > 0.0 && std::isfinite(focal_px)))
     return invalid(why, detail::concat("focal_px must be > 0, got ", focal_px));
   if (!(max_condition > 1.0)) return invalid(why, "max_condition must be > 1");
+  if (!(max_feature > 0.0 && std::isfinite(max_feature)))
+    return invalid(why, detail::concat("max_feature must be > 0, got ", max_feature));
+  if (!(min_feature_depth > 0.0 && std::isfinite(min_feature_depth)))
+    return invalid(why, detail::concat("min_feature_depth must be > 0, got ", min_feature_depth));
   return true;
 }
 
@@ -82,6 +86,18 @@ double condition(const Eigen::Matrix<double, R, C>& A) {
                                                                        Eigen::EigenvaluesOnly);
   const double lo = std::max(eig.eigenvalues()(0), 0.0), hi = eig.eigenvalues()(C - 1);
   return lo > 0.0 ? std::sqrt(hi / lo) : INFINITY;
+}
+
+/// Finite features (and goals) within ±limit, normalised units.
+template <int N>
+bool plausible_features(const Eigen::Matrix<double, N, 1>& s, double limit) {
+  return s.allFinite() && s.cwiseAbs().maxCoeff() <= limit;
+}
+
+/// A finite rotation matrix: ‖RᵀR − I‖ ≤ 1e-6 (so ‖R u‖ = ‖u‖ and the speed limit holds after it).
+bool is_rotation(const Eigen::Matrix3d& R) {
+  return R.allFinite() &&
+         (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-6;
 }
 }  // namespace
 
@@ -111,13 +127,14 @@ ServoCommand InstrumentServo::step(const Eigen::Vector4d& s, const Eigen::Vector
                                    const Eigen::Isometry3d& T_right_left,
                                    const Eigen::Matrix3d& R_E_left, double depth) const {
   ServoCommand command;
-  if (!s.allFinite() || !s_desired.allFinite() || !std::isfinite(z_left) ||
-      !std::isfinite(z_right) || !T_right_left.matrix().allFinite() || !R_E_left.allFinite() ||
-      !std::isfinite(depth)) {
+  const double f = options_.max_feature;
+  if (!plausible_features(s, f) || !plausible_features(s_desired, f) || !std::isfinite(z_left) ||
+      !std::isfinite(z_right) || !T_right_left.matrix().allFinite() ||
+      !is_rotation(T_right_left.linear()) || !is_rotation(R_E_left) || !std::isfinite(depth)) {
     command.status = ServoStatus::kInvalidInput;
     return command;
   }
-  if (!(z_left > 0.0 && z_right > 0.0)) {
+  if (!(z_left > options_.min_feature_depth && z_right > options_.min_feature_depth)) {
     command.status = ServoStatus::kBadDepth;
     return command;
   }
@@ -146,12 +163,16 @@ ServoCommand InstrumentServo::step_position(const Eigen::Vector3d& p_left,
                                             const Eigen::Vector3d& target_left,
                                             const Eigen::Matrix3d& R_E_left, double depth) const {
   ServoCommand command;
-  if (!p_left.allFinite() || !target_left.allFinite() || !R_E_left.allFinite() ||
+  if (!p_left.allFinite() || !target_left.allFinite() || !is_rotation(R_E_left) ||
       !std::isfinite(depth)) {
     command.status = ServoStatus::kInvalidInput;
     return command;
   }
   const Eigen::Vector3d correction = target_left - p_left;
+  if (!std::isfinite(correction.norm())) {  // points so far apart that the distance overflows
+    command.status = ServoStatus::kInvalidInput;
+    return command;
+  }
   command.error_px = 0.0;  // no image measurement in position-based mode
   return finish(correction, correction.norm(), R_E_left, depth, command);
 }
@@ -163,11 +184,13 @@ CameraServo::CameraServo(const ServoOptions& options) : options_(options) {
 ServoCommand CameraServo::step(const Eigen::Vector2d& s, double z, double depth,
                                const Eigen::Vector2d& s_desired) const {
   ServoCommand command;
-  if (!s.allFinite() || !s_desired.allFinite() || !std::isfinite(z) || !std::isfinite(depth)) {
+  const double f = options_.max_feature;
+  if (!plausible_features(s, f) || !plausible_features(s_desired, f) || !std::isfinite(z) ||
+      !std::isfinite(depth)) {
     command.status = ServoStatus::kInvalidInput;
     return command;
   }
-  if (!(z > 0.0)) {
+  if (!(z > options_.min_feature_depth)) {
     command.status = ServoStatus::kBadDepth;
     return command;
   }
@@ -188,6 +211,11 @@ ServoCommand CameraServo::step(const Eigen::Vector2d& s, double z, double depth,
   if (singular) command.status = ServoStatus::kSingular;
   command.gain = adaptive_gain(options_.lambda0, options_.threshold, correction.norm());
   Eigen::Vector2d v = -command.gain * correction;  // (4.13) with L_C,v
+  if (!v.allFinite()) {  // not reached for inputs within the limits; a last guard
+    command.status = ServoStatus::kInvalidInput;
+    command.gain = 0.0;
+    return command;
+  }
   if (v.norm() > options_.lambda0) v *= options_.lambda0 / v.norm();
   command.twist << v.x(), v.y(), 0.0, -v.y() / depth, v.x() / depth, 0.0;  // (4.17)–(4.18)
   return command;

@@ -15,6 +15,9 @@ namespace onlinesurg::control {
 struct GazeFilterOptions {
   double tau = 0.5;  ///< default 0.5; time scale τ of (A.29), s, > 0 (large: continuous alignment;
                      ///< small: follow)
+  /// default 1e6; samples with a coordinate beyond ±this are rejected (no eye tracker reports
+  /// them; two near ±DBL_MAX would overflow (A.28)), px, > 0
+  double max_sample = 1e6;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -25,8 +28,9 @@ struct GazeFilterOptions {
 class GazeFilter {
  public:
   explicit GazeFilter(const GazeFilterOptions& options = {});
-  /// Adds a sample at time t (s, non-decreasing); NaN/Inf samples, or times going back, are ignored
-  /// (returns false). Returns true when the sample was used.
+  /// Adds a sample at time t (s, non-decreasing); NaN/Inf samples, samples beyond max_sample, or
+  /// times going back, are ignored (returns false). Returns true when the sample was used. The
+  /// value stays inside the bounding box of the samples used; the gain in (0, 1].
   bool add(double t, const Eigen::Vector2d& z);
   [[nodiscard]] bool initialized() const noexcept { return initialized_; }
   [[nodiscard]] const Eigen::Vector2d& value() const noexcept { return x_; }

@@ -27,6 +27,9 @@ struct PathFollowingOptions {
   double gamma = 1.0;  ///< default 1; cross-coupling γ of (4.38), 1/mm², > 0
   double theta_a = 0.8;    ///< default 0.8; largest approach angle θ_a, rad, in (0, π/2)
   double max_omega = 3.0;  ///< default 3; angular-velocity saturation of the blade, rad/s, > 0
+  /// default 50; saturation of the virtual-target speed ṡ (4.39), mm/s, > 0 (5× the default
+  /// max_speed: only errors far beyond a real cut reach it)
+  double max_s_dot = 50.0;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -34,7 +37,7 @@ struct PathFollowingOptions {
 /// Output of the law for one step.
 struct PathFollowingCommand {
   double omega = 0.0;  ///< blade angular velocity ω (4.37), rad/s, saturated
-  double s_dot = 0.0;  ///< virtual target speed ṡ (4.39), mm/s
+  double s_dot = 0.0;  ///< virtual target speed ṡ (4.39), mm/s, |ṡ| ≤ max_s_dot (0 for NaN input)
   double delta = 0.0;  ///< approach angle δ(y1), rad
   bool saturated = false;
 };
@@ -78,8 +81,19 @@ struct HapticGuideOptions {
   TremorFilterOptions tremor{};
   double rate_hz =
       1000.0;  ///< default 1000; haptic loop rate, Hz (tremor.sample_rate_hz is set to it), > 0
-  double max_speed = 10.0;    ///< default 10; saturation of the forward blade speed v, mm/s, > 0
-  double stale_after = 0.2;   ///< default 0.2; vision older than this stops the blade, s, > 0
+  double max_speed = 10.0;   ///< default 10; saturation of the forward blade speed v, mm/s, > 0
+  double stale_after = 0.2;  ///< default 0.2; vision older than this stops the blade, s, > 0
+  /// default 0.5; once vision is stale the fixture force (4.42) fades linearly to zero within this
+  /// time, so the stylus is no longer pulled towards a blade position nobody sees: a hold, the
+  /// blade stopped and only the damping (4.40) of the stylus's own motion left (≤
+  /// damping_max_force, 0 at rest). Fresh vision brings the fixture back at the same rate (no
+  /// force step), s, > 0
+  double stale_fade = 0.5;
+  /// default 1000; device positions and vision samples with a coordinate beyond ±this are
+  /// rejected like NaN (flags kHapticDeviceRejected / kHapticVisionRejected): no real stylus or
+  /// micro-camera reports them, and accepting one would hold the filters far off for seconds, mm,
+  /// > 0
+  double max_position = 1000.0;
   double motion_scale = 1.0;  ///< default 1; device mm per blade mm, > 0
   /// default true; between vision frames use the Kalman prediction of the blade (false: hold the
   /// last measurement, zero-order, for comparison)
@@ -91,9 +105,10 @@ struct HapticGuideOptions {
 /// Bits of HapticOutput::flags: why the step did what it did.
 enum HapticFlag : std::uint32_t {
   kHapticOk = 0,
-  kHapticDeviceRejected = 1u << 0,  ///< device position not finite: held the last one
-  kHapticVisionRejected = 1u << 1,  ///< vision sample not finite: ignored, prediction continues
-  kHapticVisionStale = 1u << 2,     ///< no vision for longer than stale_after: blade stopped
+  kHapticDeviceRejected = 1u << 0,  ///< device position not finite or beyond max_position: held
+  kHapticVisionRejected = 1u << 1,  ///< vision sample not finite or beyond max_position: ignored
+  kHapticVisionStale = 1u << 2,     ///< no vision for longer than stale_after: blade stopped,
+                                    ///< fixture fading out (stale_fade)
   kHapticForceSaturated = 1u << 3,  ///< ‖f‖ clipped to max_force
   kHapticOmegaSaturated = 1u << 4,  ///< ω clipped to max_omega
   kHapticEndOfPath = 1u << 5,       ///< virtual target reached the end of the path: blade stopped
@@ -131,7 +146,8 @@ class HapticGuide {
   void engage(const Eigen::Vector2d& blade, double blade_angle, const Eigen::Vector2d& device);
 
   /// One 1 kHz step: tremor filter → Kalman predict (and correct) → Serret–Frenet errors →
-  /// ω (4.37) → forces (4.40)–(4.43). Allocation free, never throws, finite bounded output.
+  /// ω (4.37) → forces (4.40)–(4.43). Allocation free, never throws, finite bounded output:
+  /// ‖f‖ ≤ max_force, v ∈ [0, max_speed], |ω| ≤ max_omega, whatever the input.
   HapticOutput step(const HapticInput& input) noexcept;
 
   /// Replaces the path (e.g. re-extracted from the micro-camera image at the vision rate; the
@@ -150,6 +166,7 @@ class HapticGuide {
   double dt_ = 1e-3;
   double s_ = 0.0;
   double theta_m_ = 0.0;
+  double fixture_weight_ = 1.0;  // 1: fresh vision; fades to 0 while vision is stale
   Eigen::Vector2d device_prev_ = Eigen::Vector2d::Zero();  // filtered
   Eigen::Vector2d device_raw_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d device_origin_ = Eigen::Vector2d::Zero();

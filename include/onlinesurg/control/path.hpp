@@ -35,8 +35,8 @@ struct PathErrors {
 
 class PlanarPath {
  public:
-  /// Throws InvalidArgument for fewer than 3 points, non-finite points or repeated consecutive
-  /// points.
+  /// Throws InvalidArgument for fewer than 3 points (an empty path), non-finite points, repeated
+  /// consecutive points or points so far apart that the length overflows.
   explicit PlanarPath(std::span<const Eigen::Vector2d> points);
 
   [[nodiscard]] double length() const noexcept { return knots_.back(); }

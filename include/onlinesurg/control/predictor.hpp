@@ -8,6 +8,7 @@
 /// per thread.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -24,6 +25,9 @@ struct PredictorOptions {
       1.0;  ///< default 1; variance of the initial velocity, (unit/s)², > 0
   double max_horizon =
       0.5;  ///< default 0.5; predictions beyond this time since the last measurement hold, s, > 0
+  /// default 1e6; measurements with a coordinate beyond ±this are rejected like NaN: one such
+  /// outlier would take hundreds of frames to forget (and two of opposite sign overflow), unit, > 0
+  double max_measurement = 1e6;
 
   [[nodiscard]] bool is_valid(std::string* why) const {
     if (!(acceleration_noise > 0.0 && std::isfinite(acceleration_noise)))
@@ -35,6 +39,8 @@ struct PredictorOptions {
     }
     if (!(max_horizon > 0.0 && std::isfinite(max_horizon)))
       return invalid(why, "max_horizon must be > 0");
+    if (!(max_measurement > 0.0 && std::isfinite(max_measurement)))
+      return invalid(why, "max_measurement must be > 0");
     return true;
   }
 };
@@ -57,9 +63,10 @@ class FeaturePredictor {
   }
 
   /// Fuses a measurement; the first one initialises the position (velocity 0). Non-finite
-  /// measurements are rejected (returns false) and the prediction continues.
+  /// measurements and those beyond ±max_measurement are rejected (returns false) and the
+  /// prediction continues.
   bool correct(const Vector& z) {
-    if (!z.allFinite()) return false;
+    if (!z.allFinite() || z.cwiseAbs().maxCoeff() > options_.max_measurement) return false;
     if (!initialized_) {
       typename Filter::State s = Filter::State::Zero();
       s.template head<M>() = z;
@@ -80,10 +87,13 @@ class FeaturePredictor {
   }
 
   /// Advances the state by dt seconds (dt ≥ 0, finite; otherwise ignored). Past `max_horizon` since
-  /// the last measurement the velocity is zeroed, so a stale track holds instead of drifting away.
+  /// the last measurement the velocity is zeroed, so a stale track holds instead of drifting away;
+  /// for the same reason one step integrates at most `max_horizon` (a huge gap, e.g. a clock jump,
+  /// holds instead of overflowing the covariance). time_since_measurement() saturates at 1e9 s.
   void predict(double dt) {
     if (!initialized_ || !(dt >= 0.0) || !std::isfinite(dt)) return;
-    since_measurement_ += dt;
+    since_measurement_ = std::min(since_measurement_ + dt, 1e9);
+    dt = std::min(dt, options_.max_horizon);
     typename Filter::StateMatrix F = Filter::StateMatrix::Identity();
     F.template topRightCorner<M, M>().setIdentity();
     F.template topRightCorner<M, M>() *= dt;

@@ -51,9 +51,10 @@ template <int R, int C>
 enum class ServoStatus {
   kOk,            ///< image-based (or position-based) law applied
   kConverged,     ///< error below the stop threshold: zero command
-  kInvalidInput,  ///< NaN/Inf features, depths or poses: zero command (hold)
+  kInvalidInput,  ///< NaN/Inf or out-of-range (max_feature) features, NaN depths, rotations that
+                  ///< are not rotations: zero command (hold)
   kZeroDepth,     ///< insertion depth d too small for the trocar constraint: zero command
-  kBadDepth,      ///< feature depth z ≤ 0: zero command
+  kBadDepth,      ///< feature depth z ≤ min_feature_depth: zero command
   kSingular,      ///< interaction matrix ill-conditioned: damped, speed-limited command
 };
 [[nodiscard]] const char* to_string(ServoStatus status);
@@ -69,11 +70,19 @@ struct ServoOptions {
       0.0;  ///< default 0 (never stop); stop when the pixel error is below, px, ≥ 0
   double focal_px = 800.0;  ///< default 800; focal length converting normalised errors to px, > 0
   double max_condition = 1e6;  ///< default 1e6; condition number of L above which kSingular, > 1
+  /// default 100; largest |coordinate| of a normalised feature (and of its goal) taken as a
+  /// measurement (100 = 89.4° off the optical axis); beyond it kInvalidInput, unitless, > 0
+  double max_feature = 100.0;
+  /// default 1e-3; smallest feature depth z used in (4.14)/(4.24) (1/z bounds L); z ≤ this gives
+  /// kBadDepth, mm, > 0
+  double min_feature_depth = 1e-3;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
-/// A servo command: twist of the controlled frame plus the diagnostics of the step.
+/// A servo command: twist of the controlled frame plus the diagnostics of the step. Always finite
+/// and saturated, whatever the input: ‖v‖ ≤ lambda0 and, through the trocar (4.18), ‖ω‖ ≤
+/// lambda0 / min_depth.
 struct ServoCommand {
   ServoStatus status = ServoStatus::kOk;
   Vector6d twist = Vector6d::Zero();  ///< twist of E (instrument) or C (laparoscope), in that frame
@@ -90,6 +99,8 @@ class InstrumentServo {
 
   /// One image-based step. `s`, `s_desired`: [x_l, y_l, x_r, y_r] normalised; `z_left`, `z_right`:
   /// depths of the point in each camera, mm; `R_E_left`: rotation left camera → E; `depth`: d, mm.
+  /// R_E_left and the rotation of T_right_left must be rotations (‖RᵀR − I‖ ≤ 1e-6), else
+  /// kInvalidInput.
   [[nodiscard]] ServoCommand step(const Eigen::Vector4d& s, const Eigen::Vector4d& s_desired,
                                   double z_left, double z_right,
                                   const Eigen::Isometry3d& T_right_left,

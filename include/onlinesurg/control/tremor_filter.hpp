@@ -3,7 +3,8 @@
 /// low-pass (two biquads, bilinear transform with pre-warping) that removes physiological tremor
 /// (8–12 Hz) while passing voluntary motion (< 2 Hz).
 ///
-/// Real-time: fixed size, step() allocates nothing and ignores non-finite samples (holds).
+/// Real-time: fixed size, step() allocates nothing, ignores non-finite samples (holds) and never
+/// outputs NaN/Inf.
 /// Thread safety: one instance per thread.
 
 #include <Eigen/Core>
@@ -54,7 +55,9 @@ class TremorFilter {
     }
   }
 
-  /// Filters one sample; the first finite sample initialises the filter at steady state.
+  /// Filters one sample; the first finite sample initialises the filter at steady state. The
+  /// output is always finite: should a huge input (near DBL_MAX) overflow the state, the filter
+  /// restarts at steady state on that sample instead of staying NaN for ever.
   Vector step(const Vector& x) {
     if (!x.allFinite()) return output_;
     if (!initialized_) reset(x);
@@ -64,6 +67,11 @@ class TremorFilter {
       sec.z1 = sec.b1 * y - sec.a1 * out + sec.z2;
       sec.z2 = sec.b2 * y - sec.a2 * out;
       y = out;
+    }
+    if (!y.allFinite() || !sections_[0].z1.allFinite() || !sections_[1].z1.allFinite() ||
+        !sections_[0].z2.allFinite() || !sections_[1].z2.allFinite()) {
+      reset(x);
+      return x;
     }
     output_ = y;
     return y;
