@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -34,6 +35,48 @@ void BM_Control_HapticStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Control_HapticStep);
+
+/// Tail latency of the haptic step: 10⁶ steps (1000 s of the 1 kHz loop, same input as
+/// BM_Control_HapticStep), each timed with the steady clock; p50/p99/p99.99/max in ns as counters.
+/// The times include one clock read (clock_ns: median of back-to-back reads, for reference).
+void BM_Control_HapticStepLatency(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  constexpr std::size_t kSteps = 1'000'000;
+  const PlanarPath path = make_sine_path();
+  std::vector<double> ns(kSteps), clock_ns(kSteps / 100);
+  for (auto _ : state) {
+    HapticGuide guide(path);
+    guide.engage({1, 0.5}, 0.6, {0, 0});
+    HapticInput in;
+    for (std::size_t k = 0; k < kSteps; ++k) {
+      const auto i = static_cast<double>(k % 20000);
+      in.device_position = Eigen::Vector2d(0.003 * i, 0.0);
+      in.has_vision = k % 40 == 0;
+      in.vision_blade = Eigen::Vector2d(1 + 0.003 * i, 0.5);
+      const auto t0 = Clock::now();
+      benchmark::DoNotOptimize(guide.step(in));
+      const auto t1 = Clock::now();
+      ns[k] = std::chrono::duration<double, std::nano>(t1 - t0).count();
+    }
+    for (double& c : clock_ns) {
+      const auto t0 = Clock::now();
+      const auto t1 = Clock::now();
+      c = std::chrono::duration<double, std::nano>(t1 - t0).count();
+    }
+  }
+  const auto quantile = [](std::vector<double>& v, double q) {
+    const auto n = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n), v.end());
+    return v[n];
+  };
+  state.counters["p50_ns"] = quantile(ns, 0.5);
+  state.counters["p99_ns"] = quantile(ns, 0.99);
+  state.counters["p9999_ns"] = quantile(ns, 0.9999);
+  state.counters["max_ns"] = *std::max_element(ns.begin(), ns.end());
+  state.counters["clock_ns"] = quantile(clock_ns, 0.5);
+  state.counters["steps"] = static_cast<double>(kSteps);
+}
+BENCHMARK(BM_Control_HapticStepLatency)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_Control_CutSim10s(benchmark::State& state) {
   const CutMode mode = state.range(0) == 0 ? CutMode::kGuided : CutMode::kManual;

@@ -22,6 +22,11 @@ print("| unit | measured | goal |")
 print("|---|---|---|")
 h = t("BM_Control_HapticStep", "us")
 print(f"| haptic step (predict + law + forces), allocation free | {h:.3f} µs | ≤ 2 µs ({'met' if h <= 2 else 'NOT met'}) |")
+hl = by["BM_Control_HapticStepLatency/iterations:1"]
+p9999 = hl["p9999_ns"] / 1e3
+print(f"| haptic step tail latency over {int(hl['steps']):,} steps (steady clock per step, incl. a {hl['clock_ns']:.0f} ns clock read): "
+      f"p50 / p99 / **p99.99** / max | {hl['p50_ns']/1e3:.3f} / {hl['p99_ns']/1e3:.3f} / **{p9999:.3f}** / {hl['max_ns']/1e3:.1f} µs | "
+      f"p99.99 < 1000 µs period of the 1 kHz loop ({'met' if p9999 < 1000 else 'NOT met'}) |")
 g = t("BM_Control_CutSim10s/0", "ms"); m = t("BM_Control_CutSim10s/1", "ms")
 print(f"| 10 s of 1 kHz guided-cut simulation | {g:.1f} ms | < 100 ms ({'met' if g < 100 else 'NOT met'}) |")
 print(f"| 10 s of 1 kHz manual-cut simulation | {m:.1f} ms | |")
