@@ -2,7 +2,8 @@
 # One-command set-up for a fresh Debian/Ubuntu machine (see README):
 #   tools/setup.sh demo   installs what is missing, builds, runs `onlinesurg demo` on the embedded data
 #   tools/setup.sh test   the same set-up, then every test: release and ASan/UBSan builds, the
-#                         install + find_package check, the formatting check
+#                         install + find_package check, the threaded paths under ThreadSanitizer,
+#                         the formatting check
 # Idempotent: packages already present are not touched, builds are incremental.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -57,6 +58,26 @@ cmake --install build/release --prefix build/install-prefix >/dev/null
 cmake -S tests/install -B build/downstream -G Ninja -DCMAKE_PREFIX_PATH="$root/build/install-prefix" >/dev/null
 cmake --build build/downstream
 build/downstream/downstream_demo "$root/build/install-prefix/share/onlinesurg/calibration/naneye_stereo.yaml"
+
+log "ThreadSanitizer: the threaded renderer and the stereo --jobs batch (build/tsan, 2 targets only)"
+cmake --preset tsan >/dev/null
+cmake --build --preset tsan -j "$jobs"
+export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/tsan.supp"
+# Every renderer test that renders with threads = 2 (row pool in src/sim/renderer.cpp).
+build/tsan/tests/onlinesurg_sim_tests \
+  --gtest_filter='StereoRenderer.*:ProceduralScene.*:DecodingExperiment.*' --gtest_brief=1
+tsan_tmp=$(mktemp -d)
+trap 'rm -rf "$tsan_tmp"' EXIT
+for scene in plane tilted; do  # two small pairs, rendered with 2 threads
+  build/tsan/tools/onlinesurg simulate --scene "$scene" --resolution 48 --samples 1 --threads 2 \
+    -o "$tsan_tmp/pairs/$scene" -q
+done
+# The batch pool of tools/stereo_commands.cpp: two pairs on two threads.
+build/tsan/tools/onlinesurg stereo --pairs "$tsan_tmp/pairs" -o "$tsan_tmp/out" --jobs 2 \
+  --max-disparity 16 --iterations 2 --levels 2 -q
+python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['pairs'] == 2 and j['failed'] == 0, j" \
+  "$tsan_tmp/out/summary.json"
+unset TSAN_OPTIONS
 
 log "formatting (clang-format, .clang-format)"
 mapfile -t sources < <(git ls-files '*.hpp' '*.cpp')
