@@ -3,7 +3,7 @@
 #   tools/setup.sh demo   installs what is missing, builds, runs `onlinesurg demo` on the embedded data
 #   tools/setup.sh test   the same set-up, then every test: release and ASan/UBSan builds, the
 #                         install + find_package check, a short fuzzing run (with clang), the
-#                         formatting check
+#                         threaded paths under ThreadSanitizer, the formatting check
 # Idempotent: packages already present are not touched, builds are incremental.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -64,6 +64,26 @@ if command -v clang++ >/dev/null; then
   log "fuzzers: 15 s each on their seed corpora and regressions (tests/fuzz/run.sh)"
   tests/fuzz/run.sh build/fuzz 15
 fi
+
+log "ThreadSanitizer: the threaded renderer and the stereo --jobs batch (build/tsan, 2 targets only)"
+cmake --preset tsan >/dev/null
+cmake --build --preset tsan -j "$jobs"
+export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/tsan.supp"
+# Every renderer test that renders with threads = 2 (row pool in src/sim/renderer.cpp).
+build/tsan/tests/onlinesurg_sim_tests \
+  --gtest_filter='StereoRenderer.*:ProceduralScene.*:DecodingExperiment.*' --gtest_brief=1
+tsan_tmp=$(mktemp -d)
+trap 'rm -rf "$tsan_tmp"' EXIT
+for scene in plane tilted; do  # two small pairs, rendered with 2 threads
+  build/tsan/tools/onlinesurg simulate --scene "$scene" --resolution 48 --samples 1 --threads 2 \
+    -o "$tsan_tmp/pairs/$scene" -q
+done
+# The batch pool of tools/stereo_commands.cpp: two pairs on two threads.
+build/tsan/tools/onlinesurg stereo --pairs "$tsan_tmp/pairs" -o "$tsan_tmp/out" --jobs 2 \
+  --max-disparity 16 --iterations 2 --levels 2 -q
+python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['pairs'] == 2 and j['failed'] == 0, j" \
+  "$tsan_tmp/out/summary.json"
+unset TSAN_OPTIONS
 
 log "formatting (clang-format, .clang-format)"
 mapfile -t sources < <(git ls-files '*.hpp' '*.cpp')
