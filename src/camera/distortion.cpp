@@ -150,7 +150,7 @@ UndistortResult undistort_newton(const Distortion& d, const Eigen::Vector2d& xd,
 constexpr int kBlock = 64;
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-    !defined(__SANITIZE_ADDRESS__)
+    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 #define ONLINESURG_TARGET_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define ONLINESURG_TARGET_CLONES
