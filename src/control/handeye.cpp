@@ -390,6 +390,10 @@ HandEyeData read_hand_eye_data(const std::filesystem::path& path) {
   int index = 0;
   check_limit(stations.size(), input_limits().max_items, path.string(), "stations", "max_items");
   for (const cv::FileNode& node : stations) {
+    if (!node.isMap()) {  // node[key] of a non-map asserts inside OpenCV (fuzzer finding)
+      throw InputError(path.string(),
+                       detail::concat("station ", index, " must be a mapping of two matrices"));
+    }
     Eigen::Matrix4d M[2];
     const char* keys[2] = {"T_base_gripper", "T_cam_target"};
     for (int k = 0; k < 2; ++k) {

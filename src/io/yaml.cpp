@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string_view>
 #include <vector>
@@ -38,6 +39,7 @@ class StorageScan {
       if (i == std::string_view::npos) continue;
       if (!json && quote == 0 && flow_ == 0 && line_[i] != '#' && line_.substr(i, 3) != "---" &&
           line_[i] != '%') {
+        check_base_indent(i);
         while (!indents.empty() && indents.back() > i) indents.pop_back();
         if (indents.empty() || indents.back() < i) indents.push_back(i);
       }
@@ -117,6 +119,13 @@ class StorageScan {
     const std::size_t end = text_.find_first_of(stops, i);
     return text_.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i);
   }
+  /// A block line indented less than the first key is invalid YAML, and OpenCV 4.6's parser
+  /// loops forever on some of them (fuzzer finding: "   a: 3\nD1: -6,\n    x").
+  void check_base_indent(std::size_t indent) {
+    if (!base_indent_) base_indent_ = indent;
+    if (indent >= *base_indent_) return;
+    throw InputError(source_, detail::concat("indented less than the first key", where()));
+  }
   void check_depth(int depth) const {
     if (depth <= max_depth_) return;
     throw InputError(
@@ -159,6 +168,7 @@ class StorageScan {
   std::size_t line_number_ = 0;
   std::string_view line_;
   int flow_ = 0;
+  std::optional<std::size_t> base_indent_;
 };
 
 /// OpenCV keeps both entries of a key given twice in one mapping and returns the first; a

@@ -141,6 +141,8 @@ TEST(HandEye, FileRoundTripAndMalformedFiles) {
   EXPECT_LT((back.T_cam_target[2].matrix() - data.T_cam_target[2].matrix()).norm(), 1e-9);
   std::ofstream(dir / "bad.yaml") << "%YAML:1.0\nstations:\n  - { T_base_gripper: 3 }\n";
   EXPECT_THROW((void)read_hand_eye_data(dir / "bad.yaml"), InputError);
+  std::ofstream(dir / "scalar.yaml") << "%YAML:1.0\nstations:\n  - 3\n  - [1, 2]\n";
+  EXPECT_THROW((void)read_hand_eye_data(dir / "scalar.yaml"), InputError);  // fuzzer finding
   std::ofstream(dir / "none.yaml") << "%YAML:1.0\nfoo: 1\n";
   EXPECT_THROW((void)read_hand_eye_data(dir / "none.yaml"), InputError);
   EXPECT_THROW((void)read_hand_eye_data(dir / "missing.yaml"), InputError);

@@ -199,6 +199,18 @@ TEST(Yaml, GarbageAfterTheYamlDirectiveIsAnInputError) {
             std::string::npos);
 }
 
+TEST(Yaml, LinesIndentedLessThanTheFirstKeyAreRefused) {
+  // Fuzzer finding (tests/fuzz/regressions/storage/hang-dedent-below-first-key.yaml): OpenCV's
+  // parser looped forever on this.
+  const std::string message = input_error([] {
+    (void)parse_storage("   cols: 3\nD1: -6,\n    image_--", StorageFormat::kYaml, "h.yaml");
+  });
+  EXPECT_NE(message.find("indented less than the first key (line 2)"), std::string::npos)
+      << message;
+  EXPECT_NO_THROW((void)parse_storage("%YAML:1.0\n---\na: 1\nb:\n  c: 2\nd: 3\n",
+                                      StorageFormat::kYaml, "ok.yaml"));
+}
+
 TEST(Yaml, MatrixSizeClaimsAreCheckedBeforeOpenCvAllocates) {
   // Fuzzer finding (tests/fuzz/regressions/calibration/oom-matrix-cols-not-an-int.yaml):
   // `cols: z` made OpenCV allocate 51 GB.
