@@ -44,7 +44,15 @@ void check_image_size(std::uint64_t width, std::uint64_t height, const std::stri
 
 cv::Mat decode_image(std::string_view bytes, const std::string& source, ImageMode mode) {
   if (bytes.empty()) throw InputError(source, "file is empty, expected an image");
-  if (const auto size = peek_image_size(bytes)) check_image_size(size->width, size->height, source);
+  // Only formats whose header we read go to OpenCV: its other decoders (DICOM through GDCM,
+  // JPEG 2000, ...) are attack surface nobody here needs, and GDCM aborts the process on a
+  // malformed file (fuzzer finding).
+  const auto size = peek_image_size(bytes);
+  if (!size) {
+    throw InputError(source,
+                     "not a PNG, JPEG, TIFF, BMP or PNM image (or its header is cut short)");
+  }
+  check_image_size(size->width, size->height, source);
   limit_opencv_decoders();
   check_limit(bytes.size(), static_cast<std::uint64_t>(std::numeric_limits<int>::max()), source,
               "image bytes", "max_file_bytes (OpenCV decodes at most 2^31 - 1 bytes)");

@@ -259,6 +259,16 @@ TEST(ReadImage, HeadersOfOtherFormatsAreCheckedToo) {
   EXPECT_THROW((void)decode_image("P5\n40000 40000\n255\n", "wide.pgm"), InputError);
 }
 
+TEST(ReadImage, FormatsWithoutACheckedHeaderAreNotDecoded) {
+  // Fuzzer finding (tests/fuzz/regressions/image/): a malformed DICOM file made GDCM, behind
+  // cv::imdecode, abort the process.
+  const fs::path file =
+      fs::path(ONLINESURG_DATA_DIR) / "../tests/fuzz/regressions/image/abort-gdcm-dicom.bin";
+  EXPECT_NE(input_error([&] { (void)read_image(file); }).find("not a PNG, JPEG, TIFF, BMP or PNM"),
+            std::string::npos);
+  EXPECT_THROW((void)decode_image(std::string(132, '\0') + "DICM", "x.dcm"), InputError);
+}
+
 TEST(Pfm, HeaderSizeIsCheckedAgainstLimitsBeforeAllocating) {
   const std::string message =
       input_error([] { (void)parse_pfm("Pf\n100000 100000\n-1\n", "huge.pfm"); });

@@ -20,8 +20,8 @@ enum class ImageMode {
 /// than input_limits() (max_image_side, max_image_pixels: checked on the header before decoding).
 [[nodiscard]] cv::Mat read_image(const std::filesystem::path& path,
                                  ImageMode mode = ImageMode::kUnchanged);
-/// Decodes an encoded image (PNG, JPEG, TIFF, ...) held in memory, as read_image; `source` names
-/// the origin in errors.
+/// Decodes an encoded image held in memory, as read_image; `source` names the origin in errors.
+/// Only PNG, JPEG, TIFF, BMP and PNM are decoded (formats whose header is checked first).
 [[nodiscard]] cv::Mat decode_image(std::string_view bytes, const std::string& source,
                                    ImageMode mode = ImageMode::kUnchanged);
 
