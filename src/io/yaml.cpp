@@ -214,6 +214,11 @@ cv::FileStorage parse_storage(const std::string& text, StorageFormat format,
                               const std::string& source) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos)
     throw InputError(source, "file is empty, expected an OpenCV FileStorage document");
+  // OpenCV's parsers treat the buffer as a C string; a NUL byte inside crashed the XML parser
+  // (fuzzer finding). A text format never holds one.
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(source,
+                     detail::concat("holds a NUL byte at offset ", nul, ", not a text file"));
   StorageScan scan(text, source);
   if (format == StorageFormat::kXml)
     scan.scan_xml();

@@ -211,6 +211,15 @@ TEST(Yaml, LinesIndentedLessThanTheFirstKeyAreRefused) {
                                       StorageFormat::kYaml, "ok.yaml"));
 }
 
+TEST(Yaml, NulBytesAreRefusedBeforeOpenCvParses) {
+  // Fuzzer finding (tests/fuzz/regressions/storage/segv-xml-nul-bytes.xml): SEGV in OpenCV's XML
+  // parser.
+  const fs::path file =
+      fs::path(ONLINESURG_DATA_DIR) / "../tests/fuzz/regressions/storage/segv-xml-nul-bytes.xml";
+  EXPECT_NE(input_error([&] { (void)open_storage(file); }).find("NUL byte at offset 14"),
+            std::string::npos);
+}
+
 TEST(Yaml, MatrixSizeClaimsAreCheckedBeforeOpenCvAllocates) {
   // Fuzzer finding (tests/fuzz/regressions/calibration/oom-matrix-cols-not-an-int.yaml):
   // `cols: z` made OpenCV allocate 51 GB.
