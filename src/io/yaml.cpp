@@ -37,8 +37,13 @@ class StorageScan {
     while (next_line()) {
       std::size_t i = line_.find_first_not_of(' ');
       if (i == std::string_view::npos) continue;
+      if (!json && quote == 0 && flow_ == 0 && line_[i] == '%' && seen_content_) {
+        // Directives come before the document; OpenCV 4.6 hung on "----a\n----b\n% " (fuzzer).
+        throw InputError(source_, detail::concat("a '%' directive after the content", where()));
+      }
       if (!json && quote == 0 && flow_ == 0 && line_[i] != '#' && line_.substr(i, 3) != "---" &&
           line_[i] != '%') {
+        seen_content_ = true;
         check_base_indent(i);
         while (!indents.empty() && indents.back() > i) indents.pop_back();
         if (indents.empty() || indents.back() < i) indents.push_back(i);
@@ -169,6 +174,7 @@ class StorageScan {
   std::string_view line_;
   int flow_ = 0;
   std::optional<std::size_t> base_indent_;
+  bool seen_content_ = false;
 };
 
 /// OpenCV keeps both entries of a key given twice in one mapping and returns the first; a

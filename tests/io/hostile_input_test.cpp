@@ -220,6 +220,16 @@ TEST(Yaml, NulBytesAreRefusedBeforeOpenCvParses) {
             std::string::npos);
 }
 
+TEST(Yaml, DirectivesAfterTheContentAreRefused) {
+  // Fuzzer finding (tests/fuzz/regressions/storage/hang-directive-after-content.yaml): OpenCV's
+  // parser looped forever on this.
+  EXPECT_NE(input_error([] {
+              (void)parse_storage("----ma.0\n----matrix\">\n% ", StorageFormat::kYaml, "d.yaml");
+            }).find("directive after the content (line 3)"),
+            std::string::npos);
+  EXPECT_NO_THROW((void)parse_storage("%YAML:1.0\n---\na: 1\n", StorageFormat::kYaml, "ok.yaml"));
+}
+
 TEST(Yaml, MatrixSizeClaimsAreCheckedBeforeOpenCvAllocates) {
   // Fuzzer finding (tests/fuzz/regressions/calibration/oom-matrix-cols-not-an-int.yaml):
   // `cols: z` made OpenCV allocate 51 GB.
