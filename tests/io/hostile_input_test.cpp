@@ -199,6 +199,37 @@ TEST(Yaml, GarbageAfterTheYamlDirectiveIsAnInputError) {
             std::string::npos);
 }
 
+TEST(Yaml, LinesIndentedLessThanTheFirstKeyAreRefused) {
+  // Fuzzer finding (tests/fuzz/regressions/storage/hang-dedent-below-first-key.yaml): OpenCV's
+  // parser looped forever on this.
+  const std::string message = input_error([] {
+    (void)parse_storage("   cols: 3\nD1: -6,\n    image_--", StorageFormat::kYaml, "h.yaml");
+  });
+  EXPECT_NE(message.find("indented less than the first key (line 2)"), std::string::npos)
+      << message;
+  EXPECT_NO_THROW((void)parse_storage("%YAML:1.0\n---\na: 1\nb:\n  c: 2\nd: 3\n",
+                                      StorageFormat::kYaml, "ok.yaml"));
+}
+
+TEST(Yaml, NulBytesAreRefusedBeforeOpenCvParses) {
+  // Fuzzer finding (tests/fuzz/regressions/storage/segv-xml-nul-bytes.xml): SEGV in OpenCV's XML
+  // parser.
+  const fs::path file =
+      fs::path(ONLINESURG_DATA_DIR) / "../tests/fuzz/regressions/storage/segv-xml-nul-bytes.xml";
+  EXPECT_NE(input_error([&] { (void)open_storage(file); }).find("NUL byte at offset 14"),
+            std::string::npos);
+}
+
+TEST(Yaml, DirectivesAfterTheContentAreRefused) {
+  // Fuzzer finding (tests/fuzz/regressions/storage/hang-directive-after-content.yaml): OpenCV's
+  // parser looped forever on this.
+  EXPECT_NE(input_error([] {
+              (void)parse_storage("----ma.0\n----matrix\">\n% ", StorageFormat::kYaml, "d.yaml");
+            }).find("directive after the content (line 3)"),
+            std::string::npos);
+  EXPECT_NO_THROW((void)parse_storage("%YAML:1.0\n---\na: 1\n", StorageFormat::kYaml, "ok.yaml"));
+}
+
 TEST(Yaml, MatrixSizeClaimsAreCheckedBeforeOpenCvAllocates) {
   // Fuzzer finding (tests/fuzz/regressions/calibration/oom-matrix-cols-not-an-int.yaml):
   // `cols: z` made OpenCV allocate 51 GB.
@@ -245,6 +276,16 @@ TEST(ReadImage, HeadersOfOtherFormatsAreCheckedToo) {
   EXPECT_EQ(tiff_size->width, 9u);
   EXPECT_EQ(tiff_size->height, 5u);
   EXPECT_THROW((void)decode_image("P5\n40000 40000\n255\n", "wide.pgm"), InputError);
+}
+
+TEST(ReadImage, FormatsWithoutACheckedHeaderAreNotDecoded) {
+  // Fuzzer finding (tests/fuzz/regressions/image/): a malformed DICOM file made GDCM, behind
+  // cv::imdecode, abort the process.
+  const fs::path file =
+      fs::path(ONLINESURG_DATA_DIR) / "../tests/fuzz/regressions/image/abort-gdcm-dicom.bin";
+  EXPECT_NE(input_error([&] { (void)read_image(file); }).find("not a PNG, JPEG, TIFF, BMP or PNM"),
+            std::string::npos);
+  EXPECT_THROW((void)decode_image(std::string(132, '\0') + "DICM", "x.dcm"), InputError);
 }
 
 TEST(Pfm, HeaderSizeIsCheckedAgainstLimitsBeforeAllocating) {
