@@ -171,13 +171,13 @@ expect_err "size mismatch names the left image" "sim/left.png' 48x48 px"
 check "pattern bound --word 0" 2 "$cli" pattern bound --word 0
 expect_err "pattern bound gives the real reason" "--word must be in [1, "
 
-# Joint readings of 1e308 (finite, but the chain's transforms overflow) and a robot description of
-# 1e308: the library's reason with the file named.
+# Joint readings of 1e308 (refused by the joint CSV reader: beyond +-1e6) and a robot description of
+# 1e308: the reason with the file named.
 check "track synth joint space" 0 "$cli" track synth -o "$tmp/T" --frames 3 --joint-space -q
 awk -F, 'NR == 1 {print; next} {printf "%s", $1; for (i = 2; i <= NF; ++i) printf ",1e308"; print ""}' \
   "$tmp/T/joints.csv" >"$tmp/huge_joints.csv"
 check "track joints of 1e308" 2 "$cli" track "$tmp/T" --robot "$tmp/T/robot.json" --joints "$tmp/huge_joints.csv" -o "$tmp/T/x" -q
-expect_err "joints of 1e308 name the file" "huge_joints.csv': frame 0: "
+expect_err "joints of 1e308 name the file" "huge_joints.csv': data row 1, column 2: 1e+308 is outside"
 python3 - "$tmp/T/robot.json" "$tmp/huge_robot.json" <<'PY'
 import json, sys
 def huge(o):

@@ -63,9 +63,9 @@ expect 2 "jobs" "$bin" stereo --pairs "$tmp/sim" --jobs -3 -o "$tmp/s5"
 expect 2 "iterations" "$bin" stereo "$left" "$right" --iterations 2000000000 -o "$tmp/s5"
 
 # --- simulate: the calibration's own size under the --resolution cap ---------------------------
-sed 's/^image_width: 250/image_width: 8000/; s/^image_height: 250/image_height: 8000/;
+sed 's/^image_width: 250/image_width: 6000/; s/^image_height: 250/image_height: 6000/;
      s/data: \[ -0.4[45], .* \]/data: [ 0.0, 0.0, 0.0, 0.0, 0.0 ]/;
-     s/data: \[ 21[56].*, 1.0 \]/data: [ 2000.0, 0.0, 4000.0, 0.0, 2000.0, 4000.0, 0.0, 0.0, 1.0 ]/' \
+     s/data: \[ 21[56].*, 1.0 \]/data: [ 2000.0, 0.0, 3000.0, 0.0, 2000.0, 3000.0, 0.0, 0.0, 1.0 ]/' \
   "$data/calibration/naneye_stereo.yaml" >"$tmp/huge.yaml"
 grep -q "0.0, 0.0, 0.0, 0.0, 0.0" "$tmp/huge.yaml" || fail "huge.yaml not made"
 expect 2 "huge.yaml.*render cap" "$bin" simulate --calibration "$tmp/huge.yaml" -o "$tmp/h"
