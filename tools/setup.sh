@@ -61,8 +61,8 @@ build/downstream/downstream_demo "$root/build/install-prefix/share/onlinesurg/ca
 
 if command -v clang++ >/dev/null; then
   build_preset fuzz  # only the harnesses and the libraries they link
-  log "fuzzers: 15 s each on their seed corpora and regressions (tests/fuzz/run.sh)"
-  tests/fuzz/run.sh build/fuzz 15
+  log "fuzzers: seed corpora, regressions and 3000 fixed-seed inputs each (tests/fuzz/run.sh)"
+  tests/fuzz/run.sh build/fuzz 60 --runs 3000
 fi
 
 log "ThreadSanitizer: the threaded renderer and the stereo --jobs batch (build/tsan, 2 targets only)"
