@@ -41,12 +41,16 @@ class StorageScan {
         // Directives come before the document; OpenCV 4.6 hung on "----a\n----b\n% " (fuzzer).
         throw InputError(source_, detail::concat("a '%' directive after the content", where()));
       }
-      if (!json && quote == 0 && flow_ == 0 && line_[i] != '#' && line_.substr(i, 3) != "---" &&
-          line_[i] != '%') {
-        seen_content_ = true;
-        check_base_indent(i);
-        while (!indents.empty() && indents.back() > i) indents.pop_back();
-        if (indents.empty() || indents.back() < i) indents.push_back(i);
+      if (!json && quote == 0 && flow_ == 0 && line_[i] != '#' && line_[i] != '%') {
+        seen_content_ = true;  // a "---" marker ends the directives too; "----a" is a scalar
+        const std::string_view rest = line_.substr(i);
+        const bool marker =
+            rest.substr(0, 3) == "---" && (rest.size() == 3 || rest[3] == ' ' || rest[3] == '\r');
+        if (!marker) {
+          check_base_indent(i);
+          while (!indents.empty() && indents.back() > i) indents.pop_back();
+          if (indents.empty() || indents.back() < i) indents.push_back(i);
+        }
       }
       int items = 0;  // compact nested sequences: "- - - x"
       char previous = 0;
