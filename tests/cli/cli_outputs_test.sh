@@ -7,24 +7,7 @@
 set -u
 cli=$1
 data=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-passed=0
-failed=0
-
-check() {  # check NAME EXPECTED_EXIT COMMAND...
-  local name=$1 expected=$2
-  shift 2
-  "$@" >"$tmp/out" 2>"$tmp/err"
-  local code=$?
-  if [ "$code" -eq "$expected" ]; then
-    passed=$((passed + 1))
-  else
-    failed=$((failed + 1))
-    echo "FAIL: $name: exit $code, expected $expected: $*" >&2
-    sed 's/^/  stderr: /' "$tmp/err" | head -5 >&2
-  fi
-}
+source "$(dirname "$0")/check_lib.sh"
 ok() {  # ok NAME CONDITION...  (the condition is a command)
   local name=$1
   shift
@@ -189,5 +172,4 @@ PY
 check "track robot of 1e308" 2 "$cli" track "$tmp/T" --robot "$tmp/huge_robot.json" -o "$tmp/T/x" -q
 expect_err "robot of 1e308 names the file" "huge_robot.json': "
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish

@@ -4,24 +4,7 @@
 set -u
 cli=$1
 data=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-passed=0
-failed=0
-
-check() {  # check NAME EXPECTED_EXIT COMMAND...
-  local name=$1 expected=$2
-  shift 2
-  "$@" >"$tmp/out" 2>"$tmp/err"
-  local code=$?
-  if [ "$code" -eq "$expected" ]; then
-    passed=$((passed + 1))
-  else
-    failed=$((failed + 1))
-    echo "FAIL: $name: exit $code, expected $expected: $*" >&2
-    sed 's/^/  stderr: /' "$tmp/err" | head -5 >&2
-  fi
-}
+source "$(dirname "$0")/check_lib.sh"
 expect_in() {  # expect_in NAME FILE TEXT
   if grep -qF -- "$3" "$2"; then passed=$((passed + 1)); else
     failed=$((failed + 1)); echo "FAIL: $1: '$3' not in $2:" >&2; head -5 "$2" >&2
@@ -113,5 +96,4 @@ PY
 then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: demo depth chain accuracy" >&2; fi
 [ -s "$tmp/demo/tissue_disparity.png" ] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: demo disparity png" >&2; }
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish
