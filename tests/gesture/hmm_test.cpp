@@ -310,9 +310,13 @@ TEST(DiscreteHmm, JsonHasExactFormatAndRoundTrips) {
 }
 
 /// Runs DiscreteHmm::from_json with 2 GB of address space; exits 0 on InputError, 1 otherwise.
+/// Under AddressSanitizer the address-space limit is not set (its shadow memory alone reserves
+/// terabytes of it); the child must still end in InputError.
 [[noreturn]] void exit_zero_on_input_error_within_2gb(const nlohmann::json& json) {
+#if !defined(__SANITIZE_ADDRESS__)
   const rlimit limit{std::uint64_t{2} << 30, std::uint64_t{2} << 30};
   setrlimit(RLIMIT_AS, &limit);
+#endif
   try {
     (void)DiscreteHmm::from_json(json, "m.json");
   } catch (const InputError&) {
