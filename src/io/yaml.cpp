@@ -41,6 +41,10 @@ class StorageScan {
         // Directives come before the document; OpenCV 4.6 hung on "----a\n----b\n% " (fuzzer).
         throw InputError(source_, detail::concat("a '%' directive after the content", where()));
       }
+      if (!json && quote == 0 && flow_ == 0 && line_[i] == '%') {
+        check_directive(line_.substr(i));
+        continue;
+      }
       if (!json && quote == 0 && flow_ == 0 && line_[i] != '#' && line_[i] != '%') {
         seen_content_ = true;  // a "---" marker ends the directives too; "----a" is a scalar
         const std::string_view rest = line_.substr(i);
@@ -127,6 +131,19 @@ class StorageScan {
   std::string_view token_at_text(std::size_t i, const char* stops) const {
     const std::size_t end = text_.find_first_of(stops, i);
     return text_.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i);
+  }
+  /// The only directive OpenCV writes and reads is the YAML version; its parser hung on other
+  /// '%' lines (fuzzer finding: "%ccc{\n   cccYAML:1.0\n---"), so they are refused.
+  void check_directive(std::string_view directive) const {
+    std::string_view rest = directive;
+    while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\r')) rest.remove_suffix(1);
+    const std::string_view minor = rest.size() > 8 ? rest.substr(8) : std::string_view();
+    const bool version = (rest.substr(0, 8) == "%YAML:1." || rest.substr(0, 8) == "%YAML 1.") &&
+                         !minor.empty() &&
+                         minor.find_first_not_of("0123456789") == std::string_view::npos;
+    if (version) return;
+    throw InputError(source_,
+                     detail::concat("unsupported directive (only %YAML:1.x is read)", where()));
   }
   /// A block line indented less than the first key is invalid YAML, and OpenCV 4.6's parser
   /// loops forever on some of them (fuzzer finding: "   a: 3\nD1: -6,\n    x").

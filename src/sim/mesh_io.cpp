@@ -3,12 +3,16 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
 #include <assimp/Importer.hpp>
+#include <cctype>
 #include <cmath>
 #include <system_error>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/limits.hpp"
+#include "onlinesurg/io/file.hpp"
+#include "ply_reader.hpp"
 
 namespace onlinesurg::sim {
 
@@ -21,6 +25,10 @@ TriangleMesh load_mesh(const std::filesystem::path& path) {
     check_limit(bytes, input_limits().max_file_bytes, path.string(), "file bytes",
                 "max_file_bytes");
   }
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (extension == ".ply") return detail::read_ply(io::read_file(path), path.string());
   Assimp::Importer importer;
   // ValidateDataStructure runs first: a face index outside the vertex list (or negative) is
   // refused instead of crashing the later steps.

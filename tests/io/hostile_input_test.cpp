@@ -195,8 +195,24 @@ TEST(Yaml, GarbageAfterTheYamlDirectiveIsAnInputError) {
   // Fuzzer finding: OpenCV's parser threw std::length_error out of cv::FileStorage::open.
   const fs::path file = fs::path(ONLINESURG_DATA_DIR) /
                         "../tests/fuzz/regressions/storage/length-error-bad-yaml-header.yaml";
-  EXPECT_NE(input_error([&] { (void)open_storage(file); }).find("malformed YAML"),
+  EXPECT_NE(input_error([&] { (void)open_storage(file); }).find("unsupported directive"),
             std::string::npos);
+}
+
+TEST(Yaml, DirectivesOtherThanTheYamlVersionAreRefused) {
+  // Fuzzer finding (tests/fuzz/regressions/calibration/hang-unsupported-directive.yaml): OpenCV
+  // 4.6's parser looped forever on a '%' line that is no version directive.
+  const fs::path file = fs::path(ONLINESURG_DATA_DIR) /
+                        "../tests/fuzz/regressions/calibration/hang-unsupported-directive.yaml";
+  const std::string message = input_error([&] { (void)open_storage(file); });
+  EXPECT_NE(message.find("unsupported directive (only %YAML:1.x is read) (line 1)"),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("hang-unsupported-directive.yaml"), std::string::npos) << message;
+  for (const char* ok : {"%YAML:1.0\na: 1\n", "%YAML 1.2\n---\na: 1\n", "%YAML:1.0  \r\na: 1\n"})
+    EXPECT_NO_THROW((void)parse_storage(ok, StorageFormat::kYaml, "ok.yaml")) << ok;
+  for (const char* bad : {"%TAG ! tag:x\na: 1\n", "%YAML:1.\na: 1\n", "%YAML:2.0\na: 1\n"})
+    EXPECT_THROW((void)parse_storage(bad, StorageFormat::kYaml, "bad.yaml"), InputError) << bad;
 }
 
 TEST(Yaml, LinesIndentedLessThanTheFirstKeyAreRefused) {

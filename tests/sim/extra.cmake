@@ -6,3 +6,7 @@ if(ONLINESURG_BUILD_TOOLS)
                    ${PROJECT_SOURCE_DIR}/data)
   set_tests_properties(sim.cli_simulate PROPERTIES LABELS sim)
 endif()
+
+# The PLY reader is compared with assimp's PLY import, which it replaced (issue 14).
+find_package(assimp REQUIRED)
+target_link_libraries(${target} PRIVATE assimp::assimp)

@@ -9,7 +9,8 @@
 
 namespace onlinesurg::sim {
 
-/// Loads all triangles of a mesh file (faces are triangulated, identical vertices joined).
+/// Loads all triangles of a mesh file (faces are triangulated, identical vertices joined). PLY is
+/// read by the project's own bounded reader, the other formats by assimp.
 /// Throws InputError naming the file when it is missing, does not parse or holds no triangle.
 [[nodiscard]] TriangleMesh load_mesh(const std::filesystem::path& path);
 

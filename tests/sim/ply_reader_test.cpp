@@ -1,0 +1,190 @@
+// The project's PLY reader (sim::load_mesh for .ply files) against assimp's PLY import, which it
+// replaced because assimp loops forever on some malformed headers (issue 14).
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <assimp/Importer.hpp>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/sim/mesh_io.hpp"
+
+namespace onlinesurg::sim {
+namespace {
+
+const std::filesystem::path kData = ONLINESURG_DATA_DIR;
+
+using Triangle = std::array<Eigen::Vector3f, 3>;
+
+std::vector<Triangle> triangles_of(const TriangleMesh& mesh) {
+  std::vector<Triangle> out;
+  for (const auto& t : mesh.triangles)
+    out.push_back({mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]});
+  return out;
+}
+
+/// The reference: assimp's import with the flags load_mesh used for PLY before.
+std::vector<Triangle> assimp_triangles(const std::filesystem::path& path) {
+  Assimp::Importer importer;
+  const aiScene* scene =
+      importer.ReadFile(path.string(), aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                                           aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  std::vector<Triangle> out;
+  if (scene == nullptr) return out;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* part = scene->mMeshes[m];
+    for (unsigned f = 0; f < part->mNumFaces; ++f) {
+      const aiFace& face = part->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      Triangle t;
+      for (int k = 0; k < 3; ++k) {
+        const aiVector3D& p = part->mVertices[face.mIndices[k]];
+        t[k] = {p.x, p.y, p.z};
+      }
+      out.push_back(t);
+    }
+  }
+  return out;
+}
+
+void expect_same_triangles(const std::vector<Triangle>& ours, const std::vector<Triangle>& ref) {
+  ASSERT_EQ(ours.size(), ref.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < ours.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      worst = std::max(worst, static_cast<double>((ours[i][k] - ref[i][k]).cwiseAbs().maxCoeff()));
+    }
+  }
+  // assimp's fast_atof is not always correctly rounded; ours is (std::from_chars).
+  EXPECT_LE(worst, 1e-6);
+}
+
+std::filesystem::path write_temp(const std::string& name, const std::string& bytes) {
+  const auto path = std::filesystem::temp_directory_path() / ("onlinesurg_ply_test_" + name);
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
+const char* kTetraHeader =
+    "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 4\nproperty list uchar int vertex_indices\nend_header\n";
+
+TEST(PlyReader, ShippedIcosphereEqualsAssimpsImport) {
+  const auto path = kData / "sim/icosphere.ply";
+  const TriangleMesh mesh = load_mesh(path);
+  EXPECT_EQ(mesh.vertices.size(), 642u);
+  EXPECT_EQ(mesh.triangles.size(), 1280u);
+  expect_same_triangles(triangles_of(mesh), assimp_triangles(path));
+}
+
+TEST(PlyReader, StanfordBunnyEqualsAssimpsImport) {
+  const std::filesystem::path bunny =
+      std::filesystem::path(ONLINESURG_SHARED_DATA_DIR) / "meshes/bunny.ply";
+  if (!std::filesystem::exists(bunny)) GTEST_SKIP() << "no " << bunny;
+  // Extra vertex properties (confidence, intensity) are skipped.
+  expect_same_triangles(triangles_of(load_mesh(bunny)), assimp_triangles(bunny));
+}
+
+TEST(PlyReader, BinaryEncodingsEqualTheAsciiFile) {
+  const float v[4][3] = {{0, 0, 0}, {1.5f, 0, 0}, {0, 2.25f, 0}, {0, 0, -3}};
+  const int f[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  std::string ascii = std::string("ply\nformat ascii 1.0\n") + kTetraHeader;
+  for (const auto& p : v)
+    ascii += std::to_string(p[0]) + " " + std::to_string(p[1]) + " " + std::to_string(p[2]) + "\n";
+  for (const auto& t : f)
+    ascii += "3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " + std::to_string(t[2]) +
+             "\n";
+  const auto reference = triangles_of(load_mesh(write_temp("tetra.ply", ascii)));
+  ASSERT_EQ(reference.size(), 4u);
+  for (const bool big_endian : {false, true}) {
+    std::string bytes = std::string("ply\nformat ") +
+                        (big_endian ? "binary_big_endian" : "binary_little_endian") + " 1.0\n" +
+                        kTetraHeader;
+    auto append = [&](const void* data, int size) {
+      std::string raw(static_cast<const char*>(data), static_cast<std::size_t>(size));
+      if (big_endian) std::reverse(raw.begin(), raw.end());  // this machine is little endian
+      bytes += raw;
+    };
+    for (const auto& p : v)
+      for (float c : p) append(&c, 4);
+    for (const auto& t : f) {
+      bytes += '\3';
+      for (int i : t) append(&i, 4);
+    }
+    const auto binary = triangles_of(load_mesh(write_temp("tetra_binary.ply", bytes)));
+    ASSERT_EQ(binary.size(), reference.size()) << big_endian;
+    for (std::size_t i = 0; i < binary.size(); ++i)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(binary[i][k], reference[i][k]) << big_endian;
+  }
+}
+
+TEST(PlyReader, PolygonsAreFansAndUnusedVerticesAreDropped) {
+  const std::string quad =
+      "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n1 1 0\n0 1 0\n9 9 9\n4 0 1 2 3\n2 0 1\n";
+  const TriangleMesh mesh = load_mesh(write_temp("quad.ply", quad));
+  ASSERT_EQ(mesh.triangles.size(), 2u);  // the 2-corner face (a line) is no surface
+  EXPECT_EQ(mesh.vertices.size(), 4u);   // vertex (9, 9, 9) is used by no face
+  const auto t = triangles_of(mesh);
+  EXPECT_EQ(t[0][2], Eigen::Vector3f(1, 1, 0));
+  EXPECT_EQ(t[1][1], Eigen::Vector3f(1, 1, 0));
+  EXPECT_EQ(t[1][2], Eigen::Vector3f(0, 1, 0));
+}
+
+TEST(PlyReader, MalformedFilesAreInputErrorsNamingTheFile) {
+  const std::string head = "ply\nformat ascii 1.0\n";
+  const std::string vertices3 =
+      "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  const std::string faces1 = "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string points = "0 0 0\n1 0 0\n0 1 0\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"no header end", head + vertices3},
+      {"count beyond the data", head +
+                                    "element vertex 4000000000\nproperty float x\nproperty "
+                                    "float y\nproperty float z\n" +
+                                    faces1 + points + "3 0 1 2\n"},
+      {"list count NaN", head + vertices3 + faces1 + points + "nan 0 1 2\n"},
+      {"list count huge", head + vertices3 + faces1 + points + "1e300 0 1 2\n"},
+      {"index not an integer", head + vertices3 + faces1 + points + "3 0 1 1.5\n"},
+      {"index beyond the list", head + vertices3 + faces1 + points + "3 0 1 3\n"},
+      {"negative index", head + vertices3 + faces1 + points + "3 0 -1 2\n"},
+      {"index infinite", head + vertices3 + faces1 + points + "3 0 1 inf\n"},
+      {"truncated body", head + vertices3 + faces1 + "0 0 0\n1 0\n"},
+      {"vertex without z", head + "element vertex 3\nproperty float x\nproperty float y\n" +
+                               faces1 + "0 0\n1 0\n0 1\n3 0 1 2\n"},
+      {"unknown keyword", head + "elephant 3\n" + vertices3 + faces1 + points + "3 0 1 2\n"},
+      {"bad version", "ply\nformat ascii 2.0\n" + vertices3 + faces1 + points + "3 0 1 2\n"},
+      {"truncated binary",
+       "ply\nformat binary_little_endian 1.0\n" + vertices3 + faces1 + std::string(20, '\0')},
+      {"no triangle", head + vertices3 + faces1 + points + "2 0 1\n"},
+      {"non-finite vertex", head + vertices3 + faces1 + "0 0 0\n1 0 0\n0 inf 0\n3 0 1 2\n"},
+  };
+  for (const auto& [what, bytes] : cases) {
+    const auto path = write_temp("bad.ply", bytes);
+    try {
+      (void)load_mesh(path);
+      ADD_FAILURE() << what << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("onlinesurg_ply_test_bad.ply"), std::string::npos)
+          << what << ": " << e.what();
+    }
+  }
+}
+
+TEST(PlyReader, HeaderThatHungAssimpIsRefusedAtOnce) {
+  // tests/fuzz/regressions/mesh/: "format ascii 1:0" and "elementv ertex 4" made assimp 5.2's
+  // PLY import loop in fread for ever.
+  const std::string bytes =
+      "ply\nformat ascii 1:0\nelementv ertex 4\nproperty float x\nproperty float y\nproperty "
+      "float z\nelement face 5\nproperty list uchar int ve\xf2tex_indices\n\nv 1 v 0 0\n";
+  // (a hang is caught by CTest's timeout)
+  EXPECT_THROW((void)load_mesh(write_temp("hang.ply", bytes)), InputError);
+}
+
+}  // namespace
+}  // namespace onlinesurg::sim
