@@ -29,6 +29,18 @@ Distortion read_distortion(const cv::FileStorage& fs, const std::string& key,
                                    ") are not supported by the Bouguet model; they must be 0");
     }
   }
+  // Real lenses, even fisheyes fitted with the Bouguet model, stay orders of magnitude below
+  // this; beyond it the polynomial overflows in undistortion (hostile-input finding: k3 = 1e300
+  // passed the invertibility check and every point came out NaN).
+  constexpr double kMaxCoefficient = 1e6;
+  static constexpr const char* kNames[5] = {"k1", "k2", "p1", "p2", "k3"};
+  for (int i = 0; i < 5; ++i) {
+    if (!(std::abs(c(i)) <= kMaxCoefficient)) {
+      throw InputError(source,
+                       detail::concat("key '", key, "': coefficient ", kNames[i], " = ", c(i),
+                                      " is outside ±", kMaxCoefficient, " (not a lens)"));
+    }
+  }
   return Distortion{c(0), c(1), c(2), c(3), c(4)};
 }
 

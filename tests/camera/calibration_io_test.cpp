@@ -123,6 +123,23 @@ TEST(CalibrationIo, RejectsNonInvertibleLenses) {
   EXPECT_NE(error_reading(dir / "fold.yml").find("not invertible"), std::string::npos);
 }
 
+TEST(CalibrationIo, CoefficientsNoLensHasAreRefused) {
+  // Hostile-input finding: k3 = 1e300 is monotonic, so it passed the invertibility check, and
+  // every point then came out of undistortion as NaN (exit 1 instead of a refused file).
+  const fs::path dir = onlinesurg::testing::make_temp_dir();
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << 500, 0, 320, 0, 505, 240, 0, 0, 1);
+  write_opencv_style(dir / "k3.yml", K, (cv::Mat_<double>(1, 5) << -0.1, 0.01, 0, 0, 1e300));
+  EXPECT_NE(error_reading(dir / "k3.yml")
+                .find("coefficient k3 = 1.0000000000000001e+300 is outside ±1000000"),
+            std::string::npos)
+      << error_reading(dir / "k3.yml");
+  write_opencv_style(dir / "p1.yml", K, (cv::Mat_<double>(1, 5) << 0, 0, -2e6, 0, 0));
+  EXPECT_NE(error_reading(dir / "p1.yml").find("coefficient p1"), std::string::npos);
+  // A strong but real wide-angle lens stays accepted.
+  write_opencv_style(dir / "wide.yml", K, (cv::Mat_<double>(1, 5) << -0.3, 0.1, 0, 0, -0.02));
+  EXPECT_EQ(error_reading(dir / "wide.yml"), "");
+}
+
 TEST(CalibrationIo, StereoRotationMustBeARotation) {
   const fs::path dir = onlinesurg::testing::make_temp_dir();
   const cv::Mat K = (cv::Mat_<double>(3, 3) << 500, 0, 320, 0, 505, 240, 0, 0, 1);
