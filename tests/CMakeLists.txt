@@ -45,3 +45,12 @@ if(ONLINESURG_BUILD_TOOLS)
                    $<TARGET_FILE:onlinesurg_cli> ${PROJECT_SOURCE_DIR}/data)
   set_tests_properties(cli.validate PROPERTIES LABELS cli)
 endif()
+
+# Issue 14: the hostile-input set (about 560 broken inputs against every command that reads a
+# file; tests/cli/hostile_inputs.py). Release build only: under AddressSanitizer it takes too long.
+if(ONLINESURG_BUILD_TOOLS AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_test(NAME cli.hostile_inputs
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_inputs.py
+                   $<TARGET_FILE:onlinesurg_cli> ${PROJECT_SOURCE_DIR}/data)
+  set_tests_properties(cli.hostile_inputs PROPERTIES LABELS cli TIMEOUT 1800)
+endif()

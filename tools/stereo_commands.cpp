@@ -120,6 +120,24 @@ std::vector<stereo::GroundControlPoint> read_gcps(const std::string& path, int l
   return g;
 }
 
+/// The GCPs of --gcps lie in the left image and are finite, their confidence in (0, 1] (checked
+/// here so the message names the CSV file; the library would refuse them without it).
+void check_gcps_inside(const std::vector<stereo::GroundControlPoint>& gcps, cv::Size size,
+                       const std::string& path) {
+  for (std::size_t i = 0; i < gcps.size(); ++i) {
+    const auto& g = gcps[i];
+    if (!(g.x >= 0 && g.y >= 0 && g.x <= size.width - 1 && g.y <= size.height - 1)) {
+      throw InputError(path,
+                       detail::concat("GCP ", i + 1, " at (", g.x, ", ", g.y, ") is outside the ",
+                                      size.width, "x", size.height, " px left image"));
+    }
+    if (!(g.confidence > 0 && g.confidence <= 1)) {
+      throw InputError(path, detail::concat("GCP ", i + 1, " has confidence ", g.confidence,
+                                            ", outside (0, 1]"));
+    }
+  }
+}
+
 std::optional<pattern::Pattern> read_projected_pattern(const StereoArgs& a) {
   if (a.pattern.empty()) return std::nullopt;
   const pattern::DecoderOptions decoder{.alpha = a.pattern_alpha};  // the range of `pattern decode`
@@ -137,7 +155,13 @@ cv::Mat read_ground_truth(const Pair& p, const StereoArgs& a, cv::Size size) {
                  p.gt.string(), " (e.g. 16 for tsukuba, 8 for venus)");
   check_argument(a.bad_threshold >= 0 && std::isfinite(a.bad_threshold),
                  "--bad-threshold must be >= 0 px, got ", a.bad_threshold);
-  cv::Mat gt = stereo::scaled_ground_truth(io::read_image(p.gt, io::ImageMode::kGray), scale);
+  const cv::Mat image = io::read_image(p.gt, io::ImageMode::kGray);
+  cv::Mat gt;
+  try {
+    gt = stereo::scaled_ground_truth(image, scale);
+  } catch (const InvalidArgument& e) {  // e.g. a float image: the message names the file
+    throw InputError(p.gt.string(), e.what());
+  }
   if (gt.size() != size) {
     throw InputError(p.gt.string(), detail::concat("ground truth is ", gt.cols, "x", gt.rows,
                                                    " px, the left image '", p.left.string(), "' ",
@@ -162,6 +186,7 @@ nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::Stereo
                        p.left.string(), "' ", in.left.cols, "x", in.left.rows,
                        " px: a stereo pair needs two images of one size"));
   }
+  check_gcps_inside(in.gcps, in.left.size(), a.gcps);
   stereo::check_cost_volume_budget(in.left.cols, in.left.rows, o);  // before any large buffer
   if (!a.calib.empty()) in = stereo::undistort_pair(camera::read_stereo_rig(a.calib), in);
   const cv::Mat gt = read_ground_truth(p, a, in.left.size());

@@ -23,9 +23,13 @@ bool epipole_inside(const PinholeCamera& camera, const Eigen::Vector3d& centre) 
 
 bool StereoRig::is_valid(std::string* why) const {
   const Eigen::Vector3d t = T_right_left.translation();
-  if (!T_right_left.matrix().allFinite() || !(t.norm() > 0.0)) {
-    return invalid(why, detail::concat("the stereo baseline must be finite and non-zero, got T = (",
-                                       t.x(), ", ", t.y(), ", ", t.z(), ") mm"));
+  // Beyond 1 km (1e6 mm) no rig is a stereo camera, and |T|² overflows from 1e154 mm on
+  // (hostile-input finding: T_z = 1e300 passed and rectification failed without the file).
+  constexpr double kMaxBaselineMm = 1e6;
+  if (!T_right_left.matrix().allFinite() || !(t.norm() > 0.0) || !(t.norm() <= kMaxBaselineMm)) {
+    return invalid(why, detail::concat("the stereo baseline must be finite, non-zero and at most ",
+                                       kMaxBaselineMm, " mm, got T = (", t.x(), ", ", t.y(), ", ",
+                                       t.z(), ") mm"));
   }
   const Eigen::Vector3d right_centre_in_left = -(T_right_left.linear().transpose() * t);
   if (epipole_inside(left, right_centre_in_left) || epipole_inside(right, t)) {

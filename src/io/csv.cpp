@@ -1,5 +1,6 @@
 #include "onlinesurg/io/csv.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <sstream>
@@ -42,6 +43,18 @@ bool parse_number(std::string_view field, double* value) {
 }  // namespace
 
 CsvTable parse_csv(std::string_view text, const std::string& source, const CsvOptions& options) {
+  // A CSV file is text: a control character (a NUL byte, say) means a binary file was given, whose
+  // first line would otherwise pass as a header of a table with no rows (hostile-input finding).
+  const auto binary = std::find_if(text.begin(), text.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return u < 0x20 && c != '\n' && c != '\r' && c != '\t';
+  });
+  if (binary != text.end()) {
+    const auto offset = static_cast<std::size_t>(binary - text.begin());
+    throw InputError(source, detail::concat("not a text file: control character ",
+                                            static_cast<int>(static_cast<unsigned char>(*binary)),
+                                            " at byte ", offset));
+  }
   CsvTable table;
   std::size_t line_number = 0;
   std::size_t pos = 0;

@@ -16,6 +16,21 @@ StereoRig default_rig() {
   return read_stereo_rig(ONLINESURG_DATA_DIR "/calibration/naneye_stereo.yaml");
 }
 
+TEST(StereoRig, BaselinesThatAreNoStereoCameraAreInvalid) {
+  StereoRig rig = default_rig();
+  std::string why;
+  ASSERT_TRUE(rig.is_valid(&why)) << why;
+  // Hostile-input finding: T_z = 1e300 overflowed |T| in rectification.
+  for (const Eigen::Vector3d& t :
+       {Eigen::Vector3d(-1.2, 0, 1e300), Eigen::Vector3d(2e6, 0, 0), Eigen::Vector3d(0, 0, 0)}) {
+    rig.T_right_left.translation() = t;
+    EXPECT_FALSE(rig.is_valid(&why)) << t.transpose();
+    EXPECT_NE(why.find("baseline must be finite, non-zero and at most 1000000 mm"),
+              std::string::npos)
+        << why;
+  }
+}
+
 TEST(Triangulate, RecoversExactSyntheticPointsThroughTheDistortedRig) {
   const StereoRig rig = default_rig();
   Random rng(5);

@@ -75,6 +75,7 @@ def main():
     parser.add_argument("data")
     parser.add_argument("--markdown")
     parser.add_argument("--only", action="append", default=[])
+    parser.add_argument("--verbose", action="store_true", help="print every case's verdict")
     args = parser.parse_args()
     cli = os.path.abspath(args.bin)
     data = os.path.abspath(args.data)
@@ -84,6 +85,21 @@ def main():
         return run(cli, data, work, asan, args)
     finally:
         shutil.rmtree(work, ignore_errors=True)
+
+
+def write_gray_png(path, width, height):
+    """An 8-bit grey PNG (Middlebury-style ground truth: disparity × scale, 0 unknown)."""
+    import struct
+    import zlib
+
+    def chunk(kind, payload):
+        return (struct.pack(">I", len(payload)) + kind + payload +
+                struct.pack(">I", zlib.crc32(kind + payload)))
+    rows = b"".join(b"\x00" + bytes((x // 10) % 60 for x in range(width)) for _ in range(height))
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" +
+                chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)) +
+                chunk(b"IDAT", zlib.compress(rows, 9)) + chunk(b"IEND", b""))
 
 
 def make_seeds(cli, data, work):
@@ -98,6 +114,7 @@ def make_seeds(cli, data, work):
     call("handeye", "--make-example", os.path.join(seeds, "stations.yaml"))
     call("gesture", "synth", "--users", "1", "--teacher-demos", "1", "--teacher-null-demos", "1",
          "--user-demos", "1", "-o", os.path.join(seeds, "demos"))
+    write_gray_png(os.path.join(seeds, "gt.png"), 250, 250)
     with open(os.path.join(seeds, "points.csv"), "w") as f:
         f.write("u,v\n100,120\n30.5,40\n")
     with open(os.path.join(seeds, "gcps.csv"), "w") as f:
@@ -131,8 +148,9 @@ def slots(cli, data, seeds, demo):
                          ["stereo", L, R, "--calib", "{IN}", "--iterations", "2", "-o", "{OUT}"]),
         "stereo-gcps": (os.path.join(seeds, "gcps.csv"), None,
                         ["stereo", L, R, "--gcps", "{IN}", "--iterations", "2", "-o", "{OUT}"]),
-        "stereo-gt": (os.path.join(sim, "disparity.pfm"), None,
-                      ["stereo", L, R, "--gt", "{IN}", "--iterations", "2", "-o", "{OUT}"]),
+        "stereo-gt": (os.path.join(seeds, "gt.png"), None,
+                      ["stereo", L, R, "--gt", "{IN}", "--gt-scale", "1", "--iterations", "2",
+                       "-o", "{OUT}"]),
         "simulate-scene": (os.path.join(data, "sim", "example_scene.json"), "json",
                            ["simulate", "--scene", "{IN}", "--samples", "1", "-o", "{OUT}"]),
         "simulate-calibration": (os.path.join(cal, "naneye_stereo.yaml"), "yaml",
@@ -185,6 +203,8 @@ def place(slot, case_dir, seed, data_bytes, kind, seeds, data):
         extra["SEQ"] = seq
     else:
         target = os.path.join(case_dir, "in-" + base)
+        if slot == "simulate-scene":  # the mesh the example scene names, beside it
+            shutil.copy(os.path.join(data, "sim", "icosphere.ply"), case_dir)
     if os.path.lexists(target):
         os.remove(target)
     if kind == "folder":
@@ -222,7 +242,9 @@ def run(cli, data, work, asan, args):
             subst = {"IN": target, "OUT": os.path.join(case_dir, "out"), **extra}
             command = [cli, "-q"] + [re.sub(r"\{(\w+)\}", lambda m: subst[m.group(1)], a)
                                      for a in argv]
-            verdict = judge(command, target, before, asan, case_dir)
+            verdict = judge(command, target, before, asan, case_dir, ALLOWED_FAILURES.get(slot))
+            if args.verbose:
+                print(f"  {slot} / {case}: {verdict}")
             total += 1
             if verdict in ("exit 0", "exit 2"):
                 counts[verdict] += 1
@@ -241,7 +263,12 @@ def run(cli, data, work, asan, args):
     return 1 if findings else 0
 
 
-def judge(command, target, before, asan, case_dir):
+# Documented exit 1 of a slot (a failure of the data, not of the file): undistort writes NaN and
+# fails for points outside the lens's invertible region (README, Command line).
+ALLOWED_FAILURES = {"undistort-points": "could not be undistorted"}
+
+
+def judge(command, target, before, asan, case_dir, allowed_failure):
     try:
         proc = subprocess.run(command, capture_output=True, timeout=LIMIT_SECONDS, cwd=case_dir,
                               preexec_fn=None if asan else limit_memory)
@@ -259,6 +286,8 @@ def judge(command, target, before, asan, case_dir):
         return "exit 2"
     if proc.returncode == 0:
         return "exit 0"
+    if proc.returncode == 1 and allowed_failure and allowed_failure in err:
+        return "exit 0"  # counted with the valid ones: the file was read correctly
     return f"exit {proc.returncode} for bad input (expected 2): {err.strip()[:300]}"
 
 

@@ -3,11 +3,13 @@
 # tests/fuzz/regressions/<reader>/, prints per fuzzer executions, corpus size and findings, and
 # exits 1 on any finding (a crash, sanitizer report, leak, timeout or out-of-memory input).
 #
-#   tests/fuzz/run.sh BUILD_DIR SECONDS [--runs N] [--markdown FILE] [--only READER]...
+#   tests/fuzz/run.sh BUILD_DIR SECONDS [--runs N] [--timeout S] [--markdown FILE] [--only READER]...
 #
 # --runs N: at most N inputs per fuzzer with a fixed seed (-seed=1), so the run is repeatable and
 # a CI result does not depend on the machine's speed (SECONDS stays the cap). tools/setup.sh test
 # uses it; the long acceptance runs are timed (no --runs).
+# --timeout S: an input running longer than S seconds (wall clock, default 20) is a hang; raise it
+# on a loaded machine, where a starved process can exceed 20 s without hanging.
 #
 # BUILD_DIR is the fuzz preset's build folder (build/fuzz: `cmake --preset fuzz && cmake --build
 # --preset fuzz`). New corpus inputs go to BUILD_DIR/fuzz-corpus/<reader>/ (not into the source
@@ -16,7 +18,7 @@
 # per fuzzer seconds/executions/findings) for bench/RELIABILITY.md.
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
-usage() { echo "usage: $0 BUILD_DIR SECONDS [--runs N] [--markdown FILE] [--only READER]..." >&2; exit 2; }
+usage() { echo "usage: $0 BUILD_DIR SECONDS [--runs N] [--timeout S] [--markdown FILE] [--only READER]..." >&2; exit 2; }
 [ $# -ge 2 ] || usage
 build=$1
 seconds=$2
@@ -24,12 +26,14 @@ shift 2
 [[ $seconds =~ ^[0-9]+$ ]] && [ "$seconds" -ge 1 ] || usage
 markdown=""
 runs=()
+timeout=20
 only=()
 while [ $# -gt 0 ]; do
   case $1 in
     --markdown) [ $# -ge 2 ] || usage; markdown=$2; shift 2 ;;
     --runs) [[ ${2:-} =~ ^[0-9]+$ ]] || usage; runs=(-runs="$2" -seed=1); shift 2 ;;
     --only) [ $# -ge 2 ] || usage; only+=("$2"); shift 2 ;;
+    --timeout) [[ ${2:-} =~ ^[0-9]+$ ]] || usage; timeout=$2; shift 2 ;;
     *) usage ;;
   esac
 done
@@ -64,7 +68,7 @@ for r in "${readers[@]}"; do
   before=$(count_findings)
   # -timeout: one input taking longer is a hang; -rss_limit_mb: runaway memory is a finding.
   ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1} \
-    "$exe" -max_total_time="$seconds" "${runs[@]}" -timeout=20 -rss_limit_mb=2560 -print_final_stats=1 \
+    "$exe" -max_total_time="$seconds" "${runs[@]}" -timeout="$timeout" -rss_limit_mb=2560 -print_final_stats=1 \
     -artifact_prefix="$findings/" "${dict[@]}" \
     "$corpus" "$here/corpus/$r" "$here/regressions/$r" </dev/null >"$log" 2>&1
   status=$?

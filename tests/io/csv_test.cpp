@@ -46,6 +46,23 @@ TEST(Csv, BadNumbersAndNonFiniteValuesAreErrors) {
   EXPECT_EQ(parse_csv("1,nan\n", "x", {.allow_non_finite = true}).rows.size(), 1u);
 }
 
+TEST(Csv, BinaryFilesAreRefusedNamingTheByte) {
+  // Hostile-input finding: 1 KiB of NUL bytes passed as a header line of a table with no rows.
+  for (const std::string& text :
+       {std::string(1024, '\0'), std::string("\x01"), std::string("x,y\n1,2\n3\x7f,4\n\x02")}) {
+    try {
+      (void)parse_csv(text, "bin.csv");
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("bin.csv"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("not a text file: control character"), std::string::npos)
+          << e.what();
+    }
+  }
+  // Tabs and CRLF line ends are text.
+  EXPECT_EQ(parse_csv("x\ty\r\n1\t2\r\n", "tab.csv").rows.size(), 1u);
+}
+
 TEST(Csv, FormatRoundTripsExactly) {
   CsvTable t;
   t.header = {"x", "y"};
