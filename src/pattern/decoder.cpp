@@ -124,10 +124,10 @@ void PatternDecoder::decode(const cv::Mat& image, DecodeResult& r, DecodeWorkspa
   r.seconds = clock.seconds();
 }
 
-void PatternDecoder::decode_unrotated(const cv::Mat& image, DecodeResult& r,
-                                      DecodeWorkspace& ws) const {
-  Stopwatch clock;
-  check_argument(!image.empty(), "decode: empty image");
+namespace {
+
+/// Phase 1: the image as CV_32F intensity in [0, 1] (grey from BGR, scaled by the depth's range).
+const cv::Mat& to_intensity(const cv::Mat& image, DecodeWorkspace& ws) {
   const int depth = image.depth();
   check_argument(depth == CV_8U || depth == CV_16U || depth == CV_32F,
                  "decode: image must be CV_8U, CV_16U or CV_32F, got depth ", depth);
@@ -139,37 +139,42 @@ void PatternDecoder::decode_unrotated(const cv::Mat& image, DecodeResult& r,
     gray = ws.gray;
   }
   const double scale = depth == CV_8U ? 1.0 / 255.0 : depth == CV_16U ? 1.0 / 65535.0 : 1.0;
-  cv::Mat& intensity = ws.intensity;
-  gray.convertTo(intensity, CV_32F, scale);
+  gray.convertTo(ws.intensity, CV_32F, scale);
   if (depth == CV_32F)
-    check_argument(cv::checkRange(intensity), "decode: image contains NaN or Inf");
+    check_argument(cv::checkRange(ws.intensity), "decode: image contains NaN or Inf");
+  return ws.intensity;
+}
 
-  // Downsample to one pixel per pattern cell (3.39).
-  const int grid_w = std::max(1, static_cast<int>(std::lround(image.cols * options_.alpha)));
-  const int grid_h = std::max(1, static_cast<int>(std::lround(image.rows * options_.alpha)));
+/// Phase 2: downsample to one pixel per pattern cell (3.39); at least one n×n window.
+cv::Mat to_cell_grid(const cv::Mat& image, const cv::Mat& intensity, double alpha, int n,
+                     DecodeWorkspace& ws) {
+  const int grid_w = std::max(1, static_cast<int>(std::lround(image.cols * alpha)));
+  const int grid_h = std::max(1, static_cast<int>(std::lround(image.rows * alpha)));
   cv::Mat grid = intensity;
   if (grid_w != image.cols || grid_h != image.rows) {
     cv::resize(intensity, ws.grid, {grid_w, grid_h}, 0, 0, cv::INTER_AREA);
     grid = ws.grid;
   }
-  const int n = n_;
   check_argument(grid_w >= n && grid_h >= n, "decode: the ", image.cols, "x", image.rows,
-                 " image at alpha ", options_.alpha, " is ", grid_w, "x", grid_h,
-                 ", smaller than one ", n, "x", n, " window");
+                 " image at alpha ", alpha, " is ", grid_w, "x", grid_h, ", smaller than one ", n,
+                 "x", n, " window");
+  return grid;
+}
 
-  // Dynamic threshold: above the local mean = lit; low local contrast = unknown.
-  const int window = options_.threshold_window > 0 ? options_.threshold_window : 2 * n + 1;
+/// Phase 3: dynamic threshold (above the local mean = lit; low local contrast = unknown) into
+/// `binary` (0, 128 unknown, 255) and the row codes: n cells starting at x as bits (ws.code), and
+/// whether any of them is unknown (ws.unknown).
+void threshold_row_codes(const cv::Mat& grid, int n, int window, double min_contrast,
+                         cv::Mat& binary, DecodeWorkspace& ws) {
+  const int grid_w = grid.cols;
+  const int grid_h = grid.rows;
   cv::Mat& mean = ws.mean;
   cv::Mat& mean_sq = ws.mean_sq;
   cv::blur(grid, mean, {window, window}, {-1, -1}, cv::BORDER_REFLECT);
   cv::multiply(grid, grid, ws.squared);
   cv::blur(ws.squared, mean_sq, {window, window}, {-1, -1}, cv::BORDER_REFLECT);
-  r.windows.clear();
-  r.windows_matched = 0;
-  r.correction_radius = radius_;
-  r.binary.create(grid_h, grid_w, CV_8UC1);
-  const float min_var = static_cast<float>(options_.min_contrast * options_.min_contrast);
-  // Row codes: n cells starting at x as bits, and whether any of them is unknown.
+  binary.create(grid_h, grid_w, CV_8UC1);
+  const float min_var = static_cast<float>(min_contrast * min_contrast);
   std::vector<std::uint32_t>& code = ws.code;
   code.assign(static_cast<std::size_t>(grid_w) * static_cast<std::size_t>(grid_h), 0);
   std::vector<std::uint8_t>& unknown = ws.unknown;
@@ -182,7 +187,7 @@ void PatternDecoder::decode_unrotated(const cv::Mat& image, DecodeResult& r,
     const float* g = grid.ptr<float>(y);
     const float* m = mean.ptr<float>(y);
     const float* m2 = mean_sq.ptr<float>(y);
-    auto* b = r.binary.ptr<std::uint8_t>(y);
+    auto* b = binary.ptr<std::uint8_t>(y);
     for (int x = 0; x < grid_w; ++x) {
       const bool flat = m2[x] - m[x] * m[x] < min_var;
       const bool lit = g[x] > m[x];
@@ -203,15 +208,19 @@ void PatternDecoder::decode_unrotated(const cv::Mat& image, DecodeResult& r,
       unknown[k] = u;
     }
   }
+}
 
-  // Look up every window within radius t.
-  const int cols = grid_w - n + 1;
-  const int rows = grid_h - n + 1;
-  r.windows_total = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
+/// Phase 4: looks every cols×rows window without unknown cells up within `radius` (ws.match,
+/// ws.distance); returns how many matched.
+std::size_t match_windows(int grid_w, int n, int cols, int rows, const CodewordIndex& index,
+                          int radius, DecodeWorkspace& ws) {
+  const std::vector<std::uint32_t>& code = ws.code;
+  const std::vector<std::uint8_t>& unknown = ws.unknown;
   std::vector<std::int32_t>& match = ws.match;
-  match.assign(r.windows_total, -1);
+  match.assign(static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows), -1);
   std::vector<std::uint8_t>& distance = ws.distance;
-  distance.assign(r.windows_total, 0);
+  distance.assign(match.size(), 0);
+  std::size_t matched = 0;
   Codeword word(n * n);
   for (int y = 0; y < rows; ++y) {
     for (int x = 0; x < cols; ++x) {
@@ -223,86 +232,141 @@ void PatternDecoder::decode_unrotated(const cv::Mat& image, DecodeResult& r,
         word.set_bits(j * n, n, code[k]);
       }
       if (skip) continue;
-      const std::optional<IndexMatch> found = index_->nearest(word, radius_);
+      const std::optional<IndexMatch> found = index.nearest(word, radius);
       if (!found) continue;
       const std::size_t w = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) +
                             static_cast<std::size_t>(x);
       match[w] = found->id;
       distance[w] = static_cast<std::uint8_t>(found->distance);
-      ++r.windows_matched;
+      ++matched;
     }
   }
+  return matched;
+}
 
-  // Coherence: a neighbouring window must decode to the neighbouring pattern window.
-  const int h = n / 2;
+/// How a window at (x, y) of a cols×rows match map agrees with its 4-neighbours.
+struct Coherence {
+  int coherent = 0;   ///< neighbours decoded to the neighbouring pattern window
+  int available = 0;  ///< neighbours inside the map
+};
+
+Coherence window_coherence(const std::vector<std::int32_t>& match, int x, int y, int cols, int rows,
+                           int px, int py, int pattern_cols) {
+  Coherence out;
+  constexpr int kDx[4] = {-1, 1, 0, 0};
+  constexpr int kDy[4] = {0, 0, -1, 1};
+  for (int k = 0; k < 4; ++k) {
+    const int qx = x + kDx[k];
+    const int qy = y + kDy[k];
+    if (qx < 0 || qy < 0 || qx >= cols || qy >= rows) continue;
+    ++out.available;
+    const std::int32_t other = match[static_cast<std::size_t>(qy) * static_cast<std::size_t>(cols) +
+                                     static_cast<std::size_t>(qx)];
+    if (other >= 0 && other % pattern_cols == px + kDx[k] && other / pattern_cols == py + kDy[k])
+      ++out.coherent;
+  }
+  return out;
+}
+
+/// The parts of the decoder a window's acceptance depends on.
+struct WindowRule {
+  int n, pattern_cols, radius, min_coherent;
+  double ax, ay;  // grid pixels per image pixel
+};
+
+/// Phase 5: keeps the matched windows with enough coherent neighbours (r.windows, r.grid_cells,
+/// ws.grid_confidence at decoding resolution).
+void keep_coherent_windows(int grid_w, int grid_h, int cols, int rows, const WindowRule& rule,
+                           DecodeResult& r, DecodeWorkspace& ws) {
+  const int h = rule.n / 2;
   r.grid_cells.create(grid_h, grid_w, CV_32SC2);
   r.grid_cells.setTo(cv::Scalar(-1, -1));
   cv::Mat& grid_conf = ws.grid_confidence;
   grid_conf.create(grid_h, grid_w, CV_32FC1);
   grid_conf.setTo(cv::Scalar(0));
-  const double ax = static_cast<double>(grid_w) / image.cols;
-  const double ay = static_cast<double>(grid_h) / image.rows;
   for (int y = 0; y < rows; ++y) {
     for (int x = 0; x < cols; ++x) {
       const std::size_t w = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) +
                             static_cast<std::size_t>(x);
-      const std::int32_t id = match[w];
+      const std::int32_t id = ws.match[w];
       if (id < 0) continue;
-      const int px = id % pattern_cols_;
-      const int py = id / pattern_cols_;
-      int coherent = 0;
-      int available = 0;
-      constexpr int kDx[4] = {-1, 1, 0, 0};
-      constexpr int kDy[4] = {0, 0, -1, 1};
-      for (int k = 0; k < 4; ++k) {
-        const int qx = x + kDx[k];
-        const int qy = y + kDy[k];
-        if (qx < 0 || qy < 0 || qx >= cols || qy >= rows) continue;
-        ++available;
-        const std::int32_t other =
-            match[static_cast<std::size_t>(qy) * static_cast<std::size_t>(cols) +
-                  static_cast<std::size_t>(qx)];
-        if (other >= 0 && other % pattern_cols_ == px + kDx[k] &&
-            other / pattern_cols_ == py + kDy[k])
-          ++coherent;
-      }
-      if (coherent < options_.min_coherent_neighbors) continue;
+      const int px = id % rule.pattern_cols;
+      const int py = id / rule.pattern_cols;
+      const Coherence c = window_coherence(ws.match, x, y, cols, rows, px, py, rule.pattern_cols);
+      if (c.coherent < rule.min_coherent) continue;
       DecodedWindow d;
       d.grid = {x + h, y + h};
       d.cell = {px + h, py + h};
-      d.image_px = {static_cast<float>((d.grid.x + 0.5) / ax - 0.5),
-                    static_cast<float>((d.grid.y + 0.5) / ay - 0.5)};
-      d.distance = distance[w];
-      d.coherent_neighbors = coherent;
-      d.confidence = static_cast<float>((radius_ + 1.0 - d.distance) / (radius_ + 1.0) * coherent /
-                                        std::max(available, 1));
+      d.image_px = {static_cast<float>((d.grid.x + 0.5) / rule.ax - 0.5),
+                    static_cast<float>((d.grid.y + 0.5) / rule.ay - 0.5)};
+      d.distance = ws.distance[w];
+      d.coherent_neighbors = c.coherent;
+      d.confidence = static_cast<float>((rule.radius + 1.0 - d.distance) / (rule.radius + 1.0) *
+                                        c.coherent / std::max(c.available, 1));
       r.grid_cells.at<cv::Vec2i>(d.grid.y, d.grid.x) = {d.cell.x, d.cell.y};
       grid_conf.at<float>(d.grid.y, d.grid.x) = d.confidence;
       r.windows.push_back(d);
     }
   }
-  r.windows_decoded = r.windows.size();
+}
 
-  // Camera resolution: every pixel takes the decoding pixel it falls in.
-  r.cells.create(image.rows, image.cols, CV_32SC2);
-  r.confidence.create(image.rows, image.cols, CV_32FC1);
+/// Phase 6: camera resolution; every pixel takes the decoding pixel it falls in.
+void upsample_to_camera(int image_rows, int image_cols, double ax, double ay, DecodeResult& r,
+                        DecodeWorkspace& ws) {
+  const int grid_w = r.grid_cells.cols;
+  const int grid_h = r.grid_cells.rows;
+  r.cells.create(image_rows, image_cols, CV_32SC2);
+  r.confidence.create(image_rows, image_cols, CV_32FC1);
   std::vector<int>& gx_of = ws.grid_x;
-  gx_of.resize(static_cast<std::size_t>(image.cols));
-  for (int u = 0; u < image.cols; ++u) {
+  gx_of.resize(static_cast<std::size_t>(image_cols));
+  for (int u = 0; u < image_cols; ++u) {
     gx_of[static_cast<std::size_t>(u)] = std::min(grid_w - 1, static_cast<int>((u + 0.5) * ax));
   }
-  for (int v = 0; v < image.rows; ++v) {
+  for (int v = 0; v < image_rows; ++v) {
     const int gy = std::min(grid_h - 1, static_cast<int>((v + 0.5) * ay));
     const auto* gc = r.grid_cells.ptr<cv::Vec2i>(gy);
-    const float* gf = grid_conf.ptr<float>(gy);
+    const float* gf = ws.grid_confidence.ptr<float>(gy);
     auto* c = r.cells.ptr<cv::Vec2i>(v);
     float* f = r.confidence.ptr<float>(v);
-    for (int u = 0; u < image.cols; ++u) {
+    for (int u = 0; u < image_cols; ++u) {
       const int gx = gx_of[static_cast<std::size_t>(u)];
       c[u] = gc[gx];
       f[u] = gf[gx];
     }
   }
+}
+
+}  // namespace
+
+void PatternDecoder::decode_unrotated(const cv::Mat& image, DecodeResult& r,
+                                      DecodeWorkspace& ws) const {
+  Stopwatch clock;
+  check_argument(!image.empty(), "decode: empty image");
+  const cv::Mat& intensity = to_intensity(image, ws);
+  const int n = n_;
+  const cv::Mat grid = to_cell_grid(image, intensity, options_.alpha, n, ws);
+  const int grid_w = grid.cols;
+  const int grid_h = grid.rows;
+  const int window = options_.threshold_window > 0 ? options_.threshold_window : 2 * n + 1;
+  r.windows.clear();
+  r.correction_radius = radius_;
+  threshold_row_codes(grid, n, window, options_.min_contrast, r.binary, ws);
+
+  const int cols = grid_w - n + 1;
+  const int rows = grid_h - n + 1;
+  r.windows_total = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
+  r.windows_matched = match_windows(grid_w, n, cols, rows, *index_, radius_, ws);
+
+  // Coherence: a neighbouring window must decode to the neighbouring pattern window.
+  const WindowRule rule{.n = n,
+                        .pattern_cols = pattern_cols_,
+                        .radius = radius_,
+                        .min_coherent = options_.min_coherent_neighbors,
+                        .ax = static_cast<double>(grid_w) / image.cols,
+                        .ay = static_cast<double>(grid_h) / image.rows};
+  keep_coherent_windows(grid_w, grid_h, cols, rows, rule, r, ws);
+  r.windows_decoded = r.windows.size();
+  upsample_to_camera(image.rows, image.cols, rule.ax, rule.ay, r, ws);
   r.seconds = clock.seconds();
 }
 
