@@ -6,6 +6,7 @@
 #include <memory>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <random>
 
 #include "onlinesurg/core/error.hpp"
@@ -149,152 +150,219 @@ class MicroCamera {
   double dev2_ = 0.0, dev_max_ = 0.0;
 };
 
+/// One run of the cutting simulation: the blade, the operator (hand, drift, tremor, delayed
+/// perception), the haptic guide or the manual tremor filter, and the error statistics after the
+/// approach. One random stream feeds the operator, the vision noise and the micro-camera.
+class CutRun {
+ public:
+  explicit CutRun(const CutSimulationOptions& o)
+      : o_(o),
+        op_(o.human),
+        path_(make_sine_path(o.amplitude, o.wavelength, o.length, 481)),
+        dt_(1.0 / o.guide.rate_hz),
+        steps_(static_cast<std::size_t>(std::ceil(o.duration / dt_))),
+        vision_every_(std::max<std::size_t>(
+            1, static_cast<std::size_t>(std::lround(o.guide.rate_hz / o.vision_rate_hz)))),
+        rng_(o.seed),
+        drift_decay_(std::exp(-dt_ / op_.drift_time)),
+        drift_kick_(op_.drift_speed * std::sqrt(1.0 - drift_decay_ * drift_decay_)),
+        from_image_(o.mode == CutMode::kGuided && o.path_from_image),
+        camera_(path_, o),
+        manual_filter_(TremorFilterOptions{o.guide.tremor.cutoff_hz, o.guide.rate_hz}),
+        delay_steps_(static_cast<std::size_t>(std::lround(op_.reaction_delay / dt_))) {
+    // Start: a little along the path, offset to the left normal.
+    const PathPoint p0 = path_.evaluate(kStartR);
+    const Eigen::Vector2d t0 = p0.d1.normalized(), n0(-t0.y(), t0.x());
+    blade_ = p0.position + o.start_offset * n0;
+    theta_m_ = p0.tangent_angle() + o.start_angle;
+    hand_ = blade_;  // device and blade frames coincide at engagement (motion scale 1)
+    stylus_angle_ = theta_m_;
+    // path_from_image: the guide follows the path seen by the micro-camera, re-extracted each
+    // vision frame (two slots: the guide points at the current one while the next is built).
+    if (from_image_) {
+      const std::vector<Eigen::Vector2d> pts = camera_.extract(blade_, rng_);
+      check_argument(pts.size() >= 3, "simulate_cut: no structure in the first micro-camera image");
+      seen_path_[0] = std::make_unique<PlanarPath>(pts);
+    }
+    guide_.emplace(from_image_ ? *seen_path_[0] : path_, o.guide);
+    const Eigen::Vector2d tremor0(0.0, op_.tremor_amplitude);  // the tremor term at phase 0
+    if (o.mode == CutMode::kGuided) guide_->engage(blade_, theta_m_, hand_ + tremor0);
+    manual_filter_.reset(hand_ + tremor0);
+    r_track_ = path_.closest(blade_);
+  }
+  CutRun(const CutRun&) = delete;
+  CutRun& operator=(const CutRun&) = delete;
+
+  [[nodiscard]] std::size_t steps() const { return steps_; }
+
+  /// Control period k; false when the blade reached the end of the path.
+  bool step(std::size_t k) {
+    const double t = static_cast<double>(k) * dt_;
+    // Ground truth errors at the closest point (4.28).
+    r_track_ = path_.closest_local(blade_, r_track_);
+    const PathErrors truth = path_.errors(blade_, theta_m_, r_track_);
+    // Operator intent.
+    drift_ = drift_decay_ * drift_ + drift_kick_ * gauss_(rng_);
+    tremor_phase_ += 2.0 * std::numbers::pi * op_.tremor_hz * dt_;
+    const Eigen::Vector2d tremor =
+        op_.tremor_amplitude *
+        Eigen::Vector2d(0.6 * std::sin(tremor_phase_), std::cos(1.07 * tremor_phase_));
+    if (o_.mode == CutMode::kGuided) {
+      guided_step(k, t, truth, tremor);
+    } else {
+      manual_step(k, t, truth, tremor);
+    }
+    score(truth);
+    result_.completed_length = r_track_;
+    ++result_.steps;
+    if (r_track_ >= path_.length() - 0.5) {
+      result_.status = CutStatus::kCompleted;
+      return false;
+    }
+    return true;
+  }
+
+  /// RMS errors, time on the structure and the final status.
+  CutSimulationResult finish(double elapsed_s);
+
+ private:
+  static constexpr double kStartR = 1.0;  // mm along the path where the blade starts
+  /// What the manual operator saw, delayed: lateral error, tangent angle, blade angle.
+  struct Seen {
+    double y = 0.0, theta_c = 0.0, theta_m = 0.0;
+  };
+
+  void guided_step(std::size_t k, double t, const PathErrors& truth, const Eigen::Vector2d& tremor);
+  void see(std::size_t k, HapticInput& in);
+  void manual_step(std::size_t k, double t, const PathErrors& truth, const Eigen::Vector2d& tremor);
+  void score(const PathErrors& truth);
+
+  const CutSimulationOptions& o_;
+  const OperatorOptions& op_;
+  const PlanarPath path_;
+  const double dt_;
+  const std::size_t steps_, vision_every_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> gauss_{0.0, 1.0};
+  const double drift_decay_, drift_kick_;
+  double drift_ = 0.0, tremor_phase_ = 0.0;
+  Eigen::Vector2d blade_, hand_;
+  double theta_m_ = 0.0, stylus_angle_ = 0.0;
+  const bool from_image_;
+  MicroCamera camera_;
+  std::unique_ptr<PlanarPath> seen_path_[2];
+  int slot_ = 0;
+  std::optional<HapticGuide> guide_;
+  TremorFilter<2> manual_filter_;
+  std::deque<Seen> seen_;
+  const std::size_t delay_steps_;
+  CutSimulationResult result_;
+  double r_track_ = 0.0;
+  double sum_y2_ = 0, sum_a2_ = 0, on_ = 0;
+  std::size_t n_after_ = 0;
+  Eigen::Vector2d force_ = Eigen::Vector2d::Zero();
+};
+
+/// The operator pushes forward along the blade and follows the fixture force with the hand.
+void CutRun::guided_step(std::size_t k, double t, const PathErrors& truth,
+                         const Eigen::Vector2d& tremor) {
+  const Eigen::Vector2d dir(std::cos(theta_m_), std::sin(theta_m_));
+  const Eigen::Vector2d nrm(-dir.y(), dir.x());
+  hand_ += dt_ * (op_.forward_speed * dir + drift_ * nrm + op_.hand_compliance * force_);
+  const Eigen::Vector2d device = hand_ + tremor;
+  HapticInput in;
+  in.device_position = device;
+  if (k % vision_every_ == 0) see(k, in);
+  const HapticOutput out = guide_->step(in);
+  force_ = out.force;
+  blade_ += dt_ * out.v * Eigen::Vector2d(std::cos(theta_m_), std::sin(theta_m_));
+  theta_m_ = out.blade_angle;
+  result_.max_force = std::max(result_.max_force, force_.norm());
+  if (k % static_cast<std::size_t>(o_.sample_every) == 0) {
+    result_.samples.push_back({t, blade_, device, truth.y1, wrap_angle(theta_m_ - truth.theta_c),
+                               force_.norm(), out.v, false});
+  }
+}
+
+/// A vision frame: the noisy blade position, and with path_from_image a new path to follow.
+void CutRun::see(std::size_t k, HapticInput& in) {
+  in.has_vision = true;
+  in.vision_blade = blade_ + o_.vision_noise * Eigen::Vector2d(gauss_(rng_), gauss_(rng_));
+  if (from_image_ && k > 0) {
+    const std::vector<Eigen::Vector2d> pts = camera_.extract(in.vision_blade, rng_);
+    if (pts.size() >= 3) {
+      slot_ ^= 1;
+      seen_path_[slot_] = std::make_unique<PlanarPath>(pts);
+      guide_->set_path(*seen_path_[slot_]);
+    }
+  }
+}
+
+/// The manual operator steers by what it saw reaction_delay ago; the blade follows the
+/// tremor-filtered stylus.
+void CutRun::manual_step(std::size_t k, double t, const PathErrors& truth,
+                         const Eigen::Vector2d& tremor) {
+  seen_.push_back({truth.y1, truth.theta_c, theta_m_});
+  const Seen s =
+      seen_.size() > delay_steps_ ? seen_[seen_.size() - 1 - delay_steps_] : seen_.front();
+  if (seen_.size() > delay_steps_ + 2) seen_.pop_front();
+  const Eigen::Vector2d tangent(std::cos(s.theta_c), std::sin(s.theta_c));
+  const Eigen::Vector2d normal(-tangent.y(), tangent.x());
+  hand_ += dt_ * (op_.forward_speed * tangent + (-op_.lateral_gain * s.y + drift_) * normal);
+  stylus_angle_ += dt_ * op_.angle_gain * wrap_angle(s.theta_c - s.theta_m) +
+                   std::sqrt(dt_) * op_.angle_noise * gauss_(rng_);
+  const Eigen::Vector2d device = hand_ + tremor;
+  const Eigen::Vector2d filtered = manual_filter_.step(device);
+  const Eigen::Vector2d move = filtered - blade_;
+  blade_ = filtered;
+  theta_m_ = stylus_angle_;
+  if (k % static_cast<std::size_t>(o_.sample_every) == 0) {
+    result_.samples.push_back({t, blade_, device, truth.y1, wrap_angle(theta_m_ - truth.theta_c),
+                               0.0, move.norm() / dt_, false});
+  }
+}
+
+/// Error sums once the blade is past the approach.
+void CutRun::score(const PathErrors& truth) {
+  if (!(r_track_ > kStartR + o_.approach_length)) return;
+  const double lateral = truth.y1;
+  sum_y2_ += lateral * lateral;
+  const double ae = wrap_angle(theta_m_ - truth.theta_c);
+  sum_a2_ += ae * ae;
+  on_ += std::abs(lateral) <= 0.5 * o_.structure_width ? 1.0 : 0.0;
+  result_.lateral_max = std::max(result_.lateral_max, std::abs(lateral));
+  ++n_after_;
+  if (!result_.samples.empty()) result_.samples.back().after_approach = true;
+}
+
+CutSimulationResult CutRun::finish(double elapsed_s) {
+  CutSimulationResult& result = result_;
+  if (n_after_ > 0) {
+    result.lateral_rms = std::sqrt(sum_y2_ / static_cast<double>(n_after_));
+    result.angle_rms_deg =
+        std::sqrt(sum_a2_ / static_cast<double>(n_after_)) * 180.0 / std::numbers::pi;
+    result.time_on_structure = on_ / static_cast<double>(n_after_);
+  }
+  result.lateral_rms_px = result.lateral_rms / o_.mm_per_px;
+  if (from_image_) camera_.summarise(result);
+  if (result.status != CutStatus::kCompleted && result.time_on_structure < 0.5 && n_after_ > 0) {
+    result.status = CutStatus::kLeftStructure;
+  }
+  result.elapsed_s = elapsed_s;
+  return std::move(result_);
+}
+
 }  // namespace
 
 CutSimulationResult simulate_cut(const CutSimulationOptions& o, const ProgressCallback& progress) {
   check_options(o, "CutSimulationOptions");
-  const PlanarPath path = make_sine_path(o.amplitude, o.wavelength, o.length, 481);
-  const double dt = 1.0 / o.guide.rate_hz;
-  const auto steps = static_cast<std::size_t>(std::ceil(o.duration / dt));
-  const auto vision_every = std::max<std::size_t>(
-      1, static_cast<std::size_t>(std::lround(o.guide.rate_hz / o.vision_rate_hz)));
-  std::mt19937_64 rng(o.seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  const OperatorOptions& op = o.human;
-
-  // Start: a little along the path, offset to the left normal.
-  const double r0 = 1.0;
-  const PathPoint p0 = path.evaluate(r0);
-  const Eigen::Vector2d t0 = p0.d1.normalized(), n0(-t0.y(), t0.x());
-  Eigen::Vector2d blade = p0.position + o.start_offset * n0;
-  double theta_m = p0.tangent_angle() + o.start_angle;
-  Eigen::Vector2d hand = blade;  // device and blade frames coincide at engagement (motion scale 1)
-  double stylus_angle = theta_m;
-  double drift = 0.0, tremor_phase = 0.0;
-  const double drift_decay = std::exp(-dt / op.drift_time);
-  const double drift_kick = op.drift_speed * std::sqrt(1.0 - drift_decay * drift_decay);
-
-  // path_from_image: the guide follows the path seen by the micro-camera, re-extracted each
-  // vision frame (two slots: the guide points at the current one while the next is built).
-  const bool from_image = o.mode == CutMode::kGuided && o.path_from_image;
-  MicroCamera camera(path, o);
-  std::unique_ptr<PlanarPath> seen_path[2];
-  int slot = 0;
-  if (from_image) {
-    const std::vector<Eigen::Vector2d> pts = camera.extract(blade, rng);
-    check_argument(pts.size() >= 3, "simulate_cut: no structure in the first micro-camera image");
-    seen_path[0] = std::make_unique<PlanarPath>(pts);
-  }
-  HapticGuide guide(from_image ? *seen_path[0] : path, o.guide);
-  TremorFilter<2> manual_filter(TremorFilterOptions{o.guide.tremor.cutoff_hz, o.guide.rate_hz});
-  const Eigen::Vector2d tremor0(0.0, op.tremor_amplitude);  // the tremor term below at phase 0
-  if (o.mode == CutMode::kGuided) guide.engage(blade, theta_m, hand + tremor0);
-  manual_filter.reset(hand + tremor0);
-  // What the manual operator saw, delayed: (lateral error, tangent angle, normal).
-  struct Seen {
-    double y = 0.0, theta_c = 0.0, theta_m = 0.0;
-  };
-  std::deque<Seen> seen;
-  const auto delay_steps = static_cast<std::size_t>(std::lround(op.reaction_delay / dt));
-
-  CutSimulationResult result;
+  CutRun run(o);
   Stopwatch watch;
-  double r_track = path.closest(blade);
-  double sum_y2 = 0, sum_a2 = 0, on = 0;
-  std::size_t n_after = 0;
-  Eigen::Vector2d force = Eigen::Vector2d::Zero();
-  for (std::size_t k = 0; k < steps; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    // Ground truth errors at the closest point (4.28).
-    r_track = path.closest_local(blade, r_track);
-    const PathErrors truth = path.errors(blade, theta_m, r_track);
-    const double lateral = truth.y1;
-    // Operator intent.
-    drift = drift_decay * drift + drift_kick * gauss(rng);
-    tremor_phase += 2.0 * std::numbers::pi * op.tremor_hz * dt;
-    const Eigen::Vector2d tremor =
-        op.tremor_amplitude *
-        Eigen::Vector2d(0.6 * std::sin(tremor_phase), std::cos(1.07 * tremor_phase));
-    Eigen::Vector2d device;
-    if (o.mode == CutMode::kGuided) {
-      // The operator pushes forward along the blade and follows the fixture force with the hand.
-      const Eigen::Vector2d dir(std::cos(theta_m), std::sin(theta_m));
-      const Eigen::Vector2d nrm(-dir.y(), dir.x());
-      hand += dt * (op.forward_speed * dir + drift * nrm + op.hand_compliance * force);
-      device = hand + tremor;
-      HapticInput in;
-      in.device_position = device;
-      if (k % vision_every == 0) {
-        in.has_vision = true;
-        in.vision_blade = blade + o.vision_noise * Eigen::Vector2d(gauss(rng), gauss(rng));
-        if (from_image && k > 0) {
-          const std::vector<Eigen::Vector2d> pts = camera.extract(in.vision_blade, rng);
-          if (pts.size() >= 3) {
-            slot ^= 1;
-            seen_path[slot] = std::make_unique<PlanarPath>(pts);
-            guide.set_path(*seen_path[slot]);
-          }
-        }
-      }
-      const HapticOutput out = guide.step(in);
-      force = out.force;
-      blade += dt * out.v * Eigen::Vector2d(std::cos(theta_m), std::sin(theta_m));
-      theta_m = out.blade_angle;
-      result.max_force = std::max(result.max_force, force.norm());
-      if (k % static_cast<std::size_t>(o.sample_every) == 0) {
-        result.samples.push_back({t, blade, device, lateral, wrap_angle(theta_m - truth.theta_c),
-                                  force.norm(), out.v, false});
-      }
-    } else {
-      seen.push_back({lateral, truth.theta_c, theta_m});
-      const Seen s = seen.size() > delay_steps ? seen[seen.size() - 1 - delay_steps] : seen.front();
-      if (seen.size() > delay_steps + 2) seen.pop_front();
-      const Eigen::Vector2d tangent(std::cos(s.theta_c), std::sin(s.theta_c));
-      const Eigen::Vector2d normal(-tangent.y(), tangent.x());
-      hand += dt * (op.forward_speed * tangent + (-op.lateral_gain * s.y + drift) * normal);
-      stylus_angle += dt * op.angle_gain * wrap_angle(s.theta_c - s.theta_m) +
-                      std::sqrt(dt) * op.angle_noise * gauss(rng);
-      device = hand + tremor;
-      const Eigen::Vector2d filtered = manual_filter.step(device);
-      const Eigen::Vector2d move = filtered - blade;
-      blade = filtered;
-      theta_m = stylus_angle;
-      if (k % static_cast<std::size_t>(o.sample_every) == 0) {
-        result.samples.push_back({t, blade, device, lateral, wrap_angle(theta_m - truth.theta_c),
-                                  0.0, move.norm() / dt, false});
-      }
-    }
-    const bool after = r_track > r0 + o.approach_length;
-    if (after) {
-      sum_y2 += lateral * lateral;
-      const double ae = wrap_angle(theta_m - truth.theta_c);
-      sum_a2 += ae * ae;
-      on += std::abs(lateral) <= 0.5 * o.structure_width ? 1.0 : 0.0;
-      result.lateral_max = std::max(result.lateral_max, std::abs(lateral));
-      ++n_after;
-      if (!result.samples.empty()) result.samples.back().after_approach = true;
-    }
-    result.completed_length = r_track;
-    ++result.steps;
-    if (r_track >= path.length() - 0.5) {
-      result.status = CutStatus::kCompleted;
-      break;
-    }
-    if (k % 1000 == 0) report_progress(progress, k, steps, "cut");
+  for (std::size_t k = 0; k < run.steps(); ++k) {
+    if (!run.step(k)) break;
+    if (k % 1000 == 0) report_progress(progress, k, run.steps(), "cut");
   }
-  if (n_after > 0) {
-    result.lateral_rms = std::sqrt(sum_y2 / static_cast<double>(n_after));
-    result.angle_rms_deg =
-        std::sqrt(sum_a2 / static_cast<double>(n_after)) * 180.0 / std::numbers::pi;
-    result.time_on_structure = on / static_cast<double>(n_after);
-  }
-  result.lateral_rms_px = result.lateral_rms / o.mm_per_px;
-  if (from_image) camera.summarise(result);
-  if (result.status != CutStatus::kCompleted && result.time_on_structure < 0.5 && n_after > 0) {
-    result.status = CutStatus::kLeftStructure;
-  }
-  result.elapsed_s = watch.seconds();
-  return result;
+  return run.finish(watch.seconds());
 }
 
 }  // namespace onlinesurg::control
