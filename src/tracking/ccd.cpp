@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "onlinesurg/core/error.hpp"
 
@@ -86,6 +87,43 @@ CcdProblem::CcdProblem(const CcdOptions& options) : options_(options) {
                    static_cast<std::size_t>(options_.points_per_edge * options_.samples_per_side));
 }
 
+namespace {
+
+/// The image minus a one-pixel border, where bilinear sampling is defined.
+struct SampleBounds {
+  double xmax, ymax;
+  explicit SampleBounds(const cv::Mat& image)
+      : xmax(image.cols - 1.001), ymax(image.rows - 1.001) {}
+  [[nodiscard]] bool contains(const Eigen::Vector2d& p) const {
+    return p.x() >= 0.0 && p.y() >= 0.0 && p.x() < xmax && p.y() < ymax;
+  }
+};
+
+/// The part of the edges u ∈ [u_lo, u_hi] (px from the distal end) whose normals of length L lie
+/// inside the image, probed at 65 positions, as {lo, hi}; lo ≥ hi when there is none. Restricting
+/// the contour points to it lets a shaft entering from the border keep its full number of points.
+std::pair<double, double> visible_edge_span(const SampleBounds& bounds, const ShaftState& s,
+                                            double u_lo, double u_hi, double length_px) {
+  const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
+  const int probe = 64;
+  double vis_lo = u_hi, vis_hi = u_lo;
+  for (int k = 0; k <= probe; ++k) {
+    const double u = u_lo + (u_hi - u_lo) * k / probe;
+    bool ok = true;
+    for (const double e : {1.0, -1.0}) {
+      const Eigen::Vector2d c = t + u * a + e * s.hx * n;
+      ok = ok && bounds.contains(c + e * length_px * n) && bounds.contains(c - e * length_px * n);
+    }
+    if (ok) {
+      vis_lo = std::min(vis_lo, u);
+      vis_hi = std::max(vis_hi, u);
+    }
+  }
+  return {vis_lo, vis_hi};
+}
+
+}  // namespace
+
 int CcdProblem::collect(const cv::Mat& image, const ShaftState& s, double length_px,
                         double edge_length_px) {
   check_argument(image.type() == CV_8UC3, "CcdProblem: image must be CV_8UC3, got type ",
@@ -96,90 +134,82 @@ int CcdProblem::collect(const cv::Mat& image, const ShaftState& s, double length
   samples_.clear();
   length_ = length_px;
   if (!s.finite() || !(s.hx > 0.0) || !(s.hy > 0.0) || image.empty()) return 0;
-  const int D = options_.samples_per_side;
   const double u_lo = std::min(options_.edge_start_px, 0.5 * s.hy);
   const double u_hi =
       std::min(s.hy, edge_length_px > 0.0 ? edge_length_px : options_.max_edge_length_px);
   if (!(u_hi > u_lo)) return 0;
-  const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
-  const double xmax = image.cols - 1.001, ymax = image.rows - 1.001;
-  auto inside = [&](const Eigen::Vector2d& p) {
-    return p.x() >= 0.0 && p.y() >= 0.0 && p.x() < xmax && p.y() < ymax;
-  };
-  // Restrict the contour points to the part of the edges whose normals lie inside the image, so
-  // a shaft entering from the border keeps its full number of points.
-  const int probe = 64;
-  double vis_lo = u_hi, vis_hi = u_lo;
-  for (int k = 0; k <= probe; ++k) {
-    const double u = u_lo + (u_hi - u_lo) * k / probe;
-    bool ok = true;
-    for (const double e : {1.0, -1.0}) {
-      const Eigen::Vector2d c = t + u * a + e * s.hx * n;
-      ok = ok && inside(c + e * length_px * n) && inside(c - e * length_px * n);
-    }
-    if (ok) {
-      vis_lo = std::min(vis_lo, u);
-      vis_hi = std::max(vis_hi, u);
-    }
-  }
+  const SampleBounds bounds(image);
+  const auto [vis_lo, vis_hi] = visible_edge_span(bounds, s, u_lo, u_hi, length_px);
   if (!(vis_hi > vis_lo)) return 0;
-  const int P = options_.points_per_edge;
   for (const double e : {1.0, -1.0}) {
     const std::size_t first = points_.size();
-    for (int i = 0; i < P; ++i) {
-      const double u = vis_lo + (vis_hi - vis_lo) * (i + 0.5) / P;
-      const Eigen::Vector2d c = t + u * a + e * s.hx * n;
-      const Eigen::Vector2d out_n = e * n;
-      if (!inside(c + length_px * out_n) || !inside(c - length_px * out_n)) continue;
-      Point pt;
-      pt.fraction = u / s.hy;
-      pt.edge = e;
-      const int index = static_cast<int>(points_.size());
-      for (int side = 0; side < 2; ++side) {  // 0: foreground (inside, −n_out), 1: background
-        pt.m0[side] = 0.0;
-        pt.m1[side].setZero();
-        pt.m2[side].setZero();
-        const double sign = side == 0 ? -1.0 : 1.0;
-        for (int d = 1; d <= D; ++d) {
-          const double dbar = static_cast<double>(d) / D;
-          const Eigen::Vector2d x = c + sign * dbar * length_px * out_n;
-          Eigen::Vector3d color = sample_bilinear(image, x.x(), x.y());
-          if (options_.color_space == CcdColorSpace::kHsv) color = bgr_to_hsv(color);
-          const double w = std::exp(-options_.weight_decay * dbar);
-          pt.m0[side] += w;                              // (3.12)
-          pt.m1[side] += w * color;                      // (3.13)
-          pt.m2[side] += w * color * color.transpose();  // (3.14)
-          samples_.push_back({index, x, color, w});
-        }
-      }
-      points_.push_back(pt);
-    }
-    // (3.15): blur the line statistics with the neighbours on the same edge, then (3.16)-(3.17).
-    const std::size_t last = points_.size();
-    for (std::size_t i = first; i < last; ++i) {
-      const Eigen::Vector2d ci = t + points_[i].fraction * s.hy * a;
-      double m0[2] = {0.0, 0.0};
-      Eigen::Vector3d m1[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-      Eigen::Matrix3d m2[2] = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()};
-      for (std::size_t j = first; j < last; ++j) {
-        const Eigen::Vector2d cj = t + points_[j].fraction * s.hy * a;
-        const double k = std::exp(-options_.blur_lambda * (ci - cj).norm());
-        for (int side = 0; side < 2; ++side) {
-          m0[side] += k * points_[j].m0[side];
-          m1[side] += k * points_[j].m1[side];
-          m2[side] += k * points_[j].m2[side];
-        }
-      }
-      Point& p = points_[i];
-      const Eigen::Matrix3d floor = options_.covariance_floor * Eigen::Matrix3d::Identity();
-      p.mean_f = m1[0] / m0[0];
-      p.mean_b = m1[1] / m0[1];
-      // (3.17) prints the raw second moment; the covariance is the central one.
-      p.cov_f = m2[0] / m0[0] - p.mean_f * p.mean_f.transpose() + floor;
-      p.cov_b = m2[1] / m0[1] - p.mean_b * p.mean_b.transpose() + floor;
-    }
+    collect_edge(image, s, e, vis_lo, vis_hi, length_px);
+    smooth_edge_statistics(s, first, points_.size());
   }
   return point_count();
+}
+
+void CcdProblem::collect_edge(const cv::Mat& image, const ShaftState& s, double e, double vis_lo,
+                              double vis_hi, double length_px) {
+  const SampleBounds bounds(image);
+  const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
+  const int D = options_.samples_per_side;
+  const int P = options_.points_per_edge;
+  for (int i = 0; i < P; ++i) {
+    const double u = vis_lo + (vis_hi - vis_lo) * (i + 0.5) / P;
+    const Eigen::Vector2d c = t + u * a + e * s.hx * n;
+    const Eigen::Vector2d out_n = e * n;
+    if (!bounds.contains(c + length_px * out_n) || !bounds.contains(c - length_px * out_n))
+      continue;
+    Point pt;
+    pt.fraction = u / s.hy;
+    pt.edge = e;
+    const int index = static_cast<int>(points_.size());
+    for (int side = 0; side < 2; ++side) {  // 0: foreground (inside, −n_out), 1: background
+      pt.m0[side] = 0.0;
+      pt.m1[side].setZero();
+      pt.m2[side].setZero();
+      const double sign = side == 0 ? -1.0 : 1.0;
+      for (int d = 1; d <= D; ++d) {
+        const double dbar = static_cast<double>(d) / D;
+        const Eigen::Vector2d x = c + sign * dbar * length_px * out_n;
+        Eigen::Vector3d color = sample_bilinear(image, x.x(), x.y());
+        if (options_.color_space == CcdColorSpace::kHsv) color = bgr_to_hsv(color);
+        const double w = std::exp(-options_.weight_decay * dbar);
+        pt.m0[side] += w;                              // (3.12)
+        pt.m1[side] += w * color;                      // (3.13)
+        pt.m2[side] += w * color * color.transpose();  // (3.14)
+        samples_.push_back({index, x, color, w});
+      }
+    }
+    points_.push_back(pt);
+  }
+}
+
+void CcdProblem::smooth_edge_statistics(const ShaftState& s, std::size_t first, std::size_t last) {
+  const Eigen::Vector2d a = s.axis(), t = s.end();
+  for (std::size_t i = first; i < last; ++i) {
+    const Eigen::Vector2d ci = t + points_[i].fraction * s.hy * a;
+    double m0[2] = {0.0, 0.0};
+    Eigen::Vector3d m1[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    Eigen::Matrix3d m2[2] = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()};
+    for (std::size_t j = first; j < last; ++j) {
+      const Eigen::Vector2d cj = t + points_[j].fraction * s.hy * a;
+      const double k = std::exp(-options_.blur_lambda * (ci - cj).norm());
+      for (int side = 0; side < 2; ++side) {
+        m0[side] += k * points_[j].m0[side];
+        m1[side] += k * points_[j].m1[side];
+        m2[side] += k * points_[j].m2[side];
+      }
+    }
+    Point& p = points_[i];
+    const Eigen::Matrix3d floor = options_.covariance_floor * Eigen::Matrix3d::Identity();
+    p.mean_f = m1[0] / m0[0];
+    p.mean_b = m1[1] / m0[1];
+    // (3.17) prints the raw second moment; the covariance is the central one.
+    p.cov_f = m2[0] / m0[0] - p.mean_f * p.mean_f.transpose() + floor;
+    p.cov_b = m2[1] / m0[1] - p.mean_b * p.mean_b.transpose() + floor;
+  }
 }
 
 CcdProblem::Model CcdProblem::model(const Sample& sample, const ShaftState& s) const {

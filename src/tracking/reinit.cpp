@@ -142,13 +142,10 @@ bool GlobalSearchOptions::is_valid(std::string* why) const {
   return true;
 }
 
-GlobalSearchResult global_search(const cv::Mat& image, const ShaftState& prediction,
-                                 const GlobalSearchOptions& options) {
-  check_options(options, "GlobalSearchOptions");
-  check_argument(image.empty() || image.type() == CV_8UC3,
-                 "global_search: image must be CV_8UC3, got type ", image.type());
-  GlobalSearchResult result;
-  if (image.empty() || !prediction.finite()) return result;
+namespace {
+
+/// The downsampled frame's non-reddish pixels (255; tissue 0), opened by a 3×3 ellipse.
+cv::Mat instrument_mask(const cv::Mat& image, const GlobalSearchOptions& options) {
   const int ds = options.downsample;
   cv::Mat small, hsv;
   cv::resize(image, small, cv::Size(std::max(1, image.cols / ds), std::max(1, image.rows / ds)), 0,
@@ -166,63 +163,96 @@ GlobalSearchResult global_search(const cv::Mat& image, const ShaftState& predict
   }
   cv::morphologyEx(instrument, instrument, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  return instrument;
+}
+
+/// One connected component of the mask: its label, bounding box, centroid and pixel count.
+struct Blob {
+  const cv::Mat& labels;
+  int label;
+  cv::Rect box;
+  Eigen::Vector2d centre;
+  int area;
+
+  /// Calls f(x, y) for every pixel of the blob, row by row.
+  template <typename F>
+  void for_each_pixel(F&& f) const {
+    for (int y = box.y; y < box.y + box.height; ++y) {
+      const int* l = labels.ptr<int>(y);
+      for (int x = box.x; x < box.x + box.width; ++x) {
+        if (l[x] == label) f(x, y);
+      }
+    }
+  }
+};
+
+/// The blob's second-moment eigen decomposition (the ellipse fitted to it).
+Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> blob_ellipse(const Blob& blob) {
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  blob.for_each_pixel([&](int x, int y) {
+    const Eigen::Vector2d d(x - blob.centre.x(), y - blob.centre.y());
+    cov += d * d.transpose();
+  });
+  cov /= blob.area;
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov);
+}
+
+/// Width profile along the major axis u; the end is where the blob first reaches `shaft_width`
+/// px (jaws and wrist are narrower). In downsampled pixels.
+Eigen::Vector2d blob_shaft_end(const Blob& blob, const Eigen::Vector2d& u, double shaft_width) {
+  const Eigen::Vector2d& c = blob.centre;
+  double lo = 1e9, hi = -1e9;
+  blob.for_each_pixel([&](int x, int y) {
+    const double s = (Eigen::Vector2d(x, y) - c).dot(u);
+    lo = std::min(lo, s);
+    hi = std::max(hi, s);
+  });
+  const int bins = static_cast<int>(hi - lo) + 1;
+  std::vector<int> width(static_cast<std::size_t>(bins), 0);
+  blob.for_each_pixel([&](int x, int y) {
+    const int b =
+        std::clamp(static_cast<int>((Eigen::Vector2d(x, y) - c).dot(u) - lo), 0, bins - 1);
+    ++width[static_cast<std::size_t>(b)];
+  });
+  int end_bin = 0;
+  while (end_bin < bins - 1 && width[static_cast<std::size_t>(end_bin)] < shaft_width) ++end_bin;
+  return c + (lo + end_bin) * u;
+}
+
+}  // namespace
+
+GlobalSearchResult global_search(const cv::Mat& image, const ShaftState& prediction,
+                                 const GlobalSearchOptions& options) {
+  check_options(options, "GlobalSearchOptions");
+  check_argument(image.empty() || image.type() == CV_8UC3,
+                 "global_search: image must be CV_8UC3, got type ", image.type());
+  GlobalSearchResult result;
+  if (image.empty() || !prediction.finite()) return result;
+  const cv::Mat instrument = instrument_mask(image, options);
   cv::Mat labels, stats, centroids;
   const int count =
       cv::connectedComponentsWithStats(instrument, labels, stats, centroids, 8, CV_32S);
   const Eigen::Vector2d a_pred = prediction.axis();
-  const double scale = static_cast<double>(ds);
+  const double scale = static_cast<double>(options.downsample);
   const double offset = 0.5 * (scale - 1.0);  // pixel centres of the downsampled image
   double best = std::numeric_limits<double>::infinity();
   for (int k = 1; k < count; ++k) {
-    const int area = stats.at<int>(k, cv::CC_STAT_AREA);
-    if (area * scale * scale < options.min_area_px) continue;
-    const cv::Rect box(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
-                       stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
-    const Eigen::Vector2d c(centroids.at<double>(k, 0), centroids.at<double>(k, 1));
-    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-    for (int y = box.y; y < box.y + box.height; ++y) {
-      const int* l = labels.ptr<int>(y);
-      for (int x = box.x; x < box.x + box.width; ++x) {
-        if (l[x] != k) continue;
-        const Eigen::Vector2d d(x - c.x(), y - c.y());
-        cov += d * d.transpose();
-      }
-    }
-    cov /= area;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+    const Blob blob{
+        labels, k,
+        cv::Rect(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
+                 stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT)),
+        Eigen::Vector2d(centroids.at<double>(k, 0), centroids.at<double>(k, 1)),
+        stats.at<int>(k, cv::CC_STAT_AREA)};
+    if (blob.area * scale * scale < options.min_area_px) continue;
+    const auto eig = blob_ellipse(blob);
     const double l1 = eig.eigenvalues()[1], l2 = std::max(1e-9, eig.eigenvalues()[0]);
     if (std::sqrt(l1 / l2) < options.min_elongation) continue;
     ++result.candidates;
     Eigen::Vector2d u = eig.eigenvectors().col(1);
     if (u.dot(a_pred) < 0.0) u = -u;
-    // Width profile along the major axis; the end is where the blob first reaches 80 % of the
-    // predicted shaft width (jaws and wrist are narrower).
-    double lo = 1e9, hi = -1e9;
-    for (int y = box.y; y < box.y + box.height; ++y) {
-      const int* l = labels.ptr<int>(y);
-      for (int x = box.x; x < box.x + box.width; ++x) {
-        if (l[x] != k) continue;
-        const double s = (Eigen::Vector2d(x, y) - c).dot(u);
-        lo = std::min(lo, s);
-        hi = std::max(hi, s);
-      }
-    }
-    const int bins = static_cast<int>(hi - lo) + 1;
-    std::vector<int> width(static_cast<std::size_t>(bins), 0);
-    for (int y = box.y; y < box.y + box.height; ++y) {
-      const int* l = labels.ptr<int>(y);
-      for (int x = box.x; x < box.x + box.width; ++x) {
-        if (l[x] != k) continue;
-        const int b =
-            std::clamp(static_cast<int>((Eigen::Vector2d(x, y) - c).dot(u) - lo), 0, bins - 1);
-        ++width[static_cast<std::size_t>(b)];
-      }
-    }
     const double shaft_width = 0.8 * 2.0 * prediction.hx / scale;
-    int end_bin = 0;
-    while (end_bin < bins - 1 && width[static_cast<std::size_t>(end_bin)] < shaft_width) ++end_bin;
-    const Eigen::Vector2d end_small = c + (lo + end_bin) * u;
-    const Eigen::Vector2d end = end_small * scale + Eigen::Vector2d(offset, offset);
+    const Eigen::Vector2d end =
+        blob_shaft_end(blob, u, shaft_width) * scale + Eigen::Vector2d(offset, offset);
     const double distance = (end - prediction.end()).norm();
     if (distance < best) {
       best = distance;

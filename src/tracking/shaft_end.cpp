@@ -203,6 +203,140 @@ cv::Mat view_of(cv::Mat& buffer, int rows, int cols) {
   return buffer(cv::Rect(0, 0, cols, rows));
 }
 
+/// The region of interest covering every search ray (padded for the blur), clipped to the image.
+cv::Rect search_roi(const ShaftState& s, const ShaftEndOptions& options, const cv::Mat& image) {
+  const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  for (const double side : {-1.0, 1.0}) {
+    for (const double along :
+         {options.start_inside_px, options.start_inside_px - options.search_length_px}) {
+      const Eigen::Vector2d p = t + along * a + side * options.ray_span * s.hx * n;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  const int pad = 4 + static_cast<int>(std::ceil(3 * options.blur_sigma));
+  return cv::Rect(cv::Point(static_cast<int>(std::floor(lo.x())) - pad,
+                            static_cast<int>(std::floor(lo.y())) - pad),
+                  cv::Point(static_cast<int>(std::ceil(hi.x())) + pad,
+                            static_cast<int>(std::ceil(hi.y())) + pad)) &
+         cv::Rect(0, 0, image.cols, image.rows);
+}
+
+/// The blurred colour ROI; colour edges use the Euclidean BGR difference, so a shaft whose grey
+/// level equals the tissue's (green, red-brown) still shows its end.
+class ColourRoi {
+ public:
+  ColourRoi(const cv::Mat& image, const cv::Rect& roi, double blur_sigma, ShaftEndWorkspace& ws)
+      : roi_(roi), colour_(view_of(ws.colour, roi.height, roi.width)) {
+    image(roi).convertTo(colour_, CV_32FC3);
+    if (blur_sigma > 0.0) {
+      cv::Mat scratch = view_of(ws.scratch, roi.height, roi.width);
+      gaussian_blur_reflect101(colour_, scratch, blur_sigma, ws.kernel, ws.kernel_sigma);
+    }
+  }
+
+  /// Bilinear colour at image point p; false outside the ROI.
+  bool value(const Eigen::Vector2d& p, Eigen::Vector3d* out) const {
+    const double x = p.x() - roi_.x, y = p.y() - roi_.y;
+    if (!(x >= 0.0 && y >= 0.0 && x < colour_.cols - 1.001 && y < colour_.rows - 1.001))
+      return false;
+    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+    const double fx = x - x0, fy = y - y0;
+    const auto* r0 = colour_.ptr<cv::Vec3f>(y0) + x0;
+    const auto* r1 = colour_.ptr<cv::Vec3f>(y0 + 1) + x0;
+    for (int c = 0; c < 3; ++c) {
+      (*out)[c] = (1 - fy) * (r0[0][c] + fx * (r0[1][c] - r0[0][c])) +
+                  fy * (r1[0][c] + fx * (r1[1][c] - r1[0][c]));
+    }
+    return true;
+  }
+
+ private:
+  cv::Rect roi_;
+  cv::Mat colour_;
+};
+
+/// The colour gradient profile along one ray (3.26) into `grad` (steps + 1 entries).
+struct RayProfile {
+  double peak = 0.0;  ///< largest gradient
+  int valid = 0;      ///< samples inside the ROI
+};
+
+RayProfile ray_profile(const ColourRoi& colour, const Eigen::Vector2d& start,
+                       const Eigen::Vector2d& dir, int steps, double step_px,
+                       std::vector<double>& grad) {
+  RayProfile out;
+  for (int l = 0; l <= steps; ++l) {
+    const Eigen::Vector2d p = start + (l * step_px) * dir;  // (3.26)
+    Eigen::Vector3d v0, v1;
+    if (colour.value(p - dir, &v0) && colour.value(p + dir, &v1)) {
+      grad[static_cast<std::size_t>(l)] = 0.5 * (v1 - v0).norm();
+      ++out.valid;
+    } else {
+      grad[static_cast<std::size_t>(l)] = 0.0;
+    }
+    out.peak = std::max(out.peak, grad[static_cast<std::size_t>(l)]);
+  }
+  return out;
+}
+
+/// Distance along the ray of the first edge above `phi` within `max_d` px: the local maximum it
+/// climbs to, refined by a parabola through its neighbours; negative when there is none.
+double first_edge(const std::vector<double>& grad, int steps, double step_px, double phi,
+                  double max_d) {
+  for (int l = 0; l <= steps && l * step_px <= max_d; ++l) {
+    if (grad[static_cast<std::size_t>(l)] <= phi) continue;
+    int m = l;  // climb to the local maximum of the edge
+    while (m + 1 <= steps &&
+           grad[static_cast<std::size_t>(m + 1)] >= grad[static_cast<std::size_t>(m)])
+      ++m;
+    // Sub-pixel: parabola through the maximum and its neighbours.
+    double frac = 0.0;
+    if (m > 0 && m < steps) {
+      const double g0 = grad[static_cast<std::size_t>(m - 1)],
+                   g1 = grad[static_cast<std::size_t>(m)],
+                   g2 = grad[static_cast<std::size_t>(m + 1)];
+      const double den = g0 - 2 * g1 + g2;
+      if (den < 0.0) frac = std::clamp(0.5 * (g0 - g2) / den, -0.5, 0.5);
+    }
+    return (m + frac) * step_px;
+  }
+  return -1.0;
+}
+
+/// Edge features along `options.rays` rays across the shaft end, with the adaptive threshold
+/// and search length from the preceding rays (3.27).
+void collect_edge_features(const ColourRoi& colour, const ShaftState& s,
+                           const ShaftEndOptions& options, ShaftEndWorkspace& workspace) {
+  const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
+  const Eigen::Vector2d dir = -a;  // from the shaft towards the functional part
+  const int steps = static_cast<int>(options.search_length_px / options.step_px);
+  double peak_sum = 0.0, found_sum = 0.0;
+  int peak_count = 0, found_count = 0;
+  std::vector<double>& grad = workspace.grad;
+  grad.resize(static_cast<std::size_t>(steps + 1));
+  for (int r = 0; r < options.rays; ++r) {
+    const double offset = options.ray_span * s.hx * (2.0 * r / (options.rays - 1) - 1.0);
+    const Eigen::Vector2d start = t + options.start_inside_px * a + offset * n;
+    const RayProfile profile = ray_profile(colour, start, dir, steps, options.step_px, grad);
+    if (profile.valid == 0) continue;
+    const double ref = peak_count > 0 ? peak_sum / peak_count : profile.peak;
+    const double phi = std::max(options.threshold_min, options.threshold_ratio * ref);
+    const double max_d =
+        found_count > 0
+            ? std::min(options.search_length_px, found_sum / found_count + options.search_slack_px)
+            : options.search_length_px;
+    peak_sum += profile.peak;
+    ++peak_count;
+    const double d = first_edge(grad, steps, options.step_px, phi, max_d);
+    if (d < 0.0) continue;
+    workspace.result.features.push_back(start + d * dir);
+    found_sum += d;
+    ++found_count;
+  }
+}
+
 }  // namespace
 
 const ShaftEndResult& detect_shaft_end(const cv::Mat& image, const ShaftState& s,
@@ -218,104 +352,15 @@ const ShaftEndResult& detect_shaft_end(const cv::Mat& image, const ShaftState& s
   result.features.clear();
   result.inliers = 0;
   if (image.empty() || !s.finite() || !(s.hx > 0.0)) return result;
-  const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
-  const Eigen::Vector2d dir = -a;  // from the shaft towards the functional part
-  const int steps = static_cast<int>(options.search_length_px / options.step_px);
-  // Region of interest covering every ray, blurred once.
-  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
-  for (const double side : {-1.0, 1.0}) {
-    for (const double along :
-         {options.start_inside_px, options.start_inside_px - options.search_length_px}) {
-      const Eigen::Vector2d p = t + along * a + side * options.ray_span * s.hx * n;
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-  }
-  const int pad = 4 + static_cast<int>(std::ceil(3 * options.blur_sigma));
-  const cv::Rect roi = cv::Rect(cv::Point(static_cast<int>(std::floor(lo.x())) - pad,
-                                          static_cast<int>(std::floor(lo.y())) - pad),
-                                cv::Point(static_cast<int>(std::ceil(hi.x())) + pad,
-                                          static_cast<int>(std::ceil(hi.y())) + pad)) &
-                       cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Rect roi = search_roi(s, options, image);
   if (roi.width < 4 || roi.height < 4) return result;
-  // Colour edges: the Euclidean BGR difference, so a shaft whose grey level equals the tissue's
-  // (green, red-brown) still shows its end.
-  cv::Mat colour = view_of(workspace.colour, roi.height, roi.width);
-  image(roi).convertTo(colour, CV_32FC3);
-  if (options.blur_sigma > 0.0) {
-    cv::Mat scratch = view_of(workspace.scratch, roi.height, roi.width);
-    gaussian_blur_reflect101(colour, scratch, options.blur_sigma, workspace.kernel,
-                             workspace.kernel_sigma);
-  }
-  auto value = [&](const Eigen::Vector2d& p, Eigen::Vector3d* out) {
-    const double x = p.x() - roi.x, y = p.y() - roi.y;
-    if (!(x >= 0.0 && y >= 0.0 && x < colour.cols - 1.001 && y < colour.rows - 1.001)) return false;
-    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-    const double fx = x - x0, fy = y - y0;
-    const auto* r0 = colour.ptr<cv::Vec3f>(y0) + x0;
-    const auto* r1 = colour.ptr<cv::Vec3f>(y0 + 1) + x0;
-    for (int c = 0; c < 3; ++c) {
-      (*out)[c] = (1 - fy) * (r0[0][c] + fx * (r0[1][c] - r0[0][c])) +
-                  fy * (r1[0][c] + fx * (r1[1][c] - r1[0][c]));
-    }
-    return true;
-  };
-  double peak_sum = 0.0, found_sum = 0.0;
-  int peak_count = 0, found_count = 0;
-  std::vector<double>& grad = workspace.grad;
-  grad.resize(static_cast<std::size_t>(steps + 1));
-  for (int r = 0; r < options.rays; ++r) {
-    const double offset = options.ray_span * s.hx * (2.0 * r / (options.rays - 1) - 1.0);
-    const Eigen::Vector2d start = t + options.start_inside_px * a + offset * n;
-    double peak = 0.0;
-    int valid = 0;
-    for (int l = 0; l <= steps; ++l) {
-      const Eigen::Vector2d p = start + (l * options.step_px) * dir;  // (3.26)
-      Eigen::Vector3d v0, v1;
-      if (value(p - dir, &v0) && value(p + dir, &v1)) {
-        grad[static_cast<std::size_t>(l)] = 0.5 * (v1 - v0).norm();
-        ++valid;
-      } else {
-        grad[static_cast<std::size_t>(l)] = 0.0;
-      }
-      peak = std::max(peak, grad[static_cast<std::size_t>(l)]);
-    }
-    if (valid == 0) continue;
-    // Adaptive threshold and search length from the preceding rays (3.27).
-    const double ref = peak_count > 0 ? peak_sum / peak_count : peak;
-    const double phi = std::max(options.threshold_min, options.threshold_ratio * ref);
-    const double max_d =
-        found_count > 0
-            ? std::min(options.search_length_px, found_sum / found_count + options.search_slack_px)
-            : options.search_length_px;
-    peak_sum += peak;
-    ++peak_count;
-    for (int l = 0; l <= steps && l * options.step_px <= max_d; ++l) {
-      if (grad[static_cast<std::size_t>(l)] <= phi) continue;
-      int m = l;  // climb to the local maximum of the edge
-      while (m + 1 <= steps &&
-             grad[static_cast<std::size_t>(m + 1)] >= grad[static_cast<std::size_t>(m)])
-        ++m;
-      // Sub-pixel: parabola through the maximum and its neighbours.
-      double frac = 0.0;
-      if (m > 0 && m < steps) {
-        const double g0 = grad[static_cast<std::size_t>(m - 1)],
-                     g1 = grad[static_cast<std::size_t>(m)],
-                     g2 = grad[static_cast<std::size_t>(m + 1)];
-        const double den = g0 - 2 * g1 + g2;
-        if (den < 0.0) frac = std::clamp(0.5 * (g0 - g2) / den, -0.5, 0.5);
-      }
-      const double d = (m + frac) * options.step_px;
-      result.features.push_back(start + d * dir);
-      found_sum += d;
-      ++found_count;
-      break;
-    }
-  }
+  const ColourRoi colour(image, roi, options.blur_sigma, workspace);
+  collect_edge_features(colour, s, options, workspace);
   if (static_cast<int>(result.features.size()) < options.ransac.min_inliers) return result;
   RansacLineResult& line = workspace.ransac;
   fit_line_ransac(result.features, options.ransac, line);  // (3.28)-(3.29)
   if (!line.found) return result;
+  const Eigen::Vector2d a = s.axis(), t = s.end();
   const Eigen::Vector2d normal(line.line.theta[0], line.line.theta[1]);
   const double along = normal.dot(a);
   // The end line runs across the shaft: its normal is close to the axis.

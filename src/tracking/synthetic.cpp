@@ -154,28 +154,27 @@ cv::Mat make_tissue_texture(int width, int height, int margin, std::uint64_t see
   return image;
 }
 
-cv::Mat render_instrument_frame(const camera::PinholeCamera& cam, const ShaftAxis& axis,
-                                double clasper_rad, ShaftColor color, const cv::Mat& background,
-                                int dx, int dy, double image_noise, std::uint64_t noise_seed) {
+namespace {
+
+/// The camera's window into the (larger) tissue texture, shifted by (dx, dy) px of breathing.
+cv::Mat background_window(const camera::PinholeCamera& cam, const cv::Mat& background, int dx,
+                          int dy) {
   const int W = cam.width(), H = cam.height();
   check_argument(background.type() == CV_8UC3 && background.cols >= W && background.rows >= H,
                  "render_instrument_frame: background must be CV_8UC3 and at least the image size");
   const int mx = (background.cols - W) / 2, my = (background.rows - H) / 2;
   const int ox = std::clamp(mx + dx, 0, background.cols - W),
             oy = std::clamp(my + dy, 0, background.rows - H);
-  cv::Mat image = background(cv::Rect(ox, oy, W, H)).clone();
+  return background(cv::Rect(ox, oy, W, H)).clone();
+}
 
+/// The metallic wrist and the two jaws opened by `clasper_rad` (drawn first: the shaft end covers
+/// their root).
+void draw_wrist_and_jaws(cv::Mat& image, const camera::PinholeCamera& cam, const ShaftAxis& axis,
+                         double clasper_rad) {
   const Eigen::Vector3d d = axis.direction.normalized();
   const Eigen::Vector3d end = axis.distal_end_mm;
-  // Proximal end of the drawn shaft: where it meets the trocar plane (well outside the view).
-  const Eigen::Vector3d prox = end + d * std::max(20.0, (kTrocar - end).dot(d));
   auto perp_at = [&](const Eigen::Vector3d& p) { return d.cross(p).normalized(); };
-  const Eigen::Vector2d e1 = project(cam, end + axis.radius_mm * perp_at(end));
-  const Eigen::Vector2d e2 = project(cam, end - axis.radius_mm * perp_at(end));
-  const Eigen::Vector2d p1 = project(cam, prox + axis.radius_mm * perp_at(prox));
-  const Eigen::Vector2d p2 = project(cam, prox - axis.radius_mm * perp_at(prox));
-
-  // Jaws and wrist first (the shaft end covers their root).
   const Eigen::Vector3d wrist_end = end - d * kWristMm;
   const double wr = 0.72 * axis.radius_mm;
   const cv::Scalar silver(196, 198, 204), silver_dark(120, 122, 128);
@@ -200,57 +199,241 @@ cv::Mat render_instrument_frame(const camera::PinholeCamera& cam, const ShaftAxi
                project(cam, tip - 0.3 * w), project(cam, tip + 0.3 * w)},
               silver);
   }
+}
 
-  // The shaft: a shaded cylinder with a specular stripe.
-  const cv::Scalar base = shaft_bgr(color);
-  std::vector<cv::Point> poly;
-  for (const auto& p : {e1, p1, p2, e2}) {
-    poly.emplace_back(cvRound(std::clamp(p.x(), -1e4, 1e4)), cvRound(std::clamp(p.y(), -1e4, 1e4)));
-  }
-  const cv::Rect box = cv::boundingRect(poly) & cv::Rect(0, 0, W, H);
-  if (box.area() > 0) {
-    cv::Mat mask(box.size(), CV_8U, cv::Scalar(0));
-    std::vector<cv::Point> local;
-    for (const auto& p : {e1, p1, p2, e2}) {
-      local.emplace_back(cvRound((p.x() - box.x) * 16), cvRound((p.y() - box.y) * 16));
-    }
-    cv::fillConvexPoly(mask, local, cv::Scalar(255), cv::LINE_AA, 4);
-    const Eigen::Vector2d c_end = 0.5 * (e1 + e2), c_prox = 0.5 * (p1 + p2);
-    const Eigen::Vector2d ax = (c_prox - c_end).normalized();
-    const Eigen::Vector2d nrm(-ax.y(), ax.x());
-    const double w_end = 0.5 * (e1 - e2).norm(), w_prox = 0.5 * (p1 - p2).norm();
-    const double len = (c_prox - c_end).norm();
-    for (int y = 0; y < box.height; ++y) {
-      const uchar* m = mask.ptr<uchar>(y);
-      auto* out = image.ptr<cv::Vec3b>(box.y + y) + box.x;
-      for (int x = 0; x < box.width; ++x) {
-        if (m[x] == 0) continue;
-        const Eigen::Vector2d q(box.x + x - c_end.x(), box.y + y - c_end.y());
-        const double along = std::clamp(q.dot(ax) / len, 0.0, 1.0);
-        const double half = w_end + along * (w_prox - w_end);
-        const double nu = std::clamp(q.dot(nrm) / half, -1.0, 1.0);
-        const double lambert = 0.55 + 0.45 * std::sqrt(1.0 - nu * nu);
-        const double spec = 90.0 * std::exp(-std::pow((nu + 0.4) / 0.09, 2));
-        const double alpha = m[x] / 255.0;
-        for (int c = 0; c < 3; ++c) {
-          const double v = base[c] * lambert + spec;
-          out[x][c] = cv::saturate_cast<uchar>(alpha * v + (1.0 - alpha) * out[x][c]);
-        }
+/// The shaft's outline in the image: the two silhouette points at the distal end (e1, e2) and at
+/// the proximal end (p1, p2).
+struct ShaftOutline {
+  Eigen::Vector2d e1, e2, p1, p2;
+};
+
+ShaftOutline shaft_outline(const camera::PinholeCamera& cam, const ShaftAxis& axis) {
+  const Eigen::Vector3d d = axis.direction.normalized();
+  const Eigen::Vector3d end = axis.distal_end_mm;
+  // Proximal end of the drawn shaft: where it meets the trocar plane (well outside the view).
+  const Eigen::Vector3d prox = end + d * std::max(20.0, (kTrocar - end).dot(d));
+  auto perp_at = [&](const Eigen::Vector3d& p) { return d.cross(p).normalized(); };
+  return {project(cam, end + axis.radius_mm * perp_at(end)),
+          project(cam, end - axis.radius_mm * perp_at(end)),
+          project(cam, prox + axis.radius_mm * perp_at(prox)),
+          project(cam, prox - axis.radius_mm * perp_at(prox))};
+}
+
+/// Blends the shaded cylinder into `image` inside `box` where the antialiased `mask` covers it:
+/// Lambert shading across the shaft plus a specular stripe.
+void shade_cylinder(cv::Mat& image, const cv::Rect& box, const cv::Mat& mask, const ShaftOutline& o,
+                    const cv::Scalar& base) {
+  const Eigen::Vector2d c_end = 0.5 * (o.e1 + o.e2), c_prox = 0.5 * (o.p1 + o.p2);
+  const Eigen::Vector2d ax = (c_prox - c_end).normalized();
+  const Eigen::Vector2d nrm(-ax.y(), ax.x());
+  const double w_end = 0.5 * (o.e1 - o.e2).norm(), w_prox = 0.5 * (o.p1 - o.p2).norm();
+  const double len = (c_prox - c_end).norm();
+  for (int y = 0; y < box.height; ++y) {
+    const uchar* m = mask.ptr<uchar>(y);
+    auto* out = image.ptr<cv::Vec3b>(box.y + y) + box.x;
+    for (int x = 0; x < box.width; ++x) {
+      if (m[x] == 0) continue;
+      const Eigen::Vector2d q(box.x + x - c_end.x(), box.y + y - c_end.y());
+      const double along = std::clamp(q.dot(ax) / len, 0.0, 1.0);
+      const double half = w_end + along * (w_prox - w_end);
+      const double nu = std::clamp(q.dot(nrm) / half, -1.0, 1.0);
+      const double lambert = 0.55 + 0.45 * std::sqrt(1.0 - nu * nu);
+      const double spec = 90.0 * std::exp(-std::pow((nu + 0.4) / 0.09, 2));
+      const double alpha = m[x] / 255.0;
+      for (int c = 0; c < 3; ++c) {
+        const double v = base[c] * lambert + spec;
+        out[x][c] = cv::saturate_cast<uchar>(alpha * v + (1.0 - alpha) * out[x][c]);
       }
     }
   }
-  cv::GaussianBlur(image, image, cv::Size(3, 3), 0.7);
-  if (image_noise > 0.0) {
-    cv::Mat noise(image.size(), CV_16SC3);
-    cv::RNG rng(noise_seed * 0x9E3779B97F4A7C15ULL + 1);
-    rng.fill(noise, cv::RNG::NORMAL, 0.0, image_noise);
-    cv::Mat sum;
-    image.convertTo(sum, CV_16SC3);
-    sum += noise;
-    sum.convertTo(image, CV_8UC3);
+}
+
+/// The shaft: a shaded cylinder with a specular stripe, clipped to the image.
+void draw_shaft(cv::Mat& image, const camera::PinholeCamera& cam, const ShaftAxis& axis,
+                ShaftColor color) {
+  const ShaftOutline o = shaft_outline(cam, axis);
+  std::vector<cv::Point> poly;
+  for (const auto& p : {o.e1, o.p1, o.p2, o.e2}) {
+    poly.emplace_back(cvRound(std::clamp(p.x(), -1e4, 1e4)), cvRound(std::clamp(p.y(), -1e4, 1e4)));
   }
+  const cv::Rect box = cv::boundingRect(poly) & cv::Rect(0, 0, cam.width(), cam.height());
+  if (box.area() <= 0) return;
+  cv::Mat mask(box.size(), CV_8U, cv::Scalar(0));
+  std::vector<cv::Point> local;
+  for (const auto& p : {o.e1, o.p1, o.p2, o.e2}) {
+    local.emplace_back(cvRound((p.x() - box.x) * 16), cvRound((p.y() - box.y) * 16));
+  }
+  cv::fillConvexPoly(mask, local, cv::Scalar(255), cv::LINE_AA, 4);
+  shade_cylinder(image, box, mask, o, shaft_bgr(color));
+}
+
+/// Gaussian sensor noise of σ `image_noise` grey levels, deterministic in `noise_seed`.
+void add_sensor_noise(cv::Mat& image, double image_noise, std::uint64_t noise_seed) {
+  cv::Mat noise(image.size(), CV_16SC3);
+  cv::RNG rng(noise_seed * 0x9E3779B97F4A7C15ULL + 1);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, image_noise);
+  cv::Mat sum;
+  image.convertTo(sum, CV_16SC3);
+  sum += noise;
+  sum.convertTo(image, CV_8UC3);
+}
+
+}  // namespace
+
+cv::Mat render_instrument_frame(const camera::PinholeCamera& cam, const ShaftAxis& axis,
+                                double clasper_rad, ShaftColor color, const cv::Mat& background,
+                                int dx, int dy, double image_noise, std::uint64_t noise_seed) {
+  cv::Mat image = background_window(cam, background, dx, dy);
+  draw_wrist_and_jaws(image, cam, axis, clasper_rad);
+  draw_shaft(image, cam, axis, color);
+  cv::GaussianBlur(image, image, cv::Size(3, 3), 0.7);
+  if (image_noise > 0.0) add_sensor_noise(image, image_noise, noise_seed);
   return image;
 }
+
+namespace {
+
+/// The distal end's path at path parameter τ: smooth, aperiodic motion in front of the camera, mm.
+Eigen::Vector3d distal_end_on_path(double tau) {
+  return Eigen::Vector3d(8.0 + 28.0 * std::sin(0.55 * tau + 0.3) + 6.0 * std::sin(1.7 * tau),
+                         10.0 + 22.0 * std::sin(0.43 * tau + 1.1) + 5.0 * std::cos(1.3 * tau),
+                         105.0 + 18.0 * std::sin(0.31 * tau + 0.5));
+}
+
+/// Frame i of the exit from the view (exit_len frames from exit_first): the distal end retracted
+/// along the shaft towards the trocar, out of the view and back.
+Eigen::Vector3d retracted(const Eigen::Vector3d& end, const Eigen::Vector3d& dir, int i,
+                          int exit_first, int exit_len) {
+  const double x = static_cast<double>(i - exit_first) / exit_len;
+  const double r = smoothstep(std::min(1.0, 3.0 * x)) * smoothstep(std::min(1.0, 3.0 * (1.0 - x)));
+  Eigen::Vector3d out = end;
+  out += dir * (0.85 * (kTrocar - end).norm() * r);
+  return out;
+}
+
+/// The joint-space model: a six-axis arm carries the needle driver (80 mm flange → mount), another
+/// carries the laparoscope (380 mm flange → optical centre) in a fixed configuration.
+struct JointSpaceRig {
+  EndoWristGeometry wrist{.shaft_length_mm = 300.0,
+                          .shaft_radius_mm = 4.0,
+                          .wrist_length_mm = kWristMm,
+                          .jaw_length_mm = kJawMm,
+                          .model_length_mm = 60.0};
+  robot::SerialChain arm =
+      six_axis_arm(make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 80.0)));
+  robot::SerialChain camera_arm =
+      six_axis_arm(make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 380.0)));
+  JointReadings::CameraVector q_camera;
+  robot::JointVector q_arm = robot::JointVector(kArmJoints);  // the arm's current configuration
+  Eigen::Isometry3d T_C_IB = Eigen::Isometry3d::Identity();
+
+  JointSpaceRig() {
+    q_camera << 0.3, std::numbers::pi / 4, std::numbers::pi, 0.0, std::numbers::pi / 4, 0.0;
+    q_arm << 0.0, std::numbers::pi / 4, std::numbers::pi, 0.0, std::numbers::pi / 4, 0.0;  // PUMA
+  }
+
+  /// The mount: on the shaft axis, shaft_length before the distal end, z into the patient.
+  [[nodiscard]] Eigen::Isometry3d mount(const Eigen::Vector3d& end,
+                                        const Eigen::Vector3d& dir) const {
+    const Eigen::Vector3d z = -dir;
+    const Eigen::Vector3d x = (Eigen::Vector3d::UnitX() - z.x() * z).normalized();
+    Eigen::Matrix3d R;
+    R << x, z.cross(x), z;
+    return make_transform(R, end - wrist.shaft_length_mm * z);
+  }
+
+  /// Places the instrument robot so that its nominal configuration holds the first mount pose;
+  /// the calibrated description's base-to-base transform is off by the options' two errors.
+  void place(const Eigen::Isometry3d& T_C_M, const SyntheticOptions& options,
+             const camera::PinholeCamera& camera, std::optional<HybridKinematics>& true_robot,
+             std::optional<HybridKinematics>& calibrated_robot) {
+    T_C_IB = T_C_M * arm.forward_kinematics(q_arm).inverse();
+    const Eigen::Isometry3d T_CB_IB =
+        camera_arm.forward_kinematics(robot::JointVector(q_camera)) * T_C_IB;
+    true_robot.emplace(arm, wrist, camera_arm, T_CB_IB, camera);
+    const Eigen::Vector3d axis_err = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+    const Eigen::Vector3d shift = Eigen::Vector3d(0.6, 0.7, -0.39).normalized();
+    const Eigen::Isometry3d error = make_transform(
+        Eigen::AngleAxisd(options.base_rotation_error_deg * std::numbers::pi / 180.0, axis_err)
+            .toRotationMatrix(),
+        options.base_translation_error_mm * shift);
+    calibrated_robot.emplace(true_robot->with_base_to_base(T_CB_IB * error));
+  }
+
+  /// The exact joint readings of frame i (time t) that hold the mount at T_C_M: the arm by inverse
+  /// kinematics from the previous frame's configuration, roll and yaw scripted, jaws at
+  /// `clasper_rad`.
+  JointReadings solve(int i, double t, const Eigen::Isometry3d& T_C_M, double clasper_rad) {
+    const auto ik = arm_inverse_kinematics(arm, T_C_IB.inverse() * T_C_M, q_arm);
+    check_argument(ik.has_value(), "SyntheticSequence: inverse kinematics failed at frame ", i);
+    q_arm = *ik;
+    JointReadings q;
+    q.time_s = t;
+    const double yaw = 0.25 * std::sin(0.7 * t + 0.4);
+    const double roll = 0.3 * std::sin(0.4 * t);
+    q.instrument << q_arm(0), q_arm(1), q_arm(2), q_arm(3), q_arm(4), q_arm(5), roll, 0.0,
+        yaw + 0.5 * clasper_rad, yaw - 0.5 * clasper_rad;
+    q.camera = q_camera;
+    return q;
+  }
+};
+
+/// The readings with Gaussian encoder noise of σ `sigma` rad on every arm joint.
+JointReadings with_encoder_noise(const JointReadings& q, double sigma, Random& rng) {
+  JointReadings noisy = q;
+  for (int k = 0; k < kArmJoints; ++k) {
+    noisy.instrument(k) += rng.normal(0.0, sigma);
+    noisy.camera(k) += rng.normal(0.0, sigma);
+  }
+  return noisy;
+}
+
+/// The true axis of a straight instrument whose distal end is at `end`, shaft along `dir`.
+ShaftAxis straight_axis(const Eigen::Vector3d& end, const Eigen::Vector3d& dir) {
+  ShaftAxis axis;
+  axis.distal_end_mm = end;
+  axis.direction = dir;
+  axis.radius_mm = 4.0;
+  axis.model_length_mm = 60.0;
+  axis.tip_mm = end - dir * (kWristMm + 0.5 * kJawMm);
+  return axis;
+}
+
+/// Breathing motion of the background at time t, px (a 4 s cycle).
+Eigen::Vector2i breathing_offset(double t) {
+  return Eigen::Vector2i(
+      static_cast<int>(std::lround(6.0 * std::sin(2.0 * std::numbers::pi * t / 4.0))),
+      static_cast<int>(std::lround(9.0 * std::sin(2.0 * std::numbers::pi * t / 4.0 + 0.4))));
+}
+
+/// Kinematic prediction of the true axis: smooth position-dependent bias of bias_min..bias_max
+/// px in the image, a small deflection of the axis, and noise. `f`: focal length, px.
+KinematicPrediction biased_prediction(const SyntheticOptions& options, const ShaftAxis& true_axis,
+                                      const Eigen::Vector3d& end, const Eigen::Vector3d& dir,
+                                      double f, const camera::PinholeCamera& camera, double t,
+                                      Random& rng) {
+  const double phase1 = 0.071 * end.x() + 0.053 * end.y() + 0.041 * end.z();
+  const double phase2 = 0.043 * end.x() - 0.061 * end.y() + 0.029 * end.z();
+  const double mid = 0.5 * (options.bias_min_px + options.bias_max_px);
+  const double amp = 0.5 * (options.bias_max_px - options.bias_min_px);
+  const double magnitude = mid + amp * std::sin(phase1);
+  const double angle = 0.7 + 1.3 * std::sin(phase2);
+  const double scale = end.z() / f;  // mm per px at the distal end
+  Eigen::Vector3d bias(magnitude * std::cos(angle) * scale, magnitude * std::sin(angle) * scale,
+                       0.0);
+  const Eigen::Vector3d noise(rng.normal(0.0, options.prediction_noise_px * scale),
+                              rng.normal(0.0, options.prediction_noise_px * scale), 0.0);
+  ShaftAxis predicted = true_axis;
+  predicted.distal_end_mm = end + bias + noise;
+  const Eigen::Vector3d deflection(0.03 * std::sin(phase2 + 0.5), 0.03 * std::cos(phase1), 0.0);
+  predicted.direction =
+      (dir + deflection + Eigen::Vector3d(rng.normal(0, 0.002), rng.normal(0, 0.002), 0))
+          .normalized();
+  predicted.tip_mm = predicted.distal_end_mm - predicted.direction * (kWristMm + 0.5 * kJawMm);
+  return *project_axis(predicted, camera, t);
+}
+
+}  // namespace
 
 SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
     : options_(options), camera_(synthetic_camera()) {
@@ -271,124 +454,42 @@ SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
   truth_.resize(static_cast<std::size_t>(N));
   prediction_.resize(static_cast<std::size_t>(N));
   breathing_.resize(static_cast<std::size_t>(N));
-  // Joint-space model: a six-axis arm carries the needle driver (80 mm flange → mount), another
-  // carries the laparoscope (380 mm flange → optical centre) in a fixed configuration.
-  const EndoWristGeometry wrist{.shaft_length_mm = 300.0,
-                                .shaft_radius_mm = 4.0,
-                                .wrist_length_mm = kWristMm,
-                                .jaw_length_mm = kJawMm,
-                                .model_length_mm = 60.0};
-  const robot::SerialChain arm =
-      six_axis_arm(make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 80.0)));
-  const robot::SerialChain camera_arm =
-      six_axis_arm(make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 380.0)));
-  JointReadings::CameraVector q_camera;
-  q_camera << 0.3, std::numbers::pi / 4, std::numbers::pi, 0.0, std::numbers::pi / 4, 0.0;
-  robot::JointVector q_arm(kArmJoints);  // the arm's configuration at frame 0 (PUMA nominal)
-  q_arm << 0.0, std::numbers::pi / 4, std::numbers::pi, 0.0, std::numbers::pi / 4, 0.0;
-  Eigen::Isometry3d T_C_IB = Eigen::Isometry3d::Identity();
+  JointSpaceRig rig;
   if (options_.joint_space) {
     joints_.resize(static_cast<std::size_t>(N));
     true_joints_.resize(static_cast<std::size_t>(N));
   }
   for (int i = 0; i < N; ++i) {
+    const auto at = static_cast<std::size_t>(i);
     const double t = i * dt;
     if (options_.direction_changes &&
         std::find(reversals.begin(), reversals.end(), i) != reversals.end())
       speed = -speed;
     tau += speed * dt;
-    Eigen::Vector3d end(8.0 + 28.0 * std::sin(0.55 * tau + 0.3) + 6.0 * std::sin(1.7 * tau),
-                        10.0 + 22.0 * std::sin(0.43 * tau + 1.1) + 5.0 * std::cos(1.3 * tau),
-                        105.0 + 18.0 * std::sin(0.31 * tau + 0.5));
-    Eigen::Vector3d dir = (kTrocar - end).normalized();
-    if (options_.exit_view && i >= exit_first && i < exit_first + exit_len) {
-      // Retract along the shaft towards the trocar, out of the view and back.
-      const double x = static_cast<double>(i - exit_first) / exit_len;
-      const double r =
-          smoothstep(std::min(1.0, 3.0 * x)) * smoothstep(std::min(1.0, 3.0 * (1.0 - x)));
-      end += dir * (0.85 * (kTrocar - end).norm() * r);
-    }
-    SyntheticTruth& truth = truth_[static_cast<std::size_t>(i)];
-    truth.axis.distal_end_mm = end;
-    truth.axis.direction = dir;
-    truth.axis.radius_mm = 4.0;
-    truth.axis.model_length_mm = 60.0;
+    Eigen::Vector3d end = distal_end_on_path(tau);
+    const Eigen::Vector3d dir = (kTrocar - end).normalized();
+    if (options_.exit_view && i >= exit_first && i < exit_first + exit_len)
+      end = retracted(end, dir, i, exit_first, exit_len);
+    SyntheticTruth& truth = truth_[at];
+    truth.axis = straight_axis(end, dir);
     truth.clasper_rad = 0.35 + 0.3 * std::sin(0.9 * t);
-    truth.axis.tip_mm = end - dir * (kWristMm + 0.5 * kJawMm);
     if (options_.joint_space) {
-      // The mount: on the shaft axis, shaft_length before the distal end, z into the patient.
-      const Eigen::Vector3d z = -dir;
-      const Eigen::Vector3d x = (Eigen::Vector3d::UnitX() - z.x() * z).normalized();
-      const Eigen::Isometry3d T_C_M = [&] {
-        Eigen::Matrix3d R;
-        R << x, z.cross(x), z;
-        return make_transform(R, end - wrist.shaft_length_mm * z);
-      }();
-      if (i == 0) {
-        // Place the instrument robot so that its nominal configuration holds the first pose.
-        T_C_IB = T_C_M * arm.forward_kinematics(q_arm).inverse();
-        const Eigen::Isometry3d T_CB_IB =
-            camera_arm.forward_kinematics(robot::JointVector(q_camera)) * T_C_IB;
-        true_robot_.emplace(arm, wrist, camera_arm, T_CB_IB, camera_);
-        const Eigen::Vector3d axis_err = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
-        const Eigen::Vector3d shift = Eigen::Vector3d(0.6, 0.7, -0.39).normalized();
-        const Eigen::Isometry3d error = make_transform(
-            Eigen::AngleAxisd(options_.base_rotation_error_deg * std::numbers::pi / 180.0, axis_err)
-                .toRotationMatrix(),
-            options_.base_translation_error_mm * shift);
-        calibrated_robot_.emplace(true_robot_->with_base_to_base(T_CB_IB * error));
-      }
-      const auto ik = arm_inverse_kinematics(arm, T_C_IB.inverse() * T_C_M, q_arm);
-      check_argument(ik.has_value(), "SyntheticSequence: inverse kinematics failed at frame ", i);
-      q_arm = *ik;
-      JointReadings q;
-      q.time_s = t;
-      const double yaw = 0.25 * std::sin(0.7 * t + 0.4);
-      const double roll = 0.3 * std::sin(0.4 * t);
-      q.instrument << q_arm(0), q_arm(1), q_arm(2), q_arm(3), q_arm(4), q_arm(5), roll, 0.0,
-          yaw + 0.5 * truth.clasper_rad, yaw - 0.5 * truth.clasper_rad;
-      q.camera = q_camera;
+      const Eigen::Isometry3d T_C_M = rig.mount(end, dir);
+      if (i == 0) rig.place(T_C_M, options_, camera_, true_robot_, calibrated_robot_);
+      const JointReadings q = rig.solve(i, t, T_C_M, truth.clasper_rad);
       truth.axis = true_robot_->instrument_in_camera(q)->axis;
-      true_joints_[static_cast<std::size_t>(i)] = q;
-      JointReadings noisy = q;
-      for (int k = 0; k < kArmJoints; ++k) {
-        noisy.instrument(k) += rng.normal(0.0, options_.encoder_noise_rad);
-        noisy.camera(k) += rng.normal(0.0, options_.encoder_noise_rad);
-      }
-      joints_[static_cast<std::size_t>(i)] = noisy;
+      true_joints_[at] = q;
+      joints_[at] = with_encoder_noise(q, options_.encoder_noise_rad, rng);
     }
     const auto proj = project_axis(truth.axis, camera_, t);
     truth.state = state_from_prediction(*proj);
     truth.tip = proj->tip;
-    breathing_[static_cast<std::size_t>(i)] = Eigen::Vector2i(
-        static_cast<int>(std::lround(6.0 * std::sin(2.0 * std::numbers::pi * t / 4.0))),
-        static_cast<int>(std::lround(9.0 * std::sin(2.0 * std::numbers::pi * t / 4.0 + 0.4))));
-
-    // Kinematic prediction: smooth position-dependent bias of bias_min..bias_max px in the image,
-    // a small deflection of the axis, and noise.
-    const double phase1 = 0.071 * end.x() + 0.053 * end.y() + 0.041 * end.z();
-    const double phase2 = 0.043 * end.x() - 0.061 * end.y() + 0.029 * end.z();
-    const double mid = 0.5 * (options_.bias_min_px + options_.bias_max_px);
-    const double amp = 0.5 * (options_.bias_max_px - options_.bias_min_px);
-    const double magnitude = mid + amp * std::sin(phase1);
-    const double angle = 0.7 + 1.3 * std::sin(phase2);
-    const double scale = end.z() / f;  // mm per px at the distal end
-    Eigen::Vector3d bias(magnitude * std::cos(angle) * scale, magnitude * std::sin(angle) * scale,
-                         0.0);
-    const Eigen::Vector3d noise(rng.normal(0.0, options_.prediction_noise_px * scale),
-                                rng.normal(0.0, options_.prediction_noise_px * scale), 0.0);
-    ShaftAxis predicted = truth.axis;
-    predicted.distal_end_mm = end + bias + noise;
-    const Eigen::Vector3d deflection(0.03 * std::sin(phase2 + 0.5), 0.03 * std::cos(phase1), 0.0);
-    predicted.direction =
-        (dir + deflection + Eigen::Vector3d(rng.normal(0, 0.002), rng.normal(0, 0.002), 0))
-            .normalized();
-    predicted.tip_mm = predicted.distal_end_mm - predicted.direction * (kWristMm + 0.5 * kJawMm);
-    prediction_[static_cast<std::size_t>(i)] = *project_axis(predicted, camera_, t);
+    breathing_[at] = breathing_offset(t);
+    prediction_[at] = biased_prediction(options_, truth.axis, end, dir, f, camera_, t, rng);
     if (options_.joint_space) {
-      const auto p = calibrated_robot_->predict(joints_[static_cast<std::size_t>(i)]);
+      const auto p = calibrated_robot_->predict(joints_[at]);
       check_argument(p.has_value(), "SyntheticSequence: prediction behind the camera at frame ", i);
-      prediction_[static_cast<std::size_t>(i)] = *p;
+      prediction_[at] = *p;
     }
   }
   if (options_.occlusion) {

@@ -210,30 +210,21 @@ InstrumentTracker::Measurement InstrumentTracker::measure(const cv::Mat& frame,
   return m;
 }
 
-FrameResult InstrumentTracker::track(const cv::Mat& frame, const KinematicPrediction& prediction) {
-  const Stopwatch watch;
-  FrameResult result;
+const char* InstrumentTracker::input_problem(const cv::Mat& frame,
+                                             const KinematicPrediction& prediction,
+                                             const ShaftState& s_tilde) const {
   const bool frame_ok =
       !frame.empty() && frame.type() == CV_8UC3 && frame.cols >= 16 && frame.rows >= 16;
   const bool prediction_ok = prediction.finite();
   const bool time_ok = prediction_ok && (!has_time_ || prediction.time_s > last_time_);
-  ShaftState s_tilde = prediction_ok ? state_from_prediction(prediction) : ShaftState{};
-  if (!frame_ok || !prediction_ok || !time_ok || !(s_tilde.hx > 0.5) || !(s_tilde.hy > 0.5)) {
-    result.status = TrackStatus::kInvalidInput;
-    result.reason = !frame_ok        ? "empty, too small or not CV_8UC3 frame"
-                    : !prediction_ok ? "prediction not finite"
-                    : !time_ok       ? "prediction time not increasing"
-                                     : "degenerate prediction (zero width or length)";
-    result.predicted = s_tilde;
-    result.state = prediction_ok ? correction_.correct(s_tilde) : s_tilde;
-    result.predicted_tip = prediction.tip;
-    result.tip = prediction.tip;
-    mark_lost();
-    result.seconds = watch.seconds();
-    return result;
-  }
-  has_time_ = true;
-  last_time_ = prediction.time_s;
+  if (frame_ok && prediction_ok && time_ok && s_tilde.hx > 0.5 && s_tilde.hy > 0.5) return nullptr;
+  return !frame_ok        ? "empty, too small or not CV_8UC3 frame"
+         : !prediction_ok ? "prediction not finite"
+         : !time_ok       ? "prediction time not increasing"
+                          : "degenerate prediction (zero width or length)";
+}
+
+void InstrumentTracker::follow_scale(const ShaftState& s_tilde) {
   if (!has_scale_) {
     hx_ = s_tilde.hx;
     hy_ = s_tilde.hy;
@@ -245,6 +236,81 @@ FrameResult InstrumentTracker::track(const cv::Mat& frame, const KinematicPredic
   }
   predicted_hx_ = s_tilde.hx;
   predicted_hy_ = s_tilde.hy;
+}
+
+InstrumentTracker::Measurement InstrumentTracker::reinitialise(
+    const cv::Mat& frame, const KinematicPrediction& prediction, const ShaftState& s_hat,
+    const ShaftState& s_tilde) {
+  const Matrix5 P0 = initial_covariance(s_hat);
+  Measurement m;
+  if (const auto recall = octree_.recall(prediction.position_mm)) {
+    ShaftState s = s_tilde;
+    s.tx -= recall->correction[0];
+    s.ty -= recall->correction[1];
+    s.theta = wrap_angle(s.theta - recall->correction[2]);
+    s.hx = hx_;
+    s.hy = hy_;
+    m = measure(frame, s, P0, s_tilde, true);
+    m.source = InitSource::kOctree;
+  }
+  if (!m.good && correction_.size() > 0) {
+    m = measure(frame, s_hat, P0, s_tilde, true);
+    m.source = InitSource::kPrediction;
+  }
+  if (!m.good) {
+    const GlobalSearchResult global = global_search(frame, s_hat, options_.global_search);
+    if (global.found) {
+      m = measure(frame, global.state, P0, s_tilde, true);
+      m.source = InitSource::kGlobalSearch;
+    }
+  }
+  if (!m.good && correction_.size() == 0) {
+    m = measure(frame, s_hat, P0, s_tilde, true);
+    m.source = InitSource::kPrediction;
+  }
+  return m;
+}
+
+void InstrumentTracker::accept(const Measurement& m, const ShaftState& s_tilde,
+                               const KinematicPrediction& prediction, FrameResult& result) {
+  const bool first = !ever_tracked_;
+  result.status = lost_ && !first ? TrackStatus::kRecovered : TrackStatus::kTracking;
+  if (lost_ && !first) ++recoveries_;
+  ever_tracked_ = true;
+  result.state = m.state;
+  if (lost_) {
+    correction_.reset(pose_error(s_tilde, m.state));
+  } else {
+    correction_.push(s_tilde, m.state);
+  }
+  octree_.insert(prediction.position_mm, pose_error(s_tilde, m.state));
+  observed_histogram_.copyTo(model_histogram_);  // H_M* = H_O (the last measurement's)
+  covariance_ = m.covariance;
+  hx_ = m.state.hx;
+  hy_ = m.state.hy;
+  lost_ = false;
+  result.tip = prediction.tip - (s_tilde.end() - m.state.end());  // (3.30)
+}
+
+FrameResult InstrumentTracker::track(const cv::Mat& frame, const KinematicPrediction& prediction) {
+  const Stopwatch watch;
+  FrameResult result;
+  const bool prediction_ok = prediction.finite();
+  const ShaftState s_tilde = prediction_ok ? state_from_prediction(prediction) : ShaftState{};
+  if (const char* problem = input_problem(frame, prediction, s_tilde)) {
+    result.status = TrackStatus::kInvalidInput;
+    result.reason = problem;
+    result.predicted = s_tilde;
+    result.state = prediction_ok ? correction_.correct(s_tilde) : s_tilde;
+    result.predicted_tip = prediction.tip;
+    result.tip = prediction.tip;
+    mark_lost();
+    result.seconds = watch.seconds();
+    return result;
+  }
+  has_time_ = true;
+  last_time_ = prediction.time_s;
+  follow_scale(s_tilde);
 
   ShaftState s_hat = correction_.correct(s_tilde);  // (3.7)-(3.8)
   s_hat.hx = hx_;
@@ -263,63 +329,18 @@ FrameResult InstrumentTracker::track(const cv::Mat& frame, const KinematicPredic
     return result;
   }
 
-  Measurement m;
-  InitSource source = InitSource::kPrediction;
-  if (!lost_) {
-    m = measure(frame, s_hat, covariance_, s_tilde, false);
-  } else {
-    // (Re-)initialisation: octree recall, the current correction, the global search.
-    const Matrix5 P0 = initial_covariance(s_hat);
-    if (const auto recall = octree_.recall(prediction.position_mm)) {
-      ShaftState s = s_tilde;
-      s.tx -= recall->correction[0];
-      s.ty -= recall->correction[1];
-      s.theta = wrap_angle(s.theta - recall->correction[2]);
-      s.hx = hx_;
-      s.hy = hy_;
-      m = measure(frame, s, P0, s_tilde, true);
-      source = InitSource::kOctree;
-    }
-    if (!m.good && correction_.size() > 0) {
-      m = measure(frame, s_hat, P0, s_tilde, true);
-      source = InitSource::kPrediction;
-    }
-    if (!m.good) {
-      const GlobalSearchResult global = global_search(frame, s_hat, options_.global_search);
-      if (global.found) {
-        m = measure(frame, global.state, P0, s_tilde, true);
-        source = InitSource::kGlobalSearch;
-      }
-    }
-    if (!m.good && correction_.size() == 0) {
-      m = measure(frame, s_hat, P0, s_tilde, true);
-      source = InitSource::kPrediction;
-    }
-  }
+  // Tracking: from the corrected prediction; (re-)initialisation: octree recall, the current
+  // correction, the global search.
+  const Measurement m = lost_ ? reinitialise(frame, prediction, s_hat, s_tilde)
+                              : measure(frame, s_hat, covariance_, s_tilde, false);
   result.coherence = m.coherence;
   result.contrast = m.contrast;
   result.ccd = m.ccd;
   result.ccd_iterations = m.iterations;
   result.shaft_end_found = m.end_found;
-  result.init = source;
+  result.init = m.source;
   if (m.good) {
-    const bool first = !ever_tracked_;
-    result.status = lost_ && !first ? TrackStatus::kRecovered : TrackStatus::kTracking;
-    if (lost_ && !first) ++recoveries_;
-    ever_tracked_ = true;
-    result.state = m.state;
-    if (lost_) {
-      correction_.reset(pose_error(s_tilde, m.state));
-    } else {
-      correction_.push(s_tilde, m.state);
-    }
-    octree_.insert(prediction.position_mm, pose_error(s_tilde, m.state));
-    observed_histogram_.copyTo(model_histogram_);  // H_M* = H_O (the last measurement's)
-    covariance_ = m.covariance;
-    hx_ = m.state.hx;
-    hy_ = m.state.hy;
-    lost_ = false;
-    result.tip = prediction.tip - (s_tilde.end() - m.state.end());  // (3.30)
+    accept(m, s_tilde, prediction, result);
   } else {
     result.status = TrackStatus::kLost;
     result.reason = m.reason;

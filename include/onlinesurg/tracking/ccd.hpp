@@ -131,6 +131,13 @@ class CcdProblem {
     Eigen::Matrix<double, 1, 5> ddbar;  // ∂d̄/∂s
   };
   [[nodiscard]] Model model(const Sample& sample, const ShaftState& s) const;
+  /// Contour points of edge `e` (±1) spread over u ∈ [vis_lo, vis_hi] with their samples and raw
+  /// line statistics (3.12)-(3.14).
+  void collect_edge(const cv::Mat& image, const ShaftState& s, double e, double vis_lo,
+                    double vis_hi, double length_px);
+  /// (3.15): blurs the line statistics of points [first, last) (one edge) with their neighbours,
+  /// then the local means and covariances (3.16)-(3.17).
+  void smooth_edge_statistics(const ShaftState& s, std::size_t first, std::size_t last);
 
   CcdOptions options_;
   double length_ = 1.0;

@@ -132,11 +132,24 @@ class InstrumentTracker {
     bool end_found = false;
     const char* reason = "";
     Eigen::Matrix<double, 5, 5> covariance;
+    InitSource source = InitSource::kPrediction;  // the hypothesis it started from
   };
   Measurement measure(const cv::Mat& frame, const ShaftState& prior,
                       const Eigen::Matrix<double, 5, 5>& covariance, const ShaftState& predicted,
                       bool need_end);
   void mark_lost();
+  /// Why the frame or prediction cannot be tracked (nullptr: they can).
+  [[nodiscard]] const char* input_problem(const cv::Mat& frame,
+                                          const KinematicPrediction& prediction,
+                                          const ShaftState& s_tilde) const;
+  /// The tracked scale follows the depth change the kinematics report.
+  void follow_scale(const ShaftState& s_tilde);
+  /// (Re-)initialisation: octree recall, the current correction, the global search, in turn.
+  Measurement reinitialise(const cv::Mat& frame, const KinematicPrediction& prediction,
+                           const ShaftState& s_hat, const ShaftState& s_tilde);
+  /// A good measurement updates the correction, the octree, the model histogram and the scale.
+  void accept(const Measurement& m, const ShaftState& s_tilde,
+              const KinematicPrediction& prediction, FrameResult& result);
 
   TrackerOptions options_;
   CcdFitter ccd_;
