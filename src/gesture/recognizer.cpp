@@ -187,59 +187,105 @@ RecognizerTrainingResult GestureRecognizer::train(const std::vector<LabeledTraje
   return result;
 }
 
-RecognizerTrainingResult GestureRecognizer::train_models(
-    const std::vector<LabeledTrajectory>& all_demos, const RecognizerOptions& options,
-    const ProgressCallback& progress) {
-  Stopwatch watch;
-  // Null demonstrations too short for features can never become a command: skip them.
+namespace {
+
+/// The demonstrations training uses with their feature vectors: null demonstrations too short
+/// for features can never become a command and are skipped.
+struct TrainableDemos {
   std::vector<LabeledTrajectory> demos;
   std::vector<Eigen::MatrixXd> features;
-  std::vector<std::size_t> index;  // position in all_demos, for messages
+  std::vector<std::size_t> index;  // position in the caller's list, for messages
   std::size_t skipped_null = 0;
+};
+
+TrainableDemos select_trainable(const std::vector<LabeledTrajectory>& all_demos,
+                                const RecognizerOptions& options) {
+  TrainableDemos out;
   for (std::size_t d = 0; d < all_demos.size(); ++d) {
     Eigen::MatrixXd f = extract_features(all_demos[d].trajectory, options.features);
     if (all_demos[d].label == kNullLabel && f.rows() < options.min_symbols) {
-      ++skipped_null;
+      ++out.skipped_null;
       continue;
     }
-    demos.push_back(all_demos[d]);
-    features.push_back(std::move(f));
-    index.push_back(d);
+    out.demos.push_back(all_demos[d]);
+    out.features.push_back(std::move(f));
+    out.index.push_back(d);
   }
-  // Features of every demonstration, grouped by label in first-seen order (null last).
+  return out;
+}
+
+/// The gesture labels in first-seen order (null excluded); throws InvalidArgument for a
+/// demonstration without a label or with too few feature vectors, or without any gesture.
+std::vector<std::string> gesture_names(const TrainableDemos& t, const RecognizerOptions& options,
+                                       const ProgressCallback& progress) {
   std::vector<std::string> names;
-  for (std::size_t d = 0; d < demos.size(); ++d) {
-    const LabeledTrajectory& demo = demos[d];
-    check_argument(!demo.label.empty(), "train: demonstration ", index[d], " has no label");
-    check_argument(features[d].rows() >= options.min_symbols, "train: demonstration ", index[d],
-                   " ('", demo.label, "') gives ", features[d].rows(),
+  for (std::size_t d = 0; d < t.demos.size(); ++d) {
+    const LabeledTrajectory& demo = t.demos[d];
+    check_argument(!demo.label.empty(), "train: demonstration ", t.index[d], " has no label");
+    check_argument(t.features[d].rows() >= options.min_symbols, "train: demonstration ", t.index[d],
+                   " ('", demo.label, "') gives ", t.features[d].rows(),
                    " feature vectors, fewer than ", options.min_symbols, " (does it move at least ",
                    options.min_symbols + 1, " x ", options.features.spacing_mm, " mm?)");
     if (demo.label != kNullLabel &&
         std::find(names.begin(), names.end(), demo.label) == names.end()) {
       names.push_back(demo.label);
     }
-    report_progress(progress, d + 1, demos.size(), "features");
+    report_progress(progress, d + 1, t.demos.size(), "features");
   }
   check_argument(!names.empty(), "train: no gesture demonstrations (only '", kNullLabel,
                  "' or none)");
-  RecognizerTrainingResult result;
-  result.summary.skipped_null_demonstrations = skipped_null;
-  GestureRecognizer& r = result.recognizer;
-  r.options_ = options;
-  r.normalizer_ = FeatureNormalizer::fit(features);
+  return names;
+}
+
+/// All feature vectors, one per row, in demonstration order (the codebook's training set).
+Eigen::MatrixXd stack_rows(const std::vector<Eigen::MatrixXd>& features) {
   Eigen::Index rows = 0;
-  for (auto& f : features) {
-    f = r.normalizer_.apply(f);
-    rows += f.rows();
-  }
+  for (const auto& f : features) rows += f.rows();
   Eigen::MatrixXd all(rows, kFeatureCount);
   rows = 0;
   for (const auto& f : features) {
     all.middleRows(rows, f.rows()) = f;
     rows += f.rows();
   }
-  CodebookResult book = train_codebook(all, options.codebook);
+  return all;
+}
+
+/// Rejection threshold from the spread of the training demonstrations' per-symbol
+/// log-likelihood: the lowest, or `sigmas` standard deviations below the mean if lower.
+double rejection_threshold(const DiscreteHmm& model, const std::vector<Sequence>& data,
+                           double sigmas) {
+  double mean = 0;
+  double sq = 0;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const Sequence& s : data) {
+    const double v = model.log_likelihood(s) / static_cast<double>(s.size());
+    mean += v;
+    sq += v * v;
+    lowest = std::min(lowest, v);
+  }
+  mean /= static_cast<double>(data.size());
+  const double sd = std::sqrt(std::max(0.0, sq / static_cast<double>(data.size()) - mean * mean));
+  return std::min(lowest, mean - sigmas * sd);
+}
+
+}  // namespace
+
+RecognizerTrainingResult GestureRecognizer::train_models(
+    const std::vector<LabeledTrajectory>& all_demos, const RecognizerOptions& options,
+    const ProgressCallback& progress) {
+  Stopwatch watch;
+  TrainableDemos trainable = select_trainable(all_demos, options);
+  const std::vector<LabeledTrajectory>& demos = trainable.demos;
+  std::vector<Eigen::MatrixXd>& features = trainable.features;
+  // Features of every demonstration, grouped by label in first-seen order (null last).
+  const std::vector<std::string> names = gesture_names(trainable, options, progress);
+  RecognizerTrainingResult result;
+  result.summary.skipped_null_demonstrations = trainable.skipped_null;
+  GestureRecognizer& r = result.recognizer;
+  r.options_ = options;
+  r.normalizer_ = FeatureNormalizer::fit(features);
+  for (auto& f : features) f = r.normalizer_.apply(f);
+  CodebookResult book = train_codebook(stack_rows(features), options.codebook);
   r.codebook_ = book.codebook;
   result.summary.codebook = book.summary;
   result.summary.demonstrations = demos.size();
@@ -253,19 +299,7 @@ RecognizerTrainingResult GestureRecognizer::train_models(
     const std::vector<Sequence>& data = by_label[name];
     BaumWelchResult bw = baum_welch(initial_left_right(data, options.states, m, options.max_jump),
                                     data, options.training);
-    // Threshold from the spread of the training demonstrations' per-symbol log-likelihood.
-    double mean = 0;
-    double sq = 0;
-    double lowest = std::numeric_limits<double>::infinity();
-    for (const Sequence& s : data) {
-      const double v = bw.model.log_likelihood(s) / static_cast<double>(s.size());
-      mean += v;
-      sq += v * v;
-      lowest = std::min(lowest, v);
-    }
-    mean /= static_cast<double>(data.size());
-    const double sd = std::sqrt(std::max(0.0, sq / static_cast<double>(data.size()) - mean * mean));
-    const double threshold = std::min(lowest, mean - options.threshold_sigma * sd);
+    const double threshold = rejection_threshold(bw.model, data, options.threshold_sigma);
     r.gestures_.push_back({name, bw.model, threshold});
     result.summary.gestures.push_back(bw.summary);
     report_progress(progress, ++done, names.size(), "baum-welch");

@@ -225,15 +225,11 @@ bool SynthOptions::is_valid(std::string* why) const {
   return true;
 }
 
-Trajectory synthesize_demo(GestureKind kind, const SyntheticUser& user, int repetition,
-                           const SynthOptions& options) {
-  check_options(options, "SynthOptions");
-  check_argument(user.scale > 0 && user.speed > 0 && user.tremor_mm >= 0 && user.variation >= 0,
-                 "synthesize_demo: user '", user.name,
-                 "' needs scale, speed > 0 and tremor, variation >= 0");
-  Random rng(mix(mix(user.seed, static_cast<std::uint64_t>(kind)),
-                 static_cast<std::uint64_t>(repetition)));
-  const double var = user.variation;
+namespace {
+
+/// The canonical shape of a gesture kind, drawn from `rng` with variation `var`; no gripper or
+/// force profile means zero.
+Shape gesture_shape(GestureKind kind, Random& rng, double var) {
   Shape shape;
   switch (kind) {
     case GestureKind::kKnotTying:
@@ -254,58 +250,96 @@ Trajectory synthesize_demo(GestureKind kind, const SyntheticUser& user, int repe
   }
   if (!shape.gripper) shape.gripper = [](double) { return std::array<double, 2>{0.0, 0.0}; };
   if (!shape.force) shape.force = [](double) { return std::array<double, 2>{0.0, 0.0}; };
-  // The user's pose: rotation about the midpoint between the rest positions, scale, handedness.
-  const double scale = user.scale * jitter(rng, var);
-  const Eigen::Matrix3d rotation =
-      (Eigen::AngleAxisd(user.yaw_rad + 0.5 * var * rng.normal(), Eigen::Vector3d::UnitZ()) *
-       Eigen::AngleAxisd(user.pitch_rad + 0.5 * var * rng.normal(), Eigen::Vector3d::UnitX()))
-          .toRotationMatrix();
-  const Eigen::Vector3d origin(rng.normal(0, 5), 80 + rng.normal(0, 5), rng.normal(0, 5));
-  const double duration = std::max(0.6, shape.duration_s / (user.speed * jitter(rng, 0.5 * var)));
-  const double warp = std::clamp(rng.normal(0, 0.25), -0.6, 0.6);  // non-uniform speed
-  // Pauses: phase where the hand stops, and for how long.
-  const bool pause = rng.uniform() < user.pause_probability;
-  const double pause_at = rng.uniform(0.2, 0.8);
-  const double pause_s = pause ? rng.uniform(0.3, 1.0) : 0.0;
-  const double lead_s = rng.uniform(0.1, 0.4);  // still at the start after the pedal press
-  const double total = lead_s + duration + pause_s + rng.uniform(0.1, 0.4);
-  const double dt = 1.0 / options.rate_hz;
-  Eigen::Vector3d drift[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-  Trajectory t;
-  for (int n = 0; n * dt <= total; ++n) {
-    const double time = n * dt;
+  return shape;
+}
+
+/// How one execution is placed and timed: the user's pose (rotation about the midpoint between
+/// the rest positions, scale), the speed and its warp, a pause, and the still time around it.
+struct Execution {
+  double scale;
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d origin;
+  double duration, warp;  // s of the movement; non-uniform speed
+  bool pause;
+  double pause_at, pause_s;  // phase where the hand stops, and for how long
+  double lead_s, total;      // still at the start after the pedal press; whole recording, s
+
+  Execution(const SyntheticUser& user, const Shape& shape, Random& rng, double var)
+      : scale(user.scale * jitter(rng, var)),
+        rotation(
+            (Eigen::AngleAxisd(user.yaw_rad + 0.5 * var * rng.normal(), Eigen::Vector3d::UnitZ()) *
+             Eigen::AngleAxisd(user.pitch_rad + 0.5 * var * rng.normal(), Eigen::Vector3d::UnitX()))
+                .toRotationMatrix()),
+        origin(rng.normal(0, 5), 80 + rng.normal(0, 5), rng.normal(0, 5)),
+        duration(std::max(0.6, shape.duration_s / (user.speed * jitter(rng, 0.5 * var)))),
+        warp(std::clamp(rng.normal(0, 0.25), -0.6, 0.6)),
+        pause(rng.uniform() < user.pause_probability),
+        pause_at(rng.uniform(0.2, 0.8)),
+        pause_s(pause ? rng.uniform(0.3, 1.0) : 0.0),
+        lead_s(rng.uniform(0.1, 0.4)),
+        total(lead_s + duration + pause_s + rng.uniform(0.1, 0.4)) {}
+
+  /// The gesture phase u ∈ [0, 1] at recording time `time`.
+  [[nodiscard]] double phase(double time) const {
     double active = time - lead_s;
     if (pause && active > pause_at * duration)
       active = std::max(pause_at * duration, active - pause_s);
     const double tau = std::clamp(active / duration, 0.0, 1.0);
-    const double u = std::clamp(tau + warp * std::sin(2 * kPi * tau) / (2 * kPi), 0.0, 1.0);
+    return std::clamp(tau + warp * std::sin(2 * kPi * tau) / (2 * kPi), 0.0, 1.0);
+  }
+};
+
+/// One sample of both hands at phase u: the canonical positions with tremor and drift, placed
+/// by the execution, mirrored for a left-handed user; gripper and (noisy) force.
+void sample_hands(const Shape& shape, const Execution& x, const SyntheticUser& user, double u,
+                  Eigen::Vector3d (&drift)[2], Random& rng, TrajectorySample& s) {
+  const Eigen::Vector3d canonical[2] = {shape.other(u), shape.dominant(u)};  // [left, right]
+  const auto grip = shape.gripper(u);
+  const auto force = shape.force(u);
+  for (int hand = 0; hand < 2; ++hand) {
+    Eigen::Vector3d p = canonical[hand];
+    const double g = hand == kRight ? grip[0] : grip[1];
+    const double f = hand == kRight ? force[0] : force[1];
+    drift[hand] = 0.9 * drift[hand] +
+                  0.3 * user.tremor_mm * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+    p += user.tremor_mm * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()) + drift[hand];
+    Eigen::Vector3d world = x.origin + x.rotation * (x.scale * p);
+    Eigen::Vector3d force_vec = (f > 0 ? f : 0.05 * std::abs(rng.normal())) * random_direction(rng);
+    int slot = hand;
+    if (user.left_handed) {
+      world.x() = 2 * x.origin.x() - world.x();  // mirror about the user's midplane
+      slot = 1 - hand;
+    }
+    InstrumentState& st = s.instrument[static_cast<std::size_t>(slot)];
+    st.position_mm = world;
+    st.force_n = force_vec;
+    st.gripper = g;
+  }
+}
+
+}  // namespace
+
+Trajectory synthesize_demo(GestureKind kind, const SyntheticUser& user, int repetition,
+                           const SynthOptions& options) {
+  check_options(options, "SynthOptions");
+  check_argument(user.scale > 0 && user.speed > 0 && user.tremor_mm >= 0 && user.variation >= 0,
+                 "synthesize_demo: user '", user.name,
+                 "' needs scale, speed > 0 and tremor, variation >= 0");
+  Random rng(mix(mix(user.seed, static_cast<std::uint64_t>(kind)),
+                 static_cast<std::uint64_t>(repetition)));
+  const double var = user.variation;
+  const Shape shape = gesture_shape(kind, rng, var);
+  const Execution execution(user, shape, rng, var);
+  const double dt = 1.0 / options.rate_hz;
+  Eigen::Vector3d drift[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  Trajectory t;
+  for (int n = 0; n * dt <= execution.total; ++n) {
+    const double time = n * dt;
+    const double u = execution.phase(time);
     TrajectorySample s;
     s.time_s = time + 0.004 * rng.normal();  // sampling jitter
     if (n > 0) s.time_s = std::max(s.time_s, t.samples.back().time_s + 1e-4);
-    const Eigen::Vector3d canonical[2] = {shape.other(u), shape.dominant(u)};  // [left, right]
-    const auto grip = shape.gripper(u);
-    const auto force = shape.force(u);
-    for (int hand = 0; hand < 2; ++hand) {
-      Eigen::Vector3d p = canonical[hand];
-      const double g = hand == kRight ? grip[0] : grip[1];
-      const double f = hand == kRight ? force[0] : force[1];
-      drift[hand] =
-          0.9 * drift[hand] +
-          0.3 * user.tremor_mm * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
-      p += user.tremor_mm * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()) + drift[hand];
-      Eigen::Vector3d world = origin + rotation * (scale * p);
-      Eigen::Vector3d force_vec =
-          (f > 0 ? f : 0.05 * std::abs(rng.normal())) * random_direction(rng);
-      int slot = hand;
-      if (user.left_handed) {
-        world.x() = 2 * origin.x() - world.x();  // mirror about the user's midplane
-        slot = 1 - hand;
-      }
-      InstrumentState& st = s.instrument[static_cast<std::size_t>(slot)];
-      st.position_mm = world;
-      st.force_n = force_vec;
-      st.gripper = g;
-    }
+    sample_hands(shape, execution, user, u, drift, rng, s);
     t.samples.push_back(s);
   }
   return t;
