@@ -49,6 +49,9 @@ bool TrackerOptions::is_valid(std::string* why) const {
     return invalid(why, "min_visible_fraction must be in [0, 1]");
   if (!(max_axial_jump_px > 0.0)) return invalid(why, "max_axial_jump_px must be > 0");
   if (!(max_correction_px > 0.0)) return invalid(why, "max_correction_px must be > 0");
+  if (!(max_prediction_px > 0.0)) return invalid(why, "max_prediction_px must be > 0");
+  if (!(max_position_mm > 0.0)) return invalid(why, "max_position_mm must be > 0");
+  if (time_reset_frames < 1) return invalid(why, "time_reset_frames must be >= 1");
   return true;
 }
 
@@ -210,18 +213,45 @@ InstrumentTracker::Measurement InstrumentTracker::measure(const cv::Mat& frame,
   return m;
 }
 
+namespace {
+/// The reason of a frame refused for its time (compared by address to count such frames).
+constexpr const char* kTimeNotIncreasing = "prediction time not increasing";
+}  // namespace
+
 const char* InstrumentTracker::input_problem(const cv::Mat& frame,
                                              const KinematicPrediction& prediction,
                                              const ShaftState& s_tilde) const {
   const bool frame_ok =
       !frame.empty() && frame.type() == CV_8UC3 && frame.cols >= 16 && frame.rows >= 16;
   const bool prediction_ok = prediction.finite();
+  const double px = options_.max_prediction_px;
+  const bool in_range = prediction_ok && prediction.k1.cwiseAbs().maxCoeff() <= px &&
+                        prediction.k2.cwiseAbs().maxCoeff() <= px &&
+                        prediction.k3.cwiseAbs().maxCoeff() <= px &&
+                        prediction.tip.cwiseAbs().maxCoeff() <= px &&
+                        prediction.position_mm.cwiseAbs().maxCoeff() <= options_.max_position_mm;
   const bool time_ok = prediction_ok && (!has_time_ || prediction.time_s > last_time_);
-  if (frame_ok && prediction_ok && time_ok && s_tilde.hx > 0.5 && s_tilde.hy > 0.5) return nullptr;
+  if (frame_ok && in_range && time_ok && s_tilde.hx > 0.5 && s_tilde.hy > 0.5) return nullptr;
   return !frame_ok        ? "empty, too small or not CV_8UC3 frame"
          : !prediction_ok ? "prediction not finite"
-         : !time_ok       ? "prediction time not increasing"
+         : !in_range      ? "prediction beyond max_prediction_px / max_position_mm"
+         : !time_ok       ? kTimeNotIncreasing
                           : "degenerate prediction (zero width or length)";
+}
+
+const char* InstrumentTracker::check_input(const cv::Mat& frame,
+                                           const KinematicPrediction& prediction,
+                                           const ShaftState& s_tilde) {
+  const char* problem = input_problem(frame, prediction, s_tilde);
+  if (problem == kTimeNotIncreasing && ++stale_time_frames_ >= options_.time_reset_frames) {
+    // Not one late frame but a clock that restarted, or one bogus time far ahead that was
+    // accepted: take this frame's time as the new base and re-initialise from it.
+    has_time_ = false;
+    mark_lost();
+    problem = input_problem(frame, prediction, s_tilde);
+  }
+  if (problem == nullptr) stale_time_frames_ = 0;
+  return problem;
 }
 
 void InstrumentTracker::follow_scale(const ShaftState& s_tilde) {
@@ -230,9 +260,16 @@ void InstrumentTracker::follow_scale(const ShaftState& s_tilde) {
     hy_ = s_tilde.hy;
     has_scale_ = true;
   } else {
-    // The tracked scale follows the depth change the kinematics report.
-    hx_ *= s_tilde.hx / predicted_hx_;
-    hy_ *= s_tilde.hy / predicted_hy_;
+    // The tracked scale follows the depth change the kinematics report; a change beyond ×4 in one
+    // frame is no depth change but kinematics that jumped, and the scale restarts from them.
+    const double rx = s_tilde.hx / predicted_hx_, ry = s_tilde.hy / predicted_hy_;
+    if (rx > 0.25 && rx < 4.0 && ry > 0.25 && ry < 4.0) {
+      hx_ *= rx;
+      hy_ *= ry;
+    } else {
+      hx_ = s_tilde.hx;
+      hy_ = s_tilde.hy;
+    }
   }
   predicted_hx_ = s_tilde.hx;
   predicted_hy_ = s_tilde.hy;
@@ -297,13 +334,12 @@ FrameResult InstrumentTracker::track(const cv::Mat& frame, const KinematicPredic
   FrameResult result;
   const bool prediction_ok = prediction.finite();
   const ShaftState s_tilde = prediction_ok ? state_from_prediction(prediction) : ShaftState{};
-  if (const char* problem = input_problem(frame, prediction, s_tilde)) {
+  if (const char* problem = check_input(frame, prediction, s_tilde)) {
+    // The last reported estimate is held: never the invalid prediction's values (NaN, 1e300).
     result.status = TrackStatus::kInvalidInput;
     result.reason = problem;
-    result.predicted = s_tilde;
-    result.state = prediction_ok ? correction_.correct(s_tilde) : s_tilde;
-    result.predicted_tip = prediction.tip;
-    result.tip = prediction.tip;
+    result.predicted = result.corrected = result.state = last_state_;
+    result.predicted_tip = result.tip = last_tip_;
     mark_lost();
     result.seconds = watch.seconds();
     return result;
@@ -325,6 +361,8 @@ FrameResult InstrumentTracker::track(const cv::Mat& frame, const KinematicPredic
     result.status = TrackStatus::kOutOfView;
     result.reason = "corrected prediction out of view";
     mark_lost();
+    last_state_ = result.state;
+    last_tip_ = result.tip;
     result.seconds = watch.seconds();
     return result;
   }
@@ -346,6 +384,8 @@ FrameResult InstrumentTracker::track(const cv::Mat& frame, const KinematicPredic
     result.reason = m.reason;
     mark_lost();
   }
+  last_state_ = result.state;
+  last_tip_ = result.tip;
   result.seconds = watch.seconds();
   return result;
 }

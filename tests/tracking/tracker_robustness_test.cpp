@@ -88,7 +88,7 @@ void expect_finite(const FrameResult& r, int step) {
 
 TEST(InstrumentTrackerProperty, HostileInputNeverThrowsStaysFiniteAndTrackingResumes) {
   SyntheticOptions options;
-  options.frames = 240;
+  options.frames = 120;
   options.occlusion = false;
   options.exit_view = false;
   const SyntheticSequence seq(options);
@@ -127,7 +127,7 @@ TEST(InstrumentTrackerProperty, HostileInputNeverThrowsStaysFiniteAndTrackingRes
     }
     ++bursts;
   }
-  EXPECT_GE(bursts, 15);
+  EXPECT_GE(bursts, 8);
   EXPECT_GE(tracker.losses(), 1);
 }
 

@@ -51,6 +51,12 @@ struct TrackerOptions {
   double max_axial_jump_px = 30.0;  ///< default 30 px; larger shaft-end moves are ignored, > 0
   double max_correction_px = 70.0;  ///< default 70 px; a kinematic error |s̃ − s| above this is not
                                     ///< believed (the frame counts as lost), > 0
+  double max_prediction_px = 1e6;  ///< default 1e6 px; a predicted corner or tip farther from the
+                                   ///< image origin is invalid input (kinematics gone wrong), > 0
+  double max_position_mm = 1e5;    ///< default 1e5 mm; likewise for the predicted 3D position, > 0
+  int time_reset_frames = 3;       ///< default 3; after this many frames in a row whose time is not
+                              ///< after the last accepted one, the clock is taken as restarted (or
+                              ///< the last time as bogus) and the tracker re-initialises there, ≥ 1
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -113,7 +119,8 @@ class InstrumentTracker {
   /// Throws InvalidArgument for invalid options.
   explicit InstrumentTracker(const TrackerOptions& options = {});
   /// Tracks one frame (CV_8UC3 BGR) with its kinematic prediction. Never throws for bad frames
-  /// or predictions: those give kInvalidInput and a re-initialisation on the next good frame.
+  /// or predictions: those give kInvalidInput, the last reported estimate held (always finite),
+  /// and a re-initialisation on the next good frame.
   [[nodiscard]] FrameResult track(const cv::Mat& frame, const KinematicPrediction& prediction);
   /// Forgets everything (the octree too).
   void reset();
@@ -138,6 +145,9 @@ class InstrumentTracker {
                       const Eigen::Matrix<double, 5, 5>& covariance, const ShaftState& predicted,
                       bool need_end);
   void mark_lost();
+  /// input_problem, counting frames refused for their time (time_reset_frames).
+  [[nodiscard]] const char* check_input(const cv::Mat& frame, const KinematicPrediction& prediction,
+                                        const ShaftState& s_tilde);
   /// Why the frame or prediction cannot be tracked (nullptr: they can).
   [[nodiscard]] const char* input_problem(const cv::Mat& frame,
                                           const KinematicPrediction& prediction,
@@ -165,6 +175,9 @@ class InstrumentTracker {
   bool ever_tracked_ = false;
   bool has_time_ = false;
   double last_time_ = 0.0;
+  int stale_time_frames_ = 0;  // frames in a row refused for their time
+  ShaftState last_state_;      // reported for invalid input (a hold, never the invalid values)
+  Eigen::Vector2d last_tip_ = Eigen::Vector2d::Zero();
   bool has_scale_ = false;
   double hx_ = 0.0, hy_ = 0.0;                      // tracked scale
   double predicted_hx_ = 0.0, predicted_hy_ = 0.0;  // s̃ scale of the previous frame
