@@ -45,3 +45,11 @@ if(ONLINESURG_BUILD_TOOLS)
                    $<TARGET_FILE:onlinesurg_cli> ${PROJECT_SOURCE_DIR}/data)
   set_tests_properties(cli.validate PROPERTIES LABELS cli)
 endif()
+
+# The bench report package (bench/onlinesurg_bench, Python standard library only) on recorded
+# benchmark JSON fixtures (bench/tests/fixtures): tables, goals and verdicts (issue 15).
+find_package(Python3 3.11 REQUIRED COMPONENTS Interpreter)
+add_test(NAME bench.reports
+         COMMAND ${Python3_EXECUTABLE} -m unittest discover -s tests -t .
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/bench)
+set_tests_properties(bench.reports PROPERTIES LABELS bench)

@@ -49,6 +49,8 @@ void BM_Camera_UndistortNewton(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   state.counters["max_err_px"] = max_round_trip(cam, pixels, normalized);
+  state.counters["w"] = static_cast<double>(state.range(0));
+  state.counters["h"] = static_cast<double>(state.range(1));
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(pixels.size()));
 }
 
@@ -66,6 +68,8 @@ void BM_Camera_UndistortFixedPoint(benchmark::State& state) {
         onlinesurg::camera::undistort_points(cam.distortion(), distorted, normalized, options));
   }
   state.counters["max_err_px"] = max_round_trip(cam, pixels, normalized);
+  state.counters["w"] = static_cast<double>(state.range(0));
+  state.counters["h"] = static_cast<double>(state.range(1));
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(pixels.size()));
 }
 
@@ -89,6 +93,8 @@ void opencv_undistort(benchmark::State& state, const cv::TermCriteria& criteria)
   std::vector<Eigen::Vector2d> normalized;
   for (const auto& p : out) normalized.emplace_back(p.x, p.y);
   state.counters["max_err_px"] = max_round_trip(cam, pixels, normalized);
+  state.counters["w"] = static_cast<double>(state.range(0));
+  state.counters["h"] = static_cast<double>(state.range(1));
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(pixels.size()));
 }
 

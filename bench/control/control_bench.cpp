@@ -284,6 +284,7 @@ void BM_Control_Gaze(benchmark::State& state) {
   state.counters["max_final_error_px"] = r.max_final_error_px;
   state.counters["aligned"] = r.status == GazeSimulationStatus::kAligned ? 1 : 0;
   state.counters["fixation_s"] = o.fixation_duration;
+  state.counters["tau_s"] = o.filter.tau;
 }
 BENCHMARK(BM_Control_Gaze)
     ->Arg(100)

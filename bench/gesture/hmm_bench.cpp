@@ -69,6 +69,14 @@ struct Case {
 // 0: the recogniser's shape (5 states, 24 symbols, left-right); 1: ergodic 16 x 32.
 const Case kCases[] = {{5, 24, true}, {16, 32, false}};
 
+/// The case's shape and the sequence length as counters and label, for the report.
+void describe(benchmark::State& state, const Case& c) {
+  state.counters["states"] = c.n;
+  state.counters["symbols"] = c.m;
+  state.counters["T"] = static_cast<double>(state.range(1));
+  state.SetLabel(c.left_right ? "left-right" : "ergodic");
+}
+
 #ifdef ONLINESURG_HAVE_GHMM
 /// Our model as a GHMM discrete model (sparse in/out arcs, the non-zero transitions only).
 struct GhmmModel {
@@ -120,6 +128,7 @@ ghmm_dseq* make_ghmm_sequences(const std::vector<Sequence>& data) {
 
 void BM_Hmm_Forward_onlinesurg(benchmark::State& state) {
   const Case c = kCases[state.range(0)];
+  describe(state, c);
   const DiscreteHmm h = make_model(c.n, c.m, c.left_right, 1);
   const Sequence o = make_data(c.m, static_cast<int>(state.range(1)), 1, 2)[0];
   double ll = 0;
@@ -133,6 +142,7 @@ void BM_Hmm_Forward_onlinesurg(benchmark::State& state) {
 
 void BM_Hmm_Viterbi_onlinesurg(benchmark::State& state) {
   const Case c = kCases[state.range(0)];
+  describe(state, c);
   const DiscreteHmm h = make_model(c.n, c.m, c.left_right, 1);
   const Sequence o = make_data(c.m, static_cast<int>(state.range(1)), 1, 2)[0];
   double lp = 0;
@@ -150,6 +160,7 @@ constexpr int kBaumWelchIterations = 10;
 
 void BM_Hmm_BaumWelch_onlinesurg(benchmark::State& state) {
   const Case c = kCases[state.range(0)];
+  describe(state, c);
   const DiscreteHmm h = make_model(c.n, c.m, c.left_right, 1);
   const auto data = make_data(c.m, static_cast<int>(state.range(1)), 25, 3);
   double ll = 0;
@@ -169,6 +180,7 @@ void BM_Hmm_BaumWelch_onlinesurg(benchmark::State& state) {
 #ifdef ONLINESURG_HAVE_GHMM
 void BM_Hmm_Forward_ghmm(benchmark::State& state) {
   const Case c = kCases[state.range(0)];
+  describe(state, c);
   const DiscreteHmm h = make_model(c.n, c.m, c.left_right, 1);
   GhmmModel g(h);
   const Sequence o = make_data(c.m, static_cast<int>(state.range(1)), 1, 2)[0];
@@ -189,6 +201,7 @@ void BM_Hmm_Forward_ghmm(benchmark::State& state) {
 
 void BM_Hmm_Viterbi_ghmm(benchmark::State& state) {
   const Case c = kCases[state.range(0)];
+  describe(state, c);
   const DiscreteHmm h = make_model(c.n, c.m, c.left_right, 1);
   GhmmModel g(h);
   Sequence o = make_data(c.m, static_cast<int>(state.range(1)), 1, 2)[0];
@@ -214,6 +227,7 @@ void BM_Hmm_Viterbi_ghmm(benchmark::State& state) {
 
 void BM_Hmm_BaumWelch_ghmm(benchmark::State& state) {
   const Case c = kCases[state.range(0)];
+  describe(state, c);
   const DiscreteHmm h = make_model(c.n, c.m, c.left_right, 1);
   const auto data = make_data(c.m, static_cast<int>(state.range(1)), 25, 3);
   ghmm_dseq* sq = make_ghmm_sequences(data);

@@ -23,6 +23,9 @@ void BM_Pattern_Generate(benchmark::State& state) {
   state.counters["ok"] = r.ok() ? 1 : 0;
   state.counters["tries"] = static_cast<double>(r.tries);
   state.counters["backtracks"] = static_cast<double>(r.backtracks);
+  state.counters["size"] = o.width;
+  state.counters["n"] = o.word_size;
+  state.counters["d"] = o.min_distance;
   state.SetLabel(std::string(index_kind_name(o.index)));
 }
 BENCHMARK(BM_Pattern_Generate)
@@ -48,6 +51,9 @@ void BM_Pattern_GenerateSubstrings(benchmark::State& state) {
     benchmark::DoNotOptimize(r.placed);
   }
   state.counters["ok"] = r.ok() ? 1 : 0;
+  state.counters["size"] = o.width;
+  state.counters["d"] = o.min_distance;
+  state.counters["m"] = o.index_substrings;
 }
 BENCHMARK(BM_Pattern_GenerateSubstrings)
     ->ArgNames({"size", "d", "m"})
@@ -72,6 +78,8 @@ void BM_Pattern_GeneratePseudoRandomArray(benchmark::State& state) {
   state.counters["ok"] = r.ok() ? 1 : 0;
   state.counters["codes"] = static_cast<double>(r.tries);
   state.counters["code_min_weight"] = r.code_min_weight;
+  state.counters["size"] = static_cast<double>(state.range(0));
+  state.counters["d"] = static_cast<double>(state.range(1));
 }
 BENCHMARK(BM_Pattern_GeneratePseudoRandomArray)
     ->ArgNames({"size", "d"})

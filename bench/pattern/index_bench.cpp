@@ -68,6 +68,8 @@ void BM_Pattern_IndexNearest(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
   state.SetLabel(std::string(index->name()));
   state.counters["found"] = static_cast<double>(found) / static_cast<double>(state.iterations());
+  state.counters["radius"] = radius;
+  state.counters["m"] = static_cast<double>(state.range(2));
 }
 
 void BM_Pattern_IndexContains(benchmark::State& state) {
@@ -80,6 +82,8 @@ void BM_Pattern_IndexContains(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
   state.SetLabel(std::string(index->name()));
+  state.counters["radius"] = radius;
+  state.counters["m"] = static_cast<double>(state.range(2));
 }
 
 void index_args(benchmark::internal::Benchmark* b) {
@@ -117,6 +121,7 @@ void BM_Pattern_IndexNaivePerPixel(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
   state.SetLabel("naive-per-pixel");
+  state.counters["radius"] = radius;
 }
 BENCHMARK(BM_Pattern_IndexNaivePerPixel)->ArgNames({"radius"})->Arg(7)->Arg(3);
 

@@ -35,6 +35,7 @@ void render(benchmark::State& state, SceneKind kind) {
       benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
   state.counters["rays_per_frame"] =
       static_cast<double>(rays) / static_cast<double>(state.iterations());
+  state.counters["render_threads"] = options.threads;
 }
 
 void BM_Sim_RenderStereo_Tissue(benchmark::State& state) { render(state, SceneKind::kTissue); }
@@ -75,6 +76,8 @@ void BM_Sim_TraceOnly_Tissue(benchmark::State& state) {
   state.counters["rays_per_s"] = benchmark::Counter(
       static_cast<double>(2 * directions.size() * state.iterations()), benchmark::Counter::kIsRate);
   state.counters["rays_per_frame"] = static_cast<double>(2 * directions.size());
+  state.counters["render_threads"] = 1;
+  state.counters["batch"] = batch ? 1 : 0;
 }
 
 void BM_Sim_BuildRayTables(benchmark::State& state) {

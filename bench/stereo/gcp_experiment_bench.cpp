@@ -8,6 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <string>
 
 #include "onlinesurg/stereo.hpp"
 
@@ -110,6 +111,9 @@ void run(benchmark::State& state, CostType cost, int iterations, bool with_gcps)
   state.counters["bad_percent"] = m.bad_percent;
   state.counters["rms_px"] = m.rms;
   state.counters["gcps"] = with_gcps ? static_cast<double>(s.gcps.size()) : 0.0;
+  state.counters["bp_iterations"] = iterations;
+  state.SetLabel(std::string(cost == CostType::kCensus ? "census" : "ad") + "_" +
+                 std::to_string(iterations) + "it_" + (with_gcps ? "gcp" : "smoothness_only"));
 }
 
 BENCHMARK_CAPTURE(run, ad_4it_smoothness_only, CostType::kAbsoluteDifference, 4, false)
