@@ -1,6 +1,7 @@
 /// Control benchmarks: the 1 kHz haptic step, 10 s of guided cutting, the Fig. 4.7 servo simulation
 /// and hand-eye calibration (Ceres vs OpenCV's five methods on the same noisy data). Accuracy
-/// figures are exported as counters so bench/control/report.sh prints only what this run measured.
+/// figures are exported as counters so the report (bench/onlinesurg_bench/control.py) prints only
+/// what this run measured.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
