@@ -100,12 +100,13 @@ def _hand_eye_section(runs, g):
     out += ["", "Accuracy of X, mean over the same 150 data sets per noise level (σ camera rot/trans, robot "
             "rot/trans); Ceres = joint maximum likelihood (X, Y, true camera poses) with the true σ; cells: "
             "rotation [deg] / translation [mm]:", ""]
-    rows, rot_ok, trans_ok, significant, pooled_mean, pooled_var = [], True, True, 0, 0.0, 0.0
+    rows, rot_ok, trans_ok, significant, pooled_mean, pooled_var = [], 0, 0, 0, 0.0, 0.0
     levels = runs.family("BM_Control_HandEyeAccuracy/")
     for lname, r in zip(HAND_EYE_LEVELS, levels):
         br, bt = HAND_EYE_METHODS[common.counter(r, "best_rot")], HAND_EYE_METHODS[common.counter(r, "best_trans")]
         rr, rt = r["ceres_rot_deg"] / r[br + "_rot_deg"], r["ceres_trans_mm"] / r[bt + "_trans_mm"]
-        rot_ok, trans_ok = rot_ok and g["hand_eye_vs_best"].met(rr), trans_ok and g["hand_eye_vs_best"].met(rt)
+        rot_ok += g["hand_eye_vs_best"].met(rr)
+        trans_ok += g["hand_eye_vs_best"].met(rt)
         significant += r["dtrans_mean_mm"] + 2 * r["dtrans_se_mm"] < 0
         pooled_mean += r["dtrans_mean_mm"]
         pooled_var += r["dtrans_se_mm"] ** 2
@@ -116,9 +117,10 @@ def _hand_eye_section(runs, g):
     out += common.table(["noise", *HAND_EYE_METHODS, "ceres / best OpenCV (rot, trans)",
                          "paired ceres − best: rot [deg], trans [mm] (± SE)"], rows)
     z = pooled_mean / pooled_var ** 0.5 if pooled_var > 0 else 0.0
+    n = len(levels)
     out += ["", f"Goal \"at least as accurate as the best OpenCV method\" (ceres / best "
-            f"{g['hand_eye_vs_best'].bound()}): rotation "
-            f"{common.met_text(rot_ok)} at every level; translation {common.met_text(trans_ok)} at every level "
+            f"{g['hand_eye_vs_best'].bound()}): rotation at {rot_ok} of {n} levels "
+            f"({common.met_text(rot_ok == n)}), translation at {trans_ok} of {n} levels ({common.met_text(trans_ok == n)}) "
             f"(paired difference below −2 SE at {significant} of {len(levels)} levels; summed over the independent "
             f"levels {pooled_mean:+.4f} mm, z = {z:.1f}: "
             f"{'significantly better' if z < -2 else 'not significantly better'})."]
