@@ -93,8 +93,10 @@ def _accuracy_section(data, g):
            "Rejection: likelihood-ratio test of the best gesture HMM against the null (manipulation) model; the "
            "threshold τ is chosen on the teacher's demonstrations only, by 5-fold cross-validation: the split-conformal "
            "bound for α = 1 % of the out-of-fold manipulation scores (with about 100 scores: the largest), at least 0. "
-           f"The rule's form and defaults were compared on development seeds {DEV_SEEDS[0]}-{DEV_SEEDS[-1]} (summary "
-           f"below), not on these evaluation seeds {SEEDS[0]}-{SEEDS[-1]}.", ""]
+           "The rule's form and defaults (total instead of per-symbol ratio, 1-state null model, 100 manipulation "
+           f"demonstrations, α) were compared on development seeds {DEV_SEEDS[0]}-{DEV_SEEDS[-1]} (summary below), "
+           "not on these evaluation seeds; only a first look at the previous rule's false commands (mostly short "
+           f"manipulations) used seeds {SEEDS[0]}-{SEEDS[-1]}.", ""]
     rows, accs, nulls = [], [], []
     for seed in SEEDS:
         e = data["eval"][str(seed)]
