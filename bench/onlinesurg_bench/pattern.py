@@ -1,6 +1,7 @@
 """pattern: generator, codeword indexes and decoder (bench_pattern_*), and the largest reachable d
 with the CLI (`onlinesurg pattern generate` counted up in d, the last success checked by
 `onlinesurg pattern check`)."""
+import json
 import os
 import subprocess
 import tempfile
@@ -17,7 +18,6 @@ MAX_D = 49
 def _load(path):
     try:
         with open(path) as f:
-            import json
             return json.load(f)
     except (OSError, ValueError):
         return None

@@ -61,6 +61,11 @@ def measure(build):
     return data
 
 
+def goal_relative(goal):
+    """The part of the reference a goal allows on top of its bound (batch memory: 5 % of 2 pairs)."""
+    return goal.spec.get("relative", 0.0)
+
+
 def _ms(b, key):
     return common.time_in(b, "ms", key)
 
@@ -127,10 +132,6 @@ def _goal_lines(data, g):
                    f"({u2} s CPU): {(m2 - m1):+.1f} MB (goal: at most {100 * goal_relative(goal):g} % + "
                    f"{goal.value:g} MB more for {n2} pairs than for {n1}: {goal.verdict(excess)}).")
     return out + [""]
-
-
-def goal_relative(goal):
-    return goal.spec.get("relative", 0.0)
 
 
 def _accuracy_section(data):
