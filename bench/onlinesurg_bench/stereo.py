@@ -111,7 +111,7 @@ def _goal_lines(data, g):
     out = []
     if cbp and peer:
         cpu, goal = _ms(cbp, "cpu_time"), g["census_bp_cpu"]
-        out.append(f"- Goal >= 40 frames/s on one core for census + BP ({goal.bound()} CPU per frame): {cpu:.1f} ms = "
+        out.append(f"- Goal ≥ 40 frames/s on one core for census + BP ({goal.bound()} CPU per frame): {cpu:.1f} ms = "
                    f"{1000 / cpu:.1f} fps ({goal.verdict(cpu)}); {cpu / _ms(peer, 'cpu_time'):.2f}x the CPU time of "
                    f"OpenCV StereoSGBM HH ({_ms(peer, 'cpu_time'):.1f} ms) in the same run.")
     if peak:
