@@ -81,7 +81,8 @@ def _decoding_section(data, g):
            "and lens on cameras and projector, 4 rays/px; decoded = distinct pattern cells decoded *correctly* "
            "(checked against the simulator's exact cell map; % of 15,625 cells as in ERRATA). 'one phase' is the "
            "plain decoder, 'all phases' decodes at the 4 sampling phases of the 2x2 blocks "
-           "(`pattern::decode_all_phases`, the experiment's default).", ""]
+           "(`pattern::decode_all_phases`, the experiment's default). Level 2 is a quarter of the level-1 projector "
+           "intensity (I = 20 vs 80, an assumption: the text gives no number).", ""]
     rows = []
     for a, o in zip(all_rows["rows"], one_rows["rows"]):
         ref = a.get("reference", {})
