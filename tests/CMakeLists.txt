@@ -46,11 +46,21 @@ if(ONLINESURG_BUILD_TOOLS)
   set_tests_properties(cli.validate PROPERTIES LABELS cli)
 endif()
 
+# Python 3.9+ (standard library only) runs the bench report tests and the hostile-input set.
+find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter)
+
 # Issue 14: the hostile-input set (about 560 broken inputs against every command that reads a
 # file; tests/cli/hostile_inputs.py). Release build only: under AddressSanitizer it takes too long.
 if(ONLINESURG_BUILD_TOOLS AND CMAKE_BUILD_TYPE STREQUAL "Release")
   add_test(NAME cli.hostile_inputs
-           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_inputs.py
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_inputs.py
                    $<TARGET_FILE:onlinesurg_cli> ${PROJECT_SOURCE_DIR}/data)
   set_tests_properties(cli.hostile_inputs PROPERTIES LABELS cli TIMEOUT 1800)
 endif()
+
+# The bench report package (bench/onlinesurg_bench, Python standard library only) on recorded
+# benchmark JSON fixtures (bench/tests/fixtures): tables, goals and verdicts (issue 15).
+add_test(NAME bench.reports
+         COMMAND ${Python3_EXECUTABLE} -m unittest discover -s tests -t .
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/bench)
+set_tests_properties(bench.reports PROPERTIES LABELS bench)
