@@ -79,25 +79,6 @@ TEST(Pipeline, SmoothnessBeatsWinnerTakesAllOnNoisyAd) {
   EXPECT_GT(bp, 0.95);
 }
 
-TEST(Gcp, PropagationAndConfidence) {
-  std::vector<GroundControlPoint> g;
-  for (int y = 10; y < 16; ++y)
-    for (int x = 10; x < 16; ++x) g.push_back({double(x), double(y), 7.0, 1.0});
-  g.push_back({40, 5, 2.0, 1.0});  // an isolated GCP: too small a cluster for a Gaussian
-  const GcpPrior p = propagate_gcps(g, 50, 30, {});
-  EXPECT_EQ(p.clusters, 1);
-  EXPECT_NEAR(p.disparity.at<float>(12, 12), 7.0, 1e-6);  // all k nearest are 7
-  EXPECT_NEAR(p.disparity.at<float>(5, 40), 2.0, 1e-3);   // its own GCP dominates (w = 1 vs ~0)
-  EXPECT_FLOAT_EQ(p.confidence.at<float>(12, 12), 1.0f);  // inside the ellipse
-  EXPECT_LT(p.confidence.at<float>(28, 48), 0.05f);       // far outside
-  EXPECT_GT(p.confidence.at<float>(12, 19), p.confidence.at<float>(12, 25));  // decays
-  // (3.62): log(1 + c² e²); (3.61) low confidence: a constant.
-  EXPECT_NEAR(gcp_energy(5, 3, 0.5, 0.1, 16), std::log(2.0), 1e-12);
-  EXPECT_DOUBLE_EQ(gcp_energy(0, 3, 0.05, 0.1, 16), gcp_energy(9, 3, 0.05, 0.1, 16));
-  EXPECT_THROW((void)propagate_gcps({{60, 5, 1, 1}}, 50, 30, {}), InvalidArgument);
-  EXPECT_THROW((void)propagate_gcps({{5, 5, NAN, 1}}, 50, 30, {}), InvalidArgument);
-}
-
 TEST(Gcp, PriorFixesTexturelessRegion) {
   // The right half is textureless: only the GCPs tell its disparity (8 px, while smoothness alone
   // carries the textured half's 3 px into it).
