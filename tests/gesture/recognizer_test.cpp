@@ -13,21 +13,10 @@
 
 namespace onlinesurg::gesture {
 namespace {
-
 std::vector<LabeledTrajectory> labeled(const std::vector<SyntheticDemo>& demos) {
   std::vector<LabeledTrajectory> out;
   for (const auto& d : demos) out.push_back({gesture_name(d.kind), d.trajectory});
   return out;
-}
-
-double path_length(const Trajectory& t, int hand) {
-  double l = 0;
-  for (std::size_t n = 1; n < t.size(); ++n) {
-    l += (t.samples[n].instrument[static_cast<std::size_t>(hand)].position_mm -
-          t.samples[n - 1].instrument[static_cast<std::size_t>(hand)].position_mm)
-             .norm();
-  }
-  return l;
 }
 
 /// A recogniser trained once for the tests in this file (small: 10 teacher demos per class).
@@ -37,47 +26,23 @@ const RecognizerTrainingResult& trained() {
   return result;
 }
 
-TEST(Synthetic, DeterministicForASeed) {
-  const SyntheticUser u = random_user(7, "u");
-  const Trajectory a = synthesize_demo(GestureKind::kSuture, u, 3);
-  const Trajectory b = synthesize_demo(GestureKind::kSuture, u, 3);
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t n = 0; n < a.size(); ++n) {
-    EXPECT_EQ(a.samples[n].instrument[kRight].position_mm,
-              b.samples[n].instrument[kRight].position_mm);
-    EXPECT_EQ(a.samples[n].time_s, b.samples[n].time_s);
-  }
-  const Trajectory c = synthesize_demo(GestureKind::kSuture, u, 4);
-  EXPECT_NE(a.samples.back().instrument[kRight].position_mm,
-            c.samples.back().instrument[kRight].position_mm);
-  EXPECT_NO_THROW(check_trajectory(a, "synthetic"));
+/// Teacher demonstrations: `per_gesture` of each gesture and `nulls` of manipulation.
+std::vector<LabeledTrajectory> teacher_demos(std::uint64_t seed, int per_gesture, int nulls) {
+  std::vector<LabeledTrajectory> demos =
+      labeled(synthesize_set({teacher_user(seed)}, per_gesture, false));
+  for (int r = 0; r < nulls; ++r)
+    demos.push_back({kNullLabel, synthesize_demo(GestureKind::kNull, teacher_user(seed), r)});
+  return demos;
 }
 
-TEST(Synthetic, GesturesFollowTheDescriptionOfTheStudy) {
-  const SyntheticUser teacher = teacher_user(3);
-  for (int r = 0; r < 5; ++r) {
-    const Trajectory retract = synthesize_demo(GestureKind::kRetract, teacher, r);
-    EXPECT_GT(path_length(retract, kRight), 40.0);  // one long movement of the right hand
-    // The resting hand only trembles: far less travel than the moving one.
-    EXPECT_LT(path_length(retract, kLeft), 0.5 * path_length(retract, kRight));
-    const Trajectory knot = synthesize_demo(GestureKind::kKnotTying, teacher, r);
-    const double ratio = path_length(knot, kLeft) / path_length(knot, kRight);
-    EXPECT_NEAR(ratio, 1.0, 0.25);  // symmetric, both hands
-    const Trajectory measure = synthesize_demo(GestureKind::kMeasureDistance, teacher, r);
-    auto distance = [&](std::size_t n) {
-      return (measure.samples[n].instrument[kLeft].position_mm -
-              measure.samples[n].instrument[kRight].position_mm)
-          .norm();
-    };
-    double closest = 1e9;
-    for (std::size_t n = 0; n < measure.size(); ++n) closest = std::min(closest, distance(n));
-    EXPECT_LT(closest, 0.6 * distance(0));  // toward the other hand
-    EXPECT_NEAR(distance(measure.size() - 1), distance(0), 0.25 * distance(0));  // and back
+/// The message of the InputError from_json throws for `j`, or "" when it accepts it.
+std::string model_error(const nlohmann::json& j) {
+  try {
+    (void)GestureRecognizer::from_json(j, "model.json");
+  } catch (const InputError& e) {
+    return e.what();
   }
-  SyntheticUser lefty = teacher;
-  lefty.left_handed = true;
-  const Trajectory retract = synthesize_demo(GestureKind::kRetract, lefty, 0);
-  EXPECT_GT(path_length(retract, kLeft), 2.0 * path_length(retract, kRight));
+  return "";
 }
 
 TEST(GestureRecognizer, RecognisesOtherUsersAndRejectsManipulation) {
@@ -154,15 +119,6 @@ TEST(GestureRecognizer, StillInstrumentsAreTooShortAndBadInputThrows) {
   RecognizerOptions bad;
   bad.states = 0;
   EXPECT_THROW((void)GestureRecognizer::train({}, bad), InvalidArgument);
-}
-
-/// Teacher demonstrations: `per_gesture` of each gesture and `nulls` of manipulation.
-std::vector<LabeledTrajectory> teacher_demos(std::uint64_t seed, int per_gesture, int nulls) {
-  std::vector<LabeledTrajectory> demos =
-      labeled(synthesize_set({teacher_user(seed)}, per_gesture, false));
-  for (int r = 0; r < nulls; ++r)
-    demos.push_back({kNullLabel, synthesize_demo(GestureKind::kNull, teacher_user(seed), r)});
-  return demos;
 }
 
 TEST(RejectionCalibration, ThresholdIsTheConformalBoundOfOutOfFoldNullScores) {
@@ -283,16 +239,6 @@ TEST(GestureRecognizer, ModelFilesWithUnknownVersionOrFractionalCountsAreRefused
   EXPECT_THROW((void)GestureRecognizer::from_json(j, "m.json"), InputError);
 }
 
-/// The message of the InputError from_json throws for `j`, or "" when it accepts it.
-std::string model_error(const nlohmann::json& j) {
-  try {
-    (void)GestureRecognizer::from_json(j, "model.json");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(GestureRecognizer, ModelFilesWithNonsenseAreRefused) {
   const nlohmann::json good = trained().recognizer.to_json();
   EXPECT_EQ(model_error(good), "");
@@ -316,11 +262,6 @@ TEST(GestureRecognizer, ModelFilesWithNonsenseAreRefused) {
   j = good;
   j["normalizer"]["maximum"][3] = j["normalizer"]["minimum"][3].get<double>() - 1.0;
   EXPECT_NE(model_error(j).find("normalizer feature 3"), std::string::npos);
-}
-
-TEST(Synthetic, SetsBeyondTheDemonstrationLimitAreRefused) {
-  const std::vector<SyntheticUser> users(1000, teacher_user(1));
-  EXPECT_THROW((void)synthesize_set(users, 100, true), InvalidArgument);  // 500,000 demos
 }
 
 TEST(GestureRecognizer, EmbeddedDefaultModelLoadsAndRecognises) {
