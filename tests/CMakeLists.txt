@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # One test executable per component: tests/<component>/*_test.cpp -> onlinesurg_<component>_tests.
 # Tests find the shared real data (Middlebury, meshes) through ONLINESURG_SHARED_DATA_DIR and skip
-# cleanly when it is absent.
+# cleanly when it is absent; onlinesurg_testing (tests/testing) defines it and ONLINESURG_DATA_DIR.
 foreach(component IN LISTS ONLINESURG_ENABLED_COMPONENTS)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/*_test.cpp)
   if(NOT test_sources)
@@ -11,12 +11,9 @@ foreach(component IN LISTS ONLINESURG_ENABLED_COMPONENTS)
   endif()
   set(target onlinesurg_${component}_tests)
   add_executable(${target} ${test_sources})
-  target_link_libraries(${target} PRIVATE onlinesurg::${component} GTest::gmock GTest::gtest_main
-                        onlinesurg_warnings)
+  target_link_libraries(${target} PRIVATE onlinesurg::${component} onlinesurg_testing GTest::gmock
+                        GTest::gtest_main onlinesurg_warnings)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${target} PRIVATE
-    ONLINESURG_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-    ONLINESURG_SHARED_DATA_DIR="${ONLINESURG_SHARED_DATA_DIR}")
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/extra.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${component}/extra.cmake)
   endif()

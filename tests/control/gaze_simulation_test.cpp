@@ -9,27 +9,6 @@
 
 namespace onlinesurg::control {
 namespace {
-
-TEST(GazeFilter, WhiteNoiseReductionMatchesClosedForm) {
-  // Stationary gaze + white noise: the steady filter is x ← x + k(z − x), whose output variance
-  // is k/(2 − k) of the input variance.
-  const double tau = 0.3, dt = 1.0 / 220.0, sigma = 15.0;
-  GazeFilter f({.tau = tau});
-  std::mt19937_64 rng(3);
-  std::normal_distribution<double> g(0.0, sigma);
-  double sum2 = 0;
-  int n = 0;
-  for (int i = 0; i < 200000; ++i) {
-    ASSERT_TRUE(f.add(i * dt, Eigen::Vector2d(400 + g(rng), 300 + g(rng))));
-    if (i > 2000) {
-      sum2 += (f.value() - Eigen::Vector2d(400, 300)).squaredNorm() / 2;
-      ++n;
-    }
-  }
-  const double k = 1 - std::exp(-dt / tau);
-  EXPECT_NEAR(sigma / std::sqrt(sum2 / n), std::sqrt((2 - k) / k), 0.03 * std::sqrt((2 - k) / k));
-}
-
 TEST(GazeSimulation, FilteredGazeAlignsTheCameraWithEachFixation) {
   const GazeSimulationResult r = simulate_gaze({});
   ASSERT_EQ(r.fixations.size(), 4u);

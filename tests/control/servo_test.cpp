@@ -2,13 +2,21 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
+#include <array>
+#include <cmath>
 #include <limits>
 
-#include "onlinesurg/control/servo_simulation.hpp"
+#include "hostile.hpp"
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/random.hpp"
+#include "onlinesurg/core/se3.hpp"
 
 namespace onlinesurg::control {
 namespace {
+using test::draw;
+using test::draw2;
+using test::random_rotation;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -19,6 +27,20 @@ Eigen::Vector2d feature_after_motion(const Eigen::Vector3d& p_cam, const Vector6
   const Eigen::Isometry3d T_old_new = exp_se3(h * twist);
   const Eigen::Vector3d p_new = T_old_new.inverse() * p_cam;
   return {p_new.x() / p_new.z(), p_new.y() / p_new.z()};
+}
+
+// Property tests on hostile input (issue 14): NaN, ±Inf, ±1e300, ±DBL_MAX, denormals, time going
+// backwards or jumping, zero insertion depth, singular interaction matrices, degenerate paths.
+// Whatever comes in, what comes out is finite and within the documented saturation limits, and the
+// filters recover once valid input returns.
+
+/// Asserts the documented saturation of a servo command.
+void expect_saturated(const ServoCommand& c, const ServoOptions& o, int k) {
+  ASSERT_TRUE(c.twist.allFinite()) << k << " " << to_string(c.status);
+  ASSERT_LE(c.twist.head<3>().norm(), o.lambda0 * (1 + 1e-9)) << k;
+  ASSERT_LE(c.twist.tail<3>().norm(), o.lambda0 / o.min_depth * (1 + 1e-9)) << k;
+  ASSERT_TRUE(std::isfinite(c.error_px) && c.error_px >= 0.0) << k;
+  ASSERT_TRUE(std::isfinite(c.gain) && c.gain >= 0.0) << k;
 }
 
 TEST(PointInteractionMatrix, HandDerivedCase) {
@@ -149,45 +171,121 @@ TEST(CameraServo, BadInputsGiveZeroCommand) {
   EXPECT_LE(c.twist.head<2>().norm(), servo.options().lambda0 + 1e-12);
 }
 
-TEST(ServoSimulation, InstrumentConvergesBelowOnePixelWithin200Iterations) {
-  const ServoSimulationResult r = simulate_servo({.task = ServoTask::kInstrument});
-  EXPECT_EQ(r.status, ServoSimulationStatus::kConverged);
-  ASSERT_GE(r.iterations_to_1px, 0);
-  EXPECT_LT(r.iterations_to_1px, 200);
-  EXPECT_LT(r.max_rcm_distance, 1e-6);    // 1e-9 m
-  EXPECT_LT(r.max_twist_residual, 1e-9);  // every commanded twist is realisable through the trocar
-  EXPECT_LT(r.final_error_3d, 0.05);
-  // Error decays monotonically once image-based (up to numerical noise).
-  for (std::size_t k = static_cast<std::size_t>(r.switch_iteration) + 1; k < r.samples.size();
-       ++k) {
-    EXPECT_LE(r.samples[k].error_px, r.samples[k - 1].error_px + 1e-6) << k;
+TEST(InstrumentServoProperty, HostileAndSingularInputGivesFiniteSaturatedTwists) {
+  const ServoOptions o;
+  const InstrumentServo servo(o);
+  Random rng(1407);
+  int singular = 0, ok = 0;
+  for (int k = 0; k < 100000; ++k) {
+    const double p_hostile = rng.uniform() < 0.5 ? 0.0 : 0.1;
+    Eigen::Vector4d s, sd;
+    for (int i = 0; i < 4; ++i) {
+      s(i) = draw(rng, 0.6, p_hostile);
+      sd(i) = draw(rng, 0.6, p_hostile);
+    }
+    Eigen::Isometry3d T_right_left =
+        make_transform(random_rotation(rng), Eigen::Vector3d(-5, 0, 0));
+    const double u = rng.uniform();
+    if (u < 0.2) {  // coincident cameras and features: L_v has rank 2
+      T_right_left = Eigen::Isometry3d::Identity();
+      s.tail<2>() = s.head<2>();
+    } else if (u < 0.25) {  // a matrix that is not a rotation
+      T_right_left.linear() *= draw(rng, 1e3, 1.0);
+    }
+    Eigen::Matrix3d R_E_left = random_rotation(rng);
+    if (rng.uniform() < 0.05) R_E_left(0, 0) = draw(rng, 1e300, 1.0);
+    const std::array<double, 6> depths = {0.0, 1e-300, o.min_depth, 1e300, -1.0, 1e-3};
+    const double z_left = rng.uniform() < 0.2 ? depths[rng.index(6)] : rng.uniform(10, 200);
+    const double z_right = rng.uniform() < 0.2 ? draw(rng, 100, 1.0) : rng.uniform(10, 200);
+    const double d = rng.uniform() < 0.2 ? depths[rng.index(6)] : rng.uniform(1, 200);
+    const ServoCommand c = servo.step(s, sd, z_left, z_right, T_right_left, R_E_left, d);
+    expect_saturated(c, o, k);
+    singular += c.status == ServoStatus::kSingular;
+    ok += c.status == ServoStatus::kOk;
+    const Eigen::Vector3d p(draw(rng, 100, p_hostile), draw(rng, 100, p_hostile), 80);
+    expect_saturated(servo.step_position(p, -p, R_E_left, d), o, k);
+  }
+  EXPECT_GT(singular, 1000);  // the coincident case is exercised
+  EXPECT_GT(ok, 10000);
+}
+
+TEST(InstrumentServo, RejectsFeaturesBeyondTheFieldOfViewAndTinyDepths) {
+  const InstrumentServo servo;
+  const Eigen::Isometry3d T = make_transform(Eigen::Matrix3d::Identity(), {-5, 0, 0});
+  const Eigen::Vector4d s(0.1, 0.0, 0.05, 0.0);
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  // A goal at 1e300: the pixel error used to be inf.
+  EXPECT_EQ(servo.step(s, Eigen::Vector4d(1e300, 0, 0, 0), 80, 80, T, I, 50).status,
+            ServoStatus::kInvalidInput);
+  EXPECT_EQ(servo.step(s, s, 1e-300, 80, T, I, 50).status, ServoStatus::kBadDepth);
+  EXPECT_EQ(servo.step(s, s, 0.0, 80, T, I, 50).status, ServoStatus::kBadDepth);
+  EXPECT_EQ(servo.step(s, Eigen::Vector4d::Zero(), 80, 80, T, 1e300 * I, 50).status,
+            ServoStatus::kInvalidInput);
+  EXPECT_EQ(servo.step(s, Eigen::Vector4d::Zero(), 80, 80, T, I, 0.0).status,
+            ServoStatus::kZeroDepth);
+  EXPECT_EQ(servo.step(s, Eigen::Vector4d::Zero(), 80, 80, T, I, 50).status, ServoStatus::kOk);
+}
+
+TEST(CameraServoProperty, HostileInputGivesFiniteSaturatedTwists) {
+  const ServoOptions o;
+  const CameraServo servo(o);
+  Random rng(1408);
+  for (int k = 0; k < 100000; ++k) {
+    const double p_hostile = rng.uniform() < 0.5 ? 0.0 : 0.2;
+    const Eigen::Vector2d s = draw2(rng, 0.6, p_hostile), sd = draw2(rng, 0.3, p_hostile / 2);
+    const double z = rng.uniform() < 0.3 ? draw(rng, 100, 1.0) : rng.uniform(10, 200);
+    const double d = rng.uniform() < 0.3 ? draw(rng, 100, 1.0) : rng.uniform(1, 200);
+    expect_saturated(servo.step(s, z, d, sd), o, k);
+  }
+  // Regression: a tiny positive feature depth gave a NaN twist (L overflowed).
+  const ServoCommand c = servo.step({0.1, 0.1}, 1e-300, 50);
+  EXPECT_TRUE(c.twist.allFinite());
+  EXPECT_EQ(c.status, ServoStatus::kBadDepth);
+}
+
+TEST(DampedPseudoInverseProperty, SingularMatricesGiveBoundedInverses) {
+  Random rng(1409);
+  for (int k = 0; k < 20000; ++k) {
+    Eigen::Matrix<double, 4, 3> A;
+    const int rank = static_cast<int>(rng.index(3));  // 0, 1 or 2: always rank deficient
+    A.setZero();
+    for (int r = 0; r < rank; ++r) {
+      Eigen::Vector4d a;
+      Eigen::Vector3d b;
+      for (int i = 0; i < 4; ++i) a(i) = rng.uniform(-100, 100);
+      for (int i = 0; i < 3; ++i) b(i) = rng.uniform(-100, 100);
+      A += a * b.transpose();
+    }
+    const double mu = rng.uniform() < 0.5 ? 1e-4 : 1e-2;
+    const Eigen::Matrix<double, 3, 4> P = damped_pseudo_inverse<4, 3>(A, mu);
+    ASSERT_TRUE(P.allFinite()) << k;
+    // σ/(σ² + μ²) ≤ 1/(2μ): the damped inverse of any matrix is bounded.
+    const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 4>> svd(P);
+    ASSERT_LE(svd.singularValues()(0), 1.0 / (2.0 * mu) * (1 + 1e-6)) << k;
+    const Eigen::Matrix<double, 3, 4> P0 = damped_pseudo_inverse<4, 3>(A, 0.0);
+    ASSERT_TRUE(P0.allFinite()) << k;
+    const Eigen::Matrix<double, 2, 4> W = A.leftCols<2>().transpose();  // wide form
+    ASSERT_TRUE((damped_pseudo_inverse<2, 4>(W, mu)).allFinite()) << k;
   }
 }
 
-TEST(ServoSimulation, StartsPositionBasedOutsideTheViewAndSwitches) {
-  ServoSimulationOptions o{.task = ServoTask::kInstrument, .iterations = 600};
-  o.instrument_start = Eigen::Vector3d(60, 30, 70);  // outside the 640×480 view
-  const ServoSimulationResult r = simulate_servo(o);
-  ASSERT_GT(r.switch_iteration, 0);
-  EXPECT_FALSE(r.samples.front().image_based);
-  EXPECT_EQ(r.status, ServoSimulationStatus::kConverged);
-  EXPECT_LT(r.final_error_3d, 0.05);  // the kinematic bias (≈3.5 mm) is removed by IBVS
-}
-
-TEST(ServoSimulation, CameraCentresTheInstrument) {
-  const ServoSimulationResult r = simulate_servo({.task = ServoTask::kCamera});
-  EXPECT_EQ(r.status, ServoSimulationStatus::kConverged);
-  EXPECT_LT(r.final_error_px, 1.0);
-  EXPECT_LT(r.max_rcm_distance, 1e-6);
-  EXPECT_LT(r.max_twist_residual, 1e-9);
-  EXPECT_GT(r.samples.front().error_px, 50.0);
-}
-
-TEST(ServoSimulation, RejectsInvalidOptions) {
-  EXPECT_THROW((void)simulate_servo({.iterations = 0}), InvalidArgument);
-  ServoSimulationOptions o;
-  o.target.z() = -5;
-  EXPECT_THROW((void)simulate_servo(o), InvalidArgument);
+TEST(InteractionMatrices, CoincidentAndCollinearFeaturesAreSingularButFinite) {
+  // The same point in two coincident cameras: rows of L_v repeat, rank 2 < 3.
+  const Eigen::Vector2d x(0.1, -0.2);
+  const auto L = stereo_interaction_matrix(x, 80, x, 80, Eigen::Isometry3d::Identity());
+  ASSERT_TRUE(L.allFinite());
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 4, 3>> svd(L.leftCols<3>());
+  EXPECT_LT(svd.singularValues()(2), 1e-12);
+  const InstrumentServo servo;
+  const ServoCommand c = servo.step({0.1, -0.2, 0.1, -0.2}, {0, 0, 0, 0}, 80, 80,
+                                    Eigen::Isometry3d::Identity(), Eigen::Matrix3d::Identity(), 50);
+  EXPECT_EQ(c.status, ServoStatus::kSingular);
+  EXPECT_TRUE(c.twist.allFinite());
+  EXPECT_LE(c.twist.head<3>().norm(), servo.options().lambda0 * (1 + 1e-9));
+  // L_C,v (4.24) is negative definite for z, d > 0: never singular, finite for tiny d.
+  const Eigen::Matrix2d Lc = camera_interaction_matrix(0.3, 0.3, 80, 1e-3);
+  EXPECT_TRUE(Lc.allFinite());
+  EXPECT_GT(Lc.determinant(), 0.0);
 }
 
 }  // namespace

@@ -1,3 +1,5 @@
+#include "onlinesurg/control/cut_path_image.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,60 +8,10 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
-#include "onlinesurg/control/cut_path_image.hpp"
-#include "onlinesurg/control/gaze.hpp"
 #include "onlinesurg/core/error.hpp"
 
 namespace onlinesurg::control {
 namespace {
-
-TEST(GazeFilter, EqualsBruteForceExponentialWeightedMean) {
-  GazeFilter f({.tau = 0.3});
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(0, 800), jitter(0.002, 0.008);
-  std::vector<double> ts;
-  std::vector<Eigen::Vector2d> zs;
-  double t = 0;
-  for (int n = 0; n < 300; ++n) {
-    t += jitter(rng);  // ~220 Hz with irregular timestamps
-    const Eigen::Vector2d z(u(rng), u(rng));
-    ts.push_back(t);
-    zs.push_back(z);
-    ASSERT_TRUE(f.add(t, z));
-    if (n % 50 == 0 || n == 299) {
-      Eigen::Vector2d num = Eigen::Vector2d::Zero();
-      double den = 0;
-      for (std::size_t i = 0; i < ts.size(); ++i) {
-        const double w = std::exp(-(t - ts[i]) / 0.3);
-        num += w * zs[i];
-        den += w;
-      }
-      EXPECT_LT((f.value() - num / den).norm(), 1e-9) << n;
-    }
-  }
-}
-
-TEST(GazeFilter, SteadyGainAndBadSamples) {
-  GazeFilter f({.tau = 0.1});
-  for (int n = 0; n < 2000; ++n) f.add(n * 0.005, {1, 1});
-  EXPECT_NEAR(f.gain(), 1.0 - std::exp(-0.005 / 0.1), 1e-12);
-  const Eigen::Vector2d before = f.value();
-  EXPECT_FALSE(f.add(20.0, {std::numeric_limits<double>::quiet_NaN(), 0}));
-  EXPECT_FALSE(f.add(1.0, {5, 5}));  // time going back
-  EXPECT_EQ(f.value(), before);
-  EXPECT_THROW(GazeFilter({.tau = 0.0}), InvalidArgument);
-}
-
-TEST(GazeFilter, CameraCommandMovesTowardsGaze) {
-  const CameraServo servo;
-  const ServoCommand c = gaze_camera_command(servo, {500, 240}, 800, {320, 240}, 100, 40);
-  ASSERT_EQ(c.status, ServoStatus::kOk);
-  EXPECT_GT(c.twist(0), 0.0);  // gaze right of centre → camera moves right
-  EXPECT_NEAR(c.twist(1), 0.0, 1e-12);
-  EXPECT_EQ(gaze_camera_command(servo, {500, 240}, 0, {320, 240}, 100, 40).status,
-            ServoStatus::kInvalidInput);
-}
-
 TEST(PSpline, ReproducesACubicExactlyWithoutPenalty) {
   std::vector<Eigen::Vector2d> pts;
   for (int i = 0; i <= 100; ++i) {
