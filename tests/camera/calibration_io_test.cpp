@@ -4,9 +4,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "../io/temp_dir.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/file.hpp"
+#include "onlinesurg/testing/temp_dir.hpp"
 
 namespace onlinesurg::camera {
 namespace {

@@ -2,10 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
+#include "hostile.hpp"
 #include "onlinesurg/core/error.hpp"
 
 namespace onlinesurg::io {
 namespace {
+
+using namespace test;  // helpers of hostile.hpp
 
 std::string error_of(std::string_view text, const CsvOptions& options = {}) {
   try {
@@ -53,6 +58,16 @@ TEST(Csv, FormatRoundTripsExactly) {
   const CsvTable back = parse_csv(format_csv(t), "mem");
   EXPECT_EQ(back.header, t.header);
   EXPECT_EQ(back.rows, t.rows);
+}
+
+// Hostile input (issue 14): each of these crashed, hung, wrapped a value or gave a message without
+// the file before its fix; now each is an InputError naming the file.
+TEST(Csv, RowCountIsLimitedAndTheMessageNamesTheFile) {
+  const ScopedLimits limits({.max_items = 3});
+  EXPECT_EQ(parse_csv("1\n2\n3\n", "ok.csv").rows.size(), 3u);
+  const std::string message = input_error([] { (void)parse_csv("1\n2\n3\n4\n", "rows.csv"); });
+  EXPECT_NE(message.find("rows.csv"), std::string::npos);
+  EXPECT_NE(message.find("max_items = 3"), std::string::npos);
 }
 
 }  // namespace

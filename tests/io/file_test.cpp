@@ -4,15 +4,18 @@
 
 #include <sys/wait.h>
 #include <unistd.h>
-
 #include <fstream>
+#include <string>
 
+#include "hostile.hpp"
 #include "onlinesurg/core/error.hpp"
-#include "temp_dir.hpp"
+#include "onlinesurg/testing/temp_dir.hpp"
 
 namespace onlinesurg::io {
 namespace {
 namespace fs = std::filesystem;
+
+using namespace test;  // helpers of hostile.hpp
 
 TEST(WriteFileAtomic, WritesAndLeavesNoTemporaryFile) {
   const fs::path dir = testing::make_temp_dir();
@@ -111,6 +114,23 @@ TEST(CheckNotSameFile, RefusesToOverwriteAnInput) {
   write_file_atomic(dir / "in.csv", std::string_view("1,2\n"));
   EXPECT_THROW(check_not_same_file(dir / "in.csv", dir / "." / "in.csv"), InvalidArgument);
   EXPECT_NO_THROW(check_not_same_file(dir / "in.csv", dir / "out.csv"));
+}
+
+// Hostile input (issue 14): each of these crashed, hung, wrapped a value or gave a message without
+// the file before its fix; now each is an InputError naming the file.
+
+TEST(ReadFile, RefusesDevicesInsteadOfReadingForever) {
+  const std::string message = input_error([] { (void)read_file("/dev/zero"); });
+  EXPECT_NE(message.find("/dev/zero"), std::string::npos);
+  EXPECT_NE(message.find("not a regular file"), std::string::npos);
+}
+
+TEST(ReadFile, RefusesFilesAboveMaxFileBytesNamingTheLimit) {
+  const fs::path file = write(testing::make_temp_dir(), "big.csv", std::string(100, '1'));
+  const ScopedLimits limits({.max_file_bytes = 99});
+  const std::string message = input_error([&] { (void)read_file(file); });
+  EXPECT_NE(message.find("big.csv"), std::string::npos);
+  EXPECT_NE(message.find("max_file_bytes = 99"), std::string::npos);
 }
 
 }  // namespace

@@ -4,15 +4,20 @@
 
 #include <cmath>
 #include <cstring>
-#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
 
+#include "hostile.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/file.hpp"
-#include "temp_dir.hpp"
+#include "onlinesurg/testing/temp_dir.hpp"
 
 namespace onlinesurg::io {
 namespace {
 namespace fs = std::filesystem;
+
+using namespace test;  // helpers of hostile.hpp
 
 TEST(Pfm, RoundTripsGreyAndColourWithNaN) {
   const fs::path dir = testing::make_temp_dir();
@@ -92,6 +97,69 @@ TEST(Colorize, NaNIsBlackAndRangeIsMonotonic) {
   EXPECT_NE(colour.at<cv::Vec3b>(0, 0), colour.at<cv::Vec3b>(0, 3));
   const cv::Mat legend = colorize_with_legend(values, "disparity [px]");
   EXPECT_GT(legend.cols, colour.cols);
+}
+
+// Hostile input (issue 14): each of these crashed, hung, wrapped a value or gave a message without
+// the file before its fix; now each is an InputError naming the file.
+
+TEST(ReadImage, HugePngHeaderIsRefusedBeforeDecoding) {
+  // IHDR of a 12000×12000 grey PNG (a 140 KB file of this size drove decoders to bad_alloc).
+  std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\x2e\xe0\0\0\x2e\xe0\x08\0\0\0\0", 29);
+  const fs::path file = write(testing::make_temp_dir(), "huge.png", png);
+  const ScopedLimits limits({.max_image_pixels = 100'000'000});
+  const std::string message = input_error([&] { (void)read_image(file); });
+  EXPECT_NE(message.find("huge.png"), std::string::npos);
+  EXPECT_NE(message.find("image pixels 144000000 exceed the limit max_image_pixels"),
+            std::string::npos);
+}
+
+TEST(ReadImage, HeadersOfOtherFormatsAreCheckedToo) {
+  EXPECT_EQ(peek_image_size("P5\n# c\n40000 2\n255\n")->width, 40000u);
+  const std::string bmp = std::string("BM") + std::string(16, '\0') +
+                          std::string("\x10\x27\0\0\xf0\xd8\xff\xff", 8) + std::string(4, '\0');
+  const auto bmp_size = peek_image_size(bmp);
+  ASSERT_TRUE(bmp_size);
+  EXPECT_EQ(bmp_size->width, 10000u);
+  EXPECT_EQ(bmp_size->height, 10000u);  // negative height: top-down rows
+  std::vector<uchar> jpeg;
+  cv::imencode(".jpg", cv::Mat(3, 7, CV_8UC3, cv::Scalar(1, 2, 3)), jpeg);
+  const auto jpeg_size = peek_image_size({reinterpret_cast<char*>(jpeg.data()), jpeg.size()});
+  ASSERT_TRUE(jpeg_size);
+  EXPECT_EQ(jpeg_size->width, 7u);
+  EXPECT_EQ(jpeg_size->height, 3u);
+  std::vector<uchar> tiff;
+  cv::imencode(".tif", cv::Mat(5, 9, CV_8UC1, cv::Scalar(1)), tiff);
+  const auto tiff_size = peek_image_size({reinterpret_cast<char*>(tiff.data()), tiff.size()});
+  ASSERT_TRUE(tiff_size);
+  EXPECT_EQ(tiff_size->width, 9u);
+  EXPECT_EQ(tiff_size->height, 5u);
+  EXPECT_THROW((void)decode_image("P5\n40000 40000\n255\n", "wide.pgm"), InputError);
+}
+
+TEST(ReadImage, FormatsWithoutACheckedHeaderAreNotDecoded) {
+  // Fuzzer finding (tests/fuzz/regressions/image/): a malformed DICOM file made GDCM, behind
+  // cv::imdecode, abort the process.
+  const fs::path file =
+      fs::path(ONLINESURG_DATA_DIR) / "../tests/fuzz/regressions/image/abort-gdcm-dicom.bin";
+  EXPECT_NE(input_error([&] { (void)read_image(file); }).find("not a PNG, JPEG, TIFF, BMP or PNM"),
+            std::string::npos);
+  EXPECT_THROW((void)decode_image(std::string(132, '\0') + "DICM", "x.dcm"), InputError);
+}
+
+TEST(Pfm, HeaderSizeIsCheckedAgainstLimitsBeforeAllocating) {
+  const std::string message =
+      input_error([] { (void)parse_pfm("Pf\n100000 100000\n-1\n", "huge.pfm"); });
+  EXPECT_NE(message.find("max_image_side"), std::string::npos);
+  EXPECT_NE(input_error([] {
+              (void)parse_pfm("Pf\n1000 1000\n-1\n1234", "short.pfm");
+            }).find("truncated"),
+            std::string::npos);
+}
+
+TEST(Pfm, HeaderAtTheEndOfTheFileIsTruncatedData) {
+  // Fuzzer finding (tests/fuzz/regressions/pfm/): tellg() of -1 overflowed the data pointer.
+  EXPECT_NE(input_error([] { (void)parse_pfm("Pf\n3 \n01-.01", "end.pfm"); }).find("truncated"),
+            std::string::npos);
 }
 
 }  // namespace
