@@ -1,11 +1,11 @@
 #include <gtest/gtest.h>
 
-#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/pattern/decoder.hpp"
 #include "onlinesurg/pattern/generator.hpp"
+#include "onlinesurg/testing/pattern_view.hpp"
 
 namespace onlinesurg::pattern {
 namespace {
@@ -20,28 +20,11 @@ const Pattern& test_pattern() {
   return p;
 }
 
-// The pattern as a camera sees it at twice its resolution (α = 0.5), 8 bit, dark 30 / lit 220.
+// The pattern as a camera sees it (onlinesurg/testing/pattern_view.hpp); noise as a fraction of
+// the grey range.
 cv::Mat render(const cv::Mat& cells, double blur_sigma = 0.0, double noise = 0.0,
                double angle_deg = 0.0) {
-  cv::Mat big;
-  cv::resize(cells, big, {}, 2.0, 2.0, cv::INTER_NEAREST);
-  cv::Mat image;
-  big.convertTo(image, CV_32F, 190.0 / 255.0, 30.0);
-  if (angle_deg != 0.0) {
-    const cv::Mat rot =
-        cv::getRotationMatrix2D({image.cols / 2.0F, image.rows / 2.0F}, angle_deg, 1.0);
-    cv::warpAffine(image, image, rot, image.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
-  }
-  if (blur_sigma > 0) cv::GaussianBlur(image, image, {0, 0}, blur_sigma);
-  if (noise > 0) {
-    cv::Mat n(image.size(), CV_32F);
-    cv::RNG rng(5);
-    rng.fill(n, cv::RNG::NORMAL, 0.0, noise * 255.0);
-    image += n;
-  }
-  cv::Mat out;
-  image.convertTo(out, CV_8U);
-  return out;
+  return testing::camera_view(cells, blur_sigma, noise * 255.0, angle_deg, 5);
 }
 
 // Every kept window must name the pattern cell that is really there (identity geometry).

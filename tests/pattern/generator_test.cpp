@@ -1,25 +1,15 @@
+#include "onlinesurg/pattern/generator.hpp"
+
 #include <gtest/gtest.h>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/pattern/checker.hpp"
-#include "onlinesurg/pattern/generator.hpp"
+#include "reference_distance.hpp"
 
 namespace onlinesurg::pattern {
 namespace {
 
-// Minimum pairwise distance by the plainest possible means: window_codeword + hamming_distance.
-int reference_min_distance(const cv::Mat& cells, int n) {
-  std::vector<Codeword> words;
-  for (int y = 0; y + n <= cells.rows; ++y) {
-    for (int x = 0; x + n <= cells.cols; ++x) words.push_back(window_codeword(cells, x, y, n));
-  }
-  int best = n * n + 1;
-  for (std::size_t i = 0; i < words.size(); ++i) {
-    for (std::size_t j = i + 1; j < words.size(); ++j)
-      best = std::min(best, hamming_distance(words[i], words[j]));
-  }
-  return best;
-}
+using test::reference_min_distance;
 
 struct Case {
   int width, height, n, d;
@@ -28,6 +18,16 @@ struct Case {
 };
 
 class GeneratorCases : public ::testing::TestWithParam<Case> {};
+
+INSTANTIATE_TEST_SUITE_P(
+    Pattern, GeneratorCases,
+    ::testing::Values(Case{20, 20, 3, 1, 1, IndexKind::kMultiIndexHash},  // 324 of 512 words
+                      Case{40, 30, 5, 4, 2, IndexKind::kTrie},
+                      Case{40, 40, 5, 5, 3, IndexKind::kBruteForce},  // needs backtracking
+                      Case{64, 48, 7, 10, 4, IndexKind::kMultiIndexHash},
+                      Case{125, 125, 7, 8, 1, IndexKind::kMultiIndexHash},  // the reference design
+                      Case{30, 30, 9, 16, 5, IndexKind::kMultiIndexHash},   // 81-bit words
+                      Case{24, 24, 4, 3, 6, IndexKind::kTrie}));
 
 TEST_P(GeneratorCases, GeneratedPatternPassesIndependentChecker) {
   const Case c = GetParam();
@@ -58,16 +58,6 @@ TEST_P(GeneratorCases, GeneratedPatternPassesIndependentChecker) {
     }
   }
 }
-
-INSTANTIATE_TEST_SUITE_P(
-    Pattern, GeneratorCases,
-    ::testing::Values(Case{20, 20, 3, 1, 1, IndexKind::kMultiIndexHash},  // 324 of 512 words
-                      Case{40, 30, 5, 4, 2, IndexKind::kTrie},
-                      Case{40, 40, 5, 5, 3, IndexKind::kBruteForce},  // needs backtracking
-                      Case{64, 48, 7, 10, 4, IndexKind::kMultiIndexHash},
-                      Case{125, 125, 7, 8, 1, IndexKind::kMultiIndexHash},  // the reference design
-                      Case{30, 30, 9, 16, 5, IndexKind::kMultiIndexHash},   // 81-bit words
-                      Case{24, 24, 4, 3, 6, IndexKind::kTrie}));
 
 TEST(PatternGenerator, IsDeterministicForASeed) {
   GeneratorOptions o{.width = 40, .height = 40, .word_size = 5, .min_distance = 4};
@@ -132,47 +122,6 @@ TEST(PatternGenerator, ReportsProgressUpToTheTotal) {
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(total, r.windows);
   EXPECT_EQ(last, r.windows);
-}
-
-TEST(PatternChecker, FindsPlantedDuplicateAndClosePair) {
-  const GeneratorResult g =
-      generate_pattern({.width = 40, .height = 40, .word_size = 5, .min_distance = 5, .seed = 3});
-  ASSERT_TRUE(g.ok());
-  cv::Mat cells = g.pattern.cells.clone();
-  const CheckResult clean = check_pattern(cells, {.word_size = 5});
-  ASSERT_TRUE(clean.unique);
-  ASSERT_GE(clean.min_distance, 5);
-  // Plant a duplicate: copy the window at (2, 3) onto (30, 31).
-  cv::Mat dup = cells.clone();
-  dup(cv::Rect(2, 3, 5, 5)).copyTo(dup(cv::Rect(30, 31, 5, 5)));
-  const CheckResult d = check_pattern(dup, {.word_size = 5});
-  EXPECT_FALSE(d.unique);
-  EXPECT_GE(d.duplicate_pairs, 1U);
-  EXPECT_EQ(d.min_distance, 0);
-  EXPECT_EQ(d.min_distance, reference_min_distance(dup, 5));
-  // Plant a close pair: a copy with two cells flipped.
-  cv::Mat close = cells.clone();
-  cells(cv::Rect(2, 3, 5, 5)).copyTo(close(cv::Rect(30, 31, 5, 5)));
-  close.at<std::uint8_t>(31, 30) ^= 255;
-  close.at<std::uint8_t>(33, 32) ^= 255;
-  const CheckResult c = check_pattern(close, {.word_size = 5, .count_below = 3});
-  EXPECT_TRUE(c.unique);
-  EXPECT_LE(c.min_distance, 2);
-  EXPECT_EQ(c.min_distance, reference_min_distance(close, 5));
-  EXPECT_GE(c.pairs_below, 1U);
-}
-
-TEST(PatternChecker, CountsWindowsAndPairs) {
-  cv::Mat cells = cv::Mat::zeros(10, 12, CV_8UC1);
-  const CheckResult r = check_pattern(cells, {.word_size = 3});
-  EXPECT_EQ(r.windows, 80U);
-  EXPECT_EQ(r.pairs, 80U * 79U / 2U);
-  EXPECT_EQ(r.duplicate_pairs, r.pairs);
-  EXPECT_FALSE(r.unique);
-  EXPECT_THROW(static_cast<void>(check_pattern(cells, {.word_size = 11})), InvalidArgument);
-  EXPECT_THROW(static_cast<void>(check_pattern(cv::Mat(), {.word_size = 3})), InvalidArgument);
-  EXPECT_THROW(static_cast<void>(check_pattern(cv::Mat::zeros(10, 10, CV_8UC3), {.word_size = 3})),
-               InvalidArgument);
 }
 
 }  // namespace
