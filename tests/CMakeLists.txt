@@ -20,6 +20,16 @@ foreach(component IN LISTS ONLINESURG_ENABLED_COMPONENTS)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${component})
 endforeach()
 
+# Tests over every component at once: tests/all/*_test.cpp -> onlinesurg_all_tests (e.g. the
+# "every Options default is valid" typed test, one list of all Options structs).
+file(GLOB all_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/all/*_test.cpp)
+if(all_test_sources)
+  add_executable(onlinesurg_all_tests ${all_test_sources})
+  target_link_libraries(onlinesurg_all_tests PRIVATE onlinesurg::onlinesurg onlinesurg_testing
+                        GTest::gtest_main onlinesurg_warnings)
+  gtest_discover_tests(onlinesurg_all_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS all)
+endif()
+
 # The CLI end to end: exit codes, --help, --json, atomic outputs, bad input.
 if(ONLINESURG_BUILD_TOOLS)
   add_test(NAME cli.end_to_end

@@ -3,9 +3,9 @@
 /// is_valid, as Ceres' Solver::Options::IsValid): a default-constructed Options passes is_valid,
 /// and spoiling one field makes it fail with a reason that names the field.
 ///
-/// Each component's tests specialise InvalidField for their Options types (the macro below) and
-/// instantiate the suite with `INSTANTIATE_TYPED_TEST_SUITE_P(<Component>, OptionsDefaults,
-/// ::testing::Types<...>, onlinesurg::testing::OptionsName)`.
+/// tests/all/options_defaults_test.cpp specialises InvalidField for every Options type (the macro
+/// below) and instantiates the suite once with `INSTANTIATE_TYPED_TEST_SUITE_P(All,
+/// OptionsDefaults, ::testing::Types<...>, onlinesurg::testing::OptionsName)`.
 #include <gtest/gtest.h>
 
 #include <string>
