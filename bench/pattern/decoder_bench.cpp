@@ -1,38 +1,22 @@
 // Decoding one 250×250 camera image of the default 125×125 / 7×7 / d = 8 pattern (α = 0.5).
 #include <benchmark/benchmark.h>
 
-#include <opencv2/imgproc.hpp>
-
 #include "onlinesurg/pattern/decoder.hpp"
 #include "onlinesurg/pattern/pattern_io.hpp"
+#include "onlinesurg/testing/data.hpp"
+#include "onlinesurg/testing/pattern_view.hpp"
 
 namespace {
 using namespace onlinesurg::pattern;
 
 const Pattern& default_pattern() {
   static const Pattern p =
-      read_pattern(std::string(ONLINESURG_DATA_DIR) + "/pattern/pattern_125_7_8.png");
+      read_pattern(onlinesurg::testing::data_dir() / "pattern/pattern_125_7_8.png");
   return p;
 }
 
 cv::Mat camera_image(double angle_deg = 0.0) {
-  cv::Mat big;
-  cv::resize(default_pattern().cells, big, {}, 2.0, 2.0, cv::INTER_NEAREST);
-  cv::Mat image;
-  big.convertTo(image, CV_32F, 190.0 / 255.0, 30.0);
-  if (angle_deg != 0.0) {
-    const cv::Mat rot =
-        cv::getRotationMatrix2D({image.cols / 2.0F, image.rows / 2.0F}, angle_deg, 1.0);
-    cv::warpAffine(image, image, rot, image.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
-  }
-  cv::GaussianBlur(image, image, {0, 0}, 0.7);
-  cv::Mat noise(image.size(), CV_32F);
-  cv::RNG rng(3);
-  rng.fill(noise, cv::RNG::NORMAL, 0.0, 8.0);
-  image += noise;
-  cv::Mat out;
-  image.convertTo(out, CV_8U);
-  return out;
+  return onlinesurg::testing::camera_view(default_pattern().cells, 0.7, 8.0, angle_deg, 3);
 }
 
 // Arg: index kind (0 trie, 1 brute force, 2 multi-index hash).

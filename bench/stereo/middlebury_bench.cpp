@@ -4,48 +4,22 @@
 /// ($ONLINESURG_SHARED_DATA_DIR or the compiled-in path).
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
-#include <filesystem>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
-#include "onlinesurg/io/image.hpp"
 #include "onlinesurg/stereo.hpp"
+#include "onlinesurg/testing/middlebury.hpp"
 
 namespace {
-namespace fs = std::filesystem;
 using namespace onlinesurg;
 using namespace onlinesurg::stereo;
 
-struct Scene {
-  const char* name;
-  const char* left;
-  const char* right;
-  double scale;
-  int labels;
-};
-const Scene kScenes[] = {{"tsukuba", "left.png", "right.png", 16, 16},
-                         {"venus", "left.ppm", "right.ppm", 8, 20}};
-
-fs::path data_root() {
-  if (const char* env = std::getenv("ONLINESURG_SHARED_DATA_DIR"))
-    return fs::path(env) / "middlebury";
-  return fs::path(ONLINESURG_SHARED_DATA_DIR) / "middlebury";
-}
-
-struct Loaded {
-  cv::Mat left, right, gt;
-};
-
-bool load(const Scene& s, Loaded& out) {
-  const fs::path dir = data_root() / s.name;
-  if (!fs::exists(dir / "gt.pgm")) return false;
-  out.left = io::read_image(dir / s.left, io::ImageMode::kColor);
-  out.right = io::read_image(dir / s.right, io::ImageMode::kColor);
-  out.gt = scaled_ground_truth(io::read_image(dir / "gt.pgm", io::ImageMode::kGray), s.scale);
-  return true;
-}
+using onlinesurg::testing::kMiddleburyScenes;
+using onlinesurg::testing::load_middlebury;
+using onlinesurg::testing::MiddleburyPair;
 
 void report(benchmark::State& state, const cv::Mat& disparity, const cv::Mat& gt) {
   const DisparityMetrics m = evaluate_disparity(disparity, gt, 1.0);
@@ -54,12 +28,13 @@ void report(benchmark::State& state, const cv::Mat& disparity, const cv::Mat& gt
 }
 
 void BM_Stereo_Middlebury_Ours(benchmark::State& state, OptimizerType opt) {
-  const Scene& s = kScenes[state.range(0)];
-  Loaded d;
-  if (!load(s, d)) {
+  const auto& s = kMiddleburyScenes[state.range(0)];
+  const std::optional<MiddleburyPair> loaded = load_middlebury(s);
+  if (!loaded) {
     state.SkipWithError("no Middlebury data");
     return;
   }
+  const MiddleburyPair& d = *loaded;
   StereoOptions o;
   o.cost.num_disparities = s.labels;
   o.optimizer = opt;
@@ -67,7 +42,7 @@ void BM_Stereo_Middlebury_Ours(benchmark::State& state, OptimizerType opt) {
   o.expansion.record_energies = false;
   StereoResult r;
   for (auto _ : state) r = compute_disparity({d.left, d.right, {}}, o);
-  report(state, r.disparity, d.gt);
+  report(state, r.disparity, d.ground_truth);
   state.counters["energy"] = r.energy;
   state.SetLabel(s.name);
 }
@@ -82,35 +57,37 @@ cv::Mat to_float_filled(const cv::Mat& fixed16) {
 
 void BM_Stereo_Middlebury_SGBM(benchmark::State& state) {
   cv::setNumThreads(1);
-  const Scene& s = kScenes[state.range(0)];
-  Loaded d;
-  if (!load(s, d)) {
+  const auto& s = kMiddleburyScenes[state.range(0)];
+  const std::optional<MiddleburyPair> loaded = load_middlebury(s);
+  if (!loaded) {
     state.SkipWithError("no Middlebury data");
     return;
   }
+  const MiddleburyPair& d = *loaded;
   const int nd = (s.labels + 15) / 16 * 16;
   auto sgbm = cv::StereoSGBM::create(0, nd, 3, 8 * 9 * 3, 32 * 9 * 3, 1, 0, 10, 100, 1,
                                      cv::StereoSGBM::MODE_HH);
   cv::Mat disp;
   for (auto _ : state) sgbm->compute(d.left, d.right, disp);
-  report(state, to_float_filled(disp), d.gt);
+  report(state, to_float_filled(disp), d.ground_truth);
   state.SetLabel(s.name);
 }
 
 void BM_Stereo_Middlebury_BM(benchmark::State& state) {
   cv::setNumThreads(1);
-  const Scene& s = kScenes[state.range(0)];
-  Loaded d;
-  if (!load(s, d)) {
+  const auto& s = kMiddleburyScenes[state.range(0)];
+  const std::optional<MiddleburyPair> loaded = load_middlebury(s);
+  if (!loaded) {
     state.SkipWithError("no Middlebury data");
     return;
   }
+  const MiddleburyPair& d = *loaded;
   cv::Mat gl, gr, disp;
   cv::cvtColor(d.left, gl, cv::COLOR_BGR2GRAY);
   cv::cvtColor(d.right, gr, cv::COLOR_BGR2GRAY);
   auto bm = cv::StereoBM::create((s.labels + 15) / 16 * 16, 9);
   for (auto _ : state) bm->compute(gl, gr, disp);
-  report(state, to_float_filled(disp), d.gt);
+  report(state, to_float_filled(disp), d.ground_truth);
   state.SetLabel(s.name);
 }
 

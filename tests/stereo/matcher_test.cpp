@@ -7,6 +7,7 @@
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/stereo.hpp"
+#include "onlinesurg/testing/middlebury.hpp"
 #include "test_util.hpp"
 
 namespace onlinesurg::stereo {
@@ -136,11 +137,7 @@ TEST(Pipeline, RejectsBadInput) {
 // Middlebury evaluation with one setting for both scenes (the defaults, not tuned per scene).
 // Bad pixels > 1 px over all pixels with known GT, invalid counted as bad. Skips without data.
 struct Scene {
-  const char* name;
-  const char* left;
-  const char* right;
-  double scale;
-  int labels;
+  testing::MiddleburyScene scene;
   double max_bad_bp;  // regression bounds: what this implementation reached when written, + margin
   double max_bad_gc;
 };
@@ -149,43 +146,40 @@ class Middlebury : public ::testing::TestWithParam<Scene> {};
 
 TEST_P(Middlebury, BadPixelsBelowBound) {
   const Scene s = GetParam();
-  const std::filesystem::path dir =
-      std::filesystem::path(ONLINESURG_SHARED_DATA_DIR) / "middlebury" / s.name;
-  if (!std::filesystem::exists(dir / "gt.pgm")) GTEST_SKIP() << "no Middlebury data in " << dir;
-  const StereoInput in{io::read_image(dir / s.left, io::ImageMode::kColor),
-                       io::read_image(dir / s.right, io::ImageMode::kColor),
-                       {}};
-  const cv::Mat gt =
-      scaled_ground_truth(io::read_image(dir / "gt.pgm", io::ImageMode::kGray), s.scale);
+  const auto pair = testing::load_middlebury(s.scene);
+  if (!pair) GTEST_SKIP() << "no Middlebury data in " << testing::middlebury_dir(s.scene);
+  const StereoInput in{pair->left, pair->right, {}};
+  const cv::Mat& gt = pair->ground_truth;
 #if defined(__SANITIZE_ADDRESS__)
   // Under the sanitizers (≈10x slower) only BP; expansion runs in the release suite and the bench.
   const std::vector<OptimizerType> optimizers{OptimizerType::kBeliefPropagation};
 #else
   // Expansion on the smaller scene only (venus' expansion is measured by bench_stereo_middlebury).
   std::vector<OptimizerType> optimizers{OptimizerType::kBeliefPropagation};
-  if (std::string(s.name) == "tsukuba") optimizers.push_back(OptimizerType::kAlphaExpansion);
+  if (std::string(s.scene.name) == "tsukuba") optimizers.push_back(OptimizerType::kAlphaExpansion);
 #endif
   for (auto opt : optimizers) {
     StereoOptions o;
-    o.cost.num_disparities = s.labels;
+    o.cost.num_disparities = s.scene.labels;
     o.optimizer = opt;
     const StereoResult r = compute_disparity(in, o);
     const DisparityMetrics m = evaluate_disparity(r.disparity, gt, 1.0);
-    RecordProperty(std::string(s.name) + "_" + to_string(opt) + "_bad_percent",
+    RecordProperty(std::string(s.scene.name) + "_" + to_string(opt) + "_bad_percent",
                    std::to_string(m.bad_percent));
-    std::printf("[ stereo   ] %s %s: bad>1px %.2f%%, rms %.2f px, energy %.0f, %.2f s\n", s.name,
-                to_string(opt).c_str(), m.bad_percent, m.rms, r.energy, r.seconds);
+    std::printf("[ stereo   ] %s %s: bad>1px %.2f%%, rms %.2f px, energy %.0f, %.2f s\n",
+                s.scene.name, to_string(opt).c_str(), m.bad_percent, m.rms, r.energy, r.seconds);
     EXPECT_LE(m.bad_percent,
               opt == OptimizerType::kBeliefPropagation ? s.max_bad_bp : s.max_bad_gc);
     EXPECT_GT(m.evaluated, 0);
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Scenes, Middlebury,
-    ::testing::Values(Scene{"tsukuba", "left.png", "right.png", 16, 16, 5.5, 3.5},
-                      Scene{"venus", "left.ppm", "right.ppm", 8, 20, 2.0, 2.0}),
-    [](const auto& param_info) { return std::string(param_info.param.name); });
+INSTANTIATE_TEST_SUITE_P(Scenes, Middlebury,
+                         ::testing::Values(Scene{testing::kTsukuba, 5.5, 3.5},
+                                           Scene{testing::kVenus, 2.0, 2.0}),
+                         [](const auto& param_info) {
+                           return std::string(param_info.param.scene.name);
+                         });
 
 TEST(Pipeline, CostVolumeOverTheMemoryBudgetIsRefusedBeforeBuilding) {
   const cv::Mat l = test::texture(40, 30, 2), r = test::texture(40, 30, 3);

@@ -6,18 +6,13 @@
 #include <limits>
 
 #include "onlinesurg/core/error.hpp"
+#include "test_util.hpp"
 
 namespace onlinesurg::stereo {
 namespace {
 
-const float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-cv::Mat row(std::initializer_list<float> v) {
-  cv::Mat m(1, static_cast<int>(v.size()), CV_32FC1);
-  int i = 0;
-  for (float x : v) m.at<float>(0, i++) = x;
-  return m;
-}
+using test::kNaN;
+using test::row;
 
 TEST(Metrics, RmsAndBadPixelsOnHandMadeCase) {
   const cv::Mat gt = row({1, 2, 3, kNaN, 5});

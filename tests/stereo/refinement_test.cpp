@@ -5,18 +5,13 @@
 #include <cmath>
 
 #include "onlinesurg/core/error.hpp"
+#include "test_util.hpp"
 
 namespace onlinesurg::stereo {
 namespace {
 
-const float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-cv::Mat row(std::initializer_list<float> v) {
-  cv::Mat m(1, static_cast<int>(v.size()), CV_32FC1);
-  int i = 0;
-  for (float x : v) m.at<float>(0, i++) = x;
-  return m;
-}
+using test::kNaN;
+using test::row;
 
 TEST(LeftRightCheck, MeanWhenConsistentNaNOtherwise) {
   // Left pixel x=3 with d=2 looks at right x=1 (d=2.5: consistent, mean 2.25); x=4 with d=1 looks

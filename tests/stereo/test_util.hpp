@@ -1,11 +1,23 @@
 #pragma once
 /// Shared helpers of the stereo tests: synthetic scenes with exactly known disparity.
 #include <cmath>
+#include <initializer_list>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
 namespace onlinesurg::stereo::test {
+
+inline constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+/// A one-row CV_32FC1 image of the given values.
+inline cv::Mat row(std::initializer_list<float> v) {
+  cv::Mat m(1, static_cast<int>(v.size()), CV_32FC1);
+  int i = 0;
+  for (float x : v) m.at<float>(0, i++) = x;
+  return m;
+}
 
 /// Smooth random texture (blurred uniform noise), CV_8UC1.
 inline cv::Mat texture(int w, int h, unsigned seed, double blur = 1.0) {
