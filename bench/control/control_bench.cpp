@@ -14,6 +14,7 @@
 
 #include "onlinesurg/control.hpp"
 #include "onlinesurg/core/se3.hpp"
+#include "onlinesurg/testing/predictor_bridge.hpp"
 
 namespace {
 
@@ -240,30 +241,8 @@ BENCHMARK(BM_Control_HandEyeAccuracy)
 /// (zero-order), 1: Kalman prediction (the HapticGuide predictor).
 void BM_Control_Bridge(benchmark::State& state) {
   const bool predict = state.range(0) == 1;
-  const PlanarPath path = make_sine_path();
   double rms = 0;
-  for (auto _ : state) {
-    FeaturePredictor<2> p(HapticGuideOptions{}.predictor);
-    std::mt19937_64 rng(11);
-    std::normal_distribution<double> g(0.0, 0.01);
-    Eigen::Vector2d held = Eigen::Vector2d::Zero();
-    double sum2 = 0;
-    int n = 0;
-    for (int k = 0; k < 20000; ++k) {
-      const Eigen::Vector2d truth = path.evaluate(2.0 + 3.0 * k * 1e-3).position;
-      if (k > 0) p.predict(1e-3);
-      if (k % 40 == 0) {
-        const Eigen::Vector2d z = truth + Eigen::Vector2d(g(rng), g(rng));
-        p.correct(z);
-        held = z;
-      }
-      if (k >= 1000) {
-        sum2 += ((predict ? Eigen::Vector2d(p.position()) : held) - truth).squaredNorm();
-        ++n;
-      }
-    }
-    rms = std::sqrt(sum2 / n);
-  }
+  for (auto _ : state) rms = onlinesurg::testing::bridge_rms(predict, 3.0, 0.01);
   state.counters["rms_mm"] = rms;
   state.SetLabel(predict ? "kalman" : "hold");
 }

@@ -14,11 +14,7 @@
 namespace onlinesurg::control {
 namespace {
 
-using test::draw2;
-using test::kHostile;
-using test::kInf;
-using test::kMax;
-using test::kNaN;
+using namespace test;  // helpers of hostile.hpp
 
 TEST(GazeFilter, EqualsBruteForceExponentialWeightedMean) {
   GazeFilter f({.tau = 0.3});

@@ -50,11 +50,7 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 namespace onlinesurg::control {
 namespace {
 
-using test::draw;
-using test::draw2;
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using namespace test;  // helpers of hostile.hpp
 
 /// Integrates the Serret–Frenet model (4.33)–(4.35) on a straight path under the law.
 double settle_lateral(double y0, double theta0) {

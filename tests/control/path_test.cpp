@@ -15,10 +15,8 @@
 namespace onlinesurg::control {
 namespace {
 
-using test::draw;
-using test::draw2;
+using namespace test;  // helpers of hostile.hpp
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPi = std::numbers::pi;
 
 TEST(PlanarPath, CircleCurvatureAndTangent) {

@@ -17,11 +17,7 @@
 namespace onlinesurg::control {
 namespace {
 
-using test::draw;
-using test::draw2;
-using test::kMax;
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using namespace test;  // helpers of hostile.hpp
 
 TEST(FeaturePredictor, TracksConstantVelocityBetweenFrames) {
   FeaturePredictor<2> p({.acceleration_noise = 1.0, .measurement_noise = 1e-6});

@@ -14,11 +14,7 @@
 
 namespace onlinesurg::control {
 namespace {
-using test::draw;
-using test::draw2;
-using test::random_rotation;
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using namespace test;  // helpers of hostile.hpp
 
 /// Feature of a static world point seen from a camera moved by exp(h·twist) (twist in the camera
 /// frame).

@@ -14,10 +14,8 @@
 namespace onlinesurg::control {
 namespace {
 
-using test::draw2;
-using test::kMax;
+using namespace test;  // helpers of hostile.hpp
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPi = std::numbers::pi;
 
 TEST(TremorFilter, MatchesButterworthResponse) {
