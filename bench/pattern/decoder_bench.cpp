@@ -41,10 +41,10 @@ BENCHMARK(BM_Pattern_Decode)
     ->Arg(0)
     ->Unit(benchmark::kMillisecond);
 
-// The allocation-free path: one DecodeWorkspace and one DecodeResult reused for every frame.
-void BM_Pattern_DecodeWorkspace(benchmark::State& state) {
-  const PatternDecoder decoder(default_pattern(), {.alpha = 0.5});
-  const cv::Mat image = camera_image();
+// Times decoding `image` on the allocation-free path (one DecodeWorkspace and one DecodeResult
+// reused for every frame) and reports the windows decoded.
+DecodeResult decode_reusing_workspace(benchmark::State& state, const PatternDecoder& decoder,
+                                      const cv::Mat& image) {
   DecodeWorkspace workspace;
   DecodeResult r;
   for (auto _ : state) {
@@ -53,6 +53,13 @@ void BM_Pattern_DecodeWorkspace(benchmark::State& state) {
   }
   state.counters["decoded"] = static_cast<double>(r.windows_decoded);
   state.counters["windows"] = static_cast<double>(r.windows_total);
+  return r;
+}
+
+// The allocation-free path: one DecodeWorkspace and one DecodeResult reused for every frame.
+void BM_Pattern_DecodeWorkspace(benchmark::State& state) {
+  const PatternDecoder decoder(default_pattern(), {.alpha = 0.5});
+  (void)decode_reusing_workspace(state, decoder, camera_image());
   state.SetLabel("multi-index-hash, reused workspace");
 }
 BENCHMARK(BM_Pattern_DecodeWorkspace)
@@ -64,15 +71,7 @@ BENCHMARK(BM_Pattern_DecodeWorkspace)
 void BM_Pattern_DecodeRotated(benchmark::State& state) {
   const double max_rotation = static_cast<double>(state.range(0));
   const PatternDecoder decoder(default_pattern(), {.alpha = 0.5, .max_rotation_deg = max_rotation});
-  const cv::Mat image = camera_image(3.0);
-  DecodeWorkspace workspace;
-  DecodeResult r;
-  for (auto _ : state) {
-    decoder.decode(image, r, workspace);
-    benchmark::DoNotOptimize(r.windows_decoded);
-  }
-  state.counters["decoded"] = static_cast<double>(r.windows_decoded);
-  state.counters["windows"] = static_cast<double>(r.windows_total);
+  const DecodeResult r = decode_reusing_workspace(state, decoder, camera_image(3.0));
   state.counters["rotation"] = r.rotation_deg;
   state.SetLabel(max_rotation > 0 ? "3° rotated image, rotation search ±6°"
                                   : "3° rotated image, no rotation search");

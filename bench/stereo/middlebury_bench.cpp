@@ -21,6 +21,13 @@ using onlinesurg::testing::kMiddleburyScenes;
 using onlinesurg::testing::load_middlebury;
 using onlinesurg::testing::MiddleburyPair;
 
+/// The scene of the benchmark's argument; without the shared data the benchmark is skipped.
+std::optional<MiddleburyPair> load_or_skip(benchmark::State& state) {
+  std::optional<MiddleburyPair> loaded = load_middlebury(kMiddleburyScenes[state.range(0)]);
+  if (!loaded) state.SkipWithError("no Middlebury data");
+  return loaded;
+}
+
 void report(benchmark::State& state, const cv::Mat& disparity, const cv::Mat& gt) {
   const DisparityMetrics m = evaluate_disparity(disparity, gt, 1.0);
   state.counters["bad_percent"] = m.bad_percent;
@@ -29,11 +36,8 @@ void report(benchmark::State& state, const cv::Mat& disparity, const cv::Mat& gt
 
 void BM_Stereo_Middlebury_Ours(benchmark::State& state, OptimizerType opt) {
   const auto& s = kMiddleburyScenes[state.range(0)];
-  const std::optional<MiddleburyPair> loaded = load_middlebury(s);
-  if (!loaded) {
-    state.SkipWithError("no Middlebury data");
-    return;
-  }
+  const std::optional<MiddleburyPair> loaded = load_or_skip(state);
+  if (!loaded) return;
   const MiddleburyPair& d = *loaded;
   StereoOptions o;
   o.cost.num_disparities = s.labels;
@@ -58,11 +62,8 @@ cv::Mat to_float_filled(const cv::Mat& fixed16) {
 void BM_Stereo_Middlebury_SGBM(benchmark::State& state) {
   cv::setNumThreads(1);
   const auto& s = kMiddleburyScenes[state.range(0)];
-  const std::optional<MiddleburyPair> loaded = load_middlebury(s);
-  if (!loaded) {
-    state.SkipWithError("no Middlebury data");
-    return;
-  }
+  const std::optional<MiddleburyPair> loaded = load_or_skip(state);
+  if (!loaded) return;
   const MiddleburyPair& d = *loaded;
   const int nd = (s.labels + 15) / 16 * 16;
   auto sgbm = cv::StereoSGBM::create(0, nd, 3, 8 * 9 * 3, 32 * 9 * 3, 1, 0, 10, 100, 1,
@@ -76,11 +77,8 @@ void BM_Stereo_Middlebury_SGBM(benchmark::State& state) {
 void BM_Stereo_Middlebury_BM(benchmark::State& state) {
   cv::setNumThreads(1);
   const auto& s = kMiddleburyScenes[state.range(0)];
-  const std::optional<MiddleburyPair> loaded = load_middlebury(s);
-  if (!loaded) {
-    state.SkipWithError("no Middlebury data");
-    return;
-  }
+  const std::optional<MiddleburyPair> loaded = load_or_skip(state);
+  if (!loaded) return;
   const MiddleburyPair& d = *loaded;
   cv::Mat gl, gr, disp;
   cv::cvtColor(d.left, gl, cv::COLOR_BGR2GRAY);

@@ -10,8 +10,6 @@
 namespace onlinesurg::io {
 namespace {
 
-using namespace test;  // helpers of hostile.hpp
-
 std::string error_of(std::string_view text, const CsvOptions& options = {}) {
   try {
     (void)parse_csv(text, "in.csv", options);
@@ -62,6 +60,8 @@ TEST(Csv, FormatRoundTripsExactly) {
 
 // Hostile input (issue 14): each of these crashed, hung, wrapped a value or gave a message without
 // the file before its fix; now each is an InputError naming the file.
+using namespace test;  // helpers of hostile.hpp
+
 TEST(Csv, RowCountIsLimitedAndTheMessageNamesTheFile) {
   const ScopedLimits limits({.max_items = 3});
   EXPECT_EQ(parse_csv("1\n2\n3\n", "ok.csv").rows.size(), 3u);

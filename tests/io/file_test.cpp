@@ -15,8 +15,6 @@ namespace onlinesurg::io {
 namespace {
 namespace fs = std::filesystem;
 
-using namespace test;  // helpers of hostile.hpp
-
 TEST(WriteFileAtomic, WritesAndLeavesNoTemporaryFile) {
   const fs::path dir = testing::make_temp_dir();
   write_file_atomic(dir / "out.txt", std::string_view("hello\n"));
@@ -118,6 +116,7 @@ TEST(CheckNotSameFile, RefusesToOverwriteAnInput) {
 
 // Hostile input (issue 14): each of these crashed, hung, wrapped a value or gave a message without
 // the file before its fix; now each is an InputError naming the file.
+using namespace test;  // helpers of hostile.hpp
 
 TEST(ReadFile, RefusesDevicesInsteadOfReadingForever) {
   const std::string message = input_error([] { (void)read_file("/dev/zero"); });

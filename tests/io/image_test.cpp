@@ -17,8 +17,6 @@ namespace onlinesurg::io {
 namespace {
 namespace fs = std::filesystem;
 
-using namespace test;  // helpers of hostile.hpp
-
 TEST(Pfm, RoundTripsGreyAndColourWithNaN) {
   const fs::path dir = testing::make_temp_dir();
   cv::Mat grey(7, 5, CV_32F);
@@ -101,6 +99,7 @@ TEST(Colorize, NaNIsBlackAndRangeIsMonotonic) {
 
 // Hostile input (issue 14): each of these crashed, hung, wrapped a value or gave a message without
 // the file before its fix; now each is an InputError naming the file.
+using namespace test;  // helpers of hostile.hpp
 
 TEST(ReadImage, HugePngHeaderIsRefusedBeforeDecoding) {
   // IHDR of a 12000×12000 grey PNG (a 140 KB file of this size drove decoders to bad_alloc).

@@ -13,8 +13,6 @@ namespace onlinesurg::io {
 namespace {
 namespace fs = std::filesystem;
 
-using namespace test;  // helpers of hostile.hpp
-
 TEST(Json, RoundTripAndTypedFieldAccess) {
   const fs::path dir = testing::make_temp_dir();
   write_json(dir / "a.json", Json{{"states", 3}, {"name", "knot"}});
@@ -39,6 +37,7 @@ TEST(Json, MalformedFileNamesFileAndPosition) {
 
 // Hostile input (issue 14): each of these crashed, hung, wrapped a value or gave a message without
 // the file before its fix; now each is an InputError naming the file.
+using namespace test;  // helpers of hostile.hpp
 
 TEST(Json, NestingBeyondTheLimitIsRefusedWhileParsing) {
   // 150,000 deep crashed (stack overflow) when the parsed tree was copied.

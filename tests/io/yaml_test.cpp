@@ -13,8 +13,6 @@ namespace onlinesurg::io {
 namespace {
 namespace fs = std::filesystem;
 
-using namespace test;  // helpers of hostile.hpp
-
 TEST(Yaml, ReadsMatricesAndReportsMissingOrWrongSizedKeys) {
   const fs::path dir = testing::make_temp_dir();
   write_storage(dir / "c.yaml", [](cv::FileStorage& fs) {
@@ -37,6 +35,7 @@ TEST(Yaml, MalformedYamlIsAnInputError) {
 
 // Hostile input (issue 14): each of these crashed, hung, wrapped a value or gave a message without
 // the file before its fix; now each is an InputError naming the file.
+using namespace test;  // helpers of hostile.hpp
 
 TEST(Yaml, DeepFlowNestingIsRefusedBeforeOpenCvParses) {
   const fs::path dir = testing::make_temp_dir();

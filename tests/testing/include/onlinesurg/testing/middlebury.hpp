@@ -36,11 +36,10 @@ struct MiddleburyPair {
 [[nodiscard]] inline std::optional<MiddleburyPair> load_middlebury(const MiddleburyScene& scene) {
   const std::filesystem::path dir = middlebury_dir(scene);
   if (!std::filesystem::exists(dir / "gt.pgm")) return std::nullopt;
-  return MiddleburyPair{
-      io::read_image(dir / scene.left, io::ImageMode::kColor),
-      io::read_image(dir / scene.right, io::ImageMode::kColor),
-      stereo::scaled_ground_truth(io::read_image(dir / "gt.pgm", io::ImageMode::kGray),
-                                  scene.scale)};
+  return MiddleburyPair{io::read_image(dir / scene.left, io::ImageMode::kColor),
+                        io::read_image(dir / scene.right, io::ImageMode::kColor),
+                        stereo::scaled_ground_truth(
+                            io::read_image(dir / "gt.pgm", io::ImageMode::kGray), scene.scale)};
 }
 
 }  // namespace onlinesurg::testing
