@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # One test executable per component: tests/<component>/*_test.cpp -> onlinesurg_<component>_tests.
 # Tests find the shared real data (Middlebury, meshes) through ONLINESURG_SHARED_DATA_DIR and skip
-# cleanly when it is absent.
+# cleanly when it is absent; onlinesurg_testing (tests/testing) defines it and ONLINESURG_DATA_DIR.
 foreach(component IN LISTS ONLINESURG_ENABLED_COMPONENTS)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/*_test.cpp)
   if(NOT test_sources)
@@ -11,17 +11,24 @@ foreach(component IN LISTS ONLINESURG_ENABLED_COMPONENTS)
   endif()
   set(target onlinesurg_${component}_tests)
   add_executable(${target} ${test_sources})
-  target_link_libraries(${target} PRIVATE onlinesurg::${component} GTest::gmock GTest::gtest_main
-                        onlinesurg_warnings)
+  target_link_libraries(${target} PRIVATE onlinesurg::${component} onlinesurg_testing GTest::gmock
+                        GTest::gtest_main onlinesurg_warnings)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${target} PRIVATE
-    ONLINESURG_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-    ONLINESURG_SHARED_DATA_DIR="${ONLINESURG_SHARED_DATA_DIR}")
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/extra.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${component}/extra.cmake)
   endif()
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${component})
 endforeach()
+
+# Tests over every component at once: tests/all/*_test.cpp -> onlinesurg_all_tests (e.g. the
+# "every Options default is valid" typed test, one list of all Options structs).
+file(GLOB all_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/all/*_test.cpp)
+if(all_test_sources)
+  add_executable(onlinesurg_all_tests ${all_test_sources})
+  target_link_libraries(onlinesurg_all_tests PRIVATE onlinesurg::onlinesurg onlinesurg_testing
+                        GTest::gtest_main onlinesurg_warnings)
+  gtest_discover_tests(onlinesurg_all_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS all)
+endif()
 
 # The CLI end to end: exit codes, --help, --json, atomic outputs, bad input.
 if(ONLINESURG_BUILD_TOOLS)

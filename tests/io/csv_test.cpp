@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
+#include "hostile.hpp"
 #include "onlinesurg/core/error.hpp"
 
 namespace onlinesurg::io {
@@ -70,6 +73,18 @@ TEST(Csv, FormatRoundTripsExactly) {
   const CsvTable back = parse_csv(format_csv(t), "mem");
   EXPECT_EQ(back.header, t.header);
   EXPECT_EQ(back.rows, t.rows);
+}
+
+// Hostile input (issue 14): each of these crashed, hung, wrapped a value or gave a message without
+// the file before its fix; now each is an InputError naming the file.
+using namespace test;  // helpers of hostile.hpp
+
+TEST(Csv, RowCountIsLimitedAndTheMessageNamesTheFile) {
+  const ScopedLimits limits({.max_items = 3});
+  EXPECT_EQ(parse_csv("1\n2\n3\n", "ok.csv").rows.size(), 3u);
+  const std::string message = input_error([] { (void)parse_csv("1\n2\n3\n4\n", "rows.csv"); });
+  EXPECT_NE(message.find("rows.csv"), std::string::npos);
+  EXPECT_NE(message.find("max_items = 3"), std::string::npos);
 }
 
 }  // namespace
