@@ -2,6 +2,7 @@
 /// The simulator: a ray-traced micro stereo endoscope with a pattern projector and exact ground
 /// truth (dissertation Sec. 3.3.3).
 #include "onlinesurg/sim/decoding_experiment.hpp"
+#include "onlinesurg/sim/ground_truth.hpp"
 #include "onlinesurg/sim/mesh_io.hpp"
 #include "onlinesurg/sim/output.hpp"
 #include "onlinesurg/sim/procedural.hpp"
