@@ -122,17 +122,6 @@ struct SynthArgs {
   int user_demos = 10;
 };
 
-/// The teacher's training set: `per_gesture` demonstrations of each gesture and `null_demos` of
-/// ordinary manipulation (recorded manipulation is plentiful, unlike taught gestures).
-std::vector<SyntheticDemo> teacher_set(std::uint64_t seed, int per_gesture, int null_demos) {
-  const SyntheticUser teacher = teacher_user(seed);
-  std::vector<SyntheticDemo> demos = synthesize_set({teacher}, per_gesture, false);
-  for (int r = 0; r < null_demos; ++r)
-    demos.push_back(
-        {GestureKind::kNull, teacher.name, r, synthesize_demo(GestureKind::kNull, teacher, r)});
-  return demos;
-}
-
 /// Refuses a synthetic study larger than kMaxSyntheticDemos before anything is allocated.
 void check_synthetic_size(int users, int user_demos, int teacher_demos, int teacher_null_demos) {
   const auto count = [](int v) { return static_cast<std::uint64_t>(std::max(v, 0)); };
@@ -144,23 +133,6 @@ void check_synthetic_size(int users, int user_demos, int teacher_demos, int teac
                  ") exceed the limit kMaxSyntheticDemos = ", kMaxSyntheticDemos);
 }
 
-std::vector<SyntheticUser> study_users(std::uint64_t seed, int users) {
-  std::vector<SyntheticUser> u;
-  for (int k = 1; k <= users; ++k) {
-    char name[16];
-    std::snprintf(name, sizeof name, "user%02d", k);
-    u.push_back(random_user(seed * 1000 + static_cast<std::uint64_t>(k), name));
-  }
-  return u;
-}
-
-std::vector<LabeledTrajectory> labeled(const std::vector<SyntheticDemo>& demos) {
-  std::vector<LabeledTrajectory> out;
-  out.reserve(demos.size());
-  for (const auto& d : demos) out.push_back({gesture_name(d.kind), d.trajectory});
-  return out;
-}
-
 void run_synth(const Context& context, const SynthArgs& a) {
   check_argument(
       a.users >= 0 && a.teacher_demos >= 1 && a.user_demos >= 1 && a.teacher_null_demos >= 0,
@@ -169,11 +141,13 @@ void run_synth(const Context& context, const SynthArgs& a) {
   check_synthetic_size(a.users, a.user_demos, a.teacher_demos, a.teacher_null_demos);
   // One set; demonstrations of a larger previous run into the same folder are removed.
   OutputSet set(a.output, "gesture-synth", "");
-  std::size_t files = write_synthetic_set(
-      set.staging_folder(), teacher_set(a.seed, a.teacher_demos, a.teacher_null_demos));
-  if (a.users > 0)
-    files += write_synthetic_set(set.staging_folder(),
-                                 synthesize_set(study_users(a.seed, a.users), a.user_demos, true));
+  const SyntheticStudySets sets = synthesize_study({.seed = a.seed,
+                                                    .users = a.users,
+                                                    .teacher_demos = a.teacher_demos,
+                                                    .teacher_null_demos = a.teacher_null_demos,
+                                                    .user_demos = a.user_demos});
+  std::size_t files = write_synthetic_set(set.staging_folder(), sets.teacher);
+  if (!sets.users.empty()) files += write_synthetic_set(set.staging_folder(), sets.users);
   set.commit(OutputGuard{});
   emit(context, {{"output", a.output}, {"files", files}, {"seed", a.seed}}, [&] {
     if (a.users > 0) {
@@ -216,36 +190,6 @@ RecognizerOptions recognizer_options(const TrainArgs& a) {
   return o;
 }
 
-nlohmann::json training_json(const RecognizerTrainingResult& r) {
-  nlohmann::json g = nlohmann::json::array();
-  for (std::size_t k = 0; k < r.summary.gestures.size(); ++k) {
-    g.push_back({{"name", r.recognizer.gestures()[k].name},
-                 {"iterations", r.summary.gestures[k].iterations},
-                 {"log_likelihood", r.summary.gestures[k].final_log_likelihood},
-                 {"threshold_per_symbol", r.recognizer.gestures()[k].threshold_per_symbol}});
-  }
-  const RejectionCalibration& c = r.summary.calibration;
-  nlohmann::json calibration = nullptr;
-  if (c.folds > 0) {
-    calibration = {{"folds", c.folds},
-                   {"null_scores", c.null_scores.size()},
-                   {"rank", c.rank},
-                   {"conformal_bound_holds", c.conformal_bound_holds},
-                   {"ratio_threshold", c.threshold},
-                   {"heldout_gestures", c.heldout_gestures},
-                   {"heldout_gestures_accepted", c.heldout_gestures_accepted},
-                   {"heldout_nulls_accepted", c.heldout_nulls_accepted}};
-  }
-  return {{"demonstrations", r.summary.demonstrations},
-          {"gestures", g},
-          {"garbage_model", r.recognizer.garbage().has_value()},
-          {"ratio_threshold", r.recognizer.ratio_threshold()},
-          {"calibration", calibration},
-          {"skipped_null_demonstrations", r.summary.skipped_null_demonstrations},
-          {"codebook_inertia", r.summary.codebook.inertia},
-          {"seconds", r.summary.elapsed_seconds}};
-}
-
 void print_calibration(const RecognizerTrainingResult& r) {
   const RejectionCalibration& c = r.summary.calibration;
   if (c.folds == 0) return;
@@ -276,7 +220,7 @@ void run_train(const Context& context, const TrainArgs& a) {
   const RecognizerTrainingResult r =
       GestureRecognizer::train(demos, recognizer_options(a), progress_bar(context));
   io::write_json(a.output, r.recognizer.to_json());
-  nlohmann::json summary = training_json(r);
+  nlohmann::json summary = to_json(r);
   summary["output"] = a.output;
   emit(context, summary, [&] {
     std::printf("trained %zu gesture models on %zu demonstrations in %.2f s%s\n",
@@ -353,6 +297,28 @@ struct EvalArgs {
   int user_demos = 10;
 };
 
+/// The human form of `gesture eval`: the confusion matrix and the goals.
+void print_study(const StudyResult& r, const nlohmann::json& result) {
+  const ConfusionMatrix& m = r.confusion;
+  const auto cols = result["columns"].get<std::vector<std::string>>();
+  const auto row_labels = result["rows"].get<std::vector<std::string>>();
+  std::printf("Confusion matrix (%s; rows true, columns recognised)\n%-18s",
+              result["source"].get<std::string>().c_str(), "");
+  for (const auto& c : cols) std::printf(" %12.12s", c.c_str());
+  std::printf("\n");
+  for (Eigen::Index row = 0; row < m.counts.rows(); ++row) {
+    std::printf("%-18s", row_labels[static_cast<std::size_t>(row)].c_str());
+    for (Eigen::Index c = 0; c < m.counts.cols(); ++c) std::printf(" %12d", m.counts(row, c));
+    std::printf("\n");
+  }
+  std::printf(
+      "gesture accuracy %.1f %% (goal >= 95 %%), null taken for a command %.1f %% (goal <= "
+      "2 %%)\n",
+      100 * m.gesture_accuracy(), 100 * m.null_false_command_rate());
+  if (r.training) print_calibration(*r.training);
+  if (!result["png"].is_null()) std::printf("wrote %s\n", result["png"].get<std::string>().c_str());
+}
+
 void run_eval(const Context& context, const EvalArgs& a) {
   if (!a.input.empty()) {
     OutputGuard guard = subfolder_inputs(a.input);
@@ -361,8 +327,10 @@ void run_eval(const Context& context, const EvalArgs& a) {
   } else if (!a.png.empty()) {
     check_output_is_not_input(a.png, {a.model});
   }
-  std::vector<LabeledTrajectory> train;
-  std::vector<LabeledTrajectory> test;
+  std::optional<GestureRecognizer> model;
+  if (!a.model.empty()) model = load_recognizer(a.model);
+  const GestureRecognizer* given = model ? &*model : nullptr;
+  StudyResult r;
   std::string source;
   if (a.input.empty()) {
     check_argument(
@@ -370,78 +338,31 @@ void run_eval(const Context& context, const EvalArgs& a) {
         "--users, --teacher-demos and --user-demos must be >= 1, --teacher-null-demos "
         ">= 0");
     check_synthetic_size(a.users, a.user_demos, a.teacher_demos, a.teacher_null_demos);
-    train = labeled(teacher_set(a.train.seed, a.teacher_demos, a.teacher_null_demos));
-    test = labeled(synthesize_set(study_users(a.train.seed, a.users), a.user_demos, true));
+    r = synthetic_study({.seed = a.train.seed,
+                         .users = a.users,
+                         .teacher_demos = a.teacher_demos,
+                         .teacher_null_demos = a.teacher_null_demos,
+                         .user_demos = a.user_demos,
+                         .recognizer = recognizer_options(a.train)},
+                        given, progress_bar(context));
     source = detail::concat("synthetic, seed ", a.train.seed);
   } else {
-    std::error_code ec;
-    for (const auto& entry : io::list_folder(a.input)) {
-      if (!entry.is_directory(ec)) continue;
-      auto demos = read_labeled_directory(entry.path());
-      auto& into = entry.path().filename() == a.teacher ? train : test;
-      into.insert(into.end(), demos.begin(), demos.end());
-    }
-    check_argument(!test.empty(), "eval: ", a.input, " has no user folders besides '", a.teacher,
-                   "'");
+    const LabeledStudySets sets = read_study_folder(a.input, a.teacher);
+    check_argument(!sets.test.empty(), "eval: ", a.input, " has no user folders besides '",
+                   a.teacher, "'");
+    check_argument(given != nullptr || !sets.train.empty(), "eval: no '", a.teacher,
+                   "' folder to train on (or pass --model)");
+    r = evaluate_study(sets.train, sets.test, recognizer_options(a.train), given,
+                       progress_bar(context));
     source = a.input;
   }
-  nlohmann::json training = nullptr;
-  GestureRecognizer recognizer;
-  std::optional<RecognizerTrainingResult> trained;
-  if (a.model.empty()) {
-    check_argument(!train.empty(), "eval: no '", a.teacher,
-                   "' folder to train on (or pass --model)");
-    trained = GestureRecognizer::train(train, recognizer_options(a.train), progress_bar(context));
-    recognizer = trained->recognizer;
-    training = training_json(*trained);
-  } else {
-    recognizer = load_recognizer(a.model);
-  }
-  Stopwatch watch;
-  const ConfusionMatrix m = evaluate(recognizer, test, progress_bar(context));
-  const double seconds = watch.seconds();
   if (!a.png.empty()) {
-    io::write_image(a.png, render_confusion_matrix(m, "Gesture commands: " + source));
+    io::write_image(a.png, render_confusion_matrix(r.confusion, "Gesture commands: " + source));
   }
-  nlohmann::json rows = nlohmann::json::array();
-  for (Eigen::Index r = 0; r < m.counts.rows(); ++r) {
-    std::vector<int> row(static_cast<std::size_t>(m.counts.cols()));
-    for (Eigen::Index c = 0; c < m.counts.cols(); ++c)
-      row[static_cast<std::size_t>(c)] = m.counts(r, c);
-    rows.push_back(row);
-  }
-  std::vector<std::string> cols = m.labels;
-  cols.push_back("rejected");
-  std::vector<std::string> row_labels = m.labels;
-  row_labels.push_back(kNullLabel);
-  emit(context,
-       {{"source", source},
-        {"training", training},
-        {"rows", row_labels},
-        {"columns", cols},
-        {"counts", rows},
-        {"gesture_accuracy", m.gesture_accuracy()},
-        {"null_false_command_rate", m.null_false_command_rate()},
-        {"test_demonstrations", m.total()},
-        {"recognition_ms_mean", 1e3 * seconds / std::max<std::size_t>(1, m.total())},
-        {"png", a.png.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.png)}},
-       [&] {
-         std::printf("Confusion matrix (%s; rows true, columns recognised)\n%-18s", source.c_str(),
-                     "");
-         for (const auto& c : cols) std::printf(" %12.12s", c.c_str());
-         std::printf("\n");
-         for (Eigen::Index r = 0; r < m.counts.rows(); ++r) {
-           std::printf("%-18s", row_labels[static_cast<std::size_t>(r)].c_str());
-           for (Eigen::Index c = 0; c < m.counts.cols(); ++c) std::printf(" %12d", m.counts(r, c));
-           std::printf("\n");
-         }
-         std::printf(
-             "gesture accuracy %.1f %% (goal >= 95 %%), null taken for a command %.1f %% (goal <= "
-             "2 %%)\n",
-             100 * m.gesture_accuracy(), 100 * m.null_false_command_rate());
-         if (trained) print_calibration(*trained);
-         if (!a.png.empty()) std::printf("wrote %s\n", a.png.c_str());
-       });
+  nlohmann::json result = to_json(r);
+  result["source"] = source;
+  result["png"] = a.png.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.png);
+  emit(context, result, [&] { print_study(r, result); });
 }
 
 struct JigsawsArgs {

@@ -41,14 +41,6 @@ struct TrackArgs {
   bool overlay = false;
 };
 
-nlohmann::json stats_json(const ErrorStats& s) {
-  return {{"frames", s.count},
-          {"mean_px", s.mean},
-          {"median_px", s.median},
-          {"p95_px", s.p95},
-          {"max_px", s.max}};
-}
-
 void run_synth(const Context& context, const SynthArgs& a) {
   SyntheticOptions options;
   options.frames = a.frames;
@@ -159,51 +151,74 @@ auto naming_file(const std::string& file, const std::string& where, const Read& 
 }
 
 /// The name of frame `i` in DIR/frames and OUT/overlays.
-std::string frame_name(std::size_t i) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06zu.png", i);
-  return name;
+std::string frame_name(std::size_t i) { return sequence_frame_name(i); }
+
+/// The files `track DIR` writes into OUT (besides overlays/).
+constexpr const char* kTrackOutputs[] = {"tracked.csv", "summary.json", "error_x.png",
+                                         "error_y.png"};
+
+/// The kinematic prediction of every frame: kinematics.csv, or joint readings through the robot
+/// description's forward kinematics (3.3)-(3.5). Registers the files read in `guard` (and checks
+/// the outputs in `out` against them before reading); `source` names them.
+std::vector<KinematicPrediction> read_predictions(const TrackArgs& a, const fs::path& in,
+                                                  const fs::path& out, OutputGuard& guard,
+                                                  std::string& source) {
+  const fs::path kinematics_path = in / "kinematics.csv";
+  source = kinematics_path.string();
+  if (a.robot.empty() && a.joints.empty()) return read_kinematics_csv(kinematics_path);
+  check_argument(!a.robot.empty(), "track: --joints needs --robot FILE (the robot description)");
+  const fs::path joints_path = a.joints.empty() ? in / "joints.csv" : fs::path(a.joints);
+  guard.read(a.robot);
+  guard.read(joints_path);
+  for (const char* name : kTrackOutputs) guard.check(out / name);
+  const HybridKinematics robot =
+      naming_file(a.robot, "", [&] { return read_robot_description(a.robot); });
+  const std::vector<JointReadings> joints = read_joint_csv(joints_path);
+  check_argument(!joints.empty(), "'", joints_path.string(), "' has no frames");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<KinematicPrediction> kinematics;
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    const JointReadings& q = joints[i];
+    const auto p = naming_file(joints_path.string(), detail::concat("frame ", i, ": "),
+                               [&] { return robot.predict(q); });
+    KinematicPrediction bad;
+    bad.time_s = q.time_s;
+    bad.k1 = {nan, nan};  // the tracker reports it as invalid input
+    kinematics.push_back(p ? *p : bad);
+  }
+  source = joints_path.string() + " + " + a.robot;
+  return kinematics;
+}
+
+/// The human form of `track DIR`'s summary.
+void print_tracking(const SequenceEvaluationResult& r, const fs::path& out, bool overlay) {
+  std::printf("Tracked %zu frames (%d missing) at %.0f frames/s; %d losses, %d recoveries\n",
+              r.frames.size(), r.missing_frames, r.frames_per_second(), r.losses, r.recoveries);
+  if (r.ground_truth) {
+    const ErrorStats &tip = r.tip_error, &end = r.shaft_end_error, &pred = r.prediction_tip_error;
+    std::printf("%-22s %8s %8s %8s %8s\n", "error [px]", "mean", "median", "p95", "max");
+    std::printf("%-22s %8.2f %8.2f %8.2f %8.2f\n", "tip (tracked)", tip.mean, tip.median, tip.p95,
+                tip.max);
+    std::printf("%-22s %8.2f %8.2f %8.2f %8.2f\n", "shaft end (tracked)", end.mean, end.median,
+                end.p95, end.max);
+    std::printf("%-22s %8.2f %8.2f %8.2f %8.2f\n", "tip (prediction only)", pred.mean, pred.median,
+                pred.p95, pred.max);
+  }
+  std::printf("Outputs in %s (tracked.csv, summary.json%s%s)\n", out.string().c_str(),
+              r.ground_truth ? ", error_x.png, error_y.png" : "", overlay ? ", overlays/" : "");
 }
 
 void run_track(const Context& context, const TrackArgs& a) {
   const fs::path in = a.input;
   const fs::path out = a.output.empty() ? in / "tracking" : fs::path(a.output);
-  const fs::path kinematics_path = in / "kinematics.csv";
   const fs::path truth_path = in / "ground_truth.csv";
   (void)io::list_folder(in);  // a missing or unreadable DIR is bad input, named
   OutputGuard guard;
-  guard.read(kinematics_path);
+  guard.read(in / "kinematics.csv");
   guard.read(truth_path);
-  constexpr const char* kOutputs[] = {"tracked.csv", "summary.json", "error_x.png", "error_y.png"};
-  for (const char* name : kOutputs) guard.check(out / name);
-  // The prediction source: kinematics.csv, or joint readings through the robot description's
-  // forward kinematics (3.3)-(3.5).
-  std::vector<KinematicPrediction> kinematics;
-  std::string source = kinematics_path.string();
-  if (!a.robot.empty() || !a.joints.empty()) {
-    check_argument(!a.robot.empty(), "track: --joints needs --robot FILE (the robot description)");
-    const fs::path joints_path = a.joints.empty() ? in / "joints.csv" : fs::path(a.joints);
-    guard.read(a.robot);
-    guard.read(joints_path);
-    for (const char* name : kOutputs) guard.check(out / name);
-    const HybridKinematics robot =
-        naming_file(a.robot, "", [&] { return read_robot_description(a.robot); });
-    const std::vector<JointReadings> joints = read_joint_csv(joints_path);
-    check_argument(!joints.empty(), "'", joints_path.string(), "' has no frames");
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    for (std::size_t i = 0; i < joints.size(); ++i) {
-      const JointReadings& q = joints[i];
-      const auto p = naming_file(joints_path.string(), detail::concat("frame ", i, ": "),
-                                 [&] { return robot.predict(q); });
-      KinematicPrediction bad;
-      bad.time_s = q.time_s;
-      bad.k1 = {nan, nan};  // the tracker reports it as invalid input
-      kinematics.push_back(p ? *p : bad);
-    }
-    source = joints_path.string() + " + " + a.robot;
-  } else {
-    kinematics = read_kinematics_csv(kinematics_path);
-  }
+  for (const char* name : kTrackOutputs) guard.check(out / name);
+  std::string source;
+  const std::vector<KinematicPrediction> kinematics = read_predictions(a, in, out, guard, source);
   check_argument(!kinematics.empty(), "'", source, "' has no frames");
   std::vector<EndoVisFrame> truth;
   std::error_code ec;  // an unreadable path is reported by the reader, naming it
@@ -213,54 +228,18 @@ void run_track(const Context& context, const TrackArgs& a) {
     guard.check(out / "overlays" / frame_name(i));
   // One set: summary.json last; overlays or plots of a previous run not written now are removed.
   OutputSet set(out, "track", "summary.json");
-  InstrumentTracker tracker;
-  io::CsvTable table;
-  table.header = {"frame",   "status",     "tx",         "ty",        "hx",
-                  "hy",      "theta",      "tip_x",      "tip_y",     "pred_tx",
-                  "pred_ty", "pred_tip_x", "pred_tip_y", "coherence", "seconds"};
-  std::vector<double> tip_err, end_err, pred_err;
-  std::vector<double> gx, gy, tx, ty, px, py, ex, ey, pex, pey;
-  double seconds = 0.0;
-  int missing = 0;
-  const ProgressCallback progress = progress_bar(context);
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (std::size_t i = 0; i < kinematics.size(); ++i) {
-    const std::string name = frame_name(i);
-    cv::Mat frame;
-    if (fs::exists(in / "frames" / name, ec)) {
-      frame = io::read_image(in / "frames" / name, io::ImageMode::kColor);
-      if (frame.depth() != CV_8U) frame.release();
-    } else {
-      ++missing;
-    }
-    const FrameResult r = tracker.track(frame, kinematics[i]);
-    seconds += r.seconds;
-    table.rows.push_back({static_cast<double>(i), static_cast<double>(static_cast<int>(r.status)),
-                          r.state.tx, r.state.ty, r.state.hx, r.state.hy, r.state.theta, r.tip.x(),
-                          r.tip.y(), r.predicted.tx, r.predicted.ty, r.predicted_tip.x(),
-                          r.predicted_tip.y(), r.coherence, r.seconds});
-    const bool has_truth = i < truth.size() && truth[i].visible();
-    const Eigen::Vector2d head = has_truth ? truth[i].head : Eigen::Vector2d(nan, nan);
-    if (has_truth) {
-      tip_err.push_back((r.tip - head).norm());
-      pred_err.push_back((r.predicted_tip - head).norm());
-      end_err.push_back((r.state.end() - truth[i].shaft_end).norm());
-    }
-    gx.push_back(head.x());
-    gy.push_back(head.y());
-    tx.push_back(r.tip.x());
-    ty.push_back(r.tip.y());
-    px.push_back(r.predicted_tip.x());
-    py.push_back(r.predicted_tip.y());
-    ex.push_back(r.tip.x() - head.x());
-    ey.push_back(r.tip.y() - head.y());
-    pex.push_back(r.predicted_tip.x() - head.x());
-    pey.push_back(r.predicted_tip.y() - head.y());
-    if (a.overlay && !frame.empty())
-      io::write_image(set.stage(fs::path("overlays") / name), draw_overlay(frame, r));
-    report_progress(progress, i + 1, kinematics.size(), "tracking");
-  }
-  io::write_csv(set.stage("tracked.csv"), table);
+  const SequenceEvaluationResult r = evaluate_sequence(
+      folder_frames(in), kinematics, truth, {},
+      [&](std::size_t i, const cv::Mat& frame, const FrameResult& fr) {
+        if (a.overlay && !frame.empty())
+          io::write_image(set.stage(fs::path("overlays") / frame_name(i)), draw_overlay(frame, fr));
+      },
+      progress_bar(context));
+  io::write_csv(set.stage("tracked.csv"), tracked_table(r));
+  const auto &gx = r.series.truth_x, &gy = r.series.truth_y, &tx = r.series.tracked_x,
+             &ty = r.series.tracked_y, &px = r.series.predicted_x, &py = r.series.predicted_y,
+             &ex = r.series.error_x, &ey = r.series.error_y, &pex = r.series.prediction_error_x,
+             &pey = r.series.prediction_error_y;
   const cv::Scalar green(40, 160, 40), yellow(0, 170, 230), blue(220, 80, 0);
   if (!truth.empty()) {
     // Fig. 3.6: positions (a, b) and errors (c, d) for x and y.
@@ -277,41 +256,13 @@ void run_track(const Context& context, const TrackArgs& a) {
       io::write_image(set.stage(std::string("error_") + axis + ".png"), both);
     }
   }
-  const ErrorStats tip = error_stats(tip_err), end = error_stats(end_err),
-                   pred = error_stats(pred_err);
-  nlohmann::json result = {
-      {"input", a.input},
-      {"output", out.string()},
-      {"prediction_source", source},
-      {"frames", kinematics.size()},
-      {"missing_frames", missing},
-      {"losses", tracker.losses()},
-      {"recoveries", tracker.recoveries()},
-      {"frames_per_second", seconds > 0 ? static_cast<double>(kinematics.size()) / seconds : 0.0},
-      {"ground_truth", !truth.empty()}};
-  if (!truth.empty()) {
-    result["tip_error"] = stats_json(tip);
-    result["shaft_end_error"] = stats_json(end);
-    result["prediction_tip_error"] = stats_json(pred);
-  }
+  nlohmann::json result = to_json(r);
+  result["input"] = a.input;
+  result["output"] = out.string();
+  result["prediction_source"] = source;
   io::write_json(set.stage("summary.json"), result);
   set.commit(guard);
-  emit(context, result, [&] {
-    std::printf("Tracked %zu frames (%d missing) at %.0f frames/s; %d losses, %d recoveries\n",
-                kinematics.size(), missing, result["frames_per_second"].get<double>(),
-                tracker.losses(), tracker.recoveries());
-    if (!truth.empty()) {
-      std::printf("%-22s %8s %8s %8s %8s\n", "error [px]", "mean", "median", "p95", "max");
-      std::printf("%-22s %8.2f %8.2f %8.2f %8.2f\n", "tip (tracked)", tip.mean, tip.median, tip.p95,
-                  tip.max);
-      std::printf("%-22s %8.2f %8.2f %8.2f %8.2f\n", "shaft end (tracked)", end.mean, end.median,
-                  end.p95, end.max);
-      std::printf("%-22s %8.2f %8.2f %8.2f %8.2f\n", "tip (prediction only)", pred.mean,
-                  pred.median, pred.p95, pred.max);
-    }
-    std::printf("Outputs in %s (tracked.csv, summary.json%s%s)\n", out.string().c_str(),
-                truth.empty() ? "" : ", error_x.png, error_y.png", a.overlay ? ", overlays/" : "");
-  });
+  emit(context, result, [&] { print_tracking(r, out, a.overlay); });
 }
 
 }  // namespace

@@ -6,5 +6,6 @@
 #include "onlinesurg/gesture/hmm.hpp"
 #include "onlinesurg/gesture/jigsaws.hpp"
 #include "onlinesurg/gesture/recognizer.hpp"
+#include "onlinesurg/gesture/study.hpp"
 #include "onlinesurg/gesture/synthetic.hpp"
 #include "onlinesurg/gesture/trajectory.hpp"

@@ -135,6 +135,123 @@ ErrorStats error_stats(std::vector<double> errors) {
   return s;
 }
 
+nlohmann::json to_json(const ErrorStats& s) {
+  return {{"frames", s.count},
+          {"mean_px", s.mean},
+          {"median_px", s.median},
+          {"p95_px", s.p95},
+          {"max_px", s.max}};
+}
+
+std::string sequence_frame_name(std::size_t index) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu.png", index);
+  return name;
+}
+
+FrameSource folder_frames(const fs::path& folder) {
+  return [folder](std::size_t index) -> std::optional<cv::Mat> {
+    const fs::path file = folder / "frames" / sequence_frame_name(index);
+    std::error_code ec;  // an unreadable path is reported by the reader, naming it
+    if (!fs::exists(file, ec)) return std::nullopt;
+    cv::Mat frame = io::read_image(file, io::ImageMode::kColor);
+    if (frame.depth() != CV_8U) frame.release();
+    return frame;
+  };
+}
+
+double SequenceEvaluationResult::frames_per_second() const {
+  return tracking_seconds > 0 ? static_cast<double>(frames.size()) / tracking_seconds : 0.0;
+}
+
+namespace {
+
+/// Appends frame `r`'s tip positions and errors against `head` (NaN when not visible).
+void append_series(TipSeries& s, const FrameResult& r, const Eigen::Vector2d& head) {
+  s.truth_x.push_back(head.x());
+  s.truth_y.push_back(head.y());
+  s.tracked_x.push_back(r.tip.x());
+  s.tracked_y.push_back(r.tip.y());
+  s.predicted_x.push_back(r.predicted_tip.x());
+  s.predicted_y.push_back(r.predicted_tip.y());
+  s.error_x.push_back(r.tip.x() - head.x());
+  s.error_y.push_back(r.tip.y() - head.y());
+  s.prediction_error_x.push_back(r.predicted_tip.x() - head.x());
+  s.prediction_error_y.push_back(r.predicted_tip.y() - head.y());
+}
+
+}  // namespace
+
+SequenceEvaluationResult evaluate_sequence(
+    const FrameSource& frames, const std::vector<KinematicPrediction>& kinematics,
+    const std::vector<EndoVisFrame>& truth, const SequenceEvaluationOptions& options,
+    const std::function<void(std::size_t, const cv::Mat&, const FrameResult&)>& on_frame,
+    const ProgressCallback& progress) {
+  check_argument(!kinematics.empty(), "evaluate_sequence: no kinematic predictions");
+  check_argument(static_cast<bool>(frames), "evaluate_sequence: no frame source");
+  InstrumentTracker tracker(options.tracker);
+  SequenceEvaluationResult out;
+  out.ground_truth = !truth.empty();
+  std::vector<double> tip_err, end_err, pred_err;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < kinematics.size(); ++i) {
+    std::optional<cv::Mat> frame = frames(i);
+    if (!frame) {
+      ++out.missing_frames;
+      frame = cv::Mat();
+    }
+    const FrameResult r = tracker.track(*frame, kinematics[i]);
+    out.tracking_seconds += r.seconds;
+    const bool visible = i < truth.size() && truth[i].visible();
+    const Eigen::Vector2d head = visible ? truth[i].head : Eigen::Vector2d(nan, nan);
+    if (visible) {
+      tip_err.push_back((r.tip - head).norm());
+      pred_err.push_back((r.predicted_tip - head).norm());
+      end_err.push_back((r.state.end() - truth[i].shaft_end).norm());
+    }
+    append_series(out.series, r, head);
+    if (on_frame) on_frame(i, *frame, r);
+    out.frames.push_back(r);
+    report_progress(progress, i + 1, kinematics.size(), "tracking");
+  }
+  out.losses = tracker.losses();
+  out.recoveries = tracker.recoveries();
+  out.tip_error = error_stats(tip_err);
+  out.shaft_end_error = error_stats(end_err);
+  out.prediction_tip_error = error_stats(pred_err);
+  return out;
+}
+
+nlohmann::json to_json(const SequenceEvaluationResult& r) {
+  nlohmann::json j = {{"frames", r.frames.size()},
+                      {"missing_frames", r.missing_frames},
+                      {"losses", r.losses},
+                      {"recoveries", r.recoveries},
+                      {"frames_per_second", r.frames_per_second()},
+                      {"ground_truth", r.ground_truth}};
+  if (r.ground_truth) {
+    j["tip_error"] = to_json(r.tip_error);
+    j["shaft_end_error"] = to_json(r.shaft_end_error);
+    j["prediction_tip_error"] = to_json(r.prediction_tip_error);
+  }
+  return j;
+}
+
+io::CsvTable tracked_table(const SequenceEvaluationResult& result) {
+  io::CsvTable table;
+  table.header = {"frame",   "status",     "tx",         "ty",        "hx",
+                  "hy",      "theta",      "tip_x",      "tip_y",     "pred_tx",
+                  "pred_ty", "pred_tip_x", "pred_tip_y", "coherence", "seconds"};
+  for (std::size_t i = 0; i < result.frames.size(); ++i) {
+    const FrameResult& r = result.frames[i];
+    table.rows.push_back({static_cast<double>(i), static_cast<double>(static_cast<int>(r.status)),
+                          r.state.tx, r.state.ty, r.state.hx, r.state.hy, r.state.theta, r.tip.x(),
+                          r.tip.y(), r.predicted.tx, r.predicted.ty, r.predicted_tip.x(),
+                          r.predicted_tip.y(), r.coherence, r.seconds});
+  }
+  return table;
+}
+
 namespace {
 void draw_model(cv::Mat& image, const ShaftState& s, const cv::Scalar& colour, int thickness) {
   if (!s.finite()) return;

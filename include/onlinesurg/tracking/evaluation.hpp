@@ -1,7 +1,8 @@
 #pragma once
 /// Files and numbers around the tracker: the EndoVis 2015 instrument-tracking CSV (one line per
 /// frame: shaft end x, y, rotation; head x, y, clasper angle), the kinematic prediction CSV of a
-/// sequence folder, writing a synthetic sequence as such a folder, and error statistics.
+/// sequence folder, writing a synthetic sequence as such a folder, error statistics, and the
+/// evaluation of the tracker on a whole sequence against its ground truth (`onlinesurg track DIR`).
 ///
 /// Sequence folder: frames/000000.png ..., kinematics.csv (columns of kKinematicsHeader), and
 /// optionally ground_truth.csv in the EndoVis layout (NaN rows where the instrument is invisible).
@@ -9,11 +10,16 @@
 /// description that predicts kinematics.csv) and robot_true.json (the robots as rendered).
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "onlinesurg/core/timing.hpp"
+#include "onlinesurg/io/csv.hpp"
 #include "onlinesurg/tracking/shaft_model.hpp"
 #include "onlinesurg/tracking/synthetic.hpp"
 #include "onlinesurg/tracking/tracker.hpp"
@@ -55,6 +61,64 @@ struct ErrorStats {
   double mean = 0.0, median = 0.0, p95 = 0.0, max = 0.0;
 };
 [[nodiscard]] ErrorStats error_stats(std::vector<double> errors);
+/// {frames, mean_px, median_px, p95_px, max_px}
+[[nodiscard]] nlohmann::json to_json(const ErrorStats& stats);
+
+/// A sequence's frame `index` (0-based): the image (CV_8UC3; empty when unusable) or nullopt when
+/// the frame does not exist. The tracker is given an empty image for both (it predicts only).
+using FrameSource = std::function<std::optional<cv::Mat>(std::size_t index)>;
+/// The file name of frame `index` in a sequence folder's frames/ (000000.png, ...).
+[[nodiscard]] std::string sequence_frame_name(std::size_t index);
+/// Frames read from `folder`/frames/NNNNNN.png: nullopt when the file is missing, an empty image
+/// when it is not 8-bit; an unreadable file throws InputError naming it.
+[[nodiscard]] FrameSource folder_frames(const std::filesystem::path& folder);
+
+struct SequenceEvaluationOptions {
+  TrackerOptions tracker{};  ///< default: the tracker's defaults
+};
+
+/// Per-frame tip positions and errors (px), one entry per frame; NaN where the ground truth does
+/// not show the instrument (the curves of Fig. 3.6).
+struct TipSeries {
+  std::vector<double> truth_x, truth_y;
+  std::vector<double> tracked_x, tracked_y;
+  std::vector<double> predicted_x, predicted_y;
+  std::vector<double> error_x, error_y;                        ///< tracked − truth
+  std::vector<double> prediction_error_x, prediction_error_y;  ///< prediction − truth
+};
+
+struct SequenceEvaluationResult {
+  std::vector<FrameResult> frames;  ///< one per kinematic prediction
+  int missing_frames = 0;           ///< frames the source did not have
+  int losses = 0;                   ///< InstrumentTracker::losses at the end
+  int recoveries = 0;               ///< InstrumentTracker::recoveries at the end
+  double tracking_seconds = 0.0;    ///< sum of FrameResult::seconds
+  bool ground_truth = false;        ///< a ground truth was given (possibly all invisible)
+  /// Distances to the ground truth over the frames where it shows the instrument, px: tracked tip
+  /// to true head, tracked shaft end to true shaft end, predicted tip to true head.
+  ErrorStats tip_error, shaft_end_error, prediction_tip_error;
+  TipSeries series;
+  /// frames / tracking_seconds (0 when no time was measured)
+  [[nodiscard]] double frames_per_second() const;
+};
+
+/// Runs one InstrumentTracker over the sequence: frame i of `frames` with `kinematics[i]`, scored
+/// against `truth[i]` where it exists and is visible (`truth` may be empty or shorter).
+/// `on_frame` (optional) sees each frame and its result (e.g. to draw overlays); `progress` gets
+/// (frames done, frames, "tracking"). Throws InvalidArgument for empty kinematics or invalid
+/// options.
+[[nodiscard]] SequenceEvaluationResult evaluate_sequence(
+    const FrameSource& frames, const std::vector<KinematicPrediction>& kinematics,
+    const std::vector<EndoVisFrame>& truth, const SequenceEvaluationOptions& options = {},
+    const std::function<void(std::size_t, const cv::Mat&, const FrameResult&)>& on_frame = {},
+    const ProgressCallback& progress = {});
+
+/// {frames, missing_frames, losses, recoveries, frames_per_second, ground_truth} and, with a
+/// ground truth, tip_error, shaft_end_error, prediction_tip_error (to_json of ErrorStats).
+[[nodiscard]] nlohmann::json to_json(const SequenceEvaluationResult& result);
+/// tracked.csv: frame, status, tx, ty, hx, hy, theta, tip_x, tip_y, pred_tx, pred_ty, pred_tip_x,
+/// pred_tip_y, coherence, seconds; one row per frame.
+[[nodiscard]] io::CsvTable tracked_table(const SequenceEvaluationResult& result);
 
 /// The overlay of Fig. 3.5: kinematic prediction in blue, tracked shaft and tip in yellow (grey
 /// when the frame was not good), on a copy of `frame` (CV_8UC3).

@@ -1,0 +1,153 @@
+#include "onlinesurg/tracking/evaluation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/tracking/synthetic.hpp"
+
+namespace onlinesurg::tracking {
+namespace {
+
+// A short synthetic sequence with an occlusion (frames without ground truth).
+const SyntheticSequence& short_sequence() {
+  static const SyntheticSequence seq = [] {
+    SyntheticOptions o;
+    o.frames = 30;
+    o.seed = 11;
+    return SyntheticSequence(o);
+  }();
+  return seq;
+}
+
+std::vector<KinematicPrediction> predictions(const SyntheticSequence& seq) {
+  std::vector<KinematicPrediction> k;
+  for (int i = 0; i < seq.size(); ++i) k.push_back(seq.prediction(i));
+  return k;
+}
+
+// The EndoVis truth of the sequence as write_sequence stores it (NaN where invisible).
+std::vector<EndoVisFrame> endovis_truth(const SyntheticSequence& seq) {
+  std::vector<EndoVisFrame> truth;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i < seq.size(); ++i) {
+    const SyntheticTruth& t = seq.truth(i);
+    EndoVisFrame f;
+    f.shaft_end = t.visible ? t.state.end() : Eigen::Vector2d(nan, nan);
+    f.head = t.visible ? t.tip : Eigen::Vector2d(nan, nan);
+    truth.push_back(f);
+  }
+  return truth;
+}
+
+FrameSource rendered(const SyntheticSequence& seq) {
+  return
+      [&seq](std::size_t i) -> std::optional<cv::Mat> { return seq.render(static_cast<int>(i)); };
+}
+
+// The errors are recomputed here from the ground truth and an independent run of the tracker.
+TEST(EvaluateSequence, ErrorsAreDistancesToTheGroundTruth) {
+  const SyntheticSequence& seq = short_sequence();
+  std::size_t seen = 0;
+  const SequenceEvaluationResult r =
+      evaluate_sequence(rendered(seq), predictions(seq), endovis_truth(seq), {},
+                        [&](std::size_t i, const cv::Mat& frame, const FrameResult&) {
+                          EXPECT_EQ(i, seen++);
+                          EXPECT_FALSE(frame.empty());
+                        });
+  ASSERT_EQ(r.frames.size(), 30U);
+  EXPECT_EQ(seen, 30U);
+  EXPECT_EQ(r.missing_frames, 0);
+  EXPECT_TRUE(r.ground_truth);
+  InstrumentTracker tracker;
+  std::vector<double> tip, end, pred;
+  int invisible = 0;
+  for (int i = 0; i < seq.size(); ++i) {
+    const FrameResult f = tracker.track(seq.render(i), seq.prediction(i));
+    EXPECT_EQ(f.tip, r.frames[static_cast<std::size_t>(i)].tip) << i;
+    const SyntheticTruth& t = seq.truth(i);
+    if (!t.visible) {
+      ++invisible;
+      EXPECT_TRUE(std::isnan(r.series.error_x[static_cast<std::size_t>(i)]));
+      continue;
+    }
+    tip.push_back((f.tip - t.tip).norm());
+    pred.push_back((f.predicted_tip - t.tip).norm());
+    end.push_back((f.state.end() - t.state.end()).norm());
+    EXPECT_DOUBLE_EQ(r.series.error_x[static_cast<std::size_t>(i)], f.tip.x() - t.tip.x());
+    EXPECT_DOUBLE_EQ(r.series.prediction_error_y[static_cast<std::size_t>(i)],
+                     f.predicted_tip.y() - t.tip.y());
+  }
+  const auto same = [](const ErrorStats& a, const ErrorStats& b) {
+    EXPECT_EQ(a.count, b.count);
+    EXPECT_DOUBLE_EQ(a.mean, b.mean);
+    EXPECT_DOUBLE_EQ(a.median, b.median);
+    EXPECT_DOUBLE_EQ(a.p95, b.p95);
+    EXPECT_DOUBLE_EQ(a.max, b.max);
+  };
+  same(r.tip_error, error_stats(tip));
+  same(r.shaft_end_error, error_stats(end));
+  same(r.prediction_tip_error, error_stats(pred));
+  EXPECT_EQ(r.tip_error.count + invisible, 30);
+  EXPECT_EQ(r.losses, tracker.losses());
+  EXPECT_EQ(r.recoveries, tracker.recoveries());
+  // The kinematic bias of the synthetic robot is far larger than the tracked error.
+  EXPECT_LT(r.tip_error.mean, 5.0);
+  EXPECT_GT(r.prediction_tip_error.mean, 10.0);
+}
+
+TEST(EvaluateSequence, JsonAndTableDescribeEveryFrame) {
+  const SyntheticSequence& seq = short_sequence();
+  const SequenceEvaluationResult r =
+      evaluate_sequence(rendered(seq), predictions(seq), endovis_truth(seq));
+  const nlohmann::json j = to_json(r);
+  EXPECT_EQ(j["frames"], 30);
+  EXPECT_EQ(j["tip_error"]["frames"], r.tip_error.count);
+  EXPECT_DOUBLE_EQ(j["tip_error"]["mean_px"].get<double>(), r.tip_error.mean);
+  EXPECT_DOUBLE_EQ(j["frames_per_second"].get<double>(), r.frames_per_second());
+  const io::CsvTable t = tracked_table(r);
+  ASSERT_EQ(t.rows.size(), 30U);
+  ASSERT_EQ(t.header.size(), t.rows[0].size());
+  EXPECT_DOUBLE_EQ(t.rows[7][7], r.frames[7].tip.x());  // tip_x
+}
+
+// Without ground truth there are no error statistics; frames the source lacks are counted.
+TEST(EvaluateSequence, MissingFramesAndNoTruth) {
+  const SyntheticSequence& seq = short_sequence();
+  const FrameSource every_third_missing = [&seq](std::size_t i) -> std::optional<cv::Mat> {
+    if (i % 3 == 0) return std::nullopt;
+    return seq.render(static_cast<int>(i));
+  };
+  const SequenceEvaluationResult r = evaluate_sequence(every_third_missing, predictions(seq), {});
+  EXPECT_EQ(r.missing_frames, 10);
+  EXPECT_FALSE(r.ground_truth);
+  EXPECT_EQ(r.tip_error.count, 0);
+  EXPECT_FALSE(to_json(r).contains("tip_error"));
+  EXPECT_THROW((void)evaluate_sequence(every_third_missing, {}, {}), InvalidArgument);
+}
+
+TEST(EvaluateSequence, FolderFramesReadsWhatWriteSequenceWrote) {
+  SyntheticOptions o;
+  o.frames = 4;
+  const SyntheticSequence seq(o);
+  const auto dir = std::filesystem::temp_directory_path() / "onlinesurg_evaluation_test";
+  std::filesystem::remove_all(dir);
+  write_sequence(dir, seq);
+  std::filesystem::remove(dir / "frames" / sequence_frame_name(2));
+  const FrameSource frames = folder_frames(dir);
+  ASSERT_TRUE(frames(0).has_value());
+  EXPECT_EQ(frames(0)->type(), CV_8UC3);
+  EXPECT_FALSE(frames(2).has_value());
+  const SequenceEvaluationResult r =
+      evaluate_sequence(frames, read_kinematics_csv(dir / "kinematics.csv"),
+                        read_endovis_csv(dir / "ground_truth.csv"));
+  EXPECT_EQ(r.missing_frames, 1);
+  EXPECT_EQ(sequence_frame_name(12), "000012.png");
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace onlinesurg::tracking
