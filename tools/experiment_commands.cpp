@@ -109,8 +109,75 @@ cv::Mat decoded_coords(const cv::Mat& cells) {
   return out;
 }
 
+/// Keeps the conditions of Table 3.3 with the Hamming distances of --hamming (all when empty).
+std::vector<sim::DecodingCondition> select_distances(
+    const std::vector<sim::DecodingCondition>& conditions, const std::vector<int>& distances) {
+  if (distances.empty()) return conditions;
+  std::vector<sim::DecodingCondition> kept;
+  for (const auto& c : conditions) {
+    if (std::find(distances.begin(), distances.end(), c.min_distance) != distances.end())
+      kept.push_back(c);
+  }
+  for (int d : distances) {
+    check_argument(
+        std::any_of(kept.begin(), kept.end(), [d](const auto& c) { return c.min_distance == d; }),
+        "--hamming ", d, " is not a distance of Table 3.3 (1, 4, 8)");
+  }
+  return kept;
+}
+
+/// Writes the table, the chart and every condition's images into `out` as one set; returns them.
+nlohmann::json write_decoding_outputs(const std::filesystem::path& out,
+                                      const sim::DecodingExperimentOptions& options,
+                                      const sim::DecodingExperimentResult& r) {
+  nlohmann::json listed = nlohmann::json::array();
+  OutputSet set(out, "experiment-decoding", "decoding_table.csv");  // one set, table last
+  io::write_csv(set.stage("decoding_table.csv"), sim::decoding_table(r));
+  io::write_image(set.stage("decoding_chart.png"), render_chart(r));
+  listed.push_back((out / "decoding_table.csv").string());
+  listed.push_back((out / "decoding_chart.png").string());
+  for (const auto& row : r.rows) {
+    const std::string stem = condition_stem(row.condition);
+    const int cols = options.pattern_size;
+    io::write_image(set.stage(stem + "_left.png"), row.image);
+    io::write_image(set.stage(stem + "_decoded.png"),
+                    sim::cell_map_picture(decoded_coords(row.decoded_cells), cols, cols));
+    io::write_image(set.stage(stem + "_truth.png"),
+                    sim::cell_map_picture(row.truth_coords, cols, cols));
+    for (const char* suffix : {"_left.png", "_decoded.png", "_truth.png"})
+      listed.push_back((out / (stem + suffix)).string());
+  }
+  set.commit(OutputGuard{});  // the experiment reads no file
+  return listed;
+}
+
+void print_decoding(const DecodingArgs& a, const sim::DecodingExperimentOptions& options,
+                    const sim::DecodingExperimentResult& r, std::size_t files) {
+  std::printf("Table 3.3: decoding on the simulated plane at %g mm, %dx%d pattern, %dx%d words\n",
+              a.distance, options.pattern_size, options.pattern_size, options.word_size,
+              options.word_size);
+  std::printf("%-4s %-6s %-6s %-5s | %8s %7s | %8s %7s | %6s %9s\n", "d_H", "noise", "level", "rot",
+              "thesis", "%", "ours", "%", "wrong", "agreement");
+  for (const auto& row : r.rows) {
+    const auto& c = row.condition;
+    const auto& s = row.score;
+    if (row.reference) {
+      std::printf("%-4d %-6.2f %-6d %-5.1f | %8zu %7.2f | %8zu %7.2f | %6zu %8.2f%%\n",
+                  c.min_distance, c.noise_sigma, c.brightness_level, c.projector_rotation_deg,
+                  row.reference->decoded, row.reference->percent, s.cells_correct,
+                  s.percent_correct(), s.cells_wrong, 100.0 * s.agreement());
+    } else {
+      std::printf("%-4d %-6.2f %-6d %-5.1f | %8s %7s | %8zu %7.2f | %6zu %8.2f%%\n", c.min_distance,
+                  c.noise_sigma, c.brightness_level, c.projector_rotation_deg, "-", "-",
+                  s.cells_correct, s.percent_correct(), s.cells_wrong, 100.0 * s.agreement());
+    }
+  }
+  std::printf("%zu of %zu rows at or above the dissertation's count (%.1f s)\n",
+              r.rows_at_or_above_reference(), r.rows_with_reference(), r.seconds);
+  if (files > 0) std::printf("Wrote %zu files to %s\n", files, a.output.c_str());
+}
+
 void run_decoding(const Context& context, const DecodingArgs& a) {
-  namespace fs = std::filesystem;
   sim::DecodingExperimentOptions options;
   options.distance_mm = a.distance;
   options.pattern_seed = a.pattern_seed;
@@ -119,85 +186,16 @@ void run_decoding(const Context& context, const DecodingArgs& a) {
   options.threads = a.threads;
   options.keep_images = !a.output.empty();
   options.all_phases = !a.single_phase;
-  if (!a.distances.empty()) {
-    std::vector<sim::DecodingCondition> kept;
-    for (const auto& c : options.conditions) {
-      if (std::find(a.distances.begin(), a.distances.end(), c.min_distance) != a.distances.end())
-        kept.push_back(c);
-    }
-    for (int d : a.distances) {
-      check_argument(
-          std::any_of(kept.begin(), kept.end(), [d](const auto& c) { return c.min_distance == d; }),
-          "--hamming ", d, " is not a distance of Table 3.3 (1, 4, 8)");
-    }
-    options.conditions = kept;
-  }
+  options.conditions = select_distances(options.conditions, a.distances);
   std::string why;
   check_argument(options.is_valid(&why), why);
 
-  const auto progress = progress_bar(context);
-  const sim::DecodingExperimentResult r = sim::run_decoding_experiment(options, progress);
-
+  const sim::DecodingExperimentResult r =
+      sim::run_decoding_experiment(options, progress_bar(context));
   nlohmann::json rows = nlohmann::json::array();
-  io::CsvTable table;
-  table.header = {"min_distance",  "noise_sigma",       "brightness_level",  "rotation_deg",
-                  "cells_correct", "percent_correct",   "cells_wrong",       "windows_decoded",
-                  "agreement",     "reference_decoded", "reference_percent", "visible_cells"};
-  std::size_t at_or_above = 0;
-  std::size_t with_reference = 0;
-  for (const auto& row : r.rows) {
-    const auto& c = row.condition;
-    const auto& s = row.score;
-    nlohmann::json j = {{"min_distance", c.min_distance},
-                        {"noise_sigma", c.noise_sigma},
-                        {"brightness_level", c.brightness_level},
-                        {"projector_rotation_deg", c.projector_rotation_deg},
-                        {"cells_correct", s.cells_correct},
-                        {"percent_correct", s.percent_correct()},
-                        {"cells_wrong", s.cells_wrong},
-                        {"windows_decoded", s.windows_decoded},
-                        {"windows_correct", s.windows_correct},
-                        {"agreement", s.agreement()},
-                        {"visible_cells", s.visible_cells},
-                        {"correction_radius", row.correction_radius},
-                        {"signal_step", row.signal_step},
-                        {"render_seconds", row.render_seconds},
-                        {"decode_seconds", row.decode_seconds}};
-    if (row.reference) {
-      ++with_reference;
-      if (s.cells_correct >= row.reference->decoded) ++at_or_above;
-      j["reference"] = {{"decoded", row.reference->decoded}, {"percent", row.reference->percent}};
-    }
-    rows.push_back(j);
-    const auto count = [](std::size_t n) { return static_cast<double>(n); };
-    table.rows.push_back({static_cast<double>(c.min_distance), c.noise_sigma,
-                          static_cast<double>(c.brightness_level), c.projector_rotation_deg,
-                          count(s.cells_correct), s.percent_correct(), count(s.cells_wrong),
-                          count(s.windows_decoded), s.agreement(),
-                          row.reference ? count(row.reference->decoded) : NAN,
-                          row.reference ? row.reference->percent : NAN, count(s.visible_cells)});
-  }
-  nlohmann::json listed = nlohmann::json::array();
-  if (!a.output.empty()) {
-    const fs::path out(a.output);
-    OutputSet set(out, "experiment-decoding", "decoding_table.csv");  // one set, table last
-    io::write_csv(set.stage("decoding_table.csv"), table);
-    io::write_image(set.stage("decoding_chart.png"), render_chart(r));
-    listed.push_back((out / "decoding_table.csv").string());
-    listed.push_back((out / "decoding_chart.png").string());
-    for (const auto& row : r.rows) {
-      const std::string stem = condition_stem(row.condition);
-      const int cols = options.pattern_size;
-      io::write_image(set.stage(stem + "_left.png"), row.image);
-      io::write_image(set.stage(stem + "_decoded.png"),
-                      sim::cell_map_picture(decoded_coords(row.decoded_cells), cols, cols));
-      io::write_image(set.stage(stem + "_truth.png"),
-                      sim::cell_map_picture(row.truth_coords, cols, cols));
-      for (const char* suffix : {"_left.png", "_decoded.png", "_truth.png"})
-        listed.push_back((out / (stem + suffix)).string());
-    }
-    set.commit(OutputGuard{});  // the experiment reads no file
-  }
+  for (const auto& row : r.rows) rows.push_back(sim::to_json(row));
+  const nlohmann::json listed =
+      a.output.empty() ? nlohmann::json::array() : write_decoding_outputs(a.output, options, r);
   const nlohmann::json result = {{"experiment", "decoding"},
                                  {"table", "3.3"},
                                  {"distance_mm", a.distance},
@@ -206,35 +204,11 @@ void run_decoding(const Context& context, const DecodingArgs& a) {
                                  {"pattern_seed", a.pattern_seed},
                                  {"all_phases", options.all_phases},
                                  {"rows", rows},
-                                 {"rows_at_or_above_reference", at_or_above},
-                                 {"rows_with_reference", with_reference},
+                                 {"rows_at_or_above_reference", r.rows_at_or_above_reference()},
+                                 {"rows_with_reference", r.rows_with_reference()},
                                  {"seconds", r.seconds},
                                  {"outputs", listed}};
-  emit(context, result, [&] {
-    std::printf("Table 3.3: decoding on the simulated plane at %g mm, %dx%d pattern, %dx%d words\n",
-                a.distance, options.pattern_size, options.pattern_size, options.word_size,
-                options.word_size);
-    std::printf("%-4s %-6s %-6s %-5s | %8s %7s | %8s %7s | %6s %9s\n", "d_H", "noise", "level",
-                "rot", "thesis", "%", "ours", "%", "wrong", "agreement");
-    for (const auto& row : r.rows) {
-      const auto& c = row.condition;
-      const auto& s = row.score;
-      if (row.reference) {
-        std::printf("%-4d %-6.2f %-6d %-5.1f | %8zu %7.2f | %8zu %7.2f | %6zu %8.2f%%\n",
-                    c.min_distance, c.noise_sigma, c.brightness_level, c.projector_rotation_deg,
-                    row.reference->decoded, row.reference->percent, s.cells_correct,
-                    s.percent_correct(), s.cells_wrong, 100.0 * s.agreement());
-      } else {
-        std::printf("%-4d %-6.2f %-6d %-5.1f | %8s %7s | %8zu %7.2f | %6zu %8.2f%%\n",
-                    c.min_distance, c.noise_sigma, c.brightness_level, c.projector_rotation_deg,
-                    "-", "-", s.cells_correct, s.percent_correct(), s.cells_wrong,
-                    100.0 * s.agreement());
-      }
-    }
-    std::printf("%zu of %zu rows at or above the dissertation's count (%.1f s)\n", at_or_above,
-                with_reference, r.seconds);
-    if (!listed.empty()) std::printf("Wrote %zu files to %s\n", listed.size(), a.output.c_str());
-  });
+  emit(context, result, [&] { print_decoding(a, options, r, listed.size()); });
 }
 
 }  // namespace

@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <iostream>
 #include <numbers>
-#include <set>
 
 #include "cli.hpp"
 #include "cli_checks.hpp"
@@ -96,6 +95,121 @@ void read_scene_inputs(OutputGuard& guard, const io::Json& scene,
   }
 }
 
+/// The rig to render: the calibration, at --resolution when given (else capped at its own size).
+camera::StereoRig render_rig(const SimulateArgs& a, const std::filesystem::path& calibration) {
+  camera::StereoRig rig = camera::read_stereo_rig(calibration);
+  if (a.resolution == 0) {
+    check_render_size(rig, calibration);
+    return rig;
+  }
+  return camera::StereoRig{rig.left.resized(a.resolution, a.resolution),
+                           rig.right.resized(a.resolution, a.resolution), rig.T_right_left};
+}
+
+/// The built-in scene of --scene, or the scene JSON it names (whose meshes and textures become
+/// inputs no output may overwrite).
+sim::SceneDescription scene_description(const SimulateArgs& a, OutputGuard& guard,
+                                        const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  sim::SceneDescription description;
+  if (const std::optional<sim::SceneKind> kind = sim::parse_scene_kind(a.scene)) {
+    description.scene =
+        sim::make_scene({.kind = *kind, .distance_mm = a.distance, .tilt_deg = a.tilt});
+    return description;
+  }
+  const io::Json scene = io::read_json(a.scene);
+  description = sim::parse_scene(scene, fs::path(a.scene).parent_path(), a.scene);
+  read_scene_inputs(guard, scene, fs::path(a.scene).parent_path());
+  for (const char* name : kSimulateOutputs) guard.check(out / name);
+  return description;
+}
+
+/// The scene's projector placement (or the default one) with --brightness and
+/// --projector-rotation applied.
+sim::ProjectorPlacement projector_placement(const SimulateArgs& a,
+                                            const sim::SceneDescription& description) {
+  sim::ProjectorPlacement placement = description.projector.value_or(sim::ProjectorPlacement{});
+  if (!description.projector || a.brightness != 1)
+    placement.intensity = sim::ProjectorPlacement::level_intensity(a.brightness);
+  placement.rotation_deg += a.projector_rotation;
+  return placement;
+}
+
+sim::RenderOptions render_options(const SimulateArgs& a) {
+  sim::RenderOptions options{.samples_per_pixel = a.samples,
+                             .shadows = !a.no_shadows,
+                             .threads = a.threads,
+                             .seed = a.seed};
+  options.sensor = {.noise_sigma = a.noise, .gamma = a.gamma, .bit_depth = a.bits};
+  options.lens = {.aperture_mm = a.aperture, .focus_distance_mm = a.focus};
+  return options;
+}
+
+/// The calibration handed to reconstruction: the rendered rig with the --perturb-* errors.
+camera::StereoRig handed_calibration(const SimulateArgs& a, const camera::StereoRig& rig) {
+  return sim::perturb_calibration(
+      rig, {.focal_px = a.perturb_focal,
+            .principal_px = a.perturb_principal,
+            .distortion = a.perturb_distortion,
+            .rotation_rad = a.perturb_rotation_deg * std::numbers::pi / 180.0,
+            .translation_mm = a.perturb_translation,
+            .seed = a.seed + 1000});
+}
+
+nlohmann::json simulation_json(const SimulateArgs& a, const camera::StereoRig& rig,
+                               const camera::StereoRig& handed, const cv::Mat& pattern,
+                               const sim::ProjectorPlacement& placement,
+                               const sim::StereoFrame& frame) {
+  const sim::GroundTruthSummary truth = sim::summarize_ground_truth(frame);
+  return {
+      {"scene", a.scene},
+      {"distance_mm", a.distance},
+      {"image_size", {rig.left.width(), rig.left.height()}},
+      {"samples_per_pixel", a.samples},
+      {"projector",
+       {{"enabled", !a.no_projector},
+        {"pattern_size", {pattern.cols, pattern.rows}},
+        {"intensity", placement.intensity},
+        {"rotation_deg", placement.rotation_deg},
+        {"position_mm",
+         {placement.position_mm.x(), placement.position_mm.y(), placement.position_mm.z()}}}},
+      {"ground_truth",
+       {{"disparity_valid_fraction", truth.disparity_valid_fraction()},
+        {"disparity_min_px", truth.disparity_min_px},
+        {"disparity_max_px", truth.disparity_max_px},
+        {"pattern_cells_visible_left", truth.cells_visible_left},
+        {"pattern_cells_visible_left_percent", 100.0 *
+                                                   static_cast<double>(truth.cells_visible_left) /
+                                                   static_cast<double>(pattern.total())}}},
+      {"render",
+       {{"camera_rays", frame.summary.camera_rays},
+        {"shadow_rays", frame.summary.shadow_rays},
+        {"truth_rays", frame.summary.truth_rays},
+        {"dead_pixels", frame.summary.dead_pixels},
+        {"seconds", frame.summary.seconds},
+        {"rays_per_second", frame.summary.rays_per_second()}}},
+      {"calibration_perturbed", !handed.T_right_left.isApprox(rig.T_right_left, 0.0) ||
+                                    handed.left.intrinsics().fx != rig.left.intrinsics().fx},
+  };
+}
+
+void print_simulation(const nlohmann::json& r, std::size_t files, const std::string& out) {
+  const nlohmann::json& truth = r["ground_truth"];
+  std::printf("Rendered %s at %g mm: %dx%d px, %d rays/px, %.1f ms (%.2f Mrays/s)\n",
+              r["scene"].get<std::string>().c_str(), r["distance_mm"].get<double>(),
+              r["image_size"][0].get<int>(), r["image_size"][1].get<int>(),
+              r["samples_per_pixel"].get<int>(), 1e3 * r["render"]["seconds"].get<double>(),
+              r["render"]["rays_per_second"].get<double>() / 1e6);
+  std::printf(
+      "Ground truth: disparity %.2f..%.2f px on %.1f%% of the rectified grid; %zu pattern cells "
+      "visible (%.1f%%)\n",
+      truth["disparity_min_px"].get<double>(), truth["disparity_max_px"].get<double>(),
+      100.0 * truth["disparity_valid_fraction"].get<double>(),
+      truth["pattern_cells_visible_left"].get<std::size_t>(),
+      truth["pattern_cells_visible_left_percent"].get<double>());
+  std::printf("Wrote %zu files to %s\n", files, out.c_str());
+}
+
 void run_simulate(const Context& context, const SimulateArgs& a) {
   namespace fs = std::filesystem;
   const fs::path calibration =
@@ -110,8 +224,7 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
   OutputGuard guard;
   guard.read(calibration);
   guard.read(pattern_path);
-  const std::optional<sim::SceneKind> kind = sim::parse_scene_kind(a.scene);
-  if (!kind) guard.read(a.scene);
+  if (!sim::parse_scene_kind(a.scene)) guard.read(a.scene);
   for (const char* name : kSimulateOutputs) guard.check(out / name);
   check_argument(a.brightness == 1 || a.brightness == 2, "--brightness must be 1 or 2, got ",
                  a.brightness);
@@ -121,126 +234,36 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
                  "--resolution must be 0 (calibration size) or in [8, ", kMaxRenderSide, "], got ",
                  a.resolution);
 
-  camera::StereoRig rig = camera::read_stereo_rig(calibration);
-  if (a.resolution == 0) check_render_size(rig, calibration);
-  if (a.resolution > 0) {
-    rig = camera::StereoRig{rig.left.resized(a.resolution, a.resolution),
-                            rig.right.resized(a.resolution, a.resolution), rig.T_right_left};
-  }
-  sim::SceneDescription description;
-  if (kind) {
-    description.scene =
-        sim::make_scene({.kind = *kind, .distance_mm = a.distance, .tilt_deg = a.tilt});
-  } else {
-    const io::Json scene = io::read_json(a.scene);
-    description = sim::parse_scene(scene, fs::path(a.scene).parent_path(), a.scene);
-    read_scene_inputs(guard, scene, fs::path(a.scene).parent_path());
-    for (const char* name : kSimulateOutputs) guard.check(out / name);
-  }
-  sim::ProjectorPlacement placement = description.projector.value_or(sim::ProjectorPlacement{});
-  if (!description.projector || a.brightness != 1)
-    placement.intensity = sim::ProjectorPlacement::level_intensity(a.brightness);
-  placement.rotation_deg += a.projector_rotation;
+  const camera::StereoRig rig = render_rig(a, calibration);
+  const sim::SceneDescription description = scene_description(a, guard, out);
+  const sim::ProjectorPlacement placement = projector_placement(a, description);
   const cv::Mat pattern = pattern_path.empty()
                               ? sim::random_binary_pattern(a.pattern_size, a.pattern_size, a.seed)
                               : load_pattern(pattern_path);
   const sim::Projector projector = sim::Projector::with_camera_lens(rig.left, pattern, placement);
-
-  sim::RenderOptions options{.samples_per_pixel = a.samples,
-                             .shadows = !a.no_shadows,
-                             .threads = a.threads,
-                             .seed = a.seed};
-  options.sensor = {.noise_sigma = a.noise, .gamma = a.gamma, .bit_depth = a.bits};
-  options.lens = {.aperture_mm = a.aperture, .focus_distance_mm = a.focus};
   const auto progress = progress_bar(context);
   report_progress(progress, 0, 3, "simulate");
-  const sim::StereoRenderer renderer(rig, options);
   const sim::StereoFrame frame =
-      renderer.render(description.scene, a.no_projector ? nullptr : &projector,
-                      [&](std::size_t done, std::size_t total, std::string_view) {
-                        report_progress(progress, done, total, "simulate");
-                      });
-  const camera::StereoRig handed = sim::perturb_calibration(
-      rig, {.focal_px = a.perturb_focal,
-            .principal_px = a.perturb_principal,
-            .distortion = a.perturb_distortion,
-            .rotation_rad = a.perturb_rotation_deg * std::numbers::pi / 180.0,
-            .translation_mm = a.perturb_translation,
-            .seed = a.seed + 1000});
+      sim::StereoRenderer(rig, render_options(a))
+          .render(description.scene, a.no_projector ? nullptr : &projector,
+                  [&](std::size_t done, std::size_t total, std::string_view) {
+                    report_progress(progress, done, total, "simulate");
+                  });
+  const camera::StereoRig handed = handed_calibration(a, rig);
   // One set: simulation.json moved in last; files of a previous run not written now removed.
   OutputSet set(out, "simulate", "simulation.json");
   std::vector<fs::path> files;  // final paths, in the order written
   for (const fs::path& f : sim::write_stereo_frame(set.staging_folder(), frame, rig, handed,
                                                    a.no_projector ? nullptr : &projector))
     files.push_back(out / f.filename());
-
-  // Summary numbers of the ground truth.
-  double dmin = INFINITY;
-  double dmax = -INFINITY;
-  std::size_t valid = 0;
-  for (int r = 0; r < frame.disparity.rows; ++r) {
-    for (int c = 0; c < frame.disparity.cols; ++c) {
-      const float d = frame.disparity.at<float>(r, c);
-      if (!std::isfinite(d)) continue;
-      ++valid;
-      dmin = std::min<double>(dmin, d);
-      dmax = std::max<double>(dmax, d);
-    }
-  }
-  std::set<int> cells;
-  for (int r = 0; r < frame.left.cells.rows; ++r) {
-    for (int c = 0; c < frame.left.cells.cols; ++c) {
-      if (frame.left.cells.at<int>(r, c) >= 0) cells.insert(frame.left.cells.at<int>(r, c));
-    }
-  }
-  const std::size_t pixels = static_cast<std::size_t>(frame.disparity.total());
-  nlohmann::json result = {
-      {"scene", a.scene},
-      {"distance_mm", a.distance},
-      {"image_size", {rig.left.width(), rig.left.height()}},
-      {"samples_per_pixel", a.samples},
-      {"projector",
-       {{"enabled", !a.no_projector},
-        {"pattern_size", {pattern.cols, pattern.rows}},
-        {"intensity", placement.intensity},
-        {"rotation_deg", placement.rotation_deg},
-        {"position_mm",
-         {placement.position_mm.x(), placement.position_mm.y(), placement.position_mm.z()}}}},
-      {"ground_truth",
-       {{"disparity_valid_fraction", static_cast<double>(valid) / static_cast<double>(pixels)},
-        {"disparity_min_px", valid ? dmin : 0.0},
-        {"disparity_max_px", valid ? dmax : 0.0},
-        {"pattern_cells_visible_left", cells.size()},
-        {"pattern_cells_visible_left_percent",
-         100.0 * static_cast<double>(cells.size()) / static_cast<double>(pattern.total())}}},
-      {"render",
-       {{"camera_rays", frame.summary.camera_rays},
-        {"shadow_rays", frame.summary.shadow_rays},
-        {"truth_rays", frame.summary.truth_rays},
-        {"dead_pixels", frame.summary.dead_pixels},
-        {"seconds", frame.summary.seconds},
-        {"rays_per_second", frame.summary.rays_per_second()}}},
-      {"calibration_perturbed", !handed.T_right_left.isApprox(rig.T_right_left, 0.0) ||
-                                    handed.left.intrinsics().fx != rig.left.intrinsics().fx},
-  };
+  nlohmann::json result = simulation_json(a, rig, handed, pattern, placement, frame);
   io::write_json(set.stage("simulation.json"), result);
   set.commit(guard);
   files.push_back(out / "simulation.json");
   nlohmann::json listed = nlohmann::json::array();
   for (const auto& f : files) listed.push_back(f.string());
   result["outputs"] = listed;
-  emit(context, result, [&] {
-    std::printf("Rendered %s at %g mm: %dx%d px, %d rays/px, %.1f ms (%.2f Mrays/s)\n",
-                a.scene.c_str(), a.distance, rig.left.width(), rig.left.height(), a.samples,
-                1e3 * frame.summary.seconds, frame.summary.rays_per_second() / 1e6);
-    std::printf(
-        "Ground truth: disparity %.2f..%.2f px on %.1f%% of the rectified grid; %zu pattern cells "
-        "visible (%.1f%%)\n",
-        valid ? dmin : 0.0, valid ? dmax : 0.0,
-        100.0 * static_cast<double>(valid) / static_cast<double>(pixels), cells.size(),
-        100.0 * static_cast<double>(cells.size()) / static_cast<double>(pattern.total()));
-    std::printf("Wrote %zu files to %s\n", files.size(), out.string().c_str());
-  });
+  emit(context, result, [&] { print_simulation(result, files.size(), out.string()); });
 }
 
 }  // namespace

@@ -311,6 +311,29 @@ void run_single(const Context& context, const StereoArgs& a) {
   });
 }
 
+/// The human form of a batch: a Markdown table of the pairs.
+void print_batch_summary(const nlohmann::json& table, int failed, const fs::path& outdir) {
+  std::printf(
+      "| pair | size | energy | invalid px | bad%% | RMS px | s "
+      "|\n|---|---|---|---|---|---|---|\n");
+  for (const auto& r : table) {
+    if (r.contains("error")) {
+      std::printf("| %s | failed: %s |||||\n", r["name"].get<std::string>().c_str(),
+                  r["error"].get<std::string>().c_str());
+      continue;
+    }
+    const bool m = r.contains("metrics");
+    std::printf("| %s | %dx%d | %.0f | %d | %s | %s | %.2f |\n",
+                r["name"].get<std::string>().c_str(), r["width"].get<int>(), r["height"].get<int>(),
+                r["energy"].get<double>(), r["invalid_pixels"].get<int>(),
+                m ? std::to_string(r["metrics"]["bad_percent"].get<double>()).c_str() : "-",
+                m ? std::to_string(r["metrics"]["rms_px"].get<double>()).c_str() : "-",
+                r["seconds"].get<double>());
+  }
+  std::printf("%zu pair(s), %d failed; per-pair JSON and summary.json in %s\n", table.size(),
+              failed, outdir.string().c_str());
+}
+
 void run_batch(const Context& context, const StereoArgs& a) {
   check_argument(!a.output.empty(), "-o OUTDIR is required with --pairs");
   check_argument(a.left.empty() && a.right.empty(),
@@ -370,27 +393,7 @@ void run_batch(const Context& context, const StereoArgs& a) {
   const nlohmann::json summary = {{"pairs", pairs.size()}, {"failed", failed}, {"results", table}};
   io::write_json(set.stage("summary.json"), summary);
   set.commit(guard);
-  emit(context, summary, [&] {
-    std::printf(
-        "| pair | size | energy | invalid px | bad%% | RMS px | s "
-        "|\n|---|---|---|---|---|---|---|\n");
-    for (const auto& r : table) {
-      if (r.contains("error")) {
-        std::printf("| %s | failed: %s |||||\n", r["name"].get<std::string>().c_str(),
-                    r["error"].get<std::string>().c_str());
-        continue;
-      }
-      const bool m = r.contains("metrics");
-      std::printf("| %s | %dx%d | %.0f | %d | %s | %s | %.2f |\n",
-                  r["name"].get<std::string>().c_str(), r["width"].get<int>(),
-                  r["height"].get<int>(), r["energy"].get<double>(), r["invalid_pixels"].get<int>(),
-                  m ? std::to_string(r["metrics"]["bad_percent"].get<double>()).c_str() : "-",
-                  m ? std::to_string(r["metrics"]["rms_px"].get<double>()).c_str() : "-",
-                  r["seconds"].get<double>());
-    }
-    std::printf("%zu pair(s), %d failed; per-pair JSON and summary.json in %s\n", pairs.size(),
-                failed, outdir.string().c_str());
-  });
+  emit(context, summary, [&] { print_batch_summary(table, failed, outdir); });
   if (failed > 0)
     throw std::runtime_error(detail::concat(failed, " of ", pairs.size(), " pair(s) failed"));
 }

@@ -244,4 +244,57 @@ DecodingExperimentResult run_decoding_experiment(const DecodingExperimentOptions
   return result;
 }
 
+std::size_t DecodingExperimentResult::rows_with_reference() const {
+  return static_cast<std::size_t>(
+      std::count_if(rows.begin(), rows.end(), [](const DecodingRow& r) { return r.reference; }));
+}
+
+std::size_t DecodingExperimentResult::rows_at_or_above_reference() const {
+  return static_cast<std::size_t>(std::count_if(rows.begin(), rows.end(), [](const DecodingRow& r) {
+    return r.reference && r.score.cells_correct >= r.reference->decoded;
+  }));
+}
+
+nlohmann::json to_json(const DecodingRow& row) {
+  const DecodingCondition& c = row.condition;
+  const DecodingScore& s = row.score;
+  nlohmann::json j = {{"min_distance", c.min_distance},
+                      {"noise_sigma", c.noise_sigma},
+                      {"brightness_level", c.brightness_level},
+                      {"projector_rotation_deg", c.projector_rotation_deg},
+                      {"cells_correct", s.cells_correct},
+                      {"percent_correct", s.percent_correct()},
+                      {"cells_wrong", s.cells_wrong},
+                      {"windows_decoded", s.windows_decoded},
+                      {"windows_correct", s.windows_correct},
+                      {"agreement", s.agreement()},
+                      {"visible_cells", s.visible_cells},
+                      {"correction_radius", row.correction_radius},
+                      {"signal_step", row.signal_step},
+                      {"render_seconds", row.render_seconds},
+                      {"decode_seconds", row.decode_seconds}};
+  if (row.reference)
+    j["reference"] = {{"decoded", row.reference->decoded}, {"percent", row.reference->percent}};
+  return j;
+}
+
+io::CsvTable decoding_table(const DecodingExperimentResult& result) {
+  io::CsvTable table;
+  table.header = {"min_distance",  "noise_sigma",       "brightness_level",  "rotation_deg",
+                  "cells_correct", "percent_correct",   "cells_wrong",       "windows_decoded",
+                  "agreement",     "reference_decoded", "reference_percent", "visible_cells"};
+  const auto count = [](std::size_t n) { return static_cast<double>(n); };
+  for (const DecodingRow& row : result.rows) {
+    const DecodingCondition& c = row.condition;
+    const DecodingScore& s = row.score;
+    table.rows.push_back({static_cast<double>(c.min_distance), c.noise_sigma,
+                          static_cast<double>(c.brightness_level), c.projector_rotation_deg,
+                          count(s.cells_correct), s.percent_correct(), count(s.cells_wrong),
+                          count(s.windows_decoded), s.agreement(),
+                          row.reference ? count(row.reference->decoded) : NAN,
+                          row.reference ? row.reference->percent : NAN, count(s.visible_cells)});
+  }
+  return table;
+}
+
 }  // namespace onlinesurg::sim

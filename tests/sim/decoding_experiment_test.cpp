@@ -129,5 +129,35 @@ TEST(DecodingExperiment, RejectsImpossibleOptions) {
   EXPECT_THROW((void)run_decoding_experiment(options), InvalidArgument);
 }
 
+// Rows built by hand: one of Table 3.3's conditions above its count, one below, one not in it.
+TEST(DecodingExperiment, ReferenceCountsJsonAndTable) {
+  DecodingExperimentResult r;
+  const DecodingReference ref = decoding_table_3_3()[16];  // d = 8, no noise: 6412 cells
+  DecodingRow above;
+  above.condition = ref.condition;
+  above.reference = ref;
+  above.score.pattern_cells = 15625;
+  above.score.cells_correct = ref.decoded;
+  DecodingRow below = above;
+  below.score.cells_correct = ref.decoded - 1;
+  DecodingRow unlisted;
+  unlisted.condition.min_distance = 2;
+  r.rows = {above, below, unlisted};
+  EXPECT_EQ(r.rows_with_reference(), 2U);
+  EXPECT_EQ(r.rows_at_or_above_reference(), 1U);
+  const nlohmann::json j = to_json(above);
+  EXPECT_EQ(j["cells_correct"], ref.decoded);
+  EXPECT_EQ(j["reference"]["decoded"], ref.decoded);
+  EXPECT_DOUBLE_EQ(j["percent_correct"].get<double>(), 100.0 * ref.decoded / 15625.0);
+  EXPECT_FALSE(to_json(unlisted).contains("reference"));
+  const io::CsvTable t = decoding_table(r);
+  ASSERT_EQ(t.rows.size(), 3U);
+  ASSERT_EQ(t.header.size(), 12U);
+  EXPECT_DOUBLE_EQ(t.rows[1][4], static_cast<double>(ref.decoded - 1));  // cells_correct
+  EXPECT_DOUBLE_EQ(t.rows[0][9], static_cast<double>(ref.decoded));      // reference_decoded
+  EXPECT_TRUE(std::isnan(t.rows[2][9]));
+  EXPECT_TRUE(std::isnan(t.rows[2][10]));
+}
+
 }  // namespace
 }  // namespace onlinesurg::sim

@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "onlinesurg/core/timing.hpp"
+#include "onlinesurg/io/csv.hpp"
+#include "onlinesurg/io/json.hpp"
 #include "onlinesurg/pattern/decoder.hpp"
 #include "onlinesurg/sim/renderer.hpp"
 
@@ -110,6 +112,10 @@ struct DecodingExperimentResult {
   std::vector<DecodingRow> rows;  ///< one per condition, in order
   std::vector<DecodingPatternInfo> patterns;
   double seconds = 0.0;
+  /// Rows whose condition Table 3.3 has.
+  [[nodiscard]] std::size_t rows_with_reference() const;
+  /// Rows that decoded at least as many cells correctly as Table 3.3 reports.
+  [[nodiscard]] std::size_t rows_at_or_above_reference() const;
 };
 
 /// Runs the experiment: one pattern per distinct d (generated with `pattern_seed`), one rendering
@@ -117,5 +123,15 @@ struct DecodingExperimentResult {
 /// generator cannot make. `progress` gets (conditions done, conditions, "decoding").
 [[nodiscard]] DecodingExperimentResult run_decoding_experiment(
     const DecodingExperimentOptions& options, const ProgressCallback& progress = {});
+
+/// {min_distance, noise_sigma, brightness_level, projector_rotation_deg, cells_correct,
+/// percent_correct, cells_wrong, windows_decoded, windows_correct, agreement, visible_cells,
+/// correction_radius, signal_step, render_seconds, decode_seconds} and, when Table 3.3 has the
+/// condition, reference {decoded, percent}.
+[[nodiscard]] nlohmann::json to_json(const DecodingRow& row);
+/// The experiment as a table, one line per row: min_distance, noise_sigma, brightness_level,
+/// rotation_deg, cells_correct, percent_correct, cells_wrong, windows_decoded, agreement,
+/// reference_decoded, reference_percent (NaN without a reference), visible_cells.
+[[nodiscard]] io::CsvTable decoding_table(const DecodingExperimentResult& result);
 
 }  // namespace onlinesurg::sim
