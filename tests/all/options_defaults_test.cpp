@@ -15,6 +15,7 @@
 #include "onlinesurg/control/servo_simulation.hpp"
 #include "onlinesurg/control/tremor_filter.hpp"
 #include "onlinesurg/core/kalman.hpp"
+#include "onlinesurg/experiment/simulated_pair.hpp"
 #include "onlinesurg/gesture/codebook.hpp"
 #include "onlinesurg/gesture/features.hpp"
 #include "onlinesurg/gesture/hmm.hpp"
@@ -62,6 +63,7 @@ using control::PSplineOptions;
 using control::ServoOptions;
 using control::ServoSimulationOptions;
 using control::TremorFilterOptions;
+using experiment::SimulatedPairOptions;
 using gesture::BaumWelchOptions;
 using gesture::CodebookOptions;
 using gesture::FeatureOptions;
@@ -158,6 +160,9 @@ ONLINESURG_INVALID_FIELD(ServoOptions, "lambda0", options.lambda0 = 0.0);
 ONLINESURG_INVALID_FIELD(ServoSimulationOptions, "iterations", options.iterations = 0);
 ONLINESURG_INVALID_FIELD(TremorFilterOptions, "cutoff_hz", options.cutoff_hz = 0.0);
 
+// experiment
+ONLINESURG_INVALID_FIELD(SimulatedPairOptions, "noise_sigma", options.noise_sigma = 2.0);
+
 using AllOptionTypes = ::testing::Types<
     KalmanOptions, UndistortOptions, CheckOptions, GeneratorOptions, DecoderOptions,
     MultiIndexHashOptions, DecodingExperimentOptions, ProceduralOptions, RenderOptions,
@@ -168,7 +173,7 @@ using AllOptionTypes = ::testing::Types<
     RecognizerOptions, JigsawsEvaluationOptions, SynthOptions, JigsawsOptions, PSplineOptions,
     CutPathOptions, OperatorOptions, CutSimulationOptions, GazeFilterOptions, GazeSimulationOptions,
     HandEyeOptions, PathFollowingOptions, HapticForceOptions, HapticGuideOptions, PredictorOptions,
-    ServoOptions, ServoSimulationOptions, TremorFilterOptions>;
+    ServoOptions, ServoSimulationOptions, TremorFilterOptions, SimulatedPairOptions>;
 INSTANTIATE_TYPED_TEST_SUITE_P(All, OptionsDefaults, AllOptionTypes, OptionsName);
 
 }  // namespace onlinesurg::testing

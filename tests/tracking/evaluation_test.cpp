@@ -63,7 +63,6 @@ TEST(Evaluation, ErrorStatsOfKnownSet) {
   EXPECT_EQ(error_stats({}).count, 0);
 }
 
-
 // A short synthetic sequence with an occlusion (frames without ground truth).
 const SyntheticSequence& short_sequence() {
   static const SyntheticSequence seq = [] {
