@@ -52,9 +52,16 @@ struct V {
 #include "bp_kernel.inc"
 }  // namespace sse2
 
+// Each instruction-set namespace below is compiled for its target while the rest of the file stays
+// portable: GCC by a target pragma, clang (which ignores it and then refuses the always_inline
+// intrinsics) by a target attribute applied to every function of the block.
 namespace avx2 {
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
 #pragma GCC push_options
 #pragma GCC target("avx2")
+#endif
 struct V {
   using T = __m256i;
   static constexpr int kLanes = 32;
@@ -73,12 +80,20 @@ struct V {
   }
 };
 #include "bp_kernel.inc"
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 }  // namespace avx2
 
 namespace avx512 {
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx512f,avx512bw"))), apply_to = function)
+#else
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512bw")
+#endif
 struct V {
   using T = __m512i;
   static constexpr int kLanes = 64;
@@ -96,7 +111,11 @@ struct V {
   }
 };
 #include "bp_kernel.inc"
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 }  // namespace avx512
 #endif
 
