@@ -1,19 +1,18 @@
 /// `stereo`: dense disparity of one rectified pair, or of every pair in a folder (the batch job).
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <optional>
-#include <thread>
 
 #include "cli.hpp"
 #include "cli_checks.hpp"
 #include "onlinesurg/camera/calibration_io.hpp"
 #include "onlinesurg/camera/stereo_rig.hpp"
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/parallel.hpp"
 #include "onlinesurg/io/csv.hpp"
 #include "onlinesurg/io/file.hpp"
 #include "onlinesurg/io/image.hpp"
@@ -330,33 +329,26 @@ void run_batch(const Context& context, const StereoArgs& a) {
   }
   const stereo::StereoOptions o = make_options(a);
   const std::optional<pattern::Pattern> projected = read_projected_pattern(a);
-  const unsigned jobs = a.jobs > 0 ? static_cast<unsigned>(a.jobs)
-                                   : std::max(1u, std::thread::hardware_concurrency());
   std::vector<nlohmann::json> results(pairs.size());
   std::vector<std::string> errors(pairs.size());
-  std::atomic<size_t> next{0};
   size_t done = 0;
   std::mutex mutex;
   const ProgressCallback progress = progress_bar(context);
   // The folder's result is one set: summary.json last, files of pairs gone since a rerun removed.
   OutputSet set(outdir, "stereo", "summary.json");
   report_progress(progress, 0, pairs.size(), "stereo pairs");
-  auto worker = [&] {
-    for (size_t i; (i = next.fetch_add(1)) < pairs.size();) {
-      try {
-        results[i] = run_pair(pairs[i], a, o, {}, projected ? &*projected : nullptr,
-                              set.stage(pairs[i].name), outdir / pairs[i].name, {});
-        io::write_json(set.stage(pairs[i].name + ".json"), results[i]);
-      } catch (const std::exception& e) {
-        errors[i] = e.what();
-      }
-      const std::lock_guard lock(mutex);
-      report_progress(progress, ++done, pairs.size(), "stereo pairs");
+  // Each pair writes only its own slot and its own staged files.
+  parallel_for(0, pairs.size(), resolve_thread_count(a.jobs), [&](size_t i) {
+    try {
+      results[i] = run_pair(pairs[i], a, o, {}, projected ? &*projected : nullptr,
+                            set.stage(pairs[i].name), outdir / pairs[i].name, {});
+      io::write_json(set.stage(pairs[i].name + ".json"), results[i]);
+    } catch (const std::exception& e) {
+      errors[i] = e.what();
     }
-  };
-  std::vector<std::thread> threads;
-  for (unsigned t = 0; t < std::min<size_t>(jobs, pairs.size()); ++t) threads.emplace_back(worker);
-  for (auto& t : threads) t.join();
+    const std::lock_guard lock(mutex);
+    report_progress(progress, ++done, pairs.size(), "stereo pairs");
+  });
   nlohmann::json table = nlohmann::json::array();
   int failed = 0;
   for (size_t i = 0; i < pairs.size(); ++i) {

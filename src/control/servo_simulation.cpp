@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "onlinesurg/camera/pinhole_camera.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/robot/trocar.hpp"
 
@@ -38,15 +39,14 @@ bool ServoSimulationOptions::is_valid(std::string* why) const {
 
 namespace {
 
-struct Pinhole {
-  double f, cx, cy;
-  [[nodiscard]] Eigen::Vector2d pixel(const Eigen::Vector2d& xn) const {
-    return {f * xn.x() + cx, f * xn.y() + cy};
-  }
-  [[nodiscard]] Eigen::Vector2d normalized(const Eigen::Vector2d& px) const {
-    return {(px.x() - cx) / f, (px.y() - cy) / f};
-  }
-};
+/// The laparoscope of the simulation: an ideal (distortion free) pinhole with the principal point
+/// at the image centre. Features are normalised coordinates K⁻¹·pixel (camera::PinholeCamera::
+/// pixel_to_distorted, equal to the undistorted ones without distortion).
+camera::PinholeCamera laparoscope(const ServoSimulationOptions& o) {
+  return camera::PinholeCamera(
+      o.width, o.height,
+      {.fx = o.focal_px, .fy = o.focal_px, .cx = 0.5 * (o.width - 1), .cy = 0.5 * (o.height - 1)});
+}
 
 Eigen::Vector2d project(const Eigen::Vector3d& p) { return {p.x() / p.z(), p.y() / p.z()}; }
 
@@ -59,6 +59,18 @@ Eigen::Isometry3d rcm_frame(const Eigen::Vector3d& trocar, const Eigen::Vector3d
   Eigen::Matrix3d R;
   R << x, z.cross(x), z;
   return make_transform(R, trocar);
+}
+
+/// The servo gains with the simulated laparoscope's focal length.
+ServoOptions servo_options(const ServoSimulationOptions& o) {
+  ServoOptions so = o.servo;
+  so.focal_px = o.focal_px;
+  return so;
+}
+
+/// Robot steps per vision frame: robot_rate_hz / vision_rate_hz rounded, at least 1.
+int substeps_per_frame(const ServoSimulationOptions& o) {
+  return std::max(1, static_cast<int>(std::lround(o.robot_rate_hz / o.vision_rate_hz)));
 }
 
 /// The predictor's measurement variance is at least the simulated tracking noise (normalised).
@@ -98,58 +110,47 @@ void apply_twist(const robot::SerialChain& chain, const ServoCommand& command, d
   q = chain.clamp(q + qdot * dt);
 }
 
-ServoSimulationResult simulate_instrument(const ServoSimulationOptions& o,
-                                          const ProgressCallback& progress) {
-  ServoOptions so = o.servo;
-  so.focal_px = o.focal_px;
-  const InstrumentServo servo(so);
-  const Pinhole cam{o.focal_px, 0.5 * (o.width - 1), 0.5 * (o.height - 1)};
-  const Eigen::Isometry3d T_right_left =
-      make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-o.baseline, 0, 0));
-  // World = left camera frame (the laparoscope is still during this task).
-  const robot::SerialChain chain =
-      robot::make_rcm_instrument(rcm_frame(o.instrument_trocar, o.instrument_start));
-  auto q0 = robot::rcm_inverse_kinematics(chain, o.instrument_start);
-  check_argument(q0.has_value(), "simulate_servo: instrument start coincides with the trocar");
-  robot::JointVector q = *q0;
-  const Eigen::Vector4d s_goal(project(o.target).x(), project(o.target).y(),
-                               project(T_right_left * o.target).x(),
-                               project(T_right_left * o.target).y());
-  ServoSimulationResult result;
-  result.goal_left = cam.pixel(s_goal.head<2>());
-  result.goal_right = cam.pixel(s_goal.tail<2>());
-  std::mt19937_64 rng(o.seed);
-  std::normal_distribution<double> noise(0.0, 1.0);
-  FeaturePredictor<4> predictor(predictor_options(o));
-  const int substeps =
-      std::max(1, static_cast<int>(std::lround(o.robot_rate_hz / o.vision_rate_hz)));
-  const double dt = 1.0 / (o.vision_rate_hz * substeps);
-  Stopwatch watch;
-  bool image_based = false;
-  for (int k = 0; k < o.iterations; ++k) {
-    const Eigen::Isometry3d T = chain.forward_kinematics(q);
-    const Eigen::Vector3d p_left = T.translation(), p_right = T_right_left * p_left;
-    ServoSample sample;
-    sample.time = k / o.vision_rate_hz;
-    sample.pixel_left = cam.pixel(project(p_left));
-    sample.pixel_right = cam.pixel(project(p_right));
-    const double margin = 5.0;
-    const bool visible =
-        p_left.z() > 0 && p_right.z() > 0 && sample.pixel_left.x() > margin &&
-        sample.pixel_left.y() > margin && sample.pixel_left.x() < o.width - margin &&
-        sample.pixel_left.y() < o.height - margin && sample.pixel_right.x() > margin &&
-        sample.pixel_right.y() > margin && sample.pixel_right.x() < o.width - margin &&
-        sample.pixel_right.y() < o.height - margin;
-    image_based = image_based || visible;  // switch once (4.3: PBVS drives it into the view)
-    sample.image_based = image_based;
-    sample.error_px = std::max((sample.pixel_left - result.goal_left).norm(),
-                               (sample.pixel_right - result.goal_right).norm());
-    Eigen::Vector4d measured;
-    measured << cam.normalized(sample.pixel_left +
-                               o.feature_noise_px * Eigen::Vector2d(noise(rng), noise(rng))),
-        cam.normalized(sample.pixel_right +
-                       o.feature_noise_px * Eigen::Vector2d(noise(rng), noise(rng)));
-    if (image_based) predictor.correct(measured);
+/// Both tracked tip pixels in front of the cameras and inside the images, 5 px from the border.
+bool visible_in_both(const ServoSimulationOptions& o, const Eigen::Vector3d& p_left,
+                     const Eigen::Vector3d& p_right, const ServoSample& sample) {
+  const double margin = 5.0;
+  return p_left.z() > 0 && p_right.z() > 0 && sample.pixel_left.x() > margin &&
+         sample.pixel_left.y() > margin && sample.pixel_left.x() < o.width - margin &&
+         sample.pixel_left.y() < o.height - margin && sample.pixel_right.x() > margin &&
+         sample.pixel_right.y() > margin && sample.pixel_right.x() < o.width - margin &&
+         sample.pixel_right.y() < o.height - margin;
+}
+
+/// The instrument task's fixed set-up: servo, RCM chain, stereo laparoscope and goal features.
+struct InstrumentTask {
+  const ServoSimulationOptions& o;
+  InstrumentServo servo;
+  camera::PinholeCamera cam;
+  Eigen::Isometry3d T_right_left;
+  robot::SerialChain chain;  ///< world = left camera frame (the laparoscope is still)
+  Eigen::Vector4d s_goal;    ///< normalised goal features [left; right]
+  int substeps;              ///< robot steps per vision frame
+  double dt;                 ///< robot step, s
+
+  explicit InstrumentTask(const ServoSimulationOptions& options)
+      : o(options),
+        servo(servo_options(options)),
+        cam(laparoscope(options)),
+        T_right_left(
+            make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-options.baseline, 0, 0))),
+        chain(robot::make_rcm_instrument(
+            rcm_frame(options.instrument_trocar, options.instrument_start))),
+        s_goal(project(options.target).x(), project(options.target).y(),
+               project(T_right_left * options.target).x(),
+               project(T_right_left * options.target).y()),
+        substeps(substeps_per_frame(options)),
+        dt(1.0 / (options.vision_rate_hz * substeps)) {}
+
+  /// The robot-rate steps of one vision frame: image-based on the (predicted) stereo features once
+  /// the tip has been seen, position-based on the biased kinematic estimate before (4.3).
+  void run_substeps(const Eigen::Vector4d& measured, bool image_based,
+                    FeaturePredictor<4>& predictor, robot::JointVector& q,
+                    ServoSample& sample) const {
     for (int sub = 0; sub < substeps; ++sub) {
       const Eigen::Isometry3d Ts = chain.forward_kinematics(q);
       const Eigen::Matrix3d R_E_left = Ts.linear().transpose();
@@ -170,12 +171,50 @@ ServoSimulationResult simulate_instrument(const ServoSimulationOptions& o,
       apply_twist(chain, command, dt, q, sub == 0 ? &sample : nullptr);
       if (o.use_predictor) predictor.predict(dt);
     }
-    sample.rcm_distance = robot::rcm_distance(chain.forward_kinematics(q), o.instrument_trocar);
+  }
+};
+
+ServoSimulationResult simulate_instrument(const ServoSimulationOptions& o,
+                                          const ProgressCallback& progress) {
+  const InstrumentTask task(o);
+  const camera::PinholeCamera& cam = task.cam;
+  auto q0 = robot::rcm_inverse_kinematics(task.chain, o.instrument_start);
+  check_argument(q0.has_value(), "simulate_servo: instrument start coincides with the trocar");
+  robot::JointVector q = *q0;
+  ServoSimulationResult result;
+  result.goal_left = cam.ideal_pixel(task.s_goal.head<2>());
+  result.goal_right = cam.ideal_pixel(task.s_goal.tail<2>());
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  FeaturePredictor<4> predictor(predictor_options(o));
+  Stopwatch watch;
+  bool image_based = false;
+  for (int k = 0; k < o.iterations; ++k) {
+    const Eigen::Isometry3d T = task.chain.forward_kinematics(q);
+    const Eigen::Vector3d p_left = T.translation(), p_right = task.T_right_left * p_left;
+    ServoSample sample;
+    sample.time = k / o.vision_rate_hz;
+    sample.pixel_left = cam.ideal_pixel(project(p_left));
+    sample.pixel_right = cam.ideal_pixel(project(p_right));
+    // Switch once (4.3: PBVS drives it into the view).
+    image_based = image_based || visible_in_both(o, p_left, p_right, sample);
+    sample.image_based = image_based;
+    sample.error_px = std::max((sample.pixel_left - result.goal_left).norm(),
+                               (sample.pixel_right - result.goal_right).norm());
+    Eigen::Vector4d measured;
+    measured << cam.pixel_to_distorted(
+        sample.pixel_left + o.feature_noise_px * Eigen::Vector2d(noise(rng), noise(rng))),
+        cam.pixel_to_distorted(sample.pixel_right +
+                               o.feature_noise_px * Eigen::Vector2d(noise(rng), noise(rng)));
+    if (image_based) predictor.correct(measured);
+    task.run_substeps(measured, image_based, predictor, q, sample);
+    sample.rcm_distance =
+        robot::rcm_distance(task.chain.forward_kinematics(q), o.instrument_trocar);
     result.samples.push_back(sample);
     report_progress(progress, static_cast<std::size_t>(k + 1),
                     static_cast<std::size_t>(o.iterations), "servo");
   }
-  result.final_error_3d = (chain.forward_kinematics(q).translation() - o.target).norm();
+  result.final_error_3d = (task.chain.forward_kinematics(q).translation() - o.target).norm();
   finish_summary(result);
   result.elapsed_s = watch.seconds();
   return result;
@@ -183,21 +222,18 @@ ServoSimulationResult simulate_instrument(const ServoSimulationOptions& o,
 
 ServoSimulationResult simulate_camera(const ServoSimulationOptions& o,
                                       const ProgressCallback& progress) {
-  ServoOptions so = o.servo;
-  so.focal_px = o.focal_px;
-  const CameraServo servo(so);
-  const Pinhole cam{o.focal_px, 0.5 * (o.width - 1), 0.5 * (o.height - 1)};
+  const CameraServo servo(servo_options(o));
+  const camera::PinholeCamera cam = laparoscope(o);
   const Eigen::Vector3d trocar = Eigen::Vector3d::Zero();
   const robot::SerialChain chain = robot::make_rcm_instrument(Eigen::Isometry3d::Identity());
   robot::JointVector q(4);
   q << o.camera_pivots.x(), o.camera_pivots.y(), o.camera_depth, 0.0;
   ServoSimulationResult result;
-  result.goal_left = cam.pixel(Eigen::Vector2d::Zero());
+  result.goal_left = cam.ideal_pixel(Eigen::Vector2d::Zero());
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   FeaturePredictor<2> predictor(predictor_options(o));
-  const int substeps =
-      std::max(1, static_cast<int>(std::lround(o.robot_rate_hz / o.vision_rate_hz)));
+  const int substeps = substeps_per_frame(o);
   const double dt = 1.0 / (o.vision_rate_hz * substeps);
   Stopwatch watch;
   for (int k = 0; k < o.iterations; ++k) {
@@ -205,10 +241,10 @@ ServoSimulationResult simulate_camera(const ServoSimulationOptions& o,
     check_argument(p_cam.z() > 0.0, "simulate_servo: the instrument tip is behind the laparoscope");
     ServoSample sample;
     sample.time = k / o.vision_rate_hz;
-    sample.pixel_left = cam.pixel(project(p_cam));
+    sample.pixel_left = cam.ideal_pixel(project(p_cam));
     sample.image_based = true;
     sample.error_px = (sample.pixel_left - result.goal_left).norm();
-    const Eigen::Vector2d measured = cam.normalized(
+    const Eigen::Vector2d measured = cam.pixel_to_distorted(
         sample.pixel_left + o.feature_noise_px * Eigen::Vector2d(noise(rng), noise(rng)));
     predictor.correct(measured);
     for (int sub = 0; sub < substeps; ++sub) {

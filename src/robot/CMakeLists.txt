@@ -1,3 +1,3 @@
 onlinesurg_add_component(NAME robot
-  SOURCES serial_chain.cpp trocar.cpp
+  SOURCES arm.cpp instrument.cpp serial_chain.cpp trocar.cpp
   DEPS core)

@@ -36,17 +36,6 @@ std::optional<Vector6d> trocar_constrained_twist(const Eigen::Vector3d& v_E, dou
   return twist;
 }
 
-bool InstrumentGeometry::is_valid(std::string* why) const {
-  if (!(wrist_length >= 0.0 && std::isfinite(wrist_length)))
-    return invalid(why, "wrist_length must be >= 0");
-  if (!(jaw_length >= 0.0 && std::isfinite(jaw_length)))
-    return invalid(why, "jaw_length must be >= 0");
-  if (!(min_depth > 0.0)) return invalid(why, "min_depth must be > 0");
-  if (!(max_depth > min_depth && std::isfinite(max_depth)))
-    return invalid(why, "max_depth must be > min_depth");
-  return true;
-}
-
 SerialChain make_rcm_instrument(const Eigen::Isometry3d& T_world_rcm,
                                 const InstrumentGeometry& geometry, bool with_wrist) {
   check_options(geometry, "InstrumentGeometry");
@@ -60,16 +49,19 @@ SerialChain make_rcm_instrument(const Eigen::Isometry3d& T_world_rcm,
                .theta = kHalfPi,
                .lower = -1.5,
                .upper = 1.5};
-  joints[2] = {
-      .type = JointType::kPrismatic, .lower = geometry.min_depth, .upper = geometry.max_depth};
+  joints[2] = {.type = JointType::kPrismatic,
+               .lower = geometry.min_depth_mm,
+               .upper = geometry.max_depth_mm};
   joints[3] = {.type = JointType::kRevolute, .alpha = with_wrist ? -kHalfPi : 0.0};
   joints[4] = {.type = JointType::kRevolute,
-               .a = geometry.wrist_length,
+               .a = geometry.wrist_length_mm,
                .alpha = kHalfPi,
                .lower = -kHalfPi,
                .upper = kHalfPi};
-  joints[5] = {
-      .type = JointType::kRevolute, .a = geometry.jaw_length, .lower = -kHalfPi, .upper = kHalfPi};
+  joints[5] = {.type = JointType::kRevolute,
+               .a = geometry.jaw_length_mm,
+               .lower = -kHalfPi,
+               .upper = kHalfPi};
   const std::size_t n = with_wrist ? 6 : 4;
   // Base rotation C so that the shaft frame (DH frame 3) equals T_world_rcm at q = 0.
   Eigen::Isometry3d R_0_3 = Eigen::Isometry3d::Identity();

@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <numbers>
-#include <thread>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/parallel.hpp"
 #include "onlinesurg/core/random.hpp"
 
 namespace onlinesurg::sim {
@@ -44,23 +45,6 @@ Eigen::Vector2d concentric_disc(double u, double v) {
     phi = std::numbers::pi / 2.0 - (std::numbers::pi / 4.0) * (a / b);
   }
   return {r * std::cos(phi), r * std::sin(phi)};
-}
-
-/// Runs body(row) for rows [0, rows) on `threads` threads (rows handed out one by one).
-template <typename Body>
-void parallel_rows(int rows, int threads, const Body& body) {
-  std::atomic<int> next{0};
-  const auto worker = [&] {
-    for (int row = next.fetch_add(1); row < rows; row = next.fetch_add(1)) body(row);
-  };
-  if (threads <= 1) {
-    worker();
-    return;
-  }
-  std::vector<std::jthread> pool;
-  pool.reserve(static_cast<std::size_t>(threads - 1));
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
 }
 
 /// Inverts the lens for a list of pixels: unit camera-frame rays, NaN where the inversion fails.
@@ -169,6 +153,160 @@ struct RowBuffers {
     return shadow_of.size();
   }
 };
+
+/// One view's rendering job: the scene, the camera's ray table and pose, the outputs.
+struct ViewJob {
+  const Scene& scene;
+  const Projector* projector;
+  const RenderOptions& options;
+  const StereoRenderer::RayTable& table;
+  int camera;                     ///< 0 left, 1 right (selects the noise stream)
+  Eigen::Matrix3d R;              ///< rotation of T_world_cam (world = left camera)
+  Eigen::Vector3d C;              ///< camera centre in the world
+  Eigen::Isometry3d T_cam_world;  ///< world → this camera
+  ViewImages& view;
+};
+
+/// Allocates the images of one view, h × w.
+void create_view_images(ViewImages& view, int h, int w, int bit_depth) {
+  view.radiance.create(h, w, CV_32FC1);
+  view.depth.create(h, w, CV_32FC1);
+  view.cells.create(h, w, CV_32SC1);
+  view.pattern_coords.create(h, w, CV_32FC2);
+  view.image.create(h, w, bit_depth == 8 ? CV_8UC1 : CV_16UC1);
+}
+
+/// The sensor model of one pixel: clamp, gamma, Gaussian noise, quantisation to the bit depth.
+void write_sensor_value(const SensorOptions& sensor, double radiance, Random& noise, cv::Mat& image,
+                        int row, int col) {
+  const double max_value = sensor.bit_depth == 8 ? 255.0 : 65535.0;
+  double v = std::clamp(radiance, 0.0, 1.0);
+  if (sensor.gamma != 1.0) v = std::pow(v, 1.0 / sensor.gamma);
+  if (sensor.noise_sigma > 0.0) v += noise.normal(0.0, sensor.noise_sigma);
+  v = std::clamp(v, 0.0, 1.0) * max_value + 0.5;
+  if (sensor.bit_depth == 8) {
+    image.at<std::uint8_t>(row, col) = static_cast<std::uint8_t>(v);
+  } else {
+    image.at<std::uint16_t>(row, col) = static_cast<std::uint16_t>(v);
+  }
+}
+
+/// Phase 1 of a row: the supersampled radiance, all rays of the row in one batch, then their
+/// shadow rays, then the sensor model. Returns the shadow rays traced.
+std::size_t render_radiance_row(const ViewJob& job, int row, RowBuffers& buf) {
+  const int w = job.view.radiance.cols;
+  const int S = job.options.samples_per_pixel;
+  Random noise = row_random(job.options.seed, 1, job.camera, row);
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(S);
+  const std::size_t row_base = static_cast<std::size_t>(row) * n;
+  buf.origins.resize(n);
+  buf.directions.resize(n);
+  buf.hits.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const Eigen::Vector3f& d = job.table.direction[row_base + j];
+    buf.directions[j] = job.R * d.cast<double>();
+    buf.origins[j] = job.C + job.R * job.table.origin[row_base + j].cast<double>();
+  }
+  job.scene.intersect_batch(buf.origins, buf.directions, 0.0, buf.hits);
+  buf.paths.assign(n, LightPath{});
+  for (std::size_t j = 0; j < n; ++j) {
+    if (buf.hits[j])
+      buf.paths[j] = light_path(job.scene, job.projector, *buf.hits[j], buf.directions[j], false);
+  }
+  const std::size_t shadow_rays = buf.resolve_shadows(job.scene, job.options.shadows);
+  for (int col = 0; col < w; ++col) {
+    double sum = 0.0;
+    for (int k = 0; k < S; ++k) {
+      const LightPath& p = buf.paths[static_cast<std::size_t>(col) * static_cast<std::size_t>(S) +
+                                     static_cast<std::size_t>(k)];
+      sum += p.ambient + (p.candidate ? p.direct : 0.0);
+    }
+    const double radiance = sum / S;
+    job.view.radiance.at<float>(row, col) = static_cast<float>(radiance);
+    write_sensor_value(job.options.sensor, radiance, noise, job.view.image, row, col);
+  }
+  return shadow_rays;
+}
+
+/// Phase 2 of a row: the ground truth (depth, pattern cell and coordinates) through the pixel
+/// centres, pinhole rays without aperture. Returns the shadow rays traced.
+std::size_t render_truth_row(const ViewJob& job, int row, RowBuffers& buf) {
+  const int w = job.view.depth.cols;
+  const std::size_t W = static_cast<std::size_t>(w);
+  buf.origins.assign(W, job.C);
+  buf.directions.resize(W);
+  buf.hits.resize(W);
+  for (std::size_t col = 0; col < W; ++col)
+    buf.directions[col] = job.R * job.table.centre[static_cast<std::size_t>(row) * W + col];
+  job.scene.intersect_batch(buf.origins, buf.directions, 0.0, buf.hits);
+  buf.paths.assign(W, LightPath{});
+  for (std::size_t col = 0; col < W; ++col) {
+    if (buf.hits[col])
+      buf.paths[col] =
+          light_path(job.scene, job.projector, *buf.hits[col], buf.directions[col], true);
+  }
+  const std::size_t shadow_rays = buf.resolve_shadows(job.scene, job.options.shadows);
+  for (int col = 0; col < w; ++col) {
+    const std::optional<Hit>& hit = buf.hits[static_cast<std::size_t>(col)];
+    const LightPath& p = buf.paths[static_cast<std::size_t>(col)];
+    job.view.depth.at<float>(row, col) =
+        hit ? static_cast<float>((job.T_cam_world * hit->point).z()) : kNaNf;
+    job.view.cells.at<int>(row, col) =
+        p.candidate ? p.sample.row * job.projector->pattern().cols + p.sample.col : -1;
+    job.view.pattern_coords.at<cv::Vec2f>(row, col) =
+        p.candidate ? cv::Vec2f(static_cast<float>(p.sample.pixel.x()),
+                                static_cast<float>(p.sample.pixel.y()))
+                    : cv::Vec2f(kNaNf, kNaNf);
+  }
+  return shadow_rays;
+}
+
+/// Phase 3 of a row: the ground-truth disparity on the rectified left grid and the visibility of
+/// each point in the right camera (inside its image and a free line of sight to its centre).
+/// Returns the visibility rays traced.
+std::size_t render_disparity_row(const Scene& scene, const camera::StereoRig& rig,
+                                 const Rectification& rect, int row, RowBuffers& buf,
+                                 StereoFrame& frame) {
+  const std::size_t W = static_cast<std::size_t>(frame.disparity.cols);
+  const Eigen::Matrix3d R_left_rect = rect.R_rect_left.transpose();
+  const Eigen::Vector3d C_right = rig.T_right_left.inverse().translation();
+  buf.origins.assign(W, Eigen::Vector3d::Zero());
+  buf.directions.resize(W);
+  buf.hits.resize(W);
+  for (std::size_t col = 0; col < W; ++col) {
+    const Eigen::Vector3d ray_rect((static_cast<double>(col) - rect.cx) / rect.focal_px,
+                                   (row - rect.cy) / rect.focal_px, 1.0);
+    buf.directions[col] = (R_left_rect * ray_rect).normalized();
+  }
+  scene.intersect_batch(buf.origins, buf.directions, 0.0, buf.hits);
+  buf.shadow_origins.clear();
+  buf.shadow_directions.clear();
+  buf.shadow_t.clear();
+  buf.shadow_of.clear();
+  for (std::size_t col = 0; col < W; ++col) {
+    const std::optional<Hit>& hit = buf.hits[col];
+    frame.disparity.at<float>(row, static_cast<int>(col)) =
+        hit ? static_cast<float>(rect.disparity(hit->point)) : kNaNf;
+    frame.visible_right.at<std::uint8_t>(row, static_cast<int>(col)) = 0;
+    if (!hit) continue;
+    const std::optional<Eigen::Vector2d> px = rig.right.project(rig.T_right_left * hit->point);
+    if (!px || !rig.right.contains(*px)) continue;
+    const Eigen::Vector3d to_right = C_right - hit->point;
+    const double dist = to_right.norm();
+    buf.shadow_origins.push_back(hit->point);
+    buf.shadow_directions.push_back(to_right / dist);
+    buf.shadow_t.push_back(dist - kShadowEpsilon);
+    buf.shadow_of.push_back(col);
+  }
+  buf.blocked.resize(buf.shadow_of.size());
+  scene.occluded_batch(buf.shadow_origins, buf.shadow_directions, kShadowEpsilon, buf.shadow_t,
+                       buf.blocked);
+  for (std::size_t k = 0; k < buf.shadow_of.size(); ++k) {
+    if (buf.blocked[k] == 0)
+      frame.visible_right.at<std::uint8_t>(row, static_cast<int>(buf.shadow_of[k])) = 255;
+  }
+  return buf.shadow_of.size();
+}
 
 }  // namespace
 
@@ -323,156 +461,46 @@ StereoFrame StereoRenderer::render(const Scene& scene, const Projector* projecto
 
   const int w = rig_.left.width();
   const int h = rig_.left.height();
-  const int S = options_.samples_per_pixel;
-  const int threads = options_.threads > 0
-                          ? options_.threads
-                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const bool shadows = options_.shadows;
+  const std::size_t rows = static_cast<std::size_t>(h);
+  const std::size_t pixels = static_cast<std::size_t>(w) * rows;
+  const int threads = resolve_thread_count(options_.threads);
   StereoFrame frame;
   frame.rectification = rectification_;
+  // Each row writes only its own pixels and draws noise from its own stream (row_random), and the
+  // ray counts are sums: the frame is the same for every thread count.
   std::atomic<std::size_t> shadow_rays{0};
-
   for (int c = 0; c < 2; ++c) {
-    ViewImages& view = c == 0 ? frame.left : frame.right;
-    const RayTable& table = tables_[c];
     // World (= left camera) pose of this camera.
     const Eigen::Isometry3d T_world_cam = c == 0 ? Eigen::Isometry3d::Identity() : T_left_right;
-    const Eigen::Matrix3d R = T_world_cam.linear();
-    const Eigen::Vector3d C = T_world_cam.translation();
-    const Eigen::Isometry3d T_cam_world = T_world_cam.inverse();
-    view.radiance.create(h, w, CV_32FC1);
-    view.depth.create(h, w, CV_32FC1);
-    view.cells.create(h, w, CV_32SC1);
-    view.pattern_coords.create(h, w, CV_32FC2);
-    view.image.create(h, w, options_.sensor.bit_depth == 8 ? CV_8UC1 : CV_16UC1);
-    const double max_value = options_.sensor.bit_depth == 8 ? 255.0 : 65535.0;
-    parallel_rows(h, threads, [&](int row) {
+    const ViewJob job{.scene = scene,
+                      .projector = projector,
+                      .options = options_,
+                      .table = tables_[c],
+                      .camera = c,
+                      .R = T_world_cam.linear(),
+                      .C = T_world_cam.translation(),
+                      .T_cam_world = T_world_cam.inverse(),
+                      .view = c == 0 ? frame.left : frame.right};
+    create_view_images(job.view, h, w, options_.sensor.bit_depth);
+    parallel_for(0, rows, threads, [&](std::size_t row) {
       thread_local RowBuffers buf;
-      std::size_t local_shadow = 0;
-      Random noise = row_random(options_.seed, 1, c, row);
-      const std::size_t W = static_cast<std::size_t>(w);
-      const std::size_t n = W * static_cast<std::size_t>(S);
-      const std::size_t row_base = static_cast<std::size_t>(row) * n;
-      // 1. Supersampled radiance: all rays of the row in one batch, then their shadow rays.
-      buf.origins.resize(n);
-      buf.directions.resize(n);
-      buf.hits.resize(n);
-      for (std::size_t j = 0; j < n; ++j) {
-        const Eigen::Vector3f& d = table.direction[row_base + j];
-        buf.directions[j] = R * d.cast<double>();
-        buf.origins[j] = C + R * table.origin[row_base + j].cast<double>();
-      }
-      scene.intersect_batch(buf.origins, buf.directions, 0.0, buf.hits);
-      buf.paths.assign(n, LightPath{});
-      for (std::size_t j = 0; j < n; ++j) {
-        if (buf.hits[j])
-          buf.paths[j] = light_path(scene, projector, *buf.hits[j], buf.directions[j], false);
-      }
-      local_shadow += buf.resolve_shadows(scene, shadows);
-      for (int col = 0; col < w; ++col) {
-        double sum = 0.0;
-        for (int k = 0; k < S; ++k) {
-          const LightPath& p =
-              buf.paths[static_cast<std::size_t>(col) * static_cast<std::size_t>(S) +
-                        static_cast<std::size_t>(k)];
-          sum += p.ambient + (p.candidate ? p.direct : 0.0);
-        }
-        const double radiance = sum / S;
-        view.radiance.at<float>(row, col) = static_cast<float>(radiance);
-        // Sensor model.
-        double v = std::clamp(radiance, 0.0, 1.0);
-        if (options_.sensor.gamma != 1.0) v = std::pow(v, 1.0 / options_.sensor.gamma);
-        if (options_.sensor.noise_sigma > 0.0) v += noise.normal(0.0, options_.sensor.noise_sigma);
-        v = std::clamp(v, 0.0, 1.0) * max_value + 0.5;
-        if (options_.sensor.bit_depth == 8) {
-          view.image.at<std::uint8_t>(row, col) = static_cast<std::uint8_t>(v);
-        } else {
-          view.image.at<std::uint16_t>(row, col) = static_cast<std::uint16_t>(v);
-        }
-      }
-      // 2. Ground truth through the pixel centres (pinhole rays, no aperture).
-      buf.origins.assign(W, C);
-      buf.directions.resize(W);
-      buf.hits.resize(W);
-      for (std::size_t col = 0; col < W; ++col)
-        buf.directions[col] = R * table.centre[static_cast<std::size_t>(row) * W + col];
-      scene.intersect_batch(buf.origins, buf.directions, 0.0, buf.hits);
-      buf.paths.assign(W, LightPath{});
-      for (std::size_t col = 0; col < W; ++col) {
-        if (buf.hits[col])
-          buf.paths[col] = light_path(scene, projector, *buf.hits[col], buf.directions[col], true);
-      }
-      local_shadow += buf.resolve_shadows(scene, shadows);
-      for (int col = 0; col < w; ++col) {
-        const std::optional<Hit>& hit = buf.hits[static_cast<std::size_t>(col)];
-        const LightPath& p = buf.paths[static_cast<std::size_t>(col)];
-        view.depth.at<float>(row, col) =
-            hit ? static_cast<float>((T_cam_world * hit->point).z()) : kNaNf;
-        view.cells.at<int>(row, col) =
-            p.candidate ? p.sample.row * projector->pattern().cols + p.sample.col : -1;
-        view.pattern_coords.at<cv::Vec2f>(row, col) =
-            p.candidate ? cv::Vec2f(static_cast<float>(p.sample.pixel.x()),
-                                    static_cast<float>(p.sample.pixel.y()))
-                        : cv::Vec2f(kNaNf, kNaNf);
-      }
-      shadow_rays += local_shadow;
+      const int r = static_cast<int>(row);
+      shadow_rays += render_radiance_row(job, r, buf) + render_truth_row(job, r, buf);
     });
-    frame.summary.camera_rays +=
-        static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * static_cast<std::size_t>(S);
-    frame.summary.truth_rays += static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    frame.summary.dead_pixels += table.dead_pixels;
+    frame.summary.camera_rays += pixels * static_cast<std::size_t>(options_.samples_per_pixel);
+    frame.summary.truth_rays += pixels;
+    frame.summary.dead_pixels += tables_[c].dead_pixels;
     report_progress(progress, static_cast<std::size_t>(c) + 1, 3,
                     c == 0 ? "left view" : "right view");
   }
-
-  // Ground-truth disparity on the rectified left grid.
-  const Rectification& rect = rectification_;
   frame.disparity.create(h, w, CV_32FC1);
   frame.visible_right.create(h, w, CV_8UC1);
-  const Eigen::Matrix3d R_left_rect = rect.R_rect_left.transpose();
-  const Eigen::Vector3d C_right = T_left_right.translation();
-  parallel_rows(h, threads, [&](int row) {
+  parallel_for(0, rows, threads, [&](std::size_t row) {
     thread_local RowBuffers buf;
-    const std::size_t W = static_cast<std::size_t>(w);
-    buf.origins.assign(W, Eigen::Vector3d::Zero());
-    buf.directions.resize(W);
-    buf.hits.resize(W);
-    for (std::size_t col = 0; col < W; ++col) {
-      const Eigen::Vector3d ray_rect((static_cast<double>(col) - rect.cx) / rect.focal_px,
-                                     (row - rect.cy) / rect.focal_px, 1.0);
-      buf.directions[col] = (R_left_rect * ray_rect).normalized();
-    }
-    scene.intersect_batch(buf.origins, buf.directions, 0.0, buf.hits);
-    // Visibility in the right camera: inside its image and a free line of sight to its centre.
-    buf.shadow_origins.clear();
-    buf.shadow_directions.clear();
-    buf.shadow_t.clear();
-    buf.shadow_of.clear();
-    for (std::size_t col = 0; col < W; ++col) {
-      const std::optional<Hit>& hit = buf.hits[col];
-      frame.disparity.at<float>(row, static_cast<int>(col)) =
-          hit ? static_cast<float>(rect.disparity(hit->point)) : kNaNf;
-      frame.visible_right.at<std::uint8_t>(row, static_cast<int>(col)) = 0;
-      if (!hit) continue;
-      const std::optional<Eigen::Vector2d> px = rig_.right.project(rig_.T_right_left * hit->point);
-      if (!px || !rig_.right.contains(*px)) continue;
-      const Eigen::Vector3d to_right = C_right - hit->point;
-      const double dist = to_right.norm();
-      buf.shadow_origins.push_back(hit->point);
-      buf.shadow_directions.push_back(to_right / dist);
-      buf.shadow_t.push_back(dist - kShadowEpsilon);
-      buf.shadow_of.push_back(col);
-    }
-    buf.blocked.resize(buf.shadow_of.size());
-    scene.occluded_batch(buf.shadow_origins, buf.shadow_directions, kShadowEpsilon, buf.shadow_t,
-                         buf.blocked);
-    for (std::size_t k = 0; k < buf.shadow_of.size(); ++k) {
-      if (buf.blocked[k] == 0)
-        frame.visible_right.at<std::uint8_t>(row, static_cast<int>(buf.shadow_of[k])) = 255;
-    }
-    shadow_rays += buf.shadow_of.size();
+    shadow_rays +=
+        render_disparity_row(scene, rig_, rectification_, static_cast<int>(row), buf, frame);
   });
-  frame.summary.truth_rays += static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  frame.summary.truth_rays += pixels;
   frame.summary.shadow_rays = shadow_rays.load();
   frame.summary.seconds = watch.seconds();
   report_progress(progress, 3, 3, "ground truth");

@@ -1,7 +1,6 @@
 #include "onlinesurg/tracking/kinematics.hpp"
 
 #include <cmath>
-#include <numbers>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/se3.hpp"
@@ -12,7 +11,6 @@ namespace onlinesurg::tracking {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kHalfPi = std::numbers::pi / 2.0;
 
 robot::JointVector segment(const JointReadings::InstrumentVector& q, int first, int n) {
   robot::JointVector out(n);
@@ -115,60 +113,17 @@ robot::SerialChain read_chain(const io::Json& root, const std::string& key,
 
 }  // namespace
 
-bool EndoWristGeometry::is_valid(std::string* why) const {
-  if (!(shaft_length_mm > 0.0 && std::isfinite(shaft_length_mm)))
-    return invalid(why, "shaft_length_mm must be > 0");
-  if (!(shaft_radius_mm > 0.0 && std::isfinite(shaft_radius_mm)))
-    return invalid(why, "shaft_radius_mm must be > 0");
-  if (!(wrist_length_mm >= 0.0 && std::isfinite(wrist_length_mm)))
-    return invalid(why, "wrist_length_mm must be >= 0");
-  if (!(jaw_length_mm > 0.0 && std::isfinite(jaw_length_mm)))
-    return invalid(why, "jaw_length_mm must be > 0");
-  if (!(model_length_mm > 0.0 && std::isfinite(model_length_mm)))
-    return invalid(why, "model_length_mm must be > 0");
-  return true;
-}
-
 bool JointReadings::finite() const {
   return std::isfinite(time_s) && instrument.allFinite() && camera.allFinite();
 }
 
-robot::SerialChain six_axis_arm(const Eigen::Isometry3d& T_flange_tool) {
-  using robot::DhJoint;
-  using robot::JointType;
-  // PUMA 560 standard DH (Corke), metres → mm.
-  const DhJoint joints[] = {
-      {.type = JointType::kRevolute, .a = 0.0, .alpha = kHalfPi, .d = 0.0},
-      {.type = JointType::kRevolute, .a = 431.8, .alpha = 0.0, .d = 0.0},
-      {.type = JointType::kRevolute, .a = 20.3, .alpha = -kHalfPi, .d = 150.05},
-      {.type = JointType::kRevolute, .a = 0.0, .alpha = kHalfPi, .d = 431.8},
-      {.type = JointType::kRevolute, .a = 0.0, .alpha = -kHalfPi, .d = 0.0},
-      {.type = JointType::kRevolute, .a = 0.0, .alpha = 0.0, .d = 0.0},
-  };
-  return robot::SerialChain(std::span<const DhJoint>(joints, 6), Eigen::Isometry3d::Identity(),
-                            T_flange_tool);
-}
-
-robot::SerialChain endowrist_chain(const EndoWristGeometry& g) {
-  check_options(g, "EndoWristGeometry");
-  using robot::DhJoint;
-  using robot::JointType;
-  // Roll about z_M with the shaft length as d; the θ/α offsets put z_1 on the pitch axis x_E,
-  // x_2 along the pitched wrist link and z_2 on the yaw axis y_W (see the header).
-  const DhJoint joints[] = {
-      {.type = JointType::kRevolute, .alpha = -kHalfPi, .d = g.shaft_length_mm, .theta = -kHalfPi},
-      {.type = JointType::kRevolute, .a = g.wrist_length_mm, .alpha = kHalfPi, .theta = -kHalfPi},
-      {.type = JointType::kRevolute},
-  };
-  return robot::SerialChain(std::span<const DhJoint>(joints, 3));
-}
-
 HybridKinematics::HybridKinematics(robot::SerialChain instrument_arm,
-                                   const EndoWristGeometry& wrist, robot::SerialChain camera_arm,
-                                   const Eigen::Isometry3d& T_CB_IB, camera::PinholeCamera camera)
+                                   const robot::InstrumentGeometry& wrist,
+                                   robot::SerialChain camera_arm, const Eigen::Isometry3d& T_CB_IB,
+                                   camera::PinholeCamera camera)
     : instrument_arm_(std::move(instrument_arm)),
       camera_arm_(std::move(camera_arm)),
-      wrist_chain_(endowrist_chain(wrist)),
+      wrist_chain_(robot::endowrist_chain(wrist)),
       wrist_(wrist),
       T_CB_IB_(T_CB_IB),
       camera_(std::move(camera)) {
@@ -234,29 +189,6 @@ std::optional<KinematicPrediction> HybridKinematics::predict(const JointReadings
   return project_axis(pose->axis, camera_, q.time_s);  // (3.4)-(3.5)
 }
 
-std::optional<robot::JointVector> arm_inverse_kinematics(const robot::SerialChain& chain,
-                                                         const Eigen::Isometry3d& target,
-                                                         const robot::JointVector& seed,
-                                                         int max_iterations) {
-  check_argument(seed.size() == chain.dof(), "arm_inverse_kinematics: seed has ", seed.size(),
-                 " values, the chain ", chain.dof(), " joints");
-  check_argument(max_iterations >= 1, "arm_inverse_kinematics: max_iterations must be >= 1");
-  if (!seed.allFinite() || !target.matrix().allFinite()) return std::nullopt;
-  robot::JointVector q = seed;
-  for (int it = 0; it < max_iterations; ++it) {
-    const Eigen::Isometry3d T = chain.forward_kinematics(q);
-    Vector6d e;
-    e.head<3>() = target.translation() - T.translation();
-    e.tail<3>() = rodrigues_from_rotation(target.linear() * T.linear().transpose());
-    if (e.head<3>().norm() < 1e-9 && e.tail<3>().norm() < 1e-9) return q;
-    robot::JointVector dq = robot::joint_rates(chain.jacobian_world(q), e, 1e-4);
-    const double step = dq.norm();
-    if (step > 0.3) dq *= 0.3 / step;  // trust region against wild steps far from the solution
-    q += dq;
-  }
-  return std::nullopt;
-}
-
 // ---- files ---------------------------------------------------------------------------------
 
 HybridKinematics read_robot_description(const fs::path& path) {
@@ -266,7 +198,7 @@ HybridKinematics read_robot_description(const fs::path& path) {
   robot::SerialChain camera_arm = read_chain(root, "camera_arm", p);
   const io::Json& wj = io::json_at(root, "endowrist", p);
   const std::string ws = p + ": endowrist";
-  EndoWristGeometry wrist;
+  robot::InstrumentGeometry wrist;
   wrist.shaft_length_mm = number(wj, "shaft_length_mm", ws);
   wrist.shaft_radius_mm = number(wj, "shaft_radius_mm", ws);
   wrist.wrist_length_mm = number(wj, "wrist_length_mm", ws);
@@ -300,7 +232,7 @@ HybridKinematics read_robot_description(const fs::path& path) {
 void write_robot_description(const fs::path& path, const HybridKinematics& robot) {
   const camera::PinholeCamera& c = robot.camera();
   const auto d = c.distortion().coefficients();
-  const EndoWristGeometry& w = robot.wrist();
+  const robot::InstrumentGeometry& w = robot.wrist();
   const io::Json root = {{"instrument_arm", chain_json(robot.instrument_arm())},
                          {"endowrist",
                           {{"shaft_length_mm", w.shaft_length_mm},

@@ -8,6 +8,8 @@
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
 #include "onlinesurg/core/se3.hpp"
+#include "onlinesurg/robot/arm.hpp"
+#include "onlinesurg/robot/instrument.hpp"
 
 namespace onlinesurg::tracking {
 namespace {
@@ -273,15 +275,15 @@ SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
   breathing_.resize(static_cast<std::size_t>(N));
   // Joint-space model: a six-axis arm carries the needle driver (80 mm flange → mount), another
   // carries the laparoscope (380 mm flange → optical centre) in a fixed configuration.
-  const EndoWristGeometry wrist{.shaft_length_mm = 300.0,
-                                .shaft_radius_mm = 4.0,
-                                .wrist_length_mm = kWristMm,
-                                .jaw_length_mm = kJawMm,
-                                .model_length_mm = 60.0};
-  const robot::SerialChain arm =
-      six_axis_arm(make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 80.0)));
-  const robot::SerialChain camera_arm =
-      six_axis_arm(make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 380.0)));
+  const robot::InstrumentGeometry wrist{.shaft_length_mm = 300.0,
+                                        .shaft_radius_mm = 4.0,
+                                        .wrist_length_mm = kWristMm,
+                                        .jaw_length_mm = kJawMm,
+                                        .model_length_mm = 60.0};
+  const robot::SerialChain arm = robot::six_axis_arm(
+      make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 80.0)));
+  const robot::SerialChain camera_arm = robot::six_axis_arm(
+      make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 380.0)));
   JointReadings::CameraVector q_camera;
   q_camera << 0.3, std::numbers::pi / 4, std::numbers::pi, 0.0, std::numbers::pi / 4, 0.0;
   robot::JointVector q_arm(kArmJoints);  // the arm's configuration at frame 0 (PUMA nominal)
@@ -338,7 +340,7 @@ SyntheticSequence::SyntheticSequence(const SyntheticOptions& options)
             options_.base_translation_error_mm * shift);
         calibrated_robot_.emplace(true_robot_->with_base_to_base(T_CB_IB * error));
       }
-      const auto ik = arm_inverse_kinematics(arm, T_C_IB.inverse() * T_C_M, q_arm);
+      const auto ik = robot::arm_inverse_kinematics(arm, T_C_IB.inverse() * T_C_M, q_arm);
       check_argument(ik.has_value(), "SyntheticSequence: inverse kinematics failed at frame ", i);
       q_arm = *ik;
       JointReadings q;

@@ -130,7 +130,8 @@ TEST(RcmInstrument, InverseKinematicsRoundTrip) {
 }
 
 TEST(RcmInstrument, WristChainJacobianMatchesFiniteDifferences) {
-  const SerialChain chain = make_rcm_instrument(some_rcm(), {}, true);
+  const SerialChain chain =
+      make_rcm_instrument(some_rcm(), {.wrist_length_mm = 9.0, .jaw_length_mm = 10.0}, true);
   ASSERT_EQ(chain.dof(), 6);
   JointVector q(6);
   q << 0.2, -0.3, 70, 0.5, 0.4, -0.6;
@@ -146,7 +147,7 @@ TEST(RcmInstrument, WristChainJacobianMatchesFiniteDifferences) {
   }
   // The shaft still passes through the trocar: frame 4 is the shaft end.
   EXPECT_LT(rcm_distance(chain.frame(q, 3), some_rcm().translation()), 1e-9);
-  EXPECT_THROW((void)make_rcm_instrument(some_rcm(), {.min_depth = 0.0}), InvalidArgument);
+  EXPECT_THROW((void)make_rcm_instrument(some_rcm(), {.min_depth_mm = 0.0}), InvalidArgument);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -359,7 +360,25 @@ TEST(StereoRenderer, GammaAndSixteenBitOutput) {
   EXPECT_EQ(frame.left.image.at<std::uint16_t>(10, 20), static_cast<int>(std::lround(expected)));
 }
 
-TEST(StereoRenderer, ThreadCountDoesNotChangeTheImages) {
+// Byte-wise equality (NaN pixels included, which cv::norm cannot compare).
+bool bit_identical(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  const std::size_t row_bytes = a.elemSize() * static_cast<std::size_t>(a.cols);
+  for (int r = 0; r < a.rows; ++r) {
+    if (std::memcmp(a.ptr(r), b.ptr(r), row_bytes) != 0) return false;
+  }
+  return true;
+}
+
+void expect_bit_identical(const ViewImages& a, const ViewImages& b) {
+  EXPECT_TRUE(bit_identical(a.image, b.image));
+  EXPECT_TRUE(bit_identical(a.radiance, b.radiance));
+  EXPECT_TRUE(bit_identical(a.depth, b.depth));
+  EXPECT_TRUE(bit_identical(a.cells, b.cells));
+  EXPECT_TRUE(bit_identical(a.pattern_coords, b.pattern_coords));
+}
+
+TEST(StereoRenderer, ThreadCountDoesNotChangeTheFrame) {
   const camera::StereoRig rig = small_rig();
   RenderOptions options{.samples_per_pixel = 4, .threads = 1, .seed = 5};
   options.sensor.noise_sigma = 0.1;
@@ -367,10 +386,17 @@ TEST(StereoRenderer, ThreadCountDoesNotChangeTheImages) {
   const Projector projector =
       Projector::with_camera_lens(rig.left, random_binary_pattern(32, 32, 3));
   const StereoFrame one = StereoRenderer(rig, options).render(scene, &projector);
-  options.threads = 2;
-  const StereoFrame two = StereoRenderer(rig, options).render(scene, &projector);
-  EXPECT_EQ(cv::norm(one.left.image, two.left.image, cv::NORM_INF), 0.0);
-  EXPECT_EQ(cv::norm(one.right.image, two.right.image, cv::NORM_INF), 0.0);
+  for (int threads : {2, 3}) {
+    options.threads = threads;
+    const StereoFrame many = StereoRenderer(rig, options).render(scene, &projector);
+    expect_bit_identical(one.left, many.left);
+    expect_bit_identical(one.right, many.right);
+    EXPECT_TRUE(bit_identical(one.disparity, many.disparity));
+    EXPECT_TRUE(bit_identical(one.visible_right, many.visible_right));
+    EXPECT_EQ(one.summary.shadow_rays, many.summary.shadow_rays);
+    EXPECT_EQ(one.summary.camera_rays, many.summary.camera_rays);
+    EXPECT_EQ(one.summary.truth_rays, many.summary.truth_rays);
+  }
   options.seed = 6;
   const StereoFrame other = StereoRenderer(rig, options).render(scene, &projector);
   EXPECT_GT(cv::norm(one.left.image, other.left.image, cv::NORM_INF), 0.0);

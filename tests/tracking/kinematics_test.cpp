@@ -53,9 +53,9 @@ Eigen::Isometry3d translation(double x, double y, double z) {
 // `end` (camera frame) with the shaft pointing from the trocar side into the view.
 HybridKinematics make_robot(const camera::PinholeCamera& cam, const Eigen::Vector3d& end,
                             JointReadings* nominal) {
-  const EndoWristGeometry wrist;
-  const robot::SerialChain arm = six_axis_arm(translation(0, 0, 80));
-  const robot::SerialChain camera_arm = six_axis_arm(translation(0, 0, 380));
+  const robot::InstrumentGeometry wrist;
+  const robot::SerialChain arm = robot::six_axis_arm(translation(0, 0, 80));
+  const robot::SerialChain camera_arm = robot::six_axis_arm(translation(0, 0, 380));
   JointReadings q;
   q.instrument << 0.0, kPi / 4, kPi, 0.0, kPi / 4, 0.0, 0.2, -0.3, 0.4, 0.1;
   q.camera << 0.3, kPi / 4, kPi, 0.0, kPi / 4, 0.0;
@@ -72,26 +72,11 @@ HybridKinematics make_robot(const camera::PinholeCamera& cam, const Eigen::Vecto
   return HybridKinematics(arm, wrist, camera_arm, T_CB_IB, cam);
 }
 
-TEST(HybridKinematics, ArmMatchesHandComposedDhProductAndClosedFormZeroPose) {
-  const Eigen::Isometry3d tool = translation(0, 0, 80);
-  const robot::SerialChain arm = six_axis_arm(tool);
-  // q = 0: every link twist cancels (R = I); p = (a2 + a3, −d3, d4) + tool, the PUMA "qz" pose.
-  const Eigen::Isometry3d T0 = arm.forward_kinematics(robot::JointVector::Zero(6));
-  EXPECT_LT((T0.linear() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
-  EXPECT_LT((T0.translation() - Eigen::Vector3d(452.1, -150.05, 431.8 + 80.0)).norm(), 1e-9);
-  std::mt19937 rng(5);
-  for (int trial = 0; trial < 20; ++trial) {
-    const robot::JointVector q = random_q(rng, 6, kPi);
-    const Eigen::Isometry3d expected = hand_composed_puma(q, tool);
-    EXPECT_LT((arm.forward_kinematics(q).matrix() - expected.matrix()).norm(), 1e-9) << trial;
-  }
-}
-
 TEST(HybridKinematics, NeedleDriverMatchesClosedFormWristAndJaws) {
   const camera::PinholeCamera cam = synthetic_camera();
   JointReadings q0;
   const HybridKinematics robot = make_robot(cam, {5, 8, 100}, &q0);
-  const EndoWristGeometry& g = robot.wrist();
+  const robot::InstrumentGeometry& g = robot.wrist();
   std::mt19937 rng(9);
   for (int trial = 0; trial < 20; ++trial) {
     JointReadings q = q0;
@@ -177,7 +162,7 @@ TEST(HybridKinematics, BadInputIsRejected) {
   bad = q;
   bad.time_s = std::nan("");
   EXPECT_FALSE(robot.predict(bad));
-  const robot::SerialChain arm = six_axis_arm();
+  const robot::SerialChain arm = robot::six_axis_arm();
   const robot::SerialChain short_arm({robot::DhJoint{}, robot::DhJoint{}});
   EXPECT_THROW(HybridKinematics(short_arm, {}, arm, Eigen::Isometry3d::Identity(), cam),
                InvalidArgument);
@@ -186,7 +171,7 @@ TEST(HybridKinematics, BadInputIsRejected) {
   Eigen::Isometry3d sheared = Eigen::Isometry3d::Identity();
   sheared.linear()(0, 1) = 0.5;
   EXPECT_THROW(HybridKinematics(arm, {}, arm, sheared, cam), InvalidArgument);
-  EndoWristGeometry g;
+  robot::InstrumentGeometry g;
   g.shaft_radius_mm = 0.0;
   EXPECT_THROW(HybridKinematics(arm, g, arm, Eigen::Isometry3d::Identity(), cam), InvalidArgument);
   // The instrument mirrored behind the camera (x, y, z) → (x, −y, −z): no prediction.
@@ -197,27 +182,6 @@ TEST(HybridKinematics, BadInputIsRejected) {
                      Eigen::Vector3d::Zero()) *
       T_CB_C.inverse() * robot.base_to_base());
   EXPECT_FALSE(behind.predict(q));
-}
-
-TEST(ArmInverseKinematics, ReachesPoseFromNearbySeedAndFailsOutOfReach) {
-  const robot::SerialChain arm = six_axis_arm(translation(0, 0, 80));
-  std::mt19937 rng(12);
-  for (int trial = 0; trial < 10; ++trial) {
-    robot::JointVector q(6);
-    q << 0.0, kPi / 4, kPi, 0.0, kPi / 4, 0.0;
-    q += random_q(rng, 6, 0.4);
-    const Eigen::Isometry3d target = arm.forward_kinematics(q);
-    const auto sol = arm_inverse_kinematics(arm, target, q + random_q(rng, 6, 0.15));
-    ASSERT_TRUE(sol) << trial;
-    const Eigen::Isometry3d T = arm.forward_kinematics(*sol);
-    EXPECT_LT((T.translation() - target.translation()).norm(), 1e-8);
-    EXPECT_LT((T.linear() - target.linear()).norm(), 1e-9);
-  }
-  const Eigen::Isometry3d far = translation(3000, 0, 0);
-  robot::JointVector seed = robot::JointVector::Zero(6);
-  EXPECT_FALSE(arm_inverse_kinematics(arm, far, seed, 100));
-  EXPECT_THROW((void)arm_inverse_kinematics(arm, far, robot::JointVector::Zero(3)),
-               InvalidArgument);
 }
 
 class TempDir {

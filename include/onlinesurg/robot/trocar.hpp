@@ -9,9 +9,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <optional>
-#include <string>
 
 #include "onlinesurg/core/se3.hpp"
+#include "onlinesurg/robot/instrument.hpp"
 #include "onlinesurg/robot/serial_chain.hpp"
 
 namespace onlinesurg::robot {
@@ -36,22 +36,14 @@ namespace onlinesurg::robot {
                                                                double omega_z, double depth,
                                                                double min_depth = 1e-3);
 
-/// Geometry of an EndoWrist-like instrument, mm.
-struct InstrumentGeometry {
-  double wrist_length = 9.0;  ///< default 9; distance pitch axis → yaw axis, mm, ≥ 0
-  double jaw_length = 10.0;   ///< default 10; distance yaw axis → tip, mm, ≥ 0
-  double min_depth = 5.0;     ///< default 5; lower insertion limit, mm, > 0
-  double max_depth = 300.0;   ///< default 300; upper insertion limit, mm, > min_depth
-
-  [[nodiscard]] bool is_valid(std::string* why) const;
-};
-
 /// An instrument held by a remote-centre-of-motion mechanism at the trocar frame `T_world_rcm`
 /// (origin at the trocar point P, z = shaft direction at q = 0).
 /// Joints: [pivot 1 (rad), pivot 2 (rad), insertion d (mm), roll (rad)] and, with `with_wrist`,
 /// [wrist pitch (rad), wrist yaw (rad)]. Both pivot axes pass through P, so every configuration
 /// keeps the RCM. The tool frame is E (shaft end) without wrist, the jaw tip with it; at q = 0
 /// (insertion 0) it is aligned with T_world_rcm. Pivots are singular when |pivot 2| = π/2.
+/// Of the geometry the chain uses the insertion limits and, with the wrist, wrist_length_mm
+/// (pitch → yaw axis) and jaw_length_mm (yaw axis → tip).
 [[nodiscard]] SerialChain make_rcm_instrument(const Eigen::Isometry3d& T_world_rcm,
                                               const InstrumentGeometry& geometry = {},
                                               bool with_wrist = false);

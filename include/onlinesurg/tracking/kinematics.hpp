@@ -18,9 +18,10 @@
 /// arm's forward kinematics. (The text prints the inverse on the instrument factor; read with the
 /// opposite index convention, "left frame → right frame", it is the same product.)
 ///
-/// EndoWrist-like needle driver (Fig. 3.3), joints q_e7..q_e10 = [roll, wrist pitch, jaw 1, jaw 2]:
-/// roll about z_M, shaft of length L to E, pitch about x_E, a wrist link of length w along the
-/// pitched shaft direction to W, the two jaws rotate about y_W. The functional part's centre (the
+/// EndoWrist-like needle driver (Fig. 3.3, robot::InstrumentGeometry and robot::endowrist_chain),
+/// joints q_e7..q_e10 = [roll, wrist pitch, jaw 1, jaw 2]: roll about z_M, shaft of length L to E,
+/// pitch about x_E, a wrist link of length w along the pitched shaft direction to W, the two jaws
+/// rotate about y_W. The functional part's centre (the
 /// tip of (3.30)) lies jaw_length/2 along the mean jaw direction; the clasper angle is |q9 − q10|.
 ///
 /// Thread safety: a HybridKinematics is an immutable value; all methods are const and allocation
@@ -34,6 +35,8 @@
 #include <vector>
 
 #include "onlinesurg/camera/pinhole_camera.hpp"
+#include "onlinesurg/robot/arm.hpp"  // the arms (robot::six_axis_arm) and their inverse kinematics
+#include "onlinesurg/robot/instrument.hpp"
 #include "onlinesurg/robot/serial_chain.hpp"
 #include "onlinesurg/tracking/shaft_model.hpp"
 
@@ -44,17 +47,6 @@ inline constexpr int kWristJoints = 4;                                       ///
 inline constexpr int kInstrumentJoints = kArmJoints + kWristJoints;          ///< j of (3.1)
 inline constexpr int kCameraJoints = 6;                                      ///< q_c
 inline constexpr int kJointColumns = 1 + kInstrumentJoints + kCameraJoints;  ///< time + q
-
-/// Geometry of the EndoWrist-like needle driver.
-struct EndoWristGeometry {
-  double shaft_length_mm = 300.0;  ///< default 300; mount M → distal end E along the shaft, > 0
-  double shaft_radius_mm = 4.0;    ///< default 4 (8 mm instrument); > 0
-  double wrist_length_mm = 5.0;    ///< default 5; pitch axis → jaw yaw axis, ≥ 0
-  double jaw_length_mm = 11.0;     ///< default 11; yaw axis → jaw tip, > 0
-  double model_length_mm = 60.0;   ///< default 60; distance of virtual point k3 from E, > 0
-
-  [[nodiscard]] bool is_valid(std::string* why) const;
-};
 
 /// One joint reading q = [q_e, q_c] of (3.1)-(3.2) with its time stamp.
 struct JointReadings {
@@ -78,28 +70,20 @@ struct InstrumentPose {
   ShaftAxis axis;  ///< distal end, direction towards the trocar, radius, k3 distance, tip
 };
 
-/// A PUMA-560-like six-axis arm in standard DH (mm) with the given flange → tool transform.
-[[nodiscard]] robot::SerialChain six_axis_arm(
-    const Eigen::Isometry3d& T_flange_tool = Eigen::Isometry3d::Identity());
-
-/// The three revolute links roll, pitch, mean jaw yaw of the needle driver in standard DH, base M;
-/// DH frame 1 is E (x = pitch axis), frame 3 is W rotated by the yaw (x = jaw direction).
-[[nodiscard]] robot::SerialChain endowrist_chain(const EndoWristGeometry& geometry);
-
 /// The robot description of the hybrid tracker: both arms, the needle driver, the base-to-base
 /// transform ᶜᴮT_IB and the laparoscope camera g of (3.4) (its distortion is the optional remap).
 class HybridKinematics {
  public:
   /// Throws InvalidArgument when an arm does not have 6 joints, the geometry is invalid or the
   /// base-to-base transform is not a finite rigid transform.
-  HybridKinematics(robot::SerialChain instrument_arm, const EndoWristGeometry& wrist,
+  HybridKinematics(robot::SerialChain instrument_arm, const robot::InstrumentGeometry& wrist,
                    robot::SerialChain camera_arm, const Eigen::Isometry3d& T_CB_IB,
                    camera::PinholeCamera camera);
 
   [[nodiscard]] const robot::SerialChain& instrument_arm() const { return instrument_arm_; }
   [[nodiscard]] const robot::SerialChain& camera_arm() const { return camera_arm_; }
   [[nodiscard]] const robot::SerialChain& wrist_chain() const { return wrist_chain_; }
-  [[nodiscard]] const EndoWristGeometry& wrist() const { return wrist_; }
+  [[nodiscard]] const robot::InstrumentGeometry& wrist() const { return wrist_; }
   [[nodiscard]] const Eigen::Isometry3d& base_to_base() const { return T_CB_IB_; }
   [[nodiscard]] const camera::PinholeCamera& camera() const { return camera_; }
 
@@ -120,18 +104,10 @@ class HybridKinematics {
   robot::SerialChain instrument_arm_;
   robot::SerialChain camera_arm_;
   robot::SerialChain wrist_chain_;
-  EndoWristGeometry wrist_;
+  robot::InstrumentGeometry wrist_;
   Eigen::Isometry3d T_CB_IB_;
   camera::PinholeCamera camera_;
 };
-
-/// Damped least-squares inverse kinematics of a chain's tool pose (position and orientation),
-/// started at `seed`: Levenberg–Marquardt iterations q ← q + Jᵀ(JJᵀ + μ²I)⁻¹ e on the world-frame
-/// pose error e = [p* − p; log(R* Rᵀ)]. nullopt when the error is not below 1e-9 mm / rad within
-/// `max_iterations`.
-[[nodiscard]] std::optional<robot::JointVector> arm_inverse_kinematics(
-    const robot::SerialChain& chain, const Eigen::Isometry3d& target,
-    const robot::JointVector& seed, int max_iterations = 200);
 
 /// Robot description file (JSON):
 /// { "instrument_arm": {"dh": [{"type": "revolute"|"prismatic", "a", "alpha", "d", "theta"}...],
