@@ -1,6 +1,10 @@
 #include "onlinesurg/core/se3.hpp"
 
+#include <ceres/jet.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <type_traits>
 
 #include "onlinesurg/core/random.hpp"
 
@@ -85,6 +89,121 @@ TEST(Rodrigues, RoundTrip) {
     EXPECT_LT((rodrigues_from_rotation(rotation_from_rodrigues(r)) - r).norm(), 1e-10);
   }
   EXPECT_TRUE(rotation_from_rodrigues(Eigen::Vector3d::Zero()).isIdentity());
+}
+
+// ---- the templates on float and double, against closed forms -------------------------------
+
+template <typename Scalar>
+class Se3Typed : public ::testing::Test {
+ protected:
+  // Relative accuracy expected of a few chained operations.
+  static constexpr double kTol = std::is_same_v<Scalar, float> ? 2e-5 : 1e-12;
+};
+using Scalars = ::testing::Types<float, double>;
+TYPED_TEST_SUITE(Se3Typed, Scalars);
+
+TYPED_TEST(Se3Typed, ExpOfAScrewIsRotationAboutItsAxisPlusTranslationAlongIt) {
+  using Scalar = TypeParam;
+  using V3 = Eigen::Matrix<Scalar, 3, 1>;
+  // ξ = [v; θ·a] with v ∥ a: R = rotation by θ about a, t = V(ω) v = v (W v = 0).
+  const V3 axis = V3(Scalar(1), Scalar(-2), Scalar(2)) / Scalar(3);
+  for (const double angle : {0.3, 1.2, 2.5, 1e-10}) {
+    Vector6<Scalar> twist;
+    twist.template head<3>() = Scalar(1.5) * axis;
+    twist.template tail<3>() = Scalar(angle) * axis;
+    const Isometry3<Scalar> T = exp_se3<Scalar>(twist);
+    const Eigen::Matrix3d R_expected =
+        Eigen::AngleAxisd(angle, axis.template cast<double>()).toRotationMatrix();
+    EXPECT_LT((T.linear().template cast<double>() - R_expected).norm(), TestFixture::kTol) << angle;
+    EXPECT_LT((T.translation() - Scalar(1.5) * axis).template cast<double>().norm(),
+              TestFixture::kTol * 10)
+        << angle;
+  }
+}
+
+TYPED_TEST(Se3Typed, ExpOfARotationAboutZIsTheRotationMatrixAndLogInvertsIt) {
+  using Scalar = TypeParam;
+  // Rotation by θ about z with translation (x, 0, 0): the closed form of V(ω) gives
+  // t = (sin θ/θ · x, (1 − cos θ)/θ · x, 0).
+  const double theta = 0.8, x = 2.0;
+  Vector6<Scalar> twist;
+  twist.setZero();
+  twist(0) = Scalar(x);
+  twist(5) = Scalar(theta);
+  const Isometry3<Scalar> T = exp_se3<Scalar>(twist);
+  Eigen::Matrix3d Rz;
+  Rz << std::cos(theta), -std::sin(theta), 0, std::sin(theta), std::cos(theta), 0, 0, 0, 1;
+  EXPECT_LT((T.linear().template cast<double>() - Rz).norm(), TestFixture::kTol);
+  const Eigen::Vector3d t(std::sin(theta) / theta * x, (1 - std::cos(theta)) / theta * x, 0.0);
+  EXPECT_LT((T.translation().template cast<double>() - t).norm(), TestFixture::kTol * 10);
+  const Vector6<Scalar> back = log_se3<Scalar>(T);
+  EXPECT_LT((back - twist).template cast<double>().norm(), TestFixture::kTol * 10);
+}
+
+TYPED_TEST(Se3Typed, LogInvertsExpAndAdjointMatchesTheDoubleVersion) {
+  using Scalar = TypeParam;
+  Random rng(13);
+  for (int i = 0; i < 100; ++i) {
+    Vector6d twist;
+    for (int k = 0; k < 6; ++k) twist(k) = rng.uniform(-1.5, 1.5);
+    if (i % 10 == 0) twist.tail<3>() *= 1e-10;  // the small-angle branch
+    const Vector6<Scalar> xi = twist.cast<Scalar>();
+    const Isometry3<Scalar> T = exp_se3<Scalar>(xi);
+    EXPECT_LT((log_se3<Scalar>(T) - xi).template cast<double>().norm(), TestFixture::kTol * 100)
+        << i;
+    EXPECT_LT((adjoint<Scalar>(T).template cast<double>() - adjoint(exp_se3(twist))).norm(),
+              TestFixture::kTol * 100)
+        << i;
+    const Isometry3<Scalar> M = make_transform<Scalar>(T.linear(), T.translation());
+    EXPECT_EQ(M.matrix(), T.matrix());
+  }
+}
+
+TEST(Se3Double, TemplateAndDoubleOverloadsGiveTheSameBits) {
+  Random rng(17);
+  for (int i = 0; i < 50; ++i) {
+    Vector6d twist;
+    for (int k = 0; k < 6; ++k) twist(k) = rng.uniform(-2.0, 2.0);
+    const Eigen::Isometry3d T = exp_se3(twist);
+    EXPECT_EQ(T.matrix(), exp_se3<double>(twist).matrix());
+    EXPECT_EQ(log_se3(T), log_se3<double>(T));
+    EXPECT_EQ(adjoint(T), adjoint<double>(T));
+  }
+}
+
+// ---- automatic differentiation with ceres::Jet ------------------------------------------------
+
+using Jet6 = ceres::Jet<double, 6>;
+
+TEST(Se3Jet, LogOfExpHasTheIdentityJacobian) {
+  Random rng(19);
+  for (int i = 0; i < 20; ++i) {
+    Vector6<Jet6> xi;
+    for (int k = 0; k < 6; ++k) xi(k) = Jet6(rng.uniform(-1.2, 1.2), k);
+    const Vector6<Jet6> back = log_se3<Jet6>(exp_se3<Jet6>(xi));
+    for (int r = 0; r < 6; ++r) {
+      EXPECT_NEAR(back(r).a, xi(r).a, 1e-12) << i;
+      for (int c = 0; c < 6; ++c) EXPECT_NEAR(back(r).v(c), r == c ? 1.0 : 0.0, 1e-9) << i;
+    }
+  }
+}
+
+TEST(Se3Jet, ExpDerivativeMatchesCentralDifferences) {
+  Vector6d twist;
+  twist << 0.3, -0.2, 0.5, 0.4, -0.7, 0.2;
+  Vector6<Jet6> xi;
+  for (int k = 0; k < 6; ++k) xi(k) = Jet6(twist(k), k);
+  const Isometry3<Jet6> T = exp_se3<Jet6>(xi);
+  const double h = 1e-6;
+  for (int k = 0; k < 6; ++k) {
+    Vector6d plus = twist, minus = twist;
+    plus(k) += h;
+    minus(k) -= h;
+    const Eigen::Matrix4d numeric = (exp_se3(plus).matrix() - exp_se3(minus).matrix()) / (2.0 * h);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) EXPECT_NEAR(T.matrix()(r, c).v(k), numeric(r, c), 1e-7);
+    }
+  }
 }
 
 }  // namespace

@@ -4,6 +4,10 @@
 /// Convention: `T_a_b` maps coordinates of a point given in frame b into frame a,
 /// `x_a = T_a_b * x_b` (the text's ^a_b T); composition `T_a_c = T_a_b * T_b_c`.
 /// A twist is `xi = [v; w]` (linear first, (2.1)), `twist_b` expressed in frame b.
+///
+/// Scalar types: make_transform, adjoint, exp_se3 and log_se3 are templates on the scalar (float,
+/// double, ceres::Jet for automatic differentiation); the double overloads keep double call sites
+/// (including Eigen expressions as arguments) as they were and give the same bits as the template.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -11,8 +15,14 @@
 
 namespace onlinesurg {
 
-using Vector6d = Eigen::Matrix<double, 6, 1>;
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
+template <typename Scalar>
+using Vector6 = Eigen::Matrix<Scalar, 6, 1>;
+template <typename Scalar>
+using Matrix6 = Eigen::Matrix<Scalar, 6, 6>;
+template <typename Scalar>
+using Isometry3 = Eigen::Transform<Scalar, 3, Eigen::Isometry>;
+using Vector6d = Vector6<double>;
+using Matrix6d = Matrix6<double>;
 
 /// Skew-symmetric matrix S(t) with S(t) x = t × x, (2.3).
 template <typename Derived>
@@ -25,12 +35,17 @@ template <typename Derived>
 }
 
 /// Builds T = [R | t] (2.1).
-[[nodiscard]] inline Eigen::Isometry3d make_transform(const Eigen::Matrix3d& R,
-                                                      const Eigen::Vector3d& t) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+template <typename Scalar>
+[[nodiscard]] Isometry3<Scalar> make_transform(const Eigen::Matrix<Scalar, 3, 3>& R,
+                                               const Eigen::Matrix<Scalar, 3, 1>& t) {
+  Isometry3<Scalar> T = Isometry3<Scalar>::Identity();
   T.linear() = R;
   T.translation() = t;
   return T;
+}
+[[nodiscard]] inline Eigen::Isometry3d make_transform(const Eigen::Matrix3d& R,
+                                                      const Eigen::Vector3d& t) {
+  return make_transform<double>(R, t);
 }
 
 /// Rotation from a Rodrigues (axis × angle) vector, as in OpenCV's `cv::Rodrigues`.
@@ -48,53 +63,72 @@ template <typename Derived>
 
 /// Twist transform (adjoint) for rigidly attached frames, (2.2):
 /// `twist_a = adjoint(T_a_b) * twist_b`, i.e. [v_a; w_a] = [R, S(t) R; 0, R] [v_b; w_b].
-[[nodiscard]] inline Matrix6d adjoint(const Eigen::Isometry3d& T_a_b) {
-  const Eigen::Matrix3d R = T_a_b.linear();
-  Matrix6d V = Matrix6d::Zero();
-  V.topLeftCorner<3, 3>() = R;
-  V.topRightCorner<3, 3>() = skew(T_a_b.translation()) * R;
-  V.bottomRightCorner<3, 3>() = R;
+template <typename Scalar>
+[[nodiscard]] Matrix6<Scalar> adjoint(const Isometry3<Scalar>& T_a_b) {
+  const Eigen::Matrix<Scalar, 3, 3> R = T_a_b.linear();
+  Matrix6<Scalar> V = Matrix6<Scalar>::Zero();
+  V.template topLeftCorner<3, 3>() = R;
+  V.template topRightCorner<3, 3>() = skew(T_a_b.translation()) * R;
+  V.template bottomRightCorner<3, 3>() = R;
   return V;
+}
+[[nodiscard]] inline Matrix6d adjoint(const Eigen::Isometry3d& T_a_b) {
+  return adjoint<double>(T_a_b);
 }
 
 /// Exponential map of a twist [v; w] (applied for unit time) to a rigid transform.
-[[nodiscard]] inline Eigen::Isometry3d exp_se3(const Vector6d& twist) {
-  const Eigen::Vector3d v = twist.head<3>();
-  const Eigen::Vector3d w = twist.tail<3>();
-  const double theta = w.norm();
-  const Eigen::Matrix3d W = skew(w);
-  Eigen::Matrix3d R;
-  Eigen::Matrix3d V;
-  if (theta < 1e-8) {  // second-order Taylor expansion avoids 0/0
-    R = Eigen::Matrix3d::Identity() + W + 0.5 * W * W;
-    V = Eigen::Matrix3d::Identity() + 0.5 * W + W * W / 6.0;
+template <typename Scalar>
+[[nodiscard]] Isometry3<Scalar> exp_se3(const Vector6<Scalar>& twist) {
+  using std::cos;
+  using std::sin;
+  using Matrix3 = Eigen::Matrix<Scalar, 3, 3>;
+  const Eigen::Matrix<Scalar, 3, 1> v = twist.template head<3>();
+  const Eigen::Matrix<Scalar, 3, 1> w = twist.template tail<3>();
+  const Scalar theta = w.norm();
+  const Matrix3 W = skew(w);
+  Matrix3 R;
+  Matrix3 V;
+  if (theta < Scalar(1e-8)) {  // second-order Taylor expansion avoids 0/0
+    R = Matrix3::Identity() + W + Scalar(0.5) * W * W;
+    V = Matrix3::Identity() + Scalar(0.5) * W + W * W / Scalar(6.0);
   } else {
-    const double a = std::sin(theta) / theta;
-    const double b = (1.0 - std::cos(theta)) / (theta * theta);
-    const double c = (1.0 - a) / (theta * theta);
-    R = Eigen::Matrix3d::Identity() + a * W + b * W * W;
-    V = Eigen::Matrix3d::Identity() + b * W + c * W * W;
+    const Scalar a = sin(theta) / theta;
+    const Scalar b = (Scalar(1.0) - cos(theta)) / (theta * theta);
+    const Scalar c = (Scalar(1.0) - a) / (theta * theta);
+    R = Matrix3::Identity() + a * W + b * W * W;
+    V = Matrix3::Identity() + b * W + c * W * W;
   }
-  return make_transform(R, V * v);
+  return make_transform<Scalar>(R, V * v);
+}
+[[nodiscard]] inline Eigen::Isometry3d exp_se3(const Vector6d& twist) {
+  return exp_se3<double>(twist);
 }
 
 /// Logarithm of a rigid transform: the twist [v; w] with exp_se3(log_se3(T)) == T (|w| < pi).
-[[nodiscard]] inline Vector6d log_se3(const Eigen::Isometry3d& T) {
-  const Eigen::AngleAxisd aa(T.linear());
-  const double theta = aa.angle();
-  const Eigen::Vector3d w = aa.axis() * theta;
-  const Eigen::Matrix3d W = skew(w);
-  Eigen::Matrix3d V_inv;
-  if (theta < 1e-8) {
-    V_inv = Eigen::Matrix3d::Identity() - 0.5 * W + W * W / 12.0;
+/// The rotation part goes through Eigen::AngleAxis, whose derivative (for Jets) is lost at the
+/// exact identity rotation; away from it Jets differentiate it correctly.
+template <typename Scalar>
+[[nodiscard]] Vector6<Scalar> log_se3(const Isometry3<Scalar>& T) {
+  using std::cos;
+  using std::sin;
+  using Matrix3 = Eigen::Matrix<Scalar, 3, 3>;
+  const Eigen::AngleAxis<Scalar> aa(Matrix3(T.linear()));
+  const Scalar theta = aa.angle();
+  const Eigen::Matrix<Scalar, 3, 1> w = aa.axis() * theta;
+  const Matrix3 W = skew(w);
+  Matrix3 V_inv;
+  if (theta < Scalar(1e-8)) {
+    V_inv = Matrix3::Identity() - Scalar(0.5) * W + W * W / Scalar(12.0);
   } else {
-    const double half = 0.5 * theta;
-    const double k = (1.0 - half * std::cos(half) / std::sin(half)) / (theta * theta);
-    V_inv = Eigen::Matrix3d::Identity() - 0.5 * W + k * W * W;
+    const Scalar half = Scalar(0.5) * theta;
+    const Scalar k = (Scalar(1.0) - half * cos(half) / sin(half)) / (theta * theta);
+    V_inv = Matrix3::Identity() - Scalar(0.5) * W + k * W * W;
   }
-  Vector6d twist;
-  twist << V_inv * T.translation(), w;
+  Vector6<Scalar> twist;  // (head/tail, not <<: GCC 12 misreads the float comma initialiser)
+  twist.template head<3>() = V_inv * T.translation();
+  twist.template tail<3>() = w;
   return twist;
 }
+[[nodiscard]] inline Vector6d log_se3(const Eigen::Isometry3d& T) { return log_se3<double>(T); }
 
 }  // namespace onlinesurg
