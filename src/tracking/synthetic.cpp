@@ -8,6 +8,8 @@
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
 #include "onlinesurg/core/se3.hpp"
+#include "onlinesurg/robot/arm.hpp"
+#include "onlinesurg/robot/instrument.hpp"
 
 namespace onlinesurg::tracking {
 namespace {
@@ -314,15 +316,15 @@ Eigen::Vector3d retracted(const Eigen::Vector3d& end, const Eigen::Vector3d& dir
 /// The joint-space model: a six-axis arm carries the needle driver (80 mm flange → mount), another
 /// carries the laparoscope (380 mm flange → optical centre) in a fixed configuration.
 struct JointSpaceRig {
-  EndoWristGeometry wrist{.shaft_length_mm = 300.0,
-                          .shaft_radius_mm = 4.0,
-                          .wrist_length_mm = kWristMm,
-                          .jaw_length_mm = kJawMm,
-                          .model_length_mm = 60.0};
-  robot::SerialChain arm =
-      six_axis_arm(make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 80.0)));
-  robot::SerialChain camera_arm =
-      six_axis_arm(make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 380.0)));
+  robot::InstrumentGeometry wrist{.shaft_length_mm = 300.0,
+                                  .shaft_radius_mm = 4.0,
+                                  .wrist_length_mm = kWristMm,
+                                  .jaw_length_mm = kJawMm,
+                                  .model_length_mm = 60.0};
+  robot::SerialChain arm = robot::six_axis_arm(
+      make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 80.0)));
+  robot::SerialChain camera_arm = robot::six_axis_arm(
+      make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 380.0)));
   JointReadings::CameraVector q_camera;
   robot::JointVector q_arm = robot::JointVector(kArmJoints);  // the arm's current configuration
   Eigen::Isometry3d T_C_IB = Eigen::Isometry3d::Identity();
@@ -364,7 +366,7 @@ struct JointSpaceRig {
   /// kinematics from the previous frame's configuration, roll and yaw scripted, jaws at
   /// `clasper_rad`.
   JointReadings solve(int i, double t, const Eigen::Isometry3d& T_C_M, double clasper_rad) {
-    const auto ik = arm_inverse_kinematics(arm, T_C_IB.inverse() * T_C_M, q_arm);
+    const auto ik = robot::arm_inverse_kinematics(arm, T_C_IB.inverse() * T_C_M, q_arm);
     check_argument(ik.has_value(), "SyntheticSequence: inverse kinematics failed at frame ", i);
     q_arm = *ik;
     JointReadings q;
