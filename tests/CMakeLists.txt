@@ -36,6 +36,10 @@ if(ONLINESURG_BUILD_TOOLS)
                    bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_outputs_test.sh
                    $<TARGET_FILE:onlinesurg_cli> ${PROJECT_SOURCE_DIR}/data)
   set_tests_properties(cli.outputs PROPERTIES LABELS cli)
+  # Charts (tools/plot on PLplot): each plot file a valid PNG of the expected size.
+  add_test(NAME cli.plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_plots_test.sh
+                                  $<TARGET_FILE:onlinesurg_cli>)
+  set_tests_properties(cli.plots PROPERTIES LABELS cli)
 endif()
 
 # Issue 14: runaway resources and nonsense inputs refused by every command (limits named).

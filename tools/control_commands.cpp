@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
-#include <opencv2/imgproc.hpp>
+#include <opencv2/core.hpp>
 #include <stdexcept>
 
 #include "cli.hpp"
@@ -14,18 +14,20 @@
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
+#include "plot.hpp"
 
 namespace onlinesurg::cli {
 namespace {
 
 namespace fs = std::filesystem;
 
-/// One curve of a line plot.
-struct Series {
-  std::string name;
-  cv::Scalar colour;
-  std::vector<double> x, y;
-};
+using plot::kBlack;
+using plot::kBlue;
+using plot::kGreen;
+using plot::kGrey;
+using plot::kOrange;
+using plot::kRed;
+using plot::Series;
 
 std::string tick_label(double v) {
   char buf[32];
@@ -33,73 +35,17 @@ std::string tick_label(double v) {
   return buf;
 }
 
-/// A line plot with axes, ticks, labels and a legend, drawn with OpenCV (presentation only).
+/// A 720 × 480 line chart of the control simulations' curves.
 cv::Mat line_plot(const std::string& title, const std::string& xlabel, const std::string& ylabel,
                   const std::vector<Series>& series, bool equal_aspect = false,
                   bool flip_y = false) {
-  const int W = 720, H = 480, left = 70, right = 20, top = 40, bottom = 50;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
-  for (const Series& s : series) {
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-      x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]), y0 = std::min(y0, s.y[i]),
-      y1 = std::max(y1, s.y[i]);
-    }
-  }
-  if (!(x1 > x0)) x0 -= 1, x1 += 1;
-  if (!(y1 > y0)) y0 -= 1, y1 += 1;
-  const double pad = 0.05 * (y1 - y0);
-  y0 -= pad, y1 += pad;
-  const double pw = W - left - right, ph = H - top - bottom;
-  if (equal_aspect) {
-    const double sx = (x1 - x0) / pw, sy = (y1 - y0) / ph, s = std::max(sx, sy);
-    const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
-    x0 = cx - 0.5 * s * pw, x1 = cx + 0.5 * s * pw, y0 = cy - 0.5 * s * ph, y1 = cy + 0.5 * s * ph;
-  }
-  auto to_px = [&](double x, double y) {
-    const double v = flip_y ? (y - y0) / (y1 - y0) : 1.0 - (y - y0) / (y1 - y0);
-    return cv::Point2d(left + (x - x0) / (x1 - x0) * pw, top + v * ph);
-  };
-  cv::rectangle(img, cv::Point(left, top), cv::Point(W - right, H - bottom), cv::Scalar(0, 0, 0),
-                1);
-  for (int k = 0; k <= 5; ++k) {
-    const double xv = x0 + (x1 - x0) * k / 5.0, yv = y0 + (y1 - y0) * k / 5.0;
-    const cv::Point2d px = to_px(xv, y0), py = to_px(x0, yv);
-    cv::line(img, cv::Point2d(px.x, top), cv::Point2d(px.x, H - bottom), cv::Scalar(230, 230, 230),
-             1);
-    cv::line(img, cv::Point2d(left, py.y), cv::Point2d(W - right, py.y), cv::Scalar(230, 230, 230),
-             1);
-    cv::putText(img, tick_label(xv), cv::Point2d(px.x - 15, H - bottom + 18),
-                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    cv::putText(img, tick_label(yv), cv::Point2d(5, py.y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  }
-  cv::putText(img, title, cv::Point(left, 25), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0),
-              1, cv::LINE_AA);
-  cv::putText(img, xlabel, cv::Point(W / 2 - 40, H - 12), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, ylabel, cv::Point(5, top - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  int legend_y = top + 18;
-  for (const Series& s : series) {
-    std::vector<cv::Point> pts;
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) pts.push_back(to_px(s.x[i], s.y[i]));
-    }
-    if (pts.size() > 1) cv::polylines(img, pts, false, s.colour, 2, cv::LINE_AA);
-    if (pts.size() == 1) cv::circle(img, pts[0], 4, s.colour, -1, cv::LINE_AA);
-    cv::line(img, cv::Point(W - right - 170, legend_y - 4),
-             cv::Point(W - right - 145, legend_y - 4), s.colour, 2);
-    cv::putText(img, s.name, cv::Point(W - right - 140, legend_y), cv::FONT_HERSHEY_SIMPLEX, 0.42,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    legend_y += 18;
-  }
-  return img;
+  return plot::line_chart({.title = title,
+                           .x_label = xlabel,
+                           .y_label = ylabel,
+                           .series = series,
+                           .equal_aspect = equal_aspect,
+                           .flip_y = flip_y});
 }
-
-const cv::Scalar kRed(40, 40, 220), kBlack(0, 0, 0), kBlue(200, 90, 30), kGreen(60, 160, 60),
-    kGrey(150, 150, 150), kOrange(0, 140, 255);
 
 // ----------------------------------------------------------------------------------------------
 // servo
@@ -240,7 +186,7 @@ void run_cut(const Context& context, const CutArgs& a) {
     o.path_from_image = a.from_image;
     o.guide.predict_between_frames = !a.hold;
     const control::CutSimulationResult r = control::simulate_cut(o, progress_bar(context));
-    const cv::Scalar c = m == "guided" ? kRed : kBlue;
+    const plot::Colour c = m == "guided" ? kRed : kBlue;
     Series t{m + " blade", c, {}, {}}, l{m, c, {}, {}}, an{m, c, {}, {}};
     for (const auto& s : r.samples) {
       t.x.push_back(s.blade.x()), t.y.push_back(s.blade.y());
@@ -415,7 +361,7 @@ void run_gaze(const Context& context, const GazeArgs& a) {
       true_y.x.push_back(s.time), true_y.y.push_back(s.true_px.y());
       err.x.push_back(s.time), err.y.push_back(s.centre_error_px);
     }
-    cv::Mat plot;
+    cv::Mat picture;
     cv::vconcat(
         std::vector<cv::Mat>{
             line_plot("gaze on screen, horizontal (tau " + tick_label(a.tau) + " s)", "t [s]",
@@ -424,8 +370,8 @@ void run_gaze(const Context& context, const GazeArgs& a) {
             line_plot("laparoscope alignment: fixation target to image "
                       "centre",
                       "t [s]", "error [px]", {err})},
-        plot);
-    io::write_image(a.output, plot);
+        picture);
+    io::write_image(a.output, picture);
     result["output"] = a.output;
   }
   emit(context, result, [&] {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <opencv2/imgproc.hpp>
+#include <opencv2/core.hpp>
 #include <string>
 
 #include "cli.hpp"
@@ -15,6 +15,7 @@
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/sim/decoding_experiment.hpp"
 #include "onlinesurg/sim/output.hpp"
+#include "plot.hpp"
 
 namespace onlinesurg::cli {
 namespace {
@@ -46,53 +47,16 @@ std::string condition_stem(const sim::DecodingCondition& c) {
 
 /// Horizontal bars per condition: the dissertation's percentage (grey) above ours (blue).
 cv::Mat render_chart(const sim::DecodingExperimentResult& r) {
-  const int row_h = 26;
-  const int left = 290;
-  const int width = 980;
-  const int top = 44;
-  const int height = top + row_h * static_cast<int>(r.rows.size()) + 30;
-  cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
-  double max_percent = 1.0;
+  plot::BarChart chart{.title = "Decoded pattern cells, % of the pattern (Table 3.3)",
+                       .series_names = {"dissertation", "onlinesurg (correct decodings only)"},
+                       .series_colours = {{160, 160, 160}, {30, 110, 200}},
+                       .unit = "%"};
   for (const auto& row : r.rows) {
-    max_percent = std::max(max_percent, row.score.percent_correct());
-    if (row.reference) max_percent = std::max(max_percent, row.reference->percent);
+    chart.row_labels.push_back(condition_label(row.condition));
+    chart.values.push_back(
+        {row.reference ? row.reference->percent : NAN, row.score.percent_correct()});
   }
-  max_percent = std::ceil(max_percent / 10.0) * 10.0;
-  const double px_per_percent = (width - left - 60) / max_percent;
-  const auto font = cv::FONT_HERSHEY_SIMPLEX;
-  cv::putText(img, "Decoded pattern cells, % of the pattern (Table 3.3)", {10, 18}, font, 0.55,
-              {0, 0, 0}, 1, cv::LINE_AA);
-  cv::rectangle(img, {left, 26}, {left + 14, 36}, {160, 160, 160}, cv::FILLED);
-  cv::putText(img, "dissertation", {left + 20, 36}, font, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  cv::rectangle(img, {left + 140, 26}, {left + 154, 36}, {200, 110, 30}, cv::FILLED);
-  cv::putText(img, "onlinesurg (correct decodings only)", {left + 160, 36}, font, 0.45, {0, 0, 0},
-              1, cv::LINE_AA);
-  for (std::size_t i = 0; i < r.rows.size(); ++i) {
-    const auto& row = r.rows[i];
-    const int y = top + static_cast<int>(i) * row_h;
-    cv::putText(img, condition_label(row.condition), {10, y + 17}, font, 0.42, {0, 0, 0}, 1,
-                cv::LINE_AA);
-    if (row.reference) {
-      const int w = static_cast<int>(std::lround(row.reference->percent * px_per_percent));
-      cv::rectangle(img, {left, y + 2}, {left + std::max(w, 1), y + 11}, {160, 160, 160},
-                    cv::FILLED);
-    }
-    const double ours = row.score.percent_correct();
-    const int w = static_cast<int>(std::lround(ours * px_per_percent));
-    cv::rectangle(img, {left, y + 12}, {left + std::max(w, 1), y + 22}, {200, 110, 30}, cv::FILLED);
-    char value[32];
-    std::snprintf(value, sizeof(value), "%.1f", ours);
-    cv::putText(img, value, {left + w + 4, y + 22}, font, 0.38, {0, 0, 0}, 1, cv::LINE_AA);
-  }
-  const int axis_y = top + row_h * static_cast<int>(r.rows.size()) + 4;
-  cv::line(img, {left, axis_y}, {width - 60, axis_y}, {0, 0, 0});
-  for (double p = 0; p <= max_percent + 1e-9; p += 10.0) {
-    const int x = left + static_cast<int>(std::lround(p * px_per_percent));
-    cv::line(img, {x, axis_y}, {x, axis_y + 4}, {0, 0, 0});
-    cv::putText(img, std::to_string(static_cast<int>(p)) + "%", {x - 10, axis_y + 18}, font, 0.38,
-                {0, 0, 0}, 1, cv::LINE_AA);
-  }
-  return img;
+  return plot::bar_chart(chart);
 }
 
 /// Decoded cells as pattern coordinates (CV_32FC2, NaN where none) for sim::cell_map_picture.

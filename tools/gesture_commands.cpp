@@ -12,6 +12,7 @@
 #include "onlinesurg/io/file.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
+#include "plot.hpp"
 
 namespace onlinesurg::cli {
 namespace {
@@ -290,6 +291,44 @@ void run_train(const Context& context, const TrainArgs& a) {
   });
 }
 
+/// The confusion matrix as a heat map: row-normalised shades (correct cells to green, errors to
+/// red), counts in the cells. `null_class` false (data without one, e.g. JIGSAWS): no null row,
+/// the last column is "none" (no prediction) and the caption gives the accuracy only.
+cv::Mat confusion_picture(const ConfusionMatrix& m, const std::string& title,
+                          bool null_class = true) {
+  const auto n = static_cast<int>(m.counts.rows());
+  const int shown_rows = null_class ? n : n - 1;
+  char caption[160];
+  if (null_class) {
+    std::snprintf(caption, sizeof caption,
+                  "gesture accuracy %.1f %%   null taken for a command %.1f %%",
+                  100 * m.gesture_accuracy(), 100 * m.null_false_command_rate());
+  } else {
+    std::snprintf(caption, sizeof caption, "accuracy %.1f %% of %d", 100 * m.gesture_accuracy(),
+                  static_cast<int>(m.counts.topRows(shown_rows).sum()));
+  }
+  plot::HeatMap map{.title = title,
+                    .subtitle = "rows: true class, columns: recognised",
+                    .caption = caption,
+                    .row_labels = m.labels,
+                    .column_labels = m.labels,
+                    .shade = Eigen::MatrixXd(shown_rows, n)};
+  map.column_labels.push_back(null_class ? "rejected" : "none");
+  if (null_class) map.row_labels.push_back(kNullLabel);
+  for (int r = 0; r < shown_rows; ++r) {
+    const double total = std::max(1, m.counts.row(r).sum());
+    map.text.emplace_back(), map.colour.emplace_back();
+    for (int c = 0; c < n; ++c) {
+      const bool correct = r == c || (r == n - 1 && c == n - 1);
+      map.shade(r, c) = m.counts(r, c) / total;
+      map.text.back().push_back(std::to_string(m.counts(r, c)));
+      map.colour.back().push_back(correct ? plot::Colour{100, 200, 100}
+                                          : plot::Colour{255, 55, 55});
+    }
+  }
+  return plot::heat_map(map);
+}
+
 struct RecognizeArgs {
   std::string model;
   std::vector<std::string> demos;
@@ -401,7 +440,7 @@ void run_eval(const Context& context, const EvalArgs& a) {
   const ConfusionMatrix m = evaluate(recognizer, test, progress_bar(context));
   const double seconds = watch.seconds();
   if (!a.png.empty()) {
-    io::write_image(a.png, render_confusion_matrix(m, "Gesture commands: " + source));
+    io::write_image(a.png, confusion_picture(m, "Gesture commands: " + source));
   }
   nlohmann::json rows = nlohmann::json::array();
   for (Eigen::Index r = 0; r < m.counts.rows(); ++r) {
@@ -462,8 +501,8 @@ void run_jigsaws(const Context& context, const JigsawsArgs& a) {
   const JigsawsEvaluation e = evaluate_jigsaws_louo(data, a.options, progress_bar(context));
   if (!a.png.empty()) {
     io::write_image(
-        a.png, render_confusion_matrix(
-                   e.confusion, "JIGSAWS " + a.task + ", leave-one-user-out, segments", false));
+        a.png, confusion_picture(e.confusion,
+                                 "JIGSAWS " + a.task + ", leave-one-user-out, segments", false));
   }
   nlohmann::json users = nlohmann::json::array();
   for (const JigsawsUserResult& u : e.users) {

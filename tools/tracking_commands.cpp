@@ -15,6 +15,7 @@
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
 #include "onlinesurg/tracking.hpp"
+#include "plot.hpp"
 
 namespace onlinesurg::cli {
 namespace {
@@ -85,64 +86,16 @@ void run_synth(const Context& context, const SynthArgs& a) {
   });
 }
 
-/// A line chart of up to three series over frames (NaN gaps), with axes and a legend.
-cv::Mat plot(const std::string& title, const std::string& ylabel,
-             const std::vector<std::vector<double>>& series, const std::vector<std::string>& names,
-             const std::vector<cv::Scalar>& colours) {
-  const int W = 900, H = 360, left = 70, right = 20, top = 40, bottom = 45;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  std::size_t n = 0;
-  for (const auto& s : series) {
-    n = std::max(n, s.size());
-    for (const double v : s) {
-      if (std::isfinite(v)) {
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-    }
-  }
-  if (!std::isfinite(lo)) lo = 0, hi = 1;
-  if (hi - lo < 1e-9) hi = lo + 1;
-  const double pad = 0.05 * (hi - lo);
-  lo -= pad;
-  hi += pad;
-  auto X = [&](double i) {
-    return left + (W - left - right) * i / std::max<double>(1, static_cast<double>(n) - 1);
-  };
-  auto Y = [&](double v) { return top + (H - top - bottom) * (hi - v) / (hi - lo); };
-  cv::rectangle(img, cv::Point(left, top), cv::Point(W - right, H - bottom), cv::Scalar(0, 0, 0),
-                1);
-  for (int k = 0; k <= 4; ++k) {
-    const double v = lo + (hi - lo) * k / 4;
-    char label[32];
-    std::snprintf(label, sizeof(label), "%.1f", v);
-    cv::putText(img, label, cv::Point(5, static_cast<int>(Y(v)) + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(0, 0, 0));
-    cv::line(img, cv::Point(left, static_cast<int>(Y(v))),
-             cv::Point(W - right, static_cast<int>(Y(v))), cv::Scalar(225, 225, 225));
-  }
-  for (int k = 0; k <= 5; ++k) {
-    const double i = (static_cast<double>(n) - 1) * k / 5;
-    cv::putText(img, std::to_string(static_cast<int>(i)),
-                cv::Point(static_cast<int>(X(i)) - 8, H - bottom + 16), cv::FONT_HERSHEY_SIMPLEX,
-                0.4, cv::Scalar(0, 0, 0));
-  }
-  cv::putText(img, "frame", cv::Point(W / 2 - 20, H - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(0, 0, 0));
-  cv::putText(img, title + "  [" + ylabel + "]", cv::Point(left, 25), cv::FONT_HERSHEY_SIMPLEX,
-              0.55, cv::Scalar(0, 0, 0));
-  for (std::size_t s = 0; s < series.size(); ++s) {
-    for (std::size_t i = 1; i < series[s].size(); ++i) {
-      const double a = series[s][i - 1], b = series[s][i];
-      if (!std::isfinite(a) || !std::isfinite(b)) continue;
-      cv::line(img, cv::Point2d(X(static_cast<double>(i - 1)), Y(a)),
-               cv::Point2d(X(static_cast<double>(i)), Y(b)), colours[s], 1, cv::LINE_AA);
-    }
-    cv::putText(img, names[s], cv::Point(W - 220, top + 18 + 18 * static_cast<int>(s)),
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, colours[s], 1);
-  }
-  return img;
+/// A 900 × 360 line chart of series over frames (NaN gaps), with axes and a legend.
+cv::Mat frame_chart(const std::string& title, const std::string& ylabel,
+                    const std::vector<std::vector<double>>& series,
+                    const std::vector<std::string>& names,
+                    const std::vector<plot::Colour>& colours) {
+  plot::LineChart chart{
+      .title = title + "  [" + ylabel + "]", .x_label = "frame", .width = 900, .height = 360};
+  for (std::size_t s = 0; s < series.size(); ++s)
+    chart.series.push_back(plot::indexed_series(names[s], colours[s], series[s]));
+  return plot::line_chart(chart);
 }
 
 /// Runs `read`; a bare InvalidArgument from the library (e.g. "joint values must be finite" for
@@ -261,17 +214,17 @@ void run_track(const Context& context, const TrackArgs& a) {
     report_progress(progress, i + 1, kinematics.size(), "tracking");
   }
   io::write_csv(set.stage("tracked.csv"), table);
-  const cv::Scalar green(40, 160, 40), yellow(0, 170, 230), blue(220, 80, 0);
+  const plot::Colour green{40, 160, 40}, yellow{230, 170, 0}, blue{0, 80, 220};
   if (!truth.empty()) {
     // Fig. 3.6: positions (a, b) and errors (c, d) for x and y.
     for (const char axis : {'x', 'y'}) {
       const bool is_x = axis == 'x';
-      cv::Mat top = plot(std::string("tip ") + axis + ": ground truth, tracked, prediction", "px",
-                         {is_x ? gx : gy, is_x ? tx : ty, is_x ? px : py},
-                         {"ground truth", "tracked", "prediction"}, {green, yellow, blue});
-      cv::Mat bottom =
-          plot(std::string("tip ") + axis + " error", "px", {is_x ? ex : ey, is_x ? pex : pey},
-               {"tracked - truth", "prediction - truth"}, {yellow, blue});
+      cv::Mat top = frame_chart(std::string("tip ") + axis + ": ground truth, tracked, prediction",
+                                "px", {is_x ? gx : gy, is_x ? tx : ty, is_x ? px : py},
+                                {"ground truth", "tracked", "prediction"}, {green, yellow, blue});
+      cv::Mat bottom = frame_chart(std::string("tip ") + axis + " error", "px",
+                                   {is_x ? ex : ey, is_x ? pex : pey},
+                                   {"tracked - truth", "prediction - truth"}, {yellow, blue});
       cv::Mat both;
       cv::vconcat(top, bottom, both);
       io::write_image(set.stage(std::string("error_") + axis + ".png"), both);

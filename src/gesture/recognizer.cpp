@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <limits>
 #include <map>
-#include <opencv2/imgproc.hpp>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
@@ -481,69 +480,6 @@ ConfusionMatrix evaluate(const GestureRecognizer& recognizer,
     report_progress(progress, d + 1, demos.size(), "evaluate");
   }
   return m;
-}
-
-cv::Mat render_confusion_matrix(const ConfusionMatrix& matrix, const std::string& title,
-                                bool null_class) {
-  const int n = static_cast<int>(matrix.counts.rows());
-  const int shown_rows = null_class ? n : n - 1;
-  const int cell = 90;
-  const int left = 190;
-  const int top = 70;
-  const int bottom = 150;
-  const auto font = cv::FONT_HERSHEY_SIMPLEX;
-  char summary[160];
-  if (null_class) {
-    std::snprintf(summary, sizeof summary,
-                  "gesture accuracy %.1f %%   null taken for a command %.1f %%",
-                  100 * matrix.gesture_accuracy(), 100 * matrix.null_false_command_rate());
-  } else {
-    std::snprintf(summary, sizeof summary, "accuracy %.1f %% of %d",
-                  100 * matrix.gesture_accuracy(),
-                  static_cast<int>(matrix.counts.topRows(shown_rows).sum()));
-  }
-  int base = 0;
-  const int width =
-      std::max({left + n * cell + 20, cv::getTextSize(title, font, 0.65, 1, &base).width + 20,
-                cv::getTextSize(summary, font, 0.5, 1, &base).width + 20});
-  cv::Mat image(top + shown_rows * cell + bottom, width, CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::putText(image, title, {10, 28}, font, 0.65, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(image, "rows: true class, columns: recognised", {10, 54}, font, 0.45,
-              cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
-  std::vector<std::string> rows = matrix.labels;
-  rows.push_back(kNullLabel);
-  std::vector<std::string> cols = matrix.labels;
-  cols.push_back(null_class ? "rejected" : "none");
-  for (int r = 0; r < shown_rows; ++r) {
-    const double total = std::max(1, matrix.counts.row(r).sum());
-    for (int c = 0; c < n; ++c) {
-      const int count = matrix.counts(r, c);
-      const double share = count / total;
-      const bool good = (r == c) || (r == n - 1 && c == n - 1);
-      // Correct cells shade to green, errors to red; white for zero.
-      const cv::Scalar colour =
-          good ? cv::Scalar(255 - 155 * share, 255 - 55 * share, 255 - 155 * share)
-               : cv::Scalar(255 - 200 * share, 255 - 200 * share, 255);
-      const cv::Point p0(left + c * cell, top + r * cell);
-      cv::rectangle(image, p0, p0 + cv::Point(cell, cell), colour, cv::FILLED);
-      cv::rectangle(image, p0, p0 + cv::Point(cell, cell), cv::Scalar(160, 160, 160), 1);
-      const std::string text = std::to_string(count);
-      const cv::Size size = cv::getTextSize(text, font, 0.7, 2, &base);
-      cv::putText(image, text, p0 + cv::Point((cell - size.width) / 2, (cell + size.height) / 2),
-                  font, 0.7, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
-    }
-    cv::putText(image, rows[static_cast<std::size_t>(r)], {8, top + r * cell + cell / 2 + 6}, font,
-                0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  }
-  for (int c = 0; c < n; ++c) {
-    // Column labels written downwards (rotated text is not available; stagger instead).
-    const int y = top + shown_rows * cell + 22 + (c % 2) * 22;
-    cv::putText(image, cols[static_cast<std::size_t>(c)], {left + c * cell + 2, y}, font, 0.42,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  }
-  cv::putText(image, summary, {10, top + shown_rows * cell + 100}, font, 0.5, cv::Scalar(0, 0, 0),
-              1, cv::LINE_AA);
-  return image;
 }
 
 }  // namespace onlinesurg::gesture

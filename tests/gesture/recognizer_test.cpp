@@ -356,22 +356,16 @@ TEST(Jigsaws, SegmentsBecomeLabelledDemonstrations) {
   EXPECT_THROW((void)jigsaws_labeled_segments(trial, {{5, 11, "G2"}}), InvalidArgument);
 }
 
-TEST(ConfusionMatrix, RatesAndPicture) {
+// The picture of the matrix is drawn by the CLI (tools/plot); tests/cli/cli_outputs_test.sh checks
+// it as a PNG of the expected size.
+TEST(ConfusionMatrix, Rates) {
   ConfusionMatrix m;
   m.labels = {"a", "b"};
   m.counts = Eigen::MatrixXi::Zero(3, 3);
   m.counts << 8, 1, 1, 0, 10, 0, 1, 0, 9;
   EXPECT_NEAR(m.gesture_accuracy(), 18.0 / 20.0, 1e-12);
   EXPECT_NEAR(m.null_false_command_rate(), 0.1, 1e-12);
-  const cv::Mat image = render_confusion_matrix(m, "test");
-  EXPECT_EQ(image.type(), CV_8UC3);
-  EXPECT_GT(image.cols, 3 * 90);
-  EXPECT_GT(image.rows, 3 * 90);
-  const cv::Mat no_null = render_confusion_matrix(m, "test", false);
-  EXPECT_GE(no_null.cols, 190 + 3 * 90);
-  EXPECT_EQ(no_null.rows, image.rows - 90);  // one row (null) fewer
-  // Never narrower than its title.
-  EXPECT_GT(render_confusion_matrix(m, std::string(120, 'x')).cols, image.cols);
+  EXPECT_EQ(m.total(), 30U);
 }
 
 }  // namespace

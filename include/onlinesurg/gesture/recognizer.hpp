@@ -24,7 +24,6 @@
 #include <array>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -194,12 +193,6 @@ struct ConfusionMatrix {
 [[nodiscard]] ConfusionMatrix evaluate(const GestureRecognizer& recognizer,
                                        const std::vector<LabeledTrajectory>& demos,
                                        const ProgressCallback& progress = {});
-
-/// A picture of the confusion matrix (row-normalised colours, counts in the cells), CV_8UC3, at
-/// least as wide as the title. `null_class` false (data without a null class, e.g. JIGSAWS): no
-/// null row, the last column is "none" (no prediction) and the summary gives the accuracy only.
-[[nodiscard]] cv::Mat render_confusion_matrix(const ConfusionMatrix& matrix,
-                                              const std::string& title, bool null_class = true);
 
 }  // namespace onlinesurg::gesture
 
