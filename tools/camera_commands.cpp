@@ -189,24 +189,19 @@ void add_camera_commands(CLI::App& app, Context& context) {
   CLI::App* stereo_design =
       app.add_subcommand("stereo-design", "Disparity (Table 3.1) and depth error (3.32) tables");
   stereo_design->add_option("--focal", design->focal, "Focal length in px (Table 3.1 uses 125)")
-      ->capture_default_str()
       ->check(positive(1e7));
   stereo_design->add_option("--baselines", design->baselines, "Baselines in mm")
       ->delimiter(',')
-      ->capture_default_str()
       ->check(positive(1e6));
   stereo_design->add_option("--distances", design->distances, "Distances in mm")
       ->delimiter(',')
-      ->capture_default_str()
       ->check(positive(1e9));
   stereo_design
       ->add_option("--disparity-error", design->disparity_error, "Correspondence error in px")
-      ->capture_default_str()
       ->check(positive(1e6));
   stereo_design
       ->add_option("--fov", design->fov_deg,
                    "Field of view in degrees, for the overlap distance (3.33)")
-      ->capture_default_str()
       ->check(in_range(1e-6, 179.999));
   add_json_flag(*stereo_design, context);
   stereo_design->callback([&context, design] { run_stereo_design(context, *design); });

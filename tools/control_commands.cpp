@@ -387,55 +387,46 @@ void run_gaze(const Context& context, const GazeArgs& a) {
   if (!ok) throw std::runtime_error("the laparoscope did not settle on every fixation");
 }
 
-}  // namespace
-
-void add_control_commands(CLI::App& app, Context& context) {
+void add_servo_command(CLI::App& app, Context& context) {
   auto servo_args = std::make_shared<ServoArgs>();
   CLI::App* servo = app.add_subcommand(
       "servo", "Visual servoing under the trocar constraint: Fig. 4.7 simulation with PNG plots");
-  servo
-      ->add_option("--task", servo_args->task,
-                   "instrument (stereo IBVS) or camera (laparoscope alignment)")
-      ->capture_default_str();
+  servo->add_option("--task", servo_args->task,
+                    "instrument (stereo IBVS) or camera (laparoscope alignment)");
   servo
       ->add_option("--iterations", servo_args->iterations,
                    "Vision frames to simulate (25 frames/s)")
-      ->capture_default_str()
       ->check(in_range(1, 100000));
   servo->add_option("--noise-px", servo_args->noise_px, "Tracking noise per coordinate, px")
-      ->capture_default_str()
       ->check(in_range(0.0, 100.0));
   servo->add_flag("--no-predictor", servo_args->no_predictor,
                   "Hold features between frames instead of the Kalman prediction");
-  servo->add_option("-o,--output", servo_args->output, "Output folder for the plots")
-      ->capture_default_str();
+  servo->add_option("-o,--output", servo_args->output, "Output folder for the plots");
   add_json_flag(*servo, context);
   servo->callback([&context, servo_args] { run_servo(context, *servo_args); });
+}
 
+void add_cut_command(CLI::App& app, Context& context) {
   auto cut_args = std::make_shared<CutArgs>();
   CLI::App* cut = app.add_subcommand(
       "cut", "Guided vs manual cutting with haptic fixtures: Fig. 4.11 simulation with PNG plots");
-  cut->add_option("--path", cut_args->path, "Cut path (sine: Fig. 4.11, amplitude 7 mm)")
-      ->capture_default_str();
-  cut->add_option("--mode", cut_args->mode, "guided, manual or both")->capture_default_str();
+  cut->add_option("--path", cut_args->path, "Cut path (sine: Fig. 4.11, amplitude 7 mm)");
+  cut->add_option("--mode", cut_args->mode, "guided, manual or both");
   cut->add_option("--offset", cut_args->offset, "Lateral start offset of the blade, mm")
-      ->capture_default_str()
       ->check(in_range(-5.0, 5.0));
   cut->add_option("--duration", cut_args->duration, "Simulated time, s")
-      ->capture_default_str()
       ->check(in_range(0.1, 600.0));
-  cut->add_option("--seed", cut_args->seed, "Noise seed")
-      ->capture_default_str()
-      ->check(seed_value());
+  cut->add_option("--seed", cut_args->seed, "Noise seed")->check(seed_value());
   cut->add_flag("--from-image", cut_args->from_image,
                 "Guided: re-extract the path from the rendered micro-camera image every frame");
   cut->add_flag("--hold", cut_args->hold,
                 "Guided: hold the blade between vision frames instead of the Kalman prediction");
-  cut->add_option("-o,--output", cut_args->output, "Output folder for the plots")
-      ->capture_default_str();
+  cut->add_option("-o,--output", cut_args->output, "Output folder for the plots");
   add_json_flag(*cut, context);
   cut->callback([&context, cut_args] { run_cut(context, *cut_args); });
+}
 
+void add_handeye_command(CLI::App& app, Context& context) {
   auto he_args = std::make_shared<HandEyeArgs>();
   CLI::App* he = app.add_subcommand(
       "handeye", "Hand-eye calibration AX = XB: Ceres and OpenCV's five methods");
@@ -446,49 +437,51 @@ void add_control_commands(CLI::App& app, Context& context) {
   he->add_option("-o,--output", he_args->output, "Also write the JSON result to this file");
   he->add_option("--sigma-camera-rot", he_args->sigma_cam_rot,
                  "Camera pose rotation noise σ for the Ceres ML estimate, rad")
-      ->capture_default_str()
       ->check(positive());
   he->add_option("--sigma-camera-trans", he_args->sigma_cam_trans,
                  "Camera pose translation noise σ, mm")
-      ->capture_default_str()
       ->check(positive());
   he->add_option(
         "--sigma-robot-rot", he_args->sigma_robot_rot,
         "Robot pose rotation noise σ, rad (0 with --sigma-robot-trans 0: camera-only model)")
-      ->capture_default_str()
       ->check(in_range(0, 1e300));
   he->add_option("--sigma-robot-trans", he_args->sigma_robot_trans,
                  "Robot pose translation noise σ, mm")
-      ->capture_default_str()
       ->check(in_range(0, 1e300));
   add_json_flag(*he, context);
   he->callback([&context, he_args] { run_handeye(context, *he_args); });
+}
 
+void add_gaze_command(CLI::App& app, Context& context) {
   auto gz_args = std::make_shared<GazeArgs>();
   CLI::App* gz = app.add_subcommand(
       "gaze",
       "Gaze-contingent laparoscope alignment (A.3): simulated eye tracker, exponential filter "
       "(A.28)-(A.29), camera servo (4.24)");
   gz->add_option("--tau", gz_args->tau, "Filter time scale tau of (A.29), s")
-      ->capture_default_str()
       ->check(in_range(1e-3, 100.0));
   gz->add_option("--fixation-s", gz_args->fixation_s, "Time per fixation (4 targets), s")
-      ->capture_default_str()
       ->check(in_range(0.1, 600.0));
   gz->add_option("--jitter-px", gz_args->jitter_px, "White eye-tracker noise per axis, px")
-      ->capture_default_str()
       ->check(in_range(0.0, 200.0));
   gz->add_option("--drift-px", gz_args->drift_px, "Slow tracker drift (sigma), px")
-      ->capture_default_str()
       ->check(in_range(0.0, 200.0));
   gz->add_option("--blink-interval", gz_args->blink_interval, "Time between blinks, s (0: none)")
-      ->capture_default_str()
       ->check(in_range(0.0, 600.0));
-  gz->add_option("--seed", gz_args->seed, "Noise seed")->capture_default_str()->check(seed_value());
+  gz->add_option("--seed", gz_args->seed, "Noise seed")->check(seed_value());
   gz->add_option("-o,--output", gz_args->output,
                  "Plot (PNG): raw vs filtered gaze and the image-centre error");
   add_json_flag(*gz, context);
   gz->callback([&context, gz_args] { run_gaze(context, *gz_args); });
+}
+
+}  // namespace
+
+void add_control_commands(CLI::App& app, Context& context) {
+  add_servo_command(app, context);
+  add_cut_command(app, context);
+  add_handeye_command(app, context);
+  add_gaze_command(app, context);
 }
 
 }  // namespace onlinesurg::cli

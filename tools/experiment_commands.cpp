@@ -213,21 +213,16 @@ void add_experiment_commands(CLI::App& app, Context& context) {
       "Table 3.3: decode the pattern on the simulated plane (Hamming distance, noise, brightness, "
       "projector rotation) and compare with the dissertation");
   decoding->add_option("--distance", a->distance, "Distance of the plane, mm")
-      ->capture_default_str()
       ->check(positive(1e5));
   decoding->add_option("--hamming", a->distances, "Only these Hamming distances (1, 4, 8)")
-      ->check(in_range(1, 256));
+      ->check(in_range(1, 256))
+      ->default_str("");  // empty: all three
   decoding->add_option("--pattern-seed", a->pattern_seed, "Seed of the pattern generator")
-      ->capture_default_str()
       ->check(seed_value());
-  decoding->add_option("--seed", a->seed, "Seed of jitter and sensor noise")
-      ->capture_default_str()
-      ->check(seed_value());
+  decoding->add_option("--seed", a->seed, "Seed of jitter and sensor noise")->check(seed_value());
   decoding->add_option("--samples", a->samples, "Rays per pixel (a square number)")
-      ->capture_default_str()
       ->check(in_range(1, 4096));
   decoding->add_option("--threads", a->threads, "Render threads (0 = all cores)")
-      ->capture_default_str()
       ->check(in_range(0, 1024));
   decoding->add_option("-o,--output", a->output,
                        "Folder for the table (CSV), a chart and the images of every condition");

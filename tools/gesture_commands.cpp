@@ -20,13 +20,12 @@ namespace {
 namespace fs = std::filesystem;
 using namespace onlinesurg::gesture;
 
+/// `hmm score|viterbi|train`: files and, for train, the library's BaumWelchOptions.
 struct HmmArgs {
   std::string model;
   std::string sequences;
   std::string output;
-  int iterations = 100;
-  double tolerance = 1e-6;
-  double floor = 1e-5;
+  BaumWelchOptions training;
 };
 
 DiscreteHmm load_hmm(const std::string& path) {
@@ -87,11 +86,7 @@ void run_hmm_train(const Context& context, const HmmArgs& args) {
   check_output_is_not_input(args.output, {args.model, args.sequences});
   const DiscreteHmm model = load_hmm(args.model);
   const auto sequences = load_sequences(args.sequences, model);
-  const BaumWelchResult r = baum_welch(model, sequences,
-                                       {.max_iterations = args.iterations,
-                                        .tolerance = args.tolerance,
-                                        .probability_floor = args.floor},
-                                       progress_bar(context));
+  const BaumWelchResult r = baum_welch(model, sequences, args.training, progress_bar(context));
   if (r.summary.status == BaumWelchStatus::kNoUsableData)
     throw std::runtime_error(r.summary.message);
   io::write_json(args.output, r.model.to_json());
@@ -189,31 +184,30 @@ void run_synth(const Context& context, const SynthArgs& a) {
   });
 }
 
+/// `gesture train` (and the training half of `gesture eval`): the library's RecognizerOptions.
 struct TrainArgs {
   std::string input;
   std::string output;
-  int states = 5;
-  int symbols = 24;
-  std::uint64_t seed = 1;
-  double spacing = FeatureOptions{}.spacing_mm;
-  double threshold_sigma = RecognizerOptions{}.threshold_sigma;
-  double null_rate = RecognizerOptions{}.null_false_command_rate;
-  int calibration_folds = RecognizerOptions{}.calibration_folds;
-  int garbage_states = RecognizerOptions{}.garbage_states;
-  double floor = RecognizerOptions{}.training.probability_floor;
+  RecognizerOptions options;
+  /// --seed: of the codebook and, in `gesture eval` without DIR, of the synthetic study.
+  std::uint64_t seed = RecognizerOptions{}.codebook.seed;
 };
 
+/// The options of TrainArgs by the RecognizerOptions fields they set (for is_valid's reasons).
+const std::vector<std::pair<std::string_view, std::string_view>> kTrainOptionOfField = {
+    {"spacing_mm", "--spacing"},
+    {"size", "--symbols"},
+    {"probability_floor", "--floor"},
+    {"garbage_states", "--null-states"},
+    {"states", "--states"},
+    {"threshold_sigma", "--threshold-sigma"},
+    {"null_false_command_rate", "--null-rate"},
+    {"calibration_folds", "--calibration-folds"}};
+
 RecognizerOptions recognizer_options(const TrainArgs& a) {
-  RecognizerOptions o;
-  o.states = a.states;
-  o.codebook.size = a.symbols;
+  RecognizerOptions o = a.options;
   o.codebook.seed = a.seed;
-  o.features.spacing_mm = a.spacing;
-  o.threshold_sigma = a.threshold_sigma;
-  o.null_false_command_rate = a.null_rate;
-  o.calibration_folds = a.calibration_folds;
-  o.garbage_states = a.garbage_states;
-  o.training.probability_floor = a.floor;
+  require_valid(o, kTrainOptionOfField);
   return o;
 }
 
@@ -567,177 +561,161 @@ void run_jigsaws(const Context& context, const JigsawsArgs& a) {
 }
 
 void add_train_options(CLI::App& c, TrainArgs& a) {
-  c.add_option("--states", a.states, "HMM states per gesture (4-6 in the text)")
-      ->capture_default_str();
-  c.add_option("--symbols", a.symbols, "Codebook size (k-means++ symbols)")->capture_default_str();
+  RecognizerOptions& o = a.options;
+  c.add_option("--states", o.states, "HMM states per gesture (4-6 in the text)");
+  c.add_option("--symbols", o.codebook.size, "Codebook size (k-means++ symbols)");
   c.add_option("--seed", a.seed, "Seed of the codebook (and of the synthetic data for eval)")
-      ->capture_default_str()
       ->check(seed_value());
-  c.add_option("--spacing", a.spacing, "Resampling distance l of (4.1) in mm")
-      ->capture_default_str()
-      ->check(in_range(kMinSpacingMm, kMaxSpacingMm));
-  c.add_option("--threshold-sigma", a.threshold_sigma,
-               "Rejection threshold: standard deviations below the mean training nats/symbol")
-      ->capture_default_str()
-      ->check(in_range(0, 1e3));
-  c.add_option("--null-rate", a.null_rate,
+  c.add_option("--spacing", o.features.spacing_mm, "Resampling distance l of (4.1) in mm");
+  c.add_option("--threshold-sigma", o.threshold_sigma,
+               "Rejection threshold: standard deviations below the mean training nats/symbol");
+  c.add_option("--null-rate", o.null_false_command_rate,
                "Target rate alpha of manipulation taken for a command, for the calibration of the "
-               "likelihood-ratio threshold by cross-validation on the training data")
-      ->capture_default_str();
-  c.add_option("--calibration-folds", a.calibration_folds,
-               "Cross-validation folds of that calibration (0: threshold 0)")
-      ->capture_default_str();
-  c.add_option("--null-states", a.garbage_states, "States of the null-class (manipulation) HMM")
-      ->capture_default_str();
-  c.add_option("--floor", a.floor, "Baum-Welch probability floor")
-      ->capture_default_str()
-      ->check(in_range(0, 1));
+               "likelihood-ratio threshold by cross-validation on the training data");
+  c.add_option("--calibration-folds", o.calibration_folds,
+               "Cross-validation folds of that calibration (0: threshold 0)");
+  c.add_option("--null-states", o.garbage_states, "States of the null-class (manipulation) HMM");
+  c.add_option("--floor", o.training.probability_floor, "Baum-Welch probability floor");
+}
+
+void add_hmm_model_io(CLI::App& c, HmmArgs& a) {
+  c.add_option("--model", a.model, "HMM JSON {states, symbols, initial, transition, emission}")
+      ->required();
+  c.add_option("--sequences", a.sequences,
+               "Text file, one sequence a line, symbols 0..M-1 separated by spaces")
+      ->required();
+}
+
+/// `hmm score|viterbi|train`.
+void add_hmm_commands(CLI::App& app, Context& context) {
+  CLI::App* hmm = app.add_subcommand("hmm", "Discrete hidden Markov models: score, viterbi, train");
+  hmm->require_subcommand(1);
+  using Run = void (*)(const Context&, const HmmArgs&);
+  const auto add = [&](const char* name, const char* description, Run run) {
+    auto args = std::make_shared<HmmArgs>();
+    CLI::App* c = hmm->add_subcommand(name, description);
+    add_hmm_model_io(*c, *args);
+    add_json_flag(*c, context);
+    c->callback([&context, args, run] { run(context, *args); });
+    return std::pair{c, args};
+  };
+  add("score", "Forward log-likelihood ln P(O|λ) of each sequence", run_hmm_score);
+  add("viterbi", "Best state path and its log-probability per sequence", run_hmm_viterbi);
+  const auto [train, args] =
+      add("train", "Baum-Welch re-estimation from an initial model", run_hmm_train);
+  train->add_option("--iterations", args->training.max_iterations, "Maximum iterations");
+  train->add_option("--tolerance", args->training.tolerance,
+                    "Relative log-likelihood gain to stop at");
+  train->add_option("--floor", args->training.probability_floor,
+                    "Probability floor for entries the initial model allows");
+  train->add_option("-o,--output", args->output, "Trained model JSON (written atomically)")
+      ->required();
+  train->callback([&context, args = args] {
+    require_valid(args->training, {{"max_iterations", "--iterations"},
+                                   {"tolerance", "--tolerance"},
+                                   {"probability_floor", "--floor"}});
+    run_hmm_train(context, *args);
+  });
+}
+
+/// The size of a synthetic study: --users, --teacher-demos, --teacher-null-demos, --user-demos
+/// (`note` says when they apply).
+void add_study_size_options(CLI::App& c, int& users, int& teacher_demos, int& teacher_null_demos,
+                            int& user_demos, const std::string& note) {
+  const CLI::Validator count = in_range(0, static_cast<double>(kMaxSyntheticDemos));
+  c.add_option("--users", users, "Other (synthetic) users" + note)->check(count);
+  c.add_option("--teacher-demos", teacher_demos, "Teacher demonstrations per gesture" + note)
+      ->check(count);
+  c.add_option("--teacher-null-demos", teacher_null_demos,
+               "Teacher demonstrations of ordinary manipulation (null class)" + note)
+      ->check(count);
+  c.add_option("--user-demos", user_demos, "Demonstrations per class of each user" + note)
+      ->check(count);
+}
+
+void add_synth_command(CLI::App& gesture, Context& context) {
+  auto a = std::make_shared<SynthArgs>();
+  CLI::App* synth =
+      gesture.add_subcommand("synth", "Synthetic demonstrations: a teacher and other users");
+  synth->add_option("-o,--output", a->output, "Output folder")->required();
+  synth->add_option("--seed", a->seed, "Seed")->check(seed_value());
+  add_study_size_options(*synth, a->users, a->teacher_demos, a->teacher_null_demos, a->user_demos,
+                         "");
+  add_json_flag(*synth, context);
+  synth->callback([&context, a] { run_synth(context, *a); });
+}
+
+void add_train_and_recognize_commands(CLI::App& gesture, Context& context) {
+  auto train = std::make_shared<TrainArgs>();
+  CLI::App* gtrain = gesture.add_subcommand(
+      "train", "Train the recogniser on DIR/<gesture>/*.csv (DIR/null: ordinary manipulation)");
+  gtrain->add_option("dir", train->input, "Folder of labelled demonstrations")->required();
+  gtrain->add_option("-o,--output", train->output, "Model JSON (written atomically)")->required();
+  add_train_options(*gtrain, *train);
+  add_json_flag(*gtrain, context);
+  gtrain->callback([&context, train] { run_train(context, *train); });
+
+  auto rec = std::make_shared<RecognizeArgs>();
+  CLI::App* recognize =
+      gesture.add_subcommand("recognize", "Recognise the command of demonstration CSV files");
+  recognize->add_option("--model", rec->model,
+                        "Model JSON (default: the embedded data/gesture/default_model.json)");
+  recognize->add_option("demos", rec->demos, "Trajectory CSV files")->required();
+  add_json_flag(*recognize, context);
+  recognize->callback([&context, rec] { run_recognize(context, *rec); });
+}
+
+void add_eval_command(CLI::App& gesture, Context& context) {
+  auto a = std::make_shared<EvalArgs>();
+  CLI::App* eval = gesture.add_subcommand(
+      "eval", "Train on the teacher, test on the other users; confusion matrix");
+  eval->add_option("dir", a->input, "Folder from 'gesture synth' (default: synthesise in memory)");
+  eval->add_option("--model", a->model, "Use this model instead of training on the teacher");
+  eval->add_option("-o,--png", a->png, "Write the confusion matrix picture (PNG) here");
+  eval->add_option("--teacher", a->teacher, "Name of the teacher's folder");
+  add_study_size_options(*eval, a->users, a->teacher_demos, a->teacher_null_demos, a->user_demos,
+                         " (without dir)");
+  add_train_options(*eval, a->train);
+  add_json_flag(*eval, context);
+  eval->callback([&context, a] {
+    (void)recognizer_options(a->train);  // bad training options refused before any synthesis
+    run_eval(context, *a);
+  });
+}
+
+void add_jigsaws_command(CLI::App& gesture, Context& context) {
+  auto a = std::make_shared<JigsawsArgs>();
+  CLI::App* jig = gesture.add_subcommand(
+      "jigsaws",
+      "Leave-one-user-out per-segment gesture classification on a JIGSAWS task folder "
+      "(DIR/kinematics/AllGestures/<Task>_<User><Trial>.txt, DIR/transcriptions/...)");
+  jig->add_option("dir", a->input, "JIGSAWS task folder, e.g. jigsaws/Suturing")->required();
+  jig->add_option("--task", a->task,
+                  "Task name, the file prefix (Suturing, Knot_Tying, Needle_Passing)");
+  jig->add_option("-o,--png", a->png, "Write the pooled confusion matrix picture (PNG)");
+  RecognizerOptions& o = a->options.recognizer;
+  jig->add_option("--spacing", o.features.spacing_mm, "Resampling distance l of (4.1) in mm");
+  jig->add_option("--states", o.states, "HMM states per gesture");
+  jig->add_option("--symbols", o.codebook.size, "Codebook size (k-means++ symbols)");
+  jig->add_option("--seed", o.codebook.seed, "Seed of the codebook")->check(seed_value());
+  add_json_flag(*jig, context);
+  jig->callback([&context, a] {
+    require_valid(a->options.recognizer, kTrainOptionOfField);
+    run_jigsaws(context, *a);
+  });
 }
 
 }  // namespace
 
 void add_gesture_commands(CLI::App& app, Context& context) {
-  CLI::App* hmm = app.add_subcommand("hmm", "Discrete hidden Markov models: score, viterbi, train");
-  hmm->require_subcommand(1);
-  auto add_model_io = [](CLI::App* c, HmmArgs& a) {
-    c->add_option("--model", a.model, "HMM JSON {states, symbols, initial, transition, emission}")
-        ->required();
-    c->add_option("--sequences", a.sequences,
-                  "Text file, one sequence a line, symbols 0..M-1 separated by spaces")
-        ->required();
-  };
-  auto score_args = std::make_shared<HmmArgs>();
-  CLI::App* score =
-      hmm->add_subcommand("score", "Forward log-likelihood ln P(O|λ) of each sequence");
-  add_model_io(score, *score_args);
-  add_json_flag(*score, context);
-  score->callback([&context, score_args] { run_hmm_score(context, *score_args); });
-
-  auto viterbi_args = std::make_shared<HmmArgs>();
-  CLI::App* viterbi =
-      hmm->add_subcommand("viterbi", "Best state path and its log-probability per sequence");
-  add_model_io(viterbi, *viterbi_args);
-  add_json_flag(*viterbi, context);
-  viterbi->callback([&context, viterbi_args] { run_hmm_viterbi(context, *viterbi_args); });
-
-  auto train_args = std::make_shared<HmmArgs>();
-  CLI::App* train = hmm->add_subcommand("train", "Baum-Welch re-estimation from an initial model");
-  add_model_io(train, *train_args);
-  train->add_option("--iterations", train_args->iterations, "Maximum iterations")
-      ->capture_default_str()
-      ->check(in_range(1, 1e6));
-  train->add_option("--tolerance", train_args->tolerance, "Relative log-likelihood gain to stop at")
-      ->capture_default_str()
-      ->check(in_range(0, 1));
-  train
-      ->add_option("--floor", train_args->floor,
-                   "Probability floor for entries the initial model allows")
-      ->capture_default_str()
-      ->check(in_range(0, 1));
-  train->add_option("-o,--output", train_args->output, "Trained model JSON (written atomically)")
-      ->required();
-  add_json_flag(*train, context);
-  train->callback([&context, train_args] { run_hmm_train(context, *train_args); });
-
+  add_hmm_commands(app, context);
   CLI::App* gesture =
       app.add_subcommand("gesture", "Gesture commands from two instrument trajectories (Sec. 4.2)");
   gesture->require_subcommand(1);
-
-  auto synth_args = std::make_shared<SynthArgs>();
-  CLI::App* synth =
-      gesture->add_subcommand("synth", "Synthetic demonstrations: a teacher and other users");
-  synth->add_option("-o,--output", synth_args->output, "Output folder")->required();
-  synth->add_option("--seed", synth_args->seed, "Seed")->capture_default_str()->check(seed_value());
-  synth->add_option("--users", synth_args->users, "Other users")
-      ->capture_default_str()
-      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
-  synth
-      ->add_option("--teacher-demos", synth_args->teacher_demos,
-                   "Teacher demonstrations per gesture")
-      ->capture_default_str()
-      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
-  synth
-      ->add_option("--teacher-null-demos", synth_args->teacher_null_demos,
-                   "Teacher demonstrations of ordinary manipulation (null class)")
-      ->capture_default_str()
-      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
-  synth->add_option("--user-demos", synth_args->user_demos, "Demonstrations per class of each user")
-      ->capture_default_str()
-      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
-  add_json_flag(*synth, context);
-  synth->callback([&context, synth_args] { run_synth(context, *synth_args); });
-
-  auto gtrain_args = std::make_shared<TrainArgs>();
-  CLI::App* gtrain = gesture->add_subcommand(
-      "train", "Train the recogniser on DIR/<gesture>/*.csv (DIR/null: ordinary manipulation)");
-  gtrain->add_option("dir", gtrain_args->input, "Folder of labelled demonstrations")->required();
-  gtrain->add_option("-o,--output", gtrain_args->output, "Model JSON (written atomically)")
-      ->required();
-  add_train_options(*gtrain, *gtrain_args);
-  add_json_flag(*gtrain, context);
-  gtrain->callback([&context, gtrain_args] { run_train(context, *gtrain_args); });
-
-  auto rec_args = std::make_shared<RecognizeArgs>();
-  CLI::App* rec =
-      gesture->add_subcommand("recognize", "Recognise the command of demonstration CSV files");
-  rec->add_option("--model", rec_args->model,
-                  "Model JSON (default: the embedded data/gesture/default_model.json)");
-  rec->add_option("demos", rec_args->demos, "Trajectory CSV files")->required();
-  add_json_flag(*rec, context);
-  rec->callback([&context, rec_args] { run_recognize(context, *rec_args); });
-
-  auto eval_args = std::make_shared<EvalArgs>();
-  CLI::App* eval = gesture->add_subcommand(
-      "eval", "Train on the teacher, test on the other users; confusion matrix");
-  eval->add_option("dir", eval_args->input,
-                   "Folder from 'gesture synth' (default: synthesise in memory)");
-  eval->add_option("--model", eval_args->model,
-                   "Use this model instead of training on the teacher");
-  eval->add_option("-o,--png", eval_args->png, "Write the confusion matrix picture (PNG) here");
-  eval->add_option("--teacher", eval_args->teacher, "Name of the teacher's folder")
-      ->capture_default_str();
-  eval->add_option("--users", eval_args->users, "Synthetic users (without dir)")
-      ->capture_default_str()
-      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
-  eval->add_option("--teacher-demos", eval_args->teacher_demos,
-                   "Teacher demonstrations per gesture (without dir)")
-      ->capture_default_str()
-      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
-  eval->add_option("--teacher-null-demos", eval_args->teacher_null_demos,
-                   "Teacher demonstrations of ordinary manipulation (without dir)")
-      ->capture_default_str()
-      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
-  eval->add_option("--user-demos", eval_args->user_demos,
-                   "Demonstrations per class and user (without dir)")
-      ->capture_default_str()
-      ->check(in_range(0, static_cast<double>(kMaxSyntheticDemos)));
-  add_train_options(*eval, eval_args->train);
-  add_json_flag(*eval, context);
-  eval->callback([&context, eval_args] { run_eval(context, *eval_args); });
-
-  auto jig_args = std::make_shared<JigsawsArgs>();
-  CLI::App* jig = gesture->add_subcommand(
-      "jigsaws",
-      "Leave-one-user-out per-segment gesture classification on a JIGSAWS task folder "
-      "(DIR/kinematics/AllGestures/<Task>_<User><Trial>.txt, DIR/transcriptions/...)");
-  jig->add_option("dir", jig_args->input, "JIGSAWS task folder, e.g. jigsaws/Suturing")->required();
-  jig->add_option("--task", jig_args->task,
-                  "Task name, the file prefix (Suturing, Knot_Tying, "
-                  "Needle_Passing)")
-      ->capture_default_str();
-  jig->add_option("-o,--png", jig_args->png, "Write the pooled confusion matrix picture (PNG)");
-  RecognizerOptions& jo = jig_args->options.recognizer;
-  jig->add_option("--spacing", jo.features.spacing_mm, "Resampling distance l of (4.1) in mm")
-      ->capture_default_str()
-      ->check(in_range(kMinSpacingMm, kMaxSpacingMm));
-  jig->add_option("--states", jo.states, "HMM states per gesture")->capture_default_str();
-  jig->add_option("--symbols", jo.codebook.size, "Codebook size (k-means++ symbols)")
-      ->capture_default_str();
-  jig->add_option("--seed", jo.codebook.seed, "Seed of the codebook")
-      ->capture_default_str()
-      ->check(seed_value());
-  add_json_flag(*jig, context);
-  jig->callback([&context, jig_args] { run_jigsaws(context, *jig_args); });
+  add_synth_command(*gesture, context);
+  add_train_and_recognize_commands(*gesture, context);
+  add_eval_command(*gesture, context);
+  add_jigsaws_command(*gesture, context);
 }
 
 }  // namespace onlinesurg::cli

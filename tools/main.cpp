@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("onlinesurg ") + ONLINESURG_VERSION_STRING);
   app.require_subcommand(1);
   app.fallthrough();
+  // Every option shows its default in --help, captured once from the field it is bound to (the
+  // library's Options defaults, so --help cannot drift from them). Subcommands inherit this.
+  app.option_defaults()->always_capture_default();
   cli::Context context;
   app.add_flag("--json", context.json, "Print a machine-readable JSON result on stdout");
   app.add_flag("-q,--quiet", context.quiet, "No progress output on stderr");

@@ -41,53 +41,53 @@ std::pair<int, int> parse_size(const std::string& text) {
   return {parse_side(view.substr(0, x), text), parse_side(view.substr(x + 1), text)};
 }
 
+/// `pattern generate`: the library's GeneratorOptions (width/height set from --size) and files.
 struct GenerateArgs {
-  std::string size = "125";
-  int word = 7;
-  int min_distance = 8;
-  std::uint64_t seed = 1;
-  std::string index = "multi-index-hash";
-  std::string method = "search";
-  std::int64_t max_backtracks = 50'000'000;
-  double time_limit = 0.0;
+  /// The CLI verifies the achieved distance by default (--no-verify skips it); the library's
+  /// GeneratorOptions::verify defaults to false, for callers that check the pattern themselves.
+  pattern::GeneratorOptions options{.verify = true};
+  std::string size = std::to_string(pattern::GeneratorOptions{}.width);
   std::string output;
-  bool no_verify = false;
 };
+
+const std::vector<std::pair<std::string, pattern::GeneratorMethod>> kGeneratorMethods = {
+    {"search", pattern::GeneratorMethod::kSearch},
+    {"pseudo-random-array", pattern::GeneratorMethod::kPseudoRandomArray}};
+const std::vector<std::pair<std::string, pattern::IndexKind>> kIndexKinds = {
+    {"multi-index-hash", pattern::IndexKind::kMultiIndexHash},
+    {"brute-force", pattern::IndexKind::kBruteForce},
+    {"trie", pattern::IndexKind::kTrie}};
 
 void run_generate(const Context& context, const GenerateArgs& a) {
   const auto [width, height] = parse_size(a.size);
   check_argument(fs::path(a.output).extension() == ".png", "-o must name a .png file, got '",
                  a.output, "'");
-  pattern::GeneratorOptions o{.width = width,
-                              .height = height,
-                              .word_size = a.word,
-                              .min_distance = a.min_distance,
-                              .seed = a.seed};
-  o.index = pattern::parse_index_kind(a.index);
-  check_argument(a.method == "search" || a.method == "pseudo-random-array",
-                 "--method must be search or pseudo-random-array, got '", a.method, "'");
-  o.method = a.method == "search" ? pattern::GeneratorMethod::kSearch
-                                  : pattern::GeneratorMethod::kPseudoRandomArray;
-  o.max_backtracks = a.max_backtracks;
-  o.time_limit_s = a.time_limit;
-  o.verify = !a.no_verify;
+  pattern::GeneratorOptions o = a.options;
+  o.width = width;
+  o.height = height;
+  require_valid(o, {{"word_size", "--word"},
+                    {"min_distance", "--min-distance"},
+                    {"max_backtracks", "--max-backtracks"},
+                    {"time_limit_s", "--time-limit"},
+                    {"pattern size", "--size"}});
   const pattern::GeneratorResult r = pattern::generate_pattern(o, progress_bar(context));
-  nlohmann::json result = {{"status", pattern::to_string(r.status)},
-                           {"message", r.message},
-                           {"width", width},
-                           {"height", height},
-                           {"word_size", a.word},
-                           {"min_distance", a.min_distance},
-                           {"seed", a.seed},
-                           {"index", a.index},
-                           {"method", a.method},
-                           {"windows", r.windows},
-                           {"placed", r.placed},
-                           {"tries", r.tries},
-                           {"backtracks", r.backtracks},
-                           {"undone", r.undone},
-                           {"achieved_min_distance", r.achieved_min_distance},
-                           {"seconds", r.seconds}};
+  nlohmann::json result = {
+      {"status", pattern::to_string(r.status)},
+      {"message", r.message},
+      {"width", width},
+      {"height", height},
+      {"word_size", o.word_size},
+      {"min_distance", o.min_distance},
+      {"seed", o.seed},
+      {"index", std::string(pattern::index_kind_name(o.index))},
+      {"method", o.method == pattern::GeneratorMethod::kSearch ? "search" : "pseudo-random-array"},
+      {"windows", r.windows},
+      {"placed", r.placed},
+      {"tries", r.tries},
+      {"backtracks", r.backtracks},
+      {"undone", r.undone},
+      {"achieved_min_distance", r.achieved_min_distance},
+      {"seconds", r.seconds}};
   if (o.method == pattern::GeneratorMethod::kPseudoRandomArray && r.sequence.degree > 0) {
     result["sequence"] = {{"degree", r.sequence.degree},
                           {"polynomial", r.sequence.polynomial},
@@ -271,6 +271,34 @@ void run_decode(const Context& context, const DecodeArgs& a) {
   });
 }
 
+void add_generate_command(CLI::App& group, Context& context) {
+  auto gen = std::make_shared<GenerateArgs>();
+  pattern::GeneratorOptions& o = gen->options;
+  CLI::App* generate = group.add_subcommand(
+      "generate", "Generate a pattern: PNG (one pixel per cell) + JSON sidecar");
+  generate->add_option("--size", gen->size, "Pattern size in cells: N or WxH");
+  generate->add_option("--word", o.word_size, "Word size n (n x n windows), 1..16");
+  generate->add_option("--min-distance", o.min_distance,
+                       "Minimum Hamming distance d between all windows");
+  generate->add_option("--seed", o.seed, "Random seed")->check(seed_value());
+  add_enum_option(*generate, "--index", o.index, kIndexKinds,
+                  "Codeword index: multi-index-hash, brute-force or trie");
+  add_enum_option(*generate, "--method", o.method, kGeneratorMethods,
+                  "search (Sec. 3.3.4, cell by cell with backtracking) or pseudo-random-array "
+                  "(folded m-sequence, n <= 8, reaches larger d)");
+  generate->add_option("--max-backtracks", o.max_backtracks, "Dead ends before giving up");
+  generate->add_option("--time-limit", o.time_limit_s,
+                       "Give up after this many seconds (0 = none)");
+  generate->add_flag("!--no-verify", o.verify,
+                     "Skip the brute-force check of the achieved distance (the CLI checks by "
+                     "default; the library's GeneratorOptions::verify is off by default)");
+  generate
+      ->add_option("-o,--output", gen->output, "Output PNG; the sidecar goes next to it as .json")
+      ->required();
+  add_json_flag(*generate, context);
+  generate->callback([&context, gen] { run_generate(context, *gen); });
+}
+
 }  // namespace
 
 void add_pattern_commands(CLI::App& app, Context& context) {
@@ -278,44 +306,7 @@ void add_pattern_commands(CLI::App& app, Context& context) {
       app.add_subcommand("pattern", "Globally unique Hamming projection patterns (Sec. 3.3.4)");
   group->require_subcommand(1);
 
-  auto gen = std::make_shared<GenerateArgs>();
-  CLI::App* generate = group->add_subcommand(
-      "generate", "Generate a pattern: PNG (one pixel per cell) + JSON sidecar");
-  generate->add_option("--size", gen->size, "Pattern size in cells: N or WxH")
-      ->capture_default_str();
-  generate->add_option("--word", gen->word, "Word size n (n x n windows), 1..16")
-      ->capture_default_str()
-      ->check(in_range(1, 16));
-  generate
-      ->add_option("--min-distance", gen->min_distance,
-                   "Minimum Hamming distance d between all windows")
-      ->capture_default_str()
-      ->check(in_range(1, 256));
-  generate->add_option("--seed", gen->seed, "Random seed")
-      ->capture_default_str()
-      ->check(seed_value());
-  generate
-      ->add_option("--index", gen->index, "Codeword index: multi-index-hash, brute-force or trie")
-      ->capture_default_str();
-  generate
-      ->add_option("--method", gen->method,
-                   "search (Sec. 3.3.4, cell by cell with backtracking) or pseudo-random-array "
-                   "(folded m-sequence, n <= 8, reaches larger d)")
-      ->capture_default_str();
-  generate->add_option("--max-backtracks", gen->max_backtracks, "Dead ends before giving up")
-      ->capture_default_str()
-      ->check(in_range(0, 1e15));
-  generate
-      ->add_option("--time-limit", gen->time_limit, "Give up after this many seconds (0 = none)")
-      ->capture_default_str()
-      ->check(in_range(0, 1e9));
-  generate->add_flag("--no-verify", gen->no_verify,
-                     "Skip the brute-force check of the achieved distance");
-  generate
-      ->add_option("-o,--output", gen->output, "Output PNG; the sidecar goes next to it as .json")
-      ->required();
-  add_json_flag(*generate, context);
-  generate->callback([&context, gen] { run_generate(context, *gen); });
+  add_generate_command(*group, context);
 
   auto chk = std::make_shared<CheckArgs>();
   CLI::App* check =
@@ -328,9 +319,8 @@ void add_pattern_commands(CLI::App& app, Context& context) {
   auto bnd = std::make_shared<BoundArgs>();
   CLI::App* bound =
       group->add_subcommand("bound", "Sphere-packing bound (3.45) over d (Fig. 3.14(b))");
-  bound->add_option("--word", bnd->word, "Word size n")->capture_default_str();
-  bound->add_option("--size", bnd->size, "Pattern size N or WxH for the required word count")
-      ->capture_default_str();
+  bound->add_option("--word", bnd->word, "Word size n");
+  bound->add_option("--size", bnd->size, "Pattern size N or WxH for the required word count");
   add_json_flag(*bound, context);
   bound->callback([&context, bnd] { run_bound(context, *bnd); });
 
@@ -341,19 +331,15 @@ void add_pattern_commands(CLI::App& app, Context& context) {
   decode->add_option("--pattern", dec->pattern_path, "Pattern PNG with its JSON sidecar")
       ->required();
   decode->add_option("--alpha", dec->alpha, "Projector/camera resolution ratio (3.39)")
-      ->capture_default_str()
       ->check(in_range(pattern::kMinDecoderAlpha, 1.0));
-  decode->add_option("--radius", dec->radius, "Correction radius (-1 = floor((d-1)/2))")
-      ->capture_default_str();
+  decode->add_option("--radius", dec->radius, "Correction radius (-1 = floor((d-1)/2))");
   decode
       ->add_option(
           "--max-rotation", dec->max_rotation,
           "Also try the image rotated by up to this many degrees (steps of 1.5), keep the best")
-      ->capture_default_str()
       ->check(in_range(0, 45));
-  decode
-      ->add_option("--min-coherent", dec->min_coherent, "Coherent neighbours a window needs (0..4)")
-      ->capture_default_str();
+  decode->add_option("--min-coherent", dec->min_coherent,
+                     "Coherent neighbours a window needs (0..4)");
   decode
       ->add_option("-o,--output", dec->output,
                    "Output PNG (cell x in red, y in green); CSV next to it")

@@ -292,14 +292,10 @@ void add_tracking_commands(CLI::App& app, Context& context) {
       "synth", "Write a synthetic PAL laparoscope sequence with ground truth");
   synth->add_option("-o,--output", sargs->output, "Output folder")->required();
   synth->add_option("--frames", sargs->frames, "Number of frames (25 frames/s)")
-      ->capture_default_str()
       ->check(in_range(1, 100000));
-  synth
-      ->add_option("--color", sargs->color, "Shaft colour: dark-grey, black, blue, metallic, green")
-      ->capture_default_str();
-  synth->add_option("--seed", sargs->seed, "Random seed")
-      ->capture_default_str()
-      ->check(seed_value());
+  synth->add_option("--color", sargs->color,
+                    "Shaft colour: dark-grey, black, blue, metallic, green");
+  synth->add_option("--seed", sargs->seed, "Random seed")->check(seed_value());
   synth->add_flag("--no-occlusion", sargs->no_occlusion, "No full occlusion");
   synth->add_flag("--no-exit", sargs->no_exit, "No exit from the view");
   synth->add_flag("--joint-space", sargs->joint_space,
@@ -308,12 +304,10 @@ void add_tracking_commands(CLI::App& app, Context& context) {
   synth
       ->add_option("--base-rotation-error", sargs->rotation_error_deg,
                    "Calibration error of the base-to-base transform, degrees (--joint-space)")
-      ->capture_default_str()
       ->check(in_range(0, 180));
   synth
       ->add_option("--base-translation-error", sargs->translation_error_mm,
                    "Calibration error of the base-to-base transform, mm (--joint-space)")
-      ->capture_default_str()
       ->check(in_range(0, 1e4));
   add_json_flag(*synth, context);
   synth->callback([&context, sargs] { run_synth(context, *sargs); });
