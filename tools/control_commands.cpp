@@ -50,26 +50,23 @@ cv::Mat line_plot(const std::string& title, const std::string& xlabel, const std
 // ----------------------------------------------------------------------------------------------
 // servo
 
+/// `servo`: the library's ServoSimulationOptions and the plot folder.
 struct ServoArgs {
-  std::string task = "instrument";
+  control::ServoSimulationOptions options;
   std::string output = "onlinesurg-servo";
-  int iterations = 200;
-  bool no_predictor = false;
-  double noise_px = 0.0;
 };
 
+const std::vector<std::pair<std::string, control::ServoTask>> kServoTasks = {
+    {"instrument", control::ServoTask::kInstrument}, {"camera", control::ServoTask::kCamera}};
+
+/// "instrument" or "camera".
+std::string task_name(control::ServoTask task) {
+  return task == control::ServoTask::kCamera ? "camera" : "instrument";
+}
+
 void run_servo(const Context& context, const ServoArgs& a) {
-  control::ServoSimulationOptions o;
-  if (a.task == "instrument") {
-    o.task = control::ServoTask::kInstrument;
-  } else if (a.task == "camera") {
-    o.task = control::ServoTask::kCamera;
-  } else {
-    throw InvalidArgument("--task must be 'instrument' or 'camera', got '" + a.task + "'");
-  }
-  o.iterations = a.iterations;
-  o.use_predictor = !a.no_predictor;
-  o.feature_noise_px = a.noise_px;
+  const control::ServoSimulationOptions& o = a.options;
+  const std::string task = task_name(o.task);
   const control::ServoSimulationResult r = control::simulate_servo(o, progress_bar(context));
   create_output_folder(a.output);
   Series left{"left image", kRed, {}, {}}, right{"right image", kBlue, {}, {}},
@@ -98,15 +95,15 @@ void run_servo(const Context& context, const ServoArgs& a) {
                  p2 = fs::path(a.output) / "servo_error.png",
                  p3 = fs::path(a.output) / "servo_twist.png",
                  p4 = fs::path(a.output) / "servo_rcm.png";
-  io::write_image(p1, line_plot("(a) image trajectory (" + a.task + ")", "u [px]", "v [px]",
+  io::write_image(p1, line_plot("(a) image trajectory (" + task + ")", "u [px]", "v [px]",
                                 image_series, true, true));
   io::write_image(p2, line_plot("(b) error decay", "t [s]", "log10 error [px]", {err}));
   io::write_image(p3, line_plot("(c) velocity screw", "t [s]", "[mm/s], [rad/s x10 mm]", twist));
   io::write_image(p4, line_plot("(d) remote centre of motion", "t [s]", "distance [nm]", {rcm}));
   const bool ok = r.status == control::ServoSimulationStatus::kConverged;
-  const nlohmann::json result = {{"task", a.task},
+  const nlohmann::json result = {{"task", task},
                                  {"converged", ok},
-                                 {"iterations", a.iterations},
+                                 {"iterations", o.iterations},
                                  {"iterations_to_1px", r.iterations_to_1px},
                                  {"switch_iteration", r.switch_iteration},
                                  {"final_error_px", r.final_error_px},
@@ -119,7 +116,7 @@ void run_servo(const Context& context, const ServoArgs& a) {
     std::printf(
         "servo (%s): %s, < 1 px after %d of %d frames, final error %.3g px, max RCM distance %.3g "
         "mm\n",
-        a.task.c_str(), ok ? "converged" : "NOT converged", r.iterations_to_1px, a.iterations,
+        task.c_str(), ok ? "converged" : "NOT converged", r.iterations_to_1px, o.iterations,
         r.final_error_px, r.max_rcm_distance);
     std::printf("  wrote %s, %s, %s, %s\n", p1.c_str(), p2.c_str(), p3.c_str(), p4.c_str());
   });
@@ -301,24 +298,14 @@ void run_handeye(const Context& context, const HandEyeArgs& a) {
 // ----------------------------------------------------------------------------------------------
 // gaze
 
+/// `gaze`: the library's GazeSimulationOptions and the plot file.
 struct GazeArgs {
-  double tau = 0.3;
-  double fixation_s = 4.0;
-  double jitter_px = 15.0;
-  double drift_px = 4.0;
-  double blink_interval = 3.0;
-  unsigned seed = 1;
+  control::GazeSimulationOptions options;
   std::string output;
 };
 
 void run_gaze(const Context& context, const GazeArgs& a) {
-  control::GazeSimulationOptions o;
-  o.filter.tau = a.tau;
-  o.fixation_duration = a.fixation_s;
-  o.jitter_px = a.jitter_px;
-  o.drift_px = a.drift_px;
-  o.blink_interval = a.blink_interval;
-  o.seed = a.seed;
+  const control::GazeSimulationOptions& o = a.options;
   if (!a.output.empty() && fs::path(a.output).extension() != ".png")
     throw InvalidArgument("-o: the plot must be a .png file, got '" + a.output + "'");
   const control::GazeSimulationResult r = control::simulate_gaze(o, progress_bar(context));
@@ -334,7 +321,7 @@ void run_gaze(const Context& context, const GazeArgs& a) {
                          {"filtered_jitter_px", f.filtered_jitter_px}});
   }
   nlohmann::json result = {{"aligned", ok},
-                           {"tau_s", a.tau},
+                           {"tau_s", o.filter.tau},
                            {"raw_jitter_px", r.raw_jitter_px},
                            {"filtered_jitter_px", r.filtered_jitter_px},
                            {"jitter_reduction", r.jitter_reduction},
@@ -364,8 +351,8 @@ void run_gaze(const Context& context, const GazeArgs& a) {
     cv::Mat picture;
     cv::vconcat(
         std::vector<cv::Mat>{
-            line_plot("gaze on screen, horizontal (tau " + tick_label(a.tau) + " s)", "t [s]",
-                      "u [px]", {raw_x, true_x, filt_x}),
+            line_plot("gaze on screen, horizontal (tau " + tick_label(o.filter.tau) + " s)",
+                      "t [s]", "u [px]", {raw_x, true_x, filt_x}),
             line_plot("gaze on screen, vertical", "t [s]", "v [px]", {raw_y, true_y, filt_y}),
             line_plot("laparoscope alignment: fixation target to image "
                       "centre",
@@ -379,7 +366,7 @@ void run_gaze(const Context& context, const GazeArgs& a) {
         "gaze (tau %.3g s): %s; jitter %.1f px raw -> %.2f px filtered (x%.1f, white-noise bound "
         "x%.1f); max reaction (half-way) %.3f s, max final error %.2f px, max RCM distance %.2g "
         "mm\n",
-        a.tau, ok ? "aligned with every fixation" : "NOT aligned", r.raw_jitter_px,
+        o.filter.tau, ok ? "aligned with every fixation" : "NOT aligned", r.raw_jitter_px,
         r.filtered_jitter_px, r.jitter_reduction, r.white_noise_reduction, r.max_reaction_time,
         r.max_final_error_px, r.max_rcm_distance);
     if (!a.output.empty()) std::printf("  wrote %s\n", a.output.c_str());
@@ -391,15 +378,14 @@ void add_servo_command(CLI::App& app, Context& context) {
   auto servo_args = std::make_shared<ServoArgs>();
   CLI::App* servo = app.add_subcommand(
       "servo", "Visual servoing under the trocar constraint: Fig. 4.7 simulation with PNG plots");
-  servo->add_option("--task", servo_args->task,
-                    "instrument (stereo IBVS) or camera (laparoscope alignment)");
-  servo
-      ->add_option("--iterations", servo_args->iterations,
-                   "Vision frames to simulate (25 frames/s)")
+  control::ServoSimulationOptions& o = servo_args->options;
+  add_enum_option(*servo, "--task", o.task, kServoTasks,
+                  "instrument (stereo IBVS) or camera (laparoscope alignment)");
+  servo->add_option("--iterations", o.iterations, "Vision frames to simulate (25 frames/s)")
       ->check(in_range(1, 100000));
-  servo->add_option("--noise-px", servo_args->noise_px, "Tracking noise per coordinate, px")
+  servo->add_option("--noise-px", o.feature_noise_px, "Tracking noise per coordinate, px")
       ->check(in_range(0.0, 100.0));
-  servo->add_flag("--no-predictor", servo_args->no_predictor,
+  servo->add_flag("!--no-predictor", o.use_predictor,
                   "Hold features between frames instead of the Kalman prediction");
   servo->add_option("-o,--output", servo_args->output, "Output folder for the plots");
   add_json_flag(*servo, context);
@@ -458,17 +444,19 @@ void add_gaze_command(CLI::App& app, Context& context) {
       "gaze",
       "Gaze-contingent laparoscope alignment (A.3): simulated eye tracker, exponential filter "
       "(A.28)-(A.29), camera servo (4.24)");
-  gz->add_option("--tau", gz_args->tau, "Filter time scale tau of (A.29), s")
+  gz->add_option("--tau", gz_args->options.filter.tau, "Filter time scale tau of (A.29), s")
       ->check(in_range(1e-3, 100.0));
-  gz->add_option("--fixation-s", gz_args->fixation_s, "Time per fixation (4 targets), s")
+  gz->add_option("--fixation-s", gz_args->options.fixation_duration,
+                 "Time per fixation (4 targets), s")
       ->check(in_range(0.1, 600.0));
-  gz->add_option("--jitter-px", gz_args->jitter_px, "White eye-tracker noise per axis, px")
+  gz->add_option("--jitter-px", gz_args->options.jitter_px, "White eye-tracker noise per axis, px")
       ->check(in_range(0.0, 200.0));
-  gz->add_option("--drift-px", gz_args->drift_px, "Slow tracker drift (sigma), px")
+  gz->add_option("--drift-px", gz_args->options.drift_px, "Slow tracker drift (sigma), px")
       ->check(in_range(0.0, 200.0));
-  gz->add_option("--blink-interval", gz_args->blink_interval, "Time between blinks, s (0: none)")
+  gz->add_option("--blink-interval", gz_args->options.blink_interval,
+                 "Time between blinks, s (0: none)")
       ->check(in_range(0.0, 600.0));
-  gz->add_option("--seed", gz_args->seed, "Noise seed")->check(seed_value());
+  gz->add_option("--seed", gz_args->options.seed, "Noise seed")->check(seed_value());
   gz->add_option("-o,--output", gz_args->output,
                  "Plot (PNG): raw vs filtered gaze and the image-centre error");
   add_json_flag(*gz, context);
