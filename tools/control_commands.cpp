@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
-#include <opencv2/imgproc.hpp>
+#include <opencv2/core.hpp>
 #include <stdexcept>
 
 #include "cli.hpp"
@@ -14,18 +14,20 @@
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
+#include "plot.hpp"
 
 namespace onlinesurg::cli {
 namespace {
 
 namespace fs = std::filesystem;
 
-/// One curve of a line plot.
-struct Series {
-  std::string name;
-  cv::Scalar colour;
-  std::vector<double> x, y;
-};
+using plot::kBlack;
+using plot::kBlue;
+using plot::kGreen;
+using plot::kGrey;
+using plot::kOrange;
+using plot::kRed;
+using plot::Series;
 
 std::string tick_label(double v) {
   char buf[32];
@@ -33,97 +35,38 @@ std::string tick_label(double v) {
   return buf;
 }
 
-/// A line plot with axes, ticks, labels and a legend, drawn with OpenCV (presentation only).
+/// A 720 × 480 line chart of the control simulations' curves.
 cv::Mat line_plot(const std::string& title, const std::string& xlabel, const std::string& ylabel,
                   const std::vector<Series>& series, bool equal_aspect = false,
                   bool flip_y = false) {
-  const int W = 720, H = 480, left = 70, right = 20, top = 40, bottom = 50;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
-  for (const Series& s : series) {
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-      x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]), y0 = std::min(y0, s.y[i]),
-      y1 = std::max(y1, s.y[i]);
-    }
-  }
-  if (!(x1 > x0)) x0 -= 1, x1 += 1;
-  if (!(y1 > y0)) y0 -= 1, y1 += 1;
-  const double pad = 0.05 * (y1 - y0);
-  y0 -= pad, y1 += pad;
-  const double pw = W - left - right, ph = H - top - bottom;
-  if (equal_aspect) {
-    const double sx = (x1 - x0) / pw, sy = (y1 - y0) / ph, s = std::max(sx, sy);
-    const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
-    x0 = cx - 0.5 * s * pw, x1 = cx + 0.5 * s * pw, y0 = cy - 0.5 * s * ph, y1 = cy + 0.5 * s * ph;
-  }
-  auto to_px = [&](double x, double y) {
-    const double v = flip_y ? (y - y0) / (y1 - y0) : 1.0 - (y - y0) / (y1 - y0);
-    return cv::Point2d(left + (x - x0) / (x1 - x0) * pw, top + v * ph);
-  };
-  cv::rectangle(img, cv::Point(left, top), cv::Point(W - right, H - bottom), cv::Scalar(0, 0, 0),
-                1);
-  for (int k = 0; k <= 5; ++k) {
-    const double xv = x0 + (x1 - x0) * k / 5.0, yv = y0 + (y1 - y0) * k / 5.0;
-    const cv::Point2d px = to_px(xv, y0), py = to_px(x0, yv);
-    cv::line(img, cv::Point2d(px.x, top), cv::Point2d(px.x, H - bottom), cv::Scalar(230, 230, 230),
-             1);
-    cv::line(img, cv::Point2d(left, py.y), cv::Point2d(W - right, py.y), cv::Scalar(230, 230, 230),
-             1);
-    cv::putText(img, tick_label(xv), cv::Point2d(px.x - 15, H - bottom + 18),
-                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    cv::putText(img, tick_label(yv), cv::Point2d(5, py.y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  }
-  cv::putText(img, title, cv::Point(left, 25), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0),
-              1, cv::LINE_AA);
-  cv::putText(img, xlabel, cv::Point(W / 2 - 40, H - 12), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, ylabel, cv::Point(5, top - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  int legend_y = top + 18;
-  for (const Series& s : series) {
-    std::vector<cv::Point> pts;
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) pts.push_back(to_px(s.x[i], s.y[i]));
-    }
-    if (pts.size() > 1) cv::polylines(img, pts, false, s.colour, 2, cv::LINE_AA);
-    if (pts.size() == 1) cv::circle(img, pts[0], 4, s.colour, -1, cv::LINE_AA);
-    cv::line(img, cv::Point(W - right - 170, legend_y - 4),
-             cv::Point(W - right - 145, legend_y - 4), s.colour, 2);
-    cv::putText(img, s.name, cv::Point(W - right - 140, legend_y), cv::FONT_HERSHEY_SIMPLEX, 0.42,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    legend_y += 18;
-  }
-  return img;
+  return plot::line_chart({.title = title,
+                           .x_label = xlabel,
+                           .y_label = ylabel,
+                           .series = series,
+                           .equal_aspect = equal_aspect,
+                           .flip_y = flip_y});
 }
-
-const cv::Scalar kRed(40, 40, 220), kBlack(0, 0, 0), kBlue(200, 90, 30), kGreen(60, 160, 60),
-    kGrey(150, 150, 150), kOrange(0, 140, 255);
 
 // ----------------------------------------------------------------------------------------------
 // servo
 
+/// `servo`: the library's ServoSimulationOptions and the plot folder.
 struct ServoArgs {
-  std::string task = "instrument";
+  control::ServoSimulationOptions options;
   std::string output = "onlinesurg-servo";
-  int iterations = 200;
-  bool no_predictor = false;
-  double noise_px = 0.0;
 };
 
+const std::vector<std::pair<std::string, control::ServoTask>> kServoTasks = {
+    {"instrument", control::ServoTask::kInstrument}, {"camera", control::ServoTask::kCamera}};
+
+/// "instrument" or "camera".
+std::string task_name(control::ServoTask task) {
+  return task == control::ServoTask::kCamera ? "camera" : "instrument";
+}
+
 void run_servo(const Context& context, const ServoArgs& a) {
-  control::ServoSimulationOptions o;
-  if (a.task == "instrument") {
-    o.task = control::ServoTask::kInstrument;
-  } else if (a.task == "camera") {
-    o.task = control::ServoTask::kCamera;
-  } else {
-    throw InvalidArgument("--task must be 'instrument' or 'camera', got '" + a.task + "'");
-  }
-  o.iterations = a.iterations;
-  o.use_predictor = !a.no_predictor;
-  o.feature_noise_px = a.noise_px;
+  const control::ServoSimulationOptions& o = a.options;
+  const std::string task = task_name(o.task);
   const control::ServoSimulationResult r = control::simulate_servo(o, progress_bar(context));
   create_output_folder(a.output);
   Series left{"left image", kRed, {}, {}}, right{"right image", kBlue, {}, {}},
@@ -152,15 +95,15 @@ void run_servo(const Context& context, const ServoArgs& a) {
                  p2 = fs::path(a.output) / "servo_error.png",
                  p3 = fs::path(a.output) / "servo_twist.png",
                  p4 = fs::path(a.output) / "servo_rcm.png";
-  io::write_image(p1, line_plot("(a) image trajectory (" + a.task + ")", "u [px]", "v [px]",
+  io::write_image(p1, line_plot("(a) image trajectory (" + task + ")", "u [px]", "v [px]",
                                 image_series, true, true));
   io::write_image(p2, line_plot("(b) error decay", "t [s]", "log10 error [px]", {err}));
   io::write_image(p3, line_plot("(c) velocity screw", "t [s]", "[mm/s], [rad/s x10 mm]", twist));
   io::write_image(p4, line_plot("(d) remote centre of motion", "t [s]", "distance [nm]", {rcm}));
   const bool ok = r.status == control::ServoSimulationStatus::kConverged;
-  const nlohmann::json result = {{"task", a.task},
+  const nlohmann::json result = {{"task", task},
                                  {"converged", ok},
-                                 {"iterations", a.iterations},
+                                 {"iterations", o.iterations},
                                  {"iterations_to_1px", r.iterations_to_1px},
                                  {"switch_iteration", r.switch_iteration},
                                  {"final_error_px", r.final_error_px},
@@ -173,7 +116,7 @@ void run_servo(const Context& context, const ServoArgs& a) {
     std::printf(
         "servo (%s): %s, < 1 px after %d of %d frames, final error %.3g px, max RCM distance %.3g "
         "mm\n",
-        a.task.c_str(), ok ? "converged" : "NOT converged", r.iterations_to_1px, a.iterations,
+        task.c_str(), ok ? "converged" : "NOT converged", r.iterations_to_1px, o.iterations,
         r.final_error_px, r.max_rcm_distance);
     std::printf("  wrote %s, %s, %s, %s\n", p1.c_str(), p2.c_str(), p3.c_str(), p4.c_str());
   });
@@ -240,7 +183,7 @@ void run_cut(const Context& context, const CutArgs& a) {
     o.path_from_image = a.from_image;
     o.guide.predict_between_frames = !a.hold;
     const control::CutSimulationResult r = control::simulate_cut(o, progress_bar(context));
-    const cv::Scalar c = m == "guided" ? kRed : kBlue;
+    const plot::Colour c = m == "guided" ? kRed : kBlue;
     Series t{m + " blade", c, {}, {}}, l{m, c, {}, {}}, an{m, c, {}, {}};
     for (const auto& s : r.samples) {
       t.x.push_back(s.blade.x()), t.y.push_back(s.blade.y());
@@ -355,24 +298,14 @@ void run_handeye(const Context& context, const HandEyeArgs& a) {
 // ----------------------------------------------------------------------------------------------
 // gaze
 
+/// `gaze`: the library's GazeSimulationOptions and the plot file.
 struct GazeArgs {
-  double tau = 0.3;
-  double fixation_s = 4.0;
-  double jitter_px = 15.0;
-  double drift_px = 4.0;
-  double blink_interval = 3.0;
-  unsigned seed = 1;
+  control::GazeSimulationOptions options;
   std::string output;
 };
 
 void run_gaze(const Context& context, const GazeArgs& a) {
-  control::GazeSimulationOptions o;
-  o.filter.tau = a.tau;
-  o.fixation_duration = a.fixation_s;
-  o.jitter_px = a.jitter_px;
-  o.drift_px = a.drift_px;
-  o.blink_interval = a.blink_interval;
-  o.seed = a.seed;
+  const control::GazeSimulationOptions& o = a.options;
   if (!a.output.empty() && fs::path(a.output).extension() != ".png")
     throw InvalidArgument("-o: the plot must be a .png file, got '" + a.output + "'");
   const control::GazeSimulationResult r = control::simulate_gaze(o, progress_bar(context));
@@ -388,7 +321,7 @@ void run_gaze(const Context& context, const GazeArgs& a) {
                          {"filtered_jitter_px", f.filtered_jitter_px}});
   }
   nlohmann::json result = {{"aligned", ok},
-                           {"tau_s", a.tau},
+                           {"tau_s", o.filter.tau},
                            {"raw_jitter_px", r.raw_jitter_px},
                            {"filtered_jitter_px", r.filtered_jitter_px},
                            {"jitter_reduction", r.jitter_reduction},
@@ -415,17 +348,17 @@ void run_gaze(const Context& context, const GazeArgs& a) {
       true_y.x.push_back(s.time), true_y.y.push_back(s.true_px.y());
       err.x.push_back(s.time), err.y.push_back(s.centre_error_px);
     }
-    cv::Mat plot;
+    cv::Mat picture;
     cv::vconcat(
         std::vector<cv::Mat>{
-            line_plot("gaze on screen, horizontal (tau " + tick_label(a.tau) + " s)", "t [s]",
-                      "u [px]", {raw_x, true_x, filt_x}),
+            line_plot("gaze on screen, horizontal (tau " + tick_label(o.filter.tau) + " s)",
+                      "t [s]", "u [px]", {raw_x, true_x, filt_x}),
             line_plot("gaze on screen, vertical", "t [s]", "v [px]", {raw_y, true_y, filt_y}),
             line_plot("laparoscope alignment: fixation target to image "
                       "centre",
                       "t [s]", "error [px]", {err})},
-        plot);
-    io::write_image(a.output, plot);
+        picture);
+    io::write_image(a.output, picture);
     result["output"] = a.output;
   }
   emit(context, result, [&] {
@@ -433,7 +366,7 @@ void run_gaze(const Context& context, const GazeArgs& a) {
         "gaze (tau %.3g s): %s; jitter %.1f px raw -> %.2f px filtered (x%.1f, white-noise bound "
         "x%.1f); max reaction (half-way) %.3f s, max final error %.2f px, max RCM distance %.2g "
         "mm\n",
-        a.tau, ok ? "aligned with every fixation" : "NOT aligned", r.raw_jitter_px,
+        o.filter.tau, ok ? "aligned with every fixation" : "NOT aligned", r.raw_jitter_px,
         r.filtered_jitter_px, r.jitter_reduction, r.white_noise_reduction, r.max_reaction_time,
         r.max_final_error_px, r.max_rcm_distance);
     if (!a.output.empty()) std::printf("  wrote %s\n", a.output.c_str());
@@ -441,55 +374,45 @@ void run_gaze(const Context& context, const GazeArgs& a) {
   if (!ok) throw std::runtime_error("the laparoscope did not settle on every fixation");
 }
 
-}  // namespace
-
-void add_control_commands(CLI::App& app, Context& context) {
+void add_servo_command(CLI::App& app, Context& context) {
   auto servo_args = std::make_shared<ServoArgs>();
   CLI::App* servo = app.add_subcommand(
       "servo", "Visual servoing under the trocar constraint: Fig. 4.7 simulation with PNG plots");
-  servo
-      ->add_option("--task", servo_args->task,
-                   "instrument (stereo IBVS) or camera (laparoscope alignment)")
-      ->capture_default_str();
-  servo
-      ->add_option("--iterations", servo_args->iterations,
-                   "Vision frames to simulate (25 frames/s)")
-      ->capture_default_str()
+  control::ServoSimulationOptions& o = servo_args->options;
+  add_enum_option(*servo, "--task", o.task, kServoTasks,
+                  "instrument (stereo IBVS) or camera (laparoscope alignment)");
+  servo->add_option("--iterations", o.iterations, "Vision frames to simulate (25 frames/s)")
       ->check(in_range(1, 100000));
-  servo->add_option("--noise-px", servo_args->noise_px, "Tracking noise per coordinate, px")
-      ->capture_default_str()
+  servo->add_option("--noise-px", o.feature_noise_px, "Tracking noise per coordinate, px")
       ->check(in_range(0.0, 100.0));
-  servo->add_flag("--no-predictor", servo_args->no_predictor,
+  servo->add_flag("!--no-predictor", o.use_predictor,
                   "Hold features between frames instead of the Kalman prediction");
-  servo->add_option("-o,--output", servo_args->output, "Output folder for the plots")
-      ->capture_default_str();
+  servo->add_option("-o,--output", servo_args->output, "Output folder for the plots");
   add_json_flag(*servo, context);
   servo->callback([&context, servo_args] { run_servo(context, *servo_args); });
+}
 
+void add_cut_command(CLI::App& app, Context& context) {
   auto cut_args = std::make_shared<CutArgs>();
   CLI::App* cut = app.add_subcommand(
       "cut", "Guided vs manual cutting with haptic fixtures: Fig. 4.11 simulation with PNG plots");
-  cut->add_option("--path", cut_args->path, "Cut path (sine: Fig. 4.11, amplitude 7 mm)")
-      ->capture_default_str();
-  cut->add_option("--mode", cut_args->mode, "guided, manual or both")->capture_default_str();
+  cut->add_option("--path", cut_args->path, "Cut path (sine: Fig. 4.11, amplitude 7 mm)");
+  cut->add_option("--mode", cut_args->mode, "guided, manual or both");
   cut->add_option("--offset", cut_args->offset, "Lateral start offset of the blade, mm")
-      ->capture_default_str()
       ->check(in_range(-5.0, 5.0));
   cut->add_option("--duration", cut_args->duration, "Simulated time, s")
-      ->capture_default_str()
       ->check(in_range(0.1, 600.0));
-  cut->add_option("--seed", cut_args->seed, "Noise seed")
-      ->capture_default_str()
-      ->check(seed_value());
+  cut->add_option("--seed", cut_args->seed, "Noise seed")->check(seed_value());
   cut->add_flag("--from-image", cut_args->from_image,
                 "Guided: re-extract the path from the rendered micro-camera image every frame");
   cut->add_flag("--hold", cut_args->hold,
                 "Guided: hold the blade between vision frames instead of the Kalman prediction");
-  cut->add_option("-o,--output", cut_args->output, "Output folder for the plots")
-      ->capture_default_str();
+  cut->add_option("-o,--output", cut_args->output, "Output folder for the plots");
   add_json_flag(*cut, context);
   cut->callback([&context, cut_args] { run_cut(context, *cut_args); });
+}
 
+void add_handeye_command(CLI::App& app, Context& context) {
   auto he_args = std::make_shared<HandEyeArgs>();
   CLI::App* he = app.add_subcommand(
       "handeye", "Hand-eye calibration AX = XB: Ceres and OpenCV's five methods");
@@ -500,49 +423,53 @@ void add_control_commands(CLI::App& app, Context& context) {
   he->add_option("-o,--output", he_args->output, "Also write the JSON result to this file");
   he->add_option("--sigma-camera-rot", he_args->sigma_cam_rot,
                  "Camera pose rotation noise σ for the Ceres ML estimate, rad")
-      ->capture_default_str()
       ->check(positive());
   he->add_option("--sigma-camera-trans", he_args->sigma_cam_trans,
                  "Camera pose translation noise σ, mm")
-      ->capture_default_str()
       ->check(positive());
   he->add_option(
         "--sigma-robot-rot", he_args->sigma_robot_rot,
         "Robot pose rotation noise σ, rad (0 with --sigma-robot-trans 0: camera-only model)")
-      ->capture_default_str()
       ->check(in_range(0, 1e300));
   he->add_option("--sigma-robot-trans", he_args->sigma_robot_trans,
                  "Robot pose translation noise σ, mm")
-      ->capture_default_str()
       ->check(in_range(0, 1e300));
   add_json_flag(*he, context);
   he->callback([&context, he_args] { run_handeye(context, *he_args); });
+}
 
+void add_gaze_command(CLI::App& app, Context& context) {
   auto gz_args = std::make_shared<GazeArgs>();
   CLI::App* gz = app.add_subcommand(
       "gaze",
       "Gaze-contingent laparoscope alignment (A.3): simulated eye tracker, exponential filter "
       "(A.28)-(A.29), camera servo (4.24)");
-  gz->add_option("--tau", gz_args->tau, "Filter time scale tau of (A.29), s")
-      ->capture_default_str()
+  gz->add_option("--tau", gz_args->options.filter.tau, "Filter time scale tau of (A.29), s")
       ->check(in_range(1e-3, 100.0));
-  gz->add_option("--fixation-s", gz_args->fixation_s, "Time per fixation (4 targets), s")
-      ->capture_default_str()
+  gz->add_option("--fixation-s", gz_args->options.fixation_duration,
+                 "Time per fixation (4 targets), s")
       ->check(in_range(0.1, 600.0));
-  gz->add_option("--jitter-px", gz_args->jitter_px, "White eye-tracker noise per axis, px")
-      ->capture_default_str()
+  gz->add_option("--jitter-px", gz_args->options.jitter_px, "White eye-tracker noise per axis, px")
       ->check(in_range(0.0, 200.0));
-  gz->add_option("--drift-px", gz_args->drift_px, "Slow tracker drift (sigma), px")
-      ->capture_default_str()
+  gz->add_option("--drift-px", gz_args->options.drift_px, "Slow tracker drift (sigma), px")
       ->check(in_range(0.0, 200.0));
-  gz->add_option("--blink-interval", gz_args->blink_interval, "Time between blinks, s (0: none)")
-      ->capture_default_str()
+  gz->add_option("--blink-interval", gz_args->options.blink_interval,
+                 "Time between blinks, s (0: none)")
       ->check(in_range(0.0, 600.0));
-  gz->add_option("--seed", gz_args->seed, "Noise seed")->capture_default_str()->check(seed_value());
+  gz->add_option("--seed", gz_args->options.seed, "Noise seed")->check(seed_value());
   gz->add_option("-o,--output", gz_args->output,
                  "Plot (PNG): raw vs filtered gaze and the image-centre error");
   add_json_flag(*gz, context);
   gz->callback([&context, gz_args] { run_gaze(context, *gz_args); });
+}
+
+}  // namespace
+
+void add_control_commands(CLI::App& app, Context& context) {
+  add_servo_command(app, context);
+  add_cut_command(app, context);
+  add_handeye_command(app, context);
+  add_gaze_command(app, context);
 }
 
 }  // namespace onlinesurg::cli
