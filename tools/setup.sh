@@ -65,11 +65,12 @@ if command -v clang++ >/dev/null; then
   tests/fuzz/run.sh build/fuzz 60 --runs 3000
 fi
 
-log "ThreadSanitizer: the threaded renderer and the stereo --jobs batch (build/tsan, 2 targets only)"
+log "ThreadSanitizer: parallel_for, the threaded renderer and the stereo --jobs batch (build/tsan, 3 targets only)"
 cmake --preset tsan >/dev/null
 cmake --build --preset tsan -j "$jobs"
 export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/tsan.supp"
-# Every renderer test that renders with threads = 2 (row pool in src/sim/renderer.cpp).
+# core::parallel_for itself, then every renderer test that renders with threads = 2.
+build/tsan/tests/onlinesurg_core_tests --gtest_filter='ParallelFor.*' --gtest_brief=1
 build/tsan/tests/onlinesurg_sim_tests \
   --gtest_filter='StereoRenderer.*:ProceduralScene.*:DecodingExperiment.*' --gtest_brief=1
 tsan_tmp=$(mktemp -d)
@@ -78,12 +79,15 @@ for scene in plane tilted; do  # two small pairs, rendered with 2 threads
   build/tsan/tools/onlinesurg simulate --scene "$scene" --resolution 48 --samples 1 --threads 2 \
     -o "$tsan_tmp/pairs/$scene" -q
 done
-# The batch pool of tools/stereo_commands.cpp: two pairs on two threads.
+# The --jobs batch of tools/stereo_commands.cpp (on parallel_for): two pairs on two threads.
 build/tsan/tools/onlinesurg stereo --pairs "$tsan_tmp/pairs" -o "$tsan_tmp/out" --jobs 2 \
   --max-disparity 16 --iterations 2 --levels 2 -q
 python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['pairs'] == 2 and j['failed'] == 0, j" \
   "$tsan_tmp/out/summary.json"
 unset TSAN_OPTIONS
+
+log "function length: nothing in src/ or tools/ over 80 lines (tools/check_function_length.py)"
+python3 tools/check_function_length.py src tools
 
 log "formatting (clang-format, .clang-format)"
 mapfile -t sources < <(git ls-files '*.hpp' '*.cpp')

@@ -50,7 +50,14 @@ class StorageScan {
         const std::string_view rest = line_.substr(i);
         const bool marker =
             rest.substr(0, 3) == "---" && (rest.size() == 3 || rest[3] == ' ' || rest[3] == '\r');
-        if (!marker) {
+        if (marker) {
+          // OpenCV writes "---" alone; its parser hung on "---  tati%YAML:1.0" followed by an
+          // open quote (fuzzer finding), so a document marker carries nothing but a comment.
+          const std::size_t after = rest.find_first_not_of(" \r", 3);
+          if (after != std::string_view::npos && rest[after] != '#')
+            throw InputError(source_, detail::concat("content after the '---' document marker",
+                                                     where()));
+        } else {
           check_base_indent(i);
           while (!indents.empty() && indents.back() > i) indents.pop_back();
           if (indents.empty() || indents.back() < i) indents.push_back(i);

@@ -1,9 +1,7 @@
 find_package(embree 3 REQUIRED)
-find_package(assimp REQUIRED)
 onlinesurg_add_component(NAME sim
-  SOURCES decoding_experiment.cpp ground_truth.cpp mesh_io.cpp ply_reader.cpp procedural.cpp projector.cpp renderer.cpp rig.cpp scene.cpp scene_file.cpp output.cpp
+  SOURCES decoding_experiment.cpp ground_truth.cpp mesh_io.cpp mesh_readers.cpp procedural.cpp projector.cpp renderer.cpp rig.cpp scene.cpp scene_file.cpp output.cpp
   DEPS core io camera pattern
   LIBS opencv_core
-  PRIVATE_LIBS embree assimp::assimp)
+  PRIVATE_LIBS embree)
 onlinesurg_export_dependency("embree 3")
-onlinesurg_export_dependency("assimp")

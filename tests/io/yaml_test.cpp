@@ -121,6 +121,21 @@ TEST(Yaml, GarbageAfterTheYamlDirectiveIsAnInputError) {
             std::string::npos);
 }
 
+TEST(Yaml, ContentAfterTheDocumentMarkerIsRefused) {
+  // Fuzzer finding (tests/fuzz/regressions/handeye/hang-content-after-document-marker.yaml):
+  // OpenCV 4.6's parser looped forever on "---  tati%YAML:1.0" followed by an open quote.
+  const fs::path file = fs::path(ONLINESURG_DATA_DIR) /
+                        "../tests/fuzz/regressions/handeye/hang-content-after-document-marker.yaml";
+  const std::string message = input_error([&] { (void)open_storage(file); });
+  EXPECT_NE(message.find("content after the '---' document marker (line 2)"), std::string::npos)
+      << message;
+  for (const char* ok : {"%YAML:1.0\n---\na: 1\n", "%YAML:1.0\n---   # comment\na: 1\n",
+                         "%YAML:1.0\n--- \r\na: 1\n"})
+    EXPECT_NO_THROW((void)parse_storage(ok, StorageFormat::kYaml, "ok.yaml")) << ok;
+  EXPECT_THROW((void)parse_storage("%YAML:1.0\n--- a: 1\n", StorageFormat::kYaml, "bad.yaml"),
+               InputError);
+}
+
 TEST(Yaml, DirectivesOtherThanTheYamlVersionAreRefused) {
   // Fuzzer finding (tests/fuzz/regressions/calibration/hang-unsupported-directive.yaml): OpenCV
   // 4.6's parser looped forever on a '%' line that is no version directive.

@@ -7,6 +7,7 @@ if(ONLINESURG_BUILD_TOOLS)
   set_tests_properties(sim.cli_simulate PROPERTIES LABELS sim)
 endif()
 
-# The PLY reader is compared with assimp's PLY import, which it replaced (issue 14).
+# The mesh readers are compared with assimp's import, which they replaced (issue 14); assimp is
+# a test-only reference, the library does not link it.
 find_package(assimp REQUIRED)
 target_link_libraries(${target} PRIVATE assimp::assimp)

@@ -1,5 +1,5 @@
 #pragma once
-/// Loading triangle meshes (PLY, OBJ, STL and the other formats of assimp) and fitting them into
+/// Loading triangle meshes (PLY, OBJ, STL) and fitting them into
 /// the 3–15 mm working range of the micro camera.
 
 #include <Eigen/Core>
@@ -9,9 +9,10 @@
 
 namespace onlinesurg::sim {
 
-/// Loads all triangles of a mesh file (faces are triangulated, identical vertices joined). PLY is
-/// read by the project's own bounded reader, the other formats by assimp.
-/// Throws InputError naming the file when it is missing, does not parse or holds no triangle.
+/// Loads all triangles of a PLY (ASCII or binary), OBJ or STL (ASCII or binary) file, chosen by
+/// the extension: faces are triangulated, identical vertices joined, unused ones dropped. Throws
+/// InputError naming the file when it is missing, of another format, malformed (every count is
+/// checked against the file size and input_limits()) or holds no triangle.
 [[nodiscard]] TriangleMesh load_mesh(const std::filesystem::path& path);
 
 /// Scales and moves a mesh so its bounding box is centred at `centre_mm` with largest side

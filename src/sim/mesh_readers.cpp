@@ -1,4 +1,4 @@
-#include "ply_reader.hpp"
+#include "mesh_readers.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -8,7 +8,9 @@
 #include <cstdint>
 #include <cstring>
 #include <sstream>
+#include <string_view>
 #include <unordered_map>
+#include <vector>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/limits.hpp"
@@ -316,20 +318,24 @@ PlyData read_body(const std::string& bytes, const PlyHeader& header, const std::
 
 }  // namespace
 
-TriangleMesh read_ply(const std::string& bytes, const std::string& source) {
-  const PlyHeader header = parse_header(bytes, source);
-  const PlyData data = read_body(bytes, header, source);
-  // As assimp's PLY import with JoinIdenticalVertices did: vertices in the order the faces first
-  // use them, identical positions joined, unused vertices dropped (they would move fit_mesh's box).
+namespace {
+
+/// Triangles from polygons over `positions` (0-based indices), as assimp's import with
+/// Triangulate + JoinIdenticalVertices made them: vertices in the order the faces first use them,
+/// identical positions joined, unused vertices dropped (they would move fit_mesh's box), polygons
+/// as fans (exact for the convex polygons of scanned meshes), points and lines skipped.
+TriangleMesh build_mesh(const std::vector<Eigen::Vector3f>& positions,
+                        const std::vector<std::vector<std::int64_t>>& faces,
+                        const std::string& source) {
   TriangleMesh mesh;
   std::unordered_map<std::uint64_t, std::vector<int>> joined;  // position hash → mesh vertices
-  std::vector<int> remap(data.positions.size(), -1);
+  std::vector<int> remap(positions.size(), -1);
   auto vertex_of = [&](std::int64_t index) {
-    if (index < 0 || index >= static_cast<std::int64_t>(data.positions.size()))
+    if (index < 0 || index >= static_cast<std::int64_t>(positions.size()))
       throw InputError(source, "a face index is outside the vertex list");
     int& mapped = remap[static_cast<std::size_t>(index)];
     if (mapped >= 0) return mapped;
-    const Eigen::Vector3f& p = data.positions[static_cast<std::size_t>(index)];
+    const Eigen::Vector3f& p = positions[static_cast<std::size_t>(index)];
     if (!p.allFinite()) throw InputError(source, "the mesh has a non-finite vertex");
     std::uint64_t key = 1469598103934665603ull;
     for (int k = 0; k < 3; ++k) key = (key ^ std::bit_cast<std::uint32_t>(p[k])) * 1099511628211ull;
@@ -341,9 +347,7 @@ TriangleMesh read_ply(const std::string& bytes, const std::string& source) {
     joined[key].push_back(mapped);
     return mapped;
   };
-  for (const auto& face : data.faces) {
-    // Polygons become triangle fans (exact for the convex polygons of scanned meshes); points
-    // and lines are no surface and are skipped.
+  for (const auto& face : faces) {
     for (std::size_t k = 2; k < face.size(); ++k) {
       const int a = vertex_of(face[0]), b = vertex_of(face[k - 1]), c = vertex_of(face[k]);
       mesh.triangles.emplace_back(a, b, c);
@@ -351,6 +355,149 @@ TriangleMesh read_ply(const std::string& bytes, const std::string& source) {
   }
   if (mesh.triangles.empty()) throw InputError(source, "the mesh holds no triangle");
   return mesh;
+}
+
+/// The next whitespace-separated token of `line` from `pos` (empty at the end).
+std::string_view next_token(std::string_view line, std::size_t& pos) {
+  while (pos < line.size() && std::isspace(static_cast<unsigned char>(line[pos]))) ++pos;
+  const std::size_t start = pos;
+  while (pos < line.size() && !std::isspace(static_cast<unsigned char>(line[pos]))) ++pos;
+  return line.substr(start, pos - start);
+}
+
+bool parse_double(std::string_view token, double& value) {
+  const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
+  return ec == std::errc() && ptr == token.data() + token.size();
+}
+
+/// Three coordinates from `pos` on; false when they are not three numbers.
+bool parse_position(std::string_view line, std::size_t& pos, Eigen::Vector3f& p) {
+  for (int k = 0; k < 3; ++k) {
+    double value = 0.0;
+    if (!parse_double(next_token(line, pos), value)) return false;
+    p[k] = static_cast<float>(value);
+  }
+  return true;
+}
+
+std::string line_error(std::size_t line_number, const char* what) {
+  return onlinesurg::detail::concat("line ", line_number, ": ", what);
+}
+
+/// Calls `visit(line, number)` for every line of `bytes` (without its end of line).
+template <typename Visit>
+void for_each_line(const std::string& bytes, Visit&& visit) {
+  std::size_t pos = 0, number = 0;
+  while (pos < bytes.size()) {
+    std::size_t end = bytes.find('\n', pos);
+    if (end == std::string::npos) end = bytes.size();
+    std::string_view line(bytes.data() + pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    visit(line, ++number);
+    pos = end + 1;
+  }
+}
+
+/// One corner of an OBJ face ("i", "i/t", "i//n", "i/t/n"; negative: from the end) as a 0-based
+/// index into the `count` vertices read so far.
+bool parse_obj_corner(std::string_view token, std::size_t count, std::int64_t& index) {
+  const std::string_view number = token.substr(0, token.find('/'));
+  long long i = 0;
+  const auto [ptr, ec] = std::from_chars(number.data(), number.data() + number.size(), i);
+  if (ec != std::errc() || ptr != number.data() + number.size() || i == 0) return false;
+  index = i > 0 ? i - 1 : static_cast<std::int64_t>(count) + i;
+  return true;
+}
+
+void check_count(std::size_t count, const std::string& source, const char* what) {
+  check_limit(count, input_limits().max_items, source, what, "max_items");
+}
+
+}  // namespace
+
+TriangleMesh read_ply(const std::string& bytes, const std::string& source) {
+  const PlyHeader header = parse_header(bytes, source);
+  const PlyData data = read_body(bytes, header, source);
+  return build_mesh(data.positions, data.faces, source);
+}
+
+TriangleMesh read_obj(const std::string& bytes, const std::string& source) {
+  std::vector<Eigen::Vector3f> positions;
+  std::vector<std::vector<std::int64_t>> faces;
+  for_each_line(bytes, [&](std::string_view line, std::size_t number) {
+    std::size_t pos = 0;
+    const std::string_view keyword = next_token(line, pos);
+    if (keyword == "v") {
+      Eigen::Vector3f p;
+      if (!parse_position(line, pos, p))
+        throw InputError(source, line_error(number, "a vertex needs three numbers"));
+      positions.push_back(p);
+      check_count(positions.size(), source, "vertices");
+    } else if (keyword == "f") {
+      std::vector<std::int64_t> face;
+      for (std::string_view t = next_token(line, pos); !t.empty(); t = next_token(line, pos)) {
+        std::int64_t index = 0;
+        if (!parse_obj_corner(t, positions.size(), index))
+          throw InputError(source, line_error(number, "a face corner is not a vertex index"));
+        face.push_back(index);
+      }
+      faces.push_back(std::move(face));
+      check_count(faces.size(), source, "faces");
+    }
+    // Texture coordinates, normals, groups, materials, lines and points carry no surface.
+  });
+  return build_mesh(positions, faces, source);
+}
+
+TriangleMesh read_stl(const std::string& bytes, const std::string& source) {
+  std::vector<Eigen::Vector3f> positions;
+  std::vector<std::vector<std::int64_t>> faces;
+  auto add_triangle = [&](const Eigen::Vector3f& a, const Eigen::Vector3f& b,
+                          const Eigen::Vector3f& c) {
+    const auto first = static_cast<std::int64_t>(positions.size());
+    positions.insert(positions.end(), {a, b, c});
+    faces.push_back({first, first + 1, first + 2});
+    check_count(faces.size(), source, "triangles");
+  };
+  // Binary: an 80-byte header, a triangle count, 50 bytes a triangle. Some binary files start with
+  // "solid" too, so the size decides.
+  if (bytes.size() >= 84) {
+    std::uint32_t count = 0;
+    std::memcpy(&count, bytes.data() + 80, 4);  // little endian, as the format says
+    if (std::endian::native == std::endian::big) count = __builtin_bswap32(count);
+    if (bytes.size() == 84 + 50ull * count) {
+      for (std::uint32_t t = 0; t < count; ++t) {
+        const char* record = bytes.data() + 84 + 50ull * t + 12;  // after the normal
+        Eigen::Vector3f corner[3];
+        for (int k = 0; k < 3; ++k) {
+          float xyz[3];
+          std::memcpy(xyz, record + 12 * k, 12);
+          corner[k] = {xyz[0], xyz[1], xyz[2]};
+        }
+        add_triangle(corner[0], corner[1], corner[2]);
+      }
+      return build_mesh(positions, faces, source);
+    }
+  }
+  if (bytes.compare(0, 5, "solid") != 0)
+    throw InputError(source, "neither an ASCII STL ('solid ...') nor a binary STL of its size");
+  std::vector<Eigen::Vector3f> loop;
+  for_each_line(bytes, [&](std::string_view line, std::size_t number) {
+    std::size_t pos = 0;
+    const std::string_view keyword = next_token(line, pos);
+    if (keyword == "vertex") {
+      Eigen::Vector3f p;
+      if (!parse_position(line, pos, p))
+        throw InputError(source, line_error(number, "a vertex needs three numbers"));
+      loop.push_back(p);
+    } else if (keyword == "endloop") {
+      if (loop.size() != 3)
+        throw InputError(source, line_error(number, "a facet needs three vertices"));
+      add_triangle(loop[0], loop[1], loop[2]);
+      loop.clear();
+    }
+  });
+  return build_mesh(positions, faces, source);
 }
 
 }  // namespace onlinesurg::sim::detail

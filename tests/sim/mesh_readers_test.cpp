@@ -1,13 +1,15 @@
-// The project's PLY reader (sim::load_mesh for .ply files) against assimp's PLY import, which it
-// replaced because assimp loops forever on some malformed headers (issue 14).
+// The project's mesh readers (sim::load_mesh: PLY, OBJ, STL) against assimp's import, which they
+// replaced because assimp looped forever on a malformed PLY header and leaked on an OBJ (issue 14).
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <gtest/gtest.h>
 
 #include <array>
 #include <assimp/Importer.hpp>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "onlinesurg/core/error.hpp"
@@ -173,6 +175,113 @@ TEST(PlyReader, MalformedFilesAreInputErrorsNamingTheFile) {
       EXPECT_NE(std::string(e.what()).find("onlinesurg_ply_test_bad.ply"), std::string::npos)
           << what << ": " << e.what();
     }
+  }
+}
+
+/// `mesh` written as OBJ (1-based corners), ASCII STL or binary STL.
+std::string as_obj(const TriangleMesh& mesh) {
+  std::string out = "# icosphere\no sphere\n";
+  char line[128];
+  for (const auto& v : mesh.vertices) {
+    std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", v.x(), v.y(), v.z());
+    out += line;
+  }
+  for (const auto& t : mesh.triangles) {
+    std::snprintf(line, sizeof line, "f %d/1 %d//1 %d/1/1\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    out += line;
+  }
+  return out;
+}
+
+std::string as_ascii_stl(const TriangleMesh& mesh) {
+  std::string out = "solid icosphere\n";
+  char line[128];
+  for (const auto& t : mesh.triangles) {
+    out += "facet normal 0 0 0\n outer loop\n";
+    for (int k = 0; k < 3; ++k) {
+      const auto& v = mesh.vertices[t[k]];
+      std::snprintf(line, sizeof line, "  vertex %.9g %.9g %.9g\n", v.x(), v.y(), v.z());
+      out += line;
+    }
+    out += " endloop\nendfacet\n";
+  }
+  return out + "endsolid icosphere\n";
+}
+
+std::string as_binary_stl(const TriangleMesh& mesh) {
+  std::string out = "solid but binary" + std::string(64, ' ');  // some writers do start so
+  const auto count = static_cast<std::uint32_t>(mesh.triangles.size());
+  out.append(reinterpret_cast<const char*>(&count), 4);
+  for (const auto& t : mesh.triangles) {
+    out.append(12, '\0');  // normal
+    for (int k = 0; k < 3; ++k)
+      out.append(reinterpret_cast<const char*>(mesh.vertices[t[k]].data()), 12);
+    out.append(2, '\0');
+  }
+  return out;
+}
+
+TEST(ObjAndStlReaders, IcosphereEqualsAssimpsImportInEveryFormat) {
+  const TriangleMesh sphere = load_mesh(kData / "sim/icosphere.ply");
+  for (const auto& [name, bytes] : std::vector<std::pair<std::string, std::string>>{
+           {"sphere.obj", as_obj(sphere)},
+           {"sphere_ascii.stl", as_ascii_stl(sphere)},
+           {"sphere_binary.stl", as_binary_stl(sphere)}}) {
+    const auto path = write_temp(name, bytes);
+    const TriangleMesh mesh = load_mesh(path);
+    EXPECT_EQ(mesh.triangles.size(), 1280u) << name;
+    EXPECT_EQ(mesh.vertices.size(), 642u) << name;  // STL's repeated corners joined
+    expect_same_triangles(triangles_of(mesh), assimp_triangles(path));
+    expect_same_triangles(triangles_of(mesh), triangles_of(sphere));
+  }
+}
+
+TEST(ObjAndStlReaders, NegativeObjIndicesCountFromTheEnd) {
+  const TriangleMesh mesh =
+      load_mesh(write_temp("relative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\nl 1 2\n"));
+  ASSERT_EQ(mesh.triangles.size(), 1u);
+  EXPECT_EQ(triangles_of(mesh)[0][1], Eigen::Vector3f(1, 0, 0));
+}
+
+TEST(ObjAndStlReaders, MalformedFilesAreInputErrorsNamingTheFile) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"bad.obj", "v 0 0\nf 1 2 3\n"},
+      {"bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n"},
+      {"bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n"},
+      {"bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"},
+      {"bad.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"},
+      {"bad.obj", "# nothing\n"},
+      {"bad.stl", "solid x\nfacet\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\n"},
+      {"bad.stl", "solid x\nouter loop\nvertex 0 0\n"},
+      {"bad.stl", std::string(84, '\0') + "short"},
+      {"bad.stl", "not an stl at all, and long enough to have a triangle count in it ........."},
+      {"bad.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"},
+      {"bad.obj", "\x01"},  // tests/fuzz/regressions/mesh/leak-assimp-obj.obj starts so
+  };
+  for (const auto& [name, bytes] : cases) {
+    const auto path = write_temp(name, bytes);
+    try {
+      (void)load_mesh(path);
+      ADD_FAILURE() << bytes << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("onlinesurg_ply_test_" + name), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+TEST(ObjAndStlReaders, InputThatLeakedInAssimpIsRead) {
+  // tests/fuzz/regressions/mesh/leak-assimp-obj.obj (its first byte picked .obj): assimp 5.2's
+  // OBJ import leaked 1376 bytes on it; the project's reader refuses it or reads it, leak-free
+  // (AddressSanitizer's leak check in the debug build).
+  const auto file = kData / "../tests/fuzz/regressions/mesh/leak-assimp-obj.obj";
+  std::ifstream in(file, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_GT(bytes.size(), 1u);
+  try {
+    const TriangleMesh mesh = load_mesh(write_temp("leak.obj", bytes.substr(1)));
+    EXPECT_FALSE(mesh.triangles.empty());
+  } catch (const InputError&) {
   }
 }
 
