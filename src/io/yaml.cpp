@@ -46,7 +46,7 @@ class StorageScan {
         continue;
       }
       if (!json && quote == 0 && flow_ == 0 && line_[i] != '#' && line_[i] != '%') {
-        seen_content_ = true;  // a "---" marker ends the directives too; "----a" is a scalar
+        seen_content_ = true;  // a "---" marker ends the directives too
         const std::string_view rest = line_.substr(i);
         const bool marker =
             rest.substr(0, 3) == "---" && (rest.size() == 3 || rest[3] == ' ' || rest[3] == '\r');
@@ -55,9 +55,15 @@ class StorageScan {
           // open quote (fuzzer finding), so a document marker carries nothing but a comment.
           const std::size_t after = rest.find_first_not_of(" \r", 3);
           if (after != std::string_view::npos && rest[after] != '#')
-            throw InputError(source_, detail::concat("content after the '---' document marker",
-                                                     where()));
+            throw InputError(source_,
+                             detail::concat("content after the '---' document marker", where()));
         } else {
+          // Not a marker but starting like one ("-----  tati"): OpenCV 4.6's parser hung on such
+          // a line followed by a quoted "---" (fuzzer finding); no calibration file has one.
+          if (rest.substr(0, 2) == "--")
+            throw InputError(source_, detail::concat("a line starting with '--' that is no '---' "
+                                                     "document marker",
+                                                     where()));
           check_base_indent(i);
           while (!indents.empty() && indents.back() > i) indents.pop_back();
           if (indents.empty() || indents.back() < i) indents.push_back(i);

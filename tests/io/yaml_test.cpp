@@ -136,6 +136,20 @@ TEST(Yaml, ContentAfterTheDocumentMarkerIsRefused) {
                InputError);
 }
 
+TEST(Yaml, LinesStartingLikeADocumentMarkerAreRefused) {
+  // Fuzzer finding (tests/fuzz/regressions/handeye/hang-dashes-then-quoted-marker.yaml): OpenCV
+  // 4.6's parser looped forever on "-----  tati" followed by a line '"---'.
+  const fs::path file = fs::path(ONLINESURG_DATA_DIR) /
+                        "../tests/fuzz/regressions/handeye/hang-dashes-then-quoted-marker.yaml";
+  const std::string message = input_error([&] { (void)open_storage(file); });
+  EXPECT_NE(message.find("a line starting with '--' that is no '---' document marker (line 2)"),
+            std::string::npos)
+      << message;
+  // Negative numbers inside a flow sequence and sequence items are no such line.
+  EXPECT_NO_THROW((void)parse_storage("%YAML:1.0\n---\nd: [ -0.45, 0.18,\n  -0.02 ]\ns:\n  - -1\n",
+                                      StorageFormat::kYaml, "ok.yaml"));
+}
+
 TEST(Yaml, DirectivesOtherThanTheYamlVersionAreRefused) {
   // Fuzzer finding (tests/fuzz/regressions/calibration/hang-unsupported-directive.yaml): OpenCV
   // 4.6's parser looped forever on a '%' line that is no version directive.
@@ -177,9 +191,12 @@ TEST(Yaml, DirectivesAfterTheContentAreRefused) {
   // Fuzzer finding (tests/fuzz/regressions/storage/hang-directive-after-content.yaml): OpenCV's
   // parser looped forever on this.
   EXPECT_NE(input_error([] {
-              (void)parse_storage("----ma.0\n----matrix\">\n% ", StorageFormat::kYaml, "d.yaml");
+              (void)parse_storage("ma: 0\nmatrix: 1\n% ", StorageFormat::kYaml, "d.yaml");
             }).find("directive after the content (line 3)"),
             std::string::npos);
+  // The fuzzer's original ("----ma.0\n----matrix\">\n% ") is refused at its first line now.
+  EXPECT_THROW((void)parse_storage("----ma.0\n----matrix\">\n% ", StorageFormat::kYaml, "d.yaml"),
+               InputError);
   EXPECT_NO_THROW((void)parse_storage("%YAML:1.0\n---\na: 1\n", StorageFormat::kYaml, "ok.yaml"));
 }
 

@@ -1,0 +1,5 @@
+%YAML:1.0
+-----  tati%YAML:1.0
+"---
+rie!opencv-mx
+    
