@@ -101,6 +101,10 @@ class StorageScan {
       }
       if (json) quote = 0;  // JSON strings do not span lines
     }
+    // A '[' or '{' never closed is malformed; OpenCV 4.6's parser hung on one such document
+    // (fuzzer finding: " cv-icvta:v2 [cx\nx\n\xa0 ") instead of reporting it.
+    if (!json && flow_ > 0)
+      throw InputError(source_, "a '[' or '{' is never closed (at the end of the file)");
   }
 
   /// XML: open tags minus close tags; integers in text content.

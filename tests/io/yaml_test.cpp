@@ -150,6 +150,18 @@ TEST(Yaml, LinesStartingLikeADocumentMarkerAreRefused) {
                                       StorageFormat::kYaml, "ok.yaml"));
 }
 
+TEST(Yaml, FlowsNeverClosedAreRefused) {
+  // Fuzzer finding (tests/fuzz/regressions/handeye/hang-flow-never-closed.yaml): OpenCV 4.6's
+  // parser looped forever on an unclosed '[' followed by a non-ASCII byte.
+  const fs::path file = fs::path(ONLINESURG_DATA_DIR) /
+                        "../tests/fuzz/regressions/handeye/hang-flow-never-closed.yaml";
+  EXPECT_NE(input_error([&] { (void)open_storage(file); }).find("is never closed"),
+            std::string::npos);
+  EXPECT_THROW((void)parse_storage("a: {b: 1\n", StorageFormat::kYaml, "bad.yaml"), InputError);
+  EXPECT_NO_THROW(
+      (void)parse_storage("a: [1,\n  2]\nb: {c: 1}\n", StorageFormat::kYaml, "ok.yaml"));
+}
+
 TEST(Yaml, DirectivesOtherThanTheYamlVersionAreRefused) {
   // Fuzzer finding (tests/fuzz/regressions/calibration/hang-unsupported-directive.yaml): OpenCV
   // 4.6's parser looped forever on a '%' line that is no version directive.

@@ -1,0 +1,3 @@
+ cv-icvta:v2 [cx-
+x
+  
