@@ -10,6 +10,7 @@
 #include <limits>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <regex>
 #include <stdexcept>
 #include <string_view>
 #include <vector>
@@ -109,6 +110,7 @@ class StorageScan {
 
   /// XML: open tags minus close tags; integers in text content.
   void scan_xml() {
+    check_xml_header();
     int depth = 0;
     for (std::size_t i = 0; i < text_.size(); ++i) {
       if (text_[i] != '<') {
@@ -148,6 +150,20 @@ class StorageScan {
   std::string_view token_at_text(std::size_t i, const char* stops) const {
     const std::size_t end = text_.find_first_of(stops, i);
     return text_.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i);
+  }
+  /// OpenCV writes and reads `<?xml version="1.0"?>` then the root `<opencv_storage>`; its parser
+  /// crashed (SEGV) on a malformed declaration such as "<?xml on=" (fuzzer finding), so nothing
+  /// else is passed to it.
+  void check_xml_header() const {
+    static const std::regex header(
+        R"(\s*<\?xml\s+version\s*=\s*"1\.0"(\s+encoding\s*=\s*"[A-Za-z0-9._-]+")?\s*\?>\s*)"
+        R"(<opencv_storage\s*>)");
+    const std::string_view head = text_.substr(0, 4096);
+    if (std::regex_search(head.begin(), head.end(), header, std::regex_constants::match_continuous))
+      return;
+    throw InputError(source_,
+                     "not an OpenCV XML document: it must begin with "
+                     "<?xml version=\"1.0\"?> and the root <opencv_storage>");
   }
   /// The only directive OpenCV writes and reads is the YAML version; its parser hung on other
   /// '%' lines (fuzzer finding: "%ccc{\n   cccYAML:1.0\n---"), so they are refused.

@@ -162,6 +162,27 @@ TEST(Yaml, FlowsNeverClosedAreRefused) {
       (void)parse_storage("a: [1,\n  2]\nb: {c: 1}\n", StorageFormat::kYaml, "ok.yaml"));
 }
 
+TEST(Yaml, XmlOtherThanOpenCvsDeclarationAndRootIsRefused) {
+  // Fuzzer finding (tests/fuzz/regressions/storage/segv-xml-bad-declaration.xml): OpenCV 4.6's
+  // XML parser crashed (SEGV) on "<?xml on=".
+  const fs::path file = fs::path(ONLINESURG_DATA_DIR) /
+                        "../tests/fuzz/regressions/storage/segv-xml-bad-declaration.xml";
+  EXPECT_NE(input_error([&] { (void)open_storage(file); }).find("not an OpenCV XML document"),
+            std::string::npos);
+  EXPECT_THROW((void)parse_storage("<opencv_storage><a>1</a></opencv_storage>", StorageFormat::kXml,
+                                   "bad.xml"),
+               InputError);
+  // What cv::FileStorage writes is read.
+  cv::FileStorage out(".xml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  out << "a" << 1 << "m" << cv::Mat::eye(2, 2, CV_64F);
+  const std::string written = out.releaseAndGetString();
+  const cv::FileStorage in = parse_storage(written, StorageFormat::kXml, "ok.xml");
+  EXPECT_EQ(static_cast<int>(in["a"]), 1);
+  EXPECT_NO_THROW((void)parse_storage(
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<opencv_storage>\n<a>1</a>\n</opencv_storage>\n",
+      StorageFormat::kXml, "ok.xml"));
+}
+
 TEST(Yaml, DirectivesOtherThanTheYamlVersionAreRefused) {
   // Fuzzer finding (tests/fuzz/regressions/calibration/hang-unsupported-directive.yaml): OpenCV
   // 4.6's parser looped forever on a '%' line that is no version directive.
