@@ -47,10 +47,18 @@ class StorageScan {
         continue;
       }
       if (!json && quote == 0 && flow_ == 0 && line_[i] != '#' && line_[i] != '%') {
+        const bool content_before = seen_content_;
         seen_content_ = true;  // a "---" marker ends the directives too
         const std::string_view rest = line_.substr(i);
         const bool marker =
             rest.substr(0, 3) == "---" && (rest.size() == 3 || rest[3] == ' ' || rest[3] == '\r');
+        if (marker && content_before) {
+          // One document a file: OpenCV 4.6's parser hung on a stream of several (fuzzer finding:
+          // "---\n!: L:2.0\n;---\n#a\n---\n#--").
+          throw InputError(source_, detail::concat("a second '---' document marker: one document "
+                                                   "a file",
+                                                   where()));
+        }
         if (marker) {
           // OpenCV writes "---" alone; its parser hung on "---  tati%YAML:1.0" followed by an
           // open quote (fuzzer finding), so a document marker carries nothing but a comment.

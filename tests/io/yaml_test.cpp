@@ -183,6 +183,20 @@ TEST(Yaml, XmlOtherThanOpenCvsDeclarationAndRootIsRefused) {
       StorageFormat::kXml, "ok.xml"));
 }
 
+TEST(Yaml, OneDocumentAFile) {
+  // Fuzzer finding (tests/fuzz/regressions/storage/hang-second-document.yaml): OpenCV 4.6's
+  // parser looped forever on a stream of several documents.
+  const fs::path file =
+      fs::path(ONLINESURG_DATA_DIR) / "../tests/fuzz/regressions/storage/hang-second-document.yaml";
+  EXPECT_NE(input_error([&] { (void)open_storage(file); }).find("a second '---' document marker"),
+            std::string::npos);
+  EXPECT_THROW(
+      (void)parse_storage("%YAML:1.0\n---\na: 1\n---\nb: 2\n", StorageFormat::kYaml, "two.yaml"),
+      InputError);
+  EXPECT_NO_THROW(
+      (void)parse_storage("%YAML:1.0\n# a comment\n---\na: 1\n", StorageFormat::kYaml, "one.yaml"));
+}
+
 TEST(Yaml, DirectivesOtherThanTheYamlVersionAreRefused) {
   // Fuzzer finding (tests/fuzz/regressions/calibration/hang-unsupported-directive.yaml): OpenCV
   // 4.6's parser looped forever on a '%' line that is no version directive.
