@@ -46,38 +46,8 @@ class StorageScan {
         check_directive(line_.substr(i));
         continue;
       }
-      if (!json && quote == 0 && flow_ == 0 && line_[i] != '#' && line_[i] != '%') {
-        const bool content_before = seen_content_;
-        seen_content_ = true;  // a "---" marker ends the directives too
-        const std::string_view rest = line_.substr(i);
-        const bool marker =
-            rest.substr(0, 3) == "---" && (rest.size() == 3 || rest[3] == ' ' || rest[3] == '\r');
-        if (marker && content_before) {
-          // One document a file: OpenCV 4.6's parser hung on a stream of several (fuzzer finding:
-          // "---\n!: L:2.0\n;---\n#a\n---\n#--").
-          throw InputError(source_, detail::concat("a second '---' document marker: one document "
-                                                   "a file",
-                                                   where()));
-        }
-        if (marker) {
-          // OpenCV writes "---" alone; its parser hung on "---  tati%YAML:1.0" followed by an
-          // open quote (fuzzer finding), so a document marker carries nothing but a comment.
-          const std::size_t after = rest.find_first_not_of(" \r", 3);
-          if (after != std::string_view::npos && rest[after] != '#')
-            throw InputError(source_,
-                             detail::concat("content after the '---' document marker", where()));
-        } else {
-          // Not a marker but starting like one ("-----  tati"): OpenCV 4.6's parser hung on such
-          // a line followed by a quoted "---" (fuzzer finding); no calibration file has one.
-          if (rest.substr(0, 2) == "--")
-            throw InputError(source_, detail::concat("a line starting with '--' that is no '---' "
-                                                     "document marker",
-                                                     where()));
-          check_base_indent(i);
-          while (!indents.empty() && indents.back() > i) indents.pop_back();
-          if (indents.empty() || indents.back() < i) indents.push_back(i);
-        }
-      }
+      if (!json && quote == 0 && flow_ == 0 && line_[i] != '#' && line_[i] != '%')
+        check_block_line(i, indents);
       int items = 0;  // compact nested sequences: "- - - x"
       char previous = 0;
       for (; i < line_.size(); ++i) {
@@ -114,6 +84,41 @@ class StorageScan {
     // (fuzzer finding: " cv-icvta:v2 [cx\nx\n\xa0 ") instead of reporting it.
     if (!json && flow_ > 0)
       throw InputError(source_, "a '[' or '{' is never closed (at the end of the file)");
+  }
+
+  /// A block line of YAML (not a comment or directive) at indentation `i`: document markers,
+  /// lines that only look like one, and the block nesting by indentation.
+  void check_block_line(std::size_t i, std::vector<std::size_t>& indents) {
+    const bool content_before = seen_content_;
+    seen_content_ = true;  // a "---" marker ends the directives too
+    const std::string_view rest = line_.substr(i);
+    const bool marker =
+        rest.substr(0, 3) == "---" && (rest.size() == 3 || rest[3] == ' ' || rest[3] == '\r');
+    if (marker && content_before) {
+      // One document a file: OpenCV 4.6's parser hung on a stream of several (fuzzer finding:
+      // "---\n!: L:2.0\n;---\n#a\n---\n#--").
+      throw InputError(source_, detail::concat("a second '---' document marker: one document "
+                                               "a file",
+                                               where()));
+    }
+    if (marker) {
+      // OpenCV writes "---" alone; its parser hung on "---  tati%YAML:1.0" followed by an
+      // open quote (fuzzer finding), so a document marker carries nothing but a comment.
+      const std::size_t after = rest.find_first_not_of(" \r", 3);
+      if (after != std::string_view::npos && rest[after] != '#')
+        throw InputError(source_,
+                         detail::concat("content after the '---' document marker", where()));
+    } else {
+      // Not a marker but starting like one ("-----  tati"): OpenCV 4.6's parser hung on such
+      // a line followed by a quoted "---" (fuzzer finding); no calibration file has one.
+      if (rest.substr(0, 2) == "--")
+        throw InputError(source_, detail::concat("a line starting with '--' that is no '---' "
+                                                 "document marker",
+                                                 where()));
+      check_base_indent(i);
+      while (!indents.empty() && indents.back() > i) indents.pop_back();
+      if (indents.empty() || indents.back() < i) indents.push_back(i);
+    }
   }
 
   /// XML: open tags minus close tags; integers in text content.
