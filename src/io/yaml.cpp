@@ -10,7 +10,6 @@
 #include <limits>
 #include <opencv2/core.hpp>
 #include <optional>
-#include <regex>
 #include <stdexcept>
 #include <string_view>
 #include <vector>
@@ -168,12 +167,31 @@ class StorageScan {
   /// crashed (SEGV) on a malformed declaration such as "<?xml on=" (fuzzer finding), so nothing
   /// else is passed to it.
   void check_xml_header() const {
-    static const std::regex header(
-        R"(\s*<\?xml\s+version\s*=\s*"1\.0"(\s+encoding\s*=\s*"[A-Za-z0-9._-]+")?\s*\?>\s*)"
-        R"(<opencv_storage\s*>)");
-    const std::string_view head = text_.substr(0, 4096);
-    if (std::regex_search(head.begin(), head.end(), header, std::regex_constants::match_continuous))
-      return;
+    std::string_view t = text_;
+    const auto skip_space = [&t] {
+      while (!t.empty() && std::isspace(static_cast<unsigned char>(t.front()))) t.remove_prefix(1);
+    };
+    const auto take = [&t](std::string_view word) {
+      if (t.substr(0, word.size()) != word) return false;
+      t.remove_prefix(word.size());
+      return true;
+    };
+    skip_space();
+    bool ok = take("<?xml version=\"1.0\"");
+    skip_space();
+    if (ok && take("encoding=\"")) {
+      const std::size_t end = t.find('"');
+      ok = end != std::string_view::npos && end > 0 &&
+           t.substr(0, end).find_first_not_of(
+               "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._-") ==
+               std::string_view::npos;
+      if (ok) t.remove_prefix(end + 1);
+      skip_space();
+    }
+    ok = ok && take("?>");
+    skip_space();
+    ok = ok && take("<opencv_storage>");
+    if (ok) return;
     throw InputError(source_,
                      "not an OpenCV XML document: it must begin with "
                      "<?xml version=\"1.0\"?> and the root <opencv_storage>");
