@@ -17,6 +17,8 @@
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/io/file.hpp"
+#include "onlinesurg/io/json.hpp"
+#include "storage_tree.hpp"
 
 namespace onlinesurg::io {
 
@@ -315,19 +317,28 @@ cv::FileStorage parse_storage(const std::string& text, StorageFormat format,
     scan.scan_xml();
   else
     scan.scan_yaml_or_json(format == StorageFormat::kJson);
-  const int flags = format == StorageFormat::kJson  ? cv::FileStorage::FORMAT_JSON
-                    : format == StorageFormat::kXml ? cv::FileStorage::FORMAT_XML
-                                                    : cv::FileStorage::FORMAT_YAML;
   const char* name = format == StorageFormat::kJson  ? "JSON"
                      : format == StorageFormat::kXml ? "XML"
                                                      : "YAML";
   cv::FileStorage storage;
   try {
-    if (format == StorageFormat::kYaml && text.rfind("%YAML", 0) != 0) {
-      storage.open("%YAML:1.0\n" + text, cv::FileStorage::READ | cv::FileStorage::MEMORY | flags);
+    if (format == StorageFormat::kXml) {
+      storage.open(text,
+                   cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_XML);
     } else {
-      storage.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | flags);
+      // YAML and JSON are read by the project's strict parsers; OpenCV parses only what its own
+      // emitter wrote of the result (its YAML parser hangs on malformed text: issue 14).
+      const detail::StorageNode tree = format == StorageFormat::kJson
+                                           ? detail::json_to_tree(parse_json(text, source), source)
+                                           : detail::parse_yaml_tree(text, source);
+      if (tree.kind != detail::StorageNode::Kind::kMap)
+        throw InputError(source,
+                         detail::concat("the ", name, " document is not a mapping of keys"));
+      storage.open(detail::emit_with_opencv(tree),
+                   cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     }
+  } catch (const InputError&) {
+    throw;  // the strict parsers' own messages name the line already
   } catch (const cv::Exception& e) {
     throw InputError(source, detail::concat("malformed ", name, ": ", e.err));
   } catch (const std::exception& e) {  // e.g. length_error: OpenCV sizing a string from garbage

@@ -2,7 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/core.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "hostile.hpp"
 #include "onlinesurg/core/error.hpp"
@@ -259,6 +265,212 @@ TEST(Yaml, MatrixSizeClaimsAreCheckedBeforeOpenCvAllocates) {
               std::string::npos)
         << claim;
   }
+}
+
+}  // namespace
+}  // namespace onlinesurg::io
+
+// The strict reader (src/io/storage_tree.cpp): YAML and JSON are parsed by the project, and
+// OpenCV parses only its own emitter's text of the result. The reference is OpenCV's parser on
+// text OpenCV wrote: both must give the same nodes.
+namespace onlinesurg::io {
+namespace {
+
+bool same_nodes(const cv::FileNode& a, const cv::FileNode& b, std::string& where) {
+  if (a.type() != b.type()) {
+    where += " (type " + std::to_string(a.type()) + " vs " + std::to_string(b.type()) + ")";
+    return false;
+  }
+  if (a.isInt()) return static_cast<int>(a) == static_cast<int>(b);
+  if (a.isReal()) {
+    const double x = static_cast<double>(a);
+    const double y = static_cast<double>(b);
+    return (std::isnan(x) && std::isnan(y)) || x == y;
+  }
+  if (a.isString()) return static_cast<std::string>(a) == static_cast<std::string>(b);
+  if (a.isMap()) {
+    // Key order is not content (the JSON route sorts keys), nor is OpenCV's JSON spelling of a
+    // matrix tag as a "type_id" key.
+    const auto content_keys = [](const cv::FileNode& node) {
+      std::vector<std::string> keys = node.keys();
+      keys.erase(std::remove(keys.begin(), keys.end(), "type_id"), keys.end());
+      std::sort(keys.begin(), keys.end());
+      return keys;
+    };
+    if (content_keys(a) != content_keys(b)) {
+      where += " (keys differ)";
+      return false;
+    }
+    for (const std::string& key : content_keys(a)) {
+      std::string inner = where + "." + key;
+      if (!same_nodes(a[key], b[key], inner)) {
+        where = inner;
+        return false;
+      }
+    }
+    return true;
+  }
+  if (a.isSeq()) {
+    if (a.size() != b.size()) {
+      where += " (sizes differ)";
+      return false;
+    }
+    for (int i = 0; i < static_cast<int>(a.size()); ++i) {
+      std::string inner = where + "[" + std::to_string(i) + "]";
+      if (!same_nodes(a[i], b[i], inner)) {
+        where = inner;
+        return false;
+      }
+    }
+    return true;
+  }
+  return a.isNone() == b.isNone();
+}
+
+/// A document with every kind of node OpenCV writes (NaN and infinity only in YAML: OpenCV writes
+/// them as .Nan/.Inf into JSON too, which no JSON parser reads).
+std::string written_by_opencv(int format) {
+  const bool yaml = format == cv::FileStorage::FORMAT_YAML;
+  cv::FileStorage out(".txt", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | format);
+  cv::Mat m64(4, 4, CV_64F);
+  cv::randu(m64, -1e3, 1e3);
+  m64.at<double>(0, 1) = 1.0 / 3.0;
+  m64.at<double>(2, 2) = -2.5e300;
+  cv::Mat m32(3, 5, CV_32F);
+  cv::randu(m32, -1, 1);
+  cv::Mat m8(2, 3, CV_8UC3, cv::Scalar(1, 2, 255));
+  out << "image_width" << 640 << "negative" << -7 << "third" << 1.0 / 3.0 << "tiny" << 1e-300
+      << "nan" << (yaml ? std::numeric_limits<double>::quiet_NaN() : 0.5) << "inf"
+      << (yaml ? -std::numeric_limits<double>::infinity() : 1.5) << "name"
+      << "camera left"
+      << "dashed"
+      << "-x"
+      << "hash"
+      << "#x"
+      << "colon"
+      << "a:b"
+      << "K" << m64 << "m32" << m32 << "m8" << m8 << "v" << std::vector<int>{1, 2, 3};
+  out << "nested"
+      << "{"
+      << "a" << 1 << "b"
+      << "{"
+      << "c"
+      << "text"
+      << "}"
+      << "}";
+  out << "stations"
+      << "[";
+  for (int i = 0; i < 3; ++i)
+    out << "{"
+        << "T" << m64 * i << "i" << i << "}";
+  out << "]";
+  out << "grid"
+      << "["
+      << "[" << 1 << 2 << "]"
+      << "[" << 3.5 << "]"
+      << "]";
+  return out.releaseAndGetString();
+}
+
+TEST(StorageReader, ReadsWhatOpenCvWritesAsOpenCvDoes) {
+  for (const auto& [format, storage_format] :
+       {std::pair{cv::FileStorage::FORMAT_YAML, StorageFormat::kYaml},
+        std::pair{cv::FileStorage::FORMAT_JSON, StorageFormat::kJson}}) {
+    const std::string text = written_by_opencv(format);
+    const cv::FileStorage reference(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | format);
+    const cv::FileStorage read = parse_storage(text, storage_format, "written");
+    std::string where = "root";
+    EXPECT_TRUE(same_nodes(reference.root(), read.root(), where)) << where << "\n" << text;
+    cv::Mat expected, got;
+    reference["K"] >> expected;
+    got = read_matrix(read, "K", 4, 4, "written");
+    EXPECT_EQ(cv::norm(expected, got, cv::NORM_INF), 0.0);
+    reference["m8"] >> expected;
+    read["m8"] >> got;
+    EXPECT_EQ(got.type(), CV_8UC3);
+    EXPECT_EQ(cv::norm(expected, got, cv::NORM_INF), 0.0);
+  }
+}
+
+TEST(StorageReader, ReadsTheFormsPeopleWriteByHand) {
+  const std::string text =
+      "%YAML:1.0\r\n---\r\n"
+      "# a calibration written by hand\n"
+      "camera_matrix: !!opencv-matrix   # the tag, then the map below\n"
+      "  rows: 2\n  cols: 2\n  dt: d\n"
+      "  data: [ 1, 0x10,\n"
+      "          -.inf, 2.5e-3 ]   # spans two lines\n"
+      "names:\n"
+      "- left\n"
+      "- 'it''s right'\n"
+      "points:\n"
+      "  - x: 1\n"
+      "    y: [1, 2]\n"
+      "  - - 3\n"
+      "    - 4\n"
+      "flow: {a: 1, b: [x, y], c: {d: 2.}}\n"
+      "tabbed:\t7\n"
+      "...\n";
+  const cv::FileStorage fs = parse_storage(text, StorageFormat::kYaml, "hand.yaml");
+  cv::Mat k;
+  fs["camera_matrix"] >> k;
+  ASSERT_EQ(k.size(), cv::Size(2, 2));
+  EXPECT_EQ(k.at<double>(0, 1), 16.0);
+  EXPECT_EQ(k.at<double>(1, 0), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(k.at<double>(1, 1), 2.5e-3);
+  EXPECT_EQ(static_cast<std::string>(fs["names"][1]), "it's right");
+  EXPECT_EQ(static_cast<int>(fs["points"][0]["y"][1]), 2);
+  EXPECT_EQ(static_cast<int>(fs["points"][1][1]), 4);
+  EXPECT_EQ(static_cast<std::string>(fs["flow"]["b"][0]), "x");
+  EXPECT_EQ(static_cast<double>(fs["flow"]["c"]["d"]), 2.0);
+  EXPECT_EQ(static_cast<int>(fs["tabbed"]), 7);
+}
+
+TEST(StorageReader, RefusesWhatItDoesNotReadNamingTheLine) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"a: 1\nb: &anchor 2\n", "'&' (anchors, aliases, tags, block scalars) (line 2)"},
+      {"a: *alias\n", "(line 1)"},
+      {"a: !!str x\n", "unsupported tag '!!str'"},
+      {"a: |\n  text\n", "block scalars"},
+      {"a: one\n  two\n", "unexpected indentation (line 2)"},
+      {"a: b: c\n", "a ': ' inside a value"},
+      {"a:\n\tb: 1\n", "a tab in the indentation (line 2)"},
+      {"a: x\x01y\n", "a control character (line 1)"},
+      {"a: caf\xc3\xa9\n", "not printable ASCII"},
+      {"a: 1e400\n", "outside the range of double"},
+      {"a: 010\n", "integer 010 has a leading zero"},
+      {"a: 'open\n", "not closed"},
+      {"a key: 1\n", "expected 'key: value'"},
+      {"a:\n  -\nb: 1\n", "an empty sequence item (line 2)"},
+      {"a:\nb: 1\n", "key 'a' has no value (line 1)"},
+      {"a: [1] x\n", "content after the closing bracket"},
+      {"a: [1 [2]]\n", "expected ',' or ']'"},
+      {"a: {b 1}\n", "expected ':' after the key 'b'"},
+      {"a: 1\n...\nb: 2\n", "content after the '...' document end (line 3)"},
+      {"a: [1,\n", "never closed"},
+  };
+  for (const auto& [text, expected] : cases) {
+    const std::string message =
+        input_error([&] { (void)parse_storage(text, StorageFormat::kYaml, "bad.yaml"); });
+    EXPECT_NE(message.find(expected), std::string::npos) << text << " -> " << message;
+    EXPECT_NE(message.find("bad.yaml"), std::string::npos) << message;
+  }
+  EXPECT_NE(input_error([] {
+              (void)parse_storage("{\"a\": true}", StorageFormat::kJson, "bad.json");
+            }).find("JSON boolean has no FileStorage equivalent"),
+            std::string::npos);
+  EXPECT_THROW((void)parse_storage("a: " + std::string(70, '[') + std::string(70, ']'),
+                                   StorageFormat::kYaml, "deep.yaml"),
+               InputError);
+}
+
+TEST(StorageReader, TheParserHangOfTheLastStorageFuzzRunIsRefused) {
+  // OpenCV 4.6's YAML parser looped forever on this (storage fuzzer, 600 s run of issue 14);
+  // the strict reader refuses it before OpenCV sees any of it.
+  const fs::path file = fs::path(ONLINESURG_DATA_DIR) /
+                        "../tests/fuzz/regressions/storage/hang-bracket-lines-after-marker.yaml";
+  EXPECT_NE(input_error([&] { (void)open_storage(file); }).find("hang-bracket-lines"),
+            std::string::npos);
 }
 
 }  // namespace

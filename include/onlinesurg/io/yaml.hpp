@@ -10,9 +10,15 @@ namespace onlinesurg::io {
 
 enum class StorageFormat { kYaml, kJson, kXml };
 
-/// Parses FileStorage text; `source` names the origin in errors. Before OpenCV parses, refuses an
-/// empty text, nesting deeper than input_limits().max_nesting_depth (OpenCV recurses per level
-/// and would overflow the stack) and integer literals outside int (OpenCV would wrap them).
+/// Parses FileStorage text; `source` names the origin in errors. YAML and JSON are read by the
+/// project's own strict parsers (the YAML subset OpenCV writes and people write by hand: block
+/// and flow mappings and sequences, plain and quoted scalars, comments, `!!opencv-matrix`; JSON
+/// through parse_json), and OpenCV then parses only its own emitter's text of the result: its
+/// YAML parser hangs or crashes on malformed text (fuzzer findings, issue 14). Anything outside
+/// the subset (anchors, aliases, other tags, block scalars, several documents, non-ASCII strings)
+/// is an InputError naming the line. XML is checked (declaration, root, nesting) before OpenCV
+/// parses it. Also refused: an empty text, nesting deeper than
+/// input_limits().max_nesting_depth, integers outside int, duplicate keys.
 [[nodiscard]] cv::FileStorage parse_storage(const std::string& text, StorageFormat format,
                                             const std::string& source);
 /// Opens a YAML/XML/JSON FileStorage (by extension; YAML otherwise) for reading, bounded by
