@@ -213,12 +213,7 @@ class FlowParser {
       skip_blanks();
       if (pos_ < s_.size() && s_[pos_] == ']') break;
       node.items.push_back(value(depth + 1));
-      skip_blanks();
-      if (pos_ < s_.size() && s_[pos_] == ',') {
-        ++pos_;
-      } else if (pos_ >= s_.size() || s_[pos_] != ']') {
-        scalars_.fail(line_, "expected ',' or ']' in a flow sequence");
-      }
+      after_entry(']');
     }
     ++pos_;
     return node;
@@ -241,15 +236,20 @@ class FlowParser {
       ++pos_;
       node.keys.push_back(std::move(key));
       node.values.push_back(value(depth + 1));
-      skip_blanks();
-      if (pos_ < s_.size() && s_[pos_] == ',') {
-        ++pos_;
-      } else if (pos_ >= s_.size() || s_[pos_] != '}') {
-        scalars_.fail(line_, "expected ',' or '}' in a flow mapping");
-      }
+      after_entry('}');
     }
     ++pos_;
     return node;
+  }
+
+  /// After an entry: a ',' (consumed) or the closing bracket (left for the caller).
+  void after_entry(char close) {
+    skip_blanks();
+    if (pos_ < s_.size() && s_[pos_] == ',') {
+      ++pos_;
+    } else if (pos_ >= s_.size() || s_[pos_] != close) {
+      scalars_.fail(line_, detail::concat("expected ',' or '", close, "' in a flow collection"));
+    }
   }
 
   std::string read_tag() {
