@@ -29,7 +29,8 @@ find_package(nlohmann_json 3.9 REQUIRED)
 find_package(Threads REQUIRED)
 
 # Components, lowest floor first (see DESIGN.md); each folder declares its own target.
-set(ONLINESURG_COMPONENTS core io camera robot pattern sim stereo tracking gesture control experiment)
+set(ONLINESURG_COMPONENTS core io camera robot pattern sim stereo tracking gesture control experiment
+    program)
 set(ONLINESURG_ENABLED_COMPONENTS "")
 foreach(component IN LISTS ONLINESURG_COMPONENTS)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${component}/CMakeLists.txt)
