@@ -24,15 +24,30 @@ namespace onlinesurg::cli {
 namespace {
 namespace fs = std::filesystem;
 
+/// `stereo`: the library's StereoOptions (cost, optimizer, smoothness model, BP iterations and
+/// levels, labels, memory budget) and DecoderOptions (--pattern-alpha) bound to the options, so
+/// --help shows their defaults; make_options adds the CLI's presets on top.
 struct StereoArgs {
   std::string left, right, calib, gcps, gt, pairs, output, pattern;
-  double pattern_alpha = 0.5;
-  std::string cost = "census", optimizer = "bp", model = "linear";
-  int iterations = 8, levels = 4, max_disparity = 64, jobs = 0;
-  double gt_scale = 0.0, bad_threshold = 1.0;
-  std::uint64_t max_cost_volume = stereo::StereoOptions{}.max_cost_volume;
+  stereo::StereoOptions options;
+  pattern::DecoderOptions decoder;
+  int jobs = 0;
+  double gt_scale = 0.0;
+  double bad_threshold = stereo::DisparityMetrics{}.threshold;
   bool no_refine = false;
 };
+
+/// Names of the enums (the library's to_string), for CheckedTransformer.
+template <typename Enum>
+std::vector<std::pair<std::string, Enum>> enum_names(std::initializer_list<Enum> values) {
+  std::vector<std::pair<std::string, Enum>> names;
+  for (const Enum v : values) names.emplace_back(stereo::to_string(v), v);
+  return names;
+}
+
+const std::vector<std::pair<std::string, stereo::SmoothnessModel>> kSmoothnessModels = {
+    {"linear", stereo::SmoothnessModel::kTruncatedLinear},
+    {"quadratic", stereo::SmoothnessModel::kTruncatedQuadratic}};
 
 struct Pair {
   std::string name;
@@ -71,20 +86,12 @@ double read_scale_file(const fs::path& path) {
   return t.rows[0][0];
 }
 
+/// The bound options plus the CLI's presets: λ_s = 2 for the quadratic model, ×3 smoothness and a
+/// cost truncation for the grey-level costs, --iterations also the expansion cycles, --no-refine.
 stereo::StereoOptions make_options(const StereoArgs& a) {
-  stereo::StereoOptions o;
-  o.cost.type = stereo::parse_cost_type(a.cost);
-  o.cost.num_disparities = a.max_disparity;
-  o.optimizer = stereo::parse_optimizer_type(a.optimizer);
-  check_argument(a.model == "linear" || a.model == "quadratic",
-                 "--smoothness must be linear or quadratic, got '", a.model, "'");
-  o.smoothness.model = a.model == "linear" ? stereo::SmoothnessModel::kTruncatedLinear
-                                           : stereo::SmoothnessModel::kTruncatedQuadratic;
+  stereo::StereoOptions o = a.options;
   if (o.smoothness.model == stereo::SmoothnessModel::kTruncatedQuadratic) o.smoothness.lambda = 2;
-  o.max_cost_volume = a.max_cost_volume;
-  o.bp.iterations = a.iterations;
-  o.bp.levels = a.levels;
-  o.expansion.max_cycles = std::clamp(a.iterations, 1, 100);
+  o.expansion.max_cycles = std::clamp(o.bp.iterations, 1, 100);
   if (o.cost.type != stereo::CostType::kCensus) {  // grey-level costs: larger units
     o.smoothness.lambda *= 3;
     o.smoothness.truncation *= 3;
@@ -95,8 +102,11 @@ stereo::StereoOptions make_options(const StereoArgs& a) {
     o.refinement.speckle_max_size = 0;
     o.refinement.fill_gaps = false;
   }
-  std::string why;
-  if (!o.is_valid(&why)) throw InvalidArgument(why);
+  require_valid(o, {{"num_disparities", "--max-disparity"},
+                    {"iterations", "--iterations"},
+                    {"levels", "--levels"},
+                    {"max_cost_volume", "--max-cost-volume"}});
+  require_valid(a.decoder, {{"alpha", "--pattern-alpha"}});  // the range of `pattern decode`
   return o;
 }
 
@@ -139,9 +149,6 @@ void check_gcps_inside(const std::vector<stereo::GroundControlPoint>& gcps, cv::
 
 std::optional<pattern::Pattern> read_projected_pattern(const StereoArgs& a) {
   if (a.pattern.empty()) return std::nullopt;
-  const pattern::DecoderOptions decoder{.alpha = a.pattern_alpha};  // the range of `pattern decode`
-  std::string why;
-  check_argument(decoder.is_valid(&why), "--pattern-alpha: ", why);
   return pattern::read_pattern(a.pattern);
 }
 
@@ -193,7 +200,7 @@ nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::Stereo
   nlohmann::json pattern_json;
   if (projected != nullptr) {
     stereo::PatternGcpOptions go;
-    go.decoder.alpha = a.pattern_alpha;
+    go.decoder.alpha = a.decoder.alpha;
     go.max_disparity = o.cost.num_disparities - 1.0;
     const stereo::PatternGcpResult g = stereo::gcps_from_pattern(in.left, in.right, *projected, go);
     in.gcps.insert(in.gcps.end(), g.gcps.begin(), g.gcps.end());
@@ -323,8 +330,9 @@ void run_single(const Context& context, const StereoArgs& a) {
   emit(context, j, [&] {
     std::printf("disparity %dx%d, %d labels, %s + %s: energy %.0f, %d invalid px, %.3f s\n",
                 j["width"].get<int>(), j["height"].get<int>(), o.cost.num_disparities,
-                a.cost.c_str(), a.optimizer.c_str(), j["energy"].get<double>(),
-                j["invalid_pixels"].get<int>(), j["seconds"].get<double>());
+                j["cost"].get<std::string>().c_str(), j["optimizer"].get<std::string>().c_str(),
+                j["energy"].get<double>(), j["invalid_pixels"].get<int>(),
+                j["seconds"].get<double>());
     if (j.contains("metrics")) {
       std::printf("bad > %.2g px: %.2f %%   RMS: %.3f px   (%d px with ground truth)\n",
                   a.bad_threshold, j["metrics"]["bad_percent"].get<double>(),
@@ -440,34 +448,33 @@ void add_stereo_commands(CLI::App& app, Context& context) {
   cmd->add_option("--pattern", args->pattern,
                   "Projected pattern PNG (+ JSON sidecar): decode it in both images and use the "
                   "matches as GCPs; writes OUT_gcps.csv");
-  cmd->add_option("--pattern-alpha", args->pattern_alpha,
-                  "Pattern cells per image pixel (alpha, 1/k: 0.5 = 2 px per cell)")
-      ->capture_default_str()
-      ->check(in_range(pattern::kMinDecoderAlpha, 1.0));
-  cmd->add_option("--cost", args->cost, "census | ad | sad")->capture_default_str();
-  cmd->add_option("--optimizer", args->optimizer, "bp | gc (alpha-expansion) | wta")
-      ->capture_default_str();
-  cmd->add_option("--smoothness", args->model, "linear | quadratic (truncated)")
-      ->capture_default_str();
-  cmd->add_option("--iterations", args->iterations, "BP iterations per level / expansion cycles")
-      ->capture_default_str()
-      ->check(in_range(1, 10000));
-  cmd->add_option("--levels", args->levels, "BP pyramid levels")
-      ->capture_default_str()
-      ->check(in_range(1, 16));
-  cmd->add_option("--max-disparity", args->max_disparity, "Number of disparity labels 0..D-1")
-      ->capture_default_str()
-      ->check(in_range(2, 4096));
-  cmd->add_option("--max-cost-volume", args->max_cost_volume,
+  stereo::StereoOptions& o = args->options;
+  cmd->add_option("--pattern-alpha", args->decoder.alpha,
+                  "Pattern cells per image pixel (alpha, 1/k: 0.5 = 2 px per cell)");
+  using stereo::CostType, stereo::OptimizerType;
+  add_enum_option(*cmd, "--cost", o.cost.type,
+                  enum_names({CostType::kCensus, CostType::kAbsoluteDifference,
+                              CostType::kSumAbsoluteDifferences}),
+                  "census | ad | sad");
+  add_enum_option(*cmd, "--optimizer", o.optimizer,
+                  enum_names({OptimizerType::kBeliefPropagation, OptimizerType::kAlphaExpansion,
+                              OptimizerType::kWinnerTakesAll}),
+                  "bp | gc (alpha-expansion) | wta");
+  add_enum_option(*cmd, "--smoothness", o.smoothness.model, kSmoothnessModels,
+                  "linear | quadratic (truncated)");
+  // Ranges: StereoOptions::is_valid (make_options), the reason naming the option.
+  cmd->add_option("--iterations", o.bp.iterations, "BP iterations per level / expansion cycles");
+  cmd->add_option("--levels", o.bp.levels, "BP pyramid levels");
+  cmd->add_option("--max-disparity", o.cost.num_disparities, "Number of disparity labels 0..D-1");
+  // An unsigned field: "-1" would wrap to 2^64 - 1 without the check.
+  cmd->add_option("--max-cost-volume", o.max_cost_volume,
                   "Memory budget: width x height x labels of one cost volume (~24 bytes each)")
-      ->capture_default_str()
       ->check(in_range(1, 1e15));
   cmd->add_option("--gt", args->gt, "Ground-truth disparity image (integer, 0 = unknown)");
   cmd->add_option("--gt-scale", args->gt_scale,
                   "Ground-truth value per px of disparity (tsukuba 16, venus 8)")
       ->check(positive(1e6));
   cmd->add_option("--bad-threshold", args->bad_threshold, "δ_b of the bad-pixel rate, px")
-      ->capture_default_str()
       ->check(in_range(0, 1e6));
   cmd->add_option("--jobs", args->jobs, "Pairs processed in parallel (default: all cores)")
       ->check(in_range(0, 1024));

@@ -22,16 +22,10 @@ namespace {
 namespace fs = std::filesystem;
 using namespace onlinesurg::tracking;
 
+/// `track synth`: the library's SyntheticOptions and the output folder.
 struct SynthArgs {
+  SyntheticOptions options;
   std::string output;
-  int frames = 250;
-  std::string color = "dark-grey";
-  std::uint64_t seed = 7;
-  bool no_occlusion = false;
-  bool no_exit = false;
-  bool joint_space = false;
-  double rotation_error_deg = 0.4;
-  double translation_error_mm = 2.0;
 };
 
 struct TrackArgs {
@@ -43,37 +37,33 @@ struct TrackArgs {
 };
 
 void run_synth(const Context& context, const SynthArgs& a) {
-  SyntheticOptions options;
-  options.frames = a.frames;
-  options.color = parse_shaft_color(a.color);
-  options.seed = a.seed;
-  options.occlusion = !a.no_occlusion;
-  options.exit_view = !a.no_exit;
-  options.joint_space = a.joint_space;
-  options.base_rotation_error_deg = a.rotation_error_deg;
-  options.base_translation_error_mm = a.translation_error_mm;
-  const SyntheticSequence sequence(options);
+  const SyntheticOptions& o = a.options;
+  require_valid(o, {{"frames", "--frames"},
+                    {"base_rotation_error_deg", "--base-rotation-error"},
+                    {"base_translation_error_mm", "--base-translation-error"}});
+  const std::string color = to_string(o.color);
+  const SyntheticSequence sequence(o);
   // One set; frames of a longer previous run into the same folder are removed.
   OutputSet set(a.output, "track-synth", "kinematics.csv");
   write_sequence(set.staging_folder(), sequence, progress_bar(context));
   set.commit(OutputGuard{});
   nlohmann::json result = {{"output", a.output},
                            {"frames", sequence.size()},
-                           {"color", a.color},
-                           {"seed", a.seed},
+                           {"color", color},
+                           {"seed", o.seed},
                            {"width", 720},
                            {"height", 576},
-                           {"joint_space", a.joint_space}};
-  if (a.joint_space) {
-    result["base_rotation_error_deg"] = a.rotation_error_deg;
-    result["base_translation_error_mm"] = a.translation_error_mm;
+                           {"joint_space", o.joint_space}};
+  if (o.joint_space) {
+    result["base_rotation_error_deg"] = o.base_rotation_error_deg;
+    result["base_translation_error_mm"] = o.base_translation_error_mm;
   }
   emit(context, result, [&] {
     std::printf(
         "Wrote %d synthetic PAL frames (720x576, %s shaft) with kinematics.csv%s and "
         "ground_truth.csv to %s\n",
-        sequence.size(), a.color.c_str(),
-        a.joint_space ? ", joints.csv, robot.json (calibrated), robot_true.json" : "",
+        sequence.size(), color.c_str(),
+        o.joint_space ? ", joints.csv, robot.json (calibrated), robot_true.json" : "",
         a.output.c_str());
   });
 }
@@ -242,22 +232,28 @@ void add_tracking_commands(CLI::App& app, Context& context) {
   CLI::App* synth = track->add_subcommand(
       "synth", "Write a synthetic PAL laparoscope sequence with ground truth");
   synth->add_option("-o,--output", sargs->output, "Output folder")->required();
-  synth->add_option("--frames", sargs->frames, "Number of frames (25 frames/s)")
-      ->check(in_range(1, 100000));
-  synth->add_option("--color", sargs->color,
-                    "Shaft colour: dark-grey, black, blue, metallic, green");
-  synth->add_option("--seed", sargs->seed, "Random seed")->check(seed_value());
-  synth->add_flag("--no-occlusion", sargs->no_occlusion, "No full occlusion");
-  synth->add_flag("--no-exit", sargs->no_exit, "No exit from the view");
-  synth->add_flag("--joint-space", sargs->joint_space,
+  SyntheticOptions& o = sargs->options;
+  // Ranges: SyntheticOptions::is_valid (run_synth); the error bounds below are the CLI's own
+  // (is_valid has no upper bound).
+  synth->add_option("--frames", o.frames, "Number of frames (25 frames/s)");
+  std::vector<std::pair<std::string, ShaftColor>> colors;
+  for (const ShaftColor c : {ShaftColor::kDarkGrey, ShaftColor::kBlack, ShaftColor::kBlue,
+                             ShaftColor::kMetallic, ShaftColor::kGreen})
+    colors.emplace_back(to_string(c), c);
+  add_enum_option(*synth, "--color", o.color, colors,
+                  "Shaft colour: dark-grey, black, blue, metallic, green");
+  synth->add_option("--seed", o.seed, "Random seed")->check(seed_value());
+  synth->add_flag("!--no-occlusion", o.occlusion, "No full occlusion");
+  synth->add_flag("!--no-exit", o.exit_view, "No exit from the view");
+  synth->add_flag("--joint-space", o.joint_space,
                   "Drive the instrument by a 6+4-joint robot and a camera robot; write joints.csv "
                   "and robot.json (calibrated, base-to-base off by the errors below)");
   synth
-      ->add_option("--base-rotation-error", sargs->rotation_error_deg,
+      ->add_option("--base-rotation-error", o.base_rotation_error_deg,
                    "Calibration error of the base-to-base transform, degrees (--joint-space)")
       ->check(in_range(0, 180));
   synth
-      ->add_option("--base-translation-error", sargs->translation_error_mm,
+      ->add_option("--base-translation-error", o.base_translation_error_mm,
                    "Calibration error of the base-to-base transform, mm (--joint-space)")
       ->check(in_range(0, 1e4));
   add_json_flag(*synth, context);
