@@ -47,6 +47,10 @@ if(ONLINESURG_BUILD_TOOLS)
   add_test(NAME cli.plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_plots_test.sh
                                   $<TARGET_FILE:onlinesurg_cli>)
   set_tests_properties(cli.plots PROPERTIES LABELS cli)
+  # Batch jobs over machines (issue 12): --shard K/N and merge equal the unsharded run.
+  add_test(NAME cli.shard COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_shard_test.sh
+                                  $<TARGET_FILE:onlinesurg_cli>)
+  set_tests_properties(cli.shard PROPERTIES LABELS cli TIMEOUT 600)
 endif()
 
 # Issue 14: runaway resources and nonsense inputs refused by every command (limits named).

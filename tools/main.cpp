@@ -5,6 +5,7 @@
 #include "cli.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/version.hpp"
+#include "shard.hpp"
 
 int main(int argc, char** argv) {
   using namespace onlinesurg;
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
   cli::add_tracking_commands(app, context);
   cli::add_control_commands(app, context);
   cli::add_experiment_commands(app, context);
+  cli::add_merge_command(app, context);
 
   try {
     app.parse(argc, argv);

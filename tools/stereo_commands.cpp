@@ -19,6 +19,7 @@
 #include "onlinesurg/io/json.hpp"
 #include "onlinesurg/pattern/pattern_io.hpp"
 #include "onlinesurg/stereo.hpp"
+#include "shard.hpp"
 
 namespace onlinesurg::cli {
 namespace {
@@ -35,6 +36,7 @@ struct StereoArgs {
   double gt_scale = 0.0;
   double bad_threshold = stereo::DisparityMetrics{}.threshold;
   bool no_refine = false;
+  std::string shard;  ///< --shard K/N (batch mode)
 };
 
 /// Names of the enums (the library's to_string), for CheckedTransformer.
@@ -366,38 +368,42 @@ void print_batch_summary(const nlohmann::json& table, int failed, const fs::path
               failed, outdir.string().c_str());
 }
 
-void run_batch(const Context& context, const StereoArgs& a) {
-  check_argument(!a.output.empty(), "-o OUTDIR is required with --pairs");
-  check_argument(a.left.empty() && a.right.empty(),
-                 "give either LEFT RIGHT or --pairs DIR, not both");
-  check_argument(a.gcps.empty(), "--gcps applies to a single pair only");
-  const std::vector<Pair> pairs = discover_pairs(a.pairs);
-  const fs::path outdir(a.output);
-  check_argument(fs::weakly_canonical(outdir) != fs::weakly_canonical(a.pairs),
-                 "-o must differ from --pairs");
-  // Every output of every pair is checked against every input of every pair before any work.
-  OutputGuard guard = shared_inputs(a);
-  for (const Pair& p : pairs) read_pair_inputs(guard, p);
-  guard.check(outdir / "summary.json");
-  for (const Pair& p : pairs) {
-    for (const fs::path& out : pair_outputs(outdir / p.name, !a.pattern.empty())) guard.check(out);
-    guard.check(outdir / (p.name + ".json"));
-  }
-  const stereo::StereoOptions o = make_options(a);
-  const std::optional<pattern::Pattern> projected = read_projected_pattern(a);
+/// The options that shape a batch's results, recorded in every shard (merge compares them).
+nlohmann::json batch_settings(const StereoArgs& a, const stereo::StereoOptions& o) {
+  return {
+      {"cost", stereo::to_string(o.cost.type)},
+      {"optimizer", stereo::to_string(o.optimizer)},
+      {"smoothness",
+       o.smoothness.model == stereo::SmoothnessModel::kTruncatedLinear ? "linear" : "quadratic"},
+      {"labels", o.cost.num_disparities},
+      {"iterations", o.bp.iterations},
+      {"levels", o.bp.levels},
+      {"max_cost_volume", o.max_cost_volume},
+      {"refine", !a.no_refine},
+      {"calib", a.calib},
+      {"pattern", a.pattern},
+      {"pattern_alpha", a.decoder.alpha},
+      {"gt_scale", a.gt_scale},
+      {"bad_threshold_px", a.bad_threshold}};
+}
+
+/// Runs `pairs` in parallel into `set` (files of pair p as OUTDIR/p.*); one result a pair, an
+/// {name, error} entry for a failed one.
+nlohmann::json run_pairs(const Context& context, const StereoArgs& a,
+                         const std::vector<Pair>& pairs, const stereo::StereoOptions& o,
+                         const pattern::Pattern* projected, const OutputSet& set,
+                         const fs::path& outdir) {
   std::vector<nlohmann::json> results(pairs.size());
   std::vector<std::string> errors(pairs.size());
   size_t done = 0;
   std::mutex mutex;
   const ProgressCallback progress = progress_bar(context);
-  // The folder's result is one set: summary.json last, files of pairs gone since a rerun removed.
-  OutputSet set(outdir, "stereo", "summary.json");
   report_progress(progress, 0, pairs.size(), "stereo pairs");
   // Each pair writes only its own slot and its own staged files.
   parallel_for(0, pairs.size(), resolve_thread_count(a.jobs), [&](size_t i) {
     try {
-      results[i] = run_pair(pairs[i], a, o, {}, projected ? &*projected : nullptr,
-                            set.stage(pairs[i].name), outdir / pairs[i].name, {});
+      results[i] = run_pair(pairs[i], a, o, {}, projected, set.stage(pairs[i].name),
+                            outdir / pairs[i].name, {});
       io::write_json(set.stage(pairs[i].name + ".json"), results[i]);
     } catch (const std::exception& e) {
       errors[i] = e.what();
@@ -406,24 +412,96 @@ void run_batch(const Context& context, const StereoArgs& a) {
     report_progress(progress, ++done, pairs.size(), "stereo pairs");
   });
   nlohmann::json table = nlohmann::json::array();
-  int failed = 0;
   for (size_t i = 0; i < pairs.size(); ++i) {
-    if (!errors[i].empty()) {
-      ++failed;
+    if (!errors[i].empty())
       table.push_back({{"name", pairs[i].name}, {"error", errors[i]}});
-    } else {
-      table.push_back(results[i]);
-    }
+    else
+      table.push_back(std::move(results[i]));
   }
-  const nlohmann::json summary = {{"pairs", pairs.size()}, {"failed", failed}, {"results", table}};
+  return table;
+}
+
+void run_batch(const Context& context, const StereoArgs& a) {
+  check_argument(!a.output.empty(), "-o OUTDIR is required with --pairs");
+  check_argument(a.left.empty() && a.right.empty(),
+                 "give either LEFT RIGHT or --pairs DIR, not both");
+  check_argument(a.gcps.empty(), "--gcps applies to a single pair only");
+  const ShardSpec shard = a.shard.empty() ? ShardSpec{} : parse_shard(a.shard);
+  const std::vector<Pair> all = discover_pairs(a.pairs);
+  check_argument(fs::weakly_canonical(a.output) != fs::weakly_canonical(a.pairs),
+                 "-o must differ from --pairs");
+  std::vector<Pair> pairs;
+  std::vector<std::string> names;
+  for (const Pair& p : all) names.push_back(p.name);
+  for (const std::size_t i : shard_positions(all.size(), shard)) pairs.push_back(all[i]);
+  // A shard writes into its own folder OUT/shard-K-of-N (shard.hpp).
+  const fs::path outdir =
+      shard.active() ? fs::path(a.output) / shard.folder_name() : fs::path(a.output);
+  // Every output of every pair is checked against every input of every pair before any work.
+  OutputGuard guard = shared_inputs(a);
+  for (const Pair& p : all) read_pair_inputs(guard, p);
+  guard.check(outdir / "summary.json");
+  for (const Pair& p : pairs) {
+    for (const fs::path& out : pair_outputs(outdir / p.name, !a.pattern.empty())) guard.check(out);
+    guard.check(outdir / (p.name + ".json"));
+  }
+  const stereo::StereoOptions o = make_options(a);
+  const std::optional<pattern::Pattern> projected = read_projected_pattern(a);
+  // The folder's result is one set: summary.json last, files of pairs gone since a rerun removed.
+  OutputSet set(outdir, "stereo", "summary.json");
+  nlohmann::json summary = stereo_batch_summary(
+      run_pairs(context, a, pairs, o, projected ? &*projected : nullptr, set, outdir));
+  if (shard.active()) summary["shard"] = shard_json(shard, "stereo", names, batch_settings(a, o));
   io::write_json(set.stage("summary.json"), summary);
   set.commit(guard);
-  emit(context, summary, [&] { print_batch_summary(table, failed, outdir); });
+  const int failed = summary["failed"].get<int>();
+  emit(context, summary, [&] {
+    print_batch_summary(summary["results"], failed, outdir);
+    if (shard.active())
+      std::printf(
+          "shard %zu of %zu (0-based): %zu of %zu pair(s); `onlinesurg merge %s` combines "
+          "the shards\n",
+          shard.index, shard.count, pairs.size(), all.size(), a.output.c_str());
+  });
   if (failed > 0)
     throw std::runtime_error(detail::concat(failed, " of ", pairs.size(), " pair(s) failed"));
 }
 
 }  // namespace
+
+nlohmann::json stereo_batch_summary(nlohmann::json results) {
+  int failed = 0;
+  std::vector<stereo::DisparityMetrics> metrics;
+  for (const nlohmann::json& r : results) {
+    const auto name = io::json_get<std::string>(r, "name", "stereo results");
+    if (r.contains("error")) {
+      ++failed;
+      continue;
+    }
+    if (!r.contains("metrics")) continue;
+    const nlohmann::json& m = r.at("metrics");
+    const std::string source = "the metrics of pair '" + name + "'";
+    const bool no_rms = m.contains("rms_px") && m.at("rms_px").is_null();  // NaN: no valid px
+    metrics.push_back({.rms = no_rms ? std::nan("") : io::json_get<double>(m, "rms_px", source),
+                       .bad_percent = io::json_get<double>(m, "bad_percent", source),
+                       .invalid_percent = io::json_get<double>(m, "invalid_percent", source),
+                       .evaluated = io::json_get<int>(m, "evaluated", source),
+                       .threshold = io::json_get<double>(m, "threshold_px", source)});
+  }
+  nlohmann::json summary = {{"pairs", results.size()}, {"failed", failed}};
+  summary["results"] = std::move(results);
+  if (!metrics.empty()) {
+    // Over all pixels with ground truth (each pixel once), not an average of the pairs' rates.
+    const stereo::PooledDisparityMetrics p = stereo::pool_metrics(metrics);
+    summary["metrics"] = {{"pairs", p.images},
+                          {"evaluated", p.evaluated},
+                          {"rms_px", p.rms},
+                          {"bad_percent", p.bad_percent},
+                          {"invalid_percent", p.invalid_percent},
+                          {"threshold_px", p.threshold}};
+  }
+  return summary;
+}
 
 void add_stereo_commands(CLI::App& app, Context& context) {
   auto args = std::make_shared<StereoArgs>();
@@ -479,8 +557,11 @@ void add_stereo_commands(CLI::App& app, Context& context) {
   cmd->add_option("--jobs", args->jobs, "Pairs processed in parallel (default: all cores)")
       ->check(in_range(0, 1024));
   cmd->add_flag("--no-refine", args->no_refine, "Skip LR check, speckle removal and gap filling");
+  add_shard_option(*cmd, args->shard);
   add_json_flag(*cmd, context);
   cmd->callback([args, &context] {
+    check_argument(args->shard.empty() || !args->pairs.empty(),
+                   "--shard splits a batch: it needs --pairs DIR");
     if (!args->pairs.empty())
       run_batch(context, *args);
     else

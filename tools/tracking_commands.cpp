@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <opencv2/imgproc.hpp>
 
 #include "cli.hpp"
@@ -16,6 +17,7 @@
 #include "onlinesurg/io/json.hpp"
 #include "onlinesurg/tracking.hpp"
 #include "plot.hpp"
+#include "shard.hpp"
 
 namespace onlinesurg::cli {
 namespace {
@@ -33,6 +35,8 @@ struct TrackArgs {
   std::string output;
   std::string robot;
   std::string joints;
+  std::string sequences;  ///< --sequences DIR (batch mode)
+  std::string shard;      ///< --shard K/N (batch mode)
   bool overlay = false;
 };
 
@@ -151,9 +155,36 @@ void print_tracking(const SequenceEvaluationResult& r, const fs::path& out, bool
               r.ground_truth ? ", error_x.png, error_y.png" : "", overlay ? ", overlays/" : "");
 }
 
-void run_track(const Context& context, const TrackArgs& a) {
-  const fs::path in = a.input;
-  const fs::path out = a.output.empty() ? in / "tracking" : fs::path(a.output);
+/// The human form of `track --sequences`: a Markdown table of the sequences.
+void print_sequences(const nlohmann::json& summary, const fs::path& outdir) {
+  std::printf(
+      "| sequence | frames | losses | recoveries | tip error mean px |\n|---|---|---|---|---|\n");
+  for (const auto& r : summary["results"]) {
+    const std::string name = r["name"].get<std::string>();
+    if (r.contains("error")) {
+      std::printf("| %s | failed: %s ||||\n", name.c_str(), r["error"].get<std::string>().c_str());
+      continue;
+    }
+    const std::string tip =
+        r.contains("tip_error") ? std::to_string(r["tip_error"]["mean_px"].get<double>()) : "-";
+    std::printf("| %s | %d | %d | %d | %s |\n", name.c_str(), r["frames"].get<int>(),
+                r["losses"].get<int>(), r["recoveries"].get<int>(), tip.c_str());
+  }
+  std::printf("%d sequence(s), %d failed; per-sequence folders and summary.json in %s\n",
+              summary["sequences"].get<int>(), summary["failed"].get<int>(),
+              outdir.string().c_str());
+}
+
+/// One sequence's result: the library's and the summary.json written.
+struct TrackedSequence {
+  SequenceEvaluationResult result;
+  nlohmann::json summary;
+};
+
+/// Tracks the sequence in `in`, writes tracked.csv, summary.json, the error charts (and overlays)
+/// into `out` as one set.
+TrackedSequence track_sequence(const TrackArgs& a, const fs::path& in, const fs::path& out,
+                               const ProgressCallback& progress) {
   const fs::path truth_path = in / "ground_truth.csv";
   (void)io::list_folder(in);  // a missing or unreadable DIR is bad input, named
   OutputGuard guard;
@@ -177,7 +208,7 @@ void run_track(const Context& context, const TrackArgs& a) {
         if (a.overlay && !frame.empty())
           io::write_image(set.stage(fs::path("overlays") / frame_name(i)), draw_overlay(frame, fr));
       },
-      progress_bar(context));
+      progress);
   io::write_csv(set.stage("tracked.csv"), tracked_table(r));
   const auto &gx = r.series.truth_x, &gy = r.series.truth_y, &tx = r.series.tracked_x,
              &ty = r.series.tracked_y, &px = r.series.predicted_x, &py = r.series.predicted_y,
@@ -200,15 +231,122 @@ void run_track(const Context& context, const TrackArgs& a) {
     }
   }
   nlohmann::json result = to_json(r);
-  result["input"] = a.input;
+  result["input"] = in.string();
   result["output"] = out.string();
   result["prediction_source"] = source;
   io::write_json(set.stage("summary.json"), result);
   set.commit(guard);
-  emit(context, result, [&] { print_tracking(r, out, a.overlay); });
+  return {r, result};
+}
+
+void run_track(const Context& context, const TrackArgs& a) {
+  check_argument(a.shard.empty(),
+                 "track: --shard splits a folder of sequences (--sequences DIR); one sequence is "
+                 "not split, as the tracker carries its state (Kalman filter, pose, losses) from "
+                 "frame to frame and a frame range started cold would track otherwise");
+  const fs::path in = a.input;
+  const fs::path out = a.output.empty() ? in / "tracking" : fs::path(a.output);
+  const TrackedSequence t = track_sequence(a, in, out, progress_bar(context));
+  emit(context, t.summary, [&] { print_tracking(t.result, out, a.overlay); });
+}
+
+/// Sequences of a folder: its sub-folders holding kinematics.csv, sorted by name.
+std::vector<std::string> discover_sequences(const fs::path& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : io::list_folder(dir))
+    if (entry.is_directory(ec) && fs::exists(entry.path() / "kinematics.csv", ec))
+      names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  if (names.empty())
+    throw InputError(dir.string(), "no sequences (sub-folders with kinematics.csv and frames/)");
+  return names;
+}
+
+/// `track --sequences DIR -o OUT [--shard K/N]`: each sequence S into OUT/S (or
+/// OUT/shard-K-of-N/S), one after the other; OUT/summary.json (written last) lists them.
+void run_sequences(const Context& context, const TrackArgs& a) {
+  check_argument(!a.output.empty(), "track: -o OUTDIR is required with --sequences");
+  check_argument(a.input.empty(), "track: give either DIR or --sequences DIR, not both");
+  check_argument(a.joints.empty(),
+                 "track: --joints names one sequence's file; with --sequences "
+                 "each sequence's joints.csv is read");
+  const ShardSpec shard = a.shard.empty() ? ShardSpec{} : parse_shard(a.shard);
+  const std::vector<std::string> names = discover_sequences(a.sequences);
+  check_argument(fs::weakly_canonical(a.output) != fs::weakly_canonical(a.sequences),
+                 "-o must differ from --sequences");
+  const fs::path outdir =
+      shard.active() ? fs::path(a.output) / shard.folder_name() : fs::path(a.output);
+  OutputGuard guard;
+  for (const std::string& n : names)
+    for (const char* f : {"kinematics.csv", "ground_truth.csv", "joints.csv"})
+      guard.read(fs::path(a.sequences) / n / f);
+  guard.read(a.robot);
+  guard.check(outdir / "summary.json");
+  const std::vector<std::size_t> mine = shard_positions(names.size(), shard);
+  const ProgressCallback progress = progress_bar(context);
+  nlohmann::json table = nlohmann::json::array();
+  for (std::size_t done = 0; done < mine.size(); ++done) {
+    const std::string& name = names[mine[done]];
+    report_progress(progress, done, mine.size(), "sequences");
+    try {
+      nlohmann::json j = track_sequence(a, fs::path(a.sequences) / name, outdir / name, {}).summary;
+      j["name"] = name;
+      table.push_back(std::move(j));
+    } catch (const std::exception& e) {
+      table.push_back({{"name", name}, {"error", e.what()}});
+    }
+  }
+  report_progress(progress, mine.size(), mine.size(), "sequences");
+  nlohmann::json summary = track_batch_summary(std::move(table));
+  if (shard.active()) {
+    const nlohmann::json settings = {{"robot", a.robot}, {"overlay", a.overlay}};
+    summary["shard"] = shard_json(shard, "track", names, settings);
+  }
+  create_output_folder(outdir);
+  io::write_json(outdir / "summary.json", summary);
+  const int failed = summary["failed"].get<int>();
+  emit(context, summary, [&] { print_sequences(summary, outdir); });
+  if (failed > 0)
+    throw std::runtime_error(detail::concat(failed, " of ", mine.size(), " sequence(s) failed"));
 }
 
 }  // namespace
+
+nlohmann::json track_batch_summary(nlohmann::json results) {
+  int failed = 0;
+  std::int64_t frames = 0, missing = 0, losses = 0, recoveries = 0;
+  std::map<std::string, std::vector<ErrorStats>> errors;
+  for (const nlohmann::json& r : results) {
+    const std::string source =
+        "the result of sequence '" + io::json_get<std::string>(r, "name", "track results") + "'";
+    if (r.contains("error")) {
+      ++failed;
+      continue;
+    }
+    frames += io::json_get<int>(r, "frames", source);
+    missing += io::json_get<int>(r, "missing_frames", source);
+    losses += io::json_get<int>(r, "losses", source);
+    recoveries += io::json_get<int>(r, "recoveries", source);
+    for (const char* key : {"tip_error", "shaft_end_error", "prediction_tip_error"}) {
+      if (!r.contains(key)) continue;
+      const nlohmann::json& e = r.at(key);
+      errors[key].push_back({.count = io::json_get<int>(e, "frames", source),
+                             .mean = io::json_get<double>(e, "mean_px", source),
+                             .max = io::json_get<double>(e, "max_px", source)});
+    }
+  }
+  nlohmann::json summary = {{"sequences", results.size()}, {"failed", failed}};
+  summary["results"] = std::move(results);
+  // Over all frames (each once), not an average of the sequences' means.
+  nlohmann::json totals = {{"frames", frames},
+                           {"missing_frames", missing},
+                           {"losses", losses},
+                           {"recoveries", recoveries}};
+  for (const auto& [key, stats] : errors) totals[key] = to_json(pool_error_stats(stats));
+  summary["totals"] = totals;
+  return summary;
+}
 
 void add_tracking_commands(CLI::App& app, Context& context) {
   CLI::App* track =
@@ -225,6 +363,10 @@ void add_tracking_commands(CLI::App& app, Context& context) {
                     "base_to_base, camera): predict from joint readings instead of kinematics.csv");
   track->add_option("--joints", targs->joints,
                     "Joint CSV (time_s, e1..e10, c1..c6; default DIR/joints.csv), with --robot");
+  track->add_option("--sequences", targs->sequences,
+                    "Folder of sequence folders (batch mode): each sub-folder with kinematics.csv "
+                    "is tracked into OUT/NAME; -o OUT is required");
+  add_shard_option(*track, targs->shard);
   add_json_flag(*track, context);
   track->require_subcommand(0, 1);
 
@@ -261,6 +403,7 @@ void add_tracking_commands(CLI::App& app, Context& context) {
 
   track->callback([&context, targs, synth] {
     if (synth->parsed()) return;
+    if (!targs->sequences.empty()) return run_sequences(context, *targs);
     check_argument(!targs->input.empty(),
                    "track: give a sequence folder DIR or the 'synth' subcommand");
     run_track(context, *targs);

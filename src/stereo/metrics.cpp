@@ -7,6 +7,44 @@
 
 namespace onlinesurg::stereo {
 
+PooledDisparityMetrics pool_metrics(const std::vector<DisparityMetrics>& metrics) {
+  PooledDisparityMetrics p;
+  if (!metrics.empty()) p.threshold = metrics.front().threshold;
+  std::int64_t bad = 0, invalid = 0, valid = 0;
+  double sq = 0;
+  for (std::size_t i = 0; i < metrics.size(); ++i) {
+    const DisparityMetrics& m = metrics[i];
+    check_argument(m.threshold == p.threshold, "pool_metrics: entry ", i, " has threshold ",
+                   m.threshold, " px, entry 0 ", p.threshold, " px");
+    check_argument(m.evaluated >= 0 && m.bad_percent >= 0 && m.bad_percent <= 100 &&
+                       m.invalid_percent >= 0 && m.invalid_percent <= m.bad_percent,
+                   "pool_metrics: entry ", i, " is inconsistent (evaluated ", m.evaluated, ", bad ",
+                   m.bad_percent, " %, invalid ", m.invalid_percent, " %)");
+    if (m.evaluated == 0) continue;
+    const auto count = [&](double percent) {
+      return static_cast<std::int64_t>(std::llround(percent * m.evaluated / 100.0));
+    };
+    const std::int64_t n_invalid = count(m.invalid_percent), n_valid = m.evaluated - n_invalid;
+    ++p.images;
+    p.evaluated += m.evaluated;
+    bad += count(m.bad_percent);
+    invalid += n_invalid;
+    if (n_valid > 0) {
+      check_argument(std::isfinite(m.rms) && m.rms >= 0, "pool_metrics: entry ", i, " has RMS ",
+                     m.rms, " with ", n_valid, " valid pixels");
+      sq += m.rms * m.rms * static_cast<double>(n_valid);
+      valid += n_valid;
+    }
+  }
+  if (p.evaluated > 0) {
+    p.bad_percent = 100.0 * static_cast<double>(bad) / static_cast<double>(p.evaluated);
+    p.invalid_percent = 100.0 * static_cast<double>(invalid) / static_cast<double>(p.evaluated);
+  }
+  p.rms = valid > 0 ? std::sqrt(sq / static_cast<double>(valid))
+                    : std::numeric_limits<double>::quiet_NaN();
+  return p;
+}
+
 DisparityMetrics evaluate_disparity(const cv::Mat& disparity, const cv::Mat& ground_truth,
                                     double threshold, const cv::Mat& mask) {
   check_argument(!disparity.empty() && disparity.type() == CV_32FC1,

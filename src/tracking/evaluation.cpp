@@ -135,6 +135,27 @@ ErrorStats error_stats(std::vector<double> errors) {
   return s;
 }
 
+PooledErrorStats pool_error_stats(const std::vector<ErrorStats>& stats) {
+  PooledErrorStats p;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < stats.size(); ++i) {
+    const ErrorStats& s = stats[i];
+    check_argument(s.count >= 0, "pool_error_stats: entry ", i, " has count ", s.count);
+    if (s.count == 0) continue;
+    check_argument(std::isfinite(s.mean) && std::isfinite(s.max), "pool_error_stats: entry ", i,
+                   " has mean ", s.mean, ", max ", s.max);
+    sum += s.mean * s.count;
+    p.max = p.count == 0 ? s.max : std::max(p.max, s.max);
+    p.count += s.count;
+  }
+  if (p.count > 0) p.mean = sum / static_cast<double>(p.count);
+  return p;
+}
+
+nlohmann::json to_json(const PooledErrorStats& s) {
+  return {{"frames", s.count}, {"mean_px", s.mean}, {"max_px", s.max}};
+}
+
 nlohmann::json to_json(const ErrorStats& s) {
   return {{"frames", s.count},
           {"mean_px", s.mean},

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <vector>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/tracking/synthetic.hpp"
@@ -198,6 +199,28 @@ TEST(EvaluateSequence, FolderFramesReadsWhatWriteSequenceWrote) {
   EXPECT_EQ(r.missing_frames, 1);
   EXPECT_EQ(sequence_frame_name(12), "000012.png");
   std::filesystem::remove_all(dir);
+}
+
+/// Pooling the statistics of parts of a set of errors gives the mean and max of the whole set
+/// (each frame once: parts of 3 and 1 frames weigh 3:1, not 1:1).
+TEST(PoolErrorStats, PartsPoolToTheWholeSet) {
+  const std::vector<double> all = {1.0, 2.0, 6.0, 0.5, 3.25, 9.0, 0.125, 4.0};
+  const ErrorStats whole = error_stats(all);
+  const std::vector<ErrorStats> parts = {
+      error_stats({all.begin(), all.begin() + 3}), error_stats({all.begin() + 3, all.begin() + 4}),
+      error_stats({}), error_stats({all.begin() + 4, all.end()})};
+  const PooledErrorStats p = pool_error_stats(parts);
+  EXPECT_EQ(p.count, 8);
+  EXPECT_NEAR(p.mean, 25.875 / 8.0, 1e-12);  // hand sum of `all`
+  EXPECT_NEAR(p.mean, whole.mean, 1e-12);
+  EXPECT_DOUBLE_EQ(p.max, 9.0);
+  const PooledErrorStats none = pool_error_stats({error_stats({})});
+  EXPECT_EQ(none.count, 0);
+  EXPECT_EQ(none.mean, 0.0);
+  EXPECT_THROW((void)pool_error_stats({ErrorStats{.count = -1}}), InvalidArgument);
+  EXPECT_THROW((void)pool_error_stats({ErrorStats{.count = 2, .mean = std::nan("")}}),
+               InvalidArgument);
+  EXPECT_EQ(to_json(p).dump(), R"({"frames":8,"max_px":9.0,"mean_px":3.234375})");
 }
 
 }  // namespace

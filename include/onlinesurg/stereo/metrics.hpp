@@ -2,8 +2,10 @@
 /// Disparity error metrics: RMS (3.36) and bad-pixel percentage (3.37) over pixels with known
 /// ground truth, and scaled ground-truth images (Middlebury: value / scale, 0 = unknown).
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 namespace onlinesurg::stereo {
 
@@ -22,6 +24,25 @@ struct DisparityMetrics {
                                                   const cv::Mat& ground_truth,
                                                   double threshold = 1.0,
                                                   const cv::Mat& mask = cv::Mat());
+
+/// The metrics of a set of images pooled as one set of pixels (each evaluated pixel counts once,
+/// not each image's percentage): what `stereo --pairs` and `merge` report over all pairs.
+struct PooledDisparityMetrics {
+  std::int64_t images = 0;     ///< entries with evaluated > 0
+  std::int64_t evaluated = 0;  ///< pixels with known ground truth, summed
+  double rms = 0.0;            ///< (3.36) over all valid evaluated pixels, px (NaN: none)
+  double bad_percent = 0.0;    ///< (3.37) over all evaluated pixels, %
+  double invalid_percent = 0.0;
+  double threshold = 1.0;  ///< δ_b in px, the one of every entry
+};
+
+/// Pools per-image metrics: each entry's bad and invalid pixel counts are recovered from its
+/// percentages (exact: count = percent × evaluated / 100, rounded), its squared errors from
+/// rms² × valid pixels; entries with evaluated = 0 add nothing. The result equals
+/// evaluate_disparity over all images' pixels at once (up to rounding of the sums). Throws
+/// InvalidArgument when the thresholds differ or an entry is inconsistent (negative counts,
+/// percentages outside [0, 100]).
+[[nodiscard]] PooledDisparityMetrics pool_metrics(const std::vector<DisparityMetrics>& metrics);
 
 /// Converts an integer ground-truth image (CV_8U/CV_16U, one channel) to px: value / scale, with
 /// `zero_is_unknown` mapping 0 to NaN. Throws InvalidArgument for scale <= 0 or a wrong type.

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -63,6 +64,19 @@ struct ErrorStats {
 [[nodiscard]] ErrorStats error_stats(std::vector<double> errors);
 /// {frames, mean_px, median_px, p95_px, max_px}
 [[nodiscard]] nlohmann::json to_json(const ErrorStats& stats);
+
+/// Errors of several sequences pooled as one set of frames: the count and maximum exact, the mean
+/// weighted by each entry's count (each frame counts once, not each sequence). The median and
+/// 95th percentile cannot be pooled from per-sequence statistics (they need the frames) and are
+/// not given. What `track --sequences` and `merge` report over all sequences.
+struct PooledErrorStats {
+  std::int64_t count = 0;
+  double mean = 0.0, max = 0.0;  ///< 0 when count = 0
+};
+/// Throws InvalidArgument for an entry with count < 0 or a non-finite mean/max with count > 0.
+[[nodiscard]] PooledErrorStats pool_error_stats(const std::vector<ErrorStats>& stats);
+/// {frames, mean_px, max_px}
+[[nodiscard]] nlohmann::json to_json(const PooledErrorStats& stats);
 
 /// A sequence's frame `index` (0-based): the image (CV_8UC3; empty when unusable) or nullopt when
 /// the frame does not exist. The tracker is given an empty image for both (it predicts only).
