@@ -108,6 +108,23 @@ check "merge --json" 0 "$cli" merge "$tmp/S3" --json -o "$tmp/merged.json"
 py_check "merge --json prints the summary it writes" -c '
 import json, sys; assert json.load(open(sys.argv[1])) == json.load(open(sys.argv[2]))' "$tmp/out" "$tmp/merged.json"
 
+# A failed pair: the unsharded run, its shard and merge exit 1 and still agree.
+mkdir -p "$tmp/F/pairB"
+cp -r "$tmp/P/pair0" "$tmp/P/pair1" "$tmp/F/"
+cp "$tmp/P/pair0/left.png" "$tmp/F/pairB/left.png"
+"$cli" -q simulate --resolution 32 --samples 1 -o "$tmp/small" >/dev/null
+cp "$tmp/small/right.png" "$tmp/F/pairB/right.png"  # 32x32 beside a 40x40 left image
+check "stereo unsharded, a failed pair" 1 "$cli" stereo --pairs "$tmp/F" -o "$tmp/FU" "${common[@]}"
+# Sorted pair0, pair1, pairB: shard 0 holds pair0 and pairB.
+check "stereo shard 0/2 with the failed pair" 1 "$cli" stereo --pairs "$tmp/F" -o "$tmp/FS" --shard 0/2 --json "${common[@]}"
+py_check "shard --json holds the shard" -c '
+import json, sys; s = json.load(open(sys.argv[1]))
+assert s["shard"]["index"] == 0 and s["shard"]["count"] == 2 and s["failed"] == 1, s
+assert [r["name"] for r in s["results"]] == ["pair0", "pairB"], s' "$tmp/out"
+check "stereo shard 1/2" 0 "$cli" stereo --pairs "$tmp/F" -o "$tmp/FS" --shard 1/2 "${common[@]}"
+check "merge, a failed pair" 1 "$cli" merge "$tmp/FS" -q
+py_check "merged summary with a failed pair equals unsharded" "$tmp/compare.py" "$tmp/FU/summary.json" "$tmp/FS/summary.json"
+
 # --- Bad shard specs: exit 2, naming --shard ------------------------------------------------------
 for spec in 3/3 -1/3 a/3 1/0 1 1/2/3 01/3 " 1/3" 1/100001 "" /3 2/; do
   check "--shard '$spec' refused" 2 "$cli" stereo --pairs "$tmp/P" -o "$tmp/bad" --shard "$spec" "${common[@]}"
