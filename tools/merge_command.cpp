@@ -208,12 +208,36 @@ void run_merge(const Context& context, const MergeArgs& a) {
     std::printf("merged %zu shard(s) of %s: %zu %s, %d failed; wrote %s\n", shards.size(),
                 command.c_str(), items, command == "stereo" ? "pair(s)" : "sequence(s)", failed,
                 file.string().c_str());
+    print_pooled(summary);
   });
   if (failed > 0)
     throw std::runtime_error(detail::concat(failed, " of ", items, " input(s) failed"));
 }
 
 }  // namespace
+
+void print_pooled(const nlohmann::json& summary) {
+  if (summary.contains("metrics")) {
+    const nlohmann::json& m = summary["metrics"];
+    std::printf(
+        "all pairs: bad > %.2g px %.4f %%, invalid %.4f %%, RMS %s px over %lld px of %d "
+        "pair(s) with ground truth\n",
+        m["threshold_px"].get<double>(), m["bad_percent"].get<double>(),
+        m["invalid_percent"].get<double>(), m["rms_px"].dump().c_str(),
+        m["evaluated"].get<long long>(), m["pairs"].get<int>());
+  }
+  if (summary.contains("totals")) {
+    const nlohmann::json& t = summary["totals"];
+    std::printf("all sequences: %lld frames (%lld missing), %lld losses, %lld recoveries",
+                t["frames"].get<long long>(), t["missing_frames"].get<long long>(),
+                t["losses"].get<long long>(), t["recoveries"].get<long long>());
+    if (t.contains("tip_error"))
+      std::printf("; tip error mean %.3f px, max %.3f px over %lld frames",
+                  t["tip_error"]["mean_px"].get<double>(), t["tip_error"]["max_px"].get<double>(),
+                  t["tip_error"]["frames"].get<long long>());
+    std::printf("\n");
+  }
+}
 
 void add_merge_command(CLI::App& app, Context& context) {
   auto args = std::make_shared<MergeArgs>();

@@ -53,6 +53,9 @@ void add_shard_option(CLI::App& command, std::string& text);
 /// The summary of `track --sequences` from its per-sequence results, the same way.
 [[nodiscard]] nlohmann::json track_batch_summary(nlohmann::json results);
 
+/// Prints the pooled figures of a batch summary (stereo `metrics`, track `totals`), a line each.
+void print_pooled(const nlohmann::json& summary);
+
 /// `merge OUT`: the shards OUT/shard-*-of-N/summary.json into OUT/summary.json.
 void add_merge_command(CLI::App& app, Context& context);
 

@@ -457,6 +457,7 @@ void run_batch(const Context& context, const StereoArgs& a) {
   const int failed = summary["failed"].get<int>();
   emit(context, summary, [&] {
     print_batch_summary(summary["results"], failed, outdir);
+    print_pooled(summary);
     if (shard.active())
       std::printf(
           "shard %zu of %zu (0-based): %zu of %zu pair(s); `onlinesurg merge %s` combines "

@@ -306,7 +306,10 @@ void run_sequences(const Context& context, const TrackArgs& a) {
   create_output_folder(outdir);
   io::write_json(outdir / "summary.json", summary);
   const int failed = summary["failed"].get<int>();
-  emit(context, summary, [&] { print_sequences(summary, outdir); });
+  emit(context, summary, [&] {
+    print_sequences(summary, outdir);
+    print_pooled(summary);
+  });
   if (failed > 0)
     throw std::runtime_error(detail::concat(failed, " of ", mine.size(), " sequence(s) failed"));
 }
