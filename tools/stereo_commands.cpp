@@ -19,20 +19,37 @@
 #include "onlinesurg/io/json.hpp"
 #include "onlinesurg/pattern/pattern_io.hpp"
 #include "onlinesurg/stereo.hpp"
+#include "shard.hpp"
 
 namespace onlinesurg::cli {
 namespace {
 namespace fs = std::filesystem;
 
+/// `stereo`: the library's StereoOptions (cost, optimizer, smoothness model, BP iterations and
+/// levels, labels, memory budget) and DecoderOptions (--pattern-alpha) bound to the options, so
+/// --help shows their defaults; make_options adds the CLI's presets on top.
 struct StereoArgs {
   std::string left, right, calib, gcps, gt, pairs, output, pattern;
-  double pattern_alpha = 0.5;
-  std::string cost = "census", optimizer = "bp", model = "linear";
-  int iterations = 8, levels = 4, max_disparity = 64, jobs = 0;
-  double gt_scale = 0.0, bad_threshold = 1.0;
-  std::uint64_t max_cost_volume = stereo::StereoOptions{}.max_cost_volume;
+  stereo::StereoOptions options;
+  pattern::DecoderOptions decoder;
+  int jobs = 0;
+  double gt_scale = 0.0;
+  double bad_threshold = stereo::DisparityMetrics{}.threshold;
   bool no_refine = false;
+  std::string shard;  ///< --shard K/N (batch mode)
 };
+
+/// Names of the enums (the library's to_string), for CheckedTransformer.
+template <typename Enum>
+std::vector<std::pair<std::string, Enum>> enum_names(std::initializer_list<Enum> values) {
+  std::vector<std::pair<std::string, Enum>> names;
+  for (const Enum v : values) names.emplace_back(stereo::to_string(v), v);
+  return names;
+}
+
+const std::vector<std::pair<std::string, stereo::SmoothnessModel>> kSmoothnessModels = {
+    {"linear", stereo::SmoothnessModel::kTruncatedLinear},
+    {"quadratic", stereo::SmoothnessModel::kTruncatedQuadratic}};
 
 struct Pair {
   std::string name;
@@ -71,20 +88,12 @@ double read_scale_file(const fs::path& path) {
   return t.rows[0][0];
 }
 
+/// The bound options plus the CLI's presets: λ_s = 2 for the quadratic model, ×3 smoothness and a
+/// cost truncation for the grey-level costs, --iterations also the expansion cycles, --no-refine.
 stereo::StereoOptions make_options(const StereoArgs& a) {
-  stereo::StereoOptions o;
-  o.cost.type = stereo::parse_cost_type(a.cost);
-  o.cost.num_disparities = a.max_disparity;
-  o.optimizer = stereo::parse_optimizer_type(a.optimizer);
-  check_argument(a.model == "linear" || a.model == "quadratic",
-                 "--smoothness must be linear or quadratic, got '", a.model, "'");
-  o.smoothness.model = a.model == "linear" ? stereo::SmoothnessModel::kTruncatedLinear
-                                           : stereo::SmoothnessModel::kTruncatedQuadratic;
+  stereo::StereoOptions o = a.options;
   if (o.smoothness.model == stereo::SmoothnessModel::kTruncatedQuadratic) o.smoothness.lambda = 2;
-  o.max_cost_volume = a.max_cost_volume;
-  o.bp.iterations = a.iterations;
-  o.bp.levels = a.levels;
-  o.expansion.max_cycles = std::clamp(a.iterations, 1, 100);
+  o.expansion.max_cycles = std::clamp(o.bp.iterations, 1, 100);
   if (o.cost.type != stereo::CostType::kCensus) {  // grey-level costs: larger units
     o.smoothness.lambda *= 3;
     o.smoothness.truncation *= 3;
@@ -95,8 +104,11 @@ stereo::StereoOptions make_options(const StereoArgs& a) {
     o.refinement.speckle_max_size = 0;
     o.refinement.fill_gaps = false;
   }
-  std::string why;
-  if (!o.is_valid(&why)) throw InvalidArgument(why);
+  require_valid(o, {{"num_disparities", "--max-disparity"},
+                    {"iterations", "--iterations"},
+                    {"levels", "--levels"},
+                    {"max_cost_volume", "--max-cost-volume"}});
+  require_valid(a.decoder, {{"alpha", "--pattern-alpha"}});  // the range of `pattern decode`
   return o;
 }
 
@@ -139,9 +151,6 @@ void check_gcps_inside(const std::vector<stereo::GroundControlPoint>& gcps, cv::
 
 std::optional<pattern::Pattern> read_projected_pattern(const StereoArgs& a) {
   if (a.pattern.empty()) return std::nullopt;
-  const pattern::DecoderOptions decoder{.alpha = a.pattern_alpha};  // the range of `pattern decode`
-  std::string why;
-  check_argument(decoder.is_valid(&why), "--pattern-alpha: ", why);
   return pattern::read_pattern(a.pattern);
 }
 
@@ -193,7 +202,7 @@ nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::Stereo
   nlohmann::json pattern_json;
   if (projected != nullptr) {
     stereo::PatternGcpOptions go;
-    go.decoder.alpha = a.pattern_alpha;
+    go.decoder.alpha = a.decoder.alpha;
     go.max_disparity = o.cost.num_disparities - 1.0;
     const stereo::PatternGcpResult g = stereo::gcps_from_pattern(in.left, in.right, *projected, go);
     in.gcps.insert(in.gcps.end(), g.gcps.begin(), g.gcps.end());
@@ -323,8 +332,9 @@ void run_single(const Context& context, const StereoArgs& a) {
   emit(context, j, [&] {
     std::printf("disparity %dx%d, %d labels, %s + %s: energy %.0f, %d invalid px, %.3f s\n",
                 j["width"].get<int>(), j["height"].get<int>(), o.cost.num_disparities,
-                a.cost.c_str(), a.optimizer.c_str(), j["energy"].get<double>(),
-                j["invalid_pixels"].get<int>(), j["seconds"].get<double>());
+                j["cost"].get<std::string>().c_str(), j["optimizer"].get<std::string>().c_str(),
+                j["energy"].get<double>(), j["invalid_pixels"].get<int>(),
+                j["seconds"].get<double>());
     if (j.contains("metrics")) {
       std::printf("bad > %.2g px: %.2f %%   RMS: %.3f px   (%d px with ground truth)\n",
                   a.bad_threshold, j["metrics"]["bad_percent"].get<double>(),
@@ -358,38 +368,42 @@ void print_batch_summary(const nlohmann::json& table, int failed, const fs::path
               failed, outdir.string().c_str());
 }
 
-void run_batch(const Context& context, const StereoArgs& a) {
-  check_argument(!a.output.empty(), "-o OUTDIR is required with --pairs");
-  check_argument(a.left.empty() && a.right.empty(),
-                 "give either LEFT RIGHT or --pairs DIR, not both");
-  check_argument(a.gcps.empty(), "--gcps applies to a single pair only");
-  const std::vector<Pair> pairs = discover_pairs(a.pairs);
-  const fs::path outdir(a.output);
-  check_argument(fs::weakly_canonical(outdir) != fs::weakly_canonical(a.pairs),
-                 "-o must differ from --pairs");
-  // Every output of every pair is checked against every input of every pair before any work.
-  OutputGuard guard = shared_inputs(a);
-  for (const Pair& p : pairs) read_pair_inputs(guard, p);
-  guard.check(outdir / "summary.json");
-  for (const Pair& p : pairs) {
-    for (const fs::path& out : pair_outputs(outdir / p.name, !a.pattern.empty())) guard.check(out);
-    guard.check(outdir / (p.name + ".json"));
-  }
-  const stereo::StereoOptions o = make_options(a);
-  const std::optional<pattern::Pattern> projected = read_projected_pattern(a);
+/// The options that shape a batch's results, recorded in every shard (merge compares them).
+nlohmann::json batch_settings(const StereoArgs& a, const stereo::StereoOptions& o) {
+  return {
+      {"cost", stereo::to_string(o.cost.type)},
+      {"optimizer", stereo::to_string(o.optimizer)},
+      {"smoothness",
+       o.smoothness.model == stereo::SmoothnessModel::kTruncatedLinear ? "linear" : "quadratic"},
+      {"labels", o.cost.num_disparities},
+      {"iterations", o.bp.iterations},
+      {"levels", o.bp.levels},
+      {"max_cost_volume", o.max_cost_volume},
+      {"refine", !a.no_refine},
+      {"calib", a.calib},
+      {"pattern", a.pattern},
+      {"pattern_alpha", a.decoder.alpha},
+      {"gt_scale", a.gt_scale},
+      {"bad_threshold_px", a.bad_threshold}};
+}
+
+/// Runs `pairs` in parallel into `set` (files of pair p as OUTDIR/p.*); one result a pair, an
+/// {name, error} entry for a failed one.
+nlohmann::json run_pairs(const Context& context, const StereoArgs& a,
+                         const std::vector<Pair>& pairs, const stereo::StereoOptions& o,
+                         const pattern::Pattern* projected, const OutputSet& set,
+                         const fs::path& outdir) {
   std::vector<nlohmann::json> results(pairs.size());
   std::vector<std::string> errors(pairs.size());
   size_t done = 0;
   std::mutex mutex;
   const ProgressCallback progress = progress_bar(context);
-  // The folder's result is one set: summary.json last, files of pairs gone since a rerun removed.
-  OutputSet set(outdir, "stereo", "summary.json");
   report_progress(progress, 0, pairs.size(), "stereo pairs");
   // Each pair writes only its own slot and its own staged files.
   parallel_for(0, pairs.size(), resolve_thread_count(a.jobs), [&](size_t i) {
     try {
-      results[i] = run_pair(pairs[i], a, o, {}, projected ? &*projected : nullptr,
-                            set.stage(pairs[i].name), outdir / pairs[i].name, {});
+      results[i] = run_pair(pairs[i], a, o, {}, projected, set.stage(pairs[i].name),
+                            outdir / pairs[i].name, {});
       io::write_json(set.stage(pairs[i].name + ".json"), results[i]);
     } catch (const std::exception& e) {
       errors[i] = e.what();
@@ -398,24 +412,97 @@ void run_batch(const Context& context, const StereoArgs& a) {
     report_progress(progress, ++done, pairs.size(), "stereo pairs");
   });
   nlohmann::json table = nlohmann::json::array();
-  int failed = 0;
   for (size_t i = 0; i < pairs.size(); ++i) {
-    if (!errors[i].empty()) {
-      ++failed;
+    if (!errors[i].empty())
       table.push_back({{"name", pairs[i].name}, {"error", errors[i]}});
-    } else {
-      table.push_back(results[i]);
-    }
+    else
+      table.push_back(std::move(results[i]));
   }
-  const nlohmann::json summary = {{"pairs", pairs.size()}, {"failed", failed}, {"results", table}};
+  return table;
+}
+
+void run_batch(const Context& context, const StereoArgs& a) {
+  check_argument(!a.output.empty(), "-o OUTDIR is required with --pairs");
+  check_argument(a.left.empty() && a.right.empty(),
+                 "give either LEFT RIGHT or --pairs DIR, not both");
+  check_argument(a.gcps.empty(), "--gcps applies to a single pair only");
+  const ShardSpec shard = a.shard.empty() ? ShardSpec{} : parse_shard(a.shard);
+  const std::vector<Pair> all = discover_pairs(a.pairs);
+  check_argument(fs::weakly_canonical(a.output) != fs::weakly_canonical(a.pairs),
+                 "-o must differ from --pairs");
+  std::vector<Pair> pairs;
+  std::vector<std::string> names;
+  for (const Pair& p : all) names.push_back(p.name);
+  for (const std::size_t i : shard_positions(all.size(), shard)) pairs.push_back(all[i]);
+  // A shard writes into its own folder OUT/shard-K-of-N (shard.hpp).
+  const fs::path outdir =
+      shard.active() ? fs::path(a.output) / shard.folder_name() : fs::path(a.output);
+  // Every output of every pair is checked against every input of every pair before any work.
+  OutputGuard guard = shared_inputs(a);
+  for (const Pair& p : all) read_pair_inputs(guard, p);
+  guard.check(outdir / "summary.json");
+  for (const Pair& p : pairs) {
+    for (const fs::path& out : pair_outputs(outdir / p.name, !a.pattern.empty())) guard.check(out);
+    guard.check(outdir / (p.name + ".json"));
+  }
+  const stereo::StereoOptions o = make_options(a);
+  const std::optional<pattern::Pattern> projected = read_projected_pattern(a);
+  // The folder's result is one set: summary.json last, files of pairs gone since a rerun removed.
+  OutputSet set(outdir, "stereo", "summary.json");
+  nlohmann::json summary = stereo_batch_summary(
+      run_pairs(context, a, pairs, o, projected ? &*projected : nullptr, set, outdir));
+  if (shard.active()) summary["shard"] = shard_json(shard, "stereo", names, batch_settings(a, o));
   io::write_json(set.stage("summary.json"), summary);
   set.commit(guard);
-  emit(context, summary, [&] { print_batch_summary(table, failed, outdir); });
+  const int failed = summary["failed"].get<int>();
+  emit(context, summary, [&] {
+    print_batch_summary(summary["results"], failed, outdir);
+    print_pooled(summary);
+    if (shard.active())
+      std::printf(
+          "shard %zu of %zu (0-based): %zu of %zu pair(s); `onlinesurg merge %s` combines "
+          "the shards\n",
+          shard.index, shard.count, pairs.size(), all.size(), a.output.c_str());
+  });
   if (failed > 0)
     throw std::runtime_error(detail::concat(failed, " of ", pairs.size(), " pair(s) failed"));
 }
 
 }  // namespace
+
+nlohmann::json stereo_batch_summary(nlohmann::json results) {
+  int failed = 0;
+  std::vector<stereo::DisparityMetrics> metrics;
+  for (const nlohmann::json& r : results) {
+    const auto name = io::json_get<std::string>(r, "name", "stereo results");
+    if (r.contains("error")) {
+      ++failed;
+      continue;
+    }
+    if (!r.contains("metrics")) continue;
+    const nlohmann::json& m = r.at("metrics");
+    const std::string source = "the metrics of pair '" + name + "'";
+    const bool no_rms = m.contains("rms_px") && m.at("rms_px").is_null();  // NaN: no valid px
+    metrics.push_back({.rms = no_rms ? std::nan("") : io::json_get<double>(m, "rms_px", source),
+                       .bad_percent = io::json_get<double>(m, "bad_percent", source),
+                       .invalid_percent = io::json_get<double>(m, "invalid_percent", source),
+                       .evaluated = io::json_get<int>(m, "evaluated", source),
+                       .threshold = io::json_get<double>(m, "threshold_px", source)});
+  }
+  nlohmann::json summary = {{"pairs", results.size()}, {"failed", failed}};
+  summary["results"] = std::move(results);
+  if (!metrics.empty()) {
+    // Over all pixels with ground truth (each pixel once), not an average of the pairs' rates.
+    const stereo::PooledDisparityMetrics p = stereo::pool_metrics(metrics);
+    summary["metrics"] = {{"pairs", p.images},
+                          {"evaluated", p.evaluated},
+                          {"rms_px", p.rms},
+                          {"bad_percent", p.bad_percent},
+                          {"invalid_percent", p.invalid_percent},
+                          {"threshold_px", p.threshold}};
+  }
+  return summary;
+}
 
 void add_stereo_commands(CLI::App& app, Context& context) {
   auto args = std::make_shared<StereoArgs>();
@@ -440,40 +527,42 @@ void add_stereo_commands(CLI::App& app, Context& context) {
   cmd->add_option("--pattern", args->pattern,
                   "Projected pattern PNG (+ JSON sidecar): decode it in both images and use the "
                   "matches as GCPs; writes OUT_gcps.csv");
-  cmd->add_option("--pattern-alpha", args->pattern_alpha,
-                  "Pattern cells per image pixel (alpha, 1/k: 0.5 = 2 px per cell)")
-      ->capture_default_str()
-      ->check(in_range(pattern::kMinDecoderAlpha, 1.0));
-  cmd->add_option("--cost", args->cost, "census | ad | sad")->capture_default_str();
-  cmd->add_option("--optimizer", args->optimizer, "bp | gc (alpha-expansion) | wta")
-      ->capture_default_str();
-  cmd->add_option("--smoothness", args->model, "linear | quadratic (truncated)")
-      ->capture_default_str();
-  cmd->add_option("--iterations", args->iterations, "BP iterations per level / expansion cycles")
-      ->capture_default_str()
-      ->check(in_range(1, 10000));
-  cmd->add_option("--levels", args->levels, "BP pyramid levels")
-      ->capture_default_str()
-      ->check(in_range(1, 16));
-  cmd->add_option("--max-disparity", args->max_disparity, "Number of disparity labels 0..D-1")
-      ->capture_default_str()
-      ->check(in_range(2, 4096));
-  cmd->add_option("--max-cost-volume", args->max_cost_volume,
+  stereo::StereoOptions& o = args->options;
+  cmd->add_option("--pattern-alpha", args->decoder.alpha,
+                  "Pattern cells per image pixel (alpha, 1/k: 0.5 = 2 px per cell)");
+  using stereo::CostType, stereo::OptimizerType;
+  add_enum_option(*cmd, "--cost", o.cost.type,
+                  enum_names({CostType::kCensus, CostType::kAbsoluteDifference,
+                              CostType::kSumAbsoluteDifferences}),
+                  "census | ad | sad");
+  add_enum_option(*cmd, "--optimizer", o.optimizer,
+                  enum_names({OptimizerType::kBeliefPropagation, OptimizerType::kAlphaExpansion,
+                              OptimizerType::kWinnerTakesAll}),
+                  "bp | gc (alpha-expansion) | wta");
+  add_enum_option(*cmd, "--smoothness", o.smoothness.model, kSmoothnessModels,
+                  "linear | quadratic (truncated)");
+  // Ranges: StereoOptions::is_valid (make_options), the reason naming the option.
+  cmd->add_option("--iterations", o.bp.iterations, "BP iterations per level / expansion cycles");
+  cmd->add_option("--levels", o.bp.levels, "BP pyramid levels");
+  cmd->add_option("--max-disparity", o.cost.num_disparities, "Number of disparity labels 0..D-1");
+  // An unsigned field: "-1" would wrap to 2^64 - 1 without the check.
+  cmd->add_option("--max-cost-volume", o.max_cost_volume,
                   "Memory budget: width x height x labels of one cost volume (~24 bytes each)")
-      ->capture_default_str()
       ->check(in_range(1, 1e15));
   cmd->add_option("--gt", args->gt, "Ground-truth disparity image (integer, 0 = unknown)");
   cmd->add_option("--gt-scale", args->gt_scale,
                   "Ground-truth value per px of disparity (tsukuba 16, venus 8)")
       ->check(positive(1e6));
   cmd->add_option("--bad-threshold", args->bad_threshold, "δ_b of the bad-pixel rate, px")
-      ->capture_default_str()
       ->check(in_range(0, 1e6));
   cmd->add_option("--jobs", args->jobs, "Pairs processed in parallel (default: all cores)")
       ->check(in_range(0, 1024));
   cmd->add_flag("--no-refine", args->no_refine, "Skip LR check, speckle removal and gap filling");
+  add_shard_option(*cmd, args->shard);
   add_json_flag(*cmd, context);
   cmd->callback([args, &context] {
+    check_argument(args->shard.empty() || !args->pairs.empty(),
+                   "--shard splits a batch: it needs --pairs DIR");
     if (!args->pairs.empty())
       run_batch(context, *args);
     else
