@@ -14,10 +14,13 @@ foreach(component IN LISTS ONLINESURG_ENABLED_COMPONENTS)
   target_link_libraries(${target} PRIVATE onlinesurg::${component} onlinesurg_testing GTest::gmock
                         GTest::gtest_main onlinesurg_warnings)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # extra.cmake may add test properties (e.g. ENVIRONMENT) through extra_test_properties.
+  set(extra_test_properties "")
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/extra.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${component}/extra.cmake)
   endif()
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${component})
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${component}
+                       ${extra_test_properties})
 endforeach()
 
 # Tests over every component at once: tests/all/*_test.cpp -> onlinesurg_all_tests (e.g. the
