@@ -58,12 +58,13 @@ void check_options(const EndpointOptions& options) {
   check_argument(options.is_valid(&why), "EndpointOptions: ", why);
 }
 
-/// Creates the topic of `Message` named after `ros_topic` in `participant`.
+/// Creates the topic of `Message` named `dds_name` in `participant`, with the default topic QoS:
+/// the profile goes on the readers and writers (as rmw_cyclonedds does), and Cyclone refuses a
+/// second topic entity of the same name with another QoS.
 template <typename Message>
-dds_entity_t create_topic(const Participant& participant, const std::string& dds_name,
-                          const dds_qos_t* qos) {
+dds_entity_t create_topic(const Participant& participant, const std::string& dds_name) {
   return checked(dds_create_topic(participant.handle(), detail::Wire<Message>::descriptor,
-                                  dds_name.c_str(), qos, nullptr),
+                                  dds_name.c_str(), nullptr, nullptr),
                  "topic " + dds_name);
 }
 
@@ -114,7 +115,7 @@ Publisher<Message>::Publisher(const Participant& participant, std::string_view r
   check_options(options);
   impl_->topic_name = dds_topic_name(ros_topic);
   const auto qos = make_qos(options.qos);
-  impl_->topic.reset(create_topic<Message>(participant, impl_->topic_name, qos.get()));
+  impl_->topic.reset(create_topic<Message>(participant, impl_->topic_name));
   impl_->writer.reset(
       checked(dds_create_writer(participant.handle(), impl_->topic.get(), qos.get(), nullptr),
               "writer on " + impl_->topic_name));
@@ -194,7 +195,7 @@ Subscriber<Message>::Subscriber(const Participant& participant, std::string_view
   impl_->callback = std::move(callback);
   impl_->limits = options.limits;
   const auto qos = make_qos(options.qos);
-  impl_->topic.reset(create_topic<Message>(participant, impl_->topic_name, qos.get()));
+  impl_->topic.reset(create_topic<Message>(participant, impl_->topic_name));
   std::unique_ptr<dds_listener_t, void (*)(dds_listener_t*)> listener(
       dds_create_listener(impl_.get()), dds_delete_listener);
   dds_lset_data_available(listener.get(), &Impl::on_data_available);

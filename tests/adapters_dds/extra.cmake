@@ -1,0 +1,8 @@
+# The DDS tests see the idlc-generated C types (to write malformed samples and read raw CDR) and
+# run on loopback only: CYCLONEDDS_URI names tests/adapters_dds/cyclonedds-loopback.xml (the test
+# helper sets the same configuration when the variable is unset, e.g. when run by hand).
+target_include_directories(${target} PRIVATE ${PROJECT_BINARY_DIR}/src/adapters/dds)
+target_link_libraries(${target} PRIVATE CycloneDDS::ddsc)
+add_dependencies(${target} onlinesurg_adapters_dds_idl_generate)
+set(extra_test_properties ENVIRONMENT
+    "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml")
