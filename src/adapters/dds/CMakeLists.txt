@@ -23,7 +23,7 @@ set_target_properties(onlinesurg_adapters_dds_idl_objects PROPERTIES POSITION_IN
 add_dependencies(onlinesurg_adapters_dds_idl_objects onlinesurg_adapters_dds_idl_generate)
 
 onlinesurg_add_component(NAME adapters_dds
-  SOURCES messages.cpp transport.cpp $<TARGET_OBJECTS:onlinesurg_adapters_dds_idl_objects>
+  SOURCES messages.cpp transport.cpp arm_proxy.cpp $<TARGET_OBJECTS:onlinesurg_adapters_dds_idl_objects>
   DEPS core
   LIBS Eigen3::Eigen opencv_core
   PRIVATE_LIBS CycloneDDS::ddsc)

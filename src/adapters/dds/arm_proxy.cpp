@@ -1,0 +1,123 @@
+#include "onlinesurg/adapters/dds/arm_proxy.hpp"
+
+#include <mutex>
+
+#include "onlinesurg/core/error.hpp"
+
+namespace onlinesurg::adapters_dds {
+namespace {
+
+/// The latest value of one topic, guarded by its own mutex.
+template <typename Message>
+class Latest {
+ public:
+  void set(const Message& m) {
+    std::lock_guard lock(mutex_);
+    value_ = Received<Message>{m, std::chrono::steady_clock::now()};
+  }
+  [[nodiscard]] std::optional<Received<Message>> get() const {
+    std::lock_guard lock(mutex_);
+    return value_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::optional<Received<Message>> value_;
+};
+
+/// A subscriber callback that stores the value and then calls the user's callback, if any.
+template <typename Message, typename Callback>
+auto keep_and_forward(Latest<Message>& latest, Callback user) {
+  return [&latest, user = std::move(user)](const Message& m) {
+    latest.set(m);
+    if (user) user(m);
+  };
+}
+
+}  // namespace
+
+bool ArmProxyOptions::is_valid(std::string* why) const {
+  try {
+    (void)dds_topic_name("/" + arm + "/measured_js");
+  } catch (const InvalidArgument& e) {
+    if (why != nullptr) *why = std::string("arm: ") + e.what();
+    return false;
+  }
+  return limits.is_valid(why);
+}
+
+struct ArmProxy::Impl {
+  Latest<JointState> measured_js;
+  Latest<PoseStamped> measured_cp;
+  Latest<OperatingState> operating_state;
+  std::mutex servo_mutex;  // guards the reused command messages
+  PoseStamped cp_command;
+  WrenchStamped cf_command;
+  // Publishers and subscribers last: destroyed first, so no callback sees a destroyed Latest.
+  std::unique_ptr<Publisher<PoseStamped>> servo_cp;
+  std::unique_ptr<Publisher<WrenchStamped>> servo_cf;
+  std::unique_ptr<Subscriber<JointState>> js;
+  std::unique_ptr<Subscriber<PoseStamped>> cp;
+  std::unique_ptr<Subscriber<OperatingState>> state;
+};
+
+ArmProxy::ArmProxy(const Participant& participant, const ArmProxyOptions& options,
+                   JointCallback on_measured_js, PoseCallback on_measured_cp,
+                   StateCallback on_operating_state)
+    : impl_(std::make_unique<Impl>()) {
+  std::string why;
+  check_argument(options.is_valid(&why), "ArmProxyOptions: ", why);
+  const std::string ns = "/" + options.arm + "/";
+  EndpointOptions endpoint;
+  endpoint.limits = options.limits;
+  impl_->servo_cp = std::make_unique<Publisher<PoseStamped>>(participant, ns + "servo_cp");
+  impl_->servo_cf = std::make_unique<Publisher<WrenchStamped>>(participant, ns + "servo_cf");
+  impl_->js = std::make_unique<Subscriber<JointState>>(
+      participant, ns + "measured_js",
+      keep_and_forward(impl_->measured_js, std::move(on_measured_js)), endpoint);
+  impl_->cp = std::make_unique<Subscriber<PoseStamped>>(
+      participant, ns + "measured_cp",
+      keep_and_forward(impl_->measured_cp, std::move(on_measured_cp)), endpoint);
+  impl_->state = std::make_unique<Subscriber<OperatingState>>(
+      participant, ns + "operating_state",
+      keep_and_forward(impl_->operating_state, std::move(on_operating_state)), endpoint);
+}
+
+ArmProxy::~ArmProxy() = default;
+
+bool ArmProxy::servo_cp(const Eigen::Isometry3d& T_base_tip, const Time& stamp,
+                        const std::string& frame_id) {
+  check_argument(T_base_tip.matrix().allFinite(), "servo_cp: pose must be finite");
+  std::lock_guard lock(impl_->servo_mutex);
+  impl_->cp_command.header.stamp = stamp;
+  impl_->cp_command.header.frame_id = frame_id;
+  impl_->cp_command.pose = T_base_tip;
+  return impl_->servo_cp->publish(impl_->cp_command);
+}
+
+bool ArmProxy::servo_cf(const Eigen::Matrix<double, 6, 1>& wrench, const Time& stamp,
+                        const std::string& frame_id) {
+  check_argument(wrench.allFinite(), "servo_cf: wrench must be finite");
+  std::lock_guard lock(impl_->servo_mutex);
+  impl_->cf_command.header.stamp = stamp;
+  impl_->cf_command.header.frame_id = frame_id;
+  impl_->cf_command.wrench = wrench;
+  return impl_->servo_cf->publish(impl_->cf_command);
+}
+
+std::optional<Received<JointState>> ArmProxy::latest_measured_js() const {
+  return impl_->measured_js.get();
+}
+std::optional<Received<PoseStamped>> ArmProxy::latest_measured_cp() const {
+  return impl_->measured_cp.get();
+}
+std::optional<Received<OperatingState>> ArmProxy::latest_operating_state() const {
+  return impl_->operating_state.get();
+}
+SubscriberStats ArmProxy::measured_js_stats() const { return impl_->js->stats(); }
+SubscriberStats ArmProxy::measured_cp_stats() const { return impl_->cp->stats(); }
+SubscriberStats ArmProxy::operating_state_stats() const { return impl_->state->stats(); }
+std::uint32_t ArmProxy::servo_cp_readers() const { return impl_->servo_cp->matched_readers(); }
+std::uint32_t ArmProxy::servo_cf_readers() const { return impl_->servo_cf->matched_readers(); }
+
+}  // namespace onlinesurg::adapters_dds
