@@ -6,3 +6,11 @@ target_link_libraries(${target} PRIVATE CycloneDDS::ddsc)
 add_dependencies(${target} onlinesurg_adapters_dds_idl_generate)
 set(extra_test_properties ENVIRONMENT
     "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml")
+# Two processes over UDP loopback (the latency benchmark's ping/pong, 2 s): needs the bench build.
+if(ONLINESURG_BUILD_BENCH)
+  add_test(NAME adapters_dds.two_process
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/two_process_test.sh
+                   $<TARGET_FILE:bench_adapters_dds_latency>)
+  set_tests_properties(adapters_dds.two_process PROPERTIES LABELS adapters_dds TIMEOUT 60
+    ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml")
+endif()

@@ -284,14 +284,16 @@ TEST_F(DdsTransport, QosMatchesAsRos2) {
   Counter<Image> best_effort_got;
   EndpointOptions sensor;
   sensor.qos = QosProfile::kSensorData;
-  // A reliable (default) reader does not match a best-effort (sensor data) writer: RxO.
-  Subscriber<Image> reliable(participant_, topic, reliable_got.callback());
+  EndpointOptions reliable_qos;
+  reliable_qos.qos = QosProfile::kDefault;
+  // A reliable reader does not match a best-effort (sensor data) writer: RxO.
+  Subscriber<Image> reliable(participant_, topic, reliable_got.callback(), reliable_qos);
   Publisher<Image> best_effort_pub(participant_, topic, sensor);
   EXPECT_EQ(best_effort_pub.matched_readers(), 0u);
   EXPECT_EQ(reliable.matched_writers(), 0u);
   // A best-effort reader matches both a reliable and a best-effort writer.
   Subscriber<Image> best_effort(participant_, topic, best_effort_got.callback(), sensor);
-  Publisher<Image> reliable_pub(participant_, topic);
+  Publisher<Image> reliable_pub(participant_, topic, reliable_qos);
   ASSERT_TRUE(wait_until([&] { return best_effort.matched_writers() == 2; }));
   EXPECT_EQ(reliable_pub.matched_readers(), 2u);
   EXPECT_EQ(best_effort_pub.matched_readers(), 1u);
@@ -300,6 +302,25 @@ TEST_F(DdsTransport, QosMatchesAsRos2) {
   ASSERT_TRUE(best_effort_pub.publish(frame));
   ASSERT_TRUE(wait_until([&] { return best_effort_got.size() == 1; }));
   EXPECT_EQ(reliable_got.size(), 0u);
+}
+
+TEST_F(DdsTransport, ImagesDefaultToSensorDataQos) {
+  // Default options: an Image writer is best effort (a reliable Image reader does not match it),
+  // a PoseStamped writer reliable (a reliable reader matches).
+  const std::string images = unique_topic("image_raw");
+  EndpointOptions reliable_qos;
+  reliable_qos.qos = QosProfile::kDefault;
+  Counter<Image> got;
+  Subscriber<Image> reliable_reader(participant_, images, got.callback(), reliable_qos);
+  Publisher<Image> image_pub(participant_, images);
+  EXPECT_EQ(image_pub.matched_readers(), 0u);
+  Subscriber<Image> default_reader(participant_, images, got.callback());
+  EXPECT_EQ(image_pub.matched_readers(), 1u);
+  const std::string poses = unique_topic("measured_cp");
+  Counter<PoseStamped> pose_got;
+  Subscriber<PoseStamped> pose_reader(participant_, poses, pose_got.callback(), reliable_qos);
+  Publisher<PoseStamped> pose_pub(participant_, poses);
+  EXPECT_EQ(pose_pub.matched_readers(), 1u);
 }
 
 TEST_F(DdsTransport, KeepLastTenUnderReliableQos) {

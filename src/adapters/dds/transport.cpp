@@ -5,6 +5,7 @@
 
 #include <cctype>
 #include <mutex>
+#include <type_traits>
 
 #include "onlinesurg/core/error.hpp"
 #include "wire.hpp"
@@ -51,6 +52,13 @@ std::unique_ptr<dds_qos_t, void (*)(dds_qos_t*)> make_qos(QosProfile profile) {
     dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 5);
   }
   return qos;
+}
+
+/// The profile of `options`, or the message's ROS 2 convention.
+template <typename Message>
+QosProfile profile_of(const EndpointOptions& options) {
+  if (options.qos) return *options.qos;
+  return std::is_same_v<Message, Image> ? QosProfile::kSensorData : QosProfile::kDefault;
 }
 
 void check_options(const EndpointOptions& options) {
@@ -114,7 +122,7 @@ Publisher<Message>::Publisher(const Participant& participant, std::string_view r
     : impl_(std::make_unique<Impl>()) {
   check_options(options);
   impl_->topic_name = dds_topic_name(ros_topic);
-  const auto qos = make_qos(options.qos);
+  const auto qos = make_qos(profile_of<Message>(options));
   impl_->topic.reset(create_topic<Message>(participant, impl_->topic_name));
   impl_->writer.reset(
       checked(dds_create_writer(participant.handle(), impl_->topic.get(), qos.get(), nullptr),
@@ -194,7 +202,7 @@ Subscriber<Message>::Subscriber(const Participant& participant, std::string_view
   impl_->topic_name = dds_topic_name(ros_topic);
   impl_->callback = std::move(callback);
   impl_->limits = options.limits;
-  const auto qos = make_qos(options.qos);
+  const auto qos = make_qos(profile_of<Message>(options));
   impl_->topic.reset(create_topic<Message>(participant, impl_->topic_name));
   std::unique_ptr<dds_listener_t, void (*)(dds_listener_t*)> listener(
       dds_create_listener(impl_.get()), dds_delete_listener);

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -66,9 +67,9 @@ struct SubscriberStats {
 
 /// Options of a publisher or subscriber.
 struct EndpointOptions {
-  /// QoS; default kDefault (ROS 2's default), use kSensorData for images as ROS 2 camera drivers
-  /// do.
-  QosProfile qos = QosProfile::kDefault;
+  /// QoS; default (nullopt) the message's ROS 2 convention: kSensorData for Image (a best-effort
+  /// reader also matches a reliable camera driver), kDefault for every other message.
+  std::optional<QosProfile> qos;
   /// Checks on received samples (subscribers only); defaults in ReceiveLimits.
   ReceiveLimits limits;
   [[nodiscard]] bool is_valid(std::string* why) const { return limits.is_valid(why); }
