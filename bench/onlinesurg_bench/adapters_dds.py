@@ -56,29 +56,45 @@ def parse_ddsperf(text):
     return rows
 
 
-def _ddsperf(seconds, env):
+def _start_ddsperf(seconds, env):
+    """ddsperf pong and ping 1 kHz in the background (None without ddsperf)."""
     exe = shutil.which("ddsperf")
     if exe is None:
         return None
     domain = "79"  # not the tests' (77) nor ours (78): ddsperf's topic names are fixed
     pong = subprocess.Popen([exe, "-i", domain, "-D", str(int(seconds) + 5), "pong"], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(0.3)
+    ping = subprocess.Popen([exe, "-i", domain, "-D", str(int(seconds) + 1), "ping", f"{RATE_HZ}Hz"],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    return pong, ping
+
+
+def _finish_ddsperf(started):
+    if started is None:
+        return None
+    pong, ping = started
     try:
-        time.sleep(0.5)
-        done = subprocess.run([exe, "-i", domain, "-D", str(int(seconds) + 1), "ping", f"{RATE_HZ}Hz"],
-                              env=env, stdout=subprocess.PIPE, text=True, check=False)
+        out, _ = ping.communicate(timeout=120)
     finally:
         pong.send_signal(signal.SIGTERM)
         pong.wait(timeout=10)
-    rows = parse_ddsperf(done.stdout)
-    return {"status": done.returncode, "seconds": rows[1:]}  # the first second includes discovery
+    rows = parse_ddsperf(out)
+    return {"status": ping.returncode, "seconds": rows[1:]}  # the first second includes discovery
 
 
 def measure(build):
+    """Ours and ddsperf at the same time, so that both see the same load of a shared machine."""
     seconds = _seconds()
     env = _environment()
-    return {"seconds": seconds, "load_average": common.load_average(), "cores": common.cores(),
-            "ours": _ours(build, seconds, env), "ddsperf": _ddsperf(seconds, env)}
+    load = common.load_average()
+    started = _start_ddsperf(seconds, env)
+    try:
+        ours = _ours(build, seconds, env)
+    finally:
+        ddsperf = _finish_ddsperf(started)
+    return {"seconds": seconds, "load_average": load, "cores": common.cores(), "ours": ours,
+            "ddsperf": ddsperf}
 
 
 def _median(values):
@@ -100,10 +116,10 @@ def render(data, goals):
     ratio = per_second["p99"] / dp["p99"] if dp["p99"] == dp["p99"] and dp["p99"] > 0 else float("nan")
     out = ["### adapters_dds: PoseStamped latency, 1 kHz, two processes on loopback, vs ddsperf", "",
            f"Commands: `bench_adapters_dds_latency pong` + `bench_adapters_dds_latency ping --seconds "
-           f"{data['seconds']:g} --rate {RATE_HZ}` (reliable, keep last 10: ROS 2's default QoS), then "
-           f"`ddsperf pong` + `ddsperf ping {RATE_HZ}Hz` (its KS topic, {dp['payload']} bytes) for as long, "
-           "both with CYCLONEDDS_URI = tests/adapters_dds/cyclonedds-loopback.xml. One-way is publish → the "
-           "pong's callback (CLOCK_MONOTONIC of both processes); ½ RTT is what ddsperf reports. ddsperf prints "
+           f"{data['seconds']:g} --rate {RATE_HZ}` (reliable, keep last 10: ROS 2's default QoS) and, "
+           f"at the same time (both see the same load), `ddsperf pong` + `ddsperf ping {RATE_HZ}Hz` (its KS topic, "
+           f"{dp['payload']} bytes), all with CYCLONEDDS_URI = tests/adapters_dds/cyclonedds-loopback.xml. "
+           "One-way is publish → the pong's callback (CLOCK_MONOTONIC of both processes); ½ RTT is what ddsperf reports. ddsperf prints "
            "percentiles per second, so both are compared as the median over the seconds of each second's "
            f"p50 and p99. Load average at the start {' '.join(data['load_average'])} on {data['cores']} cores.",
            ""]
@@ -125,4 +141,6 @@ def render(data, goals):
     if data["seconds"] < 60:
         out.append(f"- run of {data['seconds']:g} s; the issue's goal is stated for 60 s "
                    "(ONLINESURG_DDS_BENCH_SECONDS=60 bench/run_all.sh adapters_dds)")
+    if dp["count"] == 0:
+        out.append("- ddsperf (cyclonedds-tools) not found or printed no latency: no comparison")
     return out
