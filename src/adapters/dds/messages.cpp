@@ -21,6 +21,8 @@ Time Time::from_seconds(double t_s) {
     ns -= 1'000'000'000;
     ++sec;
   }
+  check_argument(sec <= std::numeric_limits<std::int32_t>::max(),
+                 "Time::from_seconds t_s out of int32 seconds: ", t_s);
   return Time{static_cast<std::int32_t>(sec), static_cast<std::uint32_t>(ns)};
 }
 

@@ -39,8 +39,8 @@ struct Header {
   friend bool operator==(const Header&, const Header&) = default;
 };
 
-/// geometry_msgs/PoseStamped: pose of the frame `header.frame_id` is the parent of (ROS
-/// convention: T_parent_child, translation in m).
+/// geometry_msgs/PoseStamped: the pose of a child frame (e.g. the tool tip) expressed in
+/// `header.frame_id` (ROS convention, T_parent_child; translation in m).
 struct PoseStamped {
   Header header;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();

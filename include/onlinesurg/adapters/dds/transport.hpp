@@ -91,7 +91,8 @@ class Publisher {
   /// Serialises and sends `message`; false when Cyclone refuses the write (e.g. a reliable reader
   /// kept it blocked past 100 ms, ROS 2's default max blocking time). Throws InvalidArgument for
   /// a message that cannot be represented (an image that is not 8UC1/8UC3, a mono8 image with 3
-  /// channels, joint vectors longer than 2^32). Allocates nothing beyond Cyclone's own buffers.
+  /// channels, joint vectors longer than 2^32). Allocates nothing beyond Cyclone's own buffers (a
+  /// strided image is copied first).
   bool publish(const Message& message);
   /// Number of readers currently matched (local and remote).
   [[nodiscard]] std::uint32_t matched_readers() const;
