@@ -366,6 +366,24 @@ TEST_F(DdsTransport, ImageFromStridedViewAndTypeChecks) {
   EXPECT_THROW(pub.publish(wrong), InvalidArgument);
 }
 
+TEST_F(DdsTransport, CallbackExceptionsAreCountedNotPropagated) {
+  const std::string topic = unique_topic("servo_cf");
+  std::atomic<int> calls{0};
+  Subscriber<WrenchStamped> sub(participant_, topic, [&](const WrenchStamped& w) {
+    ++calls;
+    if (w.wrench[0] > 0) throw std::runtime_error("user callback failed");
+  });
+  Publisher<WrenchStamped> pub(participant_, topic);
+  WrenchStamped w;
+  w.wrench[0] = 1.0;
+  ASSERT_TRUE(pub.publish(w));
+  w.wrench[0] = -1.0;
+  ASSERT_TRUE(pub.publish(w));
+  ASSERT_TRUE(wait_until([&] { return calls == 2; }));
+  EXPECT_EQ(sub.stats().callback_exceptions, 1u);
+  EXPECT_EQ(sub.stats().delivered, 2u);
+}
+
 TEST_F(DdsTransport, ConstructorsCheckArguments) {
   EXPECT_THROW(Publisher<PoseStamped>(participant_, "no_slash"), InvalidArgument);
   EXPECT_THROW(Subscriber<PoseStamped>(participant_, unique_topic("x"), nullptr), InvalidArgument);

@@ -162,6 +162,7 @@ struct Subscriber<Message>::Impl {
   Entity reader;
   std::atomic<std::uint64_t> received{0};
   std::atomic<std::uint64_t> delivered{0};
+  std::atomic<std::uint64_t> callback_exceptions{0};
   std::array<std::atomic<std::uint64_t>, kRefusalCount> refused{};
   Message value;  // reused between samples (the listener calls are serialised per reader)
 
@@ -181,12 +182,21 @@ struct Subscriber<Message>::Impl {
     callback(value);
   }
 
+  /// handle() behind a wall: nothing may unwind into Cyclone's C listener thread.
+  void handle_guarded(const ddsi_serdata* serdata) noexcept {
+    try {
+      handle(serdata);
+    } catch (...) {
+      callback_exceptions.fetch_add(1);
+    }
+  }
+
   static void on_data_available(dds_entity_t reader, void* arg) {
     auto* self = static_cast<Impl*>(arg);
     ddsi_serdata* serdata = nullptr;
     dds_sample_info_t info;
     while (dds_takecdr(reader, &serdata, 1, &info, DDS_ANY_STATE) > 0) {
-      if (info.valid_data) self->handle(serdata);
+      if (info.valid_data) self->handle_guarded(serdata);
       ddsi_serdata_unref(serdata);
       serdata = nullptr;
     }
@@ -220,6 +230,7 @@ SubscriberStats Subscriber<Message>::stats() const {
   SubscriberStats s;
   s.received = impl_->received.load();
   s.delivered = impl_->delivered.load();
+  s.callback_exceptions = impl_->callback_exceptions.load();
   for (std::size_t i = 0; i < kRefusalCount; ++i) {
     s.refused_by_reason[i] = impl_->refused[i].load();
     s.refused += s.refused_by_reason[i];

@@ -58,6 +58,9 @@ struct SubscriberStats {
   std::uint64_t received = 0;   ///< samples taken from DDS (valid data only)
   std::uint64_t delivered = 0;  ///< passed every check and handed to the callback
   std::uint64_t refused = 0;    ///< refused (sum of `refused_by_reason`)
+  /// delivered samples whose callback threw (the exception is swallowed: it must not unwind into
+  /// Cyclone's listener thread), or whose conversion ran out of memory
+  std::uint64_t callback_exceptions = 0;
   std::array<std::uint64_t, kRefusalCount> refused_by_reason{};  ///< indexed by Refusal
   /// Count of `reason`.
   [[nodiscard]] std::uint64_t count(Refusal reason) const {
@@ -107,7 +110,8 @@ class Publisher {
 /// Delivers received values of `Message` that pass the checks of its ReceiveLimits to a callback;
 /// every other sample is refused and counted by reason (stats()), never delivered.
 /// Thread safety: the callback runs on a Cyclone listener thread, one sample at a time per
-/// subscriber; it must not destroy the subscriber. stats() may be called from any thread. The
+/// subscriber; it must not destroy the subscriber; an exception it throws is counted
+/// (SubscriberStats::callback_exceptions) and dropped. stats() may be called from any thread. The
 /// destructor waits for a running callback to return.
 template <typename Message>
 class Subscriber {
