@@ -1,5 +1,6 @@
 #include "onlinesurg/adapters/dds/messages.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>

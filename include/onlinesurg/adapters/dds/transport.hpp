@@ -9,7 +9,6 @@
 /// see Cyclone's documentation); the library never sets it.
 
 #include <array>
-#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
