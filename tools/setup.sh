@@ -58,6 +58,9 @@ cmake --install build/release --prefix build/install-prefix >/dev/null
 cmake -S tests/install -B build/downstream -G Ninja -DCMAKE_PREFIX_PATH="$root/build/install-prefix" >/dev/null
 cmake --build build/downstream
 build/downstream/downstream_demo "$root/build/install-prefix/share/onlinesurg/calibration/naneye_stereo.yaml"
+if [ -x build/downstream/downstream_dds ]; then  # the optional adapters_dds component, when built
+  CYCLONEDDS_URI="file://$root/tests/adapters_dds/cyclonedds-loopback.xml" build/downstream/downstream_dds
+fi
 
 if command -v clang++ >/dev/null; then
   build_preset fuzz  # only the harnesses and the libraries they link

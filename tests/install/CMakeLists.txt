@@ -3,6 +3,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(onlinesurg_downstream LANGUAGES CXX)
 find_package(onlinesurg 0.1 REQUIRED COMPONENTS core io camera robot pattern sim stereo tracking gesture control experiment
+             program
              OPTIONAL_COMPONENTS adapters_dds)
 add_executable(downstream_demo main.cpp)
 target_link_libraries(downstream_demo PRIVATE onlinesurg::onlinesurg)
