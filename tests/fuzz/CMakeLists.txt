@@ -35,3 +35,12 @@ onlinesurg_add_fuzzer(jigsaws gesture)
 onlinesurg_add_fuzzer(pfm io)
 onlinesurg_add_fuzzer(csv io)
 onlinesurg_add_fuzzer(handeye control)
+# DDS samples (the optional adapters_dds component, when built): bytes as Cyclone receives them.
+if(TARGET onlinesurg::adapters_dds)
+  onlinesurg_add_fuzzer(dds_sample adapters_dds)
+  target_include_directories(dds_sample_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/src/adapters/dds
+                             ${PROJECT_BINARY_DIR}/src/adapters/dds
+                             ${PROJECT_SOURCE_DIR}/tests/adapters_dds)
+  target_link_libraries(dds_sample_fuzz PRIVATE CycloneDDS::ddsc)
+  add_dependencies(dds_sample_fuzz onlinesurg_adapters_dds_idl_generate)
+endif()
