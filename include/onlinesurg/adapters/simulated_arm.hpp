@@ -23,7 +23,7 @@ namespace onlinesurg::adapters {
 struct SimulatedArmOptions {
   std::string name = "PSM1";  ///< default "PSM1"; the arm's name (dVRK style)
   /// default empty = zeros (clamped into the limits); initial joints, dof() values
-  Eigen::VectorXd initial_position;
+  Eigen::VectorXd initial_position{};
   double max_joint_speed = 2.0;  ///< default 2; per-joint speed limit, rad/s or mm/s, > 0
   double ik_damping = 1e-3;   ///< default 1e-3; μ of the damped pseudo-inverse for servo_cv, ≥ 0
   bool start_enabled = true;  ///< default true; operating state ENABLED (else DISABLED)

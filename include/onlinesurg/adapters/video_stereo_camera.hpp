@@ -36,7 +36,7 @@ struct VideoStereoOptions {
   std::string name = "stereo";  ///< default "stereo"
   /// one source (side by side, even width) or two (left, right); a string of digits is a device
   /// index. Required: no default.
-  std::vector<std::string> sources;
+  std::vector<std::string> sources{};
   int api_preference = cv::CAP_ANY;  ///< default CAP_ANY; e.g. cv::CAP_V4L2, cv::CAP_GSTREAMER
   CaptureMode mode = CaptureMode::kOnDemand;  ///< default kOnDemand
   int width = 0;     ///< default 0 = as the device delivers; requested frame width per source, px
