@@ -2,6 +2,12 @@
 # component's third-party dependencies found by the exported config.
 cmake_minimum_required(VERSION 3.25)
 project(onlinesurg_downstream LANGUAGES CXX)
-find_package(onlinesurg 0.1 REQUIRED COMPONENTS core io camera robot pattern sim stereo tracking gesture control experiment)
+find_package(onlinesurg 0.1 REQUIRED COMPONENTS core io camera robot pattern sim stereo tracking gesture control experiment adapters
+             OPTIONAL_COMPONENTS adapters_opencv)
 add_executable(downstream_demo main.cpp)
-target_link_libraries(downstream_demo PRIVATE onlinesurg::onlinesurg)
+# The adapters are optional link targets, outside the umbrella target (issue 12).
+target_link_libraries(downstream_demo PRIVATE onlinesurg::onlinesurg onlinesurg::adapters)
+if(TARGET onlinesurg::adapters_opencv)
+  target_link_libraries(downstream_demo PRIVATE onlinesurg::adapters_opencv)
+  target_compile_definitions(downstream_demo PRIVATE DOWNSTREAM_WITH_VIDEO)
+endif()
