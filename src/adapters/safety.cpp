@@ -56,7 +56,6 @@ const char* command_status_name(CommandStatus status) {
 }
 
 bool SafetyOptions::is_valid(std::string* why) const {
-  using std::chrono::nanoseconds;
   if (!(command_timeout > Duration::zero())) return invalid(why, "command_timeout must be > 0");
   if (future_tolerance < Duration::zero()) return invalid(why, "future_tolerance must be >= 0");
   if (!(stale_after > Duration::zero())) return invalid(why, "stale_after must be > 0");

@@ -154,8 +154,12 @@ CommandStatus SimulatedArm::servo_cp(const PoseCommand& command) {
   // Validity and age first (the guard), then reachability (inverse kinematics from the setpoint).
   const CommandStatus status = guard_.check_pose(command, readiness());
   if (status != CommandStatus::kAccepted) return status;
-  const auto q = robot::arm_inverse_kinematics(chain_, command.value, to_joints(setpoint_));
-  if (!q || !Eigen::VectorXd(chain_.clamp(*q)).isApprox(Eigen::VectorXd(*q), 1e-12)) {
+  const robot::JointVector seed = to_joints(setpoint_);
+  const std::optional<robot::JointVector> q =
+      options_.inverse_kinematics ? options_.inverse_kinematics(chain_, command.value, seed)
+                                  : robot::arm_inverse_kinematics(chain_, command.value, seed);
+  if (!q || q->size() != chain_.dof() || !q->allFinite() ||
+      !Eigen::VectorXd(chain_.clamp(*q)).isApprox(Eigen::VectorXd(*q), 1e-12)) {
     return guard_.overrule(CommandStatus::kInvalid);
   }
   velocity_stamp_ = TimePoint{};

@@ -103,6 +103,27 @@ TEST(SimulatedArm, ServoCpReachesAPoseAndRefusesAnUnreachableOne) {
   EXPECT_EQ(c.invalid, 1u);
 }
 
+TEST(SimulatedArm, ServoCpOnAnRcmInstrumentWithItsOwnInverseKinematics) {
+  auto clock = std::make_shared<ManualClock>();
+  const Eigen::Isometry3d T_world_rcm(Eigen::Translation3d(10.0, -5.0, 40.0));
+  SimulatedArmOptions o;
+  o.initial_position = (Eigen::VectorXd(4) << 0.0, 0.0, 60.0, 0.0).finished();
+  o.max_joint_speed = 100.0;  // rad/s and mm/s: the insertion moves fast enough
+  o.inverse_kinematics = [](const robot::SerialChain& chain, const Eigen::Isometry3d& target,
+                            const robot::JointVector&) {
+    return robot::rcm_inverse_kinematics(chain, target.translation(), 0.0);
+  };
+  SimulatedArm arm(robot::make_rcm_instrument(T_world_rcm), o, clock);
+  const Eigen::VectorXd q_star = (Eigen::VectorXd(4) << 0.2, -0.15, 80.0, 0.0).finished();
+  const Eigen::Isometry3d target = dh_product(arm.chain(), q_star);
+  ASSERT_EQ(arm.servo_cp({target, clock->now()}), CommandStatus::kAccepted);
+  clock->advance(1s);
+  const Sample<Eigen::Isometry3d> cp = arm.measured_cp();
+  EXPECT_NEAR((cp.value.translation() - target.translation()).norm(), 0.0, 1e-9);
+  // Every configuration keeps the trocar point on the shaft axis (the RCM).
+  EXPECT_NEAR(robot::rcm_distance(cp.value, T_world_rcm.translation()), 0.0, 1e-9);
+}
+
 TEST(SimulatedArm, DisabledArmRefusesCommandsAndReportsItsState) {
   auto clock = std::make_shared<ManualClock>();
   SimulatedArm arm(robot::make_rcm_instrument(Eigen::Isometry3d::Identity()),

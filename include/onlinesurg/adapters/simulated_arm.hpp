@@ -11,14 +11,22 @@
 ///
 /// Thread safety: every method locks an internal mutex.
 
+#include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "onlinesurg/adapters/interfaces.hpp"
 #include "onlinesurg/robot/serial_chain.hpp"
 
 namespace onlinesurg::adapters {
+
+/// Inverse kinematics for servo_cp: joints that put the tool at `target`, started at `seed` (the
+/// current setpoint); nullopt when unreachable.
+using InverseKinematics = std::function<std::optional<robot::JointVector>(
+    const robot::SerialChain& chain, const Eigen::Isometry3d& target,
+    const robot::JointVector& seed)>;
 
 struct SimulatedArmOptions {
   std::string name = "PSM1";  ///< default "PSM1"; the arm's name (dVRK style)
@@ -27,6 +35,10 @@ struct SimulatedArmOptions {
   double max_joint_speed = 2.0;  ///< default 2; per-joint speed limit, rad/s or mm/s, > 0
   double ik_damping = 1e-3;   ///< default 1e-3; μ of the damped pseudo-inverse for servo_cv, ≥ 0
   bool start_enabled = true;  ///< default true; operating state ENABLED (else DISABLED)
+  /// default empty = robot::arm_inverse_kinematics (full pose, damped least squares; needs six
+  /// joints for an arbitrary pose); an RCM instrument passes robot::rcm_inverse_kinematics of the
+  /// target's position, for instance
+  InverseKinematics inverse_kinematics{};
   SafetyOptions safety{};
 
   [[nodiscard]] bool is_valid(std::string* why) const;
