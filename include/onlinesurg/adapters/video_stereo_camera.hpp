@@ -48,8 +48,9 @@ struct VideoStereoOptions {
 
 class VideoStereoCamera final : public StereoCameraInterface {
  public:
-  /// Opens the sources. Throws InvalidArgument for invalid options, InputError naming a file or
-  /// pipeline that does not open, IoError for a device index that does not open.
+  /// Opens the sources. Throws InvalidArgument for invalid options, InputError naming a file
+  /// that does not exist (checked first for plain file names: no '!', "://" or '%') or a source
+  /// that does not open, IoError for a device index that does not open.
   explicit VideoStereoCamera(const VideoStereoOptions& options,
                              std::shared_ptr<const Clock> clock = steady_clock_source());
   ~VideoStereoCamera() override;

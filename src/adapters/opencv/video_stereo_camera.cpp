@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "onlinesurg/core/error.hpp"
@@ -16,12 +17,23 @@ bool is_device_index(const std::string& s) {
          std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
 }
 
+/// A source that can only be a file name: no GStreamer pipeline ('!'), URL ("://") or image
+/// sequence pattern ('%').
+bool is_plain_file(const std::string& s) {
+  return s.find('!') == std::string::npos && s.find("://") == std::string::npos &&
+         s.find('%') == std::string::npos;
+}
+
 cv::VideoCapture open_source(const std::string& source, const VideoStereoOptions& o) {
   cv::VideoCapture capture;
   if (is_device_index(source)) {
     capture.open(std::stoi(source), o.api_preference);
     if (!capture.isOpened()) throw IoError("cannot open video device " + source);
   } else {
+    // A missing file is named as such, before every backend is asked to open it.
+    std::error_code ec;
+    if (is_plain_file(source) && !std::filesystem::exists(source, ec))
+      throw InputError(source, "no such file");
     capture.open(source, o.api_preference);
     if (!capture.isOpened()) throw InputError(source, "cv::VideoCapture cannot open it");
   }

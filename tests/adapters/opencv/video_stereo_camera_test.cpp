@@ -92,7 +92,13 @@ TEST(VideoStereoCamera, BackgroundCaptureNeverBlocksAndCountsOverwrittenPairs) {
 
 TEST(VideoStereoCamera, UnopenableSourcesAndBadOptionsAreRefused) {
   const fs::path dir = testing::make_temp_dir();
-  EXPECT_THROW(VideoStereoCamera({.sources = {(dir / "missing.avi").string()}}), InputError);
+  try {
+    VideoStereoCamera camera({.sources = {(dir / "missing.avi").string()}});
+    ADD_FAILURE() << "a missing file opened";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), (dir / "missing.avi").string());
+    EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(VideoStereoCamera(VideoStereoOptions{}), InvalidArgument) << "no source";
   EXPECT_THROW(VideoStereoCamera({.sources = {"a", "b", "c"}}), InvalidArgument);
   fs::remove_all(dir);
