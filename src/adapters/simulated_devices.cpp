@@ -71,6 +71,13 @@ std::uint64_t SimulatedStereoCamera::dropped_frames() const {
   return dropped_;
 }
 
+void SimulatedStereoCamera::set_scene(std::shared_ptr<const sim::Scene> scene) {
+  check_argument(scene != nullptr && scene->committed(),
+                 "SimulatedStereoCamera::set_scene: the scene must be committed");
+  const std::scoped_lock lock(mutex_);
+  scene_ = std::move(scene);
+}
+
 void SimulatedStereoCamera::set_responding(bool responding) {
   const std::scoped_lock lock(mutex_);
   responding_ = responding;

@@ -4,8 +4,11 @@
 
 #include <opencv2/core.hpp>
 
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/io/image.hpp"
 #include "onlinesurg/sim/procedural.hpp"
 #include "onlinesurg/sim/rig.hpp"
+#include "onlinesurg/testing/data.hpp"
 
 namespace onlinesurg::adapters {
 namespace {
@@ -18,15 +21,23 @@ TEST(SimulatedStereoCamera, FramesAreTheRenderersAtTheFrameRate) {
   auto renderer = std::make_shared<sim::StereoRenderer>(
       sim::naneye_stereo_rig(),
       sim::RenderOptions{.samples_per_pixel = 1, .jitter = false, .threads = 1});
-  SimulatedStereoCamera camera(scene, renderer, nullptr, {.frame_rate_hz = 25.0}, clock);
+  // The default pattern projected, so that the images have structure.
+  const cv::Mat pattern =
+      io::read_image(testing::data_dir() / "pattern" / "pattern_125_7_8.png", io::ImageMode::kGray);
+  auto projector = std::make_shared<sim::Projector>(
+      sim::Projector::with_camera_lens(renderer->rig().left, pattern));
+  SimulatedStereoCamera camera(scene, renderer, projector, {.frame_rate_hz = 25.0}, clock);
   const TimePoint start = clock->now();
   const Sample<StereoImages> first = camera.read();
   ASSERT_EQ(first.status, ReadStatus::kOk);
   EXPECT_EQ(first.sequence, 1u);
   EXPECT_EQ(first.stamp, start);
-  const sim::StereoFrame reference = renderer->render(*scene, nullptr);
+  const sim::StereoFrame reference = renderer->render(*scene, projector.get());
   EXPECT_EQ(cv::norm(first.value.left, reference.left.image, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(first.value.right, reference.right.image, cv::NORM_INF), 0.0);
+  double lo = 0.0, hi = 0.0;
+  cv::minMaxLoc(first.value.left, &lo, &hi);
+  EXPECT_GT(hi - lo, 50.0) << "the projected pattern is visible";
   clock->advance(20ms);  // within the 40 ms frame period: the same pair
   EXPECT_EQ(camera.read().sequence, 1u);
   clock->advance(110ms);  // t = 130 ms: frame 3 due, frames 1 and 2 (40, 80 ms) never read
@@ -35,6 +46,16 @@ TEST(SimulatedStereoCamera, FramesAreTheRenderersAtTheFrameRate) {
   EXPECT_EQ(later.stamp, start + 120ms);
   EXPECT_DOUBLE_EQ(later.value.source_time_s, 0.12);
   EXPECT_EQ(camera.dropped_frames(), 2u);
+  // A new scene shows from the next frame on: a plane instead of the tissue.
+  auto plane = std::make_shared<sim::Scene>(sim::make_scene({.kind = sim::SceneKind::kPlane}));
+  camera.set_scene(plane);
+  clock->advance(40ms);
+  const Sample<StereoImages> moved = camera.read();
+  EXPECT_EQ(moved.sequence, 5u);
+  const sim::StereoFrame plane_reference = renderer->render(*plane, projector.get());
+  EXPECT_EQ(cv::norm(moved.value.left, plane_reference.left.image, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(moved.value.left, reference.left.image, cv::NORM_INF), 0.0);
+  EXPECT_THROW(camera.set_scene(nullptr), InvalidArgument);
 }
 
 TEST(SimulatedHapticDevice, ReportsTheOperatorsStylusAndYieldsToFreshForceOnly) {

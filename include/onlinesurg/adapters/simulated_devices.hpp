@@ -47,6 +47,9 @@ class SimulatedStereoCamera final : public StereoCameraInterface {
   [[nodiscard]] std::string name() const override { return options_.name; }
   Sample<StereoImages> read() override;
   [[nodiscard]] std::uint64_t dropped_frames() const override;
+  /// Replaces the scene from the next frame on (a moving instrument, deformed tissue); it must be
+  /// committed. Throws InvalidArgument otherwise.
+  void set_scene(std::shared_ptr<const sim::Scene> scene);
   void set_responding(bool responding);
 
  private:
