@@ -3,10 +3,15 @@
 cmake_minimum_required(VERSION 3.25)
 project(onlinesurg_downstream LANGUAGES CXX)
 find_package(onlinesurg 0.1 REQUIRED COMPONENTS core io camera robot pattern sim stereo tracking gesture control experiment
-             program
-             OPTIONAL_COMPONENTS adapters_dds)
+             program adapters
+             OPTIONAL_COMPONENTS adapters_opencv adapters_dds)
 add_executable(downstream_demo main.cpp)
-target_link_libraries(downstream_demo PRIVATE onlinesurg::onlinesurg)
+# The adapters are optional link targets, outside the umbrella target (issue 12).
+target_link_libraries(downstream_demo PRIVATE onlinesurg::onlinesurg onlinesurg::adapters)
+if(TARGET onlinesurg::adapters_opencv)
+  target_link_libraries(downstream_demo PRIVATE onlinesurg::adapters_opencv)
+  target_compile_definitions(downstream_demo PRIVATE DOWNSTREAM_WITH_VIDEO)
+endif()
 # The DDS transport, when the installed onlinesurg was built with it (ONLINESURG_WITH_DDS): links
 # through the exported config's find_dependency(CycloneDDS).
 if(TARGET onlinesurg::adapters_dds)
