@@ -136,18 +136,13 @@ void pose_from_params(const T* p, M3<T>& R, V3<T>& t) {
   t = V3<T>(p[3], p[4], p[5]);
 }
 
-/// Weighted se(3) logarithm [v; ω] of (R, t): ω exact (angle-axis), v = V(ω)⁻¹t to second order
-/// (I − W/2 + W²/12)t, exact to O(θ³) for the small residual rotations at the optimum.
+/// W log(R, t): core's se(3) logarithm [v; ω] of (R, t), v weighted by wt and ω by wr.
 template <typename T>
 void weighted_log(const M3<T>& R, const V3<T>& t, double wt, double wr, T* residual) {
-  T aa[3];
-  ceres::RotationMatrixToAngleAxis(R.data(), aa);
-  const V3<T> w(aa[0], aa[1], aa[2]);
-  const V3<T> wxt = w.cross(t);
-  const V3<T> v = t - T(0.5) * wxt + w.cross(wxt) / T(12.0);
+  const Vector6<T> xi = log_se3<T>(make_transform<T>(R, t));
   for (int k = 0; k < 3; ++k) {
-    residual[k] = T(wt) * v(k);
-    residual[3 + k] = T(wr) * w(k);
+    residual[k] = T(wt) * xi(k);
+    residual[3 + k] = T(wr) * xi(3 + k);
   }
 }
 
@@ -189,14 +184,10 @@ struct RobotResidual {
     V3<T> tx, ty;
     pose_from_params(x, Rx, tx);
     pose_from_params(y, Ry, ty);
-    // exp(−δ) = (R(−ω), V(−ω)(−v)), V(−ω) = I − W/2 + W²/6 to second order.
-    const T mw[3] = {-delta[3], -delta[4], -delta[5]};
-    T re[9];
-    ceres::AngleAxisToRotationMatrix(mw, re);
-    const M3<T> Re = Eigen::Map<const M3<T>>(re);
-    const V3<T> w(delta[3], delta[4], delta[5]), v(delta[0], delta[1], delta[2]);
-    const V3<T> wxv = w.cross(v);
-    const V3<T> te = -(v - T(0.5) * wxv + w.cross(wxv) / T(6.0));
+    // exp(−δ), core's se(3) exponential
+    const Isometry3<T> E = exp_se3<T>(-Eigen::Map<const Vector6<T>>(delta));
+    const M3<T> Re = E.linear();
+    const V3<T> te = E.translation();
     // Ā = exp(−δ) A
     const M3<T> Rc = Re * A_.linear().cast<T>();
     const V3<T> tc = Re * A_.translation().cast<T>() + te;

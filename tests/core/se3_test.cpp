@@ -188,6 +188,41 @@ TEST(Se3Jet, LogOfExpHasTheIdentityJacobian) {
   }
 }
 
+// At the exact identity (where hand-eye residuals of perfect data sit) the derivative of log
+// must survive: d log(exp(ξ))/dξ = I at ξ = 0, and d log(T·exp(ξ)) at a translated identity
+// rotation has the rotation block I (Eigen::AngleAxis alone returns a constant zero there).
+TEST(Se3Jet, LogKeepsItsDerivativeAtTheIdentityRotation) {
+  Vector6<Jet6> xi;
+  for (int k = 0; k < 6; ++k) xi(k) = Jet6(0.0, k);
+  const Vector6<Jet6> back = log_se3<Jet6>(exp_se3<Jet6>(xi));
+  for (int r = 0; r < 6; ++r) {
+    EXPECT_EQ(back(r).a, 0.0);
+    for (int c = 0; c < 6; ++c) EXPECT_NEAR(back(r).v(c), r == c ? 1.0 : 0.0, 1e-15) << r << c;
+  }
+  // A pure translation t composed with a small motion: the rotation part of log is ω itself.
+  const Isometry3<Jet6> T =
+      make_transform<Jet6>(Eigen::Matrix<Jet6, 3, 3>::Identity(),
+                           Eigen::Matrix<Jet6, 3, 1>(Jet6(10.0), Jet6(-4.0), Jet6(85.0))) *
+      exp_se3<Jet6>(xi);
+  const Vector6<Jet6> log_T = log_se3<Jet6>(T);
+  for (int r = 3; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) EXPECT_NEAR(log_T(r).v(c), r == c ? 1.0 : 0.0, 1e-15) << r << c;
+  }
+}
+
+// The double overload agrees with Eigen::AngleAxis bit for bit away from the identity.
+TEST(Se3, LogRotationIsEigensAngleAxisToTheBit) {
+  Random rng(23);
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector3d r(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2));
+    const Eigen::Isometry3d T =
+        make_transform(rotation_from_rodrigues(r), Eigen::Vector3d(1, 2, 3));
+    const Eigen::AngleAxisd aa(T.linear());
+    const Eigen::Vector3d w = log_se3(T).tail<3>();
+    EXPECT_EQ(w, Eigen::Vector3d(aa.axis() * aa.angle())) << i;
+  }
+}
+
 TEST(Se3Jet, ExpDerivativeMatchesCentralDifferences) {
   Vector6d twist;
   twist << 0.3, -0.2, 0.5, 0.4, -0.7, 0.2;

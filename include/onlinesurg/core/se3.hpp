@@ -76,56 +76,74 @@ template <typename Scalar>
   return adjoint<double>(T_a_b);
 }
 
-/// Exponential map of a twist [v; w] (applied for unit time) to a rigid transform.
+namespace detail {
+/// I + a W + b W², the form every series of exp_se3 and log_se3 takes (R, V and V⁻¹ of the
+/// rotation vector w, W = S(w)); near θ = 0 the callers pass the Taylor coefficients.
+template <typename Scalar>
+[[nodiscard]] Eigen::Matrix<Scalar, 3, 3> so3_series(const Eigen::Matrix<Scalar, 3, 3>& W,
+                                                     const Scalar& a, const Scalar& b) {
+  return Eigen::Matrix<Scalar, 3, 3>::Identity() + a * W + b * W * W;
+}
+
+/// Rotation vector w = θ·axis of R and its angle θ ∈ [0, π], by the unit quaternion as
+/// Eigen::AngleAxis does (the same bits for double unless |vec(q)| < machine epsilon). Within
+/// machine epsilon of the identity w = 2·vec(q), the first-order form, so ceres::Jet derivatives
+/// survive there (Eigen's AngleAxis returns a constant zero at the identity;
+/// ceres::RotationMatrixToAngleAxis does as here); θ = 2|vec(q)| there, for its value only.
+template <typename Scalar>
+[[nodiscard]] Eigen::Matrix<Scalar, 3, 1> rotation_vector(const Eigen::Matrix<Scalar, 3, 3>& R,
+                                                          Scalar* angle) {
+  using std::abs;
+  using std::atan2;
+  const Eigen::Quaternion<Scalar> q(R);
+  Scalar n = q.vec().norm();
+  if (n < Eigen::NumTraits<Scalar>::epsilon()) {
+    *angle = Scalar(2.0) * n;
+    return Scalar(2.0) * q.vec();
+  }
+  *angle = Scalar(2.0) * atan2(n, abs(q.w()));
+  if (q.w() < Scalar(0)) n = -n;
+  return Eigen::Matrix<Scalar, 3, 1>(q.vec() / n) * *angle;
+}
+}  // namespace detail
+
+/// Exponential map of a twist [v; w] (applied for unit time) to a rigid transform:
+/// R = I + a W + b W², t = (I + b W + c W²) v, a = sin θ/θ, b = (1 − cos θ)/θ², c = (1 − a)/θ²
+/// (second-order Taylor coefficients below θ = 1e-8, which avoid 0/0).
 template <typename Scalar>
 [[nodiscard]] Isometry3<Scalar> exp_se3(const Vector6<Scalar>& twist) {
   using std::cos;
   using std::sin;
-  using Matrix3 = Eigen::Matrix<Scalar, 3, 3>;
-  const Eigen::Matrix<Scalar, 3, 1> v = twist.template head<3>();
   const Eigen::Matrix<Scalar, 3, 1> w = twist.template tail<3>();
   const Scalar theta = w.norm();
-  const Matrix3 W = skew(w);
-  Matrix3 R;
-  Matrix3 V;
-  if (theta < Scalar(1e-8)) {  // second-order Taylor expansion avoids 0/0
-    R = Matrix3::Identity() + W + Scalar(0.5) * W * W;
-    V = Matrix3::Identity() + Scalar(0.5) * W + W * W / Scalar(6.0);
-  } else {
-    const Scalar a = sin(theta) / theta;
-    const Scalar b = (Scalar(1.0) - cos(theta)) / (theta * theta);
-    const Scalar c = (Scalar(1.0) - a) / (theta * theta);
-    R = Matrix3::Identity() + a * W + b * W * W;
-    V = Matrix3::Identity() + b * W + c * W * W;
-  }
-  return make_transform<Scalar>(R, V * v);
+  const Eigen::Matrix<Scalar, 3, 3> W = skew(w);
+  const bool small = theta < Scalar(1e-8);
+  const Scalar a = small ? Scalar(1.0) : Scalar(sin(theta) / theta);
+  const Scalar b = small ? Scalar(0.5) : Scalar((Scalar(1.0) - cos(theta)) / (theta * theta));
+  const Scalar c = small ? Scalar(1.0 / 6.0) : Scalar((Scalar(1.0) - a) / (theta * theta));
+  return make_transform<Scalar>(detail::so3_series(W, a, b),
+                                detail::so3_series(W, b, c) * twist.template head<3>());
 }
 [[nodiscard]] inline Eigen::Isometry3d exp_se3(const Vector6d& twist) {
   return exp_se3<double>(twist);
 }
 
-/// Logarithm of a rigid transform: the twist [v; w] with exp_se3(log_se3(T)) == T (|w| < pi).
-/// The rotation part goes through Eigen::AngleAxis, whose derivative (for Jets) is lost at the
-/// exact identity rotation; away from it Jets differentiate it correctly.
+/// Logarithm of a rigid transform: the twist [v; w] with exp_se3(log_se3(T)) == T (|w| < pi);
+/// v = V⁻¹ t, V⁻¹ = I − W/2 + k W², k = (1 − (θ/2) cot(θ/2))/θ² (1/12 below θ = 1e-8).
+/// ceres::Jet derivatives are correct everywhere, the identity included (rotation_vector).
 template <typename Scalar>
 [[nodiscard]] Vector6<Scalar> log_se3(const Isometry3<Scalar>& T) {
   using std::cos;
   using std::sin;
-  using Matrix3 = Eigen::Matrix<Scalar, 3, 3>;
-  const Eigen::AngleAxis<Scalar> aa(Matrix3(T.linear()));
-  const Scalar theta = aa.angle();
-  const Eigen::Matrix<Scalar, 3, 1> w = aa.axis() * theta;
-  const Matrix3 W = skew(w);
-  Matrix3 V_inv;
-  if (theta < Scalar(1e-8)) {
-    V_inv = Matrix3::Identity() - Scalar(0.5) * W + W * W / Scalar(12.0);
-  } else {
-    const Scalar half = Scalar(0.5) * theta;
-    const Scalar k = (Scalar(1.0) - half * cos(half) / sin(half)) / (theta * theta);
-    V_inv = Matrix3::Identity() - Scalar(0.5) * W + k * W * W;
-  }
+  Scalar theta;
+  const Eigen::Matrix<Scalar, 3, 1> w =
+      detail::rotation_vector(Eigen::Matrix<Scalar, 3, 3>(T.linear()), &theta);
+  const Scalar half = Scalar(0.5) * theta;
+  const Scalar k = theta < Scalar(1e-8)
+                       ? Scalar(1.0 / 12.0)
+                       : Scalar((Scalar(1.0) - half * cos(half) / sin(half)) / (theta * theta));
   Vector6<Scalar> twist;  // (head/tail, not <<: GCC 12 misreads the float comma initialiser)
-  twist.template head<3>() = V_inv * T.translation();
+  twist.template head<3>() = detail::so3_series(skew(w), Scalar(-0.5), k) * T.translation();
   twist.template tail<3>() = w;
   return twist;
 }
