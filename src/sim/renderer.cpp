@@ -1,11 +1,14 @@
 #include "onlinesurg/sim/renderer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <limits>
 #include <numbers>
+#include <string_view>
+#include <thread>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/parallel.hpp"
@@ -468,42 +471,49 @@ StereoFrame StereoRenderer::render(const Scene& scene, const Projector* projecto
   frame.rectification = rectification_;
   // Each row writes only its own pixels and draws noise from its own stream (row_random), and the
   // ray counts are sums: the frame is the same for every thread count.
-  std::atomic<std::size_t> shadow_rays{0};
+  std::vector<ViewJob> jobs;
+  jobs.reserve(2);
   for (int c = 0; c < 2; ++c) {
     // World (= left camera) pose of this camera.
     const Eigen::Isometry3d T_world_cam = c == 0 ? Eigen::Isometry3d::Identity() : T_left_right;
-    const ViewJob job{.scene = scene,
-                      .projector = projector,
-                      .options = options_,
-                      .table = tables_[c],
-                      .camera = c,
-                      .R = T_world_cam.linear(),
-                      .C = T_world_cam.translation(),
-                      .T_cam_world = T_world_cam.inverse(),
-                      .view = c == 0 ? frame.left : frame.right};
-    create_view_images(job.view, h, w, options_.sensor.bit_depth);
-    parallel_for(0, rows, threads, [&](std::size_t row) {
-      thread_local RowBuffers buf;
-      const int r = static_cast<int>(row);
-      shadow_rays += render_radiance_row(job, r, buf) + render_truth_row(job, r, buf);
-    });
+    jobs.push_back({.scene = scene,
+                    .projector = projector,
+                    .options = options_,
+                    .table = tables_[c],
+                    .camera = c,
+                    .R = T_world_cam.linear(),
+                    .C = T_world_cam.translation(),
+                    .T_cam_world = T_world_cam.inverse(),
+                    .view = c == 0 ? frame.left : frame.right});
+    create_view_images(jobs.back().view, h, w, options_.sensor.bit_depth);
     frame.summary.camera_rays += pixels * static_cast<std::size_t>(options_.samples_per_pixel);
     frame.summary.truth_rays += pixels;
     frame.summary.dead_pixels += tables_[c].dead_pixels;
-    report_progress(progress, static_cast<std::size_t>(c) + 1, 3,
-                    c == 0 ? "left view" : "right view");
   }
   frame.disparity.create(h, w, CV_32FC1);
   frame.visible_right.create(h, w, CV_8UC1);
-  parallel_for(0, rows, threads, [&](std::size_t row) {
+  // One parallel loop a frame over the rows of the three phases (left view, right view, ground
+  // truth), which do not depend on each other. Progress is reported by the caller's thread only
+  // (a ProgressCallback need not be thread-safe).
+  static constexpr std::array<std::string_view, 3> kStages = {"left view", "right view",
+                                                              "ground truth"};
+  std::atomic<std::size_t> shadow_rays{0}, done{0};
+  const std::thread::id caller = std::this_thread::get_id();
+  parallel_for(0, 3 * rows, threads, [&](std::size_t task) {
     thread_local RowBuffers buf;
+    const std::size_t phase = task / rows;
+    const int r = static_cast<int>(task % rows);
     shadow_rays +=
-        render_disparity_row(scene, rig_, rectification_, static_cast<int>(row), buf, frame);
+        phase < 2 ? render_radiance_row(jobs[phase], r, buf) + render_truth_row(jobs[phase], r, buf)
+                  : render_disparity_row(scene, rig_, rectification_, r, buf, frame);
+    const std::size_t finished = ++done;
+    if (std::this_thread::get_id() == caller)
+      report_progress(progress, finished, 3 * rows, kStages[phase]);
   });
   frame.summary.truth_rays += pixels;
   frame.summary.shadow_rays = shadow_rays.load();
   frame.summary.seconds = watch.seconds();
-  report_progress(progress, 3, 3, "ground truth");
+  report_progress(progress, 3 * rows, 3 * rows, "ground truth");
   return frame;
 }
 

@@ -2,11 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <string_view>
+#include <thread>
+#include <vector>
 
 #include "onlinesurg/camera/stereo_rig.hpp"
 #include "onlinesurg/core/error.hpp"
@@ -400,6 +404,30 @@ TEST(StereoRenderer, ThreadCountDoesNotChangeTheFrame) {
   options.seed = 6;
   const StereoFrame other = StereoRenderer(rig, options).render(scene, &projector);
   EXPECT_GT(cv::norm(one.left.image, other.left.image, cv::NORM_INF), 0.0);
+}
+
+// One parallel loop a frame: progress comes from the calling thread only, counts every row of
+// the three phases (left, right, ground truth) once, increases, and ends at (total, total).
+TEST(StereoRenderer, ProgressComesFromTheCallerAndCountsEveryRowOfTheThreePhases) {
+  const camera::StereoRig rig = small_rig();
+  const Scene scene = plane_scene(10.0, 1.0, 0.5);
+  const std::thread::id caller = std::this_thread::get_id();
+  std::vector<std::size_t> done;
+  std::size_t total = 0;
+  bool other_thread = false;
+  const ProgressCallback progress = [&](std::size_t d, std::size_t t, std::string_view) {
+    if (std::this_thread::get_id() != caller) other_thread = true;
+    done.push_back(d);
+    total = t;
+  };
+  const StereoFrame frame =
+      StereoRenderer(rig, {.samples_per_pixel = 1, .threads = 3}).render(scene, nullptr, progress);
+  EXPECT_FALSE(other_thread);
+  EXPECT_EQ(total, 3 * static_cast<std::size_t>(rig.left.height()));
+  ASSERT_FALSE(done.empty());
+  EXPECT_EQ(done.back(), total);
+  EXPECT_TRUE(std::is_sorted(done.begin(), done.end()));
+  EXPECT_EQ(frame.left.image.rows, rig.left.height());
 }
 
 double gradient_energy(const cv::Mat& image) {
