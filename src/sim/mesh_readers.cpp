@@ -384,16 +384,40 @@ std::string line_error(std::size_t line_number, const char* what) {
   return onlinesurg::detail::concat("line ", line_number, ": ", what);
 }
 
-/// Calls `visit(line, number)` for every line of `bytes` (without its end of line).
+/// One line of an OBJ or ASCII STL file (without its end of line), read token by token; its errors
+/// name the file and the line.
+struct TextLine {
+  std::string_view text;
+  std::size_t pos = 0;     ///< where the next token starts
+  std::size_t number = 0;  ///< 1-based
+  const std::string& source;
+
+  std::string_view next() { return next_token(text, pos); }
+  /// The three coordinates that follow; throws InputError naming the line unless there are.
+  Eigen::Vector3f position() {
+    Eigen::Vector3f p;
+    if (!parse_position(text, pos, p)) fail("a vertex needs three numbers");
+    return p;
+  }
+  [[noreturn]] void fail(const char* what) const {
+    throw InputError(source, line_error(number, what));
+  }
+};
+
+/// The text formats' one line loop: calls `visit(keyword, line)` for every line of `bytes`,
+/// `keyword` its first token (empty for a blank line), `line` positioned just after it.
 template <typename Visit>
-void for_each_line(const std::string& bytes, Visit&& visit) {
+void for_each_line(const std::string& bytes, const std::string& source, Visit&& visit) {
   std::size_t pos = 0, number = 0;
   while (pos < bytes.size()) {
     std::size_t end = bytes.find('\n', pos);
     if (end == std::string::npos) end = bytes.size();
-    std::string_view line(bytes.data() + pos, end - pos);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    visit(line, ++number);
+    TextLine line{.text = std::string_view(bytes.data() + pos, end - pos),
+                  .number = ++number,
+                  .source = source};
+    if (!line.text.empty() && line.text.back() == '\r') line.text.remove_suffix(1);
+    const std::string_view keyword = line.next();
+    visit(keyword, line);
     pos = end + 1;
   }
 }
@@ -424,21 +448,16 @@ TriangleMesh read_ply(const std::string& bytes, const std::string& source) {
 TriangleMesh read_obj(const std::string& bytes, const std::string& source) {
   std::vector<Eigen::Vector3f> positions;
   std::vector<std::vector<std::int64_t>> faces;
-  for_each_line(bytes, [&](std::string_view line, std::size_t number) {
-    std::size_t pos = 0;
-    const std::string_view keyword = next_token(line, pos);
+  for_each_line(bytes, source, [&](std::string_view keyword, TextLine& line) {
     if (keyword == "v") {
-      Eigen::Vector3f p;
-      if (!parse_position(line, pos, p))
-        throw InputError(source, line_error(number, "a vertex needs three numbers"));
-      positions.push_back(p);
+      positions.push_back(line.position());
       check_count(positions.size(), source, "vertices");
     } else if (keyword == "f") {
       std::vector<std::int64_t> face;
-      for (std::string_view t = next_token(line, pos); !t.empty(); t = next_token(line, pos)) {
+      for (std::string_view t = line.next(); !t.empty(); t = line.next()) {
         std::int64_t index = 0;
         if (!parse_obj_corner(t, positions.size(), index))
-          throw InputError(source, line_error(number, "a face corner is not a vertex index"));
+          line.fail("a face corner is not a vertex index");
         face.push_back(index);
       }
       faces.push_back(std::move(face));
@@ -482,17 +501,11 @@ TriangleMesh read_stl(const std::string& bytes, const std::string& source) {
   if (bytes.compare(0, 5, "solid") != 0)
     throw InputError(source, "neither an ASCII STL ('solid ...') nor a binary STL of its size");
   std::vector<Eigen::Vector3f> loop;
-  for_each_line(bytes, [&](std::string_view line, std::size_t number) {
-    std::size_t pos = 0;
-    const std::string_view keyword = next_token(line, pos);
+  for_each_line(bytes, source, [&](std::string_view keyword, TextLine& line) {
     if (keyword == "vertex") {
-      Eigen::Vector3f p;
-      if (!parse_position(line, pos, p))
-        throw InputError(source, line_error(number, "a vertex needs three numbers"));
-      loop.push_back(p);
+      loop.push_back(line.position());
     } else if (keyword == "endloop") {
-      if (loop.size() != 3)
-        throw InputError(source, line_error(number, "a facet needs three vertices"));
+      if (loop.size() != 3) line.fail("a facet needs three vertices");
       add_triangle(loop[0], loop[1], loop[2]);
       loop.clear();
     }
