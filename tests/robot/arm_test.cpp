@@ -7,36 +7,16 @@
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/se3.hpp"
+#include "onlinesurg/testing/arms.hpp"
 
 namespace onlinesurg::robot {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// The PUMA 560 table typed again, and the DH product composed from Eigen primitives:
-// Rz(θ)·Tz(d)·Tx(a)·Rx(α) per link.
-Eigen::Isometry3d hand_composed_puma(const JointVector& q, const Eigen::Isometry3d& tool) {
-  const double a[] = {0, 431.8, 20.3, 0, 0, 0};
-  const double d[] = {0, 0, 150.05, 431.8, 0, 0};
-  const double alpha[] = {kPi / 2, 0, -kPi / 2, kPi / 2, -kPi / 2, 0};
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  for (int i = 0; i < 6; ++i) {
-    T = T * Eigen::AngleAxisd(q(i), Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(0, 0, d[i]) *
-        Eigen::Translation3d(a[i], 0, 0) * Eigen::AngleAxisd(alpha[i], Eigen::Vector3d::UnitX());
-  }
-  return T * tool;
-}
-
-JointVector random_q(std::mt19937& rng, int n, double range) {
-  std::uniform_real_distribution<double> u(-range, range);
-  JointVector q(n);
-  for (int i = 0; i < n; ++i) q(i) = u(rng);
-  return q;
-}
-
-Eigen::Isometry3d translation(double x, double y, double z) {
-  return make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(x, y, z));
-}
+using testing::hand_composed_puma;
+using testing::random_q;
+using testing::translation;
 
 TEST(SixAxisArm, MatchesHandComposedDhProductAndClosedFormZeroPose) {
   const Eigen::Isometry3d tool = translation(0, 0, 80);

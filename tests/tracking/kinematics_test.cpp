@@ -16,6 +16,7 @@
 #include "onlinesurg/io/file.hpp"
 #include "onlinesurg/io/json.hpp"
 #include "onlinesurg/robot/trocar.hpp"
+#include "onlinesurg/testing/arms.hpp"
 #include "onlinesurg/tracking/synthetic.hpp"
 
 namespace onlinesurg::tracking {
@@ -24,30 +25,9 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 
-// The PUMA 560 table typed again, and the DH product composed from Eigen primitives:
-// Rz(θ)·Tz(d)·Tx(a)·Rx(α) per link.
-Eigen::Isometry3d hand_composed_puma(const robot::JointVector& q, const Eigen::Isometry3d& tool) {
-  const double a[] = {0, 431.8, 20.3, 0, 0, 0};
-  const double d[] = {0, 0, 150.05, 431.8, 0, 0};
-  const double alpha[] = {kPi / 2, 0, -kPi / 2, kPi / 2, -kPi / 2, 0};
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  for (int i = 0; i < 6; ++i) {
-    T = T * Eigen::AngleAxisd(q(i), Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(0, 0, d[i]) *
-        Eigen::Translation3d(a[i], 0, 0) * Eigen::AngleAxisd(alpha[i], Eigen::Vector3d::UnitX());
-  }
-  return T * tool;
-}
-
-robot::JointVector random_q(std::mt19937& rng, int n, double range) {
-  std::uniform_real_distribution<double> u(-range, range);
-  robot::JointVector q(n);
-  for (int i = 0; i < n; ++i) q(i) = u(rng);
-  return q;
-}
-
-Eigen::Isometry3d translation(double x, double y, double z) {
-  return make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(x, y, z));
-}
+using testing::hand_composed_puma;
+using testing::random_q;
+using testing::translation;
 
 // A robot pair whose instrument, at the PUMA nominal configuration, holds its distal end at
 // `end` (camera frame) with the shaft pointing from the trocar side into the view.
