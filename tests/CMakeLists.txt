@@ -47,6 +47,14 @@ if(ONLINESURG_BUILD_TOOLS)
   add_test(NAME cli.plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_plots_test.sh
                                   $<TARGET_FILE:onlinesurg_cli>)
   set_tests_properties(cli.plots PROPERTIES LABELS cli)
+  # --help shows the library's Options defaults (issue 15.3): the real binary against Options{}.
+  add_executable(onlinesurg_cli_tests cli/help_defaults_test.cpp)
+  target_link_libraries(onlinesurg_cli_tests PRIVATE onlinesurg::onlinesurg GTest::gtest_main
+                        onlinesurg_warnings)
+  target_compile_definitions(onlinesurg_cli_tests PRIVATE
+                             ONLINESURG_CLI="$<TARGET_FILE:onlinesurg_cli>")
+  add_dependencies(onlinesurg_cli_tests onlinesurg_cli)
+  gtest_discover_tests(onlinesurg_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 endif()
 
 # Issue 14: runaway resources and nonsense inputs refused by every command (limits named).

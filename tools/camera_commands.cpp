@@ -107,58 +107,55 @@ void run_distort(const Context& context, const PointsArgs& args) {
   }
 }
 
-struct DesignArgs {
-  double focal = 125.0;
-  std::vector<double> baselines{1.2, 1.5, 2.0, 3.0};
-  std::vector<double> distances{2, 4, 6, 8, 10, 15};
-  double disparity_error = 1.0;
-  double fov_deg = 90.0;
-};
-
-void run_stereo_design(const Context& context, const DesignArgs& a) {
-  check_argument(a.fov_deg > 0 && a.fov_deg < 180, "--fov must be in (0, 180) degrees, got ",
-                 a.fov_deg);
-  check_argument(a.disparity_error > 0, "--disparity-error must be > 0, got ", a.disparity_error);
-  for (const double z : a.distances) check_argument(z > 0, "--distances must be > 0, got ", z);
-  const camera::DisparityTable table = camera::disparity_table(a.focal, a.baselines, a.distances);
+void run_stereo_design(const Context& context, const camera::StereoDesignOptions& o) {
+  require_valid(o, {{"focal_px", "--focal"},
+                    {"baselines_mm", "--baselines"},
+                    {"distances_mm", "--distances"},
+                    {"disparity_error_px", "--disparity-error"},
+                    {"field_of_view_deg", "--fov"}});
+  const double focal = o.focal_px;
+  const std::vector<double>& baselines = o.baselines_mm;
+  const std::vector<double>& distances = o.distances_mm;
+  const double disparity_error = o.disparity_error_px;
+  const double fov_deg = o.field_of_view_deg;
+  const camera::DisparityTable table = camera::disparity_table(focal, baselines, distances);
   nlohmann::json rows = nlohmann::json::array();
-  for (std::size_t i = 0; i < a.baselines.size(); ++i) {
+  for (std::size_t i = 0; i < baselines.size(); ++i) {
     nlohmann::json errors = nlohmann::json::array();
     nlohmann::json linear = nlohmann::json::array();
-    for (const double z : a.distances) {
-      errors.push_back(camera::depth_error(z, a.focal, a.baselines[i], a.disparity_error));
-      linear.push_back(camera::depth_error_linear(z, a.focal, a.baselines[i], a.disparity_error));
+    for (const double z : distances) {
+      errors.push_back(camera::depth_error(z, focal, baselines[i], disparity_error));
+      linear.push_back(camera::depth_error_linear(z, focal, baselines[i], disparity_error));
     }
-    rows.push_back(
-        {{"baseline_mm", a.baselines[i]},
-         {"disparity_px", table.disparity[i]},
-         {"disparity_rounded_px", table.rounded[i]},
-         {"depth_error_mm", errors},
-         {"depth_error_linear_mm", linear},
-         {"overlap_distance_mm",
-          camera::overlap_distance(a.baselines[i], a.fov_deg * std::numbers::pi / 180)}});
+    rows.push_back({{"baseline_mm", baselines[i]},
+                    {"disparity_px", table.disparity[i]},
+                    {"disparity_rounded_px", table.rounded[i]},
+                    {"depth_error_mm", errors},
+                    {"depth_error_linear_mm", linear},
+                    {"overlap_distance_mm",
+                     camera::overlap_distance(baselines[i], fov_deg * std::numbers::pi / 180)}});
   }
-  const nlohmann::json result = {{"focal_px", a.focal},
-                                 {"distances_mm", a.distances},
-                                 {"disparity_error_px", a.disparity_error},
-                                 {"fov_deg", a.fov_deg},
+  const nlohmann::json result = {{"focal_px", focal},
+                                 {"distances_mm", distances},
+                                 {"disparity_error_px", disparity_error},
+                                 {"fov_deg", fov_deg},
                                  {"baselines", rows}};
   emit(context, result, [&] {
     std::printf(
         "Disparity in px (Table 3.1), f = %g px; rows baseline [mm], columns distance [mm]\n",
-        a.focal);
+        focal);
     std::printf("%8s", "b \\ z");
-    for (const double z : a.distances) std::printf("%8g", z);
+    for (const double z : distances) std::printf("%8g", z);
     std::printf("\n");
-    for (std::size_t i = 0; i < a.baselines.size(); ++i) {
-      std::printf("%8g", a.baselines[i]);
+    for (std::size_t i = 0; i < baselines.size(); ++i) {
+      std::printf("%8g", baselines[i]);
       for (const long d : table.rounded[i]) std::printf("%8ld", d);
       std::printf("\n");
     }
     std::printf("\nDepth error in mm for a disparity error of %g px, (3.32) exact\n",
-                a.disparity_error);
+                disparity_error);
     std::printf("%8s", "b \\ z");
-    for (const double z : a.distances) std::printf("%8g", z);
+    for (const double z : distances) std::printf("%8g", z);
     std::printf("%12s\n", "overlap@z");
     for (const auto& row : rows) {
       std::printf("%8g", row["baseline_mm"].get<double>());
@@ -185,22 +182,22 @@ void add_camera_commands(CLI::App& app, Context& context) {
   add_json_flag(*distort, context);
   distort->callback([&context, distort_args] { run_distort(context, *distort_args); });
 
-  auto design = std::make_shared<DesignArgs>();
+  auto design = std::make_shared<camera::StereoDesignOptions>();
   CLI::App* stereo_design =
       app.add_subcommand("stereo-design", "Disparity (Table 3.1) and depth error (3.32) tables");
-  stereo_design->add_option("--focal", design->focal, "Focal length in px (Table 3.1 uses 125)")
+  stereo_design->add_option("--focal", design->focal_px, "Focal length in px (Table 3.1 uses 125)")
       ->check(positive(1e7));
-  stereo_design->add_option("--baselines", design->baselines, "Baselines in mm")
+  stereo_design->add_option("--baselines", design->baselines_mm, "Baselines in mm")
       ->delimiter(',')
       ->check(positive(1e6));
-  stereo_design->add_option("--distances", design->distances, "Distances in mm")
+  stereo_design->add_option("--distances", design->distances_mm, "Distances in mm")
       ->delimiter(',')
       ->check(positive(1e9));
   stereo_design
-      ->add_option("--disparity-error", design->disparity_error, "Correspondence error in px")
+      ->add_option("--disparity-error", design->disparity_error_px, "Correspondence error in px")
       ->check(positive(1e6));
   stereo_design
-      ->add_option("--fov", design->fov_deg,
+      ->add_option("--fov", design->field_of_view_deg,
                    "Field of view in degrees, for the overlap distance (3.33)")
       ->check(in_range(1e-6, 179.999));
   add_json_flag(*stereo_design, context);

@@ -126,15 +126,18 @@ void run_servo(const Context& context, const ServoArgs& a) {
 // ----------------------------------------------------------------------------------------------
 // cut
 
+/// The --mode name of a cut mode.
+std::string cut_mode_name(control::CutMode mode) {
+  return mode == control::CutMode::kManual ? "manual" : "guided";
+}
+
+/// `cut`: the library's CutSimulationOptions (its mode the default of --mode), the runs and the
+/// plot folder.
 struct CutArgs {
+  control::CutSimulationOptions options;
   std::string path = "sine";
-  std::string mode = "guided";
+  std::string mode = cut_mode_name(control::CutSimulationOptions{}.mode);  ///< or "both"
   std::string output = "onlinesurg-cut";
-  double offset = 1.0;
-  double duration = 30.0;
-  unsigned seed = 1;
-  bool from_image = false;
-  bool hold = false;
 };
 
 nlohmann::json cut_json(const control::CutSimulationResult& r) {
@@ -164,6 +167,7 @@ void run_cut(const Context& context, const CutArgs& a) {
   } else {
     throw InvalidArgument("--mode must be guided, manual or both, got '" + a.mode + "'");
   }
+  require_valid(a.options, {{"duration", "--duration"}, {"start", "--offset"}});
   create_output_folder(a.output);
   nlohmann::json result = {
       {"path", a.path}, {"runs", nlohmann::json::object()}, {"outputs", nlohmann::json::array()}};
@@ -175,13 +179,8 @@ void run_cut(const Context& context, const CutArgs& a) {
   }
   std::vector<Series> traj = {ref}, lateral, angle;
   for (const std::string& m : modes) {
-    control::CutSimulationOptions o;
+    control::CutSimulationOptions o = a.options;
     o.mode = m == "guided" ? control::CutMode::kGuided : control::CutMode::kManual;
-    o.start_offset = a.offset;
-    o.duration = a.duration;
-    o.seed = a.seed;
-    o.path_from_image = a.from_image;
-    o.guide.predict_between_frames = !a.hold;
     const control::CutSimulationResult r = control::simulate_cut(o, progress_bar(context));
     const plot::Colour c = m == "guided" ? kRed : kBlue;
     Series t{m + " blade", c, {}, {}}, l{m, c, {}, {}}, an{m, c, {}, {}};
@@ -224,12 +223,13 @@ void run_cut(const Context& context, const CutArgs& a) {
 // ----------------------------------------------------------------------------------------------
 // handeye
 
+/// `handeye`: the files and the library's HandEyeOptions (the noise model of the Ceres estimate;
+/// every method is run, so its method field is set per run).
 struct HandEyeArgs {
   std::string poses;
   std::string make_example;
   std::string output;
-  double sigma_cam_rot = 2e-3, sigma_cam_trans = 0.3, sigma_robot_rot = 2e-4,
-         sigma_robot_trans = 0.05;
+  control::HandEyeOptions options;
 };
 
 void run_handeye(const Context& context, const HandEyeArgs& a) {
@@ -249,6 +249,8 @@ void run_handeye(const Context& context, const HandEyeArgs& a) {
   if (a.poses.empty())
     throw InvalidArgument("handeye: give POSES.yaml (or --make-example OUT.yaml)");
   if (!a.output.empty()) check_output_is_not_input(a.output, {a.poses});  // before any work
+  require_valid(a.options, {{"camera sigmas", "--sigma-camera-rot, --sigma-camera-trans"},
+                            {"robot sigmas", "--sigma-robot-rot, --sigma-robot-trans"}});
   const control::HandEyeData data = control::read_hand_eye_data(a.poses);
   try {  // degenerate data or too many stations: name the file
     control::check_hand_eye_data(data);
@@ -260,12 +262,9 @@ void run_handeye(const Context& context, const HandEyeArgs& a) {
        {control::HandEyeMethod::kCeres, control::HandEyeMethod::kTsai,
         control::HandEyeMethod::kPark, control::HandEyeMethod::kHoraud,
         control::HandEyeMethod::kAndreff, control::HandEyeMethod::kDaniilidis}) {
-    const control::HandEyeResult r =
-        control::calibrate_hand_eye(data, {.method = m,
-                                           .camera_rotation_sigma = a.sigma_cam_rot,
-                                           .camera_translation_sigma = a.sigma_cam_trans,
-                                           .robot_rotation_sigma = a.sigma_robot_rot,
-                                           .robot_translation_sigma = a.sigma_robot_trans});
+    control::HandEyeOptions options = a.options;
+    options.method = m;
+    const control::HandEyeResult r = control::calibrate_hand_eye(data, options);
     const Eigen::Matrix4d M = r.T_gripper_cam.matrix();
     std::vector<std::vector<double>> rows(4, std::vector<double>(4));
     for (int i = 0; i < 4; ++i)
@@ -398,14 +397,14 @@ void add_cut_command(CLI::App& app, Context& context) {
       "cut", "Guided vs manual cutting with haptic fixtures: Fig. 4.11 simulation with PNG plots");
   cut->add_option("--path", cut_args->path, "Cut path (sine: Fig. 4.11, amplitude 7 mm)");
   cut->add_option("--mode", cut_args->mode, "guided, manual or both");
-  cut->add_option("--offset", cut_args->offset, "Lateral start offset of the blade, mm")
+  control::CutSimulationOptions& o = cut_args->options;
+  cut->add_option("--offset", o.start_offset, "Lateral start offset of the blade, mm")
       ->check(in_range(-5.0, 5.0));
-  cut->add_option("--duration", cut_args->duration, "Simulated time, s")
-      ->check(in_range(0.1, 600.0));
-  cut->add_option("--seed", cut_args->seed, "Noise seed")->check(seed_value());
-  cut->add_flag("--from-image", cut_args->from_image,
+  cut->add_option("--duration", o.duration, "Simulated time, s")->check(in_range(0.1, 600.0));
+  cut->add_option("--seed", o.seed, "Noise seed")->check(seed_value());
+  cut->add_flag("--from-image", o.path_from_image,
                 "Guided: re-extract the path from the rendered micro-camera image every frame");
-  cut->add_flag("--hold", cut_args->hold,
+  cut->add_flag("!--hold", o.guide.predict_between_frames,
                 "Guided: hold the blade between vision frames instead of the Kalman prediction");
   cut->add_option("-o,--output", cut_args->output, "Output folder for the plots");
   add_json_flag(*cut, context);
@@ -421,17 +420,17 @@ void add_handeye_command(CLI::App& app, Context& context) {
   he->add_option("--make-example", he_args->make_example,
                  "Write synthetic noisy stations to this YAML file");
   he->add_option("-o,--output", he_args->output, "Also write the JSON result to this file");
-  he->add_option("--sigma-camera-rot", he_args->sigma_cam_rot,
+  he->add_option("--sigma-camera-rot", he_args->options.camera_rotation_sigma,
                  "Camera pose rotation noise σ for the Ceres ML estimate, rad")
       ->check(positive());
-  he->add_option("--sigma-camera-trans", he_args->sigma_cam_trans,
+  he->add_option("--sigma-camera-trans", he_args->options.camera_translation_sigma,
                  "Camera pose translation noise σ, mm")
       ->check(positive());
   he->add_option(
-        "--sigma-robot-rot", he_args->sigma_robot_rot,
+        "--sigma-robot-rot", he_args->options.robot_rotation_sigma,
         "Robot pose rotation noise σ, rad (0 with --sigma-robot-trans 0: camera-only model)")
       ->check(in_range(0, 1e300));
-  he->add_option("--sigma-robot-trans", he_args->sigma_robot_trans,
+  he->add_option("--sigma-robot-trans", he_args->options.robot_translation_sigma,
                  "Robot pose translation noise σ, mm")
       ->check(in_range(0, 1e300));
   add_json_flag(*he, context);

@@ -132,10 +132,10 @@ void run_demo(const Context& context, const DemoArgs& args) {
   const experiment::LensInversionResult lens = experiment::invert_lens_over_image(rig.left);
   report_progress(progress, 1, 4, "demo");
 
-  // 2. Table 3.1 (f = 125 px, ERRATA) and a picture of the lens.
-  const double baselines[] = {1.2, 1.5, 2.0, 3.0};
-  const double distances[] = {2, 4, 6, 8, 10, 15};
-  const camera::DisparityTable table = camera::disparity_table(125.0, baselines, distances);
+  // 2. Table 3.1 (the library's default design grid: f = 125 px, ERRATA) and a picture of the lens.
+  const camera::StereoDesignOptions design;
+  const camera::DisparityTable table =
+      camera::disparity_table(design.focal_px, design.baselines_mm, design.distances_mm);
   io::write_image(set.stage("lens_grid.png"), draw_lens_grid(rig.left));
   report_progress(progress, 2, 4, "demo");
 
@@ -168,7 +168,7 @@ void run_demo(const Context& context, const DemoArgs& args) {
 void add_demo_command(CLI::App& app, Context& context) {
   auto args = std::make_shared<DemoArgs>();
   CLI::App* demo = app.add_subcommand("demo", "Run the main job on the embedded default data");
-  demo->add_option("-o,--output", args->output, "Output folder")->capture_default_str();
+  demo->add_option("-o,--output", args->output, "Output folder");
   add_json_flag(*demo, context);
   demo->callback([&context, args] { run_demo(context, *args); });
 }

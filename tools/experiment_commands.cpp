@@ -20,13 +20,10 @@
 namespace onlinesurg::cli {
 namespace {
 
+/// `experiment decoding`: the library's DecodingExperimentOptions, the --hamming selection of
+/// its conditions and the output folder.
 struct DecodingArgs {
-  double distance = 10.0;
-  std::uint64_t pattern_seed = 1;
-  std::uint64_t seed = 1;
-  int samples = 4;
-  int threads = 0;
-  bool single_phase = false;
+  sim::DecodingExperimentOptions options;
   std::vector<int> distances;  // empty = 1, 4, 8 (Table 3.3)
   std::string output;
 };
@@ -118,7 +115,7 @@ nlohmann::json write_decoding_outputs(const std::filesystem::path& out,
 void print_decoding(const DecodingArgs& a, const sim::DecodingExperimentOptions& options,
                     const sim::DecodingExperimentResult& r, std::size_t files) {
   std::printf("Table 3.3: decoding on the simulated plane at %g mm, %dx%d pattern, %dx%d words\n",
-              a.distance, options.pattern_size, options.pattern_size, options.word_size,
+              options.distance_mm, options.pattern_size, options.pattern_size, options.word_size,
               options.word_size);
   std::printf("%-4s %-6s %-6s %-5s | %8s %7s | %8s %7s | %6s %9s\n", "d_H", "noise", "level", "rot",
               "thesis", "%", "ours", "%", "wrong", "agreement");
@@ -142,17 +139,10 @@ void print_decoding(const DecodingArgs& a, const sim::DecodingExperimentOptions&
 }
 
 void run_decoding(const Context& context, const DecodingArgs& a) {
-  sim::DecodingExperimentOptions options;
-  options.distance_mm = a.distance;
-  options.pattern_seed = a.pattern_seed;
-  options.seed = a.seed;
-  options.samples_per_pixel = a.samples;
-  options.threads = a.threads;
+  sim::DecodingExperimentOptions options = a.options;
   options.keep_images = !a.output.empty();
-  options.all_phases = !a.single_phase;
   options.conditions = select_distances(options.conditions, a.distances);
-  std::string why;
-  check_argument(options.is_valid(&why), why);
+  require_valid(options, {{"distance_mm", "--distance"}, {"samples_per_pixel", "--samples"}});
 
   const sim::DecodingExperimentResult r =
       sim::run_decoding_experiment(options, progress_bar(context));
@@ -162,10 +152,10 @@ void run_decoding(const Context& context, const DecodingArgs& a) {
       a.output.empty() ? nlohmann::json::array() : write_decoding_outputs(a.output, options, r);
   const nlohmann::json result = {{"experiment", "decoding"},
                                  {"table", "3.3"},
-                                 {"distance_mm", a.distance},
+                                 {"distance_mm", options.distance_mm},
                                  {"pattern_size", options.pattern_size},
                                  {"word_size", options.word_size},
-                                 {"pattern_seed", a.pattern_seed},
+                                 {"pattern_seed", options.pattern_seed},
                                  {"all_phases", options.all_phases},
                                  {"rows", rows},
                                  {"rows_at_or_above_reference", r.rows_at_or_above_reference()},
@@ -186,21 +176,22 @@ void add_experiment_commands(CLI::App& app, Context& context) {
       "decoding",
       "Table 3.3: decode the pattern on the simulated plane (Hamming distance, noise, brightness, "
       "projector rotation) and compare with the dissertation");
-  decoding->add_option("--distance", a->distance, "Distance of the plane, mm")
+  sim::DecodingExperimentOptions& o = a->options;
+  decoding->add_option("--distance", o.distance_mm, "Distance of the plane, mm")
       ->check(positive(1e5));
   decoding->add_option("--hamming", a->distances, "Only these Hamming distances (1, 4, 8)")
       ->check(in_range(1, 256))
       ->default_str("");  // empty: all three
-  decoding->add_option("--pattern-seed", a->pattern_seed, "Seed of the pattern generator")
+  decoding->add_option("--pattern-seed", o.pattern_seed, "Seed of the pattern generator")
       ->check(seed_value());
-  decoding->add_option("--seed", a->seed, "Seed of jitter and sensor noise")->check(seed_value());
-  decoding->add_option("--samples", a->samples, "Rays per pixel (a square number)")
+  decoding->add_option("--seed", o.seed, "Seed of jitter and sensor noise")->check(seed_value());
+  decoding->add_option("--samples", o.samples_per_pixel, "Rays per pixel (a square number)")
       ->check(in_range(1, 4096));
-  decoding->add_option("--threads", a->threads, "Render threads (0 = all cores)")
+  decoding->add_option("--threads", o.threads, "Render threads (0 = all cores)")
       ->check(in_range(0, 1024));
   decoding->add_option("-o,--output", a->output,
                        "Folder for the table (CSV), a chart and the images of every condition");
-  decoding->add_flag("--single-phase", a->single_phase,
+  decoding->add_flag("!--single-phase", o.all_phases,
                      "Decode at one sampling phase only (the plain decoder) instead of all phases");
   add_json_flag(*decoding, context);
   decoding->callback([&context, a] { run_decoding(context, *a); });

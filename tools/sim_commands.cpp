@@ -20,31 +20,23 @@ namespace {
 /// Largest image side simulate renders (--resolution, or the calibration's size without it).
 constexpr int kMaxRenderSide = 4096;
 
+/// `simulate`: the library's ProceduralOptions (built-in scenes), RenderOptions and
+/// CalibrationPerturbation, bound field by field, and what only the command has.
 struct SimulateArgs {
-  std::string scene = "plane";
-  double distance = 10.0;
-  double tilt = 30.0;
+  std::string scene = sim::scene_kind_name(sim::ProceduralOptions{}.kind);
+  sim::ProceduralOptions procedural;  ///< --distance, --tilt (the kind comes from --scene)
   std::string pattern;
-  int pattern_size = 0;  // 0 = the embedded default pattern
-  double noise = 0.0;
-  int brightness = 1;
-  double projector_rotation = 0.0;
+  int pattern_size = 0;             // 0 = the embedded default pattern
+  int brightness = 1;               ///< projector level (ProjectorPlacement::level_intensity)
+  double projector_rotation = 0.0;  ///< added to the scene's projector rotation, degrees
   bool no_projector = false;
-  bool no_shadows = false;
-  std::uint64_t seed = 1;
-  int samples = 4;
-  double gamma = 1.0;
-  int bits = 8;
-  double aperture = 0.0;
-  double focus = 5.0;
+  sim::RenderOptions render;
   int resolution = 0;
-  int threads = 0;
   std::string calibration;
-  double perturb_focal = 0.0;
-  double perturb_principal = 0.0;
-  double perturb_distortion = 0.0;
-  double perturb_rotation_deg = 0.0;
-  double perturb_translation = 0.0;
+  /// --perturb-*; the rotation is given in degrees, the seed is --seed + 1000.
+  sim::CalibrationPerturbation perturbation;
+  double perturb_rotation_deg =
+      sim::CalibrationPerturbation{}.rotation_rad * 180.0 / std::numbers::pi;
   std::string output;
 };
 
@@ -113,8 +105,9 @@ sim::SceneDescription scene_description(const SimulateArgs& a, OutputGuard& guar
   namespace fs = std::filesystem;
   sim::SceneDescription description;
   if (const std::optional<sim::SceneKind> kind = sim::parse_scene_kind(a.scene)) {
-    description.scene =
-        sim::make_scene({.kind = *kind, .distance_mm = a.distance, .tilt_deg = a.tilt});
+    sim::ProceduralOptions procedural = a.procedural;
+    procedural.kind = *kind;
+    description.scene = sim::make_scene(procedural);
     return description;
   }
   const io::Json scene = io::read_json(a.scene);
@@ -135,25 +128,12 @@ sim::ProjectorPlacement projector_placement(const SimulateArgs& a,
   return placement;
 }
 
-sim::RenderOptions render_options(const SimulateArgs& a) {
-  sim::RenderOptions options{.samples_per_pixel = a.samples,
-                             .shadows = !a.no_shadows,
-                             .threads = a.threads,
-                             .seed = a.seed};
-  options.sensor = {.noise_sigma = a.noise, .gamma = a.gamma, .bit_depth = a.bits};
-  options.lens = {.aperture_mm = a.aperture, .focus_distance_mm = a.focus};
-  return options;
-}
-
 /// The calibration handed to reconstruction: the rendered rig with the --perturb-* errors.
 camera::StereoRig handed_calibration(const SimulateArgs& a, const camera::StereoRig& rig) {
-  return sim::perturb_calibration(
-      rig, {.focal_px = a.perturb_focal,
-            .principal_px = a.perturb_principal,
-            .distortion = a.perturb_distortion,
-            .rotation_rad = a.perturb_rotation_deg * std::numbers::pi / 180.0,
-            .translation_mm = a.perturb_translation,
-            .seed = a.seed + 1000});
+  sim::CalibrationPerturbation perturbation = a.perturbation;
+  perturbation.rotation_rad = a.perturb_rotation_deg * std::numbers::pi / 180.0;
+  perturbation.seed = a.render.seed + 1000;
+  return sim::perturb_calibration(rig, perturbation);
 }
 
 nlohmann::json simulation_json(const SimulateArgs& a, const camera::StereoRig& rig,
@@ -163,9 +143,9 @@ nlohmann::json simulation_json(const SimulateArgs& a, const camera::StereoRig& r
   const sim::GroundTruthSummary truth = sim::summarize_ground_truth(frame);
   return {
       {"scene", a.scene},
-      {"distance_mm", a.distance},
+      {"distance_mm", a.procedural.distance_mm},
       {"image_size", {rig.left.width(), rig.left.height()}},
-      {"samples_per_pixel", a.samples},
+      {"samples_per_pixel", a.render.samples_per_pixel},
       {"projector",
        {{"enabled", !a.no_projector},
         {"pattern_size", {pattern.cols, pattern.rows}},
@@ -233,18 +213,25 @@ void run_simulate(const Context& context, const SimulateArgs& a) {
   check_argument(a.resolution == 0 || (a.resolution >= 8 && a.resolution <= kMaxRenderSide),
                  "--resolution must be 0 (calibration size) or in [8, ", kMaxRenderSide, "], got ",
                  a.resolution);
+  require_valid(a.render, {{"samples_per_pixel", "--samples"},
+                           {"lens.aperture_mm", "--aperture"},
+                           {"lens.focus_distance_mm", "--focus"},
+                           {"sensor.noise_sigma", "--noise"},
+                           {"sensor.gamma", "--gamma"},
+                           {"sensor.bit_depth", "--bits"},
+                           {"threads", "--threads"}});
 
   const camera::StereoRig rig = render_rig(a, calibration);
   const sim::SceneDescription description = scene_description(a, guard, out);
   const sim::ProjectorPlacement placement = projector_placement(a, description);
-  const cv::Mat pattern = pattern_path.empty()
-                              ? sim::random_binary_pattern(a.pattern_size, a.pattern_size, a.seed)
-                              : load_pattern(pattern_path);
+  const cv::Mat pattern = pattern_path.empty() ? sim::random_binary_pattern(
+                                                     a.pattern_size, a.pattern_size, a.render.seed)
+                                               : load_pattern(pattern_path);
   const sim::Projector projector = sim::Projector::with_camera_lens(rig.left, pattern, placement);
   const auto progress = progress_bar(context);
   report_progress(progress, 0, 3, "simulate");
   const sim::StereoFrame frame =
-      sim::StereoRenderer(rig, render_options(a))
+      sim::StereoRenderer(rig, a.render)
           .render(description.scene, a.no_projector ? nullptr : &projector,
                   [&](std::size_t done, std::size_t total, std::string_view) {
                     report_progress(progress, done, total, "simulate");
@@ -273,13 +260,12 @@ void add_sim_commands(CLI::App& app, Context& context) {
   CLI::App* cmd = app.add_subcommand(
       "simulate",
       "Ray-trace the micro stereo endoscope with pattern projector; images + exact ground truth");
-  cmd->add_option("--scene", a->scene, "plane|tilted|sphere|tissue|tooth or a scene JSON file")
-      ->capture_default_str();
-  cmd->add_option("--distance", a->distance, "Working distance of a built-in scene, mm")
-      ->capture_default_str()
+  sim::RenderOptions& render = a->render;
+  cmd->add_option("--scene", a->scene, "plane|tilted|sphere|tissue|tooth or a scene JSON file");
+  cmd->add_option("--distance", a->procedural.distance_mm,
+                  "Working distance of a built-in scene, mm")
       ->check(positive(1e5));
-  cmd->add_option("--tilt", a->tilt, "Tilt of the 'tilted' plane, degrees")
-      ->capture_default_str()
+  cmd->add_option("--tilt", a->procedural.tilt_deg, "Tilt of the 'tilted' plane, degrees")
       ->check(in_range(-90, 90));
   cmd->add_option("--pattern", a->pattern,
                   "Pattern image, one pixel per cell (default: the embedded 125x125, 7x7 words, "
@@ -287,61 +273,49 @@ void add_sim_commands(CLI::App& app, Context& context) {
   cmd->add_option("--pattern-size", a->pattern_size,
                   "Use a random binary pattern of NxN cells instead (seeded by --seed)")
       ->check(in_range(0, 4096));
-  cmd->add_option("--noise", a->noise, "Gaussian sensor noise sigma on [0,1] intensities")
-      ->capture_default_str()
+  cmd->add_option("--noise", render.sensor.noise_sigma,
+                  "Gaussian sensor noise sigma on [0,1] intensities")
       ->check(in_range(0, 10));
   cmd->add_option("--brightness", a->brightness,
-                  "Projector level: 1 sufficient, 2 strongly reduced")
-      ->capture_default_str();
+                  "Projector level: 1 sufficient, 2 strongly reduced");
   cmd->add_option("--projector-rotation", a->projector_rotation,
                   "Projector rotation about its axis, degrees")
-      ->capture_default_str()
       ->check(in_range(-360, 360));
   cmd->add_flag("--no-projector", a->no_projector, "Ambient light only");
-  cmd->add_flag("--no-shadows", a->no_shadows, "No shadow rays towards the projector");
-  cmd->add_option("--seed", a->seed, "Seed of jitter, noise, pattern and perturbation")
-      ->capture_default_str()
+  cmd->add_flag("!--no-shadows", render.shadows, "No shadow rays towards the projector");
+  cmd->add_option("--seed", render.seed, "Seed of jitter, noise, pattern and perturbation")
       ->check(seed_value());
-  cmd->add_option("--samples", a->samples, "Rays per pixel (a square number, stratified)")
-      ->capture_default_str()
+  cmd->add_option("--samples", render.samples_per_pixel,
+                  "Rays per pixel (a square number, stratified)")
       ->check(in_range(1, 4096));
-  cmd->add_option("--gamma", a->gamma, "Output gamma (value = radiance^(1/gamma))")
-      ->capture_default_str()
+  cmd->add_option("--gamma", render.sensor.gamma, "Output gamma (value = radiance^(1/gamma))")
       ->check(positive(100));
-  cmd->add_option("--bits", a->bits, "Bit depth of the PNG images: 8 or 16")->capture_default_str();
-  cmd->add_option("--aperture", a->aperture, "Thin-lens aperture diameter in mm (0 = pinhole)")
-      ->capture_default_str()
+  cmd->add_option("--bits", render.sensor.bit_depth, "Bit depth of the PNG images: 8 or 16");
+  cmd->add_option("--aperture", render.lens.aperture_mm,
+                  "Thin-lens aperture diameter in mm (0 = pinhole)")
       ->check(in_range(0, 1e3));
-  cmd->add_option("--focus", a->focus, "Focus distance of the thin lens, mm")
-      ->capture_default_str()
+  cmd->add_option("--focus", render.lens.focus_distance_mm, "Focus distance of the thin lens, mm")
       ->check(positive(1e5));
   cmd->add_option("--resolution", a->resolution,
                   "Render at NxN pixels with the same lens (0 = calibration size)")
-      ->capture_default_str()
       ->check(in_range(0, kMaxRenderSide));
-  cmd->add_option("--threads", a->threads, "Render threads (0 = all cores)")
-      ->capture_default_str()
+  cmd->add_option("--threads", render.threads, "Render threads (0 = all cores)")
       ->check(in_range(0, 1024));
   cmd->add_option("--calibration", a->calibration,
                   "Stereo calibration, OpenCV YAML (default: embedded NanEye rig)");
-  cmd->add_option("--perturb-focal", a->perturb_focal,
+  cmd->add_option("--perturb-focal", a->perturbation.focal_px,
                   "Std of fx, fy in the handed-out calibration, px")
-      ->capture_default_str()
       ->check(in_range(0, 1e3));
-  cmd->add_option("--perturb-principal", a->perturb_principal, "Std of cx, cy, px")
-      ->capture_default_str()
+  cmd->add_option("--perturb-principal", a->perturbation.principal_px, "Std of cx, cy, px")
       ->check(in_range(0, 1e3));
-  cmd->add_option("--perturb-distortion", a->perturb_distortion,
+  cmd->add_option("--perturb-distortion", a->perturbation.distortion,
                   "Std of each distortion coefficient")
-      ->capture_default_str()
       ->check(in_range(0, 10));
   cmd->add_option("--perturb-rotation", a->perturb_rotation_deg,
                   "Std of each extrinsic rotation component, degrees")
-      ->capture_default_str()
       ->check(in_range(0, 180));
-  cmd->add_option("--perturb-translation", a->perturb_translation,
+  cmd->add_option("--perturb-translation", a->perturbation.translation_mm,
                   "Std of each extrinsic translation component, mm")
-      ->capture_default_str()
       ->check(in_range(0, 1e3));
   cmd->add_option("-o,--output", a->output, "Output folder")->required();
   add_json_flag(*cmd, context);

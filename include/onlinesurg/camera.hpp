@@ -3,4 +3,5 @@
 #include "onlinesurg/camera/calibration_io.hpp"
 #include "onlinesurg/camera/distortion.hpp"
 #include "onlinesurg/camera/pinhole_camera.hpp"
+#include "onlinesurg/camera/stereo_design.hpp"
 #include "onlinesurg/camera/stereo_rig.hpp"

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "onlinesurg/camera/distortion.hpp"
+#include "onlinesurg/camera/stereo_design.hpp"
 #include "onlinesurg/control/cut_path_image.hpp"
 #include "onlinesurg/control/cut_simulation.hpp"
 #include "onlinesurg/control/gaze.hpp"
@@ -48,6 +49,7 @@
 
 namespace onlinesurg::testing {
 
+using camera::StereoDesignOptions;
 using camera::UndistortOptions;
 using control::CutPathOptions;
 using control::CutSimulationOptions;
@@ -101,6 +103,7 @@ ONLINESURG_INVALID_FIELD(KalmanOptions, "process_noise", options.process_noise =
 
 // camera
 ONLINESURG_INVALID_FIELD(UndistortOptions, "max_iterations", options.max_iterations = 0);
+ONLINESURG_INVALID_FIELD(StereoDesignOptions, "focal_px", options.focal_px = 0.0);
 
 // pattern
 ONLINESURG_INVALID_FIELD(CheckOptions, "word_size", options.word_size = 0);
@@ -164,16 +167,17 @@ ONLINESURG_INVALID_FIELD(TremorFilterOptions, "cutoff_hz", options.cutoff_hz = 0
 ONLINESURG_INVALID_FIELD(SimulatedPairOptions, "noise_sigma", options.noise_sigma = 2.0);
 
 using AllOptionTypes = ::testing::Types<
-    KalmanOptions, UndistortOptions, CheckOptions, GeneratorOptions, DecoderOptions,
-    MultiIndexHashOptions, DecodingExperimentOptions, ProceduralOptions, RenderOptions,
-    AlphaExpansionOptions, BeliefPropagationOptions, CostOptions, GcpOptions, SmoothnessOptions,
-    PatternGcpOptions, RefinementOptions, StereoOptions, CcdOptions, HistogramOptions,
-    OctreeOptions, GlobalSearchOptions, RansacLineOptions, ShaftEndOptions, SyntheticOptions,
-    MotionOptions, TrackerOptions, CodebookOptions, FeatureOptions, BaumWelchOptions,
-    RecognizerOptions, JigsawsEvaluationOptions, SynthOptions, JigsawsOptions, PSplineOptions,
-    CutPathOptions, OperatorOptions, CutSimulationOptions, GazeFilterOptions, GazeSimulationOptions,
-    HandEyeOptions, PathFollowingOptions, HapticForceOptions, HapticGuideOptions, PredictorOptions,
-    ServoOptions, ServoSimulationOptions, TremorFilterOptions, SimulatedPairOptions>;
+    KalmanOptions, UndistortOptions, StereoDesignOptions, CheckOptions, GeneratorOptions,
+    DecoderOptions, MultiIndexHashOptions, DecodingExperimentOptions, ProceduralOptions,
+    RenderOptions, AlphaExpansionOptions, BeliefPropagationOptions, CostOptions, GcpOptions,
+    SmoothnessOptions, PatternGcpOptions, RefinementOptions, StereoOptions, CcdOptions,
+    HistogramOptions, OctreeOptions, GlobalSearchOptions, RansacLineOptions, ShaftEndOptions,
+    SyntheticOptions, MotionOptions, TrackerOptions, CodebookOptions, FeatureOptions,
+    BaumWelchOptions, RecognizerOptions, JigsawsEvaluationOptions, SynthOptions, JigsawsOptions,
+    PSplineOptions, CutPathOptions, OperatorOptions, CutSimulationOptions, GazeFilterOptions,
+    GazeSimulationOptions, HandEyeOptions, PathFollowingOptions, HapticForceOptions,
+    HapticGuideOptions, PredictorOptions, ServoOptions, ServoSimulationOptions, TremorFilterOptions,
+    SimulatedPairOptions>;
 INSTANTIATE_TYPED_TEST_SUITE_P(All, OptionsDefaults, AllOptionTypes, OptionsName);
 
 }  // namespace onlinesurg::testing
