@@ -40,20 +40,19 @@ std::string help_of(const std::string& command) {
   return out;
 }
 
-/// The default --help shows for `option`: the text after the last '=' of the option's column
-/// ("  --tau FLOAT:in [0.001, 100]=0.3   Filter ..." gives "0.3"); empty when it shows none.
+/// The default --help shows for `option`: the word after the first '=' of the option's line
+/// ("  --tau FLOAT:in [0.001, 100]=0.3   Filter ..." gives "0.3"; CLI11 validators contain no '=',
+/// and the description may follow after a single space when the option column is full); empty
+/// when the line has none.
 std::string shown_default(const std::string& help, const std::string& option) {
   std::size_t at = help.find("\n  " + option + " ");
   if (at == std::string::npos) at = help.find("\n  " + option + "{");
   if (at == std::string::npos) return "<option missing>";
   const std::size_t start = at + 3;
-  std::size_t end = help.find('\n', start);
-  const std::size_t gap = help.find("  ", start);  // the description column
-  if (gap < end) end = gap;
-  const std::string column = help.substr(start, end - start);
-  const std::size_t eq = column.rfind('=');
+  const std::string line = help.substr(start, help.find('\n', start) - start);
+  const std::size_t eq = line.find('=');
   if (eq == std::string::npos) return {};
-  return column.substr(eq + 1);
+  return line.substr(eq + 1, line.find_first_of(" \t", eq + 1) - (eq + 1));
 }
 
 struct Expected {
@@ -157,15 +156,17 @@ TEST(HelpDefaults, ServoGazePatternGestureAndHmmShowTheirOptionsDefaults) {
   });
 }
 
-// The parser itself: a default is read from the option's column only, never the description.
-TEST(HelpDefaults, ShownDefaultReadsTheOptionColumn) {
+// The parser itself: the default is the word after '=', also when the description follows after a
+// single space (a full option column).
+TEST(HelpDefaults, ShownDefaultReadsTheWordAfterTheEqualsSign) {
   const std::string help =
-      "Options:\n  --a FLOAT:in [0, 1]=0.25  Uses x=3\n  --b{false}                Flag\n"
-      "  --c TEXT REQUIRED         Needed\n";
+      "Options:\n  --a FLOAT:in [0, 1]=0.25  Uses x\n  --b FLOAT:in [-5, 5]=1 Lateral\n"
+      "  --c{false}                Flag\n  --d TEXT REQUIRED         Needed\n";
   EXPECT_EQ(shown_default(help, "--a"), "0.25");
-  EXPECT_EQ(shown_default(help, "--b"), "");
+  EXPECT_EQ(shown_default(help, "--b"), "1");
   EXPECT_EQ(shown_default(help, "--c"), "");
-  EXPECT_EQ(shown_default(help, "--d"), "<option missing>");
+  EXPECT_EQ(shown_default(help, "--d"), "");
+  EXPECT_EQ(shown_default(help, "--e"), "<option missing>");
 }
 
 }  // namespace
