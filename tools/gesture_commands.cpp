@@ -291,7 +291,7 @@ void run_recognize(const Context& context, const RecognizeArgs& a) {
       ll[recognizer.gestures()[g].name] = r.log_likelihoods[g];
     results.push_back(
         {{"file", path},
-         {"status", status_name(r.status)},
+         {"status", to_string(r.status)},
          {"gesture", r.recognized() ? nlohmann::json(r.gesture) : nlohmann::json(nullptr)},
          {"best_match", r.gesture},
          {"symbols", r.symbols},
@@ -306,7 +306,7 @@ void run_recognize(const Context& context, const RecognizeArgs& a) {
     for (std::size_t k = 0; k < rs.size(); ++k) {
       const auto& r = rs[k];
       std::printf("%s: %s", a.demos[k].c_str(),
-                  r.recognized() ? r.gesture.c_str() : status_name(r.status));
+                  r.recognized() ? r.gesture.c_str() : to_string(r.status));
       if (!r.recognized() && !r.gesture.empty()) std::printf(" (closest %s)", r.gesture.c_str());
       std::printf(
           "  [%d symbols, %.3f nats/symbol, threshold %.3f]  end left (%.1f, %.1f, %.1f) right "

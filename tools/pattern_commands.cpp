@@ -79,7 +79,7 @@ void run_generate(const Context& context, const GenerateArgs& a) {
       {"word_size", o.word_size},
       {"min_distance", o.min_distance},
       {"seed", o.seed},
-      {"index", std::string(pattern::index_kind_name(o.index))},
+      {"index", std::string(pattern::to_string(o.index))},
       {"method", o.method == pattern::GeneratorMethod::kSearch ? "search" : "pseudo-random-array"},
       {"windows", r.windows},
       {"placed", r.placed},

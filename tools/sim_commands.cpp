@@ -23,7 +23,7 @@ constexpr int kMaxRenderSide = 4096;
 /// `simulate`: the library's ProceduralOptions (built-in scenes), RenderOptions and
 /// CalibrationPerturbation, bound field by field, and what only the command has.
 struct SimulateArgs {
-  std::string scene = sim::scene_kind_name(sim::ProceduralOptions{}.kind);
+  std::string scene = sim::to_string(sim::ProceduralOptions{}.kind);
   sim::ProceduralOptions procedural;  ///< --distance, --tilt (the kind comes from --scene)
   std::string pattern;
   int pattern_size = 0;             // 0 = the embedded default pattern

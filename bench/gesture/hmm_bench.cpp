@@ -290,7 +290,7 @@ const GestureRecognizer& bench_recognizer() {
   static const GestureRecognizer r = [] {
     std::vector<LabeledTrajectory> train;
     for (const auto& d : synthesize_set({teacher_user(1)}, 25, false))
-      train.push_back({gesture_name(d.kind), d.trajectory});
+      train.push_back({to_string(d.kind), d.trajectory});
     for (int k = 0; k < 100; ++k)
       train.push_back({kNullLabel, synthesize_demo(GestureKind::kNull, teacher_user(1), k)});
     return GestureRecognizer::train(train).recognizer;
@@ -308,12 +308,12 @@ void BM_Gesture_Recognize(benchmark::State& state) {
   for (auto _ : state) {
     const RecognitionResult res = r.recognize(demo);
     correct = kind == GestureKind::kNull ? !res.recognized()
-                                         : res.recognized() && res.gesture == gesture_name(kind);
+                                         : res.recognized() && res.gesture == to_string(kind);
     benchmark::DoNotOptimize(correct);
   }
   state.counters["samples"] = static_cast<double>(demo.size());
   state.counters["correct"] = correct;
-  state.SetLabel(gesture_name(kind));
+  state.SetLabel(to_string(kind));
 }
 BENCHMARK(BM_Gesture_Recognize)
     ->DenseRange(0, 4)

@@ -31,7 +31,7 @@ void BM_Pattern_Decode(benchmark::State& state) {
   }
   state.counters["decoded"] = static_cast<double>(r.windows_decoded);
   state.counters["windows"] = static_cast<double>(r.windows_total);
-  state.SetLabel(std::string(index_kind_name(kind)));
+  state.SetLabel(std::string(to_string(kind)));
 }
 BENCHMARK(BM_Pattern_Decode)
     ->Name("BM_Pattern_Decode/250x250")

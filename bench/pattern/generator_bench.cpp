@@ -26,7 +26,7 @@ void BM_Pattern_Generate(benchmark::State& state) {
   state.counters["size"] = o.width;
   state.counters["n"] = o.word_size;
   state.counters["d"] = o.min_distance;
-  state.SetLabel(std::string(index_kind_name(o.index)));
+  state.SetLabel(std::string(to_string(o.index)));
 }
 BENCHMARK(BM_Pattern_Generate)
     ->ArgNames({"size", "n", "d", "index"})

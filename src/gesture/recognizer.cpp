@@ -84,7 +84,7 @@ nlohmann::json options_json(const RecognizerOptions& o) {
 
 }  // namespace
 
-const char* status_name(RecognitionStatus status) {
+const char* to_string(RecognitionStatus status) {
   switch (status) {
     case RecognitionStatus::kRecognized:
       return "recognized";

@@ -83,7 +83,7 @@ SyntheticStudySets synthesize_study(const SyntheticStudyOptions& options) {
 std::vector<LabeledTrajectory> labeled(const std::vector<SyntheticDemo>& demos) {
   std::vector<LabeledTrajectory> out;
   out.reserve(demos.size());
-  for (const auto& d : demos) out.push_back({gesture_name(d.kind), d.trajectory});
+  for (const auto& d : demos) out.push_back({to_string(d.kind), d.trajectory});
   return out;
 }
 

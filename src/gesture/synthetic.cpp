@@ -170,7 +170,7 @@ std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
 
 }  // namespace
 
-const char* gesture_name(GestureKind kind) {
+const char* to_string(GestureKind kind) {
   switch (kind) {
     case GestureKind::kKnotTying:
       return "knot_tying";
@@ -188,7 +188,7 @@ const char* gesture_name(GestureKind kind) {
 
 GestureKind gesture_from_name(const std::string& name) {
   for (int k = 0; k <= kGestureKinds; ++k) {
-    if (name == gesture_name(static_cast<GestureKind>(k))) return static_cast<GestureKind>(k);
+    if (name == to_string(static_cast<GestureKind>(k))) return static_cast<GestureKind>(k);
   }
   throw InvalidArgument("unknown gesture '" + name +
                         "' (knot_tying, suture, retract, measure_distance, null)");
@@ -373,7 +373,7 @@ std::size_t write_synthetic_set(const std::filesystem::path& dir,
                                 const std::vector<SyntheticDemo>& demos) {
   std::size_t files = 0;
   for (const SyntheticDemo& d : demos) {
-    const std::filesystem::path folder = dir / d.user / gesture_name(d.kind);
+    const std::filesystem::path folder = dir / d.user / to_string(d.kind);
     std::filesystem::create_directories(folder);
     char name[32];
     std::snprintf(name, sizeof name, "%03d.csv", d.repetition);

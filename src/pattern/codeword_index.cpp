@@ -695,7 +695,7 @@ std::size_t MultiIndexHash::count_within_impl(const Codeword& word, int radius) 
 
 // ---------------------------------------------------------------- factory
 
-std::string_view index_kind_name(IndexKind kind) {
+const char* to_string(IndexKind kind) {
   switch (kind) {
     case IndexKind::kTrie:
       return "trie";
@@ -710,7 +710,7 @@ std::string_view index_kind_name(IndexKind kind) {
 IndexKind parse_index_kind(std::string_view name) {
   for (const IndexKind kind :
        {IndexKind::kTrie, IndexKind::kBruteForce, IndexKind::kMultiIndexHash}) {
-    if (name == index_kind_name(kind)) return kind;
+    if (name == to_string(kind)) return kind;
   }
   throw InvalidArgument(detail::concat("unknown codeword index '", name,
                                        "' (expected trie, brute-force or multi-index-hash)"));

@@ -16,7 +16,7 @@ std::optional<SceneKind> parse_scene_kind(std::string_view name) {
   return std::nullopt;
 }
 
-const char* scene_kind_name(SceneKind kind) {
+const char* to_string(SceneKind kind) {
   switch (kind) {
     case SceneKind::kPlane:
       return "plane";

@@ -97,7 +97,7 @@ TEST(HelpDefaults, SimulateShowsTheSceneRenderAndPerturbationDefaults) {
   const sim::RenderOptions render;
   const sim::CalibrationPerturbation perturbation;
   expect_defaults({
-      {"simulate", "--scene", std::string(sim::scene_kind_name(scene.kind))},
+      {"simulate", "--scene", std::string(sim::to_string(scene.kind))},
       {"simulate", "--distance", scene.distance_mm},
       {"simulate", "--tilt", scene.tilt_deg},
       {"simulate", "--samples", static_cast<double>(render.samples_per_pixel)},

@@ -15,7 +15,7 @@ namespace onlinesurg::gesture {
 namespace {
 std::vector<LabeledTrajectory> labeled(const std::vector<SyntheticDemo>& demos) {
   std::vector<LabeledTrajectory> out;
-  for (const auto& d : demos) out.push_back({gesture_name(d.kind), d.trajectory});
+  for (const auto& d : demos) out.push_back({to_string(d.kind), d.trajectory});
   return out;
 }
 
@@ -274,7 +274,7 @@ TEST(GestureRecognizer, EmbeddedDefaultModelLoadsAndRecognises) {
     for (int rep = 0; rep < 3; ++rep) {
       const RecognitionResult res =
           r.recognize(synthesize_demo(static_cast<GestureKind>(k), random_user(55, "z"), rep));
-      correct += res.recognized() && res.gesture == gesture_name(static_cast<GestureKind>(k));
+      correct += res.recognized() && res.gesture == to_string(static_cast<GestureKind>(k));
     }
   }
   EXPECT_GE(correct, 10);  // of 12

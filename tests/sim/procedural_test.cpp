@@ -20,7 +20,7 @@ camera::StereoRig small_rig() {
 TEST(ProceduralScene, NamesRoundTrip) {
   for (const SceneKind k : {SceneKind::kPlane, SceneKind::kTilted, SceneKind::kSphere,
                             SceneKind::kTissue, SceneKind::kTooth}) {
-    EXPECT_EQ(parse_scene_kind(scene_kind_name(k)), k);
+    EXPECT_EQ(parse_scene_kind(to_string(k)), k);
   }
   EXPECT_FALSE(parse_scene_kind("bunny").has_value());
   EXPECT_THROW((void)make_scene({.distance_mm = 0.0}), InvalidArgument);

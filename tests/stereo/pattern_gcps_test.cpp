@@ -124,16 +124,16 @@ TEST(PatternGcps, SimulatedPlanesReconstructWithinHalfAPixel) {
         }
       }
     }
-    ASSERT_GT(evaluated, 30000) << sim::scene_kind_name(kind);
+    ASSERT_GT(evaluated, 30000) << sim::to_string(kind);
     const double fraction = static_cast<double>(within) / evaluated;
     const double rms = std::sqrt(sum_sq / std::max(valid, 1));
     std::printf("[          ] %s: %.2f %% of %d pixels within 0.5 px, RMS %.3f px, %d valid\n",
-                sim::scene_kind_name(kind), 100.0 * fraction, evaluated, rms, valid);
+                sim::to_string(kind), 100.0 * fraction, evaluated, rms, valid);
     // Integer labels: on a slanted plane even correct labels are off by up to 0.5 px (uniform
     // quantisation alone gives an RMS of 0.29 px), so the plane's error is judged by its RMS.
-    EXPECT_LE(rms, 0.5) << sim::scene_kind_name(kind);
-    EXPECT_GE(fraction, kind == sim::SceneKind::kPlane ? 0.99 : 0.85) << sim::scene_kind_name(kind);
-    EXPECT_EQ(valid, evaluated) << sim::scene_kind_name(kind);
+    EXPECT_LE(rms, 0.5) << sim::to_string(kind);
+    EXPECT_GE(fraction, kind == sim::SceneKind::kPlane ? 0.99 : 0.85) << sim::to_string(kind);
+    EXPECT_EQ(valid, evaluated) << sim::to_string(kind);
   }
 }
 

@@ -72,7 +72,7 @@ enum class RecognitionStatus {
   kTooShort,    ///< fewer than min_symbols after resampling (the instruments hardly moved)
 };
 
-[[nodiscard]] const char* status_name(RecognitionStatus status);
+[[nodiscard]] const char* to_string(RecognitionStatus status);
 
 /// The recognised command with its spatio-temporal context.
 struct RecognitionResult {

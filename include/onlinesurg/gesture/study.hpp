@@ -48,7 +48,7 @@ struct SyntheticStudySets {
 /// options.
 [[nodiscard]] SyntheticStudySets synthesize_study(const SyntheticStudyOptions& options);
 
-/// The labelled form of demonstrations (label = gesture_name of the kind).
+/// The labelled form of demonstrations (label = to_string of the kind).
 [[nodiscard]] std::vector<LabeledTrajectory> labeled(const std::vector<SyntheticDemo>& demos);
 
 /// A study read from a folder: the teacher's demonstrations train, every other user's test.

@@ -35,8 +35,8 @@ enum class GestureKind : int {
 inline constexpr int kGestureKinds = 4;  ///< the commands; kNull is not one
 
 /// "knot_tying", "suture", "retract", "measure_distance", "null".
-[[nodiscard]] const char* gesture_name(GestureKind kind);
-/// Inverse of gesture_name; throws InvalidArgument for an unknown name.
+[[nodiscard]] const char* to_string(GestureKind kind);
+/// Inverse of to_string; throws InvalidArgument for an unknown name.
 [[nodiscard]] GestureKind gesture_from_name(const std::string& name);
 
 /// How one person executes gestures.

@@ -205,7 +205,7 @@ enum class IndexKind {
 };
 
 /// "trie", "brute-force", "multi-index-hash".
-[[nodiscard]] std::string_view index_kind_name(IndexKind kind);
+[[nodiscard]] const char* to_string(IndexKind kind);
 /// Parses an index name; throws InvalidArgument for an unknown one.
 [[nodiscard]] IndexKind parse_index_kind(std::string_view name);
 /// A new empty index of `kind` for words of `bits` bits.

@@ -24,7 +24,7 @@ enum class SceneKind {
 
 /// Parses "plane", "tilted", "sphere", "tissue", "tooth"; nullopt otherwise.
 [[nodiscard]] std::optional<SceneKind> parse_scene_kind(std::string_view name);
-[[nodiscard]] const char* scene_kind_name(SceneKind kind);
+[[nodiscard]] const char* to_string(SceneKind kind);
 
 struct ProceduralOptions {
   SceneKind kind = SceneKind::kPlane;  ///< default plane
