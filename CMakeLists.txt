@@ -29,8 +29,8 @@ find_package(nlohmann_json 3.9 REQUIRED)
 find_package(Threads REQUIRED)
 
 # Components, lowest floor first (see DESIGN.md); each folder declares its own target.
-set(ONLINESURG_COMPONENTS core io camera robot pattern sim stereo tracking gesture control experiment
-    program)
+# (program comes after the adapters below: it runs on their device interfaces.)
+set(ONLINESURG_COMPONENTS core io camera robot pattern sim stereo tracking gesture control experiment)
 set(ONLINESURG_ENABLED_COMPONENTS "")
 foreach(component IN LISTS ONLINESURG_COMPONENTS)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${component}/CMakeLists.txt)
@@ -64,6 +64,13 @@ endif()
 if(NOT ONLINESURG_WITH_DDS STREQUAL "OFF" AND CycloneDDS_FOUND)
   add_subdirectory(src/adapters/dds)
   list(APPEND ONLINESURG_ENABLED_COMPONENTS adapters_dds)
+  set(ONLINESURG_ENABLED_COMPONENTS ${ONLINESURG_ENABLED_COMPONENTS} CACHE INTERNAL "")
+endif()
+# Surgical programs (issue 13) run on the adapters' device interfaces, so they come after them;
+# like the adapters they are not in the umbrella target (link onlinesurg::program).
+if(EXISTS ${PROJECT_SOURCE_DIR}/src/program/CMakeLists.txt)
+  add_subdirectory(src/program)
+  list(APPEND ONLINESURG_ENABLED_COMPONENTS program)
   set(ONLINESURG_ENABLED_COMPONENTS ${ONLINESURG_ENABLED_COMPONENTS} CACHE INTERNAL "")
 endif()
 if(TARGET onlinesurg_adapters_dds)

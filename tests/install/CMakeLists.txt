@@ -6,8 +6,10 @@ find_package(onlinesurg 0.1 REQUIRED COMPONENTS core io camera robot pattern sim
              program adapters
              OPTIONAL_COMPONENTS adapters_opencv adapters_dds)
 add_executable(downstream_demo main.cpp)
-# The adapters are optional link targets, outside the umbrella target (issue 12).
-target_link_libraries(downstream_demo PRIVATE onlinesurg::onlinesurg onlinesurg::adapters)
+# The adapters and the surgical programs on them are link targets outside the umbrella target
+# (issues 12, 13).
+target_link_libraries(downstream_demo PRIVATE onlinesurg::onlinesurg onlinesurg::adapters
+                      onlinesurg::program)
 if(TARGET onlinesurg::adapters_opencv)
   target_link_libraries(downstream_demo PRIVATE onlinesurg::adapters_opencv)
   target_compile_definitions(downstream_demo PRIVATE DOWNSTREAM_WITH_VIDEO)

@@ -1,0 +1,240 @@
+#pragma once
+/// The reference surgical program "guided dissection" (dissertation Sec. 1.2, Fig. 1.6; Sec.
+/// 5.2.4: a surgical program is a state machine whose transitions are events), run in closed
+/// loop on device interfaces (adapters::ArmInterface, HapticInterface, StereoCameraInterface), so
+/// the same program drives simulated devices now and DDS devices later.
+///
+/// Steps (states in parentheses):
+///  1. (await_gesture) the operator's manipulation is classified by the gesture recogniser with
+///     rejection; only the configured command gesture starts the program, anything else ends in
+///     "rejected" (nothing moved);
+///  2. laparoscope following: NOT in this slice (TODO: hybrid tracker on rendered PAL frames and
+///     the camera servo (4.24)); reported as skipped;
+///  3. (servo) image-based visual servoing of the instrument to the marked incision point under
+///     the trocar constraint (control::InstrumentServo, position-based until the tip is in both
+///     laparoscope images), closed loop through ArmInterface::servo_cv;
+///  4. (depth) the micro stereo depth chain (experiment::evaluate_simulated_pair: projector,
+///     pattern decoding, GCP stereo) scored on the simulator's disparity; skipped without a
+///     pattern;
+///  5. (cutting, cut_hold, cut_paused) guided cutting along the planned path at the haptic rate:
+///     control::HapticGuide (virtual fixture, Kalman bridge between vision frames), its force sent
+///     through HapticInterface::servo_cf; the operator's pedal pauses (zero force), lost vision
+///     lets the fixture fade to a hold;
+///  6. (done) the cut deviation from the planned path and the time of every step.
+/// Faults (device not answering, non-finite measurement, abort) enter the safe state "safe" from
+/// anywhere: zero force to the master, zero velocity to the arm, nothing else is commanded.
+///
+/// Simplifications of this slice (honest list): the blade is a planar kinematic model of the
+/// cut plane (the guide's v, ω integrated), not moved through the arm; the blade measurement of a
+/// micro-camera frame is the true blade plus Gaussian noise (the frame only clocks it), and the
+/// path followed is the planned one, not extracted from the micro image; step 4 does not feed
+/// the cut plane; the arm's own reading is the truth of step 3 (exact for SimulatedArm).
+///
+/// Time: step(now) is called at the haptic rate (1 kHz by default: one guide step per call
+/// while cutting); every device shares the clock that gives `now`.
+/// Thread safety: one program per thread; the devices must outlive it.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "onlinesurg/adapters/interfaces.hpp"
+#include "onlinesurg/adapters/simulated_arm.hpp"
+#include "onlinesurg/control/haptics.hpp"
+#include "onlinesurg/control/path.hpp"
+#include "onlinesurg/control/servo.hpp"
+#include "onlinesurg/experiment/simulated_pair.hpp"
+#include "onlinesurg/gesture/recognizer.hpp"
+#include "onlinesurg/pattern/pattern_io.hpp"
+#include "onlinesurg/program/state_machine.hpp"
+
+namespace onlinesurg::program {
+
+/// The program's calibration, as data: the instrument's trocar and the laparoscope, both in the
+/// left laparoscope camera frame, which is also the base frame of the instrument arm (hand-eye
+/// identity in this slice).
+struct GuidedDissectionCalibration {
+  /// default (90, −40, −10) (Fig. 4.7's set-up); trocar point of the instrument, mm
+  Eigen::Vector3d instrument_trocar{90.0, -40.0, -10.0};
+  /// default (2, −3, 92); the marked incision point (laser spot), mm
+  Eigen::Vector3d incision_point{2.0, -3.0, 92.0};
+  double focal_px = 800.0;  ///< default 800; laparoscope focal length, px, > 0
+  int width = 640;          ///< default 640; laparoscope image width, px, ≥ 16
+  int height = 480;         ///< default 480; laparoscope image height, px, ≥ 16
+  double baseline = 5.0;    ///< default 5; stereo baseline (right camera at x = −b), mm, > 0
+
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
+struct GuidedDissectionOptions {
+  GuidedDissectionCalibration calibration{};
+  std::string command_gesture = "retract";  ///< default "retract"; the gesture that starts it
+  control::ServoOptions servo{};            ///< default gains; focal_px is the calibration's
+  double vision_rate_hz = 25.0;     ///< default 25; laparoscope and micro-camera rate, Hz, > 0
+  double servo_tolerance_px = 1.0;  ///< default 1; image error that ends step 3, px, > 0
+  double servo_timeout_s = 30.0;    ///< default 30; step 3 longer than this aborts, s, > 0
+  double feature_noise_px = 0.0;    ///< default 0; noise on the tracked tip pixels, px, ≥ 0
+  /// default: the tissue scene at 8 mm, one run (census + BP with GCPs, the demo's setting)
+  experiment::SimulatedPairOptions depth = [] {
+    experiment::SimulatedPairOptions o;
+    o.runs = {experiment::depth_chain_runs().front()};
+    return o;
+  }();
+  /// The planned cut (Fig. 4.11's sine) in the cut plane, mm: amplitude, wavelength, length.
+  double path_amplitude = 7.0;    ///< default 7, mm, finite
+  double path_wavelength = 60.0;  ///< default 60, mm, > 0
+  double path_length = 60.0;      ///< default 60 (one wavelength), mm, > 0
+  double start_offset = 0.0;  ///< default 0; lateral offset of the blade at the start, mm, finite
+  control::HapticGuideOptions guide{};  ///< default: Sec. 4.4's gains, 1 kHz
+  double blade_vision_noise = 0.01;     ///< default 0.01; σ of the blade measurement, mm, ≥ 0
+  double cut_timeout_s = 90.0;          ///< default 90; step 5 longer than this aborts, s, > 0
+  int trace_every = 10;  ///< default 10; keep every n-th cut step in the trace, ≥ 1
+  unsigned seed = 1;     ///< default 1; vision noise seed
+
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
+/// The devices the program runs on (not owned; they must outlive the program).
+struct GuidedDissectionDevices {
+  adapters::ArmInterface* instrument = nullptr;  ///< required: RCM instrument, base = left camera
+  adapters::HapticInterface* master = nullptr;   ///< required: the operator's haptic master
+  /// optional: the micro stereo camera; each new frame with status ok gives one blade measurement
+  /// (none, not ok: vision lost). Null: measurements at vision_rate_hz from the clock.
+  adapters::StereoCameraInterface* micro_camera = nullptr;
+};
+
+/// What the operator and the plan bring.
+struct GuidedDissectionInputs {
+  std::shared_ptr<const gesture::GestureRecognizer> recognizer;  ///< required
+  gesture::Trajectory operator_motion;  ///< the manipulation of step 1 (pedal press to release)
+  std::shared_ptr<const pattern::Pattern> pattern;  ///< optional: step 4 runs when set
+};
+
+/// One step's outcome, timed on the program's clock.
+struct StepReport {
+  int number = 0;
+  std::string name;
+  std::string outcome = "not_reached";  ///< "done", "skipped", "failed", "not_reached"
+  double start_s = 0.0;
+  double end_s = 0.0;
+  double error = 0.0;  ///< the step's error against the truth (unit below), 0 when none
+  std::string error_unit;
+};
+
+/// One kept sample of the cut (every trace_every-th haptic step).
+struct CutTraceSample {
+  double time_s = 0.0;
+  Eigen::Vector2d blade = Eigen::Vector2d::Zero();   ///< true blade tip, cut plane, mm
+  Eigen::Vector2d device = Eigen::Vector2d::Zero();  ///< stylus, mm
+  double lateral_error = 0.0;  ///< signed distance of the blade to the planned path, mm
+  double force = 0.0;          ///< ‖f‖ commanded, N
+};
+
+struct GuidedDissectionResult {
+  std::vector<StepReport> steps;  ///< steps 1–6, in order
+  gesture::RecognitionResult gesture;
+  int servo_frames = 0;                ///< vision frames of step 3
+  double servo_final_error_px = 0.0;   ///< max over both images, px
+  double servo_final_error_mm = 0.0;   ///< tip ↔ incision point, mm
+  std::vector<double> servo_error_px;  ///< per vision frame
+  bool depth_ran = false;
+  stereo::DisparityMetrics depth_metrics{};  ///< the run's score on the simulator's truth
+  double depth_seconds = 0.0;
+  std::vector<CutTraceSample> cut_trace;
+  double cut_rms_mm = 0.0;     ///< lateral deviation along the whole cut, mm RMS
+  double cut_max_mm = 0.0;     ///< ... largest |deviation|, mm
+  double cut_length_mm = 0.0;  ///< planned path covered, mm
+  double cut_max_force = 0.0;  ///< largest ‖f‖ sent to the master, N
+  std::size_t cut_steps = 0;   ///< haptic steps while cutting (not paused)
+  std::size_t vision_frames = 0;
+  bool commands_finite = true;  ///< every command sent was finite
+};
+
+/// The program. Construction checks everything (InvalidArgument for invalid options, missing
+/// devices or recogniser, an unknown command gesture, an instrument start at the trocar).
+class GuidedDissection {
+ public:
+  GuidedDissection(const GuidedDissectionOptions& options, GuidedDissectionDevices devices,
+                   GuidedDissectionInputs inputs);
+
+  /// The program's clock starts at `now`; fires kStart (idle → await_gesture).
+  void start(adapters::TimePoint now);
+  /// Operator abort: the safe state.
+  void stop(adapters::TimePoint now);
+  /// One tick (call at the haptic rate); does the current state's work and fires its events.
+  void step(adapters::TimePoint now);
+  /// The operator's dead-man pedal (default pressed); read by the next step().
+  void set_pedal(bool pressed) { pedal_ = pressed; }
+
+  [[nodiscard]] const StateMachine& machine() const noexcept { return machine_; }
+  [[nodiscard]] const std::string& state() const noexcept { return machine_.state(); }
+  /// done, rejected or safe: nothing more will happen.
+  [[nodiscard]] bool finished() const;
+  [[nodiscard]] const GuidedDissectionResult& result() const noexcept { return result_; }
+  [[nodiscard]] const control::PlanarPath& planned_path() const noexcept { return path_; }
+  [[nodiscard]] const GuidedDissectionOptions& options() const noexcept { return options_; }
+
+ private:
+  void fire(Event event, double t);
+  void step_gesture(double t);
+  void step_servo(double t);
+  void step_depth(double t);
+  void step_cut(double t, adapters::TimePoint now);
+  void engage_cut();
+  void enter_safe(adapters::TimePoint now);
+  bool read_devices(double t);
+  bool vision_frame(double t);
+  void score_cut_step(double t, const Eigen::Vector2d& device, double force);
+  void send_force(const Eigen::Vector2d& force, adapters::TimePoint now);
+  void begin_step(int number, double t);
+  void end_step(int number, double t, const std::string& outcome);
+
+  GuidedDissectionOptions options_;
+  GuidedDissectionDevices devices_;
+  GuidedDissectionInputs inputs_;
+  StateMachine machine_;
+  control::PlanarPath path_;
+  control::InstrumentServo servo_;
+  control::HapticGuide guide_;
+  Eigen::Isometry3d T_right_left_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector4d s_goal_ = Eigen::Vector4d::Zero();
+  adapters::TimePoint start_{};
+  adapters::TimePoint now_{};
+  bool started_ = false;
+  bool pedal_ = true;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> gauss_{0.0, 1.0};
+  // step 3
+  Vector6d servo_twist_ = Vector6d::Zero();  // base frame, re-sent every tick
+  double next_frame_s_ = 0.0;
+  bool image_based_ = false;
+  // step 5
+  bool cut_engaged_ = false;
+  Eigen::Vector2d blade_ = Eigen::Vector2d::Zero();
+  double theta_m_ = 0.0;
+  Eigen::Vector2d device_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d last_seen_ = Eigen::Vector2d::Zero();
+  double last_vision_s_ = 0.0;
+  std::uint64_t camera_sequence_ = 0;
+  double r_track_ = 0.0;
+  double sum_y2_ = 0.0;
+  std::size_t n_scored_ = 0;
+  GuidedDissectionResult result_;
+};
+
+/// A SimulatedArm holding an RCM instrument (robot::make_rcm_instrument) through the
+/// calibration's trocar, its shaft end E at `tip_start` (left camera frame, mm), joint speed
+/// limit `max_joint_speed` (rad/s, mm/s). Throws InvalidArgument for a start at the trocar.
+[[nodiscard]] std::unique_ptr<adapters::SimulatedArm> simulated_instrument_arm(
+    const GuidedDissectionCalibration& calibration, const Eigen::Vector3d& tip_start,
+    std::shared_ptr<const adapters::Clock> clock, double max_joint_speed = 20.0);
+
+/// The recogniser the demo and the tests use: trained on `per_gesture` synthetic teacher
+/// demonstrations of every gesture and of ordinary manipulation (the null class), seed `seed`.
+[[nodiscard]] std::shared_ptr<const gesture::GestureRecognizer> train_synthetic_recognizer(
+    int per_gesture = 10, std::uint64_t seed = 1);
+
+}  // namespace onlinesurg::program

@@ -1,0 +1,449 @@
+#include "onlinesurg/program/guided_dissection.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/gesture/synthetic.hpp"
+#include "onlinesurg/robot/trocar.hpp"
+
+namespace onlinesurg::program {
+
+namespace {
+
+// State names (the public vocabulary of the transition log).
+constexpr const char* kIdle = "idle";
+constexpr const char* kAwaitGesture = "await_gesture";
+constexpr const char* kRejected = "rejected";
+constexpr const char* kServo = "servo";
+constexpr const char* kDepth = "depth";
+constexpr const char* kCutting = "cutting";
+constexpr const char* kCutHold = "cut_hold";
+constexpr const char* kCutPaused = "cut_paused";
+constexpr const char* kDone = "done";
+constexpr const char* kSafe = "safe";
+
+/// Where the blade starts along the planned path, mm (as control::simulate_cut).
+constexpr double kStartR = 1.0;
+
+StateMachine make_machine() {
+  StateMachine m(kIdle, kSafe);
+  for (const char* s :
+       {kAwaitGesture, kRejected, kServo, kDepth, kCutting, kCutHold, kCutPaused, kDone})
+    m.add_state(s);
+  m.add_transition(kIdle, Event::kStart, kAwaitGesture);
+  m.add_transition(kAwaitGesture, Event::kGestureRecognised, kServo);
+  m.add_transition(kAwaitGesture, Event::kGestureRejected, kRejected);
+  m.add_transition(kServo, Event::kTargetReached, kDepth);
+  m.add_transition(kDepth, Event::kTargetReached, kCutting);
+  m.add_transition(kCutting, Event::kVisionLost, kCutHold);
+  m.add_transition(kCutHold, Event::kVisionRegained, kCutting);
+  m.add_transition(kCutting, Event::kPedalReleased, kCutPaused);
+  m.add_transition(kCutHold, Event::kPedalReleased, kCutPaused);
+  m.add_transition(kCutPaused, Event::kPedalPressed, kCutting);
+  m.add_transition(kCutting, Event::kTargetReached, kDone);
+  return m;
+}
+
+Eigen::Vector2d project(const Eigen::Vector3d& p) { return {p.x() / p.z(), p.y() / p.z()}; }
+
+/// RCM frame at `trocar` with z pointing at `towards` (as control's servo simulation).
+Eigen::Isometry3d rcm_frame(const Eigen::Vector3d& trocar, const Eigen::Vector3d& towards) {
+  const Eigen::Vector3d z = (towards - trocar).normalized();
+  Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z);
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
+  x.normalize();
+  Eigen::Matrix3d R;
+  R << x, z.cross(x), z;
+  return make_transform(R, trocar);
+}
+
+double seconds_between(adapters::TimePoint a, adapters::TimePoint b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+control::ServoOptions servo_options(const GuidedDissectionOptions& o) {
+  control::ServoOptions s = o.servo;
+  s.focal_px = o.calibration.focal_px;
+  return s;
+}
+
+}  // namespace
+
+bool GuidedDissectionCalibration::is_valid(std::string* why) const {
+  if (!(instrument_trocar.allFinite() && incision_point.allFinite()))
+    return invalid(why, "trocar and incision point must be finite");
+  if (!(incision_point.z() > 0.0))
+    return invalid(why, "the incision point must be in front of the camera");
+  if (!(focal_px > 0.0 && std::isfinite(focal_px))) return invalid(why, "focal_px must be > 0");
+  if (width < 16 || height < 16) return invalid(why, "width and height must be >= 16");
+  if (!(baseline > 0.0 && std::isfinite(baseline))) return invalid(why, "baseline must be > 0");
+  return true;
+}
+
+bool GuidedDissectionOptions::is_valid(std::string* why) const {
+  std::string inner;
+  if (!calibration.is_valid(&inner)) return invalid(why, "calibration: " + inner);
+  if (!servo.is_valid(&inner)) return invalid(why, "servo: " + inner);
+  if (!guide.is_valid(&inner)) return invalid(why, "guide: " + inner);
+  if (!depth.is_valid(&inner)) return invalid(why, "depth: " + inner);
+  if (depth.runs.empty()) return invalid(why, "depth: one matcher run is needed");
+  if (command_gesture.empty()) return invalid(why, "command_gesture must not be empty");
+  if (!(vision_rate_hz > 0.0 && vision_rate_hz <= guide.rate_hz))
+    return invalid(why, "vision_rate_hz must be in (0, guide.rate_hz]");
+  if (!(servo_tolerance_px > 0.0 && servo_timeout_s > 0.0 && cut_timeout_s > 0.0))
+    return invalid(why, "tolerance and timeouts must be > 0");
+  if (!(std::isfinite(servo_timeout_s) && std::isfinite(cut_timeout_s)))
+    return invalid(why, "timeouts must be finite");
+  if (!(feature_noise_px >= 0.0 && blade_vision_noise >= 0.0))
+    return invalid(why, "noise must be >= 0");
+  if (!(std::isfinite(path_amplitude) && path_wavelength > 0.0 && path_length > 2.0 * kStartR &&
+        std::isfinite(path_length) && std::isfinite(start_offset)))
+    return invalid(why, "bad path geometry");
+  if (trace_every < 1) return invalid(why, "trace_every must be >= 1");
+  return true;
+}
+
+GuidedDissection::GuidedDissection(const GuidedDissectionOptions& options,
+                                   GuidedDissectionDevices devices, GuidedDissectionInputs inputs)
+    : options_((check_options(options, "GuidedDissectionOptions"), options)),
+      devices_(devices),
+      inputs_(std::move(inputs)),
+      machine_(make_machine()),
+      path_(control::make_sine_path(options.path_amplitude, options.path_wavelength,
+                                    options.path_length, 481)),
+      servo_(servo_options(options)),
+      guide_(path_, options.guide),
+      rng_(options.seed) {
+  check_argument(devices_.instrument != nullptr && devices_.master != nullptr,
+                 "GuidedDissection: the instrument arm and the haptic master are required");
+  check_argument(inputs_.recognizer != nullptr, "GuidedDissection: a recogniser is required");
+  const auto& g = inputs_.recognizer->gestures();
+  check_argument(std::any_of(g.begin(), g.end(),
+                             [&](const auto& m) { return m.name == options.command_gesture; }),
+                 "GuidedDissection: the recogniser does not know the command gesture '" +
+                     options.command_gesture + "'");
+  const GuidedDissectionCalibration& c = options_.calibration;
+  T_right_left_ = make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-c.baseline, 0, 0));
+  const Eigen::Vector3d right = T_right_left_ * c.incision_point;
+  s_goal_ << project(c.incision_point), project(right);
+  const char* names[] = {"command_gesture", "laparoscope_following", "visual_servoing",
+                         "depth",           "guided_cutting",        "done"};
+  const char* units[] = {"nats", "", "mm", "px", "mm", "mm"};
+  for (int i = 0; i < 6; ++i)
+    result_.steps.push_back({i + 1, names[i], "not_reached", 0, 0, 0, units[i]});
+}
+
+bool GuidedDissection::finished() const {
+  const std::string& s = machine_.state();
+  return s == kDone || s == kRejected || s == kSafe;
+}
+
+void GuidedDissection::fire(Event event, double t) {
+  const bool was_safe = machine_.in_safe_state();
+  machine_.fire(event, t);
+  if (!was_safe && machine_.in_safe_state()) enter_safe(now_);
+}
+
+void GuidedDissection::begin_step(int number, double t) {
+  StepReport& s = result_.steps[static_cast<std::size_t>(number - 1)];
+  s.start_s = s.end_s = t;
+}
+
+void GuidedDissection::end_step(int number, double t, const std::string& outcome) {
+  StepReport& s = result_.steps[static_cast<std::size_t>(number - 1)];
+  s.end_s = t;
+  s.outcome = outcome;
+}
+
+void GuidedDissection::start(adapters::TimePoint now) {
+  if (started_) return;
+  started_ = true;
+  start_ = now_ = now;
+  fire(Event::kStart, 0.0);
+  begin_step(1, 0.0);
+}
+
+void GuidedDissection::stop(adapters::TimePoint now) {
+  now_ = now;
+  fire(Event::kOperatorAbort, started_ ? seconds_between(start_, now) : 0.0);
+}
+
+/// The safe state: zero force to the master, zero velocity to the arm; the step that was running
+/// is marked failed.
+void GuidedDissection::enter_safe(adapters::TimePoint now) {
+  send_force(Eigen::Vector2d::Zero(), now);
+  servo_twist_.setZero();
+  (void)devices_.instrument->servo_cv({Vector6d::Zero(), now});
+  const double t = started_ ? seconds_between(start_, now) : 0.0;
+  if (!started_) return;
+  for (StepReport& s : result_.steps) {
+    if (s.outcome != "not_reached") continue;
+    s.outcome = "failed";  // the step that was running
+    s.end_s = t;
+    break;
+  }
+}
+
+void GuidedDissection::send_force(const Eigen::Vector2d& force, adapters::TimePoint now) {
+  Vector6d w = Vector6d::Zero();
+  w.head<2>() = force;
+  if (!w.allFinite()) {
+    result_.commands_finite = false;
+    w.setZero();
+  }
+  result_.cut_max_force = std::max(result_.cut_max_force, w.head<3>().norm());
+  (void)devices_.master->servo_cf({w, now});
+}
+
+void GuidedDissection::step(adapters::TimePoint now) {
+  if (!started_ || finished()) {
+    if (machine_.in_safe_state()) send_force(Eigen::Vector2d::Zero(), now);
+    return;
+  }
+  now_ = now;
+  const double t = seconds_between(start_, now);
+  const std::string& s = machine_.state();
+  if (s == kAwaitGesture) {
+    step_gesture(t);
+  } else if (s == kServo) {
+    step_servo(t);
+  } else if (s == kDepth) {
+    step_depth(t);
+  } else if (s == kCutting || s == kCutHold || s == kCutPaused) {
+    step_cut(t, now);
+  }
+}
+
+/// Step 1: one call of the recogniser on the operator's manipulation.
+void GuidedDissection::step_gesture(double t) {
+  result_.gesture = inputs_.recognizer->recognize(inputs_.operator_motion);
+  const bool command =
+      result_.gesture.recognized() && result_.gesture.gesture == options_.command_gesture;
+  StepReport& report = result_.steps[0];
+  report.error = result_.gesture.log_likelihood_ratio.value_or(0.0);
+  end_step(1, t, command ? "done" : "failed");
+  fire(command ? Event::kGestureRecognised : Event::kGestureRejected, t);
+  if (!command) return;
+  end_step(2, t, "skipped");  // TODO(issue 13): laparoscope following on rendered PAL frames
+  result_.steps[1].start_s = t;
+  begin_step(3, t);
+  next_frame_s_ = t;
+}
+
+/// Step 3, one tick: at every vision frame a new servo command from the tracked tip (IBVS once
+/// the tip is in both images, PBVS on the arm's kinematics before), re-sent every tick so that
+/// the arm's velocity command stays fresh.
+void GuidedDissection::step_servo(double t) {
+  const adapters::Sample<Eigen::Isometry3d> pose = devices_.instrument->measured_cp();
+  if (!pose.ok()) return fire(Event::kDeviceDisconnected, t);
+  if (!pose.value.matrix().allFinite()) return fire(Event::kMeasurementInvalid, t);
+  if (t >= next_frame_s_) {
+    next_frame_s_ += 1.0 / options_.vision_rate_hz;
+    const GuidedDissectionCalibration& c = options_.calibration;
+    const Eigen::Isometry3d& T = pose.value;
+    const Eigen::Vector3d p_left = T.translation(), p_right = T_right_left_ * p_left;
+    const double noise = options_.feature_noise_px / c.focal_px;
+    Eigen::Vector4d s;
+    s << project(p_left), project(p_right);
+    for (int i = 0; i < 4; ++i) s(i) += noise * gauss_(rng_);
+    const double hw = 0.5 * (c.width - 10) / c.focal_px, hh = 0.5 * (c.height - 10) / c.focal_px;
+    const bool in_view = p_left.z() > 0 && p_right.z() > 0 && std::abs(s(0)) < hw &&
+                         std::abs(s(1)) < hh && std::abs(s(2)) < hw && std::abs(s(3)) < hh;
+    image_based_ = image_based_ || in_view;
+    const Eigen::Matrix3d R_E_left = T.linear().transpose();
+    const double depth = robot::insertion_depth(T, c.instrument_trocar);
+    control::ServoCommand command;
+    if (image_based_) {
+      const double disparity = s(0) - s(2);
+      const double z = disparity > 1e-9 ? c.baseline / disparity : -1.0;
+      command = servo_.step(s, s_goal_, z, z, T_right_left_, R_E_left, depth);
+    } else {
+      command = servo_.step_position(p_left, c.incision_point, R_E_left, depth);
+    }
+    // The servo's twist is of E in E; the arm takes it in its base frame (the left camera).
+    servo_twist_.head<3>() = T.linear() * command.twist.head<3>();
+    servo_twist_.tail<3>() = T.linear() * command.twist.tail<3>();
+    if (!servo_twist_.allFinite()) {
+      result_.commands_finite = false;
+      return fire(Event::kMeasurementInvalid, t);
+    }
+    ++result_.servo_frames;
+    const double err_px = image_based_ ? (s - s_goal_).cwiseAbs().maxCoeff() * c.focal_px : 1e9;
+    result_.servo_error_px.push_back(image_based_ ? err_px : -1.0);
+    // Scoring on the truth: the simulated arm's reading is its exact forward kinematics.
+    result_.servo_final_error_px = err_px;
+    result_.servo_final_error_mm = (p_left - c.incision_point).norm();
+    result_.steps[2].error = result_.servo_final_error_mm;
+    if (image_based_ && err_px < options_.servo_tolerance_px) {
+      servo_twist_.setZero();
+      (void)devices_.instrument->servo_cv({servo_twist_, now_});
+      end_step(3, t, "done");
+      begin_step(4, t);
+      return fire(Event::kTargetReached, t);
+    }
+  }
+  if (t - result_.steps[2].start_s > options_.servo_timeout_s)
+    return fire(Event::kOperatorAbort, t);
+  (void)devices_.instrument->servo_cv({servo_twist_, now_});
+}
+
+/// Step 4: the depth chain in one call (blocking), scored on the simulator's disparity.
+void GuidedDissection::step_depth(double t) {
+  if (inputs_.pattern != nullptr) {
+    const experiment::SimulatedPairResult r =
+        experiment::evaluate_simulated_pair(*inputs_.pattern, options_.depth);
+    result_.depth_ran = true;
+    result_.depth_metrics = r.runs.front().metrics;
+    result_.depth_seconds = r.seconds;
+    result_.steps[3].error = r.runs.front().metrics.rms;
+    end_step(4, t, "done");
+  } else {
+    end_step(4, t, "skipped");
+  }
+  begin_step(5, t);
+  engage_cut();
+  last_vision_s_ = t;
+  fire(Event::kTargetReached, t);
+}
+
+/// (Re-)engages the guide at the blade's last measurement and the stylus's current position.
+void GuidedDissection::engage_cut() {
+  if (!cut_engaged_) {
+    const control::PathPoint p0 = path_.evaluate(kStartR);
+    const Eigen::Vector2d t0 = p0.d1.normalized(), n0(-t0.y(), t0.x());
+    blade_ = p0.position + options_.start_offset * n0;
+    theta_m_ = p0.tangent_angle();
+    last_seen_ = blade_;
+    r_track_ = path_.closest(blade_);
+    cut_engaged_ = true;
+  }
+  const adapters::Sample<Eigen::Isometry3d> stylus = devices_.master->measured_cp();
+  device_ = stylus.value.translation().head<2>();
+  if (!device_.allFinite()) device_.setZero();  // the next tick reports the invalid measurement
+  guide_.engage(last_seen_, theta_m_, device_);
+}
+
+/// Reads both devices; fires the fault and returns false when one does not answer or reports a
+/// non-finite value. Sets device_ to the stylus position.
+bool GuidedDissection::read_devices(double t) {
+  const adapters::Sample<Eigen::Isometry3d> stylus = devices_.master->measured_cp();
+  const adapters::Sample<Eigen::Isometry3d> arm = devices_.instrument->measured_cp();
+  if (!stylus.ok() || !arm.ok()) {
+    fire(Event::kDeviceDisconnected, t);
+    return false;
+  }
+  if (!stylus.value.matrix().allFinite() || !arm.value.matrix().allFinite()) {
+    fire(Event::kMeasurementInvalid, t);
+    return false;
+  }
+  device_ = stylus.value.translation().head<2>();
+  return true;
+}
+
+/// Whether a new blade measurement arrived this tick: a new micro-camera frame with status ok, or
+/// (no camera) the next 1/vision_rate_hz tick.
+bool GuidedDissection::vision_frame(double t) {
+  if (devices_.micro_camera != nullptr) {
+    const adapters::Sample<adapters::StereoImages> frame = devices_.micro_camera->read();
+    if (!frame.ok() || frame.sequence == camera_sequence_) return false;
+    camera_sequence_ = frame.sequence;
+    return true;
+  }
+  if (t - last_vision_s_ + 1e-9 < 1.0 / options_.vision_rate_hz) return false;
+  return true;
+}
+
+/// Step 5, one haptic tick.
+void GuidedDissection::step_cut(double t, adapters::TimePoint now) {
+  if (!read_devices(t)) return;
+  const bool frame = vision_frame(t);
+  if (frame) {
+    last_vision_s_ = t;
+    last_seen_ = blade_ + options_.blade_vision_noise * Eigen::Vector2d(gauss_(rng_), gauss_(rng_));
+    ++result_.vision_frames;
+  }
+  if (machine_.state() == kCutPaused) {
+    send_force(Eigen::Vector2d::Zero(), now);
+    if (pedal_) {
+      engage_cut();
+      fire(Event::kPedalPressed, t);
+    }
+    return;
+  }
+  if (!pedal_) {
+    fire(Event::kPedalReleased, t);
+    send_force(Eigen::Vector2d::Zero(), now);
+    return;
+  }
+  const bool stale = t - last_vision_s_ > options_.guide.stale_after;
+  if (stale && machine_.state() == kCutting) fire(Event::kVisionLost, t);
+  if (frame && machine_.state() == kCutHold) fire(Event::kVisionRegained, t);
+  control::HapticInput in;
+  in.device_position = device_;
+  in.has_vision = frame;
+  in.vision_blade = last_seen_;
+  const control::HapticOutput out = guide_.step(in);
+  const double dt = 1.0 / options_.guide.rate_hz;
+  blade_ += dt * out.v * Eigen::Vector2d(std::cos(theta_m_), std::sin(theta_m_));
+  theta_m_ = out.blade_angle;
+  send_force(out.force, now);
+  ++result_.cut_steps;
+  score_cut_step(t, device_, out.force.norm());
+  if (r_track_ >= path_.length() - 0.5) {
+    end_step(5, t, "done");
+    end_step(6, t, "done");
+    result_.steps[5].start_s = t;
+    result_.steps[5].error = result_.cut_rms_mm;
+    send_force(Eigen::Vector2d::Zero(), now);
+    return fire(Event::kTargetReached, t);
+  }
+  if (t - result_.steps[4].start_s > options_.cut_timeout_s) fire(Event::kOperatorAbort, t);
+}
+
+/// The cut's scoring on the truth, in one place: the true blade's signed distance to the planned
+/// path at its closest point (4.28), over the whole cut.
+void GuidedDissection::score_cut_step(double t, const Eigen::Vector2d& device, double force) {
+  r_track_ = path_.closest_local(blade_, r_track_);
+  const control::PathErrors e = path_.errors(blade_, theta_m_, r_track_);
+  sum_y2_ += e.y1 * e.y1;
+  ++n_scored_;
+  result_.cut_max_mm = std::max(result_.cut_max_mm, std::abs(e.y1));
+  result_.cut_rms_mm = std::sqrt(sum_y2_ / static_cast<double>(n_scored_));
+  result_.cut_length_mm = r_track_;
+  result_.steps[4].error = result_.cut_rms_mm;
+  if (result_.cut_steps % static_cast<std::size_t>(options_.trace_every) == 1 ||
+      options_.trace_every == 1)
+    result_.cut_trace.push_back({t, blade_, device, e.y1, force});
+}
+
+std::unique_ptr<adapters::SimulatedArm> simulated_instrument_arm(
+    const GuidedDissectionCalibration& calibration, const Eigen::Vector3d& tip_start,
+    std::shared_ptr<const adapters::Clock> clock, double max_joint_speed) {
+  robot::SerialChain chain =
+      robot::make_rcm_instrument(rcm_frame(calibration.instrument_trocar, tip_start));
+  const std::optional<robot::JointVector> q0 = robot::rcm_inverse_kinematics(chain, tip_start);
+  check_argument(q0.has_value(), "simulated_instrument_arm: the start coincides with the trocar");
+  adapters::SimulatedArmOptions o;
+  o.name = "PSM1";
+  o.initial_position = *q0;
+  o.max_joint_speed = max_joint_speed;
+  o.inverse_kinematics = [](const robot::SerialChain& c, const Eigen::Isometry3d& target,
+                            const robot::JointVector&) {
+    return robot::rcm_inverse_kinematics(c, target.translation());
+  };
+  return std::make_unique<adapters::SimulatedArm>(std::move(chain), o, std::move(clock));
+}
+
+std::shared_ptr<const gesture::GestureRecognizer> train_synthetic_recognizer(int per_gesture,
+                                                                             std::uint64_t seed) {
+  std::vector<gesture::LabeledTrajectory> demos;
+  for (const gesture::SyntheticDemo& d :
+       gesture::synthesize_set({gesture::teacher_user(seed)}, per_gesture, true))
+    demos.push_back({gesture::gesture_name(d.kind), d.trajectory});
+  return std::make_shared<const gesture::GestureRecognizer>(
+      gesture::GestureRecognizer::train(demos).recognizer);
+}
+
+}  // namespace onlinesurg::program
