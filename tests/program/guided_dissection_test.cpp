@@ -14,6 +14,7 @@
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/gesture/synthetic.hpp"
 #include "onlinesurg/robot/trocar.hpp"
+#include "onlinesurg/testing/data.hpp"
 
 namespace onlinesurg::program {
 namespace {
@@ -107,7 +108,10 @@ struct Room {
   bool wrench_finite = true;
 
   explicit Room(gesture::GestureKind kind = gesture::GestureKind::kRetract,
-                bool with_camera = false, bool with_nan = false) {
+                bool with_camera = false, bool with_nan = false,
+                std::shared_ptr<const pattern::Pattern> pattern = {},
+                const std::function<void(GuidedDissectionOptions&)>& configure = {}) {
+    if (configure) configure(options);
     arm = simulated_instrument_arm(options.calibration, kTipStart, clock);
     adapters::SimulatedHapticOptions h;
     h.cut.length = 240.0;
@@ -123,7 +127,7 @@ struct Room {
       devices.master = nan_master.get();
     }
     program = std::make_unique<GuidedDissection>(
-        options, devices, GuidedDissectionInputs{recognizer(), demo(kind), {}});
+        options, devices, GuidedDissectionInputs{recognizer(), demo(kind), pattern});
     program->start(clock->now());
   }
   /// Ticks until the program finishes or `until_s`; `hook(t)` runs before every tick.
@@ -204,6 +208,29 @@ TEST(GuidedDissection, NominalRunCutsAlongThePlannedPath) {
   // Timings on the program clock are consistent: steps follow each other.
   for (std::size_t i = 1; i < 6; ++i) EXPECT_GE(r.steps[i].start_s, r.steps[i - 1].start_s);
   EXPECT_NEAR(r.vision_frames, (r.steps[4].end_s - r.steps[4].start_s) * 25.0, 2.0);
+}
+
+TEST(GuidedDissection, DepthStepRunsTheChainScoredOnTheSimulatorsTruth) {
+  auto pattern = std::make_shared<const pattern::Pattern>(
+      pattern::read_pattern(testing::data_dir() / "pattern/pattern_125_7_8.png"));
+  Room room(gesture::GestureKind::kRetract, false, false, pattern,
+            [](GuidedDissectionOptions& o) { o.depth.samples_per_pixel = 1; });
+  room.run(120.0);
+  const GuidedDissectionResult& r = room.program->result();
+  ASSERT_EQ(room.program->state(), "done");
+  ASSERT_TRUE(r.depth_ran);
+  EXPECT_EQ(r.steps[3].outcome, "done");
+  RecordProperty("depth_bad_percent", std::to_string(r.depth_metrics.bad_percent));
+  RecordProperty("depth_rms_px", std::to_string(r.depth_metrics.rms));
+  RecordProperty("depth_seconds", std::to_string(r.depth_seconds));
+  // The same chain and score as experiment::evaluate_simulated_pair called directly.
+  const experiment::SimulatedPairResult direct =
+      experiment::evaluate_simulated_pair(*pattern, room.options.depth);
+  EXPECT_EQ(r.depth_metrics.evaluated, direct.runs.front().metrics.evaluated);
+  EXPECT_GT(r.depth_metrics.evaluated, 1000);
+  EXPECT_DOUBLE_EQ(r.depth_metrics.bad_percent, direct.runs.front().metrics.bad_percent);
+  EXPECT_DOUBLE_EQ(r.steps[3].error, r.depth_metrics.rms);
+  EXPECT_LT(r.depth_metrics.bad_percent, 5.0);  // measured 1.9 % bad, 0.59 px RMS at 1 spp
 }
 
 TEST(GuidedDissection, ManipulationThatIsNoCommandDoesNotStartIt) {
