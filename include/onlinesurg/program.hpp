@@ -3,3 +3,4 @@
 /// events (dissertation Sec. 5.2.4), with a safe state entered on every fault and a transition log.
 #include "onlinesurg/program/guided_dissection.hpp"
 #include "onlinesurg/program/state_machine.hpp"
+#include "onlinesurg/program/simulated_run.hpp"

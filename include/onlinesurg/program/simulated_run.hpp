@@ -1,0 +1,57 @@
+#pragma once
+/// The guided dissection on simulated devices, from start to its final state: a manual clock
+/// ticked at the haptic rate, a SimulatedArm with the RCM instrument, a SimulatedHapticDevice held
+/// by control's simulated operator, the synthetic recogniser and a held-out operator's command
+/// gesture. What `onlinesurg demo --program` runs; the same GuidedDissection runs on other
+/// devices.
+///
+/// Thread safety: pure function (everything it builds is its own).
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "onlinesurg/core/timing.hpp"
+#include "onlinesurg/program/guided_dissection.hpp"
+
+namespace onlinesurg::program {
+
+struct SimulatedDissectionOptions {
+  GuidedDissectionOptions program{};
+  /// default (18, 14, 78) (Fig. 4.7); the instrument's shaft end at the start, left camera, mm
+  Eigen::Vector3d tip_start{18.0, 14.0, 78.0};
+  std::uint64_t operator_seed = 7;  ///< default 7; the synthetic operator of step 1 (not the
+                                    ///< teacher of seed 1 the recogniser was trained on)
+  /// default "" = options.program.command_gesture; the gesture the operator performs ("null":
+  /// ordinary manipulation, which must not start the program)
+  std::string performed_gesture;
+  double max_seconds = 180.0;  ///< default 180; simulated time after which the run stops, s, > 0
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
+struct SimulatedDissectionRun {
+  GuidedDissectionResult result;
+  std::vector<Transition> log;
+  std::string final_state;
+  double simulated_seconds = 0.0;  ///< program clock at the end, s
+  double wall_seconds = 0.0;
+};
+
+/// Runs the program to its end (done, rejected, safe) or max_seconds; `pattern` (may be null:
+/// step 4 skipped) is the projector's pattern of step 4. `progress` gets (simulated ms,
+/// max ms, "program"). Throws InvalidArgument for invalid options.
+[[nodiscard]] SimulatedDissectionRun run_simulated_dissection(
+    const SimulatedDissectionOptions& options, std::shared_ptr<const pattern::Pattern> pattern,
+    const ProgressCallback& progress = {});
+
+/// {state, simulated_seconds, wall_seconds, commands_finite, steps: [{number, name, outcome,
+/// start_s, end_s, seconds, error, error_unit}], transitions: [{time_s, from, to, event}],
+/// gesture: {status, gesture, log_likelihood_ratio, ratio_threshold}, servo: {frames,
+/// final_error_px, final_error_mm}, depth: {ran, bad_1px_percent, rms_px, evaluated_pixels,
+/// seconds}, cut: {rms_mm, max_mm, length_mm, max_force_n, haptic_steps, vision_frames}}
+[[nodiscard]] nlohmann::json to_json(const SimulatedDissectionRun& run);
+
+}  // namespace onlinesurg::program

@@ -1,0 +1,109 @@
+#include "onlinesurg/program/simulated_run.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "onlinesurg/adapters/simulated_devices.hpp"
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/gesture/synthetic.hpp"
+
+namespace onlinesurg::program {
+
+bool SimulatedDissectionOptions::is_valid(std::string* why) const {
+  std::string inner;
+  if (!program.is_valid(&inner)) return invalid(why, "program: " + inner);
+  if (!tip_start.allFinite()) return invalid(why, "tip_start must be finite");
+  if (!(max_seconds > 0.0 && max_seconds < 3600.0))
+    return invalid(why, "max_seconds must be in (0, 3600) s");
+  return true;
+}
+
+SimulatedDissectionRun run_simulated_dissection(const SimulatedDissectionOptions& options,
+                                                std::shared_ptr<const pattern::Pattern> pattern,
+                                                const ProgressCallback& progress) {
+  check_options(options, "SimulatedDissectionOptions");
+  Stopwatch watch;
+  auto clock = std::make_shared<adapters::ManualClock>();
+  const auto arm = simulated_instrument_arm(options.program.calibration, options.tip_start, clock);
+  // The operator's recorded motion must outlast the program: 240 mm, up to 2 min.
+  adapters::SimulatedHapticOptions h;
+  h.cut.length = 240.0;
+  h.cut.duration = 120.0;
+  adapters::SimulatedHapticDevice master(h, clock);
+  const std::string performed = options.performed_gesture.empty() ? options.program.command_gesture
+                                                                  : options.performed_gesture;
+  GuidedDissectionInputs inputs{
+      train_synthetic_recognizer(10, 1),
+      gesture::synthesize_demo(gesture::gesture_from_name(performed),
+                               gesture::teacher_user(options.operator_seed), 3),
+      std::move(pattern)};
+  GuidedDissection program(options.program, {arm.get(), &master, nullptr}, std::move(inputs));
+  program.start(clock->now());
+  const auto tick = std::chrono::duration_cast<adapters::Duration>(
+      std::chrono::duration<double>(1.0 / options.program.guide.rate_hz));
+  const auto total =
+      static_cast<std::size_t>(std::ceil(options.max_seconds * options.program.guide.rate_hz));
+  std::size_t k = 0;
+  for (; k < total && !program.finished(); ++k) {
+    clock->advance(tick);
+    program.step(clock->now());
+    if (k % 1000 == 0) report_progress(progress, k, total, "program");
+  }
+  SimulatedDissectionRun run;
+  run.result = program.result();
+  run.log = program.machine().log();
+  run.final_state = program.state();
+  run.simulated_seconds = static_cast<double>(k) / options.program.guide.rate_hz;
+  run.wall_seconds = watch.seconds();
+  return run;
+}
+
+nlohmann::json to_json(const SimulatedDissectionRun& run) {
+  const GuidedDissectionResult& r = run.result;
+  nlohmann::json steps = nlohmann::json::array();
+  for (const StepReport& s : r.steps) {
+    steps.push_back({{"number", s.number},
+                     {"name", s.name},
+                     {"outcome", s.outcome},
+                     {"start_s", s.start_s},
+                     {"end_s", s.end_s},
+                     {"seconds", s.end_s - s.start_s},
+                     {"error", s.error},
+                     {"error_unit", s.error_unit}});
+  }
+  nlohmann::json transitions = nlohmann::json::array();
+  for (const Transition& t : run.log) {
+    transitions.push_back(
+        {{"time_s", t.time_s}, {"from", t.from}, {"to", t.to}, {"event", to_string(t.event)}});
+  }
+  return {{"state", run.final_state},
+          {"simulated_seconds", run.simulated_seconds},
+          {"wall_seconds", run.wall_seconds},
+          {"commands_finite", r.commands_finite},
+          {"steps", steps},
+          {"transitions", transitions},
+          {"gesture",
+           {{"status", gesture::status_name(r.gesture.status)},
+            {"gesture", r.gesture.gesture},
+            {"log_likelihood_ratio", r.gesture.log_likelihood_ratio.value_or(0.0)},
+            {"ratio_threshold", r.gesture.ratio_threshold}}},
+          {"servo",
+           {{"frames", r.servo_frames},
+            {"final_error_px", r.servo_final_error_px},
+            {"final_error_mm", r.servo_final_error_mm}}},
+          {"depth",
+           {{"ran", r.depth_ran},
+            {"bad_1px_percent", r.depth_metrics.bad_percent},
+            {"rms_px", r.depth_metrics.rms},
+            {"evaluated_pixels", r.depth_metrics.evaluated},
+            {"seconds", r.depth_seconds}}},
+          {"cut",
+           {{"rms_mm", r.cut_rms_mm},
+            {"max_mm", r.cut_max_mm},
+            {"length_mm", r.cut_length_mm},
+            {"max_force_n", r.cut_max_force},
+            {"haptic_steps", r.cut_steps},
+            {"vision_frames", r.vision_frames}}}};
+}
+
+}  // namespace onlinesurg::program

@@ -1,0 +1,49 @@
+#include "onlinesurg/program/simulated_run.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "onlinesurg/core/error.hpp"
+
+namespace onlinesurg::program {
+namespace {
+
+TEST(SimulatedDissection, RunsToDoneAndItsJsonCarriesEveryStep) {
+  const SimulatedDissectionRun run = run_simulated_dissection({}, nullptr);
+  ASSERT_EQ(run.final_state, "done");
+  const nlohmann::json j = to_json(run);
+  EXPECT_EQ(j["state"], "done");
+  ASSERT_EQ(j["steps"].size(), 6u);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(j["steps"][i]["number"], i + 1);
+  EXPECT_EQ(j["steps"][1]["outcome"], "skipped");  // laparoscope following: not in this slice
+  EXPECT_EQ(j["steps"][3]["outcome"], "skipped");  // no pattern given
+  EXPECT_EQ(j["steps"][4]["outcome"], "done");
+  ASSERT_EQ(j["transitions"].size(), run.log.size());
+  EXPECT_EQ(j["transitions"][0]["event"], "start");
+  EXPECT_EQ(j["transitions"].back()["to"], "done");
+  EXPECT_DOUBLE_EQ(j["cut"]["rms_mm"].get<double>(), run.result.cut_rms_mm);
+  EXPECT_LT(run.result.cut_rms_mm, 0.01);
+  // The clock of the run is the program's: the last transition is at the simulated end.
+  EXPECT_NEAR(run.log.back().time_s, run.simulated_seconds, 1e-3);
+  EXPECT_LT(run.wall_seconds, 20.0);  // the goal for the whole program
+  EXPECT_TRUE(j["commands_finite"].get<bool>());
+}
+
+TEST(SimulatedDissection, OrdinaryManipulationEndsRejected) {
+  SimulatedDissectionOptions o;
+  o.performed_gesture = "null";
+  const SimulatedDissectionRun run = run_simulated_dissection(o, nullptr);
+  EXPECT_EQ(run.final_state, "rejected");
+  EXPECT_EQ(to_json(run)["steps"][0]["outcome"], "failed");
+}
+
+TEST(SimulatedDissection, InvalidOptionsAreRefused) {
+  SimulatedDissectionOptions o;
+  EXPECT_TRUE(o.is_valid(nullptr));
+  o.max_seconds = 0.0;
+  EXPECT_THROW((void)run_simulated_dissection(o, nullptr), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace onlinesurg::program
