@@ -6,7 +6,8 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 file(GLOB tool_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(onlinesurg_cli ${tool_sources})
 set_target_properties(onlinesurg_cli PROPERTIES OUTPUT_NAME onlinesurg)
-target_link_libraries(onlinesurg_cli PRIVATE onlinesurg::onlinesurg CLI11::CLI11 PkgConfig::PLPLOT
+target_link_libraries(onlinesurg_cli PRIVATE onlinesurg::onlinesurg onlinesurg::program
+                                             CLI11::CLI11 PkgConfig::PLPLOT
                                              onlinesurg_warnings)
 target_compile_definitions(onlinesurg_cli PRIVATE ONLINESURG_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 install(TARGETS onlinesurg_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -3,7 +3,9 @@
 /// reference task (Fig. 1.6, step 4): the default projection pattern lit onto a simulated tissue
 /// scene, seen by the micro stereo pair, reconstructed by census + belief propagation and scored
 /// against the simulator's exact disparity (experiment::evaluate_simulated_pair, the same scoring
-/// as `experiment gcp`). Grows as the other steps are wired.
+/// as `experiment gcp`). Grows as the other steps are wired. With --program it also runs the
+/// reference program (program::run_simulated_dissection: gesture, visual servoing, depth, guided
+/// cut on simulated devices) and writes its steps and transitions under "program".
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -16,12 +18,14 @@
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
 #include "onlinesurg/pattern/pattern_io.hpp"
+#include "onlinesurg/program/simulated_run.hpp"
 
 namespace onlinesurg::cli {
 namespace {
 
 struct DemoArgs {
   std::string output = "onlinesurg-demo";
+  bool program = false;
 };
 
 /// A picture of the lens: a regular grid of undistorted lines drawn through the distortion model.
@@ -114,6 +118,22 @@ void print_demo(const nlohmann::json& result, const std::string& output) {
       depth["evaluated_pixels"].get<int>(), depth["without_gcps"]["bad_1px_percent"].get<double>(),
       depth["without_gcps"]["rms_px"].get<double>(), depth["render_seconds"].get<double>() * 1e3,
       depth["stereo_seconds"].get<double>() * 1e3);
+  if (result.contains("program")) {
+    const nlohmann::json& p = result["program"];
+    std::printf("  guided dissection program: %s after %.1f s simulated (%.2f s wall)\n",
+                p["state"].get<std::string>().c_str(), p["simulated_seconds"].get<double>(),
+                p["wall_seconds"].get<double>());
+    for (const nlohmann::json& step : p["steps"]) {
+      std::printf("    %d %-22s %-11s %6.2f s (%.3f s wall)  error %.4g %s\n",
+                  step["number"].get<int>(), step["name"].get<std::string>().c_str(),
+                  step["outcome"].get<std::string>().c_str(), step["seconds"].get<double>(),
+                  step["wall_seconds"].get<double>(), step["error"].get<double>(),
+                  step["error_unit"].get<std::string>().c_str());
+    }
+    std::printf("    cut deviation %.4f mm RMS, %.4f mm max over %.1f mm\n",
+                p["cut"]["rms_mm"].get<double>(), p["cut"]["max_mm"].get<double>(),
+                p["cut"]["length_mm"].get<double>());
+  }
   std::printf("  wrote %s/ (lens_grid.png, tissue_*.png, tissue_disparity.pfm, demo.json)\n",
               output.c_str());
 }
@@ -143,8 +163,10 @@ void run_demo(const Context& context, const DemoArgs& args) {
   // census + BP with and without the pattern's GCPs, scored on the visibility mask.
   experiment::SimulatedPairOptions options;  // the tissue scene at 8 mm, no noise
   options.runs = experiment::depth_chain_runs();
-  const experiment::SimulatedPairResult chain = experiment::evaluate_simulated_pair(
-      pattern::read_pattern(data_file("pattern/pattern_125_7_8.png")), options);
+  const auto pattern = std::make_shared<const pattern::Pattern>(
+      pattern::read_pattern(data_file("pattern/pattern_125_7_8.png")));
+  const experiment::SimulatedPairResult chain =
+      experiment::evaluate_simulated_pair(*pattern, options);
   report_progress(progress, 3, 4, "demo");
   std::vector<std::string> outputs{(fs::path(args.output) / "lens_grid.png").string()};
   for (const std::string& f : save_depth_chain(chain, set.staging_folder(), args.output))
@@ -153,11 +175,14 @@ void run_demo(const Context& context, const DemoArgs& args) {
 
   nlohmann::json camera_json = experiment::to_json(lens);
   camera_json["baseline_mm"] = rig.baseline();
-  const nlohmann::json result = {{"calibration", calibration.string()},
-                                 {"camera", camera_json},
-                                 {"table_3_1_f125", table.rounded},
-                                 {"depth_chain", depth_chain_json(chain)},
-                                 {"outputs", outputs}};
+  nlohmann::json result = {{"calibration", calibration.string()},
+                           {"camera", camera_json},
+                           {"table_3_1_f125", table.rounded},
+                           {"depth_chain", depth_chain_json(chain)},
+                           {"outputs", outputs}};
+  if (args.program) {  // 5. the reference program on simulated devices (issue 13, first slice)
+    result["program"] = program::to_json(program::run_simulated_dissection({}, pattern));
+  }
   io::write_json(set.stage("demo.json"), result);
   set.commit(guard);
   emit(context, result, [&] { print_demo(result, args.output); });
@@ -169,6 +194,9 @@ void add_demo_command(CLI::App& app, Context& context) {
   auto args = std::make_shared<DemoArgs>();
   CLI::App* demo = app.add_subcommand("demo", "Run the main job on the embedded default data");
   demo->add_option("-o,--output", args->output, "Output folder")->capture_default_str();
+  demo->add_flag("--program", args->program,
+                 "Also run the guided dissection program on simulated devices (\"program\" in "
+                 "demo.json)");
   add_json_flag(*demo, context);
   demo->callback([&context, args] { run_demo(context, *args); });
 }

@@ -132,7 +132,7 @@ GuidedDissection::GuidedDissection(const GuidedDissectionOptions& options,
                          "depth",           "guided_cutting",        "done"};
   const char* units[] = {"nats", "", "mm", "px", "mm", "mm"};
   for (int i = 0; i < 6; ++i)
-    result_.steps.push_back({i + 1, names[i], "not_reached", 0, 0, 0, units[i]});
+    result_.steps.push_back({i + 1, names[i], "not_reached", 0, 0, 0, 0, units[i]});
 }
 
 bool GuidedDissection::finished() const {
@@ -149,12 +149,16 @@ void GuidedDissection::fire(Event event, double t) {
 void GuidedDissection::begin_step(int number, double t) {
   StepReport& s = result_.steps[static_cast<std::size_t>(number - 1)];
   s.start_s = s.end_s = t;
+  step_wall_start_[number - 1] = std::chrono::steady_clock::now();
 }
 
 void GuidedDissection::end_step(int number, double t, const std::string& outcome) {
   StepReport& s = result_.steps[static_cast<std::size_t>(number - 1)];
   s.end_s = t;
   s.outcome = outcome;
+  const auto begun = step_wall_start_[number - 1];
+  if (begun != std::chrono::steady_clock::time_point{})
+    s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
 }
 
 void GuidedDissection::start(adapters::TimePoint now) {
@@ -180,8 +184,7 @@ void GuidedDissection::enter_safe(adapters::TimePoint now) {
   if (!started_) return;
   for (StepReport& s : result_.steps) {
     if (s.outcome != "not_reached") continue;
-    s.outcome = "failed";  // the step that was running
-    s.end_s = t;
+    end_step(s.number, t, "failed");  // the step that was running
     break;
   }
 }

@@ -68,6 +68,7 @@ nlohmann::json to_json(const SimulatedDissectionRun& run) {
                      {"start_s", s.start_s},
                      {"end_s", s.end_s},
                      {"seconds", s.end_s - s.start_s},
+                     {"wall_seconds", s.wall_s},
                      {"error", s.error},
                      {"error_unit", s.error_unit}});
   }

@@ -95,5 +95,17 @@ assert d["gcps"] > 1000 and d["gcp_median_error_px"] < 0.6, d
 PY
 then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: demo depth chain accuracy" >&2; fi
 [ -s "$tmp/demo/tissue_disparity.png" ] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: demo disparity png" >&2; }
+# demo --program: the guided dissection runs to its end on simulated devices, every step numbered.
+check "demo program" 0 "$cli" demo -o "$tmp/demo" --program --json --quiet
+if python3 - "$tmp/out" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))["program"]
+assert p["state"] == "done", p["state"]
+assert [s["number"] for s in p["steps"]] == [1, 2, 3, 4, 5, 6], p["steps"]
+assert [s["outcome"] for s in p["steps"]] == ["done", "skipped", "done", "done", "done", "done"], p["steps"]
+assert p["cut"]["rms_mm"] < 0.05 and p["commands_finite"], p["cut"]
+assert p["transitions"][-1]["to"] == "done", p["transitions"]
+PY
+then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: demo program" >&2; fi
 
 finish

@@ -283,6 +283,9 @@ TEST(GuidedDissection, VisionLostForOneSecondFadesToHoldAndResumes) {
   double dark_from = -1;
   Eigen::Vector2d blade_at_hold = Eigen::Vector2d::Zero();
   double force_end_of_hold = -1;
+  Eigen::Vector2d blade_end_of_hold = Eigen::Vector2d::Zero();
+  double damping_end_of_hold = -1;
+  Eigen::Vector2d q_1 = Eigen::Vector2d::Zero(), q_2 = Eigen::Vector2d::Zero();
   room.run(120.0, [&](double t) {
     if (dark_from < 0 && room.program->state() == "cutting" &&
         room.program->result().cut_steps > 8000) {
@@ -290,10 +293,17 @@ TEST(GuidedDissection, VisionLostForOneSecondFadesToHoldAndResumes) {
       room.camera->dark_from = t;
       room.camera->dark_until = t + 1.0;
     }
+    // The stylus as the program reads it this tick; the rendered wrench is last tick's command,
+    // made from the readings of the two ticks before.
+    const Eigen::Vector2d q = room.master->measured_cp().value.translation().head<2>();
     if (room.program->state() == "cut_hold") {
       if (blade_at_hold.isZero()) blade_at_hold = room.program->result().cut_trace.back().blade;
-      force_end_of_hold = room.master->rendered_wrench().norm();
+      force_end_of_hold = room.master->rendered_wrench().head<2>().norm();
+      damping_end_of_hold = control::damping_force(q_2, q_1, 1e-3, room.options.guide.force).norm();
+      blade_end_of_hold = room.program->result().cut_trace.back().blade;
     }
+    q_2 = q_1;
+    q_1 = q;
   });
   ASSERT_GT(dark_from, 0.0);
   EXPECT_EQ(room.program->state(), "done");
@@ -306,9 +316,14 @@ TEST(GuidedDissection, VisionLostForOneSecondFadesToHoldAndResumes) {
   EXPECT_GE(log[4].time_s - dark_from, 0.2 - 0.04 - 0.002);
   EXPECT_LE(log[4].time_s - dark_from, 0.2 + 0.002);
   EXPECT_NEAR(log[5].time_s - log[4].time_s, 1.0 - 0.2, 0.05);
-  // The fixture faded out (stale_fade 0.5 s < the 0.8 s hold): only the stylus damping is left.
-  EXPECT_GE(force_end_of_hold, 0.0);
+  // The fixture faded out (stale_fade 0.5 s < the 0.8 s hold): the force at the end of the hold
+  // is exactly the damping (4.40) of the stylus's own last motion, no fixture left.
+  RecordProperty("force_end_of_hold_n", std::to_string(force_end_of_hold));
+  EXPECT_GT(force_end_of_hold, 0.0);
+  EXPECT_NEAR(force_end_of_hold, damping_end_of_hold, 1e-9);
   EXPECT_LE(force_end_of_hold, room.options.guide.force.damping_max_force);
+  // Hold: the blade stopped while nobody saw it (the trace is decimated: ≤ 10 ms of motion).
+  EXPECT_LT((blade_end_of_hold - blade_at_hold).norm(), 0.1);
   EXPECT_LT(room.program->result().cut_rms_mm, 0.1);
   EXPECT_TRUE(room.wrench_finite);
 }

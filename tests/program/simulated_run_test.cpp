@@ -28,6 +28,11 @@ TEST(SimulatedDissection, RunsToDoneAndItsJsonCarriesEveryStep) {
   EXPECT_NEAR(run.log.back().time_s, run.simulated_seconds, 1e-3);
   EXPECT_LT(run.wall_seconds, 20.0);  // the goal for the whole program
   EXPECT_TRUE(j["commands_finite"].get<bool>());
+  // Wall time per step: the cut's 1 kHz loop took some, and all steps fit in the run's wall time.
+  double wall = 0.0;
+  for (const StepReport& s : run.result.steps) wall += s.wall_s;
+  EXPECT_GT(run.result.steps[4].wall_s, 0.0);
+  EXPECT_LE(wall, run.wall_seconds);
 }
 
 TEST(SimulatedDissection, OrdinaryManipulationEndsRejected) {

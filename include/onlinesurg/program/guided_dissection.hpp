@@ -36,6 +36,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <chrono>
 #include <memory>
 #include <random>
 #include <string>
@@ -86,7 +87,7 @@ struct GuidedDissectionOptions {
   /// The planned cut (Fig. 4.11's sine) in the cut plane, mm: amplitude, wavelength, length.
   double path_amplitude = 7.0;    ///< default 7, mm, finite
   double path_wavelength = 60.0;  ///< default 60, mm, > 0
-  double path_length = 60.0;      ///< default 60 (one wavelength), mm, > 0
+  double path_length = 60.0;      ///< default 60 (one wavelength); extent along x, mm, > 0
   double start_offset = 0.0;  ///< default 0; lateral offset of the blade at the start, mm, finite
   control::HapticGuideOptions guide{};  ///< default: Sec. 4.4's gains, 1 kHz
   double blade_vision_noise = 0.01;     ///< default 0.01; σ of the blade measurement, mm, ≥ 0
@@ -120,6 +121,9 @@ struct StepReport {
   std::string outcome = "not_reached";  ///< "done", "skipped", "failed", "not_reached"
   double start_s = 0.0;
   double end_s = 0.0;
+  /// wall time of the step, s (the program clock of a simulation does not run during a blocking
+  /// step such as 4)
+  double wall_s = 0.0;
   double error = 0.0;  ///< the step's error against the truth (unit below), 0 when none
   std::string error_unit;
 };
@@ -146,7 +150,7 @@ struct GuidedDissectionResult {
   std::vector<CutTraceSample> cut_trace;
   double cut_rms_mm = 0.0;     ///< lateral deviation along the whole cut, mm RMS
   double cut_max_mm = 0.0;     ///< ... largest |deviation|, mm
-  double cut_length_mm = 0.0;  ///< planned path covered, mm
+  double cut_length_mm = 0.0;  ///< planned path covered (arc length), mm
   double cut_max_force = 0.0;  ///< largest ‖f‖ sent to the master, N
   std::size_t cut_steps = 0;   ///< haptic steps while cutting (not paused)
   std::size_t vision_frames = 0;
@@ -159,6 +163,9 @@ class GuidedDissection {
  public:
   GuidedDissection(const GuidedDissectionOptions& options, GuidedDissectionDevices devices,
                    GuidedDissectionInputs inputs);
+  /// Not copyable or movable: the guide refers to the program's own planned path.
+  GuidedDissection(const GuidedDissection&) = delete;
+  GuidedDissection& operator=(const GuidedDissection&) = delete;
 
   /// The program's clock starts at `now`; fires kStart (idle → await_gesture).
   void start(adapters::TimePoint now);
@@ -222,6 +229,7 @@ class GuidedDissection {
   double r_track_ = 0.0;
   double sum_y2_ = 0.0;
   std::size_t n_scored_ = 0;
+  std::chrono::steady_clock::time_point step_wall_start_[6]{};
   GuidedDissectionResult result_;
 };
 

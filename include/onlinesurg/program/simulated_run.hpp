@@ -48,8 +48,8 @@ struct SimulatedDissectionRun {
     const ProgressCallback& progress = {});
 
 /// {state, simulated_seconds, wall_seconds, commands_finite, steps: [{number, name, outcome,
-/// start_s, end_s, seconds, error, error_unit}], transitions: [{time_s, from, to, event}],
-/// gesture: {status, gesture, log_likelihood_ratio, ratio_threshold}, servo: {frames,
+/// start_s, end_s, seconds, wall_seconds, error, error_unit}], transitions: [{time_s, from, to,
+/// event}], gesture: {status, gesture, log_likelihood_ratio, ratio_threshold}, servo: {frames,
 /// final_error_px, final_error_mm}, depth: {ran, bad_1px_percent, rms_px, evaluated_pixels,
 /// seconds}, cut: {rms_mm, max_mm, length_mm, max_force_n, haptic_steps, vision_frames}}
 [[nodiscard]] nlohmann::json to_json(const SimulatedDissectionRun& run);
