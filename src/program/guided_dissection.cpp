@@ -239,6 +239,7 @@ void GuidedDissection::step_gesture(double t) {
 /// the tip is in both images, PBVS on the arm's kinematics before), re-sent every tick so that
 /// the arm's velocity command stays fresh.
 void GuidedDissection::step_servo(double t) {
+  if (!read_devices(t)) return;  // every device is watched in every active step
   const adapters::Sample<Eigen::Isometry3d> pose = devices_.instrument->measured_cp();
   if (!pose.ok()) return fire(Event::kDeviceDisconnected, t);
   if (!pose.value.matrix().allFinite()) return fire(Event::kMeasurementInvalid, t);

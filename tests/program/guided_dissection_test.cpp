@@ -358,10 +358,16 @@ TEST(GuidedDissection, MasterDisconnectedDuringServoEntersTheSafeState) {
   room.run(120.0, [&](double t) {
     if (t > 2.0 && room.program->state() == "servo") room.master->set_responding(false);
   });
-  // The master is read only while cutting: the fault shows at the start of step 5.
+  // Every device is watched in every active step: the master's silence stops the servo.
   EXPECT_EQ(room.program->state(), "safe");
+  EXPECT_EQ(room.states(), (States{"await_gesture", "servo", "safe"}));
   EXPECT_EQ(room.last().event, Event::kDeviceDisconnected);
-  EXPECT_EQ(room.last().from, "cutting");
+  EXPECT_GT(room.last().time_s, 2.1);  // stale 100 ms after it went silent
+  EXPECT_LT(room.last().time_s, 2.12);
+  EXPECT_EQ(room.program->result().steps[2].outcome, "failed");
+  room.clock->advance(milliseconds(10));
+  room.program->step(room.clock->now());
+  EXPECT_EQ(room.arm->measured_cv().value.norm(), 0.0);  // the arm holds
 }
 
 TEST(GuidedDissection, NanStylusMeasurementEntersTheSafeState) {

@@ -21,7 +21,8 @@
 ///     through HapticInterface::servo_cf; the operator's pedal pauses (zero force), lost vision
 ///     lets the fixture fade to a hold;
 ///  6. (done) the cut deviation from the planned path and the time of every step.
-/// Faults (device not answering, non-finite measurement, abort) enter the safe state "safe" from
+/// Both devices are read in every active step (servo and cut). Faults (device not answering,
+/// non-finite measurement, abort) enter the safe state "safe" from
 /// anywhere: zero force to the master, zero velocity to the arm, nothing else is commanded.
 ///
 /// Simplifications of this slice (honest list): the blade is a planar kinematic model of the
