@@ -84,7 +84,7 @@ nlohmann::json to_json(const SimulatedDissectionRun& run) {
           {"steps", steps},
           {"transitions", transitions},
           {"gesture",
-           {{"status", gesture::status_name(r.gesture.status)},
+           {{"status", gesture::to_string(r.gesture.status)},
             {"gesture", r.gesture.gesture},
             {"log_likelihood_ratio", r.gesture.log_likelihood_ratio.value_or(0.0)},
             {"ratio_threshold", r.gesture.ratio_threshold}}},
