@@ -445,7 +445,7 @@ std::shared_ptr<const gesture::GestureRecognizer> train_synthetic_recognizer(int
   std::vector<gesture::LabeledTrajectory> demos;
   for (const gesture::SyntheticDemo& d :
        gesture::synthesize_set({gesture::teacher_user(seed)}, per_gesture, true))
-    demos.push_back({gesture::gesture_name(d.kind), d.trajectory});
+    demos.push_back({gesture::to_string(d.kind), d.trajectory});
   return std::make_shared<const gesture::GestureRecognizer>(
       gesture::GestureRecognizer::train(demos).recognizer);
 }
