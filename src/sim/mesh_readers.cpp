@@ -307,7 +307,15 @@ PlyData read_body(const std::string& bytes, const PlyHeader& header, const std::
           throw InputError(
               source, "PLY list of " + std::to_string(count) + " items does not fit in the file");
         std::vector<std::int64_t> items(static_cast<std::size_t>(count));
-        for (auto& item : items) item = static_cast<std::int64_t>(body.read(p.type));
+        for (auto& item : items) {
+          // A list of floats may hold anything; only values an index can take are converted
+          // (4.7e30 cast to int64 is undefined behaviour: fuzzer finding).
+          const double value = body.read(p.type);
+          if (!(value >= -9.0e18 && value <= 9.0e18))
+            throw InputError(source, "PLY list item " + std::to_string(value) +
+                                         " is outside the range of an index");
+          item = static_cast<std::int64_t>(value);
+        }
         if (is_face && static_cast<int>(i) == corners) data.faces.push_back(std::move(items));
       }
       if (is_vertex) data.positions.push_back(position);

@@ -7,6 +7,7 @@
 #include <array>
 #include <assimp/Importer.hpp>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -293,6 +294,37 @@ TEST(PlyReader, HeaderThatHungAssimpIsRefusedAtOnce) {
       "float z\nelement face 5\nproperty list uchar int ve\xf2tex_indices\n\nv 1 v 0 0\n";
   // (a hang is caught by CTest's timeout)
   EXPECT_THROW((void)load_mesh(write_temp("hang.ply", bytes)), InputError);
+}
+
+TEST(PlyReader, FloatListItemsBeyondAnIndexAreRefused) {
+  // tests/fuzz/regressions/mesh/ub-ply-float-list-index-out-of-range.ply: a binary face list of
+  // floats holding 4.7e30 was cast to int64 (undefined behaviour, UBSan).
+  std::string bytes =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float "
+      "y\nproperty float z\nelement face 1\nproperty list uchar float vertex_indices\n"
+      "end_header\n";
+  const auto put_float = [&bytes](float v) {
+    char raw[4];
+    std::memcpy(raw, &v, 4);
+    bytes.append(raw, 4);
+  };
+  for (int v = 0; v < 3; ++v)
+    for (int axis = 0; axis < 3; ++axis) put_float(axis == v ? 1.0f : 0.0f);
+  bytes += '\x03';
+  for (const float index : {0.0f, 1.0f, 4.7e30f}) put_float(index);
+  const std::string message = [&] {
+    try {
+      (void)load_mesh(write_temp("floats.ply", bytes));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no InputError");
+  }();
+  EXPECT_NE(message.find("outside the range of an index"), std::string::npos) << message;
+  // The same file with an in-range float index list reads.
+  bytes.resize(bytes.size() - 4);
+  put_float(2.0f);
+  EXPECT_EQ(load_mesh(write_temp("floats_ok.ply", bytes)).triangles.size(), 1U);
 }
 
 }  // namespace
