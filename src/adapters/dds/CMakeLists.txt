@@ -23,8 +23,11 @@ set_target_properties(onlinesurg_adapters_dds_idl_objects PROPERTIES POSITION_IN
 add_dependencies(onlinesurg_adapters_dds_idl_objects onlinesurg_adapters_dds_idl_generate)
 
 onlinesurg_add_component(NAME adapters_dds
-  SOURCES messages.cpp transport.cpp arm_proxy.cpp $<TARGET_OBJECTS:onlinesurg_adapters_dds_idl_objects>
-  DEPS core
+  SOURCES messages.cpp transport.cpp arm_proxy.cpp units.cpp device_server.cpp
+          $<TARGET_OBJECTS:onlinesurg_adapters_dds_idl_objects>
+  # adapters: DeviceServer serves and DdsArm implements adapters::ArmInterface (the top
+  # CMakeLists.txt adds src/adapters before this folder).
+  DEPS adapters core
   LIBS Eigen3::Eigen opencv_core
   PRIVATE_LIBS CycloneDDS::ddsc)
 # The generated headers (crtk_msgs.h, ...) are private to src/adapters/dds and to the tests.

@@ -53,7 +53,10 @@ struct ArmProxy::Impl {
   std::mutex servo_mutex;  // guards the reused command messages
   PoseStamped cp_command;
   WrenchStamped cf_command;
+  TwistStamped cv_command;
   // Publishers and subscribers last: destroyed first, so no callback sees a destroyed Latest.
+  std::unique_ptr<Publisher<JointState>> servo_jp;
+  std::unique_ptr<Publisher<TwistStamped>> servo_cv;
   std::unique_ptr<Publisher<PoseStamped>> servo_cp;
   std::unique_ptr<Publisher<WrenchStamped>> servo_cf;
   std::unique_ptr<Subscriber<JointState>> js;
@@ -70,6 +73,8 @@ ArmProxy::ArmProxy(const Participant& participant, const ArmProxyOptions& option
   const std::string ns = "/" + options.arm + "/";
   EndpointOptions endpoint;
   endpoint.limits = options.limits;
+  impl_->servo_jp = std::make_unique<Publisher<JointState>>(participant, ns + "servo_jp");
+  impl_->servo_cv = std::make_unique<Publisher<TwistStamped>>(participant, ns + "servo_cv");
   impl_->servo_cp = std::make_unique<Publisher<PoseStamped>>(participant, ns + "servo_cp");
   impl_->servo_cf = std::make_unique<Publisher<WrenchStamped>>(participant, ns + "servo_cf");
   impl_->js = std::make_unique<Subscriber<JointState>>(
@@ -95,6 +100,21 @@ bool ArmProxy::servo_cp(const Eigen::Isometry3d& T_base_tip, const Time& stamp,
   return impl_->servo_cp->publish(impl_->cp_command);
 }
 
+bool ArmProxy::servo_jp(const JointState& command) {
+  check_argument(command.position.allFinite(), "servo_jp: positions must be finite");
+  return impl_->servo_jp->publish(command);
+}
+
+bool ArmProxy::servo_cv(const Eigen::Matrix<double, 6, 1>& twist, const Time& stamp,
+                        const std::string& frame_id) {
+  check_argument(twist.allFinite(), "servo_cv: twist must be finite");
+  std::lock_guard lock(impl_->servo_mutex);
+  impl_->cv_command.header.stamp = stamp;
+  impl_->cv_command.header.frame_id = frame_id;
+  impl_->cv_command.twist = twist;
+  return impl_->servo_cv->publish(impl_->cv_command);
+}
+
 bool ArmProxy::servo_cf(const Eigen::Matrix<double, 6, 1>& wrench, const Time& stamp,
                         const std::string& frame_id) {
   check_argument(wrench.allFinite(), "servo_cf: wrench must be finite");
@@ -117,6 +137,8 @@ std::optional<Received<OperatingState>> ArmProxy::latest_operating_state() const
 SubscriberStats ArmProxy::measured_js_stats() const { return impl_->js->stats(); }
 SubscriberStats ArmProxy::measured_cp_stats() const { return impl_->cp->stats(); }
 SubscriberStats ArmProxy::operating_state_stats() const { return impl_->state->stats(); }
+std::uint32_t ArmProxy::servo_jp_readers() const { return impl_->servo_jp->matched_readers(); }
+std::uint32_t ArmProxy::servo_cv_readers() const { return impl_->servo_cv->matched_readers(); }
 std::uint32_t ArmProxy::servo_cp_readers() const { return impl_->servo_cp->matched_readers(); }
 std::uint32_t ArmProxy::servo_cf_readers() const { return impl_->servo_cf->matched_readers(); }
 

@@ -1,8 +1,10 @@
 #pragma once
 /// A remote CRTK arm (a dVRK PSM/ECM/MTM over ROS 2, or an onlinesurg device server) seen through
 /// its topics: it subscribes /<arm>/measured_js, /<arm>/measured_cp and /<arm>/operating_state and
-/// publishes /<arm>/servo_cp and /<arm>/servo_cf, with the types the dVRK uses (JointState,
-/// PoseStamped, crtk_msgs/OperatingState, PoseStamped, WrenchStamped).
+/// publishes /<arm>/servo_jp, /<arm>/servo_cp, /<arm>/servo_cv and /<arm>/servo_cf, with the types
+/// the dVRK uses (JointState, PoseStamped, crtk_msgs/OperatingState; JointState, PoseStamped,
+/// TwistStamped, WrenchStamped). Values are in ROS 2's units (m); DdsArm (dds_arm.hpp) is the
+/// adapters::ArmInterface on top of it, in the library's units.
 
 #include <chrono>
 #include <functional>
@@ -53,6 +55,12 @@ class ArmProxy {
   /// the write failed.
   bool servo_cp(const Eigen::Isometry3d& T_base_tip, const Time& stamp,
                 const std::string& frame_id = "");
+  /// Commands the joint positions `command.position` (rad or m; `command.name` as long, ROS 2's
+  /// rule, or the receiver refuses it); false when the write failed.
+  bool servo_jp(const JointState& command);
+  /// Commands the Cartesian velocity (linear m/s, angular rad/s) stacked as (linear, angular).
+  bool servo_cv(const Eigen::Matrix<double, 6, 1>& twist, const Time& stamp,
+                const std::string& frame_id = "");
   /// Commands the Cartesian force/torque (N, N m) stacked as (force, torque).
   bool servo_cf(const Eigen::Matrix<double, 6, 1>& wrench, const Time& stamp,
                 const std::string& frame_id = "");
@@ -66,7 +74,9 @@ class ArmProxy {
   [[nodiscard]] SubscriberStats measured_js_stats() const;
   [[nodiscard]] SubscriberStats measured_cp_stats() const;
   [[nodiscard]] SubscriberStats operating_state_stats() const;
-  /// Readers matched by the servo_cp and servo_cf publishers (the arm is listening).
+  /// Readers matched by the servo_* publishers (the arm is listening).
+  [[nodiscard]] std::uint32_t servo_jp_readers() const;
+  [[nodiscard]] std::uint32_t servo_cv_readers() const;
   [[nodiscard]] std::uint32_t servo_cp_readers() const;
   [[nodiscard]] std::uint32_t servo_cf_readers() const;
 
