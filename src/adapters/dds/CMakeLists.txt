@@ -23,7 +23,7 @@ set_target_properties(onlinesurg_adapters_dds_idl_objects PROPERTIES POSITION_IN
 add_dependencies(onlinesurg_adapters_dds_idl_objects onlinesurg_adapters_dds_idl_generate)
 
 onlinesurg_add_component(NAME adapters_dds
-  SOURCES messages.cpp transport.cpp arm_proxy.cpp units.cpp device_server.cpp
+  SOURCES messages.cpp transport.cpp arm_proxy.cpp units.cpp device_server.cpp dds_arm.cpp
           $<TARGET_OBJECTS:onlinesurg_adapters_dds_idl_objects>
   # adapters: DeviceServer serves and DdsArm implements adapters::ArmInterface (the top
   # CMakeLists.txt adds src/adapters before this folder).

@@ -1,0 +1,197 @@
+// DdsArm (the ArmInterface over DDS) against a DeviceServer on a SimulatedArm in the same process:
+// reads in mm with statuses by age, commands through the guard before anything is sent (a raw
+// subscriber on the servo topic counts what left), and a server that goes away read as stale,
+// then disconnected, with commands refused from then on.
+#include "onlinesurg/adapters/dds/dds_arm.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+
+#include "adapters_dds/dds_test_env.hpp"
+#include "onlinesurg/adapters/dds/device_server.hpp"
+#include "onlinesurg/adapters/simulated_arm.hpp"
+#include "onlinesurg/core/error.hpp"
+#include "onlinesurg/robot/arm.hpp"
+
+namespace onlinesurg::adapters_dds {
+namespace {
+
+using namespace std::chrono_literals;
+using adapters::CommandStatus;
+using adapters::ReadStatus;
+using testing::ensure_loopback_config;
+using testing::test_domain;
+using testing::unique_topic;
+using testing::wait_until;
+
+const Eigen::VectorXd kHome = (Eigen::VectorXd(6) << 0.0, -0.6, 0.5, 0.0, 0.6, 0.0).finished();
+
+class DdsArmTest : public ::testing::Test {
+ protected:
+  DdsArmTest() {
+    options_.arm = unique_topic("PSM1").substr(1);
+    sent_ = std::make_unique<Subscriber<PoseStamped>>(
+        participant_, "/" + options_.arm + "/servo_cp", [this](const PoseStamped&) { ++sent_cp_; });
+  }
+  /// A simulated arm served on the arm's topics at 200 Hz.
+  void serve(bool enabled = true) {
+    adapters::SimulatedArmOptions o;
+    o.initial_position = kHome;
+    o.start_enabled = enabled;
+    o.safety.command_timeout = 500ms;  // the remote side: generous, a loaded machine delays
+    sim_ = std::make_shared<adapters::SimulatedArm>(robot::six_axis_arm(), o);
+    DeviceServerOptions s;
+    s.arm = options_.arm;
+    server_ = std::make_unique<DeviceServer>(participant_, sim_, s);
+  }
+  adapters::PoseCommand pose_now(const Eigen::Isometry3d& T) {
+    return {T, adapters::SteadyClock::now()};
+  }
+
+  Participant participant_{((void)ensure_loopback_config(), test_domain())};
+  DdsArmOptions options_;
+  std::atomic<int> sent_cp_{0};
+  std::unique_ptr<Subscriber<PoseStamped>> sent_;
+  std::shared_ptr<adapters::SimulatedArm> sim_;
+  std::unique_ptr<DeviceServer> server_;
+};
+
+TEST(DdsArmOptions, Checked) {
+  DdsArmOptions o;
+  std::string why;
+  EXPECT_TRUE(o.is_valid(&why)) << why;
+  o.dof = 0;
+  EXPECT_FALSE(o.is_valid(nullptr));
+  o.dof = 3;
+  o.prismatic_joints = {false, true};
+  EXPECT_FALSE(o.is_valid(nullptr));
+  o.prismatic_joints = {false, false, true};
+  o.joint_lower = Eigen::Vector3d(0, 0, 0);
+  EXPECT_FALSE(o.is_valid(nullptr)) << "lower without upper";
+  o.joint_upper = Eigen::Vector3d(1, -1, 1);
+  EXPECT_FALSE(o.is_valid(nullptr)) << "lower > upper";
+  o.joint_upper = Eigen::Vector3d(1, 1, 1);
+  EXPECT_TRUE(o.is_valid(&why)) << why;
+  o.arm = "PSM 1";
+  EXPECT_FALSE(o.is_valid(nullptr));
+}
+
+TEST_F(DdsArmTest, NothingReceivedReadsDisconnectedAndSendsNothing) {
+  DdsArm arm(participant_, options_);
+  EXPECT_EQ(arm.measured_cp().status, ReadStatus::kDisconnected);
+  EXPECT_EQ(arm.measured_js().sequence, 0u);
+  EXPECT_EQ(arm.servo_cp(pose_now(Eigen::Isometry3d::Identity())), CommandStatus::kDisconnected);
+  EXPECT_EQ(arm.state_command(adapters::StateCommand::kEnable), CommandStatus::kUnsupported);
+  EXPECT_EQ(arm.command_counters().disconnected, 1u);
+  EXPECT_EQ(arm.command_counters().unsupported, 1u);
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(sent_cp_.load(), 0);
+}
+
+TEST_F(DdsArmTest, ReadsInMmAndServoCpMovesTheRemoteArm) {
+  serve();
+  DdsArm arm(participant_, options_);
+  ASSERT_TRUE(
+      wait_until([&] { return arm.measured_cp().ok() && arm.operating_state().ok(); }, 20s));
+  EXPECT_EQ(arm.operating_state().value.state, adapters::OperatingStateKind::kEnabled);
+  const adapters::Sample<adapters::JointState> js = arm.measured_js();
+  const adapters::Sample<Eigen::Isometry3d> cp = arm.measured_cp();
+  EXPECT_TRUE(js.value.position.isApprox(kHome, 1e-15));
+  // At rest: the forward kinematics of measured_js, back in mm after the trip in m.
+  EXPECT_TRUE(
+      cp.value.isApprox(robot::six_axis_arm().forward_kinematics(js.value.position), 1e-12));
+  EXPECT_LE(cp.stamp, adapters::SteadyClock::now());
+  EXPECT_GT(cp.stamp, adapters::SteadyClock::now() - 5s);
+
+  Eigen::Isometry3d target = cp.value;
+  target.translation() += Eigen::Vector3d(4.0, 3.0, -2.0);
+  ASSERT_EQ(arm.servo_cp(pose_now(target)), CommandStatus::kAccepted);
+  ASSERT_TRUE(wait_until(
+      [&] { return (arm.measured_cp().value.translation() - target.translation()).norm() < 1e-6; },
+      20s));
+  EXPECT_TRUE(sim_->measured_cp().value.isApprox(target, 1e-6));
+  EXPECT_EQ(arm.command_counters().accepted, 1u);
+}
+
+TEST_F(DdsArmTest, StaleAndInvalidCommandsAreRefusedHereAndNeverSent) {
+  serve();
+  DdsArm arm(participant_, options_);
+  ASSERT_TRUE(
+      wait_until([&] { return arm.measured_cp().ok() && arm.operating_state().ok(); }, 20s));
+  const Eigen::Isometry3d T = arm.measured_cp().value;
+  EXPECT_EQ(arm.servo_cp({T, adapters::SteadyClock::now() - 1s}), CommandStatus::kStale);
+  Eigen::Isometry3d nan = T;
+  nan.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(arm.servo_cp(pose_now(nan)), CommandStatus::kInvalid);
+  EXPECT_EQ(arm.servo_jp({Eigen::VectorXd::Zero(5), adapters::SteadyClock::now()}),
+            CommandStatus::kInvalid);
+  Vector6d fast = Vector6d::Zero();
+  fast(0) = 5000.0;  // mm/s, over max_linear_speed
+  EXPECT_EQ(arm.servo_cv({fast, adapters::SteadyClock::now()}), CommandStatus::kInvalid);
+  const adapters::CommandCounters c = arm.command_counters();
+  EXPECT_EQ(c.stale, 1u);
+  EXPECT_EQ(c.invalid, 3u);
+  EXPECT_EQ(c.accepted, 0u);
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(sent_cp_.load(), 0);
+  EXPECT_EQ(server_->stats().servo_cp + server_->stats().servo_jp + server_->stats().servo_cv, 0u);
+}
+
+TEST_F(DdsArmTest, ServoJpReachesTheRemoteArm) {
+  serve();
+  DdsArm arm(participant_, options_);
+  ASSERT_TRUE(
+      wait_until([&] { return arm.measured_js().ok() && arm.operating_state().ok(); }, 20s));
+  const Eigen::VectorXd q = kHome.array() - 0.02;
+  ASSERT_EQ(arm.servo_jp({q, adapters::SteadyClock::now()}), CommandStatus::kAccepted);
+  ASSERT_TRUE(wait_until([&] { return arm.measured_js().value.position.isApprox(q, 1e-12); }, 20s));
+}
+
+TEST_F(DdsArmTest, ADisabledArmRefusesCommands) {
+  serve(false);
+  DdsArm arm(participant_, options_);
+  ASSERT_TRUE(wait_until([&] { return arm.operating_state().ok(); }, 20s));
+  EXPECT_EQ(arm.operating_state().value.state, adapters::OperatingStateKind::kDisabled);
+  EXPECT_EQ(arm.servo_cp(pose_now(arm.measured_cp().value)), CommandStatus::kNotEnabled);
+  EXPECT_EQ(arm.command_counters().not_enabled, 1u);
+}
+
+TEST_F(DdsArmTest, AJointStateOfTheWrongLengthIsRefusedAndCounted) {
+  serve();
+  options_.dof = 5;
+  DdsArm arm(participant_, options_);
+  ASSERT_TRUE(wait_until([&] { return arm.stats().wrong_dof >= 3; }, 20s));
+  EXPECT_EQ(arm.measured_js().status, ReadStatus::kDisconnected);
+  EXPECT_EQ(arm.measured_js().sequence, 0u);
+}
+
+TEST_F(DdsArmTest, AServerThatGoesAwayReadsStaleThenDisconnectedAndCommandsAreRefused) {
+  serve();
+  DdsArm arm(participant_, options_);
+  ASSERT_TRUE(
+      wait_until([&] { return arm.measured_cp().ok() && arm.operating_state().ok(); }, 20s));
+  server_.reset();  // no more samples
+  const auto gone = adapters::SteadyClock::now();
+  const adapters::SafetyOptions& safety = options_.safety;
+  ASSERT_TRUE(wait_until([&] { return arm.measured_cp().status == ReadStatus::kStale; }, 5s));
+  const auto stale_at = adapters::SteadyClock::now();
+  ASSERT_TRUE(
+      wait_until([&] { return arm.measured_cp().status == ReadStatus::kDisconnected; }, 5s));
+  const auto disconnected_at = adapters::SteadyClock::now();
+  // No sample can arrive after `gone`: stale no later than stale_after after it, disconnected
+  // no later than disconnect_after after it (plus the polling of a loaded machine).
+  EXPECT_LE(stale_at - gone, safety.stale_after + 50ms);
+  EXPECT_GE(disconnected_at - gone, safety.disconnect_after - 10ms);
+  EXPECT_LE(disconnected_at - gone, safety.disconnect_after + 50ms);
+  const int sent_before = sent_cp_.load();
+  EXPECT_EQ(arm.servo_cp(pose_now(arm.measured_cp().value)), CommandStatus::kDisconnected);
+  EXPECT_EQ(arm.command_counters().disconnected, 1u);
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(sent_cp_.load(), sent_before) << "a refused command is never sent";
+}
+
+}  // namespace
+}  // namespace onlinesurg::adapters_dds
