@@ -112,6 +112,8 @@ void add_gesture_commands(CLI::App& app, Context& context);
 void add_tracking_commands(CLI::App& app, Context& context);
 void add_control_commands(CLI::App& app, Context& context);
 void add_experiment_commands(CLI::App& app, Context& context);
+/// `node robot` (tools/node_commands.cpp, built with onlinesurg::adapters_dds).
+void add_node_commands(CLI::App& app, Context& context);
 /// `experiment gcp` and `experiment optimizers`, added to the `experiment` group.
 void add_stereo_experiments(CLI::App& group, Context& context);
 

@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
   cli::add_control_commands(app, context);
   cli::add_experiment_commands(app, context);
   cli::add_merge_command(app, context);
+#ifdef ONLINESURG_CLI_WITH_DDS
+  cli::add_node_commands(app, context);
+#endif
 
   try {
     app.parse(argc, argv);
