@@ -12,6 +12,7 @@
 
 #include "adapters_dds/dds_test_env.hpp"
 #include "onlinesurg/adapters/dds/device_server.hpp"
+#include "onlinesurg/adapters/dds/units.hpp"
 #include "onlinesurg/adapters/simulated_arm.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/robot/arm.hpp"
@@ -46,6 +47,11 @@ class DdsArmTest : public ::testing::Test {
     DeviceServerOptions s;
     s.arm = options_.arm;
     server_ = std::make_unique<DeviceServer>(participant_, sim_, s);
+  }
+  /// Samples arrive and the server's command readers are matched (only it subscribes servo_jp).
+  static bool ready(DdsArm& arm) {
+    return arm.measured_cp().ok() && arm.operating_state().ok() &&
+           arm.proxy().servo_jp_readers() > 0 && arm.proxy().servo_cv_readers() > 0;
   }
   adapters::PoseCommand pose_now(const Eigen::Isometry3d& T) {
     return {T, adapters::SteadyClock::now()};
@@ -94,8 +100,7 @@ TEST_F(DdsArmTest, NothingReceivedReadsDisconnectedAndSendsNothing) {
 TEST_F(DdsArmTest, ReadsInMmAndServoCpMovesTheRemoteArm) {
   serve();
   DdsArm arm(participant_, options_);
-  ASSERT_TRUE(
-      wait_until([&] { return arm.measured_cp().ok() && arm.operating_state().ok(); }, 20s));
+  ASSERT_TRUE(wait_until([&] { return ready(arm); }, 20s));
   EXPECT_EQ(arm.operating_state().value.state, adapters::OperatingStateKind::kEnabled);
   const adapters::Sample<adapters::JointState> js = arm.measured_js();
   const adapters::Sample<Eigen::Isometry3d> cp = arm.measured_cp();
@@ -119,8 +124,7 @@ TEST_F(DdsArmTest, ReadsInMmAndServoCpMovesTheRemoteArm) {
 TEST_F(DdsArmTest, StaleAndInvalidCommandsAreRefusedHereAndNeverSent) {
   serve();
   DdsArm arm(participant_, options_);
-  ASSERT_TRUE(
-      wait_until([&] { return arm.measured_cp().ok() && arm.operating_state().ok(); }, 20s));
+  ASSERT_TRUE(wait_until([&] { return ready(arm); }, 20s));
   const Eigen::Isometry3d T = arm.measured_cp().value;
   EXPECT_EQ(arm.servo_cp({T, adapters::SteadyClock::now() - 1s}), CommandStatus::kStale);
   Eigen::Isometry3d nan = T;
@@ -150,6 +154,33 @@ TEST_F(DdsArmTest, ServoJpReachesTheRemoteArm) {
   ASSERT_TRUE(wait_until([&] { return arm.measured_js().value.position.isApprox(q, 1e-12); }, 20s));
 }
 
+TEST_F(DdsArmTest, ACommandNobodyListensToIsNotSentAndCountedDisconnected) {
+  // An arm that publishes its measured topics but does not subscribe servo_jp (the fixture's
+  // subscriber listens to servo_cp only).
+  DdsArm arm(participant_, options_);
+  const std::string ns = "/" + options_.arm + "/";
+  Publisher<JointState> js(participant_, ns + "measured_js");
+  Publisher<OperatingState> state(participant_, ns + "operating_state");
+  JointState m;
+  m.name = {"a", "b", "c", "d", "e", "f"};
+  m.position = kHome;
+  OperatingState enabled;
+  enabled.state = "ENABLED";
+  ASSERT_TRUE(wait_until(
+      [&] {
+        m.header.stamp = enabled.header.stamp =
+            ros_time(adapters::SteadyClock::now(), ClockPair::now());
+        js.publish(m);
+        state.publish(enabled);
+        return arm.measured_js().ok() && arm.operating_state().ok();
+      },
+      20s));
+  EXPECT_EQ(arm.servo_jp({kHome, adapters::SteadyClock::now()}), CommandStatus::kDisconnected);
+  EXPECT_EQ(arm.stats().publish_failed, 1u);
+  EXPECT_EQ(arm.command_counters().disconnected, 1u);
+  EXPECT_EQ(arm.command_counters().accepted, 0u);
+}
+
 TEST_F(DdsArmTest, ADisabledArmRefusesCommands) {
   serve(false);
   DdsArm arm(participant_, options_);
@@ -171,8 +202,7 @@ TEST_F(DdsArmTest, AJointStateOfTheWrongLengthIsRefusedAndCounted) {
 TEST_F(DdsArmTest, AServerThatGoesAwayReadsStaleThenDisconnectedAndCommandsAreRefused) {
   serve();
   DdsArm arm(participant_, options_);
-  ASSERT_TRUE(
-      wait_until([&] { return arm.measured_cp().ok() && arm.operating_state().ok(); }, 20s));
+  ASSERT_TRUE(wait_until([&] { return ready(arm); }, 20s));
   server_.reset();  // no more samples
   const auto gone = adapters::SteadyClock::now();
   const adapters::SafetyOptions& safety = options_.safety;

@@ -14,3 +14,9 @@ if(ONLINESURG_BUILD_BENCH)
   set_tests_properties(adapters_dds.two_process PROPERTIES LABELS adapters_dds TIMEOUT 60
     ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml")
 endif()
+# The multi-process test (node_robot_test.cpp) runs `onlinesurg node robot`: the CLI is built with
+# the tests when the tools are (else that test skips, naming why).
+if(TARGET onlinesurg_cli)
+  target_compile_definitions(${target} PRIVATE ONLINESURG_TEST_CLI="$<TARGET_FILE:onlinesurg_cli>")
+  add_dependencies(${target} onlinesurg_cli)
+endif()

@@ -113,7 +113,8 @@ struct DdsArm::Impl {
                ? adapters::Readiness::kReady
                : adapters::Readiness::kNotEnabled;
   }
-  /// Counts a write that failed after the guard accepted the command.
+  /// Counts a command the guard accepted that could not be sent (nobody subscribes its topic,
+  /// e.g. the device's reader has not been discovered yet, or the write failed).
   CommandStatus published(bool ok) {
     if (ok) return CommandStatus::kAccepted;
     const std::scoped_lock lock(mutex);
@@ -178,7 +179,7 @@ CommandStatus DdsArm::servo_jp(const adapters::JointCommand& command) {
     m.name = s.names;
     m.position = joints_to_ros(command.value, s.options.prismatic_joints);
   }
-  return s.published(s.proxy->servo_jp(m));
+  return s.published(s.proxy->servo_jp_readers() > 0 && s.proxy->servo_jp(m));
 }
 
 CommandStatus DdsArm::servo_cp(const adapters::PoseCommand& command) {
@@ -190,7 +191,8 @@ CommandStatus DdsArm::servo_cp(const adapters::PoseCommand& command) {
     if (status != CommandStatus::kAccepted) return status;
     stamp = ros_time(command.stamp, ClockPair::now());
   }
-  return s.published(s.proxy->servo_cp(pose_to_ros(command.value), stamp, s.options.frame_id));
+  return s.published(s.proxy->servo_cp_readers() > 0 &&
+                     s.proxy->servo_cp(pose_to_ros(command.value), stamp, s.options.frame_id));
 }
 
 CommandStatus DdsArm::servo_cv(const adapters::TwistCommand& command) {
@@ -202,7 +204,8 @@ CommandStatus DdsArm::servo_cv(const adapters::TwistCommand& command) {
     if (status != CommandStatus::kAccepted) return status;
     stamp = ros_time(command.stamp, ClockPair::now());
   }
-  return s.published(s.proxy->servo_cv(twist_to_ros(command.value), stamp, s.options.frame_id));
+  return s.published(s.proxy->servo_cv_readers() > 0 &&
+                     s.proxy->servo_cv(twist_to_ros(command.value), stamp, s.options.frame_id));
 }
 
 CommandStatus DdsArm::state_command(adapters::StateCommand) {

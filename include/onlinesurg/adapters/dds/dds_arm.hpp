@@ -11,7 +11,9 @@
 ///
 /// Commands pass this side's CommandGuard before anything is published (validity, age, link —
 /// the newest measured sample of any topic must be kOk — and the remote operating state, which
-/// must be ENABLED): a refused command is counted and never sent. An accepted one is published
+/// must be ENABLED): a refused command is counted and never sent. A command that passes but finds
+/// no reader on its topic (the device's subscription not discovered yet, or gone) is not sent
+/// either and counts as kDisconnected: it would be lost. An accepted one is published
 /// with its own stamp (mapped to ROS time), so the receiving device applies its own timeout too.
 /// state_command is kUnsupported (no CRTK state_command topic in this transport).
 ///
