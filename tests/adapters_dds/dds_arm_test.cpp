@@ -16,6 +16,7 @@
 #include "onlinesurg/adapters/simulated_arm.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/robot/arm.hpp"
+#include "onlinesurg/robot/trocar.hpp"
 
 namespace onlinesurg::adapters_dds {
 namespace {
@@ -179,6 +180,33 @@ TEST_F(DdsArmTest, ACommandNobodyListensToIsNotSentAndCountedDisconnected) {
   EXPECT_EQ(arm.stats().publish_failed, 1u);
   EXPECT_EQ(arm.command_counters().disconnected, 1u);
   EXPECT_EQ(arm.command_counters().accepted, 0u);
+}
+
+TEST_F(DdsArmTest, APrismaticJointIsMmHereAndMetresOnTheTopics) {
+  // The RCM instrument: [pivot, pivot, insertion (mm), roll].
+  const robot::SerialChain chain = robot::make_rcm_instrument(Eigen::Isometry3d::Identity());
+  const std::vector<bool> prismatic{false, false, true, false};
+  const Eigen::Vector4d q0(0.1, -0.2, 50.0, 0.3);
+  adapters::SimulatedArmOptions o;
+  o.initial_position = q0;
+  o.max_joint_speed = 100.0;  // mm/s for the insertion
+  sim_ = std::make_shared<adapters::SimulatedArm>(chain, o);
+  DeviceServerOptions s;
+  s.arm = options_.arm;
+  s.prismatic_joints = prismatic;
+  server_ = std::make_unique<DeviceServer>(participant_, sim_, s);
+  options_.dof = 4;
+  options_.prismatic_joints = prismatic;
+  DdsArm arm(participant_, options_);
+  ASSERT_TRUE(wait_until([&] { return ready(arm); }, 20s));
+  const Eigen::VectorXd on_topic = arm.proxy().latest_measured_js()->value.position;
+  EXPECT_TRUE(on_topic.isApprox(Eigen::Vector4d(0.1, -0.2, 0.05, 0.3), 1e-15)) << on_topic;
+  EXPECT_TRUE(arm.measured_js().value.position.isApprox(q0, 1e-15));
+  EXPECT_TRUE(arm.measured_cp().value.isApprox(chain.forward_kinematics(q0), 1e-12));
+  const Eigen::Vector4d q1(0.1, -0.2, 60.0, 0.3);
+  ASSERT_EQ(arm.servo_jp({q1, adapters::SteadyClock::now()}), CommandStatus::kAccepted);
+  ASSERT_TRUE(wait_until([&] { return sim_->setpoint_js().value.position.isApprox(q1); }, 20s));
+  EXPECT_NEAR(sim_->setpoint_js().value.position(2), 60.0, 1e-12) << "mm at the arm";
 }
 
 TEST_F(DdsArmTest, ADisabledArmRefusesCommands) {
