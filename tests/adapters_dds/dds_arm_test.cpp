@@ -29,6 +29,13 @@ using testing::test_domain;
 using testing::unique_topic;
 using testing::wait_until;
 
+/// `T` is `target`: position to 1e-6 mm and orientation to 1e-9 (the wrist turns after the
+/// position is reached, so both are needed).
+bool at(const Eigen::Isometry3d& T, const Eigen::Isometry3d& target) {
+  return (T.translation() - target.translation()).norm() < 1e-6 &&
+         (T.linear() - target.linear()).norm() < 1e-9;
+}
+
 const Eigen::VectorXd kHome = (Eigen::VectorXd(6) << 0.0, -0.6, 0.5, 0.0, 0.6, 0.0).finished();
 
 class DdsArmTest : public ::testing::Test {
@@ -51,7 +58,7 @@ class DdsArmTest : public ::testing::Test {
   }
   /// Samples arrive and the server's command readers are matched (only it subscribes servo_jp).
   static bool ready(DdsArm& arm) {
-    return arm.measured_cp().ok() && arm.operating_state().ok() &&
+    return arm.measured_cp().ok() && arm.measured_js().ok() && arm.operating_state().ok() &&
            arm.proxy().servo_jp_readers() > 0 && arm.proxy().servo_cv_readers() > 0;
   }
   adapters::PoseCommand pose_now(const Eigen::Isometry3d& T) {
@@ -105,6 +112,7 @@ TEST_F(DdsArmTest, ReadsInMmAndServoCpMovesTheRemoteArm) {
   EXPECT_EQ(arm.operating_state().value.state, adapters::OperatingStateKind::kEnabled);
   const adapters::Sample<adapters::JointState> js = arm.measured_js();
   const adapters::Sample<Eigen::Isometry3d> cp = arm.measured_cp();
+  ASSERT_EQ(js.value.position.size(), 6);
   EXPECT_TRUE(js.value.position.isApprox(kHome, 1e-15));
   // At rest: the forward kinematics of measured_js, back in mm after the trip in m.
   EXPECT_TRUE(
@@ -115,10 +123,11 @@ TEST_F(DdsArmTest, ReadsInMmAndServoCpMovesTheRemoteArm) {
   Eigen::Isometry3d target = cp.value;
   target.translation() += Eigen::Vector3d(4.0, 3.0, -2.0);
   ASSERT_EQ(arm.servo_cp(pose_now(target)), CommandStatus::kAccepted);
-  ASSERT_TRUE(wait_until(
-      [&] { return (arm.measured_cp().value.translation() - target.translation()).norm() < 1e-6; },
-      20s));
-  EXPECT_TRUE(sim_->measured_cp().value.isApprox(target, 1e-6));
+  ASSERT_TRUE(wait_until([&] { return at(arm.measured_cp().value, target); }, 20s));
+  EXPECT_TRUE(sim_->measured_cp().value.isApprox(target, 1e-6))
+      << sim_->measured_cp().value.matrix() << "\n"
+      << target.matrix() << "\n"
+      << arm.measured_cp().value.matrix();
   EXPECT_EQ(arm.command_counters().accepted, 1u);
 }
 

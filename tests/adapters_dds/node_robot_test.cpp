@@ -40,6 +40,13 @@ using testing::test_domain;
 using testing::wait_until;
 
 /// The node's start pose (tools/node_commands.cpp, home_position).
+/// `T` is `target`: position to 1e-6 mm and orientation to 1e-9 (the wrist turns after the
+/// position is reached, so both are needed).
+bool at(const Eigen::Isometry3d& T, const Eigen::Isometry3d& target) {
+  return (T.translation() - target.translation()).norm() < 1e-6 &&
+         (T.linear() - target.linear()).norm() < 1e-9;
+}
+
 const Eigen::VectorXd kHome = (Eigen::VectorXd(6) << 0.0, -0.6, 0.5, 0.0, 0.6, 0.0).finished();
 
 /// A child process, killed (SIGKILL) and reaped by the destructor if still running.
@@ -133,8 +140,7 @@ class NodeRobotTest : public ::testing::Test {
   static bool drive_to(DdsArm& arm, const Eigen::Isometry3d& target) {
     return wait_until(
         [&] {
-          if ((arm.measured_cp().value.translation() - target.translation()).norm() < 1e-6)
-            return true;
+          if (at(arm.measured_cp().value, target)) return true;
           (void)arm.servo_cp({target, SteadyClock::now()});
           std::this_thread::sleep_for(10ms);
           return false;

@@ -223,7 +223,12 @@ Subscriber<Message>::Subscriber(const Participant& participant, std::string_view
 }
 
 template <typename Message>
-Subscriber<Message>::~Subscriber() = default;
+Subscriber<Message>::~Subscriber() {
+  // The reader first: dds_delete waits for a running listener, which uses `value`, `callback` and
+  // the counters. Left to the member order, `value` (declared last) was destroyed while a sample
+  // arriving during destruction was still being converted into it (a crash seen in the tests).
+  impl_->reader.reset(0);
+}
 
 template <typename Message>
 SubscriberStats Subscriber<Message>::stats() const {
