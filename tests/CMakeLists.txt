@@ -50,6 +50,13 @@ if(ONLINESURG_BUILD_TOOLS)
   add_test(NAME cli.plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_plots_test.sh
                                   $<TARGET_FILE:onlinesurg_cli>)
   set_tests_properties(cli.plots PROPERTIES LABELS cli)
+  # The main job's page (issue 13): report.html self-contained, every picture decoded by
+  # headless Chromium (skipped without it).
+  add_test(NAME cli.report
+           COMMAND ${CMAKE_COMMAND} -E env ONLINESURG_DATA_DIR=${PROJECT_SOURCE_DIR}/data
+                   bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_report_test.sh
+                   $<TARGET_FILE:onlinesurg_cli>)
+  set_tests_properties(cli.report PROPERTIES LABELS cli SKIP_RETURN_CODE 77 TIMEOUT 300)
   # Batch jobs over machines (issue 12): --shard K/N and merge equal the unsharded run.
   add_test(NAME cli.shard COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_shard_test.sh
                                   $<TARGET_FILE:onlinesurg_cli>)

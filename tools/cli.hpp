@@ -106,6 +106,8 @@ class OutputSet {
 void add_camera_commands(CLI::App& app, Context& context);
 void add_stereo_commands(CLI::App& app, Context& context);
 void add_demo_command(CLI::App& app, Context& context);
+/// `run PROGRAM.json` (tools/run_command.cpp).
+void add_run_command(CLI::App& app, Context& context);
 void add_pattern_commands(CLI::App& app, Context& context);
 void add_sim_commands(CLI::App& app, Context& context);
 void add_gesture_commands(CLI::App& app, Context& context);

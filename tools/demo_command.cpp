@@ -3,9 +3,10 @@
 /// reference task (Fig. 1.6, step 4): the default projection pattern lit onto a simulated tissue
 /// scene, seen by the micro stereo pair, reconstructed by census + belief propagation and scored
 /// against the simulator's exact disparity (experiment::evaluate_simulated_pair, the same scoring
-/// as `experiment gcp`). Grows as the other steps are wired. With --program it also runs the
-/// reference program (program::run_simulated_dissection: gesture, visual servoing, depth, guided
-/// cut on simulated devices) and writes its steps and transitions under "program".
+/// as `experiment gcp`). Then the reference task itself, the guided dissection program on
+/// simulated devices (program::run_simulated_dissection: gesture, visual servoing, depth, guided
+/// cut), with its steps and transitions under "program" and its page, report.html
+/// (--no-program skips it).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,17 +16,19 @@
 #include "cli.hpp"
 #include "onlinesurg/camera.hpp"
 #include "onlinesurg/experiment.hpp"
+#include "onlinesurg/io/file.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
 #include "onlinesurg/pattern/pattern_io.hpp"
 #include "onlinesurg/program/simulated_run.hpp"
+#include "report.hpp"
 
 namespace onlinesurg::cli {
 namespace {
 
 struct DemoArgs {
   std::string output = "onlinesurg-demo";
-  bool program = false;
+  bool program = true;
 };
 
 /// A picture of the lens: a regular grid of undistorted lines drawn through the distortion model.
@@ -134,8 +137,8 @@ void print_demo(const nlohmann::json& result, const std::string& output) {
                 p["cut"]["rms_mm"].get<double>(), p["cut"]["max_mm"].get<double>(),
                 p["cut"]["length_mm"].get<double>());
   }
-  std::printf("  wrote %s/ (lens_grid.png, tissue_*.png, tissue_disparity.pfm, demo.json)\n",
-              output.c_str());
+  std::printf("  wrote %s/ (%slens_grid.png, tissue_*.png, tissue_disparity.pfm, demo.json)\n",
+              output.c_str(), result.contains("program") ? "report.html, " : "");
 }
 
 void run_demo(const Context& context, const DemoArgs& args) {
@@ -180,8 +183,17 @@ void run_demo(const Context& context, const DemoArgs& args) {
                            {"table_3_1_f125", table.rounded},
                            {"depth_chain", depth_chain_json(chain)},
                            {"outputs", outputs}};
-  if (args.program) {  // 5. the reference program on simulated devices (issue 13, first slice)
-    result["program"] = program::to_json(program::run_simulated_dissection({}, pattern));
+  if (args.program) {  // 5. the reference task: the guided dissection program, closed loop
+    const program::SimulatedDissectionOptions program_options;
+    const program::SimulatedDissectionRun run =
+        program::run_simulated_dissection(program_options, pattern);
+    result["program"] = program::to_json(run);
+    io::write_file_atomic(set.stage("report.html"),
+                          dissection_report_html(
+                              run, program_options,
+                              "onlinesurg demo: the embedded calibration, the default pattern, the "
+                              "simulated tissue, simulated devices"));
+    result["outputs"].push_back((fs::path(args.output) / "report.html").string());
   }
   io::write_json(set.stage("demo.json"), result);
   set.commit(guard);
@@ -194,9 +206,9 @@ void add_demo_command(CLI::App& app, Context& context) {
   auto args = std::make_shared<DemoArgs>();
   CLI::App* demo = app.add_subcommand("demo", "Run the main job on the embedded default data");
   demo->add_option("-o,--output", args->output, "Output folder");
-  demo->add_flag("--program", args->program,
-                 "Also run the guided dissection program on simulated devices (\"program\" in "
-                 "demo.json)");
+  demo->add_flag("--program,!--no-program", args->program,
+                 "Run the guided dissection program on simulated devices (\"program\" in "
+                 "demo.json, report.html); --no-program runs the component chain only");
   add_json_flag(*demo, context);
   demo->callback([&context, args] { run_demo(context, *args); });
 }

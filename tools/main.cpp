@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   cli::add_limit_options(app);
 
   cli::add_demo_command(app, context);
+  cli::add_run_command(app, context);
   cli::add_camera_commands(app, context);
   cli::add_pattern_commands(app, context);
   cli::add_sim_commands(app, context);

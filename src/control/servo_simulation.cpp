@@ -50,17 +50,6 @@ camera::PinholeCamera laparoscope(const ServoSimulationOptions& o) {
 
 Eigen::Vector2d project(const Eigen::Vector3d& p) { return {p.x() / p.z(), p.y() / p.z()}; }
 
-/// RCM frame at `trocar` with z pointing at `towards`.
-Eigen::Isometry3d rcm_frame(const Eigen::Vector3d& trocar, const Eigen::Vector3d& towards) {
-  const Eigen::Vector3d z = (towards - trocar).normalized();
-  Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z);
-  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  Eigen::Matrix3d R;
-  R << x, z.cross(x), z;
-  return make_transform(R, trocar);
-}
-
 /// The servo gains with the simulated laparoscope's focal length.
 ServoOptions servo_options(const ServoSimulationOptions& o) {
   ServoOptions so = o.servo;
@@ -139,7 +128,7 @@ struct InstrumentTask {
         T_right_left(
             make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-options.baseline, 0, 0))),
         chain(robot::make_rcm_instrument(
-            rcm_frame(options.instrument_trocar, options.instrument_start))),
+            robot::rcm_frame_towards(options.instrument_trocar, options.instrument_start))),
         s_goal(project(options.target).x(), project(options.target).y(),
                project(T_right_left * options.target).x(),
                project(T_right_left * options.target).y()),

@@ -1,11 +1,13 @@
 #include "onlinesurg/io/json.hpp"
 
+#include <cmath>
 #include <unordered_set>
 #include <vector>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/io/file.hpp"
+#include "onlinesurg/io/json_fields.hpp"
 
 namespace onlinesurg::io {
 namespace {
@@ -75,6 +77,32 @@ const Json& json_at(const Json& object, const std::string& key, const std::strin
 
 void write_json(const std::filesystem::path& path, const Json& value) {
   write_file_atomic(path, value.dump(2) + "\n");
+}
+
+void json_check_keys(const Json& object, std::initializer_list<const char*> allowed,
+                     const std::string& where, const std::string& source) {
+  if (!object.is_object()) throw InputError(source, where + " must be a JSON object");
+  for (const auto& [key, value] : object.items()) {
+    bool known = false;
+    for (const char* a : allowed) known = known || key == a;
+    if (!known) {
+      std::string list;
+      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      throw InputError(source, where + ": unknown key '" + key + "' (allowed: " + list + ")");
+    }
+  }
+}
+
+Eigen::Vector3d json_vec3_or(const Json& object, const std::string& key,
+                             const Eigen::Vector3d& fallback, const std::string& where,
+                             const std::string& source) {
+  if (!object.contains(key)) return fallback;
+  const std::vector<double> v = json_get<std::vector<double>>(object, key, source);
+  if (v.size() != 3) throw InputError(source, where + ": '" + key + "' must have 3 numbers");
+  for (const double x : v) {
+    if (!std::isfinite(x)) throw InputError(source, where + ": '" + key + "' must be finite");
+  }
+  return {v[0], v[1], v[2]};
 }
 
 }  // namespace onlinesurg::io

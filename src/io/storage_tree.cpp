@@ -368,7 +368,8 @@ class BlockParser {
       if (ended) scalars_.fail(number, "content after the '...' document end");
       if (body.front() == '%') {
         if (!in_header) scalars_.fail(number, "a '%' directive after the content");
-        continue;  // the version directive, checked by the scan before
+        check_directive(body, number);
+        continue;
       }
       if (body.substr(0, 3) == "---" && (body.size() == 3 || body[3] == ' ')) {
         if (!in_header)
@@ -386,6 +387,15 @@ class BlockParser {
     }
   }
 
+  /// The only directive OpenCV writes is the YAML version, "%YAML:1.0" (the spec's "%YAML 1.2"
+  /// too); anything else (%TAG, other versions) would change what the rest of the file means.
+  void check_directive(std::string_view body, std::size_t number) const {
+    const std::string_view head = body.substr(0, 8);
+    const std::string_view minor = body.size() > 8 ? body.substr(8) : std::string_view();
+    const bool version = (head == "%YAML:1." || head == "%YAML 1.") && !minor.empty() &&
+                         minor.find_first_not_of("0123456789") == std::string_view::npos;
+    if (!version) scalars_.fail(number, "unsupported directive (only %YAML:1.x is read)");
+  }
   static bool is_item(std::string_view s) { return s[0] == '-' && (s.size() == 1 || s[1] == ' '); }
   /// Length of a leading `key:` (followed by a blank or the end), 0 when there is none.
   static std::size_t key_length(std::string_view s) {

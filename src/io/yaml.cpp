@@ -24,103 +24,14 @@ namespace onlinesurg::io {
 
 namespace {
 
-/// A cheap pass over a FileStorage text before OpenCV parses it: OpenCV's parsers recurse once
-/// per nesting level (a 40,000-deep `[[[...]]]` overflows the stack) and read integers with
-/// strtol into an int (99999999999999 becomes 276447231), so both are refused here.
-class StorageScan {
+/// A cheap pass over an XML FileStorage text before OpenCV parses it: OpenCV's parser recurses
+/// once per nesting level (a 40,000-deep document overflows the stack) and reads integers with
+/// strtol into an int (99999999999999 becomes 276447231), so both are refused here. YAML and
+/// JSON never reach OpenCV's parsers as written (storage_tree.hpp refuses the same itself).
+class XmlScan {
  public:
-  StorageScan(std::string_view text, std::string source)
+  XmlScan(std::string_view text, std::string source)
       : text_(text), source_(std::move(source)), max_depth_(input_limits().max_nesting_depth) {}
-
-  /// YAML (indentation, `- ` items and flow brackets) or JSON (brackets and braces).
-  void scan_yaml_or_json(bool json) {
-    std::vector<std::size_t> indents;  // block nesting of YAML, by indentation
-    char quote = 0;
-    while (next_line()) {
-      std::size_t i = line_.find_first_not_of(' ');
-      if (i == std::string_view::npos) continue;
-      if (!json && quote == 0 && flow_ == 0 && line_[i] == '%' && seen_content_) {
-        // Directives come before the document; OpenCV 4.6 hung on "----a\n----b\n% " (fuzzer).
-        throw InputError(source_, detail::concat("a '%' directive after the content", where()));
-      }
-      if (!json && quote == 0 && flow_ == 0 && line_[i] == '%') {
-        check_directive(line_.substr(i));
-        continue;
-      }
-      if (!json && quote == 0 && flow_ == 0 && line_[i] != '#' && line_[i] != '%')
-        check_block_line(i, indents);
-      int items = 0;  // compact nested sequences: "- - - x"
-      char previous = 0;
-      for (; i < line_.size(); ++i) {
-        const char c = line_[i];
-        if (quote != 0) {
-          if (c == '\\' && quote == '"')
-            ++i;
-          else if (c == quote)
-            quote = 0;
-          previous = 'q';
-          continue;
-        }
-        if (c == ' ' || c == '\t' || c == '\r') continue;
-        const bool value_start = previous == 0 || std::strchr(":[{,-?", previous) != nullptr;
-        if (c == '#' && !json && (i == 0 || line_[i - 1] == ' ')) break;
-        if ((c == '"' || c == '\'') && (json || value_start)) {
-          quote = c;
-        } else if (c == '[' || c == '{') {
-          ++flow_;
-        } else if (c == ']' || c == '}') {
-          flow_ = std::max(0, flow_ - 1);
-        } else if (c == '-' && !json && flow_ == 0 && value_start && i + 1 < line_.size() &&
-                   line_[i + 1] == ' ') {
-          ++items;
-        } else if (value_start) {
-          check_integer(token_at(i, " \t\r,]}#"));
-        }
-        check_depth(static_cast<int>(indents.size()) + items + flow_);
-        previous = c;
-      }
-      if (json) quote = 0;  // JSON strings do not span lines
-    }
-    // A '[' or '{' never closed is malformed; OpenCV 4.6's parser hung on one such document
-    // (fuzzer finding: " cv-icvta:v2 [cx\nx\n\xa0 ") instead of reporting it.
-    if (!json && flow_ > 0)
-      throw InputError(source_, "a '[' or '{' is never closed (at the end of the file)");
-  }
-
-  /// A block line of YAML (not a comment or directive) at indentation `i`: document markers,
-  /// lines that only look like one, and the block nesting by indentation.
-  void check_block_line(std::size_t i, std::vector<std::size_t>& indents) {
-    const bool content_before = seen_content_;
-    seen_content_ = true;  // a "---" marker ends the directives too
-    const std::string_view rest = line_.substr(i);
-    const bool marker =
-        rest.substr(0, 3) == "---" && (rest.size() == 3 || rest[3] == ' ' || rest[3] == '\r');
-    if (marker && content_before) {
-      // One document a file: OpenCV 4.6's parser hung on a stream of several (fuzzer finding:
-      // "---\n!: L:2.0\n;---\n#a\n---\n#--").
-      throw InputError(source_, detail::concat("a second '---' document marker: one document "
-                                               "a file",
-                                               where()));
-    }
-    if (marker) {
-      // OpenCV writes "---" alone; its parser hung on "---  tati%YAML:1.0" followed by an
-      // open quote (fuzzer finding), so a document marker carries nothing but a comment.
-      const std::size_t after = rest.find_first_not_of(" \r", 3);
-      if (after != std::string_view::npos && rest[after] != '#')
-        throw InputError(source_,
-                         detail::concat("content after the '---' document marker", where()));
-    } else {
-      // Not a marker but starting like one ("-----  tati"): OpenCV 4.6's parser hung on such
-      // a line followed by a quoted "---" (fuzzer finding); no calibration file has one.
-      if (rest.substr(0, 2) == "--")
-        throw InputError(source_, detail::concat("a line starting with '--' that is no '---' "
-                                                 "document marker",
-                                                 where()));
-      check_base_indent(i);
-      while (!indents.empty() && indents.back() > i) indents.pop_back();
-      if (indents.empty() || indents.back() < i) indents.push_back(i);
-    }
-  }
 
   /// XML: open tags minus close tags; integers in text content.
   void scan_xml() {
@@ -148,19 +59,6 @@ class StorageScan {
   }
 
  private:
-  bool next_line() {
-    if (pos_ > text_.size()) return false;
-    std::size_t end = text_.find('\n', pos_);
-    if (end == std::string_view::npos) end = text_.size();
-    line_ = text_.substr(pos_, end - pos_);
-    pos_ = end + 1;
-    ++line_number_;
-    return true;
-  }
-  std::string_view token_at(std::size_t i, const char* stops) const {
-    const std::size_t end = line_.find_first_of(stops, i);
-    return line_.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i);
-  }
   std::string_view token_at_text(std::size_t i, const char* stops) const {
     const std::size_t end = text_.find_first_of(stops, i);
     return text_.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i);
@@ -198,31 +96,10 @@ class StorageScan {
                      "not an OpenCV XML document: it must begin with "
                      "<?xml version=\"1.0\"?> and the root <opencv_storage>");
   }
-  /// The only directive OpenCV writes and reads is the YAML version; its parser hung on other
-  /// '%' lines (fuzzer finding: "%ccc{\n   cccYAML:1.0\n---"), so they are refused.
-  void check_directive(std::string_view directive) const {
-    std::string_view rest = directive;
-    while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\r')) rest.remove_suffix(1);
-    const std::string_view minor = rest.size() > 8 ? rest.substr(8) : std::string_view();
-    const bool version = (rest.substr(0, 8) == "%YAML:1." || rest.substr(0, 8) == "%YAML 1.") &&
-                         !minor.empty() &&
-                         minor.find_first_not_of("0123456789") == std::string_view::npos;
-    if (version) return;
-    throw InputError(source_,
-                     detail::concat("unsupported directive (only %YAML:1.x is read)", where()));
-  }
-  /// A block line indented less than the first key is invalid YAML, and OpenCV 4.6's parser
-  /// loops forever on some of them (fuzzer finding: "   a: 3\nD1: -6,\n    x").
-  void check_base_indent(std::size_t indent) {
-    if (!base_indent_) base_indent_ = indent;
-    if (indent >= *base_indent_) return;
-    throw InputError(source_, detail::concat("indented less than the first key", where()));
-  }
   void check_depth(int depth) const {
     if (depth <= max_depth_) return;
     throw InputError(
-        source_,
-        detail::concat("nesting deeper than the limit max_nesting_depth = ", max_depth_, where()));
+        source_, detail::concat("nesting deeper than the limit max_nesting_depth = ", max_depth_));
   }
   /// A decimal or hexadecimal integer literal (what OpenCV reads as int) must fit an int.
   void check_integer(std::string_view token) const {
@@ -246,26 +123,16 @@ class StorageScan {
     if (errno != ERANGE && value >= std::numeric_limits<int>::min() &&
         value <= std::numeric_limits<int>::max())
       return;
-    throw InputError(source_,
-                     detail::concat("integer ", literal, " is outside the range of int", where()));
-  }
-  [[nodiscard]] std::string where() const {
-    return line_number_ > 0 ? detail::concat(" (line ", line_number_, ")") : std::string();
+    throw InputError(source_, detail::concat("integer ", literal, " is outside the range of int"));
   }
 
   std::string_view text_;
   std::string source_;
   int max_depth_;
-  std::size_t pos_ = 0;
-  std::size_t line_number_ = 0;
-  std::string_view line_;
-  int flow_ = 0;
-  std::optional<std::size_t> base_indent_;
-  bool seen_content_ = false;
 };
 
 /// OpenCV keeps both entries of a key given twice in one mapping and returns the first; a
-/// duplicate hides a typo or an edit conflict, so it is refused. Depth is bounded by the scan.
+/// duplicate hides a typo or an edit conflict, so it is refused. Depth is bounded by the parsers.
 void check_duplicate_keys(const cv::FileNode& node, const std::string& source) {
   if (node.isMap()) {
     std::vector<std::string> keys = node.keys();
@@ -312,11 +179,7 @@ cv::FileStorage parse_storage(const std::string& text, StorageFormat format,
   if (const auto nul = text.find('\0'); nul != std::string::npos)
     throw InputError(source,
                      detail::concat("holds a NUL byte at offset ", nul, ", not a text file"));
-  StorageScan scan(text, source);
-  if (format == StorageFormat::kXml)
-    scan.scan_xml();
-  else
-    scan.scan_yaml_or_json(format == StorageFormat::kJson);
+  if (format == StorageFormat::kXml) XmlScan(text, source).scan_xml();
   const char* name = format == StorageFormat::kJson  ? "JSON"
                      : format == StorageFormat::kXml ? "XML"
                                                      : "YAML";

@@ -26,6 +26,7 @@ constexpr const char* kSafe = "safe";
 
 /// Where the blade starts along the planned path, mm (as control::simulate_cut).
 constexpr double kStartR = 1.0;
+constexpr double kMaxReachMm = 10000.0;  ///< positions and path sizes beyond 10 m are refused
 
 StateMachine make_machine() {
   StateMachine m(kIdle, kSafe);
@@ -48,17 +49,6 @@ StateMachine make_machine() {
 
 Eigen::Vector2d project(const Eigen::Vector3d& p) { return {p.x() / p.z(), p.y() / p.z()}; }
 
-/// RCM frame at `trocar` with z pointing at `towards` (as control's servo simulation).
-Eigen::Isometry3d rcm_frame(const Eigen::Vector3d& trocar, const Eigen::Vector3d& towards) {
-  const Eigen::Vector3d z = (towards - trocar).normalized();
-  Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z);
-  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  Eigen::Matrix3d R;
-  R << x, z.cross(x), z;
-  return make_transform(R, trocar);
-}
-
 double seconds_between(adapters::TimePoint a, adapters::TimePoint b) {
   return std::chrono::duration<double>(b - a).count();
 }
@@ -72,8 +62,14 @@ control::ServoOptions servo_options(const GuidedDissectionOptions& o) {
 }  // namespace
 
 bool GuidedDissectionCalibration::is_valid(std::string* why) const {
-  if (!(instrument_trocar.allFinite() && incision_point.allFinite()))
-    return invalid(why, "trocar and incision point must be finite");
+  // A workspace of metres, not light years: beyond it the kinematics overflow long before
+  // anything physical happens.
+  if (!(instrument_trocar.allFinite() && instrument_trocar.norm() <= kMaxReachMm))
+    return invalid(why, detail::concat("instrument_trocar must be finite and within ", kMaxReachMm,
+                                       " mm of the camera"));
+  if (!(incision_point.allFinite() && incision_point.norm() <= kMaxReachMm))
+    return invalid(why, detail::concat("incision_point must be finite and within ", kMaxReachMm,
+                                       " mm of the camera"));
   if (!(incision_point.z() > 0.0))
     return invalid(why, "the incision point must be in front of the camera");
   if (!(focal_px > 0.0 && std::isfinite(focal_px))) return invalid(why, "focal_px must be > 0");
@@ -92,15 +88,25 @@ bool GuidedDissectionOptions::is_valid(std::string* why) const {
   if (command_gesture.empty()) return invalid(why, "command_gesture must not be empty");
   if (!(vision_rate_hz > 0.0 && vision_rate_hz <= guide.rate_hz))
     return invalid(why, "vision_rate_hz must be in (0, guide.rate_hz]");
-  if (!(servo_tolerance_px > 0.0 && servo_timeout_s > 0.0 && cut_timeout_s > 0.0))
-    return invalid(why, "tolerance and timeouts must be > 0");
-  if (!(std::isfinite(servo_timeout_s) && std::isfinite(cut_timeout_s)))
-    return invalid(why, "timeouts must be finite");
-  if (!(feature_noise_px >= 0.0 && blade_vision_noise >= 0.0))
-    return invalid(why, "noise must be >= 0");
-  if (!(std::isfinite(path_amplitude) && path_wavelength > 0.0 && path_length > 2.0 * kStartR &&
-        std::isfinite(path_length) && std::isfinite(start_offset)))
-    return invalid(why, "bad path geometry");
+  if (!(servo_tolerance_px > 0.0 && std::isfinite(servo_tolerance_px)))
+    return invalid(why, "servo_tolerance_px must be finite and > 0");
+  if (!(servo_timeout_s > 0.0 && std::isfinite(servo_timeout_s)))
+    return invalid(why, "servo_timeout_s must be finite and > 0");
+  if (!(cut_timeout_s > 0.0 && std::isfinite(cut_timeout_s)))
+    return invalid(why, "cut_timeout_s must be finite and > 0");
+  if (!(feature_noise_px >= 0.0 && std::isfinite(feature_noise_px)))
+    return invalid(why, "feature_noise_px must be finite and >= 0");
+  if (!(blade_vision_noise >= 0.0 && std::isfinite(blade_vision_noise)))
+    return invalid(why, "blade_vision_noise must be finite and >= 0");
+  if (!(std::abs(path_amplitude) <= kMaxReachMm))
+    return invalid(why, detail::concat("path_amplitude must be within ±", kMaxReachMm, " mm"));
+  if (!(path_wavelength > 0.0 && path_wavelength <= kMaxReachMm))
+    return invalid(why, detail::concat("path_wavelength must be in (0, ", kMaxReachMm, "] mm"));
+  if (!(path_length > 2.0 * kStartR && path_length <= kMaxReachMm))
+    return invalid(
+        why, detail::concat("path_length must be in (", 2.0 * kStartR, ", ", kMaxReachMm, "] mm"));
+  if (!(std::abs(start_offset) <= kMaxReachMm))
+    return invalid(why, detail::concat("start_offset must be within ±", kMaxReachMm, " mm"));
   if (trace_every < 1) return invalid(why, "trace_every must be >= 1");
   return true;
 }
@@ -301,6 +307,9 @@ void GuidedDissection::step_depth(double t) {
     result_.depth_ran = true;
     result_.depth_metrics = r.runs.front().metrics;
     result_.depth_seconds = r.seconds;
+    result_.depth_left = r.pair.left_sensor;
+    result_.depth_disparity = r.runs.front().result.disparity;
+    result_.depth_truth = r.pair.truth;
     result_.steps[3].error = r.runs.front().metrics.rms;
     end_step(4, t, "done");
   } else {
@@ -425,8 +434,8 @@ void GuidedDissection::score_cut_step(double t, const Eigen::Vector2d& device, d
 std::unique_ptr<adapters::SimulatedArm> simulated_instrument_arm(
     const GuidedDissectionCalibration& calibration, const Eigen::Vector3d& tip_start,
     std::shared_ptr<const adapters::Clock> clock, double max_joint_speed) {
-  robot::SerialChain chain =
-      robot::make_rcm_instrument(rcm_frame(calibration.instrument_trocar, tip_start));
+  robot::SerialChain chain = robot::make_rcm_instrument(
+      robot::rcm_frame_towards(calibration.instrument_trocar, tip_start));
   const std::optional<robot::JointVector> q0 = robot::rcm_inverse_kinematics(chain, tip_start);
   check_argument(q0.has_value(), "simulated_instrument_arm: the start coincides with the trocar");
   adapters::SimulatedArmOptions o;

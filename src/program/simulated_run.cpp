@@ -12,7 +12,8 @@ namespace onlinesurg::program {
 bool SimulatedDissectionOptions::is_valid(std::string* why) const {
   std::string inner;
   if (!program.is_valid(&inner)) return invalid(why, "program: " + inner);
-  if (!tip_start.allFinite()) return invalid(why, "tip_start must be finite");
+  if (!(tip_start.allFinite() && tip_start.norm() <= 10000.0))
+    return invalid(why, "tip_start must be finite and within 10000 mm of the camera");
   if (!(max_seconds > 0.0 && max_seconds < 3600.0))
     return invalid(why, "max_seconds must be in (0, 3600) s");
   return true;

@@ -36,6 +36,21 @@ std::optional<Vector6d> trocar_constrained_twist(const Eigen::Vector3d& v_E, dou
   return twist;
 }
 
+Eigen::Isometry3d rcm_frame_towards(const Eigen::Vector3d& trocar, const Eigen::Vector3d& towards) {
+  const Eigen::Vector3d axis = towards - trocar;
+  if (!trocar.allFinite() || !towards.allFinite() || !(axis.norm() > 0.0))
+    throw InvalidArgument(
+        "rcm_frame_towards: the trocar and the point it faces must be finite and "
+        "distinct");
+  const Eigen::Vector3d z = axis.normalized();
+  Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z);
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();  // z along world y: any x ⟂ z will do
+  x.normalize();
+  Eigen::Matrix3d R;
+  R << x, z.cross(x), z;
+  return make_transform(R, trocar);
+}
+
 SerialChain make_rcm_instrument(const Eigen::Isometry3d& T_world_rcm,
                                 const InstrumentGeometry& geometry, bool with_wrist) {
   check_options(geometry, "InstrumentGeometry");

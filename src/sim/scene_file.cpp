@@ -9,50 +9,25 @@
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/io/image.hpp"
+#include "onlinesurg/io/json_fields.hpp"
 #include "onlinesurg/sim/mesh_io.hpp"
 #include "onlinesurg/sim/procedural.hpp"
 
 namespace onlinesurg::sim {
 namespace {
 
-void check_keys(const io::Json& object, std::initializer_list<const char*> allowed,
-                const std::string& where, const std::string& source) {
-  if (!object.is_object()) throw InputError(source, where + " must be a JSON object");
-  for (const auto& [key, value] : object.items()) {
-    bool known = false;
-    for (const char* a : allowed) known = known || key == a;
-    if (!known) {
-      std::string list;
-      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-      throw InputError(source, where + ": unknown key '" + key + "' (allowed: " + list + ")");
-    }
-  }
-}
-
-Eigen::Vector3d vec3(const io::Json& object, const std::string& key,
-                     const Eigen::Vector3d& fallback, const std::string& where,
-                     const std::string& source) {
-  if (!object.contains(key)) return fallback;
-  const std::vector<double> v = io::json_get<std::vector<double>>(object, key, source);
-  if (v.size() != 3) throw InputError(source, where + ": '" + key + "' must have 3 numbers");
-  for (const double x : v) {
-    if (!std::isfinite(x)) throw InputError(source, where + ": '" + key + "' must be finite");
-  }
-  return {v[0], v[1], v[2]};
-}
-
 std::shared_ptr<const Texture> texture(const io::Json& j, const std::string& where,
                                        const std::filesystem::path& base_dir,
                                        const std::string& source) {
-  check_keys(j, {"file", "texel_mm", "origin", "u_axis", "v_axis"}, where, source);
+  io::json_check_keys(j, {"file", "texel_mm", "origin", "u_axis", "v_axis"}, where, source);
   std::filesystem::path file = io::json_get<std::string>(j, "file", source);
   if (file.is_relative()) file = base_dir / file;
   auto t = std::make_shared<Texture>();
   t->image = Texture::from_image(io::read_image(file, io::ImageMode::kGray));
   t->texel_mm = io::json_get_or<double>(j, "texel_mm", t->texel_mm, source);
-  t->origin = vec3(j, "origin", {0, 0, 0}, where, source);
-  t->u_axis = vec3(j, "u_axis", {1, 0, 0}, where, source).normalized();
-  t->v_axis = vec3(j, "v_axis", {0, 1, 0}, where, source).normalized();
+  t->origin = io::json_vec3_or(j, "origin", {0, 0, 0}, where, source);
+  t->u_axis = io::json_vec3_or(j, "u_axis", {1, 0, 0}, where, source).normalized();
+  t->v_axis = io::json_vec3_or(j, "v_axis", {0, 1, 0}, where, source).normalized();
   std::string why;
   if (!t->is_valid(&why)) throw InputError(source, where + ": " + why);
   return t;
@@ -63,7 +38,8 @@ Material material(const io::Json& object, const std::string& where,
   Material m;
   if (!object.contains("material")) return m;
   const io::Json& j = object["material"];
-  check_keys(j, {"albedo", "specular", "shininess", "texture"}, where + ".material", source);
+  io::json_check_keys(j, {"albedo", "specular", "shininess", "texture"}, where + ".material",
+                      source);
   m.albedo = io::json_get_or<double>(j, "albedo", m.albedo, source);
   m.specular = io::json_get_or<double>(j, "specular", m.specular, source);
   m.shininess = io::json_get_or<double>(j, "shininess", m.shininess, source);
@@ -89,45 +65,45 @@ void add_object(Scene& scene, const io::Json& o, std::size_t index,
   const std::string type = io::json_get<std::string>(o, "type", source);
   try {
     if (type == "plane") {
-      check_keys(o, {"type", "point", "normal", "material"}, where, source);
-      scene.add_plane(vec3(o, "point", {0, 0, 10}, where, source),
-                      vec3(o, "normal", {0, 0, -1}, where, source),
+      io::json_check_keys(o, {"type", "point", "normal", "material"}, where, source);
+      scene.add_plane(io::json_vec3_or(o, "point", {0, 0, 10}, where, source),
+                      io::json_vec3_or(o, "normal", {0, 0, -1}, where, source),
                       material(o, where, base_dir, source));
     } else if (type == "sphere") {
-      check_keys(o, {"type", "center", "radius", "material"}, where, source);
-      scene.add_sphere(vec3(o, "center", {0, 0, 10}, where, source),
+      io::json_check_keys(o, {"type", "center", "radius", "material"}, where, source);
+      scene.add_sphere(io::json_vec3_or(o, "center", {0, 0, 10}, where, source),
                        io::json_get<double>(o, "radius", source),
                        material(o, where, base_dir, source));
     } else if (type == "mesh") {
-      check_keys(o,
-                 {"type", "file", "size", "center", "rotation", "scale", "translation", "material"},
-                 where, source);
+      io::json_check_keys(
+          o, {"type", "file", "size", "center", "rotation", "scale", "translation", "material"},
+          where, source);
       std::filesystem::path file = io::json_get<std::string>(o, "file", source);
       if (file.is_relative()) file = base_dir / file;
       TriangleMesh mesh = load_mesh(file);
-      const Eigen::Vector3d centre = vec3(o, "center", {0, 0, 10}, where, source);
+      const Eigen::Vector3d centre = io::json_vec3_or(o, "center", {0, 0, 10}, where, source);
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
       if (o.contains("size")) {
         if (o.contains("scale") || o.contains("translation")) {
           throw InputError(source, where + ": give either size/center or scale/translation");
         }
         mesh = fit_mesh(mesh, io::json_get<double>(o, "size", source), Eigen::Vector3d::Zero());
-        pose.linear() = euler_deg(vec3(o, "rotation", {0, 0, 0}, where, source));
+        pose.linear() = euler_deg(io::json_vec3_or(o, "rotation", {0, 0, 0}, where, source));
         pose.translation() = centre;
       } else {
         const double scale = io::json_get_or<double>(o, "scale", 1.0, source);
         if (!(scale > 0.0 && std::isfinite(scale)))
           throw InputError(source, where + ": scale must be > 0");
         for (auto& v : mesh.vertices) v *= static_cast<float>(scale);
-        pose.linear() = euler_deg(vec3(o, "rotation", {0, 0, 0}, where, source));
-        pose.translation() = vec3(o, "translation", {0, 0, 0}, where, source);
+        pose.linear() = euler_deg(io::json_vec3_or(o, "rotation", {0, 0, 0}, where, source));
+        pose.translation() = io::json_vec3_or(o, "translation", {0, 0, 0}, where, source);
       }
       for (const auto& v : mesh.vertices) {  // float overflow of a huge size or scale
         if (!v.allFinite()) throw InputError(source, where + ": the scaled mesh is not finite");
       }
       scene.add_mesh(mesh, material(o, where, base_dir, source), pose);
     } else if (const std::optional<SceneKind> kind = parse_scene_kind(type)) {
-      check_keys(o, {"type", "distance", "tilt", "grid", "material"}, where, source);
+      io::json_check_keys(o, {"type", "distance", "tilt", "grid", "material"}, where, source);
       ProceduralOptions p;
       p.kind = *kind;
       p.distance_mm = io::json_get_or<double>(o, "distance", p.distance_mm, source);
@@ -151,7 +127,7 @@ void add_object(Scene& scene, const io::Json& o, std::size_t index,
 
 SceneDescription parse_scene(const io::Json& json, const std::filesystem::path& base_dir,
                              const std::string& source) {
-  check_keys(json, {"ambient", "objects", "projector"}, "scene", source);
+  io::json_check_keys(json, {"ambient", "objects", "projector"}, "scene", source);
   SceneDescription out;
   const double ambient = io::json_get_or<double>(json, "ambient", 0.05, source);
   if (!(ambient >= 0.0 && ambient <= 1.0)) throw InputError(source, "ambient must be in [0, 1]");
@@ -169,9 +145,10 @@ SceneDescription parse_scene(const io::Json& json, const std::filesystem::path& 
   }
   if (json.contains("projector")) {
     const io::Json& p = json["projector"];
-    check_keys(p, {"position", "rotation", "tilt", "intensity"}, "projector", source);
+    io::json_check_keys(p, {"position", "rotation", "tilt", "intensity"}, "projector", source);
     ProjectorPlacement placement;
-    placement.position_mm = vec3(p, "position", placement.position_mm, "projector", source);
+    placement.position_mm =
+        io::json_vec3_or(p, "position", placement.position_mm, "projector", source);
     placement.rotation_deg = io::json_get_or<double>(p, "rotation", 0.0, source);
     const std::vector<double> tilt =
         io::json_get_or<std::vector<double>>(p, "tilt", {0.0, 0.0}, source);

@@ -79,9 +79,10 @@ check "missing option" 2 "$cli" undistort --camera "$cam"
 printf '%s\n' '-2000,-2000' >"$tmp/far.csv"
 check "uninvertible point" 1 "$cli" undistort --camera "$cam" --points "$tmp/far.csv"
 
-# demo on the embedded data, human and JSON.
-check "demo" 0 "$cli" demo -o "$tmp/demo" --quiet
+# demo on the embedded data: the component chain alone (human), then the whole main job (JSON).
+check "demo" 0 "$cli" demo -o "$tmp/demo" --no-program --quiet
 [ -s "$tmp/demo/lens_grid.png" ] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: demo png" >&2; }
+[ ! -e "$tmp/demo/report.html" ] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: demo --no-program wrote report.html" >&2; }
 check "demo json" 0 "$cli" demo -o "$tmp/demo" --json --quiet
 valid_json "demo json" "$tmp/out"
 # The depth chain reconstructs the simulated tissue: few bad pixels against the exact truth.
@@ -95,8 +96,8 @@ assert d["gcps"] > 1000 and d["gcp_median_error_px"] < 0.6, d
 PY
 then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: demo depth chain accuracy" >&2; fi
 [ -s "$tmp/demo/tissue_disparity.png" ] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: demo disparity png" >&2; }
-# demo --program: the guided dissection runs to its end on simulated devices, every step numbered.
-check "demo program" 0 "$cli" demo -o "$tmp/demo" --program --json --quiet
+# The main job: the guided dissection runs to its end on simulated devices, every step numbered,
+# and its page is written beside demo.json (the page itself: cli_report_test.sh).
 if python3 - "$tmp/out" <<'PY'
 import json, sys
 p = json.load(open(sys.argv[1]))["program"]
@@ -107,5 +108,30 @@ assert p["cut"]["rms_mm"] < 0.05 and p["commands_finite"], p["cut"]
 assert p["transitions"][-1]["to"] == "done", p["transitions"]
 PY
 then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: demo program" >&2; fi
+[ -s "$tmp/demo/report.html" ] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: demo report.html" >&2; }
+
+# run PROGRAM.json: a program described by a file; bad files are refused naming the field.
+printf '{"pattern": "none", "cut": {"length_mm": 20}}' >"$tmp/program.json"
+check "run" 0 "$cli" run "$tmp/program.json" -o "$tmp/run" --json --quiet
+if python3 - "$tmp/out" "$tmp/run/run.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+assert p == json.load(open(sys.argv[2])), "stdout differs from run.json"
+assert p["state"] == "done" and p["devices"] == "simulated", p["state"]
+assert [s["outcome"] for s in p["steps"]] == ["done", "skipped", "done", "skipped", "done", "done"], p["steps"]
+assert 15 < p["cut"]["length_mm"] < 25, p["cut"]
+PY
+then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: run program" >&2; fi
+[ -s "$tmp/run/report.html" ] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: run report.html" >&2; }
+printf '{"devices": "dds"}' >"$tmp/bad_program.json"
+check "run unsupported devices" 2 "$cli" run "$tmp/bad_program.json" -o "$tmp/run_bad" --quiet
+grep -q "bad_program.json.*devices" "$tmp/err" && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: run error names the field" >&2; }
+printf '{"cut": {"length_mm": 20' >"$tmp/bad_program.json"
+check "run malformed" 2 "$cli" run "$tmp/bad_program.json" -o "$tmp/run_bad" --quiet
+printf '{"pattern": "none", "performed_gesture": "null"}' >"$tmp/program.json"
+check "run rejected manipulation" 0 "$cli" run "$tmp/program.json" -o "$tmp/run" --json --quiet
+python3 -c 'import json,sys; assert json.load(open(sys.argv[1]))["state"] == "rejected"' "$tmp/out" && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: run rejected" >&2; }
+printf '{"pattern": "none", "max_seconds": 3}' >"$tmp/program.json"
+check "run out of time" 1 "$cli" run "$tmp/program.json" -o "$tmp/run" --quiet
 
 finish

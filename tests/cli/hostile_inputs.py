@@ -124,6 +124,8 @@ def make_seeds(cli, data, work):
                 ' "transition": [[0.7, 0.3], [0.4, 0.6]], "emission": [[0.9, 0.1], [0.2, 0.8]]}')
     with open(os.path.join(seeds, "sequences.txt"), "w") as f:
         f.write("0 1 1 0\n1 1 0\n")
+    with open(os.path.join(seeds, "program.json"), "w") as f:  # quick: no depth step, a short cut
+        f.write('{"pattern": "none", "max_seconds": 40, "cut": {"length_mm": 20}}')
     demo = next(os.path.join(r, n) for r, _, ns in os.walk(os.path.join(seeds, "demos"))
                 for n in sorted(ns) if n.endswith(".csv"))
     return seeds, demo
@@ -179,6 +181,7 @@ def slots(cli, data, seeds, demo):
                          ["track", seq, "--robot", os.path.join(seq, "robot.json"), "--joints",
                           "{IN}", "-o", "{OUT}"]),
         "handeye-stations": (os.path.join(seeds, "stations.yaml"), "yaml", ["handeye", "{IN}"]),
+        "run-program": (os.path.join(seeds, "program.json"), "json", ["run", "{IN}", "-o", "{OUT}"]),
     }
 
 
@@ -264,8 +267,10 @@ def run(cli, data, work, asan, args):
 
 
 # Documented exit 1 of a slot (a failure of the data, not of the file): undistort writes NaN and
-# fails for points outside the lens's invertible region (README, Command line).
-ALLOWED_FAILURES = {"undistort-points": "could not be undistorted"}
+# fails for points outside the lens's invertible region (README, Command line); run fails when a
+# valid program ends in the safe state or runs out of its time (e.g. a far longer cut).
+ALLOWED_FAILURES = {"undistort-points": "could not be undistorted",
+                    "run-program": "the program ended in state"}
 
 
 def judge(command, target, before, asan, case_dir, allowed_failure):

@@ -148,9 +148,9 @@ TEST(Yaml, LinesStartingLikeADocumentMarkerAreRefused) {
   const fs::path file = fs::path(ONLINESURG_DATA_DIR) /
                         "../tests/fuzz/regressions/handeye/hang-dashes-then-quoted-marker.yaml";
   const std::string message = input_error([&] { (void)open_storage(file); });
-  EXPECT_NE(message.find("a line starting with '--' that is no '---' document marker (line 2)"),
-            std::string::npos)
-      << message;
+  // The strict reader (storage_tree.hpp) refuses it as no `key: value` line; OpenCV never sees it.
+  EXPECT_NE(message.find("expected 'key: value'"), std::string::npos) << message;
+  EXPECT_NE(message.find("(line 2)"), std::string::npos) << message;
   // Negative numbers inside a flow sequence and sequence items are no such line.
   EXPECT_NO_THROW((void)parse_storage("%YAML:1.0\n---\nd: [ -0.45, 0.18,\n  -0.02 ]\ns:\n  - -1\n",
                                       StorageFormat::kYaml, "ok.yaml"));
@@ -161,9 +161,12 @@ TEST(Yaml, FlowsNeverClosedAreRefused) {
   // parser looped forever on an unclosed '[' followed by a non-ASCII byte.
   const fs::path file = fs::path(ONLINESURG_DATA_DIR) /
                         "../tests/fuzz/regressions/handeye/hang-flow-never-closed.yaml";
-  EXPECT_NE(input_error([&] { (void)open_storage(file); }).find("is never closed"),
+  // Refused by the strict reader at its first unreadable line (the non-ASCII byte of line 3).
+  EXPECT_NE(input_error([&] { (void)open_storage(file); }).find("(line "), std::string::npos);
+  EXPECT_NE(input_error([&] {
+              (void)parse_storage("a: {b: 1\n", StorageFormat::kYaml, "bad.yaml");
+            }).find("is never closed"),
             std::string::npos);
-  EXPECT_THROW((void)parse_storage("a: {b: 1\n", StorageFormat::kYaml, "bad.yaml"), InputError);
   EXPECT_NO_THROW(
       (void)parse_storage("a: [1,\n  2]\nb: {c: 1}\n", StorageFormat::kYaml, "ok.yaml"));
 }

@@ -150,5 +150,32 @@ TEST(RcmInstrument, WristChainJacobianMatchesFiniteDifferences) {
   EXPECT_THROW((void)make_rcm_instrument(some_rcm(), {.min_depth_mm = 0.0}), InvalidArgument);
 }
 
+TEST(RcmFrameTowards, PutsTheOriginAtTheTrocarAndZTowardsThePoint) {
+  const Eigen::Vector3d trocar(10, -5, 20), towards(13, -1, 32);
+  const Eigen::Isometry3d T = rcm_frame_towards(trocar, towards);
+  EXPECT_TRUE(T.translation().isApprox(trocar));
+  EXPECT_TRUE(T.linear().col(2).isApprox((towards - trocar).normalized()));
+  EXPECT_NEAR((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm(), 0, 1e-12);
+  EXPECT_NEAR(T.linear().determinant(), 1.0, 1e-12);
+  EXPECT_NEAR(T.linear().col(0).dot(Eigen::Vector3d::UnitY()), 0.0, 1e-12);
+  // The RCM chain built on it has its shaft end on the line through both points.
+  const SerialChain chain = make_rcm_instrument(T);
+  const auto q = rcm_inverse_kinematics(chain, towards);
+  ASSERT_TRUE(q.has_value());
+  EXPECT_LT((chain.forward_kinematics(*q).translation() - towards).norm(), 1e-9);
+}
+
+TEST(RcmFrameTowards, ShaftAlongWorldYStillGivesARotation) {
+  const Eigen::Isometry3d T = rcm_frame_towards({0, 0, 0}, {0, 7, 0});
+  EXPECT_TRUE(T.linear().col(2).isApprox(Eigen::Vector3d::UnitY()));
+  EXPECT_NEAR(T.linear().determinant(), 1.0, 1e-12);
+}
+
+TEST(RcmFrameTowards, RefusesCoincidentOrNonFinitePoints) {
+  EXPECT_THROW((void)rcm_frame_towards({1, 2, 3}, {1, 2, 3}), InvalidArgument);
+  EXPECT_THROW((void)rcm_frame_towards({std::numeric_limits<double>::quiet_NaN(), 0, 0}, {1, 2, 3}),
+               InvalidArgument);
+}
+
 }  // namespace
 }  // namespace onlinesurg::robot

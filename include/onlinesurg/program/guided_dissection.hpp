@@ -148,6 +148,10 @@ struct GuidedDissectionResult {
   bool depth_ran = false;
   stereo::DisparityMetrics depth_metrics{};  ///< the run's score on the simulator's truth
   double depth_seconds = 0.0;
+  cv::Mat depth_left;  ///< the micro camera's left sensor image of step 4 (CV_8UC1/3)
+  cv::Mat
+      depth_disparity;  ///< step 4's disparity on the rectified left grid, CV_32FC1, NaN invalid
+  cv::Mat depth_truth;  ///< the simulator's exact disparity on that grid, CV_32FC1
   std::vector<CutTraceSample> cut_trace;
   double cut_rms_mm = 0.0;     ///< lateral deviation along the whole cut, mm RMS
   double cut_max_mm = 0.0;     ///< ... largest |deviation|, mm

@@ -36,6 +36,12 @@ namespace onlinesurg::robot {
                                                                double omega_z, double depth,
                                                                double min_depth = 1e-3);
 
+/// The RCM frame a mechanism is set up with: origin at `trocar`, z pointing at `towards` (the
+/// shaft direction at q = 0), x perpendicular to world y (world x when z is parallel to y).
+/// Throws InvalidArgument when the points coincide or are not finite.
+[[nodiscard]] Eigen::Isometry3d rcm_frame_towards(const Eigen::Vector3d& trocar,
+                                                  const Eigen::Vector3d& towards);
+
 /// An instrument held by a remote-centre-of-motion mechanism at the trocar frame `T_world_rcm`
 /// (origin at the trocar point P, z = shaft direction at q = 0).
 /// Joints: [pivot 1 (rad), pivot 2 (rad), insertion d (mm), roll (rad)] and, with `with_wrist`,

@@ -1,0 +1,47 @@
+#pragma once
+/// A surgical program described by a file (what `onlinesurg run PROGRAM.json` reads): which
+/// program, on which devices, with which parameters. Every key is optional (the library's
+/// defaults, documented at the Options fields they set); unknown keys, wrong types and values the
+/// options refuse are InputErrors naming the file and the field.
+///
+///   {
+///     "program": "guided_dissection",      // the only program so far
+///     "devices": "simulated",              // "simulated" (replay and DDS: not yet, refused)
+///     "pattern": "default",                // "default" (embedded), "none" (step 4 skipped) or a
+///                                          // pattern PNG, relative to the file's folder
+///     "command_gesture": "retract", "performed_gesture": "retract",
+///     "operator_seed": 7, "seed": 1, "max_seconds": 180, "vision_rate_hz": 25,
+///     "tip_start_mm": [18, 14, 78],
+///     "calibration": {"instrument_trocar_mm": [90, -40, -10], "incision_point_mm": [2, -3, 92],
+///                     "focal_px": 800, "width": 640, "height": 480, "baseline_mm": 5},
+///     "servo": {"tolerance_px": 1, "timeout_s": 30, "feature_noise_px": 0},
+///     "cut": {"amplitude_mm": 7, "wavelength_mm": 60, "length_mm": 60, "start_offset_mm": 0,
+///             "blade_vision_noise_mm": 0.01, "timeout_s": 90}
+///   }
+///
+/// Thread safety: pure functions.
+
+#include <filesystem>
+#include <string>
+
+#include "onlinesurg/program/simulated_run.hpp"
+
+namespace onlinesurg::program {
+
+struct ProgramFile {
+  std::string program = "guided_dissection";
+  std::string devices = "simulated";
+  /// "" = the embedded default pattern, "none" = no pattern (step 4 skipped), else a file path
+  /// (made absolute against the program file's folder)
+  std::string pattern;
+  SimulatedDissectionOptions options{};
+};
+
+/// Parses a program description; `source` names it in errors and `base_dir` resolves a relative
+/// pattern path. Throws InputError as described above (the result's options are valid).
+[[nodiscard]] ProgramFile parse_program_file(std::string_view text, const std::string& source,
+                                             const std::filesystem::path& base_dir);
+/// Reads and parses `path` (bounded by input_limits().max_file_bytes).
+[[nodiscard]] ProgramFile read_program_file(const std::filesystem::path& path);
+
+}  // namespace onlinesurg::program

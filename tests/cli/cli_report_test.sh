@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# The main job's page (issue 13): `demo` writes report.html, one self-contained file that a
+# browser opens with every picture decoded. Headless Chromium loads it and the page's own script
+# counts the decoded pictures; skipped (exit 77) where Chromium is not installed.
+# usage: cli_report_test.sh PATH/TO/onlinesurg
+set -u
+cli=$1
+source "$(dirname "$0")/check_lib.sh"
+browser=$(command -v chromium || command -v chromium-browser || command -v google-chrome || true)
+if [ -z "$browser" ]; then echo "no chromium: skipped"; exit 77; fi
+check "demo" 0 "$cli" demo -o "$tmp/demo" --quiet
+page="$tmp/demo/report.html"
+# Self-contained: every src/href is a data URI or a fragment, nothing is fetched.
+if python3 - "$page" <<'PY'
+import re, sys
+html = open(sys.argv[1], encoding="utf-8").read()
+refs = re.findall(r'(?:src|href)="([^"]*)"', html)
+assert refs and all(r.startswith("data:") or r.startswith("#") for r in refs), refs[:5]
+for section in ("Steps", "State timeline", "Visual servoing", "micro stereo camera", "Guided cut"):
+    assert section in html, section
+assert "<svg" in html and "done" in html
+PY
+then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: report.html content" >&2; fi
+# Chromium decodes all seven pictures (servo, three of the depth step, three of the cut).
+profile="$tmp/profile"
+timeout 120 "$browser" --headless --no-sandbox --disable-gpu --user-data-dir="$profile" \
+  --virtual-time-budget=5000 --dump-dom "file://$page" >"$tmp/dom" 2>"$tmp/chromium.err"
+loaded=$(sed -n 's/.*data-images-loaded="\([0-9]*\)".*/\1/p' "$tmp/dom" | head -1)
+if [ "${loaded:-0}" -ge 7 ]; then passed=$((passed + 1)); else
+  failed=$((failed + 1)); echo "FAIL: chromium decoded ${loaded:-no} pictures of report.html" >&2
+  head -5 "$tmp/chromium.err" >&2
+fi
+finish
