@@ -10,7 +10,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PYTHONPATH="$PWD/bench${PYTHONPATH:+:$PYTHONPATH}"
-order=(core io camera robot pattern sim stereo tracking gesture control adapters_dds)
+order=(core io camera robot pattern sim stereo tracking gesture control adapters_dds program)
 read -r -a known <<<"$(python3 -c 'from onlinesurg_bench import COMPONENTS; print(*COMPONENTS)')"
 components=("$@")
 if [ ${#components[@]} -eq 0 ]; then

@@ -31,19 +31,23 @@ install_packages() {
 }
 
 jobs=$(nproc 2>/dev/null || echo 2)
-build_preset() {
-  log "configure + build: $1"
-  cmake --preset "$1" >/dev/null
-  cmake --build --preset "$1" -j "$jobs"
+build_preset() {  # build_preset PRESET [TARGET...]: all of the preset's targets by default
+  local preset=$1
+  shift
+  log "configure + build: $preset${*:+ ($*)}"
+  cmake --preset "$preset" >/dev/null
+  cmake --build --preset "$preset" -j "$jobs" ${*:+--target "$@"}
 }
 
 install_packages
-build_preset release
 
-if [ "$mode" = demo ]; then
+if [ "$mode" = demo ]; then  # the demo needs the CLI only, not the tests and benchmarks
+  build_preset release onlinesurg_cli
   log "onlinesurg demo"
   exec build/release/tools/onlinesurg demo -o onlinesurg-demo
 fi
+
+build_preset release
 
 log "tests: release"
 ctest --preset release -j "$jobs"

@@ -1,7 +1,9 @@
 #include "onlinesurg/program/simulated_run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <vector>
 
 #include "onlinesurg/adapters/simulated_devices.hpp"
 #include "onlinesurg/core/error.hpp"
@@ -18,6 +20,26 @@ bool SimulatedDissectionOptions::is_valid(std::string* why) const {
     return invalid(why, "max_seconds must be in (0, 3600) s");
   return true;
 }
+
+namespace {
+
+TickTiming tick_timing(std::vector<float> us) {
+  TickTiming t;
+  t.ticks = us.size();
+  if (us.empty()) return t;
+  std::sort(us.begin(), us.end());
+  const auto at = [&](double q) {
+    return static_cast<double>(
+        us[std::min(us.size() - 1, static_cast<std::size_t>(q * us.size()))]);
+  };
+  t.p50_us = at(0.5);
+  t.p99_us = at(0.99);
+  t.p999_us = at(0.999);
+  t.max_us = us.back();
+  return t;
+}
+
+}  // namespace
 
 SimulatedDissectionRun run_simulated_dissection(const SimulatedDissectionOptions& options,
                                                 std::shared_ptr<const pattern::Pattern> pattern,
@@ -44,13 +66,23 @@ SimulatedDissectionRun run_simulated_dissection(const SimulatedDissectionOptions
       std::chrono::duration<double>(1.0 / options.program.guide.rate_hz));
   const auto total =
       static_cast<std::size_t>(std::ceil(options.max_seconds * options.program.guide.rate_hz));
+  std::vector<float> cut_tick_us;  // wall time of each cutting tick
+  cut_tick_us.reserve(total);
   std::size_t k = 0;
   for (; k < total && !program.finished(); ++k) {
     clock->advance(tick);
+    const bool cutting = program.state().starts_with("cut");
+    const auto before = std::chrono::steady_clock::now();
     program.step(clock->now());
+    if (cutting) {
+      cut_tick_us.push_back(
+          std::chrono::duration<float, std::micro>(std::chrono::steady_clock::now() - before)
+              .count());
+    }
     if (k % 1000 == 0) report_progress(progress, k, total, "program");
   }
   SimulatedDissectionRun run;
+  run.cut_ticks = tick_timing(std::move(cut_tick_us));
   run.result = program.result();
   run.log = program.machine().log();
   run.final_state = program.state();
@@ -105,7 +137,13 @@ nlohmann::json to_json(const SimulatedDissectionRun& run) {
             {"length_mm", r.cut_length_mm},
             {"max_force_n", r.cut_max_force},
             {"haptic_steps", r.cut_steps},
-            {"vision_frames", r.vision_frames}}}};
+            {"vision_frames", r.vision_frames}}},
+          {"cut_ticks",
+           {{"ticks", run.cut_ticks.ticks},
+            {"p50_us", run.cut_ticks.p50_us},
+            {"p99_us", run.cut_ticks.p99_us},
+            {"p999_us", run.cut_ticks.p999_us},
+            {"max_us", run.cut_ticks.max_us}}}};
 }
 
 }  // namespace onlinesurg::program

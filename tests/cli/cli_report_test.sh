@@ -30,4 +30,18 @@ if [ "${loaded:-0}" -ge 7 ]; then passed=$((passed + 1)); else
   failed=$((failed + 1)); echo "FAIL: chromium decoded ${loaded:-no} pictures of report.html" >&2
   head -5 "$tmp/chromium.err" >&2
 fi
+# The numbers on the rendered page are demo.json's (formatted as the page formats them).
+if python3 - "$tmp/dom" "$tmp/demo/demo.json" <<'PY'
+import json, sys
+dom = open(sys.argv[1], encoding="utf-8").read()
+p = json.load(open(sys.argv[2]))["program"]
+expected = ["Final state <b>%s</b>" % p["state"],
+            "Deviation %.4g mm RMS" % p["cut"]["rms_mm"],
+            "final error %.4g px" % p["servo"]["final_error_px"],
+            "RMS %.3f px over %d pixels" % (p["depth"]["rms_px"], p["depth"]["evaluated_pixels"])]
+expected += ["<td>%s</td><td>%s</td>" % (s["name"], s["outcome"]) for s in p["steps"]]
+missing = [e for e in expected if e not in dom]
+assert not missing, missing
+PY
+then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: report numbers differ from demo.json" >&2; fi
 finish

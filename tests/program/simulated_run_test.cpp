@@ -33,6 +33,16 @@ TEST(SimulatedDissection, RunsToDoneAndItsJsonCarriesEveryStep) {
   for (const StepReport& s : run.result.steps) wall += s.wall_s;
   EXPECT_GT(run.result.steps[4].wall_s, 0.0);
   EXPECT_LE(wall, run.wall_seconds);
+  // Every cutting tick is timed (no pedal pause here: the haptic steps plus the tick that ends
+  // the cut), and the percentiles are ordered.
+  const TickTiming& t = run.cut_ticks;
+  EXPECT_GE(t.ticks, run.result.cut_steps);
+  EXPECT_LE(t.ticks, run.result.cut_steps + 2);
+  EXPECT_GT(t.p50_us, 0.0);
+  EXPECT_LE(t.p50_us, t.p99_us);
+  EXPECT_LE(t.p99_us, t.p999_us);
+  EXPECT_LE(t.p999_us, t.max_us);
+  EXPECT_EQ(j["cut_ticks"]["ticks"].get<std::size_t>(), t.ticks);
 }
 
 TEST(SimulatedDissection, OrdinaryManipulationEndsRejected) {

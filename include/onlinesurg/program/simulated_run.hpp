@@ -32,8 +32,19 @@ struct SimulatedDissectionOptions {
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
+/// Wall time of the program's ticks while cutting (step 5, the 1 kHz loop): what the haptic
+/// rate leaves as budget per tick (1 ms) against what a tick took on this machine.
+struct TickTiming {
+  std::size_t ticks = 0;  ///< ticks timed
+  double p50_us = 0.0;
+  double p99_us = 0.0;
+  double p999_us = 0.0;  ///< 99.9th percentile
+  double max_us = 0.0;
+};
+
 struct SimulatedDissectionRun {
   GuidedDissectionResult result;
+  TickTiming cut_ticks;  ///< step() while in cutting, cut_hold or cut_paused
   std::vector<Transition> log;
   std::string final_state;
   double simulated_seconds = 0.0;  ///< program clock at the end, s
@@ -51,7 +62,8 @@ struct SimulatedDissectionRun {
 /// start_s, end_s, seconds, wall_seconds, error, error_unit}], transitions: [{time_s, from, to,
 /// event}], gesture: {status, gesture, log_likelihood_ratio, ratio_threshold}, servo: {frames,
 /// final_error_px, final_error_mm}, depth: {ran, bad_1px_percent, rms_px, evaluated_pixels,
-/// seconds}, cut: {rms_mm, max_mm, length_mm, max_force_n, haptic_steps, vision_frames}}
+/// seconds}, cut: {rms_mm, max_mm, length_mm, max_force_n, haptic_steps, vision_frames},
+/// cut_ticks: {ticks, p50_us, p99_us, p999_us, max_us}}
 [[nodiscard]] nlohmann::json to_json(const SimulatedDissectionRun& run);
 
 }  // namespace onlinesurg::program
