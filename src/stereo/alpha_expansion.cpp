@@ -31,18 +31,20 @@ OptimizerResult AlphaExpansion::minimize(const MrfProblem& problem) const {
 
 namespace {
 
-/// One expansion move: returns the labels with the optimal (or, for non-submodular terms, a
-/// truncated) binary choice between keeping and switching to alpha.
-void expand(const MrfProblem& pr, int alpha, const std::vector<int>& labels, MaxFlow& graph,
-            std::vector<int64_t>& u0, std::vector<int64_t>& u1, std::vector<int>& out) {
+/// The Kolmogorov–Zabih construction of the expansion move of `alpha` from `labels`, x_p = 1
+/// meaning "switch to alpha": fills the unaries u0 (keep) / u1 (switch) and calls
+/// pair(p, q, down, cap) for every edge term cap·(1-x_p)·x_q with cap > 0 (q = right or lower
+/// neighbour of p). Exact for a metric; non-submodular terms (quadratic model) are truncated.
+template <typename Pair>
+void build_move(const MrfProblem& pr, int alpha, const std::vector<int>& labels,
+                std::vector<int64_t>& u0, std::vector<int64_t>& u1, Pair&& add_pair) {
   const int w = pr.width(), h = pr.height(), L = pr.labels();
   const size_t n = static_cast<size_t>(w) * h;
-  graph.reset(static_cast<int>(n));
   for (size_t p = 0; p < n; ++p) {
     u0[p] = pr.unary.cost[p * L + static_cast<size_t>(labels[p])];
     u1[p] = pr.unary.cost[p * L + static_cast<size_t>(alpha)];
   }
-  auto pair = [&](size_t p, size_t q, int slope, int trunc) {
+  auto pair = [&](size_t p, size_t q, bool down, int slope, int trunc) {
     const int fp = labels[p], fq = labels[q];
     const bool p_fixed = fp == alpha, q_fixed = fq == alpha;
     if (p_fixed && q_fixed) return;
@@ -63,31 +65,67 @@ void expand(const MrfProblem& pr, int alpha, const std::vector<int>& labels, Max
     u1[p] += C;
     u1[q] -= C;
     const int64_t cap = B + C - A;
-    if (cap > 0)
-      graph.add_edge(static_cast<int>(p), static_cast<int>(q), static_cast<MaxFlow::Capacity>(cap),
-                     0);
+    if (cap > 0) add_pair(p, q, down, cap);
   };
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const size_t p = static_cast<size_t>(y) * w + x;
-      if (x + 1 < w) pair(p, p + 1, pr.edges.right_slope[p], pr.edges.right_trunc[p]);
+      if (x + 1 < w) pair(p, p + 1, false, pr.edges.right_slope[p], pr.edges.right_trunc[p]);
       if (y + 1 < h)
-        pair(p, p + static_cast<size_t>(w), pr.edges.down_slope[p], pr.edges.down_trunc[p]);
+        pair(p, p + static_cast<size_t>(w), true, pr.edges.down_slope[p], pr.edges.down_trunc[p]);
     }
   }
-  // x_p = 1 (alpha) ⇔ p on the sink side: cutting source→p pays E_p(1) - E_p(0) when positive.
-  for (size_t p = 0; p < n; ++p) {
+}
+
+/// x_p = 1 (alpha) ⇔ p on the sink side: cutting source→p pays E_p(1) - E_p(0) when positive.
+template <typename Graph>
+void add_terminals(const std::vector<int64_t>& u0, const std::vector<int64_t>& u1, Graph& graph) {
+  using Cap = typename Graph::Capacity;
+  for (size_t p = 0; p < u0.size(); ++p) {
     const int64_t diff = u1[p] - u0[p];
     if (diff > 0)
-      graph.add_terminal(static_cast<int>(p), static_cast<MaxFlow::Capacity>(diff), 0);
+      graph.add_terminal(static_cast<int>(p), static_cast<Cap>(diff), 0);
     else if (diff < 0)
-      graph.add_terminal(static_cast<int>(p), 0, static_cast<MaxFlow::Capacity>(-diff));
+      graph.add_terminal(static_cast<int>(p), 0, static_cast<Cap>(-diff));
   }
-  graph.solve();
+}
+
+template <typename Graph>
+void read_cut(const Graph& graph, int alpha, const std::vector<int>& labels,
+              std::vector<int>& out) {
   out = labels;
-  for (size_t p = 0; p < n; ++p) {
+  for (size_t p = 0; p < out.size(); ++p) {
     if (!graph.source_side(static_cast<int>(p))) out[p] = alpha;
   }
+}
+
+/// Reference move: a generic MaxFlow graph rebuilt from its arc lists.
+void expand(const MrfProblem& pr, int alpha, const std::vector<int>& labels, MaxFlow& graph,
+            std::vector<int64_t>& u0, std::vector<int64_t>& u1, std::vector<int>& out) {
+  graph.reset(pr.unary.pixels());
+  build_move(pr, alpha, labels, u0, u1, [&](size_t p, size_t q, bool, int64_t cap) {
+    graph.add_edge(static_cast<int>(p), static_cast<int>(q), static_cast<MaxFlow::Capacity>(cap),
+                   0);
+  });
+  add_terminals(u0, u1, graph);
+  graph.solve();
+  read_cut(graph, alpha, labels, out);
+}
+
+/// Fast move: the same graph written in place into the grid max-flow allocated once.
+void expand(const MrfProblem& pr, int alpha, const std::vector<int>& labels, GridMaxFlow& graph,
+            std::vector<int64_t>& u0, std::vector<int64_t>& u1, std::vector<int>& out) {
+  graph.clear();
+  build_move(pr, alpha, labels, u0, u1, [&](size_t p, size_t, bool down, int64_t cap) {
+    const auto c = static_cast<GridMaxFlow::Capacity>(cap);
+    if (down)
+      graph.set_down(static_cast<int>(p), c, 0);
+    else
+      graph.set_right(static_cast<int>(p), c, 0);
+  });
+  add_terminals(u0, u1, graph);
+  graph.solve();
+  read_cut(graph, alpha, labels, out);
 }
 
 /// E(to) - E(from) (3.49), exact, from the pixels that changed and the edges that touch them
@@ -132,19 +170,35 @@ OptimizerResult AlphaExpansion::minimize_from(const MrfProblem& problem,
   OptimizerResult result;
   const size_t n = static_cast<size_t>(problem.unary.pixels());
   double e = energy(problem, labels);  // also validates the labelling
-  MaxFlow graph(static_cast<int>(n));
+  MaxFlow reference_graph;
+  GridMaxFlow grid_graph;
+  if (options_.reference_path)
+    reference_graph.reset(static_cast<int>(n));
+  else
+    grid_graph.reset(problem.width(), problem.height());
   std::vector<int64_t> u0(n), u1(n);
   std::vector<int> candidate;
+  // Moves accepted so far, and the count when each label was last tried: a label tried since the
+  // last accepted move would build the same graph and get the same (rejected) cut again.
+  int64_t accepted = 0;
+  std::vector<int64_t> tried_at(static_cast<size_t>(problem.labels()), -1);
   result.status = OptimizerStatus::kIterationLimit;
   for (int cycle = 0; cycle < options_.max_cycles; ++cycle) {
     bool improved = false;
     for (int alpha = 0; alpha < problem.labels(); ++alpha) {
-      expand(problem, alpha, labels, graph, u0, u1, candidate);
+      if (options_.reference_path) {
+        expand(problem, alpha, labels, reference_graph, u0, u1, candidate);
+      } else {
+        if (tried_at[static_cast<size_t>(alpha)] == accepted) continue;
+        tried_at[static_cast<size_t>(alpha)] = accepted;
+        expand(problem, alpha, labels, grid_graph, u0, u1, candidate);
+      }
       const double ce = e + static_cast<double>(energy_change(problem, labels, candidate));
       if (ce < e) {
         e = ce;
         labels.swap(candidate);
         improved = true;
+        ++accepted;
       }
     }
     ++result.iterations;

@@ -15,6 +15,11 @@ struct AlphaExpansionOptions {
   int max_cycles = 4;  ///< cycles over all labels, [1, 100]; stops earlier when none improves
   bool start_from_wta = true;   ///< start from the winner-takes-all labels (else all zero)
   bool record_energies = true;  ///< energy after every cycle in OptimizerResult::iteration_energies
+  /// false (default): each move's graph is written in place into one GridMaxFlow allocated per
+  /// call, and a label tried since the last accepted move is skipped (its move would be the same).
+  /// true: the original path, a generic MaxFlow rebuilt per move and every label tried every
+  /// cycle; kept as the reference the tests and the benchmark compare against.
+  bool reference_path = false;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
