@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <optional>
+#include <vector>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/timing.hpp"
@@ -32,40 +34,34 @@ OptimizerResult AlphaExpansion::minimize(const MrfProblem& problem) const {
 namespace {
 
 /// The Kolmogorov–Zabih construction of the expansion move of `alpha` from `labels`, x_p = 1
-/// meaning "switch to alpha": fills the unaries u0 (keep) / u1 (switch) and calls
-/// pair(p, q, down, cap) for every edge term cap·(1-x_p)·x_q with cap > 0 (q = right or lower
-/// neighbour of p). Exact for a metric; non-submodular terms (quadratic model) are truncated.
+/// meaning "switch to alpha". `diff` holds E_p(1) - E_p(0) of the unary term on entry; the
+/// pairwise terms' unary parts are added to it, and pair(p, down, cap) is called for every edge
+/// term cap·(1-x_p)·x_q with cap > 0 (q = right or lower neighbour of p). Exact for a metric;
+/// non-submodular terms (quadratic model) are truncated (Rother et al. 2005).
 template <typename Pair>
 void build_move(const MrfProblem& pr, int alpha, const std::vector<int>& labels,
-                std::vector<int64_t>& u0, std::vector<int64_t>& u1, Pair&& add_pair) {
-  const int w = pr.width(), h = pr.height(), L = pr.labels();
-  const size_t n = static_cast<size_t>(w) * h;
-  for (size_t p = 0; p < n; ++p) {
-    u0[p] = pr.unary.cost[p * L + static_cast<size_t>(labels[p])];
-    u1[p] = pr.unary.cost[p * L + static_cast<size_t>(alpha)];
-  }
+                std::vector<int32_t>& diff, Pair&& add_pair) {
+  const int w = pr.width(), h = pr.height();
   auto pair = [&](size_t p, size_t q, bool down, int slope, int trunc) {
     const int fp = labels[p], fq = labels[q];
     const bool p_fixed = fp == alpha, q_fixed = fq == alpha;
     if (p_fixed && q_fixed) return;
-    const int64_t B = pairwise_cost(pr.model, slope, trunc, fp, alpha);
-    const int64_t C = pairwise_cost(pr.model, slope, trunc, alpha, fq);
+    const int B = pairwise_cost(pr.model, slope, trunc, fp, alpha);
+    const int C = pairwise_cost(pr.model, slope, trunc, alpha, fq);
     if (p_fixed) {  // x_p = 1: E(1, x_q) = (C, 0)
-      u0[q] += C;
+      diff[q] -= C;
       return;
     }
     if (q_fixed) {  // E(x_p, 1) = (B, 0)
-      u0[p] += B;
+      diff[p] -= B;
       return;
     }
-    int64_t A = pairwise_cost(pr.model, slope, trunc, fp, fq);
+    int A = pairwise_cost(pr.model, slope, trunc, fp, fq);
     if (A > B + C) A = B + C;  // non-submodular (only the quadratic model): truncate
     // E = A + (C-A) x_p + (0-C) x_q + (B+C-A) (1-x_p) x_q, Kolmogorov & Zabih 2004.
-    u0[p] += A;
-    u1[p] += C;
-    u1[q] -= C;
-    const int64_t cap = B + C - A;
-    if (cap > 0) add_pair(p, q, down, cap);
+    diff[p] += C - A;
+    diff[q] -= C;
+    if (B + C - A > 0) add_pair(p, down, B + C - A);
   };
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
@@ -77,88 +73,106 @@ void build_move(const MrfProblem& pr, int alpha, const std::vector<int>& labels,
   }
 }
 
-/// x_p = 1 (alpha) ⇔ p on the sink side: cutting source→p pays E_p(1) - E_p(0) when positive.
+/// x_p = 1 (alpha) ⇔ p on the sink side: cutting source→p pays diff_p when positive.
 template <typename Graph>
-void add_terminals(const std::vector<int64_t>& u0, const std::vector<int64_t>& u1, Graph& graph) {
-  using Cap = typename Graph::Capacity;
-  for (size_t p = 0; p < u0.size(); ++p) {
-    const int64_t diff = u1[p] - u0[p];
-    if (diff > 0)
-      graph.add_terminal(static_cast<int>(p), static_cast<Cap>(diff), 0);
-    else if (diff < 0)
-      graph.add_terminal(static_cast<int>(p), 0, static_cast<Cap>(-diff));
-  }
+void add_terminal(Graph& graph, size_t p, int32_t diff) {
+  if (diff > 0)
+    graph.add_terminal(static_cast<int>(p), diff, 0);
+  else if (diff < 0)
+    graph.add_terminal(static_cast<int>(p), 0, -diff);
 }
 
-template <typename Graph>
-void read_cut(const Graph& graph, int alpha, const std::vector<int>& labels,
-              std::vector<int>& out) {
-  out = labels;
-  for (size_t p = 0; p < out.size(); ++p) {
-    if (!graph.source_side(static_cast<int>(p))) out[p] = alpha;
-  }
-}
-
-/// Reference move: a generic MaxFlow graph rebuilt from its arc lists.
-void expand(const MrfProblem& pr, int alpha, const std::vector<int>& labels, MaxFlow& graph,
-            std::vector<int64_t>& u0, std::vector<int64_t>& u1, std::vector<int>& out) {
-  graph.reset(pr.unary.pixels());
-  build_move(pr, alpha, labels, u0, u1, [&](size_t p, size_t q, bool, int64_t cap) {
-    graph.add_edge(static_cast<int>(p), static_cast<int>(q), static_cast<MaxFlow::Capacity>(cap),
-                   0);
+/// Reference move (the code before issue 16): a generic MaxFlow graph rebuilt from arc lists.
+/// Returns the pixels that switch to alpha.
+void expand_reference(const MrfProblem& pr, int alpha, const std::vector<int>& labels,
+                      MaxFlow& graph, std::vector<int32_t>& diff, std::vector<int>& changed) {
+  const size_t n = static_cast<size_t>(pr.unary.pixels()), L = static_cast<size_t>(pr.labels());
+  graph.reset(static_cast<int>(n));
+  for (size_t p = 0; p < n; ++p)
+    diff[p] = pr.unary.cost[p * L + static_cast<size_t>(alpha)] -
+              pr.unary.cost[p * L + static_cast<size_t>(labels[p])];
+  build_move(pr, alpha, labels, diff, [&](size_t p, bool down, int cap) {
+    graph.add_edge(static_cast<int>(p), static_cast<int>(p + (down ? pr.width() : 1)), cap, 0);
   });
-  add_terminals(u0, u1, graph);
+  for (size_t p = 0; p < n; ++p) add_terminal(graph, p, diff[p]);
   graph.solve();
-  read_cut(graph, alpha, labels, out);
+  changed.clear();
+  for (size_t p = 0; p < n; ++p)
+    if (!graph.source_side(static_cast<int>(p)) && labels[p] != alpha)
+      changed.push_back(static_cast<int>(p));
 }
 
-/// Fast move: the same graph written in place into the grid max-flow allocated once.
-void expand(const MrfProblem& pr, int alpha, const std::vector<int>& labels, GridMaxFlow& graph,
-            std::vector<int64_t>& u0, std::vector<int64_t>& u1, std::vector<int>& out) {
-  graph.clear();
-  build_move(pr, alpha, labels, u0, u1, [&](size_t p, size_t, bool down, int64_t cap) {
-    const auto c = static_cast<GridMaxFlow::Capacity>(cap);
-    if (down)
-      graph.set_down(static_cast<int>(p), c, 0);
+/// State of the fast path, allocated once per minimisation.
+struct FastExpansion {
+  GridMaxFlow graph;
+  std::vector<int16_t> by_label;  ///< unary costs label-major: by_label[alpha·n + p]
+  std::vector<int32_t> current;   ///< unary cost of each pixel's current label
+  std::vector<uint8_t> side;      ///< kFree, or the side fixed by the reduction
+
+  static constexpr uint8_t kFree = 0, kKeep = 1, kSwitch = 2;
+
+  FastExpansion(const MrfProblem& pr, const std::vector<int>& labels) {
+    const size_t n = labels.size(), L = static_cast<size_t>(pr.labels());
+    graph.reset(pr.width(), pr.height());
+    by_label.resize(n * L);
+    for (size_t p = 0; p < n; ++p)
+      for (size_t a = 0; a < L; ++a) by_label[a * n + p] = pr.unary.cost[p * L + a];
+    current.resize(n);
+    for (size_t p = 0; p < n; ++p)
+      current[p] = pr.unary.cost[p * L + static_cast<size_t>(labels[p])];
+  }
+};
+
+/// Fast move: the same graph written in place into the grid max-flow allocated once, the unary
+/// costs read label-major. Returns the pixels that switch to alpha.
+void expand_fast(const MrfProblem& pr, int alpha, const std::vector<int>& labels, FastExpansion& f,
+                 std::vector<int32_t>& diff, std::vector<int>& changed) {
+  const size_t n = labels.size();
+  const int16_t* u1 = f.by_label.data() + static_cast<size_t>(alpha) * n;
+  for (size_t p = 0; p < n; ++p) diff[p] = u1[p] - f.current[p];
+  f.graph.clear();
+  build_move(pr, alpha, labels, diff, [&](size_t p, bool is_down, int cap) {
+    if (is_down)
+      f.graph.set_down(static_cast<int>(p), cap, 0);
     else
-      graph.set_right(static_cast<int>(p), c, 0);
+      f.graph.set_right(static_cast<int>(p), cap, 0);
   });
-  add_terminals(u0, u1, graph);
-  graph.solve();
-  read_cut(graph, alpha, labels, out);
+  for (size_t p = 0; p < n; ++p) add_terminal(f.graph, p, diff[p]);
+  f.graph.solve();
+  changed.clear();
+  for (size_t p = 0; p < n; ++p)
+    if (labels[p] != alpha && !f.graph.source_side(static_cast<int>(p)))
+      changed.push_back(static_cast<int>(p));
 }
 
-/// E(to) - E(from) (3.49), exact, from the pixels that changed and the edges that touch them
-/// (a move changes few pixels; the full energy costs a pass over the whole grid per label).
+/// E(to) - E(from) (3.49), exact, where `to` is `from` with the pixels `changed` set to alpha:
+/// their unary terms and the edges that touch them, each edge once. `mark` (all zero, one per
+/// pixel) is returned all zero.
 int64_t energy_change(const MrfProblem& pr, const std::vector<int>& from,
-                      const std::vector<int>& to) {
-  const int w = pr.width(), h = pr.height(), L = pr.labels();
+                      const std::vector<int>& changed, int alpha, std::vector<uint8_t>& mark) {
+  const int w = pr.width(), h = pr.height();
+  const size_t L = static_cast<size_t>(pr.labels());
   const auto& e = pr.edges;
+  for (int p : changed) mark[static_cast<size_t>(p)] = 1;
   int64_t d = 0;
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      const size_t p = static_cast<size_t>(y) * w + x;
-      if (from[p] == to[p]) continue;
-      d += pr.unary.cost[p * L + static_cast<size_t>(to[p])] -
-           pr.unary.cost[p * L + static_cast<size_t>(from[p])];
-      auto edge = [&](size_t a, size_t b, int slope, int trunc) {  // edge a-b, once
-        d += pairwise_cost(pr.model, slope, trunc, to[a], to[b]) -
-             pairwise_cost(pr.model, slope, trunc, from[a], from[b]);
-      };
-      if (x + 1 < w) edge(p, p + 1, e.right_slope[p], e.right_trunc[p]);
-      if (y + 1 < h) {
-        const size_t q = p + static_cast<size_t>(w);
-        edge(p, q, e.down_slope[p], e.down_trunc[p]);
-      }
-      // Edges to the left / up belong to that neighbour; counted here only if it did not change.
-      if (x > 0 && from[p - 1] == to[p - 1])
-        edge(p - 1, p, e.right_slope[p - 1], e.right_trunc[p - 1]);
-      if (y > 0) {
-        const size_t q = p - static_cast<size_t>(w);
-        if (from[q] == to[q]) edge(q, p, e.down_slope[q], e.down_trunc[q]);
-      }
-    }
+  // Edge a–b where a (changed) goes to alpha; b keeps its label unless marked.
+  auto edge = [&](size_t a, size_t b, int slope, int trunc) {
+    const int to_b = mark[b] ? alpha : from[b];
+    d += pairwise_cost(pr.model, slope, trunc, alpha, to_b) -
+         pairwise_cost(pr.model, slope, trunc, from[a], from[b]);
+  };
+  for (int idx : changed) {
+    const size_t p = static_cast<size_t>(idx), uw = static_cast<size_t>(w);
+    const int x = idx % w, y = idx / w;
+    d += pr.unary.cost[p * L + static_cast<size_t>(alpha)] -
+         pr.unary.cost[p * L + static_cast<size_t>(from[p])];
+    if (x + 1 < w) edge(p, p + 1, e.right_slope[p], e.right_trunc[p]);
+    if (y + 1 < h) edge(p, p + uw, e.down_slope[p], e.down_trunc[p]);
+    // Edges to the left / up: counted here only when that neighbour did not change (else there).
+    if (x > 0 && !mark[p - 1]) edge(p, p - 1, e.right_slope[p - 1], e.right_trunc[p - 1]);
+    if (y > 0 && !mark[p - uw]) edge(p, p - uw, e.down_slope[p - uw], e.down_trunc[p - uw]);
   }
+  for (int p : changed) mark[static_cast<size_t>(p)] = 0;
   return d;
 }
 
@@ -170,14 +184,13 @@ OptimizerResult AlphaExpansion::minimize_from(const MrfProblem& problem,
   OptimizerResult result;
   const size_t n = static_cast<size_t>(problem.unary.pixels());
   double e = energy(problem, labels);  // also validates the labelling
+  const bool fast = !options_.reference_path;
   MaxFlow reference_graph;
-  GridMaxFlow grid_graph;
-  if (options_.reference_path)
-    reference_graph.reset(static_cast<int>(n));
-  else
-    grid_graph.reset(problem.width(), problem.height());
-  std::vector<int64_t> u0(n), u1(n);
-  std::vector<int> candidate;
+  std::optional<FastExpansion> f;
+  if (fast) f.emplace(problem, labels);
+  std::vector<int32_t> diff(n);
+  std::vector<int> changed;
+  std::vector<uint8_t> mark(n, 0);
   // Moves accepted so far, and the count when each label was last tried: a label tried since the
   // last accepted move would build the same graph and get the same (rejected) cut again.
   int64_t accepted = 0;
@@ -186,20 +199,24 @@ OptimizerResult AlphaExpansion::minimize_from(const MrfProblem& problem,
   for (int cycle = 0; cycle < options_.max_cycles; ++cycle) {
     bool improved = false;
     for (int alpha = 0; alpha < problem.labels(); ++alpha) {
-      if (options_.reference_path) {
-        expand(problem, alpha, labels, reference_graph, u0, u1, candidate);
-      } else {
+      if (fast) {
         if (tried_at[static_cast<size_t>(alpha)] == accepted) continue;
         tried_at[static_cast<size_t>(alpha)] = accepted;
-        expand(problem, alpha, labels, grid_graph, u0, u1, candidate);
+        expand_fast(problem, alpha, labels, *f, diff, changed);
+      } else {
+        expand_reference(problem, alpha, labels, reference_graph, diff, changed);
       }
-      const double ce = e + static_cast<double>(energy_change(problem, labels, candidate));
-      if (ce < e) {
-        e = ce;
-        labels.swap(candidate);
-        improved = true;
-        ++accepted;
-      }
+      const double ce =
+          e + static_cast<double>(energy_change(problem, labels, changed, alpha, mark));
+      if (ce >= e) continue;
+      e = ce;
+      for (int p : changed) labels[static_cast<size_t>(p)] = alpha;
+      if (fast)
+        for (int p : changed)
+          f->current[static_cast<size_t>(p)] =
+              f->by_label[static_cast<size_t>(alpha) * n + static_cast<size_t>(p)];
+      improved = true;
+      ++accepted;
     }
     ++result.iterations;
     if (options_.record_energies) result.iteration_energies.push_back(e);

@@ -373,7 +373,8 @@ void GridMaxFlow::adopt(int i) {
     if (!(orphan.arcs >> d & 1)) continue;
     const int a0 = 4 * i + d;
     // A parent j needs residual capacity towards i (source tree) or from i (sink tree).
-    const Capacity cap = sink ? cap_[static_cast<size_t>(a0)] : cap_[static_cast<size_t>(sister(a0))];
+    const Capacity cap =
+        sink ? cap_[static_cast<size_t>(a0)] : cap_[static_cast<size_t>(sister(a0))];
     if (cap == 0) continue;
     const int j = head(a0);
     const Node& nj = nodes_[static_cast<size_t>(j)];
@@ -422,27 +423,48 @@ void GridMaxFlow::adopt(int i) {
     const int j = head(a0);
     Node& nj = nodes_[static_cast<size_t>(j)];
     if (nj.is_sink != sink || nj.parent == kNone) continue;
-    const Capacity cap = sink ? cap_[static_cast<size_t>(a0)] : cap_[static_cast<size_t>(sister(a0))];
+    const Capacity cap =
+        sink ? cap_[static_cast<size_t>(a0)] : cap_[static_cast<size_t>(sister(a0))];
     if (cap > 0) activate(j);
     if (nj.parent >= 0 && head(nj.parent) == i) make_orphan(j);
   }
 }
 
-void GridMaxFlow::grow_and_augment() {
+int GridMaxFlow::next_active() {
   while (queue_head_ < queue_.size()) {
     const int i = queue_[queue_head_++];
     if (queue_head_ > 4096 && queue_head_ * 2 > queue_.size()) {  // compact the FIFO
       queue_.erase(queue_.begin(), queue_.begin() + static_cast<std::ptrdiff_t>(queue_head_));
       queue_head_ = 0;
     }
+    Node& n = nodes_[static_cast<size_t>(i)];
+    n.active = false;
+    if (n.parent != kNone) return i;
+  }
+  return kNone;
+}
+
+void GridMaxFlow::grow_and_augment() {
+  // As Kolmogorov's maxflow: after an augmentation the same node is grown again at once (it is
+  // flagged active but held as `current`, not queued), which finds its next paths cheaply.
+  int current = kNone;
+  while (true) {
+    int i = kNone;
+    if (current != kNone) {
+      Node& c = nodes_[static_cast<size_t>(current)];
+      c.active = false;
+      if (c.parent != kNone) i = current;
+      current = kNone;
+    }
+    if (i == kNone) i = next_active();
+    if (i == kNone) break;
     Node& ni = nodes_[static_cast<size_t>(i)];
-    ni.active = false;
-    if (ni.parent == kNone) continue;
     int middle = kNone;
     for (int d = 0; d < 4; ++d) {
       if (!(ni.arcs >> d & 1)) continue;
       const int a = 4 * i + d;
-      const Capacity cap = ni.is_sink ? cap_[static_cast<size_t>(sister(a))] : cap_[static_cast<size_t>(a)];
+      const Capacity cap =
+          ni.is_sink ? cap_[static_cast<size_t>(sister(a))] : cap_[static_cast<size_t>(a)];
       if (cap == 0) continue;
       const int j = head(a);
       Node& nj = nodes_[static_cast<size_t>(j)];
@@ -463,7 +485,8 @@ void GridMaxFlow::grow_and_augment() {
     }
     ++time_;
     if (middle == kNone) continue;
-    activate(i);  // i may have more paths
+    ni.active = true;  // i may have more paths
+    current = i;
     augment(middle);
     while (!orphans_.empty()) {
       const int o = orphans_.back();

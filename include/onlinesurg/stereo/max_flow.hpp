@@ -88,7 +88,7 @@ class GridMaxFlow {
  private:
   static constexpr int kNone = -1, kTerminal = -2, kOrphan = -3;
   struct Node {
-    int parent = kNone;   // arc 4i+d towards the parent, or kNone / kTerminal / kOrphan
+    int parent = kNone;  // arc 4i+d towards the parent, or kNone / kTerminal / kOrphan
     int ts = 0;
     int dist = 0;
     Capacity tr_cap = 0;  // > 0: residual source→node; < 0: residual node→sink
@@ -103,6 +103,7 @@ class GridMaxFlow {
   void augment(int middle);
   [[nodiscard]] Capacity bottleneck(int middle) const;
   void adopt(int i);
+  [[nodiscard]] int next_active();
   void grow_and_augment();
 
   int width_ = 0, height_ = 0;
