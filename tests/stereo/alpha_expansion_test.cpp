@@ -80,5 +80,40 @@ TEST(AlphaExpansion, RejectsBadOptionsAndStartLabellings) {
   EXPECT_THROW((void)AlphaExpansion().minimize_from(p, std::vector<int>(5, 0)), InvalidArgument);
 }
 
+TEST(AlphaExpansion, FastPathReachesTheReferencePathsEnergy) {
+  // The fast path (grid max-flow, label skipping) solves the same moves as the reference path;
+  // only a different choice among equal minimum cuts can make the runs diverge. Documented
+  // tolerance: the fast energy is within 0.5 % of the reference energy, and on most problems it is
+  // the same labelling.
+  int same = 0, runs = 0;
+  for (auto model : {SmoothnessModel::kTruncatedLinear, SmoothnessModel::kTruncatedQuadratic}) {
+    for (unsigned seed = 0; seed < 6; ++seed) {
+      const MrfProblem p = random_problem(23, 17, 9, seed + 90, model, 3, 14, 40);
+      const OptimizerResult fast = AlphaExpansion({.max_cycles = 6}).minimize(p);
+      const OptimizerResult ref =
+          AlphaExpansion({.max_cycles = 6, .reference_path = true}).minimize(p);
+      EXPECT_EQ(fast.energy, energy(p, fast.labels)) << "seed " << seed;
+      EXPECT_LE(fast.energy, ref.energy * 1.005) << "seed " << seed;
+      double prev = energy(p, winner_takes_all(p.unary));
+      for (double e : fast.iteration_energies) {  // every accepted move lowers the energy
+        EXPECT_LE(e, prev) << "seed " << seed;
+        prev = e;
+      }
+      same += fast.labels == ref.labels;
+      ++runs;
+    }
+  }
+  EXPECT_GE(same, runs - 2);
+}
+
+TEST(AlphaExpansion, ReferencePathPassesTheSameChecks) {
+  for (unsigned seed = 0; seed < 4; ++seed) {
+    const MrfProblem p = random_problem(3, 3, 2, seed, SmoothnessModel::kTruncatedLinear, 6, 20);
+    const OptimizerResult r =
+        AlphaExpansion({.start_from_wta = false, .reference_path = true}).minimize(p);
+    EXPECT_DOUBLE_EQ(r.energy, brute_force_minimum(p)) << "seed " << seed;
+  }
+}
+
 }  // namespace
 }  // namespace onlinesurg::stereo
