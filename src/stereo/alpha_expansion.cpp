@@ -38,16 +38,16 @@ namespace {
 /// pairwise terms' unary parts are added to it, and pair(p, down, cap) is called for every edge
 /// term cap·(1-x_p)·x_q with cap > 0 (q = right or lower neighbour of p). Exact for a metric;
 /// non-submodular terms (quadratic model) are truncated (Rother et al. 2005).
-template <typename Pair>
-void build_move(const MrfProblem& pr, int alpha, const std::vector<int>& labels,
-                std::vector<int32_t>& diff, Pair&& add_pair) {
+template <SmoothnessModel kModel, typename Pair>
+void build_move_for(const MrfProblem& pr, int alpha, const std::vector<int>& labels,
+                    std::vector<int32_t>& diff, Pair&& add_pair) {
   const int w = pr.width(), h = pr.height();
   auto pair = [&](size_t p, size_t q, bool down, int slope, int trunc) {
     const int fp = labels[p], fq = labels[q];
     const bool p_fixed = fp == alpha, q_fixed = fq == alpha;
     if (p_fixed && q_fixed) return;
-    const int B = pairwise_cost(pr.model, slope, trunc, fp, alpha);
-    const int C = pairwise_cost(pr.model, slope, trunc, alpha, fq);
+    const int B = pairwise_cost(kModel, slope, trunc, fp, alpha);
+    const int C = pairwise_cost(kModel, slope, trunc, alpha, fq);
     if (p_fixed) {  // x_p = 1: E(1, x_q) = (C, 0)
       diff[q] -= C;
       return;
@@ -56,7 +56,7 @@ void build_move(const MrfProblem& pr, int alpha, const std::vector<int>& labels,
       diff[p] -= B;
       return;
     }
-    int A = pairwise_cost(pr.model, slope, trunc, fp, fq);
+    int A = pairwise_cost(kModel, slope, trunc, fp, fq);
     if (A > B + C) A = B + C;  // non-submodular (only the quadratic model): truncate
     // E = A + (C-A) x_p + (0-C) x_q + (B+C-A) (1-x_p) x_q, Kolmogorov & Zabih 2004.
     diff[p] += C - A;
@@ -71,6 +71,16 @@ void build_move(const MrfProblem& pr, int alpha, const std::vector<int>& labels,
         pair(p, p + static_cast<size_t>(w), true, pr.edges.down_slope[p], pr.edges.down_trunc[p]);
     }
   }
+}
+
+/// build_move_for with the model as a constant (the pairwise terms are the inner loop).
+template <typename Pair>
+void build_move(const MrfProblem& pr, int alpha, const std::vector<int>& labels,
+                std::vector<int32_t>& diff, Pair&& add_pair) {
+  if (pr.model == SmoothnessModel::kTruncatedLinear)
+    build_move_for<SmoothnessModel::kTruncatedLinear>(pr, alpha, labels, diff, add_pair);
+  else
+    build_move_for<SmoothnessModel::kTruncatedQuadratic>(pr, alpha, labels, diff, add_pair);
 }
 
 /// x_p = 1 (alpha) ⇔ p on the sink side: cutting source→p pays diff_p when positive.
