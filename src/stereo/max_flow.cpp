@@ -268,36 +268,6 @@ void GridMaxFlow::clear() {
   flow_ = 0;
 }
 
-void GridMaxFlow::add_terminal(int i, Capacity to_source_side, Capacity to_sink_side) {
-  check_argument(i >= 0 && i < nodes(), "GridMaxFlow: node ", i, " out of range");
-  check_argument(to_source_side >= 0 && to_sink_side >= 0,
-                 "GridMaxFlow: terminal capacities must be >= 0");
-  Node& n = nodes_[static_cast<size_t>(i)];
-  int64_t cs = to_source_side, ct = to_sink_side;
-  if (n.tr_cap > 0)
-    cs += n.tr_cap;
-  else
-    ct -= n.tr_cap;
-  flow_ += std::min(cs, ct);
-  n.tr_cap = static_cast<Capacity>(cs - ct);
-}
-
-void GridMaxFlow::set_right(int i, Capacity cap, Capacity reverse_cap) {
-  check_argument(i >= 0 && i < nodes() && (nodes_[static_cast<size_t>(i)].arcs & 1),
-                 "GridMaxFlow: no right neighbour of node ", i);
-  check_argument(cap >= 0 && reverse_cap >= 0, "GridMaxFlow: edge capacities must be >= 0");
-  cap_[4 * static_cast<size_t>(i)] = cap;
-  cap_[4 * static_cast<size_t>(i + 1) + 1] = reverse_cap;
-}
-
-void GridMaxFlow::set_down(int i, Capacity cap, Capacity reverse_cap) {
-  check_argument(i >= 0 && i < nodes() && (nodes_[static_cast<size_t>(i)].arcs & 4),
-                 "GridMaxFlow: no lower neighbour of node ", i);
-  check_argument(cap >= 0 && reverse_cap >= 0, "GridMaxFlow: edge capacities must be >= 0");
-  cap_[4 * static_cast<size_t>(i) + 2] = cap;
-  cap_[4 * static_cast<size_t>(i + width_) + 3] = reverse_cap;
-}
-
 void GridMaxFlow::activate(int i) {
   Node& n = nodes_[static_cast<size_t>(i)];
   if (n.active) return;
@@ -496,7 +466,27 @@ void GridMaxFlow::grow_and_augment() {
   }
 }
 
+void GridMaxFlow::push_short_paths() {
+  const int n = nodes();
+  for (int i = 0; i < n; ++i) {
+    Node& ni = nodes_[static_cast<size_t>(i)];
+    for (int d = 0; d < 4 && ni.tr_cap > 0; ++d) {
+      const int a = 4 * i + d;
+      if (!(ni.arcs >> d & 1) || cap_[static_cast<size_t>(a)] == 0) continue;
+      Node& nj = nodes_[static_cast<size_t>(head(a))];
+      if (nj.tr_cap >= 0) continue;
+      const Capacity f = std::min({ni.tr_cap, -nj.tr_cap, cap_[static_cast<size_t>(a)]});
+      ni.tr_cap -= f;
+      nj.tr_cap += f;
+      cap_[static_cast<size_t>(a)] -= f;
+      cap_[static_cast<size_t>(sister(a))] += f;
+      flow_ += f;
+    }
+  }
+}
+
 int64_t GridMaxFlow::solve() {
+  push_short_paths();
   queue_.clear();
   queue_head_ = 0;
   orphans_.clear();
@@ -516,12 +506,6 @@ int64_t GridMaxFlow::solve() {
   }
   grow_and_augment();
   return flow_;
-}
-
-bool GridMaxFlow::source_side(int i) const {
-  check_argument(i >= 0 && i < nodes(), "GridMaxFlow: node ", i, " out of range");
-  const Node& n = nodes_[static_cast<size_t>(i)];
-  return n.parent != kNone && !n.is_sink;
 }
 
 }  // namespace onlinesurg::stereo

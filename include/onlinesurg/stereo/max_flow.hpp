@@ -2,8 +2,12 @@
 /// Boykov–Kolmogorov max-flow / min-cut (IEEE PAMI 26(9), 2004): two search trees, augmentation,
 /// adoption of orphans. Our own implementation (the Debian libmaxflow is GPL and is not used).
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
+
+#include "onlinesurg/core/error.hpp"
 
 namespace onlinesurg::stereo {
 
@@ -103,6 +107,9 @@ class GridMaxFlow {
   void augment(int middle);
   [[nodiscard]] Capacity bottleneck(int middle) const;
   void adopt(int i);
+  /// Saturates the paths source→i→j→sink first (no trees needed): much of a vision graph's flow
+  /// goes through them, and BK then starts from the residual graph.
+  void push_short_paths();
   [[nodiscard]] int next_active();
   void grow_and_augment();
 
@@ -116,5 +123,42 @@ class GridMaxFlow {
   int time_ = 0;
   int64_t flow_ = 0;
 };
+
+// The per-node setters and the cut query are the inner loop of every expansion move: inline.
+inline void GridMaxFlow::add_terminal(int i, Capacity to_source_side, Capacity to_sink_side) {
+  check_argument(i >= 0 && i < nodes(), "GridMaxFlow: node ", i, " out of range");
+  check_argument(to_source_side >= 0 && to_sink_side >= 0,
+                 "GridMaxFlow: terminal capacities must be >= 0");
+  Node& n = nodes_[static_cast<size_t>(i)];
+  int64_t cs = to_source_side, ct = to_sink_side;
+  if (n.tr_cap > 0)
+    cs += n.tr_cap;
+  else
+    ct -= n.tr_cap;
+  flow_ += std::min(cs, ct);
+  n.tr_cap = static_cast<Capacity>(cs - ct);
+}
+
+inline void GridMaxFlow::set_right(int i, Capacity cap, Capacity reverse_cap) {
+  check_argument(i >= 0 && i < nodes() && (nodes_[static_cast<size_t>(i)].arcs & 1),
+                 "GridMaxFlow: no right neighbour of node ", i);
+  check_argument(cap >= 0 && reverse_cap >= 0, "GridMaxFlow: edge capacities must be >= 0");
+  cap_[4 * static_cast<size_t>(i)] = cap;
+  cap_[4 * static_cast<size_t>(i + 1) + 1] = reverse_cap;
+}
+
+inline void GridMaxFlow::set_down(int i, Capacity cap, Capacity reverse_cap) {
+  check_argument(i >= 0 && i < nodes() && (nodes_[static_cast<size_t>(i)].arcs & 4),
+                 "GridMaxFlow: no lower neighbour of node ", i);
+  check_argument(cap >= 0 && reverse_cap >= 0, "GridMaxFlow: edge capacities must be >= 0");
+  cap_[4 * static_cast<size_t>(i) + 2] = cap;
+  cap_[4 * static_cast<size_t>(i + width_) + 3] = reverse_cap;
+}
+
+inline bool GridMaxFlow::source_side(int i) const {
+  check_argument(i >= 0 && i < nodes(), "GridMaxFlow: node ", i, " out of range");
+  const Node& n = nodes_[static_cast<size_t>(i)];
+  return n.parent != kNone && !n.is_sink;
+}
 
 }  // namespace onlinesurg::stereo
