@@ -46,8 +46,9 @@ void build_move_for(const MrfProblem& pr, int alpha, const std::vector<int>& lab
     const int fp = labels[p], fq = labels[q];
     const bool p_fixed = fp == alpha, q_fixed = fq == alpha;
     if (p_fixed && q_fixed) return;
+    // Inside a region of one label (the common case) the three terms reduce to one.
     const int B = pairwise_cost(kModel, slope, trunc, fp, alpha);
-    const int C = pairwise_cost(kModel, slope, trunc, alpha, fq);
+    const int C = fq == fp ? B : pairwise_cost(kModel, slope, trunc, alpha, fq);
     if (p_fixed) {  // x_p = 1: E(1, x_q) = (C, 0)
       diff[q] -= C;
       return;
@@ -56,7 +57,7 @@ void build_move_for(const MrfProblem& pr, int alpha, const std::vector<int>& lab
       diff[p] -= B;
       return;
     }
-    int A = pairwise_cost(kModel, slope, trunc, fp, fq);
+    int A = fp == fq ? 0 : pairwise_cost(kModel, slope, trunc, fp, fq);
     if (A > B + C) A = B + C;  // non-submodular (only the quadratic model): truncate
     // E = A + (C-A) x_p + (0-C) x_q + (B+C-A) (1-x_p) x_q, Kolmogorov & Zabih 2004.
     diff[p] += C - A;
