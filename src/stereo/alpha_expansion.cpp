@@ -93,7 +93,8 @@ void add_terminal(Graph& graph, size_t p, int32_t diff) {
     graph.add_terminal(static_cast<int>(p), 0, -diff);
 }
 
-/// Reference move (the code before issue 16): a generic MaxFlow graph rebuilt from arc lists.
+/// Reference move (the construction before issue 16): a generic MaxFlow graph rebuilt from arc
+/// lists.
 /// Returns the pixels that switch to alpha.
 void expand_reference(const MrfProblem& pr, int alpha, const std::vector<int>& labels,
                       MaxFlow& graph, std::vector<int32_t>& diff, std::vector<int>& changed) {
@@ -118,9 +119,6 @@ struct FastExpansion {
   GridMaxFlow graph;
   std::vector<int16_t> by_label;  ///< unary costs label-major: by_label[alpha·n + p]
   std::vector<int32_t> current;   ///< unary cost of each pixel's current label
-  std::vector<uint8_t> side;      ///< kFree, or the side fixed by the reduction
-
-  static constexpr uint8_t kFree = 0, kKeep = 1, kSwitch = 2;
 
   FastExpansion(const MrfProblem& pr, const std::vector<int>& labels) {
     const size_t n = labels.size(), L = static_cast<size_t>(pr.labels());

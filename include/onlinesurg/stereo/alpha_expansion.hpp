@@ -16,7 +16,9 @@ struct AlphaExpansionOptions {
   bool start_from_wta = true;   ///< start from the winner-takes-all labels (else all zero)
   bool record_energies = true;  ///< energy after every cycle in OptimizerResult::iteration_energies
   /// false (default): each move's graph is written in place into one GridMaxFlow allocated per
-  /// call, and a label tried since the last accepted move is skipped (its move would be the same).
+  /// call, the unary costs are read from a label-major copy (pixels × labels × 2 bytes more
+  /// memory), and a label tried since the last accepted move is skipped (its move would be the
+  /// same).
   /// true: the original path, a generic MaxFlow rebuilt per move and every label tried every
   /// cycle; kept as the reference the tests and the benchmark compare against.
   bool reference_path = false;
