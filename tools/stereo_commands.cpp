@@ -107,7 +107,8 @@ stereo::StereoOptions make_options(const StereoArgs& a) {
   require_valid(o, {{"num_disparities", "--max-disparity"},
                     {"iterations", "--iterations"},
                     {"levels", "--levels"},
-                    {"max_cost_volume", "--max-cost-volume"}});
+                    {"max_cost_volume", "--max-cost-volume"},
+                    {"threads", "--threads"}});
   require_valid(a.decoder, {{"alpha", "--pattern-alpha"}});  // the range of `pattern decode`
   return o;
 }
@@ -555,6 +556,10 @@ void add_stereo_commands(CLI::App& app, Context& context) {
       ->check(positive(1e6));
   cmd->add_option("--bad-threshold", args->bad_threshold, "δ_b of the bad-pixel rate, px")
       ->check(in_range(0, 1e6));
+  cmd->add_option("--threads", o.threads,
+                  "Threads of one pair's cost volume and BP row bands (0 = all cores; results "
+                  "identical for any count)")
+      ->check(in_range(0, 1024));
   cmd->add_option("--jobs", args->jobs, "Pairs processed in parallel (default: all cores)")
       ->check(in_range(0, 1024));
   cmd->add_flag("--no-refine", args->no_refine, "Skip LR check, speckle removal and gap filling");

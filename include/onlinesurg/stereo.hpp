@@ -11,3 +11,4 @@
 #include "onlinesurg/stereo/mrf.hpp"
 #include "onlinesurg/stereo/pattern_gcps.hpp"
 #include "onlinesurg/stereo/refinement.hpp"
+#include "onlinesurg/stereo/workspace.hpp"

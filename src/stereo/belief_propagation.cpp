@@ -347,21 +347,51 @@ BpKernel BeliefPropagation::kernel_for(const MrfProblem& problem) const {
   return BpKernel::kReference;
 }
 
+struct BpWorkspace::Impl {
+  std::vector<Level> levels;  // the reference implementation's pyramid
+  detail::FastWorkspacePtr fast = detail::make_fast_workspace();
+};
+
+BpWorkspace::BpWorkspace() : impl_(std::make_unique<Impl>()) {}
+BpWorkspace::~BpWorkspace() = default;
+BpWorkspace::BpWorkspace(BpWorkspace&&) noexcept = default;
+BpWorkspace& BpWorkspace::operator=(BpWorkspace&&) noexcept = default;
+
+std::size_t BpWorkspace::reserved_bytes() const {
+  if (!impl_) return 0;
+  std::size_t n = detail::fast_workspace_bytes(*impl_->fast);
+  for (const Level& lv : impl_->levels) {
+    n += lv.own_data.capacity() * sizeof(int16_t);
+    for (const auto& e : lv.own_edges) n += e.capacity() * sizeof(int16_t);
+    for (const auto* m : {&lv.from_left, &lv.from_right, &lv.from_up, &lv.from_down})
+      n += m->capacity() * sizeof(int16_t);
+  }
+  return n;
+}
+
 OptimizerResult BeliefPropagation::minimize(const MrfProblem& problem) const {
+  // Per-thread workspace: the buffers survive between calls (a video stream allocates once).
+  thread_local BpWorkspace workspace;
+  return minimize(problem, workspace, 1);
+}
+
+OptimizerResult BeliefPropagation::minimize(const MrfProblem& problem, BpWorkspace& workspace,
+                                            int threads) const {
   Stopwatch clock;
   check_argument(problem.unary.pixels() > 0, "BP needs a non-empty problem");
+  if (!workspace.impl_) workspace.impl_ = std::make_unique<BpWorkspace::Impl>();  // moved-from
   const BpKernel kernel = kernel_for(problem);
   if (kernel != BpKernel::kReference) {
     OptimizerResult result;
-    detail::fast_belief_propagation(problem, options_, kernel, result);
+    detail::fast_belief_propagation(problem, options_, kernel, *workspace.impl_->fast, threads,
+                                    result);
     result.energy = energy(problem, result.labels);
     result.iterations = options_.iterations;
     result.status = OptimizerStatus::kIterationLimit;
     result.seconds = clock.seconds();
     return result;
   }
-  // Per-thread workspace: the buffers survive between calls (a video stream allocates once).
-  thread_local std::vector<Level> levels;
+  std::vector<Level>& levels = workspace.impl_->levels;
   if (levels.empty()) levels.resize(1);
   Level& base = levels[0];
   base.w = problem.width();

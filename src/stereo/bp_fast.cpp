@@ -1,11 +1,16 @@
 #include "bp_fast.hpp"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cstdint>
 #include <cstring>
+#include <thread>
 #include <vector>
 
+#include "huge_pages.hpp"
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/parallel.hpp"
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define ONLINESURG_STEREO_X86 1
@@ -176,7 +181,11 @@ struct Buffer {
   std::vector<uint8_t> raw;
   uint8_t* base = nullptr;
   void resize(size_t n) {
-    if (raw.size() < n + 192) raw.assign(n + 192, 0);
+    if (raw.size() < n + 192) {
+      const bool fresh = raw.capacity() < n + 192;  // then resize_huge zeroes everything
+      resize_huge(raw, n + 192);
+      if (!fresh) std::fill(raw.begin(), raw.end(), uint8_t{0});
+    }
     const auto a = reinterpret_cast<uintptr_t>(raw.data()) + 64;
     base = reinterpret_cast<uint8_t*>((a + 63) & ~uintptr_t{63});
   }
@@ -214,32 +223,78 @@ struct Level {
   }
 };
 
-struct Workspace {
-  std::vector<Level> levels;
-  std::vector<uint8_t> zero;  // a block of zero messages (rows outside the grid)
-  std::vector<uint8_t> tmp;
+/// Scratch of one row band (one thread at a time).
+struct BandScratch {
+  std::vector<uint8_t> tmp;  // the kernels' per-label sums, 64-byte aligned inside
   std::vector<uint8_t> nat[4];
   std::vector<uint8_t> argmin;
+  std::vector<int16_t> mins;
+  std::vector<int> acc;
+  [[nodiscard]] uint8_t* aligned_tmp() {
+    return tmp.data() + (64 - reinterpret_cast<uintptr_t>(tmp.data()) % 64) % 64;
+  }
 };
 
+constexpr int kMaxBands = 64;
+
+}  // namespace
+
+struct FastWorkspace {
+  std::vector<Level> levels;
+  std::vector<uint8_t> zero;  // a block of zero messages (rows outside the grid)
+  std::vector<BandScratch> bands;
+  /// Iterations finished on the first / last row of each band (the wavefront's hand-over).
+  std::array<std::atomic<int>, kMaxBands> top{}, bottom{};
+};
+
+namespace {
+
+using Workspace = FastWorkspace;
+
+/// Rows [first, last) of band k of nb over `rows` rows.
+struct Band {
+  int first, last;
+};
+Band band_of(int k, int nb, int rows) {
+  return {static_cast<int>(static_cast<long long>(k) * rows / nb),
+          static_cast<int>(static_cast<long long>(k + 1) * rows / nb)};
+}
+
+/// Bands of a level (<= threads, >= 4 rows each): every band is one task, so the bands of a
+/// wavefront all run at once (parallel_for gives each chunk its own thread when chunks <= threads).
+int band_count(int rows, int threads) {
+  return std::clamp(std::min(threads, rows / 4), 1, kMaxBands);
+}
+
+template <class F>
+void for_bands(int nb, int rows, const F& f) {
+  parallel_for(0, static_cast<size_t>(nb), nb, [&](size_t k) {
+    const Band b = band_of(static_cast<int>(k), nb, rows);
+    f(static_cast<int>(k), b.first, b.last);
+  });
+}
+
 /// The next coarser level's int16 costs and edges, as the reference makes them.
-void make_coarser(const Level& f, Level& c) {
+void make_coarser(const Level& f, Level& c, Workspace& ws, int threads) {
   const int L = f.labels, cw = (f.w + 1) / 2, ch = (f.h + 1) / 2;
-  c.cost.resize(static_cast<size_t>(cw) * ch * L);  // every entry is written below
-  std::vector<int> acc(static_cast<size_t>(cw) * L);
-  for (int y = 0; y < ch; ++y) {
-    std::fill(acc.begin(), acc.end(), 0);
-    for (int fy = 2 * y; fy < std::min(2 * y + 2, f.h); ++fy) {
-      for (int x = 0; x < f.w; ++x) {
-        const int16_t* src = f.cost_ptr + (static_cast<size_t>(fy) * f.w + x) * L;
-        int* dst = acc.data() + static_cast<size_t>(x / 2) * L;
-        for (int d = 0; d < L; ++d) dst[d] += src[d];
+  resize_huge(c.cost, static_cast<size_t>(cw) * ch * L);  // every entry is written below
+  for_bands(band_count(ch, threads), ch, [&](int k, int first, int last) {
+    std::vector<int>& acc = ws.bands[static_cast<size_t>(k)].acc;
+    acc.resize(static_cast<size_t>(cw) * L);
+    for (int y = first; y < last; ++y) {
+      std::fill(acc.begin(), acc.end(), 0);
+      for (int fy = 2 * y; fy < std::min(2 * y + 2, f.h); ++fy) {
+        for (int x = 0; x < f.w; ++x) {
+          const int16_t* src = f.cost_ptr + (static_cast<size_t>(fy) * f.w + x) * L;
+          int* dst = acc.data() + static_cast<size_t>(x / 2) * L;
+          for (int d = 0; d < L; ++d) dst[d] += src[d];
+        }
       }
+      int16_t* out = c.cost.data() + static_cast<size_t>(y) * cw * L;
+      for (size_t i = 0; i < acc.size(); ++i)
+        out[i] = static_cast<int16_t>(std::min(acc[i], kMaxUnaryCost));
     }
-    int16_t* out = c.cost.data() + static_cast<size_t>(y) * cw * L;
-    for (size_t i = 0; i < acc.size(); ++i)
-      out[i] = static_cast<int16_t>(std::min(acc[i], kMaxUnaryCost));
-  }
+  });
   c.cost_ptr = c.cost.data();
   const size_t n = static_cast<size_t>(cw) * ch;
   EdgeWeights& e = c.edges16;
@@ -293,13 +348,22 @@ inline void transpose16(__m128i* r) {
 
 /// Unary costs normalised per pixel (minus their minimum; messages and argmin do not change) and
 /// saturated at 255, plus the per-lane edges; padding lanes zero.
-void fill_data_and_edges(Level& lv) {
-  const int L = lv.labels, w = lv.w;
+void fill_data_and_edges_row(Level& lv, int y, std::vector<int16_t>& mins);
+
+void fill_data_and_edges(Level& lv, Workspace& ws, int threads) {
   lv.data.resize(lv.offset(lv.h, 0));
   lv.edges.resize(lv.edge_offset(lv.h, 0));
+  for_bands(band_count(lv.h, threads), lv.h, [&](int k, int first, int last) {
+    std::vector<int16_t>& mins = ws.bands[static_cast<size_t>(k)].mins;
+    mins.resize(lv.lanes);
+    for (int y = first; y < last; ++y) fill_data_and_edges_row(lv, y, mins);
+  });
+}
+
+void fill_data_and_edges_row(Level& lv, int y, std::vector<int16_t>& mins) {
+  const int L = lv.labels, w = lv.w;
   const EdgeWeights& e = *lv.edges_ptr;
-  std::vector<int16_t> mins(lv.lanes);
-  for (int y = 0; y < lv.h; ++y) {
+  {
     for (int c = 0; c < 2; ++c) {
       const int p = (y + c) & 1;
       uint8_t* blk = lv.data.base + lv.offset(y, c);
@@ -417,11 +481,19 @@ copy_lanes(uint8_t* __restrict t, const uint8_t* __restrict s, size_t np, size_t
 
 /// Messages of level f initialised from the coarser level c as the reference does (each pixel
 /// receives what its parent received), converted to sender storage.
-void init_from_coarser(Level& f, const Level& c, Workspace& ws) {
+void init_from_coarser_rows(Level& f, const Level& c, BandScratch& ws, int first, int last);
+
+void init_from_coarser(Level& f, const Level& c, Workspace& ws, int threads) {
+  for_bands(band_count(f.h, threads), f.h, [&](int k, int first, int last) {
+    init_from_coarser_rows(f, c, ws.bands[static_cast<size_t>(k)], first, last);
+  });
+}
+
+void init_from_coarser_rows(Level& f, const Level& c, BandScratch& ws, int first, int last) {
   const int L = f.labels;
   const size_t width = std::max(2 * c.lanes, f.lanes + 2) + 2;
   int cached[4] = {-1, -1, -1, -1};
-  for (int y = 0; y < f.h; ++y) {
+  for (int y = first; y < last; ++y) {
     // Coarse source row of each direction (-1: none, the messages are zero) and the lane shift.
     const int src_row[4] = {y / 2, y / 2, (y + 1) / 2 - 1 < c.h ? (y + 1) / 2 - 1 : -1,
                             y >= 1 && (y - 1) / 2 + 1 < c.h ? (y - 1) / 2 + 1 : -1};
@@ -468,30 +540,94 @@ RowView row_view(Level& lv, int y, int c, const uint8_t* zero) {
   return r;
 }
 
-void decode(Level& lv, const Kernels& k, Workspace& ws, std::vector<int>& labels) {
+void decode(Level& lv, const Kernels& k, Workspace& ws, int threads, std::vector<int>& labels) {
   labels.resize(static_cast<size_t>(lv.w) * lv.h);
-  ws.argmin.resize(lv.lanes);
-  for (int y = 0; y < lv.h; ++y) {
-    for (int c = 0; c < 2; ++c) {
-      const int p = (y + c) & 1;
-      k.decode(row_view(lv, y, c, ws.zero.data()), lv.labels, lv.lanes, ws.argmin.data());
-      int* out = labels.data() + static_cast<size_t>(y) * lv.w;
-      for (int i = 0; i < lv.n[p]; ++i) out[2 * i + p] = ws.argmin[static_cast<size_t>(i)];
+  for_bands(band_count(lv.h, threads), lv.h, [&](int b, int first, int last) {
+    std::vector<uint8_t>& argmin = ws.bands[static_cast<size_t>(b)].argmin;
+    argmin.resize(lv.lanes);
+    for (int y = first; y < last; ++y) {
+      for (int c = 0; c < 2; ++c) {
+        const int p = (y + c) & 1;
+        k.decode(row_view(lv, y, c, ws.zero.data()), lv.labels, lv.lanes, argmin.data());
+        int* out = labels.data() + static_cast<size_t>(y) * lv.w;
+        for (int i = 0; i < lv.n[p]; ++i) out[2 * i + p] = argmin[static_cast<size_t>(i)];
+      }
     }
+  });
+}
+
+/// All iterations of a level as one wavefront per band (iteration j on row t - j of the band, see
+/// run_level). Band k runs downwards for even k and upwards for odd k, so two neighbouring bands
+/// reach their shared boundary at about the same step; a boundary row waits for the neighbouring
+/// band's boundary row to finish the previous iteration (the only cross-band dependency: update
+/// (r, j) reads rows r - 1..r + 1 after iteration j - 1 and overwrites what they read). Every
+/// update therefore sees the same inputs as in the serial schedule: identical messages for every
+/// band count.
+void wavefront(Level& lv, UpdateFn update, int iters, Workspace& ws, int threads) {
+  const int nb = band_count(lv.h, threads), L = lv.labels;
+  for (int b = 0; b < nb; ++b) {
+    ws.top[static_cast<size_t>(b)].store(0, std::memory_order_relaxed);
+    ws.bottom[static_cast<size_t>(b)].store(0, std::memory_order_relaxed);
   }
+  const uint8_t* zero = ws.zero.data();
+  const auto wait = [](const std::atomic<int>& done, int j) {
+    while (done.load(std::memory_order_acquire) < j) std::this_thread::yield();
+  };
+  for_bands(nb, lv.h, [&](int b, int first, int last) {
+    const auto ub = static_cast<size_t>(b);
+    uint8_t* tmp = ws.bands[ub].aligned_tmp();
+    const int n = last - first;
+    for (int t = 0; t < n + iters - 1; ++t) {
+      for (int j = 0; j < iters; ++j) {
+        const int i = t - j;
+        if (i < 0) break;
+        if (i >= n) continue;
+        const int r = b % 2 == 0 ? first + i : last - 1 - i;
+        if (r == first && b > 0) wait(ws.bottom[ub - 1], j);
+        if (r == last - 1 && b + 1 < nb) wait(ws.top[ub + 1], j);
+        update(row_view(lv, r, j & 1, zero), L, lv.lanes, tmp);
+        if (r == first) ws.top[ub].store(j + 1, std::memory_order_release);
+        if (r == last - 1) ws.bottom[ub].store(j + 1, std::memory_order_release);
+      }
+    }
+  });
+}
+
+/// One iteration (one checkerboard colour) over all rows; rows of one colour are independent.
+void iteration(Level& lv, UpdateFn update, int it, Workspace& ws, int threads) {
+  for_bands(band_count(lv.h, threads), lv.h, [&](int b, int first, int last) {
+    uint8_t* tmp = ws.bands[static_cast<size_t>(b)].aligned_tmp();
+    for (int y = first; y < last; ++y)
+      update(row_view(lv, y, it & 1, ws.zero.data()), lv.labels, lv.lanes, tmp);
+  });
 }
 
 }  // namespace
 
-void fast_belief_propagation(const MrfProblem& problem, const BeliefPropagationOptions& options,
-                             BpKernel kernel, OptimizerResult& result) {
-  const Kernels k = kernels_for(kernel);
-  thread_local Workspace ws;
+FastWorkspacePtr make_fast_workspace() { return std::make_shared<FastWorkspace>(); }
+
+size_t fast_workspace_bytes(const FastWorkspace& ws) {
+  size_t n = ws.zero.capacity();
+  for (const Level& lv : ws.levels) {
+    n += lv.cost.capacity() * sizeof(int16_t) + lv.data.raw.capacity() + lv.edges.raw.capacity();
+    for (const Buffer& m : lv.msg) n += m.raw.capacity();
+    for (const auto* v : {&lv.edges16.right_slope, &lv.edges16.right_trunc, &lv.edges16.down_slope,
+                          &lv.edges16.down_trunc})
+      n += v->capacity() * sizeof(int16_t);
+  }
+  for (const BandScratch& b : ws.bands) {
+    n += b.tmp.capacity() + b.argmin.capacity() + b.mins.capacity() * sizeof(int16_t) +
+         b.acc.capacity() * sizeof(int);
+    for (const auto& v : b.nat) n += v.capacity();
+  }
+  return n;
+}
+
+namespace {
+/// Levels as the reference builds them, shaped and with their coarse costs and edges.
+int prepare_levels(const MrfProblem& problem, const BeliefPropagationOptions& options,
+                   const Kernels& k, Workspace& ws, int threads) {
   const int L = problem.labels();
-  const UpdateFn update = problem.model == SmoothnessModel::kTruncatedLinear
-                              ? k.update[0]
-                              : k.update[quadratic_reach(problem.edges, L)];
-  // Levels as the reference builds them.
   int count = 1;
   {
     int w = problem.width(), h = problem.height();
@@ -502,6 +638,8 @@ void fast_belief_propagation(const MrfProblem& problem, const BeliefPropagationO
     }
   }
   if (ws.levels.size() < static_cast<size_t>(count)) ws.levels.resize(static_cast<size_t>(count));
+  if (ws.bands.size() < static_cast<size_t>(kMaxBands))
+    ws.bands.resize(static_cast<size_t>(kMaxBands));
   Level& base = ws.levels[0];
   base.shape(problem.width(), problem.height(), L, k.lanes);
   base.cost_ptr = problem.unary.cost.data();
@@ -510,29 +648,43 @@ void fast_belief_propagation(const MrfProblem& problem, const BeliefPropagationO
     Level& f = ws.levels[static_cast<size_t>(i) - 1];
     Level& c = ws.levels[static_cast<size_t>(i)];
     c.shape((f.w + 1) / 2, (f.h + 1) / 2, L, k.lanes);
-    make_coarser(f, c);
+    make_coarser(f, c, ws, threads);
   }
   size_t max_block = 0;
   for (int i = 0; i < count; ++i)
     max_block = std::max(max_block, ws.levels[static_cast<size_t>(i)].block);
-  ws.zero.assign(max_block + 128, 0);
-  ws.tmp.resize(4 * static_cast<size_t>(L) * 64 + 64);
-  uint8_t* tmp = ws.tmp.data() + (64 - reinterpret_cast<uintptr_t>(ws.tmp.data()) % 64) % 64;
+  ws.zero.resize(max_block + 128);
+  std::fill(ws.zero.begin(), ws.zero.end(), uint8_t{0});
+  for (int b = 0; b < std::min(threads, kMaxBands); ++b)
+    ws.bands[static_cast<size_t>(b)].tmp.resize(4 * static_cast<size_t>(L) * 64 + 64);
+  return count;
+}
+}  // namespace
+
+void fast_belief_propagation(const MrfProblem& problem, const BeliefPropagationOptions& options,
+                             BpKernel kernel, FastWorkspace& ws, int threads,
+                             OptimizerResult& result) {
+  const Kernels k = kernels_for(kernel);
+  threads = std::clamp(threads, 1, kMaxBands);
+  const int L = problem.labels();
+  const UpdateFn update = problem.model == SmoothnessModel::kTruncatedLinear
+                              ? k.update[0]
+                              : k.update[quadratic_reach(problem.edges, L)];
+  const int count = prepare_levels(problem, options, k, ws, threads);
   const int iters = options.iterations;
   for (int li = count - 1; li >= 0; --li) {
     Level& lv = ws.levels[static_cast<size_t>(li)];
-    fill_data_and_edges(lv);
+    fill_data_and_edges(lv, ws, threads);
     for (auto& m : lv.msg) m.resize(lv.offset(lv.h, 0));
     if (li == count - 1) {
       for (auto& m : lv.msg) std::fill(m.base, m.base + lv.offset(lv.h, 0), uint8_t{0});
     } else {
-      init_from_coarser(lv, ws.levels[static_cast<size_t>(li) + 1], ws);
+      init_from_coarser(lv, ws.levels[static_cast<size_t>(li) + 1], ws, threads);
     }
-    const uint8_t* zero = ws.zero.data();
     if (li == 0 && options.record_energies) {
       for (int it = 0; it < iters; ++it) {
-        for (int y = 0; y < lv.h; ++y) update(row_view(lv, y, it & 1, zero), L, lv.lanes, tmp);
-        decode(lv, k, ws, result.labels);
+        iteration(lv, update, it, ws, threads);
+        decode(lv, k, ws, threads, result.labels);
         result.iteration_energies.push_back(energy(problem, result.labels));
       }
       continue;
@@ -541,15 +693,9 @@ void fast_belief_propagation(const MrfProblem& problem, const BeliefPropagationO
     // rows r - 1..r + 1 (it reads their messages and overwrites what they read), which holds
     // when the iterations of one step run in increasing j: same results as iteration by
     // iteration, but the level streams through the cache once.
-    for (int t = 0; t < lv.h + iters - 1; ++t) {
-      for (int j = 0; j < iters; ++j) {
-        const int r = t - j;
-        if (r < 0) break;
-        if (r < lv.h) update(row_view(lv, r, j & 1, zero), L, lv.lanes, tmp);
-      }
-    }
+    wavefront(lv, update, iters, ws, threads);
   }
-  decode(ws.levels[0], k, ws, result.labels);
+  decode(ws.levels[0], k, ws, threads, result.labels);
 }
 
 }  // namespace detail

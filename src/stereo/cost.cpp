@@ -8,7 +8,9 @@
 #include <immintrin.h>
 #endif
 
+#include "huge_pages.hpp"
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/parallel.hpp"
 #include "simd.hpp"
 
 namespace onlinesurg::stereo {
@@ -201,6 +203,13 @@ void census_cost_row(const uint64_t* left, const uint64_t* right, int width, int
 
 CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right,
                                const CostOptions& options) {
+  CostVolume vol;
+  compute_cost_volume(left, right, options, vol, 1);
+  return vol;
+}
+
+void compute_cost_volume(const cv::Mat& left, const cv::Mat& right, const CostOptions& options,
+                         CostVolume& vol, int threads) {
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("CostOptions: " + why);
   check_argument(!left.empty() && !right.empty(), "stereo images must not be empty");
@@ -218,18 +227,26 @@ CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right,
     max_cost = std::min(kMaxUnaryCost, 255 * options.sad_window * options.sad_window);
   const int trunc = options.truncation > 0 ? std::min(options.truncation, max_cost) : max_cost;
   const int outside = options.outside_cost >= 0 ? options.outside_cost : trunc;
-  CostVolume vol(w, h, labels);
+  vol.width = w;
+  vol.height = h;
+  vol.labels = labels;
+  // Every entry is written below: the buffer is reused without clearing (no page faults).
+  detail::resize_huge(vol.cost, static_cast<size_t>(w) * h * labels);
 
   if (options.type == CostType::kCensus) {
     const auto cl = census_transform(gl, options.census_window);
     const auto cr = census_transform(gr, options.census_window);
     const bool simd = detail::census_simd_available();
-    for (int y = 0; y < h; ++y) {
-      const size_t row = static_cast<size_t>(y) * w;
-      detail::census_cost_row(cl.data() + row, cr.data() + row, w, labels, trunc, outside, simd,
-                              vol.cost.data() + row * labels);
-    }
-    return vol;
+    // Rows are independent: the same volume for every thread count.
+    parallel_for(
+        0, static_cast<size_t>(h), threads,
+        [&](size_t y) {
+          const size_t row = y * static_cast<size_t>(w);
+          detail::census_cost_row(cl.data() + row, cr.data() + row, w, labels, trunc, outside, simd,
+                                  vol.cost.data() + row * labels);
+        },
+        16);
+    return;
   }
   if (options.type == CostType::kAbsoluteDifference) {
     for (int y = 0; y < h; ++y) {
@@ -243,7 +260,7 @@ CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right,
         }
       }
     }
-    return vol;
+    return;
   }
   // SAD: per disparity, the AD image box-summed over the window (borders replicated); the window
   // sum is taken over matches inside the image, out-of-image matches get `outside`.
@@ -266,7 +283,6 @@ CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right,
             static_cast<int16_t>(d <= x ? std::min(static_cast<int>(s[x] + 0.5f), trunc) : outside);
     }
   }
-  return vol;
 }
 
 std::vector<int> winner_takes_all(const CostVolume& volume) {

@@ -5,6 +5,8 @@
 #include <memory>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/parallel.hpp"
+#include "onlinesurg/stereo/workspace.hpp"
 
 namespace onlinesurg::stereo {
 
@@ -43,6 +45,10 @@ bool StereoOptions::is_valid(std::string* why) const {
     sub = "must be >= 1";
     return fail("max_cost_volume");
   }
+  if (threads < 0 || threads > 1024) {
+    sub = onlinesurg::detail::concat("must be in [0, 1024], got ", threads);
+    return fail("threads");
+  }
   return true;
 }
 
@@ -58,23 +64,28 @@ void check_cost_volume_budget(int width, int height, const StereoOptions& option
 
 namespace {
 
-MrfProblem problem_for(const cv::Mat& left, const cv::Mat& right,
-                       const std::vector<GroundControlPoint>& gcps, const StereoOptions& o,
-                       int* clusters) {
+/// The problem of one view into `problem` (its buffers reused), the cost rows on `threads`.
+void problem_into(const cv::Mat& left, const cv::Mat& right,
+                  const std::vector<GroundControlPoint>& gcps, const StereoOptions& o, int threads,
+                  MrfProblem& problem, int* clusters) {
   check_cost_volume_budget(left.cols, left.rows, o);
-  CostVolume vol = compute_cost_volume(left, right, o.cost);
+  CostVolume& vol = problem.unary;
+  compute_cost_volume(left, right, o.cost, vol, threads);
   if (!gcps.empty()) {
     const GcpPrior prior = propagate_gcps(gcps, vol.width, vol.height, o.gcp);
     add_gcp_energy(vol, prior, o.gcp);
     if (clusters) *clusters = prior.clusters;
   }
-  return make_problem(std::move(vol), o.smoothness.model, image_edge_weights(left, o.smoothness));
+  // Moves keep the vectors' storage: the volume stays where it is.
+  problem =
+      make_problem(std::move(vol), o.smoothness.model, image_edge_weights(left, o.smoothness));
 }
 
-OptimizerResult optimise(const MrfProblem& problem, const StereoOptions& o) {
+OptimizerResult optimise(const MrfProblem& problem, const StereoOptions& o, BpWorkspace& bp,
+                         int threads) {
   switch (o.optimizer) {
     case OptimizerType::kBeliefPropagation:
-      return BeliefPropagation(o.bp).minimize(problem);
+      return BeliefPropagation(o.bp).minimize(problem, bp, threads);
     case OptimizerType::kAlphaExpansion:
       return AlphaExpansion(o.expansion).minimize(problem);
     case OptimizerType::kWinnerTakesAll:
@@ -100,25 +111,40 @@ cv::Mat to_map(const std::vector<int>& labels, int w, int h) {
 MrfProblem build_problem(const StereoInput& input, const StereoOptions& options) {
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("StereoOptions: " + why);
-  return problem_for(input.left, input.right, input.gcps, options, nullptr);
+  MrfProblem problem;
+  problem_into(input.left, input.right, input.gcps, options, resolve_thread_count(options.threads),
+               problem, nullptr);
+  return problem;
+}
+
+std::size_t StereoWorkspace::reserved_bytes() const {
+  std::size_t n = problem_.unary.cost.capacity() * sizeof(int16_t) + bp_.reserved_bytes();
+  const EdgeWeights& e = problem_.edges;
+  for (const auto* v : {&e.right_slope, &e.right_trunc, &e.down_slope, &e.down_trunc})
+    n += v->capacity() * sizeof(int16_t);
+  return n;
 }
 
 StereoResult compute_disparity(const StereoInput& input, const StereoOptions& options,
                                const ProgressCallback& progress) {
+  StereoWorkspace workspace;
+  return compute_disparity(input, options, workspace, progress);
+}
+
+StereoResult compute_disparity(const StereoInput& input, const StereoOptions& options,
+                               StereoWorkspace& ws, const ProgressCallback& progress) {
   Stopwatch clock;
   StereoResult result;
   const int steps = options.refinement.left_right_check ? 3 : 2;
   report_progress(progress, 0, steps, "left view");
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("StereoOptions: " + why);
-  int w = 0, h = 0;
-  {  // the left problem is released before the right one is built (peak memory: one volume)
-    const MrfProblem left_problem =
-        problem_for(input.left, input.right, input.gcps, options, &result.gcp_clusters);
-    w = left_problem.width();
-    h = left_problem.height();
-    result.left = optimise(left_problem, options);
-  }
+  const int threads = resolve_thread_count(options.threads);
+  // One problem buffer for both views (peak memory: one volume).
+  problem_into(input.left, input.right, input.gcps, options, threads, ws.problem_,
+               &result.gcp_clusters);
+  const int w = ws.problem_.width(), h = ws.problem_.height();
+  result.left = optimise(ws.problem_, options, ws.bp_, threads);
   result.energy = result.left.energy;
   result.raw_disparity = to_map(result.left.labels, w, h);
   cv::Mat disparity = result.raw_disparity.clone();
@@ -127,16 +153,16 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
   if (options.refinement.left_right_check) {
     // The right view as a left-reference problem of the mirrored pair; GCPs move to x - d,
     // mirrored.
-    cv::Mat fl, fr;
-    cv::flip(input.right, fl, 1);
-    cv::flip(input.left, fr, 1);
+    cv::flip(input.right, ws.flipped_left_, 1);
+    cv::flip(input.left, ws.flipped_right_, 1);
     std::vector<GroundControlPoint> mirrored;
     for (const auto& g : input.gcps) {
       const double xr = g.x - g.disparity;
       if (xr >= 0 && xr <= w - 1) mirrored.push_back({w - 1 - xr, g.y, g.disparity, g.confidence});
     }
-    const MrfProblem right_problem = problem_for(fl, fr, mirrored, options, nullptr);
-    const OptimizerResult r = optimise(right_problem, options);
+    problem_into(ws.flipped_left_, ws.flipped_right_, mirrored, options, threads, ws.problem_,
+                 nullptr);
+    const OptimizerResult r = optimise(ws.problem_, options, ws.bp_, threads);
     cv::Mat right_map;
     cv::flip(to_map(r.labels, w, h), right_map, 1);
     disparity = left_right_check(disparity, right_map, options.refinement.lr_tolerance);

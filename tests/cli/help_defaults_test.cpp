@@ -23,6 +23,7 @@
 #include "onlinesurg/sim/procedural.hpp"
 #include "onlinesurg/sim/renderer.hpp"
 #include "onlinesurg/sim/rig.hpp"
+#include "onlinesurg/stereo/matcher.hpp"
 
 namespace onlinesurg {
 namespace {
@@ -153,6 +154,16 @@ TEST(HelpDefaults, ServoGazePatternGestureAndHmmShowTheirOptionsDefaults) {
       {"hmm train", "--iterations", static_cast<double>(baum_welch.max_iterations)},
       {"hmm train", "--tolerance", baum_welch.tolerance},
       {"hmm train", "--floor", baum_welch.probability_floor},
+  });
+}
+
+TEST(HelpDefaults, StereoShowsTheStereoOptionsDefaults) {
+  const stereo::StereoOptions o;
+  expect_defaults({
+      {"stereo", "--iterations", static_cast<double>(o.bp.iterations)},
+      {"stereo", "--levels", static_cast<double>(o.bp.levels)},
+      {"stereo", "--max-disparity", static_cast<double>(o.cost.num_disparities)},
+      {"stereo", "--threads", static_cast<double>(o.threads)},
   });
 }
 

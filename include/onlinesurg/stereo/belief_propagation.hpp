@@ -16,6 +16,8 @@
 ///   at 255 and message sums saturated at 255 cannot change a message or an argmin then (a message
 ///   is <= t, a sum of three is <= 3t <= 255 - t). Runtime dispatch (SSE2 / AVX2 / AVX-512BW).
 
+#include <cstddef>
+#include <memory>
 #include <string>
 
 #include "onlinesurg/stereo/mrf.hpp"
@@ -51,12 +53,36 @@ struct BeliefPropagationOptions {
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
-/// Min-sum BP. Thread-safe: the message buffers live in a per-thread workspace that is reused by
-/// later calls on the same thread (a stream allocates once; the memory stays with the thread).
+/// The pyramid and message buffers of BP (both implementations), kept between the minimize()
+/// calls given it: a video loop or a batch worker holds one and allocates once (buffers only grow,
+/// and are advised to transparent huge pages). One workspace serves one call at a time.
+class BpWorkspace {
+ public:
+  BpWorkspace();
+  ~BpWorkspace();
+  BpWorkspace(BpWorkspace&&) noexcept;
+  BpWorkspace& operator=(BpWorkspace&&) noexcept;
+  /// Bytes its buffers hold now (capacities; constant once a frame size has been seen).
+  [[nodiscard]] std::size_t reserved_bytes() const;
+
+  struct Impl;
+
+ private:
+  friend class BeliefPropagation;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Min-sum BP. Thread-safe: without a workspace argument the message buffers live in a per-thread
+/// workspace that is reused by later calls on the same thread (the memory stays with the thread).
 class BeliefPropagation final : public Optimizer {
  public:
   explicit BeliefPropagation(BeliefPropagationOptions options = {});
   [[nodiscard]] OptimizerResult minimize(const MrfProblem& problem) const override;
+  /// The same in `workspace`, the 8-bit kernels' rows in bands on up to `threads` threads (<= 1:
+  /// the caller's only; the reference kernel always runs on the caller's). Labels, energies and
+  /// messages are identical for every thread count.
+  [[nodiscard]] OptimizerResult minimize(const MrfProblem& problem, BpWorkspace& workspace,
+                                         int threads = 1) const;
   [[nodiscard]] std::string name() const override { return "bp"; }
   [[nodiscard]] const BeliefPropagationOptions& options() const { return options_; }
   /// The kernel minimize() uses for this problem (kAuto resolved).

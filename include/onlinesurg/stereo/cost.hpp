@@ -73,6 +73,11 @@ struct CostVolume {
 /// Throws InvalidArgument for mismatched sizes or invalid options.
 [[nodiscard]] CostVolume compute_cost_volume(const cv::Mat& left, const cv::Mat& right,
                                              const CostOptions& options);
+/// The same into `out`, reusing its buffer (no allocation when it is large enough: a video loop
+/// keeps one volume), rows on up to `threads` threads (<= 1: the caller's thread only); the volume
+/// is identical for every thread count.
+void compute_cost_volume(const cv::Mat& left, const cv::Mat& right, const CostOptions& options,
+                         CostVolume& out, int threads);
 
 /// Winner-takes-all labels (argmin over d, lowest d on ties), row-major.
 [[nodiscard]] std::vector<int> winner_takes_all(const CostVolume& volume);

@@ -40,6 +40,9 @@ struct StereoOptions {
   /// built. Default 100,000,000 (e.g. 1280×720 px at 96 labels, ≈ 2.5 GB with BP at about 24
   /// bytes per entry); range ≥ 1. The CLI raises it with --max-cost-volume.
   std::uint64_t max_cost_volume = 100'000'000;
+  /// Threads of the cost volume and of BP's row bands (the 8-bit kernels); 0 = all hardware
+  /// threads (default), range [0, 1024]. Results are identical for every count.
+  int threads = 0;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
