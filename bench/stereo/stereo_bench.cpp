@@ -1,12 +1,17 @@
 /// Dense stereo benchmarks: census + BP / α-expansion at 250×250×64 against OpenCV StereoSGBM and
-/// StereoBM on the same synthetic pair, one core, in the same run. Counters: fps, MB (peak RSS).
+/// StereoBM on the same synthetic pair, one core, in the same run; the whole pipeline at 640×480,
+/// 720×576 (128 labels) and 1280×1024×256 on 1 and 2 threads against StereoSGBM HH and 3-way
+/// (BM_Stereo_Scale_*). Counters: fps, MB (peak RSS), user/system CPU per frame.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <utility>
 
 #include "onlinesurg/stereo.hpp"
 
@@ -183,6 +188,73 @@ void BM_Stereo_OpenCVBM(benchmark::State& state) {
   opencv_matcher(state, cv::StereoBM::create(opencv_disparities(state), 9));
 }
 
+/// User and system CPU seconds of the whole process so far.
+std::pair<double, double> process_cpu() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  const auto sec = [](const timeval& t) { return t.tv_sec + t.tv_usec * 1e-6; };
+  return {sec(u.ru_utime), sec(u.ru_stime)};
+}
+
+/// Counters of the scale cases: user / system CPU per frame (the whole process, all threads),
+/// the system share, fps and peak RSS (the process's peak so far: the cases run in increasing
+/// size, so it is this case's unless an earlier, larger one ran).
+void scale_counters(benchmark::State& state, std::pair<double, double> before, int threads) {
+  const auto after = process_cpu();
+  const double n = std::max<double>(1.0, static_cast<double>(state.iterations()));
+  const double user = (after.first - before.first) / n, sys = (after.second - before.second) / n;
+  state.counters["user_ms"] = 1000 * user;
+  state.counters["sys_ms"] = 1000 * sys;
+  state.counters["sys_pct"] = user > 0 ? 100 * sys / user : 0.0;
+  state.counters["peak_MB"] = peak_mb();
+  state.counters["threads"] = threads;
+  count_fps(state);
+}
+
+/// The whole pipeline (both views, LR check, speckles, gap fill) at endoscope scale, as a video
+/// loop runs it: one StereoWorkspace kept across frames, `threads` threads (args w, h, L,
+/// threads). CPU time is the process's (all threads).
+void BM_Stereo_Scale_Pipeline(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
+            L = static_cast<int>(state.range(2)), threads = static_cast<int>(state.range(3));
+  const Pair p = make_pair(w, h);
+  StereoOptions o = options_for(L, OptimizerType::kBeliefPropagation);
+  o.bp.record_energies = true;  // as the CLI runs it (it prints the energies)
+  o.threads = threads;
+  o.max_cost_volume = std::max<std::uint64_t>(o.max_cost_volume, 1ULL * w * h * L);
+  StereoWorkspace ws;
+  (void)compute_disparity({p.left, p.right, {}}, o, ws);  // sizes the workspace (first frame)
+  const auto before = process_cpu();
+  for (auto _ : state)
+    benchmark::DoNotOptimize(compute_disparity({p.left, p.right, {}}, o, ws).invalid_pixels);
+  scale_counters(state, before, threads);
+}
+
+/// OpenCV StereoSGBM (mode HH or 3-way) on the same pair and labels, `threads` OpenCV threads.
+void scale_sgbm(benchmark::State& state, int mode) {
+  const int threads = static_cast<int>(state.range(3));
+  cv::setNumThreads(threads);
+  const Pair p = make_pair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const auto sgbm = cv::StereoSGBM::create(0, opencv_disparities(state), 3, 8 * 9, 32 * 9, 1, 0, 10,
+                                           100, 1, mode);
+  cv::Mat disp;
+  sgbm->compute(p.left, p.right, disp);
+  const auto before = process_cpu();
+  for (auto _ : state) {
+    sgbm->compute(p.left, p.right, disp);
+    benchmark::DoNotOptimize(disp.data);
+  }
+  scale_counters(state, before, threads);
+  cv::setNumThreads(1);
+}
+
+void BM_Stereo_Scale_OpenCVSGBM_HH(benchmark::State& state) {
+  scale_sgbm(state, cv::StereoSGBM::MODE_HH);
+}
+void BM_Stereo_Scale_OpenCVSGBM_3WAY(benchmark::State& state) {
+  scale_sgbm(state, cv::StereoSGBM::MODE_SGBM_3WAY);
+}
+
 #define STEREO_SIZE ->Args({250, 250, 64})->Unit(benchmark::kMillisecond)->MinTime(1.0)
 BENCHMARK(BM_Stereo_CensusBP)->Name("BM_Stereo_CensusBP/250x250x64") STEREO_SIZE;
 BENCHMARK(BM_Stereo_CensusBPFast)->Name("BM_Stereo_CensusBP_5x4/250x250x64") STEREO_SIZE;
@@ -202,6 +274,33 @@ BENCHMARK(BM_Stereo_PipelineBP)->Name("BM_Stereo_PipelineBP/250x250x64") STEREO_
 BENCHMARK(BM_Stereo_OpenCVSGBM)->Name("BM_Stereo_OpenCVSGBM_HH/250x250x64") STEREO_SIZE;
 BENCHMARK(BM_Stereo_OpenCVSGBM_SGBM)->Name("BM_Stereo_OpenCVSGBM/250x250x64") STEREO_SIZE;
 BENCHMARK(BM_Stereo_OpenCVBM)->Name("BM_Stereo_OpenCVBM/250x250x64") STEREO_SIZE;
+
+// Endoscope scale: VGA and PAL at 128 labels, 1 and 2 threads, ours and the peers in one run;
+// HD 1280x1024x256 (about 3 GB with the current full-resolution messages) one frame each.
+#define STEREO_SCALE(fn, label)              \
+  BENCHMARK(fn)                              \
+      ->Name(label)                          \
+      ->ArgNames({"w", "h", "L", "threads"}) \
+      ->Args({640, 480, 128, 1})             \
+      ->Args({640, 480, 128, 2})             \
+      ->Args({720, 576, 128, 1})             \
+      ->Args({720, 576, 128, 2})             \
+      ->Unit(benchmark::kMillisecond)        \
+      ->MeasureProcessCPUTime()              \
+      ->UseRealTime()                        \
+      ->MinTime(1.0);                        \
+  BENCHMARK(fn)                              \
+      ->Name(label)                          \
+      ->ArgNames({"w", "h", "L", "threads"}) \
+      ->Args({1280, 1024, 256, 1})           \
+      ->Args({1280, 1024, 256, 2})           \
+      ->Unit(benchmark::kMillisecond)        \
+      ->MeasureProcessCPUTime()              \
+      ->UseRealTime()                        \
+      ->Iterations(1)
+STEREO_SCALE(BM_Stereo_Scale_Pipeline, "BM_Stereo_Scale_Pipeline");
+STEREO_SCALE(BM_Stereo_Scale_OpenCVSGBM_HH, "BM_Stereo_Scale_OpenCVSGBM_HH");
+STEREO_SCALE(BM_Stereo_Scale_OpenCVSGBM_3WAY, "BM_Stereo_Scale_OpenCVSGBM_3WAY");
 
 }  // namespace
 

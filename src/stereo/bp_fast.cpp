@@ -243,6 +243,7 @@ struct FastWorkspace {
   std::vector<Level> levels;
   std::vector<uint8_t> zero;  // a block of zero messages (rows outside the grid)
   std::vector<BandScratch> bands;
+  std::vector<uint8_t> iteration_labels;  // labels after each finest iteration, [iteration][pixel]
   /// Iterations finished on the first / last row of each band (the wavefront's hand-over).
   std::array<std::atomic<int>, kMaxBands> top{}, bottom{};
 };
@@ -593,6 +594,49 @@ void wavefront(Level& lv, UpdateFn update, int iters, Workspace& ws, int threads
   });
 }
 
+/// The labels of row y (argmin of the beliefs) into out[0, w).
+template <class T>
+void decode_row_into(Level& lv, const Kernels& k, const uint8_t* zero, int y,
+                     std::vector<uint8_t>& argmin, T* out) {
+  argmin.resize(lv.lanes);
+  for (int c = 0; c < 2; ++c) {
+    const int p = (y + c) & 1;
+    k.decode(row_view(lv, y, c, zero), lv.labels, lv.lanes, argmin.data());
+    for (int i = 0; i < lv.n[p]; ++i)
+      out[2 * i + p] = static_cast<T>(argmin[static_cast<size_t>(i)]);
+  }
+}
+
+/// The finest level with every iteration's labels (record_energies) in one pass, on one thread:
+/// iteration j on row t - 2j (a lag of two rows instead of one keeps every dependency of
+/// wavefront), and row r - 1 is decoded for iteration j right after update (r, j): then rows
+/// r - 2..r hold iteration j and none of them iteration j + 1 yet (update (r - 2, j + 1) comes
+/// later in the same step), exactly the messages an iteration-by-iteration run decodes. The
+/// level streams through the cache once instead of once per iteration. Labels go to
+/// ws.iteration_labels[j * w * h + pixel].
+void wavefront_recording(Level& lv, UpdateFn update, const Kernels& k, int iters, Workspace& ws) {
+  const size_t plane = static_cast<size_t>(lv.w) * lv.h;
+  ws.iteration_labels.resize(plane * static_cast<size_t>(iters));
+  BandScratch& b = ws.bands[0];
+  uint8_t* tmp = b.aligned_tmp();
+  const uint8_t* zero = ws.zero.data();
+  const auto decode_at = [&](int y, int j) {
+    decode_row_into(lv, k, zero, y, b.argmin,
+                    ws.iteration_labels.data() + static_cast<size_t>(j) * plane +
+                        static_cast<size_t>(y) * lv.w);
+  };
+  for (int t = 0; t < lv.h + 2 * (iters - 1); ++t) {
+    for (int j = 0; j < iters; ++j) {
+      const int r = t - 2 * j;
+      if (r < 0) break;
+      if (r >= lv.h) continue;
+      update(row_view(lv, r, j & 1, zero), lv.labels, lv.lanes, tmp);
+      if (r > 0) decode_at(r - 1, j);
+      if (r == lv.h - 1) decode_at(r, j);
+    }
+  }
+}
+
 /// One iteration (one checkerboard colour) over all rows; rows of one colour are independent.
 void iteration(Level& lv, UpdateFn update, int it, Workspace& ws, int threads) {
   for_bands(band_count(lv.h, threads), lv.h, [&](int b, int first, int last) {
@@ -680,6 +724,16 @@ void fast_belief_propagation(const MrfProblem& problem, const BeliefPropagationO
       for (auto& m : lv.msg) std::fill(m.base, m.base + lv.offset(lv.h, 0), uint8_t{0});
     } else {
       init_from_coarser(lv, ws.levels[static_cast<size_t>(li) + 1], ws, threads);
+    }
+    if (li == 0 && options.record_energies && band_count(lv.h, threads) == 1) {
+      wavefront_recording(lv, update, k, iters, ws);
+      const size_t plane = static_cast<size_t>(lv.w) * lv.h;
+      for (int it = 0; it < iters; ++it) {
+        const uint8_t* l = ws.iteration_labels.data() + static_cast<size_t>(it) * plane;
+        result.labels.assign(l, l + plane);
+        result.iteration_energies.push_back(energy(problem, result.labels));
+      }
+      continue;  // result.labels are the last iteration's: the final decode below repeats them
     }
     if (li == 0 && options.record_energies) {
       for (int it = 0; it < iters; ++it) {

@@ -150,21 +150,30 @@ TEST(StereoWorkspace, ThreadCountDoesNotChangeAnyResult) {
 }
 
 TEST(StereoWorkspace, ThreadedFastKernelEqualsTheReferenceKernel) {
-  // The 8-bit kernels on bands against the int16 reference (one pixel at a time, serial).
-  const Scene s = slanted(90, 31, 5);
-  StereoOptions o = options_for(24, 1);
-  const MrfProblem problem = build_problem({s.left, s.right, {}}, o);
-  BeliefPropagationOptions ref_options = o.bp;
-  ref_options.kernel = BpKernel::kReference;
-  const OptimizerResult ref = BeliefPropagation(ref_options).minimize(problem);
-  const BeliefPropagation fast(o.bp);
-  ASSERT_NE(fast.kernel_for(problem), BpKernel::kReference);
+  // The 8-bit kernels on bands against the int16 reference (one pixel at a time, serial), with
+  // and without the per-iteration energies (one thread records them in a single lag-2 pass);
+  // heights down to one row (the pass's first and last rows).
   BpWorkspace ws;
-  for (const int t : {1, 2, 3}) {
-    const OptimizerResult r = fast.minimize(problem, ws, t);
-    EXPECT_EQ(r.labels, ref.labels) << t << " threads";
-    EXPECT_EQ(r.energy, ref.energy) << t << " threads";
-    EXPECT_EQ(r.iteration_energies, ref.iteration_energies) << t << " threads";
+  for (const int h : {1, 2, 3, 31}) {
+    for (const bool record : {true, false}) {
+      const Scene s = slanted(90, h, 5);
+      StereoOptions o = options_for(24, 1);
+      o.bp.record_energies = record;
+      const MrfProblem problem = build_problem({s.left, s.right, {}}, o);
+      BeliefPropagationOptions ref_options = o.bp;
+      ref_options.kernel = BpKernel::kReference;
+      const OptimizerResult ref = BeliefPropagation(ref_options).minimize(problem);
+      const BeliefPropagation fast(o.bp);
+      ASSERT_NE(fast.kernel_for(problem), BpKernel::kReference);
+      for (const int t : {1, 2, 3}) {
+        const OptimizerResult r = fast.minimize(problem, ws, t);
+        SCOPED_TRACE(::testing::Message() << "h " << h << " record " << record << " threads " << t);
+        EXPECT_EQ(r.labels, ref.labels);
+        EXPECT_EQ(r.energy, ref.energy);
+        EXPECT_EQ(r.iteration_energies, ref.iteration_energies);
+        EXPECT_EQ(r.iteration_energies.size(), record ? static_cast<size_t>(o.bp.iterations) : 0u);
+      }
+    }
   }
 }
 
