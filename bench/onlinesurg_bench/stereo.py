@@ -74,7 +74,7 @@ def _speed_rows(speed):
     """Successful runs keyed by family name (BP kernels by family/kernel label)."""
     rows = {}
     for b in speed["benchmarks"]:
-        if b.get("error_occurred"):
+        if b.get("error_occurred") or b["name"].startswith("BM_Stereo_Scale_"):
             continue
         family = b["name"].split("/")[0]
         rows[family + ("/" + b["label"] if family == "BM_Stereo_BPKernel" else "")] = b
@@ -101,7 +101,31 @@ def _speed_section(data):
                for name, b in rows.items() if name.startswith("BM_Stereo_BPKernel")]
     kernels += [[b["name"].split("/")[-1], f"skipped: {b.get('error_message', '')}", ""]
                 for b in data["speed"]["benchmarks"] if b["name"].startswith("BM_Stereo_BPKernel") and b.get("error_occurred")]
-    return out + common.table(["kernel", "CPU ms", "speed-up vs reference"], kernels) + [""]
+    out += common.table(["kernel", "CPU ms", "speed-up vs reference"], kernels) + [""]
+    # Endoscope scale (issue 16): the whole pipeline, both views + refinement, one StereoWorkspace kept across
+    # frames (a video loop), next to StereoSGBM HH / 3-way on the same pair; CPU = the whole process, all threads.
+    scale = [b for b in data["speed"]["benchmarks"] if b["name"].startswith("BM_Stereo_Scale_")]
+    if scale:
+        out += ["Endoscope scale, whole pipeline (both views, LR check, speckles, gap fill; one StereoWorkspace kept "
+                "across frames, as a video loop) vs OpenCV StereoSGBM on the same pair; CPU and user/system are the "
+                "whole process's (all threads) per frame; peak RSS is the process's peak so far (cases run in "
+                "increasing size). Issue 16 goals at 640x480x128: <= 50 ms CPU on one core, <= 30 ms wall on two, "
+                "<= 120 MB, system <= 5 % of user.", ""]
+        rows = []
+        for b in scale:
+            parts = dict(p.split(":", 1) for p in b["name"].split("/")[1:] if ":" in p)
+            size = f"{parts.get('w', '?')}x{parts.get('h', '?')}x{parts.get('L', '?')}"
+            method = b["name"].split("/")[0].replace("BM_Stereo_Scale_", "")
+            if b.get("error_occurred"):
+                rows.append([method, size, parts.get("threads", "?"), f"skipped: {b.get('error_message', '')}",
+                             "", "", "", ""])
+                continue
+            rows.append([method, size, parts.get("threads", "?"), f"{_ms(b, 'cpu_time'):.1f}",
+                         f"{_ms(b, 'real_time'):.1f}", f"{b.get('sys_pct', 0):.1f}",
+                         f"{b.get('peak_MB', 0):.0f}" if method == "Pipeline" else "-", f"{b.get('fps', 0):.2f}"])
+        out += common.table(["method", "size", "threads", "CPU ms/frame", "wall ms/frame", "system % of user",
+                             "peak RSS MB", "fps (wall)"], rows) + [""]
+    return out
 
 
 def _goal_lines(data, g):
