@@ -177,17 +177,18 @@ int quadratic_reach(const EdgeWeights& e, int labels) {
 
 /// A byte buffer with >= 64 zero bytes before and after the used range (the kernels read one
 /// lane before / after a block; those bytes belong to padding lanes that hold zero messages).
+/// The used range is written completely by each level before it is read (init, fill, updates),
+/// so only the padding is zeroed here. Bytes past the used range left from a larger frame feed
+/// only padding lanes, whose zero edges make their messages zero whatever they read.
 struct Buffer {
-  std::vector<uint8_t> raw;
+  std::vector<uint8_t, DefaultInitAllocator<uint8_t>> raw;
   uint8_t* base = nullptr;
   void resize(size_t n) {
-    if (raw.size() < n + 192) {
-      const bool fresh = raw.capacity() < n + 192;  // then resize_huge zeroes everything
-      resize_huge(raw, n + 192);
-      if (!fresh) std::fill(raw.begin(), raw.end(), uint8_t{0});
-    }
+    if (raw.size() < n + 192) resize_huge(raw, n + 192);
     const auto a = reinterpret_cast<uintptr_t>(raw.data()) + 64;
     base = reinterpret_cast<uint8_t*>((a + 63) & ~uintptr_t{63});
+    std::fill(raw.data(), base, uint8_t{0});  // lane 0 of the first block reads base[-1]
+    std::fill(base + n, base + n + 64, uint8_t{0});
   }
 };
 
@@ -607,7 +608,9 @@ void decode_row_into(Level& lv, const Kernels& k, const uint8_t* zero, int y,
   }
 }
 
-/// The finest level with every iteration's labels (record_energies) in one pass, on one thread:
+/// The finest level with every iteration's labels (record_energies) in one pass, on one thread
+/// (bands would need each other's boundary rows at the decode instant; one stream beats eight
+/// banded passes over a memory-bound level):
 /// iteration j on row t - 2j (a lag of two rows instead of one keeps every dependency of
 /// wavefront), and row r - 1 is decoded for iteration j right after update (r, j): then rows
 /// r - 2..r hold iteration j and none of them iteration j + 1 yet (update (r - 2, j + 1) comes
@@ -635,15 +638,6 @@ void wavefront_recording(Level& lv, UpdateFn update, const Kernels& k, int iters
       if (r == lv.h - 1) decode_at(r, j);
     }
   }
-}
-
-/// One iteration (one checkerboard colour) over all rows; rows of one colour are independent.
-void iteration(Level& lv, UpdateFn update, int it, Workspace& ws, int threads) {
-  for_bands(band_count(lv.h, threads), lv.h, [&](int b, int first, int last) {
-    uint8_t* tmp = ws.bands[static_cast<size_t>(b)].aligned_tmp();
-    for (int y = first; y < last; ++y)
-      update(row_view(lv, y, it & 1, ws.zero.data()), lv.labels, lv.lanes, tmp);
-  });
 }
 
 }  // namespace
@@ -725,20 +719,12 @@ void fast_belief_propagation(const MrfProblem& problem, const BeliefPropagationO
     } else {
       init_from_coarser(lv, ws.levels[static_cast<size_t>(li) + 1], ws, threads);
     }
-    if (li == 0 && options.record_energies && band_count(lv.h, threads) == 1) {
+    if (li == 0 && options.record_energies) {  // one thread: see wavefront_recording
       wavefront_recording(lv, update, k, iters, ws);
       const size_t plane = static_cast<size_t>(lv.w) * lv.h;
       for (int it = 0; it < iters; ++it) {
         const uint8_t* l = ws.iteration_labels.data() + static_cast<size_t>(it) * plane;
         result.labels.assign(l, l + plane);
-        result.iteration_energies.push_back(energy(problem, result.labels));
-      }
-      continue;  // result.labels are the last iteration's: the final decode below repeats them
-    }
-    if (li == 0 && options.record_energies) {
-      for (int it = 0; it < iters; ++it) {
-        iteration(lv, update, it, ws, threads);
-        decode(lv, k, ws, threads, result.labels);
         result.iteration_energies.push_back(energy(problem, result.labels));
       }
       continue;
@@ -749,7 +735,8 @@ void fast_belief_propagation(const MrfProblem& problem, const BeliefPropagationO
     // iteration, but the level streams through the cache once.
     wavefront(lv, update, iters, ws, threads);
   }
-  decode(ws.levels[0], k, ws, threads, result.labels);
+  // With record_energies, result.labels already hold the last iteration's (= the final) labels.
+  if (!options.record_energies) decode(ws.levels[0], k, ws, threads, result.labels);
 }
 
 }  // namespace detail

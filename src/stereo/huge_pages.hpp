@@ -7,6 +7,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <new>
+#include <utility>
 #include <vector>
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -32,14 +35,36 @@ inline void advise_huge_pages(void* p, std::size_t bytes) {
 /// v.resize(n) where a growth first reserves untouched memory, advises it, and only then writes
 /// it (std::vector would value-initialise it with 4 KiB faults). Contents are kept only up to the
 /// old size when no growth is needed; callers overwrite every entry they use.
-template <class T>
-void resize_huge(std::vector<T>& v, std::size_t n) {
+template <class T, class A>
+void resize_huge(std::vector<T, A>& v, std::size_t n) {
   if (n > v.capacity()) {
-    std::vector<T>().swap(v);  // release first: the peak holds one copy, not two
+    std::vector<T, A>().swap(v);  // release first: the peak holds one copy, not two
     v.reserve(n);
     advise_huge_pages(v.data(), n * sizeof(T));
   }
   v.resize(n);
 }
+
+/// An allocator whose value-less construct leaves the element uninitialised: a buffer that is
+/// written completely before it is read is not zeroed a second time after the kernel's fresh
+/// zero pages (a memset of every fresh byte, ~7 % of a one-shot VGA run).
+template <class T>
+struct DefaultInitAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = DefaultInitAllocator<U>;
+  };
+  DefaultInitAllocator() = default;
+  template <class U>
+  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}  // NOLINT: rebinding
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
 
 }  // namespace onlinesurg::stereo::detail

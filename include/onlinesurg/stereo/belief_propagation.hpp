@@ -44,7 +44,8 @@ struct BeliefPropagationOptions {
       8;  ///< iterations per level, [1, 1000]; one iteration updates one checkerboard colour
   int levels = 4;  ///< pyramid levels, [1, 10]; 1 = single scale (plain checkerboard BP)
   /// Energy of the current labelling after each finest-level iteration (costs one extra pass).
-  /// (With the fast kernels the finest level then runs iteration by iteration, not as a wavefront.)
+  /// (With the fast kernels the finest level then runs as one lag-2 wavefront on one thread that
+  /// decodes each row after each iteration; threads still serve the coarser levels.)
   bool record_energies = true;
   /// Kernel; an explicit 8-bit kernel on a problem where it is not exact, or one the CPU lacks,
   /// makes minimize() throw InvalidArgument.
