@@ -400,10 +400,14 @@ nlohmann::json run_pairs(const Context& context, const StereoArgs& a,
   std::mutex mutex;
   const ProgressCallback progress = progress_bar(context);
   report_progress(progress, 0, pairs.size(), "stereo pairs");
-  // Each pair writes only its own slot and its own staged files.
-  parallel_for(0, pairs.size(), resolve_thread_count(a.jobs), [&](size_t i) {
+  // Each pair writes only its own slot and its own staged files. With several pairs at once the
+  // cores are taken by the pairs: --threads 0 ("all") then means one thread per pair.
+  const int jobs = std::min<int>(resolve_thread_count(a.jobs), static_cast<int>(pairs.size()));
+  stereo::StereoOptions per_pair = o;
+  if (jobs > 1 && per_pair.threads == 0) per_pair.threads = 1;
+  parallel_for(0, pairs.size(), jobs, [&](size_t i) {
     try {
-      results[i] = run_pair(pairs[i], a, o, {}, projected, set.stage(pairs[i].name),
+      results[i] = run_pair(pairs[i], a, per_pair, {}, projected, set.stage(pairs[i].name),
                             outdir / pairs[i].name, {});
       io::write_json(set.stage(pairs[i].name + ".json"), results[i]);
     } catch (const std::exception& e) {
@@ -557,8 +561,8 @@ void add_stereo_commands(CLI::App& app, Context& context) {
   cmd->add_option("--bad-threshold", args->bad_threshold, "δ_b of the bad-pixel rate, px")
       ->check(in_range(0, 1e6));
   cmd->add_option("--threads", o.threads,
-                  "Threads of one pair's cost volume and BP row bands (0 = all cores; results "
-                  "identical for any count)")
+                  "Threads of one pair's cost volume and BP row bands (0 = all cores, or 1 per "
+                  "pair when --pairs runs several at once; results identical for any count)")
       ->check(in_range(0, 1024));
   cmd->add_option("--jobs", args->jobs, "Pairs processed in parallel (default: all cores)")
       ->check(in_range(0, 1024));
