@@ -60,6 +60,7 @@ StereoOptions options_for(int labels, OptimizerType opt) {
   o.optimizer = opt;
   o.bp.record_energies = false;
   o.expansion.record_energies = false;
+  o.threads = 1;  // one core (the CPU time counted is the benchmark thread's)
   return o;
 }
 

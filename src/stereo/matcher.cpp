@@ -127,7 +127,10 @@ std::size_t StereoWorkspace::reserved_bytes() const {
 
 StereoResult compute_disparity(const StereoInput& input, const StereoOptions& options,
                                const ProgressCallback& progress) {
-  StereoWorkspace workspace;
+  // Per-thread workspace, as BP's before it: repeated calls on one thread (the experiments, a
+  // batch worker) reuse the buffers instead of faulting fresh ones in for every frame (at
+  // 250x250x64 that quadrupled the CPU time of a frame); the memory stays with the thread.
+  thread_local StereoWorkspace workspace;
   return compute_disparity(input, options, workspace, progress);
 }
 

@@ -101,9 +101,11 @@ TEST(StereoWorkspace, ReusedAcrossFramesAndSizesEqualsTheFreshPath) {
   unsigned seed = 1;
   for (const auto& sz : sizes) {
     const Scene s = slanted(sz[0], sz[1], seed++);
-    const StereoResult fresh = compute_disparity({s.left, s.right, {}}, o);
+    StereoWorkspace fresh_ws;
+    const StereoResult fresh = compute_disparity({s.left, s.right, {}}, o, fresh_ws);
     const StereoResult reused = compute_disparity({s.left, s.right, {}}, o, ws);
     expect_same(fresh, reused, "workspace vs fresh");
+    expect_same(fresh, compute_disparity({s.left, s.right, {}}, o), "per-thread vs fresh");
     // The scene is solved, not just reproduced: most pixels with a match in the right image
     // (x >= 16) near the true slanted disparity.
     int close = 0, counted = 0;
@@ -225,10 +227,11 @@ TEST(StereoWorkspace, HundredFramesAllocateNoLargeBufferAndDoNotGrow) {
             *std::max_element(counts.begin(), counts.end()));
   EXPECT_LE(largest, static_cast<long long>(w) * h * 8);
   EXPECT_LT(largest, volume_bytes / 4);
-  // The fresh path, by contrast, allocates the volume every frame (the counter sees it).
+  // A fresh workspace, by contrast, allocates the volume (the counter sees it).
+  StereoWorkspace fresh;
   g_largest = 0;
   g_counting = true;
-  (void)compute_disparity({a.left, a.right, {}}, o);
+  (void)compute_disparity({a.left, a.right, {}}, o, fresh);
   g_counting = false;
   EXPECT_GE(g_largest, volume_bytes);
 }

@@ -28,7 +28,8 @@ class StereoWorkspace {
 };
 
 /// compute_disparity in `workspace`: the same result, bit for bit, as the overload without one
-/// (which runs in a temporary workspace); both views reuse the workspace's buffers.
+/// (which runs in a per-thread workspace kept by the calling thread) or in a fresh workspace;
+/// both views reuse the workspace's buffers.
 [[nodiscard]] StereoResult compute_disparity(const StereoInput& input, const StereoOptions& options,
                                              StereoWorkspace& workspace,
                                              const ProgressCallback& progress = {});
