@@ -107,7 +107,8 @@ stereo::StereoOptions make_options(const StereoArgs& a) {
   require_valid(o, {{"num_disparities", "--max-disparity"},
                     {"iterations", "--iterations"},
                     {"levels", "--levels"},
-                    {"max_cost_volume", "--max-cost-volume"}});
+                    {"max_cost_volume", "--max-cost-volume"},
+                    {"threads", "--threads"}});
   require_valid(a.decoder, {{"alpha", "--pattern-alpha"}});  // the range of `pattern decode`
   return o;
 }
@@ -399,10 +400,14 @@ nlohmann::json run_pairs(const Context& context, const StereoArgs& a,
   std::mutex mutex;
   const ProgressCallback progress = progress_bar(context);
   report_progress(progress, 0, pairs.size(), "stereo pairs");
-  // Each pair writes only its own slot and its own staged files.
-  parallel_for(0, pairs.size(), resolve_thread_count(a.jobs), [&](size_t i) {
+  // Each pair writes only its own slot and its own staged files. With several pairs at once the
+  // cores are taken by the pairs: --threads 0 ("all") then means one thread per pair.
+  const int jobs = std::min<int>(resolve_thread_count(a.jobs), static_cast<int>(pairs.size()));
+  stereo::StereoOptions per_pair = o;
+  if (jobs > 1 && per_pair.threads == 0) per_pair.threads = 1;
+  parallel_for(0, pairs.size(), jobs, [&](size_t i) {
     try {
-      results[i] = run_pair(pairs[i], a, o, {}, projected, set.stage(pairs[i].name),
+      results[i] = run_pair(pairs[i], a, per_pair, {}, projected, set.stage(pairs[i].name),
                             outdir / pairs[i].name, {});
       io::write_json(set.stage(pairs[i].name + ".json"), results[i]);
     } catch (const std::exception& e) {
@@ -555,6 +560,10 @@ void add_stereo_commands(CLI::App& app, Context& context) {
       ->check(positive(1e6));
   cmd->add_option("--bad-threshold", args->bad_threshold, "δ_b of the bad-pixel rate, px")
       ->check(in_range(0, 1e6));
+  cmd->add_option("--threads", o.threads,
+                  "Threads of one pair's cost volume and BP row bands (0 = all cores, or 1 per "
+                  "pair when --pairs runs several at once; results identical for any count)")
+      ->check(in_range(0, 1024));
   cmd->add_option("--jobs", args->jobs, "Pairs processed in parallel (default: all cores)")
       ->check(in_range(0, 1024));
   cmd->add_flag("--no-refine", args->no_refine, "Skip LR check, speckle removal and gap filling");

@@ -16,6 +16,8 @@
 ///   at 255 and message sums saturated at 255 cannot change a message or an argmin then (a message
 ///   is <= t, a sum of three is <= 3t <= 255 - t). Runtime dispatch (SSE2 / AVX2 / AVX-512BW).
 
+#include <cstddef>
+#include <memory>
 #include <string>
 
 #include "onlinesurg/stereo/mrf.hpp"
@@ -42,7 +44,8 @@ struct BeliefPropagationOptions {
       8;  ///< iterations per level, [1, 1000]; one iteration updates one checkerboard colour
   int levels = 4;  ///< pyramid levels, [1, 10]; 1 = single scale (plain checkerboard BP)
   /// Energy of the current labelling after each finest-level iteration (costs one extra pass).
-  /// (With the fast kernels the finest level then runs iteration by iteration, not as a wavefront.)
+  /// (With the fast kernels the finest level then runs as one lag-2 wavefront on one thread that
+  /// decodes each row after each iteration; threads still serve the coarser levels.)
   bool record_energies = true;
   /// Kernel; an explicit 8-bit kernel on a problem where it is not exact, or one the CPU lacks,
   /// makes minimize() throw InvalidArgument.
@@ -51,12 +54,36 @@ struct BeliefPropagationOptions {
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
-/// Min-sum BP. Thread-safe: the message buffers live in a per-thread workspace that is reused by
-/// later calls on the same thread (a stream allocates once; the memory stays with the thread).
+/// The pyramid and message buffers of BP (both implementations), kept between the minimize()
+/// calls given it: a video loop or a batch worker holds one and allocates once (buffers only grow,
+/// and are advised to transparent huge pages). One workspace serves one call at a time.
+class BpWorkspace {
+ public:
+  BpWorkspace();
+  ~BpWorkspace();
+  BpWorkspace(BpWorkspace&&) noexcept;
+  BpWorkspace& operator=(BpWorkspace&&) noexcept;
+  /// Bytes its buffers hold now (capacities; constant once a frame size has been seen).
+  [[nodiscard]] std::size_t reserved_bytes() const;
+
+  struct Impl;
+
+ private:
+  friend class BeliefPropagation;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Min-sum BP. Thread-safe: without a workspace argument the message buffers live in a per-thread
+/// workspace that is reused by later calls on the same thread (the memory stays with the thread).
 class BeliefPropagation final : public Optimizer {
  public:
   explicit BeliefPropagation(BeliefPropagationOptions options = {});
   [[nodiscard]] OptimizerResult minimize(const MrfProblem& problem) const override;
+  /// The same in `workspace`, the 8-bit kernels' rows in bands on up to `threads` threads (<= 1:
+  /// the caller's only; the reference kernel always runs on the caller's). Labels, energies and
+  /// messages are identical for every thread count.
+  [[nodiscard]] OptimizerResult minimize(const MrfProblem& problem, BpWorkspace& workspace,
+                                         int threads = 1) const;
   [[nodiscard]] std::string name() const override { return "bp"; }
   [[nodiscard]] const BeliefPropagationOptions& options() const { return options_; }
   /// The kernel minimize() uses for this problem (kAuto resolved).
