@@ -124,6 +124,7 @@ struct OptimizersArgs {
   double noise = 0.0;
   std::uint64_t seed = 1;
   int iterations = 8;
+  stereo::SubpixelOptions subpixel;
   std::string output;
 };
 
@@ -134,13 +135,16 @@ void run_optimizers(const Context& context, const OptimizersArgs& a) {
   check_argument(a.iterations >= 1 && a.iterations <= 100, "--iterations must be in [1, 100]");
   // The same energy for both: census data term, truncated linear smoothness, GCP prior. The energy
   // is that of each optimiser's labels; the accuracy is after the default refinement.
-  const experiment::SimulatedPairResult r = experiment::evaluate_simulated_pair(
-      projected,
-      {.scene = scene_options(a.scene, a.distance, 30.0),
-       .noise_sigma = a.noise,
-       .seed = a.seed,
-       .runs = experiment::optimizer_comparison_runs(a.iterations)},
-      progress_bar(context));
+  std::vector<experiment::MatcherRun> matcher_runs =
+      experiment::optimizer_comparison_runs(a.iterations);
+  for (experiment::MatcherRun& run : matcher_runs) run.options.refinement.subpixel = a.subpixel;
+  const experiment::SimulatedPairResult r =
+      experiment::evaluate_simulated_pair(projected,
+                                          {.scene = scene_options(a.scene, a.distance, 30.0),
+                                           .noise_sigma = a.noise,
+                                           .seed = a.seed,
+                                           .runs = matcher_runs},
+                                          progress_bar(context));
   const SimulatedPair& pair = r.pair;
   const std::vector<MatcherRunResult>& runs = r.runs;
   nlohmann::json listed = nlohmann::json::array();
@@ -155,10 +159,12 @@ void run_optimizers(const Context& context, const OptimizersArgs& a) {
   emit(context, result, [&] {
     std::printf("BP vs alpha-expansion on the same energy: %s scene at %g mm, noise %.2f\n",
                 a.scene.c_str(), a.distance, a.noise);
-    std::printf("%-8s %14s %8s %8s %8s\n", "run", "energy", "bad>1px", "RMS px", "s");
+    std::printf("%-8s %14s %8s %8s %8s %8s\n", "run", "energy", "bad>1px", "bad>.5px", "RMS px",
+                "s");
     for (const MatcherRunResult& run : runs) {
-      std::printf("%-8s %14.0f %7.2f%% %8.3f %8.3f\n", run.name.c_str(), run.result.energy,
-                  run.metrics.bad_percent, run.metrics.rms, run.result.seconds);
+      std::printf("%-8s %14.0f %7.2f%% %7.2f%% %8.3f %8.3f\n", run.name.c_str(), run.result.energy,
+                  run.metrics.bad_percent, run.metrics.bad_half_px_percent, run.metrics.rms,
+                  run.result.seconds);
     }
   });
 }
@@ -207,6 +213,15 @@ void add_stereo_experiments(CLI::App& group, Context& context) {
   opt->add_option("--iterations", o->iterations, "BP iterations per level / expansion cycles")
       ->capture_default_str()
       ->check(in_range(0, 10000));
+  add_enum_option(*opt, "--subpixel", o->subpixel.fit,
+                  {{"none", stereo::SubpixelFit::kNone},
+                   {"parabola", stereo::SubpixelFit::kParabola},
+                   {"equiangular", stereo::SubpixelFit::kEquiangular}},
+                  "Sub-pixel fit of the unary costs");
+  opt->add_option("--subpixel-window", o->subpixel.window_radius,
+                  "Radius of the sub-pixel cost window, px")
+      ->capture_default_str()
+      ->check(in_range(0, 5));
   opt->add_option("-o,--output", o->output, "Folder for the disparity colour maps");
   add_json_flag(*opt, context);
   opt->callback([&context, o] { run_optimizers(context, *o); });

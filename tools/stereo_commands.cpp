@@ -246,6 +246,7 @@ nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::Stereo
     const stereo::DisparityMetrics m = stereo::evaluate_disparity(r.disparity, gt, a.bad_threshold);
     j["metrics"] = {{"rms_px", m.rms},
                     {"bad_percent", m.bad_percent},
+                    {"bad_half_px_percent", m.bad_half_px_percent},
                     {"invalid_percent", m.invalid_percent},
                     {"evaluated", m.evaluated},
                     {"threshold_px", m.threshold}};
@@ -336,9 +337,12 @@ void run_single(const Context& context, const StereoArgs& a) {
                 j["energy"].get<double>(), j["invalid_pixels"].get<int>(),
                 j["seconds"].get<double>());
     if (j.contains("metrics")) {
-      std::printf("bad > %.2g px: %.2f %%   RMS: %.3f px   (%d px with ground truth)\n",
-                  a.bad_threshold, j["metrics"]["bad_percent"].get<double>(),
-                  j["metrics"]["rms_px"].get<double>(), j["metrics"]["evaluated"].get<int>());
+      std::printf(
+          "bad > %.2g px: %.2f %%   bad > 0.5 px: %.2f %%   RMS: %.3f px   (%d px with "
+          "ground truth)\n",
+          a.bad_threshold, j["metrics"]["bad_percent"].get<double>(),
+          j["metrics"]["bad_half_px_percent"].get<double>(), j["metrics"]["rms_px"].get<double>(),
+          j["metrics"]["evaluated"].get<int>());
     }
     std::printf("wrote %s and %s\n", j["pfm"].get<std::string>().c_str(),
                 j["png"].get<std::string>().c_str());
@@ -487,7 +491,10 @@ nlohmann::json stereo_batch_summary(nlohmann::json results) {
                        .bad_percent = io::json_get<double>(m, "bad_percent", source),
                        .invalid_percent = io::json_get<double>(m, "invalid_percent", source),
                        .evaluated = io::json_get<int>(m, "evaluated", source),
-                       .threshold = io::json_get<double>(m, "threshold_px", source)});
+                       .threshold = io::json_get<double>(m, "threshold_px", source),
+                       // absent in results written before it was reported: not pooled then
+                       .bad_half_px_percent = io::json_get_or<double>(m, "bad_half_px_percent",
+                                                                      std::nan(""), source)});
   }
   nlohmann::json summary = {{"pairs", results.size()}, {"failed", failed}};
   summary["results"] = std::move(results);
@@ -500,6 +507,8 @@ nlohmann::json stereo_batch_summary(nlohmann::json results) {
                           {"bad_percent", p.bad_percent},
                           {"invalid_percent", p.invalid_percent},
                           {"threshold_px", p.threshold}};
+    if (!std::isnan(p.bad_half_px_percent))
+      summary["metrics"]["bad_half_px_percent"] = p.bad_half_px_percent;
   }
   return summary;
 }
@@ -541,6 +550,10 @@ void add_stereo_commands(CLI::App& app, Context& context) {
                   "bp | gc (alpha-expansion) | wta");
   add_enum_option(*cmd, "--smoothness", o.smoothness.model, kSmoothnessModels,
                   "linear | quadratic (truncated)");
+  add_enum_option(*cmd, "--subpixel", o.refinement.subpixel.fit,
+                  enum_names({stereo::SubpixelFit::kNone, stereo::SubpixelFit::kParabola,
+                              stereo::SubpixelFit::kEquiangular}),
+                  "Sub-pixel fit of the unary costs: none | parabola | equiangular");
   // Ranges: StereoOptions::is_valid (make_options), the reason naming the option.
   cmd->add_option("--iterations", o.bp.iterations, "BP iterations per level / expansion cycles");
   cmd->add_option("--levels", o.bp.levels, "BP pyramid levels");

@@ -109,6 +109,7 @@ void run(benchmark::State& state, CostType cost, int iterations, bool with_gcps)
   gt.colRange(0, 28).setTo(std::numeric_limits<float>::quiet_NaN());
   const DisparityMetrics m = evaluate_disparity(r.disparity, gt, 1.0);
   state.counters["bad_percent"] = m.bad_percent;
+  state.counters["bad_half_px_percent"] = m.bad_half_px_percent;
   state.counters["rms_px"] = m.rms;
   state.counters["gcps"] = with_gcps ? static_cast<double>(s.gcps.size()) : 0.0;
   state.counters["bp_iterations"] = iterations;

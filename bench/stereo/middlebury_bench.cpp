@@ -31,6 +31,7 @@ std::optional<MiddleburyPair> load_or_skip(benchmark::State& state) {
 void report(benchmark::State& state, const cv::Mat& disparity, const cv::Mat& gt) {
   const DisparityMetrics m = evaluate_disparity(disparity, gt, 1.0);
   state.counters["bad_percent"] = m.bad_percent;
+  state.counters["bad_half_px_percent"] = m.bad_half_px_percent;
   state.counters["rms_px"] = m.rms;
 }
 

@@ -157,6 +157,7 @@ std::vector<MatcherRun> depth_chain_runs() {
 nlohmann::json to_json(const MatcherRunResult& r) {
   return {{"name", r.name},
           {"bad_percent", r.metrics.bad_percent},
+          {"bad_half_px_percent", r.metrics.bad_half_px_percent},
           {"rms_px", r.metrics.rms},
           {"invalid_percent", r.metrics.invalid_percent},
           {"evaluated_pixels", r.metrics.evaluated},

@@ -112,16 +112,18 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("StereoOptions: " + why);
   int w = 0, h = 0;
+  cv::Mat disparity;
   {  // the left problem is released before the right one is built (peak memory: one volume)
     const MrfProblem left_problem =
         problem_for(input.left, input.right, input.gcps, options, &result.gcp_clusters);
     w = left_problem.width();
     h = left_problem.height();
     result.left = optimise(left_problem, options);
+    result.raw_disparity = to_map(result.left.labels, w, h);
+    disparity =
+        subpixel_disparity(left_problem.unary, result.left.labels, options.refinement.subpixel);
   }
   result.energy = result.left.energy;
-  result.raw_disparity = to_map(result.left.labels, w, h);
-  cv::Mat disparity = result.raw_disparity.clone();
   int done = 1;
   report_progress(progress, done, steps, "right view");
   if (options.refinement.left_right_check) {
@@ -138,7 +140,8 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
     const MrfProblem right_problem = problem_for(fl, fr, mirrored, options, nullptr);
     const OptimizerResult r = optimise(right_problem, options);
     cv::Mat right_map;
-    cv::flip(to_map(r.labels, w, h), right_map, 1);
+    cv::flip(subpixel_disparity(right_problem.unary, r.labels, options.refinement.subpixel),
+             right_map, 1);
     disparity = left_right_check(disparity, right_map, options.refinement.lr_tolerance);
     report_progress(progress, ++done, steps, "refinement");
   }

@@ -10,7 +10,8 @@ namespace onlinesurg::stereo {
 PooledDisparityMetrics pool_metrics(const std::vector<DisparityMetrics>& metrics) {
   PooledDisparityMetrics p;
   if (!metrics.empty()) p.threshold = metrics.front().threshold;
-  std::int64_t bad = 0, invalid = 0, valid = 0;
+  std::int64_t bad = 0, bad_half = 0, invalid = 0, valid = 0;
+  bool half_known = true;
   double sq = 0;
   for (std::size_t i = 0; i < metrics.size(); ++i) {
     const DisparityMetrics& m = metrics[i];
@@ -28,6 +29,14 @@ PooledDisparityMetrics pool_metrics(const std::vector<DisparityMetrics>& metrics
     ++p.images;
     p.evaluated += m.evaluated;
     bad += count(m.bad_percent);
+    if (std::isnan(m.bad_half_px_percent)) {
+      half_known = false;
+    } else {
+      check_argument(m.bad_half_px_percent >= m.invalid_percent && m.bad_half_px_percent <= 100,
+                     "pool_metrics: entry ", i, " has bad > 0.5 px ", m.bad_half_px_percent,
+                     " % outside [invalid ", m.invalid_percent, " %, 100 %]");
+      bad_half += count(m.bad_half_px_percent);
+    }
     invalid += n_invalid;
     if (n_valid > 0) {
       check_argument(std::isfinite(m.rms) && m.rms >= 0, "pool_metrics: entry ", i, " has RMS ",
@@ -39,7 +48,10 @@ PooledDisparityMetrics pool_metrics(const std::vector<DisparityMetrics>& metrics
   if (p.evaluated > 0) {
     p.bad_percent = 100.0 * static_cast<double>(bad) / static_cast<double>(p.evaluated);
     p.invalid_percent = 100.0 * static_cast<double>(invalid) / static_cast<double>(p.evaluated);
+    p.bad_half_px_percent =
+        100.0 * static_cast<double>(bad_half) / static_cast<double>(p.evaluated);
   }
+  if (!half_known) p.bad_half_px_percent = std::numeric_limits<double>::quiet_NaN();
   p.rms = valid > 0 ? std::sqrt(sq / static_cast<double>(valid))
                     : std::numeric_limits<double>::quiet_NaN();
   return p;
@@ -60,7 +72,7 @@ DisparityMetrics evaluate_disparity(const cv::Mat& disparity, const cv::Mat& gro
   DisparityMetrics m;
   m.threshold = threshold;
   double sq = 0;
-  int bad = 0, invalid = 0, valid = 0;
+  int bad = 0, bad_half = 0, invalid = 0, valid = 0;
   for (int y = 0; y < disparity.rows; ++y) {
     const float* d = disparity.ptr<float>(y);
     const float* g = ground_truth.ptr<float>(y);
@@ -71,17 +83,20 @@ DisparityMetrics evaluate_disparity(const cv::Mat& disparity, const cv::Mat& gro
       if (!std::isfinite(d[x])) {
         ++invalid;
         ++bad;
+        ++bad_half;
         continue;
       }
       const double e = static_cast<double>(d[x]) - g[x];
       sq += e * e;
       ++valid;
       if (std::abs(e) > threshold) ++bad;
+      if (std::abs(e) > kHalfPixelThreshold) ++bad_half;
     }
   }
   if (m.evaluated > 0) {
     m.bad_percent = 100.0 * bad / m.evaluated;
     m.invalid_percent = 100.0 * invalid / m.evaluated;
+    m.bad_half_px_percent = 100.0 * bad_half / m.evaluated;
   }
   m.rms = valid > 0 ? std::sqrt(sq / valid) : std::numeric_limits<double>::quiet_NaN();
   return m;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -18,11 +19,90 @@ void check_map(const cv::Mat& m, const char* name) {
 }
 }  // namespace
 
+SubpixelFit parse_subpixel_fit(const std::string& name) {
+  if (name == "none") return SubpixelFit::kNone;
+  if (name == "parabola") return SubpixelFit::kParabola;
+  if (name == "equiangular") return SubpixelFit::kEquiangular;
+  throw InvalidArgument("sub-pixel fit must be none, parabola or equiangular, got '" + name + "'");
+}
+
+std::string to_string(SubpixelFit fit) {
+  switch (fit) {
+    case SubpixelFit::kNone:
+      return "none";
+    case SubpixelFit::kParabola:
+      return "parabola";
+    case SubpixelFit::kEquiangular:
+      return "equiangular";
+  }
+  return "?";
+}
+
+bool SubpixelOptions::is_valid(std::string* why) const {
+  if (fit != SubpixelFit::kNone && fit != SubpixelFit::kParabola &&
+      fit != SubpixelFit::kEquiangular) {
+    if (why) *why = "fit must be none, parabola or equiangular";
+    return false;
+  }
+  if (window_radius < 0 || window_radius > 5) {
+    if (why)
+      *why = onlinesurg::detail::concat("window_radius must be in [0, 5], got ", window_radius);
+    return false;
+  }
+  return true;
+}
+
+namespace {
+/// δ of the fit through (-1, cm), (0, c0), (1, cp); 0 where the fit has no minimum.
+double subpixel_offset(SubpixelFit fit, double cm, double c0, double cp) {
+  double den = 0;
+  if (fit == SubpixelFit::kParabola) den = 2 * (cm - 2 * c0 + cp);
+  if (fit == SubpixelFit::kEquiangular) den = 2 * std::max(cm - c0, cp - c0);
+  if (!(den > 0)) return 0.0;
+  return std::clamp((cm - cp) / den, -0.5, 0.5);
+}
+}  // namespace
+
+cv::Mat subpixel_disparity(const CostVolume& unary, const std::vector<int>& labels,
+                           const SubpixelOptions& options) {
+  std::string why;
+  if (!options.is_valid(&why)) throw InvalidArgument("SubpixelOptions: " + why);
+  const int w = unary.width, h = unary.height, L = unary.labels;
+  check_argument(labels.size() == static_cast<size_t>(w) * static_cast<size_t>(h),
+                 "sub-pixel: ", labels.size(), " labels for a ", w, "x", h, " volume");
+  cv::Mat out(h, w, CV_32FC1);
+  const int r = options.window_radius;
+  for (int y = 0; y < h; ++y) {
+    float* o = out.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      const int d = labels[static_cast<size_t>(y) * w + x];
+      check_argument(d >= 0 && d < L, "sub-pixel: label ", d, " at (", x, ", ", y, ") outside [0, ",
+                     L, ")");
+      o[x] = static_cast<float>(d);
+      if (options.fit == SubpixelFit::kNone || d == 0 || d == L - 1) continue;
+      std::int64_t cm = 0, c0 = 0, cp = 0;
+      for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy) {
+        for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
+          const int16_t* c = unary.pixel(qx, qy) + d;
+          cm += c[-1];
+          c0 += c[0];
+          cp += c[1];
+        }
+      }
+      o[x] += static_cast<float>(subpixel_offset(options.fit, static_cast<double>(cm),
+                                                 static_cast<double>(c0), static_cast<double>(cp)));
+    }
+  }
+  return out;
+}
+
 bool RefinementOptions::is_valid(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
     return false;
   };
+  std::string sub;
+  if (!subpixel.is_valid(&sub)) return fail("subpixel: " + sub);
   if (!(lr_tolerance >= 0 && std::isfinite(lr_tolerance)))
     return fail(onlinesurg::detail::concat("lr_tolerance must be >= 0, got ", lr_tolerance));
   if (speckle_max_size < 0)

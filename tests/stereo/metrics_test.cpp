@@ -31,6 +31,18 @@ TEST(Metrics, RmsAndBadPixelsOnHandMadeCase) {
   EXPECT_THROW((void)evaluate_disparity(est, gt, -1.0), InvalidArgument);
 }
 
+TEST(Metrics, BadHalfPixelIndependentOfThreshold) {
+  // Errors 0, 0.4, 0.6, 2 and one invalid: bad > 0.5 px = 0.6, 2, invalid = 3 of 5, at any δ_b.
+  const cv::Mat gt = row({1, 2, 3, 4, 5});
+  const cv::Mat est = row({1, 2.4f, 3.6f, 6, kNaN});
+  for (const double threshold : {0.0, 1.0, 3.0}) {
+    const DisparityMetrics m = evaluate_disparity(est, gt, threshold);
+    EXPECT_DOUBLE_EQ(m.bad_half_px_percent, 60.0) << threshold;
+  }
+  EXPECT_DOUBLE_EQ(evaluate_disparity(est, gt, 1.0).bad_percent, 40.0);
+  EXPECT_DOUBLE_EQ(evaluate_disparity(est, gt, 0.5).bad_percent, 60.0);  // the same at δ_b = 0.5
+}
+
 TEST(Metrics, ScaledGroundTruthDividesAndMarksUnknown) {
   cv::Mat raw(1, 3, CV_8UC1);
   raw.at<uint8_t>(0, 0) = 0;
@@ -87,6 +99,13 @@ TEST(PoolMetrics, HandComputedTwoImages) {
   EXPECT_DOUBLE_EQ(p.bad_percent, 40.0);      // 2 of 5, not (50 + 0) / 2
   EXPECT_DOUBLE_EQ(p.invalid_percent, 20.0);  // 1 of 5
   EXPECT_NEAR(p.rms, std::sqrt(4.25 / 4.0), 1e-12);
+  // bad > 0.5 px: image 1 has 4 → 2 (2), 3.5 → 3 (0.5, not above) and the invalid one: 2 of 5.
+  EXPECT_DOUBLE_EQ(a.bad_half_px_percent, 50.0);
+  EXPECT_DOUBLE_EQ(p.bad_half_px_percent, 40.0);
+  DisparityMetrics unknown = b;  // e.g. read from a result written before the field existed
+  unknown.bad_half_px_percent = std::nan("");
+  EXPECT_TRUE(std::isnan(pool_metrics({a, unknown}).bad_half_px_percent));
+  EXPECT_DOUBLE_EQ(pool_metrics({a, unknown}).bad_percent, 40.0);
 }
 
 TEST(PoolMetrics, RefusesMixedThresholdsAndPoolsNothing) {

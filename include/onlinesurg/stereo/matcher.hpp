@@ -63,7 +63,7 @@ enum class StereoStatus {
 
 struct StereoResult {
   StereoStatus status = StereoStatus::kOk;
-  cv::Mat disparity;       ///< CV_32FC1, px, NaN = invalid (after refinement)
+  cv::Mat disparity;       ///< CV_32FC1, px (sub-pixel), NaN = invalid (after refinement)
   cv::Mat raw_disparity;   ///< CV_32FC1, the optimiser's labels of the left view
   OptimizerResult left;    ///< optimiser summary of the left view
   double energy = 0.0;     ///< (3.49) reached for the left view

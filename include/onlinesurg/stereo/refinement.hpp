@@ -1,14 +1,54 @@
 #pragma once
-/// Disparity refinement (Sec. 3.3.6): left-right consistency (3.63, ERRATA: mean of both, invalid
-/// pixels NaN), speckle removal, gap interpolation, bilateral mean filter (3.64).
+/// Disparity refinement (Sec. 3.3.6): sub-pixel disparity from the unary costs, left-right
+/// consistency (3.63, ERRATA: mean of both, invalid pixels NaN), speckle removal, gap
+/// interpolation, bilateral mean filter (3.64).
 /// Disparity maps are CV_32FC1 in px, NaN = invalid, left image as reference unless stated.
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
+
+#include "onlinesurg/stereo/cost.hpp"
 
 namespace onlinesurg::stereo {
 
+/// How a label d becomes a sub-pixel disparity d + δ from the costs c₋, c₀, c₊ at d - 1, d, d + 1.
+enum class SubpixelFit {
+  kNone,      ///< integer labels (quantised: RMS ≈ 1/√12 ≈ 0.29 px on a slanted surface)
+  kParabola,  ///< δ = (c₋ - c₊) / (2 (c₋ - 2 c₀ + c₊)): exact for costs quadratic in d (SSD)
+  kEquiangular,  ///< δ = (c₋ - c₊) / (2 max(c₋ - c₀, c₊ - c₀)): exact for V-shaped costs (SAD,
+                 ///< census Hamming); Shimizu & Okutomi, ICCV 2001
+};
+/// Parses "none", "parabola", "equiangular"; throws InvalidArgument otherwise.
+[[nodiscard]] SubpixelFit parse_subpixel_fit(const std::string& name);
+[[nodiscard]] std::string to_string(SubpixelFit fit);
+
+/// The sub-pixel step. It fits the unary costs (data term + GCP prior, as the optimiser saw them),
+/// not BP's beliefs: the beliefs add the smoothness messages, whose truncated linear penalty is a
+/// V around the neighbours' labels and would pull δ towards the integer; the unary costs are the
+/// measurement, and every optimiser (BP, α-expansion, WTA) has them. The costs are summed over a
+/// (2 r + 1)² window at the centre pixel's three labels before the fit: census costs of one pixel
+/// are integers of a few bits, the window averages their noise (a slanted surface keeps its mean
+/// disparity: the window is symmetric).
+struct SubpixelOptions {
+  SubpixelFit fit = SubpixelFit::kEquiangular;  ///< default equiangular (census costs are L1-like)
+  int window_radius = 1;  ///< r of the (2r+1)² cost window, px; default 1, range [0, 5]
+
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
+/// Sub-pixel disparities d + δ (CV_32FC1, px) of a labelling (row-major, labels in [0, L)).
+/// δ is the fit of `options` on the window-summed costs, clamped to [-0.5, 0.5] (a label the
+/// optimiser moved off the data minimum by smoothness moves at most half a pixel towards it); δ is
+/// 0 at the first and last label (one neighbour only) and where the fit has no minimum (the
+/// parabola's curvature or the V's steeper slope is <= 0). Window pixels outside the image are
+/// left out.
+/// Throws InvalidArgument on a size mismatch, a label outside [0, L) or invalid options.
+[[nodiscard]] cv::Mat subpixel_disparity(const CostVolume& unary, const std::vector<int>& labels,
+                                         const SubpixelOptions& options);
+
 struct RefinementOptions {
+  SubpixelOptions subpixel;       ///< applied to both views before the LR check (3.63)
   bool left_right_check = true;   ///< (3.63)
   double lr_tolerance = 1.0;      ///< δ_t in px, >= 0
   int speckle_max_size = 20;      ///< segments with fewer pixels are removed; 0 = off
