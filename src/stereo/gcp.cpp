@@ -264,8 +264,8 @@ void check_gcps(const std::vector<GroundControlPoint>& gcps, int width, int heig
 
 }  // namespace
 
-GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, int height,
-                        const GcpOptions& options) {
+GcpPrior detail::propagate_gcps_reference(const std::vector<GroundControlPoint>& gcps, int width,
+                                          int height, const GcpOptions& options) {
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("GcpOptions: " + why);
   check_gcps(gcps, width, height);
@@ -306,6 +306,11 @@ GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, 
   return prior;
 }
 
+GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, int height,
+                        const GcpOptions& options) {
+  return detail::propagate_gcps_reference(gcps, width, height, options);
+}
+
 double gcp_energy(double d, double prior, double confidence, double gamma, int labels) {
   if (confidence > gamma && std::isfinite(prior)) {
     const double e = d - prior;
@@ -316,6 +321,54 @@ double gcp_energy(double d, double prior, double confidence, double gamma, int l
   return std::log1p(range * range) / labels;
 }
 
+namespace {
+
+/// round(λ ψ_gcp) of (3.62) without a logarithm per entry: for x = c² (d - d̃)² >= 0,
+/// lround(λ log1p(x)) >= k  ⇔  x >= expm1((k - ½) / λ), so the rounded energy is the number of
+/// thresholds T_k = expm1((k - ½) / λ) at or below x (equal to the direct lround except where
+/// λ log1p(x) lies within rounding of a half integer: then at most 1 cost unit apart). Values
+/// above kMaxUnaryCost need no threshold: the sum is clamped there anyway.
+struct RoundedStudentT {
+  std::vector<double> thresholds;
+
+  RoundedStudentT(double lambda, double max_x) {
+    if (!(lambda > 0)) return;
+    for (int k = 1; k <= kMaxUnaryCost + 1; ++k) {
+      const double t = std::expm1((k - 0.5) / lambda);
+      thresholds.push_back(t);
+      if (t > max_x) break;
+    }
+  }
+  /// Adds the rounded energies to the labels [from, to) walked in order of growing |d - d̃|
+  /// (step ±1), clamping each sum to [0, kMaxUnaryCost].
+  void add_walk(int16_t* cost, int from, int to, int step, double prior, double c2) const {
+    size_t k = 0;
+    for (int d = from; d != to; d += step) {
+      const double e = d - prior;
+      const double x = c2 * e * e;
+      while (k < thresholds.size() && x >= thresholds[k]) ++k;
+      cost[d] = static_cast<int16_t>(std::min<long>(cost[d] + static_cast<long>(k), kMaxUnaryCost));
+    }
+  }
+};
+
+/// The largest x = c² (d - d̃)² of the applied (c > γ) pixels over labels [0, L), with margin.
+double largest_argument(const GcpPrior& prior, int labels, double gamma) {
+  double largest = 0;
+  for (int y = 0; y < prior.disparity.rows; ++y) {
+    const float* gd = prior.disparity.ptr<float>(y);
+    const float* gc = prior.confidence.ptr<float>(y);
+    for (int x = 0; x < prior.disparity.cols; ++x) {
+      if (!(gc[x] > gamma && std::isfinite(gd[x]))) continue;
+      const double e = std::max(std::abs(double{gd[x]}), std::abs(labels - 1.0 - gd[x]));
+      largest = std::max(largest, double{gc[x]} * gc[x] * e * e);
+    }
+  }
+  return largest * 1.0001 + 1;
+}
+
+}  // namespace
+
 void add_gcp_energy(CostVolume& volume, const GcpPrior& prior, const GcpOptions& options) {
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("GcpOptions: " + why);
@@ -324,6 +377,32 @@ void add_gcp_energy(CostVolume& volume, const GcpPrior& prior, const GcpOptions&
                      prior.disparity.rows == volume.height &&
                      prior.confidence.size() == prior.disparity.size(),
                  "GCP prior must be CV_32FC1 maps of the volume's size");
+  const int L = volume.labels;
+  // (3.61) low-confidence branch: one constant for every label.
+  const long flat = std::lround(options.lambda * gcp_energy(0, 0, 0, 1, L));
+  const RoundedStudentT rounded(options.lambda, largest_argument(prior, L, options.gamma));
+  for (int y = 0; y < volume.height; ++y) {
+    const float* gd = prior.disparity.ptr<float>(y);
+    const float* gc = prior.confidence.ptr<float>(y);
+    for (int x = 0; x < volume.width; ++x) {
+      const double g = gd[x], c = gc[x];
+      int16_t* cost = &volume.at(x, y, 0);
+      if (!(c > options.gamma && std::isfinite(g))) {
+        for (int d = 0; d < L; ++d)
+          cost[d] = static_cast<int16_t>(std::clamp<long>(cost[d] + flat, 0, kMaxUnaryCost));
+        continue;
+      }
+      // Labels at and above d̃ upwards, those below it downwards: |d - d̃| grows along each walk.
+      const int split = static_cast<int>(std::clamp(std::ceil(g), 0.0, static_cast<double>(L)));
+      rounded.add_walk(cost, split, L, 1, g, c * c);
+      rounded.add_walk(cost, split - 1, -1, -1, g, c * c);
+    }
+  }
+}
+
+namespace detail {
+void add_gcp_energy_reference(CostVolume& volume, const GcpPrior& prior,
+                              const GcpOptions& options) {
   const int L = volume.labels;
   for (int y = 0; y < volume.height; ++y) {
     for (int x = 0; x < volume.width; ++x) {
@@ -337,5 +416,6 @@ void add_gcp_energy(CostVolume& volume, const GcpPrior& prior, const GcpOptions&
     }
   }
 }
+}  // namespace detail
 
 }  // namespace onlinesurg::stereo

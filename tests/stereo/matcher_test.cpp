@@ -33,9 +33,17 @@ TEST(Pipeline, FrontoParallelPlaneExact) {
     const StereoResult res = compute_disparity({l, r, {}}, o);
     EXPECT_EQ(res.status, StereoStatus::kOk);
     EXPECT_EQ(res.invalid_pixels, 0);  // gaps filled
+    // Sub-pixel fit (default): census costs either side of the true label are not exactly
+    // symmetric, so the fit moves a few pixels by a little; integer labels are exact.
     EXPECT_GE(share_within(
-                  res.disparity, [](int, int) { return 6.0; }, 0.01, 16),
+                  res.disparity, [](int, int) { return 6.0; }, 0.1, 16),
               0.999)
+        << to_string(opt);
+    o.refinement.subpixel.fit = SubpixelFit::kNone;
+    EXPECT_GE(
+        share_within(
+            compute_disparity({l, r, {}}, o).disparity, [](int, int) { return 6.0; }, 0.01, 16),
+        0.999)
         << to_string(opt);
   }
 }
@@ -94,6 +102,7 @@ TEST(Gcp, PriorFixesTexturelessRegion) {
   o.refinement.left_right_check = false;
   o.refinement.fill_gaps = false;
   o.refinement.speckle_max_size = 0;
+  o.refinement.subpixel.fit = SubpixelFit::kNone;  // the labels, as the prior set them
   auto region = [](const cv::Mat& d) {
     int ok = 0;
     for (int y = 0; y < 30; ++y)

@@ -44,11 +44,23 @@ struct GcpPrior {
 [[nodiscard]] GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width,
                                       int height, const GcpOptions& options);
 
+namespace detail {
+/// The propagation as first written (a k-d tree kNN query and the cluster Gaussians per pixel):
+/// the reference propagate_gcps is tested against.
+[[nodiscard]] GcpPrior propagate_gcps_reference(const std::vector<GroundControlPoint>& gcps,
+                                                int width, int height, const GcpOptions& options);
+/// add_gcp_energy as first written (lround(λ ψ_gcp) per entry, a logarithm each): the reference
+/// the threshold form is tested against.
+void add_gcp_energy_reference(CostVolume& volume, const GcpPrior& prior, const GcpOptions& options);
+}  // namespace detail
+
 /// ψ_gcp of (3.61)-(3.62) for one pixel and label (without λ_g).
 [[nodiscard]] double gcp_energy(double d, double prior, double confidence, double gamma,
                                 int labels);
 
-/// Adds round(λ_g ψ_gcp) to every entry of the volume (clamped to kMaxUnaryCost).
+/// Adds round(λ_g ψ_gcp) to every entry of the volume (clamped to kMaxUnaryCost). The rounding is
+/// done by thresholds on c² (d - d̃)² (no logarithm per entry); it equals lround(λ_g ψ_gcp) except
+/// where λ_g ψ_gcp is within floating-point rounding of a half integer (then ±1 cost unit).
 void add_gcp_energy(CostVolume& volume, const GcpPrior& prior, const GcpOptions& options);
 
 }  // namespace onlinesurg::stereo

@@ -32,7 +32,7 @@ enum class SubpixelFit {
 /// disparity: the window is symmetric).
 struct SubpixelOptions {
   SubpixelFit fit = SubpixelFit::kEquiangular;  ///< default equiangular (census costs are L1-like)
-  int window_radius = 1;  ///< r of the (2r+1)² cost window, px; default 1, range [0, 5]
+  int window_radius = 3;  ///< r of the (2r+1)² cost window, px; default 3, range [0, 5]
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
