@@ -88,6 +88,7 @@ using stereo::PatternGcpOptions;
 using stereo::RefinementOptions;
 using stereo::SmoothnessOptions;
 using stereo::StereoOptions;
+using stereo::SubpixelOptions;
 using tracking::CcdOptions;
 using tracking::GlobalSearchOptions;
 using tracking::HistogramOptions;
@@ -124,6 +125,7 @@ ONLINESURG_INVALID_FIELD(GcpOptions, "lambda", options.lambda = -1.0);
 ONLINESURG_INVALID_FIELD(SmoothnessOptions, "truncation", options.truncation = -1);
 ONLINESURG_INVALID_FIELD(PatternGcpOptions, "max_row_offset", options.max_row_offset = -1.0);
 ONLINESURG_INVALID_FIELD(RefinementOptions, "lr_tolerance", options.lr_tolerance = -1.0);
+ONLINESURG_INVALID_FIELD(SubpixelOptions, "window_radius", options.window_radius = 6);
 ONLINESURG_INVALID_FIELD(StereoOptions, "bp: iterations", options.bp.iterations = 0);
 
 // tracking
@@ -170,14 +172,14 @@ using AllOptionTypes = ::testing::Types<
     KalmanOptions, UndistortOptions, StereoDesignOptions, CheckOptions, GeneratorOptions,
     DecoderOptions, MultiIndexHashOptions, DecodingExperimentOptions, ProceduralOptions,
     RenderOptions, AlphaExpansionOptions, BeliefPropagationOptions, CostOptions, GcpOptions,
-    SmoothnessOptions, PatternGcpOptions, RefinementOptions, StereoOptions, CcdOptions,
-    HistogramOptions, OctreeOptions, GlobalSearchOptions, RansacLineOptions, ShaftEndOptions,
-    SyntheticOptions, MotionOptions, TrackerOptions, CodebookOptions, FeatureOptions,
-    BaumWelchOptions, RecognizerOptions, JigsawsEvaluationOptions, SynthOptions, JigsawsOptions,
-    PSplineOptions, CutPathOptions, OperatorOptions, CutSimulationOptions, GazeFilterOptions,
-    GazeSimulationOptions, HandEyeOptions, PathFollowingOptions, HapticForceOptions,
-    HapticGuideOptions, PredictorOptions, ServoOptions, ServoSimulationOptions, TremorFilterOptions,
-    SimulatedPairOptions>;
+    SmoothnessOptions, PatternGcpOptions, RefinementOptions, SubpixelOptions, StereoOptions,
+    CcdOptions, HistogramOptions, OctreeOptions, GlobalSearchOptions, RansacLineOptions,
+    ShaftEndOptions, SyntheticOptions, MotionOptions, TrackerOptions, CodebookOptions,
+    FeatureOptions, BaumWelchOptions, RecognizerOptions, JigsawsEvaluationOptions, SynthOptions,
+    JigsawsOptions, PSplineOptions, CutPathOptions, OperatorOptions, CutSimulationOptions,
+    GazeFilterOptions, GazeSimulationOptions, HandEyeOptions, PathFollowingOptions,
+    HapticForceOptions, HapticGuideOptions, PredictorOptions, ServoOptions, ServoSimulationOptions,
+    TremorFilterOptions, SimulatedPairOptions>;
 INSTANTIATE_TYPED_TEST_SUITE_P(All, OptionsDefaults, AllOptionTypes, OptionsName);
 
 }  // namespace onlinesurg::testing
