@@ -1,9 +1,9 @@
 /// What the GCP prior costs on top of the plain pipeline (issue 16: ≤ 20 %). A NanEye-sized pair
 /// (250×250 px, 64 labels, a slanted textured plane) with GCPs as the pattern decoder gives them:
 /// one per projected cell on a 4-px jittered grid over 80 % of the image (~3,100 GCPs, in the
-/// range of the 3,498 decoded on the simulated tissue). Cases: the dense prior alone (the fast
-/// propagation and the brute-force reference it replaced), adding it to the cost volume, and the
-/// whole pipeline (both views + refinement) with and without GCPs.
+/// range of the 3,498 decoded on the simulated tissue). Cases: the dense prior (3.57)-(3.59) alone,
+/// adding its energy to the cost volume (the threshold form and the per-entry logarithm it
+/// replaced), and the whole pipeline (both views + refinement) with and without GCPs.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgproc.hpp>
@@ -66,15 +66,22 @@ void BM_Stereo_GcpPrior_Propagate(benchmark::State& state) {
 }
 BENCHMARK(BM_Stereo_GcpPrior_Propagate)->Unit(benchmark::kMillisecond);
 
-void BM_Stereo_GcpPrior_PropagateReference(benchmark::State& state) {
+/// The energy as first written (lround(λ ψ) per entry, a logarithm each): the "before".
+void BM_Stereo_GcpPrior_AddEnergyReference(benchmark::State& state) {
   const Scene& s = scene();
+  const GcpPrior p = propagate_gcps(s.input.gcps, kW, kH, GcpOptions{});
+  CostOptions co;
+  co.num_disparities = kLabels;
+  const CostVolume base = compute_cost_volume(s.input.left, s.input.right, co);
   for (auto _ : state) {
-    GcpPrior p = detail::propagate_gcps_reference(s.input.gcps, kW, kH, GcpOptions{});
-    benchmark::DoNotOptimize(p.disparity.data);
+    state.PauseTiming();
+    CostVolume v = base;
+    state.ResumeTiming();
+    detail::add_gcp_energy_reference(v, p, GcpOptions{});
+    benchmark::DoNotOptimize(v.cost.data());
   }
-  state.counters["gcps"] = static_cast<double>(s.input.gcps.size());
 }
-BENCHMARK(BM_Stereo_GcpPrior_PropagateReference)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stereo_GcpPrior_AddEnergyReference)->Unit(benchmark::kMillisecond);
 
 void BM_Stereo_GcpPrior_AddEnergy(benchmark::State& state) {
   const Scene& s = scene();

@@ -264,8 +264,8 @@ void check_gcps(const std::vector<GroundControlPoint>& gcps, int width, int heig
 
 }  // namespace
 
-GcpPrior detail::propagate_gcps_reference(const std::vector<GroundControlPoint>& gcps, int width,
-                                          int height, const GcpOptions& options) {
+GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, int height,
+                        const GcpOptions& options) {
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("GcpOptions: " + why);
   check_gcps(gcps, width, height);
@@ -304,11 +304,6 @@ GcpPrior detail::propagate_gcps_reference(const std::vector<GroundControlPoint>&
     }
   }
   return prior;
-}
-
-GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, int height,
-                        const GcpOptions& options) {
-  return detail::propagate_gcps_reference(gcps, width, height, options);
 }
 
 double gcp_energy(double d, double prior, double confidence, double gamma, int labels) {

@@ -83,6 +83,10 @@ cv::Mat subpixel_disparity(const CostVolume& unary, const std::vector<int>& labe
       std::int64_t cm = 0, c0 = 0, cp = 0;
       for (int qy = std::max(0, y - r); qy <= std::min(h - 1, y + r); ++qy) {
         for (int qx = std::max(0, x - r); qx <= std::min(w - 1, x + r); ++qx) {
+          // Only pixels of the same surface (labels within 1): across a depth edge the other
+          // surface's costs at d ± 1 are unrelated to this pixel's minimum.
+          const int dq = labels[static_cast<size_t>(qy) * w + qx];
+          if (dq < d - 1 || dq > d + 1) continue;
           const int16_t* c = unary.pixel(qx, qy) + d;
           cm += c[-1];
           c0 += c[0];

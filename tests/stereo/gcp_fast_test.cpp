@@ -1,8 +1,8 @@
-// The fast GCP prior (gcp.hpp) against the implementations it replaced (detail::*_reference):
-// the threshold-rounded energy against lround(λ ψ) per entry, the propagation against the
-// k-d tree query per pixel.
+// The fast GCP energy (gcp.hpp) against the implementation it replaced
+// (detail::add_gcp_energy_reference): the threshold-rounded energy against lround(λ ψ) per entry.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>

@@ -149,6 +149,8 @@ struct Scene {
   testing::MiddleburyScene scene;
   double max_bad_bp;  // regression bounds: what this implementation reached when written, + margin
   double max_bad_gc;
+  double max_bad_bp_subpixel;  // the same with the default sub-pixel fit
+  double max_bad_gc_subpixel;
 };
 
 class Middlebury : public ::testing::TestWithParam<Scene> {};
@@ -168,24 +170,38 @@ TEST_P(Middlebury, BadPixelsBelowBound) {
   if (std::string(s.scene.name) == "tsukuba") optimizers.push_back(OptimizerType::kAlphaExpansion);
 #endif
   for (auto opt : optimizers) {
-    StereoOptions o;
-    o.cost.num_disparities = s.scene.labels;
-    o.optimizer = opt;
-    const StereoResult r = compute_disparity(in, o);
-    const DisparityMetrics m = evaluate_disparity(r.disparity, gt, 1.0);
-    RecordProperty(std::string(s.scene.name) + "_" + to_string(opt) + "_bad_percent",
-                   std::to_string(m.bad_percent));
-    std::printf("[ stereo   ] %s %s: bad>1px %.2f%%, rms %.2f px, energy %.0f, %.2f s\n",
-                s.scene.name, to_string(opt).c_str(), m.bad_percent, m.rms, r.energy, r.seconds);
-    EXPECT_LE(m.bad_percent,
-              opt == OptimizerType::kBeliefPropagation ? s.max_bad_bp : s.max_bad_gc);
-    EXPECT_GT(m.evaluated, 0);
+    for (const SubpixelFit fit : {SubpixelFit::kNone, SubpixelFit::kEquiangular}) {
+      StereoOptions o;
+      o.cost.num_disparities = s.scene.labels;
+      o.optimizer = opt;
+      o.refinement.subpixel.fit = fit;
+      const StereoResult r = compute_disparity(in, o);
+      const DisparityMetrics m = evaluate_disparity(r.disparity, gt, 1.0);
+      const std::string key =
+          std::string(s.scene.name) + "_" + to_string(opt) + "_" + to_string(fit);
+      RecordProperty(key + "_bad_percent", std::to_string(m.bad_percent));
+      RecordProperty(key + "_bad_half_px_percent", std::to_string(m.bad_half_px_percent));
+      std::printf(
+          "[ stereo   ] %s %s %s: bad>1px %.2f%%, bad>0.5px %.2f%%, rms %.2f px, energy %.0f, "
+          "%.2f s\n",
+          s.scene.name, to_string(opt).c_str(), to_string(fit).c_str(), m.bad_percent,
+          m.bad_half_px_percent, m.rms, r.energy, r.seconds);
+      // Integer labels: the bounds as first written. Sub-pixel (the default): tsukuba's ground
+      // truth is integer and ~26 % of the labels are off by exactly 1 (not bad at > 1 px); the fit
+      // moves some of those past 1 px, so its own bounds (measured 2026-12-17 + margin).
+      const bool bp = opt == OptimizerType::kBeliefPropagation;
+      const double bound = fit == SubpixelFit::kNone
+                               ? (bp ? s.max_bad_bp : s.max_bad_gc)
+                               : (bp ? s.max_bad_bp_subpixel : s.max_bad_gc_subpixel);
+      EXPECT_LE(m.bad_percent, bound) << key;
+      EXPECT_GT(m.evaluated, 0);
+    }
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Middlebury,
-                         ::testing::Values(Scene{testing::kTsukuba, 5.5, 3.5},
-                                           Scene{testing::kVenus, 2.0, 2.0}),
+                         ::testing::Values(Scene{testing::kTsukuba, 5.5, 3.5, 8.0, 6.5},
+                                           Scene{testing::kVenus, 2.0, 2.0, 2.0, 2.0}),
                          [](const auto& param_info) {
                            return std::string(param_info.param.scene.name);
                          });

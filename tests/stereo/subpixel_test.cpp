@@ -82,6 +82,18 @@ TEST(SubpixelDisparity, WindowSumsTheNeighboursCosts) {
   EXPECT_NEAR(out.at<float>(0, 2), 5.2, 1e-6);
 }
 
+TEST(SubpixelDisparity, WindowLeavesOutOtherSurfaces) {
+  // Pixel 1 (label 5, V at 5.2) between pixel 0 at label 7 (another surface: left out) and pixel 2
+  // at label 6 (within 1: summed at pixel 1's labels 4, 5, 6).
+  const double truth[] = {7.0, 5.2, 5.4};
+  const CostVolume v =
+      costs_1d(3, 10, [&](int x, int d) { return 100.0 * std::abs(d - truth[x]) + 7 * x * d; });
+  const cv::Mat out = subpixel_disparity(v, {7, 5, 6}, {SubpixelFit::kEquiangular, 1});
+  // Summed costs of pixels 1 and 2 at labels 4, 5, 6: (120 + 28 + 140 + 56, 20 + 35 + 40 + 70,
+  // 80 + 42 + 60 + 84) = (344, 165, 266): δ = (344 - 266) / (2 · 179).
+  EXPECT_NEAR(out.at<float>(0, 1), 5.0 + 78.0 / 358.0, 1e-5);
+}
+
 TEST(SubpixelDisparity, RefusesBadInput) {
   const CostVolume v(3, 1, 4);
   EXPECT_THROW((void)subpixel_disparity(v, {1, 1}, {}), InvalidArgument);

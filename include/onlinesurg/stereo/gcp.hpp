@@ -45,10 +45,6 @@ struct GcpPrior {
                                       int height, const GcpOptions& options);
 
 namespace detail {
-/// The propagation as first written (a k-d tree kNN query and the cluster Gaussians per pixel):
-/// the reference propagate_gcps is tested against.
-[[nodiscard]] GcpPrior propagate_gcps_reference(const std::vector<GroundControlPoint>& gcps,
-                                                int width, int height, const GcpOptions& options);
 /// add_gcp_energy as first written (lround(λ ψ_gcp) per entry, a logarithm each): the reference
 /// the threshold form is tested against.
 void add_gcp_energy_reference(CostVolume& volume, const GcpPrior& prior, const GcpOptions& options);

@@ -29,7 +29,9 @@ enum class SubpixelFit {
 /// measurement, and every optimiser (BP, α-expansion, WTA) has them. The costs are summed over a
 /// (2 r + 1)² window at the centre pixel's three labels before the fit: census costs of one pixel
 /// are integers of a few bits, the window averages their noise (a slanted surface keeps its mean
-/// disparity: the window is symmetric).
+/// disparity: the window is symmetric). Measured on the simulated tissue at 8 mm (BP, no GCPs):
+/// RMS 0.314 px integer, 0.297 / 0.227 / 0.178 / 0.148 px at r = 0 / 1 / 2 / 3 (window across
+/// depth edges), 0.146 px at r = 3 with the same-surface window; the parabola at r = 1 0.227 px.
 struct SubpixelOptions {
   SubpixelFit fit = SubpixelFit::kEquiangular;  ///< default equiangular (census costs are L1-like)
   int window_radius = 3;  ///< r of the (2r+1)² cost window, px; default 3, range [0, 5]
@@ -41,7 +43,8 @@ struct SubpixelOptions {
 /// δ is the fit of `options` on the window-summed costs, clamped to [-0.5, 0.5] (a label the
 /// optimiser moved off the data minimum by smoothness moves at most half a pixel towards it); δ is
 /// 0 at the first and last label (one neighbour only) and where the fit has no minimum (the
-/// parabola's curvature or the V's steeper slope is <= 0). Window pixels outside the image are
+/// parabola's curvature or the V's steeper slope is <= 0). Window pixels outside the image, and
+/// those whose label differs from d by more than 1 (another surface, across a depth edge), are
 /// left out.
 /// Throws InvalidArgument on a size mismatch, a label outside [0, L) or invalid options.
 [[nodiscard]] cv::Mat subpixel_disparity(const CostVolume& unary, const std::vector<int>& labels,
