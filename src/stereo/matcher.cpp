@@ -148,9 +148,10 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
                &result.gcp_clusters);
   const int w = ws.problem_.width(), h = ws.problem_.height();
   result.left = optimise(ws.problem_, options, ws.bp_, threads);
-  result.energy = result.left.energy;
   result.raw_disparity = to_map(result.left.labels, w, h);
-  cv::Mat disparity = result.raw_disparity.clone();
+  cv::Mat disparity =
+      subpixel_disparity(ws.problem_.unary, result.left.labels, options.refinement.subpixel);
+  result.energy = result.left.energy;
   int done = 1;
   report_progress(progress, done, steps, "right view");
   if (options.refinement.left_right_check) {
@@ -167,7 +168,8 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
                  nullptr);
     const OptimizerResult r = optimise(ws.problem_, options, ws.bp_, threads);
     cv::Mat right_map;
-    cv::flip(to_map(r.labels, w, h), right_map, 1);
+    cv::flip(subpixel_disparity(ws.problem_.unary, r.labels, options.refinement.subpixel),
+             right_map, 1);
     disparity = left_right_check(disparity, right_map, options.refinement.lr_tolerance);
     report_progress(progress, ++done, steps, "refinement");
   }
