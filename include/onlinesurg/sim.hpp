@@ -3,6 +3,7 @@
 /// truth (dissertation Sec. 3.3.3).
 #include "onlinesurg/sim/decoding_experiment.hpp"
 #include "onlinesurg/sim/ground_truth.hpp"
+#include "onlinesurg/sim/laparoscope_sequence.hpp"
 #include "onlinesurg/sim/mesh_io.hpp"
 #include "onlinesurg/sim/output.hpp"
 #include "onlinesurg/sim/procedural.hpp"
