@@ -10,11 +10,13 @@
 
 #include "cli.hpp"
 #include "cli_checks.hpp"
+#include "onlinesurg/camera/calibration_io.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/csv.hpp"
 #include "onlinesurg/io/file.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
+#include "onlinesurg/sim/laparoscope_sequence.hpp"
 #include "onlinesurg/tracking.hpp"
 #include "plot.hpp"
 #include "shard.hpp"
@@ -28,6 +30,9 @@ using namespace onlinesurg::tracking;
 struct SynthArgs {
   SyntheticOptions options;
   std::string output;
+  bool render = false;  ///< --render: ray-traced by the simulator instead
+  sim::LaparoscopeSequenceOptions rendered;
+  bool rendered_no_specular = false;
 };
 
 struct TrackArgs {
@@ -38,9 +43,73 @@ struct TrackArgs {
   std::string sequences;  ///< --sequences DIR (batch mode)
   std::string shard;      ///< --shard K/N (batch mode)
   bool overlay = false;
+  std::string gt;                 ///< --gt FILE (default DIR/ground_truth.csv)
+  std::string gt_tool = "tool1";  ///< --gt-tool ID (pose annotation JSON)
 };
 
+/// kinematics.csv and ground_truth.csv rows of a rendered frame, in the undistorted image `ideal`
+/// the tracker sees (NaN where the prediction does not project or the instrument is not visible).
+std::pair<KinematicPrediction, EndoVisFrame> rendered_rows(const sim::LaparoscopeTruth& t,
+                                                           const camera::PinholeCamera& ideal,
+                                                           const robot::InstrumentGeometry& g) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const ShaftAxis predicted{t.predicted_distal_end_mm, t.predicted_direction, g.shaft_radius_mm,
+                            g.model_length_mm, t.predicted_tip_mm};
+  KinematicPrediction k;
+  k.time_s = t.time_s;
+  k.k1 = {nan, nan};  // the tracker reports it as invalid input
+  if (const auto p = project_axis(predicted, ideal, t.time_s)) k = *p;
+  EndoVisFrame f{{nan, nan}, nan, {nan, nan}, nan};
+  if (t.visible) f = {t.shaft_end_ideal_px, t.rotation_ideal_rad, t.tip_ideal_px, t.clasper_rad};
+  return {k, f};
+}
+
+/// `track synth --render`: a ray-traced sequence (sim::LaparoscopeSequence) in the same layout,
+/// with camera.yaml (the lens) so `track DIR` undistorts the frames.
+void run_synth_rendered(const Context& context, const SynthArgs& a) {
+  sim::LaparoscopeSequenceOptions o = a.rendered;
+  o.frames = a.options.frames;
+  o.seed = a.options.seed;
+  o.effects.specular = !a.rendered_no_specular;
+  require_valid(o, {{"frames", "--frames"},
+                    {"motion_blur_subframes", "--blur"},
+                    {"smoke", "--smoke"},
+                    {"samples_per_side", "--samples"},
+                    {"width", "--width"}});
+  const sim::LaparoscopeSequence sequence(o);
+  const camera::PinholeCamera& lens = sequence.camera();
+  const camera::PinholeCamera ideal(lens.width(), lens.height(), lens.intrinsics(), {});
+  SequenceFiles files;
+  for (int i = 0; i < sequence.size(); ++i) {
+    const auto [k, f] = rendered_rows(sequence.truth(i), ideal, o.instrument);
+    files.kinematics.push_back(k);
+    files.truth.push_back(f);
+  }
+  files.camera = lens;
+  files.frame = [&](std::size_t i) { return sequence.render(static_cast<int>(i)).image; };
+  OutputSet set(a.output, "track-synth", "kinematics.csv");
+  write_sequence(set.staging_folder(), files, progress_bar(context));
+  set.commit(OutputGuard{});
+  const nlohmann::json result = {{"output", a.output},
+                                 {"frames", sequence.size()},
+                                 {"rendered", true},
+                                 {"seed", o.seed},
+                                 {"width", o.width},
+                                 {"height", o.height},
+                                 {"blur_subframes", o.effects.motion_blur_subframes},
+                                 {"smoke", o.effects.smoke},
+                                 {"specular", o.effects.specular},
+                                 {"occlusion", o.effects.occlusion}};
+  emit(context, result, [&] {
+    std::printf(
+        "Wrote %d ray-traced frames (%dx%d, wide-angle lens in camera.yaml) with "
+        "kinematics.csv and ground_truth.csv to %s\n",
+        sequence.size(), o.width, o.height, a.output.c_str());
+  });
+}
+
 void run_synth(const Context& context, const SynthArgs& a) {
+  if (a.render) return run_synth_rendered(context, a);
   const SyntheticOptions& o = a.options;
   require_valid(o, {{"frames", "--frames"},
                     {"base_rotation_error_deg", "--base-rotation-error"},
@@ -185,7 +254,7 @@ struct TrackedSequence {
 /// into `out` as one set.
 TrackedSequence track_sequence(const TrackArgs& a, const fs::path& in, const fs::path& out,
                                const ProgressCallback& progress) {
-  const fs::path truth_path = in / "ground_truth.csv";
+  const fs::path truth_path = a.gt.empty() ? in / "ground_truth.csv" : fs::path(a.gt);
   (void)io::list_folder(in);  // a missing or unreadable DIR is bad input, named
   OutputGuard guard;
   guard.read(in / "kinematics.csv");
@@ -196,14 +265,23 @@ TrackedSequence track_sequence(const TrackArgs& a, const fs::path& in, const fs:
   check_argument(!kinematics.empty(), "'", source, "' has no frames");
   std::vector<EndoVisFrame> truth;
   std::error_code ec;  // an unreadable path is reported by the reader, naming it
-  if (fs::exists(truth_path, ec)) truth = read_endovis_csv(truth_path);
+  if (!a.gt.empty()) {
+    truth = read_ground_truth(truth_path, a.gt_tool);  // a named file must exist
+  } else if (fs::exists(truth_path, ec)) {
+    truth = read_endovis_csv(truth_path);
+  }
   for (std::size_t i = 0; i < kinematics.size(); ++i) guard.read(in / "frames" / frame_name(i));
   for (std::size_t i = 0; a.overlay && i < kinematics.size(); ++i)
     guard.check(out / "overlays" / frame_name(i));
   // One set: summary.json last; overlays or plots of a previous run not written now are removed.
   OutputSet set(out, "track", "summary.json");
+  FrameSource frames = folder_frames(in);
+  if (fs::exists(in / kSequenceCameraFile, ec)) {
+    guard.read(in / kSequenceCameraFile);
+    frames = undistorted_frames(std::move(frames), camera::read_camera(in / kSequenceCameraFile));
+  }
   const SequenceEvaluationResult r = evaluate_sequence(
-      folder_frames(in), kinematics, truth, {},
+      frames, kinematics, truth, {},
       [&](std::size_t i, const cv::Mat& frame, const FrameResult& fr) {
         if (a.overlay && !frame.empty())
           io::write_image(set.stage(fs::path("overlays") / frame_name(i)), draw_overlay(frame, fr));
@@ -271,6 +349,9 @@ void run_sequences(const Context& context, const TrackArgs& a) {
   check_argument(a.joints.empty(),
                  "track: --joints names one sequence's file; with --sequences "
                  "each sequence's joints.csv is read");
+  check_argument(a.gt.empty(),
+                 "track: --gt names one sequence's file; with --sequences each sequence's "
+                 "ground_truth.csv is read");
   const ShardSpec shard = a.shard.empty() ? ShardSpec{} : parse_shard(a.shard);
   const std::vector<std::string> names = discover_sequences(a.sequences);
   check_argument(fs::weakly_canonical(a.output) != fs::weakly_canonical(a.sequences),
@@ -369,6 +450,12 @@ void add_tracking_commands(CLI::App& app, Context& context) {
   track->add_option("--sequences", targs->sequences,
                     "Folder of sequence folders (batch mode): each sub-folder with kinematics.csv "
                     "is tracked into OUT/NAME; -o OUT is required");
+  track->add_option("--gt", targs->gt,
+                    "Ground truth to score against: EndoVis 2015 pose annotation JSON, a CSV with "
+                    "a header (frame, tip_x, tip_y[, shaft_end_x, shaft_end_y, rotation, "
+                    "clasper]) or the 6-column EndoVis CSV (default DIR/ground_truth.csv)");
+  track->add_option("--gt-tool", targs->gt_tool,
+                    "Instrument id in a pose annotation JSON (default tool1)");
   add_shard_option(*track, targs->shard);
   add_json_flag(*track, context);
   track->require_subcommand(0, 1);
@@ -401,6 +488,21 @@ void add_tracking_commands(CLI::App& app, Context& context) {
       ->add_option("--base-translation-error", o.base_translation_error_mm,
                    "Calibration error of the base-to-base transform, mm (--joint-space)")
       ->check(in_range(0, 1e4));
+  sim::LaparoscopeSequenceOptions& r = sargs->rendered;
+  synth->add_flag("--render", sargs->render,
+                  "Ray-trace the sequence (instrument mesh, textured tissue, wide-angle lens; "
+                  "writes camera.yaml)");
+  synth->add_option("--blur", r.effects.motion_blur_subframes,
+                    "Motion blur: sub-frames averaged per frame, 1 = none (--render)");
+  synth->add_option("--smoke", r.effects.smoke, "Smoke haze opacity in [0, 1) (--render)");
+  synth->add_flag("--occlusion", r.effects.occlusion,
+                  "A tissue fold passes over the tip once (--render)");
+  synth->add_flag("--no-specular", sargs->rendered_no_specular, "No highlights (--render)");
+  synth->add_option("--samples", r.samples_per_side,
+                    "Samples per pixel side, n x n per pixel (--render)");
+  synth->add_option("--width", r.width, "Image width, px (--render; default 720)");
+  synth->add_option("--height", r.height, "Image height, px (--render; default 576)");
+  synth->add_option("--threads", r.threads, "Render threads, 0 = all (--render)");
   add_json_flag(*synth, context);
   synth->callback([&context, sargs] { run_synth(context, *sargs); });
 

@@ -3,6 +3,7 @@
 #include "onlinesurg/tracking/ccd.hpp"
 #include "onlinesurg/tracking/coherence.hpp"
 #include "onlinesurg/tracking/evaluation.hpp"
+#include "onlinesurg/tracking/ground_truth.hpp"
 #include "onlinesurg/tracking/kinematics.hpp"
 #include "onlinesurg/tracking/reinit.hpp"
 #include "onlinesurg/tracking/shaft_end.hpp"

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include <opencv2/imgproc.hpp>
+#include "onlinesurg/camera/calibration_io.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/csv.hpp"
 #include "onlinesurg/io/image.hpp"
@@ -114,6 +115,22 @@ void write_sequence(const fs::path& folder, const SyntheticSequence& sequence,
   }
 }
 
+void write_sequence(const fs::path& folder, const SequenceFiles& files,
+                    const ProgressCallback& progress) {
+  const std::size_t n = files.kinematics.size();
+  check_argument(files.truth.empty() || files.truth.size() == n,
+                 "write_sequence: ", files.truth.size(), " ground-truth rows for ", n, " frames");
+  check_argument(static_cast<bool>(files.frame), "write_sequence: no frame source");
+  fs::create_directories(folder / "frames");
+  for (std::size_t i = 0; i < n; ++i) {
+    io::write_image(folder / "frames" / sequence_frame_name(i), files.frame(i));
+    report_progress(progress, i + 1, n, "rendering");
+  }
+  write_kinematics_csv(folder / "kinematics.csv", files.kinematics);
+  if (!files.truth.empty()) write_endovis_csv(folder / "ground_truth.csv", files.truth);
+  if (files.camera) camera::write_camera(folder / kSequenceCameraFile, *files.camera);
+}
+
 ErrorStats error_stats(std::vector<double> errors) {
   std::erase_if(errors, [](double e) { return !std::isfinite(e); });
   ErrorStats s;
@@ -181,6 +198,29 @@ FrameSource folder_frames(const fs::path& folder) {
   };
 }
 
+FrameSource undistorted_frames(FrameSource source, const camera::PinholeCamera& camera) {
+  if (camera.distortion().is_zero()) return source;
+  const int w = camera.width(), h = camera.height();
+  const camera::Intrinsics& k = camera.intrinsics();
+  cv::Mat map_x(h, w, CV_32FC1), map_y(h, w, CV_32FC1);
+  for (int r = 0; r < h; ++r) {
+    for (int c = 0; c < w; ++c) {
+      const double yn = (r - k.cy) / k.fy;
+      const Eigen::Vector2d xn((c - k.cx - k.skew * yn) / k.fx, yn);
+      const Eigen::Vector2d p = camera.normalized_to_pixel(xn);
+      map_x.at<float>(r, c) = static_cast<float>(p.x());
+      map_y.at<float>(r, c) = static_cast<float>(p.y());
+    }
+  }
+  return [source = std::move(source), map_x, map_y](std::size_t i) -> std::optional<cv::Mat> {
+    std::optional<cv::Mat> frame = source(i);
+    if (!frame || frame->empty()) return frame;
+    cv::Mat out;
+    cv::remap(*frame, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    return out;
+  };
+}
+
 double SequenceEvaluationResult::frames_per_second() const {
   return tracking_seconds > 0 ? static_cast<double>(frames.size()) / tracking_seconds : 0.0;
 }
@@ -223,13 +263,15 @@ SequenceEvaluationResult evaluate_sequence(
     }
     const FrameResult r = tracker.track(*frame, kinematics[i]);
     out.tracking_seconds += r.seconds;
-    const bool visible = i < truth.size() && truth[i].visible();
-    const Eigen::Vector2d head = visible ? truth[i].head : Eigen::Vector2d(nan, nan);
-    if (visible) {
+    // A ground truth may label the tip without the shaft end (a plain tip CSV) or the reverse.
+    const bool has_tip = i < truth.size() && truth[i].head.allFinite();
+    const Eigen::Vector2d head = has_tip ? truth[i].head : Eigen::Vector2d(nan, nan);
+    if (has_tip) {
       tip_err.push_back((r.tip - head).norm());
       pred_err.push_back((r.predicted_tip - head).norm());
-      end_err.push_back((r.state.end() - truth[i].shaft_end).norm());
     }
+    if (i < truth.size() && truth[i].shaft_end.allFinite())
+      end_err.push_back((r.state.end() - truth[i].shaft_end).norm());
     append_series(out.series, r, head);
     if (on_frame) on_frame(i, *frame, r);
     out.frames.push_back(r);

@@ -6,6 +6,9 @@
 ///
 /// Sequence folder: frames/000000.png ..., kinematics.csv (columns of kKinematicsHeader), and
 /// optionally ground_truth.csv in the EndoVis layout (NaN rows where the instrument is invisible).
+/// With camera.yaml (a camera with lens distortion, e.g. the ray-traced sequences), the frames are
+/// as the lens saw them and the tracker runs on them undistorted to the same intrinsics
+/// (undistorted_frames); kinematics.csv and ground_truth.csv are in those undistorted pixels.
 /// Joint-space sequences add joints.csv (joint_csv_header()), robot.json (the calibrated robot
 /// description that predicts kinematics.csv) and robot_true.json (the robots as rendered).
 
@@ -19,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "onlinesurg/camera/pinhole_camera.hpp"
 #include "onlinesurg/core/timing.hpp"
 #include "onlinesurg/io/csv.hpp"
 #include "onlinesurg/tracking/shaft_model.hpp"
@@ -56,6 +60,22 @@ void write_kinematics_csv(const std::filesystem::path& path,
 void write_sequence(const std::filesystem::path& folder, const SyntheticSequence& sequence,
                     const ProgressCallback& progress = {});
 
+/// The file name of a sequence folder's lens (camera::write_camera format).
+inline constexpr const char* kSequenceCameraFile = "camera.yaml";
+
+/// A sequence from any source, for write_sequence: `frame(i)` draws frame i (CV_8UC3) for every i
+/// of `kinematics`; `camera` is written as camera.yaml when given.
+struct SequenceFiles {
+  std::function<cv::Mat(std::size_t)> frame;
+  std::vector<KinematicPrediction> kinematics;
+  std::vector<EndoVisFrame> truth;  ///< empty (no ground_truth.csv) or one per frame
+  std::optional<camera::PinholeCamera> camera;
+};
+/// Writes frames/, kinematics.csv, ground_truth.csv and camera.yaml of `files` into `folder`.
+/// Throws InvalidArgument when truth is neither empty nor one per frame.
+void write_sequence(const std::filesystem::path& folder, const SequenceFiles& files,
+                    const ProgressCallback& progress = {});
+
 /// Mean, median, 95th percentile and maximum of a set of errors (NaN entries ignored).
 struct ErrorStats {
   int count = 0;
@@ -86,6 +106,12 @@ using FrameSource = std::function<std::optional<cv::Mat>(std::size_t index)>;
 /// Frames read from `folder`/frames/NNNNNN.png: nullopt when the file is missing, an empty image
 /// when it is not 8-bit; an unreadable file throws InputError naming it.
 [[nodiscard]] FrameSource folder_frames(const std::filesystem::path& folder);
+/// Frames of `source` resampled (bilinear) to the undistorted image of `camera` (same size and
+/// intrinsics, no distortion): pixel p of the result shows what the lens images at
+/// camera.normalized_to_pixel(K⁻¹p). `source` unchanged when the camera has no distortion. The
+/// map is computed once; the returned source may be called from one thread at a time.
+[[nodiscard]] FrameSource undistorted_frames(FrameSource source,
+                                             const camera::PinholeCamera& camera);
 
 struct SequenceEvaluationOptions {
   TrackerOptions tracker{};  ///< default: the tracker's defaults
@@ -117,7 +143,8 @@ struct SequenceEvaluationResult {
 };
 
 /// Runs one InstrumentTracker over the sequence: frame i of `frames` with `kinematics[i]`, scored
-/// against `truth[i]` where it exists and is visible (`truth` may be empty or shorter).
+/// against `truth[i]` where it exists (`truth` may be empty or shorter): the tip errors where its
+/// head is finite, the shaft-end error where its shaft end is.
 /// `on_frame` (optional) sees each frame and its result (e.g. to draw overlays); `progress` gets
 /// (frames done, frames, "tracking"). Throws InvalidArgument for empty kinematics or invalid
 /// options.
