@@ -337,6 +337,32 @@ void collect_edge_features(const ColourRoi& colour, const ShaftState& s,
   }
 }
 
+/// Least-squares fit of the rim arc u = c + b·w (w = √(1 − (o/hx)²), b ≥ 0) to the features whose
+/// residual under `previous` (c, b) is at most `gate` (all when gate < 0); the number used.
+int fit_rim_arc(const std::vector<Eigen::Vector2d>& features, const ShaftState& s, double gate,
+                double& c, double& b) {
+  const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
+  double sn = 0, sw = 0, sww = 0, su = 0, swu = 0;
+  const double c0 = c, b0 = b;
+  for (const Eigen::Vector2d& p : features) {
+    const double u = (t - p).dot(a);  // beyond t towards the functional part
+    const double o = (p - t).dot(n) / s.hx;
+    const double w = std::sqrt(std::max(0.0, 1.0 - o * o));
+    if (gate >= 0.0 && std::abs(c0 + b0 * w - u) > gate) continue;
+    sn += 1;
+    sw += w;
+    sww += w * w;
+    su += u;
+    swu += w * u;
+  }
+  if (sn < 1) return 0;
+  const double det = sn * sww - sw * sw;
+  b = det > 1e-9 * sn * sn ? (sn * swu - sw * su) / det : 0.0;
+  if (b < 0.0) b = 0.0;
+  c = (su - b * sw) / sn;
+  return static_cast<int>(sn);
+}
+
 }  // namespace
 
 const ShaftEndResult& detect_shaft_end(const cv::Mat& image, const ShaftState& s,
@@ -368,6 +394,19 @@ const ShaftEndResult& detect_shaft_end(const cv::Mat& image, const ShaftState& s
     return result;
   const double lambda = -(normal.dot(t) + line.line.theta[2]) / along;
   result.end = t + lambda * a;
+  if (options.rim_arc) {
+    double c = 0.0, b = 0.0;
+    fit_rim_arc(result.features, s, -1.0, c, b);
+    const double c_all = c, b_all = b;
+    // One robust pass: refit without the features the first fit misses by more than 2 gates.
+    if (fit_rim_arc(result.features, s, 2.0 * options.ransac.inlier_threshold_px, c, b) <
+        options.ransac.min_inliers) {
+      c = c_all;
+      b = b_all;
+    }
+    result.end = t - c * a;
+    result.bulge_px = b;
+  }
   result.line = line.line;
   result.inliers = line.inliers;
   result.found = result.end.allFinite();

@@ -11,3 +11,7 @@ endif()
 # a test-only reference, the library does not link it.
 find_package(assimp REQUIRED)
 target_link_libraries(${target} PRIVATE assimp::assimp)
+
+# The tracker on rendered sequences (rendered_tracking_test.cpp): a test-only use of tracking,
+# which the sim library does not depend on.
+target_link_libraries(${target} PRIVATE onlinesurg::tracking)

@@ -69,6 +69,12 @@ struct ShaftEndOptions {
   double search_slack_px = 12.0;  ///< default 12 px; L_n = mean found distance + slack, > 0
   double blur_sigma = 1.0;        ///< default 1 px; Gaussian pre-filter, ≥ 0
   double max_tilt = 0.6;  ///< default 0.6; |cos| between line and axis must stay below, (0, 1]
+  /// default true: the end seen in the image is the near half of the distal rim, an ellipse
+  /// (semi-axes hx across, b ≥ 0 along the axis) that bulges towards the functional part by
+  /// b = r·sin(tilt into depth) (12 px for a PAL shaft 27° into depth, issue 17); the features
+  /// are fitted by u(o) = c + b·√(1 − (o/hx)²) and (tx, ty) is the rim's centre c, where the
+  /// kinematic prediction puts it. false: where the RANSAC line crosses the axis (3.28)-(3.29).
+  bool rim_arc = true;
   RansacLineOptions ransac;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
@@ -80,6 +86,7 @@ struct ShaftEndResult {
   ImplicitLine line;
   std::vector<Eigen::Vector2d> features;  ///< f_n of (3.27), rays without one omitted
   int inliers = 0;
+  double bulge_px = 0.0;  ///< b of the rim arc (0 without rim_arc)
 };
 
 /// Finds the shaft end along the axis of `s` in `image` (CV_8UC3 BGR). Throws InvalidArgument for

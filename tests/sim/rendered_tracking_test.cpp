@@ -1,0 +1,85 @@
+/// The hybrid tracker on a short ray-traced laparoscope sequence (issue 17): frames undistorted
+/// through the camera model as `track DIR` does, prediction off by the calibration error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "onlinesurg/sim/laparoscope_sequence.hpp"
+#include "onlinesurg/tracking/evaluation.hpp"
+#include "onlinesurg/tracking/synthetic.hpp"
+#include "onlinesurg/tracking/tracker.hpp"
+
+namespace onlinesurg::sim {
+namespace {
+
+TEST(RenderedTracking, TrackerBeatsThePredictionOnRenderedFrames) {
+  LaparoscopeSequenceOptions o;  // PAL, wide-angle lens, specular highlights
+  o.frames = 10;
+  o.samples_per_side = 1;
+  o.threads = 2;
+  const LaparoscopeSequence sequence(o);
+  const camera::PinholeCamera& lens = sequence.camera();
+  const camera::PinholeCamera ideal(lens.width(), lens.height(), lens.intrinsics());
+  const tracking::FrameSource frames = tracking::undistorted_frames(
+      [&](std::size_t i) -> std::optional<cv::Mat> {
+        return sequence.render(static_cast<int>(i)).image;
+      },
+      lens);
+  tracking::InstrumentTracker tracker;
+  std::vector<double> tip, prediction;
+  int good = 0;
+  for (int i = 0; i < sequence.size(); ++i) {
+    const LaparoscopeTruth& t = sequence.truth(i);
+    const tracking::ShaftAxis predicted{t.predicted_distal_end_mm, t.predicted_direction,
+                                        o.instrument.shaft_radius_mm, o.instrument.model_length_mm,
+                                        t.predicted_tip_mm};
+    const auto k = tracking::project_axis(predicted, ideal, t.time_s);
+    ASSERT_TRUE(k.has_value());
+    const tracking::FrameResult r = tracker.track(*frames(static_cast<std::size_t>(i)), *k);
+    good += r.good() ? 1 : 0;
+    ASSERT_TRUE(t.visible);
+    tip.push_back((r.tip - t.tip_ideal_px).norm());
+    prediction.push_back((r.predicted_tip - t.tip_ideal_px).norm());
+  }
+  const tracking::ErrorStats a = tracking::error_stats(tip), b = tracking::error_stats(prediction);
+  std::printf("rendered: tip mean %.2f p95 %.2f px, prediction mean %.2f px, %d/%d good\n", a.mean,
+              a.p95, b.mean, good, sequence.size());
+  // The stated bound (bench/RESULTS.md has the 250-frame variants).
+  EXPECT_EQ(good, sequence.size());
+  EXPECT_LT(a.mean, 6.0);
+  EXPECT_LT(a.p95, 10.0);
+  EXPECT_LT(a.mean, 0.25 * b.mean);
+}
+
+/// The rim-arc end (ShaftEndOptions::rim_arc) leaves the flat synthetic sequences as they were:
+/// their drawn shaft ends are straight, the fitted bulge is ~0 and the errors stay.
+TEST(RenderedTracking, RimArcKeepsTheFlatSequenceFigures) {
+  tracking::SyntheticOptions so;
+  so.frames = 60;
+  const tracking::SyntheticSequence seq(so);
+  std::vector<tracking::KinematicPrediction> kinematics;
+  std::vector<tracking::EndoVisFrame> truth;
+  for (int i = 0; i < seq.size(); ++i) {
+    kinematics.push_back(seq.prediction(i));
+    const tracking::SyntheticTruth& t = seq.truth(i);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    truth.push_back(t.visible
+                        ? tracking::EndoVisFrame{t.state.end(), t.state.theta, t.tip, t.clasper_rad}
+                        : tracking::EndoVisFrame{{nan, nan}, nan, {nan, nan}, nan});
+  }
+  const tracking::FrameSource frames = [&](std::size_t i) -> std::optional<cv::Mat> {
+    return seq.render(static_cast<int>(i));
+  };
+  tracking::SequenceEvaluationOptions with, without;
+  without.tracker.shaft_end.rim_arc = false;
+  const auto a = tracking::evaluate_sequence(frames, kinematics, truth, with);
+  const auto b = tracking::evaluate_sequence(frames, kinematics, truth, without);
+  std::printf("flat: tip mean %.3f px with the rim arc, %.3f px without\n", a.tip_error.mean,
+              b.tip_error.mean);
+  EXPECT_LT(a.tip_error.mean, b.tip_error.mean + 0.1);
+  EXPECT_LT(a.tip_error.mean, 2.0);
+}
+
+}  // namespace
+}  // namespace onlinesurg::sim
