@@ -432,6 +432,25 @@ nlohmann::json track_batch_summary(nlohmann::json results) {
   return summary;
 }
 
+/// The options of `track synth --render` (sim::LaparoscopeSequenceOptions).
+static void add_render_options(CLI::App& synth, SynthArgs& a) {
+  sim::LaparoscopeSequenceOptions& r = a.rendered;
+  synth.add_flag("--render", a.render,
+                 "Ray-trace the sequence (instrument mesh, textured tissue, wide-angle lens; "
+                 "writes camera.yaml)");
+  synth.add_option("--blur", r.effects.motion_blur_subframes,
+                   "Motion blur: sub-frames averaged per frame, 1 = none (--render)");
+  synth.add_option("--smoke", r.effects.smoke, "Smoke haze opacity in [0, 1) (--render)");
+  synth.add_flag("--occlusion", r.effects.occlusion,
+                 "A tissue fold passes over the tip once (--render)");
+  synth.add_flag("--no-specular", a.rendered_no_specular, "No highlights (--render)");
+  synth.add_option("--samples", r.samples_per_side,
+                   "Samples per pixel side, n x n per pixel (--render)");
+  synth.add_option("--width", r.width, "Image width, px (--render; default 720)");
+  synth.add_option("--height", r.height, "Image height, px (--render; default 576)");
+  synth.add_option("--threads", r.threads, "Render threads, 0 = all (--render)");
+}
+
 void add_tracking_commands(CLI::App& app, Context& context) {
   CLI::App* track =
       app.add_subcommand("track", "Hybrid kinematic + CCD instrument tracking (Sec. 3.2)");
@@ -488,21 +507,7 @@ void add_tracking_commands(CLI::App& app, Context& context) {
       ->add_option("--base-translation-error", o.base_translation_error_mm,
                    "Calibration error of the base-to-base transform, mm (--joint-space)")
       ->check(in_range(0, 1e4));
-  sim::LaparoscopeSequenceOptions& r = sargs->rendered;
-  synth->add_flag("--render", sargs->render,
-                  "Ray-trace the sequence (instrument mesh, textured tissue, wide-angle lens; "
-                  "writes camera.yaml)");
-  synth->add_option("--blur", r.effects.motion_blur_subframes,
-                    "Motion blur: sub-frames averaged per frame, 1 = none (--render)");
-  synth->add_option("--smoke", r.effects.smoke, "Smoke haze opacity in [0, 1) (--render)");
-  synth->add_flag("--occlusion", r.effects.occlusion,
-                  "A tissue fold passes over the tip once (--render)");
-  synth->add_flag("--no-specular", sargs->rendered_no_specular, "No highlights (--render)");
-  synth->add_option("--samples", r.samples_per_side,
-                    "Samples per pixel side, n x n per pixel (--render)");
-  synth->add_option("--width", r.width, "Image width, px (--render; default 720)");
-  synth->add_option("--height", r.height, "Image height, px (--render; default 576)");
-  synth->add_option("--threads", r.threads, "Render threads, 0 = all (--render)");
+  add_render_options(*synth, *sargs);
   add_json_flag(*synth, context);
   synth->callback([&context, sargs] { run_synth(context, *sargs); });
 

@@ -1,5 +1,8 @@
 """tracking: the hybrid kinematics + CCD tracker on synthetic PAL sequences against OpenCV's CSRT and
-KCF (bench_tracking_tracker) and heap allocations inside track() (bench_tracking_allocation)."""
+KCF (bench_tracking_tracker), on ray-traced laparoscope sequences (bench_tracking_rendered, issue 17)
+and heap allocations inside track() (bench_tracking_allocation)."""
+import os
+
 from . import common
 
 TITLE = "tracking"
@@ -8,8 +11,54 @@ _SEQUENCE_HEADER = ["shaft colour", "fps", "fps (CPU)", "tip mean [px]", "median
 
 
 def measure(build):
-    return {"tracker": common.run_benchmark(f"{build}/bench/bench_tracking_tracker"),
+    data = {"tracker": common.run_benchmark(f"{build}/bench/bench_tracking_tracker"),
             "allocation": common.run_benchmark(f"{build}/bench/bench_tracking_allocation")}
+    rendered = f"{build}/bench/bench_tracking_rendered"
+    if os.path.exists(rendered):
+        data["rendered"] = common.run_benchmark(rendered)
+    return data
+
+
+# The goals of issue 17 for the rendered sequences (each variant): mean / p95 tip error, factor
+# over the prediction, frames to recover after an occlusion, frames per CPU second.
+RENDERED_GOALS = {"tip_mean": 4.0, "tip_p95": 10.0, "improvement": 5.0, "recovery_frames": 5, "fps_cpu": 200.0}
+
+
+def _met(ok):
+    return "met" if ok else "not met"
+
+
+def _rendered(data):
+    runs = common.Runs(data).rows
+    hyb = [x for x in runs if x["name"].startswith("BM_Tracking_Rendered/")]
+    peers = [x for x in runs if "CSRT" in x["name"] or "KCF" in x["name"]]
+    if not hyb:
+        return []
+    g = RENDERED_GOALS
+    out = ["Ray-traced laparoscope sequences (`sim::LaparoscopeSequence`, `track synth --render`): EndoWrist-like "
+           "instrument mesh posed by the wrist chain, textured moist tissue, light at the scope, 720x576 through a "
+           "wide-angle lens (k1 = -0.22) and undistorted for the tracker, prediction off by a 1.5 deg / 4 mm "
+           f"calibration error; {common.counter(hyb[0], 'frames')} frames per variant, 1 sample per pixel; "
+           "`bench_tracking_rendered`. Peers (OpenCV CSRT, KCF) on the same frames, started on the first frame's "
+           "ground-truth box around the tip.", ""]
+    rows = []
+    for x in hyb:
+        ok = (x["tip_mean_px"] <= g["tip_mean"] and x["tip_p95_px"] <= g["tip_p95"]
+              and x["improvement"] >= g["improvement"] and x["fps_cpu"] >= g["fps_cpu"]
+              and common.counter(x, "worst_recovery_frames") <= g["recovery_frames"])
+        rows.append([x.get("label", ""), "hybrid (this)", f"{x['fps_cpu']:.0f}", f"{x['tip_mean_px']:.2f}",
+                     f"{x['tip_p95_px']:.2f}", f"{x['prediction_mean_px']:.2f}", f"{x['improvement']:.1f}x",
+                     f"{common.counter(x, 'occlusions')} / {common.counter(x, 'worst_recovery_frames')}", _met(ok)])
+    for x in peers:
+        name = "OpenCV CSRT" if "CSRT" in x["name"] else "OpenCV KCF"
+        rows.append([x.get("label", ""), name, f"{x['fps_cpu']:.0f}", f"{x['tip_mean_px']:.2f}",
+                     f"{x['tip_p95_px']:.2f}", "-", "-", f"{common.counter(x, 'failed_updates')} failed updates",
+                     "-"])
+    out += common.table(["variant", "tracker", "fps (CPU)", "tip mean [px]", "p95", "prediction only [px]",
+                         "improvement", "occlusions / worst recovery [frames]", "goals"], rows)
+    return out + ["", f"Goals per variant (issue 17): mean tip error <= {g['tip_mean']:g} px, p95 <= {g['tip_p95']:g} "
+                  f"px, >= {g['improvement']:g}x better than the prediction, recovery within "
+                  f"{g['recovery_frames']} frames, >= {g['fps_cpu']:g} fps on one core.", ""]
 
 
 def _sequence_table(runs):
@@ -91,6 +140,8 @@ def render(data, goals):
                 "the same motion; the tracker gets the forward kinematics (3.3)-(3.5) of a robot description whose "
                 "base-to-base transform is off by 0.4 deg and 2 mm (plus 1e-4 rad encoder noise):", ""]
         out += _sequence_table(joint) + [""]
+    if data.get("rendered"):
+        out += _rendered(data["rendered"])
     if allocs:
         out += _allocations(allocs)
     return out

@@ -62,4 +62,43 @@ echo "0,1,2" >"$dir/bad_joints.csv"
 "$cli" -q track "$dir/js" --robot "$dir/js/robot.json" --joints "$dir/bad_joints.csv" -o "$dir/x3" 2>"$dir/err3"; [ $? -eq 2 ] || fail "bad joints.csv should exit 2"
 grep -q "bad_joints.csv" "$dir/err3" || fail "bad joints.csv error must name the file"
 "$cli" -q track "$dir/js" --joints "$dir/js/joints.csv" -o "$dir/x4" >/dev/null 2>&1; [ $? -eq 2 ] || fail "--joints without --robot should exit 2"
+# Ray-traced sequences (--render, small): camera.yaml written, `track DIR` undistorts and scores.
+"$cli" -q track synth --render -o "$dir/r" --frames 3 --width 180 --height 144 --samples 1 --threads 1 --smoke 0.3 --json >"$dir/r.json" || fail "synth --render"
+python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['rendered'] and d['width']==180 and d['smoke']==0.3, d" "$dir/r.json" || fail "synth --render json"
+for f in camera.yaml kinematics.csv ground_truth.csv frames/000002.png; do
+  [ -f "$dir/r/$f" ] || fail "missing rendered output $f"
+done
+"$cli" -q track synth --render -o "$dir/rx" --blur 0 >/dev/null 2>"$dir/err_r"; [ $? -eq 2 ] || fail "--blur 0 should exit 2"
+grep -q -- "--blur" "$dir/err_r" || fail "--blur 0 error must name the option: $(cat "$dir/err_r")"
+"$cli" -q track "$dir/r" --json -o "$dir/rout" >"$dir/rtrack.json" || fail "track rendered"
+# --gt: the EndoVis pose JSON and the plain tip CSV score like ground_truth.csv.
+python3 - "$dir/seq/ground_truth.csv" "$dir/gt.json" "$dir/gt.csv" <<'PY'
+import csv, json, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+entries, tips = [], ["frame,tip_x,tip_y"]
+for i, r in enumerate(rows):
+    hx, hy, ex, ey = (float(r[k]) for k in ("head_x", "head_y", "shaft_end_x", "shaft_end_y"))
+    ann = []
+    if not math.isnan(hx):
+        ann = [{"class": "LeftClasperPoint", "id": "tool1", "x": hx, "y": hy - 2},
+               {"class": "RightClasperPoint", "id": "tool1", "x": hx, "y": hy + 2},
+               {"class": "HeadPoint", "id": "tool1", "x": ex, "y": ey}]
+        tips.append(f"{i},{hx!r},{hy!r}")
+    entries.append({"annotations": ann, "class": "image", "filename": f"/x/img_{i + 1:06d}_raw.png"})
+json.dump(entries, open(sys.argv[2], "w"))
+open(sys.argv[3], "w").write("\n".join(tips) + "\n")
+PY
+"$cli" -q track "$dir/seq" --gt "$dir/gt.json" --json -o "$dir/g1" >"$dir/g1.json" || fail "track --gt json"
+"$cli" -q track "$dir/seq" --gt "$dir/gt.csv" --json -o "$dir/g2" >"$dir/g2.json" || fail "track --gt csv"
+python3 - "$dir/track2.json" "$dir/g1.json" "$dir/g2.json" <<'PY' || fail "--gt scores differ from ground_truth.csv"
+import json, sys
+a, b, c = (json.load(open(p)) for p in sys.argv[1:])
+for d in (b, c):
+    assert d["tip_error"]["frames"] == a["tip_error"]["frames"], (a, d)
+    assert abs(d["tip_error"]["mean_px"] - a["tip_error"]["mean_px"]) < 1e-9, (a, d)
+PY
+echo '[{"annotations": [{"class": "HeadPoint", "id": "tool1", "x": "left", "y": 2}]}]' >"$dir/bad_gt.json"
+"$cli" -q track "$dir/seq" --gt "$dir/bad_gt.json" -o "$dir/g3" 2>"$dir/err_gt"; [ $? -eq 2 ] || fail "bad --gt should exit 2"
+grep -q "bad_gt.json" "$dir/err_gt" || fail "bad --gt error must name the file: $(cat "$dir/err_gt")"
+"$cli" -q track "$dir/seq" --gt "$dir/none.json" -o "$dir/g4" >/dev/null 2>&1; [ $? -eq 2 ] || fail "missing --gt should exit 2"
 echo "tracking CLI OK"
