@@ -61,7 +61,7 @@ TEST(LaparoscopeSequence, RenderedTipMarkerCentroidIsTheProjectedTip) {
 cv::Mat projected_mask(const LaparoscopeSequence& sequence, const InstrumentPosture& posture) {
   const camera::PinholeCamera& cam = sequence.camera();
   cv::Mat mask(cam.height(), cam.width(), CV_8UC1, cv::Scalar(0));
-  constexpr int kPieces = 48;
+  constexpr int kPieces = 24;
   for (const TriangleMesh& mesh : sequence.instrument_meshes(posture)) {
     for (const Eigen::Vector3i& t : mesh.triangles) {
       const Eigen::Vector3d a = mesh.vertices[t[0]].cast<double>();

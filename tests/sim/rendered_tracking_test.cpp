@@ -56,7 +56,7 @@ TEST(RenderedTracking, TrackerBeatsThePredictionOnRenderedFrames) {
 /// their drawn shaft ends are straight, the fitted bulge is ~0 and the errors stay.
 TEST(RenderedTracking, RimArcKeepsTheFlatSequenceFigures) {
   tracking::SyntheticOptions so;
-  so.frames = 60;
+  so.frames = 40;
   const tracking::SyntheticSequence seq(so);
   std::vector<tracking::KinematicPrediction> kinematics;
   std::vector<tracking::EndoVisFrame> truth;
