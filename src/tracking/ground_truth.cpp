@@ -137,6 +137,10 @@ std::vector<EndoVisFrame> parse_tip_csv(std::string_view text, const std::string
       index = value(row, "frame");
       if (!(std::isfinite(index) && index == std::floor(index)))
         throw InputError(source, detail::concat(where, ": frame must be an integer, got ", index));
+      // Range-checked before the conversion (a double beyond long long does not convert).
+      if (index < 0.0 || index > kMaxGroundTruthFrame)
+        throw InputError(source, detail::concat(where, ": frame index ", index, " outside [0, ",
+                                                kMaxGroundTruthFrame, "]"));
     }
     EndoVisFrame& f = frame_at(frames, static_cast<long long>(index), source, where);
     seen.resize(frames.size(), false);

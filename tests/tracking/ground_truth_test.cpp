@@ -82,7 +82,7 @@ TEST(EndoVisPoseJson, BadFilesNameTheFileAndTheField) {
             std::string::npos);
   EXPECT_NE(pose_error("[{\"annotations\": 3}]").find("annotations"), std::string::npos);
   EXPECT_NE(pose_error("[").find("labels.json"), std::string::npos);
-  EXPECT_NE(pose_error("[").find("labels.json"), std::string::npos);
+  EXPECT_NE(pose_error("[3]").find("labels.json"), std::string::npos);
   EXPECT_EQ(pose_error(kPoseJson), "");
 }
 
@@ -119,6 +119,7 @@ TEST(TipCsv, BadFilesNameTheColumnOrLine) {
   EXPECT_NE(error("frame,tip_x,tip_y\n1.5,2,3\n").find("integer"), std::string::npos);
   EXPECT_NE(error("frame,tip_x,tip_y\n-1,2,3\n").find("frame index"), std::string::npos);
   EXPECT_NE(error("frame,tip_x,tip_y\n1e12,2,3\n").find("frame index"), std::string::npos);
+  EXPECT_NE(error("frame,tip_x,tip_y\n1e300,2,3\n").find("frame index"), std::string::npos);
   EXPECT_NE(error("frame,tip_x,tip_y\n1,2\n").find("tips.csv"), std::string::npos);
 }
 
