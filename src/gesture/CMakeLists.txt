@@ -1,3 +1,3 @@
 onlinesurg_add_component(NAME gesture
-  SOURCES codebook.cpp features.cpp hmm.cpp jigsaws.cpp recognizer.cpp study.cpp synthetic.cpp trajectory.cpp
+  SOURCES codebook.cpp features.cpp gaussian_hmm.cpp hmm.cpp jigsaws.cpp recognizer.cpp study.cpp synthetic.cpp trajectory.cpp
   DEPS core io)
