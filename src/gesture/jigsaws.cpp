@@ -104,7 +104,8 @@ JigsawsDataset read_jigsaws_task(const fs::path& dir, const std::string& task,
     JigsawsTrial trial;
     trial.name = stem;
     (void)split_trial_name(stem, task, &trial.user, &trial.trial);
-    trial.kinematics = read_jigsaws_kinematics(path, options);
+    trial.columns = read_jigsaws_columns(path);
+    trial.kinematics = jigsaws_trajectory(trial.columns, options);
     trial.segments = read_jigsaws_transcription(it->second);
     for (const JigsawsSegment& s : trial.segments) {
       if (static_cast<std::size_t>(s.end_frame) > trial.kinematics.size()) {
@@ -131,6 +132,16 @@ JigsawsDataset read_jigsaws_task(const fs::path& dir, const std::string& task,
     return a.user != b.user ? a.user < b.user : a.trial < b.trial;
   });
   return data;
+}
+
+std::vector<std::string> jigsaws_labels(const JigsawsDataset& data) {
+  std::set<std::string> label_set;
+  for (const JigsawsTrial& t : data.trials) {
+    for (const JigsawsSegment& s : t.segments) label_set.insert(s.gesture);
+  }
+  std::vector<std::string> labels(label_set.begin(), label_set.end());
+  std::sort(labels.begin(), labels.end(), label_less);
+  return labels;
 }
 
 bool JigsawsEvaluationOptions::is_valid(std::string* why) const { return recognizer.is_valid(why); }
@@ -175,12 +186,7 @@ JigsawsEvaluation evaluate_jigsaws_louo(const JigsawsDataset& data,
   Stopwatch watch;
   JigsawsEvaluation result;
   result.task = data.task;
-  std::set<std::string> label_set;
-  for (const JigsawsTrial& t : data.trials) {
-    for (const JigsawsSegment& s : t.segments) label_set.insert(s.gesture);
-  }
-  std::vector<std::string> labels(label_set.begin(), label_set.end());
-  std::sort(labels.begin(), labels.end(), label_less);
+  const std::vector<std::string> labels = jigsaws_labels(data);
   auto index_of = [&labels](const std::string& label) {
     return static_cast<Eigen::Index>(std::find(labels.begin(), labels.end(), label) -
                                      labels.begin());

@@ -28,6 +28,8 @@
 #include <vector>
 
 #include "onlinesurg/core/timing.hpp"
+#include "onlinesurg/gesture/gaussian_gestures.hpp"
+#include "onlinesurg/gesture/kinematics.hpp"
 #include "onlinesurg/gesture/recognizer.hpp"
 #include "onlinesurg/gesture/trajectory.hpp"
 
@@ -44,6 +46,9 @@ struct JigsawsTrial {
   std::string trial;  ///< "001"
   Trajectory kinematics;
   std::vector<JigsawsSegment> segments;
+  /// All 76 columns, T×76, units of the file (last, so that aggregate initialisers of the
+  /// older four fields still compile).
+  Eigen::MatrixXd columns = {};
 };
 
 /// The trials of one task, sorted by user then trial.
@@ -108,5 +113,71 @@ struct JigsawsEvaluation {
 [[nodiscard]] JigsawsEvaluation evaluate_jigsaws_louo(const JigsawsDataset& data,
                                                       const JigsawsEvaluationOptions& options = {},
                                                       const ProgressCallback& progress = {});
+
+/// How kinematic features are standardised; neither uses labels.
+enum class KinematicNormalization {
+  kPerTrial,  ///< each trial on its own frames
+  kPerUser,   ///< all trials of the trial's user together
+};
+
+/// Gaussian-HMM recognition on the full kinematics (kinematics.hpp, gaussian_gestures.hpp).
+struct JigsawsKinematicOptions {
+  KinematicFeatureOptions features;  ///< decimation replaced by the cross-validated choice
+  GaussianGestureOptions model;      ///< per-gesture HMMs
+  /// Default {2, 3, 5}: candidate temporal spacings (frames averaged into one feature frame);
+  /// one is chosen per held-out user by cross-validation on the training users only (given
+  /// segments, frame-wise accuracy); a single candidate skips the cross-validation. Each in
+  /// [1, 60], at most 8.
+  std::vector<int> decimation_candidates = {2, 3, 5};
+  int cv_folds = 3;  ///< default 3 folds of the training users (fewer users: one each); [2, 20]
+  KinematicNormalization normalization = KinematicNormalization::kPerTrial;  ///< default per trial
+  double grammar_smoothing = 1.0;  ///< default 1; add-k of the gesture bigram counts, > 0
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
+/// Frames (and segments) right in one setting.
+struct JigsawsSettingResult {
+  std::size_t segments = 0;
+  std::size_t correct_segments = 0;  ///< given segments only
+  std::size_t frames = 0;            ///< labelled frames
+  std::size_t correct_frames = 0;
+  [[nodiscard]] double segment_accuracy() const;
+  [[nodiscard]] double frame_accuracy() const;
+};
+
+struct JigsawsKinematicUserResult {
+  std::string user;
+  int decimation = 0;                ///< chosen spacing in frames
+  double cv_frame_accuracy = 0;      ///< the inner cross-validation score of that spacing
+  JigsawsSettingResult given;        ///< boundaries from the transcription
+  JigsawsSettingResult unsegmented;  ///< recognition of the whole trial (network Viterbi)
+  std::size_t training_segments = 0;
+  std::size_t unseen_label_segments = 0;  ///< counted wrong in the given setting
+  std::size_t too_short_segments = 0;     ///< no frame of features or impossible under all models
+};
+
+struct JigsawsKinematicEvaluation {
+  std::string task;
+  std::vector<JigsawsKinematicUserResult> users;
+  /// Frames, pooled over users; rows true label, columns predicted, last column "rejected" (no
+  /// prediction); labels as in JigsawsEvaluation.
+  ConfusionMatrix given_confusion;
+  ConfusionMatrix unsegmented_confusion;  ///< frames; "rejected" = frames of an unknown label
+  double elapsed_seconds = 0;
+  [[nodiscard]] double mean_given_frame_accuracy() const;
+  [[nodiscard]] double mean_given_segment_accuracy() const;
+  [[nodiscard]] double mean_unsegmented_frame_accuracy() const;
+};
+
+/// Leave-one-user-out with the kinematic features and Gaussian HMMs, in both settings: the
+/// transcribed segments classified, and each trial recognised unsegmented by the gesture network
+/// with the training users' bigram grammar (frame-wise accuracy over labelled frames). Throws
+/// InvalidArgument for fewer than two users or invalid options; progress one step per user.
+[[nodiscard]] JigsawsKinematicEvaluation evaluate_jigsaws_kinematic_louo(
+    const JigsawsDataset& data, const JigsawsKinematicOptions& options = {},
+    const ProgressCallback& progress = {});
+
+/// The distinct G-labels of the data, ordered by number (G2 before G10).
+[[nodiscard]] std::vector<std::string> jigsaws_labels(const JigsawsDataset& data);
 
 }  // namespace onlinesurg::gesture
