@@ -218,6 +218,29 @@ SyntheticKinematics synthesize_jigsaws_trial(const SyntheticSurgeon& surgeon, in
   return synthesize_gesture_sequence(surgeon, sequence, static_cast<std::uint64_t>(trial) + 1000);
 }
 
+SyntheticKinematics synthesize_command_stream(const SyntheticSurgeon& surgeon, int cycles,
+                                              int min_cycles, int max_cycles, std::uint64_t seed) {
+  check_argument(cycles >= 1 && min_cycles >= 1 && max_cycles >= min_cycles,
+                 "synthesize_command_stream: need cycles >= 1 and 1 <= min_cycles <= max_cycles");
+  Random rng(surgeon.seed * 977ULL + seed * 131071ULL + 11);
+  std::vector<int> sequence;
+  int next = min_cycles +
+             static_cast<int>(rng.index(static_cast<std::uint64_t>(max_cycles - min_cycles + 1)));
+  for (int c = 1; c <= cycles; ++c) {
+    const bool swap12 = rng.uniform() < 0.5;
+    const bool swap34 = rng.uniform() < 0.5;
+    sequence.insert(sequence.end(),
+                    {swap12 ? 2 : 1, swap12 ? 1 : 2, swap34 ? 4 : 3, swap34 ? 3 : 4, 5});
+    if (rng.uniform() < 0.5) sequence.push_back(6);
+    if (c == next) {
+      sequence.push_back(kSyntheticCommandFirst + static_cast<int>(rng.index(3)));
+      next += min_cycles +
+              static_cast<int>(rng.index(static_cast<std::uint64_t>(max_cycles - min_cycles + 1)));
+    }
+  }
+  return synthesize_gesture_sequence(surgeon, sequence, seed + 500000);
+}
+
 std::size_t write_synthetic_jigsaws(const std::filesystem::path& dir, const std::string& task,
                                     const std::vector<SyntheticSurgeon>& surgeons,
                                     int trials_per_surgeon, int cycles) {

@@ -76,6 +76,41 @@ void NetworkDecoder::reset() {
   links_.clear();
 }
 
+void NetworkDecoder::prepare_entries() {
+  const GestureNetwork& net = *network_;
+  const int models = net.models();
+  // Best exit of every model after the previous frame, then the best source of every entry.
+  for (int a = 0; a < models; ++a) {
+    const NetworkModel& nm = net.model(a);
+    const int f0 = net.first_state_[static_cast<std::size_t>(a)];
+    double best = kNegInf;
+    int arg = -1;
+    for (int j = 0; j < nm.hmm.states(); ++j) {
+      const double s = previous_[static_cast<std::size_t>(f0 + j)].score + nm.log_exit[j];
+      if (s > best) {
+        best = s;
+        arg = f0 + j;
+      }
+    }
+    exit_score_[static_cast<std::size_t>(a)] = best;
+    exit_state_[static_cast<std::size_t>(a)] = arg;
+    exit_link_[static_cast<std::size_t>(a)] = -1;
+  }
+  for (int b = 0; b < models; ++b) {
+    double best = kNegInf;
+    int arg = -1;
+    for (int a = 0; a < models; ++a) {
+      const double s = exit_score_[static_cast<std::size_t>(a)] + net.log_grammar_(a, b);
+      if (s > best) {
+        best = s;
+        arg = a;
+      }
+    }
+    entry_score_[static_cast<std::size_t>(b)] = best;
+    entry_source_[static_cast<std::size_t>(b)] = arg;
+  }
+}
+
 void NetworkDecoder::step(const RowRef& observation) {
   const GestureNetwork& net = *network_;
   check_argument(observation.size() == net.dimension(), "NetworkDecoder: observation has ",
@@ -83,38 +118,7 @@ void NetworkDecoder::step(const RowRef& observation) {
   observation_ = observation.transpose();
   std::swap(tokens_, previous_);
   const int models = net.models();
-  if (frame_ > 0) {
-    // Best exit of every model after the previous frame, then the best source of every entry.
-    for (int a = 0; a < models; ++a) {
-      const NetworkModel& nm = net.model(a);
-      const int f0 = net.first_state_[static_cast<std::size_t>(a)];
-      double best = kNegInf;
-      int arg = -1;
-      for (int j = 0; j < nm.hmm.states(); ++j) {
-        const double s = previous_[static_cast<std::size_t>(f0 + j)].score + nm.log_exit[j];
-        if (s > best) {
-          best = s;
-          arg = f0 + j;
-        }
-      }
-      exit_score_[static_cast<std::size_t>(a)] = best;
-      exit_state_[static_cast<std::size_t>(a)] = arg;
-      exit_link_[static_cast<std::size_t>(a)] = -1;
-    }
-    for (int b = 0; b < models; ++b) {
-      double best = kNegInf;
-      int arg = -1;
-      for (int a = 0; a < models; ++a) {
-        const double s = exit_score_[static_cast<std::size_t>(a)] + net.log_grammar_(a, b);
-        if (s > best) {
-          best = s;
-          arg = a;
-        }
-      }
-      entry_score_[static_cast<std::size_t>(b)] = best;
-      entry_source_[static_cast<std::size_t>(b)] = arg;
-    }
-  }
+  if (frame_ > 0) prepare_entries();
   double best_score = kNegInf;
   best_ = 0;
   for (int b = 0; b < models; ++b) {
@@ -234,6 +238,59 @@ std::vector<SpottedCommand> GestureSpotter::run(const ObservationMatrix& feature
     if (auto c = push(features.row(t))) out.push_back(*c);
   }
   return out;
+}
+
+bool SpottingScoreOptions::is_valid(std::string* why) const {
+  auto fail = [why](const char* m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (decimation < 1) return fail("decimation >= 1");
+  if (!(rate_hz > 0) || !std::isfinite(rate_hz)) return fail("rate_hz > 0");
+  if (!(max_delay_s >= 0)) return fail("max_delay_s >= 0");
+  return true;
+}
+
+double SpottingScore::detection_rate() const {
+  return commands > 0 ? static_cast<double>(detected) / static_cast<double>(commands) : 1.0;
+}
+
+double SpottingScore::false_alarms_per_hour() const {
+  return manipulation_s > 0 ? static_cast<double>(false_alarms) * 3600.0 / manipulation_s : 0.0;
+}
+
+SpottingScore score_spotting(const std::vector<SpottedCommand>& reports,
+                             const std::vector<TrueCommand>& truth, int stream_frames,
+                             const SpottingScoreOptions& options) {
+  check_options(options, "SpottingScoreOptions");
+  SpottingScore s;
+  s.commands = truth.size();
+  double command_frames = 0;
+  for (const TrueCommand& c : truth) command_frames += c.end - c.start + 1;
+  s.manipulation_s = (stream_frames - command_frames) / options.rate_hz;
+  std::vector<bool> matched(truth.size(), false);
+  double delay_sum = 0;
+  for (const SpottedCommand& r : reports) {
+    const int first = r.start_frame * options.decimation;
+    const int last = (r.end_frame + 1) * options.decimation - 1;
+    const double when = (r.detected_frame + 1) * options.decimation / options.rate_hz;
+    bool found = false;
+    for (std::size_t k = 0; k < truth.size() && !found; ++k) {
+      const TrueCommand& c = truth[k];
+      const double delay = when - (c.end + 1) / options.rate_hz;
+      if (matched[k] || c.gesture != r.gesture || last < c.start || first > c.end ||
+          delay > options.max_delay_s + 1e-9) {
+        continue;
+      }
+      matched[k] = found = true;
+      ++s.detected;
+      delay_sum += delay;
+      s.max_delay_s = std::max(s.max_delay_s, delay);
+    }
+    if (!found) ++s.false_alarms;
+  }
+  s.mean_delay_s = s.detected > 0 ? delay_sum / static_cast<double>(s.detected) : 0;
+  return s;
 }
 
 }  // namespace onlinesurg::gesture

@@ -58,7 +58,10 @@ struct GaussianGestureSet {
     double smoothing = 1.0);
 
 struct SpottingNetworkOptions {
-  int null_states = 6;      ///< default 6; ergodic null model; [1, 64]
+  /// Default 12 states of the ergodic null model; [1, 64]. With 6 the null model covered the
+  /// six synthetic manipulation gestures too coarsely (synthetic study, seed 500: 88 % detected,
+  /// 10 false commands per hour); 12 and 20 both gave 100 % and none.
+  int null_states = 12;
   int null_components = 2;  ///< default 2; [1, 16]
   /// Default 0.02; chance per frame of leaving the null model for some command, (0, 1).
   double command_entry = 0.02;

@@ -72,6 +72,12 @@ struct SyntheticKinematics {
 [[nodiscard]] SyntheticKinematics synthesize_jigsaws_trial(const SyntheticSurgeon& surgeon,
                                                            int trial, int cycles = 3);
 
+/// A long stream of manipulation (trial cycles) with a command (G7-G9, drawn uniformly) after
+/// every `min_cycles`…`max_cycles` cycles, until `cycles` cycles are done.
+[[nodiscard]] SyntheticKinematics synthesize_command_stream(const SyntheticSurgeon& surgeon,
+                                                            int cycles, int min_cycles,
+                                                            int max_cycles, std::uint64_t seed);
+
 /// Writes a JIGSAWS task folder: DIR/kinematics/AllGestures/<task>_<name><trial 3 digits>.txt
 /// (76 numbers a line, space separated) and DIR/transcriptions/… ("start end G#" a line);
 /// returns the number of trials written.

@@ -106,6 +106,9 @@ class NetworkDecoder {
   [[nodiscard]] std::vector<NetworkSegment> best_segments() const;
 
  private:
+  /// Best exit of every model after the previous frame, then the best source of every entry.
+  void prepare_entries();
+
   const GestureNetwork* network_;
   bool keep_history_;
   int frame_ = 0;
@@ -160,5 +163,38 @@ class GestureSpotter {
   int max_delay_frames_ = 0;
   int reported_end_ = -1;
 };
+
+/// A command of the ground truth, in input frames (e.g. 30 Hz lines), 0-based inclusive.
+struct TrueCommand {
+  std::string gesture;
+  int start = 0;
+  int end = 0;
+};
+
+struct SpottingScoreOptions {
+  int decimation = 3;        ///< default 3; input frames per feature frame, ≥ 1
+  double rate_hz = 30.0;     ///< default 30; input frame rate, > 0
+  double max_delay_s = 0.5;  ///< default 0.5 s; a detection later than this after the end misses
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
+/// Detection rate, delay and false alarms of spotted commands against the truth.
+struct SpottingScore {
+  std::size_t commands = 0;      ///< true commands
+  std::size_t detected = 0;      ///< matched by a report of the same gesture within the bound
+  std::size_t false_alarms = 0;  ///< reports that match no true command
+  double manipulation_s = 0;     ///< stream time outside the true commands
+  double mean_delay_s = 0;       ///< over detected commands: report time − command end
+  double max_delay_s = 0;
+  [[nodiscard]] double detection_rate() const;
+  [[nodiscard]] double false_alarms_per_hour() const;
+};
+
+/// Matches reports (feature frames) to true commands (input frames): a report matches the first
+/// unmatched command of its gesture whose frames overlap the report's, when the report comes at
+/// most max_delay_s after the command's end; the report time is the end of its feature frame.
+[[nodiscard]] SpottingScore score_spotting(const std::vector<SpottedCommand>& reports,
+                                           const std::vector<TrueCommand>& truth, int stream_frames,
+                                           const SpottingScoreOptions& options = {});
 
 }  // namespace onlinesurg::gesture
