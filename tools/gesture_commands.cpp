@@ -402,23 +402,23 @@ struct JigsawsArgs {
   std::string input;
   std::string task = "Suturing";
   std::string png;
+  std::string method = "kinematic";
+  std::string normalization = "trial";
   JigsawsEvaluationOptions options;
+  JigsawsKinematicOptions kinematic;
 };
 
-void run_jigsaws(const Context& context, const JigsawsArgs& a) {
-  if (!a.png.empty()) {
-    OutputGuard guard;  // the task folder's trials and transcriptions are read
-    guard.read_tree(fs::path(a.input) / "kinematics");
-    guard.read_tree(fs::path(a.input) / "transcriptions");
-    guard.check(a.png);
+nlohmann::json confusion_json(const ConfusionMatrix& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index r = 0; r < m.counts.rows(); ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index c = 0; c < m.counts.cols(); ++c) row.push_back(m.counts(r, c));
+    rows.push_back(row);
   }
-  const JigsawsDataset data = read_jigsaws_task(a.input, a.task);
-  const JigsawsEvaluation e = evaluate_jigsaws_louo(data, a.options, progress_bar(context));
-  if (!a.png.empty()) {
-    io::write_image(
-        a.png, confusion_picture(e.confusion,
-                                 "JIGSAWS " + a.task + ", leave-one-user-out, segments", false));
-  }
+  return {{"labels", m.labels}, {"columns_after_labels", {"rejected"}}, {"counts", rows}};
+}
+
+nlohmann::json path_users_json(const JigsawsEvaluation& e) {
   nlohmann::json users = nlohmann::json::array();
   for (const JigsawsUserResult& u : e.users) {
     users.push_back({{"user", u.user},
@@ -431,54 +431,140 @@ void run_jigsaws(const Context& context, const JigsawsArgs& a) {
                      {"unseen_label_segments", u.unseen_label_segments},
                      {"too_short_segments", u.too_short_segments},
                      {"training_segments", u.training_segments},
-                     {"skipped_training_segments", u.skipped_training_segments}});
+                     {"skipped_training_segments", u.skipped_training_segments},
+                     {"unsegmented_frames", nullptr},
+                     {"unsegmented_correct_frames", nullptr},
+                     {"unsegmented_frame_accuracy", nullptr},
+                     {"decimation", nullptr},
+                     {"cv_frame_accuracy", nullptr}});
   }
-  const std::size_t trials = data.trials.size();
-  emit(context,
-       {{"input", a.input},
-        {"task", a.task},
-        {"trials", trials},
-        {"kinematics_without_transcription", data.kinematics_without_transcription},
-        {"transcription_without_kinematics", data.transcription_without_kinematics},
-        {"labels", e.confusion.labels},
-        {"users", users},
-        {"mean_segment_accuracy", e.mean_segment_accuracy()},
-        {"mean_frame_accuracy", e.mean_frame_accuracy()},
-        {"pooled_frame_accuracy", e.pooled_frame_accuracy()},
-        {"reference",
-         {{"frame_accuracy", kJigsawsPublishedFrameAccuracy},
-          {"source", "Ahmidi et al. 2017, HMM-based methods, leave-one-user-out"},
-          {"measured_here", false},
-          {"note",
-           "published value for recognition with segmentation of the unsegmented stream; "
-           "this run classifies the transcribed segments"}}},
-        {"seconds", e.elapsed_seconds},
-        {"png", a.png.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.png)}},
-       [&] {
-         std::printf(
-             "JIGSAWS %s, leave-one-user-out, per-segment classification (%zu trials, %zu "
-             "users, %zu labels; %zu kinematics files without transcription skipped)\n",
-             a.task.c_str(), trials, e.users.size(), e.confusion.labels.size(),
-             data.kinematics_without_transcription);
-         std::printf("%-6s %9s %12s %9s %12s %7s %10s\n", "user", "segments", "segment acc",
-                     "frames", "frame acc", "unseen", "too short");
-         for (const JigsawsUserResult& u : e.users) {
-           std::printf("%-6s %9zu %11.1f%% %9zu %11.1f%% %7zu %10zu\n", u.user.c_str(), u.segments,
-                       100 * u.segment_accuracy(), u.frames, 100 * u.frame_accuracy(),
-                       u.unseen_label_segments, u.too_short_segments);
-         }
-         std::printf(
-             "mean over users: segment accuracy %.1f %%, frame-wise accuracy %.1f %% "
-             "(pooled frame-wise %.1f %%)\n",
-             100 * e.mean_segment_accuracy(), 100 * e.mean_frame_accuracy(),
-             100 * e.pooled_frame_accuracy());
-         std::printf(
-             "literature reference, not measured here: ~%.0f %% frame-wise (HMM-based methods, "
-             "LOUO, Ahmidi et al. 2017; recognition with segmentation, a harder task than "
-             "classifying given segments)\n",
-             100 * kJigsawsPublishedFrameAccuracy);
-         if (!a.png.empty()) std::printf("wrote %s\n", a.png.c_str());
-       });
+  return users;
+}
+
+nlohmann::json kinematic_users_json(const JigsawsKinematicEvaluation& e) {
+  nlohmann::json users = nlohmann::json::array();
+  for (const JigsawsKinematicUserResult& u : e.users) {
+    users.push_back({{"user", u.user},
+                     {"segments", u.given.segments},
+                     {"correct_segments", u.given.correct_segments},
+                     {"segment_accuracy", u.given.segment_accuracy()},
+                     {"frames", u.given.frames},
+                     {"correct_frames", u.given.correct_frames},
+                     {"frame_accuracy", u.given.frame_accuracy()},
+                     {"unseen_label_segments", u.unseen_label_segments},
+                     {"too_short_segments", u.too_short_segments},
+                     {"training_segments", u.training_segments},
+                     {"skipped_training_segments", 0},
+                     {"unsegmented_frames", u.unsegmented.frames},
+                     {"unsegmented_correct_frames", u.unsegmented.correct_frames},
+                     {"unsegmented_frame_accuracy", u.unsegmented.frame_accuracy()},
+                     {"decimation", u.decimation},
+                     {"cv_frame_accuracy", u.cv_frame_accuracy}});
+  }
+  return users;
+}
+
+/// The method-independent part of the JSON report.
+nlohmann::json jigsaws_json(const JigsawsArgs& a, const JigsawsDataset& data) {
+  return {{"input", a.input},
+          {"task", a.task},
+          {"method", a.method},
+          {"trials", data.trials.size()},
+          {"kinematics_without_transcription", data.kinematics_without_transcription},
+          {"transcription_without_kinematics", data.transcription_without_kinematics},
+          {"reference",
+           {{"frame_accuracy", kJigsawsPublishedFrameAccuracy},
+            {"source", "Ahmidi et al. 2017, HMM-based methods, leave-one-user-out"},
+            {"measured_here", false},
+            {"note",
+             "published value for recognition with segmentation of the unsegmented stream "
+             "(compare mean_unsegmented_frame_accuracy); mean_frame_accuracy classifies the "
+             "transcribed segments"}}},
+          {"png", a.png.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.png)}};
+}
+
+void print_jigsaws(const JigsawsArgs& a, const nlohmann::json& r) {
+  std::printf(
+      "JIGSAWS %s, leave-one-user-out, method %s (%zu trials, %zu users, %zu labels; %zu "
+      "kinematics files without transcription skipped)\n",
+      a.task.c_str(), a.method.c_str(), r["trials"].get<std::size_t>(), r["users"].size(),
+      r["labels"].size(), r["kinematics_without_transcription"].get<std::size_t>());
+  std::printf("%-6s %9s %12s %9s %12s %12s %7s %10s\n", "user", "segments", "segment acc", "frames",
+              "frame acc", "unsegmented", "unseen", "too short");
+  for (const auto& u : r["users"]) {
+    const std::string unseg =
+        u["unsegmented_frame_accuracy"].is_null()
+            ? "-"
+            : detail::concat(std::round(1000 * u["unsegmented_frame_accuracy"].get<double>()) / 10,
+                             "%");
+    std::printf(
+        "%-6s %9zu %11.1f%% %9zu %11.1f%% %12s %7zu %10zu\n", u["user"].get<std::string>().c_str(),
+        u["segments"].get<std::size_t>(), 100 * u["segment_accuracy"].get<double>(),
+        u["frames"].get<std::size_t>(), 100 * u["frame_accuracy"].get<double>(), unseg.c_str(),
+        u["unseen_label_segments"].get<std::size_t>(), u["too_short_segments"].get<std::size_t>());
+  }
+  std::printf("mean over users, given segments: segment accuracy %.1f %%, frame-wise %.1f %%\n",
+              100 * r["mean_segment_accuracy"].get<double>(),
+              100 * r["mean_frame_accuracy"].get<double>());
+  if (!r["mean_unsegmented_frame_accuracy"].is_null()) {
+    std::printf("mean over users, unsegmented stream: frame-wise %.1f %%\n",
+                100 * r["mean_unsegmented_frame_accuracy"].get<double>());
+  }
+  std::printf(
+      "literature reference, not measured here: ~%.0f %% frame-wise (HMM-based methods, "
+      "LOUO, Ahmidi et al. 2017; recognition with segmentation of the unsegmented stream)\n",
+      100 * kJigsawsPublishedFrameAccuracy);
+  if (!a.png.empty()) std::printf("wrote %s\n", a.png.c_str());
+}
+
+void run_jigsaws(const Context& context, const JigsawsArgs& a) {
+  if (!a.png.empty()) {
+    OutputGuard guard;  // the task folder's trials and transcriptions are read
+    guard.read_tree(fs::path(a.input) / "kinematics");
+    guard.read_tree(fs::path(a.input) / "transcriptions");
+    guard.check(a.png);
+  }
+  const JigsawsDataset data = read_jigsaws_task(a.input, a.task);
+  nlohmann::json r = jigsaws_json(a, data);
+  ConfusionMatrix picture;
+  if (a.method == "path") {
+    const JigsawsEvaluation e = evaluate_jigsaws_louo(data, a.options, progress_bar(context));
+    picture = e.confusion;
+    r["labels"] = e.confusion.labels;
+    r["users"] = path_users_json(e);
+    r["mean_segment_accuracy"] = e.mean_segment_accuracy();
+    r["mean_frame_accuracy"] = e.mean_frame_accuracy();
+    r["pooled_frame_accuracy"] = e.pooled_frame_accuracy();
+    r["mean_unsegmented_frame_accuracy"] = nullptr;
+    r["confusion"] = {{"given_segments", confusion_json(e.confusion)}, {"unsegmented", nullptr}};
+    r["seconds"] = e.elapsed_seconds;
+  } else {
+    JigsawsKinematicOptions o = a.kinematic;
+    o.normalization = a.normalization == "user" ? KinematicNormalization::kPerUser
+                                                : KinematicNormalization::kPerTrial;
+    const JigsawsKinematicEvaluation e =
+        evaluate_jigsaws_kinematic_louo(data, o, progress_bar(context));
+    picture = e.given_confusion;
+    const auto& c = e.given_confusion.counts;
+    r["labels"] = e.given_confusion.labels;
+    r["users"] = kinematic_users_json(e);
+    r["mean_segment_accuracy"] = e.mean_given_segment_accuracy();
+    r["mean_frame_accuracy"] = e.mean_given_frame_accuracy();
+    r["pooled_frame_accuracy"] =
+        c.sum() > 0 ? static_cast<double>(c.diagonal().sum()) / c.sum() : 0.0;
+    r["mean_unsegmented_frame_accuracy"] = e.mean_unsegmented_frame_accuracy();
+    r["confusion"] = {{"given_segments", confusion_json(e.given_confusion)},
+                      {"unsegmented", confusion_json(e.unsegmented_confusion)}};
+    r["seconds"] = e.elapsed_seconds;
+  }
+  if (!a.png.empty()) {
+    io::write_image(
+        a.png, confusion_picture(
+                   picture,
+                   "JIGSAWS " + a.task + ", leave-one-user-out, given segments (" + a.method + ")",
+                   false));
+  }
+  emit(context, r, [&] { print_jigsaws(a, r); });
 }
 
 void add_train_options(CLI::App& c, TrainArgs& a) {
@@ -608,20 +694,36 @@ void add_jigsaws_command(CLI::App& gesture, Context& context) {
   auto a = std::make_shared<JigsawsArgs>();
   CLI::App* jig = gesture.add_subcommand(
       "jigsaws",
-      "Leave-one-user-out per-segment gesture classification on a JIGSAWS task folder "
-      "(DIR/kinematics/AllGestures/<Task>_<User><Trial>.txt, DIR/transcriptions/...)");
+      "Leave-one-user-out gesture recognition on a JIGSAWS task folder "
+      "(DIR/kinematics/AllGestures/<Task>_<User><Trial>.txt, DIR/transcriptions/...), given "
+      "segments and the unsegmented stream");
   jig->add_option("dir", a->input, "JIGSAWS task folder, e.g. jigsaws/Suturing")->required();
   jig->add_option("--task", a->task,
                   "Task name, the file prefix (Suturing, Knot_Tying, Needle_Passing)");
   jig->add_option("-o,--png", a->png, "Write the pooled confusion matrix picture (PNG)");
+  jig->add_option("--method", a->method,
+                  "kinematic: all 76 columns, Gaussian HMMs, both settings (default); path: the "
+                  "twelve path features of Sec. 4.2.1 with a k-means codebook, given segments")
+      ->check(CLI::IsMember({"kinematic", "path"}));
+  jig->add_option("--normalization", a->normalization,
+                  "kinematic: standardise per trial (default) or per user (no labels used)")
+      ->check(CLI::IsMember({"trial", "user"}));
+  jig->add_option("--decimations", a->kinematic.decimation_candidates,
+                  "kinematic: candidate spacings in frames, chosen by cross-validation on the "
+                  "training users (default 2 3 5)");
+  jig->add_option("--components", a->kinematic.model.components,
+                  "kinematic: Gaussians per HMM state");
   RecognizerOptions& o = a->options.recognizer;
-  jig->add_option("--spacing", o.features.spacing_mm, "Resampling distance l of (4.1) in mm");
+  jig->add_option("--spacing", o.features.spacing_mm, "path: resampling distance l of (4.1) in mm");
   jig->add_option("--states", o.states, "HMM states per gesture");
-  jig->add_option("--symbols", o.codebook.size, "Codebook size (k-means++ symbols)");
-  jig->add_option("--seed", o.codebook.seed, "Seed of the codebook")->check(seed_value());
+  jig->add_option("--symbols", o.codebook.size, "path: codebook size (k-means++ symbols)");
+  jig->add_option("--seed", o.codebook.seed, "path: seed of the codebook")->check(seed_value());
   add_json_flag(*jig, context);
   jig->callback([&context, a] {
+    a->kinematic.model.states = a->options.recognizer.states;
     require_valid(a->options.recognizer, kTrainOptionOfField);
+    std::string why;
+    if (!a->kinematic.is_valid(&why)) throw InvalidArgument("gesture jigsaws: " + why);
     run_jigsaws(context, *a);
   });
 }

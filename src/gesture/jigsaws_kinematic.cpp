@@ -223,7 +223,8 @@ JigsawsKinematicEvaluation evaluate_jigsaws_kinematic_louo(const JigsawsDataset&
     std::vector<std::string> train_users = users;
     train_users.erase(train_users.begin() + static_cast<std::ptrdiff_t>(u));
     r.decimation = options.decimation_candidates.front();
-    if (options.decimation_candidates.size() > 1) {
+    // Cross-validation needs two training users at least; otherwise the first candidate.
+    if (options.decimation_candidates.size() > 1 && train_users.size() >= 2) {
       double best = -1;
       for (const int d : options.decimation_candidates) {
         const double score = cross_validate(data, features[d], d, train_users, options, labels);

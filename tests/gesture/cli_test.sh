@@ -99,7 +99,24 @@ assert [u["user"] for u in d["users"]] == ["B", "C"], d["users"]
 assert d["labels"] == ["G1", "G2"], d["labels"]
 assert d["mean_segment_accuracy"] >= 0.9 and d["mean_frame_accuracy"] >= 0.9, d
 assert d["reference"]["measured_here"] is False and d["reference"]["frame_accuracy"] == 0.8
+assert d["method"] == "kinematic", d["method"]
+assert d["mean_unsegmented_frame_accuracy"] >= 0.8, d
+for u in d["users"]:
+    assert u["unsegmented_frames"] == u["frames"] and u["decimation"] in (2, 3, 5), u
+for key in ("given_segments", "unsegmented"):
+    c = d["confusion"][key]
+    assert c["labels"] == ["G1", "G2"] and len(c["counts"]) == 3 and len(c["counts"][0]) == 3, c
+    assert sum(map(sum, c["counts"])) == sum(u["frames"] for u in d["users"]), c
 PY
+check jigsaws-path 0 "$cli" -q gesture jigsaws "$tmp/jig" --method path --json
+python3 - "$tmp/out" <<'PY' || fail=1
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["method"] == "path" and d["mean_unsegmented_frame_accuracy"] is None, d
+assert d["mean_frame_accuracy"] >= 0.9 and d["confusion"]["unsegmented"] is None, d
+PY
+check jigsaws-bad-method 2 "$cli" gesture jigsaws "$tmp/jig" --method nothing
+check jigsaws-bad-decimation 2 "$cli" gesture jigsaws "$tmp/jig" --decimations 0
 [ -s "$tmp/jig.png" ] || { echo "FAIL jigsaws wrote no PNG"; fail=1; }
 check jigsaws-text 0 "$cli" -q gesture jigsaws "$tmp/jig"
 grep -q "not measured here" "$tmp/out" || { echo "FAIL jigsaws text lacks the reference label"; fail=1; }

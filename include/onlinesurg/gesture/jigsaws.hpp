@@ -126,7 +126,8 @@ struct JigsawsKinematicOptions {
   GaussianGestureOptions model;      ///< per-gesture HMMs
   /// Default {2, 3, 5}: candidate temporal spacings (frames averaged into one feature frame);
   /// one is chosen per held-out user by cross-validation on the training users only (given
-  /// segments, frame-wise accuracy); a single candidate skips the cross-validation. Each in
+  /// segments, frame-wise accuracy); a single candidate, or fewer than two training users, skips
+  /// the cross-validation (the first candidate is used). Each in
   /// [1, 60], at most 8.
   std::vector<int> decimation_candidates = {2, 3, 5};
   int cv_folds = 3;  ///< default 3 folds of the training users (fewer users: one each); [2, 20]
