@@ -28,13 +28,14 @@ def _jigsaws(cli, root):
 def measure(build):
     load_before = common.load_average()[0]
     bench = common.run_benchmark(f"{build}/bench/bench_gesture_hmm", *FLAGS)
+    spotting = common.run_benchmark(f"{build}/bench/bench_gesture_spotting", *FLAGS)
     cli = f"{build}/tools/onlinesurg"
     evals = {str(s): common.run_json([cli, "-q", "gesture", "eval", "--json", "--seed", str(s)])
              for s in SEEDS + DEV_SEEDS}
     repo = Path(__file__).resolve().parents[2]
     root = os.path.realpath(os.environ.get("JIGSAWS_DIR", str(repo.parent / "shared" / "data" / "jigsaws")))
     jigsaws = _jigsaws(cli, root) if os.path.isdir(root) else {}
-    return {"hmm": bench, "eval": evals, "jigsaws_dir": root, "jigsaws": jigsaws, "load_before": load_before,
+    return {"hmm": bench, "spotting": spotting, "eval": evals, "jigsaws_dir": root, "jigsaws": jigsaws, "load_before": load_before,
             "load_after": common.load_average()[0], "cores": common.cores()}
 
 
@@ -129,6 +130,37 @@ def _accuracy_section(data, g):
     return out
 
 
+# Goals of issue 18 for spotting (synthetic users); not yet in goals.json.
+SPOT_DETECTION, SPOT_FALSE_PER_HOUR, SPOT_DELAY_S, SPOT_US_PER_LINE = 0.95, 1.0, 0.5, 20.0
+
+
+def _spotting_section(data):
+    out = ["#### Spotting commands in a continuous stream (synthetic surgeons, issue 18)", ""]
+    if "spotting" not in data:
+        return out + ["Not measured in this run.", ""]
+    b = common.Runs(data["spotting"], aggregate="median").get("BM_Gesture_SpotStream")
+    if not b:
+        return out + ["bench_gesture_spotting gave no result.", ""]
+    c = lambda k: float(b[k])  # noqa: E731
+    per_line_us = 1e6 * float(c("per_line"))
+    rows = [["commands detected within 0.5 s of their end", f"{100*c('study_detection_rate'):.1f} % "
+             f"({c('study_detected'):.0f}/{c('study_commands'):.0f})", f"≥ {100*SPOT_DETECTION:.0f} %",
+             "met" if c("study_detection_rate") >= SPOT_DETECTION else "NOT met"],
+            ["false commands per hour of manipulation", f"{c('study_false_per_hour'):.2f} ({c('study_false_alarms'):.0f} "
+             f"in {c('study_manipulation_h'):.2f} h)", f"≤ {SPOT_FALSE_PER_HOUR:g}",
+             "met" if c("study_false_per_hour") <= SPOT_FALSE_PER_HOUR else "NOT met"],
+            ["detection delay, mean / max", f"{c('study_mean_delay_s'):.2f} / {c('study_max_delay_s'):.2f} s",
+             f"≤ {SPOT_DELAY_S} s", "met" if c("study_max_delay_s") <= SPOT_DELAY_S else "NOT met"],
+            ["cost per 30 Hz line (features + token passing), CPU", f"{per_line_us:.2f} µs "
+             f"({c('flat_states'):.0f} network states)", f"≤ {SPOT_US_PER_LINE:g} µs",
+             "met" if per_line_us <= SPOT_US_PER_LINE else "NOT met"]]
+    out += common.table(["measure", "value", "goal", "verdict"], rows, ["---", "---:", "---:", "---"])
+    return out + ["", "Training: 4 synthetic surgeons (8 isolated demonstrations of each of the commands G7-G9, "
+                  "20 manipulation cycles each for the 12-state null model); test: 3 other surgeons, ~20 min "
+                  "of manipulation each with a command every 2-4 cycles, processed one line at a time with a "
+                  "normaliser fitted on an unlabelled calibration recording of that surgeon.", ""]
+
+
 def _jigsaws_section(data):
     out = ["#### JIGSAWS: leave-one-user-out per-segment gesture classification", ""]
     if not data["jigsaws"]:
@@ -140,12 +172,22 @@ def _jigsaws_section(data):
         if "failed" in j:
             notes.append(f"- {j['failed']}")
             continue
-        rows.append([task, len(j["users"]), sum(u["segments"] for u in j["users"]),
+        unseg = j.get("mean_unsegmented_frame_accuracy")
+        rows.append([task, j.get("method", "path"), len(j["users"]), sum(u["segments"] for u in j["users"]),
                      f"{100*j['mean_segment_accuracy']:.1f} %", f"{100*j['mean_frame_accuracy']:.1f} %",
-                     f"{100*j['pooled_frame_accuracy']:.1f} %", f"~{100*j['reference']['frame_accuracy']:.0f} % frame-wise"])
-    out += common.table(["task", "users", "segments", "mean segment accuracy", "mean frame-wise accuracy",
-                         "pooled frame-wise", "reference (Ahmidi et al. 2017, not measured here)"], rows,
-                        ["---"] + ["---:"] * 6)
+                     f"{100*min(u['frame_accuracy'] for u in j['users']):.1f} %",
+                     "-" if unseg is None else f"{100*unseg:.1f} %", f"{j.get('seconds', 0):.0f} s",
+                     f"~{100*j['reference']['frame_accuracy']:.0f} % frame-wise"])
+        per_user = " ".join(f"{u['user']} {100*u['frame_accuracy']:.1f}/"
+                            + ("-" if u.get("unsegmented_frame_accuracy") is None
+                               else f"{100*u['unsegmented_frame_accuracy']:.1f}") for u in j["users"])
+        notes.append(f"- {task} per user, given/unsegmented frame-wise %: {per_user}")
+    out += common.table(["task", "method", "users", "segments", "mean segment accuracy (given)",
+                         "mean frame-wise (given)", "worst user (given)", "mean frame-wise (unsegmented)", "time",
+                         "reference (Ahmidi et al. 2017, not measured here)"], rows,
+                        ["---", "---"] + ["---:"] * 8)
+    out += ["", "Goals (issue 18): given segments ≥ 82 % mean frame-wise, no user below 70 %; unsegmented ≥ 78 %; "
+            "all folds ≤ 60 s."]
     return out + [""] + notes + ["Per-segment classification of the transcribed segments (boundaries given); the "
                                  "published ~80 % is for recognition with segmentation of the unsegmented stream."]
 
@@ -159,4 +201,4 @@ def render(data, goals):
            f"{data['load_after']} after. The machine is shared, so the tables give CPU time of the benchmark thread "
            "(wall time in parentheses).", ""]
     return (out + _hmm_section(runs, g) + _recognition_section(runs, g) + _accuracy_section(data, g)
-            + _jigsaws_section(data))
+            + _spotting_section(data) + _jigsaws_section(data))
