@@ -162,7 +162,7 @@ def _spotting_section(data):
 
 
 def _jigsaws_section(data):
-    out = ["#### JIGSAWS: leave-one-user-out per-segment gesture classification", ""]
+    out = ["#### JIGSAWS: leave-one-user-out gesture recognition, given segments and unsegmented stream", ""]
     if not data["jigsaws"]:
         return out + [f"Skipped: data absent (no JIGSAWS task folders under `{data['jigsaws_dir']}`; set JIGSAWS_DIR). "
                       "Literature reference, not measured here: ~80 % frame-wise accuracy for HMM-based methods "
@@ -188,8 +188,9 @@ def _jigsaws_section(data):
                         ["---", "---"] + ["---:"] * 8)
     out += ["", "Goals (issue 18): given segments ≥ 82 % mean frame-wise, no user below 70 %; unsegmented ≥ 78 %; "
             "all folds ≤ 60 s."]
-    return out + [""] + notes + ["Per-segment classification of the transcribed segments (boundaries given); the "
-                                 "published ~80 % is for recognition with segmentation of the unsegmented stream."]
+    return out + [""] + notes + ["Given: the transcribed segments classified (boundaries given); unsegmented: each "
+                                 "trial decoded by the gesture network (method kinematic only). The published ~80 % "
+                                 "is for the unsegmented setting."]
 
 
 def render(data, goals):
