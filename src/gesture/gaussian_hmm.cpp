@@ -181,35 +181,60 @@ Eigen::MatrixXd GaussianHmm::log_emissions(const ObservationMatrix& observations
 }
 
 GaussianHmm::Forward GaussianHmm::forward(const ObservationMatrix& observations) const {
-  const Eigen::MatrixXd log_b = log_emissions(observations);
+  return forward_from_emissions(log_emissions(observations));
+}
+
+Eigen::MatrixXd GaussianHmm::log_backward(const ObservationMatrix& observations) const {
+  return log_backward_from_emissions(log_emissions(observations));
+}
+
+GaussianHmm::Forward GaussianHmm::forward_from_emissions(const Eigen::MatrixXd& log_b) const {
   const Eigen::Index t_len = log_b.rows();
   const int n = states();
+  check_argument(t_len >= 1 && log_b.cols() == n, "GaussianHmm: emissions must be Tx", n);
   Forward f;
   f.log_alpha.resize(t_len, n);
   f.log_alpha.row(0) = (log_initial_ + log_b.row(0).transpose()).transpose();
-  Eigen::VectorXd terms(n);
   for (Eigen::Index t = 1; t < t_len; ++t) {
     for (int j = 0; j < n; ++j) {
-      terms = f.log_alpha.row(t - 1).transpose() + log_transition_.col(j);
-      f.log_alpha(t, j) = log_sum_exp(terms) + log_b(t, j);
+      // Log-sum-exp over the allowed predecessors only (left-right models have few).
+      double top = kNegInf;
+      for (int i = 0; i < n; ++i)
+        top = std::max(top, f.log_alpha(t - 1, i) + log_transition_(i, j));
+      double sum = 0;
+      if (std::isfinite(top)) {
+        for (int i = 0; i < n; ++i) {
+          const double v = f.log_alpha(t - 1, i) + log_transition_(i, j);
+          if (v > kNegInf) sum += std::exp(v - top);
+        }
+      }
+      f.log_alpha(t, j) = std::isfinite(top) ? top + std::log(sum) + log_b(t, j) : kNegInf;
     }
   }
   f.log_likelihood = log_sum_exp(f.log_alpha.row(t_len - 1).transpose());
   return f;
 }
 
-Eigen::MatrixXd GaussianHmm::log_backward(const ObservationMatrix& observations) const {
-  const Eigen::MatrixXd log_b = log_emissions(observations);
+Eigen::MatrixXd GaussianHmm::log_backward_from_emissions(const Eigen::MatrixXd& log_b) const {
   const Eigen::Index t_len = log_b.rows();
   const int n = states();
+  check_argument(t_len >= 1 && log_b.cols() == n, "GaussianHmm: emissions must be Tx", n);
   Eigen::MatrixXd beta(t_len, n);
   beta.row(t_len - 1).setZero();
-  Eigen::VectorXd terms(n);
   for (Eigen::Index t = t_len - 2; t >= 0; --t) {
-    const Eigen::VectorXd next = log_b.row(t + 1).transpose() + beta.row(t + 1).transpose();
     for (int i = 0; i < n; ++i) {
-      terms = log_transition_.row(i).transpose() + next;
-      beta(t, i) = log_sum_exp(terms);
+      double top = kNegInf;
+      for (int j = 0; j < n; ++j) {
+        top = std::max(top, log_transition_(i, j) + log_b(t + 1, j) + beta(t + 1, j));
+      }
+      double sum = 0;
+      if (std::isfinite(top)) {
+        for (int j = 0; j < n; ++j) {
+          const double v = log_transition_(i, j) + log_b(t + 1, j) + beta(t + 1, j);
+          if (v > kNegInf) sum += std::exp(v - top);
+        }
+      }
+      beta(t, i) = std::isfinite(top) ? top + std::log(sum) : kNegInf;
     }
   }
   return beta;
@@ -350,28 +375,28 @@ struct Accumulator {
   }
 };
 
-/// ln c_k N(o; μ_k, σ²_k) of every component of one mixture.
-Eigen::VectorXd component_logs(const DiagonalMixture& m, const Eigen::RowVectorXd& o) {
-  Eigen::VectorXd out(m.weights.size());
-  for (Eigen::Index k = 0; k < m.weights.size(); ++k) {
-    out[k] = safe_log(m.weights[k]) -
-             0.5 * ((m.variances.row(k).array() * (2 * std::numbers::pi)).log().sum() +
-                    ((o - m.means.row(k)).array().square() / m.variances.row(k).array()).sum());
-  }
-  return out;
+/// ln c_k N(o; μ_k, σ²_k) of component k of one mixture.
+double component_log(const DiagonalMixture& m, Eigen::Index k, const Eigen::RowVectorXd& o) {
+  return safe_log(m.weights[k]) -
+         0.5 * ((m.variances.row(k).array() * (2 * std::numbers::pi)).log().sum() +
+                ((o - m.means.row(k)).array().square() / m.variances.row(k).array()).sum());
 }
 
 void accumulate(const GaussianHmm& m, const ObservationMatrix& o, Accumulator* acc) {
-  const GaussianHmm::Forward f = m.forward(o);
-  if (!std::isfinite(f.log_likelihood)) return;
   const Eigen::MatrixXd log_b = m.log_emissions(o);
-  const Eigen::MatrixXd log_beta = m.log_backward(o);
+  const GaussianHmm::Forward f = m.forward_from_emissions(log_b);
+  if (!std::isfinite(f.log_likelihood)) return;
+  const Eigen::MatrixXd log_beta = m.log_backward_from_emissions(log_b);
   const double ll = f.log_likelihood;
   const int n = m.states();
   const Eigen::Index t_len = o.rows();
   acc->log_likelihood += ll;
   ++acc->used;
+  Eigen::RowVectorXd x(o.cols());
+  Eigen::RowVectorXd x2(o.cols());
   for (Eigen::Index t = 0; t < t_len; ++t) {
+    x = o.row(t);
+    x2 = x.array().square().matrix();
     for (int j = 0; j < n; ++j) {
       const double gamma = std::exp(f.log_alpha(t, j) + log_beta(t, j) - ll);
       if (t == 0) acc->initial[j] += gamma;
@@ -383,15 +408,15 @@ void accumulate(const GaussianHmm& m, const ObservationMatrix& o, Accumulator* a
               std::exp(f.log_alpha(t, j) + la + log_b(t + 1, k) + log_beta(t + 1, k) - ll);
         }
       }
-      if (gamma <= 0 || !std::isfinite(log_b(t, j))) continue;
+      if (gamma <= 1e-300 || !std::isfinite(log_b(t, j))) continue;
       const auto s = static_cast<std::size_t>(j);
-      const Eigen::RowVectorXd x = o.row(t);
-      const Eigen::VectorXd logs = component_logs(m.emissions()[s], x);
-      for (Eigen::Index c = 0; c < logs.size(); ++c) {
-        const double r = gamma * std::exp(logs[c] - log_b(t, j));
+      const DiagonalMixture& e = m.emissions()[s];
+      for (Eigen::Index c = 0; c < e.weights.size(); ++c) {
+        const double r =
+            e.weights.size() == 1 ? gamma : gamma * std::exp(component_log(e, c, x) - log_b(t, j));
         acc->occupancy[s][c] += r;
         acc->sum[s].row(c) += r * x;
-        acc->sum_sq[s].row(c) += r * x.array().square().matrix();
+        acc->sum_sq[s].row(c) += r * x2;
       }
     }
   }

@@ -53,6 +53,10 @@ class GaussianHmm {
     double log_likelihood = 0;
   };
   [[nodiscard]] Forward forward(const ObservationMatrix& observations) const;
+  /// The same from precomputed ln b_j(o_t) (T×N, as log_emissions gives), so that training
+  /// computes the emissions once per sequence and step.
+  [[nodiscard]] Forward forward_from_emissions(const Eigen::MatrixXd& log_b) const;
+  [[nodiscard]] Eigen::MatrixXd log_backward_from_emissions(const Eigen::MatrixXd& log_b) const;
   /// ln β_t(j) (T×N).
   [[nodiscard]] Eigen::MatrixXd log_backward(const ObservationMatrix& observations) const;
   [[nodiscard]] double log_likelihood(const ObservationMatrix& observations) const;
