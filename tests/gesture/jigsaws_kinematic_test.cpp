@@ -162,6 +162,23 @@ TEST(JigsawsKinematics, KinematicFeaturesAndGaussianHmmBeatPathFeaturesLouo) {
             static_cast<std::size_t>(fresh.unsegmented_confusion.counts.sum()));
 }
 
+TEST(JigsawsKinematics, PerUserNormalisationAndOneSpacing) {
+  TempDir dir("peruser");
+  write_synthetic_jigsaws(dir.path(), "Suturing", surgeons(3, 90), 2, 2);
+  const JigsawsDataset data = read_jigsaws_task(dir.path(), "Suturing");
+  JigsawsKinematicOptions o;
+  o.normalization = KinematicNormalization::kPerUser;
+  o.decimation_candidates = {3};
+  const JigsawsKinematicEvaluation e = evaluate_jigsaws_kinematic_louo(data, o);
+  ASSERT_EQ(e.users.size(), 3U);
+  for (const auto& u : e.users) {
+    EXPECT_EQ(u.decimation, 3);
+    EXPECT_EQ(u.cv_frame_accuracy, 0.0);  // one candidate: no cross-validation
+    EXPECT_GE(u.given.frame_accuracy(), 0.85) << u.user;
+    EXPECT_GE(u.unsegmented.frame_accuracy(), 0.75) << u.user;
+  }
+}
+
 TEST(JigsawsKinematics, OptionsAreChecked) {
   JigsawsKinematicOptions o;
   EXPECT_TRUE(o.is_valid(nullptr));
