@@ -106,6 +106,16 @@ JigsawsDataset read_jigsaws_task(const fs::path& dir, const std::string& task,
     (void)split_trial_name(stem, task, &trial.user, &trial.trial);
     trial.columns = read_jigsaws_columns(path);
     trial.kinematics = jigsaws_trajectory(trial.columns, options);
+    for (std::size_t n = 0; n < trial.kinematics.size(); ++n) {
+      for (const InstrumentState& st : trial.kinematics.samples[n].instrument) {
+        if (!st.position_mm.allFinite()) {  // e.g. 1e308 x position_scale
+          throw InputError(path.string(), detail::concat("line ", n + 1,
+                                                         ": a slave position is not finite after "
+                                                         "scaling by ",
+                                                         options.position_scale));
+        }
+      }
+    }
     trial.segments = read_jigsaws_transcription(it->second);
     for (const JigsawsSegment& s : trial.segments) {
       if (static_cast<std::size_t>(s.end_frame) > trial.kinematics.size()) {
