@@ -19,9 +19,14 @@
 #include "onlinesurg/experiment/simulated_pair.hpp"
 #include "onlinesurg/gesture/codebook.hpp"
 #include "onlinesurg/gesture/features.hpp"
+#include "onlinesurg/gesture/gaussian_gestures.hpp"
+#include "onlinesurg/gesture/gaussian_hmm.hpp"
 #include "onlinesurg/gesture/hmm.hpp"
 #include "onlinesurg/gesture/jigsaws.hpp"
+#include "onlinesurg/gesture/kinematics.hpp"
+#include "onlinesurg/gesture/network.hpp"
 #include "onlinesurg/gesture/recognizer.hpp"
+#include "onlinesurg/gesture/spotting_study.hpp"
 #include "onlinesurg/gesture/synthetic.hpp"
 #include "onlinesurg/gesture/trajectory.hpp"
 #include "onlinesurg/pattern/checker.hpp"
@@ -29,6 +34,7 @@
 #include "onlinesurg/pattern/decoder.hpp"
 #include "onlinesurg/pattern/generator.hpp"
 #include "onlinesurg/sim/decoding_experiment.hpp"
+#include "onlinesurg/sim/laparoscope_sequence.hpp"
 #include "onlinesurg/sim/procedural.hpp"
 #include "onlinesurg/sim/renderer.hpp"
 #include "onlinesurg/stereo/alpha_expansion.hpp"
@@ -69,15 +75,24 @@ using experiment::SimulatedPairOptions;
 using gesture::BaumWelchOptions;
 using gesture::CodebookOptions;
 using gesture::FeatureOptions;
+using gesture::GaussianBaumWelchOptions;
+using gesture::GaussianGestureOptions;
 using gesture::JigsawsEvaluationOptions;
+using gesture::JigsawsKinematicOptions;
 using gesture::JigsawsOptions;
+using gesture::KinematicFeatureOptions;
 using gesture::RecognizerOptions;
+using gesture::SpotterOptions;
+using gesture::SpottingNetworkOptions;
+using gesture::SpottingScoreOptions;
+using gesture::SpottingStudyOptions;
 using gesture::SynthOptions;
 using pattern::CheckOptions;
 using pattern::DecoderOptions;
 using pattern::GeneratorOptions;
 using pattern::MultiIndexHashOptions;
 using sim::DecodingExperimentOptions;
+using sim::LaparoscopeSequenceOptions;
 using sim::ProceduralOptions;
 using sim::RenderOptions;
 using stereo::AlphaExpansionOptions;
@@ -116,6 +131,7 @@ ONLINESURG_INVALID_FIELD(MultiIndexHashOptions, "substrings", options.substrings
 ONLINESURG_INVALID_FIELD(DecodingExperimentOptions, "distance_mm", options.distance_mm = -1.0);
 ONLINESURG_INVALID_FIELD(ProceduralOptions, "distance_mm", options.distance_mm = 0.1);
 ONLINESURG_INVALID_FIELD(RenderOptions, "samples_per_pixel", options.samples_per_pixel = 3);
+ONLINESURG_INVALID_FIELD(LaparoscopeSequenceOptions, "width and height", options.width = 8);
 
 // stereo
 ONLINESURG_INVALID_FIELD(AlphaExpansionOptions, "max_cycles", options.max_cycles = 0);
@@ -147,6 +163,16 @@ ONLINESURG_INVALID_FIELD(RecognizerOptions, "states", options.states = 0);
 ONLINESURG_INVALID_FIELD(JigsawsEvaluationOptions, "states", options.recognizer.states = 0);
 ONLINESURG_INVALID_FIELD(SynthOptions, "rate_hz", options.rate_hz = 0.0);
 ONLINESURG_INVALID_FIELD(JigsawsOptions, "rate_hz", options.rate_hz = 0.0);
+ONLINESURG_INVALID_FIELD(GaussianGestureOptions, "states", options.states = 0);
+ONLINESURG_INVALID_FIELD(SpottingNetworkOptions, "null_states", options.null_states = 0);
+ONLINESURG_INVALID_FIELD(GaussianBaumWelchOptions, "max_iterations", options.max_iterations = 0);
+ONLINESURG_INVALID_FIELD(JigsawsKinematicOptions, "decimation_candidates",
+                         options.decimation_candidates = {0});
+ONLINESURG_INVALID_FIELD(KinematicFeatureOptions, "slave or master", options.slave = false;
+                         options.master = false);
+ONLINESURG_INVALID_FIELD(SpotterOptions, "frame_s", options.frame_s = 0.0);
+ONLINESURG_INVALID_FIELD(SpottingScoreOptions, "decimation", options.decimation = 0);
+ONLINESURG_INVALID_FIELD(SpottingStudyOptions, "training_users", options.training_users = 0);
 
 // control
 ONLINESURG_INVALID_FIELD(PSplineOptions, "segments", options.segments = 0);
@@ -179,7 +205,9 @@ using AllOptionTypes = ::testing::Types<
     JigsawsOptions, PSplineOptions, CutPathOptions, OperatorOptions, CutSimulationOptions,
     GazeFilterOptions, GazeSimulationOptions, HandEyeOptions, PathFollowingOptions,
     HapticForceOptions, HapticGuideOptions, PredictorOptions, ServoOptions, ServoSimulationOptions,
-    TremorFilterOptions, SimulatedPairOptions>;
+    TremorFilterOptions, SimulatedPairOptions, LaparoscopeSequenceOptions, GaussianGestureOptions,
+    SpottingNetworkOptions, GaussianBaumWelchOptions, JigsawsKinematicOptions,
+    KinematicFeatureOptions, SpotterOptions, SpottingScoreOptions, SpottingStudyOptions>;
 INSTANTIATE_TYPED_TEST_SUITE_P(All, OptionsDefaults, AllOptionTypes, OptionsName);
 
 }  // namespace onlinesurg::testing
