@@ -12,31 +12,14 @@
 #include "onlinesurg/gesture/jigsaws.hpp"
 #include "onlinesurg/gesture/jigsaws_synthetic.hpp"
 #include "onlinesurg/gesture/kinematics.hpp"
+#include "onlinesurg/testing/temp_dir.hpp"
 
 namespace onlinesurg::gesture {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() /
-              ("onlinesurg_jigkin_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  [[nodiscard]] const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using testing::TempDir;
 
 std::vector<SyntheticSurgeon> surgeons(int n, std::uint64_t seed) {
   std::vector<SyntheticSurgeon> out;
@@ -114,7 +97,7 @@ TEST(JigsawsKinematics, DecimationAveragesBlocks) {
 }
 
 TEST(JigsawsKinematics, SyntheticFolderReadsAsTheRealLayout) {
-  TempDir dir("layout");
+  TempDir dir;
   const auto us = surgeons(2, 40);
   EXPECT_EQ(write_synthetic_jigsaws(dir.path(), "Suturing", us, 2, 1), 4U);
   EXPECT_TRUE(fs::exists(dir.path() / "kinematics" / "AllGestures" / "Suturing_B001.txt"));
@@ -132,7 +115,7 @@ TEST(JigsawsKinematics, SyntheticFolderReadsAsTheRealLayout) {
 }
 
 TEST(JigsawsKinematics, KinematicFeaturesAndGaussianHmmBeatPathFeaturesLouo) {
-  TempDir dir("louo");
+  TempDir dir;
   write_synthetic_jigsaws(dir.path(), "Suturing", surgeons(5, 70), 2, 3);
   const JigsawsDataset data = read_jigsaws_task(dir.path(), "Suturing");
   const auto t0 = std::chrono::steady_clock::now();
@@ -163,7 +146,7 @@ TEST(JigsawsKinematics, KinematicFeaturesAndGaussianHmmBeatPathFeaturesLouo) {
 }
 
 TEST(JigsawsKinematics, PerUserNormalisationAndOneSpacing) {
-  TempDir dir("peruser");
+  TempDir dir;
   write_synthetic_jigsaws(dir.path(), "Suturing", surgeons(3, 90), 2, 2);
   const JigsawsDataset data = read_jigsaws_task(dir.path(), "Suturing");
   JigsawsKinematicOptions o;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/testing/temp_dir.hpp"
 
 namespace onlinesurg::gesture {
 namespace {
@@ -22,26 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 
-/// A fresh temporary folder, removed at the end of the test.
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() /
-              ("onlinesurg_jigsaws_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  [[nodiscard]] const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using testing::TempDir;
 
 /// Both slave tool tips (m) and gripper angles (rad) for one frame.
 struct Frame {
@@ -154,7 +136,7 @@ std::map<std::string, std::size_t> write_synthetic_jigsaws(const fs::path& dir,
 }
 
 TEST(JigsawsLouo, ReadsTheTaskFolderLayout) {
-  TempDir tmp("layout");
+  TempDir tmp;
   (void)write_synthetic_jigsaws(tmp.path(), "Suturing", 3);
   const JigsawsDataset data = read_jigsaws_task(tmp.path(), "Suturing");
   ASSERT_EQ(data.trials.size(), 6U);
@@ -169,7 +151,7 @@ TEST(JigsawsLouo, ReadsTheTaskFolderLayout) {
 }
 
 TEST(JigsawsLouo, ClassifiesDistinguishableSyntheticGesturesAbove90Percent) {
-  TempDir tmp("louo");
+  TempDir tmp;
   const auto frames = write_synthetic_jigsaws(tmp.path(), "Suturing", 7, true);
   const JigsawsDataset data = read_jigsaws_task(tmp.path(), "Suturing");
   const JigsawsEvaluation e = evaluate_jigsaws_louo(data);
@@ -198,7 +180,7 @@ TEST(JigsawsLouo, ClassifiesDistinguishableSyntheticGesturesAbove90Percent) {
 }
 
 TEST(JigsawsLouo, BadInputGivesClearErrors) {
-  TempDir tmp("bad");
+  TempDir tmp;
   EXPECT_THROW((void)read_jigsaws_task(tmp.path() / "absent", "Suturing"), InputError);
   EXPECT_THROW((void)read_jigsaws_task(tmp.path(), "Suturing"), InputError);  // no sub-folders
   (void)write_synthetic_jigsaws(tmp.path(), "Suturing", 11);

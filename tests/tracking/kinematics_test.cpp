@@ -17,6 +17,7 @@
 #include "onlinesurg/io/json.hpp"
 #include "onlinesurg/robot/trocar.hpp"
 #include "onlinesurg/testing/arms.hpp"
+#include "onlinesurg/testing/temp_dir.hpp"
 #include "onlinesurg/tracking/synthetic.hpp"
 
 namespace onlinesurg::tracking {
@@ -164,17 +165,7 @@ TEST(HybridKinematics, BadInputIsRejected) {
   EXPECT_FALSE(behind.predict(q));
 }
 
-class TempDir {
- public:
-  TempDir() : path_(fs::temp_directory_path() / ("onlinesurg_kin_" + std::to_string(::getpid()))) {
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  [[nodiscard]] const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using testing::TempDir;
 
 void expect_input_error(const fs::path& path, const std::string& field) {
   try {

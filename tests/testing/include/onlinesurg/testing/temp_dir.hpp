@@ -18,4 +18,20 @@ inline std::filesystem::path make_temp_dir() {
   return dir;
 }
 
+/// make_temp_dir() that removes its folder when the test's scope ends.
+class TempDir {
+ public:
+  TempDir() : path_(make_temp_dir()) {}
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
 }  // namespace onlinesurg::testing
