@@ -174,9 +174,7 @@ std::string cut_section(const program::SimulatedDissectionRun& run,
                         const program::SimulatedDissectionOptions& options) {
   const program::GuidedDissectionResult& r = run.result;
   if (r.cut_trace.empty()) return "<p>Step 5 did not run.</p>\n";
-  const program::GuidedDissectionOptions& o = options.program;
-  const control::PlanarPath path =
-      control::make_sine_path(o.path_amplitude, o.path_wavelength, o.path_length, 481);
+  const control::PlanarPath path = program::make_planned_path(options.program);
   plot::Series planned{"planned path", plot::kGrey, {}, {}};
   for (int i = 0; i <= 240; ++i) {
     const control::PathPoint p = path.evaluate(path.length() * i / 240.0);

@@ -111,14 +111,18 @@ bool GuidedDissectionOptions::is_valid(std::string* why) const {
   return true;
 }
 
+control::PlanarPath make_planned_path(const GuidedDissectionOptions& options) {
+  return control::make_sine_path(options.path_amplitude, options.path_wavelength,
+                                 options.path_length, 481);
+}
+
 GuidedDissection::GuidedDissection(const GuidedDissectionOptions& options,
                                    GuidedDissectionDevices devices, GuidedDissectionInputs inputs)
     : options_((check_options(options, "GuidedDissectionOptions"), options)),
       devices_(devices),
       inputs_(std::move(inputs)),
       machine_(make_machine()),
-      path_(control::make_sine_path(options.path_amplitude, options.path_wavelength,
-                                    options.path_length, 481)),
+      path_(make_planned_path(options)),
       servo_(servo_options(options)),
       guide_(path_, options.guide),
       rng_(options.seed) {

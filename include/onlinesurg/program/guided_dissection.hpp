@@ -162,6 +162,10 @@ struct GuidedDissectionResult {
   bool commands_finite = true;  ///< every command sent was finite
 };
 
+/// The planned cut the options describe (Fig. 4.11's sine in the cut plane, mm): what the program
+/// guides along and what a report draws.
+[[nodiscard]] control::PlanarPath make_planned_path(const GuidedDissectionOptions& options);
+
 /// The program. Construction checks everything (InvalidArgument for invalid options, missing
 /// devices or recogniser, an unknown command gesture, an instrument start at the trocar).
 class GuidedDissection {
