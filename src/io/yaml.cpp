@@ -6,10 +6,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
-#include <cstring>
 #include <limits>
 #include <opencv2/core.hpp>
-#include <optional>
 #include <stdexcept>
 #include <string_view>
 #include <vector>
