@@ -131,6 +131,34 @@ TEST_F(DdsArmTest, ReadsInMmAndServoCpMovesTheRemoteArm) {
   EXPECT_EQ(arm.command_counters().accepted, 1u);
 }
 
+TEST_F(DdsArmTest, SetpointsAndVelocityAreReadAsTheArmReportsThem) {
+  serve();
+  DdsArm arm(participant_, options_);
+  ASSERT_TRUE(wait_until(
+      [&] {
+        return ready(arm) && arm.setpoint_js().ok() && arm.setpoint_cp().ok() &&
+               arm.measured_cv().ok();
+      },
+      20s));
+  // At rest: the setpoint is the start, the velocity zero.
+  EXPECT_TRUE(arm.setpoint_js().value.position.isApprox(kHome, 1e-15));
+  EXPECT_TRUE(arm.setpoint_cp().value.isApprox(sim_->setpoint_cp().value, 1e-12));
+  EXPECT_LT(arm.measured_cv().value.norm(), 1e-12);
+  Eigen::Isometry3d target = arm.measured_cp().value;
+  target.translation() += Eigen::Vector3d(6.0, 0.0, -3.0);
+  ASSERT_EQ(arm.servo_cp(pose_now(target)), CommandStatus::kAccepted);
+  // While it moves: the velocity reads non-zero (the chain's Jacobian times q̇ on the far side).
+  EXPECT_TRUE(wait_until([&] { return arm.measured_cv().value.head<3>().norm() > 1.0; }, 10s));
+  ASSERT_TRUE(wait_until([&] { return at(arm.setpoint_cp().value, target); }, 20s));
+  // The setpoint on the topic in m, read back in mm: the simulated arm's own setpoint.
+  EXPECT_TRUE(arm.proxy().latest_setpoint_cp()->value.pose.translation().isApprox(
+      sim_->setpoint_cp().value.translation() / 1000.0, 1e-12));
+  EXPECT_TRUE(arm.setpoint_js().value.position.isApprox(sim_->setpoint_js().value.position, 1e-12));
+  EXPECT_GT(arm.setpoint_cp().sequence, 1u);
+  ASSERT_TRUE(wait_until([&] { return at(arm.measured_cp().value, target); }, 20s));
+  EXPECT_TRUE(wait_until([&] { return arm.measured_cv().value.norm() < 1e-9; }, 10s));
+}
+
 TEST_F(DdsArmTest, StaleAndInvalidCommandsAreRefusedHereAndNeverSent) {
   serve();
   DdsArm arm(participant_, options_);

@@ -26,6 +26,15 @@ TEST(Units, PoseAndTwistLengthsScaleAnglesDoNot) {
   EXPECT_TRUE(twist_from_ros(expected).isApprox(v, 1e-15));
 }
 
+TEST(Units, WrenchTorqueScalesForceDoesNot) {
+  Vector6d w;
+  w << 1.5, -2.0, 3.0, 250.0, -40.0, 8.0;  // N, N·mm
+  Vector6d expected;
+  expected << 1.5, -2.0, 3.0, 0.25, -0.04, 0.008;  // N, N m
+  EXPECT_TRUE(wrench_to_ros(w).isApprox(expected, 1e-15));
+  EXPECT_TRUE(wrench_from_ros(expected).isApprox(w, 1e-15));
+}
+
 TEST(Units, OnlyPrismaticJointsScaleAndEffortsTheOtherWay) {
   const Eigen::VectorXd q = (Eigen::VectorXd(3) << 0.5, -0.25, 150.0).finished();  // rad rad mm
   const std::vector<bool> prismatic{false, false, true};

@@ -23,11 +23,13 @@ set_target_properties(onlinesurg_adapters_dds_idl_objects PROPERTIES POSITION_IN
 add_dependencies(onlinesurg_adapters_dds_idl_objects onlinesurg_adapters_dds_idl_generate)
 
 onlinesurg_add_component(NAME adapters_dds
-  SOURCES messages.cpp transport.cpp arm_proxy.cpp units.cpp device_server.cpp dds_arm.cpp
+  SOURCES messages.cpp transport.cpp arm_proxy.cpp units.cpp device_server.cpp dds_arm.cpp haptic.cpp
+          guidance.cpp
           $<TARGET_OBJECTS:onlinesurg_adapters_dds_idl_objects>
   # adapters: DeviceServer serves and DdsArm implements adapters::ArmInterface (the top
   # CMakeLists.txt adds src/adapters before this folder).
-  DEPS adapters core
+  # control: the guidance node runs control::HapticGuide.
+  DEPS adapters control core
   LIBS Eigen3::Eigen opencv_core
   PRIVATE_LIBS CycloneDDS::ddsc)
 # The generated headers (crtk_msgs.h, ...) are private to src/adapters/dds and to the tests.

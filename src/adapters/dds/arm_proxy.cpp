@@ -50,6 +50,9 @@ struct ArmProxy::Impl {
   Latest<JointState> measured_js;
   Latest<PoseStamped> measured_cp;
   Latest<OperatingState> operating_state;
+  Latest<JointState> setpoint_js;
+  Latest<PoseStamped> setpoint_cp;
+  Latest<TwistStamped> measured_cv;
   std::mutex servo_mutex;  // guards the reused command messages
   PoseStamped cp_command;
   WrenchStamped cf_command;
@@ -62,6 +65,9 @@ struct ArmProxy::Impl {
   std::unique_ptr<Subscriber<JointState>> js;
   std::unique_ptr<Subscriber<PoseStamped>> cp;
   std::unique_ptr<Subscriber<OperatingState>> state;
+  std::unique_ptr<Subscriber<JointState>> setpoint_js_sub;
+  std::unique_ptr<Subscriber<PoseStamped>> setpoint_cp_sub;
+  std::unique_ptr<Subscriber<TwistStamped>> measured_cv_sub;
 };
 
 ArmProxy::ArmProxy(const Participant& participant, const ArmProxyOptions& options,
@@ -86,6 +92,16 @@ ArmProxy::ArmProxy(const Participant& participant, const ArmProxyOptions& option
   impl_->state = std::make_unique<Subscriber<OperatingState>>(
       participant, ns + "operating_state",
       keep_and_forward(impl_->operating_state, std::move(on_operating_state)), endpoint);
+  // The setpoints and the velocity are kept only (no callback): DdsArm reads the latest.
+  impl_->setpoint_js_sub = std::make_unique<Subscriber<JointState>>(
+      participant, ns + "setpoint_js", keep_and_forward(impl_->setpoint_js, JointCallback{}),
+      endpoint);
+  impl_->setpoint_cp_sub = std::make_unique<Subscriber<PoseStamped>>(
+      participant, ns + "setpoint_cp", keep_and_forward(impl_->setpoint_cp, PoseCallback{}),
+      endpoint);
+  impl_->measured_cv_sub = std::make_unique<Subscriber<TwistStamped>>(
+      participant, ns + "measured_cv",
+      keep_and_forward(impl_->measured_cv, std::function<void(const TwistStamped&)>{}), endpoint);
 }
 
 ArmProxy::~ArmProxy() = default;
@@ -134,6 +150,18 @@ std::optional<Received<PoseStamped>> ArmProxy::latest_measured_cp() const {
 std::optional<Received<OperatingState>> ArmProxy::latest_operating_state() const {
   return impl_->operating_state.get();
 }
+std::optional<Received<JointState>> ArmProxy::latest_setpoint_js() const {
+  return impl_->setpoint_js.get();
+}
+std::optional<Received<PoseStamped>> ArmProxy::latest_setpoint_cp() const {
+  return impl_->setpoint_cp.get();
+}
+std::optional<Received<TwistStamped>> ArmProxy::latest_measured_cv() const {
+  return impl_->measured_cv.get();
+}
+SubscriberStats ArmProxy::setpoint_js_stats() const { return impl_->setpoint_js_sub->stats(); }
+SubscriberStats ArmProxy::setpoint_cp_stats() const { return impl_->setpoint_cp_sub->stats(); }
+SubscriberStats ArmProxy::measured_cv_stats() const { return impl_->measured_cv_sub->stats(); }
 SubscriberStats ArmProxy::measured_js_stats() const { return impl_->js->stats(); }
 SubscriberStats ArmProxy::measured_cp_stats() const { return impl_->cp->stats(); }
 SubscriberStats ArmProxy::operating_state_stats() const { return impl_->state->stats(); }

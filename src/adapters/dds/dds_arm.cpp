@@ -1,5 +1,6 @@
 #include "onlinesurg/adapters/dds/dds_arm.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -108,6 +109,13 @@ struct DdsArm::Impl {
         slot.sequence == 0 ? ReadStatus::kDisconnected : guard.classify(slot.received);
     return {slot.value, slot.stamp, slot.sequence, status};
   }
+  /// A sample of a topic DdsArm does not keep itself (the proxy's latest value); the sequence is
+  /// the proxy's count of delivered samples.
+  template <typename T, typename Message>
+  Sample<T> latest_sample(T value, const Received<Message>& m, std::uint64_t sequence) const {
+    return {std::move(value), steady_time(m.value.header.stamp, ClockPair::now()),
+            std::max<std::uint64_t>(sequence, 1), guard.classify(m.received_at)};
+  }
   [[nodiscard]] adapters::Readiness readiness() const {
     return state.sequence > 0 && state.value.state == adapters::OperatingStateKind::kEnabled
                ? adapters::Readiness::kReady
@@ -150,16 +158,37 @@ Sample<adapters::JointState> DdsArm::measured_js() {
   const std::scoped_lock lock(impl_->mutex);
   return impl_->sample(impl_->js);
 }
-Sample<adapters::JointState> DdsArm::setpoint_js() { return {}; }
+Sample<adapters::JointState> DdsArm::setpoint_js() {
+  const auto m = impl_->proxy->latest_setpoint_js();
+  const std::uint64_t sequence = impl_->proxy->setpoint_js_stats().delivered;
+  const std::scoped_lock lock(impl_->mutex);
+  const std::vector<bool>& prismatic = impl_->options.prismatic_joints;
+  if (!m || m->value.position.size() != impl_->options.dof) return {};
+  adapters::JointState v;
+  v.position = joints_from_ros(m->value.position, prismatic);
+  if (m->value.velocity.size() == v.position.size())
+    v.velocity = joints_from_ros(m->value.velocity, prismatic);
+  if (m->value.effort.size() == v.position.size())
+    v.effort = efforts_from_ros(m->value.effort, prismatic);
+  return impl_->latest_sample(std::move(v), *m, sequence);
+}
 Sample<Eigen::Isometry3d> DdsArm::measured_cp() {
   const std::scoped_lock lock(impl_->mutex);
   return impl_->sample(impl_->cp);
 }
 Sample<Eigen::Isometry3d> DdsArm::setpoint_cp() {
-  return {Eigen::Isometry3d::Identity(), {}, 0, ReadStatus::kDisconnected};
+  const auto m = impl_->proxy->latest_setpoint_cp();
+  const std::uint64_t sequence = impl_->proxy->setpoint_cp_stats().delivered;
+  const std::scoped_lock lock(impl_->mutex);
+  if (!m) return {Eigen::Isometry3d::Identity(), {}, 0, ReadStatus::kDisconnected};
+  return impl_->latest_sample(pose_from_ros(m->value.pose), *m, sequence);
 }
 Sample<Vector6d> DdsArm::measured_cv() {
-  return {Vector6d::Zero(), {}, 0, ReadStatus::kDisconnected};
+  const auto m = impl_->proxy->latest_measured_cv();
+  const std::uint64_t sequence = impl_->proxy->measured_cv_stats().delivered;
+  const std::scoped_lock lock(impl_->mutex);
+  if (!m) return {Vector6d::Zero(), {}, 0, ReadStatus::kDisconnected};
+  return impl_->latest_sample(twist_from_ros(m->value.twist), *m, sequence);
 }
 Sample<adapters::OperatingState> DdsArm::operating_state() {
   const std::scoped_lock lock(impl_->mutex);

@@ -49,7 +49,13 @@ struct DeviceServer::Impl {
   JointState js;
   PoseStamped cp;
   OperatingState state;
+  JointState setpoint_js;
+  PoseStamped setpoint_cp;
+  TwistStamped measured_cv_message;
   std::unique_ptr<Publisher<JointState>> js_pub;
+  std::unique_ptr<Publisher<JointState>> setpoint_js_pub;
+  std::unique_ptr<Publisher<PoseStamped>> setpoint_cp_pub;
+  std::unique_ptr<Publisher<TwistStamped>> cv_pub;
   std::unique_ptr<Publisher<PoseStamped>> cp_pub;
   std::unique_ptr<Publisher<OperatingState>> state_pub;
   std::unique_ptr<Subscriber<JointState>> jp_sub;
@@ -78,6 +84,34 @@ struct DeviceServer::Impl {
   void on_servo_cv(const TwistStamped& m) {
     ++servo_cv;
     count(arm->servo_cv({twist_from_ros(m.twist), steady_time(m.header.stamp, ClockPair::now())}));
+  }
+
+  /// setpoint_js, setpoint_cp and measured_cv, each when its reading is kOk (CRTK: not every arm
+  /// has them); in ROS 2's units.
+  void publish_setpoints_and_velocity(const ClockPair& now) {
+    const std::vector<bool>& prismatic = options.prismatic_joints;
+    const adapters::Sample<adapters::JointState> sjs = arm->setpoint_js();
+    if (sjs.ok() && sjs.value.position.size() == static_cast<Eigen::Index>(names.size())) {
+      setpoint_js.header.stamp = ros_time(sjs.stamp, now);
+      setpoint_js.position = joints_to_ros(sjs.value.position, prismatic);
+      setpoint_js.velocity = sjs.value.velocity.size() == sjs.value.position.size()
+                                 ? joints_to_ros(sjs.value.velocity, prismatic)
+                                 : Eigen::VectorXd();
+      setpoint_js.effort = Eigen::VectorXd();
+      setpoint_js_pub->publish(setpoint_js);
+    }
+    const adapters::Sample<Eigen::Isometry3d> scp = arm->setpoint_cp();
+    if (scp.ok()) {
+      setpoint_cp.header.stamp = ros_time(scp.stamp, now);
+      setpoint_cp.pose = pose_to_ros(scp.value);
+      setpoint_cp_pub->publish(setpoint_cp);
+    }
+    const adapters::Sample<Vector6d> mcv = arm->measured_cv();
+    if (mcv.ok()) {
+      measured_cv_message.header.stamp = ros_time(mcv.stamp, now);
+      measured_cv_message.twist = twist_to_ros(mcv.value);
+      cv_pub->publish(measured_cv_message);
+    }
   }
 
   void run(const std::stop_token& stop, DeviceServer& self) {
@@ -119,13 +153,18 @@ DeviceServer::DeviceServer(const Participant& participant,
   const std::string ns = "/" + s.options.arm + "/";
   (void)dds_topic_name(ns + "measured_js");  // the arm's own name may not make a topic
   s.names = joint_names(options, dof);
-  s.js.name = s.names;
+  s.js.name = s.setpoint_js.name = s.names;
   s.js.header.frame_id = s.cp.header.frame_id = s.state.header.frame_id = options.frame_id;
+  s.setpoint_js.header.frame_id = s.setpoint_cp.header.frame_id =
+      s.measured_cv_message.header.frame_id = options.frame_id;
   EndpointOptions endpoint;
   endpoint.limits = options.limits;
   s.js_pub = std::make_unique<Publisher<JointState>>(participant, ns + "measured_js");
   s.cp_pub = std::make_unique<Publisher<PoseStamped>>(participant, ns + "measured_cp");
   s.state_pub = std::make_unique<Publisher<OperatingState>>(participant, ns + "operating_state");
+  s.setpoint_js_pub = std::make_unique<Publisher<JointState>>(participant, ns + "setpoint_js");
+  s.setpoint_cp_pub = std::make_unique<Publisher<PoseStamped>>(participant, ns + "setpoint_cp");
+  s.cv_pub = std::make_unique<Publisher<TwistStamped>>(participant, ns + "measured_cv");
   s.jp_sub = std::make_unique<Subscriber<JointState>>(
       participant, ns + "servo_jp", [&s](const JointState& m) { s.on_servo_jp(m); }, endpoint);
   s.cp_sub = std::make_unique<Subscriber<PoseStamped>>(
@@ -176,6 +215,7 @@ bool DeviceServer::publish_once() {
   s.js_pub->publish(s.js);
   s.cp_pub->publish(s.cp);
   s.state_pub->publish(s.state);
+  s.publish_setpoints_and_velocity(now);
   ++s.published;
   return true;
 }

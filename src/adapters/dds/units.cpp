@@ -52,6 +52,18 @@ Vector6d twist_from_ros(const Vector6d& twist_m) {
   return t;
 }
 
+Vector6d wrench_to_ros(const Vector6d& wrench_nmm) {
+  Vector6d w = wrench_nmm;
+  w.tail<3>() /= kMillimetresPerMetre;
+  return w;
+}
+
+Vector6d wrench_from_ros(const Vector6d& wrench_nm) {
+  Vector6d w = wrench_nm;
+  w.tail<3>() *= kMillimetresPerMetre;
+  return w;
+}
+
 Eigen::VectorXd joints_to_ros(const Eigen::VectorXd& q, const std::vector<bool>& prismatic) {
   return scale_where(q, prismatic, true, kMetresPerMillimetre);
 }

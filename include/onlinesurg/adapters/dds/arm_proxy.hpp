@@ -1,6 +1,7 @@
 #pragma once
 /// A remote CRTK arm (a dVRK PSM/ECM/MTM over ROS 2, or an onlinesurg device server) seen through
-/// its topics: it subscribes /<arm>/measured_js, /<arm>/measured_cp and /<arm>/operating_state and
+/// its topics: it subscribes /<arm>/measured_js, /<arm>/measured_cp, /<arm>/operating_state,
+/// /<arm>/setpoint_js, /<arm>/setpoint_cp and /<arm>/measured_cv (TwistStamped) and
 /// publishes /<arm>/servo_jp, /<arm>/servo_cp, /<arm>/servo_cv and /<arm>/servo_cf, with the types
 /// the dVRK uses (JointState, PoseStamped, crtk_msgs/OperatingState; JointState, PoseStamped,
 /// TwistStamped, WrenchStamped). Values are in ROS 2's units (m); DdsArm (dds_arm.hpp) is the
@@ -69,11 +70,18 @@ class ArmProxy {
   [[nodiscard]] std::optional<Received<JointState>> latest_measured_js() const;
   [[nodiscard]] std::optional<Received<PoseStamped>> latest_measured_cp() const;
   [[nodiscard]] std::optional<Received<OperatingState>> latest_operating_state() const;
+  [[nodiscard]] std::optional<Received<JointState>> latest_setpoint_js() const;
+  [[nodiscard]] std::optional<Received<PoseStamped>> latest_setpoint_cp() const;
+  [[nodiscard]] std::optional<Received<TwistStamped>> latest_measured_cv() const;
 
   /// Receive counts of measured_js, measured_cp and operating_state.
   [[nodiscard]] SubscriberStats measured_js_stats() const;
   [[nodiscard]] SubscriberStats measured_cp_stats() const;
   [[nodiscard]] SubscriberStats operating_state_stats() const;
+  /// Receive counts of setpoint_js, setpoint_cp and measured_cv.
+  [[nodiscard]] SubscriberStats setpoint_js_stats() const;
+  [[nodiscard]] SubscriberStats setpoint_cp_stats() const;
+  [[nodiscard]] SubscriberStats measured_cv_stats() const;
   /// Readers matched by the servo_* publishers (the arm is listening).
   [[nodiscard]] std::uint32_t servo_jp_readers() const;
   [[nodiscard]] std::uint32_t servo_cv_readers() const;

@@ -6,8 +6,9 @@
 /// Reads never wait: each returns the newest received sample of its topic with the status the age
 /// of its arrival gives (SafetyOptions::stale_after → kStale, disconnect_after → kDisconnected;
 /// nothing received yet → kDisconnected); `stamp` is the sender's stamp mapped onto the local
-/// steady clock. measured_js, measured_cp and operating_state are subscribed; setpoint_js,
-/// setpoint_cp and measured_cv are not (they read kDisconnected, value default).
+/// steady clock. Every CRTK read is subscribed (measured_js, measured_cp, operating_state,
+/// setpoint_js, setpoint_cp, measured_cv); one not received yet reads kDisconnected, value
+/// default; a setpoint_js that is not dof long reads as not received.
 ///
 /// Commands pass this side's CommandGuard before anything is published (validity, age, link —
 /// the newest measured sample of any topic must be kOk — and the remote operating state, which

@@ -5,7 +5,10 @@
 ///
 /// Published at `rate_hz` (ROS 2 default QoS): /<arm>/measured_js (sensor_msgs/JointState),
 /// /<arm>/measured_cp (geometry_msgs/PoseStamped), /<arm>/operating_state
-/// (crtk_msgs/OperatingState). Served: /<arm>/servo_jp (JointState, positions only),
+/// (crtk_msgs/OperatingState), and, when the arm's reading of each is kOk, /<arm>/setpoint_js
+/// (JointState), /<arm>/setpoint_cp (PoseStamped) and /<arm>/measured_cv
+/// (geometry_msgs/TwistStamped, m/s and rad/s, base frame). Served: /<arm>/servo_jp (JointState,
+/// positions only),
 /// /<arm>/servo_cp (PoseStamped), /<arm>/servo_cv (TwistStamped). Units on the topics are ROS 2's
 /// (m, rad; units.hpp converts); the arm sees the library's (mm, rad).
 ///
@@ -79,7 +82,8 @@ class DeviceServer {
   DeviceServer(const DeviceServer&) = delete;
   DeviceServer& operator=(const DeviceServer&) = delete;
 
-  /// Reads the arm once and publishes measured_js, measured_cp and operating_state (what the
+  /// Reads the arm once and publishes measured_js, measured_cp, operating_state and the setpoints
+  /// and velocity (what the
   /// thread does every period); false when the reading was not kOk or not new (nothing sent).
   bool publish_once();
   [[nodiscard]] DeviceServerStats stats() const;

@@ -39,6 +39,11 @@ inline constexpr double kMillimetresPerMetre = 1000.0;
 /// [v m/s; ω rad/s] → [v mm/s; ω rad/s].
 [[nodiscard]] Vector6d twist_from_ros(const Vector6d& twist_m);
 
+/// Body wrench [f N; τ N·mm] → [f N; τ N m] (geometry_msgs/Wrench).
+[[nodiscard]] Vector6d wrench_to_ros(const Vector6d& wrench_nmm);
+/// [f N; τ N m] → [f N; τ N·mm].
+[[nodiscard]] Vector6d wrench_from_ros(const Vector6d& wrench_nm);
+
 /// Joint positions or velocities (rad or mm per joint) → ROS 2's (rad or m): entries i with
 /// `prismatic[i]` scaled by 1e-3. `prismatic` empty = every joint revolute (no scaling); else it
 /// must have q.size() entries (InvalidArgument otherwise).
