@@ -133,6 +133,11 @@ void run_robot(const Context& context, const RobotArgs& a) {
                  "serving /%s/servo_cf\n",
                  a.haptic.c_str(), a.haptic_rate_hz, a.haptic.c_str());
   const double ran_s = wait_for_stop(a.duration_s);
+  // The master first: its publishing stops at once (a client's zero force depends on that
+  // silence), while deleting DDS entities may take a while (~0.2 s seen for the arm's).
+  const nlohmann::json haptic_result =
+      haptic ? haptic_json(*haptic, *master) : nlohmann::json(nullptr);
+  haptic.reset();
   const adapters_dds::DeviceServerStats s = server->stats();
   server.reset();  // no command reaches the arm after this
   nlohmann::json result = {{"arm", a.arm},
@@ -149,8 +154,7 @@ void run_robot(const Context& context, const RobotArgs& a) {
                              {"refused", s.refused},
                              {"transport_refused", s.transport_refused}}},
                            {"arm_counters", counters_json(arm->command_counters())}};
-  if (haptic) result["haptic"] = haptic_json(*haptic, *master);
-  haptic.reset();
+  if (master) result["haptic"] = haptic_result;
   emit(context, result, [&] {
     std::printf(
         "node robot %s: %.1f s, %llu samples published; commands executed %llu, refused "
@@ -190,6 +194,7 @@ nlohmann::json guidance_json(const GuideArgs& a, const adapters_dds::GuidanceRes
           {"ticks", r.ticks},
           {"rate_hz", r.rate_hz},
           {"max_gap_ms", r.max_gap_ms},
+          {"max_gap_at_s", r.max_gap_at_s},
           {"p99_gap_ms", r.p99_gap_ms},
           {"late_ticks", r.late_ticks},
           {"engaged", r.engaged},

@@ -20,3 +20,13 @@ if(TARGET onlinesurg_cli)
   target_compile_definitions(${target} PRIVATE ONLINESURG_TEST_CLI="$<TARGET_FILE:onlinesurg_cli>")
   add_dependencies(${target} onlinesurg_cli)
 endif()
+# The multi-process test of the guidance chain (node_guide_test.cpp): robot server and guidance
+# node as processes for 10 s (ONLINESURG_NODE_TEST_SECONDS; the copy gtest_discover_tests finds
+# skips, so the 10 s run once). `ctest -L multi_process` finds it.
+if(TARGET onlinesurg_cli)
+  add_test(NAME adapters_dds.multi_process
+           COMMAND $<TARGET_FILE:${target}> --gtest_filter=NodeGuideTest.*)
+  set_tests_properties(adapters_dds.multi_process PROPERTIES
+    LABELS "adapters_dds;multi_process" TIMEOUT 180
+    ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml;ONLINESURG_NODE_TEST_SECONDS=10")
+endif()

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "adapters_dds/child_process.hpp"
 #include "adapters_dds/dds_test_env.hpp"
 #include "onlinesurg/adapters/dds/dds_arm.hpp"
 #include "onlinesurg/adapters/dds/units.hpp"
@@ -35,6 +36,8 @@ using namespace std::chrono_literals;
 using adapters::CommandStatus;
 using adapters::ReadStatus;
 using adapters::SteadyClock;
+using testing::Child;
+using testing::cli_path;
 using testing::ensure_loopback_config;
 using testing::test_domain;
 using testing::wait_until;
@@ -48,62 +51,6 @@ bool at(const Eigen::Isometry3d& T, const Eigen::Isometry3d& target) {
 }
 
 const Eigen::VectorXd kHome = (Eigen::VectorXd(6) << 0.0, -0.6, 0.5, 0.0, 0.6, 0.0).finished();
-
-/// A child process, killed (SIGKILL) and reaped by the destructor if still running.
-class Child {
- public:
-  /// Runs `args` (args[0] the program) with stdout to `stdout_path` (empty: inherited).
-  Child(const std::vector<std::string>& args, const std::string& stdout_path) {
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    if (!stdout_path.empty())
-      posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, stdout_path.c_str(),
-                                       O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) pid_ = -1;
-  }
-  ~Child() {
-    if (pid_ > 0 && !exit_status_) {
-      ::kill(pid_, SIGKILL);
-      (void)wait(10s);
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  [[nodiscard]] pid_t pid() const { return pid_; }
-  void signal(int s) const { ::kill(pid_, s); }
-  /// The raw wait status once the child ended within `timeout`, else nullopt.
-  std::optional<int> wait(std::chrono::milliseconds timeout) {
-    const auto end = SteadyClock::now() + timeout;
-    while (!exit_status_) {
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        exit_status_ = status;
-      } else if (SteadyClock::now() > end) {
-        return std::nullopt;
-      } else {
-        std::this_thread::sleep_for(5ms);
-      }
-    }
-    return exit_status_;
-  }
-
- private:
-  pid_t pid_ = -1;
-  std::optional<int> exit_status_;
-};
-
-std::string cli_path() {
-#ifdef ONLINESURG_TEST_CLI
-  return ONLINESURG_TEST_CLI;
-#else
-  return "";
-#endif
-}
 
 class NodeRobotTest : public ::testing::Test {
  protected:

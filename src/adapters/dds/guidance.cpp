@@ -27,14 +27,18 @@ double seconds(SteadyClock::duration d) { return std::chrono::duration<double>(d
 /// in fixed storage (nothing allocated in the loop).
 class GapStats {
  public:
-  void add(double gap_ms, double late_ms) {
-    max_ms_ = std::max(max_ms_, gap_ms);
+  void add(double gap_ms, double late_ms, double at_s) {
+    if (gap_ms > max_ms_) {
+      max_ms_ = gap_ms;
+      max_at_s_ = at_s;
+    }
     if (gap_ms > late_ms) ++late_;
     const auto bin = static_cast<std::size_t>(std::max(0.0, gap_ms) / kGapBinMs);
     ++bins_[std::min(bin, kGapBins - 1)];
     ++count_;
   }
   [[nodiscard]] double max_ms() const { return max_ms_; }
+  [[nodiscard]] double max_at_s() const { return max_at_s_; }
   [[nodiscard]] std::uint64_t late() const { return late_; }
   /// Upper edge of the bin holding the q-quantile.
   [[nodiscard]] double quantile_ms(double q) const {
@@ -53,6 +57,7 @@ class GapStats {
   std::uint64_t count_ = 0;
   std::uint64_t late_ = 0;
   double max_ms_ = 0.0;
+  double max_at_s_ = 0.0;
 };
 
 }  // namespace
@@ -170,8 +175,8 @@ GuidanceNode::GuidanceNode(const Participant& participant, const control::Planar
   m.safety.stale_after = std::chrono::duration_cast<adapters::Duration>(options.input_timeout);
   m.safety.disconnect_after = std::max(m.safety.disconnect_after, m.safety.stale_after);
   s.master = std::make_unique<DdsHaptic>(participant, m);
-  s.tool_sub = std::make_unique<Subscriber<PoseStamped>>(participant, options.tool_topic,
-                                                     [&s](const PoseStamped& p) { s.on_tool(p); });
+  s.tool_sub = std::make_unique<Subscriber<PoseStamped>>(
+      participant, options.tool_topic, [&s](const PoseStamped& p) { s.on_tool(p); });
 }
 
 GuidanceNode::~GuidanceNode() { impl_->tool_sub.reset(); }
@@ -193,7 +198,8 @@ GuidanceResult GuidanceNode::run(const std::function<bool()>& stop, const EventC
   while (!(stop && stop()) &&
          (s.options.duration.count() == 0 || SteadyClock::now() - start < s.options.duration)) {
     const TimePoint now = SteadyClock::now();
-    if (s.result.ticks > 0) s.gaps.add(1e3 * seconds(now - previous), 2.0 * period_ms);
+    if (s.result.ticks > 0)
+      s.gaps.add(1e3 * seconds(now - previous), 2.0 * period_ms, seconds(now - start));
     previous = now;
     s.tick(now, seconds(now - start), on_event);
     ++s.result.ticks;
@@ -207,6 +213,7 @@ GuidanceResult GuidanceNode::run(const std::function<bool()>& stop, const EventC
   const double span_s = seconds(previous - start);
   r.rate_hz = r.ticks > 1 && span_s > 0.0 ? static_cast<double>(r.ticks - 1) / span_s : 0.0;
   r.max_gap_ms = s.gaps.max_ms();
+  r.max_gap_at_s = s.gaps.max_at_s();
   r.p99_gap_ms = s.gaps.quantile_ms(0.99);
   r.late_ticks = s.gaps.late();
   r.link_ok_at_end = s.link_ok;

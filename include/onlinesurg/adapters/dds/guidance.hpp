@@ -59,6 +59,7 @@ struct GuidanceResult {
   std::uint64_t ticks = 0;          ///< loop iterations (each sent one wrench)
   double rate_hz = 0.0;             ///< (ticks − 1) / (last tick − first tick), Hz
   double max_gap_ms = 0.0;          ///< longest interval between two ticks, ms
+  double max_gap_at_s = 0.0;        ///< when the longest interval ended, s since the start
   double p99_gap_ms = 0.0;          ///< 99th percentile of the intervals (0.05 ms bins), ms
   std::uint64_t late_ticks = 0;     ///< intervals over twice the period
   std::uint64_t force_sent = 0;     ///< guide wrenches the master's guard accepted and sent

@@ -1,0 +1,155 @@
+// Multi-process (issue 12, Tests): the simulated robot server (`node robot --haptic`: the PSM
+// and the MTM) and the guidance node (`node guide`) run as separate processes on loopback UDP
+// (CYCLONEDDS_URI from CTest) for ONLINESURG_NODE_TEST_SECONDS (10 in the CTest entry
+// adapters_dds.multi_process, label multi_process), this process listening to /MTM/servo_cf.
+// It checks:
+//  1. the guidance loop keeps 1 kHz: the node's own measured rate within 10 % (≥ 900 Hz; a
+//     2-core machine shared with other jobs loses a few ticks to descheduling), its largest gap
+//     between ticks under the master's command timeout (50 ms: the master never goes without a
+//     valid command), p99 gap ≤ 5 ms;
+//  2. no command is executed past its timeout: the master's server executed only what its
+//     guard accepted (every refusal is a stale one, counted, none executed);
+//  3. stopping the robot server (SIGTERM: the process ends, its samples stop) makes the guidance
+//     node report the disconnection and command zero force within 50 ms, measured here from the
+//     signal to the first zero wrench this subscriber receives; every wrench after it is zero.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "adapters_dds/child_process.hpp"
+#include "adapters_dds/dds_test_env.hpp"
+#include "onlinesurg/adapters/dds/transport.hpp"
+#include "onlinesurg/testing/temp_dir.hpp"
+
+namespace onlinesurg::adapters_dds {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+using testing::Child;
+using testing::cli_path;
+using testing::ensure_loopback_config;
+using testing::test_domain;
+using testing::wait_until;
+
+/// The run's length from ONLINESURG_NODE_TEST_SECONDS; 0 when unset (the test is then skipped:
+/// the CTest entry adapters_dds.multi_process sets it, so that the discovered copy does not run
+/// the same 10 s twice).
+double run_seconds() {
+  const char* s = std::getenv("ONLINESURG_NODE_TEST_SECONDS");
+  return s != nullptr ? std::atof(s) : 0.0;
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+struct Wrench {
+  Clock::time_point at;
+  bool zero = false;
+};
+
+TEST(NodeGuideTest, GuidanceKeepsItsRateAndLetsGoWithinFiftyMsOfTheRobotServer) {
+  const double seconds = run_seconds();
+  if (seconds <= 0.0)
+    GTEST_SKIP() << "run by ctest -L multi_process (adapters_dds.multi_process sets "
+                    "ONLINESURG_NODE_TEST_SECONDS)";
+  if (cli_path().empty() || ::access(cli_path().c_str(), X_OK) != 0)
+    GTEST_SKIP() << "onlinesurg CLI not built: " << cli_path();
+  const Participant participant(((void)ensure_loopback_config(), test_domain()));
+  const std::string ns = "onlinesurg_guide_" + std::to_string(::getpid());
+  const std::string arm = ns + "/PSM1", master = ns + "/MTMR";
+  std::mutex mutex;
+  std::vector<Wrench> seen;
+  seen.reserve(static_cast<std::size_t>(seconds * 2000) + 20000);
+  Subscriber<WrenchStamped> wrenches(participant, "/" + master + "/servo_cf",
+                                     [&](const WrenchStamped& m) {
+                                       const std::scoped_lock lock(mutex);
+                                       seen.push_back({Clock::now(), m.wrench.isZero()});
+                                     });
+  const std::filesystem::path dir = onlinesurg::testing::make_temp_dir();
+  const std::string robot_out = (dir / "robot.json").string();
+  const std::string guide_out = (dir / "guide.json").string();
+  const std::string domain = std::to_string(test_domain());
+  Child robot({cli_path(), "-q", "node", "robot", "--arm", arm, "--haptic", master, "--domain",
+               domain, "--duration-s", "600", "--json"},
+              robot_out);
+  ASSERT_GT(robot.pid(), 0);
+  // The guide runs `seconds` after its start plus the time it takes to see the kill.
+  Child guide(
+      {cli_path(), "-q", "node", "guide", "--tool-topic", "/" + arm + "/measured_cp", "--master",
+       master, "--domain", domain, "--duration-s", std::to_string(seconds + 2.0), "--json"},
+      guide_out);
+  ASSERT_GT(guide.pid(), 0);
+  const auto count = [&] {
+    const std::scoped_lock lock(mutex);
+    return std::count_if(seen.begin(), seen.end(), [](const Wrench& w) { return !w.zero; });
+  };
+  ASSERT_TRUE(wait_until([&] { return count() > 100; }, 30s)) << "no guide force arrived";
+  const auto started = Clock::now();
+  std::this_thread::sleep_until(started + std::chrono::duration<double>(seconds - 0.5));
+
+  robot.signal(SIGTERM);
+  const auto killed = Clock::now();
+  const auto robot_status = robot.wait(30s);
+  ASSERT_TRUE(robot_status.has_value() && WIFEXITED(*robot_status) &&
+              WEXITSTATUS(*robot_status) == 0);
+  const auto guide_status = guide.wait(60s);
+  ASSERT_TRUE(guide_status.has_value() && WIFEXITED(*guide_status) &&
+              WEXITSTATUS(*guide_status) == 0);
+  std::vector<Wrench> all;
+  {
+    const std::scoped_lock lock(mutex);
+    all = seen;
+  }
+  const auto first_zero = std::find_if(all.begin(), all.end(),
+                                       [&](const Wrench& w) { return w.at > killed && w.zero; });
+  ASSERT_NE(first_zero, all.end()) << "no zero force after the robot server stopped";
+  const double kill_to_zero_ms =
+      std::chrono::duration<double, std::milli>(first_zero->at - killed).count();
+  const auto after = std::count_if(first_zero, all.end(), [](const Wrench& w) { return !w.zero; });
+
+  const nlohmann::json g = read_json(guide_out);
+  const nlohmann::json r = read_json(robot_out);
+  std::printf(
+      "guide: %.1f s, %.1f Hz, max gap %.2f ms, p99 %.2f ms, %llu late; kill → zero force %.1f "
+      "ms (node: disconnected at %.3f s)\n",
+      g["ran_s"].get<double>(), g["rate_hz"].get<double>(), g["max_gap_ms"].get<double>(),
+      g["p99_gap_ms"].get<double>(), g["late_ticks"].get<unsigned long long>(), kill_to_zero_ms,
+      g["first_disconnect_s"].get<double>());
+  // 3. disconnection reported and zero force within 50 ms, and zero from then on.
+  EXPECT_LT(kill_to_zero_ms, 50.0);
+  EXPECT_EQ(after, 0) << "a non-zero force after the first zero";
+  EXPECT_GE(g["disconnections"].get<int>(), 1);
+  EXPECT_FALSE(g["link_ok_at_end"].get<bool>());
+  EXPECT_TRUE(g["engaged"].get<bool>());
+  // 1. the loop's rate.
+  EXPECT_GE(g["rate_hz"].get<double>(), 900.0);
+  EXPECT_LE(g["rate_hz"].get<double>(), 1010.0);
+  EXPECT_LT(g["max_gap_ms"].get<double>(), 50.0);
+  EXPECT_LE(g["p99_gap_ms"].get<double>(), 5.0);
+  // 2. the master's server executed only what its guard accepted; every refusal a stale one.
+  const nlohmann::json& h = r["haptic"];
+  EXPECT_EQ(h["name"], master);
+  EXPECT_GT(h["executed"].get<std::uint64_t>(), static_cast<std::uint64_t>(900 * (seconds - 1)));
+  EXPECT_EQ(h["executed"], h["device_counters"]["accepted"]);
+  EXPECT_EQ(h["executed"].get<std::uint64_t>() + h["refused"].get<std::uint64_t>(),
+            h["servo_cf"].get<std::uint64_t>());
+  EXPECT_EQ(h["refused"], h["device_counters"]["stale"]);
+  EXPECT_EQ(h["transport_refused"], 0);
+  EXPECT_LE(h["servo_cf"].get<std::uint64_t>(),
+            g["force_sent"].get<std::uint64_t>() + g["zero_sent"].get<std::uint64_t>() + 1);
+}
+
+}  // namespace
+}  // namespace onlinesurg::adapters_dds
