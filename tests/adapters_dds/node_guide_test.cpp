@@ -151,5 +151,48 @@ TEST(NodeGuideTest, GuidanceKeepsItsRateAndLetsGoWithinFiftyMsOfTheRobotServer) 
             g["force_sent"].get<std::uint64_t>() + g["zero_sent"].get<std::uint64_t>() + 1);
 }
 
+/// `onlinesurg -q node guide <extra> --domain D`; the exit code once it ended (−1: it did not).
+int run_guide(const std::vector<std::string>& extra, const std::string& stdout_path = "") {
+  std::vector<std::string> args = {cli_path(), "-q",       "node",
+                                   "guide",    "--domain", std::to_string(test_domain())};
+  args.insert(args.end(), extra.begin(), extra.end());
+  Child child(args, stdout_path);
+  const auto status = child.wait(60s);
+  return status && WIFEXITED(*status) ? WEXITSTATUS(*status) : -1;
+}
+
+TEST(NodeGuideCli, APathFileIsGuidedAlongAndBadOptionsExitTwo) {
+  if (cli_path().empty() || ::access(cli_path().c_str(), X_OK) != 0)
+    GTEST_SKIP() << "onlinesurg CLI not built: " << cli_path();
+  const std::filesystem::path dir = onlinesurg::testing::make_temp_dir();
+  const std::string csv = (dir / "path.csv").string();
+  std::ofstream(csv) << "x_mm,y_mm\n0,0\n30,0\n30,40\n";  // chord length 30 + 40 = 70 mm
+  const std::string out = (dir / "guide.json").string();
+  const std::string ns = "onlinesurg_cli_" + std::to_string(::getpid());
+  // No master anywhere: 0.3 s of zero force, exit 0, the path's chord length reported.
+  ASSERT_EQ(run_guide({"--path", csv, "--master", ns + "/MTMR", "--tool-topic",
+                       "/" + ns + "/PSM1/measured_cp", "--duration-s", "0.3", "--json"},
+                      out),
+            0);
+  const nlohmann::json g = read_json(out);
+  EXPECT_NEAR(g["path_length_mm"].get<double>(), 70.0, 1e-9);
+  EXPECT_FALSE(g["engaged"].get<bool>());
+  EXPECT_EQ(g["force_sent"], 0);
+  EXPECT_EQ(g["zero_sent"], g["ticks"]);
+  EXPECT_EQ(g["servo_cf_topic"], "/" + ns + "/MTMR/servo_cf");
+  const std::string repeated = (dir / "repeated.csv").string();
+  std::ofstream(repeated) << "0,0\n0,0\n1,1\n";
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--rate-hz", "0"},
+                                              {"--input-timeout-ms", "0"},
+                                              {"--input-timeout-ms", "5000"},
+                                              {"--duration-s", "-1"},
+                                              {"--tool-topic", "no_slash"},
+                                              {"--master", "MTM R"},
+                                              {"--path", (dir / "missing.csv").string()},
+                                              {"--path", repeated}}) {
+    EXPECT_EQ(run_guide(bad), 2) << bad[0] << " " << bad[1];
+  }
+}
+
 }  // namespace
 }  // namespace onlinesurg::adapters_dds
