@@ -123,8 +123,9 @@ void run_robot(const Context& context, const RobotArgs& a) {
   }
   if (!context.quiet)
     std::fprintf(stderr,
-                 "node robot: simulated six-axis arm on /%s/{measured_js,measured_cp,"
-                 "operating_state} at %g Hz, serving /%s/{servo_jp,servo_cp,servo_cv}, DDS domain "
+                 "node robot: simulated six-axis arm on /%s/{measured_js,measured_cp,measured_cv,"
+                 "setpoint_js,setpoint_cp,operating_state} at %g Hz, serving "
+                 "/%s/{servo_jp,servo_cp,servo_cv}, DDS domain "
                  "%u; SIGINT/SIGTERM stops\n",
                  a.arm.c_str(), a.rate_hz, a.arm.c_str(), a.domain);
   if (!context.quiet && haptic)
@@ -284,7 +285,8 @@ void add_node_commands(CLI::App& app, Context& context) {
   CLI::App* robot = group->add_subcommand(
       "robot",
       "A simulated robot arm (the six-axis arm) as a DDS device server with the dVRK's topics: "
-      "publishes /ARM/measured_js, measured_cp (m) and operating_state, executes /ARM/servo_jp, "
+      "publishes /ARM/measured_js, measured_cp (m), measured_cv, setpoint_js, setpoint_cp and "
+      "operating_state, executes /ARM/servo_jp, "
       "servo_cp and servo_cv commands younger than 50 ms (older ones are refused and counted). "
       "Runs until SIGINT/SIGTERM (exit 0) or --duration-s; prints what it did");
   robot->add_option("--arm", args->arm, "Arm name, the topics' namespace (PSM1, PSM2, ECM, …)");
