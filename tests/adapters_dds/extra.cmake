@@ -22,11 +22,13 @@ if(TARGET onlinesurg_cli)
 endif()
 # The multi-process test of the guidance chain (node_guide_test.cpp): robot server and guidance
 # node as processes for 10 s (ONLINESURG_NODE_TEST_SECONDS; the copy gtest_discover_tests finds
-# skips, so the 10 s run once). `ctest -L multi_process` finds it.
+# skips, so the 10 s run once). `ctest -L multi_process` finds it. Run alone (RUN_SERIAL): its
+# timing bounds (1 kHz, gaps under 50 ms) are about the node, not about a machine busy with
+# other tests.
 if(TARGET onlinesurg_cli)
   add_test(NAME adapters_dds.multi_process
            COMMAND $<TARGET_FILE:${target}> --gtest_filter=NodeGuideTest.*)
   set_tests_properties(adapters_dds.multi_process PROPERTIES
-    LABELS "adapters_dds;multi_process" TIMEOUT 180
+    LABELS "adapters_dds;multi_process" TIMEOUT 180 RUN_SERIAL TRUE
     ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml;ONLINESURG_NODE_TEST_SECONDS=10")
 endif()
