@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "adapters_dds/dds_test_env.hpp"
+#include "adapters_dds/fake_haptic.hpp"
 #include "onlinesurg/adapters/dds/units.hpp"
 #include "onlinesurg/control/path.hpp"
 #include "onlinesurg/core/error.hpp"
@@ -30,45 +31,6 @@ using testing::ensure_loopback_config;
 using testing::test_domain;
 using testing::unique_topic;
 using testing::wait_until;
-
-/// A master whose stylus does not move; it answers until told not to and executes every fresh
-/// wrench.
-class StillMaster final : public adapters::HapticInterface {
- public:
-  StillMaster() : guard_(adapters::SafetyOptions{.command_timeout = 500ms}) {
-    pose_.translation() << 3.0, -4.0, 0.0;  // mm
-  }
-  [[nodiscard]] std::string name() const override { return "MTMR"; }
-  adapters::Sample<Eigen::Isometry3d> measured_cp() override {
-    const std::scoped_lock lock(mutex_);
-    if (!responding_) return {pose_, {}, sequence_, ReadStatus::kDisconnected};
-    const auto now = SteadyClock::now();
-    guard_.heard_from_device(now);
-    return {pose_, now, ++sequence_, ReadStatus::kOk};
-  }
-  adapters::Sample<Vector6d> measured_cv() override {
-    return {Vector6d::Zero(), SteadyClock::now(), 1, ReadStatus::kOk};
-  }
-  adapters::CommandStatus servo_cf(const adapters::WrenchCommand& c) override {
-    const std::scoped_lock lock(mutex_);
-    return guard_.check_wrench(c, adapters::Readiness::kReady);
-  }
-  [[nodiscard]] adapters::CommandCounters command_counters() const override {
-    const std::scoped_lock lock(mutex_);
-    return guard_.counters();
-  }
-  void stop_answering() {
-    const std::scoped_lock lock(mutex_);
-    responding_ = false;
-  }
-
- private:
-  mutable std::mutex mutex_;
-  adapters::CommandGuard guard_;
-  Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();
-  std::uint64_t sequence_ = 0;
-  bool responding_ = true;
-};
 
 TEST(GuidanceOptions, Checked) {
   GuidanceOptions o;
@@ -98,7 +60,8 @@ class GuidanceTest : public ::testing::Test {
     ns_ = ns_.substr(0, ns_.size() - 2);  // "onlinesurg_test_<pid>_<n>"
     options_.tool_topic = "/" + ns_ + "/PSM1/measured_cp";
     options_.master = ns_ + "/MTMR";
-    master_ = std::make_shared<StillMaster>();
+    master_ = std::make_shared<testing::FakeHaptic>(
+        Eigen::Isometry3d(Eigen::Translation3d(3.0, -4.0, 0.0)));  // still, at (3, -4, 0) mm
     server_ = std::make_unique<HapticServer>(participant_, master_, [&] {
       HapticServerOptions o;
       o.name = options_.master;
@@ -141,7 +104,7 @@ class GuidanceTest : public ::testing::Test {
   Participant participant_{((void)ensure_loopback_config(), test_domain())};
   std::string ns_;
   GuidanceOptions options_;
-  std::shared_ptr<StillMaster> master_;
+  std::shared_ptr<testing::FakeHaptic> master_;
   std::unique_ptr<HapticServer> server_;
   std::mutex mutex_;
   std::vector<Seen> seen_;
@@ -178,7 +141,7 @@ TEST_F(GuidanceTest, ForceIsTheFixtureOfTheToolOffsetAndZeroOnceTheMasterStops) 
   EXPECT_EQ(f.tail<4>().norm(), 0.0);
 
   // The master stops answering: zero force within input_timeout (20 ms) plus a tick.
-  master_->stop_answering();
+  master_->set_responding(false);
   const auto stopped = SteadyClock::now();
   ASSERT_TRUE(wait_until(
       [&] {

@@ -13,6 +13,7 @@
 #include <mutex>
 
 #include "adapters_dds/dds_test_env.hpp"
+#include "adapters_dds/fake_haptic.hpp"
 #include "onlinesurg/adapters/dds/units.hpp"
 #include "onlinesurg/core/error.hpp"
 
@@ -28,57 +29,15 @@ using testing::test_domain;
 using testing::unique_topic;
 using testing::wait_until;
 
-/// A master with a fixed pose and velocity that answers at every read (a new sample each time)
-/// and keeps the last wrench it executed; its guard is the contract's (generous 500 ms timeout:
-/// a loaded machine delays delivery).
-class FakeHaptic final : public adapters::HapticInterface {
- public:
-  FakeHaptic() : guard_(adapters::SafetyOptions{.command_timeout = 500ms}) {
-    pose_.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(0, 1, 1).normalized()).matrix();
-    pose_.translation() << 12.0, -34.0, 56.0;     // mm
-    velocity_ << 5.0, -6.0, 7.0, 0.1, 0.2, -0.3;  // mm/s, rad/s
-  }
-  [[nodiscard]] std::string name() const override { return "MTMR"; }
-  adapters::Sample<Eigen::Isometry3d> measured_cp() override {
-    const std::scoped_lock lock(mutex_);
-    if (!responding_) return {pose_, {}, sequence_, ReadStatus::kDisconnected};
-    const auto now = SteadyClock::now();
-    guard_.heard_from_device(now);
-    return {pose_, now, ++sequence_, ReadStatus::kOk};
-  }
-  adapters::Sample<Vector6d> measured_cv() override {
-    const std::scoped_lock lock(mutex_);
-    return {velocity_, SteadyClock::now(), sequence_,
-            responding_ ? ReadStatus::kOk : ReadStatus::kDisconnected};
-  }
-  CommandStatus servo_cf(const adapters::WrenchCommand& command) override {
-    const std::scoped_lock lock(mutex_);
-    const CommandStatus status = guard_.check_wrench(command, adapters::Readiness::kReady);
-    if (status == CommandStatus::kAccepted) executed_ = command.value;
-    return status;
-  }
-  [[nodiscard]] adapters::CommandCounters command_counters() const override {
-    const std::scoped_lock lock(mutex_);
-    return guard_.counters();
-  }
-  Vector6d executed() const {
-    const std::scoped_lock lock(mutex_);
-    return executed_;
-  }
-  void set_responding(bool r) {
-    const std::scoped_lock lock(mutex_);
-    responding_ = r;
-  }
-  Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();
-  Vector6d velocity_;
-
- private:
-  mutable std::mutex mutex_;
-  adapters::CommandGuard guard_;
-  std::uint64_t sequence_ = 0;
-  Vector6d executed_ = Vector6d::Constant(-1.0);
-  bool responding_ = true;
-};
+/// The master of these tests: a general pose and velocity, so that units and frames show.
+std::shared_ptr<testing::FakeHaptic> make_master() {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(0, 1, 1).normalized()).matrix();
+  pose.translation() << 12.0, -34.0, 56.0;  // mm
+  Vector6d velocity;
+  velocity << 5.0, -6.0, 7.0, 0.1, 0.2, -0.3;  // mm/s, rad/s
+  return std::make_shared<testing::FakeHaptic>(pose, velocity);
+}
 
 HapticServerOptions server_options(const std::string& name, double rate_hz) {
   HapticServerOptions o;
@@ -102,7 +61,7 @@ class HapticTest : public ::testing::Test {
  protected:
   HapticTest() {
     name_ = unique_topic("MTMR").substr(1);
-    device_ = std::make_shared<FakeHaptic>();
+    device_ = make_master();
     server_ = std::make_unique<HapticServer>(participant_, device_, server_options(name_, 500.0));
     client_ = std::make_unique<DdsHaptic>(participant_, client_options(name_));
     raw_cp_ = std::make_unique<Subscriber<PoseStamped>>(participant_, "/" + name_ + "/measured_cp",
@@ -124,7 +83,7 @@ class HapticTest : public ::testing::Test {
 
   Participant participant_{((void)ensure_loopback_config(), test_domain())};
   std::string name_;
-  std::shared_ptr<FakeHaptic> device_;
+  std::shared_ptr<testing::FakeHaptic> device_;
   std::unique_ptr<HapticServer> server_;
   std::unique_ptr<DdsHaptic> client_;
   std::mutex raw_mutex_;
