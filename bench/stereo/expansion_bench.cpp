@@ -1,12 +1,12 @@
 /// α-expansion at teddy scale (issue 16): the optimiser alone on one view's energy (3.49), cost
 /// volume built outside the timed loop. Energies: a teddy-sized synthetic scene (450×375, 60
 /// labels: slanted background and fronto-parallel objects, census costs, image edge weights as the
-/// CLI builds them), Middlebury tsukuba and, when the shared data hold it, teddy. Counters: energy
-/// reached, cycles, and the CPU seconds of one minimisation (the benchmark's CPU time).
+/// CLI builds them), Middlebury tsukuba and venus (teddy's size) when the shared data hold them.
+/// Counters: energy reached, cycles, and the CPU seconds of one minimisation (the benchmark's CPU
+/// time).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
-#include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <random>
@@ -14,7 +14,7 @@
 
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/stereo.hpp"
-#include "onlinesurg/testing/data.hpp"
+#include "onlinesurg/testing/middlebury.hpp"
 
 namespace {
 using namespace onlinesurg;
@@ -63,8 +63,8 @@ MrfProblem problem_of(const cv::Mat& left, const cv::Mat& right, int labels) {
   return build_problem({left, right, {}}, o);
 }
 
-/// Energy 0: synthetic teddy-sized; 1: tsukuba (16 labels); 2: teddy (60 labels, the 2003
-/// scene's im2/im6 as left.png/right.png under middlebury/teddy). Built once per energy.
+/// Energy 0: synthetic teddy-sized; 1: tsukuba (384×288, 16 labels); 2: venus (434×383, 20
+/// labels, teddy's size) from the shared Middlebury data. Built once per energy.
 const std::optional<MrfProblem>& energy_of(int which) {
   static std::optional<MrfProblem> cache[3];
   static bool built[3] = {};
@@ -74,21 +74,18 @@ const std::optional<MrfProblem>& energy_of(int which) {
       const auto [l, r] = synthetic_teddy_pair(450, 375);
       cache[0] = problem_of(l, r, 60);
     } else {
-      const char* scene = which == 1 ? "tsukuba" : "teddy";
-      const std::filesystem::path dir = testing::shared_data_dir() / "middlebury" / scene;
-      if (std::filesystem::exists(dir / "left.png") && std::filesystem::exists(dir / "right.png"))
-        cache[which] = problem_of(io::read_image(dir / "left.png", io::ImageMode::kColor),
-                                  io::read_image(dir / "right.png", io::ImageMode::kColor),
-                                  which == 1 ? 16 : 60);
+      const testing::MiddleburyScene& scene = testing::kMiddleburyScenes[which - 1];
+      if (const auto pair = testing::load_middlebury(scene))
+        cache[which] = problem_of(pair->left, pair->right, scene.labels);
     }
   }
   return cache[which];
 }
 
 const char* const kEnergyNames[] = {"synthetic 450x375x60", "tsukuba 384x288x16",
-                                    "teddy 450x375x60"};
+                                    "venus 434x383x20"};
 
-/// Arguments: energy (0 synthetic, 1 tsukuba, 2 teddy), path (0 the reference path = the code
+/// Arguments: energy (0 synthetic, 1 tsukuba, 2 venus), path (0 the reference path = the code
 /// before issue 16, 1 the fast path). Both reach the same energy up to min-cut ties.
 void BM_Expansion(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));

@@ -11,6 +11,50 @@
 
 namespace onlinesurg::stereo {
 
+namespace detail {
+/// One node of the Boykov–Kolmogorov search trees. Shared by MaxFlow and GridMaxFlow: the search,
+/// augmentation and adoption are one implementation (max_flow.cpp) over either graph layout.
+struct BkNode {
+  static constexpr int kNone = -1, kTerminal = -2, kOrphan = -3;
+  int parent = kNone;  // arc towards the parent, or kNone (free) / kTerminal / kOrphan
+  int ts = 0;
+  int dist = 0;
+  int32_t tr_cap = 0;  // > 0: residual source→node; < 0: residual node→sink
+  uint8_t arcs = 0;    // GridMaxFlow: bit d set when the neighbour in direction d exists
+  bool is_sink = false;
+  bool active = false;
+};
+
+/// The trees, the active FIFO, the orphans and the flow of one max-flow instance.
+struct BkTrees {
+  std::vector<BkNode> nodes;
+  std::vector<int> queue;
+  std::size_t queue_head = 0;
+  std::vector<int> orphans;
+  int time = 0;
+  int64_t flow = 0;
+
+  /// Adds capacities source→i and i→sink: the common part is flow already, the residual is
+  /// one-sided.
+  void add_terminal(int i, int32_t to_source_side, int32_t to_sink_side) {
+    BkNode& n = nodes[static_cast<size_t>(i)];
+    int64_t cs = to_source_side, ct = to_sink_side;
+    if (n.tr_cap > 0)
+      cs += n.tr_cap;
+    else
+      ct -= n.tr_cap;
+    flow += std::min(cs, ct);
+    n.tr_cap = static_cast<int32_t>(cs - ct);
+  }
+  /// After a solve: source side = in the source tree (the nodes reachable from the source in the
+  /// residual graph, the same set for every maximum flow).
+  [[nodiscard]] bool source_side(int i) const {
+    const BkNode& n = nodes[static_cast<size_t>(i)];
+    return n.parent != BkNode::kNone && !n.is_sink;
+  }
+};
+}  // namespace detail
+
 /// Max-flow on a graph with terminal (t-) links and directed pairs of arcs between nodes.
 /// Not thread-safe; reuse one instance with reset() to keep its storage.
 class MaxFlow {
@@ -28,44 +72,25 @@ class MaxFlow {
   int64_t solve();
   /// After solve(): true when i is on the source side of the minimum cut (reachable from it).
   [[nodiscard]] bool source_side(int i) const;
-  [[nodiscard]] int nodes() const { return static_cast<int>(nodes_.size()); }
+  [[nodiscard]] int nodes() const { return static_cast<int>(bk_.nodes.size()); }
 
  private:
-  static constexpr int kNone = -1, kTerminal = -2, kOrphan = -3;
-  struct Node {
-    int first = -1;
-    int parent = kNone;
-    int ts = 0;
-    int dist = 0;
-    Capacity tr_cap = 0;  // > 0: residual source→node; < 0: residual node→sink
-    bool is_sink = false;
-    bool active = false;
-  };
   struct Arc {
     int head;
     int next;
     Capacity r_cap;
   };
-  [[nodiscard]] int sister(int a) const { return a ^ 1; }
-  void activate(int i);
-  void make_orphan(int i);
-  void augment(int middle);
-  void adopt(int i);
+  friend struct ListTopology;
 
-  std::vector<Node> nodes_;
+  detail::BkTrees bk_;
+  std::vector<int> first_;  // first arc out of each node (-1: none); arcs 2k, 2k+1 are sisters
   std::vector<Arc> arcs_;
-  std::vector<int> queue_;
-  std::size_t queue_head_ = 0;
-  std::vector<int> orphans_;
-  int time_ = 0;
-  int64_t flow_ = 0;
 };
 
-/// The same Boykov–Kolmogorov algorithm specialised to a 4-connected width×height grid (the graph
-/// of every α-expansion move): the four arcs of a node sit at fixed slots 4i+d (d: right, left,
-/// down, up), so no arc lists are built and a node's arcs are contiguous in memory. The graph is
-/// allocated once; clear() zeroes the capacities for the next problem of the same size.
-/// Not thread-safe.
+/// The same Boykov–Kolmogorov algorithm on a 4-connected width×height grid (the graph of every
+/// α-expansion move): the four arcs of a node sit at fixed slots 4i+d (d: right, left, down, up),
+/// so no arc lists are built and a node's arcs are contiguous in memory. The graph is allocated
+/// once; clear() zeroes the capacities for the next problem of the same size. Not thread-safe.
 class GridMaxFlow {
  public:
   using Capacity = int32_t;
@@ -87,41 +112,14 @@ class GridMaxFlow {
   [[nodiscard]] bool source_side(int i) const;
   [[nodiscard]] int width() const { return width_; }
   [[nodiscard]] int height() const { return height_; }
-  [[nodiscard]] int nodes() const { return static_cast<int>(nodes_.size()); }
+  [[nodiscard]] int nodes() const { return static_cast<int>(bk_.nodes.size()); }
 
  private:
-  static constexpr int kNone = -1, kTerminal = -2, kOrphan = -3;
-  struct Node {
-    int parent = kNone;  // arc 4i+d towards the parent, or kNone / kTerminal / kOrphan
-    int ts = 0;
-    int dist = 0;
-    Capacity tr_cap = 0;  // > 0: residual source→node; < 0: residual node→sink
-    uint8_t arcs = 0;     // bit d: the neighbour in direction d exists
-    bool is_sink = false;
-    bool active = false;
-  };
-  [[nodiscard]] int head(int a) const { return (a >> 2) + offset_[a & 3]; }
-  [[nodiscard]] int sister(int a) const { return (head(a) << 2) | ((a & 3) ^ 1); }
-  void activate(int i);
-  void make_orphan(int i);
-  void augment(int middle);
-  [[nodiscard]] Capacity bottleneck(int middle) const;
-  void adopt(int i);
-  /// Saturates the paths source→i→j→sink first (no trees needed): much of a vision graph's flow
-  /// goes through them, and BK then starts from the residual graph.
-  void push_short_paths();
-  [[nodiscard]] int next_active();
-  void grow_and_augment();
+  friend struct GridTopology;
 
   int width_ = 0, height_ = 0;
-  int offset_[4] = {1, -1, 0, 0};
-  std::vector<Node> nodes_;
+  detail::BkTrees bk_;
   std::vector<Capacity> cap_;  // residual capacity of arc 4i+d
-  std::vector<int> queue_;
-  std::size_t queue_head_ = 0;
-  std::vector<int> orphans_;
-  int time_ = 0;
-  int64_t flow_ = 0;
 };
 
 // The per-node setters and the cut query are the inner loop of every expansion move: inline.
@@ -129,18 +127,11 @@ inline void GridMaxFlow::add_terminal(int i, Capacity to_source_side, Capacity t
   check_argument(i >= 0 && i < nodes(), "GridMaxFlow: node ", i, " out of range");
   check_argument(to_source_side >= 0 && to_sink_side >= 0,
                  "GridMaxFlow: terminal capacities must be >= 0");
-  Node& n = nodes_[static_cast<size_t>(i)];
-  int64_t cs = to_source_side, ct = to_sink_side;
-  if (n.tr_cap > 0)
-    cs += n.tr_cap;
-  else
-    ct -= n.tr_cap;
-  flow_ += std::min(cs, ct);
-  n.tr_cap = static_cast<Capacity>(cs - ct);
+  bk_.add_terminal(i, to_source_side, to_sink_side);
 }
 
 inline void GridMaxFlow::set_right(int i, Capacity cap, Capacity reverse_cap) {
-  check_argument(i >= 0 && i < nodes() && (nodes_[static_cast<size_t>(i)].arcs & 1),
+  check_argument(i >= 0 && i < nodes() && (bk_.nodes[static_cast<size_t>(i)].arcs & 1),
                  "GridMaxFlow: no right neighbour of node ", i);
   check_argument(cap >= 0 && reverse_cap >= 0, "GridMaxFlow: edge capacities must be >= 0");
   cap_[4 * static_cast<size_t>(i)] = cap;
@@ -148,7 +139,7 @@ inline void GridMaxFlow::set_right(int i, Capacity cap, Capacity reverse_cap) {
 }
 
 inline void GridMaxFlow::set_down(int i, Capacity cap, Capacity reverse_cap) {
-  check_argument(i >= 0 && i < nodes() && (nodes_[static_cast<size_t>(i)].arcs & 4),
+  check_argument(i >= 0 && i < nodes() && (bk_.nodes[static_cast<size_t>(i)].arcs & 4),
                  "GridMaxFlow: no lower neighbour of node ", i);
   check_argument(cap >= 0 && reverse_cap >= 0, "GridMaxFlow: edge capacities must be >= 0");
   cap_[4 * static_cast<size_t>(i) + 2] = cap;
@@ -157,8 +148,7 @@ inline void GridMaxFlow::set_down(int i, Capacity cap, Capacity reverse_cap) {
 
 inline bool GridMaxFlow::source_side(int i) const {
   check_argument(i >= 0 && i < nodes(), "GridMaxFlow: node ", i, " out of range");
-  const Node& n = nodes_[static_cast<size_t>(i)];
-  return n.parent != kNone && !n.is_sink;
+  return bk_.source_side(i);
 }
 
 }  // namespace onlinesurg::stereo
