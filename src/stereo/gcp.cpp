@@ -8,6 +8,7 @@
 #include <memory>
 #include <nanoflann.hpp>
 #include <numeric>
+#include <optional>
 
 #include "onlinesurg/core/error.hpp"
 
@@ -131,21 +132,18 @@ std::vector<std::vector<size_t>> cluster_gcps(const std::vector<GroundControlPoi
   std::iota(parent.begin(), parent.end(), size_t{0});
   for (const Cell& c : cells)
     for (size_t i : c.ids) parent[find(parent, i)] = find(parent, c.ids.front());
-  const auto cell_at = [&](std::int64_t cx, std::int64_t cy) -> Cell* {
-    const auto it =
-        std::lower_bound(cells.begin(), cells.end(), std::pair{cx, cy},
-                         [](const Cell& c, const std::pair<std::int64_t, std::int64_t>& k) {
-                           return std::pair{c.cx, c.cy} < k;
-                         });
-    return it != cells.end() && it->cx == cx && it->cy == cy ? &*it : nullptr;
+  const auto first_at_or_after = [&](std::int64_t cx, std::int64_t cy) {
+    return std::lower_bound(cells.begin(), cells.end(), std::pair{cx, cy},
+                            [](const Cell& c, const std::pair<std::int64_t, std::int64_t>& k) {
+                              return std::pair{c.cx, c.cy} < k;
+                            });
   };
   const double r2 = radius * radius;
   for (Cell& a : cells) {
+    // Cells are sorted by (cx, cy): those of one column dx within dy ∈ [-3, 3] are contiguous.
     for (std::int64_t dx = 0; dx <= 3; ++dx) {
-      for (std::int64_t dy = -3; dy <= 3; ++dy) {
-        if (dx == 0 && dy <= 0) continue;  // each pair of cells once
-        Cell* b = cell_at(a.cx + dx, a.cy + dy);
-        if (b == nullptr) continue;
+      for (auto b = first_at_or_after(a.cx + dx, a.cy + (dx == 0 ? 1 : -3));
+           b != cells.end() && b->cx == a.cx + dx && b->cy <= a.cy + 3; ++b) {
         const size_t ra = find(parent, a.ids.front()), rb = find(parent, b->ids.front());
         if (ra != rb && cells_touch(gcps, a, *b, r2)) parent[ra] = rb;
       }
@@ -262,10 +260,124 @@ void check_gcps(const std::vector<GroundControlPoint>& gcps, int width, int heig
   }
 }
 
-}  // namespace
+/// GCPs bucketed in square cells of side `side` px (CSR), for the k nearest GCPs of every pixel
+/// tile by tile: a tile (one cell's pixels) gathers once the GCPs that can be among the k nearest
+/// of any of its pixels, and each pixel then picks its k from those few. Exact: the k-th nearest
+/// distance of a pixel p is at most d_k(c) + h, where d_k(c) bounds the k-th distance from the
+/// tile centre c (the k-th of the GCPs gathered so far) and h is the tile's half-diagonal, and
+/// every GCP within that of the tile is a candidate.
+class TileNeighbours {
+ public:
+  TileNeighbours(const std::vector<GroundControlPoint>& gcps, int width, int height, size_t k)
+      : gcps_(gcps), k_(k) {
+    // About one GCP per tile for k = 4: smaller tiles have fewer candidates per pixel, larger
+    // ones fewer candidate lists (measured on the 4-px pattern grid: side 3 is fastest).
+    const double spacing =
+        0.7 * std::sqrt(double(width) * height * double(k) / (4.0 * gcps.size()));
+    side_ = static_cast<int>(std::clamp(std::lround(spacing), 2L, 64L));
+    cols_ = (width + side_ - 1) / side_;
+    rows_ = (height + side_ - 1) / side_;
+    offsets_.assign(static_cast<size_t>(cols_) * static_cast<size_t>(rows_) + 1, 0);
+    for (const GroundControlPoint& g : gcps) ++offsets_[cell_of(g) + 1];
+    for (size_t c = 1; c < offsets_.size(); ++c) offsets_[c] += offsets_[c - 1];
+    ids_.resize(gcps.size());
+    std::vector<uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
+    for (size_t i = 0; i < gcps.size(); ++i) ids_[fill[cell_of(gcps[i])]++] = uint32_t(i);
+  }
+  [[nodiscard]] int side() const { return side_; }
 
-GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, int height,
-                        const GcpOptions& options) {
+  /// The candidates of the tile of cell (tx, ty), or false when a k-d tree should answer its
+  /// pixels instead (GCPs too sparse around it or too dense in it: both only in odd layouts).
+  bool candidates(int tx, int ty, std::vector<uint32_t>& out) {
+    const double x0 = tx * side_, y0 = ty * side_;
+    const double cx = x0 + (side_ - 1) / 2.0, cy = y0 + (side_ - 1) / 2.0;
+    const double h = (side_ - 1) * std::sqrt(0.5);
+    near_.clear();
+    gathered_.clear();
+    int ring = 0;
+    for (; near_.size() < k_; ++ring) {
+      if (ring > kMaxGatherRing) return false;
+      each_in_ring(tx, ty, ring, [&](uint32_t i) {
+        const double dx = gcps_[i].x - cx, dy = gcps_[i].y - cy;
+        near_.push_back(dx * dx + dy * dy);
+        gathered_.push_back(i);
+      });
+    }
+    std::nth_element(near_.begin(), near_.begin() + static_cast<long>(k_ - 1), near_.end());
+    const double reach = (std::sqrt(near_[k_ - 1]) + h) * (1 + 1e-9) + 1e-9;
+    const int last_ring = static_cast<int>(reach / side_) + 1;
+    if (last_ring > 2 * kMaxGatherRing) return false;
+    for (; ring <= last_ring; ++ring) {  // the rings not gathered yet
+      each_in_ring(tx, ty, ring, [&](uint32_t i) { gathered_.push_back(i); });
+      if (gathered_.size() > 4 * (kMaxCandidates + k_)) return false;
+    }
+    const double x1 = x0 + side_ - 1, y1 = y0 + side_ - 1;
+    out.clear();
+    for (const uint32_t i : gathered_) {
+      const double dx = std::max({x0 - gcps_[i].x, 0.0, gcps_[i].x - x1});
+      const double dy = std::max({y0 - gcps_[i].y, 0.0, gcps_[i].y - y1});
+      if (dx * dx + dy * dy <= reach * reach) out.push_back(i);
+    }
+    if (out.size() > kMaxCandidates + k_) return false;
+    return true;
+  }
+
+ private:
+  static constexpr int kMaxGatherRing = 12;
+  static constexpr size_t kMaxCandidates = 192;
+
+  [[nodiscard]] size_t cell_of(const GroundControlPoint& g) const {
+    const int cx = std::min(static_cast<int>(g.x / side_), cols_ - 1);
+    const int cy = std::min(static_cast<int>(g.y / side_), rows_ - 1);
+    return static_cast<size_t>(cy) * static_cast<size_t>(cols_) + static_cast<size_t>(cx);
+  }
+  /// Calls visit(i) for the GCPs of the cells at Chebyshev distance `ring` from (tx, ty).
+  template <typename Visit>
+  void each_in_ring(int tx, int ty, int ring, Visit&& visit) const {
+    for (int y = ty - ring; y <= ty + ring; ++y) {
+      if (y < 0 || y >= rows_) continue;
+      const bool edge_row = y == ty - ring || y == ty + ring;
+      for (int x = tx - ring; x <= tx + ring; x += edge_row || ring == 0 ? 1 : 2 * ring) {
+        if (x < 0 || x >= cols_) continue;
+        const size_t c = static_cast<size_t>(y) * static_cast<size_t>(cols_) + x;
+        for (uint32_t k = offsets_[c]; k < offsets_[c + 1]; ++k) visit(ids_[k]);
+      }
+    }
+  }
+
+  const std::vector<GroundControlPoint>& gcps_;
+  size_t k_;
+  int side_ = 2, cols_ = 0, rows_ = 0;
+  std::vector<uint32_t> offsets_, ids_;
+  std::vector<double> near_;
+  std::vector<uint32_t> gathered_;
+};
+
+/// The k nearest of `candidates` to (x, y) by (squared distance, index), ascending, as the k-d
+/// tree returns them (its order among exactly equal distances may differ).
+size_t nearest_of(const std::vector<GroundControlPoint>& gcps,
+                  const std::vector<uint32_t>& candidates, int x, int y, size_t k, size_t* idx,
+                  double* dist2) {
+  size_t found = 0;
+  for (const uint32_t i : candidates) {
+    const double dx = x - gcps[i].x, dy = y - gcps[i].y;
+    const double d = dx * dx + dy * dy;
+    if (found == k && !(d < dist2[k - 1] || (d == dist2[k - 1] && i < idx[k - 1]))) continue;
+    size_t j = found < k ? found++ : k - 1;
+    for (; j > 0 && (d < dist2[j - 1] || (d == dist2[j - 1] && i < idx[j - 1])); --j) {
+      dist2[j] = dist2[j - 1];
+      idx[j] = idx[j - 1];
+    }
+    dist2[j] = d;
+    idx[j] = i;
+  }
+  return found;
+}
+
+/// The dense prior, the k nearest GCPs of each pixel from TileNeighbours (`tiles`) or from a k-d
+/// tree query per pixel (the implementation before, kept as the reference).
+GcpPrior propagate(const std::vector<GroundControlPoint>& gcps, int width, int height,
+                   const GcpOptions& options, bool tiles) {
   std::string why;
   if (!options.is_valid(&why)) throw InvalidArgument("GcpOptions: " + why);
   check_gcps(gcps, width, height);
@@ -276,8 +388,7 @@ GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, 
   if (gcps.empty()) return prior;
 
   Cloud cloud{&gcps};
-  Tree tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  tree.buildIndex();
+  std::optional<Tree> tree;  // built when first needed
   const std::vector<Gaussian> gaussians = cluster_gaussians(gcps, options);
   prior.clusters = static_cast<int>(gaussians.size());
   const GaussianGrid grid(gaussians, width, height, options.ellipse_sigmas);
@@ -285,25 +396,58 @@ GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, 
   const size_t k = std::min<size_t>(static_cast<size_t>(options.neighbours), gcps.size());
   std::vector<size_t> idx(k);
   std::vector<double> dist2(k);
-  for (int y = 0; y < height; ++y) {
-    float* gd = prior.disparity.ptr<float>(y);
-    float* gc = prior.confidence.ptr<float>(y);
-    for (int x = 0; x < width; ++x) {
-      const double q[2] = {static_cast<double>(x), static_cast<double>(y)};
-      const size_t found = tree.knnSearch(q, k, idx.data(), dist2.data());
-      double num = 0, den = 0, conf = 0;
-      for (size_t i = 0; i < found; ++i) {
-        const double wq = 1.0 / (1.0 + dist2[i] * dist2[i]);  // (3.58): 1 / (1 + (‖p-q‖²)²)
-        num += wq * gcps[idx[i]].disparity;
-        den += wq;
-        conf += wq * gcps[idx[i]].confidence;
-      }
-      gd[x] = static_cast<float>(num / den);  // (3.57)
-      const double c = cluster_confidence(gaussians, grid, x, y, options.ellipse_sigmas);
-      gc[x] = static_cast<float>(c * (conf / den));
+  auto pixel = [&](int x, int y, size_t found) {
+    double num = 0, den = 0, conf = 0;
+    for (size_t i = 0; i < found; ++i) {
+      const double wq = 1.0 / (1.0 + dist2[i] * dist2[i]);  // (3.58): 1 / (1 + (‖p-q‖²)²)
+      num += wq * gcps[idx[i]].disparity;
+      den += wq;
+      conf += wq * gcps[idx[i]].confidence;
+    }
+    prior.disparity.at<float>(y, x) = static_cast<float>(num / den);  // (3.57)
+    const double c = cluster_confidence(gaussians, grid, x, y, options.ellipse_sigmas);
+    prior.confidence.at<float>(y, x) = static_cast<float>(c * (conf / den));
+  };
+  auto by_tree = [&](int x, int y) {
+    if (!tree) {
+      tree.emplace(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+      tree->buildIndex();
+    }
+    const double q[2] = {static_cast<double>(x), static_cast<double>(y)};
+    pixel(x, y, tree->knnSearch(q, k, idx.data(), dist2.data()));
+  };
+  if (!tiles) {
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x) by_tree(x, y);
+    return prior;
+  }
+  TileNeighbours neighbours(gcps, width, height, k);
+  const int s = neighbours.side();
+  std::vector<uint32_t> candidates;
+  for (int ty = 0; ty * s < height; ++ty) {
+    for (int tx = 0; tx * s < width; ++tx) {
+      const bool ok = neighbours.candidates(tx, ty, candidates);
+      for (int y = ty * s; y < std::min(height, (ty + 1) * s); ++y)
+        for (int x = tx * s; x < std::min(width, (tx + 1) * s); ++x)
+          if (ok)
+            pixel(x, y, nearest_of(gcps, candidates, x, y, k, idx.data(), dist2.data()));
+          else
+            by_tree(x, y);
     }
   }
   return prior;
+}
+
+}  // namespace
+
+GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width, int height,
+                        const GcpOptions& options) {
+  return propagate(gcps, width, height, options, true);
+}
+
+GcpPrior detail::propagate_gcps_reference(const std::vector<GroundControlPoint>& gcps, int width,
+                                          int height, const GcpOptions& options) {
+  return propagate(gcps, width, height, options, false);
 }
 
 double gcp_energy(double d, double prior, double confidence, double gamma, int labels) {
@@ -375,6 +519,7 @@ void add_gcp_energy(CostVolume& volume, const GcpPrior& prior, const GcpOptions&
   const int L = volume.labels;
   // (3.61) low-confidence branch: one constant for every label.
   const long flat = std::lround(options.lambda * gcp_energy(0, 0, 0, 1, L));
+  const int flat_cost = static_cast<int>(std::min<long>(flat, kMaxUnaryCost));  // same clamp
   const RoundedStudentT rounded(options.lambda, largest_argument(prior, L, options.gamma));
   for (int y = 0; y < volume.height; ++y) {
     const float* gd = prior.disparity.ptr<float>(y);
@@ -383,8 +528,9 @@ void add_gcp_energy(CostVolume& volume, const GcpPrior& prior, const GcpOptions&
       const double g = gd[x], c = gc[x];
       int16_t* cost = &volume.at(x, y, 0);
       if (!(c > options.gamma && std::isfinite(g))) {
+        // int, not long: the compiler vectorises this loop (the common branch without clusters).
         for (int d = 0; d < L; ++d)
-          cost[d] = static_cast<int16_t>(std::clamp<long>(cost[d] + flat, 0, kMaxUnaryCost));
+          cost[d] = static_cast<int16_t>(std::clamp(cost[d] + flat_cost, 0, kMaxUnaryCost));
         continue;
       }
       // Labels at and above d̃ upwards, those below it downwards: |d - d̃| grows along each walk.

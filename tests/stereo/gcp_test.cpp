@@ -119,6 +119,55 @@ TEST(GcpPrior, MatchesBruteForceOnClumpedGcps) {
   }
 }
 
+/// GCPs as the pattern decoder gives them: one per cell of a jittered `step`-px grid.
+std::vector<GroundControlPoint> grid_gcps(int w, int h, double step, double jitter, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> j(-jitter, jitter), ud(0, 15), uc(0.2, 1);
+  std::vector<GroundControlPoint> g;
+  for (double y = 1 + jitter; y < h - 1 - jitter; y += step)
+    for (double x = 1 + jitter; x < w - 1 - jitter; x += step)
+      g.push_back({x + j(rng), y + j(rng), ud(rng), uc(rng)});
+  return g;
+}
+
+TEST(GcpPrior, TiledNeighboursEqualTheKdTreeReference) {
+  const int w = 97, h = 61;  // not a multiple of any tile side
+  const std::vector<std::vector<GroundControlPoint>> layouts = {
+      grid_gcps(w, h, 4, 0.5, 1),
+      grid_gcps(w, h, 9, 2.0, 2),
+      clumped_gcps(w, h, 3),
+      {{3.5, 4.25, 7, 1}, {90, 50, 2, 0.5}, {40.5, 20, 11, 1}},  // fewer GCPs than k
+      {{0, 0, 3, 1}, {96, 60, 9, 1}, {96, 0, 1, 1}, {0, 60, 5, 1}, {48, 30, 8, 1}}};
+  for (size_t l = 0; l < layouts.size(); ++l) {
+    for (const int k : {1, 4, 9}) {
+      GcpOptions o;
+      o.neighbours = k;
+      const GcpPrior tiled = propagate_gcps(layouts[l], w, h, o);
+      const GcpPrior reference = detail::propagate_gcps_reference(layouts[l], w, h, o);
+      EXPECT_EQ(tiled.clusters, reference.clusters);
+      // Same neighbours, same summation order: equal up to the float rounding of the output.
+      EXPECT_LE(cv::norm(tiled.disparity, reference.disparity, cv::NORM_INF), 1e-5)
+          << "layout " << l << " k " << k;
+      EXPECT_LE(cv::norm(tiled.confidence, reference.confidence, cv::NORM_INF), 1e-6)
+          << "layout " << l << " k " << k;
+    }
+  }
+}
+
+TEST(GcpPrior, TiledNeighboursBreakDistanceTiesByIndexAsBruteForce) {
+  // GCPs on integer positions 3 px apart: most pixels have equidistant GCPs at the k-th place,
+  // where the k-d tree's choice is its traversal order; the tiled search takes the lower index.
+  std::vector<GroundControlPoint> g = grid_gcps(40, 31, 3, 0, 5);
+  for (const int k : {2, 4, 5}) {
+    GcpOptions o;
+    o.neighbours = k;
+    const GcpPrior tiled = propagate_gcps(g, 40, 31, o);
+    const GcpPrior slow = brute_force_prior(g, 40, 31, o);
+    EXPECT_LT(cv::norm(tiled.disparity, slow.disparity, cv::NORM_INF), 1e-4) << "k " << k;
+    EXPECT_LT(cv::norm(tiled.confidence, slow.confidence, cv::NORM_INF), 1e-5) << "k " << k;
+  }
+}
+
 /// CPU seconds of propagate_gcps (not wall time: the machine may be busy with other jobs).
 double seconds_to_propagate(const std::vector<GroundControlPoint>& g, int w, int h) {
   const std::clock_t start = std::clock();

@@ -39,12 +39,18 @@ struct GcpPrior {
   int clusters = 0;  ///< clusters with a Gaussian
 };
 
-/// (3.57)-(3.59) on a width × height grid. Throws InvalidArgument for GCPs outside the image or
+/// (3.57)-(3.59) on a width × height grid. The k nearest GCPs of each pixel come from candidate
+/// lists built once per small tile of pixels (exact; a k-d tree answers tiles with unusually
+/// sparse or dense GCPs around them). Throws InvalidArgument for GCPs outside the image or
 /// with non-finite values.
 [[nodiscard]] GcpPrior propagate_gcps(const std::vector<GroundControlPoint>& gcps, int width,
                                       int height, const GcpOptions& options);
 
 namespace detail {
+/// propagate_gcps as first written (a k-d tree query per pixel): the reference the tiled search
+/// is tested against. Equal to it up to the order of exactly equidistant GCPs.
+[[nodiscard]] GcpPrior propagate_gcps_reference(const std::vector<GroundControlPoint>& gcps,
+                                                int width, int height, const GcpOptions& options);
 /// add_gcp_energy as first written (lround(λ ψ_gcp) per entry, a logarithm each): the reference
 /// the threshold form is tested against.
 void add_gcp_energy_reference(CostVolume& volume, const GcpPrior& prior, const GcpOptions& options);
