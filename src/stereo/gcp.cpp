@@ -266,14 +266,20 @@ void check_gcps(const std::vector<GroundControlPoint>& gcps, int width, int heig
 /// distance of a pixel p is at most d_k(c) + h, where d_k(c) bounds the k-th distance from the
 /// tile centre c (the k-th of the GCPs gathered so far) and h is the tile's half-diagonal, and
 /// every GCP within that of the tile is a candidate.
+struct Candidate {
+  double from_centre;  ///< distance to the tile centre
+  uint32_t id;
+  double x, y;
+};
+
 class TileNeighbours {
  public:
   TileNeighbours(const std::vector<GroundControlPoint>& gcps, int width, int height, size_t k)
       : gcps_(gcps), k_(k) {
-    // About one GCP per tile for k = 4: smaller tiles have fewer candidates per pixel, larger
-    // ones fewer candidate lists (measured on the 4-px pattern grid: side 3 is fastest).
+    // Tiles about half the GCP spacing for k = 4: smaller tiles have fewer candidates per pixel,
+    // larger ones fewer candidate lists (measured on the 4-px pattern grid: side 2 is fastest).
     const double spacing =
-        0.7 * std::sqrt(double(width) * height * double(k) / (4.0 * gcps.size()));
+        0.45 * std::sqrt(double(width) * height * double(k) / (4.0 * gcps.size()));
     side_ = static_cast<int>(std::clamp(std::lround(spacing), 2L, 64L));
     cols_ = (width + side_ - 1) / side_;
     rows_ = (height + side_ - 1) / side_;
@@ -285,39 +291,44 @@ class TileNeighbours {
     for (size_t i = 0; i < gcps.size(); ++i) ids_[fill[cell_of(gcps[i])]++] = uint32_t(i);
   }
   [[nodiscard]] int side() const { return side_; }
+  /// The centre of tile (tx, ty), from which Candidate::from_centre is measured.
+  [[nodiscard]] std::pair<double, double> centre(int tx, int ty) const {
+    return {tx * side_ + (side_ - 1) / 2.0, ty * side_ + (side_ - 1) / 2.0};
+  }
 
   /// The candidates of the tile of cell (tx, ty), or false when a k-d tree should answer its
   /// pixels instead (GCPs too sparse around it or too dense in it: both only in odd layouts).
-  bool candidates(int tx, int ty, std::vector<uint32_t>& out) {
+  bool candidates(int tx, int ty, std::vector<Candidate>& out) {
     const double x0 = tx * side_, y0 = ty * side_;
-    const double cx = x0 + (side_ - 1) / 2.0, cy = y0 + (side_ - 1) / 2.0;
+    const auto [cx, cy] = centre(tx, ty);
     const double h = (side_ - 1) * std::sqrt(0.5);
-    near_.clear();
-    gathered_.clear();
+    // The smallest square of cells around the tile holding k GCPs: the k-th of their distances
+    // from c bounds d_k(c).
     int ring = 0;
-    for (; near_.size() < k_; ++ring) {
-      if (ring > kMaxGatherRing) return false;
-      each_in_ring(tx, ty, ring, [&](uint32_t i) {
-        const double dx = gcps_[i].x - cx, dy = gcps_[i].y - cy;
-        near_.push_back(dx * dx + dy * dy);
-        gathered_.push_back(i);
-      });
-    }
+    while (count_in_square(tx, ty, ring) < k_)
+      if (++ring > kMaxGatherRing) return false;
+    near_.clear();
+    each_in_square(tx, ty, ring, [&](uint32_t i) {
+      const double dx = gcps_[i].x - cx, dy = gcps_[i].y - cy;
+      near_.push_back(dx * dx + dy * dy);
+    });
     std::nth_element(near_.begin(), near_.begin() + static_cast<long>(k_ - 1), near_.end());
     const double reach = (std::sqrt(near_[k_ - 1]) + h) * (1 + 1e-9) + 1e-9;
     const int last_ring = static_cast<int>(reach / side_) + 1;
-    if (last_ring > 2 * kMaxGatherRing) return false;
-    for (; ring <= last_ring; ++ring) {  // the rings not gathered yet
-      each_in_ring(tx, ty, ring, [&](uint32_t i) { gathered_.push_back(i); });
-      if (gathered_.size() > 4 * (kMaxCandidates + k_)) return false;
-    }
+    if (last_ring > 2 * kMaxGatherRing ||
+        count_in_square(tx, ty, last_ring) > 4 * (kMaxCandidates + k_))
+      return false;
     const double x1 = x0 + side_ - 1, y1 = y0 + side_ - 1;
     out.clear();
-    for (const uint32_t i : gathered_) {
+    each_in_square(tx, ty, last_ring, [&](uint32_t i) {
       const double dx = std::max({x0 - gcps_[i].x, 0.0, gcps_[i].x - x1});
       const double dy = std::max({y0 - gcps_[i].y, 0.0, gcps_[i].y - y1});
-      if (dx * dx + dy * dy <= reach * reach) out.push_back(i);
-    }
+      if (dx * dx + dy * dy > reach * reach) return;
+      const double ex = gcps_[i].x - cx, ey = gcps_[i].y - cy;
+      out.push_back({std::sqrt(ex * ex + ey * ey), i, gcps_[i].x, gcps_[i].y});
+    });
+    std::sort(out.begin(), out.end(),
+              [](const Candidate& a, const Candidate& b) { return a.from_centre < b.from_centre; });
     if (out.size() > kMaxCandidates + k_) return false;
     return true;
   }
@@ -331,17 +342,26 @@ class TileNeighbours {
     const int cy = std::min(static_cast<int>(g.y / side_), rows_ - 1);
     return static_cast<size_t>(cy) * static_cast<size_t>(cols_) + static_cast<size_t>(cx);
   }
-  /// Calls visit(i) for the GCPs of the cells at Chebyshev distance `ring` from (tx, ty).
+  /// The ids_ range of the cells (x0..x1, y) of one row: contiguous, cells are row-major.
+  [[nodiscard]] std::pair<uint32_t, uint32_t> row_range(int tx, int y, int ring) const {
+    const size_t row = static_cast<size_t>(y) * static_cast<size_t>(cols_);
+    const int x0 = std::max(0, tx - ring), x1 = std::min(cols_ - 1, tx + ring);
+    return {offsets_[row + static_cast<size_t>(x0)], offsets_[row + static_cast<size_t>(x1) + 1]};
+  }
+  /// GCPs in the cells at Chebyshev distance <= ring from (tx, ty).
+  [[nodiscard]] size_t count_in_square(int tx, int ty, int ring) const {
+    size_t n = 0;
+    for (int y = std::max(0, ty - ring); y <= std::min(rows_ - 1, ty + ring); ++y) {
+      const auto [b, e] = row_range(tx, y, ring);
+      n += e - b;
+    }
+    return n;
+  }
   template <typename Visit>
-  void each_in_ring(int tx, int ty, int ring, Visit&& visit) const {
-    for (int y = ty - ring; y <= ty + ring; ++y) {
-      if (y < 0 || y >= rows_) continue;
-      const bool edge_row = y == ty - ring || y == ty + ring;
-      for (int x = tx - ring; x <= tx + ring; x += edge_row || ring == 0 ? 1 : 2 * ring) {
-        if (x < 0 || x >= cols_) continue;
-        const size_t c = static_cast<size_t>(y) * static_cast<size_t>(cols_) + x;
-        for (uint32_t k = offsets_[c]; k < offsets_[c + 1]; ++k) visit(ids_[k]);
-      }
+  void each_in_square(int tx, int ty, int ring, Visit&& visit) const {
+    for (int y = std::max(0, ty - ring); y <= std::min(rows_ - 1, ty + ring); ++y) {
+      const auto [b, e] = row_range(tx, y, ring);
+      for (uint32_t k = b; k < e; ++k) visit(ids_[k]);
     }
   }
 
@@ -350,18 +370,23 @@ class TileNeighbours {
   int side_ = 2, cols_ = 0, rows_ = 0;
   std::vector<uint32_t> offsets_, ids_;
   std::vector<double> near_;
-  std::vector<uint32_t> gathered_;
 };
 
-/// The k nearest of `candidates` to (x, y) by (squared distance, index), ascending, as the k-d
-/// tree returns them (its order among exactly equal distances may differ).
-size_t nearest_of(const std::vector<GroundControlPoint>& gcps,
-                  const std::vector<uint32_t>& candidates, int x, int y, size_t k, size_t* idx,
-                  double* dist2) {
+/// The k nearest of `candidates` (sorted by distance to the tile centre c) to p = (x, y) by
+/// (squared distance, index), ascending, as the k-d tree returns them (its order among exactly
+/// equal distances may differ). Stops at the first candidate q with |qc| - |pc| above the k-th
+/// distance (with a margin for rounding): by the triangle inequality, it and all after it are
+/// farther.
+size_t nearest_of(const std::vector<Candidate>& candidates, double cx, double cy, int x, int y,
+                  size_t k, size_t* idx, double* dist2) {
+  const double pc = std::hypot(x - cx, y - cy) * (1 + 1e-9) + 1e-9;
+  double limit = std::numeric_limits<double>::infinity();
   size_t found = 0;
-  for (const uint32_t i : candidates) {
-    const double dx = x - gcps[i].x, dy = y - gcps[i].y;
+  for (const Candidate& q : candidates) {
+    if (q.from_centre > limit) break;
+    const double dx = x - q.x, dy = y - q.y;
     const double d = dx * dx + dy * dy;
+    const size_t i = q.id;
     if (found == k && !(d < dist2[k - 1] || (d == dist2[k - 1] && i < idx[k - 1]))) continue;
     size_t j = found < k ? found++ : k - 1;
     for (; j > 0 && (d < dist2[j - 1] || (d == dist2[j - 1] && i < idx[j - 1])); --j) {
@@ -370,6 +395,7 @@ size_t nearest_of(const std::vector<GroundControlPoint>& gcps,
     }
     dist2[j] = d;
     idx[j] = i;
+    if (found == k) limit = std::sqrt(dist2[k - 1]) * (1 + 1e-9) + 1e-9 + pc;
   }
   return found;
 }
@@ -423,14 +449,15 @@ GcpPrior propagate(const std::vector<GroundControlPoint>& gcps, int width, int h
   }
   TileNeighbours neighbours(gcps, width, height, k);
   const int s = neighbours.side();
-  std::vector<uint32_t> candidates;
+  std::vector<Candidate> candidates;
   for (int ty = 0; ty * s < height; ++ty) {
     for (int tx = 0; tx * s < width; ++tx) {
       const bool ok = neighbours.candidates(tx, ty, candidates);
+      const auto [cx, cy] = neighbours.centre(tx, ty);
       for (int y = ty * s; y < std::min(height, (ty + 1) * s); ++y)
         for (int x = tx * s; x < std::min(width, (tx + 1) * s); ++x)
           if (ok)
-            pixel(x, y, nearest_of(gcps, candidates, x, y, k, idx.data(), dist2.data()));
+            pixel(x, y, nearest_of(candidates, cx, cy, x, y, k, idx.data(), dist2.data()));
           else
             by_tree(x, y);
     }
