@@ -122,32 +122,37 @@ class GridMaxFlow {
   std::vector<Capacity> cap_;  // residual capacity of arc 4i+d
 };
 
-// The per-node setters and the cut query are the inner loop of every expansion move: inline.
+// The per-node setters and the cut query are the inner loop of every expansion move: inline, and
+// the checks test their condition here so that only a failure calls the (not inlined) thrower.
 inline void GridMaxFlow::add_terminal(int i, Capacity to_source_side, Capacity to_sink_side) {
-  check_argument(i >= 0 && i < nodes(), "GridMaxFlow: node ", i, " out of range");
-  check_argument(to_source_side >= 0 && to_sink_side >= 0,
-                 "GridMaxFlow: terminal capacities must be >= 0");
+  if (!(i >= 0 && i < nodes())) [[unlikely]]
+    check_argument(false, "GridMaxFlow: node ", i, " out of range");
+  if (!(to_source_side >= 0 && to_sink_side >= 0)) [[unlikely]]
+    check_argument(false, "GridMaxFlow: terminal capacities must be >= 0");
   bk_.add_terminal(i, to_source_side, to_sink_side);
 }
 
 inline void GridMaxFlow::set_right(int i, Capacity cap, Capacity reverse_cap) {
-  check_argument(i >= 0 && i < nodes() && (bk_.nodes[static_cast<size_t>(i)].arcs & 1),
-                 "GridMaxFlow: no right neighbour of node ", i);
-  check_argument(cap >= 0 && reverse_cap >= 0, "GridMaxFlow: edge capacities must be >= 0");
+  if (!(i >= 0 && i < nodes() && (bk_.nodes[static_cast<size_t>(i)].arcs & 1))) [[unlikely]]
+    check_argument(false, "GridMaxFlow: no right neighbour of node ", i);
+  if (!(cap >= 0 && reverse_cap >= 0)) [[unlikely]]
+    check_argument(false, "GridMaxFlow: edge capacities must be >= 0");
   cap_[4 * static_cast<size_t>(i)] = cap;
   cap_[4 * static_cast<size_t>(i + 1) + 1] = reverse_cap;
 }
 
 inline void GridMaxFlow::set_down(int i, Capacity cap, Capacity reverse_cap) {
-  check_argument(i >= 0 && i < nodes() && (bk_.nodes[static_cast<size_t>(i)].arcs & 4),
-                 "GridMaxFlow: no lower neighbour of node ", i);
-  check_argument(cap >= 0 && reverse_cap >= 0, "GridMaxFlow: edge capacities must be >= 0");
+  if (!(i >= 0 && i < nodes() && (bk_.nodes[static_cast<size_t>(i)].arcs & 4))) [[unlikely]]
+    check_argument(false, "GridMaxFlow: no lower neighbour of node ", i);
+  if (!(cap >= 0 && reverse_cap >= 0)) [[unlikely]]
+    check_argument(false, "GridMaxFlow: edge capacities must be >= 0");
   cap_[4 * static_cast<size_t>(i) + 2] = cap;
   cap_[4 * static_cast<size_t>(i + width_) + 3] = reverse_cap;
 }
 
 inline bool GridMaxFlow::source_side(int i) const {
-  check_argument(i >= 0 && i < nodes(), "GridMaxFlow: node ", i, " out of range");
+  if (!(i >= 0 && i < nodes())) [[unlikely]]
+    check_argument(false, "GridMaxFlow: node ", i, " out of range");
   return bk_.source_side(i);
 }
 
