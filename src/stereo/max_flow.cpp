@@ -45,7 +45,12 @@ using Capacity = int32_t;
 
 /// Boykov–Kolmogorov on any Topology (head, sister, cap, for_each_arc): the one implementation
 /// of the tree growth, augmentation and adoption behind MaxFlow and GridMaxFlow.
-template <typename Topology>
+/// kSinkOnly: only the sink tree grows (the source tree stays the nodes with source capacity and
+/// the orphans they adopt). Still a maximum flow: a sink-tree node with residual capacity from a
+/// source-tree node is a path found when it grows, and at the end the sink tree is every node that
+/// can reach the sink. Much cheaper when most nodes are linked to the source, as in an expansion
+/// move far from the current labels; the cut it gives is the smallest sink side.
+template <typename Topology, bool kSinkOnly = false>
 class BkSolver {
  public:
   BkSolver(detail::BkTrees& trees, Topology topology) : t_(trees), g_(topology) {}
@@ -64,7 +69,7 @@ class BkSolver {
       if (n.tr_cap != 0) {
         n.is_sink = n.tr_cap < 0;
         n.parent = BkNode::kTerminal;
-        activate(i);
+        if (!kSinkOnly || n.is_sink) activate(i);
       } else {
         n.parent = BkNode::kNone;
       }
@@ -220,7 +225,7 @@ class BkSolver {
       const int j = g_.head(a0);
       BkNode& nj = node(j);
       if (nj.is_sink != sink || nj.parent == BkNode::kNone) return false;
-      if ((sink ? g_.cap(a0) : g_.cap(g_.sister(a0))) > 0) activate(j);
+      if ((!kSinkOnly || sink) && (sink ? g_.cap(a0) : g_.cap(g_.sister(a0))) > 0) activate(j);
       if (nj.parent >= 0 && g_.head(nj.parent) == i) make_orphan(j);
       return false;
     });
@@ -365,6 +370,10 @@ void GridMaxFlow::clear() {
   bk_.flow = 0;
 }
 
-int64_t GridMaxFlow::solve() { return BkSolver<GridTopology>(bk_, GridTopology(*this)).solve(); }
+int64_t GridMaxFlow::solve(MinCutSide side) {
+  bk_.sink_reaching_cut = side == MinCutSide::kSinkReaching;
+  if (bk_.sink_reaching_cut) return BkSolver<GridTopology, true>(bk_, GridTopology(*this)).solve();
+  return BkSolver<GridTopology>(bk_, GridTopology(*this)).solve();
+}
 
 }  // namespace onlinesurg::stereo

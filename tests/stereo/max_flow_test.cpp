@@ -154,6 +154,59 @@ TEST(GridMaxFlow, EqualsGenericMaxFlowOnLargerGrids) {
   }
 }
 
+TEST(GridMaxFlow, BothCutSidesAreTheExtremeMinimumCutsOfBruteForce) {
+  // Minimum cuts form a lattice: the sink sides of all of them have a smallest member (their
+  // intersection: the nodes that can reach the sink) and a largest (their union: the nodes the
+  // source cannot reach). kSinkReaching must report the first, kSourceReachable the second.
+  std::mt19937 rng(21);
+  GridMaxFlow graph;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int w = 1 + trial % 4, h = 1 + (trial / 4) % 4, n = w * h;
+    const RandomGrid g = random_grid(w, h, rng);
+    int64_t best = INT64_MAX;
+    std::vector<bool> sink(static_cast<size_t>(n));
+    std::vector<unsigned> minimal;
+    for (unsigned m = 0; m < (1u << n); ++m) {
+      for (int i = 0; i < n; ++i) sink[static_cast<size_t>(i)] = m >> i & 1;
+      const int64_t c = grid_cut(g, sink);
+      if (c < best) minimal.clear();
+      if (c <= best) minimal.push_back(m);
+      best = std::min(best, c);
+    }
+    unsigned smallest = (1u << n) - 1, largest = 0;
+    for (unsigned m : minimal) {
+      smallest &= m;
+      largest |= m;
+    }
+    for (const MinCutSide side : {MinCutSide::kSinkReaching, MinCutSide::kSourceReachable}) {
+      graph.reset(w, h);
+      load(g, graph);
+      ASSERT_EQ(graph.solve(side), best) << "trial " << trial;
+      unsigned reported = 0;
+      for (int i = 0; i < n; ++i) reported |= graph.source_side(i) ? 0u : 1u << i;
+      EXPECT_EQ(reported, side == MinCutSide::kSinkReaching ? smallest : largest)
+          << "trial " << trial;
+    }
+  }
+}
+
+TEST(GridMaxFlow, SinkTreeOnlySolveEqualsTheGenericFlowOnLargerGrids) {
+  std::mt19937 rng(22);
+  for (int trial = 0; trial < 6; ++trial) {
+    const int w = 41 + 9 * trial, h = 29 + 7 * trial;
+    const RandomGrid g = random_grid(w, h, rng);
+    GridMaxFlow grid(w, h);
+    MaxFlow generic(w * h);
+    load(g, grid);
+    load(g, generic);
+    const int64_t flow = generic.solve();
+    ASSERT_EQ(grid.solve(MinCutSide::kSinkReaching), flow) << "trial " << trial;
+    std::vector<bool> sink(static_cast<size_t>(w) * h);
+    for (int i = 0; i < w * h; ++i) sink[static_cast<size_t>(i)] = !grid.source_side(i);
+    EXPECT_EQ(grid_cut(g, sink), flow) << "trial " << trial;
+  }
+}
+
 TEST(GridMaxFlow, RejectsArcsOffTheGrid) {
   GridMaxFlow g(3, 2);
   EXPECT_THROW(g.set_right(2, 1, 1), InvalidArgument);  // last column

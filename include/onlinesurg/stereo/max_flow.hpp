@@ -33,6 +33,7 @@ struct BkTrees {
   std::vector<int> orphans;
   int time = 0;
   int64_t flow = 0;
+  bool sink_reaching_cut = false;  ///< the last solve grew only the sink tree
 
   /// Adds capacities source→i and i→sink: the common part is flow already, the residual is
   /// one-sided.
@@ -47,9 +48,12 @@ struct BkTrees {
     n.tr_cap = static_cast<int32_t>(cs - ct);
   }
   /// After a solve: source side = in the source tree (the nodes reachable from the source in the
-  /// residual graph, the same set for every maximum flow).
+  /// residual graph, the same set for every maximum flow), or with sink_reaching_cut every node
+  /// outside the sink tree (those that cannot reach the sink: also the same for every maximum
+  /// flow).
   [[nodiscard]] bool source_side(int i) const {
     const BkNode& n = nodes[static_cast<size_t>(i)];
+    if (sink_reaching_cut) return n.parent == BkNode::kNone || !n.is_sink;  // not in the sink tree
     return n.parent != BkNode::kNone && !n.is_sink;
   }
 };
@@ -87,6 +91,12 @@ class MaxFlow {
   std::vector<Arc> arcs_;
 };
 
+/// Which of the minimum cuts source_side() reports when several have the same capacity.
+enum class MinCutSide {
+  kSourceReachable,  ///< source side = nodes reachable from the source (the largest source side)
+  kSinkReaching,     ///< sink side = nodes that can reach the sink (the smallest sink side)
+};
+
 /// The same Boykov–Kolmogorov algorithm on a 4-connected width×height grid (the graph of every
 /// α-expansion move): the four arcs of a node sit at fixed slots 4i+d (d: right, left, down, up),
 /// so no arc lists are built and a node's arcs are contiguous in memory. The graph is allocated
@@ -106,9 +116,10 @@ class GridMaxFlow {
   void set_right(int i, Capacity cap, Capacity reverse_cap);
   /// Sets the arcs i→(x, y+1) to `cap` and back to `reverse_cap` (>= 0); i not in the last row.
   void set_down(int i, Capacity cap, Capacity reverse_cap);
-  /// Computes the maximum flow (= capacity of the minimum cut).
-  int64_t solve();
-  /// After solve(): true when i is on the source side of the minimum cut (reachable from it).
+  /// Computes the maximum flow (= capacity of the minimum cut). kSinkReaching grows only the
+  /// sink tree: much less work when few nodes are linked to the sink (an expansion move).
+  int64_t solve(MinCutSide side = MinCutSide::kSourceReachable);
+  /// After solve(): true when i is on the source side of the minimum cut chosen by `side`.
   [[nodiscard]] bool source_side(int i) const;
   [[nodiscard]] int width() const { return width_; }
   [[nodiscard]] int height() const { return height_; }
