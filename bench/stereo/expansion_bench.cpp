@@ -86,10 +86,12 @@ const char* const kEnergyNames[] = {"synthetic 450x375x60", "tsukuba 384x288x16"
                                     "venus 434x383x20"};
 
 /// Arguments: energy (0 synthetic, 1 tsukuba, 2 venus), path (0 the reference path = the code
-/// before issue 16, 1 the fast path). Both reach the same energy up to min-cut ties.
+/// before issue 16, 1 the fast path, 2 the fast path with fewest_switches). 0 and 1 reach the
+/// same energy up to min-cut ties; 2 takes the other extreme cut of each move.
 void BM_Expansion(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));
   const bool reference = state.range(1) == 0;
+  const bool fewest = state.range(1) == 2;
   const std::optional<MrfProblem>& problem = energy_of(which);
   if (!problem) {
     state.SkipWithError("no shared data for this scene");
@@ -99,15 +101,18 @@ void BM_Expansion(benchmark::State& state) {
   o.max_cycles = 8;  // the CLI's default --iterations
   o.record_energies = false;
   o.reference_path = reference;
+  o.fewest_switches = fewest;
   const AlphaExpansion gc(o);
   OptimizerResult r;
   for (auto _ : state) r = gc.minimize(*problem);
   state.counters["energy"] = r.energy;
   state.counters["cycles"] = r.iterations;
-  state.SetLabel(std::string(kEnergyNames[which]) + (reference ? " reference" : " fast"));
+  state.SetLabel(std::string(kEnergyNames[which]) + (reference ? " reference"
+                                                     : fewest  ? " fast fewest_switches"
+                                                               : " fast"));
 }
 BENCHMARK(BM_Expansion)
-    ->ArgsProduct({{0, 1, 2}, {0, 1}})
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2}})
     ->ArgNames({"energy", "fast"})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);

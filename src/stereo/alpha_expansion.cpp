@@ -135,7 +135,7 @@ struct FastExpansion {
 /// Fast move: the same graph written in place into the grid max-flow allocated once, the unary
 /// costs read label-major. Returns the pixels that switch to alpha.
 void expand_fast(const MrfProblem& pr, int alpha, const std::vector<int>& labels, FastExpansion& f,
-                 std::vector<int32_t>& diff, std::vector<int>& changed) {
+                 bool fewest_switches, std::vector<int32_t>& diff, std::vector<int>& changed) {
   const size_t n = labels.size();
   const int16_t* u1 = f.by_label.data() + static_cast<size_t>(alpha) * n;
   for (size_t p = 0; p < n; ++p) diff[p] = u1[p] - f.current[p];
@@ -147,7 +147,7 @@ void expand_fast(const MrfProblem& pr, int alpha, const std::vector<int>& labels
       f.graph.set_right(static_cast<int>(p), cap, 0);
   });
   for (size_t p = 0; p < n; ++p) add_terminal(f.graph, p, diff[p]);
-  f.graph.solve();
+  f.graph.solve(fewest_switches ? MinCutSide::kSinkReaching : MinCutSide::kSourceReachable);
   changed.clear();
   for (size_t p = 0; p < n; ++p)
     if (labels[p] != alpha && !f.graph.source_side(static_cast<int>(p)))
@@ -211,7 +211,7 @@ OptimizerResult AlphaExpansion::minimize_from(const MrfProblem& problem,
       if (fast) {
         if (tried_at[static_cast<size_t>(alpha)] == accepted) continue;
         tried_at[static_cast<size_t>(alpha)] = accepted;
-        expand_fast(problem, alpha, labels, *f, diff, changed);
+        expand_fast(problem, alpha, labels, *f, options_.fewest_switches, diff, changed);
       } else {
         expand_reference(problem, alpha, labels, reference_graph, diff, changed);
       }

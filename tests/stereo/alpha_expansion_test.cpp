@@ -106,6 +106,27 @@ TEST(AlphaExpansion, FastPathReachesTheReferencePathsEnergy) {
   EXPECT_GE(same, runs - 2);
 }
 
+TEST(AlphaExpansion, FewestSwitchesStaysCloseToTheReferenceEnergy) {
+  // Same moves, the other extreme minimum cut of each: every accepted move still lowers the
+  // energy, and the energy reached stays within the documented 3 % of the reference path's.
+  for (auto model : {SmoothnessModel::kTruncatedLinear, SmoothnessModel::kTruncatedQuadratic}) {
+    for (unsigned seed = 0; seed < 6; ++seed) {
+      const MrfProblem p = random_problem(23, 17, 9, seed + 90, model, 3, 14, 40);
+      const OptimizerResult fewest =
+          AlphaExpansion({.max_cycles = 6, .fewest_switches = true}).minimize(p);
+      const OptimizerResult ref =
+          AlphaExpansion({.max_cycles = 6, .reference_path = true}).minimize(p);
+      EXPECT_EQ(fewest.energy, energy(p, fewest.labels)) << "seed " << seed;
+      EXPECT_LE(fewest.energy, ref.energy * 1.03) << "seed " << seed;
+      double prev = energy(p, winner_takes_all(p.unary));
+      for (double e : fewest.iteration_energies) {
+        EXPECT_LE(e, prev) << "seed " << seed;
+        prev = e;
+      }
+    }
+  }
+}
+
 TEST(AlphaExpansion, ReferencePathPassesTheSameChecks) {
   for (unsigned seed = 0; seed < 4; ++seed) {
     const MrfProblem p = random_problem(3, 3, 2, seed, SmoothnessModel::kTruncatedLinear, 6, 20);

@@ -22,6 +22,14 @@ struct AlphaExpansionOptions {
   /// true: the original path, a generic MaxFlow rebuilt per move and every label tried every
   /// cycle; kept as the reference the tests and the benchmark compare against.
   bool reference_path = false;
+  /// false (default): each move switches the largest set of pixels among its minimum cuts (the
+  /// reference path's choice, so both reach the same energies). true (fast path only): the
+  /// smallest set, found by growing only the max-flow's sink tree. Each move is as good, but the
+  /// runs diverge where cuts tie. Measured (CPU, loaded machine): synthetic 450×375×60 3.4 ->
+  /// 2.4 s (one cycle fewer) at +0.012 % energy, venus 1.41 -> 1.26 s at +0.003 %, tsukuba
+  /// unchanged (0.77 s) at +0.011 %; on small random problems with many ties up to +2.1 %
+  /// (tested bound 3 %).
+  bool fewest_switches = false;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
