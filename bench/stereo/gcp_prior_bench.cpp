@@ -66,6 +66,16 @@ void BM_Stereo_GcpPrior_Propagate(benchmark::State& state) {
 }
 BENCHMARK(BM_Stereo_GcpPrior_Propagate)->Unit(benchmark::kMillisecond);
 
+/// The propagation as first written (a k-d tree query per pixel): the "before" of the tiles.
+void BM_Stereo_GcpPrior_PropagateReference(benchmark::State& state) {
+  const Scene& s = scene();
+  for (auto _ : state) {
+    GcpPrior p = detail::propagate_gcps_reference(s.input.gcps, kW, kH, GcpOptions{});
+    benchmark::DoNotOptimize(p.disparity.data);
+  }
+}
+BENCHMARK(BM_Stereo_GcpPrior_PropagateReference)->Unit(benchmark::kMillisecond);
+
 /// The energy as first written (lround(λ ψ) per entry, a logarithm each): the "before".
 void BM_Stereo_GcpPrior_AddEnergyReference(benchmark::State& state) {
   const Scene& s = scene();
