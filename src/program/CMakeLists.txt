@@ -2,4 +2,4 @@
 # the adapters' device interfaces (so this component comes after src/adapters).
 onlinesurg_add_component(NAME program
   SOURCES state_machine.cpp guided_dissection.cpp simulated_run.cpp program_file.cpp
-  DEPS adapters experiment control gesture robot pattern io core)
+  DEPS adapters experiment tracking sim control gesture robot pattern io core)

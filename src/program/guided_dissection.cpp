@@ -3,10 +3,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <opencv2/imgproc.hpp>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/timing.hpp"
 #include "onlinesurg/gesture/synthetic.hpp"
 #include "onlinesurg/robot/trocar.hpp"
+#include "onlinesurg/tracking/evaluation.hpp"
 
 namespace onlinesurg::program {
 
@@ -15,6 +21,8 @@ namespace {
 // State names (the public vocabulary of the transition log).
 constexpr const char* kIdle = "idle";
 constexpr const char* kAwaitGesture = "await_gesture";
+constexpr const char* kFollow = "follow";
+constexpr const char* kFollowHold = "follow_hold";
 constexpr const char* kRejected = "rejected";
 constexpr const char* kServo = "servo";
 constexpr const char* kDepth = "depth";
@@ -30,11 +38,16 @@ constexpr double kMaxReachMm = 10000.0;  ///< positions and path sizes beyond 10
 
 StateMachine make_machine() {
   StateMachine m(kIdle, kSafe);
-  for (const char* s :
-       {kAwaitGesture, kRejected, kServo, kDepth, kCutting, kCutHold, kCutPaused, kDone})
+  for (const char* s : {kAwaitGesture, kRejected, kFollow, kFollowHold, kServo, kDepth, kCutting,
+                        kCutHold, kCutPaused, kDone})
     m.add_state(s);
   m.add_transition(kIdle, Event::kStart, kAwaitGesture);
-  m.add_transition(kAwaitGesture, Event::kGestureRecognised, kServo);
+  m.add_transition(kAwaitGesture, Event::kGestureRecognised, kFollow);
+  m.add_transition(kFollow, Event::kVisionLost, kFollowHold);
+  m.add_transition(kFollowHold, Event::kVisionRegained, kFollow);
+  // Step 2 ends after its frames whatever the tracker does: a held camera is not a hazard.
+  m.add_transition(kFollow, Event::kTargetReached, kServo);
+  m.add_transition(kFollowHold, Event::kTargetReached, kServo);
   m.add_transition(kAwaitGesture, Event::kGestureRejected, kRejected);
   m.add_transition(kServo, Event::kTargetReached, kDepth);
   m.add_transition(kDepth, Event::kTargetReached, kCutting);
@@ -59,6 +72,40 @@ control::ServoOptions servo_options(const GuidedDissectionOptions& o) {
   return s;
 }
 
+/// The rendered laparoscope's focal length, px (sim's default: 0.62·width).
+double follow_focal_px(const FollowOptions& f) {
+  return f.render.focal_px > 0.0 ? f.render.focal_px : 0.62 * f.render.width;
+}
+
+control::ServoOptions camera_servo_options(const GuidedDissectionOptions& o) {
+  control::ServoOptions s = o.follow.camera_servo;
+  s.focal_px = follow_focal_px(o.follow);
+  return s;
+}
+
+/// The believed base-to-base transform's error: a rotation about a fixed oblique axis and a shift
+/// along a fixed oblique direction (fixed, so runs are comparable).
+Eigen::Isometry3d base_to_base_error(const FollowOptions& f) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(f.prediction_rotation_error_deg * std::numbers::pi / 180.0,
+                                 Eigen::Vector3d(0.3, -0.8, 0.5).normalized())
+                   .matrix();
+  T.translation() =
+      f.prediction_translation_error_mm * Eigen::Vector3d(0.6, 0.5, -0.62).normalized();
+  return T;
+}
+
+/// The instrument posture of a shaft end pose E (z along the shaft into the patient) with the
+/// held wrist: the renderer's mount M lies shaft_length behind E.
+sim::InstrumentPosture posture_of(const Eigen::Isometry3d& T_E, const FollowOptions& f) {
+  sim::InstrumentPosture p;
+  p.T_C_M = T_E * Eigen::Translation3d(0.0, 0.0, -f.render.instrument.shaft_length_mm);
+  p.pitch_rad = f.wrist_pitch_rad;
+  p.jaw1_rad = 0.5 * f.clasper_rad;
+  p.jaw2_rad = -0.5 * f.clasper_rad;
+  return p;
+}
+
 }  // namespace
 
 bool GuidedDissectionCalibration::is_valid(std::string* why) const {
@@ -70,6 +117,9 @@ bool GuidedDissectionCalibration::is_valid(std::string* why) const {
   if (!(incision_point.allFinite() && incision_point.norm() <= kMaxReachMm))
     return invalid(why, detail::concat("incision_point must be finite and within ", kMaxReachMm,
                                        " mm of the camera"));
+  if (!(laparoscope_trocar.allFinite() && laparoscope_trocar.norm() <= kMaxReachMm))
+    return invalid(why, detail::concat("laparoscope_trocar must be finite and within ", kMaxReachMm,
+                                       " mm of the camera"));
   if (!(incision_point.z() > 0.0))
     return invalid(why, "the incision point must be in front of the camera");
   if (!(focal_px > 0.0 && std::isfinite(focal_px))) return invalid(why, "focal_px must be > 0");
@@ -78,9 +128,30 @@ bool GuidedDissectionCalibration::is_valid(std::string* why) const {
   return true;
 }
 
+bool FollowOptions::is_valid(std::string* why) const {
+  std::string inner;
+  if (frames < 1 || frames > 10000) return invalid(why, "frames must be in [1, 10000]");
+  if (!render.is_valid(&inner)) return invalid(why, "render: " + inner);
+  if (!tracker.is_valid(&inner)) return invalid(why, "tracker: " + inner);
+  if (!camera_servo.is_valid(&inner)) return invalid(why, "camera_servo: " + inner);
+  if (!(centre_tolerance_px > 0.0 && std::isfinite(centre_tolerance_px)))
+    return invalid(why, "centre_tolerance_px must be finite and > 0");
+  if (!(prediction_rotation_error_deg >= 0.0 && prediction_rotation_error_deg < 90.0))
+    return invalid(why, "prediction_rotation_error_deg must be in [0, 90)");
+  if (!(prediction_translation_error_mm >= 0.0 && prediction_translation_error_mm < 1000.0))
+    return invalid(why, "prediction_translation_error_mm must be in [0, 1000)");
+  if (!(std::abs(wrist_pitch_rad) <= 1.5)) return invalid(why, "wrist_pitch_rad must be in ±1.5");
+  if (!(clasper_rad >= 0.0 && clasper_rad <= 1.5))
+    return invalid(why, "clasper_rad must be in [0, 1.5]");
+  if (occlude_from < 0 || occlude_frames < 0)
+    return invalid(why, "occlude_from and occlude_frames must be >= 0");
+  return true;
+}
+
 bool GuidedDissectionOptions::is_valid(std::string* why) const {
   std::string inner;
   if (!calibration.is_valid(&inner)) return invalid(why, "calibration: " + inner);
+  if (!follow.is_valid(&inner)) return invalid(why, "follow: " + inner);
   if (!servo.is_valid(&inner)) return invalid(why, "servo: " + inner);
   if (!guide.is_valid(&inner)) return invalid(why, "guide: " + inner);
   if (!depth.is_valid(&inner)) return invalid(why, "depth: " + inner);
@@ -125,7 +196,9 @@ GuidedDissection::GuidedDissection(const GuidedDissectionOptions& options,
       path_(make_planned_path(options)),
       servo_(servo_options(options)),
       guide_(path_, options.guide),
-      rng_(options.seed) {
+      rng_(options.seed),
+      camera_servo_(camera_servo_options(options)),
+      T_error_(base_to_base_error(options.follow)) {
   check_argument(devices_.instrument != nullptr && devices_.master != nullptr,
                  "GuidedDissection: the instrument arm and the haptic master are required");
   check_argument(inputs_.recognizer != nullptr, "GuidedDissection: a recogniser is required");
@@ -140,9 +213,21 @@ GuidedDissection::GuidedDissection(const GuidedDissectionOptions& options,
   s_goal_ << project(c.incision_point), project(right);
   const char* names[] = {"command_gesture", "laparoscope_following", "visual_servoing",
                          "depth",           "guided_cutting",        "done"};
-  const char* units[] = {"nats", "", "mm", "px", "mm", "mm"};
+  const char* units[] = {"nats", "px", "mm", "px", "mm", "mm"};
   for (int i = 0; i < 6; ++i)
     result_.steps.push_back({i + 1, names[i], "not_reached", 0, 0, 0, 0, units[i]});
+  if (devices_.laparoscope != nullptr) {
+    sim::LaparoscopeSequenceOptions r = options_.follow.render;
+    r.frames = 1;
+    r.effects.occlusion = false;
+    r.motion.trocar_mm = c.instrument_trocar;  // where the rendered shaft enters
+    scene_ = std::make_unique<sim::LaparoscopeSequence>(r);
+    tracker_ = std::make_unique<tracking::InstrumentTracker>(options_.follow.tracker);
+    const camera::PinholeCamera& lens = scene_->camera();
+    ideal_.emplace(lens.width(), lens.height(), lens.intrinsics(), camera::Distortion{});
+    undistort_ = tracking::undistorted_frames(
+        [this](std::size_t) -> std::optional<cv::Mat> { return frame_; }, lens);
+  }
 }
 
 bool GuidedDissection::finished() const {
@@ -189,7 +274,10 @@ void GuidedDissection::stop(adapters::TimePoint now) {
 void GuidedDissection::enter_safe(adapters::TimePoint now) {
   send_force(Eigen::Vector2d::Zero(), now);
   servo_twist_.setZero();
+  camera_twist_.setZero();
   (void)devices_.instrument->servo_cv({Vector6d::Zero(), now});
+  if (devices_.laparoscope != nullptr)
+    (void)devices_.laparoscope->servo_cv({Vector6d::Zero(), now});
   const double t = started_ ? seconds_between(start_, now) : 0.0;
   if (!started_) return;
   for (StepReport& s : result_.steps) {
@@ -220,6 +308,8 @@ void GuidedDissection::step(adapters::TimePoint now) {
   const std::string& s = machine_.state();
   if (s == kAwaitGesture) {
     step_gesture(t);
+  } else if (s == kFollow || s == kFollowHold) {
+    step_follow(t);
   } else if (s == kServo) {
     step_servo(t);
   } else if (s == kDepth) {
@@ -239,10 +329,147 @@ void GuidedDissection::step_gesture(double t) {
   end_step(1, t, command ? "done" : "failed");
   fire(command ? Event::kGestureRecognised : Event::kGestureRejected, t);
   if (!command) return;
-  end_step(2, t, "skipped");  // TODO(issue 13): laparoscope following on rendered PAL frames
-  result_.steps[1].start_s = t;
+  begin_step(2, t);
+  next_frame_s_ = t;
+  if (devices_.laparoscope == nullptr) {  // no laparoscope arm: nothing to follow with
+    end_step(2, t, "skipped");
+    begin_servo(t);
+    return fire(Event::kTargetReached, t);
+  }
+}
+
+/// Step 2, one tick: at every laparoscope frame render, track, and a new camera command, re-sent
+/// every tick; after the last frame, step 3.
+void GuidedDissection::step_follow(double t) {
+  if (!read_devices(t)) return;
+  if (t >= next_frame_s_) {
+    next_frame_s_ += 1.0 / options_.vision_rate_hz;
+    if (!follow_frame(t)) return;  // a fault was fired
+    if (static_cast<int>(result_.follow.size()) >= options_.follow.frames) return end_follow(t);
+  }
+  (void)devices_.laparoscope->servo_cv({camera_twist_, now_});
+}
+
+/// One laparoscope frame of step 2: the view of both arms' poses rendered (with the injected
+/// fold, if any), the hybrid tracker on it with the kinematic prediction, scoring on the
+/// renderer's truth, the camera servo (4.24) on the tracked tip. False when a fault was fired.
+bool GuidedDissection::follow_frame(double t) {
+  const FollowOptions& f = options_.follow;
+  const adapters::Sample<Eigen::Isometry3d> arm = devices_.instrument->measured_cp();
+  const Eigen::Isometry3d& T_W_E = arm.value;  // checked by read_devices
+  const Eigen::Isometry3d T_W_C = devices_.laparoscope->measured_cp().value;
+  const sim::InstrumentPosture posture = posture_of(T_W_E, f);
+  sim::LaparoscopeView view{t, posture, T_W_C, std::nullopt};
+  const int k = static_cast<int>(result_.follow.size());
+  if (k >= f.occlude_from && k < f.occlude_from + f.occlude_frames) {
+    const Eigen::Vector3d tip = sim::instrument_frames(f.render.instrument, posture).tip_mm;
+    const Eigen::Vector3d eye = T_W_C.translation();
+    view.occluder = {{eye + 0.5 * (tip - eye), 0.25 * (tip - eye).norm()}};
+  }
+  Stopwatch render_watch;
+  const sim::LaparoscopeFrame frame = scene_->render_view(view);
+  result_.follow_render_seconds += render_watch.seconds();
+  // The kinematic prediction (3.3)–(3.5): both arms' readings through the believed base-to-base
+  // transform, the held wrist.
+  const Eigen::Isometry3d T_C_E = T_W_C.inverse() * T_error_ * T_W_E;
+  const sim::InstrumentFrames p = sim::instrument_frames(f.render.instrument, posture_of(T_C_E, f));
+  const tracking::ShaftAxis axis{p.T_C_E.translation(), -p.T_C_E.linear().col(2),
+                                 f.render.instrument.shaft_radius_mm,
+                                 f.render.instrument.model_length_mm, p.tip_mm};
+  tracking::KinematicPrediction prediction;
+  prediction.time_s = t;
+  prediction.k1.setConstant(std::numeric_limits<double>::quiet_NaN());  // invalid input
+  if (const auto projected = tracking::project_axis(axis, *ideal_, t)) prediction = *projected;
+  Stopwatch track_watch;
+  frame_ = frame.image;
+  const cv::Mat undistorted = *undistort_(0);
+  const tracking::FrameResult tracked = tracker_->track(undistorted, prediction);
+  result_.follow_track_seconds += track_watch.seconds();
+  score_follow(t, frame.truth, tracked);
+  const bool trusted = result_.follow.back().tracked;
+  if (trusted) {
+    result_.follow_overlay = tracking::draw_overlay(undistorted, tracked);
+    const Eigen::Vector2d& g = frame.truth.tip_ideal_px;
+    cv::drawMarker(result_.follow_overlay, cv::Point2d(g.x(), g.y()), cv::Scalar(0, 255, 0),
+                   cv::MARKER_CROSS, 18, 2, cv::LINE_AA);
+  }
+  if (!trusted && machine_.state() == kFollow) fire(Event::kVisionLost, t);
+  if (trusted && machine_.state() == kFollowHold) fire(Event::kVisionRegained, t);
+  camera_twist_.setZero();  // held unless the tracker is trusted
+  if (trusted) {
+    const camera::Intrinsics& K = ideal_->intrinsics();
+    const Eigen::Vector2d s((tracked.tip.x() - K.cx) / K.fx, (tracked.tip.y() - K.cy) / K.fy);
+    const double depth = robot::insertion_depth(T_W_C, options_.calibration.laparoscope_trocar);
+    const control::ServoCommand command = camera_servo_.step(s, p.tip_mm.z(), depth);
+    if (command.status == control::ServoStatus::kOk ||
+        command.status == control::ServoStatus::kSingular) {
+      // The servo's twist is of C in C; the arm takes it in its base frame W.
+      camera_twist_.head<3>() = T_W_C.linear() * command.twist.head<3>();
+      camera_twist_.tail<3>() = T_W_C.linear() * command.twist.tail<3>();
+    }
+  }
+  if (!camera_twist_.allFinite()) {
+    result_.commands_finite = false;
+    camera_twist_.setZero();
+    fire(Event::kMeasurementInvalid, t);
+    return false;
+  }
+  result_.follow.back().camera_speed = camera_twist_.head<3>().norm();
+  return true;
+}
+
+/// The frame's score on the renderer's truth: tracked tip against the true tip, the true tip
+/// against the image centre (both in the undistorted image the tracker sees).
+void GuidedDissection::score_follow(double t, const sim::LaparoscopeTruth& truth,
+                                    const tracking::FrameResult& tracked) {
+  FollowSample sample;
+  sample.time_s = t;
+  sample.status = tracked.status;
+  sample.tracked = tracked.good() && tracked.tip.allFinite() && ideal_->contains(tracked.tip);
+  sample.tip_px = tracked.tip;
+  sample.true_tip_px = truth.tip_ideal_px;
+  const camera::Intrinsics& K = ideal_->intrinsics();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  sample.centre_error_px = truth.tip_ideal_px.allFinite()
+                               ? (truth.tip_ideal_px - Eigen::Vector2d(K.cx, K.cy)).norm()
+                               : nan;
+  sample.tip_error_px =
+      sample.tracked && truth.visible ? (tracked.tip - truth.tip_ideal_px).norm() : nan;
+  if (std::isfinite(sample.tip_error_px)) {
+    sum_tip2_ += sample.tip_error_px * sample.tip_error_px;
+    ++n_tip_;
+    result_.follow_tip_rms_px = std::sqrt(sum_tip2_ / n_tip_);
+    result_.follow_tip_max_px = std::max(result_.follow_tip_max_px, sample.tip_error_px);
+  }
+  if (sample.tracked) ++result_.follow_tracked_frames;
+  result_.follow_final_centre_px = sample.centre_error_px;
+  result_.follow.push_back(sample);
+}
+
+/// The end of step 2: the camera stops; done when it ends tracking and centred.
+void GuidedDissection::end_follow(double t) {
+  camera_twist_.setZero();
+  (void)devices_.laparoscope->servo_cv({camera_twist_, now_});
+  const bool centred = machine_.state() == kFollow &&
+                       result_.follow_final_centre_px <= options_.follow.centre_tolerance_px;
+  result_.steps[1].error = result_.follow_final_centre_px;
+  end_step(2, t, centred ? "done" : "failed");
+  begin_servo(t);
+  fire(Event::kTargetReached, t);
+}
+
+/// Step 3 starts: the laparoscope's pose is frozen as the servo's camera; the goal is the
+/// incision point seen from it.
+void GuidedDissection::begin_servo(double t) {
   begin_step(3, t);
   next_frame_s_ = t;
+  T_C_W_.setIdentity();
+  if (devices_.laparoscope != nullptr) {
+    const adapters::Sample<Eigen::Isometry3d> cam = devices_.laparoscope->measured_cp();
+    if (cam.ok() && cam.value.matrix().allFinite()) T_C_W_ = cam.value.inverse();
+  }
+  const Eigen::Vector3d left = T_C_W_ * options_.calibration.incision_point;
+  s_goal_ << project(left), project(T_right_left_ * left);
 }
 
 /// Step 3, one tick: at every vision frame a new servo command from the tracked tip (IBVS once
@@ -256,8 +483,8 @@ void GuidedDissection::step_servo(double t) {
   if (t >= next_frame_s_) {
     next_frame_s_ += 1.0 / options_.vision_rate_hz;
     const GuidedDissectionCalibration& c = options_.calibration;
-    const Eigen::Isometry3d& T = pose.value;
-    const Eigen::Vector3d p_left = T.translation(), p_right = T_right_left_ * p_left;
+    const Eigen::Isometry3d& T = pose.value;  // E in W
+    const Eigen::Vector3d p_left = T_C_W_ * T.translation(), p_right = T_right_left_ * p_left;
     const double noise = options_.feature_noise_px / c.focal_px;
     Eigen::Vector4d s;
     s << project(p_left), project(p_right);
@@ -266,7 +493,7 @@ void GuidedDissection::step_servo(double t) {
     const bool in_view = p_left.z() > 0 && p_right.z() > 0 && std::abs(s(0)) < hw &&
                          std::abs(s(1)) < hh && std::abs(s(2)) < hw && std::abs(s(3)) < hh;
     image_based_ = image_based_ || in_view;
-    const Eigen::Matrix3d R_E_left = T.linear().transpose();
+    const Eigen::Matrix3d R_E_left = (T_C_W_.linear() * T.linear()).transpose();
     const double depth = robot::insertion_depth(T, c.instrument_trocar);
     control::ServoCommand command;
     if (image_based_) {
@@ -274,7 +501,7 @@ void GuidedDissection::step_servo(double t) {
       const double z = disparity > 1e-9 ? c.baseline / disparity : -1.0;
       command = servo_.step(s, s_goal_, z, z, T_right_left_, R_E_left, depth);
     } else {
-      command = servo_.step_position(p_left, c.incision_point, R_E_left, depth);
+      command = servo_.step_position(p_left, T_C_W_ * c.incision_point, R_E_left, depth);
     }
     // The servo's twist is of E in E; the arm takes it in its base frame (the left camera).
     servo_twist_.head<3>() = T.linear() * command.twist.head<3>();
@@ -288,7 +515,7 @@ void GuidedDissection::step_servo(double t) {
     result_.servo_error_px.push_back(image_based_ ? err_px : -1.0);
     // Scoring on the truth: the simulated arm's reading is its exact forward kinematics.
     result_.servo_final_error_px = err_px;
-    result_.servo_final_error_mm = (p_left - c.incision_point).norm();
+    result_.servo_final_error_mm = (T.translation() - c.incision_point).norm();
     result_.steps[2].error = result_.servo_final_error_mm;
     if (image_based_ && err_px < options_.servo_tolerance_px) {
       servo_twist_.setZero();
@@ -354,6 +581,17 @@ bool GuidedDissection::read_devices(double t) {
   if (!stylus.value.matrix().allFinite() || !arm.value.matrix().allFinite()) {
     fire(Event::kMeasurementInvalid, t);
     return false;
+  }
+  if (devices_.laparoscope != nullptr) {
+    const adapters::Sample<Eigen::Isometry3d> camera = devices_.laparoscope->measured_cp();
+    if (!camera.ok()) {
+      fire(Event::kDeviceDisconnected, t);
+      return false;
+    }
+    if (!camera.value.matrix().allFinite()) {
+      fire(Event::kMeasurementInvalid, t);
+      return false;
+    }
   }
   device_ = stylus.value.translation().head<2>();
   return true;
@@ -444,6 +682,25 @@ std::unique_ptr<adapters::SimulatedArm> simulated_instrument_arm(
   check_argument(q0.has_value(), "simulated_instrument_arm: the start coincides with the trocar");
   adapters::SimulatedArmOptions o;
   o.name = "PSM1";
+  o.initial_position = *q0;
+  o.max_joint_speed = max_joint_speed;
+  o.inverse_kinematics = [](const robot::SerialChain& c, const Eigen::Isometry3d& target,
+                            const robot::JointVector&) {
+    return robot::rcm_inverse_kinematics(c, target.translation());
+  };
+  return std::make_unique<adapters::SimulatedArm>(std::move(chain), o, std::move(clock));
+}
+
+std::unique_ptr<adapters::SimulatedArm> simulated_laparoscope_arm(
+    const GuidedDissectionCalibration& calibration, std::shared_ptr<const adapters::Clock> clock,
+    double max_joint_speed) {
+  const Eigen::Vector3d home = Eigen::Vector3d::Zero();
+  robot::SerialChain chain =
+      robot::make_rcm_instrument(robot::rcm_frame_towards(calibration.laparoscope_trocar, home));
+  const std::optional<robot::JointVector> q0 = robot::rcm_inverse_kinematics(chain, home);
+  check_argument(q0.has_value(), "simulated_laparoscope_arm: the trocar is at the camera");
+  adapters::SimulatedArmOptions o;
+  o.name = "ECM";
   o.initial_position = *q0;
   o.max_joint_speed = max_joint_speed;
   o.inverse_kinematics = [](const robot::SerialChain& c, const Eigen::Isometry3d& target,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "onlinesurg/adapters/simulated_devices.hpp"
@@ -16,6 +17,10 @@ bool SimulatedDissectionOptions::is_valid(std::string* why) const {
   if (!program.is_valid(&inner)) return invalid(why, "program: " + inner);
   if (!(tip_start.allFinite() && tip_start.norm() <= 10000.0))
     return invalid(why, "tip_start must be finite and within 10000 mm of the camera");
+  if (!(follow_to.allFinite() && follow_to.norm() <= 10000.0))
+    return invalid(why, "follow_to must be finite and within 10000 mm of the camera");
+  if (!(follow_motion_s > 0.0 && follow_motion_s < 3600.0))
+    return invalid(why, "follow_motion_s must be in (0, 3600) s");
   if (!(max_seconds > 0.0 && max_seconds < 3600.0))
     return invalid(why, "max_seconds must be in (0, 3600) s");
   return true;
@@ -39,6 +44,17 @@ TickTiming tick_timing(std::vector<float> us) {
   return t;
 }
 
+/// The operator's instrument motion of step 2: tip_start → follow_to with a smooth
+/// (cosine) profile, as servo_cp setpoints each tick.
+void move_instrument(adapters::ArmInterface& arm, const SimulatedDissectionOptions& o,
+                     double since_s, adapters::TimePoint now) {
+  const double a =
+      0.5 - 0.5 * std::cos(std::numbers::pi * std::min(1.0, since_s / o.follow_motion_s));
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+  target.translation() = o.tip_start + a * (o.follow_to - o.tip_start);
+  (void)arm.servo_cp({target, now});
+}
+
 }  // namespace
 
 SimulatedDissectionRun run_simulated_dissection(const SimulatedDissectionOptions& options,
@@ -60,8 +76,13 @@ SimulatedDissectionRun run_simulated_dissection(const SimulatedDissectionOptions
       gesture::synthesize_demo(gesture::gesture_from_name(performed),
                                gesture::teacher_user(options.operator_seed), 3),
       std::move(pattern)};
-  GuidedDissection program(options.program, {arm.get(), &master, nullptr}, std::move(inputs));
-  program.start(clock->now());
+  const auto laparoscope = options.laparoscope_arm
+                               ? simulated_laparoscope_arm(options.program.calibration, clock)
+                               : nullptr;
+  GuidedDissection program(options.program, {arm.get(), &master, nullptr, laparoscope.get()},
+                           std::move(inputs));
+  const adapters::TimePoint clock_start = clock->now();
+  program.start(clock_start);
   const auto tick = std::chrono::duration_cast<adapters::Duration>(
       std::chrono::duration<double>(1.0 / options.program.guide.rate_hz));
   const auto total =
@@ -72,6 +93,11 @@ SimulatedDissectionRun run_simulated_dissection(const SimulatedDissectionOptions
   for (; k < total && !program.finished(); ++k) {
     clock->advance(tick);
     const bool cutting = program.state().starts_with("cut");
+    if (program.state().starts_with("follow")) {
+      const double since = std::chrono::duration<double>(clock->now() - clock_start).count() -
+                           program.result().steps[1].start_s;
+      move_instrument(*arm, options, since, clock->now());
+    }
     const auto before = std::chrono::steady_clock::now();
     program.step(clock->now());
     if (cutting) {
@@ -90,6 +116,30 @@ SimulatedDissectionRun run_simulated_dissection(const SimulatedDissectionOptions
   run.wall_seconds = watch.seconds();
   return run;
 }
+
+namespace {
+
+/// NaN (a frame without a score) as JSON null.
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
+
+nlohmann::json follow_json(const GuidedDissectionResult& r) {
+  nlohmann::json centre = nlohmann::json::array(), tip = nlohmann::json::array();
+  for (const FollowSample& s : r.follow) {
+    centre.push_back(finite_or_null(s.centre_error_px));
+    tip.push_back(finite_or_null(s.tip_error_px));
+  }
+  return {{"frames", r.follow.size()},
+          {"tracked_frames", r.follow_tracked_frames},
+          {"tip_error_rms_px", r.follow_tip_rms_px},
+          {"tip_error_max_px", r.follow_tip_max_px},
+          {"final_centre_error_px", finite_or_null(r.follow_final_centre_px)},
+          {"render_seconds", r.follow_render_seconds},
+          {"track_seconds", r.follow_track_seconds},
+          {"centre_error_px", centre},
+          {"tip_error_px", tip}};
+}
+
+}  // namespace
 
 nlohmann::json to_json(const SimulatedDissectionRun& run) {
   const GuidedDissectionResult& r = run.result;
@@ -121,6 +171,7 @@ nlohmann::json to_json(const SimulatedDissectionRun& run) {
             {"gesture", r.gesture.gesture},
             {"log_likelihood_ratio", r.gesture.log_likelihood_ratio.value_or(0.0)},
             {"ratio_threshold", r.gesture.ratio_threshold}}},
+          {"follow", follow_json(r)},
           {"servo",
            {{"frames", r.servo_frames},
             {"final_error_px", r.servo_final_error_px},

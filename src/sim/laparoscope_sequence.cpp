@@ -430,6 +430,11 @@ std::vector<TriangleMesh> LaparoscopeSequence::instrument_meshes(
 
 void LaparoscopeSequence::build_scene(Scene& scene, double time_s,
                                       std::vector<LaparoscopePart>& parts) const {
+  build_scene(scene, posture_at(time_s), occluder(time_s), parts);
+}
+
+void LaparoscopeSequence::build_scene(Scene& scene, const InstrumentPosture& posture,
+                                      const Fold& fold, std::vector<LaparoscopePart>& parts) const {
   const Look* looks = assets_->looks;
   auto add = [&](int object, LaparoscopePart part) {
     if (parts.size() <= static_cast<std::size_t>(object)) parts.resize(object + 1);
@@ -437,7 +442,6 @@ void LaparoscopeSequence::build_scene(Scene& scene, double time_s,
   };
   scene.set_ambient(options_.ambient);
   add(scene.add_mesh(assets_->tissue, looks[1].material), LaparoscopePart::kTissue);
-  const InstrumentPosture posture = posture_at(time_s);
   if (options_.tip_marker_radius_mm > 0.0) {
     const Eigen::Vector3d tip = instrument_frames(options_.instrument, posture).tip_mm;
     add(scene.add_sphere(tip, options_.tip_marker_radius_mm, looks[6].material),
@@ -450,7 +454,7 @@ void LaparoscopeSequence::build_scene(Scene& scene, double time_s,
       add(scene.add_mesh(meshes[i], looks[static_cast<int>(kParts[i])].material), kParts[i]);
     }
   }
-  if (const auto fold = occluder(time_s)) {
+  if (fold) {
     add(scene.add_sphere(fold->first, fold->second, looks[5].material), LaparoscopePart::kOccluder);
   }
   scene.commit();
@@ -477,7 +481,10 @@ Eigen::Vector3f shade(const Hit& hit, const Eigen::Vector3d& direction, const Lo
 
 cv::Mat LaparoscopeSequence::render_radiance(const Scene& scene,
                                              const std::vector<LaparoscopePart>& parts,
+                                             const Eigen::Isometry3d& T_W_C,
                                              std::size_t& rays) const {
+  const Eigen::Matrix3d R = T_W_C.linear();
+  const Eigen::Vector3d o = T_W_C.translation();
   const int w = options_.width, h = options_.height;
   const int spp = options_.samples_per_side * options_.samples_per_side;
   const double intensity =
@@ -486,12 +493,12 @@ cv::Mat LaparoscopeSequence::render_radiance(const Scene& scene,
   parallel_for(0, static_cast<std::size_t>(h), resolve_thread_count(options_.threads),
                [&](std::size_t row) {
                  const std::size_t n = static_cast<std::size_t>(w) * spp;
-                 std::vector<Eigen::Vector3d> origins(n, Eigen::Vector3d::Zero()), dirs(n);
+                 std::vector<Eigen::Vector3d> origins(n, o), dirs(n);
                  std::vector<std::optional<Hit>> hits(n);
                  const Eigen::Vector3f* table = assets_->sample_dirs.data() + row * n;
                  for (std::size_t i = 0; i < n; ++i) {
-                   dirs[i] = table[i].allFinite() ? Eigen::Vector3d(table[i].cast<double>())
-                                                  : Eigen::Vector3d(0, 0, 1);
+                   dirs[i] = R * (table[i].allFinite() ? Eigen::Vector3d(table[i].cast<double>())
+                                                       : Eigen::Vector3d(0, 0, 1));
                  }
                  scene.intersect_batch(origins, dirs, 0.0, hits);
                  auto* out = radiance.ptr<cv::Vec3f>(static_cast<int>(row));
@@ -524,32 +531,19 @@ LaparoscopeFrame LaparoscopeSequence::render(int frame) const {
   Scene scene;
   std::vector<LaparoscopePart> parts;
   build_scene(scene, t, parts);
+  const Eigen::Isometry3d home = Eigen::Isometry3d::Identity();
   for (int s = 0; s < k; ++s) {
     if (2 * s + 1 == k) {
-      radiance += render_radiance(scene, parts, out.rays) / static_cast<double>(k);
+      radiance += render_radiance(scene, parts, home, out.rays) / static_cast<double>(k);
       continue;
     }
     const double ts = t + ((s + 0.5) / k - 0.5) * options_.effects.shutter / options_.fps;
     Scene sub;
     std::vector<LaparoscopePart> sub_parts;
     build_scene(sub, ts, sub_parts);
-    radiance += render_radiance(sub, sub_parts, out.rays) / static_cast<double>(k);
+    radiance += render_radiance(sub, sub_parts, home, out.rays) / static_cast<double>(k);
   }
-  out.parts = cv::Mat(h, w, CV_8UC1, cv::Scalar(0));
-  parallel_for(0, static_cast<std::size_t>(h), resolve_thread_count(options_.threads),
-               [&](std::size_t row) {
-                 std::vector<Eigen::Vector3d> origins(w, Eigen::Vector3d::Zero()), dirs(w);
-                 std::vector<std::optional<Hit>> hits(w);
-                 const Eigen::Vector3d* table = assets_->centre_dirs.data() + row * w;
-                 for (int c = 0; c < w; ++c)
-                   dirs[c] = table[c].allFinite() ? table[c] : Eigen::Vector3d(0, 0, 1);
-                 scene.intersect_batch(origins, dirs, 0.0, hits);
-                 auto* p = out.parts.ptr<std::uint8_t>(static_cast<int>(row));
-                 for (int c = 0; c < w; ++c) {
-                   if (table[c].allFinite() && hits[c])
-                     p[c] = static_cast<std::uint8_t>(parts[hits[c]->object]);
-                 }
-               });
+  out.parts = part_image(scene, parts, home);
   out.rays += static_cast<std::size_t>(w) * h;
   out.mask = (out.parts == static_cast<int>(LaparoscopePart::kShaft)) |
              (out.parts == static_cast<int>(LaparoscopePart::kWrist)) |
@@ -557,6 +551,59 @@ LaparoscopeFrame LaparoscopeSequence::render(int frame) const {
   if (options_.effects.smoke > 0.0) apply_smoke(radiance, t);
   out.image = sensor(radiance, frame);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+LaparoscopeFrame LaparoscopeSequence::render_view(const LaparoscopeView& view) const {
+  check_argument(std::isfinite(view.time_s) && view.time_s >= 0.0 && view.time_s < 1e7,
+                 "LaparoscopeSequence::render_view: time_s must be in [0, 1e7) s");
+  check_argument(view.T_W_C.matrix().allFinite() && view.posture.T_C_M.matrix().allFinite() &&
+                     std::isfinite(view.posture.roll_rad) &&
+                     std::isfinite(view.posture.pitch_rad) &&
+                     std::isfinite(view.posture.jaw1_rad) && std::isfinite(view.posture.jaw2_rad),
+                 "LaparoscopeSequence::render_view: pose and posture must be finite");
+  check_argument(
+      !view.occluder || (view.occluder->first.allFinite() && view.occluder->second > 0.0 &&
+                         view.occluder->second < 1e4),
+      "LaparoscopeSequence::render_view: occluder must be finite, radius in (0, 1e4) mm");
+  const auto start = std::chrono::steady_clock::now();
+  LaparoscopeFrame out;
+  out.truth = truth_of(view.time_s, view.posture, view.occluder, view.T_W_C.inverse());
+  Scene scene;
+  std::vector<LaparoscopePart> parts;
+  build_scene(scene, view.posture, view.occluder, parts);
+  cv::Mat radiance = render_radiance(scene, parts, view.T_W_C, out.rays);
+  out.parts = part_image(scene, parts, view.T_W_C);
+  out.rays += static_cast<std::size_t>(options_.width) * options_.height;
+  out.mask = (out.parts == static_cast<int>(LaparoscopePart::kShaft)) |
+             (out.parts == static_cast<int>(LaparoscopePart::kWrist)) |
+             (out.parts == static_cast<int>(LaparoscopePart::kJaw));
+  if (options_.effects.smoke > 0.0) apply_smoke(radiance, view.time_s);
+  out.image = sensor(radiance, static_cast<int>(std::lround(view.time_s * options_.fps)));
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+cv::Mat LaparoscopeSequence::part_image(const Scene& scene,
+                                        const std::vector<LaparoscopePart>& parts,
+                                        const Eigen::Isometry3d& T_W_C) const {
+  const int w = options_.width, h = options_.height;
+  const Eigen::Matrix3d R = T_W_C.linear();
+  cv::Mat out(h, w, CV_8UC1, cv::Scalar(0));
+  parallel_for(0, static_cast<std::size_t>(h), resolve_thread_count(options_.threads),
+               [&](std::size_t row) {
+                 std::vector<Eigen::Vector3d> origins(w, T_W_C.translation()), dirs(w);
+                 std::vector<std::optional<Hit>> hits(w);
+                 const Eigen::Vector3d* table = assets_->centre_dirs.data() + row * w;
+                 for (int c = 0; c < w; ++c)
+                   dirs[c] = R * (table[c].allFinite() ? table[c] : Eigen::Vector3d(0, 0, 1));
+                 scene.intersect_batch(origins, dirs, 0.0, hits);
+                 auto* p = out.ptr<std::uint8_t>(static_cast<int>(row));
+                 for (int c = 0; c < w; ++c) {
+                   if (table[c].allFinite() && hits[c])
+                     p[c] = static_cast<std::uint8_t>(parts[hits[c]->object]);
+                 }
+               });
   return out;
 }
 
@@ -595,9 +642,16 @@ cv::Mat LaparoscopeSequence::sensor(const cv::Mat& radiance, int frame) const {
 }
 
 LaparoscopeTruth LaparoscopeSequence::make_truth(double t) const {
+  return truth_of(t, posture_at(t), occluder(t), Eigen::Isometry3d::Identity());
+}
+
+LaparoscopeTruth LaparoscopeSequence::truth_of(double t, const InstrumentPosture& posture_W,
+                                               const Fold& fold_W,
+                                               const Eigen::Isometry3d& T_C_W) const {
   LaparoscopeTruth out;
   out.time_s = t;
-  out.posture = posture_at(t);
+  out.posture = posture_W;
+  out.posture.T_C_M = T_C_W * posture_W.T_C_M;
   out.predicted_posture = out.posture;
   out.predicted_posture.T_C_M = T_error_ * out.posture.T_C_M;
   const InstrumentFrames f = instrument_frames(options_.instrument, out.posture);
@@ -623,11 +677,11 @@ LaparoscopeTruth LaparoscopeSequence::make_truth(double t) const {
   const Eigen::Vector2d up =
       ideal(out.distal_end_mm + 10.0 * out.direction) - out.shaft_end_ideal_px;
   out.rotation_ideal_rad = std::atan2(up.y(), up.x());
-  if (const auto fold = occluder(t)) {
+  if (fold_W) {
     // The tip is hidden when the segment eye → tip passes through the fold.
-    const Eigen::Vector3d& c = fold->first;
+    const Eigen::Vector3d c = T_C_W * fold_W->first;
     const double s = std::clamp(c.dot(out.tip_mm) / out.tip_mm.squaredNorm(), 0.0, 1.0);
-    out.occluded = (c - s * out.tip_mm).norm() < fold->second;
+    out.occluded = (c - s * out.tip_mm).norm() < fold_W->second;
   }
   out.visible = !out.occluded && out.tip_px.allFinite() && out.shaft_end_px.allFinite() &&
                 camera_.contains(out.tip_px) && camera_.contains(out.shaft_end_px);

@@ -167,7 +167,8 @@ TEST(GuidedDissection, NominalRunCutsAlongThePlannedPath) {
   RecordProperty("cut_s", std::to_string(r.steps[4].end_s - r.steps[4].start_s));
   RecordProperty("cut_max_force_n", std::to_string(r.cut_max_force));
   ASSERT_EQ(room.program->state(), "done");
-  EXPECT_EQ(room.states(), (States{"await_gesture", "servo", "depth", "cutting", "done"}));
+  EXPECT_EQ(room.states(),
+            (States{"await_gesture", "follow", "servo", "depth", "cutting", "done"}));
   EXPECT_EQ(r.gesture.gesture, "retract");
   EXPECT_GT(*r.gesture.log_likelihood_ratio, r.gesture.ratio_threshold);
   const std::vector<std::string> outcomes{"done", "skipped", "done", "skipped", "done", "done"};
@@ -268,12 +269,12 @@ TEST(GuidedDissection, PedalReleasedMidCutPausesWithZeroForceAndResumes) {
   ASSERT_GT(paused_at, 0.0);
   EXPECT_TRUE(zero_while_paused);
   EXPECT_EQ(room.program->state(), "done");
-  EXPECT_EQ(room.states(), (States{"await_gesture", "servo", "depth", "cutting", "cut_paused",
-                                   "cutting", "done"}));
+  EXPECT_EQ(room.states(), (States{"await_gesture", "follow", "servo", "depth", "cutting",
+                                   "cut_paused", "cutting", "done"}));
   const auto& log = room.program->machine().log();
-  EXPECT_EQ(log[4].event, Event::kPedalReleased);
-  EXPECT_EQ(log[5].event, Event::kPedalPressed);
-  EXPECT_NEAR(log[5].time_s - log[4].time_s, 1.0, 0.002);
+  EXPECT_EQ(log[5].event, Event::kPedalReleased);
+  EXPECT_EQ(log[6].event, Event::kPedalPressed);
+  EXPECT_NEAR(log[6].time_s - log[5].time_s, 1.0, 0.002);
   EXPECT_LT(room.program->result().cut_rms_mm, 0.1);
   EXPECT_TRUE(room.wrench_finite);
 }
@@ -307,15 +308,15 @@ TEST(GuidedDissection, VisionLostForOneSecondFadesToHoldAndResumes) {
   });
   ASSERT_GT(dark_from, 0.0);
   EXPECT_EQ(room.program->state(), "done");
-  EXPECT_EQ(room.states(),
-            (States{"await_gesture", "servo", "depth", "cutting", "cut_hold", "cutting", "done"}));
+  EXPECT_EQ(room.states(), (States{"await_gesture", "follow", "servo", "depth", "cutting",
+                                   "cut_hold", "cutting", "done"}));
   const auto& log = room.program->machine().log();
-  EXPECT_EQ(log[4].event, Event::kVisionLost);
-  EXPECT_EQ(log[5].event, Event::kVisionRegained);
+  EXPECT_EQ(log[5].event, Event::kVisionLost);
+  EXPECT_EQ(log[6].event, Event::kVisionRegained);
   // Lost once no frame came for stale_after (0.2 s) after the last one (≤ 40 ms before dark).
-  EXPECT_GE(log[4].time_s - dark_from, 0.2 - 0.04 - 0.002);
-  EXPECT_LE(log[4].time_s - dark_from, 0.2 + 0.002);
-  EXPECT_NEAR(log[5].time_s - log[4].time_s, 1.0 - 0.2, 0.05);
+  EXPECT_GE(log[5].time_s - dark_from, 0.2 - 0.04 - 0.002);
+  EXPECT_LE(log[5].time_s - dark_from, 0.2 + 0.002);
+  EXPECT_NEAR(log[6].time_s - log[5].time_s, 1.0 - 0.2, 0.05);
   // The fixture faded out (stale_fade 0.5 s < the 0.8 s hold): the force at the end of the hold
   // is exactly the damping (4.40) of the stylus's own last motion, no fixture left.
   RecordProperty("force_end_of_hold_n", std::to_string(force_end_of_hold));
@@ -340,7 +341,8 @@ TEST(GuidedDissection, ArmDisconnectedMidCutEntersTheSafeState) {
   });
   ASSERT_GT(cut_off, 0.0);
   EXPECT_EQ(room.program->state(), "safe");
-  EXPECT_EQ(room.states(), (States{"await_gesture", "servo", "depth", "cutting", "safe"}));
+  EXPECT_EQ(room.states(),
+            (States{"await_gesture", "follow", "servo", "depth", "cutting", "safe"}));
   EXPECT_EQ(room.last().event, Event::kDeviceDisconnected);
   // Stale after 100 ms of silence (SafetyOptions::stale_after).
   EXPECT_GT(room.last().time_s - cut_off, 0.1);
@@ -360,7 +362,7 @@ TEST(GuidedDissection, MasterDisconnectedDuringServoEntersTheSafeState) {
   });
   // Every device is watched in every active step: the master's silence stops the servo.
   EXPECT_EQ(room.program->state(), "safe");
-  EXPECT_EQ(room.states(), (States{"await_gesture", "servo", "safe"}));
+  EXPECT_EQ(room.states(), (States{"await_gesture", "follow", "servo", "safe"}));
   EXPECT_EQ(room.last().event, Event::kDeviceDisconnected);
   EXPECT_GT(room.last().time_s, 2.1);  // stale 100 ms after it went silent
   EXPECT_LT(room.last().time_s, 2.12);
@@ -377,7 +379,8 @@ TEST(GuidedDissection, NanStylusMeasurementEntersTheSafeState) {
       room.nan_master->nan_from = t;
   });
   EXPECT_EQ(room.program->state(), "safe");
-  EXPECT_EQ(room.states(), (States{"await_gesture", "servo", "depth", "cutting", "safe"}));
+  EXPECT_EQ(room.states(),
+            (States{"await_gesture", "follow", "servo", "depth", "cutting", "safe"}));
   EXPECT_EQ(room.last().event, Event::kMeasurementInvalid);
   EXPECT_EQ(room.master->rendered_wrench().norm(), 0.0);
   EXPECT_TRUE(room.program->result().commands_finite);

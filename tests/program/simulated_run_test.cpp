@@ -16,7 +16,7 @@ TEST(SimulatedDissection, RunsToDoneAndItsJsonCarriesEveryStep) {
   EXPECT_EQ(j["state"], "done");
   ASSERT_EQ(j["steps"].size(), 6u);
   for (int i = 0; i < 6; ++i) EXPECT_EQ(j["steps"][i]["number"], i + 1);
-  EXPECT_EQ(j["steps"][1]["outcome"], "skipped");  // laparoscope following: not in this slice
+  EXPECT_EQ(j["steps"][1]["outcome"], "done");     // laparoscope following (follow_test.cpp)
   EXPECT_EQ(j["steps"][3]["outcome"], "skipped");  // no pattern given
   EXPECT_EQ(j["steps"][4]["outcome"], "done");
   ASSERT_EQ(j["transitions"].size(), run.log.size());

@@ -8,8 +8,17 @@
 ///  1. (await_gesture) the operator's manipulation is classified by the gesture recogniser with
 ///     rejection; only the configured command gesture starts the program, anything else ends in
 ///     "rejected" (nothing moved);
-///  2. laparoscope following: NOT in this slice (TODO: hybrid tracker on rendered PAL frames and
-///     the camera servo (4.24)); reported as skipped;
+///  2. (follow, follow_hold) the laparoscope follows the instrument for `follow.frames` frames:
+///     the operator moves the instrument (the harness drives its arm), each frame is ray traced
+///     by sim::LaparoscopeSequence::render_view from the laparoscope arm's pose (PAL), the hybrid
+///     tracker (tracking::InstrumentTracker, Sec. 3.2.2) refines the kinematic prediction of both
+///     arms' readings (measured_cp, through a base-to-base calibration error), and the camera
+///     servo (4.21)–(4.24) moves the laparoscope arm so the tracked tip goes to the image centre.
+///     A frame the tracker does not trust fires vision_lost: the camera holds (zero velocity)
+///     until a trusted frame fires vision_regained. After the last frame the step ends (done when
+///     tracking with the true tip within centre_tolerance_px of the centre, else failed: the
+///     camera just stays where it is) and the program goes on to step 3 either way. Without a
+///     laparoscope arm the step is skipped;
 ///  3. (servo) image-based visual servoing of the instrument to the marked incision point under
 ///     the trocar constraint (control::InstrumentServo, position-based until the tip is in both
 ///     laparoscope images), closed loop through ArmInterface::servo_cv;
@@ -25,11 +34,18 @@
 /// non-finite measurement, abort) enter the safe state "safe" from
 /// anywhere: zero force to the master, zero velocity to the arm, nothing else is commanded.
 ///
+/// Frames: W is the instrument arm's base and the laparoscope arm's base (hand-eye identity in
+/// truth; the tracker's prediction believes a slightly wrong one, FollowOptions), the left
+/// laparoscope camera at its home pose. Step 3 works in the laparoscope's pose at its start.
+///
 /// Simplifications of this slice (honest list): the blade is a planar kinematic model of the
 /// cut plane (the guide's v, ω integrated), not moved through the arm; the blade measurement of a
 /// micro-camera frame is the true blade plus Gaussian noise (the frame only clocks it), and the
 /// path followed is the planned one, not extracted from the micro image; step 4 does not feed
-/// the cut plane; the arm's own reading is the truth of step 3 (exact for SimulatedArm).
+/// the cut plane; the arm's own reading is the truth of step 3 (exact for SimulatedArm). In step
+/// 2 the rendered monocular view (FollowOptions::render, PAL) and the stereo calibration of step
+/// 3 are two camera models at the same pose; the instrument's wrist joints, which the 4-joint
+/// RCM arm lacks, are held (FollowOptions); the feature depth of (4.24) is the kinematic one.
 ///
 /// Time: step(now) is called at the haptic rate (1 kHz by default: one guide step per call
 /// while cutting); every device shares the clock that gives `now`.
@@ -38,7 +54,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <chrono>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -52,6 +70,8 @@
 #include "onlinesurg/gesture/recognizer.hpp"
 #include "onlinesurg/pattern/pattern_io.hpp"
 #include "onlinesurg/program/state_machine.hpp"
+#include "onlinesurg/sim/laparoscope_sequence.hpp"
+#include "onlinesurg/tracking/tracker.hpp"
 
 namespace onlinesurg::program {
 
@@ -61,6 +81,8 @@ namespace onlinesurg::program {
 struct GuidedDissectionCalibration {
   /// default (90, −40, −10) (Fig. 4.7's set-up); trocar point of the instrument, mm
   Eigen::Vector3d instrument_trocar{90.0, -40.0, -10.0};
+  /// default (0, 0, −40): the laparoscope's trocar, 40 mm behind its home pose on its axis, mm
+  Eigen::Vector3d laparoscope_trocar{0.0, 0.0, -40.0};
   /// default (2, −3, 92); the marked incision point (laser spot), mm
   Eigen::Vector3d incision_point{2.0, -3.0, 92.0};
   double focal_px = 800.0;  ///< default 800; laparoscope focal length, px, > 0
@@ -71,8 +93,40 @@ struct GuidedDissectionCalibration {
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
+/// Step 2: the laparoscope following the instrument.
+struct FollowOptions {
+  int frames = 20;  ///< default 20 (0.8 s at 25 Hz); laparoscope frames of step 2, [1, 10000]
+  /// default: PAL 720×576 with the sequence's wide-angle lens, 1 ray per pixel (render cost),
+  /// no blur, no smoke; `frames`, `motion` and the fold effect are not used (the program poses
+  /// each view; its trocar is the calibration's instrument trocar)
+  sim::LaparoscopeSequenceOptions render = [] {
+    sim::LaparoscopeSequenceOptions o;
+    o.frames = 1;
+    o.samples_per_side = 1;
+    return o;
+  }();
+  tracking::TrackerOptions tracker{};  ///< default: the tracker's defaults (tuned at PAL)
+  /// default λ0 = 40 mm/s, a = 2 mm (control::GazeSimulationOptions' camera gains); focal_px is
+  /// the rendered camera's
+  control::ServoOptions camera_servo{.lambda0 = 40.0, .threshold = 2.0};
+  double centre_tolerance_px = 20.0;  ///< default 20; final centring error for "done", px, > 0
+  /// default 1.5°, 4 mm: the error of the base-to-base calibration the kinematic prediction uses
+  /// (as sim::LaparoscopeSequenceOptions' prediction error), ≥ 0, < 90° and < 1000 mm
+  double prediction_rotation_error_deg = 1.5;
+  double prediction_translation_error_mm = 4.0;
+  double wrist_pitch_rad = 0.2;  ///< default 0.2; the held wrist pitch, rad, |·| ≤ 1.5
+  double clasper_rad = 0.3;      ///< default 0.3; the held jaw opening, rad, [0, 1.5]
+  /// Fault injection (default none): frames [occlude_from, occlude_from + occlude_frames) of the
+  /// step get a tissue fold (radius 0.25 of the tip's distance, halfway) over the distal end.
+  int occlude_from = 0;    ///< default 0, ≥ 0
+  int occlude_frames = 0;  ///< default 0 (none), ≥ 0
+
+  [[nodiscard]] bool is_valid(std::string* why) const;
+};
+
 struct GuidedDissectionOptions {
   GuidedDissectionCalibration calibration{};
+  FollowOptions follow{};                   ///< step 2
   std::string command_gesture = "retract";  ///< default "retract"; the gesture that starts it
   control::ServoOptions servo{};            ///< default gains; focal_px is the calibration's
   double vision_rate_hz = 25.0;     ///< default 25; laparoscope and micro-camera rate, Hz, > 0
@@ -106,6 +160,9 @@ struct GuidedDissectionDevices {
   /// optional: the micro stereo camera; each new frame with status ok gives one blade measurement
   /// (none, not ok: vision lost). Null: measurements at vision_rate_hz from the clock.
   adapters::StereoCameraInterface* micro_camera = nullptr;
+  /// optional: the laparoscope arm (ECM; measured_cp = the left camera in W, z the viewing
+  /// direction); null: step 2 skipped, the laparoscope stays at its home pose
+  adapters::ArmInterface* laparoscope = nullptr;
 };
 
 /// What the operator and the plan bring.
@@ -138,9 +195,31 @@ struct CutTraceSample {
   double force = 0.0;          ///< ‖f‖ commanded, N
 };
 
+/// One laparoscope frame of step 2, scored on the renderer's truth.
+struct FollowSample {
+  double time_s = 0.0;
+  tracking::TrackStatus status = tracking::TrackStatus::kInvalidInput;
+  bool tracked = false;                              ///< the tracker trusted the frame (good())
+  Eigen::Vector2d tip_px = Eigen::Vector2d::Zero();  ///< tracked tip (undistorted image), px
+  Eigen::Vector2d true_tip_px = Eigen::Vector2d::Zero();  ///< the renderer's tip, same image
+  double tip_error_px = 0.0;  ///< ‖tracked − true‖ (NaN when not tracked or not visible), px
+  double centre_error_px = 0.0;  ///< ‖true tip − image centre‖ at this frame, px
+  double camera_speed = 0.0;     ///< ‖v‖ commanded to the laparoscope after the frame, mm/s
+};
+
 struct GuidedDissectionResult {
   std::vector<StepReport> steps;  ///< steps 1–6, in order
   gesture::RecognitionResult gesture;
+  std::vector<FollowSample> follow;     ///< step 2, per frame
+  int follow_tracked_frames = 0;        ///< frames the tracker trusted
+  double follow_tip_rms_px = 0.0;       ///< tracked tip error, RMS over trusted visible frames, px
+  double follow_tip_max_px = 0.0;       ///< ... largest, px
+  double follow_final_centre_px = 0.0;  ///< true tip ↔ image centre after the last frame, px
+  double follow_render_seconds = 0.0;   ///< wall time of rendering, s
+  double follow_track_seconds = 0.0;    ///< wall time of tracking, s
+  /// a trusted frame of step 2 (the last), undistorted, with the tracker's overlay
+  /// (tracking::draw_overlay: prediction blue, tracked yellow) and the true tip (green cross)
+  cv::Mat follow_overlay;
   int servo_frames = 0;                ///< vision frames of step 3
   double servo_final_error_px = 0.0;   ///< max over both images, px
   double servo_final_error_mm = 0.0;   ///< tip ↔ incision point, mm
@@ -196,6 +275,13 @@ class GuidedDissection {
  private:
   void fire(Event event, double t);
   void step_gesture(double t);
+  void begin_follow(double t);
+  void step_follow(double t);
+  bool follow_frame(double t);
+  void score_follow(double t, const sim::LaparoscopeTruth& truth,
+                    const tracking::FrameResult& tracked);
+  void end_follow(double t);
+  void begin_servo(double t);
   void step_servo(double t);
   void step_depth(double t);
   void step_cut(double t, adapters::TimePoint now);
@@ -223,7 +309,20 @@ class GuidedDissection {
   bool pedal_ = true;
   std::mt19937_64 rng_;
   std::normal_distribution<double> gauss_{0.0, 1.0};
-  // step 3
+  // step 2
+  std::unique_ptr<sim::LaparoscopeSequence> scene_;
+  std::unique_ptr<tracking::InstrumentTracker> tracker_;
+  std::function<std::optional<cv::Mat>(std::size_t)> undistort_;  // of frame_
+  cv::Mat frame_;                               // the rendered frame being undistorted
+  std::optional<camera::PinholeCamera> ideal_;  // the rendered camera without its lens
+  control::CameraServo camera_servo_;
+  Eigen::Isometry3d T_error_ = Eigen::Isometry3d::Identity();  // believed ← true base-to-base
+  Vector6d camera_twist_ = Vector6d::Zero();                   // base frame, re-sent every tick
+  int follow_frame_ = 0;
+  double sum_tip2_ = 0.0;
+  int n_tip_ = 0;
+  // step 3: the left camera's pose in W while servoing
+  Eigen::Isometry3d T_C_W_ = Eigen::Isometry3d::Identity();
   Vector6d servo_twist_ = Vector6d::Zero();  // base frame, re-sent every tick
   double next_frame_s_ = 0.0;
   bool image_based_ = false;
@@ -248,6 +347,13 @@ class GuidedDissection {
 [[nodiscard]] std::unique_ptr<adapters::SimulatedArm> simulated_instrument_arm(
     const GuidedDissectionCalibration& calibration, const Eigen::Vector3d& tip_start,
     std::shared_ptr<const adapters::Clock> clock, double max_joint_speed = 20.0);
+
+/// A SimulatedArm "ECM" holding the laparoscope (robot::make_rcm_instrument) through the
+/// calibration's laparoscope trocar, its tool frame (the left camera, z the viewing direction)
+/// at W's origin: for a trocar on W's −z axis (the default) that is W itself.
+[[nodiscard]] std::unique_ptr<adapters::SimulatedArm> simulated_laparoscope_arm(
+    const GuidedDissectionCalibration& calibration, std::shared_ptr<const adapters::Clock> clock,
+    double max_joint_speed = 2.0);
 
 /// The recogniser the demo and the tests use: trained on `per_gesture` synthetic teacher
 /// demonstrations of every gesture and of ordinary manipulation (the null class), seed `seed`.

@@ -23,6 +23,12 @@ struct SimulatedDissectionOptions {
   GuidedDissectionOptions program{};
   /// default (18, 14, 78) (Fig. 4.7); the instrument's shaft end at the start, left camera, mm
   Eigen::Vector3d tip_start{18.0, 14.0, 78.0};
+  /// default (8, 4, 84); where the operator moves the instrument's shaft end during step 2 (the
+  /// laparoscope follows), left camera at home, mm
+  Eigen::Vector3d follow_to{8.0, 4.0, 84.0};
+  /// default 0.5; duration of that move (smooth start and stop), s, > 0
+  double follow_motion_s = 0.5;
+  bool laparoscope_arm = true;      ///< default true; false: no ECM, step 2 skipped
   std::uint64_t operator_seed = 7;  ///< default 7; the synthetic operator of step 1 (not the
                                     ///< teacher of seed 1 the recogniser was trained on)
   /// default "" = options.program.command_gesture; the gesture the operator performs ("null":
@@ -51,9 +57,10 @@ struct SimulatedDissectionRun {
   double wall_seconds = 0.0;
 };
 
-/// Runs the program to its end (done, rejected, safe) or max_seconds; `pattern` (may be null:
-/// step 4 skipped) is the projector's pattern of step 4. `progress` gets (simulated ms,
-/// max ms, "program"). Throws InvalidArgument for invalid options.
+/// Runs the program to its end (done, rejected, safe) or max_seconds; during step 2 the simulated
+/// operator moves the instrument arm (servo_cp) from tip_start to follow_to; `pattern` (may be
+/// null: step 4 skipped) is the projector's pattern of step 4. `progress` gets (simulated ms, max
+/// ms, "program"). Throws InvalidArgument for invalid options.
 [[nodiscard]] SimulatedDissectionRun run_simulated_dissection(
     const SimulatedDissectionOptions& options, std::shared_ptr<const pattern::Pattern> pattern,
     const ProgressCallback& progress = {});

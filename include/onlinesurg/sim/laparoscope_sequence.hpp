@@ -156,6 +156,17 @@ struct LaparoscopeFrame {
   double seconds = 0.0;  ///< wall time of the render
 };
 
+/// One instant posed by the caller instead of the scripted motion (a closed loop that moves the
+/// laparoscope and the instrument, program::GuidedDissection's step 2). World frame W: the
+/// sequence's camera frame at home, in which the tissue lies and `motion.trocar_mm` is given.
+struct LaparoscopeView {
+  double time_s = 0.0;        ///< s; selects the sensor noise of frame round(time_s·fps), ≥ 0
+  InstrumentPosture posture;  ///< the instrument in W (its T_C_M read as T_W_M)
+  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();  ///< the laparoscope's pose in W
+  /// optional occluder injected by the caller: a tissue fold (centre in W, radius), mm
+  std::optional<std::pair<Eigen::Vector3d, double>> occluder;
+};
+
 /// A deterministic sequence. Construction computes the lens inversion and the motion; render()
 /// traces one frame.
 class LaparoscopeSequence {
@@ -172,6 +183,10 @@ class LaparoscopeSequence {
   /// Throws InvalidArgument for a frame out of range.
   [[nodiscard]] const LaparoscopeTruth& truth(int frame) const;
   [[nodiscard]] LaparoscopeFrame render(int frame) const;
+  /// Renders a caller-posed view (one exposure: no motion blur, no scripted fold); the truth is
+  /// in the view's camera frame (tip_px etc. as seen from T_W_C). Throws InvalidArgument for a
+  /// non-finite pose or posture or a negative time.
+  [[nodiscard]] LaparoscopeFrame render_view(const LaparoscopeView& view) const;
   /// The instrument meshes (shaft, wrist, jaw 1, jaw 2) of a posture, in the camera frame.
   [[nodiscard]] std::vector<TriangleMesh> instrument_meshes(const InstrumentPosture& posture) const;
   /// Unit camera-frame ray of pixel centre (col, row) (NaN when the lens inversion failed).
@@ -184,13 +199,23 @@ class LaparoscopeSequence {
   [[nodiscard]] InstrumentPosture posture_at(double time_s) const;
   /// The tissue fold (centre, radius mm) at a time; nullopt when it is not in the scene.
   [[nodiscard]] std::optional<std::pair<Eigen::Vector3d, double>> occluder(double time_s) const;
+  using Fold = std::optional<std::pair<Eigen::Vector3d, double>>;
+  /// Radiance seen from the camera at T_W_C (the light at its centre).
   [[nodiscard]] cv::Mat render_radiance(const Scene& scene,
                                         const std::vector<LaparoscopePart>& parts,
-                                        std::size_t& rays) const;
+                                        const Eigen::Isometry3d& T_W_C, std::size_t& rays) const;
+  /// LaparoscopePart of every pixel-centre ray from T_W_C.
+  [[nodiscard]] cv::Mat part_image(const Scene& scene, const std::vector<LaparoscopePart>& parts,
+                                   const Eigen::Isometry3d& T_W_C) const;
   void apply_smoke(cv::Mat& radiance, double time_s) const;
   [[nodiscard]] cv::Mat sensor(const cv::Mat& radiance, int frame) const;
   void build_scene(Scene& scene, double time_s, std::vector<LaparoscopePart>& parts) const;
+  void build_scene(Scene& scene, const InstrumentPosture& posture_W, const Fold& fold_W,
+                   std::vector<LaparoscopePart>& parts) const;
   LaparoscopeTruth make_truth(double time_s) const;
+  /// The truth of a posture and fold given in W, seen from the camera T_C_W.
+  LaparoscopeTruth truth_of(double time_s, const InstrumentPosture& posture_W, const Fold& fold_W,
+                            const Eigen::Isometry3d& T_C_W) const;
 
   LaparoscopeSequenceOptions options_;
   camera::PinholeCamera camera_;
