@@ -4,8 +4,9 @@
 /// scene, seen by the micro stereo pair, reconstructed by census + belief propagation and scored
 /// against the simulator's exact disparity (experiment::evaluate_simulated_pair, the same scoring
 /// as `experiment gcp`). Then the reference task itself, the guided dissection program on
-/// simulated devices (program::run_simulated_dissection: gesture, visual servoing, depth, guided
-/// cut), with its steps and transitions under "program" and its page, report.html
+/// simulated devices (program::run_simulated_dissection: gesture, laparoscope following,
+/// visual servoing, depth, guided cut), with its steps and transitions under "program" and its
+/// page, report.html
 /// (--no-program skips it).
 #include <algorithm>
 #include <cmath>
@@ -132,6 +133,16 @@ void print_demo(const nlohmann::json& result, const std::string& output) {
                   step["outcome"].get<std::string>().c_str(), step["seconds"].get<double>(),
                   step["wall_seconds"].get<double>(), step["error"].get<double>(),
                   step["error_unit"].get<std::string>().c_str());
+    }
+    const nlohmann::json& f = p["follow"];
+    if (f["frames"].get<int>() > 0) {
+      std::printf(
+          "    laparoscope following: %d frames (%d tracked), tip error %.2f px RMS, centring "
+          "error %.2f px at the end; render %.2f s wall\n",
+          f["frames"].get<int>(), f["tracked_frames"].get<int>(),
+          f["tip_error_rms_px"].get<double>(),
+          f["final_centre_error_px"].is_number() ? f["final_centre_error_px"].get<double>() : NAN,
+          f["render_seconds"].get<double>());
     }
     std::printf("    cut deviation %.4f mm RMS, %.4f mm max over %.1f mm\n",
                 p["cut"]["rms_mm"].get<double>(), p["cut"]["max_mm"].get<double>(),

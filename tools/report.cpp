@@ -133,6 +133,38 @@ std::string transitions_table(const program::SimulatedDissectionRun& run) {
   return html.str();
 }
 
+std::string follow_section(const program::GuidedDissectionResult& r) {
+  if (r.follow.empty()) return "<p>Step 2 did not run (no laparoscope arm).</p>\n";
+  std::vector<double> centre, tip;
+  for (const program::FollowSample& s : r.follow) {
+    centre.push_back(s.centre_error_px);
+    tip.push_back(s.tip_error_px);  // NaN (not tracked) breaks the line
+  }
+  const cv::Mat chart = plot::line_chart(
+      {.title = "laparoscope following: the instrument tip in the image",
+       .x_label = "laparoscope frame",
+       .y_label = "[px]",
+       .series = {plot::indexed_series("true tip to image centre", plot::kBlue, centre),
+                  plot::indexed_series("tracked tip error", plot::kOrange, tip)},
+       .width = 720,
+       .height = 320});
+  std::string html = "<p>" + std::to_string(r.follow.size()) + " ray-traced laparoscope frames, " +
+                     std::to_string(r.follow_tracked_frames) +
+                     " trusted by the hybrid tracker; tracked tip error " +
+                     number(r.follow_tip_rms_px, "%.2f") + " px RMS (" +
+                     number(r.follow_tip_max_px, "%.2f") +
+                     " px max) against the renderer's tip; centring error after the last frame " +
+                     number(r.follow_final_centre_px, "%.2f") + " px; rendering " +
+                     number(r.follow_render_seconds, "%.2f") + " s, tracking " +
+                     number(r.follow_track_seconds, "%.3f") + " s wall.</p>\n";
+  if (!r.follow_overlay.empty())
+    html += image_tag(r.follow_overlay,
+                      "tracked instrument: prediction blue, tracked yellow, true tip green") +
+            "\n<p>The last trusted frame (undistorted): kinematic prediction in blue, the "
+            "tracked shaft and tip in yellow, the renderer's true tip as a green cross.</p>\n";
+  return html + image_tag(chart, "centring error over frames") + "\n";
+}
+
 std::string servo_section(const program::GuidedDissectionResult& r) {
   if (r.servo_error_px.empty()) return "<p>Step 3 did not run.</p>\n";
   const cv::Mat chart =
@@ -259,9 +291,8 @@ std::string dissection_report_html(const program::SimulatedDissectionRun& run,
        << "), log-likelihood ratio against the manipulation model "
        << number(r.gesture.log_likelihood_ratio.value_or(0.0), "%.2f") << " (threshold "
        << number(r.gesture.ratio_threshold, "%.2f") << ").</p>\n"
-       << "<h2>2. Laparoscope following</h2>\n<p>Not run in this version (the hybrid tracker on "
-          "rendered laparoscope frames is not wired into the program yet).</p>\n"
-       << "<h2>3. Visual servoing to the incision point</h2>\n"
+       << "<h2>2. Laparoscope following</h2>\n"
+       << follow_section(r) << "<h2>3. Visual servoing to the incision point</h2>\n"
        << servo_section(r) << "<h2>4. Tissue surface from the micro stereo camera</h2>\n"
        << depth_section(r) << "<h2>5. Guided cut with virtual fixtures</h2>\n"
        << cut_section(run, options) << kLoadCounter << "</body></html>\n";

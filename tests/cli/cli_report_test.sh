@@ -16,17 +16,19 @@ import re, sys
 html = open(sys.argv[1], encoding="utf-8").read()
 refs = re.findall(r'(?:src|href)="([^"]*)"', html)
 assert refs and all(r.startswith("data:") or r.startswith("#") for r in refs), refs[:5]
-for section in ("Steps", "State timeline", "Visual servoing", "micro stereo camera", "Guided cut"):
+for section in ("Steps", "State timeline", "Laparoscope following", "Visual servoing",
+                "micro stereo camera", "Guided cut"):
     assert section in html, section
 assert "<svg" in html and "done" in html
 PY
 then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: report.html content" >&2; fi
-# Chromium decodes all seven pictures (servo, three of the depth step, three of the cut).
+# Chromium decodes all nine pictures (the tracked-instrument overlay and the centring chart of
+# the following, servo, three of the depth step, three of the cut).
 profile="$tmp/profile"
 timeout 120 "$browser" --headless --no-sandbox --disable-gpu --user-data-dir="$profile" \
   --virtual-time-budget=5000 --dump-dom "file://$page" >"$tmp/dom" 2>"$tmp/chromium.err"
 loaded=$(sed -n 's/.*data-images-loaded="\([0-9]*\)".*/\1/p' "$tmp/dom" | head -1)
-if [ "${loaded:-0}" -ge 7 ]; then passed=$((passed + 1)); else
+if [ "${loaded:-0}" -ge 9 ]; then passed=$((passed + 1)); else
   failed=$((failed + 1)); echo "FAIL: chromium decoded ${loaded:-no} pictures of report.html" >&2
   head -5 "$tmp/chromium.err" >&2
 fi
@@ -38,7 +40,11 @@ p = json.load(open(sys.argv[2]))["program"]
 expected = ["Final state <b>%s</b>" % p["state"],
             "Deviation %.4g mm RMS" % p["cut"]["rms_mm"],
             "final error %.4g px" % p["servo"]["final_error_px"],
-            "RMS %.3f px over %d pixels" % (p["depth"]["rms_px"], p["depth"]["evaluated_pixels"])]
+            "RMS %.3f px over %d pixels" % (p["depth"]["rms_px"], p["depth"]["evaluated_pixels"]),
+            "tracked tip error %.2f px RMS" % p["follow"]["tip_error_rms_px"],
+            "centring error after the last frame %.2f px" % p["follow"]["final_centre_error_px"],
+            "%d ray-traced laparoscope frames, %d trusted" % (p["follow"]["frames"],
+                                                             p["follow"]["tracked_frames"])]
 expected += ["<td>%s</td><td>%s</td>" % (s["name"], s["outcome"]) for s in p["steps"]]
 missing = [e for e in expected if e not in dom]
 assert not missing, missing
