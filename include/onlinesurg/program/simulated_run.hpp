@@ -67,7 +67,9 @@ struct SimulatedDissectionRun {
 
 /// {state, simulated_seconds, wall_seconds, commands_finite, steps: [{number, name, outcome,
 /// start_s, end_s, seconds, wall_seconds, error, error_unit}], transitions: [{time_s, from, to,
-/// event}], gesture: {status, gesture, log_likelihood_ratio, ratio_threshold}, servo: {frames,
+/// event}], gesture: {status, gesture, log_likelihood_ratio, ratio_threshold}, follow: {frames,
+/// tracked_frames, tip_error_rms_px, tip_error_max_px, final_centre_error_px, render_seconds,
+/// track_seconds, centre_error_px: [...], tip_error_px: [...]} (NaN as null), servo: {frames,
 /// final_error_px, final_error_mm}, depth: {ran, bad_1px_percent, rms_px, evaluated_pixels,
 /// seconds}, cut: {rms_mm, max_mm, length_mm, max_force_n, haptic_steps, vision_frames},
 /// cut_ticks: {ticks, p50_us, p99_us, p999_us, max_us}}
