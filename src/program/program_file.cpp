@@ -16,10 +16,12 @@ void read_into(const io::Json& object, const char* key, T& value, const std::str
 
 void read_calibration(const io::Json& j, GuidedDissectionCalibration& c,
                       const std::string& source) {
-  io::json_check_keys(
-      j,
-      {"instrument_trocar_mm", "incision_point_mm", "focal_px", "width", "height", "baseline_mm"},
-      "calibration", source);
+  io::json_check_keys(j,
+                      {"instrument_trocar_mm", "laparoscope_trocar_mm", "incision_point_mm",
+                       "focal_px", "width", "height", "baseline_mm"},
+                      "calibration", source);
+  c.laparoscope_trocar =
+      io::json_vec3_or(j, "laparoscope_trocar_mm", c.laparoscope_trocar, "calibration", source);
   c.instrument_trocar =
       io::json_vec3_or(j, "instrument_trocar_mm", c.instrument_trocar, "calibration", source);
   c.incision_point =
@@ -35,6 +37,21 @@ void read_servo(const io::Json& j, GuidedDissectionOptions& o, const std::string
   read_into(j, "tolerance_px", o.servo_tolerance_px, source);
   read_into(j, "timeout_s", o.servo_timeout_s, source);
   read_into(j, "feature_noise_px", o.feature_noise_px, source);
+}
+
+void read_follow(const io::Json& j, SimulatedDissectionOptions& o, const std::string& source) {
+  io::json_check_keys(j,
+                      {"laparoscope_arm", "frames", "centre_tolerance_px", "to_mm", "motion_s",
+                       "occlude_from", "occlude_frames"},
+                      "follow", source);
+  FollowOptions& f = o.program.follow;
+  read_into(j, "laparoscope_arm", o.laparoscope_arm, source);
+  read_into(j, "frames", f.frames, source);
+  read_into(j, "centre_tolerance_px", f.centre_tolerance_px, source);
+  o.follow_to = io::json_vec3_or(j, "to_mm", o.follow_to, "follow", source);
+  read_into(j, "motion_s", o.follow_motion_s, source);
+  read_into(j, "occlude_from", f.occlude_from, source);
+  read_into(j, "occlude_frames", f.occlude_frames, source);
 }
 
 void read_cut(const io::Json& j, GuidedDissectionOptions& o, const std::string& source) {
@@ -64,11 +81,11 @@ void check_gesture_name(const std::string& name, const char* key, const std::str
 ProgramFile parse_program_file(std::string_view text, const std::string& source,
                                const std::filesystem::path& base_dir) {
   const io::Json j = io::parse_json(text, source);
-  io::json_check_keys(
-      j,
-      {"program", "devices", "pattern", "command_gesture", "performed_gesture", "operator_seed",
-       "seed", "max_seconds", "vision_rate_hz", "tip_start_mm", "calibration", "servo", "cut"},
-      "the program", source);
+  io::json_check_keys(j,
+                      {"program", "devices", "pattern", "command_gesture", "performed_gesture",
+                       "operator_seed", "seed", "max_seconds", "vision_rate_hz", "tip_start_mm",
+                       "calibration", "follow", "servo", "cut"},
+                      "the program", source);
   ProgramFile file;
   read_into(j, "program", file.program, source);
   if (file.program != "guided_dissection")
@@ -95,6 +112,7 @@ ProgramFile parse_program_file(std::string_view text, const std::string& source,
   read_into(j, "vision_rate_hz", o.program.vision_rate_hz, source);
   o.tip_start = io::json_vec3_or(j, "tip_start_mm", o.tip_start, "the program", source);
   if (j.contains("calibration")) read_calibration(j["calibration"], o.program.calibration, source);
+  if (j.contains("follow")) read_follow(j["follow"], o, source);
   if (j.contains("servo")) read_servo(j["servo"], o.program, source);
   if (j.contains("cut")) read_cut(j["cut"], o.program, source);
   check_gesture_name(o.program.command_gesture, "command_gesture", source);

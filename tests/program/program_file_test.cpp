@@ -58,6 +58,14 @@ TEST(ProgramFile, TheShippedExampleSpellsOutTheDefaults) {
   EXPECT_EQ(p.calibration.width, d.program.calibration.width);
   EXPECT_EQ(p.calibration.height, d.program.calibration.height);
   EXPECT_EQ(p.calibration.baseline, d.program.calibration.baseline);
+  EXPECT_EQ(p.calibration.laparoscope_trocar, d.program.calibration.laparoscope_trocar);
+  EXPECT_EQ(f.options.laparoscope_arm, d.laparoscope_arm);
+  EXPECT_EQ(p.follow.frames, d.program.follow.frames);
+  EXPECT_EQ(p.follow.centre_tolerance_px, d.program.follow.centre_tolerance_px);
+  EXPECT_EQ(f.options.follow_to, d.follow_to);
+  EXPECT_EQ(f.options.follow_motion_s, d.follow_motion_s);
+  EXPECT_EQ(p.follow.occlude_from, d.program.follow.occlude_from);
+  EXPECT_EQ(p.follow.occlude_frames, d.program.follow.occlude_frames);
   EXPECT_EQ(p.servo_tolerance_px, d.program.servo_tolerance_px);
   EXPECT_EQ(p.servo_timeout_s, d.program.servo_timeout_s);
   EXPECT_EQ(p.feature_noise_px, d.program.feature_noise_px);
@@ -75,7 +83,10 @@ TEST(ProgramFile, EveryKeyReachesItsOption) {
     "command_gesture": "suture", "performed_gesture": "null", "operator_seed": 11, "seed": 4,
     "max_seconds": 60, "vision_rate_hz": 30, "tip_start_mm": [10, 12, 70],
     "calibration": {"instrument_trocar_mm": [80, -30, -5], "incision_point_mm": [1, -2, 90],
-                    "focal_px": 700, "width": 320, "height": 240, "baseline_mm": 4.5},
+                    "focal_px": 700, "width": 320, "height": 240, "baseline_mm": 4.5,
+                    "laparoscope_trocar_mm": [1, 2, -30]},
+    "follow": {"laparoscope_arm": false, "frames": 9, "centre_tolerance_px": 12,
+               "to_mm": [5, 6, 80], "motion_s": 0.3, "occlude_from": 2, "occlude_frames": 3},
     "servo": {"tolerance_px": 0.5, "timeout_s": 20, "feature_noise_px": 0.2},
     "cut": {"amplitude_mm": 5, "wavelength_mm": 50, "length_mm": 40, "start_offset_mm": 0.5,
             "blade_vision_noise_mm": 0.02, "timeout_s": 60}})");
@@ -95,6 +106,14 @@ TEST(ProgramFile, EveryKeyReachesItsOption) {
   EXPECT_EQ(c.width, 320);
   EXPECT_EQ(c.height, 240);
   EXPECT_EQ(c.baseline, 4.5);
+  EXPECT_EQ(c.laparoscope_trocar, Eigen::Vector3d(1, 2, -30));
+  EXPECT_FALSE(o.laparoscope_arm);
+  EXPECT_EQ(o.program.follow.frames, 9);
+  EXPECT_EQ(o.program.follow.centre_tolerance_px, 12.0);
+  EXPECT_EQ(o.follow_to, Eigen::Vector3d(5, 6, 80));
+  EXPECT_EQ(o.follow_motion_s, 0.3);
+  EXPECT_EQ(o.program.follow.occlude_from, 2);
+  EXPECT_EQ(o.program.follow.occlude_frames, 3);
   EXPECT_EQ(o.program.servo_tolerance_px, 0.5);
   EXPECT_EQ(o.program.servo_timeout_s, 20.0);
   EXPECT_EQ(o.program.feature_noise_px, 0.2);
@@ -117,6 +136,8 @@ TEST(ProgramFile, RefusesWhatItDoesNotReadNamingTheField) {
       {"[1, 2]", "must be a JSON object"},
       {R"({"max_second": 60})", "unknown key 'max_second'"},
       {R"({"cut": {"speed": 3}})", "cut: unknown key 'speed'"},
+      {R"({"follow": {"frame": 3}})", "follow: unknown key 'frame'"},
+      {R"({"follow": {"frames": 0}})", "frames must be in [1, 10000]"},
       {R"({"calibration": [1]})", "calibration must be a JSON object"},
       {R"({"max_seconds": "long"})", "max_seconds"},
       {R"({"max_seconds": -1})", "max_seconds"},

@@ -48,7 +48,9 @@
 /// RCM arm lacks, are held (FollowOptions); the feature depth of (4.24) is the kinematic one.
 ///
 /// Time: step(now) is called at the haptic rate (1 kHz by default: one guide step per call
-/// while cutting); every device shares the clock that gives `now`.
+/// while cutting); every device shares the clock that gives `now`. A frame of step 2 blocks its
+/// tick while the simulator renders it (the renderer stands in for the laparoscope; tens to
+/// hundreds of ms of wall time), as step 4 blocks for the depth chain.
 /// Thread safety: one program per thread; the devices must outlive it.
 
 #include <Eigen/Core>
@@ -75,9 +77,9 @@
 
 namespace onlinesurg::program {
 
-/// The program's calibration, as data: the instrument's trocar and the laparoscope, both in the
-/// left laparoscope camera frame, which is also the base frame of the instrument arm (hand-eye
-/// identity in this slice).
+/// The program's calibration, as data: the trocars, the incision point and the laparoscope, in W:
+/// the left laparoscope camera at its home pose, which is also the base frame of the instrument
+/// arm and of the laparoscope arm (hand-eye identity in this slice).
 struct GuidedDissectionCalibration {
   /// default (90, −40, −10) (Fig. 4.7's set-up); trocar point of the instrument, mm
   Eigen::Vector3d instrument_trocar{90.0, -40.0, -10.0};

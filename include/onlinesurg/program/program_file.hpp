@@ -12,8 +12,13 @@
 ///     "command_gesture": "retract", "performed_gesture": "retract",
 ///     "operator_seed": 7, "seed": 1, "max_seconds": 180, "vision_rate_hz": 25,
 ///     "tip_start_mm": [18, 14, 78],
-///     "calibration": {"instrument_trocar_mm": [90, -40, -10], "incision_point_mm": [2, -3, 92],
+///     "calibration": {"instrument_trocar_mm": [90, -40, -10], "laparoscope_trocar_mm": [0, 0,
+///     -40],
+///                     "incision_point_mm": [2, -3, 92],
 ///                     "focal_px": 800, "width": 640, "height": 480, "baseline_mm": 5},
+///     "follow": {"laparoscope_arm": true, "frames": 20, "centre_tolerance_px": 20,
+///                "to_mm": [8, 4, 84], "motion_s": 0.5,
+///                "occlude_from": 0, "occlude_frames": 0},   // the fault hook of step 2
 ///     "servo": {"tolerance_px": 1, "timeout_s": 30, "feature_noise_px": 0},
 ///     "cut": {"amplitude_mm": 7, "wavelength_mm": 60, "length_mm": 60, "start_offset_mm": 0,
 ///             "blade_vision_noise_mm": 0.01, "timeout_s": 90}
