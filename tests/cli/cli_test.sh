@@ -103,7 +103,8 @@ import json, sys
 p = json.load(open(sys.argv[1]))["program"]
 assert p["state"] == "done", p["state"]
 assert [s["number"] for s in p["steps"]] == [1, 2, 3, 4, 5, 6], p["steps"]
-assert [s["outcome"] for s in p["steps"]] == ["done", "skipped", "done", "done", "done", "done"], p["steps"]
+assert [s["outcome"] for s in p["steps"]] == ["done", "done", "done", "done", "done", "done"], p["steps"]
+assert p["follow"]["frames"] == 20 and p["follow"]["final_centre_error_px"] < 20, p["follow"]
 assert p["cut"]["rms_mm"] < 0.05 and p["commands_finite"], p["cut"]
 assert p["transitions"][-1]["to"] == "done", p["transitions"]
 PY
@@ -118,7 +119,7 @@ import json, sys
 p = json.load(open(sys.argv[1]))
 assert p == json.load(open(sys.argv[2])), "stdout differs from run.json"
 assert p["state"] == "done" and p["devices"] == "simulated", p["state"]
-assert [s["outcome"] for s in p["steps"]] == ["done", "skipped", "done", "skipped", "done", "done"], p["steps"]
+assert [s["outcome"] for s in p["steps"]] == ["done", "done", "done", "skipped", "done", "done"], p["steps"]
 assert 15 < p["cut"]["length_mm"] < 25, p["cut"]
 PY
 then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: run program" >&2; fi
