@@ -47,8 +47,8 @@ bool CostOptions::is_valid(std::string* why) const {
         onlinesurg::detail::concat("census_window must be odd in [3, 7], got ", census_window));
   if (sad_window < 1 || sad_window > 15 || sad_window % 2 == 0)
     return fail(onlinesurg::detail::concat("sad_window must be odd in [1, 15], got ", sad_window));
-  if (truncation < 0 || truncation > kMaxUnaryCost)
-    return fail(onlinesurg::detail::concat("truncation must be in [0, ", kMaxUnaryCost, "], got ",
+  if (truncation < -1 || truncation > kMaxUnaryCost)
+    return fail(onlinesurg::detail::concat("truncation must be in [-1, ", kMaxUnaryCost, "], got ",
                                            truncation));
   if (outside_cost > kMaxUnaryCost)
     return fail(onlinesurg::detail::concat("outside_cost must be <= ", kMaxUnaryCost, ", got ",
@@ -225,7 +225,8 @@ void compute_cost_volume(const cv::Mat& left, const cv::Mat& right, const CostOp
     max_cost = options.census_window * options.census_window - 1;
   if (options.type == CostType::kSumAbsoluteDifferences)
     max_cost = std::min(kMaxUnaryCost, 255 * options.sad_window * options.sad_window);
-  const int trunc = options.truncation > 0 ? std::min(options.truncation, max_cost) : max_cost;
+  const int t = effective_truncation(options);
+  const int trunc = t > 0 ? std::min(t, max_cost) : max_cost;
   const int outside = options.outside_cost >= 0 ? options.outside_cost : trunc;
   vol.width = w;
   vol.height = h;
@@ -283,6 +284,15 @@ void compute_cost_volume(const cv::Mat& left, const cv::Mat& right, const CostOp
             static_cast<int16_t>(d <= x ? std::min(static_cast<int>(s[x] + 0.5f), trunc) : outside);
     }
   }
+}
+
+int effective_truncation(const CostOptions& options) {
+  std::string why;
+  if (!options.is_valid(&why)) throw InvalidArgument("CostOptions: " + why);
+  if (options.truncation >= 0) return options.truncation;
+  if (options.type == CostType::kCensus)
+    return (options.census_window * options.census_window - 1) / 3;
+  return 0;
 }
 
 std::vector<int> winner_takes_all(const CostVolume& volume) {

@@ -66,6 +66,51 @@ TEST(CostVolume, CensusHammingAgainstNaiveWithTruncation) {
   }
 }
 
+// The default truncation (-1) is the measure's own: census a third of its bits, (w² - 1) / 3
+// (2, 8, 16 at windows 3, 5, 7), also for the cost of matches outside the right image; 0 keeps the
+// plain Hamming distance (up to w² - 1).
+TEST(CostVolume, DefaultCensusTruncationIsAThirdOfTheBits) {
+  const cv::Mat l = test::texture(33, 8, 6, 0.0), r = test::texture(33, 8, 7, 0.0);
+  for (int window : {3, 5, 7}) {
+    CostOptions o;
+    o.num_disparities = 9;
+    o.census_window = window;
+    ASSERT_EQ(o.truncation, -1);
+    const int third = (window * window - 1) / 3;
+    EXPECT_EQ(effective_truncation(o), third);
+    const CostVolume v = compute_cost_volume(l, r, o);
+    o.truncation = 0;
+    EXPECT_EQ(effective_truncation(o), 0);
+    const CostVolume plain = compute_cost_volume(l, r, o);
+    int above = 0;  // plain costs the default truncates (the texture has them at every window)
+    for (int y = 0; y < 8; ++y)
+      for (int x = 0; x < 33; ++x)
+        for (int d = 0; d < 9; ++d) {
+          const int hamming =
+              std::popcount(naive_census(l, x, y, window) ^ naive_census(r, x - d, y, window));
+          ASSERT_EQ(v.at(x, y, d), x - d < 0 ? third : std::min(third, hamming));
+          ASSERT_EQ(plain.at(x, y, d), x - d < 0 ? window * window - 1 : hamming);
+          above += x - d >= 0 && hamming > third;
+        }
+    EXPECT_GT(above, 0) << window;
+  }
+}
+
+TEST(CostVolume, TruncationRangeAndGreyLevelDefault) {
+  CostOptions o;
+  o.type = CostType::kAbsoluteDifference;
+  EXPECT_EQ(effective_truncation(o), 0);  // AD and SAD: none by default
+  o.type = CostType::kSumAbsoluteDifferences;
+  EXPECT_EQ(effective_truncation(o), 0);
+  o.truncation = 37;
+  EXPECT_EQ(effective_truncation(o), 37);
+  o.truncation = -2;
+  std::string why;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("truncation"), std::string::npos);
+  EXPECT_THROW((void)effective_truncation(o), InvalidArgument);
+}
+
 TEST(CostVolume, CensusSimdRowEqualsScalarRow) {
   if (!detail::census_simd_available()) GTEST_SKIP() << "no AVX-512 VPOPCNTQ on this CPU";
   std::mt19937_64 rng(3);

@@ -186,9 +186,11 @@ TEST_P(Middlebury, BadPixelsBelowBound) {
           "%.2f s\n",
           s.scene.name, to_string(opt).c_str(), to_string(fit).c_str(), m.bad_percent,
           m.bad_half_px_percent, m.rms, r.energy, r.seconds);
-      // Integer labels: the bounds as first written. Sub-pixel (the default): tsukuba's ground
-      // truth is integer and ~26 % of the labels are off by exactly 1 (not bad at > 1 px); the fit
-      // moves some of those past 1 px, so its own bounds (measured 2026-12-17 + margin).
+      // Sub-pixel (the default) has its own bounds: tsukuba's ground truth is integer and ~30 % of
+      // the labels are off by exactly 1 (not bad at > 1 px); the fit moves some of those past 1 px.
+      // Bounds: measured 2026-12-18 with the census truncation 16 and the 11×11 sub-pixel window
+      // (tsukuba bp 4.51 / 5.86 %, gc 3.11 / 5.01 %; venus bp 1.04 / 1.15 %) + margin; they were
+      // 5.5 / 8.0, 3.5 / 6.5 and 2.0 before those defaults (bp 4.70 / 7.57 %, venus 1.25 / 1.32 %).
       const bool bp = opt == OptimizerType::kBeliefPropagation;
       const double bound = fit == SubpixelFit::kNone
                                ? (bp ? s.max_bad_bp : s.max_bad_gc)
@@ -200,8 +202,8 @@ TEST_P(Middlebury, BadPixelsBelowBound) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Middlebury,
-                         ::testing::Values(Scene{testing::kTsukuba, 5.5, 3.5, 8.0, 6.5},
-                                           Scene{testing::kVenus, 2.0, 2.0, 2.0, 2.0}),
+                         ::testing::Values(Scene{testing::kTsukuba, 5.0, 3.5, 6.3, 5.5},
+                                           Scene{testing::kVenus, 1.4, 1.4, 1.5, 1.5}),
                          [](const auto& param_info) {
                            return std::string(param_info.param.scene.name);
                          });

@@ -28,7 +28,16 @@ struct CostOptions {
   int num_disparities = 64;           ///< labels d = 0..num_disparities-1 (px), in [2, width)
   int census_window = 7;  ///< odd side of the census window, 3..7 (7 → 48 bits, the pattern word)
   int sad_window = 5;     ///< odd side of the SAD window, 1..15
-  int truncation = 0;     ///< Δ_d in cost units (3.51); 0 = no truncation
+  /// Δ_d in cost units (3.51), in [-1, kMaxUnaryCost]; 0 = no truncation; -1 (default) = the
+  /// measure's own: census a third of its descriptor bits ((window² - 1) / 3, 16 of the 48 at 7×7),
+  /// AD and SAD none. Why census is truncated (issue 16, BP accuracy, the default pipeline, bad >
+  /// 1 px / bad > 0.5 px over all pixels with GT): a pixel occluded in the other view, or whose
+  /// window straddles a depth edge, has large Hamming costs at every label, and untruncated they
+  /// outweigh the smoothness that would carry its neighbours' disparity in; at 16 tsukuba goes from
+  /// 6.02 / 29.8 % to 5.86 / 29.7 %, venus from 1.30 / 2.60 % to 1.15 / 2.49 %, the simulated
+  /// tissue at 8 mm from RMS 0.119 to 0.111 px (12 mm 0.104 → 0.100; with GCPs and with noise σ =
+  /// 0.02 too). 12 is too tight (tsukuba 6.19 %), 20 and 24 give back most of the gain.
+  int truncation = -1;
   /// Cost of a disparity whose match falls outside the right image; < 0 picks the truncation (or
   /// the largest cost of the measure without truncation).
   int outside_cost = -1;
@@ -67,6 +76,10 @@ struct CostVolume {
 /// window in row-major order without the centre; pixels outside the image are clamped to the
 /// border. One 64-bit descriptor per pixel (low window²-1 bits used), row-major.
 [[nodiscard]] std::vector<uint64_t> census_transform(const cv::Mat& gray, int window);
+
+/// Δ_d that compute_cost_volume applies for `options` (CostOptions::truncation with -1 resolved;
+/// 0 = none). Throws InvalidArgument for invalid options.
+[[nodiscard]] int effective_truncation(const CostOptions& options);
 
 /// Builds the cost volume of a rectified pair with the left image as reference: label d matches
 /// left (x, y) with right (x - d, y). Images CV_8UC1 or CV_8UC3 of equal, non-empty size.

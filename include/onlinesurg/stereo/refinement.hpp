@@ -31,10 +31,18 @@ enum class SubpixelFit {
 /// are integers of a few bits, the window averages their noise (a slanted surface keeps its mean
 /// disparity: the window is symmetric). Measured on the simulated tissue at 8 mm (BP, no GCPs):
 /// RMS 0.314 px integer, 0.297 / 0.227 / 0.178 / 0.148 px at r = 0 / 1 / 2 / 3 (window across
-/// depth edges), 0.146 px at r = 3 with the same-surface window; the parabola at r = 1 0.227 px.
+/// depth edges), 0.146 / 0.128 / 0.119 px at r = 3 / 4 / 5 with the same-surface window; the
+/// parabola at r = 1 0.227 px.
 struct SubpixelOptions {
   SubpixelFit fit = SubpixelFit::kEquiangular;  ///< default equiangular (census costs are L1-like)
-  int window_radius = 3;  ///< r of the (2r+1)² cost window, px; default 3, range [0, 5]
+  /// r of the (2r+1)² cost window, px; default 5, range [0, 5]. Why 5 (issue 16, BP accuracy,
+  /// default pipeline, bad > 1 px / bad > 0.5 px, all pixels with GT): r = 3 → 5 takes tsukuba
+  /// from 7.57 / 31.4 % to 6.02 / 29.8 %, venus from 1.32 / 4.07 % to 1.30 / 2.60 %, the tissue at
+  /// 8 mm from RMS 0.146 to 0.119 px (with GCPs 0.141 → 0.116; at 12 mm 0.132 → 0.104). The fit's
+  /// noise is what moves tsukuba's many labels that are off its integer ground truth by exactly 1
+  /// past 1 px; a larger window averages it. Beyond 5 venus' bad > 1 px rises again (1.33 % at
+  /// r = 6, 1.36 % at 7), so 5 is the largest radius that improves every scene.
+  int window_radius = 5;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
