@@ -188,9 +188,10 @@ TEST_P(Middlebury, BadPixelsBelowBound) {
           m.bad_half_px_percent, m.rms, r.energy, r.seconds);
       // Sub-pixel (the default) has its own bounds: tsukuba's ground truth is integer and ~30 % of
       // the labels are off by exactly 1 (not bad at > 1 px); the fit moves some of those past 1 px.
-      // Bounds: measured 2026-12-18 with the census truncation 16 and the 11×11 sub-pixel window
-      // (tsukuba bp 4.51 / 5.86 %, gc 3.11 / 5.01 %; venus bp 1.04 / 1.15 %) + margin; they were
-      // 5.5 / 8.0, 3.5 / 6.5 and 2.0 before those defaults (bp 4.70 / 7.57 %, venus 1.25 / 1.32 %).
+      // Bounds: measured 2026-12-18 with the census truncation 16, smoothness 12 / 48 and the
+      // 11×11 sub-pixel window (tsukuba bp 4.20 / 5.84 %, gc 3.23 / 5.12 %; venus bp 0.84 /
+      // 0.96 %) + margin; they were 5.5 / 8.0, 3.5 / 6.5 and 2.0 before those defaults (bp 4.70 /
+      // 7.57 %, venus 1.25 / 1.32 %).
       const bool bp = opt == OptimizerType::kBeliefPropagation;
       const double bound = fit == SubpixelFit::kNone
                                ? (bp ? s.max_bad_bp : s.max_bad_gc)
@@ -202,8 +203,8 @@ TEST_P(Middlebury, BadPixelsBelowBound) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Middlebury,
-                         ::testing::Values(Scene{testing::kTsukuba, 5.0, 3.5, 6.3, 5.5},
-                                           Scene{testing::kVenus, 1.4, 1.4, 1.5, 1.5}),
+                         ::testing::Values(Scene{testing::kTsukuba, 4.8, 3.5, 6.3, 5.6},
+                                           Scene{testing::kVenus, 1.2, 1.4, 1.3, 1.5}),
                          [](const auto& param_info) {
                            return std::string(param_info.param.scene.name);
                          });

@@ -27,8 +27,17 @@ inline constexpr int kMaxPairwiseCost = 4000;
 /// `edge_factor` where the grey values of i and j differ by more than `edge_threshold`.
 struct SmoothnessOptions {
   SmoothnessModel model = SmoothnessModel::kTruncatedLinear;
-  int lambda = 8;  ///< λ_s, cost per label step (a = 1) or per squared step (a = 2), in [0, 4000]
-  int truncation = 32;  ///< Δ_s in cost units, in [0, 4000]
+  /// λ_s, cost per label step (a = 1) or per squared step (a = 2), in [0, 4000]; default 12.
+  /// Why 12 and Δ_s 48 (issue 16, BP accuracy; was 8 and 32, the same reach of 4 labels): with the
+  /// census truncated at 16 (CostOptions::truncation) the data term's range is a third of what it
+  /// was, and 1.5× the smoothness takes venus from 1.15 / 2.49 % to 0.96 / 2.22 % (bad > 1 px /
+  /// > 0.5 px), tsukuba from 5.86 / 29.67 % to 5.84 / 29.47 %, the simulated tissue at 8 mm from
+  /// RMS 0.111 to 0.108 px (with GCPs, at 12 mm and with noise 0.02 too). Tsukuba varies by ±0.8
+  /// points between neighbouring settings (λ 10-14 × Δ_s 40-56: 5.39-6.98 %; venus 0.95-1.01 %):
+  /// the ratio-keeping 1.5× was chosen, not the best cell.
+  int lambda = 12;
+  int truncation = 48;  ///< Δ_s in cost units, in [0, 4000]; default 48 (see λ_s); the 8-bit
+                        ///< BP kernels are exact up to 63
   int edge_threshold =
       8;  ///< grey-level difference counting as an intensity edge; 0 = no edge weights
   double edge_factor = 0.5;  ///< w_ij across intensity edges, in [0, 1]
