@@ -102,6 +102,7 @@ void run_servo(const Context& context, const ServoArgs& a) {
   io::write_image(p4, line_plot("(d) remote centre of motion", "t [s]", "distance [nm]", {rcm}));
   const bool ok = r.status == control::ServoSimulationStatus::kConverged;
   const nlohmann::json result = {{"task", task},
+                                 {"status", control::to_string(r.status)},
                                  {"converged", ok},
                                  {"iterations", o.iterations},
                                  {"iterations_to_1px", r.iterations_to_1px},
@@ -110,7 +111,7 @@ void run_servo(const Context& context, const ServoArgs& a) {
                                  {"final_error_mm", r.final_error_3d},
                                  {"max_rcm_distance_mm", r.max_rcm_distance},
                                  {"max_twist_residual_mm_s", r.max_twist_residual},
-                                 {"elapsed_s", r.elapsed_s},
+                                 {"seconds", r.seconds},
                                  {"outputs", {p1.string(), p2.string(), p3.string(), p4.string()}}};
   emit(context, result, [&] {
     std::printf(
@@ -141,7 +142,8 @@ struct CutArgs {
 };
 
 nlohmann::json cut_json(const control::CutSimulationResult& r) {
-  return {{"lateral_rms_mm", r.lateral_rms},
+  return {{"status", control::to_string(r.status)},
+          {"lateral_rms_mm", r.lateral_rms},
           {"lateral_rms_px", r.lateral_rms_px},
           {"lateral_max_mm", r.lateral_max},
           {"angle_rms_deg", r.angle_rms_deg},
@@ -153,7 +155,7 @@ nlohmann::json cut_json(const control::CutSimulationResult& r) {
           {"image_failures", r.image_failures},
           {"path_deviation_rms_px", r.path_deviation_rms_px},
           {"path_deviation_max_px", r.path_deviation_max_px},
-          {"elapsed_s", r.elapsed_s}};
+          {"seconds", r.seconds}};
 }
 
 void run_cut(const Context& context, const CutArgs& a) {
@@ -270,9 +272,10 @@ void run_handeye(const Context& context, const HandEyeArgs& a) {
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j) rows[i][j] = M(i, j);
     methods.push_back({{"method", control::to_string(m)},
+                       {"status", control::to_string(r.status)},
                        {"rms_residual_mm", r.rms_residual},
                        {"T_gripper_cam", rows},
-                       {"elapsed_s", r.elapsed_s}});
+                       {"seconds", r.seconds}});
   }
   nlohmann::json result = {
       {"poses", a.poses}, {"stations", data.T_base_gripper.size()}, {"methods", methods}};
@@ -308,7 +311,7 @@ void run_gaze(const Context& context, const GazeArgs& a) {
   if (!a.output.empty() && fs::path(a.output).extension() != ".png")
     throw InvalidArgument("-o: the plot must be a .png file, got '" + a.output + "'");
   const control::GazeSimulationResult r = control::simulate_gaze(o, progress_bar(context));
-  const bool ok = r.status == control::GazeSimulationStatus::kAligned;
+  const bool ok = r.status == control::GazeSimulationStatus::kConverged;
   nlohmann::json fixations = nlohmann::json::array();
   for (const control::FixationSummary& f : r.fixations) {
     fixations.push_back({{"onset_s", f.onset},
@@ -319,7 +322,8 @@ void run_gaze(const Context& context, const GazeArgs& a) {
                          {"raw_jitter_px", f.raw_jitter_px},
                          {"filtered_jitter_px", f.filtered_jitter_px}});
   }
-  nlohmann::json result = {{"aligned", ok},
+  nlohmann::json result = {{"status", control::to_string(r.status)},
+                           {"aligned", ok},
                            {"tau_s", o.filter.tau},
                            {"raw_jitter_px", r.raw_jitter_px},
                            {"filtered_jitter_px", r.filtered_jitter_px},
@@ -331,7 +335,7 @@ void run_gaze(const Context& context, const GazeArgs& a) {
                            {"invalid_samples", r.invalid_samples},
                            {"held_steps", r.held_steps},
                            {"fixations", fixations},
-                           {"elapsed_s", r.elapsed_s}};
+                           {"seconds", r.seconds}};
   if (!a.output.empty()) {
     Series raw_x{"raw gaze u", kGrey, {}, {}}, filt_x{"filtered u", kRed, {}, {}},
         true_x{"true gaze u", kBlack, {}, {}};

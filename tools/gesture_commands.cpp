@@ -90,16 +90,14 @@ void run_hmm_train(const Context& context, const HmmArgs& args) {
   if (r.summary.status == BaumWelchStatus::kNoUsableData)
     throw std::runtime_error(r.summary.message);
   io::write_json(args.output, r.model.to_json());
-  const char* status =
-      r.summary.status == BaumWelchStatus::kConverged ? "converged" : "max_iterations";
   emit(context,
        {{"output", args.output},
-        {"status", status},
+        {"status", to_string(r.summary.status)},
         {"iterations", r.summary.iterations},
         {"initial_log_likelihood", r.summary.initial_log_likelihood},
         {"final_log_likelihood", r.summary.final_log_likelihood},
         {"skipped_sequences", r.summary.skipped_sequences},
-        {"seconds", r.summary.elapsed_seconds}},
+        {"seconds", r.summary.seconds}},
        [&] {
          std::printf(
              "%s after %d iterations: ln P %.6g -> %.6g (%zu sequences, %zu skipped)\nwrote %s\n",
@@ -219,7 +217,7 @@ void run_train(const Context& context, const TrainArgs& a) {
   summary["output"] = a.output;
   emit(context, summary, [&] {
     std::printf("trained %zu gesture models on %zu demonstrations in %.2f s%s\n",
-                r.recognizer.gestures().size(), demos.size(), r.summary.elapsed_seconds,
+                r.recognizer.gestures().size(), demos.size(), r.summary.seconds,
                 r.recognizer.garbage() ? " (+ null-class model)" : "");
     for (const auto& g : r.recognizer.gestures()) {
       std::printf("  %-18s threshold %.3f nats/symbol\n", g.name.c_str(), g.threshold_per_symbol);
@@ -537,7 +535,7 @@ void run_jigsaws(const Context& context, const JigsawsArgs& a) {
     r["pooled_frame_accuracy"] = e.pooled_frame_accuracy();
     r["mean_unsegmented_frame_accuracy"] = nullptr;
     r["confusion"] = {{"given_segments", confusion_json(e.confusion)}, {"unsegmented", nullptr}};
-    r["seconds"] = e.elapsed_seconds;
+    r["seconds"] = e.seconds;
   } else {
     JigsawsKinematicOptions o = a.kinematic;
     o.normalization = a.normalization == "user" ? KinematicNormalization::kPerUser
@@ -555,7 +553,7 @@ void run_jigsaws(const Context& context, const JigsawsArgs& a) {
     r["mean_unsegmented_frame_accuracy"] = e.mean_unsegmented_frame_accuracy();
     r["confusion"] = {{"given_segments", confusion_json(e.given_confusion)},
                       {"unsegmented", confusion_json(e.unsegmented_confusion)}};
-    r["seconds"] = e.elapsed_seconds;
+    r["seconds"] = e.seconds;
   }
   if (!a.png.empty()) {
     io::write_image(

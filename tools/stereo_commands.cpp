@@ -17,6 +17,7 @@
 #include "onlinesurg/io/file.hpp"
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/io/json.hpp"
+#include "onlinesurg/io/stereo_pairs.hpp"
 #include "onlinesurg/pattern/pattern_io.hpp"
 #include "onlinesurg/stereo.hpp"
 #include "shard.hpp"
@@ -260,49 +261,12 @@ nlohmann::json run_pair(const Pair& p, const StereoArgs& a, const stereo::Stereo
   return j;
 }
 
-fs::path find_with_stem(const fs::path& dir, const std::string& stem) {
-  for (const char* ext : {".png", ".ppm", ".pgm", ".tif", ".tiff", ".jpg", ".bmp"}) {
-    const fs::path p = dir / (stem + ext);
-    std::error_code ec;
-    if (fs::exists(p, ec)) return p;
-  }
-  return {};
-}
-
-/// Pairs of a folder: sub-folders holding left.* and right.* (and optional gt.*), or files
-/// <name>_left.* / <name>_right.* (and optional <name>_gt.*, <name>_gt_scale.txt) directly in it;
-/// sorted by name. A gt_scale.txt holds the ground truth's value per px of disparity.
+/// The pairs of a folder (io::discover_stereo_pairs), with the ground truth scale read where a
+/// gt_scale.txt is (its value per px of disparity; 0: use --gt-scale).
 std::vector<Pair> discover_pairs(const fs::path& dir) {
   std::vector<Pair> pairs;
-  std::error_code ec;
-  for (const auto& entry : io::list_folder(dir)) {
-    if (entry.is_directory(ec)) {
-      const fs::path scale_file = entry.path() / "gt_scale.txt";
-      Pair p{entry.path().filename().string(),      find_with_stem(entry.path(), "left"),
-             find_with_stem(entry.path(), "right"), find_with_stem(entry.path(), "gt"),
-             read_scale_file(scale_file),           scale_file};
-      if (!p.left.empty() && !p.right.empty()) pairs.push_back(p);
-      continue;
-    }
-    const std::string stem = entry.path().stem().string();
-    if (stem.size() > 5 && stem.ends_with("_left")) {
-      const std::string name = stem.substr(0, stem.size() - 5);
-      const fs::path scale_file = dir / (name + "_gt_scale.txt");
-      Pair p{name,
-             entry.path(),
-             find_with_stem(dir, name + "_right"),
-             find_with_stem(dir, name + "_gt"),
-             read_scale_file(scale_file),
-             scale_file};
-      if (!p.right.empty()) pairs.push_back(p);
-    }
-  }
-  std::sort(pairs.begin(), pairs.end(),
-            [](const Pair& x, const Pair& y) { return x.name < y.name; });
-  if (pairs.empty())
-    throw InputError(
-        dir.string(),
-        "no stereo pairs (name_left.png + name_right.png, or sub-folders with left.* and right.*)");
+  for (const io::StereoPairFiles& f : io::discover_stereo_pairs(dir))
+    pairs.push_back({f.name, f.left, f.right, f.gt, read_scale_file(f.gt_scale), f.gt_scale});
   return pairs;
 }
 

@@ -262,7 +262,7 @@ void BM_Control_Gaze(benchmark::State& state) {
   state.counters["white_noise_reduction"] = r.white_noise_reduction;
   state.counters["max_reaction_s"] = r.max_reaction_time;
   state.counters["max_final_error_px"] = r.max_final_error_px;
-  state.counters["aligned"] = r.status == GazeSimulationStatus::kAligned ? 1 : 0;
+  state.counters["aligned"] = r.status == GazeSimulationStatus::kConverged ? 1 : 0;
   state.counters["fixation_s"] = o.fixation_duration;
   state.counters["tau_s"] = o.filter.tau;
 }

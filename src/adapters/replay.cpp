@@ -6,6 +6,7 @@
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/csv.hpp"
 #include "onlinesurg/io/file.hpp"
+#include "onlinesurg/io/stereo_pairs.hpp"
 
 namespace onlinesurg::adapters {
 
@@ -212,43 +213,10 @@ CommandCounters ReplayArm::command_counters() const {
 
 // ---- image folders ------------------------------------------------------------------------------
 
-namespace {
-
-fs::path find_with_stem(const fs::path& dir, const std::string& stem) {
-  for (const char* ext : {".png", ".ppm", ".pgm", ".tif", ".tiff", ".jpg", ".bmp"}) {
-    const fs::path p = dir / (stem + ext);
-    std::error_code ec;
-    if (fs::exists(p, ec)) return p;
-  }
-  return {};
-}
-
-}  // namespace
-
 std::vector<ImagePair> discover_image_pairs(const fs::path& folder) {
   std::vector<ImagePair> pairs;
-  std::error_code ec;
-  for (const auto& entry : io::list_folder(folder)) {
-    if (entry.is_directory(ec)) {
-      ImagePair p{entry.path().filename().string(), find_with_stem(entry.path(), "left"),
-                  find_with_stem(entry.path(), "right")};
-      if (!p.left.empty() && !p.right.empty()) pairs.push_back(std::move(p));
-      continue;
-    }
-    const std::string stem = entry.path().stem().string();
-    if (stem.size() > 5 && stem.ends_with("_left")) {
-      const std::string name = stem.substr(0, stem.size() - 5);
-      ImagePair p{name, entry.path(), find_with_stem(folder, name + "_right")};
-      if (!p.right.empty()) pairs.push_back(std::move(p));
-    }
-  }
-  std::sort(pairs.begin(), pairs.end(),
-            [](const ImagePair& x, const ImagePair& y) { return x.name < y.name; });
-  if (pairs.empty()) {
-    throw InputError(
-        folder.string(),
-        "no stereo pairs (name_left.png + name_right.png, or sub-folders with left.* and right.*)");
-  }
+  for (io::StereoPairFiles& p : io::discover_stereo_pairs(folder))
+    pairs.push_back({std::move(p.name), std::move(p.left), std::move(p.right)});
   return pairs;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 
 namespace onlinesurg::adapters {
@@ -11,19 +12,11 @@ std::shared_ptr<const Clock> steady_clock_source() {
   return clock;
 }
 
-const char* read_status_name(ReadStatus status) {
-  switch (status) {
-    case ReadStatus::kOk:
-      return "ok";
-    case ReadStatus::kStale:
-      return "stale";
-    case ReadStatus::kDisconnected:
-      return "disconnected";
-  }
-  return "unknown";
+const char* to_string(ReadStatus status) {
+  return enum_name(status, {"ok", "stale", "disconnected"});
 }
 
-const char* crtk_state_name(OperatingStateKind state) {
+const char* to_string(OperatingStateKind state) {
   switch (state) {
     case OperatingStateKind::kDisabled:
       return "DISABLED";
@@ -37,22 +30,9 @@ const char* crtk_state_name(OperatingStateKind state) {
   return "FAULT";
 }
 
-const char* command_status_name(CommandStatus status) {
-  switch (status) {
-    case CommandStatus::kAccepted:
-      return "accepted";
-    case CommandStatus::kStale:
-      return "stale";
-    case CommandStatus::kInvalid:
-      return "invalid";
-    case CommandStatus::kDisconnected:
-      return "disconnected";
-    case CommandStatus::kNotEnabled:
-      return "not_enabled";
-    case CommandStatus::kUnsupported:
-      return "unsupported";
-  }
-  return "unknown";
+const char* to_string(CommandStatus status) {
+  return enum_name(status,
+                   {"accepted", "stale", "invalid", "disconnected", "not_enabled", "unsupported"});
 }
 
 bool SafetyOptions::is_valid(std::string* why) const {

@@ -216,14 +216,14 @@ class CutRun {
     result_.completed_length = r_track_;
     ++result_.steps;
     if (r_track_ >= path_.length() - 0.5) {
-      result_.status = CutStatus::kCompleted;
+      result_.status = CutStatus::kOk;
       return false;
     }
     return true;
   }
 
   /// RMS errors, time on the structure and the final status.
-  CutSimulationResult finish(double elapsed_s);
+  CutSimulationResult finish(double seconds);
 
  private:
   static constexpr double kStartR = 1.0;  // mm along the path where the blade starts
@@ -335,7 +335,7 @@ void CutRun::score(const PathErrors& truth) {
   if (!result_.samples.empty()) result_.samples.back().after_approach = true;
 }
 
-CutSimulationResult CutRun::finish(double elapsed_s) {
+CutSimulationResult CutRun::finish(double seconds) {
   CutSimulationResult& result = result_;
   if (n_after_ > 0) {
     result.lateral_rms = std::sqrt(sum_y2_ / static_cast<double>(n_after_));
@@ -345,10 +345,10 @@ CutSimulationResult CutRun::finish(double elapsed_s) {
   }
   result.lateral_rms_px = result.lateral_rms / o_.mm_per_px;
   if (from_image_) camera_.summarise(result);
-  if (result.status != CutStatus::kCompleted && result.time_on_structure < 0.5 && n_after_ > 0) {
+  if (result.status != CutStatus::kOk && result.time_on_structure < 0.5 && n_after_ > 0) {
     result.status = CutStatus::kLeftStructure;
   }
-  result.elapsed_s = elapsed_s;
+  result.seconds = seconds;
   return std::move(result_);
 }
 

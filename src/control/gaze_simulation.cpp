@@ -153,7 +153,7 @@ class GazeRun {
   }
 
   /// Per-fixation and overall jitter, reaction and alignment.
-  GazeSimulationResult finish(double elapsed_s);
+  GazeSimulationResult finish(double seconds);
 
  private:
   inline static const Eigen::Vector3d kTrocar = Eigen::Vector3d::Zero();
@@ -265,7 +265,7 @@ void GazeRun::record_fixation(std::size_t k, std::size_t i, double since_onset,
   }
 }
 
-GazeSimulationResult GazeRun::finish(double elapsed_s) {
+GazeSimulationResult GazeRun::finish(double seconds) {
   GazeSimulationResult& result = result_;
   const JitterSums& j = sums_;
   double sr = 0, sf = 0;
@@ -288,8 +288,8 @@ GazeSimulationResult GazeRun::finish(double elapsed_s) {
     result.jitter_reduction =
         result.filtered_jitter_px > 0.0 ? result.raw_jitter_px / result.filtered_jitter_px : 0.0;
   }
-  result.status = aligned ? GazeSimulationStatus::kAligned : GazeSimulationStatus::kNotAligned;
-  result.elapsed_s = elapsed_s;
+  result.status = aligned ? GazeSimulationStatus::kConverged : GazeSimulationStatus::kMaxIterations;
+  result.seconds = seconds;
   return std::move(result_);
 }
 

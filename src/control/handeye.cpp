@@ -10,6 +10,7 @@
 #include <opencv2/core/eigen.hpp>
 #include <random>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/limits.hpp"
 #include "onlinesurg/core/se3.hpp"
@@ -19,21 +20,7 @@
 namespace onlinesurg::control {
 
 const char* to_string(HandEyeMethod method) {
-  switch (method) {
-    case HandEyeMethod::kCeres:
-      return "ceres";
-    case HandEyeMethod::kTsai:
-      return "tsai";
-    case HandEyeMethod::kPark:
-      return "park";
-    case HandEyeMethod::kHoraud:
-      return "horaud";
-    case HandEyeMethod::kAndreff:
-      return "andreff";
-    case HandEyeMethod::kDaniilidis:
-      return "daniilidis";
-  }
-  return "unknown";
+  return enum_name(method, {"ceres", "tsai", "park", "horaud", "andreff", "daniilidis"});
 }
 
 bool HandEyeOptions::is_valid(std::string* why) const {
@@ -374,11 +361,11 @@ HandEyeResult calibrate_hand_eye(const HandEyeData& data, const HandEyeOptions& 
     result.T_base_target = from_params(y);
     result.iterations = static_cast<int>(summary.iterations.size());
     result.message = summary.BriefReport();
-    if (!summary.IsSolutionUsable()) result.status = HandEyeStatus::kNoConvergence;
+    if (!summary.IsSolutionUsable()) result.status = HandEyeStatus::kFailed;
   }
   result.rms_residual =
       rms_residual(data, result.T_gripper_cam, result.T_base_target, options.target_size);
-  result.elapsed_s = watch.seconds();
+  result.seconds = watch.seconds();
   return result;
 }
 

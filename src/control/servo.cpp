@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/robot/trocar.hpp"
 
@@ -40,21 +41,8 @@ double adaptive_gain(double lambda0, double threshold, double correction_norm) {
 }
 
 const char* to_string(ServoStatus status) {
-  switch (status) {
-    case ServoStatus::kOk:
-      return "ok";
-    case ServoStatus::kConverged:
-      return "converged";
-    case ServoStatus::kInvalidInput:
-      return "invalid_input";
-    case ServoStatus::kZeroDepth:
-      return "zero_depth";
-    case ServoStatus::kBadDepth:
-      return "bad_depth";
-    case ServoStatus::kSingular:
-      return "singular";
-  }
-  return "unknown";
+  return enum_name(status,
+                   {"ok", "converged", "invalid_input", "zero_depth", "bad_depth", "singular"});
 }
 
 bool ServoOptions::is_valid(std::string* why) const {

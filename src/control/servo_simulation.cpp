@@ -82,7 +82,7 @@ void finish_summary(ServoSimulationResult& result) {
   result.final_error_px = result.samples.back().error_px;
   result.status = result.iterations_to_1px >= 0 && result.final_error_px < 1.0
                       ? ServoSimulationStatus::kConverged
-                      : ServoSimulationStatus::kNotConverged;
+                      : ServoSimulationStatus::kMaxIterations;
 }
 
 /// Moves the joints along the command's twist for dt through the tool Jacobian (4.26), within the
@@ -205,7 +205,7 @@ ServoSimulationResult simulate_instrument(const ServoSimulationOptions& o,
   }
   result.final_error_3d = (task.chain.forward_kinematics(q).translation() - o.target).norm();
   finish_summary(result);
-  result.elapsed_s = watch.seconds();
+  result.seconds = watch.seconds();
   return result;
 }
 
@@ -251,7 +251,7 @@ ServoSimulationResult simulate_camera(const ServoSimulationOptions& o,
                     static_cast<std::size_t>(o.iterations), "servo");
   }
   finish_summary(result);
-  result.elapsed_s = watch.seconds();
+  result.seconds = watch.seconds();
   return result;
 }
 

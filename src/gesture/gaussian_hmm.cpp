@@ -499,7 +499,7 @@ GaussianBaumWelchResult gaussian_baum_welch(const GaussianHmm& initial,
     report_progress(progress, static_cast<std::size_t>(it + 1),
                     static_cast<std::size_t>(options.max_iterations), "baum-welch");
   }
-  sum.elapsed_seconds = watch.seconds();
+  sum.seconds = watch.seconds();
   return result;
 }
 

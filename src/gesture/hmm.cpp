@@ -453,7 +453,7 @@ BaumWelchResult baum_welch(const DiscreteHmm& initial, const std::vector<Sequenc
   if (acc.usable == 0) {
     summary.status = BaumWelchStatus::kNoUsableData;
     summary.message = "every training sequence is impossible under the initial model";
-    summary.elapsed_seconds = watch.seconds();
+    summary.seconds = watch.seconds();
     return result;
   }
   summary.initial_log_likelihood = acc.log_likelihood;
@@ -513,7 +513,7 @@ BaumWelchResult baum_welch(const DiscreteHmm& initial, const std::vector<Sequenc
     summary.message =
         summary.status == BaumWelchStatus::kConverged ? "converged" : "iteration limit reached";
   }
-  summary.elapsed_seconds = watch.seconds();
+  summary.seconds = watch.seconds();
   result.model = std::move(current);
   return result;
 }

@@ -253,7 +253,7 @@ JigsawsEvaluation evaluate_jigsaws_louo(const JigsawsDataset& data,
     result.users.push_back(r);
     report_progress(progress, u + 1, users.size(), "leave-one-user-out");
   }
-  result.elapsed_seconds = watch.seconds();
+  result.seconds = watch.seconds();
   return result;
 }
 

@@ -247,7 +247,7 @@ JigsawsKinematicEvaluation evaluate_jigsaws_kinematic_louo(const JigsawsDataset&
     e.users.push_back(r);
     report_progress(progress, u + 1, users.size(), "leave-one-user-out (kinematic)");
   }
-  e.elapsed_seconds = watch.seconds();
+  e.seconds = watch.seconds();
   return e;
 }
 

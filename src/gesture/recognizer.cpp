@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
 #include "onlinesurg/io/file.hpp"
@@ -85,15 +86,7 @@ nlohmann::json options_json(const RecognizerOptions& o) {
 }  // namespace
 
 const char* to_string(RecognitionStatus status) {
-  switch (status) {
-    case RecognitionStatus::kRecognized:
-      return "recognized";
-    case RecognitionStatus::kRejected:
-      return "rejected";
-    case RecognitionStatus::kTooShort:
-      return "too_short";
-  }
-  return "too_short";
+  return enum_name(status, {"recognized", "rejected", "too_short"});
 }
 
 bool RecognizerOptions::is_valid(std::string* why) const {
@@ -129,7 +122,7 @@ RecognizerTrainingResult GestureRecognizer::train(const std::vector<LabeledTraje
   Stopwatch watch;
   RecognizerTrainingResult result = train_models(demos, options, progress);
   if (!result.recognizer.garbage_ || options.calibration_folds == 0) {
-    result.summary.elapsed_seconds = watch.seconds();
+    result.summary.seconds = watch.seconds();
     return result;
   }
   // Calibration of τ: stratified folds (the k-th demonstration of a label goes to fold k mod K).
@@ -182,7 +175,7 @@ RecognizerTrainingResult GestureRecognizer::train(const std::vector<LabeledTraje
     for (const double v : gesture_scores) cal.heldout_gestures_accepted += v >= cal.threshold;
   }
   result.recognizer.ratio_threshold_ = cal.threshold;
-  result.summary.elapsed_seconds = watch.seconds();
+  result.summary.seconds = watch.seconds();
   return result;
 }
 
@@ -310,7 +303,7 @@ RecognizerTrainingResult GestureRecognizer::train_models(
     r.garbage_ = bw.model;
     result.summary.garbage = bw.summary;
   }
-  result.summary.elapsed_seconds = watch.seconds();
+  result.summary.seconds = watch.seconds();
   return result;
 }
 

@@ -146,7 +146,7 @@ nlohmann::json to_json(const RecognizerTrainingResult& r) {
           {"calibration", calibration_json(r.summary.calibration)},
           {"skipped_null_demonstrations", r.summary.skipped_null_demonstrations},
           {"codebook_inertia", r.summary.codebook.inertia},
-          {"seconds", r.summary.elapsed_seconds}};
+          {"seconds", r.summary.seconds}};
 }
 
 nlohmann::json to_json(const StudyResult& r) {

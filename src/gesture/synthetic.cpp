@@ -7,6 +7,7 @@
 #include <functional>
 #include <numbers>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
 
@@ -171,19 +172,7 @@ std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
 }  // namespace
 
 const char* to_string(GestureKind kind) {
-  switch (kind) {
-    case GestureKind::kKnotTying:
-      return "knot_tying";
-    case GestureKind::kSuture:
-      return "suture";
-    case GestureKind::kRetract:
-      return "retract";
-    case GestureKind::kMeasureDistance:
-      return "measure_distance";
-    case GestureKind::kNull:
-      return "null";
-  }
-  return "null";
+  return enum_name(kind, {"knot_tying", "suture", "retract", "measure_distance", "null"});
 }
 
 GestureKind gesture_from_name(const std::string& name) {

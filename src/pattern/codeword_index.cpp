@@ -12,6 +12,7 @@
 #endif
 #include <limits>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "popcount.hpp"
 
@@ -696,15 +697,7 @@ std::size_t MultiIndexHash::count_within_impl(const Codeword& word, int radius) 
 // ---------------------------------------------------------------- factory
 
 const char* to_string(IndexKind kind) {
-  switch (kind) {
-    case IndexKind::kTrie:
-      return "trie";
-    case IndexKind::kBruteForce:
-      return "brute-force";
-    case IndexKind::kMultiIndexHash:
-      return "multi-index-hash";
-  }
-  return "?";
+  return enum_name(kind, {"trie", "brute-force", "multi-index-hash"});
 }
 
 IndexKind parse_index_kind(std::string_view name) {

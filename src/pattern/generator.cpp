@@ -5,6 +5,7 @@
 #include <numeric>
 #include <vector>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
 #include "onlinesurg/pattern/bound.hpp"
@@ -48,17 +49,7 @@ bool GeneratorOptions::is_valid(std::string* why) const {
 }
 
 const char* to_string(GeneratorStatus status) {
-  switch (status) {
-    case GeneratorStatus::kSuccess:
-      return "success";
-    case GeneratorStatus::kBacktrackLimit:
-      return "backtrack_limit";
-    case GeneratorStatus::kTimeLimit:
-      return "time_limit";
-    case GeneratorStatus::kNoCode:
-      return "no_code";
-  }
-  return "?";
+  return enum_name(status, {"ok", "backtrack_limit", "time_limit", "no_code"});
 }
 
 namespace {
@@ -144,7 +135,7 @@ class Generator {
     std::size_t failures = 0;
     const std::size_t report_every = std::max<std::size_t>(steps_ / 100, 1);
     std::size_t next_report = 0;
-    result.status = GeneratorStatus::kSuccess;
+    result.status = GeneratorStatus::kOk;
     while (step < steps_) {
       if (o_.time_limit_s > 0 && (result.tries & 1023U) == 0 && clock.seconds() > o_.time_limit_s) {
         result.status = GeneratorStatus::kTimeLimit;
@@ -403,7 +394,7 @@ GeneratorResult generate_pseudo_random_array(const GeneratorOptions& o,
       ++result.tries;
       const int weight = code_min_weight(code, o.min_distance);
       if (weight < o.min_distance) continue;
-      result.status = GeneratorStatus::kSuccess;
+      result.status = GeneratorStatus::kOk;
       result.sequence = seq;
       result.code_min_weight = code_min_weight(code);
       break;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 
 namespace onlinesurg::sim {
@@ -17,19 +18,7 @@ std::optional<SceneKind> parse_scene_kind(std::string_view name) {
 }
 
 const char* to_string(SceneKind kind) {
-  switch (kind) {
-    case SceneKind::kPlane:
-      return "plane";
-    case SceneKind::kTilted:
-      return "tilted";
-    case SceneKind::kSphere:
-      return "sphere";
-    case SceneKind::kTissue:
-      return "tissue";
-    case SceneKind::kTooth:
-      return "tooth";
-  }
-  return "?";
+  return enum_name(kind, {"plane", "tilted", "sphere", "tissue", "tooth"});
 }
 
 bool ProceduralOptions::is_valid(std::string* why) const {

@@ -204,7 +204,7 @@ OptimizerResult AlphaExpansion::minimize_from(const MrfProblem& problem,
   // last accepted move would build the same graph and get the same (rejected) cut again.
   int64_t accepted = 0;
   std::vector<int64_t> tried_at(static_cast<size_t>(problem.labels()), -1);
-  result.status = OptimizerStatus::kIterationLimit;
+  result.status = OptimizerStatus::kMaxIterations;
   for (int cycle = 0; cycle < options_.max_cycles; ++cycle) {
     bool improved = false;
     for (int alpha = 0; alpha < problem.labels(); ++alpha) {

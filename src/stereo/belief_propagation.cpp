@@ -387,7 +387,7 @@ OptimizerResult BeliefPropagation::minimize(const MrfProblem& problem, BpWorkspa
                                     result);
     result.energy = energy(problem, result.labels);
     result.iterations = options_.iterations;
-    result.status = OptimizerStatus::kIterationLimit;
+    result.status = OptimizerStatus::kMaxIterations;
     result.seconds = clock.seconds();
     return result;
   }
@@ -427,7 +427,7 @@ OptimizerResult BeliefPropagation::minimize(const MrfProblem& problem, BpWorkspa
   decode(levels[0], result.labels);
   result.energy = energy(problem, result.labels);
   result.iterations = options_.iterations;
-  result.status = OptimizerStatus::kIterationLimit;
+  result.status = OptimizerStatus::kMaxIterations;
   result.seconds = clock.seconds();
   return result;
 }

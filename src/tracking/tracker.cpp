@@ -64,9 +64,9 @@ const char* to_string(TrackStatus status) {
     case TrackStatus::kLost:
       return "lost";
     case TrackStatus::kOutOfView:
-      return "out-of-view";
+      return "out_of_view";
     case TrackStatus::kInvalidInput:
-      return "invalid-input";
+      return "invalid_input";
   }
   return "unknown";
 }
@@ -186,7 +186,7 @@ InstrumentTracker::Measurement InstrumentTracker::measure(const cv::Mat& frame,
   z.hy = s_minus.hy;
   z.theta = s_minus.theta + wrap_angle(z.theta - s_minus.theta);
   const auto update = kalman_.update(z.vector());
-  if (update.status != KalmanUpdateStatus::kApplied) {
+  if (update.status != KalmanUpdateStatus::kOk) {
     m.reason = "kalman update rejected";
     return m;
   }

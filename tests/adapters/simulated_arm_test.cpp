@@ -135,7 +135,7 @@ TEST(SimulatedArm, DisabledArmRefusesCommandsAndReportsItsState) {
   q(2) = 50.0;  // insertion, mm
   EXPECT_EQ(arm.servo_jp({q, clock->now()}), CommandStatus::kNotEnabled);
   EXPECT_EQ(arm.state_command(StateCommand::kEnable), CommandStatus::kAccepted);
-  EXPECT_STREQ(crtk_state_name(arm.operating_state().value.state), "ENABLED");
+  EXPECT_STREQ(to_string(arm.operating_state().value.state), "ENABLED");
   q(2) = 1000.0;  // beyond the instrument's insertion limit (300 mm)
   EXPECT_EQ(arm.servo_jp({q, clock->now()}), CommandStatus::kInvalid);
   EXPECT_EQ(arm.command_counters().not_enabled, 1u);

@@ -70,9 +70,9 @@ TEST(ReceiveLimits, DefaultsValidAndRangesChecked) {
 
 TEST(Encoding, NamesRoundTrip) {
   for (auto e : {PixelEncoding::kMono8, PixelEncoding::kRgb8, PixelEncoding::kBgr8})
-    EXPECT_EQ(parse_encoding(encoding_name(e)), e);
+    EXPECT_EQ(parse_encoding(to_string(e)), e);
   EXPECT_FALSE(parse_encoding("16UC1").has_value());
-  EXPECT_EQ(refusal_name(Refusal::kNonUnitQuaternion), "non_unit_quaternion");
+  EXPECT_EQ(to_string(Refusal::kNonUnitQuaternion), "non_unit_quaternion");
 }
 
 /// Counts deliveries of a subscriber.

@@ -12,7 +12,7 @@ namespace {
 TEST(GazeSimulation, FilteredGazeAlignsTheCameraWithEachFixation) {
   const GazeSimulationResult r = simulate_gaze({});
   ASSERT_EQ(r.fixations.size(), 4u);
-  EXPECT_EQ(r.status, GazeSimulationStatus::kAligned);
+  EXPECT_EQ(r.status, GazeSimulationStatus::kConverged);
   // Jitter: the filter removes most of the 15 px tracker noise (the slow drift survives, so
   // less than the white-noise factor √((2 − k)/k) ≈ 11.5).
   EXPECT_NEAR(r.white_noise_reduction, 11.5, 0.1);

@@ -3,49 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
-#include <new>
 #include <numbers>
 
 #include "hostile.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
-
-// GCC flags malloc/free inside replaced global new/delete as mismatched; they are matched here.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-// Counting allocator: every global operator new in this test binary is counted while `g_counting`.
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return ::operator new(size); }
-// The nothrow forms too (std::stable_sort's temporary buffer, e.g. in Ceres), so that every
-// allocation of this binary is matched with this delete.
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  if (g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
-  return ::operator new(size, tag);
-}
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "onlinesurg/testing/counting_new.hpp"
 
 namespace onlinesurg::control {
 namespace {
@@ -136,8 +103,7 @@ TEST(HapticGuide, StepAllocatesNothing) {
   HapticGuide guide(path, test_guide_options());
   guide.engage({1, 1}, 0.5, {0, 0});
   HapticInput in;
-  g_allocations = 0;
-  g_counting = true;
+  testing::AllocationCounter counter;
   for (int k = 0; k < 2000; ++k) {
     in.device_position = Eigen::Vector2d(0.003 * k, 0.0001 * k);
     in.has_vision = k % 40 == 0;
@@ -145,16 +111,14 @@ TEST(HapticGuide, StepAllocatesNothing) {
     if (k == 500) in.device_position.x() = kNaN;
     (void)guide.step(in);
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(counter.count().allocations, 0);
   // The counter does count: a vector allocation is seen.
-  g_counting = true;
+  testing::AllocationCounter check;
   {
     std::vector<double> v(10);
     v[0] = 1;
   }
-  g_counting = false;
-  EXPECT_GT(g_allocations.load(), 0);
+  EXPECT_GT(check.count().allocations, 0);
 }
 
 TEST(HapticGuide, GarbageInputGivesFiniteBoundedOutput) {

@@ -20,7 +20,7 @@ TEST(KalmanFilter, ScalarRandomWalkReachesClosedFormSteadyState) {
   for (int i = 0; i < 200; ++i) {
     filter.predict();
     ASSERT_EQ(filter.update(Eigen::Matrix<double, 1, 1>(rng.normal())).status,
-              KalmanUpdateStatus::kApplied);
+              KalmanUpdateStatus::kOk);
   }
   const double prior = 0.5 * (q + std::sqrt(q * q + 4.0 * q * r));
   const double posterior = prior * r / (prior + r);

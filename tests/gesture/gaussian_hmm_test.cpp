@@ -6,11 +6,14 @@
 #include <numbers>
 #include <vector>
 
+#include "hmm_brute_force.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
 
 namespace onlinesurg::gesture {
 namespace {
+
+using test::BruteForce;
 
 Eigen::VectorXd random_distribution(Random& rng, int size) {
   Eigen::VectorXd v(size);
@@ -62,37 +65,12 @@ double density(const DiagonalMixture& m, const Eigen::RowVectorXd& o) {
 }
 
 /// Reference: every one of the N^T state paths with its joint probability.
-struct BruteForce {
-  double probability = 0;
-  double best = 0;
-  std::vector<int> best_path;
-  Eigen::MatrixXd posterior;  ///< T×N, P(q_t = j | O)
-};
-
 BruteForce enumerate_paths(const GaussianHmm& m, const ObservationMatrix& o) {
-  const int n = m.states();
-  const auto t_len = static_cast<std::size_t>(o.rows());
-  BruteForce r;
-  r.posterior = Eigen::MatrixXd::Zero(o.rows(), n);
-  std::vector<int> path(t_len, 0);
-  while (true) {
-    double p = m.initial()[path[0]] * density(m.emissions()[path[0]], o.row(0));
-    for (std::size_t t = 1; t < t_len; ++t) {
-      p *= m.transition()(path[t - 1], path[t]) *
-           density(m.emissions()[static_cast<std::size_t>(path[t])], o.row(static_cast<int>(t)));
-    }
-    r.probability += p;
-    for (std::size_t t = 0; t < t_len; ++t) r.posterior(static_cast<int>(t), path[t]) += p;
-    if (p > r.best) {
-      r.best = p;
-      r.best_path = path;
-    }
-    std::size_t k = 0;
-    while (k < t_len && ++path[k] == n) path[k++] = 0;
-    if (k == t_len) break;
-  }
-  r.posterior /= r.probability;
-  return r;
+  return test::enumerate_paths(m.initial(), m.transition(), static_cast<std::size_t>(o.rows()),
+                               [&](int j, std::size_t t) {
+                                 return density(m.emissions()[static_cast<std::size_t>(j)],
+                                                o.row(static_cast<Eigen::Index>(t)));
+                               });
 }
 
 TEST(GaussianHmm, ForwardMatchesBruteForceEnumeration) {

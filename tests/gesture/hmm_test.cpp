@@ -8,11 +8,14 @@
 #include <cstdlib>
 #include <limits>
 
+#include "hmm_brute_force.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
 
 namespace onlinesurg::gesture {
 namespace {
+
+using test::BruteForce;
 
 Eigen::VectorXd random_distribution(Random& rng, int size) {
   Eigen::VectorXd v(size);
@@ -50,32 +53,9 @@ Sequence sample(const DiscreteHmm& model, Random& rng, int length) {
 }
 
 /// Reference: P(O) and max_Q P(O,Q) by enumerating all N^T state paths.
-struct BruteForce {
-  double probability = 0;
-  double best = 0;
-  std::vector<int> best_path;
-};
-
 BruteForce enumerate_paths(const DiscreteHmm& model, const Sequence& o) {
-  const int n = model.states();
-  const auto t_len = o.size();
-  BruteForce r;
-  std::vector<int> path(t_len, 0);
-  while (true) {
-    double p = model.initial()[path[0]] * model.emission()(path[0], o[0]);
-    for (std::size_t t = 1; t < t_len; ++t) {
-      p *= model.transition()(path[t - 1], path[t]) * model.emission()(path[t], o[t]);
-    }
-    r.probability += p;
-    if (p > r.best) {
-      r.best = p;
-      r.best_path = path;
-    }
-    std::size_t k = 0;
-    while (k < t_len && ++path[k] == n) path[k++] = 0;
-    if (k == t_len) break;
-  }
-  return r;
+  return test::enumerate_paths(model.initial(), model.transition(), o.size(),
+                               [&](int j, std::size_t t) { return model.emission()(j, o[t]); });
 }
 
 TEST(DiscreteHmm, ForwardMatchesBruteForceEnumeration) {

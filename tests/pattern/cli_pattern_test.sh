@@ -22,7 +22,7 @@ expect_exit() {  # expect_exit CODE CMD...: exit code CODE and a message on stde
 # generate: exit 0, JSON on stdout, PNG + sidecar written.
 "$bin" pattern generate --size 40 --word 5 --min-distance 4 -o "$tmp/p.png" --json \
   >"$tmp/gen.json" 2>"$tmp/err" || fail "generate failed: $(cat "$tmp/err")"
-json "$tmp/gen.json" "j['status']=='success' and j['windows']==1296 and j['placed']==1296 and \
+json "$tmp/gen.json" "j['status']=='ok' and j['windows']==1296 and j['placed']==1296 and \
 j['achieved_min_distance']>=4 and j['sidecar'].endswith('p.json')" || fail "bad generate JSON"
 [ -s "$tmp/p.png" ] || fail "no PNG"
 json "$tmp/p.json" "j['word_size']==5 and j['min_distance']==4 and j['width']==40" || fail "bad sidecar"
@@ -67,7 +67,7 @@ grep -q "bad.png" "$tmp/err" || fail "decode error does not name bad.png"
 # The pseudo-random array method: d = 12 on the reference design; d = 15 has no code (exit 1).
 "$bin" -q pattern generate --method pseudo-random-array --size 125 --word 7 --min-distance 12 \
   -o "$tmp/pr.png" --json >"$tmp/prgen.json" || fail "pseudo-random-array generate failed"
-json "$tmp/prgen.json" "j['status']=='success' and j['achieved_min_distance']>=12 and \
+json "$tmp/prgen.json" "j['status']=='ok' and j['achieved_min_distance']>=12 and \
 j['sequence']['degree']==14" || fail "bad pseudo-random-array JSON"
 expect_exit 1 "$bin" -q pattern generate --method pseudo-random-array --size 125 --min-distance 15 \
   --no-verify -o "$tmp/pr15.png"

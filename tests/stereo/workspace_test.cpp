@@ -5,55 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cstdlib>
 #include <cstring>
-#include <new>
 
 #include "onlinesurg/stereo/belief_propagation.hpp"
 #include "onlinesurg/stereo/matcher.hpp"
+#include "onlinesurg/testing/counting_new.hpp"
 #include "test_util.hpp"
-
-// GCC flags malloc/free inside replaced global new/delete as mismatched; they are matched here.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-// Counting allocator (as tests/control/haptics_test.cpp): every global operator new of this test
-// binary is counted, with its size and the largest one, while `g_counting`. OpenCV's cv::Mat
-// buffers (cv::fastMalloc) are not counted; the pipeline's large buffers are std::vectors.
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-std::atomic<long long> g_bytes{0};
-std::atomic<long long> g_largest{0};
-void count(std::size_t size) {
-  if (!g_counting.load(std::memory_order_relaxed)) return;
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  g_bytes.fetch_add(static_cast<long long>(size), std::memory_order_relaxed);
-  long long prev = g_largest.load(std::memory_order_relaxed);
-  while (static_cast<long long>(size) > prev &&
-         !g_largest.compare_exchange_weak(prev, static_cast<long long>(size))) {
-  }
-}
-}  // namespace
-void* operator new(std::size_t size) {
-  count(size);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return ::operator new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  count(size);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
-  return ::operator new(size, tag);
-}
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace onlinesurg::stereo {
 namespace {
@@ -207,15 +165,12 @@ TEST(StereoWorkspace, HundredFramesAllocateNoLargeBufferAndDoNotGrow) {
   long long largest = 0;
   for (int frame = 0; frame < 100; ++frame) {
     const Scene& s = frame % 2 == 0 ? b : a;
-    g_bytes = 0;
-    g_allocations = 0;
-    g_largest = 0;
-    g_counting = true;
+    testing::AllocationCounter counter;
     const StereoResult r = compute_disparity({s.left, s.right, {}}, o, ws);
-    g_counting = false;
-    bytes.push_back(g_bytes);
-    counts.push_back(g_allocations);
-    largest = std::max<long long>(largest, g_largest);
+    const testing::AllocationCount seen = counter.count();
+    bytes.push_back(seen.bytes);
+    counts.push_back(seen.allocations);
+    largest = std::max(largest, seen.largest);
     EXPECT_EQ(r.status, StereoStatus::kOk);
   }
   EXPECT_EQ(ws.reserved_bytes(), reserved);
@@ -229,11 +184,9 @@ TEST(StereoWorkspace, HundredFramesAllocateNoLargeBufferAndDoNotGrow) {
   EXPECT_LT(largest, volume_bytes / 4);
   // A fresh workspace, by contrast, allocates the volume (the counter sees it).
   StereoWorkspace fresh;
-  g_largest = 0;
-  g_counting = true;
+  testing::AllocationCounter counter;
   (void)compute_disparity({a.left, a.right, {}}, o, fresh);
-  g_counting = false;
-  EXPECT_GE(g_largest, volume_bytes);
+  EXPECT_GE(counter.count().largest, volume_bytes);
 }
 
 TEST(StereoWorkspace, ThreadsOptionIsValidated) {

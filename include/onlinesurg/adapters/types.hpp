@@ -61,7 +61,7 @@ class ManualClock final : public Clock {
 /// SafetyOptions::stale_after; kDisconnected: older than disconnect_after, never received, or the
 /// device closed (end of a file, a failed capture).
 enum class ReadStatus { kOk, kStale, kDisconnected };
-[[nodiscard]] const char* read_status_name(ReadStatus status);
+[[nodiscard]] const char* to_string(ReadStatus status);
 
 /// What every read returns: the value, when the device produced it, its sequence number (1, 2, …
 /// per new sample of this stream; 0 = none yet) and the status at the time of the read.
@@ -93,7 +93,7 @@ struct JointState {
 
 /// CRTK operating states ("DISABLED", "ENABLED", "PAUSED", "FAULT").
 enum class OperatingStateKind { kDisabled, kEnabled, kPaused, kFault };
-[[nodiscard]] const char* crtk_state_name(OperatingStateKind state);
+[[nodiscard]] const char* to_string(OperatingStateKind state);
 
 /// CRTK operating_state (crtk_msgs/OperatingState without the header).
 struct OperatingState {
@@ -114,7 +114,7 @@ enum class CommandStatus {
   kNotEnabled,    ///< operating state is not ENABLED
   kUnsupported,   ///< the device cannot execute this command (replays, sensors)
 };
-[[nodiscard]] const char* command_status_name(CommandStatus status);
+[[nodiscard]] const char* to_string(CommandStatus status);
 
 using JointCommand = Command<Eigen::VectorXd>;   ///< servo_jp: joint positions, rad or mm
 using PoseCommand = Command<Eigen::Isometry3d>;  ///< servo_cp: T_base_tool, mm

@@ -13,6 +13,7 @@
 #include <span>
 #include <string>
 #include <vector>
+#include "onlinesurg/core/enum_names.hpp"
 
 namespace onlinesurg::control {
 
@@ -41,6 +42,11 @@ class PSpline {
 };
 
 enum class CutPathStatus { kOk, kNoStructure };
+
+/// The status as one snake_case word (CONTRIBUTING.md, "Result vocabulary").
+[[nodiscard]] constexpr const char* to_string(CutPathStatus status) {
+  return enum_name(status, {"ok", "no_structure"});
+}
 
 struct CutPathOptions {
   PSplineOptions spline{};

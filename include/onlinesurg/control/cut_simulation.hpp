@@ -13,6 +13,7 @@
 
 #include "onlinesurg/control/cut_path_image.hpp"
 #include "onlinesurg/control/haptics.hpp"
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/timing.hpp"
 
 namespace onlinesurg::control {
@@ -84,10 +85,15 @@ struct CutSample {
   bool after_approach = false;
 };
 
-enum class CutStatus { kCompleted, kTimeOut, kLeftStructure };
+enum class CutStatus { kOk, kTimeLimit, kLeftStructure };
+
+/// The status as one snake_case word (CONTRIBUTING.md, "Result vocabulary").
+[[nodiscard]] constexpr const char* to_string(CutStatus status) {
+  return enum_name(status, {"ok", "time_limit", "left_structure"});
+}
 
 struct CutSimulationResult {
-  CutStatus status = CutStatus::kTimeOut;
+  CutStatus status = CutStatus::kTimeLimit;
   std::vector<CutSample> samples;
   double lateral_rms = 0.0;        ///< after the approach, mm
   double lateral_rms_px = 0.0;     ///< the same in micro-camera px
@@ -96,7 +102,7 @@ struct CutSimulationResult {
   double max_force = 0.0;          ///< N
   double time_on_structure = 0.0;  ///< fraction of post-approach time within ±structure_width/2
   double completed_length = 0.0;   ///< path length covered, mm
-  double elapsed_s = 0.0;          ///< wall time
+  double seconds = 0.0;            ///< wall time
   std::size_t steps = 0;           ///< 1 kHz steps simulated
   /// path_from_image: micro-camera frames processed, frames without a usable structure (the
   /// previous path kept), and the deviation of the extracted path from the true one, px (RMS

@@ -20,6 +20,7 @@
 
 #include "onlinesurg/control/gaze.hpp"
 #include "onlinesurg/control/servo.hpp"
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/timing.hpp"
 
 namespace onlinesurg::control {
@@ -76,10 +77,15 @@ struct FixationSummary {
   double filtered_jitter_px = 0.0;  ///< RMS ‖filtered − true‖ in the steady part, px
 };
 
-enum class GazeSimulationStatus { kAligned, kNotAligned };
+enum class GazeSimulationStatus { kConverged, kMaxIterations };
+
+/// The status as one snake_case word (CONTRIBUTING.md, "Result vocabulary").
+[[nodiscard]] constexpr const char* to_string(GazeSimulationStatus status) {
+  return enum_name(status, {"converged", "max_iterations"});
+}
 
 struct GazeSimulationResult {
-  GazeSimulationStatus status = GazeSimulationStatus::kNotAligned;  ///< every fixation settled
+  GazeSimulationStatus status = GazeSimulationStatus::kMaxIterations;  ///< every fixation settled
   std::vector<GazeSample> samples;
   std::vector<FixationSummary> fixations;
   /// Over the steady parts of all fixations (from onset + saccade + 8τ to the end: the filter has
@@ -94,7 +100,7 @@ struct GazeSimulationResult {
   double max_rcm_distance = 0.0;    ///< mm
   std::size_t invalid_samples = 0;  ///< blinks and gaze off the tissue
   std::size_t held_steps = 0;       ///< steps with the camera holding
-  double elapsed_s = 0.0;
+  double seconds = 0.0;
 };
 
 /// Runs the simulation. Throws InvalidArgument for invalid options.

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <string>
 #include <vector>
+#include "onlinesurg/core/enum_names.hpp"
 
 namespace onlinesurg::control {
 
@@ -46,7 +47,12 @@ struct HandEyeOptions {
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
-enum class HandEyeStatus { kOk, kNoConvergence };
+enum class HandEyeStatus { kOk, kFailed };
+
+/// The status as one snake_case word (CONTRIBUTING.md, "Result vocabulary").
+[[nodiscard]] constexpr const char* to_string(HandEyeStatus status) {
+  return enum_name(status, {"ok", "failed"});
+}
 
 struct HandEyeResult {
   HandEyeStatus status = HandEyeStatus::kOk;
@@ -56,7 +62,7 @@ struct HandEyeResult {
       Eigen::Isometry3d::Identity();  ///< Y (estimated for every method)
   double rms_residual = 0.0;  ///< RMS distance of the virtual target points between stations, mm
   int iterations = 0;
-  double elapsed_s = 0.0;
+  double seconds = 0.0;
   std::string message;
 };
 

@@ -81,7 +81,7 @@ class FeaturePredictor {
       return true;
     }
     const auto result = filter_.update(z);
-    if (result.status != KalmanUpdateStatus::kApplied) return false;
+    if (result.status != KalmanUpdateStatus::kOk) return false;
     since_measurement_ = 0.0;
     return true;
   }

@@ -14,6 +14,7 @@
 
 #include "onlinesurg/control/predictor.hpp"
 #include "onlinesurg/control/servo.hpp"
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/timing.hpp"
 
 namespace onlinesurg::control {
@@ -65,10 +66,15 @@ struct ServoSample {
   ServoStatus status = ServoStatus::kOk;
 };
 
-enum class ServoSimulationStatus { kConverged, kNotConverged };
+enum class ServoSimulationStatus { kConverged, kMaxIterations };
+
+/// The status as one snake_case word (CONTRIBUTING.md, "Result vocabulary").
+[[nodiscard]] constexpr const char* to_string(ServoSimulationStatus status) {
+  return enum_name(status, {"converged", "max_iterations"});
+}
 
 struct ServoSimulationResult {
-  ServoSimulationStatus status = ServoSimulationStatus::kNotConverged;
+  ServoSimulationStatus status = ServoSimulationStatus::kMaxIterations;
   std::vector<ServoSample> samples;                      ///< one per vision frame
   Eigen::Vector2d goal_left = Eigen::Vector2d::Zero();   ///< goal pixel, left image
   Eigen::Vector2d goal_right = Eigen::Vector2d::Zero();  ///< goal pixel, right image
@@ -78,7 +84,7 @@ struct ServoSimulationResult {
   double max_rcm_distance = 0.0;    ///< mm
   double max_twist_residual = 0.0;  ///< mm/s
   double final_error_3d = 0.0;      ///< distance tip ↔ target (instrument) at the end, mm
-  double elapsed_s = 0.0;
+  double seconds = 0.0;
 };
 
 /// Runs the simulation. Throws InvalidArgument for invalid options (e.g. a start behind the

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 
 namespace onlinesurg {
@@ -30,15 +31,20 @@ struct KalmanOptions {
 
 /// What a correction step did.
 enum class KalmanUpdateStatus {
-  kApplied,            ///< the measurement was fused
+  kOk,                 ///< the measurement was fused
   kRejectedNonFinite,  ///< measurement, residual or corrected state not finite; state as predicted
   kRejectedSingular,   ///< the residual covariance (2.23) was not positive definite
 };
 
+/// The status as one snake_case word (CONTRIBUTING.md, "Result vocabulary").
+[[nodiscard]] constexpr const char* to_string(KalmanUpdateStatus status) {
+  return enum_name(status, {"ok", "rejected_non_finite", "rejected_singular"});
+}
+
 /// Result of one correction step.
 template <int M>
 struct KalmanUpdateResult {
-  KalmanUpdateStatus status = KalmanUpdateStatus::kApplied;
+  KalmanUpdateStatus status = KalmanUpdateStatus::kOk;
   Eigen::Matrix<double, M, 1> residual = Eigen::Matrix<double, M, 1>::Zero();  ///< r_t (2.22)
   double normalized_innovation_squared = 0.0;  ///< rᵀ Σ_r⁻¹ r, χ²(M) distributed when consistent
 };

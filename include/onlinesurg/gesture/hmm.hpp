@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/timing.hpp"
 
 namespace onlinesurg::gesture {
@@ -118,6 +119,11 @@ enum class BaumWelchStatus {
   kNoUsableData,   ///< every sequence is impossible under the initial model; model unchanged
 };
 
+/// The status as one snake_case word (CONTRIBUTING.md, "Result vocabulary").
+[[nodiscard]] constexpr const char* to_string(BaumWelchStatus status) {
+  return enum_name(status, {"converged", "max_iterations", "no_usable_data"});
+}
+
 struct BaumWelchSummary {
   BaumWelchStatus status = BaumWelchStatus::kNoUsableData;
   std::string message;
@@ -126,7 +132,7 @@ struct BaumWelchSummary {
   double final_log_likelihood = 0;    ///< Σ ln P(O_k | λ) of the returned model
   std::vector<double> history;        ///< total log-likelihood before each step and at the end
   std::size_t skipped_sequences = 0;  ///< sequences impossible under the initial model
-  double elapsed_seconds = 0;
+  double seconds = 0;
 };
 
 struct BaumWelchResult {

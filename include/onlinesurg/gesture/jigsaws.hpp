@@ -102,7 +102,7 @@ struct JigsawsEvaluation {
   /// columns: predicted label, last column "rejected" = no prediction (unseen label or too short).
   /// The kNullLabel row is empty (JIGSAWS has no null class).
   ConfusionMatrix confusion;
-  double elapsed_seconds = 0;
+  double seconds = 0;
   [[nodiscard]] double mean_segment_accuracy() const;  ///< mean over users
   [[nodiscard]] double mean_frame_accuracy() const;    ///< mean over users
   [[nodiscard]] double pooled_frame_accuracy() const;  ///< correct frames / frames, all users
@@ -164,7 +164,7 @@ struct JigsawsKinematicEvaluation {
   /// prediction); labels as in JigsawsEvaluation.
   ConfusionMatrix given_confusion;
   ConfusionMatrix unsegmented_confusion;  ///< frames; "rejected" = frames of an unknown label
-  double elapsed_seconds = 0;
+  double seconds = 0;
   [[nodiscard]] double mean_given_frame_accuracy() const;
   [[nodiscard]] double mean_given_segment_accuracy() const;
   [[nodiscard]] double mean_unsegmented_frame_accuracy() const;

@@ -115,7 +115,7 @@ struct RecognizerTrainingSummary {
   std::size_t skipped_null_demonstrations = 0;  ///< null demos too short for features (ignored)
   CodebookSummary codebook;
   std::size_t demonstrations = 0;
-  double elapsed_seconds = 0;
+  double seconds = 0;
 };
 
 class GestureRecognizer;

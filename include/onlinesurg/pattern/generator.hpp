@@ -51,7 +51,7 @@ struct GeneratorOptions {
 };
 
 enum class GeneratorStatus {
-  kSuccess,         ///< every window placed; all pairwise distances ≥ d
+  kOk,              ///< every window placed; all pairwise distances ≥ d
   kBacktrackLimit,  ///< gave up after max_backtracks dead ends
   kTimeLimit,       ///< gave up at time_limit_s
   kNoCode,          ///< kPseudoRandomArray: no polynomial of the degree reaches d
@@ -60,9 +60,9 @@ enum class GeneratorStatus {
 [[nodiscard]] const char* to_string(GeneratorStatus status);
 
 struct GeneratorResult {
-  GeneratorStatus status = GeneratorStatus::kSuccess;
+  GeneratorStatus status = GeneratorStatus::kOk;
   std::string message;
-  Pattern pattern;                 ///< complete on kSuccess (cells, info); partial otherwise
+  Pattern pattern;                 ///< complete on kOk (cells, info); partial otherwise
   std::size_t windows = 0;         ///< windows to place, (W−n+1)(H−n+1)
   std::size_t placed = 0;          ///< windows placed at the end (= windows on success)
   std::size_t max_placed = 0;      ///< most windows placed at any time
@@ -73,7 +73,7 @@ struct GeneratorResult {
   double seconds = 0.0;            ///< generation time (without verification)
   FoldedSequence sequence;         ///< kPseudoRandomArray: the sequence used (degree 0 if none)
   int code_min_weight = -1;        ///< kPseudoRandomArray: its window code's minimum weight
-  [[nodiscard]] bool ok() const { return status == GeneratorStatus::kSuccess; }
+  [[nodiscard]] bool ok() const { return status == GeneratorStatus::kOk; }
 };
 
 /// Generates a pattern. Throws InvalidArgument for invalid options or an impossible request

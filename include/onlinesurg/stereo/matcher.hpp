@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "onlinesurg/camera/stereo_rig.hpp"
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/timing.hpp"
 #include "onlinesurg/stereo/alpha_expansion.hpp"
 #include "onlinesurg/stereo/belief_propagation.hpp"
@@ -63,6 +64,11 @@ enum class StereoStatus {
   kOk,
   kNoValidPixels,  ///< refinement invalidated everything (the map is all NaN)
 };
+
+/// The status as one snake_case word (CONTRIBUTING.md, "Result vocabulary").
+[[nodiscard]] constexpr const char* to_string(StereoStatus status) {
+  return enum_name(status, {"ok", "no_valid_pixels"});
+}
 
 struct StereoResult {
   StereoStatus status = StereoStatus::kOk;

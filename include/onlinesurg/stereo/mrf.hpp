@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/stereo/cost.hpp"
 
 namespace onlinesurg::stereo {
@@ -76,13 +77,18 @@ struct MrfProblem {
 [[nodiscard]] double energy(const MrfProblem& problem, const std::vector<int>& labels);
 
 enum class OptimizerStatus {
-  kConverged,       ///< no move lowered the energy any more (expansion) / messages stopped changing
-  kIterationLimit,  ///< stopped after the requested iterations
+  kConverged,      ///< no move lowered the energy any more (expansion) / messages stopped changing
+  kMaxIterations,  ///< stopped after the requested iterations
 };
+
+/// The status as one snake_case word (CONTRIBUTING.md, "Result vocabulary").
+[[nodiscard]] constexpr const char* to_string(OptimizerStatus status) {
+  return enum_name(status, {"converged", "max_iterations"});
+}
 
 /// What an optimiser reached.
 struct OptimizerResult {
-  OptimizerStatus status = OptimizerStatus::kIterationLimit;
+  OptimizerStatus status = OptimizerStatus::kMaxIterations;
   std::vector<int> labels;  ///< row-major
   double energy = 0.0;      ///< (3.49) of `labels`
   std::vector<double>

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/tracking/shaft_model.hpp"
 
 namespace onlinesurg::tracking {
@@ -61,6 +62,11 @@ enum class CcdStatus {
   kTooFewSamples,  ///< fewer than 4 contour points inside the image
   kDiverged,       ///< the state became non-finite or the width collapsed
 };
+
+/// The status as one snake_case word (CONTRIBUTING.md, "Result vocabulary").
+[[nodiscard]] constexpr const char* to_string(CcdStatus status) {
+  return enum_name(status, {"converged", "max_iterations", "too_few_samples", "diverged"});
+}
 
 struct CcdResult {
   CcdStatus status = CcdStatus::kTooFewSamples;

@@ -28,7 +28,7 @@ std::optional<adapters::OperatingStateKind> parse_state(const std::string& name)
   for (const auto kind :
        {adapters::OperatingStateKind::kDisabled, adapters::OperatingStateKind::kEnabled,
         adapters::OperatingStateKind::kPaused, adapters::OperatingStateKind::kFault}) {
-    if (name == adapters::crtk_state_name(kind)) return kind;
+    if (name == adapters::to_string(kind)) return kind;
   }
   return std::nullopt;
 }

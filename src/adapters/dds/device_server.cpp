@@ -170,7 +170,7 @@ bool DeviceServer::publish_once() {
   s.cp.header.stamp = ros_time(cp.stamp, now);
   s.cp.pose = pose_to_ros(cp.value);
   s.state.header.stamp = ros_time(state.stamp, now);
-  s.state.state = adapters::crtk_state_name(state.value.state);
+  s.state.state = adapters::to_string(state.value.state);
   s.state.is_homed = state.value.is_homed;
   s.state.is_busy = state.value.is_busy;
   s.js_pub->publish(s.js);

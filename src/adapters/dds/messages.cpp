@@ -27,7 +27,7 @@ Time Time::from_seconds(double t_s) {
   return Time{static_cast<std::int32_t>(sec), static_cast<std::uint32_t>(ns)};
 }
 
-std::string_view encoding_name(PixelEncoding encoding) {
+std::string_view to_string(PixelEncoding encoding) {
   switch (encoding) {
     case PixelEncoding::kMono8:
       return "mono8";
@@ -41,11 +41,11 @@ std::string_view encoding_name(PixelEncoding encoding) {
 
 std::optional<PixelEncoding> parse_encoding(std::string_view name) {
   for (auto e : {PixelEncoding::kMono8, PixelEncoding::kRgb8, PixelEncoding::kBgr8})
-    if (encoding_name(e) == name) return e;
+    if (to_string(e) == name) return e;
   return std::nullopt;
 }
 
-std::string_view refusal_name(Refusal reason) {
+std::string_view to_string(Refusal reason) {
   static constexpr std::array<std::string_view, kRefusalCount> kNames = {
       "malformed",       "too_large",           "non_finite",           "non_unit_quaternion",
       "length_mismatch", "image_size_mismatch", "unsupported_encoding", "invalid_time"};
@@ -206,14 +206,13 @@ void Wire<Image>::to_wire(const Image& message, Out& out) {
   const cv::Mat& m = message.image;
   const int channels = message.encoding == PixelEncoding::kMono8 ? 1 : 3;
   check_argument(m.depth() == CV_8U && m.channels() == channels, "Image: encoding ",
-                 encoding_name(message.encoding), " needs CV_8UC", channels, ", got type ",
-                 m.type());
+                 to_string(message.encoding), " needs CV_8UC", channels, ", got type ", m.type());
   header_to_wire(message.header, out.c.header);
   out.continuous = m.isContinuous() ? m : m.clone();
   const auto bytes = static_cast<std::uint32_t>(out.continuous.total() * out.continuous.elemSize());
   out.c.height = static_cast<std::uint32_t>(m.rows);
   out.c.width = static_cast<std::uint32_t>(m.cols);
-  out.c.encoding = const_cast<char*>(encoding_name(message.encoding).data());
+  out.c.encoding = const_cast<char*>(to_string(message.encoding).data());
   out.c.is_bigendian = 0;
   out.c.step = static_cast<std::uint32_t>(m.cols * channels);
   out.c.data = dds_sequence_octet{bytes, bytes, out.continuous.data, false};

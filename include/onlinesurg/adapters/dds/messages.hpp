@@ -71,7 +71,7 @@ struct JointState {
 /// The ROS pixel encodings this transport maps to cv::Mat (8-bit only).
 enum class PixelEncoding { kMono8, kRgb8, kBgr8 };
 /// "mono8", "rgb8", "bgr8" (ROS 2's sensor_msgs/image_encodings names).
-[[nodiscard]] std::string_view encoding_name(PixelEncoding encoding);
+[[nodiscard]] std::string_view to_string(PixelEncoding encoding);
 /// The encoding named `name`, or nullopt for any other ROS encoding (not supported here).
 [[nodiscard]] std::optional<PixelEncoding> parse_encoding(std::string_view name);
 
@@ -106,7 +106,7 @@ enum class Refusal {
 };
 inline constexpr std::size_t kRefusalCount = 8;
 /// A stable snake_case name of `reason` ("non_unit_quaternion"), for logs and JSON.
-[[nodiscard]] std::string_view refusal_name(Refusal reason);
+[[nodiscard]] std::string_view to_string(Refusal reason);
 
 /// Limits and tolerances a received sample is checked against.
 struct ReceiveLimits {
