@@ -130,11 +130,7 @@ def _accuracy_section(data, g):
     return out
 
 
-# Goals of issue 18 for spotting (synthetic users); not yet in goals.json.
-SPOT_DETECTION, SPOT_FALSE_PER_HOUR, SPOT_DELAY_S, SPOT_US_PER_LINE = 0.95, 1.0, 0.5, 20.0
-
-
-def _spotting_section(data):
+def _spotting_section(data, g):
     out = ["#### Spotting commands in a continuous stream (synthetic surgeons, issue 18)", ""]
     if "spotting" not in data:
         return out + ["Not measured in this run.", ""]
@@ -143,17 +139,17 @@ def _spotting_section(data):
         return out + ["bench_gesture_spotting gave no result.", ""]
     c = lambda k: float(b[k])  # noqa: E731
     per_line_us = 1e6 * float(c("per_line"))
-    rows = [["commands detected within 0.5 s of their end", f"{100*c('study_detection_rate'):.1f} % "
-             f"({c('study_detected'):.0f}/{c('study_commands'):.0f})", f"≥ {100*SPOT_DETECTION:.0f} %",
-             "met" if c("study_detection_rate") >= SPOT_DETECTION else "NOT met"],
+    det, false, delay, cost = (g["spotting_detection_rate"], g["spotting_false_per_hour"], g["spotting_delay"],
+                               g["spotting_cost_per_line"])
+    rate = 100 * c("study_detection_rate")
+    rows = [["commands detected within 0.5 s of their end", f"{rate:.1f} % "
+             f"({c('study_detected'):.0f}/{c('study_commands'):.0f})", det.bound(), det.verdict(round(rate, 9))],
             ["false commands per hour of manipulation", f"{c('study_false_per_hour'):.2f} ({c('study_false_alarms'):.0f} "
-             f"in {c('study_manipulation_h'):.2f} h)", f"≤ {SPOT_FALSE_PER_HOUR:g}",
-             "met" if c("study_false_per_hour") <= SPOT_FALSE_PER_HOUR else "NOT met"],
+             f"in {c('study_manipulation_h'):.2f} h)", false.bound(), false.verdict(c("study_false_per_hour"))],
             ["detection delay, mean / max", f"{c('study_mean_delay_s'):.2f} / {c('study_max_delay_s'):.2f} s",
-             f"≤ {SPOT_DELAY_S} s", "met" if c("study_max_delay_s") <= SPOT_DELAY_S else "NOT met"],
+             delay.bound(), delay.verdict(c("study_max_delay_s"))],
             ["cost per 30 Hz line (features + token passing), CPU", f"{per_line_us:.2f} µs "
-             f"({c('flat_states'):.0f} network states)", f"≤ {SPOT_US_PER_LINE:g} µs",
-             "met" if per_line_us <= SPOT_US_PER_LINE else "NOT met"]]
+             f"({c('flat_states'):.0f} network states)", cost.bound(), cost.verdict(per_line_us)]]
     out += common.table(["measure", "value", "goal", "verdict"], rows, ["---", "---:", "---:", "---"])
     return out + ["", "Training: 4 synthetic surgeons (8 isolated demonstrations of each of the commands G7-G9, "
                   "20 manipulation cycles each for the 12-state null model); test: 3 other surgeons, ~20 min "
@@ -161,7 +157,7 @@ def _spotting_section(data):
                   "normaliser fitted on an unlabelled calibration recording of that surgeon.", ""]
 
 
-def _jigsaws_section(data):
+def _jigsaws_section(data, g):
     out = ["#### JIGSAWS: leave-one-user-out gesture recognition, given segments and unsegmented stream", ""]
     if not data["jigsaws"]:
         return out + [f"Skipped: data absent (no JIGSAWS task folders under `{data['jigsaws_dir']}`; set JIGSAWS_DIR). "
@@ -186,8 +182,9 @@ def _jigsaws_section(data):
                          "mean frame-wise (given)", "worst user (given)", "mean frame-wise (unsegmented)", "time",
                          "reference (Ahmidi et al. 2017, not measured here)"], rows,
                         ["---", "---"] + ["---:"] * 8)
-    out += ["", "Goals (issue 18): given segments ≥ 82 % mean frame-wise, no user below 70 %; unsegmented ≥ 78 %; "
-            "all folds ≤ 60 s."]
+    out += ["", f"Goals (issue 18): given segments {g['jigsaws_given_frame_accuracy'].bound()} mean frame-wise, "
+            f"worst user {g['jigsaws_worst_user'].bound()}; unsegmented {g['jigsaws_unsegmented_frame_accuracy'].bound()}; "
+            f"all folds {g['jigsaws_time'].bound()}."]
     return out + [""] + notes + ["Given: the transcribed segments classified (boundaries given); unsegmented: each "
                                  "trial decoded by the gesture network (method kinematic only). The published ~80 % "
                                  "is for the unsegmented setting."]
@@ -202,4 +199,4 @@ def render(data, goals):
            f"{data['load_after']} after. The machine is shared, so the tables give CPU time of the benchmark thread "
            "(wall time in parentheses).", ""]
     return (out + _hmm_section(runs, g) + _recognition_section(runs, g) + _accuracy_section(data, g)
-            + _spotting_section(data) + _jigsaws_section(data))
+            + _spotting_section(data, g) + _jigsaws_section(data, g))

@@ -57,3 +57,27 @@ class GestureReportTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class GestureSpottingReportTest(unittest.TestCase):
+    """The spotting rows take their bounds and verdicts from goals.json."""
+
+    COUNTERS = {"study_detection_rate": 0.96, "study_detected": 48, "study_commands": 50,
+                "study_false_per_hour": 1.5, "study_false_alarms": 3, "study_manipulation_h": 2.0,
+                "study_mean_delay_s": 0.2, "study_max_delay_s": 0.4, "per_line": 2e-6, "flat_states": 40}
+
+    def rows(self, goals):
+        data = helpers.fixture("gesture")
+        data["spotting"] = {"benchmarks": [dict(self.COUNTERS, name="BM_Gesture_SpotStream",
+                                                run_name="BM_Gesture_SpotStream", aggregate_name="median")]}
+        return {r["measure"]: r for r in helpers.table_with(gesture.render(data, goals), "measure")}
+
+    def test_verdicts_follow_the_goals(self):
+        goals = helpers.goals()
+        rows = self.rows(goals)
+        self.assertEqual(rows["commands detected within 0.5 s of their end"]["verdict"], "met")
+        self.assertEqual(rows["commands detected within 0.5 s of their end"]["goal"], "≥ 95 %")
+        self.assertEqual(rows["false commands per hour of manipulation"]["verdict"], "not met")  # 1.5 > 1
+        self.assertEqual(rows["detection delay, mean / max"]["verdict"], "met")
+        goals["gesture"]["spotting_delay"].value = 0.3  # 0.4 s no longer meets it
+        self.assertEqual(self.rows(goals)["detection delay, mean / max"]["verdict"], "not met")
