@@ -4,38 +4,16 @@
 #include <cmath>
 #include <utility>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 
 namespace onlinesurg::program {
 
 std::string_view to_string(Event event) {
-  switch (event) {
-    case Event::kStart:
-      return "start";
-    case Event::kGestureRecognised:
-      return "gesture_recognised";
-    case Event::kGestureRejected:
-      return "gesture_rejected";
-    case Event::kTargetReached:
-      return "target_reached";
-    case Event::kPedalPressed:
-      return "pedal_pressed";
-    case Event::kPedalReleased:
-      return "pedal_released";
-    case Event::kVisionLost:
-      return "vision_lost";
-    case Event::kVisionRegained:
-      return "vision_regained";
-    case Event::kDeviceDisconnected:
-      return "device_disconnected";
-    case Event::kMeasurementInvalid:
-      return "measurement_invalid";
-    case Event::kOperatorAbort:
-      return "operator_abort";
-    case Event::kResume:
-      return "resume";
-  }
-  return "unknown";
+  return enum_name(
+      event, {"start", "gesture_recognised", "gesture_rejected", "target_reached", "pedal_pressed",
+              "pedal_released", "vision_lost", "vision_regained", "device_disconnected",
+              "measurement_invalid", "operator_abort", "resume"});
 }
 
 bool is_fault(Event event) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "bp_fast.hpp"
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/timing.hpp"
 #include "simd.hpp"
@@ -25,19 +26,7 @@ bool BeliefPropagationOptions::is_valid(std::string* why) const {
 }
 
 std::string to_string(BpKernel kernel) {
-  switch (kernel) {
-    case BpKernel::kAuto:
-      return "auto";
-    case BpKernel::kReference:
-      return "reference";
-    case BpKernel::kSse2:
-      return "sse2";
-    case BpKernel::kAvx2:
-      return "avx2";
-    case BpKernel::kAvx512:
-      return "avx512";
-  }
-  return "?";
+  return enum_name(kernel, {"auto", "reference", "sse2", "avx2", "avx512"});
 }
 
 bool bp_kernel_supported(BpKernel kernel) {

@@ -9,6 +9,7 @@
 #endif
 
 #include "huge_pages.hpp"
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/parallel.hpp"
 #include "simd.hpp"
@@ -22,17 +23,7 @@ CostType parse_cost_type(const std::string& name) {
   throw InvalidArgument("cost must be census, ad or sad, got '" + name + "'");
 }
 
-std::string to_string(CostType type) {
-  switch (type) {
-    case CostType::kCensus:
-      return "census";
-    case CostType::kAbsoluteDifference:
-      return "ad";
-    case CostType::kSumAbsoluteDifferences:
-      return "sad";
-  }
-  return "?";
-}
+std::string to_string(CostType type) { return enum_name(type, {"census", "ad", "sad"}); }
 
 bool CostOptions::is_valid(std::string* why) const {
   auto fail = [&](const std::string& m) {

@@ -17,17 +17,7 @@ OptimizerType parse_optimizer_type(const std::string& name) {
   throw InvalidArgument("optimizer must be bp, gc or wta, got '" + name + "'");
 }
 
-std::string to_string(OptimizerType type) {
-  switch (type) {
-    case OptimizerType::kBeliefPropagation:
-      return "bp";
-    case OptimizerType::kAlphaExpansion:
-      return "gc";
-    case OptimizerType::kWinnerTakesAll:
-      return "wta";
-  }
-  return "?";
-}
+std::string to_string(OptimizerType type) { return enum_name(type, {"bp", "gc", "wta"}); }
 
 bool StereoOptions::is_valid(std::string* why) const {
   std::string sub;
@@ -193,6 +183,7 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
 #include <opencv2/imgproc.hpp>
 
 #include "onlinesurg/camera/stereo_rig.hpp"
+#include "onlinesurg/core/enum_names.hpp"
 
 namespace onlinesurg::stereo {
 

@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 
 namespace onlinesurg::stereo {
@@ -27,15 +28,7 @@ SubpixelFit parse_subpixel_fit(const std::string& name) {
 }
 
 std::string to_string(SubpixelFit fit) {
-  switch (fit) {
-    case SubpixelFit::kNone:
-      return "none";
-    case SubpixelFit::kParabola:
-      return "parabola";
-    case SubpixelFit::kEquiangular:
-      return "equiangular";
-  }
-  return "?";
+  return enum_name(fit, {"none", "parabola", "equiangular"});
 }
 
 bool SubpixelOptions::is_valid(std::string* why) const {

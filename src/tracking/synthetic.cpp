@@ -5,6 +5,7 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
 #include "onlinesurg/core/se3.hpp"
@@ -56,19 +57,7 @@ ShaftColor parse_shaft_color(const std::string& name) {
 }
 
 std::string to_string(ShaftColor color) {
-  switch (color) {
-    case ShaftColor::kDarkGrey:
-      return "dark-grey";
-    case ShaftColor::kBlack:
-      return "black";
-    case ShaftColor::kBlue:
-      return "blue";
-    case ShaftColor::kMetallic:
-      return "metallic";
-    case ShaftColor::kGreen:
-      return "green";
-  }
-  return "unknown";
+  return enum_name(color, {"dark-grey", "black", "blue", "metallic", "green"});
 }
 
 cv::Scalar shaft_bgr(ShaftColor color) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/timing.hpp"
 
@@ -56,31 +57,11 @@ bool TrackerOptions::is_valid(std::string* why) const {
 }
 
 const char* to_string(TrackStatus status) {
-  switch (status) {
-    case TrackStatus::kTracking:
-      return "tracking";
-    case TrackStatus::kRecovered:
-      return "recovered";
-    case TrackStatus::kLost:
-      return "lost";
-    case TrackStatus::kOutOfView:
-      return "out_of_view";
-    case TrackStatus::kInvalidInput:
-      return "invalid_input";
-  }
-  return "unknown";
+  return enum_name(status, {"tracking", "recovered", "lost", "out_of_view", "invalid_input"});
 }
 
 const char* to_string(InitSource source) {
-  switch (source) {
-    case InitSource::kPrediction:
-      return "prediction";
-    case InitSource::kOctree:
-      return "octree";
-    case InitSource::kGlobalSearch:
-      return "global-search";
-  }
-  return "unknown";
+  return enum_name(source, {"prediction", "octree", "global-search"});
 }
 
 SpaceTimeCorrection::SpaceTimeCorrection(int frames) : frames_(frames) {

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "wire.hpp"
 
@@ -28,15 +29,7 @@ Time Time::from_seconds(double t_s) {
 }
 
 std::string_view to_string(PixelEncoding encoding) {
-  switch (encoding) {
-    case PixelEncoding::kMono8:
-      return "mono8";
-    case PixelEncoding::kRgb8:
-      return "rgb8";
-    case PixelEncoding::kBgr8:
-      return "bgr8";
-  }
-  return "mono8";
+  return enum_name(encoding, {"mono8", "rgb8", "bgr8"});
 }
 
 std::optional<PixelEncoding> parse_encoding(std::string_view name) {
