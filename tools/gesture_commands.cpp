@@ -101,7 +101,7 @@ void run_hmm_train(const Context& context, const HmmArgs& args) {
        [&] {
          std::printf(
              "%s after %d iterations: ln P %.6g -> %.6g (%zu sequences, %zu skipped)\nwrote %s\n",
-             status, r.summary.iterations, r.summary.initial_log_likelihood,
+             to_string(r.summary.status), r.summary.iterations, r.summary.initial_log_likelihood,
              r.summary.final_log_likelihood, sequences.size(), r.summary.skipped_sequences,
              args.output.c_str());
        });

@@ -26,6 +26,17 @@ struct PairStats {
   std::size_t best_j = 0;
   std::size_t duplicates = 0;
   std::size_t below = 0;
+
+  /// Windows i and j are d apart.
+  void record(int d, std::size_t i, std::size_t j, int count_below) {
+    if (d < min_distance) {
+      min_distance = d;
+      best_i = i;
+      best_j = j;
+    }
+    duplicates += d == 0 ? 1U : 0U;
+    below += d < count_below ? 1U : 0U;
+  }
 };
 
 // Compares word i against all later words; `words` holds `stride` 64-bit blocks per window.
@@ -35,29 +46,15 @@ void compare_row(const std::uint64_t* words, std::size_t count, std::size_t stri
   const std::uint64_t* a = words + i * stride;
   if (stride == 1) {
     const std::uint64_t wa = a[0];
-    for (std::size_t j = i + 1; j < count; ++j) {
-      const int d = std::popcount(wa ^ words[j]);
-      if (d < s.min_distance) {
-        s.min_distance = d;
-        s.best_i = i;
-        s.best_j = j;
-      }
-      s.duplicates += d == 0 ? 1U : 0U;
-      s.below += d < count_below ? 1U : 0U;
-    }
+    for (std::size_t j = i + 1; j < count; ++j)
+      s.record(std::popcount(wa ^ words[j]), i, j, count_below);
     return;
   }
   for (std::size_t j = i + 1; j < count; ++j) {
     const std::uint64_t* b = words + j * stride;
     int d = 0;
     for (std::size_t k = 0; k < stride; ++k) d += std::popcount(a[k] ^ b[k]);
-    if (d < s.min_distance) {
-      s.min_distance = d;
-      s.best_i = i;
-      s.best_j = j;
-    }
-    s.duplicates += d == 0 ? 1U : 0U;
-    s.below += d < count_below ? 1U : 0U;
+    s.record(d, i, j, count_below);
   }
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/parallel.hpp"
 #include "onlinesurg/stereo/workspace.hpp"
@@ -183,7 +184,6 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
 #include <opencv2/imgproc.hpp>
 
 #include "onlinesurg/camera/stereo_rig.hpp"
-#include "onlinesurg/core/enum_names.hpp"
 
 namespace onlinesurg::stereo {
 

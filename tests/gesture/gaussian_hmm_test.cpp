@@ -6,7 +6,7 @@
 #include <numbers>
 #include <vector>
 
-#include "hmm_brute_force.hpp"
+#include "hmm_test_util.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
 
@@ -14,12 +14,7 @@ namespace onlinesurg::gesture {
 namespace {
 
 using test::BruteForce;
-
-Eigen::VectorXd random_distribution(Random& rng, int size) {
-  Eigen::VectorXd v(size);
-  for (int i = 0; i < size; ++i) v[i] = 0.05 + rng.uniform();
-  return v / v.sum();
-}
+using test::random_distribution;
 
 GaussianHmm random_model(Random& rng, int n, int k, int d) {
   Eigen::MatrixXd a(n, n);

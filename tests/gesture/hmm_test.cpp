@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <limits>
 
-#include "hmm_brute_force.hpp"
+#include "hmm_test_util.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
 
@@ -16,12 +16,7 @@ namespace onlinesurg::gesture {
 namespace {
 
 using test::BruteForce;
-
-Eigen::VectorXd random_distribution(Random& rng, int size) {
-  Eigen::VectorXd v(size);
-  for (int i = 0; i < size; ++i) v[i] = 0.05 + rng.uniform();
-  return v / v.sum();
-}
+using test::random_distribution;
 
 DiscreteHmm random_model(Random& rng, int n, int m) {
   Eigen::MatrixXd a(n, n);

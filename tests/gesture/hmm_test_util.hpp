@@ -1,12 +1,22 @@
 #pragma once
-/// The independent reference of the HMM tests: every state path of a short sequence enumerated,
-/// P(O) = Σ over paths, the best path, and the state posteriors P(q_t = j | O), for any emission
-/// model (discrete or Gaussian) given as a callable b(j, t).
+/// What the discrete and the Gaussian HMM tests share: random stochastic vectors, and the
+/// independent reference, every state path of a short sequence enumerated: P(O) = Σ over paths,
+/// the best path, and the state posteriors P(q_t = j | O), for any emission model (discrete or
+/// Gaussian) given as a callable b(j, t).
 #include <Eigen/Core>
 #include <cstddef>
 #include <vector>
 
+#include "onlinesurg/core/random.hpp"
+
 namespace onlinesurg::gesture::test {
+
+/// A random probability vector without zeros (entries 0.05 + U(0, 1), normalised).
+inline Eigen::VectorXd random_distribution(Random& rng, int size) {
+  Eigen::VectorXd v(size);
+  for (int i = 0; i < size; ++i) v[i] = 0.05 + rng.uniform();
+  return v / v.sum();
+}
 
 struct BruteForce {
   double probability = 0;  ///< P(O)
