@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "bp_fast.hpp"
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/timing.hpp"
 #include "simd.hpp"
@@ -25,19 +26,7 @@ bool BeliefPropagationOptions::is_valid(std::string* why) const {
 }
 
 std::string to_string(BpKernel kernel) {
-  switch (kernel) {
-    case BpKernel::kAuto:
-      return "auto";
-    case BpKernel::kReference:
-      return "reference";
-    case BpKernel::kSse2:
-      return "sse2";
-    case BpKernel::kAvx2:
-      return "avx2";
-    case BpKernel::kAvx512:
-      return "avx512";
-  }
-  return "?";
+  return enum_name(kernel, {"auto", "reference", "sse2", "avx2", "avx512"});
 }
 
 bool bp_kernel_supported(BpKernel kernel) {
@@ -387,7 +376,7 @@ OptimizerResult BeliefPropagation::minimize(const MrfProblem& problem, BpWorkspa
                                     result);
     result.energy = energy(problem, result.labels);
     result.iterations = options_.iterations;
-    result.status = OptimizerStatus::kIterationLimit;
+    result.status = OptimizerStatus::kMaxIterations;
     result.seconds = clock.seconds();
     return result;
   }
@@ -427,7 +416,7 @@ OptimizerResult BeliefPropagation::minimize(const MrfProblem& problem, BpWorkspa
   decode(levels[0], result.labels);
   result.energy = energy(problem, result.labels);
   result.iterations = options_.iterations;
-  result.status = OptimizerStatus::kIterationLimit;
+  result.status = OptimizerStatus::kMaxIterations;
   result.seconds = clock.seconds();
   return result;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/parallel.hpp"
 #include "onlinesurg/stereo/workspace.hpp"
@@ -17,17 +18,7 @@ OptimizerType parse_optimizer_type(const std::string& name) {
   throw InvalidArgument("optimizer must be bp, gc or wta, got '" + name + "'");
 }
 
-std::string to_string(OptimizerType type) {
-  switch (type) {
-    case OptimizerType::kBeliefPropagation:
-      return "bp";
-    case OptimizerType::kAlphaExpansion:
-      return "gc";
-    case OptimizerType::kWinnerTakesAll:
-      return "wta";
-  }
-  return "?";
-}
+std::string to_string(OptimizerType type) { return enum_name(type, {"bp", "gc", "wta"}); }
 
 bool StereoOptions::is_valid(std::string* why) const {
   std::string sub;
