@@ -19,22 +19,19 @@ def measure(build):
     return data
 
 
-# The goals of issue 17 for the rendered sequences (each variant): mean / p95 tip error, factor
-# over the prediction, frames to recover after an occlusion, frames per CPU second.
-RENDERED_GOALS = {"tip_mean": 4.0, "tip_p95": 10.0, "improvement": 5.0, "recovery_frames": 5, "fps_cpu": 200.0}
+def _rendered_ok(x, g):
+    """Whether one rendered variant meets every rendered_* goal of bench/goals.json."""
+    return (g["rendered_tip_mean"].met(x["tip_mean_px"]) and g["rendered_tip_p95"].met(x["tip_p95_px"])
+            and g["rendered_improvement"].met(x["improvement"]) and g["rendered_fps_cpu"].met(x["fps_cpu"])
+            and g["rendered_recovery_frames"].met(common.counter(x, "worst_recovery_frames")))
 
 
-def _met(ok):
-    return "met" if ok else "not met"
-
-
-def _rendered(data):
+def _rendered(data, g):
     runs = common.Runs(data).rows
     hyb = [x for x in runs if x["name"].startswith("BM_Tracking_Rendered/")]
     peers = [x for x in runs if "CSRT" in x["name"] or "KCF" in x["name"]]
     if not hyb:
         return []
-    g = RENDERED_GOALS
     out = ["Ray-traced laparoscope sequences (`sim::LaparoscopeSequence`, `track synth --render`): EndoWrist-like "
            "instrument mesh posed by the wrist chain, textured moist tissue, light at the scope, 720x576 through a "
            "wide-angle lens (k1 = -0.22) and undistorted for the tracker, prediction off by a 1.5 deg / 4 mm "
@@ -43,12 +40,10 @@ def _rendered(data):
            "ground-truth box around the tip.", ""]
     rows = []
     for x in hyb:
-        ok = (x["tip_mean_px"] <= g["tip_mean"] and x["tip_p95_px"] <= g["tip_p95"]
-              and x["improvement"] >= g["improvement"] and x["fps_cpu"] >= g["fps_cpu"]
-              and common.counter(x, "worst_recovery_frames") <= g["recovery_frames"])
         rows.append([x.get("label", ""), "hybrid (this)", f"{x['fps_cpu']:.0f}", f"{x['tip_mean_px']:.2f}",
                      f"{x['tip_p95_px']:.2f}", f"{x['prediction_mean_px']:.2f}", f"{x['improvement']:.1f}x",
-                     f"{common.counter(x, 'occlusions')} / {common.counter(x, 'worst_recovery_frames')}", _met(ok)])
+                     f"{common.counter(x, 'occlusions')} / {common.counter(x, 'worst_recovery_frames')}",
+                     common.met_text(_rendered_ok(x, g))])
     for x in peers:
         name = "OpenCV CSRT" if "CSRT" in x["name"] else "OpenCV KCF"
         rows.append([x.get("label", ""), name, f"{x['fps_cpu']:.0f}", f"{x['tip_mean_px']:.2f}",
@@ -56,9 +51,11 @@ def _rendered(data):
                      "-"])
     out += common.table(["variant", "tracker", "fps (CPU)", "tip mean [px]", "p95", "prediction only [px]",
                          "improvement", "occlusions / worst recovery [frames]", "goals"], rows)
-    return out + ["", f"Goals per variant (issue 17): mean tip error <= {g['tip_mean']:g} px, p95 <= {g['tip_p95']:g} "
-                  f"px, >= {g['improvement']:g}x better than the prediction, recovery within "
-                  f"{g['recovery_frames']} frames, >= {g['fps_cpu']:g} fps on one core.", ""]
+    return out + ["", f"Goals per variant (issue 17, bench/goals.json): mean tip error "
+                  f"{g['rendered_tip_mean'].bound()}, p95 {g['rendered_tip_p95'].bound()}, "
+                  f"{g['rendered_improvement'].bound()} better than the prediction, recovery within "
+                  f"{g['rendered_recovery_frames'].value:g} frames of the end of every occlusion (tip error back "
+                  f"within the p95 bound), {g['rendered_fps_cpu'].bound()} on one core.", ""]
 
 
 def _sequence_table(runs):
@@ -141,7 +138,7 @@ def render(data, goals):
                 "base-to-base transform is off by 0.4 deg and 2 mm (plus 1e-4 rad encoder noise):", ""]
         out += _sequence_table(joint) + [""]
     if data.get("rendered"):
-        out += _rendered(data["rendered"])
+        out += _rendered(data["rendered"], g)
     if allocs:
         out += _allocations(allocs)
     return out

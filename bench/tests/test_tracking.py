@@ -31,6 +31,31 @@ class TrackingReportTest(unittest.TestCase):
             self.hybrid(d)[0]["tip_mean_px"] = 9.0
         self.assertIn("worst 9.00 px (not met)", "\n".join(self.render(helpers.modified(self.data, blurry))))
 
+    def rendered_data(self, **changes):
+        row = {"name": "BM_Tracking_Rendered/720x576/0/iterations:1/manual_time", "run_type": "iteration",
+               "label": "plain", "fps_cpu": 700.0, "tip_mean_px": 3.5, "tip_p95_px": 5.5, "prediction_mean_px": 30.0,
+               "improvement": 8.6, "occlusions": 2.0, "worst_recovery_frames": 3.0, "frames": 250.0,
+               "real_time": 1.0, "cpu_time": 1.0, "time_unit": "ms"}
+        row.update(changes)
+        d = helpers.modified(self.data, lambda d: None)
+        d["rendered"] = {"context": {}, "benchmarks": [row]}
+        return d
+
+    def test_rendered_goals_come_from_goals_json(self):
+        g = helpers.goals()["tracking"]
+        self.assertEqual(g["rendered_tip_mean"].value, 4)
+        self.assertEqual(g["rendered_tip_p95"].value, 10)
+        row = helpers.table_with(self.render(self.rendered_data()), "variant")[0]
+        self.assertEqual(row["goals"], "met")
+        self.assertEqual(row["occlusions / worst recovery [frames]"], "2 / 3")
+        # Each rendered goal alone fails the row, at the bounds of goals.json.
+        for key, value in [("tip_mean_px", 4.01), ("tip_p95_px", 10.5), ("improvement", 4.9),
+                           ("worst_recovery_frames", 6.0), ("fps_cpu", 199.0)]:
+            row = helpers.table_with(self.render(self.rendered_data(**{key: value})), "variant")[0]
+            self.assertEqual(row["goals"], "not met", key)
+        row = helpers.table_with(self.render(self.rendered_data(tip_mean_px=4.0, tip_p95_px=10.0)), "variant")[0]
+        self.assertEqual(row["goals"], "met")
+
     def test_allocation_table(self):
         rows = helpers.table_with(self.render(), "prediction")
         self.assertEqual(len(rows), len(self.data["allocation"]["benchmarks"]))

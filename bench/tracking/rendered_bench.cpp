@@ -7,30 +7,21 @@
 /// rendered once (1 sample per pixel, ONLINESURG_BENCH_FRAMES overrides the 250 frames).
 #include <benchmark/benchmark.h>
 
-#include <time.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <memory>
 #include <opencv2/core.hpp>
-#ifdef ONLINESURG_HAVE_OPENCV_TRACKING
-#include <opencv2/tracking.hpp>
-#endif
 
 #include "onlinesurg/sim/laparoscope_sequence.hpp"
 #include "onlinesurg/tracking.hpp"
+#include "peers.hpp"
 
 namespace {
 using namespace onlinesurg;
+using bench_tracking::thread_seconds;
 using Clock = std::chrono::steady_clock;
-
-double thread_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 const char* const kVariants[] = {"plain", "specular-blur", "smoke", "occlusion"};
 
@@ -142,42 +133,15 @@ void run_peer(benchmark::State& state, Make make) {
   const int v = static_cast<int>(state.range(0));
   state.SetLabel(kVariants[v]);
   const Rendered& r = rendered(v);
-  const int n = static_cast<int>(r.frames.size());
-  for (auto _ : state) {
-    cv::Ptr<cv::Tracker> tracker = make();
-    const tracking::ShaftState s0 = tracking::state_from_prediction(r.kinematics[0]);
-    const int side = static_cast<int>(std::lround(4.0 * s0.hx));
-    const Eigen::Vector2d t0 = r.truth[0].tip_ideal_px;
-    cv::Rect box(static_cast<int>(std::lround(t0.x())) - side / 2,
-                 static_cast<int>(std::lround(t0.y())) - side / 2, side, side);
-    double seconds = 0.0, cpu = 0.0;
-    std::vector<double> tip;
-    int failures = 0;
-    for (int i = 0; i < n; ++i) {
-      const auto start = Clock::now();
-      const double c0 = thread_seconds();
-      if (i == 0) {
-        tracker->init(r.frames[0], box);
-      } else if (!tracker->update(r.frames[i], box)) {
-        ++failures;
-      }
-      cpu += thread_seconds() - c0;
-      seconds += std::chrono::duration<double>(Clock::now() - start).count();
-      if (r.truth[i].visible) {
-        const Eigen::Vector2d centre(box.x + 0.5 * box.width, box.y + 0.5 * box.height);
-        tip.push_back((centre - r.truth[i].tip_ideal_px).norm());
-      }
-    }
-    state.SetIterationTime(seconds);
-    const tracking::ErrorStats a = tracking::error_stats(tip);
-    state.counters["fps"] = n / seconds;
-    state.counters["fps_cpu"] = n / cpu;
-    state.counters["tip_mean_px"] = a.mean;
-    state.counters["tip_median_px"] = a.median;
-    state.counters["tip_p95_px"] = a.p95;
-    state.counters["failed_updates"] = failures;
-    state.counters["frames"] = n;
-  }
+  bench_tracking::run_peer(
+      state, make, static_cast<int>(r.frames.size()),
+      tracking::state_from_prediction(r.kinematics[0]).hx,
+      [&](int i) { return r.frames[static_cast<std::size_t>(i)]; },
+      [&](int i) -> std::optional<Eigen::Vector2d> {
+        const sim::LaparoscopeTruth& t = r.truth[static_cast<std::size_t>(i)];
+        if (!t.visible) return std::nullopt;
+        return t.tip_ideal_px;
+      });
 }
 void BM_Tracking_RenderedCsrt(benchmark::State& state) {
   run_peer(state, [] { return cv::TrackerCSRT::create(); });

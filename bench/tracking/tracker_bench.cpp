@@ -4,27 +4,17 @@
 /// trackers (started on the first frame's ground truth) in the same run. Rendering is not timed.
 #include <benchmark/benchmark.h>
 
-#include <time.h>
-
 #include <chrono>
 #include <cmath>
 #include <opencv2/core.hpp>
-#ifdef ONLINESURG_HAVE_OPENCV_TRACKING
-#include <opencv2/tracking.hpp>
-#endif
 
 #include "onlinesurg/tracking.hpp"
+#include "peers.hpp"
 
 namespace {
 using namespace onlinesurg::tracking;
+using onlinesurg::bench_tracking::thread_seconds;
 using Clock = std::chrono::steady_clock;
-
-// CPU time of this thread: frames/s on one core even when the machine is shared.
-double thread_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 const ShaftColor kColors[] = {ShaftColor::kDarkGrey, ShaftColor::kBlack, ShaftColor::kBlue,
                               ShaftColor::kMetallic, ShaftColor::kGreen};
@@ -131,42 +121,12 @@ BENCHMARK(BM_Tracking_CcdFit)->Name("BM_Tracking_CcdFit/720x576")->Unit(benchmar
 template <typename Make>
 void run_peer(benchmark::State& state, Make make) {
   const SyntheticSequence seq = make_sequence(ShaftColor::kDarkGrey);
-  for (auto _ : state) {
-    cv::Ptr<cv::Tracker> tracker = make();
-    const SyntheticTruth& t0 = seq.truth(0);
-    const int side = static_cast<int>(std::lround(4.0 * t0.state.hx));
-    cv::Rect box(static_cast<int>(std::lround(t0.tip.x())) - side / 2,
-                 static_cast<int>(std::lround(t0.tip.y())) - side / 2, side, side);
-    double seconds = 0.0, cpu = 0.0;
-    std::vector<double> tip;
-    int failures = 0;
-    for (int i = 0; i < seq.size(); ++i) {
-      const cv::Mat frame = seq.render(i);
-      const auto start = Clock::now();
-      const double c0 = thread_seconds();
-      if (i == 0) {
-        tracker->init(frame, box);
-      } else if (!tracker->update(frame, box)) {
-        ++failures;
-      }
-      cpu += thread_seconds() - c0;
-      seconds += std::chrono::duration<double>(Clock::now() - start).count();
-      const SyntheticTruth& t = seq.truth(i);
-      if (t.visible) {
-        const Eigen::Vector2d centre(box.x + 0.5 * box.width, box.y + 0.5 * box.height);
-        tip.push_back((centre - t.tip).norm());
-      }
-    }
-    state.SetIterationTime(seconds);
-    const ErrorStats a = error_stats(tip);
-    state.counters["fps"] = seq.size() / seconds;
-    state.counters["fps_cpu"] = seq.size() / cpu;
-    state.counters["tip_mean_px"] = a.mean;
-    state.counters["tip_median_px"] = a.median;
-    state.counters["tip_p95_px"] = a.p95;
-    state.counters["failed_updates"] = failures;
-    state.counters["frames"] = seq.size();
-  }
+  onlinesurg::bench_tracking::run_peer(
+      state, make, seq.size(), seq.truth(0).state.hx, [&](int i) { return seq.render(i); },
+      [&](int i) -> std::optional<Eigen::Vector2d> {
+        if (!seq.truth(i).visible) return std::nullopt;
+        return seq.truth(i).tip;
+      });
 }
 
 void BM_Tracking_OpenCvCsrt(benchmark::State& state) {
