@@ -137,12 +137,44 @@ bool GlobalSearchOptions::is_valid(std::string* why) const {
     return invalid(why, "need 0 <= red_hue_low < red_hue_high <= 180");
   if (min_saturation < 0 || min_saturation > 255 || min_value < 0 || min_value > 255)
     return invalid(why, "min_saturation and min_value must be in [0, 255]");
+  if (!(relative_saturation >= 0.0 && relative_saturation <= 1.0))
+    return invalid(why, "relative_saturation must be in [0, 1]");
   if (!(min_area_px > 0.0)) return invalid(why, "min_area_px must be > 0");
   if (!(min_elongation >= 1.0)) return invalid(why, "min_elongation must be >= 1");
   return true;
 }
 
 namespace {
+
+bool red_hue(const cv::Vec3b& hsv, const GlobalSearchOptions& options) {
+  return (hsv[0] <= options.red_hue_low || hsv[0] >= options.red_hue_high) &&
+         hsv[2] >= options.min_value;
+}
+
+/// The saturation a reddish pixel needs: min_saturation, or relative_saturation × the median S of
+/// the red-hue pixels when that is lower (a hazy frame); min_saturation when under a quarter of
+/// the frame has a red hue (no tissue to compare with).
+int saturation_bound(const cv::Mat& hsv, const GlobalSearchOptions& options) {
+  if (!(options.relative_saturation > 0.0)) return options.min_saturation;
+  int histogram[256] = {};
+  int count = 0;
+  for (int y = 0; y < hsv.rows; ++y) {
+    const auto* p = hsv.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < hsv.cols; ++x) {
+      if (!red_hue(p[x], options)) continue;
+      ++histogram[p[x][1]];
+      ++count;
+    }
+  }
+  if (4 * count < static_cast<int>(hsv.total())) return options.min_saturation;
+  int median = 0;
+  for (int seen = 0; median < 256; ++median) {
+    seen += histogram[median];
+    if (2 * seen >= count) break;
+  }
+  const int relative = static_cast<int>(std::lround(options.relative_saturation * median));
+  return std::min(options.min_saturation, relative);
+}
 
 /// The downsampled frame's non-reddish pixels (255; tissue 0), opened by a 3×3 ellipse.
 cv::Mat instrument_mask(const cv::Mat& image, const GlobalSearchOptions& options) {
@@ -151,13 +183,13 @@ cv::Mat instrument_mask(const cv::Mat& image, const GlobalSearchOptions& options
   cv::resize(image, small, cv::Size(std::max(1, image.cols / ds), std::max(1, image.rows / ds)), 0,
              0, cv::INTER_AREA);
   cv::cvtColor(small, hsv, cv::COLOR_BGR2HSV);
+  const int min_saturation = saturation_bound(hsv, options);
   cv::Mat instrument(small.size(), CV_8U);
   for (int y = 0; y < hsv.rows; ++y) {
     const auto* p = hsv.ptr<cv::Vec3b>(y);
     auto* m = instrument.ptr<uchar>(y);
     for (int x = 0; x < hsv.cols; ++x) {
-      const bool red = (p[x][0] <= options.red_hue_low || p[x][0] >= options.red_hue_high) &&
-                       p[x][1] >= options.min_saturation && p[x][2] >= options.min_value;
+      const bool red = red_hue(p[x], options) && p[x][1] >= min_saturation;
       m[x] = red ? 0 : 255;
     }
   }

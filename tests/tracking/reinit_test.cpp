@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
@@ -81,6 +82,39 @@ TEST_P(GlobalSearchColors, FindsShaftNearTruthFromBiasedPrediction) {
 
 INSTANTIATE_TEST_SUITE_P(ShaftColors, GlobalSearchColors, test::all_shaft_colors(),
                          test::shaft_color_name);
+
+/// The scene seen through haze: every pixel blended with light grey, I' = (1 − α)·I + α·haze (the
+/// screen-space smoke of sim::LaparoscopeSequence), which lowers the tissue's saturation below
+/// the fixed bound of 70 while the grey shaft stays far less saturated than the tissue.
+TEST(GlobalSearch, FindsShaftThroughHazeByTheFramesOwnSaturation) {
+  const test::Scene scene = test::make_scene(ShaftColor::kDarkGrey, 3, 0.08);
+  cv::Mat hazy;
+  cv::addWeighted(scene.image, 0.3, cv::Mat(scene.image.size(), CV_8UC3, cv::Scalar(158, 163, 168)),
+                  0.7, 0.0, hazy);
+  cv::Mat hsv;
+  cv::cvtColor(hazy, hsv, cv::COLOR_BGR2HSV);
+  std::vector<cv::Mat> channels;
+  cv::split(hsv, channels);
+  ASSERT_LT(cv::mean(channels[1])[0], 70.0);  // the tissue fails the fixed bound
+  ShaftState prediction = scene.truth;
+  prediction.tx += 35.0;
+  prediction.ty -= 20.0;
+  GlobalSearchOptions fixed;
+  fixed.relative_saturation = 0.0;
+  EXPECT_FALSE(global_search(hazy, prediction, fixed).found);  // one frame-filling blob
+  const GlobalSearchResult r = global_search(hazy, prediction);
+  ASSERT_TRUE(r.found);
+  EXPECT_LT((r.state.end() - scene.truth.end()).norm(), 12.0);
+  EXPECT_LT(std::abs(wrap_angle(r.state.theta - scene.truth.theta)), 0.06);
+  // Without haze the relative bound changes nothing for the tissue of the flat scenes.
+  const GlobalSearchResult clear = global_search(scene.image, prediction);
+  const GlobalSearchResult clear_fixed = global_search(scene.image, prediction, fixed);
+  ASSERT_TRUE(clear.found && clear_fixed.found);
+  EXPECT_LT((clear.state.end() - clear_fixed.state.end()).norm(), 2.0);
+  GlobalSearchOptions bad;
+  bad.relative_saturation = 1.5;
+  EXPECT_FALSE(bad.is_valid(nullptr));
+}
 
 TEST(GlobalSearch, NothingInPlainTissue) {
   const cv::Mat tissue = make_tissue_texture(720, 576, 0, 4);

@@ -64,10 +64,15 @@ class CorrectionOctree {
 };
 
 struct GlobalSearchOptions {
-  int downsample = 4;           ///< default 4; the search runs on a 1/downsample image, in [1, 16]
-  int red_hue_low = 12;         ///< default 12; H ≤ this (OpenCV 0..180) is reddish
-  int red_hue_high = 165;       ///< default 165; H ≥ this is reddish too
-  int min_saturation = 70;      ///< default 70; reddish pixels need S ≥ this
+  int downsample = 4;       ///< default 4; the search runs on a 1/downsample image, in [1, 16]
+  int red_hue_low = 12;     ///< default 12; H ≤ this (OpenCV 0..180) is reddish
+  int red_hue_high = 165;   ///< default 165; H ≥ this is reddish too
+  int min_saturation = 70;  ///< default 70; reddish pixels need S ≥ this (or the relative one)
+  /// default 0.5; reddish pixels also pass when S ≥ this fraction of the median S of the frame's
+  /// red-hue pixels (the tissue, most of the view): haze or smoke blends grey into every pixel
+  /// and lowers the tissue's saturation below a fixed bound, while the grey and metallic
+  /// instrument stays far below the tissue. 0: only min_saturation. [0, 1]
+  double relative_saturation = 0.5;
   int min_value = 35;           ///< default 35; and V ≥ this
   double min_area_px = 1500.0;  ///< default 1500 full-resolution px; smaller blobs ignored, > 0
   double min_elongation = 2.5;  ///< default 2.5; ratio of the ellipse axes, ≥ 1
