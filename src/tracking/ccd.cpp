@@ -62,6 +62,9 @@ bool CcdOptions::is_valid(std::string* why) const {
   if (!(edge_growth >= 1.0)) return invalid(why, "edge_growth must be >= 1");
   if (rigid_iterations < 0) return invalid(why, "rigid_iterations must be >= 0");
   if (!(width_prior_px >= 0.0)) return invalid(why, "width_prior_px must be >= 0");
+  if (!(max_taper_per_px > 0.0) || !std::isfinite(max_taper_per_px))
+    return invalid(why, "max_taper_per_px must be > 0");
+  if (!(taper_prior_per_px >= 0.0)) return invalid(why, "taper_prior_per_px must be >= 0");
   return true;
 }
 
@@ -111,7 +114,7 @@ std::pair<double, double> visible_edge_span(const SampleBounds& bounds, const Sh
     const double u = u_lo + (u_hi - u_lo) * k / probe;
     bool ok = true;
     for (const double e : {1.0, -1.0}) {
-      const Eigen::Vector2d c = t + u * a + e * s.hx * n;
+      const Eigen::Vector2d c = t + u * a + e * s.half_width(u) * n;
       ok = ok && bounds.contains(c + e * length_px * n) && bounds.contains(c - e * length_px * n);
     }
     if (ok) {
@@ -157,7 +160,7 @@ void CcdProblem::collect_edge(const cv::Mat& image, const ShaftState& s, double 
   const int P = options_.points_per_edge;
   for (int i = 0; i < P; ++i) {
     const double u = vis_lo + (vis_hi - vis_lo) * (i + 0.5) / P;
-    const Eigen::Vector2d c = t + u * a + e * s.hx * n;
+    const Eigen::Vector2d c = t + u * a + e * s.half_width(u) * n;
     const Eigen::Vector2d out_n = e * n;
     if (!bounds.contains(c + length_px * out_n) || !bounds.contains(c - length_px * out_n))
       continue;
@@ -215,7 +218,9 @@ void CcdProblem::smooth_edge_statistics(const ShaftState& s, std::size_t first, 
 CcdProblem::Model CcdProblem::model(const Sample& sample, const ShaftState& s) const {
   const Point& p = points_[static_cast<std::size_t>(sample.point)];
   const Eigen::Vector2d a = s.axis(), n = s.side();
-  const Eigen::Vector2d c = s.end() + p.fraction * s.hy * a + p.edge * s.hx * n;
+  const double u = p.fraction * s.hy;
+  const double h = s.half_width(u);
+  const Eigen::Vector2d c = s.end() + u * a + p.edge * h * n;
   const Eigen::Vector2d out_n = p.edge * n;
   const Eigen::Vector2d rel = c - sample.position;
   Model m;
@@ -227,11 +232,14 @@ CcdProblem::Model CcdProblem::model(const Sample& sample, const ShaftState& s) c
   m.color = alpha * p.mean_f + (1.0 - alpha) * p.mean_b;     // (3.19)
   m.covariance = alpha * p.cov_f + (1.0 - alpha) * p.cov_b;  // (3.20)
   // ∂c/∂s: tx, ty, hx, hy, θ; a' = n, n' = −a.
-  const Eigen::Vector2d dc_dtheta = p.fraction * s.hy * n - p.edge * s.hx * a;
+  // The half width h = hx·(1 + taper·u) depends on hx, on hy through u and on the taper.
+  const Eigen::Vector2d dc_dtheta = u * n - p.edge * h * a;
   const Eigen::Vector2d dn_dtheta = -p.edge * a;
-  m.ddbar << out_n.x(), out_n.y(), out_n.dot(p.edge * n), out_n.dot(p.fraction * a),
+  m.ddbar << out_n.x(), out_n.y(), 1.0 + s.taper * u,
+      out_n.dot(p.fraction * a) + s.hx * s.taper * p.fraction,
       out_n.dot(dc_dtheta) + dn_dtheta.dot(rel);
   m.ddbar /= length_;
+  m.ddtaper = s.hx * u / length_;
   return m;
 }
 
@@ -273,22 +281,35 @@ double CcdProblem::cost(const ShaftState& s) const {
   return total / static_cast<double>(samples_.size());
 }
 
+namespace {
+/// Removes parameter i from the normal equations H·x = g (its step becomes 0).
+void fix_parameter(Eigen::Matrix4d& H, Eigen::Vector4d& g, int i) {
+  H.row(i).setZero();
+  H.col(i).setZero();
+  H(i, i) = 1.0;
+  g[i] = 0.0;
+}
+}  // namespace
+
 ShaftState::Vector CcdProblem::step(const ShaftState& s, bool fix_width,
-                                    Eigen::Vector2d width_prior) const {
-  // Observable subspace: offset across the axis, hx, θ.
+                                    Eigen::Vector2d width_prior, double* taper_step,
+                                    double taper_prior) const {
+  // Observable subspace: offset across the axis, hx, θ, and the taper.
   Eigen::Matrix<double, 5, 3> P = Eigen::Matrix<double, 5, 3>::Zero();
   const Eigen::Vector2d n = s.side();
   P(0, 0) = n.x();
   P(1, 0) = n.y();
   P(2, 1) = 1.0;
   P(4, 2) = 1.0;
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  Eigen::Matrix4d H = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d g = Eigen::Vector4d::Zero();
   for (const Sample& sample : samples_) {
     const Model m = model(sample, s);
     const Point& p = points_[static_cast<std::size_t>(sample.point)];
-    const Eigen::Matrix<double, 3, 5> J = (p.mean_f - p.mean_b) * m.slope * m.ddbar;
-    const Eigen::Matrix3d Jr = J * P;
+    const Eigen::Vector3d df = (p.mean_f - p.mean_b) * m.slope;
+    Eigen::Matrix<double, 3, 4> Jr;
+    Jr.leftCols<3>() = df * (m.ddbar * P);
+    Jr.col(3) = df * m.ddtaper;
     const Eigen::Matrix3d W = sample.weight * m.covariance.inverse();
     const Eigen::Vector3d e = sample.color - m.color;
     H.noalias() += Jr.transpose() * W * Jr;
@@ -299,18 +320,20 @@ ShaftState::Vector CcdProblem::step(const ShaftState& s, bool fix_width,
     H(1, 1) += info;
     g[1] += info * (width_prior[0] - s.hx);
   }
-  if (fix_width) {
-    H.row(1).setZero();
-    H.col(1).setZero();
-    H(1, 1) = 1.0;
-    g[1] = 0.0;
+  if (taper_step != nullptr && options_.taper_prior_per_px > 0.0) {
+    const double info = 1.0 / (options_.taper_prior_per_px * options_.taper_prior_per_px);
+    H(3, 3) += info;
+    g[3] += info * (taper_prior - s.taper);
   }
-  Eigen::Matrix3d Hd = H;
-  for (int i = 0; i < 3; ++i) Hd(i, i) += options_.damping * H(i, i) + 1e-12;
-  const Eigen::LDLT<Eigen::Matrix3d> ldlt(Hd);
-  Eigen::Vector3d dr = ldlt.solve(g);  // ERRATA (3.25)
+  if (fix_width) fix_parameter(H, g, 1);
+  if (taper_step == nullptr) fix_parameter(H, g, 3);
+  Eigen::Matrix4d Hd = H;
+  for (int i = 0; i < 4; ++i) Hd(i, i) += options_.damping * H(i, i) + 1e-12;
+  const Eigen::LDLT<Eigen::Matrix4d> ldlt(Hd);
+  Eigen::Vector4d dr = ldlt.solve(g);  // ERRATA (3.25)
   if (!dr.allFinite()) dr.setZero();
-  return P * dr;
+  if (taper_step != nullptr) *taper_step = dr[3];
+  return P * dr.head<3>();
 }
 
 double CcdProblem::contrast() const {
@@ -348,15 +371,24 @@ CcdResult CcdFitter::fit(const cv::Mat& image, const ShaftState& initial) {
       break;
     }
     if (it == 0) result.initial_cost = problem_.cost(s);
+    const bool rigid = it < options_.rigid_iterations;
+    double dk = 0.0;
     ShaftState::Vector ds =
-        problem_.step(s, it < options_.rigid_iterations, {initial.hx, options_.width_prior_px});
-    // Trust region: at most half a normal length across, 30 % of the width, 0.15 rad.
+        problem_.step(s, rigid, {initial.hx, options_.width_prior_px},
+                      options_.estimate_taper && !rigid ? &dk : nullptr, initial.taper);
+    // Trust region: at most half a normal length across, 30 % of the width, 0.15 rad, a width
+    // change of 30 % over the edges by the taper.
     const double across = std::hypot(ds[0], ds[1]);
     if (across > 0.5 * L) ds.head<2>() *= 0.5 * L / across;
     ds[2] = std::clamp(ds[2], -0.3 * s.hx, 0.3 * s.hx);
     ds[4] = std::clamp(ds[4], -0.15, 0.15);
+    dk = std::clamp(dk, -0.3 / edge, 0.3 / edge);
+    const double taper =
+        std::clamp(s.taper + dk, -options_.max_taper_per_px, options_.max_taper_per_px);
+    dk = taper - s.taper;
     s = ShaftState::from_vector(s.vector() + ds);  // (3.24)
     s.theta = wrap_angle(s.theta);
+    s.taper = taper;
     result.iterations = it + 1;
     result.contour_points = problem_.point_count();
     if (!s.finite() || !(s.hx > 0.5)) {
@@ -364,7 +396,8 @@ CcdResult CcdFitter::fit(const cv::Mat& image, const ShaftState& initial) {
       s = initial;
       break;
     }
-    const double size = std::hypot(ds[0], ds[1]) + std::abs(ds[2]) + 100.0 * std::abs(ds[4]);
+    const double size = std::hypot(ds[0], ds[1]) + std::abs(ds[2]) + 100.0 * std::abs(ds[4]) +
+                        100.0 * s.hx * std::abs(dk);  // width change at 100 px
     const bool contracted = length <= options_.min_length_px * 1.0001 || L < length;
     if (size < options_.step_tolerance && it >= options_.rigid_iterations &&
         (contracted || it >= 3)) {

@@ -9,7 +9,7 @@ namespace onlinesurg::tracking {
 
 Eigen::Vector2d ShaftState::axis() const { return {std::cos(theta), std::sin(theta)}; }
 Eigen::Vector2d ShaftState::side() const { return {-std::sin(theta), std::cos(theta)}; }
-bool ShaftState::finite() const { return vector().allFinite(); }
+bool ShaftState::finite() const { return vector().allFinite() && std::isfinite(taper); }
 
 double wrap_angle(double angle) {
   if (!std::isfinite(angle)) return angle;

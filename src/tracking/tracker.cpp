@@ -140,6 +140,7 @@ void InstrumentTracker::reset() {
   ever_tracked_ = false;
   has_time_ = false;
   has_scale_ = false;
+  taper_ = 0.0;
   losses_ = recoveries_ = 0;
 }
 
@@ -167,7 +168,8 @@ InstrumentTracker::Measurement InstrumentTracker::measure(const cv::Mat& frame,
   kalman_.set_process_noise(Q);
   kalman_.set_measurement_noise(R);
   kalman_.predict();  // (3.9): s⁻ = ŝ + w
-  const ShaftState s_minus = ShaftState::from_vector(kalman_.state());
+  ShaftState s_minus = ShaftState::from_vector(kalman_.state());
+  s_minus.taper = prior.taper;  // not in the Kalman state: carried from frame to frame
   const CcdResult ccd = ccd_.fit(frame, s_minus);
   m.ccd = ccd.status;
   m.iterations = ccd.iterations;
@@ -192,6 +194,7 @@ InstrumentTracker::Measurement InstrumentTracker::measure(const cv::Mat& frame,
   }
   m.state = ShaftState::from_vector(kalman_.state());
   m.state.theta = wrap_angle(m.state.theta);
+  m.state.taper = ccd.state.taper;
   m.covariance = kalman_.covariance();
   shaft_histogram(frame, m.state, options_.histogram, observed_histogram_, histogram_workspace_);
   m.coherence = model_histogram_.empty()
@@ -287,6 +290,7 @@ InstrumentTracker::Measurement InstrumentTracker::reinitialise(
     s.theta = wrap_angle(s.theta - recall->correction[2]);
     s.hx = hx_;
     s.hy = hy_;
+    s.taper = taper_;
     m = measure(frame, s, P0, s_tilde, true);
     m.source = InitSource::kOctree;
   }
@@ -325,6 +329,7 @@ void InstrumentTracker::accept(const Measurement& m, const ShaftState& s_tilde,
   covariance_ = m.covariance;
   hx_ = m.state.hx;
   hy_ = m.state.hy;
+  taper_ = m.state.taper;
   lost_ = false;
   result.tip = prediction.tip - (s_tilde.end() - m.state.end());  // (3.30)
 }
@@ -351,6 +356,7 @@ FrameResult InstrumentTracker::track(const cv::Mat& frame, const KinematicPredic
   ShaftState s_hat = correction_.correct(s_tilde);  // (3.7)-(3.8)
   s_hat.hx = hx_;
   s_hat.hy = hy_;
+  s_hat.taper = taper_;
   result.predicted = s_tilde;
   result.corrected = s_hat;
   result.predicted_tip = prediction.tip;

@@ -51,6 +51,13 @@ struct CcdOptions {
   double width_prior_px = 2.0;  ///< default 2 px; σ of a Gaussian prior on hx at its start value
                                 ///< (the Kalman scale prior (3.11)); 0 disables, ≥ 0
   CcdColorSpace color_space = CcdColorSpace::kRgb;  ///< default RGB
+  /// default true: the fit also estimates ShaftState::taper (the perspective taper; a shaft
+  /// pointing towards or away from the camera is a trapezoid, and a rectangle fitted to it
+  /// takes the mean width for the width at the distal end); false keeps the start taper
+  bool estimate_taper = true;
+  double max_taper_per_px = 0.004;  ///< default 0.004 1/px (±64 % over 160 px); |taper| bound, > 0
+  /// default 0.002 1/px; σ of a Gaussian prior on the taper at its start value; 0 disables, ≥ 0
+  double taper_prior_per_px = 0.001;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -103,8 +110,12 @@ class CcdProblem {
   /// Δs = (JᵀWJ)⁻¹ JᵀWE (ERRATA 3.25) in the observable subspace (cross-axis offset, hx, θ),
   /// with Levenberg damping; W = blockdiag(w_d Σ̂_id⁻¹).
   /// `fix_width` keeps hx; `width_prior` = (hx₀, σ) adds (hx − hx₀)²/σ² to the cost (σ ≤ 0: none).
+  /// `taper_step` non-null: the taper is estimated too (its step written there, with the prior
+  /// taper_prior_per_px at `taper_prior`); null: the taper is kept.
   [[nodiscard]] ShaftState::Vector step(const ShaftState& s, bool fix_width = false,
-                                        Eigen::Vector2d width_prior = {0.0, 0.0}) const;
+                                        Eigen::Vector2d width_prior = {0.0, 0.0},
+                                        double* taper_step = nullptr,
+                                        double taper_prior = 0.0) const;
   /// Mean Mahalanobis distance between foreground and background statistics.
   [[nodiscard]] double contrast() const;
 
@@ -129,6 +140,7 @@ class CcdProblem {
     Eigen::Matrix3d covariance;
     double dbar, slope;                 // d̄ and ∂a/∂d̄
     Eigen::Matrix<double, 1, 5> ddbar;  // ∂d̄/∂s
+    double ddtaper;                     // ∂d̄/∂taper
   };
   [[nodiscard]] Model model(const Sample& sample, const ShaftState& s) const;
   /// Contour points of edge `e` (±1) spread over u ∈ [vis_lo, vis_hi] with their samples and raw

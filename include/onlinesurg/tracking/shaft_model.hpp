@@ -23,12 +23,27 @@ struct ShaftState {
   double hx = 10.0;    ///< px, half width of the shaft, > 0
   double hy = 100.0;   ///< px, model length along the axis, > 0
   double theta = 0.0;  ///< rad, axis direction from the distal end towards the trocar
+  /// 1/px, default 0 (parallel edges); the perspective taper: the half width u px up the axis
+  /// from the distal end is hx·(1 + taper·u). A cylinder's silhouette lines are straight, so its
+  /// projected width is affine in u; > 0 when the shaft comes towards the camera. Estimated by
+  /// the CCD fit (CcdOptions::estimate_taper); not part of vector() (the Kalman state).
+  double taper = 0.0;
 
   using Vector = Eigen::Matrix<double, 5, 1>;
   [[nodiscard]] Vector vector() const { return (Vector() << tx, ty, hx, hy, theta).finished(); }
+  /// The state of a 5-vector, taper 0.
   [[nodiscard]] static ShaftState from_vector(const Vector& v) {
-    return {v[0], v[1], v[2], v[3], v[4]};
+    ShaftState s;
+    s.tx = v[0];
+    s.ty = v[1];
+    s.hx = v[2];
+    s.hy = v[3];
+    s.theta = v[4];
+    s.taper = 0.0;
+    return s;
   }
+  /// Half width u px up the axis from the distal end, hx·(1 + taper·u).
+  [[nodiscard]] double half_width(double u) const { return hx * (1.0 + taper * u); }
   [[nodiscard]] Eigen::Vector2d end() const { return {tx, ty}; }
   [[nodiscard]] Eigen::Vector2d axis() const;  ///< a = (cos θ, sin θ)
   [[nodiscard]] Eigen::Vector2d side() const;  ///< n = (−sin θ, cos θ)

@@ -180,6 +180,7 @@ class InstrumentTracker {
   Eigen::Vector2d last_tip_ = Eigen::Vector2d::Zero();
   bool has_scale_ = false;
   double hx_ = 0.0, hy_ = 0.0;                      // tracked scale
+  double taper_ = 0.0;                              // tracked perspective taper (1/px)
   double predicted_hx_ = 0.0, predicted_hy_ = 0.0;  // s̃ scale of the previous frame
   int losses_ = 0, recoveries_ = 0;
 };
