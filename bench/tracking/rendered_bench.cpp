@@ -3,7 +3,8 @@
 /// the tip), 250 PAL frames each through the wide-angle lens, undistorted as `track DIR` does;
 /// mean/p95 tip error, the kinematic prediction's error, the recovery after the occlusion, and
 /// frames/s of track() on one core; OpenCV contrib's CSRT and KCF on the same frames (started on
-/// the first frame's ground-truth box around the tip). Rendering is not timed; each variant is
+/// the first frame's ground-truth box around the tip). Recovery: frames from the end of each
+/// occlusion until the tip error is within 10 px again. Rendering is not timed; each variant is
 /// rendered once (1 sample per pixel, ONLINESURG_BENCH_FRAMES overrides the 250 frames).
 #include <benchmark/benchmark.h>
 
@@ -22,6 +23,11 @@ namespace {
 using namespace onlinesurg;
 using bench_tracking::thread_seconds;
 using Clock = std::chrono::steady_clock;
+
+/// Tip error (px) below which a frame after an occlusion counts as recovered: the p95 goal of the
+/// rendered sequences (bench/goals.json, tracking.rendered_tip_p95).
+constexpr double kRecoveredPx = 10.0;
+constexpr double kNotScored = std::numeric_limits<double>::infinity();
 
 const char* const kVariants[] = {"plain", "specular-blur", "smoke", "occlusion"};
 
@@ -89,7 +95,7 @@ void BM_Tracking_Rendered(benchmark::State& state) {
   for (auto _ : state) {
     tracking::InstrumentTracker tracker;
     std::vector<double> tip, pred;
-    std::vector<bool> good;
+    std::vector<double> frame_error(static_cast<std::size_t>(n), kNotScored);
     double seconds = 0.0, cpu = 0.0;
     for (int i = 0; i < n; ++i) {
       const auto t0 = Clock::now();
@@ -98,17 +104,19 @@ void BM_Tracking_Rendered(benchmark::State& state) {
       cpu += thread_seconds() - c0;
       seconds += std::chrono::duration<double>(Clock::now() - t0).count();
       benchmark::DoNotOptimize(f);
-      good.push_back(f.good());
       if (r.truth[i].visible) {
         tip.push_back((f.tip - r.truth[i].tip_ideal_px).norm());
+        frame_error[static_cast<std::size_t>(i)] = tip.back();
         pred.push_back((f.predicted_tip - r.truth[i].tip_ideal_px).norm());
       }
     }
     state.SetIterationTime(seconds);
+    // Frames from the end of each occlusion to the first frame whose tip error is within the
+    // bound again (a frame reported good but still off does not count as recovered).
     int worst_recovery = 0;
     for (const auto& [first, last] : r.occluded) {
       int k = last;
-      while (k < n && !good[static_cast<std::size_t>(k)]) ++k;
+      while (k < n && !(frame_error[static_cast<std::size_t>(k)] <= kRecoveredPx)) ++k;
       worst_recovery = std::max(worst_recovery, k - last);
     }
     const tracking::ErrorStats a = tracking::error_stats(tip), b = tracking::error_stats(pred);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "onlinesurg/sim/laparoscope_sequence.hpp"
 #include "onlinesurg/tracking/evaluation.hpp"
@@ -13,9 +14,19 @@
 namespace onlinesurg::sim {
 namespace {
 
-TEST(RenderedTracking, TrackerBeatsThePredictionOnRenderedFrames) {
+/// Measured on the 10 frames of each: specular 1.87 px, smoke 1.98 px mean (the 250-frame
+/// variants are in bench/RESULTS.md).
+struct RenderedCase {
+  const char* name;
+  double smoke;
+};
+
+class RenderedVariants : public ::testing::TestWithParam<RenderedCase> {};
+
+TEST_P(RenderedVariants, TrackerBeatsThePredictionOnRenderedFrames) {
   LaparoscopeSequenceOptions o;  // PAL, wide-angle lens, specular highlights
   o.frames = 10;
+  o.effects.smoke = GetParam().smoke;
   o.samples_per_side = 1;
   o.threads = 2;
   const LaparoscopeSequence sequence(o);
@@ -43,14 +54,20 @@ TEST(RenderedTracking, TrackerBeatsThePredictionOnRenderedFrames) {
     prediction.push_back((r.predicted_tip - t.tip_ideal_px).norm());
   }
   const tracking::ErrorStats a = tracking::error_stats(tip), b = tracking::error_stats(prediction);
-  std::printf("rendered: tip mean %.2f p95 %.2f px, prediction mean %.2f px, %d/%d good\n", a.mean,
-              a.p95, b.mean, good, sequence.size());
-  // The stated bound (bench/RESULTS.md has the 250-frame variants).
+  std::printf("rendered %s: tip mean %.2f p95 %.2f px, prediction mean %.2f px, %d/%d good\n",
+              GetParam().name, a.mean, a.p95, b.mean, good, sequence.size());
+  // The goals of issue 17 (mean ≤ 4 px, p95 ≤ 10 px, ≥ 5× better than the prediction).
   EXPECT_EQ(good, sequence.size());
-  EXPECT_LT(a.mean, 6.0);
+  EXPECT_LT(a.mean, 4.0);
   EXPECT_LT(a.p95, 10.0);
-  EXPECT_LT(a.mean, 0.25 * b.mean);
+  EXPECT_LT(a.mean, 0.2 * b.mean);
 }
+
+// Smoke: the haze desaturates the tissue (the global search must still separate the shaft).
+INSTANTIATE_TEST_SUITE_P(Rendered, RenderedVariants,
+                         ::testing::Values(RenderedCase{"specular", 0.0},
+                                           RenderedCase{"smoke", 0.5}),
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
 
 /// The rim-arc end (ShaftEndOptions::rim_arc) leaves the flat synthetic sequences as they were:
 /// their drawn shaft ends are straight, the fitted bulge is ~0 and the errors stay.
