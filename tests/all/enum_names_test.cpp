@@ -50,7 +50,9 @@ void expect_names(const Names<Enum>& expected, bool snake_case = false) {
   for (const auto& [value, name] : expected) {
     const std::string got(to_string(value));
     EXPECT_EQ(got, name);
-    if (snake_case) EXPECT_TRUE(std::regex_match(got, snake)) << got;
+    if (snake_case) {
+      EXPECT_TRUE(std::regex_match(got, snake)) << got;
+    }
     EXPECT_TRUE(seen.insert(got).second) << "two enumerators print as " << got;
   }
   EXPECT_EQ(std::string(to_string(static_cast<Enum>(expected.size()))), "unknown");
