@@ -1,10 +1,10 @@
-// Every to_string of the library's enums (one enum_name table each,
-// onlinesurg/core/enum_names.hpp), enumerator by enumerator: a table out of step with its enum
-// fails here. Status enums also follow the result vocabulary of CONTRIBUTING.md: the enumerator's
-// name without `k` in snake_case, the shared meanings spelled once (kOk "ok", kConverged
-// "converged", kMaxIterations "max_iterations", kTimeLimit "time_limit", kFailed "failed"). The
-// expected names are written out here, not derived from to_string, so a renamed enumerator or a
-// second spelling fails this test.
+// Every to_string of the library's enums (program's events: tests/program/state_machine_test.cpp)
+// (one enum_name table each, onlinesurg/core/enum_names.hpp), enumerator by enumerator: a table out
+// of step with its enum fails here. Status enums also follow the result vocabulary of
+// CONTRIBUTING.md: the enumerator's name without `k` in snake_case, the shared meanings spelled
+// once (kOk "ok", kConverged "converged", kMaxIterations "max_iterations", kTimeLimit "time_limit",
+// kFailed "failed"). The expected names are written out here, not derived from to_string, so a
+// renamed enumerator or a second spelling fails this test.
 #include <gtest/gtest.h>
 
 #include <regex>
@@ -25,7 +25,6 @@
 #include "onlinesurg/gesture/synthetic.hpp"
 #include "onlinesurg/pattern/codeword_index.hpp"
 #include "onlinesurg/pattern/generator.hpp"
-#include "onlinesurg/program/state_machine.hpp"
 #include "onlinesurg/sim/procedural.hpp"
 #include "onlinesurg/stereo/belief_propagation.hpp"
 #include "onlinesurg/stereo/cost.hpp"
@@ -136,7 +135,7 @@ TEST(EnumNames, Control) {
       {{CutPathStatus::kOk, "ok"}, {CutPathStatus::kNoStructure, "no_structure"}});
 }
 
-TEST(EnumNames, OptionsAndEvents) {
+TEST(EnumNames, Options) {
   using namespace stereo;
   expect_names<BpKernel>({{BpKernel::kAuto, "auto"},
                           {BpKernel::kReference, "reference"},
@@ -185,20 +184,6 @@ TEST(EnumNames, OptionsAndEvents) {
                                {HandEyeMethod::kHoraud, "horaud"},
                                {HandEyeMethod::kAndreff, "andreff"},
                                {HandEyeMethod::kDaniilidis, "daniilidis"}});
-  using program::Event;
-  expect_names<Event>({{Event::kStart, "start"},
-                       {Event::kGestureRecognised, "gesture_recognised"},
-                       {Event::kGestureRejected, "gesture_rejected"},
-                       {Event::kTargetReached, "target_reached"},
-                       {Event::kPedalPressed, "pedal_pressed"},
-                       {Event::kPedalReleased, "pedal_released"},
-                       {Event::kVisionLost, "vision_lost"},
-                       {Event::kVisionRegained, "vision_regained"},
-                       {Event::kDeviceDisconnected, "device_disconnected"},
-                       {Event::kMeasurementInvalid, "measurement_invalid"},
-                       {Event::kOperatorAbort, "operator_abort"},
-                       {Event::kResume, "resume"}},
-                      true);
 }
 
 }  // namespace

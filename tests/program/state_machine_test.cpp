@@ -115,6 +115,12 @@ TEST(StateMachine, EventNamesAreUniqueAndOnlyFaultsAreFaults) {
     faults += is_fault(e) ? 1 : 0;
   }
   EXPECT_EQ(faults, 3);
+  // The enum_name table is in step with the enum: first, last, and past the end.
+  EXPECT_EQ(to_string(Event::kStart), "start");
+  EXPECT_EQ(to_string(Event::kDeviceDisconnected), "device_disconnected");
+  EXPECT_EQ(to_string(Event::kResume), "resume");
+  EXPECT_EQ(to_string(static_cast<Event>(static_cast<int>(Event::kResume) + 1)), "unknown");
+  EXPECT_EQ(names.size(), 12u);
   EXPECT_FALSE(is_fault(Event::kVisionLost));  // vision loss holds the step, it is no fault
 }
 
