@@ -7,7 +7,6 @@
 // renamed enumerator or a second spelling fails this test.
 #include <gtest/gtest.h>
 
-#include <regex>
 #include <set>
 #include <string>
 #include <utility>
@@ -38,19 +37,29 @@
 namespace onlinesurg {
 namespace {
 
+/// [a-z][a-z0-9]*(_[a-z0-9]+)*, checked by hand (GCC 12 warns inside <regex> at -O1).
+bool is_snake_case(const std::string& s) {
+  if (s.empty() || !(s.front() >= 'a' && s.front() <= 'z') || s.back() == '_') return false;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    const bool word = (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+    if (!word && !(c == '_' && s[i - 1] != '_')) return false;
+  }
+  return true;
+}
+
 template <typename Enum>
 using Names = std::vector<std::pair<Enum, std::string>>;
 
 /// to_string gives the expected names, all distinct, and "unknown" past the last enumerator.
 template <typename Enum>
 void expect_names(const Names<Enum>& expected, bool snake_case = false) {
-  const std::regex snake("[a-z][a-z0-9]*(_[a-z0-9]+)*");
   std::set<std::string> seen;
   for (const auto& [value, name] : expected) {
     const std::string got(to_string(value));
     EXPECT_EQ(got, name);
     if (snake_case) {
-      EXPECT_TRUE(std::regex_match(got, snake)) << got;
+      EXPECT_TRUE(is_snake_case(got)) << got;
     }
     EXPECT_TRUE(seen.insert(got).second) << "two enumerators print as " << got;
   }
@@ -61,6 +70,13 @@ void expect_names(const Names<Enum>& expected, bool snake_case = false) {
 template <typename Status>
 void expect_vocabulary(const Names<Status>& expected) {
   expect_names(expected, true);
+}
+
+TEST(EnumNames, SnakeCaseCheckRefusesOtherSpellings) {
+  EXPECT_TRUE(is_snake_case("max_iterations"));
+  EXPECT_TRUE(is_snake_case("avx2"));
+  for (const char* bad : {"", "out-of-view", "Ok", "_ok", "ok_", "no__code", "2d", "time limit"})
+    EXPECT_FALSE(is_snake_case(bad)) << bad;
 }
 
 TEST(EnumNames, Core) {
