@@ -68,6 +68,7 @@ class HapticTest : public ::testing::Test {
                                                         [this](const PoseStamped& m) {
                                                           const std::scoped_lock lock(raw_mutex_);
                                                           raw_pose_ = m.pose;
+                                                          raw_cp_seen_ = true;
                                                         });
     raw_cf_ = std::make_unique<Subscriber<WrenchStamped>>(participant_, "/" + name_ + "/servo_cf",
                                                           [this](const WrenchStamped& m) {
@@ -76,7 +77,13 @@ class HapticTest : public ::testing::Test {
                                                             ++sent_cf_;
                                                           });
   }
+  /// Both readers of measured_cp (the client's and raw_cp_: discovery matches them one by one)
+  /// have a sample, and servo_cf has both its readers.
   bool ready() {
+    {
+      const std::scoped_lock lock(raw_mutex_);
+      if (!raw_cp_seen_) return false;
+    }
     return client_->measured_cp().ok() && client_->measured_cv().ok() &&
            client_->servo_cf_readers() >= 2;  // the server's reader and raw_cf_
   }
@@ -88,6 +95,7 @@ class HapticTest : public ::testing::Test {
   std::unique_ptr<DdsHaptic> client_;
   std::mutex raw_mutex_;
   Eigen::Isometry3d raw_pose_ = Eigen::Isometry3d::Identity();
+  bool raw_cp_seen_ = false;
   Vector6d raw_wrench_ = Vector6d::Zero();
   std::atomic<int> sent_cf_{0};
   std::unique_ptr<Subscriber<PoseStamped>> raw_cp_;
