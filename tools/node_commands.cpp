@@ -136,6 +136,7 @@ void run_robot(const Context& context, const RobotArgs& a) {
   const double ran_s = wait_for_stop(a.duration_s);
   // The master first: its publishing stops at once (a client's zero force depends on that
   // silence), while deleting DDS entities may take a while (~0.2 s seen for the arm's).
+  if (haptic) haptic->stop();  // then its counts and the device's are one snapshot
   const nlohmann::json haptic_result =
       haptic ? haptic_json(*haptic, *master) : nlohmann::json(nullptr);
   haptic.reset();

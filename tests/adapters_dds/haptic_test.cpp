@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -145,6 +147,24 @@ TEST_F(HapticTest, ServoCfReachesTheDeviceInNewtonMillimetres) {
     EXPECT_TRUE(raw_wrench_.isApprox(on_topic, 1e-12)) << raw_wrench_.transpose();
   }
   EXPECT_EQ(client_->command_counters().accepted, 1u);
+  EXPECT_EQ(device_->command_counters().accepted, 1u);
+}
+
+TEST_F(HapticTest, StopEndsServingAndKeepsTheCounts) {
+  ASSERT_TRUE(wait_until([&] { return ready(); }, 20s));
+  const Vector6d w = Vector6d::Constant(0.25);
+  ASSERT_EQ(client_->servo_cf({w, SteadyClock::now()}), CommandStatus::kAccepted);
+  ASSERT_TRUE(wait_until([&] { return server_->stats().executed == 1; }, 10s));
+  server_->stop();
+  server_->stop();  // idempotent
+  const HapticServerStats stopped = server_->stats();
+  EXPECT_EQ(stopped.executed, device_->command_counters().accepted);  // one snapshot
+  EXPECT_EQ(server_->servo_cf_writers(), 0u);
+  // A command after stop() is sent by the client but reaches nobody.
+  (void)client_->servo_cf({w, SteadyClock::now()});
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(server_->stats().executed, stopped.executed);
+  EXPECT_EQ(server_->stats().published, stopped.published);
   EXPECT_EQ(device_->command_counters().accepted, 1u);
 }
 

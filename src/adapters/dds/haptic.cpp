@@ -49,7 +49,8 @@ struct HapticServer::Impl {
   std::unique_ptr<Publisher<PoseStamped>> cp_pub;
   std::unique_ptr<Publisher<TwistStamped>> cv_pub;
   std::unique_ptr<Subscriber<WrenchStamped>> cf_sub;
-  std::jthread thread;  // last: stopped and joined first
+  std::uint64_t transport_refused_at_stop = 0;  // cf_sub's count, kept when stop() drops it
+  std::jthread thread;                          // last: stopped and joined first
 
   void on_servo_cf(const WrenchStamped& m) {
     ++servo_cf;
@@ -99,12 +100,17 @@ HapticServer::HapticServer(const Participant& participant,
     s.thread = std::jthread([this](const std::stop_token& stop) { impl_->run(stop, *this); });
 }
 
-HapticServer::~HapticServer() {
+HapticServer::~HapticServer() { stop(); }
+
+void HapticServer::stop() {
   if (impl_->thread.joinable()) {
     impl_->thread.request_stop();
     impl_->thread.join();
   }
-  impl_->cf_sub.reset();  // no command callback after this
+  if (impl_->cf_sub) {
+    impl_->transport_refused_at_stop = impl_->cf_sub->stats().refused;
+    impl_->cf_sub.reset();  // no command callback after this
+  }
 }
 
 bool HapticServer::publish_once() {
@@ -138,11 +144,13 @@ HapticServerStats HapticServer::stats() const {
   out.servo_cf = s.servo_cf.load();
   out.executed = s.executed.load();
   out.refused = s.refused.load();
-  out.transport_refused = s.cf_sub->stats().refused;
+  out.transport_refused = s.cf_sub ? s.cf_sub->stats().refused : s.transport_refused_at_stop;
   return out;
 }
 
-std::uint32_t HapticServer::servo_cf_writers() const { return impl_->cf_sub->matched_writers(); }
+std::uint32_t HapticServer::servo_cf_writers() const {
+  return impl_->cf_sub ? impl_->cf_sub->matched_writers() : 0;
+}
 std::uint32_t HapticServer::measured_cp_readers() const { return impl_->cp_pub->matched_readers(); }
 const std::string& HapticServer::name() const { return impl_->options.name; }
 

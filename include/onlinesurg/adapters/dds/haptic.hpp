@@ -62,6 +62,9 @@ class HapticServer {
                const HapticServerOptions& options = {});
   /// Stops the thread and the subscription (no callback runs after it returns).
   ~HapticServer();
+  /// What the destructor does, earlier: nothing is published or executed after it returns, so
+  /// stats() and the device's counters can be read as one consistent snapshot. Idempotent.
+  void stop();
   HapticServer(const HapticServer&) = delete;
   HapticServer& operator=(const HapticServer&) = delete;
 
