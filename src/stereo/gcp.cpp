@@ -300,7 +300,8 @@ class TileNeighbours {
   /// pixels instead (GCPs too sparse around it or too dense in it: both only in odd layouts).
   bool candidates(int tx, int ty, std::vector<Candidate>& out) {
     const double x0 = tx * side_, y0 = ty * side_;
-    const auto [cx, cy] = centre(tx, ty);
+    const std::pair<double, double> c = centre(tx, ty);
+    const double cx = c.first, cy = c.second;  // (not a structured binding: lambdas capture them)
     const double h = (side_ - 1) * std::sqrt(0.5);
     // The smallest square of cells around the tile holding k GCPs: the k-th of their distances
     // from c bounds d_k(c).
