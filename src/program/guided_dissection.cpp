@@ -673,15 +673,18 @@ void GuidedDissection::score_cut_step(double t, const Eigen::Vector2d& device, d
     result_.cut_trace.push_back({t, blade_, device, e.y1, force});
 }
 
-std::unique_ptr<adapters::SimulatedArm> simulated_instrument_arm(
-    const GuidedDissectionCalibration& calibration, const Eigen::Vector3d& tip_start,
-    std::shared_ptr<const adapters::Clock> clock, double max_joint_speed) {
-  robot::SerialChain chain = robot::make_rcm_instrument(
-      robot::rcm_frame_towards(calibration.instrument_trocar, tip_start));
-  const std::optional<robot::JointVector> q0 = robot::rcm_inverse_kinematics(chain, tip_start);
-  check_argument(q0.has_value(), "simulated_instrument_arm: the start coincides with the trocar");
+namespace {
+
+/// An arm through `trocar` (the RCM chain, pointed at `tip`), at `tip`, moved by RCM inverse
+/// kinematics: the instrument arm and the laparoscope arm are both this.
+std::unique_ptr<adapters::SimulatedArm> simulated_rcm_arm(
+    const char* name, const Eigen::Vector3d& trocar, const Eigen::Vector3d& tip,
+    std::shared_ptr<const adapters::Clock> clock, double max_joint_speed, const char* refusal) {
+  robot::SerialChain chain = robot::make_rcm_instrument(robot::rcm_frame_towards(trocar, tip));
+  const std::optional<robot::JointVector> q0 = robot::rcm_inverse_kinematics(chain, tip);
+  check_argument(q0.has_value(), refusal);
   adapters::SimulatedArmOptions o;
-  o.name = "PSM1";
+  o.name = name;
   o.initial_position = *q0;
   o.max_joint_speed = max_joint_speed;
   o.inverse_kinematics = [](const robot::SerialChain& c, const Eigen::Isometry3d& target,
@@ -691,23 +694,22 @@ std::unique_ptr<adapters::SimulatedArm> simulated_instrument_arm(
   return std::make_unique<adapters::SimulatedArm>(std::move(chain), o, std::move(clock));
 }
 
+}  // namespace
+
+std::unique_ptr<adapters::SimulatedArm> simulated_instrument_arm(
+    const GuidedDissectionCalibration& calibration, const Eigen::Vector3d& tip_start,
+    std::shared_ptr<const adapters::Clock> clock, double max_joint_speed) {
+  return simulated_rcm_arm("PSM1", calibration.instrument_trocar, tip_start, std::move(clock),
+                           max_joint_speed,
+                           "simulated_instrument_arm: the start coincides with the trocar");
+}
+
 std::unique_ptr<adapters::SimulatedArm> simulated_laparoscope_arm(
     const GuidedDissectionCalibration& calibration, std::shared_ptr<const adapters::Clock> clock,
     double max_joint_speed) {
-  const Eigen::Vector3d home = Eigen::Vector3d::Zero();
-  robot::SerialChain chain =
-      robot::make_rcm_instrument(robot::rcm_frame_towards(calibration.laparoscope_trocar, home));
-  const std::optional<robot::JointVector> q0 = robot::rcm_inverse_kinematics(chain, home);
-  check_argument(q0.has_value(), "simulated_laparoscope_arm: the trocar is at the camera");
-  adapters::SimulatedArmOptions o;
-  o.name = "ECM";
-  o.initial_position = *q0;
-  o.max_joint_speed = max_joint_speed;
-  o.inverse_kinematics = [](const robot::SerialChain& c, const Eigen::Isometry3d& target,
-                            const robot::JointVector&) {
-    return robot::rcm_inverse_kinematics(c, target.translation());
-  };
-  return std::make_unique<adapters::SimulatedArm>(std::move(chain), o, std::move(clock));
+  return simulated_rcm_arm("ECM", calibration.laparoscope_trocar, Eigen::Vector3d::Zero(),
+                           std::move(clock), max_joint_speed,
+                           "simulated_laparoscope_arm: the trocar is at the camera");
 }
 
 std::shared_ptr<const gesture::GestureRecognizer> train_synthetic_recognizer(int per_gesture,
