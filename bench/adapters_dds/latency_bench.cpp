@@ -19,15 +19,18 @@
 #include <thread>
 #include <vector>
 
+#include "bench_common.hpp"
 #include "onlinesurg/adapters/dds/transport.hpp"
 
 namespace dds = onlinesurg::adapters_dds;
-using Clock = std::chrono::steady_clock;
+using onlinesurg_bench_dds::Clock;
+using onlinesurg_bench_dds::g_stop;
+using onlinesurg_bench_dds::now_ns;
+using onlinesurg_bench_dds::percentile;
+using onlinesurg_bench_dds::print_stats;
+using onlinesurg_bench_dds::stamp_of;
 
 namespace {
-
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
 
 struct Args {
   std::string role;
@@ -60,11 +63,6 @@ Args parse(int argc, char** argv) {
   return a;
 }
 
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
-      .count();
-}
-
 /// The echo: the sample back unchanged but for translation.y = its receive time (s, monotonic).
 int run_pong(const Args& args) {
   dds::Participant participant(args.domain);
@@ -85,23 +83,6 @@ struct Record {
   double half_rtt_us = -1;
   double t_send_s = 0;  // seconds since the first measured ping
 };
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return -1;
-  std::sort(v.begin(), v.end());
-  const auto k = static_cast<std::size_t>(p / 100.0 * static_cast<double>(v.size() - 1) + 0.5);
-  return v[std::min(k, v.size() - 1)];
-}
-
-void print_stats(const char* name, const std::vector<double>& v, bool comma) {
-  double mean = 0;
-  for (double x : v) mean += x;
-  mean = v.empty() ? -1 : mean / static_cast<double>(v.size());
-  std::printf(
-      "  \"%s\": {\"p50\": %.3f, \"p90\": %.3f, \"p99\": %.3f, \"max\": %.3f, \"mean\": %.3f}%s\n",
-      name, percentile(v, 50), percentile(v, 90), percentile(v, 99), percentile(v, 100), mean,
-      comma ? "," : "");
-}
 
 /// Medians over the whole seconds of the run of each second's p50 and p99 (ddsperf's statistic).
 std::pair<double, double> per_second_medians(const std::vector<Record>& records, double seconds) {
@@ -132,8 +113,7 @@ std::size_t send_at_rate(dds::Publisher<dds::PoseStamped>& out, std::size_t firs
     std::this_thread::sleep_until(next);
     if (Clock::now() - next > std::chrono::microseconds(100)) ++late;
     const std::int64_t t = now_ns();
-    m.header.stamp = {static_cast<std::int32_t>(t / 1'000'000'000),
-                      static_cast<std::uint32_t>(t % 1'000'000'000)};
+    m.header.stamp = stamp_of(t);
     m.pose.translation() = Eigen::Vector3d(static_cast<double>(i), 0, 0);
     out.publish(m);
     next += period;
@@ -196,8 +176,7 @@ int run_ping(const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  onlinesurg_bench_dds::install_signal_handlers();
   try {
     const Args args = parse(argc, argv);
     return args.role == "ping" ? run_ping(args) : run_pong(args);

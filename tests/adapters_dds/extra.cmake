@@ -13,6 +13,12 @@ if(ONLINESURG_BUILD_BENCH)
                    $<TARGET_FILE:bench_adapters_dds_latency>)
   set_tests_properties(adapters_dds.two_process PROPERTIES LABELS adapters_dds TIMEOUT 60
     ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml")
+  # The streams of the benchmark (JointState 1.5 kHz reliable, stereo Image pairs best effort), 1 s each.
+  add_test(NAME adapters_dds.stream
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/stream_test.sh
+                   $<TARGET_FILE:bench_adapters_dds_stream>)
+  set_tests_properties(adapters_dds.stream PROPERTIES LABELS adapters_dds TIMEOUT 90
+    ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml")
 endif()
 # The multi-process test (node_robot_test.cpp) runs `onlinesurg node robot`: the CLI is built with
 # the tests when the tools are (else that test skips, naming why).
