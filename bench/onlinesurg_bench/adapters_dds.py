@@ -242,6 +242,7 @@ def _render_joint_state(data, goals):
             f"Load average at the start {' '.join(s['load_average'])}.", ""]
     rows = [["samples sent / delivered", f"{pub['sent']} / {sub['received']}"],
             ["lost (gaps, largest gap)", f"{lost} ({sub['gaps']}, {sub['largest_gap']})"],
+            ["lost in the warm-up (not measured; discovery may still run)", sub["warmup_lost"]],
             ["latency p50 / p90 / p99 / max [µs]",
              f"{lat['p50']:.1f} / {lat['p90']:.1f} / {lat['p99']:.1f} / {lat['max']:.0f}"],
             ["delivered rate [Hz] (sent at)", f"{sub['delivered_rate_hz']:.1f} ({pub['send_rate_hz']:.1f})"],
