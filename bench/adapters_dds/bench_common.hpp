@@ -8,6 +8,7 @@
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <vector>
 
 #include "onlinesurg/adapters/dds/messages.hpp"
@@ -22,6 +23,19 @@ inline void on_signal(int) { g_stop = true; }
 inline void install_signal_handlers() {
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
+}
+
+/// A benchmark program's main(): the signal handlers, then `body`; an exception is printed as
+/// "NAME: what" and ends the program with exit 2 (bad usage).
+template <typename Body>
+int run_main(const char* name, Body&& body) {
+  install_signal_handlers();
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return 2;
+  }
 }
 
 /// steady_clock in ns: CLOCK_MONOTONIC on Linux, one clock for every process of the machine.

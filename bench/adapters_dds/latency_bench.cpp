@@ -176,12 +176,8 @@ int run_ping(const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  onlinesurg_bench_dds::install_signal_handlers();
-  try {
+  return onlinesurg_bench_dds::run_main("bench_adapters_dds_latency", [&] {
     const Args args = parse(argc, argv);
     return args.role == "ping" ? run_ping(args) : run_pong(args);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_adapters_dds_latency: %s\n", e.what());
-    return 2;
-  }
+  });
 }

@@ -407,16 +407,12 @@ int subscribe_stereo(const Args& args, const dds::Participant& participant) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  onlinesurg_bench_dds::install_signal_handlers();
-  try {
+  return onlinesurg_bench_dds::run_main("bench_adapters_dds_stream", [&] {
     const Args args = parse(argc, argv);
     const dds::Participant participant(args.domain);
     if (args.role == "pub")
       return args.stereo() ? publish_stereo(args, participant) : publish_joints(args, participant);
     return args.stereo() ? subscribe_stereo(args, participant)
                          : subscribe_joints(args, participant);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_adapters_dds_stream: %s\n", e.what());
-    return 2;
-  }
+  });
 }
