@@ -1,6 +1,20 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# add_cli_script_test(NAME SCRIPT [ENV VAR=VALUE...] [PROPERTIES ...]): a CLI end-to-end script,
+# run as `bash tests/SCRIPT CLI DATA_DIR` with ONLINESURG_DATA_DIR set (scripts that need no data
+# ignore the second argument).
+function(add_cli_script_test name script)
+  cmake_parse_arguments(arg "" "" "ENV;PROPERTIES" ${ARGN})
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_COMMAND} -E env ONLINESURG_DATA_DIR=${PROJECT_SOURCE_DIR}/data ${arg_ENV}
+                   bash ${CMAKE_CURRENT_SOURCE_DIR}/${script} $<TARGET_FILE:onlinesurg_cli>
+                   ${PROJECT_SOURCE_DIR}/data)
+  if(arg_PROPERTIES)
+    set_tests_properties(${name} PROPERTIES ${arg_PROPERTIES})
+  endif()
+endfunction()
+
 # One test executable per component: tests/<component>/*_test.cpp -> onlinesurg_<component>_tests.
 # Tests find the shared real data (Middlebury, meshes) through ONLINESURG_SHARED_DATA_DIR and skip
 # cleanly when it is absent; onlinesurg_testing (tests/testing) defines it and ONLINESURG_DATA_DIR.
@@ -35,32 +49,17 @@ endif()
 
 # The CLI end to end: exit codes, --help, --json, atomic outputs, bad input.
 if(ONLINESURG_BUILD_TOOLS)
-  add_test(NAME cli.end_to_end
-           COMMAND ${CMAKE_COMMAND} -E env ONLINESURG_DATA_DIR=${PROJECT_SOURCE_DIR}/data
-                   bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:onlinesurg_cli>
-                   ${PROJECT_SOURCE_DIR}/data)
-  set_tests_properties(cli.end_to_end PROPERTIES LABELS cli)
+  add_cli_script_test(cli.end_to_end cli/cli_test.sh PROPERTIES LABELS cli)
   # Outputs: never over an input, committed as a set, stale and leftover files removed (issue 14).
-  add_test(NAME cli.outputs
-           COMMAND ${CMAKE_COMMAND} -E env ONLINESURG_DATA_DIR=${PROJECT_SOURCE_DIR}/data
-                   bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_outputs_test.sh
-                   $<TARGET_FILE:onlinesurg_cli> ${PROJECT_SOURCE_DIR}/data)
-  set_tests_properties(cli.outputs PROPERTIES LABELS cli)
+  add_cli_script_test(cli.outputs cli/cli_outputs_test.sh PROPERTIES LABELS cli)
   # Charts (tools/plot on PLplot): each plot file a valid PNG of the expected size.
-  add_test(NAME cli.plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_plots_test.sh
-                                  $<TARGET_FILE:onlinesurg_cli>)
-  set_tests_properties(cli.plots PROPERTIES LABELS cli)
+  add_cli_script_test(cli.plots cli/cli_plots_test.sh PROPERTIES LABELS cli)
   # The main job's page (issue 13): report.html self-contained, every picture decoded by
   # headless Chromium (skipped without it).
-  add_test(NAME cli.report
-           COMMAND ${CMAKE_COMMAND} -E env ONLINESURG_DATA_DIR=${PROJECT_SOURCE_DIR}/data
-                   bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_report_test.sh
-                   $<TARGET_FILE:onlinesurg_cli>)
-  set_tests_properties(cli.report PROPERTIES LABELS cli SKIP_RETURN_CODE 77 TIMEOUT 300)
+  add_cli_script_test(cli.report cli/cli_report_test.sh
+                      PROPERTIES LABELS cli SKIP_RETURN_CODE 77 TIMEOUT 300)
   # Batch jobs over machines (issue 12): --shard K/N and merge equal the unsharded run.
-  add_test(NAME cli.shard COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_shard_test.sh
-                                  $<TARGET_FILE:onlinesurg_cli>)
-  set_tests_properties(cli.shard PROPERTIES LABELS cli TIMEOUT 600)
+  add_cli_script_test(cli.shard cli/cli_shard_test.sh PROPERTIES LABELS cli TIMEOUT 600)
   # --help shows the library's Options defaults (issue 15.3): the real binary against Options{}.
   add_executable(onlinesurg_cli_tests cli/help_defaults_test.cpp)
   target_link_libraries(onlinesurg_cli_tests PRIVATE onlinesurg::onlinesurg GTest::gtest_main
@@ -73,10 +72,7 @@ endif()
 
 # Issue 14: runaway resources and nonsense inputs refused by every command (limits named).
 if(ONLINESURG_BUILD_TOOLS)
-  add_test(NAME cli.validate
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_validate_test.sh
-                   $<TARGET_FILE:onlinesurg_cli> ${PROJECT_SOURCE_DIR}/data)
-  set_tests_properties(cli.validate PROPERTIES LABELS cli)
+  add_cli_script_test(cli.validate cli/cli_validate_test.sh PROPERTIES LABELS cli)
 endif()
 
 # Python 3.9+ (standard library only) runs the bench report tests and the hostile-input set.

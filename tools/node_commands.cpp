@@ -35,13 +35,29 @@ void install_stop_handlers() {
   ::sigaction(SIGTERM, &action, nullptr);
 }
 
+/// What every node takes: how long it runs and on which DDS domain.
+struct NodeRunArgs {
+  double duration_s = 0.0;  ///< 0: until SIGINT/SIGTERM
+  unsigned domain = 0;      ///< ROS_DOMAIN_ID
+};
+
+void add_run_options(CLI::App& node, NodeRunArgs& run) {
+  node.add_option("--duration-s", run.duration_s, "Stop after this many seconds (0 = never)");
+  node.add_option("--domain", run.domain, "DDS domain (ROS_DOMAIN_ID)")
+      ->check(CLI::Range(0u, 232u));
+}
+
+void check_run_args(const NodeRunArgs& run) {
+  check_argument(std::isfinite(run.duration_s) && run.duration_s >= 0.0,
+                 "--duration-s must be >= 0 (0 = until SIGINT/SIGTERM), got ", run.duration_s);
+}
+
 struct RobotArgs {
   std::string arm = "PSM1";
   double rate_hz = adapters_dds::DeviceServerOptions{}.rate_hz;
   std::string haptic;  ///< empty: no master served
   double haptic_rate_hz = adapters_dds::HapticServerOptions{}.rate_hz;
-  double duration_s = 0.0;
-  unsigned domain = 0;
+  NodeRunArgs run;
 };
 
 struct GuideArgs {
@@ -50,8 +66,7 @@ struct GuideArgs {
   std::string path = "planned";
   double rate_hz = 1000.0;
   double input_timeout_ms = 20.0;
-  double duration_s = 0.0;
-  unsigned domain = 0;
+  NodeRunArgs run;
 };
 
 /// Runs until SIGINT/SIGTERM or `duration_s` (0 = no limit); returns the seconds it ran.
@@ -70,7 +85,7 @@ double wait_for_stop(double duration_s) {
 std::shared_ptr<adapters::SimulatedHapticDevice> simulated_master(const RobotArgs& a) {
   adapters::SimulatedHapticOptions options;
   options.name = a.haptic;
-  options.cut.duration = a.duration_s > 0.0 ? a.duration_s + 1.0 : 600.0;
+  options.cut.duration = a.run.duration_s > 0.0 ? a.run.duration_s + 1.0 : 600.0;
   return std::make_shared<adapters::SimulatedHapticDevice>(options);
 }
 
@@ -101,8 +116,7 @@ nlohmann::json haptic_json(const adapters_dds::HapticServer& server,
 void run_robot(const Context& context, const RobotArgs& a) {
   check_argument(a.rate_hz > 0.0, "--rate-hz must be > 0, got ", a.rate_hz);
   check_argument(a.haptic_rate_hz > 0.0, "--haptic-rate-hz must be > 0, got ", a.haptic_rate_hz);
-  check_argument(std::isfinite(a.duration_s) && a.duration_s >= 0.0,
-                 "--duration-s must be >= 0 (0 = until SIGINT/SIGTERM), got ", a.duration_s);
+  check_run_args(a.run);
   adapters::SimulatedArmOptions arm_options;
   arm_options.name = a.arm;
   arm_options.initial_position = home_position();
@@ -111,7 +125,7 @@ void run_robot(const Context& context, const RobotArgs& a) {
   options.arm = a.arm;
   options.rate_hz = a.rate_hz;
   install_stop_handlers();
-  const adapters_dds::Participant participant(a.domain);
+  const adapters_dds::Participant participant(a.run.domain);
   auto server = std::make_unique<adapters_dds::DeviceServer>(participant, arm, options);
   std::shared_ptr<adapters::SimulatedHapticDevice> master;
   std::unique_ptr<adapters_dds::HapticServer> haptic;
@@ -127,13 +141,13 @@ void run_robot(const Context& context, const RobotArgs& a) {
                  "setpoint_js,setpoint_cp,operating_state} at %g Hz, serving "
                  "/%s/{servo_jp,servo_cp,servo_cv}, DDS domain "
                  "%u; SIGINT/SIGTERM stops\n",
-                 a.arm.c_str(), a.rate_hz, a.arm.c_str(), a.domain);
+                 a.arm.c_str(), a.rate_hz, a.arm.c_str(), a.run.domain);
   if (!context.quiet && haptic)
     std::fprintf(stderr,
                  "node robot: simulated haptic master on /%s/{measured_cp,measured_cv} at %g Hz, "
                  "serving /%s/servo_cf\n",
                  a.haptic.c_str(), a.haptic_rate_hz, a.haptic.c_str());
-  const double ran_s = wait_for_stop(a.duration_s);
+  const double ran_s = wait_for_stop(a.run.duration_s);
   // The master first: its publishing stops at once (a client's zero force depends on that
   // silence), while deleting DDS entities may take a while (~0.2 s seen for the arm's).
   if (haptic) haptic->stop();  // then its counts and the device's are one snapshot
@@ -143,7 +157,7 @@ void run_robot(const Context& context, const RobotArgs& a) {
   const adapters_dds::DeviceServerStats s = server->stats();
   server.reset();  // no command reaches the arm after this
   nlohmann::json result = {{"arm", a.arm},
-                           {"domain", a.domain},
+                           {"domain", a.run.domain},
                            {"rate_hz", a.rate_hz},
                            {"ran_s", ran_s},
                            {"stopped_by", g_stop_signal != 0 ? "signal" : "duration"},
@@ -213,19 +227,18 @@ nlohmann::json guidance_json(const GuideArgs& a, const adapters_dds::GuidanceRes
 }
 
 void run_guide(const Context& context, const GuideArgs& a) {
-  check_argument(std::isfinite(a.duration_s) && a.duration_s >= 0.0,
-                 "--duration-s must be >= 0 (0 = until SIGINT/SIGTERM), got ", a.duration_s);
+  check_run_args(a.run);
   check_argument(std::isfinite(a.input_timeout_ms), "--input-timeout-ms must be finite");
   adapters_dds::GuidanceOptions options;
   options.tool_topic = a.tool_topic;
   options.master = a.master;
   options.guide.rate_hz = a.rate_hz;
   options.input_timeout = std::chrono::microseconds(std::llround(a.input_timeout_ms * 1e3));
-  options.duration = std::chrono::microseconds(std::llround(a.duration_s * 1e6));
+  options.duration = std::chrono::microseconds(std::llround(a.run.duration_s * 1e6));
   check_options(options, "node guide");
   const control::PlanarPath path = guide_path(a.path);
   install_stop_handlers();
-  const adapters_dds::Participant participant(a.domain);
+  const adapters_dds::Participant participant(a.run.domain);
   adapters_dds::GuidanceNode node(participant, path, options);
   if (!context.quiet)
     std::fprintf(stderr,
@@ -269,9 +282,7 @@ void add_guide_command(CLI::App& group, Context& context) {
   guide->add_option("--rate-hz", args->rate_hz, "Loop rate, Hz")->check(CLI::Range(1.0, 10000.0));
   guide->add_option("--input-timeout-ms", args->input_timeout_ms,
                     "Master silence that counts as disconnected, ms (0, 1000]");
-  guide->add_option("--duration-s", args->duration_s, "Stop after this many seconds (0 = never)");
-  guide->add_option("--domain", args->domain, "DDS domain (ROS_DOMAIN_ID)")
-      ->check(CLI::Range(0u, 232u));
+  add_run_options(*guide, args->run);
   add_json_flag(*guide, context);
   guide->callback([args, &context] { run_guide(context, *args); });
 }
@@ -296,9 +307,7 @@ void add_node_commands(CLI::App& app, Context& context) {
                     "Also serve a simulated haptic master (control's simulated operator) under "
                     "this name (MTMR, MTML): measured_cp, measured_cv, servo_cf");
   robot->add_option("--haptic-rate-hz", args->haptic_rate_hz, "Publishing rate of the master, Hz");
-  robot->add_option("--duration-s", args->duration_s, "Stop after this many seconds (0 = never)");
-  robot->add_option("--domain", args->domain, "DDS domain (ROS_DOMAIN_ID)")
-      ->check(CLI::Range(0u, 232u));
+  add_run_options(*robot, args->run);
   add_json_flag(*robot, context);
   robot->callback([args, &context] { run_robot(context, *args); });
   add_guide_command(*group, context);

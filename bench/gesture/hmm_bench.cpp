@@ -77,6 +77,18 @@ void describe(benchmark::State& state, const Case& c) {
   state.SetLabel(c.left_right ? "left-right" : "ergodic");
 }
 
+/// The benchmark's case (arg 0), described in its counters, and its model.
+DiscreteHmm case_model(benchmark::State& state) {
+  const Case c = kCases[state.range(0)];
+  describe(state, c);
+  return make_model(c.n, c.m, c.left_right, 1);
+}
+
+/// `count` observation sequences over the case's alphabet, of the benchmark's length (arg 1).
+std::vector<Sequence> case_data(const benchmark::State& state, int count, std::uint64_t seed) {
+  return make_data(kCases[state.range(0)].m, static_cast<int>(state.range(1)), count, seed);
+}
+
 #ifdef ONLINESURG_HAVE_GHMM
 /// Our model as a GHMM discrete model (sparse in/out arcs, the non-zero transitions only).
 struct GhmmModel {
@@ -127,10 +139,8 @@ ghmm_dseq* make_ghmm_sequences(const std::vector<Sequence>& data) {
 #endif
 
 void BM_Hmm_Forward_onlinesurg(benchmark::State& state) {
-  const Case c = kCases[state.range(0)];
-  describe(state, c);
-  const DiscreteHmm h = make_model(c.n, c.m, c.left_right, 1);
-  const Sequence o = make_data(c.m, static_cast<int>(state.range(1)), 1, 2)[0];
+  const DiscreteHmm h = case_model(state);
+  const Sequence o = case_data(state, 1, 2)[0];
   double ll = 0;
   for (auto _ : state) {
     ll = h.log_likelihood(o);
@@ -141,10 +151,8 @@ void BM_Hmm_Forward_onlinesurg(benchmark::State& state) {
 }
 
 void BM_Hmm_Viterbi_onlinesurg(benchmark::State& state) {
-  const Case c = kCases[state.range(0)];
-  describe(state, c);
-  const DiscreteHmm h = make_model(c.n, c.m, c.left_right, 1);
-  const Sequence o = make_data(c.m, static_cast<int>(state.range(1)), 1, 2)[0];
+  const DiscreteHmm h = case_model(state);
+  const Sequence o = case_data(state, 1, 2)[0];
   double lp = 0;
   for (auto _ : state) {
     const ViterbiResult v = h.viterbi(o);
@@ -159,10 +167,8 @@ void BM_Hmm_Viterbi_onlinesurg(benchmark::State& state) {
 constexpr int kBaumWelchIterations = 10;
 
 void BM_Hmm_BaumWelch_onlinesurg(benchmark::State& state) {
-  const Case c = kCases[state.range(0)];
-  describe(state, c);
-  const DiscreteHmm h = make_model(c.n, c.m, c.left_right, 1);
-  const auto data = make_data(c.m, static_cast<int>(state.range(1)), 25, 3);
+  const DiscreteHmm h = case_model(state);
+  const auto data = case_data(state, 25, 3);
   double ll = 0;
   for (auto _ : state) {
     const BaumWelchResult r = baum_welch(
@@ -179,11 +185,9 @@ void BM_Hmm_BaumWelch_onlinesurg(benchmark::State& state) {
 
 #ifdef ONLINESURG_HAVE_GHMM
 void BM_Hmm_Forward_ghmm(benchmark::State& state) {
-  const Case c = kCases[state.range(0)];
-  describe(state, c);
-  const DiscreteHmm h = make_model(c.n, c.m, c.left_right, 1);
+  const DiscreteHmm h = case_model(state);
   GhmmModel g(h);
-  const Sequence o = make_data(c.m, static_cast<int>(state.range(1)), 1, 2)[0];
+  const Sequence o = case_data(state, 1, 2)[0];
   double ll = 0;
   for (auto _ : state) {
     if (ghmm_dmodel_forward_lean(g.model, o.data(), static_cast<int>(o.size()), &ll) != 0) {
@@ -200,11 +204,9 @@ void BM_Hmm_Forward_ghmm(benchmark::State& state) {
 }
 
 void BM_Hmm_Viterbi_ghmm(benchmark::State& state) {
-  const Case c = kCases[state.range(0)];
-  describe(state, c);
-  const DiscreteHmm h = make_model(c.n, c.m, c.left_right, 1);
+  const DiscreteHmm h = case_model(state);
   GhmmModel g(h);
-  Sequence o = make_data(c.m, static_cast<int>(state.range(1)), 1, 2)[0];
+  Sequence o = case_data(state, 1, 2)[0];
   double lp = 0;
   int path_length = 0;
   std::vector<int> path;
@@ -226,10 +228,8 @@ void BM_Hmm_Viterbi_ghmm(benchmark::State& state) {
 }
 
 void BM_Hmm_BaumWelch_ghmm(benchmark::State& state) {
-  const Case c = kCases[state.range(0)];
-  describe(state, c);
-  const DiscreteHmm h = make_model(c.n, c.m, c.left_right, 1);
-  const auto data = make_data(c.m, static_cast<int>(state.range(1)), 25, 3);
+  const DiscreteHmm h = case_model(state);
+  const auto data = case_data(state, 25, 3);
   ghmm_dseq* sq = make_ghmm_sequences(data);
   double ll = 0;
   for (auto _ : state) {

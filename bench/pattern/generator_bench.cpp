@@ -7,6 +7,17 @@
 namespace {
 using namespace onlinesurg::pattern;
 
+/// Generates with `o` once per iteration; the last result, with its "ok" counter set.
+GeneratorResult generate_timed(benchmark::State& state, const GeneratorOptions& o) {
+  GeneratorResult r;
+  for (auto _ : state) {
+    r = generate_pattern(o);
+    benchmark::DoNotOptimize(r.placed);
+  }
+  state.counters["ok"] = r.ok() ? 1 : 0;
+  return r;
+}
+
 // Args: size, n, d, index kind.
 void BM_Pattern_Generate(benchmark::State& state) {
   GeneratorOptions o;
@@ -15,12 +26,7 @@ void BM_Pattern_Generate(benchmark::State& state) {
   o.min_distance = static_cast<int>(state.range(2));
   o.index = static_cast<IndexKind>(state.range(3));
   o.seed = 1;
-  GeneratorResult r;
-  for (auto _ : state) {
-    r = generate_pattern(o);
-    benchmark::DoNotOptimize(r.placed);
-  }
-  state.counters["ok"] = r.ok() ? 1 : 0;
+  const GeneratorResult r = generate_timed(state, o);
   state.counters["tries"] = static_cast<double>(r.tries);
   state.counters["backtracks"] = static_cast<double>(r.backtracks);
   state.counters["size"] = o.width;
@@ -45,12 +51,7 @@ void BM_Pattern_GenerateSubstrings(benchmark::State& state) {
   o.width = o.height = static_cast<int>(state.range(0));
   o.min_distance = static_cast<int>(state.range(1));
   o.index_substrings = static_cast<int>(state.range(2));
-  GeneratorResult r;
-  for (auto _ : state) {
-    r = generate_pattern(o);
-    benchmark::DoNotOptimize(r.placed);
-  }
-  state.counters["ok"] = r.ok() ? 1 : 0;
+  const GeneratorResult r = generate_timed(state, o);
   state.counters["size"] = o.width;
   state.counters["d"] = o.min_distance;
   state.counters["m"] = o.index_substrings;
@@ -70,12 +71,7 @@ void BM_Pattern_GeneratePseudoRandomArray(benchmark::State& state) {
   o.width = o.height = static_cast<int>(state.range(0));
   o.min_distance = static_cast<int>(state.range(1));
   o.method = GeneratorMethod::kPseudoRandomArray;
-  GeneratorResult r;
-  for (auto _ : state) {
-    r = generate_pattern(o);
-    benchmark::DoNotOptimize(r.placed);
-  }
-  state.counters["ok"] = r.ok() ? 1 : 0;
+  const GeneratorResult r = generate_timed(state, o);
   state.counters["codes"] = static_cast<double>(r.tries);
   state.counters["code_min_weight"] = r.code_min_weight;
   state.counters["size"] = static_cast<double>(state.range(0));

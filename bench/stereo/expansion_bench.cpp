@@ -9,11 +9,11 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <optional>
-#include <random>
 #include <string>
 
 #include "onlinesurg/io/image.hpp"
 #include "onlinesurg/stereo.hpp"
+#include "onlinesurg/testing/images.hpp"
 #include "onlinesurg/testing/middlebury.hpp"
 
 namespace {
@@ -24,13 +24,7 @@ using namespace onlinesurg::stereo;
 /// (slanted plane 6..30 px, a box at 44 px, a disc at 57 px, a slanted box 32..40 px) plus
 /// Gaussian noise of 3 grey levels, so occlusions and noise make the unary term imperfect.
 std::pair<cv::Mat, cv::Mat> synthetic_teddy_pair(int w, int h) {
-  cv::Mat noise(h, w, CV_32F);
-  std::mt19937 rng(16);
-  std::uniform_real_distribution<float> u(0.f, 255.f);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) noise.at<float>(y, x) = u(rng);
-  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.0);
-  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
+  const cv::Mat noise = onlinesurg::testing::smooth_noise(w, h, 16);
   auto disparity = [w, h](int x, int y) {
     const double cx = 0.7 * w, cy = 0.35 * h, r = 0.12 * w;
     if (std::hypot(x - cx, y - cy) < r) return 57.0;

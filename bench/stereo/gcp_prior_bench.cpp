@@ -76,8 +76,9 @@ void BM_Stereo_GcpPrior_PropagateReference(benchmark::State& state) {
 }
 BENCHMARK(BM_Stereo_GcpPrior_PropagateReference)->Unit(benchmark::kMillisecond);
 
-/// The energy as first written (lround(λ ψ) per entry, a logarithm each): the "before".
-void BM_Stereo_GcpPrior_AddEnergyReference(benchmark::State& state) {
+/// Adding the GCP energy to a fresh copy of the cost volume with `add` (the copy is not timed).
+template <void (*add)(CostVolume&, const GcpPrior&, const GcpOptions&)>
+void add_energy_loop(benchmark::State& state) {
   const Scene& s = scene();
   const GcpPrior p = propagate_gcps(s.input.gcps, kW, kH, GcpOptions{});
   CostOptions co;
@@ -87,25 +88,19 @@ void BM_Stereo_GcpPrior_AddEnergyReference(benchmark::State& state) {
     state.PauseTiming();
     CostVolume v = base;
     state.ResumeTiming();
-    detail::add_gcp_energy_reference(v, p, GcpOptions{});
+    add(v, p, GcpOptions{});
     benchmark::DoNotOptimize(v.cost.data());
   }
+}
+
+/// The energy as first written (lround(λ ψ) per entry, a logarithm each): the "before".
+void BM_Stereo_GcpPrior_AddEnergyReference(benchmark::State& state) {
+  add_energy_loop<detail::add_gcp_energy_reference>(state);
 }
 BENCHMARK(BM_Stereo_GcpPrior_AddEnergyReference)->Unit(benchmark::kMillisecond);
 
 void BM_Stereo_GcpPrior_AddEnergy(benchmark::State& state) {
-  const Scene& s = scene();
-  const GcpPrior p = propagate_gcps(s.input.gcps, kW, kH, GcpOptions{});
-  CostOptions co;
-  co.num_disparities = kLabels;
-  const CostVolume base = compute_cost_volume(s.input.left, s.input.right, co);
-  for (auto _ : state) {
-    state.PauseTiming();
-    CostVolume v = base;
-    state.ResumeTiming();
-    add_gcp_energy(v, p, GcpOptions{});
-    benchmark::DoNotOptimize(v.cost.data());
-  }
+  add_energy_loop<add_gcp_energy>(state);
 }
 BENCHMARK(BM_Stereo_GcpPrior_AddEnergy)->Unit(benchmark::kMillisecond);
 

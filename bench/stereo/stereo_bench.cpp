@@ -10,10 +10,10 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
-#include <random>
 #include <utility>
 
 #include "onlinesurg/stereo.hpp"
+#include "onlinesurg/testing/images.hpp"
 
 namespace {
 using namespace onlinesurg::stereo;
@@ -24,15 +24,8 @@ struct Pair {
 
 /// A textured slanted plane (disparity 10..50 px across the image), 8-bit grey.
 Pair make_pair(int w, int h) {
-  cv::Mat noise(h, w, CV_32F);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<float> u(0.f, 255.f);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) noise.at<float>(y, x) = u(rng);
-  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.0);
-  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
   Pair p;
-  noise.convertTo(p.left, CV_8U);
+  onlinesurg::testing::smooth_noise(w, h, 7).convertTo(p.left, CV_8U);
   cv::Mat mapx(h, w, CV_32F), mapy(h, w, CV_32F);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {

@@ -1,5 +1,6 @@
 """Fixture loading and Markdown table parsing for the report tests."""
 import copy
+import unittest
 import json
 from pathlib import Path
 
@@ -46,3 +47,16 @@ def modified(data, edit):
     d = copy.deepcopy(data)
     edit(d)
     return d
+
+
+class ReportTest(unittest.TestCase):
+    """Base of a component's report tests: `module` is the onlinesurg_bench module under test,
+    self.data its fixture, render() its report on the shared goals."""
+
+    module = None
+
+    def setUp(self):
+        self.data = fixture(self.module.__name__.rsplit(".", 1)[-1])
+
+    def render(self, data=None):
+        return self.module.render(data or self.data, goals())

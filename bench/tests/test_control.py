@@ -12,12 +12,8 @@ def labelled(data, family, label):
     return next(b for b in data["control"]["benchmarks"] if b["name"].startswith(family) and b.get("label") == label)
 
 
-class ControlReportTest(unittest.TestCase):
-    def setUp(self):
-        self.data = helpers.fixture("control")
-
-    def render(self, data=None):
-        return control.render(data or self.data, helpers.goals())
+class ControlReportTest(helpers.ReportTest):
+    module = control
 
     def test_speed_table_goals(self):
         rows = helpers.table_with(self.render(), "unit")

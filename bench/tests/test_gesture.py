@@ -4,12 +4,8 @@ from onlinesurg_bench import gesture
 from tests import helpers
 
 
-class GestureReportTest(unittest.TestCase):
-    def setUp(self):
-        self.data = helpers.fixture("gesture")
-
-    def render(self, data=None):
-        return gesture.render(data or self.data, helpers.goals())
+class GestureReportTest(helpers.ReportTest):
+    module = gesture
 
     def medians(self, prefix):
         return sorted((b for b in self.data["hmm"]["benchmarks"]

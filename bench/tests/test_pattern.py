@@ -4,12 +4,8 @@ from onlinesurg_bench import pattern
 from tests import helpers
 
 
-class PatternReportTest(unittest.TestCase):
-    def setUp(self):
-        self.data = helpers.fixture("pattern")
-
-    def render(self, data=None):
-        return pattern.render(data or self.data, helpers.goals())
+class PatternReportTest(helpers.ReportTest):
+    module = pattern
 
     def test_generation_rows_take_parameters_from_counters(self):
         rows = helpers.table_with(self.render(), "pattern")

@@ -4,12 +4,8 @@ from onlinesurg_bench import sim
 from tests import helpers
 
 
-class SimReportTest(unittest.TestCase):
-    def setUp(self):
-        self.data = helpers.fixture("sim")
-
-    def render(self, data=None):
-        return sim.render(data or self.data, helpers.goals())
+class SimReportTest(helpers.ReportTest):
+    module = sim
 
     def test_render_table_has_every_median_run(self):
         rows = helpers.table_with(self.render(), "benchmark")

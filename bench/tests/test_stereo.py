@@ -4,12 +4,8 @@ from onlinesurg_bench import stereo
 from tests import helpers
 
 
-class StereoReportTest(unittest.TestCase):
-    def setUp(self):
-        self.data = helpers.fixture("stereo")
-
-    def render(self, data=None):
-        return stereo.render(data or self.data, helpers.goals())
+class StereoReportTest(helpers.ReportTest):
+    module = stereo
 
     def test_speed_rows_and_ratio_to_the_peer(self):
         rows = helpers.table_with(self.render(), "benchmark (250x250, 64 labels)")

@@ -4,12 +4,8 @@ from onlinesurg_bench import tracking
 from tests import helpers
 
 
-class TrackingReportTest(unittest.TestCase):
-    def setUp(self):
-        self.data = helpers.fixture("tracking")
-
-    def render(self, data=None):
-        return tracking.render(data or self.data, helpers.goals())
+class TrackingReportTest(helpers.ReportTest):
+    module = tracking
 
     def hybrid(self, data=None):
         return [b for b in (data or self.data)["tracker"]["benchmarks"]

@@ -16,10 +16,7 @@
 namespace onlinesurg::adapters_dds {
 namespace {
 
-using testing::ensure_loopback_config;
-using testing::test_domain;
-using testing::unique_topic;
-using testing::wait_until;
+using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 
 /// "onlinesurg_test_<pid>_<n>/PSM1": the arm's namespace, unique to the test.
 std::string unique_arm() {

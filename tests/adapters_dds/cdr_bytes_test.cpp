@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "adapters_dds/dds_test_env.hpp"
+#include "adapters_dds/raw_topic.hpp"
 #include "crtk_msgs.h"
 #include "geometry_msgs.h"
 #include "onlinesurg/adapters/dds/transport.hpp"
@@ -22,10 +23,7 @@
 namespace onlinesurg::adapters_dds {
 namespace {
 
-using testing::ensure_loopback_config;
-using testing::test_domain;
-using testing::unique_topic;
-using testing::wait_until;
+using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 using Bytes = std::vector<std::uint8_t>;
 
 static_assert(std::endian::native == std::endian::little, "the hand encoder assumes little endian");
@@ -79,33 +77,21 @@ class Cdr {
 class RawEndpoints {
  public:
   RawEndpoints(const Participant& participant, const dds_topic_descriptor_t* descriptor,
-               const std::string& ros_topic, bool best_effort) {
-    dds_qos_t* qos = dds_create_qos();
-    dds_qset_reliability(qos, best_effort ? DDS_RELIABILITY_BEST_EFFORT : DDS_RELIABILITY_RELIABLE,
-                         DDS_MSECS(100));
-    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
-    topic_ = dds_create_topic(participant.handle(), descriptor, dds_topic_name(ros_topic).c_str(),
-                              nullptr, nullptr);
-    reader_ = dds_create_reader(participant.handle(), topic_, qos, nullptr);
-    writer_ = dds_create_writer(participant.handle(), topic_, qos, nullptr);
-    dds_delete_qos(qos);
-  }
+               const std::string& ros_topic, bool best_effort)
+      : raw_(participant, descriptor, ros_topic, best_effort, true) {}
   ~RawEndpoints() {
     if (last_ != nullptr) ddsi_serdata_unref(last_);
-    dds_delete(writer_);
-    dds_delete(reader_);
-    dds_delete(topic_);
   }
   RawEndpoints(const RawEndpoints&) = delete;
   RawEndpoints& operator=(const RawEndpoints&) = delete;
-  [[nodiscard]] bool created() const { return topic_ > 0 && reader_ > 0 && writer_ > 0; }
+  [[nodiscard]] bool created() const { return raw_.created(true); }
 
   /// The serialized bytes (encapsulation header included) of the next sample, within 5 s.
   std::optional<Bytes> take_bytes() {
     ddsi_serdata* serdata = nullptr;
     dds_sample_info_t info;
     const bool got = wait_until([&] {
-      return dds_takecdr(reader_, &serdata, 1, &info, DDS_ANY_STATE) > 0 && info.valid_data;
+      return dds_takecdr(raw_.reader(), &serdata, 1, &info, DDS_ANY_STATE) > 0 && info.valid_data;
     });
     if (!got) return std::nullopt;
     if (last_ != nullptr) ddsi_serdata_unref(last_);
@@ -123,13 +109,11 @@ class RawEndpoints {
     iov.iov_len = static_cast<decltype(iov.iov_len)>(bytes.size());
     ddsi_serdata* serdata = ddsi_serdata_from_ser_iov(last_->type, SDK_DATA, 1, &iov, bytes.size());
     if (serdata == nullptr) return false;
-    return dds_writecdr(writer_, serdata) == DDS_RETCODE_OK;  // consumes the reference
+    return dds_writecdr(raw_.writer(), serdata) == DDS_RETCODE_OK;  // consumes the reference
   }
 
  private:
-  dds_entity_t topic_ = 0;
-  dds_entity_t reader_ = 0;
-  dds_entity_t writer_ = 0;
+  RawTopic raw_;
   ddsi_serdata* last_ = nullptr;
 };
 

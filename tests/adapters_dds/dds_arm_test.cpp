@@ -24,10 +24,7 @@ namespace {
 using namespace std::chrono_literals;
 using adapters::CommandStatus;
 using adapters::ReadStatus;
-using testing::ensure_loopback_config;
-using testing::test_domain;
-using testing::unique_topic;
-using testing::wait_until;
+using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 
 /// `T` is `target`: position to 1e-6 mm and orientation to 1e-9 (the wrist turns after the
 /// position is reached, so both are needed).

@@ -27,10 +27,7 @@ namespace {
 using namespace std::chrono_literals;
 using adapters::ReadStatus;
 using adapters::SteadyClock;
-using testing::ensure_loopback_config;
-using testing::test_domain;
-using testing::unique_topic;
-using testing::wait_until;
+using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 
 TEST(GuidanceOptions, Checked) {
   GuidanceOptions o;

@@ -26,10 +26,7 @@ using namespace std::chrono_literals;
 using adapters::CommandStatus;
 using adapters::ReadStatus;
 using adapters::SteadyClock;
-using testing::ensure_loopback_config;
-using testing::test_domain;
-using testing::unique_topic;
-using testing::wait_until;
+using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 
 /// The master of these tests: a general pose and velocity, so that units and frames show.
 std::shared_ptr<testing::FakeHaptic> make_master() {

@@ -35,11 +35,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
-using testing::Child;
-using testing::cli_path;
-using testing::ensure_loopback_config;
-using testing::test_domain;
-using testing::wait_until;
+using namespace testing;  // dds_test_env.hpp and child_process.hpp: processes, loopback, waiting
 
 /// The run's length from ONLINESURG_NODE_TEST_SECONDS; 0 when unset (the test is then skipped:
 /// the CTest entry adapters_dds.multi_process sets it, so that the discovered copy does not run

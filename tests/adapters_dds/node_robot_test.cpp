@@ -36,11 +36,7 @@ using namespace std::chrono_literals;
 using adapters::CommandStatus;
 using adapters::ReadStatus;
 using adapters::SteadyClock;
-using testing::Child;
-using testing::cli_path;
-using testing::ensure_loopback_config;
-using testing::test_domain;
-using testing::wait_until;
+using namespace testing;  // dds_test_env.hpp and child_process.hpp: processes, loopback, waiting
 
 /// The node's start pose (tools/node_commands.cpp, home_position).
 /// `T` is `target`: position to 1e-6 mm and orientation to 1e-9 (the wrist turns after the

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "adapters_dds/dds_test_env.hpp"
+#include "adapters_dds/raw_topic.hpp"
 #include "crtk_msgs.h"
 #include "geometry_msgs.h"
 #include "onlinesurg/core/error.hpp"
@@ -20,10 +21,7 @@
 namespace onlinesurg::adapters_dds {
 namespace {
 
-using testing::ensure_loopback_config;
-using testing::test_domain;
-using testing::unique_topic;
-using testing::wait_until;
+using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 
 TEST(DdsTopicName, RosMangling) {
   EXPECT_EQ(dds_topic_name("/PSM1/measured_cp"), "rt/PSM1/measured_cp");
@@ -96,27 +94,14 @@ struct Counter {
 class RawWriter {
  public:
   RawWriter(const Participant& participant, const dds_topic_descriptor_t* descriptor,
-            const std::string& ros_topic, bool best_effort = false) {
-    dds_qos_t* qos = dds_create_qos();
-    dds_qset_reliability(qos, best_effort ? DDS_RELIABILITY_BEST_EFFORT : DDS_RELIABILITY_RELIABLE,
-                         DDS_MSECS(100));
-    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
-    topic_ = dds_create_topic(participant.handle(), descriptor, dds_topic_name(ros_topic).c_str(),
-                              nullptr, nullptr);
-    writer_ = dds_create_writer(participant.handle(), topic_, qos, nullptr);
-    dds_delete_qos(qos);
+            const std::string& ros_topic, bool best_effort = false)
+      : raw_(participant, descriptor, ros_topic, best_effort, false) {}
+  bool write(const void* sample) {
+    return raw_.writer() > 0 && dds_write(raw_.writer(), sample) == 0;
   }
-  ~RawWriter() {
-    dds_delete(writer_);
-    dds_delete(topic_);
-  }
-  RawWriter(const RawWriter&) = delete;
-  RawWriter& operator=(const RawWriter&) = delete;
-  bool write(const void* sample) { return writer_ > 0 && dds_write(writer_, sample) == 0; }
 
  private:
-  dds_entity_t topic_ = 0;
-  dds_entity_t writer_ = 0;
+  RawTopic raw_;
 };
 
 class DdsTransport : public ::testing::Test {

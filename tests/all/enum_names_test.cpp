@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "onlinesurg/camera/distortion.hpp"
 #include "onlinesurg/control/cut_path_image.hpp"
 #include "onlinesurg/control/cut_simulation.hpp"
 #include "onlinesurg/control/gaze_simulation.hpp"
@@ -84,6 +85,13 @@ TEST(EnumNames, Core) {
       {{KalmanUpdateStatus::kOk, "ok"},
        {KalmanUpdateStatus::kRejectedNonFinite, "rejected_non_finite"},
        {KalmanUpdateStatus::kRejectedSingular, "rejected_singular"}});
+}
+
+TEST(EnumNames, Camera) {
+  using camera::UndistortStatus;
+  expect_vocabulary<UndistortStatus>({{UndistortStatus::kConverged, "converged"},
+                                      {UndistortStatus::kMaxIterations, "max_iterations"},
+                                      {UndistortStatus::kFailed, "failed"}});
 }
 
 TEST(EnumNames, Pattern) {

@@ -2,9 +2,7 @@
 # End-to-end test of `onlinesurg pattern generate|check|bound|decode`: usage BIN.
 set -u
 bin="$1"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "$0")/../cli/fail_lib.sh"
 json() {  # json FILE PYTHON-EXPRESSION-ON-j: fails unless the file is JSON and the expression holds
   python3 -c "import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if ($2) else 1)" "$1"
 }

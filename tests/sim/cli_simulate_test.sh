@@ -3,9 +3,7 @@
 set -u
 bin="$1"
 data="$2"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "$0")/../cli/fail_lib.sh"
 
 "$bin" simulate --help | grep -q -- "--projector-rotation" || fail "--help lacks options"
 

@@ -1,10 +1,6 @@
 # The `simulate` command end to end (exit codes, --json, outputs, bad input).
 if(ONLINESURG_BUILD_TOOLS)
-  add_test(NAME sim.cli_simulate
-           COMMAND ${CMAKE_COMMAND} -E env ONLINESURG_DATA_DIR=${PROJECT_SOURCE_DIR}/data
-                   bash ${CMAKE_CURRENT_SOURCE_DIR}/sim/cli_simulate_test.sh $<TARGET_FILE:onlinesurg_cli>
-                   ${PROJECT_SOURCE_DIR}/data)
-  set_tests_properties(sim.cli_simulate PROPERTIES LABELS sim)
+  add_cli_script_test(sim.cli_simulate sim/cli_simulate_test.sh PROPERTIES LABELS sim)
 endif()
 
 # The mesh readers are compared with assimp's import, which they replaced (issue 14); assimp is

@@ -3,9 +3,7 @@
 set -u
 bin="$1"
 data="$2"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "$0")/../cli/fail_lib.sh"
 
 "$bin" stereo --help | grep -q -- "--pattern" || fail "--help lacks --pattern"
 "$bin" simulate --scene tissue --distance 8 -o "$tmp/sim" -q >/dev/null || fail "simulate failed"

@@ -8,10 +8,6 @@ if(ONLINESURG_BUILD_TOOLS)
   if(CMAKE_CXX_FLAGS MATCHES "fsanitize=address")
     set(stereo_cli_sanitized 1)
   endif()
-  add_test(NAME stereo.cli_stereo
-           COMMAND ${CMAKE_COMMAND} -E env ONLINESURG_DATA_DIR=${PROJECT_SOURCE_DIR}/data
-                   ONLINESURG_SANITIZED=${stereo_cli_sanitized}
-                   bash ${CMAKE_CURRENT_SOURCE_DIR}/stereo/cli_stereo_test.sh $<TARGET_FILE:onlinesurg_cli>
-                   ${PROJECT_SOURCE_DIR}/data)
-  set_tests_properties(stereo.cli_stereo PROPERTIES LABELS stereo)
+  add_cli_script_test(stereo.cli_stereo stereo/cli_stereo_test.sh
+                      ENV ONLINESURG_SANITIZED=${stereo_cli_sanitized} PROPERTIES LABELS stereo)
 endif()

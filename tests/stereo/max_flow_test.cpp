@@ -137,21 +137,28 @@ TEST(GridMaxFlow, EqualsBruteForceMinimumCutAndIsReusable) {
   }
 }
 
-TEST(GridMaxFlow, EqualsGenericMaxFlowOnLargerGrids) {
-  std::mt19937 rng(12);
+/// Six random grids growing from w0 x h0 by (dw, dh): the grid solver's flow with `side` equals the
+/// generic solver's, and the cut it reports has that capacity.
+void expect_grid_flow_equals_generic(unsigned seed, int w0, int dw, int h0, int dh,
+                                     MinCutSide side) {
+  std::mt19937 rng(seed);
   for (int trial = 0; trial < 6; ++trial) {
-    const int w = 37 + 11 * trial, h = 23 + 5 * trial;
+    const int w = w0 + dw * trial, h = h0 + dh * trial;
     const RandomGrid g = random_grid(w, h, rng);
     GridMaxFlow grid(w, h);
     MaxFlow generic(w * h);
     load(g, grid);
     load(g, generic);
     const int64_t flow = generic.solve();
-    ASSERT_EQ(grid.solve(), flow) << "trial " << trial;
+    ASSERT_EQ(grid.solve(side), flow) << "trial " << trial;
     std::vector<bool> sink(static_cast<size_t>(w) * h);
     for (int i = 0; i < w * h; ++i) sink[static_cast<size_t>(i)] = !grid.source_side(i);
     EXPECT_EQ(grid_cut(g, sink), flow) << "trial " << trial;
   }
+}
+
+TEST(GridMaxFlow, EqualsGenericMaxFlowOnLargerGrids) {
+  expect_grid_flow_equals_generic(12, 37, 11, 23, 5, MinCutSide::kSourceReachable);
 }
 
 TEST(GridMaxFlow, BothCutSidesAreTheExtremeMinimumCutsOfBruteForce) {
@@ -191,20 +198,7 @@ TEST(GridMaxFlow, BothCutSidesAreTheExtremeMinimumCutsOfBruteForce) {
 }
 
 TEST(GridMaxFlow, SinkTreeOnlySolveEqualsTheGenericFlowOnLargerGrids) {
-  std::mt19937 rng(22);
-  for (int trial = 0; trial < 6; ++trial) {
-    const int w = 41 + 9 * trial, h = 29 + 7 * trial;
-    const RandomGrid g = random_grid(w, h, rng);
-    GridMaxFlow grid(w, h);
-    MaxFlow generic(w * h);
-    load(g, grid);
-    load(g, generic);
-    const int64_t flow = generic.solve();
-    ASSERT_EQ(grid.solve(MinCutSide::kSinkReaching), flow) << "trial " << trial;
-    std::vector<bool> sink(static_cast<size_t>(w) * h);
-    for (int i = 0; i < w * h; ++i) sink[static_cast<size_t>(i)] = !grid.source_side(i);
-    EXPECT_EQ(grid_cut(g, sink), flow) << "trial " << trial;
-  }
+  expect_grid_flow_equals_generic(22, 41, 9, 29, 7, MinCutSide::kSinkReaching);
 }
 
 TEST(GridMaxFlow, RejectsArcsOffTheGrid) {

@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "onlinesurg/testing/images.hpp"
+
 namespace onlinesurg::stereo::test {
 
 inline constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
@@ -19,17 +21,10 @@ inline cv::Mat row(std::initializer_list<float> v) {
   return m;
 }
 
-/// Smooth random texture (blurred uniform noise), CV_8UC1.
+/// Smooth random texture (blurred uniform noise, testing::smooth_noise), CV_8UC1.
 inline cv::Mat texture(int w, int h, unsigned seed, double blur = 1.0) {
-  cv::Mat noise(h, w, CV_32F);
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(0.f, 255.f);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) noise.at<float>(y, x) = u(rng);
-  if (blur > 0) cv::GaussianBlur(noise, noise, cv::Size(0, 0), blur);
   cv::Mat out;
-  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
-  noise.convertTo(out, CV_8U);
+  testing::smooth_noise(w, h, seed, blur).convertTo(out, CV_8U);
   return out;
 }
 

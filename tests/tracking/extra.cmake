@@ -1,6 +1,4 @@
 # The `track` commands end to end (exit codes, --json, outputs, bad input).
 if(ONLINESURG_BUILD_TOOLS AND TARGET onlinesurg_cli)
-  add_test(NAME tracking.cli_end_to_end
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tracking/cli_test.sh $<TARGET_FILE:onlinesurg_cli>)
-  set_tests_properties(tracking.cli_end_to_end PROPERTIES LABELS tracking)
+  add_cli_script_test(tracking.cli_end_to_end tracking/cli_test.sh PROPERTIES LABELS tracking)
 endif()

@@ -61,6 +61,14 @@ SequenceRun run(const SyntheticSequence& seq) {
   return run(seq, tracker);
 }
 
+/// The first frame of [last, last + 5] (within the sequence) the run tracked well, or -1.
+int recovery_frame(const SequenceRun& r, int last, int frames) {
+  for (int i = last; i < std::min(frames, last + 6); ++i) {
+    if (r.results[static_cast<std::size_t>(i)].good()) return i;
+  }
+  return -1;
+}
+
 class TrackerSequence : public ::testing::TestWithParam<ShaftColor> {};
 
 TEST_P(TrackerSequence, TipErrorSmallAndRecoversAfterOcclusionAndExit) {
@@ -79,13 +87,7 @@ TEST_P(TrackerSequence, TipErrorSmallAndRecoversAfterOcclusionAndExit) {
   for (const auto& [first, last] : gaps) {
     EXPECT_FALSE(r.results[static_cast<std::size_t>(first)].good()) << "frame " << first;
     if (last >= seq.size()) continue;
-    int recovered = -1;
-    for (int i = last; i < std::min(seq.size(), last + 6); ++i) {
-      if (r.results[static_cast<std::size_t>(i)].good()) {
-        recovered = i;
-        break;
-      }
-    }
+    const int recovered = recovery_frame(r, last, seq.size());
     EXPECT_GE(recovered, 0) << "no recovery after frame " << last;
     EXPECT_LE(recovered - last, 5);
   }
@@ -124,13 +126,7 @@ TEST(TrackerJointSpace, EndsMuchCloserToTrueTipThanKinematicsAndOctreeLearnsOffs
   // Recovery after the occlusion and the exit within 5 frames, as in the image-space model.
   for (const auto& [first, last] : seq.invisible_intervals()) {
     if (last >= seq.size()) continue;
-    int recovered = -1;
-    for (int i = last; i < std::min(seq.size(), last + 6); ++i) {
-      if (r.results[static_cast<std::size_t>(i)].good()) {
-        recovered = i;
-        break;
-      }
-    }
+    const int recovered = recovery_frame(r, last, seq.size());
     EXPECT_GE(recovered, 0) << "no recovery after frame " << last;
   }
   // The octree of the run recalls, at a frame's predicted position, the true kinematic error

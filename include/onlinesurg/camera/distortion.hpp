@@ -11,6 +11,8 @@
 #include <span>
 #include <string>
 
+#include "onlinesurg/core/enum_names.hpp"
+
 namespace onlinesurg::camera {
 
 /// Radial (k1, k2, k3) and tangential (p1, p2) coefficients, OpenCV order.
@@ -68,6 +70,11 @@ enum class UndistortStatus {
   kMaxIterations,  ///< iterations ran out; `point` is the best iterate and `residual` says how good
   kFailed,  ///< non-finite input or iterate, or a singular Jacobian (outside the invertible region)
 };
+
+/// The status as one snake_case word (CONTRIBUTING.md, "Result vocabulary").
+[[nodiscard]] constexpr const char* to_string(UndistortStatus status) {
+  return enum_name(status, {"converged", "max_iterations", "failed"});
+}
 
 struct UndistortResult {
   Eigen::Vector2d point = Eigen::Vector2d::Zero();  ///< undistorted normalised coordinates

@@ -121,6 +121,18 @@ struct DdsArm::Impl {
                ? adapters::Readiness::kReady
                : adapters::Readiness::kNotEnabled;
   }
+  /// The guard's decision on a Cartesian command (`check`: check_pose, check_twist) under the
+  /// lock; when accepted, `stamp` is its ROS stamp.
+  template <typename Command>
+  CommandStatus admit(const Command& command,
+                      CommandStatus (adapters::CommandGuard::*check)(const Command&,
+                                                                     adapters::Readiness),
+                      Time& stamp) {
+    const std::scoped_lock lock(mutex);
+    const CommandStatus status = (guard.*check)(command, readiness());
+    if (status == CommandStatus::kAccepted) stamp = ros_time(command.stamp, ClockPair::now());
+    return status;
+  }
   /// Counts a command the guard accepted that could not be sent (nobody subscribes its topic,
   /// e.g. the device's reader has not been discovered yet, or the write failed).
   CommandStatus published(bool ok) {
@@ -214,12 +226,8 @@ CommandStatus DdsArm::servo_jp(const adapters::JointCommand& command) {
 CommandStatus DdsArm::servo_cp(const adapters::PoseCommand& command) {
   Impl& s = *impl_;
   Time stamp;
-  {
-    const std::scoped_lock lock(s.mutex);
-    const CommandStatus status = s.guard.check_pose(command, s.readiness());
-    if (status != CommandStatus::kAccepted) return status;
-    stamp = ros_time(command.stamp, ClockPair::now());
-  }
+  const CommandStatus status = s.admit(command, &adapters::CommandGuard::check_pose, stamp);
+  if (status != CommandStatus::kAccepted) return status;
   return s.published(s.proxy->servo_cp_readers() > 0 &&
                      s.proxy->servo_cp(pose_to_ros(command.value), stamp, s.options.frame_id));
 }
@@ -227,12 +235,8 @@ CommandStatus DdsArm::servo_cp(const adapters::PoseCommand& command) {
 CommandStatus DdsArm::servo_cv(const adapters::TwistCommand& command) {
   Impl& s = *impl_;
   Time stamp;
-  {
-    const std::scoped_lock lock(s.mutex);
-    const CommandStatus status = s.guard.check_twist(command, s.readiness());
-    if (status != CommandStatus::kAccepted) return status;
-    stamp = ros_time(command.stamp, ClockPair::now());
-  }
+  const CommandStatus status = s.admit(command, &adapters::CommandGuard::check_twist, stamp);
+  if (status != CommandStatus::kAccepted) return status;
   return s.published(s.proxy->servo_cv_readers() > 0 &&
                      s.proxy->servo_cv(twist_to_ros(command.value), stamp, s.options.frame_id));
 }

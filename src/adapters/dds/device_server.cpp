@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <atomic>
-#include <condition_variable>
 #include <mutex>
 #include <stop_token>
 #include <thread>
 
 #include "onlinesurg/adapters/dds/units.hpp"
 #include "onlinesurg/core/error.hpp"
+#include "periodic.hpp"
 
 namespace onlinesurg::adapters_dds {
 namespace {
@@ -115,19 +115,7 @@ struct DeviceServer::Impl {
   }
 
   void run(const std::stop_token& stop, DeviceServer& self) {
-    const auto period = std::chrono::duration_cast<adapters::Duration>(
-        std::chrono::duration<double>(1.0 / options.rate_hz));
-    std::mutex m;
-    std::condition_variable_any cv;
-    auto next = adapters::SteadyClock::now();
-    while (!stop.stop_requested()) {
-      (void)self.publish_once();
-      next += period;
-      const auto now = adapters::SteadyClock::now();
-      if (next < now) next = now;  // overrun (a loaded machine): no burst to catch up
-      std::unique_lock lock(m);
-      cv.wait_until(lock, stop, next, [] { return false; });
-    }
+    run_at_rate(stop, options.rate_hz, [&self] { (void)self.publish_once(); });
   }
 };
 

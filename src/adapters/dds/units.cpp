@@ -26,6 +26,17 @@ Eigen::VectorXd scale_where(const Eigen::VectorXd& v, const std::vector<bool>& s
 
 std::int64_t nanoseconds(std::chrono::nanoseconds d) { return d.count(); }
 
+/// `v` with its three entries from `first` (the part measured in lengths: a twist's linear
+/// velocity, a wrench's torque) converted from mm to m (`to_metres`) or back.
+Vector6d metres_in(Vector6d v, int first, bool to_metres) {
+  if (to_metres) {
+    v.segment<3>(first) /= kMillimetresPerMetre;
+  } else {
+    v.segment<3>(first) *= kMillimetresPerMetre;
+  }
+  return v;
+}
+
 }  // namespace
 
 Eigen::Isometry3d pose_to_ros(const Eigen::Isometry3d& T_mm) {
@@ -40,29 +51,10 @@ Eigen::Isometry3d pose_from_ros(const Eigen::Isometry3d& T_m) {
   return T;
 }
 
-Vector6d twist_to_ros(const Vector6d& twist_mm) {
-  Vector6d t = twist_mm;
-  t.head<3>() /= kMillimetresPerMetre;
-  return t;
-}
-
-Vector6d twist_from_ros(const Vector6d& twist_m) {
-  Vector6d t = twist_m;
-  t.head<3>() *= kMillimetresPerMetre;
-  return t;
-}
-
-Vector6d wrench_to_ros(const Vector6d& wrench_nmm) {
-  Vector6d w = wrench_nmm;
-  w.tail<3>() /= kMillimetresPerMetre;
-  return w;
-}
-
-Vector6d wrench_from_ros(const Vector6d& wrench_nm) {
-  Vector6d w = wrench_nm;
-  w.tail<3>() *= kMillimetresPerMetre;
-  return w;
-}
+Vector6d twist_to_ros(const Vector6d& twist_mm) { return metres_in(twist_mm, 0, true); }
+Vector6d twist_from_ros(const Vector6d& twist_m) { return metres_in(twist_m, 0, false); }
+Vector6d wrench_to_ros(const Vector6d& wrench_nmm) { return metres_in(wrench_nmm, 3, true); }
+Vector6d wrench_from_ros(const Vector6d& wrench_nm) { return metres_in(wrench_nm, 3, false); }
 
 Eigen::VectorXd joints_to_ros(const Eigen::VectorXd& q, const std::vector<bool>& prismatic) {
   return scale_where(q, prismatic, true, kMetresPerMillimetre);

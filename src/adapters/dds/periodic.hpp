@@ -1,0 +1,32 @@
+#pragma once
+/// Private: the publishing loop of the device servers.
+
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <stop_token>
+
+#include "onlinesurg/adapters/types.hpp"
+
+namespace onlinesurg::adapters_dds {
+
+/// Calls `tick` at `rate_hz` until `stop` is requested (which also ends the wait at once). After an
+/// overrun (a loaded machine) the next tick is now: no burst of ticks to catch up.
+template <typename Tick>
+void run_at_rate(const std::stop_token& stop, double rate_hz, Tick&& tick) {
+  const auto period =
+      std::chrono::duration_cast<adapters::Duration>(std::chrono::duration<double>(1.0 / rate_hz));
+  std::mutex m;
+  std::condition_variable_any wake;
+  auto next = adapters::SteadyClock::now();
+  while (!stop.stop_requested()) {
+    tick();
+    next += period;
+    const auto now = adapters::SteadyClock::now();
+    if (next < now) next = now;
+    std::unique_lock lock(m);
+    wake.wait_until(lock, stop, next, [] { return false; });
+  }
+}
+
+}  // namespace onlinesurg::adapters_dds
