@@ -1,5 +1,6 @@
-/// `node robot`: one module of the system as a process on DDS (issue 12, "Processes"), as the
-/// dissertation's modules ran (Sec. 5.2.4). Built when onlinesurg::adapters_dds is.
+/// `node robot`, `node guide`, `node track`: one module of the system as a process on DDS (issue
+/// 12, "Processes"), as the dissertation's modules ran (Sec. 5.2.4). Built when
+/// onlinesurg::adapters_dds is.
 #include <signal.h>
 
 #include <atomic>
@@ -12,6 +13,8 @@
 #include "onlinesurg/adapters/dds/device_server.hpp"
 #include "onlinesurg/adapters/dds/guidance.hpp"
 #include "onlinesurg/adapters/dds/haptic.hpp"
+#include "onlinesurg/adapters/dds/laparoscope.hpp"
+#include "onlinesurg/adapters/dds/tracking.hpp"
 #include "onlinesurg/adapters/simulated_arm.hpp"
 #include "onlinesurg/adapters/simulated_devices.hpp"
 #include "onlinesurg/core/error.hpp"
@@ -40,6 +43,9 @@ struct RobotArgs {
   double rate_hz = adapters_dds::DeviceServerOptions{}.rate_hz;
   std::string haptic;  ///< empty: no master served
   double haptic_rate_hz = adapters_dds::HapticServerOptions{}.rate_hz;
+  std::string laparoscope;  ///< empty: no laparoscope arm, no frames
+  double camera_rate_hz = adapters_dds::LaparoscopeServerOptions{}.rate_hz;
+  std::string image_topic;  ///< empty: /<laparoscope>/left/image_raw
   double duration_s = 0.0;
   unsigned domain = 0;
 };
@@ -98,15 +104,75 @@ nlohmann::json haptic_json(const adapters_dds::HapticServer& server,
           {"device_counters", counters_json(device.command_counters())}};
 }
 
+/// The served instrument arm: the six-axis arm at its home pose, or, with a laparoscope, the
+/// rig's instrument arm (the flange carries the needle driver's mount) at the rig's home joints.
+std::shared_ptr<adapters::SimulatedArm> robot_arm(const RobotArgs& a,
+                                                  const adapters_dds::LaparoscopeRig* rig) {
+  adapters::SimulatedArmOptions arm_options;
+  arm_options.name = a.arm;
+  arm_options.initial_position = rig ? rig->options().arm_home : home_position();
+  return std::make_shared<adapters::SimulatedArm>(
+      rig ? rig->robot().instrument_arm() : robot::six_axis_arm(), arm_options);
+}
+
+std::string image_topic(const RobotArgs& a) {
+  return a.image_topic.empty() ? "/" + a.laparoscope + "/left/image_raw" : a.image_topic;
+}
+
+/// `node robot --laparoscope ECM`: the camera arm served as ECM and the frames it sees.
+struct LaparoscopeNode {
+  std::shared_ptr<adapters::SimulatedArm> arm;
+  std::unique_ptr<adapters_dds::DeviceServer> server;
+  std::unique_ptr<adapters_dds::LaparoscopeServer> images;
+};
+
+LaparoscopeNode start_laparoscope(const adapters_dds::Participant& participant,
+                                  std::shared_ptr<const adapters_dds::LaparoscopeRig> rig,
+                                  std::shared_ptr<adapters::SimulatedArm> instrument,
+                                  const RobotArgs& a) {
+  LaparoscopeNode node;
+  adapters::SimulatedArmOptions o;
+  o.name = a.laparoscope;
+  o.initial_position = rig->options().camera_home;
+  node.arm = std::make_shared<adapters::SimulatedArm>(rig->robot().camera_arm(), o);
+  adapters_dds::DeviceServerOptions s;
+  s.arm = a.laparoscope;
+  s.rate_hz = a.rate_hz;
+  node.server = std::make_unique<adapters_dds::DeviceServer>(participant, node.arm, s);
+  adapters_dds::LaparoscopeServerOptions l;
+  l.image_topic = image_topic(a);
+  l.rate_hz = a.camera_rate_hz;
+  l.frame_id = a.laparoscope;
+  check_options(l, "node robot");
+  node.images = std::make_unique<adapters_dds::LaparoscopeServer>(
+      participant, std::move(rig), std::move(instrument), node.arm, l);
+  return node;
+}
+
+nlohmann::json laparoscope_json(const RobotArgs& a, const LaparoscopeNode& node) {
+  const adapters_dds::LaparoscopeServerStats l = node.images->stats();
+  const adapters_dds::DeviceServerStats s = node.server->stats();
+  return {{"name", a.laparoscope},
+          {"image_topic", image_topic(a)},
+          {"camera_rate_hz", a.camera_rate_hz},
+          {"frames_published", l.published},
+          {"frames_skipped", l.skipped},
+          {"render_ms_mean", l.published > 0 ? 1e3 * l.render_seconds / l.published : 0.0},
+          {"published", s.published},
+          {"commands_executed", s.executed},
+          {"commands_refused", s.refused}};
+}
+
 void run_robot(const Context& context, const RobotArgs& a) {
   check_argument(a.rate_hz > 0.0, "--rate-hz must be > 0, got ", a.rate_hz);
   check_argument(a.haptic_rate_hz > 0.0, "--haptic-rate-hz must be > 0, got ", a.haptic_rate_hz);
   check_argument(std::isfinite(a.duration_s) && a.duration_s >= 0.0,
                  "--duration-s must be >= 0 (0 = until SIGINT/SIGTERM), got ", a.duration_s);
-  adapters::SimulatedArmOptions arm_options;
-  arm_options.name = a.arm;
-  arm_options.initial_position = home_position();
-  auto arm = std::make_shared<adapters::SimulatedArm>(robot::six_axis_arm(), arm_options);
+  check_argument(a.camera_rate_hz > 0.0 && a.camera_rate_hz <= 100.0,
+                 "--camera-rate-hz must be in (0, 100], got ", a.camera_rate_hz);
+  std::shared_ptr<const adapters_dds::LaparoscopeRig> rig;
+  if (!a.laparoscope.empty()) rig = std::make_shared<const adapters_dds::LaparoscopeRig>();
+  auto arm = robot_arm(a, rig.get());
   adapters_dds::DeviceServerOptions options;
   options.arm = a.arm;
   options.rate_hz = a.rate_hz;
@@ -121,6 +187,8 @@ void run_robot(const Context& context, const RobotArgs& a) {
     h.rate_hz = a.haptic_rate_hz;
     haptic = std::make_unique<adapters_dds::HapticServer>(participant, master, h);
   }
+  LaparoscopeNode laparoscope;
+  if (rig) laparoscope = start_laparoscope(participant, rig, arm, a);
   if (!context.quiet)
     std::fprintf(stderr,
                  "node robot: simulated six-axis arm on /%s/{measured_js,measured_cp,measured_cv,"
@@ -133,10 +201,16 @@ void run_robot(const Context& context, const RobotArgs& a) {
                  "node robot: simulated haptic master on /%s/{measured_cp,measured_cv} at %g Hz, "
                  "serving /%s/servo_cf\n",
                  a.haptic.c_str(), a.haptic_rate_hz, a.haptic.c_str());
+  if (!context.quiet && rig)
+    std::fprintf(stderr,
+                 "node robot: simulated laparoscope arm on /%s/{measured_js,measured_cp,...}, its "
+                 "frames on %s at %g Hz\n",
+                 a.laparoscope.c_str(), image_topic(a).c_str(), a.camera_rate_hz);
   const double ran_s = wait_for_stop(a.duration_s);
   // The master first: its publishing stops at once (a client's zero force depends on that
   // silence), while deleting DDS entities may take a while (~0.2 s seen for the arm's).
   if (haptic) haptic->stop();  // then its counts and the device's are one snapshot
+  if (laparoscope.images) laparoscope.images->stop();  // may wait for a frame being rendered
   const nlohmann::json haptic_result =
       haptic ? haptic_json(*haptic, *master) : nlohmann::json(nullptr);
   haptic.reset();
@@ -157,6 +231,7 @@ void run_robot(const Context& context, const RobotArgs& a) {
                              {"transport_refused", s.transport_refused}}},
                            {"arm_counters", counters_json(arm->command_counters())}};
   if (master) result["haptic"] = haptic_result;
+  if (rig) result["laparoscope"] = laparoscope_json(a, laparoscope);
   emit(context, result, [&] {
     std::printf(
         "node robot %s: %.1f s, %llu samples published; commands executed %llu, refused "
@@ -276,6 +351,102 @@ void add_guide_command(CLI::App& group, Context& context) {
   guide->callback([args, &context] { run_guide(context, *args); });
 }
 
+struct TrackArgs {
+  std::string arm = "PSM1";
+  std::string laparoscope = "ECM";
+  std::string image_topic;  ///< empty: /<laparoscope>/left/image_raw
+  std::string tool_topic;   ///< empty: /<arm>/tool_cp
+  double max_joint_skew_ms = 50.0;
+  bool publish_untrusted = false;
+  double duration_s = 0.0;
+  unsigned domain = 0;
+};
+
+adapters_dds::TrackingNodeOptions tracking_options(const TrackArgs& a) {
+  check_argument(std::isfinite(a.duration_s) && a.duration_s >= 0.0,
+                 "--duration-s must be >= 0 (0 = until SIGINT/SIGTERM), got ", a.duration_s);
+  check_argument(std::isfinite(a.max_joint_skew_ms), "--max-joint-skew-ms must be finite");
+  adapters_dds::TrackingNodeOptions o;
+  o.image_topic = a.image_topic.empty() ? "/" + a.laparoscope + "/left/image_raw" : a.image_topic;
+  o.arm_js_topic = "/" + a.arm + "/measured_js";
+  o.camera_js_topic = "/" + a.laparoscope + "/measured_js";
+  o.tool_topic = a.tool_topic.empty() ? "/" + a.arm + "/tool_cp" : a.tool_topic;
+  o.max_joint_skew = std::chrono::microseconds(std::llround(a.max_joint_skew_ms * 1e3));
+  o.duration = std::chrono::microseconds(std::llround(a.duration_s * 1e6));
+  o.publish_untrusted = a.publish_untrusted;
+  check_options(o, "node track");
+  return o;
+}
+
+nlohmann::json tracking_json(const adapters_dds::TrackingNodeOptions& o,
+                             const adapters_dds::TrackingResult& r) {
+  return {{"image_topic", o.image_topic},
+          {"arm_js_topic", o.arm_js_topic},
+          {"camera_js_topic", o.camera_js_topic},
+          {"tool_topic", o.tool_topic},
+          {"ran_s", r.ran_s},
+          {"stopped_by", g_stop_signal != 0 ? "signal" : "duration"},
+          {"frames_received", r.frames_received},
+          {"frames_processed", r.frames_processed},
+          {"frames_without_joints", r.frames_without_joints},
+          {"frames_tracked", r.frames_tracked},
+          {"frames_lost", r.frames_lost},
+          {"poses_published", r.poses_published},
+          {"joint_samples_refused", r.joint_samples_refused},
+          {"transport_refused", r.transport_refused},
+          {"mean_track_ms", r.mean_track_ms},
+          {"last_correction_px", r.last_correction_px},
+          {"last_status", r.last_status}};
+}
+
+void run_track(const Context& context, const TrackArgs& a) {
+  const adapters_dds::TrackingNodeOptions options = tracking_options(a);
+  install_stop_handlers();
+  const adapters_dds::Participant participant(a.domain);
+  adapters_dds::TrackingNode node(participant,
+                                  std::make_shared<const adapters_dds::LaparoscopeRig>(), options);
+  if (!context.quiet)
+    std::fprintf(stderr, "node track: frames from %s, joints from %s and %s, tool pose on %s\n",
+                 options.image_topic.c_str(), options.arm_js_topic.c_str(),
+                 options.camera_js_topic.c_str(), options.tool_topic.c_str());
+  const adapters_dds::TrackingResult r = node.run([] { return g_stop_signal != 0; });
+  emit(context, tracking_json(options, r), [&] {
+    std::printf(
+        "node track: %.1f s, %llu frames received, %llu tracked, %llu lost, %llu without joints; "
+        "%llu tool poses published (%.1f ms per frame)\n",
+        r.ran_s, static_cast<unsigned long long>(r.frames_received),
+        static_cast<unsigned long long>(r.frames_tracked),
+        static_cast<unsigned long long>(r.frames_lost),
+        static_cast<unsigned long long>(r.frames_without_joints),
+        static_cast<unsigned long long>(r.poses_published), r.mean_track_ms);
+  });
+}
+
+void add_track_command(CLI::App& group, Context& context) {
+  auto args = std::make_shared<TrackArgs>();
+  CLI::App* track = group.add_subcommand(
+      "track",
+      "The tracking node (Sec. 3.2.2): laparoscope frames (Image, sensor-data QoS) and both arms' "
+      "measured_js in, the tracked tool pose out (PoseStamped, camera frame, m), on the robot "
+      "description of `node robot --laparoscope` (the simulated rig). A frame without joint "
+      "readings within --max-joint-skew-ms is not tracked. Runs until SIGINT/SIGTERM (exit 0) "
+      "or --duration-s; prints what it tracked");
+  track->add_option("--arm", args->arm, "Instrument arm's namespace (PSM1, PSM2, …)");
+  track->add_option("--laparoscope", args->laparoscope, "Laparoscope arm's namespace (ECM)");
+  track->add_option("--image-topic", args->image_topic,
+                    "Frames (default /LAPAROSCOPE/left/image_raw)");
+  track->add_option("--tool-topic", args->tool_topic, "Tool pose out (default /ARM/tool_cp)");
+  track->add_option("--max-joint-skew-ms", args->max_joint_skew_ms,
+                    "Largest joint-to-frame stamp difference, ms (0, 10000]");
+  track->add_flag("--publish-untrusted", args->publish_untrusted,
+                  "Also publish the corrected prediction of frames the tracker lost");
+  track->add_option("--duration-s", args->duration_s, "Stop after this many seconds (0 = never)");
+  track->add_option("--domain", args->domain, "DDS domain (ROS_DOMAIN_ID)")
+      ->check(CLI::Range(0u, 232u));
+  add_json_flag(*track, context);
+  track->callback([args, &context] { run_track(context, *args); });
+}
+
 }  // namespace
 
 void add_node_commands(CLI::App& app, Context& context) {
@@ -296,12 +467,20 @@ void add_node_commands(CLI::App& app, Context& context) {
                     "Also serve a simulated haptic master (control's simulated operator) under "
                     "this name (MTMR, MTML): measured_cp, measured_cv, servo_cf");
   robot->add_option("--haptic-rate-hz", args->haptic_rate_hz, "Publishing rate of the master, Hz");
+  robot->add_option("--laparoscope", args->laparoscope,
+                    "Also serve a simulated laparoscope arm under this name (ECM) and publish "
+                    "the frames it sees of the instrument (rendered; the arm is then the "
+                    "tracking rig's six-axis arm carrying the needle driver)");
+  robot->add_option("--camera-rate-hz", args->camera_rate_hz, "Laparoscope frame rate, Hz");
+  robot->add_option("--image-topic", args->image_topic,
+                    "Topic of the frames (default /LAPAROSCOPE/left/image_raw)");
   robot->add_option("--duration-s", args->duration_s, "Stop after this many seconds (0 = never)");
   robot->add_option("--domain", args->domain, "DDS domain (ROS_DOMAIN_ID)")
       ->check(CLI::Range(0u, 232u));
   add_json_flag(*robot, context);
   robot->callback([args, &context] { run_robot(context, *args); });
   add_guide_command(*group, context);
+  add_track_command(*group, context);
 }
 
 }  // namespace onlinesurg::cli

@@ -32,3 +32,12 @@ if(TARGET onlinesurg_cli)
     LABELS "adapters_dds;multi_process" TIMEOUT 180 RUN_SERIAL TRUE
     ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml;ONLINESURG_NODE_TEST_SECONDS=10")
 endif()
+# The three-process test (node_track_test.cpp): robot server with its laparoscope, tracking node
+# and guidance node (on the tracked tool pose) for 10 s; alone (RUN_SERIAL), as the one above.
+if(TARGET onlinesurg_cli)
+  add_test(NAME adapters_dds.three_process
+           COMMAND $<TARGET_FILE:${target}> --gtest_filter=NodeTrackTest.*)
+  set_tests_properties(adapters_dds.three_process PROPERTIES
+    LABELS "adapters_dds;multi_process" TIMEOUT 240 RUN_SERIAL TRUE
+    ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml;ONLINESURG_NODE_TEST_SECONDS=10")
+endif()

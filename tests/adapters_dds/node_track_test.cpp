@@ -1,0 +1,177 @@
+// Multi-process (issue 12, Tests): the simulated robot server (`node robot --haptic
+// --laparoscope`: the PSM, the MTM, the ECM and its rendered frames), the tracking node (`node
+// track`: frames + both arms' measured_js in, the tool pose out) and the guidance node (`node
+// guide`, taking the tracking node's tool pose) as three processes on loopback UDP
+// (CYCLONEDDS_URI from CTest) for ONLINESURG_NODE_TEST_SECONDS (10 in the CTest entry
+// adapters_dds.three_process, label multi_process), this process listening to the tool pose and
+// to /MTM/servo_cf. The same checks as node_guide_test.cpp, with the tool pose now from vision:
+//  1. the guidance loop keeps 1 kHz (≥ 900 Hz measured, largest gap under 50 ms, p99 ≤ 5 ms)
+//     while the robot server renders and the tracking node tracks on the same machine;
+//  2. no command is executed past its timeout (the master's server executed only what its guard
+//     accepted; every refusal a stale one);
+//  3. SIGTERM to the robot server: the guidance node reports the disconnection and commands zero
+//     force within 50 ms of the signal (measured here), and only zero after that;
+//  and the chain carried vision: tool poses were tracked and published, the guide engaged on them.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "adapters_dds/child_process.hpp"
+#include "adapters_dds/dds_test_env.hpp"
+#include "onlinesurg/adapters/dds/transport.hpp"
+#include "onlinesurg/testing/temp_dir.hpp"
+
+namespace onlinesurg::adapters_dds {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+using testing::Child;
+using testing::cli_path;
+using testing::ensure_loopback_config;
+using testing::test_domain;
+using testing::wait_until;
+
+double run_seconds() {
+  const char* s = std::getenv("ONLINESURG_NODE_TEST_SECONDS");
+  return s != nullptr ? std::atof(s) : 0.0;
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+struct Wrench {
+  Clock::time_point at;
+  bool zero = false;
+};
+
+TEST(NodeTrackTest, RobotTrackingAndGuidanceAsThreeProcesses) {
+  const double seconds = run_seconds();
+  if (seconds <= 0.0)
+    GTEST_SKIP() << "run by ctest -L multi_process (adapters_dds.three_process sets "
+                    "ONLINESURG_NODE_TEST_SECONDS)";
+  if (cli_path().empty() || ::access(cli_path().c_str(), X_OK) != 0)
+    GTEST_SKIP() << "onlinesurg CLI not built: " << cli_path();
+  const Participant participant(((void)ensure_loopback_config(), test_domain()));
+  const std::string ns = "onlinesurg_track_" + std::to_string(::getpid());
+  const std::string arm = ns + "/PSM1", master = ns + "/MTMR", ecm = ns + "/ECM";
+  const std::string tool_topic = "/" + arm + "/tool_cp";
+  std::mutex mutex;
+  std::vector<Wrench> seen;
+  seen.reserve(static_cast<std::size_t>(seconds * 2000) + 40000);
+  std::size_t tool_poses = 0;
+  Subscriber<WrenchStamped> wrenches(participant, "/" + master + "/servo_cf",
+                                     [&](const WrenchStamped& m) {
+                                       const std::scoped_lock lock(mutex);
+                                       seen.push_back({Clock::now(), m.wrench.isZero()});
+                                     });
+  Subscriber<PoseStamped> tools(participant, tool_topic, [&](const PoseStamped&) {
+    const std::scoped_lock lock(mutex);
+    ++tool_poses;
+  });
+  const std::filesystem::path dir = onlinesurg::testing::make_temp_dir();
+  const std::string robot_out = (dir / "robot.json").string();
+  const std::string track_out = (dir / "track.json").string();
+  const std::string guide_out = (dir / "guide.json").string();
+  const std::string domain = std::to_string(test_domain());
+  // Frames at 2 Hz: a PAL render on one thread takes a few hundred ms, and the machine is shared.
+  Child robot({cli_path(), "-q", "node", "robot", "--arm", arm, "--haptic", master, "--laparoscope",
+               ecm, "--camera-rate-hz", "2", "--domain", domain, "--duration-s", "600", "--json"},
+              robot_out);
+  ASSERT_GT(robot.pid(), 0);
+  Child track({cli_path(), "-q", "node", "track", "--arm", arm, "--laparoscope", ecm, "--domain",
+               domain, "--duration-s", "600", "--json"},
+              track_out);
+  ASSERT_GT(track.pid(), 0);
+  Child guide({cli_path(), "-q", "node", "guide", "--tool-topic", tool_topic, "--master", master,
+               "--domain", domain, "--duration-s", "600", "--json"},
+              guide_out);
+  ASSERT_GT(guide.pid(), 0);
+  const auto forces = [&] {
+    const std::scoped_lock lock(mutex);
+    return std::count_if(seen.begin(), seen.end(), [](const Wrench& w) { return !w.zero; });
+  };
+  ASSERT_TRUE(wait_until([&] { return forces() > 100; }, 90s))
+      << "no guide force arrived (tool poses seen: " << tool_poses << ")";
+  const auto started = Clock::now();
+  std::this_thread::sleep_until(started + std::chrono::duration<double>(seconds - 0.5));
+
+  robot.signal(SIGTERM);
+  const auto killed = Clock::now();
+  const auto robot_status = robot.wait(30s);
+  ASSERT_TRUE(robot_status.has_value() && WIFEXITED(*robot_status) &&
+              WEXITSTATUS(*robot_status) == 0);
+  std::this_thread::sleep_for(500ms);  // the guide sees the silence, sends zero for a while
+  guide.signal(SIGTERM);
+  track.signal(SIGTERM);
+  const auto guide_status = guide.wait(60s);
+  ASSERT_TRUE(guide_status.has_value() && WIFEXITED(*guide_status) &&
+              WEXITSTATUS(*guide_status) == 0);
+  const auto track_status = track.wait(60s);
+  ASSERT_TRUE(track_status.has_value() && WIFEXITED(*track_status) &&
+              WEXITSTATUS(*track_status) == 0);
+  std::vector<Wrench> all;
+  std::size_t poses = 0;
+  {
+    const std::scoped_lock lock(mutex);
+    all = seen;
+    poses = tool_poses;
+  }
+  const auto first_zero = std::find_if(all.begin(), all.end(),
+                                       [&](const Wrench& w) { return w.at > killed && w.zero; });
+  ASSERT_NE(first_zero, all.end()) << "no zero force after the robot server stopped";
+  const double kill_to_zero_ms =
+      std::chrono::duration<double, std::milli>(first_zero->at - killed).count();
+  const auto after = std::count_if(first_zero, all.end(), [](const Wrench& w) { return !w.zero; });
+
+  const nlohmann::json g = read_json(guide_out);
+  const nlohmann::json t = read_json(track_out);
+  const nlohmann::json r = read_json(robot_out);
+  std::printf(
+      "three processes: guide %.1f s at %.1f Hz (max gap %.2f ms, p99 %.2f ms), kill → zero "
+      "force %.1f ms; tracker %llu frames, %llu tracked, %llu poses (%.1f ms per frame); robot "
+      "%llu frames rendered (%.0f ms each)\n",
+      g["ran_s"].get<double>(), g["rate_hz"].get<double>(), g["max_gap_ms"].get<double>(),
+      g["p99_gap_ms"].get<double>(), kill_to_zero_ms,
+      t["frames_received"].get<unsigned long long>(), t["frames_tracked"].get<unsigned long long>(),
+      t["poses_published"].get<unsigned long long>(), t["mean_track_ms"].get<double>(),
+      r["laparoscope"]["frames_published"].get<unsigned long long>(),
+      r["laparoscope"]["render_ms_mean"].get<double>());
+  // 3. disconnection reported and zero force within 50 ms, and zero from then on.
+  EXPECT_LT(kill_to_zero_ms, 50.0);
+  EXPECT_EQ(after, 0) << "a non-zero force after the first zero";
+  EXPECT_GE(g["disconnections"].get<int>(), 1);
+  EXPECT_FALSE(g["link_ok_at_end"].get<bool>());
+  // Vision carried the chain: tracked poses reached the guide, which engaged on them.
+  EXPECT_TRUE(g["engaged"].get<bool>());
+  EXPECT_GE(t["poses_published"].get<std::uint64_t>(), 2u);
+  EXPECT_EQ(t["poses_published"].get<std::uint64_t>(), poses);
+  EXPECT_GE(g["tool_samples"].get<std::uint64_t>(), 2u);
+  EXPECT_EQ(t["transport_refused"], 0);
+  // 1. the loop's rate.
+  EXPECT_GE(g["rate_hz"].get<double>(), 900.0);
+  EXPECT_LE(g["rate_hz"].get<double>(), 1010.0);
+  EXPECT_LT(g["max_gap_ms"].get<double>(), 50.0);
+  EXPECT_LE(g["p99_gap_ms"].get<double>(), 5.0);
+  // 2. the master's server executed only what its guard accepted; every refusal a stale one.
+  const nlohmann::json& h = r["haptic"];
+  EXPECT_EQ(h["executed"], h["device_counters"]["accepted"]);
+  EXPECT_EQ(h["executed"].get<std::uint64_t>() + h["refused"].get<std::uint64_t>(),
+            h["servo_cf"].get<std::uint64_t>());
+  EXPECT_EQ(h["refused"], h["device_counters"]["stale"]);
+  EXPECT_EQ(h["transport_refused"], 0);
+  EXPECT_GT(h["executed"].get<std::uint64_t>(), static_cast<std::uint64_t>(900 * (seconds - 1)));
+}
+
+}  // namespace
+}  // namespace onlinesurg::adapters_dds

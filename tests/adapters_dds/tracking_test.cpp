@@ -1,0 +1,175 @@
+// TrackingNode in one process (Cyclone delivers locally): the test publishes both arms' joint
+// readings and the frames the rig renders at them (what `node robot --laparoscope` does), the
+// node tracks and publishes the tool pose. Reference: the renderer's truth — the jaw tip of the
+// posture it drew, in the camera frame — against the published position, for an arm that moves
+// between frames. Frames without joint readings near their stamp are not tracked; a JointState
+// of the wrong length is refused and counted.
+#include "onlinesurg/adapters/dds/tracking.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "adapters_dds/dds_test_env.hpp"
+#include "onlinesurg/adapters/dds/units.hpp"
+#include "onlinesurg/core/error.hpp"
+
+namespace onlinesurg::adapters_dds {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::ensure_loopback_config;
+using testing::test_domain;
+using testing::unique_topic;
+using testing::wait_until;
+
+TEST(TrackingNodeOptions, Checked) {
+  TrackingNodeOptions o;
+  std::string why;
+  EXPECT_TRUE(o.is_valid(&why)) << why;
+  EXPECT_EQ(o.image_topic, "/ECM/left/image_raw");
+  EXPECT_EQ(o.tool_topic, "/PSM1/tool_cp");
+  o.tool_topic = "PSM1/tool_cp";
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("tool_topic"), std::string::npos);
+  o = {};
+  o.camera_js_topic = "/ECM/1js";
+  EXPECT_FALSE(o.is_valid(nullptr));
+  o = {};
+  o.max_joint_skew = 0us;
+  EXPECT_FALSE(o.is_valid(nullptr));
+  o = {};
+  o.duration = -1us;
+  EXPECT_FALSE(o.is_valid(nullptr));
+  o = {};
+  o.tracker.correction_frames = 0;
+  EXPECT_FALSE(o.is_valid(nullptr));
+}
+
+struct ToolSample {
+  Time stamp;
+  Eigen::Vector3d position_mm;
+};
+
+class TrackingNodeTest : public ::testing::Test {
+ protected:
+  TrackingNodeTest() {
+    std::string ns = unique_topic("x");
+    ns = ns.substr(0, ns.size() - 2);  // "/onlinesurg_test_<pid>_<n>"
+    options_.image_topic = ns + "/ECM/left/image_raw";
+    options_.arm_js_topic = ns + "/PSM1/measured_js";
+    options_.camera_js_topic = ns + "/ECM/measured_js";
+    options_.tool_topic = ns + "/PSM1/tool_cp";
+    LaparoscopeRigOptions r;
+    r.render.threads = 2;
+    rig_ = std::make_shared<const LaparoscopeRig>(r);
+    node_ = std::make_unique<TrackingNode>(participant_, rig_, options_);
+    image_pub_ = std::make_unique<Publisher<Image>>(participant_, options_.image_topic);
+    arm_pub_ = std::make_unique<Publisher<JointState>>(participant_, options_.arm_js_topic);
+    camera_pub_ = std::make_unique<Publisher<JointState>>(participant_, options_.camera_js_topic);
+    tool_sub_ = std::make_unique<Subscriber<PoseStamped>>(
+        participant_, options_.tool_topic, [this](const PoseStamped& m) {
+          const std::scoped_lock lock(mutex_);
+          tools_.push_back({m.header.stamp, pose_from_ros(m.pose).translation()});
+        });
+    EXPECT_TRUE(wait_until([&] {
+      return image_pub_->matched_readers() > 0 && arm_pub_->matched_readers() > 0 &&
+             camera_pub_->matched_readers() > 0 && tool_sub_->matched_writers() > 0;
+    }));
+    loop_ = std::thread([this] { result_ = node_->run([this] { return stop_.load(); }); });
+  }
+  ~TrackingNodeTest() override { finish(); }
+
+  TrackingResult finish() {
+    stop_ = true;
+    if (loop_.joinable()) loop_.join();
+    return result_;
+  }
+  void publish_joints(JointState js, const Eigen::VectorXd& q, const Time& stamp,
+                      Publisher<JointState>& pub) {
+    js.header.stamp = stamp;
+    js.position = q;
+    ASSERT_TRUE(pub.publish(js));
+  }
+  std::size_t tools() {
+    const std::scoped_lock lock(mutex_);
+    return tools_.size();
+  }
+
+  const Participant participant_{((void)ensure_loopback_config(), test_domain())};
+  TrackingNodeOptions options_;
+  std::shared_ptr<const LaparoscopeRig> rig_;
+  std::unique_ptr<TrackingNode> node_;
+  std::unique_ptr<Publisher<Image>> image_pub_;
+  std::unique_ptr<Publisher<JointState>> arm_pub_, camera_pub_;
+  std::mutex mutex_;
+  std::vector<ToolSample> tools_;
+  std::unique_ptr<Subscriber<PoseStamped>> tool_sub_;
+  std::atomic<bool> stop_{false};
+  TrackingResult result_;
+  std::thread loop_;
+};
+
+TEST_F(TrackingNodeTest, PublishesTheTrackedToolWhereTheRendererDrewIt) {
+  const LaparoscopeRigOptions& o = rig_->options();
+  const Time t0 = Time::from_seconds(1000.0);
+  Image frame;
+  frame.header.frame_id = "ECM";
+  // A frame before any joint reading: not tracked, counted.
+  frame.header.stamp = t0;
+  frame.image = rig_->render(o.arm_home, o.camera_home, 0.0).image;
+  ASSERT_TRUE(image_pub_->publish(frame));
+  std::this_thread::sleep_for(300ms);
+  // A JointState of five joints: refused.
+  publish_joints({}, Eigen::VectorXd::Zero(5), t0, *arm_pub_);
+  constexpr int kFrames = 8;
+  std::vector<Eigen::Vector3d> truth;
+  for (int k = 0; k < kFrames; ++k) {
+    Eigen::VectorXd q_arm = o.arm_home;
+    q_arm(0) += 0.004 * k;  // the instrument sweeps across the view
+    q_arm(4) -= 0.003 * k;
+    const double t = 0.1 * (k + 1);
+    const Time stamp = Time::from_seconds(t0.seconds() + t);
+    publish_joints({}, q_arm, stamp, *arm_pub_);
+    publish_joints({}, o.camera_home, stamp, *camera_pub_);
+    const sim::LaparoscopeFrame f = rig_->render(q_arm, o.camera_home, t);
+    truth.push_back(f.truth.tip_mm);
+    frame.header.stamp = stamp;
+    frame.image = f.image;
+    std::this_thread::sleep_for(20ms);  // the readings first
+    ASSERT_TRUE(image_pub_->publish(frame));
+    // One frame at a time: the loop tracks the newest, and every frame is to be scored.
+    ASSERT_TRUE(wait_until([&] { return tools() >= static_cast<std::size_t>(k + 1); }, 10s) ||
+                k < 2)
+        << "frame " << k << " not published";
+  }
+  std::this_thread::sleep_for(200ms);
+  const TrackingResult r = finish();
+  std::printf("tracking node: %llu received, %llu tracked, %llu lost, %.1f ms per frame\n",
+              static_cast<unsigned long long>(r.frames_received),
+              static_cast<unsigned long long>(r.frames_tracked),
+              static_cast<unsigned long long>(r.frames_lost), r.mean_track_ms);
+  EXPECT_EQ(r.frames_received, kFrames + 1u);
+  EXPECT_EQ(r.frames_without_joints, 1u);
+  EXPECT_EQ(r.joint_samples_refused, 1u);
+  EXPECT_EQ(r.transport_refused, 0u);
+  EXPECT_GE(r.frames_tracked, kFrames - 2u) << "the first frames may initialise";
+  EXPECT_EQ(r.poses_published, r.frames_tracked);
+  const std::scoped_lock lock(mutex_);
+  ASSERT_EQ(tools_.size(), r.poses_published);
+  for (const ToolSample& s : tools_) {
+    const auto k = static_cast<std::size_t>(std::lround((s.stamp.seconds() - t0.seconds()) * 10));
+    ASSERT_GE(k, 1u);
+    ASSERT_LE(k, static_cast<std::size_t>(kFrames));
+    // 1 px at the tip's depth (≈ 85 mm, f ≈ 446 px) is 0.2 mm: within 1.5 mm is a tip found
+    // within a few pixels.
+    EXPECT_LT((s.position_mm - truth[k - 1]).norm(), 1.5) << "frame " << k;
+  }
+}
+
+}  // namespace
+}  // namespace onlinesurg::adapters_dds
