@@ -357,6 +357,8 @@ struct TrackArgs {
   std::string image_topic;  ///< empty: /<laparoscope>/left/image_raw
   std::string tool_topic;   ///< empty: /<arm>/tool_cp
   double max_joint_skew_ms = 50.0;
+  double rotation_error_deg = 0.0;  ///< the believed base-to-base calibration's error
+  double translation_error_mm = 0.0;
   bool publish_untrusted = false;
   double duration_s = 0.0;
   unsigned domain = 0;
@@ -403,8 +405,12 @@ void run_track(const Context& context, const TrackArgs& a) {
   const adapters_dds::TrackingNodeOptions options = tracking_options(a);
   install_stop_handlers();
   const adapters_dds::Participant participant(a.domain);
-  adapters_dds::TrackingNode node(participant,
-                                  std::make_shared<const adapters_dds::LaparoscopeRig>(), options);
+  adapters_dds::LaparoscopeRigOptions rig;
+  rig.prediction_rotation_error_deg = a.rotation_error_deg;
+  rig.prediction_translation_error_mm = a.translation_error_mm;
+  check_options(rig, "node track");
+  adapters_dds::TrackingNode node(
+      participant, std::make_shared<const adapters_dds::LaparoscopeRig>(rig), options);
   if (!context.quiet)
     std::fprintf(stderr, "node track: frames from %s, joints from %s and %s, tool pose on %s\n",
                  options.image_topic.c_str(), options.arm_js_topic.c_str(),
@@ -438,6 +444,10 @@ void add_track_command(CLI::App& group, Context& context) {
   track->add_option("--tool-topic", args->tool_topic, "Tool pose out (default /ARM/tool_cp)");
   track->add_option("--max-joint-skew-ms", args->max_joint_skew_ms,
                     "Largest joint-to-frame stamp difference, ms (0, 10000]");
+  track->add_option("--calibration-error-deg", args->rotation_error_deg,
+                    "Rotation error of the base-to-base calibration the prediction believes, deg");
+  track->add_option("--calibration-error-mm", args->translation_error_mm,
+                    "Translation error of that calibration, mm");
   track->add_flag("--publish-untrusted", args->publish_untrusted,
                   "Also publish the corrected prediction of frames the tracker lost");
   track->add_option("--duration-s", args->duration_s, "Stop after this many seconds (0 = never)");

@@ -76,6 +76,16 @@ TEST(LaparoscopeRig, FramesShowTheInstrumentWhereTheKinematicsPredictIt) {
     EXPECT_EQ(frame.image.rows, 576);
     EXPECT_GT(cv::countNonZero(frame.mask), 1000) << "the instrument covers some pixels";
   }
+  // A believed calibration error moves the prediction, not the frames.
+  LaparoscopeRigOptions off = o;
+  off.prediction_rotation_error_deg = 1.5;
+  off.prediction_translation_error_mm = 4.0;
+  const LaparoscopeRig believed(off);
+  const tracking::JointReadings q0 = rig->readings(o.arm_home, o.camera_home, 0.0);
+  const auto p_true = believed.true_robot().predict(q0), p_believed = believed.robot().predict(q0);
+  ASSERT_TRUE(p_true && p_believed);
+  EXPECT_LT((p_true->tip - rig->robot().predict(q0)->tip).norm(), 1e-9);
+  EXPECT_GT((p_believed->tip - p_true->tip).norm(), 5.0);
   EXPECT_THROW((void)rig->readings(Eigen::VectorXd::Zero(5), o.camera_home, 0.0), InvalidArgument);
   Eigen::VectorXd bad = o.arm_home;
   bad(1) = std::nan("");

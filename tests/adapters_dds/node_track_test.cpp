@@ -173,5 +173,44 @@ TEST(NodeTrackTest, RobotTrackingAndGuidanceAsThreeProcesses) {
   EXPECT_GT(h["executed"].get<std::uint64_t>(), static_cast<std::uint64_t>(900 * (seconds - 1)));
 }
 
+/// `onlinesurg -q node track <extra> --domain D`; the exit code once it ended (−1: it did not).
+int run_track(const std::vector<std::string>& extra, const std::string& stdout_path = "") {
+  std::vector<std::string> args = {cli_path(), "-q",       "node",
+                                   "track",    "--domain", std::to_string(test_domain())};
+  args.insert(args.end(), extra.begin(), extra.end());
+  Child child(args, stdout_path);
+  const auto status = child.wait(60s);
+  return status && WIFEXITED(*status) ? WEXITSTATUS(*status) : -1;
+}
+
+TEST(NodeTrackCli, NamesItsTopicsAndBadOptionsExitTwo) {
+  if (cli_path().empty() || ::access(cli_path().c_str(), X_OK) != 0)
+    GTEST_SKIP() << "onlinesurg CLI not built: " << cli_path();
+  const std::filesystem::path dir = onlinesurg::testing::make_temp_dir();
+  const std::string out = (dir / "track.json").string();
+  const std::string ns = "onlinesurg_cli_" + std::to_string(::getpid());
+  // Nothing publishes: 0.3 s, exit 0, nothing tracked, the topics derived from the names.
+  ASSERT_EQ(run_track({"--arm", ns + "/PSM2", "--laparoscope", ns + "/ECM", "--duration-s", "0.3",
+                       "--json"},
+                      out),
+            0);
+  const nlohmann::json t = read_json(out);
+  EXPECT_EQ(t["image_topic"], "/" + ns + "/ECM/left/image_raw");
+  EXPECT_EQ(t["arm_js_topic"], "/" + ns + "/PSM2/measured_js");
+  EXPECT_EQ(t["camera_js_topic"], "/" + ns + "/ECM/measured_js");
+  EXPECT_EQ(t["tool_topic"], "/" + ns + "/PSM2/tool_cp");
+  EXPECT_EQ(t["frames_received"], 0);
+  EXPECT_EQ(t["poses_published"], 0);
+  EXPECT_EQ(t["stopped_by"], "duration");
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--tool-topic", "no_slash"},
+                                              {"--arm", "PSM 1"},
+                                              {"--max-joint-skew-ms", "0"},
+                                              {"--duration-s", "-1"},
+                                              {"--calibration-error-deg", "90"},
+                                              {"--calibration-error-mm", "-1"}}) {
+    EXPECT_EQ(run_track(bad), 2) << bad[0] << " " << bad[1];
+  }
+}
+
 }  // namespace
 }  // namespace onlinesurg::adapters_dds

@@ -1,9 +1,12 @@
 // TrackingNode in one process (Cyclone delivers locally): the test publishes both arms' joint
 // readings and the frames the rig renders at them (what `node robot --laparoscope` does), the
-// node tracks and publishes the tool pose. Reference: the renderer's truth — the jaw tip of the
-// posture it drew, in the camera frame — against the published position, for an arm that moves
-// between frames. Frames without joint readings near their stamp are not tracked; a JointState
-// of the wrong length is refused and counted.
+// node tracks and publishes the tool pose. The node's robot description believes a base-to-base
+// calibration 1.5° and 4 mm off (as the program's and the sequence's predictions do), so that
+// the kinematic prediction misses the tip by many pixels. Reference: the renderer's truth — the
+// jaw tip it drew, in the undistorted image — against the published position projected into it,
+// for an arm that moves between frames: the tracker's image correction, not the kinematics. Frames
+// without joint readings near their stamp are not tracked; a JointState of the wrong length is
+// refused and counted.
 #include "onlinesurg/adapters/dds/tracking.hpp"
 
 #include <gtest/gtest.h>
@@ -50,6 +53,12 @@ TEST(TrackingNodeOptions, Checked) {
   EXPECT_FALSE(o.is_valid(nullptr));
 }
 
+/// The undistorted pixel of a camera-frame point (mm).
+Eigen::Vector2d pixel(const camera::PinholeCamera& ideal, const Eigen::Vector3d& p) {
+  const camera::Intrinsics& K = ideal.intrinsics();
+  return {K.fx * p.x() / p.z() + K.cx, K.fy * p.y() / p.z() + K.cy};
+}
+
 struct ToolSample {
   Time stamp;
   Eigen::Vector3d position_mm;
@@ -66,6 +75,8 @@ class TrackingNodeTest : public ::testing::Test {
     options_.tool_topic = ns + "/PSM1/tool_cp";
     LaparoscopeRigOptions r;
     r.render.threads = 2;
+    r.prediction_rotation_error_deg = 1.5;
+    r.prediction_translation_error_mm = 4.0;
     rig_ = std::make_shared<const LaparoscopeRig>(r);
     node_ = std::make_unique<TrackingNode>(participant_, rig_, options_);
     image_pub_ = std::make_unique<Publisher<Image>>(participant_, options_.image_topic);
@@ -127,7 +138,8 @@ TEST_F(TrackingNodeTest, PublishesTheTrackedToolWhereTheRendererDrewIt) {
   // A JointState of five joints: refused.
   publish_joints({}, Eigen::VectorXd::Zero(5), t0, *arm_pub_);
   constexpr int kFrames = 8;
-  std::vector<Eigen::Vector3d> truth;
+  std::vector<Eigen::Vector2d> truth;
+  double prediction_error_px = 0.0;  // smallest over the frames
   for (int k = 0; k < kFrames; ++k) {
     Eigen::VectorXd q_arm = o.arm_home;
     q_arm(0) += 0.004 * k;  // the instrument sweeps across the view
@@ -137,7 +149,11 @@ TEST_F(TrackingNodeTest, PublishesTheTrackedToolWhereTheRendererDrewIt) {
     publish_joints({}, q_arm, stamp, *arm_pub_);
     publish_joints({}, o.camera_home, stamp, *camera_pub_);
     const sim::LaparoscopeFrame f = rig_->render(q_arm, o.camera_home, t);
-    truth.push_back(f.truth.tip_mm);
+    truth.push_back(f.truth.tip_ideal_px);
+    const auto predicted = rig_->robot().predict(rig_->readings(q_arm, o.camera_home, t));
+    ASSERT_TRUE(predicted.has_value());
+    const double e = (predicted->tip - f.truth.tip_ideal_px).norm();
+    prediction_error_px = k == 0 ? e : std::min(prediction_error_px, e);
     frame.header.stamp = stamp;
     frame.image = f.image;
     std::this_thread::sleep_for(20ms);  // the readings first
@@ -159,16 +175,20 @@ TEST_F(TrackingNodeTest, PublishesTheTrackedToolWhereTheRendererDrewIt) {
   EXPECT_EQ(r.transport_refused, 0u);
   EXPECT_GE(r.frames_tracked, kFrames - 2u) << "the first frames may initialise";
   EXPECT_EQ(r.poses_published, r.frames_tracked);
+  std::printf("kinematic prediction off by >= %.1f px\n", prediction_error_px);
+  EXPECT_GT(prediction_error_px, 8.0) << "the calibration error must matter for this test";
   const std::scoped_lock lock(mutex_);
   ASSERT_EQ(tools_.size(), r.poses_published);
+  double worst_px = 0.0;
   for (const ToolSample& s : tools_) {
     const auto k = static_cast<std::size_t>(std::lround((s.stamp.seconds() - t0.seconds()) * 10));
     ASSERT_GE(k, 1u);
     ASSERT_LE(k, static_cast<std::size_t>(kFrames));
-    // 1 px at the tip's depth (≈ 85 mm, f ≈ 446 px) is 0.2 mm: within 1.5 mm is a tip found
-    // within a few pixels.
-    EXPECT_LT((s.position_mm - truth[k - 1]).norm(), 1.5) << "frame " << k;
+    const double e = (pixel(rig_->robot().camera(), s.position_mm) - truth[k - 1]).norm();
+    worst_px = std::max(worst_px, e);
+    EXPECT_LT(e, 3.0) << "frame " << k;
   }
+  std::printf("published tool tip within %.2f px of the truth\n", worst_px);
 }
 
 }  // namespace

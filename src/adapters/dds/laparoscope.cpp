@@ -52,6 +52,18 @@ tracking::HybridKinematics make_robot(const LaparoscopeRigOptions& o,
                                     T_CB_C * T_C_IB, std::move(ideal));
 }
 
+/// The believed base-to-base transform: the true one with the options' calibration error (fixed
+/// axis and direction, so that runs compare).
+tracking::HybridKinematics believed(const tracking::HybridKinematics& truth,
+                                    const LaparoscopeRigOptions& o) {
+  const Eigen::Isometry3d error = make_transform(
+      Eigen::AngleAxisd(o.prediction_rotation_error_deg * std::numbers::pi / 180.0,
+                        Eigen::Vector3d(0.3, -0.5, 0.8).normalized())
+          .toRotationMatrix(),
+      o.prediction_translation_error_mm * Eigen::Vector3d(0.6, 0.7, -0.39).normalized());
+  return truth.with_base_to_base(truth.base_to_base() * error);
+}
+
 }  // namespace
 
 bool LaparoscopeRigOptions::is_valid(std::string* why) const {
@@ -66,14 +78,19 @@ bool LaparoscopeRigOptions::is_valid(std::string* why) const {
   if (!(std::abs(wrist_pitch_rad) <= 1.5)) return invalid(why, "wrist_pitch_rad must be in ±1.5");
   if (!(clasper_rad >= 0.0 && clasper_rad <= 1.5))
     return invalid(why, "clasper_rad must be in [0, 1.5]");
+  if (!(prediction_rotation_error_deg >= 0.0 && prediction_rotation_error_deg < 90.0))
+    return invalid(why, "prediction_rotation_error_deg must be in [0, 90)");
+  if (!(prediction_translation_error_mm >= 0.0 && prediction_translation_error_mm < 1000.0))
+    return invalid(why, "prediction_translation_error_mm must be in [0, 1000)");
   return true;
 }
 
 LaparoscopeRig::LaparoscopeRig(const LaparoscopeRigOptions& options)
     : options_(checked(options)),
       scene_(std::make_shared<const sim::LaparoscopeSequence>(options.render)),
-      robot_(make_robot(options, scene_->camera())),
-      T_W_CB_(robot_.camera_arm().forward_kinematics(options.camera_home).inverse()) {}
+      true_robot_(make_robot(options, scene_->camera())),
+      robot_(believed(true_robot_, options)),
+      T_W_CB_(true_robot_.camera_arm().forward_kinematics(options.camera_home).inverse()) {}
 
 tracking::JointReadings LaparoscopeRig::readings(const Eigen::VectorXd& arm_q,
                                                  const Eigen::VectorXd& camera_q,
@@ -93,12 +110,12 @@ tracking::JointReadings LaparoscopeRig::readings(const Eigen::VectorXd& arm_q,
 sim::LaparoscopeFrame LaparoscopeRig::render(const Eigen::VectorXd& arm_q,
                                              const Eigen::VectorXd& camera_q, double time_s) const {
   const tracking::JointReadings q = readings(arm_q, camera_q, time_s);
-  const std::optional<tracking::InstrumentPose> pose = robot_.instrument_in_camera(q);
+  const std::optional<tracking::InstrumentPose> pose = true_robot_.instrument_in_camera(q);
   check_argument(pose.has_value(), "LaparoscopeRig::render: the joints must be finite");
   // (3.3) gives the mount in the camera; the renderer takes it in W (the camera at home).
   sim::LaparoscopeView view;
   view.time_s = time_s;
-  view.T_W_C = T_W_CB_ * robot_.camera_pose(q);
+  view.T_W_C = T_W_CB_ * true_robot_.camera_pose(q);
   view.posture.T_C_M = view.T_W_C * pose->T_C_M;
   view.posture.roll_rad = q.instrument(6);
   view.posture.pitch_rad = q.instrument(7);

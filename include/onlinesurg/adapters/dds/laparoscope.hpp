@@ -54,6 +54,12 @@ struct LaparoscopeRigOptions {
   double roll_rad = 0.0;               ///< default 0; the held instrument roll, rad, |·| ≤ π
   double wrist_pitch_rad = 0.2;        ///< default 0.2; the held wrist pitch, rad, |·| ≤ 1.5
   double clasper_rad = 0.3;            ///< default 0.3; the held jaw opening, rad, [0, 1.5]
+  /// default 0°, 0 mm: the error of the base-to-base calibration robot() believes (a rotation
+  /// about a fixed oblique axis, a shift along a fixed oblique direction, applied on the
+  /// instrument base's side); the frames are always rendered with the true one. ≥ 0, < 90° and
+  /// < 1000 mm
+  double prediction_rotation_error_deg = 0.0;
+  double prediction_translation_error_mm = 0.0;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -65,8 +71,13 @@ class LaparoscopeRig {
   explicit LaparoscopeRig(const LaparoscopeRigOptions& options = {});
 
   [[nodiscard]] const LaparoscopeRigOptions& options() const noexcept { return options_; }
-  /// Both arms, the wrist, the base-to-base transform and the ideal camera.
+  /// Both arms, the wrist, the believed base-to-base transform and the ideal camera: what the
+  /// tracker predicts with.
   [[nodiscard]] const tracking::HybridKinematics& robot() const noexcept { return robot_; }
+  /// The same with the true base-to-base transform: what the frames show.
+  [[nodiscard]] const tracking::HybridKinematics& true_robot() const noexcept {
+    return true_robot_;
+  }
   /// The rendered camera, with its lens distortion.
   [[nodiscard]] const camera::PinholeCamera& lens() const noexcept { return scene_->camera(); }
   /// q = [q_e, q_c] of (3.1)–(3.2) for the arms' six joints each (rad), the wrist held, at
@@ -83,6 +94,7 @@ class LaparoscopeRig {
  private:
   LaparoscopeRigOptions options_;
   std::shared_ptr<const sim::LaparoscopeSequence> scene_;
+  tracking::HybridKinematics true_robot_;
   tracking::HybridKinematics robot_;
   Eigen::Isometry3d T_W_CB_ = Eigen::Isometry3d::Identity();  ///< W = camera at home
 };
