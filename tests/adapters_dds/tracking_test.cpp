@@ -103,6 +103,8 @@ class TrackingNodeTest : public ::testing::Test {
   void publish_joints(JointState js, const Eigen::VectorXd& q, const Time& stamp,
                       Publisher<JointState>& pub) {
     js.header.stamp = stamp;
+    js.name.clear();
+    for (Eigen::Index i = 1; i <= q.size(); ++i) js.name.push_back("joint_" + std::to_string(i));
     js.position = q;
     ASSERT_TRUE(pub.publish(js));
   }
