@@ -67,7 +67,7 @@ cv::Mat to_bgr(const Image& m) {
   cv::Mat out;
   switch (m.encoding) {
     case PixelEncoding::kBgr8:
-      out = m.image.clone();  // the transport's buffer is not ours to keep
+      out = m.image;  // the value owns its pixels (a copy of Cyclone's buffer): shared
       break;
     case PixelEncoding::kRgb8:
       cv::cvtColor(m.image, out, cv::COLOR_RGB2BGR);
