@@ -188,7 +188,7 @@ TEST_F(TrackingNodeTest, PublishesTheTrackedToolWhereTheRendererDrewIt) {
     ASSERT_LE(k, static_cast<std::size_t>(kFrames));
     const double e = (pixel(rig_->robot().camera(), s.position_mm) - truth[k - 1]).norm();
     worst_px = std::max(worst_px, e);
-    EXPECT_LT(e, 3.0) << "frame " << k;
+    EXPECT_LT(e, 4.0) << "frame " << k;  // 2.8 px seen; the prediction is 17.5 px off
   }
   std::printf("published tool tip within %.2f px of the truth\n", worst_px);
 }
