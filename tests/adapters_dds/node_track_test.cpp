@@ -89,8 +89,10 @@ TEST(NodeTrackTest, RobotTrackingAndGuidanceAsThreeProcesses) {
                ecm, "--camera-rate-hz", "2", "--domain", domain, "--duration-s", "600", "--json"},
               robot_out);
   ASSERT_GT(robot.pid(), 0);
-  Child track({cli_path(), "-q", "node", "track", "--arm", arm, "--laparoscope", ecm, "--domain",
-               domain, "--duration-s", "600", "--json"},
+  // The tracker predicts with a base-to-base calibration 1.5° and 4 mm off (the program's error).
+  Child track({cli_path(), "-q", "node", "track", "--arm", arm, "--laparoscope", ecm,
+               "--calibration-error-deg", "1.5", "--calibration-error-mm", "4", "--domain", domain,
+               "--duration-s", "600", "--json"},
               track_out);
   ASSERT_GT(track.pid(), 0);
   Child guide({cli_path(), "-q", "node", "guide", "--tool-topic", tool_topic, "--master", master,
