@@ -14,6 +14,8 @@
 #include <thread>
 #include <vector>
 
+#include "adapters_dds/dds_test_env.hpp"
+
 extern char** environ;
 
 namespace onlinesurg::adapters_dds::testing {
@@ -73,6 +75,18 @@ inline std::string cli_path() {
 #else
   return "";
 #endif
+}
+
+/// `onlinesurg -q node NODE <extra> --domain D` to its end, stdout to `stdout_path` (empty:
+/// inherited); the exit code (−1: it did not end within 60 s or was killed).
+inline int run_node(const std::string& node, const std::vector<std::string>& extra,
+                    const std::string& stdout_path = "") {
+  std::vector<std::string> args = {cli_path(), "-q",       "node",
+                                   node,       "--domain", std::to_string(test_domain())};
+  args.insert(args.end(), extra.begin(), extra.end());
+  Child child(args, stdout_path);
+  const auto status = child.wait(std::chrono::seconds(60));
+  return status && WIFEXITED(*status) ? WEXITSTATUS(*status) : -1;
 }
 
 }  // namespace onlinesurg::adapters_dds::testing

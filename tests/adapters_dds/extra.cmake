@@ -26,24 +26,19 @@ if(TARGET onlinesurg_cli)
   target_compile_definitions(${target} PRIVATE ONLINESURG_TEST_CLI="$<TARGET_FILE:onlinesurg_cli>")
   add_dependencies(${target} onlinesurg_cli)
 endif()
-# The multi-process test of the guidance chain (node_guide_test.cpp): robot server and guidance
-# node as processes for 10 s (ONLINESURG_NODE_TEST_SECONDS; the copy gtest_discover_tests finds
-# skips, so the 10 s run once). `ctest -L multi_process` finds it. Run alone (RUN_SERIAL): its
-# timing bounds (1 kHz, gaps under 50 ms) are about the node, not about a machine busy with
-# other tests.
+# The multi-process tests (node_guide_test.cpp: robot server and guidance node; node_track_test.cpp:
+# robot server with its laparoscope, tracking node and guidance node on the tracked tool pose),
+# 10 s each (ONLINESURG_NODE_TEST_SECONDS; the copies gtest_discover_tests finds skip, so the 10 s
+# run once). `ctest -L multi_process` finds them. Run alone (RUN_SERIAL): their timing bounds
+# (1 kHz, gaps under 50 ms) are about the nodes, not about a machine busy with other tests.
 if(TARGET onlinesurg_cli)
-  add_test(NAME adapters_dds.multi_process
-           COMMAND $<TARGET_FILE:${target}> --gtest_filter=NodeGuideTest.*)
-  set_tests_properties(adapters_dds.multi_process PROPERTIES
-    LABELS "adapters_dds;multi_process" TIMEOUT 180 RUN_SERIAL TRUE
-    ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml;ONLINESURG_NODE_TEST_SECONDS=10")
-endif()
-# The three-process test (node_track_test.cpp): robot server with its laparoscope, tracking node
-# and guidance node (on the tracked tool pose) for 10 s; alone (RUN_SERIAL), as the one above.
-if(TARGET onlinesurg_cli)
-  add_test(NAME adapters_dds.three_process
-           COMMAND $<TARGET_FILE:${target}> --gtest_filter=NodeTrackTest.*)
-  set_tests_properties(adapters_dds.three_process PROPERTIES
-    LABELS "adapters_dds;multi_process" TIMEOUT 240 RUN_SERIAL TRUE
-    ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml;ONLINESURG_NODE_TEST_SECONDS=10")
+  foreach(entry IN ITEMS "multi_process;NodeGuideTest;180" "three_process;NodeTrackTest;240")
+    list(GET entry 0 name)
+    list(GET entry 1 suite)
+    list(GET entry 2 timeout)
+    add_test(NAME adapters_dds.${name} COMMAND $<TARGET_FILE:${target}> --gtest_filter=${suite}.*)
+    set_tests_properties(adapters_dds.${name} PROPERTIES
+      LABELS "adapters_dds;multi_process" TIMEOUT ${timeout} RUN_SERIAL TRUE
+      ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/adapters_dds/cyclonedds-loopback.xml;ONLINESURG_NODE_TEST_SECONDS=10")
+  endforeach()
 endif()

@@ -27,6 +27,7 @@
 
 #include "adapters_dds/child_process.hpp"
 #include "adapters_dds/dds_test_env.hpp"
+#include "adapters_dds/guide_checks.hpp"
 #include "onlinesurg/adapters/dds/transport.hpp"
 #include "onlinesurg/testing/temp_dir.hpp"
 
@@ -37,42 +38,14 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 using namespace testing;  // dds_test_env.hpp and child_process.hpp: processes, loopback, waiting
 
-/// The run's length from ONLINESURG_NODE_TEST_SECONDS; 0 when unset (the test is then skipped:
-/// the CTest entry adapters_dds.multi_process sets it, so that the discovered copy does not run
-/// the same 10 s twice).
-double run_seconds() {
-  const char* s = std::getenv("ONLINESURG_NODE_TEST_SECONDS");
-  return s != nullptr ? std::atof(s) : 0.0;
-}
-
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
-
-struct Wrench {
-  Clock::time_point at;
-  bool zero = false;
-};
-
 TEST(NodeGuideTest, GuidanceKeepsItsRateAndLetsGoWithinFiftyMsOfTheRobotServer) {
-  const double seconds = run_seconds();
-  if (seconds <= 0.0)
-    GTEST_SKIP() << "run by ctest -L multi_process (adapters_dds.multi_process sets "
-                    "ONLINESURG_NODE_TEST_SECONDS)";
-  if (cli_path().empty() || ::access(cli_path().c_str(), X_OK) != 0)
-    GTEST_SKIP() << "onlinesurg CLI not built: " << cli_path();
+  if (const auto why = multi_process_skip("adapters_dds.multi_process")) GTEST_SKIP() << *why;
+  const double seconds = node_test_seconds();
   const Participant participant(((void)ensure_loopback_config(), test_domain()));
   const std::string ns = "onlinesurg_guide_" + std::to_string(::getpid());
   const std::string arm = ns + "/PSM1", master = ns + "/MTMR";
-  std::mutex mutex;
-  std::vector<Wrench> seen;
-  seen.reserve(static_cast<std::size_t>(seconds * 2000) + 20000);
-  Subscriber<WrenchStamped> wrenches(participant, "/" + master + "/servo_cf",
-                                     [&](const WrenchStamped& m) {
-                                       const std::scoped_lock lock(mutex);
-                                       seen.push_back({Clock::now(), m.wrench.isZero()});
-                                     });
+  const WrenchLog wrenches(participant, "/" + master + "/servo_cf",
+                           static_cast<std::size_t>(seconds * 2000) + 20000);
   const std::filesystem::path dir = onlinesurg::testing::make_temp_dir();
   const std::string robot_out = (dir / "robot.json").string();
   const std::string guide_out = (dir / "guide.json").string();
@@ -87,11 +60,8 @@ TEST(NodeGuideTest, GuidanceKeepsItsRateAndLetsGoWithinFiftyMsOfTheRobotServer) 
        master, "--domain", domain, "--duration-s", std::to_string(seconds + 2.0), "--json"},
       guide_out);
   ASSERT_GT(guide.pid(), 0);
-  const auto count = [&] {
-    const std::scoped_lock lock(mutex);
-    return std::count_if(seen.begin(), seen.end(), [](const Wrench& w) { return !w.zero; });
-  };
-  ASSERT_TRUE(wait_until([&] { return count() > 100; }, 30s)) << "no guide force arrived";
+  ASSERT_TRUE(wait_until([&] { return wrenches.nonzero() > 100; }, 30s))
+      << "no guide force arrived";
   const auto started = Clock::now();
   std::this_thread::sleep_until(started + std::chrono::duration<double>(seconds - 0.5));
 
@@ -103,17 +73,9 @@ TEST(NodeGuideTest, GuidanceKeepsItsRateAndLetsGoWithinFiftyMsOfTheRobotServer) 
   const auto guide_status = guide.wait(60s);
   ASSERT_TRUE(guide_status.has_value() && WIFEXITED(*guide_status) &&
               WEXITSTATUS(*guide_status) == 0);
-  std::vector<Wrench> all;
-  {
-    const std::scoped_lock lock(mutex);
-    all = seen;
-  }
-  const auto first_zero = std::find_if(all.begin(), all.end(),
-                                       [&](const Wrench& w) { return w.at > killed && w.zero; });
-  ASSERT_NE(first_zero, all.end()) << "no zero force after the robot server stopped";
-  const double kill_to_zero_ms =
-      std::chrono::duration<double, std::milli>(first_zero->at - killed).count();
-  const auto after = std::count_if(first_zero, all.end(), [](const Wrench& w) { return !w.zero; });
+  const auto let_go = wrenches.let_go(killed);
+  ASSERT_TRUE(let_go.has_value())
+      << "the guide did not end on zero force after the robot server stopped";
 
   const nlohmann::json g = read_json(guide_out);
   const nlohmann::json r = read_json(robot_out);
@@ -121,40 +83,13 @@ TEST(NodeGuideTest, GuidanceKeepsItsRateAndLetsGoWithinFiftyMsOfTheRobotServer) 
       "guide: %.1f s, %.1f Hz, max gap %.2f ms, p99 %.2f ms, %llu late; kill → zero force %.1f "
       "ms (node: disconnected at %.3f s)\n",
       g["ran_s"].get<double>(), g["rate_hz"].get<double>(), g["max_gap_ms"].get<double>(),
-      g["p99_gap_ms"].get<double>(), g["late_ticks"].get<unsigned long long>(), kill_to_zero_ms,
-      g["first_disconnect_s"].get<double>());
-  // 3. disconnection reported and zero force within 50 ms, and zero from then on.
-  EXPECT_LT(kill_to_zero_ms, 50.0);
-  EXPECT_EQ(after, 0) << "a non-zero force after the first zero";
-  EXPECT_GE(g["disconnections"].get<int>(), 1);
-  EXPECT_FALSE(g["link_ok_at_end"].get<bool>());
-  EXPECT_TRUE(g["engaged"].get<bool>());
-  // 1. the loop's rate.
-  EXPECT_GE(g["rate_hz"].get<double>(), 900.0);
-  EXPECT_LE(g["rate_hz"].get<double>(), 1010.0);
-  EXPECT_LT(g["max_gap_ms"].get<double>(), 50.0);
-  EXPECT_LE(g["p99_gap_ms"].get<double>(), 5.0);
-  // 2. the master's server executed only what its guard accepted; every refusal a stale one.
+      g["p99_gap_ms"].get<double>(), g["late_ticks"].get<unsigned long long>(),
+      let_go->kill_to_zero_ms, g["first_disconnect_s"].get<double>());
+  expect_guidance_kept_rate_and_let_go(g, r["haptic"], *let_go, seconds);
   const nlohmann::json& h = r["haptic"];
   EXPECT_EQ(h["name"], master);
-  EXPECT_GT(h["executed"].get<std::uint64_t>(), static_cast<std::uint64_t>(900 * (seconds - 1)));
-  EXPECT_EQ(h["executed"], h["device_counters"]["accepted"]);
-  EXPECT_EQ(h["executed"].get<std::uint64_t>() + h["refused"].get<std::uint64_t>(),
-            h["servo_cf"].get<std::uint64_t>());
-  EXPECT_EQ(h["refused"], h["device_counters"]["stale"]);
-  EXPECT_EQ(h["transport_refused"], 0);
   EXPECT_LE(h["servo_cf"].get<std::uint64_t>(),
             g["force_sent"].get<std::uint64_t>() + g["zero_sent"].get<std::uint64_t>() + 1);
-}
-
-/// `onlinesurg -q node guide <extra> --domain D`; the exit code once it ended (−1: it did not).
-int run_guide(const std::vector<std::string>& extra, const std::string& stdout_path = "") {
-  std::vector<std::string> args = {cli_path(), "-q",       "node",
-                                   "guide",    "--domain", std::to_string(test_domain())};
-  args.insert(args.end(), extra.begin(), extra.end());
-  Child child(args, stdout_path);
-  const auto status = child.wait(60s);
-  return status && WIFEXITED(*status) ? WEXITSTATUS(*status) : -1;
 }
 
 TEST(NodeGuideCli, APathFileIsGuidedAlongAndBadOptionsExitTwo) {
@@ -166,9 +101,10 @@ TEST(NodeGuideCli, APathFileIsGuidedAlongAndBadOptionsExitTwo) {
   const std::string out = (dir / "guide.json").string();
   const std::string ns = "onlinesurg_cli_" + std::to_string(::getpid());
   // No master anywhere: 0.3 s of zero force, exit 0, the path's chord length reported.
-  ASSERT_EQ(run_guide({"--path", csv, "--master", ns + "/MTMR", "--tool-topic",
-                       "/" + ns + "/PSM1/measured_cp", "--duration-s", "0.3", "--json"},
-                      out),
+  ASSERT_EQ(run_node("guide",
+                     {"--path", csv, "--master", ns + "/MTMR", "--tool-topic",
+                      "/" + ns + "/PSM1/measured_cp", "--duration-s", "0.3", "--json"},
+                     out),
             0);
   const nlohmann::json g = read_json(out);
   EXPECT_NEAR(g["path_length_mm"].get<double>(), 70.0, 1e-9);
@@ -186,7 +122,7 @@ TEST(NodeGuideCli, APathFileIsGuidedAlongAndBadOptionsExitTwo) {
                                               {"--master", "MTM R"},
                                               {"--path", (dir / "missing.csv").string()},
                                               {"--path", repeated}}) {
-    EXPECT_EQ(run_guide(bad), 2) << bad[0] << " " << bad[1];
+    EXPECT_EQ(run_node("guide", bad), 2) << bad[0] << " " << bad[1];
   }
 }
 

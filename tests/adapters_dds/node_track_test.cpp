@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -26,6 +27,7 @@
 
 #include "adapters_dds/child_process.hpp"
 #include "adapters_dds/dds_test_env.hpp"
+#include "adapters_dds/guide_checks.hpp"
 #include "onlinesurg/adapters/dds/transport.hpp"
 #include "onlinesurg/testing/temp_dir.hpp"
 
@@ -34,57 +36,27 @@ namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
-using testing::Child;
-using testing::cli_path;
-using testing::ensure_loopback_config;
-using testing::test_domain;
-using testing::wait_until;
-
-double run_seconds() {
-  const char* s = std::getenv("ONLINESURG_NODE_TEST_SECONDS");
-  return s != nullptr ? std::atof(s) : 0.0;
-}
-
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
-
-struct Wrench {
-  Clock::time_point at;
-  bool zero = false;
-};
+using namespace testing;  // dds_test_env.hpp, child_process.hpp, guide_checks.hpp
 
 TEST(NodeTrackTest, RobotTrackingAndGuidanceAsThreeProcesses) {
-  const double seconds = run_seconds();
-  if (seconds <= 0.0)
-    GTEST_SKIP() << "run by ctest -L multi_process (adapters_dds.three_process sets "
-                    "ONLINESURG_NODE_TEST_SECONDS)";
-  if (cli_path().empty() || ::access(cli_path().c_str(), X_OK) != 0)
-    GTEST_SKIP() << "onlinesurg CLI not built: " << cli_path();
+  if (const auto why = multi_process_skip("adapters_dds.three_process")) GTEST_SKIP() << *why;
+  const double seconds = node_test_seconds();
   const Participant participant(((void)ensure_loopback_config(), test_domain()));
   const std::string ns = "onlinesurg_track_" + std::to_string(::getpid());
   const std::string arm = ns + "/PSM1", master = ns + "/MTMR", ecm = ns + "/ECM";
   const std::string tool_topic = "/" + arm + "/tool_cp";
-  std::mutex mutex;
-  std::vector<Wrench> seen;
-  seen.reserve(static_cast<std::size_t>(seconds * 2000) + 40000);
-  std::size_t tool_poses = 0;
-  Subscriber<WrenchStamped> wrenches(participant, "/" + master + "/servo_cf",
-                                     [&](const WrenchStamped& m) {
-                                       const std::scoped_lock lock(mutex);
-                                       seen.push_back({Clock::now(), m.wrench.isZero()});
-                                     });
-  Subscriber<PoseStamped> tools(participant, tool_topic, [&](const PoseStamped&) {
-    const std::scoped_lock lock(mutex);
-    ++tool_poses;
-  });
+  const WrenchLog wrenches(participant, "/" + master + "/servo_cf",
+                           static_cast<std::size_t>(seconds * 2000) + 40000);
+  std::atomic<std::size_t> tool_poses{0};
+  Subscriber<PoseStamped> tools(participant, tool_topic, [&](const PoseStamped&) { ++tool_poses; });
   const std::filesystem::path dir = onlinesurg::testing::make_temp_dir();
   const std::string robot_out = (dir / "robot.json").string();
   const std::string track_out = (dir / "track.json").string();
   const std::string guide_out = (dir / "guide.json").string();
   const std::string domain = std::to_string(test_domain());
-  // Frames at 2 Hz: a PAL render on one thread takes a few hundred ms, and the machine is shared.
+  // Frames at 2 Hz: a PAL render on one thread takes a few hundred ms (several times that under
+  // the sanitizers, so frames come slower and the guide's vision goes stale between them: its
+  // fixture fades to zero and back, which the let-go check allows for).
   Child robot({cli_path(), "-q", "node", "robot", "--arm", arm, "--haptic", master, "--laparoscope",
                ecm, "--camera-rate-hz", "2", "--domain", domain, "--duration-s", "600", "--json"},
               robot_out);
@@ -99,12 +71,8 @@ TEST(NodeTrackTest, RobotTrackingAndGuidanceAsThreeProcesses) {
                "--domain", domain, "--duration-s", "600", "--json"},
               guide_out);
   ASSERT_GT(guide.pid(), 0);
-  const auto forces = [&] {
-    const std::scoped_lock lock(mutex);
-    return std::count_if(seen.begin(), seen.end(), [](const Wrench& w) { return !w.zero; });
-  };
-  ASSERT_TRUE(wait_until([&] { return forces() > 100; }, 90s))
-      << "no guide force arrived (tool poses seen: " << tool_poses << ")";
+  ASSERT_TRUE(wait_until([&] { return wrenches.nonzero() > 100; }, 90s))
+      << "no guide force arrived (tool poses seen: " << tool_poses.load() << ")";
   const auto started = Clock::now();
   std::this_thread::sleep_until(started + std::chrono::duration<double>(seconds - 0.5));
 
@@ -122,19 +90,10 @@ TEST(NodeTrackTest, RobotTrackingAndGuidanceAsThreeProcesses) {
   const auto track_status = track.wait(60s);
   ASSERT_TRUE(track_status.has_value() && WIFEXITED(*track_status) &&
               WEXITSTATUS(*track_status) == 0);
-  std::vector<Wrench> all;
-  std::size_t poses = 0;
-  {
-    const std::scoped_lock lock(mutex);
-    all = seen;
-    poses = tool_poses;
-  }
-  const auto first_zero = std::find_if(all.begin(), all.end(),
-                                       [&](const Wrench& w) { return w.at > killed && w.zero; });
-  ASSERT_NE(first_zero, all.end()) << "no zero force after the robot server stopped";
-  const double kill_to_zero_ms =
-      std::chrono::duration<double, std::milli>(first_zero->at - killed).count();
-  const auto after = std::count_if(first_zero, all.end(), [](const Wrench& w) { return !w.zero; });
+  const std::size_t poses = tool_poses;
+  const auto let_go = wrenches.let_go(killed);
+  ASSERT_TRUE(let_go.has_value())
+      << "the guide did not end on zero force after the robot server stopped";
 
   const nlohmann::json g = read_json(guide_out);
   const nlohmann::json t = read_json(track_out);
@@ -144,45 +103,17 @@ TEST(NodeTrackTest, RobotTrackingAndGuidanceAsThreeProcesses) {
       "force %.1f ms; tracker %llu frames, %llu tracked, %llu poses (%.1f ms per frame); robot "
       "%llu frames rendered (%.0f ms each)\n",
       g["ran_s"].get<double>(), g["rate_hz"].get<double>(), g["max_gap_ms"].get<double>(),
-      g["p99_gap_ms"].get<double>(), kill_to_zero_ms,
+      g["p99_gap_ms"].get<double>(), let_go->kill_to_zero_ms,
       t["frames_received"].get<unsigned long long>(), t["frames_tracked"].get<unsigned long long>(),
       t["poses_published"].get<unsigned long long>(), t["mean_track_ms"].get<double>(),
       r["laparoscope"]["frames_published"].get<unsigned long long>(),
       r["laparoscope"]["render_ms_mean"].get<double>());
-  // 3. disconnection reported and zero force within 50 ms, and zero from then on.
-  EXPECT_LT(kill_to_zero_ms, 50.0);
-  EXPECT_EQ(after, 0) << "a non-zero force after the first zero";
-  EXPECT_GE(g["disconnections"].get<int>(), 1);
-  EXPECT_FALSE(g["link_ok_at_end"].get<bool>());
+  expect_guidance_kept_rate_and_let_go(g, r["haptic"], *let_go, seconds);
   // Vision carried the chain: tracked poses reached the guide, which engaged on them.
-  EXPECT_TRUE(g["engaged"].get<bool>());
   EXPECT_GE(t["poses_published"].get<std::uint64_t>(), 2u);
   EXPECT_EQ(t["poses_published"].get<std::uint64_t>(), poses);
   EXPECT_GE(g["tool_samples"].get<std::uint64_t>(), 2u);
   EXPECT_EQ(t["transport_refused"], 0);
-  // 1. the loop's rate.
-  EXPECT_GE(g["rate_hz"].get<double>(), 900.0);
-  EXPECT_LE(g["rate_hz"].get<double>(), 1010.0);
-  EXPECT_LT(g["max_gap_ms"].get<double>(), 50.0);
-  EXPECT_LE(g["p99_gap_ms"].get<double>(), 5.0);
-  // 2. the master's server executed only what its guard accepted; every refusal a stale one.
-  const nlohmann::json& h = r["haptic"];
-  EXPECT_EQ(h["executed"], h["device_counters"]["accepted"]);
-  EXPECT_EQ(h["executed"].get<std::uint64_t>() + h["refused"].get<std::uint64_t>(),
-            h["servo_cf"].get<std::uint64_t>());
-  EXPECT_EQ(h["refused"], h["device_counters"]["stale"]);
-  EXPECT_EQ(h["transport_refused"], 0);
-  EXPECT_GT(h["executed"].get<std::uint64_t>(), static_cast<std::uint64_t>(900 * (seconds - 1)));
-}
-
-/// `onlinesurg -q node track <extra> --domain D`; the exit code once it ended (−1: it did not).
-int run_track(const std::vector<std::string>& extra, const std::string& stdout_path = "") {
-  std::vector<std::string> args = {cli_path(), "-q",       "node",
-                                   "track",    "--domain", std::to_string(test_domain())};
-  args.insert(args.end(), extra.begin(), extra.end());
-  Child child(args, stdout_path);
-  const auto status = child.wait(60s);
-  return status && WIFEXITED(*status) ? WEXITSTATUS(*status) : -1;
 }
 
 TEST(NodeTrackCli, NamesItsTopicsAndBadOptionsExitTwo) {
@@ -192,9 +123,10 @@ TEST(NodeTrackCli, NamesItsTopicsAndBadOptionsExitTwo) {
   const std::string out = (dir / "track.json").string();
   const std::string ns = "onlinesurg_cli_" + std::to_string(::getpid());
   // Nothing publishes: 0.3 s, exit 0, nothing tracked, the topics derived from the names.
-  ASSERT_EQ(run_track({"--arm", ns + "/PSM2", "--laparoscope", ns + "/ECM", "--duration-s", "0.3",
-                       "--json"},
-                      out),
+  ASSERT_EQ(run_node("track",
+                     {"--arm", ns + "/PSM2", "--laparoscope", ns + "/ECM", "--duration-s", "0.3",
+                      "--json"},
+                     out),
             0);
   const nlohmann::json t = read_json(out);
   EXPECT_EQ(t["image_topic"], "/" + ns + "/ECM/left/image_raw");
@@ -210,7 +142,7 @@ TEST(NodeTrackCli, NamesItsTopicsAndBadOptionsExitTwo) {
                                               {"--duration-s", "-1"},
                                               {"--calibration-error-deg", "90"},
                                               {"--calibration-error-mm", "-1"}}) {
-    EXPECT_EQ(run_track(bad), 2) << bad[0] << " " << bad[1];
+    EXPECT_EQ(run_node("track", bad), 2) << bad[0] << " " << bad[1];
   }
 }
 

@@ -25,10 +25,7 @@ namespace onlinesurg::adapters_dds {
 namespace {
 
 using namespace std::chrono_literals;
-using testing::ensure_loopback_config;
-using testing::test_domain;
-using testing::unique_topic;
-using testing::wait_until;
+using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 
 TEST(TrackingNodeOptions, Checked) {
   TrackingNodeOptions o;
