@@ -110,19 +110,23 @@ def _speed_section(data):
                 "across frames, as a video loop) vs OpenCV StereoSGBM on the same pair; CPU and user/system are the "
                 "whole process's (all threads) per frame; peak RSS is the process's peak so far (cases run in "
                 "increasing size). Issue 16 goals at 640x480x128: <= 50 ms CPU on one core, <= 30 ms wall on two, "
-                "<= 120 MB, system <= 5 % of user.", ""]
+                "<= 120 MB, system <= 5 % of user. Pipeline = the defaults (label-pruned BP from 96 labels on, "
+                "pruned_bp.hpp), PipelineFullBP = the full-label path.", ""]
         rows = []
         for b in scale:
             parts = dict(p.split(":", 1) for p in b["name"].split("/")[1:] if ":" in p)
             size = f"{parts.get('w', '?')}x{parts.get('h', '?')}x{parts.get('L', '?')}"
             method = b["name"].split("/")[0].replace("BM_Stereo_Scale_", "")
+            pipeline = method.startswith("Pipeline")
+            if pipeline and b.get("label"):  # which BP path ran: "pruned" (labels pruned) or "full"
+                method += f" ({b['label']})"
             if b.get("error_occurred"):
                 rows.append([method, size, parts.get("threads", "?"), f"skipped: {b.get('error_message', '')}",
                              "", "", "", ""])
                 continue
             rows.append([method, size, parts.get("threads", "?"), f"{_ms(b, 'cpu_time'):.1f}",
                          f"{_ms(b, 'real_time'):.1f}", f"{b.get('sys_pct', 0):.1f}",
-                         f"{b.get('peak_MB', 0):.0f}" if method == "Pipeline" else "-", f"{b.get('fps', 0):.2f}"])
+                         f"{b.get('peak_MB', 0):.0f}" if pipeline else "-", f"{b.get('fps', 0):.2f}"])
         out += common.table(["method", "size", "threads", "CPU ms/frame", "wall ms/frame", "system % of user",
                              "peak RSS MB", "fps (wall)"], rows) + [""]
     return out

@@ -215,13 +215,14 @@ void scale_counters(benchmark::State& state, std::pair<double, double> before, i
 /// The whole pipeline (both views, LR check, speckles, gap fill) at endoscope scale, as a video
 /// loop runs it: one StereoWorkspace kept across frames, `threads` threads (args w, h, L,
 /// threads). CPU time is the process's (all threads).
-void BM_Stereo_Scale_Pipeline(benchmark::State& state) {
+void scale_pipeline(benchmark::State& state, LabelPruningMode pruning) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1)),
             L = static_cast<int>(state.range(2)), threads = static_cast<int>(state.range(3));
   const Pair p = make_pair(w, h);
   StereoOptions o = options_for(L, OptimizerType::kBeliefPropagation);
   o.bp.record_energies = true;  // as the CLI runs it (it prints the energies)
   o.threads = threads;
+  o.pruning.mode = pruning;
   o.max_cost_volume = std::max<std::uint64_t>(o.max_cost_volume, 1ULL * w * h * L);
   StereoWorkspace ws;
   (void)compute_disparity({p.left, p.right, {}}, o, ws);  // sizes the workspace (first frame)
@@ -229,6 +230,17 @@ void BM_Stereo_Scale_Pipeline(benchmark::State& state) {
   for (auto _ : state)
     benchmark::DoNotOptimize(compute_disparity({p.left, p.right, {}}, o, ws).invalid_pixels);
   scale_counters(state, before, threads);
+  state.SetLabel(uses_label_pruning(o, false) ? "pruned" : "full");
+}
+
+/// The defaults: label-pruned BP from 96 labels on (pruned_bp.hpp).
+void BM_Stereo_Scale_Pipeline(benchmark::State& state) {
+  scale_pipeline(state, LabelPruningMode::kAuto);
+}
+/// The full-label path at every size (registered after the default: its larger peak RSS would
+/// mask the default's).
+void BM_Stereo_Scale_PipelineFullBP(benchmark::State& state) {
+  scale_pipeline(state, LabelPruningMode::kOff);
 }
 
 /// OpenCV StereoSGBM (mode HH or 3-way) on the same pair and labels, `threads` OpenCV threads.
@@ -300,6 +312,7 @@ BENCHMARK(BM_Stereo_OpenCVBM)->Name("BM_Stereo_OpenCVBM/250x250x64") STEREO_SIZE
       ->UseRealTime()                        \
       ->Iterations(1)
 STEREO_SCALE(BM_Stereo_Scale_Pipeline, "BM_Stereo_Scale_Pipeline");
+STEREO_SCALE(BM_Stereo_Scale_PipelineFullBP, "BM_Stereo_Scale_PipelineFullBP");
 STEREO_SCALE(BM_Stereo_Scale_OpenCVSGBM_HH, "BM_Stereo_Scale_OpenCVSGBM_HH");
 STEREO_SCALE(BM_Stereo_Scale_OpenCVSGBM_3WAY, "BM_Stereo_Scale_OpenCVSGBM_3WAY");
 

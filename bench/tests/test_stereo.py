@@ -46,6 +46,22 @@ class StereoReportTest(unittest.TestCase):
         self.assertEqual([r["setting"] for r in rows], [b["label"] for b in self.data["gcp"]["benchmarks"]])
         self.assertEqual(rows[0]["setting"], "ad_4it_smoothness_only")
 
+    def test_scale_rows_name_the_bp_path_and_show_both_pipelines_peak_memory(self):
+        def add_scale(d):
+            common = {"run_type": "iteration", "time_unit": "ms", "sys_pct": 1.5, "fps": 5.0}
+            d["speed"]["benchmarks"] += [
+                {**common, "name": "BM_Stereo_Scale_Pipeline/w:640/h:480/L:128/threads:1/process_time/real_time",
+                 "cpu_time": 120.0, "real_time": 121.0, "peak_MB": 95.0, "label": "pruned"},
+                {**common, "name": "BM_Stereo_Scale_PipelineFullBP/w:640/h:480/L:128/threads:1/process_time/real_time",
+                 "cpu_time": 490.0, "real_time": 491.0, "peak_MB": 553.0, "label": "full"},
+                {**common, "name": "BM_Stereo_Scale_OpenCVSGBM_3WAY/w:640/h:480/L:128/threads:1/process_time/real_time",
+                 "cpu_time": 65.0, "real_time": 65.0, "peak_MB": 600.0}]
+        rows = helpers.table_with(self.render(helpers.modified(self.data, add_scale)), "method")
+        self.assertEqual([r["method"] for r in rows], ["Pipeline (pruned)", "PipelineFullBP (full)", "OpenCVSGBM_3WAY"])
+        self.assertEqual([r["peak RSS MB"] for r in rows], ["95", "553", "-"])
+        self.assertEqual([r["CPU ms/frame"] for r in rows], ["120.0", "490.0", "65.0"])
+        self.assertEqual(rows[0]["size"], "640x480x128")
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -10,5 +10,6 @@
 #include "onlinesurg/stereo/metrics.hpp"
 #include "onlinesurg/stereo/mrf.hpp"
 #include "onlinesurg/stereo/pattern_gcps.hpp"
+#include "onlinesurg/stereo/pruned_bp.hpp"
 #include "onlinesurg/stereo/refinement.hpp"
 #include "onlinesurg/stereo/workspace.hpp"

@@ -92,6 +92,12 @@ void census_transform_row(const uint8_t* const* rows, int r, int w, uint8_t* __r
 }  // namespace
 
 std::vector<uint64_t> census_transform(const cv::Mat& gray_in, int window) {
+  std::vector<uint64_t> out;
+  census_transform(gray_in, window, out);
+  return out;
+}
+
+void census_transform(const cv::Mat& gray_in, int window, std::vector<uint64_t>& out) {
   check_argument(window >= 3 && window <= 7 && window % 2 == 1,
                  "census window must be odd in [3, 7], got ", window);
   const cv::Mat gray = to_gray8(gray_in, "census");
@@ -99,14 +105,13 @@ std::vector<uint64_t> census_transform(const cv::Mat& gray_in, int window) {
   cv::Mat padded;
   cv::copyMakeBorder(gray, padded, r, r, r, r, cv::BORDER_REPLICATE);
   const int w = gray.cols, h = gray.rows;
-  std::vector<uint64_t> out(static_cast<size_t>(w) * h);
+  out.resize(static_cast<size_t>(w) * h);  // every entry is written below
   std::vector<uint8_t> planes(static_cast<size_t>(6) * w);
   const uint8_t* rows[7];
   for (int y = 0; y < h; ++y) {
     for (int dy = 0; dy < window; ++dy) rows[dy] = padded.ptr<uint8_t>(y + dy);
     census_transform_row(rows, r, w, planes.data(), out.data() + static_cast<size_t>(y) * w);
   }
-  return out;
 }
 
 namespace {

@@ -32,6 +32,7 @@ bool StereoOptions::is_valid(std::string* why) const {
   if (!expansion.is_valid(&sub)) return fail("expansion");
   if (!gcp.is_valid(&sub)) return fail("gcp");
   if (!refinement.is_valid(&sub)) return fail("refinement");
+  if (!pruning.is_valid(&sub)) return fail("pruning");
   if (max_cost_volume < 1) {
     sub = "must be >= 1";
     return fail("max_cost_volume");
@@ -41,6 +42,20 @@ bool StereoOptions::is_valid(std::string* why) const {
     return fail("threads");
   }
   return true;
+}
+
+bool uses_label_pruning(const StereoOptions& o, bool has_gcps) {
+  const LabelPruningMode mode = o.pruning.mode;
+  if (mode == LabelPruningMode::kOff) return false;
+  if (mode == LabelPruningMode::kAuto && o.cost.num_disparities < o.pruning.auto_min_labels)
+    return false;
+  std::string why = pruning_unsupported_reason(o.cost, o.smoothness);
+  if (why.empty() && o.optimizer != OptimizerType::kBeliefPropagation)
+    why = "the pruned path is BP's (optimizer " + to_string(o.optimizer) + ")";
+  if (why.empty() && has_gcps) why = "the pruned path does not take GCPs";
+  if (mode == LabelPruningMode::kOn)
+    check_argument(why.empty(), "StereoOptions::pruning on: ", why);
+  return why.empty();
 }
 
 void check_cost_volume_budget(int width, int height, const StereoOptions& options) {
@@ -97,6 +112,22 @@ cv::Mat to_map(const std::vector<int>& labels, int w, int h) {
   return m;
 }
 
+/// One view (left image the reference): the optimiser's summary in `r`, the sub-pixel map
+/// returned; the pruned path or cost volume + optimiser in `problem` / `bp`.
+cv::Mat solve_view(const cv::Mat& left, const cv::Mat& right,
+                   const std::vector<GroundControlPoint>& gcps, const StereoOptions& o, int threads,
+                   MrfProblem& problem, BpWorkspace& bp, detail::PrunedWorkspace& pruned,
+                   int* clusters, OptimizerResult& r) {
+  if (uses_label_pruning(o, !gcps.empty())) {
+    check_cost_volume_budget(left.cols, left.rows, o);
+    return detail::pruned_view(left, right, o.cost, o.smoothness, o.bp, o.pruning,
+                               o.refinement.subpixel, threads, bp, pruned, r);
+  }
+  problem_into(left, right, gcps, o, threads, problem, clusters);
+  r = optimise(problem, o, bp, threads);
+  return subpixel_disparity(problem.unary, r.labels, o.refinement.subpixel);
+}
+
 }  // namespace
 
 MrfProblem build_problem(const StereoInput& input, const StereoOptions& options) {
@@ -109,7 +140,8 @@ MrfProblem build_problem(const StereoInput& input, const StereoOptions& options)
 }
 
 std::size_t StereoWorkspace::reserved_bytes() const {
-  std::size_t n = problem_.unary.cost.capacity() * sizeof(int16_t) + bp_.reserved_bytes();
+  std::size_t n = problem_.unary.cost.capacity() * sizeof(int16_t) + bp_.reserved_bytes() +
+                  detail::pruned_workspace_bytes(*pruned_);
   const EdgeWeights& e = problem_.edges;
   for (const auto* v : {&e.right_slope, &e.right_trunc, &e.down_slope, &e.down_trunc})
     n += v->capacity() * sizeof(int16_t);
@@ -135,13 +167,10 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
   if (!options.is_valid(&why)) throw InvalidArgument("StereoOptions: " + why);
   const int threads = resolve_thread_count(options.threads);
   // One problem buffer for both views (peak memory: one volume).
-  problem_into(input.left, input.right, input.gcps, options, threads, ws.problem_,
-               &result.gcp_clusters);
-  const int w = ws.problem_.width(), h = ws.problem_.height();
-  result.left = optimise(ws.problem_, options, ws.bp_, threads);
+  cv::Mat disparity = solve_view(input.left, input.right, input.gcps, options, threads, ws.problem_,
+                                 ws.bp_, *ws.pruned_, &result.gcp_clusters, result.left);
+  const int w = input.left.cols, h = input.left.rows;
   result.raw_disparity = to_map(result.left.labels, w, h);
-  cv::Mat disparity =
-      subpixel_disparity(ws.problem_.unary, result.left.labels, options.refinement.subpixel);
   result.energy = result.left.energy;
   int done = 1;
   report_progress(progress, done, steps, "right view");
@@ -155,11 +184,10 @@ StereoResult compute_disparity(const StereoInput& input, const StereoOptions& op
       const double xr = g.x - g.disparity;
       if (xr >= 0 && xr <= w - 1) mirrored.push_back({w - 1 - xr, g.y, g.disparity, g.confidence});
     }
-    problem_into(ws.flipped_left_, ws.flipped_right_, mirrored, options, threads, ws.problem_,
-                 nullptr);
-    const OptimizerResult r = optimise(ws.problem_, options, ws.bp_, threads);
+    OptimizerResult r;
     cv::Mat right_map;
-    cv::flip(subpixel_disparity(ws.problem_.unary, r.labels, options.refinement.subpixel),
+    cv::flip(solve_view(ws.flipped_left_, ws.flipped_right_, mirrored, options, threads,
+                        ws.problem_, ws.bp_, *ws.pruned_, nullptr, r),
              right_map, 1);
     disparity = left_right_check(disparity, right_map, options.refinement.lr_tolerance);
     report_progress(progress, ++done, steps, "refinement");

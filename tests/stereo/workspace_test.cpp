@@ -189,6 +189,39 @@ TEST(StereoWorkspace, HundredFramesAllocateNoLargeBufferAndDoNotGrow) {
   EXPECT_GE(counter.count().largest, volume_bytes);
 }
 
+TEST(StereoWorkspace, PrunedPathHundredFramesDoNotGrow) {
+  // The label-pruned path (pruned_bp.hpp) in the workspace: after the first frame the same
+  // allocations every frame, none larger than the census descriptors (8 bytes a pixel), and the
+  // reserved buffers are constant.
+  const int w = 160, h = 96, labels = 48;
+  StereoOptions o = options_for(labels, 1);
+  o.pruning.mode = LabelPruningMode::kOn;
+  const Scene a = slanted(w, h, 23, 12.0, 20.0), b = slanted(w, h, 24, 14.0, 16.0);
+  StereoWorkspace ws;
+  (void)compute_disparity({a.left, a.right, {}}, o, ws);
+  const std::size_t reserved = ws.reserved_bytes();
+  std::vector<long long> bytes, counts;
+  long long largest = 0;
+  for (int frame = 0; frame < 100; ++frame) {
+    const Scene& s = frame % 2 == 0 ? b : a;
+    testing::AllocationCounter counter;
+    const StereoResult r = compute_disparity({s.left, s.right, {}}, o, ws);
+    const testing::AllocationCount seen = counter.count();
+    bytes.push_back(seen.bytes);
+    counts.push_back(seen.allocations);
+    largest = std::max(largest, seen.largest);
+    EXPECT_EQ(r.status, StereoStatus::kOk);
+  }
+  EXPECT_EQ(ws.reserved_bytes(), reserved);
+  EXPECT_EQ(*std::min_element(bytes.begin(), bytes.end()),
+            *std::max_element(bytes.begin(), bytes.end()));
+  EXPECT_EQ(*std::min_element(counts.begin(), counts.end()),
+            *std::max_element(counts.begin(), counts.end()));
+  EXPECT_LE(largest, static_cast<long long>(w) * h * 8);
+  // Far below the full path's volume (w h L int16) and its 8-bit messages.
+  EXPECT_LT(static_cast<long long>(reserved), static_cast<long long>(w) * h * labels * 2 * 3);
+}
+
 TEST(StereoWorkspace, ThreadsOptionIsValidated) {
   StereoOptions o;
   std::string why;

@@ -76,6 +76,8 @@ struct CostVolume {
 /// window in row-major order without the centre; pixels outside the image are clamped to the
 /// border. One 64-bit descriptor per pixel (low window²-1 bits used), row-major.
 [[nodiscard]] std::vector<uint64_t> census_transform(const cv::Mat& gray, int window);
+/// The same into `out`, reusing its buffer (a video loop keeps one).
+void census_transform(const cv::Mat& gray, int window, std::vector<uint64_t>& out);
 
 /// Δ_d that compute_cost_volume applies for `options` (CostOptions::truncation with -1 resolved;
 /// 0 = none). Throws InvalidArgument for invalid options.

@@ -14,6 +14,7 @@
 #include "onlinesurg/stereo/cost.hpp"
 #include "onlinesurg/stereo/gcp.hpp"
 #include "onlinesurg/stereo/mrf.hpp"
+#include "onlinesurg/stereo/pruned_bp.hpp"
 #include "onlinesurg/stereo/refinement.hpp"
 
 namespace onlinesurg::stereo {
@@ -34,6 +35,9 @@ struct StereoOptions {
   SmoothnessOptions smoothness;
   OptimizerType optimizer = OptimizerType::kBeliefPropagation;
   BeliefPropagationOptions bp;
+  /// Coarse-to-fine label pruning of BP (pruned_bp.hpp): default kAuto, i.e. pruned from 96
+  /// labels on when the problem is covered (census, truncated linear, no GCPs), else the full path.
+  LabelPruningOptions pruning;
   AlphaExpansionOptions expansion;
   GcpOptions gcp;
   RefinementOptions refinement;
@@ -47,6 +51,11 @@ struct StereoOptions {
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
+
+/// True if compute_disparity runs the label-pruned BP path (pruned_bp.hpp) for these options,
+/// `labels` disparities and GCPs present or not; throws InvalidArgument when pruning is kOn but
+/// the problem is not covered.
+[[nodiscard]] bool uses_label_pruning(const StereoOptions& options, bool has_gcps);
 
 /// Throws InvalidArgument naming StereoOptions::max_cost_volume when width × height ×
 /// num_disparities exceeds it (compute_disparity and build_problem call it first).

@@ -23,7 +23,8 @@ class StereoWorkspace {
   friend StereoResult compute_disparity(const StereoInput&, const StereoOptions&, StereoWorkspace&,
                                         const ProgressCallback&);
   MrfProblem problem_;  ///< the view being optimised (its vectors keep their capacity)
-  BpWorkspace bp_;
+  BpWorkspace bp_;      ///< the full path's BP, or the pruned path's coarse level
+  detail::PrunedWorkspacePtr pruned_ = detail::make_pruned_workspace();  ///< the pruned path
   cv::Mat flipped_left_, flipped_right_;  ///< the mirrored pair of the right view
 };
 
