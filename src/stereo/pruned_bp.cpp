@@ -323,6 +323,22 @@ void prepare_fine_row(PrunedWorkspace& ws, const std::vector<int>& coarse, const
   }
 }
 
+/// min(s |a + j|, t) for j = 0..15 minus its minimum (t <= 63, so distances past 64 are t).
+inline __m128i initial_message(int a, int s, int t) {
+  if (s == 0) return _mm_setzero_si128();
+  const __m128i av = _mm_set1_epi16(static_cast<int16_t>(std::clamp(a, -128, 128)));
+  const __m128i sv = _mm_set1_epi16(static_cast<int16_t>(s));
+  const __m128i tv = _mm_set1_epi16(static_cast<int16_t>(t)), cap = _mm_set1_epi16(64);
+  const auto half = [&](__m128i j) {
+    const __m128i x = _mm_add_epi16(av, j);
+    const __m128i d = _mm_min_epi16(_mm_max_epi16(x, _mm_sub_epi16(_mm_setzero_si128(), x)), cap);
+    return _mm_min_epi16(_mm_mullo_epi16(d, sv), tv);
+  };
+  const __m128i v = _mm_packus_epi16(half(_mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7)),
+                                     half(_mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15)));
+  return _mm_subs_epu8(v, _mm_set1_epi8(static_cast<char>(hmin(v))));
+}
+
 /// Row y's incoming messages initialised from the neighbours' guesses: neighbour p sends
 /// min(s |l - g_p|, t) (minus its minimum), the penalty of label l against p's guess, as if p were
 /// certain of it. Zero messages instead leave textureless regions to the few fine sweeps (2x
@@ -345,13 +361,7 @@ void init_messages_row(PrunedWorkspace& ws, int y) {
       const size_t edge = k == 0 ? p - 1 : k == 1 ? p : k == 2 ? p - wz : p;
       const auto [s, t] = k < 2 ? clamp_edge(e.right_slope[edge], e.right_trunc[edge])
                                 : clamp_edge(e.down_slope[edge], e.down_trunc[edge]);
-      const int v = ws.guess[q];
-      int vals[K], lo = 255;
-      for (int j = 0; j < K; ++j) {
-        vals[j] = std::min(s * std::abs(b + j - v), t);
-        lo = std::min(lo, vals[j]);
-      }
-      for (int j = 0; j < K; ++j) m[j] = static_cast<uint8_t>(vals[j] - lo);
+      store16(m, initial_message(b - ws.guess[q], s, t));
     }
   }
 }
