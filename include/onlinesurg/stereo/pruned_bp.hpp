@@ -56,8 +56,11 @@ struct LabelPruningOptions {
   /// on the Middlebury scenes (16 / 20 labels) the full path is fast enough and exact.
   int auto_min_labels = 96;
   /// Iterations at full resolution (one checkerboard colour each, as BeliefPropagationOptions),
-  /// messages start at zero; default 8, range [1, 1000].
-  int fine_iterations = 8;
+  /// messages start from the coarse guesses; default 4, range [1, 1000]. Why 4: on Middlebury
+  /// upsampled 2x (bad > 2 px, the pruned_bp test) tsukuba 8.57 % at 4, 8.60 % at 8, 8.50 % at
+  /// 64; venus 0.97 / 0.94 / 0.88 % (the full path: 9.85 / 1.22 %); 640×480×128 whole pipeline
+  /// 164 ms CPU at 4 vs 202 ms at 8.
+  int fine_iterations = 4;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
