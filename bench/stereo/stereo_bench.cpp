@@ -1,7 +1,9 @@
 /// Dense stereo benchmarks: census + BP / α-expansion at 250×250×64 against OpenCV StereoSGBM and
 /// StereoBM on the same synthetic pair, one core, in the same run; the whole pipeline at 640×480,
 /// 720×576 (128 labels) and 1280×1024×256 on 1 and 2 threads against StereoSGBM HH and 3-way
-/// (BM_Stereo_Scale_*). Counters: fps, MB (peak RSS), user/system CPU per frame.
+/// (BM_Stereo_Scale_*; _Pipeline = the defaults, label-pruned BP from 96 labels on, label
+/// "pruned"; _PipelineFullBP = the full-label path). Counters: fps, MB (peak RSS), user/system CPU
+/// per frame.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 

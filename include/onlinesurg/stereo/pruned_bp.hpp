@@ -17,10 +17,13 @@
 ///    of the transform reach every label that can beat the truncation).
 ///
 /// Memory and time are pixels × 16 instead of pixels × L at full resolution (plus the coarse
-/// problem, a quarter of the pixels at half the labels): at 640×480×128 the volume and messages
-/// are 8× smaller than the full path's. The labels differ from the full path's where the truth
-/// leaves the window (a depth edge the coarse level misplaced, thin structures lost at half
-/// resolution); see the tests for the measured agreement and Middlebury accuracy.
+/// problem, a quarter of the pixels at half the labels). Measured (bench_stereo_stereo, whole
+/// pipeline, both views + refinement, one thread, 2-core machine at load ≈ 7): 640×480×128 159 ms
+/// CPU / 117 MB peak RSS vs 557 ms / 438 MB for the full path. The fine messages start from the
+/// coarse labelling (see prepare_fine_row in pruned_bp.cpp), not from zero. The labels differ from
+/// the full path's where the truth leaves the window (a depth edge the coarse level misplaced, thin
+/// structures lost at half resolution); see the tests for the measured agreement and Middlebury
+/// accuracy.
 ///
 /// Not covered (the pipeline runs the full path): GCPs (their prior needs every label), the
 /// truncated quadratic smoothness, AD / SAD costs, α-expansion / WTA, non-x86 builds.
