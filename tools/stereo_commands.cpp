@@ -523,6 +523,10 @@ void add_stereo_commands(CLI::App& app, Context& context) {
                   enum_names({stereo::SubpixelFit::kNone, stereo::SubpixelFit::kParabola,
                               stereo::SubpixelFit::kEquiangular}),
                   "Sub-pixel fit of the unary costs: none | parabola | equiangular");
+  add_enum_option(*cmd, "--pruning", o.pruning.mode,
+                  enum_names({stereo::LabelPruningMode::kAuto, stereo::LabelPruningMode::kOff,
+                              stereo::LabelPruningMode::kOn}),
+                  "Coarse-to-fine label-pruned BP: auto (from 96 labels) | off | on");
   // Ranges: StereoOptions::is_valid (make_options), the reason naming the option.
   cmd->add_option("--iterations", o.bp.iterations, "BP iterations per level / expansion cycles");
   cmd->add_option("--levels", o.bp.levels, "BP pyramid levels");

@@ -30,6 +30,7 @@
 #include "onlinesurg/stereo/cost.hpp"
 #include "onlinesurg/stereo/matcher.hpp"
 #include "onlinesurg/stereo/mrf.hpp"
+#include "onlinesurg/stereo/pruned_bp.hpp"
 #include "onlinesurg/stereo/refinement.hpp"
 #include "onlinesurg/tracking/ccd.hpp"
 #include "onlinesurg/tracking/synthetic.hpp"
@@ -189,6 +190,10 @@ TEST(EnumNames, Options) {
   expect_names<IndexKind>({{IndexKind::kTrie, "trie"},
                            {IndexKind::kBruteForce, "brute-force"},
                            {IndexKind::kMultiIndexHash, "multi-index-hash"}});
+  using stereo::LabelPruningMode;
+  expect_names<LabelPruningMode>({{LabelPruningMode::kAuto, "auto"},
+                                  {LabelPruningMode::kOff, "off"},
+                                  {LabelPruningMode::kOn, "on"}});
   using sim::SceneKind;
   expect_names<SceneKind>({{SceneKind::kPlane, "plane"},
                            {SceneKind::kTilted, "tilted"},

@@ -152,15 +152,10 @@ TEST(StereoWorkspace, CostVolumeIntoAReusedBufferEqualsTheFreshOneForAnyThreadCo
   }
 }
 
-TEST(StereoWorkspace, HundredFramesAllocateNoLargeBufferAndDoNotGrow) {
-  const int w = 128, h = 96, labels = 32;
-  const StereoOptions o = options_for(labels, 1);
-  const Scene a = slanted(w, h, 21), b = slanted(w, h, 22, 4.0, 6.0);
-  StereoWorkspace ws;
-  (void)compute_disparity({a.left, a.right, {}}, o, ws);  // first frame: the buffers are sized
-  const std::size_t reserved = ws.reserved_bytes();
-  const long long volume_bytes = static_cast<long long>(w) * h * labels * 2;
-  ASSERT_GE(static_cast<long long>(reserved), volume_bytes);  // the volume lives in it
+/// 100 frames alternating b, a through `ws` (sized by a first frame already): every one ok and
+/// allocating the same (count and bytes: no growth); returns the largest single allocation.
+long long expect_hundred_frames_alike(const Scene& a, const Scene& b, const StereoOptions& o,
+                                      StereoWorkspace& ws) {
   std::vector<long long> bytes, counts;
   long long largest = 0;
   for (int frame = 0; frame < 100; ++frame) {
@@ -173,13 +168,26 @@ TEST(StereoWorkspace, HundredFramesAllocateNoLargeBufferAndDoNotGrow) {
     largest = std::max(largest, seen.largest);
     EXPECT_EQ(r.status, StereoStatus::kOk);
   }
-  EXPECT_EQ(ws.reserved_bytes(), reserved);
-  // Same allocations every frame (no growth), none of them a volume- or message-sized buffer:
-  // what remains are the per-frame outputs (labels: 4 bytes a pixel) and small scratch.
   EXPECT_EQ(*std::min_element(bytes.begin(), bytes.end()),
             *std::max_element(bytes.begin(), bytes.end()));
   EXPECT_EQ(*std::min_element(counts.begin(), counts.end()),
             *std::max_element(counts.begin(), counts.end()));
+  return largest;
+}
+
+TEST(StereoWorkspace, HundredFramesAllocateNoLargeBufferAndDoNotGrow) {
+  const int w = 128, h = 96, labels = 32;
+  const StereoOptions o = options_for(labels, 1);
+  const Scene a = slanted(w, h, 21), b = slanted(w, h, 22, 4.0, 6.0);
+  StereoWorkspace ws;
+  (void)compute_disparity({a.left, a.right, {}}, o, ws);  // first frame: the buffers are sized
+  const std::size_t reserved = ws.reserved_bytes();
+  const long long volume_bytes = static_cast<long long>(w) * h * labels * 2;
+  ASSERT_GE(static_cast<long long>(reserved), volume_bytes);  // the volume lives in it
+  const long long largest = expect_hundred_frames_alike(a, b, o, ws);
+  EXPECT_EQ(ws.reserved_bytes(), reserved);
+  // None of the allocations a volume- or message-sized buffer: what remains are the per-frame
+  // outputs (labels: 4 bytes a pixel) and small scratch.
   EXPECT_LE(largest, static_cast<long long>(w) * h * 8);
   EXPECT_LT(largest, volume_bytes / 4);
   // A fresh workspace, by contrast, allocates the volume (the counter sees it).
@@ -200,23 +208,8 @@ TEST(StereoWorkspace, PrunedPathHundredFramesDoNotGrow) {
   StereoWorkspace ws;
   (void)compute_disparity({a.left, a.right, {}}, o, ws);
   const std::size_t reserved = ws.reserved_bytes();
-  std::vector<long long> bytes, counts;
-  long long largest = 0;
-  for (int frame = 0; frame < 100; ++frame) {
-    const Scene& s = frame % 2 == 0 ? b : a;
-    testing::AllocationCounter counter;
-    const StereoResult r = compute_disparity({s.left, s.right, {}}, o, ws);
-    const testing::AllocationCount seen = counter.count();
-    bytes.push_back(seen.bytes);
-    counts.push_back(seen.allocations);
-    largest = std::max(largest, seen.largest);
-    EXPECT_EQ(r.status, StereoStatus::kOk);
-  }
+  const long long largest = expect_hundred_frames_alike(a, b, o, ws);
   EXPECT_EQ(ws.reserved_bytes(), reserved);
-  EXPECT_EQ(*std::min_element(bytes.begin(), bytes.end()),
-            *std::max_element(bytes.begin(), bytes.end()));
-  EXPECT_EQ(*std::min_element(counts.begin(), counts.end()),
-            *std::max_element(counts.begin(), counts.end()));
   EXPECT_LE(largest, static_cast<long long>(w) * h * 8);
   // Far below the full path's volume (w h L int16) and its 8-bit messages.
   EXPECT_LT(static_cast<long long>(reserved), static_cast<long long>(w) * h * labels * 2 * 3);

@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "onlinesurg/core/enum_names.hpp"
 #include "onlinesurg/stereo/belief_propagation.hpp"
 #include "onlinesurg/stereo/cost.hpp"
 #include "onlinesurg/stereo/mrf.hpp"
@@ -49,6 +50,11 @@ enum class LabelPruningMode {
   kOff,   ///< always the full path
   kOn,    ///< always pruned; compute_disparity throws InvalidArgument where it is not covered
 };
+
+/// The mode as the CLI spells it (`stereo --pruning`).
+[[nodiscard]] constexpr const char* to_string(LabelPruningMode mode) {
+  return enum_name(mode, {"auto", "off", "on"});
+}
 
 /// When and how the pipeline's BP prunes labels (see the file comment).
 struct LabelPruningOptions {
