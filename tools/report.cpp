@@ -189,6 +189,30 @@ std::string depth_section(const program::GuidedDissectionResult& r) {
     cv::resize(picture, big, {}, 2.0, 2.0, cv::INTER_NEAREST);
     return big;
   };
+  std::string structure;
+  if (!r.extracted_px.empty() && !r.depth_rectified_left.empty()) {
+    cv::Mat overlay;
+    cv::cvtColor(r.depth_rectified_left, overlay, cv::COLOR_GRAY2BGR);
+    overlay = shown(overlay);
+    std::vector<cv::Point> line;  // pixel centres at twice the size, 1/16 px (shift 4)
+    for (const Eigen::Vector2d& p : r.extracted_px)
+      line.emplace_back(static_cast<int>(std::lround((2 * p.x() + 0.5) * 16)),
+                        static_cast<int>(std::lround((2 * p.y() + 0.5) * 16)));
+    cv::polylines(overlay, line, false, cv::Scalar(0, 220, 0), 1, cv::LINE_AA, 4);
+    structure =
+        image_tag(overlay, "extracted structure to cut (green) on the rectified left image");
+  }
+  const std::string extraction =
+      r.extraction_status == control::StructureStatus::kOk
+          ? "<p>The structure to cut, extracted from the rectified left image (green) and "
+            "triangulated with this disparity: " +
+                number(r.extraction_rms_mm, "%.4f") + " mm RMS (" +
+                number(r.extraction_max_mm, "%.4f") +
+                " mm max) from the marking's true curve in the fitted cut plane; the true curve "
+                "lies " +
+                number(r.plane_rms_mm, "%.3f") + " mm RMS (" + number(r.plane_max_mm, "%.3f") +
+                " mm max) off that plane.</p>\n"
+          : "<p>No structure to cut: " + r.extraction_message + "</p>\n";
   return "<p>Census + belief propagation with the pattern's ground-control points, scored on the "
          "simulator's exact disparity: bad &gt; 1 px " +
          number(r.depth_metrics.bad_percent, "%.2f") + " %, RMS " +
@@ -199,19 +223,31 @@ std::string depth_section(const program::GuidedDissectionResult& r) {
                    "estimated disparity") +
          image_tag(io::colorize_with_legend(r.depth_truth, "true disparity [px]", lo, hi),
                    "true disparity") +
-         "</div>\n";
+         structure + "</div>\n" + extraction;
 }
 
 std::string cut_section(const program::SimulatedDissectionRun& run,
                         const program::SimulatedDissectionOptions& options) {
   const program::GuidedDissectionResult& r = run.result;
   if (r.cut_trace.empty()) return "<p>Step 5 did not run.</p>\n";
-  const control::PlanarPath path = program::make_planned_path(options.program);
-  plot::Series planned{"planned path", plot::kGrey, {}, {}};
-  for (int i = 0; i <= 240; ++i) {
-    const control::PathPoint p = path.evaluate(path.length() * i / 240.0);
-    planned.x.push_back(p.position.x());
-    planned.y.push_back(p.position.y());
+  plot::Series planned{r.path_extracted ? "true curve" : "planned path", plot::kGrey, {}, {}};
+  plot::Series extracted{"extracted path", plot::kGreen, {}, {}};
+  if (r.path_extracted) {
+    const auto add = [](plot::Series& series, const std::vector<Eigen::Vector2d>& points) {
+      for (const Eigen::Vector2d& p : points) {
+        series.x.push_back(p.x());
+        series.y.push_back(p.y());
+      }
+    };
+    add(planned, r.true_path_mm);
+    add(extracted, r.extracted_path_mm);
+  } else {
+    const control::PlanarPath path = program::make_planned_path(options.program);
+    for (int i = 0; i <= 240; ++i) {
+      const control::PathPoint p = path.evaluate(path.length() * i / 240.0);
+      planned.x.push_back(p.position.x());
+      planned.y.push_back(p.position.y());
+    }
   }
   plot::Series blade{"blade", plot::kRed, {}, {}}, deviation{"deviation", plot::kRed, {}, {}},
       force{"force", plot::kBlue, {}, {}};
@@ -223,14 +259,16 @@ std::string cut_section(const program::SimulatedDissectionRun& run,
     force.x.push_back(s.time_s);
     force.y.push_back(s.force);
   }
-  const cv::Mat plane = plot::line_chart({.title = "the cut in its plane",
-                                          .x_label = "x [mm]",
-                                          .y_label = "y [mm]",
-                                          .series = {planned, blade},
-                                          .equal_aspect = true,
-                                          .width = 720,
-                                          .height = 360});
-  const cv::Mat error = plot::line_chart({.title = "deviation from the planned path",
+  const cv::Mat plane =
+      plot::line_chart({.title = "the cut in its plane",
+                        .x_label = "x [mm]",
+                        .y_label = "y [mm]",
+                        .series = r.path_extracted ? std::vector{planned, extracted, blade}
+                                                   : std::vector{planned, blade},
+                        .equal_aspect = true,
+                        .width = 720,
+                        .height = 360});
+  const cv::Mat error = plot::line_chart({.title = "deviation from the true path",
                                           .x_label = "program clock [s]",
                                           .y_label = "signed lateral error [mm]",
                                           .series = {deviation},

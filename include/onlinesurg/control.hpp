@@ -12,4 +12,5 @@
 #include "onlinesurg/control/predictor.hpp"
 #include "onlinesurg/control/servo.hpp"
 #include "onlinesurg/control/servo_simulation.hpp"
+#include "onlinesurg/control/structure_extraction.hpp"
 #include "onlinesurg/control/tremor_filter.hpp"

@@ -12,6 +12,8 @@
 #include "onlinesurg/core/timing.hpp"
 #include "onlinesurg/gesture/synthetic.hpp"
 #include "onlinesurg/robot/trocar.hpp"
+#include "onlinesurg/sim/procedural.hpp"
+#include "onlinesurg/sim/rig.hpp"
 #include "onlinesurg/tracking/evaluation.hpp"
 
 namespace onlinesurg::program {
@@ -51,6 +53,8 @@ StateMachine make_machine() {
   m.add_transition(kAwaitGesture, Event::kGestureRejected, kRejected);
   m.add_transition(kServo, Event::kTargetReached, kDepth);
   m.add_transition(kDepth, Event::kTargetReached, kCutting);
+  // No structure to cut: nothing to guide along, the program holds (a fault of the step).
+  m.add_transition(kDepth, Event::kVisionLost, kSafe);
   m.add_transition(kCutting, Event::kVisionLost, kCutHold);
   m.add_transition(kCutHold, Event::kVisionRegained, kCutting);
   m.add_transition(kCutting, Event::kPedalReleased, kCutPaused);
@@ -155,6 +159,7 @@ bool GuidedDissectionOptions::is_valid(std::string* why) const {
   if (!servo.is_valid(&inner)) return invalid(why, "servo: " + inner);
   if (!guide.is_valid(&inner)) return invalid(why, "guide: " + inner);
   if (!depth.is_valid(&inner)) return invalid(why, "depth: " + inner);
+  if (!extraction.is_valid(&inner)) return invalid(why, "extraction: " + inner);
   if (depth.runs.empty()) return invalid(why, "depth: one matcher run is needed");
   if (command_gesture.empty()) return invalid(why, "command_gesture must not be empty");
   if (!(vision_rate_hz > 0.0 && vision_rate_hz <= guide.rate_hz))
@@ -530,7 +535,8 @@ void GuidedDissection::step_servo(double t) {
   (void)devices_.instrument->servo_cv({servo_twist_, now_});
 }
 
-/// Step 4: the depth chain in one call (blocking), scored on the simulator's disparity.
+/// Step 4: the depth chain in one call (blocking), scored on the simulator's disparity, then
+/// the structure to cut extracted from its left image and disparity.
 void GuidedDissection::step_depth(double t) {
   if (inputs_.pattern != nullptr) {
     const experiment::SimulatedPairResult r =
@@ -541,7 +547,9 @@ void GuidedDissection::step_depth(double t) {
     result_.depth_left = r.pair.left_sensor;
     result_.depth_disparity = r.runs.front().result.disparity;
     result_.depth_truth = r.pair.truth;
+    result_.depth_rectified_left = r.pair.rectified.left;
     result_.steps[3].error = r.runs.front().metrics.rms;
+    if (!extract_path(t, r)) return;
     end_step(4, t, "done");
   } else {
     end_step(4, t, "skipped");
@@ -550,6 +558,65 @@ void GuidedDissection::step_depth(double t) {
   engage_cut();
   last_vision_s_ = t;
   fire(Event::kTargetReached, t);
+}
+
+/// The structure to cut from step 4's rectified left image and disparity: on success the guide
+/// follows it and the cut is scored against the marking's true curve; otherwise vision_lost
+/// (the safe state) and false.
+bool GuidedDissection::extract_path(double t, const experiment::SimulatedPairResult& depth) {
+  const sim::Rectification rect = sim::rectification(sim::naneye_stereo_rig());
+  const control::RectifiedCamera camera{{rect.focal_px, rect.focal_px, rect.cx, rect.cy, 0.0},
+                                        rect.baseline_mm};
+  const control::StructureExtractionResult e = control::extract_structure(
+      depth.pair.rectified.left, depth.runs.front().result.disparity, camera, options_.extraction);
+  result_.extraction_status = e.status;
+  result_.extraction_message = e.message;
+  result_.extraction_seconds = e.seconds;
+  result_.extracted_px = e.centreline_px;
+  if (e.status != control::StructureStatus::kOk || e.path->length() <= 2.0 * kStartR) {
+    if (e.status == control::StructureStatus::kOk) {
+      result_.extraction_status = control::StructureStatus::kFailed;
+      result_.extraction_message = "the extracted path is shorter than 2 mm";
+    }
+    fire(Event::kVisionLost, t);
+    return false;
+  }
+  result_.T_cam_cut = e.T_cam_cut;
+  result_.extracted_path_mm = e.path_mm;
+  result_.plane_fit_rms_mm = e.plane_rms_mm;
+  score_extraction(e);
+  path_ = *e.path;
+  guide_.set_path(path_);
+  result_.path_extracted = true;
+  return true;
+}
+
+/// The extraction against the simulator's truth: the marked 3D curve projected into the fitted
+/// cut plane K is the true path (the cut's reference from now on); the extracted points' distance
+/// to it and the true curve's distance to the plane. No truth without a marking: NaN.
+void GuidedDissection::score_extraction(const control::StructureExtractionResult& e) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!options_.depth.scene.marking.enabled) {
+    result_.extraction_rms_mm = result_.extraction_max_mm = nan;
+    result_.plane_rms_mm = result_.plane_max_mm = nan;
+    return;
+  }
+  const std::vector<Eigen::Vector3d> curve = sim::marking_curve(options_.depth.scene, 401);
+  const Eigen::Vector3d n = e.T_cam_cut.linear().col(2);
+  double s2 = 0.0;
+  result_.true_path_mm.clear();
+  result_.plane_max_mm = 0.0;
+  for (const Eigen::Vector3d& p : curve) {
+    result_.true_path_mm.push_back(control::to_cut_plane(e.T_cam_cut, p));
+    const double d = std::abs((p - e.T_cam_cut.translation()).dot(n));
+    s2 += d * d;
+    result_.plane_max_mm = std::max(result_.plane_max_mm, d);
+  }
+  result_.plane_rms_mm = std::sqrt(s2 / static_cast<double>(curve.size()));
+  truth_.emplace(result_.true_path_mm);
+  const control::PathDeviation d = control::path_deviation(*truth_, e.path_mm);
+  result_.extraction_rms_mm = d.rms;
+  result_.extraction_max_mm = d.max;
 }
 
 /// (Re-)engages the guide at the blade's last measurement and the stylus's current position.
@@ -561,6 +628,7 @@ void GuidedDissection::engage_cut() {
     theta_m_ = p0.tangent_angle();
     last_seen_ = blade_;
     r_track_ = path_.closest(blade_);
+    r_score_ = true_path().closest(blade_);
     cut_engaged_ = true;
   }
   const adapters::Sample<Eigen::Isometry3d> stylus = devices_.master->measured_cp();
@@ -657,11 +725,14 @@ void GuidedDissection::step_cut(double t, adapters::TimePoint now) {
   if (t - result_.steps[4].start_s > options_.cut_timeout_s) fire(Event::kOperatorAbort, t);
 }
 
-/// The cut's scoring on the truth, in one place: the true blade's signed distance to the planned
-/// path at its closest point (4.28), over the whole cut.
+/// The cut's scoring on the truth, in one place: the true blade's signed distance to the true
+/// path (the marking's curve in K, or the planned path without step 4) at its closest point
+/// (4.28), over the whole cut. The progress along the followed path ends the cut.
 void GuidedDissection::score_cut_step(double t, const Eigen::Vector2d& device, double force) {
   r_track_ = path_.closest_local(blade_, r_track_);
-  const control::PathErrors e = path_.errors(blade_, theta_m_, r_track_);
+  const control::PlanarPath& truth = true_path();
+  r_score_ = truth.closest_local(blade_, r_score_);
+  const control::PathErrors e = truth.errors(blade_, theta_m_, r_score_);
   sum_y2_ += e.y1 * e.y1;
   ++n_scored_;
   result_.cut_max_mm = std::max(result_.cut_max_mm, std::abs(e.y1));

@@ -139,6 +139,19 @@ nlohmann::json follow_json(const GuidedDissectionResult& r) {
           {"tip_error_px", tip}};
 }
 
+/// Step 4's structure extraction and its score against the marking's true curve.
+nlohmann::json extraction_json(const GuidedDissectionResult& r) {
+  return {{"status", control::to_string(r.extraction_status)},
+          {"message", r.extraction_message},
+          {"points", r.extracted_px.size()},
+          {"error_rms_mm", finite_or_null(r.extraction_rms_mm)},
+          {"error_max_mm", finite_or_null(r.extraction_max_mm)},
+          {"plane_error_rms_mm", finite_or_null(r.plane_rms_mm)},
+          {"plane_error_max_mm", finite_or_null(r.plane_max_mm)},
+          {"plane_fit_rms_mm", r.plane_fit_rms_mm},
+          {"seconds", r.extraction_seconds}};
+}
+
 }  // namespace
 
 nlohmann::json to_json(const SimulatedDissectionRun& run) {
@@ -181,9 +194,11 @@ nlohmann::json to_json(const SimulatedDissectionRun& run) {
             {"bad_1px_percent", r.depth_metrics.bad_percent},
             {"rms_px", r.depth_metrics.rms},
             {"evaluated_pixels", r.depth_metrics.evaluated},
-            {"seconds", r.depth_seconds}}},
+            {"seconds", r.depth_seconds},
+            {"extraction", extraction_json(r)}}},
           {"cut",
-           {{"rms_mm", r.cut_rms_mm},
+           {{"path", r.path_extracted ? "extracted" : "planned"},
+            {"rms_mm", r.cut_rms_mm},
             {"max_mm", r.cut_max_mm},
             {"length_mm", r.cut_length_mm},
             {"max_force_n", r.cut_max_force},

@@ -1,6 +1,8 @@
 #include "onlinesurg/sim/procedural.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 
 #include "onlinesurg/core/enum_names.hpp"
@@ -32,7 +34,33 @@ bool ProceduralOptions::is_valid(std::string* why) const {
     return invalid(why, detail::concat("ambient must be in [0, 1], got ", ambient));
   if (grid < 8 || grid > 2048)
     return invalid(why, detail::concat("grid must be in [8, 2048], got ", grid));
+  std::string inner;
+  if (!marking.is_valid(&inner)) return invalid(why, "marking: " + inner);
   return true;
+}
+
+bool SurfaceMarking::is_valid(std::string* why) const {
+  if (!(std::abs(amplitude_mm) <= 100.0))
+    return invalid(why, detail::concat("amplitude_mm must be within ±100, got ", amplitude_mm));
+  if (!(wavelength_mm > 0.0 && wavelength_mm <= 1000.0))
+    return invalid(why, detail::concat("wavelength_mm must be in (0, 1000], got ", wavelength_mm));
+  if (!std::isfinite(phase_rad)) return invalid(why, "phase_rad must be finite");
+  if (!(std::abs(offset_mm) <= 100.0))
+    return invalid(why, detail::concat("offset_mm must be within ±100, got ", offset_mm));
+  if (!(std::abs(x_min_mm) <= 100.0 && std::abs(x_max_mm) <= 100.0 && x_max_mm > x_min_mm))
+    return invalid(why, "x_min_mm < x_max_mm must hold, both within ±100");
+  if (!(width_mm > 0.0 && width_mm <= 10.0))
+    return invalid(why, detail::concat("width_mm must be in (0, 10], got ", width_mm));
+  if (!(darkness >= 0.0 && darkness < 1.0))
+    return invalid(why, detail::concat("darkness must be in [0, 1), got ", darkness));
+  if (!(texel_mm > 0.0 && texel_mm <= 1.0))
+    return invalid(why, detail::concat("texel_mm must be in (0, 1], got ", texel_mm));
+  return true;
+}
+
+double marking_y(const SurfaceMarking& m, double x_mm) {
+  return m.offset_mm +
+         m.amplitude_mm * std::sin(2.0 * std::numbers::pi * x_mm / m.wavelength_mm + m.phase_rad);
 }
 
 namespace {
@@ -101,12 +129,86 @@ TriangleMesh height_field_mesh(const std::function<double(double, double)>& heig
   return mesh;
 }
 
+namespace {
+
+double marking_slope(const SurfaceMarking& m, double x_mm) {
+  const double k = 2.0 * std::numbers::pi / m.wavelength_mm;
+  return m.amplitude_mm * k * std::cos(k * x_mm + m.phase_rad);
+}
+
+/// The marking as a texture over [−half, half]² (texel centres from −half on, 1 off the line):
+/// the coverage of each texel by the line, from its first-order normal distance to the centre line
+/// |y − y(x)| / sqrt(1 + y'(x)²) and its distance past the caps, anti-aliased over one texel.
+std::shared_ptr<const Texture> marking_texture(const SurfaceMarking& m, double half) {
+  auto texture = std::make_shared<Texture>();
+  texture->texel_mm = m.texel_mm;
+  texture->origin = Eigen::Vector3d(-half, -half, 0.0);
+  const int n = static_cast<int>(std::ceil(2.0 * half / m.texel_mm)) + 2;
+  texture->image = cv::Mat(n, n, CV_32FC1, cv::Scalar(1.0f));
+  const double w2 = 0.5 * m.width_mm;
+  for (int i = 0; i < n; ++i) {
+    const double x = -half + i * m.texel_mm;
+    const double cap = std::max(m.x_min_mm - x, x - m.x_max_mm);  // > 0 beyond the ends
+    const double along = std::clamp(0.5 - cap / m.texel_mm, 0.0, 1.0);
+    if (along <= 0.0) continue;
+    const double yc = marking_y(m, x), slope = marking_slope(m, x);
+    const double stretch = std::sqrt(1.0 + slope * slope);
+    const int j0 = std::max(0, static_cast<int>((yc - w2 * stretch + half) / m.texel_mm) - 2);
+    const int j1 = std::min(n - 1, static_cast<int>((yc + w2 * stretch + half) / m.texel_mm) + 2);
+    for (int j = j0; j <= j1; ++j) {
+      const double d = std::abs(-half + j * m.texel_mm - yc) / stretch;
+      const double across = std::clamp(0.5 - (d - w2) / m.texel_mm, 0.0, 1.0);
+      texture->image.at<float>(j, i) =
+          static_cast<float>(1.0 - (1.0 - m.darkness) * along * across);
+    }
+  }
+  return texture;
+}
+
+/// z of the surface point seen along the z axis through (x, y), closed form per kind.
+double surface_z(const ProceduralOptions& o, double x, double y) {
+  const double d = o.distance_mm;
+  switch (o.kind) {
+    case SceneKind::kPlane:
+      return d;
+    case SceneKind::kTilted:
+      return d + x * std::tan(o.tilt_deg * std::numbers::pi / 180.0);
+    case SceneKind::kSphere: {
+      const double r = d / 3.0, q = r * r - x * x - y * y;
+      return q > 0.0 ? d - std::sqrt(q) : 1.5 * d;
+    }
+    case SceneKind::kTissue:
+      return d - tissue_height(x, y, d);
+    case SceneKind::kTooth:
+      return d - tooth_height(x, y, d);
+  }
+  return d;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> marking_curve(const ProceduralOptions& options, int samples) {
+  check_options(options, "ProceduralOptions");
+  check_argument(options.marking.enabled, "marking_curve: the marking is disabled");
+  check_argument(samples >= 2, "marking_curve: samples must be >= 2, got ", samples);
+  const SurfaceMarking& m = options.marking;
+  std::vector<Eigen::Vector3d> curve;
+  curve.reserve(static_cast<std::size_t>(samples));
+  for (int i = 0; i < samples; ++i) {
+    const double x = m.x_min_mm + (m.x_max_mm - m.x_min_mm) * i / (samples - 1);
+    const double y = marking_y(m, x);
+    curve.emplace_back(x, y, surface_z(options, x, y));
+  }
+  return curve;
+}
+
 void add_procedural(Scene& scene, const ProceduralOptions& options) {
   check_options(options, "ProceduralOptions");
   const double z = options.distance_mm;
   const double half = 1.4 * z + 2.0;  // covers the wide-angle field of both cameras
   scene.set_ambient(options.ambient);
   Material material = options.material;
+  if (options.marking.enabled) material.texture = marking_texture(options.marking, half);
   switch (options.kind) {
     case SceneKind::kPlane:
       scene.add_plane({0.0, 0.0, z}, {0.0, 0.0, -1.0}, material);

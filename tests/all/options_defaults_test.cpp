@@ -14,6 +14,7 @@
 #include "onlinesurg/control/predictor.hpp"
 #include "onlinesurg/control/servo.hpp"
 #include "onlinesurg/control/servo_simulation.hpp"
+#include "onlinesurg/control/structure_extraction.hpp"
 #include "onlinesurg/control/tremor_filter.hpp"
 #include "onlinesurg/core/kalman.hpp"
 #include "onlinesurg/experiment/simulated_pair.hpp"
@@ -70,6 +71,7 @@ using control::PredictorOptions;
 using control::PSplineOptions;
 using control::ServoOptions;
 using control::ServoSimulationOptions;
+using control::StructureExtractionOptions;
 using control::TremorFilterOptions;
 using experiment::SimulatedPairOptions;
 using gesture::BaumWelchOptions;
@@ -95,6 +97,7 @@ using sim::DecodingExperimentOptions;
 using sim::LaparoscopeSequenceOptions;
 using sim::ProceduralOptions;
 using sim::RenderOptions;
+using sim::SurfaceMarking;
 using stereo::AlphaExpansionOptions;
 using stereo::BeliefPropagationOptions;
 using stereo::CostOptions;
@@ -177,6 +180,8 @@ ONLINESURG_INVALID_FIELD(SpottingStudyOptions, "training_users", options.trainin
 // control
 ONLINESURG_INVALID_FIELD(PSplineOptions, "segments", options.segments = 0);
 ONLINESURG_INVALID_FIELD(CutPathOptions, "min_skeleton_points", options.min_skeleton_points = 3);
+ONLINESURG_INVALID_FIELD(StructureExtractionOptions, "threshold", options.threshold = 1.0);
+ONLINESURG_INVALID_FIELD(SurfaceMarking, "width_mm", options.width_mm = 0.0);
 ONLINESURG_INVALID_FIELD(OperatorOptions, "forward_speed", options.forward_speed = 0.0);
 ONLINESURG_INVALID_FIELD(CutSimulationOptions, "human: forward_speed",
                          options.human.forward_speed = 0.0);
@@ -207,7 +212,8 @@ using AllOptionTypes = ::testing::Types<
     HapticForceOptions, HapticGuideOptions, PredictorOptions, ServoOptions, ServoSimulationOptions,
     TremorFilterOptions, SimulatedPairOptions, LaparoscopeSequenceOptions, GaussianGestureOptions,
     SpottingNetworkOptions, GaussianBaumWelchOptions, JigsawsKinematicOptions,
-    KinematicFeatureOptions, SpotterOptions, SpottingScoreOptions, SpottingStudyOptions>;
+    KinematicFeatureOptions, SpotterOptions, SpottingScoreOptions, SpottingStudyOptions,
+    StructureExtractionOptions, SurfaceMarking>;
 INSTANTIATE_TYPED_TEST_SUITE_P(All, OptionsDefaults, AllOptionTypes, OptionsName);
 
 }  // namespace onlinesurg::testing

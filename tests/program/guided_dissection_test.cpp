@@ -232,6 +232,61 @@ TEST(GuidedDissection, DepthStepRunsTheChainScoredOnTheSimulatorsTruth) {
   EXPECT_DOUBLE_EQ(r.depth_metrics.bad_percent, direct.runs.front().metrics.bad_percent);
   EXPECT_DOUBLE_EQ(r.steps[3].error, r.depth_metrics.rms);
   EXPECT_LT(r.depth_metrics.bad_percent, 5.0);  // measured 1.9 % bad, 0.59 px RMS at 1 spp
+  // The structure to cut, extracted from the rendered micro image, against the marking's truth.
+  RecordProperty("extraction_rms_mm", std::to_string(r.extraction_rms_mm));
+  RecordProperty("extraction_max_mm", std::to_string(r.extraction_max_mm));
+  RecordProperty("plane_rms_mm", std::to_string(r.plane_rms_mm));
+  RecordProperty("cut_rms_mm", std::to_string(r.cut_rms_mm));
+  RecordProperty("cut_max_mm", std::to_string(r.cut_max_mm));
+  ASSERT_EQ(r.extraction_status, control::StructureStatus::kOk) << r.extraction_message;
+  EXPECT_TRUE(r.path_extracted);
+  EXPECT_EQ(room.states(),
+            (States{"await_gesture", "follow", "servo", "depth", "cutting", "done"}));
+  // Measured 0.033 mm RMS (about 0.9 px at 0.037 mm/px), 0.08 mm max, seed 1, 1 spp: the
+  // projected pattern's residual in the lit envelope moves the centre line by up to a pixel.
+  EXPECT_LT(r.extraction_rms_mm, 0.05);
+  EXPECT_LT(r.extraction_max_mm, 0.12);
+  EXPECT_LT(r.plane_rms_mm, 0.3);  // the tissue is not flat: what the planar cut model ignores
+  // The cut followed the extracted path to its end, scored against the true curve: the issue's
+  // goal, 0.05 mm RMS.
+  const control::PlanarPath& followed = room.program->planned_path();
+  EXPECT_GT(followed.length(), 6.0);  // the marked 6.8 mm sine, a skeleton's ends short
+  EXPECT_GT(r.cut_length_mm, followed.length() - 1.0);
+  EXPECT_LE(r.cut_rms_mm, 0.05);
+  EXPECT_LT(r.cut_max_mm, 0.15);
+  // The trace's deviations are to the true path, not the followed one (brute force).
+  const control::PlanarPath& truth = room.program->true_path();
+  ASSERT_GT(r.cut_trace.size(), 20u);
+  for (std::size_t i = 0; i < r.cut_trace.size(); i += 37) {
+    double best = 1e9;
+    for (double u = 0.0; u <= truth.length(); u += 0.001)
+      best = std::min(best, (truth.evaluate(u).position - r.cut_trace[i].blade).norm());
+    EXPECT_NEAR(std::abs(r.cut_trace[i].lateral_error), best, 1e-3) << i;
+  }
+}
+
+TEST(GuidedDissection, NoMarkingVisibleEndsInTheSafeStateBeforeCutting) {
+  auto pattern = std::make_shared<const pattern::Pattern>(
+      pattern::read_pattern(testing::data_dir() / "pattern/pattern_125_7_8.png"));
+  Room room(gesture::GestureKind::kRetract, false, false, pattern, [](GuidedDissectionOptions& o) {
+    o.depth.samples_per_pixel = 1;
+    o.depth.scene.marking.enabled = false;  // the tissue carries nothing to cut along
+  });
+  room.run(120.0);
+  const GuidedDissectionResult& r = room.program->result();
+  EXPECT_EQ(room.program->state(), "safe");
+  EXPECT_EQ(room.states(), (States{"await_gesture", "follow", "servo", "depth", "safe"}));
+  EXPECT_EQ(room.last().event, Event::kVisionLost);
+  EXPECT_TRUE(r.depth_ran);
+  EXPECT_EQ(r.extraction_status, control::StructureStatus::kNoStructure);
+  EXPECT_NE(r.extraction_message.find("no marking"), std::string::npos) << r.extraction_message;
+  EXPECT_FALSE(r.path_extracted);
+  EXPECT_EQ(r.steps[3].outcome, "failed");
+  EXPECT_EQ(r.steps[4].outcome, "not_reached");
+  EXPECT_EQ(r.cut_steps, 0u);
+  EXPECT_EQ(room.master->rendered_wrench().norm(), 0.0);
+  EXPECT_EQ(room.arm->measured_cv().value.norm(), 0.0);  // the arm holds
+  EXPECT_TRUE(r.commands_finite);
 }
 
 TEST(GuidedDissection, ManipulationThatIsNoCommandDoesNotStartIt) {

@@ -84,5 +84,42 @@ TEST(ProceduralScene, ToothRisesFromItsPlane) {
   EXPECT_NEAR(hit->point.z(), z0 - tooth_height(0, 0, z0), 0.05);
 }
 
+TEST(ProceduralScene, MarkingIsDrawnAlongItsCurveAndTheCurveLiesOnTheSurface) {
+  ProceduralOptions o{.kind = SceneKind::kTissue, .distance_mm = 8.0};
+  o.marking.enabled = true;
+  const Scene scene = make_scene(o);
+  ASSERT_NE(scene.material(0).texture, nullptr);
+  const Texture& texture = *scene.material(0).texture;
+  const SurfaceMarking& m = o.marking;
+  const std::vector<Eigen::Vector3d> curve = marking_curve(o, 101);
+  ASSERT_EQ(curve.size(), 101u);
+  EXPECT_DOUBLE_EQ(curve.front().x(), m.x_min_mm);
+  EXPECT_DOUBLE_EQ(curve.back().x(), m.x_max_mm);
+  for (std::size_t i = 5; i + 5 < curve.size(); i += 7) {
+    const Eigen::Vector3d& p = curve[i];
+    EXPECT_DOUBLE_EQ(p.y(), m.amplitude_mm * std::sin(2 * std::numbers::pi * p.x() / 8.0));
+    EXPECT_DOUBLE_EQ(p.z(), 8.0 - tissue_height(p.x(), p.y(), 8.0));
+    // On the line: the darkness (anti-aliasing reaches half a texel in); a width away: none.
+    EXPECT_NEAR(texture.value_at(p), m.darkness, 1e-6) << i;
+    EXPECT_NEAR(texture.value_at(p + Eigen::Vector3d(0, m.width_mm, 0)), 1.0, 1e-6) << i;
+    // The ray along z through the curve point meets the rendered mesh there (its facets are
+    // 0.11 mm apart: linear interpolation of the field, h'' ≤ 6 /mm: ≤ 0.01 mm).
+    const auto hit = scene.intersect({p.x(), p.y(), 0.0}, Eigen::Vector3d::UnitZ());
+    ASSERT_TRUE(hit.has_value());
+    EXPECT_NEAR(hit->point.z(), p.z(), 0.02) << i;
+  }
+  // Beyond the caps nothing is drawn; a disabled marking has no curve.
+  EXPECT_NEAR(texture.value_at({m.x_max_mm + 0.1, marking_y(m, m.x_max_mm + 0.1), 8.0}), 1.0, 1e-6);
+  EXPECT_THROW((void)marking_curve({.kind = SceneKind::kTissue}), InvalidArgument);
+  // A plane's curve is at its distance, a tilted plane's on the plane.
+  ProceduralOptions tilted{.kind = SceneKind::kTilted, .distance_mm = 10.0, .tilt_deg = 20.0};
+  tilted.marking.enabled = true;
+  for (const Eigen::Vector3d& p : marking_curve(tilted, 5)) {
+    const Eigen::Vector3d n(std::sin(20 * std::numbers::pi / 180), 0,
+                            -std::cos(20 * std::numbers::pi / 180));
+    EXPECT_NEAR(n.dot(p - Eigen::Vector3d(0, 0, 10)), 0.0, 1e-12);
+  }
+}
+
 }  // namespace
 }  // namespace onlinesurg::sim

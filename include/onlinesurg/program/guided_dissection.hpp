@@ -23,13 +23,21 @@
 ///     the trocar constraint (control::InstrumentServo, position-based until the tip is in both
 ///     laparoscope images), closed loop through ArmInterface::servo_cv;
 ///  4. (depth) the micro stereo depth chain (experiment::evaluate_simulated_pair: projector,
-///     pattern decoding, GCP stereo) scored on the simulator's disparity; skipped without a
-///     pattern;
-///  5. (cutting, cut_hold, cut_paused) guided cutting along the planned path at the haptic rate:
+///     pattern decoding, GCP stereo) scored on the simulator's disparity, then the structure to
+///     cut extracted from the rectified left micro image (control::extract_structure: the
+///     marking of the tissue, depth.scene.marking, segmented and traced, triangulated with the
+///     step's disparity, a cut plane fitted): the cut plane frame K and the path step 5 follows.
+///     The extracted path and plane are scored against the marking's exact curve
+///     (sim::marking_curve). No structure found (nothing marked, or not usable) fires
+///     vision_lost: the safe state, the reason in GuidedDissectionResult::extraction_message
+///     (the cut never starts without a path). Skipped without a pattern: step 5 then follows
+///     the planned path (path_amplitude, ...), which is also its truth;
+///  5. (cutting, cut_hold, cut_paused) guided cutting along the extracted path at the haptic rate:
 ///     control::HapticGuide (virtual fixture, Kalman bridge between vision frames), its force sent
 ///     through HapticInterface::servo_cf; the operator's pedal pauses (zero force), lost vision
 ///     lets the fixture fade to a hold;
-///  6. (done) the cut deviation from the planned path and the time of every step.
+///  6. (done) the cut deviation from the true curve (the marking's, in K; the planned path when
+///     step 4 was skipped) and the time of every step.
 /// Both devices are read in every active step (servo and cut). Faults (device not answering,
 /// non-finite measurement, abort) enter the safe state "safe" from
 /// anywhere: zero force to the master, zero velocity to the arm, nothing else is commanded.
@@ -40,9 +48,10 @@
 ///
 /// Simplifications of this slice (honest list): the blade is a planar kinematic model of the
 /// cut plane (the guide's v, ω integrated), not moved through the arm; the blade measurement of a
-/// micro-camera frame is the true blade plus Gaussian noise (the frame only clocks it), and the
-/// path followed is the planned one, not extracted from the micro image; step 4 does not feed
-/// the cut plane; the arm's own reading is the truth of step 3 (exact for SimulatedArm). In step
+/// micro-camera frame is the true blade plus Gaussian noise (the frame only clocks it); the path
+/// is extracted once in step 4 (the micro camera does not move with the blade), and the cut is
+/// planar in K (the true curve is the marking's orthogonal projection into K); the arm's own
+/// reading is the truth of step 3 (exact for SimulatedArm). In step
 /// 2 the rendered monocular view (FollowOptions::render, PAL) and the stereo calibration of step
 /// 3 are two camera models at the same pose; the instrument's wrist joints, which the 4-joint
 /// RCM arm lacks, are held (FollowOptions); the feature depth of (4.24) is the kinematic one.
@@ -68,6 +77,7 @@
 #include "onlinesurg/control/haptics.hpp"
 #include "onlinesurg/control/path.hpp"
 #include "onlinesurg/control/servo.hpp"
+#include "onlinesurg/control/structure_extraction.hpp"
 #include "onlinesurg/experiment/simulated_pair.hpp"
 #include "onlinesurg/gesture/recognizer.hpp"
 #include "onlinesurg/pattern/pattern_io.hpp"
@@ -135,13 +145,18 @@ struct GuidedDissectionOptions {
   double servo_tolerance_px = 1.0;  ///< default 1; image error that ends step 3, px, > 0
   double servo_timeout_s = 30.0;    ///< default 30; step 3 longer than this aborts, s, > 0
   double feature_noise_px = 0.0;    ///< default 0; noise on the tracked tip pixels, px, ≥ 0
-  /// default: the tissue scene at 8 mm, one run (census + BP with GCPs, the demo's setting)
+  /// default: the tissue scene at 8 mm with its marking (sim::SurfaceMarking's defaults: a
+  /// 6.8 mm sine of amplitude 0.8 mm across the micro view), one run (census + BP with GCPs, the
+  /// demo's setting)
   experiment::SimulatedPairOptions depth = [] {
     experiment::SimulatedPairOptions o;
     o.runs = {experiment::depth_chain_runs().front()};
+    o.scene.marking.enabled = true;
     return o;
   }();
-  /// The planned cut (Fig. 4.11's sine) in the cut plane, mm: amplitude, wavelength, length.
+  control::StructureExtractionOptions extraction{};  ///< step 4's structure extraction
+  /// The planned cut (Fig. 4.11's sine) in the cut plane, mm: amplitude, wavelength, length;
+  /// followed when step 4 does not run (no pattern).
   double path_amplitude = 7.0;    ///< default 7, mm, finite
   double path_wavelength = 60.0;  ///< default 60, mm, > 0
   double path_length = 60.0;      ///< default 60 (one wavelength); extent along x, mm, > 0
@@ -193,7 +208,7 @@ struct CutTraceSample {
   double time_s = 0.0;
   Eigen::Vector2d blade = Eigen::Vector2d::Zero();   ///< true blade tip, cut plane, mm
   Eigen::Vector2d device = Eigen::Vector2d::Zero();  ///< stylus, mm
-  double lateral_error = 0.0;  ///< signed distance of the blade to the planned path, mm
+  double lateral_error = 0.0;  ///< signed distance of the blade to the true path, mm
   double force = 0.0;          ///< ‖f‖ commanded, N
 };
 
@@ -233,8 +248,25 @@ struct GuidedDissectionResult {
   cv::Mat
       depth_disparity;  ///< step 4's disparity on the rectified left grid, CV_32FC1, NaN invalid
   cv::Mat depth_truth;  ///< the simulator's exact disparity on that grid, CV_32FC1
+  cv::Mat depth_rectified_left;  ///< the rectified left image the structure is extracted from
+  /// step 4's structure extraction (kNoStructure also when it did not run)
+  control::StructureStatus extraction_status = control::StructureStatus::kNoStructure;
+  std::string extraction_message;                  ///< why, when not ok
+  std::vector<Eigen::Vector2d> extracted_px;       ///< centre line on depth_rectified_left, px
+  std::vector<Eigen::Vector2d> extracted_path_mm;  ///< the path step 5 follows, K, mm
+  std::vector<Eigen::Vector2d> true_path_mm;       ///< the marking's true curve in K, mm
+  Eigen::Isometry3d T_cam_cut = Eigen::Isometry3d::Identity();  ///< K in the left micro camera
+  /// extracted path ↔ true curve in K (each extracted point's closest distance), mm; NaN when
+  /// there is no truth (marking disabled)
+  double extraction_rms_mm = 0.0;
+  double extraction_max_mm = 0.0;
+  double plane_rms_mm = 0.0;      ///< the true 3D curve's distance to the fitted plane, mm RMS
+  double plane_max_mm = 0.0;      ///< ... largest, mm
+  double plane_fit_rms_mm = 0.0;  ///< the fit's own residual (triangulated points), mm RMS
+  double extraction_seconds = 0.0;
+  bool path_extracted = false;  ///< step 5 followed the extracted path (else the planned one)
   std::vector<CutTraceSample> cut_trace;
-  double cut_rms_mm = 0.0;     ///< lateral deviation along the whole cut, mm RMS
+  double cut_rms_mm = 0.0;     ///< lateral deviation from the true path, whole cut, mm RMS
   double cut_max_mm = 0.0;     ///< ... largest |deviation|, mm
   double cut_length_mm = 0.0;  ///< planned path covered (arc length), mm
   double cut_max_force = 0.0;  ///< largest ‖f‖ sent to the master, N
@@ -271,7 +303,13 @@ class GuidedDissection {
   /// done, rejected or safe: nothing more will happen.
   [[nodiscard]] bool finished() const;
   [[nodiscard]] const GuidedDissectionResult& result() const noexcept { return result_; }
+  /// The path step 5 follows: the planned one until step 4 extracts one.
   [[nodiscard]] const control::PlanarPath& planned_path() const noexcept { return path_; }
+  /// The path the cut is scored against: the marking's true curve in K after an extraction,
+  /// else the planned path.
+  [[nodiscard]] const control::PlanarPath& true_path() const noexcept {
+    return truth_ ? *truth_ : path_;
+  }
   [[nodiscard]] const GuidedDissectionOptions& options() const noexcept { return options_; }
 
  private:
@@ -286,6 +324,8 @@ class GuidedDissection {
   void begin_servo(double t);
   void step_servo(double t);
   void step_depth(double t);
+  bool extract_path(double t, const experiment::SimulatedPairResult& depth);
+  void score_extraction(const control::StructureExtractionResult& e);
   void step_cut(double t, adapters::TimePoint now);
   void engage_cut();
   void enter_safe(adapters::TimePoint now);
@@ -301,6 +341,7 @@ class GuidedDissection {
   GuidedDissectionInputs inputs_;
   StateMachine machine_;
   control::PlanarPath path_;
+  std::optional<control::PlanarPath> truth_;  // the true curve in K, after an extraction
   control::InstrumentServo servo_;
   control::HapticGuide guide_;
   Eigen::Isometry3d T_right_left_ = Eigen::Isometry3d::Identity();
@@ -336,7 +377,8 @@ class GuidedDissection {
   Eigen::Vector2d last_seen_ = Eigen::Vector2d::Zero();
   double last_vision_s_ = 0.0;
   std::uint64_t camera_sequence_ = 0;
-  double r_track_ = 0.0;
+  double r_track_ = 0.0;  // blade's closest point on the followed path
+  double r_score_ = 0.0;  // ... on the true path
   double sum_y2_ = 0.0;
   std::size_t n_scored_ = 0;
   std::chrono::steady_clock::time_point step_wall_start_[6]{};
