@@ -18,6 +18,7 @@
 #include "onlinesurg/control/handeye.hpp"
 #include "onlinesurg/control/servo.hpp"
 #include "onlinesurg/control/servo_simulation.hpp"
+#include "onlinesurg/control/structure_extraction.hpp"
 #include "onlinesurg/core/kalman.hpp"
 #include "onlinesurg/gesture/hmm.hpp"
 #include "onlinesurg/gesture/recognizer.hpp"
@@ -149,6 +150,9 @@ TEST(EnumNames, Control) {
       {{HandEyeStatus::kOk, "ok"}, {HandEyeStatus::kFailed, "failed"}});
   expect_vocabulary<CutPathStatus>(
       {{CutPathStatus::kOk, "ok"}, {CutPathStatus::kNoStructure, "no_structure"}});
+  expect_vocabulary<StructureStatus>({{StructureStatus::kOk, "ok"},
+                                      {StructureStatus::kNoStructure, "no_structure"},
+                                      {StructureStatus::kFailed, "failed"}});
 }
 
 TEST(EnumNames, Options) {
