@@ -33,6 +33,7 @@ struct SynthArgs {
   bool render = false;  ///< --render: ray-traced by the simulator instead
   sim::LaparoscopeSequenceOptions rendered;
   bool rendered_no_specular = false;
+  bool rendered_crossing = false;  ///< --crossing: sim::SecondInstrument with its defaults
 };
 
 struct TrackArgs {
@@ -71,6 +72,7 @@ void run_synth_rendered(const Context& context, const SynthArgs& a) {
   o.frames = a.options.frames;
   o.seed = a.options.seed;
   o.effects.specular = !a.rendered_no_specular;
+  if (a.rendered_crossing) o.second_instrument = sim::SecondInstrument{};
   require_valid(o, {{"frames", "--frames"},
                     {"motion_blur_subframes", "--blur"},
                     {"smoke", "--smoke"},
@@ -99,7 +101,8 @@ void run_synth_rendered(const Context& context, const SynthArgs& a) {
                                  {"blur_subframes", o.effects.motion_blur_subframes},
                                  {"smoke", o.effects.smoke},
                                  {"specular", o.effects.specular},
-                                 {"occlusion", o.effects.occlusion}};
+                                 {"occlusion", o.effects.occlusion},
+                                 {"crossing", o.second_instrument.has_value()}};
   emit(context, result, [&] {
     std::printf(
         "Wrote %d ray-traced frames (%dx%d, wide-angle lens in camera.yaml) with "
@@ -444,6 +447,8 @@ static void add_render_options(CLI::App& synth, SynthArgs& a) {
   synth.add_flag("--occlusion", r.effects.occlusion,
                  "A tissue fold passes over the tip once (--render)");
   synth.add_flag("--no-specular", a.rendered_no_specular, "No highlights (--render)");
+  synth.add_flag("--crossing", a.rendered_crossing,
+                 "A second instrument crosses in front of the tip once (--render)");
   synth.add_option("--samples", r.samples_per_side,
                    "Samples per pixel side, n x n per pixel (--render)");
   synth.add_option("--width", r.width, "Image width, px (--render; default 720)");

@@ -6,6 +6,10 @@ import os
 from . import common
 
 TITLE = "tracking"
+# The rendered variants of issue 17, as bench_tracking_rendered labels them (kVariants): no
+# highlights, highlights + motion blur, smoke, a tissue fold over the tip, a second instrument
+# crossing in front of the tip.
+RENDERED_VARIANTS = ["plain", "specular-blur", "smoke", "occlusion", "crossing"]
 _SEQUENCE_HEADER = ["shaft colour", "fps", "fps (CPU)", "tip mean [px]", "median", "p95", "shaft end mean [px]",
                     "prediction only [px]", "improvement", "losses", "recoveries", "worst recovery [frames]"]
 
@@ -36,6 +40,8 @@ def _rendered(data, g):
            "instrument mesh posed by the wrist chain, textured moist tissue, light at the scope, 720x576 through a "
            "wide-angle lens (k1 = -0.22) and undistorted for the tracker, prediction off by a 1.5 deg / 4 mm "
            f"calibration error; {common.counter(hyb[0], 'frames')} frames per variant, 1 sample per pixel; "
+           "occlusion: a tissue fold passes over the tip; crossing: a second instrument of the same kind crosses in "
+           "front of the tip (its shaft sweeps across the tip's line of sight); "
            "`bench_tracking_rendered`. Peers (OpenCV CSRT, KCF) on the same frames, started on the first frame's "
            "ground-truth box around the tip.", ""]
     rows = []
@@ -51,6 +57,10 @@ def _rendered(data, g):
                      "-"])
     out += common.table(["variant", "tracker", "fps (CPU)", "tip mean [px]", "p95", "prediction only [px]",
                          "improvement", "occlusions / worst recovery [frames]", "goals"], rows)
+    measured = {x.get("label", "") for x in hyb}
+    missing = [v for v in RENDERED_VARIANTS if v not in measured]
+    if missing:
+        out += ["", f"Not measured in this run (goals not met for them): {', '.join(missing)}."]
     return out + ["", f"Goals per variant (issue 17, bench/goals.json): mean tip error "
                   f"{g['rendered_tip_mean'].bound()}, p95 {g['rendered_tip_p95'].bound()}, "
                   f"{g['rendered_improvement'].bound()} better than the prediction, recovery within "

@@ -56,6 +56,29 @@ class TrackingReportTest(unittest.TestCase):
         row = helpers.table_with(self.render(self.rendered_data(tip_mean_px=4.0, tip_p95_px=10.0)), "variant")[0]
         self.assertEqual(row["goals"], "met")
 
+    def test_rendered_variants_missing_from_the_run_are_named(self):
+        lines = self.render(self.rendered_data())
+        self.assertIn("Not measured in this run (goals not met for them): specular-blur, smoke, occlusion, "
+                      "crossing.", lines)
+
+        def all_variants(d):
+            row = d["rendered"]["benchmarks"][0]
+            d["rendered"]["benchmarks"] = [dict(row, label=v) for v in tracking.RENDERED_VARIANTS]
+        lines = self.render(helpers.modified(self.rendered_data(), all_variants))
+        self.assertFalse([x for x in lines if x.startswith("Not measured")])
+        rows = helpers.table_with(lines, "variant")
+        self.assertEqual([r["variant"] for r in rows], tracking.RENDERED_VARIANTS)
+
+    def test_crossing_row_reports_its_recovery(self):
+        data = self.rendered_data(label="crossing", occlusions=1.0, worst_recovery_frames=2.0)
+        row = helpers.table_with(self.render(data), "variant")[0]
+        self.assertEqual(row["variant"], "crossing")
+        self.assertEqual(row["occlusions / worst recovery [frames]"], "1 / 2")
+        self.assertEqual(row["goals"], "met")
+        row = helpers.table_with(self.render(self.rendered_data(label="crossing", worst_recovery_frames=7.0)),
+                                 "variant")[0]
+        self.assertEqual(row["goals"], "not met")
+
     def test_allocation_table(self):
         rows = helpers.table_with(self.render(), "prediction")
         self.assertEqual(len(rows), len(self.data["allocation"]["benchmarks"]))

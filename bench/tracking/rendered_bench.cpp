@@ -1,11 +1,12 @@
 /// The hybrid tracker on ray-traced laparoscope sequences (sim::LaparoscopeSequence, issue 17):
-/// four variants (plain = no highlights, specular + motion blur, smoke, a tissue fold passing over
-/// the tip), 250 PAL frames each through the wide-angle lens, undistorted as `track DIR` does;
-/// mean/p95 tip error, the kinematic prediction's error, the recovery after the occlusion, and
-/// frames/s of track() on one core; OpenCV contrib's CSRT and KCF on the same frames (started on
-/// the first frame's ground-truth box around the tip). Recovery: frames from the end of each
-/// occlusion until the tip error is within 10 px again. Rendering is not timed; each variant is
-/// rendered once (1 sample per pixel, ONLINESURG_BENCH_FRAMES overrides the 250 frames).
+/// five variants (plain = no highlights, specular + motion blur, smoke, a tissue fold passing over
+/// the tip, a second instrument crossing in front of the tip), 250 PAL frames each through the
+/// wide-angle lens, undistorted as `track DIR` does; mean/p95 tip error, the kinematic prediction's
+/// error, the recovery after the occlusion, and frames/s of track() on one core; OpenCV contrib's
+/// CSRT and KCF on the same frames (started on the first frame's ground-truth box around the tip).
+/// Recovery: frames from the end of each occlusion until the tip error is within 10 px again.
+/// Rendering is not timed; each variant is rendered once (1 sample per pixel,
+/// ONLINESURG_BENCH_FRAMES overrides the 250 frames).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -29,7 +30,8 @@ using Clock = std::chrono::steady_clock;
 constexpr double kRecoveredPx = 10.0;
 constexpr double kNotScored = std::numeric_limits<double>::infinity();
 
-const char* const kVariants[] = {"plain", "specular-blur", "smoke", "occlusion"};
+const char* const kVariants[] = {"plain", "specular-blur", "smoke", "occlusion", "crossing"};
+constexpr int kVariantCount = 5;
 
 /// One rendered variant, as the tracker sees it (undistorted frames, ideal-pixel truth).
 struct Rendered {
@@ -48,6 +50,7 @@ sim::LaparoscopeSequenceOptions variant_options(int v) {
   if (v == 1) o.effects.motion_blur_subframes = 4;
   if (v == 2) o.effects.smoke = 0.5;
   if (v == 3) o.effects.occlusion = true;
+  if (v == 4) o.second_instrument = sim::SecondInstrument{};  // crosses in the middle
   return o;
 }
 
@@ -161,7 +164,7 @@ void BM_Tracking_RenderedKcf(benchmark::State& state) {
 
 /// Hybrid, CSRT and KCF per variant, so each variant is rendered once.
 void register_all() {
-  for (int v = 0; v < 4; ++v) {
+  for (int v = 0; v < kVariantCount; ++v) {
     benchmark::RegisterBenchmark("BM_Tracking_Rendered/720x576", BM_Tracking_Rendered)
         ->Arg(v)
         ->Iterations(1)

@@ -359,7 +359,7 @@ bool GuidedDissection::follow_frame(double t) {
   const Eigen::Isometry3d& T_W_E = arm.value;  // checked by read_devices
   const Eigen::Isometry3d T_W_C = devices_.laparoscope->measured_cp().value;
   const sim::InstrumentPosture posture = posture_of(T_W_E, f);
-  sim::LaparoscopeView view{t, posture, T_W_C, std::nullopt};
+  sim::LaparoscopeView view{t, posture, T_W_C, std::nullopt, std::nullopt};
   const int k = static_cast<int>(result_.follow.size());
   if (k >= f.occlude_from && k < f.occlude_from + f.occlude_frames) {
     const Eigen::Vector3d tip = sim::instrument_frames(f.render.instrument, posture).tip_mm;

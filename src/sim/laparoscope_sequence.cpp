@@ -219,6 +219,17 @@ bool LaparoscopeSequenceOptions::is_valid(std::string* why) const {
     return invalid(why, "prediction errors and tip_marker_radius_mm must be finite and >= 0");
   if (threads < 0 || threads > 256)
     return invalid(why, concat("threads must be in [0, 256], got ", threads));
+  if (second_instrument) {
+    const SecondInstrument& s = *second_instrument;
+    if (!s.trocar_mm.allFinite() || !range_ok(s.depth_fraction, 0.3, 0.95) ||
+        !range_ok(s.reach_mm, 0.0, 200.0) || !(s.offset_mm > 0.0 && s.offset_mm <= 500.0) ||
+        !range_ok(s.crossing_at, 0.0, 1.0) ||
+        !(s.crossing_s > 0.0 && std::isfinite(s.crossing_s)) || !std::isfinite(s.phase_s))
+      return invalid(why,
+                     "second_instrument: trocar finite, depth_fraction in [0.3, 0.95], reach_mm in "
+                     "[0, 200], offset_mm in (0, 500], crossing_at in [0, 1], crossing_s > 0, "
+                     "phase_s finite");
+  }
   return true;
 }
 
@@ -251,8 +262,9 @@ struct LaparoscopeSequence::Assets {
   std::vector<Eigen::Vector3d> centre_dirs;  ///< per pixel, unit (NaN: failed)
   std::shared_ptr<const Texture> texture;
   TriangleMesh tissue;
+  std::shared_ptr<const Scene> tissue_scene;  ///< the tissue, committed once (cache_tissue)
   cv::Mat haze;
-  Look looks[7];
+  Look looks[10];
 };
 
 LaparoscopeSequence::LaparoscopeSequence(LaparoscopeSequence&&) noexcept = default;
@@ -306,6 +318,16 @@ void make_looks(Look* looks, const std::shared_ptr<const Texture>& texture, bool
   looks[4] = looks[3];                                              // metal jaws
   looks[5] = looks[1];                                              // tissue fold
   looks[6] = {{0.2f, 1.0f, 0.2f}, material(1.0, 0, 1)};             // validation marker
+  looks[7] = looks[2];  // the second instrument's shaft, wrist and jaws
+  looks[8] = looks[3];
+  looks[9] = looks[4];
+}
+
+/// The pixel mask (255) of the parts in [first, last].
+cv::Mat part_mask(const cv::Mat& parts, LaparoscopePart first, LaparoscopePart last) {
+  cv::Mat mask;
+  cv::inRange(parts, static_cast<int>(first), static_cast<int>(last), mask);
+  return mask;
 }
 
 }  // namespace
@@ -343,6 +365,12 @@ LaparoscopeSequence::LaparoscopeSequence(const LaparoscopeSequenceOptions& optio
   make_looks(assets_->looks, texture, options_.effects.specular);
   const double z = options_.tissue_distance_mm;
   assets_->tissue = height_field_mesh(tissue_relief, z, 1.3 * z, 140);
+  if (options_.cache_tissue) {
+    auto tissue = std::make_shared<Scene>();
+    tissue->add_mesh(assets_->tissue, assets_->looks[1].material);
+    tissue->commit();
+    assets_->tissue_scene = std::move(tissue);
+  }
   if (options_.effects.smoke > 0.0) assets_->haze = haze_field(w, h, options_.seed);
   // The prediction's calibration error: a rotation about a random axis and a translation.
   Random random(options_.seed * 31 + 5);
@@ -391,7 +419,7 @@ InstrumentPosture LaparoscopeSequence::posture_at(double t) const {
   return p;
 }
 
-std::optional<std::pair<Eigen::Vector3d, double>> LaparoscopeSequence::occluder(double t) const {
+LaparoscopeSequence::Fold LaparoscopeSequence::occluder(double t) const {
   if (occlusion_duration_s_ <= 0.0) return std::nullopt;
   const double s = (t - occlusion_start_s_) / occlusion_duration_s_;
   if (s < 0.0 || s > 1.0) return std::nullopt;
@@ -404,14 +432,51 @@ std::optional<std::pair<Eigen::Vector3d, double>> LaparoscopeSequence::occluder(
   return std::pair{Eigen::Vector3d(on_sight + (1.0 - 2.0 * s) * 1.6 * radius * across), radius};
 }
 
+std::optional<InstrumentPosture> LaparoscopeSequence::second_posture_at(double t) const {
+  if (!options_.second_instrument) return std::nullopt;
+  const SecondInstrument& s = *options_.second_instrument;
+  // The point of the tip's line of sight the shaft crosses, and the side direction across the
+  // shaft and the line of sight: the shaft axis passes `offset` beside that point along it.
+  const Eigen::Vector3d tip = instrument_frames(options_.instrument, posture_at(t)).tip_mm;
+  const Eigen::Vector3d p = s.depth_fraction * tip;
+  const Eigen::Vector3d side = (p - s.trocar_mm).cross(tip).normalized();
+  const double middle = s.crossing_at * options_.frames / options_.fps;
+  const double sweep = std::clamp((t - middle) / s.crossing_s + 0.5, 0.0, 1.0);
+  const Eigen::Vector3d q = p + (1.0 - 2.0 * sweep) * s.offset_mm * side;
+  const Eigen::Vector3d z = (q - s.trocar_mm).normalized();
+  const Eigen::Vector3d d = q + s.reach_mm * z;  // the distal end
+  InstrumentPosture out = posture_at(t + s.phase_s);
+  out.T_C_M = frame_along(d - options_.instrument.shaft_length_mm * z, z);
+  return out;
+}
+
+LaparoscopeSequence::Instant LaparoscopeSequence::instant_at(double t) const {
+  return {posture_at(t), occluder(t), second_posture_at(t)};
+}
+
+const Eigen::Vector3d& LaparoscopeSequence::second_trocar() const {
+  static const SecondInstrument kDefault{};
+  return (options_.second_instrument ? *options_.second_instrument : kDefault).trocar_mm;
+}
+
 std::vector<TriangleMesh> LaparoscopeSequence::instrument_meshes(
     const InstrumentPosture& posture) const {
+  return meshes_of(posture, options_.motion.trocar_mm);
+}
+
+std::vector<TriangleMesh> LaparoscopeSequence::second_instrument_meshes(
+    const InstrumentPosture& posture) const {
+  return meshes_of(posture, second_trocar());
+}
+
+std::vector<TriangleMesh> LaparoscopeSequence::meshes_of(const InstrumentPosture& posture,
+                                                         const Eigen::Vector3d& trocar_mm) const {
   const robot::InstrumentGeometry& g = options_.instrument;
   const InstrumentFrames f = instrument_frames(g, posture);
   const double r = g.shaft_radius_mm;
   std::vector<TriangleMesh> meshes;
   // The shaft from just outside the trocar (the abdominal wall ends the view) to the distal end E.
-  const double inside = (f.T_C_E.translation() - options_.motion.trocar_mm).norm() + 2.0 * r;
+  const double inside = (f.T_C_E.translation() - trocar_mm).norm() + 2.0 * r;
   meshes.push_back(
       transformed(cylinder_mesh(r, std::max(0.0, g.shaft_length_mm - inside), g.shaft_length_mm),
                   posture.T_C_M));
@@ -428,34 +493,40 @@ std::vector<TriangleMesh> LaparoscopeSequence::instrument_meshes(
   return meshes;
 }
 
-void LaparoscopeSequence::build_scene(Scene& scene, double time_s,
+void LaparoscopeSequence::build_scene(Scene& scene, const Instant& instant,
                                       std::vector<LaparoscopePart>& parts) const {
-  build_scene(scene, posture_at(time_s), occluder(time_s), parts);
-}
-
-void LaparoscopeSequence::build_scene(Scene& scene, const InstrumentPosture& posture,
-                                      const Fold& fold, std::vector<LaparoscopePart>& parts) const {
   const Look* looks = assets_->looks;
   auto add = [&](int object, LaparoscopePart part) {
     if (parts.size() <= static_cast<std::size_t>(object)) parts.resize(object + 1);
     parts[static_cast<std::size_t>(object)] = part;
   };
   scene.set_ambient(options_.ambient);
-  add(scene.add_mesh(assets_->tissue, looks[1].material), LaparoscopePart::kTissue);
+  if (assets_->tissue_scene) {
+    add(scene.add_scene(assets_->tissue_scene), LaparoscopePart::kTissue);
+  } else {
+    add(scene.add_mesh(assets_->tissue, looks[1].material), LaparoscopePart::kTissue);
+  }
+  auto add_instrument = [&](const std::vector<TriangleMesh>& meshes, int first_part) {
+    constexpr int kOffsets[] = {0, 1, 2, 2};  // shaft, wrist, jaw, jaw
+    for (std::size_t i = 0; i < meshes.size(); ++i) {
+      const auto part = static_cast<LaparoscopePart>(first_part + kOffsets[i]);
+      add(scene.add_mesh(meshes[i], looks[static_cast<int>(part)].material), part);
+    }
+  };
   if (options_.tip_marker_radius_mm > 0.0) {
-    const Eigen::Vector3d tip = instrument_frames(options_.instrument, posture).tip_mm;
+    const Eigen::Vector3d tip = instrument_frames(options_.instrument, instant.posture).tip_mm;
     add(scene.add_sphere(tip, options_.tip_marker_radius_mm, looks[6].material),
         LaparoscopePart::kMarker);
   } else {
-    const std::vector<TriangleMesh> meshes = instrument_meshes(posture);
-    constexpr LaparoscopePart kParts[] = {LaparoscopePart::kShaft, LaparoscopePart::kWrist,
-                                          LaparoscopePart::kJaw, LaparoscopePart::kJaw};
-    for (std::size_t i = 0; i < meshes.size(); ++i) {
-      add(scene.add_mesh(meshes[i], looks[static_cast<int>(kParts[i])].material), kParts[i]);
-    }
+    add_instrument(instrument_meshes(instant.posture), static_cast<int>(LaparoscopePart::kShaft));
   }
-  if (fold) {
-    add(scene.add_sphere(fold->first, fold->second, looks[5].material), LaparoscopePart::kOccluder);
+  if (instant.second) {
+    add_instrument(second_instrument_meshes(*instant.second),
+                   static_cast<int>(LaparoscopePart::kSecondShaft));
+  }
+  if (instant.fold) {
+    add(scene.add_sphere(instant.fold->first, instant.fold->second, looks[5].material),
+        LaparoscopePart::kOccluder);
   }
   scene.commit();
 }
@@ -481,8 +552,8 @@ Eigen::Vector3f shade(const Hit& hit, const Eigen::Vector3d& direction, const Lo
 
 cv::Mat LaparoscopeSequence::render_radiance(const Scene& scene,
                                              const std::vector<LaparoscopePart>& parts,
-                                             const Eigen::Isometry3d& T_W_C,
-                                             std::size_t& rays) const {
+                                             const Eigen::Isometry3d& T_W_C, std::size_t& rays,
+                                             cv::Mat* part_out) const {
   const Eigen::Matrix3d R = T_W_C.linear();
   const Eigen::Vector3d o = T_W_C.translation();
   const int w = options_.width, h = options_.height;
@@ -490,6 +561,8 @@ cv::Mat LaparoscopeSequence::render_radiance(const Scene& scene,
   const double intensity =
       options_.light * options_.light_reference_mm * options_.light_reference_mm;
   cv::Mat radiance(h, w, CV_32FC3, cv::Scalar::all(0));
+  check_argument(part_out == nullptr || spp == 1, "render_radiance: parts need 1 sample/pixel");
+  if (part_out != nullptr) *part_out = cv::Mat(h, w, CV_8UC1, cv::Scalar(0));
   parallel_for(0, static_cast<std::size_t>(h), resolve_thread_count(options_.threads),
                [&](std::size_t row) {
                  const std::size_t n = static_cast<std::size_t>(w) * spp;
@@ -513,6 +586,12 @@ cv::Mat LaparoscopeSequence::render_radiance(const Scene& scene,
                    sum /= static_cast<float>(spp);
                    out[c] = cv::Vec3f(sum.x(), sum.y(), sum.z());
                  }
+                 if (part_out == nullptr) return;
+                 auto* p = part_out->ptr<std::uint8_t>(static_cast<int>(row));
+                 for (int c = 0; c < w; ++c) {
+                   if (table[c].allFinite() && hits[c])
+                     p[c] = static_cast<std::uint8_t>(parts[hits[c]->object]);
+                 }
                });
   rays += static_cast<std::size_t>(w) * h * spp;
   return radiance;
@@ -530,58 +609,73 @@ LaparoscopeFrame LaparoscopeSequence::render(int frame) const {
   // when k is odd).
   Scene scene;
   std::vector<LaparoscopePart> parts;
-  build_scene(scene, t, parts);
+  build_scene(scene, instant_at(t), parts);
   const Eigen::Isometry3d home = Eigen::Isometry3d::Identity();
+  // One sample per pixel: the middle sub-frame's rays are the pixel-centre rays.
+  const bool shared = options_.samples_per_side == 1 && k % 2 == 1;
   for (int s = 0; s < k; ++s) {
     if (2 * s + 1 == k) {
-      radiance += render_radiance(scene, parts, home, out.rays) / static_cast<double>(k);
+      radiance += render_radiance(scene, parts, home, out.rays, shared ? &out.parts : nullptr) /
+                  static_cast<double>(k);
       continue;
     }
     const double ts = t + ((s + 0.5) / k - 0.5) * options_.effects.shutter / options_.fps;
     Scene sub;
     std::vector<LaparoscopePart> sub_parts;
-    build_scene(sub, ts, sub_parts);
+    build_scene(sub, instant_at(ts), sub_parts);
     radiance += render_radiance(sub, sub_parts, home, out.rays) / static_cast<double>(k);
   }
-  out.parts = part_image(scene, parts, home);
-  out.rays += static_cast<std::size_t>(w) * h;
-  out.mask = (out.parts == static_cast<int>(LaparoscopePart::kShaft)) |
-             (out.parts == static_cast<int>(LaparoscopePart::kWrist)) |
-             (out.parts == static_cast<int>(LaparoscopePart::kJaw));
-  if (options_.effects.smoke > 0.0) apply_smoke(radiance, t);
-  out.image = sensor(radiance, frame);
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!shared) {
+    out.parts = part_image(scene, parts, home);
+    out.rays += static_cast<std::size_t>(w) * h;
+  }
+  finish_frame(out, radiance, t, frame, start);
   return out;
 }
 
 LaparoscopeFrame LaparoscopeSequence::render_view(const LaparoscopeView& view) const {
   check_argument(std::isfinite(view.time_s) && view.time_s >= 0.0 && view.time_s < 1e7,
                  "LaparoscopeSequence::render_view: time_s must be in [0, 1e7) s");
-  check_argument(view.T_W_C.matrix().allFinite() && view.posture.T_C_M.matrix().allFinite() &&
-                     std::isfinite(view.posture.roll_rad) &&
-                     std::isfinite(view.posture.pitch_rad) &&
-                     std::isfinite(view.posture.jaw1_rad) && std::isfinite(view.posture.jaw2_rad),
-                 "LaparoscopeSequence::render_view: pose and posture must be finite");
+  auto finite = [](const InstrumentPosture& p) {
+    return p.T_C_M.matrix().allFinite() && std::isfinite(p.roll_rad) &&
+           std::isfinite(p.pitch_rad) && std::isfinite(p.jaw1_rad) && std::isfinite(p.jaw2_rad);
+  };
+  check_argument(view.T_W_C.matrix().allFinite() && finite(view.posture) &&
+                     (!view.second || finite(*view.second)),
+                 "LaparoscopeSequence::render_view: pose and postures must be finite");
   check_argument(
       !view.occluder || (view.occluder->first.allFinite() && view.occluder->second > 0.0 &&
                          view.occluder->second < 1e4),
       "LaparoscopeSequence::render_view: occluder must be finite, radius in (0, 1e4) mm");
   const auto start = std::chrono::steady_clock::now();
   LaparoscopeFrame out;
-  out.truth = truth_of(view.time_s, view.posture, view.occluder, view.T_W_C.inverse());
+  const Instant instant{view.posture, view.occluder, view.second};
+  out.truth = truth_of(view.time_s, instant, view.T_W_C.inverse());
   Scene scene;
   std::vector<LaparoscopePart> parts;
-  build_scene(scene, view.posture, view.occluder, parts);
-  cv::Mat radiance = render_radiance(scene, parts, view.T_W_C, out.rays);
-  out.parts = part_image(scene, parts, view.T_W_C);
-  out.rays += static_cast<std::size_t>(options_.width) * options_.height;
-  out.mask = (out.parts == static_cast<int>(LaparoscopePart::kShaft)) |
-             (out.parts == static_cast<int>(LaparoscopePart::kWrist)) |
-             (out.parts == static_cast<int>(LaparoscopePart::kJaw));
-  if (options_.effects.smoke > 0.0) apply_smoke(radiance, view.time_s);
-  out.image = sensor(radiance, static_cast<int>(std::lround(view.time_s * options_.fps)));
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  build_scene(scene, instant, parts);
+  // One sample per pixel: its rays are the pixel-centre rays.
+  const bool shared = options_.samples_per_side == 1;
+  cv::Mat radiance =
+      render_radiance(scene, parts, view.T_W_C, out.rays, shared ? &out.parts : nullptr);
+  if (!shared) {
+    out.parts = part_image(scene, parts, view.T_W_C);
+    out.rays += static_cast<std::size_t>(options_.width) * options_.height;
+  }
+  finish_frame(out, radiance, view.time_s,
+               static_cast<int>(std::lround(view.time_s * options_.fps)), start);
   return out;
+}
+
+void LaparoscopeSequence::finish_frame(LaparoscopeFrame& out, cv::Mat& radiance, double time_s,
+                                       int noise_frame,
+                                       std::chrono::steady_clock::time_point start) const {
+  out.mask = part_mask(out.parts, LaparoscopePart::kShaft, LaparoscopePart::kJaw);
+  out.second_mask =
+      part_mask(out.parts, LaparoscopePart::kSecondShaft, LaparoscopePart::kSecondJaw);
+  if (options_.effects.smoke > 0.0) apply_smoke(radiance, time_s);
+  out.image = sensor(radiance, noise_frame);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 cv::Mat LaparoscopeSequence::part_image(const Scene& scene,
@@ -623,35 +717,72 @@ void LaparoscopeSequence::apply_smoke(cv::Mat& radiance, double t) const {
   }
 }
 
-cv::Mat LaparoscopeSequence::sensor(const cv::Mat& radiance, int frame) const {
-  Random noise(options_.seed * 0x94D049BB133111EBULL + static_cast<std::uint64_t>(frame) + 17);
-  cv::Mat image(radiance.rows, radiance.cols, CV_8UC3);
-  for (int r = 0; r < radiance.rows; ++r) {
-    const auto* p = radiance.ptr<cv::Vec3f>(r);
-    auto* q = image.ptr<cv::Vec3b>(r);
-    for (int c = 0; c < radiance.cols; ++c) {
-      for (int ch = 0; ch < 3; ++ch) {
-        const double v =
-            std::pow(std::clamp(static_cast<double>(p[c][ch]), 0.0, 1.0), 1.0 / kGamma) * 255.0 +
-            options_.noise_sigma * noise.normal();
-        q[c][ch] = static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
-      }
-    }
+namespace {
+
+/// The engine outputs Random::normal() consumes, drawn in its order: per Box–Muller pair the u1
+/// draw (redrawn while it is 0) and the u2 draw.
+std::vector<std::uint64_t> box_muller_bits(Random& random, std::size_t values) {
+  std::vector<std::uint64_t> bits((values + 1) / 2 * 2);
+  for (std::size_t j = 0; j < bits.size(); j += 2) {
+    do {
+      bits[j] = random.bits();
+    } while ((bits[j] >> 11) == 0);  // Random::uniform() would be 0
+    bits[j + 1] = random.bits();
   }
+  return bits;
+}
+
+/// Random::uniform() of an engine output.
+double uniform_of(std::uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
+
+}  // namespace
+
+cv::Mat LaparoscopeSequence::sensor(const cv::Mat& radiance, int frame) const {
+  // Gamma, noise and quantisation, rows in parallel. The noise is the sequence the serial
+  // Random::normal() gives (value k: cos of Box–Muller pair k/2 when k is even, sin when odd,
+  // in pixel then channel order): the serial engine draws are cheap, the transcendentals are
+  // spread over the threads; the bytes do not depend on the thread count.
+  const int cols = radiance.cols;
+  const std::size_t row_values = static_cast<std::size_t>(cols) * 3;
+  const bool noisy = options_.noise_sigma > 0.0;  // σ = 0 adds exact zeros: skip the draws
+  Random noise(options_.seed * 0x94D049BB133111EBULL + static_cast<std::uint64_t>(frame) + 17);
+  const std::vector<std::uint64_t> bits =
+      noisy ? box_muller_bits(noise, row_values * radiance.rows) : std::vector<std::uint64_t>{};
+  cv::Mat image(radiance.rows, cols, CV_8UC3);
+  parallel_for(
+      0, static_cast<std::size_t>(radiance.rows), resolve_thread_count(options_.threads),
+      [&](std::size_t r) {
+        const float* p = radiance.ptr<float>(static_cast<int>(r));
+        std::uint8_t* q = image.ptr<std::uint8_t>(static_cast<int>(r));
+        double radius = 0.0;
+        for (std::size_t i = 0; i < row_values; ++i) {
+          double n = 0.0;
+          if (noisy) {
+            const std::size_t k = r * row_values + i, j = k & ~std::size_t{1};
+            if ((k & 1) == 0 || i == 0) radius = std::sqrt(-2.0 * std::log(uniform_of(bits[j])));
+            const double angle = 2.0 * std::numbers::pi * uniform_of(bits[j + 1]);
+            n = (k & 1) == 0 ? radius * std::cos(angle) : radius * std::sin(angle);
+          }
+          const double v =
+              std::pow(std::clamp(static_cast<double>(p[i]), 0.0, 1.0), 1.0 / kGamma) * 255.0 +
+              options_.noise_sigma * n;
+          q[i] = static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+        }
+      },
+      8);
   return image;
 }
 
 LaparoscopeTruth LaparoscopeSequence::make_truth(double t) const {
-  return truth_of(t, posture_at(t), occluder(t), Eigen::Isometry3d::Identity());
+  return truth_of(t, instant_at(t), Eigen::Isometry3d::Identity());
 }
 
-LaparoscopeTruth LaparoscopeSequence::truth_of(double t, const InstrumentPosture& posture_W,
-                                               const Fold& fold_W,
+LaparoscopeTruth LaparoscopeSequence::truth_of(double t, const Instant& instant,
                                                const Eigen::Isometry3d& T_C_W) const {
   LaparoscopeTruth out;
   out.time_s = t;
-  out.posture = posture_W;
-  out.posture.T_C_M = T_C_W * posture_W.T_C_M;
+  out.posture = instant.posture;
+  out.posture.T_C_M = T_C_W * instant.posture.T_C_M;
   out.predicted_posture = out.posture;
   out.predicted_posture.T_C_M = T_error_ * out.posture.T_C_M;
   const InstrumentFrames f = instrument_frames(options_.instrument, out.posture);
@@ -677,21 +808,37 @@ LaparoscopeTruth LaparoscopeSequence::truth_of(double t, const InstrumentPosture
   const Eigen::Vector2d up =
       ideal(out.distal_end_mm + 10.0 * out.direction) - out.shaft_end_ideal_px;
   out.rotation_ideal_rad = std::atan2(up.y(), up.x());
-  if (fold_W) {
+  if (instant.fold) {
     // The tip is hidden when the segment eye → tip passes through the fold.
-    const Eigen::Vector3d c = T_C_W * fold_W->first;
+    const Eigen::Vector3d c = T_C_W * instant.fold->first;
     const double s = std::clamp(c.dot(out.tip_mm) / out.tip_mm.squaredNorm(), 0.0, 1.0);
-    out.occluded = (c - s * out.tip_mm).norm() < fold_W->second;
+    out.occluded = (c - s * out.tip_mm).norm() < instant.fold->second;
+  }
+  if (instant.second) {
+    out.second_posture = *instant.second;
+    out.second_posture->T_C_M = T_C_W * instant.second->T_C_M;
+    // The tip is hidden when the segment eye → tip meets the second instrument's meshes.
+    Scene second;
+    for (const TriangleMesh& mesh : meshes_of(*out.second_posture, T_C_W * second_trocar()))
+      second.add_mesh(mesh);
+    second.commit();
+    const double distance = out.tip_mm.norm();
+    out.occluded_by_instrument =
+        second.occluded(Eigen::Vector3d::Zero(), out.tip_mm / distance, 0.0, distance);
+    out.occluded = out.occluded || out.occluded_by_instrument;
   }
   out.visible = !out.occluded && out.tip_px.allFinite() && out.shaft_end_px.allFinite() &&
                 camera_.contains(out.tip_px) && camera_.contains(out.shaft_end_px);
   return out;
 }
 
-std::vector<std::pair<int, int>> LaparoscopeSequence::occluded_intervals() const {
+namespace {
+/// [first, last) runs of the frames where `hidden` holds.
+template <typename Hidden>
+std::vector<std::pair<int, int>> runs(const std::vector<LaparoscopeTruth>& truth, Hidden hidden) {
   std::vector<std::pair<int, int>> out;
-  for (int i = 0; i < size(); ++i) {
-    if (!truth_[i].occluded) continue;
+  for (int i = 0; i < static_cast<int>(truth.size()); ++i) {
+    if (!hidden(truth[static_cast<std::size_t>(i)])) continue;
     if (!out.empty() && out.back().second == i) {
       out.back().second = i + 1;
     } else {
@@ -699,6 +846,15 @@ std::vector<std::pair<int, int>> LaparoscopeSequence::occluded_intervals() const
     }
   }
   return out;
+}
+}  // namespace
+
+std::vector<std::pair<int, int>> LaparoscopeSequence::occluded_intervals() const {
+  return runs(truth_, [](const LaparoscopeTruth& t) { return t.occluded; });
+}
+
+std::vector<std::pair<int, int>> LaparoscopeSequence::crossing_intervals() const {
+  return runs(truth_, [](const LaparoscopeTruth& t) { return t.occluded_by_instrument; });
 }
 
 }  // namespace onlinesurg::sim

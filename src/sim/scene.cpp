@@ -104,7 +104,13 @@ std::pair<Eigen::Vector3f, Eigen::Vector3f> TriangleMesh::bounds() const {
 struct Scene::Embree {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
-  Embree() {
+  /// A new device, or `shared` (retained) when given: instanced scenes must share a device.
+  explicit Embree(RTCDevice shared = nullptr) {
+    if (shared != nullptr) {
+      rtcRetainDevice(shared);
+      device = shared;
+      return;
+    }
     device = rtcNewDevice("threads=1");
     if (device == nullptr) throw std::runtime_error("Embree: rtcNewDevice failed");
   }
@@ -187,6 +193,29 @@ int Scene::add_mesh(const TriangleMesh& mesh, const Material& material,
   return m.object;
 }
 
+int Scene::add_scene(std::shared_ptr<const Scene> base) {
+  check_argument(base != nullptr && base->committed(),
+                 "Scene::add_scene: the base scene must be committed");
+  check_argument(base->instances_.empty(), "Scene::add_scene: the base scene instances others");
+  for (const Instance& other : instances_) {
+    check_argument(other.base->embree_ == nullptr || base->embree_ == nullptr ||
+                       other.base->embree_->device == base->embree_->device,
+                   "Scene::add_scene: instanced scenes must share an Embree device");
+  }
+  const int first = static_cast<int>(objects_.size());
+  for (const Object& o : base->objects_) {
+    Object copy = o;
+    if (o.kind == Kind::kMesh) {
+      copy.kind = Kind::kInstanced;
+      copy.mesh = -1;
+    }
+    objects_.push_back(copy);
+  }
+  instances_.push_back({std::move(base), first});
+  committed_ = false;
+  return first;
+}
+
 void Scene::set_ambient(double ambient) {
   check_argument(ambient >= 0.0 && ambient <= 1.0, "ambient must be in [0, 1], got ", ambient);
   ambient_ = ambient;
@@ -195,6 +224,7 @@ void Scene::set_ambient(double ambient) {
 std::size_t Scene::triangle_count() const noexcept {
   std::size_t count = 0;
   for (const auto& m : meshes_) count += m.triangles.size();
+  for (const auto& instance : instances_) count += instance.base->triangle_count();
   return count;
 }
 
@@ -207,8 +237,12 @@ const Material& Scene::material(int object) const {
 void Scene::commit() {
   check_argument(!objects_.empty(), "Scene::commit: the scene has no objects");
   embree_.reset();
-  if (!meshes_.empty()) {
-    embree_ = std::make_unique<Embree>();
+  RTCDevice shared = nullptr;  // the device of the instanced scenes
+  for (const Instance& instance : instances_) {
+    if (instance.base->embree_ != nullptr) shared = instance.base->embree_->device;
+  }
+  if (!meshes_.empty() || shared != nullptr) {
+    embree_ = std::make_unique<Embree>(shared);
     embree_->scene = rtcNewScene(embree_->device);
     rtcSetSceneBuildQuality(embree_->scene, RTC_BUILD_QUALITY_HIGH);
     for (std::size_t i = 0; i < meshes_.size(); ++i) {
@@ -225,6 +259,17 @@ void Scene::commit() {
                                  m.triangles.size());
       rtcCommitGeometry(geometry);
       rtcAttachGeometryByID(embree_->scene, geometry, static_cast<unsigned>(i));
+      rtcReleaseGeometry(geometry);
+    }
+    // Instances get the geometry IDs after the meshes: meshes_.size() + index into instances_.
+    for (std::size_t k = 0; k < instances_.size(); ++k) {
+      if (instances_[k].base->embree_ == nullptr) continue;  // planes and spheres only
+      RTCGeometry geometry = rtcNewGeometry(embree_->device, RTC_GEOMETRY_TYPE_INSTANCE);
+      rtcSetGeometryInstancedScene(geometry, instances_[k].base->embree_->scene);
+      static constexpr float kIdentity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+      rtcSetGeometryTransform(geometry, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, kIdentity);
+      rtcCommitGeometry(geometry);
+      rtcAttachGeometryByID(embree_->scene, geometry, static_cast<unsigned>(meshes_.size() + k));
       rtcReleaseGeometry(geometry);
     }
     rtcCommitScene(embree_->scene);
@@ -298,7 +343,17 @@ std::optional<Hit> Scene::intersect(const Eigen::Vector3d& origin, const Eigen::
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(embree_->scene, &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return best;
-  return mesh_hit(rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar, direction);
+  return embree_hit(rh.hit.instID[0], rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar,
+                    direction);
+}
+
+Hit Scene::embree_hit(unsigned instance, unsigned geometry, unsigned primitive, float u, float v,
+                      float t, const Eigen::Vector3d& direction) const {
+  if (instance == RTC_INVALID_GEOMETRY_ID) return mesh_hit(geometry, primitive, u, v, t, direction);
+  const Instance& in = instances_[instance - meshes_.size()];
+  Hit hit = in.base->mesh_hit(geometry, primitive, u, v, t, direction);
+  hit.object += in.first;
+  return hit;
 }
 
 Hit Scene::mesh_hit(unsigned geometry, unsigned primitive, float u, float v, float t,
@@ -369,8 +424,8 @@ void Scene::intersect_batch(std::span<const Eigen::Vector3d> origins,
   for (std::size_t i = 0; i < origins.size(); ++i) {
     const RTCRayHit& rh = rays[i];
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-    hits[i] =
-        mesh_hit(rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar, directions[i]);
+    hits[i] = embree_hit(rh.hit.instID[0], rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v,
+                         rh.ray.tfar, directions[i]);
   }
 }
 
@@ -427,7 +482,7 @@ void Scene::check_viewpoint(const Eigen::Vector3d& point, const std::string& wha
                      ") mm is inside sphere object ", i);
     }
   }
-  if (meshes_.empty() || !committed_) return;
+  if (embree_ == nullptr || !committed_) return;
   // Probe rays: leaving a closed solid from inside meets back faces first.
   static const std::array<Eigen::Vector3d, 6> kProbes{
       Eigen::Vector3d(0.0, 0.0, 1.0),  Eigen::Vector3d(0.6, 0.1, 0.8),
@@ -437,7 +492,9 @@ void Scene::check_viewpoint(const Eigen::Vector3d& point, const std::string& wha
   int inside_object = -1;
   for (const auto& probe : kProbes) {
     const std::optional<Hit> hit = intersect(point, probe.normalized(), 0.0);
-    if (!hit || objects_[static_cast<std::size_t>(hit->object)].kind != Kind::kMesh) continue;
+    if (!hit) continue;
+    const Kind kind = objects_[static_cast<std::size_t>(hit->object)].kind;
+    if (kind != Kind::kMesh && kind != Kind::kInstanced) continue;
     ++votes[hit->front_face ? 0 : 1];
     if (!hit->front_face) inside_object = hit->object;
   }

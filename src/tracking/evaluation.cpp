@@ -316,12 +316,15 @@ io::CsvTable tracked_table(const SequenceEvaluationResult& result) {
 }
 
 namespace {
+/// The model's outline: the distal end and the two long edges, drawn with their perspective taper
+/// (ShaftState::half_width), up to 160 px along the axis.
 void draw_model(cv::Mat& image, const ShaftState& s, const cv::Scalar& colour, int thickness) {
   if (!s.finite()) return;
   const Eigen::Vector2d a = s.axis(), n = s.side(), t = s.end();
   const double len = std::min(s.hy, 160.0);
-  const Eigen::Vector2d corners[4] = {t + s.hx * n, t + len * a + s.hx * n, t + len * a - s.hx * n,
-                                      t - s.hx * n};
+  const double h0 = s.half_width(0.0), h1 = s.half_width(len);
+  const Eigen::Vector2d corners[4] = {t + h0 * n, t + len * a + h1 * n, t + len * a - h1 * n,
+                                      t - h0 * n};
   for (int k = 0; k < 4; ++k) {
     const Eigen::Vector2d& p = corners[k];
     const Eigen::Vector2d& q = corners[(k + 1) % 4];

@@ -2,8 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "onlinesurg/core/error.hpp"
 
@@ -114,6 +119,227 @@ TEST(LaparoscopeSequence, MaskAgreesWithTheProjectedMesh) {
   }
 }
 
+/// Depth-ordered reference of both instruments' masks: every mesh triangle cut into small pieces
+/// (following the lens's curvature), each piece projected with the camera model and filled by
+/// pixel-centre inclusion with its depth interpolated; per pixel the nearer instrument wins.
+/// Returns {tracked, second} masks (255 where that instrument is the nearest).
+std::pair<cv::Mat, cv::Mat> depth_ordered_masks(const LaparoscopeSequence& sequence,
+                                                const InstrumentPosture& tracked,
+                                                const InstrumentPosture& second) {
+  const camera::PinholeCamera& cam = sequence.camera();
+  const int w = cam.width(), h = cam.height();
+  cv::Mat depth(h, w, CV_64FC1, cv::Scalar(std::numeric_limits<double>::infinity()));
+  cv::Mat owner(h, w, CV_8UC1, cv::Scalar(0));
+  constexpr int kPieces = 24;
+  auto fill = [&](const Eigen::Vector3d* p, std::uint8_t label) {
+    Eigen::Vector2d q[3];
+    for (int k = 0; k < 3; ++k) {
+      const auto x = cam.project(p[k]);
+      if (!x) return;
+      q[k] = *x;
+    }
+    const double area =
+        (q[1] - q[0]).x() * (q[2] - q[0]).y() - (q[1] - q[0]).y() * (q[2] - q[0]).x();
+    if (std::abs(area) < 1e-12) return;
+    const int c0 =
+        std::max(0, static_cast<int>(std::ceil(std::min({q[0].x(), q[1].x(), q[2].x()}))));
+    const int c1 =
+        std::min(w - 1, static_cast<int>(std::floor(std::max({q[0].x(), q[1].x(), q[2].x()}))));
+    const int r0 =
+        std::max(0, static_cast<int>(std::ceil(std::min({q[0].y(), q[1].y(), q[2].y()}))));
+    const int r1 =
+        std::min(h - 1, static_cast<int>(std::floor(std::max({q[0].y(), q[1].y(), q[2].y()}))));
+    for (int r = r0; r <= r1; ++r) {
+      for (int c = c0; c <= c1; ++c) {
+        const Eigen::Vector2d x(c, r);
+        auto edge = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+          return ((b - a).x() * (x - a).y() - (b - a).y() * (x - a).x()) / area;
+        };
+        const double b0 = edge(q[1], q[2]), b1 = edge(q[2], q[0]), b2 = edge(q[0], q[1]);
+        if (b0 < 0.0 || b1 < 0.0 || b2 < 0.0) continue;
+        const double d = b0 * p[0].norm() + b1 * p[1].norm() + b2 * p[2].norm();
+        if (d < depth.at<double>(r, c)) {
+          depth.at<double>(r, c) = d;
+          owner.at<std::uint8_t>(r, c) = label;
+        }
+      }
+    }
+  };
+  auto rasterise = [&](const std::vector<TriangleMesh>& meshes, std::uint8_t label) {
+    for (const TriangleMesh& mesh : meshes) {
+      for (const Eigen::Vector3i& t : mesh.triangles) {
+        const Eigen::Vector3d a = mesh.vertices[t[0]].cast<double>();
+        const Eigen::Vector3d b = mesh.vertices[t[1]].cast<double>();
+        const Eigen::Vector3d c = mesh.vertices[t[2]].cast<double>();
+        auto point = [&](int i, int j) {
+          return Eigen::Vector3d(a + (b - a) * (static_cast<double>(i) / kPieces) +
+                                 (c - a) * (static_cast<double>(j) / kPieces));
+        };
+        for (int i = 0; i < kPieces; ++i) {
+          for (int j = 0; i + j < kPieces; ++j) {
+            const Eigen::Vector3d lower[3] = {point(i, j), point(i + 1, j), point(i, j + 1)};
+            fill(lower, label);
+            if (i + j + 1 < kPieces) {
+              const Eigen::Vector3d upper[3] = {point(i + 1, j), point(i + 1, j + 1),
+                                                point(i, j + 1)};
+              fill(upper, label);
+            }
+          }
+        }
+      }
+    }
+  };
+  rasterise(sequence.instrument_meshes(tracked), 1);
+  rasterise(sequence.second_instrument_meshes(second), 2);
+  return {owner == 1, owner == 2};
+}
+
+/// Pixels of `rendered` that differ from `reference`: {outside its one-pixel outline band, in
+/// total, the band's size}.
+std::array<int, 3> mask_mismatch(const cv::Mat& rendered, const cv::Mat& reference) {
+  cv::Mat grown, shrunk, mismatch;
+  cv::dilate(reference, grown, cv::Mat());
+  cv::erode(reference, shrunk, cv::Mat());
+  const cv::Mat band = grown & ~shrunk;
+  cv::bitwise_xor(rendered, reference, mismatch);
+  return {cv::countNonZero(mismatch & ~band), cv::countNonZero(mismatch), cv::countNonZero(band)};
+}
+
+LaparoscopeSequenceOptions crossing_options() {
+  LaparoscopeSequenceOptions o = small_options();
+  o.second_instrument = SecondInstrument{};
+  return o;
+}
+
+TEST(LaparoscopeSequence, SecondInstrumentMasksAgreeWithTheDepthOrderedProjection) {
+  const LaparoscopeSequence sequence(crossing_options());
+  const auto crossings = sequence.crossing_intervals();
+  ASSERT_EQ(crossings.size(), 1u);
+  const int middle = (crossings[0].first + crossings[0].second) / 2;
+  for (const int frame : {2, middle}) {
+    const LaparoscopeFrame f = sequence.render(frame);
+    ASSERT_TRUE(f.truth.second_posture.has_value());
+    const auto [tracked, second] =
+        depth_ordered_masks(sequence, f.truth.posture, *f.truth.second_posture);
+    ASSERT_GT(cv::countNonZero(tracked), 1000) << "frame " << frame;
+    ASSERT_GT(cv::countNonZero(second), 1000) << "frame " << frame;
+    for (const auto& [rendered, reference] :
+         {std::pair{f.mask, tracked}, {f.second_mask, second}}) {
+      const auto [outside, total, band] = mask_mismatch(rendered, reference);
+      EXPECT_EQ(outside, 0) << "frame " << frame;
+      EXPECT_LT(total, 0.25 * band) << "frame " << frame;
+    }
+  }
+  // At the crossing the second instrument hides part of the tracked one: the tracked mask is
+  // the tracked mesh's projection without those pixels.
+  const LaparoscopeFrame f = sequence.render(middle);
+  const cv::Mat alone = projected_mask(sequence, f.truth.posture);
+  EXPECT_GT(cv::countNonZero(alone & f.second_mask), 100);
+  EXPECT_EQ(cv::countNonZero(f.mask & f.second_mask), 0);
+}
+
+TEST(LaparoscopeSequence, SecondInstrumentCrossesTheTipOnce) {
+  const LaparoscopeSequence sequence(crossing_options());
+  const auto crossings = sequence.crossing_intervals();
+  ASSERT_EQ(crossings.size(), 1u);
+  EXPECT_EQ(sequence.occluded_intervals(), crossings);  // no fold
+  // Hidden around the middle of the sequence for a few frames, visible at both ends.
+  EXPECT_GT(crossings[0].first, 5);
+  EXPECT_LT(crossings[0].second, sequence.size() - 5);
+  EXPECT_GE(crossings[0].second - crossings[0].first, 2);
+  EXPECT_TRUE(sequence.truth(0).visible);
+  EXPECT_TRUE(sequence.truth(sequence.size() - 1).visible);
+  // The truth's ray cast agrees with the rendered part at the tip pixel.
+  for (const int frame : {crossings[0].first - 3, (crossings[0].first + crossings[0].second) / 2,
+                          crossings[0].second + 3}) {
+    const LaparoscopeFrame f = sequence.render(frame);
+    const int part = f.parts.at<std::uint8_t>(static_cast<int>(std::lround(f.truth.tip_px.y())),
+                                              static_cast<int>(std::lround(f.truth.tip_px.x())));
+    const bool second = part >= static_cast<int>(LaparoscopePart::kSecondShaft);
+    EXPECT_EQ(second, f.truth.occluded_by_instrument) << "frame " << frame;
+    EXPECT_EQ(f.truth.visible, !f.truth.occluded_by_instrument) << "frame " << frame;
+  }
+  // The two instruments never interpenetrate over a whole 250-frame sequence (the truth only):
+  // each one's shaft axis (distal end to trocar, sampled every 0.5 mm) stays more than 2r from
+  // the other's, and the other's wrist and jaw vertices more than r from it.
+  LaparoscopeSequenceOptions long_options = crossing_options();
+  long_options.frames = 250;
+  const LaparoscopeSequence whole(long_options);
+  const SecondInstrument& s = *whole.options().second_instrument;
+  const double r = whole.options().instrument.shaft_radius_mm;
+  auto segment_distance = [](const Eigen::Vector3d& x, const Eigen::Vector3d& a,
+                             const Eigen::Vector3d& b) {
+    const double u = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    return (x - (a + u * (b - a))).norm();
+  };
+  double closest_axes = 1e9, closest_parts = 1e9;
+  for (int frame = 0; frame < whole.size(); ++frame) {
+    const LaparoscopeTruth& t = whole.truth(frame);
+    const Eigen::Vector3d e1 = t.distal_end_mm, c1 = whole.options().motion.trocar_mm;
+    const Eigen::Vector3d e2 =
+        t.second_posture->T_C_M * Eigen::Vector3d(0, 0, whole.options().instrument.shaft_length_mm);
+    const Eigen::Vector3d c2 = s.trocar_mm;
+    for (double u = 0.0; u <= 1.0; u += 0.5 / (c1 - e1).norm())
+      closest_axes = std::min(closest_axes, segment_distance(e1 + u * (c1 - e1), e2, c2));
+    const auto tracked = whole.instrument_meshes(t.posture);
+    const auto second = whole.second_instrument_meshes(*t.second_posture);
+    for (std::size_t m = 1; m < 4; ++m) {
+      for (const auto& v : tracked[m].vertices)
+        closest_parts = std::min(closest_parts, segment_distance(v.cast<double>(), e2, c2));
+      for (const auto& v : second[m].vertices)
+        closest_parts = std::min(closest_parts, segment_distance(v.cast<double>(), e1, c1));
+    }
+  }
+  std::printf("closest approach: axes %.1f mm, wrist/jaws to the other axis %.1f mm\n",
+              closest_axes, closest_parts);
+  EXPECT_GT(closest_axes, 2.0 * r);
+  EXPECT_GT(closest_parts, r);
+}
+
+TEST(LaparoscopeSequence, TipProjectionHoldsWithTheSecondInstrument) {
+  LaparoscopeSequenceOptions o = crossing_options();
+  o.tip_marker_radius_mm = 2.5;
+  const LaparoscopeSequence sequence(o);
+  for (const int frame : {0, 8, 31, 39}) {
+    const LaparoscopeFrame f = sequence.render(frame);
+    ASSERT_FALSE(f.truth.occluded) << "frame " << frame;
+    int count = 0;
+    const Eigen::Vector2d c = centroid(f.parts, LaparoscopePart::kMarker, &count);
+    ASSERT_GT(count, 30) << "frame " << frame;
+    EXPECT_LT((c - f.truth.tip_px).norm(), 0.5) << "frame " << frame;
+    EXPECT_GT(cv::countNonZero(f.second_mask), 500) << "frame " << frame;
+  }
+}
+
+/// The tissue's acceleration structure built once and instanced per frame renders the bytes of
+/// the scene rebuilt per frame: scripted frames (blur sub-frames, fold, second instrument) and a
+/// caller-posed view from a moved laparoscope.
+TEST(LaparoscopeSequence, CachedTissueRendersTheSameBytes) {
+  LaparoscopeSequenceOptions cached = crossing_options();
+  cached.frames = 6;
+  cached.effects.motion_blur_subframes = 3;
+  cached.effects.occlusion = true;
+  cached.samples_per_side = 2;
+  cached.noise_sigma = 2.0;
+  LaparoscopeSequenceOptions fresh = cached;
+  fresh.cache_tissue = false;
+  const LaparoscopeSequence a(cached), b(fresh);
+  auto expect_same = [](const LaparoscopeFrame& x, const LaparoscopeFrame& y, const char* what) {
+    EXPECT_EQ(cv::norm(x.image, y.image, cv::NORM_INF), 0.0) << what;
+    EXPECT_EQ(cv::norm(x.parts, y.parts, cv::NORM_INF), 0.0) << what;
+    EXPECT_EQ(x.rays, y.rays) << what;
+  };
+  for (const int frame : {0, 3}) expect_same(a.render(frame), b.render(frame), "render");
+  LaparoscopeView view;
+  view.time_s = 0.12;
+  view.posture = a.truth(2).posture;
+  view.second = a.truth(4).second_posture;
+  view.T_W_C.linear() =
+      Eigen::AngleAxisd(0.08, Eigen::Vector3d(0.3, 1.0, 0.2).normalized()).matrix();
+  view.T_W_C.translation() = Eigen::Vector3d(6.0, -4.0, 3.0);
+  expect_same(a.render_view(view), b.render_view(view), "render_view");
+}
+
 TEST(LaparoscopeSequence, TruthFollowsTheRobotChainAndTheTrocar) {
   const LaparoscopeSequence sequence(small_options());
   const robot::InstrumentGeometry& g = sequence.options().instrument;
@@ -182,6 +408,12 @@ TEST(LaparoscopeSequence, InvalidOptionsThrow) {
   EXPECT_THROW(LaparoscopeSequence{o}, InvalidArgument);
   o = small_options();
   o.distortion.k1 = -2.0;  // folds over inside the image
+  EXPECT_THROW(LaparoscopeSequence{o}, InvalidArgument);
+  o = crossing_options();
+  o.second_instrument->depth_fraction = 1.0;  // at the tip: it would pass through the jaws
+  EXPECT_THROW(LaparoscopeSequence{o}, InvalidArgument);
+  o = crossing_options();
+  o.second_instrument->crossing_s = 0.0;
   EXPECT_THROW(LaparoscopeSequence{o}, InvalidArgument);
 }
 

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "onlinesurg/sim/laparoscope_sequence.hpp"
 #include "onlinesurg/tracking/evaluation.hpp"
@@ -68,6 +70,65 @@ INSTANTIATE_TEST_SUITE_P(Rendered, RenderedVariants,
                          ::testing::Values(RenderedCase{"specular", 0.0},
                                            RenderedCase{"smoke", 0.5}),
                          [](const auto& param_info) { return std::string(param_info.param.name); });
+
+/// A second instrument crosses in front of the tracked tip (issue 17's partial occlusion by an
+/// instrument): 30 PAL frames, its shaft sweeping across the tip's line of sight in 0.8 s; scored
+/// by tracking::evaluate_sequence on the frames where the tip is visible, recovery = frames from
+/// the end of the crossing until the tip error is within 10 px (the p95 goal) again.
+TEST(RenderedTracking, SecondInstrumentCrossingMeetsTheGoals) {
+  LaparoscopeSequenceOptions o;
+  o.frames = 30;
+  o.samples_per_side = 1;
+  o.threads = 2;
+  o.second_instrument = SecondInstrument{};
+  o.second_instrument->crossing_s = 0.8;
+  o.second_instrument->offset_mm = 15.0;
+  const LaparoscopeSequence sequence(o);
+  const auto crossings = sequence.crossing_intervals();
+  ASSERT_EQ(crossings.size(), 1u);
+  const camera::PinholeCamera& lens = sequence.camera();
+  const camera::PinholeCamera ideal(lens.width(), lens.height(), lens.intrinsics());
+  std::vector<tracking::KinematicPrediction> kinematics;
+  std::vector<tracking::EndoVisFrame> truth;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i < sequence.size(); ++i) {
+    const LaparoscopeTruth& t = sequence.truth(i);
+    const tracking::ShaftAxis predicted{t.predicted_distal_end_mm, t.predicted_direction,
+                                        o.instrument.shaft_radius_mm, o.instrument.model_length_mm,
+                                        t.predicted_tip_mm};
+    const auto k = tracking::project_axis(predicted, ideal, t.time_s);
+    ASSERT_TRUE(k.has_value());
+    kinematics.push_back(*k);
+    truth.push_back(t.visible ? tracking::EndoVisFrame{t.shaft_end_ideal_px, t.rotation_ideal_rad,
+                                                       t.tip_ideal_px, t.clasper_rad}
+                              : tracking::EndoVisFrame{{nan, nan}, nan, {nan, nan}, nan});
+  }
+  const tracking::FrameSource frames = tracking::undistorted_frames(
+      [&](std::size_t i) -> std::optional<cv::Mat> {
+        return sequence.render(static_cast<int>(i)).image;
+      },
+      lens);
+  const tracking::SequenceEvaluationResult r =
+      tracking::evaluate_sequence(frames, kinematics, truth);
+  const int n = sequence.size();
+  const int end = crossings[0].second;
+  int recovered = end;
+  while (recovered < n &&
+         !(std::hypot(r.series.error_x[static_cast<std::size_t>(recovered)],
+                      r.series.error_y[static_cast<std::size_t>(recovered)]) <= 10.0))
+    ++recovered;
+  std::printf(
+      "rendered crossing: tip mean %.2f p95 %.2f px, prediction mean %.2f px, hidden frames "
+      "[%d, %d), recovered %d frames after\n",
+      r.tip_error.mean, r.tip_error.p95, r.prediction_tip_error.mean, crossings[0].first, end,
+      recovered - end);
+  // The goals of issue 17 (mean ≤ 4 px, p95 ≤ 10 px, ≥ 5× better than the prediction, recovery
+  // within 5 frames after the occlusion).
+  EXPECT_LT(r.tip_error.mean, 4.0);
+  EXPECT_LT(r.tip_error.p95, 10.0);
+  EXPECT_LT(r.tip_error.mean, 0.2 * r.prediction_tip_error.mean);
+  EXPECT_LE(recovered - end, 5);
+}
 
 /// The rim-arc end (ShaftEndOptions::rim_arc) leaves the flat synthetic sequences as they were:
 /// their drawn shaft ends are straight, the fitted bulge is ~0 and the errors stay.

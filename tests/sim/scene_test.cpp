@@ -4,8 +4,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
+#include <optional>
+#include <vector>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/core/random.hpp"
 #include "onlinesurg/sim/mesh_io.hpp"
 #include "onlinesurg/sim/procedural.hpp"
 #include "onlinesurg/testing/data.hpp"
@@ -178,6 +182,67 @@ TEST(Scene, DegenerateGeometryIsRejected) {
   EXPECT_THROW(scene.commit(), InvalidArgument);  // nothing was added
   EXPECT_THROW((void)scene.intersect(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()),
                InvalidArgument);
+}
+
+/// A scene added by add_scene (its meshes instanced) answers every query as the same objects
+/// added directly: same hit distance, point, normal, side and object index, bit for bit.
+TEST(Scene, AddedSceneHitsAsItsObjectsAddedDirectly) {
+  const auto bumps = [](double x, double y) { return 3.0 * std::sin(x / 4.0) * std::cos(y / 5.0); };
+  const TriangleMesh ground = height_field_mesh(bumps, 40.0, 30.0, 60);
+  TriangleMesh square;
+  square.vertices = {{-5, -5, 20}, {5, -5, 20}, {5, 5, 20}, {-5, 5, 20}};
+  square.triangles = {{0, 3, 2}, {0, 2, 1}};
+  Material grey;
+  grey.albedo = 0.3;
+  auto base = std::make_shared<Scene>();
+  base->add_mesh(ground);
+  base->add_sphere({8.0, 3.0, 30.0}, 4.0, grey);
+  base->commit();
+  Scene instanced, direct;
+  instanced.add_mesh(square);  // objects before and after the added scene keep their indices
+  EXPECT_EQ(instanced.add_scene(base), 1);
+  instanced.add_sphere({-9.0, -6.0, 25.0}, 3.0);
+  direct.add_mesh(square);
+  direct.add_mesh(ground);
+  direct.add_sphere({8.0, 3.0, 30.0}, 4.0, grey);
+  direct.add_sphere({-9.0, -6.0, 25.0}, 3.0);
+  instanced.commit();
+  direct.commit();
+  EXPECT_EQ(instanced.object_count(), direct.object_count());
+  EXPECT_EQ(instanced.triangle_count(), direct.triangle_count());
+  EXPECT_EQ(instanced.material(2).albedo, 0.3);
+  Random random(5);
+  std::vector<Eigen::Vector3d> origins, dirs;
+  for (int i = 0; i < 2000; ++i) {
+    origins.emplace_back(random.uniform(-3, 3), random.uniform(-3, 3), random.uniform(-2, 2));
+    dirs.push_back(
+        Eigen::Vector3d(random.uniform(-0.8, 0.8), random.uniform(-0.8, 0.8), 1.0).normalized());
+  }
+  std::vector<std::optional<Hit>> a(dirs.size()), b(dirs.size());
+  instanced.intersect_batch(origins, dirs, 0.0, a);
+  direct.intersect_batch(origins, dirs, 0.0, b);
+  int objects[4] = {0, 0, 0, 0};
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    const auto one = instanced.intersect(origins[i], dirs[i]);
+    ASSERT_EQ(a[i].has_value(), b[i].has_value()) << i;
+    ASSERT_EQ(one.has_value(), b[i].has_value()) << i;
+    EXPECT_EQ(instanced.occluded(origins[i], dirs[i], 0.0, 35.0),
+              direct.occluded(origins[i], dirs[i], 0.0, 35.0))
+        << i;
+    if (!b[i]) continue;
+    for (const Hit* h : {static_cast<const Hit*>(&*a[i]), &*one}) {
+      EXPECT_EQ(h->t, b[i]->t) << i;
+      EXPECT_EQ(h->point, b[i]->point) << i;
+      EXPECT_EQ(h->normal, b[i]->normal) << i;
+      EXPECT_EQ(h->front_face, b[i]->front_face) << i;
+      EXPECT_EQ(h->object, b[i]->object) << i;
+    }
+    ++objects[b[i]->object];
+  }
+  // Every object is hit by some rays (the comparison covers each kind).
+  for (const int count : objects) EXPECT_GT(count, 20);
+  EXPECT_THROW(direct.add_scene(nullptr), InvalidArgument);
+  EXPECT_THROW(direct.add_scene(std::make_shared<Scene>()), InvalidArgument);  // not committed
 }
 
 }  // namespace

@@ -63,8 +63,8 @@ echo "0,1,2" >"$dir/bad_joints.csv"
 grep -q "bad_joints.csv" "$dir/err3" || fail "bad joints.csv error must name the file"
 "$cli" -q track "$dir/js" --joints "$dir/js/joints.csv" -o "$dir/x4" >/dev/null 2>&1; [ $? -eq 2 ] || fail "--joints without --robot should exit 2"
 # Ray-traced sequences (--render, small): camera.yaml written, `track DIR` undistorts and scores.
-"$cli" -q track synth --render -o "$dir/r" --frames 3 --width 180 --height 144 --samples 1 --threads 1 --smoke 0.3 --json >"$dir/r.json" || fail "synth --render"
-python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['rendered'] and d['width']==180 and d['smoke']==0.3, d" "$dir/r.json" || fail "synth --render json"
+"$cli" -q track synth --render -o "$dir/r" --frames 3 --width 180 --height 144 --samples 1 --threads 1 --smoke 0.3 --crossing --json >"$dir/r.json" || fail "synth --render"
+python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['rendered'] and d['width']==180 and d['smoke']==0.3 and d['crossing'], d" "$dir/r.json" || fail "synth --render json"
 for f in camera.yaml kinematics.csv ground_truth.csv frames/000002.png; do
   [ -f "$dir/r/$f" ] || fail "missing rendered output $f"
 done

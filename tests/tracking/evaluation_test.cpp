@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <opencv2/core.hpp>
+#include <utility>
 #include <vector>
 
 #include "onlinesurg/core/error.hpp"
@@ -221,6 +223,40 @@ TEST(PoolErrorStats, PartsPoolToTheWholeSet) {
   EXPECT_THROW((void)pool_error_stats({ErrorStats{.count = 2, .mean = std::nan("")}}),
                InvalidArgument);
   EXPECT_EQ(to_json(p).dump(), R"({"frames":8,"max_px":9.0,"mean_px":3.234375})");
+}
+
+/// The rows (top, bottom) of the outermost yellow pixels in one column; -1 when none.
+std::pair<int, int> yellow_extent(const cv::Mat& image, int col) {
+  int top = -1, bottom = -1;
+  for (int r = 0; r < image.rows; ++r) {
+    const cv::Vec3b p = image.at<cv::Vec3b>(r, col);
+    if (p[2] > 60 && p[1] > 50 && p[0] < 20) {  // yellow (0, 230, 255), anti-aliased
+      if (top < 0) top = r;
+      bottom = r;
+    }
+  }
+  return {top, bottom};
+}
+
+TEST(DrawOverlay, ShaftEdgesFollowTheTaper) {
+  const cv::Mat black(300, 400, CV_8UC3, cv::Scalar::all(0));
+  FrameResult r;
+  r.status = TrackStatus::kTracking;
+  r.state = ShaftState{100.0, 150.0, 10.0, 200.0, 0.0, 0.003};  // axis along +x
+  r.predicted.tx = std::numeric_limits<double>::quiet_NaN();    // not drawn
+  r.tip = {40.0, 40.0};
+  const cv::Mat out = draw_overlay(black, r);
+  // Half width u px up the axis: 10·(1 + 0.003·u); the 2 px lines straddle the edges.
+  for (const int u : {20, 80, 140}) {
+    const auto [top, bottom] = yellow_extent(out, 100 + u);
+    const double half = 10.0 * (1.0 + 0.003 * u);
+    ASSERT_GE(top, 0) << "u = " << u;
+    EXPECT_NEAR(0.5 * (bottom - top), half, 1.5) << "u = " << u;
+    EXPECT_NEAR(0.5 * (top + bottom), 150.0, 1.0) << "u = " << u;
+  }
+  // Parallel edges would leave the far end 4.2 px narrower on each side than drawn.
+  const auto [top, bottom] = yellow_extent(out, 240);
+  EXPECT_GT(0.5 * (bottom - top), 10.0 + 3.0);
 }
 
 }  // namespace

@@ -16,12 +16,19 @@
 /// c the object's colour, ρ the (textured) albedo, a the ambient level, I = light·d_ref², θ the
 /// angle between n̂ and the light, r̂ᵣ the mirrored light direction, v̂ the view direction (Phong).
 /// Effects: motion blur averages sub-frame renders over the shutter; smoke blends a drifting
-/// low-frequency haze in screen space; occlusion moves a tissue fold over the distal end.
+/// low-frequency haze in screen space; occlusion moves a tissue fold over the distal end; an
+/// optional second instrument of the same kind crosses in front of the tracked one.
 ///
-/// Thread safety: immutable after construction; render() is const and reentrant.
+/// The tissue never moves: its Embree acceleration structure is built once (construction) and
+/// instanced in every frame's scene, which then builds only the instrument meshes
+/// (LaparoscopeSequenceOptions::cache_tissue).
+///
+/// Thread safety: immutable after construction; render() and render_view() are const and
+/// reentrant.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -58,6 +65,31 @@ struct LaparoscopeEffects {
   bool occlusion = false;  ///< default false; a tissue fold passes over the distal end once
 };
 
+/// A second instrument of the tracked one's kind (an assistant's grasper through its own
+/// trocar) that crosses once in front of the tracked tip: its shaft passes the tip's line of sight
+/// at `depth_fraction` of the tip's distance, `offset_mm` to one side of it before the crossing
+/// and to the other side after; during the crossing it pivots about its trocar at constant speed
+/// across the line of sight. Its wrist moves like the tracked one's, `phase_s` later.
+struct SecondInstrument {
+  /// default below the view: its shaft enters from the bottom of the image, in front of the
+  /// tracked one (trocar, camera frame, mm)
+  Eigen::Vector3d trocar_mm = {-10.0, 95.0, 15.0};
+  /// default 0.55; where its shaft meets the tip's line of sight, fraction of the tip's
+  /// distance from the camera, [0.3, 0.95]. Nothing keeps the two instruments from
+  /// interpenetrating: the defaults do not (tested over 250 frames), other values may.
+  double depth_fraction = 0.55;
+  /// default 0 mm; its distal end lies this far beyond the line of sight along its shaft, [0, 200]
+  double reach_mm = 0.0;
+  /// default 20 mm; distance of the line-of-sight point from its shaft axis at rest, (0, 500]
+  double offset_mm = 20.0;
+  /// default 0.5; middle of the crossing, fraction of the sequence, [0, 1]
+  double crossing_at = 0.5;
+  /// default 1.6 s; duration of the sweep from one side to the other, > 0
+  double crossing_s = 1.6;
+  /// default 2.3 s; its wrist motion is the tracked one's this much later, finite
+  double phase_s = 2.3;
+};
+
 struct LaparoscopeSequenceOptions {
   int width = 720;   ///< default 720 (PAL); [16, 4096]
   int height = 576;  ///< default 576 (PAL); [16, 4096]
@@ -84,8 +116,14 @@ struct LaparoscopeSequenceOptions {
   /// default 0 (off). For validation: > 0 hides the instrument and puts a sphere of this radius
   /// (mm) at the true tip (part kMarker), so the tip can be found in the image independently.
   double tip_marker_radius_mm = 0.0;
+  /// default none; a second instrument that crosses in front of the tracked tip once
+  std::optional<SecondInstrument> second_instrument;
   std::uint64_t seed = 7;  ///< default 7; same seed, same sequence
   int threads = 0;         ///< default 0 = hardware concurrency; [0, 256]
+  /// default true: the tissue's acceleration structure is built once and instanced in every
+  /// frame's scene; false builds the whole scene per frame (the reference the cache is tested
+  /// against; the images are the same bytes)
+  bool cache_tissue = true;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -99,6 +137,9 @@ enum class LaparoscopePart : std::uint8_t {
   kJaw = 4,
   kOccluder = 5,
   kMarker = 6,
+  kSecondShaft = 7,  ///< the second instrument (LaparoscopeSequenceOptions::second_instrument)
+  kSecondWrist = 8,
+  kSecondJaw = 9,
 };
 
 /// The instrument's joint-level posture of one instant.
@@ -142,14 +183,23 @@ struct LaparoscopeTruth {
   Eigen::Vector2d tip_ideal_px = Eigen::Vector2d::Zero();
   Eigen::Vector2d shaft_end_ideal_px = Eigen::Vector2d::Zero();
   double rotation_ideal_rad = 0.0;
-  bool occluded = false;  ///< the tip's line of sight is blocked by the tissue fold
-  bool visible = true;    ///< tip and shaft end inside the image and the tip not occluded
+  /// the tip's line of sight is blocked by the tissue fold or the second instrument
+  bool occluded = false;
+  bool visible = true;  ///< tip and shaft end inside the image and the tip not occluded
+  /// The second instrument's posture (camera frame) when the scene has one.
+  std::optional<InstrumentPosture> second_posture;
+  /// the tip's line of sight is blocked by the second instrument's meshes (ray cast)
+  bool occluded_by_instrument = false;
 };
 
 /// One rendered frame.
 struct LaparoscopeFrame {
   cv::Mat image;  ///< CV_8UC3, BGR, the sensor output
-  cv::Mat mask;   ///< CV_8UC1: 255 where the pixel-centre ray (at mid exposure) hits the instrument
+  /// CV_8UC1: 255 where the pixel-centre ray (at mid exposure) hits the tracked instrument first
+  /// (not where the second instrument is in front of it)
+  cv::Mat mask;
+  /// CV_8UC1: 255 where that ray hits the second instrument first (all 0 without one)
+  cv::Mat second_mask;
   cv::Mat parts;  ///< CV_8UC1: the LaparoscopePart of that ray
   LaparoscopeTruth truth;
   std::size_t rays = 0;  ///< camera rays traced
@@ -165,6 +215,9 @@ struct LaparoscopeView {
   Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();  ///< the laparoscope's pose in W
   /// optional occluder injected by the caller: a tissue fold (centre in W, radius), mm
   std::optional<std::pair<Eigen::Vector3d, double>> occluder;
+  /// optional second instrument in W; its shaft enters through the trocar of
+  /// options().second_instrument (the default SecondInstrument's when the options have none)
+  std::optional<InstrumentPosture> second;
 };
 
 /// A deterministic sequence. Construction computes the lens inversion and the motion; render()
@@ -189,32 +242,54 @@ class LaparoscopeSequence {
   [[nodiscard]] LaparoscopeFrame render_view(const LaparoscopeView& view) const;
   /// The instrument meshes (shaft, wrist, jaw 1, jaw 2) of a posture, in the camera frame.
   [[nodiscard]] std::vector<TriangleMesh> instrument_meshes(const InstrumentPosture& posture) const;
+  /// The same for the second instrument (its shaft ends at its own trocar).
+  [[nodiscard]] std::vector<TriangleMesh> second_instrument_meshes(
+      const InstrumentPosture& posture) const;
+  /// [first, last) frames in which the second instrument hides the tip.
+  [[nodiscard]] std::vector<std::pair<int, int>> crossing_intervals() const;
   /// Unit camera-frame ray of pixel centre (col, row) (NaN when the lens inversion failed).
   [[nodiscard]] Eigen::Vector3d centre_ray(int col, int row) const;
-  /// [first, last) frames in which the tissue fold hides the tip.
+  /// [first, last) frames in which the tip is hidden (by the tissue fold or the second
+  /// instrument).
   [[nodiscard]] std::vector<std::pair<int, int>> occluded_intervals() const;
 
  private:
   struct Assets;
+  using Fold = std::optional<std::pair<Eigen::Vector3d, double>>;
+  /// What the scene holds at one instant, in W.
+  struct Instant {
+    InstrumentPosture posture;
+    Fold fold;
+    std::optional<InstrumentPosture> second;
+  };
   [[nodiscard]] InstrumentPosture posture_at(double time_s) const;
   /// The tissue fold (centre, radius mm) at a time; nullopt when it is not in the scene.
-  [[nodiscard]] std::optional<std::pair<Eigen::Vector3d, double>> occluder(double time_s) const;
-  using Fold = std::optional<std::pair<Eigen::Vector3d, double>>;
-  /// Radiance seen from the camera at T_W_C (the light at its centre).
+  [[nodiscard]] Fold occluder(double time_s) const;
+  /// The second instrument's posture at a time; nullopt when the options have none.
+  [[nodiscard]] std::optional<InstrumentPosture> second_posture_at(double time_s) const;
+  [[nodiscard]] Instant instant_at(double time_s) const;
+  [[nodiscard]] std::vector<TriangleMesh> meshes_of(const InstrumentPosture& posture,
+                                                    const Eigen::Vector3d& trocar_mm) const;
+  [[nodiscard]] const Eigen::Vector3d& second_trocar() const;
+  /// Radiance seen from the camera at T_W_C (the light at its centre). With one sample per
+  /// pixel (the pixel-centre rays) `part_out`, when given, gets the part image of the same hits.
   [[nodiscard]] cv::Mat render_radiance(const Scene& scene,
                                         const std::vector<LaparoscopePart>& parts,
-                                        const Eigen::Isometry3d& T_W_C, std::size_t& rays) const;
-  /// LaparoscopePart of every pixel-centre ray from T_W_C.
+                                        const Eigen::Isometry3d& T_W_C, std::size_t& rays,
+                                        cv::Mat* part_out = nullptr) const;
+  /// LaparoscopePart of every pixel-centre ray from T_W_C (a pass of its own when the radiance
+  /// takes several samples per pixel).
   [[nodiscard]] cv::Mat part_image(const Scene& scene, const std::vector<LaparoscopePart>& parts,
                                    const Eigen::Isometry3d& T_W_C) const;
+  /// The masks of out.parts, smoke, the sensor image and the render time.
+  void finish_frame(LaparoscopeFrame& out, cv::Mat& radiance, double time_s, int noise_frame,
+                    std::chrono::steady_clock::time_point start) const;
   void apply_smoke(cv::Mat& radiance, double time_s) const;
   [[nodiscard]] cv::Mat sensor(const cv::Mat& radiance, int frame) const;
-  void build_scene(Scene& scene, double time_s, std::vector<LaparoscopePart>& parts) const;
-  void build_scene(Scene& scene, const InstrumentPosture& posture_W, const Fold& fold_W,
-                   std::vector<LaparoscopePart>& parts) const;
+  void build_scene(Scene& scene, const Instant& instant, std::vector<LaparoscopePart>& parts) const;
   LaparoscopeTruth make_truth(double time_s) const;
-  /// The truth of a posture and fold given in W, seen from the camera T_C_W.
-  LaparoscopeTruth truth_of(double time_s, const InstrumentPosture& posture_W, const Fold& fold_W,
+  /// The truth of an instant given in W, seen from the camera T_C_W.
+  LaparoscopeTruth truth_of(double time_s, const Instant& instant,
                             const Eigen::Isometry3d& T_C_W) const;
 
   LaparoscopeSequenceOptions options_;

@@ -97,6 +97,15 @@ class Scene {
   int add_mesh(const TriangleMesh& mesh, const Material& material = {},
                const Eigen::Isometry3d& T_world_mesh = Eigen::Isometry3d::Identity());
 
+  /// Adds every object of the committed scene `base`, in its order, sharing its meshes instead
+  /// of copying them: base's Embree acceleration structure is instanced (identity transform),
+  /// so a scene of static geometry plus a few moving meshes builds only the moving ones on
+  /// commit(). Planes and spheres are copied. Hits are the same as with base's objects added
+  /// directly (same objects, same triangles). Returns the index here of base's first object.
+  /// Throws InvalidArgument when base is null or not committed, or when another instanced scene
+  /// lives on a different Embree device. base must not change while this scene lives.
+  int add_scene(std::shared_ptr<const Scene> base);
+
   /// Ambient light as a fraction of full intensity; default 0.05, range [0, 1].
   void set_ambient(double ambient);
   [[nodiscard]] double ambient() const noexcept { return ambient_; }
@@ -132,7 +141,7 @@ class Scene {
   [[nodiscard]] const Material& material(int object) const;
 
  private:
-  enum class Kind { kPlane, kSphere, kMesh };
+  enum class Kind { kPlane, kSphere, kMesh, kInstanced };
   struct Object {
     Kind kind;
     Material material;
@@ -140,6 +149,11 @@ class Scene {
     Eigen::Vector3d n = Eigen::Vector3d::Zero();  ///< plane unit normal
     double radius = 0.0;
     int mesh = -1;  ///< index into meshes_
+  };
+  /// A scene added by add_scene: its objects are objects_[first, first + base->object_count()).
+  struct Instance {
+    std::shared_ptr<const Scene> base;
+    int first = 0;
   };
   struct Mesh {
     std::vector<Eigen::Vector3f> vertices;
@@ -151,12 +165,16 @@ class Scene {
 
   [[nodiscard]] Hit mesh_hit(unsigned geometry, unsigned primitive, float u, float v, float t,
                              const Eigen::Vector3d& direction) const;
+  /// mesh_hit of an Embree hit, in an instanced scene when `instance` is a valid geometry ID.
+  [[nodiscard]] Hit embree_hit(unsigned instance, unsigned geometry, unsigned primitive, float u,
+                               float v, float t, const Eigen::Vector3d& direction) const;
   [[nodiscard]] std::optional<Hit> intersect_analytic(const Eigen::Vector3d& origin,
                                                       const Eigen::Vector3d& direction,
                                                       double t_min, double t_max) const;
 
   std::vector<Object> objects_;
   std::vector<Mesh> meshes_;
+  std::vector<Instance> instances_;  // before embree_: our Embree scene references theirs
   std::unique_ptr<Embree> embree_;
   double ambient_ = 0.05;
   bool committed_ = false;

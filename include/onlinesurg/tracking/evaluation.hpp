@@ -162,7 +162,8 @@ struct SequenceEvaluationResult {
 [[nodiscard]] io::CsvTable tracked_table(const SequenceEvaluationResult& result);
 
 /// The overlay of Fig. 3.5: kinematic prediction in blue, tracked shaft and tip in yellow (grey
-/// when the frame was not good), on a copy of `frame` (CV_8UC3).
+/// when the frame was not good), on a copy of `frame` (CV_8UC3). The shaft's long edges follow
+/// its perspective taper (ShaftState::half_width), 160 px up the axis at most.
 [[nodiscard]] cv::Mat draw_overlay(const cv::Mat& frame, const FrameResult& result);
 
 }  // namespace onlinesurg::tracking
