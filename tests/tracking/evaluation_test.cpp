@@ -246,17 +246,22 @@ TEST(DrawOverlay, ShaftEdgesFollowTheTaper) {
   r.predicted.tx = std::numeric_limits<double>::quiet_NaN();    // not drawn
   r.tip = {40.0, 40.0};
   const cv::Mat out = draw_overlay(black, r);
-  // Half width u px up the axis: 10·(1 + 0.003·u); the 2 px lines straddle the edges.
+  // Half width u px up the axis: 10·(1 + 0.003·u); the outermost pixel of a 2 px anti-aliased
+  // line lies 1-2 px outside the edge.
+  double measured[3];
+  int k = 0;
   for (const int u : {20, 80, 140}) {
     const auto [top, bottom] = yellow_extent(out, 100 + u);
     const double half = 10.0 * (1.0 + 0.003 * u);
     ASSERT_GE(top, 0) << "u = " << u;
-    EXPECT_NEAR(0.5 * (bottom - top), half, 1.5) << "u = " << u;
+    measured[k++] = 0.5 * (bottom - top);
+    EXPECT_GT(measured[k - 1] - half, 0.5) << "u = " << u;
+    EXPECT_LT(measured[k - 1] - half, 2.5) << "u = " << u;
     EXPECT_NEAR(0.5 * (top + bottom), 150.0, 1.0) << "u = " << u;
   }
-  // Parallel edges would leave the far end 4.2 px narrower on each side than drawn.
-  const auto [top, bottom] = yellow_extent(out, 240);
-  EXPECT_GT(0.5 * (bottom - top), 10.0 + 3.0);
+  // The width grows by 0.003·10 px per px along the axis: 3.6 px from u = 20 to 140 (parallel
+  // edges: 0).
+  EXPECT_NEAR(measured[2] - measured[0], 3.6, 1.0);
 }
 
 }  // namespace
