@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <opencv2/core.hpp>
+#include <utility>
 #include <vector>
 
 #include "onlinesurg/core/error.hpp"
@@ -221,6 +223,45 @@ TEST(PoolErrorStats, PartsPoolToTheWholeSet) {
   EXPECT_THROW((void)pool_error_stats({ErrorStats{.count = 2, .mean = std::nan("")}}),
                InvalidArgument);
   EXPECT_EQ(to_json(p).dump(), R"({"frames":8,"max_px":9.0,"mean_px":3.234375})");
+}
+
+/// The rows (top, bottom) of the outermost yellow pixels in one column; -1 when none.
+std::pair<int, int> yellow_extent(const cv::Mat& image, int col) {
+  int top = -1, bottom = -1;
+  for (int r = 0; r < image.rows; ++r) {
+    const cv::Vec3b p = image.at<cv::Vec3b>(r, col);
+    if (p[2] > 60 && p[1] > 50 && p[0] < 20) {  // yellow (0, 230, 255), anti-aliased
+      if (top < 0) top = r;
+      bottom = r;
+    }
+  }
+  return {top, bottom};
+}
+
+TEST(DrawOverlay, ShaftEdgesFollowTheTaper) {
+  const cv::Mat black(300, 400, CV_8UC3, cv::Scalar::all(0));
+  FrameResult r;
+  r.status = TrackStatus::kTracking;
+  r.state = ShaftState{100.0, 150.0, 10.0, 200.0, 0.0, 0.003};  // axis along +x
+  r.predicted.tx = std::numeric_limits<double>::quiet_NaN();    // not drawn
+  r.tip = {40.0, 40.0};
+  const cv::Mat out = draw_overlay(black, r);
+  // Half width u px up the axis: 10·(1 + 0.003·u); the outermost pixel of a 2 px anti-aliased
+  // line lies 1-2 px outside the edge.
+  double measured[3];
+  int k = 0;
+  for (const int u : {20, 80, 140}) {
+    const auto [top, bottom] = yellow_extent(out, 100 + u);
+    const double half = 10.0 * (1.0 + 0.003 * u);
+    ASSERT_GE(top, 0) << "u = " << u;
+    measured[k++] = 0.5 * (bottom - top);
+    EXPECT_GT(measured[k - 1] - half, 0.5) << "u = " << u;
+    EXPECT_LT(measured[k - 1] - half, 2.5) << "u = " << u;
+    EXPECT_NEAR(0.5 * (top + bottom), 150.0, 1.0) << "u = " << u;
+  }
+  // The width grows by 0.003·10 px per px along the axis: 3.6 px from u = 20 to 140 (parallel
+  // edges: 0).
+  EXPECT_NEAR(measured[2] - measured[0], 3.6, 1.0);
 }
 
 }  // namespace
