@@ -436,15 +436,6 @@ void cost5_row(PrunedWorkspace& ws, const CostParams& cp, const std::vector<int>
   }
 }
 
-/// δ of the fit through (-1, cm), (0, c0), (1, cp), as subpixel_disparity computes it.
-double fit_offset(SubpixelFit fit, double cm, double c0, double cp) {
-  double den = 0;
-  if (fit == SubpixelFit::kParabola) den = 2 * (cm - 2 * c0 + cp);
-  if (fit == SubpixelFit::kEquiangular) den = 2 * std::max(cm - c0, cp - c0);
-  if (!(den > 0)) return 0.0;
-  return std::clamp((cm - cp) / den, -0.5, 0.5);
-}
-
 /// Window sums of one column for centre label d: the costs at d - 1, d, d + 1 of the column's
 /// pixels in rows [y0, y1] whose label is within 1 of d.
 struct Sums {
@@ -504,8 +495,9 @@ void subpixel_row(const PrunedWorkspace& ws, const std::vector<int>& labels, int
       }
       cur = d;
     }
-    o[x] += static_cast<float>(fit_offset(so.fit, static_cast<double>(acc.m),
-                                          static_cast<double>(acc.z), static_cast<double>(acc.p)));
+    o[x] +=
+        static_cast<float>(subpixel_offset(so.fit, static_cast<double>(acc.m),
+                                           static_cast<double>(acc.z), static_cast<double>(acc.p)));
   }
 }
 

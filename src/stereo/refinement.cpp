@@ -45,8 +45,6 @@ bool SubpixelOptions::is_valid(std::string* why) const {
   return true;
 }
 
-namespace {
-/// δ of the fit through (-1, cm), (0, c0), (1, cp); 0 where the fit has no minimum.
 double subpixel_offset(SubpixelFit fit, double cm, double c0, double cp) {
   double den = 0;
   if (fit == SubpixelFit::kParabola) den = 2 * (cm - 2 * c0 + cp);
@@ -54,7 +52,6 @@ double subpixel_offset(SubpixelFit fit, double cm, double c0, double cp) {
   if (!(den > 0)) return 0.0;
   return std::clamp((cm - cp) / den, -0.5, 0.5);
 }
-}  // namespace
 
 cv::Mat subpixel_disparity(const CostVolume& unary, const std::vector<int>& labels,
                            const SubpixelOptions& options) {

@@ -63,6 +63,12 @@ class Child {
     return exit_status_;
   }
 
+  /// The exit code once the child ended within `timeout`; −1 when it did not end or was killed.
+  int exit_code(std::chrono::milliseconds timeout) {
+    const auto status = wait(timeout);
+    return status && WIFEXITED(*status) ? WEXITSTATUS(*status) : -1;
+  }
+
  private:
   pid_t pid_ = -1;
   std::optional<int> exit_status_;
@@ -85,8 +91,7 @@ inline int run_node(const std::string& node, const std::vector<std::string>& ext
                                    node,       "--domain", std::to_string(test_domain())};
   args.insert(args.end(), extra.begin(), extra.end());
   Child child(args, stdout_path);
-  const auto status = child.wait(std::chrono::seconds(60));
-  return status && WIFEXITED(*status) ? WEXITSTATUS(*status) : -1;
+  return child.exit_code(std::chrono::seconds(60));
 }
 
 }  // namespace onlinesurg::adapters_dds::testing

@@ -67,12 +67,8 @@ TEST(NodeGuideTest, GuidanceKeepsItsRateAndLetsGoWithinFiftyMsOfTheRobotServer) 
 
   robot.signal(SIGTERM);
   const auto killed = Clock::now();
-  const auto robot_status = robot.wait(30s);
-  ASSERT_TRUE(robot_status.has_value() && WIFEXITED(*robot_status) &&
-              WEXITSTATUS(*robot_status) == 0);
-  const auto guide_status = guide.wait(60s);
-  ASSERT_TRUE(guide_status.has_value() && WIFEXITED(*guide_status) &&
-              WEXITSTATUS(*guide_status) == 0);
+  ASSERT_EQ(robot.exit_code(30s), 0) << "robot did not exit cleanly";
+  ASSERT_EQ(guide.exit_code(60s), 0) << "guide did not exit cleanly";
   const auto let_go = wrenches.let_go(killed);
   ASSERT_TRUE(let_go.has_value())
       << "the guide did not end on zero force after the robot server stopped";

@@ -78,18 +78,12 @@ TEST(NodeTrackTest, RobotTrackingAndGuidanceAsThreeProcesses) {
 
   robot.signal(SIGTERM);
   const auto killed = Clock::now();
-  const auto robot_status = robot.wait(30s);
-  ASSERT_TRUE(robot_status.has_value() && WIFEXITED(*robot_status) &&
-              WEXITSTATUS(*robot_status) == 0);
+  ASSERT_EQ(robot.exit_code(30s), 0) << "robot did not exit cleanly";
   std::this_thread::sleep_for(500ms);  // the guide sees the silence, sends zero for a while
   guide.signal(SIGTERM);
   track.signal(SIGTERM);
-  const auto guide_status = guide.wait(60s);
-  ASSERT_TRUE(guide_status.has_value() && WIFEXITED(*guide_status) &&
-              WEXITSTATUS(*guide_status) == 0);
-  const auto track_status = track.wait(60s);
-  ASSERT_TRUE(track_status.has_value() && WIFEXITED(*track_status) &&
-              WEXITSTATUS(*track_status) == 0);
+  ASSERT_EQ(guide.exit_code(60s), 0) << "guide did not exit cleanly";
+  ASSERT_EQ(track.exit_code(60s), 0) << "track did not exit cleanly";
   const std::size_t poses = tool_poses;
   const auto let_go = wrenches.let_go(killed);
   ASSERT_TRUE(let_go.has_value())

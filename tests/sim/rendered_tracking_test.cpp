@@ -23,6 +23,17 @@ struct RenderedCase {
   double smoke;
 };
 
+/// The tracker's kinematic prediction of frame `t`: the sequence's predicted shaft axis, projected
+/// by the ideal (undistorted) camera.
+std::optional<tracking::KinematicPrediction> kinematic_prediction(
+    const LaparoscopeTruth& t, const LaparoscopeSequenceOptions& o,
+    const camera::PinholeCamera& ideal) {
+  const tracking::ShaftAxis predicted{t.predicted_distal_end_mm, t.predicted_direction,
+                                      o.instrument.shaft_radius_mm, o.instrument.model_length_mm,
+                                      t.predicted_tip_mm};
+  return tracking::project_axis(predicted, ideal, t.time_s);
+}
+
 class RenderedVariants : public ::testing::TestWithParam<RenderedCase> {};
 
 TEST_P(RenderedVariants, TrackerBeatsThePredictionOnRenderedFrames) {
@@ -44,10 +55,7 @@ TEST_P(RenderedVariants, TrackerBeatsThePredictionOnRenderedFrames) {
   int good = 0;
   for (int i = 0; i < sequence.size(); ++i) {
     const LaparoscopeTruth& t = sequence.truth(i);
-    const tracking::ShaftAxis predicted{t.predicted_distal_end_mm, t.predicted_direction,
-                                        o.instrument.shaft_radius_mm, o.instrument.model_length_mm,
-                                        t.predicted_tip_mm};
-    const auto k = tracking::project_axis(predicted, ideal, t.time_s);
+    const auto k = kinematic_prediction(t, o, ideal);
     ASSERT_TRUE(k.has_value());
     const tracking::FrameResult r = tracker.track(*frames(static_cast<std::size_t>(i)), *k);
     good += r.good() ? 1 : 0;
@@ -93,10 +101,7 @@ TEST(RenderedTracking, SecondInstrumentCrossingMeetsTheGoals) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int i = 0; i < sequence.size(); ++i) {
     const LaparoscopeTruth& t = sequence.truth(i);
-    const tracking::ShaftAxis predicted{t.predicted_distal_end_mm, t.predicted_direction,
-                                        o.instrument.shaft_radius_mm, o.instrument.model_length_mm,
-                                        t.predicted_tip_mm};
-    const auto k = tracking::project_axis(predicted, ideal, t.time_s);
+    const auto k = kinematic_prediction(t, o, ideal);
     ASSERT_TRUE(k.has_value());
     kinematics.push_back(*k);
     truth.push_back(t.visible ? tracking::EndoVisFrame{t.shaft_end_ideal_px, t.rotation_ideal_rad,

@@ -47,6 +47,10 @@ struct SubpixelOptions {
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
+/// δ ∈ [−0.5, 0.5] of the sub-pixel fit through the costs (−1, c_minus), (0, c0), (1, c_plus)
+/// around an integer label; 0 where the fit has no minimum (flat or concave costs).
+[[nodiscard]] double subpixel_offset(SubpixelFit fit, double c_minus, double c0, double c_plus);
+
 /// Sub-pixel disparities d + δ (CV_32FC1, px) of a labelling (row-major, labels in [0, L)).
 /// δ is the fit of `options` on the window-summed costs, clamped to [-0.5, 0.5] (a label the
 /// optimiser moved off the data minimum by smoothness moves at most half a pixel towards it); δ is
