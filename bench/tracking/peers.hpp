@@ -21,6 +21,32 @@
 
 namespace onlinesurg::bench_tracking {
 
+/// The counters the bench report reads from a run of the hybrid tracker over `frames` frames in
+/// `seconds` (wall, `cpu` CPU): rates, tip error statistics, the kinematic prediction's mean error
+/// and the ratio, losses and recoveries, the worst recovery after an occlusion.
+inline void report_hybrid_run(benchmark::State& state, int frames, double seconds, double cpu,
+                              const tracking::ErrorStats& tip,
+                              const tracking::ErrorStats& prediction, int losses, int recoveries,
+                              int worst_recovery) {
+  state.counters["fps"] = frames / seconds;
+  state.counters["fps_cpu"] = frames / cpu;
+  state.counters["tip_mean_px"] = tip.mean;
+  state.counters["tip_median_px"] = tip.median;
+  state.counters["tip_p95_px"] = tip.p95;
+  state.counters["prediction_mean_px"] = prediction.mean;
+  state.counters["improvement"] = prediction.mean / tip.mean;
+  state.counters["losses"] = losses;
+  state.counters["recoveries"] = recoveries;
+  state.counters["worst_recovery_frames"] = worst_recovery;
+  state.counters["frames"] = frames;
+}
+
+/// A whole sequence per run, timed by the run itself (SetIterationTime): one iteration, in ms.
+/// For Benchmark::Apply.
+inline void one_sequence_run(benchmark::internal::Benchmark* b) {
+  b->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+}
+
 /// CPU time of this thread: frames/s on one core even when the machine is shared.
 inline double thread_seconds() {
   timespec ts{};

@@ -123,18 +123,9 @@ void BM_Tracking_Rendered(benchmark::State& state) {
       worst_recovery = std::max(worst_recovery, k - last);
     }
     const tracking::ErrorStats a = tracking::error_stats(tip), b = tracking::error_stats(pred);
-    state.counters["fps"] = n / seconds;
-    state.counters["fps_cpu"] = n / cpu;
-    state.counters["tip_mean_px"] = a.mean;
-    state.counters["tip_median_px"] = a.median;
-    state.counters["tip_p95_px"] = a.p95;
-    state.counters["prediction_mean_px"] = b.mean;
-    state.counters["improvement"] = b.mean / a.mean;
-    state.counters["losses"] = tracker.losses();
-    state.counters["recoveries"] = tracker.recoveries();
+    onlinesurg::bench_tracking::report_hybrid_run(state, n, seconds, cpu, a, b, tracker.losses(),
+                                                  tracker.recoveries(), worst_recovery);
     state.counters["occlusions"] = static_cast<double>(r.occluded.size());
-    state.counters["worst_recovery_frames"] = worst_recovery;
-    state.counters["frames"] = n;
   }
 }
 
@@ -167,20 +158,14 @@ void register_all() {
   for (int v = 0; v < kVariantCount; ++v) {
     benchmark::RegisterBenchmark("BM_Tracking_Rendered/720x576", BM_Tracking_Rendered)
         ->Arg(v)
-        ->Iterations(1)
-        ->UseManualTime()
-        ->Unit(benchmark::kMillisecond);
+        ->Apply(onlinesurg::bench_tracking::one_sequence_run);
 #ifdef ONLINESURG_HAVE_OPENCV_TRACKING
     benchmark::RegisterBenchmark("BM_Tracking_RenderedCSRT/720x576", BM_Tracking_RenderedCsrt)
         ->Arg(v)
-        ->Iterations(1)
-        ->UseManualTime()
-        ->Unit(benchmark::kMillisecond);
+        ->Apply(onlinesurg::bench_tracking::one_sequence_run);
     benchmark::RegisterBenchmark("BM_Tracking_RenderedKCF/720x576", BM_Tracking_RenderedKcf)
         ->Arg(v)
-        ->Iterations(1)
-        ->UseManualTime()
-        ->Unit(benchmark::kMillisecond);
+        ->Apply(onlinesurg::bench_tracking::one_sequence_run);
 #endif
   }
 }

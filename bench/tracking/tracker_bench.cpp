@@ -58,18 +58,10 @@ void run_sequence(benchmark::State& state, const SyntheticSequence& seq) {
       worst_recovery = std::max(worst_recovery, k - last);
     }
     const ErrorStats a = error_stats(tip), b = error_stats(pred), c = error_stats(end);
-    state.counters["fps"] = seq.size() / seconds;
-    state.counters["fps_cpu"] = seq.size() / cpu;
-    state.counters["tip_mean_px"] = a.mean;
-    state.counters["tip_median_px"] = a.median;
-    state.counters["tip_p95_px"] = a.p95;
+    onlinesurg::bench_tracking::report_hybrid_run(state, seq.size(), seconds, cpu, a, b,
+                                                  tracker.losses(), tracker.recoveries(),
+                                                  worst_recovery);
     state.counters["end_mean_px"] = c.mean;
-    state.counters["prediction_mean_px"] = b.mean;
-    state.counters["improvement"] = b.mean / a.mean;
-    state.counters["losses"] = tracker.losses();
-    state.counters["recoveries"] = tracker.recoveries();
-    state.counters["worst_recovery_frames"] = worst_recovery;
-    state.counters["frames"] = seq.size();
   }
 }
 
@@ -90,16 +82,12 @@ BENCHMARK(BM_Tracking_JointSpaceSequence)
     ->Name("BM_Tracking_JointSpaceSequence/720x576")
     ->Arg(0)
     ->Arg(3)
-    ->Iterations(1)
-    ->UseManualTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(onlinesurg::bench_tracking::one_sequence_run);
 
 BENCHMARK(BM_Tracking_HybridSequence)
     ->Name("BM_Tracking_HybridSequence/720x576")
     ->DenseRange(0, 4)
-    ->Iterations(1)
-    ->UseManualTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(onlinesurg::bench_tracking::one_sequence_run);
 
 void BM_Tracking_CcdFit(benchmark::State& state) {
   SyntheticOptions options;
@@ -134,18 +122,14 @@ void BM_Tracking_OpenCvCsrt(benchmark::State& state) {
 }
 BENCHMARK(BM_Tracking_OpenCvCsrt)
     ->Name("BM_Tracking_OpenCvCSRT/720x576/dark-grey")
-    ->Iterations(1)
-    ->UseManualTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(onlinesurg::bench_tracking::one_sequence_run);
 
 void BM_Tracking_OpenCvKcf(benchmark::State& state) {
   run_peer(state, [] { return cv::TrackerKCF::create(); });
 }
 BENCHMARK(BM_Tracking_OpenCvKcf)
     ->Name("BM_Tracking_OpenCvKCF/720x576/dark-grey")
-    ->Iterations(1)
-    ->UseManualTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(onlinesurg::bench_tracking::one_sequence_run);
 #endif
 
 }  // namespace

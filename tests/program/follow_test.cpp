@@ -174,7 +174,7 @@ TEST(LaparoscopeRenderView, HomePoseReproducesTheScriptedFrameByteForByte) {
   const sim::LaparoscopeSequence sequence(small_sequence());
   const sim::LaparoscopeFrame scripted = sequence.render(1);
   const sim::LaparoscopeFrame view = sequence.render_view(
-      {scripted.truth.time_s, scripted.truth.posture, Eigen::Isometry3d::Identity(), {}});
+      {scripted.truth.time_s, scripted.truth.posture, Eigen::Isometry3d::Identity(), {}, {}});
   EXPECT_EQ(cv::norm(scripted.image, view.image, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(scripted.parts, view.parts, cv::NORM_INF), 0.0);
   EXPECT_TRUE(view.truth.tip_px.isApprox(scripted.truth.tip_px, 1e-12));
@@ -188,21 +188,24 @@ TEST(LaparoscopeRenderView, MovedCameraSeesTheWorldFromItsPose) {
   Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
   T_W_C.linear() = Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).matrix();
   T_W_C.translation() = Eigen::Vector3d(6.0, 0.0, 0.0);
-  const sim::LaparoscopeFrame moved = sequence.render_view({0.0, home.posture, T_W_C, {}});
+  const sim::LaparoscopeFrame moved = sequence.render_view({0.0, home.posture, T_W_C, {}, {}});
   const Eigen::Vector3d tip_C = T_W_C.inverse() * home.tip_mm;
   const Eigen::Vector2d expected = *sequence.camera().project(tip_C);
   EXPECT_TRUE(moved.truth.tip_px.isApprox(expected, 1e-9));
   EXPECT_GT((moved.truth.tip_px - home.tip_px).norm(), 3.0);
   const sim::LaparoscopeFrame at_home =
-      sequence.render_view({0.0, home.posture, Eigen::Isometry3d::Identity(), {}});
+      sequence.render_view({0.0, home.posture, Eigen::Isometry3d::Identity(), {}, {}});
   EXPECT_GT(cv::norm(at_home.parts, moved.parts, cv::NORM_L1), 0.0);
   // An injected fold on the line of sight hides the tip.
   const sim::LaparoscopeFrame folded = sequence.render_view(
-      {0.0, home.posture, Eigen::Isometry3d::Identity(),
-       std::pair{Eigen::Vector3d(0.5 * home.tip_mm), 0.25 * home.tip_mm.norm()}});
+      {0.0,
+       home.posture,
+       Eigen::Isometry3d::Identity(),
+       std::pair{Eigen::Vector3d(0.5 * home.tip_mm), 0.25 * home.tip_mm.norm()},
+       {}});
   EXPECT_TRUE(folded.truth.occluded);
   EXPECT_FALSE(folded.truth.visible);
-  EXPECT_THROW((void)sequence.render_view({-1.0, home.posture, T_W_C, {}}), InvalidArgument);
+  EXPECT_THROW((void)sequence.render_view({-1.0, home.posture, T_W_C, {}, {}}), InvalidArgument);
 }
 
 }  // namespace
