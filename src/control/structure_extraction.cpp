@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ximgproc.hpp>
 
+#include "onlinesurg/camera/stereo_rig.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/timing.hpp"
 
@@ -268,7 +269,7 @@ void triangulate(StructureExtractionResult& r, const cv::Mat& disparity, const R
   for (std::size_t i = 0; i < z.size(); ++i) {
     const double d = window_disparity(disparity, r.centreline_px[i], o.disparity_radius_px);
     valid[i] = std::isfinite(d);
-    z[i] = valid[i] ? K.fx * cam.baseline_mm / d : 0.0;
+    z[i] = valid[i] ? camera::depth_from_disparity(K.fx, cam.baseline_mm, d) : 0.0;
   }
   const std::vector<double> zs = smooth(z, valid, o.depth_smoothing, std::nan(""));
   std::vector<Eigen::Vector2d> kept;
