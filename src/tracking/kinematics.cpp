@@ -1,6 +1,7 @@
 #include "onlinesurg/tracking/kinematics.hpp"
 
 #include <cmath>
+#include <numbers>
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/se3.hpp"
@@ -302,6 +303,14 @@ void write_joint_csv(const fs::path& path, const std::vector<JointReadings>& row
     table.rows.push_back(std::move(r));
   }
   io::write_csv(path, table);
+}
+
+Eigen::Isometry3d calibration_error(double rotation_deg, double translation_mm) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+  const Eigen::Vector3d shift = Eigen::Vector3d(0.6, 0.7, -0.39).normalized();
+  return make_transform(
+      Eigen::AngleAxisd(rotation_deg * std::numbers::pi / 180.0, axis).toRotationMatrix(),
+      translation_mm * shift);
 }
 
 }  // namespace onlinesurg::tracking

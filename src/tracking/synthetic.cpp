@@ -342,13 +342,9 @@ struct JointSpaceRig {
     const Eigen::Isometry3d T_CB_IB =
         camera_arm.forward_kinematics(robot::JointVector(q_camera)) * T_C_IB;
     true_robot.emplace(arm, wrist, camera_arm, T_CB_IB, camera);
-    const Eigen::Vector3d axis_err = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
-    const Eigen::Vector3d shift = Eigen::Vector3d(0.6, 0.7, -0.39).normalized();
-    const Eigen::Isometry3d error = make_transform(
-        Eigen::AngleAxisd(options.base_rotation_error_deg * std::numbers::pi / 180.0, axis_err)
-            .toRotationMatrix(),
-        options.base_translation_error_mm * shift);
-    calibrated_robot.emplace(true_robot->with_base_to_base(T_CB_IB * error));
+    calibrated_robot.emplace(true_robot->with_base_to_base(
+        T_CB_IB *
+        calibration_error(options.base_rotation_error_deg, options.base_translation_error_mm)));
   }
 
   /// The exact joint readings of frame i (time t) that hold the mount at T_C_M: the arm by inverse

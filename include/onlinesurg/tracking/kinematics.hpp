@@ -109,6 +109,12 @@ class HybridKinematics {
   camera::PinholeCamera camera_;
 };
 
+/// A base-to-base calibration error: `rotation_deg` about a fixed oblique axis, then
+/// `translation_mm` along a fixed oblique direction (fixed so that runs compare). Right-multiplied
+/// onto the true ᶜᴮT_ᴵᴮ it is the calibration a tracker believes: the synthetic sequences'
+/// (SyntheticOptions::base_*_error) and the DDS laparoscope rig's.
+[[nodiscard]] Eigen::Isometry3d calibration_error(double rotation_deg, double translation_mm);
+
 /// Robot description file (JSON):
 /// { "instrument_arm": {"dh": [{"type": "revolute"|"prismatic", "a", "alpha", "d", "theta"}...],
 ///                      "base": T, "tool": T},

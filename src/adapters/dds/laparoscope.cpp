@@ -52,16 +52,12 @@ tracking::HybridKinematics make_robot(const LaparoscopeRigOptions& o,
                                     T_CB_C * T_C_IB, std::move(ideal));
 }
 
-/// The believed base-to-base transform: the true one with the options' calibration error (fixed
-/// axis and direction, so that runs compare).
+/// The believed robot: the true base-to-base transform with the options' calibration error.
 tracking::HybridKinematics believed(const tracking::HybridKinematics& truth,
                                     const LaparoscopeRigOptions& o) {
-  const Eigen::Isometry3d error = make_transform(
-      Eigen::AngleAxisd(o.prediction_rotation_error_deg * std::numbers::pi / 180.0,
-                        Eigen::Vector3d(0.3, -0.5, 0.8).normalized())
-          .toRotationMatrix(),
-      o.prediction_translation_error_mm * Eigen::Vector3d(0.6, 0.7, -0.39).normalized());
-  return truth.with_base_to_base(truth.base_to_base() * error);
+  return truth.with_base_to_base(truth.base_to_base() *
+                                 tracking::calibration_error(o.prediction_rotation_error_deg,
+                                                             o.prediction_translation_error_mm));
 }
 
 }  // namespace
