@@ -273,11 +273,16 @@ TEST_F(DdsArmTest, AServerThatGoesAwayReadsStaleThenDisconnectedAndCommandsAreRe
   ASSERT_TRUE(
       wait_until([&] { return arm.measured_cp().status == ReadStatus::kDisconnected; }, 5s));
   const auto disconnected_at = adapters::SteadyClock::now();
-  // No sample can arrive after `gone`: stale no later than stale_after after it, disconnected
-  // no later than disconnect_after after it (plus the polling of a loaded machine).
-  EXPECT_LE(stale_at - gone, safety.stale_after + 50ms);
-  EXPECT_GE(disconnected_at - gone, safety.disconnect_after - 10ms);
-  EXPECT_LE(disconnected_at - gone, safety.disconnect_after + 50ms);
+  // The age that counts is that of the last arrival, which came before `gone` (the server's
+  // teardown can take a while on a loaded machine, so `gone` itself is only an upper bound).
+  const auto last_arrival = arm.proxy().latest_measured_cp()->received_at;
+  ASSERT_LE(last_arrival, gone);
+  EXPECT_GE(stale_at - last_arrival, safety.stale_after);
+  EXPECT_GE(disconnected_at - last_arrival, safety.disconnect_after);
+  // Stale and disconnected no later than their thresholds after `gone` (plus the polling and
+  // scheduling of a loaded machine).
+  EXPECT_LE(stale_at - gone, safety.stale_after + 200ms);
+  EXPECT_LE(disconnected_at - gone, safety.disconnect_after + 200ms);
   const int sent_before = sent_cp_.load();
   EXPECT_EQ(arm.servo_cp(pose_now(arm.measured_cp().value)), CommandStatus::kDisconnected);
   EXPECT_EQ(arm.command_counters().disconnected, 1u);

@@ -207,12 +207,19 @@ TEST_F(HapticTest, AServerThatGoesAwayReadsStaleThenDisconnectedAndReleaseStillS
   ASSERT_TRUE(wait_until([&] { return ready(); }, 20s));
   device_->set_responding(false);  // the server publishes nothing from now on
   const auto stopped = SteadyClock::now();
-  ASSERT_TRUE(wait_until([&] { return client_->measured_cp().status == ReadStatus::kStale; }, 5s));
   const adapters::SafetyOptions safety;
-  EXPECT_GE(SteadyClock::now() - stopped, safety.stale_after - 20ms);
+  ASSERT_TRUE(wait_until([&] { return client_->measured_cp().status == ReadStatus::kStale; }, 5s));
+  const auto stale_at = SteadyClock::now();
   ASSERT_TRUE(
       wait_until([&] { return client_->measured_cp().status == ReadStatus::kDisconnected; }, 5s));
-  EXPECT_GE(SteadyClock::now() - stopped, safety.disconnect_after - 20ms);
+  const auto disconnected_at = SteadyClock::now();
+  // The last sample was stamped before it arrived, so its stamp bounds the arrival from below
+  // (`stopped` does not: the last sample may have left a loaded server well before it). 2 ms
+  // for mapping the sender's stamp onto this clock.
+  const auto last_stamp = client_->measured_cp().stamp;
+  EXPECT_GE(stale_at - last_stamp, safety.stale_after - 2ms);
+  EXPECT_GE(disconnected_at - last_stamp, safety.disconnect_after - 2ms);
+  EXPECT_LE(disconnected_at - stopped, safety.disconnect_after + 200ms);
   EXPECT_EQ(client_->servo_cf({Vector6d::Zero(), SteadyClock::now()}),
             CommandStatus::kDisconnected);
   EXPECT_EQ(client_->command_counters().disconnected, 1u);

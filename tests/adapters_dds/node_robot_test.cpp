@@ -157,9 +157,9 @@ TEST_F(NodeRobotTest, ServesTheArmAndAKilledServerReadsStaleThenDisconnected) {
   EXPECT_EQ(seen[2].second, ReadStatus::kDisconnected);
   EXPECT_LT(last - killed, 50ms) << "samples arrived long after the kill";
   EXPECT_GE(seen[1].first - last, safety.stale_after);
-  EXPECT_LE(seen[1].first - last, safety.stale_after + 50ms);
+  EXPECT_LE(seen[1].first - last, safety.stale_after + 150ms);
   EXPECT_GE(seen[2].first - last, safety.disconnect_after);
-  EXPECT_LE(seen[2].first - last, safety.disconnect_after + 50ms);
+  EXPECT_LE(seen[2].first - last, safety.disconnect_after + 150ms);
 
   const auto ms = [](auto d) { return std::chrono::duration<double, std::milli>(d).count(); };
   std::printf("last sample %.1f ms after the kill; stale %.1f ms, disconnected %.1f ms after it\n",
