@@ -141,11 +141,18 @@ TEST_F(DdsArmTest, SetpointsAndVelocityAreReadAsTheArmReportsThem) {
   EXPECT_TRUE(arm.setpoint_js().value.position.isApprox(kHome, 1e-15));
   EXPECT_TRUE(arm.setpoint_cp().value.isApprox(sim_->setpoint_cp().value, 1e-12));
   EXPECT_LT(arm.measured_cv().value.norm(), 1e-12);
+  // Every measured_cv sample, not just the newest one a poll happens to see: the move can be
+  // over between two polls of a loaded machine.
+  std::atomic<double> fastest_m_s{0.0};
+  const Subscriber<TwistStamped> velocities(
+      participant_, "/" + options_.arm + "/measured_cv", [&](const TwistStamped& v) {
+        const double speed = v.twist.head<3>().norm();
+        if (speed > fastest_m_s.load()) fastest_m_s = speed;
+      });
+  ASSERT_TRUE(wait_until([&] { return velocities.stats().delivered > 0; }, 20s));
   Eigen::Isometry3d target = arm.measured_cp().value;
   target.translation() += Eigen::Vector3d(6.0, 0.0, -3.0);
   ASSERT_EQ(arm.servo_cp(pose_now(target)), CommandStatus::kAccepted);
-  // While it moves: the velocity reads non-zero (the chain's Jacobian times q̇ on the far side).
-  EXPECT_TRUE(wait_until([&] { return arm.measured_cv().value.head<3>().norm() > 1.0; }, 10s));
   ASSERT_TRUE(wait_until([&] { return at(arm.setpoint_cp().value, target); }, 20s));
   // The setpoint on the topic in m, read back in mm: the simulated arm's own setpoint.
   EXPECT_TRUE(arm.proxy().latest_setpoint_cp()->value.pose.translation().isApprox(
@@ -154,6 +161,9 @@ TEST_F(DdsArmTest, SetpointsAndVelocityAreReadAsTheArmReportsThem) {
   EXPECT_GT(arm.setpoint_cp().sequence, 1u);
   ASSERT_TRUE(wait_until([&] { return at(arm.measured_cp().value, target); }, 20s));
   EXPECT_TRUE(wait_until([&] { return arm.measured_cv().value.norm() < 1e-9; }, 10s));
+  // While it moved: the velocity read non-zero (the chain's Jacobian times q̇ on the far side),
+  // over 1 mm/s on the topic (m/s).
+  EXPECT_GT(fastest_m_s.load(), 1e-3);
 }
 
 TEST_F(DdsArmTest, StaleAndInvalidCommandsAreRefusedHereAndNeverSent) {

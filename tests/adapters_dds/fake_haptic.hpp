@@ -1,7 +1,7 @@
 #pragma once
 /// A haptic master for the DDS tests: a fixed pose and velocity, a new sample at every read, the
 /// contract's guard (a generous 500 ms command timeout: a loaded machine delays delivery), the
-/// last wrench it executed, and a switch that makes it stop answering.
+/// last wrench it executed, when it last answered, and a switch that makes it stop answering.
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cstdint>
@@ -26,11 +26,14 @@ class FakeHaptic final : public adapters::HapticInterface {
     if (!responding_) return {pose_, {}, sequence_, adapters::ReadStatus::kDisconnected};
     const auto now = adapters::SteadyClock::now();
     guard_.heard_from_device(now);
+    last_answer_ = now;
     return {pose_, now, ++sequence_, adapters::ReadStatus::kOk};
   }
   adapters::Sample<Vector6d> measured_cv() override {
     const std::scoped_lock lock(mutex_);
-    return {velocity_, adapters::SteadyClock::now(), sequence_,
+    const auto now = adapters::SteadyClock::now();
+    if (responding_) last_answer_ = now;
+    return {velocity_, now, sequence_,
             responding_ ? adapters::ReadStatus::kOk : adapters::ReadStatus::kDisconnected};
   }
   adapters::CommandStatus servo_cf(const adapters::WrenchCommand& command) override {
@@ -49,6 +52,11 @@ class FakeHaptic final : public adapters::HapticInterface {
     const std::scoped_lock lock(mutex_);
     return executed_;
   }
+  /// When the device last answered a read (what a timeout downstream counts from).
+  adapters::TimePoint last_answer() const {
+    const std::scoped_lock lock(mutex_);
+    return last_answer_;
+  }
   void set_responding(bool responding) {
     const std::scoped_lock lock(mutex_);
     responding_ = responding;
@@ -62,6 +70,7 @@ class FakeHaptic final : public adapters::HapticInterface {
   std::uint64_t sequence_ = 0;
   Vector6d executed_ = Vector6d::Constant(-1.0);
   bool responding_ = true;
+  adapters::TimePoint last_answer_{};
 };
 
 }  // namespace onlinesurg::adapters_dds::testing
