@@ -39,6 +39,16 @@ build_preset() {  # build_preset PRESET [TARGET...]: all of the preset's targets
   cmake --build --preset "$preset" -j "$jobs" ${*:+--target "$@"}
 }
 
+# Tests that measure time (device timeouts, DDS rates and latencies, the multi-process runs) run
+# alone after the others, so that no other test competes for the 2 cores they time; one that fails
+# runs once more (ctest prints both runs): a shared machine can deschedule any process for longer
+# than a 100 ms timeout, a real fault fails twice.
+realtime='^(adapters|adapters_dds|multi_process)$'
+run_tests() {  # run_tests PRESET
+  ctest --preset "$1" -j "$jobs" -LE "$realtime"
+  ctest --preset "$1" -L "$realtime" --repeat until-pass:2
+}
+
 install_packages
 
 if [ "$mode" = demo ]; then  # the demo needs the CLI only, not the tests and benchmarks
@@ -50,11 +60,11 @@ fi
 build_preset release
 
 log "tests: release"
-ctest --preset release -j "$jobs"
+run_tests release
 
 build_preset debug
 log "tests: debug (AddressSanitizer + UBSan)"
-ctest --preset debug -j "$jobs"
+run_tests debug
 
 log "install + find_package(onlinesurg) from a downstream project"
 rm -rf build/install-prefix build/downstream

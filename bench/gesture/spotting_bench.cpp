@@ -24,27 +24,10 @@ const Setup& setup() {
     Setup out;
     const SpottingStudyOptions o;
     out.study = run_spotting_study(o);
-    // The timed spotter: the same training as the study (deterministic), one held-out user.
-    std::vector<LabeledObservations> demos;
-    std::vector<ObservationMatrix> manipulation;
-    for (int u = 0; u < o.training_users; ++u) {
-      const SyntheticSurgeon su = random_surgeon(o.seed + static_cast<std::uint64_t>(u), "T");
-      const SyntheticKinematics m = synthesize_jigsaws_trial(su, 1, o.manipulation_cycles);
-      const KinematicNormalizer n = KinematicNormalizer::fit(m.columns, o.features);
-      manipulation.push_back(n.apply(m.columns));
-      for (int c = kSyntheticCommandFirst; c <= kSyntheticGestureCount; ++c) {
-        for (int r = 0; r < o.demos_per_command; ++r) {
-          const SyntheticKinematics d =
-              synthesize_gesture_sequence(su, {c}, static_cast<std::uint64_t>(100 * c + r));
-          demos.push_back({d.segments[0].gesture, n.apply(d.columns)});
-        }
-      }
-    }
-    const GaussianGestureSet set = train_gaussian_gestures(demos, o.model);
+    // The timed spotter: the study's own network, one held-out user.
     SpotterOptions so = o.spotter;
     so.frame_s = o.features.decimation / 30.0;
-    out.spotter = std::make_unique<GestureSpotter>(
-        spotting_network(set, manipulation, o.model, o.network), so);
+    out.spotter = std::make_unique<GestureSpotter>(train_spotting_network(o), so);
     const SyntheticSurgeon test = random_surgeon(o.seed + 50, "X");
     out.normalizer =
         KinematicNormalizer::fit(synthesize_jigsaws_trial(test, 900, 10).columns, o.features);

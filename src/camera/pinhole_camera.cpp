@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "onlinesurg/core/error.hpp"
 
@@ -78,6 +79,20 @@ std::optional<Eigen::Vector3d> PinholeCamera::ray(const Eigen::Vector2d& pixel,
   const UndistortResult r = pixel_to_normalized(pixel, options);
   if (!r.converged()) return std::nullopt;
   return Eigen::Vector3d(r.point.x(), r.point.y(), 1.0).normalized();
+}
+
+std::vector<Eigen::Vector3d> PinholeCamera::rays(std::span<const Eigen::Vector2d> pixels) const {
+  std::vector<Eigen::Vector2d> xd(pixels.size());
+  for (std::size_t i = 0; i < pixels.size(); ++i) xd[i] = pixel_to_distorted(pixels[i]);
+  std::vector<Eigen::Vector2d> xn(pixels.size());
+  undistort_points(distortion_, xd, xn);  // (A.4)
+  std::vector<Eigen::Vector3d> out(pixels.size());
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    const bool ok = xn[i].allFinite() && (distort(distortion_, xn[i]) - xd[i]).norm() <= 1e-9;
+    out[i] = ok ? Eigen::Vector3d(xn[i].x(), xn[i].y(), 1.0).normalized()
+                : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+  return out;
 }
 
 bool PinholeCamera::contains(const Eigen::Vector2d& pixel, double margin) const {

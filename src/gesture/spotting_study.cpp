@@ -23,27 +23,6 @@ std::vector<TrueCommand> commands_of(const SyntheticKinematics& k) {
   return out;
 }
 
-/// Command models and the null model from the training users.
-GestureNetwork train_network(const SpottingStudyOptions& o) {
-  std::vector<LabeledObservations> demos;
-  std::vector<ObservationMatrix> manipulation;
-  for (int u = 0; u < o.training_users; ++u) {
-    const SyntheticSurgeon s = surgeon(o, u);
-    const SyntheticKinematics manip = synthesize_jigsaws_trial(s, 1, o.manipulation_cycles);
-    const KinematicNormalizer n = KinematicNormalizer::fit(manip.columns, o.features);
-    manipulation.push_back(n.apply(manip.columns));
-    for (int c = kSyntheticCommandFirst; c <= kSyntheticGestureCount; ++c) {
-      for (int r = 0; r < o.demos_per_command; ++r) {
-        const SyntheticKinematics demo =
-            synthesize_gesture_sequence(s, {c}, static_cast<std::uint64_t>(100 * c + r));
-        demos.push_back({demo.segments[0].gesture, n.apply(demo.columns)});
-      }
-    }
-  }
-  const GaussianGestureSet set = train_gaussian_gestures(demos, o.model);
-  return spotting_network(set, manipulation, o.model, o.network);
-}
-
 }  // namespace
 
 bool SpottingStudyOptions::is_valid(std::string* why) const {
@@ -87,13 +66,34 @@ std::vector<SpottedCommand> spot_stream(GestureSpotter& spotter,
   return out;
 }
 
+GestureNetwork train_spotting_network(const SpottingStudyOptions& o) {
+  check_options(o, "SpottingStudyOptions");
+  std::vector<LabeledObservations> demos;
+  std::vector<ObservationMatrix> manipulation;
+  for (int u = 0; u < o.training_users; ++u) {
+    const SyntheticSurgeon s = surgeon(o, u);
+    const SyntheticKinematics manip = synthesize_jigsaws_trial(s, 1, o.manipulation_cycles);
+    const KinematicNormalizer n = KinematicNormalizer::fit(manip.columns, o.features);
+    manipulation.push_back(n.apply(manip.columns));
+    for (int c = kSyntheticCommandFirst; c <= kSyntheticGestureCount; ++c) {
+      for (int r = 0; r < o.demos_per_command; ++r) {
+        const SyntheticKinematics demo =
+            synthesize_gesture_sequence(s, {c}, static_cast<std::uint64_t>(100 * c + r));
+        demos.push_back({demo.segments[0].gesture, n.apply(demo.columns)});
+      }
+    }
+  }
+  const GaussianGestureSet set = train_gaussian_gestures(demos, o.model);
+  return spotting_network(set, manipulation, o.model, o.network);
+}
+
 SpottingStudyResult run_spotting_study(const SpottingStudyOptions& options) {
   check_options(options, "SpottingStudyOptions");
   SpottingStudyResult result;
   Stopwatch training;
   SpotterOptions so = options.spotter;
   so.frame_s = options.features.decimation / kRateHz;
-  GestureSpotter spotter(train_network(options), so);
+  GestureSpotter spotter(train_spotting_network(options), so);
   result.training_seconds = training.seconds();
   const SpottingScoreOptions score_options{.decimation = options.features.decimation,
                                            .rate_hz = kRateHz,

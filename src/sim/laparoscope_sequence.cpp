@@ -285,22 +285,6 @@ camera::PinholeCamera make_camera(const LaparoscopeSequenceOptions& o) {
                                o.distortion);
 }
 
-/// Unit rays through the given pixels, NaN where the lens inversion fails (A.4).
-std::vector<Eigen::Vector3d> invert_lens(const camera::PinholeCamera& cam,
-                                         const std::vector<Eigen::Vector2d>& pixels) {
-  std::vector<Eigen::Vector2d> xd(pixels.size()), xn(pixels.size());
-  for (std::size_t i = 0; i < pixels.size(); ++i) xd[i] = cam.pixel_to_distorted(pixels[i]);
-  camera::undistort_points(cam.distortion(), xd, xn);
-  std::vector<Eigen::Vector3d> rays(pixels.size());
-  for (std::size_t i = 0; i < pixels.size(); ++i) {
-    const bool ok =
-        xn[i].allFinite() && (camera::distort(cam.distortion(), xn[i]) - xd[i]).norm() <= 1e-9;
-    rays[i] = ok ? Eigen::Vector3d(xn[i].x(), xn[i].y(), 1.0).normalized()
-                 : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-  }
-  return rays;
-}
-
 void make_looks(Look* looks, const std::shared_ptr<const Texture>& texture, bool specular) {
   const double s = specular ? 1.0 : 0.0;
   auto material = [](double albedo, double ks, double shininess) {
@@ -355,9 +339,9 @@ LaparoscopeSequence::LaparoscopeSequence(const LaparoscopeSequenceOptions& optio
       }
     }
   }
-  for (const auto& d : invert_lens(camera_, samples))
+  for (const auto& d : camera_.rays(samples))
     assets_->sample_dirs.push_back(d.cast<float>());
-  assets_->centre_dirs = invert_lens(camera_, centres);
+  assets_->centre_dirs = camera_.rays(centres);
   auto texture = std::make_shared<Texture>();
   texture->image = tissue_texture(options_.seed);
   texture->texel_mm = 0.3;

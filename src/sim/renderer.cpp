@@ -50,23 +50,6 @@ Eigen::Vector2d concentric_disc(double u, double v) {
   return {r * std::cos(phi), r * std::sin(phi)};
 }
 
-/// Inverts the lens for a list of pixels: unit camera-frame rays, NaN where the inversion fails.
-std::vector<Eigen::Vector3d> invert_lens(const camera::PinholeCamera& cam,
-                                         const std::vector<Eigen::Vector2d>& pixels) {
-  std::vector<Eigen::Vector2d> xd(pixels.size());
-  for (std::size_t i = 0; i < pixels.size(); ++i) xd[i] = cam.pixel_to_distorted(pixels[i]);
-  std::vector<Eigen::Vector2d> xn(pixels.size());
-  camera::undistort_points(cam.distortion(), xd, xn);  // (A.4)
-  std::vector<Eigen::Vector3d> rays(pixels.size());
-  for (std::size_t i = 0; i < pixels.size(); ++i) {
-    const bool ok =
-        xn[i].allFinite() && (camera::distort(cam.distortion(), xn[i]) - xd[i]).norm() <= 1e-9;
-    rays[i] = ok ? Eigen::Vector3d(xn[i].x(), xn[i].y(), 1.0).normalized()
-                 : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-  }
-  return rays;
-}
-
 /// The light a hit point receives (see the header for the model), split so the shadow rays of a
 /// whole row can be traced as one batch: `ambient` always counts, `direct` only when the shadow
 /// ray (hit point → light, up to `distance`) is free.
@@ -405,8 +388,8 @@ StereoRenderer::StereoRenderer(const camera::StereoRig& rig, const RenderOptions
   for (int c = 0; c < 2; ++c) {
     const camera::PinholeCamera& cam = c == 0 ? rig.left : rig.right;
     RayTable& table = tables_[c];
-    table.centre = invert_lens(cam, centre_px);
-    const std::vector<Eigen::Vector3d> dirs = invert_lens(cam, sample_px);
+    table.centre = cam.rays(centre_px);
+    const std::vector<Eigen::Vector3d> dirs = cam.rays(sample_px);
     table.origin.assign(dirs.size(), Eigen::Vector3f::Zero());
     table.direction.resize(dirs.size());
     for (std::size_t i = 0; i < dirs.size(); ++i) {

@@ -21,9 +21,6 @@
 namespace onlinesurg::adapters_dds {
 namespace {
 
-using namespace std::chrono_literals;
-using adapters::CommandStatus;
-using adapters::ReadStatus;
 using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 
 /// `T` is `target`: position to 1e-6 mm and orientation to 1e-9 (the wrist turns after the
@@ -42,11 +39,12 @@ class DdsArmTest : public ::testing::Test {
     sent_ = std::make_unique<Subscriber<PoseStamped>>(
         participant_, "/" + options_.arm + "/servo_cp", [this](const PoseStamped&) { ++sent_cp_; });
   }
-  /// A simulated arm served on the arm's topics at 200 Hz.
-  void serve(bool enabled = true) {
+  /// A simulated arm served on the arm's topics at 200 Hz (joints at most `joint_speed` rad/s).
+  void serve(bool enabled = true, double joint_speed = 2.0) {
     adapters::SimulatedArmOptions o;
     o.initial_position = kHome;
     o.start_enabled = enabled;
+    o.max_joint_speed = joint_speed;
     o.safety.command_timeout = 500ms;  // the remote side: generous, a loaded machine delays
     sim_ = std::make_shared<adapters::SimulatedArm>(robot::six_axis_arm(), o);
     DeviceServerOptions s;
@@ -129,7 +127,7 @@ TEST_F(DdsArmTest, ReadsInMmAndServoCpMovesTheRemoteArm) {
 }
 
 TEST_F(DdsArmTest, SetpointsAndVelocityAreReadAsTheArmReportsThem) {
-  serve();
+  serve(true, 0.1);  // slow joints: the move lasts many 5 ms publishing periods
   DdsArm arm(participant_, options_);
   ASSERT_TRUE(wait_until(
       [&] {

@@ -1,6 +1,7 @@
 #pragma once
 /// Test helpers of the DDS transport: a loopback-only Cyclone configuration (set before the first
-/// participant when CYCLONEDDS_URI is unset), topic names unique to the process, waiting.
+/// participant when CYCLONEDDS_URI is unset), topic names unique to the process, waiting, and the
+/// adapters' vocabulary every DDS test speaks (a test's `using namespace testing` brings it in).
 
 #include <unistd.h>
 
@@ -12,7 +13,14 @@
 #include <string>
 #include <thread>
 
+#include "onlinesurg/adapters/types.hpp"
+
 namespace onlinesurg::adapters_dds::testing {
+
+using namespace std::chrono_literals;
+using adapters::CommandStatus;
+using adapters::ReadStatus;
+using adapters::SteadyClock;
 
 /// The same loopback configuration as cyclonedds-loopback.xml (interface lo, no multicast, unicast
 /// discovery on 127.0.0.1).

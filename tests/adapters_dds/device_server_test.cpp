@@ -15,7 +15,6 @@
 namespace onlinesurg::adapters_dds {
 namespace {
 
-using namespace std::chrono_literals;
 using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 
 const Eigen::VectorXd kHome = (Eigen::VectorXd(6) << 0.0, -0.6, 0.5, 0.0, 0.6, 0.0).finished();

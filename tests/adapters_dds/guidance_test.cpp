@@ -24,9 +24,6 @@
 namespace onlinesurg::adapters_dds {
 namespace {
 
-using namespace std::chrono_literals;
-using adapters::ReadStatus;
-using adapters::SteadyClock;
 using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 
 TEST(GuidanceOptions, Checked) {

@@ -22,10 +22,6 @@
 namespace onlinesurg::adapters_dds {
 namespace {
 
-using namespace std::chrono_literals;
-using adapters::CommandStatus;
-using adapters::ReadStatus;
-using adapters::SteadyClock;
 using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 
 /// The master of these tests: a general pose and velocity, so that units and frames show.

@@ -16,7 +16,6 @@
 namespace onlinesurg::adapters_dds {
 namespace {
 
-using namespace std::chrono_literals;
 using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 
 /// A noiseless rig (the sensor noise is the only thing a frame's time changes), two threads.

@@ -32,10 +32,6 @@ extern char** environ;
 namespace onlinesurg::adapters_dds {
 namespace {
 
-using namespace std::chrono_literals;
-using adapters::CommandStatus;
-using adapters::ReadStatus;
-using adapters::SteadyClock;
 using namespace testing;  // dds_test_env.hpp and child_process.hpp: processes, loopback, waiting
 
 /// The node's start pose (tools/node_commands.cpp, home_position).

@@ -34,7 +34,6 @@
 namespace onlinesurg::adapters_dds {
 namespace {
 
-using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 using namespace testing;  // dds_test_env.hpp, child_process.hpp, guide_checks.hpp
 

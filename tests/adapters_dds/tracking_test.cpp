@@ -24,7 +24,6 @@
 namespace onlinesurg::adapters_dds {
 namespace {
 
-using namespace std::chrono_literals;
 using namespace testing;  // dds_test_env.hpp: loopback configuration, domain, topics, waiting
 
 TEST(TrackingNodeOptions, Checked) {

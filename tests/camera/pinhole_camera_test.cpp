@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "lenses.hpp"
 #include "onlinesurg/core/error.hpp"
@@ -33,6 +34,24 @@ TEST(PinholeCamera, RayPointsBackAtTheProjectedPoint) {
       EXPECT_NEAR(ray->norm(), 1.0, 1e-15);
       EXPECT_LT((*cam.project(*ray * 7.0) - pixel).norm(), 1e-9) << name;
     }
+  }
+}
+
+TEST(PinholeCamera, BatchRaysAreTheRaysOfEachPixelAndNanForANanPixel) {
+  Random rng(5);
+  for (const auto& [name, cam] : testing::test_cameras()) {
+    std::vector<Eigen::Vector2d> pixels;
+    for (int i = 0; i < 200; ++i)
+      pixels.emplace_back(rng.uniform(0, cam.width() - 1), rng.uniform(0, cam.height() - 1));
+    pixels.emplace_back(NAN, 3.0);
+    const std::vector<Eigen::Vector3d> rays = cam.rays(pixels);
+    ASSERT_EQ(rays.size(), pixels.size());
+    for (std::size_t i = 0; i + 1 < pixels.size(); ++i) {
+      const auto one = cam.ray(pixels[i]);
+      ASSERT_TRUE(one.has_value()) << name;
+      EXPECT_LT((rays[i] - *one).norm(), 1e-12) << name << " pixel " << pixels[i].transpose();
+    }
+    EXPECT_TRUE(rays.back().array().isNaN().all()) << name;
   }
 }
 

@@ -7,6 +7,7 @@
 
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/core/random.hpp"
+#include "onlinesurg/gesture/jigsaws_synthetic.hpp"
 #include "onlinesurg/gesture/spotting_study.hpp"
 
 namespace onlinesurg::gesture {
@@ -133,6 +134,22 @@ TEST(SpottingScore, MatchesByGestureOverlapAndDelay) {
   EXPECT_EQ(s.false_alarms, 2U);
   EXPECT_NEAR(s.mean_delay_s, (22 * 3 - 60) / 30.0, 1e-12);
   EXPECT_NEAR(s.manipulation_s, (3600 * 30 - 90) / 30.0, 1e-9);
+}
+
+TEST(GestureSpotter, TheStudysNetworkHasOneModelPerCommandAndTheNullModelAndIsDeterministic) {
+  SpottingStudyOptions o;
+  o.training_users = 1;
+  o.demos_per_command = 3;
+  const GestureNetwork a = train_spotting_network(o);
+  ASSERT_EQ(a.models(), kSyntheticGestureCount - kSyntheticCommandFirst + 2);
+  int commands = 0;
+  for (int m = 0; m < a.models(); ++m) commands += a.model(m).command ? 1 : 0;
+  EXPECT_EQ(commands, a.models() - 1) << "one null model";
+  const GestureNetwork b = train_spotting_network(o);
+  EXPECT_EQ(a.log_grammar(), b.log_grammar());
+  for (int m = 0; m < a.models(); ++m) EXPECT_EQ(a.model(m).log_exit, b.model(m).log_exit);
+  o.training_users = 0;
+  EXPECT_THROW((void)train_spotting_network(o), InvalidArgument);
 }
 
 TEST(GestureSpotter, SyntheticStreamsMeetTheGoals) {

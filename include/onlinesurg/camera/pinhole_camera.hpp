@@ -7,7 +7,9 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "onlinesurg/camera/distortion.hpp"
 
@@ -68,6 +70,9 @@ class PinholeCamera {
   /// Unit ray direction (camera frame) through a pixel; nullopt when the inversion fails.
   [[nodiscard]] std::optional<Eigen::Vector3d> ray(const Eigen::Vector2d& pixel,
                                                    const UndistortOptions& options = {}) const;
+  /// Unit rays through many pixels (the batch ray(), on undistort_points): NaN where the
+  /// inversion fails or its result does not distort back onto the pixel (1e-9, normalised).
+  [[nodiscard]] std::vector<Eigen::Vector3d> rays(std::span<const Eigen::Vector2d> pixels) const;
   /// True when the pixel lies inside the image (with `margin` px inside the border).
   [[nodiscard]] bool contains(const Eigen::Vector2d& pixel, double margin = 0.0) const;
 

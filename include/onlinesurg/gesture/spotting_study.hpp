@@ -51,6 +51,11 @@ struct SpottingStudyResult {
 /// Runs the study (see the file comment). Throws InvalidArgument on invalid options.
 [[nodiscard]] SpottingStudyResult run_spotting_study(const SpottingStudyOptions& options = {});
 
+/// The study's command models and null model, trained on its training users: the network
+/// run_spotting_study spots with (deterministic in the options). Throws InvalidArgument on
+/// invalid options.
+[[nodiscard]] GestureNetwork train_spotting_network(const SpottingStudyOptions& options);
+
 /// Online processing of one stream (T×76) by a trained spotter: returns its reports. Adds the
 /// processing time to `*seconds` when given.
 [[nodiscard]] std::vector<SpottedCommand> spot_stream(GestureSpotter& spotter,

@@ -13,11 +13,6 @@
 namespace onlinesurg::adapters_dds {
 namespace {
 
-using adapters::CommandStatus;
-using adapters::ReadStatus;
-using adapters::Sample;
-using adapters::TimePoint;
-
 constexpr double kMaxRateHz = 10000.0;
 
 bool valid_namespace(const std::string& name, std::string* why) {
@@ -43,7 +38,7 @@ struct HapticServer::Impl {
   HapticServerOptions options;
   std::atomic<std::uint64_t> published{0}, skipped{0}, servo_cf{0}, executed{0}, refused{0};
   std::mutex publish_mutex;  // one publish_once at a time (thread and caller)
-  TimePoint last_stamp{};
+  adapters::TimePoint last_stamp{};
   PoseStamped cp;
   TwistStamped cv;
   std::unique_ptr<Publisher<PoseStamped>> cp_pub;
@@ -54,9 +49,9 @@ struct HapticServer::Impl {
 
   void on_servo_cf(const WrenchStamped& m) {
     ++servo_cf;
-    const CommandStatus status = device->servo_cf(
+    const adapters::CommandStatus status = device->servo_cf(
         {wrench_from_ros(m.wrench), steady_time(m.header.stamp, ClockPair::now())});
-    (status == CommandStatus::kAccepted ? executed : refused).fetch_add(1);
+    (status == adapters::CommandStatus::kAccepted ? executed : refused).fetch_add(1);
   }
 
   void run(const std::stop_token& stop, HapticServer& self) const {
@@ -104,8 +99,8 @@ void HapticServer::stop() {
 bool HapticServer::publish_once() {
   Impl& s = *impl_;
   const std::lock_guard lock(s.publish_mutex);
-  const Sample<Eigen::Isometry3d> cp = s.device->measured_cp();
-  const Sample<Vector6d> cv = s.device->measured_cv();
+  const adapters::Sample<Eigen::Isometry3d> cp = s.device->measured_cp();
+  const adapters::Sample<Vector6d> cv = s.device->measured_cv();
   if (!cp.ok() || cp.stamp <= s.last_stamp) {
     ++s.skipped;
     return false;
@@ -153,8 +148,8 @@ namespace {
 template <typename T>
 struct Slot {
   T value{};
-  TimePoint stamp{};
-  TimePoint received{};
+  adapters::TimePoint stamp{};
+  adapters::TimePoint received{};
   std::uint64_t sequence = 0;
 };
 
@@ -184,13 +179,13 @@ struct DdsHaptic::Impl {
     guard.heard_from_device(slot.received);
   }
   template <typename T>
-  Sample<T> sample(const Slot<T>& slot) const {
+  adapters::Sample<T> sample(const Slot<T>& slot) const {
     const std::scoped_lock lock(mutex);
-    const ReadStatus status =
-        slot.sequence == 0 ? ReadStatus::kDisconnected : guard.classify(slot.received);
+    const adapters::ReadStatus status =
+        slot.sequence == 0 ? adapters::ReadStatus::kDisconnected : guard.classify(slot.received);
     return {slot.value, slot.stamp, slot.sequence, status};
   }
-  bool write(const Vector6d& wrench_ros, TimePoint stamp) {
+  bool write(const Vector6d& wrench_ros, adapters::TimePoint stamp) {
     const std::scoped_lock lock(write_mutex);
     command.header = {ros_time(stamp, ClockPair::now()), options.frame_id};
     command.wrench = wrench_ros;
@@ -219,20 +214,21 @@ DdsHaptic::~DdsHaptic() {
 }
 
 std::string DdsHaptic::name() const { return impl_->options.name; }
-Sample<Eigen::Isometry3d> DdsHaptic::measured_cp() { return impl_->sample(impl_->cp); }
-Sample<Vector6d> DdsHaptic::measured_cv() { return impl_->sample(impl_->cv); }
+adapters::Sample<Eigen::Isometry3d> DdsHaptic::measured_cp() { return impl_->sample(impl_->cp); }
+adapters::Sample<Vector6d> DdsHaptic::measured_cv() { return impl_->sample(impl_->cv); }
 
-CommandStatus DdsHaptic::servo_cf(const adapters::WrenchCommand& command) {
+adapters::CommandStatus DdsHaptic::servo_cf(const adapters::WrenchCommand& command) {
   Impl& s = *impl_;
   {
     const std::scoped_lock lock(s.mutex);
-    const CommandStatus status = s.guard.check_wrench(command, adapters::Readiness::kReady);
-    if (status != CommandStatus::kAccepted) return status;
+    const adapters::CommandStatus status =
+        s.guard.check_wrench(command, adapters::Readiness::kReady);
+    if (status != adapters::CommandStatus::kAccepted) return status;
   }
   if (s.cf_pub->matched_readers() > 0 && s.write(wrench_to_ros(command.value), command.stamp))
-    return CommandStatus::kAccepted;
+    return adapters::CommandStatus::kAccepted;
   const std::scoped_lock lock(s.mutex);
-  return s.guard.overrule(CommandStatus::kDisconnected);
+  return s.guard.overrule(adapters::CommandStatus::kDisconnected);
 }
 
 adapters::CommandCounters DdsHaptic::command_counters() const {
