@@ -339,8 +339,7 @@ LaparoscopeSequence::LaparoscopeSequence(const LaparoscopeSequenceOptions& optio
       }
     }
   }
-  for (const auto& d : camera_.rays(samples))
-    assets_->sample_dirs.push_back(d.cast<float>());
+  for (const auto& d : camera_.rays(samples)) assets_->sample_dirs.push_back(d.cast<float>());
   assets_->centre_dirs = camera_.rays(centres);
   auto texture = std::make_shared<Texture>();
   texture->image = tissue_texture(options_.seed);

@@ -142,11 +142,11 @@ TEST_F(DdsArmTest, SetpointsAndVelocityAreReadAsTheArmReportsThem) {
   // Every measured_cv sample, not just the newest one a poll happens to see: the move can be
   // over between two polls of a loaded machine.
   std::atomic<double> fastest_m_s{0.0};
-  const Subscriber<TwistStamped> velocities(
-      participant_, "/" + options_.arm + "/measured_cv", [&](const TwistStamped& v) {
-        const double speed = v.twist.head<3>().norm();
-        if (speed > fastest_m_s.load()) fastest_m_s = speed;
-      });
+  const Subscriber<TwistStamped> velocities(participant_, "/" + options_.arm + "/measured_cv",
+                                            [&](const TwistStamped& v) {
+                                              const double speed = v.twist.head<3>().norm();
+                                              if (speed > fastest_m_s.load()) fastest_m_s = speed;
+                                            });
   ASSERT_TRUE(wait_until([&] { return velocities.stats().delivered > 0; }, 20s));
   Eigen::Isometry3d target = arm.measured_cp().value;
   target.translation() += Eigen::Vector3d(6.0, 0.0, -3.0);
