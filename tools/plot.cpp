@@ -180,6 +180,56 @@ void draw_legend(const std::vector<Series>& series, double x_right, double y_top
   }
 }
 
+/// The colour scale of Scatter3d at t ∈ [0, 1]: dark blue, teal, green, yellow (viridis-like,
+/// ordered in lightness, so it reads in grey too).
+Colour scale_colour(double t) {
+  static constexpr Colour kStops[] = {
+      {68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  const double s = std::clamp(t, 0.0, 1.0) * 4.0;
+  const int i = std::min(3, static_cast<int>(s));
+  const double f = s - i;
+  const auto mix = [f](std::uint8_t a, std::uint8_t b) {
+    return static_cast<std::uint8_t>(std::lround(a + (b - a) * f));
+  };
+  return {mix(kStops[i].r, kStops[i + 1].r), mix(kStops[i].g, kStops[i + 1].g),
+          mix(kStops[i].b, kStops[i + 1].b)};
+}
+
+/// Tick labels of a camera-frame box: y and z are drawn negated, their labels are not.
+void camera_frame_label(PLINT axis, PLFLT value, char* label, PLINT length, PLPointer) {
+  const double v = axis == PL_X_AXIS ? value : -value;
+  std::snprintf(label, static_cast<std::size_t>(length), "%.3g", std::abs(v) < 1e-9 ? 0.0 : v);
+}
+
+/// The finite bounding box of the points and curves (an empty or flat side widened).
+std::pair<Eigen::Vector3d, Eigen::Vector3d> box_of(const Scatter3d& chart) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  const auto add = [&](const Eigen::Vector3d& p) {
+    if (p.allFinite()) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  };
+  for (const Eigen::Vector3d& p : chart.points) add(p);
+  for (const Series3d& s : chart.lines)
+    for (const Eigen::Vector3d& p : s.points) add(p);
+  for (int k = 0; k < 3; ++k) {
+    if (!std::isfinite(lo(k))) lo(k) = 0, hi(k) = 1;
+    if (!(hi(k) > lo(k))) lo(k) -= 0.5, hi(k) += 0.5;
+  }
+  return {lo, hi};
+}
+
+/// A vertical colour bar from `lo` (bottom) to `hi` (top) in the pixel frame.
+void colour_bar(double x, double y0, double y1, double lo, double hi, const std::string& label) {
+  for (double y = y0; y < y1; y += 1.0)
+    fill_rect(x, y, x + 16, y + 1.0, scale_colour((y1 - y) / (y1 - y0)));
+  stroke_rect(x, y0, x + 16, y1, kBlack);
+  char value[32];
+  for (int k = 0; k <= 4; ++k) {
+    std::snprintf(value, sizeof value, "%.3g", lo + (hi - lo) * k / 4.0);
+    text(x + 22, y1 - (y1 - y0) * k / 4.0 + 5, value, 0.75);
+  }
+  text(x - 10, y0 - 10, label, 0.8);
+}
+
 }  // namespace
 
 Series indexed_series(std::string name, Colour colour, std::vector<double> y) {
@@ -206,6 +256,63 @@ cv::Mat line_chart(const LineChart& chart) {
   for (const Series& s : chart.series) draw_series(s);
   canvas.pixel_frame();
   draw_legend(chart.series, W - right - 6, top + 6);
+  return canvas.picture();
+}
+
+cv::Mat scatter_3d(const Scatter3d& chart) {
+  const int W = chart.width, H = chart.height, bar = 150;
+  const auto [lo, hi] = box_of(chart);
+  const Eigen::Vector3d sign(1.0, chart.camera_frame ? -1.0 : 1.0, chart.camera_frame ? -1.0 : 1.0);
+  const Eigen::Vector3d a = lo.cwiseProduct(sign), b = hi.cwiseProduct(sign);
+  const Eigen::Vector3d p0 = a.cwiseMin(b), p1 = a.cwiseMax(b);  // the drawn box
+  Canvas canvas(W, H);
+  // The box spans about 1.7 of the window's 2 horizontally: room for the labels (PLplot clips
+  // text to the viewport).
+  plvpor(0.02, 1.0 - static_cast<double>(bar) / W, 0.02, 0.9);
+  plwind(-1.0, 1.0, -0.9, 1.3);
+  plw3d(1.2, 1.2, 1.0, p0.x(), p1.x(), p0.y(), p1.y(), p0.z(), p1.z(), chart.altitude_deg,
+        chart.azimuth_deg);
+  if (chart.camera_frame) plslabelfunc(camera_frame_label, nullptr);
+  use_colour(kBlack);
+  plschr(0, 0.8);
+  const char* xy = chart.camera_frame ? "bnostu" : "bnstu";
+  plbox3(xy, escaped(chart.x_label).c_str(), 0, 0, xy, escaped(chart.y_label).c_str(), 0, 0,
+         chart.camera_frame ? "bcdmnostuv" : "bcdmnstuv", escaped(chart.z_label).c_str(), 0, 0);
+  plslabelfunc(nullptr, nullptr);
+  plschr(0, 1.0);
+  constexpr int kBins = 32;  // one colour per bin of z: plpoin3 draws one colour per call
+  std::vector<std::vector<PLFLT>> bx(kBins), by(kBins), bz(kBins);
+  for (const Eigen::Vector3d& p : chart.points) {
+    if (!p.allFinite()) continue;
+    const int k =
+        std::clamp(static_cast<int>((p.z() - lo.z()) / (hi.z() - lo.z()) * kBins), 0, kBins - 1);
+    bx[k].push_back(p.x() * sign.x()), by[k].push_back(p.y() * sign.y());
+    bz[k].push_back(p.z() * sign.z());
+  }
+  for (int k = 0; k < kBins; ++k) {
+    if (bx[k].empty()) continue;
+    use_colour(scale_colour((k + 0.5) / kBins));
+    plpoin3(static_cast<PLINT>(bx[k].size()), bx[k].data(), by[k].data(), bz[k].data(), 1);
+  }
+  std::vector<Series> legend;
+  for (const Series3d& s : chart.lines) {
+    std::vector<PLFLT> xs, ys, zs;
+    for (const Eigen::Vector3d& p : s.points)
+      if (p.allFinite())
+        xs.push_back(p.x() * sign.x()), ys.push_back(p.y() * sign.y()),
+            zs.push_back(p.z() * sign.z());
+    use_colour(s.colour);
+    if (xs.size() > 1) plline3(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), zs.data());
+    plssym(0, 0.6);  // the `mem` driver draws 1 px lines: small circles make the curve stand out
+    plpoin3(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), zs.data(), 4);
+    plssym(0, 1.0);
+    legend.push_back({s.name, s.colour, {}, {}});
+  }
+  use_colour(kBlack);
+  plmtex("t", 1.5, 0.5, 0.5, escaped(chart.title).c_str());
+  canvas.pixel_frame();
+  colour_bar(W - bar + 40, 70, H - 90, lo.z(), hi.z(), chart.colour_label);
+  draw_legend(legend, W - bar - 10, 44);
   return canvas.picture();
 }
 

@@ -57,6 +57,31 @@ struct BarChart {
 };
 [[nodiscard]] cv::Mat bar_chart(const BarChart& chart);
 
+/// A curve in 3D (drawn over a point cloud, with a legend entry).
+struct Series3d {
+  std::string name;
+  Colour colour;
+  std::vector<Eigen::Vector3d> points;
+};
+
+/// A point cloud in a 3D box seen obliquely (PLplot's plw3d/plpoin3), each point coloured by its
+/// z on a dark-blue-to-yellow scale with a colour bar, curves drawn over it.
+struct Scatter3d {
+  std::string title{}, x_label{}, y_label{}, z_label{};
+  std::vector<Eigen::Vector3d> points{};
+  std::string colour_label{};     ///< the colour bar's title, e.g. "depth z [mm]"
+  std::vector<Series3d> lines{};  ///< curves over the points
+  /// camera coordinates (x right, y down in the image, z along the view): drawn turned 180°
+  /// about x, so the box is seen from the camera's side with the near surface on top (a turn,
+  /// not a mirror); tick labels keep the camera's coordinates
+  bool camera_frame = false;
+  double altitude_deg = 35.0;  ///< elevation of the viewpoint above the xy plane
+  double azimuth_deg = -35.0;  ///< PLplot's azimuth of the viewpoint
+  int width = 720;             ///< px
+  int height = 480;            ///< px
+};
+[[nodiscard]] cv::Mat scatter_3d(const Scatter3d& chart);
+
 /// A grid of labelled cells, each shaded from white towards its colour by `shade` in [0, 1] and
 /// showing its text (e.g. a confusion matrix: counts, row-normalised shares).
 struct HeatMap {

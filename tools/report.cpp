@@ -180,6 +180,32 @@ std::string servo_section(const program::GuidedDissectionResult& r) {
          "\n";
 }
 
+/// Step 4's tissue surface as a point cloud (the triangulated disparity) coloured by depth, seen
+/// obliquely from the camera's side, the extracted structure's centre line over it.
+std::string point_cloud_view(const program::GuidedDissectionResult& r) {
+  if (r.depth_points.empty()) return "<p>No point of the disparity could be triangulated.</p>\n";
+  plot::Scatter3d chart{.title = "tissue surface from the micro stereo camera",
+                        .x_label = "x [mm]",
+                        .y_label = "y [mm]",
+                        .z_label = "z [mm]",
+                        .points = r.depth_points,
+                        .colour_label = "depth z [mm]",
+                        .camera_frame = true,
+                        .width = 900,
+                        .height = 560};
+  if (!r.extracted_points_cam.empty())
+    chart.lines.push_back({"extracted structure", plot::kRed, r.extracted_points_cam});
+  return image_tag(plot::scatter_3d(chart), "tissue point cloud") + "\n<p>" +
+         std::to_string(r.depth_points.size()) +
+         " tissue points: the disparity triangulated (z = f&middot;b/d) on every " +
+         "sampled pixel, in the left micro camera's frame (x right, y down in its image, z along "
+         "its view; the camera looks down on the surface from above), coloured by depth" +
+         (r.extracted_points_cam.empty()
+              ? std::string()
+              : ", the triangulated centre line of the extracted structure in red") +
+         ".</p>\n";
+}
+
 std::string depth_section(const program::GuidedDissectionResult& r) {
   if (!r.depth_ran) return "<p>Step 4 did not run (no projection pattern).</p>\n";
   double lo = 0.0, hi = 0.0;  // one colour range: the truth's finite range
@@ -223,7 +249,7 @@ std::string depth_section(const program::GuidedDissectionResult& r) {
                    "estimated disparity") +
          image_tag(io::colorize_with_legend(r.depth_truth, "true disparity [px]", lo, hi),
                    "true disparity") +
-         structure + "</div>\n" + extraction;
+         structure + "</div>\n" + extraction + point_cloud_view(r);
 }
 
 std::string cut_section(const program::SimulatedDissectionRun& run,

@@ -3,8 +3,9 @@
 /// file (every picture embedded as a PNG data URI, no script or style from elsewhere) with the
 /// steps and their errors, the state timeline, the gesture decision, the tracked instrument
 /// overlay and the centring error of the laparoscope following, the servo convergence, the
-/// micro camera's disparity map next to the simulator's truth and the cut (planned path, blade,
-/// deviation, force). The numbers come from program::to_json, the same object demo.json holds.
+/// micro camera's disparity map next to the simulator's truth, the tissue point cloud (PLplot, 3D)
+/// and the cut (planned path, blade, deviation, force). The numbers come from program::to_json, the
+/// same object demo.json holds.
 
 #include <string>
 

@@ -325,6 +325,16 @@ void fit_cut_plane(StructureExtractionResult& r, const StructureExtractionOption
   r.status = StructureStatus::kOk;
 }
 
+/// Finite focal lengths > 0, a finite principal point and a finite baseline > 0.
+void check_camera(const RectifiedCamera& camera, const char* who) {
+  const camera::Intrinsics& K = camera.intrinsics;
+  check_argument(K.fx > 0 && K.fy > 0 && std::isfinite(K.fx) && std::isfinite(K.fy) &&
+                     std::isfinite(K.cx) && std::isfinite(K.cy),
+                 who, ": the focal lengths must be finite and > 0");
+  check_argument(camera.baseline_mm > 0 && std::isfinite(camera.baseline_mm), who,
+                 ": baseline_mm must be finite and > 0, got ", camera.baseline_mm);
+}
+
 }  // namespace
 
 StructureExtractionResult extract_structure(const cv::Mat& left, const cv::Mat& disparity,
@@ -336,12 +346,7 @@ StructureExtractionResult extract_structure(const cv::Mat& left, const cv::Mat& 
       "extract_structure: the left image must be a non-empty CV_8UC1 or CV_8UC3");
   check_argument(disparity.type() == CV_32FC1 && disparity.size() == left.size(),
                  "extract_structure: the disparity must be CV_32FC1 of the left image's size");
-  const camera::Intrinsics& K = camera.intrinsics;
-  check_argument(K.fx > 0 && K.fy > 0 && std::isfinite(K.fx) && std::isfinite(K.fy) &&
-                     std::isfinite(K.cx) && std::isfinite(K.cy),
-                 "extract_structure: the focal lengths must be finite and > 0");
-  check_argument(camera.baseline_mm > 0 && std::isfinite(camera.baseline_mm),
-                 "extract_structure: baseline_mm must be finite and > 0, got ", camera.baseline_mm);
+  check_camera(camera, "extract_structure");
   Stopwatch watch;
   StructureExtractionResult r;
   cv::Mat ratio;
@@ -364,6 +369,26 @@ StructureExtractionResult extract_structure(const cv::Mat& left, const cv::Mat& 
   }
   r.seconds = watch.seconds();
   return r;
+}
+
+std::vector<Eigen::Vector3d> disparity_points(const cv::Mat& disparity,
+                                              const RectifiedCamera& camera, int stride) {
+  check_argument(disparity.type() == CV_32FC1, "disparity_points: the disparity must be CV_32FC1");
+  check_camera(camera, "disparity_points");
+  check_argument(stride >= 1 && stride <= 1000,
+                 "disparity_points: stride must be in [1, 1000], got ", stride);
+  const camera::Intrinsics& K = camera.intrinsics;
+  std::vector<Eigen::Vector3d> points;
+  for (int v = 0; v < disparity.rows; v += stride) {
+    const float* row = disparity.ptr<float>(v);
+    for (int u = 0; u < disparity.cols; u += stride) {
+      const double d = row[u];
+      if (!(std::isfinite(d) && d > 0.0)) continue;
+      const double z = camera::depth_from_disparity(K.fx, camera.baseline_mm, d);
+      points.emplace_back((u - K.cx) / K.fx * z, (v - K.cy) / K.fy * z, z);
+    }
+  }
+  return points;
 }
 
 Eigen::Vector2d to_cut_plane(const Eigen::Isometry3d& T_cam_cut, const Eigen::Vector3d& p_cam) {

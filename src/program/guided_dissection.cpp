@@ -66,6 +66,12 @@ StateMachine make_machine() {
 
 Eigen::Vector2d project(const Eigen::Vector3d& p) { return {p.x() / p.z(), p.y() / p.z()}; }
 
+/// The rectified micro stereo camera step 4's disparity is defined on (the NanEye-like rig).
+control::RectifiedCamera micro_rectified_camera() {
+  const sim::Rectification rect = sim::rectification(sim::naneye_stereo_rig());
+  return {{rect.focal_px, rect.focal_px, rect.cx, rect.cy, 0.0}, rect.baseline_mm};
+}
+
 double seconds_between(adapters::TimePoint a, adapters::TimePoint b) {
   return std::chrono::duration<double>(b - a).count();
 }
@@ -184,6 +190,8 @@ bool GuidedDissectionOptions::is_valid(std::string* why) const {
   if (!(std::abs(start_offset) <= kMaxReachMm))
     return invalid(why, detail::concat("start_offset must be within ±", kMaxReachMm, " mm"));
   if (trace_every < 1) return invalid(why, "trace_every must be >= 1");
+  if (point_cloud_stride < 1 || point_cloud_stride > 64)
+    return invalid(why, "point_cloud_stride must be in [1, 64]");
   return true;
 }
 
@@ -548,6 +556,8 @@ void GuidedDissection::step_depth(double t) {
     result_.depth_disparity = r.runs.front().result.disparity;
     result_.depth_truth = r.pair.truth;
     result_.depth_rectified_left = r.pair.rectified.left;
+    result_.depth_points = control::disparity_points(
+        result_.depth_disparity, micro_rectified_camera(), options_.point_cloud_stride);
     result_.steps[3].error = r.runs.front().metrics.rms;
     if (!extract_path(t, r)) return;
     end_step(4, t, "done");
@@ -564,15 +574,14 @@ void GuidedDissection::step_depth(double t) {
 /// follows it and the cut is scored against the marking's true curve; otherwise vision_lost
 /// (the safe state) and false.
 bool GuidedDissection::extract_path(double t, const experiment::SimulatedPairResult& depth) {
-  const sim::Rectification rect = sim::rectification(sim::naneye_stereo_rig());
-  const control::RectifiedCamera camera{{rect.focal_px, rect.focal_px, rect.cx, rect.cy, 0.0},
-                                        rect.baseline_mm};
-  const control::StructureExtractionResult e = control::extract_structure(
-      depth.pair.rectified.left, depth.runs.front().result.disparity, camera, options_.extraction);
+  const control::StructureExtractionResult e =
+      control::extract_structure(depth.pair.rectified.left, depth.runs.front().result.disparity,
+                                 micro_rectified_camera(), options_.extraction);
   result_.extraction_status = e.status;
   result_.extraction_message = e.message;
   result_.extraction_seconds = e.seconds;
   result_.extracted_px = e.centreline_px;
+  result_.extracted_points_cam = e.points_cam;
   if (e.status != control::StructureStatus::kOk || e.path->length() <= 2.0 * kStartR) {
     if (e.status == control::StructureStatus::kOk) {
       result_.extraction_status = control::StructureStatus::kFailed;

@@ -194,6 +194,7 @@ nlohmann::json to_json(const SimulatedDissectionRun& run) {
             {"bad_1px_percent", r.depth_metrics.bad_percent},
             {"rms_px", r.depth_metrics.rms},
             {"evaluated_pixels", r.depth_metrics.evaluated},
+            {"surface_points", r.depth_points.size()},
             {"seconds", r.depth_seconds},
             {"extraction", extraction_json(r)}}},
           {"cut",

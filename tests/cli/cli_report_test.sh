@@ -20,16 +20,20 @@ for section in ("Steps", "State timeline", "Laparoscope following", "Visual serv
                 "micro stereo camera", "Guided cut"):
     assert section in html, section
 assert "<svg" in html and "done" in html
+# the point cloud view of step 4 (issue 13: "the disparity map and point cloud view")
+assert html.count('alt="tissue point cloud"') == 1, "no point cloud view"
 PY
 then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: report.html content" >&2; fi
-# Chromium decodes all nine pictures (the tracked-instrument overlay and the centring chart of
-# the following, servo, three of the depth step, three of the cut).
+# Chromium decodes every picture of the page, at least eleven (the tracked-instrument overlay
+# and the centring chart of the following, servo, five of the depth step: left image, disparity,
+# true disparity, extracted structure, point cloud; three of the cut).
+images=$(grep -o '<img ' "$page" | wc -l)
 profile="$tmp/profile"
 timeout 120 "$browser" --headless --no-sandbox --disable-gpu --user-data-dir="$profile" \
   --virtual-time-budget=5000 --dump-dom "file://$page" >"$tmp/dom" 2>"$tmp/chromium.err"
 loaded=$(sed -n 's/.*data-images-loaded="\([0-9]*\)".*/\1/p' "$tmp/dom" | head -1)
-if [ "${loaded:-0}" -ge 9 ]; then passed=$((passed + 1)); else
-  failed=$((failed + 1)); echo "FAIL: chromium decoded ${loaded:-no} pictures of report.html" >&2
+if [ "$images" -ge 11 ] && [ "${loaded:-0}" -eq "$images" ]; then passed=$((passed + 1)); else
+  failed=$((failed + 1)); echo "FAIL: chromium decoded ${loaded:-no} of $images pictures of report.html" >&2
   head -5 "$tmp/chromium.err" >&2
 fi
 # The numbers on the rendered page are demo.json's (formatted as the page formats them).
@@ -44,7 +48,8 @@ expected = ["Final state <b>%s</b>" % p["state"],
             "tracked tip error %.2f px RMS" % p["follow"]["tip_error_rms_px"],
             "centring error after the last frame %.2f px" % p["follow"]["final_centre_error_px"],
             "%d ray-traced laparoscope frames, %d trusted" % (p["follow"]["frames"],
-                                                             p["follow"]["tracked_frames"])]
+                                                             p["follow"]["tracked_frames"]),
+            "%d tissue points" % p["depth"]["surface_points"]]
 expected += ["<td>%s</td><td>%s</td>" % (s["name"], s["outcome"]) for s in p["steps"]]
 missing = [e for e in expected if e not in dom]
 assert not missing, missing

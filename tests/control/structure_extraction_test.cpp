@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -136,6 +137,33 @@ TEST(StructureExtraction, RejectsBadInput) {
   StructureExtractionOptions o;
   o.background_px = o.smoothing_px;
   EXPECT_THROW((void)extract_structure(image, plane_disparity(), kCamera, o), InvalidArgument);
+}
+
+TEST(DisparityPoints, TheTiltedPlaneOnEveryFifthPixel) {
+  cv::Mat d = plane_disparity();
+  d.at<float>(10, 20) = std::numeric_limits<float>::quiet_NaN();  // invalid pixels give no point
+  d.at<float>(10, 25) = 0.0F;
+  d.at<float>(11, 25) = -3.0F;  // not on the stride's grid: never read
+  const std::vector<Eigen::Vector3d> points = disparity_points(d, kCamera, 5);
+  ASSERT_EQ(points.size(), 50u * 50u - 2u);
+  std::size_t i = 0;
+  for (int v = 0; v < 250; v += 5) {
+    for (int u = 0; u < 250; u += 5) {
+      if (v == 10 && (u == 20 || u == 25)) continue;
+      // the closed form z = f b / (d0 + g (u − cx)) through the pixel's ray
+      EXPECT_LT((points[i] - plane_point(u, v)).norm(), 1e-5) << u << ", " << v;
+      ++i;
+    }
+  }
+  EXPECT_EQ(disparity_points(d, kCamera, 1).size(), 250u * 250u - 3u);
+}
+
+TEST(DisparityPoints, RejectsBadInput) {
+  EXPECT_THROW((void)disparity_points(cv::Mat(4, 4, CV_8UC1), kCamera), InvalidArgument);
+  EXPECT_THROW((void)disparity_points(plane_disparity(), kCamera, 0), InvalidArgument);
+  RectifiedCamera bad = kCamera;
+  bad.intrinsics.fx = 0.0;
+  EXPECT_THROW((void)disparity_points(plane_disparity(), bad), InvalidArgument);
 }
 
 TEST(PathDeviation, OffsetPointsOfAStraightPath) {

@@ -240,6 +240,18 @@ TEST(GuidedDissection, DepthStepRunsTheChainScoredOnTheSimulatorsTruth) {
   RecordProperty("cut_max_mm", std::to_string(r.cut_max_mm));
   ASSERT_EQ(r.extraction_status, control::StructureStatus::kOk) << r.extraction_message;
   EXPECT_TRUE(r.path_extracted);
+  // The report's point cloud: the step's disparity on every 3rd pixel (counted by brute force),
+  // all of it on the tissue around 8 mm; the centre line triangulated point for point.
+  std::size_t valid = 0;
+  for (int v = 0; v < r.depth_disparity.rows; v += 3)
+    for (int u = 0; u < r.depth_disparity.cols; u += 3) {
+      const float d = r.depth_disparity.at<float>(v, u);
+      valid += std::isfinite(d) && d > 0.0F ? 1 : 0;
+    }
+  EXPECT_GT(valid, 4000u);
+  EXPECT_EQ(r.depth_points.size(), valid);
+  for (const Eigen::Vector3d& p : r.depth_points) ASSERT_TRUE(p.z() > 6.0 && p.z() < 10.0) << p;
+  EXPECT_EQ(r.extracted_points_cam.size(), r.extracted_px.size());
   EXPECT_EQ(room.states(),
             (States{"await_gesture", "follow", "servo", "depth", "cutting", "done"}));
   // Measured 0.033 mm RMS (about 0.9 px at 0.037 mm/px), 0.08 mm max, seed 1, 1 spp: the

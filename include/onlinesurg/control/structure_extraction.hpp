@@ -109,6 +109,15 @@ struct StructureExtractionResult {
     const cv::Mat& left, const cv::Mat& disparity, const RectifiedCamera& camera,
     const StructureExtractionOptions& options = {});
 
+/// The disparity triangulated on the rectified grid, z = f·b/d (2.10) at pixel (u, v) = (column,
+/// row): one camera-frame point (mm) per valid pixel (finite, > 0) of every `stride`-th row and
+/// column, rows first: the surface the micro stereo camera saw (the report's point cloud; the
+/// centre line of extract_structure is triangulated the same way). Throws InvalidArgument for a
+/// disparity that is not CV_32FC1, an invalid camera or a stride outside [1, 1000].
+[[nodiscard]] std::vector<Eigen::Vector3d> disparity_points(const cv::Mat& disparity,
+                                                            const RectifiedCamera& camera,
+                                                            int stride = 1);
+
 /// Expresses a camera-frame point in the cut frame K, projected into its plane (x, y), mm.
 [[nodiscard]] Eigen::Vector2d to_cut_plane(const Eigen::Isometry3d& T_cam_cut,
                                            const Eigen::Vector3d& p_cam);

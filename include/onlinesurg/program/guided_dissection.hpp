@@ -155,6 +155,9 @@ struct GuidedDissectionOptions {
     return o;
   }();
   control::StructureExtractionOptions extraction{};  ///< step 4's structure extraction
+  /// default 3; step 4's tissue point cloud (GuidedDissectionResult::depth_points) keeps every
+  /// n-th row and column of the disparity (3: about 5000 points of the NanEye's 250 × 250), [1, 64]
+  int point_cloud_stride = 3;
   /// The planned cut (Fig. 4.11's sine) in the cut plane, mm: amplitude, wavelength, length;
   /// followed when step 4 does not run (no pattern).
   double path_amplitude = 7.0;    ///< default 7, mm, finite
@@ -249,10 +252,16 @@ struct GuidedDissectionResult {
       depth_disparity;  ///< step 4's disparity on the rectified left grid, CV_32FC1, NaN invalid
   cv::Mat depth_truth;  ///< the simulator's exact disparity on that grid, CV_32FC1
   cv::Mat depth_rectified_left;  ///< the rectified left image the structure is extracted from
+  /// step 4's tissue surface: depth_disparity triangulated (control::disparity_points, every
+  /// point_cloud_stride-th pixel), rectified left micro camera frame, mm
+  std::vector<Eigen::Vector3d> depth_points;
   /// step 4's structure extraction (kNoStructure also when it did not run)
   control::StructureStatus extraction_status = control::StructureStatus::kNoStructure;
-  std::string extraction_message;                  ///< why, when not ok
-  std::vector<Eigen::Vector2d> extracted_px;       ///< centre line on depth_rectified_left, px
+  std::string extraction_message;             ///< why, when not ok
+  std::vector<Eigen::Vector2d> extracted_px;  ///< centre line on depth_rectified_left, px
+  /// that centre line triangulated (StructureExtractionResult::points_cam), same frame as
+  /// depth_points, mm
+  std::vector<Eigen::Vector3d> extracted_points_cam;
   std::vector<Eigen::Vector2d> extracted_path_mm;  ///< the path step 5 follows, K, mm
   std::vector<Eigen::Vector2d> true_path_mm;       ///< the marking's true curve in K, mm
   Eigen::Isometry3d T_cam_cut = Eigen::Isometry3d::Identity();  ///< K in the left micro camera

@@ -71,7 +71,7 @@ struct SimulatedDissectionRun {
 /// tracked_frames, tip_error_rms_px, tip_error_max_px, final_centre_error_px, render_seconds,
 /// track_seconds, centre_error_px: [...], tip_error_px: [...]} (NaN as null), servo: {frames,
 /// final_error_px, final_error_mm}, depth: {ran, bad_1px_percent, rms_px, evaluated_pixels,
-/// seconds, extraction: {status, message, points, error_rms_mm, error_max_mm,
+/// surface_points, seconds, extraction: {status, message, points, error_rms_mm, error_max_mm,
 /// plane_error_rms_mm, plane_error_max_mm, plane_fit_rms_mm, seconds}}, cut: {path ("extracted"
 /// or "planned"), rms_mm, max_mm, length_mm, max_force_n, haptic_steps, vision_frames},
 /// cut_ticks: {ticks, p50_us, p99_us, p999_us, max_us}}
