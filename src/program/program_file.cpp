@@ -67,6 +67,55 @@ void read_cut(const io::Json& j, GuidedDissectionOptions& o, const std::string& 
   read_into(j, "timeout_s", o.cut_timeout_s, source);
 }
 
+void read_marking(const io::Json& j, sim::SurfaceMarking& m, const std::string& source) {
+  io::json_check_keys(j,
+                      {"enabled", "amplitude_mm", "wavelength_mm", "phase_rad", "offset_mm",
+                       "x_min_mm", "x_max_mm", "width_mm", "darkness", "texel_mm"},
+                      "depth.marking", source);
+  read_into(j, "enabled", m.enabled, source);
+  read_into(j, "amplitude_mm", m.amplitude_mm, source);
+  read_into(j, "wavelength_mm", m.wavelength_mm, source);
+  read_into(j, "phase_rad", m.phase_rad, source);
+  read_into(j, "offset_mm", m.offset_mm, source);
+  read_into(j, "x_min_mm", m.x_min_mm, source);
+  read_into(j, "x_max_mm", m.x_max_mm, source);
+  read_into(j, "width_mm", m.width_mm, source);
+  read_into(j, "darkness", m.darkness, source);
+  read_into(j, "texel_mm", m.texel_mm, source);
+}
+
+void read_extraction(const io::Json& j, control::StructureExtractionOptions& e,
+                     const std::string& source) {
+  io::json_check_keys(
+      j,
+      {"envelope_px", "smoothing_px", "background_px", "threshold", "min_background", "min_area_px",
+       "min_length_px", "profile_radius_px", "spacing_px", "path_smoothing", "disparity_radius_px",
+       "depth_smoothing", "outlier_factor", "min_planarity"},
+      "depth.extraction", source);
+  read_into(j, "envelope_px", e.envelope_px, source);
+  read_into(j, "smoothing_px", e.smoothing_px, source);
+  read_into(j, "background_px", e.background_px, source);
+  read_into(j, "threshold", e.threshold, source);
+  read_into(j, "min_background", e.min_background, source);
+  read_into(j, "min_area_px", e.min_area_px, source);
+  read_into(j, "min_length_px", e.min_length_px, source);
+  read_into(j, "profile_radius_px", e.profile_radius_px, source);
+  read_into(j, "spacing_px", e.spacing_px, source);
+  read_into(j, "path_smoothing", e.path_smoothing, source);
+  read_into(j, "disparity_radius_px", e.disparity_radius_px, source);
+  read_into(j, "depth_smoothing", e.depth_smoothing, source);
+  read_into(j, "outlier_factor", e.outlier_factor, source);
+  read_into(j, "min_planarity", e.min_planarity, source);
+}
+
+/// Step 4: the marking on the simulated tissue, the structure extraction, the point cloud.
+void read_depth(const io::Json& j, GuidedDissectionOptions& o, const std::string& source) {
+  io::json_check_keys(j, {"marking", "extraction", "point_cloud_stride"}, "depth", source);
+  if (j.contains("marking")) read_marking(j["marking"], o.depth.scene.marking, source);
+  if (j.contains("extraction")) read_extraction(j["extraction"], o.extraction, source);
+  read_into(j, "point_cloud_stride", o.point_cloud_stride, source);
+}
+
 /// The synthetic operator performs (and the recogniser knows) the gestures of gesture::synthetic.
 void check_gesture_name(const std::string& name, const char* key, const std::string& source) {
   try {
@@ -84,7 +133,7 @@ ProgramFile parse_program_file(std::string_view text, const std::string& source,
   io::json_check_keys(j,
                       {"program", "devices", "pattern", "command_gesture", "performed_gesture",
                        "operator_seed", "seed", "max_seconds", "vision_rate_hz", "tip_start_mm",
-                       "calibration", "follow", "servo", "cut"},
+                       "calibration", "follow", "servo", "depth", "cut"},
                       "the program", source);
   ProgramFile file;
   read_into(j, "program", file.program, source);
@@ -114,6 +163,7 @@ ProgramFile parse_program_file(std::string_view text, const std::string& source,
   if (j.contains("calibration")) read_calibration(j["calibration"], o.program.calibration, source);
   if (j.contains("follow")) read_follow(j["follow"], o, source);
   if (j.contains("servo")) read_servo(j["servo"], o.program, source);
+  if (j.contains("depth")) read_depth(j["depth"], o.program, source);
   if (j.contains("cut")) read_cut(j["cut"], o.program, source);
   check_gesture_name(o.program.command_gesture, "command_gesture", source);
   if (!o.performed_gesture.empty())

@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/pattern/pattern_io.hpp"
 #include "onlinesurg/testing/data.hpp"
 
 namespace onlinesurg::program {
@@ -75,6 +78,83 @@ TEST(ProgramFile, TheShippedExampleSpellsOutTheDefaults) {
   EXPECT_EQ(p.start_offset, d.program.start_offset);
   EXPECT_EQ(p.blade_vision_noise, d.program.blade_vision_noise);
   EXPECT_EQ(p.cut_timeout_s, d.program.cut_timeout_s);
+  const sim::SurfaceMarking &m = p.depth.scene.marking, &dm = d.program.depth.scene.marking;
+  EXPECT_TRUE(m.enabled);
+  EXPECT_EQ(m.enabled, dm.enabled);
+  EXPECT_EQ(m.amplitude_mm, dm.amplitude_mm);
+  EXPECT_EQ(m.wavelength_mm, dm.wavelength_mm);
+  EXPECT_EQ(m.phase_rad, dm.phase_rad);
+  EXPECT_EQ(m.offset_mm, dm.offset_mm);
+  EXPECT_EQ(m.x_min_mm, dm.x_min_mm);
+  EXPECT_EQ(m.x_max_mm, dm.x_max_mm);
+  EXPECT_EQ(m.width_mm, dm.width_mm);
+  EXPECT_EQ(m.darkness, dm.darkness);
+  EXPECT_EQ(m.texel_mm, dm.texel_mm);
+  const control::StructureExtractionOptions &e = p.extraction, &de = d.program.extraction;
+  EXPECT_EQ(e.envelope_px, de.envelope_px);
+  EXPECT_EQ(e.smoothing_px, de.smoothing_px);
+  EXPECT_EQ(e.background_px, de.background_px);
+  EXPECT_EQ(e.threshold, de.threshold);
+  EXPECT_EQ(e.min_background, de.min_background);
+  EXPECT_EQ(e.min_area_px, de.min_area_px);
+  EXPECT_EQ(e.min_length_px, de.min_length_px);
+  EXPECT_EQ(e.profile_radius_px, de.profile_radius_px);
+  EXPECT_EQ(e.spacing_px, de.spacing_px);
+  EXPECT_EQ(e.path_smoothing, de.path_smoothing);
+  EXPECT_EQ(e.disparity_radius_px, de.disparity_radius_px);
+  EXPECT_EQ(e.depth_smoothing, de.depth_smoothing);
+  EXPECT_EQ(e.outlier_factor, de.outlier_factor);
+  EXPECT_EQ(e.min_planarity, de.min_planarity);
+  EXPECT_EQ(p.point_cloud_stride, d.program.point_cloud_stride);
+}
+
+TEST(ProgramFile, EveryDepthKeyReachesItsOption) {
+  const ProgramFile f = parse(R"({"depth": {
+    "marking": {"enabled": false, "amplitude_mm": 0.5, "wavelength_mm": 6, "phase_rad": 0.25,
+                "offset_mm": 0.3, "x_min_mm": -2, "x_max_mm": 2.5, "width_mm": 0.3,
+                "darkness": 0.2, "texel_mm": 0.01},
+    "extraction": {"envelope_px": 3, "smoothing_px": 2, "background_px": 20, "threshold": 0.6,
+                   "min_background": 0.1, "min_area_px": 50, "min_length_px": 20,
+                   "profile_radius_px": 5, "spacing_px": 2, "path_smoothing": 1,
+                   "disparity_radius_px": 2, "depth_smoothing": 4, "outlier_factor": 2.5,
+                   "min_planarity": 0.03},
+    "point_cloud_stride": 5}})");
+  const GuidedDissectionOptions& p = f.options.program;
+  const sim::SurfaceMarking& m = p.depth.scene.marking;
+  EXPECT_FALSE(m.enabled);
+  EXPECT_EQ(m.amplitude_mm, 0.5);
+  EXPECT_EQ(m.wavelength_mm, 6.0);
+  EXPECT_EQ(m.phase_rad, 0.25);
+  EXPECT_EQ(m.offset_mm, 0.3);
+  EXPECT_EQ(m.x_min_mm, -2.0);
+  EXPECT_EQ(m.x_max_mm, 2.5);
+  EXPECT_EQ(m.width_mm, 0.3);
+  EXPECT_EQ(m.darkness, 0.2);
+  EXPECT_EQ(m.texel_mm, 0.01);
+  const control::StructureExtractionOptions& e = p.extraction;
+  EXPECT_EQ(e.envelope_px, 3);
+  EXPECT_EQ(e.smoothing_px, 2.0);
+  EXPECT_EQ(e.background_px, 20.0);
+  EXPECT_EQ(e.threshold, 0.6);
+  EXPECT_EQ(e.min_background, 0.1);
+  EXPECT_EQ(e.min_area_px, 50);
+  EXPECT_EQ(e.min_length_px, 20);
+  EXPECT_EQ(e.profile_radius_px, 5);
+  EXPECT_EQ(e.spacing_px, 2.0);
+  EXPECT_EQ(e.path_smoothing, 1.0);
+  EXPECT_EQ(e.disparity_radius_px, 2);
+  EXPECT_EQ(e.depth_smoothing, 4.0);
+  EXPECT_EQ(e.outlier_factor, 2.5);
+  EXPECT_EQ(e.min_planarity, 0.03);
+  EXPECT_EQ(p.point_cloud_stride, 5);
+  // The rest of step 4 keeps its defaults (one key does not reset its neighbours).
+  const ProgramFile g = parse(R"({"depth": {"marking": {"width_mm": 0.5}}})");
+  EXPECT_TRUE(g.options.program.depth.scene.marking.enabled);
+  EXPECT_EQ(g.options.program.depth.scene.marking.width_mm, 0.5);
+  const SimulatedDissectionOptions d;
+  EXPECT_EQ(g.options.program.depth.scene.marking.amplitude_mm,
+            d.program.depth.scene.marking.amplitude_mm);
+  EXPECT_EQ(g.options.program.extraction.threshold, d.program.extraction.threshold);
 }
 
 TEST(ProgramFile, EveryKeyReachesItsOption) {
@@ -155,12 +235,61 @@ TEST(ProgramFile, RefusesWhatItDoesNotReadNamingTheField) {
       {R"({"command_gesture": "wave"})", "command_gesture"},
       {R"({"performed_gesture": "wave"})", "performed_gesture"},
       {R"({"operator_seed": -3})", "operator_seed"},
+      {R"({"depth": []})", "depth must be a JSON object"},
+      {R"({"depth": {"marks": {}}})", "depth: unknown key 'marks'"},
+      {R"({"depth": {"marking": {"width": 1}}})", "depth.marking: unknown key 'width'"},
+      {R"({"depth": {"extraction": {"tresh": 1}}})", "depth.extraction: unknown key 'tresh'"},
+      {R"({"depth": {"marking": {"enabled": "yes"}}})", "enabled"},
+      {R"({"depth": {"marking": {"width_mm": 0}}})", "marking: width_mm"},
+      {R"({"depth": {"marking": {"x_min_mm": 4}}})", "x_min_mm"},
+      {R"({"depth": {"extraction": {"threshold": 1.5}}})", "extraction: threshold"},
+      {R"({"depth": {"extraction": {"min_area_px": 2.5}}})", "min_area_px"},
+      {R"({"depth": {"extraction": {"background_px": 1}}})", "background_px"},
+      {R"({"depth": {"point_cloud_stride": 0}})", "point_cloud_stride"},
   };
   for (const auto& c : cases) {
     const std::string why = refusal(c.text);
     EXPECT_NE(why.find("prog.json"), std::string::npos) << c.text << " -> " << why;
     EXPECT_NE(why.find(c.names), std::string::npos) << c.text << " -> " << why;
   }
+}
+
+/// The default pattern and the program of `text` run to the end (step 2 skipped: no render).
+SimulatedDissectionRun run_with_pattern(const std::string& text) {
+  const ProgramFile f = parse(text);
+  auto pattern = std::make_shared<const pattern::Pattern>(
+      pattern::read_pattern(testing::data_dir() / "pattern/pattern_125_7_8.png"));
+  return run_simulated_dissection(f.options, pattern);
+}
+
+TEST(ProgramFile, DepthKeysTakeEffectInStepFour) {
+  // No marking on the tissue: nothing to cut along, the program holds in the safe state (with
+  // the default marking it runs to done: GuidedDissection.DepthStepRunsTheChainScoredOnThe-
+  // SimulatorsTruth). The point cloud keeps every 10th pixel: counted by brute force on the
+  // step's own disparity.
+  const SimulatedDissectionRun unmarked = run_with_pattern(
+      R"({"follow": {"laparoscope_arm": false},
+          "depth": {"marking": {"enabled": false}, "point_cloud_stride": 10}})");
+  const GuidedDissectionResult& r = unmarked.result;
+  EXPECT_EQ(unmarked.final_state, "safe");
+  EXPECT_EQ(r.extraction_status, control::StructureStatus::kNoStructure);
+  std::size_t valid = 0;
+  for (int v = 0; v < r.depth_disparity.rows; v += 10)
+    for (int u = 0; u < r.depth_disparity.cols; u += 10) {
+      const float d = r.depth_disparity.at<float>(v, u);
+      valid += std::isfinite(d) && d > 0.0F ? 1 : 0;
+    }
+  EXPECT_GT(valid, 300u);  // of 25 × 25: the tissue fills most of the view
+  EXPECT_EQ(r.depth_points.size(), valid);
+  // An extraction option: the marked line (about 11 px × 250 px) is smaller than a minimum area
+  // of 10^6 px, so it is no structure; the message quotes the option's value.
+  const SimulatedDissectionRun strict = run_with_pattern(
+      R"({"follow": {"laparoscope_arm": false},
+          "depth": {"extraction": {"min_area_px": 1000000}}})");
+  EXPECT_EQ(strict.final_state, "safe");
+  EXPECT_EQ(strict.result.extraction_status, control::StructureStatus::kNoStructure);
+  EXPECT_NE(strict.result.extraction_message.find("1000000 px"), std::string::npos)
+      << strict.result.extraction_message;
 }
 
 TEST(ProgramFile, AParsedFileRunsToTheProgramsEnd) {

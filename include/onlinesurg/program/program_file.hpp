@@ -20,6 +20,18 @@
 ///                "to_mm": [8, 4, 84], "motion_s": 0.5,
 ///                "occlude_from": 0, "occlude_frames": 0},   // the fault hook of step 2
 ///     "servo": {"tolerance_px": 1, "timeout_s": 30, "feature_noise_px": 0},
+///     "depth": {                        // step 4 (used when a pattern is set)
+///       "marking": {"enabled": true,    // sim::SurfaceMarking: the line drawn on the tissue
+///                   "amplitude_mm": 0.8, "wavelength_mm": 8, "phase_rad": 0, "offset_mm": 0,
+///                   "x_min_mm": -3.4, "x_max_mm": 3.4, "width_mm": 0.4, "darkness": 0.3,
+///                   "texel_mm": 0.02},
+///       "extraction": {                 // control::StructureExtractionOptions
+///                   "envelope_px": 2, "smoothing_px": 1.5, "background_px": 15,
+///                   "threshold": 0.7, "min_background": 0.05, "min_area_px": 100,
+///                   "min_length_px": 30, "profile_radius_px": 6, "spacing_px": 3,
+///                   "path_smoothing": 2, "disparity_radius_px": 3, "depth_smoothing": 5,
+///                   "outlier_factor": 3, "min_planarity": 0.02},
+///       "point_cloud_stride": 3},       // the report's tissue point cloud: every n-th pixel
 ///     "cut": {"amplitude_mm": 7, "wavelength_mm": 60, "length_mm": 60, "start_offset_mm": 0,
 ///             "blade_vision_noise_mm": 0.01, "timeout_s": 90}
 ///   }
