@@ -13,9 +13,11 @@ case "$mode" in demo|test) ;; *) echo "usage: tools/setup.sh demo|test" >&2; exi
 
 log() { printf '\n== %s\n' "$*" >&2; }
 
-install_packages() {
-  local wanted missing=()
-  wanted=$(grep -v '^\s*#' cmake/debian-packages.txt | grep -v '^\s*$')
+install_packages() {  # install_packages MODE: demo skips the list's test-only packages
+  local wanted missing=() skips=""
+  wanted=$(grep -v '^\s*#' cmake/debian-packages.txt | grep -v '^\s*$' | sort -u)
+  [ "$1" = demo ] && skips=$(sed -n 's/^# demo-skips://p' cmake/debian-packages.txt)
+  for s in $skips; do wanted=$(printf '%s\n' "$wanted" | grep -vx -- "$s" || true); done
   for p in $wanted; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
@@ -39,12 +41,15 @@ build_preset() {  # build_preset PRESET [TARGET...]: all of the preset's targets
   cmake --build --preset "$preset" -j "$jobs" ${*:+--target "$@"}
 }
 
-install_packages
+install_packages "$mode"
 
-if [ "$mode" = demo ]; then  # the demo needs the CLI only, not the tests and benchmarks
-  build_preset release onlinesurg_cli
+if [ "$mode" = demo ]; then
+  # The demo needs the CLI only: preset demo (build/demo) configures no tests, benchmarks,
+  # fuzzers or DDS transport, so the build is the CLI and the libraries it links (125 steps on
+  # 2 cores instead of release's 147 for the CLI with the DDS transport and `node`).
+  build_preset demo
   log "onlinesurg demo"
-  exec build/release/tools/onlinesurg demo -o onlinesurg-demo
+  exec build/demo/tools/onlinesurg demo -o onlinesurg-demo
 fi
 
 build_preset release
