@@ -182,7 +182,7 @@ std::string servo_section(const program::GuidedDissectionResult& r) {
 
 /// Step 4's tissue surface as a point cloud (the triangulated disparity) coloured by depth, seen
 /// obliquely from the camera's side, the extracted structure's centre line over it.
-std::string point_cloud_view(const program::GuidedDissectionResult& r) {
+std::string point_cloud_view(const program::GuidedDissectionResult& r, int stride) {
   if (r.depth_points.empty()) return "<p>No point of the disparity could be triangulated.</p>\n";
   plot::Scatter3d chart{.title = "tissue surface from the micro stereo camera",
                         .x_label = "x [mm]",
@@ -197,8 +197,11 @@ std::string point_cloud_view(const program::GuidedDissectionResult& r) {
     chart.lines.push_back({"extracted structure", plot::kRed, r.extracted_points_cam});
   return image_tag(plot::scatter_3d(chart), "tissue point cloud") + "\n<p>" +
          std::to_string(r.depth_points.size()) +
-         " tissue points: the disparity triangulated (z = f&middot;b/d) on every " +
-         "sampled pixel, in the left micro camera's frame (x right, y down in its image, z along "
+         " tissue points: the disparity triangulated (z = f&middot;b/d) at " +
+         (stride == 1 ? std::string("every pixel")
+                      : "one pixel of every " + std::to_string(stride) + " &times; " +
+                            std::to_string(stride)) +
+         ", in the left micro camera's frame (x right, y down in its image, z along "
          "its view; the camera looks down on the surface from above), coloured by depth" +
          (r.extracted_points_cam.empty()
               ? std::string()
@@ -206,7 +209,7 @@ std::string point_cloud_view(const program::GuidedDissectionResult& r) {
          ".</p>\n";
 }
 
-std::string depth_section(const program::GuidedDissectionResult& r) {
+std::string depth_section(const program::GuidedDissectionResult& r, int point_cloud_stride) {
   if (!r.depth_ran) return "<p>Step 4 did not run (no projection pattern).</p>\n";
   double lo = 0.0, hi = 0.0;  // one colour range: the truth's finite range
   cv::minMaxLoc(r.depth_truth, &lo, &hi, nullptr, nullptr, r.depth_truth == r.depth_truth);
@@ -249,7 +252,7 @@ std::string depth_section(const program::GuidedDissectionResult& r) {
                    "estimated disparity") +
          image_tag(io::colorize_with_legend(r.depth_truth, "true disparity [px]", lo, hi),
                    "true disparity") +
-         structure + "</div>\n" + extraction + point_cloud_view(r);
+         structure + "</div>\n" + extraction + point_cloud_view(r, point_cloud_stride);
 }
 
 std::string cut_section(const program::SimulatedDissectionRun& run,
@@ -358,7 +361,8 @@ std::string dissection_report_html(const program::SimulatedDissectionRun& run,
        << "<h2>2. Laparoscope following</h2>\n"
        << follow_section(r) << "<h2>3. Visual servoing to the incision point</h2>\n"
        << servo_section(r) << "<h2>4. Tissue surface from the micro stereo camera</h2>\n"
-       << depth_section(r) << "<h2>5. Guided cut with virtual fixtures</h2>\n"
+       << depth_section(r, options.program.point_cloud_stride)
+       << "<h2>5. Guided cut with virtual fixtures</h2>\n"
        << cut_section(run, options) << kLoadCounter << "</body></html>\n";
   return html.str();
 }
