@@ -1,5 +1,5 @@
-/// `node robot`, `node guide`, `node track`: one module of the system as a process on DDS (issue
-/// 12, "Processes"), as the dissertation's modules ran (Sec. 5.2.4). Built when
+/// `node robot`, `node guide`, `node track`, `node stereo`: one module of the system as a process
+/// on DDS (issue 12, "Processes"), as the dissertation's modules ran (Sec. 5.2.4). Built when
 /// onlinesurg::adapters_dds is.
 #include <signal.h>
 
@@ -14,9 +14,11 @@
 #include "onlinesurg/adapters/dds/guidance.hpp"
 #include "onlinesurg/adapters/dds/haptic.hpp"
 #include "onlinesurg/adapters/dds/laparoscope.hpp"
+#include "onlinesurg/adapters/dds/stereo_node.hpp"
 #include "onlinesurg/adapters/dds/tracking.hpp"
 #include "onlinesurg/adapters/simulated_arm.hpp"
 #include "onlinesurg/adapters/simulated_devices.hpp"
+#include "onlinesurg/camera/calibration_io.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/io/csv.hpp"
 #include "onlinesurg/program/guided_dissection.hpp"
@@ -62,7 +64,9 @@ struct RobotArgs {
   double haptic_rate_hz = adapters_dds::HapticServerOptions{}.rate_hz;
   std::string laparoscope;  ///< empty: no laparoscope arm, no frames
   double camera_rate_hz = adapters_dds::LaparoscopeServerOptions{}.rate_hz;
-  std::string image_topic;  ///< empty: /<laparoscope>/left/image_raw
+  std::string image_topic;        ///< empty: /<laparoscope>/left/image_raw
+  bool stereo = false;            ///< also the right eye
+  std::string right_image_topic;  ///< empty: /<laparoscope>/right/image_raw (with --stereo)
   NodeRunArgs run;
 };
 
@@ -134,6 +138,12 @@ std::string image_topic(const RobotArgs& a) {
   return a.image_topic.empty() ? "/" + a.laparoscope + "/left/image_raw" : a.image_topic;
 }
 
+/// The right eye's topic, or empty without --stereo / --right-image-topic.
+std::string right_image_topic(const RobotArgs& a) {
+  if (!a.right_image_topic.empty()) return a.right_image_topic;
+  return a.stereo ? "/" + a.laparoscope + "/right/image_raw" : "";
+}
+
 /// `node robot --laparoscope ECM`: the camera arm served as ECM and the frames it sees.
 struct LaparoscopeNode {
   std::shared_ptr<adapters::SimulatedArm> arm;
@@ -158,6 +168,7 @@ LaparoscopeNode start_laparoscope(const adapters_dds::Participant& participant,
   l.image_topic = image_topic(a);
   l.rate_hz = a.camera_rate_hz;
   l.frame_id = a.laparoscope;
+  l.right_image_topic = right_image_topic(a);
   check_options(l, "node robot");
   node.images = std::make_unique<adapters_dds::LaparoscopeServer>(
       participant, std::move(rig), std::move(instrument), node.arm, l);
@@ -172,6 +183,8 @@ nlohmann::json laparoscope_json(const RobotArgs& a, const LaparoscopeNode& node)
           {"camera_rate_hz", a.camera_rate_hz},
           {"frames_published", l.published},
           {"frames_skipped", l.skipped},
+          {"right_image_topic", right_image_topic(a)},
+          {"right_frames_published", l.right_published},
           {"render_ms_mean", l.published > 0 ? 1e3 * l.render_seconds / l.published : 0.0},
           {"published", s.published},
           {"commands_executed", s.executed},
@@ -218,8 +231,10 @@ void run_robot(const Context& context, const RobotArgs& a) {
   if (!context.quiet && rig)
     std::fprintf(stderr,
                  "node robot: simulated laparoscope arm on /%s/{measured_js,measured_cp,...}, its "
-                 "frames on %s at %g Hz\n",
-                 a.laparoscope.c_str(), image_topic(a).c_str(), a.camera_rate_hz);
+                 "frames on %s%s%s at %g Hz\n",
+                 a.laparoscope.c_str(), image_topic(a).c_str(),
+                 right_image_topic(a).empty() ? "" : " and ", right_image_topic(a).c_str(),
+                 a.camera_rate_hz);
   const double ran_s = wait_for_stop(a.run.duration_s);
   // The master first: its publishing stops at once (a client's zero force depends on that
   // silence), while deleting DDS entities may take a while (~0.2 s seen for the arm's).
@@ -464,6 +479,143 @@ void add_track_command(CLI::App& group, Context& context) {
   track->callback([args, &context] { run_track(context, *args); });
 }
 
+struct StereoArgs {
+  std::string laparoscope = "ECM";
+  std::string left_topic, right_topic;  ///< empty: /<laparoscope>/{left,right}/image_raw
+  std::string disparity_topic;          ///< empty: /<laparoscope>/disparity
+  std::string points_topic;             ///< empty: /<laparoscope>/points
+  std::string calib = "laparoscope";    ///< "laparoscope": `node robot --stereo`'s rig
+  bool undistort = false;
+  bool dense_cloud = false;
+  double max_pair_skew_ms = 5.0;
+  std::string optimizer = "bp";
+  stereo::StereoOptions matcher = adapters_dds::StereoNodeOptions{}.matcher;
+  NodeRunArgs run;
+};
+
+std::string or_default(const std::string& value, const std::string& fallback) {
+  return value.empty() ? fallback : value;
+}
+
+adapters_dds::StereoNodeOptions stereo_node_options(const StereoArgs& a) {
+  check_argument(!a.calib.empty(), "--calib must name a calibration YAML or 'laparoscope'");
+  check_run_args(a.run);
+  check_argument(std::isfinite(a.max_pair_skew_ms), "--max-pair-skew-ms must be finite");
+  adapters_dds::StereoNodeOptions o;
+  const std::string ns = "/" + a.laparoscope;
+  o.left_topic = or_default(a.left_topic, ns + "/left/image_raw");
+  o.right_topic = or_default(a.right_topic, ns + "/right/image_raw");
+  o.disparity_topic = or_default(a.disparity_topic, ns + "/disparity");
+  o.points_topic = or_default(a.points_topic, ns + "/points");
+  o.max_pair_skew = std::chrono::microseconds(std::llround(a.max_pair_skew_ms * 1e3));
+  o.duration = std::chrono::microseconds(std::llround(a.run.duration_s * 1e6));
+  o.undistort = a.undistort;
+  o.dense_cloud = a.dense_cloud;
+  o.matcher = a.matcher;
+  o.matcher.optimizer = stereo::parse_optimizer_type(a.optimizer);
+  check_options(o, "node stereo");
+  return o;
+}
+
+nlohmann::json stereo_node_json(const adapters_dds::StereoNodeOptions& o, const std::string& calib,
+                                const adapters_dds::StereoNodeResult& r) {
+  return {{"left_topic", o.left_topic},
+          {"right_topic", o.right_topic},
+          {"disparity_topic", o.disparity_topic},
+          {"points_topic", o.points_topic},
+          {"calibration", calib},
+          {"undistort", o.undistort},
+          {"dense_cloud", o.dense_cloud},
+          {"ran_s", r.ran_s},
+          {"stopped_by", g_stop_signal != 0 ? "signal" : "duration"},
+          {"left_received", r.left_received},
+          {"right_received", r.right_received},
+          {"frames_wrong_size", r.frames_wrong_size},
+          {"frames_unpaired", r.frames_unpaired},
+          {"pairs_encoding_mismatch", r.pairs_encoding_mismatch},
+          {"pairs_formed", r.pairs_formed},
+          {"pairs_overwritten", r.pairs_overwritten},
+          {"pairs_matched", r.pairs_matched},
+          {"pairs_no_valid_pixels", r.pairs_no_valid_pixels},
+          {"disparities_published", r.disparities_published},
+          {"clouds_published", r.clouds_published},
+          {"transport_refused", r.transport_refused},
+          {"mean_match_ms", r.mean_match_ms},
+          {"max_match_ms", r.max_match_ms},
+          {"last_valid_fraction", r.last_valid_fraction},
+          {"last_status", r.last_status}};
+}
+
+void run_stereo_node(const Context& context, const StereoArgs& a) {
+  adapters_dds::StereoNodeOptions options = stereo_node_options(a);
+  const bool simulated = a.calib == "laparoscope";
+  const camera::StereoRig rig =
+      simulated ? adapters_dds::LaparoscopeRig().stereo_rig() : camera::read_stereo_rig(a.calib);
+  if (simulated) options.undistort = true;  // the rendered frames have the lens distortion
+  const std::string& calib = a.calib;
+  install_stop_handlers();
+  const adapters_dds::Participant participant(a.run.domain);
+  adapters_dds::StereoNode node(participant, rig, options);
+  if (!context.quiet)
+    std::fprintf(stderr,
+                 "node stereo: pairs from %s and %s (%dx%d, %s), disparity on %s, points on %s\n",
+                 options.left_topic.c_str(), options.right_topic.c_str(), rig.left.width(),
+                 rig.left.height(), calib.c_str(), options.disparity_topic.c_str(),
+                 options.points_topic.c_str());
+  const adapters_dds::StereoNodeResult r = node.run([] { return g_stop_signal != 0; });
+  emit(context, stereo_node_json(options, calib, r), [&] {
+    std::printf(
+        "node stereo: %.1f s, %llu/%llu frames received, %llu pairs matched (%llu dropped, %llu "
+        "frames unpaired, %llu refused); %llu disparities and %llu clouds published (%.1f ms per "
+        "pair)\n",
+        r.ran_s, static_cast<unsigned long long>(r.left_received),
+        static_cast<unsigned long long>(r.right_received),
+        static_cast<unsigned long long>(r.pairs_matched),
+        static_cast<unsigned long long>(r.pairs_overwritten),
+        static_cast<unsigned long long>(r.frames_unpaired),
+        static_cast<unsigned long long>(r.frames_wrong_size + r.pairs_encoding_mismatch +
+                                        r.transport_refused),
+        static_cast<unsigned long long>(r.disparities_published),
+        static_cast<unsigned long long>(r.clouds_published), r.mean_match_ms);
+  });
+}
+
+void add_stereo_command(CLI::App& group, Context& context) {
+  auto args = std::make_shared<StereoArgs>();
+  CLI::App* cmd = group.add_subcommand(
+      "stereo",
+      "The stereo node (Sec. 3.3): left and right frames (Image, sensor-data QoS) in, paired by "
+      "header stamp within --max-pair-skew-ms; the disparity out as Image 32FC1 (px, NaN = "
+      "invalid, depth = f·b/d) and the point cloud as PointCloud2 (x, y, z FLOAT32, m, left "
+      "camera frame; organized with NaN, or --dense-cloud). Frames of another size than the "
+      "calibration's, or pairs of two encodings, are refused and counted. Runs until "
+      "SIGINT/SIGTERM (exit 0) or --duration-s; prints what it matched");
+  cmd->add_option("--laparoscope", args->laparoscope, "Camera's namespace (ECM)");
+  cmd->add_option("--left-topic", args->left_topic, "Left frames (default /NS/left/image_raw)");
+  cmd->add_option("--right-topic", args->right_topic, "Right frames (default /NS/right/image_raw)");
+  cmd->add_option("--disparity-topic", args->disparity_topic,
+                  "Disparity out (default /NS/disparity)");
+  cmd->add_option("--points-topic", args->points_topic, "Point cloud out (default /NS/points)");
+  cmd->add_option("--calib", args->calib,
+                  "Stereo calibration YAML of the pair (camera calibrate's format), or "
+                  "'laparoscope': the simulated stereo laparoscope of `node robot --laparoscope "
+                  "--stereo` (its lens distortion removed first)");
+  cmd->add_flag("--undistort", args->undistort,
+                "Remove each image's lens distortion first (a pair that is rectified but for it)");
+  cmd->add_flag("--dense-cloud", args->dense_cloud,
+                "Publish only the valid points (height 1, is_dense true)");
+  cmd->add_option("--max-pair-skew-ms", args->max_pair_skew_ms,
+                  "Largest left-right stamp difference of a pair, ms [0, 1000]");
+  cmd->add_option("--optimizer", args->optimizer, "bp, gc or wta")
+      ->check(CLI::IsMember({"bp", "gc", "wta"}));
+  cmd->add_option("--max-disparity", args->matcher.cost.num_disparities,
+                  "Number of disparity labels 0..D-1");
+  cmd->add_option("--threads", args->matcher.threads, "Matcher threads (0 = all)");
+  add_run_options(*cmd, args->run);
+  add_json_flag(*cmd, context);
+  cmd->callback([args, &context] { run_stereo_node(context, *args); });
+}
+
 }  // namespace
 
 void add_node_commands(CLI::App& app, Context& context) {
@@ -491,11 +643,17 @@ void add_node_commands(CLI::App& app, Context& context) {
   robot->add_option("--camera-rate-hz", args->camera_rate_hz, "Laparoscope frame rate, Hz");
   robot->add_option("--image-topic", args->image_topic,
                     "Topic of the frames (default /LAPAROSCOPE/left/image_raw)");
+  robot->add_flag("--stereo", args->stereo,
+                  "A stereo laparoscope: also the right eye's frames (5 mm to the right, same "
+                  "stamp) on /LAPAROSCOPE/right/image_raw, for `node stereo`");
+  robot->add_option("--right-image-topic", args->right_image_topic,
+                    "Topic of the right eye's frames (implies --stereo)");
   add_run_options(*robot, args->run);
   add_json_flag(*robot, context);
   robot->callback([args, &context] { run_robot(context, *args); });
   add_guide_command(*group, context);
   add_track_command(*group, context);
+  add_stereo_command(*group, context);
 }
 
 }  // namespace onlinesurg::cli

@@ -6,6 +6,7 @@
 #include <dds/ddsi/ddsi_serdata.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -303,6 +304,92 @@ TEST(CdrBytes, OperatingState) {
   expect_wire_format(
       value, cdr, &crtk_msgs_msg_dds__OperatingState__desc, QosProfile::kDefault,
       [](const OperatingState& got, const OperatingState& want) { EXPECT_EQ(got, want); });
+}
+
+TEST(CdrBytes, FloatImage32FC1) {
+  FloatImage value;
+  value.header = {{5, 6}, "ECM"};
+  value.image = (cv::Mat_<float>(2, 2) << 1.5f, -2.25f, std::nanf(""), 1e-3f);
+  Cdr cdr;
+  cdr.header(5, 6, "ECM");  // 4 + 4 + 4 + 4 = 16 bytes
+  cdr.put<std::uint32_t>(2).put<std::uint32_t>(2).str("32FC1").put<std::uint8_t>(0);
+  cdr.put<std::uint32_t>(8).put<std::uint32_t>(16);  // step = 2 floats, 16 data bytes
+  for (int i = 0; i < 4; ++i) {
+    const auto bits =
+        std::bit_cast<std::array<std::uint8_t, 4>>(value.image.at<float>(i / 2, i % 2));
+    for (std::uint8_t b : bits) cdr.put<std::uint8_t>(b);
+  }
+  ASSERT_EQ(cdr.bytes().size(), 4u + 16u + 8u + 10u + 1u + 1u + 8u + 16u);  // pad 1 before step
+  expect_wire_format(value, cdr, &sensor_msgs_msg_dds__Image__desc, QosProfile::kSensorData,
+                     [](const FloatImage& got, const FloatImage& want) {
+                       expect_same_header(got.header, want.header);
+                       ASSERT_EQ(got.image.type(), CV_32FC1);
+                       ASSERT_EQ(got.image.size(), want.image.size());
+                       EXPECT_EQ(std::memcmp(got.image.data, want.image.data, 16), 0);
+                     });
+}
+
+/// PointField by the CDR rules: name string, offset uint32, datatype octet, count uint32.
+void put_field(Cdr& cdr, const std::string& name, std::uint32_t offset, std::uint8_t datatype,
+               std::uint32_t count) {
+  cdr.str(name).put(offset).put(datatype).put(count);
+}
+
+TEST(CdrBytes, PointCloud2Xyz) {
+  // An organized 1 × 2 cloud of the node's layout: one point and one invalid (NaN) point.
+  cv::Mat points(1, 2, CV_32FC3);
+  points.at<cv::Vec3f>(0, 0) = {0.5f, -0.25f, 2.0f};
+  points.at<cv::Vec3f>(0, 1) = cv::Vec3f::all(std::nanf(""));
+  const PointCloud2 value = make_xyz_cloud({{7, 8}, "ECM"}, points);
+  ASSERT_EQ(value.point_step, 12u);
+  ASSERT_FALSE(value.is_dense);
+  Cdr cdr;
+  cdr.header(7, 8, "ECM");
+  cdr.put<std::uint32_t>(1).put<std::uint32_t>(2);  // height, width
+  cdr.put<std::uint32_t>(3);                        // three fields
+  put_field(cdr, "x", 0, 7, 1);  // FLOAT32 = 7; "x\0" is 2 bytes, offset pads to 4
+  put_field(cdr, "y", 4, 7, 1);
+  put_field(cdr, "z", 8, 7, 1);
+  cdr.put<std::uint8_t>(0);                           // is_bigendian
+  cdr.put<std::uint32_t>(12).put<std::uint32_t>(24);  // point_step, row_step
+  cdr.put<std::uint32_t>(24);                         // data count
+  for (int c = 0; c < 2; ++c)
+    for (int k = 0; k < 3; ++k)
+      for (std::uint8_t b :
+           std::bit_cast<std::array<std::uint8_t, 4>>(points.at<cv::Vec3f>(0, c)[k]))
+        cdr.put<std::uint8_t>(b);
+  cdr.put<std::uint8_t>(0);  // is_dense
+  expect_wire_format(value, cdr, &sensor_msgs_msg_dds__PointCloud2__desc, QosProfile::kSensorData,
+                     [](const PointCloud2& got, const PointCloud2& want) {
+                       expect_same_header(got.header, want.header);
+                       EXPECT_EQ(got, want);  // the NaN point compares as bytes
+                     });
+}
+
+TEST(CdrBytes, PointCloud2OtherFieldsAndRowPadding) {
+  // Two rows of one point: a FLOAT64 field, a UINT16 field of count 2, is_dense and big-endian
+  // flags set, 4 bytes of padding per row; the bytes travel as they are.
+  PointCloud2 value;
+  value.header = {{-1, 999999999}, ""};
+  value.height = 2;
+  value.width = 1;
+  value.fields = {{"range", 0, PointFieldType::kFloat64, 1},
+                  {"ring", 8, PointFieldType::kUint16, 2}};
+  value.is_bigendian = true;
+  value.point_step = 12;
+  value.row_step = 16;
+  for (int i = 0; i < 32; ++i) value.data.push_back(static_cast<std::uint8_t>(3 * i));
+  value.is_dense = true;
+  Cdr cdr;
+  cdr.header(-1, 999999999, "");
+  cdr.put<std::uint32_t>(2).put<std::uint32_t>(1).put<std::uint32_t>(2);
+  put_field(cdr, "range", 0, 8, 1);
+  put_field(cdr, "ring", 8, 4, 2);
+  cdr.put<std::uint8_t>(1).put<std::uint32_t>(12).put<std::uint32_t>(16).put<std::uint32_t>(32);
+  for (std::uint8_t b : value.data) cdr.put<std::uint8_t>(b);
+  cdr.put<std::uint8_t>(1);
+  expect_wire_format(value, cdr, &sensor_msgs_msg_dds__PointCloud2__desc, QosProfile::kSensorData,
+                     [](const PointCloud2& got, const PointCloud2& want) { EXPECT_EQ(got, want); });
 }
 
 }  // namespace

@@ -27,12 +27,14 @@ if(TARGET onlinesurg_cli)
   add_dependencies(${target} onlinesurg_cli)
 endif()
 # The multi-process tests (node_guide_test.cpp: robot server and guidance node; node_track_test.cpp:
-# robot server with its laparoscope, tracking node and guidance node on the tracked tool pose),
+# robot server with its laparoscope, tracking node and guidance node on the tracked tool pose;
+# node_stereo_test.cpp: robot server with its stereo laparoscope and the stereo node),
 # 10 s each (ONLINESURG_NODE_TEST_SECONDS; the copies gtest_discover_tests finds skip, so the 10 s
 # run once). `ctest -L multi_process` finds them. Run alone (RUN_SERIAL): their timing bounds
 # (1 kHz, gaps under 50 ms) are about the nodes, not about a machine busy with other tests.
 if(TARGET onlinesurg_cli)
-  foreach(entry IN ITEMS "multi_process;NodeGuideTest;180" "three_process;NodeTrackTest;240")
+  foreach(entry IN ITEMS "multi_process;NodeGuideTest;180" "three_process;NodeTrackTest;240"
+                         "stereo_process;NodeStereoTest;300")
     list(GET entry 0 name)
     list(GET entry 1 suite)
     list(GET entry 2 timeout)

@@ -24,13 +24,14 @@ add_dependencies(onlinesurg_adapters_dds_idl_objects onlinesurg_adapters_dds_idl
 
 onlinesurg_add_component(NAME adapters_dds
   SOURCES messages.cpp transport.cpp arm_proxy.cpp units.cpp device_server.cpp dds_arm.cpp haptic.cpp
-          guidance.cpp laparoscope.cpp tracking.cpp
+          guidance.cpp laparoscope.cpp tracking.cpp stereo_node.cpp
           $<TARGET_OBJECTS:onlinesurg_adapters_dds_idl_objects>
   # adapters: DeviceServer serves and DdsArm implements adapters::ArmInterface (the top
   # CMakeLists.txt adds src/adapters before this folder).
   # control: the guidance node runs control::HapticGuide. sim, tracking: the robot server renders
-  # the laparoscope (sim::LaparoscopeSequence), the tracking node runs tracking::InstrumentTracker.
-  DEPS adapters control sim tracking core
+  # the laparoscope (sim::LaparoscopeSequence), the tracking node runs tracking::InstrumentTracker,
+  # the stereo node stereo::compute_disparity.
+  DEPS adapters control sim tracking stereo camera core
   LIBS Eigen3::Eigen opencv_core
   PRIVATE_LIBS CycloneDDS::ddsc)
 # The generated headers (crtk_msgs.h, ...) are private to src/adapters/dds and to the tests.

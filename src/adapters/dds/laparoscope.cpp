@@ -25,6 +25,10 @@ Eigen::Isometry3d along_z(double mm) {
   return make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, mm));
 }
 
+Eigen::Isometry3d along_x(double mm) {
+  return make_transform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(mm, 0.0, 0.0));
+}
+
 const LaparoscopeRigOptions& checked(const LaparoscopeRigOptions& o) {
   check_options(o, "LaparoscopeRigOptions");
   return o;
@@ -78,6 +82,8 @@ bool LaparoscopeRigOptions::is_valid(std::string* why) const {
     return invalid(why, "prediction_rotation_error_deg must be in [0, 90)");
   if (!(prediction_translation_error_mm >= 0.0 && prediction_translation_error_mm < 1000.0))
     return invalid(why, "prediction_translation_error_mm must be in [0, 1000)");
+  if (!(stereo_baseline_mm > 0.0 && stereo_baseline_mm <= 50.0))
+    return invalid(why, "stereo_baseline_mm must be in (0, 50]");
   return true;
 }
 
@@ -105,14 +111,33 @@ tracking::JointReadings LaparoscopeRig::readings(const Eigen::VectorXd& arm_q,
 
 sim::LaparoscopeFrame LaparoscopeRig::render(const Eigen::VectorXd& arm_q,
                                              const Eigen::VectorXd& camera_q, double time_s) const {
+  return render_eye(arm_q, camera_q, time_s, Eigen::Isometry3d::Identity());
+}
+
+sim::LaparoscopeFrame LaparoscopeRig::render_right(const Eigen::VectorXd& arm_q,
+                                                   const Eigen::VectorXd& camera_q,
+                                                   double time_s) const {
+  return render_eye(arm_q, camera_q, time_s, along_x(options_.stereo_baseline_mm));
+}
+
+camera::StereoRig LaparoscopeRig::stereo_rig() const {
+  camera::StereoRig rig{lens(), lens()};
+  rig.T_right_left = along_x(options_.stereo_baseline_mm).inverse();
+  return rig;
+}
+
+sim::LaparoscopeFrame LaparoscopeRig::render_eye(const Eigen::VectorXd& arm_q,
+                                                 const Eigen::VectorXd& camera_q, double time_s,
+                                                 const Eigen::Isometry3d& T_C_eye) const {
   const tracking::JointReadings q = readings(arm_q, camera_q, time_s);
   const std::optional<tracking::InstrumentPose> pose = true_robot_.instrument_in_camera(q);
   check_argument(pose.has_value(), "LaparoscopeRig::render: the joints must be finite");
   // (3.3) gives the mount in the camera; the renderer takes it in W (the camera at home).
   sim::LaparoscopeView view;
   view.time_s = time_s;
-  view.T_W_C = T_W_CB_ * true_robot_.camera_pose(q);
-  view.posture.T_C_M = view.T_W_C * pose->T_C_M;
+  const Eigen::Isometry3d T_W_C = T_W_CB_ * true_robot_.camera_pose(q);
+  view.T_W_C = T_W_C * T_C_eye;
+  view.posture.T_C_M = T_W_C * pose->T_C_M;
   view.posture.roll_rad = q.instrument(6);
   view.posture.pitch_rad = q.instrument(7);
   view.posture.jaw1_rad = q.instrument(8);
@@ -128,6 +153,15 @@ bool LaparoscopeServerOptions::is_valid(std::string* why) const {
   } catch (const InvalidArgument& e) {
     return invalid(why, std::string("image_topic: ") + e.what());
   }
+  if (!right_image_topic.empty()) {
+    try {
+      (void)dds_topic_name(right_image_topic);
+    } catch (const InvalidArgument& e) {
+      return invalid(why, std::string("right_image_topic: ") + e.what());
+    }
+    if (right_image_topic == image_topic)
+      return invalid(why, "right_image_topic must differ from image_topic");
+  }
   if (!(rate_hz > 0.0 && rate_hz <= 100.0)) return invalid(why, "rate_hz must be in (0, 100]");
   return true;
 }
@@ -136,9 +170,9 @@ struct LaparoscopeServer::Impl {
   std::shared_ptr<const LaparoscopeRig> rig;
   std::shared_ptr<adapters::ArmInterface> instrument, camera;
   LaparoscopeServerOptions options;
-  std::unique_ptr<Publisher<Image>> publisher;
-  Image message;
-  std::atomic<std::uint64_t> published{0}, skipped{0};
+  std::unique_ptr<Publisher<Image>> publisher, right_publisher;
+  Image message, right_message;
+  std::atomic<std::uint64_t> published{0}, right_published{0}, skipped{0};
   std::atomic<double> render_seconds{0.0};
   std::jthread thread;  // last: stopped and joined first
 
@@ -158,6 +192,13 @@ struct LaparoscopeServer::Impl {
     message.header.stamp = ros_time(q_arm.stamp, ClockPair::now());
     message.image = frame.image;
     if (publisher->publish(message)) ++published;
+    if (!right_publisher) return;
+    const sim::LaparoscopeFrame right =
+        rig->render_right(q_arm.value.position, q_camera.value.position, t);
+    render_seconds.store(render_seconds.load() + right.seconds);
+    right_message.header.stamp = message.header.stamp;  // one instant: a synchronised pair
+    right_message.image = right.image;
+    if (right_publisher->publish(right_message)) ++right_published;
   }
 
   void run(const std::stop_token& stop) {
@@ -198,6 +239,11 @@ LaparoscopeServer::LaparoscopeServer(const Participant& participant,
   s.message.header.frame_id = options.frame_id;
   s.message.encoding = PixelEncoding::kBgr8;
   s.publisher = std::make_unique<Publisher<Image>>(participant, options.image_topic);
+  if (!options.right_image_topic.empty()) {
+    s.right_message.header.frame_id = options.frame_id + "_right";
+    s.right_message.encoding = PixelEncoding::kBgr8;
+    s.right_publisher = std::make_unique<Publisher<Image>>(participant, options.right_image_topic);
+  }
   s.thread = std::jthread([&s](const std::stop_token& stop) { s.run(stop); });
 }
 
@@ -211,7 +257,8 @@ void LaparoscopeServer::stop() {
 }
 
 LaparoscopeServerStats LaparoscopeServer::stats() const {
-  return {impl_->published.load(), impl_->skipped.load(), impl_->render_seconds.load()};
+  return {impl_->published.load(), impl_->right_published.load(), impl_->skipped.load(),
+          impl_->render_seconds.load()};
 }
 
 }  // namespace onlinesurg::adapters_dds

@@ -1,5 +1,6 @@
 #include "onlinesurg/adapters/dds/messages.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -54,9 +55,90 @@ bool ReceiveLimits::is_valid(std::string* why) const {
   if (max_image_bytes < 1) return fail("max_image_bytes must be >= 1");
   if (max_string_bytes < 1) return fail("max_string_bytes must be >= 1");
   if (max_joints < 1) return fail("max_joints must be >= 1");
+  if (max_point_fields < 1) return fail("max_point_fields must be >= 1");
   if (!(quaternion_norm_tolerance >= 0.0 && quaternion_norm_tolerance < 0.5))
     return fail("quaternion_norm_tolerance must be in [0, 0.5)");
   return true;
+}
+
+std::size_t size_of(PointFieldType type) {
+  switch (type) {
+    case PointFieldType::kInt8:
+    case PointFieldType::kUint8:
+      return 1;
+    case PointFieldType::kInt16:
+    case PointFieldType::kUint16:
+      return 2;
+    case PointFieldType::kInt32:
+    case PointFieldType::kUint32:
+    case PointFieldType::kFloat32:
+      return 4;
+    case PointFieldType::kFloat64:
+      return 8;
+  }
+  throw InvalidArgument("PointFieldType out of range: " + std::to_string(static_cast<int>(type)));
+}
+
+namespace {
+constexpr std::uint32_t kXyzStep = 3 * sizeof(float);
+}  // namespace
+
+PointCloud2 make_xyz_cloud(const Header& header, const cv::Mat& points, bool organized) {
+  check_argument(!points.empty() && points.type() == CV_32FC3,
+                 "make_xyz_cloud: points must be a non-empty CV_32FC3, got type ", points.type());
+  PointCloud2 cloud;
+  cloud.header = header;
+  cloud.fields = {{"x", 0, PointFieldType::kFloat32, 1},
+                  {"y", 4, PointFieldType::kFloat32, 1},
+                  {"z", 8, PointFieldType::kFloat32, 1}};
+  cloud.point_step = kXyzStep;
+  cloud.is_bigendian = false;  // the bytes are the host's: the hand encoder's static_assert
+  cloud.data.reserve(points.total() * kXyzStep);
+  std::size_t kept = 0;
+  for (int r = 0; r < points.rows; ++r) {
+    const auto* row = points.ptr<cv::Vec3f>(r);
+    for (int c = 0; c < points.cols; ++c) {
+      const cv::Vec3f& p = row[c];
+      if (!organized && !(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])))
+        continue;
+      const auto* bytes = reinterpret_cast<const std::uint8_t*>(&p);
+      cloud.data.insert(cloud.data.end(), bytes, bytes + kXyzStep);
+      ++kept;
+    }
+  }
+  cloud.height = organized ? static_cast<std::uint32_t>(points.rows) : 1u;
+  cloud.width =
+      organized ? static_cast<std::uint32_t>(points.cols) : static_cast<std::uint32_t>(kept);
+  cloud.row_step = cloud.width * kXyzStep;
+  cloud.is_dense = !organized;
+  return cloud;
+}
+
+std::optional<cv::Mat> xyz_points(const PointCloud2& cloud) {
+  if (cloud.is_bigendian) return std::nullopt;
+  std::array<std::uint32_t, 3> offset{};
+  for (std::size_t k = 0; k < 3; ++k) {
+    const char* name = k == 0 ? "x" : k == 1 ? "y" : "z";
+    const auto it = std::find_if(cloud.fields.begin(), cloud.fields.end(),
+                                 [&](const PointField& f) { return f.name == name; });
+    if (it == cloud.fields.end() || it->datatype != PointFieldType::kFloat32 || it->count != 1 ||
+        std::uint64_t{it->offset} + sizeof(float) > cloud.point_step)
+      return std::nullopt;
+    offset[k] = it->offset;
+  }
+  if (std::uint64_t{cloud.row_step} * cloud.height != cloud.data.size() ||
+      std::uint64_t{cloud.width} * cloud.point_step > cloud.row_step)
+    return std::nullopt;
+  cv::Mat out(static_cast<int>(cloud.height), static_cast<int>(cloud.width), CV_32FC3);
+  for (std::uint32_t r = 0; r < cloud.height; ++r)
+    for (std::uint32_t c = 0; c < cloud.width; ++c) {
+      const std::uint8_t* point =
+          cloud.data.data() + std::size_t{r} * cloud.row_step + std::size_t{c} * cloud.point_step;
+      cv::Vec3f& p = out.at<cv::Vec3f>(static_cast<int>(r), static_cast<int>(c));
+      for (std::size_t k = 0; k < 3; ++k)
+        std::memcpy(&p[static_cast<int>(k)], point + offset[k], 4);
+    }
+  return out;
 }
 
 namespace detail {
@@ -104,6 +186,8 @@ std::optional<Refusal> joint_vector_from_wire(const dds_sequence_double& in, std
 }
 
 }  // namespace
+
+constexpr const char* kFloatEncoding = "32FC1";
 
 void header_to_wire(const Header& header, std_msgs_msg_dds__Header_& out) {
   out.stamp.sec = header.stamp.sec;
@@ -229,6 +313,100 @@ std::optional<Refusal> Wire<Image>::from_wire(const C& in, const ReceiveLimits& 
                      CV_8UC(static_cast<int>(channels)), in.data._buffer, in.step);
   out.image = view.clone();  // the sample's buffer is Cyclone's; the value owns its pixels
   out.encoding = *encoding;
+  return std::nullopt;
+}
+
+void Wire<FloatImage>::to_wire(const FloatImage& message, Out& out) {
+  const cv::Mat& m = message.image;
+  check_argument(m.type() == CV_32FC1, "FloatImage: needs CV_32FC1, got type ", m.type());
+  header_to_wire(message.header, out.c.header);
+  out.continuous = m.isContinuous() ? m : m.clone();
+  const auto bytes = static_cast<std::uint32_t>(out.continuous.total() * out.continuous.elemSize());
+  out.c.height = static_cast<std::uint32_t>(m.rows);
+  out.c.width = static_cast<std::uint32_t>(m.cols);
+  out.c.encoding = const_cast<char*>(kFloatEncoding);
+  out.c.is_bigendian = 0;  // host order; little endian on every platform the tests run on
+  out.c.step = static_cast<std::uint32_t>(m.cols * sizeof(float));
+  out.c.data = dds_sequence_octet{bytes, bytes, out.continuous.data, false};
+}
+
+std::optional<Refusal> Wire<FloatImage>::from_wire(const C& in, const ReceiveLimits& limits,
+                                                   FloatImage& out) {
+  if (auto refusal = header_from_wire(in.header, limits, out.header)) return refusal;
+  if (!string_within(in.encoding, limits)) return Refusal::kTooLarge;
+  if (in.encoding == nullptr || std::strcmp(in.encoding, kFloatEncoding) != 0 ||
+      in.is_bigendian != 0)
+    return Refusal::kUnsupportedEncoding;
+  if (in.data._length > limits.max_image_bytes) return Refusal::kTooLarge;
+  const std::uint64_t row_bytes = std::uint64_t{in.width} * sizeof(float);
+  if (in.width == 0 || in.height == 0 || in.step < row_bytes || in.step % sizeof(float) != 0 ||
+      std::uint64_t{in.step} * in.height != in.data._length ||
+      in.width > static_cast<std::uint32_t>(std::numeric_limits<int>::max()) ||
+      in.height > static_cast<std::uint32_t>(std::numeric_limits<int>::max()))
+    return Refusal::kImageSizeMismatch;
+  const cv::Mat view(static_cast<int>(in.height), static_cast<int>(in.width), CV_32FC1,
+                     in.data._buffer, in.step);
+  out.image = view.clone();
+  return std::nullopt;
+}
+
+void Wire<PointCloud2>::to_wire(const PointCloud2& message, Out& out) {
+  check_argument(message.fields.size() <= std::numeric_limits<std::uint32_t>::max() &&
+                     message.data.size() <= std::numeric_limits<std::uint32_t>::max(),
+                 "PointCloud2: fields or data longer than 2^32");
+  header_to_wire(message.header, out.c.header);
+  out.fields.clear();
+  for (const PointField& f : message.fields)
+    out.fields.push_back({const_cast<char*>(f.name.c_str()), f.offset,
+                          static_cast<std::uint8_t>(f.datatype), f.count});
+  const auto n = static_cast<std::uint32_t>(out.fields.size());
+  out.c.height = message.height;
+  out.c.width = message.width;
+  out.c.fields = {n, n, out.fields.data(), false};
+  out.c.is_bigendian = message.is_bigendian;
+  out.c.point_step = message.point_step;
+  out.c.row_step = message.row_step;
+  const auto bytes = static_cast<std::uint32_t>(message.data.size());
+  out.c.data = {bytes, bytes, const_cast<std::uint8_t*>(message.data.data()), false};
+  out.c.is_dense = message.is_dense;
+}
+
+namespace {
+
+/// The fields of a received cloud, or the refusal (names, datatypes, each inside point_step).
+std::optional<Refusal> fields_from_wire(const sensor_msgs_msg_dds__PointCloud2_& in,
+                                        const ReceiveLimits& limits, std::vector<PointField>& out) {
+  if (in.fields._length > limits.max_point_fields) return Refusal::kTooLarge;
+  out.resize(in.fields._length);
+  for (std::uint32_t i = 0; i < in.fields._length; ++i) {
+    const sensor_msgs_msg_dds__PointField_& f = in.fields._buffer[i];
+    if (!string_within(f.name, limits)) return Refusal::kTooLarge;
+    if (f.datatype < 1 || f.datatype > 8) return Refusal::kUnsupportedEncoding;
+    const auto type = static_cast<PointFieldType>(f.datatype);
+    if (std::uint64_t{f.offset} + std::uint64_t{f.count} * size_of(type) > in.point_step)
+      return Refusal::kImageSizeMismatch;
+    out[i] = {f.name != nullptr ? f.name : "", f.offset, type, f.count};
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<Refusal> Wire<PointCloud2>::from_wire(const C& in, const ReceiveLimits& limits,
+                                                    PointCloud2& out) {
+  if (auto refusal = header_from_wire(in.header, limits, out.header)) return refusal;
+  if (in.data._length > limits.max_image_bytes) return Refusal::kTooLarge;
+  if (std::uint64_t{in.row_step} * in.height != in.data._length ||
+      std::uint64_t{in.width} * in.point_step > in.row_step)
+    return Refusal::kImageSizeMismatch;
+  if (auto refusal = fields_from_wire(in, limits, out.fields)) return refusal;
+  out.height = in.height;
+  out.width = in.width;
+  out.is_bigendian = in.is_bigendian;
+  out.point_step = in.point_step;
+  out.row_step = in.row_step;
+  out.data.assign(in.data._buffer, in.data._buffer + in.data._length);
+  out.is_dense = in.is_dense;
   return std::nullopt;
 }
 

@@ -58,7 +58,9 @@ std::unique_ptr<dds_qos_t, void (*)(dds_qos_t*)> make_qos(QosProfile profile) {
 template <typename Message>
 QosProfile profile_of(const EndpointOptions& options) {
   if (options.qos) return *options.qos;
-  return std::is_same_v<Message, Image> ? QosProfile::kSensorData : QosProfile::kDefault;
+  constexpr bool kSensor = std::is_same_v<Message, Image> || std::is_same_v<Message, FloatImage> ||
+                           std::is_same_v<Message, PointCloud2>;
+  return kSensor ? QosProfile::kSensorData : QosProfile::kDefault;
 }
 
 void check_options(const EndpointOptions& options) {
@@ -265,6 +267,8 @@ ONLINESURG_DDS_INSTANTIATE(WrenchStamped)
 ONLINESURG_DDS_INSTANTIATE(JointState)
 ONLINESURG_DDS_INSTANTIATE(Image)
 ONLINESURG_DDS_INSTANTIATE(OperatingState)
+ONLINESURG_DDS_INSTANTIATE(FloatImage)
+ONLINESURG_DDS_INSTANTIATE(PointCloud2)
 #undef ONLINESURG_DDS_INSTANTIATE
 
 }  // namespace onlinesurg::adapters_dds

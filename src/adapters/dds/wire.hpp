@@ -96,6 +96,35 @@ struct Wire<Image> {
 };
 
 template <>
+struct Wire<FloatImage> {
+  using C = sensor_msgs_msg_dds__Image_;
+  static constexpr const dds_topic_descriptor_t* descriptor = &sensor_msgs_msg_dds__Image__desc;
+  static constexpr const char* type_name = "sensor_msgs::msg::dds_::Image_";
+  struct Out {
+    C c{};
+    cv::Mat continuous;
+  };
+  static void to_wire(const FloatImage& message, Out& out);
+  static std::optional<Refusal> from_wire(const C& in, const ReceiveLimits& limits,
+                                          FloatImage& out);
+};
+
+template <>
+struct Wire<PointCloud2> {
+  using C = sensor_msgs_msg_dds__PointCloud2_;
+  static constexpr const dds_topic_descriptor_t* descriptor =
+      &sensor_msgs_msg_dds__PointCloud2__desc;
+  static constexpr const char* type_name = "sensor_msgs::msg::dds_::PointCloud2_";
+  struct Out {
+    C c{};
+    std::vector<sensor_msgs_msg_dds__PointField_> fields;  ///< views of the value's field names
+  };
+  static void to_wire(const PointCloud2& message, Out& out);
+  static std::optional<Refusal> from_wire(const C& in, const ReceiveLimits& limits,
+                                          PointCloud2& out);
+};
+
+template <>
 struct Wire<OperatingState> {
   using C = crtk_msgs_msg_dds__OperatingState_;
   static constexpr const dds_topic_descriptor_t* descriptor =

@@ -27,6 +27,7 @@
 
 #include "onlinesurg/adapters/dds/transport.hpp"
 #include "onlinesurg/adapters/interfaces.hpp"
+#include "onlinesurg/camera/stereo_rig.hpp"
 #include "onlinesurg/sim/laparoscope_sequence.hpp"
 #include "onlinesurg/tracking/kinematics.hpp"
 
@@ -60,6 +61,10 @@ struct LaparoscopeRigOptions {
   /// < 1000 mm
   double prediction_rotation_error_deg = 0.0;
   double prediction_translation_error_mm = 0.0;
+  /// default 5 mm (a 12 mm stereo endoscope's); the right eye's optical centre on the left
+  /// camera's x axis, same orientation and lens (a rectified pair but for the lens distortion),
+  /// mm, (0, 50]
+  double stereo_baseline_mm = 5.0;
 
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
@@ -90,6 +95,14 @@ class LaparoscopeRig {
   /// Throws InvalidArgument for non-finite joints or a negative time.
   [[nodiscard]] sim::LaparoscopeFrame render(const Eigen::VectorXd& arm_q,
                                              const Eigen::VectorXd& camera_q, double time_s) const;
+  /// The right eye's view at these joints (stereo_baseline_mm to the right of the left eye that
+  /// render() draws; the same sensor noise). The truth is in the right camera's frame.
+  [[nodiscard]] sim::LaparoscopeFrame render_right(const Eigen::VectorXd& arm_q,
+                                                   const Eigen::VectorXd& camera_q,
+                                                   double time_s) const;
+  /// The stereo laparoscope: both eyes with lens(), T_right_left a shift of −baseline along x
+  /// (mm). Rectified once each image's lens distortion is removed.
+  [[nodiscard]] camera::StereoRig stereo_rig() const;
 
  private:
   LaparoscopeRigOptions options_;
@@ -97,6 +110,11 @@ class LaparoscopeRig {
   tracking::HybridKinematics true_robot_;
   tracking::HybridKinematics robot_;
   Eigen::Isometry3d T_W_CB_ = Eigen::Isometry3d::Identity();  ///< W = camera at home
+
+  /// The view of the eye at `T_C_eye` from the left camera C.
+  [[nodiscard]] sim::LaparoscopeFrame render_eye(const Eigen::VectorXd& arm_q,
+                                                 const Eigen::VectorXd& camera_q, double time_s,
+                                                 const Eigen::Isometry3d& T_C_eye) const;
 };
 
 struct LaparoscopeServerOptions {
@@ -107,14 +125,19 @@ struct LaparoscopeServerOptions {
   /// period delays the next one (no burst to catch up)
   double rate_hz = 10.0;
   std::string frame_id = "ECM";  ///< default "ECM"; header.frame_id of the frames
+  /// default empty: no right eye; else the ROS 2 topic of the right eye's frames (rendered after
+  /// the left one, same stamp, header.frame_id `frame_id` + "_right"), e.g.
+  /// "/ECM/right/image_raw"
+  std::string right_image_topic;
   [[nodiscard]] bool is_valid(std::string* why) const;
 };
 
 /// What the server did (snapshots of atomic counters).
 struct LaparoscopeServerStats {
-  std::uint64_t published = 0;  ///< frames rendered and published
-  std::uint64_t skipped = 0;    ///< ticks with a reading not kOk or not six finite joints
-  double render_seconds = 0.0;  ///< wall time spent rendering, s
+  std::uint64_t published = 0;        ///< frames rendered and published (left eye)
+  std::uint64_t right_published = 0;  ///< right eye's frames published
+  std::uint64_t skipped = 0;          ///< ticks with a reading not kOk or not six finite joints
+  double render_seconds = 0.0;        ///< wall time spent rendering, s
 };
 
 /// Renders the laparoscope's view from the two arms' measured_js at a rate and publishes it,

@@ -69,8 +69,9 @@ struct SubscriberStats {
 
 /// Options of a publisher or subscriber.
 struct EndpointOptions {
-  /// QoS; default (nullopt) the message's ROS 2 convention: kSensorData for Image (a best-effort
-  /// reader also matches a reliable camera driver), kDefault for every other message.
+  /// QoS; default (nullopt) the message's ROS 2 convention: kSensorData for Image, FloatImage and
+  /// PointCloud2 (a best-effort reader also matches a reliable camera driver), kDefault for every
+  /// other message.
   std::optional<QosProfile> qos;
   /// Checks on received samples (subscribers only); defaults in ReceiveLimits.
   ReceiveLimits limits;
