@@ -102,6 +102,10 @@ struct Received {
     const std::scoped_lock lock(mutex);
     return disparities.size();
   }
+  std::size_t cloud_count() {
+    const std::scoped_lock lock(mutex);
+    return clouds.size();
+  }
 };
 
 TEST(NodeStereoTest, RobotStereoLaparoscopeAndStereoNodeAsTwoProcesses) {
@@ -110,14 +114,24 @@ TEST(NodeStereoTest, RobotStereoLaparoscopeAndStereoNodeAsTwoProcesses) {
   const std::string ns = "onlinesurg_stereo_" + std::to_string(::getpid());
   const std::string ecm = ns + "/ECM";
   Received got;
-  Subscriber<FloatImage> disparity(participant, "/" + ecm + "/disparity", [&](const FloatImage& m) {
-    const std::scoped_lock lock(got.mutex);
-    got.disparities.push_back(m);
-  });
-  Subscriber<PointCloud2> points(participant, "/" + ecm + "/points", [&](const PointCloud2& m) {
-    const std::scoped_lock lock(got.mutex);
-    got.clouds.push_back(m);
-  });
+  // Reliable readers (the node writes reliably): the 5 MB cloud crosses UDP in fragments, and a
+  // best-effort reader loses the sample with any one of them.
+  EndpointOptions reliable;
+  reliable.qos = QosProfile::kDefault;
+  Subscriber<FloatImage> disparity(
+      participant, "/" + ecm + "/disparity",
+      [&](const FloatImage& m) {
+        const std::scoped_lock lock(got.mutex);
+        got.disparities.push_back(m);
+      },
+      reliable);
+  Subscriber<PointCloud2> points(
+      participant, "/" + ecm + "/points",
+      [&](const PointCloud2& m) {
+        const std::scoped_lock lock(got.mutex);
+        got.clouds.push_back(m);
+      },
+      reliable);
   const std::filesystem::path dir = onlinesurg::testing::make_temp_dir();
   const std::string robot_out = (dir / "robot.json").string();
   const std::string stereo_out = (dir / "stereo.json").string();
@@ -133,8 +147,9 @@ TEST(NodeStereoTest, RobotStereoLaparoscopeAndStereoNodeAsTwoProcesses) {
                 "--duration-s", "600", "--json"},
                stereo_out);
   ASSERT_GT(stereo.pid(), 0);
-  ASSERT_TRUE(wait_until([&] { return got.disparity_count() >= 2; }, 180s))
-      << "fewer than two disparities arrived";
+  ASSERT_TRUE(
+      wait_until([&] { return got.disparity_count() >= 2 && got.cloud_count() >= 2; }, 180s))
+      << "fewer than two disparities and clouds arrived";
   stereo.signal(SIGTERM);
   ASSERT_EQ(stereo.exit_code(60s), 0) << "stereo did not exit cleanly";
   robot.signal(SIGTERM);
@@ -156,7 +171,10 @@ TEST(NodeStereoTest, RobotStereoLaparoscopeAndStereoNodeAsTwoProcesses) {
   // Left and right of one render share a stamp: every frame pairs but at the run's edges.
   EXPECT_LE(s["frames_unpaired"].get<std::uint64_t>(), 2u);
   const std::scoped_lock lock(got.mutex);
-  ASSERT_GE(got.clouds.size(), 1u);
+  ASSERT_GE(got.clouds.size(), 2u);
+  // Every pair the node matched arrived whole, as the node published it.
+  EXPECT_EQ(s["clouds_published"].get<std::uint64_t>(), got.clouds.size());
+  EXPECT_EQ(s["disparities_published"].get<std::uint64_t>(), got.disparities.size());
   const FloatImage& d = got.disparities.front();
   EXPECT_EQ(d.image.size(), cv::Size(720, 576));
   const auto xyz = xyz_points(got.clouds.front());

@@ -66,6 +66,7 @@ TEST(StereoNodeOptions, Checked) {
   EXPECT_EQ(o.disparity_topic, "/ECM/disparity");
   EXPECT_EQ(o.points_topic, "/ECM/points");
   EXPECT_EQ(o.max_pair_skew, 5ms);
+  EXPECT_EQ(o.output_qos, QosProfile::kDefault);  // reliable: every reader matches
   o.points_topic = "ECM/points";
   EXPECT_FALSE(o.is_valid(&why));
   EXPECT_NE(why.find("points_topic"), std::string::npos);
@@ -145,6 +146,19 @@ TEST(PointCloud2Values, XyzCloudOrganizedDenseAndBack) {
   other.fields[2].name = "depth";
   EXPECT_FALSE(xyz_points(other).has_value());
   EXPECT_THROW((void)make_xyz_cloud({}, cv::Mat(2, 2, CV_32FC1)), InvalidArgument);
+}
+
+TEST(PointCloud2Values, RosTypeNames) {
+  // ROS 2's name mangling (rosidl_generator_dds_idl): what rmw_cyclonedds matches on.
+  EXPECT_EQ(dds_type_name<PointCloud2>(), "sensor_msgs::msg::dds_::PointCloud2_");
+  EXPECT_EQ(dds_type_name<FloatImage>(), "sensor_msgs::msg::dds_::Image_");
+  EXPECT_STREQ(sensor_msgs_msg_dds__PointCloud2__desc.m_typename,
+               "sensor_msgs::msg::dds_::PointCloud2_");
+  EXPECT_EQ(size_of(PointFieldType::kFloat32), 4u);
+  EXPECT_EQ(size_of(PointFieldType::kFloat64), 8u);
+  EXPECT_EQ(size_of(PointFieldType::kUint16), 2u);
+  EXPECT_EQ(size_of(PointFieldType::kInt8), 1u);
+  EXPECT_EQ(static_cast<int>(PointFieldType::kFloat32), 7);  // sensor_msgs/PointField FLOAT32
 }
 
 class PointCloudTransport : public ::testing::Test {

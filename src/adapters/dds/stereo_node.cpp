@@ -193,8 +193,12 @@ StereoNode::StereoNode(const Participant& participant, const camera::StereoRig& 
   stereo::check_cost_volume_budget(rig.left.width(), rig.left.height(), options.matcher);
   impl_ = std::make_unique<Impl>(rig, options);
   Impl& s = *impl_;
-  s.disparity_pub = std::make_unique<Publisher<FloatImage>>(participant, options.disparity_topic);
-  s.points_pub = std::make_unique<Publisher<PointCloud2>>(participant, options.points_topic);
+  EndpointOptions output;
+  output.qos = options.output_qos;
+  s.disparity_pub =
+      std::make_unique<Publisher<FloatImage>>(participant, options.disparity_topic, output);
+  s.points_pub =
+      std::make_unique<Publisher<PointCloud2>>(participant, options.points_topic, output);
   EndpointOptions input;
   input.limits = options.limits;
   s.left_sub = std::make_unique<Subscriber<Image>>(

@@ -28,6 +28,7 @@
 ///   Organized by default (height × width of the left image, NaN for the invalid pixels,
 ///   is_dense false, as stereo_image_proc's point_cloud2 publishes); `dense_cloud`: the valid
 ///   points only, height 1, is_dense true.
+/// Both go out with `output_qos` (reliable by default: every reader matches).
 ///
 /// Thread safety: run() blocks the calling thread (matching runs there); Cyclone's listener
 /// threads only check and pair the frames. One run at a time per node. Each pair allocates (the
@@ -62,6 +63,11 @@ struct StereoNodeOptions {
   bool undistort = false;
   /// default false: organized cloud with NaN for invalid points; true: valid points only
   bool dense_cloud = false;
+  /// default kDefault (reliable, keep last 10): a reliable writer matches every reader, a
+  /// best-effort one too, and a reliable reader gets a multi-megabyte cloud whole although UDP
+  /// drops fragments of it (a PAL cloud is 5 MB; one lost fragment loses a best-effort sample).
+  /// A slow reliable reader can then hold a publish up to 100 ms. kSensorData: never waits.
+  QosProfile output_qos = QosProfile::kDefault;
   /// default: the matcher's defaults (64 disparities, census + BP, refinement) on one thread (the
   /// node shares its machine with the other modules); num_disparities < the rig's width
   stereo::StereoOptions matcher = [] {
