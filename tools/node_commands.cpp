@@ -191,12 +191,18 @@ nlohmann::json laparoscope_json(const RobotArgs& a, const LaparoscopeNode& node)
           {"commands_refused", s.refused}};
 }
 
-void run_robot(const Context& context, const RobotArgs& a) {
+void check_robot_args(const RobotArgs& a) {
   check_argument(a.rate_hz > 0.0, "--rate-hz must be > 0, got ", a.rate_hz);
   check_argument(a.haptic_rate_hz > 0.0, "--haptic-rate-hz must be > 0, got ", a.haptic_rate_hz);
   check_run_args(a.run);
   check_argument(a.camera_rate_hz > 0.0 && a.camera_rate_hz <= 100.0,
                  "--camera-rate-hz must be in (0, 100], got ", a.camera_rate_hz);
+  check_argument(!a.laparoscope.empty() || right_image_topic(a).empty(),
+                 "--stereo and --right-image-topic need --laparoscope");
+}
+
+void run_robot(const Context& context, const RobotArgs& a) {
+  check_robot_args(a);
   std::shared_ptr<const adapters_dds::LaparoscopeRig> rig;
   if (!a.laparoscope.empty()) rig = std::make_shared<const adapters_dds::LaparoscopeRig>();
   auto arm = robot_arm(a, rig.get());

@@ -91,6 +91,8 @@ TEST(NodeStereoCli, NamesItsTopicsAndBadOptionsExitTwo) {
         {"--calib", (dir / "missing.yaml").string()}}) {
     EXPECT_EQ(run_node("stereo", bad), 2) << bad[0] << " " << bad[1];
   }
+  // The right eye belongs to a laparoscope.
+  EXPECT_EQ(run_node("robot", {"--stereo", "--duration-s", "0.1"}), 2);
 }
 
 /// What arrives on the stereo node's outputs.
