@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -81,6 +82,7 @@ std::size_t size_of(PointFieldType type) {
 
 namespace {
 constexpr std::uint32_t kXyzStep = 3 * sizeof(float);
+constexpr bool kHostBigEndian = std::endian::native == std::endian::big;
 }  // namespace
 
 PointCloud2 make_xyz_cloud(const Header& header, const cv::Mat& points, bool organized) {
@@ -92,7 +94,7 @@ PointCloud2 make_xyz_cloud(const Header& header, const cv::Mat& points, bool org
                   {"y", 4, PointFieldType::kFloat32, 1},
                   {"z", 8, PointFieldType::kFloat32, 1}};
   cloud.point_step = kXyzStep;
-  cloud.is_bigendian = false;  // the bytes are the host's: the hand encoder's static_assert
+  cloud.is_bigendian = kHostBigEndian;  // the floats' bytes as the host holds them
   cloud.data.reserve(points.total() * kXyzStep);
   std::size_t kept = 0;
   for (int r = 0; r < points.rows; ++r) {
@@ -115,7 +117,9 @@ PointCloud2 make_xyz_cloud(const Header& header, const cv::Mat& points, bool org
 }
 
 std::optional<cv::Mat> xyz_points(const PointCloud2& cloud) {
-  if (cloud.is_bigendian) return std::nullopt;
+  constexpr auto kIntMax = static_cast<std::uint32_t>(std::numeric_limits<int>::max());
+  if (cloud.is_bigendian != kHostBigEndian || cloud.width > kIntMax || cloud.height > kIntMax)
+    return std::nullopt;
   std::array<std::uint32_t, 3> offset{};
   for (std::size_t k = 0; k < 3; ++k) {
     const char* name = k == 0 ? "x" : k == 1 ? "y" : "z";
@@ -325,7 +329,7 @@ void Wire<FloatImage>::to_wire(const FloatImage& message, Out& out) {
   out.c.height = static_cast<std::uint32_t>(m.rows);
   out.c.width = static_cast<std::uint32_t>(m.cols);
   out.c.encoding = const_cast<char*>(kFloatEncoding);
-  out.c.is_bigendian = 0;  // host order; little endian on every platform the tests run on
+  out.c.is_bigendian = std::endian::native == std::endian::big ? 1 : 0;  // the host's floats
   out.c.step = static_cast<std::uint32_t>(m.cols * sizeof(float));
   out.c.data = dds_sequence_octet{bytes, bytes, out.continuous.data, false};
 }
@@ -335,7 +339,7 @@ std::optional<Refusal> Wire<FloatImage>::from_wire(const C& in, const ReceiveLim
   if (auto refusal = header_from_wire(in.header, limits, out.header)) return refusal;
   if (!string_within(in.encoding, limits)) return Refusal::kTooLarge;
   if (in.encoding == nullptr || std::strcmp(in.encoding, kFloatEncoding) != 0 ||
-      in.is_bigendian != 0)
+      (in.is_bigendian != 0) != (std::endian::native == std::endian::big))
     return Refusal::kUnsupportedEncoding;
   if (in.data._length > limits.max_image_bytes) return Refusal::kTooLarge;
   const std::uint64_t row_bytes = std::uint64_t{in.width} * sizeof(float);

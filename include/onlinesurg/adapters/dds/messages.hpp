@@ -87,8 +87,8 @@ struct Image {
 /// sensor_msgs/Image with encoding "32FC1": one float per pixel (CV_32FC1), e.g. a disparity (px)
 /// or a depth (m, REP 118), NaN where there is no value. Its own value type so that the 8-bit
 /// receivers (Image) keep refusing float images: a Subscriber<FloatImage> refuses every other
-/// encoding (kUnsupportedEncoding) and big-endian data (kUnsupportedEncoding). Same DDS type as
-/// Image (sensor_msgs::msg::dds_::Image_).
+/// encoding and data of the other byte order than the host's (both kUnsupportedEncoding; sent with
+/// the host's, is_bigendian saying which). Same DDS type as Image (sensor_msgs::msg::dds_::Image_).
 struct FloatImage {
   Header header;
   cv::Mat image;  ///< CV_32FC1
@@ -136,7 +136,7 @@ struct PointCloud2 {
   friend bool operator==(const PointCloud2&, const PointCloud2&) = default;
 };
 
-/// A cloud of fields x, y, z (FLOAT32, offsets 0, 4, 8, point_step 12, little endian) from
+/// A cloud of fields x, y, z (FLOAT32, offsets 0, 4, 8, point_step 12, the host's byte order) from
 /// `points` (CV_32FC3, one point per pixel, NaN where invalid). `organized` true: height × width
 /// as the image, invalid points kept as NaN, is_dense false (what stereo_image_proc publishes);
 /// false: only the finite points, height 1, is_dense true. Throws InvalidArgument unless points is
@@ -144,7 +144,7 @@ struct PointCloud2 {
 [[nodiscard]] PointCloud2 make_xyz_cloud(const Header& header, const cv::Mat& points,
                                          bool organized = true);
 /// The x, y, z fields of `cloud` as CV_32FC3 (height × width), or nullopt unless it has FLOAT32
-/// fields x, y, z of count 1 and little-endian data.
+/// fields x, y, z of count 1, the host's byte order and a consistent layout.
 [[nodiscard]] std::optional<cv::Mat> xyz_points(const PointCloud2& cloud);
 
 /// crtk_msgs/OperatingState: the CRTK meta-state ("DISABLED", "ENABLED", "PAUSED", "FAULT") and
