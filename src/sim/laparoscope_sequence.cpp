@@ -224,11 +224,13 @@ bool LaparoscopeSequenceOptions::is_valid(std::string* why) const {
     if (!s.trocar_mm.allFinite() || !range_ok(s.depth_fraction, 0.3, 0.95) ||
         !range_ok(s.reach_mm, 0.0, 200.0) || !(s.offset_mm > 0.0 && s.offset_mm <= 500.0) ||
         !range_ok(s.crossing_at, 0.0, 1.0) ||
-        !(s.crossing_s > 0.0 && std::isfinite(s.crossing_s)) || !std::isfinite(s.phase_s))
+        !(s.crossing_s > 0.0 && std::isfinite(s.crossing_s)) || !std::isfinite(s.phase_s) ||
+        !(s.crossing_angle_deg == 0.0 ||
+          (s.crossing_angle_deg > 0.0 && s.crossing_angle_deg < 180.0)))
       return invalid(why,
                      "second_instrument: trocar finite, depth_fraction in [0.3, 0.95], reach_mm in "
                      "[0, 200], offset_mm in (0, 500], crossing_at in [0, 1], crossing_s > 0, "
-                     "phase_s finite");
+                     "phase_s finite, crossing_angle_deg 0 or in (0, 180)");
   }
   return true;
 }
@@ -386,7 +388,39 @@ LaparoscopeSequence::LaparoscopeSequence(const LaparoscopeSequenceOptions& optio
     occlusion_duration_s_ = std::min(1.4, 0.3 * duration);
     occlusion_start_s_ = 0.5 * duration - 0.5 * occlusion_duration_s_;
   }
+  second_trocar_mm_ = SecondInstrument{}.trocar_mm;
+  if (const auto& s = options_.second_instrument) {
+    second_trocar_mm_ = s->crossing_angle_deg > 0.0 ? turned_second_trocar(*s) : s->trocar_mm;
+  }
   for (int i = 0; i < options_.frames; ++i) truth_.push_back(make_truth(i / options_.fps));
+}
+
+Eigen::Vector3d LaparoscopeSequence::turned_second_trocar(const SecondInstrument& s) const {
+  // At the middle of the crossing: the tracked shaft's image direction at its distal end, the
+  // wanted second-shaft direction (that one turned by the angle), and the direction in the plane
+  // across the line of sight through p that the camera images as it (J(p) ŝ = 0, so the part
+  // along ŝ keeps the trocar's distance and elevation without changing the image direction).
+  const double middle = s.crossing_at * options_.frames / options_.fps;
+  const InstrumentFrames f = instrument_frames(options_.instrument, posture_at(middle));
+  auto jacobian = [](const Eigen::Vector3d& x) {  // ∂(x/z, y/z)/∂x
+    Eigen::Matrix<double, 2, 3> J;
+    J << 1.0 / x.z(), 0.0, -x.x() / (x.z() * x.z()), 0.0, 1.0 / x.z(), -x.y() / (x.z() * x.z());
+    return J;
+  };
+  const Eigen::Vector3d e = f.T_C_E.translation(), d = -f.T_C_E.linear().col(2);
+  const Eigen::Vector2d a = (jacobian(e) * d).normalized();
+  const double angle = s.crossing_angle_deg * kPi / 180.0;
+  const Eigen::Vector2d b = Eigen::Rotation2Dd(angle) * a;
+  const Eigen::Vector3d p = s.depth_fraction * f.tip_mm, sight = p.normalized();
+  const Eigen::Vector3d u1 = sight.unitOrthogonal(), u2 = sight.cross(u1);
+  Eigen::Matrix2d M;
+  M.col(0) = jacobian(p) * u1;
+  M.col(1) = jacobian(p) * u2;
+  const Eigen::Vector2d c = M.inverse() * b;
+  const Eigen::Vector3d across = (c.x() * u1 + c.y() * u2).normalized();
+  const Eigen::Vector3d v = s.trocar_mm - p;
+  const double along = v.dot(sight), distance = v.norm();
+  return p + along * sight + std::sqrt(std::max(0.0, distance * distance - along * along)) * across;
 }
 
 const LaparoscopeTruth& LaparoscopeSequence::truth(int frame) const {
@@ -439,11 +473,11 @@ std::optional<InstrumentPosture> LaparoscopeSequence::second_posture_at(double t
   // shaft and the line of sight: the shaft axis passes `offset` beside that point along it.
   const Eigen::Vector3d tip = instrument_frames(options_.instrument, posture_at(t)).tip_mm;
   const Eigen::Vector3d p = s.depth_fraction * tip;
-  const Eigen::Vector3d side = (p - s.trocar_mm).cross(tip).normalized();
+  const Eigen::Vector3d side = (p - second_trocar()).cross(tip).normalized();
   const double middle = s.crossing_at * options_.frames / options_.fps;
   const double sweep = std::clamp((t - middle) / s.crossing_s + 0.5, 0.0, 1.0);
   const Eigen::Vector3d q = p + (1.0 - 2.0 * sweep) * s.offset_mm * side;
-  const Eigen::Vector3d z = (q - s.trocar_mm).normalized();
+  const Eigen::Vector3d z = (q - second_trocar()).normalized();
   const Eigen::Vector3d d = q + s.reach_mm * z;  // the distal end
   InstrumentPosture out = posture_at(t + s.phase_s);
   out.T_C_M = frame_along(d - options_.instrument.shaft_length_mm * z, z);
@@ -454,10 +488,7 @@ LaparoscopeSequence::Instant LaparoscopeSequence::instant_at(double t) const {
   return {posture_at(t), occluder(t), second_posture_at(t)};
 }
 
-const Eigen::Vector3d& LaparoscopeSequence::second_trocar() const {
-  static const SecondInstrument kDefault{};
-  return (options_.second_instrument ? *options_.second_instrument : kDefault).trocar_mm;
-}
+const Eigen::Vector3d& LaparoscopeSequence::second_trocar() const { return second_trocar_mm_; }
 
 std::vector<TriangleMesh> LaparoscopeSequence::instrument_meshes(
     const InstrumentPosture& posture) const {

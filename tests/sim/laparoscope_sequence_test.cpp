@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
@@ -294,6 +295,64 @@ TEST(LaparoscopeSequence, SecondInstrumentCrossesTheTipOnce) {
               closest_axes, closest_parts);
   EXPECT_GT(closest_axes, 2.0 * r);
   EXPECT_GT(closest_parts, r);
+}
+
+/// SecondInstrument::crossing_angle_deg: at the middle of the crossing the two shafts' image
+/// directions (each shaft's distal end and a point 10 mm up its axis, projected by the ideal
+/// camera) differ by the angle asked for; the trocar (where the shaft mesh's proximal cap puts it,
+/// 2r before it) keeps the default trocar's distance from the line-of-sight point and its
+/// elevation towards the camera; and the X-crossing of the tracking tests (90°, the shaft reaching
+/// 15 mm beyond) never brings the two shaft axes within 2r.
+TEST(LaparoscopeSequence, CrossingAngleTurnsTheSecondTrocar) {
+  const double r = LaparoscopeSequenceOptions{}.instrument.shaft_radius_mm;
+  for (const double angle : {60.0, 90.0, 120.0}) {
+    LaparoscopeSequenceOptions o = crossing_options();
+    o.second_instrument->crossing_angle_deg = angle;
+    o.second_instrument->reach_mm = 15.0;
+    o.second_instrument->offset_mm = 20.0;
+    o.second_instrument->crossing_s = 1.2;
+    const LaparoscopeSequence sequence(o);
+    const camera::PinholeCamera& lens = sequence.camera();
+    const camera::PinholeCamera ideal(lens.width(), lens.height(), lens.intrinsics());
+    const LaparoscopeTruth& t = sequence.truth(o.frames / 2);  // crossing_at 0.5
+    ASSERT_TRUE(t.second_posture.has_value());
+    const double L = o.instrument.shaft_length_mm;
+    auto image_angle = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      const Eigen::Vector2d d =
+          ideal.ideal_pixel(b.head<2>() / b.z()) - ideal.ideal_pixel(a.head<2>() / a.z());
+      return std::atan2(d.y(), d.x());
+    };
+    const Eigen::Vector3d e2 = t.second_posture->T_C_M * Eigen::Vector3d(0, 0, L);
+    const Eigen::Vector3d up2 = t.second_posture->T_C_M * Eigen::Vector3d(0, 0, L - 10.0);
+    const double measured = std::remainder(
+        image_angle(e2, up2) - image_angle(t.distal_end_mm, t.distal_end_mm + 10.0 * t.direction),
+        2.0 * std::numbers::pi);
+    EXPECT_NEAR(measured * 180.0 / std::numbers::pi, angle, 0.5) << angle;
+    // The trocar: 2r beyond the proximal cap along the axis.
+    const TriangleMesh shaft = sequence.second_instrument_meshes(*t.second_posture)[0];
+    double z0 = 1e9;
+    const Eigen::Isometry3d M_C = t.second_posture->T_C_M.inverse();
+    for (const auto& v : shaft.vertices) z0 = std::min(z0, (M_C * v.cast<double>()).z());
+    const Eigen::Vector3d trocar = t.second_posture->T_C_M * Eigen::Vector3d(0, 0, z0 + 2.0 * r);
+    const Eigen::Vector3d p = o.second_instrument->depth_fraction * t.tip_mm;
+    const Eigen::Vector3d sight = p.normalized(), v0 = SecondInstrument{}.trocar_mm - p;
+    EXPECT_NEAR((trocar - p).norm(), v0.norm(), 1e-3) << angle;
+    EXPECT_NEAR((trocar - p).dot(sight), v0.dot(sight), 1e-3) << angle;
+    if (angle != 90.0) continue;
+    double closest = 1e9;
+    for (int frame = 0; frame < sequence.size(); ++frame) {
+      const LaparoscopeTruth& f = sequence.truth(frame);
+      const Eigen::Vector3d a = f.second_posture->T_C_M * Eigen::Vector3d(0, 0, L);
+      const Eigen::Vector3d c1 = o.motion.trocar_mm;
+      for (double u = 0.0; u <= 1.0; u += 0.5 / (c1 - f.distal_end_mm).norm()) {
+        const Eigen::Vector3d x = f.distal_end_mm + u * (c1 - f.distal_end_mm);
+        const double w = std::clamp((x - a).dot(trocar - a) / (trocar - a).squaredNorm(), 0.0, 1.0);
+        closest = std::min(closest, (x - (a + w * (trocar - a))).norm());
+      }
+    }
+    std::printf("X-crossing: closest approach of the shaft axes %.1f mm\n", closest);
+    EXPECT_GT(closest, 2.0 * r);
+  }
 }
 
 TEST(LaparoscopeSequence, TipProjectionHoldsWithTheSecondInstrument) {

@@ -88,6 +88,14 @@ struct SecondInstrument {
   double crossing_s = 1.6;
   /// default 2.3 s; its wrist motion is the tracked one's this much later, finite
   double phase_s = 2.3;
+  /// default 0 (off: the trocar is `trocar_mm`). In (0, 180) deg: the trocar is `trocar_mm`
+  /// turned about the tip's line of sight (same distance from the line-of-sight point, same
+  /// elevation towards the camera) so that, at the middle of the crossing, the image angle from
+  /// the tracked shaft's direction (distal end → trocar) to the second shaft's is this (measured
+  /// x → y in the undistorted image). The defaults meet at 140-150° (the shafts nearly
+  /// collinear, only the second's jaws pass over the tip); 90° with reach_mm > 0 is an
+  /// X-crossing, the second shaft sweeping along the tracked one across it.
+  double crossing_angle_deg = 0.0;
 };
 
 struct LaparoscopeSequenceOptions {
@@ -271,6 +279,8 @@ class LaparoscopeSequence {
   [[nodiscard]] std::vector<TriangleMesh> meshes_of(const InstrumentPosture& posture,
                                                     const Eigen::Vector3d& trocar_mm) const;
   [[nodiscard]] const Eigen::Vector3d& second_trocar() const;
+  /// SecondInstrument::crossing_angle_deg: the turned trocar (construction).
+  [[nodiscard]] Eigen::Vector3d turned_second_trocar(const SecondInstrument& s) const;
   /// Radiance seen from the camera at T_W_C (the light at its centre). With one sample per
   /// pixel (the pixel-centre rays) `part_out`, when given, gets the part image of the same hits.
   [[nodiscard]] cv::Mat render_radiance(const Scene& scene,
@@ -299,6 +309,7 @@ class LaparoscopeSequence {
   Eigen::Isometry3d T_error_ = Eigen::Isometry3d::Identity();
   double occlusion_start_s_ = -1.0;
   double occlusion_duration_s_ = 0.0;
+  Eigen::Vector3d second_trocar_mm_ = Eigen::Vector3d::Zero();  ///< the second instrument's
 };
 
 }  // namespace onlinesurg::sim
