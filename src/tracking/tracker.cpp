@@ -49,6 +49,8 @@ bool TrackerOptions::is_valid(std::string* why) const {
   if (!(min_visible_fraction >= 0.0 && min_visible_fraction <= 1.0))
     return invalid(why, "min_visible_fraction must be in [0, 1]");
   if (!(max_axial_jump_px > 0.0)) return invalid(why, "max_axial_jump_px must be > 0");
+  if (!(max_axial_innovation_px > 0.0)) return invalid(why, "max_axial_innovation_px must be > 0");
+  if (axial_innovation_frames < 1) return invalid(why, "axial_innovation_frames must be >= 1");
   if (!(max_correction_px > 0.0)) return invalid(why, "max_correction_px must be > 0");
   if (!(max_prediction_px > 0.0)) return invalid(why, "max_prediction_px must be > 0");
   if (!(max_position_mm > 0.0)) return invalid(why, "max_position_mm must be > 0");
@@ -123,6 +125,29 @@ void InstrumentTracker::reset() {
   has_scale_ = false;
   taper_ = 0.0;
   losses_ = recoveries_ = 0;
+  rejected_run_ = 0;
+}
+
+bool InstrumentTracker::believe_end(double along, bool need_end, bool& reanchor) {
+  const double distance = std::abs(along);
+  if (distance > options_.max_axial_jump_px) return false;
+  // The prior is only as good as the correction: not gated until it averages a full window
+  // (after a (re-)initialisation it is one frame's error).
+  const bool established = correction_.size() >= options_.correction_frames;
+  if (need_end || !established || distance <= options_.max_axial_innovation_px) {
+    rejected_run_ = 0;
+    return true;
+  }
+  // A foreign edge (a second instrument across the distal end) moves with that instrument; a
+  // prior that drifted gives the same innovation frame after frame.
+  const bool same = rejected_run_ > 0 && std::abs(along - rejected_innovation_) <=
+                                             0.5 * options_.max_axial_innovation_px;
+  rejected_run_ = same ? rejected_run_ + 1 : 1;
+  rejected_innovation_ = along;
+  if (rejected_run_ < options_.axial_innovation_frames) return false;
+  rejected_run_ = 0;
+  reanchor = true;
+  return true;
 }
 
 void InstrumentTracker::mark_lost() {
@@ -161,7 +186,9 @@ InstrumentTracker::Measurement InstrumentTracker::measure(const cv::Mat& frame,
   }
   ShaftState z = ccd.state;
   const ShaftEndResult& end = detect_shaft_end(frame, z, options_.shaft_end, end_workspace_);
-  if (end.found && (end.end - z.end()).norm() <= options_.max_axial_jump_px) {
+  // z.end() is the prior moved across the axis by the CCD: the end's offset from it is the
+  // innovation along the axis.
+  if (end.found && believe_end((end.end - z.end()).dot(z.axis()), need_end, m.reanchor)) {
     z.tx = end.end.x();
     z.ty = end.end.y();
     m.end_found = true;
@@ -300,7 +327,7 @@ void InstrumentTracker::accept(const Measurement& m, const ShaftState& s_tilde,
   if (lost_ && !first) ++recoveries_;
   ever_tracked_ = true;
   result.state = m.state;
-  if (lost_) {
+  if (lost_ || m.reanchor) {
     correction_.reset(pose_error(s_tilde, m.state));
   } else {
     correction_.push(s_tilde, m.state);

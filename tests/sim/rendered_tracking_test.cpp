@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
@@ -79,21 +80,26 @@ INSTANTIATE_TEST_SUITE_P(Rendered, RenderedVariants,
                                            RenderedCase{"smoke", 0.5}),
                          [](const auto& param_info) { return std::string(param_info.param.name); });
 
-/// A second instrument crosses in front of the tracked tip (issue 17's partial occlusion by an
-/// instrument): 30 PAL frames, its shaft sweeping across the tip's line of sight in 0.8 s; scored
-/// by tracking::evaluate_sequence on the frames where the tip is visible, recovery = frames from
-/// the end of the crossing until the tip error is within 10 px (the p95 goal) again.
-TEST(RenderedTracking, SecondInstrumentCrossingMeetsTheGoals) {
-  LaparoscopeSequenceOptions o;
-  o.frames = 30;
-  o.samples_per_side = 1;
-  o.threads = 2;
-  o.second_instrument = SecondInstrument{};
-  o.second_instrument->crossing_s = 0.8;
-  o.second_instrument->offset_mm = 15.0;
+/// The figures of a crossing sequence: tracking::evaluate_sequence on the frames where the tip is
+/// visible, the same tip errors over the crossing frames alone (the second instrument's mask
+/// touches the tracked one's: the frames where the contour fit sees foreign edges), and the
+/// recovery = frames from the end of the hidden interval until the tip error is within 10 px
+/// (the p95 goal) again.
+struct CrossingFigures {
+  tracking::SequenceEvaluationResult result;
+  tracking::ErrorStats crossing;  ///< tip error over the visible crossing frames
+  int crossing_frames = 0;        ///< frames whose masks touch (visible or not)
+  int hidden_first = 0, hidden_end = 0;
+  int recovery = 0;
+};
+
+CrossingFigures run_crossing(const LaparoscopeSequenceOptions& o,
+                             const tracking::SequenceEvaluationOptions& eval = {}) {
   const LaparoscopeSequence sequence(o);
+  CrossingFigures out;
   const auto crossings = sequence.crossing_intervals();
-  ASSERT_EQ(crossings.size(), 1u);
+  EXPECT_EQ(crossings.size(), 1u);
+  if (crossings.size() != 1u) return out;
   const camera::PinholeCamera& lens = sequence.camera();
   const camera::PinholeCamera ideal(lens.width(), lens.height(), lens.intrinsics());
   std::vector<tracking::KinematicPrediction> kinematics;
@@ -102,38 +108,108 @@ TEST(RenderedTracking, SecondInstrumentCrossingMeetsTheGoals) {
   for (int i = 0; i < sequence.size(); ++i) {
     const LaparoscopeTruth& t = sequence.truth(i);
     const auto k = kinematic_prediction(t, o, ideal);
-    ASSERT_TRUE(k.has_value());
+    EXPECT_TRUE(k.has_value());
+    if (!k) return out;
     kinematics.push_back(*k);
     truth.push_back(t.visible ? tracking::EndoVisFrame{t.shaft_end_ideal_px, t.rotation_ideal_rad,
                                                        t.tip_ideal_px, t.clasper_rad}
                               : tracking::EndoVisFrame{{nan, nan}, nan, {nan, nan}, nan});
   }
+  std::vector<char> touching(static_cast<std::size_t>(sequence.size()), 0);
   const tracking::FrameSource frames = tracking::undistorted_frames(
       [&](std::size_t i) -> std::optional<cv::Mat> {
-        return sequence.render(static_cast<int>(i)).image;
+        const LaparoscopeFrame f = sequence.render(static_cast<int>(i));
+        cv::Mat grown;
+        cv::dilate(f.mask, grown, cv::Mat(), {-1, -1}, 3);
+        touching[i] = cv::countNonZero(grown & f.second_mask) > 0 ? 1 : 0;
+        return f.image;
       },
       lens);
-  const tracking::SequenceEvaluationResult r =
-      tracking::evaluate_sequence(frames, kinematics, truth);
+  out.result = tracking::evaluate_sequence(frames, kinematics, truth, eval);
   const int n = sequence.size();
-  const int end = crossings[0].second;
-  int recovered = end;
-  while (recovered < n &&
-         !(std::hypot(r.series.error_x[static_cast<std::size_t>(recovered)],
-                      r.series.error_y[static_cast<std::size_t>(recovered)]) <= 10.0))
-    ++recovered;
-  std::printf(
-      "rendered crossing: tip mean %.2f p95 %.2f px, prediction mean %.2f px, hidden frames "
-      "[%d, %d), recovered %d frames after\n",
-      r.tip_error.mean, r.tip_error.p95, r.prediction_tip_error.mean, crossings[0].first, end,
-      recovered - end);
-  // The goals of issue 17 (mean ≤ 4 px, p95 ≤ 10 px, ≥ 5× better than the prediction, recovery
-  // within 5 frames after the occlusion).
-  EXPECT_LT(r.tip_error.mean, 4.0);
-  EXPECT_LT(r.tip_error.p95, 10.0);
-  EXPECT_LT(r.tip_error.mean, 0.2 * r.prediction_tip_error.mean);
-  EXPECT_LE(recovered - end, 5);
+  auto error = [&](int i) {
+    return std::hypot(out.result.series.error_x[static_cast<std::size_t>(i)],
+                      out.result.series.error_y[static_cast<std::size_t>(i)]);
+  };
+  std::vector<double> crossing;
+  for (int i = 0; i < n; ++i) {
+    if (!touching[static_cast<std::size_t>(i)]) continue;
+    ++out.crossing_frames;
+    if (std::isfinite(error(i))) crossing.push_back(error(i));
+  }
+  out.crossing = tracking::error_stats(crossing);
+  out.hidden_first = crossings[0].first;
+  out.hidden_end = crossings[0].second;
+  int recovered = out.hidden_end;
+  while (recovered < n && !(error(recovered) <= 10.0)) ++recovered;
+  out.recovery = recovered - out.hidden_end;
+  return out;
 }
+
+void print_crossing(const char* name, const CrossingFigures& f) {
+  std::printf(
+      "%s: tip mean %.2f p95 %.2f px (crossing frames: %d, mean %.2f p95 %.2f max %.2f px), "
+      "prediction mean %.2f px, hidden frames [%d, %d), recovered %d frames after, %d losses\n",
+      name, f.result.tip_error.mean, f.result.tip_error.p95, f.crossing_frames, f.crossing.mean,
+      f.crossing.p95, f.crossing.max, f.result.prediction_tip_error.mean, f.hidden_first,
+      f.hidden_end, f.recovery, f.result.losses);
+}
+
+/// The goals of issue 17 (mean ≤ 4 px, p95 ≤ 10 px, ≥ 5× better than the prediction, recovery
+/// within 5 frames after the occlusion), over the whole sequence and over the crossing frames.
+void expect_crossing_goals(const CrossingFigures& f) {
+  EXPECT_LT(f.result.tip_error.mean, 4.0);
+  EXPECT_LT(f.result.tip_error.p95, 10.0);
+  EXPECT_LT(f.result.tip_error.mean, 0.2 * f.result.prediction_tip_error.mean);
+  EXPECT_GT(f.crossing.count, 0);
+  EXPECT_LT(f.crossing.mean, 4.0);
+  EXPECT_LT(f.crossing.p95, 10.0);
+  EXPECT_LE(f.recovery, 5);
+}
+
+/// A second instrument crosses in front of the tracked tip (issue 17's partial occlusion by an
+/// instrument): 30 PAL frames, its shaft sweeping across the tip's line of sight in 0.8 s, the
+/// two shafts nearly collinear (only its jaws pass over the tip).
+TEST(RenderedTracking, SecondInstrumentCrossingMeetsTheGoals) {
+  LaparoscopeSequenceOptions o;
+  o.frames = 30;
+  o.samples_per_side = 1;
+  o.threads = 2;
+  o.second_instrument = SecondInstrument{};
+  o.second_instrument->crossing_s = 0.8;
+  o.second_instrument->offset_mm = 15.0;
+  const CrossingFigures f = run_crossing(o);
+  print_crossing("rendered crossing", f);
+  expect_crossing_goals(f);
+}
+
+/// An X-crossing: the second shaft crosses the tracked shaft at right angles in the image and
+/// reaches beyond it, sweeping along it from 20 mm up the shaft over the tip to the other side in
+/// 1.2 s (40 PAL frames): for most of the sweep the contour fit's normals cross a shaft of the
+/// same dark plastic. Three seeds (tissue texture, calibration error, noise).
+class XCrossing : public ::testing::TestWithParam<std::uint64_t> {};
+
+LaparoscopeSequenceOptions x_crossing_options(std::uint64_t seed) {
+  LaparoscopeSequenceOptions o;
+  o.frames = 40;
+  o.samples_per_side = 1;
+  o.threads = 2;
+  o.seed = seed;
+  o.second_instrument = SecondInstrument{};
+  o.second_instrument->crossing_angle_deg = 90.0;
+  o.second_instrument->reach_mm = 15.0;
+  o.second_instrument->offset_mm = 20.0;
+  o.second_instrument->crossing_s = 1.2;
+  return o;
+}
+
+TEST_P(XCrossing, MeetsTheGoals) {
+  const CrossingFigures f = run_crossing(x_crossing_options(GetParam()));
+  print_crossing(("X-crossing seed " + std::to_string(GetParam())).c_str(), f);
+  expect_crossing_goals(f);
+}
+
+INSTANTIATE_TEST_SUITE_P(RenderedTracking, XCrossing, ::testing::Values(7u, 11u, 23u));
 
 /// The rim-arc end (ShaftEndOptions::rim_arc) leaves the flat synthetic sequences as they were:
 /// their drawn shaft ends are straight, the fitted bulge is ~0 and the errors stay.

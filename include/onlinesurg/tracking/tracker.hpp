@@ -49,6 +49,19 @@ struct TrackerOptions {
   double min_visible_fraction =
       0.25;  ///< default 0.25; of the first 140 px of the model in view, [0, 1]
   double max_axial_jump_px = 30.0;  ///< default 30 px; larger shaft-end moves are ignored, > 0
+  /// default 6 px; while tracking with a full correction window (correction_frames good frames
+  /// since the last (re-)initialisation), a shaft end farther than this along the axis from the
+  /// prior (the corrected prediction after the Kalman prediction, good to ~2 px) is
+  /// taken for a foreign edge (a second instrument across the distal end: its silhouette is
+  /// the strongest transition the end rays meet) and ignored: the position along the axis stays
+  /// the prior's, whose kinematic correction the accepted frames keep, > 0
+  double max_axial_innovation_px = 6.0;
+  /// default 3; a larger innovation that stays the same (within half max_axial_innovation_px)
+  /// for this many tracked frames in a row is believed: not a foreign edge, which moves with the
+  /// other instrument, but a prior that drifted (a kinematic error that changed faster than the
+  /// correction follows, a re-initialisation on a poor end); the correction restarts from that
+  /// frame, as after a re-initialisation, ≥ 1
+  int axial_innovation_frames = 3;
   double max_correction_px = 70.0;  ///< default 70 px; a kinematic error |s̃ − s| above this is not
                                     ///< believed (the frame counts as lost), > 0
   double max_prediction_px = 1e6;  ///< default 1e6 px; a predicted corner or tip farther from the
@@ -137,6 +150,7 @@ class InstrumentTracker {
     CcdStatus ccd = CcdStatus::kTooFewSamples;
     int iterations = 0;
     bool end_found = false;
+    bool reanchor = false;  // a persistent innovation was believed: the correction restarts
     const char* reason = "";
     Eigen::Matrix<double, 5, 5> covariance;
     InitSource source = InitSource::kPrediction;  // the hypothesis it started from
@@ -145,6 +159,9 @@ class InstrumentTracker {
                       const Eigen::Matrix<double, 5, 5>& covariance, const ShaftState& predicted,
                       bool need_end);
   void mark_lost();
+  /// max_axial_innovation_px and axial_innovation_frames: whether a found shaft end `along` px
+  /// along the axis from the prior is believed; `reanchor` is set when it is for persisting.
+  [[nodiscard]] bool believe_end(double along, bool need_end, bool& reanchor);
   /// input_problem, counting frames refused for their time (time_reset_frames).
   [[nodiscard]] const char* check_input(const cv::Mat& frame, const KinematicPrediction& prediction,
                                         const ShaftState& s_tilde);
@@ -183,6 +200,8 @@ class InstrumentTracker {
   double taper_ = 0.0;                              // tracked perspective taper (1/px)
   double predicted_hx_ = 0.0, predicted_hy_ = 0.0;  // s̃ scale of the previous frame
   int losses_ = 0, recoveries_ = 0;
+  double rejected_innovation_ = 0.0;  // px along the axis, of the last shaft end not believed
+  int rejected_run_ = 0;  // frames in a row whose shaft end was not believed, same innovation
 };
 
 }  // namespace onlinesurg::tracking
