@@ -245,6 +245,10 @@ void Scene::commit() {
     embree_ = std::make_unique<Embree>(shared);
     embree_->scene = rtcNewScene(embree_->device);
     rtcSetSceneBuildQuality(embree_->scene, RTC_BUILD_QUALITY_HIGH);
+    // Watertight ray-triangle tests: without them a ray that meets a shared edge exactly can slip
+    // between its two triangles (the laparoscope's pixel-centre rays on the image anti-diagonal
+    // lie in the plane of the tissue grid's central diagonal edges: a dotted black line).
+    rtcSetSceneFlags(embree_->scene, RTC_SCENE_FLAG_ROBUST);
     for (std::size_t i = 0; i < meshes_.size(); ++i) {
       const Mesh& m = meshes_[i];
       RTCGeometry geometry = rtcNewGeometry(embree_->device, RTC_GEOMETRY_TYPE_TRIANGLE);

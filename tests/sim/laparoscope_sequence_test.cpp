@@ -355,6 +355,43 @@ TEST(LaparoscopeSequence, CrossingAngleTurnsTheSecondTrocar) {
   }
 }
 
+/// No ray slips between two triangles: the tissue fills the view, so every pixel-centre ray hits
+/// something, and along the image's anti-diagonal through the principal point (whose rays lie in
+/// the plane x + y = 0 of the tissue grid's central diagonal edges) every pixel amid tissue
+/// agrees with the mean of its row neighbours to 25 grey levels (no noise; a ray that
+/// misses renders 0 against ~60-100). Both with the cached tissue and the scene rebuilt per frame.
+TEST(LaparoscopeSequence, NoRaySlipsThroughSharedEdges) {
+  for (const bool cached : {true, false}) {
+    LaparoscopeSequenceOptions o = small_options();
+    o.cache_tissue = cached;
+    const LaparoscopeSequence sequence(o);
+    const LaparoscopeFrame f = sequence.render(0);
+    EXPECT_EQ(cv::countNonZero(f.parts == static_cast<int>(LaparoscopePart::kNone)), 0) << cached;
+    const int sum = (o.width - 1 + o.height - 1) / 2;  // c + r on the anti-diagonal
+    ASSERT_EQ(2 * sum, o.width - 1 + o.height - 1);
+    cv::Mat grey;
+    cv::cvtColor(f.image, grey, cv::COLOR_BGR2GRAY);
+    const auto tissue = static_cast<std::uint8_t>(LaparoscopePart::kTissue);
+    int checked = 0, outliers = 0;
+    for (int r = 1; r + 1 < o.height; ++r) {
+      const int c = sum - r;
+      if (c < 1 || c + 1 >= o.width) continue;
+      bool flat = true;  // the 8 neighbours are tissue (the pixel itself may have missed)
+      for (int dr = -1; dr <= 1; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+          if (dr != 0 || dc != 0) flat = flat && f.parts.at<std::uint8_t>(r + dr, c + dc) == tissue;
+        }
+      }
+      if (!flat) continue;
+      ++checked;
+      const double mean = 0.5 * (grey.at<std::uint8_t>(r, c - 1) + grey.at<std::uint8_t>(r, c + 1));
+      if (std::abs(grey.at<std::uint8_t>(r, c) - mean) > 25.0) ++outliers;
+    }
+    EXPECT_GT(checked, 80) << cached;
+    EXPECT_EQ(outliers, 0) << cached;
+  }
+}
+
 TEST(LaparoscopeSequence, TipProjectionHoldsWithTheSecondInstrument) {
   LaparoscopeSequenceOptions o = crossing_options();
   o.tip_marker_radius_mm = 2.5;
