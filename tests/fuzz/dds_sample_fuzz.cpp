@@ -1,5 +1,5 @@
 // DDS samples as a ROS 2 node, or anything else on the network, could send them (issue 14 covers
-// the new readers too): the first byte picks one of the six message types, the rest is the
+// the new readers too): the first byte picks one of the eight message types, the rest is the
 // serialized sample (encapsulation header and XCDR1 body). Cyclone deserializes it, and a raw
 // writer injects it into an adapters_dds::Subscriber on loopback. Every value the subscriber
 // delivers must satisfy its receive checks; everything else must be refused and counted.
@@ -58,6 +58,26 @@ void check(const Image& m) {
   const int channels = m.encoding == PixelEncoding::kMono8 ? 1 : 3;
   if (m.image.empty() || m.image.depth() != CV_8U || m.image.channels() != channels)
     finding("image type");
+}
+void check(const FloatImage& m) {
+  check(m.header);
+  if (m.image.empty() || m.image.type() != CV_32FC1) finding("float image type");
+  if (m.image.total() * sizeof(float) > ReceiveLimits{}.max_image_bytes) finding("image bytes");
+}
+void check(const PointCloud2& m) {
+  check(m.header);
+  const ReceiveLimits limits;
+  if (m.fields.size() > limits.max_point_fields) finding("field count");
+  if (m.data.size() > limits.max_image_bytes) finding("cloud bytes");
+  if (std::uint64_t{m.row_step} * m.height != m.data.size()) finding("data size");
+  if (m.row_step < std::uint64_t{m.width} * m.point_step) finding("row_step");
+  for (const PointField& f : m.fields) {
+    const auto d = static_cast<int>(f.datatype);
+    if (d < 1 || d > 8) finding("datatype");
+    if (f.name.size() > limits.max_string_bytes) finding("field name length");
+    if (f.offset + std::uint64_t{size_of(f.datatype)} * f.count > m.point_step)
+      finding("field outside the point");
+  }
 }
 void check(const OperatingState& m) {
   check(m.header);
@@ -134,6 +154,9 @@ struct Channels {
   Channel<Image> image{participant, "image",
                        Image{{}, cv::Mat(2, 2, CV_8UC1, cv::Scalar(7)), PixelEncoding::kMono8}};
   Channel<OperatingState> state{participant, "state", OperatingState{}};
+  Channel<FloatImage> float_image{participant, "float_image",
+                                  FloatImage{{}, cv::Mat(2, 2, CV_32FC1, cv::Scalar(1.5f))}};
+  Channel<PointCloud2> cloud{participant, "cloud", PointCloud2{}};
 };
 
 Channels& channels() {
@@ -151,7 +174,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Channels& c = channels();
   const std::uint8_t* body = data + 1;
   const std::size_t n = size - 1;
-  switch (data[0] % 6) {
+  switch (data[0] % 8) {
     case 0:
       c.pose.inject(body, n);
       break;
@@ -167,8 +190,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 4:
       c.image.inject(body, n);
       break;
-    default:
+    case 5:
       c.state.inject(body, n);
+      break;
+    case 6:
+      c.float_image.inject(body, n);
+      break;
+    default:
+      c.cloud.inject(body, n);
       break;
   }
   return 0;
