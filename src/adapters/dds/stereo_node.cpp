@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "onlinesurg/core/error.hpp"
+#include "periodic.hpp"
 
 namespace onlinesurg::adapters_dds {
 namespace {
@@ -216,13 +217,11 @@ StereoNodeResult StereoNode::run(const std::function<bool()>& stop) {
   Impl& s = *impl_;
   s.result = StereoNodeResult{};
   s.match_seconds = 0.0;
-  const auto start = Clock::now();
-  while (!(stop && stop()) &&
-         (s.options.duration.count() == 0 || Clock::now() - start < s.options.duration)) {
+  const double ran_s = run_until(stop, s.options.duration, [&s] {
     if (const std::optional<Pair> pair = s.next_pair()) s.process(*pair);
-  }
+  });
   StereoNodeResult& r = s.result;
-  r.ran_s = std::chrono::duration<double>(Clock::now() - start).count();
+  r.ran_s = ran_s;
   r.left_received = s.left_received.load();
   r.right_received = s.right_received.load();
   r.frames_wrong_size = s.wrong_size.load();

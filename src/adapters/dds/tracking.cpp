@@ -13,6 +13,7 @@
 #include "onlinesurg/adapters/dds/units.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/tracking/evaluation.hpp"
+#include "periodic.hpp"
 
 namespace onlinesurg::adapters_dds {
 namespace {
@@ -233,13 +234,11 @@ TrackingResult TrackingNode::run(const std::function<bool()>& stop) {
   Impl& s = *impl_;
   s.result = TrackingResult{};
   s.track_seconds = 0.0;
-  const auto start = Clock::now();
-  while (!(stop && stop()) &&
-         (s.options.duration.count() == 0 || Clock::now() - start < s.options.duration)) {
+  const double ran_s = run_until(stop, s.options.duration, [&s] {
     if (const std::optional<Image> image = s.next_frame()) s.process(*image);
-  }
+  });
   TrackingResult& r = s.result;
-  r.ran_s = std::chrono::duration<double>(Clock::now() - start).count();
+  r.ran_s = ran_s;
   r.frames_received = s.frames_received.load();
   r.joint_samples_refused = s.joints_refused.load();
   r.transport_refused =
