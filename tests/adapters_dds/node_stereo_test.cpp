@@ -19,6 +19,7 @@
 #include "adapters_dds/child_process.hpp"
 #include "adapters_dds/dds_test_env.hpp"
 #include "adapters_dds/guide_checks.hpp"
+#include "adapters_dds/stereo_outputs.hpp"
 #include "onlinesurg/adapters/dds/laparoscope.hpp"
 #include "onlinesurg/adapters/dds/transport.hpp"
 #include "onlinesurg/testing/temp_dir.hpp"
@@ -27,7 +28,8 @@ namespace onlinesurg::adapters_dds {
 namespace {
 
 using namespace std::chrono_literals;
-using namespace testing;  // dds_test_env.hpp, child_process.hpp, guide_checks.hpp
+using namespace testing;  // dds_test_env.hpp, child_process.hpp, guide_checks.hpp,
+                          // stereo_outputs.hpp
 
 TEST(LaparoscopeRigStereo, RightEyeIsTheLeftShiftedByTheBaseline) {
   LaparoscopeRigOptions o;
@@ -95,45 +97,18 @@ TEST(NodeStereoCli, NamesItsTopicsAndBadOptionsExitTwo) {
   EXPECT_EQ(run_node("robot", {"--stereo", "--duration-s", "0.1"}), 2);
 }
 
-/// What arrives on the stereo node's outputs.
-struct Received {
-  std::mutex mutex;
-  std::vector<FloatImage> disparities;
-  std::vector<PointCloud2> clouds;
-  std::size_t disparity_count() {
-    const std::scoped_lock lock(mutex);
-    return disparities.size();
-  }
-  std::size_t cloud_count() {
-    const std::scoped_lock lock(mutex);
-    return clouds.size();
-  }
-};
-
 TEST(NodeStereoTest, RobotStereoLaparoscopeAndStereoNodeAsTwoProcesses) {
   if (const auto why = multi_process_skip("adapters_dds.stereo_process")) GTEST_SKIP() << *why;
   const Participant participant(((void)ensure_loopback_config(), test_domain()));
   const std::string ns = "onlinesurg_stereo_" + std::to_string(::getpid());
   const std::string ecm = ns + "/ECM";
-  Received got;
+  StereoOutputs got;
   // Reliable readers (the node writes reliably): the 5 MB cloud crosses UDP in fragments, and a
   // best-effort reader loses the sample with any one of them.
   EndpointOptions reliable;
   reliable.qos = QosProfile::kDefault;
-  Subscriber<FloatImage> disparity(
-      participant, "/" + ecm + "/disparity",
-      [&](const FloatImage& m) {
-        const std::scoped_lock lock(got.mutex);
-        got.disparities.push_back(m);
-      },
-      reliable);
-  Subscriber<PointCloud2> points(
-      participant, "/" + ecm + "/points",
-      [&](const PointCloud2& m) {
-        const std::scoped_lock lock(got.mutex);
-        got.clouds.push_back(m);
-      },
-      reliable);
+  const StereoOutputReaders readers(participant, "/" + ecm + "/disparity", "/" + ecm + "/points",
+                                    got, reliable);
   const std::filesystem::path dir = onlinesurg::testing::make_temp_dir();
   const std::string robot_out = (dir / "robot.json").string();
   const std::string stereo_out = (dir / "stereo.json").string();

@@ -21,7 +21,9 @@
 #include <vector>
 
 #include "adapters_dds/dds_test_env.hpp"
+#include "adapters_dds/node_fixture.hpp"
 #include "adapters_dds/raw_topic.hpp"
+#include "adapters_dds/stereo_outputs.hpp"
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/testing/images.hpp"
 #include "sensor_msgs.h"
@@ -211,22 +213,10 @@ TEST_F(PointCloudTransport, RefusesBadLayoutsAndDatatypes) {
   EXPECT_EQ(delivered.load(), 1);
 }
 
-/// A disparity and a cloud as the test received them.
-struct Output {
-  std::mutex mutex;
-  std::vector<FloatImage> disparities;
-  std::vector<PointCloud2> clouds;
-  std::size_t size() {
-    const std::scoped_lock lock(mutex);
-    return std::min(disparities.size(), clouds.size());
-  }
-};
-
 class StereoNodeTest : public ::testing::Test {
  protected:
   void start(StereoNodeOptions options = {}) {
-    std::string ns = unique_topic("x");
-    ns = ns.substr(0, ns.size() - 2);  // "/onlinesurg_test_<pid>_<n>"
+    const std::string ns = unique_namespace();
     options.left_topic = ns + "/ECM/left/image_raw";
     options.right_topic = ns + "/ECM/right/image_raw";
     options.disparity_topic = ns + "/ECM/disparity";
@@ -237,30 +227,17 @@ class StereoNodeTest : public ::testing::Test {
     left_pub_ = std::make_unique<Publisher<Image>>(participant_, options_.left_topic);
     right_pub_ = std::make_unique<Publisher<Image>>(participant_, options_.right_topic);
     float_pub_ = std::make_unique<Publisher<FloatImage>>(participant_, options_.left_topic);
-    disparity_sub_ = std::make_unique<Subscriber<FloatImage>>(
-        participant_, options_.disparity_topic, [this](const FloatImage& m) {
-          const std::scoped_lock lock(out_.mutex);
-          out_.disparities.push_back(m);
-        });
-    points_sub_ = std::make_unique<Subscriber<PointCloud2>>(
-        participant_, options_.points_topic, [this](const PointCloud2& m) {
-          const std::scoped_lock lock(out_.mutex);
-          out_.clouds.push_back(m);
-        });
+    readers_ = std::make_unique<StereoOutputReaders>(participant_, options_.disparity_topic,
+                                                     options_.points_topic, out_);
     ASSERT_TRUE(wait_until([&] {
       return left_pub_->matched_readers() > 0 && right_pub_->matched_readers() > 0 &&
-             float_pub_->matched_readers() > 0 && disparity_sub_->matched_writers() > 0 &&
-             points_sub_->matched_writers() > 0;
+             float_pub_->matched_readers() > 0 && readers_->disparity.matched_writers() > 0 &&
+             readers_->points.matched_writers() > 0;
     }));
-    loop_ = std::thread([this] { result_ = node_->run([this] { return stop_.load(); }); });
+    runner_.start(*node_);
   }
-  ~StereoNodeTest() override { finish(); }
 
-  StereoNodeResult finish() {
-    stop_ = true;
-    if (loop_.joinable()) loop_.join();
-    return result_;
-  }
+  StereoNodeResult finish() { return runner_.finish(); }
   void publish(Publisher<Image>& pub, const cv::Mat& image, PixelEncoding encoding, double t_s) {
     Image m;
     m.header = {Time::from_seconds(t_s), "ECM_left"};
@@ -274,12 +251,9 @@ class StereoNodeTest : public ::testing::Test {
   std::unique_ptr<StereoNode> node_;
   std::unique_ptr<Publisher<Image>> left_pub_, right_pub_;
   std::unique_ptr<Publisher<FloatImage>> float_pub_;
-  Output out_;
-  std::unique_ptr<Subscriber<FloatImage>> disparity_sub_;
-  std::unique_ptr<Subscriber<PointCloud2>> points_sub_;
-  std::atomic<bool> stop_{false};
-  StereoNodeResult result_;
-  std::thread loop_;
+  StereoOutputs out_;
+  std::unique_ptr<StereoOutputReaders> readers_;
+  NodeRunner<StereoNode> runner_;  // last: the run returns before the node is destroyed
 };
 
 TEST_F(StereoNodeTest, PublishesThePlanesDisparityAndDepth) {

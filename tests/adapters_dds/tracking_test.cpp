@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "adapters_dds/dds_test_env.hpp"
+#include "adapters_dds/node_fixture.hpp"
 #include "onlinesurg/adapters/dds/units.hpp"
 #include "onlinesurg/core/error.hpp"
 
@@ -63,8 +64,7 @@ struct ToolSample {
 class TrackingNodeTest : public ::testing::Test {
  protected:
   TrackingNodeTest() {
-    std::string ns = unique_topic("x");
-    ns = ns.substr(0, ns.size() - 2);  // "/onlinesurg_test_<pid>_<n>"
+    const std::string ns = unique_namespace();
     options_.image_topic = ns + "/ECM/left/image_raw";
     options_.arm_js_topic = ns + "/PSM1/measured_js";
     options_.camera_js_topic = ns + "/ECM/measured_js";
@@ -87,15 +87,10 @@ class TrackingNodeTest : public ::testing::Test {
       return image_pub_->matched_readers() > 0 && arm_pub_->matched_readers() > 0 &&
              camera_pub_->matched_readers() > 0 && tool_sub_->matched_writers() > 0;
     }));
-    loop_ = std::thread([this] { result_ = node_->run([this] { return stop_.load(); }); });
+    runner_.start(*node_);
   }
-  ~TrackingNodeTest() override { finish(); }
 
-  TrackingResult finish() {
-    stop_ = true;
-    if (loop_.joinable()) loop_.join();
-    return result_;
-  }
+  TrackingResult finish() { return runner_.finish(); }
   void publish_joints(JointState js, const Eigen::VectorXd& q, const Time& stamp,
                       Publisher<JointState>& pub) {
     js.header.stamp = stamp;
@@ -118,9 +113,7 @@ class TrackingNodeTest : public ::testing::Test {
   std::mutex mutex_;
   std::vector<ToolSample> tools_;
   std::unique_ptr<Subscriber<PoseStamped>> tool_sub_;
-  std::atomic<bool> stop_{false};
-  TrackingResult result_;
-  std::thread loop_;
+  NodeRunner<TrackingNode> runner_;  // last: the run returns before the node is destroyed
 };
 
 TEST_F(TrackingNodeTest, PublishesTheTrackedToolWhereTheRendererDrewIt) {
