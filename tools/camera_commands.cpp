@@ -20,7 +20,12 @@ struct PointsArgs {
   bool pixels = false;
 };
 
-void add_points_options(CLI::App& command, PointsArgs& args) {
+/// `undistort` or `distort`: the points options, --json, and `run` on them.
+void add_points_command(CLI::App& app, Context& context, const char* name, const char* description,
+                        void (*run)(const Context&, const PointsArgs&)) {
+  auto args_ptr = std::make_shared<PointsArgs>();
+  PointsArgs& args = *args_ptr;
+  CLI::App& command = *app.add_subcommand(name, description);
   command
       .add_option("--camera", args.camera,
                   "Calibration, OpenCV YAML (camera_matrix, distortion_coefficients, "
@@ -32,6 +37,24 @@ void add_points_options(CLI::App& command, PointsArgs& args) {
                      "Output CSV (default: stdout); written atomically");
   command.add_flag("--pixels", args.pixels,
                    "Undistorted side in pixels with the same K instead of normalised x,y");
+  add_json_flag(command, context);
+  command.callback([&context, args_ptr, run] { run(context, *args_ptr); });
+}
+
+/// The camera and the points of `undistort` / `distort`, once -o is known not to overwrite an
+/// input.
+struct PointsInput {
+  camera::PinholeCamera cam;
+  std::vector<Eigen::Vector2d> points;
+};
+
+PointsInput read_points_input(const PointsArgs& args) {
+  if (!args.output.empty()) check_output_is_not_input(args.output, {args.camera, args.points});
+  PointsInput in{camera::read_camera_or_left(args.camera), {}};
+  const io::CsvTable table = io::read_csv(args.points, {.expected_columns = 2});
+  in.points.reserve(table.rows.size());
+  for (const std::vector<double>& row : table.rows) in.points.emplace_back(row[0], row[1]);
+  return in;
 }
 
 void write_points(const Context& context, const PointsArgs& args, const io::CsvTable& table,
@@ -48,12 +71,11 @@ void write_points(const Context& context, const PointsArgs& args, const io::CsvT
 }
 
 void run_undistort(const Context& context, const PointsArgs& args) {
-  if (!args.output.empty()) check_output_is_not_input(args.output, {args.camera, args.points});
-  const camera::PinholeCamera cam = camera::read_camera_or_left(args.camera);
-  const io::CsvTable in = io::read_csv(args.points, {.expected_columns = 2});
-  std::vector<Eigen::Vector2d> distorted(in.rows.size());
-  for (std::size_t i = 0; i < in.rows.size(); ++i) {
-    distorted[i] = cam.pixel_to_distorted({in.rows[i][0], in.rows[i][1]});
+  const PointsInput in = read_points_input(args);
+  const camera::PinholeCamera& cam = in.cam;
+  std::vector<Eigen::Vector2d> distorted(in.points.size());
+  for (std::size_t i = 0; i < in.points.size(); ++i) {
+    distorted[i] = cam.pixel_to_distorted(in.points[i]);
   }
   std::vector<Eigen::Vector2d> normalized(distorted.size());
   const camera::UndistortSummary s =
@@ -82,12 +104,11 @@ void run_undistort(const Context& context, const PointsArgs& args) {
 }
 
 void run_distort(const Context& context, const PointsArgs& args) {
-  if (!args.output.empty()) check_output_is_not_input(args.output, {args.camera, args.points});
-  const camera::PinholeCamera cam = camera::read_camera_or_left(args.camera);
-  const io::CsvTable in = io::read_csv(args.points, {.expected_columns = 2});
-  std::vector<Eigen::Vector2d> normalized(in.rows.size());
-  for (std::size_t i = 0; i < in.rows.size(); ++i) {
-    const Eigen::Vector2d p(in.rows[i][0], in.rows[i][1]);
+  const PointsInput in = read_points_input(args);
+  const camera::PinholeCamera& cam = in.cam;
+  std::vector<Eigen::Vector2d> normalized(in.points.size());
+  for (std::size_t i = 0; i < in.points.size(); ++i) {
+    const Eigen::Vector2d& p = in.points[i];
     normalized[i] = args.pixels ? cam.pixel_to_distorted(p) : p;  // K⁻¹ of an ideal pixel
   }
   std::vector<Eigen::Vector2d> distorted(normalized.size());
@@ -168,19 +189,12 @@ void run_stereo_design(const Context& context, const camera::StereoDesignOptions
 }  // namespace
 
 void add_camera_commands(CLI::App& app, Context& context) {
-  auto undistort_args = std::make_shared<PointsArgs>();
-  CLI::App* undistort = app.add_subcommand(
-      "undistort", "Distorted pixels u,v -> undistorted normalised x,y (or pixels)");
-  add_points_options(*undistort, *undistort_args);
-  add_json_flag(*undistort, context);
-  undistort->callback([&context, undistort_args] { run_undistort(context, *undistort_args); });
-
-  auto distort_args = std::make_shared<PointsArgs>();
-  CLI::App* distort = app.add_subcommand(
-      "distort", "Undistorted normalised x,y (or pixels with --pixels) -> distorted pixels u,v");
-  add_points_options(*distort, *distort_args);
-  add_json_flag(*distort, context);
-  distort->callback([&context, distort_args] { run_distort(context, *distort_args); });
+  add_points_command(app, context, "undistort",
+                     "Distorted pixels u,v -> undistorted normalised x,y (or pixels)",
+                     run_undistort);
+  add_points_command(app, context, "distort",
+                     "Undistorted normalised x,y (or pixels with --pixels) -> distorted pixels u,v",
+                     run_distort);
 
   auto design = std::make_shared<camera::StereoDesignOptions>();
   CLI::App* stereo_design =
