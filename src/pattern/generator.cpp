@@ -98,6 +98,12 @@ struct StepState {
   }
 };
 
+/// What begin_step tells a step's search: whether its values are enumerated, and how many.
+struct StepCandidates {
+  bool enumerate = false;
+  std::uint64_t options = 0;
+};
+
 class Generator {
  public:
   Generator(const GeneratorOptions& o, const ProgressCallback& progress)
@@ -225,8 +231,7 @@ class Generator {
     const int x = static_cast<int>(step % cols);
     const int y = static_cast<int>(step / cols);
     const int n = n_;
-    const std::vector<int>& free_bits =
-        step == 0 ? seed_bits_ : (y == 0 ? column_bits_ : (x == 0 ? row_bits_ : cell_bits_));
+    const std::vector<int>& free_bits = free_bits_at(step, x, y);
     std::uint64_t base = 0;
     if (step != 0) {
       if (x > 0) base = (words_[step - 1].block(0) >> 1) & ~last_column_mask_;
@@ -236,9 +241,8 @@ class Generator {
       }
     }
     const int k = static_cast<int>(free_bits.size());
-    const bool enumerate = begin_step(step, k);
+    const auto [enumerate, options] = begin_step(step, k);
     StepState& st = state_[step];
-    const std::uint64_t options = st.options;
     while (st.next < options) {
       const std::uint64_t t = st.next++;
       std::uint64_t word = base;
@@ -264,9 +268,15 @@ class Generator {
     return false;
   }
 
+  // The cells of the window at `step` (corner x, y) that the windows before it leave free.
+  [[nodiscard]] const std::vector<int>& free_bits_at(std::size_t step, int x, int y) const {
+    return step == 0 ? seed_bits_ : (y == 0 ? column_bits_ : (x == 0 ? row_bits_ : cell_bits_));
+  }
+
   // Sets up a step's candidate values on its first visit: all 2^k values of its k free cells in
-  // random order when few, else tries_per_step random values. Returns whether they are enumerated.
-  bool begin_step(std::size_t step, int k) {
+  // random order when few, else tries_per_step random values. Returns whether they are enumerated
+  // and how many there are.
+  StepCandidates begin_step(std::size_t step, int k) {
     const bool enumerate =
         k < 31 && (std::uint64_t{1} << k) <= static_cast<std::uint64_t>(o_.tries_per_step);
     StepState& st = state_[step];
@@ -278,7 +288,7 @@ class Generator {
       st.next = 0;
       st.fresh = false;
     }
-    return enumerate;
+    return {enumerate, st.options};
   }
 
   // Tries values of the step's free cells; on success the window is stored and true returned.
@@ -286,8 +296,7 @@ class Generator {
     if (n_ * n_ <= 64) return place_u64(step, tries);
     const int x = static_cast<int>(step % static_cast<std::size_t>(cols_));
     const int y = static_cast<int>(step / static_cast<std::size_t>(cols_));
-    const std::vector<int>& free_bits =
-        step == 0 ? seed_bits_ : (y == 0 ? column_bits_ : (x == 0 ? row_bits_ : cell_bits_));
+    const std::vector<int>& free_bits = free_bits_at(step, x, y);
     const int n = n_;
     // The word with the free cells cleared.
     Codeword base(n * n);
@@ -298,9 +307,8 @@ class Generator {
     }
     for (const int b : free_bits) base.set(b, false);
     const int k = static_cast<int>(free_bits.size());
-    const bool enumerate = begin_step(step, k);
+    const auto [enumerate, options] = begin_step(step, k);
     StepState& st = state_[step];
-    const std::uint64_t options = st.options;
     while (st.next < options) {
       const std::uint64_t t = st.next++;
       std::uint64_t value = 0;
