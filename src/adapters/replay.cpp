@@ -176,29 +176,28 @@ Sample<OperatingState> ReplayArm::operating_state() {
   });
 }
 
-CommandStatus ReplayArm::servo_jp(const JointCommand& command) {
+template <typename F>
+CommandStatus ReplayArm::check_command(const F& check) {
   const std::scoped_lock lock(mutex_);
   TimePoint stamp;
   std::uint64_t sequence = 0;
-  static_cast<void>(current(&stamp, &sequence));
-  const auto bound = Eigen::VectorXd::Constant(recording_.dof, guard_.options().max_joint_value);
-  return guard_.check_joints(command, -bound, bound, Readiness::kReadOnly);
+  static_cast<void>(current(&stamp, &sequence));  // the guard hears from the device first
+  return check();
+}
+
+CommandStatus ReplayArm::servo_jp(const JointCommand& command) {
+  return check_command([&] {
+    const auto bound = Eigen::VectorXd::Constant(recording_.dof, guard_.options().max_joint_value);
+    return guard_.check_joints(command, -bound, bound, Readiness::kReadOnly);
+  });
 }
 
 CommandStatus ReplayArm::servo_cp(const PoseCommand& command) {
-  const std::scoped_lock lock(mutex_);
-  TimePoint stamp;
-  std::uint64_t sequence = 0;
-  static_cast<void>(current(&stamp, &sequence));
-  return guard_.check_pose(command, Readiness::kReadOnly);
+  return check_command([&] { return guard_.check_pose(command, Readiness::kReadOnly); });
 }
 
 CommandStatus ReplayArm::servo_cv(const TwistCommand& command) {
-  const std::scoped_lock lock(mutex_);
-  TimePoint stamp;
-  std::uint64_t sequence = 0;
-  static_cast<void>(current(&stamp, &sequence));
-  return guard_.check_twist(command, Readiness::kReadOnly);
+  return check_command([&] { return guard_.check_twist(command, Readiness::kReadOnly); });
 }
 
 CommandStatus ReplayArm::state_command(StateCommand) {

@@ -92,6 +92,9 @@ class ReplayArm final : public ArmInterface {
   const ArmRecord& current(TimePoint* stamp, std::uint64_t* sequence);
   template <typename T, typename F>
   Sample<T> read_as(const F& value);
+  /// A command's answer: `check` (the guard's check, read-only) after the replay's clock.
+  template <typename F>
+  CommandStatus check_command(const F& check);
 
   ArmRecording recording_;
   ReplayArmOptions options_;
