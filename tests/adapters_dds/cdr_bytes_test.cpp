@@ -206,32 +206,39 @@ TEST(CdrBytes, PoseStamped) {
                      });
 }
 
+/// TwistStamped and WrenchStamped: the header (`header_bytes` with its padding to 8), then the six
+/// doubles of `field`.
+template <typename Message>
+void expect_header_and_six_doubles(const Message& value,
+                                   Eigen::Matrix<double, 6, 1> Message::*field,
+                                   const dds_topic_descriptor_t* descriptor,
+                                   std::size_t header_bytes) {
+  const Eigen::Matrix<double, 6, 1>& v = value.*field;
+  Cdr cdr;
+  cdr.header(value.header.stamp.sec, value.header.stamp.nanosec, value.header.frame_id)
+      .doubles({v[0], v[1], v[2], v[3], v[4], v[5]});
+  ASSERT_EQ(cdr.bytes().size(), 4u + header_bytes + 6u * 8u);
+  expect_wire_format(value, cdr, descriptor, QosProfile::kDefault,
+                     [field](const Message& got, const Message& want) {
+                       expect_same_header(got.header, want.header);
+                       EXPECT_EQ(got.*field, want.*field);
+                     });
+}
+
 TEST(CdrBytes, TwistStamped) {
   TwistStamped value;
   value.header = {{-5, 999999999}, ""};  // empty frame: length 1 (the NUL alone)
   value.twist << 1, 2, 3, -0.5, 0.25, 1e-9;
-  Cdr cdr;
-  cdr.header(-5, 999999999, "").doubles({1, 2, 3, -0.5, 0.25, 1e-9});
-  ASSERT_EQ(cdr.bytes().size(), 4u + 16u + 6u * 8u);
-  expect_wire_format(value, cdr, &geometry_msgs_msg_dds__TwistStamped__desc, QosProfile::kDefault,
-                     [](const TwistStamped& got, const TwistStamped& want) {
-                       expect_same_header(got.header, want.header);
-                       EXPECT_EQ(got.twist, want.twist);
-                     });
+  expect_header_and_six_doubles(value, &TwistStamped::twist,
+                                &geometry_msgs_msg_dds__TwistStamped__desc, 16u);
 }
 
 TEST(CdrBytes, WrenchStamped) {
   WrenchStamped value;
   value.header = {{42, 7}, "MTML"};  // 4 + 4 + 4 + 5 = 17 bytes, pad to 24
   value.wrench << 0.5, -1.5, 2.0, 0.01, 0.02, -0.03;
-  Cdr cdr;
-  cdr.header(42, 7, "MTML").doubles({0.5, -1.5, 2.0, 0.01, 0.02, -0.03});
-  ASSERT_EQ(cdr.bytes().size(), 4u + 24u + 6u * 8u);
-  expect_wire_format(value, cdr, &geometry_msgs_msg_dds__WrenchStamped__desc, QosProfile::kDefault,
-                     [](const WrenchStamped& got, const WrenchStamped& want) {
-                       expect_same_header(got.header, want.header);
-                       EXPECT_EQ(got.wrench, want.wrench);
-                     });
+  expect_header_and_six_doubles(value, &WrenchStamped::wrench,
+                                &geometry_msgs_msg_dds__WrenchStamped__desc, 24u);
 }
 
 TEST(CdrBytes, JointState) {
