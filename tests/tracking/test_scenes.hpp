@@ -45,4 +45,14 @@ inline std::string shaft_color_name(const ::testing::TestParamInfo<ShaftColor>& 
   return name;
 }
 
+/// The synthetic sequence of `frames` frames with the instrument always in view: no occlusion by
+/// the tissue fold, no exit from the view (the tests of bad input, which need good frames around).
+inline SyntheticOptions always_visible(int frames) {
+  SyntheticOptions options;
+  options.frames = frames;
+  options.occlusion = false;
+  options.exit_view = false;
+  return options;
+}
+
 }  // namespace onlinesurg::tracking::test

@@ -13,6 +13,7 @@
 #include "onlinesurg/core/random.hpp"
 #include "onlinesurg/tracking/synthetic.hpp"
 #include "onlinesurg/tracking/tracker.hpp"
+#include "test_scenes.hpp"
 
 namespace onlinesurg::tracking {
 namespace {
@@ -87,11 +88,7 @@ void expect_finite(const FrameResult& r, int step) {
 }
 
 TEST(InstrumentTrackerProperty, HostileInputNeverThrowsStaysFiniteAndTrackingResumes) {
-  SyntheticOptions options;
-  options.frames = 120;
-  options.occlusion = false;
-  options.exit_view = false;
-  const SyntheticSequence seq(options);
+  const SyntheticSequence seq(test::always_visible(120));
   InstrumentTracker tracker;
   Random rng(2026);
   int step = 0, bursts = 0;

@@ -8,6 +8,7 @@
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/tracking/evaluation.hpp"
 #include "onlinesurg/tracking/synthetic.hpp"
+#include "test_scenes.hpp"
 
 namespace onlinesurg::tracking {
 namespace {
@@ -147,11 +148,7 @@ TEST(TrackerJointSpace, EndsMuchCloserToTrueTipThanKinematicsAndOctreeLearnsOffs
 }
 
 TEST(InstrumentTracker, BadInputIsReportedAndTrackingResumes) {
-  SyntheticOptions options;
-  options.frames = 12;
-  options.occlusion = false;
-  options.exit_view = false;
-  const SyntheticSequence seq(options);
+  const SyntheticSequence seq(test::always_visible(12));
   InstrumentTracker tracker;
   for (int i = 0; i < 4; ++i)
     ASSERT_TRUE(tracker.track(seq.render(i), seq.prediction(i)).good()) << i;
