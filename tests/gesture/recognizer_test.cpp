@@ -35,6 +35,15 @@ std::vector<LabeledTrajectory> teacher_demos(std::uint64_t seed, int per_gesture
   return demos;
 }
 
+/// Options that calibrate the rejection threshold on 3 folds (quicker than 5) for target rate
+/// `alpha`.
+RecognizerOptions three_fold_options(double alpha) {
+  RecognizerOptions o;
+  o.calibration_folds = 3;
+  o.null_false_command_rate = alpha;
+  return o;
+}
+
 /// The message of the InputError from_json throws for `j`, or "" when it accepts it.
 std::string model_error(const nlohmann::json& j) {
   try {
@@ -123,9 +132,7 @@ TEST(GestureRecognizer, StillInstrumentsAreTooShortAndBadInputThrows) {
 
 TEST(RejectionCalibration, ThresholdIsTheConformalBoundOfOutOfFoldNullScores) {
   const auto demos = teacher_demos(4, 6, 24);
-  RecognizerOptions o;
-  o.calibration_folds = 3;
-  o.null_false_command_rate = 0.1;
+  const RecognizerOptions o = three_fold_options(0.1);
   const RecognizerTrainingResult result = GestureRecognizer::train(demos, o);
   const RejectionCalibration& cal = result.summary.calibration;
   ASSERT_EQ(cal.folds, 3);
@@ -183,9 +190,7 @@ TEST(RejectionCalibration, ThresholdIsTheConformalBoundOfOutOfFoldNullScores) {
 
 TEST(RejectionCalibration, SmallerTargetRateGivesAHigherThresholdAndFewScoresUseTheLargest) {
   const auto demos = teacher_demos(6, 5, 15);
-  RecognizerOptions o;
-  o.calibration_folds = 3;
-  o.null_false_command_rate = 0.4;
+  RecognizerOptions o = three_fold_options(0.4);
   const auto loose = GestureRecognizer::train(demos, o);
   o.null_false_command_rate = 0.01;  // needs n >= 99 scores for the conformal bound
   const auto strict = GestureRecognizer::train(demos, o);
