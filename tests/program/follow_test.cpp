@@ -11,6 +11,7 @@
 #include "onlinesurg/core/error.hpp"
 #include "onlinesurg/program/simulated_run.hpp"
 #include "onlinesurg/sim/laparoscope_sequence.hpp"
+#include "onlinesurg/testing/sequences.hpp"
 
 namespace onlinesurg::program {
 namespace {
@@ -160,15 +161,7 @@ TEST(LaparoscopeFollowing, InvalidFollowOptionsAreRefused) {
 }
 
 /// A small sequence for the render checks (fast: 96×80, one ray per pixel).
-sim::LaparoscopeSequenceOptions small_sequence() {
-  sim::LaparoscopeSequenceOptions o;
-  o.width = 96;
-  o.height = 80;
-  o.frames = 2;
-  o.samples_per_side = 1;
-  o.threads = 1;
-  return o;
-}
+sim::LaparoscopeSequenceOptions small_sequence() { return testing::fast_sequence(96, 80, 2, 1); }
 
 TEST(LaparoscopeRenderView, HomePoseReproducesTheScriptedFrameByteForByte) {
   const sim::LaparoscopeSequence sequence(small_sequence());

@@ -12,19 +12,15 @@
 #include <utility>
 
 #include "onlinesurg/core/error.hpp"
+#include "onlinesurg/testing/sequences.hpp"
 
 namespace onlinesurg::sim {
 namespace {
 
 /// A quarter-PAL sequence (same field of view and lens), one ray per pixel, so tests stay fast.
 LaparoscopeSequenceOptions small_options() {
-  LaparoscopeSequenceOptions o;
-  o.width = 320;
-  o.height = 256;
-  o.frames = 40;
-  o.samples_per_side = 1;
+  LaparoscopeSequenceOptions o = testing::fast_sequence(320, 256, 40, 2);
   o.noise_sigma = 0.0;
-  o.threads = 2;
   return o;
 }
 
