@@ -21,24 +21,18 @@ int min_frames(const GaussianGestureOptions& o) {
 }  // namespace
 
 bool GaussianGestureOptions::is_valid(std::string* why) const {
-  auto fail = [why](const char* m) {
-    if (why != nullptr) *why = m;
-    return false;
-  };
-  if (states < 1 || states > 64) return fail("states in [1, 64]");
-  if (components < 1 || components > 16) return fail("components in [1, 16]");
-  if (max_jump < 0 || max_jump >= std::max(states, 2)) return fail("max_jump in [0, states)");
+  if (states < 1 || states > 64) return invalid(why, "states in [1, 64]");
+  if (components < 1 || components > 16) return invalid(why, "components in [1, 16]");
+  if (max_jump < 0 || max_jump >= std::max(states, 2))
+    return invalid(why, "max_jump in [0, states)");
   return training.is_valid(why);
 }
 
 bool SpottingNetworkOptions::is_valid(std::string* why) const {
-  auto fail = [why](const char* m) {
-    if (why != nullptr) *why = m;
-    return false;
-  };
-  if (null_states < 1 || null_states > 64) return fail("null_states in [1, 64]");
-  if (null_components < 1 || null_components > 16) return fail("null_components in [1, 16]");
-  if (!(command_entry > 0 && command_entry < 1)) return fail("command_entry in (0, 1)");
+  if (null_states < 1 || null_states > 64) return invalid(why, "null_states in [1, 64]");
+  if (null_components < 1 || null_components > 16)
+    return invalid(why, "null_components in [1, 16]");
+  if (!(command_entry > 0 && command_entry < 1)) return invalid(why, "command_entry in (0, 1)");
   return true;
 }
 
